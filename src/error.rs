@@ -1,0 +1,58 @@
+//! Typed errors of the identification core.
+//!
+//! Every variant carries the evidence a user needs to fix the problem: the file, the
+//! column and line, the setting and its value, the iteration and the condition number.
+
+use std::path::PathBuf;
+
+/// Result alias used across the library.
+pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// Everything that can go wrong in the core.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A data file could not be opened or read.
+    #[error("{path}: cannot read the file: {source}")]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// A data file was read but its content is not what was expected.
+    #[error("{path}: {what}")]
+    Data { path: PathBuf, what: String },
+    /// A setting is out of its valid range.
+    #[error("invalid setting `{name}`: {what}")]
+    Setting { name: &'static str, what: String },
+    /// A signal is too short for the processing asked of it.
+    #[error("signal too short for {stage}: {found} samples, need more than {needed}")]
+    TooShort {
+        stage: &'static str,
+        found: usize,
+        needed: usize,
+    },
+    /// A linear system of the estimators is singular or too badly conditioned to trust.
+    #[error(
+        "{method}: singular system at iteration {iteration} (reciprocal condition {rcond:.3e})"
+    )]
+    Singular {
+        method: &'static str,
+        iteration: usize,
+        rcond: f64,
+    },
+    /// A filter design failed its own check.
+    #[error("filter design: {0}")]
+    FilterDesign(String),
+    /// A numerical stage produced non-finite values.
+    #[error("{stage}: non-finite values ({what})")]
+    NonFinite { stage: &'static str, what: String },
+}
+
+impl Error {
+    pub(crate) fn setting(name: &'static str, what: impl Into<String>) -> Self {
+        Error::Setting {
+            name,
+            what: what.into(),
+        }
+    }
+}

@@ -1,0 +1,37 @@
+//! IDIM-LS on a prepared regression (ALGORITHMS.md §6).
+
+use nalgebra::{DMatrix, DVector};
+
+use super::linear::{VarianceConvention, least_squares};
+use crate::diagnostics::{WhitenessSettings, whiteness};
+use crate::error::Result;
+use crate::result::{EstimateSummary, StopSummary};
+
+/// Least-squares estimate with its covariance (eq. S12) and whiteness of the residual.
+pub fn ls_result(
+    w: &DMatrix<f64>,
+    y: &DVector<f64>,
+    variance: VarianceConvention,
+    whiteness_settings: &WhitenessSettings,
+) -> Result<(EstimateSummary, Vec<f64>)> {
+    let fit = least_squares(w, y, variance)?;
+    let white = whiteness(&fit.residual, whiteness_settings, 0);
+    let summary = EstimateSummary::new(
+        fit.theta,
+        fit.covariance,
+        None,
+        fit.sigma2,
+        fit.residual.len(),
+        fit.cond,
+        relative_error_pct(&fit.residual, y),
+        white,
+        StopSummary::direct(),
+    );
+    Ok((summary, fit.residual))
+}
+
+/// IDIM relative error 100·‖ε‖/‖y‖.
+pub fn relative_error_pct(residual: &[f64], y: &DVector<f64>) -> f64 {
+    let e: f64 = residual.iter().map(|v| v * v).sum::<f64>().sqrt();
+    100.0 * e / y.norm()
+}

@@ -1,0 +1,21 @@
+//! The estimators of IDIM: least squares, instrumental variables with instruments from a
+//! closed-loop simulation, and the automated IV with an AR noise model (ALGORITHMS.md §6–10).
+//!
+//! IV and AIV are one iterative method, [`InstrumentalStepper`], that differs in its
+//! [`NoiseSchedule`]: one call of `step()` is one iteration and returns a full
+//! [`IterationRecord`], so an interface can step through a run and a batch run is a loop.
+
+mod ar;
+pub(crate) mod instruments;
+mod linear;
+mod ls;
+mod stepper;
+
+pub use ar::{ArModel, ar_order_by_aic, prefilter};
+pub use instruments::InstrumentSimulator;
+pub use linear::{IvSolve, LsSolve, VarianceConvention, iv_solve, least_squares};
+pub use ls::ls_result;
+pub use stepper::{
+    InstrumentalStepper, IterationRecord, IterationSettings, NoiseSchedule, Regression, Stage,
+    StopReason,
+};

@@ -1,0 +1,397 @@
+//! IDIM-IV and IDIM-AIV as a stepper: one `step()` is one iteration (ALGORITHMS.md §7, §10).
+//!
+//! Each iteration simulates the closed loop at the current estimate to build the
+//! instruments Z, filters y, W and Z by the current noise model D (D = 1 for IV), solves
+//! θ = (Z_fᵀW_f)⁻¹Z_fᵀy_f and records everything about the solve. The noise schedule says
+//! when D changes:
+//! - [`NoiseSchedule::None`]: never (IDIM-IV [P §3.3]);
+//! - [`NoiseSchedule::Every`]: re-identified from the residual of every iteration (the
+//!   paper's AIV, [P Fig. 3]);
+//! - [`NoiseSchedule::Once`]: IV to convergence, then D fitted once on that residual and
+//!   the instruments iterated with D fixed (Ljung's IV4 stage structure; "Read this first",
+//!   item 5, R1).
+
+use std::sync::Arc;
+
+use nalgebra::{DMatrix, DVector};
+use serde::{Deserialize, Serialize};
+
+use super::ar::{ArModel, ar_order_by_aic, prefilter};
+use super::instruments::InstrumentSimulator;
+use super::linear::{VarianceConvention, iv_solve};
+use super::ls::relative_error_pct;
+use crate::diagnostics::{WhitenessSettings, whiteness};
+use crate::error::{Error, Result};
+use crate::result::{EstimateSummary, StopSummary};
+
+/// Floor of the denominator of the relative change (eq. S14).
+pub const CHANGE_FLOOR: f64 = 1e-9;
+
+/// When the AR noise model is (re-)identified.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum NoiseSchedule {
+    /// No noise model (IDIM-IV).
+    None,
+    /// Re-identified every iteration (the paper's AIV).
+    Every,
+    /// Fitted once on the converged IV residual, then held fixed.
+    Once,
+}
+
+/// Iteration settings shared by IV and AIV.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct IterationSettings {
+    /// Starting estimate θ⁰.
+    pub theta0: Vec<f64>,
+    /// Iteration cap (all stages together).
+    pub max_iter: usize,
+    /// Convergence tolerance on the relative change (eq. S14).
+    pub tolerance: f64,
+    /// Largest AR order searched by AIC.
+    pub max_ar: usize,
+    pub variance: VarianceConvention,
+    pub whiteness: WhitenessSettings,
+}
+
+/// Which stage of the method an iteration belongs to.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Stage {
+    /// Instruments only, no noise model.
+    Iv,
+    /// Noise model re-identified every iteration.
+    NoiseModelEvery,
+    /// Noise model fixed (fitted once on the converged IV residual).
+    NoiseModelFixed,
+}
+
+/// Why an iterative method stopped.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case", tag = "kind")]
+pub enum StopReason {
+    /// A closed-form estimate (LS): no iterations.
+    Direct,
+    /// The relative change fell below the tolerance.
+    Converged,
+    /// The iteration cap was reached first.
+    CapReached,
+    /// The estimates repeat with this period instead of converging.
+    Cycling { period: usize },
+    /// An iteration failed (singular system, simulation diverged); the last good iterate is kept.
+    Diverged { iteration: usize, why: String },
+}
+
+impl StopReason {
+    /// Short name used in tables and JSON (`converged`, `cap_reached`, …).
+    pub fn name(&self) -> &'static str {
+        match self {
+            StopReason::Direct => "direct",
+            StopReason::Converged => "converged",
+            StopReason::CapReached => "cap_reached",
+            StopReason::Cycling { .. } => "cycling",
+            StopReason::Diverged { .. } => "diverged",
+        }
+    }
+}
+
+/// Everything about one iteration.
+#[derive(Debug, Clone, Serialize)]
+pub struct IterationRecord {
+    /// 1-based: the estimate of the it-th solve.
+    pub iteration: usize,
+    pub stage: Stage,
+    /// Estimate, covariance and whiteness of this solve.
+    pub estimate: EstimateSummary,
+    /// Relative change from the previous iterate (eq. S14).
+    pub change: f64,
+    /// Relative change of the residual norm (eq. S15), from the second iteration on.
+    pub residual_change: Option<f64>,
+    /// RMS of the unfiltered residual y − Wθ.
+    pub residual_rms: f64,
+    /// The noise model D used in this solve.
+    pub noise_model: ArModel,
+    /// The iteration whose residual D was fitted on (None for D = 1).
+    pub noise_model_from: Option<usize>,
+    /// The AR order chosen from this iteration's residual, when one is fitted.
+    pub ar_order_chosen: Option<usize>,
+    /// The simulation floored a non-positive mass for this iterate's instruments.
+    pub mass_floored: bool,
+}
+
+/// The regression an iterative method works on: decimated torque y, observation matrix W
+/// and the simulator of its instruments.
+#[derive(Debug, Clone)]
+pub struct Regression {
+    pub y: DVector<f64>,
+    pub w: DMatrix<f64>,
+    pub simulator: Arc<InstrumentSimulator>,
+}
+
+/// IV / AIV iterations, one per `step()`.
+#[derive(Debug, Clone)]
+pub struct InstrumentalStepper {
+    regression: Arc<Regression>,
+    settings: IterationSettings,
+    schedule: NoiseSchedule,
+    name: &'static str,
+    theta: Vec<f64>,
+    noise: ArModel,
+    noise_from: Option<usize>,
+    stage: Stage,
+    records: Vec<IterationRecord>,
+    stop: Option<StopReason>,
+}
+
+impl InstrumentalStepper {
+    /// A stepper at θ⁰, before the first iteration.
+    pub fn new(
+        regression: Arc<Regression>,
+        settings: IterationSettings,
+        schedule: NoiseSchedule,
+    ) -> Self {
+        let (name, stage) = match schedule {
+            NoiseSchedule::None => ("IDIM-IV", Stage::Iv),
+            NoiseSchedule::Every => ("IDIM-AIV", Stage::NoiseModelEvery),
+            NoiseSchedule::Once => ("IDIM-AIV", Stage::Iv),
+        };
+        InstrumentalStepper {
+            theta: settings.theta0.clone(),
+            regression,
+            settings,
+            schedule,
+            name,
+            noise: ArModel::identity(),
+            noise_from: None,
+            stage,
+            records: Vec::new(),
+            stop: None,
+        }
+    }
+
+    /// Iterations done so far.
+    pub fn records(&self) -> &[IterationRecord] {
+        &self.records
+    }
+
+    /// Why the method stopped, once it has.
+    pub fn stop_reason(&self) -> Option<&StopReason> {
+        self.stop.as_ref()
+    }
+
+    /// The schedule of this stepper.
+    pub fn schedule(&self) -> NoiseSchedule {
+        self.schedule
+    }
+
+    /// The settings of this stepper.
+    pub fn settings(&self) -> &IterationSettings {
+        &self.settings
+    }
+
+    /// Runs to the stop; returns the stop reason.
+    pub fn run(&mut self) -> Result<&StopReason> {
+        while self.stop.is_none() {
+            self.step()?;
+        }
+        Ok(self.stop.as_ref().expect("loop ends when stopped"))
+    }
+
+    /// One iteration. Returns the new record, or `None` if the method has already stopped.
+    ///
+    /// A failure at the first iteration is an error (there is no estimate to keep); later
+    /// failures stop the method with [`StopReason::Diverged`] and keep the last iterate.
+    pub fn step(&mut self) -> Result<Option<&IterationRecord>> {
+        if self.stop.is_some() {
+            return Ok(None);
+        }
+        let iteration = self.records.len() + 1;
+        let record = match self.solve(iteration) {
+            Ok(record) => record,
+            Err(e) if iteration == 1 => return Err(e),
+            Err(e) => {
+                self.stop = Some(StopReason::Diverged {
+                    iteration,
+                    why: e.to_string(),
+                });
+                return Ok(None);
+            }
+        };
+        let converged = record.change < self.settings.tolerance;
+        self.theta = record.estimate.theta.clone();
+        let mut record = record;
+        let residual = self.regression_residual();
+        // Noise-model schedule.
+        let mut next_stop = None;
+        match (self.schedule, self.stage) {
+            (NoiseSchedule::Every, _) => {
+                let model = self.fit_noise_model(&residual, iteration);
+                match model {
+                    Ok(m) => {
+                        record.ar_order_chosen = Some(m.order);
+                        self.noise = m;
+                        self.noise_from = Some(iteration);
+                    }
+                    Err(e) => {
+                        next_stop = Some(StopReason::Diverged {
+                            iteration,
+                            why: e.to_string(),
+                        })
+                    }
+                }
+                if converged {
+                    next_stop = next_stop.or(Some(StopReason::Converged));
+                }
+            }
+            (NoiseSchedule::Once, Stage::Iv) if converged => {
+                match self.fit_noise_model(&residual, iteration) {
+                    Ok(m) => {
+                        record.ar_order_chosen = Some(m.order);
+                        self.noise = m;
+                        self.noise_from = Some(iteration);
+                        self.stage = Stage::NoiseModelFixed;
+                    }
+                    Err(e) => {
+                        next_stop = Some(StopReason::Diverged {
+                            iteration,
+                            why: e.to_string(),
+                        })
+                    }
+                }
+            }
+            _ if converged => next_stop = Some(StopReason::Converged),
+            _ => {}
+        }
+        self.records.push(record);
+        if next_stop.is_none() {
+            next_stop = self.cycling().or_else(|| {
+                (iteration >= self.settings.max_iter).then_some(StopReason::CapReached)
+            });
+        }
+        self.stop = next_stop;
+        Ok(self.records.last())
+    }
+
+    fn regression_residual(&self) -> Vec<f64> {
+        let theta = DVector::from_column_slice(&self.theta);
+        (&self.regression.y - &self.regression.w * theta)
+            .iter()
+            .copied()
+            .collect()
+    }
+
+    fn fit_noise_model(&self, residual: &[f64], iteration: usize) -> Result<ArModel> {
+        let mean = residual.iter().sum::<f64>() / residual.len() as f64;
+        let centred: Vec<f64> = residual.iter().map(|v| v - mean).collect();
+        ar_order_by_aic(&centred, self.settings.max_ar).map_err(|e| match e {
+            Error::Singular { method, rcond, .. } => Error::Singular {
+                method,
+                iteration,
+                rcond,
+            },
+            other => other,
+        })
+    }
+
+    fn solve(&self, iteration: usize) -> Result<IterationRecord> {
+        let reg = &*self.regression;
+        let instruments = reg.simulator.instruments(&self.theta)?;
+        let d = &self.noise.d;
+        let (wf, yf, zf) = if self.noise.order == 0 {
+            (reg.w.clone(), reg.y.clone(), instruments.z)
+        } else {
+            (
+                filter_columns(d, &reg.w),
+                DVector::from_vec(prefilter(d, reg.y.as_slice())),
+                filter_columns(d, &instruments.z),
+            )
+        };
+        let fit = iv_solve(&zf, &wf, &yf, self.settings.variance, self.name, iteration)?;
+        let theta_v = DVector::from_column_slice(&fit.theta);
+        let raw_residual: Vec<f64> = (&reg.y - &reg.w * theta_v).iter().copied().collect();
+        let white = whiteness(&fit.residual, &self.settings.whiteness, self.noise.order);
+        let change = relative_change(&fit.theta, &self.theta);
+        let rms =
+            (raw_residual.iter().map(|v| v * v).sum::<f64>() / raw_residual.len() as f64).sqrt();
+        let residual_change = self
+            .records
+            .last()
+            .map(|prev| (rms - prev.residual_rms).abs() / prev.residual_rms);
+        let estimate = EstimateSummary::new(
+            fit.theta,
+            fit.covariance,
+            Some(fit.covariance_sym),
+            fit.sigma2,
+            fit.residual.len(),
+            condition_of(&reg.w),
+            relative_error_pct(&raw_residual, &reg.y),
+            white,
+            StopSummary {
+                iterations: Some(iteration),
+                stop_reason: StopReason::CapReached,
+            },
+        );
+        Ok(IterationRecord {
+            iteration,
+            stage: self.stage,
+            estimate,
+            change,
+            residual_change,
+            residual_rms: rms,
+            noise_model: self.noise.clone(),
+            noise_model_from: self.noise_from,
+            ar_order_chosen: None,
+            mass_floored: instruments.mass_floored,
+        })
+    }
+
+    /// Period 2..=4 repetition of the iterates without convergence.
+    fn cycling(&self) -> Option<StopReason> {
+        let last = self.records.last()?;
+        if last.change < self.settings.tolerance {
+            return None;
+        }
+        (2..=4).find_map(|period| {
+            let earlier = self.records.len().checked_sub(period + 1)?;
+            let older = &self.records[earlier];
+            (older.stage == last.stage
+                && relative_change(&last.estimate.theta, &older.estimate.theta)
+                    < self.settings.tolerance)
+                .then_some(StopReason::Cycling { period })
+        })
+    }
+
+    /// The final result: the last iterate with the stop reason.
+    pub fn result(&self) -> Option<EstimateSummary> {
+        let last = self.records.last()?;
+        let mut estimate = last.estimate.clone();
+        estimate.stop = StopSummary {
+            iterations: Some(self.records.len()),
+            stop_reason: self.stop.clone().unwrap_or(StopReason::CapReached),
+        };
+        Some(estimate)
+    }
+}
+
+/// max_j |θ_j − θ_j^prev| / max(|θ_j^prev|, floor) (eq. S14).
+pub fn relative_change(theta: &[f64], previous: &[f64]) -> f64 {
+    theta
+        .iter()
+        .zip(previous)
+        .map(|(t, p)| (t - p).abs() / p.abs().max(CHANGE_FLOOR))
+        .fold(0.0, f64::max)
+}
+
+fn filter_columns(d: &[f64], m: &DMatrix<f64>) -> DMatrix<f64> {
+    let cols: Vec<Vec<f64>> = m
+        .column_iter()
+        .map(|c| prefilter(d, c.as_slice()))
+        .collect();
+    let rows = cols[0].len();
+    DMatrix::from_fn(rows, cols.len(), |i, j| cols[j][i])
+}
+
+fn condition_of(w: &DMatrix<f64>) -> f64 {
+    let sv = w.clone().qr().r().singular_values();
+    sv.max() / sv.min()
+}

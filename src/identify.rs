@@ -1,0 +1,273 @@
+//! The whole identification of one data set: observation matrices from the measured
+//! position, the decimated torque, and the three estimators on them (ALGORITHMS.md §5.7).
+//!
+//! [`Problem`] holds what every method shares (built once per settings); LS is a single
+//! solve, IV and AIV are [`InstrumentalStepper`]s that a caller may step or run.
+
+use std::sync::Arc;
+
+use nalgebra::DVector;
+use serde::Serialize;
+
+use crate::dataset::Dataset;
+use crate::error::Result;
+use crate::estimation::instruments::decimated_regressor;
+use crate::estimation::{
+    InstrumentSimulator, InstrumentalStepper, NoiseSchedule, Regression, ls_result,
+};
+use crate::result::{IrwInfo, Method, MethodResult};
+use crate::settings::{DerivativeSource, Settings};
+use crate::signal::{
+    Decimator, FilterForm, LinearFilter, TransferFunction, butterworth_lowpass, diffcent,
+    filtfilt_with, trim,
+};
+use crate::smoothing::irw_derivatives;
+use crate::warnings::{self, lap_repeat_share, reference_period};
+
+/// What a data set is, for reports.
+#[derive(Debug, Clone, Serialize)]
+pub struct DataSummary {
+    pub path: String,
+    pub samples: usize,
+    pub sample_rate: f64,
+    pub ts_jitter: f64,
+    /// Period of the reference in samples, if it repeats exactly.
+    pub reference_period: Option<usize>,
+}
+
+impl DataSummary {
+    /// Summary of a data set.
+    pub fn of(data: &Dataset) -> Self {
+        DataSummary {
+            path: data.source.clone(),
+            samples: data.len(),
+            sample_rate: data.sample_rate(),
+            ts_jitter: data.ts_jitter,
+            reference_period: reference_period(&data.qg),
+        }
+    }
+}
+
+/// Full result of `identify`.
+#[derive(Debug, Clone, Serialize)]
+pub struct Identification {
+    pub data: DataSummary,
+    pub settings: Settings,
+    pub results: Vec<MethodResult>,
+}
+
+/// Everything the methods share for one data set and one settings value.
+#[derive(Debug, Clone)]
+pub struct Problem {
+    settings: Settings,
+    butterworth: Option<Arc<Regression>>,
+    irwsm: Option<(Arc<Regression>, IrwInfo)>,
+    reference_period: Option<usize>,
+}
+
+impl Problem {
+    /// Builds the regressions the `methods` need.
+    pub fn new(data: &Dataset, settings: &Settings, methods: &[Method]) -> Result<Self> {
+        let ts = settings.ts();
+        let decimator = Decimator::with_edge(
+            settings.nd,
+            settings.fp / (settings.fs / 2.0),
+            settings.filter_form,
+        )?;
+        let (b0, b1) = settings.border;
+        let torque: Vec<f64> = data
+            .vir
+            .iter()
+            .map(|v| settings.controller.gtau * v)
+            .collect();
+        let y = DVector::from_vec(decimator.apply(trim(&torque, b0, b1))?);
+        let simulator = Arc::new(InstrumentSimulator {
+            reference: data.qg.clone(),
+            ts,
+            controller: settings.controller,
+            model: settings.model,
+            integration: settings.integration,
+            border: settings.border,
+            decimator: decimator.clone(),
+            extra_volts: data.pulses.clone(),
+        });
+        let needs = |source: DerivativeSource| {
+            methods.iter().any(|m| match m {
+                Method::Ls | Method::Iv => settings.derivatives_ls_iv == source,
+                Method::Aiv => settings.derivatives_aiv == source,
+            })
+        };
+        let regression = |qdd: &[f64], qd: &[f64]| -> Result<Arc<Regression>> {
+            let w = decimated_regressor(&settings.model, qdd, qd, settings.border, &decimator)?;
+            Ok(Arc::new(Regression {
+                y: y.clone(),
+                w,
+                simulator: simulator.clone(),
+            }))
+        };
+        let butterworth = || -> Result<Option<Arc<Regression>>> {
+            if !needs(DerivativeSource::Butterworth) {
+                return Ok(None);
+            }
+            let filter = butterworth_lowpass(
+                settings.butterworth_order,
+                settings.fq / (settings.fs / 2.0),
+            )?;
+            let filter = match settings.filter_form {
+                FilterForm::Sos => LinearFilter::Sos(filter),
+                FilterForm::TransferFunction => {
+                    LinearFilter::Tf(TransferFunction::from_sos(&filter))
+                }
+            };
+            let qf = filtfilt_with(&filter, &data.qm)?;
+            let qd = diffcent(&qf, ts);
+            let qdd = diffcent(&qd, ts);
+            Ok(Some(regression(&qdd, &qd)?))
+        };
+        let irwsm = || -> Result<Option<(Arc<Regression>, IrwInfo)>> {
+            if !needs(DerivativeSource::Irwsm) {
+                return Ok(None);
+            }
+            let d = irw_derivatives(&data.qm, ts, &settings.nvr_search, settings.alignment)?;
+            let info = IrwInfo {
+                alignment: settings.alignment,
+                pass1: d.pass1,
+                pass2: d.pass2,
+            };
+            Ok(Some((regression(&d.acceleration, &d.velocity)?, info)))
+        };
+        // The two derivative sources are independent: build them on two threads.
+        let (butterworth, irwsm) = rayon::join(butterworth, irwsm);
+        let (butterworth, irwsm) = (butterworth?, irwsm?);
+        Ok(Problem {
+            settings: settings.clone(),
+            butterworth,
+            irwsm,
+            reference_period: reference_period(&data.qg),
+        })
+    }
+
+    /// The settings this problem was built with.
+    pub fn settings(&self) -> &Settings {
+        &self.settings
+    }
+
+    fn source(&self, method: Method) -> DerivativeSource {
+        match method {
+            Method::Ls | Method::Iv => self.settings.derivatives_ls_iv,
+            Method::Aiv => self.settings.derivatives_aiv,
+        }
+    }
+
+    fn regression(&self, method: Method) -> (Arc<Regression>, Option<IrwInfo>) {
+        match self.source(method) {
+            DerivativeSource::Butterworth => (
+                self.butterworth
+                    .clone()
+                    .expect("built for the methods asked"),
+                None,
+            ),
+            DerivativeSource::Irwsm => {
+                let (r, info) = self.irwsm.clone().expect("built for the methods asked");
+                (r, Some(info))
+            }
+        }
+    }
+
+    /// IDIM-LS.
+    pub fn ls(&self) -> Result<MethodResult> {
+        let (reg, irw) = self.regression(Method::Ls);
+        let (estimate, residual) = ls_result(
+            &reg.w,
+            &reg.y,
+            self.settings.iteration.variance,
+            &self.settings.iteration.whiteness,
+        )?;
+        Ok(MethodResult {
+            method: Method::Ls,
+            derivatives: self.source(Method::Ls),
+            noise_schedule: None,
+            names: self.settings.model.names().to_vec(),
+            estimate,
+            noise_model: None,
+            irw,
+            history: vec![],
+            warnings: vec![],
+            model_error_share: self.lap_share(&residual),
+        })
+    }
+
+    /// A stepper for IV or AIV at θ⁰ (LS has none: use [`Problem::ls`]).
+    pub fn stepper(&self, method: Method) -> InstrumentalStepper {
+        let (reg, _) = self.regression(method);
+        let schedule = match method {
+            Method::Aiv => self.settings.noise_model,
+            Method::Iv | Method::Ls => NoiseSchedule::None,
+        };
+        InstrumentalStepper::new(reg, self.settings.iteration.clone(), schedule)
+    }
+
+    /// The result of a stepper, as far as it has gone (None before the first iteration).
+    pub fn result_of(&self, method: Method, stepper: &InstrumentalStepper) -> Option<MethodResult> {
+        let estimate = stepper.result()?;
+        let (reg, irw) = self.regression(method);
+        let theta = DVector::from_column_slice(&estimate.theta);
+        let residual: Vec<f64> = (&reg.y - &reg.w * theta).iter().copied().collect();
+        let last = stepper.records().last()?;
+        Some(MethodResult {
+            method,
+            derivatives: self.source(method),
+            noise_schedule: (method == Method::Aiv).then_some(stepper.schedule()),
+            names: self.settings.model.names().to_vec(),
+            estimate,
+            noise_model: (method == Method::Aiv).then(|| last.noise_model.clone()),
+            irw,
+            history: stepper.records().to_vec(),
+            warnings: vec![],
+            model_error_share: self.lap_share(&residual),
+        })
+    }
+
+    /// Runs one method to its stop.
+    pub fn run(&self, method: Method) -> Result<MethodResult> {
+        if method == Method::Ls {
+            return self.ls();
+        }
+        let mut stepper = self.stepper(method);
+        stepper.run()?;
+        Ok(self
+            .result_of(method, &stepper)
+            .expect("a run has at least one iteration"))
+    }
+
+    /// Runs `methods` (in table order), each on its own thread where there are several.
+    pub fn run_all(&self, methods: &[Method]) -> Result<Vec<MethodResult>> {
+        use rayon::prelude::*;
+        let ordered: Vec<Method> = Method::ALL
+            .iter()
+            .copied()
+            .filter(|m| methods.contains(m))
+            .collect();
+        ordered.par_iter().map(|&m| self.run(m)).collect()
+    }
+
+    /// Share of a decimated residual that repeats from lap to lap, for a periodic reference.
+    fn lap_share(&self, residual: &[f64]) -> Option<f64> {
+        let period = self.reference_period?;
+        (period % self.settings.nd == 0)
+            .then(|| lap_repeat_share(residual, period / self.settings.nd))
+            .flatten()
+    }
+}
+
+/// Identifies `data` with `methods`, in table order, and attaches the warnings.
+pub fn identify(data: &Dataset, settings: &Settings, methods: &[Method]) -> Result<Identification> {
+    let problem = Problem::new(data, settings, methods)?;
+    let mut results = problem.run_all(methods)?;
+    warnings::attach(&mut results);
+    Ok(Identification {
+        data: DataSummary::of(data),
+        settings: settings.clone(),
+        results,
+    })
+}

@@ -1,0 +1,183 @@
+//! The `idim` binary: argument parsing and dispatch only.
+
+use std::io::Write as _;
+use std::process::ExitCode;
+
+use anyhow::{Context, Result, bail};
+use clap::Parser;
+
+use idim::cli::{Cli, Command, Format, IdentifyArgs, SimulateArgs};
+use idim::dataset::Dataset;
+use idim::identify::identify;
+use idim::model::ModelSpec;
+use idim::report;
+use idim::simulation::{Controller, Integration, trapezoid_reference};
+use idim::synthetic::{Experiment, relative_error_pct};
+
+mod commands;
+
+fn main() -> ExitCode {
+    std::panic::set_hook(Box::new(|info| {
+        let _ = idim_restore_terminal();
+        eprintln!("idim: internal error (please report): {info}");
+    }));
+    let cli = Cli::parse();
+    match run(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            let _ = std::io::stdout().flush();
+            eprintln!("idim: error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn idim_restore_terminal() -> std::io::Result<()> {
+    Ok(())
+}
+
+fn run(cli: Cli) -> Result<()> {
+    match cli.command {
+        Some(Command::Identify(args)) => run_identify(&args),
+        Some(Command::Simulate(args)) => run_simulate(&args),
+        Some(Command::Bench(args)) => commands::bench(&args),
+        Some(Command::Tui(args)) => commands::tui(&args),
+        None => commands::tui(&cli.tui),
+    }
+}
+
+fn run_identify(args: &IdentifyArgs) -> Result<()> {
+    let data = Dataset::load(&args.data)?;
+    let settings = args
+        .flags
+        .raw()
+        .validate(data.sample_rate(), &data.scalars)?;
+    let id = identify(&data, &settings, &args.method.methods())?;
+    let mut out = std::io::stdout().lock();
+    match args.format {
+        Format::Table => write!(out, "{}", report::table(&id))?,
+        Format::Json => writeln!(out, "{}", serde_json::to_string_pretty(&report::json(&id))?)?,
+    }
+    Ok(())
+}
+
+fn run_simulate(args: &SimulateArgs) -> Result<()> {
+    let model = ModelSpec::new(
+        args.friction,
+        args.params.as_ref().is_some_and(|p| p.len() == 4),
+    )?;
+    let theta = match &args.params {
+        Some(p) => model.parameters(p)?,
+        None => model.parameters(&default_truth(&model))?,
+    };
+    if args.delay > 1 {
+        bail!(
+            "invalid setting `delay`: the controller delay is 0 or 1 sample, found {}",
+            args.delay
+        );
+    }
+    if !(args.coulomb_eps >= 0.0 && args.coulomb_eps.is_finite()) {
+        bail!(
+            "invalid setting `coulomb-eps`: expected a non-negative number, found {}",
+            args.coulomb_eps
+        );
+    }
+    let (reference, ts, scalars, extra, replay) = match &args.reference {
+        Some(path) => {
+            let data = Dataset::load(path)?;
+            (
+                data.qg.clone(),
+                data.ts,
+                data.scalars,
+                data.pulses.clone(),
+                Some(data),
+            )
+        }
+        None => {
+            let ts = 1e-3;
+            let mut r = trapezoid_reference(ts, 4);
+            if let Some(d) = args.duration {
+                if !(d > 0.0 && d.is_finite()) {
+                    bail!(
+                        "invalid setting `duration`: expected a positive number of seconds, found {d}"
+                    );
+                }
+                let n = (d / ts).round() as usize;
+                let laps = n.div_ceil(r.len() / 4).max(1);
+                r = trapezoid_reference(ts, laps);
+                r.truncate(n.max(2));
+            }
+            (r, ts, Default::default(), None, None)
+        }
+    };
+    let gain = |flag: Option<f64>, file: Option<f64>, default: f64, name: &str| -> Result<f64> {
+        let v = flag.or(file).unwrap_or(default);
+        if !(v > 0.0 && v.is_finite()) {
+            bail!("invalid setting `{name}`: expected a positive number, found {v}");
+        }
+        Ok(v)
+    };
+    let experiment = Experiment {
+        reference,
+        ts,
+        controller: Controller {
+            kp: gain(args.kp, scalars.kp, Controller::EMPS.kp, "kp")?,
+            kv: gain(args.kv, scalars.kv, Controller::EMPS.kv, "kv")?,
+            gtau: gain(args.gtau, scalars.gtau, Controller::EMPS.gtau, "gtau")?,
+            delay: args.delay,
+            saturation: Controller::EMPS.saturation,
+        },
+        model,
+        theta,
+        noise: args.noise,
+        seed: args.seed,
+        integration: Integration {
+            coulomb_eps: args.coulomb_eps,
+            ..Integration::default()
+        },
+        extra_volts: extra,
+    };
+    let run = experiment.run()?;
+    let command = std::iter::once("idim".to_string())
+        .chain(std::env::args().skip(1))
+        .collect::<Vec<_>>()
+        .join(" ");
+    let csv = experiment.to_csv(&run, &command, args.states);
+    write_atomically(&args.out, csv.as_bytes())?;
+    if let Some(data) = replay {
+        eprintln!(
+            "replay of {}: position relative error ||qm - q||/||qm|| = {:.6} % (measured qm against the simulated true position)",
+            data.source,
+            relative_error_pct(&data.qm, &run.q)
+        );
+    }
+    eprintln!("wrote {} samples to {}", run.q.len(), args.out.display());
+    Ok(())
+}
+
+/// The benchmark's published parameters ([EMPS-SIM]) as the default truth.
+fn default_truth(model: &ModelSpec) -> Vec<f64> {
+    match (model.friction, model.offset) {
+        (idim::model::Friction::Symmetric, false) => vec![95.1089, 203.5034, 20.3935],
+        (idim::model::Friction::Symmetric, true) => vec![95.1089, 203.5034, 20.3935, -3.1648],
+        (idim::model::Friction::Asymmetric, _) => {
+            vec![95.1540, 166.7061, 20.1440, 240.4236, 20.6277]
+        }
+    }
+}
+
+/// Writes `bytes` to a temporary file beside `path`, then renames it over `path`.
+pub(crate) fn write_atomically(path: &std::path::Path, bytes: &[u8]) -> Result<()> {
+    let dir = path
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(std::path::Path::new("."));
+    let name = path
+        .file_name()
+        .context("output path has no file name")?
+        .to_string_lossy();
+    let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
+    std::fs::write(&tmp, bytes).with_context(|| format!("{}: cannot write", tmp.display()))?;
+    std::fs::rename(&tmp, path).with_context(|| format!("{}: cannot write", path.display()))?;
+    Ok(())
+}

@@ -1,0 +1,197 @@
+//! The inverse dynamic model of one prismatic axis: parameters, regressor row and the
+//! three-valued sign (ALGORITHMS.md §1, §5.1).
+//!
+//! `τ = φ(q̇, q̈) θ` with, for symmetric friction, `φ = [q̈, q̇, sgn q̇ (, 1)]` and
+//! `θ = [M, Fv, Fc (, OF)]`; for asymmetric friction (the benchmark's
+//! `Script_IDIM_LS_Asym_Fric.m`) `φ = [q̈, q̇(1+s)/2, s(1+s)/2, q̇(1−s)/2, s(1−s)/2]` and
+//! `θ = [M, Fv+, Fc+, Fv−, Fc−]`. The same columns, with a smooth sign, give the friction
+//! force of the simulated plant, so the instruments use "the same equations as the
+//! observation matrix" [P §3.3].
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+
+/// Sign as MATLAB's `sign`: +1, −1, or 0 at zero (never `f64::signum`, which gives ±1 at ±0).
+pub fn sgn(x: f64) -> f64 {
+    if x > 0.0 {
+        1.0
+    } else if x < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
+}
+
+/// Friction model of the axis.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum Friction {
+    /// Viscous and Coulomb friction, the same in both directions (the paper's model).
+    #[default]
+    Symmetric,
+    /// Separate viscous and Coulomb coefficients for positive and negative speed.
+    Asymmetric,
+}
+
+/// Which parameters the model has.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct ModelSpec {
+    pub friction: Friction,
+    /// Constant offset force `OF` (symmetric friction only).
+    pub offset: bool,
+}
+
+impl ModelSpec {
+    /// Validates the combination: an offset is not identifiable together with Fc+ and Fc−.
+    pub fn new(friction: Friction, offset: bool) -> Result<Self> {
+        if offset && friction == Friction::Asymmetric {
+            return Err(Error::setting(
+                "offset",
+                "an offset cannot be identified together with asymmetric Coulomb friction \
+                 (the columns 1, s(1+s)/2 and s(1-s)/2 are linearly dependent while moving); \
+                 drop --offset or use --friction symmetric",
+            ));
+        }
+        Ok(ModelSpec { friction, offset })
+    }
+
+    /// Number of parameters b.
+    pub fn len(&self) -> usize {
+        match self.friction {
+            Friction::Symmetric => 3 + usize::from(self.offset),
+            Friction::Asymmetric => 5,
+        }
+    }
+
+    /// A model always has parameters; provided for clippy's `len_without_is_empty`.
+    pub fn is_empty(&self) -> bool {
+        false
+    }
+
+    /// Parameter names, in θ order (the JSON keys).
+    pub fn names(&self) -> &'static [&'static str] {
+        match (self.friction, self.offset) {
+            (Friction::Symmetric, false) => &["M", "Fv", "Fc"],
+            (Friction::Symmetric, true) => &["M", "Fv", "Fc", "offset"],
+            (Friction::Asymmetric, _) => &["M", "Fv+", "Fc+", "Fv-", "Fc-"],
+        }
+    }
+
+    /// Units of each parameter, in θ order.
+    pub fn units(&self) -> &'static [&'static str] {
+        match (self.friction, self.offset) {
+            (Friction::Symmetric, false) => &["kg", "N/(m/s)", "N"],
+            (Friction::Symmetric, true) => &["kg", "N/(m/s)", "N", "N"],
+            (Friction::Asymmetric, _) => &["kg", "N/(m/s)", "N", "N/(m/s)", "N"],
+        }
+    }
+
+    /// Writes the regressor row φ(q̇, q̈) with sign value `s` into `row` (length `len()`).
+    ///
+    /// For the observation matrix `s = sgn(q̇)`; the simulator passes a smooth sign.
+    pub fn regressor_row(&self, qdd: f64, qd: f64, s: f64, row: &mut [f64]) {
+        row[0] = qdd;
+        match self.friction {
+            Friction::Symmetric => {
+                row[1] = qd;
+                row[2] = s;
+                if self.offset {
+                    row[3] = 1.0;
+                }
+            }
+            Friction::Asymmetric => {
+                let (pos, neg) = ((1.0 + s) / 2.0, (1.0 - s) / 2.0);
+                row[1] = qd * pos;
+                row[2] = s * pos;
+                row[3] = qd * neg;
+                row[4] = s * neg;
+            }
+        }
+    }
+
+    /// Friction (plus offset) force `Σ_{j≥1} θ_j φ_j(q̇, s)`.
+    pub fn friction_force(&self, theta: &[f64], qd: f64, s: f64) -> f64 {
+        match self.friction {
+            Friction::Symmetric => {
+                let offset = if self.offset { theta[3] } else { 0.0 };
+                theta[1] * qd + theta[2] * s + offset
+            }
+            Friction::Asymmetric => {
+                let (pos, neg) = ((1.0 + s) / 2.0, (1.0 - s) / 2.0);
+                pos * (theta[1] * qd + theta[2] * s) + neg * (theta[3] * qd + theta[4] * s)
+            }
+        }
+    }
+
+    /// Regression columns φ_j over whole series of acceleration and velocity, exact sign.
+    pub fn regressor_columns(&self, qdd: &[f64], qd: &[f64]) -> Vec<Vec<f64>> {
+        let b = self.len();
+        let mut cols = vec![Vec::with_capacity(qd.len()); b];
+        let mut row = vec![0.0; b];
+        for (&a, &v) in qdd.iter().zip(qd) {
+            self.regressor_row(a, v, sgn(v), &mut row);
+            for (c, r) in cols.iter_mut().zip(&row) {
+                c.push(*r);
+            }
+        }
+        cols
+    }
+
+    /// Parameter vector from user values in θ order, checked for length and a positive mass.
+    pub fn parameters(&self, values: &[f64]) -> Result<Vec<f64>> {
+        if values.len() != self.len() {
+            return Err(Error::setting(
+                "params",
+                format!(
+                    "expected {} values ({}), found {}",
+                    self.len(),
+                    self.names().join(","),
+                    values.len()
+                ),
+            ));
+        }
+        if let Some(v) = values.iter().find(|v| !v.is_finite()) {
+            return Err(Error::setting("params", format!("value {v} is not finite")));
+        }
+        if values[0] <= 0.0 {
+            return Err(Error::setting(
+                "params",
+                format!("the mass M must be positive, found {}", values[0]),
+            ));
+        }
+        Ok(values.to_vec())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sign_is_zero_at_both_zeros() {
+        assert_eq!(sgn(0.0), 0.0);
+        assert_eq!(sgn(-0.0), 0.0);
+        assert_eq!(sgn(1e-300), 1.0);
+        assert_eq!(sgn(-1e-300), -1.0);
+    }
+
+    #[test]
+    fn asymmetric_row_splits_by_direction() {
+        let m = ModelSpec::new(Friction::Asymmetric, false).unwrap();
+        let mut row = [0.0; 5];
+        m.regressor_row(2.0, 0.5, 1.0, &mut row);
+        assert_eq!(row, [2.0, 0.5, 1.0, 0.0, 0.0]);
+        m.regressor_row(2.0, -0.5, -1.0, &mut row);
+        assert_eq!(row, [2.0, 0.0, 0.0, -0.5, -1.0]);
+    }
+
+    #[test]
+    fn offset_with_asymmetric_friction_is_refused() {
+        let err = ModelSpec::new(Friction::Asymmetric, true).unwrap_err();
+        assert!(
+            err.to_string().contains("not be identified")
+                || err.to_string().contains("cannot be identified")
+        );
+    }
+}

@@ -1,0 +1,103 @@
+//! Decimation = zero-phase anti-alias filter + down-sampling (MATLAB `decimate`, IIR
+//! variant; ALGORITHMS.md §5.5, eq. S9).
+//!
+//! IDIM's "parallel filtering" applies the same decimate to the torque and to each column of
+//! the observation and instrument matrices, with the same phase for all (pitfall 4).
+
+use super::{
+    chebyshev::chebyshev1_lowpass,
+    filtfilt::{LinearFilter, filtfilt_with},
+    sos::Sos,
+    tf::TransferFunction,
+};
+use crate::error::{Error, Result};
+
+/// Order of MATLAB's decimate filter.
+pub const DECIMATE_ORDER: usize = 8;
+/// Pass-band ripple of MATLAB's decimate filter, dB.
+pub const DECIMATE_RIPPLE_DB: f64 = 0.05;
+
+/// A decimate process for one factor, designed once and applied to many columns.
+#[derive(Debug, Clone)]
+pub struct Decimator {
+    factor: usize,
+    sos: Sos,
+    filter: LinearFilter,
+}
+
+/// Which realisation of the anti-alias filter is run.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum FilterForm {
+    /// Second-order sections.
+    #[default]
+    Sos,
+    /// MATLAB's expanded transfer function (the benchmark script's exact numbers).
+    TransferFunction,
+}
+
+impl Decimator {
+    /// Designs the Chebyshev I anti-alias filter for factor `nd` (≥ 2), pass-band edge
+    /// 0.8/nd of the input Nyquist. Factor 1 means no decimation at all.
+    pub fn new(nd: usize) -> Result<Self> {
+        Self::with_edge(nd, 0.8 / nd.max(1) as f64, FilterForm::Sos)
+    }
+
+    /// As [`Decimator::new`] with an explicit pass-band edge `wp` (normalised to the input
+    /// Nyquist), for a cut-off set independently of the factor.
+    pub fn with_edge(nd: usize, wp: f64, form: FilterForm) -> Result<Self> {
+        if nd == 0 {
+            return Err(Error::setting(
+                "nd",
+                "the decimation factor must be at least 1",
+            ));
+        }
+        // Factor 1 passes the signal through; the filter is then unused.
+        let wp = if nd == 1 { 0.8 } else { wp };
+        let sos = chebyshev1_lowpass(DECIMATE_ORDER, DECIMATE_RIPPLE_DB, wp)?;
+        let filter = match form {
+            FilterForm::Sos => LinearFilter::Sos(sos.clone()),
+            FilterForm::TransferFunction => LinearFilter::Tf(TransferFunction::from_sos(&sos)),
+        };
+        Ok(Decimator {
+            factor: nd,
+            sos,
+            filter,
+        })
+    }
+
+    /// The decimation factor.
+    pub fn factor(&self) -> usize {
+        self.factor
+    }
+
+    /// The anti-alias filter (as designed, in sections).
+    pub fn filter(&self) -> &Sos {
+        &self.sos
+    }
+
+    /// Filters `x` zero-phase and keeps every `factor`-th sample, ending on the last one.
+    pub fn apply(&self, x: &[f64]) -> Result<Vec<f64>> {
+        if self.factor == 1 {
+            return Ok(x.to_vec());
+        }
+        let filtered = filtfilt_with(&self.filter, x)?;
+        let start = decimation_start(x.len(), self.factor);
+        Ok(filtered
+            .into_iter()
+            .skip(start)
+            .step_by(self.factor)
+            .collect())
+    }
+}
+
+/// Number of samples `decimate` keeps of `n`: ceil(n / nd).
+pub fn decimated_len(n: usize, nd: usize) -> usize {
+    n.div_ceil(nd)
+}
+
+/// First kept sample (0-based), MATLAB's phase: the last sample is always kept (eq. S9).
+pub fn decimation_start(n: usize, nd: usize) -> usize {
+    let n_out = decimated_len(n, nd);
+    nd - 1 - (nd * n_out - n)
+}

@@ -1,0 +1,77 @@
+//! Zero-phase filtering with MATLAB's edge handling (ALGORITHMS.md §5.3).
+//!
+//! The signal is extended at both ends by odd reflection of length `3·order` (MATLAB's
+//! `nfact = 3·(nfilt − 1)`), filtered forward from steady-state initial conditions scaled by
+//! the first sample, reversed, filtered again the same way and reversed back. The operator
+//! is linear, so applying it to the torque and to every regressor column keeps the
+//! filtered regression exact (§5.5).
+
+use super::sos::Sos;
+use super::tf::TransferFunction;
+use crate::error::{Error, Result};
+
+/// A designed filter in one of its two realisations.
+#[derive(Debug, Clone, PartialEq)]
+pub enum LinearFilter {
+    /// Second-order sections (the default: numerically robust).
+    Sos(Sos),
+    /// Expanded transfer function (MATLAB-script faithfulness).
+    Tf(TransferFunction),
+}
+
+impl LinearFilter {
+    fn order(&self) -> usize {
+        match self {
+            LinearFilter::Sos(s) => s.order(),
+            LinearFilter::Tf(t) => t.order(),
+        }
+    }
+
+    /// One pass from the steady state of a constant equal to the first sample.
+    fn run_from_steady_state(&self, x: &mut [f64]) -> Result<()> {
+        let x0 = x[0];
+        match self {
+            LinearFilter::Sos(s) => {
+                let mut state: Vec<[f64; 2]> = s
+                    .steady_state()
+                    .iter()
+                    .map(|z| [z[0] * x0, z[1] * x0])
+                    .collect();
+                s.filter_in_place(x, &mut state);
+            }
+            LinearFilter::Tf(t) => {
+                let mut state: Vec<f64> = t.steady_state()?.iter().map(|z| z * x0).collect();
+                t.filter_in_place(x, &mut state);
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Zero-phase filtering of `x` by a cascade, MATLAB `filtfilt` conventions.
+pub fn filtfilt(filter: &Sos, x: &[f64]) -> Result<Vec<f64>> {
+    filtfilt_with(&LinearFilter::Sos(filter.clone()), x)
+}
+
+/// Zero-phase filtering of `x` by either realisation of a filter.
+pub fn filtfilt_with(filter: &LinearFilter, x: &[f64]) -> Result<Vec<f64>> {
+    let nfact = 3 * filter.order();
+    let n = x.len();
+    if n <= nfact {
+        return Err(Error::TooShort {
+            stage: "zero-phase filtering",
+            found: n,
+            needed: nfact,
+        });
+    }
+    let mut ext = Vec::with_capacity(n + 2 * nfact);
+    let (first, last) = (x[0], x[n - 1]);
+    ext.extend((1..=nfact).rev().map(|i| 2.0 * first - x[i]));
+    ext.extend_from_slice(x);
+    ext.extend((1..=nfact).map(|i| 2.0 * last - x[n - 1 - i]));
+    filter.run_from_steady_state(&mut ext)?;
+    ext.reverse();
+    filter.run_from_steady_state(&mut ext)?;
+    ext.reverse();
+    Ok(ext[nfact..nfact + n].to_vec())
+}

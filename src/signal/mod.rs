@@ -1,0 +1,33 @@
+//! Signal-processing building blocks of the IDIM pipeline (ALGORITHMS.md §5).
+//!
+//! Filters are designed once as cascades of second-order sections ([`Sos`]) and applied
+//! zero-phase with MATLAB's edge handling ([`filtfilt`]). The observation matrix is built
+//! from central differences ([`diffcent`]) of a Butterworth-filtered position, trimmed at
+//! the borders ([`trim`]) and decimated column by column ([`Decimator`]).
+
+mod butterworth;
+mod chebyshev;
+mod decimate;
+mod diffcent;
+mod filtfilt;
+mod sos;
+mod tf;
+mod zpk;
+
+pub use butterworth::butterworth_lowpass;
+pub use chebyshev::chebyshev1_lowpass;
+pub use decimate::{Decimator, FilterForm, decimated_len, decimation_start};
+pub use diffcent::diffcent;
+pub use filtfilt::{LinearFilter, filtfilt, filtfilt_with};
+pub use sos::{Biquad, Sos};
+pub use tf::TransferFunction;
+
+/// Drops `start` samples at the beginning and `end` samples at the end.
+///
+/// Returns an empty slice when the borders cover the whole signal.
+pub fn trim(x: &[f64], start: usize, end: usize) -> &[f64] {
+    if start + end >= x.len() {
+        return &x[0..0];
+    }
+    &x[start..x.len() - end]
+}

@@ -1,0 +1,326 @@
+//! Integrated-random-walk smoothing (IRWSM) for derivative estimation [P §4.1]
+//! (ALGORITHMS.md §8).
+//!
+//! The position is modelled as level T and slope S in sample units,
+//! `T_k = T_{k−1} + S_{k−1}`, `S_k = S_{k−1} + ϖ`, observed with white noise; the noise
+//! variance ratio NVR = var(ϖ)/var(ξ) is found by maximising the concentrated likelihood
+//! (prediction-error decomposition) over log10 NVR, then a Kalman filter with an exact
+//! diffuse start and a Rauch–Tung–Striebel smoother give the level and the slope. Applied
+//! twice (position → velocity → acceleration), it replaces the Butterworth filter and the
+//! central differences of IDIM-LS with derivatives whose bandwidth the data choose.
+//!
+//! Far from the ends the smoother is the zero-phase filter
+//! `G(f) = NVR / (NVR + 16 sin⁴(π f Ts))` (eq. S23), reported as its 50 % frequency.
+//!
+//! Alignment: the slope state `S_k = T_{k+1} − T_k` is a forward difference and leads by
+//! half a sample. [`SlopeAlignment::Centred`] averages neighbouring slopes, which centres
+//! it (`(T_{k+1} − T_{k−1})/2`); see ALGORITHMS.md "Read this first", item 5.
+//!
+//! References: P. C. Young, *Recursive Estimation and Time-Series Analysis* (2011), ch. 5;
+//! CAPTAIN toolbox `irwsm`/`irwsmopt`.
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+use crate::optimize::brent_bounded;
+
+/// Bounds and tolerance of the NVR search, in log10 of the NVR in sample units.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct NvrSearch {
+    pub log10_min: f64,
+    pub log10_max: f64,
+    pub tolerance: f64,
+}
+
+impl Default for NvrSearch {
+    fn default() -> Self {
+        NvrSearch {
+            log10_min: -12.0,
+            log10_max: 2.0,
+            tolerance: 1e-3,
+        }
+    }
+}
+
+/// How the IRW slopes are aligned in time.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, clap::ValueEnum)]
+#[serde(rename_all = "lowercase")]
+pub enum SlopeAlignment {
+    /// The slope state as the model gives it (leads by half a sample; the paper).
+    Forward,
+    /// Averaged with the previous slope: centred on the sample.
+    #[default]
+    Centred,
+}
+
+/// One IRWSM pass: the ML noise variance ratio and the smoothed level and slope.
+#[derive(Debug, Clone)]
+pub struct IrwFit {
+    /// NVR in sample units.
+    pub nvr: f64,
+    /// Concentrated −2 log-likelihood at the optimum (up to a constant).
+    pub neg2_log_lik: f64,
+    /// Kalman-filter passes used by the search.
+    pub evaluations: usize,
+    /// True if the optimum lies on a bound of the search.
+    pub on_bound: bool,
+    /// Smoothed level, in the data's units.
+    pub level: Vec<f64>,
+    /// Smoothed slope, in the data's units per second, aligned as asked.
+    pub slope: Vec<f64>,
+}
+
+/// Summary of one pass for reports.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct IrwPassSummary {
+    pub nvr_sample: f64,
+    /// NVR in the paper's Δt-scaled units: NVR_sample / Ts² (eq. S18).
+    pub nvr_si: f64,
+    pub f50_hz: f64,
+    pub evaluations: usize,
+    pub on_bound: bool,
+}
+
+impl IrwFit {
+    /// Report summary.
+    pub fn summary(&self, ts: f64) -> IrwPassSummary {
+        IrwPassSummary {
+            nvr_sample: self.nvr,
+            nvr_si: self.nvr / (ts * ts),
+            f50_hz: irw_f50(self.nvr, ts),
+            evaluations: self.evaluations,
+            on_bound: self.on_bound,
+        }
+    }
+}
+
+/// Frequency response of the IRW fixed-interval smoother far from the ends (eq. S23).
+pub fn irw_gain(nvr: f64, f_ts: f64) -> f64 {
+    let s = (std::f64::consts::PI * f_ts).sin();
+    nvr / (nvr + 16.0 * s.powi(4))
+}
+
+/// 50 % frequency of the IRW smoother, Hz (Nyquist when the NVR passes everything).
+pub fn irw_f50(nvr: f64, ts: f64) -> f64 {
+    let x = (nvr / 16.0).powf(0.25);
+    if x >= 1.0 {
+        0.5 / ts
+    } else {
+        x.asin() / (std::f64::consts::PI * ts)
+    }
+}
+
+/// IRW smoothing of `x` (sampled every `ts`) with the NVR chosen by maximum likelihood.
+pub fn irw_smoother(
+    x: &[f64],
+    ts: f64,
+    search: &NvrSearch,
+    alignment: SlopeAlignment,
+) -> Result<IrwFit> {
+    let n = x.len();
+    if n < 10 {
+        return Err(Error::TooShort {
+            stage: "IRW smoothing",
+            found: n,
+            needed: 10,
+        });
+    }
+    let mean = x.iter().sum::<f64>() / n as f64;
+    let sd = (x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n as f64).sqrt();
+    if !(sd > 0.0 && sd.is_finite()) {
+        return Err(Error::NonFinite {
+            stage: "IRW smoothing",
+            what: "the signal is constant (zero spread): no derivative to estimate".into(),
+        });
+    }
+    let y: Vec<f64> = x.iter().map(|v| (v - mean) / sd).collect();
+    let (log10_nvr, evaluations, on_bound) = optimise_log10_nvr(&y, search);
+    let nvr = 10f64.powf(log10_nvr);
+    let mut pass = KalmanPass::new(n);
+    let neg2_log_lik = pass.filter(&y, nvr);
+    let (level_std, slope_std) = pass.smooth();
+    let level = level_std.iter().map(|t| sd * t + mean).collect();
+    let forward: Vec<f64> = slope_std.iter().map(|s| sd * s / ts).collect();
+    let slope = match alignment {
+        SlopeAlignment::Forward => forward,
+        SlopeAlignment::Centred => centre(&forward),
+    };
+    Ok(IrwFit {
+        nvr,
+        neg2_log_lik,
+        evaluations,
+        on_bound,
+        level,
+        slope,
+    })
+}
+
+/// Averages each slope with the previous one (first sample kept): a half-sample delay.
+fn centre(forward: &[f64]) -> Vec<f64> {
+    let mut out = Vec::with_capacity(forward.len());
+    out.push(forward[0]);
+    out.extend(forward.windows(2).map(|w| 0.5 * (w[0] + w[1])));
+    out
+}
+
+/// Coarse scan over integer log10 NVR, then Brent on the bracketing interval.
+fn optimise_log10_nvr(y: &[f64], search: &NvrSearch) -> (f64, usize, bool) {
+    let mut pass = KalmanPass::new(y.len());
+    let mut objective = |lambda: f64| pass.filter(y, 10f64.powf(lambda));
+    let steps = (search.log10_max - search.log10_min).round().max(1.0) as usize;
+    let grid: Vec<f64> = (0..=steps)
+        .map(|i| search.log10_min + (search.log10_max - search.log10_min) * i as f64 / steps as f64)
+        .collect();
+    let values: Vec<f64> = grid.iter().map(|&l| objective(l)).collect();
+    let best = values
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.is_finite())
+        .min_by(|a, b| a.1.total_cmp(b.1))
+        .map_or(0, |(i, _)| i);
+    let lo = grid[best.saturating_sub(1)];
+    let hi = grid[(best + 1).min(steps)];
+    let min = brent_bounded(&mut objective, lo, hi, search.tolerance);
+    let (x, value) = if values[best] < min.value {
+        (grid[best], values[best])
+    } else {
+        (min.x, min.value)
+    };
+    let _ = value;
+    let on_bound = (x - search.log10_min).abs() < 2.0 * search.tolerance
+        || (search.log10_max - x).abs() < 2.0 * search.tolerance;
+    (x, grid.len() + min.evaluations, on_bound)
+}
+
+/// Storage of one forward Kalman pass (normalised by σ²) for the RTS smoother.
+struct KalmanPass {
+    /// Filtered state [T, S] and covariance (00, 01, 11).
+    xf: Vec<[f64; 2]>,
+    pf: Vec<[f64; 3]>,
+    /// Predicted state and covariance.
+    xp: Vec<[f64; 2]>,
+    pp: Vec<[f64; 3]>,
+}
+
+impl KalmanPass {
+    fn new(n: usize) -> Self {
+        KalmanPass {
+            xf: vec![[0.0; 2]; n],
+            pf: vec![[0.0; 3]; n],
+            xp: vec![[0.0; 2]; n],
+            pp: vec![[0.0; 3]; n],
+        }
+    }
+
+    /// Runs the filter with an exact diffuse start (eq. S19–S20); returns the concentrated
+    /// −2 log-likelihood (eq. S21).
+    ///
+    /// Once the predicted covariance stops changing (to the last bit) the filter is in its
+    /// steady state: gains and ln f are then reused instead of recomputed.
+    fn filter(&mut self, y: &[f64], nvr: f64) -> f64 {
+        let n = y.len();
+        self.xf[1] = [y[1], y[1] - y[0]];
+        self.pf[1] = [1.0, 1.0, 2.0 + nvr];
+        let (mut sum_e2_f, mut sum_ln_f) = (0.0, 0.0);
+        let mut steady: Option<(f64, f64, f64, f64)> = None; // (k0, k1, f, ln f)
+        for k in 2..n {
+            let [t, s] = self.xf[k - 1];
+            let xp = [t + s, s];
+            let e = y[k] - xp[0];
+            let (k0, k1, f, ln_f) = match steady {
+                Some(g) => {
+                    self.pp[k] = self.pp[k - 1];
+                    self.pf[k] = self.pf[k - 1];
+                    g
+                }
+                None => {
+                    // Predict: F = [[1, 1], [0, 1]], Q = NVR·G Gᵀ with G = [0, 1]ᵀ.
+                    let [p00, p01, p11] = self.pf[k - 1];
+                    let pp = [p00 + 2.0 * p01 + p11, p01 + p11, p11 + nvr];
+                    let f = 1.0 + pp[0];
+                    let (k0, k1) = (pp[0] / f, pp[1] / f);
+                    let pf = [pp[0] - k0 * pp[0], pp[1] - k0 * pp[1], pp[2] - k1 * pp[1]];
+                    if pf == self.pf[k - 1] && pp == self.pp[k - 1] {
+                        steady = Some((k0, k1, f, f.ln()));
+                    }
+                    self.pp[k] = pp;
+                    self.pf[k] = pf;
+                    (k0, k1, f, f.ln())
+                }
+            };
+            self.xp[k] = xp;
+            self.xf[k] = [xp[0] + k0 * e, xp[1] + k1 * e];
+            sum_e2_f += e * e / f;
+            sum_ln_f += ln_f;
+        }
+        let m = (n - 2) as f64;
+        m * (sum_e2_f / m).ln() + sum_ln_f
+    }
+
+    /// Rauch–Tung–Striebel smoother over the last filter run (eq. S22); returns level and
+    /// slope in standardised sample units.
+    fn smooth(&self) -> (Vec<f64>, Vec<f64>) {
+        let n = self.xf.len();
+        let mut xs = vec![[0.0; 2]; n];
+        xs[n - 1] = self.xf[n - 1];
+        for k in (1..n - 1).rev() {
+            let [a, b, c] = self.pf[k];
+            // P_k Fᵀ with Fᵀ = [[1, 0], [1, 1]].
+            let m = [[a + b, b], [b + c, c]];
+            let [p, q, r] = self.pp[k + 1];
+            let det = p * r - q * q;
+            let inv = [[r / det, -q / det], [-q / det, p / det]];
+            let j = [
+                [
+                    m[0][0] * inv[0][0] + m[0][1] * inv[1][0],
+                    m[0][0] * inv[0][1] + m[0][1] * inv[1][1],
+                ],
+                [
+                    m[1][0] * inv[0][0] + m[1][1] * inv[1][0],
+                    m[1][0] * inv[0][1] + m[1][1] * inv[1][1],
+                ],
+            ];
+            let d = [
+                xs[k + 1][0] - self.xp[k + 1][0],
+                xs[k + 1][1] - self.xp[k + 1][1],
+            ];
+            xs[k] = [
+                self.xf[k][0] + j[0][0] * d[0] + j[0][1] * d[1],
+                self.xf[k][1] + j[1][0] * d[0] + j[1][1] * d[1],
+            ];
+        }
+        // Diffuse boundary: x_0 = F⁻¹ x_1.
+        xs[0] = [xs[1][0] - xs[1][1], xs[1][1]];
+        xs.into_iter().map(|[t, s]| (t, s)).unzip()
+    }
+}
+
+/// Position, velocity and acceleration from two IRWSM passes [P §4.1].
+#[derive(Debug, Clone)]
+pub struct IrwDerivatives {
+    pub position: Vec<f64>,
+    /// Pass-1 slope.
+    pub velocity: Vec<f64>,
+    /// Pass-2 slope (pass 2 smooths the pass-1 velocity).
+    pub acceleration: Vec<f64>,
+    pub pass1: IrwPassSummary,
+    pub pass2: IrwPassSummary,
+}
+
+/// Velocity and acceleration of a measured position by IRWSM applied twice.
+pub fn irw_derivatives(
+    qm: &[f64],
+    ts: f64,
+    search: &NvrSearch,
+    alignment: SlopeAlignment,
+) -> Result<IrwDerivatives> {
+    let pass1 = irw_smoother(qm, ts, search, alignment)?;
+    let pass2 = irw_smoother(&pass1.slope, ts, search, alignment)?;
+    Ok(IrwDerivatives {
+        pass1: pass1.summary(ts),
+        pass2: pass2.summary(ts),
+        position: pass1.level,
+        velocity: pass1.slope,
+        acceleration: pass2.slope,
+    })
+}

@@ -1,0 +1,121 @@
+//! Synthetic experiments: the closed loop of [`simulation`](crate::simulation) driven by a
+//! reference, with a named noise preset and a seed, written as a data set that
+//! [`Dataset`](crate::dataset::Dataset) reads back. A data set always says how it was made:
+//! the CSV header comments carry the command, the seed, the noise and the truth.
+
+use std::fmt::Write as _;
+
+use crate::dataset::{Dataset, FileScalars};
+use crate::error::Result;
+use crate::model::ModelSpec;
+use crate::simulation::{
+    Controller, Integration, Measurement, NoisePreset, SimOutput, simulate_closed_loop,
+};
+
+/// A fully specified synthetic experiment.
+#[derive(Debug, Clone)]
+pub struct Experiment {
+    pub reference: Vec<f64>,
+    pub ts: f64,
+    pub controller: Controller,
+    pub model: ModelSpec,
+    pub theta: Vec<f64>,
+    pub noise: NoisePreset,
+    pub seed: u64,
+    pub integration: Integration,
+    pub extra_volts: Option<Vec<f64>>,
+}
+
+impl Experiment {
+    /// Runs the closed loop with the experiment's noise.
+    pub fn run(&self) -> Result<SimOutput> {
+        let disturbance = self.noise.disturbance(self.reference.len(), self.seed);
+        let measurement = Measurement {
+            encoder_step: self.noise.encoder_step(),
+            disturbance: disturbance.as_deref(),
+            extra_volts: self.extra_volts.as_deref(),
+        };
+        simulate_closed_loop(
+            &self.reference,
+            self.ts,
+            &self.controller,
+            &self.model,
+            &self.theta,
+            &self.integration,
+            &measurement,
+        )
+    }
+
+    /// The run as a data set (t, qm, qg, vir, and the controller scalars), without a file.
+    pub fn dataset(&self, run: &SimOutput, source: &str) -> Dataset {
+        let n = self.reference.len();
+        Dataset {
+            source: source.to_string(),
+            t: (0..n).map(|k| k as f64 * self.ts).collect(),
+            qm: run.qm.clone(),
+            qg: self.reference.clone(),
+            vir: run.nu.clone(),
+            pulses: self.extra_volts.clone(),
+            scalars: FileScalars {
+                kp: Some(self.controller.kp),
+                kv: Some(self.controller.kv),
+                gtau: Some(self.controller.gtau),
+            },
+            ts: self.ts,
+            ts_jitter: 0.0,
+        }
+    }
+
+    /// CSV text: header comments (how it was made), then `t,qm,qg,vir[,q,qd,qdd]`.
+    pub fn to_csv(&self, run: &SimOutput, command: &str, states: bool) -> String {
+        let mut out = String::with_capacity(self.reference.len() * 80);
+        let truth: Vec<String> = self
+            .model
+            .names()
+            .iter()
+            .zip(&self.theta)
+            .map(|(n, v)| format!("{n} = {v}"))
+            .collect();
+        let _ = writeln!(out, "# idim simulate: synthetic closed-loop experiment");
+        let _ = writeln!(out, "# command = {command}");
+        let _ = writeln!(out, "# truth = {}", truth.join(", "));
+        let _ = writeln!(out, "# friction = {:?}", self.model.friction);
+        let _ = writeln!(out, "# noise = {:?}: {}", self.noise, self.noise.describe());
+        let _ = writeln!(out, "# seed = {}", self.seed);
+        let _ = writeln!(out, "# delay = {}", self.controller.delay);
+        let _ = writeln!(
+            out,
+            "# substeps = {}, coulomb_eps = {}",
+            self.integration.substeps, self.integration.coulomb_eps
+        );
+        let _ = writeln!(out, "# kp = {}", self.controller.kp);
+        let _ = writeln!(out, "# kv = {}", self.controller.kv);
+        let _ = writeln!(out, "# gtau = {}", self.controller.gtau);
+        out.push_str(if states {
+            "t,qm,qg,vir,q,qd,qdd\n"
+        } else {
+            "t,qm,qg,vir\n"
+        });
+        for k in 0..self.reference.len() {
+            let t = k as f64 * self.ts;
+            let _ = write!(out, "{t},{},{},{}", run.qm[k], self.reference[k], run.nu[k]);
+            if states {
+                let _ = write!(out, ",{},{},{}", run.q[k], run.qd[k], run.qdd[k]);
+            }
+            out.push('\n');
+        }
+        out
+    }
+}
+
+/// ‖a − b‖/‖a‖ in percent.
+pub fn relative_error_pct(a: &[f64], b: &[f64]) -> f64 {
+    let num: f64 = a
+        .iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).powi(2))
+        .sum::<f64>()
+        .sqrt();
+    let den: f64 = a.iter().map(|x| x * x).sum::<f64>().sqrt();
+    100.0 * num / den
+}

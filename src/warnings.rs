@@ -1,0 +1,184 @@
+//! Warnings attached to results: the signs that an estimate, or its standard deviation,
+//! should not be trusted as it stands ("Read this first", item 5, R4).
+//!
+//! Each warning has a stable code (for scripts) and one sentence saying what it means for
+//! the user.
+
+use serde::Serialize;
+
+use crate::estimation::StopReason;
+use crate::result::{Method, MethodResult};
+
+/// |D(e^{i0})| below this: the noise model notches out the low frequencies.
+pub const DC_GAIN_LIMIT: f64 = 0.2;
+/// AIV's unfiltered residual RMS above this multiple of IV's.
+pub const RESIDUAL_RATIO_LIMIT: f64 = 1.1;
+/// Share of the residual that repeats from lap to lap above which it is model error.
+pub const MODEL_ERROR_SHARE_LIMIT: f64 = 0.5;
+/// |θ_AIV − θ_IV| / √(σ²_AIV + σ²_IV) above which the two disagree.
+pub const DISAGREEMENT_LIMIT: f64 = 3.0;
+
+/// One warning.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Warning {
+    /// Stable identifier, e.g. `ar_dc_gain`.
+    pub code: &'static str,
+    /// What it means, in one sentence.
+    pub message: String,
+}
+
+fn warning(code: &'static str, message: String) -> Warning {
+    Warning { code, message }
+}
+
+/// Computes and attaches every warning to `results`.
+pub fn attach(results: &mut [MethodResult]) {
+    let iv = results.iter().find(|r| r.method == Method::Iv).cloned();
+    for r in results.iter_mut() {
+        let mut w = own_warnings(r);
+        if let (Method::Aiv, Some(iv)) = (r.method, &iv) {
+            w.extend(against_iv(r, iv));
+        }
+        r.warnings = w;
+    }
+}
+
+fn own_warnings(r: &MethodResult) -> Vec<Warning> {
+    let mut out = Vec::new();
+    let title = r.method.title();
+    match &r.estimate.stop.stop_reason {
+        StopReason::CapReached => out.push(warning(
+            "cap_reached",
+            format!("{title} stopped at the iteration cap before converging: the estimate is the last iterate, not a fixed point."),
+        )),
+        StopReason::Cycling { period } => out.push(warning(
+            "cycling",
+            format!("{title} cycles with period {period} instead of converging: the estimate depends on where the cycle was stopped."),
+        )),
+        StopReason::Diverged { iteration, why } => out.push(warning(
+            "diverged",
+            format!("{title} failed at iteration {iteration} ({why}); the last good iterate is reported."),
+        )),
+        StopReason::Direct | StopReason::Converged => {}
+    }
+    if r.history.iter().any(|h| h.mass_floored) {
+        out.push(warning(
+            "mass_floored",
+            format!("{title}: an iterate had a non-positive mass; its instruments were simulated with a 1 kg floor."),
+        ));
+    }
+    if let Some(m) = &r.noise_model {
+        if m.gain_dc < DC_GAIN_LIMIT {
+            out.push(warning(
+                "ar_dc_gain",
+                format!(
+                    "AR noise model gain at DC is {:.3} (< {DC_GAIN_LIMIT}): it filters out the slow, constant-speed data that separate Fv from Fc, \
+                     so the residual is probably model error rather than noise; compare with IV.",
+                    m.gain_dc
+                ),
+            ));
+        }
+        if let Some(max) = r
+            .history
+            .last()
+            .map(|_| m.aic.len())
+            .filter(|&n| n > 0 && m.order == n)
+        {
+            out.push(warning(
+                "ar_order_at_max",
+                format!("the AIC chose the largest AR order allowed ({max}): the residual is not fully whitened; raising max AR order may help but risks undoing the decimate filter."),
+            ));
+        }
+    }
+    if let Some(irw) = &r.irw {
+        if irw.pass1.on_bound {
+            out.push(warning(
+                "nvr_on_bound",
+                format!("IRWSM position pass: the ML noise variance ratio is on a bound of the search (NVR {:.3e}); the derivative bandwidth was not chosen by the data.", irw.pass1.nvr_sample),
+            ));
+        }
+    }
+    if let Some(share) = r.model_error_share {
+        if share > MODEL_ERROR_SHARE_LIMIT && r.method == Method::Aiv {
+            out.push(warning(
+                "model_error",
+                format!(
+                    "{:.0} % of the residual repeats from lap to lap: the residual is dominated by model error, which the noise model absorbs as if it were noise.",
+                    100.0 * share
+                ),
+            ));
+        }
+    }
+    out
+}
+
+fn against_iv(aiv: &MethodResult, iv: &MethodResult) -> Vec<Warning> {
+    let mut out = Vec::new();
+    let rms = |r: &MethodResult| r.history.last().map(|h| h.residual_rms);
+    if let (Some(a), Some(i)) = (rms(aiv), rms(iv)) {
+        if a > RESIDUAL_RATIO_LIMIT * i {
+            out.push(warning(
+                "residual_ratio",
+                format!("AIV's unfiltered residual is {:.2}× IV's: AIV fits the data worse than IV, report IV beside it.", a / i),
+            ));
+        }
+    }
+    if aiv.derivatives == iv.derivatives && aiv.names == iv.names {
+        let worst = aiv
+            .names
+            .iter()
+            .enumerate()
+            .map(|(j, name)| {
+                let (ta, ti) = (aiv.estimate.theta[j], iv.estimate.theta[j]);
+                let s = (aiv.estimate.std[j].powi(2) + iv.estimate.std[j].powi(2)).sqrt();
+                (name, (ta - ti).abs() / s)
+            })
+            .max_by(|a, b| a.1.total_cmp(&b.1));
+        if let Some((name, z)) = worst.filter(|w| w.1 > DISAGREEMENT_LIMIT) {
+            out.push(warning(
+                "aiv_iv_disagree",
+                format!("AIV and IV differ by {z:.1} combined standard deviations on {name}: at least one of the two standard deviations is wrong or the model is misspecified."),
+            ));
+        }
+    }
+    out
+}
+
+/// The smallest period (in samples, at least 100) over which the reference repeats exactly,
+/// with at least two complete laps; None if it does not repeat.
+pub fn reference_period(qg: &[f64]) -> Option<usize> {
+    let n = qg.len();
+    let range = qg.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+        - qg.iter().copied().fold(f64::INFINITY, f64::min);
+    if !(range > 0.0) {
+        return None;
+    }
+    let tol = 1e-9 * range;
+    (100..=n / 2).find(|&p| {
+        (qg[p] - qg[0]).abs() <= tol
+            && (qg[p + 1] - qg[1]).abs() <= tol
+            && (0..n - p).all(|k| (qg[k + p] - qg[k]).abs() <= tol)
+    })
+}
+
+/// Share of the variance of `e` explained by its lap-synchronous mean over complete laps of
+/// `period` samples; None with fewer than two laps.
+pub fn lap_repeat_share(e: &[f64], period: usize) -> Option<f64> {
+    if period == 0 {
+        return None;
+    }
+    let laps = e.len() / period;
+    if laps < 2 {
+        return None;
+    }
+    let used = &e[..laps * period];
+    let mean = used.iter().sum::<f64>() / used.len() as f64;
+    let total: f64 = used.iter().map(|v| (v - mean).powi(2)).sum();
+    let lap_mean: Vec<f64> = (0..period)
+        .map(|i| (0..laps).map(|l| used[l * period + i]).sum::<f64>() / laps as f64)
+        .collect();
+    let repeating: f64 = (0..laps * period)
+        .map(|k| (lap_mean[k % period] - mean).powi(2))
+        .sum();
+    (total > 0.0).then(|| repeating / total)
+}
