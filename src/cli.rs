@@ -114,7 +114,7 @@ pub struct IdentifyFlags {
         long,
         value_name = "M,Fv,Fc",
         value_delimiter = ',',
-        allow_negative_numbers = true
+        allow_hyphen_values = true
     )]
     pub theta0: Option<Vec<f64>>,
     /// When AIV identifies its noise model: every iteration (the paper) or once after IV.
@@ -195,7 +195,7 @@ pub struct SimulateArgs {
         long,
         value_name = "M,Fv,Fc[,OF]",
         value_delimiter = ',',
-        allow_negative_numbers = true
+        allow_hyphen_values = true
     )]
     pub params: Option<Vec<f64>>,
     /// Friction model of the plant.

@@ -267,13 +267,13 @@ impl Dataset {
             ("kv", scalars.kv),
             ("gtau", scalars.gtau),
         ] {
-            if let Some(v) = value {
-                if !(v.is_finite() && v > 0.0) {
-                    return Err(bad(
-                        &source,
-                        format!("scalar `{name}` = {v}; expected a positive number"),
-                    ));
-                }
+            if let Some(v) = value
+                && !(v.is_finite() && v > 0.0)
+            {
+                return Err(bad(
+                    &source,
+                    format!("scalar `{name}` = {v}; expected a positive number"),
+                ));
             }
         }
         let steps: Vec<f64> = raw.t.windows(2).map(|w| w[1] - w[0]).collect();

@@ -42,6 +42,9 @@
 //! # Ok::<(), idim::error::Error>(())
 //! ```
 
+// `!(x > 0.0)` is used on purpose throughout: unlike `x <= 0.0` it is also true for NaN.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod cli;
 pub mod dataset;
 pub mod diagnostics;

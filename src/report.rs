@@ -46,6 +46,9 @@ pub fn iterations_text(r: &MethodResult) -> String {
     }
 }
 
+/// How one summary row of the table reads a result.
+type RowText = fn(&MethodResult) -> String;
+
 /// The paper's table: one column per method.
 pub fn table(id: &Identification) -> String {
     let mut out = String::new();
@@ -85,7 +88,7 @@ pub fn table(id: &Identification) -> String {
         }
         out.push('\n');
     }
-    let rows: [(&str, fn(&MethodResult) -> String); 6] = [
+    let rows: [(&str, RowText); 6] = [
         ("derivatives", |r| {
             format!("{:?}", r.derivatives).to_lowercase()
         }),

@@ -136,15 +136,7 @@ pub fn irw_smoother(
     let y: Vec<f64> = x.iter().map(|v| (v - mean) / sd).collect();
     let (log10_nvr, evaluations, on_bound) = optimise_log10_nvr(&y, search);
     let nvr = 10f64.powf(log10_nvr);
-    let mut pass = KalmanPass::new(n);
-    let neg2_log_lik = pass.filter(&y, nvr);
-    let (level_std, slope_std) = pass.smooth();
-    let level = level_std.iter().map(|t| sd * t + mean).collect();
-    let forward: Vec<f64> = slope_std.iter().map(|s| sd * s / ts).collect();
-    let slope = match alignment {
-        SlopeAlignment::Forward => forward,
-        SlopeAlignment::Centred => centre(&forward),
-    };
+    let (neg2_log_lik, level, slope) = smooth_standardised(&y, mean, sd, ts, nvr, alignment);
     Ok(IrwFit {
         nvr,
         neg2_log_lik,
@@ -153,6 +145,56 @@ pub fn irw_smoother(
         level,
         slope,
     })
+}
+
+/// IRW smoothing of `x` with a given NVR (sample units): level and slope per second.
+pub fn irw_smooth_with_nvr(
+    x: &[f64],
+    ts: f64,
+    nvr: f64,
+    alignment: SlopeAlignment,
+) -> Result<(Vec<f64>, Vec<f64>)> {
+    let n = x.len();
+    if n < 10 {
+        return Err(Error::TooShort {
+            stage: "IRW smoothing",
+            found: n,
+            needed: 10,
+        });
+    }
+    if !(nvr > 0.0 && nvr.is_finite()) {
+        return Err(Error::setting(
+            "nvr",
+            format!("the noise variance ratio must be positive, found {nvr}"),
+        ));
+    }
+    let mean = x.iter().sum::<f64>() / n as f64;
+    let sd = (x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n as f64)
+        .sqrt()
+        .max(f64::MIN_POSITIVE);
+    let y: Vec<f64> = x.iter().map(|v| (v - mean) / sd).collect();
+    let (_, level, slope) = smooth_standardised(&y, mean, sd, ts, nvr, alignment);
+    Ok((level, slope))
+}
+
+fn smooth_standardised(
+    y: &[f64],
+    mean: f64,
+    sd: f64,
+    ts: f64,
+    nvr: f64,
+    alignment: SlopeAlignment,
+) -> (f64, Vec<f64>, Vec<f64>) {
+    let mut pass = KalmanPass::new(y.len());
+    let neg2_log_lik = pass.filter(y, nvr);
+    let (level_std, slope_std) = pass.smooth();
+    let level = level_std.iter().map(|t| sd * t + mean).collect();
+    let forward: Vec<f64> = slope_std.iter().map(|s| sd * s / ts).collect();
+    let slope = match alignment {
+        SlopeAlignment::Forward => forward,
+        SlopeAlignment::Centred => centre(&forward),
+    };
+    (neg2_log_lik, level, slope)
 }
 
 /// Averages each slope with the previous one (first sample kept): a half-sample delay.
@@ -217,6 +259,8 @@ impl KalmanPass {
     ///
     /// Once the predicted covariance stops changing (to the last bit) the filter is in its
     /// steady state: gains and ln f are then reused instead of recomputed.
+    // k indexes five parallel series at k and k − 1: a range loop is the clear form here.
+    #[allow(clippy::needless_range_loop)]
     fn filter(&mut self, y: &[f64], nvr: f64) -> f64 {
         let n = y.len();
         self.xf[1] = [y[1], y[1] - y[0]];

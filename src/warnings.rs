@@ -90,24 +90,25 @@ fn own_warnings(r: &MethodResult) -> Vec<Warning> {
             ));
         }
     }
-    if let Some(irw) = &r.irw {
-        if irw.pass1.on_bound {
-            out.push(warning(
+    if let Some(irw) = &r.irw
+        && irw.pass1.on_bound
+    {
+        out.push(warning(
                 "nvr_on_bound",
                 format!("IRWSM position pass: the ML noise variance ratio is on a bound of the search (NVR {:.3e}); the derivative bandwidth was not chosen by the data.", irw.pass1.nvr_sample),
             ));
-        }
     }
-    if let Some(share) = r.model_error_share {
-        if share > MODEL_ERROR_SHARE_LIMIT && r.method == Method::Aiv {
-            out.push(warning(
+    if let Some(share) = r.model_error_share
+        && share > MODEL_ERROR_SHARE_LIMIT
+        && r.method == Method::Aiv
+    {
+        out.push(warning(
                 "model_error",
                 format!(
                     "{:.0} % of the residual repeats from lap to lap: the residual is dominated by model error, which the noise model absorbs as if it were noise.",
                     100.0 * share
                 ),
             ));
-        }
     }
     out
 }
@@ -115,13 +116,13 @@ fn own_warnings(r: &MethodResult) -> Vec<Warning> {
 fn against_iv(aiv: &MethodResult, iv: &MethodResult) -> Vec<Warning> {
     let mut out = Vec::new();
     let rms = |r: &MethodResult| r.history.last().map(|h| h.residual_rms);
-    if let (Some(a), Some(i)) = (rms(aiv), rms(iv)) {
-        if a > RESIDUAL_RATIO_LIMIT * i {
-            out.push(warning(
+    if let (Some(a), Some(i)) = (rms(aiv), rms(iv))
+        && a > RESIDUAL_RATIO_LIMIT * i
+    {
+        out.push(warning(
                 "residual_ratio",
                 format!("AIV's unfiltered residual is {:.2}× IV's: AIV fits the data worse than IV, report IV beside it.", a / i),
             ));
-        }
     }
     if aiv.derivatives == iv.derivatives && aiv.names == iv.names {
         let worst = aiv

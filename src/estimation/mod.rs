@@ -11,7 +11,7 @@ mod linear;
 mod ls;
 mod stepper;
 
-pub use ar::{ArModel, ar_order_by_aic, prefilter};
+pub use ar::{ArModel, ar_order_by_aic, fit_ar, prefilter};
 pub use instruments::InstrumentSimulator;
 pub use linear::{IvSolve, LsSolve, VarianceConvention, iv_solve, least_squares};
 pub use ls::ls_result;

@@ -33,7 +33,7 @@ pub fn chebyshev1_lowpass(order: usize, ripple_db: f64, wp: f64) -> Result<Sos> 
         .iter()
         .fold(Complex::new(1.0, 0.0), |acc, p| acc * (-p))
         .re;
-    if order % 2 == 0 {
+    if order.is_multiple_of(2) {
         gain /= (1.0 + eps * eps).sqrt();
     }
     let sos = lowpass_from_prototype(&poles, gain, wp)?;

@@ -1,0 +1,203 @@
+//! The `idim` binary: bad input gets one clear line and a non-zero exit, never a panic.
+
+use std::process::Command;
+
+fn idim(args: &[&str]) -> (bool, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_idim"))
+        .args(args)
+        .output()
+        .expect("idim runs");
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn write(dir: &tempfile::TempDir, name: &str, text: &str) -> String {
+    let path = dir.path().join(name);
+    std::fs::write(&path, text).unwrap();
+    path.display().to_string()
+}
+
+fn good_csv(rows: usize) -> String {
+    let mut s = String::from("t,qm,qg,vir\n");
+    for k in 0..rows {
+        let t = k as f64 * 1e-3;
+        s.push_str(&format!(
+            "{t},{},{},{}\n",
+            (t * 3.0).sin() * 0.1,
+            (t * 3.0).sin() * 0.1,
+            (t * 5.0).cos()
+        ));
+    }
+    s
+}
+
+fn assert_fails_with(args: &[&str], needle: &str) {
+    let (ok, _, err) = idim(args);
+    assert!(!ok, "{args:?} should fail");
+    assert!(
+        err.contains(needle),
+        "{args:?}: stderr does not mention `{needle}`:\n{err}"
+    );
+    assert!(!err.contains("panicked"), "{args:?} panicked:\n{err}");
+    assert!(
+        err.trim().lines().count() <= 3,
+        "{args:?}: more than a short message:\n{err}"
+    );
+}
+
+#[test]
+fn bad_files_are_reported_with_file_column_and_line() {
+    let dir = tempfile::tempdir().unwrap();
+    assert_fails_with(&["identify", "/no/such/file.csv"], "/no/such/file.csv");
+    let text = good_csv(400)
+        .replacen("0.001,", "0.001,abc,", 1)
+        .replacen("abc,", "", 0);
+    let mut lines: Vec<String> = good_csv(400).lines().map(String::from).collect();
+    lines[5] = "0.004,zz,0,0".into();
+    let _ = text;
+    let f = write(&dir, "text.csv", &(lines.join("\n") + "\n"));
+    assert_fails_with(
+        &["identify", &f],
+        "line 6, column `qm`: `zz` is not a number",
+    );
+    lines[5] = "0.004,NaN,0,0".into();
+    let f = write(&dir, "nan.csv", &(lines.join("\n") + "\n"));
+    assert_fails_with(
+        &["identify", &f],
+        "column `qm`, line 6: value NaN is not finite",
+    );
+    let f = write(
+        &dir,
+        "missing.csv",
+        &good_csv(400).replace("t,qm,qg,vir", "t,qm,qg,volts"),
+    );
+    assert_fails_with(&["identify", &f], "column `vir` is missing");
+    let f = write(&dir, "two.csv", "t,qm,qg,vir\n0,0,0,0\n0.001,0,0,0\n");
+    assert_fails_with(&["identify", &f], "2 samples; at least 300");
+    let mut lines: Vec<String> = good_csv(400).lines().map(String::from).collect();
+    lines[10] = lines[9].clone();
+    let f = write(&dir, "time.csv", &(lines.join("\n") + "\n"));
+    assert_fails_with(&["identify", &f], "does not increase");
+    let f = write(&dir, "data.xyz", "hello");
+    assert_fails_with(&["identify", &f], "unknown file type");
+    let f = write(&dir, "bad.mat", "not a mat file at all");
+    assert_fails_with(&["identify", &f], "not a readable MAT v5 file");
+}
+
+#[test]
+fn bad_settings_are_refused_with_their_name() {
+    let dir = tempfile::tempdir().unwrap();
+    let f = write(&dir, "ok.csv", &good_csv(2000));
+    assert_fails_with(&["identify", &f, "--nd", "0"], "`nd`");
+    assert_fails_with(
+        &["identify", &f, "--fq", "700"],
+        "`fq`: 700 Hz is outside (0, 500) Hz",
+    );
+    assert_fails_with(&["identify", &f, "--max-ar", "0"], "`max_ar`");
+    assert_fails_with(&["identify", &f, "--delay", "3"], "`delay`");
+    assert_fails_with(
+        &["identify", &f, "--friction", "asymmetric", "--offset"],
+        "cannot be identified",
+    );
+    assert_fails_with(&["identify", &f, "--theta0", "-1,0,0"], "`theta0`");
+    assert_fails_with(
+        &["simulate", "--out", "/tmp/x.csv", "--params", "-95,200,20"],
+        "mass M must be positive",
+    );
+    assert_fails_with(
+        &["simulate", "--out", "/tmp/x.csv", "--params", "95,200"],
+        "expected 3 values",
+    );
+}
+
+#[test]
+fn simulate_writes_a_data_set_that_identify_reads_back() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("sim.csv").display().to_string();
+    let (ok, _, err) = idim(&[
+        "simulate",
+        "--out",
+        &out,
+        "--duration",
+        "8",
+        "--noise",
+        "emps",
+        "--seed",
+        "3",
+        "--states",
+    ]);
+    assert!(ok, "{err}");
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert!(text.contains("# seed = 3") && text.contains("# truth = M = 95.1089"));
+    assert!(text.lines().any(|l| l == "t,qm,qg,vir,q,qd,qdd"));
+    let (ok, json, err) = idim(&["identify", &out, "--method", "ls", "--format", "json"]);
+    assert!(ok, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    let m = v["results"][0]["parameters"]["M"]["value"]
+        .as_f64()
+        .unwrap();
+    assert!((m - 95.1089).abs() / 95.1089 < 0.01, "M = {m}");
+    assert_eq!(v["data"]["samples"], 8000);
+}
+
+#[test]
+fn json_report_has_the_stable_names() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("sim.csv").display().to_string();
+    assert!(
+        idim(&[
+            "simulate",
+            "--out",
+            &out,
+            "--duration",
+            "13",
+            "--noise",
+            "paper"
+        ])
+        .0
+    );
+    let (ok, json, err) = idim(&["identify", &out, "--format", "json", "--offset"]);
+    assert!(ok, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    for key in ["path", "samples", "sample_rate"] {
+        assert!(v["data"].get(key).is_some(), "data.{key}");
+    }
+    assert_eq!(v["settings"]["nd"], 10);
+    let results = v["results"].as_array().unwrap();
+    let methods: Vec<&str> = results
+        .iter()
+        .map(|r| r["method"].as_str().unwrap())
+        .collect();
+    assert_eq!(methods, ["ls", "iv", "aiv"]);
+    for r in results {
+        for p in ["M", "Fv", "Fc", "offset"] {
+            for f in ["value", "std", "rel_std_pct"] {
+                assert!(
+                    r["parameters"][p][f].is_number(),
+                    "{}.parameters.{p}.{f}",
+                    r["method"]
+                );
+            }
+        }
+        for key in [
+            "iterations",
+            "stop_reason",
+            "ar_order",
+            "residual_variance",
+            "samples_used",
+            "whiteness",
+            "warnings",
+        ] {
+            assert!(r.get(key).is_some(), "{}.{key}", r["method"]);
+        }
+        let w = &r["whiteness"];
+        assert!(w["bound"].is_number() && w["acf"].is_array() && w["outside"].is_number());
+        for key in ["lags", "dof", "q", "p_value"] {
+            assert!(w["ljung_box"].get(key).is_some(), "ljung_box.{key}");
+        }
+    }
+    assert!(results[0]["ar_order"].is_null() && results[2]["ar_order"].is_number());
+}

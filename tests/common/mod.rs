@@ -1,0 +1,67 @@
+//! Helpers shared by the integration tests.
+#![allow(dead_code)]
+
+use std::path::PathBuf;
+
+use idim::dataset::Dataset;
+
+/// Environment variable naming the folder with the EMPS benchmark files.
+pub const EMPS_DIR_VAR: &str = "IDIM_EMPS_DIR";
+
+/// Path of an EMPS benchmark file. Tests that call this are `#[ignore]`d by default; when
+/// they run, a missing variable or file is a failure, never a skip.
+pub fn emps_file(name: &str) -> PathBuf {
+    let dir = std::env::var(EMPS_DIR_VAR).unwrap_or_else(|_| {
+        panic!("{EMPS_DIR_VAR} is not set: point it at the folder with the EMPS benchmark files (e.g. ../shared/emps)")
+    });
+    let path = PathBuf::from(dir).join(name);
+    assert!(
+        path.is_file(),
+        "EMPS benchmark file {} is missing",
+        path.display()
+    );
+    path
+}
+
+/// Loads an EMPS benchmark file.
+pub fn emps(name: &str) -> Dataset {
+    Dataset::load(&emps_file(name)).expect("the EMPS file loads")
+}
+
+/// The reference vectors made by tests/reference/make_vectors.py.
+pub fn vectors() -> serde_json::Value {
+    serde_json::from_str(include_str!("../reference/vectors.json")).expect("vectors.json parses")
+}
+
+/// A JSON array of numbers as a vector.
+pub fn floats(v: &serde_json::Value) -> Vec<f64> {
+    v.as_array()
+        .expect("an array")
+        .iter()
+        .map(|x| x.as_f64().expect("a number"))
+        .collect()
+}
+
+/// The deterministic test signal of make_vectors.py.
+pub fn test_signal(n: usize) -> Vec<f64> {
+    (0..n)
+        .map(|k| {
+            let kf = k as f64;
+            (0.01 * kf).sin() + 0.3 * (0.37 * kf).sin() + 0.1 * ((7919 * k) % 101) as f64 / 101.0
+        })
+        .collect()
+}
+
+/// Largest |a − b| relative to the largest |b|.
+pub fn max_rel_diff(a: &[f64], b: &[f64]) -> f64 {
+    assert_eq!(a.len(), b.len(), "lengths differ");
+    let scale = b
+        .iter()
+        .fold(0.0_f64, |m, v| m.max(v.abs()))
+        .max(f64::MIN_POSITIVE);
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
+        / scale
+}

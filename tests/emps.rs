@@ -1,0 +1,177 @@
+//! Tests on the public EMPS benchmark files. They need the files, so they are ignored by
+//! default; CI runs them with `IDIM_EMPS_DIR=../shared/emps` and `--include-ignored`, and
+//! there a missing file fails the test.
+
+mod common;
+
+use common::emps;
+use idim::identify::identify;
+use idim::model::Friction;
+use idim::result::{Method, MethodResult};
+use idim::settings::{Preset, RawSettings};
+use idim::simulation::{Controller, Integration, Measurement, simulate_closed_loop};
+use idim::synthetic::relative_error_pct;
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs()
+}
+
+fn one(results: &[MethodResult], m: Method) -> &MethodResult {
+    results.iter().find(|r| r.method == m).unwrap()
+}
+
+#[test]
+#[ignore = "needs the EMPS files (set IDIM_EMPS_DIR)"]
+fn benchmark_preset_reproduces_the_published_ls_estimates() {
+    let data = emps("DATA_EMPS.mat");
+    let raw = RawSettings {
+        preset: Some(Preset::Benchmark),
+        ..Default::default()
+    };
+    let settings = raw.validate(data.sample_rate(), &data.scalars).unwrap();
+    assert!(settings.model.offset && settings.fq == 100.0 && settings.nd == 10);
+    let id = identify(&data, &settings, &[Method::Ls]).unwrap();
+    let ls = &id.results[0];
+    // Published (Script_IDIM_LS.m): value, std.
+    let published = [
+        (95.10893506, 0.10848),
+        (203.50343887, 1.14603),
+        (20.39345275, 0.10123),
+        (-3.16480729, 0.04437),
+    ];
+    for (j, (value, std)) in published.iter().enumerate() {
+        // idim matches to 8 digits; the issue asks for 4 significant digits.
+        assert!(
+            rel(ls.estimate.theta[j], *value) < 1e-6,
+            "{} = {} (published {value})",
+            ls.names[j],
+            ls.estimate.theta[j]
+        );
+        assert!(
+            rel(ls.estimate.std[j], *std) < 0.02,
+            "σ {} = {} (published {std})",
+            ls.names[j],
+            ls.estimate.std[j]
+        );
+    }
+    assert!(
+        (ls.estimate.idim_rel_error_pct - 4.0834).abs() < 5e-4,
+        "{}",
+        ls.estimate.idim_rel_error_pct
+    );
+    assert!(
+        (ls.estimate.condition_number - 25.988).abs() < 5e-3,
+        "{}",
+        ls.estimate.condition_number
+    );
+    assert_eq!(ls.estimate.samples_used, 2480);
+}
+
+#[test]
+#[ignore = "needs the EMPS files (set IDIM_EMPS_DIR)"]
+fn benchmark_preset_with_asymmetric_friction_reproduces_the_published_estimates() {
+    let data = emps("DATA_EMPS.mat");
+    let raw = RawSettings {
+        preset: Some(Preset::Benchmark),
+        friction: Some(Friction::Asymmetric),
+        ..Default::default()
+    };
+    let settings = raw.validate(data.sample_rate(), &data.scalars).unwrap();
+    assert!(
+        !settings.model.offset,
+        "the preset leaves the offset out for asymmetric friction"
+    );
+    let id = identify(&data, &settings, &[Method::Ls]).unwrap();
+    let ls = &id.results[0];
+    assert_eq!(ls.names, ["M", "Fv+", "Fc+", "Fv-", "Fc-"]);
+    let published = [95.1540, 166.7061, 20.1440, 240.4236, 20.6277];
+    for (j, value) in published.iter().enumerate() {
+        assert!(
+            rel(ls.estimate.theta[j], *value) < 5e-5,
+            "{} = {} (published {value})",
+            ls.names[j],
+            ls.estimate.theta[j]
+        );
+    }
+    assert!(
+        (ls.estimate.idim_rel_error_pct - 3.1117).abs() < 5e-4,
+        "{}",
+        ls.estimate.idim_rel_error_pct
+    );
+}
+
+#[test]
+#[ignore = "needs the EMPS files (set IDIM_EMPS_DIR)"]
+fn replaying_the_reference_reproduces_the_measured_position() {
+    let data = emps("DATA_EMPS.mat");
+    let model = idim::model::ModelSpec::new(Friction::Symmetric, true).unwrap();
+    let controller = Controller {
+        kp: data.scalars.kp.unwrap(),
+        kv: data.scalars.kv.unwrap(),
+        gtau: data.scalars.gtau.unwrap(),
+        ..Controller::EMPS
+    };
+    let theta = [95.1089, 203.5034, 20.3935, -3.1648];
+    for eps in [0.0, 1e-4] {
+        let run = simulate_closed_loop(
+            &data.qg,
+            data.ts,
+            &controller,
+            &model,
+            &theta,
+            &Integration {
+                substeps: 10,
+                coulomb_eps: eps,
+            },
+            &Measurement::default(),
+        )
+        .unwrap();
+        let err = relative_error_pct(&data.qm, &run.q);
+        // The benchmark's own simulation documents 0.013752 %; replay on the sample index does
+        // several times better (measured: 0.0015 %).
+        assert!(
+            err < 0.013752 / 4.0,
+            "ε {eps}: position relative error {err} %"
+        );
+    }
+}
+
+#[test]
+#[ignore = "needs the EMPS files (set IDIM_EMPS_DIR)"]
+fn the_papers_aiv_on_real_data_runs_and_warns() {
+    let data = emps("DATA_EMPS.mat");
+    let raw = RawSettings {
+        offset: Some(true),
+        noise_model: Some(idim::estimation::NoiseSchedule::Every),
+        alignment: Some(idim::smoothing::SlopeAlignment::Forward),
+        ..Default::default()
+    };
+    let settings = raw.validate(data.sample_rate(), &data.scalars).unwrap();
+    let id = identify(&data, &settings, &Method::ALL).unwrap();
+    let aiv = one(&id.results, Method::Aiv);
+    let codes: Vec<&str> = aiv.warnings.iter().map(|w| w.code).collect();
+    assert!(codes.contains(&"ar_dc_gain"), "{codes:?}");
+    assert!(codes.contains(&"residual_ratio"), "{codes:?}");
+    // Mass stays right; friction is implausible (ALGORITHMS.md "Read this first", item 5).
+    let iv = one(&id.results, Method::Iv);
+    assert!(rel(aiv.estimate.theta[0], iv.estimate.theta[0]) < 0.02);
+    assert!(aiv.estimate.theta[1] > 1.3 * iv.estimate.theta[1]);
+}
+
+#[test]
+#[ignore = "needs the EMPS files (set IDIM_EMPS_DIR)"]
+fn csv_and_mat_copies_give_the_same_estimates() {
+    let mat = emps("DATA_EMPS.mat");
+    let mut csv = emps("emps_trapezoid.csv");
+    assert_eq!(mat.qm, csv.qm);
+    assert_eq!(mat.vir, csv.vir);
+    csv.scalars = mat.scalars; // the CSV copy has no scalars
+    let raw = RawSettings {
+        preset: Some(Preset::Benchmark),
+        ..Default::default()
+    };
+    let s = raw.validate(mat.sample_rate(), &mat.scalars).unwrap();
+    let a = identify(&mat, &s, &[Method::Ls]).unwrap();
+    let b = identify(&csv, &s, &[Method::Ls]).unwrap();
+    assert_eq!(a.results[0].estimate.theta, b.results[0].estimate.theta);
+}

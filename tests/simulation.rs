@@ -1,0 +1,135 @@
+//! The closed-loop simulator: integration accuracy, saturation, delay, the reference.
+
+use idim::model::{Friction, ModelSpec};
+use idim::simulation::{
+    Controller, Integration, Measurement, simulate_closed_loop, trapezoid_reference,
+};
+
+const THETA: [f64; 3] = [95.1089, 203.5034, 20.3935];
+
+fn run(
+    reference: &[f64],
+    integration: Integration,
+    controller: Controller,
+) -> idim::simulation::SimOutput {
+    let model = ModelSpec::new(Friction::Symmetric, false).unwrap();
+    simulate_closed_loop(
+        reference,
+        1e-3,
+        &controller,
+        &model,
+        &THETA,
+        &integration,
+        &Measurement::default(),
+    )
+    .unwrap()
+}
+
+fn max_rel(a: &[f64], b: &[f64]) -> f64 {
+    let scale = b.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
+        / scale
+}
+
+#[test]
+fn the_reference_is_four_laps_of_the_emps_trapezoid() {
+    let r = trapezoid_reference(1e-3, 4);
+    assert_eq!(r.len(), 25_024);
+    let stroke = r.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+    assert!((stroke - 0.246).abs() < 0.005, "stroke {stroke}");
+    assert!(
+        r.last().unwrap().abs() < 1e-9,
+        "ends at {}",
+        r.last().unwrap()
+    );
+    assert_eq!(idim::warnings::reference_period(&r), Some(6256));
+}
+
+#[test]
+fn halving_the_sub_step_changes_the_solution_by_little() {
+    let r = trapezoid_reference(1e-3, 1);
+    let a = run(
+        &r,
+        Integration {
+            substeps: 10,
+            coulomb_eps: 1e-4,
+        },
+        Controller::EMPS,
+    );
+    let b = run(
+        &r,
+        Integration {
+            substeps: 20,
+            coulomb_eps: 1e-4,
+        },
+        Controller::EMPS,
+    );
+    // ALGORITHMS.md §4.3: ≈ 4e-11, 2e-8, 4e-6 (max-relative).
+    assert!(max_rel(&a.q, &b.q) < 1e-6, "q {}", max_rel(&a.q, &b.q));
+    assert!(max_rel(&a.qd, &b.qd) < 1e-6, "qd {}", max_rel(&a.qd, &b.qd));
+    assert!(
+        max_rel(&a.qdd, &b.qdd) < 1e-4,
+        "qdd {}",
+        max_rel(&a.qdd, &b.qdd)
+    );
+}
+
+#[test]
+fn the_loop_tracks_the_reference_and_respects_the_saturation() {
+    let r = trapezoid_reference(1e-3, 1);
+    let out = run(&r, Integration::default(), Controller::EMPS);
+    let err = r
+        .iter()
+        .zip(&out.q)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
+    assert!(err < 2e-3, "tracking error {err} m");
+    // A 1 m step saturates the drive.
+    let mut step = vec![1.0; 500];
+    step[0] = 0.0; // the plant starts at rest at the first reference sample
+    let sat = run(&step, Integration::default(), Controller::EMPS);
+    assert!(sat.nu.iter().all(|v| v.abs() <= 10.0 + 1e-12));
+    assert!(sat.nu.iter().any(|v| (v.abs() - 10.0).abs() < 1e-12));
+}
+
+#[test]
+fn a_controller_delay_shifts_the_applied_output_by_one_sample() {
+    let r = trapezoid_reference(1e-3, 1);
+    let delayed = run(
+        &r,
+        Integration::default(),
+        Controller {
+            delay: 1,
+            ..Controller::EMPS
+        },
+    );
+    assert_eq!(delayed.nu[0], 0.0);
+    let direct = run(&r, Integration::default(), Controller::EMPS);
+    assert!(
+        delayed.nu[1..]
+            .iter()
+            .zip(&direct.nu)
+            .any(|(a, b)| (a - b).abs() > 1e-9)
+    );
+}
+
+#[test]
+fn a_non_positive_mass_is_floored_for_the_simulation_only() {
+    let r = trapezoid_reference(1e-3, 1);
+    let model = ModelSpec::new(Friction::Symmetric, false).unwrap();
+    let out = simulate_closed_loop(
+        &r,
+        1e-3,
+        &Controller::EMPS,
+        &model,
+        &[-5.0, 200.0, 20.0],
+        &Integration::default(),
+        &Measurement::default(),
+    )
+    .unwrap();
+    assert!(out.mass_floored);
+    assert!(out.q.iter().all(|v| v.is_finite()));
+}

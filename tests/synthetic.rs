@@ -1,0 +1,126 @@
+//! The paper's pattern on synthetic data with known parameters (ALGORITHMS.md §12.3, T1–T5):
+//! the embedded data set (`paper` noise, seed 1) and a second seed simulated here.
+
+use idim::embedded::default_dataset;
+use idim::identify::{Identification, identify};
+use idim::model::{Friction, ModelSpec};
+use idim::result::Method;
+use idim::settings::{Preset, RawSettings};
+use idim::simulation::{Controller, Integration, NoisePreset, trapezoid_reference};
+use idim::synthetic::Experiment;
+
+const TRUTH: [f64; 3] = [95.1089, 203.5034, 20.3935];
+
+fn run(data: &idim::dataset::Dataset, preset: Preset) -> Identification {
+    let raw = RawSettings {
+        preset: Some(preset),
+        ..Default::default()
+    };
+    let settings = raw.validate(data.sample_rate(), &data.scalars).unwrap();
+    identify(data, &settings, &Method::ALL).unwrap()
+}
+
+fn mass_error(id: &Identification, method: Method) -> f64 {
+    let r = id.results.iter().find(|r| r.method == method).unwrap();
+    (r.estimate.theta[0] - TRUTH[0]) / TRUTH[0]
+}
+
+fn second_seed() -> idim::dataset::Dataset {
+    let e = Experiment {
+        reference: trapezoid_reference(1e-3, 4),
+        ts: 1e-3,
+        controller: Controller::EMPS,
+        model: ModelSpec::new(Friction::Symmetric, false).unwrap(),
+        theta: TRUTH.to_vec(),
+        noise: NoisePreset::Paper,
+        seed: 2,
+        integration: Integration::default(),
+        extra_volts: None,
+    };
+    let out = e.run().unwrap();
+    e.dataset(&out, "synthetic seed 2")
+}
+
+#[test]
+fn good_setting_ls_and_iv_mass_within_one_percent() {
+    for data in [default_dataset().unwrap(), second_seed()] {
+        let id = run(&data, Preset::Good);
+        for m in [Method::Ls, Method::Iv, Method::Aiv] {
+            let e = mass_error(&id, m);
+            assert!(
+                e.abs() < 0.01,
+                "{}: {m:?} mass error {:.3} %",
+                data.source,
+                100.0 * e
+            );
+        }
+    }
+}
+
+#[test]
+fn poor_setting_shows_the_pattern_of_table_2() {
+    for data in [default_dataset().unwrap(), second_seed()] {
+        let id = run(&data, Preset::Poor);
+        assert_eq!(id.settings.nd, 3);
+        let ls = mass_error(&id, Method::Ls);
+        assert!(
+            ls < -0.10,
+            "{}: LS mass error {:.1} % is not clearly biased low",
+            data.source,
+            100.0 * ls
+        );
+        let iv = mass_error(&id, Method::Iv);
+        assert!(
+            iv.abs() < 0.015,
+            "{}: IV mass error {:.2} %",
+            data.source,
+            100.0 * iv
+        );
+        let aiv = mass_error(&id, Method::Aiv);
+        assert!(
+            aiv.abs() < 0.01,
+            "{}: AIV mass error {:.2} %",
+            data.source,
+            100.0 * aiv
+        );
+        let by = |m: Method| id.results.iter().find(|r| r.method == m).unwrap();
+        let (iv_r, aiv_r) = (by(Method::Iv), by(Method::Aiv));
+        for j in 0..3 {
+            assert!(
+                aiv_r.estimate.rel_std_pct[j] < iv_r.estimate.rel_std_pct[j],
+                "{}: AIV %σ of {} not below IV's",
+                data.source,
+                aiv_r.names[j]
+            );
+        }
+        // T3.
+        assert!(aiv_r.estimate.rel_std_pct[0] < 0.5 * iv_r.estimate.rel_std_pct[0]);
+        assert!(aiv_r.estimate.whiteness.ljung_box.q < 0.5 * iv_r.estimate.whiteness.ljung_box.q);
+    }
+}
+
+#[test]
+fn iv_and_aiv_converge_within_fifteen_iterations() {
+    let data = default_dataset().unwrap();
+    for preset in [Preset::Good, Preset::Poor] {
+        let id = run(&data, preset);
+        for r in id.results.iter().filter(|r| r.method != Method::Ls) {
+            assert_eq!(
+                r.estimate.stop.stop_reason.name(),
+                "converged",
+                "{:?} {preset:?}",
+                r.method
+            );
+            assert!(r.estimate.stop.iterations.unwrap() <= 15);
+            assert!(r.history.last().unwrap().change < 1e-6);
+        }
+    }
+}
+
+#[test]
+fn identification_is_deterministic() {
+    let data = default_dataset().unwrap();
+    let a = serde_json::to_string(&idim::report::json(&run(&data, Preset::Good))).unwrap();
+    let b = serde_json::to_string(&idim::report::json(&run(&data, Preset::Good))).unwrap();
+    assert_eq!(a, b);
+}
