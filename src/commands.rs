@@ -2,7 +2,7 @@
 
 use std::time::{Duration, Instant};
 
-use anyhow::{Result, bail};
+use anyhow::Result;
 
 use idim::cli::{BenchArgs, TuiArgs};
 use idim::dataset::Dataset;
@@ -157,6 +157,17 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
 }
 
 /// `idim tui` / `idim [FILE]`.
+#[cfg(feature = "tui")]
+pub fn tui(args: &TuiArgs) -> Result<()> {
+    let data = load_or_default(args.file.as_deref())?;
+    idim::tui::run(args, data)?;
+    Ok(())
+}
+
+/// `idim tui` without the interface compiled in.
+#[cfg(not(feature = "tui"))]
 pub fn tui(_args: &TuiArgs) -> Result<()> {
-    bail!("the interface is not built yet")
+    anyhow::bail!(
+        "this idim was built without the interface (the `tui` feature); use `idim identify`"
+    )
 }

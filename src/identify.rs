@@ -147,6 +147,11 @@ impl Problem {
         })
     }
 
+    /// The regression (y, W and the instrument simulator) a method works on.
+    pub fn regression_of(&self, method: Method) -> Arc<Regression> {
+        self.regression(method).0
+    }
+
     /// The settings this problem was built with.
     pub fn settings(&self) -> &Settings {
         &self.settings

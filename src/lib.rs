@@ -56,9 +56,12 @@ pub mod model;
 pub mod optimize;
 pub mod report;
 pub mod result;
+pub mod session;
 pub mod settings;
 pub mod signal;
 pub mod simulation;
 pub mod smoothing;
 pub mod synthetic;
+#[cfg(feature = "tui")]
+pub mod tui;
 pub mod warnings;

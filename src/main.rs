@@ -17,8 +17,9 @@ use idim::synthetic::{Experiment, relative_error_pct};
 mod commands;
 
 fn main() -> ExitCode {
+    // One line instead of Rust's panic report; the interface's own hook restores the
+    // terminal before this runs.
     std::panic::set_hook(Box::new(|info| {
-        let _ = idim_restore_terminal();
         eprintln!("idim: internal error (please report): {info}");
     }));
     let cli = Cli::parse();
@@ -30,10 +31,6 @@ fn main() -> ExitCode {
             ExitCode::FAILURE
         }
     }
-}
-
-fn idim_restore_terminal() -> std::io::Result<()> {
-    Ok(())
 }
 
 fn run(cli: Cli) -> Result<()> {

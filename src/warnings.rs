@@ -59,7 +59,7 @@ fn own_warnings(r: &MethodResult) -> Vec<Warning> {
             "diverged",
             format!("{title} failed at iteration {iteration} ({why}); the last good iterate is reported."),
         )),
-        StopReason::Direct | StopReason::Converged => {}
+        StopReason::Direct | StopReason::Converged | StopReason::InProgress => {}
     }
     if r.history.iter().any(|h| h.mass_floored) {
         out.push(warning(

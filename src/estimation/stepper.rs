@@ -72,6 +72,8 @@ pub enum Stage {
 pub enum StopReason {
     /// A closed-form estimate (LS): no iterations.
     Direct,
+    /// Not stopped yet: the last iterate of a run being stepped.
+    InProgress,
     /// The relative change fell below the tolerance.
     Converged,
     /// The iteration cap was reached first.
@@ -87,6 +89,7 @@ impl StopReason {
     pub fn name(&self) -> &'static str {
         match self {
             StopReason::Direct => "direct",
+            StopReason::InProgress => "in_progress",
             StopReason::Converged => "converged",
             StopReason::CapReached => "cap_reached",
             StopReason::Cycling { .. } => "cycling",
@@ -367,7 +370,7 @@ impl InstrumentalStepper {
         let mut estimate = last.estimate.clone();
         estimate.stop = StopSummary {
             iterations: Some(self.records.len()),
-            stop_reason: self.stop.clone().unwrap_or(StopReason::CapReached),
+            stop_reason: self.stop.clone().unwrap_or(StopReason::InProgress),
         };
         Some(estimate)
     }

@@ -1,0 +1,178 @@
+//! An identification session: one data set, one settings value, the LS result and the IV /
+//! AIV steppers, which a caller may step, run to the stop or reset.
+//!
+//! This is the engine behind the interface (and its scripted runs): it holds no view state
+//! and never touches a terminal; the interface sends it commands and formats its results.
+
+use std::sync::Arc;
+
+use nalgebra::DVector;
+use serde::Serialize;
+
+use crate::dataset::Dataset;
+use crate::error::Result;
+use crate::estimation::InstrumentalStepper;
+use crate::identify::Problem;
+use crate::result::{Method, MethodResult};
+use crate::settings::Settings;
+use crate::warnings;
+
+/// Time series for plotting one method's fit.
+#[derive(Debug, Clone, Serialize)]
+pub struct Signals {
+    pub method: Method,
+    /// Iteration the parameters come from (None for LS).
+    pub iteration: Option<usize>,
+    pub theta: Vec<f64>,
+    /// Full-rate time, s.
+    pub t: Vec<f64>,
+    /// Measured position, m.
+    pub qm: Vec<f64>,
+    /// Position of the closed loop simulated with θ, m.
+    pub q_sim: Vec<f64>,
+    /// Time of the decimated regression, s.
+    pub t_decimated: Vec<f64>,
+    /// Measured (decimated) force y, N.
+    pub force: Vec<f64>,
+    /// Model force Wθ, N.
+    pub force_model: Vec<f64>,
+    /// y − Wθ, N.
+    pub residual: Vec<f64>,
+}
+
+/// LS, IV and AIV on one data set.
+#[derive(Debug, Clone)]
+pub struct Session {
+    data: Arc<Dataset>,
+    problem: Arc<Problem>,
+    ls: MethodResult,
+    iv: InstrumentalStepper,
+    aiv: InstrumentalStepper,
+}
+
+impl Session {
+    /// Builds the problem and runs every method to its stop.
+    pub fn new(data: Arc<Dataset>, settings: &Settings) -> Result<Self> {
+        let problem = Arc::new(Problem::new(&data, settings, &Method::ALL)?);
+        let ls = problem.ls()?;
+        let (mut iv, mut aiv) = (problem.stepper(Method::Iv), problem.stepper(Method::Aiv));
+        let (a, b) = rayon::join(|| iv.run().map(|_| ()), || aiv.run().map(|_| ()));
+        a?;
+        b?;
+        Ok(Session {
+            data,
+            problem,
+            ls,
+            iv,
+            aiv,
+        })
+    }
+
+    /// The settings of this session.
+    pub fn settings(&self) -> &Settings {
+        self.problem.settings()
+    }
+
+    /// The data set.
+    pub fn data(&self) -> &Arc<Dataset> {
+        &self.data
+    }
+
+    /// The stepper of IV or AIV (None for LS).
+    pub fn stepper(&self, method: Method) -> Option<&InstrumentalStepper> {
+        match method {
+            Method::Ls => None,
+            Method::Iv => Some(&self.iv),
+            Method::Aiv => Some(&self.aiv),
+        }
+    }
+
+    fn stepper_mut(&mut self, method: Method) -> Option<&mut InstrumentalStepper> {
+        match method {
+            Method::Ls => None,
+            Method::Iv => Some(&mut self.iv),
+            Method::Aiv => Some(&mut self.aiv),
+        }
+    }
+
+    /// One more iteration of IV or AIV; false if it had already stopped (or for LS).
+    pub fn step(&mut self, method: Method) -> Result<bool> {
+        match self.stepper_mut(method) {
+            Some(s) => Ok(s.step()?.is_some()),
+            None => Ok(false),
+        }
+    }
+
+    /// Runs IV or AIV to its stop.
+    pub fn run(&mut self, method: Method) -> Result<()> {
+        if let Some(s) = self.stepper_mut(method) {
+            s.run()?;
+        }
+        Ok(())
+    }
+
+    /// Puts IV or AIV back at θ⁰, before its first iteration.
+    pub fn reset(&mut self, method: Method) {
+        if method != Method::Ls {
+            let fresh = self.problem.stepper(method);
+            if let Some(s) = self.stepper_mut(method) {
+                *s = fresh;
+            }
+        }
+    }
+
+    /// The results so far, in table order, with warnings; a method reset before its first
+    /// iteration has none.
+    pub fn results(&self) -> Vec<Option<MethodResult>> {
+        let mut present: Vec<MethodResult> = vec![self.ls.clone()];
+        present.extend(self.problem.result_of(Method::Iv, &self.iv));
+        present.extend(self.problem.result_of(Method::Aiv, &self.aiv));
+        warnings::attach(&mut present);
+        Method::ALL
+            .iter()
+            .map(|m| present.iter().find(|r| r.method == *m).cloned())
+            .collect()
+    }
+
+    /// Signals of `method` with the parameters of `iteration` (1-based; None = the latest).
+    pub fn signals(&self, method: Method, iteration: Option<usize>) -> Result<Option<Signals>> {
+        let (theta, iteration) = match self.stepper(method) {
+            None => (self.ls.estimate.theta.clone(), None),
+            Some(s) => {
+                let records = s.records();
+                let Some(record) = iteration
+                    .and_then(|i| records.get(i.wrapping_sub(1)))
+                    .or(records.last())
+                else {
+                    return Ok(None);
+                };
+                (record.estimate.theta.clone(), Some(record.iteration))
+            }
+        };
+        let reg = self.problem.regression_of(method);
+        let run = reg.simulator.simulate(&theta)?;
+        let model = &reg.w * DVector::from_column_slice(&theta);
+        let settings = self.settings();
+        let ts = settings.ts();
+        let n_dec = reg.y.len();
+        let (b0, b1) = settings.border;
+        let kept = self.data.len() - b0 - b1;
+        let start = b0 + crate::signal::decimation_start(kept, settings.nd);
+        let t_decimated: Vec<f64> = (0..n_dec)
+            .map(|i| self.data.t[start + i * settings.nd])
+            .collect();
+        let _ = ts;
+        Ok(Some(Signals {
+            method,
+            iteration,
+            theta,
+            t: self.data.t.clone(),
+            qm: self.data.qm.clone(),
+            q_sim: run.q,
+            t_decimated,
+            force: reg.y.iter().copied().collect(),
+            force_model: model.iter().copied().collect(),
+            residual: (&reg.y - &model).iter().copied().collect(),
+        }))
+    }
+}

@@ -1,0 +1,526 @@
+//! The interface's state and its pure state transitions: `update(action) -> commands`.
+//!
+//! The app holds view state only (selection, focus, cursors, text being typed) and the
+//! latest results the engine sent; every number on screen comes from those results.
+
+use std::path::PathBuf;
+
+use crossterm::event::{KeyCode, KeyEvent};
+
+use super::action::{Action, action_for_key};
+use super::knobs::Knob;
+use super::theme::Theme;
+use crate::dataset::FileScalars;
+use crate::result::{Method, MethodResult};
+use crate::session::Signals;
+use crate::settings::{RawSettings, Settings};
+
+/// Work for the engine.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Command {
+    /// Rebuild everything for new settings (supersedes older recomputes).
+    Recompute(Settings),
+    Step(Method),
+    Run(Method),
+    Reset(Method),
+    /// Signals of a method at an iteration (None = latest).
+    Signals(Method, Option<usize>),
+    /// Write the raw settings to the config file.
+    Save(PathBuf, RawSettings),
+}
+
+/// What the engine sends back.
+#[derive(Debug, Clone)]
+pub enum Reply {
+    Results {
+        generation: u64,
+        settings: Box<Settings>,
+        results: Vec<Option<MethodResult>>,
+    },
+    Signals {
+        generation: u64,
+        signals: Box<Option<Signals>>,
+    },
+    Saved(PathBuf),
+    /// A queued command dropped because a newer recompute replaced it.
+    Superseded,
+    Failed {
+        generation: u64,
+        message: String,
+    },
+}
+
+/// Focusable panes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Pane {
+    Knobs,
+    Iterations,
+    Estimates,
+    Bars,
+}
+
+impl Pane {
+    const ORDER: [Pane; 4] = [Pane::Knobs, Pane::Iterations, Pane::Estimates, Pane::Bars];
+
+    fn next(self, forward: bool) -> Pane {
+        let i = Pane::ORDER.iter().position(|p| *p == self).unwrap_or(0);
+        let n = Pane::ORDER.len();
+        Pane::ORDER[if forward {
+            (i + 1) % n
+        } else {
+            (i + n - 1) % n
+        }]
+    }
+}
+
+/// The two screens.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Screen {
+    Main,
+    Signals,
+}
+
+/// Severity of a status-line message.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StatusKind {
+    Info,
+    Error,
+}
+
+/// What the title and the validation need to know of the data set.
+#[derive(Debug, Clone)]
+pub struct DataInfo {
+    pub name: String,
+    pub samples: usize,
+    pub fs: f64,
+    pub scalars: FileScalars,
+}
+
+/// The state of the interface.
+#[derive(Debug, Clone)]
+pub struct App {
+    /// Name of the data set, samples and rate, for the title.
+    pub data_name: String,
+    pub samples: usize,
+    pub fs: f64,
+    pub file_scalars: FileScalars,
+    /// Raw settings the user has set, and those a knob reset returns to.
+    pub raw: RawSettings,
+    pub base: RawSettings,
+    /// The validated settings in force (of the last accepted knob turn).
+    pub settings: Settings,
+    pub selected_knob: usize,
+    /// Text being typed for the selected knob.
+    pub editing: Option<String>,
+    /// Knob whose last turn produced the results being computed or shown.
+    pub last_knob: Option<Knob>,
+    pub method: Method,
+    pub focus: Pane,
+    pub screen: Screen,
+    pub show_help: bool,
+    pub all_methods: bool,
+    /// Iteration shown per method (None = the latest).
+    pub cursor: [Option<usize>; 3],
+    pub bars_scroll: usize,
+    /// Latest results and those before them (to mark what changed).
+    pub results: Option<Vec<Option<MethodResult>>>,
+    pub previous: Option<Vec<Option<MethodResult>>>,
+    pub signals: Option<Signals>,
+    /// Generation of the newest recompute asked for, and of the results shown.
+    pub generation: u64,
+    pub shown_generation: u64,
+    /// Engine jobs not yet answered.
+    pub pending: usize,
+    pub status: Option<(String, StatusKind)>,
+    pub config_path: PathBuf,
+    pub ascii: bool,
+    pub theme: Theme,
+    pub quit: bool,
+}
+
+impl App {
+    /// A new app for a data set; the first recompute command comes from [`App::start`].
+    pub fn new(
+        data: DataInfo,
+        raw: RawSettings,
+        settings: Settings,
+        config_path: PathBuf,
+        theme: Theme,
+        ascii: bool,
+    ) -> Self {
+        App {
+            data_name: data.name,
+            samples: data.samples,
+            fs: data.fs,
+            file_scalars: data.scalars,
+            base: raw.clone(),
+            raw,
+            settings,
+            selected_knob: 0,
+            editing: None,
+            last_knob: None,
+            method: Method::Aiv,
+            focus: Pane::Knobs,
+            screen: Screen::Main,
+            show_help: false,
+            all_methods: false,
+            cursor: [None; 3],
+            bars_scroll: 0,
+            results: None,
+            previous: None,
+            signals: None,
+            generation: 0,
+            shown_generation: 0,
+            pending: 0,
+            status: None,
+            config_path,
+            ascii,
+            theme,
+            quit: false,
+        }
+    }
+
+    /// The first command: compute everything for the initial settings.
+    pub fn start(&mut self) -> Vec<Command> {
+        self.generation = 1;
+        self.pending += 1;
+        vec![Command::Recompute(self.settings.clone())]
+    }
+
+    /// True while the engine has unanswered work.
+    pub fn computing(&self) -> bool {
+        self.pending > 0
+    }
+
+    /// The selected knob.
+    pub fn knob(&self) -> Knob {
+        Knob::ALL[self.selected_knob]
+    }
+
+    /// Result of a method, if present.
+    pub fn result(&self, method: Method) -> Option<&MethodResult> {
+        self.results.as_ref()?.get(method_index(method))?.as_ref()
+    }
+
+    /// Result of a method before the last change.
+    pub fn previous_result(&self, method: Method) -> Option<&MethodResult> {
+        self.previous.as_ref()?.get(method_index(method))?.as_ref()
+    }
+
+    /// The iteration shown for `method` (1-based), None for LS or before the first.
+    pub fn shown_iteration(&self, method: Method) -> Option<usize> {
+        let r = self.result(method)?;
+        let last = r.history.len();
+        if last == 0 {
+            return None;
+        }
+        Some(self.cursor[method_index(method)].map_or(last, |c| c.clamp(1, last)))
+    }
+
+    /// The estimate shown for `method`: the browsed iteration's, or the final one.
+    pub fn shown_estimate(&self, method: Method) -> Option<&crate::result::EstimateSummary> {
+        let r = self.result(method)?;
+        match self.cursor[method_index(method)] {
+            Some(i) if i >= 1 && i <= r.history.len() && i < r.history.len() => {
+                Some(&r.history[i - 1].estimate)
+            }
+            _ => Some(&r.estimate),
+        }
+    }
+
+    /// The estimate of `method` before the last change, for the same view.
+    pub fn previous_estimate(&self, method: Method) -> Option<&crate::result::EstimateSummary> {
+        let r = self.previous_result(method)?;
+        Some(&r.estimate)
+    }
+
+    /// A key press: text entry while typing, else the mapped action.
+    pub fn key(&mut self, key: KeyEvent) -> Vec<Command> {
+        if let Some(text) = self.editing.as_mut() {
+            match key.code {
+                KeyCode::Enter => {
+                    let text = std::mem::take(text);
+                    self.editing = None;
+                    return self.apply_text(&text);
+                }
+                KeyCode::Esc => {
+                    self.editing = None;
+                    self.info("typing cancelled");
+                }
+                KeyCode::Backspace => {
+                    text.pop();
+                }
+                KeyCode::Char(c) => text.push(c),
+                _ => {}
+            }
+            return vec![];
+        }
+        match action_for_key(key) {
+            Some(a) => self.update(a),
+            None => vec![],
+        }
+    }
+
+    /// The state transition of one action.
+    pub fn update(&mut self, action: Action) -> Vec<Command> {
+        match action {
+            Action::Quit => self.quit = true,
+            Action::Cancel => {
+                if self.show_help {
+                    self.show_help = false;
+                } else if self.screen == Screen::Signals {
+                    self.screen = Screen::Main;
+                } else {
+                    self.quit = true;
+                }
+            }
+            Action::ToggleHelp => self.show_help = !self.show_help,
+            Action::NextPane => self.focus = self.focus.next(true),
+            Action::PrevPane => self.focus = self.focus.next(false),
+            Action::Up => self.scroll_or_select(false),
+            Action::Down => self.scroll_or_select(true),
+            Action::Decrease => return self.turn(false),
+            Action::Increase => return self.turn(true),
+            Action::Edit => {
+                self.editing = Some(String::new());
+                self.info(format!(
+                    "type a value for {} and press Enter (Esc cancels)",
+                    self.knob().name()
+                ));
+            }
+            Action::ResetKnob => {
+                let raw = self.knob().reset(&self.raw, &self.base);
+                return self.accept(raw, self.knob());
+            }
+            Action::NextMethod => {
+                self.method = match self.method {
+                    Method::Ls => Method::Iv,
+                    Method::Iv => Method::Aiv,
+                    Method::Aiv => Method::Ls,
+                };
+                return self.signals_command();
+            }
+            Action::Step | Action::Run | Action::ResetIterations => {
+                if self.method == Method::Ls {
+                    self.info("LS has no iterations: select IV or AIV with m");
+                    return vec![];
+                }
+                if action != Action::ResetIterations
+                    && let Some(r) = self.result(self.method)
+                {
+                    let reason = &r.estimate.stop.stop_reason;
+                    if *reason != crate::estimation::StopReason::InProgress {
+                        self.info(format!(
+                            "{} has stopped ({}) after {} iterations; x restarts it from θ⁰",
+                            self.method.title(),
+                            reason.name(),
+                            r.history.len()
+                        ));
+                        return vec![];
+                    }
+                }
+                self.cursor[method_index(self.method)] = None;
+                self.pending += 1;
+                let command = match action {
+                    Action::Step => Command::Step(self.method),
+                    Action::Run => Command::Run(self.method),
+                    _ => Command::Reset(self.method),
+                };
+                return vec![command];
+            }
+            Action::PrevIteration | Action::NextIteration => {
+                let Some(shown) = self.shown_iteration(self.method) else {
+                    self.info("no iterations to browse for this method");
+                    return vec![];
+                };
+                let last = self.result(self.method).map_or(0, |r| r.history.len());
+                let next = if action == Action::PrevIteration {
+                    shown.saturating_sub(1).max(1)
+                } else {
+                    (shown + 1).min(last)
+                };
+                self.cursor[method_index(self.method)] = (next < last).then_some(next);
+                return self.signals_command();
+            }
+            Action::ToggleAllMethods => self.all_methods = !self.all_methods,
+            Action::ToggleSignals => {
+                self.screen = match self.screen {
+                    Screen::Main => Screen::Signals,
+                    Screen::Signals => Screen::Main,
+                };
+                return self.signals_command();
+            }
+            Action::SaveConfig => {
+                self.pending += 1;
+                return vec![Command::Save(self.config_path.clone(), self.raw.clone())];
+            }
+            Action::ScrollUp => self.bars_scroll = self.bars_scroll.saturating_sub(10),
+            Action::ScrollDown => self.bars_scroll += 10,
+        }
+        vec![]
+    }
+
+    /// Applies a reply of the engine.
+    pub fn receive(&mut self, reply: Reply) -> Vec<Command> {
+        self.pending = self.pending.saturating_sub(1);
+        match reply {
+            Reply::Results {
+                generation,
+                settings,
+                results,
+            } => {
+                if generation < self.generation {
+                    return vec![]; // superseded by a newer knob turn
+                }
+                // Marks show what the last change moved: keep the results before it.
+                if self
+                    .results
+                    .as_ref()
+                    .is_some_and(|old| results_differ(old, &results))
+                {
+                    self.previous = self.results.take();
+                }
+                self.shown_generation = generation;
+                self.settings = *settings;
+                self.results = Some(results);
+                self.bars_scroll = 0;
+                return self.signals_command();
+            }
+            Reply::Signals {
+                generation,
+                signals,
+            } => {
+                if generation >= self.generation {
+                    self.signals = *signals;
+                }
+            }
+            Reply::Saved(path) => self.info(format!("settings written to {}", path.display())),
+            Reply::Superseded => {}
+            Reply::Failed {
+                generation,
+                message,
+            } => {
+                if generation >= self.generation {
+                    self.error(message);
+                }
+            }
+        }
+        vec![]
+    }
+
+    fn scroll_or_select(&mut self, down: bool) {
+        match self.focus {
+            Pane::Bars => {
+                self.bars_scroll = if down {
+                    self.bars_scroll + 1
+                } else {
+                    self.bars_scroll.saturating_sub(1)
+                };
+            }
+            _ => {
+                let n = Knob::ALL.len();
+                self.selected_knob = if down {
+                    (self.selected_knob + 1) % n
+                } else {
+                    (self.selected_knob + n - 1) % n
+                };
+            }
+        }
+    }
+
+    fn turn(&mut self, up: bool) -> Vec<Command> {
+        let knob = self.knob();
+        let raw = knob.step(&self.raw, &self.settings, up);
+        self.accept(raw, knob)
+    }
+
+    fn apply_text(&mut self, text: &str) -> Vec<Command> {
+        let knob = self.knob();
+        match knob.parse(&self.raw, &self.settings, text) {
+            Ok(raw) => self.accept(raw, knob),
+            Err(message) => {
+                self.error(message);
+                vec![]
+            }
+        }
+    }
+
+    /// Validates new raw settings; on success asks for a recompute, else keeps the old ones.
+    fn accept(&mut self, raw: RawSettings, knob: Knob) -> Vec<Command> {
+        match raw.validate(self.fs, &self.file_scalars) {
+            Ok(settings) => {
+                if settings == self.settings && raw == self.raw {
+                    self.info(format!("{} unchanged", knob.name()));
+                    return vec![];
+                }
+                self.raw = raw;
+                self.settings = settings.clone();
+                self.last_knob = Some(knob);
+                self.generation += 1;
+                self.pending += 1;
+                self.status = None;
+                self.cursor = [None; 3];
+                vec![Command::Recompute(settings)]
+            }
+            Err(e) => {
+                self.error(format!("refused: {e}"));
+                vec![]
+            }
+        }
+    }
+
+    fn signals_command(&mut self) -> Vec<Command> {
+        if self.screen != Screen::Signals || self.results.is_none() {
+            return vec![];
+        }
+        self.pending += 1;
+        vec![Command::Signals(
+            self.method,
+            self.cursor[method_index(self.method)],
+        )]
+    }
+
+    /// Sets a script knob by name.
+    pub fn set_knob(&mut self, name: &str, value: &str) -> Result<Vec<Command>, String> {
+        let knob = Knob::by_name(name).ok_or_else(|| {
+            let names: Vec<&str> = Knob::ALL.iter().map(|k| k.name()).collect();
+            format!("unknown knob `{name}`; knobs: {}", names.join(", "))
+        })?;
+        self.selected_knob = Knob::ALL.iter().position(|k| *k == knob).expect("listed");
+        let raw = knob.parse(&self.raw, &self.settings, value)?;
+        let settings = raw
+            .validate(self.fs, &self.file_scalars)
+            .map_err(|e| format!("refused: {e}"))?;
+        let _ = settings;
+        Ok(self.accept(raw, knob))
+    }
+
+    fn info(&mut self, message: impl Into<String>) {
+        self.status = Some((message.into(), StatusKind::Info));
+    }
+
+    fn error(&mut self, message: impl Into<String>) {
+        self.status = Some((message.into(), StatusKind::Error));
+    }
+}
+
+/// True if any estimate or iteration count differs between two result sets.
+fn results_differ(a: &[Option<MethodResult>], b: &[Option<MethodResult>]) -> bool {
+    a.len() != b.len()
+        || a.iter().zip(b).any(|(x, y)| match (x, y) {
+            (Some(x), Some(y)) => {
+                x.estimate.theta != y.estimate.theta || x.history.len() != y.history.len()
+            }
+            (None, None) => false,
+            _ => true,
+        })
+}
+
+/// Index of a method in table order.
+pub fn method_index(m: Method) -> usize {
+    match m {
+        Method::Ls => 0,
+        Method::Iv => 1,
+        Method::Aiv => 2,
+    }
+}

@@ -1,0 +1,163 @@
+//! The engine behind the interface: a [`Session`] that executes [`Command`]s and answers
+//! with [`Reply`]s. Scripts call it directly (deterministic); the interactive interface runs
+//! it on a worker thread so the screen never freezes, and a newer recompute supersedes the
+//! older ones still queued.
+
+use std::sync::Arc;
+use std::sync::mpsc::{Receiver, Sender, channel};
+use std::thread::JoinHandle;
+
+use super::app::{Command, Reply};
+use crate::dataset::Dataset;
+use crate::result::Method;
+use crate::session::Session;
+
+/// Executes commands on a session.
+pub struct Engine {
+    data: Arc<Dataset>,
+    session: Option<Session>,
+    generation: u64,
+}
+
+impl Engine {
+    /// An engine for a data set, with no session yet.
+    pub fn new(data: Arc<Dataset>) -> Self {
+        Engine {
+            data,
+            session: None,
+            generation: 0,
+        }
+    }
+
+    /// Runs one command.
+    pub fn handle(&mut self, command: Command) -> Reply {
+        let generation = self.generation;
+        let failed = |message: String| Reply::Failed {
+            generation,
+            message,
+        };
+        match command {
+            Command::Recompute(settings) => {
+                self.generation += 1;
+                let generation = self.generation;
+                match Session::new(self.data.clone(), &settings) {
+                    Ok(session) => {
+                        let results = session.results();
+                        self.session = Some(session);
+                        Reply::Results {
+                            generation,
+                            settings: Box::new(settings),
+                            results,
+                        }
+                    }
+                    Err(e) => Reply::Failed {
+                        generation,
+                        message: format!("recompute failed: {e}"),
+                    },
+                }
+            }
+            Command::Step(m) | Command::Run(m) | Command::Reset(m) => {
+                let Some(session) = self.session.as_mut() else {
+                    return failed("nothing computed yet".into());
+                };
+                let outcome = match command {
+                    Command::Step(_) => session.step(m).map(|moved| moved.then_some(()).is_some()),
+                    Command::Run(_) => session.run(m).map(|_| true),
+                    _ => {
+                        session.reset(m);
+                        Ok(true)
+                    }
+                };
+                match outcome {
+                    Ok(_) => Reply::Results {
+                        generation,
+                        settings: Box::new(session.settings().clone()),
+                        results: session.results(),
+                    },
+                    Err(e) => failed(format!("{}: {e}", m.title())),
+                }
+            }
+            Command::Signals(m, iteration) => {
+                match self.session.as_ref().map(|s| s.signals(m, iteration)) {
+                    Some(Ok(signals)) => Reply::Signals {
+                        generation,
+                        signals: Box::new(signals),
+                    },
+                    Some(Err(e)) => failed(format!("signals: {e}")),
+                    None => failed("nothing computed yet".into()),
+                }
+            }
+            Command::Save(path, raw) => match super::config::save(&path, &raw) {
+                Ok(()) => Reply::Saved(path),
+                Err(e) => failed(e.to_string()),
+            },
+        }
+    }
+
+    /// The method results' owner, for tests.
+    pub fn session(&self) -> Option<&Session> {
+        self.session.as_ref()
+    }
+}
+
+/// The engine on its own thread.
+pub struct Worker {
+    jobs: Option<Sender<Command>>,
+    pub replies: Receiver<Reply>,
+    handle: Option<JoinHandle<()>>,
+}
+
+impl Worker {
+    /// Starts the worker thread.
+    pub fn start(data: Arc<Dataset>) -> Self {
+        let (jobs, inbox) = channel::<Command>();
+        let (outbox, replies) = channel::<Reply>();
+        let handle = std::thread::spawn(move || {
+            let mut engine = Engine::new(data);
+            while let Ok(first) = inbox.recv() {
+                // Take everything queued; only the newest recompute (and what follows it) counts.
+                let mut batch = vec![first];
+                batch.extend(inbox.try_iter());
+                let skip_to = batch
+                    .iter()
+                    .rposition(|c| matches!(c, Command::Recompute(_)))
+                    .unwrap_or(0);
+                for _ in &batch[..skip_to] {
+                    // Answer superseded work so the app's count of pending jobs stays right.
+                    let _ = outbox.send(Reply::Superseded);
+                }
+                for command in batch.into_iter().skip(skip_to) {
+                    if outbox.send(engine.handle(command)).is_err() {
+                        return;
+                    }
+                }
+            }
+        });
+        Worker {
+            jobs: Some(jobs),
+            replies,
+            handle: Some(handle),
+        }
+    }
+
+    /// Queues commands.
+    pub fn send(&self, commands: Vec<Command>) {
+        if let Some(jobs) = &self.jobs {
+            for c in commands {
+                let _ = jobs.send(c);
+            }
+        }
+    }
+}
+
+impl Drop for Worker {
+    fn drop(&mut self) {
+        self.jobs = None; // closes the channel; the thread ends after its current job
+        if let Some(h) = self.handle.take() {
+            let _ = h.join();
+        }
+    }
+}
+
+/// Methods in table order (re-exported for views).
+pub const METHODS: [Method; 3] = Method::ALL;

@@ -1,0 +1,127 @@
+//! The terminal interface (ratatui + crossterm). It holds view state and formats what the
+//! core returns; all numbers come from a [`Session`](crate::session::Session) run by the
+//! [`engine`]. Three ways in: an interactive session, a headless script run, and tests
+//! that drive [`App`](app::App) and render to a `TestBackend`.
+
+pub mod action;
+pub mod app;
+pub mod config;
+pub mod engine;
+pub mod knobs;
+pub mod script;
+pub mod theme;
+pub mod view;
+
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::Duration;
+
+use crossterm::event::{self, Event, KeyEventKind};
+
+use crate::cli::TuiArgs;
+use crate::dataset::Dataset;
+use crate::settings::RawSettings;
+use app::App;
+use engine::Worker;
+use theme::Theme;
+
+/// Errors of the interface layer.
+#[derive(Debug, thiserror::Error)]
+pub enum TuiError {
+    #[error(transparent)]
+    Core(#[from] crate::error::Error),
+    #[error(transparent)]
+    Config(#[from] config::ConfigError),
+    #[error(transparent)]
+    Theme(#[from] theme::ThemeError),
+    #[error(transparent)]
+    Script(#[from] script::ScriptError),
+    #[error("terminal: {0}")]
+    Terminal(#[from] std::io::Error),
+    #[error("invalid --size `{0}`: expected WIDTHxHEIGHT, e.g. 100x30")]
+    Size(String),
+}
+
+/// Settings file used when `--config` is not given.
+pub const DEFAULT_CONFIG: &str = "idim.toml";
+
+/// Everything needed to start the interface, resolved from the arguments.
+pub struct Launch {
+    pub data: Arc<Dataset>,
+    pub app: App,
+}
+
+/// Loads the data, the settings (config file, then flags) and the theme into a new app.
+pub fn launch(args: &TuiArgs, data: Dataset) -> Result<Launch, TuiError> {
+    let config_path = args
+        .config
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(DEFAULT_CONFIG));
+    let from_file = match &args.config {
+        Some(p) if p.exists() => config::load(p)?,
+        _ => RawSettings::default(),
+    };
+    let raw = from_file.overridden_by(&args.flags.raw());
+    let settings = raw.validate(data.sample_rate(), &data.scalars)?;
+    let theme = match (
+        &args.theme,
+        std::env::var_os("NO_COLOR").is_some_and(|v| !v.is_empty()),
+    ) {
+        (Some(name), _) => Theme::load(name)?,
+        (None, true) => Theme::bundled("mono")?,
+        (None, false) => Theme::default_theme(),
+    };
+    let name = Path::new(&data.source)
+        .file_name()
+        .map_or(data.source.clone(), |n| n.to_string_lossy().into_owned());
+    let info = app::DataInfo {
+        name,
+        samples: data.len(),
+        fs: data.sample_rate(),
+        scalars: data.scalars,
+    };
+    let app = App::new(info, raw, settings, config_path, theme, args.ascii);
+    Ok(Launch {
+        data: Arc::new(data),
+        app,
+    })
+}
+
+/// `idim tui`: a script run when `--script` is given, else the interactive interface.
+pub fn run(args: &TuiArgs, data: Dataset) -> Result<(), TuiError> {
+    let Launch { data, app } = launch(args, data)?;
+    match &args.script {
+        Some(script) => script::run_file(script, &args.size, args.screen_out.as_deref(), data, app),
+        None => interactive(data, app),
+    }
+}
+
+/// Restores the terminal when dropped (errors and early returns included; panics are
+/// covered by the hook `ratatui::try_init` installs).
+struct TerminalGuard;
+
+impl Drop for TerminalGuard {
+    fn drop(&mut self) {
+        ratatui::restore();
+    }
+}
+
+fn interactive(data: Arc<Dataset>, mut app: App) -> Result<(), TuiError> {
+    let mut terminal = ratatui::try_init()?;
+    let _guard = TerminalGuard;
+    let worker = Worker::start(data);
+    worker.send(app.start());
+    while !app.quit {
+        terminal.draw(|f| view::render(&app, f))?;
+        if event::poll(Duration::from_millis(25))? {
+            match event::read()? {
+                Event::Key(key) if key.kind == KeyEventKind::Press => worker.send(app.key(key)),
+                _ => {} // resize and others: the next draw uses the new size
+            }
+        }
+        while let Ok(reply) = worker.replies.try_recv() {
+            worker.send(app.receive(reply));
+        }
+    }
+    Ok(())
+}

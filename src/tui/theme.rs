@@ -1,0 +1,200 @@
+//! Themes are data: `themes/*.toml`, one colour per named role, with `inherits` to start
+//! from another theme. The three bundled themes are compiled in; a path loads a user's.
+//! Unknown keys and colours that do not parse are errors that name the key and the file.
+//! Nothing is conveyed by colour alone: selection is also reverse video, marks and text
+//! say what colour says.
+
+use std::collections::BTreeMap;
+use std::str::FromStr;
+
+use ratatui::style::{Color, Modifier, Style};
+use serde::Deserialize;
+
+/// Bundled themes, name → TOML.
+pub const BUNDLED: [(&str, &str); 3] = [
+    ("dark", include_str!("../../themes/dark.toml")),
+    ("light", include_str!("../../themes/light.toml")),
+    ("mono", include_str!("../../themes/mono.toml")),
+];
+
+/// The colour roles a theme sets.
+pub const ROLES: [&str; 18] = [
+    "foreground",
+    "background",
+    "dim",
+    "title",
+    "accent",
+    "selection_fg",
+    "selection_bg",
+    "changed",
+    "warning",
+    "good",
+    "bar",
+    "bar_outside",
+    "bound",
+    "border",
+    "border_focus",
+    "position",
+    "model",
+    "residual",
+];
+
+/// Errors of theme files.
+#[derive(Debug, thiserror::Error)]
+pub enum ThemeError {
+    #[error("theme {source_name}: {message}")]
+    Invalid {
+        source_name: String,
+        message: String,
+    },
+    #[error("theme `{0}` is neither a bundled theme (dark, light, mono) nor a readable file")]
+    NotFound(String),
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ThemeFile {
+    name: Option<String>,
+    inherits: Option<String>,
+    #[serde(default)]
+    colors: BTreeMap<String, String>,
+}
+
+/// A resolved theme.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Theme {
+    pub name: String,
+    colors: BTreeMap<&'static str, Color>,
+}
+
+impl Theme {
+    /// The default theme (dark).
+    pub fn default_theme() -> Theme {
+        Theme::bundled("dark").expect("the bundled dark theme is valid")
+    }
+
+    /// A bundled theme by name.
+    pub fn bundled(name: &str) -> Result<Theme, ThemeError> {
+        let (_, text) = BUNDLED
+            .iter()
+            .find(|(n, _)| *n == name)
+            .ok_or_else(|| ThemeError::NotFound(name.into()))?;
+        Theme::parse(&format!("themes/{name}.toml"), text, 0)
+    }
+
+    /// A bundled theme name or a path to a TOML file.
+    pub fn load(name_or_path: &str) -> Result<Theme, ThemeError> {
+        if BUNDLED.iter().any(|(n, _)| *n == name_or_path) {
+            return Theme::bundled(name_or_path);
+        }
+        let text = std::fs::read_to_string(name_or_path)
+            .map_err(|_| ThemeError::NotFound(name_or_path.into()))?;
+        Theme::parse(name_or_path, &text, 0)
+    }
+
+    /// Parses theme TOML; `depth` guards against inheritance loops.
+    pub fn parse(source_name: &str, text: &str, depth: usize) -> Result<Theme, ThemeError> {
+        let invalid = |message: String| ThemeError::Invalid {
+            source_name: source_name.into(),
+            message,
+        };
+        if depth > 8 {
+            return Err(invalid("`inherits` chain is too long (a loop?)".into()));
+        }
+        let file: ThemeFile =
+            toml::from_str(text).map_err(|e| invalid(e.to_string().trim().replace('\n', " ")))?;
+        let mut colors = match &file.inherits {
+            Some(parent) => {
+                let (_, parent_text) =
+                    BUNDLED.iter().find(|(n, _)| n == parent).ok_or_else(|| {
+                        invalid(format!("inherits `{parent}`, which is not a bundled theme"))
+                    })?;
+                Theme::parse(&format!("themes/{parent}.toml"), parent_text, depth + 1)?.colors
+            }
+            None => BTreeMap::new(),
+        };
+        for (key, value) in &file.colors {
+            let role = ROLES.iter().find(|r| **r == key.as_str()).ok_or_else(|| {
+                invalid(format!(
+                    "unknown colour key `{key}` (known: {})",
+                    ROLES.join(", ")
+                ))
+            })?;
+            let color = Color::from_str(value).map_err(|_| {
+                invalid(format!("`{key}` = \"{value}\" is not a colour (a name, \"#rrggbb\", an index 0-255 or \"reset\")"))
+            })?;
+            colors.insert(*role, color);
+        }
+        if let Some(missing) = ROLES.iter().find(|r| !colors.contains_key(*r)) {
+            return Err(invalid(format!(
+                "colour `{missing}` is not set (and not inherited)"
+            )));
+        }
+        Ok(Theme {
+            name: file.name.unwrap_or_else(|| source_name.into()),
+            colors,
+        })
+    }
+
+    /// The colour of a role.
+    pub fn color(&self, role: &str) -> Color {
+        self.colors.get(role).copied().unwrap_or(Color::Reset)
+    }
+
+    /// Foreground style of a role.
+    pub fn fg(&self, role: &str) -> Style {
+        Style::new().fg(self.color(role))
+    }
+
+    /// Selection: theme colours plus reverse video, so it shows without colour too.
+    pub fn selection(&self) -> Style {
+        let s = Style::new()
+            .fg(self.color("selection_fg"))
+            .bg(self.color("selection_bg"));
+        if self.name == "mono" {
+            s.add_modifier(Modifier::REVERSED)
+        } else {
+            s.add_modifier(Modifier::BOLD)
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bundled_themes_load() {
+        for (name, _) in BUNDLED {
+            let t = Theme::bundled(name).unwrap();
+            assert_eq!(t.name, name);
+        }
+    }
+
+    #[test]
+    fn unknown_keys_and_bad_colours_are_reported() {
+        let err = Theme::parse("t.toml", "[colors]\nforegroud = \"red\"\n", 0)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("unknown colour key `foregroud`"), "{err}");
+        let err = Theme::parse(
+            "t.toml",
+            "inherits = \"dark\"\n[colors]\nbar = \"purplish\"\n",
+            0,
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            err.contains("`bar` = \"purplish\" is not a colour"),
+            "{err}"
+        );
+        let err = Theme::parse("t.toml", "colour = 1\n", 0)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("unknown field"), "{err}");
+        let err = Theme::parse("t.toml", "[colors]\nbar = \"red\"\n", 0)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("is not set"), "{err}");
+    }
+}

@@ -1,0 +1,98 @@
+//! The iteration strip of the selected method: position in the history, the relative
+//! change, the noise model used, the stop reason and a sparkline of log10 Δθ.
+
+use ratatui::Frame;
+use ratatui::layout::Rect;
+use ratatui::text::{Line, Span};
+use ratatui::widgets::Paragraph;
+
+use crate::estimation::Stage;
+use crate::report::significant;
+use crate::tui::app::{App, Pane};
+
+/// A text sparkline of log10 of the changes (one glyph per iteration).
+pub fn sparkline(app: &App, changes: &[f64], width: usize) -> String {
+    let g = app.glyphs();
+    let logs: Vec<f64> = changes.iter().map(|c| c.max(1e-16).log10()).collect();
+    let (lo, hi) = logs
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(*v), b.max(*v))
+        });
+    let span = (hi - lo).max(1e-9);
+    logs.iter()
+        .rev()
+        .take(width)
+        .rev()
+        .map(|v| g.spark[(((v - lo) / span) * 7.0).round().clamp(0.0, 7.0) as usize])
+        .collect()
+}
+
+pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
+    let block = app.block(
+        format!(" Iterations — {} ", app.method.key().to_uppercase()),
+        Some(Pane::Iterations),
+    );
+    let inner = block.inner(area);
+    frame.render_widget(block, area);
+    let g = app.glyphs();
+    let lines: Vec<Line> = match app.result(app.method) {
+        _ if app.method == crate::result::Method::Ls => vec![
+            Line::from("LS: closed form, no iterations"),
+            Line::from("m selects IV or AIV"),
+        ],
+        None => vec![
+            Line::from("reset: at θ⁰, no iteration yet"),
+            Line::from("s steps, S runs"),
+        ],
+        Some(r) if r.history.is_empty() => vec![Line::from("no iteration yet")],
+        Some(r) => {
+            let shown = app.shown_iteration(app.method).unwrap_or(r.history.len());
+            let rec = &r.history[shown - 1];
+            let reason = r.estimate.stop.stop_reason.name();
+            let stage = match rec.stage {
+                Stage::Iv => "IV",
+                Stage::NoiseModelEvery => "D every it.",
+                Stage::NoiseModelFixed => "D fixed",
+            };
+            let noise = if rec.noise_model.order == 0 {
+                "D = 1".to_string()
+            } else {
+                format!(
+                    "AR {} from it {}",
+                    rec.noise_model.order,
+                    rec.noise_model_from.unwrap_or(0)
+                )
+            };
+            let changes: Vec<f64> = r.history.iter().map(|h| h.change).collect();
+            let width = inner.width as usize;
+            vec![
+                Line::from(vec![
+                    Span::styled(
+                        format!("{} {shown}/{} {}", g.left, r.history.len(), g.right),
+                        app.theme.fg("accent"),
+                    ),
+                    Span::raw(format!("  {reason}")),
+                ]),
+                Line::from(
+                    format!("Δθ {:.1e}  {stage}", rec.change)
+                        .replace('Δ', if app.ascii { "d" } else { "Δ" }),
+                ),
+                Line::from(noise.to_string()),
+                Line::from(Span::styled(
+                    sparkline(app, &changes, width.saturating_sub(10)) + " log Δθ",
+                    app.theme.fg("bar"),
+                )),
+                Line::from(
+                    rec.estimate
+                        .theta
+                        .iter()
+                        .map(|t| significant(*t, 5))
+                        .collect::<Vec<_>>()
+                        .join(" "),
+                ),
+            ]
+        }
+    };
+    frame.render_widget(Paragraph::new(lines), inner);
+}

@@ -1,0 +1,53 @@
+//! The knobs pane: every setting with its current value; the selected one marked.
+
+use ratatui::Frame;
+use ratatui::layout::Rect;
+use ratatui::style::Modifier;
+use ratatui::text::{Line, Span};
+use ratatui::widgets::Paragraph;
+
+use crate::tui::app::{App, Pane};
+use crate::tui::knobs::Knob;
+
+pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
+    let block = app.block(" Knobs ", Some(Pane::Knobs));
+    let inner = block.inner(area);
+    frame.render_widget(block, area);
+    let rows = inner.height as usize;
+    let first = app.selected_knob.saturating_sub(rows.saturating_sub(1));
+    let g = app.glyphs();
+    let lines: Vec<Line> = Knob::ALL
+        .iter()
+        .enumerate()
+        .skip(first)
+        .take(rows)
+        .map(|(i, knob)| {
+            let selected = i == app.selected_knob;
+            let value = match (&app.editing, selected) {
+                (Some(text), true) => format!("[{text}_]"),
+                _ => knob.value(&app.settings, &app.raw),
+            };
+            let mark = if app.last_knob == Some(*knob) {
+                g.changed
+            } else {
+                " "
+            };
+            let marker = if selected { g.selected } else { " " };
+            let width = inner.width as usize;
+            let label_width = width.saturating_sub(value.chars().count() + 3);
+            let label: String = knob.label().chars().take(label_width).collect();
+            let text = format!("{marker}{label:<label_width$} {value}{mark}");
+            let style = if selected {
+                app.theme.selection()
+            } else {
+                app.theme.fg("foreground")
+            };
+            let mut spans = vec![Span::styled(text, style)];
+            if app.last_knob == Some(*knob) {
+                spans[0].style = spans[0].style.add_modifier(Modifier::BOLD);
+            }
+            Line::from(spans)
+        })
+        .collect();
+    frame.render_widget(Paragraph::new(lines), inner);
+}

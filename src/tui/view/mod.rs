@@ -1,0 +1,255 @@
+//! Rendering: one function per region, all reading the [`App`] and the results it holds.
+
+mod bars;
+mod estimates;
+mod help;
+mod iterations;
+mod knobs;
+mod signals;
+
+use ratatui::Frame;
+use ratatui::layout::{Constraint, Layout, Rect};
+use ratatui::style::{Modifier, Style};
+use ratatui::symbols::border;
+use ratatui::text::{Line, Span};
+use ratatui::widgets::{Block, Paragraph};
+
+use super::app::{App, Pane, Screen, StatusKind};
+
+/// Smallest usable terminal.
+pub const MIN_SIZE: (u16, u16) = (60, 20);
+
+/// Characters of one drawing style (Unicode blocks or plain ASCII).
+#[derive(Debug, Clone, Copy)]
+pub struct Glyphs {
+    pub full: &'static str,
+    pub empty: &'static str,
+    pub zero: &'static str,
+    pub bound: &'static str,
+    pub outside: &'static str,
+    pub selected: &'static str,
+    pub changed: &'static str,
+    pub warning: &'static str,
+    pub left: &'static str,
+    pub right: &'static str,
+    pub spark: [&'static str; 8],
+    pub border: border::Set<'static>,
+    pub keys: &'static str,
+}
+
+/// Unicode glyphs (the default).
+pub const UNICODE: Glyphs = Glyphs {
+    full: "█",
+    empty: "·",
+    zero: "│",
+    bound: ":",
+    outside: "*",
+    selected: "▶",
+    changed: "Δ",
+    warning: "!",
+    left: "◀",
+    right: "▶",
+    spark: ["▁", "▂", "▃", "▄", "▅", "▆", "▇", "█"],
+    border: border::PLAIN,
+    keys: "↑↓ select  ←→ change  Enter type  r reset  s step  S run  [ ] iteration  m method  v signals  ? help  q quit",
+};
+
+/// Pure ASCII glyphs (`--ascii`).
+pub const ASCII: Glyphs = Glyphs {
+    full: "#",
+    empty: ".",
+    zero: "|",
+    bound: ":",
+    outside: "*",
+    selected: ">",
+    changed: "~",
+    warning: "!",
+    left: "<",
+    right: ">",
+    spark: ["_", ".", ",", "-", "=", "+", "*", "#"],
+    border: border::Set {
+        top_left: "+",
+        top_right: "+",
+        bottom_left: "+",
+        bottom_right: "+",
+        vertical_left: "|",
+        vertical_right: "|",
+        horizontal_top: "-",
+        horizontal_bottom: "-",
+    },
+    keys: "up/dn select  <-/-> change  Enter type  r reset  s step  S run  [ ] iteration  m method  v signals  ? help  q quit",
+};
+
+impl App {
+    /// The glyph set in force.
+    pub fn glyphs(&self) -> &'static Glyphs {
+        if self.ascii { &ASCII } else { &UNICODE }
+    }
+
+    /// A bordered block, highlighted when `pane` has the focus.
+    pub(crate) fn block<'a>(&self, title: impl Into<Line<'a>>, pane: Option<Pane>) -> Block<'a> {
+        let focused = pane == Some(self.focus) && self.screen == Screen::Main;
+        let border = if focused {
+            self.theme.fg("border_focus").add_modifier(Modifier::BOLD)
+        } else {
+            self.theme.fg("border")
+        };
+        Block::bordered()
+            .border_set(self.glyphs().border)
+            .border_style(border)
+            .title(title.into().style(self.theme.fg("title")))
+    }
+}
+
+/// Draws the whole screen.
+pub fn render(app: &App, frame: &mut Frame) {
+    let area = frame.area();
+    let background = Style::new()
+        .bg(app.theme.color("background"))
+        .fg(app.theme.color("foreground"));
+    frame.render_widget(Block::new().style(background), area);
+    if area.width < MIN_SIZE.0 || area.height < MIN_SIZE.1 {
+        let text = format!("terminal too small (need {}×{})", MIN_SIZE.0, MIN_SIZE.1);
+        let text = if app.ascii {
+            text.replace('×', "x")
+        } else {
+            text
+        };
+        frame.render_widget(Paragraph::new(text), area);
+        return;
+    }
+    let [title, body, bottom] = Layout::vertical([
+        Constraint::Length(1),
+        Constraint::Min(0),
+        Constraint::Length(1),
+    ])
+    .areas(area);
+    render_title(app, frame, title);
+    match app.screen {
+        Screen::Main => render_main(app, frame, body),
+        Screen::Signals => signals::render(app, frame, body),
+    }
+    render_bottom(app, frame, bottom);
+    if app.show_help {
+        help::render(app, frame, body);
+    }
+    if app.ascii {
+        to_ascii(frame.buffer_mut());
+    }
+}
+
+/// Replaces every non-ASCII symbol left in the buffer (a safety net for `--ascii`: text
+/// from results and messages may carry Greek letters or dashes).
+fn to_ascii(buffer: &mut ratatui::buffer::Buffer) {
+    let area = buffer.area;
+    for y in area.top()..area.bottom() {
+        for x in area.left()..area.right() {
+            let cell = &mut buffer[(x, y)];
+            if !cell.symbol().is_ascii() {
+                let replacement = match cell.symbol() {
+                    "–" | "—" | "─" => "-",
+                    "Δ" => "d",
+                    "θ" => "t",
+                    "±" => "+",
+                    "⁰" => "0",
+                    "…" | "·" => ".",
+                    "×" => "x",
+                    "²" => "2",
+                    "σ" => "s",
+                    "│" => "|",
+                    _ => "?",
+                };
+                cell.set_symbol(replacement);
+            }
+        }
+    }
+}
+
+fn render_main(app: &App, frame: &mut Frame, body: Rect) {
+    let left_width = if body.width >= 96 { 31 } else { 27 };
+    let [left, right] =
+        Layout::horizontal([Constraint::Length(left_width), Constraint::Min(0)]).areas(body);
+    let knob_rows = (super::knobs::Knob::ALL.len() as u16 + 2).min(body.height.saturating_sub(6));
+    let [knob_area, iter_area] =
+        Layout::vertical([Constraint::Length(knob_rows), Constraint::Min(0)]).areas(left);
+    knobs::render(app, frame, knob_area);
+    iterations::render(app, frame, iter_area);
+    let est_rows = estimates::height(app).min(right.height.saturating_sub(6));
+    let [est_area, bar_area] =
+        Layout::vertical([Constraint::Length(est_rows), Constraint::Min(0)]).areas(right);
+    estimates::render(app, frame, est_area);
+    bars::render(app, frame, bar_area);
+}
+
+fn render_title(app: &App, frame: &mut Frame, area: Rect) {
+    let gains = if app.file_scalars.kp.is_some() {
+        "  gains from file"
+    } else {
+        "  default gains"
+    };
+    let gains = if area.width >= 96 { gains } else { "" };
+    let rate = if (app.fs - app.fs.round()).abs() < 1e-6 {
+        format!("{:.0}", app.fs)
+    } else {
+        format!("{:.3}", app.fs)
+    };
+    let mut spans = vec![
+        Span::styled(" idim ", app.theme.fg("title").add_modifier(Modifier::BOLD)),
+        Span::raw(format!(
+            " {}  {} samples @ {rate} Hz{gains}",
+            app.data_name, app.samples
+        )),
+    ];
+    let right = if app.computing() {
+        if app.ascii {
+            "[computing...]  ? help "
+        } else {
+            "[computing…]  ? help "
+        }
+    } else {
+        "? help "
+    };
+    let used: usize = spans.iter().map(|s| s.content.chars().count()).sum();
+    let pad = (area.width as usize).saturating_sub(used + right.chars().count());
+    spans.push(Span::raw(" ".repeat(pad)));
+    spans.push(Span::styled(right, app.theme.fg("accent")));
+    frame.render_widget(Paragraph::new(Line::from(spans)), area);
+}
+
+fn render_bottom(app: &App, frame: &mut Frame, area: Rect) {
+    let line = match &app.status {
+        Some((text, StatusKind::Error)) => Line::from(vec![
+            Span::styled(
+                format!("{} ", app.glyphs().warning),
+                app.theme.fg("warning").add_modifier(Modifier::BOLD),
+            ),
+            Span::styled(text.clone(), app.theme.fg("warning")),
+        ]),
+        Some((text, StatusKind::Info)) => {
+            Line::from(Span::styled(text.clone(), app.theme.fg("accent")))
+        }
+        None => match &app.editing {
+            Some(t) => Line::from(format!(
+                "{} = {t}_   (Enter applies, Esc cancels)",
+                app.knob().name()
+            )),
+            None => Line::from(Span::styled(app.glyphs().keys, app.theme.fg("dim"))),
+        },
+    };
+    frame.render_widget(Paragraph::new(line), area);
+}
+
+/// The screen as plain text, one line per row (for scripted runs and snapshot tests).
+pub fn screen_text(buffer: &ratatui::buffer::Buffer) -> String {
+    let area = buffer.area;
+    let mut out = String::with_capacity((area.width as usize + 1) * area.height as usize);
+    for y in 0..area.height {
+        let mut line = String::new();
+        for x in 0..area.width {
+            line.push_str(buffer[(x, y)].symbol());
+        }
+        out.push_str(line.trim_end());
+        out.push('\n');
+    }
+    out
+}

@@ -1,0 +1,180 @@
+//! The signals screen: measured against simulated position, measured against model force,
+//! and the residual, for the selected method (at the browsed iteration), so a bad fit is
+//! seen. Braille charts, or a plain character plot in ASCII mode.
+
+use ratatui::Frame;
+use ratatui::buffer::Buffer;
+use ratatui::layout::{Constraint, Layout, Rect};
+use ratatui::style::Style;
+use ratatui::symbols::Marker;
+use ratatui::text::{Line, Span};
+use ratatui::widgets::{Axis, Chart, Dataset, GraphType, Paragraph};
+
+use crate::synthetic::relative_error_pct;
+use crate::tui::app::App;
+
+/// At most this many points per series are drawn.
+const MAX_POINTS: usize = 2000;
+
+fn points(x: &[f64], y: &[f64]) -> Vec<(f64, f64)> {
+    let stride = x.len().div_ceil(MAX_POINTS).max(1);
+    x.iter()
+        .zip(y)
+        .step_by(stride)
+        .map(|(a, b)| (*a, *b))
+        .collect()
+}
+
+fn bounds(series: &[&[(f64, f64)]]) -> ([f64; 2], [f64; 2]) {
+    let mut xb = [f64::INFINITY, f64::NEG_INFINITY];
+    let mut yb = [f64::INFINITY, f64::NEG_INFINITY];
+    for s in series {
+        for (x, y) in s.iter() {
+            xb = [xb[0].min(*x), xb[1].max(*x)];
+            yb = [yb[0].min(*y), yb[1].max(*y)];
+        }
+    }
+    if !(yb[1] > yb[0]) {
+        yb = [yb[0] - 1.0, yb[0] + 1.0];
+    }
+    (xb, yb)
+}
+
+pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
+    let Some(s) = &app.signals else {
+        let block = app.block(" Signals ", None);
+        let inner = block.inner(body);
+        frame.render_widget(block, body);
+        frame.render_widget(
+            Paragraph::new("computing the signals of the selected method…"),
+            inner,
+        );
+        return;
+    };
+    let which = match s.iteration {
+        Some(i) => format!("{}, iteration {i}", s.method.title()),
+        None => s.method.title().to_string(),
+    };
+    let areas = Layout::vertical([Constraint::Ratio(1, 3); 3]).split(body);
+    let pos_err = relative_error_pct(&s.qm, &s.q_sim);
+    let force_err = relative_error_pct(&s.force, &s.force_model);
+    let qm = points(&s.t, &s.qm);
+    let qs = points(&s.t, &s.q_sim);
+    let y = points(&s.t_decimated, &s.force);
+    let ym = points(&s.t_decimated, &s.force_model);
+    let e = points(&s.t_decimated, &s.residual);
+    let panels: [(String, Vec<(&str, &[(f64, f64)], &str)>); 3] = [
+        (
+            format!(" Position (m) — {which}: measured vs simulated, rel. error {pos_err:.4} % "),
+            vec![
+                ("measured", &qm, "foreground"),
+                ("simulated", &qs, "position"),
+            ],
+        ),
+        (
+            format!(" Force (N): measured vs model Wθ, rel. error {force_err:.3} % "),
+            vec![("measured", &y, "foreground"), ("model", &ym, "model")],
+        ),
+        (
+            " Residual y − Wθ (N) ".to_string(),
+            vec![("residual", &e, "residual")],
+        ),
+    ];
+    for ((title, series), area) in panels.into_iter().zip(areas.iter()) {
+        let block = app.block(title, None);
+        let inner = block.inner(*area);
+        frame.render_widget(block, *area);
+        if app.ascii {
+            ascii_plot(app, frame.buffer_mut(), inner, &series);
+        } else {
+            let refs: Vec<&[(f64, f64)]> = series.iter().map(|(_, p, _)| *p).collect();
+            let (xb, yb) = bounds(&refs);
+            let datasets: Vec<Dataset> = series
+                .iter()
+                .map(|(name, p, role)| {
+                    Dataset::default()
+                        .name(*name)
+                        .marker(Marker::Braille)
+                        .graph_type(GraphType::Line)
+                        .style(app.theme.fg(role))
+                        .data(p)
+                })
+                .collect();
+            let label = |v: f64| Span::raw(format!("{v:.3}"));
+            let chart = Chart::new(datasets)
+                .x_axis(
+                    Axis::default()
+                        .bounds(xb)
+                        .labels([label(xb[0]), label(xb[1])])
+                        .style(app.theme.fg("dim")),
+                )
+                .y_axis(
+                    Axis::default()
+                        .bounds(yb)
+                        .labels([label(yb[0]), label(yb[1])])
+                        .style(app.theme.fg("dim")),
+                );
+            frame.render_widget(chart, inner);
+        }
+    }
+}
+
+/// A character plot: one mark per column and series, with the y range written at the left.
+fn ascii_plot(app: &App, buf: &mut Buffer, area: Rect, series: &[(&str, &[(f64, f64)], &str)]) {
+    if area.width < 12 || area.height < 3 {
+        return;
+    }
+    let refs: Vec<&[(f64, f64)]> = series.iter().map(|(_, p, _)| *p).collect();
+    let (xb, yb) = bounds(&refs);
+    let label_w = 10u16;
+    let plot = Rect::new(
+        area.x + label_w,
+        area.y,
+        area.width - label_w,
+        area.height - 1,
+    );
+    buf.set_string(
+        area.x,
+        area.y,
+        format!("{:>9.3}", yb[1]),
+        app.theme.fg("dim"),
+    );
+    buf.set_string(
+        area.x,
+        area.y + plot.height.saturating_sub(1),
+        format!("{:>9.3}", yb[0]),
+        app.theme.fg("dim"),
+    );
+    let marks = ["*", "+", "o"];
+    for (k, (_, pts, role)) in series.iter().enumerate() {
+        for (x, y) in pts.iter() {
+            let cx = ((x - xb[0]) / (xb[1] - xb[0]).max(1e-300) * (plot.width - 1) as f64).round()
+                as u16;
+            let cy = ((yb[1] - y) / (yb[1] - yb[0]) * (plot.height - 1) as f64).round() as u16;
+            buf.set_string(
+                plot.x + cx.min(plot.width - 1),
+                plot.y + cy.min(plot.height - 1),
+                marks[k % 3],
+                app.theme.fg(role),
+            );
+        }
+    }
+    let legend: Vec<String> = series
+        .iter()
+        .enumerate()
+        .map(|(k, (n, _, _))| format!("{} {n}", marks[k % 3]))
+        .collect();
+    let line = Line::from(format!(
+        "t {:.1}..{:.1} s   {}",
+        xb[0],
+        xb[1],
+        legend.join("  ")
+    ));
+    buf.set_line(
+        area.x + label_w,
+        area.y + area.height - 1,
+        &line,
+        area.width - label_w,
+    );
+    let _ = Style::new();
+}
