@@ -5,13 +5,15 @@
 use ratatui::Frame;
 use ratatui::buffer::Buffer;
 use ratatui::layout::{Constraint, Layout, Rect};
-use ratatui::style::Style;
 use ratatui::symbols::Marker;
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Axis, Chart, Dataset, GraphType, Paragraph};
 
 use crate::synthetic::relative_error_pct;
 use crate::tui::app::App;
+
+/// One series of a panel: legend name, points, theme colour role.
+type Series<'a> = (&'a str, &'a [(f64, f64)], &'a str);
 
 /// At most this many points per series are drawn.
 const MAX_POINTS: usize = 2000;
@@ -63,7 +65,7 @@ pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
     let y = points(&s.t_decimated, &s.force);
     let ym = points(&s.t_decimated, &s.force_model);
     let e = points(&s.t_decimated, &s.residual);
-    let panels: [(String, Vec<(&str, &[(f64, f64)], &str)>); 3] = [
+    let panels: [(String, Vec<Series>); 3] = [
         (
             format!(" Position (m) — {which}: measured vs simulated, rel. error {pos_err:.4} % "),
             vec![
@@ -120,7 +122,7 @@ pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
 }
 
 /// A character plot: one mark per column and series, with the y range written at the left.
-fn ascii_plot(app: &App, buf: &mut Buffer, area: Rect, series: &[(&str, &[(f64, f64)], &str)]) {
+fn ascii_plot(app: &App, buf: &mut Buffer, area: Rect, series: &[Series]) {
     if area.width < 12 || area.height < 3 {
         return;
     }
@@ -176,5 +178,4 @@ fn ascii_plot(app: &App, buf: &mut Buffer, area: Rect, series: &[(&str, &[(f64, 
         &line,
         area.width - label_w,
     );
-    let _ = Style::new();
 }
