@@ -1,7 +1,7 @@
 //! Rendering: one function per region, all reading the [`App`] and the results it holds.
 
 mod bars;
-mod estimates;
+pub mod estimates;
 mod help;
 mod iterations;
 mod knobs;

@@ -1,0 +1,354 @@
+//! The interface without a terminal: pure state transitions, whole screens at fixed sizes
+//! (insta snapshots of the text), a scripted session, and the numbers on screen against the
+//! batch command's.
+
+use std::sync::Arc;
+
+use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+use idim::cli::TuiArgs;
+use idim::embedded::default_dataset;
+use idim::identify::identify;
+use idim::result::Method;
+use idim::tui::action::Action;
+use idim::tui::app::{App, Command, Screen, StatusKind};
+use idim::tui::script::Headless;
+use idim::tui::view::estimates::cell;
+use idim::tui::{Launch, launch};
+
+fn app_with(args: TuiArgs) -> (Arc<idim::dataset::Dataset>, App) {
+    let Launch { data, app } = launch(&args, default_dataset().unwrap()).unwrap();
+    (data, app)
+}
+
+fn headless(width: u16, height: u16, ascii: bool) -> Headless {
+    let (data, app) = app_with(TuiArgs {
+        ascii,
+        theme: Some("dark".into()),
+        ..Default::default()
+    });
+    Headless::new(data, app, width, height)
+}
+
+fn key(c: char) -> KeyEvent {
+    KeyEvent::new(KeyCode::Char(c), KeyModifiers::NONE)
+}
+
+#[test]
+fn turning_a_knob_asks_for_a_recompute_with_validated_settings() {
+    let (_, mut app) = app_with(TuiArgs::default());
+    let before = app.settings.clone();
+    // The first knob is fq: → raises it by 5 Hz.
+    let commands = app.update(Action::Increase);
+    match commands.as_slice() {
+        [Command::Recompute(s)] => assert_eq!(s.fq, before.fq + 5.0),
+        other => panic!("expected one recompute, got {other:?}"),
+    }
+    assert_eq!(app.settings.fq, 65.0);
+    assert!(app.computing());
+}
+
+#[test]
+fn fp_and_nd_follow_each_other() {
+    let (_, mut app) = app_with(TuiArgs::default());
+    app.update(Action::Down); // fp
+    app.update(Action::Increase); // 45 Hz → nd = round(400/45) = 9
+    assert_eq!(app.settings.nd, 9);
+    app.update(Action::Down); // nd
+    app.update(Action::Increase); // nd 10 → fp = 40 Hz again
+    assert_eq!(app.settings.nd, 10);
+    assert!((app.settings.fp - 40.0).abs() < 1e-12);
+}
+
+#[test]
+fn an_invalid_value_is_refused_and_the_last_valid_settings_stay() {
+    let (_, mut app) = app_with(TuiArgs::default());
+    let before = app.settings.clone();
+    app.update(Action::Edit);
+    for c in "900".chars() {
+        app.key(key(c));
+    }
+    let commands = app.key(KeyEvent::new(KeyCode::Enter, KeyModifiers::NONE));
+    assert!(commands.is_empty());
+    assert_eq!(app.settings, before);
+    let (message, kind) = app.status.clone().unwrap();
+    assert_eq!(kind, StatusKind::Error);
+    assert!(
+        message.contains("fq") && message.contains("Nyquist"),
+        "{message}"
+    );
+    // Non-numbers too.
+    app.update(Action::Edit);
+    app.key(key('x'));
+    assert!(
+        app.key(KeyEvent::new(KeyCode::Enter, KeyModifiers::NONE))
+            .is_empty()
+    );
+    assert!(app.status.clone().unwrap().0.contains("not a number"));
+}
+
+#[test]
+fn quitting_by_q_esc_and_ctrl_c() {
+    for k in [
+        key('q'),
+        KeyEvent::new(KeyCode::Esc, KeyModifiers::NONE),
+        KeyEvent::new(KeyCode::Char('c'), KeyModifiers::CONTROL),
+    ] {
+        let (_, mut app) = app_with(TuiArgs::default());
+        app.key(k);
+        assert!(app.quit, "{k:?}");
+    }
+    // Esc closes help first.
+    let (_, mut app) = app_with(TuiArgs::default());
+    app.update(Action::ToggleHelp);
+    app.update(Action::Cancel);
+    assert!(!app.quit && !app.show_help);
+}
+
+#[test]
+fn stepping_needs_an_iterative_method_that_has_not_stopped() {
+    let mut h = headless(100, 30, false);
+    h.app.method = Method::Ls;
+    assert!(h.app.update(Action::Step).is_empty());
+    h.app.method = Method::Iv;
+    assert!(
+        h.app.update(Action::Step).is_empty(),
+        "IV has converged already"
+    );
+    assert!(h.app.status.clone().unwrap().0.contains("x restarts"));
+    let commands = h.app.update(Action::ResetIterations);
+    assert_eq!(commands, vec![Command::Reset(Method::Iv)]);
+}
+
+#[test]
+fn browsing_iterations_moves_the_cursor_within_the_history() {
+    let mut h = headless(100, 30, false);
+    h.app.method = Method::Aiv;
+    let last = h.app.result(Method::Aiv).unwrap().history.len();
+    assert_eq!(h.app.shown_iteration(Method::Aiv), Some(last));
+    h.app.update(Action::PrevIteration);
+    assert_eq!(h.app.shown_iteration(Method::Aiv), Some(last - 1));
+    for _ in 0..100 {
+        h.app.update(Action::PrevIteration);
+    }
+    assert_eq!(h.app.shown_iteration(Method::Aiv), Some(1));
+    let first = h.app.shown_estimate(Method::Aiv).unwrap().theta.clone();
+    assert_eq!(
+        first,
+        h.app.result(Method::Aiv).unwrap().history[0].estimate.theta
+    );
+    for _ in 0..100 {
+        h.app.update(Action::NextIteration);
+    }
+    assert_eq!(h.app.shown_iteration(Method::Aiv), Some(last));
+}
+
+#[test]
+fn main_screen_at_100x30() {
+    insta::assert_snapshot!("main_100x30", headless(100, 30, false).screen());
+}
+
+#[test]
+fn main_screen_at_80x24() {
+    insta::assert_snapshot!("main_80x24", headless(80, 24, false).screen());
+}
+
+#[test]
+fn main_screen_in_ascii() {
+    let screen = headless(100, 30, true).screen();
+    assert!(screen.is_ascii(), "non-ASCII characters in --ascii mode");
+    insta::assert_snapshot!("main_100x30_ascii", screen);
+}
+
+#[test]
+fn help_screen() {
+    let mut h = headless(100, 30, false);
+    h.line("help").unwrap();
+    insta::assert_snapshot!("help_100x30", h.screen());
+}
+
+#[test]
+fn signals_screen() {
+    let mut h = headless(100, 30, false);
+    h.line("toggle_signals").unwrap();
+    assert_eq!(h.app.screen, Screen::Signals);
+    insta::assert_snapshot!("signals_100x30", h.screen());
+    let mut a = headless(100, 30, true);
+    a.line("toggle_signals").unwrap();
+    let text = a.screen();
+    assert!(text.is_ascii());
+    insta::assert_snapshot!("signals_100x30_ascii", text);
+}
+
+#[test]
+fn a_tiny_terminal_gets_a_message_not_a_panic() {
+    for (w, h) in [(59, 30), (100, 19), (10, 3), (1, 1)] {
+        let text = headless(w, h, false).screen();
+        assert!(
+            text.contains("terminal too small") || w < 20,
+            "{w}x{h}:\n{text}"
+        );
+    }
+    for (w, h) in [(60, 20), (61, 21), (120, 40), (200, 60)] {
+        let text = headless(w, h, false).screen();
+        assert!(text.contains("Estimates"), "{w}x{h}");
+    }
+}
+
+const SESSION: &[&str] = &[
+    "set max_ar 3",
+    "select method aiv",
+    "reset",
+    "step",
+    "step",
+    "step",
+    "select method iv",
+];
+
+#[test]
+fn scripted_session_is_deterministic_and_snapshotted() {
+    let run = || {
+        let mut h = headless(100, 30, false);
+        for line in SESSION {
+            h.line(line).unwrap();
+        }
+        h.screen()
+    };
+    let first = run();
+    assert_eq!(first, run(), "two runs of the same script differ");
+    insta::assert_snapshot!("scripted_session", first);
+}
+
+#[test]
+fn numbers_on_screen_equal_the_batch_identification() {
+    let mut h = headless(100, 30, false);
+    h.line("set max_ar 3").unwrap();
+    let screen = h.screen();
+    let data = default_dataset().unwrap();
+    let raw = idim::settings::RawSettings {
+        max_ar: Some(3),
+        ..Default::default()
+    };
+    let settings = raw.validate(data.sample_rate(), &data.scalars).unwrap();
+    let id = identify(&data, &settings, &Method::ALL).unwrap();
+    let json = idim::report::json(&id);
+    for r in json["results"].as_array().unwrap() {
+        for (name, p) in r["parameters"].as_object().unwrap() {
+            let text = cell(
+                p["value"].as_f64().unwrap(),
+                p["rel_std_pct"].as_f64().unwrap(),
+                6,
+            );
+            assert!(
+                screen.contains(&text),
+                "{} {name}: `{text}` not on screen:\n{screen}",
+                r["method"]
+            );
+        }
+    }
+}
+
+#[test]
+fn colours_follow_the_theme_and_selection_shows_without_colour() {
+    use ratatui::style::Modifier;
+    let (data, app) = app_with(TuiArgs {
+        theme: Some("mono".into()),
+        ..Default::default()
+    });
+    let mut h = Headless::new(data, app, 100, 30);
+    h.screen();
+    let buffer = h.terminal.backend().buffer().clone();
+    // Row 2 is the first knob (selected): reverse video in the mono theme.
+    let cell = &buffer[(2, 2)];
+    assert!(cell.modifier.contains(Modifier::REVERSED), "{cell:?}");
+    let (data, app) = app_with(TuiArgs {
+        theme: Some("dark".into()),
+        ..Default::default()
+    });
+    let mut h = Headless::new(data, app, 100, 30);
+    let text = h.screen();
+    let buffer = h.terminal.backend().buffer().clone();
+    let row = text
+        .lines()
+        .position(|l| l.contains("! IDIM-AIV"))
+        .expect("a warning line");
+    let col = text
+        .lines()
+        .nth(row)
+        .unwrap()
+        .chars()
+        .position(|c| c == '!')
+        .unwrap() as u16;
+    assert_eq!(buffer[(col, row as u16)].fg, h.app.theme.color("warning"));
+}
+
+#[test]
+fn script_errors_name_their_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let script = dir.path().join("s.txt");
+    std::fs::write(&script, "set max_ar 3\nfrobnicate\n").unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_idim"))
+        .args([
+            "tui",
+            "--script",
+            script.to_str().unwrap(),
+            "--size",
+            "100x30",
+        ])
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("line 2") && err.contains("frobnicate"),
+        "{err}"
+    );
+    std::fs::write(&script, "set max_ar 0\n").unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_idim"))
+        .args(["tui", "--script", script.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && err.contains("line 1") && err.contains("max_ar"),
+        "{err}"
+    );
+}
+
+#[test]
+fn script_snapshots_are_written_beside_the_screen_output() {
+    let dir = tempfile::tempdir().unwrap();
+    let script = dir.path().join("s.txt");
+    std::fs::write(&script, "# a comment\nsnapshot first\nset max_ar 2\n").unwrap();
+    let out = dir.path().join("final.txt");
+    let status = std::process::Command::new(env!("CARGO_BIN_EXE_idim"))
+        .args([
+            "tui",
+            "--script",
+            script.to_str().unwrap(),
+            "--size",
+            "100x30",
+            "--screen-out",
+            out.to_str().unwrap(),
+        ])
+        .status()
+        .unwrap();
+    assert!(status.success());
+    let first = std::fs::read_to_string(dir.path().join("first.txt")).unwrap();
+    let last = std::fs::read_to_string(&out).unwrap();
+    let knob = |screen: &str| {
+        let line = screen
+            .lines()
+            .find(|l| l.contains("max AR order"))
+            .expect("the knob is on screen")
+            .to_string();
+        line.split('│')
+            .nth(1)
+            .unwrap_or_default()
+            .split_whitespace()
+            .last()
+            .unwrap_or_default()
+            .to_string()
+    };
+    assert_eq!(knob(&first), "10", "{first}");
+    assert_eq!(knob(&last), "2Δ", "{last}");
+}
