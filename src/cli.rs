@@ -31,8 +31,83 @@ pub enum Command {
     Simulate(SimulateArgs),
     /// Open the interactive interface.
     Tui(TuiArgs),
+    /// Identify on one data set, validate on another (IDIM and simulation errors).
+    Validate(ValidateArgs),
+    /// Check the predicted standard deviations against a Monte Carlo of simulated experiments.
+    Montecarlo(MonteCarloArgs),
     /// Time each stage of the pipeline on a data set (release builds).
     Bench(BenchArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct ValidateArgs {
+    /// Data set the parameters are identified on.
+    pub data: PathBuf,
+    /// Data set they are validated on (e.g. DATA_EMPS_PULSES.mat).
+    #[arg(long, value_name = "OTHER")]
+    pub with: PathBuf,
+    #[arg(long, value_enum, default_value = "all")]
+    pub method: MethodChoice,
+    #[command(flatten)]
+    pub flags: IdentifyFlags,
+    #[arg(long, value_enum, default_value = "table")]
+    pub format: Format,
+}
+
+/// Which identification settings a Monte Carlo runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum McSetting {
+    /// The paper's good case (60/40 Hz).
+    Good,
+    /// The paper's poor case (180/120 Hz).
+    Poor,
+    /// Both, on the same simulated experiments.
+    Both,
+}
+
+#[derive(Debug, Args)]
+#[command(args_conflicts_with_subcommands = true)]
+pub struct MonteCarloArgs {
+    #[command(subcommand)]
+    pub merge: Option<McCommand>,
+    /// Number of runs (seeds seed..seed+runs-1).
+    #[arg(long, default_value_t = 100)]
+    pub runs: usize,
+    /// Noise preset of the simulated experiments: none (exact), emps (5e-8 m encoder),
+    /// paper (5e-6 m encoder + AR(1) 2 N force), white (5e-6 m + white 10 N force).
+    #[arg(long, value_enum, default_value = "paper")]
+    pub noise: NoisePreset,
+    /// True parameters in model order (default: the benchmark's published values).
+    #[arg(long, value_name = "M,Fv,Fc[,OF]", value_delimiter = ',', allow_hyphen_values = true)]
+    pub params: Option<Vec<f64>>,
+    /// Identification settings (ignored when --fq, --fp or --nd set a custom one).
+    #[arg(long, value_enum, default_value = "both")]
+    pub setting: McSetting,
+    /// First seed.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Worker threads (0: one per core). The result does not depend on it.
+    #[arg(long, default_value_t = 0)]
+    pub threads: usize,
+    /// Keep every run's record in this JSON-lines file (for `idim montecarlo merge`).
+    #[arg(long, value_name = "FILE.jsonl")]
+    pub per_run: Option<PathBuf>,
+    #[command(flatten)]
+    pub flags: IdentifyFlags,
+    #[arg(long, value_enum, default_value = "table")]
+    pub format: Format,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum McCommand {
+    /// Merge per-run files of shards into the summary one big run would give.
+    Merge {
+        /// Per-run JSON-lines files written with --per-run.
+        #[arg(required = true)]
+        files: Vec<PathBuf>,
+        #[arg(long, value_enum, default_value = "table")]
+        format: Format,
+    },
 }
 
 /// Which methods to run.
@@ -123,6 +198,9 @@ pub struct IdentifyFlags {
     /// Alignment of the IRW slopes.
     #[arg(long, value_enum)]
     pub alignment: Option<SlopeAlignment>,
+    /// Requantise the measured position to a coarser encoder step, m (e.g. 5e-6).
+    #[arg(long, value_name = "M")]
+    pub requantise: Option<f64>,
 }
 
 impl IdentifyFlags {
@@ -151,6 +229,7 @@ impl IdentifyFlags {
             theta0: self.theta0.clone(),
             noise_model: self.noise_model,
             alignment: self.alignment,
+            encoder_step: self.requantise,
         }
     }
 }

@@ -1,10 +1,20 @@
 //! Subcommands that are more than a call into the core: the benchmark and the interface.
 
+/// `println!` that stops quietly when the reader has gone (e.g. `| head`).
+macro_rules! outln {
+    ($($arg:tt)*) => { crate::emit(&format!("{}\n", format!($($arg)*)))? };
+}
+
 use std::time::{Duration, Instant};
 
 use anyhow::Result;
 
-use idim::cli::{BenchArgs, TuiArgs};
+use idim::cli::{BenchArgs, Format, McCommand, McSetting, MonteCarloArgs, TuiArgs, ValidateArgs};
+use idim::montecarlo::{JsonlLine, McConfig, McSummary, read_jsonl, summarise};
+use idim::report::significant;
+use idim::settings::{Preset, RawSettings};
+use idim::simulation::Controller;
+use idim::validate::cross_validate;
 use idim::dataset::Dataset;
 use idim::identify::{Problem, identify};
 use idim::result::Method;
@@ -145,13 +155,13 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
             Ok(())
         })?,
     ));
-    println!(
+    outln!(
         "{} ({} samples), median of {r} runs",
         data.source,
         data.len()
     );
     for (name, t) in rows {
-        println!("{name:<52} {:>9.2} ms", t.as_secs_f64() * 1e3);
+        outln!("{name:<52} {:>9.2} ms", t.as_secs_f64() * 1e3);
     }
     Ok(())
 }
@@ -170,4 +180,178 @@ pub fn tui(_args: &TuiArgs) -> Result<()> {
     anyhow::bail!(
         "this idim was built without the interface (the `tui` feature); use `idim identify`"
     )
+}
+
+/// `idim validate`.
+pub fn validate(args: &ValidateArgs) -> Result<()> {
+    let train = Dataset::load(&args.data)?;
+    let test = Dataset::load(&args.with)?;
+    let settings = args.flags.raw().validate(train.sample_rate(), &train.scalars)?;
+    let v = cross_validate(&train, &test, &settings, &args.method.methods())?;
+    match args.format {
+        Format::Json => {
+            let results: Vec<serde_json::Value> = v
+                .results
+                .iter()
+                .map(|r| {
+                    serde_json::json!({
+                        "method": r.identified.method.key(),
+                        "parameters": idim::report::parameters_json(&r.identified),
+                        "idim_rel_error_pct": r.idim_rel_error_pct,
+                        "position_rel_error_pct": r.position_rel_error_pct,
+                        "velocity_rel_error_pct": r.velocity_rel_error_pct,
+                        "force_rel_error_pct": r.force_rel_error_pct,
+                        "warnings": r.identified.warnings,
+                    })
+                })
+                .collect();
+            let out = serde_json::json!({"train": v.train, "test": v.test, "settings": v.settings, "results": results});
+            outln!("{}", serde_json::to_string_pretty(&out)?);
+        }
+        Format::Table => {
+            outln!("identified on {}, validated on {}\n", v.train.path, v.test.path);
+            outln!("{:<10} {:>12} {:>12} {:>12} {:>12}", "method", "IDIM err %", "position %", "velocity %", "force %");
+            for r in &v.results {
+                outln!(
+                    "{:<10} {:>12.4} {:>12.4} {:>12.4} {:>12.4}",
+                    r.identified.method.title(),
+                    r.idim_rel_error_pct,
+                    r.position_rel_error_pct,
+                    r.velocity_rel_error_pct,
+                    r.force_rel_error_pct
+                );
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The Monte Carlo configuration the flags describe.
+fn mc_config(args: &MonteCarloArgs) -> Result<McConfig> {
+    let flags = args.flags.raw();
+    let custom = flags.fq.is_some() || flags.fp.is_some() || flags.nd.is_some();
+    let with_preset = |p: Preset| RawSettings { preset: Some(p), ..flags.clone() };
+    let settings = if custom {
+        vec![("custom".to_string(), flags.clone())]
+    } else {
+        match args.setting {
+            McSetting::Good => vec![("good".into(), with_preset(Preset::Good))],
+            McSetting::Poor => vec![("poor".into(), with_preset(Preset::Poor))],
+            McSetting::Both => vec![("good".into(), with_preset(Preset::Good)), ("poor".into(), with_preset(Preset::Poor))],
+        }
+    };
+    let friction = flags.friction.unwrap_or_default();
+    let offset = args.params.as_ref().is_some_and(|p| p.len() == 4);
+    let model = idim::model::ModelSpec::new(friction, offset)?;
+    let truth = match &args.params {
+        Some(p) => model.parameters(p)?,
+        None => match friction {
+            idim::model::Friction::Symmetric => vec![95.1089, 203.5034, 20.3935],
+            idim::model::Friction::Asymmetric => vec![95.1540, 166.7061, 20.1440, 240.4236, 20.6277],
+        },
+    };
+    // The identification must use the model of the truth (offset or not).
+    let settings = settings
+        .into_iter()
+        .map(|(n, mut r)| {
+            r.offset = r.offset.or(Some(offset));
+            (n, r)
+        })
+        .collect();
+    let controller = Controller {
+        kp: flags.kp.unwrap_or(Controller::EMPS.kp),
+        kv: flags.kv.unwrap_or(Controller::EMPS.kv),
+        gtau: flags.gtau.unwrap_or(Controller::EMPS.gtau),
+        delay: flags.delay.unwrap_or(0),
+        saturation: Controller::EMPS.saturation,
+    };
+    Ok(McConfig { noise: args.noise, model, truth, controller, laps: 4, settings })
+}
+
+/// `idim montecarlo` and `idim montecarlo merge`.
+pub fn montecarlo(args: &MonteCarloArgs) -> Result<()> {
+    use std::io::IsTerminal;
+    if let Some(McCommand::Merge { files, format }) = &args.merge {
+        let texts = files
+            .iter()
+            .map(|f| Ok((f.display().to_string(), std::fs::read_to_string(f).map_err(|e| anyhow::anyhow!("{}: cannot read: {e}", f.display()))?)))
+            .collect::<Result<Vec<_>>>()?;
+        let (config, records) = read_jsonl(&texts)?;
+        return print_mc(&summarise(&config, &records)?, *format);
+    }
+    if args.runs == 0 {
+        anyhow::bail!("invalid setting `runs`: at least one run is needed");
+    }
+    let config = mc_config(args)?;
+    let show = std::io::stderr().is_terminal();
+    let total = args.runs;
+    let started = Instant::now();
+    let progress = move |done: usize| {
+        if show {
+            let width = 30;
+            let filled = done * width / total;
+            eprint!("\r[{}{}] {done}/{total} runs  {:.1} s", "#".repeat(filled), ".".repeat(width - filled), started.elapsed().as_secs_f64());
+        }
+    };
+    let records = config.run(args.seed, args.runs, args.threads, &progress)?;
+    if show {
+        eprintln!();
+    }
+    if let Some(path) = &args.per_run {
+        let mut text = serde_json::to_string(&JsonlLine::Header { config: config.clone() })?;
+        text.push('\n');
+        for r in &records {
+            text.push_str(&serde_json::to_string(&JsonlLine::Run { record: r.clone() })?);
+            text.push('\n');
+        }
+        crate::write_atomically(path, text.as_bytes())?;
+    }
+    print_mc(&summarise(&config, &records)?, args.format)
+}
+
+fn print_mc(summary: &McSummary, format: Format) -> Result<()> {
+    match format {
+        Format::Json => outln!("{}", serde_json::to_string_pretty(summary)?),
+        Format::Table => {
+            outln!(
+                "{} runs (seeds {}..{}), noise {:?}; statistics over converged runs\n",
+                summary.runs,
+                summary.first_seed,
+                summary.first_seed + summary.runs as u64 - 1,
+                summary.settings.noise
+            );
+            outln!(
+                "{:<8} {:<8} {:<6} {:>10} {:>10} {:>8} {:>10} {:>10} {:>7} {:>15} {:>6}",
+                "setting", "method", "param", "truth", "mean", "bias %", "emp σ", "pred σ", "ratio", "ratio 95% CI", "failed"
+            );
+            for m in &summary.results {
+                for (name, p) in &m.parameters {
+                    outln!(
+                        "{:<8} {:<8} {:<6} {:>10} {:>10} {:>8.2} {:>10} {:>10} {:>7.3} {:>15} {:>6}",
+                        m.setting,
+                        m.method.title(),
+                        name,
+                        significant(p.truth, 6),
+                        significant(p.mean, 6),
+                        p.bias_pct,
+                        significant(p.emp_std, 4),
+                        significant(p.pred_std, 4),
+                        p.ratio,
+                        format!("[{:.2}, {:.2}]", p.ratio_ci[0], p.ratio_ci[1]),
+                        m.failed.count
+                    );
+                }
+            }
+            let failures: Vec<String> = summary
+                .results
+                .iter()
+                .filter(|m| m.failed.count > 0)
+                .map(|m| format!("{} {}: {:?}", m.setting, m.method.title(), m.failed.reasons))
+                .collect();
+            if !failures.is_empty() {
+                outln!("\nnot converged: {}", failures.join("; "));
+            }
+        }
+    }
+    Ok(())
 }

@@ -21,7 +21,7 @@ use crate::signal::{
     Decimator, FilterForm, LinearFilter, TransferFunction, butterworth_lowpass, diffcent,
     filtfilt_with, trim,
 };
-use crate::smoothing::irw_derivatives;
+use crate::smoothing::{IrwDerivatives, irw_derivatives};
 use crate::warnings::{self, lap_repeat_share, reference_period};
 
 /// What a data set is, for reports.
@@ -68,7 +68,21 @@ pub struct Problem {
 impl Problem {
     /// Builds the regressions the `methods` need.
     pub fn new(data: &Dataset, settings: &Settings, methods: &[Method]) -> Result<Self> {
+        Self::with_derivatives(data, settings, methods, None)
+    }
+
+    /// As [`Problem::new`], reusing IRWSM derivatives already computed for this data set
+    /// with the same alignment and encoder step (they do not depend on the other settings;
+    /// the Monte Carlo shares them between its filter settings).
+    pub fn with_derivatives(
+        data: &Dataset,
+        settings: &Settings,
+        methods: &[Method],
+        irw: Option<&IrwDerivatives>,
+    ) -> Result<Self> {
         let ts = settings.ts();
+        let requantised: Option<Vec<f64>> = settings.encoder_step.map(|step| requantise(&data.qm, step));
+        let qm: &[f64] = requantised.as_deref().unwrap_or(&data.qm);
         let decimator = Decimator::with_edge(
             settings.nd,
             settings.fp / (settings.fs / 2.0),
@@ -119,7 +133,7 @@ impl Problem {
                     LinearFilter::Tf(TransferFunction::from_sos(&filter))
                 }
             };
-            let qf = filtfilt_with(&filter, &data.qm)?;
+            let qf = filtfilt_with(&filter, qm)?;
             let qd = diffcent(&qf, ts);
             let qdd = diffcent(&qd, ts);
             Ok(Some(regression(&qdd, &qd)?))
@@ -128,7 +142,14 @@ impl Problem {
             if !needs(DerivativeSource::Irwsm) {
                 return Ok(None);
             }
-            let d = irw_derivatives(&data.qm, ts, &settings.nvr_search, settings.alignment)?;
+            let computed;
+            let d = match irw {
+                Some(d) => d,
+                None => {
+                    computed = irw_derivatives(qm, ts, &settings.nvr_search, settings.alignment)?;
+                    &computed
+                }
+            };
             let info = IrwInfo {
                 alignment: settings.alignment,
                 pass1: d.pass1,
@@ -263,6 +284,11 @@ impl Problem {
             .then(|| lap_repeat_share(residual, period / self.settings.nd))
             .flatten()
     }
+}
+
+/// A position on a coarser encoder grid: step·round(q/step).
+pub fn requantise(q: &[f64], step: f64) -> Vec<f64> {
+    q.iter().map(|v| step * (v / step).round()).collect()
 }
 
 /// Identifies `data` with `methods`, in table order, and attaches the warnings.

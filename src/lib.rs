@@ -53,6 +53,7 @@ pub mod error;
 pub mod estimation;
 pub mod identify;
 pub mod model;
+pub mod montecarlo;
 pub mod optimize;
 pub mod report;
 pub mod result;
@@ -64,4 +65,5 @@ pub mod smoothing;
 pub mod synthetic;
 #[cfg(feature = "tui")]
 pub mod tui;
+pub mod validate;
 pub mod warnings;

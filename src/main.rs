@@ -38,6 +38,8 @@ fn run(cli: Cli) -> Result<()> {
         Some(Command::Identify(args)) => run_identify(&args),
         Some(Command::Simulate(args)) => run_simulate(&args),
         Some(Command::Bench(args)) => commands::bench(&args),
+        Some(Command::Validate(args)) => commands::validate(&args),
+        Some(Command::Montecarlo(args)) => commands::montecarlo(&args),
         Some(Command::Tui(args)) => commands::tui(&args),
         None => commands::tui(&cli.tui),
     }
@@ -50,12 +52,10 @@ fn run_identify(args: &IdentifyArgs) -> Result<()> {
         .raw()
         .validate(data.sample_rate(), &data.scalars)?;
     let id = identify(&data, &settings, &args.method.methods())?;
-    let mut out = std::io::stdout().lock();
     match args.format {
-        Format::Table => write!(out, "{}", report::table(&id))?,
-        Format::Json => writeln!(out, "{}", serde_json::to_string_pretty(&report::json(&id))?)?,
+        Format::Table => emit(&report::table(&id)),
+        Format::Json => emit(&format!("{}\n", serde_json::to_string_pretty(&report::json(&id))?)),
     }
-    Ok(())
 }
 
 fn run_simulate(args: &SimulateArgs) -> Result<()> {
@@ -160,6 +160,16 @@ fn default_truth(model: &ModelSpec) -> Vec<f64> {
         (idim::model::Friction::Asymmetric, _) => {
             vec![95.1540, 166.7061, 20.1440, 240.4236, 20.6277]
         }
+    }
+}
+
+/// Writes to standard output; a reader that has gone away (`idim … | head`) ends the
+/// program quietly with success instead of an error.
+pub(crate) fn emit(text: &str) -> Result<()> {
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|_| out.flush()) {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => std::process::exit(0),
+        other => Ok(other?),
     }
 }
 

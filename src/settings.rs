@@ -64,6 +64,8 @@ pub struct RawSettings {
     pub theta0: Option<Vec<f64>>,
     pub noise_model: Option<NoiseSchedule>,
     pub alignment: Option<SlopeAlignment>,
+    /// Requantise the measured position to this encoder step, m (coarser-encoder emulation).
+    pub encoder_step: Option<f64>,
 }
 
 /// Validated settings of one identification.
@@ -97,6 +99,8 @@ pub struct Settings {
     pub alignment: SlopeAlignment,
     pub integration: Integration,
     pub nvr_search: NvrSearch,
+    /// Encoder step the measured position is requantised to, m (None: as recorded).
+    pub encoder_step: Option<f64>,
 }
 
 /// Default IV/AIV tolerance on the relative change.
@@ -130,7 +134,8 @@ impl RawSettings {
             max_iter,
             theta0,
             noise_model,
-            alignment
+            alignment,
+            encoder_step
         )
     }
 
@@ -273,6 +278,12 @@ impl RawSettings {
             alignment: self.alignment.unwrap_or_default(),
             integration: Integration::default(),
             nvr_search: NvrSearch::default(),
+            encoder_step: match self.encoder_step {
+                Some(step) if !(step > 0.0 && step.is_finite()) => {
+                    return Err(Error::setting("encoder_step", format!("expected a positive step in metres, found {step}")));
+                }
+                other => other,
+            },
         })
     }
 }

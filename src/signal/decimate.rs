@@ -6,7 +6,7 @@
 
 use super::{
     chebyshev::chebyshev1_lowpass,
-    filtfilt::{LinearFilter, filtfilt_with},
+    filtfilt::{LinearFilter, filtfilt_columns, filtfilt_with},
     sos::Sos,
     tf::TransferFunction,
 };
@@ -74,6 +74,21 @@ impl Decimator {
     /// The anti-alias filter (as designed, in sections).
     pub fn filter(&self) -> &Sos {
         &self.sos
+    }
+
+    /// [`Decimator::apply`] on several columns of one length (filtered side by side).
+    pub fn apply_columns(&self, columns: &[&[f64]]) -> Result<Vec<Vec<f64>>> {
+        if self.factor == 1 {
+            return Ok(columns.iter().map(|c| c.to_vec()).collect());
+        }
+        let filtered = filtfilt_columns(&self.filter, columns)?;
+        Ok(filtered
+            .into_iter()
+            .map(|f| {
+                let start = decimation_start(f.len(), self.factor);
+                f.into_iter().skip(start).step_by(self.factor).collect()
+            })
+            .collect())
     }
 
     /// Filters `x` zero-phase and keeps every `factor`-th sample, ending on the last one.

@@ -6,7 +6,7 @@
 //! is linear, so applying it to the torque and to every regressor column keeps the
 //! filtered regression exact (§5.5).
 
-use super::sos::Sos;
+use super::sos::{LANES, Sos};
 use super::tf::TransferFunction;
 use crate::error::{Error, Result};
 
@@ -46,6 +46,52 @@ impl LinearFilter {
         }
         Ok(())
     }
+}
+
+/// Zero-phase filtering of several columns of equal length; the same result as
+/// [`filtfilt_with`] on each, computed [`LANES`] columns at a time for cascades.
+pub fn filtfilt_columns(filter: &LinearFilter, columns: &[&[f64]]) -> Result<Vec<Vec<f64>>> {
+    let LinearFilter::Sos(sos) = filter else {
+        return columns.iter().map(|c| filtfilt_with(filter, c)).collect();
+    };
+    let nfact = 3 * sos.order();
+    let mut out = Vec::with_capacity(columns.len());
+    for group in columns.chunks(LANES) {
+        let n = group[0].len();
+        if n <= nfact {
+            return Err(Error::TooShort { stage: "zero-phase filtering", found: n, needed: nfact });
+        }
+        debug_assert!(group.iter().all(|c| c.len() == n), "columns of one regression have one length");
+        // Extended columns, interleaved: ext[t][lane].
+        let mut ext = vec![[0.0; LANES]; n + 2 * nfact];
+        for (l, x) in group.iter().enumerate() {
+            let (first, last) = (x[0], x[n - 1]);
+            for i in 0..nfact {
+                ext[i][l] = 2.0 * first - x[nfact - i];
+                ext[nfact + n + i][l] = 2.0 * last - x[n - 2 - i];
+            }
+            for t in 0..n {
+                ext[nfact + t][l] = x[t];
+            }
+        }
+        let unit = sos.steady_state();
+        let pass = |ext: &mut [[f64; LANES]]| {
+            let x0 = ext[0];
+            let mut state: Vec<[[f64; 2]; LANES]> = unit
+                .iter()
+                .map(|z| std::array::from_fn(|l| [z[0] * x0[l], z[1] * x0[l]]))
+                .collect();
+            sos.filter_lanes_in_place(ext, &mut state);
+        };
+        pass(&mut ext);
+        ext.reverse();
+        pass(&mut ext);
+        ext.reverse();
+        for l in 0..group.len() {
+            out.push(ext[nfact..nfact + n].iter().map(|v| v[l]).collect());
+        }
+    }
+    Ok(out)
 }
 
 /// Zero-phase filtering of `x` by a cascade, MATLAB `filtfilt` conventions.

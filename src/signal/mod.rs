@@ -18,7 +18,7 @@ pub use butterworth::butterworth_lowpass;
 pub use chebyshev::chebyshev1_lowpass;
 pub use decimate::{Decimator, FilterForm, decimated_len, decimation_start};
 pub use diffcent::diffcent;
-pub use filtfilt::{LinearFilter, filtfilt, filtfilt_with};
+pub use filtfilt::{LinearFilter, filtfilt, filtfilt_columns, filtfilt_with};
 pub use sos::{Biquad, Sos};
 pub use tf::TransferFunction;
 

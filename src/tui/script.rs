@@ -199,7 +199,14 @@ pub fn run_file(
             line: 0,
             message: format!("cannot write {}: {e}", p.display()),
         })?,
-        None => print!("{screen}"),
+        None => {
+            use std::io::Write as _;
+            let mut out = std::io::stdout().lock();
+            match out.write_all(screen.as_bytes()) {
+                Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => return Err(TuiError::Terminal(e)),
+                _ => {}
+            }
+        }
     }
     Ok(())
 }

@@ -1,0 +1,309 @@
+//! Monte Carlo check of the standard deviations: many closed-loop experiments with fresh
+//! seeded noise, each identified by LS, IV and AIV, then the empirical spread of the
+//! estimates against the standard deviations the methods predicted.
+//!
+//! Run i has seed `seed + i`, so a run's result depends only on its seed: the summary is
+//! the same for any number of threads, and shards (`--seed S --runs N`) merge into exactly
+//! the summary of one big run (records are aggregated in seed order).
+
+use std::collections::BTreeMap;
+
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use statrs::distribution::{ChiSquared, ContinuousCDF};
+
+use crate::error::{Error, Result};
+use crate::estimation::StopReason;
+use crate::identify::Problem;
+use crate::model::ModelSpec;
+use crate::result::Method;
+use crate::settings::{DerivativeSource, RawSettings};
+use crate::smoothing::{IrwDerivatives, SlopeAlignment, irw_derivatives};
+use crate::simulation::{Controller, Integration, NoisePreset, trapezoid_reference};
+use crate::synthetic::Experiment;
+
+/// What every run shares.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct McConfig {
+    pub noise: NoisePreset,
+    pub model: ModelSpec,
+    pub truth: Vec<f64>,
+    pub controller: Controller,
+    /// Laps of the EMPS-like reference.
+    pub laps: usize,
+    /// Named identification settings, each run on the same simulated experiments.
+    pub settings: Vec<(String, RawSettings)>,
+}
+
+/// One method's outcome in one run and setting.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MethodOutcome {
+    pub method: Method,
+    pub theta: Vec<f64>,
+    pub std: Vec<f64>,
+    pub iterations: Option<usize>,
+    pub stop_reason: String,
+    pub ar_order: Option<usize>,
+}
+
+/// One run: its seed and every setting × method outcome (or the error of a setting).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunRecord {
+    pub seed: u64,
+    pub settings: Vec<SettingOutcome>,
+}
+
+/// Outcomes of one setting in one run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SettingOutcome {
+    pub setting: String,
+    pub methods: Vec<MethodOutcome>,
+    pub error: Option<String>,
+}
+
+/// Summary statistics of one parameter.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ParameterSummary {
+    pub truth: f64,
+    pub mean: f64,
+    pub bias_pct: f64,
+    pub emp_std: f64,
+    pub pred_std: f64,
+    /// pred_std / emp_std.
+    pub ratio: f64,
+    /// 95 % interval of the ratio (χ² interval of the empirical σ, predicted σ held fixed).
+    pub ratio_ci: [f64; 2],
+}
+
+/// Runs that did not converge, by reason.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Failures {
+    pub count: usize,
+    pub reasons: BTreeMap<String, usize>,
+}
+
+/// Summary of one setting and method.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct MethodSummary {
+    pub setting: String,
+    pub method: Method,
+    /// Runs the statistics are over (the converged ones).
+    pub runs_used: usize,
+    pub failed: Failures,
+    pub parameters: BTreeMap<String, ParameterSummary>,
+}
+
+/// The whole Monte Carlo report.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct McSummary {
+    pub runs: usize,
+    pub first_seed: u64,
+    pub settings: McConfig,
+    pub results: Vec<MethodSummary>,
+}
+
+impl McConfig {
+    /// The EMPS-like experiment of `seed`.
+    pub fn experiment(&self, seed: u64) -> Experiment {
+        Experiment {
+            reference: trapezoid_reference(1e-3, self.laps),
+            ts: 1e-3,
+            controller: self.controller,
+            model: self.model,
+            theta: self.truth.clone(),
+            noise: self.noise,
+            seed,
+            integration: Integration::default(),
+            extra_volts: None,
+        }
+    }
+
+    /// Checks the settings once (against a 1 kHz data set with the EMPS gains).
+    pub fn validate(&self) -> Result<()> {
+        self.model.parameters(&self.truth)?;
+        let scalars = crate::dataset::FileScalars {
+            kp: Some(self.controller.kp),
+            kv: Some(self.controller.kv),
+            gtau: Some(self.controller.gtau),
+        };
+        for (_, raw) in &self.settings {
+            raw.validate(1000.0, &scalars)?;
+        }
+        Ok(())
+    }
+
+    /// Simulates and identifies one run.
+    pub fn run_one(&self, seed: u64) -> RunRecord {
+        let experiment = self.experiment(seed);
+        let settings = match experiment.run() {
+            Ok(out) => {
+                let data = experiment.dataset(&out, "monte carlo");
+                let mut shared: Option<(SlopeAlignment, Option<f64>, IrwDerivatives)> = None;
+                self.settings.iter().map(|(name, raw)| identify_setting(&data, name, raw, &mut shared)).collect()
+            }
+            Err(e) => self
+                .settings
+                .iter()
+                .map(|(name, _)| SettingOutcome { setting: name.clone(), methods: vec![], error: Some(e.to_string()) })
+                .collect(),
+        };
+        RunRecord { seed, settings }
+    }
+
+    /// Runs seeds `first..first + runs` on `threads` threads (0: all cores); `progress` is
+    /// called with the number of runs done after each run.
+    pub fn run(&self, first: u64, runs: usize, threads: usize, progress: &(dyn Fn(usize) + Sync)) -> Result<Vec<RunRecord>> {
+        self.validate()?;
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .map_err(|e| Error::setting("threads", e.to_string()))?;
+        let done = std::sync::atomic::AtomicUsize::new(0);
+        Ok(pool.install(|| {
+            (0..runs as u64)
+                .into_par_iter()
+                .map(|i| {
+                    let record = self.run_one(first + i);
+                    progress(done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1);
+                    record
+                })
+                .collect()
+        }))
+    }
+}
+
+/// Identifies one setting; IRWSM derivatives are computed once per run and shared by the
+/// settings with the same alignment and encoder step.
+fn identify_setting(
+    data: &crate::dataset::Dataset,
+    name: &str,
+    raw: &RawSettings,
+    shared: &mut Option<(SlopeAlignment, Option<f64>, IrwDerivatives)>,
+) -> SettingOutcome {
+    let outcome = raw.validate(data.sample_rate(), &data.scalars).and_then(|settings| {
+        let key = (settings.alignment, settings.encoder_step);
+        if settings.derivatives_aiv == DerivativeSource::Irwsm && shared.as_ref().is_none_or(|s| (s.0, s.1) != key) {
+            let qm = match settings.encoder_step {
+                Some(step) => crate::identify::requantise(&data.qm, step),
+                None => data.qm.clone(),
+            };
+            let d = irw_derivatives(&qm, settings.ts(), &settings.nvr_search, settings.alignment)?;
+            *shared = Some((key.0, key.1, d));
+        }
+        let irw = shared.as_ref().filter(|s| (s.0, s.1) == key).map(|s| &s.2);
+        let problem = Problem::with_derivatives(data, &settings, &Method::ALL, irw)?;
+        problem.run_all(&Method::ALL)
+    });
+    match outcome {
+        Ok(results) => SettingOutcome {
+            setting: name.to_string(),
+            methods: results
+                .iter()
+                .map(|r| MethodOutcome {
+                    method: r.method,
+                    theta: r.estimate.theta.clone(),
+                    std: r.estimate.std.clone(),
+                    iterations: r.estimate.stop.iterations,
+                    stop_reason: r.estimate.stop.stop_reason.name().to_string(),
+                    ar_order: r.ar_order(),
+                })
+                .collect(),
+            error: None,
+        },
+        Err(e) => SettingOutcome { setting: name.to_string(), methods: vec![], error: Some(e.to_string()) },
+    }
+}
+
+fn converged(o: &MethodOutcome) -> bool {
+    o.stop_reason == StopReason::Converged.name() || o.stop_reason == StopReason::Direct.name()
+}
+
+/// Summarises run records (aggregated in seed order, so shards merge exactly).
+pub fn summarise(config: &McConfig, records: &[RunRecord]) -> Result<McSummary> {
+    let mut sorted: Vec<&RunRecord> = records.iter().collect();
+    sorted.sort_by_key(|r| r.seed);
+    if let Some(w) = sorted.windows(2).find(|w| w[0].seed == w[1].seed) {
+        return Err(Error::setting("runs", format!("seed {} appears twice: shards overlap", w[0].seed)));
+    }
+    let names = config.model.names();
+    let mut results = Vec::new();
+    for (setting, _) in &config.settings {
+        for method in Method::ALL {
+            let mut used: Vec<&MethodOutcome> = Vec::new();
+            let mut failed = Failures { count: 0, reasons: BTreeMap::new() };
+            for r in &sorted {
+                let Some(s) = r.settings.iter().find(|s| &s.setting == setting) else { continue };
+                match (&s.error, s.methods.iter().find(|m| m.method == method)) {
+                    (None, Some(o)) if converged(o) => used.push(o),
+                    (None, Some(o)) => {
+                        failed.count += 1;
+                        *failed.reasons.entry(o.stop_reason.clone()).or_default() += 1;
+                    }
+                    (Some(e), _) => {
+                        failed.count += 1;
+                        *failed.reasons.entry(format!("error: {e}")).or_default() += 1;
+                    }
+                    (None, None) => {}
+                }
+            }
+            let parameters = names
+                .iter()
+                .enumerate()
+                .map(|(j, name)| (name.to_string(), parameter_summary(config.truth[j], &used, j)))
+                .collect();
+            results.push(MethodSummary { setting: setting.clone(), method, runs_used: used.len(), failed, parameters });
+        }
+    }
+    Ok(McSummary { runs: sorted.len(), first_seed: sorted.first().map_or(0, |r| r.seed), settings: config.clone(), results })
+}
+
+fn parameter_summary(truth: f64, used: &[&MethodOutcome], j: usize) -> ParameterSummary {
+    let n = used.len();
+    let values: Vec<f64> = used.iter().map(|o| o.theta[j]).collect();
+    let mean = values.iter().sum::<f64>() / n.max(1) as f64;
+    let emp_std = if n > 1 { (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt() } else { f64::NAN };
+    let pred_std = used.iter().map(|o| o.std[j]).sum::<f64>() / n.max(1) as f64;
+    let ratio = pred_std / emp_std;
+    let ratio_ci = match ChiSquared::new((n.max(2) - 1) as f64) {
+        Ok(chi) if n > 1 => {
+            let dof = (n - 1) as f64;
+            // σ ∈ [s·√(dof/χ²_0.975), s·√(dof/χ²_0.025)] ⇒ ratio = pred/σ in the reverse order.
+            let sigma_lo = emp_std * (dof / chi.inverse_cdf(0.975)).sqrt();
+            let sigma_hi = emp_std * (dof / chi.inverse_cdf(0.025)).sqrt();
+            [pred_std / sigma_hi, pred_std / sigma_lo]
+        }
+        _ => [f64::NAN, f64::NAN],
+    };
+    ParameterSummary { truth, mean, bias_pct: 100.0 * (mean - truth) / truth, emp_std, pred_std, ratio, ratio_ci }
+}
+
+/// One line of a per-run JSONL file.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "lowercase")]
+pub enum JsonlLine {
+    /// First line: the configuration the runs share.
+    Header { config: McConfig },
+    /// One run.
+    Run { record: RunRecord },
+}
+
+/// Parses per-run JSONL files; every file's configuration must be the same.
+pub fn read_jsonl(files: &[(String, String)]) -> Result<(McConfig, Vec<RunRecord>)> {
+    let mut config: Option<McConfig> = None;
+    let mut records = Vec::new();
+    for (path, text) in files {
+        let bad = |line: usize, what: String| Error::Data { path: path.into(), what: format!("line {line}: {what}") };
+        for (i, line) in text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty()) {
+            match serde_json::from_str::<JsonlLine>(line).map_err(|e| bad(i + 1, format!("not a Monte Carlo record ({e})")))? {
+                JsonlLine::Header { config: c } => match &config {
+                    None => config = Some(c),
+                    Some(existing) if *existing == c => {}
+                    Some(_) => return Err(bad(i + 1, "its configuration differs from the first file's: these shards are not of one experiment".into())),
+                },
+                JsonlLine::Run { record } => records.push(record),
+            }
+        }
+    }
+    let config = config.ok_or_else(|| Error::Data { path: "merge".into(), what: "no header line in any file".into() })?;
+    Ok((config, records))
+}

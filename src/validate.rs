@@ -1,0 +1,66 @@
+//! Cross-validation: parameters identified on one data set, judged on another, as the EMPS
+//! benchmark reports it — the IDIM relative error 100·‖y − Wθ‖/‖y‖ on the other set's
+//! regression (same filters), and the relative errors of a closed-loop simulation of the
+//! other experiment (its reference and, for the pulse experiment, its extra force input)
+//! against its measured position, velocity and force.
+
+use serde::Serialize;
+
+use crate::dataset::Dataset;
+use crate::error::Result;
+use crate::identify::{DataSummary, Problem, identify};
+use crate::result::{Method, MethodResult};
+use crate::settings::Settings;
+use crate::signal::{butterworth_lowpass, diffcent, filtfilt};
+use crate::synthetic::relative_error_pct;
+
+/// One method's cross-validation.
+#[derive(Debug, Clone, Serialize)]
+pub struct MethodValidation {
+    /// The identification on the training data.
+    pub identified: MethodResult,
+    pub idim_rel_error_pct: f64,
+    pub position_rel_error_pct: f64,
+    /// Against the measured velocity estimated as in LS (Butterworth fq, central differences).
+    pub velocity_rel_error_pct: f64,
+    pub force_rel_error_pct: f64,
+}
+
+/// The whole cross-validation.
+#[derive(Debug, Clone, Serialize)]
+pub struct Validation {
+    pub train: DataSummary,
+    pub test: DataSummary,
+    pub settings: Settings,
+    pub results: Vec<MethodValidation>,
+}
+
+/// Identifies on `train`, validates on `test`.
+pub fn cross_validate(train: &Dataset, test: &Dataset, settings: &Settings, methods: &[Method]) -> Result<Validation> {
+    let id = identify(train, settings, methods)?;
+    let problem = Problem::new(test, settings, methods)?;
+    let ts = test.ts;
+    let filter = butterworth_lowpass(settings.butterworth_order, settings.fq / (test.sample_rate() / 2.0))?;
+    let velocity = diffcent(&filtfilt(&filter, &test.qm)?, ts);
+    let force: Vec<f64> = test.vir.iter().map(|v| settings.controller.gtau * v).collect();
+    let results = id
+        .results
+        .into_iter()
+        .map(|r| {
+            let reg = problem.regression_of(r.method);
+            let theta = nalgebra::DVector::from_column_slice(&r.estimate.theta);
+            let residual: Vec<f64> = (&reg.y - &reg.w * theta).iter().copied().collect();
+            let idim = 100.0 * residual.iter().map(|e| e * e).sum::<f64>().sqrt() / reg.y.norm();
+            let run = reg.simulator.simulate(&r.estimate.theta)?;
+            let sim_force: Vec<f64> = run.nu.iter().map(|v| settings.controller.gtau * v).collect();
+            Ok(MethodValidation {
+                idim_rel_error_pct: idim,
+                position_rel_error_pct: relative_error_pct(&test.qm, &run.q),
+                velocity_rel_error_pct: relative_error_pct(&velocity, &run.qd),
+                force_rel_error_pct: relative_error_pct(&force, &sim_force),
+                identified: r,
+            })
+        })
+        .collect::<Result<Vec<_>>>()?;
+    Ok(Validation { train: id.data, test: DataSummary::of(test), settings: settings.clone(), results })
+}

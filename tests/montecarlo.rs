@@ -1,0 +1,83 @@
+//! The Monte Carlo: deterministic whatever the number of threads, and shards merge into
+//! exactly the summary of one run.
+
+use idim::montecarlo::{JsonlLine, McConfig, read_jsonl, summarise};
+use idim::model::{Friction, ModelSpec};
+use idim::settings::{Preset, RawSettings};
+use idim::simulation::{Controller, NoisePreset};
+
+fn config() -> McConfig {
+    McConfig {
+        noise: NoisePreset::Paper,
+        model: ModelSpec::new(Friction::Symmetric, false).unwrap(),
+        truth: vec![95.1089, 203.5034, 20.3935],
+        controller: Controller::EMPS,
+        laps: 1,
+        settings: vec![
+            ("good".into(), RawSettings { preset: Some(Preset::Good), ..Default::default() }),
+            ("poor".into(), RawSettings { preset: Some(Preset::Poor), ..Default::default() }),
+        ],
+    }
+}
+
+fn jsonl(config: &McConfig, records: &[idim::montecarlo::RunRecord]) -> String {
+    let mut text = serde_json::to_string(&JsonlLine::Header { config: config.clone() }).unwrap() + "\n";
+    for r in records {
+        text += &(serde_json::to_string(&JsonlLine::Run { record: r.clone() }).unwrap() + "\n");
+    }
+    text
+}
+
+#[test]
+fn the_summary_does_not_depend_on_threads_and_shards_merge_exactly() {
+    let c = config();
+    let one = c.run(10, 4, 1, &|_| {}).unwrap();
+    let two = c.run(10, 4, 2, &|_| {}).unwrap();
+    assert_eq!(one, two, "records differ between 1 and 2 threads");
+    let s1 = serde_json::to_string(&summarise(&c, &one).unwrap()).unwrap();
+    let s2 = serde_json::to_string(&summarise(&c, &two).unwrap()).unwrap();
+    assert_eq!(s1, s2);
+    // Two shards: seeds 10..11 and 12..13, merged through their JSONL files, in any order.
+    let a = c.run(10, 2, 2, &|_| {}).unwrap();
+    let b = c.run(12, 2, 1, &|_| {}).unwrap();
+    let (merged_config, records) =
+        read_jsonl(&[("b.jsonl".into(), jsonl(&c, &b)), ("a.jsonl".into(), jsonl(&c, &a))]).unwrap();
+    assert_eq!(merged_config, c);
+    let merged = serde_json::to_string(&summarise(&merged_config, &records).unwrap()).unwrap();
+    assert_eq!(merged, s1, "merged shards differ from one run");
+}
+
+#[test]
+fn overlapping_or_mismatched_shards_are_refused() {
+    let c = config();
+    let a = c.run(1, 2, 2, &|_| {}).unwrap();
+    let (cfg, mut records) = read_jsonl(&[("a.jsonl".into(), jsonl(&c, &a))]).unwrap();
+    records.extend(a.clone());
+    let err = summarise(&cfg, &records).unwrap_err().to_string();
+    assert!(err.contains("appears twice"), "{err}");
+    let mut other = c.clone();
+    other.noise = NoisePreset::White;
+    let err = read_jsonl(&[("a.jsonl".into(), jsonl(&c, &a)), ("b.jsonl".into(), jsonl(&other, &a))]).unwrap_err().to_string();
+    assert!(err.contains("b.jsonl") && err.contains("differs"), "{err}");
+}
+
+#[test]
+fn summary_statistics_are_those_of_the_runs() {
+    let c = config();
+    let records = c.run(1, 5, 2, &|_| {}).unwrap();
+    let s = summarise(&c, &records).unwrap();
+    assert_eq!(s.runs, 5);
+    let poor_ls = s.results.iter().find(|m| m.setting == "poor" && m.method == idim::result::Method::Ls).unwrap();
+    let m = &poor_ls.parameters["M"];
+    let values: Vec<f64> = records
+        .iter()
+        .map(|r| r.settings.iter().find(|x| x.setting == "poor").unwrap().methods[0].theta[0])
+        .collect();
+    let mean = values.iter().sum::<f64>() / 5.0;
+    let sd = (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / 4.0).sqrt();
+    assert!((m.mean - mean).abs() < 1e-12 && (m.emp_std - sd).abs() < 1e-12);
+    assert!((m.bias_pct - 100.0 * (mean - 95.1089) / 95.1089).abs() < 1e-9);
+    assert!(m.ratio_ci[0] < m.ratio && m.ratio < m.ratio_ci[1]);
+    // The paper's poor-setting effect: LS mass biased low.
+    assert!(m.bias_pct < -10.0, "LS mass bias {} %", m.bias_pct);
+}
