@@ -9,6 +9,8 @@ use std::time::{Duration, Instant};
 
 use anyhow::Result;
 
+#[cfg(feature = "tui")]
+use idim::tui::Launch;
 use idim::cli::{BenchArgs, Format, McCommand, McSetting, MonteCarloArgs, TuiArgs, ValidateArgs};
 use idim::montecarlo::{JsonlLine, McConfig, McSummary, read_jsonl, summarise};
 use idim::report::significant;
@@ -155,6 +157,19 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
             Ok(())
         })?,
     ));
+    #[cfg(feature = "tui")]
+    rows.push(("interface: knob turn to redrawn screen (100x30)".into(), {
+        let args = TuiArgs { flags: args.flags.clone(), ..Default::default() };
+        let Launch { data: shared, app } = idim::tui::launch(&args, data.clone())?;
+        let mut session = idim::tui::script::Headless::new(shared, app, 100, 30);
+        let mut up = true;
+        median_time(r, || {
+            session.line(if up { "set max_ar 9" } else { "set max_ar 10" }).map_err(anyhow::Error::msg)?;
+            up = !up;
+            std::hint::black_box(session.screen());
+            Ok(())
+        })?
+    }));
     outln!(
         "{} ({} samples), median of {r} runs",
         data.source,

@@ -113,11 +113,7 @@ impl Problem {
         };
         let regression = |qdd: &[f64], qd: &[f64]| -> Result<Arc<Regression>> {
             let w = decimated_regressor(&settings.model, qdd, qd, settings.border, &decimator)?;
-            Ok(Arc::new(Regression {
-                y: y.clone(),
-                w,
-                simulator: simulator.clone(),
-            }))
+            Ok(Arc::new(Regression::new(y.clone(), w, simulator.clone())))
         };
         let butterworth = || -> Result<Option<Arc<Regression>>> {
             if !needs(DerivativeSource::Butterworth) {
@@ -154,6 +150,8 @@ impl Problem {
                 alignment: settings.alignment,
                 pass1: d.pass1,
                 pass2: d.pass2,
+                velocity_lead_samples: d.velocity_lead,
+                acceleration_lead_samples: d.acceleration_lead,
             };
             Ok(Some((regression(&d.acceleration, &d.velocity)?, info)))
         };
@@ -209,6 +207,7 @@ impl Problem {
             self.settings.iteration.variance,
             &self.settings.iteration.whiteness,
         )?;
+        let theta = estimate.theta.clone();
         Ok(MethodResult {
             method: Method::Ls,
             derivatives: self.source(Method::Ls),
@@ -220,6 +219,7 @@ impl Problem {
             history: vec![],
             warnings: vec![],
             model_error_share: self.lap_share(&residual),
+            regressor_lead_samples: regressor_lead(&reg.y, &reg.w, &theta, self.settings.nd),
         })
     }
 
@@ -240,6 +240,7 @@ impl Problem {
         let theta = DVector::from_column_slice(&estimate.theta);
         let residual: Vec<f64> = (&reg.y - &reg.w * theta).iter().copied().collect();
         let last = stepper.records().last()?;
+        let regressor_lead_samples = regressor_lead(&reg.y, &reg.w, &estimate.theta, self.settings.nd);
         Some(MethodResult {
             method,
             derivatives: self.source(method),
@@ -251,6 +252,7 @@ impl Problem {
             history: stepper.records().to_vec(),
             warnings: vec![],
             model_error_share: self.lap_share(&residual),
+            regressor_lead_samples,
         })
     }
 
@@ -284,6 +286,23 @@ impl Problem {
             .then(|| lap_repeat_share(residual, period / self.settings.nd))
             .flatten()
     }
+}
+
+/// Lead of the model force m = Wθ over y, in full-rate samples: the least-squares δ of
+/// y(k) ≈ m(k) − δ·Δm(k), with Δm the central difference of m per full-rate sample.
+pub fn regressor_lead(y: &DVector<f64>, w: &nalgebra::DMatrix<f64>, theta: &[f64], nd: usize) -> f64 {
+    let m = w * DVector::from_column_slice(theta);
+    let n = m.len();
+    if n < 3 {
+        return f64::NAN;
+    }
+    let (mut num, mut den) = (0.0, 0.0);
+    for k in 1..n - 1 {
+        let dm = (m[k + 1] - m[k - 1]) / (2.0 * nd as f64);
+        num += (m[k] - y[k]) * dm;
+        den += dm * dm;
+    }
+    if den > 0.0 { num / den } else { f64::NAN }
 }
 
 /// A position on a coarser encoder grid: step·round(q/step).

@@ -88,7 +88,7 @@ pub fn table(id: &Identification) -> String {
         }
         out.push('\n');
     }
-    let rows: [(&str, RowText); 6] = [
+    let rows: [(&str, RowText); 7] = [
         ("derivatives", |r| {
             format!("{:?}", r.derivatives).to_lowercase()
         }),
@@ -105,6 +105,7 @@ pub fn table(id: &Identification) -> String {
         ("rel. error %", |r| {
             format!("{:.4}", r.estimate.idim_rel_error_pct)
         }),
+        ("lead (samp.)", |r| format!("{:+.3}", r.regressor_lead_samples)),
     ];
     for (label, f) in rows {
         out.push_str(&format!("{label:<12}"));
@@ -188,6 +189,7 @@ pub fn method_json(r: &MethodResult) -> Value {
         "condition_number": e.condition_number,
         "idim_rel_error_pct": e.idim_rel_error_pct,
         "model_error_share": r.model_error_share,
+        "regressor_lead_samples": r.regressor_lead_samples,
         "whiteness": {
             "bound": e.whiteness.bound,
             "acf": e.whiteness.acf,

@@ -140,6 +140,11 @@ pub struct IrwInfo {
     pub alignment: SlopeAlignment,
     pub pass1: IrwPassSummary,
     pub pass2: IrwPassSummary,
+    /// Lead of the velocity in the regressor, samples, estimated from the data (≈ 0.5
+    /// forward, ≈ 0 centred).
+    pub velocity_lead_samples: f64,
+    /// Lead of the acceleration in the regressor, samples (≈ 1 forward, ≈ 0 centred).
+    pub acceleration_lead_samples: f64,
 }
 
 /// One method's full result.
@@ -159,6 +164,9 @@ pub struct MethodResult {
     pub warnings: Vec<Warning>,
     /// For a periodic reference: share of the residual variance that repeats from lap to lap.
     pub model_error_share: Option<f64>,
+    /// Lead of the model force Wθ over the measured force, in samples at the full rate,
+    /// estimated from the data: y(k) ≈ (Wθ)(k − lead). ≈ 0 when the regressor is aligned.
+    pub regressor_lead_samples: f64,
 }
 
 impl MethodResult {

@@ -220,18 +220,22 @@ fn optimise_log10_nvr(y: &[f64], search: &NvrSearch) -> (f64, usize, bool) {
         .filter(|(_, v)| v.is_finite())
         .min_by(|a, b| a.1.total_cmp(b.1))
         .map_or(0, |(i, _)| i);
+    // The scan's best point on a bound, and the objective rising just inside it: the
+    // optimum is the bound (J is unimodal over the scan), no need for Brent to walk there.
+    let at_bound = best == 0 || best == steps;
+    if at_bound {
+        let inside = if best == 0 { grid[0] + search.tolerance } else { grid[steps] - search.tolerance };
+        if objective(inside) >= values[best] {
+            return (grid[best], grid.len() + 1, true);
+        }
+    }
     let lo = grid[best.saturating_sub(1)];
     let hi = grid[(best + 1).min(steps)];
     let min = brent_bounded(&mut objective, lo, hi, search.tolerance);
-    let (x, value) = if values[best] < min.value {
-        (grid[best], values[best])
-    } else {
-        (min.x, min.value)
-    };
-    let _ = value;
+    let x = if values[best] < min.value { grid[best] } else { min.x };
     let on_bound = (x - search.log10_min).abs() < 2.0 * search.tolerance
         || (search.log10_max - x).abs() < 2.0 * search.tolerance;
-    (x, grid.len() + min.evaluations, on_bound)
+    (x, grid.len() + usize::from(at_bound) + min.evaluations, on_bound)
 }
 
 /// Storage of one forward Kalman pass (normalised by σ²) for the RTS smoother.
@@ -349,6 +353,33 @@ pub struct IrwDerivatives {
     pub acceleration: Vec<f64>,
     pub pass1: IrwPassSummary,
     pub pass2: IrwPassSummary,
+    /// Lead of the velocity used, in samples, estimated from the data (see [`lead_samples`]).
+    pub velocity_lead: f64,
+    /// Lead of the acceleration used, in samples.
+    pub acceleration_lead: f64,
+}
+
+/// Lead, in samples, of a derivative estimate `d` over the centred difference of the
+/// smoothed signal `level` it came from (positive: `d` runs ahead in time).
+///
+/// To first order a lead δ gives d(k) ≈ c(k) + δ·Ts·c'(k), with c the central difference of
+/// `level` and c' its central second difference; δ is the least-squares coefficient. It is
+/// ≈ +0.5 for the forward IRW slope and ≈ 0 for the centred one: the alignment measured on
+/// the data, reported with every result.
+pub fn lead_samples(level: &[f64], d: &[f64], ts: f64) -> f64 {
+    let n = level.len().min(d.len());
+    if n < 5 {
+        return f64::NAN;
+    }
+    let (mut num, mut den) = (0.0, 0.0);
+    for k in 2..n - 2 {
+        let c = (level[k + 1] - level[k - 1]) / (2.0 * ts);
+        let c_prime = (level[k + 1] - 2.0 * level[k] + level[k - 1]) / (ts * ts);
+        let x = ts * c_prime;
+        num += (d[k] - c) * x;
+        den += x * x;
+    }
+    if den > 0.0 { num / den } else { f64::NAN }
 }
 
 /// Velocity and acceleration of a measured position by IRWSM applied twice.
@@ -360,9 +391,15 @@ pub fn irw_derivatives(
 ) -> Result<IrwDerivatives> {
     let pass1 = irw_smoother(qm, ts, search, alignment)?;
     let pass2 = irw_smoother(&pass1.slope, ts, search, alignment)?;
+    // Pass 2's level is the smoothed pass-1 velocity; the acceleration leads it by its own
+    // half sample plus the velocity's lead.
+    let velocity_lead = lead_samples(&pass1.level, &pass1.slope, ts);
+    let acceleration_lead = velocity_lead + lead_samples(&pass2.level, &pass2.slope, ts);
     Ok(IrwDerivatives {
         pass1: pass1.summary(ts),
         pass2: pass2.summary(ts),
+        velocity_lead,
+        acceleration_lead,
         position: pass1.level,
         velocity: pass1.slope,
         acceleration: pass2.slope,

@@ -105,8 +105,9 @@ fn own_warnings(r: &MethodResult) -> Vec<Warning> {
         out.push(warning(
                 "model_error",
                 format!(
-                    "{:.0} % of the residual repeats from lap to lap: the residual is dominated by model error, which the noise model absorbs as if it were noise.",
-                    100.0 * share
+                    "{:.0} % of the residual repeats from lap to lap: the residual is dominated by model error, which the noise model absorbs as if it were noise{}.",
+                    100.0 * share,
+                    if r.names.contains(&"Fv") { " (try --friction asymmetric)" } else { "" }
                 ),
             ));
     }

@@ -129,6 +129,16 @@ pub struct Regression {
     pub y: DVector<f64>,
     pub w: DMatrix<f64>,
     pub simulator: Arc<InstrumentSimulator>,
+    /// cond(W), computed once.
+    pub cond_w: f64,
+}
+
+impl Regression {
+    /// A regression with its condition number.
+    pub fn new(y: DVector<f64>, w: DMatrix<f64>, simulator: Arc<InstrumentSimulator>) -> Self {
+        let cond_w = condition_of(&w);
+        Regression { y, w, simulator, cond_w }
+    }
 }
 
 /// IV / AIV iterations, one per `step()`.
@@ -326,7 +336,7 @@ impl InstrumentalStepper {
             Some(fit.covariance_sym),
             fit.sigma2,
             fit.residual.len(),
-            condition_of(&reg.w),
+            reg.cond_w,
             relative_error_pct(&raw_residual, &reg.y),
             white,
             StopSummary {

@@ -49,49 +49,55 @@ impl LinearFilter {
 }
 
 /// Zero-phase filtering of several columns of equal length; the same result as
-/// [`filtfilt_with`] on each, computed [`LANES`] columns at a time for cascades.
+/// [`filtfilt_with`] on each, computed up to [`LANES`] columns at a time for cascades.
 pub fn filtfilt_columns(filter: &LinearFilter, columns: &[&[f64]]) -> Result<Vec<Vec<f64>>> {
     let LinearFilter::Sos(sos) = filter else {
         return columns.iter().map(|c| filtfilt_with(filter, c)).collect();
     };
-    let nfact = 3 * sos.order();
     let mut out = Vec::with_capacity(columns.len());
     for group in columns.chunks(LANES) {
-        let n = group[0].len();
-        if n <= nfact {
-            return Err(Error::TooShort { stage: "zero-phase filtering", found: n, needed: nfact });
-        }
-        debug_assert!(group.iter().all(|c| c.len() == n), "columns of one regression have one length");
-        // Extended columns, interleaved: ext[t][lane].
-        let mut ext = vec![[0.0; LANES]; n + 2 * nfact];
-        for (l, x) in group.iter().enumerate() {
-            let (first, last) = (x[0], x[n - 1]);
-            for i in 0..nfact {
-                ext[i][l] = 2.0 * first - x[nfact - i];
-                ext[nfact + n + i][l] = 2.0 * last - x[n - 2 - i];
-            }
-            for t in 0..n {
-                ext[nfact + t][l] = x[t];
-            }
-        }
-        let unit = sos.steady_state();
-        let pass = |ext: &mut [[f64; LANES]]| {
-            let x0 = ext[0];
-            let mut state: Vec<[[f64; 2]; LANES]> = unit
-                .iter()
-                .map(|z| std::array::from_fn(|l| [z[0] * x0[l], z[1] * x0[l]]))
-                .collect();
-            sos.filter_lanes_in_place(ext, &mut state);
-        };
-        pass(&mut ext);
-        ext.reverse();
-        pass(&mut ext);
-        ext.reverse();
-        for l in 0..group.len() {
-            out.push(ext[nfact..nfact + n].iter().map(|v| v[l]).collect());
+        match group.len() {
+            1 => out.extend(filtfilt_lanes::<1>(sos, group)?),
+            2 => out.extend(filtfilt_lanes::<2>(sos, group)?),
+            3 => out.extend(filtfilt_lanes::<3>(sos, group)?),
+            _ => out.extend(filtfilt_lanes::<LANES>(sos, group)?),
         }
     }
     Ok(out)
+}
+
+/// `L` columns in lock-step (see [`Sos::filter_lanes_in_place`]).
+fn filtfilt_lanes<const L: usize>(sos: &Sos, group: &[&[f64]]) -> Result<Vec<Vec<f64>>> {
+    let nfact = 3 * sos.order();
+    let n = group[0].len();
+    if n <= nfact {
+        return Err(Error::TooShort { stage: "zero-phase filtering", found: n, needed: nfact });
+    }
+    debug_assert!(group.iter().all(|c| c.len() == n), "columns of one regression have one length");
+    // Extended columns, interleaved: ext[t][lane].
+    let mut ext = vec![[0.0; L]; n + 2 * nfact];
+    for (l, x) in group.iter().enumerate() {
+        let (first, last) = (x[0], x[n - 1]);
+        for i in 0..nfact {
+            ext[i][l] = 2.0 * first - x[nfact - i];
+            ext[nfact + n + i][l] = 2.0 * last - x[n - 2 - i];
+        }
+        for t in 0..n {
+            ext[nfact + t][l] = x[t];
+        }
+    }
+    let unit = sos.steady_state();
+    let pass = |ext: &mut [[f64; L]]| {
+        let x0 = ext[0];
+        let mut state: Vec<[[f64; 2]; L]> =
+            unit.iter().map(|z| std::array::from_fn(|l| [z[0] * x0[l], z[1] * x0[l]])).collect();
+        sos.filter_lanes_in_place(ext, &mut state);
+    };
+    pass(&mut ext);
+    ext.reverse();
+    pass(&mut ext);
+    ext.reverse();
+    Ok((0..group.len()).map(|l| ext[nfact..nfact + n].iter().map(|v| v[l]).collect()).collect())
 }
 
 /// Zero-phase filtering of `x` by a cascade, MATLAB `filtfilt` conventions.

@@ -168,25 +168,25 @@ impl Sos {
     }
 }
 
-/// Columns filtered side by side: four independent recursions per sample step.
+/// Most columns filtered side by side: independent recursions per sample step.
 pub(super) const LANES: usize = 4;
 
 impl Sos {
-    /// Runs the cascade over `LANES` interleaved columns in place (`x[t][lane]`), starting
-    /// from `state[section][lane]` (updated). The lanes are independent recursions, so they
-    /// run in lock-step (and vectorise) instead of one latency-bound chain at a time.
-    pub(super) fn filter_lanes_in_place(&self, x: &mut [[f64; LANES]], state: &mut [[[f64; 2]; LANES]]) {
+    /// Runs the cascade over `L` interleaved columns in place (`x[t][lane]`), starting from
+    /// `state[section][lane]` (updated). The lanes are independent recursions, so they run in
+    /// lock-step (and vectorise) instead of one latency-bound chain at a time.
+    pub(super) fn filter_lanes_in_place<const L: usize>(&self, x: &mut [[f64; L]], state: &mut [[[f64; 2]; L]]) {
         for (s, z) in self.sections.iter().zip(state.iter_mut()) {
             let [b0, b1, b2] = s.b;
             let [a1, a2] = s.a;
-            let mut z1 = [0.0; LANES];
-            let mut z2 = [0.0; LANES];
-            for l in 0..LANES {
+            let mut z1 = [0.0; L];
+            let mut z2 = [0.0; L];
+            for l in 0..L {
                 z1[l] = z[l][0];
                 z2[l] = z[l][1];
             }
             for v in x.iter_mut() {
-                for l in 0..LANES {
+                for l in 0..L {
                     let input = v[l];
                     let y = b0 * input + z1[l];
                     z1[l] = b1 * input - a1 * y + z2[l];
@@ -194,7 +194,7 @@ impl Sos {
                     v[l] = y;
                 }
             }
-            for l in 0..LANES {
+            for l in 0..L {
                 z[l] = [z1[l], z2[l]];
             }
         }
