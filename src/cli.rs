@@ -78,7 +78,12 @@ pub struct MonteCarloArgs {
     #[arg(long, value_enum, default_value = "paper")]
     pub noise: NoisePreset,
     /// True parameters in model order (default: the benchmark's published values).
-    #[arg(long, value_name = "M,Fv,Fc[,OF]", value_delimiter = ',', allow_hyphen_values = true)]
+    #[arg(
+        long,
+        value_name = "M,Fv,Fc[,OF]",
+        value_delimiter = ',',
+        allow_hyphen_values = true
+    )]
     pub params: Option<Vec<f64>>,
     /// Identification settings (ignored when --fq, --fp or --nd set a custom one).
     #[arg(long, value_enum, default_value = "both")]

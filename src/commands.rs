@@ -9,19 +9,19 @@ use std::time::{Duration, Instant};
 
 use anyhow::Result;
 
-#[cfg(feature = "tui")]
-use idim::tui::Launch;
 use idim::cli::{BenchArgs, Format, McCommand, McSetting, MonteCarloArgs, TuiArgs, ValidateArgs};
-use idim::montecarlo::{JsonlLine, McConfig, McSummary, read_jsonl, summarise};
-use idim::report::significant;
-use idim::settings::{Preset, RawSettings};
-use idim::simulation::Controller;
-use idim::validate::cross_validate;
 use idim::dataset::Dataset;
 use idim::identify::{Problem, identify};
+use idim::montecarlo::{JsonlLine, McConfig, McSummary, read_jsonl, summarise};
+use idim::report::significant;
 use idim::result::Method;
+use idim::settings::{Preset, RawSettings};
 use idim::signal::{Decimator, butterworth_lowpass, diffcent, filtfilt, trim};
+use idim::simulation::Controller;
 use idim::smoothing::irw_derivatives;
+#[cfg(feature = "tui")]
+use idim::tui::Launch;
+use idim::validate::cross_validate;
 
 /// The data set of `path`, or the embedded one.
 pub fn load_or_default(path: Option<&std::path::Path>) -> Result<Dataset> {
@@ -159,12 +159,17 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
     ));
     #[cfg(feature = "tui")]
     rows.push(("interface: knob turn to redrawn screen (100x30)".into(), {
-        let args = TuiArgs { flags: args.flags.clone(), ..Default::default() };
+        let args = TuiArgs {
+            flags: args.flags.clone(),
+            ..Default::default()
+        };
         let Launch { data: shared, app } = idim::tui::launch(&args, data.clone())?;
         let mut session = idim::tui::script::Headless::new(shared, app, 100, 30);
         let mut up = true;
         median_time(r, || {
-            session.line(if up { "set max_ar 9" } else { "set max_ar 10" }).map_err(anyhow::Error::msg)?;
+            session
+                .line(if up { "set max_ar 9" } else { "set max_ar 10" })
+                .map_err(anyhow::Error::msg)?;
             up = !up;
             std::hint::black_box(session.screen());
             Ok(())
@@ -201,7 +206,10 @@ pub fn tui(_args: &TuiArgs) -> Result<()> {
 pub fn validate(args: &ValidateArgs) -> Result<()> {
     let train = Dataset::load(&args.data)?;
     let test = Dataset::load(&args.with)?;
-    let settings = args.flags.raw().validate(train.sample_rate(), &train.scalars)?;
+    let settings = args
+        .flags
+        .raw()
+        .validate(train.sample_rate(), &train.scalars)?;
     let v = cross_validate(&train, &test, &settings, &args.method.methods())?;
     match args.format {
         Format::Json => {
@@ -224,8 +232,19 @@ pub fn validate(args: &ValidateArgs) -> Result<()> {
             outln!("{}", serde_json::to_string_pretty(&out)?);
         }
         Format::Table => {
-            outln!("identified on {}, validated on {}\n", v.train.path, v.test.path);
-            outln!("{:<10} {:>12} {:>12} {:>12} {:>12}", "method", "IDIM err %", "position %", "velocity %", "force %");
+            outln!(
+                "identified on {}, validated on {}\n",
+                v.train.path,
+                v.test.path
+            );
+            outln!(
+                "{:<10} {:>12} {:>12} {:>12} {:>12}",
+                "method",
+                "IDIM err %",
+                "position %",
+                "velocity %",
+                "force %"
+            );
             for r in &v.results {
                 outln!(
                     "{:<10} {:>12.4} {:>12.4} {:>12.4} {:>12.4}",
@@ -245,14 +264,20 @@ pub fn validate(args: &ValidateArgs) -> Result<()> {
 fn mc_config(args: &MonteCarloArgs) -> Result<McConfig> {
     let flags = args.flags.raw();
     let custom = flags.fq.is_some() || flags.fp.is_some() || flags.nd.is_some();
-    let with_preset = |p: Preset| RawSettings { preset: Some(p), ..flags.clone() };
+    let with_preset = |p: Preset| RawSettings {
+        preset: Some(p),
+        ..flags.clone()
+    };
     let settings = if custom {
         vec![("custom".to_string(), flags.clone())]
     } else {
         match args.setting {
             McSetting::Good => vec![("good".into(), with_preset(Preset::Good))],
             McSetting::Poor => vec![("poor".into(), with_preset(Preset::Poor))],
-            McSetting::Both => vec![("good".into(), with_preset(Preset::Good)), ("poor".into(), with_preset(Preset::Poor))],
+            McSetting::Both => vec![
+                ("good".into(), with_preset(Preset::Good)),
+                ("poor".into(), with_preset(Preset::Poor)),
+            ],
         }
     };
     let friction = flags.friction.unwrap_or_default();
@@ -262,7 +287,9 @@ fn mc_config(args: &MonteCarloArgs) -> Result<McConfig> {
         Some(p) => model.parameters(p)?,
         None => match friction {
             idim::model::Friction::Symmetric => vec![95.1089, 203.5034, 20.3935],
-            idim::model::Friction::Asymmetric => vec![95.1540, 166.7061, 20.1440, 240.4236, 20.6277],
+            idim::model::Friction::Asymmetric => {
+                vec![95.1540, 166.7061, 20.1440, 240.4236, 20.6277]
+            }
         },
     };
     // The identification must use the model of the truth (offset or not).
@@ -280,7 +307,14 @@ fn mc_config(args: &MonteCarloArgs) -> Result<McConfig> {
         delay: flags.delay.unwrap_or(0),
         saturation: Controller::EMPS.saturation,
     };
-    Ok(McConfig { noise: args.noise, model, truth, controller, laps: 4, settings })
+    Ok(McConfig {
+        noise: args.noise,
+        model,
+        truth,
+        controller,
+        laps: 4,
+        settings,
+    })
 }
 
 /// `idim montecarlo` and `idim montecarlo merge`.
@@ -289,7 +323,13 @@ pub fn montecarlo(args: &MonteCarloArgs) -> Result<()> {
     if let Some(McCommand::Merge { files, format }) = &args.merge {
         let texts = files
             .iter()
-            .map(|f| Ok((f.display().to_string(), std::fs::read_to_string(f).map_err(|e| anyhow::anyhow!("{}: cannot read: {e}", f.display()))?)))
+            .map(|f| {
+                Ok((
+                    f.display().to_string(),
+                    std::fs::read_to_string(f)
+                        .map_err(|e| anyhow::anyhow!("{}: cannot read: {e}", f.display()))?,
+                ))
+            })
             .collect::<Result<Vec<_>>>()?;
         let (config, records) = read_jsonl(&texts)?;
         return print_mc(&summarise(&config, &records)?, *format);
@@ -305,7 +345,12 @@ pub fn montecarlo(args: &MonteCarloArgs) -> Result<()> {
         if show {
             let width = 30;
             let filled = done * width / total;
-            eprint!("\r[{}{}] {done}/{total} runs  {:.1} s", "#".repeat(filled), ".".repeat(width - filled), started.elapsed().as_secs_f64());
+            eprint!(
+                "\r[{}{}] {done}/{total} runs  {:.1} s",
+                "#".repeat(filled),
+                ".".repeat(width - filled),
+                started.elapsed().as_secs_f64()
+            );
         }
     };
     let records = config.run(args.seed, args.runs, args.threads, &progress)?;
@@ -313,10 +358,14 @@ pub fn montecarlo(args: &MonteCarloArgs) -> Result<()> {
         eprintln!();
     }
     if let Some(path) = &args.per_run {
-        let mut text = serde_json::to_string(&JsonlLine::Header { config: config.clone() })?;
+        let mut text = serde_json::to_string(&JsonlLine::Header {
+            config: config.clone(),
+        })?;
         text.push('\n');
         for r in &records {
-            text.push_str(&serde_json::to_string(&JsonlLine::Run { record: r.clone() })?);
+            text.push_str(&serde_json::to_string(&JsonlLine::Run {
+                record: r.clone(),
+            })?);
             text.push('\n');
         }
         crate::write_atomically(path, text.as_bytes())?;
@@ -337,7 +386,17 @@ fn print_mc(summary: &McSummary, format: Format) -> Result<()> {
             );
             outln!(
                 "{:<8} {:<8} {:<6} {:>10} {:>10} {:>8} {:>10} {:>10} {:>7} {:>15} {:>6}",
-                "setting", "method", "param", "truth", "mean", "bias %", "emp σ", "pred σ", "ratio", "ratio 95% CI", "failed"
+                "setting",
+                "method",
+                "param",
+                "truth",
+                "mean",
+                "bias %",
+                "emp σ",
+                "pred σ",
+                "ratio",
+                "ratio 95% CI",
+                "failed"
             );
             for m in &summary.results {
                 for (name, p) in &m.parameters {

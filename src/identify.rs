@@ -81,7 +81,8 @@ impl Problem {
         irw: Option<&IrwDerivatives>,
     ) -> Result<Self> {
         let ts = settings.ts();
-        let requantised: Option<Vec<f64>> = settings.encoder_step.map(|step| requantise(&data.qm, step));
+        let requantised: Option<Vec<f64>> =
+            settings.encoder_step.map(|step| requantise(&data.qm, step));
         let qm: &[f64] = requantised.as_deref().unwrap_or(&data.qm);
         let decimator = Decimator::with_edge(
             settings.nd,
@@ -240,7 +241,8 @@ impl Problem {
         let theta = DVector::from_column_slice(&estimate.theta);
         let residual: Vec<f64> = (&reg.y - &reg.w * theta).iter().copied().collect();
         let last = stepper.records().last()?;
-        let regressor_lead_samples = regressor_lead(&reg.y, &reg.w, &estimate.theta, self.settings.nd);
+        let regressor_lead_samples =
+            regressor_lead(&reg.y, &reg.w, &estimate.theta, self.settings.nd);
         Some(MethodResult {
             method,
             derivatives: self.source(method),
@@ -290,7 +292,12 @@ impl Problem {
 
 /// Lead of the model force m = Wθ over y, in full-rate samples: the least-squares δ of
 /// y(k) ≈ m(k) − δ·Δm(k), with Δm the central difference of m per full-rate sample.
-pub fn regressor_lead(y: &DVector<f64>, w: &nalgebra::DMatrix<f64>, theta: &[f64], nd: usize) -> f64 {
+pub fn regressor_lead(
+    y: &DVector<f64>,
+    w: &nalgebra::DMatrix<f64>,
+    theta: &[f64],
+    nd: usize,
+) -> f64 {
     let m = w * DVector::from_column_slice(theta);
     let n = m.len();
     if n < 3 {

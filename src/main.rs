@@ -54,7 +54,10 @@ fn run_identify(args: &IdentifyArgs) -> Result<()> {
     let id = identify(&data, &settings, &args.method.methods())?;
     match args.format {
         Format::Table => emit(&report::table(&id)),
-        Format::Json => emit(&format!("{}\n", serde_json::to_string_pretty(&report::json(&id))?)),
+        Format::Json => emit(&format!(
+            "{}\n",
+            serde_json::to_string_pretty(&report::json(&id))?
+        )),
     }
 }
 

@@ -18,8 +18,8 @@ use crate::identify::Problem;
 use crate::model::ModelSpec;
 use crate::result::Method;
 use crate::settings::{DerivativeSource, RawSettings};
-use crate::smoothing::{IrwDerivatives, SlopeAlignment, irw_derivatives};
 use crate::simulation::{Controller, Integration, NoisePreset, trapezoid_reference};
+use crate::smoothing::{IrwDerivatives, SlopeAlignment, irw_derivatives};
 use crate::synthetic::Experiment;
 
 /// What every run shares.
@@ -139,12 +139,19 @@ impl McConfig {
             Ok(out) => {
                 let data = experiment.dataset(&out, "monte carlo");
                 let mut shared: Option<(SlopeAlignment, Option<f64>, IrwDerivatives)> = None;
-                self.settings.iter().map(|(name, raw)| identify_setting(&data, name, raw, &mut shared)).collect()
+                self.settings
+                    .iter()
+                    .map(|(name, raw)| identify_setting(&data, name, raw, &mut shared))
+                    .collect()
             }
             Err(e) => self
                 .settings
                 .iter()
-                .map(|(name, _)| SettingOutcome { setting: name.clone(), methods: vec![], error: Some(e.to_string()) })
+                .map(|(name, _)| SettingOutcome {
+                    setting: name.clone(),
+                    methods: vec![],
+                    error: Some(e.to_string()),
+                })
                 .collect(),
         };
         RunRecord { seed, settings }
@@ -152,7 +159,13 @@ impl McConfig {
 
     /// Runs seeds `first..first + runs` on `threads` threads (0: all cores); `progress` is
     /// called with the number of runs done after each run.
-    pub fn run(&self, first: u64, runs: usize, threads: usize, progress: &(dyn Fn(usize) + Sync)) -> Result<Vec<RunRecord>> {
+    pub fn run(
+        &self,
+        first: u64,
+        runs: usize,
+        threads: usize,
+        progress: &(dyn Fn(usize) + Sync),
+    ) -> Result<Vec<RunRecord>> {
         self.validate()?;
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
@@ -180,20 +193,25 @@ fn identify_setting(
     raw: &RawSettings,
     shared: &mut Option<(SlopeAlignment, Option<f64>, IrwDerivatives)>,
 ) -> SettingOutcome {
-    let outcome = raw.validate(data.sample_rate(), &data.scalars).and_then(|settings| {
-        let key = (settings.alignment, settings.encoder_step);
-        if settings.derivatives_aiv == DerivativeSource::Irwsm && shared.as_ref().is_none_or(|s| (s.0, s.1) != key) {
-            let qm = match settings.encoder_step {
-                Some(step) => crate::identify::requantise(&data.qm, step),
-                None => data.qm.clone(),
-            };
-            let d = irw_derivatives(&qm, settings.ts(), &settings.nvr_search, settings.alignment)?;
-            *shared = Some((key.0, key.1, d));
-        }
-        let irw = shared.as_ref().filter(|s| (s.0, s.1) == key).map(|s| &s.2);
-        let problem = Problem::with_derivatives(data, &settings, &Method::ALL, irw)?;
-        problem.run_all(&Method::ALL)
-    });
+    let outcome = raw
+        .validate(data.sample_rate(), &data.scalars)
+        .and_then(|settings| {
+            let key = (settings.alignment, settings.encoder_step);
+            if settings.derivatives_aiv == DerivativeSource::Irwsm
+                && shared.as_ref().is_none_or(|s| (s.0, s.1) != key)
+            {
+                let qm = match settings.encoder_step {
+                    Some(step) => crate::identify::requantise(&data.qm, step),
+                    None => data.qm.clone(),
+                };
+                let d =
+                    irw_derivatives(&qm, settings.ts(), &settings.nvr_search, settings.alignment)?;
+                *shared = Some((key.0, key.1, d));
+            }
+            let irw = shared.as_ref().filter(|s| (s.0, s.1) == key).map(|s| &s.2);
+            let problem = Problem::with_derivatives(data, &settings, &Method::ALL, irw)?;
+            problem.run_all(&Method::ALL)
+        });
     match outcome {
         Ok(results) => SettingOutcome {
             setting: name.to_string(),
@@ -210,7 +228,11 @@ fn identify_setting(
                 .collect(),
             error: None,
         },
-        Err(e) => SettingOutcome { setting: name.to_string(), methods: vec![], error: Some(e.to_string()) },
+        Err(e) => SettingOutcome {
+            setting: name.to_string(),
+            methods: vec![],
+            error: Some(e.to_string()),
+        },
     }
 }
 
@@ -223,16 +245,24 @@ pub fn summarise(config: &McConfig, records: &[RunRecord]) -> Result<McSummary> 
     let mut sorted: Vec<&RunRecord> = records.iter().collect();
     sorted.sort_by_key(|r| r.seed);
     if let Some(w) = sorted.windows(2).find(|w| w[0].seed == w[1].seed) {
-        return Err(Error::setting("runs", format!("seed {} appears twice: shards overlap", w[0].seed)));
+        return Err(Error::setting(
+            "runs",
+            format!("seed {} appears twice: shards overlap", w[0].seed),
+        ));
     }
     let names = config.model.names();
     let mut results = Vec::new();
     for (setting, _) in &config.settings {
         for method in Method::ALL {
             let mut used: Vec<&MethodOutcome> = Vec::new();
-            let mut failed = Failures { count: 0, reasons: BTreeMap::new() };
+            let mut failed = Failures {
+                count: 0,
+                reasons: BTreeMap::new(),
+            };
             for r in &sorted {
-                let Some(s) = r.settings.iter().find(|s| &s.setting == setting) else { continue };
+                let Some(s) = r.settings.iter().find(|s| &s.setting == setting) else {
+                    continue;
+                };
                 match (&s.error, s.methods.iter().find(|m| m.method == method)) {
                     (None, Some(o)) if converged(o) => used.push(o),
                     (None, Some(o)) => {
@@ -249,19 +279,39 @@ pub fn summarise(config: &McConfig, records: &[RunRecord]) -> Result<McSummary> 
             let parameters = names
                 .iter()
                 .enumerate()
-                .map(|(j, name)| (name.to_string(), parameter_summary(config.truth[j], &used, j)))
+                .map(|(j, name)| {
+                    (
+                        name.to_string(),
+                        parameter_summary(config.truth[j], &used, j),
+                    )
+                })
                 .collect();
-            results.push(MethodSummary { setting: setting.clone(), method, runs_used: used.len(), failed, parameters });
+            results.push(MethodSummary {
+                setting: setting.clone(),
+                method,
+                runs_used: used.len(),
+                failed,
+                parameters,
+            });
         }
     }
-    Ok(McSummary { runs: sorted.len(), first_seed: sorted.first().map_or(0, |r| r.seed), settings: config.clone(), results })
+    Ok(McSummary {
+        runs: sorted.len(),
+        first_seed: sorted.first().map_or(0, |r| r.seed),
+        settings: config.clone(),
+        results,
+    })
 }
 
 fn parameter_summary(truth: f64, used: &[&MethodOutcome], j: usize) -> ParameterSummary {
     let n = used.len();
     let values: Vec<f64> = used.iter().map(|o| o.theta[j]).collect();
     let mean = values.iter().sum::<f64>() / n.max(1) as f64;
-    let emp_std = if n > 1 { (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt() } else { f64::NAN };
+    let emp_std = if n > 1 {
+        (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt()
+    } else {
+        f64::NAN
+    };
     let pred_std = used.iter().map(|o| o.std[j]).sum::<f64>() / n.max(1) as f64;
     let ratio = pred_std / emp_std;
     let ratio_ci = match ChiSquared::new((n.max(2) - 1) as f64) {
@@ -274,7 +324,15 @@ fn parameter_summary(truth: f64, used: &[&MethodOutcome], j: usize) -> Parameter
         }
         _ => [f64::NAN, f64::NAN],
     };
-    ParameterSummary { truth, mean, bias_pct: 100.0 * (mean - truth) / truth, emp_std, pred_std, ratio, ratio_ci }
+    ParameterSummary {
+        truth,
+        mean,
+        bias_pct: 100.0 * (mean - truth) / truth,
+        emp_std,
+        pred_std,
+        ratio,
+        ratio_ci,
+    }
 }
 
 /// One line of a per-run JSONL file.
@@ -292,8 +350,15 @@ pub fn read_jsonl(files: &[(String, String)]) -> Result<(McConfig, Vec<RunRecord
     let mut config: Option<McConfig> = None;
     let mut records = Vec::new();
     for (path, text) in files {
-        let bad = |line: usize, what: String| Error::Data { path: path.into(), what: format!("line {line}: {what}") };
-        for (i, line) in text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty()) {
+        let bad = |line: usize, what: String| Error::Data {
+            path: path.into(),
+            what: format!("line {line}: {what}"),
+        };
+        for (i, line) in text
+            .lines()
+            .enumerate()
+            .filter(|(_, l)| !l.trim().is_empty())
+        {
             match serde_json::from_str::<JsonlLine>(line).map_err(|e| bad(i + 1, format!("not a Monte Carlo record ({e})")))? {
                 JsonlLine::Header { config: c } => match &config {
                     None => config = Some(c),
@@ -304,6 +369,9 @@ pub fn read_jsonl(files: &[(String, String)]) -> Result<(McConfig, Vec<RunRecord
             }
         }
     }
-    let config = config.ok_or_else(|| Error::Data { path: "merge".into(), what: "no header line in any file".into() })?;
+    let config = config.ok_or_else(|| Error::Data {
+        path: "merge".into(),
+        what: "no header line in any file".into(),
+    })?;
     Ok((config, records))
 }

@@ -105,7 +105,9 @@ pub fn table(id: &Identification) -> String {
         ("rel. error %", |r| {
             format!("{:.4}", r.estimate.idim_rel_error_pct)
         }),
-        ("lead (samp.)", |r| format!("{:+.3}", r.regressor_lead_samples)),
+        ("lead (samp.)", |r| {
+            format!("{:+.3}", r.regressor_lead_samples)
+        }),
     ];
     for (label, f) in rows {
         out.push_str(&format!("{label:<12}"));

@@ -280,7 +280,10 @@ impl RawSettings {
             nvr_search: NvrSearch::default(),
             encoder_step: match self.encoder_step {
                 Some(step) if !(step > 0.0 && step.is_finite()) => {
-                    return Err(Error::setting("encoder_step", format!("expected a positive step in metres, found {step}")));
+                    return Err(Error::setting(
+                        "encoder_step",
+                        format!("expected a positive step in metres, found {step}"),
+                    ));
                 }
                 other => other,
             },

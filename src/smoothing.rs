@@ -224,7 +224,11 @@ fn optimise_log10_nvr(y: &[f64], search: &NvrSearch) -> (f64, usize, bool) {
     // optimum is the bound (J is unimodal over the scan), no need for Brent to walk there.
     let at_bound = best == 0 || best == steps;
     if at_bound {
-        let inside = if best == 0 { grid[0] + search.tolerance } else { grid[steps] - search.tolerance };
+        let inside = if best == 0 {
+            grid[0] + search.tolerance
+        } else {
+            grid[steps] - search.tolerance
+        };
         if objective(inside) >= values[best] {
             return (grid[best], grid.len() + 1, true);
         }
@@ -232,10 +236,18 @@ fn optimise_log10_nvr(y: &[f64], search: &NvrSearch) -> (f64, usize, bool) {
     let lo = grid[best.saturating_sub(1)];
     let hi = grid[(best + 1).min(steps)];
     let min = brent_bounded(&mut objective, lo, hi, search.tolerance);
-    let x = if values[best] < min.value { grid[best] } else { min.x };
+    let x = if values[best] < min.value {
+        grid[best]
+    } else {
+        min.x
+    };
     let on_bound = (x - search.log10_min).abs() < 2.0 * search.tolerance
         || (search.log10_max - x).abs() < 2.0 * search.tolerance;
-    (x, grid.len() + usize::from(at_bound) + min.evaluations, on_bound)
+    (
+        x,
+        grid.len() + usize::from(at_bound) + min.evaluations,
+        on_bound,
+    )
 }
 
 /// Storage of one forward Kalman pass (normalised by σ²) for the RTS smoother.

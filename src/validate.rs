@@ -36,13 +36,25 @@ pub struct Validation {
 }
 
 /// Identifies on `train`, validates on `test`.
-pub fn cross_validate(train: &Dataset, test: &Dataset, settings: &Settings, methods: &[Method]) -> Result<Validation> {
+pub fn cross_validate(
+    train: &Dataset,
+    test: &Dataset,
+    settings: &Settings,
+    methods: &[Method],
+) -> Result<Validation> {
     let id = identify(train, settings, methods)?;
     let problem = Problem::new(test, settings, methods)?;
     let ts = test.ts;
-    let filter = butterworth_lowpass(settings.butterworth_order, settings.fq / (test.sample_rate() / 2.0))?;
+    let filter = butterworth_lowpass(
+        settings.butterworth_order,
+        settings.fq / (test.sample_rate() / 2.0),
+    )?;
     let velocity = diffcent(&filtfilt(&filter, &test.qm)?, ts);
-    let force: Vec<f64> = test.vir.iter().map(|v| settings.controller.gtau * v).collect();
+    let force: Vec<f64> = test
+        .vir
+        .iter()
+        .map(|v| settings.controller.gtau * v)
+        .collect();
     let results = id
         .results
         .into_iter()
@@ -52,7 +64,11 @@ pub fn cross_validate(train: &Dataset, test: &Dataset, settings: &Settings, meth
             let residual: Vec<f64> = (&reg.y - &reg.w * theta).iter().copied().collect();
             let idim = 100.0 * residual.iter().map(|e| e * e).sum::<f64>().sqrt() / reg.y.norm();
             let run = reg.simulator.simulate(&r.estimate.theta)?;
-            let sim_force: Vec<f64> = run.nu.iter().map(|v| settings.controller.gtau * v).collect();
+            let sim_force: Vec<f64> = run
+                .nu
+                .iter()
+                .map(|v| settings.controller.gtau * v)
+                .collect();
             Ok(MethodValidation {
                 idim_rel_error_pct: idim,
                 position_rel_error_pct: relative_error_pct(&test.qm, &run.q),
@@ -62,5 +78,10 @@ pub fn cross_validate(train: &Dataset, test: &Dataset, settings: &Settings, meth
             })
         })
         .collect::<Result<Vec<_>>>()?;
-    Ok(Validation { train: id.data, test: DataSummary::of(test), settings: settings.clone(), results })
+    Ok(Validation {
+        train: id.data,
+        test: DataSummary::of(test),
+        settings: settings.clone(),
+        results,
+    })
 }

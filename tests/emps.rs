@@ -182,24 +182,52 @@ fn cross_test_on_the_pulse_data_matches_the_published_relative_error() {
     let train = emps("DATA_EMPS.mat");
     let test = emps("DATA_EMPS_PULSES.mat");
     assert!(test.pulses.is_some());
-    let raw = RawSettings { preset: Some(Preset::Benchmark), ..Default::default() };
+    let raw = RawSettings {
+        preset: Some(Preset::Benchmark),
+        ..Default::default()
+    };
     let settings = raw.validate(train.sample_rate(), &train.scalars).unwrap();
     let v = idim::validate::cross_validate(&train, &test, &settings, &[Method::Ls]).unwrap();
     let ls = &v.results[0];
     // Published: 5.9824 %; the issue asks for 3 significant digits.
-    assert!((ls.idim_rel_error_pct - 5.9824).abs() < 5e-3, "{}", ls.idim_rel_error_pct);
-    assert!(ls.position_rel_error_pct < 1.0, "{}", ls.position_rel_error_pct);
+    assert!(
+        (ls.idim_rel_error_pct - 5.9824).abs() < 5e-3,
+        "{}",
+        ls.idim_rel_error_pct
+    );
+    assert!(
+        ls.position_rel_error_pct < 1.0,
+        "{}",
+        ls.position_rel_error_pct
+    );
 }
 
 #[test]
 #[ignore = "needs the EMPS files (set IDIM_EMPS_DIR)"]
 fn requantising_the_real_position_shows_the_papers_poor_filter_effect() {
     let data = emps("DATA_EMPS.mat");
-    let raw = RawSettings { preset: Some(Preset::Poor), offset: Some(true), encoder_step: Some(5e-6), ..Default::default() };
+    let raw = RawSettings {
+        preset: Some(Preset::Poor),
+        offset: Some(true),
+        encoder_step: Some(5e-6),
+        ..Default::default()
+    };
     let settings = raw.validate(data.sample_rate(), &data.scalars).unwrap();
     let id = identify(&data, &settings, &Method::ALL).unwrap();
-    let (ls, iv, aiv) = (one(&id.results, Method::Ls), one(&id.results, Method::Iv), one(&id.results, Method::Aiv));
-    assert!(ls.estimate.theta[0] < 80.0, "LS mass {}", ls.estimate.theta[0]);
-    assert!(rel(iv.estimate.theta[0], 95.4) < 0.015, "IV mass {}", iv.estimate.theta[0]);
+    let (ls, iv, aiv) = (
+        one(&id.results, Method::Ls),
+        one(&id.results, Method::Iv),
+        one(&id.results, Method::Aiv),
+    );
+    assert!(
+        ls.estimate.theta[0] < 80.0,
+        "LS mass {}",
+        ls.estimate.theta[0]
+    );
+    assert!(
+        rel(iv.estimate.theta[0], 95.4) < 0.015,
+        "IV mass {}",
+        iv.estimate.theta[0]
+    );
     assert!(aiv.estimate.rel_std_pct[0] < 0.5 * iv.estimate.rel_std_pct[0]);
 }

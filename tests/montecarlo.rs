@@ -1,8 +1,8 @@
 //! The Monte Carlo: deterministic whatever the number of threads, and shards merge into
 //! exactly the summary of one run.
 
-use idim::montecarlo::{JsonlLine, McConfig, read_jsonl, summarise};
 use idim::model::{Friction, ModelSpec};
+use idim::montecarlo::{JsonlLine, McConfig, read_jsonl, summarise};
 use idim::settings::{Preset, RawSettings};
 use idim::simulation::{Controller, NoisePreset};
 
@@ -14,14 +14,30 @@ fn config() -> McConfig {
         controller: Controller::EMPS,
         laps: 1,
         settings: vec![
-            ("good".into(), RawSettings { preset: Some(Preset::Good), ..Default::default() }),
-            ("poor".into(), RawSettings { preset: Some(Preset::Poor), ..Default::default() }),
+            (
+                "good".into(),
+                RawSettings {
+                    preset: Some(Preset::Good),
+                    ..Default::default()
+                },
+            ),
+            (
+                "poor".into(),
+                RawSettings {
+                    preset: Some(Preset::Poor),
+                    ..Default::default()
+                },
+            ),
         ],
     }
 }
 
 fn jsonl(config: &McConfig, records: &[idim::montecarlo::RunRecord]) -> String {
-    let mut text = serde_json::to_string(&JsonlLine::Header { config: config.clone() }).unwrap() + "\n";
+    let mut text = serde_json::to_string(&JsonlLine::Header {
+        config: config.clone(),
+    })
+    .unwrap()
+        + "\n";
     for r in records {
         text += &(serde_json::to_string(&JsonlLine::Run { record: r.clone() }).unwrap() + "\n");
     }
@@ -40,8 +56,11 @@ fn the_summary_does_not_depend_on_threads_and_shards_merge_exactly() {
     // Two shards: seeds 10..11 and 12..13, merged through their JSONL files, in any order.
     let a = c.run(10, 2, 2, &|_| {}).unwrap();
     let b = c.run(12, 2, 1, &|_| {}).unwrap();
-    let (merged_config, records) =
-        read_jsonl(&[("b.jsonl".into(), jsonl(&c, &b)), ("a.jsonl".into(), jsonl(&c, &a))]).unwrap();
+    let (merged_config, records) = read_jsonl(&[
+        ("b.jsonl".into(), jsonl(&c, &b)),
+        ("a.jsonl".into(), jsonl(&c, &a)),
+    ])
+    .unwrap();
     assert_eq!(merged_config, c);
     let merged = serde_json::to_string(&summarise(&merged_config, &records).unwrap()).unwrap();
     assert_eq!(merged, s1, "merged shards differ from one run");
@@ -57,7 +76,12 @@ fn overlapping_or_mismatched_shards_are_refused() {
     assert!(err.contains("appears twice"), "{err}");
     let mut other = c.clone();
     other.noise = NoisePreset::White;
-    let err = read_jsonl(&[("a.jsonl".into(), jsonl(&c, &a)), ("b.jsonl".into(), jsonl(&other, &a))]).unwrap_err().to_string();
+    let err = read_jsonl(&[
+        ("a.jsonl".into(), jsonl(&c, &a)),
+        ("b.jsonl".into(), jsonl(&other, &a)),
+    ])
+    .unwrap_err()
+    .to_string();
     assert!(err.contains("b.jsonl") && err.contains("differs"), "{err}");
 }
 
@@ -67,11 +91,22 @@ fn summary_statistics_are_those_of_the_runs() {
     let records = c.run(1, 5, 2, &|_| {}).unwrap();
     let s = summarise(&c, &records).unwrap();
     assert_eq!(s.runs, 5);
-    let poor_ls = s.results.iter().find(|m| m.setting == "poor" && m.method == idim::result::Method::Ls).unwrap();
+    let poor_ls = s
+        .results
+        .iter()
+        .find(|m| m.setting == "poor" && m.method == idim::result::Method::Ls)
+        .unwrap();
     let m = &poor_ls.parameters["M"];
     let values: Vec<f64> = records
         .iter()
-        .map(|r| r.settings.iter().find(|x| x.setting == "poor").unwrap().methods[0].theta[0])
+        .map(|r| {
+            r.settings
+                .iter()
+                .find(|x| x.setting == "poor")
+                .unwrap()
+                .methods[0]
+                .theta[0]
+        })
         .collect();
     let mean = values.iter().sum::<f64>() / 5.0;
     let sd = (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / 4.0).sqrt();

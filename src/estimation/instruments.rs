@@ -70,7 +70,10 @@ pub fn decimated_regressor(
     decimator: &Decimator,
 ) -> Result<DMatrix<f64>> {
     let columns = model.regressor_columns(qdd, qd);
-    let trimmed: Vec<&[f64]> = columns.iter().map(|c| trim(c, border.0, border.1)).collect();
+    let trimmed: Vec<&[f64]> = columns
+        .iter()
+        .map(|c| trim(c, border.0, border.1))
+        .collect();
     let decimated = decimator.apply_columns(&trimmed)?;
     let rows = decimated[0].len();
     Ok(DMatrix::from_fn(rows, decimated.len(), |i, j| {

@@ -137,7 +137,12 @@ impl Regression {
     /// A regression with its condition number.
     pub fn new(y: DVector<f64>, w: DMatrix<f64>, simulator: Arc<InstrumentSimulator>) -> Self {
         let cond_w = condition_of(&w);
-        Regression { y, w, simulator, cond_w }
+        Regression {
+            y,
+            w,
+            simulator,
+            cond_w,
+        }
     }
 }
 

@@ -71,9 +71,16 @@ fn filtfilt_lanes<const L: usize>(sos: &Sos, group: &[&[f64]]) -> Result<Vec<Vec
     let nfact = 3 * sos.order();
     let n = group[0].len();
     if n <= nfact {
-        return Err(Error::TooShort { stage: "zero-phase filtering", found: n, needed: nfact });
+        return Err(Error::TooShort {
+            stage: "zero-phase filtering",
+            found: n,
+            needed: nfact,
+        });
     }
-    debug_assert!(group.iter().all(|c| c.len() == n), "columns of one regression have one length");
+    debug_assert!(
+        group.iter().all(|c| c.len() == n),
+        "columns of one regression have one length"
+    );
     // Extended columns, interleaved: ext[t][lane].
     let mut ext = vec![[0.0; L]; n + 2 * nfact];
     for (l, x) in group.iter().enumerate() {
@@ -89,15 +96,19 @@ fn filtfilt_lanes<const L: usize>(sos: &Sos, group: &[&[f64]]) -> Result<Vec<Vec
     let unit = sos.steady_state();
     let pass = |ext: &mut [[f64; L]]| {
         let x0 = ext[0];
-        let mut state: Vec<[[f64; 2]; L]> =
-            unit.iter().map(|z| std::array::from_fn(|l| [z[0] * x0[l], z[1] * x0[l]])).collect();
+        let mut state: Vec<[[f64; 2]; L]> = unit
+            .iter()
+            .map(|z| std::array::from_fn(|l| [z[0] * x0[l], z[1] * x0[l]]))
+            .collect();
         sos.filter_lanes_in_place(ext, &mut state);
     };
     pass(&mut ext);
     ext.reverse();
     pass(&mut ext);
     ext.reverse();
-    Ok((0..group.len()).map(|l| ext[nfact..nfact + n].iter().map(|v| v[l]).collect()).collect())
+    Ok((0..group.len())
+        .map(|l| ext[nfact..nfact + n].iter().map(|v| v[l]).collect())
+        .collect())
 }
 
 /// Zero-phase filtering of `x` by a cascade, MATLAB `filtfilt` conventions.

@@ -175,7 +175,11 @@ impl Sos {
     /// Runs the cascade over `L` interleaved columns in place (`x[t][lane]`), starting from
     /// `state[section][lane]` (updated). The lanes are independent recursions, so they run in
     /// lock-step (and vectorise) instead of one latency-bound chain at a time.
-    pub(super) fn filter_lanes_in_place<const L: usize>(&self, x: &mut [[f64; L]], state: &mut [[[f64; 2]; L]]) {
+    pub(super) fn filter_lanes_in_place<const L: usize>(
+        &self,
+        x: &mut [[f64; L]],
+        state: &mut [[[f64; 2]; L]],
+    ) {
         for (s, z) in self.sections.iter().zip(state.iter_mut()) {
             let [b0, b1, b2] = s.b;
             let [a1, a2] = s.a;

@@ -203,7 +203,9 @@ pub fn run_file(
             use std::io::Write as _;
             let mut out = std::io::stdout().lock();
             match out.write_all(screen.as_bytes()) {
-                Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => return Err(TuiError::Terminal(e)),
+                Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
+                    return Err(TuiError::Terminal(e));
+                }
                 _ => {}
             }
         }
