@@ -103,6 +103,31 @@ pub struct McSummary {
 }
 
 impl McConfig {
+    /// A Monte Carlo of one settings value (the interface's current knobs): the EMPS-like
+    /// experiment with the benchmark's published parameters for the settings' model
+    /// (offset −3.1648 N when the model has one) and the settings' controller.
+    pub fn for_settings(
+        raw: &RawSettings,
+        settings: &crate::settings::Settings,
+        noise: NoisePreset,
+    ) -> McConfig {
+        let truth = match (settings.model.friction, settings.model.offset) {
+            (crate::model::Friction::Symmetric, false) => vec![95.1089, 203.5034, 20.3935],
+            (crate::model::Friction::Symmetric, true) => vec![95.1089, 203.5034, 20.3935, -3.1648],
+            (crate::model::Friction::Asymmetric, _) => {
+                vec![95.1540, 166.7061, 20.1440, 240.4236, 20.6277]
+            }
+        };
+        McConfig {
+            noise,
+            model: settings.model,
+            truth,
+            controller: settings.controller,
+            laps: 4,
+            settings: vec![("current".to_string(), raw.clone())],
+        }
+    }
+
     /// The EMPS-like experiment of `seed`.
     pub fn experiment(&self, seed: u64) -> Experiment {
         Experiment {

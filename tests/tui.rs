@@ -352,3 +352,64 @@ fn script_snapshots_are_written_beside_the_screen_output() {
     assert_eq!(knob(&first), "10", "{first}");
     assert_eq!(knob(&last), "2Δ", "{last}");
 }
+
+#[test]
+fn monte_carlo_screen_shows_predicted_against_empirical_sigma() {
+    let mut h = headless(100, 30, false);
+    h.line("mc_runs 6").unwrap();
+    h.line("start_monte_carlo").unwrap();
+    let mc = h.app.mc.clone().unwrap();
+    assert_eq!(mc.records.len(), 6);
+    assert!(!mc.running && !mc.cancelled);
+    let screen = h.screen();
+    assert!(
+        screen.contains("6/6 runs done") && screen.contains("IDIM-AIV"),
+        "{screen}"
+    );
+    // The table is the core's summary of these runs.
+    let summary = idim::montecarlo::summarise(&mc.config, &mc.records).unwrap();
+    let aiv_m = &summary
+        .results
+        .iter()
+        .find(|m| m.method == Method::Aiv)
+        .unwrap()
+        .parameters["M"];
+    assert!(screen.contains(&format!("{:.2}", aiv_m.ratio)), "{screen}");
+    insta::assert_snapshot!("monte_carlo_100x30", screen);
+    // Esc goes back to the main screen.
+    h.line("cancel").unwrap();
+    assert_eq!(h.app.screen, Screen::Main);
+}
+
+#[test]
+fn a_running_monte_carlo_can_be_cancelled() {
+    use idim::tui::app::Reply;
+    let (_, app) = app_with(TuiArgs::default());
+    let config = idim::montecarlo::McConfig::for_settings(
+        &app.raw,
+        &app.settings,
+        idim::simulation::NoisePreset::Paper,
+    );
+    let (tx, rx) = std::sync::mpsc::channel();
+    let worker = idim::tui::mc_worker::McWorker::start(7, config, 1000, tx);
+    worker.cancel();
+    let mut runs = 0;
+    loop {
+        match rx
+            .recv_timeout(std::time::Duration::from_secs(60))
+            .expect("the worker answers")
+        {
+            Reply::McRun { id, .. } => {
+                assert_eq!(id, 7);
+                runs += 1;
+            }
+            Reply::McEnded { id, cancelled } => {
+                assert_eq!(id, 7);
+                assert!(cancelled);
+                break;
+            }
+            other => panic!("unexpected {other:?}"),
+        }
+    }
+    assert!(runs < 1000, "{runs} runs after cancelling");
+}

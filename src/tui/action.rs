@@ -28,6 +28,9 @@ pub enum Action {
     SaveConfig,
     ScrollUp,
     ScrollDown,
+    ToggleMonteCarlo,
+    StartMonteCarlo,
+    CancelMonteCarlo,
 }
 
 /// One row of the action table: name (scripts), keys (as shown), description (help).
@@ -125,6 +128,24 @@ pub const ACTIONS: &[ActionInfo] = &[
         description: "switch between the main screen and the signals",
     },
     ActionInfo {
+        action: Action::ToggleMonteCarlo,
+        name: "toggle_monte_carlo",
+        keys: "c",
+        description: "switch to the Monte Carlo screen (and back)",
+    },
+    ActionInfo {
+        action: Action::StartMonteCarlo,
+        name: "start_monte_carlo",
+        keys: "g",
+        description: "start a Monte Carlo of the current settings (paper noise)",
+    },
+    ActionInfo {
+        action: Action::CancelMonteCarlo,
+        name: "cancel_monte_carlo",
+        keys: "G",
+        description: "stop the running Monte Carlo (the runs done stay)",
+    },
+    ActionInfo {
         action: Action::NextPane,
         name: "next_pane",
         keys: "Tab",
@@ -209,6 +230,9 @@ pub fn action_for_key(key: KeyEvent) -> Option<Action> {
         KeyCode::Char('x') => Action::ResetIterations,
         KeyCode::Char('a') => Action::ToggleAllMethods,
         KeyCode::Char('v') => Action::ToggleSignals,
+        KeyCode::Char('c') => Action::ToggleMonteCarlo,
+        KeyCode::Char('g') => Action::StartMonteCarlo,
+        KeyCode::Char('G') => Action::CancelMonteCarlo,
         KeyCode::Tab => Action::NextPane,
         KeyCode::BackTab => Action::PrevPane,
         KeyCode::PageUp => Action::ScrollUp,

@@ -11,9 +11,11 @@ use super::action::{Action, action_for_key};
 use super::knobs::Knob;
 use super::theme::Theme;
 use crate::dataset::FileScalars;
+use crate::montecarlo::{McConfig, RunRecord};
 use crate::result::{Method, MethodResult};
 use crate::session::Signals;
 use crate::settings::{RawSettings, Settings};
+use crate::simulation::NoisePreset;
 
 /// Work for the engine.
 #[derive(Debug, Clone, PartialEq)]
@@ -27,6 +29,14 @@ pub enum Command {
     Signals(Method, Option<usize>),
     /// Write the raw settings to the config file.
     Save(PathBuf, RawSettings),
+    /// Start a Monte Carlo (supersedes one running).
+    StartMonteCarlo {
+        id: u64,
+        config: Box<McConfig>,
+        runs: usize,
+    },
+    /// Stop the running Monte Carlo.
+    CancelMonteCarlo,
 }
 
 /// What the engine sends back.
@@ -44,6 +54,16 @@ pub enum Reply {
     Saved(PathBuf),
     /// A queued command dropped because a newer recompute replaced it.
     Superseded,
+    /// One Monte Carlo run finished.
+    McRun {
+        id: u64,
+        record: Box<RunRecord>,
+    },
+    /// The Monte Carlo ended (all runs done, or cancelled).
+    McEnded {
+        id: u64,
+        cancelled: bool,
+    },
     Failed {
         generation: u64,
         message: String,
@@ -73,11 +93,26 @@ impl Pane {
     }
 }
 
-/// The two screens.
+/// The screens.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Screen {
     Main,
     Signals,
+    MonteCarlo,
+}
+
+/// Runs of the Monte Carlo screen by default.
+pub const MC_RUNS: usize = 100;
+
+/// The Monte Carlo of the interface: what was asked and the runs received so far.
+#[derive(Debug, Clone)]
+pub struct McView {
+    pub id: u64,
+    pub config: McConfig,
+    pub runs: usize,
+    pub records: Vec<RunRecord>,
+    pub running: bool,
+    pub cancelled: bool,
 }
 
 /// Severity of a status-line message.
@@ -136,6 +171,10 @@ pub struct App {
     pub ascii: bool,
     pub theme: Theme,
     pub quit: bool,
+    /// The Monte Carlo screen's run, if one was started.
+    pub mc: Option<McView>,
+    /// Runs of a Monte Carlo started from the interface.
+    pub mc_runs: usize,
 }
 
 impl App {
@@ -177,6 +216,8 @@ impl App {
             ascii,
             theme,
             quit: false,
+            mc: None,
+            mc_runs: MC_RUNS,
         }
     }
 
@@ -268,7 +309,7 @@ impl App {
             Action::Cancel => {
                 if self.show_help {
                     self.show_help = false;
-                } else if self.screen == Screen::Signals {
+                } else if self.screen != Screen::Main {
                     self.screen = Screen::Main;
                 } else {
                     self.quit = true;
@@ -344,11 +385,45 @@ impl App {
             }
             Action::ToggleAllMethods => self.all_methods = !self.all_methods,
             Action::ToggleSignals => {
-                self.screen = match self.screen {
-                    Screen::Main => Screen::Signals,
-                    Screen::Signals => Screen::Main,
+                self.screen = if self.screen == Screen::Signals {
+                    Screen::Main
+                } else {
+                    Screen::Signals
                 };
                 return self.signals_command();
+            }
+            Action::ToggleMonteCarlo => {
+                self.screen = if self.screen == Screen::MonteCarlo {
+                    Screen::Main
+                } else {
+                    Screen::MonteCarlo
+                };
+            }
+            Action::StartMonteCarlo => {
+                let config = McConfig::for_settings(&self.raw, &self.settings, NoisePreset::Paper);
+                let id = self.mc.as_ref().map_or(1, |m| m.id + 1);
+                let runs = self.mc_runs;
+                self.mc = Some(McView {
+                    id,
+                    config: config.clone(),
+                    runs,
+                    records: vec![],
+                    running: true,
+                    cancelled: false,
+                });
+                self.screen = Screen::MonteCarlo;
+                self.info(format!("Monte Carlo started: {runs} runs of the current settings, paper noise (G stops it)"));
+                return vec![Command::StartMonteCarlo {
+                    id,
+                    config: Box::new(config),
+                    runs,
+                }];
+            }
+            Action::CancelMonteCarlo => {
+                if self.mc.as_ref().is_some_and(|m| m.running) {
+                    return vec![Command::CancelMonteCarlo];
+                }
+                self.info("no Monte Carlo is running (g starts one)");
             }
             Action::SaveConfig => {
                 self.pending += 1;
@@ -362,7 +437,10 @@ impl App {
 
     /// Applies a reply of the engine.
     pub fn receive(&mut self, reply: Reply) -> Vec<Command> {
-        self.pending = self.pending.saturating_sub(1);
+        // Monte Carlo runs come from their own worker, not as answers to engine jobs.
+        if !matches!(reply, Reply::McRun { .. } | Reply::McEnded { .. }) {
+            self.pending = self.pending.saturating_sub(1);
+        }
         match reply {
             Reply::Results {
                 generation,
@@ -396,6 +474,23 @@ impl App {
             }
             Reply::Saved(path) => self.info(format!("settings written to {}", path.display())),
             Reply::Superseded => {}
+            Reply::McRun { id, record } => {
+                if let Some(mc) = self.mc.as_mut().filter(|m| m.id == id) {
+                    mc.records.push(*record);
+                }
+            }
+            Reply::McEnded { id, cancelled } => {
+                if let Some(mc) = self.mc.as_mut().filter(|m| m.id == id) {
+                    mc.running = false;
+                    mc.cancelled = cancelled;
+                    let done = mc.records.len();
+                    self.info(if cancelled {
+                        format!("Monte Carlo stopped after {done} runs")
+                    } else {
+                        format!("Monte Carlo done: {done} runs")
+                    });
+                }
+            }
             Reply::Failed {
                 generation,
                 message,

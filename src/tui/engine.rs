@@ -91,6 +91,9 @@ impl Engine {
                 Ok(()) => Reply::Saved(path),
                 Err(e) => failed(e.to_string()),
             },
+            Command::StartMonteCarlo { .. } | Command::CancelMonteCarlo => {
+                failed("the Monte Carlo runs on its own worker, not on the engine".into())
+            }
         }
     }
 

@@ -26,11 +26,12 @@ pub enum Knob {
     Fv0,
     Fc0,
     MaxIter,
+    EncoderStep,
 }
 
 impl Knob {
     /// Every knob, in screen order.
-    pub const ALL: [Knob; 17] = [
+    pub const ALL: [Knob; 18] = [
         Knob::Fq,
         Knob::Fp,
         Knob::Nd,
@@ -48,6 +49,7 @@ impl Knob {
         Knob::Fv0,
         Knob::Fc0,
         Knob::MaxIter,
+        Knob::EncoderStep,
     ];
 
     /// The name used by scripts (`set NAME VALUE`) and the config file.
@@ -70,6 +72,7 @@ impl Knob {
             Knob::Fv0 => "fv0",
             Knob::Fc0 => "fc0",
             Knob::MaxIter => "max_iter",
+            Knob::EncoderStep => "encoder_step",
         }
     }
 
@@ -93,6 +96,7 @@ impl Knob {
             Knob::Fv0 => "Fv0 (N/(m/s))",
             Knob::Fc0 => "Fc0 (N)",
             Knob::MaxIter => "max iterations",
+            Knob::EncoderStep => "requantise qm (m)",
         }
     }
 
@@ -126,6 +130,7 @@ impl Knob {
             Knob::Fv0 => format!("{}", t0[1]),
             Knob::Fc0 => format!("{}", t0[2]),
             Knob::MaxIter => s.iteration.max_iter.to_string(),
+            Knob::EncoderStep => s.encoder_step.map_or("off".into(), |v| format!("{v:e}")),
         }
     }
 
@@ -186,6 +191,7 @@ impl Knob {
             Knob::Fv0 => set_theta0(&mut r, s, 1, s.iteration.theta0[1] + sign * 10.0),
             Knob::Fc0 => set_theta0(&mut r, s, 2, s.iteration.theta0[2] + sign),
             Knob::MaxIter => r.max_iter = Some(int(s.iteration.max_iter)),
+            Knob::EncoderStep => r.encoder_step = *cycle_value(&ENCODER_STEPS, &s.encoder_step, up),
         }
         r
     }
@@ -264,6 +270,7 @@ impl Knob {
             Knob::Fv0 => set_theta0(&mut r, s, 1, float()?),
             Knob::Fc0 => set_theta0(&mut r, s, 2, float()?),
             Knob::MaxIter => r.max_iter = Some(int()?),
+            Knob::EncoderStep => r.encoder_step = if text == "off" { None } else { Some(float()?) },
         }
         Ok(r)
     }
@@ -292,10 +299,15 @@ impl Knob {
             Knob::Delay => r.delay = base.delay,
             Knob::M0 | Knob::Fv0 | Knob::Fc0 => r.theta0 = base.theta0.clone(),
             Knob::MaxIter => r.max_iter = base.max_iter,
+            Knob::EncoderStep => r.encoder_step = base.encoder_step,
         }
         r
     }
 }
+
+/// Encoder steps the knob steps through: as recorded, the benchmark's, and coarser ones
+/// (the paper's EMPS had a 4000-count encoder).
+const ENCODER_STEPS: [Option<f64>; 5] = [None, Some(5e-8), Some(1e-6), Some(5e-6), Some(1e-5)];
 
 /// Setting fp lets nd follow (fp = 0.8·fs/2/nd) unless both were set.
 fn set_fp(r: &mut RawSettings, fp: f64) {

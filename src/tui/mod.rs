@@ -8,6 +8,7 @@ pub mod app;
 pub mod config;
 pub mod engine;
 pub mod knobs;
+pub mod mc_worker;
 pub mod script;
 pub mod theme;
 pub mod view;
@@ -110,17 +111,50 @@ fn interactive(data: Arc<Dataset>, mut app: App) -> Result<(), TuiError> {
     let mut terminal = ratatui::try_init()?;
     let _guard = TerminalGuard;
     let worker = Worker::start(data);
-    worker.send(app.start());
+    let (mc_replies, mc_inbox) = std::sync::mpsc::channel();
+    let mut mc: Option<mc_worker::McWorker> = None;
+    // Engine commands to the worker; Monte Carlo commands to their own thread.
+    let dispatch = |commands: Vec<app::Command>, mc: &mut Option<mc_worker::McWorker>| {
+        let mut engine = Vec::new();
+        for c in commands {
+            match c {
+                app::Command::StartMonteCarlo { id, config, runs } => {
+                    *mc = Some(mc_worker::McWorker::start(
+                        id,
+                        *config,
+                        runs,
+                        mc_replies.clone(),
+                    ));
+                }
+                app::Command::CancelMonteCarlo => {
+                    if let Some(w) = mc.as_ref() {
+                        w.cancel();
+                    }
+                }
+                other => engine.push(other),
+            }
+        }
+        worker.send(engine);
+    };
+    dispatch(app.start(), &mut mc);
     while !app.quit {
         terminal.draw(|f| view::render(&app, f))?;
         if event::poll(Duration::from_millis(25))? {
             match event::read()? {
-                Event::Key(key) if key.kind == KeyEventKind::Press => worker.send(app.key(key)),
+                Event::Key(key) if key.kind == KeyEventKind::Press => {
+                    let commands = app.key(key);
+                    dispatch(commands, &mut mc);
+                }
                 _ => {} // resize and others: the next draw uses the new size
             }
         }
         while let Ok(reply) = worker.replies.try_recv() {
-            worker.send(app.receive(reply));
+            let commands = app.receive(reply);
+            dispatch(commands, &mut mc);
+        }
+        while let Ok(reply) = mc_inbox.try_recv() {
+            let commands = app.receive(reply);
+            dispatch(commands, &mut mc);
         }
     }
     Ok(())

@@ -8,6 +8,7 @@
 //! step                  # any action name of the help screen (step, run, next_method, …)
 //! step iv               # step / run / reset take an optional method
 //! key j                 # a key, as the key map reads it
+//! mc_runs 20            # runs of a Monte Carlo started next (start_monte_carlo)
 //! snapshot after-step   # the screen as text to after-step.txt
 //! ```
 
@@ -80,6 +81,14 @@ impl Headless {
                     .expect("listed");
                 vec![]
             }
+            ["mc_runs", n] => {
+                self.app.mc_runs = n
+                    .parse()
+                    .ok()
+                    .filter(|n| *n > 0)
+                    .ok_or_else(|| format!("mc_runs: `{n}` is not a positive number"))?;
+                vec![]
+            }
             ["key", k] => self
                 .app
                 .key(parse_key(k).ok_or_else(|| format!("unknown key `{k}`"))?),
@@ -132,12 +141,28 @@ fn parse_method(name: &str) -> Result<Method, String> {
     }
 }
 
-/// Runs commands and every command their replies cause, synchronously.
+/// Runs commands and every command their replies cause, synchronously (a Monte Carlo runs
+/// all its runs before the next line).
 pub fn run_commands(app: &mut App, engine: &mut Engine, commands: Vec<Command>) {
     let mut queue = std::collections::VecDeque::from(commands);
     while let Some(c) = queue.pop_front() {
-        let reply = engine.handle(c);
-        queue.extend(app.receive(reply));
+        match c {
+            Command::StartMonteCarlo { id, config, runs } => {
+                for seed in 1..=runs as u64 {
+                    let record = Box::new(config.run_one(seed));
+                    queue.extend(app.receive(super::app::Reply::McRun { id, record }));
+                }
+                queue.extend(app.receive(super::app::Reply::McEnded {
+                    id,
+                    cancelled: false,
+                }));
+            }
+            Command::CancelMonteCarlo => {}
+            other => {
+                let reply = engine.handle(other);
+                queue.extend(app.receive(reply));
+            }
+        }
     }
 }
 

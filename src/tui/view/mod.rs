@@ -5,6 +5,7 @@ pub mod estimates;
 mod help;
 mod iterations;
 mod knobs;
+mod montecarlo;
 mod signals;
 
 use ratatui::Frame;
@@ -128,6 +129,7 @@ pub fn render(app: &App, frame: &mut Frame) {
     match app.screen {
         Screen::Main => render_main(app, frame, body),
         Screen::Signals => signals::render(app, frame, body),
+        Screen::MonteCarlo => montecarlo::render(app, frame, body),
     }
     render_bottom(app, frame, bottom);
     if app.show_help {
