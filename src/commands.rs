@@ -13,7 +13,6 @@ use idim::cli::{BenchArgs, Format, McCommand, McSetting, MonteCarloArgs, TuiArgs
 use idim::dataset::Dataset;
 use idim::identify::{Problem, identify};
 use idim::montecarlo::{JsonlLine, McConfig, McSummary, read_jsonl, summarise};
-use idim::report::significant;
 use idim::result::Method;
 use idim::settings::{Preset, RawSettings};
 use idim::signal::{Decimator, butterworth_lowpass, diffcent, filtfilt, trim};
@@ -384,36 +383,12 @@ fn print_mc(summary: &McSummary, format: Format) -> Result<()> {
                 summary.first_seed + summary.runs as u64 - 1,
                 summary.settings.noise
             );
-            outln!(
-                "{:<8} {:<8} {:<6} {:>10} {:>10} {:>8} {:>10} {:>10} {:>7} {:>15} {:>6}",
-                "setting",
-                "method",
-                "param",
-                "truth",
-                "mean",
-                "bias %",
-                "emp σ",
-                "pred σ",
-                "ratio",
-                "ratio 95% CI",
-                "failed"
-            );
+            outln!("{}", idim::report::mc_header());
             for m in &summary.results {
-                for (name, p) in &m.parameters {
-                    outln!(
-                        "{:<8} {:<8} {:<6} {:>10} {:>10} {:>8.2} {:>10} {:>10} {:>7.3} {:>15} {:>6}",
-                        m.setting,
-                        m.method.title(),
-                        name,
-                        significant(p.truth, 6),
-                        significant(p.mean, 6),
-                        p.bias_pct,
-                        significant(p.emp_std, 4),
-                        significant(p.pred_std, 4),
-                        p.ratio,
-                        format!("[{:.2}, {:.2}]", p.ratio_ci[0], p.ratio_ci[1]),
-                        m.failed.count
-                    );
+                for name in summary.settings.model.names() {
+                    if let Some(p) = m.parameters.get(*name) {
+                        outln!("{}", idim::report::mc_row(m, name, p));
+                    }
                 }
             }
             let failures: Vec<String> = summary

@@ -212,3 +212,44 @@ pub fn json(id: &Identification) -> Value {
         "results": id.results.iter().map(method_json).collect::<Vec<_>>(),
     })
 }
+
+/// Header of the Monte Carlo table (see [`mc_row`]).
+pub fn mc_header() -> String {
+    format!(
+        "{:<8} {:<9} {:<6} {:>9} {:>9} {:>7} {:>9} {:>9} {:>6} {:>13} {:>6}",
+        "setting",
+        "method",
+        "param",
+        "truth",
+        "mean",
+        "bias %",
+        "emp σ",
+        "pred σ",
+        "ratio",
+        "95% CI",
+        "failed"
+    )
+}
+
+/// One row of the Monte Carlo table: one setting, method and parameter (96 columns, so
+/// that the interface's 100-column screen holds it).
+pub fn mc_row(
+    m: &crate::montecarlo::MethodSummary,
+    name: &str,
+    p: &crate::montecarlo::ParameterSummary,
+) -> String {
+    format!(
+        "{:<8} {:<9} {:<6} {:>8} {:>8} {:>7.2} {:>8} {:>8} {:>6.2} {:>12} {:>6}",
+        m.setting,
+        m.method.title(),
+        name,
+        significant(p.truth, 6),
+        significant(p.mean, 6),
+        p.bias_pct,
+        significant(p.emp_std, 4),
+        significant(p.pred_std, 4),
+        p.ratio,
+        format!("[{:.2},{:.2}]", p.ratio_ci[0], p.ratio_ci[1]),
+        m.failed.count
+    )
+}

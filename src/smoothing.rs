@@ -117,23 +117,7 @@ pub fn irw_smoother(
     search: &NvrSearch,
     alignment: SlopeAlignment,
 ) -> Result<IrwFit> {
-    let n = x.len();
-    if n < 10 {
-        return Err(Error::TooShort {
-            stage: "IRW smoothing",
-            found: n,
-            needed: 10,
-        });
-    }
-    let mean = x.iter().sum::<f64>() / n as f64;
-    let sd = (x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n as f64).sqrt();
-    if !(sd > 0.0 && sd.is_finite()) {
-        return Err(Error::NonFinite {
-            stage: "IRW smoothing",
-            what: "the signal is constant (zero spread): no derivative to estimate".into(),
-        });
-    }
-    let y: Vec<f64> = x.iter().map(|v| (v - mean) / sd).collect();
+    let (y, mean, sd) = standardise(x)?;
     let (log10_nvr, evaluations, on_bound) = optimise_log10_nvr(&y, search);
     let nvr = 10f64.powf(log10_nvr);
     let (neg2_log_lik, level, slope) = smooth_standardised(&y, mean, sd, ts, nvr, alignment);
@@ -154,6 +138,19 @@ pub fn irw_smooth_with_nvr(
     nvr: f64,
     alignment: SlopeAlignment,
 ) -> Result<(Vec<f64>, Vec<f64>)> {
+    if !(nvr > 0.0 && nvr.is_finite()) {
+        return Err(Error::setting(
+            "nvr",
+            format!("the noise variance ratio must be positive, found {nvr}"),
+        ));
+    }
+    let (y, mean, sd) = standardise(x)?;
+    let (_, level, slope) = smooth_standardised(&y, mean, sd, ts, nvr, alignment);
+    Ok((level, slope))
+}
+
+/// (x − mean)/std with its mean and std; the smoother needs ten samples and a spread.
+fn standardise(x: &[f64]) -> Result<(Vec<f64>, f64, f64)> {
     let n = x.len();
     if n < 10 {
         return Err(Error::TooShort {
@@ -162,19 +159,15 @@ pub fn irw_smooth_with_nvr(
             needed: 10,
         });
     }
-    if !(nvr > 0.0 && nvr.is_finite()) {
-        return Err(Error::setting(
-            "nvr",
-            format!("the noise variance ratio must be positive, found {nvr}"),
-        ));
-    }
     let mean = x.iter().sum::<f64>() / n as f64;
-    let sd = (x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n as f64)
-        .sqrt()
-        .max(f64::MIN_POSITIVE);
-    let y: Vec<f64> = x.iter().map(|v| (v - mean) / sd).collect();
-    let (_, level, slope) = smooth_standardised(&y, mean, sd, ts, nvr, alignment);
-    Ok((level, slope))
+    let sd = (x.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / n as f64).sqrt();
+    if !(sd > 0.0 && sd.is_finite()) {
+        return Err(Error::NonFinite {
+            stage: "IRW smoothing",
+            what: "the signal is constant (zero spread): no derivative to estimate".into(),
+        });
+    }
+    Ok((x.iter().map(|v| (v - mean) / sd).collect(), mean, sd))
 }
 
 fn smooth_standardised(

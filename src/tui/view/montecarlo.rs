@@ -7,7 +7,7 @@ use ratatui::text::{Line, Span};
 use ratatui::widgets::{Gauge, Paragraph};
 
 use crate::montecarlo::summarise;
-use crate::report::significant;
+use crate::report::{mc_header, mc_row};
 use crate::tui::app::App;
 
 pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
@@ -67,52 +67,20 @@ pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
         );
         return;
     };
-    let mut lines = vec![Line::from(Span::styled(
-        format!(
-            "{:<9} {:<6} {:>9} {:>9} {:>7} {:>9} {:>9} {:>6} {:>13} {:>6}",
-            "method",
-            "param",
-            "truth",
-            "mean",
-            "bias %",
-            "emp σ",
-            "pred σ",
-            "ratio",
-            "95% CI",
-            "failed"
-        ),
-        app.theme.fg("dim"),
-    ))];
+    let mut lines = vec![Line::from(Span::styled(mc_header(), app.theme.fg("dim")))];
     for m in &summary.results {
         for name in mc.config.model.names() {
             let Some(p) = m.parameters.get(*name) else {
                 continue;
             };
-            let off = p.ratio_ci[0] > 1.0 || p.ratio_ci[1] < 1.0;
-            let mark = if off && m.runs_used > 2 {
-                app.glyphs().warning
+            let off = m.runs_used > 2 && (p.ratio_ci[0] > 1.0 || p.ratio_ci[1] < 1.0);
+            let (mark, style) = if off {
+                (app.glyphs().warning, app.theme.fg("warning"))
             } else {
-                " "
-            };
-            let style = if off && m.runs_used > 2 {
-                app.theme.fg("warning")
-            } else {
-                app.theme.fg("foreground")
+                (" ", app.theme.fg("foreground"))
             };
             lines.push(Line::from(Span::styled(
-                format!(
-                    "{:<9} {:<6} {:>9} {:>9} {:>7.2} {:>9} {:>9} {:>6.2} {:>13} {:>6}{mark}",
-                    m.method.title(),
-                    name,
-                    significant(p.truth, 5),
-                    significant(p.mean, 5),
-                    p.bias_pct,
-                    significant(p.emp_std, 3),
-                    significant(p.pred_std, 3),
-                    p.ratio,
-                    format!("[{:.2},{:.2}]", p.ratio_ci[0], p.ratio_ci[1]),
-                    m.failed.count
-                ),
+                format!("{}{mark}", mc_row(m, name, p)),
                 style,
             )));
         }
