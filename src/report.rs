@@ -216,7 +216,7 @@ pub fn json(id: &Identification) -> Value {
 /// Header of the Monte Carlo table (see [`mc_row`]).
 pub fn mc_header() -> String {
     format!(
-        "{:<8} {:<9} {:<6} {:>9} {:>9} {:>7} {:>9} {:>9} {:>6} {:>13} {:>6}",
+        "{:<8} {:<9} {:<6} {:>8} {:>8} {:>7} {:>8} {:>8} {:>6} {:>12} {:>6}",
         "setting",
         "method",
         "param",
