@@ -206,6 +206,9 @@ pub struct IdentifyFlags {
     /// Requantise the measured position to a coarser encoder step, m (e.g. 5e-6).
     #[arg(long, value_name = "M")]
     pub requantise: Option<f64>,
+    /// Autocorrelation lags in the whiteness diagnostics (default 50; Ljung–Box uses 20).
+    #[arg(long, value_name = "K")]
+    pub acf_lags: Option<usize>,
 }
 
 impl IdentifyFlags {
@@ -235,6 +238,7 @@ impl IdentifyFlags {
             noise_model: self.noise_model,
             alignment: self.alignment,
             encoder_step: self.requantise,
+            acf_lags: self.acf_lags,
         }
     }
 }

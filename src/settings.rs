@@ -66,6 +66,8 @@ pub struct RawSettings {
     pub alignment: Option<SlopeAlignment>,
     /// Requantise the measured position to this encoder step, m (coarser-encoder emulation).
     pub encoder_step: Option<f64>,
+    /// Autocorrelation lags reported in the whiteness diagnostics.
+    pub acf_lags: Option<usize>,
 }
 
 /// Validated settings of one identification.
@@ -135,7 +137,8 @@ impl RawSettings {
             theta0,
             noise_model,
             alignment,
-            encoder_step
+            encoder_step,
+            acf_lags
         )
     }
 
@@ -272,7 +275,19 @@ impl RawSettings {
                 tolerance: DEFAULT_TOLERANCE,
                 max_ar,
                 variance,
-                whiteness: WhitenessSettings::default(),
+                whiteness: match self.acf_lags {
+                    None => WhitenessSettings::default(),
+                    Some(0) => {
+                        return Err(Error::setting(
+                            "acf_lags",
+                            "at least one autocorrelation lag is needed",
+                        ));
+                    }
+                    Some(k) => WhitenessSettings {
+                        acf_lags: k,
+                        ..WhitenessSettings::default()
+                    },
+                },
             },
             noise_model,
             alignment: self.alignment.unwrap_or_default(),

@@ -231,3 +231,46 @@ fn requantising_the_real_position_shows_the_papers_poor_filter_effect() {
     );
     assert!(aiv.estimate.rel_std_pct[0] < 0.5 * iv.estimate.rel_std_pct[0]);
 }
+
+#[test]
+#[ignore = "needs the EMPS files (set IDIM_EMPS_DIR)"]
+fn recommended_aiv_on_real_data_agrees_with_iv_and_cross_tests_well() {
+    // Recommended AIV (noise model once, centred slopes: the defaults) with asymmetric
+    // friction; IV on the same IRW derivatives and alignment.
+    let train = emps("DATA_EMPS.mat");
+    let test = emps("DATA_EMPS_PULSES.mat");
+    let raw = RawSettings {
+        friction: Some(Friction::Asymmetric),
+        derivatives: Some(idim::settings::DerivativeSource::Irwsm),
+        ..Default::default()
+    };
+    let settings = raw.validate(train.sample_rate(), &train.scalars).unwrap();
+    assert_eq!(settings.noise_model, idim::estimation::NoiseSchedule::Once);
+    assert_eq!(settings.alignment, idim::smoothing::SlopeAlignment::Centred);
+    let v = idim::validate::cross_validate(&train, &test, &settings, &[Method::Iv, Method::Aiv])
+        .unwrap();
+    let (iv, aiv) = (&v.results[0], &v.results[1]);
+    assert_eq!(
+        (iv.identified.method, aiv.identified.method),
+        (Method::Iv, Method::Aiv)
+    );
+    let (ti, ta) = (
+        &iv.identified.estimate.theta,
+        &aiv.identified.estimate.theta,
+    );
+    assert!(rel(ta[0], ti[0]) < 0.01, "M: AIV {} IV {}", ta[0], ti[0]);
+    for j in 1..5 {
+        assert!(
+            rel(ta[j], ti[j]) < 0.05,
+            "{}: AIV {} IV {}",
+            aiv.identified.names[j],
+            ta[j],
+            ti[j]
+        );
+    }
+    assert!(
+        aiv.idim_rel_error_pct <= 5.9824,
+        "cross-test {} %",
+        aiv.idim_rel_error_pct
+    );
+}

@@ -413,3 +413,41 @@ fn a_running_monte_carlo_can_be_cancelled() {
     }
     assert!(runs < 1000, "{runs} runs after cancelling");
 }
+
+#[test]
+fn settings_files_round_trip_and_refuse_unknown_keys() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("idim.toml");
+    let raw = idim::settings::RawSettings {
+        fq: Some(75.0),
+        max_ar: Some(4),
+        offset: Some(true),
+        ..Default::default()
+    };
+    idim::tui::config::save(&path, &raw).unwrap();
+    assert_eq!(idim::tui::config::load(&path).unwrap(), raw);
+    // The interface starts from the file; flags override it.
+    let args = TuiArgs {
+        config: Some(path.clone()),
+        flags: idim::cli::IdentifyFlags {
+            max_ar: Some(6),
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let (_, app) = app_with(args);
+    assert_eq!(
+        (
+            app.settings.fq,
+            app.settings.iteration.max_ar,
+            app.settings.model.offset
+        ),
+        (75.0, 6, true)
+    );
+    std::fs::write(&path, "fq = 60\nfrequency = 3\n").unwrap();
+    let err = idim::tui::config::load(&path).unwrap_err().to_string();
+    assert!(
+        err.contains("idim.toml") && err.contains("frequency"),
+        "{err}"
+    );
+}

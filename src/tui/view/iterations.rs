@@ -78,7 +78,10 @@ pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
                     format!("Δθ {:.1e}  {stage}", rec.change)
                         .replace('Δ', if app.ascii { "d" } else { "Δ" }),
                 ),
-                Line::from(noise.to_string()),
+                Line::from(match rec.ar_order_chosen {
+                    Some(p) => format!("{noise}; chose AR {p}"),
+                    None => noise,
+                }),
                 Line::from(Span::styled(
                     sparkline(app, &changes, width.saturating_sub(10)) + " log Δθ",
                     app.theme.fg("bar"),
