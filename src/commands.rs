@@ -108,8 +108,6 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
     rows.push((
         "closed-loop simulation (one run)".into(),
         median_time(r, || {
-            let stepper = problem.stepper(Method::Iv);
-            let _ = stepper;
             std::hint::black_box(idim::simulation::simulate_closed_loop(
                 &data.qg,
                 ts,

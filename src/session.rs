@@ -153,7 +153,6 @@ impl Session {
         let run = reg.simulator.simulate(&theta)?;
         let model = &reg.w * DVector::from_column_slice(&theta);
         let settings = self.settings();
-        let ts = settings.ts();
         let n_dec = reg.y.len();
         let (b0, b1) = settings.border;
         let kept = self.data.len() - b0 - b1;
@@ -161,7 +160,6 @@ impl Session {
         let t_decimated: Vec<f64> = (0..n_dec)
             .map(|i| self.data.t[start + i * settings.nd])
             .collect();
-        let _ = ts;
         Ok(Some(Signals {
             method,
             iteration,

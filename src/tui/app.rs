@@ -334,12 +334,12 @@ impl App {
                 return self.accept(raw, self.knob());
             }
             Action::NextMethod => {
-                self.method = match self.method {
+                let next = match self.method {
                     Method::Ls => Method::Iv,
                     Method::Iv => Method::Aiv,
                     Method::Aiv => Method::Ls,
                 };
-                return self.signals_command();
+                return self.select_method(next);
             }
             Action::Step | Action::Run | Action::ResetIterations => {
                 if self.method == Method::Ls {
@@ -543,25 +543,28 @@ impl App {
     /// Validates new raw settings; on success asks for a recompute, else keeps the old ones.
     fn accept(&mut self, raw: RawSettings, knob: Knob) -> Vec<Command> {
         match raw.validate(self.fs, &self.file_scalars) {
-            Ok(settings) => {
-                if settings == self.settings && raw == self.raw {
-                    self.info(format!("{} unchanged", knob.name()));
-                    return vec![];
-                }
-                self.raw = raw;
-                self.settings = settings.clone();
-                self.last_knob = Some(knob);
-                self.generation += 1;
-                self.pending += 1;
-                self.status = None;
-                self.cursor = [None; 3];
-                vec![Command::Recompute(settings)]
-            }
+            Ok(settings) => self.apply(raw, settings, knob),
             Err(e) => {
                 self.error(format!("refused: {e}"));
                 vec![]
             }
         }
+    }
+
+    /// Takes validated settings and asks for a recompute (nothing if they did not change).
+    fn apply(&mut self, raw: RawSettings, settings: Settings, knob: Knob) -> Vec<Command> {
+        if settings == self.settings && raw == self.raw {
+            self.info(format!("{} unchanged", knob.name()));
+            return vec![];
+        }
+        self.raw = raw;
+        self.settings = settings.clone();
+        self.last_knob = Some(knob);
+        self.generation += 1;
+        self.pending += 1;
+        self.status = None;
+        self.cursor = [None; 3];
+        vec![Command::Recompute(settings)]
     }
 
     fn signals_command(&mut self) -> Vec<Command> {
@@ -575,6 +578,12 @@ impl App {
         )]
     }
 
+    /// Selects a method (what `m` cycles through), refreshing the signals if shown.
+    pub fn select_method(&mut self, method: Method) -> Vec<Command> {
+        self.method = method;
+        self.signals_command()
+    }
+
     /// Sets a script knob by name.
     pub fn set_knob(&mut self, name: &str, value: &str) -> Result<Vec<Command>, String> {
         let knob = Knob::by_name(name).ok_or_else(|| {
@@ -586,8 +595,7 @@ impl App {
         let settings = raw
             .validate(self.fs, &self.file_scalars)
             .map_err(|e| format!("refused: {e}"))?;
-        let _ = settings;
-        Ok(self.accept(raw, knob))
+        Ok(self.apply(raw, settings, knob))
     }
 
     fn info(&mut self, message: impl Into<String>) {

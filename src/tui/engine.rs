@@ -9,7 +9,6 @@ use std::thread::JoinHandle;
 
 use super::app::{Command, Reply};
 use crate::dataset::Dataset;
-use crate::result::Method;
 use crate::session::Session;
 
 /// Executes commands on a session.
@@ -96,11 +95,6 @@ impl Engine {
             }
         }
     }
-
-    /// The method results' owner, for tests.
-    pub fn session(&self) -> Option<&Session> {
-        self.session.as_ref()
-    }
 }
 
 /// The engine on its own thread.
@@ -161,6 +155,3 @@ impl Drop for Worker {
         }
     }
 }
-
-/// Methods in table order (re-exported for views).
-pub const METHODS: [Method; 3] = Method::ALL;

@@ -66,12 +66,7 @@ impl Headless {
             ["set", knob, value @ ..] if !value.is_empty() => {
                 self.app.set_knob(knob, &value.join(" "))?
             }
-            ["select", "method", m] => {
-                self.app.method = parse_method(m)?;
-                self.app.update(Action::NextMethod);
-                self.app.method = parse_method(m)?;
-                vec![]
-            }
+            ["select", "method", m] => self.app.select_method(parse_method(m)?),
             ["select", "knob", k] => {
                 let knob =
                     super::knobs::Knob::by_name(k).ok_or_else(|| format!("unknown knob `{k}`"))?;
@@ -114,11 +109,6 @@ impl Headless {
             _ => return Err(format!("cannot read `{text}`")),
         };
         run_commands(&mut self.app, &mut self.engine, commands);
-        if let Some((message, super::app::StatusKind::Error)) = &self.app.status
-            && text.starts_with("set ")
-        {
-            return Err(message.clone());
-        }
         Ok(None)
     }
 
