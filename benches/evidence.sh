@@ -20,7 +20,7 @@ for r in d["results"]:
 echo "== Monte Carlo, paper noise, $RUNS runs, both settings: bias % (predicted/empirical σ)"
 for friction in symmetric asymmetric; do
   for schedule in every once; do
-    for alignment in forward centred; do
+    for alignment in forward centred zoh; do
       echo "$friction / $schedule / $alignment"
       "$IDIM" montecarlo --runs "$RUNS" --noise paper --setting both --friction "$friction" \
         --noise-model "$schedule" --alignment "$alignment" --format json | python3 -c "$summary"
@@ -32,7 +32,7 @@ echo "== Deterministic data (noise none, emps): AIV bias %, poor and good settin
 for noise in none emps; do
   "$IDIM" simulate --out /tmp/idim-evidence-$noise.csv --noise "$noise" >/dev/null 2>&1
   for schedule in every once; do
-    for alignment in forward centred; do
+    for alignment in forward centred zoh; do
       for preset in good poor; do
         "$IDIM" identify /tmp/idim-evidence-$noise.csv --method aiv --preset "$preset" \
           --noise-model "$schedule" --alignment "$alignment" --format json | python3 -c "
@@ -49,7 +49,7 @@ if [ -f "$EMPS/DATA_EMPS.mat" ]; then
   for friction in symmetric asymmetric; do
     offset=$([ "$friction" = symmetric ] && echo --offset || echo --no-offset)
     for schedule in every once; do
-      for alignment in forward centred; do
+      for alignment in forward centred zoh; do
         "$IDIM" validate "$EMPS/DATA_EMPS.mat" --with "$EMPS/DATA_EMPS_PULSES.mat" --derivatives irwsm \
           --friction "$friction" $offset --noise-model "$schedule" --alignment "$alignment" --format json | python3 -c "
 import json,sys

@@ -15,6 +15,11 @@
 //! Alignment: the slope state `S_k = T_{k+1} − T_k` is a forward difference and leads by
 //! half a sample. [`SlopeAlignment::Centred`] averages neighbouring slopes, which centres
 //! it (`(T_{k+1} − T_{k−1})/2`); see ALGORITHMS.md "Read this first", item 5.
+//! [`SlopeAlignment::Zoh`] (the default) matches a zero-order-hold loop: the torque τ(k)
+//! acts over [t_k, t_k+1), where the exact equation is the interval mean,
+//! `τ(k) = M·(v(k+1) − v(k))/Ts + Fv·(q(k+1) − q(k))/Ts + …`: the velocity is the forward
+//! slope and the acceleration the forward slope of the centred velocity, both half a sample
+//! ahead. On noise-free data it removes the ±2–3 % friction bias of the other two (README).
 //!
 //! References: P. C. Young, *Recursive Estimation and Time-Series Analysis* (2011), ch. 5;
 //! CAPTAIN toolbox `irwsm`/`irwsmopt`.
@@ -49,8 +54,12 @@ pub enum SlopeAlignment {
     /// The slope state as the model gives it (leads by half a sample; the paper).
     Forward,
     /// Averaged with the previous slope: centred on the sample.
-    #[default]
     Centred,
+    /// Aligned with a zero-order-hold torque, which acts over [t_k, t_k+1): the velocity is
+    /// the forward slope (the interval's mean velocity) and the acceleration the forward slope
+    /// of the centred velocity (the interval's mean acceleration); both lead by half a sample.
+    #[default]
+    Zoh,
 }
 
 /// One IRWSM pass: the ML noise variance ratio and the smoothed level and slope.
@@ -183,8 +192,9 @@ fn smooth_standardised(
     let (level_std, slope_std) = pass.smooth();
     let level = level_std.iter().map(|t| sd * t + mean).collect();
     let forward: Vec<f64> = slope_std.iter().map(|s| sd * s / ts).collect();
+    // One pass: the ZOH alignment of a slope is the forward one (the interval's mean).
     let slope = match alignment {
-        SlopeAlignment::Forward => forward,
+        SlopeAlignment::Forward | SlopeAlignment::Zoh => forward,
         SlopeAlignment::Centred => centre(&forward),
     };
     (neg2_log_lik, level, slope)
@@ -394,12 +404,23 @@ pub fn irw_derivatives(
     search: &NvrSearch,
     alignment: SlopeAlignment,
 ) -> Result<IrwDerivatives> {
-    let pass1 = irw_smoother(qm, ts, search, alignment)?;
-    let pass2 = irw_smoother(&pass1.slope, ts, search, alignment)?;
-    // Pass 2's level is the smoothed pass-1 velocity; the acceleration leads it by its own
-    // half sample plus the velocity's lead.
+    let (pass1, pass2) = match alignment {
+        SlopeAlignment::Forward | SlopeAlignment::Centred => {
+            let pass1 = irw_smoother(qm, ts, search, alignment)?;
+            let pass2 = irw_smoother(&pass1.slope, ts, search, alignment)?;
+            (pass1, pass2)
+        }
+        SlopeAlignment::Zoh => {
+            let pass1 = irw_smoother(qm, ts, search, SlopeAlignment::Forward)?;
+            let pass2 = irw_smoother(&centre(&pass1.slope), ts, search, SlopeAlignment::Forward)?;
+            (pass1, pass2)
+        }
+    };
+    // Pass 2's level is the smoothed velocity it was given; the acceleration leads that by
+    // its own lead, plus the lead of its input (the velocity, or its centred form for Zoh).
     let velocity_lead = lead_samples(&pass1.level, &pass1.slope, ts);
-    let acceleration_lead = velocity_lead + lead_samples(&pass2.level, &pass2.slope, ts);
+    let input_lead = if alignment == SlopeAlignment::Zoh { 0.0 } else { velocity_lead };
+    let acceleration_lead = input_lead + lead_samples(&pass2.level, &pass2.slope, ts);
     Ok(IrwDerivatives {
         pass1: pass1.summary(ts),
         pass2: pass2.summary(ts),

@@ -234,19 +234,20 @@ fn requantising_the_real_position_shows_the_papers_poor_filter_effect() {
 
 #[test]
 #[ignore = "needs the EMPS files (set IDIM_EMPS_DIR)"]
-fn recommended_aiv_on_real_data_agrees_with_iv_and_cross_tests_well() {
-    // Recommended AIV (noise model once, centred slopes: the defaults) with asymmetric
-    // friction; IV on the same IRW derivatives and alignment.
+fn aiv_once_centred_on_real_data_agrees_with_iv_and_cross_tests_well() {
+    // AIV with the noise model once and centred slopes, asymmetric friction; IV on the same
+    // IRW derivatives and alignment. (With the default ZOH slopes the friction gap is
+    // larger: see the next test and the README.)
     let train = emps("DATA_EMPS.mat");
     let test = emps("DATA_EMPS_PULSES.mat");
     let raw = RawSettings {
         friction: Some(Friction::Asymmetric),
         derivatives: Some(idim::settings::DerivativeSource::Irwsm),
+        alignment: Some(idim::smoothing::SlopeAlignment::Centred),
         ..Default::default()
     };
     let settings = raw.validate(train.sample_rate(), &train.scalars).unwrap();
     assert_eq!(settings.noise_model, idim::estimation::NoiseSchedule::Once);
-    assert_eq!(settings.alignment, idim::smoothing::SlopeAlignment::Centred);
     let v = idim::validate::cross_validate(&train, &test, &settings, &[Method::Iv, Method::Aiv])
         .unwrap();
     let (iv, aiv) = (&v.results[0], &v.results[1]);
@@ -273,4 +274,25 @@ fn recommended_aiv_on_real_data_agrees_with_iv_and_cross_tests_well() {
         "cross-test {} %",
         aiv.idim_rel_error_pct
     );
+}
+
+#[test]
+#[ignore = "needs the EMPS files (set IDIM_EMPS_DIR)"]
+fn default_aiv_on_real_data_keeps_the_mass_and_cross_tests_better_than_the_benchmark() {
+    // The defaults (noise model once, ZOH slopes) with asymmetric friction.
+    let train = emps("DATA_EMPS.mat");
+    let test = emps("DATA_EMPS_PULSES.mat");
+    let raw = RawSettings {
+        friction: Some(Friction::Asymmetric),
+        derivatives: Some(idim::settings::DerivativeSource::Irwsm),
+        ..Default::default()
+    };
+    let settings = raw.validate(train.sample_rate(), &train.scalars).unwrap();
+    assert_eq!(settings.alignment, idim::smoothing::SlopeAlignment::Zoh);
+    let v = idim::validate::cross_validate(&train, &test, &settings, &[Method::Iv, Method::Aiv]).unwrap();
+    let (iv, aiv) = (&v.results[0], &v.results[1]);
+    let (ti, ta) = (&iv.identified.estimate.theta, &aiv.identified.estimate.theta);
+    assert!(rel(ta[0], ti[0]) < 0.01, "M: AIV {} IV {}", ta[0], ti[0]);
+    assert!(aiv.idim_rel_error_pct <= 5.9824, "AIV cross-test {} %", aiv.idim_rel_error_pct);
+    assert!(iv.idim_rel_error_pct <= 5.9824, "IV cross-test {} %", iv.idim_rel_error_pct);
 }

@@ -164,7 +164,7 @@ impl Knob {
             }
             Knob::Alignment => {
                 r.alignment = Some(*cycle_value(
-                    &[SlopeAlignment::Centred, SlopeAlignment::Forward],
+                    &[SlopeAlignment::Centred, SlopeAlignment::Forward, SlopeAlignment::Zoh],
                     &s.alignment,
                     up,
                 ))
@@ -236,7 +236,8 @@ impl Knob {
                 r.alignment = Some(match text {
                     "centred" | "centered" => SlopeAlignment::Centred,
                     "forward" => SlopeAlignment::Forward,
-                    _ => return Err(format!("alignment: `{text}`; expected centred or forward")),
+                    "zoh" => SlopeAlignment::Zoh,
+                    _ => return Err(format!("alignment: `{text}`; expected centred, forward or zoh")),
                 })
             }
             Knob::Offset => {
@@ -367,6 +368,7 @@ pub fn alignment_name(a: SlopeAlignment) -> &'static str {
     match a {
         SlopeAlignment::Forward => "forward",
         SlopeAlignment::Centred => "centred",
+        SlopeAlignment::Zoh => "zoh",
     }
 }
 
