@@ -419,7 +419,11 @@ pub fn irw_derivatives(
     // Pass 2's level is the smoothed velocity it was given; the acceleration leads that by
     // its own lead, plus the lead of its input (the velocity, or its centred form for Zoh).
     let velocity_lead = lead_samples(&pass1.level, &pass1.slope, ts);
-    let input_lead = if alignment == SlopeAlignment::Zoh { 0.0 } else { velocity_lead };
+    let input_lead = if alignment == SlopeAlignment::Zoh {
+        0.0
+    } else {
+        velocity_lead
+    };
     let acceleration_lead = input_lead + lead_samples(&pass2.level, &pass2.slope, ts);
     Ok(IrwDerivatives {
         pass1: pass1.summary(ts),

@@ -289,10 +289,22 @@ fn default_aiv_on_real_data_keeps_the_mass_and_cross_tests_better_than_the_bench
     };
     let settings = raw.validate(train.sample_rate(), &train.scalars).unwrap();
     assert_eq!(settings.alignment, idim::smoothing::SlopeAlignment::Zoh);
-    let v = idim::validate::cross_validate(&train, &test, &settings, &[Method::Iv, Method::Aiv]).unwrap();
+    let v = idim::validate::cross_validate(&train, &test, &settings, &[Method::Iv, Method::Aiv])
+        .unwrap();
     let (iv, aiv) = (&v.results[0], &v.results[1]);
-    let (ti, ta) = (&iv.identified.estimate.theta, &aiv.identified.estimate.theta);
+    let (ti, ta) = (
+        &iv.identified.estimate.theta,
+        &aiv.identified.estimate.theta,
+    );
     assert!(rel(ta[0], ti[0]) < 0.01, "M: AIV {} IV {}", ta[0], ti[0]);
-    assert!(aiv.idim_rel_error_pct <= 5.9824, "AIV cross-test {} %", aiv.idim_rel_error_pct);
-    assert!(iv.idim_rel_error_pct <= 5.9824, "IV cross-test {} %", iv.idim_rel_error_pct);
+    assert!(
+        aiv.idim_rel_error_pct <= 5.9824,
+        "AIV cross-test {} %",
+        aiv.idim_rel_error_pct
+    );
+    assert!(
+        iv.idim_rel_error_pct <= 5.9824,
+        "IV cross-test {} %",
+        iv.idim_rel_error_pct
+    );
 }

@@ -164,7 +164,11 @@ impl Knob {
             }
             Knob::Alignment => {
                 r.alignment = Some(*cycle_value(
-                    &[SlopeAlignment::Centred, SlopeAlignment::Forward, SlopeAlignment::Zoh],
+                    &[
+                        SlopeAlignment::Centred,
+                        SlopeAlignment::Forward,
+                        SlopeAlignment::Zoh,
+                    ],
                     &s.alignment,
                     up,
                 ))
@@ -237,7 +241,11 @@ impl Knob {
                     "centred" | "centered" => SlopeAlignment::Centred,
                     "forward" => SlopeAlignment::Forward,
                     "zoh" => SlopeAlignment::Zoh,
-                    _ => return Err(format!("alignment: `{text}`; expected centred, forward or zoh")),
+                    _ => {
+                        return Err(format!(
+                            "alignment: `{text}`; expected centred, forward or zoh"
+                        ));
+                    }
                 })
             }
             Knob::Offset => {
