@@ -282,12 +282,7 @@ fn mc_config(args: &MonteCarloArgs) -> Result<McConfig> {
     let model = idim::model::ModelSpec::new(friction, offset)?;
     let truth = match &args.params {
         Some(p) => model.parameters(p)?,
-        None => match friction {
-            idim::model::Friction::Symmetric => vec![95.1089, 203.5034, 20.3935],
-            idim::model::Friction::Asymmetric => {
-                vec![95.1540, 166.7061, 20.1440, 240.4236, 20.6277]
-            }
-        },
+        None => model.published_parameters(),
     };
     // The identification must use the model of the truth (offset or not).
     let settings = settings

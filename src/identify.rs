@@ -38,12 +38,16 @@ pub struct DataSummary {
 impl DataSummary {
     /// Summary of a data set.
     pub fn of(data: &Dataset) -> Self {
+        Self::with_period(data, reference_period(&data.qg))
+    }
+
+    fn with_period(data: &Dataset, reference_period: Option<usize>) -> Self {
         DataSummary {
             path: data.source.clone(),
             samples: data.len(),
             sample_rate: data.sample_rate(),
             ts_jitter: data.ts_jitter,
-            reference_period: reference_period(&data.qg),
+            reference_period,
         }
     }
 }
@@ -323,7 +327,7 @@ pub fn identify(data: &Dataset, settings: &Settings, methods: &[Method]) -> Resu
     let mut results = problem.run_all(methods)?;
     warnings::attach(&mut results);
     Ok(Identification {
-        data: DataSummary::of(data),
+        data: DataSummary::with_period(data, problem.reference_period),
         settings: settings.clone(),
         results,
     })

@@ -68,7 +68,7 @@ fn run_simulate(args: &SimulateArgs) -> Result<()> {
     )?;
     let theta = match &args.params {
         Some(p) => model.parameters(p)?,
-        None => model.parameters(&default_truth(&model))?,
+        None => model.published_parameters(),
     };
     if args.delay > 1 {
         bail!(
@@ -153,17 +153,6 @@ fn run_simulate(args: &SimulateArgs) -> Result<()> {
     }
     eprintln!("wrote {} samples to {}", run.q.len(), args.out.display());
     Ok(())
-}
-
-/// The benchmark's published parameters ([EMPS-SIM]) as the default truth.
-fn default_truth(model: &ModelSpec) -> Vec<f64> {
-    match (model.friction, model.offset) {
-        (idim::model::Friction::Symmetric, false) => vec![95.1089, 203.5034, 20.3935],
-        (idim::model::Friction::Symmetric, true) => vec![95.1089, 203.5034, 20.3935, -3.1648],
-        (idim::model::Friction::Asymmetric, _) => {
-            vec![95.1540, 166.7061, 20.1440, 240.4236, 20.6277]
-        }
-    }
 }
 
 /// Writes to standard output; a reader that has gone away (`idim … | head`) ends the

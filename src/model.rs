@@ -138,6 +138,18 @@ impl ModelSpec {
         cols
     }
 
+    /// The EMPS benchmark's published parameters for this model: `Simulation_EMPS.m`
+    /// (M 95.1089, Fv 203.5034, Fc 20.3935, OF −3.1648) and `Script_IDIM_LS_Asym_Fric.m`
+    /// (M 95.1540, Fv+ 166.7061, Fc+ 20.1440, Fv− 240.4236, Fc− 20.6277). The default truth
+    /// of simulations.
+    pub fn published_parameters(&self) -> Vec<f64> {
+        match (self.friction, self.offset) {
+            (Friction::Symmetric, false) => vec![95.1089, 203.5034, 20.3935],
+            (Friction::Symmetric, true) => vec![95.1089, 203.5034, 20.3935, -3.1648],
+            (Friction::Asymmetric, _) => vec![95.1540, 166.7061, 20.1440, 240.4236, 20.6277],
+        }
+    }
+
     /// Parameter vector from user values in θ order, checked for length and a positive mass.
     pub fn parameters(&self, values: &[f64]) -> Result<Vec<f64>> {
         if values.len() != self.len() {

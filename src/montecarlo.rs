@@ -111,13 +111,7 @@ impl McConfig {
         settings: &crate::settings::Settings,
         noise: NoisePreset,
     ) -> McConfig {
-        let truth = match (settings.model.friction, settings.model.offset) {
-            (crate::model::Friction::Symmetric, false) => vec![95.1089, 203.5034, 20.3935],
-            (crate::model::Friction::Symmetric, true) => vec![95.1089, 203.5034, 20.3935, -3.1648],
-            (crate::model::Friction::Asymmetric, _) => {
-                vec![95.1540, 166.7061, 20.1440, 240.4236, 20.6277]
-            }
-        };
+        let truth = settings.model.published_parameters();
         McConfig {
             noise,
             model: settings.model,

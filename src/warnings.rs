@@ -78,12 +78,8 @@ fn own_warnings(r: &MethodResult) -> Vec<Warning> {
                 ),
             ));
         }
-        if let Some(max) = r
-            .history
-            .last()
-            .map(|_| m.aic.len())
-            .filter(|&n| n > 0 && m.order == n)
-        {
+        let max = m.aic.len();
+        if max > 0 && m.order == max {
             out.push(warning(
                 "ar_order_at_max",
                 format!("the AIC chose the largest AR order allowed ({max}): the residual is not fully whitened; raising max AR order may help but risks undoing the decimate filter."),
