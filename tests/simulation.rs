@@ -133,3 +133,27 @@ fn a_non_positive_mass_is_floored_for_the_simulation_only() {
     assert!(out.mass_floored);
     assert!(out.q.iter().all(|v| v.is_finite()));
 }
+
+#[test]
+fn the_embedded_data_set_is_reproduced_by_its_documented_command() {
+    // data/README.md: idim simulate --out data/emps_synthetic.csv --trajectory trapezoid --noise paper --seed 1
+    let e = idim::synthetic::Experiment {
+        reference: trapezoid_reference(1e-3, 4),
+        ts: 1e-3,
+        controller: Controller::EMPS,
+        model: ModelSpec::new(Friction::Symmetric, false).unwrap(),
+        theta: THETA.to_vec(),
+        noise: idim::simulation::NoisePreset::Paper,
+        seed: 1,
+        integration: Integration::default(),
+        extra_volts: None,
+    };
+    let run = e.run().unwrap();
+    let command =
+        "idim simulate --out data/emps_synthetic.csv --trajectory trapezoid --noise paper --seed 1";
+    let csv = e.to_csv(&run, command, false);
+    assert!(
+        csv == include_str!("../data/emps_synthetic.csv"),
+        "the simulator no longer reproduces data/emps_synthetic.csv"
+    );
+}
