@@ -451,3 +451,23 @@ fn settings_files_round_trip_and_refuse_unknown_keys() {
         "{err}"
     );
 }
+
+#[test]
+fn the_warnings_popup_lists_every_warning_in_full() {
+    let mut h = headless(100, 30, false);
+    h.line("warnings").unwrap();
+    assert!(h.app.show_warnings);
+    let screen = h.screen();
+    let all: Vec<String> = Method::ALL
+        .iter()
+        .filter_map(|m| h.app.result(*m))
+        .flat_map(|r| r.warnings.iter().map(|w| w.code.to_string()))
+        .collect();
+    assert!(!all.is_empty());
+    for code in &all {
+        assert!(screen.contains(&format!("[{code}]")), "{code} missing:\n{screen}");
+    }
+    insta::assert_snapshot!("warnings_100x30", screen);
+    h.line("cancel").unwrap();
+    assert!(!h.app.show_warnings && !h.app.quit);
+}

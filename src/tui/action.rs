@@ -31,6 +31,7 @@ pub enum Action {
     ToggleMonteCarlo,
     StartMonteCarlo,
     CancelMonteCarlo,
+    ToggleWarnings,
 }
 
 /// One row of the action table: name (scripts), keys (as shown), description (help).
@@ -126,6 +127,12 @@ pub const ACTIONS: &[ActionInfo] = &[
         name: "toggle_signals",
         keys: "v",
         description: "switch between the main screen and the signals",
+    },
+    ActionInfo {
+        action: Action::ToggleWarnings,
+        name: "warnings",
+        keys: "!",
+        description: "show or hide every warning of the results, in full",
     },
     ActionInfo {
         action: Action::ToggleMonteCarlo,
@@ -239,6 +246,7 @@ pub fn action_for_key(key: KeyEvent) -> Option<Action> {
         KeyCode::PageDown => Action::ScrollDown,
         KeyCode::Char('w') => Action::SaveConfig,
         KeyCode::Char('?') => Action::ToggleHelp,
+        KeyCode::Char('!') => Action::ToggleWarnings,
         KeyCode::Esc => Action::Cancel,
         KeyCode::Char('q') => Action::Quit,
         _ => return None,

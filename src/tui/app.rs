@@ -153,6 +153,7 @@ pub struct App {
     pub focus: Pane,
     pub screen: Screen,
     pub show_help: bool,
+    pub show_warnings: bool,
     pub all_methods: bool,
     /// Iteration shown per method (None = the latest).
     pub cursor: [Option<usize>; 3],
@@ -202,6 +203,7 @@ impl App {
             focus: Pane::Knobs,
             screen: Screen::Main,
             show_help: false,
+            show_warnings: false,
             all_methods: false,
             cursor: [None; 3],
             bars_scroll: 0,
@@ -307,8 +309,9 @@ impl App {
         match action {
             Action::Quit => self.quit = true,
             Action::Cancel => {
-                if self.show_help {
+                if self.show_help || self.show_warnings {
                     self.show_help = false;
+                    self.show_warnings = false;
                 } else if self.screen != Screen::Main {
                     self.screen = Screen::Main;
                 } else {
@@ -316,6 +319,7 @@ impl App {
                 }
             }
             Action::ToggleHelp => self.show_help = !self.show_help,
+            Action::ToggleWarnings => self.show_warnings = !self.show_warnings,
             Action::NextPane => self.focus = self.focus.next(true),
             Action::PrevPane => self.focus = self.focus.next(false),
             Action::Up => self.scroll_or_select(false),

@@ -151,11 +151,29 @@ pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
         }
         lines.push(Line::from(spans));
     }
-    for w in warning_lines(app).into_iter().take(3) {
+    // Up to three lines: the warnings, or two of them and a pointer to the full list.
+    let all = warning_lines(app);
+    let width = inner.width as usize;
+    let needs_hint = all.len() > 3 || all.iter().any(|w| w.chars().count() + 2 > width);
+    let shown = if needs_hint {
+        all.len().min(2)
+    } else {
+        all.len()
+    };
+    for w in all.iter().take(shown) {
         lines.push(Line::from(Span::styled(
             format!("{} {w}", g.warning),
             app.theme.fg("warning"),
         )));
+    }
+    if needs_hint {
+        let more = all.len() - shown;
+        let text = if more > 0 {
+            format!("{} {more} more: ! shows every warning in full", g.warning)
+        } else {
+            format!("{} ! shows the warnings in full", g.warning)
+        };
+        lines.push(Line::from(Span::styled(text, app.theme.fg("warning"))));
     }
     frame.render_widget(Paragraph::new(lines), inner);
 }

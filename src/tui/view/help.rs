@@ -35,3 +35,36 @@ pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
     )));
     frame.render_widget(Paragraph::new(lines).wrap(Wrap { trim: false }), inner);
 }
+
+/// Every warning of the results shown, in full and wrapped.
+pub(super) fn render_warnings(app: &App, frame: &mut Frame, body: Rect) {
+    let width = body.width.saturating_sub(4).min(96);
+    let height = body.height.saturating_sub(2);
+    let area = Rect::new(body.x + (body.width - width) / 2, body.y + 1, width, height);
+    frame.render_widget(Clear, area);
+    let block = app.block(" Warnings (Esc or ! closes) ", None);
+    let inner = block.inner(area);
+    frame.render_widget(block, area);
+    let mut lines: Vec<Line> = Vec::new();
+    for r in crate::result::Method::ALL
+        .iter()
+        .filter_map(|m| app.result(*m))
+    {
+        for w in &r.warnings {
+            lines.push(Line::from(vec![
+                Span::styled(
+                    format!("{} {} ", app.glyphs().warning, r.method.title()),
+                    app.theme.fg("warning"),
+                ),
+                Span::styled(format!("[{}] ", w.code), app.theme.fg("dim")),
+                Span::raw(w.message.clone()),
+            ]));
+        }
+    }
+    if lines.is_empty() {
+        lines.push(Line::from(
+            "no warnings: every result converged and no diagnostic fired",
+        ));
+    }
+    frame.render_widget(Paragraph::new(lines).wrap(Wrap { trim: false }), inner);
+}

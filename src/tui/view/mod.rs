@@ -132,6 +132,9 @@ pub fn render(app: &App, frame: &mut Frame) {
         Screen::MonteCarlo => montecarlo::render(app, frame, body),
     }
     render_bottom(app, frame, bottom);
+    if app.show_warnings {
+        help::render_warnings(app, frame, body);
+    }
     if app.show_help {
         help::render(app, frame, body);
     }
