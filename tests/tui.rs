@@ -465,7 +465,10 @@ fn the_warnings_popup_lists_every_warning_in_full() {
         .collect();
     assert!(!all.is_empty());
     for code in &all {
-        assert!(screen.contains(&format!("[{code}]")), "{code} missing:\n{screen}");
+        assert!(
+            screen.contains(&format!("[{code}]")),
+            "{code} missing:\n{screen}"
+        );
     }
     insta::assert_snapshot!("warnings_100x30", screen);
     h.line("cancel").unwrap();

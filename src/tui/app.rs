@@ -153,6 +153,8 @@ pub struct App {
     pub focus: Pane,
     pub screen: Screen,
     pub show_help: bool,
+    /// First help line shown (the help scrolls when it does not fit).
+    pub help_scroll: usize,
     pub show_warnings: bool,
     pub all_methods: bool,
     /// Iteration shown per method (None = the latest).
@@ -203,6 +205,7 @@ impl App {
             focus: Pane::Knobs,
             screen: Screen::Main,
             show_help: false,
+            help_scroll: 0,
             show_warnings: false,
             all_methods: false,
             cursor: [None; 3],
@@ -318,10 +321,15 @@ impl App {
                     self.quit = true;
                 }
             }
-            Action::ToggleHelp => self.show_help = !self.show_help,
+            Action::ToggleHelp => {
+                self.show_help = !self.show_help;
+                self.help_scroll = 0;
+            }
             Action::ToggleWarnings => self.show_warnings = !self.show_warnings,
             Action::NextPane => self.focus = self.focus.next(true),
             Action::PrevPane => self.focus = self.focus.next(false),
+            Action::Up if self.show_help => self.help_scroll = self.help_scroll.saturating_sub(1),
+            Action::Down if self.show_help => self.help_scroll += 1,
             Action::Up => self.scroll_or_select(false),
             Action::Down => self.scroll_or_select(true),
             Action::Decrease => return self.turn(false),

@@ -10,13 +10,10 @@ use crate::tui::app::App;
 use crate::tui::knobs::Knob;
 
 pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
-    let width = body.width.saturating_sub(4).min(96);
-    let height = body.height.saturating_sub(2).min(ACTIONS.len() as u16 + 6);
+    let width = body.width.saturating_sub(4).min(100);
+    let height = body.height.saturating_sub(1).min(ACTIONS.len() as u16 + 6);
     let area = Rect::new(body.x + (body.width - width) / 2, body.y + 1, width, height);
     frame.render_widget(Clear, area);
-    let block = app.block(" Help — keys (Esc or ? closes) ", None);
-    let inner = block.inner(area);
-    frame.render_widget(block, area);
     let mut lines: Vec<Line> = ACTIONS
         .iter()
         .map(|a| {
@@ -28,12 +25,36 @@ pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
         })
         .collect();
     lines.push(Line::from(""));
-    let names: Vec<&str> = Knob::ALL.iter().map(|k| k.name()).collect();
-    lines.push(Line::from(format!(
-        "knobs (for scripts: set NAME VALUE): {}",
-        names.join(" ")
-    )));
-    frame.render_widget(Paragraph::new(lines).wrap(Wrap { trim: false }), inner);
+    // Knob names for scripts, as many per line as fit.
+    let room = area.width.saturating_sub(2) as usize;
+    let mut text = String::from("knobs (scripts: set NAME VALUE):");
+    for name in Knob::ALL.iter().map(|k| k.name()) {
+        if text.chars().count() + 1 + name.len() > room {
+            lines.push(Line::from(std::mem::take(&mut text)));
+            text.push(' ');
+        }
+        text.push(' ');
+        text.push_str(name);
+    }
+    lines.push(Line::from(text));
+    // Scrolls (↑↓) when it does not fit; the title says which lines are shown.
+    let rows = area.height.saturating_sub(2) as usize;
+    let first = app.help_scroll.min(lines.len().saturating_sub(rows));
+    let last = (first + rows).min(lines.len());
+    let title = if lines.len() > rows {
+        format!(
+            " Help — lines {}-{last} of {} (↑↓ scroll, Esc or ? closes) ",
+            first + 1,
+            lines.len()
+        )
+    } else {
+        " Help — keys (Esc or ? closes) ".to_string()
+    };
+    let block = app.block(title, None);
+    let inner = block.inner(area);
+    frame.render_widget(block, area);
+    let shown: Vec<Line> = lines.into_iter().skip(first).take(rows).collect();
+    frame.render_widget(Paragraph::new(shown), inner);
 }
 
 /// Every warning of the results shown, in full and wrapped.
