@@ -136,6 +136,10 @@ fn run_simulate(args: &SimulateArgs) -> Result<()> {
             ..Integration::default()
         },
         extra_volts: extra,
+        // A replay starts where the record starts (DATA_EMPS is already moving at t = 0).
+        start: replay
+            .as_ref()
+            .and_then(|d| idim::simulation::measured_start(&d.qm, d.ts)),
     };
     let run = experiment.run()?;
     let command = std::iter::once("idim".to_string())

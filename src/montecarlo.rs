@@ -134,6 +134,7 @@ impl McConfig {
             seed,
             integration: Integration::default(),
             extra_volts: None,
+            start: None,
         }
     }
 

@@ -84,6 +84,15 @@ pub struct Measurement<'a> {
     pub disturbance: Option<&'a [f64]>,
     /// Extra voltage added after the saturation (the EMPS pulse experiment), V.
     pub extra_volts: Option<&'a [f64]>,
+    /// Initial position and velocity (None: at rest at the first reference sample). A
+    /// replay of a recorded run starts where the record does ([`measured_start`]).
+    pub start: Option<(f64, f64)>,
+}
+
+/// The initial state of a recorded run: the first measured position and the first
+/// difference as velocity (DATA_EMPS starts in motion, 6.9 mm/s, 0.1 mm from its reference).
+pub fn measured_start(qm: &[f64], ts: f64) -> Option<(f64, f64)> {
+    (qm.len() >= 2).then(|| (qm[0], (qm[1] - qm[0]) / ts))
 }
 
 /// Sampled outputs of a closed-loop run; every series has the reference's length.
@@ -146,9 +155,9 @@ pub fn simulate_closed_loop(
         nu: Vec::with_capacity(n),
         mass_floored,
     };
-    let (mut q, mut v) = (reference[0], 0.0);
-    let q0 = quantise(q);
-    let mut history = [q0, q0]; // q_c(k−1), q_c(k−2)
+    let (mut q, mut v) = measurement.start.unwrap_or((reference[0], 0.0));
+    // The controller's past positions, consistent with the initial velocity.
+    let mut history = [quantise(q - v * ts), quantise(q - 2.0 * v * ts)]; // q_c(k−1), q_c(k−2)
     let mut pending = vec![0.0; controller.delay]; // outputs computed but not yet applied
     for k in 0..n {
         let qc = quantise(q);

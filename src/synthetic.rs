@@ -24,6 +24,8 @@ pub struct Experiment {
     pub seed: u64,
     pub integration: Integration,
     pub extra_volts: Option<Vec<f64>>,
+    /// Initial position and velocity (None: at rest at the first reference sample).
+    pub start: Option<(f64, f64)>,
 }
 
 impl Experiment {
@@ -34,6 +36,7 @@ impl Experiment {
             encoder_step: self.noise.encoder_step(),
             disturbance: disturbance.as_deref(),
             extra_volts: self.extra_volts.as_deref(),
+            start: self.start,
         };
         simulate_closed_loop(
             &self.reference,

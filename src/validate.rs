@@ -1,8 +1,8 @@
 //! Cross-validation: parameters identified on one data set, judged on another, as the EMPS
 //! benchmark reports it — the IDIM relative error 100·‖y − Wθ‖/‖y‖ on the other set's
 //! regression (same filters), and the relative errors of a closed-loop simulation of the
-//! other experiment (its reference and, for the pulse experiment, its extra force input)
-//! against its measured position, velocity and force.
+//! other experiment (its reference and, for the pulse experiment, its extra force input),
+//! started where the record starts, against its measured position, velocity and force.
 
 use serde::Serialize;
 
@@ -12,6 +12,7 @@ use crate::identify::{DataSummary, Problem, identify};
 use crate::result::{Method, MethodResult};
 use crate::settings::Settings;
 use crate::signal::{butterworth_lowpass, diffcent, filtfilt};
+use crate::simulation::measured_start;
 use crate::synthetic::relative_error_pct;
 
 /// One method's cross-validation.
@@ -63,7 +64,9 @@ pub fn cross_validate(
             let theta = nalgebra::DVector::from_column_slice(&r.estimate.theta);
             let residual: Vec<f64> = (&reg.y - &reg.w * theta).iter().copied().collect();
             let idim = 100.0 * residual.iter().map(|e| e * e).sum::<f64>().sqrt() / reg.y.norm();
-            let run = reg.simulator.simulate(&r.estimate.theta)?;
+            let run = reg
+                .simulator
+                .simulate_from(&r.estimate.theta, measured_start(&test.qm, ts))?;
             let sim_force: Vec<f64> = run
                 .nu
                 .iter()

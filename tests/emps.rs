@@ -112,6 +112,7 @@ fn replaying_the_reference_reproduces_the_measured_position() {
         ..Controller::EMPS
     };
     let theta = [95.1089, 203.5034, 20.3935, -3.1648];
+    let start = idim::simulation::measured_start(&data.qm, data.ts);
     for eps in [0.0, 1e-4] {
         let run = simulate_closed_loop(
             &data.qg,
@@ -123,12 +124,16 @@ fn replaying_the_reference_reproduces_the_measured_position() {
                 substeps: 10,
                 coulomb_eps: eps,
             },
-            &Measurement::default(),
+            &Measurement {
+                start,
+                ..Measurement::default()
+            },
         )
         .unwrap();
         let err = relative_error_pct(&data.qm, &run.q);
-        // The benchmark's own simulation documents 0.013752 %; replay on the sample index does
-        // several times better (measured: 0.0015 %).
+        // The benchmark's own simulation documents 0.013752 %; replay on the sample index from
+        // the recorded initial state does ten times better (measured 0.0011 %; ALGORITHMS.md's
+        // reference implementation 0.0012 %).
         assert!(
             err < 0.013752 / 4.0,
             "ε {eps}: position relative error {err} %"

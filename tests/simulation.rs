@@ -147,6 +147,7 @@ fn the_embedded_data_set_is_reproduced_by_its_documented_command() {
         seed: 1,
         integration: Integration::default(),
         extra_volts: None,
+        start: None,
     };
     let run = e.run().unwrap();
     let command =

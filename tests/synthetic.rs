@@ -36,6 +36,7 @@ fn second_seed() -> idim::dataset::Dataset {
         seed: 2,
         integration: Integration::default(),
         extra_volts: None,
+        start: None,
     };
     let out = e.run().unwrap();
     e.dataset(&out, "synthetic seed 2")

@@ -33,10 +33,17 @@ pub struct Instruments {
 }
 
 impl InstrumentSimulator {
-    /// Simulates the closed loop at `theta` (noise-free, exact position).
+    /// Simulates the closed loop at `theta` (noise-free, exact position), from rest at the
+    /// first reference sample: the instruments depend on the reference only.
     pub fn simulate(&self, theta: &[f64]) -> Result<SimOutput> {
+        self.simulate_from(theta, None)
+    }
+
+    /// As [`InstrumentSimulator::simulate`] from a given initial position and velocity.
+    pub fn simulate_from(&self, theta: &[f64], start: Option<(f64, f64)>) -> Result<SimOutput> {
         let measurement = Measurement {
             extra_volts: self.extra_volts.as_deref(),
+            start,
             ..Measurement::default()
         };
         simulate_closed_loop(
