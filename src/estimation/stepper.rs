@@ -224,8 +224,8 @@ impl InstrumentalStepper {
             return Ok(None);
         }
         let iteration = self.records.len() + 1;
-        let record = match self.solve(iteration) {
-            Ok(record) => record,
+        let (mut record, residual) = match self.solve(iteration) {
+            Ok(solved) => solved,
             Err(e) if iteration == 1 => return Err(e),
             Err(e) => {
                 self.stop = Some(StopReason::Diverged {
@@ -237,48 +237,31 @@ impl InstrumentalStepper {
         };
         let converged = record.change < self.settings.tolerance;
         self.theta = record.estimate.theta.clone();
-        let mut record = record;
-        let residual = self.regression_residual();
-        // Noise-model schedule.
+        // Noise-model schedule: `every` refits after each solve; `once` fits when its IV
+        // stage converges and then holds D fixed (that convergence is a switch, not a stop).
+        let once_switch =
+            self.schedule == NoiseSchedule::Once && self.stage == Stage::Iv && converged;
         let mut next_stop = None;
-        match (self.schedule, self.stage) {
-            (NoiseSchedule::Every, _) => {
-                let model = self.fit_noise_model(&residual, iteration);
-                match model {
-                    Ok(m) => {
-                        record.ar_order_chosen = Some(m.order);
-                        self.noise = m;
-                        self.noise_from = Some(iteration);
-                    }
-                    Err(e) => {
-                        next_stop = Some(StopReason::Diverged {
-                            iteration,
-                            why: e.to_string(),
-                        })
-                    }
-                }
-                if converged {
-                    next_stop = next_stop.or(Some(StopReason::Converged));
-                }
-            }
-            (NoiseSchedule::Once, Stage::Iv) if converged => {
-                match self.fit_noise_model(&residual, iteration) {
-                    Ok(m) => {
-                        record.ar_order_chosen = Some(m.order);
-                        self.noise = m;
-                        self.noise_from = Some(iteration);
+        if self.schedule == NoiseSchedule::Every || once_switch {
+            match self.fit_noise_model(&residual, iteration) {
+                Ok(m) => {
+                    record.ar_order_chosen = Some(m.order);
+                    self.noise = m;
+                    self.noise_from = Some(iteration);
+                    if once_switch {
                         self.stage = Stage::NoiseModelFixed;
                     }
-                    Err(e) => {
-                        next_stop = Some(StopReason::Diverged {
-                            iteration,
-                            why: e.to_string(),
-                        })
-                    }
+                }
+                Err(e) => {
+                    next_stop = Some(StopReason::Diverged {
+                        iteration,
+                        why: e.to_string(),
+                    })
                 }
             }
-            _ if converged => next_stop = Some(StopReason::Converged),
-            _ => {}
+        }
+        if converged && !once_switch {
+            next_stop = next_stop.or(Some(StopReason::Converged));
         }
         self.records.push(record);
         if next_stop.is_none() {
@@ -288,14 +271,6 @@ impl InstrumentalStepper {
         }
         self.stop = next_stop;
         Ok(self.records.last())
-    }
-
-    fn regression_residual(&self) -> Vec<f64> {
-        let theta = DVector::from_column_slice(&self.theta);
-        (&self.regression.y - &self.regression.w * theta)
-            .iter()
-            .copied()
-            .collect()
     }
 
     fn fit_noise_model(&self, residual: &[f64], iteration: usize) -> Result<ArModel> {
@@ -311,7 +286,8 @@ impl InstrumentalStepper {
         })
     }
 
-    fn solve(&self, iteration: usize) -> Result<IterationRecord> {
+    /// One IV solve at the current iterate: its record and the unfiltered residual y − Wθ.
+    fn solve(&self, iteration: usize) -> Result<(IterationRecord, Vec<f64>)> {
         let reg = &*self.regression;
         let instruments = reg.simulator.instruments(&self.theta)?;
         let d = &self.noise.d;
@@ -346,10 +322,10 @@ impl InstrumentalStepper {
             white,
             StopSummary {
                 iterations: Some(iteration),
-                stop_reason: StopReason::CapReached,
+                stop_reason: StopReason::InProgress,
             },
         );
-        Ok(IterationRecord {
+        let record = IterationRecord {
             iteration,
             stage: self.stage,
             estimate,
@@ -360,7 +336,8 @@ impl InstrumentalStepper {
             noise_model_from: self.noise_from,
             ar_order_chosen: None,
             mass_floored: instruments.mass_floored,
-        })
+        };
+        Ok((record, raw_residual))
     }
 
     /// Period 2..=4 repetition of the iterates without convergence.
