@@ -237,29 +237,44 @@ fn requantising_the_real_position_shows_the_papers_poor_filter_effect() {
     assert!(aiv.estimate.rel_std_pct[0] < 0.5 * iv.estimate.rel_std_pct[0]);
 }
 
-#[test]
-#[ignore = "needs the EMPS files (set IDIM_EMPS_DIR)"]
-fn aiv_once_centred_on_real_data_agrees_with_iv_and_cross_tests_well() {
-    // AIV with the noise model once and centred slopes, asymmetric friction; IV on the same
-    // IRW derivatives and alignment. (With the default ZOH slopes the friction gap is
-    // larger: see the next test and the README.)
+/// IV and AIV identified on DATA_EMPS with asymmetric friction and IRW derivatives for
+/// both (the same derivatives and alignment), cross-tested on DATA_EMPS_PULSES.
+fn asymmetric_iv_aiv_cross_test(
+    alignment: Option<idim::smoothing::SlopeAlignment>,
+) -> (
+    idim::settings::Settings,
+    Vec<idim::validate::MethodValidation>,
+) {
     let train = emps("DATA_EMPS.mat");
     let test = emps("DATA_EMPS_PULSES.mat");
     let raw = RawSettings {
         friction: Some(Friction::Asymmetric),
         derivatives: Some(idim::settings::DerivativeSource::Irwsm),
-        alignment: Some(idim::smoothing::SlopeAlignment::Centred),
+        alignment,
         ..Default::default()
     };
     let settings = raw.validate(train.sample_rate(), &train.scalars).unwrap();
-    assert_eq!(settings.noise_model, idim::estimation::NoiseSchedule::Once);
     let v = idim::validate::cross_validate(&train, &test, &settings, &[Method::Iv, Method::Aiv])
         .unwrap();
-    let (iv, aiv) = (&v.results[0], &v.results[1]);
     assert_eq!(
-        (iv.identified.method, aiv.identified.method),
+        (
+            v.results[0].identified.method,
+            v.results[1].identified.method
+        ),
         (Method::Iv, Method::Aiv)
     );
+    (settings, v.results)
+}
+
+#[test]
+#[ignore = "needs the EMPS files (set IDIM_EMPS_DIR)"]
+fn aiv_once_centred_on_real_data_agrees_with_iv_and_cross_tests_well() {
+    // AIV with the noise model once and centred slopes. (With the default ZOH slopes the
+    // friction gap is larger: see the next test and the README.)
+    let (settings, results) =
+        asymmetric_iv_aiv_cross_test(Some(idim::smoothing::SlopeAlignment::Centred));
+    assert_eq!(settings.noise_model, idim::estimation::NoiseSchedule::Once);
+    let (iv, aiv) = (&results[0], &results[1]);
     let (ti, ta) = (
         &iv.identified.estimate.theta,
         &aiv.identified.estimate.theta,
@@ -284,19 +299,10 @@ fn aiv_once_centred_on_real_data_agrees_with_iv_and_cross_tests_well() {
 #[test]
 #[ignore = "needs the EMPS files (set IDIM_EMPS_DIR)"]
 fn default_aiv_on_real_data_keeps_the_mass_and_cross_tests_better_than_the_benchmark() {
-    // The defaults (noise model once, ZOH slopes) with asymmetric friction.
-    let train = emps("DATA_EMPS.mat");
-    let test = emps("DATA_EMPS_PULSES.mat");
-    let raw = RawSettings {
-        friction: Some(Friction::Asymmetric),
-        derivatives: Some(idim::settings::DerivativeSource::Irwsm),
-        ..Default::default()
-    };
-    let settings = raw.validate(train.sample_rate(), &train.scalars).unwrap();
+    // The defaults (noise model once, ZOH slopes).
+    let (settings, results) = asymmetric_iv_aiv_cross_test(None);
     assert_eq!(settings.alignment, idim::smoothing::SlopeAlignment::Zoh);
-    let v = idim::validate::cross_validate(&train, &test, &settings, &[Method::Iv, Method::Aiv])
-        .unwrap();
-    let (iv, aiv) = (&v.results[0], &v.results[1]);
+    let (iv, aiv) = (&results[0], &results[1]);
     let (ti, ta) = (
         &iv.identified.estimate.theta,
         &aiv.identified.estimate.theta,

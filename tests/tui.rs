@@ -281,21 +281,21 @@ fn colours_follow_the_theme_and_selection_shows_without_colour() {
     assert_eq!(buffer[(col, row as u16)].fg, h.app.theme.color("warning"));
 }
 
+/// Runs `idim tui --script SCRIPT ARGS…` and returns its output.
+fn run_script(script: &std::path::Path, args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_idim"))
+        .args(["tui", "--script", script.to_str().unwrap()])
+        .args(args)
+        .output()
+        .unwrap()
+}
+
 #[test]
 fn script_errors_name_their_line() {
     let dir = tempfile::tempdir().unwrap();
     let script = dir.path().join("s.txt");
     std::fs::write(&script, "set max_ar 3\nfrobnicate\n").unwrap();
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_idim"))
-        .args([
-            "tui",
-            "--script",
-            script.to_str().unwrap(),
-            "--size",
-            "100x30",
-        ])
-        .output()
-        .unwrap();
+    let out = run_script(&script, &["--size", "100x30"]);
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
@@ -303,10 +303,7 @@ fn script_errors_name_their_line() {
         "{err}"
     );
     std::fs::write(&script, "set max_ar 0\n").unwrap();
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_idim"))
-        .args(["tui", "--script", script.to_str().unwrap()])
-        .output()
-        .unwrap();
+    let out = run_script(&script, &[]);
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
         !out.status.success() && err.contains("line 1") && err.contains("max_ar"),
@@ -320,19 +317,15 @@ fn script_snapshots_are_written_beside_the_screen_output() {
     let script = dir.path().join("s.txt");
     std::fs::write(&script, "# a comment\nsnapshot first\nset max_ar 2\n").unwrap();
     let out = dir.path().join("final.txt");
-    let status = std::process::Command::new(env!("CARGO_BIN_EXE_idim"))
-        .args([
-            "tui",
-            "--script",
-            script.to_str().unwrap(),
-            "--size",
-            "100x30",
-            "--screen-out",
-            out.to_str().unwrap(),
-        ])
-        .status()
-        .unwrap();
-    assert!(status.success());
+    let run = run_script(
+        &script,
+        &["--size", "100x30", "--screen-out", out.to_str().unwrap()],
+    );
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
     let first = std::fs::read_to_string(dir.path().join("first.txt")).unwrap();
     let last = std::fs::read_to_string(&out).unwrap();
     let knob = |screen: &str| {
