@@ -9,14 +9,13 @@ use std::time::{Duration, Instant};
 
 use anyhow::Result;
 
-use idim::cli::{BenchArgs, Format, McCommand, McSetting, MonteCarloArgs, TuiArgs, ValidateArgs};
+use crate::cli::{BenchArgs, Format, McCommand, McSetting, MonteCarloArgs, TuiArgs, ValidateArgs};
 use idim::dataset::Dataset;
 use idim::identify::{Problem, identify};
+use idim::method::Method;
 use idim::montecarlo::{JsonlLine, McConfig, McSummary, read_jsonl, summarise};
-use idim::result::Method;
 use idim::settings::{Preset, RawSettings};
 use idim::signal::{Decimator, butterworth_lowpass, diffcent, filtfilt, trim};
-use idim::simulation::Controller;
 use idim::smoothing::irw_derivatives;
 #[cfg(feature = "tui")]
 use idim::tui::Launch;
@@ -49,22 +48,19 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
         );
     }
     let data = load_or_default(args.data.as_deref())?;
-    let settings = args
-        .flags
-        .raw()
-        .validate(data.sample_rate(), &data.scalars)?;
+    let settings = args.flags.raw.validate(data.sample_rate(), &data.scalars)?;
     let r = args.repeat;
     let ts = settings.ts();
-    let decimator = Decimator::new(settings.nd)?;
+    let decimator = Decimator::new(settings.nd())?;
     let problem = Problem::new(&data, &settings, &Method::ALL)?;
-    let theta = settings.iteration.theta0.clone();
+    let theta = settings.iteration().theta0.clone();
     let mut rows: Vec<(String, Duration)> = Vec::new();
     rows.push((
         "Butterworth filtfilt + diffcent x2".into(),
         median_time(r, || {
             let f = butterworth_lowpass(
-                settings.butterworth_order,
-                settings.fq / (settings.fs / 2.0),
+                settings.butterworth_order(),
+                settings.fq() / (settings.fs() / 2.0),
             )?;
             let qf = filtfilt(&f, &data.qm)?;
             let qd = diffcent(&qf, ts);
@@ -78,8 +74,8 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
             std::hint::black_box(irw_derivatives(
                 &data.qm,
                 ts,
-                &settings.nvr_search,
-                settings.alignment,
+                settings.nvr_search(),
+                settings.alignment(),
             )?);
             Ok(())
         })?,
@@ -111,10 +107,10 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
             std::hint::black_box(idim::simulation::simulate_closed_loop(
                 &data.qg,
                 ts,
-                &settings.controller,
-                &settings.model,
+                settings.controller(),
+                settings.model(),
                 &theta,
-                &settings.integration,
+                settings.integration(),
                 &Default::default(),
             )?);
             Ok(())
@@ -156,11 +152,11 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
     ));
     #[cfg(feature = "tui")]
     rows.push(("interface: knob turn to redrawn screen (100x30)".into(), {
-        let args = TuiArgs {
-            flags: args.flags.clone(),
+        let options = idim::tui::Options {
+            settings: args.flags.raw.clone(),
             ..Default::default()
         };
-        let Launch { data: shared, app } = idim::tui::launch(&args, data.clone())?;
+        let Launch { data: shared, app } = idim::tui::launch(&options, data.clone())?;
         let mut session = idim::tui::script::Headless::new(shared, app, 100, 30);
         let mut up = true;
         median_time(r, || {
@@ -187,7 +183,7 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
 #[cfg(feature = "tui")]
 pub fn tui(args: &TuiArgs) -> Result<()> {
     let data = load_or_default(args.file.as_deref())?;
-    idim::tui::run(args, data)?;
+    idim::tui::run(&args.options(), data)?;
     Ok(())
 }
 
@@ -205,7 +201,7 @@ pub fn validate(args: &ValidateArgs) -> Result<()> {
     let test = Dataset::load(&args.with)?;
     let settings = args
         .flags
-        .raw()
+        .raw
         .validate(train.sample_rate(), &train.scalars)?;
     let v = cross_validate(&train, &test, &settings, &args.method.methods())?;
     match args.format {
@@ -259,7 +255,7 @@ pub fn validate(args: &ValidateArgs) -> Result<()> {
 
 /// The Monte Carlo configuration the flags describe.
 fn mc_config(args: &MonteCarloArgs) -> Result<McConfig> {
-    let flags = args.flags.raw();
+    let flags = args.flags.raw.clone();
     let custom = flags.fq.is_some() || flags.fp.is_some() || flags.nd.is_some();
     let with_preset = |p: Preset| RawSettings {
         preset: Some(p),
@@ -292,13 +288,7 @@ fn mc_config(args: &MonteCarloArgs) -> Result<McConfig> {
             (n, r)
         })
         .collect();
-    let controller = Controller {
-        kp: flags.kp.unwrap_or(Controller::EMPS.kp),
-        kv: flags.kv.unwrap_or(Controller::EMPS.kv),
-        gtau: flags.gtau.unwrap_or(Controller::EMPS.gtau),
-        delay: flags.delay.unwrap_or(0),
-        saturation: Controller::EMPS.saturation,
-    };
+    let controller = idim::settings::controller(&flags, &Default::default())?;
     Ok(McConfig {
         noise: args.noise,
         model,
@@ -396,4 +386,20 @@ fn print_mc(summary: &McSummary, format: Format) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// `idim completions SHELL`.
+pub fn completions(shell: clap_complete::Shell) -> Result<()> {
+    let mut cmd = <crate::cli::Cli as clap::CommandFactory>::command();
+    let mut out = Vec::new();
+    clap_complete::generate(shell, &mut cmd, "idim", &mut out);
+    crate::emit(&String::from_utf8_lossy(&out))
+}
+
+/// `idim man`.
+pub fn man() -> Result<()> {
+    let cmd = <crate::cli::Cli as clap::CommandFactory>::command();
+    let mut out = Vec::new();
+    clap_mangen::Man::new(cmd).render(&mut out)?;
+    crate::emit(&String::from_utf8_lossy(&out))
 }

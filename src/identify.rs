@@ -85,39 +85,40 @@ impl Problem {
         irw: Option<&IrwDerivatives>,
     ) -> Result<Self> {
         let ts = settings.ts();
-        let requantised: Option<Vec<f64>> =
-            settings.encoder_step.map(|step| requantise(&data.qm, step));
+        let requantised: Option<Vec<f64>> = settings
+            .encoder_step()
+            .map(|step| requantise(&data.qm, step));
         let qm: &[f64] = requantised.as_deref().unwrap_or(&data.qm);
         let decimator = Decimator::with_edge(
-            settings.nd,
-            settings.fp / (settings.fs / 2.0),
-            settings.filter_form,
+            settings.nd(),
+            settings.fp() / (settings.fs() / 2.0),
+            settings.filter_form(),
         )?;
-        let (b0, b1) = settings.border;
+        let (b0, b1) = settings.border();
         let torque: Vec<f64> = data
             .vir
             .iter()
-            .map(|v| settings.controller.gtau * v)
+            .map(|v| settings.controller().gtau * v)
             .collect();
         let y = DVector::from_vec(decimator.apply(trim(&torque, b0, b1))?);
         let simulator = Arc::new(InstrumentSimulator {
             reference: data.qg.clone(),
             ts,
-            controller: settings.controller,
-            model: settings.model,
-            integration: settings.integration,
-            border: settings.border,
+            controller: *settings.controller(),
+            model: *settings.model(),
+            integration: *settings.integration(),
+            border: settings.border(),
             decimator: decimator.clone(),
             extra_volts: data.pulses.clone(),
         });
         let needs = |source: DerivativeSource| {
             methods.iter().any(|m| match m {
-                Method::Ls | Method::Iv => settings.derivatives_ls_iv == source,
-                Method::Aiv => settings.derivatives_aiv == source,
+                Method::Ls | Method::Iv => settings.derivatives_ls_iv() == source,
+                Method::Aiv => settings.derivatives_aiv() == source,
             })
         };
         let regression = |qdd: &[f64], qd: &[f64]| -> Result<Arc<Regression>> {
-            let w = decimated_regressor(&settings.model, qdd, qd, settings.border, &decimator)?;
+            let w = decimated_regressor(settings.model(), qdd, qd, settings.border(), &decimator)?;
             Ok(Arc::new(Regression::new(y.clone(), w, simulator.clone())))
         };
         let butterworth = || -> Result<Option<Arc<Regression>>> {
@@ -125,10 +126,10 @@ impl Problem {
                 return Ok(None);
             }
             let filter = butterworth_lowpass(
-                settings.butterworth_order,
-                settings.fq / (settings.fs / 2.0),
+                settings.butterworth_order(),
+                settings.fq() / (settings.fs() / 2.0),
             )?;
-            let filter = match settings.filter_form {
+            let filter = match settings.filter_form() {
                 FilterForm::Sos => LinearFilter::Sos(filter),
                 FilterForm::TransferFunction => {
                     LinearFilter::Tf(TransferFunction::from_sos(&filter))
@@ -147,12 +148,13 @@ impl Problem {
             let d = match irw {
                 Some(d) => d,
                 None => {
-                    computed = irw_derivatives(qm, ts, &settings.nvr_search, settings.alignment)?;
+                    computed =
+                        irw_derivatives(qm, ts, settings.nvr_search(), settings.alignment())?;
                     &computed
                 }
             };
             let info = IrwInfo {
-                alignment: settings.alignment,
+                alignment: settings.alignment(),
                 pass1: d.pass1,
                 pass2: d.pass2,
                 velocity_lead_samples: d.velocity_lead,
@@ -183,8 +185,8 @@ impl Problem {
 
     fn source(&self, method: Method) -> DerivativeSource {
         match method {
-            Method::Ls | Method::Iv => self.settings.derivatives_ls_iv,
-            Method::Aiv => self.settings.derivatives_aiv,
+            Method::Ls | Method::Iv => self.settings.derivatives_ls_iv(),
+            Method::Aiv => self.settings.derivatives_aiv(),
         }
     }
 
@@ -209,22 +211,22 @@ impl Problem {
         let (estimate, residual) = ls_result(
             &reg.w,
             &reg.y,
-            self.settings.iteration.variance,
-            &self.settings.iteration.whiteness,
+            self.settings.iteration().variance,
+            &self.settings.iteration().whiteness,
         )?;
         let theta = estimate.theta.clone();
         Ok(MethodResult {
             method: Method::Ls,
             derivatives: self.source(Method::Ls),
             noise_schedule: None,
-            names: self.settings.model.names().to_vec(),
+            names: self.settings.model().names().to_vec(),
             estimate,
             noise_model: None,
             irw,
             history: vec![],
             warnings: vec![],
             model_error_share: self.lap_share(&residual),
-            regressor_lead_samples: regressor_lead(&reg.y, &reg.w, &theta, self.settings.nd),
+            regressor_lead_samples: regressor_lead(&reg.y, &reg.w, &theta, self.settings.nd()),
         })
     }
 
@@ -232,10 +234,10 @@ impl Problem {
     pub fn stepper(&self, method: Method) -> InstrumentalStepper {
         let (reg, _) = self.regression(method);
         let schedule = match method {
-            Method::Aiv => self.settings.noise_model,
+            Method::Aiv => self.settings.noise_model(),
             Method::Iv | Method::Ls => NoiseSchedule::None,
         };
-        InstrumentalStepper::new(reg, self.settings.iteration.clone(), schedule)
+        InstrumentalStepper::new(reg, self.settings.iteration().clone(), schedule)
     }
 
     /// The result of a stepper, as far as it has gone (None before the first iteration).
@@ -246,12 +248,12 @@ impl Problem {
         let residual: Vec<f64> = (&reg.y - &reg.w * theta).iter().copied().collect();
         let last = stepper.records().last()?;
         let regressor_lead_samples =
-            regressor_lead(&reg.y, &reg.w, &estimate.theta, self.settings.nd);
+            regressor_lead(&reg.y, &reg.w, &estimate.theta, self.settings.nd());
         Some(MethodResult {
             method,
             derivatives: self.source(method),
             noise_schedule: (method == Method::Aiv).then_some(stepper.schedule()),
-            names: self.settings.model.names().to_vec(),
+            names: self.settings.model().names().to_vec(),
             estimate,
             noise_model: (method == Method::Aiv).then(|| last.noise_model.clone()),
             irw,
@@ -288,8 +290,8 @@ impl Problem {
     /// Share of a decimated residual that repeats from lap to lap, for a periodic reference.
     fn lap_share(&self, residual: &[f64]) -> Option<f64> {
         let period = self.reference_period?;
-        (period % self.settings.nd == 0)
-            .then(|| lap_repeat_share(residual, period / self.settings.nd))
+        (period % self.settings.nd() == 0)
+            .then(|| lap_repeat_share(residual, period / self.settings.nd()))
             .flatten()
     }
 }

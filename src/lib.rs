@@ -32,7 +32,7 @@
 //! ## Example
 //!
 //! ```no_run
-//! use idim::{dataset::Dataset, identify::identify, result::Method, settings::RawSettings};
+//! use idim::{dataset::Dataset, identify::identify, method::Method, settings::RawSettings};
 //! let data = Dataset::load("DATA_EMPS.mat".as_ref())?;
 //! let settings = RawSettings::default().validate(data.sample_rate(), &data.scalars)?;
 //! let id = identify(&data, &settings, &Method::ALL)?;
@@ -45,16 +45,18 @@
 // `!(x > 0.0)` is used on purpose throughout: unlike `x <= 0.0` it is also true for NaN.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-pub mod cli;
+pub mod choice;
 pub mod dataset;
 pub mod diagnostics;
 pub mod embedded;
 pub mod error;
 pub mod estimation;
 pub mod identify;
+pub mod method;
 pub mod model;
 pub mod montecarlo;
 pub mod optimize;
+pub mod output;
 pub mod report;
 pub mod result;
 pub mod session;

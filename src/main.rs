@@ -6,14 +6,15 @@ use std::process::ExitCode;
 use anyhow::{Context, Result, bail};
 use clap::Parser;
 
-use idim::cli::{Cli, Command, Format, IdentifyArgs, SimulateArgs};
+use cli::{Cli, Command, Format, IdentifyArgs, SimulateArgs};
 use idim::dataset::Dataset;
 use idim::identify::identify;
 use idim::model::ModelSpec;
 use idim::report;
-use idim::simulation::{Controller, Integration, trapezoid_reference};
+use idim::simulation::{Integration, trapezoid_reference};
 use idim::synthetic::{Experiment, relative_error_pct};
 
+mod cli;
 mod commands;
 
 fn main() -> ExitCode {
@@ -41,16 +42,15 @@ fn run(cli: Cli) -> Result<()> {
         Some(Command::Validate(args)) => commands::validate(&args),
         Some(Command::Montecarlo(args)) => commands::montecarlo(&args),
         Some(Command::Tui(args)) => commands::tui(&args),
+        Some(Command::Completions { shell }) => commands::completions(shell),
+        Some(Command::Man) => commands::man(),
         None => commands::tui(&cli.tui),
     }
 }
 
 fn run_identify(args: &IdentifyArgs) -> Result<()> {
     let data = Dataset::load(&args.data)?;
-    let settings = args
-        .flags
-        .raw()
-        .validate(data.sample_rate(), &data.scalars)?;
+    let settings = args.flags.raw.validate(data.sample_rate(), &data.scalars)?;
     let id = identify(&data, &settings, &args.method.methods())?;
     match args.format {
         Format::Table => emit(&report::table(&id)),
@@ -62,20 +62,15 @@ fn run_identify(args: &IdentifyArgs) -> Result<()> {
 }
 
 fn run_simulate(args: &SimulateArgs) -> Result<()> {
+    let plant = &args.plant.raw;
     let model = ModelSpec::new(
-        args.friction,
+        plant.friction.unwrap_or_default(),
         args.params.as_ref().is_some_and(|p| p.len() == 4),
     )?;
     let theta = match &args.params {
         Some(p) => model.parameters(p)?,
         None => model.published_parameters(),
     };
-    if args.delay > 1 {
-        bail!(
-            "invalid setting `delay`: the controller delay is 0 or 1 sample, found {}",
-            args.delay
-        );
-    }
     if !(args.coulomb_eps >= 0.0 && args.coulomb_eps.is_finite()) {
         bail!(
             "invalid setting `coulomb-eps`: expected a non-negative number, found {}",
@@ -110,23 +105,10 @@ fn run_simulate(args: &SimulateArgs) -> Result<()> {
             (r, ts, Default::default(), None, None)
         }
     };
-    let gain = |flag: Option<f64>, file: Option<f64>, default: f64, name: &str| -> Result<f64> {
-        let v = flag.or(file).unwrap_or(default);
-        if !(v > 0.0 && v.is_finite()) {
-            bail!("invalid setting `{name}`: expected a positive number, found {v}");
-        }
-        Ok(v)
-    };
     let experiment = Experiment {
         reference,
         ts,
-        controller: Controller {
-            kp: gain(args.kp, scalars.kp, Controller::EMPS.kp, "kp")?,
-            kv: gain(args.kv, scalars.kv, Controller::EMPS.kv, "kv")?,
-            gtau: gain(args.gtau, scalars.gtau, Controller::EMPS.gtau, "gtau")?,
-            delay: args.delay,
-            saturation: Controller::EMPS.saturation,
-        },
+        controller: idim::settings::controller(plant, &scalars)?,
         model,
         theta,
         noise: args.noise,
@@ -169,18 +151,8 @@ pub(crate) fn emit(text: &str) -> Result<()> {
     }
 }
 
-/// Writes `bytes` to a temporary file beside `path`, then renames it over `path`.
+/// Writes `bytes` to `path` through a temporary file; the error names `path`.
 pub(crate) fn write_atomically(path: &std::path::Path, bytes: &[u8]) -> Result<()> {
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(std::path::Path::new("."));
-    let name = path
-        .file_name()
-        .context("output path has no file name")?
-        .to_string_lossy();
-    let tmp = dir.join(format!(".{name}.tmp{}", std::process::id()));
-    std::fs::write(&tmp, bytes).with_context(|| format!("{}: cannot write", tmp.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| format!("{}: cannot write", path.display()))?;
-    Ok(())
+    idim::output::write_atomically(path, bytes)
+        .with_context(|| format!("{}: cannot write", path.display()))
 }

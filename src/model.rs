@@ -23,15 +23,14 @@ pub fn sgn(x: f64) -> f64 {
     }
 }
 
-/// Friction model of the axis.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, clap::ValueEnum)]
-#[serde(rename_all = "lowercase")]
-pub enum Friction {
-    /// Viscous and Coulomb friction, the same in both directions (the paper's model).
-    #[default]
-    Symmetric,
-    /// Separate viscous and Coulomb coefficients for positive and negative speed.
-    Asymmetric,
+crate::choice_enum! {
+    /// Friction model of the axis.
+    pub enum Friction default Symmetric {
+        /// Viscous and Coulomb friction, the same in both directions (the paper's model).
+        Symmetric = "symmetric",
+        /// Separate viscous and Coulomb coefficients for positive and negative speed.
+        Asymmetric = "asymmetric",
+    }
 }
 
 /// Which parameters the model has.

@@ -111,12 +111,12 @@ impl McConfig {
         settings: &crate::settings::Settings,
         noise: NoisePreset,
     ) -> McConfig {
-        let truth = settings.model.published_parameters();
+        let truth = settings.model().published_parameters();
         McConfig {
             noise,
-            model: settings.model,
+            model: *settings.model(),
             truth,
-            controller: settings.controller,
+            controller: *settings.controller(),
             laps: 4,
             settings: vec![("current".to_string(), raw.clone())],
         }
@@ -216,16 +216,20 @@ fn identify_setting(
     let outcome = raw
         .validate(data.sample_rate(), &data.scalars)
         .and_then(|settings| {
-            let key = (settings.alignment, settings.encoder_step);
-            if settings.derivatives_aiv == DerivativeSource::Irwsm
+            let key = (settings.alignment(), settings.encoder_step());
+            if settings.derivatives_aiv() == DerivativeSource::Irwsm
                 && shared.as_ref().is_none_or(|s| (s.0, s.1) != key)
             {
-                let qm = match settings.encoder_step {
+                let qm = match settings.encoder_step() {
                     Some(step) => crate::identify::requantise(&data.qm, step),
                     None => data.qm.clone(),
                 };
-                let d =
-                    irw_derivatives(&qm, settings.ts(), &settings.nvr_search, settings.alignment)?;
+                let d = irw_derivatives(
+                    &qm,
+                    settings.ts(),
+                    settings.nvr_search(),
+                    settings.alignment(),
+                )?;
                 *shared = Some((key.0, key.1, d));
             }
             let irw = shared.as_ref().filter(|s| (s.0, s.1) == key).map(|s| &s.2);

@@ -58,15 +58,15 @@ pub fn table(id: &Identification) -> String {
         id.data.path,
         id.data.samples,
         id.data.sample_rate,
-        significant(s.fq, 4),
-        s.fp,
-        s.nd,
-        s.iteration.max_ar,
-        match s.model.friction {
+        significant(s.fq(), 4),
+        s.fp(),
+        s.nd(),
+        s.iteration().max_ar,
+        match s.model().friction {
             crate::model::Friction::Symmetric => "symmetric",
             crate::model::Friction::Asymmetric => "asymmetric",
         },
-        if s.model.offset { ", offset" } else { "" },
+        if s.model().offset { ", offset" } else { "" },
     ));
     let col = 24;
     out.push_str(&format!("{:<12}", ""));

@@ -6,43 +6,10 @@ use serde::{Serialize, Serializer};
 
 use crate::diagnostics::Whiteness;
 use crate::estimation::{ArModel, IterationRecord, NoiseSchedule, StopReason};
+pub use crate::method::Method;
 use crate::settings::DerivativeSource;
 use crate::smoothing::{IrwPassSummary, SlopeAlignment};
 use crate::warnings::Warning;
-
-/// An identification method.
-#[derive(
-    Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, serde::Deserialize, clap::ValueEnum,
-)]
-#[serde(rename_all = "lowercase")]
-pub enum Method {
-    Ls,
-    Iv,
-    Aiv,
-}
-
-impl Method {
-    /// All methods, in table order.
-    pub const ALL: [Method; 3] = [Method::Ls, Method::Iv, Method::Aiv];
-
-    /// The name of the paper's tables.
-    pub fn title(self) -> &'static str {
-        match self {
-            Method::Ls => "IDIM-LS",
-            Method::Iv => "IDIM-IV",
-            Method::Aiv => "IDIM-AIV",
-        }
-    }
-
-    /// The JSON / command-line key.
-    pub fn key(self) -> &'static str {
-        match self {
-            Method::Ls => "ls",
-            Method::Iv => "iv",
-            Method::Aiv => "aiv",
-        }
-    }
-}
 
 /// How a method stopped.
 #[derive(Debug, Clone, PartialEq, Serialize)]

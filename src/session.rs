@@ -154,11 +154,11 @@ impl Session {
         let model = &reg.w * DVector::from_column_slice(&theta);
         let settings = self.settings();
         let n_dec = reg.y.len();
-        let (b0, b1) = settings.border;
+        let (b0, b1) = settings.border();
         let kept = self.data.len() - b0 - b1;
-        let start = b0 + crate::signal::decimation_start(kept, settings.nd);
+        let start = b0 + crate::signal::decimation_start(kept, settings.nd());
         let t_decimated: Vec<f64> = (0..n_dec)
-            .map(|i| self.data.t[start + i * settings.nd])
+            .map(|i| self.data.t[start + i * settings.nd()])
             .collect();
         Ok(Some(Signals {
             method,

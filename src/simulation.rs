@@ -433,18 +433,18 @@ pub fn trapezoid_reference(ts: f64, laps: usize) -> Vec<f64> {
         .collect()
 }
 
-/// Named synthetic noise settings (ALGORITHMS.md §3.2 and "Read this first", item 4).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
-#[serde(rename_all = "lowercase")]
-pub enum NoisePreset {
-    /// Exact position, no disturbance.
-    None,
-    /// The benchmark file's encoder step, 5e-8 m; no force disturbance.
-    Emps,
-    /// The paper's effects: 5e-6 m encoder step, AR(1) force disturbance, 2 N std, pole 0.95.
-    Paper,
-    /// 5e-6 m encoder step, white force disturbance of 10 N std per sample.
-    White,
+crate::choice_enum! {
+    /// Named synthetic noise settings (ALGORITHMS.md §3.2 and "Read this first", item 4).
+    pub enum NoisePreset {
+        /// Exact position, no disturbance.
+        None = "none",
+        /// The benchmark file's encoder step, 5e-8 m; no force disturbance.
+        Emps = "emps",
+        /// The paper's effects: 5e-6 m encoder step, AR(1) force disturbance, 2 N std, pole 0.95.
+        Paper = "paper",
+        /// 5e-6 m encoder step, white force disturbance of 10 N std per sample.
+        White = "white",
+    }
 }
 
 impl NoisePreset {

@@ -47,19 +47,19 @@ impl Default for NvrSearch {
     }
 }
 
-/// How the IRW slopes are aligned in time.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, clap::ValueEnum)]
-#[serde(rename_all = "lowercase")]
-pub enum SlopeAlignment {
-    /// The slope state as the model gives it (leads by half a sample; the paper).
-    Forward,
-    /// Averaged with the previous slope: centred on the sample.
-    Centred,
-    /// Aligned with a zero-order-hold torque, which acts over [t_k, t_k+1): the velocity is
-    /// the forward slope (the interval's mean velocity) and the acceleration the forward slope
-    /// of the centred velocity (the interval's mean acceleration); both lead by half a sample.
-    #[default]
-    Zoh,
+crate::choice_enum! {
+    /// How the IRW slopes are aligned in time.
+    pub enum SlopeAlignment default Zoh {
+        /// The slope state as the model gives it (leads by half a sample; the paper).
+        Forward = "forward",
+        /// Averaged with the previous slope: centred on the sample.
+        Centred = "centred" | "centered",
+        /// Aligned with a zero-order-hold torque, which acts over [t_k, t_k+1): the velocity is
+        /// the forward slope (the interval's mean velocity) and the acceleration the forward
+        /// slope of the centred velocity (the interval's mean acceleration); both lead by half
+        /// a sample.
+        Zoh = "zoh",
+    }
 }
 
 /// One IRWSM pass: the ML noise variance ratio and the smoothed level and slope.

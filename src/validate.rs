@@ -47,14 +47,14 @@ pub fn cross_validate(
     let problem = Problem::new(test, settings, methods)?;
     let ts = test.ts;
     let filter = butterworth_lowpass(
-        settings.butterworth_order,
-        settings.fq / (test.sample_rate() / 2.0),
+        settings.butterworth_order(),
+        settings.fq() / (test.sample_rate() / 2.0),
     )?;
     let velocity = diffcent(&filtfilt(&filter, &test.qm)?, ts);
     let force: Vec<f64> = test
         .vir
         .iter()
-        .map(|v| settings.controller.gtau * v)
+        .map(|v| settings.controller().gtau * v)
         .collect();
     let results = id
         .results
@@ -70,7 +70,7 @@ pub fn cross_validate(
             let sim_force: Vec<f64> = run
                 .nu
                 .iter()
-                .map(|v| settings.controller.gtau * v)
+                .map(|v| settings.controller().gtau * v)
                 .collect();
             Ok(MethodValidation {
                 idim_rel_error_pct: idim,

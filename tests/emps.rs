@@ -29,7 +29,7 @@ fn benchmark_preset_reproduces_the_published_ls_estimates() {
         ..Default::default()
     };
     let settings = raw.validate(data.sample_rate(), &data.scalars).unwrap();
-    assert!(settings.model.offset && settings.fq == 100.0 && settings.nd == 10);
+    assert!(settings.model().offset && settings.fq() == 100.0 && settings.nd() == 10);
     let id = identify(&data, &settings, &[Method::Ls]).unwrap();
     let ls = &id.results[0];
     // Published (Script_IDIM_LS.m): value, std.
@@ -78,7 +78,7 @@ fn benchmark_preset_with_asymmetric_friction_reproduces_the_published_estimates(
     };
     let settings = raw.validate(data.sample_rate(), &data.scalars).unwrap();
     assert!(
-        !settings.model.offset,
+        !settings.model().offset,
         "the preset leaves the offset out for asymmetric friction"
     );
     let id = identify(&data, &settings, &[Method::Ls]).unwrap();
@@ -273,7 +273,10 @@ fn aiv_once_centred_on_real_data_agrees_with_iv_and_cross_tests_well() {
     // friction gap is larger: see the next test and the README.)
     let (settings, results) =
         asymmetric_iv_aiv_cross_test(Some(idim::smoothing::SlopeAlignment::Centred));
-    assert_eq!(settings.noise_model, idim::estimation::NoiseSchedule::Once);
+    assert_eq!(
+        settings.noise_model(),
+        idim::estimation::NoiseSchedule::Once
+    );
     let (iv, aiv) = (&results[0], &results[1]);
     let (ti, ta) = (
         &iv.identified.estimate.theta,
@@ -301,7 +304,7 @@ fn aiv_once_centred_on_real_data_agrees_with_iv_and_cross_tests_well() {
 fn default_aiv_on_real_data_keeps_the_mass_and_cross_tests_better_than_the_benchmark() {
     // The defaults (noise model once, ZOH slopes).
     let (settings, results) = asymmetric_iv_aiv_cross_test(None);
-    assert_eq!(settings.alignment, idim::smoothing::SlopeAlignment::Zoh);
+    assert_eq!(settings.alignment(), idim::smoothing::SlopeAlignment::Zoh);
     let (iv, aiv) = (&results[0], &results[1]);
     let (ti, ta) = (
         &iv.identified.estimate.theta,

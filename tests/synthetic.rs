@@ -62,7 +62,7 @@ fn good_setting_ls_and_iv_mass_within_one_percent() {
 fn poor_setting_shows_the_pattern_of_table_2() {
     for data in [default_dataset().unwrap(), second_seed()] {
         let id = run(&data, Preset::Poor);
-        assert_eq!(id.settings.nd, 3);
+        assert_eq!(id.settings.nd(), 3);
         let ls = mass_error(&id, Method::Ls);
         assert!(
             ls < -0.10,

@@ -5,10 +5,10 @@
 use std::sync::Arc;
 
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
-use idim::cli::TuiArgs;
 use idim::embedded::default_dataset;
 use idim::identify::identify;
 use idim::result::Method;
+use idim::tui::Options as TuiArgs;
 use idim::tui::action::Action;
 use idim::tui::app::{App, Command, Screen, StatusKind};
 use idim::tui::script::Headless;
@@ -40,10 +40,10 @@ fn turning_a_knob_asks_for_a_recompute_with_validated_settings() {
     // The first knob is fq: → raises it by 5 Hz.
     let commands = app.update(Action::Increase);
     match commands.as_slice() {
-        [Command::Recompute(s)] => assert_eq!(s.fq, before.fq + 5.0),
+        [Command::Recompute(s)] => assert_eq!(s.fq(), before.fq() + 5.0),
         other => panic!("expected one recompute, got {other:?}"),
     }
-    assert_eq!(app.settings.fq, 65.0);
+    assert_eq!(app.settings.fq(), 65.0);
     assert!(app.computing());
 }
 
@@ -52,11 +52,11 @@ fn fp_and_nd_follow_each_other() {
     let (_, mut app) = app_with(TuiArgs::default());
     app.update(Action::Down); // fp
     app.update(Action::Increase); // 45 Hz → nd = round(400/45) = 9
-    assert_eq!(app.settings.nd, 9);
+    assert_eq!(app.settings.nd(), 9);
     app.update(Action::Down); // nd
     app.update(Action::Increase); // nd 10 → fp = 40 Hz again
-    assert_eq!(app.settings.nd, 10);
-    assert!((app.settings.fp - 40.0).abs() < 1e-12);
+    assert_eq!(app.settings.nd(), 10);
+    assert!((app.settings.fp() - 40.0).abs() < 1e-12);
 }
 
 #[test]
@@ -83,7 +83,11 @@ fn an_invalid_value_is_refused_and_the_last_valid_settings_stay() {
         app.key(KeyEvent::new(KeyCode::Enter, KeyModifiers::NONE))
             .is_empty()
     );
-    assert!(app.status.clone().unwrap().0.contains("not a number"));
+    let message = app.status.clone().unwrap().0;
+    assert!(
+        message.contains("fq: expected a number, found `x`"),
+        "{message}"
+    );
 }
 
 #[test]
@@ -417,12 +421,12 @@ fn settings_files_round_trip_and_refuse_unknown_keys() {
         offset: Some(true),
         ..Default::default()
     };
-    idim::tui::config::save(&path, &raw).unwrap();
-    assert_eq!(idim::tui::config::load(&path).unwrap(), raw);
+    idim::settings::file::save(&path, &raw).unwrap();
+    assert_eq!(idim::settings::file::load(&path).unwrap(), raw);
     // The interface starts from the file; flags override it.
     let args = TuiArgs {
         config: Some(path.clone()),
-        flags: idim::cli::IdentifyFlags {
+        settings: idim::settings::RawSettings {
             max_ar: Some(6),
             ..Default::default()
         },
@@ -431,14 +435,14 @@ fn settings_files_round_trip_and_refuse_unknown_keys() {
     let (_, app) = app_with(args);
     assert_eq!(
         (
-            app.settings.fq,
-            app.settings.iteration.max_ar,
-            app.settings.model.offset
+            app.settings.fq(),
+            app.settings.iteration().max_ar,
+            app.settings.model().offset
         ),
         (75.0, 6, true)
     );
     std::fs::write(&path, "fq = 60\nfrequency = 3\n").unwrap();
-    let err = idim::tui::config::load(&path).unwrap_err().to_string();
+    let err = idim::settings::file::load(&path).unwrap_err().to_string();
     assert!(
         err.contains("idim.toml") && err.contains("frequency"),
         "{err}"

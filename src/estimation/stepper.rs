@@ -27,16 +27,16 @@ use crate::result::{EstimateSummary, StopSummary};
 /// Floor of the denominator of the relative change (eq. S14).
 pub const CHANGE_FLOOR: f64 = 1e-9;
 
-/// When the AR noise model is (re-)identified.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
-#[serde(rename_all = "lowercase")]
-pub enum NoiseSchedule {
-    /// No noise model (IDIM-IV).
-    None,
-    /// Re-identified every iteration (the paper's AIV).
-    Every,
-    /// Fitted once on the converged IV residual, then held fixed.
-    Once,
+crate::choice_enum! {
+    /// When the AR noise model is (re-)identified.
+    pub enum NoiseSchedule {
+        /// No noise model (IDIM-IV).
+        None = "none",
+        /// Re-identified every iteration (the paper's AIV).
+        Every = "every",
+        /// Fitted once on the converged IV residual, then held fixed.
+        Once = "once",
+    }
 }
 
 /// Iteration settings shared by IV and AIV.

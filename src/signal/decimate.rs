@@ -5,6 +5,7 @@
 //! the observation and instrument matrices, with the same phase for all (pitfall 4).
 
 use super::{
+    DECIMATE_EDGE,
     chebyshev::chebyshev1_lowpass,
     filtfilt::{LinearFilter, filtfilt_columns, filtfilt_with},
     sos::Sos,
@@ -40,7 +41,7 @@ impl Decimator {
     /// Designs the Chebyshev I anti-alias filter for factor `nd` (≥ 2), pass-band edge
     /// 0.8/nd of the input Nyquist. Factor 1 means no decimation at all.
     pub fn new(nd: usize) -> Result<Self> {
-        Self::with_edge(nd, 0.8 / nd.max(1) as f64, FilterForm::Sos)
+        Self::with_edge(nd, DECIMATE_EDGE / nd.max(1) as f64, FilterForm::Sos)
     }
 
     /// As [`Decimator::new`] with an explicit pass-band edge `wp` (normalised to the input
@@ -53,7 +54,7 @@ impl Decimator {
             ));
         }
         // Factor 1 passes the signal through; the filter is then unused.
-        let wp = if nd == 1 { 0.8 } else { wp };
+        let wp = if nd == 1 { DECIMATE_EDGE } else { wp };
         let sos = chebyshev1_lowpass(DECIMATE_ORDER, DECIMATE_RIPPLE_DB, wp)?;
         let filter = match form {
             FilterForm::Sos => LinearFilter::Sos(sos.clone()),

@@ -240,7 +240,7 @@ impl App {
 
     /// The selected knob.
     pub fn knob(&self) -> Knob {
-        Knob::ALL[self.selected_knob]
+        Knob::all()[self.selected_knob]
     }
 
     /// Result of a method, if present.
@@ -525,7 +525,7 @@ impl App {
                 };
             }
             _ => {
-                let n = Knob::ALL.len();
+                let n = Knob::all().len();
                 self.selected_knob = if down {
                     (self.selected_knob + 1) % n
                 } else {
@@ -599,10 +599,10 @@ impl App {
     /// Sets a script knob by name.
     pub fn set_knob(&mut self, name: &str, value: &str) -> Result<Vec<Command>, String> {
         let knob = Knob::by_name(name).ok_or_else(|| {
-            let names: Vec<&str> = Knob::ALL.iter().map(|k| k.name()).collect();
+            let names: Vec<&str> = Knob::all().iter().map(|k| k.name()).collect();
             format!("unknown knob `{name}`; knobs: {}", names.join(", "))
         })?;
-        self.selected_knob = Knob::ALL.iter().position(|k| *k == knob).expect("listed");
+        self.selected_knob = Knob::all().iter().position(|k| *k == knob).expect("listed");
         let raw = knob.parse(&self.raw, &self.settings, value)?;
         let settings = raw
             .validate(self.fs, &self.file_scalars)

@@ -86,7 +86,7 @@ impl Engine {
                     None => failed("nothing computed yet".into()),
                 }
             }
-            Command::Save(path, raw) => match super::config::save(&path, &raw) {
+            Command::Save(path, raw) => match crate::settings::file::save(&path, &raw) {
                 Ok(()) => Reply::Saved(path),
                 Err(e) => failed(e.to_string()),
             },

@@ -5,7 +5,6 @@
 
 pub mod action;
 pub mod app;
-pub mod config;
 pub mod engine;
 pub mod knobs;
 pub mod mc_worker;
@@ -19,7 +18,6 @@ use std::time::Duration;
 
 use crossterm::event::{self, Event, KeyEventKind};
 
-use crate::cli::TuiArgs;
 use crate::dataset::Dataset;
 use crate::settings::RawSettings;
 use app::App;
@@ -32,7 +30,7 @@ pub enum TuiError {
     #[error(transparent)]
     Core(#[from] crate::error::Error),
     #[error(transparent)]
-    Config(#[from] config::ConfigError),
+    Config(#[from] crate::settings::file::ConfigError),
     #[error(transparent)]
     Theme(#[from] theme::ThemeError),
     #[error(transparent)]
@@ -46,6 +44,39 @@ pub enum TuiError {
 /// Settings file used when `--config` is not given.
 pub const DEFAULT_CONFIG: &str = "idim.toml";
 
+/// How the interface is started; the binary fills it from the flags of `idim tui`.
+#[derive(Debug, Clone)]
+pub struct Options {
+    /// Settings given on the command line (they override the settings file's).
+    pub settings: RawSettings,
+    /// Settings file (TOML); written by the interface's save key.
+    pub config: Option<PathBuf>,
+    /// Theme name (dark, light, mono) or path to a theme TOML file.
+    pub theme: Option<String>,
+    /// Draw with ASCII characters only.
+    pub ascii: bool,
+    /// Run a script of actions headless instead of an interactive session.
+    pub script: Option<PathBuf>,
+    /// Screen size of a headless run, `WIDTHxHEIGHT`.
+    pub size: String,
+    /// Where a headless run writes its final screen (standard output if omitted).
+    pub screen_out: Option<PathBuf>,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            settings: RawSettings::default(),
+            config: None,
+            theme: None,
+            ascii: false,
+            script: None,
+            size: "100x30".into(),
+            screen_out: None,
+        }
+    }
+}
+
 /// Everything needed to start the interface, resolved from the arguments.
 pub struct Launch {
     pub data: Arc<Dataset>,
@@ -53,16 +84,16 @@ pub struct Launch {
 }
 
 /// Loads the data, the settings (config file, then flags) and the theme into a new app.
-pub fn launch(args: &TuiArgs, data: Dataset) -> Result<Launch, TuiError> {
+pub fn launch(args: &Options, data: Dataset) -> Result<Launch, TuiError> {
     let config_path = args
         .config
         .clone()
         .unwrap_or_else(|| PathBuf::from(DEFAULT_CONFIG));
     let from_file = match &args.config {
-        Some(p) if p.exists() => config::load(p)?,
+        Some(p) if p.exists() => crate::settings::file::load(p)?,
         _ => RawSettings::default(),
     };
-    let raw = from_file.overridden_by(&args.flags.raw());
+    let raw = from_file.overridden_by(&args.settings);
     let settings = raw.validate(data.sample_rate(), &data.scalars)?;
     let theme = match (
         &args.theme,
@@ -89,7 +120,7 @@ pub fn launch(args: &TuiArgs, data: Dataset) -> Result<Launch, TuiError> {
 }
 
 /// `idim tui`: a script run when `--script` is given, else the interactive interface.
-pub fn run(args: &TuiArgs, data: Dataset) -> Result<(), TuiError> {
+pub fn run(args: &Options, data: Dataset) -> Result<(), TuiError> {
     let Launch { data, app } = launch(args, data)?;
     match &args.script {
         Some(script) => script::run_file(script, &args.size, args.screen_out.as_deref(), data, app),

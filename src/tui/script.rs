@@ -70,7 +70,7 @@ impl Headless {
             ["select", "knob", k] => {
                 let knob =
                     super::knobs::Knob::by_name(k).ok_or_else(|| format!("unknown knob `{k}`"))?;
-                self.app.selected_knob = super::knobs::Knob::ALL
+                self.app.selected_knob = super::knobs::Knob::all()
                     .iter()
                     .position(|x| *x == knob)
                     .expect("listed");

@@ -20,7 +20,7 @@ type SummaryText = fn(&App, Method) -> String;
 
 /// Rows the pane wants.
 pub(super) fn height(app: &App) -> u16 {
-    let params = app.settings.model.len() as u16;
+    let params = app.settings.model().len() as u16;
     let warnings = warning_lines(app).len().min(3) as u16;
     2 + 1 + params + 4 + warnings
 }
@@ -49,7 +49,7 @@ pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
     let g = app.glyphs();
     let col = ((inner.width as usize).saturating_sub(LABEL)) / 3;
     let digits = if col >= 18 { 6 } else { 4 };
-    let names = app.settings.model.names();
+    let names = app.settings.model().names();
     let mut lines = Vec::new();
     // Header: method names, the browsed iteration, a warning mark.
     let mut header = vec![Span::raw(format!("{:<LABEL$}", ""))];

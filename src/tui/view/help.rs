@@ -28,7 +28,7 @@ pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
     // Knob names for scripts, as many per line as fit.
     let room = area.width.saturating_sub(2) as usize;
     let mut text = String::from("knobs (scripts: set NAME VALUE):");
-    for name in Knob::ALL.iter().map(|k| k.name()) {
+    for name in Knob::all().iter().map(|k| k.name()) {
         if text.chars().count() + 1 + name.len() > room {
             lines.push(Line::from(std::mem::take(&mut text)));
             text.push(' ');

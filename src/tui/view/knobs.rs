@@ -16,7 +16,7 @@ pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
     let rows = inner.height as usize;
     let first = app.selected_knob.saturating_sub(rows.saturating_sub(1));
     let g = app.glyphs();
-    let lines: Vec<Line> = Knob::ALL
+    let lines: Vec<Line> = Knob::all()
         .iter()
         .enumerate()
         .skip(first)

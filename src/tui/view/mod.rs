@@ -174,7 +174,7 @@ fn render_main(app: &App, frame: &mut Frame, body: Rect) {
     let left_width = if body.width >= 96 { 31 } else { 27 };
     let [left, right] =
         Layout::horizontal([Constraint::Length(left_width), Constraint::Min(0)]).areas(body);
-    let knob_rows = (super::knobs::Knob::ALL.len() as u16 + 2).min(body.height.saturating_sub(6));
+    let knob_rows = (super::knobs::Knob::all().len() as u16 + 2).min(body.height.saturating_sub(6));
     let [knob_area, iter_area] =
         Layout::vertical([Constraint::Length(knob_rows), Constraint::Min(0)]).areas(left);
     knobs::render(app, frame, knob_area);

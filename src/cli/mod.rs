@@ -1,16 +1,18 @@
-//! Command-line arguments (clap). Raw flags are turned into [`RawSettings`] here and
+//! Command-line arguments (clap), the binary's alone: the library has no clap. The flags of
+//! the identification settings are made from the settings table
+//! ([`idim::settings::SETTINGS`]) by [`flags`]; raw flags become [`RawSettings`] here and are
 //! validated once by the core.
+
+mod flags;
 
 use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
-use crate::estimation::NoiseSchedule;
-use crate::model::Friction;
-use crate::result::Method;
-use crate::settings::{DerivativeSource, Preset, RawSettings};
-use crate::simulation::NoisePreset;
-use crate::smoothing::SlopeAlignment;
+use idim::method::Method;
+use idim::simulation::NoisePreset;
+
+pub use flags::{IdentifyFlags, PlantFlags, choice};
 
 /// idim: identify the inertia and friction of a closed-loop axis (IDIM-LS, IDIM-IV, IDIM-AIV).
 #[derive(Debug, Parser)]
@@ -37,6 +39,14 @@ pub enum Command {
     Montecarlo(MonteCarloArgs),
     /// Time each stage of the pipeline on a data set (release builds).
     Bench(BenchArgs),
+    /// Print a shell completion script.
+    Completions {
+        /// The shell.
+        #[arg(value_enum)]
+        shell: clap_complete::Shell,
+    },
+    /// Print the manual page (roff; e.g. `idim man > idim.1`).
+    Man,
 }
 
 #[derive(Debug, Args)]
@@ -75,7 +85,7 @@ pub struct MonteCarloArgs {
     pub runs: usize,
     /// Noise preset of the simulated experiments: none (exact), emps (5e-8 m encoder),
     /// paper (5e-6 m encoder + AR(1) 2 N force), white (5e-6 m + white 10 N force).
-    #[arg(long, value_enum, default_value = "paper")]
+    #[arg(long, value_parser = choice::<NoisePreset>(), default_value = "paper")]
     pub noise: NoisePreset,
     /// True parameters in model order (default: the benchmark's published values).
     #[arg(
@@ -144,105 +154,6 @@ pub enum Format {
     Json,
 }
 
-/// The identification settings as flags (shared by `identify`, `tui` and `bench`).
-#[derive(Debug, Clone, Default, Args)]
-pub struct IdentifyFlags {
-    /// Group of defaults: good = 60/40 Hz, poor = 180/120 Hz, benchmark = the EMPS script.
-    #[arg(long, value_enum)]
-    pub preset: Option<Preset>,
-    /// Butterworth cut-off of the LS/IV derivatives, Hz.
-    #[arg(long, value_name = "HZ")]
-    pub fq: Option<f64>,
-    /// Decimate cut-off, Hz (sets nd = round(0.8·fs/2/fp) unless --nd is given).
-    #[arg(long, value_name = "HZ")]
-    pub fp: Option<f64>,
-    /// Decimation factor (sets fp = 0.8·fs/2/nd unless --fp is given).
-    #[arg(long, value_name = "N")]
-    pub nd: Option<usize>,
-    /// Largest AR order searched by AIC (AIV).
-    #[arg(long, value_name = "P")]
-    pub max_ar: Option<usize>,
-    /// Identify a constant offset force.
-    #[arg(long, overrides_with = "no_offset")]
-    pub offset: bool,
-    /// Do not identify an offset (overrides a preset).
-    #[arg(long)]
-    pub no_offset: bool,
-    /// Friction model.
-    #[arg(long, value_enum)]
-    pub friction: Option<Friction>,
-    /// Derivative estimator for every method (default: Butterworth for LS/IV, IRWSM for AIV).
-    #[arg(long, value_enum)]
-    pub derivatives: Option<DerivativeSource>,
-    /// Position gain kp, 1/s (default: from the file, else 160.18).
-    #[arg(long, value_name = "X")]
-    pub kp: Option<f64>,
-    /// Velocity gain kv, V/(m/s) (default: from the file, else 243.45).
-    #[arg(long, value_name = "X")]
-    pub kv: Option<f64>,
-    /// Drive gain, N/V (default: from the file, else 35.15).
-    #[arg(long, value_name = "X")]
-    pub gtau: Option<f64>,
-    /// Controller output delay of the instrument simulation, samples (0 or 1).
-    #[arg(long, value_name = "0|1")]
-    pub delay: Option<usize>,
-    /// Iteration cap of IV and AIV.
-    #[arg(long, value_name = "N")]
-    pub max_iter: Option<usize>,
-    /// Starting estimate of IV/AIV, comma-separated in parameter order (default 100,0,0).
-    #[arg(
-        long,
-        value_name = "M,Fv,Fc",
-        value_delimiter = ',',
-        allow_hyphen_values = true
-    )]
-    pub theta0: Option<Vec<f64>>,
-    /// When AIV identifies its noise model: every iteration (the paper) or once after IV.
-    #[arg(long, value_enum)]
-    pub noise_model: Option<NoiseSchedule>,
-    /// Alignment of the IRW slopes.
-    #[arg(long, value_enum)]
-    pub alignment: Option<SlopeAlignment>,
-    /// Requantise the measured position to a coarser encoder step, m (e.g. 5e-6).
-    #[arg(long, value_name = "M")]
-    pub requantise: Option<f64>,
-    /// Autocorrelation lags in the whiteness diagnostics (default 50; Ljung–Box uses 20).
-    #[arg(long, value_name = "K")]
-    pub acf_lags: Option<usize>,
-}
-
-impl IdentifyFlags {
-    /// The flags as raw settings (unset flags stay unset).
-    pub fn raw(&self) -> RawSettings {
-        RawSettings {
-            preset: self.preset,
-            fq: self.fq,
-            fp: self.fp,
-            nd: self.nd,
-            max_ar: self.max_ar,
-            offset: if self.offset {
-                Some(true)
-            } else if self.no_offset {
-                Some(false)
-            } else {
-                None
-            },
-            friction: self.friction,
-            derivatives: self.derivatives,
-            kp: self.kp,
-            kv: self.kv,
-            gtau: self.gtau,
-            delay: self.delay,
-            max_iter: self.max_iter,
-            theta0: self.theta0.clone(),
-            noise_model: self.noise_model,
-            alignment: self.alignment,
-            encoder_step: self.requantise,
-            acf_lags: self.acf_lags,
-        }
-    }
-}
-
 #[derive(Debug, Args)]
 pub struct IdentifyArgs {
     /// Data set (.mat or .csv).
@@ -286,14 +197,8 @@ pub struct SimulateArgs {
         allow_hyphen_values = true
     )]
     pub params: Option<Vec<f64>>,
-    /// Friction model of the plant.
-    #[arg(long, value_enum, default_value = "symmetric")]
-    pub friction: Friction,
-    /// Controller output delay, samples (0 or 1).
-    #[arg(long, default_value_t = 0)]
-    pub delay: usize,
     /// Measurement noise preset.
-    #[arg(long, value_enum, default_value = "none")]
+    #[arg(long, value_parser = choice::<NoisePreset>(), default_value = "none")]
     pub noise: NoisePreset,
     /// Seed of the noise.
     #[arg(long, default_value_t = 1)]
@@ -301,15 +206,9 @@ pub struct SimulateArgs {
     /// Also write the true states q, qd, qdd.
     #[arg(long)]
     pub states: bool,
-    /// Position gain, 1/s.
-    #[arg(long)]
-    pub kp: Option<f64>,
-    /// Velocity gain, V/(m/s).
-    #[arg(long)]
-    pub kv: Option<f64>,
-    /// Drive gain, N/V.
-    #[arg(long)]
-    pub gtau: Option<f64>,
+    /// The plant's friction model and the controller (the identification's settings).
+    #[command(flatten)]
+    pub plant: PlantFlags,
     /// Coulomb regularisation ε of sign(q̇) ≈ tanh(q̇/ε), m/s (0: exact sign).
     #[arg(long, default_value_t = 1e-4)]
     pub coulomb_eps: f64,
@@ -350,4 +249,20 @@ pub struct BenchArgs {
     pub repeat: usize,
     #[command(flatten)]
     pub flags: IdentifyFlags,
+}
+
+#[cfg(feature = "tui")]
+impl TuiArgs {
+    /// The interface's start options.
+    pub fn options(&self) -> idim::tui::Options {
+        idim::tui::Options {
+            settings: self.flags.raw.clone(),
+            config: self.config.clone(),
+            theme: self.theme.clone(),
+            ascii: self.ascii,
+            script: self.script.clone(),
+            size: self.size.clone(),
+            screen_out: self.screen_out.clone(),
+        }
+    }
 }

@@ -1,0 +1,138 @@
+//! The flags of the identification settings, made from the settings table: one flag per
+//! setting (two for a switch: `--offset` and `--no-offset`), each read with the setting's
+//! own parser, so a flag accepts exactly what the settings file and the interface accept.
+
+use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
+use clap::{Arg, ArgAction, ArgMatches, Args, Command, FromArgMatches};
+
+use idim::choice::Choice;
+use idim::settings::{Kind, RawSettings, SETTINGS, Spec, Value};
+
+/// A value parser of an enumerated value, listing its names in `--help`.
+pub fn choice<E: Choice + Clone + Send + Sync>() -> impl TypedValueParser<Value = E> {
+    PossibleValuesParser::new(E::INFO.iter().map(|c| possible(c.name, c.aliases, c.help)))
+        .try_map(|name| E::from_name(&name).ok_or("not a listed name"))
+}
+
+fn possible(
+    name: &'static str,
+    aliases: &'static [&'static str],
+    help: &'static str,
+) -> PossibleValue {
+    PossibleValue::new(name)
+        .aliases(aliases.iter().copied())
+        .help(help.trim())
+}
+
+/// The id of a switch's `--no-…` flag.
+fn no_id(spec: &Spec) -> String {
+    format!("no_{}", spec.key)
+}
+
+fn help(spec: &Spec) -> String {
+    let unit = if spec.unit.is_empty() {
+        String::new()
+    } else {
+        format!(", {}", spec.unit)
+    };
+    format!("{} [default: {}{unit}]", spec.help_line(), spec.default)
+}
+
+/// The flags of one setting.
+fn args_of(spec: &'static Spec) -> Vec<Arg> {
+    let long = Arg::new(spec.key).long(spec.flag).help(help(spec));
+    match spec.kind {
+        Kind::Switch => vec![
+            long.action(ArgAction::SetTrue).conflicts_with(no_id(spec)),
+            Arg::new(no_id(spec))
+                .long(format!("no-{}", spec.flag))
+                .action(ArgAction::SetTrue)
+                .help(format!("Turn off: {}", spec.help_line())),
+        ],
+        Kind::Choice(info) => {
+            let mut names: Vec<PossibleValue> = info
+                .iter()
+                .map(|c| possible(c.name, c.aliases, c.help))
+                .collect();
+            if let Some(unset) = spec.unset {
+                names.insert(0, PossibleValue::new(unset).help("the default"));
+            }
+            let parser = PossibleValuesParser::new(names).try_map(move |s| spec.read(&s));
+            vec![long.value_name(spec.value_name).value_parser(parser)]
+        }
+        Kind::Number | Kind::Count | Kind::Numbers => vec![
+            long.value_name(spec.value_name)
+                .allow_hyphen_values(true)
+                .value_parser(move |s: &str| spec.read(s)),
+        ],
+    }
+}
+
+fn augment(cmd: Command, keep: fn(&Spec) -> bool) -> Command {
+    SETTINGS
+        .iter()
+        .filter(|s| keep(s))
+        .flat_map(args_of)
+        .fold(cmd, Command::arg)
+}
+
+fn read(m: &ArgMatches, keep: fn(&Spec) -> bool) -> RawSettings {
+    let mut raw = RawSettings::default();
+    for spec in SETTINGS.iter().filter(|s| keep(s)) {
+        let value = match spec.kind {
+            Kind::Switch if m.get_flag(spec.key) => Some(Value::Switch(true)),
+            Kind::Switch if m.get_flag(&no_id(spec)) => Some(Value::Switch(false)),
+            Kind::Switch => None,
+            _ => m.get_one::<Option<Value>>(spec.key).cloned().flatten(),
+        };
+        (spec.set)(&mut raw, value);
+    }
+    raw
+}
+
+/// A set of setting flags: which settings of the table it has.
+macro_rules! setting_flags {
+    ($(#[$doc:meta])* $name:ident, $keep:expr) => {
+        $(#[$doc])*
+        #[derive(Debug, Clone, Default)]
+        pub struct $name {
+            /// The settings given (unset flags stay unset).
+            pub raw: RawSettings,
+        }
+
+        impl $name {
+            const KEEP: fn(&Spec) -> bool = $keep;
+        }
+
+        impl FromArgMatches for $name {
+            fn from_arg_matches(m: &ArgMatches) -> Result<Self, clap::Error> {
+                Ok($name { raw: read(m, Self::KEEP) })
+            }
+            fn update_from_arg_matches(&mut self, m: &ArgMatches) -> Result<(), clap::Error> {
+                self.raw = read(m, Self::KEEP);
+                Ok(())
+            }
+        }
+
+        impl Args for $name {
+            fn augment_args(cmd: Command) -> Command {
+                augment(cmd, Self::KEEP)
+            }
+            fn augment_args_for_update(cmd: Command) -> Command {
+                augment(cmd, Self::KEEP)
+            }
+        }
+    };
+}
+
+setting_flags!(
+    /// Every identification setting (`identify`, `validate`, `montecarlo`, `tui`, `bench`).
+    IdentifyFlags,
+    |_| true
+);
+
+setting_flags!(
+    /// The settings that describe the plant and its controller (`simulate`).
+    PlantFlags,
+    |s| matches!(s.key, "friction" | "kp" | "kv" | "gtau" | "delay")
+);

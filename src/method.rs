@@ -1,0 +1,74 @@
+//! The three identification methods, and a value per method.
+
+use std::ops::{Index, IndexMut};
+
+use serde::Serialize;
+
+crate::choice_enum! {
+    /// An identification method.
+    pub enum Method {
+        /// IDIM-LS: least squares on the filtered, decimated model.
+        Ls = "ls",
+        /// IDIM-IV: instruments from a closed-loop simulation of the model.
+        Iv = "iv",
+        /// IDIM-AIV: IV with IRW derivatives and an AR noise model (the automated IV).
+        Aiv = "aiv",
+    }
+}
+
+impl Method {
+    /// All methods, in table order.
+    pub const ALL: [Method; 3] = [Method::Ls, Method::Iv, Method::Aiv];
+
+    /// The name of the paper's tables.
+    pub fn title(self) -> &'static str {
+        match self {
+            Method::Ls => "IDIM-LS",
+            Method::Iv => "IDIM-IV",
+            Method::Aiv => "IDIM-AIV",
+        }
+    }
+
+    /// The JSON / command-line key.
+    pub fn key(self) -> &'static str {
+        crate::choice::Choice::name(self)
+    }
+
+    /// Position in [`Method::ALL`].
+    pub fn index(self) -> usize {
+        match self {
+            Method::Ls => 0,
+            Method::Iv => 1,
+            Method::Aiv => 2,
+        }
+    }
+}
+
+/// One value per method, indexed by [`Method`].
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct PerMethod<T>([T; 3]);
+
+impl<T> PerMethod<T> {
+    /// A value per method from a function of the method.
+    pub fn from_fn(mut f: impl FnMut(Method) -> T) -> Self {
+        PerMethod(Method::ALL.map(&mut f))
+    }
+
+    /// The methods with their values, in table order.
+    pub fn iter(&self) -> impl Iterator<Item = (Method, &T)> {
+        Method::ALL.into_iter().zip(self.0.iter())
+    }
+}
+
+impl<T> Index<Method> for PerMethod<T> {
+    type Output = T;
+    fn index(&self, m: Method) -> &T {
+        &self.0[m.index()]
+    }
+}
+
+impl<T> IndexMut<Method> for PerMethod<T> {
+    fn index_mut(&mut self, m: Method) -> &mut T {
+        &mut self.0[m.index()]
+    }
+}

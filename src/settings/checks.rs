@@ -1,0 +1,231 @@
+//! The checks that turn [`RawSettings`] into [`Settings`], one function per group: the
+//! filters, the controller, the model, the iterations, the measurement. Each names the
+//! setting at fault and what was expected.
+
+use super::{DEFAULT_BORDER, DEFAULT_MAX_AR, DEFAULT_MAX_ITER, DEFAULT_TOLERANCE};
+use super::{DerivativeSource, Preset, RawSettings, default_theta0};
+use crate::dataset::FileScalars;
+use crate::diagnostics::WhitenessSettings;
+use crate::error::{Error, Result};
+use crate::estimation::{IterationSettings, NoiseSchedule, VarianceConvention};
+use crate::model::{Friction, ModelSpec};
+use crate::signal::{DECIMATE_EDGE, FilterForm};
+use crate::simulation::Controller;
+
+/// The derivative and decimation filters.
+#[derive(Debug, Clone, PartialEq)]
+pub(super) struct Filters {
+    pub fq: f64,
+    pub nd: usize,
+    pub fp: f64,
+    pub fp_requested: Option<f64>,
+    pub border: (usize, usize),
+    pub filter_form: FilterForm,
+}
+
+/// The cut-offs of a preset: (fq, fp, nd); every preset sets fp or nd.
+fn preset_filters(preset: Preset) -> (f64, Option<f64>, Option<usize>) {
+    match preset {
+        Preset::Good => (60.0, Some(40.0), None),
+        Preset::Poor => (180.0, Some(120.0), None),
+        Preset::Benchmark => (100.0, None, Some(10)),
+    }
+}
+
+/// fq, fp and nd against the data's Nyquist frequency; fp and nd default from each other.
+pub(super) fn filters(raw: &RawSettings, preset: Preset, fs: f64) -> Result<Filters> {
+    let nyquist = fs / 2.0;
+    let (preset_fq, preset_fp, preset_nd) = preset_filters(preset);
+    let fq = raw.fq.unwrap_or(preset_fq);
+    check_frequency("fq", fq, nyquist)?;
+    let (fp_requested, nd) = match (raw.fp, raw.nd, preset_fp, preset_nd) {
+        (fp, Some(nd), _, _) => (fp, nd),
+        (Some(fp), None, _, _) | (None, None, Some(fp), None) => {
+            (Some(fp), factor_for_cutoff(fp, nyquist)?)
+        }
+        (None, None, _, Some(nd)) => (None, nd),
+        (None, None, None, None) => unreachable!("every preset sets fp or nd"),
+    };
+    if let Some(fp) = fp_requested {
+        check_frequency("fp", fp, nyquist)?;
+    }
+    if nd == 0 {
+        return Err(Error::setting(
+            "nd",
+            "the decimation factor must be at least 1 (found 0)",
+        ));
+    }
+    let fp = match (raw.fp, raw.nd) {
+        (Some(fp), Some(nd)) if fp >= nyquist / nd as f64 => {
+            return Err(Error::setting(
+                "fp",
+                format!(
+                    "cut-off {fp} Hz is not below the decimated Nyquist frequency {} Hz (fs/2/nd with nd = {nd})",
+                    nyquist / nd as f64
+                ),
+            ));
+        }
+        (Some(fp), Some(_)) => fp,
+        _ => DECIMATE_EDGE * nyquist / nd as f64,
+    };
+    let (border, filter_form) = match preset {
+        Preset::Benchmark => ((49, 0), FilterForm::TransferFunction),
+        _ => ((DEFAULT_BORDER, DEFAULT_BORDER), FilterForm::Sos),
+    };
+    Ok(Filters {
+        fq,
+        nd,
+        fp,
+        fp_requested,
+        border,
+        filter_form,
+    })
+}
+
+/// The PD controller and drive: each gain from the settings, else the data file, else the
+/// EMPS values.
+pub fn controller(raw: &RawSettings, file: &FileScalars) -> Result<Controller> {
+    Ok(Controller {
+        kp: positive("kp", raw.kp.or(file.kp).unwrap_or(Controller::EMPS.kp))?,
+        kv: positive("kv", raw.kv.or(file.kv).unwrap_or(Controller::EMPS.kv))?,
+        gtau: positive(
+            "gtau",
+            raw.gtau.or(file.gtau).unwrap_or(Controller::EMPS.gtau),
+        )?,
+        delay: match raw.delay.unwrap_or(0) {
+            d @ (0 | 1) => d,
+            d => {
+                return Err(Error::setting(
+                    "delay",
+                    format!("the controller delay is 0 or 1 sample, found {d}"),
+                ));
+            }
+        },
+        saturation: Controller::EMPS.saturation,
+    })
+}
+
+/// The parameters identified: friction model and offset (the benchmark preset identifies an
+/// offset unless friction is asymmetric).
+pub(super) fn model(raw: &RawSettings, preset: Preset) -> Result<ModelSpec> {
+    let friction = raw.friction.unwrap_or_default();
+    let offset = raw
+        .offset
+        .unwrap_or(preset == Preset::Benchmark && friction == Friction::Symmetric);
+    ModelSpec::new(friction, offset)
+}
+
+/// The IV/AIV iterations: θ⁰, caps, the AR order and the whiteness diagnostics.
+pub(super) fn iteration(
+    raw: &RawSettings,
+    preset: Preset,
+    model: &ModelSpec,
+) -> Result<IterationSettings> {
+    let max_ar = at_least_one("max_ar", "the maximum AR order", raw.max_ar, DEFAULT_MAX_AR)?;
+    let max_iter = at_least_one(
+        "max_iter",
+        "the iteration cap",
+        raw.max_iter,
+        DEFAULT_MAX_ITER,
+    )?;
+    let theta0 = match &raw.theta0 {
+        Some(v) => model.parameters(v).map_err(|e| match e {
+            Error::Setting { what, .. } => Error::setting("theta0", what),
+            other => other,
+        })?,
+        None => default_theta0(model),
+    };
+    let whiteness = match raw.acf_lags {
+        None => WhitenessSettings::default(),
+        Some(0) => {
+            return Err(Error::setting(
+                "acf_lags",
+                "at least one autocorrelation lag is needed",
+            ));
+        }
+        Some(k) => WhitenessSettings {
+            acf_lags: k,
+            ..WhitenessSettings::default()
+        },
+    };
+    Ok(IterationSettings {
+        theta0,
+        max_iter,
+        tolerance: DEFAULT_TOLERANCE,
+        max_ar,
+        variance: match preset {
+            Preset::Benchmark => VarianceConvention::SampleStd,
+            _ => VarianceConvention::Unbiased,
+        },
+        whiteness,
+    })
+}
+
+/// The AIV noise-model schedule (`none` is IV, not a schedule of AIV).
+pub(super) fn noise_model(raw: &RawSettings) -> Result<NoiseSchedule> {
+    match raw.noise_model.unwrap_or(NoiseSchedule::Once) {
+        NoiseSchedule::None => Err(Error::setting(
+            "noise_model",
+            "AIV needs a noise model: `every` or `once`",
+        )),
+        s => Ok(s),
+    }
+}
+
+/// The derivative sources of (LS and IV, AIV).
+pub(super) fn derivatives(raw: &RawSettings) -> (DerivativeSource, DerivativeSource) {
+    (
+        raw.derivatives.unwrap_or(DerivativeSource::Butterworth),
+        raw.derivatives.unwrap_or(DerivativeSource::Irwsm),
+    )
+}
+
+/// The encoder step the measured position is requantised to.
+pub(super) fn encoder_step(raw: &RawSettings) -> Result<Option<f64>> {
+    match raw.encoder_step {
+        Some(step) if !(step > 0.0 && step.is_finite()) => Err(Error::setting(
+            "encoder_step",
+            format!("expected a positive step in metres, found {step}"),
+        )),
+        other => Ok(other),
+    }
+}
+
+/// n_d = round(0.8·(fs/2)/fp), at least 1 (MATLAB's convention, [BIRDy-init]).
+pub fn factor_for_cutoff(fp: f64, nyquist: f64) -> Result<usize> {
+    check_frequency("fp", fp, nyquist)?;
+    Ok(((DECIMATE_EDGE * nyquist / fp).round() as usize).max(1))
+}
+
+fn at_least_one(name: &'static str, what: &str, v: Option<usize>, default: usize) -> Result<usize> {
+    match v.unwrap_or(default) {
+        0 => Err(Error::setting(
+            name,
+            format!("{what} must be at least 1 (found 0)"),
+        )),
+        n => Ok(n),
+    }
+}
+
+fn check_frequency(name: &'static str, f: f64, nyquist: f64) -> Result<()> {
+    if !(f.is_finite() && f > 0.0 && f < nyquist) {
+        return Err(Error::setting(
+            name,
+            format!(
+                "{f} Hz is outside (0, {nyquist}) Hz: it must be positive and below the Nyquist frequency"
+            ),
+        ));
+    }
+    Ok(())
+}
+
+fn positive(name: &'static str, v: f64) -> Result<f64> {
+    if v.is_finite() && v > 0.0 {
+        Ok(v)
+    } else {
+        Err(Error::setting(
+            name,
+            format!("expected a positive number, found {v}"),
+        ))
+    }
+}

@@ -1,0 +1,105 @@
+//! Settings files: the raw settings as TOML, one key per setting of the table, read with the
+//! same parsers as the flags and the knobs, and written atomically (temporary file + rename).
+
+use std::path::Path;
+
+use super::{RawSettings, SETTINGS, Value, spec};
+
+/// Errors of settings files; each names the file.
+#[derive(Debug, thiserror::Error)]
+pub enum ConfigError {
+    #[error("{path}: cannot read the settings file: {source}")]
+    Read {
+        path: String,
+        source: std::io::Error,
+    },
+    #[error("{path}: {message}")]
+    Parse { path: String, message: String },
+    #[error("{path}: cannot write the settings file: {source}")]
+    Write {
+        path: String,
+        source: std::io::Error,
+    },
+}
+
+/// Reads a settings file: unknown keys and values of the wrong kind are errors that name
+/// the file and the key.
+pub fn load(path: &Path) -> Result<RawSettings, ConfigError> {
+    let p = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
+        path: p.clone(),
+        source,
+    })?;
+    parse(&text).map_err(|message| ConfigError::Parse { path: p, message })
+}
+
+/// Reads settings from TOML text.
+pub fn parse(text: &str) -> Result<RawSettings, String> {
+    let table: toml::Table =
+        toml::from_str(text).map_err(|e| e.to_string().trim().replace('\n', " "))?;
+    let mut raw = RawSettings::default();
+    for (key, value) in &table {
+        let spec = spec(key).ok_or_else(|| {
+            let keys: Vec<&str> = SETTINGS.iter().map(|s| s.key).collect();
+            format!("unknown key `{key}`; the keys are {}", keys.join(", "))
+        })?;
+        let text = toml_text(value).ok_or_else(|| {
+            format!(
+                "key `{key}`: expected {}, found {value}",
+                spec.kind.expected()
+            )
+        })?;
+        let v = spec.read(&text).map_err(|e| format!("key {e}"))?;
+        (spec.set)(&mut raw, v);
+    }
+    Ok(raw)
+}
+
+/// A TOML value as the text the setting parsers read.
+fn toml_text(value: &toml::Value) -> Option<String> {
+    Some(match value {
+        toml::Value::String(s) => s.clone(),
+        toml::Value::Integer(i) => i.to_string(),
+        toml::Value::Float(f) => format!("{f:?}"),
+        toml::Value::Boolean(b) => b.to_string(),
+        toml::Value::Array(items) => items
+            .iter()
+            .map(|v| match v {
+                toml::Value::Integer(i) => Some(i.to_string()),
+                toml::Value::Float(f) => Some(format!("{f:?}")),
+                _ => None,
+            })
+            .collect::<Option<Vec<_>>>()?
+            .join(","),
+        _ => return None,
+    })
+}
+
+/// The settings that are set, as TOML.
+pub fn to_toml(raw: &RawSettings) -> String {
+    let mut table = toml::Table::new();
+    for spec in SETTINGS {
+        if let Some(v) = (spec.get)(raw) {
+            table.insert(spec.key.to_string(), toml_value(&v));
+        }
+    }
+    toml::to_string_pretty(&table).expect("a table of plain values serialises")
+}
+
+fn toml_value(v: &Value) -> toml::Value {
+    match v {
+        Value::Number(x) => toml::Value::Float(*x),
+        Value::Count(n) => toml::Value::Integer(*n as i64),
+        Value::Switch(b) => toml::Value::Boolean(*b),
+        Value::Choice(name) => toml::Value::String((*name).to_string()),
+        Value::Numbers(v) => toml::Value::Array(v.iter().map(|x| toml::Value::Float(*x)).collect()),
+    }
+}
+
+/// Writes a settings file atomically.
+pub fn save(path: &Path, raw: &RawSettings) -> Result<(), ConfigError> {
+    let p = path.display().to_string();
+    let header = "# idim settings (written by the interface; every key is optional)\n";
+    crate::output::write_atomically(path, format!("{header}{}", to_toml(raw)).as_bytes())
+        .map_err(|source| ConfigError::Write { path: p, source })
+}

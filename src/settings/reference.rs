@@ -1,0 +1,29 @@
+//! The settings reference of the README, made from the table (a test keeps the README's
+//! copy current).
+
+use super::SETTINGS;
+
+/// A Markdown table: key, flag, kind, unit, default, help.
+pub fn markdown() -> String {
+    let mut out = String::from(
+        "| TOML key / knob | flag | value | unit | default | what it is |\n|---|---|---|---|---|---|\n",
+    );
+    for s in SETTINGS {
+        let flag = match s.kind {
+            super::Kind::Switch => format!("`--{0}`, `--no-{0}`", s.flag),
+            _ => format!("`--{} {}`", s.flag, s.value_name),
+        };
+        let value = match s.unset {
+            Some(u) => format!("{}, or `{u}`", s.kind.expected()),
+            None => s.kind.expected(),
+        };
+        out.push_str(&format!(
+            "| `{}` | {flag} | {value} | {} | {} | {} |\n",
+            s.key,
+            s.unit,
+            s.default,
+            s.help_line()
+        ));
+    }
+    out
+}
