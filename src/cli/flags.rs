@@ -30,12 +30,12 @@ fn no_id(spec: &Spec) -> String {
 }
 
 fn help(spec: &Spec) -> String {
-    let unit = if spec.unit.is_empty() {
-        String::new()
-    } else {
-        format!(", {}", spec.unit)
+    let line = spec.help_line().trim_end_matches('.');
+    let unit = match spec.unit {
+        "" => String::new(),
+        unit => format!(", in {unit}"),
     };
-    format!("{} [default: {}{unit}]", spec.help_line(), spec.default)
+    format!("{line}{unit} [default: {}]", spec.default)
 }
 
 /// The flags of one setting.
@@ -47,7 +47,10 @@ fn args_of(spec: &'static Spec) -> Vec<Arg> {
             Arg::new(no_id(spec))
                 .long(format!("no-{}", spec.flag))
                 .action(ArgAction::SetTrue)
-                .help(format!("Turn off: {}", spec.help_line())),
+                .help(format!(
+                    "The opposite of --{} (overrides a preset or a settings file)",
+                    spec.flag
+                )),
         ],
         Kind::Choice(info) => {
             let mut names: Vec<PossibleValue> = info

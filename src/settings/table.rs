@@ -162,23 +162,23 @@ declare_settings! {
         knob: knob(4, "derivatives", Step::Among(&["auto", "butterworth", "irwsm"]), Shown::Plain,
             |_, r| r.derivatives.map(|d| d.to_value())),
     }
-    /// Position gain kp (default: from the data file, else the EMPS value).
+    /// Position gain kp of the PD controller.
     kp: f64 {
-        flag: "kp", value_name: "X", unit: "1/s", default: "file, else 160.18",
+        flag: "kp", value_name: "X", unit: "1/s", default: "the data file's, else 160.18",
         affects: ITERATIVE,
         knob: knob(10, "kp (1/s)", Step::Add { by: 1.0, round: Some(0.01) }, Shown::Plain,
             |s, _| Some(Value::Number(s.controller().kp))),
     }
-    /// Velocity gain kv (default: from the data file, else the EMPS value).
+    /// Velocity gain kv of the PD controller.
     kv: f64 {
-        flag: "kv", value_name: "X", unit: "V/(m/s)", default: "file, else 243.45",
+        flag: "kv", value_name: "X", unit: "V/(m/s)", default: "the data file's, else 243.45",
         affects: ITERATIVE,
         knob: knob(11, "kv (V/(m/s))", Step::Add { by: 1.0, round: Some(0.01) }, Shown::Plain,
             |s, _| Some(Value::Number(s.controller().kv))),
     }
-    /// Drive gain from controller output to force (default: from the data file, else the EMPS value).
+    /// Drive gain from controller output to force.
     gtau: f64 {
-        flag: "gtau", value_name: "X", unit: "N/V", default: "file, else 35.15",
+        flag: "gtau", value_name: "X", unit: "N/V", default: "the data file's, else 35.15",
         affects: ALL,
         knob: knob(12, "gtau (N/V)", Step::Add { by: 0.01, round: Some(1e-4) }, Shown::Fixed(4),
             |s, _| Some(Value::Number(s.controller().gtau))),
