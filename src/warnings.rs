@@ -4,9 +4,8 @@
 //! Each warning has a stable code (for scripts) and one sentence saying what it means for
 //! the user.
 
-use serde::Serialize;
-
 use crate::estimation::StopReason;
+pub use crate::result::Warning;
 use crate::result::{Method, MethodResult};
 
 /// |D(e^{i0})| below this: the noise model notches out the low frequencies.
@@ -17,15 +16,6 @@ pub const RESIDUAL_RATIO_LIMIT: f64 = 1.1;
 pub const MODEL_ERROR_SHARE_LIMIT: f64 = 0.5;
 /// |θ_AIV − θ_IV| / √(σ²_AIV + σ²_IV) above which the two disagree.
 pub const DISAGREEMENT_LIMIT: f64 = 3.0;
-
-/// One warning.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct Warning {
-    /// Stable identifier, e.g. `ar_dc_gain`.
-    pub code: &'static str,
-    /// What it means, in one sentence.
-    pub message: String,
-}
 
 fn warning(code: &'static str, message: String) -> Warning {
     Warning { code, message }

@@ -3,9 +3,9 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::linear::{VarianceConvention, least_squares};
+use super::{EstimateSummary, StopSummary};
 use crate::diagnostics::{WhitenessSettings, whiteness};
 use crate::error::Result;
-use crate::result::{EstimateSummary, StopSummary};
 
 /// Least-squares estimate with its covariance (eq. S12) and whiteness of the residual.
 pub fn ls_result(

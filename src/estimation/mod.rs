@@ -10,6 +10,7 @@ pub(crate) mod instruments;
 mod linear;
 mod ls;
 mod stepper;
+mod summary;
 
 pub use ar::{ArModel, ar_order_by_aic, fit_ar, prefilter};
 pub use instruments::InstrumentSimulator;
@@ -19,3 +20,4 @@ pub use stepper::{
     InstrumentalStepper, IterationRecord, IterationSettings, NoiseSchedule, Regression, Stage,
     StopReason,
 };
+pub use summary::{EstimateSummary, StopSummary};

@@ -20,9 +20,9 @@ use super::ar::{ArModel, ar_order_by_aic, prefilter};
 use super::instruments::InstrumentSimulator;
 use super::linear::{VarianceConvention, iv_solve};
 use super::ls::relative_error_pct;
+use super::{EstimateSummary, StopSummary};
 use crate::diagnostics::{WhitenessSettings, whiteness};
 use crate::error::{Error, Result};
-use crate::result::{EstimateSummary, StopSummary};
 
 /// Floor of the denominator of the relative change (eq. S14).
 pub const CHANGE_FLOOR: f64 = 1e-9;
