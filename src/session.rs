@@ -13,7 +13,8 @@ use crate::dataset::Dataset;
 use crate::error::Result;
 use crate::estimation::InstrumentalStepper;
 use crate::identify::Problem;
-use crate::result::{Method, MethodResult};
+use crate::method::{Method, PerMethod};
+use crate::result::MethodResult;
 use crate::settings::Settings;
 use crate::warnings;
 
@@ -123,15 +124,12 @@ impl Session {
 
     /// The results so far, in table order, with warnings; a method reset before its first
     /// iteration has none.
-    pub fn results(&self) -> Vec<Option<MethodResult>> {
+    pub fn results(&self) -> PerMethod<Option<MethodResult>> {
         let mut present: Vec<MethodResult> = vec![self.ls.clone()];
         present.extend(self.problem.result_of(Method::Iv, &self.iv));
         present.extend(self.problem.result_of(Method::Aiv, &self.aiv));
         warnings::attach(&mut present);
-        Method::ALL
-            .iter()
-            .map(|m| present.iter().find(|r| r.method == *m).cloned())
-            .collect()
+        PerMethod::from_fn(|m| present.iter().find(|r| r.method == m).cloned())
     }
 
     /// Signals of `method` with the parameters of `iteration` (1-based; None = the latest).

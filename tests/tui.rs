@@ -10,7 +10,7 @@ use idim::identify::identify;
 use idim::result::Method;
 use idim::tui::Options as TuiArgs;
 use idim::tui::action::Action;
-use idim::tui::app::{App, Command, Screen, StatusKind};
+use idim::tui::app::{App, Command, Overlay, Screen, StatusKind};
 use idim::tui::script::Headless;
 use idim::tui::view::estimates::cell;
 use idim::tui::{Launch, launch};
@@ -105,7 +105,7 @@ fn quitting_by_q_esc_and_ctrl_c() {
     let (_, mut app) = app_with(TuiArgs::default());
     app.update(Action::ToggleHelp);
     app.update(Action::Cancel);
-    assert!(!app.quit && !app.show_help);
+    assert!(!app.quit && app.overlay.is_none());
 }
 
 #[test]
@@ -282,7 +282,10 @@ fn colours_follow_the_theme_and_selection_shows_without_colour() {
         .chars()
         .position(|c| c == '!')
         .unwrap() as u16;
-    assert_eq!(buffer[(col, row as u16)].fg, h.app.theme.color("warning"));
+    assert_eq!(
+        buffer[(col, row as u16)].fg,
+        h.app.theme.color(idim::tui::theme::Role::Warning)
+    );
 }
 
 /// Runs `idim tui --script SCRIPT ARGS…` and returns its output.
@@ -453,7 +456,7 @@ fn settings_files_round_trip_and_refuse_unknown_keys() {
 fn the_warnings_popup_lists_every_warning_in_full() {
     let mut h = headless(100, 30, false);
     h.line("warnings").unwrap();
-    assert!(h.app.show_warnings);
+    assert_eq!(h.app.overlay, Some(Overlay::Warnings));
     let screen = h.screen();
     let all: Vec<String> = Method::ALL
         .iter()
@@ -469,5 +472,5 @@ fn the_warnings_popup_lists_every_warning_in_full() {
     }
     insta::assert_snapshot!("warnings_100x30", screen);
     h.line("cancel").unwrap();
-    assert!(!h.app.show_warnings && !h.app.quit);
+    assert!(h.app.overlay.is_none() && !h.app.quit);
 }

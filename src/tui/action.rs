@@ -32,6 +32,12 @@ pub enum Action {
     StartMonteCarlo,
     CancelMonteCarlo,
     ToggleWarnings,
+    /// Select a knob (scripts: `select knob NAME`; the mouse).
+    SelectKnob(super::knobs::Knob),
+    /// Select a method (scripts: `select method NAME`).
+    SelectMethod(crate::method::Method),
+    /// Runs of the next Monte Carlo (scripts: `mc_runs N`).
+    SetMonteCarloRuns(usize),
 }
 
 /// One row of the action table: name (scripts), keys (as shown), description (help).

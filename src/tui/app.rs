@@ -9,66 +9,16 @@ use crossterm::event::{KeyCode, KeyEvent};
 
 use super::action::{Action, action_for_key};
 use super::knobs::Knob;
+pub use super::protocol::{Command, Reply};
 use super::theme::Theme;
 use crate::dataset::FileScalars;
+use crate::estimation::StopReason;
+use crate::method::{Method, PerMethod};
 use crate::montecarlo::{McConfig, RunRecord};
-use crate::result::{Method, MethodResult};
+use crate::result::{EstimateSummary, MethodResult};
 use crate::session::Signals;
 use crate::settings::{RawSettings, Settings};
 use crate::simulation::NoisePreset;
-
-/// Work for the engine.
-#[derive(Debug, Clone, PartialEq)]
-pub enum Command {
-    /// Rebuild everything for new settings (supersedes older recomputes).
-    Recompute(Settings),
-    Step(Method),
-    Run(Method),
-    Reset(Method),
-    /// Signals of a method at an iteration (None = latest).
-    Signals(Method, Option<usize>),
-    /// Write the raw settings to the config file.
-    Save(PathBuf, RawSettings),
-    /// Start a Monte Carlo (supersedes one running).
-    StartMonteCarlo {
-        id: u64,
-        config: Box<McConfig>,
-        runs: usize,
-    },
-    /// Stop the running Monte Carlo.
-    CancelMonteCarlo,
-}
-
-/// What the engine sends back.
-#[derive(Debug, Clone)]
-pub enum Reply {
-    Results {
-        generation: u64,
-        settings: Box<Settings>,
-        results: Vec<Option<MethodResult>>,
-    },
-    Signals {
-        generation: u64,
-        signals: Box<Option<Signals>>,
-    },
-    Saved(PathBuf),
-    /// A queued command dropped because a newer recompute replaced it.
-    Superseded,
-    /// One Monte Carlo run finished.
-    McRun {
-        id: u64,
-        record: Box<RunRecord>,
-    },
-    /// The Monte Carlo ended (all runs done, or cancelled).
-    McEnded {
-        id: u64,
-        cancelled: bool,
-    },
-    Failed {
-        generation: u64,
-        message: String,
-    },
-}
 
 /// Focusable panes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -99,6 +49,15 @@ pub enum Screen {
     Main,
     Signals,
     MonteCarlo,
+}
+
+/// A window over the screen (one at a time).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Overlay {
+    /// The help, scrolled to this first line.
+    Help { scroll: usize },
+    /// Every warning of the results in full.
+    Warnings,
 }
 
 /// Runs of the Monte Carlo screen by default.
@@ -152,17 +111,15 @@ pub struct App {
     pub method: Method,
     pub focus: Pane,
     pub screen: Screen,
-    pub show_help: bool,
-    /// First help line shown (the help scrolls when it does not fit).
-    pub help_scroll: usize,
-    pub show_warnings: bool,
+    /// The help or the warnings, over the screen.
+    pub overlay: Option<Overlay>,
     pub all_methods: bool,
     /// Iteration shown per method (None = the latest).
-    pub cursor: [Option<usize>; 3],
+    pub cursor: PerMethod<Option<usize>>,
     pub bars_scroll: usize,
     /// Latest results and those before them (to mark what changed).
-    pub results: Option<Vec<Option<MethodResult>>>,
-    pub previous: Option<Vec<Option<MethodResult>>>,
+    pub results: Option<PerMethod<Option<MethodResult>>>,
+    pub previous: Option<PerMethod<Option<MethodResult>>>,
     pub signals: Option<Signals>,
     /// Generation of the newest recompute asked for, and of the results shown.
     pub generation: u64,
@@ -204,11 +161,9 @@ impl App {
             method: Method::Aiv,
             focus: Pane::Knobs,
             screen: Screen::Main,
-            show_help: false,
-            help_scroll: 0,
-            show_warnings: false,
+            overlay: None,
             all_methods: false,
-            cursor: [None; 3],
+            cursor: PerMethod::default(),
             bars_scroll: 0,
             results: None,
             previous: None,
@@ -245,12 +200,12 @@ impl App {
 
     /// Result of a method, if present.
     pub fn result(&self, method: Method) -> Option<&MethodResult> {
-        self.results.as_ref()?.get(method_index(method))?.as_ref()
+        self.results.as_ref()?[method].as_ref()
     }
 
     /// Result of a method before the last change.
     pub fn previous_result(&self, method: Method) -> Option<&MethodResult> {
-        self.previous.as_ref()?.get(method_index(method))?.as_ref()
+        self.previous.as_ref()?[method].as_ref()
     }
 
     /// The iteration shown for `method` (1-based), None for LS or before the first.
@@ -260,13 +215,13 @@ impl App {
         if last == 0 {
             return None;
         }
-        Some(self.cursor[method_index(method)].map_or(last, |c| c.clamp(1, last)))
+        Some(self.cursor[method].map_or(last, |c| c.clamp(1, last)))
     }
 
     /// The estimate shown for `method`: the browsed iteration's, or the final one.
-    pub fn shown_estimate(&self, method: Method) -> Option<&crate::result::EstimateSummary> {
+    pub fn shown_estimate(&self, method: Method) -> Option<&EstimateSummary> {
         let r = self.result(method)?;
-        match self.cursor[method_index(method)] {
+        match self.cursor[method] {
             Some(i) if i >= 1 && i <= r.history.len() && i < r.history.len() => {
                 Some(&r.history[i - 1].estimate)
             }
@@ -275,7 +230,7 @@ impl App {
     }
 
     /// The estimate of `method` before the last change, for the same view.
-    pub fn previous_estimate(&self, method: Method) -> Option<&crate::result::EstimateSummary> {
+    pub fn previous_estimate(&self, method: Method) -> Option<&EstimateSummary> {
         let r = self.previous_result(method)?;
         Some(&r.estimate)
     }
@@ -309,100 +264,191 @@ impl App {
 
     /// The state transition of one action.
     pub fn update(&mut self, action: Action) -> Vec<Command> {
+        if let Some(overlay) = self.overlay
+            && self.update_overlay(overlay, action)
+        {
+            return vec![];
+        }
+        match action {
+            Action::Quit
+            | Action::Cancel
+            | Action::ToggleHelp
+            | Action::ToggleWarnings
+            | Action::NextPane
+            | Action::PrevPane
+            | Action::Up
+            | Action::Down
+            | Action::ScrollUp
+            | Action::ScrollDown
+            | Action::ToggleAllMethods => self.update_view(action),
+            Action::Decrease
+            | Action::Increase
+            | Action::Edit
+            | Action::ResetKnob
+            | Action::SelectKnob(_)
+            | Action::SaveConfig => return self.update_knobs(action),
+            Action::NextMethod
+            | Action::SelectMethod(_)
+            | Action::Step
+            | Action::Run
+            | Action::ResetIterations
+            | Action::PrevIteration
+            | Action::NextIteration => return self.update_iterations(action),
+            Action::ToggleSignals
+            | Action::ToggleMonteCarlo
+            | Action::StartMonteCarlo
+            | Action::CancelMonteCarlo
+            | Action::SetMonteCarloRuns(_) => return self.update_screens(action),
+        }
+        vec![]
+    }
+
+    /// What an action does while an overlay is shown; false if it acts as without one.
+    fn update_overlay(&mut self, overlay: Overlay, action: Action) -> bool {
+        match (overlay, action) {
+            (_, Action::Cancel) => self.overlay = None,
+            (Overlay::Help { scroll }, Action::Up) => {
+                self.overlay = Some(Overlay::Help {
+                    scroll: scroll.saturating_sub(1),
+                })
+            }
+            (Overlay::Help { scroll }, Action::Down) => {
+                self.overlay = Some(Overlay::Help { scroll: scroll + 1 })
+            }
+            _ => return false,
+        }
+        true
+    }
+
+    /// Quitting, overlays, focus and scrolling.
+    fn update_view(&mut self, action: Action) {
         match action {
             Action::Quit => self.quit = true,
-            Action::Cancel => {
-                if self.show_help || self.show_warnings {
-                    self.show_help = false;
-                    self.show_warnings = false;
-                } else if self.screen != Screen::Main {
-                    self.screen = Screen::Main;
-                } else {
-                    self.quit = true;
-                }
-            }
-            Action::ToggleHelp => {
-                self.show_help = !self.show_help;
-                self.help_scroll = 0;
-            }
-            Action::ToggleWarnings => self.show_warnings = !self.show_warnings,
+            Action::Cancel if self.screen != Screen::Main => self.screen = Screen::Main,
+            Action::Cancel => self.quit = true,
+            Action::ToggleHelp => self.toggle_overlay(Overlay::Help { scroll: 0 }),
+            Action::ToggleWarnings => self.toggle_overlay(Overlay::Warnings),
             Action::NextPane => self.focus = self.focus.next(true),
             Action::PrevPane => self.focus = self.focus.next(false),
-            Action::Up if self.show_help => self.help_scroll = self.help_scroll.saturating_sub(1),
-            Action::Down if self.show_help => self.help_scroll += 1,
             Action::Up => self.scroll_or_select(false),
             Action::Down => self.scroll_or_select(true),
-            Action::Decrease => return self.turn(false),
-            Action::Increase => return self.turn(true),
+            Action::ScrollUp => self.bars_scroll = self.bars_scroll.saturating_sub(10),
+            Action::ScrollDown => self.bars_scroll += 10,
+            Action::ToggleAllMethods => self.all_methods = !self.all_methods,
+            _ => {}
+        }
+    }
+
+    fn toggle_overlay(&mut self, overlay: Overlay) {
+        let same = matches!(
+            (self.overlay, overlay),
+            (Some(Overlay::Help { .. }), Overlay::Help { .. })
+                | (Some(Overlay::Warnings), Overlay::Warnings)
+        );
+        self.overlay = if same { None } else { Some(overlay) };
+    }
+
+    /// Turning, typing, resetting and selecting knobs; saving the settings.
+    fn update_knobs(&mut self, action: Action) -> Vec<Command> {
+        match action {
+            Action::Decrease => self.turn(false),
+            Action::Increase => self.turn(true),
             Action::Edit => {
                 self.editing = Some(String::new());
                 self.info(format!(
                     "type a value for {} and press Enter (Esc cancels)",
                     self.knob().name()
                 ));
+                vec![]
             }
             Action::ResetKnob => {
                 let raw = self.knob().reset(&self.raw, &self.base);
-                return self.accept(raw, self.knob());
+                self.accept(raw, self.knob())
             }
+            Action::SelectKnob(knob) => {
+                self.selected_knob = Knob::all().iter().position(|k| *k == knob).unwrap_or(0);
+                vec![]
+            }
+            Action::SaveConfig => {
+                self.pending += 1;
+                vec![Command::Save(self.config_path.clone(), self.raw.clone())]
+            }
+            _ => vec![],
+        }
+    }
+
+    /// Selecting a method, stepping it and browsing its iterations.
+    fn update_iterations(&mut self, action: Action) -> Vec<Command> {
+        match action {
             Action::NextMethod => {
                 let next = match self.method {
                     Method::Ls => Method::Iv,
                     Method::Iv => Method::Aiv,
                     Method::Aiv => Method::Ls,
                 };
-                return self.select_method(next);
+                self.select_method(next)
             }
-            Action::Step | Action::Run | Action::ResetIterations => {
-                if self.method == Method::Ls {
-                    self.info("LS has no iterations: select IV or AIV with m");
-                    return vec![];
-                }
-                if action != Action::ResetIterations
-                    && let Some(r) = self.result(self.method)
-                {
-                    let reason = &r.estimate.stop.stop_reason;
-                    if *reason != crate::estimation::StopReason::InProgress {
-                        self.info(format!(
-                            "{} has stopped ({}) after {} iterations; x restarts it from θ⁰",
-                            self.method.title(),
-                            reason.name(),
-                            r.history.len()
-                        ));
-                        return vec![];
-                    }
-                }
-                self.cursor[method_index(self.method)] = None;
-                self.pending += 1;
-                let command = match action {
-                    Action::Step => Command::Step(self.method),
-                    Action::Run => Command::Run(self.method),
-                    _ => Command::Reset(self.method),
-                };
-                return vec![command];
+            Action::SelectMethod(m) => self.select_method(m),
+            Action::PrevIteration | Action::NextIteration => self.browse(action),
+            _ => self.iterate(action),
+        }
+    }
+
+    /// Step, run or reset the selected method.
+    fn iterate(&mut self, action: Action) -> Vec<Command> {
+        if self.method == Method::Ls {
+            self.info("LS has no iterations: select IV or AIV with m");
+            return vec![];
+        }
+        if action != Action::ResetIterations
+            && let Some(r) = self.result(self.method)
+        {
+            let reason = &r.estimate.stop.stop_reason;
+            if *reason != StopReason::InProgress {
+                self.info(format!(
+                    "{} has stopped ({}) after {} iterations; x restarts it from θ⁰",
+                    self.method.title(),
+                    reason.name(),
+                    r.history.len()
+                ));
+                return vec![];
             }
-            Action::PrevIteration | Action::NextIteration => {
-                let Some(shown) = self.shown_iteration(self.method) else {
-                    self.info("no iterations to browse for this method");
-                    return vec![];
-                };
-                let last = self.result(self.method).map_or(0, |r| r.history.len());
-                let next = if action == Action::PrevIteration {
-                    shown.saturating_sub(1).max(1)
-                } else {
-                    (shown + 1).min(last)
-                };
-                self.cursor[method_index(self.method)] = (next < last).then_some(next);
-                return self.signals_command();
-            }
-            Action::ToggleAllMethods => self.all_methods = !self.all_methods,
+        }
+        self.cursor[self.method] = None;
+        self.pending += 1;
+        vec![match action {
+            Action::Step => Command::Step(self.method),
+            Action::Run => Command::Run(self.method),
+            _ => Command::Reset(self.method),
+        }]
+    }
+
+    /// Shows the previous or next iteration of the selected method.
+    fn browse(&mut self, action: Action) -> Vec<Command> {
+        let Some(shown) = self.shown_iteration(self.method) else {
+            self.info("no iterations to browse for this method");
+            return vec![];
+        };
+        let last = self.result(self.method).map_or(0, |r| r.history.len());
+        let next = if action == Action::PrevIteration {
+            shown.saturating_sub(1).max(1)
+        } else {
+            (shown + 1).min(last)
+        };
+        self.cursor[self.method] = (next < last).then_some(next);
+        self.signals_command()
+    }
+
+    /// The signals and Monte Carlo screens.
+    fn update_screens(&mut self, action: Action) -> Vec<Command> {
+        match action {
             Action::ToggleSignals => {
                 self.screen = if self.screen == Screen::Signals {
                     Screen::Main
                 } else {
                     Screen::Signals
                 };
-                return self.signals_command();
+                self.signals_command()
             }
             Action::ToggleMonteCarlo => {
                 self.screen = if self.screen == Screen::MonteCarlo {
@@ -410,41 +456,45 @@ impl App {
                 } else {
                     Screen::MonteCarlo
                 };
+                vec![]
             }
-            Action::StartMonteCarlo => {
-                let config = McConfig::for_settings(&self.raw, &self.settings, NoisePreset::Paper);
-                let id = self.mc.as_ref().map_or(1, |m| m.id + 1);
-                let runs = self.mc_runs;
-                self.mc = Some(McView {
-                    id,
-                    config: config.clone(),
-                    runs,
-                    records: vec![],
-                    running: true,
-                    cancelled: false,
-                });
-                self.screen = Screen::MonteCarlo;
-                self.info(format!("Monte Carlo started: {runs} runs of the current settings, paper noise (G stops it)"));
-                return vec![Command::StartMonteCarlo {
-                    id,
-                    config: Box::new(config),
-                    runs,
-                }];
-            }
+            Action::StartMonteCarlo => self.start_monte_carlo(),
             Action::CancelMonteCarlo => {
                 if self.mc.as_ref().is_some_and(|m| m.running) {
                     return vec![Command::CancelMonteCarlo];
                 }
                 self.info("no Monte Carlo is running (g starts one)");
+                vec![]
             }
-            Action::SaveConfig => {
-                self.pending += 1;
-                return vec![Command::Save(self.config_path.clone(), self.raw.clone())];
+            Action::SetMonteCarloRuns(runs) => {
+                self.mc_runs = runs.max(1);
+                vec![]
             }
-            Action::ScrollUp => self.bars_scroll = self.bars_scroll.saturating_sub(10),
-            Action::ScrollDown => self.bars_scroll += 10,
+            _ => vec![],
         }
-        vec![]
+    }
+
+    fn start_monte_carlo(&mut self) -> Vec<Command> {
+        let config = McConfig::for_settings(&self.raw, &self.settings, NoisePreset::Paper);
+        let id = self.mc.as_ref().map_or(1, |m| m.id + 1);
+        let runs = self.mc_runs;
+        self.mc = Some(McView {
+            id,
+            config: config.clone(),
+            runs,
+            records: vec![],
+            running: true,
+            cancelled: false,
+        });
+        self.screen = Screen::MonteCarlo;
+        self.info(format!(
+            "Monte Carlo started: {runs} runs of the current settings, paper noise (G stops it)"
+        ));
+        vec![Command::StartMonteCarlo {
+            id,
+            config: Box::new(config),
+            runs,
+        }]
     }
 
     /// Applies a reply of the engine.
@@ -575,7 +625,7 @@ impl App {
         self.generation += 1;
         self.pending += 1;
         self.status = None;
-        self.cursor = [None; 3];
+        self.cursor = PerMethod::default();
         vec![Command::Recompute(settings)]
     }
 
@@ -584,10 +634,7 @@ impl App {
             return vec![];
         }
         self.pending += 1;
-        vec![Command::Signals(
-            self.method,
-            self.cursor[method_index(self.method)],
-        )]
+        vec![Command::Signals(self.method, self.cursor[self.method])]
     }
 
     /// Selects a method (what `m` cycles through), refreshing the signals if shown.
@@ -602,7 +649,7 @@ impl App {
             let names: Vec<&str> = Knob::all().iter().map(|k| k.name()).collect();
             format!("unknown knob `{name}`; knobs: {}", names.join(", "))
         })?;
-        self.selected_knob = Knob::all().iter().position(|k| *k == knob).expect("listed");
+        self.update(Action::SelectKnob(knob));
         let raw = knob.parse(&self.raw, &self.settings, value)?;
         let settings = raw
             .validate(self.fs, &self.file_scalars)
@@ -620,22 +667,15 @@ impl App {
 }
 
 /// True if any estimate or iteration count differs between two result sets.
-fn results_differ(a: &[Option<MethodResult>], b: &[Option<MethodResult>]) -> bool {
-    a.len() != b.len()
-        || a.iter().zip(b).any(|(x, y)| match (x, y) {
-            (Some(x), Some(y)) => {
-                x.estimate.theta != y.estimate.theta || x.history.len() != y.history.len()
-            }
-            (None, None) => false,
-            _ => true,
-        })
-}
-
-/// Index of a method in table order.
-pub fn method_index(m: Method) -> usize {
-    match m {
-        Method::Ls => 0,
-        Method::Iv => 1,
-        Method::Aiv => 2,
-    }
+fn results_differ(
+    a: &PerMethod<Option<MethodResult>>,
+    b: &PerMethod<Option<MethodResult>>,
+) -> bool {
+    Method::ALL.iter().any(|&m| match (&a[m], &b[m]) {
+        (Some(x), Some(y)) => {
+            x.estimate.theta != y.estimate.theta || x.history.len() != y.history.len()
+        }
+        (None, None) => false,
+        _ => true,
+    })
 }

@@ -9,7 +9,7 @@ use crate::settings::{
 };
 
 /// One adjustable setting, or one element of a list setting.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct Knob {
     /// Index into [`SETTINGS`].
     setting: usize,

@@ -70,26 +70,23 @@ impl Headless {
             ["select", "knob", k] => {
                 let knob =
                     super::knobs::Knob::by_name(k).ok_or_else(|| format!("unknown knob `{k}`"))?;
-                self.app.selected_knob = super::knobs::Knob::all()
-                    .iter()
-                    .position(|x| *x == knob)
-                    .expect("listed");
-                vec![]
+                self.app.update(Action::SelectKnob(knob))
             }
             ["mc_runs", n] => {
-                self.app.mc_runs = n
+                let runs = n
                     .parse()
                     .ok()
                     .filter(|n| *n > 0)
                     .ok_or_else(|| format!("mc_runs: `{n}` is not a positive number"))?;
-                vec![]
+                self.app.update(Action::SetMonteCarloRuns(runs))
             }
             ["key", k] => self
                 .app
                 .key(parse_key(k).ok_or_else(|| format!("unknown key `{k}`"))?),
             [verb @ ("step" | "run" | "reset"), rest @ ..] => {
                 if let [m] = rest {
-                    self.app.method = parse_method(m)?;
+                    let select = self.app.update(Action::SelectMethod(parse_method(m)?));
+                    run_commands(&mut self.app, &mut self.engine, select);
                 }
                 let action = match *verb {
                     "step" => Action::Step,
@@ -123,11 +120,9 @@ impl Headless {
 }
 
 fn parse_method(name: &str) -> Result<Method, String> {
-    match name {
-        "ls" => Ok(Method::Ls),
-        "iv" => Ok(Method::Iv),
-        "aiv" => Ok(Method::Aiv),
-        _ => Err(format!("unknown method `{name}`; expected ls, iv or aiv")),
+    match <Method as crate::choice::Choice>::from_name(name) {
+        Some(m) => Ok(m),
+        None => Err(format!("unknown method `{name}`; expected ls, iv or aiv")),
     }
 }
 

@@ -10,6 +10,8 @@ use std::str::FromStr;
 use ratatui::style::{Color, Modifier, Style};
 use serde::Deserialize;
 
+use crate::choice::Choice;
+
 /// Bundled themes, name → TOML.
 pub const BUNDLED: [(&str, &str); 3] = [
     ("dark", include_str!("../../themes/dark.toml")),
@@ -17,27 +19,47 @@ pub const BUNDLED: [(&str, &str); 3] = [
     ("mono", include_str!("../../themes/mono.toml")),
 ];
 
-/// The colour roles a theme sets.
-pub const ROLES: [&str; 18] = [
-    "foreground",
-    "background",
-    "dim",
-    "title",
-    "accent",
-    "selection_fg",
-    "selection_bg",
-    "changed",
-    "warning",
-    "good",
-    "bar",
-    "bar_outside",
-    "bound",
-    "border",
-    "border_focus",
-    "position",
-    "model",
-    "residual",
-];
+crate::choice_enum! {
+    /// The colour roles a theme sets (the keys of its `[colors]` table).
+    pub enum Role {
+        /// Text.
+        Foreground = "foreground",
+        /// The screen.
+        Background = "background",
+        /// Secondary text.
+        Dim = "dim",
+        /// Pane titles.
+        Title = "title",
+        /// Keys and highlights.
+        Accent = "accent",
+        /// Text of the selected row.
+        SelectionFg = "selection_fg",
+        /// Background of the selected row.
+        SelectionBg = "selection_bg",
+        /// Values the last change moved (Δ).
+        Changed = "changed",
+        /// Warnings (!).
+        Warning = "warning",
+        /// Converged, white.
+        Good = "good",
+        /// Autocorrelation bars inside the bound.
+        Bar = "bar",
+        /// Bars outside the bound (*).
+        BarOutside = "bar_outside",
+        /// The ±bound marks (:).
+        Bound = "bound",
+        /// Pane borders.
+        Border = "border",
+        /// The focused pane's border.
+        BorderFocus = "border_focus",
+        /// The measured position curve.
+        Position = "position",
+        /// The model curve.
+        Model = "model",
+        /// The residual curve.
+        Residual = "residual",
+    }
+}
 
 /// Errors of theme files.
 #[derive(Debug, thiserror::Error)]
@@ -114,18 +136,23 @@ impl Theme {
             None => BTreeMap::new(),
         };
         for (key, value) in &file.colors {
-            let role = ROLES.iter().find(|r| **r == key.as_str()).ok_or_else(|| {
+            let role = Role::from_name(key).ok_or_else(|| {
+                let known: Vec<&str> = Role::INFO.iter().map(|r| r.name).collect();
                 invalid(format!(
                     "unknown colour key `{key}` (known: {})",
-                    ROLES.join(", ")
+                    known.join(", ")
                 ))
             })?;
             let color = Color::from_str(value).map_err(|_| {
                 invalid(format!("`{key}` = \"{value}\" is not a colour (a name, \"#rrggbb\", an index 0-255 or \"reset\")"))
             })?;
-            colors.insert(*role, color);
+            colors.insert(role.name(), color);
         }
-        if let Some(missing) = ROLES.iter().find(|r| !colors.contains_key(*r)) {
+        if let Some(missing) = Role::INFO
+            .iter()
+            .map(|r| r.name)
+            .find(|r| !colors.contains_key(r))
+        {
             return Err(invalid(format!(
                 "colour `{missing}` is not set (and not inherited)"
             )));
@@ -137,20 +164,23 @@ impl Theme {
     }
 
     /// The colour of a role.
-    pub fn color(&self, role: &str) -> Color {
-        self.colors.get(role).copied().unwrap_or(Color::Reset)
+    pub fn color(&self, role: Role) -> Color {
+        self.colors
+            .get(role.name())
+            .copied()
+            .unwrap_or(Color::Reset)
     }
 
     /// Foreground style of a role.
-    pub fn fg(&self, role: &str) -> Style {
+    pub fn fg(&self, role: Role) -> Style {
         Style::new().fg(self.color(role))
     }
 
     /// Selection: theme colours plus reverse video, so it shows without colour too.
     pub fn selection(&self) -> Style {
         let s = Style::new()
-            .fg(self.color("selection_fg"))
-            .bg(self.color("selection_bg"));
+            .fg(self.color(Role::SelectionFg))
+            .bg(self.color(Role::SelectionBg));
         if self.name == "mono" {
             s.add_modifier(Modifier::REVERSED)
         } else {

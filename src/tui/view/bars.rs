@@ -11,6 +11,7 @@ use crate::diagnostics::Whiteness;
 use crate::report::p_value_text;
 use crate::result::Method;
 use crate::tui::app::{App, Pane};
+use crate::tui::theme::Role;
 
 /// One signed bar of `width` cells (odd) for r, scaled so that ±`scale` fills a half.
 pub fn bar(app: &App, r: f64, bound: f64, scale: f64, width: usize) -> Vec<Span<'static>> {
@@ -20,9 +21,9 @@ pub fn bar(app: &App, r: f64, bound: f64, scale: f64, width: usize) -> Vec<Span<
     let (filled, bound_at) = (cells(r), cells(bound).max(1));
     let outside = r.abs() > bound;
     let bar_style = if outside {
-        app.theme.fg("bar_outside")
+        app.theme.fg(Role::BarOutside)
     } else {
-        app.theme.fg("bar")
+        app.theme.fg(Role::Bar)
     };
     let mut spans = Vec::with_capacity(width);
     for i in 0..width {
@@ -30,13 +31,13 @@ pub fn bar(app: &App, r: f64, bound: f64, scale: f64, width: usize) -> Vec<Span<
         let distance = offset.unsigned_abs();
         let on_side = (offset < 0 && r < 0.0) || (offset > 0 && r > 0.0);
         let (symbol, style) = if offset == 0 {
-            (g.zero, app.theme.fg("dim"))
+            (g.zero, app.theme.fg(Role::Dim))
         } else if on_side && distance <= filled {
             (g.full, bar_style)
         } else if distance == bound_at {
-            (g.bound, app.theme.fg("bound"))
+            (g.bound, app.theme.fg(Role::Bound))
         } else {
-            (g.empty, app.theme.fg("dim"))
+            (g.empty, app.theme.fg(Role::Dim))
         };
         spans.push(Span::styled(symbol, style));
     }
@@ -123,7 +124,7 @@ pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
             .collect();
         format!("lag scale {pm}{scale:.2}  {}", parts.join("  "))
     };
-    lines.push(Line::from(Span::styled(head, app.theme.fg("dim"))));
+    lines.push(Line::from(Span::styled(head, app.theme.fg(Role::Dim))));
     let value_width = 8;
     let per = ((inner.width as usize).saturating_sub(4)) / methods.len();
     let bar_width = {

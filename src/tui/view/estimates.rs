@@ -11,7 +11,8 @@ use ratatui::widgets::Paragraph;
 
 use crate::report::{p_value_text, significant};
 use crate::result::Method;
-use crate::tui::app::{App, Pane, method_index};
+use crate::tui::app::{App, Pane};
+use crate::tui::theme::Role;
 
 const LABEL: usize = 10;
 
@@ -55,7 +56,7 @@ pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
     let mut header = vec![Span::raw(format!("{:<LABEL$}", ""))];
     for m in Method::ALL {
         let mut title = m.title().to_string();
-        if let (Some(i), Some(r)) = (app.cursor[method_index(m)], app.result(m))
+        if let (Some(i), Some(r)) = (app.cursor[m], app.result(m))
             && i < r.history.len()
         {
             title = format!("{} @{i}", m.key().to_uppercase());
@@ -65,9 +66,9 @@ pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
             title.push_str(g.warning);
         }
         let style = if m == app.method {
-            app.theme.fg("accent").add_modifier(Modifier::BOLD)
+            app.theme.fg(Role::Accent).add_modifier(Modifier::BOLD)
         } else {
-            app.theme.fg("title")
+            app.theme.fg(Role::Title)
         };
         header.push(Span::styled(format!("{title:>col$}"), style));
     }
@@ -93,10 +94,10 @@ pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
             let (mark, style) = if changed {
                 (
                     g.changed,
-                    app.theme.fg("changed").add_modifier(Modifier::BOLD),
+                    app.theme.fg(Role::Changed).add_modifier(Modifier::BOLD),
                 )
             } else {
-                (" ", app.theme.fg("foreground"))
+                (" ", app.theme.fg(Role::Foreground))
             };
             spans.push(Span::styled(
                 format!("{text:>w$}{mark}", w = col.saturating_sub(1)),
@@ -140,7 +141,7 @@ pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
     for (label, f) in summary {
         let mut spans = vec![Span::styled(
             format!("{label:<LABEL$}"),
-            app.theme.fg("dim"),
+            app.theme.fg(Role::Dim),
         )];
         for m in Method::ALL {
             spans.push(Span::raw(format!(
@@ -163,7 +164,7 @@ pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
     for w in all.iter().take(shown) {
         lines.push(Line::from(Span::styled(
             format!("{} {w}", g.warning),
-            app.theme.fg("warning"),
+            app.theme.fg(Role::Warning),
         )));
     }
     if needs_hint {
@@ -173,7 +174,7 @@ pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
         } else {
             format!("{} ! shows the warnings in full", g.warning)
         };
-        lines.push(Line::from(Span::styled(text, app.theme.fg("warning"))));
+        lines.push(Line::from(Span::styled(text, app.theme.fg(Role::Warning))));
     }
     frame.render_widget(Paragraph::new(lines), inner);
 }

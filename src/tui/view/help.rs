@@ -8,6 +8,7 @@ use ratatui::widgets::{Clear, Paragraph, Wrap};
 use crate::tui::action::ACTIONS;
 use crate::tui::app::App;
 use crate::tui::knobs::Knob;
+use crate::tui::theme::Role;
 
 pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
     let width = body.width.saturating_sub(4).min(100);
@@ -18,8 +19,8 @@ pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
         .iter()
         .map(|a| {
             Line::from(vec![
-                Span::styled(format!("{:<8}", a.keys), app.theme.fg("accent")),
-                Span::styled(format!("{:<20}", a.name), app.theme.fg("dim")),
+                Span::styled(format!("{:<8}", a.keys), app.theme.fg(Role::Accent)),
+                Span::styled(format!("{:<20}", a.name), app.theme.fg(Role::Dim)),
                 Span::raw(a.description),
             ])
         })
@@ -39,7 +40,11 @@ pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
     lines.push(Line::from(text));
     // Scrolls (↑↓) when it does not fit; the title says which lines are shown.
     let rows = area.height.saturating_sub(2) as usize;
-    let first = app.help_scroll.min(lines.len().saturating_sub(rows));
+    let scroll = match app.overlay {
+        Some(crate::tui::app::Overlay::Help { scroll }) => scroll,
+        _ => 0,
+    };
+    let first = scroll.min(lines.len().saturating_sub(rows));
     let last = (first + rows).min(lines.len());
     let title = if lines.len() > rows {
         format!(
@@ -75,9 +80,9 @@ pub(super) fn render_warnings(app: &App, frame: &mut Frame, body: Rect) {
             lines.push(Line::from(vec![
                 Span::styled(
                     format!("{} {} ", app.glyphs().warning, r.method.title()),
-                    app.theme.fg("warning"),
+                    app.theme.fg(Role::Warning),
                 ),
-                Span::styled(format!("[{}] ", w.code), app.theme.fg("dim")),
+                Span::styled(format!("[{}] ", w.code), app.theme.fg(Role::Dim)),
                 Span::raw(w.message.clone()),
             ]));
         }

@@ -9,6 +9,7 @@ use ratatui::widgets::Paragraph;
 use crate::estimation::Stage;
 use crate::report::significant;
 use crate::tui::app::{App, Pane};
+use crate::tui::theme::Role;
 
 /// A text sparkline of log10 of the changes (one glyph per iteration).
 pub fn sparkline(app: &App, changes: &[f64], width: usize) -> String {
@@ -70,7 +71,7 @@ pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
                 Line::from(vec![
                     Span::styled(
                         format!("{} {shown}/{} {}", g.left, r.history.len(), g.right),
-                        app.theme.fg("accent"),
+                        app.theme.fg(Role::Accent),
                     ),
                     Span::raw(format!("  {reason}")),
                 ]),
@@ -84,7 +85,7 @@ pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
                 }),
                 Line::from(Span::styled(
                     sparkline(app, &changes, width.saturating_sub(10)) + " log Δθ",
-                    app.theme.fg("bar"),
+                    app.theme.fg(Role::Bar),
                 )),
                 Line::from(
                     rec.estimate

@@ -8,6 +8,7 @@ use ratatui::widgets::Paragraph;
 
 use crate::tui::app::{App, Pane};
 use crate::tui::knobs::Knob;
+use crate::tui::theme::Role;
 
 pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
     let block = app.block(" Knobs ", Some(Pane::Knobs));
@@ -40,7 +41,7 @@ pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
             let style = if selected {
                 app.theme.selection()
             } else {
-                app.theme.fg("foreground")
+                app.theme.fg(Role::Foreground)
             };
             let mut spans = vec![Span::styled(text, style)];
             if app.last_knob == Some(*knob) {

@@ -15,7 +15,8 @@ use ratatui::symbols::border;
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Block, Paragraph};
 
-use super::app::{App, Pane, Screen, StatusKind};
+use super::app::{App, Overlay, Pane, Screen, StatusKind};
+use crate::tui::theme::Role;
 
 /// Smallest usable terminal.
 pub const MIN_SIZE: (u16, u16) = (60, 20);
@@ -91,14 +92,16 @@ impl App {
     pub(crate) fn block<'a>(&self, title: impl Into<Line<'a>>, pane: Option<Pane>) -> Block<'a> {
         let focused = pane == Some(self.focus) && self.screen == Screen::Main;
         let border = if focused {
-            self.theme.fg("border_focus").add_modifier(Modifier::BOLD)
+            self.theme
+                .fg(Role::BorderFocus)
+                .add_modifier(Modifier::BOLD)
         } else {
-            self.theme.fg("border")
+            self.theme.fg(Role::Border)
         };
         Block::bordered()
             .border_set(self.glyphs().border)
             .border_style(border)
-            .title(title.into().style(self.theme.fg("title")))
+            .title(title.into().style(self.theme.fg(Role::Title)))
     }
 }
 
@@ -106,8 +109,8 @@ impl App {
 pub fn render(app: &App, frame: &mut Frame) {
     let area = frame.area();
     let background = Style::new()
-        .bg(app.theme.color("background"))
-        .fg(app.theme.color("foreground"));
+        .bg(app.theme.color(Role::Background))
+        .fg(app.theme.color(Role::Foreground));
     frame.render_widget(Block::new().style(background), area);
     if area.width < MIN_SIZE.0 || area.height < MIN_SIZE.1 {
         let text = format!("terminal too small (need {}×{})", MIN_SIZE.0, MIN_SIZE.1);
@@ -132,11 +135,10 @@ pub fn render(app: &App, frame: &mut Frame) {
         Screen::MonteCarlo => montecarlo::render(app, frame, body),
     }
     render_bottom(app, frame, bottom);
-    if app.show_warnings {
-        help::render_warnings(app, frame, body);
-    }
-    if app.show_help {
-        help::render(app, frame, body);
+    match app.overlay {
+        Some(Overlay::Warnings) => help::render_warnings(app, frame, body),
+        Some(Overlay::Help { .. }) => help::render(app, frame, body),
+        None => {}
     }
     if app.ascii {
         to_ascii(frame.buffer_mut());
@@ -199,7 +201,10 @@ fn render_title(app: &App, frame: &mut Frame, area: Rect) {
         format!("{:.3}", app.fs)
     };
     let mut spans = vec![
-        Span::styled(" idim ", app.theme.fg("title").add_modifier(Modifier::BOLD)),
+        Span::styled(
+            " idim ",
+            app.theme.fg(Role::Title).add_modifier(Modifier::BOLD),
+        ),
         Span::raw(format!(
             " {}  {} samples @ {rate} Hz{gains}",
             app.data_name, app.samples
@@ -217,7 +222,7 @@ fn render_title(app: &App, frame: &mut Frame, area: Rect) {
     let used: usize = spans.iter().map(|s| s.content.chars().count()).sum();
     let pad = (area.width as usize).saturating_sub(used + right.chars().count());
     spans.push(Span::raw(" ".repeat(pad)));
-    spans.push(Span::styled(right, app.theme.fg("accent")));
+    spans.push(Span::styled(right, app.theme.fg(Role::Accent)));
     frame.render_widget(Paragraph::new(Line::from(spans)), area);
 }
 
@@ -226,19 +231,19 @@ fn render_bottom(app: &App, frame: &mut Frame, area: Rect) {
         Some((text, StatusKind::Error)) => Line::from(vec![
             Span::styled(
                 format!("{} ", app.glyphs().warning),
-                app.theme.fg("warning").add_modifier(Modifier::BOLD),
+                app.theme.fg(Role::Warning).add_modifier(Modifier::BOLD),
             ),
-            Span::styled(text.clone(), app.theme.fg("warning")),
+            Span::styled(text.clone(), app.theme.fg(Role::Warning)),
         ]),
         Some((text, StatusKind::Info)) => {
-            Line::from(Span::styled(text.clone(), app.theme.fg("accent")))
+            Line::from(Span::styled(text.clone(), app.theme.fg(Role::Accent)))
         }
         None => match &app.editing {
             Some(t) => Line::from(format!(
                 "{} = {t}_   (Enter applies, Esc cancels)",
                 app.knob().name()
             )),
-            None => Line::from(Span::styled(app.glyphs().keys, app.theme.fg("dim"))),
+            None => Line::from(Span::styled(app.glyphs().keys, app.theme.fg(Role::Dim))),
         },
     };
     frame.render_widget(Paragraph::new(line), area);

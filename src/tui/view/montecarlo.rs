@@ -9,6 +9,7 @@ use ratatui::widgets::{Gauge, Paragraph};
 use crate::montecarlo::summarise;
 use crate::report::{mc_header, mc_row};
 use crate::tui::app::App;
+use crate::tui::theme::Role;
 
 pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
     let block = app.block(
@@ -57,7 +58,7 @@ pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
     let gauge_widget = Gauge::default()
         .ratio(ratio.clamp(0.0, 1.0))
         .label(format!("{done}/{}", mc.runs))
-        .gauge_style(app.theme.fg("bar"))
+        .gauge_style(app.theme.fg(Role::Bar))
         .use_unicode(!app.ascii);
     frame.render_widget(gauge_widget, gauge);
     let Ok(summary) = summarise(&mc.config, &mc.records) else {
@@ -67,7 +68,10 @@ pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
         );
         return;
     };
-    let mut lines = vec![Line::from(Span::styled(mc_header(), app.theme.fg("dim")))];
+    let mut lines = vec![Line::from(Span::styled(
+        mc_header(),
+        app.theme.fg(Role::Dim),
+    ))];
     for m in &summary.results {
         for name in mc.config.model.names() {
             let Some(p) = m.parameters.get(*name) else {
@@ -75,9 +79,9 @@ pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
             };
             let off = m.runs_used > 2 && (p.ratio_ci[0] > 1.0 || p.ratio_ci[1] < 1.0);
             let (mark, style) = if off {
-                (app.glyphs().warning, app.theme.fg("warning"))
+                (app.glyphs().warning, app.theme.fg(Role::Warning))
             } else {
-                (" ", app.theme.fg("foreground"))
+                (" ", app.theme.fg(Role::Foreground))
             };
             lines.push(Line::from(Span::styled(
                 format!("{}{mark}", mc_row(m, name, p)),
@@ -87,7 +91,7 @@ pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
     }
     lines.push(Line::from(Span::styled(
         "! marks a ratio whose 95 % interval excludes 1: that method's reported σ is wrong here",
-        app.theme.fg("dim"),
+        app.theme.fg(Role::Dim),
     )));
     frame.render_widget(Paragraph::new(lines), table);
 }

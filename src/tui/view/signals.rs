@@ -11,9 +11,10 @@ use ratatui::widgets::{Axis, Chart, Dataset, GraphType, Paragraph};
 
 use crate::synthetic::relative_error_pct;
 use crate::tui::app::App;
+use crate::tui::theme::Role;
 
 /// One series of a panel: legend name, points, theme colour role.
-type Series<'a> = (&'a str, &'a [(f64, f64)], &'a str);
+type Series<'a> = (&'a str, &'a [(f64, f64)], Role);
 
 /// At most this many points per series are drawn.
 const MAX_POINTS: usize = 2000;
@@ -69,17 +70,20 @@ pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
         (
             format!(" Position (m) — {which}: measured vs simulated, rel. error {pos_err:.4} % "),
             vec![
-                ("measured", &qm, "foreground"),
-                ("simulated", &qs, "position"),
+                ("measured", &qm, Role::Foreground),
+                ("simulated", &qs, Role::Position),
             ],
         ),
         (
             format!(" Force (N): measured vs model Wθ, rel. error {force_err:.3} % "),
-            vec![("measured", &y, "foreground"), ("model", &ym, "model")],
+            vec![
+                ("measured", &y, Role::Foreground),
+                ("model", &ym, Role::Model),
+            ],
         ),
         (
             " Residual y − Wθ (N) ".to_string(),
-            vec![("residual", &e, "residual")],
+            vec![("residual", &e, Role::Residual)],
         ),
     ];
     for ((title, series), area) in panels.into_iter().zip(areas.iter()) {
@@ -98,7 +102,7 @@ pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
                         .name(*name)
                         .marker(Marker::Braille)
                         .graph_type(GraphType::Line)
-                        .style(app.theme.fg(role))
+                        .style(app.theme.fg(*role))
                         .data(p)
                 })
                 .collect();
@@ -108,13 +112,13 @@ pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
                     Axis::default()
                         .bounds(xb)
                         .labels([label(xb[0]), label(xb[1])])
-                        .style(app.theme.fg("dim")),
+                        .style(app.theme.fg(Role::Dim)),
                 )
                 .y_axis(
                     Axis::default()
                         .bounds(yb)
                         .labels([label(yb[0]), label(yb[1])])
-                        .style(app.theme.fg("dim")),
+                        .style(app.theme.fg(Role::Dim)),
                 );
             frame.render_widget(chart, inner);
         }
@@ -139,13 +143,13 @@ fn ascii_plot(app: &App, buf: &mut Buffer, area: Rect, series: &[Series]) {
         area.x,
         area.y,
         format!("{:>9.3}", yb[1]),
-        app.theme.fg("dim"),
+        app.theme.fg(Role::Dim),
     );
     buf.set_string(
         area.x,
         area.y + plot.height.saturating_sub(1),
         format!("{:>9.3}", yb[0]),
-        app.theme.fg("dim"),
+        app.theme.fg(Role::Dim),
     );
     let marks = ["*", "+", "o"];
     for (k, (_, pts, role)) in series.iter().enumerate() {
@@ -157,7 +161,7 @@ fn ascii_plot(app: &App, buf: &mut Buffer, area: Rect, series: &[Series]) {
                 plot.x + cx.min(plot.width - 1),
                 plot.y + cy.min(plot.height - 1),
                 marks[k % 3],
-                app.theme.fg(role),
+                app.theme.fg(*role),
             );
         }
     }
