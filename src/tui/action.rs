@@ -40,12 +40,36 @@ pub enum Action {
     SetMonteCarloRuns(usize),
 }
 
-/// One row of the action table: name (scripts), keys (as shown), description (help).
+/// One row of the action table: name (scripts), keys (as shown, and as the key map reads
+/// them), description (help), and its place in the key hints of the bottom line.
 pub struct ActionInfo {
     pub action: Action,
     pub name: &'static str,
     pub keys: &'static str,
     pub description: &'static str,
+    pub hint: Option<Hint>,
+}
+
+/// An action's entry in the bottom line's key hints.
+pub struct Hint {
+    /// Position in the line (ascending).
+    pub rank: u8,
+    /// The keys as shown, and in ASCII.
+    pub keys: &'static str,
+    pub ascii: &'static str,
+    /// One word for what it does.
+    pub word: &'static str,
+}
+
+/// The bottom line's key hints, from the table.
+pub fn key_hints(ascii: bool) -> String {
+    let mut hints: Vec<&Hint> = ACTIONS.iter().filter_map(|a| a.hint.as_ref()).collect();
+    hints.sort_by_key(|h| h.rank);
+    hints
+        .iter()
+        .map(|h| format!("{} {}", if ascii { h.ascii } else { h.keys }, h.word))
+        .collect::<Vec<_>>()
+        .join("  ")
 }
 
 /// The action table.
@@ -55,156 +79,237 @@ pub const ACTIONS: &[ActionInfo] = &[
         name: "up",
         keys: "↑ k",
         description: "select the previous knob (or scroll the focused pane)",
+        hint: Some(Hint {
+            rank: 1,
+            keys: "↑↓",
+            ascii: "up/dn",
+            word: "select",
+        }),
     },
     ActionInfo {
         action: Action::Down,
         name: "down",
         keys: "↓ j",
         description: "select the next knob (or scroll the focused pane)",
+        hint: None,
     },
     ActionInfo {
         action: Action::Decrease,
         name: "decrease",
         keys: "← h",
         description: "turn the selected knob down / previous choice",
+        hint: Some(Hint {
+            rank: 2,
+            keys: "←→",
+            ascii: "<-/->",
+            word: "change",
+        }),
     },
     ActionInfo {
         action: Action::Increase,
         name: "increase",
         keys: "→ l",
         description: "turn the selected knob up / next choice",
+        hint: None,
     },
     ActionInfo {
         action: Action::Edit,
         name: "edit",
         keys: "Enter",
         description: "type a value for the selected knob (Enter applies, Esc cancels)",
+        hint: Some(Hint {
+            rank: 3,
+            keys: "Enter",
+            ascii: "Enter",
+            word: "type",
+        }),
     },
     ActionInfo {
         action: Action::ResetKnob,
         name: "reset_knob",
         keys: "r",
         description: "put the selected knob back to its default",
+        hint: Some(Hint {
+            rank: 4,
+            keys: "r",
+            ascii: "r",
+            word: "reset",
+        }),
     },
     ActionInfo {
         action: Action::NextMethod,
         name: "next_method",
         keys: "m",
         description: "select the next method (LS, IV, AIV) for the bars and iterations",
+        hint: Some(Hint {
+            rank: 8,
+            keys: "m",
+            ascii: "m",
+            word: "method",
+        }),
     },
     ActionInfo {
         action: Action::Step,
         name: "step",
         keys: "s",
         description: "take one more iteration of the selected method",
+        hint: Some(Hint {
+            rank: 5,
+            keys: "s",
+            ascii: "s",
+            word: "step",
+        }),
     },
     ActionInfo {
         action: Action::Run,
         name: "run",
         keys: "S",
         description: "run the selected method to its stop",
+        hint: Some(Hint {
+            rank: 6,
+            keys: "S",
+            ascii: "S",
+            word: "run",
+        }),
     },
     ActionInfo {
         action: Action::PrevIteration,
         name: "prev_iteration",
         keys: "[",
         description: "show the previous iteration of the selected method",
+        hint: Some(Hint {
+            rank: 7,
+            keys: "[ ]",
+            ascii: "[ ]",
+            word: "iteration",
+        }),
     },
     ActionInfo {
         action: Action::NextIteration,
         name: "next_iteration",
         keys: "]",
         description: "show the next iteration of the selected method",
+        hint: None,
     },
     ActionInfo {
         action: Action::ResetIterations,
         name: "reset_iterations",
         keys: "x",
         description: "restart the selected method from θ⁰ (then step with s)",
+        hint: None,
     },
     ActionInfo {
         action: Action::ToggleAllMethods,
         name: "toggle_all_methods",
         keys: "a",
         description: "bars of all three methods side by side, or of the selected one",
+        hint: None,
     },
     ActionInfo {
         action: Action::ToggleSignals,
         name: "toggle_signals",
         keys: "v",
         description: "switch between the main screen and the signals",
+        hint: Some(Hint {
+            rank: 9,
+            keys: "v",
+            ascii: "v",
+            word: "signals",
+        }),
     },
     ActionInfo {
         action: Action::ToggleWarnings,
         name: "warnings",
         keys: "!",
         description: "show or hide every warning of the results, in full",
+        hint: None,
     },
     ActionInfo {
         action: Action::ToggleMonteCarlo,
         name: "toggle_monte_carlo",
         keys: "c",
         description: "switch to the Monte Carlo screen (and back)",
+        hint: None,
     },
     ActionInfo {
         action: Action::StartMonteCarlo,
         name: "start_monte_carlo",
         keys: "g",
         description: "start a Monte Carlo of the current settings (paper noise)",
+        hint: None,
     },
     ActionInfo {
         action: Action::CancelMonteCarlo,
         name: "cancel_monte_carlo",
         keys: "G",
         description: "stop the running Monte Carlo (the runs done stay)",
+        hint: None,
     },
     ActionInfo {
         action: Action::NextPane,
         name: "next_pane",
         keys: "Tab",
         description: "focus the next pane",
+        hint: None,
     },
     ActionInfo {
         action: Action::PrevPane,
         name: "prev_pane",
         keys: "S-Tab",
         description: "focus the previous pane",
+        hint: None,
     },
     ActionInfo {
         action: Action::ScrollUp,
         name: "scroll_up",
         keys: "PgUp",
         description: "scroll the autocorrelation bars up",
+        hint: None,
     },
     ActionInfo {
         action: Action::ScrollDown,
         name: "scroll_down",
         keys: "PgDn",
         description: "scroll the autocorrelation bars down",
+        hint: None,
     },
     ActionInfo {
         action: Action::SaveConfig,
         name: "save",
         keys: "w",
         description: "write the settings to the --config file (default idim.toml)",
+        hint: None,
     },
     ActionInfo {
         action: Action::ToggleHelp,
         name: "help",
         keys: "?",
         description: "show or hide this help",
+        hint: Some(Hint {
+            rank: 10,
+            keys: "?",
+            ascii: "?",
+            word: "help",
+        }),
     },
     ActionInfo {
         action: Action::Cancel,
         name: "cancel",
         keys: "Esc",
         description: "cancel typing, close help, or quit",
+        hint: None,
     },
     ActionInfo {
         action: Action::Quit,
         name: "quit",
         keys: "q C-c",
         description: "quit (the terminal is restored)",
+        hint: Some(Hint {
+            rank: 11,
+            keys: "q",
+            ascii: "q",
+            word: "quit",
+        }),
     },
 ];
 
@@ -223,40 +328,34 @@ impl Action {
     }
 }
 
-/// The action a key press stands for, outside text entry.
+/// The action a key press stands for, outside text entry: the key map is the table's
+/// `keys` column (modifiers other than Ctrl-C are not told apart).
 pub fn action_for_key(key: KeyEvent) -> Option<Action> {
-    if key.modifiers.contains(KeyModifiers::CONTROL) && key.code == KeyCode::Char('c') {
-        return Some(Action::Quit);
-    }
-    Some(match key.code {
-        KeyCode::Up | KeyCode::Char('k') => Action::Up,
-        KeyCode::Down | KeyCode::Char('j') => Action::Down,
-        KeyCode::Left | KeyCode::Char('h') => Action::Decrease,
-        KeyCode::Right | KeyCode::Char('l') => Action::Increase,
-        KeyCode::Enter => Action::Edit,
-        KeyCode::Char('r') => Action::ResetKnob,
-        KeyCode::Char('m') => Action::NextMethod,
-        KeyCode::Char('s') => Action::Step,
-        KeyCode::Char('S') => Action::Run,
-        KeyCode::Char('[') => Action::PrevIteration,
-        KeyCode::Char(']') => Action::NextIteration,
-        KeyCode::Char('x') => Action::ResetIterations,
-        KeyCode::Char('a') => Action::ToggleAllMethods,
-        KeyCode::Char('v') => Action::ToggleSignals,
-        KeyCode::Char('c') => Action::ToggleMonteCarlo,
-        KeyCode::Char('g') => Action::StartMonteCarlo,
-        KeyCode::Char('G') => Action::CancelMonteCarlo,
-        KeyCode::Tab => Action::NextPane,
-        KeyCode::BackTab => Action::PrevPane,
-        KeyCode::PageUp => Action::ScrollUp,
-        KeyCode::PageDown => Action::ScrollDown,
-        KeyCode::Char('w') => Action::SaveConfig,
-        KeyCode::Char('?') => Action::ToggleHelp,
-        KeyCode::Char('!') => Action::ToggleWarnings,
-        KeyCode::Esc => Action::Cancel,
-        KeyCode::Char('q') => Action::Quit,
-        _ => return None,
+    let control = key.modifiers.contains(KeyModifiers::CONTROL);
+    ACTIONS.iter().map(|a| a.action).find(|&action| {
+        action
+            .info()
+            .keys
+            .split(' ')
+            .any(|name| match parse_key(key_name(name)) {
+                Some(k) if k.modifiers.contains(KeyModifiers::CONTROL) => {
+                    control && k.code == key.code
+                }
+                Some(k) => k.code == key.code && !(control && key.code == KeyCode::Char('c')),
+                None => false,
+            })
     })
+}
+
+/// The script name of a key as the table shows it (arrows are drawn as arrows).
+fn key_name(shown: &str) -> &str {
+    match shown {
+        "↑" => "Up",
+        "↓" => "Down",
+        "←" => "Left",
+        "→" => "Right",
+        other => other,
+    }
 }
 
 /// Parses a key name of a script (`j`, `Enter`, `Esc`, `Tab`, `Up`, `C-c`, …).
@@ -289,14 +388,7 @@ mod tests {
     fn every_key_in_the_table_maps_back_to_its_action() {
         for info in ACTIONS {
             for key in info.keys.split(' ') {
-                let name = match key {
-                    "↑" => "Up",
-                    "↓" => "Down",
-                    "←" => "Left",
-                    "→" => "Right",
-                    other => other,
-                };
-                let event = parse_key(name)
+                let event = parse_key(key_name(key))
                     .unwrap_or_else(|| panic!("key `{key}` of {} does not parse", info.name));
                 assert_eq!(action_for_key(event), Some(info.action), "key `{key}`");
             }

@@ -36,7 +36,6 @@ pub struct Glyphs {
     pub right: &'static str,
     pub spark: [&'static str; 8],
     pub border: border::Set<'static>,
-    pub keys: &'static str,
 }
 
 /// Unicode glyphs (the default).
@@ -53,7 +52,6 @@ pub const UNICODE: Glyphs = Glyphs {
     right: "▶",
     spark: ["▁", "▂", "▃", "▄", "▅", "▆", "▇", "█"],
     border: border::PLAIN,
-    keys: "↑↓ select  ←→ change  Enter type  r reset  s step  S run  [ ] iteration  m method  v signals  ? help  q quit",
 };
 
 /// Pure ASCII glyphs (`--ascii`).
@@ -79,7 +77,6 @@ pub const ASCII: Glyphs = Glyphs {
         horizontal_top: "-",
         horizontal_bottom: "-",
     },
-    keys: "up/dn select  <-/-> change  Enter type  r reset  s step  S run  [ ] iteration  m method  v signals  ? help  q quit",
 };
 
 impl App {
@@ -243,7 +240,10 @@ fn render_bottom(app: &App, frame: &mut Frame, area: Rect) {
                 "{} = {t}_   (Enter applies, Esc cancels)",
                 app.knob().name()
             )),
-            None => Line::from(Span::styled(app.glyphs().keys, app.theme.fg(Role::Dim))),
+            None => Line::from(Span::styled(
+                super::action::key_hints(app.ascii),
+                app.theme.fg(Role::Dim),
+            )),
         },
     };
     frame.render_widget(Paragraph::new(line), area);
