@@ -14,7 +14,7 @@ use idim::dataset::Dataset;
 use idim::identify::{Problem, identify};
 use idim::method::Method;
 use idim::montecarlo::{JsonlLine, McConfig, McSummary, read_jsonl, summarise};
-use idim::settings::{Preset, RawSettings};
+use idim::settings::{Preset, RawSettings, Settings};
 use idim::signal::{Decimator, butterworth_lowpass, diffcent, filtfilt, trim};
 use idim::smoothing::irw_derivatives;
 #[cfg(feature = "tui")]
@@ -50,11 +50,29 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
     let data = load_or_default(args.data.as_deref())?;
     let settings = args.flags.raw.validate(data.sample_rate(), &data.scalars)?;
     let r = args.repeat;
+    let mut rows = signal_timings(&data, &settings, r)?;
+    rows.extend(method_timings(&data, &settings, r)?);
+    #[cfg(feature = "tui")]
+    rows.push(interface_timing(&data, &args.flags.raw, r)?);
+    outln!(
+        "{} ({} samples), median of {r} runs",
+        data.source,
+        data.len()
+    );
+    for (name, t) in rows {
+        outln!("{name:<52} {:>9.2} ms", t.as_secs_f64() * 1e3);
+    }
+    Ok(())
+}
+
+/// Rows of the benchmark table: what was timed, and its median.
+type Timings = Vec<(String, Duration)>;
+
+/// The derivative and decimation stages.
+fn signal_timings(data: &Dataset, settings: &Settings, r: usize) -> Result<Timings> {
     let ts = settings.ts();
     let decimator = Decimator::new(settings.nd())?;
-    let problem = Problem::new(&data, &settings, &Method::ALL)?;
-    let theta = settings.iteration().theta0.clone();
-    let mut rows: Vec<(String, Duration)> = Vec::new();
+    let mut rows: Timings = Vec::new();
     rows.push((
         "Butterworth filtfilt + diffcent x2".into(),
         median_time(r, || {
@@ -90,10 +108,19 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
     rows.push((
         "build problem (y, W for both derivative sources)".into(),
         median_time(r, || {
-            std::hint::black_box(Problem::new(&data, &settings, &Method::ALL)?);
+            std::hint::black_box(Problem::new(data, settings, &Method::ALL)?);
             Ok(())
         })?,
     ));
+    Ok(rows)
+}
+
+/// The estimators, one step and whole runs.
+fn method_timings(data: &Dataset, settings: &Settings, r: usize) -> Result<Timings> {
+    let ts = settings.ts();
+    let problem = Problem::new(data, settings, &Method::ALL)?;
+    let theta = settings.iteration().theta0.clone();
+    let mut rows: Timings = Vec::new();
     rows.push((
         "IDIM-LS".into(),
         median_time(r, || {
@@ -146,14 +173,19 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
     rows.push((
         "identify --method all (full recompute)".into(),
         median_time(r, || {
-            std::hint::black_box(identify(&data, &settings, &Method::ALL)?);
+            std::hint::black_box(identify(data, settings, &Method::ALL)?);
             Ok(())
         })?,
     ));
-    #[cfg(feature = "tui")]
-    rows.push(("interface: knob turn to redrawn screen (100x30)".into(), {
+    Ok(rows)
+}
+
+/// The interface: a knob turn to the redrawn screen.
+#[cfg(feature = "tui")]
+fn interface_timing(data: &Dataset, raw: &RawSettings, r: usize) -> Result<(String, Duration)> {
+    Ok(("interface: knob turn to redrawn screen (100x30)".into(), {
         let options = idim::tui::Options {
-            settings: args.flags.raw.clone(),
+            settings: raw.clone(),
             ..Default::default()
         };
         let Launch { data: shared, app } = idim::tui::launch(&options, data.clone())?;
@@ -167,16 +199,7 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
             std::hint::black_box(session.screen());
             Ok(())
         })?
-    }));
-    outln!(
-        "{} ({} samples), median of {r} runs",
-        data.source,
-        data.len()
-    );
-    for (name, t) in rows {
-        outln!("{name:<52} {:>9.2} ms", t.as_secs_f64() * 1e3);
-    }
-    Ok(())
+    }))
 }
 
 /// `idim tui` / `idim [FILE]`.
@@ -205,50 +228,8 @@ pub fn validate(args: &ValidateArgs) -> Result<()> {
         .validate(train.sample_rate(), &train.scalars)?;
     let v = cross_validate(&train, &test, &settings, &args.method.methods())?;
     match args.format {
-        Format::Json => {
-            let results: Vec<serde_json::Value> = v
-                .results
-                .iter()
-                .map(|r| {
-                    serde_json::json!({
-                        "method": r.identified.method.key(),
-                        "parameters": idim::report::parameters_json(&r.identified),
-                        "idim_rel_error_pct": r.idim_rel_error_pct,
-                        "position_rel_error_pct": r.position_rel_error_pct,
-                        "velocity_rel_error_pct": r.velocity_rel_error_pct,
-                        "force_rel_error_pct": r.force_rel_error_pct,
-                        "warnings": r.identified.warnings,
-                    })
-                })
-                .collect();
-            let out = serde_json::json!({"train": v.train, "test": v.test, "settings": v.settings, "results": results});
-            outln!("{}", serde_json::to_string_pretty(&out)?);
-        }
-        Format::Table => {
-            outln!(
-                "identified on {}, validated on {}\n",
-                v.train.path,
-                v.test.path
-            );
-            outln!(
-                "{:<10} {:>12} {:>12} {:>12} {:>12}",
-                "method",
-                "IDIM err %",
-                "position %",
-                "velocity %",
-                "force %"
-            );
-            for r in &v.results {
-                outln!(
-                    "{:<10} {:>12.4} {:>12.4} {:>12.4} {:>12.4}",
-                    r.identified.method.title(),
-                    r.idim_rel_error_pct,
-                    r.position_rel_error_pct,
-                    r.velocity_rel_error_pct,
-                    r.force_rel_error_pct
-                );
-            }
-        }
+        Format::Json => outln!("{}", idim::report::validate::json(&v)),
+        Format::Table => crate::emit(&idim::report::validate::table(&v))?,
     }
     Ok(())
 }
@@ -357,33 +338,8 @@ pub fn montecarlo(args: &MonteCarloArgs) -> Result<()> {
 
 fn print_mc(summary: &McSummary, format: Format) -> Result<()> {
     match format {
-        Format::Json => outln!("{}", serde_json::to_string_pretty(summary)?),
-        Format::Table => {
-            outln!(
-                "{} runs (seeds {}..{}), noise {:?}; statistics over converged runs\n",
-                summary.runs,
-                summary.first_seed,
-                summary.first_seed + summary.runs as u64 - 1,
-                summary.settings.noise
-            );
-            outln!("{}", idim::report::mc_header());
-            for m in &summary.results {
-                for name in summary.settings.model.names() {
-                    if let Some(p) = m.parameters.get(*name) {
-                        outln!("{}", idim::report::mc_row(m, name, p));
-                    }
-                }
-            }
-            let failures: Vec<String> = summary
-                .results
-                .iter()
-                .filter(|m| m.failed.count > 0)
-                .map(|m| format!("{} {}: {:?}", m.setting, m.method.title(), m.failed.reasons))
-                .collect();
-            if !failures.is_empty() {
-                outln!("\nnot converged: {}", failures.join("; "));
-            }
-        }
+        Format::Json => outln!("{}", idim::report::montecarlo::json(summary)),
+        Format::Table => crate::emit(&idim::report::montecarlo::table(summary))?,
     }
     Ok(())
 }

@@ -53,11 +53,8 @@ fn run_identify(args: &IdentifyArgs) -> Result<()> {
     let settings = args.flags.raw.validate(data.sample_rate(), &data.scalars)?;
     let id = identify(&data, &settings, &args.method.methods())?;
     match args.format {
-        Format::Table => emit(&report::table(&id)),
-        Format::Json => emit(&format!(
-            "{}\n",
-            serde_json::to_string_pretty(&report::json(&id))?
-        )),
+        Format::Table => emit(&report::identify::table(&id)),
+        Format::Json => emit(&format!("{}\n", report::identify::json(&id))),
     }
 }
 

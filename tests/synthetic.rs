@@ -121,7 +121,7 @@ fn iv_and_aiv_converge_within_fifteen_iterations() {
 #[test]
 fn identification_is_deterministic() {
     let data = default_dataset().unwrap();
-    let a = serde_json::to_string(&idim::report::json(&run(&data, Preset::Good))).unwrap();
-    let b = serde_json::to_string(&idim::report::json(&run(&data, Preset::Good))).unwrap();
+    let a = idim::report::identify::json(&run(&data, Preset::Good));
+    let b = idim::report::identify::json(&run(&data, Preset::Good));
     assert_eq!(a, b);
 }

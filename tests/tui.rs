@@ -234,7 +234,7 @@ fn numbers_on_screen_equal_the_batch_identification() {
     };
     let settings = raw.validate(data.sample_rate(), &data.scalars).unwrap();
     let id = identify(&data, &settings, &Method::ALL).unwrap();
-    let json = idim::report::json(&id);
+    let json: serde_json::Value = serde_json::from_str(&idim::report::identify::json(&id)).unwrap();
     for r in json["results"].as_array().unwrap() {
         for (name, p) in r["parameters"].as_object().unwrap() {
             let text = cell(

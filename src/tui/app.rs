@@ -522,7 +522,7 @@ impl App {
                 }
                 self.shown_generation = generation;
                 self.settings = *settings;
-                self.results = Some(results);
+                self.results = Some(*results);
                 self.bars_scroll = 0;
                 return self.signals_command();
             }

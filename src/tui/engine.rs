@@ -46,7 +46,7 @@ impl Engine {
                         Reply::Results {
                             generation,
                             settings: Box::new(settings),
-                            results,
+                            results: Box::new(results),
                         }
                     }
                     Err(e) => Reply::Failed {
@@ -71,7 +71,7 @@ impl Engine {
                     Ok(_) => Reply::Results {
                         generation,
                         settings: Box::new(session.settings().clone()),
-                        results: session.results(),
+                        results: Box::new(session.results()),
                     },
                     Err(e) => failed(format!("{}: {e}", m.title())),
                 }

@@ -37,7 +37,7 @@ pub enum Reply {
     Results {
         generation: u64,
         settings: Box<Settings>,
-        results: PerMethod<Option<MethodResult>>,
+        results: Box<PerMethod<Option<MethodResult>>>,
     },
     Signals {
         generation: u64,

@@ -8,7 +8,7 @@ use ratatui::text::{Line, Span};
 use ratatui::widgets::Paragraph;
 
 use crate::diagnostics::Whiteness;
-use crate::report::p_value_text;
+use crate::report::format::p_value_text;
 use crate::result::Method;
 use crate::tui::app::{App, Pane};
 use crate::tui::theme::Role;

@@ -9,26 +9,19 @@ use ratatui::style::Modifier;
 use ratatui::text::{Line, Span};
 use ratatui::widgets::Paragraph;
 
-use crate::report::{p_value_text, significant};
+pub use crate::report::format::cell;
+use crate::report::rows::{Row, Width};
 use crate::result::Method;
 use crate::tui::app::{App, Pane};
 use crate::tui::theme::Role;
 
 const LABEL: usize = 10;
 
-/// How one summary row reads the app for a method.
-type SummaryText = fn(&App, Method) -> String;
-
 /// Rows the pane wants.
 pub(super) fn height(app: &App) -> u16 {
     let params = app.settings.model().len() as u16;
     let warnings = warning_lines(app).len().min(3) as u16;
     2 + 1 + params + 4 + warnings
-}
-
-/// Cell text of one estimate: value to `digits` significant digits and relative σ.
-pub fn cell(value: f64, rel_std_pct: f64, digits: usize) -> String {
-    format!("{} ({:.2}%)", significant(value, digits), rel_std_pct)
 }
 
 fn warning_lines(app: &App) -> Vec<String> {
@@ -47,12 +40,16 @@ pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
     let block = app.block(" Estimates ", Some(Pane::Estimates));
     let inner = block.inner(area);
     frame.render_widget(block, area);
-    let g = app.glyphs();
     let col = ((inner.width as usize).saturating_sub(LABEL)) / 3;
-    let digits = if col >= 18 { 6 } else { 4 };
-    let names = app.settings.model().names();
-    let mut lines = Vec::new();
-    // Header: method names, the browsed iteration, a warning mark.
+    let mut lines = vec![header_line(app, col)];
+    lines.extend(parameter_lines(app, col));
+    lines.extend(summary_lines(app, col));
+    lines.extend(warning_block(app, inner.width as usize));
+    frame.render_widget(Paragraph::new(lines), inner);
+}
+
+/// Method names, the browsed iteration, a warning mark; the selected method highlighted.
+fn header_line(app: &App, col: usize) -> Line<'static> {
     let mut header = vec![Span::raw(format!("{:<LABEL$}", ""))];
     for m in Method::ALL {
         let mut title = m.title().to_string();
@@ -63,7 +60,7 @@ pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
         }
         if app.result(m).is_some_and(|r| !r.warnings.is_empty()) {
             title.push(' ');
-            title.push_str(g.warning);
+            title.push_str(app.glyphs().warning);
         }
         let style = if m == app.method {
             app.theme.fg(Role::Accent).add_modifier(Modifier::BOLD)
@@ -72,7 +69,15 @@ pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
         };
         header.push(Span::styled(format!("{title:>col$}"), style));
     }
-    lines.push(Line::from(header));
+    Line::from(header)
+}
+
+/// One line per parameter: value (rel σ), marked where the last change moved it.
+fn parameter_lines(app: &App, col: usize) -> Vec<Line<'static>> {
+    let digits = if col >= 18 { 6 } else { 4 };
+    let g = app.glyphs();
+    let names = app.settings.model().names();
+    let mut lines = Vec::new();
     for (j, name) in names.iter().enumerate() {
         let mut spans = vec![Span::raw(format!("{name:<LABEL$}"))];
         for m in Method::ALL {
@@ -106,67 +111,46 @@ pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
         }
         lines.push(Line::from(spans));
     }
-    let summary: [(&str, SummaryText); 4] = [
-        ("iter", |app, m| match app.result(m) {
-            None => "–".into(),
-            Some(r) => match r.estimate.stop.iterations {
-                None => "–".into(),
-                Some(n) => format!("{n} {}", short_reason(r.estimate.stop.stop_reason.name())),
-            },
-        }),
-        ("AR order", |app, m| {
-            match app.result(m).and_then(|r| r.ar_order()) {
-                None => "–".into(),
-                Some(p)
-                    if app.result(m).is_some_and(|r| {
-                        r.warnings.iter().any(|w| w.code == "ar_order_at_max")
-                    }) =>
-                {
-                    format!("{p} (at max)")
-                }
-                Some(0) => "D=1 (IV stage)".into(),
-                Some(p) => p.to_string(),
+    lines
+}
+
+/// The summary rows of the shared row model, in their compact form.
+fn summary_lines(app: &App, col: usize) -> Vec<Line<'static>> {
+    Row::INTERFACE
+        .iter()
+        .map(|row| {
+            let mut spans = vec![Span::styled(
+                format!("{:<LABEL$}", row.label(Width::Compact)),
+                app.theme.fg(Role::Dim),
+            )];
+            for m in Method::ALL {
+                let text = match (app.result(m), app.shown_estimate(m)) {
+                    (Some(r), Some(e)) => row.text(r, e, Width::Compact),
+                    _ => "–".into(),
+                };
+                spans.push(Span::raw(format!("{text:>w$} ", w = col.saturating_sub(1))));
             }
-        }),
-        ("LB Q(20)", |app, m| {
-            app.shown_estimate(m)
-                .map_or("–".into(), |e| format!("{:.1}", e.whiteness.ljung_box.q))
-        }),
-        ("LB p", |app, m| {
-            app.shown_estimate(m).map_or("–".into(), |e| {
-                p_value_text(e.whiteness.ljung_box.p_value)
-            })
-        }),
-    ];
-    for (label, f) in summary {
-        let mut spans = vec![Span::styled(
-            format!("{label:<LABEL$}"),
-            app.theme.fg(Role::Dim),
-        )];
-        for m in Method::ALL {
-            spans.push(Span::raw(format!(
-                "{:>w$} ",
-                f(app, m),
-                w = col.saturating_sub(1)
-            )));
-        }
-        lines.push(Line::from(spans));
-    }
-    // Up to three lines: the warnings, or two of them and a pointer to the full list.
+            Line::from(spans)
+        })
+        .collect()
+}
+
+/// Up to three lines: the warnings, or two of them and a pointer to the full list.
+fn warning_block(app: &App, width: usize) -> Vec<Line<'static>> {
+    let g = app.glyphs();
     let all = warning_lines(app);
-    let width = inner.width as usize;
     let needs_hint = all.len() > 3 || all.iter().any(|w| w.chars().count() + 2 > width);
     let shown = if needs_hint {
         all.len().min(2)
     } else {
         all.len()
     };
-    for w in all.iter().take(shown) {
-        lines.push(Line::from(Span::styled(
-            format!("{} {w}", g.warning),
-            app.theme.fg(Role::Warning),
-        )));
-    }
+    let style = app.theme.fg(Role::Warning);
+    let mut lines: Vec<Line> = all
+        .iter()
+        .take(shown)
+        .map(|w| Line::from(Span::styled(format!("{} {w}", g.warning), style)))
+        .collect();
     if needs_hint {
         let more = all.len() - shown;
         let text = if more > 0 {
@@ -174,18 +158,7 @@ pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
         } else {
             format!("{} ! shows the warnings in full", g.warning)
         };
-        lines.push(Line::from(Span::styled(text, app.theme.fg(Role::Warning))));
+        lines.push(Line::from(Span::styled(text, style)));
     }
-    frame.render_widget(Paragraph::new(lines), inner);
-}
-
-fn short_reason(name: &str) -> &str {
-    match name {
-        "converged" => "conv.",
-        "cap_reached" => "cap",
-        "cycling" => "cycle",
-        "diverged" => "div.",
-        "in_progress" => "running",
-        other => other,
-    }
+    lines
 }

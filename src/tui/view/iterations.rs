@@ -7,7 +7,7 @@ use ratatui::text::{Line, Span};
 use ratatui::widgets::Paragraph;
 
 use crate::estimation::Stage;
-use crate::report::significant;
+use crate::report::format::significant;
 use crate::tui::app::{App, Pane};
 use crate::tui::theme::Role;
 

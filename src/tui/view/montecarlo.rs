@@ -7,7 +7,7 @@ use ratatui::text::{Line, Span};
 use ratatui::widgets::{Gauge, Paragraph};
 
 use crate::montecarlo::summarise;
-use crate::report::{mc_header, mc_row};
+use crate::report::montecarlo::{header as mc_header, row as mc_row};
 use crate::tui::app::App;
 use crate::tui::theme::Role;
 

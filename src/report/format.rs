@@ -1,0 +1,59 @@
+//! Number formats shared by the tables and the interface.
+
+use crate::result::MethodResult;
+
+/// `value (rel std %)` as in the paper's tables.
+pub fn value_with_rel_std(value: f64, rel_std_pct: f64) -> String {
+    cell(value, rel_std_pct, 6)
+}
+
+/// Cell text of one estimate: value to `digits` significant digits and relative σ.
+pub fn cell(value: f64, rel_std_pct: f64, digits: usize) -> String {
+    format!("{} ({:.2}%)", significant(value, digits), rel_std_pct)
+}
+
+/// A number to `digits` significant digits, without exponent for ordinary magnitudes.
+pub fn significant(v: f64, digits: usize) -> String {
+    if !v.is_finite() {
+        return format!("{v}");
+    }
+    if v == 0.0 {
+        return "0".into();
+    }
+    let magnitude = v.abs().log10().floor() as i32;
+    if !(-4..=7).contains(&magnitude) {
+        return format!("{:.*e}", digits.saturating_sub(1), v);
+    }
+    let decimals = (digits as i32 - 1 - magnitude).max(0) as usize;
+    format!("{v:.decimals$}")
+}
+
+/// A p-value for display: `<1e-300` below what a double holds, else 3 significant digits.
+pub fn p_value_text(p: Option<f64>) -> String {
+    match p {
+        None => "–".into(),
+        Some(p) if p < 1e-300 => "<1e-300".into(),
+        Some(p) if p < 1e-3 => format!("{p:.1e}"),
+        Some(p) => format!("{p:.3}"),
+    }
+}
+
+/// Iterations and stop reason, e.g. `5 converged`.
+pub fn iterations_text(r: &MethodResult) -> String {
+    match r.estimate.stop.iterations {
+        None => "–".into(),
+        Some(n) => format!("{n} {}", r.estimate.stop.stop_reason.name()),
+    }
+}
+
+/// A stop reason in a narrow column.
+pub fn short_reason(name: &str) -> &str {
+    match name {
+        "converged" => "conv.",
+        "cap_reached" => "cap",
+        "cycling" => "cycle",
+        "diverged" => "div.",
+        "in_progress" => "running",
+        other => other,
+    }
+}
