@@ -275,7 +275,7 @@ fn mc_config(args: &MonteCarloArgs) -> Result<McConfig> {
         model,
         truth,
         controller,
-        laps: 4,
+        laps: idim::synthetic::DEFAULT_LAPS,
         settings,
     })
 }

@@ -11,8 +11,10 @@ use idim::dataset::Dataset;
 use idim::identify::identify;
 use idim::model::ModelSpec;
 use idim::report;
-use idim::simulation::{Integration, trapezoid_reference};
-use idim::synthetic::{Experiment, relative_error_pct};
+use idim::simulation::Integration;
+use idim::synthetic::{
+    DEFAULT_LAPS, EMPS_TS, Experiment, LAP_SAMPLES, relative_error_pct, trapezoid_reference,
+};
 
 mod cli;
 mod commands;
@@ -86,8 +88,8 @@ fn run_simulate(args: &SimulateArgs) -> Result<()> {
             )
         }
         None => {
-            let ts = 1e-3;
-            let mut r = trapezoid_reference(ts, 4);
+            let ts = EMPS_TS;
+            let mut r = trapezoid_reference(ts, DEFAULT_LAPS);
             if let Some(d) = args.duration {
                 if !(d > 0.0 && d.is_finite()) {
                     bail!(
@@ -95,7 +97,7 @@ fn run_simulate(args: &SimulateArgs) -> Result<()> {
                     );
                 }
                 let n = (d / ts).round() as usize;
-                let laps = n.div_ceil(r.len() / 4).max(1);
+                let laps = n.div_ceil(LAP_SAMPLES).max(1);
                 r = trapezoid_reference(ts, laps);
                 r.truncate(n.max(2));
             }

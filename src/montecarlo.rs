@@ -18,9 +18,10 @@ use crate::identify::Problem;
 use crate::model::ModelSpec;
 use crate::result::Method;
 use crate::settings::{DerivativeSource, RawSettings};
-use crate::simulation::{Controller, Integration, NoisePreset, trapezoid_reference};
+use crate::simulation::{Controller, Integration};
 use crate::smoothing::{IrwDerivatives, SlopeAlignment, irw_derivatives};
 use crate::synthetic::Experiment;
+use crate::synthetic::{DEFAULT_LAPS, EMPS_TS, NoisePreset, trapezoid_reference};
 
 /// What every run shares.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -117,7 +118,7 @@ impl McConfig {
             model: *settings.model(),
             truth,
             controller: *settings.controller(),
-            laps: 4,
+            laps: DEFAULT_LAPS,
             settings: vec![("current".to_string(), raw.clone())],
         }
     }
@@ -125,8 +126,8 @@ impl McConfig {
     /// The EMPS-like experiment of `seed`.
     pub fn experiment(&self, seed: u64) -> Experiment {
         Experiment {
-            reference: trapezoid_reference(1e-3, self.laps),
-            ts: 1e-3,
+            reference: trapezoid_reference(EMPS_TS, self.laps),
+            ts: EMPS_TS,
             controller: self.controller,
             model: self.model,
             theta: self.truth.clone(),

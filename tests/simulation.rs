@@ -143,7 +143,7 @@ fn the_embedded_data_set_is_reproduced_by_its_documented_command() {
         controller: Controller::EMPS,
         model: ModelSpec::new(Friction::Symmetric, false).unwrap(),
         theta: THETA.to_vec(),
-        noise: idim::simulation::NoisePreset::Paper,
+        noise: idim::synthetic::NoisePreset::Paper,
         seed: 1,
         integration: Integration::default(),
         extra_volts: None,

@@ -10,7 +10,7 @@ use std::path::PathBuf;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
 use idim::method::Method;
-use idim::simulation::NoisePreset;
+use idim::synthetic::NoisePreset;
 
 pub use flags::{IdentifyFlags, PlantFlags, choice};
 

@@ -18,7 +18,7 @@ use crate::montecarlo::{McConfig, RunRecord};
 use crate::result::{EstimateSummary, MethodResult};
 use crate::session::Signals;
 use crate::settings::{RawSettings, Settings};
-use crate::simulation::NoisePreset;
+use crate::synthetic::NoisePreset;
 
 /// Focusable panes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

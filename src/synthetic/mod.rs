@@ -2,15 +2,21 @@
 //! reference, with a named noise preset and a seed, written as a data set that
 //! [`Dataset`](crate::dataset::Dataset) reads back. A data set always says how it was made:
 //! the CSV header comments carry the command, the seed, the noise and the truth.
+//!
+//! [`reference`] generates the trapezoid reference, [`noise`] the named noise presets.
 
 use std::fmt::Write as _;
 
 use crate::dataset::{Dataset, FileScalars};
 use crate::error::Result;
 use crate::model::ModelSpec;
-use crate::simulation::{
-    Controller, Integration, Measurement, NoisePreset, SimOutput, simulate_closed_loop,
-};
+use crate::simulation::{Controller, Integration, Measurement, SimOutput, simulate_closed_loop};
+
+mod noise;
+mod reference;
+
+pub use noise::NoisePreset;
+pub use reference::{DEFAULT_LAPS, EMPS_TS, LAP_SAMPLES, trapezoid_reference};
 
 /// A fully specified synthetic experiment.
 #[derive(Debug, Clone)]

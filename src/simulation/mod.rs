@@ -1,0 +1,177 @@
+//! Closed-loop simulation of the EMPS axis: a discrete PD controller at the sampling rate,
+//! zero-order hold, drive gain, ±10 V saturation, and the rigid plant
+//! `M q̈ = τ + d − friction(q̇) − OF` integrated with RK4 sub-steps (ALGORITHMS.md §4).
+//!
+//! The same function makes synthetic "measured" data (quantised encoder, force disturbance)
+//! and the noise-free instruments of IDIM-IV/AIV; only the [`Measurement`] differs.
+//!
+//! Controller (benchmark form, "Read this first" item 1): the velocity estimate is the
+//! 2-tap position average followed by a backward difference,
+//! `q̇_c(k) = (q_c(k) − q_c(k−2)) / (2 Ts)`, and
+//! `ν(k) = sat(kv·(kp·(q_r(k) − q_c(k)) − q̇_c(k)))`, applied `delay` samples later.
+//! DATA_EMPS is recorded with delay 0; the benchmark's Simulink model has delay 1.
+
+//!
+//! [`controller`] is the PD law and drive; [`plant`] the rigid axis and its integrator.
+
+mod controller;
+mod plant;
+
+use serde::{Deserialize, Serialize};
+
+pub use controller::Controller;
+use plant::{Plant, SaturatedMap};
+
+use crate::error::{Error, Result};
+use crate::model::ModelSpec;
+
+/// Mass used by the simulator when an iterate has M ≤ this floor (the estimate itself is
+/// never clamped).
+pub const MASS_FLOOR: f64 = 1.0;
+/// Bound on |q̈| inside the integrator, m/s² (keeps a wild iterate from overflowing).
+pub const ACCELERATION_LIMIT: f64 = 1.0e4;
+
+/// Numerical settings of the plant integration.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Integration {
+    /// RK4 sub-steps per sampling period.
+    pub substeps: usize,
+    /// Coulomb regularisation: sign(q̇) ≈ tanh(q̇/ε), m/s; 0 means the exact sign.
+    pub coulomb_eps: f64,
+}
+
+impl Default for Integration {
+    fn default() -> Self {
+        Integration {
+            substeps: 10,
+            coulomb_eps: 1e-4,
+        }
+    }
+}
+
+/// What the sensors and the environment add in a synthetic experiment.
+#[derive(Debug, Clone, Default)]
+pub struct Measurement<'a> {
+    /// Encoder step, m (None: exact position).
+    pub encoder_step: Option<f64>,
+    /// Force disturbance on the plant per sample, N (held over the period).
+    pub disturbance: Option<&'a [f64]>,
+    /// Extra voltage added after the saturation (the EMPS pulse experiment), V.
+    pub extra_volts: Option<&'a [f64]>,
+    /// Initial position and velocity (None: at rest at the first reference sample). A
+    /// replay of a recorded run starts where the record does ([`measured_start`]).
+    pub start: Option<(f64, f64)>,
+}
+
+/// The initial state of a recorded run: the first measured position and the first
+/// difference as velocity (DATA_EMPS starts in motion, 6.9 mm/s, 0.1 mm from its reference).
+pub fn measured_start(qm: &[f64], ts: f64) -> Option<(f64, f64)> {
+    (qm.len() >= 2).then(|| (qm[0], (qm[1] - qm[0]) / ts))
+}
+
+/// Sampled outputs of a closed-loop run; every series has the reference's length.
+#[derive(Debug, Clone)]
+pub struct SimOutput {
+    /// True position at the sampling instants, m.
+    pub q: Vec<f64>,
+    /// True velocity, m/s.
+    pub qd: Vec<f64>,
+    /// Acceleration right after the command of the period is applied, m/s².
+    pub qdd: Vec<f64>,
+    /// Measured (quantised) position, m.
+    pub qm: Vec<f64>,
+    /// Voltage applied to the drive, V.
+    pub nu: Vec<f64>,
+    /// True if the iterate's mass was below [`MASS_FLOOR`] and was floored for the run.
+    pub mass_floored: bool,
+}
+
+/// Simulates the closed loop driven by `reference` (sampled every `ts`) for the plant
+/// `model` with parameters `theta`.
+pub fn simulate_closed_loop(
+    reference: &[f64],
+    ts: f64,
+    controller: &Controller,
+    model: &ModelSpec,
+    theta: &[f64],
+    integration: &Integration,
+    measurement: &Measurement<'_>,
+) -> Result<SimOutput> {
+    let n = reference.len();
+    if n == 0 {
+        return Err(Error::TooShort {
+            stage: "simulation",
+            found: 0,
+            needed: 0,
+        });
+    }
+    let mass_floored = theta[0] < MASS_FLOOR;
+    let plant = Plant::new(model, theta, integration.coulomb_eps);
+    let h = ts / integration.substeps as f64;
+    // Closed-form periods while the sign is saturated (see `SaturatedMap`).
+    let saturated = (integration.substeps > 0).then(|| {
+        let (lp, _) = plant.linear_form(1.0, 0.0);
+        let (ln, _) = plant.linear_form(-1.0, 0.0);
+        [
+            SaturatedMap::new(lp, h, integration.substeps),
+            SaturatedMap::new(ln, h, integration.substeps),
+        ]
+    });
+    let quantise = |q: f64| match measurement.encoder_step {
+        Some(step) => step * (q / step).round(),
+        None => q,
+    };
+    let mut out = SimOutput {
+        q: Vec::with_capacity(n),
+        qd: Vec::with_capacity(n),
+        qdd: Vec::with_capacity(n),
+        qm: Vec::with_capacity(n),
+        nu: Vec::with_capacity(n),
+        mass_floored,
+    };
+    let (mut q, mut v) = measurement.start.unwrap_or((reference[0], 0.0));
+    // The controller's past positions, consistent with the initial velocity.
+    let mut history = [quantise(q - v * ts), quantise(q - 2.0 * v * ts)]; // q_c(k−1), q_c(k−2)
+    let mut pending = vec![0.0; controller.delay]; // outputs computed but not yet applied
+    for k in 0..n {
+        let qc = quantise(q);
+        let command = controller
+            .pd_law(reference[k], qc, history[1], ts)
+            .clamp(-controller.saturation, controller.saturation);
+        let mut nu = if controller.delay == 0 {
+            command
+        } else {
+            pending.push(command);
+            pending.remove(0)
+        };
+        if let Some(extra) = measurement.extra_volts {
+            nu += extra[k];
+        }
+        let force = controller.gtau * nu + measurement.disturbance.map_or(0.0, |d| d[k]);
+        out.q.push(q);
+        out.qd.push(v);
+        out.qdd.push(plant.acceleration(v, force));
+        out.qm.push(qc);
+        out.nu.push(nu);
+        (q, v) = match saturated
+            .as_ref()
+            .and_then(|maps| plant.saturated_period(maps, q, v, force, h))
+        {
+            Some(next) => next,
+            None => {
+                for _ in 0..integration.substeps {
+                    (q, v) = plant.rk4_step(q, v, force, h);
+                }
+                (q, v)
+            }
+        };
+        if !(q.is_finite() && v.is_finite()) {
+            return Err(Error::NonFinite {
+                stage: "closed-loop simulation",
+                what: format!("state diverged at sample {k} with parameters {theta:?}"),
+            });
+        }
+        history = [qc, history[0]];
+    }
+    Ok(out)
+}

@@ -1,0 +1,240 @@
+//! The rigid axis `M q̈ = τ + d − friction(q̇) − OF` and its RK4 integrator, with the
+//! closed-form map of the periods where the Coulomb sign is saturated.
+
+use super::{ACCELERATION_LIMIT, MASS_FLOOR};
+use crate::model::{Friction, ModelSpec, sgn};
+
+/// The plant's right-hand side with its coefficients unpacked once per run (the
+/// integrator calls it 40 times per sample).
+pub(super) struct Plant {
+    inv_mass: f64,
+    /// 1/ε of the smooth sign; 0 for the exact sign.
+    inv_eps: f64,
+    friction: FrictionCoefficients,
+}
+
+/// Ten (`substeps`) RK4 steps of the plant while the sign is saturated at ±1, where the
+/// ODE is linear, `v' = λ v + c`: one affine map `x ← A x + B c` on x = (q, v), composed
+/// once per run. It is the same RK4 arithmetic in closed form (equal to rounding).
+#[derive(Debug, Clone, Copy)]
+pub(super) struct SaturatedMap {
+    lambda: f64,
+    a: [[f64; 2]; 2],
+    b: [f64; 2],
+}
+
+impl SaturatedMap {
+    pub(super) fn new(lambda: f64, h: f64, substeps: usize) -> Self {
+        let z = h * lambda;
+        let r = 1.0 + z + z * z / 2.0 + z * z * z / 6.0 + z * z * z * z / 24.0;
+        let s = 1.0 + z / 2.0 + z * z / 6.0 + z * z * z / 24.0;
+        let w = h * h / 6.0 * (3.0 + z + z * z / 4.0);
+        // One step: q' = q + (h + w λ) v + w c;  v' = r v + h s c.
+        let step_a = [[1.0, h + w * lambda], [0.0, r]];
+        let step_b = [w, h * s];
+        let (mut a, mut b) = ([[1.0, 0.0], [0.0, 1.0]], [0.0, 0.0]);
+        for _ in 0..substeps {
+            let na = [
+                [
+                    step_a[0][0] * a[0][0] + step_a[0][1] * a[1][0],
+                    step_a[0][0] * a[0][1] + step_a[0][1] * a[1][1],
+                ],
+                [
+                    step_a[1][0] * a[0][0] + step_a[1][1] * a[1][0],
+                    step_a[1][0] * a[0][1] + step_a[1][1] * a[1][1],
+                ],
+            ];
+            let nb = [
+                step_a[0][0] * b[0] + step_a[0][1] * b[1] + step_b[0],
+                step_a[1][0] * b[0] + step_a[1][1] * b[1] + step_b[1],
+            ];
+            (a, b) = (na, nb);
+        }
+        SaturatedMap { lambda, a, b }
+    }
+
+    pub(super) fn apply(&self, q: f64, v: f64, c: f64) -> (f64, f64) {
+        (
+            self.a[0][0] * q + self.a[0][1] * v + self.b[0] * c,
+            self.a[1][0] * q + self.a[1][1] * v + self.b[1] * c,
+        )
+    }
+}
+
+enum FrictionCoefficients {
+    Symmetric {
+        fv: f64,
+        fc: f64,
+        offset: f64,
+    },
+    Asymmetric {
+        fv_pos: f64,
+        fc_pos: f64,
+        fv_neg: f64,
+        fc_neg: f64,
+    },
+}
+
+impl Plant {
+    pub(super) fn new(model: &ModelSpec, theta: &[f64], eps: f64) -> Self {
+        let friction = match model.friction {
+            Friction::Symmetric => FrictionCoefficients::Symmetric {
+                fv: theta[1],
+                fc: theta[2],
+                offset: if model.offset { theta[3] } else { 0.0 },
+            },
+            Friction::Asymmetric => FrictionCoefficients::Asymmetric {
+                fv_pos: theta[1],
+                fc_pos: theta[2],
+                fv_neg: theta[3],
+                fc_neg: theta[4],
+            },
+        };
+        Plant {
+            inv_mass: 1.0 / theta[0].max(MASS_FLOOR),
+            inv_eps: if eps > 0.0 { 1.0 / eps } else { 0.0 },
+            friction,
+        }
+    }
+
+    /// Friction force (the same columns as [`ModelSpec::friction_force`]).
+    fn friction(&self, v: f64) -> f64 {
+        let s = if self.inv_eps > 0.0 {
+            smooth_sign(v * self.inv_eps)
+        } else {
+            sgn(v)
+        };
+        match self.friction {
+            FrictionCoefficients::Symmetric { fv, fc, offset } => fv * v + fc * s + offset,
+            FrictionCoefficients::Asymmetric {
+                fv_pos,
+                fc_pos,
+                fv_neg,
+                fc_neg,
+            } => {
+                let (pos, neg) = ((1.0 + s) / 2.0, (1.0 - s) / 2.0);
+                pos * (fv_pos * v + fc_pos * s) + neg * (fv_neg * v + fc_neg * s)
+            }
+        }
+    }
+
+    /// The linear form v' = λ v + c of the right-hand side with the sign fixed at `sign`.
+    pub(super) fn linear_form(&self, sign: f64, force: f64) -> (f64, f64) {
+        match self.friction {
+            FrictionCoefficients::Symmetric { fv, fc, offset } => (
+                -fv * self.inv_mass,
+                (force - fc * sign - offset) * self.inv_mass,
+            ),
+            FrictionCoefficients::Asymmetric {
+                fv_pos,
+                fc_pos,
+                fv_neg,
+                fc_neg,
+            } => {
+                if sign > 0.0 {
+                    (-fv_pos * self.inv_mass, (force - fc_pos) * self.inv_mass)
+                } else {
+                    (-fv_neg * self.inv_mass, (force + fc_neg) * self.inv_mass)
+                }
+            }
+        }
+    }
+
+    /// Smallest |q̇| at which the sign is exactly ±1.
+    fn saturation_speed(&self) -> f64 {
+        if self.inv_eps > 0.0 {
+            19.1 / self.inv_eps
+        } else {
+            0.0
+        }
+    }
+
+    #[inline]
+    pub(super) fn acceleration(&self, v: f64, force: f64) -> f64 {
+        ((force - self.friction(v)) * self.inv_mass).clamp(-ACCELERATION_LIMIT, ACCELERATION_LIMIT)
+    }
+
+    /// One sampling period in closed form, if the sign stays saturated over all its RK4
+    /// stages: same sign at both ends, and both speeds above the saturation speed by more
+    /// than two sub-steps of the largest acceleration (the solution is monotone in between).
+    pub(super) fn saturated_period(
+        &self,
+        maps: &[SaturatedMap; 2],
+        q: f64,
+        v: f64,
+        force: f64,
+        h: f64,
+    ) -> Option<(f64, f64)> {
+        let sign = sgn(v);
+        if sign == 0.0 {
+            return None;
+        }
+        let map = if sign > 0.0 { &maps[0] } else { &maps[1] };
+        let (lambda, c) = self.linear_form(sign, force);
+        debug_assert_eq!(lambda, map.lambda);
+        let (q1, v1) = map.apply(q, v, c);
+        let a_max = (lambda * v + c).abs().max((lambda * v1 + c).abs());
+        let margin = self.saturation_speed() + 2.0 * h * a_max;
+        let ok =
+            sgn(v1) == sign && v.abs() > margin && v1.abs() > margin && a_max < ACCELERATION_LIMIT;
+        ok.then_some((q1, v1))
+    }
+
+    pub(super) fn rk4_step(&self, q: f64, v: f64, force: f64, h: f64) -> (f64, f64) {
+        let a1 = self.acceleration(v, force);
+        let (q2, v2) = (v + 0.5 * h * a1, self.acceleration(v + 0.5 * h * a1, force));
+        let (q3, v3) = (v + 0.5 * h * v2, self.acceleration(v + 0.5 * h * v2, force));
+        let (q4, v4) = (v + h * v3, self.acceleration(v + h * v3, force));
+        (
+            q + h / 6.0 * (v + 2.0 * q2 + 2.0 * q3 + q4),
+            v + h / 6.0 * (a1 + 2.0 * v2 + 2.0 * v3 + v4),
+        )
+    }
+}
+
+/// tanh(x), skipping the call where it is exactly ±1 in double precision
+/// (1 − tanh x < 2e−17 below half an ulp of 1 for |x| ≥ 19.1).
+fn smooth_sign(x: f64) -> f64 {
+    if x >= 19.1 {
+        1.0
+    } else if x <= -19.1 {
+        -1.0
+    } else {
+        x.tanh()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::{Friction, ModelSpec};
+
+    /// The closed-form saturated periods agree with plain RK4 sub-steps.
+    #[test]
+    fn saturated_map_equals_rk4_substeps() {
+        let model = ModelSpec::new(Friction::Symmetric, true).unwrap();
+        let plant = Plant::new(&model, &[95.1, 203.5, 20.4, -3.2], 1e-4);
+        let h = 1e-4;
+        let (lambda, _) = plant.linear_form(1.0, 0.0);
+        let map = SaturatedMap::new(lambda, h, 10);
+        let (q0, v0, force) = (0.1, 0.05, 35.0);
+        let (_, c) = plant.linear_form(1.0, force);
+        let (qm, vm) = map.apply(q0, v0, c);
+        let (mut q, mut v) = (q0, v0);
+        for _ in 0..10 {
+            (q, v) = plant.rk4_step(q, v, force, h);
+        }
+        assert!(
+            (qm - q).abs() < 1e-15 && (vm - v).abs() < 1e-15,
+            "{qm} {q} {vm} {v}"
+        );
+    }
+
+    #[test]
+    fn smooth_sign_equals_tanh_everywhere() {
+        for i in -4000..=4000 {
+            let x = i as f64 * 0.01;
+            assert_eq!(smooth_sign(x), x.tanh(), "x = {x}");
+        }
+    }
+}
