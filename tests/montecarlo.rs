@@ -4,7 +4,8 @@
 use idim::model::{Friction, ModelSpec};
 use idim::montecarlo::{JsonlLine, McConfig, read_jsonl, summarise};
 use idim::settings::{Preset, RawSettings};
-use idim::simulation::{Controller, NoisePreset};
+use idim::simulation::Controller;
+use idim::synthetic::NoisePreset;
 
 fn config() -> McConfig {
     McConfig {

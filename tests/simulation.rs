@@ -1,9 +1,8 @@
 //! The closed-loop simulator: integration accuracy, saturation, delay, the reference.
 
 use idim::model::{Friction, ModelSpec};
-use idim::simulation::{
-    Controller, Integration, Measurement, simulate_closed_loop, trapezoid_reference,
-};
+use idim::simulation::{Controller, Integration, Measurement, simulate_closed_loop};
+use idim::synthetic::trapezoid_reference;
 
 const THETA: [f64; 3] = [95.1089, 203.5034, 20.3935];
 

@@ -6,8 +6,9 @@ use idim::identify::{Identification, identify};
 use idim::model::{Friction, ModelSpec};
 use idim::result::Method;
 use idim::settings::{Preset, RawSettings};
-use idim::simulation::{Controller, Integration, NoisePreset, trapezoid_reference};
+use idim::simulation::{Controller, Integration};
 use idim::synthetic::Experiment;
+use idim::synthetic::{NoisePreset, trapezoid_reference};
 
 const TRUTH: [f64; 3] = [95.1089, 203.5034, 20.3935];
 
