@@ -52,12 +52,8 @@ fn assert_fails_with(args: &[&str], needle: &str) {
 fn bad_files_are_reported_with_file_column_and_line() {
     let dir = tempfile::tempdir().unwrap();
     assert_fails_with(&["identify", "/no/such/file.csv"], "/no/such/file.csv");
-    let text = good_csv(400)
-        .replacen("0.001,", "0.001,abc,", 1)
-        .replacen("abc,", "", 0);
     let mut lines: Vec<String> = good_csv(400).lines().map(String::from).collect();
     lines[5] = "0.004,zz,0,0".into();
-    let _ = text;
     let f = write(&dir, "text.csv", &(lines.join("\n") + "\n"));
     assert_fails_with(
         &["identify", &f],

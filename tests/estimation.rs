@@ -2,6 +2,8 @@
 
 mod common;
 
+use common::tol;
+
 use common::{floats, test_signal, vectors};
 use idim::diagnostics::{WhitenessSettings, autocorrelation, ljung_box, whiteness};
 use idim::estimation::{
@@ -31,7 +33,7 @@ fn aic_order_and_ar2_coefficients_match_statsmodels() {
     let bse = floats(&case["bse"]);
     for j in 0..2 {
         assert!(
-            (-model.d[j + 1] - params[j]).abs() < 1e-9,
+            (-model.d[j + 1] - params[j]).abs() < tol::REFERENCE,
             "coefficient {j}"
         );
         assert!(
@@ -85,7 +87,7 @@ fn ar_least_squares_matches_statsmodels_autoreg() {
     let reference = floats(&v["autoreg_3"]["params"]);
     for i in 0..3 {
         assert!(
-            (d[i + 1] + reference[i]).abs() < 1e-9,
+            (d[i + 1] + reference[i]).abs() < tol::REFERENCE,
             "coefficient {i}: {} vs {}",
             -d[i + 1],
             reference[i]
@@ -102,13 +104,13 @@ fn ljung_box_matches_statsmodels() {
     let r = autocorrelation(&e, 20);
     let ours = ljung_box(&r, e.len(), 20, 0);
     let q = lb["q"].as_f64().unwrap();
-    assert!((ours.q - q).abs() < 1e-9 * q, "{} vs {q}", ours.q);
+    assert!((ours.q - q).abs() < tol::REFERENCE * q, "{} vs {q}", ours.q);
     let p = lb["p"].as_f64().unwrap();
-    assert!((ours.p_value.unwrap() - p).abs() <= 1e-12 + 1e-9 * p);
+    assert!((ours.p_value.unwrap() - p).abs() <= tol::ROUNDING + tol::REFERENCE * p);
     let ours3 = ljung_box(&r, e.len(), 20, 3);
     assert_eq!(ours3.dof, 17);
     let p3 = lb["p_model_df_3"].as_f64().unwrap();
-    assert!((ours3.p_value.unwrap() - p3).abs() <= 1e-12 + 1e-9 * p3);
+    assert!((ours3.p_value.unwrap() - p3).abs() <= tol::ROUNDING + tol::REFERENCE * p3);
 }
 
 #[test]
@@ -149,7 +151,7 @@ fn least_squares_matches_the_normal_equations() {
     for j in 0..3 {
         assert!(
             (fit.covariance[(j, j)] - cov[(j, j)]).abs()
-                < 1e-12 * cov[(j, j)].abs().max(1e-300) + 1e-18
+                < tol::ROUNDING * cov[(j, j)].abs().max(1e-300) + 1e-18
         );
     }
 }
@@ -163,11 +165,12 @@ fn iv_with_the_regressors_as_instruments_is_least_squares() {
         assert!((iv.theta[j] - ls.theta[j]).abs() < 1e-10);
         assert!((iv.theta[j] - t).abs() < 1e-2);
         assert!(
-            (iv.covariance[(j, j)] - ls.covariance[(j, j)]).abs() < 1e-9 * ls.covariance[(j, j)]
+            (iv.covariance[(j, j)] - ls.covariance[(j, j)]).abs()
+                < tol::REFERENCE * ls.covariance[(j, j)]
         );
         assert!(
             (iv.covariance_sym[(j, j)] - ls.covariance[(j, j)]).abs()
-                < 1e-9 * ls.covariance[(j, j)]
+                < tol::REFERENCE * ls.covariance[(j, j)]
         );
     }
 }

@@ -3,6 +3,8 @@
 
 mod common;
 
+use common::tol;
+
 use common::{floats, max_rel_diff, test_signal, vectors};
 use idim::signal::{
     Decimator, FilterForm, LinearFilter, TransferFunction, butterworth_lowpass, chebyshev1_lowpass,
@@ -16,11 +18,11 @@ fn butterworth_coefficients_match_scipy() {
         let wn = case["wn"].as_f64().unwrap();
         let (b, a) = butterworth_lowpass(4, wn).unwrap().to_transfer_function();
         assert!(
-            max_rel_diff(&b, &floats(&case["b"])) < 1e-12,
+            max_rel_diff(&b, &floats(&case["b"])) < tol::ROUNDING,
             "b at wn {wn}: {b:?}"
         );
         assert!(
-            max_rel_diff(&a, &floats(&case["a"])) < 1e-12,
+            max_rel_diff(&a, &floats(&case["a"])) < tol::ROUNDING,
             "a at wn {wn}: {a:?}"
         );
     }
@@ -34,7 +36,7 @@ fn chebyshev_coefficients_match_scipy_and_ripple_is_005_db() {
         let sos = chebyshev1_lowpass(8, 0.05, 0.8 / nd).unwrap();
         let (b, a) = sos.to_transfer_function();
         assert!(
-            max_rel_diff(&b, &floats(&case["b"])) < 1e-9,
+            max_rel_diff(&b, &floats(&case["b"])) < tol::REFERENCE,
             "b for nd {nd}"
         );
         assert!(
@@ -44,7 +46,7 @@ fn chebyshev_coefficients_match_scipy_and_ripple_is_005_db() {
         for w in [0.0, 0.8 / nd] {
             let db = 20.0 * sos.magnitude(w).log10();
             assert!(
-                (db + 0.05).abs() < 1e-9,
+                (db + 0.05).abs() < tol::REFERENCE,
                 "|H| at {w} is {db} dB, expected -0.05 dB"
             );
         }
@@ -72,9 +74,9 @@ fn filtfilt_matches_scipy_with_matlab_padding() {
         LinearFilter::Tf(TransferFunction::from_sos(&sos)),
     ] {
         let y = filtfilt_with(&filter, &x).unwrap();
-        assert!(max_rel_diff(&y[..20], &floats(&case["y_head"])) < 1e-12);
-        assert!(max_rel_diff(&y[990..1010], &floats(&case["y_mid"])) < 1e-12);
-        assert!(max_rel_diff(&y[1980..], &floats(&case["y_tail"])) < 1e-12);
+        assert!(max_rel_diff(&y[..20], &floats(&case["y_head"])) < tol::ROUNDING);
+        assert!(max_rel_diff(&y[990..1010], &floats(&case["y_mid"])) < tol::ROUNDING);
+        assert!(max_rel_diff(&y[1980..], &floats(&case["y_tail"])) < tol::ROUNDING);
     }
 }
 
@@ -83,13 +85,16 @@ fn filtfilt_keeps_a_constant_and_a_ramp() {
     let filter = butterworth_lowpass(4, 0.12).unwrap();
     let constant = vec![3.25; 1000];
     let y = filtfilt(&filter, &constant).unwrap();
-    assert!(y.iter().all(|v| (v - 3.25).abs() < 1e-12));
+    assert!(y.iter().all(|v| (v - 3.25).abs() < tol::ROUNDING));
     let ramp: Vec<f64> = (0..2000).map(|k| 0.5 + 1e-3 * k as f64).collect();
     let y = filtfilt(&filter, &ramp).unwrap();
     // ALGORITHMS.md §12.4 gives ≈ 1e-10 here (measured 1.3e-10); wrong initial conditions
     // would leave an edge transient of ≈ 1e-3.
     let interior = max_rel_diff(&y[100..1900], &ramp[100..1900]);
-    assert!(interior < 1e-9, "interior relative error {interior}");
+    assert!(
+        interior < tol::REFERENCE,
+        "interior relative error {interior}"
+    );
     let ends = max_rel_diff(&y, &ramp);
     assert!(ends < 1e-3, "end relative error {ends}");
 }
@@ -154,7 +159,7 @@ fn decimate_scales_a_constant_by_the_chebyshev_dc_gain() {
     let y = Decimator::new(10).unwrap().apply(&vec![1.0; 3000]).unwrap();
     let expected = 10f64.powf(-2.0 * 0.05 / 20.0);
     assert!(
-        y.iter().all(|v| (v - expected).abs() < 1e-9),
+        y.iter().all(|v| (v - expected).abs() < tol::REFERENCE),
         "{} vs {expected}",
         y[5]
     );

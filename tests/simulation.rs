@@ -6,6 +6,13 @@ use idim::synthetic::trapezoid_reference;
 
 const THETA: [f64; 3] = [95.1089, 203.5034, 20.3935];
 
+mod common;
+
+use common::tol;
+
+/// Agreement of two computations of the same arithmetic, V.
+const EXACT: f64 = tol::ROUNDING;
+
 fn run(
     reference: &[f64],
     integration: Integration,
@@ -40,7 +47,7 @@ fn the_reference_is_four_laps_of_the_emps_trapezoid() {
     let stroke = r.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     assert!((stroke - 0.246).abs() < 0.005, "stroke {stroke}");
     assert!(
-        r.last().unwrap().abs() < 1e-9,
+        r.last().unwrap().abs() < tol::REFERENCE,
         "ends at {}",
         r.last().unwrap()
     );
@@ -67,8 +74,16 @@ fn halving_the_sub_step_changes_the_solution_by_little() {
         Controller::EMPS,
     );
     // ALGORITHMS.md §4.3: ≈ 4e-11, 2e-8, 4e-6 (max-relative).
-    assert!(max_rel(&a.q, &b.q) < 1e-6, "q {}", max_rel(&a.q, &b.q));
-    assert!(max_rel(&a.qd, &b.qd) < 1e-6, "qd {}", max_rel(&a.qd, &b.qd));
+    assert!(
+        max_rel(&a.q, &b.q) < tol::DISCRETISATION,
+        "q {}",
+        max_rel(&a.q, &b.q)
+    );
+    assert!(
+        max_rel(&a.qd, &b.qd) < tol::DISCRETISATION,
+        "qd {}",
+        max_rel(&a.qd, &b.qd)
+    );
     assert!(
         max_rel(&a.qdd, &b.qdd) < 1e-4,
         "qdd {}",
@@ -91,7 +106,11 @@ fn the_loop_tracks_the_reference_and_respects_the_saturation() {
     step[0] = 0.0; // the plant starts at rest at the first reference sample
     let sat = run(&step, Integration::default(), Controller::EMPS);
     assert!(sat.nu.iter().all(|v| v.abs() <= 10.0 + 1e-12));
-    assert!(sat.nu.iter().any(|v| (v.abs() - 10.0).abs() < 1e-12));
+    assert!(
+        sat.nu
+            .iter()
+            .any(|v| (v.abs() - 10.0).abs() < tol::ROUNDING)
+    );
 }
 
 #[test]
@@ -107,11 +126,25 @@ fn a_controller_delay_shifts_the_applied_output_by_one_sample() {
     );
     assert_eq!(delayed.nu[0], 0.0);
     let direct = run(&r, Integration::default(), Controller::EMPS);
+    // The output applied at k is the PD law of sample k (direct) or of k − 1 (delayed),
+    // each computed from that run's own measured positions.
+    let law = |out: &idim::simulation::SimOutput, k: usize| {
+        Controller::EMPS
+            .pd_law(r[k], out.qm[k], out.qm[k - 2], 1e-3)
+            .clamp(-10.0, 10.0)
+    };
+    let (mut direct_off, mut delayed_off, mut delayed_as_direct) = (0.0_f64, 0.0_f64, 0.0_f64);
+    for k in 3..r.len() {
+        direct_off = direct_off.max((direct.nu[k] - law(&direct, k)).abs());
+        delayed_off = delayed_off.max((delayed.nu[k] - law(&delayed, k - 1)).abs());
+        delayed_as_direct = delayed_as_direct.max((delayed.nu[k] - law(&delayed, k)).abs());
+    }
+    assert!(direct_off < EXACT, "direct: {direct_off}");
+    assert!(delayed_off < EXACT, "delayed: {delayed_off}");
+    // Ignoring the delay would make this zero: the output moves by volts within a sample.
     assert!(
-        delayed.nu[1..]
-            .iter()
-            .zip(&direct.nu)
-            .any(|(a, b)| (a - b).abs() > 1e-9)
+        delayed_as_direct > 0.1,
+        "the delay changed nothing: {delayed_as_direct}"
     );
 }
 

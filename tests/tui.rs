@@ -187,14 +187,38 @@ fn signals_screen() {
 fn a_tiny_terminal_gets_a_message_not_a_panic() {
     for (w, h) in [(59, 30), (100, 19), (10, 3), (1, 1)] {
         let text = headless(w, h, false).screen();
+        let lines: Vec<&str> = text.lines().filter(|l| !l.trim().is_empty()).collect();
+        // One line that says so (cut to the width), and nothing else on the screen.
+        assert!(lines.len() <= 1, "{w}x{h}: more than the message:\n{text}");
+        let message = lines.first().map_or("", |l| l.trim());
+        let full = "terminal too small (need 60×20)";
         assert!(
-            text.contains("terminal too small") || w < 20,
-            "{w}x{h}:\n{text}"
+            !message.is_empty() && full.starts_with(message),
+            "{w}x{h}: `{message}`"
         );
     }
     for (w, h) in [(60, 20), (61, 21), (120, 40), (200, 60)] {
         let text = headless(w, h, false).screen();
-        assert!(text.contains("Estimates"), "{w}x{h}");
+        let lines: Vec<&str> = text.lines().collect();
+        assert_eq!(lines.len(), h as usize, "{w}x{h}");
+        assert!(
+            lines.iter().all(|l| l.chars().count() <= w as usize),
+            "{w}x{h}"
+        );
+        for pane in [
+            "Knobs",
+            "Estimates",
+            "Iterations",
+            "Residual autocorrelation",
+        ] {
+            assert!(text.contains(pane), "{w}x{h}: no {pane} pane:\n{text}");
+        }
+        for name in ["M ", "Fv", "Fc"] {
+            assert!(
+                lines.iter().any(|l| l.contains(&format!("│{name}"))),
+                "{w}x{h}: no {name} row"
+            );
+        }
     }
 }
 

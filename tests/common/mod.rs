@@ -65,3 +65,16 @@ pub fn max_rel_diff(a: &[f64], b: &[f64]) -> f64 {
         .fold(0.0, f64::max)
         / scale
 }
+
+/// Named tolerances of the tests (relative unless the test says otherwise).
+pub mod tol {
+    /// The same arithmetic in another order or form (a closed form against a loop, a
+    /// transfer function against its sections): rounding only.
+    pub const ROUNDING: f64 = 1e-12;
+    /// Against the reference vectors of scipy and statsmodels: another implementation of
+    /// the same formula, printed with 17 digits.
+    pub const REFERENCE: f64 = 1e-9;
+    /// A discretisation against the exact answer it approximates (RK4 sub-steps, slopes of a
+    /// smoother on a polynomial).
+    pub const DISCRETISATION: f64 = 1e-6;
+}
