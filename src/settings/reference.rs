@@ -17,13 +17,16 @@ pub fn markdown() -> String {
             Some(u) => format!("{}, or `{u}`", s.kind.expected()),
             None => s.kind.expected(),
         };
-        out.push_str(&format!(
-            "| `{}` | {flag} | {value} | {} | {} | {} |\n",
-            s.key,
-            s.unit,
-            s.default,
-            s.help_line()
-        ));
+        let cells = [
+            format!("`{}`", s.key),
+            flag,
+            value,
+            s.unit.to_string(),
+            s.default.to_string(),
+            s.help_line().to_string(),
+        ];
+        let row: Vec<String> = cells.iter().map(|c| c.replace('|', "\\|")).collect();
+        out.push_str(&format!("| {} |\n", row.join(" | ")));
     }
     out
 }

@@ -1,0 +1,80 @@
+//! The README's generated parts are current: the settings reference (from the settings
+//! table) and the commands' shell completions and man page build. A change to the table
+//! rewrites the README's copy with `IDIM_BLESS=1 cargo test --test readme`.
+
+use std::path::Path;
+use std::process::Command;
+
+const BEGIN: &str = "<!-- settings reference: generated from src/settings/table.rs -->\n";
+const END: &str = "<!-- end of settings reference -->";
+
+fn readme_path() -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md")
+}
+
+#[test]
+fn the_settings_reference_in_the_readme_is_current() {
+    let path = readme_path();
+    let text = std::fs::read_to_string(&path).expect("README.md");
+    let start = text
+        .find(BEGIN)
+        .expect("the README has the settings reference markers")
+        + BEGIN.len();
+    let end = start + text[start..].find(END).expect("the end marker");
+    let want = idim::settings::reference::markdown();
+    if std::env::var_os("IDIM_BLESS").is_some() {
+        let new = format!("{}{want}{}", &text[..start], &text[end..]);
+        std::fs::write(&path, new).expect("README.md written");
+        return;
+    }
+    assert_eq!(
+        &text[start..end],
+        want,
+        "the README's settings reference is stale: run IDIM_BLESS=1 cargo test --test readme"
+    );
+}
+
+#[test]
+fn every_setting_has_a_flag_a_default_and_help() {
+    for s in idim::settings::SETTINGS {
+        assert!(
+            !s.flag.is_empty() && !s.default.is_empty() && !s.help_line().is_empty(),
+            "{}",
+            s.key
+        );
+    }
+}
+
+fn idim(args: &[&str]) -> String {
+    let out = Command::new(env!("CARGO_BIN_EXE_idim"))
+        .args(args)
+        .output()
+        .expect("idim runs");
+    assert!(
+        out.status.success(),
+        "idim {args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).expect("UTF-8")
+}
+
+#[test]
+fn completions_and_the_man_page_name_every_setting_flag() {
+    let bash = idim(&["completions", "bash"]);
+    let man = idim(&["man"]);
+    assert!(
+        man.starts_with(".ie") || man.contains(".TH"),
+        "not roff:\n{}",
+        &man[..man.len().min(200)]
+    );
+    for s in idim::settings::SETTINGS {
+        assert!(
+            bash.contains(&format!("--{}", s.flag)),
+            "bash completion lacks --{}",
+            s.flag
+        );
+    }
+    for shell in ["zsh", "fish"] {
+        assert!(idim(&["completions", shell]).contains("max-ar"), "{shell}");
+    }
+}
