@@ -178,6 +178,16 @@ impl Problem {
         self.regression(method).0
     }
 
+    /// The same regressions under other settings, for settings that do not enter the
+    /// regressions or the instrument simulation (those of the iterations and of the AIV
+    /// noise model); the caller guarantees that nothing else changed.
+    pub fn with_settings(&self, settings: Settings) -> Problem {
+        Problem {
+            settings,
+            ..self.clone()
+        }
+    }
+
     /// The settings this problem was built with.
     pub fn settings(&self) -> &Settings {
         &self.settings

@@ -69,6 +69,22 @@ impl Session {
         })
     }
 
+    /// A session for `settings` that differ from this one's only in what affects AIV alone
+    /// (the AR order, the noise-model schedule): the regressions, LS and IV are kept and AIV
+    /// runs again.
+    pub fn with_aiv_settings(&self, settings: &Settings) -> Result<Self> {
+        let problem = Arc::new(self.problem.with_settings(settings.clone()));
+        let mut aiv = problem.stepper(Method::Aiv);
+        aiv.run()?;
+        Ok(Session {
+            data: self.data.clone(),
+            problem,
+            ls: self.ls.clone(),
+            iv: self.iv.clone(),
+            aiv,
+        })
+    }
+
     /// The settings of this session.
     pub fn settings(&self) -> &Settings {
         self.problem.settings()

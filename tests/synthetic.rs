@@ -126,3 +126,55 @@ fn identification_is_deterministic() {
     let b = idim::report::identify::json(&run(&data, Preset::Good));
     assert_eq!(a, b);
 }
+
+/// The settings table's `affects` tells the truth: a setting that does not affect a method
+/// leaves its result as it was (the interface relies on it to rerun AIV alone).
+#[test]
+fn a_setting_leaves_the_methods_it_does_not_affect_unchanged() {
+    use idim::settings::{RawSettings, SETTINGS};
+    let data = default_dataset().unwrap();
+    let changed: &[(&str, &str)] = &[
+        ("max_ar", "5"),
+        ("noise_model", "every"),
+        ("kp", "150"),
+        ("kv", "230"),
+        ("delay", "1"),
+        ("max_iter", "3"),
+        ("theta0", "90,10,5"),
+    ];
+    let base = identify(
+        &data,
+        &RawSettings::default()
+            .validate(data.sample_rate(), &data.scalars)
+            .unwrap(),
+        &Method::ALL,
+    )
+    .unwrap();
+    for spec in SETTINGS
+        .iter()
+        .filter(|s| s.affects.len() < Method::ALL.len())
+    {
+        let (_, text) = changed
+            .iter()
+            .find(|(k, _)| *k == spec.key)
+            .unwrap_or_else(|| panic!("no test value for `{}`", spec.key));
+        let mut raw = RawSettings::default();
+        (spec.set)(&mut raw, spec.read(text).unwrap());
+        let settings = raw.validate(data.sample_rate(), &data.scalars).unwrap();
+        let id = identify(&data, &settings, &Method::ALL).unwrap();
+        for m in Method::ALL.iter().filter(|m| !spec.affects.contains(m)) {
+            let before = base.results.iter().find(|r| r.method == *m).unwrap();
+            let after = id.results.iter().find(|r| r.method == *m).unwrap();
+            assert_eq!(
+                before.estimate.theta, after.estimate.theta,
+                "{} moved {m:?}",
+                spec.key
+            );
+            assert_eq!(
+                before.estimate.std, after.estimate.std,
+                "{} moved {m:?}",
+                spec.key
+            );
+        }
+    }
+}

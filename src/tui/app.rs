@@ -619,6 +619,11 @@ impl App {
             self.info(format!("{} unchanged", knob.name()));
             return vec![];
         }
+        let aiv_only = self
+            .raw
+            .differences(&raw)
+            .iter()
+            .all(|s| s.affects == [Method::Aiv]);
         self.raw = raw;
         self.settings = settings.clone();
         self.last_knob = Some(knob);
@@ -626,7 +631,11 @@ impl App {
         self.pending += 1;
         self.status = None;
         self.cursor = PerMethod::default();
-        vec![Command::Recompute(settings)]
+        vec![if aiv_only && self.results.is_some() {
+            Command::RecomputeAiv(settings)
+        } else {
+            Command::Recompute(settings)
+        }]
     }
 
     fn signals_command(&mut self) -> Vec<Command> {

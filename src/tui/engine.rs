@@ -10,6 +10,7 @@ use std::thread::JoinHandle;
 use super::app::{Command, Reply};
 use crate::dataset::Dataset;
 use crate::session::Session;
+use crate::settings::Settings;
 
 /// Executes commands on a session.
 pub struct Engine {
@@ -28,6 +29,32 @@ impl Engine {
         }
     }
 
+    /// A new session for `settings`; with `aiv_only`, from the current one, rerunning AIV
+    /// alone.
+    fn recompute(&mut self, settings: Settings, aiv_only: bool) -> Reply {
+        self.generation += 1;
+        let generation = self.generation;
+        let session = match (&self.session, aiv_only) {
+            (Some(old), true) => old.with_aiv_settings(&settings),
+            _ => Session::new(self.data.clone(), &settings),
+        };
+        match session {
+            Ok(session) => {
+                let results = session.results();
+                self.session = Some(session);
+                Reply::Results {
+                    generation,
+                    settings: Box::new(settings),
+                    results: Box::new(results),
+                }
+            }
+            Err(e) => Reply::Failed {
+                generation,
+                message: format!("recompute failed: {e}"),
+            },
+        }
+    }
+
     /// Runs one command.
     pub fn handle(&mut self, command: Command) -> Reply {
         let generation = self.generation;
@@ -36,25 +63,8 @@ impl Engine {
             message,
         };
         match command {
-            Command::Recompute(settings) => {
-                self.generation += 1;
-                let generation = self.generation;
-                match Session::new(self.data.clone(), &settings) {
-                    Ok(session) => {
-                        let results = session.results();
-                        self.session = Some(session);
-                        Reply::Results {
-                            generation,
-                            settings: Box::new(settings),
-                            results: Box::new(results),
-                        }
-                    }
-                    Err(e) => Reply::Failed {
-                        generation,
-                        message: format!("recompute failed: {e}"),
-                    },
-                }
-            }
+            Command::Recompute(settings) => self.recompute(settings, false),
+            Command::RecomputeAiv(settings) => self.recompute(settings, true),
             Command::Step(m) | Command::Run(m) | Command::Reset(m) => {
                 let Some(session) = self.session.as_mut() else {
                     return failed("nothing computed yet".into());
@@ -117,7 +127,7 @@ impl Worker {
                 batch.extend(inbox.try_iter());
                 let skip_to = batch
                     .iter()
-                    .rposition(|c| matches!(c, Command::Recompute(_)))
+                    .rposition(|c| matches!(c, Command::Recompute(_) | Command::RecomputeAiv(_)))
                     .unwrap_or(0);
                 for _ in &batch[..skip_to] {
                     // Answer superseded work so the app's count of pending jobs stays right.

@@ -14,6 +14,9 @@ use crate::settings::{RawSettings, Settings};
 pub enum Command {
     /// Rebuild everything for new settings (supersedes older recomputes).
     Recompute(Settings),
+    /// New settings that affect AIV alone (by the settings table's `affects`): keep the
+    /// regressions, LS and IV, and run AIV again (supersedes older recomputes).
+    RecomputeAiv(Settings),
     Step(Method),
     Run(Method),
     Reset(Method),
