@@ -40,7 +40,7 @@ fn turning_a_knob_asks_for_a_recompute_with_validated_settings() {
     // The first knob is fq: → raises it by 5 Hz.
     let commands = app.update(Action::Increase);
     match commands.as_slice() {
-        [Command::Recompute(s)] => assert_eq!(s.fq(), before.fq() + 5.0),
+        [Command::Recompute { settings: s, .. }] => assert_eq!(s.fq(), before.fq() + 5.0),
         other => panic!("expected one recompute, got {other:?}"),
     }
     assert_eq!(app.settings.fq(), 65.0);
@@ -497,4 +497,91 @@ fn the_warnings_popup_lists_every_warning_in_full() {
     insta::assert_snapshot!("warnings_100x30", screen);
     h.line("cancel").unwrap();
     assert!(h.app.overlay.is_none() && !h.app.quit);
+}
+
+/// Drains the worker's replies into the app until it has nothing pending (at most 60 s).
+fn settle(app: &mut App, worker: &idim::tui::engine::Worker) {
+    let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
+    while app.computing() {
+        let left = deadline.saturating_duration_since(std::time::Instant::now());
+        let reply = worker
+            .replies
+            .recv_timeout(left)
+            .expect("the engine answers within 60 s");
+        let more = app.receive(reply);
+        worker.send(more);
+    }
+}
+
+#[test]
+fn bursts_of_keys_with_no_gap_end_on_the_batch_result_for_the_final_settings() {
+    let (data, mut app) = app_with(TuiArgs {
+        theme: Some("dark".into()),
+        ..Default::default()
+    });
+    let worker = idim::tui::engine::Worker::start(data.clone());
+    worker.send(app.start());
+    let knobs = ["fq", "max_ar", "kp", "noise_model", "fp"];
+    let mut state = 12345u64;
+    let mut next = |n: u64| {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (state >> 33) % n
+    };
+    let sizes = [(60, 20), (80, 24), (100, 30), (160, 48)];
+    for burst in 0..40 {
+        let knob = idim::tui::knobs::Knob::by_name(knobs[next(5) as usize]).unwrap();
+        worker.send(app.update(Action::SelectKnob(knob)));
+        for _ in 0..50 {
+            let c = if next(2) == 0 { 'l' } else { 'h' };
+            worker.send(app.key(key(c)));
+            // Replies are taken as they come, as the interactive loop does between keys.
+            while let Ok(reply) = worker.replies.try_recv() {
+                let more = app.receive(reply);
+                worker.send(more);
+            }
+        }
+        // A resize between bursts: the next draw uses the new size.
+        let (w, h) = sizes[burst % sizes.len()];
+        let mut terminal =
+            ratatui::Terminal::new(ratatui::backend::TestBackend::new(w, h)).unwrap();
+        terminal.draw(|f| idim::tui::view::render(&app, f)).unwrap();
+    }
+    settle(&mut app, &worker);
+    let id = identify(&data, &app.settings, &Method::ALL).unwrap();
+    for r in &id.results {
+        let shown = app.result(r.method).expect("a result per method");
+        assert_eq!(shown.estimate.theta, r.estimate.theta, "{:?}", r.method);
+        assert_eq!(shown.estimate.std, r.estimate.std, "{:?}", r.method);
+    }
+    // One more turn after the storm is computed too.
+    worker.send(app.update(Action::SelectKnob(
+        idim::tui::knobs::Knob::by_name("fq").unwrap(),
+    )));
+    worker.send(app.update(Action::Increase));
+    settle(&mut app, &worker);
+    let id = identify(&data, &app.settings, &Method::ALL).unwrap();
+    assert_eq!(
+        app.result(Method::Aiv).unwrap().estimate.theta,
+        id.results[2].estimate.theta
+    );
+}
+
+#[test]
+fn quitting_while_a_computation_runs_returns_at_once() {
+    let (data, mut app) = app_with(TuiArgs::default());
+    let worker = idim::tui::engine::Worker::start(data);
+    worker.send(app.start());
+    worker.send(app.update(Action::Increase));
+    assert!(app.computing());
+    let started = std::time::Instant::now();
+    app.key(key('q'));
+    assert!(app.quit);
+    drop(worker); // what leaving the interface does: it must not wait for the computation
+    assert!(
+        started.elapsed() < std::time::Duration::from_millis(20),
+        "{:?}",
+        started.elapsed()
+    );
 }

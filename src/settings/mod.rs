@@ -214,6 +214,15 @@ impl Settings {
         self.encoder_step
     }
 
+    /// True if `other` differs from these settings at most in what only AIV reads: the
+    /// largest AR order and the noise-model schedule.
+    pub fn differs_only_for_aiv(&self, other: &Settings) -> bool {
+        let mut aligned = other.clone();
+        aligned.iteration.max_ar = self.iteration.max_ar;
+        aligned.noise_model = self.noise_model;
+        aligned == *self
+    }
+
     /// True when the decimate filter follows MATLAB's tie of cut-off to factor.
     pub fn decimate_cutoff_is_derived(&self) -> bool {
         (self.fp - DECIMATE_EDGE * self.fs / 2.0 / self.nd as f64).abs() < 1e-9

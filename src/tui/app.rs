@@ -185,7 +185,11 @@ impl App {
     pub fn start(&mut self) -> Vec<Command> {
         self.generation = 1;
         self.pending += 1;
-        vec![Command::Recompute(self.settings.clone())]
+        vec![Command::Recompute {
+            generation: self.generation,
+            settings: self.settings.clone(),
+            aiv_only: false,
+        }]
     }
 
     /// True while the engine has unanswered work.
@@ -631,10 +635,10 @@ impl App {
         self.pending += 1;
         self.status = None;
         self.cursor = PerMethod::default();
-        vec![if aiv_only && self.results.is_some() {
-            Command::RecomputeAiv(settings)
-        } else {
-            Command::Recompute(settings)
+        vec![Command::Recompute {
+            generation: self.generation,
+            settings,
+            aiv_only,
         }]
     }
 

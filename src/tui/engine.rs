@@ -31,11 +31,12 @@ impl Engine {
 
     /// A new session for `settings`; with `aiv_only`, from the current one, rerunning AIV
     /// alone.
-    fn recompute(&mut self, settings: Settings, aiv_only: bool) -> Reply {
-        self.generation += 1;
-        let generation = self.generation;
+    fn recompute(&mut self, generation: u64, settings: Settings, aiv_only: bool) -> Reply {
+        self.generation = generation;
         let session = match (&self.session, aiv_only) {
-            (Some(old), true) => old.with_aiv_settings(&settings),
+            (Some(old), true) if old.settings().differs_only_for_aiv(&settings) => {
+                old.with_aiv_settings(&settings)
+            }
             _ => Session::new(self.data.clone(), &settings),
         };
         match session {
@@ -63,8 +64,11 @@ impl Engine {
             message,
         };
         match command {
-            Command::Recompute(settings) => self.recompute(settings, false),
-            Command::RecomputeAiv(settings) => self.recompute(settings, true),
+            Command::Recompute {
+                generation,
+                settings,
+                aiv_only,
+            } => self.recompute(generation, settings, aiv_only),
             Command::Step(m) | Command::Run(m) | Command::Reset(m) => {
                 let Some(session) = self.session.as_mut() else {
                     return failed("nothing computed yet".into());
@@ -127,7 +131,7 @@ impl Worker {
                 batch.extend(inbox.try_iter());
                 let skip_to = batch
                     .iter()
-                    .rposition(|c| matches!(c, Command::Recompute(_) | Command::RecomputeAiv(_)))
+                    .rposition(|c| matches!(c, Command::Recompute { .. }))
                     .unwrap_or(0);
                 for _ in &batch[..skip_to] {
                     // Answer superseded work so the app's count of pending jobs stays right.
@@ -158,10 +162,10 @@ impl Worker {
 }
 
 impl Drop for Worker {
+    /// Closes the channel and lets the thread go: it ends after its current job, and
+    /// leaving the interface never waits for a computation (not even one that would not end).
     fn drop(&mut self) {
-        self.jobs = None; // closes the channel; the thread ends after its current job
-        if let Some(h) = self.handle.take() {
-            let _ = h.join();
-        }
+        self.jobs = None;
+        drop(self.handle.take());
     }
 }

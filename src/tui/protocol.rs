@@ -12,11 +12,15 @@ use crate::settings::{RawSettings, Settings};
 /// Work for the engine.
 #[derive(Debug, Clone, PartialEq)]
 pub enum Command {
-    /// Rebuild everything for new settings (supersedes older recomputes).
-    Recompute(Settings),
-    /// New settings that affect AIV alone (by the settings table's `affects`): keep the
-    /// regressions, LS and IV, and run AIV again (supersedes older recomputes).
-    RecomputeAiv(Settings),
+    /// Compute everything for new settings (supersedes older recomputes). The app numbers
+    /// its recomputes; the replies carry the number back, so a result that a newer turn has
+    /// made stale is known as such. With `aiv_only` (the settings changed affect AIV alone,
+    /// by the settings table's `affects`), the engine may keep the regressions, LS and IV.
+    Recompute {
+        generation: u64,
+        settings: Settings,
+        aiv_only: bool,
+    },
     Step(Method),
     Run(Method),
     Reset(Method),
