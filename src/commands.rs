@@ -7,7 +7,7 @@ macro_rules! outln {
 
 use std::time::{Duration, Instant};
 
-use anyhow::Result;
+use anyhow::{Context, Result};
 
 use crate::cli::{BenchArgs, Format, McCommand, McSetting, MonteCarloArgs, TuiArgs, ValidateArgs};
 use idim::dataset::Dataset;
@@ -48,7 +48,11 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
         );
     }
     let data = load_or_default(args.data.as_deref())?;
-    let settings = args.flags.raw.validate(data.sample_rate(), &data.scalars)?;
+    let settings = args
+        .flags
+        .raw
+        .validate(data.sample_rate(), &data.scalars)
+        .with_context(|| data.source.clone())?;
     let r = args.repeat;
     let mut rows = signal_timings(&data, &settings, r)?;
     rows.extend(method_timings(&data, &settings, r)?);
@@ -225,8 +229,24 @@ pub fn validate(args: &ValidateArgs) -> Result<()> {
     let settings = args
         .flags
         .raw
-        .validate(train.sample_rate(), &train.scalars)?;
-    let v = cross_validate(&train, &test, &settings, &args.method.methods())?;
+        .validate(train.sample_rate(), &train.scalars)
+        .with_context(|| args.data.display().to_string())?;
+    let (fs_train, fs_test) = (train.sample_rate(), test.sample_rate());
+    if ((fs_test - fs_train) / fs_train).abs() > 0.01 {
+        anyhow::bail!(
+            "{}: sampled at {fs_test:.6} Hz, the identification data {} at {fs_train:.6} Hz: validate on data of the same sampling rate",
+            args.with.display(),
+            args.data.display()
+        );
+    }
+    let v =
+        cross_validate(&train, &test, &settings, &args.method.methods()).with_context(|| {
+            format!(
+                "{} validated on {}",
+                args.data.display(),
+                args.with.display()
+            )
+        })?;
     match args.format {
         Format::Json => outln!("{}", idim::report::validate::json(&v)),
         Format::Table => crate::emit(&idim::report::validate::table(&v))?,

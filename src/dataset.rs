@@ -14,6 +14,10 @@ use crate::error::{Error, Result};
 
 /// Fewest samples a data set may have.
 pub const MIN_SAMPLES: usize = 300;
+/// Largest magnitude of a recorded value (s, m, V); Unix time in seconds is within it.
+pub const MAX_ABS_VALUE: f64 = 1e12;
+/// Most samples a data set may have (10⁷: 2.8 hours at 1 kHz), checked before the analysis.
+pub const MAX_SAMPLES: usize = 10_000_000;
 /// Largest tolerated deviation of a time step from the median step, relative.
 pub const MAX_STEP_JITTER: f64 = 0.01;
 
@@ -92,15 +96,46 @@ impl Dataset {
             path: path.to_path_buf(),
             source,
         })?;
-        let mat =
-            matfile::MatFile::parse(std::io::BufReader::new(file)).map_err(|e| Error::Data {
-                path: path.to_path_buf(),
-                what: format!("not a readable MAT v5 file ({e:?})"),
-            })?;
         let source = path.display().to_string();
+        let mut head = [0u8; 128];
+        let read = std::io::Read::read(&mut &file, &mut head).unwrap_or(0);
+        if String::from_utf8_lossy(&head[..read]).contains("MATLAB 7.3") {
+            return Err(bad(
+                &source,
+                "MAT v7.3 is HDF5, which idim does not read: save with -v7 (save(f, '-v7')), or export CSV",
+            ));
+        }
+        let file = std::fs::File::open(path).map_err(|source| Error::Io {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        // The MAT parser is a dependency: a damaged file must give an error, never a panic.
+        let parsed =
+            std::panic::catch_unwind(|| matfile::MatFile::parse(std::io::BufReader::new(file)));
+        let mat = match parsed {
+            Ok(Ok(mat)) => mat,
+            Ok(Err(_)) | Err(_) => {
+                return Err(bad(
+                    &source,
+                    "not a readable MAT v5 file (damaged or truncated; save with -v7, or export CSV)",
+                ));
+            }
+        };
+        let found: Vec<&str> = mat.arrays().iter().map(|a| a.name()).collect();
         let vector = |name: &str| -> Result<Option<Vec<f64>>> {
             mat.find_by_name(name)
                 .map(|a| {
+                    let size = a.size();
+                    if size.iter().filter(|d| **d > 1).count() > 1 {
+                        let dims: Vec<String> = size.iter().map(|d| d.to_string()).collect();
+                        return Err(bad(
+                            &source,
+                            format!(
+                                "variable `{name}` is a {} matrix; expected a vector",
+                                dims.join("×")
+                            ),
+                        ));
+                    }
                     mat_doubles(a).ok_or_else(|| {
                         bad(
                             &source,
@@ -114,7 +149,14 @@ impl Dataset {
             vector(name)?.ok_or_else(|| {
                 bad(
                     &source,
-                    format!("variable `{name}` is missing (expected t, qm, qg, vir)"),
+                    format!(
+                        "variable `{name}` is missing (expected t, qm, qg, vir; the file has: {})",
+                        if found.is_empty() {
+                            "nothing readable".to_string()
+                        } else {
+                            found.join(", ")
+                        }
+                    ),
                 )
             })
         };
@@ -147,71 +189,65 @@ impl Dataset {
     }
 
     /// Parses CSV text with a header naming the columns `t,qm,qg,vir` (any order, extra
-    /// columns ignored, `pulses_N` optional). Lines starting with `#` are comments;
-    /// `# kp = 160.18`, `# kv = …`, `# gtau = …` set the controller scalars.
+    /// columns ignored, `pulses_N` optional). The delimiter is `,`, `;` or a tab, whichever
+    /// the header uses; fields may be quoted; a UTF-8 byte-order mark is skipped. Lines
+    /// starting with `#` are comments; `# kp = 160.18`, `# kv = …`, `# gtau = …` set the
+    /// controller scalars.
     pub fn from_csv_str(source: &str, text: &str) -> Result<Self> {
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         let mut scalars = FileScalars::default();
-        let mut header: Option<(usize, Vec<String>)> = None;
-        let mut columns: Vec<Vec<f64>> = Vec::new();
-        let mut line_numbers = Vec::new();
         for (i, line) in text.lines().enumerate() {
-            let lineno = i + 1;
-            let line = line.trim();
-            if line.is_empty() {
-                continue;
-            }
-            if let Some(comment) = line.strip_prefix('#') {
-                read_scalar_comment(source, lineno, comment, &mut scalars)?;
-                continue;
-            }
-            let fields: Vec<&str> = line.split(',').map(str::trim).collect();
-            match &header {
-                None => {
-                    header = Some((lineno, fields.iter().map(|s| s.to_string()).collect()));
-                    columns = vec![Vec::new(); fields.len()];
-                }
-                Some((_, names)) => {
-                    if fields.len() != names.len() {
-                        return Err(bad(
-                            source,
-                            format!(
-                                "line {lineno}: {} fields, expected {} as in the header",
-                                fields.len(),
-                                names.len()
-                            ),
-                        ));
-                    }
-                    for (j, f) in fields.iter().enumerate() {
-                        let v: f64 = f.parse().map_err(|_| {
-                            bad(
-                                source,
-                                format!(
-                                    "line {lineno}, column `{}`: `{f}` is not a number",
-                                    names[j]
-                                ),
-                            )
-                        })?;
-                        columns[j].push(v);
-                    }
-                    line_numbers.push(lineno);
-                }
+            if let Some(comment) = line.trim().strip_prefix('#') {
+                read_scalar_comment(source, i + 1, comment, &mut scalars)?;
             }
         }
-        let Some((_, names)) = header else {
+        let delimiter = detect_delimiter(text);
+        let mut reader = csv::ReaderBuilder::new()
+            .delimiter(delimiter)
+            .comment(Some(b'#'))
+            .trim(csv::Trim::All)
+            .flexible(true)
+            .from_reader(text.as_bytes());
+        let names: Vec<String> = reader
+            .headers()
+            .map_err(|e| bad(source, format!("cannot read the header: {e}")))?
+            .iter()
+            .map(str::to_string)
+            .collect();
+        if names.iter().all(|n| n.is_empty()) {
             return Err(bad(
                 source,
                 "no header line: expected `t,qm,qg,vir[,pulses_N]`",
             ));
-        };
+        }
+        if let Some((j, name)) = names
+            .iter()
+            .enumerate()
+            .find(|(j, n)| names[..*j].contains(n))
+        {
+            return Err(bad(
+                source,
+                format!(
+                    "column `{name}` appears twice in the header (columns {} and {})",
+                    names.iter().position(|n| n == name).unwrap_or(0) + 1,
+                    j + 1
+                ),
+            ));
+        }
+        let (columns, line_numbers) = read_csv_rows(source, &mut reader, &names, delimiter)?;
+        let mut columns: Vec<Option<Vec<f64>>> = columns.into_iter().map(Some).collect();
         let mut take = |name: &str| -> Option<Vec<f64>> {
             names
                 .iter()
                 .position(|n| n == name)
-                .map(|j| std::mem::take(&mut columns[j]))
+                .and_then(|j| columns[j].take())
         };
         let mut required = |name: &str| -> Result<Vec<f64>> {
             take(name).ok_or_else(|| {
-                bad(source, format!("column `{name}` is missing from the header (found: {}; expected t,qm,qg,vir)", names.join(",")))
+                bad(source, format!(
+                    "column `{name}` is missing from the header (found: {}; expected t,qm,qg,vir, separated by `{}`)",
+                    names.join(","), delimiter as char
+                ))
             })
         };
         let raw = RawColumns {
@@ -245,6 +281,19 @@ impl Dataset {
                     format!("column `{name}` has {} samples but `t` has {n}", col.len()),
                 ));
             }
+            if let Some(k) = col
+                .iter()
+                .position(|v| v.is_finite() && v.abs() > MAX_ABS_VALUE)
+            {
+                return Err(bad(
+                    &source,
+                    format!(
+                        "column `{name}`, {}: value {:e} is out of range (|x| ≤ {MAX_ABS_VALUE:e} expected: are the units s, m and V?)",
+                        rows.describe(k),
+                        col[k]
+                    ),
+                ));
+            }
             if let Some(k) = col.iter().position(|v| !v.is_finite()) {
                 return Err(bad(
                     &source,
@@ -262,6 +311,13 @@ impl Dataset {
                 format!("{n} samples; at least {MIN_SAMPLES} are needed"),
             ));
         }
+        if n > MAX_SAMPLES {
+            return Err(bad(
+                &source,
+                format!("{n} samples; at most {MAX_SAMPLES} are read (split the record)"),
+            ));
+        }
+        check_excitation(&source, &raw)?;
         for (name, value) in [
             ("kp", scalars.kp),
             ("kv", scalars.kv),
@@ -322,6 +378,32 @@ impl Dataset {
     }
 }
 
+/// A record from which nothing can be identified is refused with what is wrong with it.
+fn check_excitation(source: &str, raw: &RawColumns) -> Result<()> {
+    let range = |v: &[f64]| {
+        let (lo, hi) = v
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+                (a.min(*x), b.max(*x))
+            });
+        hi - lo
+    };
+    if range(&raw.qm) == 0.0 {
+        return Err(bad(
+            source,
+            "column `qm` never changes: the axis does not move, so nothing can be identified",
+        ));
+    }
+    if raw.vir.iter().all(|v| *v == 0.0) {
+        return Err(bad(
+            source,
+            "column `vir` is zero everywhere: without the controller output there is no force \
+             to identify the parameters from",
+        ));
+    }
+    Ok(())
+}
+
 struct RawColumns {
     t: Vec<f64>,
     qm: Vec<f64>,
@@ -343,6 +425,72 @@ impl Rows {
             Rows::Csv(lines) => format!("line {}", lines[k]),
         }
     }
+}
+
+/// The delimiter of the first line that is not a comment: the most frequent of `,`, `;`
+/// and tab (a comma if none).
+fn detect_delimiter(text: &str) -> u8 {
+    let header = text
+        .lines()
+        .map(str::trim)
+        .find(|l| !l.is_empty() && !l.starts_with('#'))
+        .unwrap_or("");
+    [b',', b';', b'\t']
+        .into_iter()
+        .max_by_key(|d| (header.bytes().filter(|b| b == d).count(), *d == b','))
+        .unwrap_or(b',')
+}
+
+/// The numbers of every data row, column by column, with each row's line number.
+fn read_csv_rows(
+    source: &str,
+    reader: &mut csv::Reader<&[u8]>,
+    names: &[String],
+    delimiter: u8,
+) -> Result<(Vec<Vec<f64>>, Vec<usize>)> {
+    let mut columns: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
+    let mut line_numbers = Vec::new();
+    for record in reader.records() {
+        let record = record.map_err(|e| {
+            let line = e
+                .position()
+                .map_or(String::new(), |p| format!("line {}: ", p.line()));
+            bad(source, format!("{line}cannot read the row: {e}"))
+        })?;
+        let lineno = record.position().map_or(0, |p| p.line() as usize);
+        if record.iter().all(str::is_empty) {
+            continue;
+        }
+        if record.len() != names.len() {
+            return Err(bad(
+                source,
+                format!(
+                    "line {lineno}: {} fields, expected {} as in the header (delimiter `{}`)",
+                    record.len(),
+                    names.len(),
+                    if delimiter == b'\t' {
+                        "tab".to_string()
+                    } else {
+                        (delimiter as char).to_string()
+                    }
+                ),
+            ));
+        }
+        for (j, field) in record.iter().enumerate() {
+            let v: f64 = field.parse().map_err(|_| {
+                bad(
+                    source,
+                    format!(
+                        "line {lineno}, column `{}`: `{field}` is not a number",
+                        names[j]
+                    ),
+                )
+            })?;
+            columns[j].push(v);
+        }
+        line_numbers.push(lineno);
+    }
+    Ok((columns, line_numbers))
 }
 
 fn bad(source: &str, what: impl Into<String>) -> Error {

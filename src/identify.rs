@@ -10,7 +10,7 @@ use nalgebra::DVector;
 use serde::Serialize;
 
 use crate::dataset::Dataset;
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::estimation::instruments::decimated_regressor;
 use crate::estimation::{
     InstrumentSimulator, InstrumentalStepper, NoiseSchedule, Regression, ls_result,
@@ -18,8 +18,8 @@ use crate::estimation::{
 use crate::result::{IrwInfo, Method, MethodResult};
 use crate::settings::{DerivativeSource, Settings};
 use crate::signal::{
-    Decimator, FilterForm, LinearFilter, TransferFunction, butterworth_lowpass, diffcent,
-    filtfilt_with, trim,
+    Decimator, FilterForm, LinearFilter, TransferFunction, butterworth_lowpass, decimated_len,
+    diffcent, filtfilt_with, trim,
 };
 use crate::smoothing::{IrwDerivatives, irw_derivatives};
 use crate::warnings::{self, lap_repeat_share, reference_period};
@@ -89,12 +89,31 @@ impl Problem {
             .encoder_step()
             .map(|step| requantise(&data.qm, step));
         let qm: &[f64] = requantised.as_deref().unwrap_or(&data.qm);
+        let (b0, b1) = settings.border();
+        check_rows(
+            decimated_len(data.len().saturating_sub(b0 + b1), settings.nd()),
+            settings,
+        )?;
         let decimator = Decimator::with_edge(
             settings.nd(),
             settings.fp() / (settings.fs() / 2.0),
             settings.filter_form(),
-        )?;
-        let (b0, b1) = settings.border();
+        )
+        .map_err(|e| {
+            Error::setting(
+                "fp",
+                format!(
+                    "no decimate filter for fp = {} Hz with nd = {} at {} Hz ({e}): {}",
+                    settings.fp(),
+                    settings.nd(),
+                    settings.fs(),
+                    match settings.filter_form() {
+                        FilterForm::TransferFunction => "use a smaller nd, or a preset other than benchmark (whose filters are the script's transfer functions)",
+                        FilterForm::Sos => "choose a cut-off nearer 0.8·fs/2/nd",
+                    }
+                ),
+            )
+        })?;
         let torque: Vec<f64> = data
             .vir
             .iter()
@@ -117,8 +136,10 @@ impl Problem {
                 Method::Aiv => settings.derivatives_aiv() == source,
             })
         };
+        finite("the decimated force gτ·vir", y.as_slice())?;
         let regression = |qdd: &[f64], qd: &[f64]| -> Result<Arc<Regression>> {
             let w = decimated_regressor(settings.model(), qdd, qd, settings.border(), &decimator)?;
+            finite("the decimated regressors (derivatives of qm)", w.as_slice())?;
             Ok(Arc::new(Regression::new(y.clone(), w, simulator.clone())))
         };
         let butterworth = || -> Result<Option<Arc<Regression>>> {
@@ -128,7 +149,13 @@ impl Problem {
             let filter = butterworth_lowpass(
                 settings.butterworth_order(),
                 settings.fq() / (settings.fs() / 2.0),
-            )?;
+            )
+            .map_err(|e| {
+                Error::setting(
+                    "fq",
+                    format!("no Butterworth filter for fq = {} Hz: {e}", settings.fq()),
+                )
+            })?;
             let filter = match settings.filter_form() {
                 FilterForm::Sos => LinearFilter::Sos(filter),
                 FilterForm::TransferFunction => {
@@ -138,6 +165,15 @@ impl Problem {
             let qf = filtfilt_with(&filter, qm)?;
             let qd = diffcent(&qf, ts);
             let qdd = diffcent(&qd, ts);
+            if !qdd.iter().all(|v| v.is_finite()) {
+                return Err(Error::setting(
+                    "fq",
+                    format!(
+                        "the Butterworth filter at {} Hz gives non-finite derivatives of qm: raise fq",
+                        settings.fq()
+                    ),
+                ));
+            }
             Ok(Some(regression(&qdd, &qd)?))
         };
         let irwsm = || -> Result<Option<(Arc<Regression>, IrwInfo)>> {
@@ -343,4 +379,42 @@ pub fn identify(data: &Dataset, settings: &Settings, methods: &[Method]) -> Resu
         settings: settings.clone(),
         results,
     })
+}
+
+/// Decimated rows needed per parameter for the estimates and their diagnostics to mean
+/// anything (the Ljung–Box statistic alone uses 20 lags).
+pub const MIN_ROWS_PER_PARAMETER: usize = 10;
+/// Decimated rows needed in any case.
+pub const MIN_ROWS: usize = 60;
+
+/// The decimated regression must have enough rows for the model and the diagnostics.
+fn check_rows(rows: usize, settings: &Settings) -> Result<()> {
+    let needed = MIN_ROWS.max(MIN_ROWS_PER_PARAMETER * settings.model().len());
+    if rows < needed {
+        return Err(Error::setting(
+            "nd",
+            format!(
+                "decimating by {} leaves {rows} rows of the regression; at least {needed} are needed: \
+                 lower nd (or raise fp), or use a longer record",
+                settings.nd()
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// A stage's output must be finite: data of an absurd scale or filters that do not suit the
+/// data end here, with the stage named, instead of in a linear solve that never returns.
+fn finite(stage: &str, values: &[f64]) -> Result<()> {
+    match values.iter().position(|v| !v.is_finite()) {
+        None => Ok(()),
+        Some(k) => Err(Error::NonFinite {
+            stage: "regression",
+            what: format!(
+                "{stage} are not finite (value {} at index {k}): the data's scale or the filter \
+                 cut-offs do not suit each other",
+                values[k]
+            ),
+        }),
+    }
 }

@@ -52,8 +52,13 @@ fn run(cli: Cli) -> Result<()> {
 
 fn run_identify(args: &IdentifyArgs) -> Result<()> {
     let data = Dataset::load(&args.data)?;
-    let settings = args.flags.raw.validate(data.sample_rate(), &data.scalars)?;
-    let id = identify(&data, &settings, &args.method.methods())?;
+    let settings = args
+        .flags
+        .raw
+        .validate(data.sample_rate(), &data.scalars)
+        .with_context(|| args.data.display().to_string())?;
+    let id = identify(&data, &settings, &args.method.methods())
+        .with_context(|| args.data.display().to_string())?;
     match args.format {
         Format::Table => emit(&report::identify::table(&id)),
         Format::Json => emit(&format!("{}\n", report::identify::json(&id))),

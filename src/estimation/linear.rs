@@ -70,11 +70,22 @@ fn column_scales(w: &DMatrix<f64>) -> DVector<f64> {
     )
 }
 
-fn condition(m: &DMatrix<f64>) -> f64 {
-    let sv = m.singular_values();
-    let max = sv.max();
-    let min = sv.min();
-    if min > 0.0 { max / min } else { f64::INFINITY }
+/// Iterations the SVD may take (nalgebra's own default is unbounded).
+const SVD_MAX_ITERATIONS: usize = 10_000;
+
+/// The 2-norm condition number σ_max/σ_min; infinite for a matrix with a non-finite entry,
+/// a zero singular value, or an SVD that does not converge within its iteration cap.
+pub fn condition(m: &DMatrix<f64>) -> f64 {
+    if !m.iter().all(|v| v.is_finite()) {
+        return f64::INFINITY;
+    }
+    match nalgebra::SVD::try_new(m.clone(), false, false, f64::EPSILON, SVD_MAX_ITERATIONS) {
+        Some(svd) => {
+            let (max, min) = (svd.singular_values.max(), svd.singular_values.min());
+            if min > 0.0 { max / min } else { f64::INFINITY }
+        }
+        None => f64::INFINITY,
+    }
 }
 
 /// Least squares min ‖y − Wθ‖² by Householder QR of the column-scaled W (eq. S10–S12).

@@ -14,7 +14,7 @@ mod summary;
 
 pub use ar::{ArModel, ar_order_by_aic, fit_ar, prefilter};
 pub use instruments::InstrumentSimulator;
-pub use linear::{IvSolve, LsSolve, VarianceConvention, iv_solve, least_squares};
+pub use linear::{IvSolve, LsSolve, VarianceConvention, condition, iv_solve, least_squares};
 pub use ls::ls_result;
 pub use stepper::{
     InstrumentalStepper, IterationRecord, IterationSettings, NoiseSchedule, Regression, Stage,

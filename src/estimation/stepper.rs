@@ -387,6 +387,5 @@ fn filter_columns(d: &[f64], m: &DMatrix<f64>) -> DMatrix<f64> {
 }
 
 fn condition_of(w: &DMatrix<f64>) -> f64 {
-    let sv = w.clone().qr().r().singular_values();
-    sv.max() / sv.min()
+    super::linear::condition(&w.clone().qr().r())
 }

@@ -37,7 +37,7 @@ pub(super) fn filters(raw: &RawSettings, preset: Preset, fs: f64) -> Result<Filt
     let nyquist = fs / 2.0;
     let (preset_fq, preset_fp, preset_nd) = preset_filters(preset);
     let fq = raw.fq.unwrap_or(preset_fq);
-    check_frequency("fq", fq, nyquist)?;
+    check_frequency("fq", fq, nyquist, raw.fq.is_none().then_some(preset))?;
     let (fp_requested, nd) = match (raw.fp, raw.nd, preset_fp, preset_nd) {
         (fp, Some(nd), _, _) => (fp, nd),
         (Some(fp), None, _, _) | (None, None, Some(fp), None) => {
@@ -47,7 +47,7 @@ pub(super) fn filters(raw: &RawSettings, preset: Preset, fs: f64) -> Result<Filt
         (None, None, None, None) => unreachable!("every preset sets fp or nd"),
     };
     if let Some(fp) = fp_requested {
-        check_frequency("fp", fp, nyquist)?;
+        check_frequency("fp", fp, nyquist, raw.fp.is_none().then_some(preset))?;
     }
     if nd == 0 {
         return Err(Error::setting(
@@ -193,7 +193,7 @@ pub(super) fn encoder_step(raw: &RawSettings) -> Result<Option<f64>> {
 
 /// n_d = round(0.8·(fs/2)/fp), at least 1 (MATLAB's convention, [BIRDy-init]).
 pub fn factor_for_cutoff(fp: f64, nyquist: f64) -> Result<usize> {
-    check_frequency("fp", fp, nyquist)?;
+    check_frequency("fp", fp, nyquist, None)?;
     Ok(((DECIMATE_EDGE * nyquist / fp).round() as usize).max(1))
 }
 
@@ -207,16 +207,23 @@ fn at_least_one(name: &'static str, what: &str, v: Option<usize>, default: usize
     }
 }
 
-fn check_frequency(name: &'static str, f: f64, nyquist: f64) -> Result<()> {
-    if !(f.is_finite() && f > 0.0 && f < nyquist) {
-        return Err(Error::setting(
-            name,
-            format!(
-                "{f} Hz is outside (0, {nyquist}) Hz: it must be positive and below the Nyquist frequency"
-            ),
-        ));
+/// A cut-off within (0, Nyquist); `preset` names where a value not given came from.
+fn check_frequency(name: &'static str, f: f64, nyquist: f64, preset: Option<Preset>) -> Result<()> {
+    if f.is_finite() && f > 0.0 && f < nyquist {
+        return Ok(());
     }
-    Ok(())
+    let what = match preset {
+        None => format!(
+            "{f} Hz is outside (0, {nyquist}) Hz: it must be positive and below the Nyquist frequency of the data"
+        ),
+        Some(p) => format!(
+            "the {} preset's {f} Hz is above the Nyquist frequency of the data, {nyquist} Hz \
+             (sampled at {} Hz: is the time column in seconds?)",
+            crate::choice::Choice::name(p),
+            2.0 * nyquist
+        ),
+    };
+    Err(Error::setting(name, what))
 }
 
 fn positive(name: &'static str, v: f64) -> Result<f64> {

@@ -37,6 +37,29 @@ pub enum FilterForm {
     TransferFunction,
 }
 
+/// Largest relative difference allowed between the expanded transfer function and the
+/// sections it was expanded from, on a constant signal.
+const TF_AGREEMENT: f64 = 1e-3;
+
+/// The expanded transfer function of a narrow filter loses its accuracy, then its
+/// stability, to rounding (MATLAB's `decimate` warns of it): a constant must come through
+/// it as through the second-order sections.
+fn check_transfer_function(tf: &LinearFilter, sos: &Sos, nd: usize) -> Result<()> {
+    let n = (400 * nd).clamp(2000, 200_000);
+    let ones = vec![1.0; n];
+    let by_tf = filtfilt_with(tf, &ones)?[n / 2];
+    let by_sos = filtfilt_with(&LinearFilter::Sos(sos.clone()), &ones)?[n / 2];
+    let off = ((by_tf - by_sos) / by_sos).abs();
+    if off < TF_AGREEMENT {
+        Ok(())
+    } else {
+        Err(Error::FilterDesign(format!(
+            "the order-{DECIMATE_ORDER} transfer function for nd = {nd} is numerically unreliable \
+             (a constant comes out as {by_tf:.6e} instead of {by_sos:.6e})"
+        )))
+    }
+}
+
 impl Decimator {
     /// Designs the Chebyshev I anti-alias filter for factor `nd` (≥ 2), pass-band edge
     /// 0.8/nd of the input Nyquist. Factor 1 means no decimation at all.
@@ -58,7 +81,11 @@ impl Decimator {
         let sos = chebyshev1_lowpass(DECIMATE_ORDER, DECIMATE_RIPPLE_DB, wp)?;
         let filter = match form {
             FilterForm::Sos => LinearFilter::Sos(sos.clone()),
-            FilterForm::TransferFunction => LinearFilter::Tf(TransferFunction::from_sos(&sos)),
+            FilterForm::TransferFunction => {
+                let tf = LinearFilter::Tf(TransferFunction::from_sos(&sos));
+                check_transfer_function(&tf, &sos, nd)?;
+                tf
+            }
         };
         Ok(Decimator {
             factor: nd,
