@@ -40,11 +40,20 @@ fn median_time(repeat: usize, mut f: impl FnMut() -> Result<()>) -> Result<Durat
     Ok(times[times.len() / 2])
 }
 
+/// Most repetitions of `idim bench`.
+const MAX_REPEAT: usize = 1000;
+
 /// `idim bench`: median wall time of each stage and of whole runs.
 pub fn bench(args: &BenchArgs) -> Result<()> {
     if cfg!(debug_assertions) {
         eprintln!(
             "note: this is a debug build; run `cargo run --release -- bench` for meaningful figures"
+        );
+    }
+    if !(1..=MAX_REPEAT).contains(&args.repeat) {
+        anyhow::bail!(
+            "invalid setting `repeat`: {} repetitions; between 1 and {MAX_REPEAT}",
+            args.repeat
         );
     }
     let data = load_or_default(args.data.as_deref())?;
@@ -317,9 +326,7 @@ pub fn montecarlo(args: &MonteCarloArgs) -> Result<()> {
         let (config, records) = read_jsonl(&texts)?;
         return print_mc(&summarise(&config, &records)?, *format);
     }
-    if args.runs == 0 {
-        anyhow::bail!("invalid setting `runs`: at least one run is needed");
-    }
+    idim::montecarlo::check_counts(args.runs, args.threads)?;
     let config = mc_config(args)?;
     let show = std::io::stderr().is_terminal();
     let total = args.runs;

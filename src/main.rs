@@ -67,6 +67,20 @@ fn run_identify(args: &IdentifyArgs) -> Result<()> {
 
 fn run_simulate(args: &SimulateArgs) -> Result<()> {
     let plant = &args.plant.raw;
+    let extension = args
+        .out
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    if !matches!(extension.as_deref(), Some("csv") | Some("txt")) {
+        bail!(
+            "{}: simulate writes CSV; give the output a .csv name",
+            args.out.display()
+        );
+    }
+    if let Some(reference) = &args.reference {
+        idim::output::check_not_an_input(&args.out, &[reference])?;
+    }
     let model = ModelSpec::new(
         plant.friction.unwrap_or_default(),
         args.params.as_ref().is_some_and(|p| p.len() == 4),
@@ -96,9 +110,10 @@ fn run_simulate(args: &SimulateArgs) -> Result<()> {
             let ts = EMPS_TS;
             let mut r = trapezoid_reference(ts, DEFAULT_LAPS);
             if let Some(d) = args.duration {
-                if !(d > 0.0 && d.is_finite()) {
+                let longest = idim::dataset::MAX_SAMPLES as f64 * ts;
+                if !(d > 0.0 && d <= longest) {
                     bail!(
-                        "invalid setting `duration`: expected a positive number of seconds, found {d}"
+                        "invalid setting `duration`: expected a positive number of seconds up to {longest} (10⁷ samples), found {d}"
                     );
                 }
                 let n = (d / ts).round() as usize;

@@ -188,6 +188,7 @@ impl McConfig {
         progress: &(dyn Fn(usize) + Sync),
     ) -> Result<Vec<RunRecord>> {
         self.validate()?;
+        check_counts(runs, threads)?;
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(threads)
             .build()
@@ -265,6 +266,31 @@ fn converged(o: &MethodOutcome) -> bool {
     o.stop_reason == StopReason::Converged.name() || o.stop_reason == StopReason::Direct.name()
 }
 
+/// Most runs of one Monte Carlo (about three hours on two cores; shards merge beyond it).
+pub const MAX_RUNS: usize = 100_000;
+/// Most worker threads.
+pub const MAX_THREADS: usize = 256;
+
+/// Runs and threads within their limits, checked before anything is allocated.
+pub fn check_counts(runs: usize, threads: usize) -> Result<()> {
+    if !(2..=MAX_RUNS).contains(&runs) {
+        return Err(Error::setting(
+            "runs",
+            format!(
+                "{runs} runs; between 2 (for an empirical standard deviation) and {MAX_RUNS} are run at once \
+                 (more as shards: --seed, --per-run, then `idim montecarlo merge`)"
+            ),
+        ));
+    }
+    if threads > MAX_THREADS {
+        return Err(Error::setting(
+            "threads",
+            format!("{threads} threads; at most {MAX_THREADS} (0 means one per core)"),
+        ));
+    }
+    Ok(())
+}
+
 /// Summarises run records (aggregated in seed order, so shards merge exactly).
 pub fn summarise(config: &McConfig, records: &[RunRecord]) -> Result<McSummary> {
     let mut sorted: Vec<&RunRecord> = records.iter().collect();
@@ -331,13 +357,14 @@ pub fn summarise(config: &McConfig, records: &[RunRecord]) -> Result<McSummary> 
 fn parameter_summary(truth: f64, used: &[&MethodOutcome], j: usize) -> ParameterSummary {
     let n = used.len();
     let values: Vec<f64> = used.iter().map(|o| o.theta[j]).collect();
-    let mean = values.iter().sum::<f64>() / n.max(1) as f64;
+    // With no converged run there is no mean: NaN (null in JSON, – in the table), never 0.
+    let mean = values.iter().sum::<f64>() / n as f64;
     let emp_std = if n > 1 {
         (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt()
     } else {
         f64::NAN
     };
-    let pred_std = used.iter().map(|o| o.std[j]).sum::<f64>() / n.max(1) as f64;
+    let pred_std = used.iter().map(|o| o.std[j]).sum::<f64>() / n as f64;
     let ratio = pred_std / emp_std;
     let ratio_ci = match ChiSquared::new((n.max(2) - 1) as f64) {
         Ok(chi) if n > 1 => {
@@ -370,6 +397,31 @@ pub enum JsonlLine {
     Run { record: RunRecord },
 }
 
+/// Every run's estimates have one value per parameter of the model.
+fn check_records(config: &McConfig, records: &[RunRecord]) -> Result<()> {
+    let b = config.model.len();
+    for r in records {
+        for s in &r.settings {
+            for m in &s.methods {
+                if m.theta.len() != b || m.std.len() != b {
+                    return Err(Error::Data {
+                        path: "merge".into(),
+                        what: format!(
+                            "run of seed {}, {} {}: {} estimates and {} standard deviations, the model has {b} parameters",
+                            r.seed,
+                            s.setting,
+                            m.method.title(),
+                            m.theta.len(),
+                            m.std.len()
+                        ),
+                    });
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Parses per-run JSONL files; every file's configuration must be the same.
 pub fn read_jsonl(files: &[(String, String)]) -> Result<(McConfig, Vec<RunRecord>)> {
     let mut config: Option<McConfig> = None;
@@ -395,8 +447,15 @@ pub fn read_jsonl(files: &[(String, String)]) -> Result<(McConfig, Vec<RunRecord
         }
     }
     let config = config.ok_or_else(|| Error::Data {
-        path: "merge".into(),
-        what: "no header line in any file".into(),
+        path: files.first().map_or("merge".into(), |(p, _)| p.into()),
+        what: "no header line in any file: not written by `idim montecarlo --per-run`".into(),
     })?;
+    if records.is_empty() {
+        return Err(Error::Data {
+            path: files.first().map_or("merge".into(), |(p, _)| p.into()),
+            what: "the files hold a header but no run".into(),
+        });
+    }
+    check_records(&config, &records)?;
     Ok((config, records))
 }

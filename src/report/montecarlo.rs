@@ -26,19 +26,28 @@ pub fn header() -> String {
 /// that the interface's 100-column screen holds it).
 pub fn row(m: &MethodSummary, name: &str, p: &ParameterSummary) -> String {
     format!(
-        "{:<8} {:<9} {:<6} {:>8} {:>8} {:>7.2} {:>8} {:>8} {:>6.2} {:>12} {:>6}",
+        "{:<8} {:<9} {:<6} {:>8} {:>8} {:>7} {:>8} {:>8} {:>6} {:>12} {:>6}",
         m.setting,
         m.method.title(),
         name,
         significant(p.truth, 6),
-        significant(p.mean, 6),
-        p.bias_pct,
-        significant(p.emp_std, 4),
-        significant(p.pred_std, 4),
-        p.ratio,
-        format!("[{:.2},{:.2}]", p.ratio_ci[0], p.ratio_ci[1]),
+        shown(p.mean, |v| significant(v, 6)),
+        shown(p.bias_pct, |v| format!("{v:.2}")),
+        shown(p.emp_std, |v| significant(v, 4)),
+        shown(p.pred_std, |v| significant(v, 4)),
+        shown(p.ratio, |v| format!("{v:.2}")),
+        if p.ratio_ci.iter().all(|v| v.is_finite()) {
+            format!("[{:.2},{:.2}]", p.ratio_ci[0], p.ratio_ci[1])
+        } else {
+            "–".into()
+        },
         m.failed.count
     )
+}
+
+/// A statistic as text, `–` where there is none (no converged run, or one run only).
+fn shown(v: f64, text: impl Fn(f64) -> String) -> String {
+    if v.is_finite() { text(v) } else { "–".into() }
 }
 
 /// The whole table: a heading, one row per setting, method and parameter, and the runs

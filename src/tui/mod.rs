@@ -113,7 +113,16 @@ pub fn launch(args: &Options, data: Dataset) -> Result<Launch, TuiError> {
         fs: data.sample_rate(),
         scalars: data.scalars,
     };
-    let app = App::new(info, raw, settings, config_path, theme, args.ascii);
+    let mut app = App::new(info, raw, settings, config_path.clone(), theme, args.ascii);
+    if args.config.is_some() && !config_path.exists() {
+        app.status = Some((
+            format!(
+                "settings file {} does not exist yet: the defaults apply, and w creates it",
+                config_path.display()
+            ),
+            app::StatusKind::Info,
+        ));
+    }
     Ok(Launch {
         data: Arc::new(data),
         app,

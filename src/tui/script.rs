@@ -28,7 +28,7 @@ use crate::result::Method;
 
 /// A script line that cannot be run.
 #[derive(Debug, thiserror::Error)]
-#[error("script {file}, line {line}: {message}")]
+#[error("script {file}{}: {message}", if *line > 0 { format!(", line {line}") } else { String::new() })]
 pub struct ScriptError {
     pub file: String,
     pub line: usize,
@@ -151,6 +151,13 @@ pub fn run_commands(app: &mut App, engine: &mut Engine, commands: Vec<Command>) 
     }
 }
 
+/// Writes a screen to `out`, which must not be one of the run's inputs.
+fn write_output(out: &Path, screen: &str, inputs: &[&Path]) -> Result<(), String> {
+    crate::output::check_not_an_input(out, inputs)
+        .and_then(|()| crate::output::write_atomically(out, screen.as_bytes()))
+        .map_err(|e| format!("cannot write {}: {e}", out.display()))
+}
+
 /// Parses `WIDTHxHEIGHT`.
 pub fn parse_size(size: &str) -> Result<(u16, u16), TuiError> {
     let bad = || TuiError::Size(size.to_string());
@@ -174,6 +181,9 @@ pub fn run_file(
     data: Arc<Dataset>,
     app: App,
 ) -> Result<(), TuiError> {
+    let data_path = PathBuf::from(&data.source);
+    let config = app.config_path.clone();
+    let inputs: [&Path; 3] = [path, &data_path, &config];
     let (w, h) = parse_size(size)?;
     let file = path.display().to_string();
     let text = std::fs::read_to_string(path).map_err(|e| ScriptError {
@@ -186,8 +196,11 @@ pub fn run_file(
         .and_then(|p| p.parent())
         .filter(|p| !p.as_os_str().is_empty())
         .map_or_else(|| PathBuf::from("."), Path::to_path_buf);
-    for (i, raw_line) in text.lines().enumerate() {
-        let line = raw_line.split('#').next().unwrap_or("").trim();
+    let lines: Vec<&str> = text
+        .lines()
+        .map(|l| l.split('#').next().unwrap_or("").trim())
+        .collect();
+    for (i, line) in lines.iter().enumerate() {
         let err = |message: String| ScriptError {
             file: file.clone(),
             line: i + 1,
@@ -195,19 +208,25 @@ pub fn run_file(
         };
         if let Some(name) = session.line(line).map_err(err)? {
             let out = dir.join(format!("{name}.txt"));
-            std::fs::write(&out, session.screen())
-                .map_err(|e| err(format!("cannot write {}: {e}", out.display())))?;
+            write_output(&out, &session.screen(), &inputs).map_err(err)?;
         }
         if session.app.quit {
+            let rest = lines[i + 1..].iter().filter(|l| !l.is_empty()).count();
+            if rest > 0 {
+                return Err(err(format!(
+                    "this line quits the interface, and the {rest} lines after it would not run"
+                ))
+                .into());
+            }
             break;
         }
     }
     let screen = session.screen();
     match screen_out {
-        Some(p) => std::fs::write(p, screen).map_err(|e| ScriptError {
+        Some(p) => write_output(p, &screen, &inputs).map_err(|message| ScriptError {
             file,
             line: 0,
-            message: format!("cannot write {}: {e}", p.display()),
+            message,
         })?,
         None => {
             use std::io::Write as _;
