@@ -15,7 +15,8 @@ use crate::estimation::instruments::decimated_regressor;
 use crate::estimation::{
     InstrumentSimulator, InstrumentalStepper, NoiseSchedule, Regression, ls_result,
 };
-use crate::result::{IrwInfo, Method, MethodResult};
+use crate::identifiability;
+use crate::result::{IrwInfo, Method, MethodResult, Warning};
 use crate::settings::{DerivativeSource, Settings};
 use crate::signal::{
     Decimator, FilterForm, LinearFilter, TransferFunction, butterworth_lowpass, decimated_len,
@@ -64,6 +65,9 @@ pub struct Identification {
 #[derive(Debug, Clone)]
 pub struct Problem {
     settings: Settings,
+    /// What the data themselves and the Butterworth cut-off warn of.
+    data_warnings: Vec<Warning>,
+    butterworth_warnings: Vec<Warning>,
     butterworth: Option<Arc<Regression>>,
     irwsm: Option<(Arc<Regression>, IrwInfo)>,
     reference_period: Option<usize>,
@@ -142,7 +146,7 @@ impl Problem {
             finite("the decimated regressors (derivatives of qm)", w.as_slice())?;
             Ok(Arc::new(Regression::new(y.clone(), w, simulator.clone())))
         };
-        let butterworth = || -> Result<Option<Arc<Regression>>> {
+        let butterworth = || -> Result<Option<(Arc<Regression>, Vec<Warning>)>> {
             if !needs(DerivativeSource::Butterworth) {
                 return Ok(None);
             }
@@ -163,6 +167,7 @@ impl Problem {
                 }
             };
             let qf = filtfilt_with(&filter, qm)?;
+            let warnings = identifiability::filter_warnings(qm, &qf, settings.fq());
             let qd = diffcent(&qf, ts);
             let qdd = diffcent(&qd, ts);
             if !qdd.iter().all(|v| v.is_finite()) {
@@ -174,7 +179,7 @@ impl Problem {
                     ),
                 ));
             }
-            Ok(Some(regression(&qdd, &qd)?))
+            Ok(Some((regression(&qdd, &qd)?, warnings)))
         };
         let irwsm = || -> Result<Option<(Arc<Regression>, IrwInfo)>> {
             if !needs(DerivativeSource::Irwsm) {
@@ -201,8 +206,14 @@ impl Problem {
         // The two derivative sources are independent: build them on two threads.
         let (butterworth, irwsm) = rayon::join(butterworth, irwsm);
         let (butterworth, irwsm) = (butterworth?, irwsm?);
+        let (butterworth, butterworth_warnings) = match butterworth {
+            Some((r, w)) => (Some(r), w),
+            None => (None, vec![]),
+        };
         Ok(Problem {
             settings: settings.clone(),
+            data_warnings: identifiability::data_warnings(qm, ts),
+            butterworth_warnings,
             butterworth,
             irwsm,
             reference_period: reference_period(&data.qg),
@@ -261,6 +272,7 @@ impl Problem {
             &self.settings.iteration().whiteness,
         )?;
         let theta = estimate.theta.clone();
+        let identifiability = self.identifiability(Method::Ls, &reg, &theta);
         Ok(MethodResult {
             method: Method::Ls,
             derivatives: self.source(Method::Ls),
@@ -271,9 +283,22 @@ impl Problem {
             irw,
             history: vec![],
             warnings: vec![],
+            identifiability,
             model_error_share: self.lap_share(&residual),
             regressor_lead_samples: regressor_lead(&reg.y, &reg.w, &theta, self.settings.nd()),
         })
+    }
+
+    /// What the data, the regression of `method` and its estimate `theta` can support.
+    fn identifiability(&self, method: Method, reg: &Regression, theta: &[f64]) -> Vec<Warning> {
+        let names = self.settings.model().names();
+        let mut out = self.data_warnings.clone();
+        if self.source(method) == DerivativeSource::Butterworth {
+            out.extend(self.butterworth_warnings.iter().cloned());
+        }
+        out.extend(identifiability::regression_warnings(names, &reg.w));
+        out.extend(identifiability::estimate_warnings(names, theta));
+        out
     }
 
     /// A stepper for IV or AIV at θ⁰ (LS has none: use [`Problem::ls`]).
@@ -295,6 +320,7 @@ impl Problem {
         let last = stepper.records().last()?;
         let regressor_lead_samples =
             regressor_lead(&reg.y, &reg.w, &estimate.theta, self.settings.nd());
+        let identifiability = self.identifiability(method, &reg, &estimate.theta);
         Some(MethodResult {
             method,
             derivatives: self.source(method),
@@ -305,6 +331,7 @@ impl Problem {
             irw,
             history: stepper.records().to_vec(),
             warnings: vec![],
+            identifiability,
             model_error_share: self.lap_share(&residual),
             regressor_lead_samples,
         })

@@ -51,6 +51,7 @@ pub mod diagnostics;
 pub mod embedded;
 pub mod error;
 pub mod estimation;
+pub mod identifiability;
 pub mod identify;
 pub mod method;
 pub mod model;

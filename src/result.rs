@@ -46,6 +46,10 @@ pub struct MethodResult {
     /// IV/AIV: every iteration.
     pub history: Vec<IterationRecord>,
     pub warnings: Vec<Warning>,
+    /// What the data can identify (see [`identifiability`](crate::identifiability)), put
+    /// among the warnings by [`warnings::attach`](crate::warnings::attach).
+    #[serde(skip)]
+    pub identifiability: Vec<Warning>,
     /// For a periodic reference: share of the residual variance that repeats from lap to lap.
     pub model_error_share: Option<f64>,
     /// Lead of the model force Wθ over the measured force, in samples at the full rate,

@@ -25,7 +25,8 @@ fn warning(code: &'static str, message: String) -> Warning {
 pub fn attach(results: &mut [MethodResult]) {
     let iv = results.iter().find(|r| r.method == Method::Iv).cloned();
     for r in results.iter_mut() {
-        let mut w = own_warnings(r);
+        let mut w = r.identifiability.clone();
+        w.extend(own_warnings(r));
         if let (Method::Aiv, Some(iv)) = (r.method, &iv) {
             w.extend(against_iv(r, iv));
         }
