@@ -16,6 +16,8 @@ use crate::error::{Error, Result};
 pub const MIN_SAMPLES: usize = 300;
 /// Largest magnitude of a recorded value (s, m, V); Unix time in seconds is within it.
 pub const MAX_ABS_VALUE: f64 = 1e12;
+/// Largest data file read, bytes.
+pub const MAX_FILE_BYTES: u64 = 1 << 30;
 /// Most samples a data set may have (10⁷: 2.8 hours at 1 kHz), checked before the analysis.
 pub const MAX_SAMPLES: usize = 10_000_000;
 /// Largest tolerated deviation of a time step from the median step, relative.
@@ -76,6 +78,20 @@ impl Dataset {
         match ext.as_deref() {
             Some("mat") => Self::load_mat(path),
             Some("csv") | Some("txt") => {
+                let size = std::fs::metadata(path)
+                    .map_err(|source| Error::Io {
+                        path: path.to_path_buf(),
+                        source,
+                    })?
+                    .len();
+                if size > MAX_FILE_BYTES {
+                    return Err(bad(
+                        &path.display().to_string(),
+                        format!(
+                            "{size} bytes: larger than any data set idim reads ({MAX_FILE_BYTES})"
+                        ),
+                    ));
+                }
                 let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
                     path: path.to_path_buf(),
                     source,
@@ -90,76 +106,68 @@ impl Dataset {
     }
 
     /// Reads a MAT v5 file with vectors `t`, `qm`, `qg`, `vir` (and optionally `pulses_N`)
-    /// and scalars `kp`, `kv`, `gtau`.
+    /// and scalars `kp`, `kv`, `gtau`; any numeric class is read as numbers.
     pub fn load_mat(path: &Path) -> Result<Self> {
-        let file = std::fs::File::open(path).map_err(|source| Error::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
         let source = path.display().to_string();
-        let mut head = [0u8; 128];
-        let read = std::io::Read::read(&mut &file, &mut head).unwrap_or(0);
-        if String::from_utf8_lossy(&head[..read]).contains("MATLAB 7.3") {
+        let size = std::fs::metadata(path)
+            .map_err(|source| Error::Io {
+                path: path.to_path_buf(),
+                source,
+            })?
+            .len();
+        if size > MAX_FILE_BYTES {
             return Err(bad(
                 &source,
-                "MAT v7.3 is HDF5, which idim does not read: save with -v7 (save(f, '-v7')), or export CSV",
+                format!("{size} bytes: larger than any data set idim reads ({MAX_FILE_BYTES})"),
             ));
         }
-        let file = std::fs::File::open(path).map_err(|source| Error::Io {
+        let bytes = std::fs::read(path).map_err(|source| Error::Io {
             path: path.to_path_buf(),
             source,
         })?;
-        // The MAT parser is a dependency: a damaged file must give an error, never a panic.
-        let parsed =
-            std::panic::catch_unwind(|| matfile::MatFile::parse(std::io::BufReader::new(file)));
-        let mat = match parsed {
-            Ok(Ok(mat)) => mat,
-            Ok(Err(_)) | Err(_) => {
+        let variables = crate::matv5::read(&bytes).map_err(|e| bad(&source, e))?;
+        let found: Vec<&str> = variables.iter().map(|v| v.name.as_str()).collect();
+        let vector = |name: &str| -> Result<Option<Vec<f64>>> {
+            let Some(v) = variables.iter().find(|v| v.name == name) else {
+                return Ok(None);
+            };
+            if v.dims.iter().filter(|d| **d > 1).count() > 1 {
+                let dims: Vec<String> = v.dims.iter().map(|d| d.to_string()).collect();
                 return Err(bad(
                     &source,
-                    "not a readable MAT v5 file (damaged or truncated; save with -v7, or export CSV)",
+                    format!(
+                        "variable `{name}` is a {} matrix; expected a vector",
+                        dims.join("×")
+                    ),
                 ));
             }
+            match &v.contents {
+                crate::matv5::Contents::Numbers(x) => Ok(Some(x.clone())),
+                crate::matv5::Contents::Text(t) => Err(bad(
+                    &source,
+                    format!(
+                        "variable `{name}` is text (`{}`); expected numbers",
+                        t.chars().take(20).collect::<String>()
+                    ),
+                )),
+                crate::matv5::Contents::Other(kind) => Err(bad(
+                    &source,
+                    format!("variable `{name}` is {kind}; expected a real numeric array"),
+                )),
+            }
         };
-        let found: Vec<&str> = mat.arrays().iter().map(|a| a.name()).collect();
-        let vector = |name: &str| -> Result<Option<Vec<f64>>> {
-            mat.find_by_name(name)
-                .map(|a| {
-                    let size = a.size();
-                    if size.iter().filter(|d| **d > 1).count() > 1 {
-                        let dims: Vec<String> = size.iter().map(|d| d.to_string()).collect();
-                        return Err(bad(
-                            &source,
-                            format!(
-                                "variable `{name}` is a {} matrix; expected a vector",
-                                dims.join("×")
-                            ),
-                        ));
-                    }
-                    mat_doubles(a).ok_or_else(|| {
-                        bad(
-                            &source,
-                            format!("variable `{name}` is not a real numeric array"),
-                        )
-                    })
-                })
-                .transpose()
-        };
-        let required = |name: &str| -> Result<Vec<f64>> {
-            vector(name)?.ok_or_else(|| {
+        let required =
+            |name: &str| -> Result<Vec<f64>> {
+                vector(name)?.ok_or_else(|| {
                 bad(
                     &source,
                     format!(
                         "variable `{name}` is missing (expected t, qm, qg, vir; the file has: {})",
-                        if found.is_empty() {
-                            "nothing readable".to_string()
-                        } else {
-                            found.join(", ")
-                        }
+                        if found.is_empty() { "no variable".to_string() } else { found.join(", ") }
                     ),
                 )
             })
-        };
+            };
         let scalar = |name: &str| -> Result<Option<f64>> {
             match vector(name)? {
                 None => Ok(None),
@@ -267,44 +275,7 @@ impl Dataset {
         rows: Rows,
     ) -> Result<Self> {
         let n = raw.t.len();
-        let named: [(&str, Option<&Vec<f64>>); 5] = [
-            ("t", Some(&raw.t)),
-            ("qm", Some(&raw.qm)),
-            ("qg", Some(&raw.qg)),
-            ("vir", Some(&raw.vir)),
-            ("pulses_N", raw.pulses.as_ref()),
-        ];
-        for (name, col) in named.iter().filter_map(|(n, c)| c.map(|c| (*n, c))) {
-            if col.len() != n {
-                return Err(bad(
-                    &source,
-                    format!("column `{name}` has {} samples but `t` has {n}", col.len()),
-                ));
-            }
-            if let Some(k) = col
-                .iter()
-                .position(|v| v.is_finite() && v.abs() > MAX_ABS_VALUE)
-            {
-                return Err(bad(
-                    &source,
-                    format!(
-                        "column `{name}`, {}: value {:e} is out of range (|x| ≤ {MAX_ABS_VALUE:e} expected: are the units s, m and V?)",
-                        rows.describe(k),
-                        col[k]
-                    ),
-                ));
-            }
-            if let Some(k) = col.iter().position(|v| !v.is_finite()) {
-                return Err(bad(
-                    &source,
-                    format!(
-                        "column `{name}`, {}: value {} is not finite",
-                        rows.describe(k),
-                        col[k]
-                    ),
-                ));
-            }
-        }
+        check_columns(&source, &raw, &rows)?;
         if n < MIN_SAMPLES {
             return Err(bad(
                 &source,
@@ -376,6 +347,50 @@ impl Dataset {
             ts_jitter: jitter,
         })
     }
+}
+
+/// Every column as long as `t`, finite and within range.
+fn check_columns(source: &str, raw: &RawColumns, rows: &Rows) -> Result<()> {
+    let n = raw.t.len();
+    let named: [(&str, Option<&Vec<f64>>); 5] = [
+        ("t", Some(&raw.t)),
+        ("qm", Some(&raw.qm)),
+        ("qg", Some(&raw.qg)),
+        ("vir", Some(&raw.vir)),
+        ("pulses_N", raw.pulses.as_ref()),
+    ];
+    for (name, col) in named.iter().filter_map(|(n, c)| c.map(|c| (*n, c))) {
+        if col.len() != n {
+            return Err(bad(
+                source,
+                format!("column `{name}` has {} samples but `t` has {n}", col.len()),
+            ));
+        }
+        if let Some(k) = col
+            .iter()
+            .position(|v| v.is_finite() && v.abs() > MAX_ABS_VALUE)
+        {
+            return Err(bad(
+                source,
+                format!(
+                    "column `{name}`, {}: value {:e} is out of range (|x| ≤ {MAX_ABS_VALUE:e} expected: are the units s, m and V?)",
+                    rows.describe(k),
+                    col[k]
+                ),
+            ));
+        }
+        if let Some(k) = col.iter().position(|v| !v.is_finite()) {
+            return Err(bad(
+                source,
+                format!(
+                    "column `{name}`, {}: value {} is not finite",
+                    rows.describe(k),
+                    col[k]
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// A record from which nothing can be identified is refused with what is wrong with it.
@@ -527,20 +542,4 @@ fn read_scalar_comment(
     })?;
     *slot = Some(v);
     Ok(())
-}
-
-fn mat_doubles(array: &matfile::Array) -> Option<Vec<f64>> {
-    use matfile::NumericData as D;
-    let v: Vec<f64> = match array.data() {
-        D::Double { real, imag: None } => real.clone(),
-        D::Single { real, imag: None } => real.iter().map(|&x| f64::from(x)).collect(),
-        D::Int8 { real, imag: None } => real.iter().map(|&x| f64::from(x)).collect(),
-        D::UInt8 { real, imag: None } => real.iter().map(|&x| f64::from(x)).collect(),
-        D::Int16 { real, imag: None } => real.iter().map(|&x| f64::from(x)).collect(),
-        D::UInt16 { real, imag: None } => real.iter().map(|&x| f64::from(x)).collect(),
-        D::Int32 { real, imag: None } => real.iter().map(|&x| f64::from(x)).collect(),
-        D::UInt32 { real, imag: None } => real.iter().map(|&x| f64::from(x)).collect(),
-        _ => return None,
-    };
-    Some(v)
 }

@@ -98,26 +98,7 @@ impl Problem {
             decimated_len(data.len().saturating_sub(b0 + b1), settings.nd()),
             settings,
         )?;
-        let decimator = Decimator::with_edge(
-            settings.nd(),
-            settings.fp() / (settings.fs() / 2.0),
-            settings.filter_form(),
-        )
-        .map_err(|e| {
-            Error::setting(
-                "fp",
-                format!(
-                    "no decimate filter for fp = {} Hz with nd = {} at {} Hz ({e}): {}",
-                    settings.fp(),
-                    settings.nd(),
-                    settings.fs(),
-                    match settings.filter_form() {
-                        FilterForm::TransferFunction => "use a smaller nd, or a preset other than benchmark (whose filters are the script's transfer functions)",
-                        FilterForm::Sos => "choose a cut-off nearer 0.8·fs/2/nd",
-                    }
-                ),
-            )
-        })?;
+        let decimator = decimator_for(settings)?;
         let torque: Vec<f64> = data
             .vir
             .iter()
@@ -150,35 +131,7 @@ impl Problem {
             if !needs(DerivativeSource::Butterworth) {
                 return Ok(None);
             }
-            let filter = butterworth_lowpass(
-                settings.butterworth_order(),
-                settings.fq() / (settings.fs() / 2.0),
-            )
-            .map_err(|e| {
-                Error::setting(
-                    "fq",
-                    format!("no Butterworth filter for fq = {} Hz: {e}", settings.fq()),
-                )
-            })?;
-            let filter = match settings.filter_form() {
-                FilterForm::Sos => LinearFilter::Sos(filter),
-                FilterForm::TransferFunction => {
-                    LinearFilter::Tf(TransferFunction::from_sos(&filter))
-                }
-            };
-            let qf = filtfilt_with(&filter, qm)?;
-            let warnings = identifiability::filter_warnings(qm, &qf, settings.fq());
-            let qd = diffcent(&qf, ts);
-            let qdd = diffcent(&qd, ts);
-            if !qdd.iter().all(|v| v.is_finite()) {
-                return Err(Error::setting(
-                    "fq",
-                    format!(
-                        "the Butterworth filter at {} Hz gives non-finite derivatives of qm: raise fq",
-                        settings.fq()
-                    ),
-                ));
-            }
+            let (qd, qdd, warnings) = butterworth_derivatives(qm, settings)?;
             Ok(Some((regression(&qdd, &qd)?, warnings)))
         };
         let irwsm = || -> Result<Option<(Arc<Regression>, IrwInfo)>> {
@@ -406,6 +359,67 @@ pub fn identify(data: &Dataset, settings: &Settings, methods: &[Method]) -> Resu
         settings: settings.clone(),
         results,
     })
+}
+
+/// The decimate filter of the settings; a filter that cannot be designed names fp and nd.
+fn decimator_for(settings: &Settings) -> Result<Decimator> {
+    Decimator::with_edge(
+        settings.nd(),
+        settings.fp() / (settings.fs() / 2.0),
+        settings.filter_form(),
+    )
+    .map_err(|e| {
+        Error::setting(
+            "fp",
+            format!(
+                "no decimate filter for fp = {} Hz with nd = {} at {} Hz ({e}): {}",
+                settings.fp(),
+                settings.nd(),
+                settings.fs(),
+                match settings.filter_form() {
+                    FilterForm::TransferFunction => "use a smaller nd, or a preset other than benchmark (whose filters are the script's transfer functions)",
+                    FilterForm::Sos => "choose a cut-off nearer 0.8·fs/2/nd",
+                }
+            ),
+        )
+    })
+}
+
+/// Velocity and acceleration by central differences of the Butterworth-filtered position,
+/// with the warning of a cut-off below the motion.
+fn butterworth_derivatives(
+    qm: &[f64],
+    settings: &Settings,
+) -> Result<(Vec<f64>, Vec<f64>, Vec<Warning>)> {
+    let ts = settings.ts();
+    let filter = butterworth_lowpass(
+        settings.butterworth_order(),
+        settings.fq() / (settings.fs() / 2.0),
+    )
+    .map_err(|e| {
+        Error::setting(
+            "fq",
+            format!("no Butterworth filter for fq = {} Hz: {e}", settings.fq()),
+        )
+    })?;
+    let filter = match settings.filter_form() {
+        FilterForm::Sos => LinearFilter::Sos(filter),
+        FilterForm::TransferFunction => LinearFilter::Tf(TransferFunction::from_sos(&filter)),
+    };
+    let qf = filtfilt_with(&filter, qm)?;
+    let warnings = identifiability::filter_warnings(qm, &qf, settings.fq());
+    let qd = diffcent(&qf, ts);
+    let qdd = diffcent(&qd, ts);
+    if !qdd.iter().all(|v| v.is_finite()) {
+        return Err(Error::setting(
+            "fq",
+            format!(
+                "the Butterworth filter at {} Hz gives non-finite derivatives of qm: raise fq",
+                settings.fq()
+            ),
+        ));
+    }
+    Ok((qd, qdd, warnings))
 }
 
 /// Decimated rows needed per parameter for the estimates and their diagnostics to mean

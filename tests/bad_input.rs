@@ -1,0 +1,446 @@
+//! Bad and degenerate input, as users produce it: every case ends within 20 s, either with
+//! a non-zero exit and one line that names the file, line, column or flag and what was
+//! expected, or with exit 0, finite numbers and a warning that says what the data cannot
+//! support. No input file changes.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+/// Longest a case may take.
+const LIMIT: Duration = Duration::from_secs(20);
+
+struct Outcome {
+    ok: bool,
+    stdout: String,
+    stderr: String,
+}
+
+/// Runs idim in `dir`, killing it at the time limit (which fails the test).
+fn idim(dir: &Path, args: &[&str]) -> Outcome {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_idim"))
+        .current_dir(dir)
+        .args(args)
+        .stdin(Stdio::null())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("idim starts");
+    let started = Instant::now();
+    loop {
+        if child.try_wait().expect("a status").is_some() {
+            break;
+        }
+        if started.elapsed() > LIMIT {
+            let _ = child.kill();
+            panic!("idim {args:?} did not finish within {LIMIT:?}");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    let out = child.wait_with_output().expect("output");
+    Outcome {
+        ok: out.status.success(),
+        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
+        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
+    }
+}
+
+fn fails(dir: &Path, args: &[&str], needle: &str) {
+    let o = idim(dir, args);
+    assert!(!o.ok, "{args:?} should fail:\n{}", o.stdout);
+    let err = o.stderr.trim();
+    assert_eq!(err.lines().count(), 1, "{args:?}: not one line:\n{err}");
+    assert!(err.contains(needle), "{args:?}: `{needle}` not in:\n{err}");
+    assert!(
+        !err.contains("panicked") && !err.contains("ParseError"),
+        "{args:?}:\n{err}"
+    );
+}
+
+fn warns(dir: &Path, args: &[&str], code: &str) {
+    let o = idim(dir, args);
+    assert!(o.ok, "{args:?} failed:\n{}", o.stderr);
+    assert!(
+        o.stdout.contains(&format!("[{code}]")),
+        "{args:?}: no {code} warning:\n{}",
+        o.stdout
+    );
+    for word in ["NaN", "inf"] {
+        assert!(
+            !o.stdout.contains(word),
+            "{args:?}: {word} printed:\n{}",
+            o.stdout
+        );
+    }
+}
+
+/// The embedded data set's rows, as (header, data lines).
+fn embedded() -> (String, Vec<Vec<String>>) {
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("data/emps_synthetic.csv"),
+    )
+    .unwrap();
+    let mut lines = text
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.is_empty());
+    let header = lines.next().unwrap().to_string();
+    (
+        header,
+        lines
+            .map(|l| l.split(',').map(String::from).collect())
+            .collect(),
+    )
+}
+
+/// Writes a CSV made from the embedded data by `edit` (column index of qm, qg, vir, t).
+fn variant(dir: &Path, name: &str, edit: impl Fn(&mut Vec<Vec<String>>, Columns)) -> String {
+    let (header, mut rows) = embedded();
+    let names: Vec<&str> = header.split(',').collect();
+    let col = |n: &str| names.iter().position(|c| *c == n).unwrap();
+    edit(
+        &mut rows,
+        Columns {
+            t: col("t"),
+            qm: col("qm"),
+            vir: col("vir"),
+        },
+    );
+    let body: Vec<String> = rows.iter().map(|r| r.join(",")).collect();
+    std::fs::write(dir.join(name), format!("{header}\n{}\n", body.join("\n"))).unwrap();
+    name.to_string()
+}
+
+#[derive(Clone, Copy)]
+struct Columns {
+    t: usize,
+    qm: usize,
+    vir: usize,
+}
+
+fn scale(rows: &mut [Vec<String>], j: usize, mut f: impl FnMut(f64) -> f64) {
+    for r in rows.iter_mut() {
+        r[j] = format!("{:?}", f(r[j].parse::<f64>().unwrap()));
+    }
+}
+
+fn digest(dir: &Path) -> Vec<(PathBuf, Vec<u8>)> {
+    let mut files: Vec<(PathBuf, Vec<u8>)> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.is_file())
+        .map(|p| {
+            let bytes = std::fs::read(&p).unwrap();
+            (p, bytes)
+        })
+        .collect();
+    files.sort();
+    files
+}
+
+#[test]
+fn data_that_used_to_hang_gets_an_error_that_names_the_cause() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let big = variant(d, "big.csv", |r, c| r[100][c.qm] = "1e308".into());
+    let scaled = variant(d, "scaled.csv", |r, c| scale(r, c.qm, |v| v * 1e300));
+    std::fs::copy(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("data/emps_synthetic.csv"),
+        d.join("good.csv"),
+    )
+    .unwrap();
+    std::fs::write(d.join("s.script"), "step\n").unwrap();
+    let before = digest(d);
+    fails(
+        d,
+        &["identify", &big, "--method", "ls"],
+        "big.csv: column `qm`, line",
+    );
+    fails(d, &["identify", &scaled], "out of range");
+    fails(d, &["validate", &big, "--with", "good.csv"], "big.csv");
+    fails(d, &["bench", &big, "--repeat", "1"], "big.csv");
+    fails(d, &["tui", &big, "--script", "s.script"], "big.csv");
+    fails(d, &["identify", "good.csv", "--fq", "1e-6"], "`fq`");
+    fails(
+        d,
+        &[
+            "identify",
+            "good.csv",
+            "--preset",
+            "benchmark",
+            "--nd",
+            "200",
+            "--method",
+            "ls",
+        ],
+        "nd = 200",
+    );
+    fails(d, &["identify", "good.csv", "--nd", "100000"], "`nd`");
+    fails(d, &["identify", "good.csv", "--fp", "1e-3"], "rows");
+    fails(d, &["identify", "good.csv", "--nd", "2000"], "rows");
+    fails(d, &["montecarlo", "--threads", "1000000"], "threads");
+    assert_eq!(before, digest(d), "an input changed");
+}
+
+#[test]
+fn outputs_never_overwrite_inputs() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    std::fs::copy(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("data/emps_synthetic.csv"),
+        d.join("x.csv"),
+    )
+    .unwrap();
+    std::fs::write(d.join("s.script"), "step\n").unwrap();
+    std::fs::write(d.join("victim.txt"), "snapshot victim\n").unwrap();
+    let before = digest(d);
+    fails(
+        d,
+        &["simulate", "--reference", "x.csv", "--out", "x.csv"],
+        "refusing to overwrite",
+    );
+    fails(
+        d,
+        &[
+            "tui",
+            "x.csv",
+            "--script",
+            "s.script",
+            "--screen-out",
+            "x.csv",
+        ],
+        "refusing to overwrite",
+    );
+    fails(
+        d,
+        &[
+            "tui",
+            "x.csv",
+            "--script",
+            "s.script",
+            "--screen-out",
+            "s.script",
+        ],
+        "refusing to overwrite",
+    );
+    fails(
+        d,
+        &["tui", "x.csv", "--script", "victim.txt"],
+        "refusing to overwrite",
+    );
+    fails(d, &["simulate", "--out", "y.mat"], ".csv");
+    assert_eq!(before, digest(d), "an input changed");
+    let o = idim(d, &["simulate", "--out", "sub/none.csv"]);
+    assert!(!o.ok && o.stderr.contains("sub/none.csv"), "{}", o.stderr);
+    assert!(
+        !o.stderr.contains(".tmp"),
+        "the error names the temporary file: {}",
+        o.stderr
+    );
+}
+
+#[test]
+fn counts_and_sizes_are_refused_before_allocating() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    fails(
+        d,
+        &["simulate", "--out", "a.csv", "--duration", "1e6"],
+        "duration",
+    );
+    fails(
+        d,
+        &["simulate", "--out", "a.csv", "--duration", "1e9"],
+        "duration",
+    );
+    fails(d, &["montecarlo", "--runs", "1000000000"], "runs");
+    fails(d, &["montecarlo", "--runs", "1"], "runs");
+    fails(d, &["bench", "--repeat", "1000000000"], "repeat");
+    fails(d, &["bench", "--repeat", "0"], "repeat");
+}
+
+#[test]
+fn monte_carlo_shards_are_checked_when_merged() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let o = idim(
+        d,
+        &[
+            "montecarlo",
+            "--runs",
+            "2",
+            "--setting",
+            "good",
+            "--per-run",
+            "runs.jsonl",
+        ],
+    );
+    assert!(o.ok, "{}", o.stderr);
+    let text = std::fs::read_to_string(d.join("runs.jsonl")).unwrap();
+    let mut lines: Vec<serde_json::Value> = text
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let header = serde_json::to_string(&lines[0]).unwrap();
+    std::fs::write(d.join("header.jsonl"), format!("{header}\n")).unwrap();
+    fails(d, &["montecarlo", "merge", "header.jsonl"], "no run");
+    let theta = lines[1]
+        .pointer_mut("/record/settings/0/methods/0/theta")
+        .expect("a theta array");
+    theta.as_array_mut().unwrap().pop();
+    let short: Vec<String> = lines
+        .iter()
+        .map(|l| serde_json::to_string(l).unwrap())
+        .collect();
+    std::fs::write(d.join("short.jsonl"), short.join("\n") + "\n").unwrap();
+    fails(d, &["montecarlo", "merge", "short.jsonl"], "estimates");
+}
+
+#[test]
+fn data_that_cannot_identify_anything_is_refused_with_the_reason() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let zero = variant(d, "vir_zero.csv", |r, c| scale(r, c.vir, |_| 0.0));
+    let still = variant(d, "still.csv", |r, c| scale(r, c.qm, |_| 0.25));
+    let short = variant(d, "short.csv", |r, _| r.truncate(300));
+    let slow = variant(d, "fs100.csv", |r, c| scale(r, c.t, |t| t * 10.0));
+    let ms = variant(d, "ms.csv", |r, c| scale(r, c.t, |t| t * 1000.0));
+    let dup = {
+        let text = std::fs::read_to_string(d.join(&short)).unwrap();
+        let text = text.replacen("t,", "qm,", 1);
+        std::fs::write(d.join("dup.csv"), text).unwrap();
+        "dup.csv"
+    };
+    fails(d, &["identify", &zero], "`vir` is zero everywhere");
+    fails(
+        d,
+        &["validate", "short.csv", "--with", &zero],
+        "`vir` is zero everywhere",
+    );
+    fails(d, &["identify", &still], "never changes");
+    fails(d, &["identify", &short], "rows");
+    fails(
+        d,
+        &["validate", &short, "--with", &slow, "--nd", "1"],
+        "sampled at",
+    );
+    fails(d, &["identify", &ms], "seconds");
+    fails(d, &["identify", dup], "appears twice");
+    fails(d, &["identify", &short, "--kp", "-1"], "positive");
+    fails(
+        d,
+        &["identify", &short, "--offset", "--no-offset"],
+        "--offset",
+    );
+    fails(
+        d,
+        &["identify", &short, "--alignment", "sideways"],
+        "sideways",
+    );
+}
+
+#[test]
+fn estimates_the_data_cannot_support_carry_a_warning() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let onedir = variant(d, "onedir.csv", |r, _| r.truncate(3100));
+    let glitch = variant(d, "glitch.csv", |r, c| {
+        let v: f64 = r[1000][c.qm].parse().unwrap();
+        r[1000][c.qm] = format!("{:?}", v + 10.0);
+    });
+    let noise = variant(d, "noise.csv", |r, c| {
+        let mut x = 1u64;
+        scale(r, c.vir, |_| {
+            x = x.wrapping_mul(6364136223846793005).wrapping_add(1);
+            (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        })
+    });
+    warns(
+        d,
+        &[
+            "identify",
+            &onedir,
+            "--friction",
+            "asymmetric",
+            "--method",
+            "ls",
+        ],
+        "not_excited",
+    );
+    warns(d, &["identify", &glitch, "--method", "ls"], "position_jump");
+    warns(d, &["identify", &noise, "--method", "ls"], "implausible");
+    let good = variant(d, "good.csv", |_, _| {});
+    warns(
+        d,
+        &["identify", &good, "--fq", "0.1", "--method", "ls"],
+        "fq_below_motion",
+    );
+}
+
+#[test]
+fn csv_dialects_are_read() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let (header, rows) = embedded();
+    let body: Vec<String> = rows.iter().map(|r| r.join(";")).collect();
+    let text = format!(
+        "\u{feff}\"{}\"\n{}\n",
+        header.replace(',', "\";\""),
+        body.join("\n")
+    );
+    std::fs::write(d.join("semi.csv"), text).unwrap();
+    let o = idim(d, &["identify", "semi.csv", "--method", "ls"]);
+    assert!(o.ok, "{}", o.stderr);
+    let tab = format!(
+        "{}\n{}\n",
+        header.replace(',', "\t"),
+        rows.iter()
+            .map(|r| r.join("\t"))
+            .collect::<Vec<_>>()
+            .join("\n")
+    );
+    std::fs::write(d.join("tab.csv"), tab).unwrap();
+    assert!(idim(d, &["identify", "tab.csv", "--method", "ls"]).ok);
+    std::fs::write(d.join("bad.csv"), "t;qm;qg;vir\n0;1;2\n").unwrap();
+    fails(d, &["identify", "bad.csv"], "delimiter `;`");
+}
+
+#[test]
+fn mat_files_that_are_not_v5_get_one_clear_line() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let mut hdf =
+        b"MATLAB 7.3 MAT-file, Platform: GLNXA64, Created on: Mon Dec 14 2026 HDF5 schema 1.00 ."
+            .to_vec();
+    hdf.resize(512, b' ');
+    hdf.extend_from_slice(b"\x89HDF\r\n\x1a\n");
+    std::fs::write(d.join("v73.mat"), &hdf).unwrap();
+    fails(d, &["identify", "v73.mat"], "MAT v7.3 is HDF5");
+    std::fs::write(d.join("junk.mat"), vec![0x5a; 4000]).unwrap();
+    fails(d, &["identify", "junk.mat"], "junk.mat");
+}
+
+#[test]
+#[ignore = "needs the EMPS files (set IDIM_EMPS_DIR)"]
+fn damaged_copies_of_the_benchmark_file_get_one_clear_line() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let bytes = std::fs::read(common::emps_file("DATA_EMPS.mat")).unwrap();
+    std::fs::write(d.join("truncated.mat"), &bytes[..bytes.len() / 2]).unwrap();
+    let mut flipped = bytes.clone();
+    flipped[bytes.len() / 3] ^= 0xff;
+    std::fs::write(d.join("flipped.mat"), &flipped).unwrap();
+    for name in ["truncated.mat", "flipped.mat"] {
+        let o = idim(d, &["identify", name, "--method", "ls"]);
+        if o.ok {
+            continue; // a flipped byte inside a number is still a readable file
+        }
+        let err = o.stderr.trim();
+        assert_eq!(err.lines().count(), 1, "{name}: {err}");
+        assert!(
+            err.contains(name) && !err.contains("ParseError"),
+            "{name}: {err}"
+        );
+    }
+}
