@@ -311,7 +311,6 @@ fn mc_config(args: &MonteCarloArgs) -> Result<McConfig> {
 
 /// `idim montecarlo` and `idim montecarlo merge`.
 pub fn montecarlo(args: &MonteCarloArgs) -> Result<()> {
-    use std::io::IsTerminal;
     if let Some(McCommand::Merge { files, format }) = &args.merge {
         let texts = files
             .iter()
@@ -328,25 +327,17 @@ pub fn montecarlo(args: &MonteCarloArgs) -> Result<()> {
     }
     idim::montecarlo::check_counts(args.runs, args.threads)?;
     let config = mc_config(args)?;
-    let show = std::io::stderr().is_terminal();
-    let total = args.runs;
-    let started = Instant::now();
-    let progress = move |done: usize| {
-        if show {
-            let width = 30;
-            let filled = done * width / total;
-            eprint!(
-                "\r[{}{}] {done}/{total} runs  {:.1} s",
-                "#".repeat(filled),
-                ".".repeat(width - filled),
-                started.elapsed().as_secs_f64()
-            );
-        }
-    };
+    // The bar draws only on a terminal (indicatif hides it when stderr is not one).
+    let bar = indicatif::ProgressBar::new(args.runs as u64).with_style(
+        indicatif::ProgressStyle::with_template(
+            "[{bar:30}] {pos}/{len} runs  {per_sec}  ETA {eta}  {elapsed}",
+        )
+        .expect("a valid template")
+        .progress_chars("#>."),
+    );
+    let progress = |done: usize| bar.set_position(done as u64);
     let records = config.run(args.seed, args.runs, args.threads, &progress)?;
-    if show {
-        eprintln!();
-    }
+    bar.finish_and_clear();
     if let Some(path) = &args.per_run {
         let mut text = serde_json::to_string(&JsonlLine::Header {
             config: config.clone(),
