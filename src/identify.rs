@@ -16,7 +16,7 @@ use crate::estimation::{
     InstrumentSimulator, InstrumentalStepper, NoiseSchedule, Regression, ls_result,
 };
 use crate::identifiability;
-use crate::result::{IrwInfo, Method, MethodResult, Warning};
+use crate::result::{CrossCheck, IrwInfo, Method, MethodResult, Warning};
 use crate::settings::{DerivativeSource, Settings};
 use crate::signal::{
     Decimator, FilterForm, LinearFilter, TransferFunction, butterworth_lowpass, decimated_len,
@@ -237,6 +237,7 @@ impl Problem {
             history: vec![],
             warnings: vec![],
             identifiability,
+            iv_cross_check: None,
             model_error_share: self.lap_share(&residual),
             regressor_lead_samples: regressor_lead(&reg.y, &reg.w, &theta, self.settings.nd()),
         })
@@ -285,6 +286,7 @@ impl Problem {
             history: stepper.records().to_vec(),
             warnings: vec![],
             identifiability,
+            iv_cross_check: None,
             model_error_share: self.lap_share(&residual),
             regressor_lead_samples,
         })
@@ -311,6 +313,26 @@ impl Problem {
             .filter(|m| methods.contains(m))
             .collect();
         ordered.par_iter().map(|&m| self.run(m)).collect()
+    }
+
+    /// IV on AIV's derivatives, when AIV is among `methods` and IV uses other derivatives:
+    /// what AIV is checked against (one more IV run). None when IV already uses them.
+    pub fn iv_cross_check(&self, methods: &[Method]) -> Result<Option<CrossCheck>> {
+        let source = self.source(Method::Aiv);
+        if !methods.contains(&Method::Aiv) || self.source(Method::Iv) == source {
+            return Ok(None);
+        }
+        let (reg, _) = self.regression(Method::Aiv);
+        let mut stepper =
+            InstrumentalStepper::new(reg, self.settings.iteration().clone(), NoiseSchedule::None);
+        stepper.run()?;
+        Ok(stepper.result().map(|e| CrossCheck {
+            derivatives: source,
+            theta: e.theta,
+            std: e.std,
+            iterations: e.stop.iterations,
+            stop_reason: e.stop.stop_reason.name(),
+        }))
     }
 
     /// Share of a decimated residual that repeats from lap to lap, for a periodic reference.
@@ -353,7 +375,8 @@ pub fn requantise(q: &[f64], step: f64) -> Vec<f64> {
 pub fn identify(data: &Dataset, settings: &Settings, methods: &[Method]) -> Result<Identification> {
     let problem = Problem::new(data, settings, methods)?;
     let mut results = problem.run_all(methods)?;
-    warnings::attach(&mut results);
+    let cross = problem.iv_cross_check(methods)?;
+    warnings::attach(&mut results, cross);
     Ok(Identification {
         data: DataSummary::with_period(data, problem.reference_period),
         settings: settings.clone(),

@@ -9,6 +9,17 @@ pub use crate::method::Method;
 use crate::settings::DerivativeSource;
 use crate::smoothing::{IrwPassSummary, SlopeAlignment};
 
+/// IV run on AIV's derivatives, when the IV of the table uses others: the estimate AIV is
+/// compared with (the cross-check of [`warnings`](crate::warnings), which always runs).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CrossCheck {
+    pub derivatives: DerivativeSource,
+    pub theta: Vec<f64>,
+    pub std: Vec<f64>,
+    pub iterations: Option<usize>,
+    pub stop_reason: &'static str,
+}
+
 /// One warning attached to a result (computed by [`warnings`](crate::warnings)).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Warning {
@@ -50,6 +61,8 @@ pub struct MethodResult {
     /// among the warnings by [`warnings::attach`](crate::warnings::attach).
     #[serde(skip)]
     pub identifiability: Vec<Warning>,
+    /// AIV: IV on AIV's derivatives, when the IV of the table uses others.
+    pub iv_cross_check: Option<CrossCheck>,
     /// For a periodic reference: share of the residual variance that repeats from lap to lap.
     pub model_error_share: Option<f64>,
     /// Lead of the model force Wθ over the measured force, in samples at the full rate,

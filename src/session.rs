@@ -14,7 +14,7 @@ use crate::error::Result;
 use crate::estimation::InstrumentalStepper;
 use crate::identify::Problem;
 use crate::method::{Method, PerMethod};
-use crate::result::MethodResult;
+use crate::result::{CrossCheck, MethodResult};
 use crate::settings::Settings;
 use crate::warnings;
 
@@ -49,6 +49,8 @@ pub struct Session {
     ls: MethodResult,
     iv: InstrumentalStepper,
     aiv: InstrumentalStepper,
+    /// IV on AIV's derivatives, when IV uses others (the cross-check).
+    cross: Option<CrossCheck>,
 }
 
 impl Session {
@@ -57,7 +59,10 @@ impl Session {
         let problem = Arc::new(Problem::new(&data, settings, &Method::ALL)?);
         let ls = problem.ls()?;
         let (mut iv, mut aiv) = (problem.stepper(Method::Iv), problem.stepper(Method::Aiv));
-        let (a, b) = rayon::join(|| iv.run().map(|_| ()), || aiv.run().map(|_| ()));
+        let ((a, cross), b) = rayon::join(
+            || (iv.run().map(|_| ()), problem.iv_cross_check(&Method::ALL)),
+            || aiv.run().map(|_| ()),
+        );
         a?;
         b?;
         Ok(Session {
@@ -66,6 +71,7 @@ impl Session {
             ls,
             iv,
             aiv,
+            cross: cross?,
         })
     }
 
@@ -82,6 +88,7 @@ impl Session {
             ls: self.ls.clone(),
             iv: self.iv.clone(),
             aiv,
+            cross: self.cross.clone(),
         })
     }
 
@@ -144,7 +151,7 @@ impl Session {
         let mut present: Vec<MethodResult> = vec![self.ls.clone()];
         present.extend(self.problem.result_of(Method::Iv, &self.iv));
         present.extend(self.problem.result_of(Method::Aiv, &self.aiv));
-        warnings::attach(&mut present);
+        warnings::attach(&mut present, self.cross.clone());
         PerMethod::from_fn(|m| present.iter().find(|r| r.method == m).cloned())
     }
 

@@ -4,9 +4,10 @@
 //! Each warning has a stable code (for scripts) and one sentence saying what it means for
 //! the user.
 
+use crate::choice::Choice;
 use crate::estimation::StopReason;
 pub use crate::result::Warning;
-use crate::result::{Method, MethodResult};
+use crate::result::{CrossCheck, Method, MethodResult};
 
 /// |D(e^{i0})| below this: the noise model notches out the low frequencies.
 pub const DC_GAIN_LIMIT: f64 = 0.2;
@@ -22,16 +23,104 @@ fn warning(code: &'static str, message: String) -> Warning {
 }
 
 /// Computes and attaches every warning to `results`.
-pub fn attach(results: &mut [MethodResult]) {
+pub fn attach(results: &mut [MethodResult], cross: Option<CrossCheck>) {
     let iv = results.iter().find(|r| r.method == Method::Iv).cloned();
     for r in results.iter_mut() {
+        if r.method == Method::Aiv {
+            r.iv_cross_check = cross.clone();
+        }
         let mut w = r.identifiability.clone();
         w.extend(own_warnings(r));
-        if let (Method::Aiv, Some(iv)) = (r.method, &iv) {
-            w.extend(against_iv(r, iv));
+        if r.method == Method::Aiv {
+            w.extend(against_iv(r, iv.as_ref()));
         }
         r.warnings = w;
     }
+}
+
+/// How far AIV is from IV on the same derivatives: the parameter with the largest
+/// difference in combined standard deviations, and that number.
+pub fn aiv_iv_gap(aiv: &MethodResult, iv: Option<&MethodResult>) -> Option<(&'static str, f64)> {
+    let (theta, std): (&[f64], &[f64]) = match (&aiv.iv_cross_check, iv) {
+        (Some(c), _) => (&c.theta, &c.std),
+        (None, Some(iv)) if iv.derivatives == aiv.derivatives && iv.names == aiv.names => {
+            (&iv.estimate.theta, &iv.estimate.std)
+        }
+        _ => return None,
+    };
+    aiv.names
+        .iter()
+        .enumerate()
+        .filter(|(j, _)| *j < theta.len())
+        .map(|(j, name)| {
+            let s = (aiv.estimate.std[j].powi(2) + std[j].powi(2)).sqrt();
+            (*name, (aiv.estimate.theta[j] - theta[j]).abs() / s)
+        })
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+}
+
+/// Which estimate to report and why, from the AIV–IV cross-check.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Verdict {
+    /// The parameter on which AIV and IV are farthest apart, and by how many combined σ.
+    pub parameter: &'static str,
+    pub gap: f64,
+    /// The residual is mostly model error (it repeats from lap to lap).
+    pub model_error: bool,
+}
+
+impl Verdict {
+    /// The method to report.
+    pub fn report(&self) -> Method {
+        if self.agree() {
+            Method::Aiv
+        } else {
+            Method::Iv
+        }
+    }
+
+    /// AIV and IV agree within what their σ explain.
+    pub fn agree(&self) -> bool {
+        self.gap <= DISAGREEMENT_LIMIT
+    }
+
+    /// The verdict as a sentence (the table and the JSON report).
+    pub fn sentence(&self) -> String {
+        let (name, z) = (self.parameter, self.gap);
+        if self.agree() {
+            format!(
+                "AIV and IV agree within their σ (largest gap {z:.1} σ, on {name}): report AIV, whose σ accounts for the coloured noise"
+            )
+        } else if self.model_error {
+            format!(
+                "AIV disagrees with IV by {z:.0} σ on {name} and the residual is mostly model error: report IV, and look at the model"
+            )
+        } else {
+            format!("AIV disagrees with IV by {z:.0} σ on {name}: report IV")
+        }
+    }
+
+    /// The verdict in a few words (the interface).
+    pub fn short(&self) -> String {
+        let (name, z) = (self.parameter, self.gap);
+        match (self.agree(), self.model_error) {
+            (true, _) => format!("report AIV: agrees with IV ({z:.1} σ on {name})"),
+            (false, true) => format!("report IV: AIV off by {z:.0} σ on {name}, model error"),
+            (false, false) => format!("report IV: AIV off by {z:.0} σ on {name}"),
+        }
+    }
+}
+
+/// The verdict of a set of results, if AIV ran and could be checked against IV.
+pub fn verdict(results: &[MethodResult]) -> Option<Verdict> {
+    let aiv = results.iter().find(|r| r.method == Method::Aiv)?;
+    let iv = results.iter().find(|r| r.method == Method::Iv);
+    let (parameter, gap) = aiv_iv_gap(aiv, iv)?;
+    Some(Verdict {
+        parameter,
+        gap,
+        model_error: aiv.warnings.iter().any(|w| w.code == "model_error"),
+    })
 }
 
 fn own_warnings(r: &MethodResult) -> Vec<Warning> {
@@ -101,10 +190,10 @@ fn own_warnings(r: &MethodResult) -> Vec<Warning> {
     out
 }
 
-fn against_iv(aiv: &MethodResult, iv: &MethodResult) -> Vec<Warning> {
+fn against_iv(aiv: &MethodResult, iv: Option<&MethodResult>) -> Vec<Warning> {
     let mut out = Vec::new();
     let rms = |r: &MethodResult| r.history.last().map(|h| h.residual_rms);
-    if let (Some(a), Some(i)) = (rms(aiv), rms(iv))
+    if let (Some(a), Some(i)) = (rms(aiv), iv.and_then(rms))
         && a > RESIDUAL_RATIO_LIMIT * i
     {
         out.push(warning(
@@ -112,23 +201,18 @@ fn against_iv(aiv: &MethodResult, iv: &MethodResult) -> Vec<Warning> {
                 format!("AIV's unfiltered residual is {:.2}× IV's: AIV fits the data worse than IV, report IV beside it.", a / i),
             ));
     }
-    if aiv.derivatives == iv.derivatives && aiv.names == iv.names {
-        let worst = aiv
-            .names
-            .iter()
-            .enumerate()
-            .map(|(j, name)| {
-                let (ta, ti) = (aiv.estimate.theta[j], iv.estimate.theta[j]);
-                let s = (aiv.estimate.std[j].powi(2) + iv.estimate.std[j].powi(2)).sqrt();
-                (name, (ta - ti).abs() / s)
-            })
-            .max_by(|a, b| a.1.total_cmp(&b.1));
-        if let Some((name, z)) = worst.filter(|w| w.1 > DISAGREEMENT_LIMIT) {
-            out.push(warning(
-                "aiv_iv_disagree",
-                format!("AIV and IV differ by {z:.1} combined standard deviations on {name}: at least one of the two standard deviations is wrong or the model is misspecified."),
-            ));
-        }
+    if let Some((name, z)) = aiv_iv_gap(aiv, iv).filter(|g| g.1 > DISAGREEMENT_LIMIT) {
+        let basis = match &aiv.iv_cross_check {
+            Some(c) => format!(
+                " (IV recomputed on AIV's {} derivatives)",
+                c.derivatives.name()
+            ),
+            None => String::new(),
+        };
+        out.push(warning(
+            "aiv_iv_disagree",
+            format!("AIV and IV differ by {z:.1} combined standard deviations on {name}{basis}: at least one of the two standard deviations is wrong or the model is misspecified."),
+        ));
     }
     out
 }

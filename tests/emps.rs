@@ -322,3 +322,29 @@ fn default_aiv_on_real_data_keeps_the_mass_and_cross_tests_better_than_the_bench
         iv.idim_rel_error_pct
     );
 }
+
+/// On DATA_EMPS the defaults' AIV is far from IV on the same derivatives: the default table
+/// and JSON carry `aiv_iv_disagree` and a verdict to report IV; so does the paper's variant.
+#[test]
+#[ignore = "needs the EMPS files (set IDIM_EMPS_DIR)"]
+fn the_cross_check_flags_aiv_on_real_data_with_the_defaults() {
+    let data = emps("DATA_EMPS.mat");
+    for raw in [
+        RawSettings::default(),
+        RawSettings {
+            noise_model: Some(idim::estimation::NoiseSchedule::Every),
+            alignment: Some(idim::smoothing::SlopeAlignment::Forward),
+            ..Default::default()
+        },
+    ] {
+        let settings = raw.validate(data.sample_rate(), &data.scalars).unwrap();
+        let id = identify(&data, &settings, &Method::ALL).unwrap();
+        let aiv = one(&id.results, Method::Aiv);
+        assert!(aiv.warnings.iter().any(|w| w.code == "aiv_iv_disagree"), "{:?}", aiv.warnings);
+        let v = idim::warnings::verdict(&id.results).unwrap();
+        assert!(!v.agree() && v.report() == Method::Iv, "{v:?}");
+        let json: serde_json::Value = serde_json::from_str(&idim::report::identify::json(&id)).unwrap();
+        assert!(json["verdict"].as_str().unwrap().contains("report IV"));
+        assert!(json["results"][2]["iv_cross_check"]["theta"].is_array());
+    }
+}

@@ -178,3 +178,31 @@ fn a_setting_leaves_the_methods_it_does_not_affect_unchanged() {
         }
     }
 }
+
+/// The AIV–IV cross-check runs with the default settings (IV on Butterworth derivatives,
+/// AIV on IRW ones): on data where both are right they agree, no warning, and the verdict
+/// says to report AIV; the check used IV recomputed on AIV's derivatives.
+#[test]
+fn the_cross_check_runs_with_the_defaults_and_agrees_where_both_are_right() {
+    let data = default_dataset().unwrap();
+    let settings = RawSettings::default()
+        .validate(data.sample_rate(), &data.scalars)
+        .unwrap();
+    let id = identify(&data, &settings, &Method::ALL).unwrap();
+    let aiv = id.results.iter().find(|r| r.method == Method::Aiv).unwrap();
+    let cross = aiv.iv_cross_check.as_ref().expect("IV on AIV's derivatives ran");
+    assert_eq!(cross.derivatives, idim::settings::DerivativeSource::Irwsm);
+    assert!(aiv.warnings.iter().all(|w| w.code != "aiv_iv_disagree"), "{:?}", aiv.warnings);
+    let v = idim::warnings::verdict(&id.results).expect("a verdict");
+    assert!(v.agree() && v.report() == Method::Aiv, "{v:?}");
+    // With one derivative source for all, IV itself is the comparison: no second run.
+    let same = RawSettings {
+        derivatives: Some(idim::settings::DerivativeSource::Irwsm),
+        ..Default::default()
+    }
+    .validate(data.sample_rate(), &data.scalars)
+    .unwrap();
+    let id = identify(&data, &same, &Method::ALL).unwrap();
+    assert!(id.results[2].iv_cross_check.is_none());
+    assert!(idim::warnings::verdict(&id.results).is_some());
+}

@@ -11,7 +11,7 @@ use crate::diagnostics::Whiteness;
 use crate::estimation::{ArModel, NoiseSchedule, Stage, StopReason};
 use crate::identify::{DataSummary, Identification};
 use crate::method::Method;
-use crate::result::{IrwInfo, MethodResult, Warning};
+use crate::result::{CrossCheck, IrwInfo, MethodResult, Warning};
 use crate::settings::{DerivativeSource, Settings};
 
 /// Width of a method's column.
@@ -37,6 +37,9 @@ pub fn table(id: &Identification) -> String {
         out.push('\n');
     }
     out.push_str(&warning_lines(&id.results));
+    if let Some(v) = crate::warnings::verdict(&id.results) {
+        out.push_str(&format!("\n{}\n", v.sentence()));
+    }
     out
 }
 
@@ -96,6 +99,8 @@ pub struct IdentifyReport<'a> {
     pub data: &'a DataSummary,
     pub settings: &'a Settings,
     pub results: Vec<MethodReport<'a>>,
+    /// Which estimate to report and why (the AIV–IV cross-check), if AIV ran.
+    pub verdict: Option<String>,
 }
 
 /// One estimate of a parameter.
@@ -147,6 +152,8 @@ pub struct MethodReport<'a> {
     pub whiteness: &'a Whiteness,
     pub warnings: &'a [Warning],
     pub history: Vec<IterationReport<'a>>,
+    /// AIV: IV recomputed on AIV's derivatives, when the table's IV uses others.
+    pub iv_cross_check: &'a Option<CrossCheck>,
 }
 
 /// One iteration of IV or AIV.
@@ -194,6 +201,7 @@ impl<'a> MethodReport<'a> {
             regressor_lead_samples: r.regressor_lead_samples,
             whiteness: &e.whiteness,
             warnings: &r.warnings,
+            iv_cross_check: &r.iv_cross_check,
             history: r
                 .history
                 .iter()
@@ -221,5 +229,6 @@ pub fn json(id: &Identification) -> String {
         data: &id.data,
         settings: &id.settings,
         results: id.results.iter().map(MethodReport::new).collect(),
+        verdict: crate::warnings::verdict(&id.results).map(|v| v.sentence()),
     })
 }

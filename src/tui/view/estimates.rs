@@ -21,7 +21,8 @@ const LABEL: usize = 10;
 pub(super) fn height(app: &App) -> u16 {
     let params = app.settings.model().len() as u16;
     let warnings = warning_lines(app).len().min(3) as u16;
-    2 + 1 + params + 4 + warnings
+    let verdict = u16::from(app.result(Method::Aiv).is_some());
+    2 + 1 + params + 4 + verdict + warnings
 }
 
 fn warning_lines(app: &App) -> Vec<String> {
@@ -44,6 +45,7 @@ pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
     let mut lines = vec![header_line(app, col)];
     lines.extend(parameter_lines(app, col));
     lines.extend(summary_lines(app, col));
+    lines.extend(verdict_line(app));
     lines.extend(warning_block(app, inner.width as usize));
     frame.render_widget(Paragraph::new(lines), inner);
 }
@@ -133,6 +135,24 @@ fn summary_lines(app: &App, col: usize) -> Vec<Line<'static>> {
             Line::from(spans)
         })
         .collect()
+}
+
+/// Which estimate to report, from the AIV–IV cross-check (when AIV has a result).
+fn verdict_line(app: &App) -> Option<Line<'static>> {
+    let results: Vec<_> = Method::ALL
+        .iter()
+        .filter_map(|m| app.result(*m).cloned())
+        .collect();
+    let v = crate::warnings::verdict(&results)?;
+    let style = if v.agree() {
+        app.theme.fg(Role::Good)
+    } else {
+        app.theme.fg(Role::Warning)
+    };
+    Some(Line::from(Span::styled(
+        v.short(),
+        style.add_modifier(Modifier::BOLD),
+    )))
 }
 
 /// Up to three lines: the warnings, or two of them and a pointer to the full list.
