@@ -340,10 +340,15 @@ fn the_cross_check_flags_aiv_on_real_data_with_the_defaults() {
         let settings = raw.validate(data.sample_rate(), &data.scalars).unwrap();
         let id = identify(&data, &settings, &Method::ALL).unwrap();
         let aiv = one(&id.results, Method::Aiv);
-        assert!(aiv.warnings.iter().any(|w| w.code == "aiv_iv_disagree"), "{:?}", aiv.warnings);
+        assert!(
+            aiv.warnings.iter().any(|w| w.code == "aiv_iv_disagree"),
+            "{:?}",
+            aiv.warnings
+        );
         let v = idim::warnings::verdict(&id.results).unwrap();
         assert!(!v.agree() && v.report() == Method::Iv, "{v:?}");
-        let json: serde_json::Value = serde_json::from_str(&idim::report::identify::json(&id)).unwrap();
+        let json: serde_json::Value =
+            serde_json::from_str(&idim::report::identify::json(&id)).unwrap();
         assert!(json["verdict"].as_str().unwrap().contains("report IV"));
         assert!(json["results"][2]["iv_cross_check"]["theta"].is_array());
     }

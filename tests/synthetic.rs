@@ -190,9 +190,16 @@ fn the_cross_check_runs_with_the_defaults_and_agrees_where_both_are_right() {
         .unwrap();
     let id = identify(&data, &settings, &Method::ALL).unwrap();
     let aiv = id.results.iter().find(|r| r.method == Method::Aiv).unwrap();
-    let cross = aiv.iv_cross_check.as_ref().expect("IV on AIV's derivatives ran");
+    let cross = aiv
+        .iv_cross_check
+        .as_ref()
+        .expect("IV on AIV's derivatives ran");
     assert_eq!(cross.derivatives, idim::settings::DerivativeSource::Irwsm);
-    assert!(aiv.warnings.iter().all(|w| w.code != "aiv_iv_disagree"), "{:?}", aiv.warnings);
+    assert!(
+        aiv.warnings.iter().all(|w| w.code != "aiv_iv_disagree"),
+        "{:?}",
+        aiv.warnings
+    );
     let v = idim::warnings::verdict(&id.results).expect("a verdict");
     assert!(v.agree() && v.report() == Method::Aiv, "{v:?}");
     // With one derivative source for all, IV itself is the comparison: no second run.

@@ -585,3 +585,51 @@ fn quitting_while_a_computation_runs_returns_at_once() {
         started.elapsed()
     );
 }
+
+#[test]
+fn every_turn_of_fp_moves_it_to_a_value_that_exists() {
+    let (_, mut app) = app_with(TuiArgs::default());
+    app.update(Action::SelectKnob(
+        idim::tui::knobs::Knob::by_name("fp").unwrap(),
+    ));
+    let mut seen = vec![app.settings.fp()];
+    for _ in 0..5 {
+        let commands = app.update(Action::Increase);
+        assert_eq!(
+            commands.len(),
+            1,
+            "a turn that changes nothing: {:?}",
+            app.status
+        );
+        seen.push(app.settings.fp());
+    }
+    let nd: Vec<usize> = seen
+        .iter()
+        .map(|fp| (400.0 / fp).round() as usize)
+        .collect();
+    assert_eq!(nd, vec![10, 9, 8, 7, 6, 5], "fp went {seen:?}");
+}
+
+#[test]
+fn a_turn_shows_the_decimal_it_stepped_to_and_a_typed_fp_that_moved_is_said() {
+    let (_, mut app) = app_with(TuiArgs::default());
+    let kv = idim::tui::knobs::Knob::by_name("kv").unwrap();
+    app.update(Action::SelectKnob(kv));
+    app.update(Action::Increase);
+    assert_eq!(kv.value(&app.settings, &app.raw), "244.45");
+    app.update(Action::SelectKnob(
+        idim::tui::knobs::Knob::by_name("fp").unwrap(),
+    ));
+    app.update(Action::Edit);
+    for c in "70".chars() {
+        app.key(key(c));
+    }
+    app.key(KeyEvent::new(KeyCode::Enter, KeyModifiers::NONE));
+    let (message, _) = app.status.clone().unwrap();
+    assert!(message.contains("66.7 is in force"), "{message}");
+    assert!(
+        app.set_knob("max_ar", "5000")
+            .unwrap_err()
+            .contains("max_ar")
+    );
+}

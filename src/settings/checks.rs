@@ -12,6 +12,9 @@ use crate::model::{Friction, ModelSpec};
 use crate::signal::{DECIMATE_EDGE, FilterForm};
 use crate::simulation::Controller;
 
+/// The largest AR order a search may go to.
+pub const MAX_AR_ORDER: usize = 100;
+
 /// The derivative and decimation filters.
 #[derive(Debug, Clone, PartialEq)]
 pub(super) struct Filters {
@@ -122,6 +125,15 @@ pub(super) fn iteration(
     model: &ModelSpec,
 ) -> Result<IterationSettings> {
     let max_ar = at_least_one("max_ar", "the maximum AR order", raw.max_ar, DEFAULT_MAX_AR)?;
+    if max_ar > MAX_AR_ORDER {
+        return Err(Error::setting(
+            "max_ar",
+            format!(
+                "{max_ar} is above the largest AR order searched, {MAX_AR_ORDER}: a noise model that long \
+                 whitens away the decimate filter itself"
+            ),
+        ));
+    }
     let max_iter = at_least_one(
         "max_iter",
         "the iteration cap",

@@ -60,6 +60,9 @@ pub enum Overlay {
     Warnings,
 }
 
+/// Steps one turn of a knob may take to reach a value in force that differs.
+const MAX_STEPS_PER_TURN: usize = 50;
+
 /// Runs of the Monte Carlo screen by default.
 pub const MC_RUNS: usize = 100;
 
@@ -589,20 +592,64 @@ impl App {
         }
     }
 
+    /// One turn: steps until the value in force changes (fp with nd following it has
+    /// only the values 0.8·fs/2/nd), or refuses with the reason.
     fn turn(&mut self, up: bool) -> Vec<Command> {
         let knob = self.knob();
-        let raw = knob.step(&self.raw, &self.settings, up);
-        self.accept(raw, knob)
+        let shown = knob.value(&self.settings, &self.raw);
+        let (mut raw, mut settings) = (self.raw.clone(), self.settings.clone());
+        for _ in 0..MAX_STEPS_PER_TURN {
+            raw = knob.step(&raw, &settings, up);
+            match raw.validate(self.fs, &self.file_scalars) {
+                Ok(next) if knob.value(&next, &raw) != shown => return self.apply(raw, next, knob),
+                Ok(next) => settings = next,
+                Err(e) => {
+                    self.error(format!("refused: {e}"));
+                    return vec![];
+                }
+            }
+        }
+        self.info(format!("{}: no other value in this direction", knob.name()));
+        vec![]
     }
 
     fn apply_text(&mut self, text: &str) -> Vec<Command> {
         let knob = self.knob();
         match knob.parse(&self.raw, &self.settings, text) {
-            Ok(raw) => self.accept(raw, knob),
+            Ok(raw) => {
+                let commands = self.accept(raw, knob);
+                self.say_if_adjusted(knob, text);
+                commands
+            }
             Err(message) => {
                 self.error(message);
                 vec![]
             }
+        }
+    }
+
+    /// A typed number that the settings put elsewhere (fp follows the integer nd) is said.
+    fn say_if_adjusted(&mut self, knob: Knob, text: &str) {
+        if knob.name() != "fp" || self.raw.nd.is_some() {
+            return;
+        }
+        let (Ok(typed), Ok(now)) = (
+            text.trim().parse::<f64>(),
+            knob.value(&self.settings, &self.raw).parse::<f64>(),
+        ) else {
+            return;
+        };
+        if self
+            .status
+            .as_ref()
+            .is_none_or(|s| s.1 != StatusKind::Error)
+            && (typed - now).abs() > 1e-9 * typed.abs().max(1.0)
+        {
+            self.info(format!(
+                "{} {typed} is not reachable: {now} is in force (fp = 0.8·fs/2/nd with nd {}; set nd too to keep {typed})",
+                knob.name(),
+                self.settings.nd()
+            ));
         }
     }
 

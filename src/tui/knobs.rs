@@ -110,10 +110,15 @@ impl Knob {
             return set_element(raw, s, j, x + sign * by);
         }
         let next = match &self.knob_spec().step {
-            Step::Add { by, round } => current.and_then(|v| v.number()).map(|x| {
-                let x = x + sign * by;
-                Value::Number(round.map_or(x, |unit| (x / unit).round() * unit))
-            }),
+            // From the value asked for if there is one (fp asked for and fp in force differ:
+            // nd is an integer), else from the value in force.
+            Step::Add { by, round } => (self.spec().get)(raw)
+                .or(current)
+                .and_then(|v| v.number())
+                .map(|x| {
+                    let x = x + sign * by;
+                    Value::Number(round.map_or(x, |unit| round_to(x, unit)))
+                }),
             Step::Count => current
                 .and_then(|v| v.count())
                 .map(|n| Value::Count(if up { n + 1 } else { n.saturating_sub(1) })),
@@ -191,4 +196,15 @@ fn set_element(raw: &RawSettings, s: &Settings, j: usize, v: f64) -> RawSettings
     t[j] = v;
     r.theta0 = Some(t);
     r
+}
+
+/// `x` rounded to a multiple of `unit`, without binary noise for decimal units (244.45, not
+/// 244.45000000000002): a unit below one divides by its reciprocal.
+fn round_to(x: f64, unit: f64) -> f64 {
+    if unit < 1.0 {
+        let per = (1.0 / unit).round();
+        (x * per).round() / per
+    } else {
+        (x / unit).round() * unit
+    }
 }
