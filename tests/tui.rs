@@ -633,3 +633,30 @@ fn a_turn_shows_the_decimal_it_stepped_to_and_a_typed_fp_that_moved_is_said() {
             .contains("max_ar")
     );
 }
+
+#[test]
+fn keys_act_on_what_is_shown() {
+    let (_, mut app) = app_with(TuiArgs::default());
+    // ↑↓ in another pane do not move the knob cursor; ←→ there do not turn a knob.
+    app.update(Action::NextPane);
+    assert_eq!(app.focus, idim::tui::app::Pane::Iterations);
+    let (knob, settings) = (app.selected_knob, app.settings.clone());
+    app.key(key('j'));
+    app.key(key('l'));
+    assert_eq!((app.selected_knob, &app.settings), (knob, &settings));
+    // Knob keys do nothing unseen on the Monte Carlo screen.
+    app.update(Action::PrevPane);
+    app.update(Action::ToggleMonteCarlo);
+    assert!(app.update(Action::Increase).is_empty());
+    assert_eq!(app.settings, settings);
+    // q in the help closes it and does not quit.
+    app.update(Action::Cancel);
+    app.update(Action::ToggleHelp);
+    app.key(key('q'));
+    assert!(!app.quit && app.overlay.is_none());
+    // The ASCII help names the arrow keys.
+    let mut h = headless(100, 30, true);
+    h.line("help").unwrap();
+    let text = h.screen();
+    assert!(text.contains("Up k") && !text.contains("? k"), "{text}");
+}

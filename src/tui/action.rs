@@ -347,6 +347,18 @@ pub fn action_for_key(key: KeyEvent) -> Option<Action> {
     })
 }
 
+/// The keys of an action as the help shows them (arrows named in ASCII).
+pub fn keys_shown(info: &ActionInfo, ascii: bool) -> String {
+    if !ascii {
+        return info.keys.to_string();
+    }
+    info.keys
+        .split(' ')
+        .map(key_name)
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
 /// The script name of a key as the table shows it (arrows are drawn as arrows).
 fn key_name(shown: &str) -> &str {
     match shown {

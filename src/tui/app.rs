@@ -244,6 +244,16 @@ impl App {
 
     /// A key press: text entry while typing, else the mapped action.
     pub fn key(&mut self, key: KeyEvent) -> Vec<Command> {
+        // In the help, `q` closes it (Ctrl-C still quits).
+        if matches!(self.overlay, Some(Overlay::Help { .. }))
+            && key.code == KeyCode::Char('q')
+            && !key
+                .modifiers
+                .contains(crossterm::event::KeyModifiers::CONTROL)
+        {
+            self.overlay = None;
+            return vec![];
+        }
         if let Some(text) = self.editing.as_mut() {
             match key.code {
                 KeyCode::Enter => {
@@ -275,6 +285,17 @@ impl App {
             && self.update_overlay(overlay, action)
         {
             return vec![];
+        }
+        if matches!(action, Action::Up | Action::Down)
+            && matches!(self.focus, Pane::Iterations | Pane::Estimates)
+            && self.screen == Screen::Main
+        {
+            let arrow = if action == Action::Up {
+                Action::Decrease
+            } else {
+                Action::Increase
+            };
+            return self.arrows_in_pane(arrow);
         }
         match action {
             Action::Quit
@@ -355,8 +376,23 @@ impl App {
         self.overlay = if same { None } else { Some(overlay) };
     }
 
-    /// Turning, typing, resetting and selecting knobs; saving the settings.
+    /// Turning, typing, resetting and selecting knobs; saving the settings. Knobs turn on
+    /// the main screen with their pane focused; the other panes take the arrows for
+    /// themselves (iterations: browse; estimates: the method).
     fn update_knobs(&mut self, action: Action) -> Vec<Command> {
+        let turns = matches!(
+            action,
+            Action::Decrease | Action::Increase | Action::Edit | Action::ResetKnob
+        );
+        if turns && self.screen != Screen::Main {
+            self.info(
+                "knobs turn on the main screen (Esc goes back): these results stay as they are",
+            );
+            return vec![];
+        }
+        if turns && self.focus != Pane::Knobs {
+            return self.arrows_in_pane(action);
+        }
         match action {
             Action::Decrease => self.turn(false),
             Action::Increase => self.turn(true),
@@ -381,6 +417,27 @@ impl App {
                 vec![Command::Save(self.config_path.clone(), self.raw.clone())]
             }
             _ => vec![],
+        }
+    }
+
+    /// ←/→ in a pane other than the knobs.
+    fn arrows_in_pane(&mut self, action: Action) -> Vec<Command> {
+        let forward = action == Action::Increase;
+        match (self.focus, action) {
+            (Pane::Iterations, Action::Decrease | Action::Increase) => self.browse(if forward {
+                Action::NextIteration
+            } else {
+                Action::PrevIteration
+            }),
+            (Pane::Estimates, Action::Decrease | Action::Increase) => {
+                let i = self.method.index();
+                let next = Method::ALL[if forward { (i + 1) % 3 } else { (i + 2) % 3 }];
+                self.select_method(next)
+            }
+            _ => {
+                self.info("Tab to the knobs pane to turn or type a knob");
+                vec![]
+            }
         }
     }
 
@@ -581,7 +638,8 @@ impl App {
                     self.bars_scroll.saturating_sub(1)
                 };
             }
-            _ => {
+            Pane::Iterations | Pane::Estimates => {}
+            Pane::Knobs => {
                 let n = Knob::all().len();
                 self.selected_knob = if down {
                     (self.selected_knob + 1) % n

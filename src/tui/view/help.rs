@@ -19,7 +19,10 @@ pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
         .iter()
         .map(|a| {
             Line::from(vec![
-                Span::styled(format!("{:<8}", a.keys), app.theme.fg(Role::Accent)),
+                Span::styled(
+                    format!("{:<8}", crate::tui::action::keys_shown(a, app.ascii)),
+                    app.theme.fg(Role::Accent),
+                ),
                 Span::styled(format!("{:<20}", a.name), app.theme.fg(Role::Dim)),
                 Span::raw(a.description),
             ])
