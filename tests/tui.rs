@@ -660,3 +660,17 @@ fn keys_act_on_what_is_shown() {
     let text = h.screen();
     assert!(text.contains("Up k") && !text.contains("? k"), "{text}");
 }
+
+#[test]
+fn the_acf_header_keeps_the_p_value_of_the_table_at_every_size() {
+    for (w, h) in [(60, 20), (70, 22), (80, 24), (100, 30), (160, 48)] {
+        let mut s = headless(w, h, false);
+        let text = s.screen();
+        let aiv = s.app.result(Method::Aiv).unwrap();
+        let p = idim::report::format::p_value_text(aiv.estimate.whiteness.ljung_box.p_value);
+        assert!(
+            text.contains(&format!("p={p}")),
+            "{w}x{h}: p={p} not whole:\n{text}"
+        );
+    }
+}

@@ -48,17 +48,42 @@ fn whiteness_of(app: &App, m: Method) -> Option<&Whiteness> {
     app.shown_estimate(m).map(|e| &e.whiteness)
 }
 
-fn summary(w: &Whiteness, pm: &str) -> String {
-    format!(
-        "bound {pm}{:.3} out {}/{} Q({})={:.1} dof {} p={}",
-        w.bound,
-        w.outside,
-        w.acf.len(),
-        w.ljung_box.lags,
-        w.ljung_box.q,
-        w.ljung_box.dof,
-        p_value_text(w.ljung_box.p_value)
-    )
+/// The header of one method's bars, fitted to `width`: the parts that least change a
+/// reading (dof, the scale, the bound) go first, the Ljung–Box p-value last, and no number
+/// is ever cut.
+fn summary(w: &Whiteness, pm: &str, scale: f64, width: usize) -> String {
+    // (keep rank: lower is kept longer, text) in display order.
+    let parts = [
+        (4, format!("lag scale {pm}{scale:.2}")),
+        (3, format!("bound {pm}{:.3}", w.bound)),
+        (2, format!("out {}/{}", w.outside, w.acf.len())),
+        (1, format!("Q({})={:.1}", w.ljung_box.lags, w.ljung_box.q)),
+        (5, format!("dof {}", w.ljung_box.dof)),
+        (0, format!("p={}", p_value_text(w.ljung_box.p_value))),
+    ];
+    fit(&parts, width)
+}
+
+/// The parts joined by spaces, dropping the highest-ranked ones until the line fits.
+fn fit(parts: &[(u8, String)], width: usize) -> String {
+    let mut kept: Vec<&(u8, String)> = parts.iter().collect();
+    loop {
+        let line = kept
+            .iter()
+            .map(|(_, t)| t.as_str())
+            .collect::<Vec<_>>()
+            .join(" ");
+        if line.chars().count() <= width || kept.len() <= 1 {
+            return line;
+        }
+        let drop = kept
+            .iter()
+            .enumerate()
+            .max_by_key(|(_, (rank, _))| *rank)
+            .map(|(i, _)| i)
+            .expect("parts left");
+        kept.remove(drop);
+    }
 }
 
 pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
@@ -89,23 +114,19 @@ pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
     let lags = first.acf.len();
     let rows = (inner.height as usize).saturating_sub(1);
     let scroll = app.bars_scroll.min(lags.saturating_sub(rows));
-    // A common scale for the bars on screen: the largest |r| shown, at least twice the bound.
+    // A common scale for the bars: the largest |r|, at least twice the bound.
     let scale = whites
         .iter()
         .flatten()
         .flat_map(|w| {
-            w.acf
-                .iter()
-                .skip(scroll)
-                .take(rows)
-                .map(|r| r.abs())
-                .chain([2.0 * w.bound])
+            // Over every lag, so that scrolling does not change the scale.
+            w.acf.iter().map(|r| r.abs()).chain([2.0 * w.bound])
         })
         .fold(0.0_f64, f64::max);
     let pm = if app.ascii { "+/-" } else { "±" };
     let mut lines = Vec::new();
     let head = if methods.len() == 1 {
-        format!("lag scale {pm}{scale:.2} {}", summary(first, pm))
+        summary(first, pm, scale, inner.width as usize)
     } else {
         let parts: Vec<String> = methods
             .iter()
