@@ -45,11 +45,6 @@ const MAX_REPEAT: usize = 1000;
 
 /// `idim bench`: median wall time of each stage and of whole runs.
 pub fn bench(args: &BenchArgs) -> Result<()> {
-    if cfg!(debug_assertions) {
-        eprintln!(
-            "note: this is a debug build; run `cargo run --release -- bench` for meaningful figures"
-        );
-    }
     if !(1..=MAX_REPEAT).contains(&args.repeat) {
         anyhow::bail!(
             "invalid setting `repeat`: {} repetitions; between 1 and {MAX_REPEAT}",
@@ -74,6 +69,11 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
     );
     for (name, t) in rows {
         outln!("{name:<52} {:>9.2} ms", t.as_secs_f64() * 1e3);
+    }
+    if cfg!(debug_assertions) {
+        eprintln!(
+            "note: this is a debug build; run `cargo run --release -- bench` for meaningful figures"
+        );
     }
     Ok(())
 }

@@ -100,6 +100,12 @@ impl Verdict {
         }
     }
 
+    /// The verdict in the fewest words (a narrow pane).
+    pub fn tiny(&self) -> String {
+        let method = if self.agree() { "AIV" } else { "IV" };
+        format!("report {method} ({:.1} σ on {})", self.gap, self.parameter)
+    }
+
     /// The verdict in a few words (the interface).
     pub fn short(&self) -> String {
         let (name, z) = (self.parameter, self.gap);

@@ -674,3 +674,42 @@ fn the_acf_header_keeps_the_p_value_of_the_table_at_every_size() {
         );
     }
 }
+
+#[test]
+fn every_method_is_visible_with_whole_numbers_from_60x20_to_160x48() {
+    for (w, h) in [(60, 20), (70, 22), (80, 24), (100, 30), (160, 48)] {
+        let text = headless(w, h, false).screen();
+        let row = |name: &str| -> Vec<String> {
+            let line = text
+                .lines()
+                .find(|l| l.contains(&format!("││{name} ")))
+                .unwrap_or_else(|| panic!("{w}x{h}: no {name} row:\n{text}"));
+            let cells = line.split("││").nth(1).unwrap().trim_end_matches('│');
+            cells[name.len()..]
+                .split_whitespace()
+                .map(String::from)
+                .collect()
+        };
+        for name in ["M", "Fv", "Fc"] {
+            let numbers: Vec<f64> = row(name)
+                .iter()
+                .filter_map(|t| t.trim_end_matches(['!', 'Δ']).parse().ok())
+                .collect();
+            assert_eq!(
+                numbers.len(),
+                3,
+                "{w}x{h}: {name} row {:?}\n{text}",
+                row(name)
+            );
+        }
+        let header = text.lines().find(|l| l.contains("AIV")).unwrap();
+        for title in ["LS", "IV", "AIV"] {
+            assert!(
+                header
+                    .split_whitespace()
+                    .any(|t| t.trim_start_matches("IDIM-") == title),
+                "{w}x{h}: `{title}` runs into its neighbour: {header}"
+            );
+        }
+    }
+}

@@ -26,6 +26,8 @@ pub enum Width {
     Full,
     /// The interface's.
     Compact,
+    /// The interface's on a small terminal (about 7 characters).
+    Narrow,
 }
 
 impl Row {
@@ -52,11 +54,11 @@ impl Row {
         match (self, width) {
             (Row::Derivatives, _) => "derivatives",
             (Row::Iterations, Width::Full) => "iterations",
-            (Row::Iterations, Width::Compact) => "iter",
+            (Row::Iterations, Width::Compact | Width::Narrow) => "iter",
             (Row::ArOrder, _) => "AR order",
             (Row::LjungBoxQ, _) => "LB Q(20)",
             (Row::LjungBoxP, Width::Full) => "LB p-value",
-            (Row::LjungBoxP, Width::Compact) => "LB p",
+            (Row::LjungBoxP, Width::Compact | Width::Narrow) => "LB p",
             (Row::RelError, _) => "rel. error %",
             (Row::Lead, _) => "lead (samp.)",
         }
@@ -72,9 +74,28 @@ impl Row {
                 (Some(n), Width::Compact) => {
                     format!("{n} {}", short_reason(r.estimate.stop.stop_reason.name()))
                 }
+                (Some(n), Width::Narrow) => {
+                    let reason = match r.estimate.stop.stop_reason.name() {
+                        "converged" => "ok",
+                        "cap_reached" => "cap",
+                        "cycling" => "cyc",
+                        "diverged" => "div",
+                        _ => "run",
+                    };
+                    format!("{n} {reason}")
+                }
             },
             Row::ArOrder => ar_order_text(r, width),
+            Row::LjungBoxQ if width == Width::Narrow => {
+                format!("{:.0}", shown.whiteness.ljung_box.q)
+            }
             Row::LjungBoxQ => format!("{:.1}", shown.whiteness.ljung_box.q),
+            Row::LjungBoxP if width == Width::Narrow => match shown.whiteness.ljung_box.p_value {
+                Some(p) if p < 1e-300 => "~0".into(),
+                Some(p) if p < 1e-3 => format!("{p:.0e}"),
+                Some(p) => format!("{p:.2}"),
+                None => "–".into(),
+            },
             Row::LjungBoxP => p_value_text(shown.whiteness.ljung_box.p_value),
             Row::RelError => format!("{:.4}", shown.idim_rel_error_pct),
             Row::Lead => format!("{:+.3}", r.regressor_lead_samples),
@@ -90,5 +111,8 @@ fn ar_order_text(r: &MethodResult, width: Width) -> String {
         (Some(p), Width::Compact) if at_max => format!("{p} (at max)"),
         (Some(0), Width::Compact) => "D=1 (IV stage)".into(),
         (Some(p), Width::Compact) => p.to_string(),
+        (Some(p), Width::Narrow) if at_max => format!("{p} max"),
+        (Some(0), Width::Narrow) => "D=1".into(),
+        (Some(p), Width::Narrow) => p.to_string(),
     }
 }

@@ -45,7 +45,7 @@ pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
     let mut lines = vec![header_line(app, col)];
     lines.extend(parameter_lines(app, col));
     lines.extend(summary_lines(app, col));
-    lines.extend(verdict_line(app));
+    lines.extend(verdict_line(app, inner.width as usize));
     lines.extend(warning_block(app, inner.width as usize));
     frame.render_widget(Paragraph::new(lines), inner);
 }
@@ -54,7 +54,12 @@ pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
 fn header_line(app: &App, col: usize) -> Line<'static> {
     let mut header = vec![Span::raw(format!("{:<LABEL$}", ""))];
     for m in Method::ALL {
-        let mut title = m.title().to_string();
+        // The paper's titles where they fit with a space to spare, else the short keys.
+        let mut title = if col >= "IDIM-AIV !".len() + 2 {
+            m.title().to_string()
+        } else {
+            m.key().to_uppercase()
+        };
         if let (Some(i), Some(r)) = (app.cursor[m], app.result(m))
             && i < r.history.len()
         {
@@ -76,7 +81,13 @@ fn header_line(app: &App, col: usize) -> Line<'static> {
 
 /// One line per parameter: value (rel σ), marked where the last change moved it.
 fn parameter_lines(app: &App, col: usize) -> Vec<Line<'static>> {
-    let digits = if col >= 18 { 6 } else { 4 };
+    // Full digits where there is room; in a narrow pane the value alone (σ in the
+    // warnings' popup and the JSON), never a number cut by the pane.
+    let (digits, with_sigma) = match col {
+        18.. => (6, true),
+        13..18 => (4, true),
+        _ => (4, false),
+    };
     let g = app.glyphs();
     let names = app.settings.model().names();
     let mut lines = Vec::new();
@@ -91,7 +102,11 @@ fn parameter_lines(app: &App, col: usize) -> Vec<Line<'static>> {
                 spans.push(Span::raw(format!("{:>col$}", "")));
                 continue;
             }
-            let text = cell(e.theta[j], e.rel_std_pct[j], digits);
+            let text = if with_sigma {
+                cell(e.theta[j], e.rel_std_pct[j], digits)
+            } else {
+                crate::report::format::significant(e.theta[j], digits.min(col.saturating_sub(2)))
+            };
             let changed = app
                 .previous_estimate(m)
                 .filter(|p| p.theta.len() == e.theta.len())
@@ -118,16 +133,21 @@ fn parameter_lines(app: &App, col: usize) -> Vec<Line<'static>> {
 
 /// The summary rows of the shared row model, in their compact form.
 fn summary_lines(app: &App, col: usize) -> Vec<Line<'static>> {
+    let width = if col >= 13 {
+        Width::Compact
+    } else {
+        Width::Narrow
+    };
     Row::INTERFACE
         .iter()
         .map(|row| {
             let mut spans = vec![Span::styled(
-                format!("{:<LABEL$}", row.label(Width::Compact)),
+                format!("{:<LABEL$}", row.label(width)),
                 app.theme.fg(Role::Dim),
             )];
             for m in Method::ALL {
                 let text = match (app.result(m), app.shown_estimate(m)) {
-                    (Some(r), Some(e)) => row.text(r, e, Width::Compact),
+                    (Some(r), Some(e)) => row.text(r, e, width),
                     _ => "–".into(),
                 };
                 spans.push(Span::raw(format!("{text:>w$} ", w = col.saturating_sub(1))));
@@ -138,7 +158,7 @@ fn summary_lines(app: &App, col: usize) -> Vec<Line<'static>> {
 }
 
 /// Which estimate to report, from the AIV–IV cross-check (when AIV has a result).
-fn verdict_line(app: &App) -> Option<Line<'static>> {
+fn verdict_line(app: &App, width: usize) -> Option<Line<'static>> {
     let results: Vec<_> = Method::ALL
         .iter()
         .filter_map(|m| app.result(*m).cloned())
@@ -149,8 +169,13 @@ fn verdict_line(app: &App) -> Option<Line<'static>> {
     } else {
         app.theme.fg(Role::Warning)
     };
+    let text = if v.short().chars().count() <= width {
+        v.short()
+    } else {
+        v.tiny()
+    };
     Some(Line::from(Span::styled(
-        v.short(),
+        text,
         style.add_modifier(Modifier::BOLD),
     )))
 }
