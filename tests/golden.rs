@@ -198,6 +198,7 @@ fn run(case: &Case, emps: Option<&str>) -> String {
     let out = Command::new(env!("CARGO_BIN_EXE_idim"))
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .env("NO_COLOR", "1")
+        .env("LC_ALL", "C.UTF-8")
         .args(&args)
         .output()
         .expect("idim runs");

@@ -713,3 +713,21 @@ fn every_method_is_visible_with_whole_numbers_from_60x20_to_160x48() {
         }
     }
 }
+
+#[test]
+fn the_title_says_where_the_gains_come_from_and_a_c_locale_draws_ascii() {
+    let mut h = headless(100, 30, false);
+    assert!(h.screen().contains("gains from file"));
+    h.line("set kp 150").unwrap();
+    assert!(h.screen().contains("gains as set"));
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_idim"))
+        .args(["tui", "--script", "/dev/null"])
+        .env("LC_ALL", "C")
+        .output()
+        .unwrap();
+    let screen = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        out.status.success() && screen.is_ascii() && screen.contains("Estimates"),
+        "{screen}"
+    );
+}

@@ -259,10 +259,26 @@ impl TuiArgs {
             settings: self.flags.raw.clone(),
             config: self.config.clone(),
             theme: self.theme.clone(),
-            ascii: self.ascii,
+            ascii: self.ascii || !utf8_locale(),
             script: self.script.clone(),
             size: self.size.clone(),
             screen_out: self.screen_out.clone(),
+        }
+    }
+}
+
+/// False when the locale says the terminal cannot draw Unicode (LANG=C, POSIX or a
+/// non-UTF-8 charset); an unset locale counts as UTF-8, as most terminals are.
+#[cfg(feature = "tui")]
+fn utf8_locale() -> bool {
+    let locale = ["LC_ALL", "LC_CTYPE", "LANG"]
+        .iter()
+        .find_map(|v| std::env::var(v).ok().filter(|s| !s.is_empty()));
+    match locale {
+        None => true,
+        Some(l) => {
+            let l = l.to_ascii_lowercase();
+            l.contains("utf-8") || l.contains("utf8")
         }
     }
 }

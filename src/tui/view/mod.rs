@@ -186,10 +186,12 @@ fn render_main(app: &App, frame: &mut Frame, body: Rect) {
 }
 
 fn render_title(app: &App, frame: &mut Frame, area: Rect) {
-    let gains = if app.file_scalars.kp.is_some() {
-        "  gains from file"
-    } else {
-        "  default gains"
+    // Where the controller gains in force come from (a knob turn sets them).
+    let set = app.raw.kp.is_some() || app.raw.kv.is_some() || app.raw.gtau.is_some();
+    let gains = match (set, app.file_scalars.kp.is_some()) {
+        (true, _) => "  gains as set",
+        (false, true) => "  gains from file",
+        (false, false) => "  default gains",
     };
     let gains = if area.width >= 96 { gains } else { "" };
     let rate = if (app.fs - app.fs.round()).abs() < 1e-6 {
