@@ -78,3 +78,59 @@ fn completions_and_the_man_page_name_every_setting_flag() {
         assert!(idim(&["completions", shell]).contains("max-ar"), "{shell}");
     }
 }
+
+/// The screens of the README, made by `idim tui DATA_EMPS.mat --script tests/screens/NAME.script`.
+#[test]
+#[ignore = "needs the EMPS files (set IDIM_EMPS_DIR)"]
+fn the_screen_captures_in_the_readme_are_current() {
+    let dir = std::env::var("IDIM_EMPS_DIR").expect("IDIM_EMPS_DIR names the EMPS folder");
+    let data = Path::new(&dir).join("DATA_EMPS.mat");
+    assert!(data.is_file(), "{} is missing", data.display());
+    let path = readme_path();
+    let mut text = std::fs::read_to_string(&path).expect("README.md");
+    let mut stale = Vec::new();
+    for name in ["main", "iterations", "signals", "montecarlo"] {
+        let script =
+            Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("tests/screens/{name}.script"));
+        let out = Command::new(env!("CARGO_BIN_EXE_idim"))
+            .args([
+                "tui",
+                data.to_str().unwrap(),
+                "--script",
+                script.to_str().unwrap(),
+                "--size",
+                "100x30",
+            ])
+            .env("LC_ALL", "C.UTF-8")
+            .output()
+            .expect("idim runs");
+        assert!(
+            out.status.success(),
+            "{name}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let screen = String::from_utf8(out.stdout).unwrap();
+        let block = format!("```text\n{}\n```\n", screen.trim_end());
+        let begin = format!("<!-- screen {name} -->\n");
+        let start = text
+            .find(&begin)
+            .unwrap_or_else(|| panic!("no `{begin}` marker"))
+            + begin.len();
+        let end = start
+            + text[start..]
+                .find("<!-- end screen -->")
+                .expect("an end marker");
+        if text[start..end] != block {
+            stale.push(name);
+            text = format!("{}{block}{}", &text[..start], &text[end..]);
+        }
+    }
+    if std::env::var_os("IDIM_BLESS").is_some() {
+        std::fs::write(&path, text).expect("README.md written");
+        return;
+    }
+    assert!(
+        stale.is_empty(),
+        "stale README screens {stale:?}: run IDIM_BLESS=1 cargo test --test readme -- --include-ignored"
+    );
+}
