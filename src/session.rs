@@ -155,6 +155,18 @@ impl Session {
         PerMethod::from_fn(|m| present.iter().find(|r| r.method == m).cloned())
     }
 
+    /// The results so far as an identification (what `identify` reports).
+    pub fn identification(&self) -> crate::identify::Identification {
+        crate::identify::Identification {
+            data: crate::identify::DataSummary::of(&self.data),
+            settings: self.settings().clone(),
+            results: Method::ALL
+                .iter()
+                .filter_map(|m| self.results()[*m].clone())
+                .collect(),
+        }
+    }
+
     /// Signals of `method` with the parameters of `iteration` (1-based; None = the latest).
     pub fn signals(&self, method: Method, iteration: Option<usize>) -> Result<Option<Signals>> {
         let (theta, iteration) = match self.stepper(method) {

@@ -731,3 +731,48 @@ fn the_title_says_where_the_gains_come_from_and_a_c_locale_draws_ascii() {
         "{screen}"
     );
 }
+
+#[test]
+fn pin_undo_reset_all_and_export() {
+    let dir = tempfile::tempdir().unwrap();
+    let (data, app) = app_with(TuiArgs {
+        config: Some(dir.path().join("idim.toml")),
+        ..Default::default()
+    });
+    let mut h = Headless::new(data, app, 100, 30);
+    h.line("pin").unwrap();
+    h.line("set fq 80").unwrap();
+    let screen = h.screen();
+    assert!(screen.contains("change against the pinned"), "{screen}");
+    assert!(
+        screen.contains("%)") && (screen.contains("(+") || screen.contains("(-")),
+        "{screen}"
+    );
+    h.line("set max_ar 4").unwrap();
+    h.line("undo").unwrap();
+    assert_eq!(
+        (h.app.settings.fq(), h.app.settings.iteration().max_ar),
+        (80.0, 10)
+    );
+    h.line("undo").unwrap();
+    assert_eq!(h.app.settings.fq(), 60.0);
+    h.line("set fq 90").unwrap();
+    h.line("set kp 150").unwrap();
+    h.line("reset_all").unwrap();
+    assert_eq!(
+        (h.app.settings.fq(), h.app.settings.controller().kp),
+        (60.0, 160.18)
+    );
+    h.line("export").unwrap();
+    let json: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(dir.path().join("idim-report.json")).unwrap(),
+    )
+    .unwrap();
+    let batch: serde_json::Value = serde_json::from_str(&idim::report::identify::json(
+        &identify(&default_dataset().unwrap(), &h.app.settings, &Method::ALL).unwrap(),
+    ))
+    .unwrap();
+    assert_eq!(json["results"], batch["results"]);
+    let csv = std::fs::read_to_string(dir.path().join("idim-report.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 1 + 9, "{csv}");
+}

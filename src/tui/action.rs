@@ -32,6 +32,10 @@ pub enum Action {
     StartMonteCarlo,
     CancelMonteCarlo,
     ToggleWarnings,
+    PinBaseline,
+    Undo,
+    ResetAll,
+    Export,
     /// Select a knob (scripts: `select knob NAME`; the mouse).
     SelectKnob(super::knobs::Knob),
     /// Select a method (scripts: `select method NAME`).
@@ -243,6 +247,34 @@ pub const ACTIONS: &[ActionInfo] = &[
         name: "cancel_monte_carlo",
         keys: "G",
         description: "stop the running Monte Carlo (the runs done stay)",
+        hint: None,
+    },
+    ActionInfo {
+        action: Action::PinBaseline,
+        name: "pin",
+        keys: "p",
+        description: "pin the current estimates: the table then shows every change against them (p again unpins)",
+        hint: None,
+    },
+    ActionInfo {
+        action: Action::Undo,
+        name: "undo",
+        keys: "u",
+        description: "undo the last change of the settings",
+        hint: None,
+    },
+    ActionInfo {
+        action: Action::ResetAll,
+        name: "reset_all",
+        keys: "R",
+        description: "put every knob back to its start value",
+        hint: None,
+    },
+    ActionInfo {
+        action: Action::Export,
+        name: "export",
+        keys: "e",
+        description: "write the current results as idim-report.json (identify's report) and idim-report.csv",
         hint: None,
     },
     ActionInfo {

@@ -134,6 +134,10 @@ pub struct App {
     pub ascii: bool,
     pub theme: Theme,
     pub quit: bool,
+    /// Estimates pinned with `p`: the table shows the change against them.
+    pub baseline: Option<PerMethod<Option<MethodResult>>>,
+    /// Raw settings before each accepted change, for undo.
+    pub undo: Vec<RawSettings>,
     /// The Monte Carlo screen's run, if one was started.
     pub mc: Option<McView>,
     /// Runs of a Monte Carlo started from the interface.
@@ -179,6 +183,8 @@ impl App {
             ascii,
             theme,
             quit: false,
+            baseline: None,
+            undo: Vec::new(),
             mc: None,
             mc_runs: MC_RUNS,
         }
@@ -315,6 +321,9 @@ impl App {
             | Action::ResetKnob
             | Action::SelectKnob(_)
             | Action::SaveConfig => return self.update_knobs(action),
+            Action::PinBaseline | Action::Undo | Action::ResetAll | Action::Export => {
+                return self.update_compare(action);
+            }
             Action::NextMethod
             | Action::SelectMethod(_)
             | Action::Step
@@ -415,6 +424,47 @@ impl App {
             Action::SaveConfig => {
                 self.pending += 1;
                 vec![Command::Save(self.config_path.clone(), self.raw.clone())]
+            }
+            _ => vec![],
+        }
+    }
+
+    /// Pin a baseline, undo, reset every knob, export the results.
+    fn update_compare(&mut self, action: Action) -> Vec<Command> {
+        match action {
+            Action::PinBaseline if self.baseline.is_some() => {
+                self.baseline = None;
+                self.info("unpinned: Δ marks show what the last change moved");
+                vec![]
+            }
+            Action::PinBaseline => {
+                self.baseline = self.results.clone();
+                self.info("pinned: the table shows each estimate's change against these, in %");
+                vec![]
+            }
+            Action::Undo => match self.undo.pop() {
+                Some(raw) => {
+                    // Undoing is not itself a change to undo.
+                    let depth = self.undo.len();
+                    let commands = self.accept(raw, self.knob());
+                    self.undo.truncate(depth);
+                    commands
+                }
+                None => {
+                    self.info("nothing to undo");
+                    vec![]
+                }
+            },
+            Action::ResetAll => self.accept(self.base.clone(), self.knob()),
+            Action::Export => {
+                let dir = self
+                    .config_path
+                    .parent()
+                    .filter(|d| !d.as_os_str().is_empty());
+                let stem =
+                    dir.map_or_else(|| PathBuf::from("idim-report"), |d| d.join("idim-report"));
+                self.pending += 1;
+                vec![Command::Export(stem)]
             }
             _ => vec![],
         }
@@ -598,7 +648,7 @@ impl App {
                     self.signals = *signals;
                 }
             }
-            Reply::Saved(path) => self.info(format!("settings written to {}", path.display())),
+            Reply::Saved(path) => self.info(format!("written: {}", path.display())),
             Reply::Superseded => {}
             Reply::McRun { id, record } => {
                 if let Some(mc) = self.mc.as_mut().filter(|m| m.id == id) {
@@ -728,6 +778,7 @@ impl App {
             self.info(format!("{} unchanged", knob.name()));
             return vec![];
         }
+        self.undo.push(self.raw.clone());
         let aiv_only = self
             .raw
             .differences(&raw)

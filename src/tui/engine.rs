@@ -104,11 +104,42 @@ impl Engine {
                 Ok(()) => Reply::Saved(path),
                 Err(e) => failed(e.to_string()),
             },
+            Command::Export(stem) => match self.session.as_ref().map(|s| export(s, &stem)) {
+                Some(Ok(path)) => Reply::Saved(path),
+                Some(Err(e)) => failed(format!("export: {e}")),
+                None => failed("nothing computed yet".into()),
+            },
             Command::StartMonteCarlo { .. } | Command::CancelMonteCarlo => {
                 failed("the Monte Carlo runs on its own worker, not on the engine".into())
             }
         }
     }
+}
+
+/// Writes the session's results as `STEM.json` (the report of `identify`) and `STEM.csv`
+/// (one row per method and parameter); returns the JSON's path.
+fn export(session: &Session, stem: &std::path::Path) -> std::io::Result<std::path::PathBuf> {
+    let id = session.identification();
+    let json = stem.with_extension("json");
+    crate::output::write_atomically(
+        &json,
+        format!("{}\n", crate::report::identify::json(&id)).as_bytes(),
+    )?;
+    let mut csv = String::from("method,parameter,value,std,rel_std_pct\n");
+    for r in &id.results {
+        for (j, name) in r.names.iter().enumerate() {
+            let e = &r.estimate;
+            csv.push_str(&format!(
+                "{},{name},{},{},{}\n",
+                r.method.key(),
+                e.theta[j],
+                e.std[j],
+                e.rel_std_pct[j]
+            ));
+        }
+    }
+    crate::output::write_atomically(&stem.with_extension("csv"), csv.as_bytes())?;
+    Ok(json)
 }
 
 /// The engine on its own thread.

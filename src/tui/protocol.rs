@@ -28,6 +28,8 @@ pub enum Command {
     Signals(Method, Option<usize>),
     /// Write the raw settings to the config file.
     Save(PathBuf, RawSettings),
+    /// Write the current results as `STEM.json` (identify's report) and `STEM.csv`.
+    Export(PathBuf),
     /// Start a Monte Carlo (supersedes one running).
     StartMonteCarlo {
         id: u64,

@@ -38,7 +38,12 @@ fn warning_lines(app: &App) -> Vec<String> {
 }
 
 pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
-    let block = app.block(" Estimates ", Some(Pane::Estimates));
+    let title = if app.baseline.is_some() {
+        " Estimates — change against the pinned ones (p unpins) "
+    } else {
+        " Estimates "
+    };
+    let block = app.block(title, Some(Pane::Estimates));
     let inner = block.inner(area);
     frame.render_widget(block, area);
     let col = ((inner.width as usize).saturating_sub(LABEL)) / 3;
@@ -102,7 +107,15 @@ fn parameter_lines(app: &App, col: usize) -> Vec<Line<'static>> {
                 spans.push(Span::raw(format!("{:>col$}", "")));
                 continue;
             }
-            let text = if with_sigma {
+            let pinned = app.baseline.as_ref().and_then(|b| b[m].as_ref());
+            let text = if let Some(b) = pinned.filter(|b| j < b.estimate.theta.len()) {
+                let base = b.estimate.theta[j];
+                let change = 100.0 * (e.theta[j] - base) / base.abs().max(f64::MIN_POSITIVE);
+                format!(
+                    "{} ({change:+.2}%)",
+                    crate::report::format::significant(e.theta[j], digits)
+                )
+            } else if with_sigma {
                 cell(e.theta[j], e.rel_std_pct[j], digits)
             } else {
                 crate::report::format::significant(e.theta[j], digits.min(col.saturating_sub(2)))
