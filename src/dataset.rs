@@ -78,23 +78,15 @@ impl Dataset {
         match ext.as_deref() {
             Some("mat") => Self::load_mat(path),
             Some("csv") | Some("txt") => {
-                let size = std::fs::metadata(path)
-                    .map_err(|source| Error::Io {
-                        path: path.to_path_buf(),
-                        source,
-                    })?
-                    .len();
-                if size > MAX_FILE_BYTES {
-                    return Err(bad(
+                let bytes = read_bounded(path)?;
+                let text = String::from_utf8(bytes).map_err(|e| {
+                    bad(
                         &path.display().to_string(),
                         format!(
-                            "{size} bytes: larger than any data set idim reads ({MAX_FILE_BYTES})"
+                            "not UTF-8 text (byte {} is not)",
+                            e.utf8_error().valid_up_to()
                         ),
-                    ));
-                }
-                let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
-                    path: path.to_path_buf(),
-                    source,
+                    )
                 })?;
                 Self::from_csv_str(&path.display().to_string(), &text)
             }
@@ -109,22 +101,7 @@ impl Dataset {
     /// and scalars `kp`, `kv`, `gtau`; any numeric class is read as numbers.
     pub fn load_mat(path: &Path) -> Result<Self> {
         let source = path.display().to_string();
-        let size = std::fs::metadata(path)
-            .map_err(|source| Error::Io {
-                path: path.to_path_buf(),
-                source,
-            })?
-            .len();
-        if size > MAX_FILE_BYTES {
-            return Err(bad(
-                &source,
-                format!("{size} bytes: larger than any data set idim reads ({MAX_FILE_BYTES})"),
-            ));
-        }
-        let bytes = std::fs::read(path).map_err(|source| Error::Io {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let bytes = read_bounded(path)?;
         let variables = crate::matv5::read(&bytes).map_err(|e| bad(&source, e))?;
         let found: Vec<&str> = variables.iter().map(|v| v.name.as_str()).collect();
         let vector = |name: &str| -> Result<Option<Vec<f64>>> {
@@ -506,6 +483,22 @@ fn read_csv_rows(
         line_numbers.push(lineno);
     }
     Ok((columns, line_numbers))
+}
+
+/// The bytes of a data file, refused before reading when it is larger than any data set.
+fn read_bounded(path: &Path) -> Result<Vec<u8>> {
+    let io = |source| Error::Io {
+        path: path.to_path_buf(),
+        source,
+    };
+    let size = std::fs::metadata(path).map_err(io)?.len();
+    if size > MAX_FILE_BYTES {
+        return Err(bad(
+            &path.display().to_string(),
+            format!("{size} bytes: larger than any data set idim reads ({MAX_FILE_BYTES})"),
+        ));
+    }
+    std::fs::read(path).map_err(io)
 }
 
 fn bad(source: &str, what: impl Into<String>) -> Error {
