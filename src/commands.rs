@@ -61,7 +61,7 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
     let mut rows = signal_timings(&data, &settings, r)?;
     rows.extend(method_timings(&data, &settings, r)?);
     #[cfg(feature = "tui")]
-    rows.push(interface_timing(&data, &args.flags.raw, r)?);
+    rows.extend(interface_timing(&data, &args.flags.raw, r)?);
     outln!(
         "{} ({} samples), median of {r} runs",
         data.source,
@@ -195,24 +195,30 @@ fn method_timings(data: &Dataset, settings: &Settings, r: usize) -> Result<Timin
 
 /// The interface: a knob turn to the redrawn screen.
 #[cfg(feature = "tui")]
-fn interface_timing(data: &Dataset, raw: &RawSettings, r: usize) -> Result<(String, Duration)> {
-    Ok(("interface: knob turn to redrawn screen (100x30)".into(), {
-        let options = idim::tui::Options {
-            settings: raw.clone(),
-            ..Default::default()
-        };
-        let Launch { data: shared, app } = idim::tui::launch(&options, data.clone())?;
-        let mut session = idim::tui::script::Headless::new(shared, app, 100, 30);
+fn interface_timing(data: &Dataset, raw: &RawSettings, r: usize) -> Result<Timings> {
+    let options = idim::tui::Options {
+        settings: raw.clone(),
+        ..Default::default()
+    };
+    let Launch { data: shared, app } = idim::tui::launch(&options, data.clone())?;
+    let mut session = idim::tui::script::Headless::new(shared, app, 100, 30);
+    let mut rows = Timings::new();
+    for (what, a, b) in [
+        ("max AR turn (AIV alone)", "set max_ar 9", "set max_ar 10"),
+        ("fq turn (everything)", "set fq 65", "set fq 60"),
+    ] {
         let mut up = true;
-        median_time(r, || {
+        let t = median_time(r, || {
             session
-                .line(if up { "set max_ar 9" } else { "set max_ar 10" })
+                .line(if up { a } else { b })
                 .map_err(anyhow::Error::msg)?;
             up = !up;
             std::hint::black_box(session.screen());
             Ok(())
-        })?
-    }))
+        })?;
+        rows.push((format!("interface: {what} to redrawn screen"), t));
+    }
+    Ok(rows)
 }
 
 /// `idim tui` / `idim [FILE]`.
