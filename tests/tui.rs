@@ -776,3 +776,30 @@ fn pin_undo_reset_all_and_export() {
     let csv = std::fs::read_to_string(dir.path().join("idim-report.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1 + 9, "{csv}");
 }
+
+#[test]
+fn the_iteration_view_shows_the_iteration_browsed() {
+    let mut h = headless(100, 30, false);
+    h.line("select method aiv").unwrap();
+    h.line("reset").unwrap();
+    let text = h.screen();
+    assert!(
+        text.contains("θ⁰ 100.000") && text.contains("at θ⁰"),
+        "{text}"
+    );
+    h.line("run").unwrap();
+    let n = h.app.result(Method::Aiv).unwrap().history.len();
+    for _ in 0..n {
+        h.line("prev_iteration").unwrap();
+    }
+    let text = h.screen();
+    assert!(
+        text.contains(&format!("1/{n}")),
+        "the table's iter row is not the browsed one:\n{text}"
+    );
+    assert!(
+        text.contains("Δθ from θ⁰") && text.contains("M 9"),
+        "{text}"
+    );
+    assert!(!text.contains("in_progress"), "{text}");
+}

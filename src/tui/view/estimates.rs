@@ -100,7 +100,15 @@ fn parameter_lines(app: &App, col: usize) -> Vec<Line<'static>> {
         let mut spans = vec![Span::raw(format!("{name:<LABEL$}"))];
         for m in Method::ALL {
             let Some(e) = app.shown_estimate(m) else {
-                spans.push(Span::raw(format!("{:>col$}", "–")));
+                // A method reset before its first iteration stands at θ⁰.
+                let theta0 = &app.settings.iteration().theta0;
+                let text = match (m, app.results.is_some(), theta0.get(j)) {
+                    (Method::Iv | Method::Aiv, true, Some(t)) => {
+                        format!("θ⁰ {}", crate::report::format::significant(*t, digits))
+                    }
+                    _ => "–".into(),
+                };
+                spans.push(Span::raw(format!("{text:>w$} ", w = col.saturating_sub(1))));
                 continue;
             };
             if j >= e.theta.len() {
@@ -160,7 +168,9 @@ fn summary_lines(app: &App, col: usize) -> Vec<Line<'static>> {
             )];
             for m in Method::ALL {
                 let text = match (app.result(m), app.shown_estimate(m)) {
-                    (Some(r), Some(e)) => row.text(r, e, width),
+                    (Some(r), Some(e)) => {
+                        browsed_text(app, m, *row).unwrap_or_else(|| row.text(r, e, width))
+                    }
                     _ => "–".into(),
                 };
                 spans.push(Span::raw(format!("{text:>w$} ", w = col.saturating_sub(1))));
@@ -168,6 +178,17 @@ fn summary_lines(app: &App, col: usize) -> Vec<Line<'static>> {
             Line::from(spans)
         })
         .collect()
+}
+
+/// While an iteration is browsed, its own position and AR order (not the final ones).
+fn browsed_text(app: &App, m: Method, row: Row) -> Option<String> {
+    let r = app.result(m)?;
+    let i = app.cursor[m].filter(|i| *i >= 1 && *i < r.history.len())?;
+    match row {
+        Row::Iterations => Some(format!("{i}/{}", r.history.len())),
+        Row::ArOrder => Some(r.history[i - 1].noise_model.order.to_string()),
+        _ => None,
+    }
 }
 
 /// Which estimate to report, from the AIV–IV cross-check (when AIV has a result).

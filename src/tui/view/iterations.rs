@@ -11,8 +11,9 @@ use crate::report::format::significant;
 use crate::tui::app::{App, Pane};
 use crate::tui::theme::Role;
 
-/// A text sparkline of log10 of the changes (one glyph per iteration).
-pub fn sparkline(app: &App, changes: &[f64], width: usize) -> String {
+/// A text sparkline of log10 of the changes (one glyph per iteration), with the iteration
+/// `shown` (1-based) drawn as the selection mark.
+pub fn sparkline(app: &App, changes: &[f64], width: usize, shown: usize) -> String {
     let g = app.glyphs();
     let logs: Vec<f64> = changes.iter().map(|c| c.max(1e-16).log10()).collect();
     let (lo, hi) = logs
@@ -21,11 +22,17 @@ pub fn sparkline(app: &App, changes: &[f64], width: usize) -> String {
             (a.min(*v), b.max(*v))
         });
     let span = (hi - lo).max(1e-9);
+    let first = logs.len().saturating_sub(width);
     logs.iter()
-        .rev()
-        .take(width)
-        .rev()
-        .map(|v| g.spark[(((v - lo) / span) * 7.0).round().clamp(0.0, 7.0) as usize])
+        .enumerate()
+        .skip(first)
+        .map(|(i, v)| {
+            if i + 1 == shown && shown < logs.len() {
+                g.selected
+            } else {
+                g.spark[(((v - lo) / span) * 7.0).round().clamp(0.0, 7.0) as usize]
+            }
+        })
         .collect()
 }
 
@@ -43,14 +50,19 @@ pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
             Line::from("m selects IV or AIV"),
         ],
         None => vec![
-            Line::from("reset: at θ⁰, no iteration yet"),
+            Line::from("at θ⁰: no iteration yet"),
             Line::from("s steps, S runs"),
+            Line::from(labelled(app, &app.settings.iteration().theta0)),
         ],
         Some(r) if r.history.is_empty() => vec![Line::from("no iteration yet")],
         Some(r) => {
             let shown = app.shown_iteration(app.method).unwrap_or(r.history.len());
             let rec = &r.history[shown - 1];
-            let reason = r.estimate.stop.stop_reason.name();
+            let reason = match r.estimate.stop.stop_reason.name() {
+                "in_progress" => "stepping (s: one more)",
+                "cap_reached" => "iteration cap reached",
+                other => other,
+            };
             let stage = match rec.stage {
                 Stage::Iv => "IV",
                 Stage::NoiseModelEvery => "D every it.",
@@ -76,27 +88,42 @@ pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
                     Span::raw(format!("  {reason}")),
                 ]),
                 Line::from(
-                    format!("Δθ {:.1e}  {stage}", rec.change)
-                        .replace('Δ', if app.ascii { "d" } else { "Δ" }),
+                    // The first change is against θ⁰, whose zeros make it meaningless.
+                    if shown == 1 {
+                        format!("Δθ from θ⁰  {stage}")
+                    } else {
+                        format!("Δθ {:.1e}  {stage}", rec.change)
+                    }
+                    .replace('Δ', if app.ascii { "d" } else { "Δ" }),
                 ),
                 Line::from(match rec.ar_order_chosen {
                     Some(p) => format!("{noise}; chose AR {p}"),
                     None => noise,
                 }),
                 Line::from(Span::styled(
-                    sparkline(app, &changes, width.saturating_sub(10)) + " log Δθ",
+                    sparkline(
+                        app,
+                        &changes[1..],
+                        width.saturating_sub(10),
+                        shown.saturating_sub(1),
+                    ) + " log Δθ",
                     app.theme.fg(Role::Bar),
                 )),
-                Line::from(
-                    rec.estimate
-                        .theta
-                        .iter()
-                        .map(|t| significant(*t, 5))
-                        .collect::<Vec<_>>()
-                        .join(" "),
-                ),
+                Line::from(labelled(app, &rec.estimate.theta)),
             ]
         }
     };
     frame.render_widget(Paragraph::new(lines), inner);
+}
+
+/// Parameter values with their names, e.g. `M 95.25 Fv 203.1 Fc 20.42`.
+fn labelled(app: &App, theta: &[f64]) -> String {
+    app.settings
+        .model()
+        .names()
+        .iter()
+        .zip(theta)
+        .map(|(n, t)| format!("{n} {}", significant(*t, 5)))
+        .collect::<Vec<_>>()
+        .join(" ")
 }
