@@ -803,3 +803,13 @@ fn the_iteration_view_shows_the_iteration_browsed() {
     );
     assert!(!text.contains("in_progress"), "{text}");
 }
+
+#[test]
+fn the_signals_have_a_legend_and_a_time_axis() {
+    let mut h = headless(100, 30, false);
+    h.line("toggle_signals").unwrap();
+    let text = h.screen();
+    for word in ["t (s)", "measured", "simulated", "model"] {
+        assert!(text.contains(word), "no `{word}`:\n{text}");
+    }
+}

@@ -7,7 +7,7 @@ use ratatui::buffer::Buffer;
 use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::symbols::Marker;
 use ratatui::text::{Line, Span};
-use ratatui::widgets::{Axis, Chart, Dataset, GraphType, Paragraph};
+use ratatui::widgets::{Axis, Chart, Dataset, GraphType, LegendPosition, Paragraph};
 
 use crate::synthetic::relative_error_pct;
 use crate::tui::app::App;
@@ -95,23 +95,29 @@ pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
         } else {
             let refs: Vec<&[(f64, f64)]> = series.iter().map(|(_, p, _)| *p).collect();
             let (xb, yb) = bounds(&refs);
+            // The second curve is drawn with other marks, so the two differ without colour.
             let datasets: Vec<Dataset> = series
                 .iter()
-                .map(|(name, p, role)| {
+                .enumerate()
+                .map(|(k, (name, p, role))| {
                     Dataset::default()
                         .name(*name)
-                        .marker(Marker::Braille)
+                        .marker(if k == 0 { Marker::Braille } else { Marker::Dot })
                         .graph_type(GraphType::Line)
                         .style(app.theme.fg(*role))
                         .data(p)
                 })
                 .collect();
             let label = |v: f64| Span::raw(format!("{v:.3}"));
+            let mid = |b: [f64; 2]| (b[0] + b[1]) / 2.0;
             let chart = Chart::new(datasets)
+                .legend_position(Some(LegendPosition::TopRight))
+                .hidden_legend_constraints((Constraint::Percentage(60), Constraint::Percentage(80)))
                 .x_axis(
                     Axis::default()
+                        .title("t (s)")
                         .bounds(xb)
-                        .labels([label(xb[0]), label(xb[1])])
+                        .labels([label(xb[0]), label(mid(xb)), label(xb[1])])
                         .style(app.theme.fg(Role::Dim)),
                 )
                 .y_axis(
