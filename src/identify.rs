@@ -65,9 +65,11 @@ pub struct Identification {
 #[derive(Debug, Clone)]
 pub struct Problem {
     settings: Settings,
-    /// What the data themselves and the Butterworth cut-off warn of.
+    /// What the data and each regression can support (see
+    /// [`identifiability`](crate::identifiability)), found once when they are built.
     data_warnings: Vec<Warning>,
     butterworth_warnings: Vec<Warning>,
+    irwsm_warnings: Vec<Warning>,
     butterworth: Option<Arc<Regression>>,
     irwsm: Option<(Arc<Regression>, IrwInfo)>,
     reference_period: Option<usize>,
@@ -159,14 +161,22 @@ impl Problem {
         // The two derivative sources are independent: build them on two threads.
         let (butterworth, irwsm) = rayon::join(butterworth, irwsm);
         let (butterworth, irwsm) = (butterworth?, irwsm?);
+        let names = settings.model().names();
         let (butterworth, butterworth_warnings) = match butterworth {
-            Some((r, w)) => (Some(r), w),
+            Some((r, mut w)) => {
+                w.extend(identifiability::regression_warnings(names, &r.w));
+                (Some(r), w)
+            }
             None => (None, vec![]),
         };
+        let irwsm_warnings = irwsm.as_ref().map_or_else(Vec::new, |(r, _)| {
+            identifiability::regression_warnings(names, &r.w)
+        });
         Ok(Problem {
             settings: settings.clone(),
             data_warnings: identifiability::data_warnings(qm, ts),
             butterworth_warnings,
+            irwsm_warnings,
             butterworth,
             irwsm,
             reference_period: reference_period(&data.qg),
@@ -225,7 +235,7 @@ impl Problem {
             &self.settings.iteration().whiteness,
         )?;
         let theta = estimate.theta.clone();
-        let identifiability = self.identifiability(Method::Ls, &reg, &theta);
+        let identifiability = self.identifiability(Method::Ls, &theta);
         Ok(MethodResult {
             method: Method::Ls,
             derivatives: self.source(Method::Ls),
@@ -244,14 +254,16 @@ impl Problem {
     }
 
     /// What the data, the regression of `method` and its estimate `theta` can support.
-    fn identifiability(&self, method: Method, reg: &Regression, theta: &[f64]) -> Vec<Warning> {
-        let names = self.settings.model().names();
+    fn identifiability(&self, method: Method, theta: &[f64]) -> Vec<Warning> {
         let mut out = self.data_warnings.clone();
-        if self.source(method) == DerivativeSource::Butterworth {
-            out.extend(self.butterworth_warnings.iter().cloned());
-        }
-        out.extend(identifiability::regression_warnings(names, &reg.w));
-        out.extend(identifiability::estimate_warnings(names, theta));
+        out.extend_from_slice(match self.source(method) {
+            DerivativeSource::Butterworth => &self.butterworth_warnings,
+            DerivativeSource::Irwsm => &self.irwsm_warnings,
+        });
+        out.extend(identifiability::estimate_warnings(
+            self.settings.model().names(),
+            theta,
+        ));
         out
     }
 
@@ -274,7 +286,7 @@ impl Problem {
         let last = stepper.records().last()?;
         let regressor_lead_samples =
             regressor_lead(&reg.y, &reg.w, &estimate.theta, self.settings.nd());
-        let identifiability = self.identifiability(method, &reg, &estimate.theta);
+        let identifiability = self.identifiability(method, &estimate.theta);
         Some(MethodResult {
             method,
             derivatives: self.source(method),
