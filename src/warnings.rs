@@ -118,9 +118,16 @@ impl Verdict {
 }
 
 /// The verdict of a set of results, if AIV ran and could be checked against IV.
-pub fn verdict(results: &[MethodResult]) -> Option<Verdict> {
-    let aiv = results.iter().find(|r| r.method == Method::Aiv)?;
-    let iv = results.iter().find(|r| r.method == Method::Iv);
+pub fn verdict<'a>(results: impl IntoIterator<Item = &'a MethodResult>) -> Option<Verdict> {
+    let (mut aiv, mut iv) = (None, None);
+    for r in results {
+        match r.method {
+            Method::Aiv => aiv = Some(r),
+            Method::Iv => iv = Some(r),
+            Method::Ls => {}
+        }
+    }
+    let aiv = aiv?;
     let (parameter, gap) = aiv_iv_gap(aiv, iv)?;
     Some(Verdict {
         parameter,

@@ -193,11 +193,7 @@ fn browsed_text(app: &App, m: Method, row: Row) -> Option<String> {
 
 /// Which estimate to report, from the AIV–IV cross-check (when AIV has a result).
 fn verdict_line(app: &App, width: usize) -> Option<Line<'static>> {
-    let results: Vec<_> = Method::ALL
-        .iter()
-        .filter_map(|m| app.result(*m).cloned())
-        .collect();
-    let v = crate::warnings::verdict(&results)?;
+    let v = crate::warnings::verdict(Method::ALL.iter().filter_map(|m| app.result(*m)))?;
     let style = if v.agree() {
         app.theme.fg(Role::Good)
     } else {
