@@ -128,14 +128,6 @@ impl RawSettings {
             encoder_step: checks::encoder_step(self)?,
         })
     }
-
-    /// The keys that are set here and not equal in `other`.
-    pub fn differences(&self, other: &RawSettings) -> Vec<&'static Spec> {
-        SETTINGS
-            .iter()
-            .filter(|s| (s.get)(self) != (s.get)(other))
-            .collect()
-    }
 }
 
 impl Settings {

@@ -6,7 +6,7 @@ use super::SETTINGS;
 /// A Markdown table: key, flag, kind, unit, default, help.
 pub fn markdown() -> String {
     let mut out = String::from(
-        "| TOML key / knob | flag | value | unit | default | what it is |\n|---|---|---|---|---|---|\n",
+        "| TOML key / knob | flag | value | unit | default | a change reruns | what it is |\n|---|---|---|---|---|---|---|\n",
     );
     for s in SETTINGS {
         let flag = match s.kind {
@@ -23,6 +23,11 @@ pub fn markdown() -> String {
             value,
             s.unit.to_string(),
             s.default.to_string(),
+            s.affects
+                .iter()
+                .map(|m| m.key().to_uppercase())
+                .collect::<Vec<_>>()
+                .join(", "),
             s.help_line().to_string(),
         ];
         let row: Vec<String> = cells.iter().map(|c| c.replace('|', "\\|")).collect();

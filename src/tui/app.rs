@@ -197,7 +197,6 @@ impl App {
         vec![Command::Recompute {
             generation: self.generation,
             settings: self.settings.clone(),
-            aiv_only: false,
         }]
     }
 
@@ -779,11 +778,6 @@ impl App {
             return vec![];
         }
         self.undo.push(self.raw.clone());
-        let aiv_only = self
-            .raw
-            .differences(&raw)
-            .iter()
-            .all(|s| s.affects == [Method::Aiv]);
         self.raw = raw;
         self.settings = settings.clone();
         self.last_knob = Some(knob);
@@ -794,7 +788,6 @@ impl App {
         vec![Command::Recompute {
             generation: self.generation,
             settings,
-            aiv_only,
         }]
     }
 

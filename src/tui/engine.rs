@@ -29,12 +29,12 @@ impl Engine {
         }
     }
 
-    /// A new session for `settings`; with `aiv_only`, from the current one, rerunning AIV
-    /// alone.
-    fn recompute(&mut self, generation: u64, settings: Settings, aiv_only: bool) -> Reply {
+    /// A new session for `settings`: from the current one, rerunning AIV alone, where they
+    /// differ only in what AIV alone reads; else from scratch.
+    fn recompute(&mut self, generation: u64, settings: Settings) -> Reply {
         self.generation = generation;
-        let session = match (&self.session, aiv_only) {
-            (Some(old), true) if old.settings().differs_only_for_aiv(&settings) => {
+        let session = match &self.session {
+            Some(old) if old.settings().differs_only_for_aiv(&settings) => {
                 old.with_aiv_settings(&settings)
             }
             _ => Session::new(self.data.clone(), &settings),
@@ -67,8 +67,7 @@ impl Engine {
             Command::Recompute {
                 generation,
                 settings,
-                aiv_only,
-            } => self.recompute(generation, settings, aiv_only),
+            } => self.recompute(generation, settings),
             Command::Step(m) | Command::Run(m) | Command::Reset(m) => {
                 let Some(session) = self.session.as_mut() else {
                     return failed("nothing computed yet".into());

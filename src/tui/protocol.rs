@@ -14,12 +14,11 @@ use crate::settings::{RawSettings, Settings};
 pub enum Command {
     /// Compute everything for new settings (supersedes older recomputes). The app numbers
     /// its recomputes; the replies carry the number back, so a result that a newer turn has
-    /// made stale is known as such. With `aiv_only` (the settings changed affect AIV alone,
-    /// by the settings table's `affects`), the engine may keep the regressions, LS and IV.
+    /// made stale is known as such. Where the new settings differ from those computed only
+    /// in what AIV alone reads, the engine keeps the regressions, LS and IV.
     Recompute {
         generation: u64,
         settings: Settings,
-        aiv_only: bool,
     },
     Step(Method),
     Run(Method),
