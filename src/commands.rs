@@ -246,14 +246,6 @@ pub fn validate(args: &ValidateArgs) -> Result<()> {
         .raw
         .validate(train.sample_rate(), &train.scalars)
         .with_context(|| args.data.display().to_string())?;
-    let (fs_train, fs_test) = (train.sample_rate(), test.sample_rate());
-    if ((fs_test - fs_train) / fs_train).abs() > 0.01 {
-        anyhow::bail!(
-            "{}: sampled at {fs_test:.6} Hz, the identification data {} at {fs_train:.6} Hz: validate on data of the same sampling rate",
-            args.with.display(),
-            args.data.display()
-        );
-    }
     let v =
         cross_validate(&train, &test, &settings, &args.method.methods()).with_context(|| {
             format!(

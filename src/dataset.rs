@@ -487,9 +487,9 @@ fn read_csv_rows(
 
 /// The bytes of a data file, refused before reading when it is larger than any data set.
 fn read_bounded(path: &Path) -> Result<Vec<u8>> {
-    let io = |source| Error::Io {
+    let io = |cause| Error::Io {
         path: path.to_path_buf(),
-        source,
+        cause,
     };
     let size = std::fs::metadata(path).map_err(io)?.len();
     if size > MAX_FILE_BYTES {

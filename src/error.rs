@@ -12,11 +12,11 @@ pub type Result<T, E = Error> = std::result::Result<T, E>;
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
     /// A data file could not be opened or read.
-    #[error("{path}: cannot read the file: {source}")]
+    /// (The I/O error is part of the message, not a source, so it is said once.)
+    #[error("{path}: cannot read the file: {cause}")]
     Io {
         path: PathBuf,
-        #[source]
-        source: std::io::Error,
+        cause: std::io::Error,
     },
     /// A data file was read but its content is not what was expected.
     #[error("{path}: {what}")]

@@ -36,13 +36,28 @@ pub struct Validation {
     pub results: Vec<MethodValidation>,
 }
 
-/// Identifies on `train`, validates on `test`.
+/// Largest relative difference of the two data sets' sampling rates: the settings (cut-offs,
+/// decimation) are those of the identification data and must hold for the test data too.
+pub const MAX_RATE_MISMATCH: f64 = 0.01;
+
+/// Identifies on `train`, validates on `test` (sampled at the same rate).
 pub fn cross_validate(
     train: &Dataset,
     test: &Dataset,
     settings: &Settings,
     methods: &[Method],
 ) -> Result<Validation> {
+    let (fs_train, fs_test) = (train.sample_rate(), test.sample_rate());
+    if ((fs_test - fs_train) / fs_train).abs() > MAX_RATE_MISMATCH {
+        return Err(crate::error::Error::Data {
+            path: test.source.clone().into(),
+            what: format!(
+                "sampled at {fs_test:.6} Hz, the identification data {} at {fs_train:.6} Hz: \
+                 validate on data of the same sampling rate",
+                train.source
+            ),
+        });
+    }
     let id = identify(train, settings, methods)?;
     let problem = Problem::new(test, settings, methods)?;
     let ts = test.ts;

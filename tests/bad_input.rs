@@ -444,3 +444,19 @@ fn damaged_copies_of_the_benchmark_file_get_one_clear_line() {
         );
     }
 }
+
+#[test]
+fn a_missing_file_and_a_mismatched_rate_are_said_once() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let o = idim(d, &["identify", "nosuch.csv"]);
+    assert!(!o.ok);
+    assert_eq!(o.stderr.matches("No such file").count(), 1, "{}", o.stderr);
+    let good = variant(d, "good.csv", |_, _| {});
+    let slow = variant(d, "slow.csv", |r, c| scale(r, c.t, |t| t * 10.0));
+    fails(
+        d,
+        &["validate", &good, "--with", &slow],
+        "slow.csv: sampled at 100",
+    );
+}

@@ -8,27 +8,21 @@ use super::{RawSettings, SETTINGS, Value, spec};
 /// Errors of settings files; each names the file.
 #[derive(Debug, thiserror::Error)]
 pub enum ConfigError {
-    #[error("{path}: cannot read the settings file: {source}")]
-    Read {
-        path: String,
-        source: std::io::Error,
-    },
+    #[error("{path}: cannot read the settings file: {cause}")]
+    Read { path: String, cause: std::io::Error },
     #[error("{path}: {message}")]
     Parse { path: String, message: String },
-    #[error("{path}: cannot write the settings file: {source}")]
-    Write {
-        path: String,
-        source: std::io::Error,
-    },
+    #[error("{path}: cannot write the settings file: {cause}")]
+    Write { path: String, cause: std::io::Error },
 }
 
 /// Reads a settings file: unknown keys and values of the wrong kind are errors that name
 /// the file and the key.
 pub fn load(path: &Path) -> Result<RawSettings, ConfigError> {
     let p = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
+    let text = std::fs::read_to_string(path).map_err(|cause| ConfigError::Read {
         path: p.clone(),
-        source,
+        cause,
     })?;
     parse(&text).map_err(|message| ConfigError::Parse { path: p, message })
 }
@@ -101,5 +95,5 @@ pub fn save(path: &Path, raw: &RawSettings) -> Result<(), ConfigError> {
     let p = path.display().to_string();
     let header = "# idim settings (written by the interface; every key is optional)\n";
     crate::output::write_atomically(path, format!("{header}{}", to_toml(raw)).as_bytes())
-        .map_err(|source| ConfigError::Write { path: p, source })
+        .map_err(|cause| ConfigError::Write { path: p, cause })
 }
