@@ -299,6 +299,7 @@ fn mc_config(args: &MonteCarloArgs) -> Result<McConfig> {
     let controller = idim::settings::controller(&flags, &Default::default())?;
     Ok(McConfig {
         noise: args.noise,
+        plant: args.plant_law.integration()?,
         model,
         truth,
         controller,
@@ -325,6 +326,9 @@ pub fn montecarlo(args: &MonteCarloArgs) -> Result<()> {
     }
     idim::montecarlo::check_counts(args.runs, args.threads)?;
     let config = mc_config(args)?;
+    if args.regimes {
+        return regimes(&config, args);
+    }
     // The bar draws only on a terminal (indicatif hides it when stderr is not one).
     let bar = indicatif::ProgressBar::new(args.runs as u64).with_style(
         indicatif::ProgressStyle::with_template(
@@ -350,6 +354,34 @@ pub fn montecarlo(args: &MonteCarloArgs) -> Result<()> {
         crate::write_atomically(path, text.as_bytes())?;
     }
     print_mc(&summarise(&config, &records)?, args.format)
+}
+
+/// `idim montecarlo --regimes`: the same Monte Carlo in every regime of the matrix.
+fn regimes(config: &McConfig, args: &MonteCarloArgs) -> Result<()> {
+    let matrix = idim::regimes::regime_matrix();
+    let bar = indicatif::ProgressBar::new((args.runs * matrix.len()) as u64).with_style(
+        indicatif::ProgressStyle::with_template(
+            "[{bar:30}] {pos}/{len} runs  {per_sec}  ETA {eta}  {elapsed}",
+        )
+        .expect("a valid template")
+        .progress_chars("#>."),
+    );
+    let runs = args.runs;
+    let progress = |regime: usize, done: usize| bar.set_position((regime * runs + done) as u64);
+    let results = idim::regimes::run_regimes(
+        config,
+        &matrix,
+        args.seed,
+        args.runs,
+        args.threads,
+        &progress,
+    )?;
+    bar.finish_and_clear();
+    match args.format {
+        Format::Json => outln!("{}", idim::report::regimes::json(&results)),
+        Format::Table => crate::emit(&idim::report::regimes::table(&results))?,
+    }
+    Ok(())
 }
 
 fn print_mc(summary: &McSummary, format: Format) -> Result<()> {

@@ -20,9 +20,9 @@ use crate::result::{CrossCheck, IrwInfo, Method, MethodResult, Warning};
 use crate::settings::{DerivativeSource, Settings};
 use crate::signal::{
     Decimator, FilterForm, LinearFilter, TransferFunction, butterworth_lowpass, decimated_len,
-    diffcent, filtfilt_with, trim,
+    diff_forward, diffcent, filtfilt_with, trim,
 };
-use crate::smoothing::{IrwDerivatives, irw_derivatives};
+use crate::smoothing::{IrwDerivatives, SlopeAlignment, irw_derivatives};
 use crate::warnings::{self, lap_repeat_share, reference_period};
 
 /// What a data set is, for reports.
@@ -116,6 +116,8 @@ impl Problem {
             border: settings.border(),
             decimator: decimator.clone(),
             extra_volts: data.pulses.clone(),
+            coulomb_column: settings.coulomb_column(),
+            alignment: settings.pipeline_alignment(),
         });
         let needs = |source: DerivativeSource| {
             methods.iter().any(|m| match m {
@@ -124,10 +126,8 @@ impl Problem {
             })
         };
         finite("the decimated force gτ·vir", y.as_slice())?;
-        let regression = |qdd: &[f64], qd: &[f64]| -> Result<Arc<Regression>> {
-            let w = decimated_regressor(settings.model(), qdd, qd, settings.border(), &decimator)?;
-            finite("the decimated regressors (derivatives of qm)", w.as_slice())?;
-            Ok(Arc::new(Regression::new(y.clone(), w, simulator.clone())))
+        let regression = |qdd: &[f64], qd: &[f64]| {
+            build_regression(settings, &y, &decimator, &simulator, (qdd, qd))
         };
         let butterworth = || -> Result<Option<(Arc<Regression>, Vec<Warning>)>> {
             if !needs(DerivativeSource::Butterworth) {
@@ -228,13 +228,18 @@ impl Problem {
     /// IDIM-LS.
     pub fn ls(&self) -> Result<MethodResult> {
         let (reg, irw) = self.regression(Method::Ls);
-        let (estimate, residual) = ls_result(
-            &reg.w,
-            &reg.y,
+        let (y, w) = reg.solved_rows();
+        let (estimate, _) = ls_result(
+            &w,
+            &y,
             self.settings.iteration().variance,
             &self.settings.iteration().whiteness,
         )?;
         let theta = estimate.theta.clone();
+        let residual: Vec<f64> = (&reg.y - &reg.w * DVector::from_column_slice(&theta))
+            .iter()
+            .copied()
+            .collect();
         let identifiability = self.identifiability(Method::Ls, &theta);
         Ok(MethodResult {
             method: Method::Ls,
@@ -378,6 +383,37 @@ pub fn regressor_lead(
     if den > 0.0 { num / den } else { f64::NAN }
 }
 
+/// The quantile of the decimated speed the low-speed cut is a fraction of.
+pub const TOP_SPEED_QUANTILE: f64 = 0.95;
+
+/// The rows whose decimated speed (the viscous columns' velocity) is at least `fraction`
+/// of the top speed; None when `fraction` is 0 (every row). The top speed is the 95th
+/// percentile of the speed, so that a glitch in qm (which a filter spreads over tens of
+/// rows) does not set it.
+pub fn low_speed_rows(
+    model: &crate::model::ModelSpec,
+    w: &nalgebra::DMatrix<f64>,
+    fraction: f64,
+) -> Option<Vec<usize>> {
+    if fraction <= 0.0 {
+        return None;
+    }
+    let speed: Vec<f64> = (0..w.nrows())
+        .map(|i| match model.friction {
+            crate::model::Friction::Symmetric => w[(i, 1)].abs(),
+            crate::model::Friction::Asymmetric => (w[(i, 1)] + w[(i, 3)]).abs(),
+        })
+        .collect();
+    let mut sorted = speed.clone();
+    sorted.sort_by(f64::total_cmp);
+    let top = sorted[(TOP_SPEED_QUANTILE * (sorted.len() - 1) as f64).round() as usize];
+    Some(
+        (0..w.nrows())
+            .filter(|&i| speed[i] >= fraction * top)
+            .collect(),
+    )
+}
+
 /// A position on a coarser encoder grid: step·round(q/step).
 pub fn requantise(q: &[f64], step: f64) -> Vec<f64> {
     q.iter().map(|v| step * (v / step).round()).collect()
@@ -443,8 +479,7 @@ fn butterworth_derivatives(
     };
     let qf = filtfilt_with(&filter, qm)?;
     let warnings = identifiability::filter_warnings(qm, &qf, settings.fq());
-    let qd = diffcent(&qf, ts);
-    let qdd = diffcent(&qd, ts);
+    let (qd, qdd) = differentiate(&qf, ts, settings.pipeline_alignment());
     if !qdd.iter().all(|v| v.is_finite()) {
         return Err(Error::setting(
             "fq",
@@ -455,6 +490,27 @@ fn butterworth_derivatives(
         ));
     }
     Ok((qd, qdd, warnings))
+}
+
+/// Velocity and acceleration of a filtered position by differences, aligned in time as
+/// the IRW slopes are: `centred`, central differences twice (the benchmark script);
+/// `zoh`, the forward difference (the mean velocity over [t_k, t_k+1)) and the forward
+/// difference of the centred velocity (the mean acceleration over the same period);
+/// `forward`, forward differences twice.
+pub fn differentiate(q: &[f64], ts: f64, alignment: SlopeAlignment) -> (Vec<f64>, Vec<f64>) {
+    match alignment {
+        SlopeAlignment::Centred => {
+            let qd = diffcent(q, ts);
+            let qdd = diffcent(&qd, ts);
+            (qd, qdd)
+        }
+        SlopeAlignment::Zoh => (diff_forward(q, ts), diff_forward(&diffcent(q, ts), ts)),
+        SlopeAlignment::Forward => {
+            let qd = diff_forward(q, ts);
+            let qdd = diff_forward(&qd, ts);
+            (qd, qdd)
+        }
+    }
 }
 
 /// Decimated rows needed per parameter for the estimates and their diagnostics to mean
@@ -473,6 +529,51 @@ fn check_rows(rows: usize, settings: &Settings) -> Result<()> {
                 "decimating by {} leaves {rows} rows of the regression; at least {needed} are needed: \
                  lower nd (or raise fp), or use a longer record",
                 settings.nd()
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// The regression of one derivative source: W from (q̈, q̇), the rows solved on after the
+/// low-speed cut, and the shared y and instrument simulator.
+fn build_regression(
+    settings: &Settings,
+    y: &DVector<f64>,
+    decimator: &Decimator,
+    simulator: &Arc<InstrumentSimulator>,
+    (qdd, qd): (&[f64], &[f64]),
+) -> Result<Arc<Regression>> {
+    let w = decimated_regressor(
+        settings.model(),
+        (qdd, qd),
+        settings.border(),
+        decimator,
+        (settings.coulomb_column(), settings.ts()),
+    )?;
+    finite("the decimated regressors (derivatives of qm)", w.as_slice())?;
+    let rows = low_speed_rows(settings.model(), &w, settings.low_speed());
+    if let Some(r) = &rows {
+        check_kept_rows(r.len(), w.nrows(), settings)?;
+    }
+    Ok(Arc::new(Regression::with_rows(
+        y.clone(),
+        w,
+        simulator.clone(),
+        rows,
+    )))
+}
+
+/// The rows left after the low-speed cut must still be enough.
+fn check_kept_rows(kept: usize, rows: usize, settings: &Settings) -> Result<()> {
+    let needed = MIN_ROWS.max(MIN_ROWS_PER_PARAMETER * settings.model().len());
+    if kept < needed {
+        return Err(Error::setting(
+            "low_speed",
+            format!(
+                "the low-speed cut at {} of the top speed leaves {kept} of {rows} rows; at least {needed} \
+                 are needed: lower it (0 turns it off)",
+                settings.low_speed()
             ),
         ));
     }

@@ -59,6 +59,7 @@ pub mod model;
 pub mod montecarlo;
 pub mod optimize;
 pub mod output;
+pub mod regimes;
 pub mod report;
 pub mod result;
 pub mod session;

@@ -11,7 +11,6 @@ use idim::dataset::Dataset;
 use idim::identify::identify;
 use idim::model::ModelSpec;
 use idim::report;
-use idim::simulation::Integration;
 use idim::synthetic::{
     DEFAULT_LAPS, EMPS_TS, Experiment, LAP_SAMPLES, relative_error_pct, trapezoid_reference,
 };
@@ -110,12 +109,6 @@ fn run_simulate(args: &SimulateArgs) -> Result<()> {
         Some(p) => model.parameters(p)?,
         None => model.published_parameters(),
     };
-    if !(args.coulomb_eps >= 0.0 && args.coulomb_eps.is_finite()) {
-        bail!(
-            "invalid setting `coulomb-eps`: expected a non-negative number, found {}",
-            args.coulomb_eps
-        );
-    }
     let (reference, ts, scalars, extra, replay) = match &args.reference {
         Some(path) => {
             let data = Dataset::load(path)?;
@@ -153,10 +146,7 @@ fn run_simulate(args: &SimulateArgs) -> Result<()> {
         theta,
         noise: args.noise,
         seed: args.seed,
-        integration: Integration {
-            coulomb_eps: args.coulomb_eps,
-            ..Integration::default()
-        },
+        integration: args.plant_law.integration()?,
         extra_volts: extra,
         // A replay starts where the record starts (DATA_EMPS is already moving at t = 0).
         start: replay

@@ -33,6 +33,47 @@ crate::choice_enum! {
     }
 }
 
+crate::choice_enum! {
+    /// How the Coulomb column of a regressor row is formed from its velocity.
+    pub enum CoulombColumn default Sign {
+        /// sgn(q̇) of the sample (the paper and the benchmark script): a reversal is placed
+        /// at the nearest sample.
+        Sign = "sign",
+        /// The mean of sgn(q̇) over the sample's period, q̇ taken linear in it (slope q̈),
+        /// so a reversal inside the period counts for the fraction of it on each side:
+        /// `clip(2 q̇ / (|q̈| Ts), −1, 1)`. The period is the one the velocity stands for in
+        /// the alignment in use (centred on the sample for centred derivatives, the
+        /// interval [t_k, t_k+1) for zoh).
+        Interval = "interval",
+    }
+}
+
+/// The mean of sgn(v(t)) over a period of length `ts` centred on a sample where the velocity
+/// is `v` and the acceleration `a` (v linear over the period); sgn(v) when the velocity keeps
+/// its sign throughout.
+pub fn interval_sign(v: f64, a: f64, ts: f64) -> f64 {
+    let half_swing = a.abs() * ts / 2.0;
+    if v.abs() >= half_swing {
+        sgn(v)
+    } else {
+        v / half_swing
+    }
+}
+
+/// The mean of max(v(t), 0) over the same period: the velocity of the positive direction's
+/// viscous column.
+fn interval_positive_part(v: f64, a: f64, ts: f64) -> f64 {
+    let half_swing = a.abs() * ts / 2.0;
+    if v >= half_swing {
+        v
+    } else if v <= -half_swing {
+        0.0
+    } else {
+        let u = v / half_swing;
+        half_swing * (1.0 + u) * (1.0 + u) / 4.0
+    }
+}
+
 /// Which parameters the model has.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 pub struct ModelSpec {
@@ -123,13 +164,42 @@ impl ModelSpec {
         }
     }
 
-    /// Regression columns φ_j over whole series of acceleration and velocity, exact sign.
-    pub fn regressor_columns(&self, qdd: &[f64], qd: &[f64]) -> Vec<Vec<f64>> {
+    /// The row φ with the Coulomb columns as means over the sample's period of length `ts`
+    /// ([`CoulombColumn::Interval`]): the sign column is [`interval_sign`]; the asymmetric
+    /// columns are the fraction of the period on each side and the mean of each side's
+    /// velocity.
+    pub fn interval_regressor_row(&self, qdd: f64, qd: f64, ts: f64, row: &mut [f64]) {
+        let s = interval_sign(qd, qdd, ts);
+        match self.friction {
+            Friction::Symmetric => self.regressor_row(qdd, qd, s, row),
+            Friction::Asymmetric => {
+                let positive = interval_positive_part(qd, qdd, ts);
+                row[0] = qdd;
+                row[1] = positive;
+                row[2] = (1.0 + s) / 2.0;
+                row[3] = qd - positive;
+                row[4] = -(1.0 - s) / 2.0;
+            }
+        }
+    }
+
+    /// Regression columns φ_j over whole series of acceleration and velocity, sampled every
+    /// `ts`, with the Coulomb columns formed as `column` says.
+    pub fn regressor_columns(
+        &self,
+        qdd: &[f64],
+        qd: &[f64],
+        column: CoulombColumn,
+        ts: f64,
+    ) -> Vec<Vec<f64>> {
         let b = self.len();
         let mut cols = vec![Vec::with_capacity(qd.len()); b];
         let mut row = vec![0.0; b];
         for (&a, &v) in qdd.iter().zip(qd) {
-            self.regressor_row(a, v, sgn(v), &mut row);
+            match column {
+                CoulombColumn::Sign => self.regressor_row(a, v, sgn(v), &mut row),
+                CoulombColumn::Interval => self.interval_regressor_row(a, v, ts, &mut row),
+            }
             for (c, r) in cols.iter_mut().zip(&row) {
                 c.push(*r);
             }
@@ -195,6 +265,36 @@ mod tests {
         assert_eq!(row, [2.0, 0.5, 1.0, 0.0, 0.0]);
         m.regressor_row(2.0, -0.5, -1.0, &mut row);
         assert_eq!(row, [2.0, 0.0, 0.0, -0.5, -1.0]);
+    }
+
+    /// The interval mean of the sign on a known crossing: v(t) = a·(t − t0) over a period
+    /// of 1 ms centred on 0 with the crossing at t0 = 0.2 ms: +1 for 0.3 ms, −1 for 0.7 ms.
+    #[test]
+    fn interval_sign_is_the_period_mean_on_a_known_crossing() {
+        let (a, ts, t0) = (2.0, 1e-3, 0.2e-3);
+        let v = a * (0.0 - t0);
+        let expected = (0.3 - 0.7) / 1.0;
+        assert!((interval_sign(v, a, ts) - expected).abs() < 1e-12);
+        // Brute force over a fine grid agrees, for both slopes.
+        for &(v, a) in &[(-4e-4, 2.0), (3e-4, -1.5), (1e-5, 0.1), (-2e-3, 1.0)] {
+            let n = 200_000;
+            let (mut sum, mut pos) = (0.0, 0.0);
+            for i in 0..n {
+                let t = -ts / 2.0 + ts * (i as f64 + 0.5) / n as f64;
+                let vt: f64 = v + a * t;
+                sum += sgn(vt);
+                pos += vt.max(0.0);
+            }
+            let (mean, mean_pos) = (sum / n as f64, pos / n as f64);
+            assert!((interval_sign(v, a, ts) - mean).abs() < 1e-4, "{v} {a}");
+            assert!(
+                (interval_positive_part(v, a, ts) - mean_pos).abs() < 1e-8,
+                "{v} {a}"
+            );
+        }
+        // Far from a reversal it is the sign.
+        assert_eq!(interval_sign(0.1, 1.0, ts), 1.0);
+        assert_eq!(interval_sign(-0.1, 1.0, ts), -1.0);
     }
 
     #[test]

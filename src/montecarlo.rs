@@ -21,12 +21,15 @@ use crate::settings::{DerivativeSource, RawSettings};
 use crate::simulation::{Controller, Integration};
 use crate::smoothing::{IrwDerivatives, SlopeAlignment, irw_derivatives};
 use crate::synthetic::Experiment;
-use crate::synthetic::{DEFAULT_LAPS, EMPS_TS, NoisePreset, trapezoid_reference};
+use crate::synthetic::{DEFAULT_LAPS, EMPS_TS, Noise, trapezoid_reference};
 
 /// What every run shares.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct McConfig {
-    pub noise: NoisePreset,
+    pub noise: Noise,
+    /// The simulated plant's Coulomb law (the identification's instruments keep theirs).
+    #[serde(default)]
+    pub plant: Integration,
     pub model: ModelSpec,
     pub truth: Vec<f64>,
     pub controller: Controller,
@@ -110,11 +113,12 @@ impl McConfig {
     pub fn for_settings(
         raw: &RawSettings,
         settings: &crate::settings::Settings,
-        noise: NoisePreset,
+        noise: Noise,
     ) -> McConfig {
         let truth = settings.model().published_parameters();
         McConfig {
             noise,
+            plant: Integration::default(),
             model: *settings.model(),
             truth,
             controller: *settings.controller(),
@@ -124,18 +128,26 @@ impl McConfig {
     }
 
     /// The EMPS-like experiment of `seed`.
+    ///
+    /// When the noise draws nothing from the seed (an encoder step alone), the run starts at
+    /// rest at a seeded fraction of a step from the reference, so runs still differ.
     pub fn experiment(&self, seed: u64) -> Experiment {
+        let reference = trapezoid_reference(EMPS_TS, self.laps);
+        let start = self
+            .noise
+            .is_deterministic()
+            .then(|| (reference[0] + self.noise.start_offset(seed), 0.0));
         Experiment {
-            reference: trapezoid_reference(EMPS_TS, self.laps),
+            reference,
             ts: EMPS_TS,
             controller: self.controller,
             model: self.model,
             theta: self.truth.clone(),
             noise: self.noise,
             seed,
-            integration: Integration::default(),
+            integration: self.plant,
             extra_volts: None,
-            start: None,
+            start,
         }
     }
 
@@ -365,6 +377,12 @@ fn parameter_summary(truth: f64, used: &[&MethodOutcome], j: usize) -> Parameter
         f64::NAN
     };
     let pred_std = used.iter().map(|o| o.std[j]).sum::<f64>() / n as f64;
+    // Runs that are all the same (no random part in the noise) have no spread to compare.
+    let emp_std = if emp_std > 1e-12 * mean.abs() {
+        emp_std
+    } else {
+        f64::NAN
+    };
     let ratio = pred_std / emp_std;
     let ratio_ci = match ChiSquared::new((n.max(2) - 1) as f64) {
         Ok(chi) if n > 1 => {

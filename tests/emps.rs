@@ -123,6 +123,7 @@ fn replaying_the_reference_reproduces_the_measured_position() {
             &Integration {
                 substeps: 10,
                 coulomb_eps: eps,
+                ..Integration::default()
             },
             &Measurement {
                 start,
@@ -145,10 +146,12 @@ fn replaying_the_reference_reproduces_the_measured_position() {
 #[ignore = "needs the EMPS files (set IDIM_EMPS_DIR)"]
 fn the_papers_aiv_on_real_data_runs_and_warns() {
     let data = emps("DATA_EMPS.mat");
+    // The paper's method: noise model every iteration, forward slopes, every row.
     let raw = RawSettings {
         offset: Some(true),
         noise_model: Some(idim::estimation::NoiseSchedule::Every),
         alignment: Some(idim::smoothing::SlopeAlignment::Forward),
+        low_speed: Some(0.0),
         ..Default::default()
     };
     let settings = raw.validate(data.sample_rate(), &data.scalars).unwrap();
@@ -268,20 +271,16 @@ fn asymmetric_iv_aiv_cross_test(
 
 #[test]
 #[ignore = "needs the EMPS files (set IDIM_EMPS_DIR)"]
-fn aiv_once_centred_on_real_data_agrees_with_iv_and_cross_tests_well() {
-    // AIV with the noise model once and centred slopes. (With the default ZOH slopes the
-    // friction gap is larger: see the next test and the README.)
-    let (settings, results) =
-        asymmetric_iv_aiv_cross_test(Some(idim::smoothing::SlopeAlignment::Centred));
-    assert_eq!(
-        settings.noise_model(),
-        idim::estimation::NoiseSchedule::Once
-    );
+fn default_aiv_on_real_data_agrees_with_iv_and_cross_tests_better_than_the_benchmark() {
+    // The defaults (noise model once, ZOH slopes, low-speed cut).
+    let (settings, results) = asymmetric_iv_aiv_cross_test(None);
+    assert_eq!(settings.alignment(), idim::smoothing::SlopeAlignment::Zoh);
     let (iv, aiv) = (&results[0], &results[1]);
     let (ti, ta) = (
         &iv.identified.estimate.theta,
         &aiv.identified.estimate.theta,
     );
+    // Issue 8: AIV within 1 % (M) and 5 % (friction) of IV on the same derivatives.
     assert!(rel(ta[0], ti[0]) < 0.01, "M: AIV {} IV {}", ta[0], ti[0]);
     for j in 1..5 {
         assert!(
@@ -292,25 +291,6 @@ fn aiv_once_centred_on_real_data_agrees_with_iv_and_cross_tests_well() {
             ti[j]
         );
     }
-    assert!(
-        aiv.idim_rel_error_pct <= 5.9824,
-        "cross-test {} %",
-        aiv.idim_rel_error_pct
-    );
-}
-
-#[test]
-#[ignore = "needs the EMPS files (set IDIM_EMPS_DIR)"]
-fn default_aiv_on_real_data_keeps_the_mass_and_cross_tests_better_than_the_benchmark() {
-    // The defaults (noise model once, ZOH slopes).
-    let (settings, results) = asymmetric_iv_aiv_cross_test(None);
-    assert_eq!(settings.alignment(), idim::smoothing::SlopeAlignment::Zoh);
-    let (iv, aiv) = (&results[0], &results[1]);
-    let (ti, ta) = (
-        &iv.identified.estimate.theta,
-        &aiv.identified.estimate.theta,
-    );
-    assert!(rel(ta[0], ti[0]) < 0.01, "M: AIV {} IV {}", ta[0], ti[0]);
     assert!(
         aiv.idim_rel_error_pct <= 5.9824,
         "AIV cross-test {} %",

@@ -9,7 +9,8 @@ use idim::synthetic::NoisePreset;
 
 fn config() -> McConfig {
     McConfig {
-        noise: NoisePreset::Paper,
+        noise: NoisePreset::Paper.into(),
+        plant: Default::default(),
         model: ModelSpec::new(Friction::Symmetric, false).unwrap(),
         truth: vec![95.1089, 203.5034, 20.3935],
         controller: Controller::EMPS,
@@ -76,7 +77,7 @@ fn overlapping_or_mismatched_shards_are_refused() {
     let err = summarise(&cfg, &records).unwrap_err().to_string();
     assert!(err.contains("appears twice"), "{err}");
     let mut other = c.clone();
-    other.noise = NoisePreset::White;
+    other.noise = NoisePreset::White.into();
     let err = read_jsonl(&[
         ("a.jsonl".into(), jsonl(&c, &a)),
         ("b.jsonl".into(), jsonl(&other, &a)),

@@ -62,6 +62,7 @@ fn halving_the_sub_step_changes_the_solution_by_little() {
         Integration {
             substeps: 10,
             coulomb_eps: 1e-4,
+            ..Integration::default()
         },
         Controller::EMPS,
     );
@@ -70,6 +71,7 @@ fn halving_the_sub_step_changes_the_solution_by_little() {
         Integration {
             substeps: 20,
             coulomb_eps: 1e-4,
+            ..Integration::default()
         },
         Controller::EMPS,
     );
@@ -175,7 +177,7 @@ fn the_embedded_data_set_is_reproduced_by_its_documented_command() {
         controller: Controller::EMPS,
         model: ModelSpec::new(Friction::Symmetric, false).unwrap(),
         theta: THETA.to_vec(),
-        noise: idim::synthetic::NoisePreset::Paper,
+        noise: idim::synthetic::NoisePreset::Paper.into(),
         seed: 1,
         integration: Integration::default(),
         extra_volts: None,

@@ -33,7 +33,7 @@ fn second_seed() -> idim::dataset::Dataset {
         controller: Controller::EMPS,
         model: ModelSpec::new(Friction::Symmetric, false).unwrap(),
         theta: TRUTH.to_vec(),
-        noise: NoisePreset::Paper,
+        noise: NoisePreset::Paper.into(),
         seed: 2,
         integration: Integration::default(),
         extra_volts: None,

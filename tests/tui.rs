@@ -412,7 +412,7 @@ fn a_running_monte_carlo_can_be_cancelled() {
     let config = idim::montecarlo::McConfig::for_settings(
         &app.raw,
         &app.settings,
-        idim::synthetic::NoisePreset::Paper,
+        idim::synthetic::NoisePreset::Paper.into(),
     );
     let (tx, rx) = std::sync::mpsc::channel();
     let worker = idim::tui::mc_worker::McWorker::start(7, config, 1000, tx);

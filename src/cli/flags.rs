@@ -5,14 +5,7 @@
 use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
 use clap::{Arg, ArgAction, ArgMatches, Args, Command, FromArgMatches};
 
-use idim::choice::Choice;
 use idim::settings::{Kind, RawSettings, SETTINGS, Spec, Value};
-
-/// A value parser of an enumerated value, listing its names in `--help`.
-pub fn choice<E: Choice + Clone + Send + Sync>() -> impl TypedValueParser<Value = E> {
-    PossibleValuesParser::new(E::INFO.iter().map(|c| possible(c.name, c.aliases, c.help)))
-        .try_map(|name| E::from_name(&name).ok_or("not a listed name"))
-}
 
 fn possible(
     name: &'static str,

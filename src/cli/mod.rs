@@ -10,9 +10,10 @@ use std::path::PathBuf;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
 use idim::method::Method;
-use idim::synthetic::NoisePreset;
+use idim::simulation::Integration;
+use idim::synthetic::Noise;
 
-pub use flags::{IdentifyFlags, PlantFlags, choice};
+pub use flags::{IdentifyFlags, PlantFlags};
 
 /// idim: identify the inertia and friction of a closed-loop axis (IDIM-LS, IDIM-IV, IDIM-AIV).
 #[derive(Debug, Parser)]
@@ -83,10 +84,12 @@ pub struct MonteCarloArgs {
     /// Number of runs (seeds seed..seed+runs-1).
     #[arg(long, default_value_t = 100)]
     pub runs: usize,
-    /// Noise preset of the simulated experiments: none (exact), emps (5e-8 m encoder),
-    /// paper (5e-6 m encoder + AR(1) 2 N force), white (5e-6 m + white 10 N force).
-    #[arg(long, value_parser = choice::<NoisePreset>(), default_value = "paper")]
-    pub noise: NoisePreset,
+    /// Noise of the simulated experiments: a preset (none, emps, paper, white, real) or a
+    /// spec of parts, e.g. real,ripple=1.5@0.02 (see `idim simulate --help`).
+    #[arg(long, value_name = "SPEC", value_parser = noise_spec, default_value = "paper")]
+    pub noise: Noise,
+    #[command(flatten)]
+    pub plant_law: PlantLawFlags,
     /// True parameters in model order (default: the benchmark's published values).
     #[arg(
         long,
@@ -105,8 +108,12 @@ pub struct MonteCarloArgs {
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
     /// Keep every run's record in this JSON-lines file (for `idim montecarlo merge`).
-    #[arg(long, value_name = "FILE.jsonl")]
+    #[arg(long, value_name = "FILE.jsonl", conflicts_with = "regimes")]
     pub per_run: Option<PathBuf>,
+    /// Run the regime matrix instead of one noise and plant: encoder 5e-8/5e-6 m × force
+    /// disturbance none/AR(1) × plant friction smooth/exact, the same seeds in each.
+    #[arg(long, conflicts_with_all = ["noise", "plant_friction", "static_friction", "coulomb_eps"])]
+    pub regimes: bool,
     #[command(flatten)]
     pub flags: IdentifyFlags,
     #[arg(long, value_enum, default_value = "table")]
@@ -197,9 +204,13 @@ pub struct SimulateArgs {
         allow_hyphen_values = true
     )]
     pub params: Option<Vec<f64>>,
-    /// Measurement noise preset.
-    #[arg(long, value_parser = choice::<NoisePreset>(), default_value = "none")]
-    pub noise: NoisePreset,
+    /// Noise: a preset — none (exact position), emps (5e-8 m encoder), paper (5e-6 m encoder,
+    /// AR(1) force 2 N std, pole 0.95), white (5e-6 m, white force 10 N), real (5e-8 m
+    /// encoder, AR(1) force 2 N, pole 0.95) — or parts, comma-separated, after an optional
+    /// preset: encoder=M|off, position=M (white position std), white=N (white force std),
+    /// ar1=N@POLE|off, ripple=N@M|off (force amplitude @ spatial period).
+    #[arg(long, value_name = "SPEC", value_parser = noise_spec, default_value = "none")]
+    pub noise: Noise,
     /// Seed of the noise.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -209,9 +220,62 @@ pub struct SimulateArgs {
     /// The plant's friction model and the controller (the identification's settings).
     #[command(flatten)]
     pub plant: PlantFlags,
-    /// Coulomb regularisation ε of sign(q̇) ≈ tanh(q̇/ε), m/s (0: exact sign).
-    #[arg(long, default_value_t = 1e-4)]
+    #[command(flatten)]
+    pub plant_law: PlantLawFlags,
+}
+
+/// The simulated plant's Coulomb friction law.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum PlantFriction {
+    /// tanh(q̇/ε), integrated by RK4 (idim's instruments use this).
+    Smooth,
+    /// The exact sign with sticking, solved in closed form between reversals.
+    Exact,
+}
+
+/// How the simulated plant's Coulomb friction behaves.
+#[derive(Debug, Clone, Args)]
+pub struct PlantLawFlags {
+    /// Coulomb friction of the simulated plant.
+    #[arg(long, value_enum, default_value = "smooth")]
+    pub plant_friction: PlantFriction,
+    /// ε of the smooth plant's tanh(q̇/ε), m/s.
+    #[arg(long, value_name = "M/S", default_value_t = 1e-4)]
     pub coulomb_eps: f64,
+    /// Static friction of the exact plant, as a multiple of Fc (≥ 1; 1 = none).
+    #[arg(long, value_name = "RATIO", default_value_t = 1.0)]
+    pub static_friction: f64,
+}
+
+impl PlantLawFlags {
+    /// The plant's integration settings, checked.
+    pub fn integration(&self) -> anyhow::Result<Integration> {
+        let ok = |v: f64| v.is_finite() && v > 0.0;
+        match self.plant_friction {
+            PlantFriction::Smooth if !ok(self.coulomb_eps) => anyhow::bail!(
+                "invalid setting `coulomb-eps`: expected a value > 0 m/s, found {} (for the exact sign use --plant-friction exact)",
+                self.coulomb_eps
+            ),
+            PlantFriction::Smooth => Ok(Integration {
+                coulomb_eps: self.coulomb_eps,
+                ..Integration::default()
+            }),
+            PlantFriction::Exact
+                if !(self.static_friction.is_finite() && self.static_friction >= 1.0) =>
+            {
+                anyhow::bail!(
+                    "invalid setting `static-friction`: expected a multiple of Fc ≥ 1, found {}",
+                    self.static_friction
+                )
+            }
+            PlantFriction::Exact => Ok(Integration::exact(self.static_friction)),
+        }
+    }
+}
+
+/// Reads a `--noise` spec.
+fn noise_spec(text: &str) -> Result<Noise, String> {
+    text.parse()
 }
 
 #[derive(Debug, Clone, Default, Args)]

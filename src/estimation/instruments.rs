@@ -5,9 +5,10 @@
 use nalgebra::DMatrix;
 
 use crate::error::Result;
-use crate::model::ModelSpec;
+use crate::model::{CoulombColumn, ModelSpec};
 use crate::signal::{Decimator, trim};
 use crate::simulation::{Controller, Integration, Measurement, SimOutput, simulate_closed_loop};
+use crate::smoothing::SlopeAlignment;
 
 /// Builds instrument matrices for a given parameter vector.
 #[derive(Debug, Clone)]
@@ -23,6 +24,11 @@ pub struct InstrumentSimulator {
     pub decimator: Decimator,
     /// Extra voltage of the experiment after the saturation (pulses), if any.
     pub extra_volts: Option<Vec<f64>>,
+    /// The Coulomb column, formed as in the observation matrix.
+    pub coulomb_column: CoulombColumn,
+    /// Which instant or period the instruments' velocity and acceleration stand for, as the
+    /// measured derivatives' ([`aligned_states`]).
+    pub alignment: SlopeAlignment,
 }
 
 /// A simulated instrument matrix and the run it came from.
@@ -60,7 +66,14 @@ impl InstrumentSimulator {
     /// Z = decimate_cols(trim(φ(q̈_s, q̇_s))) at `theta`.
     pub fn instruments(&self, theta: &[f64]) -> Result<Instruments> {
         let run = self.simulate(theta)?;
-        let z = decimated_regressor(&self.model, &run.qdd, &run.qd, self.border, &self.decimator)?;
+        let (qd, qdd) = aligned_states(&run, self.ts, self.alignment);
+        let z = decimated_regressor(
+            &self.model,
+            (&qdd, &qd),
+            self.border,
+            &self.decimator,
+            (self.coulomb_column, self.ts),
+        )?;
         Ok(Instruments {
             z,
             mass_floored: run.mass_floored,
@@ -68,15 +81,35 @@ impl InstrumentSimulator {
     }
 }
 
-/// The regressor φ(q̈, q̇) at the full rate, trimmed and decimated column by column.
+/// The simulated velocity and acceleration aligned as the measured derivatives are:
+/// `centred`, the state at the sample (and the acceleration right after its command);
+/// `zoh`, the means over [t_k, t_k+1), (q(k+1) − q(k))/Ts and (q̇(k+1) − q̇(k))/Ts;
+/// `forward`, the zoh velocity and its forward difference. The last sample keeps its state.
+pub fn aligned_states(run: &SimOutput, ts: f64, alignment: SlopeAlignment) -> (Vec<f64>, Vec<f64>) {
+    if alignment == SlopeAlignment::Centred || run.q.len() < 2 {
+        return (run.qd.clone(), run.qdd.clone());
+    }
+    let n = run.q.len();
+    let mut v: Vec<f64> = run.q.windows(2).map(|w| (w[1] - w[0]) / ts).collect();
+    v.push(run.qd[n - 1]);
+    let mut a: Vec<f64> = match alignment {
+        SlopeAlignment::Zoh => run.qd.windows(2).map(|w| (w[1] - w[0]) / ts).collect(),
+        _ => v.windows(2).map(|w| (w[1] - w[0]) / ts).collect(),
+    };
+    a.push(run.qdd[n - 1]);
+    (v, a)
+}
+
+/// The regressor φ(q̈, q̇) at the full rate, trimmed and decimated column by column; the
+/// Coulomb columns are formed as `coulomb` (column, sampling period) says.
 pub fn decimated_regressor(
     model: &ModelSpec,
-    qdd: &[f64],
-    qd: &[f64],
+    (qdd, qd): (&[f64], &[f64]),
     border: (usize, usize),
     decimator: &Decimator,
+    coulomb: (CoulombColumn, f64),
 ) -> Result<DMatrix<f64>> {
-    let columns = model.regressor_columns(qdd, qd);
+    let columns = model.regressor_columns(qdd, qd, coulomb.0, coulomb.1);
     let trimmed: Vec<&[f64]> = columns
         .iter()
         .map(|c| trim(c, border.0, border.1))

@@ -129,20 +129,76 @@ pub struct Regression {
     pub y: DVector<f64>,
     pub w: DMatrix<f64>,
     pub simulator: Arc<InstrumentSimulator>,
-    /// cond(W), computed once.
+    /// The rows the estimates are solved on (None: all): the low-speed rows are left out
+    /// after the noise-model prefilter, which runs over the whole series.
+    pub rows: Option<Vec<usize>>,
+    /// cond(W) over the rows solved on, computed once.
     pub cond_w: f64,
 }
 
 impl Regression {
-    /// A regression with its condition number.
+    /// A regression solved on all rows.
     pub fn new(y: DVector<f64>, w: DMatrix<f64>, simulator: Arc<InstrumentSimulator>) -> Self {
-        let cond_w = condition_of(&w);
+        Self::with_rows(y, w, simulator, None)
+    }
+
+    /// A regression solved on `rows` only (None: all).
+    pub fn with_rows(
+        y: DVector<f64>,
+        w: DMatrix<f64>,
+        simulator: Arc<InstrumentSimulator>,
+        rows: Option<Vec<usize>>,
+    ) -> Self {
+        let cond_w = condition_of(&select_rows(&w, rows.as_deref()));
         Regression {
             y,
             w,
             simulator,
+            rows,
             cond_w,
         }
+    }
+
+    /// y and W on the rows solved on.
+    pub fn solved_rows(&self) -> (DVector<f64>, DMatrix<f64>) {
+        (
+            select_vector(&self.y, self.rows.as_deref()),
+            select_rows(&self.w, self.rows.as_deref()),
+        )
+    }
+}
+
+/// The filtered rows (indices after dropping the first `p`) whose prefilter window
+/// `t − p..=t` lies wholly in `kept`, of a series of `n` rows.
+fn rows_with_whole_window(kept: &[usize], p: usize, n: usize) -> Vec<usize> {
+    let mut is_kept = vec![false; n];
+    for &i in kept {
+        is_kept[i] = true;
+    }
+    let mut out = Vec::with_capacity(kept.len());
+    let mut run = 0; // kept rows in a row ending at t
+    for (t, &k) in is_kept.iter().enumerate() {
+        run = if k { run + 1 } else { 0 };
+        if t >= p && run > p {
+            out.push(t - p);
+        }
+    }
+    out
+}
+
+/// The rows `rows` of `m` (all of them for None).
+pub fn select_rows(m: &DMatrix<f64>, rows: Option<&[usize]>) -> DMatrix<f64> {
+    match rows {
+        None => m.clone(),
+        Some(r) => m.select_rows(r.iter()),
+    }
+}
+
+/// The entries `rows` of `v` (all of them for None).
+pub fn select_vector(v: &DVector<f64>, rows: Option<&[usize]>) -> DVector<f64> {
+    match rows {
+        None => v.clone(),
+        Some(r) => v.select_rows(r.iter()),
     }
 }
 
@@ -275,7 +331,20 @@ impl InstrumentalStepper {
 
     fn fit_noise_model(&self, residual: &[f64], iteration: usize) -> Result<ArModel> {
         let mean = residual.iter().sum::<f64>() / residual.len() as f64;
-        let centred: Vec<f64> = residual.iter().map(|v| v - mean).collect();
+        let mut centred: Vec<f64> = residual.iter().map(|v| v - mean).collect();
+        // The rows left out of the solve (low speed: sticking, reversals) carry model error,
+        // not noise: they are zeroed so that their spikes do not shape the noise model.
+        if let Some(rows) = &self.regression.rows {
+            let mut kept = vec![false; centred.len()];
+            for &i in rows {
+                kept[i] = true;
+            }
+            for (v, k) in centred.iter_mut().zip(kept) {
+                if !k {
+                    *v = 0.0;
+                }
+            }
+        }
         ar_order_by_aic(&centred, self.settings.max_ar).map_err(|e| match e {
             Error::Singular { method, rcond, .. } => Error::Singular {
                 method,
@@ -300,6 +369,24 @@ impl InstrumentalStepper {
                 filter_columns(d, &instruments.z),
             )
         };
+        // The prefilter drops its first p rows: row j of the filtered series is row j + p,
+        // and it is kept only if every row its window reaches (j..=j + p) is kept, so that a
+        // left-out row's error does not leak into the rows solved on.
+        let p = if self.noise.order == 0 {
+            0
+        } else {
+            d.len() - 1
+        };
+        let shifted = reg
+            .rows
+            .as_ref()
+            .map(|r| rows_with_whole_window(r, p, reg.y.len()));
+        let rows = shifted.as_deref();
+        let (zf, wf, yf) = (
+            select_rows(&zf, rows),
+            select_rows(&wf, rows),
+            select_vector(&yf, rows),
+        );
         let fit = iv_solve(&zf, &wf, &yf, self.settings.variance, self.name, iteration)?;
         let theta_v = DVector::from_column_slice(&fit.theta);
         let raw_residual: Vec<f64> = (&reg.y - &reg.w * theta_v).iter().copied().collect();

@@ -7,6 +7,7 @@
 pub mod format;
 pub mod identify;
 pub mod montecarlo;
+pub mod regimes;
 pub mod rows;
 pub mod validate;
 

@@ -54,11 +54,12 @@ fn shown(v: f64, text: impl Fn(f64) -> String) -> String {
 /// that did not converge.
 pub fn table(summary: &McSummary) -> String {
     let mut out = format!(
-        "{} runs (seeds {}..{}), noise {:?}; statistics over converged runs\n\n",
+        "{} runs (seeds {}..{}), noise {}, plant: {}; statistics over converged runs\n\n",
         summary.runs,
         summary.first_seed,
         summary.first_seed + summary.runs as u64 - 1,
-        summary.settings.noise
+        summary.settings.noise,
+        crate::synthetic::plant_description(&summary.settings.plant)
     );
     out.push_str(&header());
     out.push('\n');

@@ -33,7 +33,7 @@ use crate::choice_enum;
 use crate::dataset::FileScalars;
 use crate::error::Result;
 use crate::estimation::{IterationSettings, NoiseSchedule};
-use crate::model::ModelSpec;
+use crate::model::{CoulombColumn, ModelSpec};
 use crate::signal::{DECIMATE_EDGE, FilterForm};
 use crate::simulation::{Controller, Integration};
 use crate::smoothing::{NvrSearch, SlopeAlignment};
@@ -82,6 +82,8 @@ pub struct Settings {
     integration: Integration,
     nvr_search: NvrSearch,
     encoder_step: Option<f64>,
+    coulomb_column: CoulombColumn,
+    low_speed: f64,
 }
 
 /// Default IV/AIV tolerance on the relative change.
@@ -126,6 +128,8 @@ impl RawSettings {
             integration: Integration::default(),
             nvr_search: NvrSearch::default(),
             encoder_step: checks::encoder_step(self)?,
+            coulomb_column: checks::coulomb_column(self, preset),
+            low_speed: checks::low_speed(self, preset)?,
         })
     }
 }
@@ -194,6 +198,23 @@ impl Settings {
     /// Alignment of the IRW slopes.
     pub fn alignment(&self) -> SlopeAlignment {
         self.alignment
+    }
+    /// Alignment of the Butterworth derivatives and of the instruments: the setting's,
+    /// except with the benchmark preset, which keeps the script's central differences and
+    /// sampled instruments.
+    pub fn pipeline_alignment(&self) -> SlopeAlignment {
+        match self.preset {
+            Preset::Benchmark => SlopeAlignment::Centred,
+            _ => self.alignment,
+        }
+    }
+    /// How the Coulomb columns are formed.
+    pub fn coulomb_column(&self) -> CoulombColumn {
+        self.coulomb_column
+    }
+    /// Rows with a decimated speed below this fraction of the largest are not solved on.
+    pub fn low_speed(&self) -> f64 {
+        self.low_speed
     }
     pub fn integration(&self) -> &Integration {
         &self.integration

@@ -14,7 +14,7 @@ use super::value::{Kind, SettingType, Value};
 use super::{DerivativeSource, Preset};
 use crate::estimation::NoiseSchedule;
 use crate::method::Method;
-use crate::model::Friction;
+use crate::model::{CoulombColumn, Friction};
 use crate::smoothing::SlopeAlignment;
 
 /// Declares [`RawSettings`] and [`SETTINGS`] from one list: `field: Type { spec fields }`,
@@ -218,11 +218,11 @@ declare_settings! {
         knob: knob(6, "noise model (AIV)", Step::Among(&["once", "every"]), Shown::Plain,
             |s, _| Some(s.noise_model().to_value())),
     }
-    /// Alignment of the IRW slopes.
+    /// Alignment of the derivatives in time (IRW slopes; Butterworth and instruments too, except with the benchmark preset).
     alignment: SlopeAlignment {
         flag: "alignment", value_name: "ALIGN", unit: "", default: "zoh",
         affects: ALL,
-        knob: knob(7, "IRW slopes", Step::Among(&["centred", "forward", "zoh"]), Shown::Plain,
+        knob: knob(7, "alignment", Step::Among(&["centred", "forward", "zoh"]), Shown::Plain,
             |s, _| Some(s.alignment().to_value())),
     }
     /// Requantise the measured position to a coarser encoder step (e.g. 5e-6).
@@ -231,6 +231,20 @@ declare_settings! {
         affects: ALL, unset: Some("off"), reset_with: &[], couple: None,
         knob: knob(16, "requantise qm (m)", Step::Among(&["off", "5e-8", "1e-6", "5e-6", "1e-5"]),
             Shown::Exp, |s, _| s.encoder_step().map(Value::Number)),
+    }
+    /// Coulomb column of the regressors and instruments: sign of the sample, or its mean over the period.
+    coulomb_column: CoulombColumn {
+        flag: "coulomb-column", value_name: "FORM", unit: "", default: "sign",
+        affects: ALL,
+        knob: knob(17, "Coulomb column", Step::Among(&["sign", "interval"]), Shown::Plain,
+            |s, _| Some(s.coulomb_column().to_value())),
+    }
+    /// Leave out of the solve the rows whose decimated speed is below this fraction of its largest (0: none).
+    low_speed: f64 {
+        flag: "low-speed", value_name: "FRACTION", unit: "", default: "0.1 (0 with the benchmark preset)",
+        affects: ALL,
+        knob: knob(18, "low-speed cut", Step::Add { by: 0.01, round: Some(0.01) }, Shown::Fixed(2),
+            |s, _| Some(Value::Number(s.low_speed()))),
     }
     /// Autocorrelation lags in the whiteness diagnostics (Ljung–Box uses 20).
     acf_lags: usize {

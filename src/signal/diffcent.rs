@@ -13,3 +13,15 @@ pub fn diffcent(y: &[f64], ts: f64) -> Vec<f64> {
     d.push((y[n - 1] - y[n - 2]) / ts);
     d
 }
+
+/// Forward difference `(y(k+1) − y(k))/Ts`: the mean slope over [t_k, t_k+1), half a
+/// sample ahead of the sample; the last sample repeats the one before.
+pub fn diff_forward(y: &[f64], ts: f64) -> Vec<f64> {
+    let n = y.len();
+    if n < 2 {
+        return vec![0.0; n];
+    }
+    let mut d: Vec<f64> = y.windows(2).map(|w| (w[1] - w[0]) / ts).collect();
+    d.push(d[n - 2]);
+    d
+}

@@ -15,6 +15,7 @@
 //! [`controller`] is the PD law and drive; [`plant`] the rigid axis and its integrator.
 
 mod controller;
+mod exact;
 mod plant;
 
 use serde::{Deserialize, Serialize};
@@ -36,8 +37,34 @@ pub const ACCELERATION_LIMIT: f64 = 1.0e4;
 pub struct Integration {
     /// RK4 sub-steps per sampling period.
     pub substeps: usize,
-    /// Coulomb regularisation: sign(q̇) ≈ tanh(q̇/ε), m/s; 0 means the exact sign.
+    /// Coulomb regularisation: sign(q̇) ≈ tanh(q̇/ε), m/s, integrated by RK4. 0 means the
+    /// exact sign with sticking, solved in closed form between reversals ([`exact`]; the
+    /// sub-steps are then unused).
     pub coulomb_eps: f64,
+    /// Static over Coulomb friction (≥ 1) of the exact plant: at rest the axis holds while
+    /// the net force is within static_ratio × Fc. 1 = no static friction; unused by tanh.
+    #[serde(default = "no_static_friction")]
+    pub static_ratio: f64,
+}
+
+fn no_static_friction() -> f64 {
+    1.0
+}
+
+impl Integration {
+    /// The exact, sticking Coulomb plant with static friction `static_ratio` × Fc.
+    pub fn exact(static_ratio: f64) -> Self {
+        Integration {
+            coulomb_eps: 0.0,
+            static_ratio,
+            ..Integration::default()
+        }
+    }
+
+    /// True for the exact, sticking Coulomb plant.
+    pub fn is_exact(&self) -> bool {
+        self.coulomb_eps == 0.0
+    }
 }
 
 impl Default for Integration {
@@ -45,6 +72,7 @@ impl Default for Integration {
         Integration {
             substeps: 10,
             coulomb_eps: 1e-4,
+            static_ratio: 1.0,
         }
     }
 }
@@ -56,6 +84,12 @@ pub struct Measurement<'a> {
     pub encoder_step: Option<f64>,
     /// Force disturbance on the plant per sample, N (held over the period).
     pub disturbance: Option<&'a [f64]>,
+    /// Noise added to the position before the encoder's rounding, per sample, m (the
+    /// controller reads the noisy position too).
+    pub position_noise: Option<&'a [f64]>,
+    /// Position-periodic force (amplitude N, period m): `a·sin(2π q/period)`, held over the
+    /// period at its start position.
+    pub ripple: Option<(f64, f64)>,
     /// Extra voltage added after the saturation (the EMPS pulse experiment), V.
     pub extra_volts: Option<&'a [f64]>,
     /// Initial position and velocity (None: at rest at the first reference sample). A
@@ -106,10 +140,15 @@ pub fn simulate_closed_loop(
         });
     }
     let mass_floored = theta[0] < MASS_FLOOR;
-    let plant = Plant::new(model, theta, integration.coulomb_eps);
+    let plant = Plant::new(
+        model,
+        theta,
+        integration.coulomb_eps,
+        integration.static_ratio,
+    );
     let h = ts / integration.substeps as f64;
     // Closed-form periods while the sign is saturated (see `SaturatedMap`).
-    let saturated = (integration.substeps > 0).then(|| {
+    let saturated = (integration.substeps > 0 && !integration.is_exact()).then(|| {
         let (lp, _) = plant.linear_form(1.0, 0.0);
         let (ln, _) = plant.linear_form(-1.0, 0.0);
         [
@@ -134,7 +173,7 @@ pub fn simulate_closed_loop(
     let mut history = [quantise(q - v * ts), quantise(q - 2.0 * v * ts)]; // q_c(k−1), q_c(k−2)
     let mut pending = vec![0.0; controller.delay]; // outputs computed but not yet applied
     for k in 0..n {
-        let qc = quantise(q);
+        let qc = quantise(q + measurement.position_noise.map_or(0.0, |e| e[k]));
         let command = controller
             .pd_law(reference[k], qc, history[1], ts)
             .clamp(-controller.saturation, controller.saturation);
@@ -147,24 +186,30 @@ pub fn simulate_closed_loop(
         if let Some(extra) = measurement.extra_volts {
             nu += extra[k];
         }
-        let force = controller.gtau * nu + measurement.disturbance.map_or(0.0, |d| d[k]);
+        let ripple = measurement.ripple.map_or(0.0, |(amplitude, period)| {
+            amplitude * (std::f64::consts::TAU * q / period).sin()
+        });
+        let force = controller.gtau * nu + measurement.disturbance.map_or(0.0, |d| d[k]) + ripple;
         out.q.push(q);
         out.qd.push(v);
-        out.qdd.push(plant.acceleration(v, force));
         out.qm.push(qc);
         out.nu.push(nu);
-        (q, v) = match saturated
-            .as_ref()
-            .and_then(|maps| plant.saturated_period(maps, q, v, force, h))
-        {
-            Some(next) => next,
-            None => {
-                for _ in 0..integration.substeps {
-                    (q, v) = plant.rk4_step(q, v, force, h);
-                }
-                (q, v)
-            }
-        };
+        if integration.is_exact() {
+            let period = exact::exact_period(&plant, q, v, force, ts);
+            out.qdd.push(period.qdd_start);
+            (q, v) = (period.q, period.v);
+        } else {
+            out.qdd.push(plant.acceleration(v, force));
+            (q, v) = smooth_period(
+                &plant,
+                saturated.as_ref(),
+                q,
+                v,
+                force,
+                h,
+                integration.substeps,
+            );
+        }
         if !(q.is_finite() && v.is_finite()) {
             return Err(Error::NonFinite {
                 stage: "closed-loop simulation",
@@ -174,4 +219,25 @@ pub fn simulate_closed_loop(
         history = [qc, history[0]];
     }
     Ok(out)
+}
+
+/// One period of the smooth (tanh) plant: in closed form while the sign is saturated, else
+/// by RK4 sub-steps.
+fn smooth_period(
+    plant: &Plant,
+    saturated: Option<&[SaturatedMap; 2]>,
+    q: f64,
+    v: f64,
+    force: f64,
+    h: f64,
+    substeps: usize,
+) -> (f64, f64) {
+    if let Some(next) = saturated.and_then(|maps| plant.saturated_period(maps, q, v, force, h)) {
+        return next;
+    }
+    let (mut q, mut v) = (q, v);
+    for _ in 0..substeps {
+        (q, v) = plant.rk4_step(q, v, force, h);
+    }
+    (q, v)
 }

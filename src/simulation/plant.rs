@@ -10,6 +10,8 @@ pub(super) struct Plant {
     inv_mass: f64,
     /// 1/ε of the smooth sign; 0 for the exact sign.
     inv_eps: f64,
+    /// Static friction over Coulomb friction (≥ 1) of the exact, sticking plant.
+    static_ratio: f64,
     friction: FrictionCoefficients,
 }
 
@@ -76,7 +78,7 @@ enum FrictionCoefficients {
 }
 
 impl Plant {
-    pub(super) fn new(model: &ModelSpec, theta: &[f64], eps: f64) -> Self {
+    pub(super) fn new(model: &ModelSpec, theta: &[f64], eps: f64, static_ratio: f64) -> Self {
         let friction = match model.friction {
             Friction::Symmetric => FrictionCoefficients::Symmetric {
                 fv: theta[1],
@@ -93,6 +95,7 @@ impl Plant {
         Plant {
             inv_mass: 1.0 / theta[0].max(MASS_FLOOR),
             inv_eps: if eps > 0.0 { 1.0 / eps } else { 0.0 },
+            static_ratio,
             friction,
         }
     }
@@ -137,6 +140,22 @@ impl Plant {
                     (-fv_neg * self.inv_mass, (force + fc_neg) * self.inv_mass)
                 }
             }
+        }
+    }
+
+    /// At rest under `force`: the direction the axis breaks away in, or None while the net
+    /// force stays within the static friction force (static_ratio × Fc of that direction).
+    pub(super) fn breakaway(&self, force: f64) -> Option<f64> {
+        let (net, limit_pos, limit_neg) = match self.friction {
+            FrictionCoefficients::Symmetric { fc, offset, .. } => (force - offset, fc, fc),
+            FrictionCoefficients::Asymmetric { fc_pos, fc_neg, .. } => (force, fc_pos, fc_neg),
+        };
+        if net > self.static_ratio * limit_pos {
+            Some(1.0)
+        } else if net < -self.static_ratio * limit_neg {
+            Some(-1.0)
+        } else {
+            None
         }
     }
 
@@ -213,7 +232,7 @@ mod tests {
     #[test]
     fn saturated_map_equals_rk4_substeps() {
         let model = ModelSpec::new(Friction::Symmetric, true).unwrap();
-        let plant = Plant::new(&model, &[95.1, 203.5, 20.4, -3.2], 1e-4);
+        let plant = Plant::new(&model, &[95.1, 203.5, 20.4, -3.2], 1e-4, 1.0);
         let h = 1e-4;
         let (lambda, _) = plant.linear_form(1.0, 0.0);
         let map = SaturatedMap::new(lambda, h, 10);

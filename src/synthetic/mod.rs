@@ -15,7 +15,7 @@ use crate::simulation::{Controller, Integration, Measurement, SimOutput, simulat
 mod noise;
 mod reference;
 
-pub use noise::NoisePreset;
+pub use noise::{Ar1, Noise, NoisePreset, Ripple};
 pub use reference::{DEFAULT_LAPS, EMPS_TS, LAP_SAMPLES, trapezoid_reference};
 
 /// A fully specified synthetic experiment.
@@ -26,7 +26,7 @@ pub struct Experiment {
     pub controller: Controller,
     pub model: ModelSpec,
     pub theta: Vec<f64>,
-    pub noise: NoisePreset,
+    pub noise: Noise,
     pub seed: u64,
     pub integration: Integration,
     pub extra_volts: Option<Vec<f64>>,
@@ -37,10 +37,14 @@ pub struct Experiment {
 impl Experiment {
     /// Runs the closed loop with the experiment's noise.
     pub fn run(&self) -> Result<SimOutput> {
-        let disturbance = self.noise.disturbance(self.reference.len(), self.seed);
+        let n = self.reference.len();
+        let disturbance = self.noise.disturbance(n, self.seed);
+        let position_noise = self.noise.position_noise(n, self.seed);
         let measurement = Measurement {
-            encoder_step: self.noise.encoder_step(),
+            encoder_step: self.noise.encoder_step,
             disturbance: disturbance.as_deref(),
+            position_noise: position_noise.as_deref(),
+            ripple: self.noise.ripple.map(|r| (r.amplitude, r.period)),
             extra_volts: self.extra_volts.as_deref(),
             start: self.start,
         };
@@ -89,14 +93,10 @@ impl Experiment {
         let _ = writeln!(out, "# command = {command}");
         let _ = writeln!(out, "# truth = {}", truth.join(", "));
         let _ = writeln!(out, "# friction = {:?}", self.model.friction);
-        let _ = writeln!(out, "# noise = {:?}: {}", self.noise, self.noise.describe());
+        let _ = writeln!(out, "# noise = {}: {}", self.noise, self.noise.describe());
         let _ = writeln!(out, "# seed = {}", self.seed);
         let _ = writeln!(out, "# delay = {}", self.controller.delay);
-        let _ = writeln!(
-            out,
-            "# substeps = {}, coulomb_eps = {}",
-            self.integration.substeps, self.integration.coulomb_eps
-        );
+        let _ = writeln!(out, "# plant = {}", plant_description(&self.integration));
         let _ = writeln!(out, "# kp = {}", self.controller.kp);
         let _ = writeln!(out, "# kv = {}", self.controller.kv);
         let _ = writeln!(out, "# gtau = {}", self.controller.gtau);
@@ -127,4 +127,19 @@ pub fn relative_error_pct(a: &[f64], b: &[f64]) -> f64 {
         .sqrt();
     let den: f64 = a.iter().map(|x| x * x).sum::<f64>().sqrt();
     100.0 * num / den
+}
+
+/// The plant's Coulomb law, for data-set headers and reports.
+pub fn plant_description(integration: &Integration) -> String {
+    if integration.is_exact() {
+        format!(
+            "exact Coulomb friction with sticking (static friction {} x Fc), closed form between reversals",
+            integration.static_ratio
+        )
+    } else {
+        format!(
+            "smooth Coulomb friction tanh(qd/{}), RK4 with {} sub-steps",
+            integration.coulomb_eps, integration.substeps
+        )
+    }
 }

@@ -588,7 +588,7 @@ impl App {
     }
 
     fn start_monte_carlo(&mut self) -> Vec<Command> {
-        let config = McConfig::for_settings(&self.raw, &self.settings, NoisePreset::Paper);
+        let config = McConfig::for_settings(&self.raw, &self.settings, NoisePreset::Paper.into());
         let id = self.mc.as_ref().map_or(1, |m| m.id + 1);
         let runs = self.mc_runs;
         self.mc = Some(McView {

@@ -169,11 +169,16 @@ fn to_ascii(buffer: &mut ratatui::buffer::Buffer) {
     }
 }
 
+/// Rows of the iteration strip (six lines and its border).
+const ITERATION_ROWS: u16 = 8;
+
 fn render_main(app: &App, frame: &mut Frame, body: Rect) {
     let left_width = if body.width >= 96 { 31 } else { 27 };
     let [left, right] =
         Layout::horizontal([Constraint::Length(left_width), Constraint::Min(0)]).areas(body);
-    let knob_rows = (super::knobs::Knob::all().len() as u16 + 2).min(body.height.saturating_sub(6));
+    // The knob list scrolls; the iteration strip keeps its six lines.
+    let knob_rows = (super::knobs::Knob::all().len() as u16 + 2)
+        .min(body.height.saturating_sub(ITERATION_ROWS));
     let [knob_area, iter_area] =
         Layout::vertical([Constraint::Length(knob_rows), Constraint::Min(0)]).areas(left);
     knobs::render(app, frame, knob_area);
