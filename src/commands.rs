@@ -329,14 +329,7 @@ pub fn montecarlo(args: &MonteCarloArgs) -> Result<()> {
     if args.regimes {
         return regimes(&config, args);
     }
-    // The bar draws only on a terminal (indicatif hides it when stderr is not one).
-    let bar = indicatif::ProgressBar::new(args.runs as u64).with_style(
-        indicatif::ProgressStyle::with_template(
-            "[{bar:30}] {pos}/{len} runs  {per_sec}  ETA {eta}  {elapsed}",
-        )
-        .expect("a valid template")
-        .progress_chars("#>."),
-    );
+    let bar = runs_bar(args.runs);
     let progress = |done: usize| bar.set_position(done as u64);
     let records = config.run(args.seed, args.runs, args.threads, &progress)?;
     bar.finish_and_clear();
@@ -359,13 +352,7 @@ pub fn montecarlo(args: &MonteCarloArgs) -> Result<()> {
 /// `idim montecarlo --regimes`: the same Monte Carlo in every regime of the matrix.
 fn regimes(config: &McConfig, args: &MonteCarloArgs) -> Result<()> {
     let matrix = idim::regimes::regime_matrix();
-    let bar = indicatif::ProgressBar::new((args.runs * matrix.len()) as u64).with_style(
-        indicatif::ProgressStyle::with_template(
-            "[{bar:30}] {pos}/{len} runs  {per_sec}  ETA {eta}  {elapsed}",
-        )
-        .expect("a valid template")
-        .progress_chars("#>."),
-    );
+    let bar = runs_bar(args.runs * matrix.len());
     let runs = args.runs;
     let progress = |regime: usize, done: usize| bar.set_position((regime * runs + done) as u64);
     let results = idim::regimes::run_regimes(
@@ -382,6 +369,18 @@ fn regimes(config: &McConfig, args: &MonteCarloArgs) -> Result<()> {
         Format::Table => crate::emit(&idim::report::regimes::table(&results))?,
     }
     Ok(())
+}
+
+/// The progress bar of `runs` Monte Carlo runs. It draws only on a terminal (indicatif hides
+/// it when stderr is not one).
+fn runs_bar(runs: usize) -> indicatif::ProgressBar {
+    indicatif::ProgressBar::new(runs as u64).with_style(
+        indicatif::ProgressStyle::with_template(
+            "[{bar:30}] {pos}/{len} runs  {per_sec}  ETA {eta}  {elapsed}",
+        )
+        .expect("a valid template")
+        .progress_chars("#>."),
+    )
 }
 
 fn print_mc(summary: &McSummary, format: Format) -> Result<()> {

@@ -519,9 +519,14 @@ pub const MIN_ROWS_PER_PARAMETER: usize = 10;
 /// Decimated rows needed in any case.
 pub const MIN_ROWS: usize = 60;
 
+/// Rows a regression needs for the settings' model and the diagnostics.
+fn rows_needed(settings: &Settings) -> usize {
+    MIN_ROWS.max(MIN_ROWS_PER_PARAMETER * settings.model().len())
+}
+
 /// The decimated regression must have enough rows for the model and the diagnostics.
 fn check_rows(rows: usize, settings: &Settings) -> Result<()> {
-    let needed = MIN_ROWS.max(MIN_ROWS_PER_PARAMETER * settings.model().len());
+    let needed = rows_needed(settings);
     if rows < needed {
         return Err(Error::setting(
             "nd",
@@ -556,7 +561,7 @@ fn build_regression(
     if let Some(r) = &rows {
         check_kept_rows(r.len(), w.nrows(), settings)?;
     }
-    Ok(Arc::new(Regression::with_rows(
+    Ok(Arc::new(Regression::new(
         y.clone(),
         w,
         simulator.clone(),
@@ -566,7 +571,7 @@ fn build_regression(
 
 /// The rows left after the low-speed cut must still be enough.
 fn check_kept_rows(kept: usize, rows: usize, settings: &Settings) -> Result<()> {
-    let needed = MIN_ROWS.max(MIN_ROWS_PER_PARAMETER * settings.model().len());
+    let needed = rows_needed(settings);
     if kept < needed {
         return Err(Error::setting(
             "low_speed",

@@ -13,7 +13,7 @@ use serde::Serialize;
 use crate::error::Result;
 use crate::montecarlo::{McConfig, McSummary, summarise};
 use crate::simulation::Integration;
-use crate::synthetic::{Ar1, Noise, plant_description};
+use crate::synthetic::{Noise, PAPER_AR1, plant_description};
 
 /// The encoder steps of the matrix, m.
 pub const ENCODER_STEPS: [f64; 2] = [5e-8, 5e-6];
@@ -34,10 +34,7 @@ impl Regime {
     pub fn noise(&self) -> Noise {
         Noise {
             encoder_step: Some(self.encoder_step),
-            force_ar1: self.disturbance.then_some(Ar1 {
-                std: 2.0,
-                pole: 0.95,
-            }),
+            force_ar1: self.disturbance.then_some(PAPER_AR1),
             ..Noise::default()
         }
     }

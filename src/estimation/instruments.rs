@@ -6,7 +6,7 @@ use nalgebra::DMatrix;
 
 use crate::error::Result;
 use crate::model::{CoulombColumn, ModelSpec};
-use crate::signal::{Decimator, trim};
+use crate::signal::{Decimator, diff_forward, trim};
 use crate::simulation::{Controller, Integration, Measurement, SimOutput, simulate_closed_loop};
 use crate::smoothing::SlopeAlignment;
 
@@ -89,14 +89,14 @@ pub fn aligned_states(run: &SimOutput, ts: f64, alignment: SlopeAlignment) -> (V
     if alignment == SlopeAlignment::Centred || run.q.len() < 2 {
         return (run.qd.clone(), run.qdd.clone());
     }
-    let n = run.q.len();
-    let mut v: Vec<f64> = run.q.windows(2).map(|w| (w[1] - w[0]) / ts).collect();
-    v.push(run.qd[n - 1]);
-    let mut a: Vec<f64> = match alignment {
-        SlopeAlignment::Zoh => run.qd.windows(2).map(|w| (w[1] - w[0]) / ts).collect(),
-        _ => v.windows(2).map(|w| (w[1] - w[0]) / ts).collect(),
+    let last = run.q.len() - 1;
+    let mut v = diff_forward(&run.q, ts);
+    v[last] = run.qd[last];
+    let mut a = match alignment {
+        SlopeAlignment::Zoh => diff_forward(&run.qd, ts),
+        _ => diff_forward(&v, ts),
     };
-    a.push(run.qdd[n - 1]);
+    a[last] = run.qdd[last];
     (v, a)
 }
 

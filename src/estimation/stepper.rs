@@ -11,6 +11,7 @@
 //!   the instruments iterated with D fixed (Ljung's IV4 stage structure; "Read this first",
 //!   item 5, R1).
 
+use std::borrow::Cow;
 use std::sync::Arc;
 
 use nalgebra::{DMatrix, DVector};
@@ -137,19 +138,14 @@ pub struct Regression {
 }
 
 impl Regression {
-    /// A regression solved on all rows.
-    pub fn new(y: DVector<f64>, w: DMatrix<f64>, simulator: Arc<InstrumentSimulator>) -> Self {
-        Self::with_rows(y, w, simulator, None)
-    }
-
     /// A regression solved on `rows` only (None: all).
-    pub fn with_rows(
+    pub fn new(
         y: DVector<f64>,
         w: DMatrix<f64>,
         simulator: Arc<InstrumentSimulator>,
         rows: Option<Vec<usize>>,
     ) -> Self {
-        let cond_w = condition_of(&select_rows(&w, rows.as_deref()));
+        let cond_w = condition_of(select_rows(w.clone(), rows.as_deref()));
         Regression {
             y,
             w,
@@ -159,25 +155,35 @@ impl Regression {
         }
     }
 
-    /// y and W on the rows solved on.
-    pub fn solved_rows(&self) -> (DVector<f64>, DMatrix<f64>) {
-        (
-            select_vector(&self.y, self.rows.as_deref()),
-            select_rows(&self.w, self.rows.as_deref()),
-        )
+    /// y and W on the rows solved on (borrowed when every row is).
+    pub fn solved_rows(&self) -> (Cow<'_, DVector<f64>>, Cow<'_, DMatrix<f64>>) {
+        match &self.rows {
+            None => (Cow::Borrowed(&self.y), Cow::Borrowed(&self.w)),
+            Some(r) => (
+                Cow::Owned(self.y.select_rows(r.iter())),
+                Cow::Owned(self.w.select_rows(r.iter())),
+            ),
+        }
+    }
+
+    /// Which rows are solved on, as a mask over all rows (None: every row).
+    fn kept_mask(&self) -> Option<Vec<bool>> {
+        self.rows.as_ref().map(|rows| {
+            let mut kept = vec![false; self.y.len()];
+            for &i in rows {
+                kept[i] = true;
+            }
+            kept
+        })
     }
 }
 
 /// The filtered rows (indices after dropping the first `p`) whose prefilter window
-/// `t − p..=t` lies wholly in `kept`, of a series of `n` rows.
-fn rows_with_whole_window(kept: &[usize], p: usize, n: usize) -> Vec<usize> {
-    let mut is_kept = vec![false; n];
-    for &i in kept {
-        is_kept[i] = true;
-    }
+/// `t − p..=t` lies wholly in the rows `kept` marks.
+fn rows_with_whole_window(kept: &[bool], p: usize) -> Vec<usize> {
     let mut out = Vec::with_capacity(kept.len());
     let mut run = 0; // kept rows in a row ending at t
-    for (t, &k) in is_kept.iter().enumerate() {
+    for (t, &k) in kept.iter().enumerate() {
         run = if k { run + 1 } else { 0 };
         if t >= p && run > p {
             out.push(t - p);
@@ -186,18 +192,18 @@ fn rows_with_whole_window(kept: &[usize], p: usize, n: usize) -> Vec<usize> {
     out
 }
 
-/// The rows `rows` of `m` (all of them for None).
-pub fn select_rows(m: &DMatrix<f64>, rows: Option<&[usize]>) -> DMatrix<f64> {
+/// The rows `rows` of `m` (all of it for None).
+fn select_rows(m: DMatrix<f64>, rows: Option<&[usize]>) -> DMatrix<f64> {
     match rows {
-        None => m.clone(),
+        None => m,
         Some(r) => m.select_rows(r.iter()),
     }
 }
 
-/// The entries `rows` of `v` (all of them for None).
-pub fn select_vector(v: &DVector<f64>, rows: Option<&[usize]>) -> DVector<f64> {
+/// The entries `rows` of `v` (all of it for None).
+fn select_vector(v: DVector<f64>, rows: Option<&[usize]>) -> DVector<f64> {
     match rows {
-        None => v.clone(),
+        None => v,
         Some(r) => v.select_rows(r.iter()),
     }
 }
@@ -334,11 +340,7 @@ impl InstrumentalStepper {
         let mut centred: Vec<f64> = residual.iter().map(|v| v - mean).collect();
         // The rows left out of the solve (low speed: sticking, reversals) carry model error,
         // not noise: they are zeroed so that their spikes do not shape the noise model.
-        if let Some(rows) = &self.regression.rows {
-            let mut kept = vec![false; centred.len()];
-            for &i in rows {
-                kept[i] = true;
-            }
+        if let Some(kept) = self.regression.kept_mask() {
             for (v, k) in centred.iter_mut().zip(kept) {
                 if !k {
                     *v = 0.0;
@@ -377,15 +379,12 @@ impl InstrumentalStepper {
         } else {
             d.len() - 1
         };
-        let shifted = reg
-            .rows
-            .as_ref()
-            .map(|r| rows_with_whole_window(r, p, reg.y.len()));
+        let shifted = reg.kept_mask().map(|kept| rows_with_whole_window(&kept, p));
         let rows = shifted.as_deref();
         let (zf, wf, yf) = (
-            select_rows(&zf, rows),
-            select_rows(&wf, rows),
-            select_vector(&yf, rows),
+            select_rows(zf, rows),
+            select_rows(wf, rows),
+            select_vector(yf, rows),
         );
         let fit = iv_solve(&zf, &wf, &yf, self.settings.variance, self.name, iteration)?;
         let theta_v = DVector::from_column_slice(&fit.theta);
@@ -473,6 +472,6 @@ fn filter_columns(d: &[f64], m: &DMatrix<f64>) -> DMatrix<f64> {
     DMatrix::from_fn(rows, cols.len(), |i, j| cols[j][i])
 }
 
-fn condition_of(w: &DMatrix<f64>) -> f64 {
-    super::linear::condition(&w.clone().qr().r())
+fn condition_of(w: DMatrix<f64>) -> f64 {
+    super::linear::condition(&w.qr().r())
 }

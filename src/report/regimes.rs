@@ -1,6 +1,7 @@
 //! `montecarlo --regimes`: one line per regime, setting and method, with the bias and the
 //! σ ratio (predicted over empirical) of every parameter — table and JSON.
 
+use crate::montecarlo::ParameterSummary;
 use crate::regimes::RegimeResult;
 
 /// A number or `–`.
@@ -43,22 +44,17 @@ pub fn table(results: &[RegimeResult]) -> String {
     for r in results {
         for m in &r.summary.results {
             let mut line = format!("{:<16} {:<7} {:<9}", r.name, m.setting, m.method.title());
-            for n in names {
-                line.push_str(&format!(
-                    " {:>8}",
-                    m.parameters
+            let mut cells = |width: usize, stat: fn(&ParameterSummary) -> f64| {
+                for n in names {
+                    let text = m
+                        .parameters
                         .get(*n)
-                        .map_or("–".into(), |p| cell(p.bias_pct, 2))
-                ));
-            }
-            for n in names {
-                line.push_str(&format!(
-                    " {:>7}",
-                    m.parameters
-                        .get(*n)
-                        .map_or("–".into(), |p| cell(p.ratio, 2))
-                ));
-            }
+                        .map_or("–".into(), |p| cell(stat(p), 2));
+                    line.push_str(&format!(" {text:>width$}"));
+                }
+            };
+            cells(8, |p| p.bias_pct);
+            cells(7, |p| p.ratio);
             line.push_str(&format!(" {:>6}", m.failed.count));
             out.push_str(line.trim_end());
             out.push('\n');

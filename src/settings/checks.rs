@@ -8,7 +8,6 @@ use crate::dataset::FileScalars;
 use crate::diagnostics::WhitenessSettings;
 use crate::error::{Error, Result};
 use crate::estimation::{IterationSettings, NoiseSchedule, VarianceConvention};
-use crate::model::CoulombColumn;
 use crate::model::{Friction, ModelSpec};
 use crate::signal::{DECIMATE_EDGE, FilterForm};
 use crate::simulation::Controller;
@@ -250,19 +249,11 @@ fn positive(name: &'static str, v: f64) -> Result<f64> {
     }
 }
 
-/// The Coulomb column: the mean over the period, except with the benchmark preset (the
-/// script's sign).
-pub(super) fn coulomb_column(raw: &RawSettings, preset: Preset) -> CoulombColumn {
-    raw.coulomb_column.unwrap_or(match preset {
-        Preset::Benchmark => CoulombColumn::Sign,
-        _ => CoulombColumn::default(),
-    })
-}
-
-/// Default fraction of the largest speed below which rows are not solved on.
+/// Default fraction of the top speed below which rows are not solved on.
 pub const DEFAULT_LOW_SPEED: f64 = 0.1;
 
-/// The low-speed cut, a fraction in [0, 0.5) (off with the benchmark preset).
+/// The low-speed cut, a fraction of the top speed in [0, 0.5) (off with the benchmark
+/// preset).
 pub(super) fn low_speed(raw: &RawSettings, preset: Preset) -> Result<f64> {
     let fraction = raw.low_speed.unwrap_or(match preset {
         Preset::Benchmark => 0.0,
@@ -272,7 +263,7 @@ pub(super) fn low_speed(raw: &RawSettings, preset: Preset) -> Result<f64> {
         return Err(Error::setting(
             "low_speed",
             format!(
-                "expected a fraction of the largest speed in [0, 0.5), found {fraction}: above that \
+                "expected a fraction of the top speed in [0, 0.5), found {fraction}: above that \
                  too few rows remain to separate M from the friction"
             ),
         ));

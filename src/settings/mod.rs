@@ -128,7 +128,7 @@ impl RawSettings {
             integration: Integration::default(),
             nvr_search: NvrSearch::default(),
             encoder_step: checks::encoder_step(self)?,
-            coulomb_column: checks::coulomb_column(self, preset),
+            coulomb_column: self.coulomb_column.unwrap_or_default(),
             low_speed: checks::low_speed(self, preset)?,
         })
     }
@@ -212,7 +212,7 @@ impl Settings {
     pub fn coulomb_column(&self) -> CoulombColumn {
         self.coulomb_column
     }
-    /// Rows with a decimated speed below this fraction of the largest are not solved on.
+    /// Rows with a decimated speed below this fraction of the top speed are not solved on.
     pub fn low_speed(&self) -> f64 {
         self.low_speed
     }

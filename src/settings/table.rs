@@ -239,7 +239,7 @@ declare_settings! {
         knob: knob(17, "Coulomb column", Step::Among(&["sign", "interval"]), Shown::Plain,
             |s, _| Some(s.coulomb_column().to_value())),
     }
-    /// Leave out of the solve the rows whose decimated speed is below this fraction of its largest (0: none).
+    /// Leave out of the solve the rows whose decimated speed is below this fraction of the top (95th-percentile) speed (0: none).
     low_speed: f64 {
         flag: "low-speed", value_name: "FRACTION", unit: "", default: "0.1 (0 with the benchmark preset)",
         affects: ALL,

@@ -15,7 +15,7 @@ use crate::simulation::{Controller, Integration, Measurement, SimOutput, simulat
 mod noise;
 mod reference;
 
-pub use noise::{Ar1, Noise, NoisePreset, Ripple};
+pub use noise::{Ar1, Noise, NoisePreset, PAPER_AR1, Ripple};
 pub use reference::{DEFAULT_LAPS, EMPS_TS, LAP_SAMPLES, trapezoid_reference};
 
 /// A fully specified synthetic experiment.

@@ -30,13 +30,16 @@ crate::choice_enum! {
     }
 }
 
+/// The paper's force disturbance: AR(1), 2 N std, pole 0.95 per sample at 1 kHz.
+pub const PAPER_AR1: Ar1 = Ar1 {
+    std: 2.0,
+    pole: 0.95,
+};
+
 impl NoisePreset {
     /// The parts of this preset.
     pub fn noise(self) -> Noise {
-        let paper_ar1 = Some(Ar1 {
-            std: 2.0,
-            pole: 0.95,
-        });
+        let paper_ar1 = Some(PAPER_AR1);
         let base = Noise::default();
         match self {
             NoisePreset::None => base,
