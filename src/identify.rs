@@ -321,15 +321,44 @@ impl Problem {
             .expect("a run has at least one iteration"))
     }
 
-    /// Runs `methods` (in table order), each on its own thread where there are several.
+    /// Runs `methods` (in table order) on two threads: AIV, the longest, on one; LS and IV
+    /// on the other.
     pub fn run_all(&self, methods: &[Method]) -> Result<Vec<MethodResult>> {
-        use rayon::prelude::*;
-        let ordered: Vec<Method> = Method::ALL
-            .iter()
-            .copied()
-            .filter(|m| methods.contains(m))
-            .collect();
-        ordered.par_iter().map(|&m| self.run(m)).collect()
+        Ok(self.run_all_with_cross_check(methods, false)?.0)
+    }
+
+    /// As [`Problem::run_all`], with the IV cross-check of AIV (see
+    /// [`Problem::iv_cross_check`]) when `cross_check` is set, on the thread that is not
+    /// running AIV.
+    pub fn run_all_with_cross_check(
+        &self,
+        methods: &[Method],
+        cross_check: bool,
+    ) -> Result<(Vec<MethodResult>, Option<CrossCheck>)> {
+        let wanted = |m: Method| methods.contains(&m);
+        let (aiv, (others, cross)) = rayon::join(
+            || {
+                wanted(Method::Aiv)
+                    .then(|| self.run(Method::Aiv))
+                    .transpose()
+            },
+            || {
+                let others: Result<Vec<MethodResult>> = [Method::Ls, Method::Iv]
+                    .into_iter()
+                    .filter(|&m| wanted(m))
+                    .map(|m| self.run(m))
+                    .collect();
+                let cross = if cross_check {
+                    self.iv_cross_check(methods)
+                } else {
+                    Ok(None)
+                };
+                (others, cross)
+            },
+        );
+        let mut results = others?;
+        results.extend(aiv?);
+        Ok((results, cross?))
     }
 
     /// IV on AIV's derivatives, when AIV is among `methods` and IV uses other derivatives:
@@ -422,8 +451,7 @@ pub fn requantise(q: &[f64], step: f64) -> Vec<f64> {
 /// Identifies `data` with `methods`, in table order, and attaches the warnings.
 pub fn identify(data: &Dataset, settings: &Settings, methods: &[Method]) -> Result<Identification> {
     let problem = Problem::new(data, settings, methods)?;
-    let mut results = problem.run_all(methods)?;
-    let cross = problem.iv_cross_check(methods)?;
+    let (mut results, cross) = problem.run_all_with_cross_check(methods, true)?;
     warnings::attach(&mut results, cross);
     Ok(Identification {
         data: DataSummary::with_period(data, problem.reference_period),

@@ -18,6 +18,12 @@ use idim::synthetic::{
 mod cli;
 mod commands;
 
+/// The pipeline allocates and frees series of the data's length at every iteration; with the
+/// system allocator each one came back as fresh pages (page faults were 15 % of a full
+/// recompute's time). mimalloc keeps them.
+#[global_allocator]
+static GLOBAL: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 fn main() -> ExitCode {
     // One line instead of Rust's panic report; the interface's own hook restores the
     // terminal before this runs.

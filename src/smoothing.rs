@@ -24,6 +24,7 @@
 //! References: P. C. Young, *Recursive Estimation and Time-Series Analysis* (2011), ch. 5;
 //! CAPTAIN toolbox `irwsm`/`irwsmopt`.
 
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
@@ -210,13 +211,16 @@ fn centre(forward: &[f64]) -> Vec<f64> {
 
 /// Coarse scan over integer log10 NVR, then Brent on the bracketing interval.
 fn optimise_log10_nvr(y: &[f64], search: &NvrSearch) -> (f64, usize, bool) {
-    let mut pass = KalmanPass::new(y.len());
-    let mut objective = |lambda: f64| pass.filter(y, 10f64.powf(lambda));
+    let mut objective = |lambda: f64| kalman_filter(y, 10f64.powf(lambda), &mut LikelihoodOnly);
     let steps = (search.log10_max - search.log10_min).round().max(1.0) as usize;
     let grid: Vec<f64> = (0..=steps)
         .map(|i| search.log10_min + (search.log10_max - search.log10_min) * i as f64 / steps as f64)
         .collect();
-    let values: Vec<f64> = grid.iter().map(|&l| objective(l)).collect();
+    // The scan's points are independent: evaluated side by side (the same numbers).
+    let values: Vec<f64> = grid
+        .par_iter()
+        .map(|&l| kalman_filter(y, 10f64.powf(l), &mut LikelihoodOnly))
+        .collect();
     let best = values
         .iter()
         .enumerate()
@@ -253,6 +257,87 @@ fn optimise_log10_nvr(y: &[f64], search: &NvrSearch) -> (f64, usize, bool) {
     )
 }
 
+/// What a forward Kalman pass keeps of each step: nothing for a likelihood evaluation, every
+/// state and covariance for the smoother.
+trait PassRecord {
+    fn record(&mut self, k: usize, step: &FilterStep);
+}
+
+/// One step of the forward pass: predicted and filtered state and covariance.
+struct FilterStep {
+    xp: [f64; 2],
+    xf: [f64; 2],
+    pp: [f64; 3],
+    pf: [f64; 3],
+}
+
+/// The likelihood alone: the NVR search evaluates it dozens of times and needs no states.
+struct LikelihoodOnly;
+
+impl PassRecord for LikelihoodOnly {
+    #[inline(always)]
+    fn record(&mut self, _: usize, _: &FilterStep) {}
+}
+
+/// Runs the filter with an exact diffuse start (eq. S19–S20); returns the concentrated
+/// −2 log-likelihood (eq. S21).
+///
+/// Once the predicted covariance stops changing (to the last bit) the filter is in its
+/// steady state: gains and ln f are then reused instead of recomputed.
+fn kalman_filter(y: &[f64], nvr: f64, out: &mut impl PassRecord) -> f64 {
+    let n = y.len();
+    let mut xf = [y[1], y[1] - y[0]];
+    let mut pf = [1.0, 1.0, 2.0 + nvr];
+    let mut pp_prev = [0.0; 3];
+    out.record(
+        1,
+        &FilterStep {
+            xp: [0.0; 2],
+            xf,
+            pp: pp_prev,
+            pf,
+        },
+    );
+    let (mut sum_e2_f, mut sum_ln_f) = (0.0, 0.0);
+    let mut steady: Option<(f64, f64, f64, f64)> = None; // (k0, k1, f, ln f)
+    for (k, &yk) in y.iter().enumerate().skip(2) {
+        let [t, s] = xf;
+        let xp = [t + s, s];
+        let e = yk - xp[0];
+        let (k0, k1, f, ln_f) = match steady {
+            Some(g) => g,
+            None => {
+                // Predict: F = [[1, 1], [0, 1]], Q = NVR·G Gᵀ with G = [0, 1]ᵀ.
+                let [p00, p01, p11] = pf;
+                let pp = [p00 + 2.0 * p01 + p11, p01 + p11, p11 + nvr];
+                let f = 1.0 + pp[0];
+                let (k0, k1) = (pp[0] / f, pp[1] / f);
+                let next = [pp[0] - k0 * pp[0], pp[1] - k0 * pp[1], pp[2] - k1 * pp[1]];
+                if next == pf && pp == pp_prev {
+                    steady = Some((k0, k1, f, f.ln()));
+                }
+                pp_prev = pp;
+                pf = next;
+                (k0, k1, f, f.ln())
+            }
+        };
+        xf = [xp[0] + k0 * e, xp[1] + k1 * e];
+        out.record(
+            k,
+            &FilterStep {
+                xp,
+                xf,
+                pp: pp_prev,
+                pf,
+            },
+        );
+        sum_e2_f += e * e / f;
+        sum_ln_f += ln_f;
+    }
+    let m = (n - 2) as f64;
+    m * (sum_e2_f / m).ln() + sum_ln_f
+}
+
 /// Storage of one forward Kalman pass (normalised by σ²) for the RTS smoother.
 struct KalmanPass {
     /// Filtered state [T, S] and covariance (00, 01, 11).
@@ -261,6 +346,16 @@ struct KalmanPass {
     /// Predicted state and covariance.
     xp: Vec<[f64; 2]>,
     pp: Vec<[f64; 3]>,
+}
+
+impl PassRecord for KalmanPass {
+    #[inline(always)]
+    fn record(&mut self, k: usize, step: &FilterStep) {
+        self.xp[k] = step.xp;
+        self.xf[k] = step.xf;
+        self.pp[k] = step.pp;
+        self.pf[k] = step.pf;
+    }
 }
 
 impl KalmanPass {
@@ -273,51 +368,9 @@ impl KalmanPass {
         }
     }
 
-    /// Runs the filter with an exact diffuse start (eq. S19–S20); returns the concentrated
-    /// −2 log-likelihood (eq. S21).
-    ///
-    /// Once the predicted covariance stops changing (to the last bit) the filter is in its
-    /// steady state: gains and ln f are then reused instead of recomputed.
-    // k indexes five parallel series at k and k − 1: a range loop is the clear form here.
-    #[allow(clippy::needless_range_loop)]
+    /// Runs the filter, keeping every step for [`KalmanPass::smooth`].
     fn filter(&mut self, y: &[f64], nvr: f64) -> f64 {
-        let n = y.len();
-        self.xf[1] = [y[1], y[1] - y[0]];
-        self.pf[1] = [1.0, 1.0, 2.0 + nvr];
-        let (mut sum_e2_f, mut sum_ln_f) = (0.0, 0.0);
-        let mut steady: Option<(f64, f64, f64, f64)> = None; // (k0, k1, f, ln f)
-        for k in 2..n {
-            let [t, s] = self.xf[k - 1];
-            let xp = [t + s, s];
-            let e = y[k] - xp[0];
-            let (k0, k1, f, ln_f) = match steady {
-                Some(g) => {
-                    self.pp[k] = self.pp[k - 1];
-                    self.pf[k] = self.pf[k - 1];
-                    g
-                }
-                None => {
-                    // Predict: F = [[1, 1], [0, 1]], Q = NVR·G Gᵀ with G = [0, 1]ᵀ.
-                    let [p00, p01, p11] = self.pf[k - 1];
-                    let pp = [p00 + 2.0 * p01 + p11, p01 + p11, p11 + nvr];
-                    let f = 1.0 + pp[0];
-                    let (k0, k1) = (pp[0] / f, pp[1] / f);
-                    let pf = [pp[0] - k0 * pp[0], pp[1] - k0 * pp[1], pp[2] - k1 * pp[1]];
-                    if pf == self.pf[k - 1] && pp == self.pp[k - 1] {
-                        steady = Some((k0, k1, f, f.ln()));
-                    }
-                    self.pp[k] = pp;
-                    self.pf[k] = pf;
-                    (k0, k1, f, f.ln())
-                }
-            };
-            self.xp[k] = xp;
-            self.xf[k] = [xp[0] + k0 * e, xp[1] + k1 * e];
-            sum_e2_f += e * e / f;
-            sum_ln_f += ln_f;
-        }
-        let m = (n - 2) as f64;
-        m * (sum_e2_f / m).ln() + sum_ln_f
+        kalman_filter(y, nvr, self)
     }
 
     /// Rauch–Tung–Striebel smoother over the last filter run (eq. S22); returns level and

@@ -152,18 +152,11 @@ impl Sos {
 
     /// Runs the cascade over `x` in place, starting from `state` (updated).
     pub fn filter_in_place(&self, x: &mut [f64], state: &mut [[f64; 2]]) {
-        for (s, z) in self.sections.iter().zip(state.iter_mut()) {
-            let [b0, b1, b2] = s.b;
-            let [a1, a2] = s.a;
-            let (mut z1, mut z2) = (z[0], z[1]);
-            for v in x.iter_mut() {
-                let input = *v;
-                let y = b0 * input + z1;
-                z1 = b1 * input - a1 * y + z2;
-                z2 = b2 * input - a2 * y;
-                *v = y;
-            }
-            *z = [z1, z2];
+        let lanes: &mut [[f64; 1]] = x.as_chunks_mut::<1>().0;
+        let mut lane_state: Vec<[[f64; 2]; 1]> = state.iter().map(|z| [*z]).collect();
+        self.filter_lanes_in_place(lanes, &mut lane_state);
+        for (z, l) in state.iter_mut().zip(lane_state) {
+            *z = l[0];
         }
     }
 }
@@ -180,15 +173,26 @@ impl Sos {
         x: &mut [[f64; L]],
         state: &mut [[[f64; 2]; L]],
     ) {
+        match self.sections.len() {
+            1 => self.filter_lanes_sample_major::<L, 1>(x, state),
+            2 => self.filter_lanes_sample_major::<L, 2>(x, state),
+            3 => self.filter_lanes_sample_major::<L, 3>(x, state),
+            4 => self.filter_lanes_sample_major::<L, 4>(x, state),
+            _ => self.filter_lanes_section_major(x, state),
+        }
+    }
+
+    /// One section over the whole signal, then the next.
+    fn filter_lanes_section_major<const L: usize>(
+        &self,
+        x: &mut [[f64; L]],
+        state: &mut [[[f64; 2]; L]],
+    ) {
         for (s, z) in self.sections.iter().zip(state.iter_mut()) {
             let [b0, b1, b2] = s.b;
             let [a1, a2] = s.a;
-            let mut z1 = [0.0; L];
-            let mut z2 = [0.0; L];
-            for l in 0..L {
-                z1[l] = z[l][0];
-                z2[l] = z[l][1];
-            }
+            let mut z1: [f64; L] = std::array::from_fn(|l| z[l][0]);
+            let mut z2: [f64; L] = std::array::from_fn(|l| z[l][1]);
             for v in x.iter_mut() {
                 for l in 0..L {
                     let input = v[l];
@@ -202,6 +206,32 @@ impl Sos {
                 z[l] = [z1[l], z2[l]];
             }
         }
+    }
+
+    /// Every section at one sample, then the next sample: the same operations as
+    /// [`Sos::filter_lanes_section_major`] on the same values (the same numbers to the last
+    /// bit), but the `S` recursions now overlap in the processor instead of running one
+    /// after the other.
+    fn filter_lanes_sample_major<const L: usize, const S: usize>(
+        &self,
+        x: &mut [[f64; L]],
+        state: &mut [[[f64; 2]; L]],
+    ) {
+        let coef: [([f64; 3], [f64; 2]); S] =
+            std::array::from_fn(|i| (self.sections[i].b, self.sections[i].a));
+        let mut z: [[[f64; 2]; L]; S] = std::array::from_fn(|i| state[i]);
+        for v in x.iter_mut() {
+            for (([b0, b1, b2], [a1, a2]), zs) in coef.iter().zip(z.iter_mut()) {
+                for l in 0..L {
+                    let input = v[l];
+                    let y = b0 * input + zs[l][0];
+                    zs[l][0] = b1 * input - a1 * y + zs[l][1];
+                    zs[l][1] = b2 * input - a2 * y;
+                    v[l] = y;
+                }
+            }
+        }
+        state[..S].copy_from_slice(&z);
     }
 }
 
