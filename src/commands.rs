@@ -205,7 +205,8 @@ fn interface_timing(data: &Dataset, raw: &RawSettings, r: usize) -> Result<Timin
     let mut rows = Timings::new();
     for (what, a, b) in [
         ("max AR turn (AIV alone)", "set max_ar 9", "set max_ar 10"),
-        ("fq turn (everything)", "set fq 65", "set fq 60"),
+        ("fq turn (LS and IV)", "set fq 65", "set fq 60"),
+        ("fp turn (everything)", "set fp 50", "set fp 40"),
     ] {
         let mut up = true;
         let t = median_time(r, || {

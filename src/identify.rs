@@ -198,6 +198,27 @@ impl Problem {
         }
     }
 
+    /// The problem for `settings`, which differ from this one's at most in what the
+    /// Butterworth derivatives read (see [`Settings::differs_only_for_butterworth`]): the
+    /// Butterworth regression is built again, the IRWSM one is kept.
+    pub fn with_butterworth_settings(&self, data: &Dataset, settings: &Settings) -> Result<Self> {
+        let needs_butterworth: Vec<Method> = Method::ALL
+            .into_iter()
+            .filter(|&m| self.source(m) == DerivativeSource::Butterworth)
+            .collect();
+        let fresh = Problem::new(data, settings, &needs_butterworth)?;
+        Ok(Problem {
+            irwsm: self.irwsm.clone(),
+            irwsm_warnings: self.irwsm_warnings.clone(),
+            ..fresh
+        })
+    }
+
+    /// True if `method` works on the Butterworth derivatives.
+    pub fn uses_butterworth(&self, method: Method) -> bool {
+        self.source(method) == DerivativeSource::Butterworth
+    }
+
     /// The settings this problem was built with.
     pub fn settings(&self) -> &Settings {
         &self.settings

@@ -78,7 +78,7 @@ impl Session {
     /// A session for `settings` that differ from this one's only in what affects AIV alone
     /// (the AR order, the noise-model schedule): the regressions, LS and IV are kept and AIV
     /// runs again.
-    pub fn with_aiv_settings(&self, settings: &Settings) -> Result<Self> {
+    fn with_aiv_settings(&self, settings: &Settings) -> Result<Self> {
         let problem = Arc::new(self.problem.with_settings(settings.clone()));
         let mut aiv = problem.stepper(Method::Aiv);
         aiv.run()?;
@@ -86,8 +86,46 @@ impl Session {
             data: self.data.clone(),
             problem,
             ls: self.ls.clone(),
-            iv: self.iv.clone(),
+            iv: run_to_stop(&self.iv)?,
             aiv,
+            cross: self.cross.clone(),
+        })
+    }
+
+    /// A session for `settings`, reusing what they leave unchanged: AIV alone reruns after a
+    /// change that only AIV reads; LS and IV alone (with the Butterworth regression) after a
+    /// change of the Butterworth filter, when AIV and its IV cross-check use the IRWSM
+    /// derivatives; everything else is computed from scratch. The results are those of
+    /// [`Session::new`] for `settings` in every case.
+    pub fn recomputed(&self, settings: &Settings) -> Result<Self> {
+        let old = self.settings();
+        if old.differs_only_for_aiv(settings) {
+            self.with_aiv_settings(settings)
+        } else if old.differs_only_for_butterworth(settings)
+            && !self.problem.uses_butterworth(Method::Aiv)
+        {
+            self.with_butterworth_settings(settings)
+        } else {
+            Session::new(self.data.clone(), settings)
+        }
+    }
+
+    /// After a change of the Butterworth filter alone: LS and IV run again on a new
+    /// Butterworth regression; AIV and the cross-check (on the IRWSM derivatives) are kept.
+    fn with_butterworth_settings(&self, settings: &Settings) -> Result<Self> {
+        let problem = Arc::new(
+            self.problem
+                .with_butterworth_settings(&self.data, settings)?,
+        );
+        let ls = problem.ls()?;
+        let mut iv = problem.stepper(Method::Iv);
+        iv.run()?;
+        Ok(Session {
+            data: self.data.clone(),
+            problem,
+            ls,
+            iv,
+            aiv: run_to_stop(&self.aiv)?,
             cross: self.cross.clone(),
         })
     }
@@ -206,4 +244,12 @@ impl Session {
             residual: (&reg.y - &model).iter().copied().collect(),
         }))
     }
+}
+
+/// A kept stepper, run on to its stop if it was being stepped (or had been reset): a
+/// recompute leaves every method at its stop, whatever the user had browsed.
+fn run_to_stop(stepper: &InstrumentalStepper) -> Result<InstrumentalStepper> {
+    let mut s = stepper.clone();
+    s.run()?;
+    Ok(s)
 }

@@ -179,6 +179,43 @@ fn a_setting_leaves_the_methods_it_does_not_affect_unchanged() {
     }
 }
 
+/// A recompute that reuses part of the old session (AIV alone after a max-AR turn; LS and
+/// IV alone after an fq turn) reports what a session built from scratch reports, also when
+/// the old session's methods had been stepped or reset.
+#[test]
+fn a_recompute_that_reuses_work_equals_one_from_scratch() {
+    use idim::session::Session;
+    use std::sync::Arc;
+    let data = Arc::new(default_dataset().unwrap());
+    let validate = |pairs: &[(&str, &str)]| {
+        let mut raw = RawSettings::default();
+        for (key, text) in pairs {
+            let spec = idim::settings::SETTINGS
+                .iter()
+                .find(|s| s.key == *key)
+                .unwrap();
+            (spec.set)(&mut raw, spec.read(text).unwrap());
+        }
+        raw.validate(data.sample_rate(), &data.scalars).unwrap()
+    };
+    let json = |s: &Session| idim::report::identify::json(&s.identification());
+    let mut old = Session::new(data.clone(), &validate(&[])).unwrap();
+    old.reset(Method::Iv);
+    old.reset(Method::Aiv);
+    old.step(Method::Aiv).unwrap();
+    for change in [
+        vec![("fq", "65")],
+        vec![("max_ar", "5")],
+        vec![("fq", "65"), ("max_ar", "5")],
+        vec![("kp", "150")],
+    ] {
+        let settings = validate(&change);
+        let reused = old.recomputed(&settings).unwrap();
+        let fresh = Session::new(data.clone(), &settings).unwrap();
+        assert_eq!(json(&reused), json(&fresh), "{change:?}");
+    }
+}
+
 /// The AIV–IV cross-check runs with the default settings (IV on Butterworth derivatives,
 /// AIV on IRW ones): on data where both are right they agree, no warning, and the verdict
 /// says to report AIV; the check used IV recomputed on AIV's derivatives.

@@ -236,6 +236,15 @@ impl Settings {
         aligned == *self
     }
 
+    /// True if `other` differs from these settings at most in what only the Butterworth
+    /// derivatives read: the cut-off and the order.
+    pub fn differs_only_for_butterworth(&self, other: &Settings) -> bool {
+        let mut aligned = other.clone();
+        aligned.fq = self.fq;
+        aligned.butterworth_order = self.butterworth_order;
+        aligned == *self
+    }
+
     /// True when the decimate filter follows MATLAB's tie of cut-off to factor.
     pub fn decimate_cutoff_is_derived(&self) -> bool {
         (self.fp - DECIMATE_EDGE * self.fs / 2.0 / self.nd as f64).abs() < 1e-9

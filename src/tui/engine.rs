@@ -29,15 +29,13 @@ impl Engine {
         }
     }
 
-    /// A new session for `settings`: from the current one, rerunning AIV alone, where they
-    /// differ only in what AIV alone reads; else from scratch.
+    /// A new session for `settings`, from the current one where it can reuse its work (see
+    /// [`Session::recomputed`]).
     fn recompute(&mut self, generation: u64, settings: Settings) -> Reply {
         self.generation = generation;
         let session = match &self.session {
-            Some(old) if old.settings().differs_only_for_aiv(&settings) => {
-                old.with_aiv_settings(&settings)
-            }
-            _ => Session::new(self.data.clone(), &settings),
+            Some(old) => old.recomputed(&settings),
+            None => Session::new(self.data.clone(), &settings),
         };
         match session {
             Ok(session) => {
