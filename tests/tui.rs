@@ -205,13 +205,17 @@ fn a_tiny_terminal_gets_a_message_not_a_panic() {
             lines.iter().all(|l| l.chars().count() <= w as usize),
             "{w}x{h}"
         );
+        // The residual pane's title is shortened where the long one does not fit.
         for pane in [
-            "Knobs",
-            "Estimates",
-            "Iterations",
-            "Residual autocorrelation",
+            &["Knobs"][..],
+            &["Estimates"],
+            &["Iterations"],
+            &["Residual autocorrelation", "ACF — "],
         ] {
-            assert!(text.contains(pane), "{w}x{h}: no {pane} pane:\n{text}");
+            assert!(
+                pane.iter().any(|p| text.contains(p)),
+                "{w}x{h}: no {pane:?} pane:\n{text}"
+            );
         }
         for name in ["M ", "Fv", "Fc"] {
             assert!(
@@ -387,7 +391,7 @@ fn monte_carlo_screen_shows_predicted_against_empirical_sigma() {
     assert!(!mc.running && !mc.cancelled);
     let screen = h.screen();
     assert!(
-        screen.contains("6/6 runs done") && screen.contains("IDIM-AIV"),
+        screen.contains("6/6 runs done") && screen.contains("│AIV    M "),
         "{screen}"
     );
     // The table is the core's summary of these runs.
@@ -812,4 +816,145 @@ fn the_signals_have_a_legend_and_a_time_axis() {
     for word in ["t (s)", "measured", "simulated", "model"] {
         assert!(text.contains(word), "no `{word}`:\n{text}");
     }
+}
+
+/// The text of one pane: the part of each screen line between the pane's left border at
+/// column `x` and the next border, for the rows from the line whose pane title contains
+/// `title` to the pane's bottom border.
+fn pane_lines(screen: &str, title: &str) -> Vec<String> {
+    let lines: Vec<Vec<char>> = screen.lines().map(|l| l.chars().collect()).collect();
+    let (top, x) = lines
+        .iter()
+        .enumerate()
+        .find_map(|(y, l)| {
+            let s: String = l.iter().collect();
+            let at = s.find(title)?;
+            let col = s[..at].chars().count();
+            (0..col).rev().find(|&c| l[c] == '┌').map(|c| (y, c))
+        })
+        .unwrap_or_else(|| panic!("no pane `{title}`:\n{screen}"));
+    lines[top + 1..]
+        .iter()
+        .take_while(|l| l.get(x) == Some(&'│'))
+        .map(|l| l[x + 1..].iter().take_while(|c| **c != '│').collect())
+        .collect()
+}
+
+/// At every size a user's terminal has, every number on the screen is whole: the θ of the
+/// iteration strip, the warnings where there is room (160×48), the Monte Carlo table (the
+/// columns that do not fit are left out whole); the screens are snapshots.
+#[test]
+fn no_number_is_cut_at_60x20_80x24_100x30_or_160x48() {
+    use idim::report::format::significant;
+    for (w, h) in [(60u16, 20u16), (80, 24), (100, 30), (160, 48)] {
+        let mut s = headless(w, h, false);
+        let screen = s.screen();
+        // 80×24 and 100×30 have their own snapshot tests.
+        let snapshot = !matches!((w, h), (80, 24) | (100, 30));
+        if snapshot {
+            insta::assert_snapshot!(format!("main_{w}x{h}"), screen);
+        }
+        // The iteration strip: each name is followed by its whole value.
+        let aiv = s.app.result(Method::Aiv).unwrap().clone();
+        let theta = &aiv.history.last().unwrap().estimate.theta;
+        let strip = pane_lines(&screen, "Iterations").join(" ");
+        let tokens: Vec<&str> = strip.split_whitespace().collect();
+        for (name, value) in aiv.names.iter().zip(theta) {
+            let at = tokens
+                .iter()
+                .position(|t| t == name)
+                .unwrap_or_else(|| panic!("{w}x{h}: no {name} in the strip: {strip}"));
+            assert_eq!(tokens[at + 1], significant(*value, 5), "{w}x{h}: {strip}");
+        }
+        // The warnings: in full where there is room, else cut visibly and pointed to.
+        let pane = pane_lines(&screen, "Estimates").join(" ");
+        let pane: String = pane.split_whitespace().collect::<Vec<_>>().join(" ");
+        for warning in &aiv.warnings {
+            let full = format!("IDIM-AIV {}: {}", warning.code, warning.message);
+            if (w, h) == (160, 48) {
+                assert!(
+                    pane.contains(&full),
+                    "{w}x{h}: `{full}` not in full:\n{screen}"
+                );
+            } else if pane.contains(warning.code) && !pane.contains(&full) {
+                assert!(pane.contains('…') && pane.contains("in full"), "{screen}");
+            }
+        }
+        // The Monte Carlo table.
+        s.line("mc_runs 6").unwrap();
+        s.line("start_monte_carlo").unwrap();
+        let screen = s.screen();
+        if snapshot || w == 80 {
+            insta::assert_snapshot!(format!("monte_carlo_{w}x{h}"), screen);
+        }
+        let mc = s.app.mc.clone().unwrap();
+        let summary = idim::montecarlo::summarise(&mc.config, &mc.records).unwrap();
+        let table = pane_lines(&screen, "Monte Carlo");
+        for m in &summary.results {
+            for (name, p) in &m.parameters {
+                let key = m.method.key().to_uppercase();
+                let row = table
+                    .iter()
+                    .find(|l| l.split_whitespace().take(2).eq([key.as_str(), name]))
+                    .unwrap_or_else(|| panic!("{w}x{h}: no {key} {name} row:\n{screen}"));
+                let cells: Vec<&str> = row.split_whitespace().collect();
+                for whole in [format!("{:.2}", p.bias_pct), format!("{:.2}", p.ratio)] {
+                    assert!(cells.contains(&whole.as_str()), "{w}x{h}: {whole} in {row}");
+                }
+                if w >= 80 {
+                    assert!(
+                        cells.contains(&significant(p.emp_std, 4).as_str()),
+                        "{w}x{h}: {row}"
+                    );
+                }
+            }
+        }
+    }
+}
+
+/// The Monte Carlo run count is a knob of its screen: ←→ step it through the counts, the
+/// screen says the count, and `g` starts that many runs.
+#[test]
+fn the_arrows_set_the_monte_carlo_run_count_on_its_screen() {
+    let mut h = headless(100, 30, false);
+    h.line("toggle_monte_carlo").unwrap();
+    assert_eq!(h.app.mc_runs, 100);
+    h.line("key l").unwrap();
+    assert_eq!(h.app.mc_runs, 200);
+    for _ in 0..4 {
+        h.line("key h").unwrap();
+    }
+    assert_eq!(h.app.mc_runs, 10);
+    for _ in 0..3 {
+        h.line("key h").unwrap();
+    }
+    assert_eq!(h.app.mc_runs, 5, "the smallest count holds");
+    assert!(h.screen().contains("next run count 5"), "{}", h.screen());
+    h.line("start_monte_carlo").unwrap();
+    assert_eq!(h.app.mc.as_ref().unwrap().records.len(), 5);
+    // The knobs of the main screen did not move.
+    assert_eq!(h.app.raw, idim::settings::RawSettings::default());
+}
+
+/// A refusal longer than the bottom line is wrapped over up to three rows, not cut.
+#[test]
+fn a_long_status_message_is_shown_whole_at_60x20() {
+    let mut h = headless(60, 20, false);
+    h.line("select knob max_ar").unwrap();
+    for k in ["Enter", "5", "0", "0", "0", "Enter"] {
+        h.line(&format!("key {k}")).unwrap();
+    }
+    let (message, kind) = h.app.status.clone().expect("the refusal is said");
+    assert_eq!(kind, StatusKind::Error);
+    assert!(message.chars().count() > 60, "{message}");
+    let screen = h.screen();
+    let bottom: Vec<&str> = screen.lines().rev().take(3).collect();
+    let shown: String = bottom
+        .iter()
+        .rev()
+        .flat_map(|l| l.split_whitespace())
+        .collect::<Vec<_>>()
+        .join(" ");
+    let words: String = message.split_whitespace().collect::<Vec<_>>().join(" ");
+    assert!(shown.ends_with(&words), "`{words}` not whole in:\n{screen}");
 }

@@ -65,15 +65,22 @@ pub struct Hint {
     pub word: &'static str,
 }
 
-/// The bottom line's key hints, from the table.
-pub fn key_hints(ascii: bool) -> String {
+/// The bottom line's key hints, from the table: as many whole hints as fit `width`, in
+/// rank order (`? help` is among the first; the help lists every key).
+pub fn key_hints(ascii: bool, width: usize) -> String {
     let mut hints: Vec<&Hint> = ACTIONS.iter().filter_map(|a| a.hint.as_ref()).collect();
     hints.sort_by_key(|h| h.rank);
-    hints
-        .iter()
-        .map(|h| format!("{} {}", if ascii { h.ascii } else { h.keys }, h.word))
-        .collect::<Vec<_>>()
-        .join("  ")
+    let mut line = String::new();
+    for h in hints {
+        let hint = format!("{} {}", if ascii { h.ascii } else { h.keys }, h.word);
+        let sep = if line.is_empty() { "" } else { "  " };
+        if line.chars().count() + sep.len() + hint.chars().count() > width {
+            break;
+        }
+        line.push_str(sep);
+        line.push_str(&hint);
+    }
+    line
 }
 
 /// The action table.
@@ -101,7 +108,7 @@ pub const ACTIONS: &[ActionInfo] = &[
         action: Action::Decrease,
         name: "decrease",
         keys: "← h",
-        description: "turn the selected knob down / previous choice",
+        description: "turn the selected knob down (Monte Carlo screen: fewer runs)",
         hint: Some(Hint {
             rank: 2,
             keys: "←→",
@@ -113,7 +120,7 @@ pub const ACTIONS: &[ActionInfo] = &[
         action: Action::Increase,
         name: "increase",
         keys: "→ l",
-        description: "turn the selected knob up / next choice",
+        description: "turn the selected knob up (Monte Carlo screen: more runs)",
         hint: None,
     },
     ActionInfo {

@@ -65,6 +65,18 @@ const MAX_STEPS_PER_TURN: usize = 50;
 
 /// Runs of the Monte Carlo screen by default.
 pub const MC_RUNS: usize = 100;
+/// The run counts ←→ step through on the Monte Carlo screen.
+pub const MC_RUN_STEPS: [usize; 9] = [5, 10, 20, 50, 100, 200, 500, 1000, 2000];
+
+/// The next (or previous) count of [`MC_RUN_STEPS`] from `runs`, which may lie between two.
+pub fn step_runs(runs: usize, up: bool) -> usize {
+    if up {
+        MC_RUN_STEPS.into_iter().find(|&r| r > runs)
+    } else {
+        MC_RUN_STEPS.into_iter().rev().find(|&r| r < runs)
+    }
+    .unwrap_or(runs)
+}
 
 /// The Monte Carlo of the interface: what was asked and the runs received so far.
 #[derive(Debug, Clone)]
@@ -392,6 +404,16 @@ impl App {
             action,
             Action::Decrease | Action::Increase | Action::Edit | Action::ResetKnob
         );
+        if self.screen == Screen::MonteCarlo
+            && matches!(action, Action::Decrease | Action::Increase)
+        {
+            self.mc_runs = step_runs(self.mc_runs, action == Action::Increase);
+            self.info(format!(
+                "the next Monte Carlo runs {} experiments (g starts it)",
+                self.mc_runs
+            ));
+            return vec![];
+        }
         if turns && self.screen != Screen::Main {
             self.info(
                 "knobs turn on the main screen (Esc goes back): these results stay as they are",

@@ -92,18 +92,28 @@ pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
     } else {
         vec![app.method]
     };
-    let which = match app.shown_iteration(app.method) {
+    let (which, short) = match app.shown_iteration(app.method) {
         Some(i) if !app.all_methods => {
             let total = app.result(app.method).map_or(0, |r| r.history.len());
-            format!("{}, iteration {i}/{total}", app.method.title())
+            (
+                format!("{}, iteration {i}/{total}", app.method.title()),
+                format!("{} it {i}/{total}", app.method.key().to_uppercase()),
+            )
         }
-        _ if app.all_methods => "LS | IV | AIV".into(),
-        _ => app.method.title().to_string(),
+        _ if app.all_methods => ("LS | IV | AIV".into(), "LS|IV|AIV".into()),
+        _ => (
+            app.method.title().to_string(),
+            app.method.key().to_uppercase(),
+        ),
     };
-    let block = app.block(
-        format!(" Residual autocorrelation — {which} "),
-        Some(Pane::Bars),
-    );
+    // The long title where it fits, else a short one (the pane's border takes two columns).
+    let long = format!(" Residual autocorrelation — {which} ");
+    let title = if long.chars().count() + 2 <= area.width as usize {
+        long
+    } else {
+        format!(" ACF — {short} ")
+    };
+    let block = app.block(title, Some(Pane::Bars));
     let inner = block.inner(area);
     frame.render_widget(block, area);
     let whites: Vec<Option<&Whiteness>> = methods.iter().map(|m| whiteness_of(app, *m)).collect();

@@ -9,6 +9,7 @@ use ratatui::style::Modifier;
 use ratatui::text::{Line, Span};
 use ratatui::widgets::Paragraph;
 
+use super::text::{cut, wrap_words};
 pub use crate::report::format::cell;
 use crate::report::rows::{Row, Width};
 use crate::result::Method;
@@ -17,12 +18,19 @@ use crate::tui::theme::Role;
 
 const LABEL: usize = 10;
 
-/// Rows the pane wants.
-pub(super) fn height(app: &App) -> u16 {
+/// Rows of the pane other than its warnings: borders, header, parameters, summary, verdict.
+fn fixed_rows(app: &App) -> u16 {
     let params = app.settings.model().len() as u16;
-    let warnings = warning_lines(app).len().min(3) as u16;
     let verdict = u16::from(app.result(Method::Aiv).is_some());
-    2 + 1 + params + 4 + verdict + warnings
+    2 + 1 + params + 4 + verdict
+}
+
+/// Rows the pane wants at `width` columns (borders included) when its warnings may take up
+/// to `warning_rows` rows.
+pub(super) fn height(app: &App, width: u16, warning_rows: u16) -> u16 {
+    let inner = width.saturating_sub(2) as usize;
+    let warnings = warning_block(app, inner, warning_rows as usize).len() as u16;
+    fixed_rows(app) + warnings
 }
 
 fn warning_lines(app: &App) -> Vec<String> {
@@ -51,7 +59,8 @@ pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
     lines.extend(parameter_lines(app, col));
     lines.extend(summary_lines(app, col));
     lines.extend(verdict_line(app, inner.width as usize));
-    lines.extend(warning_block(app, inner.width as usize));
+    let rows = (inner.height as usize).saturating_sub(lines.len());
+    lines.extend(warning_block(app, inner.width as usize, rows));
     frame.render_widget(Paragraph::new(lines), inner);
 }
 
@@ -210,30 +219,38 @@ fn verdict_line(app: &App, width: usize) -> Option<Line<'static>> {
     )))
 }
 
-/// Up to three lines: the warnings, or two of them and a pointer to the full list.
-fn warning_block(app: &App, width: usize) -> Vec<Line<'static>> {
+/// The warnings in at most `rows` rows: all of them wrapped in full where they fit; else one
+/// line each, cut with `…`, as many as fit beside a pointer to the full list.
+fn warning_block(app: &App, width: usize, rows: usize) -> Vec<Line<'static>> {
     let g = app.glyphs();
-    let all = warning_lines(app);
-    let needs_hint = all.len() > 3 || all.iter().any(|w| w.chars().count() + 2 > width);
-    let shown = if needs_hint {
-        all.len().min(2)
-    } else {
-        all.len()
-    };
     let style = app.theme.fg(Role::Warning);
-    let mut lines: Vec<Line> = all
+    let all: Vec<String> = warning_lines(app)
         .iter()
-        .take(shown)
-        .map(|w| Line::from(Span::styled(format!("{} {w}", g.warning), style)))
+        .map(|w| format!("{} {w}", g.warning))
         .collect();
-    if needs_hint {
+    let wrapped: Vec<String> = all.iter().flat_map(|w| wrap_words(w, width, 2)).collect();
+    let texts: Vec<String> = if wrapped.len() <= rows {
+        wrapped
+    } else if rows == 0 {
+        vec![]
+    } else {
+        let shown = all.len().min(rows - 1);
+        let mut texts: Vec<String> = all[..shown].iter().map(|w| cut(w, width)).collect();
         let more = all.len() - shown;
-        let text = if more > 0 {
+        let hint = if more > 0 {
             format!("{} {more} more: ! shows every warning in full", g.warning)
         } else {
             format!("{} ! shows the warnings in full", g.warning)
         };
-        lines.push(Line::from(Span::styled(text, style)));
-    }
-    lines
+        texts.push(if hint.chars().count() <= width {
+            hint
+        } else {
+            format!("{} {more} more (!)", g.warning)
+        });
+        texts
+    };
+    texts
+        .into_iter()
+        .map(|t| Line::from(Span::styled(t, style)))
+        .collect()
 }

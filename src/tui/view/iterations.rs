@@ -52,8 +52,14 @@ pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
         None => vec![
             Line::from("at θ⁰: no iteration yet"),
             Line::from("s steps, S runs"),
-            Line::from(labelled(app, &app.settings.iteration().theta0)),
-        ],
+        ]
+        .into_iter()
+        .chain(labelled(
+            app,
+            &app.settings.iteration().theta0,
+            inner.width as usize,
+        ))
+        .collect(),
         Some(r) if r.history.is_empty() => vec![Line::from("no iteration yet")],
         Some(r) => {
             let shown = app.shown_iteration(app.method).unwrap_or(r.history.len());
@@ -109,21 +115,30 @@ pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
                     ) + " log Δθ",
                     app.theme.fg(Role::Bar),
                 )),
-                Line::from(labelled(app, &rec.estimate.theta)),
             ]
+            .into_iter()
+            .chain(labelled(app, &rec.estimate.theta, width))
+            .collect()
         }
     };
     frame.render_widget(Paragraph::new(lines), inner);
 }
 
-/// Parameter values with their names, e.g. `M 95.25 Fv 203.1 Fc 20.42`.
-fn labelled(app: &App, theta: &[f64]) -> String {
-    app.settings
-        .model()
-        .names()
-        .iter()
-        .zip(theta)
-        .map(|(n, t)| format!("{n} {}", significant(*t, 5)))
-        .collect::<Vec<_>>()
-        .join(" ")
+/// Parameter values with their names, e.g. `M 95.25 Fv 203.1 Fc 20.42`, over as many lines
+/// of `width` as they need: a name stays with its value.
+fn labelled(app: &App, theta: &[f64], width: usize) -> Vec<Line<'static>> {
+    let mut lines = vec![String::new()];
+    for (n, t) in app.settings.model().names().iter().zip(theta) {
+        let item = format!("{n} {}", significant(*t, 5));
+        let line = lines.last_mut().expect("one line at least");
+        if line.is_empty() {
+            line.push_str(&item);
+        } else if line.chars().count() + 1 + item.chars().count() <= width {
+            line.push(' ');
+            line.push_str(&item);
+        } else {
+            lines.push(item);
+        }
+    }
+    lines.into_iter().map(Line::from).collect()
 }

@@ -7,6 +7,7 @@ mod iterations;
 mod knobs;
 mod montecarlo;
 mod signals;
+mod text;
 
 use ratatui::Frame;
 use ratatui::layout::{Constraint, Layout, Rect};
@@ -119,10 +120,16 @@ pub fn render(app: &App, frame: &mut Frame) {
         frame.render_widget(Paragraph::new(text), area);
         return;
     }
+    // A status message longer than the line takes up to three rows, wrapped.
+    let status_rows = app.status.as_ref().map_or(1, |(text, _)| {
+        status_lines(text, "!", area.width as usize)
+            .len()
+            .clamp(1, 3) as u16
+    });
     let [title, body, bottom] = Layout::vertical([
         Constraint::Length(1),
         Constraint::Min(0),
-        Constraint::Length(1),
+        Constraint::Length(status_rows),
     ])
     .areas(area);
     render_title(app, frame, title);
@@ -169,6 +176,11 @@ fn to_ascii(buffer: &mut ratatui::buffer::Buffer) {
     }
 }
 
+/// A right-hand column this tall has room for the warnings in full.
+const TALL_PANE: u16 = 40;
+/// Rows the residual plot keeps on such a column.
+const MIN_PLOT_ROWS_TALL: u16 = 20;
+
 /// Rows of the iteration strip (six lines and its border).
 const ITERATION_ROWS: u16 = 8;
 
@@ -183,7 +195,14 @@ fn render_main(app: &App, frame: &mut Frame, body: Rect) {
         Layout::vertical([Constraint::Length(knob_rows), Constraint::Min(0)]).areas(left);
     knobs::render(app, frame, knob_area);
     iterations::render(app, frame, iter_area);
-    let est_rows = estimates::height(app).min(right.height.saturating_sub(6));
+    // Warnings get three rows; on a tall screen, all the rows the residual plot can spare.
+    let warning_rows = if right.height >= TALL_PANE {
+        right.height.saturating_sub(MIN_PLOT_ROWS_TALL + 12)
+    } else {
+        3
+    };
+    let est_rows =
+        estimates::height(app, right.width, warning_rows).min(right.height.saturating_sub(6));
     let [est_area, bar_area] =
         Layout::vertical([Constraint::Length(est_rows), Constraint::Min(0)]).areas(right);
     estimates::render(app, frame, est_area);
@@ -198,22 +217,11 @@ fn render_title(app: &App, frame: &mut Frame, area: Rect) {
         (false, true) => "  gains from file",
         (false, false) => "  default gains",
     };
-    let gains = if area.width >= 96 { gains } else { "" };
     let rate = if (app.fs - app.fs.round()).abs() < 1e-6 {
         format!("{:.0}", app.fs)
     } else {
         format!("{:.3}", app.fs)
     };
-    let mut spans = vec![
-        Span::styled(
-            " idim ",
-            app.theme.fg(Role::Title).add_modifier(Modifier::BOLD),
-        ),
-        Span::raw(format!(
-            " {}  {} samples @ {rate} Hz{gains}",
-            app.data_name, app.samples
-        )),
-    ];
     let right = if app.computing() {
         if app.ascii {
             "[computing...]  ? help "
@@ -223,6 +231,33 @@ fn render_title(app: &App, frame: &mut Frame, area: Rect) {
     } else {
         "? help "
     };
+    // The longest description that leaves room for the state on the right.
+    let room = (area.width as usize).saturating_sub(" idim ".len() + right.chars().count() + 1);
+    let name = &app.data_name;
+    let samples = format!("  {} samples @ {rate} Hz", app.samples);
+    let middle = [
+        format!(" {name}{samples}{gains}"),
+        format!(" {name}{samples}"),
+        format!(" {name}  {rate} Hz"),
+        format!(" {name}"),
+    ]
+    .into_iter()
+    .find(|m| m.chars().count() <= room)
+    .unwrap_or_else(|| {
+        let mut cut: String = format!(" {name}")
+            .chars()
+            .take(room.saturating_sub(1))
+            .collect();
+        cut.push('…');
+        cut
+    });
+    let mut spans = vec![
+        Span::styled(
+            " idim ",
+            app.theme.fg(Role::Title).add_modifier(Modifier::BOLD),
+        ),
+        Span::raw(middle),
+    ];
     let used: usize = spans.iter().map(|s| s.content.chars().count()).sum();
     let pad = (area.width as usize).saturating_sub(used + right.chars().count());
     spans.push(Span::raw(" ".repeat(pad)));
@@ -230,17 +265,46 @@ fn render_title(app: &App, frame: &mut Frame, area: Rect) {
     frame.render_widget(Paragraph::new(Line::from(spans)), area);
 }
 
+/// A status message wrapped to `width`, each line with its lead (`mark` and a space on the
+/// first line of an error, as wide a space on the next ones).
+fn status_lines(text: &str, mark: &str, width: usize) -> Vec<(String, String)> {
+    let lead = if mark.is_empty() {
+        0
+    } else {
+        mark.chars().count() + 1
+    };
+    text::wrap_words(text, width.saturating_sub(lead), 0)
+        .into_iter()
+        .enumerate()
+        .map(|(i, l)| {
+            let first = if i == 0 && lead > 0 {
+                format!("{mark} ")
+            } else {
+                " ".repeat(lead)
+            };
+            (first, l)
+        })
+        .collect()
+}
+
 fn render_bottom(app: &App, frame: &mut Frame, area: Rect) {
     let line = match &app.status {
-        Some((text, StatusKind::Error)) => Line::from(vec![
-            Span::styled(
-                format!("{} ", app.glyphs().warning),
-                app.theme.fg(Role::Warning).add_modifier(Modifier::BOLD),
-            ),
-            Span::styled(text.clone(), app.theme.fg(Role::Warning)),
-        ]),
-        Some((text, StatusKind::Info)) => {
-            Line::from(Span::styled(text.clone(), app.theme.fg(Role::Accent)))
+        Some((text, kind)) => {
+            let (style, mark) = match kind {
+                StatusKind::Error => (app.theme.fg(Role::Warning), app.glyphs().warning),
+                StatusKind::Info => (app.theme.fg(Role::Accent), ""),
+            };
+            let lines: Vec<Line> = status_lines(text, mark, area.width as usize)
+                .into_iter()
+                .map(|(lead, l)| {
+                    Line::from(vec![
+                        Span::styled(lead, style.add_modifier(Modifier::BOLD)),
+                        Span::styled(l, style),
+                    ])
+                })
+                .collect();
+            frame.render_widget(Paragraph::new(lines), area);
+            return;
         }
         None => match &app.editing {
             Some(t) => Line::from(format!(
@@ -248,7 +312,7 @@ fn render_bottom(app: &App, frame: &mut Frame, area: Rect) {
                 app.knob().name()
             )),
             None => Line::from(Span::styled(
-                super::action::key_hints(app.ascii),
+                super::action::key_hints(app.ascii, area.width as usize),
                 app.theme.fg(Role::Dim),
             )),
         },

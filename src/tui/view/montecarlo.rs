@@ -1,15 +1,144 @@
 //! The Monte Carlo screen: progress, and empirical against predicted standard deviation per
 //! method and parameter, from the core's summary of the runs received so far.
+//!
+//! The table keeps the columns that fit the screen, most telling first (method, parameter,
+//! bias, ratio; then its interval and the failures; then the two σ; then the mean and the
+//! truth), so that a number is left out whole rather than cut.
 
 use ratatui::Frame;
 use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Gauge, Paragraph};
 
-use crate::montecarlo::summarise;
-use crate::report::montecarlo::{header as mc_header, row as mc_row};
+use super::text::wrap_words;
+use crate::montecarlo::{MethodSummary, ParameterSummary, summarise};
+use crate::report::format::significant;
 use crate::tui::app::App;
 use crate::tui::theme::Role;
+
+/// One column of the table: header, width, and the cell of a row.
+struct Column {
+    header: &'static str,
+    width: usize,
+    /// Columns of one group are shown together or not at all; lower groups first.
+    group: u8,
+    /// Text, left-aligned (numbers are right-aligned).
+    text: bool,
+    cell: fn(&MethodSummary, &str, &ParameterSummary) -> String,
+}
+
+/// The columns in display order.
+const COLUMNS: &[Column] = &[
+    Column {
+        header: "method",
+        text: true,
+        width: 6,
+        group: 0,
+        cell: |m, _, _| m.method.key().to_uppercase(),
+    },
+    Column {
+        header: "param",
+        text: true,
+        width: 5,
+        group: 0,
+        cell: |_, name, _| name.to_string(),
+    },
+    Column {
+        header: "truth",
+        text: false,
+        width: 8,
+        group: 4,
+        cell: |_, _, p| significant(p.truth, 6),
+    },
+    Column {
+        header: "mean",
+        text: false,
+        width: 8,
+        group: 3,
+        cell: |_, _, p| shown(p.mean, |v| significant(v, 6)),
+    },
+    Column {
+        header: "bias %",
+        text: false,
+        width: 7,
+        group: 0,
+        cell: |_, _, p| shown(p.bias_pct, |v| format!("{v:.2}")),
+    },
+    Column {
+        header: "emp σ",
+        text: false,
+        width: 8,
+        group: 2,
+        cell: |_, _, p| shown(p.emp_std, |v| significant(v, 4)),
+    },
+    Column {
+        header: "pred σ",
+        text: false,
+        width: 8,
+        group: 2,
+        cell: |_, _, p| shown(p.pred_std, |v| significant(v, 4)),
+    },
+    Column {
+        header: "ratio",
+        text: false,
+        width: 5,
+        group: 0,
+        cell: |_, _, p| shown(p.ratio, |v| format!("{v:.2}")),
+    },
+    Column {
+        header: "95% CI",
+        text: false,
+        width: 11,
+        group: 1,
+        cell: |_, _, p| {
+            if p.ratio_ci.iter().all(|v| v.is_finite()) {
+                format!("[{:.2},{:.2}]", p.ratio_ci[0], p.ratio_ci[1])
+            } else {
+                "–".into()
+            }
+        },
+    },
+    Column {
+        header: "failed",
+        text: false,
+        width: 6,
+        group: 1,
+        cell: |m, _, _| m.failed.count.to_string(),
+    },
+];
+
+/// A statistic as text, `–` where there is none (no converged run, or one run only).
+fn shown(v: f64, text: impl Fn(f64) -> String) -> String {
+    if v.is_finite() { text(v) } else { "–".into() }
+}
+
+/// The columns that fit `width` (one space between columns, one for the `!` mark).
+fn columns_that_fit(width: usize) -> Vec<&'static Column> {
+    let used = |group: u8| -> usize {
+        COLUMNS
+            .iter()
+            .filter(|c| c.group <= group)
+            .map(|c| c.width + 1)
+            .sum::<usize>()
+            + 1
+    };
+    let last = (0..=4).rev().find(|&g| used(g) <= width).unwrap_or(0);
+    COLUMNS.iter().filter(|c| c.group <= last).collect()
+}
+
+fn table_line(columns: &[&Column], cells: impl Fn(&Column) -> String) -> String {
+    columns
+        .iter()
+        .map(|c| {
+            if c.text {
+                format!("{:<w$}", cells(c), w = c.width)
+            } else {
+                format!("{:>w$}", cells(c), w = c.width)
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(" ")
+}
 
 pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
     let block = app.block(
@@ -18,23 +147,26 @@ pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
     );
     let inner = block.inner(body);
     frame.render_widget(block, body);
+    let width = inner.width as usize;
+    let runs_line = format!(
+        "next run count {} (←→ change, g starts, G stops, Esc back)",
+        app.mc_runs
+    );
     let Some(mc) = &app.mc else {
-        frame.render_widget(
-            Paragraph::new(vec![
-                Line::from("g starts a Monte Carlo of the current knob settings: 100 simulated EMPS experiments"),
-                Line::from("(paper noise: 5e-6 m encoder, AR(1) force disturbance), identified by LS, IV and AIV."),
-                Line::from("ratio = mean predicted σ / empirical σ; near 1 when the reported σ are right."),
-            ]),
-            inner,
-        );
+        let text = [
+            "g starts a Monte Carlo of the current knob settings: simulated EMPS experiments \
+             (paper noise: 5e-6 m encoder, AR(1) force disturbance), identified by LS, IV and AIV.",
+            "ratio = mean predicted σ / empirical σ; near 1 when the reported σ are right.",
+            &runs_line,
+        ];
+        let lines: Vec<Line> = text
+            .iter()
+            .flat_map(|t| wrap_words(t, width, 0))
+            .map(Line::from)
+            .collect();
+        frame.render_widget(Paragraph::new(lines), inner);
         return;
     };
-    let [head, gauge, table] = Layout::vertical([
-        Constraint::Length(1),
-        Constraint::Length(1),
-        Constraint::Min(0),
-    ])
-    .areas(inner);
     let done = mc.records.len();
     let state = if mc.running {
         "running"
@@ -43,11 +175,33 @@ pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
     } else {
         "done"
     };
+    let truth: Vec<String> = mc
+        .config
+        .model
+        .names()
+        .iter()
+        .zip(&mc.config.truth)
+        .map(|(n, t)| format!("{n} {}", significant(*t, 6)))
+        .collect();
+    let head_text: Vec<String> = [
+        format!(
+            "{done}/{} runs {state} · seeds 1..{} · noise {}",
+            mc.runs, mc.runs, mc.config.noise
+        ),
+        format!("truth {}", truth.join(" ")),
+        runs_line,
+    ]
+    .iter()
+    .flat_map(|t| wrap_words(t, width, 2))
+    .collect();
+    let [head, gauge, table] = Layout::vertical([
+        Constraint::Length(head_text.len() as u16),
+        Constraint::Length(1),
+        Constraint::Min(0),
+    ])
+    .areas(inner);
     frame.render_widget(
-        Paragraph::new(format!(
-            "{done}/{} runs {state} · noise {:?} · truth {:?} · seeds 1..{}",
-            mc.runs, mc.config.noise, mc.config.truth, mc.runs
-        )),
+        Paragraph::new(head_text.into_iter().map(Line::from).collect::<Vec<_>>()),
         head,
     );
     let ratio = if mc.runs == 0 {
@@ -68,30 +222,55 @@ pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
         );
         return;
     };
+    frame.render_widget(
+        Paragraph::new(table_lines(
+            app,
+            mc.config.model.names(),
+            &summary.results,
+            width,
+        )),
+        table,
+    );
+}
+
+/// The header, a row per method and parameter, and the legend of `!`.
+fn table_lines(
+    app: &App,
+    names: &[&str],
+    results: &[MethodSummary],
+    width: usize,
+) -> Vec<Line<'static>> {
+    let columns = columns_that_fit(width);
     let mut lines = vec![Line::from(Span::styled(
-        mc_header(),
+        table_line(&columns, |c| c.header.to_string()),
         app.theme.fg(Role::Dim),
     ))];
-    for m in &summary.results {
-        for name in mc.config.model.names() {
-            let Some(p) = m.parameters.get(*name) else {
-                continue;
-            };
+    for m in results {
+        for (name, p) in names
+            .iter()
+            .filter_map(|n| m.parameters.get(*n).map(|p| (*n, p)))
+        {
             let off = m.runs_used > 2 && (p.ratio_ci[0] > 1.0 || p.ratio_ci[1] < 1.0);
             let (mark, style) = if off {
                 (app.glyphs().warning, app.theme.fg(Role::Warning))
             } else {
                 (" ", app.theme.fg(Role::Foreground))
             };
-            lines.push(Line::from(Span::styled(
-                format!("{}{mark}", mc_row(m, name, p)),
-                style,
-            )));
+            let row = table_line(&columns, |c| (c.cell)(m, name, p));
+            lines.push(Line::from(Span::styled(format!("{row} {mark}"), style)));
         }
     }
-    lines.push(Line::from(Span::styled(
-        "! marks a ratio whose 95 % interval excludes 1: that method's reported σ is wrong here",
-        app.theme.fg(Role::Dim),
-    )));
-    frame.render_widget(Paragraph::new(lines), table);
+    let legend = "! marks a ratio whose 95 % interval excludes 1: that method's reported σ is \
+                  wrong here";
+    let legend = if legend.chars().count() <= width {
+        legend
+    } else {
+        "! the ratio's 95 % CI excludes 1: σ wrong"
+    };
+    lines.extend(
+        wrap_words(legend, width, 2)
+            .into_iter()
+            .map(|l| Line::from(Span::styled(l, app.theme.fg(Role::Dim)))),
+    );
+    lines
 }

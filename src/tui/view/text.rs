@@ -1,0 +1,64 @@
+//! Text laid out to a width: words wrapped whole, text cut visibly. The panes use these so
+//! that nothing is cut silently by the terminal's edge.
+
+/// `text` in `width` characters, ending in `…` when cut (`.` in ASCII).
+pub(crate) fn cut(text: &str, width: usize) -> String {
+    if text.chars().count() <= width {
+        return text.to_string();
+    }
+    let mut out: String = text.chars().take(width.saturating_sub(1)).collect();
+    out.push('…');
+    out
+}
+
+/// `text` broken at spaces into lines of at most `width` characters, the lines after the
+/// first indented by `indent`; a word longer than a line is cut into pieces.
+pub(crate) fn wrap_words(text: &str, width: usize, indent: usize) -> Vec<String> {
+    let width = width.max(indent + 1);
+    let mut lines: Vec<String> = Vec::new();
+    let mut line = String::new();
+    // Characters in `line`, and where its text starts (0 on the first line, then `indent`).
+    let (mut len, mut start) = (0, 0);
+    for word in text.split(' ') {
+        let mut rest: Vec<char> = word.chars().collect();
+        loop {
+            let sep = usize::from(len > start);
+            if len + sep + rest.len() <= width {
+                if sep == 1 {
+                    line.push(' ');
+                }
+                line.extend(rest.iter());
+                len += sep + rest.len();
+                break;
+            }
+            if len == start {
+                // A word longer than a whole line: cut it.
+                line.extend(rest.drain(..width - len));
+            }
+            lines.push(std::mem::replace(&mut line, " ".repeat(indent)));
+            (len, start) = (indent, indent);
+        }
+    }
+    if len > start || lines.is_empty() {
+        lines.push(line);
+    }
+    lines
+}
+
+#[cfg(test)]
+mod tests {
+    use super::wrap_words;
+
+    #[test]
+    fn words_wrap_whole_with_an_indent_and_long_words_are_cut() {
+        assert_eq!(
+            wrap_words("! one two three four", 9, 2),
+            ["! one two", "  three", "  four"]
+        );
+        assert_eq!(wrap_words("abcdefghij", 4, 1), ["abcd", " efg", " hij"]);
+        assert_eq!(wrap_words("short", 40, 2), ["short"]);
+        for line in wrap_words(&"word ".repeat(50), 17, 2) {
+            assert!(line.chars().count() <= 17, "{line:?}");
+        }
+    }
+}
