@@ -89,7 +89,7 @@ fn the_screen_captures_in_the_readme_are_current() {
     let path = readme_path();
     let mut text = std::fs::read_to_string(&path).expect("README.md");
     let mut stale = Vec::new();
-    for name in ["main", "iterations", "signals", "montecarlo"] {
+    for name in ["main", "iterations", "history", "signals", "montecarlo"] {
         let script =
             Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("tests/screens/{name}.script"));
         let out = Command::new(env!("CARGO_BIN_EXE_idim"))

@@ -958,3 +958,82 @@ fn a_long_status_message_is_shown_whole_at_60x20() {
     let words: String = message.split_whitespace().collect::<Vec<_>>().join(" ");
     assert!(shown.ends_with(&words), "`{words}` not whole in:\n{screen}");
 }
+
+/// `t` shows θ per iteration of the selected method, from θ⁰ to the stop, each number whole
+/// and equal to the history's; ←→ move the browsed iteration, which the table marks.
+#[test]
+fn the_history_screen_lists_theta_per_iteration() {
+    use idim::report::format::significant;
+    let mut h = headless(100, 30, false);
+    h.line("toggle_history").unwrap();
+    assert_eq!(h.app.screen, Screen::History);
+    let aiv = h.app.result(Method::Aiv).unwrap().clone();
+    let screen = h.screen();
+    insta::assert_snapshot!("history_100x30", screen);
+    for rec in &aiv.history {
+        let row = screen
+            .lines()
+            .find(|l| {
+                l.trim_start_matches('│')
+                    .trim_start_matches('▶')
+                    .split_whitespace()
+                    .next()
+                    == Some(&rec.iteration.to_string())
+            })
+            .unwrap_or_else(|| panic!("no row {}:\n{screen}", rec.iteration));
+        for t in &rec.estimate.theta {
+            assert!(row.contains(&significant(*t, 6)), "{row}");
+        }
+    }
+    let marked = |s: &str| {
+        s.lines()
+            .find(|l| l.starts_with("│▶"))
+            .and_then(|l| {
+                l[l.find('▶').unwrap() + '▶'.len_utf8()..]
+                    .split_whitespace()
+                    .next()
+            })
+            .map(String::from)
+    };
+    assert_eq!(marked(&screen), Some(aiv.history.len().to_string()));
+    h.line("key h").unwrap();
+    h.line("key h").unwrap();
+    assert_eq!(
+        marked(&h.screen()),
+        Some((aiv.history.len() - 2).to_string())
+    );
+    // Knobs stay as they were; Esc goes back.
+    assert_eq!(h.app.raw, idim::settings::RawSettings::default());
+    h.line("cancel").unwrap();
+    assert_eq!(h.app.screen, Screen::Main);
+}
+
+/// `r` puts the selected knob back to the program's default, not to the value given at
+/// start, and says so (also when it was there already); `R` puts every knob back to its
+/// start value.
+#[test]
+fn r_resets_a_knob_to_its_default_and_capital_r_to_the_start_values() {
+    let (data, app) = app_with(TuiArgs {
+        settings: idim::settings::RawSettings {
+            fq: Some(80.0),
+            ..Default::default()
+        },
+        ..Default::default()
+    });
+    let mut h = Headless::new(data, app, 100, 30);
+    assert_eq!(h.app.settings.fq(), 80.0);
+    h.line("select knob fq").unwrap();
+    h.line("key r").unwrap();
+    assert_eq!(h.app.settings.fq(), 60.0);
+    let said = |h: &Headless| h.app.status.clone().map(|s| s.0).unwrap_or_default();
+    assert!(
+        said(&h).contains("fq") && said(&h).contains("default"),
+        "{}",
+        said(&h)
+    );
+    h.line("key r").unwrap();
+    assert!(said(&h).contains("at its default already"), "{}", said(&h));
+    assert!(!said(&h).contains("unchanged"));
+    h.line("key R").unwrap();
+    assert_eq!(h.app.settings.fq(), 80.0);
+}

@@ -25,6 +25,7 @@ pub enum Action {
     NextMethod,
     ToggleAllMethods,
     ToggleSignals,
+    ToggleHistory,
     SaveConfig,
     ScrollUp,
     ScrollDown,
@@ -214,6 +215,13 @@ pub const ACTIONS: &[ActionInfo] = &[
         name: "toggle_all_methods",
         keys: "a",
         description: "bars of all three methods side by side, or of the selected one",
+        hint: None,
+    },
+    ActionInfo {
+        action: Action::ToggleHistory,
+        name: "toggle_history",
+        keys: "t",
+        description: "θ per iteration of the selected method, as a table (and back)",
         hint: None,
     },
     ActionInfo {

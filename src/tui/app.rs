@@ -49,6 +49,8 @@ pub enum Screen {
     Main,
     Signals,
     MonteCarlo,
+    /// θ per iteration of the selected method.
+    History,
 }
 
 /// A window over the screen (one at a time).
@@ -343,6 +345,7 @@ impl App {
             | Action::PrevIteration
             | Action::NextIteration => return self.update_iterations(action),
             Action::ToggleSignals
+            | Action::ToggleHistory
             | Action::ToggleMonteCarlo
             | Action::StartMonteCarlo
             | Action::CancelMonteCarlo
@@ -404,6 +407,14 @@ impl App {
             action,
             Action::Decrease | Action::Increase | Action::Edit | Action::ResetKnob
         );
+        if self.screen == Screen::History && matches!(action, Action::Decrease | Action::Increase) {
+            let browse = if action == Action::Increase {
+                Action::NextIteration
+            } else {
+                Action::PrevIteration
+            };
+            return self.update_iterations(browse);
+        }
         if self.screen == Screen::MonteCarlo
             && matches!(action, Action::Decrease | Action::Increase)
         {
@@ -435,8 +446,19 @@ impl App {
                 vec![]
             }
             Action::ResetKnob => {
-                let raw = self.knob().reset(&self.raw, &self.base);
-                self.accept(raw, self.knob())
+                // The program's default (the preset's, or the data file's gains), not the
+                // value given at start: `R` puts every knob back to that.
+                let knob = self.knob();
+                let raw = knob.reset(&self.raw, &RawSettings::default());
+                if raw == self.raw {
+                    self.info(format!("{} is at its default already", knob.name()));
+                    return vec![];
+                }
+                let commands = self.accept(raw, knob);
+                if !commands.is_empty() {
+                    self.info(format!("{} back to its default", knob.name()));
+                }
+                commands
             }
             Action::SelectKnob(knob) => {
                 self.selected_knob = Knob::all().iter().position(|k| *k == knob).unwrap_or(0);
@@ -584,6 +606,14 @@ impl App {
                     Screen::Signals
                 };
                 self.signals_command()
+            }
+            Action::ToggleHistory => {
+                self.screen = if self.screen == Screen::History {
+                    Screen::Main
+                } else {
+                    Screen::History
+                };
+                vec![]
             }
             Action::ToggleMonteCarlo => {
                 self.screen = if self.screen == Screen::MonteCarlo {

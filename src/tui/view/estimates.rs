@@ -240,7 +240,7 @@ fn warning_block(app: &App, width: usize, rows: usize) -> Vec<Line<'static>> {
         let hint = if more > 0 {
             format!("{} {more} more: ! shows every warning in full", g.warning)
         } else {
-            format!("{} ! shows the warnings in full", g.warning)
+            format!("{} (cut: ! shows them in full)", g.warning)
         };
         texts.push(if hint.chars().count() <= width {
             hint

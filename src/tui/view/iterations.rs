@@ -64,9 +64,15 @@ pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
         Some(r) => {
             let shown = app.shown_iteration(app.method).unwrap_or(r.history.len());
             let rec = &r.history[shown - 1];
+            let width = inner.width as usize;
+            let position = format!("{} {shown}/{} {}", g.left, r.history.len(), g.right);
+            // The stop reason in words, shorter where the strip is narrow.
+            let room = width.saturating_sub(position.chars().count() + 2);
             let reason = match r.estimate.stop.stop_reason.name() {
-                "in_progress" => "stepping (s: one more)",
-                "cap_reached" => "iteration cap reached",
+                "in_progress" if room >= 22 => "stepping (s: one more)",
+                "in_progress" => "stepping",
+                "cap_reached" if room >= 21 => "iteration cap reached",
+                "cap_reached" => "cap reached",
                 other => other,
             };
             let stage = match rec.stage {
@@ -84,13 +90,9 @@ pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
                 )
             };
             let changes: Vec<f64> = r.history.iter().map(|h| h.change).collect();
-            let width = inner.width as usize;
             vec![
                 Line::from(vec![
-                    Span::styled(
-                        format!("{} {shown}/{} {}", g.left, r.history.len(), g.right),
-                        app.theme.fg(Role::Accent),
-                    ),
+                    Span::styled(position, app.theme.fg(Role::Accent)),
                     Span::raw(format!("  {reason}")),
                 ]),
                 Line::from(

@@ -3,6 +3,7 @@
 mod bars;
 pub mod estimates;
 mod help;
+mod history;
 mod iterations;
 mod knobs;
 mod montecarlo;
@@ -137,6 +138,7 @@ pub fn render(app: &App, frame: &mut Frame) {
         Screen::Main => render_main(app, frame, body),
         Screen::Signals => signals::render(app, frame, body),
         Screen::MonteCarlo => montecarlo::render(app, frame, body),
+        Screen::History => history::render(app, frame, body),
     }
     render_bottom(app, frame, bottom);
     match app.overlay {

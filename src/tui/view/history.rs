@@ -1,0 +1,128 @@
+//! θ per iteration of the selected method: how the estimate moved from θ⁰ to its stop, with
+//! the stage, the relative change, the noise model and the whiteness of each iteration. The
+//! browsed iteration is marked and kept in view; the columns that do not fit are left out
+//! whole.
+
+use ratatui::Frame;
+use ratatui::layout::Rect;
+use ratatui::style::Modifier;
+use ratatui::text::{Line, Span};
+use ratatui::widgets::Paragraph;
+
+use crate::estimation::{IterationRecord, Stage};
+use crate::report::format::{p_value_text, significant};
+use crate::result::Method;
+use crate::tui::app::App;
+use crate::tui::theme::Role;
+
+/// Width of a parameter column.
+const THETA_WIDTH: usize = 9;
+
+/// The columns after the parameters, in the order they are dropped when space runs out
+/// (last first): header, width, cell.
+type Extra = (&'static str, usize, fn(&IterationRecord) -> String);
+
+const EXTRAS: &[Extra] = &[
+    ("Δθ", 7, |r| {
+        if r.iteration == 1 {
+            "–".into()
+        } else {
+            format!("{:.1e}", r.change)
+        }
+    }),
+    ("AR", 3, |r| r.noise_model.order.to_string()),
+    ("LB p", 8, |r| {
+        p_value_text(r.estimate.whiteness.ljung_box.p_value)
+    }),
+    ("rms", 9, |r| significant(r.residual_rms, 4)),
+];
+
+fn stage(r: &IterationRecord) -> &'static str {
+    match r.stage {
+        Stage::Iv => "IV",
+        Stage::NoiseModelEvery => "D every",
+        Stage::NoiseModelFixed => "D fixed",
+    }
+}
+
+pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
+    let m = app.method;
+    let block = app.block(format!(" θ per iteration — {} ", m.title()), None);
+    let inner = block.inner(body);
+    frame.render_widget(block, body);
+    let message = |text: &str| Paragraph::new(text.to_string());
+    let Some(r) = app.result(m).filter(|_| m != Method::Ls) else {
+        let text = if m == Method::Ls {
+            "LS is a closed form: no iterations (m selects IV or AIV)"
+        } else {
+            "at θ⁰: no iteration yet (s steps, S runs)"
+        };
+        frame.render_widget(message(text), inner);
+        return;
+    };
+    let width = inner.width as usize;
+    let names = app.settings.model().names();
+    // it, stage, the parameters, then the extras that fit.
+    let fixed = 4 + 8 + names.len() * (THETA_WIDTH + 1);
+    let mut used = fixed;
+    let extras: Vec<&Extra> = EXTRAS
+        .iter()
+        .take_while(|(_, w, _)| {
+            used += w + 1;
+            used <= width
+        })
+        .collect();
+    let mut header = format!(" {:>3} {:<7}", "it", "stage");
+    for n in names {
+        header.push_str(&format!(" {n:>THETA_WIDTH$}"));
+    }
+    for (h, w, _) in &extras {
+        header.push_str(&format!(" {h:>w$}"));
+    }
+    let shown = app.shown_iteration(m).unwrap_or(r.history.len());
+    // Header, θ⁰, the footer.
+    let rows = (inner.height as usize).saturating_sub(3);
+    // Keep the browsed iteration in view.
+    let first = shown
+        .saturating_sub(rows)
+        .min(r.history.len().saturating_sub(rows));
+    let mut start = format!(" {:>3} {:<7}", 0, "θ⁰");
+    for t in &app.settings.iteration().theta0 {
+        start.push_str(&format!(" {:>THETA_WIDTH$}", significant(*t, 6)));
+    }
+    let mut lines = vec![
+        Line::from(Span::styled(header, app.theme.fg(Role::Dim))),
+        Line::from(Span::styled(start, app.theme.fg(Role::Dim))),
+    ];
+    for rec in r.history.iter().skip(first).take(rows) {
+        let mark = if rec.iteration == shown {
+            app.glyphs().selected
+        } else {
+            " "
+        };
+        let mut text = format!("{mark}{:>3} {:<7}", rec.iteration, stage(rec));
+        for t in &rec.estimate.theta {
+            text.push_str(&format!(" {:>THETA_WIDTH$}", significant(*t, 6)));
+        }
+        for (_, w, cell) in &extras {
+            text.push_str(&format!(" {:>w$}", cell(rec)));
+        }
+        let style = if rec.iteration == shown {
+            app.theme
+                .fg(Role::Accent)
+                .add_modifier(Modifier::BOLD | Modifier::REVERSED)
+        } else {
+            app.theme.fg(Role::Foreground)
+        };
+        lines.push(Line::from(Span::styled(text, style)));
+    }
+    lines.push(Line::from(Span::styled(
+        format!(
+            "{} iterations, {} · ←→ browse · m method · t back",
+            r.history.len(),
+            r.estimate.stop.stop_reason.name().replace('_', " ")
+        ),
+        app.theme.fg(Role::Dim),
+    )));
+    frame.render_widget(Paragraph::new(lines), inner);
+}
