@@ -203,7 +203,10 @@ fn interactive(data: Arc<Dataset>, mut app: App) -> Result<(), TuiError> {
     dispatch(app.start(), &mut mc);
     while !app.quit {
         terminal.draw(|f| view::render(&app, f))?;
-        if event::poll(Duration::from_millis(25))? {
+        // While the workers compute, look for their replies every 2 ms (a reply is drawn
+        // as soon as it comes); idle, wake every 25 ms.
+        let wait = if app.computing() { 2 } else { 25 };
+        if event::poll(Duration::from_millis(wait))? {
             match event::read()? {
                 Event::Key(key) if key.kind == KeyEventKind::Press => {
                     let commands = app.key(key);
