@@ -393,13 +393,18 @@ impl Problem {
         let mut stepper =
             InstrumentalStepper::new(reg, self.settings.iteration().clone(), NoiseSchedule::None);
         stepper.run()?;
-        Ok(stepper.result().map(|e| CrossCheck {
-            derivatives: source,
-            theta: e.theta,
-            std: e.std,
-            iterations: e.stop.iterations,
-            stop_reason: e.stop.stop_reason.name(),
-        }))
+        let residual_rms = stepper.records().last().map(|r| r.residual_rms);
+        Ok(stepper
+            .result()
+            .zip(residual_rms)
+            .map(|(e, residual_rms)| CrossCheck {
+                derivatives: source,
+                theta: e.theta,
+                std: e.std,
+                iterations: e.stop.iterations,
+                stop_reason: e.stop.stop_reason.name(),
+                residual_rms,
+            }))
     }
 
     /// Share of a decimated residual that repeats from lap to lap, for a periodic reference.

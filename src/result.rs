@@ -18,6 +18,8 @@ pub struct CrossCheck {
     pub std: Vec<f64>,
     pub iterations: Option<usize>,
     pub stop_reason: &'static str,
+    /// Rms of its unfiltered residual y − Wθ, N (the regression AIV solves).
+    pub residual_rms: f64,
 }
 
 /// One warning attached to a result (computed by [`warnings`](crate::warnings)).

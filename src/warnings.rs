@@ -203,25 +203,38 @@ fn own_warnings(r: &MethodResult) -> Vec<Warning> {
     out
 }
 
+/// The rms of IV's unfiltered residual on AIV's regression: the cross-check's, or the table
+/// IV's when it uses AIV's derivatives (a residual on other derivatives is not comparable).
+fn iv_residual_rms(aiv: &MethodResult, iv: Option<&MethodResult>) -> Option<f64> {
+    match (&aiv.iv_cross_check, iv) {
+        (Some(c), _) => Some(c.residual_rms),
+        (None, Some(iv)) if iv.derivatives == aiv.derivatives && iv.names == aiv.names => {
+            iv.history.last().map(|h| h.residual_rms)
+        }
+        _ => None,
+    }
+}
+
 fn against_iv(aiv: &MethodResult, iv: Option<&MethodResult>) -> Vec<Warning> {
     let mut out = Vec::new();
-    let rms = |r: &MethodResult| r.history.last().map(|h| h.residual_rms);
-    if let (Some(a), Some(i)) = (rms(aiv), iv.and_then(rms))
-        && a > RESIDUAL_RATIO_LIMIT * i
+    let basis = match &aiv.iv_cross_check {
+        Some(c) => format!(
+            " (IV recomputed on AIV's {} derivatives)",
+            c.derivatives.name()
+        ),
+        None => String::new(),
+    };
+    if let (Some(a), Some(i)) = (
+        aiv.history.last().map(|h| h.residual_rms),
+        iv_residual_rms(aiv, iv),
+    ) && a > RESIDUAL_RATIO_LIMIT * i
     {
         out.push(warning(
                 "residual_ratio",
-                format!("AIV's unfiltered residual is {:.2}× IV's: AIV fits the data worse than IV, report IV beside it.", a / i),
+                format!("AIV's unfiltered residual is {:.2}× IV's{basis}: AIV fits the data worse than IV, report IV beside it.", a / i),
             ));
     }
     if let Some((name, z)) = aiv_iv_gap(aiv, iv).filter(|g| g.1 > DISAGREEMENT_LIMIT) {
-        let basis = match &aiv.iv_cross_check {
-            Some(c) => format!(
-                " (IV recomputed on AIV's {} derivatives)",
-                c.derivatives.name()
-            ),
-            None => String::new(),
-        };
         out.push(warning(
             "aiv_iv_disagree",
             format!("AIV and IV differ by {z:.1} combined standard deviations on {name}{basis}: at least one of the two standard deviations is wrong or the model is misspecified."),
