@@ -1037,3 +1037,30 @@ fn r_resets_a_knob_to_its_default_and_capital_r_to_the_start_values() {
     h.line("key R").unwrap();
     assert_eq!(h.app.settings.fq(), 80.0);
 }
+
+/// `x` then `s s s` typed faster than the reset is answered: each step counts (they were
+/// refused against the stopped result still on screen, leaving one iteration of three).
+#[test]
+fn steps_typed_right_after_a_reset_all_count() {
+    let (data, mut app) = app_with(TuiArgs::default());
+    let worker = idim::tui::engine::Worker::start(data.clone());
+    worker.send(app.start());
+    settle(&mut app, &worker);
+    app.update(Action::SelectMethod(Method::Aiv));
+    for c in ['x', 's', 's', 's'] {
+        worker.send(app.key(key(c)));
+    }
+    settle(&mut app, &worker);
+    let aiv = app.result(Method::Aiv).unwrap();
+    assert_eq!(aiv.history.len(), 3, "{:?}", app.status);
+    // More steps than the method takes, in a burst, end at its stop, as `S` does.
+    for _ in 0..40 {
+        worker.send(app.key(key('s')));
+    }
+    settle(&mut app, &worker);
+    let id = identify(&data, &app.settings, &Method::ALL).unwrap();
+    assert_eq!(
+        app.result(Method::Aiv).unwrap().estimate.theta,
+        id.results[2].estimate.theta
+    );
+}

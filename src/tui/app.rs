@@ -3,6 +3,7 @@
 //! The app holds view state only (selection, focus, cursors, text being typed) and the
 //! latest results the engine sent; every number on screen comes from those results.
 
+use std::collections::VecDeque;
 use std::path::PathBuf;
 
 use crossterm::event::{KeyCode, KeyEvent};
@@ -141,8 +142,9 @@ pub struct App {
     /// Generation of the newest recompute asked for, and of the results shown.
     pub generation: u64,
     pub shown_generation: u64,
-    /// Engine jobs not yet answered.
-    pub pending: usize,
+    /// Engine jobs not yet answered, in the order they were sent (the engine answers in that
+    /// order), each with the method it steps, runs or resets, if any.
+    pending: VecDeque<Option<Method>>,
     pub status: Option<(String, StatusKind)>,
     pub config_path: PathBuf,
     pub ascii: bool,
@@ -191,7 +193,7 @@ impl App {
             signals: None,
             generation: 0,
             shown_generation: 0,
-            pending: 0,
+            pending: VecDeque::new(),
             status: None,
             config_path,
             ascii,
@@ -207,7 +209,7 @@ impl App {
     /// The first command: compute everything for the initial settings.
     pub fn start(&mut self) -> Vec<Command> {
         self.generation = 1;
-        self.pending += 1;
+        self.pending.push_back(None);
         vec![Command::Recompute {
             generation: self.generation,
             settings: self.settings.clone(),
@@ -216,7 +218,7 @@ impl App {
 
     /// True while the engine has unanswered work.
     pub fn computing(&self) -> bool {
-        self.pending > 0
+        !self.pending.is_empty()
     }
 
     /// The selected knob.
@@ -465,7 +467,7 @@ impl App {
                 vec![]
             }
             Action::SaveConfig => {
-                self.pending += 1;
+                self.pending.push_back(None);
                 vec![Command::Save(self.config_path.clone(), self.raw.clone())]
             }
             _ => vec![],
@@ -506,7 +508,7 @@ impl App {
                     .filter(|d| !d.as_os_str().is_empty());
                 let stem =
                     dir.map_or_else(|| PathBuf::from("idim-report"), |d| d.join("idim-report"));
-                self.pending += 1;
+                self.pending.push_back(None);
                 vec![Command::Export(stem)]
             }
             _ => vec![],
@@ -557,7 +559,12 @@ impl App {
             self.info("LS has no iterations: select IV or AIV with m");
             return vec![];
         }
+        // With a step, run or reset of this method still on its way, the result shown is
+        // not the state the engine will act on: the engine decides (a step of a stopped
+        // method leaves it as it is).
+        let queued = self.pending.contains(&Some(self.method));
         if action != Action::ResetIterations
+            && !queued
             && let Some(r) = self.result(self.method)
         {
             let reason = &r.estimate.stop.stop_reason;
@@ -572,7 +579,7 @@ impl App {
             }
         }
         self.cursor[self.method] = None;
-        self.pending += 1;
+        self.pending.push_back(Some(self.method));
         vec![match action {
             Action::Step => Command::Step(self.method),
             Action::Run => Command::Run(self.method),
@@ -666,7 +673,7 @@ impl App {
     pub fn receive(&mut self, reply: Reply) -> Vec<Command> {
         // Monte Carlo runs come from their own worker, not as answers to engine jobs.
         if !matches!(reply, Reply::McRun { .. } | Reply::McEnded { .. }) {
-            self.pending = self.pending.saturating_sub(1);
+            self.pending.pop_front();
         }
         match reply {
             Reply::Results {
@@ -834,7 +841,7 @@ impl App {
         self.settings = settings.clone();
         self.last_knob = Some(knob);
         self.generation += 1;
-        self.pending += 1;
+        self.pending.push_back(None);
         self.status = None;
         self.cursor = PerMethod::default();
         vec![Command::Recompute {
@@ -847,7 +854,7 @@ impl App {
         if self.screen != Screen::Signals || self.results.is_none() {
             return vec![];
         }
-        self.pending += 1;
+        self.pending.push_back(None);
         vec![Command::Signals(self.method, self.cursor[self.method])]
     }
 
