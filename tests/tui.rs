@@ -404,9 +404,18 @@ fn monte_carlo_screen_shows_predicted_against_empirical_sigma() {
         .parameters["M"];
     assert!(screen.contains(&format!("{:.2}", aiv_m.ratio)), "{screen}");
     insta::assert_snapshot!("monte_carlo_100x30", screen);
+    assert!(!screen.contains("earlier settings"));
     // Esc goes back to the main screen.
     h.line("cancel").unwrap();
     assert_eq!(h.app.screen, Screen::Main);
+    // A knob turned since: the runs shown are said to be of earlier settings.
+    h.line("set fq 75").unwrap();
+    h.line("toggle_monte_carlo").unwrap();
+    let screen = h.screen();
+    assert!(
+        screen.contains("these runs are of earlier settings (fq changed since)"),
+        "{screen}"
+    );
 }
 
 #[test]

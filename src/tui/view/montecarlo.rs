@@ -183,6 +183,21 @@ pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
         .zip(&mc.config.truth)
         .map(|(n, t)| format!("{n} {}", significant(*t, 6)))
         .collect();
+    // Runs of settings the knobs have left since: said, with the knobs that moved.
+    let moved: Vec<&str> = mc.config.settings.first().map_or(vec![], |(_, raw)| {
+        crate::settings::SETTINGS
+            .iter()
+            .filter(|s| (s.get)(raw) != (s.get)(&app.raw))
+            .map(|s| s.key)
+            .collect()
+    });
+    let stale = (!moved.is_empty()).then(|| {
+        format!(
+            "{} these runs are of earlier settings ({} changed since): g runs the current ones",
+            app.glyphs().warning,
+            moved.join(", ")
+        )
+    });
     let head_text: Vec<String> = [
         format!(
             "{done}/{} runs {state} · seeds 1..{} · noise {}",
@@ -192,6 +207,7 @@ pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
         runs_line,
     ]
     .iter()
+    .chain(stale.iter())
     .flat_map(|t| wrap_words(t, width, 2))
     .collect();
     let [head, gauge, table] = Layout::vertical([
