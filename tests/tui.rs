@@ -493,7 +493,7 @@ fn settings_files_round_trip_and_refuse_unknown_keys() {
 fn the_warnings_popup_lists_every_warning_in_full() {
     let mut h = headless(100, 30, false);
     h.line("warnings").unwrap();
-    assert_eq!(h.app.overlay, Some(Overlay::Warnings));
+    assert_eq!(h.app.overlay, Some(Overlay::Warnings { scroll: 0 }));
     let screen = h.screen();
     let all: Vec<String> = Method::ALL
         .iter()
@@ -1072,4 +1072,29 @@ fn steps_typed_right_after_a_reset_all_count() {
         app.result(Method::Aiv).unwrap().estimate.theta,
         id.results[2].estimate.theta
     );
+}
+
+/// At 60×20 the help wraps every description (no word cut by the window) and scrolls to its
+/// last line.
+#[test]
+fn the_help_wraps_and_scrolls_at_60x20() {
+    let mut h = headless(60, 20, false);
+    h.line("help").unwrap();
+    let mut seen = String::new();
+    for _ in 0..80 {
+        let screen = h.screen();
+        for l in pane_lines(&screen, "Help") {
+            seen.push_str(&l);
+            seen.push(' ');
+        }
+        h.line("key j").unwrap();
+    }
+    let seen: String = seen.split_whitespace().collect::<Vec<_>>().join(" ");
+    for a in idim::tui::action::ACTIONS {
+        assert!(
+            seen.contains(a.description),
+            "`{}` not whole in the help at 60x20",
+            a.description
+        );
+    }
 }

@@ -59,8 +59,8 @@ pub enum Screen {
 pub enum Overlay {
     /// The help, scrolled to this first line.
     Help { scroll: usize },
-    /// Every warning of the results in full.
-    Warnings,
+    /// Every warning of the results in full, scrolled to this first line.
+    Warnings { scroll: usize },
 }
 
 /// Steps one turn of a knob may take to reach a value in force that differs.
@@ -368,6 +368,14 @@ impl App {
             (Overlay::Help { scroll }, Action::Down) => {
                 self.overlay = Some(Overlay::Help { scroll: scroll + 1 })
             }
+            (Overlay::Warnings { scroll }, Action::Up) => {
+                self.overlay = Some(Overlay::Warnings {
+                    scroll: scroll.saturating_sub(1),
+                })
+            }
+            (Overlay::Warnings { scroll }, Action::Down) => {
+                self.overlay = Some(Overlay::Warnings { scroll: scroll + 1 })
+            }
             _ => return false,
         }
         true
@@ -380,7 +388,7 @@ impl App {
             Action::Cancel if self.screen != Screen::Main => self.screen = Screen::Main,
             Action::Cancel => self.quit = true,
             Action::ToggleHelp => self.toggle_overlay(Overlay::Help { scroll: 0 }),
-            Action::ToggleWarnings => self.toggle_overlay(Overlay::Warnings),
+            Action::ToggleWarnings => self.toggle_overlay(Overlay::Warnings { scroll: 0 }),
             Action::NextPane => self.focus = self.focus.next(true),
             Action::PrevPane => self.focus = self.focus.next(false),
             Action::Up => self.scroll_or_select(false),
@@ -396,7 +404,7 @@ impl App {
         let same = matches!(
             (self.overlay, overlay),
             (Some(Overlay::Help { .. }), Overlay::Help { .. })
-                | (Some(Overlay::Warnings), Overlay::Warnings)
+                | (Some(Overlay::Warnings { .. }), Overlay::Warnings { .. })
         );
         self.overlay = if same { None } else { Some(overlay) };
     }

@@ -1,36 +1,104 @@
-//! The help screen, generated from the action table the key map uses.
+//! The help screen, generated from the action table the key map uses, and the list of every
+//! warning in full. Both wrap their text to the window and scroll (↑↓) when it does not fit.
 
 use ratatui::Frame;
 use ratatui::layout::Rect;
 use ratatui::text::{Line, Span};
-use ratatui::widgets::{Clear, Paragraph, Wrap};
+use ratatui::widgets::{Clear, Paragraph};
 
+use super::text::wrap_words;
 use crate::tui::action::ACTIONS;
 use crate::tui::app::App;
 use crate::tui::knobs::Knob;
 use crate::tui::theme::Role;
 
+/// Width of the keys column, and of the action-name column where there is room for it.
+const KEYS: usize = 8;
+const NAME: usize = 20;
+/// Narrowest description column beside the name column.
+const DESCRIPTION_MIN: usize = 40;
+
+/// One action's lines: keys, name (if `with_name`) and its description wrapped to `room`.
+fn action_lines(
+    app: &App,
+    a: &crate::tui::action::ActionInfo,
+    room: usize,
+    with_name: bool,
+) -> Vec<Line<'static>> {
+    let lead = KEYS + if with_name { NAME } else { 0 };
+    wrap_words(a.description, room.saturating_sub(lead), 0)
+        .into_iter()
+        .enumerate()
+        .map(|(i, d)| {
+            let (keys, name) = if i == 0 {
+                (crate::tui::action::keys_shown(a, app.ascii), a.name)
+            } else {
+                (String::new(), "")
+            };
+            let mut spans = vec![Span::styled(
+                format!("{keys:<KEYS$}"),
+                app.theme.fg(Role::Accent),
+            )];
+            if with_name {
+                spans.push(Span::styled(
+                    format!("{name:<NAME$}"),
+                    app.theme.fg(Role::Dim),
+                ));
+            }
+            spans.push(Span::raw(d));
+            Line::from(spans)
+        })
+        .collect()
+}
+
+/// A window over the body with `lines`, scrolled to `scroll` when they do not fit; the title
+/// says which lines are shown.
+fn scrolled_window(
+    app: &App,
+    frame: &mut Frame,
+    area: Rect,
+    name: &str,
+    closes: &str,
+    lines: Vec<Line<'static>>,
+    scroll: usize,
+) {
+    frame.render_widget(Clear, area);
+    let rows = area.height.saturating_sub(2) as usize;
+    let first = scroll.min(lines.len().saturating_sub(rows));
+    let last = (first + rows).min(lines.len());
+    let title = if lines.len() > rows {
+        format!(
+            " {name} — lines {}-{last} of {} (↑↓ scroll, Esc or {closes} closes) ",
+            first + 1,
+            lines.len()
+        )
+    } else {
+        format!(" {name} (Esc or {closes} closes) ")
+    };
+    let title = if title.chars().count() + 2 > area.width as usize {
+        format!(" {name} {}-{last}/{} ", first + 1, lines.len())
+    } else {
+        title
+    };
+    let block = app.block(title, None);
+    let inner = block.inner(area);
+    frame.render_widget(block, area);
+    let shown: Vec<Line> = lines.into_iter().skip(first).take(rows).collect();
+    frame.render_widget(Paragraph::new(shown), inner);
+}
+
 pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
     let width = body.width.saturating_sub(4).min(100);
-    let height = body.height.saturating_sub(1).min(ACTIONS.len() as u16 + 6);
+    let height = body.height.saturating_sub(1);
     let area = Rect::new(body.x + (body.width - width) / 2, body.y + 1, width, height);
-    frame.render_widget(Clear, area);
+    let room = area.width.saturating_sub(2) as usize;
+    let with_name = room >= KEYS + NAME + DESCRIPTION_MIN;
     let mut lines: Vec<Line> = ACTIONS
         .iter()
-        .map(|a| {
-            Line::from(vec![
-                Span::styled(
-                    format!("{:<8}", crate::tui::action::keys_shown(a, app.ascii)),
-                    app.theme.fg(Role::Accent),
-                ),
-                Span::styled(format!("{:<20}", a.name), app.theme.fg(Role::Dim)),
-                Span::raw(a.description),
-            ])
-        })
+        .flat_map(|a| action_lines(app, a, room, with_name))
         .collect();
     lines.push(Line::from(""));
     // Knob names for scripts, as many per line as fit.
-    let room = area.width.saturating_sub(2) as usize;
     let mut text = String::from("knobs (scripts: set NAME VALUE):");
     for name in Knob::all().iter().map(|k| k.name()) {
         if text.chars().count() + 1 + name.len() > room {
@@ -41,59 +109,60 @@ pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
         text.push_str(name);
     }
     lines.push(Line::from(text));
-    // Scrolls (↑↓) when it does not fit; the title says which lines are shown.
-    let rows = area.height.saturating_sub(2) as usize;
     let scroll = match app.overlay {
         Some(crate::tui::app::Overlay::Help { scroll }) => scroll,
         _ => 0,
     };
-    let first = scroll.min(lines.len().saturating_sub(rows));
-    let last = (first + rows).min(lines.len());
-    let title = if lines.len() > rows {
-        format!(
-            " Help — lines {}-{last} of {} (↑↓ scroll, Esc or ? closes) ",
-            first + 1,
-            lines.len()
-        )
-    } else {
-        " Help — keys (Esc or ? closes) ".to_string()
+    // Never taller than its lines.
+    let area = Rect {
+        height: area.height.min(lines.len() as u16 + 2),
+        ..area
     };
-    let block = app.block(title, None);
-    let inner = block.inner(area);
-    frame.render_widget(block, area);
-    let shown: Vec<Line> = lines.into_iter().skip(first).take(rows).collect();
-    frame.render_widget(Paragraph::new(shown), inner);
+    scrolled_window(app, frame, area, "Help", "?", lines, scroll);
 }
 
 /// Every warning of the results shown, in full and wrapped.
-pub(super) fn render_warnings(app: &App, frame: &mut Frame, body: Rect) {
+pub(super) fn render_warnings(app: &App, frame: &mut Frame, body: Rect, scroll: usize) {
     let width = body.width.saturating_sub(4).min(96);
     let height = body.height.saturating_sub(2);
     let area = Rect::new(body.x + (body.width - width) / 2, body.y + 1, width, height);
-    frame.render_widget(Clear, area);
-    let block = app.block(" Warnings (Esc or ! closes) ", None);
-    let inner = block.inner(area);
-    frame.render_widget(block, area);
+    let room = area.width.saturating_sub(2) as usize;
     let mut lines: Vec<Line> = Vec::new();
     for r in crate::result::Method::ALL
         .iter()
         .filter_map(|m| app.result(*m))
     {
         for w in &r.warnings {
-            lines.push(Line::from(vec![
-                Span::styled(
-                    format!("{} {} ", app.glyphs().warning, r.method.title()),
-                    app.theme.fg(Role::Warning),
-                ),
-                Span::styled(format!("[{}] ", w.code), app.theme.fg(Role::Dim)),
-                Span::raw(w.message.clone()),
-            ]));
+            let head = format!("{} {} ", app.glyphs().warning, r.method.title());
+            let text = format!("{head}[{}] {}", w.code, w.message);
+            for (i, l) in wrap_words(&text, room, 2).into_iter().enumerate() {
+                lines.push(if i == 0 {
+                    // The mark and the method in the warning colour, the code dimmed.
+                    let cut = l
+                        .char_indices()
+                        .nth(head.chars().count())
+                        .map_or(l.len(), |(i, _)| i);
+                    let (head_part, rest) = l.split_at(cut);
+                    Line::from(vec![
+                        Span::styled(head_part.to_string(), app.theme.fg(Role::Warning)),
+                        Span::raw(rest.to_string()),
+                    ])
+                } else {
+                    Line::from(l)
+                });
+            }
         }
     }
     if lines.is_empty() {
-        lines.push(Line::from(
-            "no warnings: every result converged and no diagnostic fired",
-        ));
+        lines.extend(
+            wrap_words(
+                "no warnings: every result converged and no diagnostic fired",
+                room,
+                0,
+            )
+            .into_iter()
+            .map(Line::from),
+        );
     }
-    frame.render_widget(Paragraph::new(lines).wrap(Wrap { trim: false }), inner);
+    scrolled_window(app, frame, area, "Warnings", "!", lines, scroll);
 }

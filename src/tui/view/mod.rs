@@ -142,7 +142,7 @@ pub fn render(app: &App, frame: &mut Frame) {
     }
     render_bottom(app, frame, bottom);
     match app.overlay {
-        Some(Overlay::Warnings) => help::render_warnings(app, frame, body),
+        Some(Overlay::Warnings { scroll }) => help::render_warnings(app, frame, body, scroll),
         Some(Overlay::Help { .. }) => help::render(app, frame, body),
         None => {}
     }

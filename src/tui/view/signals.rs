@@ -9,6 +9,7 @@ use ratatui::symbols::Marker;
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Axis, Chart, Dataset, GraphType, LegendPosition, Paragraph};
 
+use crate::report::format::significant;
 use crate::synthetic::relative_error_pct;
 use crate::tui::app::App;
 use crate::tui::theme::Role;
@@ -54,9 +55,20 @@ pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
         );
         return;
     };
-    let which = match s.iteration {
-        Some(i) => format!("{}, iteration {i}", s.method.title()),
-        None => s.method.title().to_string(),
+    let (which, short) = match s.iteration {
+        Some(i) => (
+            format!("{}, iteration {i}", s.method.title()),
+            format!("{} it {i}", s.method.key().to_uppercase()),
+        ),
+        None => (s.method.title().to_string(), s.method.key().to_uppercase()),
+    };
+    // The long title where it fits the panel, else the short one.
+    let fit = |long: String, short: String| {
+        if long.chars().count() + 2 <= body.width as usize {
+            long
+        } else {
+            short
+        }
     };
     let areas = Layout::vertical([Constraint::Ratio(1, 3); 3]).split(body);
     let pos_err = relative_error_pct(&s.qm, &s.q_sim);
@@ -68,14 +80,22 @@ pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
     let e = points(&s.t_decimated, &s.residual);
     let panels: [(String, Vec<Series>); 3] = [
         (
-            format!(" Position (m) — {which}: measured vs simulated, rel. error {pos_err:.4} % "),
+            fit(
+                format!(
+                    " Position (m) — {which}: measured vs simulated, rel. error {pos_err:.4} % "
+                ),
+                format!(" q (m) — {short}, error {pos_err:.4} % "),
+            ),
             vec![
                 ("measured", &qm, Role::Foreground),
                 ("simulated", &qs, Role::Position),
             ],
         ),
         (
-            format!(" Force (N): measured vs model Wθ, rel. error {force_err:.3} % "),
+            fit(
+                format!(" Force (N): measured vs model Wθ, rel. error {force_err:.3} % "),
+                format!(" Force (N) vs Wθ, error {force_err:.3} % "),
+            ),
             vec![
                 ("measured", &y, Role::Foreground),
                 ("model", &ym, Role::Model),
@@ -108,7 +128,8 @@ pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
                         .data(p)
                 })
                 .collect();
-            let label = |v: f64| Span::raw(format!("{v:.3}"));
+            // Four significant digits: a bound near zero reads as such, not as -0.000.
+            let label = |v: f64| Span::raw(significant(v, 4));
             let mid = |b: [f64; 2]| (b[0] + b[1]) / 2.0;
             let chart = Chart::new(datasets)
                 .legend_position(Some(LegendPosition::TopRight))
