@@ -1098,3 +1098,44 @@ fn the_help_wraps_and_scrolls_at_60x20() {
         );
     }
 }
+
+/// A click selects the knob under it (the list scrolled or not) and the method of the
+/// estimates column under it; clicks elsewhere, or with a window open, do nothing.
+#[test]
+fn a_click_selects_a_knob_or_a_method() {
+    let mut h = headless(100, 30, false);
+    let screen = h.screen();
+    let row_of = |label: &str| {
+        screen
+            .lines()
+            .position(|l| l.contains(label))
+            .unwrap_or_else(|| panic!("no `{label}`:\n{screen}"))
+    };
+    h.line(&format!("click 5 {}", row_of("kp (1/s)"))).unwrap();
+    assert_eq!(h.app.knob().name(), "kp");
+    // The estimates: the header's IDIM-IV title is over IV's column.
+    let header = screen.lines().find(|l| l.contains("IDIM-IV")).unwrap();
+    let iv_column = header[..header.find("IDIM-IV").unwrap()].chars().count() + 3;
+    h.line(&format!("click {iv_column} {}", row_of("││M ")))
+        .unwrap();
+    assert_eq!(h.app.method, Method::Iv);
+    // The labels column selects nothing; nor does a click with the help open.
+    h.line(&format!("click 33 {}", row_of("││M "))).unwrap();
+    assert_eq!(h.app.method, Method::Iv);
+    h.line("help").unwrap();
+    h.line(&format!("click 5 {}", row_of("fq Butterworth")))
+        .unwrap();
+    assert_eq!(h.app.knob().name(), "kp");
+    h.line("cancel").unwrap();
+    // At 60×20 the knob list scrolls: the click follows what is shown.
+    let mut small = headless(60, 20, false);
+    small.line("select knob low_speed").unwrap();
+    let screen = small.screen();
+    let (row, _) = screen
+        .lines()
+        .enumerate()
+        .find(|(_, l)| l.contains("max iterations"))
+        .unwrap_or_else(|| panic!("{screen}"));
+    small.line(&format!("click 4 {row}")).unwrap();
+    assert_eq!(small.app.knob().name(), "max_iter");
+}

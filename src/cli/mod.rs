@@ -302,6 +302,10 @@ pub struct TuiArgs {
     /// Where a headless run writes its final screen (standard output if omitted).
     #[arg(long, value_name = "OUT.txt")]
     pub screen_out: Option<PathBuf>,
+    /// Select knobs and methods by clicking, move the knob selection with the wheel (the
+    /// terminal's own text selection then needs Shift in most terminals).
+    #[arg(long)]
+    pub mouse: bool,
 }
 
 #[derive(Debug, Args)]
@@ -327,6 +331,7 @@ impl TuiArgs {
             script: self.script.clone(),
             size: self.size.clone(),
             screen_out: self.screen_out.clone(),
+            mouse: self.mouse,
         }
     }
 }

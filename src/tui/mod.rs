@@ -62,6 +62,9 @@ pub struct Options {
     pub size: String,
     /// Where a headless run writes its final screen (standard output if omitted).
     pub screen_out: Option<PathBuf>,
+    /// Select knobs and methods by clicking (the terminal's own text selection then needs
+    /// Shift in most terminals, so it is off unless asked for).
+    pub mouse: bool,
 }
 
 impl Default for Options {
@@ -74,6 +77,7 @@ impl Default for Options {
             script: None,
             size: "100x30".into(),
             screen_out: None,
+            mouse: false,
         }
     }
 }
@@ -157,23 +161,31 @@ pub fn run(args: &Options, data: Dataset) -> Result<(), TuiError> {
     let Launch { data, app } = launch(args, data)?;
     match &args.script {
         Some(script) => script::run_file(script, &args.size, args.screen_out.as_deref(), data, app),
-        None => interactive(data, app),
+        None => interactive(data, app, args.mouse),
     }
 }
 
 /// Restores the terminal when dropped (errors and early returns included; panics are
-/// covered by the hook `ratatui::try_init` installs).
-struct TerminalGuard;
+/// covered by the hook `ratatui::try_init` installs, and by this drop while unwinding).
+struct TerminalGuard {
+    mouse: bool,
+}
 
 impl Drop for TerminalGuard {
     fn drop(&mut self) {
+        if self.mouse {
+            let _ = crossterm::execute!(std::io::stdout(), crossterm::event::DisableMouseCapture);
+        }
         ratatui::restore();
     }
 }
 
-fn interactive(data: Arc<Dataset>, mut app: App) -> Result<(), TuiError> {
+fn interactive(data: Arc<Dataset>, mut app: App, mouse: bool) -> Result<(), TuiError> {
     let mut terminal = ratatui::try_init()?;
-    let _guard = TerminalGuard;
+    let _guard = TerminalGuard { mouse };
+    if mouse {
+        crossterm::execute!(std::io::stdout(), crossterm::event::EnableMouseCapture)?;
+    }
     let worker = Worker::start(data);
     let (mc_replies, mc_inbox) = std::sync::mpsc::channel();
     let mut mc: Option<mc_worker::McWorker> = None;
@@ -212,6 +224,14 @@ fn interactive(data: Arc<Dataset>, mut app: App) -> Result<(), TuiError> {
                     let commands = app.key(key);
                     dispatch(commands, &mut mc);
                 }
+                Event::Mouse(m) => {
+                    let size = terminal.size()?;
+                    let area = ratatui::layout::Rect::new(0, 0, size.width, size.height);
+                    if let Some(action) = mouse_action(&app, area, m) {
+                        let commands = app.update(action);
+                        dispatch(commands, &mut mc);
+                    }
+                }
                 _ => {} // resize and others: the next draw uses the new size
             }
         }
@@ -225,4 +245,19 @@ fn interactive(data: Arc<Dataset>, mut app: App) -> Result<(), TuiError> {
         }
     }
     Ok(())
+}
+
+/// A left click selects what is under it; the wheel moves the knob selection.
+fn mouse_action(
+    app: &App,
+    area: ratatui::layout::Rect,
+    m: crossterm::event::MouseEvent,
+) -> Option<action::Action> {
+    use crossterm::event::{MouseButton, MouseEventKind};
+    match m.kind {
+        MouseEventKind::Down(MouseButton::Left) => view::click(app, area, m.column, m.row),
+        MouseEventKind::ScrollUp => Some(action::Action::Up),
+        MouseEventKind::ScrollDown => Some(action::Action::Down),
+        _ => None,
+    }
 }

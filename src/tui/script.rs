@@ -8,6 +8,7 @@
 //! step                  # any action name of the help screen (step, run, next_method, …)
 //! step iv               # step / run / reset take an optional method
 //! key j                 # a key, as the key map reads it
+//! click 3 5             # a left click at column 3, row 5 (0-based), as with --mouse
 //! mc_runs 20            # runs of a Monte Carlo started next (start_monte_carlo)
 //! snapshot after-step   # the screen as text to after-step.txt
 //! ```
@@ -79,6 +80,18 @@ impl Headless {
                     .filter(|n| *n > 0)
                     .ok_or_else(|| format!("mc_runs: `{n}` is not a positive number"))?;
                 self.app.update(Action::SetMonteCarloRuns(runs))
+            }
+            ["click", column, row] => {
+                let at = |t: &str| {
+                    t.parse::<u16>()
+                        .map_err(|_| format!("click: `{t}` is not a column or row number"))
+                };
+                let size = self.terminal.size().expect("a test backend has a size");
+                let area = ratatui::layout::Rect::new(0, 0, size.width, size.height);
+                match super::view::click(&self.app, area, at(column)?, at(row)?) {
+                    Some(action) => self.app.update(action),
+                    None => vec![],
+                }
             }
             ["key", k] => self
                 .app

@@ -64,6 +64,13 @@ pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
     frame.render_widget(Paragraph::new(lines), inner);
 }
 
+/// The method whose column holds inner column `x` of a pane `width` wide (None on the labels).
+pub(super) fn method_at(width: u16, x: u16) -> Option<Method> {
+    let col = (width as usize).saturating_sub(LABEL) / 3;
+    let x = (x as usize).checked_sub(LABEL)?;
+    Method::ALL.get(x / col.max(1)).copied()
+}
+
 /// Method names, the browsed iteration, a warning mark; the selected method highlighted.
 fn header_line(app: &App, col: usize) -> Line<'static> {
     let mut header = vec![Span::raw(format!("{:<LABEL$}", ""))];

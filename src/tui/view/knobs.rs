@@ -10,12 +10,17 @@ use crate::tui::app::{App, Pane};
 use crate::tui::knobs::Knob;
 use crate::tui::theme::Role;
 
+/// The first knob shown in `rows` rows: the list scrolls to keep the selected one in view.
+pub(super) fn first_shown(app: &App, rows: usize) -> usize {
+    app.selected_knob.saturating_sub(rows.saturating_sub(1))
+}
+
 pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
     let block = app.block(" Knobs ", Some(Pane::Knobs));
     let inner = block.inner(area);
     frame.render_widget(block, area);
     let rows = inner.height as usize;
-    let first = app.selected_knob.saturating_sub(rows.saturating_sub(1));
+    let first = first_shown(app, rows);
     let g = app.glyphs();
     let lines: Vec<Line> = Knob::all()
         .iter()

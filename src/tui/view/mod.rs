@@ -121,18 +121,7 @@ pub fn render(app: &App, frame: &mut Frame) {
         frame.render_widget(Paragraph::new(text), area);
         return;
     }
-    // A status message longer than the line takes up to three rows, wrapped.
-    let status_rows = app.status.as_ref().map_or(1, |(text, _)| {
-        status_lines(text, "!", area.width as usize)
-            .len()
-            .clamp(1, 3) as u16
-    });
-    let [title, body, bottom] = Layout::vertical([
-        Constraint::Length(1),
-        Constraint::Min(0),
-        Constraint::Length(status_rows),
-    ])
-    .areas(area);
+    let (title, body, bottom) = screen_areas(app, area);
     render_title(app, frame, title);
     match app.screen {
         Screen::Main => render_main(app, frame, body),
@@ -186,17 +175,41 @@ const MIN_PLOT_ROWS_TALL: u16 = 20;
 /// Rows of the iteration strip (six lines and its border).
 const ITERATION_ROWS: u16 = 8;
 
-fn render_main(app: &App, frame: &mut Frame, body: Rect) {
+/// The title line, the body and the status rows of a screen of `area`.
+fn screen_areas(app: &App, area: Rect) -> (Rect, Rect, Rect) {
+    // A status message longer than the line takes up to three rows, wrapped.
+    let status_rows = app.status.as_ref().map_or(1, |(text, _)| {
+        status_lines(text, "!", area.width as usize)
+            .len()
+            .clamp(1, 3) as u16
+    });
+    let [title, body, bottom] = Layout::vertical([
+        Constraint::Length(1),
+        Constraint::Min(0),
+        Constraint::Length(status_rows),
+    ])
+    .areas(area);
+    (title, body, bottom)
+}
+
+/// Where the panes of the main screen are, for drawing and for the mouse.
+pub struct MainAreas {
+    pub knobs: Rect,
+    pub iterations: Rect,
+    pub estimates: Rect,
+    pub bars: Rect,
+}
+
+/// The panes of the main screen in `body`.
+pub fn main_areas(app: &App, body: Rect) -> MainAreas {
     let left_width = if body.width >= 96 { 31 } else { 27 };
     let [left, right] =
         Layout::horizontal([Constraint::Length(left_width), Constraint::Min(0)]).areas(body);
     // The knob list scrolls; the iteration strip keeps its six lines.
     let knob_rows = (super::knobs::Knob::all().len() as u16 + 2)
         .min(body.height.saturating_sub(ITERATION_ROWS));
-    let [knob_area, iter_area] =
+    let [knobs, iterations] =
         Layout::vertical([Constraint::Length(knob_rows), Constraint::Min(0)]).areas(left);
-    knobs::render(app, frame, knob_area);
-    iterations::render(app, frame, iter_area);
     // Warnings get three rows; on a tall screen, all the rows the residual plot can spare.
     let warning_rows = if right.height >= TALL_PANE {
         right.height.saturating_sub(MIN_PLOT_ROWS_TALL + 12)
@@ -205,10 +218,52 @@ fn render_main(app: &App, frame: &mut Frame, body: Rect) {
     };
     let est_rows =
         estimates::height(app, right.width, warning_rows).min(right.height.saturating_sub(6));
-    let [est_area, bar_area] =
+    let [estimates, bars] =
         Layout::vertical([Constraint::Length(est_rows), Constraint::Min(0)]).areas(right);
-    estimates::render(app, frame, est_area);
-    bars::render(app, frame, bar_area);
+    MainAreas {
+        knobs,
+        iterations,
+        estimates,
+        bars,
+    }
+}
+
+fn render_main(app: &App, frame: &mut Frame, body: Rect) {
+    let a = main_areas(app, body);
+    knobs::render(app, frame, a.knobs);
+    iterations::render(app, frame, a.iterations);
+    estimates::render(app, frame, a.estimates);
+    bars::render(app, frame, a.bars);
+}
+
+/// What a click at (`column`, `row`) of a screen of `area` selects: a knob of the knob list,
+/// or a method by its column of the estimates (main screen, no window open).
+pub fn click(app: &App, area: Rect, column: u16, row: u16) -> Option<crate::tui::action::Action> {
+    use crate::tui::action::Action;
+    if app.screen != Screen::Main
+        || app.overlay.is_some()
+        || area.width < MIN_SIZE.0
+        || area.height < MIN_SIZE.1
+    {
+        return None;
+    }
+    let (_, body, _) = screen_areas(app, area);
+    let a = main_areas(app, body);
+    let inside =
+        |r: Rect| column > r.x && column + 1 < r.right() && row > r.y && row + 1 < r.bottom();
+    if inside(a.knobs) {
+        let rows = a.knobs.height.saturating_sub(2) as usize;
+        let index = knobs::first_shown(app, rows) + (row - a.knobs.y - 1) as usize;
+        return super::knobs::Knob::all()
+            .get(index)
+            .map(|k| Action::SelectKnob(*k));
+    }
+    if inside(a.estimates) {
+        let inner_width = a.estimates.width.saturating_sub(2);
+        return estimates::method_at(inner_width, column - a.estimates.x - 1)
+            .map(Action::SelectMethod);
+    }
+    None
 }
 
 fn render_title(app: &App, frame: &mut Frame, area: Rect) {
