@@ -1139,3 +1139,69 @@ fn a_click_selects_a_knob_or_a_method() {
     small.line(&format!("click 4 {row}")).unwrap();
     assert_eq!(small.app.knob().name(), "max_iter");
 }
+
+/// Thousands of keys drawn from the whole key map (knobs, methods, steps, resets, browsing,
+/// screens, pin, undo, reset all; not those that quit, write files or start a Monte Carlo),
+/// sent with no gap and with resizes, to the real worker: afterwards the interface still
+/// works, and once every method is run to its stop it shows exactly `identify`'s numbers for
+/// the settings it ends on.
+#[test]
+fn a_storm_of_any_keys_ends_on_the_batch_result() {
+    let (data, mut app) = app_with(TuiArgs {
+        theme: Some("dark".into()),
+        ..Default::default()
+    });
+    let worker = idim::tui::engine::Worker::start(data.clone());
+    worker.send(app.start());
+    let keys: Vec<KeyEvent> = [
+        "j", "k", "h", "l", "h", "l", "m", "s", "S", "x", "[", "]", "a", "t", "v", "c", "!", "?",
+        "p", "u", "R", "r", "Tab", "S-Tab", "Esc", "PgUp", "PgDn", "Up", "Down", "Left", "Right",
+    ]
+    .iter()
+    .map(|k| idim::tui::action::parse_key(k).unwrap_or_else(|| panic!("key {k}")))
+    .collect();
+    let mut state = 987654321u64;
+    let mut next = |n: u64| {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (state >> 33) % n
+    };
+    let sizes = [(60, 20), (80, 24), (100, 30), (160, 48)];
+    for i in 0..3000 {
+        let k = keys[next(keys.len() as u64) as usize];
+        // Esc on the main screen would quit: only off it.
+        if k.code == KeyCode::Esc && app.screen == Screen::Main && app.overlay.is_none() {
+            continue;
+        }
+        worker.send(app.key(k));
+        assert!(!app.quit, "key {i} quit");
+        while let Ok(reply) = worker.replies.try_recv() {
+            let more = app.receive(reply);
+            worker.send(more);
+        }
+        if i % 100 == 0 {
+            let (w, h) = sizes[(i / 100) % sizes.len()];
+            let mut terminal =
+                ratatui::Terminal::new(ratatui::backend::TestBackend::new(w, h)).unwrap();
+            terminal.draw(|f| idim::tui::view::render(&app, f)).unwrap();
+        }
+    }
+    settle(&mut app, &worker);
+    // The storm did turn knobs (a storm that only browsed would prove little).
+    assert!(app.generation > 50, "{} recomputes", app.generation);
+    // Back to the main screen, every method run to its stop.
+    app.overlay = None;
+    app.screen = Screen::Main;
+    for m in [Method::Iv, Method::Aiv] {
+        worker.send(app.update(Action::SelectMethod(m)));
+        worker.send(app.update(Action::Run));
+        settle(&mut app, &worker);
+    }
+    let id = identify(&data, &app.settings, &Method::ALL).unwrap();
+    for r in &id.results {
+        let shown = app.result(r.method).expect("a result per method");
+        assert_eq!(shown.estimate.theta, r.estimate.theta, "{:?}", r.method);
+        assert_eq!(shown.estimate.std, r.estimate.std, "{:?}", r.method);
+    }
+}
