@@ -80,7 +80,14 @@ impl Session {
     /// runs again.
     fn with_aiv_settings(&self, settings: &Settings) -> Result<Self> {
         let problem = Arc::new(self.problem.with_settings(settings.clone()));
-        let mut aiv = problem.stepper(Method::Aiv);
+        let fresh = problem.stepper(Method::Aiv);
+        // A change of the AR order cap alone keeps AIV's IV stage, which it does not touch.
+        let mut kept = self.aiv.settings().clone();
+        kept.max_ar = fresh.settings().max_ar;
+        let mut aiv = (fresh.schedule() == self.aiv.schedule() && kept == *fresh.settings())
+            .then(|| self.aiv.with_max_ar(kept.max_ar))
+            .flatten()
+            .unwrap_or(fresh);
         aiv.run()?;
         Ok(Session {
             data: self.data.clone(),

@@ -199,6 +199,19 @@ fn a_recompute_that_reuses_work_equals_one_from_scratch() {
         raw.validate(data.sample_rate(), &data.scalars).unwrap()
     };
     let json = |s: &Session| idim::report::identify::json(&s.identification());
+    // From a session at its stop: an AR-cap change keeps AIV's IV stage.
+    let stopped = Session::new(data.clone(), &validate(&[])).unwrap();
+    for change in [
+        vec![("max_ar", "5")],
+        vec![("max_ar", "1")],
+        vec![("max_ar", "30")],
+        vec![("max_ar", "3"), ("noise_model", "every")],
+    ] {
+        let settings = validate(&change);
+        let reused = stopped.recomputed(&settings).unwrap();
+        let fresh = Session::new(data.clone(), &settings).unwrap();
+        assert_eq!(json(&reused), json(&fresh), "{change:?}");
+    }
     let mut old = Session::new(data.clone(), &validate(&[])).unwrap();
     old.reset(Method::Iv);
     old.reset(Method::Aiv);

@@ -387,8 +387,7 @@ impl InstrumentalStepper {
             select_vector(yf, rows),
         );
         let fit = iv_solve(&zf, &wf, &yf, self.settings.variance, self.name, iteration)?;
-        let theta_v = DVector::from_column_slice(&fit.theta);
-        let raw_residual: Vec<f64> = (&reg.y - &reg.w * theta_v).iter().copied().collect();
+        let raw_residual = self.raw_residual(&fit.theta);
         let white = whiteness(&fit.residual, &self.settings.whiteness, self.noise.order);
         let change = relative_change(&fit.theta, &self.theta);
         let rms =
@@ -424,6 +423,59 @@ impl InstrumentalStepper {
             mass_floored: instruments.mass_floored,
         };
         Ok((record, raw_residual))
+    }
+
+    /// The unfiltered residual y − Wθ of the regression.
+    fn raw_residual(&self, theta: &[f64]) -> Vec<f64> {
+        let reg = &*self.regression;
+        (&reg.y - &reg.w * DVector::from_column_slice(theta))
+            .iter()
+            .copied()
+            .collect()
+    }
+
+    /// This stepper for a largest AR order of `max_ar`, keeping what the order does not
+    /// touch: with the `once` schedule, the IV stage up to its convergence (the switch), where
+    /// the noise model is fitted again under the new cap; the stepper then stands where
+    /// [`InstrumentalStepper::step`] would have left it at the switch, so running it on gives
+    /// the run from θ⁰ exactly. None when there is no converged IV stage to keep.
+    pub fn with_max_ar(&self, max_ar: usize) -> Option<Self> {
+        if self.schedule != NoiseSchedule::Once {
+            return None;
+        }
+        let switch = self
+            .records
+            .iter()
+            .position(|r| r.stage == Stage::Iv && r.change < self.settings.tolerance)?;
+        let iteration = switch + 1;
+        let mut s = self.clone();
+        s.settings.max_ar = max_ar;
+        s.records.truncate(iteration);
+        s.theta = s.records[switch].estimate.theta.clone();
+        s.noise = ArModel::identity();
+        s.noise_from = None;
+        s.stage = Stage::Iv;
+        s.stop = None;
+        let residual = s.raw_residual(&s.theta);
+        match s.fit_noise_model(&residual, iteration) {
+            Ok(m) => {
+                s.records[switch].ar_order_chosen = Some(m.order);
+                s.noise = m;
+                s.noise_from = Some(iteration);
+                s.stage = Stage::NoiseModelFixed;
+                s.stop = s.cycling().or_else(|| {
+                    (iteration >= s.settings.max_iter).then_some(StopReason::CapReached)
+                });
+            }
+            Err(e) => {
+                s.records[switch].ar_order_chosen = None;
+                s.stop = Some(StopReason::Diverged {
+                    iteration,
+                    why: e.to_string(),
+                });
+            }
+        }
+        Some(s)
     }
 
     /// Period 2..=4 repetition of the iterates without convergence.
