@@ -788,6 +788,11 @@ fn pin_undo_reset_all_and_export() {
     assert_eq!(json["results"], batch["results"]);
     let csv = std::fs::read_to_string(dir.path().join("idim-report.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1 + 9, "{csv}");
+    assert!(
+        csv.starts_with("method,parameter,unit,value,std,rel_std_pct\n"),
+        "{csv}"
+    );
+    assert!(csv.contains("\naiv,Fv,N/(m/s),"), "{csv}");
 }
 
 #[test]

@@ -114,7 +114,7 @@ impl Engine {
 }
 
 /// Writes the session's results as `STEM.json` (the report of `identify`) and `STEM.csv`
-/// (one row per method and parameter); returns the JSON's path.
+/// (one row per method and parameter, with its unit); returns the JSON's path.
 fn export(session: &Session, stem: &std::path::Path) -> std::io::Result<std::path::PathBuf> {
     let id = session.identification();
     let json = stem.with_extension("json");
@@ -122,13 +122,15 @@ fn export(session: &Session, stem: &std::path::Path) -> std::io::Result<std::pat
         &json,
         format!("{}\n", crate::report::identify::json(&id)).as_bytes(),
     )?;
-    let mut csv = String::from("method,parameter,value,std,rel_std_pct\n");
+    let mut csv = String::from("method,parameter,unit,value,std,rel_std_pct\n");
+    let units = id.settings.model().units();
     for r in &id.results {
         for (j, name) in r.names.iter().enumerate() {
             let e = &r.estimate;
             csv.push_str(&format!(
-                "{},{name},{},{},{}\n",
+                "{},{name},{},{},{},{}\n",
                 r.method.key(),
+                units[j],
                 e.theta[j],
                 e.std[j],
                 e.rel_std_pct[j]

@@ -111,9 +111,17 @@ fn parameter_lines(app: &App, col: usize) -> Vec<Line<'static>> {
     };
     let g = app.glyphs();
     let names = app.settings.model().names();
+    let units = app.settings.model().units();
     let mut lines = Vec::new();
     for (j, name) in names.iter().enumerate() {
-        let mut spans = vec![Span::raw(format!("{name:<LABEL$}"))];
+        // The unit beside the name, in the short form N·s/m for N/(m/s).
+        let label = format!("{name} {}", units[j].replace("N/(m/s)", "N·s/m"));
+        let label = if label.chars().count() <= LABEL {
+            label
+        } else {
+            name.to_string()
+        };
+        let mut spans = vec![Span::raw(format!("{label:<LABEL$}"))];
         for m in Method::ALL {
             let Some(e) = app.shown_estimate(m) else {
                 // A method reset before its first iteration stands at θ⁰.
