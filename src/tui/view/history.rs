@@ -124,5 +124,66 @@ pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
         ),
         app.theme.fg(Role::Dim),
     )));
+    let room = (inner.height as usize).saturating_sub(lines.len() + 2);
+    if room >= names.len() {
+        lines.push(Line::from(""));
+        let g = app.glyphs();
+        lines.push(Line::from(Span::styled(
+            format!(
+                "each θ on its own scale, {} lowest to {} highest:",
+                g.spark[0], g.spark[7]
+            ),
+            app.theme.fg(Role::Dim),
+        )));
+        lines.extend(paths(app, r, shown, width));
+    }
     frame.render_widget(Paragraph::new(lines), inner);
+}
+
+/// One line per parameter: its value at each iteration as a sparkline on the parameter's own
+/// range (the browsed iteration marked), with the first and last values.
+fn paths(
+    app: &App,
+    r: &crate::result::MethodResult,
+    shown: usize,
+    width: usize,
+) -> Vec<Line<'static>> {
+    let g = app.glyphs();
+    let names = app.settings.model().names();
+    // Name, a space, the sparkline, then `  first → last`.
+    let spark_width = width.saturating_sub(8 + 2 + 24).max(1);
+    let first = r.history.len().saturating_sub(spark_width);
+    names
+        .iter()
+        .enumerate()
+        .map(|(j, name)| {
+            let values: Vec<f64> = r.history.iter().map(|h| h.estimate.theta[j]).collect();
+            let (lo, hi) = values
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                    (a.min(*v), b.max(*v))
+                });
+            let span = hi - lo;
+            let spark: String = values
+                .iter()
+                .enumerate()
+                .skip(first)
+                .map(|(i, v)| {
+                    if i + 1 == shown && shown < values.len() {
+                        g.selected
+                    } else if span > 0.0 {
+                        g.spark[(((v - lo) / span) * 7.0).round().clamp(0.0, 7.0) as usize]
+                    } else {
+                        g.spark[3]
+                    }
+                })
+                .collect();
+            let (a, b) = (values[0], values[values.len() - 1]);
+            Line::from(vec![
+                Span::raw(format!("{name:<8}")),
+                Span::styled(spark, app.theme.fg(Role::Bar)),
+                Span::raw(format!("  {} → {}", significant(a, 6), significant(b, 6))),
+            ])
+        })
+        .collect()
 }
