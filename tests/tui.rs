@@ -526,6 +526,33 @@ fn settle(app: &mut App, worker: &idim::tui::engine::Worker) {
     }
 }
 
+/// A seeded stream of draws below `n` (a linear congruential generator: the storms repeat).
+fn draws(seed: u64) -> impl FnMut(u64) -> u64 {
+    let mut state = seed;
+    move |n: u64| {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (state >> 33) % n
+    }
+}
+
+/// Draws the app on a screen of `size`, as a resize does.
+fn draw_at(app: &App, (w, h): (u16, u16)) {
+    let mut terminal = ratatui::Terminal::new(ratatui::backend::TestBackend::new(w, h)).unwrap();
+    terminal.draw(|f| idim::tui::view::render(app, f)).unwrap();
+}
+
+/// The app shows exactly `identify`'s numbers for the settings it is on.
+fn assert_shows_the_batch_result(app: &App, data: &idim::dataset::Dataset) {
+    let id = identify(data, &app.settings, &Method::ALL).unwrap();
+    for r in &id.results {
+        let shown = app.result(r.method).expect("a result per method");
+        assert_eq!(shown.estimate.theta, r.estimate.theta, "{:?}", r.method);
+        assert_eq!(shown.estimate.std, r.estimate.std, "{:?}", r.method);
+    }
+}
+
 #[test]
 fn bursts_of_keys_with_no_gap_end_on_the_batch_result_for_the_final_settings() {
     let (data, mut app) = app_with(TuiArgs {
@@ -535,13 +562,7 @@ fn bursts_of_keys_with_no_gap_end_on_the_batch_result_for_the_final_settings() {
     let worker = idim::tui::engine::Worker::start(data.clone());
     worker.send(app.start());
     let knobs = ["fq", "max_ar", "kp", "noise_model", "fp"];
-    let mut state = 12345u64;
-    let mut next = |n: u64| {
-        state = state
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (state >> 33) % n
-    };
+    let mut next = draws(12345);
     let sizes = [(60, 20), (80, 24), (100, 30), (160, 48)];
     for burst in 0..40 {
         let knob = idim::tui::knobs::Knob::by_name(knobs[next(5) as usize]).unwrap();
@@ -556,29 +577,17 @@ fn bursts_of_keys_with_no_gap_end_on_the_batch_result_for_the_final_settings() {
             }
         }
         // A resize between bursts: the next draw uses the new size.
-        let (w, h) = sizes[burst % sizes.len()];
-        let mut terminal =
-            ratatui::Terminal::new(ratatui::backend::TestBackend::new(w, h)).unwrap();
-        terminal.draw(|f| idim::tui::view::render(&app, f)).unwrap();
+        draw_at(&app, sizes[burst % sizes.len()]);
     }
     settle(&mut app, &worker);
-    let id = identify(&data, &app.settings, &Method::ALL).unwrap();
-    for r in &id.results {
-        let shown = app.result(r.method).expect("a result per method");
-        assert_eq!(shown.estimate.theta, r.estimate.theta, "{:?}", r.method);
-        assert_eq!(shown.estimate.std, r.estimate.std, "{:?}", r.method);
-    }
+    assert_shows_the_batch_result(&app, &data);
     // One more turn after the storm is computed too.
     worker.send(app.update(Action::SelectKnob(
         idim::tui::knobs::Knob::by_name("fq").unwrap(),
     )));
     worker.send(app.update(Action::Increase));
     settle(&mut app, &worker);
-    let id = identify(&data, &app.settings, &Method::ALL).unwrap();
-    assert_eq!(
-        app.result(Method::Aiv).unwrap().estimate.theta,
-        id.results[2].estimate.theta
-    );
+    assert_shows_the_batch_result(&app, &data);
 }
 
 #[test]
@@ -1072,11 +1081,7 @@ fn steps_typed_right_after_a_reset_all_count() {
         worker.send(app.key(key('s')));
     }
     settle(&mut app, &worker);
-    let id = identify(&data, &app.settings, &Method::ALL).unwrap();
-    assert_eq!(
-        app.result(Method::Aiv).unwrap().estimate.theta,
-        id.results[2].estimate.theta
-    );
+    assert_shows_the_batch_result(&app, &data);
 }
 
 /// At 60×20 the help wraps every description (no word cut by the window) and scrolls to its
@@ -1165,13 +1170,7 @@ fn a_storm_of_any_keys_ends_on_the_batch_result() {
     .iter()
     .map(|k| idim::tui::action::parse_key(k).unwrap_or_else(|| panic!("key {k}")))
     .collect();
-    let mut state = 987654321u64;
-    let mut next = |n: u64| {
-        state = state
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (state >> 33) % n
-    };
+    let mut next = draws(987654321);
     let sizes = [(60, 20), (80, 24), (100, 30), (160, 48)];
     for i in 0..3000 {
         let k = keys[next(keys.len() as u64) as usize];
@@ -1186,10 +1185,7 @@ fn a_storm_of_any_keys_ends_on_the_batch_result() {
             worker.send(more);
         }
         if i % 100 == 0 {
-            let (w, h) = sizes[(i / 100) % sizes.len()];
-            let mut terminal =
-                ratatui::Terminal::new(ratatui::backend::TestBackend::new(w, h)).unwrap();
-            terminal.draw(|f| idim::tui::view::render(&app, f)).unwrap();
+            draw_at(&app, sizes[(i / 100) % sizes.len()]);
         }
     }
     settle(&mut app, &worker);
@@ -1203,10 +1199,5 @@ fn a_storm_of_any_keys_ends_on_the_batch_result() {
         worker.send(app.update(Action::Run));
         settle(&mut app, &worker);
     }
-    let id = identify(&data, &app.settings, &Method::ALL).unwrap();
-    for r in &id.results {
-        let shown = app.result(r.method).expect("a result per method");
-        assert_eq!(shown.estimate.theta, r.estimate.theta, "{:?}", r.method);
-        assert_eq!(shown.estimate.std, r.estimate.std, "{:?}", r.method);
-    }
+    assert_shows_the_batch_result(&app, &data);
 }

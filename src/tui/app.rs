@@ -400,6 +400,15 @@ impl App {
         }
     }
 
+    /// Shows `screen`, or the main screen if it is shown already.
+    fn toggle_screen(&mut self, screen: Screen) {
+        self.screen = if self.screen == screen {
+            Screen::Main
+        } else {
+            screen
+        };
+    }
+
     fn toggle_overlay(&mut self, overlay: Overlay) {
         let same = matches!(
             (self.overlay, overlay),
@@ -615,27 +624,15 @@ impl App {
     fn update_screens(&mut self, action: Action) -> Vec<Command> {
         match action {
             Action::ToggleSignals => {
-                self.screen = if self.screen == Screen::Signals {
-                    Screen::Main
-                } else {
-                    Screen::Signals
-                };
+                self.toggle_screen(Screen::Signals);
                 self.signals_command()
             }
             Action::ToggleHistory => {
-                self.screen = if self.screen == Screen::History {
-                    Screen::Main
-                } else {
-                    Screen::History
-                };
+                self.toggle_screen(Screen::History);
                 vec![]
             }
             Action::ToggleMonteCarlo => {
-                self.screen = if self.screen == Screen::MonteCarlo {
-                    Screen::Main
-                } else {
-                    Screen::MonteCarlo
-                };
+                self.toggle_screen(Screen::MonteCarlo);
                 vec![]
             }
             Action::StartMonteCarlo => self.start_monte_carlo(),
