@@ -168,48 +168,7 @@ pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
         return;
     };
     let done = mc.records.len();
-    let state = if mc.running {
-        "running"
-    } else if mc.cancelled {
-        "stopped"
-    } else {
-        "done"
-    };
-    let truth: Vec<String> = mc
-        .config
-        .model
-        .names()
-        .iter()
-        .zip(&mc.config.truth)
-        .map(|(n, t)| format!("{n} {}", significant(*t, 6)))
-        .collect();
-    // Runs of settings the knobs have left since: said, with the knobs that moved.
-    let moved: Vec<&str> = mc.config.settings.first().map_or(vec![], |(_, raw)| {
-        crate::settings::SETTINGS
-            .iter()
-            .filter(|s| (s.get)(raw) != (s.get)(&app.raw))
-            .map(|s| s.key)
-            .collect()
-    });
-    let stale = (!moved.is_empty()).then(|| {
-        format!(
-            "{} these runs are of earlier settings ({} changed since): g runs the current ones",
-            app.glyphs().warning,
-            moved.join(", ")
-        )
-    });
-    let head_text: Vec<String> = [
-        format!(
-            "{done}/{} runs {state} · seeds 1..{} · noise {}",
-            mc.runs, mc.runs, mc.config.noise
-        ),
-        format!("truth {}", truth.join(" ")),
-        runs_line,
-    ]
-    .iter()
-    .chain(stale.iter())
-    .flat_map(|t| wrap_words(t, width, 2))
-    .collect();
+    let head_text = head_lines(app, mc, runs_line, width);
     let [head, gauge, table] = Layout::vertical([
         Constraint::Length(head_text.len() as u16),
         Constraint::Length(1),
@@ -247,6 +206,60 @@ pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
         )),
         table,
     );
+}
+
+/// Progress, seeds and noise; the truth; the run count; and whether the knobs have moved
+/// since these runs (said, with the knobs that moved): wrapped to `width`.
+fn head_lines(
+    app: &App,
+    mc: &crate::tui::app::McView,
+    runs_line: String,
+    width: usize,
+) -> Vec<String> {
+    let state = if mc.running {
+        "running"
+    } else if mc.cancelled {
+        "stopped"
+    } else {
+        "done"
+    };
+    let truth: Vec<String> = mc
+        .config
+        .model
+        .names()
+        .iter()
+        .zip(&mc.config.truth)
+        .map(|(n, t)| format!("{n} {}", significant(*t, 6)))
+        .collect();
+    let moved: Vec<&str> = mc.config.settings.first().map_or(vec![], |(_, raw)| {
+        crate::settings::SETTINGS
+            .iter()
+            .filter(|s| (s.get)(raw) != (s.get)(&app.raw))
+            .map(|s| s.key)
+            .collect()
+    });
+    let stale = (!moved.is_empty()).then(|| {
+        format!(
+            "{} these runs are of earlier settings ({} changed since): g runs the current ones",
+            app.glyphs().warning,
+            moved.join(", ")
+        )
+    });
+    [
+        format!(
+            "{}/{} runs {state} · seeds 1..{} · noise {}",
+            mc.records.len(),
+            mc.runs,
+            mc.runs,
+            mc.config.noise
+        ),
+        format!("truth {}", truth.join(" ")),
+        runs_line,
+    ]
+    .iter()
+    .chain(stale.iter())
+    .flat_map(|t| wrap_words(t, width, 2))
+    .collect()
 }
 
 /// The header, a row per method and parameter, and the legend of `!`.

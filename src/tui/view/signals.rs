@@ -113,43 +113,48 @@ pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
         if app.ascii {
             ascii_plot(app, frame.buffer_mut(), inner, &series);
         } else {
-            let refs: Vec<&[(f64, f64)]> = series.iter().map(|(_, p, _)| *p).collect();
-            let (xb, yb) = bounds(&refs);
-            // The second curve is drawn with other marks, so the two differ without colour.
-            let datasets: Vec<Dataset> = series
-                .iter()
-                .enumerate()
-                .map(|(k, (name, p, role))| {
-                    Dataset::default()
-                        .name(*name)
-                        .marker(if k == 0 { Marker::Braille } else { Marker::Dot })
-                        .graph_type(GraphType::Line)
-                        .style(app.theme.fg(*role))
-                        .data(p)
-                })
-                .collect();
-            // Four significant digits: a bound near zero reads as such, not as -0.000.
-            let label = |v: f64| Span::raw(significant(v, 4));
-            let mid = |b: [f64; 2]| (b[0] + b[1]) / 2.0;
-            let chart = Chart::new(datasets)
-                .legend_position(Some(LegendPosition::TopRight))
-                .hidden_legend_constraints((Constraint::Percentage(60), Constraint::Percentage(80)))
-                .x_axis(
-                    Axis::default()
-                        .title("t (s)")
-                        .bounds(xb)
-                        .labels([label(xb[0]), label(mid(xb)), label(xb[1])])
-                        .style(app.theme.fg(Role::Dim)),
-                )
-                .y_axis(
-                    Axis::default()
-                        .bounds(yb)
-                        .labels([label(yb[0]), label(yb[1])])
-                        .style(app.theme.fg(Role::Dim)),
-                );
-            frame.render_widget(chart, inner);
+            chart_plot(app, frame, inner, &series);
         }
     }
+}
+
+/// A Braille chart of `series` with a legend and labelled axes.
+fn chart_plot(app: &App, frame: &mut Frame, inner: Rect, series: &[Series]) {
+    let refs: Vec<&[(f64, f64)]> = series.iter().map(|(_, p, _)| *p).collect();
+    let (xb, yb) = bounds(&refs);
+    // The second curve is drawn with other marks, so the two differ without colour.
+    let datasets: Vec<Dataset> = series
+        .iter()
+        .enumerate()
+        .map(|(k, (name, p, role))| {
+            Dataset::default()
+                .name(*name)
+                .marker(if k == 0 { Marker::Braille } else { Marker::Dot })
+                .graph_type(GraphType::Line)
+                .style(app.theme.fg(*role))
+                .data(p)
+        })
+        .collect();
+    // Four significant digits: a bound near zero reads as such, not as -0.000.
+    let label = |v: f64| Span::raw(significant(v, 4));
+    let mid = |b: [f64; 2]| (b[0] + b[1]) / 2.0;
+    let chart = Chart::new(datasets)
+        .legend_position(Some(LegendPosition::TopRight))
+        .hidden_legend_constraints((Constraint::Percentage(60), Constraint::Percentage(80)))
+        .x_axis(
+            Axis::default()
+                .title("t (s)")
+                .bounds(xb)
+                .labels([label(xb[0]), label(mid(xb)), label(xb[1])])
+                .style(app.theme.fg(Role::Dim)),
+        )
+        .y_axis(
+            Axis::default()
+                .bounds(yb)
+                .labels([label(yb[0]), label(yb[1])])
+                .style(app.theme.fg(Role::Dim)),
+        );
+    frame.render_widget(chart, inner);
 }
 
 /// A character plot: one mark per column and series, with the y range written at the left.
