@@ -1201,3 +1201,38 @@ fn a_storm_of_any_keys_ends_on_the_batch_result() {
     }
     assert_shows_the_batch_result(&app, &data);
 }
+
+/// The help has a legend of every mark the screens use, in the glyphs in force.
+#[test]
+fn the_help_explains_the_symbols() {
+    for ascii in [false, true] {
+        let mut h = headless(100, 30, ascii);
+        h.line("help").unwrap();
+        let mut seen = String::new();
+        for _ in 0..60 {
+            seen.push_str(&h.screen());
+            h.line("key j").unwrap();
+        }
+        let g = if ascii {
+            idim::tui::view::ASCII
+        } else {
+            idim::tui::view::UNICODE
+        };
+        for (mark, words) in [
+            (g.changed, "moved by the last change"),
+            (g.warning, "a method with warnings"),
+            (g.outside, "an autocorrelation outside the"),
+            (g.bound, "bound of the autocorrelation bars"),
+            (g.selected, "the selected knob"),
+        ] {
+            assert!(
+                seen.lines().any(|l| {
+                    let border = if ascii { '|' } else { '│' };
+                    l.contains(&format!("{border}{mark:<8}")) && l.contains(words)
+                }),
+                "ascii {ascii}: no legend of `{mark}`"
+            );
+        }
+        assert!(!ascii || seen.is_ascii());
+    }
+}

@@ -87,6 +87,60 @@ fn scrolled_window(
     frame.render_widget(Paragraph::new(shown), inner);
 }
 
+/// The legend of the marks the screens use, in the glyphs in force (Unicode or ASCII).
+fn symbol_lines(app: &App, room: usize) -> Vec<Line<'static>> {
+    let g = app.glyphs();
+    let (ellipsis, limit) = if app.ascii {
+        (".", "+-2/sqrt(N)")
+    } else {
+        ("…", "±2/√N")
+    };
+    let outside = format!("an autocorrelation outside the {limit} bound");
+    let bound = format!("the {limit} bound of the autocorrelation bars");
+    let symbols = [
+        (
+            g.changed,
+            "moved by the last change (a value, and the knob turned last)",
+        ),
+        (g.warning, "a method with warnings (! lists them in full)"),
+        (
+            g.selected,
+            "the selected knob; the browsed iteration (table, sparklines)",
+        ),
+        (g.outside, outside.as_str()),
+        (g.bound, bound.as_str()),
+        (
+            ellipsis,
+            "text cut by the pane (! or the help shows it whole)",
+        ),
+        (
+            "θ⁰",
+            "the starting estimate of IV and AIV (a method reset, before its first step)",
+        ),
+        (
+            "–",
+            "no value (LS has no iterations; a statistic with no run)",
+        ),
+    ];
+    let mut lines = vec![Line::from(Span::styled(
+        "symbols:",
+        app.theme.fg(Role::Dim),
+    ))];
+    for (mark, meaning) in symbols {
+        for (i, l) in wrap_words(meaning, room.saturating_sub(KEYS), 0)
+            .into_iter()
+            .enumerate()
+        {
+            let lead = if i == 0 { mark } else { "" };
+            lines.push(Line::from(vec![
+                Span::styled(format!("{lead:<KEYS$}"), app.theme.fg(Role::Accent)),
+                Span::raw(l),
+            ]));
+        }
+    }
+    lines
+}
+
 pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
     let width = body.width.saturating_sub(4).min(100);
     let height = body.height.saturating_sub(1);
@@ -97,6 +151,8 @@ pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
         .iter()
         .flat_map(|a| action_lines(app, a, room, with_name))
         .collect();
+    lines.push(Line::from(""));
+    lines.extend(symbol_lines(app, room));
     lines.push(Line::from(""));
     // Knob names for scripts, as many per line as fit.
     let mut text = String::from("knobs (scripts: set NAME VALUE):");
