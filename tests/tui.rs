@@ -1236,3 +1236,70 @@ fn the_help_explains_the_symbols() {
         assert!(!ascii || seen.is_ascii());
     }
 }
+
+/// With five parameters (asymmetric friction) or four (offset), at the smallest and the
+/// largest sizes: the iteration strip shows every parameter whole, and the θ-per-iteration
+/// table every value of every row whole (its digits shrink to fit, never its numbers).
+#[test]
+fn every_parameter_is_whole_with_more_parameters_at_every_size() {
+    use idim::report::format::significant;
+    use idim::settings::RawSettings;
+    let models = [
+        RawSettings {
+            friction: Some(idim::model::Friction::Asymmetric),
+            ..Default::default()
+        },
+        RawSettings {
+            offset: Some(true),
+            ..Default::default()
+        },
+    ];
+    for raw in models {
+        for (w, h) in [(60u16, 20u16), (80, 24), (160, 48)] {
+            let (data, app) = app_with(TuiArgs {
+                settings: raw.clone(),
+                ..Default::default()
+            });
+            let mut s = Headless::new(data, app, w, h);
+            let screen = s.screen();
+            let aiv = s.app.result(Method::Aiv).unwrap().clone();
+            let theta = &aiv.history.last().unwrap().estimate.theta;
+            let strip = pane_lines(&screen, "Iterations").join(" ");
+            let tokens: Vec<&str> = strip.split_whitespace().collect();
+            for (name, value) in aiv.names.iter().zip(theta) {
+                let at = tokens
+                    .iter()
+                    .position(|t| t == name)
+                    .unwrap_or_else(|| panic!("{w}x{h}: no {name} in the strip:\n{screen}"));
+                assert_eq!(tokens[at + 1], significant(*value, 5), "{w}x{h}:\n{screen}");
+            }
+            s.line("toggle_history").unwrap();
+            let screen = s.screen();
+            let table = pane_lines(&screen, "θ per iteration");
+            for rec in &aiv.history {
+                let row = table
+                    .iter()
+                    .find(|l| {
+                        l.trim_start_matches('▶').split_whitespace().next()
+                            == Some(&rec.iteration.to_string())
+                    })
+                    .unwrap_or_else(|| panic!("{w}x{h}: no row {}:\n{screen}", rec.iteration));
+                let values: Vec<f64> = row
+                    .trim_start_matches('▶')
+                    .split_whitespace()
+                    .skip(1)
+                    .skip_while(|t| t.parse::<f64>().is_err())
+                    .take(theta.len())
+                    .map(|t| t.parse().unwrap_or(f64::NAN))
+                    .collect();
+                assert_eq!(values.len(), theta.len(), "{w}x{h}: {row}");
+                for (shown, t) in values.iter().zip(&rec.estimate.theta) {
+                    assert!(
+                        (shown - t).abs() <= 5e-4 * t.abs(),
+                        "{w}x{h}: {shown} for {t} in `{row}`"
+                    );
+                }
+            }
+        }
+    }
+}

@@ -62,8 +62,13 @@ pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
     };
     let width = inner.width as usize;
     let names = app.settings.model().names();
-    // it, stage, the parameters, then the extras that fit.
-    let fixed = 4 + 8 + names.len() * (THETA_WIDTH + 1);
+    // it, stage, the parameters (six digits where they fit, else five or four), then the
+    // extras that fit.
+    let (theta_width, digits) = [(THETA_WIDTH, 6), (THETA_WIDTH - 1, 5), (THETA_WIDTH - 2, 4)]
+        .into_iter()
+        .find(|(w, _)| 4 + 8 + names.len() * (w + 1) <= width)
+        .unwrap_or((THETA_WIDTH - 2, 4));
+    let fixed = 4 + 8 + names.len() * (theta_width + 1);
     let mut used = fixed;
     let extras: Vec<&Extra> = EXTRAS
         .iter()
@@ -74,7 +79,7 @@ pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
         .collect();
     let mut header = format!(" {:>3} {:<7}", "it", "stage");
     for n in names {
-        header.push_str(&format!(" {n:>THETA_WIDTH$}"));
+        header.push_str(&format!(" {n:>theta_width$}"));
     }
     for (h, w, _) in &extras {
         header.push_str(&format!(" {h:>w$}"));
@@ -88,7 +93,7 @@ pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
         .min(r.history.len().saturating_sub(rows));
     let mut start = format!(" {:>3} {:<7}", 0, "θ⁰");
     for t in &app.settings.iteration().theta0 {
-        start.push_str(&format!(" {:>THETA_WIDTH$}", significant(*t, 6)));
+        start.push_str(&format!(" {:>theta_width$}", significant(*t, digits)));
     }
     let mut lines = vec![
         Line::from(Span::styled(header, app.theme.fg(Role::Dim))),
@@ -102,7 +107,7 @@ pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
         };
         let mut text = format!("{mark}{:>3} {:<7}", rec.iteration, stage(rec));
         for t in &rec.estimate.theta {
-            text.push_str(&format!(" {:>THETA_WIDTH$}", significant(*t, 6)));
+            text.push_str(&format!(" {:>theta_width$}", significant(*t, digits)));
         }
         for (_, w, cell) in &extras {
             text.push_str(&format!(" {:>w$}", cell(rec)));

@@ -43,8 +43,13 @@ pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
     );
     let inner = block.inner(area);
     frame.render_widget(block, area);
+    frame.render_widget(Paragraph::new(strip_lines(app, inner.width)), inner);
+}
+
+/// The lines of the strip at an inner width of `width` (their count sizes the pane).
+pub(super) fn strip_lines(app: &App, width: u16) -> Vec<Line<'static>> {
     let g = app.glyphs();
-    let lines: Vec<Line> = match app.result(app.method) {
+    match app.result(app.method) {
         _ if app.method == crate::result::Method::Ls => vec![
             Line::from("LS: closed form, no iterations"),
             Line::from("m selects IV or AIV"),
@@ -57,14 +62,14 @@ pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
         .chain(labelled(
             app,
             &app.settings.iteration().theta0,
-            inner.width as usize,
+            width as usize,
         ))
         .collect(),
         Some(r) if r.history.is_empty() => vec![Line::from("no iteration yet")],
         Some(r) => {
             let shown = app.shown_iteration(app.method).unwrap_or(r.history.len());
             let rec = &r.history[shown - 1];
-            let width = inner.width as usize;
+            let width = width as usize;
             let position = format!("{} {shown}/{} {}", g.left, r.history.len(), g.right);
             // The stop reason in words, shorter where the strip is narrow.
             let room = width.saturating_sub(position.chars().count() + 2);
@@ -122,8 +127,7 @@ pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
             .chain(labelled(app, &rec.estimate.theta, width))
             .collect()
         }
-    };
-    frame.render_widget(Paragraph::new(lines), inner);
+    }
 }
 
 /// Parameter values with their names, e.g. `M 95.25 Fv 203.1 Fc 20.42`, over as many lines

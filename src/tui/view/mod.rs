@@ -205,9 +205,11 @@ pub fn main_areas(app: &App, body: Rect) -> MainAreas {
     let left_width = if body.width >= 96 { 31 } else { 27 };
     let [left, right] =
         Layout::horizontal([Constraint::Length(left_width), Constraint::Min(0)]).areas(body);
-    // The knob list scrolls; the iteration strip keeps its six lines.
-    let knob_rows = (super::knobs::Knob::all().len() as u16 + 2)
-        .min(body.height.saturating_sub(ITERATION_ROWS));
+    // The knob list scrolls; the iteration strip keeps its four lines and room for θ.
+    let strip_rows =
+        ITERATION_ROWS.max(2 + iterations::strip_lines(app, left_width - 2).len() as u16);
+    let knob_rows =
+        (super::knobs::Knob::all().len() as u16 + 2).min(body.height.saturating_sub(strip_rows));
     let [knobs, iterations] =
         Layout::vertical([Constraint::Length(knob_rows), Constraint::Min(0)]).areas(left);
     // Warnings get three rows; on a tall screen, all the rows the residual plot can spare.
