@@ -1273,6 +1273,13 @@ fn every_parameter_is_whole_with_more_parameters_at_every_size() {
                     .unwrap_or_else(|| panic!("{w}x{h}: no {name} in the strip:\n{screen}"));
                 assert_eq!(tokens[at + 1], significant(*value, 5), "{w}x{h}:\n{screen}");
             }
+            // The verdict (which estimate to report) keeps its row.
+            assert!(
+                pane_lines(&screen, "Estimates")
+                    .iter()
+                    .any(|l| l.starts_with("report ")),
+                "{w}x{h}: no verdict:\n{screen}"
+            );
             s.line("toggle_history").unwrap();
             let screen = s.screen();
             let table = pane_lines(&screen, "θ per iteration");

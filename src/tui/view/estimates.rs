@@ -19,7 +19,7 @@ use crate::tui::theme::Role;
 const LABEL: usize = 10;
 
 /// Rows of the pane other than its warnings: borders, header, parameters, summary, verdict.
-fn fixed_rows(app: &App) -> u16 {
+pub(super) fn fixed_rows(app: &App) -> u16 {
     let params = app.settings.model().len() as u16;
     let verdict = u16::from(app.result(Method::Aiv).is_some());
     2 + 1 + params + 4 + verdict

@@ -218,8 +218,14 @@ pub fn main_areas(app: &App, body: Rect) -> MainAreas {
     } else {
         3
     };
-    let est_rows =
-        estimates::height(app, right.width, warning_rows).min(right.height.saturating_sub(6));
+    // The residual plot keeps six rows, unless the table's own rows (verdict included) need
+    // them: the parameters and the verdict before the plot's bars.
+    let est_rows = estimates::height(app, right.width, warning_rows).min(
+        right
+            .height
+            .saturating_sub(6)
+            .max(estimates::fixed_rows(app).min(right.height.saturating_sub(4))),
+    );
     let [estimates, bars] =
         Layout::vertical([Constraint::Length(est_rows), Constraint::Min(0)]).areas(right);
     MainAreas {
