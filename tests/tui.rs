@@ -863,6 +863,29 @@ fn pane_lines(screen: &str, title: &str) -> Vec<String> {
         .collect()
 }
 
+/// The iteration strip on `screen` names every parameter of `r`, each followed by its final
+/// value whole (five significant digits).
+fn assert_strip_shows_theta_whole(
+    screen: &str,
+    r: &idim::result::MethodResult,
+    (w, h): (u16, u16),
+) {
+    let theta = &r.history.last().unwrap().estimate.theta;
+    let strip = pane_lines(screen, "Iterations").join(" ");
+    let tokens: Vec<&str> = strip.split_whitespace().collect();
+    for (name, value) in r.names.iter().zip(theta) {
+        let at = tokens
+            .iter()
+            .position(|t| t == name)
+            .unwrap_or_else(|| panic!("{w}x{h}: no {name} in the strip:\n{screen}"));
+        assert_eq!(
+            tokens[at + 1],
+            idim::report::format::significant(*value, 5),
+            "{w}x{h}:\n{screen}"
+        );
+    }
+}
+
 /// At every size a user's terminal has, every number on the screen is whole: the θ of the
 /// iteration strip, the warnings where there is room (160×48), the Monte Carlo table (the
 /// columns that do not fit are left out whole); the screens are snapshots.
@@ -879,16 +902,7 @@ fn no_number_is_cut_at_60x20_80x24_100x30_or_160x48() {
         }
         // The iteration strip: each name is followed by its whole value.
         let aiv = s.app.result(Method::Aiv).unwrap().clone();
-        let theta = &aiv.history.last().unwrap().estimate.theta;
-        let strip = pane_lines(&screen, "Iterations").join(" ");
-        let tokens: Vec<&str> = strip.split_whitespace().collect();
-        for (name, value) in aiv.names.iter().zip(theta) {
-            let at = tokens
-                .iter()
-                .position(|t| t == name)
-                .unwrap_or_else(|| panic!("{w}x{h}: no {name} in the strip: {strip}"));
-            assert_eq!(tokens[at + 1], significant(*value, 5), "{w}x{h}: {strip}");
-        }
+        assert_strip_shows_theta_whole(&screen, &aiv, (w, h));
         // The warnings: in full where there is room, else cut visibly and pointed to.
         let pane = pane_lines(&screen, "Estimates").join(" ");
         let pane: String = pane.split_whitespace().collect::<Vec<_>>().join(" ");
@@ -1242,7 +1256,6 @@ fn the_help_explains_the_symbols() {
 /// table every value of every row whole (its digits shrink to fit, never its numbers).
 #[test]
 fn every_parameter_is_whole_with_more_parameters_at_every_size() {
-    use idim::report::format::significant;
     use idim::settings::RawSettings;
     let models = [
         RawSettings {
@@ -1264,15 +1277,7 @@ fn every_parameter_is_whole_with_more_parameters_at_every_size() {
             let screen = s.screen();
             let aiv = s.app.result(Method::Aiv).unwrap().clone();
             let theta = &aiv.history.last().unwrap().estimate.theta;
-            let strip = pane_lines(&screen, "Iterations").join(" ");
-            let tokens: Vec<&str> = strip.split_whitespace().collect();
-            for (name, value) in aiv.names.iter().zip(theta) {
-                let at = tokens
-                    .iter()
-                    .position(|t| t == name)
-                    .unwrap_or_else(|| panic!("{w}x{h}: no {name} in the strip:\n{screen}"));
-                assert_eq!(tokens[at + 1], significant(*value, 5), "{w}x{h}:\n{screen}");
-            }
+            assert_strip_shows_theta_whole(&screen, &aiv, (w, h));
             // The verdict (which estimate to report) keeps its row.
             assert!(
                 pane_lines(&screen, "Estimates")
