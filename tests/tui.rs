@@ -1315,3 +1315,29 @@ fn every_parameter_is_whole_with_more_parameters_at_every_size() {
         }
     }
 }
+
+/// The hints of each screen name keys the key map has, and the bottom line shows them there.
+#[test]
+fn each_screen_hints_its_own_keys() {
+    use idim::tui::action::{SCREEN_HINTS, action_for_key, parse_key};
+    for (screen, hints) in SCREEN_HINTS {
+        for (keys, _, word) in *hints {
+            let names: Vec<&str> = match *keys {
+                "←→" => vec!["Left", "Right"],
+                other => other.split(' ').collect(),
+            };
+            for name in names {
+                let key = parse_key(name).unwrap_or_else(|| panic!("{screen:?}: key {name}"));
+                assert!(action_for_key(key).is_some(), "{screen:?}: {name} ({word})");
+            }
+        }
+    }
+    let mut h = headless(100, 30, false);
+    h.line("toggle_history").unwrap();
+    let bottom = h.screen().lines().last().unwrap().to_string();
+    assert!(bottom.starts_with("←→ browse  m method"), "{bottom}");
+    h.line("cancel").unwrap();
+    h.line("toggle_monte_carlo").unwrap();
+    let bottom = h.screen().lines().last().unwrap().to_string();
+    assert!(bottom.starts_with("←→ run count  g start"), "{bottom}");
+}

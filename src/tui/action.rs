@@ -66,14 +66,76 @@ pub struct Hint {
     pub word: &'static str,
 }
 
-/// The bottom line's key hints, from the table: as many whole hints as fit `width`, in
-/// rank order (`? help` is among the first; the help lists every key).
+/// The bottom line's key hints of the main screen, from the table: as many whole hints as
+/// fit `width`, in rank order (the help lists every key).
 pub fn key_hints(ascii: bool, width: usize) -> String {
     let mut hints: Vec<&Hint> = ACTIONS.iter().filter_map(|a| a.hint.as_ref()).collect();
     hints.sort_by_key(|h| h.rank);
+    let texts = hints
+        .iter()
+        .map(|h| format!("{} {}", if ascii { h.ascii } else { h.keys }, h.word));
+    fitted(texts, width)
+}
+
+/// One hint of a screen: the keys as shown, in ASCII, and what they do there.
+pub type ScreenHint = (&'static str, &'static str, &'static str);
+
+/// The key hints of the other screens. Each key is one of the key map's (a test reads them
+/// back through it).
+pub const SCREEN_HINTS: &[(super::app::Screen, &[ScreenHint])] = {
+    use super::app::Screen;
+    &[
+        (
+            Screen::History,
+            &[
+                ("←→", "<-/->", "browse"),
+                ("m", "m", "method"),
+                ("s", "s", "step"),
+                ("S", "S", "run"),
+                ("x", "x", "restart"),
+                ("t", "t", "back"),
+                ("?", "?", "help"),
+            ],
+        ),
+        (
+            Screen::MonteCarlo,
+            &[
+                ("←→", "<-/->", "run count"),
+                ("g", "g", "start"),
+                ("G", "G", "stop"),
+                ("Esc", "Esc", "back"),
+                ("?", "?", "help"),
+            ],
+        ),
+        (
+            Screen::Signals,
+            &[
+                ("[ ]", "[ ]", "iteration"),
+                ("m", "m", "method"),
+                ("v", "v", "back"),
+                ("?", "?", "help"),
+            ],
+        ),
+    ]
+};
+
+/// The bottom line's key hints on `screen`.
+pub fn screen_hints(screen: super::app::Screen, ascii: bool, width: usize) -> String {
+    match SCREEN_HINTS.iter().find(|(s, _)| *s == screen) {
+        Some((_, hints)) => fitted(
+            hints.iter().map(|(keys, keys_ascii, word)| {
+                format!("{} {word}", if ascii { keys_ascii } else { keys })
+            }),
+            width,
+        ),
+        None => key_hints(ascii, width),
+    }
+}
+
+/// As many of `hints` as fit `width`, whole, two spaces apart.
+fn fitted(hints: impl Iterator<Item = String>, width: usize) -> String {
     let mut line = String::new();
-    for h in hints {
-        let hint = format!("{} {}", if ascii { h.ascii } else { h.keys }, h.word);
+    for hint in hints {
         let sep = if line.is_empty() { "" } else { "  " };
         if line.chars().count() + sep.len() + hint.chars().count() > width {
             break;

@@ -377,7 +377,7 @@ fn render_bottom(app: &App, frame: &mut Frame, area: Rect) {
                 app.knob().name()
             )),
             None => Line::from(Span::styled(
-                super::action::key_hints(app.ascii, area.width as usize),
+                super::action::screen_hints(app.screen, app.ascii, area.width as usize),
                 app.theme.fg(Role::Dim),
             )),
         },
