@@ -257,10 +257,7 @@ impl Problem {
             &self.settings.iteration().whiteness,
         )?;
         let theta = estimate.theta.clone();
-        let residual: Vec<f64> = (&reg.y - &reg.w * DVector::from_column_slice(&theta))
-            .iter()
-            .copied()
-            .collect();
+        let residual = reg.residual(&theta);
         let identifiability = self.identifiability(Method::Ls, &theta);
         Ok(MethodResult {
             method: Method::Ls,
@@ -307,8 +304,7 @@ impl Problem {
     pub fn result_of(&self, method: Method, stepper: &InstrumentalStepper) -> Option<MethodResult> {
         let estimate = stepper.result()?;
         let (reg, irw) = self.regression(method);
-        let theta = DVector::from_column_slice(&estimate.theta);
-        let residual: Vec<f64> = (&reg.y - &reg.w * theta).iter().copied().collect();
+        let residual = reg.residual(&estimate.theta);
         let last = stepper.records().last()?;
         let regressor_lead_samples =
             regressor_lead(&reg.y, &reg.w, &estimate.theta, self.settings.nd());

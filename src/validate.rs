@@ -76,8 +76,7 @@ pub fn cross_validate(
         .into_iter()
         .map(|r| {
             let reg = problem.regression_of(r.method);
-            let theta = nalgebra::DVector::from_column_slice(&r.estimate.theta);
-            let residual: Vec<f64> = (&reg.y - &reg.w * theta).iter().copied().collect();
+            let residual = reg.residual(&r.estimate.theta);
             let idim = 100.0 * residual.iter().map(|e| e * e).sum::<f64>().sqrt() / reg.y.norm();
             let run = reg
                 .simulator

@@ -166,6 +166,14 @@ impl Regression {
         }
     }
 
+    /// The unfiltered residual y − Wθ over every row.
+    pub fn residual(&self, theta: &[f64]) -> Vec<f64> {
+        (&self.y - &self.w * DVector::from_column_slice(theta))
+            .iter()
+            .copied()
+            .collect()
+    }
+
     /// Which rows are solved on, as a mask over all rows (None: every row).
     fn kept_mask(&self) -> Option<Vec<bool>> {
         self.rows.as_ref().map(|rows| {
@@ -387,7 +395,7 @@ impl InstrumentalStepper {
             select_vector(yf, rows),
         );
         let fit = iv_solve(&zf, &wf, &yf, self.settings.variance, self.name, iteration)?;
-        let raw_residual = self.raw_residual(&fit.theta);
+        let raw_residual = reg.residual(&fit.theta);
         let white = whiteness(&fit.residual, &self.settings.whiteness, self.noise.order);
         let change = relative_change(&fit.theta, &self.theta);
         let rms =
@@ -425,15 +433,6 @@ impl InstrumentalStepper {
         Ok((record, raw_residual))
     }
 
-    /// The unfiltered residual y − Wθ of the regression.
-    fn raw_residual(&self, theta: &[f64]) -> Vec<f64> {
-        let reg = &*self.regression;
-        (&reg.y - &reg.w * DVector::from_column_slice(theta))
-            .iter()
-            .copied()
-            .collect()
-    }
-
     /// This stepper for a largest AR order of `max_ar`, keeping what the order does not
     /// touch: with the `once` schedule, the IV stage up to its convergence (the switch), where
     /// the noise model is fitted again under the new cap; the stepper then stands where
@@ -456,7 +455,7 @@ impl InstrumentalStepper {
         s.noise_from = None;
         s.stage = Stage::Iv;
         s.stop = None;
-        let residual = s.raw_residual(&s.theta);
+        let residual = s.regression.residual(&s.theta);
         match s.fit_noise_model(&residual, iteration) {
             Ok(m) => {
                 s.records[switch].ar_order_chosen = Some(m.order);
