@@ -7,6 +7,7 @@ use ratatui::layout::Rect;
 use ratatui::text::{Line, Span};
 use ratatui::widgets::Paragraph;
 
+use super::text::first_fitting;
 use crate::diagnostics::Whiteness;
 use crate::report::format::p_value_text;
 use crate::result::Method;
@@ -107,12 +108,13 @@ pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
         ),
     };
     // The long title where it fits, else a short one (the pane's border takes two columns).
-    let long = format!(" Residual autocorrelation — {which} ");
-    let title = if long.chars().count() + 2 <= area.width as usize {
-        long
-    } else {
-        format!(" ACF — {short} ")
-    };
+    let title = first_fitting(
+        vec![
+            format!(" Residual autocorrelation — {which} "),
+            format!(" ACF — {short} "),
+        ],
+        (area.width as usize).saturating_sub(2),
+    );
     let block = app.block(title, Some(Pane::Bars));
     let inner = block.inner(area);
     frame.render_widget(block, area);

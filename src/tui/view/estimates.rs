@@ -9,7 +9,7 @@ use ratatui::style::Modifier;
 use ratatui::text::{Line, Span};
 use ratatui::widgets::Paragraph;
 
-use super::text::{cut, wrap_words};
+use super::text::{cut, first_fitting, wrap_words};
 pub use crate::report::format::cell;
 use crate::report::rows::{Row, Width};
 use crate::result::Method;
@@ -223,11 +223,7 @@ fn verdict_line(app: &App, width: usize) -> Option<Line<'static>> {
     } else {
         app.theme.fg(Role::Warning)
     };
-    let text = if v.short().chars().count() <= width {
-        v.short()
-    } else {
-        v.tiny()
-    };
+    let text = first_fitting(vec![v.short(), v.tiny()], width);
     Some(Line::from(Span::styled(
         text,
         style.add_modifier(Modifier::BOLD),
@@ -257,11 +253,10 @@ fn warning_block(app: &App, width: usize, rows: usize) -> Vec<Line<'static>> {
         } else {
             format!("{} (cut: ! shows them in full)", g.warning)
         };
-        texts.push(if hint.chars().count() <= width {
-            hint
-        } else {
-            format!("{} {more} more (!)", g.warning)
-        });
+        texts.push(first_fitting(
+            vec![hint, format!("{} {more} more (!)", g.warning)],
+            width,
+        ));
         texts
     };
     texts

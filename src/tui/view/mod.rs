@@ -300,22 +300,18 @@ fn render_title(app: &App, frame: &mut Frame, area: Rect) {
     let room = (area.width as usize).saturating_sub(" idim ".len() + right.chars().count() + 1);
     let name = &app.data_name;
     let samples = format!("  {} samples @ {rate} Hz", app.samples);
-    let middle = [
-        format!(" {name}{samples}{gains}"),
-        format!(" {name}{samples}"),
-        format!(" {name}  {rate} Hz"),
-        format!(" {name}"),
-    ]
-    .into_iter()
-    .find(|m| m.chars().count() <= room)
-    .unwrap_or_else(|| {
-        let mut cut: String = format!(" {name}")
-            .chars()
-            .take(room.saturating_sub(1))
-            .collect();
-        cut.push('…');
-        cut
-    });
+    let middle = text::cut(
+        &text::first_fitting(
+            vec![
+                format!(" {name}{samples}{gains}"),
+                format!(" {name}{samples}"),
+                format!(" {name}  {rate} Hz"),
+                format!(" {name}"),
+            ],
+            room,
+        ),
+        room,
+    );
     let mut spans = vec![
         Span::styled(
             " idim ",

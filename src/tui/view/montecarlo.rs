@@ -10,7 +10,7 @@ use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Gauge, Paragraph};
 
-use super::text::wrap_words;
+use super::text::{first_fitting, wrap_words};
 use crate::montecarlo::{MethodSummary, ParameterSummary, summarise};
 use crate::report::format::significant;
 use crate::tui::app::App;
@@ -289,15 +289,17 @@ fn table_lines(
             lines.push(Line::from(Span::styled(format!("{row} {mark}"), style)));
         }
     }
-    let legend = "! marks a ratio whose 95 % interval excludes 1: that method's reported σ is \
-                  wrong here";
-    let legend = if legend.chars().count() <= width {
-        legend
-    } else {
-        "! the ratio's 95 % CI excludes 1: σ wrong"
-    };
+    let legend = first_fitting(
+        vec![
+            "! marks a ratio whose 95 % interval excludes 1: that method's reported σ is wrong \
+             here"
+                .into(),
+            "! the ratio's 95 % CI excludes 1: σ wrong".into(),
+        ],
+        width,
+    );
     lines.extend(
-        wrap_words(legend, width, 2)
+        wrap_words(&legend, width, 2)
             .into_iter()
             .map(|l| Line::from(Span::styled(l, app.theme.fg(Role::Dim)))),
     );

@@ -9,6 +9,7 @@ use ratatui::symbols::Marker;
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Axis, Chart, Dataset, GraphType, LegendPosition, Paragraph};
 
+use super::text::first_fitting;
 use crate::report::format::significant;
 use crate::synthetic::relative_error_pct;
 use crate::tui::app::App;
@@ -64,11 +65,7 @@ pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
     };
     // The long title where it fits the panel, else the short one.
     let fit = |long: String, short: String| {
-        if long.chars().count() + 2 <= body.width as usize {
-            long
-        } else {
-            short
-        }
+        first_fitting(vec![long, short], (body.width as usize).saturating_sub(2))
     };
     let areas = Layout::vertical([Constraint::Ratio(1, 3); 3]).split(body);
     let pos_err = relative_error_pct(&s.qm, &s.q_sim);

@@ -11,6 +11,18 @@ pub(crate) fn cut(text: &str, width: usize) -> String {
     out
 }
 
+/// The first of `candidates` (longest first) that fits `width` characters; the last one
+/// when none does.
+pub(crate) fn first_fitting(candidates: Vec<String>, width: usize) -> String {
+    let last = candidates.len().saturating_sub(1);
+    candidates
+        .into_iter()
+        .enumerate()
+        .find(|(i, c)| c.chars().count() <= width || *i == last)
+        .map(|(_, c)| c)
+        .unwrap_or_default()
+}
+
 /// `text` broken at spaces into lines of at most `width` characters, the lines after the
 /// first indented by `indent`; a word longer than a line is cut into pieces.
 pub(crate) fn wrap_words(text: &str, width: usize, indent: usize) -> Vec<String> {
@@ -47,7 +59,15 @@ pub(crate) fn wrap_words(text: &str, width: usize, indent: usize) -> Vec<String>
 
 #[cfg(test)]
 mod tests {
-    use super::wrap_words;
+    use super::{first_fitting, wrap_words};
+
+    #[test]
+    fn the_first_candidate_that_fits_or_the_last() {
+        let c = || vec!["a long one".to_string(), "short".to_string()];
+        assert_eq!(first_fitting(c(), 10), "a long one");
+        assert_eq!(first_fitting(c(), 9), "short");
+        assert_eq!(first_fitting(c(), 2), "short");
+    }
 
     #[test]
     fn words_wrap_whole_with_an_indent_and_long_words_are_cut() {
