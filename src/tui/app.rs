@@ -316,7 +316,9 @@ impl App {
             } else {
                 Action::Increase
             };
-            return self.arrows_in_pane(arrow);
+            return self
+                .arrows_elsewhere(arrow == Action::Increase)
+                .expect("the iterations and estimates panes take the arrows");
         }
         match action {
             Action::Quit
@@ -426,23 +428,10 @@ impl App {
             action,
             Action::Decrease | Action::Increase | Action::Edit | Action::ResetKnob
         );
-        if self.screen == Screen::History && matches!(action, Action::Decrease | Action::Increase) {
-            let browse = if action == Action::Increase {
-                Action::NextIteration
-            } else {
-                Action::PrevIteration
-            };
-            return self.update_iterations(browse);
-        }
-        if self.screen == Screen::MonteCarlo
-            && matches!(action, Action::Decrease | Action::Increase)
+        if matches!(action, Action::Decrease | Action::Increase)
+            && let Some(commands) = self.arrows_elsewhere(action == Action::Increase)
         {
-            self.mc_runs = step_runs(self.mc_runs, action == Action::Increase);
-            self.info(format!(
-                "the next Monte Carlo runs {} experiments (g starts it)",
-                self.mc_runs
-            ));
-            return vec![];
+            return commands;
         }
         if turns && self.screen != Screen::Main {
             self.info(
@@ -451,7 +440,8 @@ impl App {
             return vec![];
         }
         if turns && self.focus != Pane::Knobs {
-            return self.arrows_in_pane(action);
+            self.info("Tab to the knobs pane to turn or type a knob");
+            return vec![];
         }
         match action {
             Action::Decrease => self.turn(false),
@@ -532,25 +522,33 @@ impl App {
         }
     }
 
-    /// ←/→ in a pane other than the knobs.
-    fn arrows_in_pane(&mut self, action: Action) -> Vec<Command> {
-        let forward = action == Action::Increase;
-        match (self.focus, action) {
-            (Pane::Iterations, Action::Decrease | Action::Increase) => self.browse(if forward {
-                Action::NextIteration
-            } else {
-                Action::PrevIteration
-            }),
-            (Pane::Estimates, Action::Decrease | Action::Increase) => {
+    /// ←/→ (`forward`: →) where they do not turn the selected knob: the θ-per-iteration
+    /// screen and the iterations pane browse the iterations, the estimates pane selects the
+    /// method, the Monte Carlo screen sets its run count. None where they turn a knob, or
+    /// where they do nothing.
+    fn arrows_elsewhere(&mut self, forward: bool) -> Option<Vec<Command>> {
+        let browse = if forward {
+            Action::NextIteration
+        } else {
+            Action::PrevIteration
+        };
+        Some(match (self.screen, self.focus) {
+            (Screen::History, _) | (Screen::Main, Pane::Iterations) => self.browse(browse),
+            (Screen::Main, Pane::Estimates) => {
                 let i = self.method.index();
                 let next = Method::ALL[if forward { (i + 1) % 3 } else { (i + 2) % 3 }];
                 self.select_method(next)
             }
-            _ => {
-                self.info("Tab to the knobs pane to turn or type a knob");
+            (Screen::MonteCarlo, _) => {
+                self.mc_runs = step_runs(self.mc_runs, forward);
+                self.info(format!(
+                    "the next Monte Carlo runs {} experiments (g starts it)",
+                    self.mc_runs
+                ));
                 vec![]
             }
-        }
+            _ => return None,
+        })
     }
 
     /// Selecting a method, stepping it and browsing its iterations.
