@@ -153,36 +153,17 @@ fn paths(
     shown: usize,
     width: usize,
 ) -> Vec<Line<'static>> {
-    let g = app.glyphs();
     let names = app.settings.model().names();
     // Name, a space, the sparkline, then `  first → last`.
     let spark_width = width.saturating_sub(8 + 2 + 24).max(1);
-    let first = r.history.len().saturating_sub(spark_width);
     names
         .iter()
         .enumerate()
         .map(|(j, name)| {
             let values: Vec<f64> = r.history.iter().map(|h| h.estimate.theta[j]).collect();
-            let (lo, hi) = values
-                .iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
-                    (a.min(*v), b.max(*v))
-                });
-            let span = hi - lo;
-            let spark: String = values
-                .iter()
-                .enumerate()
-                .skip(first)
-                .map(|(i, v)| {
-                    if i + 1 == shown && shown < values.len() {
-                        g.selected
-                    } else if span > 0.0 {
-                        g.spark[(((v - lo) / span) * 7.0).round().clamp(0.0, 7.0) as usize]
-                    } else {
-                        g.spark[3]
-                    }
-                })
-                .collect();
+            // A parameter that never moved draws mid-height.
+            let spark =
+                super::iterations::scaled_sparkline(app, &values, spark_width, shown, (0.0, 3));
             let (a, b) = (values[0], values[values.len() - 1]);
             Line::from(vec![
                 Span::raw(format!("{name:<8}")),

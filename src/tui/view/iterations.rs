@@ -14,23 +14,40 @@ use crate::tui::theme::Role;
 /// A text sparkline of log10 of the changes (one glyph per iteration), with the iteration
 /// `shown` (1-based) drawn as the selection mark.
 pub fn sparkline(app: &App, changes: &[f64], width: usize, shown: usize) -> String {
-    let g = app.glyphs();
     let logs: Vec<f64> = changes.iter().map(|c| c.max(1e-16).log10()).collect();
-    let (lo, hi) = logs
+    scaled_sparkline(app, &logs, width, shown, (1e-9, 0))
+}
+
+/// The last `width` of `values` as sparkline glyphs from their lowest (▁) to their highest
+/// (█), over a range of at least `floor.0`; a series with no range at all draws glyph
+/// `floor.1`. Value `shown` (1-based) is drawn as the selection mark, unless it is the last.
+pub(super) fn scaled_sparkline(
+    app: &App,
+    values: &[f64],
+    width: usize,
+    shown: usize,
+    floor: (f64, usize),
+) -> String {
+    let g = app.glyphs();
+    let (lo, hi) = values
         .iter()
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
             (a.min(*v), b.max(*v))
         });
-    let span = (hi - lo).max(1e-9);
-    let first = logs.len().saturating_sub(width);
-    logs.iter()
+    let span = hi - lo;
+    let first = values.len().saturating_sub(width);
+    values
+        .iter()
         .enumerate()
         .skip(first)
         .map(|(i, v)| {
-            if i + 1 == shown && shown < logs.len() {
+            if i + 1 == shown && shown < values.len() {
                 g.selected
+            } else if span > 0.0 || floor.0 > 0.0 {
+                let scale = span.max(floor.0);
+                g.spark[(((v - lo) / scale) * 7.0).round().clamp(0.0, 7.0) as usize]
             } else {
-                g.spark[(((v - lo) / span) * 7.0).round().clamp(0.0, 7.0) as usize]
+                g.spark[floor.1]
             }
         })
         .collect()
