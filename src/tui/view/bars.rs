@@ -87,12 +87,9 @@ fn fit(parts: &[(u8, String)], width: usize) -> String {
     }
 }
 
-pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
-    let methods: Vec<Method> = if app.all_methods {
-        Method::ALL.to_vec()
-    } else {
-        vec![app.method]
-    };
+/// The pane's title: which method and iteration, long where it fits `width`, else short
+/// (the pane's border takes two columns).
+fn pane_title(app: &App, width: u16) -> String {
     let (which, short) = match app.shown_iteration(app.method) {
         Some(i) if !app.all_methods => {
             let total = app.result(app.method).map_or(0, |r| r.history.len());
@@ -107,14 +104,22 @@ pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
             app.method.key().to_uppercase(),
         ),
     };
-    // The long title where it fits, else a short one (the pane's border takes two columns).
-    let title = first_fitting(
+    first_fitting(
         vec![
             format!(" Residual autocorrelation — {which} "),
             format!(" ACF — {short} "),
         ],
-        (area.width as usize).saturating_sub(2),
-    );
+        (width as usize).saturating_sub(2),
+    )
+}
+
+pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
+    let methods: Vec<Method> = if app.all_methods {
+        Method::ALL.to_vec()
+    } else {
+        vec![app.method]
+    };
+    let title = pane_title(app, area.width);
     let block = app.block(title, Some(Pane::Bars));
     let inner = block.inner(area);
     frame.render_widget(block, area);
