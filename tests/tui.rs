@@ -1192,15 +1192,32 @@ fn a_storm_of_any_keys_ends_on_the_batch_result() {
         if k.code == KeyCode::Esc && app.screen == Screen::Main && app.overlay.is_none() {
             continue;
         }
-        worker.send(app.key(k));
+        // The screen is drawn between every key and its result, at a size that changes
+        // every 100 keys, and results are delivered at random moments: all that has come,
+        // one waited for, or none.
+        let commands = app.key(k);
+        let size = sizes[(i / 100) % sizes.len()];
+        draw_at(&app, size);
+        worker.send(commands);
         assert!(!app.quit, "key {i} quit");
-        while let Ok(reply) = worker.replies.try_recv() {
-            let more = app.receive(reply);
-            worker.send(more);
+        match next(3) {
+            0 => {
+                while let Ok(reply) = worker.replies.try_recv() {
+                    let more = app.receive(reply);
+                    worker.send(more);
+                }
+            }
+            1 if app.computing() => {
+                let reply = worker
+                    .replies
+                    .recv_timeout(std::time::Duration::from_secs(60))
+                    .expect("the engine answers within 60 s");
+                let more = app.receive(reply);
+                worker.send(more);
+            }
+            _ => {}
         }
-        if i % 100 == 0 {
-            draw_at(&app, sizes[(i / 100) % sizes.len()]);
-        }
+        draw_at(&app, size);
     }
     settle(&mut app, &worker);
     // The storm did turn knobs (a storm that only browsed would prove little).
@@ -1340,4 +1357,32 @@ fn each_screen_hints_its_own_keys() {
     h.line("toggle_monte_carlo").unwrap();
     let bottom = h.screen().lines().last().unwrap().to_string();
     assert!(bottom.starts_with("←→ run count  g start"), "{bottom}");
+}
+
+/// Issue 18's crash: friction asymmetric and back, `t`, then `u` drew the θ-per-iteration
+/// screen with the names of the undone settings (five) over results of three parameters
+/// before their answer came. The screen is drawn between each key and its result.
+#[test]
+fn undoing_a_model_change_on_the_history_screen_draws_before_its_result() {
+    let (data, mut app) = app_with(TuiArgs::default());
+    let worker = idim::tui::engine::Worker::start(data);
+    worker.send(app.start());
+    settle(&mut app, &worker);
+    worker.send(app.update(Action::SelectKnob(
+        idim::tui::knobs::Knob::by_name("friction").unwrap(),
+    )));
+    for k in ['l', 'h', 't', 'u'] {
+        let commands = app.key(key(k));
+        for size in [(60, 20), (100, 30), (160, 48)] {
+            draw_at(&app, size);
+        }
+        worker.send(commands);
+        if k != 'u' {
+            settle(&mut app, &worker);
+        }
+    }
+    assert_eq!(app.screen, Screen::History);
+    settle(&mut app, &worker);
+    draw_at(&app, (100, 30));
+    assert_eq!(app.result(Method::Aiv).unwrap().names.len(), 5);
 }

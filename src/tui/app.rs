@@ -121,6 +121,10 @@ pub struct App {
     pub base: RawSettings,
     /// The validated settings in force (of the last accepted knob turn).
     pub settings: Settings,
+    /// The settings the results on screen were computed with: the views take the shape of
+    /// what they draw (parameter names, units, θ⁰) from these, never from `settings`, which
+    /// run ahead of the results between a knob turn and its answer.
+    pub computed: Settings,
     pub selected_knob: usize,
     /// Text being typed for the selected knob.
     pub editing: Option<String>,
@@ -177,6 +181,7 @@ impl App {
             file_scalars: data.scalars,
             base: raw.clone(),
             raw,
+            computed: settings.clone(),
             settings,
             selected_knob: 0,
             editing: None,
@@ -696,7 +701,8 @@ impl App {
                     self.previous = self.results.take();
                 }
                 self.shown_generation = generation;
-                self.settings = *settings;
+                self.settings = (*settings).clone();
+                self.computed = *settings;
                 self.results = Some(*results);
                 self.bars_scroll = 0;
                 return self.signals_command();

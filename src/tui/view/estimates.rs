@@ -20,7 +20,7 @@ const LABEL: usize = 10;
 
 /// Rows of the pane other than its warnings: borders, header, parameters, summary, verdict.
 pub(super) fn fixed_rows(app: &App) -> u16 {
-    let params = app.settings.model().len() as u16;
+    let params = app.computed.model().len() as u16;
     let verdict = u16::from(app.result(Method::Aiv).is_some());
     2 + 1 + params + 4 + verdict
 }
@@ -110,8 +110,8 @@ fn parameter_lines(app: &App, col: usize) -> Vec<Line<'static>> {
         _ => (4, false),
     };
     let g = app.glyphs();
-    let names = app.settings.model().names();
-    let units = app.settings.model().units();
+    let names = app.computed.model().names();
+    let units = app.computed.model().units();
     let mut lines = Vec::new();
     for (j, name) in names.iter().enumerate() {
         // The unit beside the name, in the short form N·s/m for N/(m/s).
@@ -125,7 +125,7 @@ fn parameter_lines(app: &App, col: usize) -> Vec<Line<'static>> {
         for m in Method::ALL {
             let Some(e) = app.shown_estimate(m) else {
                 // A method reset before its first iteration stands at θ⁰.
-                let theta0 = &app.settings.iteration().theta0;
+                let theta0 = &app.computed.iteration().theta0;
                 let text = match (m, app.results.is_some(), theta0.get(j)) {
                     (Method::Iv | Method::Aiv, true, Some(t)) => {
                         format!("θ⁰ {}", crate::report::format::significant(*t, digits))

@@ -61,7 +61,7 @@ pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
         return;
     };
     let width = inner.width as usize;
-    let names = app.settings.model().names();
+    let names = app.computed.model().names();
     // it, stage, the parameters (six digits where they fit, else five or four), then the
     // extras that fit.
     let (theta_width, digits) = [(THETA_WIDTH, 6), (THETA_WIDTH - 1, 5), (THETA_WIDTH - 2, 4)]
@@ -92,7 +92,7 @@ pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
         .saturating_sub(rows)
         .min(r.history.len().saturating_sub(rows));
     let mut start = format!(" {:>3} {:<7}", 0, "θ⁰");
-    for t in &app.settings.iteration().theta0 {
+    for t in &app.computed.iteration().theta0 {
         start.push_str(&format!(" {:>theta_width$}", significant(*t, digits)));
     }
     let mut lines = vec![
@@ -153,7 +153,7 @@ fn paths(
     shown: usize,
     width: usize,
 ) -> Vec<Line<'static>> {
-    let names = app.settings.model().names();
+    let names = app.computed.model().names();
     // Name, a space, the sparkline, then `  first → last`.
     let spark_width = width.saturating_sub(8 + 2 + 24).max(1);
     names

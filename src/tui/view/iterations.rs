@@ -78,7 +78,7 @@ pub(super) fn strip_lines(app: &App, width: u16) -> Vec<Line<'static>> {
         .into_iter()
         .chain(labelled(
             app,
-            &app.settings.iteration().theta0,
+            &app.computed.iteration().theta0,
             width as usize,
         ))
         .collect(),
@@ -151,7 +151,7 @@ pub(super) fn strip_lines(app: &App, width: u16) -> Vec<Line<'static>> {
 /// of `width` as they need: a name stays with its value.
 fn labelled(app: &App, theta: &[f64], width: usize) -> Vec<Line<'static>> {
     let mut lines = vec![String::new()];
-    for (n, t) in app.settings.model().names().iter().zip(theta) {
+    for (n, t) in app.computed.model().names().iter().zip(theta) {
         let item = format!("{n} {}", significant(*t, 5));
         let line = lines.last_mut().expect("one line at least");
         if line.is_empty() {
