@@ -460,3 +460,102 @@ fn a_missing_file_and_a_mismatched_rate_are_said_once() {
         "slow.csv: sampled at 100",
     );
 }
+
+/// Issue 18's lost files: the interface's export over a data file named `idim-report.csv`,
+/// `--screen-out` over the `--theme` file, a hard link to an input, a snapshot name that
+/// leads out of the `--screen-out` folder, and scripts whose save or export failed exiting 0.
+#[test]
+fn no_output_overwrites_an_input_under_any_name_and_a_failed_write_fails_the_script() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let out = d.join("out");
+    std::fs::create_dir(&out).unwrap();
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/emps_synthetic.csv");
+    std::fs::copy(&data, d.join("idim-report.csv")).unwrap();
+    std::fs::copy(&data, d.join("x.csv")).unwrap();
+    std::fs::hard_link(d.join("x.csv"), d.join("link.csv")).unwrap();
+    std::fs::copy(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("themes/dark.toml"),
+        d.join("t.toml"),
+    )
+    .unwrap();
+    std::fs::write(d.join("export.script"), "export\n").unwrap();
+    std::fs::write(d.join("save.script"), "save\n").unwrap();
+    std::fs::write(d.join("s.script"), "step\n").unwrap();
+    std::fs::write(d.join("escape.script"), "snapshot ../escaped\n").unwrap();
+    let before = digest(d);
+    fails(
+        d,
+        &["tui", "idim-report.csv", "--script", "export.script"],
+        "refusing to overwrite",
+    );
+    fails(
+        d,
+        &[
+            "tui",
+            "x.csv",
+            "--theme",
+            "t.toml",
+            "--script",
+            "s.script",
+            "--screen-out",
+            "t.toml",
+        ],
+        "refusing to overwrite",
+    );
+    fails(
+        d,
+        &["simulate", "--reference", "x.csv", "--out", "link.csv"],
+        "refusing to overwrite",
+    );
+    fails(
+        d,
+        &[
+            "tui",
+            "x.csv",
+            "--script",
+            "s.script",
+            "--screen-out",
+            "link.csv",
+        ],
+        "refusing to overwrite",
+    );
+    fails(
+        d,
+        &[
+            "tui",
+            "x.csv",
+            "--script",
+            "escape.script",
+            "--screen-out",
+            "out/final.txt",
+        ],
+        "plain file name",
+    );
+    fails(
+        d,
+        &[
+            "tui",
+            "x.csv",
+            "--config",
+            "no/such/idim.toml",
+            "--script",
+            "save.script",
+        ],
+        "settings not saved",
+    );
+    fails(
+        d,
+        &[
+            "tui",
+            "x.csv",
+            "--config",
+            "no/such/idim.toml",
+            "--script",
+            "export.script",
+        ],
+        "not exported",
+    );
+    assert_eq!(before, digest(d), "an input changed or a file appeared");
+    assert!(!d.join("escaped.txt").exists());
+}

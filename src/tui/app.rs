@@ -70,6 +70,9 @@ const MAX_STEPS_PER_TURN: usize = 50;
 pub const MC_RUNS: usize = 100;
 /// The run counts ←→ step through on the Monte Carlo screen.
 pub const MC_RUN_STEPS: [usize; 9] = [5, 10, 20, 50, 100, 200, 500, 1000, 2000];
+/// The most runs a Monte Carlo of the interface (or of a script) takes: `idim montecarlo`
+/// is the command for more.
+pub const MC_RUNS_MAX: usize = 2000;
 
 /// The next (or previous) count of [`MC_RUN_STEPS`] from `runs`, which may lie between two.
 pub fn step_runs(runs: usize, up: bool) -> usize {
@@ -103,6 +106,8 @@ pub enum StatusKind {
 #[derive(Debug, Clone)]
 pub struct DataInfo {
     pub name: String,
+    /// Where it was read from (a path, or `embedded:…`).
+    pub source: String,
     pub samples: usize,
     pub fs: f64,
     pub scalars: FileScalars,
@@ -151,6 +156,8 @@ pub struct App {
     pending: VecDeque<Option<Method>>,
     pub status: Option<(String, StatusKind)>,
     pub config_path: PathBuf,
+    /// The files the session read (data, theme, script): no file it writes may be one.
+    pub inputs: Vec<PathBuf>,
     pub ascii: bool,
     pub theme: Theme,
     pub quit: bool,
@@ -174,6 +181,7 @@ impl App {
         theme: Theme,
         ascii: bool,
     ) -> Self {
+        let data_source = data.source.clone();
         App {
             data_name: data.name,
             samples: data.samples,
@@ -201,6 +209,7 @@ impl App {
             pending: VecDeque::new(),
             status: None,
             config_path,
+            inputs: vec![PathBuf::from(&data_source)],
             ascii,
             theme,
             quit: false,
@@ -480,7 +489,11 @@ impl App {
             }
             Action::SaveConfig => {
                 self.pending.push_back(None);
-                vec![Command::Save(self.config_path.clone(), self.raw.clone())]
+                vec![Command::Save {
+                    path: self.config_path.clone(),
+                    raw: self.raw.clone(),
+                    inputs: self.inputs.clone(),
+                }]
             }
             _ => vec![],
         }
@@ -521,7 +534,9 @@ impl App {
                 let stem =
                     dir.map_or_else(|| PathBuf::from("idim-report"), |d| d.join("idim-report"));
                 self.pending.push_back(None);
-                vec![Command::Export(stem)]
+                let mut inputs = self.inputs.clone();
+                inputs.push(self.config_path.clone());
+                vec![Command::Export { stem, inputs }]
             }
             _ => vec![],
         }
@@ -647,7 +662,7 @@ impl App {
                 vec![]
             }
             Action::SetMonteCarloRuns(runs) => {
-                self.mc_runs = runs.max(1);
+                self.mc_runs = runs.clamp(1, MC_RUNS_MAX);
                 vec![]
             }
             _ => vec![],
@@ -716,6 +731,7 @@ impl App {
                 }
             }
             Reply::Saved(path) => self.info(format!("written: {}", path.display())),
+            Reply::NotWritten(message) => self.error(message),
             Reply::Superseded => {}
             Reply::McRun { id, record } => {
                 if let Some(mc) = self.mc.as_mut().filter(|m| m.id == id) {

@@ -3,6 +3,7 @@
 //! it on a worker thread so the screen never freezes, and a newer recompute supersedes the
 //! older ones still queued.
 
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::mpsc::{Receiver, Sender, channel};
 use std::thread::JoinHandle;
@@ -97,15 +98,24 @@ impl Engine {
                     None => failed("nothing computed yet".into()),
                 }
             }
-            Command::Save(path, raw) => match crate::settings::file::save(&path, &raw) {
-                Ok(()) => Reply::Saved(path),
-                Err(e) => failed(e.to_string()),
-            },
-            Command::Export(stem) => match self.session.as_ref().map(|s| export(s, &stem)) {
-                Some(Ok(path)) => Reply::Saved(path),
-                Some(Err(e)) => failed(format!("export: {e}")),
-                None => failed("nothing computed yet".into()),
-            },
+            Command::Save { path, raw, inputs } => {
+                let inputs: Vec<&Path> = inputs.iter().map(PathBuf::as_path).collect();
+                match crate::output::check_not_an_input(&path, &inputs)
+                    .map_err(|e| e.to_string())
+                    .and_then(|()| {
+                        crate::settings::file::save(&path, &raw).map_err(|e| e.to_string())
+                    }) {
+                    Ok(()) => Reply::Saved(path),
+                    Err(e) => Reply::NotWritten(format!("settings not saved: {e}")),
+                }
+            }
+            Command::Export { stem, inputs } => {
+                match self.session.as_ref().map(|s| export(s, &stem, &inputs)) {
+                    Some(Ok(path)) => Reply::Saved(path),
+                    Some(Err(e)) => Reply::NotWritten(format!("not exported: {e}")),
+                    None => failed("nothing computed yet".into()),
+                }
+            }
             Command::StartMonteCarlo { .. } | Command::CancelMonteCarlo => {
                 failed("the Monte Carlo runs on its own worker, not on the engine".into())
             }
@@ -115,9 +125,15 @@ impl Engine {
 
 /// Writes the session's results as `STEM.json` (the report of `identify`) and `STEM.csv`
 /// (one row per method and parameter, with its unit); returns the JSON's path.
-fn export(session: &Session, stem: &std::path::Path) -> std::io::Result<std::path::PathBuf> {
+fn export(session: &Session, stem: &Path, inputs: &[PathBuf]) -> std::io::Result<PathBuf> {
     let id = session.identification();
     let json = stem.with_extension("json");
+    let csv_path = stem.with_extension("csv");
+    // Neither file is written if either is an input.
+    let inputs: Vec<&Path> = inputs.iter().map(PathBuf::as_path).collect();
+    for out in [&json, &csv_path] {
+        crate::output::check_not_an_input(out, &inputs)?;
+    }
     crate::output::write_atomically(
         &json,
         format!("{}\n", crate::report::identify::json(&id)).as_bytes(),
@@ -137,7 +153,7 @@ fn export(session: &Session, stem: &std::path::Path) -> std::io::Result<std::pat
             ));
         }
     }
-    crate::output::write_atomically(&stem.with_extension("csv"), csv.as_bytes())?;
+    crate::output::write_atomically(&csv_path, csv.as_bytes())?;
     Ok(json)
 }
 

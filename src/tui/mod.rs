@@ -115,11 +115,19 @@ pub fn launch(args: &Options, data: Dataset) -> Result<Launch, TuiError> {
         .map_or(data.source.clone(), |n| n.to_string_lossy().into_owned());
     let info = app::DataInfo {
         name,
+        source: data.source.clone(),
         samples: data.len(),
         fs: data.sample_rate(),
         scalars: data.scalars,
     };
     let mut app = App::new(info, raw, settings, config_path.clone(), theme, args.ascii);
+    app.inputs.extend(args.script.iter().cloned());
+    app.inputs.extend(
+        args.theme
+            .iter()
+            .filter(|t| Path::new(t).is_file())
+            .map(PathBuf::from),
+    );
     if args.config.is_some() && !config_path.exists() {
         app.status = Some((
             format!(

@@ -25,10 +25,18 @@ pub enum Command {
     Reset(Method),
     /// Signals of a method at an iteration (None = latest).
     Signals(Method, Option<usize>),
-    /// Write the raw settings to the config file.
-    Save(PathBuf, RawSettings),
-    /// Write the current results as `STEM.json` (identify's report) and `STEM.csv`.
-    Export(PathBuf),
+    /// Write the raw settings to the config file, unless it is one of `inputs`.
+    Save {
+        path: PathBuf,
+        raw: RawSettings,
+        inputs: Vec<PathBuf>,
+    },
+    /// Write the current results as `STEM.json` (identify's report) and `STEM.csv`, unless
+    /// either is one of `inputs` (the data file, the theme, the script, the settings file).
+    Export {
+        stem: PathBuf,
+        inputs: Vec<PathBuf>,
+    },
     /// Start a Monte Carlo (supersedes one running).
     StartMonteCarlo {
         id: u64,
@@ -68,4 +76,6 @@ pub enum Reply {
         generation: u64,
         message: String,
     },
+    /// A file the user asked for (settings, export) was not written: why.
+    NotWritten(String),
 }

@@ -48,7 +48,8 @@ impl Headless {
     pub fn new(data: Arc<Dataset>, mut app: App, width: u16, height: u16) -> Self {
         let mut engine = Engine::new(data);
         let first = app.start();
-        run_commands(&mut app, &mut engine, first);
+        // The first recompute writes nothing, so it cannot fail to write.
+        let _ = run_commands(&mut app, &mut engine, first);
         let terminal =
             Terminal::new(TestBackend::new(width, height)).expect("a test backend never fails");
         Headless {
@@ -63,7 +64,7 @@ impl Headless {
         let words: Vec<&str> = text.split_whitespace().collect();
         let commands = match words.as_slice() {
             [] => return Ok(None),
-            ["snapshot", name] => return Ok(Some(name.to_string())),
+            ["snapshot", name] => return snapshot_name(name).map(Some),
             ["set", knob, value @ ..] if !value.is_empty() => {
                 self.app.set_knob(knob, &value.join(" "))?
             }
@@ -74,11 +75,17 @@ impl Headless {
                 self.app.update(Action::SelectKnob(knob))
             }
             ["mc_runs", n] => {
+                let max = super::app::MC_RUNS_MAX;
                 let runs = n
                     .parse()
                     .ok()
-                    .filter(|n| *n > 0)
-                    .ok_or_else(|| format!("mc_runs: `{n}` is not a positive number"))?;
+                    .filter(|n| (1..=max).contains(n))
+                    .ok_or_else(|| {
+                        format!(
+                            "mc_runs: `{n}` is not a run count from 1 to {max} \
+                             (idim montecarlo --runs takes more)"
+                        )
+                    })?;
                 self.app.update(Action::SetMonteCarloRuns(runs))
             }
             ["click", column, row] => {
@@ -99,7 +106,7 @@ impl Headless {
             [verb @ ("step" | "run" | "reset"), rest @ ..] => {
                 if let [m] = rest {
                     let select = self.app.update(Action::SelectMethod(parse_method(m)?));
-                    run_commands(&mut self.app, &mut self.engine, select);
+                    run_commands(&mut self.app, &mut self.engine, select)?;
                 }
                 let action = match *verb {
                     "step" => Action::Step,
@@ -118,7 +125,7 @@ impl Headless {
             },
             _ => return Err(format!("cannot read `{text}`")),
         };
-        run_commands(&mut self.app, &mut self.engine, commands);
+        run_commands(&mut self.app, &mut self.engine, commands)?;
         Ok(None)
     }
 
@@ -132,6 +139,22 @@ impl Headless {
     }
 }
 
+/// A snapshot's name: a file name in the `--screen-out` folder, never a path out of it.
+fn snapshot_name(name: &str) -> Result<String, String> {
+    let plain = name
+        .chars()
+        .all(|c| c.is_alphanumeric() || matches!(c, '-' | '_' | '.'))
+        && !name.starts_with('.');
+    if plain {
+        Ok(name.to_string())
+    } else {
+        Err(format!(
+            "snapshot name `{name}`: expected a plain file name (letters, digits, - _ .), \
+             written as NAME.txt beside the --screen-out file"
+        ))
+    }
+}
+
 fn parse_method(name: &str) -> Result<Method, String> {
     match <Method as crate::choice::Choice>::from_name(name) {
         Some(m) => Ok(m),
@@ -140,8 +163,14 @@ fn parse_method(name: &str) -> Result<Method, String> {
 }
 
 /// Runs commands and every command their replies cause, synchronously (a Monte Carlo runs
-/// all its runs before the next line).
-pub fn run_commands(app: &mut App, engine: &mut Engine, commands: Vec<Command>) {
+/// all its runs before the next line). A file asked for and not written is an error: a
+/// script that saves or exports must not succeed without its file.
+pub fn run_commands(
+    app: &mut App,
+    engine: &mut Engine,
+    commands: Vec<Command>,
+) -> Result<(), String> {
+    let mut failure = None;
     let mut queue = std::collections::VecDeque::from(commands);
     while let Some(c) = queue.pop_front() {
         match c {
@@ -158,10 +187,14 @@ pub fn run_commands(app: &mut App, engine: &mut Engine, commands: Vec<Command>) 
             Command::CancelMonteCarlo => {}
             other => {
                 let reply = engine.handle(other);
+                if let super::app::Reply::NotWritten(message) = &reply {
+                    failure = Some(message.clone());
+                }
                 queue.extend(app.receive(reply));
             }
         }
     }
+    failure.map_or(Ok(()), Err)
 }
 
 /// Writes a screen to `out`, which must not be one of the run's inputs.
@@ -194,9 +227,10 @@ pub fn run_file(
     data: Arc<Dataset>,
     app: App,
 ) -> Result<(), TuiError> {
-    let data_path = PathBuf::from(&data.source);
     let config = app.config_path.clone();
-    let inputs: [&Path; 3] = [path, &data_path, &config];
+    let protected: Vec<PathBuf> = app.inputs.iter().cloned().chain([config]).collect();
+    let mut inputs: Vec<&Path> = protected.iter().map(PathBuf::as_path).collect();
+    inputs.push(path);
     let (w, h) = parse_size(size)?;
     let file = path.display().to_string();
     let text = std::fs::read_to_string(path).map_err(|e| ScriptError {
