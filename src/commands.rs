@@ -283,7 +283,10 @@ fn mc_config(args: &MonteCarloArgs) -> Result<McConfig> {
         }
     };
     let friction = flags.friction.unwrap_or_default();
-    let offset = args.params.as_ref().is_some_and(|p| p.len() == 4);
+    // Four values are M, Fv, Fc and the offset; asymmetric friction has no offset (its five
+    // values are checked against its names below).
+    let offset = friction == idim::model::Friction::Symmetric
+        && args.params.as_ref().is_some_and(|p| p.len() == 4);
     let model = idim::model::ModelSpec::new(friction, offset)?;
     let truth = match &args.params {
         Some(p) => model.parameters(p)?,
@@ -317,7 +320,7 @@ pub fn montecarlo(args: &MonteCarloArgs) -> Result<()> {
             .map(|f| {
                 Ok((
                     f.display().to_string(),
-                    std::fs::read_to_string(f)
+                    idim::input::read_regular_text(f, idim::input::MAX_TEXT_BYTES)
                         .map_err(|e| anyhow::anyhow!("{}: cannot read: {e}", f.display()))?,
                 ))
             })

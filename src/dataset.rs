@@ -491,14 +491,13 @@ fn read_bounded(path: &Path) -> Result<Vec<u8>> {
         path: path.to_path_buf(),
         cause,
     };
-    let size = std::fs::metadata(path).map_err(io)?.len();
-    if size > MAX_FILE_BYTES {
-        return Err(bad(
-            &path.display().to_string(),
-            format!("{size} bytes: larger than any data set idim reads ({MAX_FILE_BYTES})"),
-        ));
-    }
-    std::fs::read(path).map_err(io)
+    // A missing file keeps its plain I/O error; what is there but cannot be data (a device,
+    // a FIFO, a folder, too many bytes) is a data error naming the file.
+    std::fs::metadata(path).map_err(io)?;
+    crate::input::read_regular(path, MAX_FILE_BYTES).map_err(|e| match e.kind() {
+        std::io::ErrorKind::InvalidInput => bad(&path.display().to_string(), e.to_string()),
+        _ => io(e),
+    })
 }
 
 fn bad(source: &str, what: impl Into<String>) -> Error {

@@ -53,6 +53,7 @@ pub mod error;
 pub mod estimation;
 pub mod identifiability;
 pub mod identify;
+pub mod input;
 pub mod matv5;
 pub mod method;
 pub mod model;

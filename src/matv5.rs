@@ -158,19 +158,28 @@ pub fn read(bytes: &[u8]) -> Result<Vec<Variable>, String> {
     Ok(variables)
 }
 
+/// Inflates one compressed element. The stream is inflated twice: once into nothing, to
+/// learn its size and refuse a bomb before any memory is taken, then into a buffer of exactly
+/// that size (a growing buffer would take up to twice the cap on the way).
 fn inflate(data: &[u8], inflated: &mut usize) -> Result<Vec<u8>, String> {
     let room = MAX_INFLATED.saturating_sub(*inflated);
-    let mut out = Vec::new();
-    flate2::read::ZlibDecoder::new(data)
-        .take(room as u64 + 1)
-        .read_to_end(&mut out)
-        .map_err(|e| format!("a compressed variable is damaged ({e})"))?;
-    if out.len() > room {
+    let damaged = |e: std::io::Error| format!("a compressed variable is damaged ({e})");
+    let size = std::io::copy(
+        &mut flate2::read::ZlibDecoder::new(data).take(room as u64 + 1),
+        &mut std::io::sink(),
+    )
+    .map_err(damaged)? as usize;
+    if size > room {
         return Err(format!(
             "the compressed variables expand beyond {} MB: not a data set of idim's size",
             MAX_INFLATED / (1024 * 1024)
         ));
     }
+    let mut out = Vec::with_capacity(size);
+    flate2::read::ZlibDecoder::new(data)
+        .take(size as u64)
+        .read_to_end(&mut out)
+        .map_err(damaged)?;
     *inflated += out.len();
     Ok(out)
 }

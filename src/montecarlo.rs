@@ -159,8 +159,20 @@ impl McConfig {
             kv: Some(self.controller.kv),
             gtau: Some(self.controller.gtau),
         };
-        for (_, raw) in &self.settings {
-            raw.validate(1000.0, &scalars)?;
+        for (name, raw) in &self.settings {
+            let identified = *raw.validate(1000.0, &scalars)?.model();
+            if identified != self.model {
+                return Err(Error::setting(
+                    "params",
+                    format!(
+                        "the truth has the parameters {} but the `{name}` setting identifies {}: \
+                         give --params of the identified model, or set --offset/--no-offset \
+                         and --friction to match the truth",
+                        self.model.names().join(","),
+                        identified.names().join(",")
+                    ),
+                ));
+            }
         }
         Ok(())
     }

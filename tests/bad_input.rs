@@ -559,3 +559,90 @@ fn no_output_overwrites_an_input_under_any_name_and_a_failed_write_fails_the_scr
     assert_eq!(before, digest(d), "an input changed or a file appeared");
     assert!(!d.join("escaped.txt").exists());
 }
+
+/// Issue 18's panics and unbounded reads: a Monte Carlo truth of four values identified
+/// without an offset, four values with asymmetric friction, an autocorrelation count that
+/// overflows or allocates gigabytes, a device or a FIFO as data, a compressed MAT bomb (under
+/// an 800 MB address-space limit, which the old inflation ran out of), a script's run count.
+#[test]
+fn what_used_to_panic_or_exhaust_memory_gets_one_clear_line() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let four = ["montecarlo", "--runs", "2", "--params", "120,260,27.5,-2"];
+    fails(
+        d,
+        &[&four[..], &["--no-offset"]].concat(),
+        "identifies M,Fv,Fc",
+    );
+    fails(
+        d,
+        &[&four[..], &["--no-offset", "--regimes"]].concat(),
+        "identifies M,Fv,Fc",
+    );
+    fails(
+        d,
+        &[&four[..], &["--friction", "asymmetric"]].concat(),
+        "expected 5 values (M,Fv+,Fc+,Fv-,Fc-), found 4",
+    );
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/emps_synthetic.csv");
+    let data = data.to_str().unwrap();
+    for lags in ["9223372036854775807", "1000000000"] {
+        fails(d, &["identify", data, "--acf-lags", lags], "from 1 to 1000");
+    }
+    std::fs::write(d.join("lags.toml"), "acf_lags = 9223372036854775807\n").unwrap();
+    std::fs::write(d.join("s.script"), "step\n").unwrap();
+    fails(
+        d,
+        &["tui", data, "--config", "lags.toml", "--script", "s.script"],
+        "lags.toml: key `acf_lags`",
+    );
+    std::os::unix::fs::symlink("/dev/zero", d.join("zero.csv")).unwrap();
+    fails(d, &["identify", "zero.csv"], "zero.csv: is a device");
+    let fifo = std::process::Command::new("mkfifo")
+        .arg(d.join("fifo.csv"))
+        .status();
+    if fifo.is_ok_and(|s| s.success()) {
+        fails(d, &["identify", "fifo.csv"], "fifo.csv: is a FIFO");
+    }
+    std::fs::write(d.join("runs.script"), "mc_runs 1000000000\n").unwrap();
+    fails(
+        d,
+        &["tui", data, "--script", "runs.script"],
+        "from 1 to 2000",
+    );
+    write_mat_bomb(&d.join("bomb.mat"));
+    let out = Command::new("sh")
+        .current_dir(d)
+        .arg("-c")
+        .arg(format!(
+            "ulimit -v 800000; exec '{}' identify bomb.mat",
+            env!("CARGO_BIN_EXE_idim")
+        ))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && err.contains("expand beyond 512 MB"),
+        "{err}"
+    );
+}
+
+/// A MAT v5 file of one compressed element that inflates to 1 GiB of zeros.
+fn write_mat_bomb(path: &Path) {
+    use std::io::Write as _;
+    let mut out = b"MATLAB 5.0 MAT-file, bomb".to_vec();
+    out.resize(116, b' ');
+    out.extend_from_slice(&[0; 8]);
+    out.extend_from_slice(&0x0100u16.to_le_bytes());
+    out.extend_from_slice(b"IM");
+    let mut z = flate2::write::ZlibEncoder::new(Vec::new(), flate2::Compression::fast());
+    let chunk = vec![0u8; 1 << 20];
+    for _ in 0..1024 {
+        z.write_all(&chunk).unwrap();
+    }
+    let z = z.finish().unwrap();
+    out.extend_from_slice(&15u32.to_le_bytes());
+    out.extend_from_slice(&(z.len() as u32).to_le_bytes());
+    out.extend_from_slice(&z);
+    std::fs::write(path, out).unwrap();
+}

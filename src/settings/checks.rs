@@ -147,12 +147,18 @@ pub(super) fn iteration(
         })?,
         None => default_theta0(model),
     };
+    /// The most autocorrelation lags a run reports: bounded so that a mistyped count is
+    /// refused instead of allocated.
+    const MAX_ACF_LAGS: usize = 1000;
     let whiteness = match raw.acf_lags {
         None => WhitenessSettings::default(),
-        Some(0) => {
+        Some(k) if !(1..=MAX_ACF_LAGS).contains(&k) => {
             return Err(Error::setting(
                 "acf_lags",
-                "at least one autocorrelation lag is needed",
+                format!(
+                    "expected from 1 to {MAX_ACF_LAGS} autocorrelation lags, found {k} (the \
+                     residual has a few thousand decimated rows; lags past them are all zero)"
+                ),
             ));
         }
         Some(k) => WhitenessSettings {

@@ -20,10 +20,13 @@ pub enum ConfigError {
 /// the file and the key.
 pub fn load(path: &Path) -> Result<RawSettings, ConfigError> {
     let p = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|cause| ConfigError::Read {
-        path: p.clone(),
-        cause,
-    })?;
+    let text =
+        crate::input::read_regular_text(path, crate::input::MAX_TEXT_BYTES).map_err(|cause| {
+            ConfigError::Read {
+                path: p.clone(),
+                cause,
+            }
+        })?;
     parse(&text).map_err(|message| ConfigError::Parse { path: p, message })
 }
 

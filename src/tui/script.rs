@@ -233,10 +233,12 @@ pub fn run_file(
     inputs.push(path);
     let (w, h) = parse_size(size)?;
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| ScriptError {
-        file: file.clone(),
-        line: 0,
-        message: format!("cannot read: {e}"),
+    let text = crate::input::read_stream_text(path, crate::input::MAX_TEXT_BYTES).map_err(|e| {
+        ScriptError {
+            file: file.clone(),
+            line: 0,
+            message: format!("cannot read: {e}"),
+        }
     })?;
     let mut session = Headless::new(data, app, w, h);
     let dir: PathBuf = screen_out

@@ -109,8 +109,17 @@ impl Theme {
         if BUNDLED.iter().any(|(n, _)| *n == name_or_path) {
             return Theme::bundled(name_or_path);
         }
-        let text = std::fs::read_to_string(name_or_path)
-            .map_err(|_| ThemeError::NotFound(name_or_path.into()))?;
+        if !std::path::Path::new(name_or_path).exists() {
+            return Err(ThemeError::NotFound(name_or_path.into()));
+        }
+        let text = crate::input::read_regular_text(
+            std::path::Path::new(name_or_path),
+            crate::input::MAX_TEXT_BYTES,
+        )
+        .map_err(|e| ThemeError::Invalid {
+            source_name: name_or_path.into(),
+            message: e.to_string(),
+        })?;
         Theme::parse(name_or_path, &text, 0)
     }
 
