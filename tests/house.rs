@@ -1,6 +1,6 @@
 //! House rules of the source tree, checked on the text of `src/`: no function longer than
-//! [`MAX_FUNCTION_LINES`], and no circle among the library's top-level modules (module `a`
-//! naming `crate::b` is an arrow a → b; comments do not count).
+//! [`MAX_FUNCTION_LINES`], and no circle among the library's modules at any depth (module
+//! `a` naming `crate::b` or `super::b` is an arrow a → b; comments do not count).
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -83,23 +83,146 @@ fn no_function_is_longer_than_the_limit() {
     );
 }
 
-/// Top-level module → the top-level modules it names.
-fn module_graph() -> BTreeMap<String, BTreeSet<String>> {
-    let mut graph: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
-    for (file, text) in src_files() {
-        let module = file.split(['/', '.']).next().unwrap().to_string();
-        if BINARY.contains(&module.as_str()) || module == "lib" {
+/// The module path of a source file: `tui/view/history.rs` → `tui::view::history`,
+/// `tui/mod.rs` → `tui`.
+fn module_of(file: &str) -> String {
+    let path = file.trim_end_matches(".rs").trim_end_matches("/mod");
+    path.replace('/', "::")
+}
+
+/// The module a path in `module`'s text names, as the longest known module that prefixes
+/// it: `crate::a::b::Item`, `super::x::Item` and `self::x` are resolved; `super::Item`
+/// names the parent itself.
+fn target_of(module: &str, path: &str, modules: &BTreeSet<String>) -> Option<String> {
+    let mut parts: Vec<&str> = path.split("::").collect();
+    let mut base: Vec<&str> = module.split("::").collect();
+    match parts.first() {
+        Some(&"crate") => {
+            base.clear();
+            parts.remove(0);
+        }
+        Some(&"super") => {
+            while parts.first() == Some(&"super") {
+                parts.remove(0);
+                base.pop();
+            }
+        }
+        Some(&"self") => {
+            parts.remove(0);
+        }
+        _ => return None,
+    }
+    let mut best = (!base.is_empty()).then(|| base.join("::"));
+    let mut name = base.clone();
+    for part in parts {
+        name.push(part);
+        let candidate = name.join("::");
+        if modules.contains(&candidate) {
+            best = Some(candidate);
+        } else {
+            break;
+        }
+    }
+    best
+}
+
+/// The code lines of `text` with each `use` statement on one line and its brace groups
+/// expanded (`use super::{a::X, b}` → `super::a::X super::b`).
+fn statements(text: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut pending = String::new();
+    for line in text.lines().filter(|l| !l.trim_start().starts_with("//")) {
+        let t = line.trim();
+        if pending.is_empty() && !(t.starts_with("use ") || t.starts_with("pub use ")) {
+            out.push(line.to_string());
             continue;
         }
+        pending.push_str(t);
+        if t.ends_with(';') {
+            out.push(expand_groups(&std::mem::take(&mut pending)).join(" "));
+        }
+    }
+    out
+}
+
+/// `a::{b::c, d}` → `a::b::c`, `a::d`, at any depth of braces.
+fn expand_groups(path: &str) -> Vec<String> {
+    let Some(open) = path.find('{') else {
+        return vec![path.to_string()];
+    };
+    let prefix = &path[..open];
+    let mut depth = 0;
+    let mut items = vec![String::new()];
+    let mut rest = "";
+    for (i, c) in path[open + 1..].char_indices() {
+        match c {
+            '{' => depth += 1,
+            '}' if depth == 0 => {
+                rest = &path[open + 1 + i + 1..];
+                break;
+            }
+            '}' => depth -= 1,
+            ',' if depth == 0 => {
+                items.push(String::new());
+                continue;
+            }
+            _ => {}
+        }
+        items.last_mut().unwrap().push(c);
+    }
+    items
+        .iter()
+        .filter(|i| !i.trim().is_empty())
+        .flat_map(|i| expand_groups(&format!("{prefix}{}{rest}", i.trim())))
+        .collect()
+}
+
+/// Every path in `line` that starts at `crate::`, `super::` or `self::`.
+fn paths_in(line: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    for start in ["crate::", "super::", "self::"] {
+        let mut from = 0;
+        while let Some(i) = line[from..].find(start) {
+            let at = from + i;
+            from = at + start.len();
+            let before = line[..at].chars().next_back();
+            // `$crate::` in a macro, and the inside of a longer word or path, are not paths.
+            if before.is_some_and(|c| c.is_alphanumeric() || c == '_' || c == '$' || c == ':') {
+                continue;
+            }
+            let path: String = line[at..]
+                .chars()
+                .take_while(|c| c.is_alphanumeric() || *c == '_' || *c == ':')
+                .collect();
+            out.push(path.trim_end_matches(':').to_string());
+        }
+    }
+    out
+}
+
+/// Module → the modules it names, at every depth of `src/`: `crate::` and `super::` paths
+/// both count. A module naming one of its own ancestors is no arrow (a parent's items are
+/// the common ground of its children, and a parent names its children by declaring them).
+fn module_graph() -> BTreeMap<String, BTreeSet<String>> {
+    let files: Vec<(String, String)> = src_files()
+        .into_iter()
+        .filter(|(file, _)| {
+            let top = file.split(['/', '.']).next().unwrap();
+            !BINARY.contains(&top) && top != "lib"
+        })
+        .collect();
+    let modules: BTreeSet<String> = files.iter().map(|(f, _)| module_of(f)).collect();
+    let mut graph: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
+    for (file, text) in &files {
+        let module = module_of(file);
         let arrows = graph.entry(module.clone()).or_default();
-        for line in text.lines().filter(|l| !l.trim_start().starts_with("//")) {
-            for part in line.split("crate::").skip(1) {
-                let target: String = part
-                    .chars()
-                    .take_while(|c| c.is_alphanumeric() || *c == '_')
-                    .collect();
-                // `$crate::` in a macro and same-module paths are not arrows.
-                if target != module && !line.contains(&format!("$crate::{target}")) {
+        for line in statements(text) {
+            for path in paths_in(&line) {
+                let Some(target) = target_of(&module, &path, &modules) else {
+                    continue;
+                };
+                let ancestor = module == target || module.starts_with(&format!("{target}::"));
+                if !ancestor {
                     arrows.insert(target);
                 }
             }
@@ -151,5 +274,32 @@ fn the_checks_themselves_find_what_they_look_for() {
     assert_eq!(
         circle_from(&g, "a"),
         Some(vec!["a".into(), "b".into(), "a".into()])
+    );
+    let modules = BTreeSet::from(["tui".into(), "tui::app".into(), "tui::action".into()]);
+    assert_eq!(
+        paths_in("use super::action::{Action, x}; let y = crate::tui::app::App;"),
+        vec![
+            "crate::tui::app::App".to_string(),
+            "super::action".to_string()
+        ]
+    );
+    assert_eq!(
+        target_of("tui::app", "super::action", &modules),
+        Some("tui::action".into())
+    );
+    assert_eq!(
+        target_of("tui::action", "crate::tui::app::Screen", &modules),
+        Some("tui::app".into())
+    );
+    assert_eq!(
+        target_of("tui::app", "super::TuiError", &modules),
+        Some("tui".into())
+    );
+    assert_eq!(
+        statements("use super::{\n    app::{App, Pane},\n    action,\n};\nfn f() {}"),
+        vec![
+            "use super::app::App; use super::app::Pane; use super::action;".to_string(),
+            "fn f() {}".to_string()
+        ]
     );
 }

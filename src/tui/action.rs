@@ -82,8 +82,8 @@ pub type ScreenHint = (&'static str, &'static str, &'static str);
 
 /// The key hints of the other screens. Each key is one of the key map's (a test reads them
 /// back through it).
-pub const SCREEN_HINTS: &[(super::app::Screen, &[ScreenHint])] = {
-    use super::app::Screen;
+pub const SCREEN_HINTS: &[(super::mode::Screen, &[ScreenHint])] = {
+    use super::mode::Screen;
     &[
         (
             Screen::History,
@@ -120,7 +120,7 @@ pub const SCREEN_HINTS: &[(super::app::Screen, &[ScreenHint])] = {
 };
 
 /// The bottom line's key hints on `screen`.
-pub fn screen_hints(screen: super::app::Screen, ascii: bool, width: usize) -> String {
+pub fn screen_hints(screen: super::mode::Screen, ascii: bool, width: usize) -> String {
     match SCREEN_HINTS.iter().find(|(s, _)| *s == screen) {
         Some((_, hints)) => fitted(
             hints.iter().map(|(keys, keys_ascii, word)| {

@@ -10,6 +10,7 @@ use crossterm::event::{KeyCode, KeyEvent};
 
 use super::action::{Action, action_for_key};
 use super::knobs::Knob;
+pub use super::mode::{Overlay, Pane, Screen};
 pub use super::protocol::{Command, Reply};
 use super::theme::Theme;
 use crate::dataset::FileScalars;
@@ -20,48 +21,6 @@ use crate::result::{EstimateSummary, MethodResult};
 use crate::session::Signals;
 use crate::settings::{RawSettings, Settings};
 use crate::synthetic::NoisePreset;
-
-/// Focusable panes.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Pane {
-    Knobs,
-    Iterations,
-    Estimates,
-    Bars,
-}
-
-impl Pane {
-    const ORDER: [Pane; 4] = [Pane::Knobs, Pane::Iterations, Pane::Estimates, Pane::Bars];
-
-    fn next(self, forward: bool) -> Pane {
-        let i = Pane::ORDER.iter().position(|p| *p == self).unwrap_or(0);
-        let n = Pane::ORDER.len();
-        Pane::ORDER[if forward {
-            (i + 1) % n
-        } else {
-            (i + n - 1) % n
-        }]
-    }
-}
-
-/// The screens.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Screen {
-    Main,
-    Signals,
-    MonteCarlo,
-    /// θ per iteration of the selected method.
-    History,
-}
-
-/// A window over the screen (one at a time).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Overlay {
-    /// The help, scrolled to this first line.
-    Help { scroll: usize },
-    /// Every warning of the results in full, scrolled to this first line.
-    Warnings { scroll: usize },
-}
 
 /// Steps one turn of a knob may take to reach a value in force that differs.
 const MAX_STEPS_PER_TURN: usize = 50;

@@ -8,6 +8,7 @@ pub mod app;
 pub mod engine;
 pub mod knobs;
 pub mod mc_worker;
+pub mod mode;
 pub mod protocol;
 pub mod script;
 pub mod theme;

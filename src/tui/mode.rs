@@ -1,0 +1,45 @@
+//! The interface's modes: which pane has the focus, which screen is shown, which window
+//! lies over it. Plain enums of view state, named by the app, the key hints and the views
+//! alike (so none of them has to name the app to know a screen).
+
+/// Focusable panes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Pane {
+    Knobs,
+    Iterations,
+    Estimates,
+    Bars,
+}
+
+impl Pane {
+    const ORDER: [Pane; 4] = [Pane::Knobs, Pane::Iterations, Pane::Estimates, Pane::Bars];
+
+    pub fn next(self, forward: bool) -> Pane {
+        let i = Pane::ORDER.iter().position(|p| *p == self).unwrap_or(0);
+        let n = Pane::ORDER.len();
+        Pane::ORDER[if forward {
+            (i + 1) % n
+        } else {
+            (i + n - 1) % n
+        }]
+    }
+}
+
+/// The screens.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Screen {
+    Main,
+    Signals,
+    MonteCarlo,
+    /// θ per iteration of the selected method.
+    History,
+}
+
+/// A window over the screen (one at a time).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Overlay {
+    /// The help, scrolled to this first line.
+    Help { scroll: usize },
+    /// Every warning of the results in full, scrolled to this first line.
+    Warnings { scroll: usize },
+}
