@@ -91,21 +91,83 @@ fn an_invalid_value_is_refused_and_the_last_valid_settings_stay() {
 }
 
 #[test]
-fn quitting_by_q_esc_and_ctrl_c() {
+fn quitting_by_q_and_ctrl_c_never_by_esc() {
     for k in [
         key('q'),
-        KeyEvent::new(KeyCode::Esc, KeyModifiers::NONE),
         KeyEvent::new(KeyCode::Char('c'), KeyModifiers::CONTROL),
     ] {
         let (_, mut app) = app_with(TuiArgs::default());
         app.key(k);
         assert!(app.quit, "{k:?}");
     }
-    // Esc closes help first.
+    // Esc closes help first, and on the main screen it only says how to quit (issue 18: one
+    // Esc, or Esc Esc from the signals, lost the session).
+    let esc = KeyEvent::new(KeyCode::Esc, KeyModifiers::NONE);
     let (_, mut app) = app_with(TuiArgs::default());
     app.update(Action::ToggleHelp);
     app.update(Action::Cancel);
     assert!(!app.quit && app.overlay.is_none());
+    app.key(esc);
+    assert!(!app.quit);
+    assert!(app.status.as_ref().unwrap().0.contains("q quits"));
+    app.key(key('v'));
+    app.key(esc);
+    app.key(esc);
+    assert!(!app.quit && app.screen == Screen::Main);
+}
+
+/// Issue 18: keys passed through the help and the warnings (`l` turned fq behind them), `j`
+/// on the θ table moved the hidden knob selection, and `l` on the "terminal too small"
+/// screen changed fq. Nothing hidden changes now.
+#[test]
+fn keys_act_only_on_what_is_shown() {
+    let (_, mut app) = app_with(TuiArgs::default());
+    app.start();
+    for overlay in [Action::ToggleHelp, Action::ToggleWarnings] {
+        app.update(overlay);
+        for k in [
+            'l', 'h', 's', 'S', 'x', 'j', 'k', 'm', 'r', 'R', 'p', 'u', 'w', 'e',
+        ] {
+            assert!(app.key(key(k)).is_empty(), "{k} acted behind {overlay:?}");
+        }
+        assert!(app.overlay.is_some() && app.selected_knob == 0);
+        app.update(Action::Cancel);
+    }
+    app.key(key('t'));
+    assert_eq!(app.screen, Screen::History);
+    app.key(key('j'));
+    app.key(key('j'));
+    assert_eq!(app.selected_knob, 0, "the hidden knob selection moved");
+    app.key(key('t'));
+    app.set_terminal_size(50, 15);
+    for k in ['l', 'h', 's', 'j', 'v', '?'] {
+        assert!(
+            app.key(key(k)).is_empty(),
+            "{k} acted on the too-small screen"
+        );
+    }
+    assert!(app.overlay.is_none() && app.screen == Screen::Main && app.selected_knob == 0);
+    app.key(key('q'));
+    assert!(app.quit, "q still quits");
+}
+
+/// An arrow key whose sequence arrives split (Esc, then `[`, then `A`) acts as nothing; a
+/// `[` typed well after an Esc is the key `[`.
+#[test]
+fn a_split_escape_sequence_is_dropped() {
+    use idim::tui::action::SplitEscape;
+    let esc = KeyEvent::new(KeyCode::Esc, KeyModifiers::NONE);
+    let t0 = std::time::Instant::now();
+    let ms = |n| t0 + std::time::Duration::from_millis(n);
+    let mut joiner = SplitEscape::default();
+    assert_eq!(joiner.filter(esc, ms(0)), Some(esc));
+    assert_eq!(joiner.filter(key('['), ms(5)), None);
+    assert_eq!(joiner.filter(key('1'), ms(6)), None);
+    assert_eq!(joiner.filter(key(';'), ms(6)), None);
+    assert_eq!(joiner.filter(key('A'), ms(7)), None);
+    assert_eq!(joiner.filter(key('l'), ms(8)), Some(key('l')));
+    assert_eq!(joiner.filter(esc, ms(100)), Some(esc));
+    assert_eq!(joiner.filter(key('['), ms(400)), Some(key('[')));
 }
 
 #[test]
@@ -191,7 +253,7 @@ fn a_tiny_terminal_gets_a_message_not_a_panic() {
         // One line that says so (cut to the width), and nothing else on the screen.
         assert!(lines.len() <= 1, "{w}x{h}: more than the message:\n{text}");
         let message = lines.first().map_or("", |l| l.trim());
-        let full = "terminal too small (need 60×20)";
+        let full = "terminal too small (need 60×20; q quits)";
         assert!(
             !message.is_empty() && full.starts_with(message),
             "{w}x{h}: `{message}`"
@@ -1188,10 +1250,6 @@ fn a_storm_of_any_keys_ends_on_the_batch_result() {
     let sizes = [(60, 20), (80, 24), (100, 30), (160, 48)];
     for i in 0..3000 {
         let k = keys[next(keys.len() as u64) as usize];
-        // Esc on the main screen would quit: only off it.
-        if k.code == KeyCode::Esc && app.screen == Screen::Main && app.overlay.is_none() {
-            continue;
-        }
         // The screen is drawn between every key and its result, at a size that changes
         // every 100 keys, and results are delivered at random moments: all that has come,
         // one waited for, or none.

@@ -405,7 +405,7 @@ pub const ACTIONS: &[ActionInfo] = &[
         action: Action::Cancel,
         name: "cancel",
         keys: "Esc",
-        description: "cancel typing, close help, or quit",
+        description: "cancel typing, close a window, or go back to the main screen",
         hint: None,
     },
     ActionInfo {
@@ -525,5 +525,47 @@ mod tests {
                 a.name
             );
         }
+    }
+}
+
+/// Over a slow link an arrow key's escape sequence (`Esc [ A`) can arrive split, and the
+/// terminal library then reads an Esc followed by the keys `[` and `A`. This joiner drops
+/// what follows an Esc within [`SplitEscape::WINDOW`] when it starts a control sequence
+/// (`[` or `O`), up to the sequence's final letter or `~`, so that the pieces act as
+/// nothing instead of as `[` (previous iteration) and a letter.
+#[derive(Debug, Default)]
+pub struct SplitEscape {
+    esc_at: Option<std::time::Instant>,
+    in_sequence: bool,
+}
+
+impl SplitEscape {
+    /// How soon after an Esc a `[` or `O` is taken as the rest of its sequence.
+    pub const WINDOW: std::time::Duration = std::time::Duration::from_millis(50);
+
+    /// The key to act on, or None when `key` (read at `now`) is a piece of a split sequence.
+    pub fn filter(&mut self, key: KeyEvent, now: std::time::Instant) -> Option<KeyEvent> {
+        if self.in_sequence {
+            let end = matches!(key.code, KeyCode::Char(c) if c.is_ascii_alphabetic() || c == '~');
+            let piece =
+                matches!(key.code, KeyCode::Char(c) if c.is_ascii() && !c.is_ascii_whitespace());
+            self.in_sequence = piece && !end;
+            if piece {
+                return None;
+            }
+        }
+        let after_esc = self
+            .esc_at
+            .take()
+            .is_some_and(|t| now.saturating_duration_since(t) <= Self::WINDOW);
+        match key.code {
+            KeyCode::Esc => self.esc_at = Some(now),
+            KeyCode::Char('[' | 'O') if after_esc && key.modifiers.is_empty() => {
+                self.in_sequence = true;
+                return None;
+            }
+            _ => {}
+        }
+        Some(key)
     }
 }

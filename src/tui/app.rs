@@ -22,6 +22,9 @@ use crate::session::Signals;
 use crate::settings::{RawSettings, Settings};
 use crate::synthetic::NoisePreset;
 
+/// The smallest terminal the interface draws in (columns, rows).
+pub const MIN_SIZE: (u16, u16) = (60, 20);
+
 /// Steps one turn of a knob may take to reach a value in force that differs.
 const MAX_STEPS_PER_TURN: usize = 50;
 
@@ -128,6 +131,8 @@ pub struct App {
     pub mc: Option<McView>,
     /// Runs of a Monte Carlo started from the interface.
     pub mc_runs: usize,
+    /// The terminal's size at the last draw, if known.
+    terminal_size: Option<(u16, u16)>,
 }
 
 impl App {
@@ -176,6 +181,7 @@ impl App {
             undo: Vec::new(),
             mc: None,
             mc_runs: MC_RUNS,
+            terminal_size: None,
         }
     }
 
@@ -187,6 +193,18 @@ impl App {
             generation: self.generation,
             settings: self.settings.clone(),
         }]
+    }
+
+    /// The terminal's size, as the last draw saw it (the interactive loop and headless runs
+    /// tell it before each key).
+    pub fn set_terminal_size(&mut self, width: u16, height: u16) {
+        self.terminal_size = Some((width, height));
+    }
+
+    /// True when the terminal is too small to show the interface: then only quitting acts.
+    pub fn too_small(&self) -> bool {
+        self.terminal_size
+            .is_some_and(|(w, h)| w < MIN_SIZE.0 || h < MIN_SIZE.1)
     }
 
     /// True while the engine has unanswered work.
@@ -275,9 +293,27 @@ impl App {
 
     /// The state transition of one action.
     pub fn update(&mut self, action: Action) -> Vec<Command> {
+        if self.too_small() && action != Action::Quit {
+            // Nothing the screen cannot show may change behind it.
+            return vec![];
+        }
         if let Some(overlay) = self.overlay
             && self.update_overlay(overlay, action)
         {
+            return vec![];
+        }
+        if matches!(action, Action::Up | Action::Down) && self.screen == Screen::History {
+            // The θ table runs down the screen: ↑↓ browse it, as ←→ do.
+            return self.browse(if action == Action::Down {
+                Action::NextIteration
+            } else {
+                Action::PrevIteration
+            });
+        }
+        if matches!(action, Action::Up | Action::Down)
+            && matches!(self.screen, Screen::Signals | Screen::MonteCarlo)
+        {
+            // The knob list is not on screen: its selection does not move unseen.
             return vec![];
         }
         if matches!(action, Action::Up | Action::Down)
@@ -332,8 +368,15 @@ impl App {
     }
 
     /// What an action does while an overlay is shown; false if it acts as without one.
+    /// Only quitting and switching to the other window pass through: a key never turns a
+    /// knob, steps or moves a selection hidden behind the window.
     fn update_overlay(&mut self, overlay: Overlay, action: Action) -> bool {
         match (overlay, action) {
+            (_, Action::Quit) => return false,
+            (Overlay::Help { .. }, Action::ToggleWarnings)
+            | (Overlay::Warnings { .. }, Action::ToggleHelp) => return false,
+            (Overlay::Help { .. }, Action::ToggleHelp)
+            | (Overlay::Warnings { .. }, Action::ToggleWarnings) => self.overlay = None,
             (_, Action::Cancel) => self.overlay = None,
             (Overlay::Help { scroll }, Action::Up) => {
                 self.overlay = Some(Overlay::Help {
@@ -351,7 +394,27 @@ impl App {
             (Overlay::Warnings { scroll }, Action::Down) => {
                 self.overlay = Some(Overlay::Warnings { scroll: scroll + 1 })
             }
-            _ => return false,
+            (Overlay::Help { scroll }, Action::ScrollUp) => {
+                self.overlay = Some(Overlay::Help {
+                    scroll: scroll.saturating_sub(10),
+                })
+            }
+            (Overlay::Help { scroll }, Action::ScrollDown) => {
+                self.overlay = Some(Overlay::Help {
+                    scroll: scroll + 10,
+                })
+            }
+            (Overlay::Warnings { scroll }, Action::ScrollUp) => {
+                self.overlay = Some(Overlay::Warnings {
+                    scroll: scroll.saturating_sub(10),
+                })
+            }
+            (Overlay::Warnings { scroll }, Action::ScrollDown) => {
+                self.overlay = Some(Overlay::Warnings {
+                    scroll: scroll + 10,
+                })
+            }
+            _ => self.info("Esc closes this window first (q quits)"),
         }
         true
     }
@@ -361,7 +424,9 @@ impl App {
         match action {
             Action::Quit => self.quit = true,
             Action::Cancel if self.screen != Screen::Main => self.screen = Screen::Main,
-            Action::Cancel => self.quit = true,
+            // Esc never quits: one stray Esc (or the first byte of an arrow key's sequence,
+            // split by a slow link) would lose the session.
+            Action::Cancel => self.info("Esc goes back from screens and windows; q quits"),
             Action::ToggleHelp => self.toggle_overlay(Overlay::Help { scroll: 0 }),
             Action::ToggleWarnings => self.toggle_overlay(Overlay::Warnings { scroll: 0 }),
             Action::NextPane => self.focus = self.focus.next(true),

@@ -222,6 +222,7 @@ fn interactive(data: Arc<Dataset>, mut app: App, mouse: bool) -> Result<(), TuiE
         worker.send(engine);
     };
     dispatch(app.start(), &mut mc);
+    let mut split_escape = action::SplitEscape::default();
     while !app.quit {
         terminal.draw(|f| view::render(&app, f))?;
         // While the workers compute, look for their replies every 2 ms (a reply is drawn
@@ -230,8 +231,12 @@ fn interactive(data: Arc<Dataset>, mut app: App, mouse: bool) -> Result<(), TuiE
         if event::poll(Duration::from_millis(wait))? {
             match event::read()? {
                 Event::Key(key) if key.kind == KeyEventKind::Press => {
-                    let commands = app.key(key);
-                    dispatch(commands, &mut mc);
+                    let size = terminal.size()?;
+                    app.set_terminal_size(size.width, size.height);
+                    if let Some(key) = split_escape.filter(key, std::time::Instant::now()) {
+                        let commands = app.key(key);
+                        dispatch(commands, &mut mc);
+                    }
                 }
                 Event::Mouse(m) => {
                     let size = terminal.size()?;

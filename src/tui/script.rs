@@ -50,6 +50,7 @@ impl Headless {
         let first = app.start();
         // The first recompute writes nothing, so it cannot fail to write.
         let _ = run_commands(&mut app, &mut engine, first);
+        app.set_terminal_size(width, height);
         let terminal =
             Terminal::new(TestBackend::new(width, height)).expect("a test backend never fails");
         Headless {

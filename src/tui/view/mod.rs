@@ -21,7 +21,7 @@ use super::app::{App, Overlay, Pane, Screen, StatusKind};
 use crate::tui::theme::Role;
 
 /// Smallest usable terminal.
-pub const MIN_SIZE: (u16, u16) = (60, 20);
+pub use crate::tui::app::MIN_SIZE;
 
 /// Characters of one drawing style (Unicode blocks or plain ASCII).
 #[derive(Debug, Clone, Copy)]
@@ -112,7 +112,10 @@ pub fn render(app: &App, frame: &mut Frame) {
         .fg(app.theme.color(Role::Foreground));
     frame.render_widget(Block::new().style(background), area);
     if area.width < MIN_SIZE.0 || area.height < MIN_SIZE.1 {
-        let text = format!("terminal too small (need {}×{})", MIN_SIZE.0, MIN_SIZE.1);
+        let text = format!(
+            "terminal too small (need {}×{}; q quits)",
+            MIN_SIZE.0, MIN_SIZE.1
+        );
         let text = if app.ascii {
             text.replace('×', "x")
         } else {
