@@ -79,58 +79,94 @@ fn completions_and_the_man_page_name_every_setting_flag() {
     }
 }
 
-/// The screens of the README, made by `idim tui DATA_EMPS.mat --script tests/screens/NAME.script`.
+/// The screens of the README (the main one) and of docs/interface.md (all of them), made by
+/// `idim tui DATA_EMPS.mat --script tests/screens/NAME.script`.
 #[test]
 #[ignore = "needs the EMPS files (set IDIM_EMPS_DIR)"]
-fn the_screen_captures_in_the_readme_are_current() {
+fn the_screen_captures_in_the_docs_are_current() {
     let dir = std::env::var("IDIM_EMPS_DIR").expect("IDIM_EMPS_DIR names the EMPS folder");
     let data = Path::new(&dir).join("DATA_EMPS.mat");
     assert!(data.is_file(), "{} is missing", data.display());
-    let path = readme_path();
-    let mut text = std::fs::read_to_string(&path).expect("README.md");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let docs: [(&str, &[&str]); 2] = [
+        ("README.md", &["main"]),
+        (
+            "docs/interface.md",
+            &["main", "iterations", "history", "signals", "montecarlo"],
+        ),
+    ];
     let mut stale = Vec::new();
-    for name in ["main", "iterations", "history", "signals", "montecarlo"] {
-        let script =
-            Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("tests/screens/{name}.script"));
-        let out = Command::new(env!("CARGO_BIN_EXE_idim"))
-            .args([
-                "tui",
-                data.to_str().unwrap(),
-                "--script",
-                script.to_str().unwrap(),
-                "--size",
-                "100x30",
-            ])
-            .env("LC_ALL", "C.UTF-8")
-            .output()
-            .expect("idim runs");
-        assert!(
-            out.status.success(),
-            "{name}: {}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        let screen = String::from_utf8(out.stdout).unwrap();
-        let block = format!("```text\n{}\n```\n", screen.trim_end());
-        let begin = format!("<!-- screen {name} -->\n");
-        let start = text
-            .find(&begin)
-            .unwrap_or_else(|| panic!("no `{begin}` marker"))
-            + begin.len();
-        let end = start
-            + text[start..]
-                .find("<!-- end screen -->")
-                .expect("an end marker");
-        if text[start..end] != block {
-            stale.push(name);
-            text = format!("{}{block}{}", &text[..start], &text[end..]);
+    for (doc, names) in docs {
+        let path = root.join(doc);
+        let mut text = std::fs::read_to_string(&path).expect("the document");
+        for name in names {
+            let block = format!("```text\n{}\n```\n", capture(&data, name).trim_end());
+            let begin = format!("<!-- screen {name} -->\n");
+            let start = text
+                .find(&begin)
+                .unwrap_or_else(|| panic!("{doc}: no `{begin}` marker"))
+                + begin.len();
+            let end = start
+                + text[start..]
+                    .find("<!-- end screen -->")
+                    .expect("an end marker");
+            if text[start..end] != block {
+                stale.push(format!("{doc}: {name}"));
+                text = format!("{}{block}{}", &text[..start], &text[end..]);
+            }
+        }
+        if std::env::var_os("IDIM_BLESS").is_some() {
+            std::fs::write(&path, text).expect("the document written");
         }
     }
-    if std::env::var_os("IDIM_BLESS").is_some() {
-        std::fs::write(&path, text).expect("README.md written");
-        return;
-    }
     assert!(
-        stale.is_empty(),
-        "stale README screens {stale:?}: run IDIM_BLESS=1 cargo test --test readme -- --include-ignored"
+        std::env::var_os("IDIM_BLESS").is_some() || stale.is_empty(),
+        "stale screens {stale:?}: run IDIM_BLESS=1 cargo test --test readme -- --include-ignored"
     );
+}
+
+/// The screen a script of `tests/screens/` ends on, at 100×30.
+fn capture(data: &Path, name: &str) -> String {
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("tests/screens/{name}.script"));
+    let out = Command::new(env!("CARGO_BIN_EXE_idim"))
+        .args([
+            "tui",
+            data.to_str().unwrap(),
+            "--script",
+            script.to_str().unwrap(),
+            "--size",
+            "100x30",
+        ])
+        .env("LC_ALL", "C.UTF-8")
+        .output()
+        .expect("idim runs");
+    assert!(
+        out.status.success(),
+        "{name}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
+/// The README stays the user's document: short, with the two commands of its quick start.
+#[test]
+fn the_readme_is_short_and_starts_in_two_commands() {
+    let text = std::fs::read_to_string(readme_path()).expect("README.md");
+    assert!(text.lines().count() < 400, "{} lines", text.lines().count());
+    let quick = &text[text.find("## Quick start").expect("a quick start")..];
+    let quick = &quick[..quick[3..].find("\n## ").map_or(quick.len(), |i| i + 3)];
+    let commands: Vec<&str> = quick
+        .lines()
+        .filter(|l| l.starts_with("    ") && !l.trim().is_empty())
+        .collect();
+    assert_eq!(commands.len(), 2, "{commands:?}");
+    assert!(commands[0].contains("cargo run") && commands[1].contains("cargo test"));
+    for link in [
+        "docs/interface.md",
+        "docs/contributing.md",
+        "docs/performance.md",
+    ] {
+        assert!(text.contains(link), "no link to {link}");
+        assert!(Path::new(env!("CARGO_MANIFEST_DIR")).join(link).is_file());
+    }
 }
