@@ -173,19 +173,14 @@ impl Dataset {
         Self::validated(source, raw, scalars, Rows::Mat)
     }
 
-    /// Parses CSV text with a header naming the columns `t,qm,qg,vir` (any order, extra
-    /// columns ignored, `pulses_N` optional). The delimiter is `,`, `;` or a tab, whichever
+    /// Parses CSV text with a header naming the columns `t,qm,qg,vir` (any order, other
+    /// columns ignored unread, `pulses_N` optional; a data column named twice is refused). The delimiter is `,`, `;` or a tab, whichever
     /// the header uses; fields may be quoted; a UTF-8 byte-order mark is skipped. Lines
-    /// starting with `#` are comments; `# kp = 160.18`, `# kv = …`, `# gtau = …` set the
-    /// controller scalars.
+    /// starting with `#` are comments; `# kp = 160.18`, `# kv = …`, `# gtau = …` before the
+    /// header set the controller scalars (among the data they are refused).
     pub fn from_csv_str(source: &str, text: &str) -> Result<Self> {
         let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-        let mut scalars = FileScalars::default();
-        for (i, line) in text.lines().enumerate() {
-            if let Some(comment) = line.trim().strip_prefix('#') {
-                read_scalar_comment(source, i + 1, comment, &mut scalars)?;
-            }
-        }
+        let scalars = header_scalars(source, text)?;
         let delimiter = detect_delimiter(text);
         let mut reader = csv::ReaderBuilder::new()
             .delimiter(delimiter)
@@ -208,7 +203,7 @@ impl Dataset {
         if let Some((j, name)) = names
             .iter()
             .enumerate()
-            .find(|(j, n)| names[..*j].contains(n))
+            .find(|(j, n)| DATA_COLUMNS.contains(&n.as_str()) && names[..*j].contains(n))
         {
             return Err(bad(
                 source,
@@ -419,6 +414,41 @@ impl Rows {
     }
 }
 
+/// The columns idim reads; any other column of a CSV file is ignored unread.
+const DATA_COLUMNS: [&str; 5] = ["t", "qm", "qg", "vir", "pulses_N"];
+
+/// The controller scalars of the comments before the header (`# kp = 160.18`). A scalar
+/// comment among the data is an error: it would silently change a gain of the whole record.
+fn header_scalars(source: &str, text: &str) -> Result<FileScalars> {
+    let mut scalars = FileScalars::default();
+    let mut in_header = true;
+    for (i, line) in text.lines().enumerate() {
+        let line = line.trim();
+        match line.strip_prefix('#') {
+            Some(comment) if in_header => {
+                read_scalar_comment(source, i + 1, comment, &mut scalars)?
+            }
+            Some(comment) => {
+                let mut probe = FileScalars::default();
+                read_scalar_comment(source, i + 1, comment, &mut probe)?;
+                if probe != FileScalars::default() {
+                    return Err(bad(
+                        source,
+                        format!(
+                            "line {}: `{line}` comes after the header: the controller scalars \
+                             are read from comments before the header line; move it there",
+                            i + 1
+                        ),
+                    ));
+                }
+            }
+            None if !line.is_empty() => in_header = false,
+            None => {}
+        }
+    }
+    Ok(scalars)
+}
+
 /// The delimiter of the first line that is not a comment: the most frequent of `,`, `;`
 /// and tab (a comma if none).
 fn detect_delimiter(text: &str) -> u8 {
@@ -453,7 +483,10 @@ fn read_csv_rows(
         if record.iter().all(str::is_empty) {
             continue;
         }
-        if record.len() != names.len() {
+        // Fields past the header's (a trailing delimiter) are allowed when empty.
+        let extra_empty =
+            record.len() > names.len() && record.iter().skip(names.len()).all(str::is_empty);
+        if record.len() != names.len() && !extra_empty {
             return Err(bad(
                 source,
                 format!(
@@ -468,7 +501,10 @@ fn read_csv_rows(
                 ),
             ));
         }
-        for (j, field) in record.iter().enumerate() {
+        for (j, field) in record.iter().enumerate().take(names.len()) {
+            if !DATA_COLUMNS.contains(&names[j].as_str()) {
+                continue; // a column idim does not read: a label, a note, an empty column
+            }
             let v: f64 = field.parse().map_err(|_| {
                 bad(
                     source,

@@ -55,11 +55,25 @@ fn usage_error(e: clap::Error) -> ExitCode {
     ) {
         e.exit();
     }
-    let text = e.render().to_string();
-    let first = text.lines().next().unwrap_or("").trim();
-    let first = first.strip_prefix("error: ").unwrap_or(first);
-    eprintln!("idim: error: {first} (idim --help lists the commands and flags)");
+    eprintln!(
+        "idim: error: {} (idim --help lists the commands and flags)",
+        one_line(&e.render().to_string())
+    );
     ExitCode::from(2)
+}
+
+/// clap's error in one line: what is wrong, the arguments it names (a missing one is on a
+/// line of its own) and its tip ("a similar argument exists"), without the usage.
+fn one_line(rendered: &str) -> String {
+    let parts: Vec<&str> = rendered
+        .lines()
+        .take_while(|l| !l.starts_with("Usage:"))
+        .map(str::trim)
+        .filter(|l| !l.is_empty())
+        .collect();
+    let text = parts.join(" ");
+    let text = text.strip_prefix("error: ").unwrap_or(&text);
+    text.replace(": tip:", "; tip:").replace(" tip:", "; tip:")
 }
 
 fn run(cli: Cli) -> Result<()> {

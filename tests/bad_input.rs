@@ -646,3 +646,69 @@ fn write_mat_bomb(path: &Path) {
     out.extend_from_slice(&z);
     std::fs::write(path, out).unwrap();
 }
+
+/// Issue 18: a missing required argument was reported with no name, and a mistyped flag
+/// with no suggestion.
+#[test]
+fn a_command_line_error_names_what_is_missing_and_suggests_the_flag_meant() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    fails(d, &["identify"], "not provided: <DATA>");
+    fails(d, &["validate", "x.csv"], "--with <OTHER>");
+    fails(d, &["simulate"], "--out <FILE.csv>");
+    fails(d, &["completions"], "<SHELL>");
+    fails(
+        d,
+        &["identify", "x.csv", "--frction", "asymmetric"],
+        "similar argument exists: '--friction'",
+    );
+}
+
+/// Issue 18: columns idim does not read (a text label, an empty column, a trailing comma, a
+/// quoted note with a comma) were refused although the README says they are ignored, and a
+/// `# kp = 1` comment among the data silently changed kp.
+#[test]
+fn columns_idim_does_not_read_are_ignored_and_a_gain_among_the_data_is_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let text = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("data/emps_synthetic.csv"),
+    )
+    .unwrap();
+    std::fs::write(d.join("plain.csv"), &text).unwrap();
+    let mut header_seen = false;
+    let mut extra = String::new();
+    let mut late_gain = String::new();
+    for (i, line) in text.lines().enumerate() {
+        if line.starts_with('#') || line.is_empty() {
+            extra.push_str(line);
+            extra.push('\n');
+            late_gain.push_str(line);
+            late_gain.push('\n');
+            continue;
+        }
+        if !header_seen {
+            header_seen = true;
+            extra.push_str(&format!("label,{line},,note,\n"));
+        } else {
+            extra.push_str(&format!("run{i},{line},,\"a, b\",\n"));
+        }
+        late_gain.push_str(line);
+        late_gain.push('\n');
+        if i == 500 {
+            late_gain.push_str("# kp = 1\n");
+        }
+    }
+    std::fs::write(d.join("extra.csv"), extra).unwrap();
+    std::fs::write(d.join("late.csv"), late_gain).unwrap();
+    let plain = idim(d, &["identify", "plain.csv"]);
+    let other = idim(d, &["identify", "extra.csv"]);
+    assert!(other.ok, "{}", other.stderr);
+    let body = |s: &str| s.lines().skip(1).collect::<Vec<_>>().join("\n");
+    assert_eq!(body(&plain.stdout), body(&other.stdout));
+    fails(
+        d,
+        &["identify", "late.csv"],
+        "line 502: `# kp = 1` comes after the header",
+    );
+}
