@@ -387,10 +387,25 @@ fn runs_bar(runs: usize) -> indicatif::ProgressBar {
     )
 }
 
+/// Prints the summary; a Monte Carlo in which no run of any method converged still prints
+/// it (with the failure reasons) but fails, so that a script does not take it for a result.
 fn print_mc(summary: &McSummary, format: Format) -> Result<()> {
     match format {
         Format::Json => outln!("{}", idim::report::montecarlo::json(summary)),
         Format::Table => crate::emit(&idim::report::montecarlo::table(summary))?,
+    }
+    if !summary.results.is_empty() && summary.results.iter().all(|r| r.runs_used == 0) {
+        let mut reasons: std::collections::BTreeMap<&str, usize> = Default::default();
+        for r in &summary.results {
+            for (reason, n) in &r.failed.reasons {
+                *reasons.entry(reason.as_str()).or_default() += n;
+            }
+        }
+        let reasons: Vec<String> = reasons.iter().map(|(r, n)| format!("{r} ×{n}")).collect();
+        anyhow::bail!(
+            "no run of any method gave an estimate ({}): the statistics above are empty",
+            reasons.join(", ")
+        );
     }
     Ok(())
 }

@@ -712,3 +712,14 @@ fn columns_idim_does_not_read_are_ignored_and_a_gain_among_the_data_is_refused()
         "line 502: `# kp = 1` comes after the header",
     );
 }
+
+/// Issue 18: a Monte Carlo in which every run failed exited 0.
+#[test]
+fn a_monte_carlo_with_no_estimate_fails() {
+    let tmp = tempfile::tempdir().unwrap();
+    fails(
+        tmp.path(),
+        &["montecarlo", "--runs", "2", "--kv", "1e-300"],
+        "no run of any method gave an estimate",
+    );
+}
