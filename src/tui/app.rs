@@ -375,45 +375,13 @@ impl App {
             (_, Action::Quit) => return false,
             (Overlay::Help { .. }, Action::ToggleWarnings)
             | (Overlay::Warnings { .. }, Action::ToggleHelp) => return false,
-            (Overlay::Help { .. }, Action::ToggleHelp)
+            (_, Action::Cancel)
+            | (Overlay::Help { .. }, Action::ToggleHelp)
             | (Overlay::Warnings { .. }, Action::ToggleWarnings) => self.overlay = None,
-            (_, Action::Cancel) => self.overlay = None,
-            (Overlay::Help { scroll }, Action::Up) => {
-                self.overlay = Some(Overlay::Help {
-                    scroll: scroll.saturating_sub(1),
-                })
-            }
-            (Overlay::Help { scroll }, Action::Down) => {
-                self.overlay = Some(Overlay::Help { scroll: scroll + 1 })
-            }
-            (Overlay::Warnings { scroll }, Action::Up) => {
-                self.overlay = Some(Overlay::Warnings {
-                    scroll: scroll.saturating_sub(1),
-                })
-            }
-            (Overlay::Warnings { scroll }, Action::Down) => {
-                self.overlay = Some(Overlay::Warnings { scroll: scroll + 1 })
-            }
-            (Overlay::Help { scroll }, Action::ScrollUp) => {
-                self.overlay = Some(Overlay::Help {
-                    scroll: scroll.saturating_sub(10),
-                })
-            }
-            (Overlay::Help { scroll }, Action::ScrollDown) => {
-                self.overlay = Some(Overlay::Help {
-                    scroll: scroll + 10,
-                })
-            }
-            (Overlay::Warnings { scroll }, Action::ScrollUp) => {
-                self.overlay = Some(Overlay::Warnings {
-                    scroll: scroll.saturating_sub(10),
-                })
-            }
-            (Overlay::Warnings { scroll }, Action::ScrollDown) => {
-                self.overlay = Some(Overlay::Warnings {
-                    scroll: scroll + 10,
-                })
-            }
+            (_, Action::Up) => self.overlay = Some(overlay.scrolled(-1)),
+            (_, Action::Down) => self.overlay = Some(overlay.scrolled(1)),
+            (_, Action::ScrollUp) => self.overlay = Some(overlay.scrolled(-10)),
+            (_, Action::ScrollDown) => self.overlay = Some(overlay.scrolled(10)),
             _ => self.info("Esc closes this window first (q quits)"),
         }
         true

@@ -43,3 +43,14 @@ pub enum Overlay {
     /// Every warning of the results in full, scrolled to this first line.
     Warnings { scroll: usize },
 }
+
+impl Overlay {
+    /// The same window scrolled by `lines` (up when negative, never above its first line).
+    pub fn scrolled(self, lines: isize) -> Overlay {
+        let by = |scroll: usize| scroll.saturating_add_signed(lines);
+        match self {
+            Overlay::Help { scroll } => Overlay::Help { scroll: by(scroll) },
+            Overlay::Warnings { scroll } => Overlay::Warnings { scroll: by(scroll) },
+        }
+    }
+}
