@@ -529,7 +529,6 @@ fn read_bounded(path: &Path) -> Result<Vec<u8>> {
     };
     // A missing file keeps its plain I/O error; what is there but cannot be data (a device,
     // a FIFO, a folder, too many bytes) is a data error naming the file.
-    std::fs::metadata(path).map_err(io)?;
     crate::input::read_regular(path, MAX_FILE_BYTES).map_err(|e| match e.kind() {
         std::io::ErrorKind::InvalidInput => bad(&path.display().to_string(), e.to_string()),
         _ => io(e),

@@ -25,19 +25,33 @@ pub fn read_regular(path: &Path, max: u64) -> io::Result<Vec<u8>> {
     if meta.len() > max {
         return Err(too_large(meta.len(), max));
     }
-    let mut bytes = Vec::with_capacity(meta.len() as usize);
-    std::fs::File::open(path)?
-        .take(max + 1)
-        .read_to_end(&mut bytes)?;
+    read_at_most(std::fs::File::open(path)?, max, meta.len() as usize)
+}
+
+/// The text of the regular file `path` (UTF-8), with the bounds of [`read_regular`].
+pub fn read_regular_text(path: &Path, max: u64) -> io::Result<String> {
+    utf8(read_regular(path, max)?)
+}
+
+/// The text of `path`, which may also be a pipe (`--script /dev/stdin`): at most `max` bytes
+/// are read, so that a device behind the name cannot exhaust memory.
+pub fn read_stream_text(path: &Path, max: u64) -> io::Result<String> {
+    utf8(read_at_most(std::fs::File::open(path)?, max, 0)?)
+}
+
+/// At most `max` bytes of `source` (refused when there are more), into a buffer that starts
+/// with room for `expected`.
+fn read_at_most(source: impl io::Read, max: u64, expected: usize) -> io::Result<Vec<u8>> {
+    let mut bytes = Vec::with_capacity(expected);
+    source.take(max + 1).read_to_end(&mut bytes)?;
     if bytes.len() as u64 > max {
         return Err(too_large(bytes.len() as u64, max));
     }
     Ok(bytes)
 }
 
-/// The text of the regular file `path` (UTF-8), with the bounds of [`read_regular`].
-pub fn read_regular_text(path: &Path, max: u64) -> io::Result<String> {
-    String::from_utf8(read_regular(path, max)?).map_err(|e| {
+fn utf8(bytes: Vec<u8>) -> io::Result<String> {
+    String::from_utf8(bytes).map_err(|e| {
         io::Error::new(
             io::ErrorKind::InvalidData,
             format!(
@@ -46,20 +60,6 @@ pub fn read_regular_text(path: &Path, max: u64) -> io::Result<String> {
             ),
         )
     })
-}
-
-/// The text of `path`, which may also be a pipe (`--script /dev/stdin`): at most `max` bytes
-/// are read, so that a device behind the name cannot exhaust memory.
-pub fn read_stream_text(path: &Path, max: u64) -> io::Result<String> {
-    let mut bytes = Vec::new();
-    std::fs::File::open(path)?
-        .take(max + 1)
-        .read_to_end(&mut bytes)?;
-    if bytes.len() as u64 > max {
-        return Err(too_large(bytes.len() as u64, max));
-    }
-    String::from_utf8(bytes)
-        .map_err(|_| io::Error::new(io::ErrorKind::InvalidData, "is not UTF-8 text"))
 }
 
 fn too_large(size: u64, max: u64) -> io::Error {

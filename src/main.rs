@@ -73,7 +73,7 @@ fn one_line(rendered: &str) -> String {
         .collect();
     let text = parts.join(" ");
     let text = text.strip_prefix("error: ").unwrap_or(&text);
-    text.replace(": tip:", "; tip:").replace(" tip:", "; tip:")
+    text.replace(" tip:", "; tip:")
 }
 
 fn run(cli: Cli) -> Result<()> {

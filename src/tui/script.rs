@@ -200,8 +200,7 @@ pub fn run_commands(
 
 /// Writes a screen to `out`, which must not be one of the run's inputs.
 fn write_output(out: &Path, screen: &str, inputs: &[&Path]) -> Result<(), String> {
-    crate::output::check_not_an_input(out, inputs)
-        .and_then(|()| crate::output::write_atomically(out, screen.as_bytes()))
+    crate::output::write_output(out, screen.as_bytes(), inputs)
         .map_err(|e| format!("cannot write {}: {e}", out.display()))
 }
 
