@@ -23,6 +23,10 @@ pub const MAX_SAMPLES: usize = 10_000_000;
 /// Largest tolerated deviation of a time step from the median step, relative.
 pub const MAX_STEP_JITTER: f64 = 0.01;
 
+/// The smallest controller output, V, that counts as a signal: a record whose `vir` never
+/// reaches it carries no force (one stray 1e-300 would otherwise pass and give NaN).
+pub const MIN_VIR: f64 = 1e-9;
+
 /// Controller scalars stored in a data file.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize)]
 pub struct FileScalars {
@@ -381,11 +385,13 @@ fn check_excitation(source: &str, raw: &RawColumns) -> Result<()> {
             "column `qm` never changes: the axis does not move, so nothing can be identified",
         ));
     }
-    if raw.vir.iter().all(|v| *v == 0.0) {
+    if raw.vir.iter().all(|v| !(v.abs() >= MIN_VIR)) {
         return Err(bad(
             source,
-            "column `vir` is zero everywhere: without the controller output there is no force \
-             to identify the parameters from",
+            format!(
+                "column `vir` is zero everywhere (never {MIN_VIR:e} V or more): without the \
+                 controller output there is no force to identify the parameters from"
+            ),
         ));
     }
     Ok(())

@@ -33,7 +33,10 @@ pub enum Error {
     },
     /// A linear system of the estimators is singular or too badly conditioned to trust.
     #[error(
-        "{method}: singular system at iteration {iteration} (reciprocal condition {rcond:.3e})"
+        "{method}: singular system at iteration {iteration} (reciprocal condition {rcond:.3e}): \
+         the regressor's columns, or the instruments', are linearly dependent on these data; \
+         the axis may not move in both directions or at several speeds for the model's terms \
+         (settings offset, friction), or the controller gains (kp, kv) may not be the bench's"
     )]
     Singular {
         method: &'static str,

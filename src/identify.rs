@@ -90,10 +90,7 @@ impl Problem {
         methods: &[Method],
         irw: Option<&IrwDerivatives>,
     ) -> Result<Self> {
-        let ts = settings.ts();
-        let requantised: Option<Vec<f64>> = settings
-            .encoder_step()
-            .map(|step| requantise(&data.qm, step));
+        let requantised = requantised_position(&data.qm, settings)?;
         let qm: &[f64] = requantised.as_deref().unwrap_or(&data.qm);
         let (b0, b1) = settings.border();
         check_rows(
@@ -101,31 +98,14 @@ impl Problem {
             settings,
         )?;
         let decimator = decimator_for(settings)?;
-        let torque: Vec<f64> = data
-            .vir
-            .iter()
-            .map(|v| settings.controller().gtau * v)
-            .collect();
-        let y = DVector::from_vec(decimator.apply(trim(&torque, b0, b1))?);
-        let simulator = Arc::new(InstrumentSimulator {
-            reference: data.qg.clone(),
-            ts,
-            controller: *settings.controller(),
-            model: *settings.model(),
-            integration: *settings.integration(),
-            border: settings.border(),
-            decimator: decimator.clone(),
-            extra_volts: data.pulses.clone(),
-            coulomb_column: settings.coulomb_column(),
-            alignment: settings.pipeline_alignment(),
-        });
+        let y = decimated_force(data, settings, &decimator)?;
+        let simulator = Arc::new(instrument_simulator(data, settings, &decimator));
         let needs = |source: DerivativeSource| {
             methods.iter().any(|m| match m {
                 Method::Ls | Method::Iv => settings.derivatives_ls_iv() == source,
                 Method::Aiv => settings.derivatives_aiv() == source,
             })
         };
-        finite("the decimated force gτ·vir", y.as_slice())?;
         let regression = |qdd: &[f64], qd: &[f64]| {
             build_regression(settings, &y, &decimator, &simulator, (qdd, qd))
         };
@@ -144,23 +124,40 @@ impl Problem {
             let d = match irw {
                 Some(d) => d,
                 None => {
-                    computed =
-                        irw_derivatives(qm, ts, settings.nvr_search(), settings.alignment())?;
+                    computed = irw_derivatives(
+                        qm,
+                        settings.ts(),
+                        settings.nvr_search(),
+                        settings.alignment(),
+                    )?;
                     &computed
                 }
             };
-            let info = IrwInfo {
-                alignment: settings.alignment(),
-                pass1: d.pass1,
-                pass2: d.pass2,
-                velocity_lead_samples: d.velocity_lead,
-                acceleration_lead_samples: d.acceleration_lead,
-            };
-            Ok(Some((regression(&d.acceleration, &d.velocity)?, info)))
+            Ok(Some((
+                regression(&d.acceleration, &d.velocity)?,
+                irw_info(d, settings),
+            )))
         };
         // The two derivative sources are independent: build them on two threads.
         let (butterworth, irwsm) = rayon::join(butterworth, irwsm);
-        let (butterworth, irwsm) = (butterworth?, irwsm?);
+        Ok(Self::from_regressions(
+            data,
+            settings,
+            qm,
+            butterworth?,
+            irwsm?,
+        ))
+    }
+
+    /// The problem of the regressions built, with what the data and each regression can
+    /// support.
+    fn from_regressions(
+        data: &Dataset,
+        settings: &Settings,
+        qm: &[f64],
+        butterworth: Option<(Arc<Regression>, Vec<Warning>)>,
+        irwsm: Option<(Arc<Regression>, IrwInfo)>,
+    ) -> Self {
         let names = settings.model().names();
         let (butterworth, butterworth_warnings) = match butterworth {
             Some((r, mut w)) => {
@@ -172,15 +169,15 @@ impl Problem {
         let irwsm_warnings = irwsm.as_ref().map_or_else(Vec::new, |(r, _)| {
             identifiability::regression_warnings(names, &r.w)
         });
-        Ok(Problem {
+        Problem {
             settings: settings.clone(),
-            data_warnings: identifiability::data_warnings(qm, ts),
+            data_warnings: identifiability::data_warnings(qm, settings.ts()),
             butterworth_warnings,
             irwsm_warnings,
             butterworth,
             irwsm,
             reference_period: reference_period(&data.qg),
-        })
+        }
     }
 
     /// The regression (y, W and the instrument simulator) a method works on.
@@ -463,6 +460,85 @@ pub fn low_speed_rows(
             .filter(|&i| speed[i] >= fraction * top)
             .collect(),
     )
+}
+
+/// The measured position on the coarser encoder grid the settings ask for (None: as
+/// recorded). A step that leaves the position constant is refused, naming the setting.
+fn requantised_position(qm: &[f64], settings: &Settings) -> Result<Option<Vec<f64>>> {
+    let Some(step) = settings.encoder_step() else {
+        return Ok(None);
+    };
+    let q = requantise(qm, step);
+    let (lo, hi) = q
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+            (lo.min(*v), hi.max(*v))
+        });
+    if !(hi > lo) {
+        let (lo, hi) = qm
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
+                (lo.min(*v), hi.max(*v))
+            });
+        return Err(Error::setting(
+            "encoder_step",
+            format!(
+                "requantised to a {step:e} m grid the position never changes (it spans \
+                 {:e} m): give --requantise a step far below the motion, e.g. 5e-6",
+                hi - lo
+            ),
+        ));
+    }
+    Ok(Some(q))
+}
+
+/// The measured force gτ·vir, trimmed and decimated as the regressor rows are.
+fn decimated_force(
+    data: &Dataset,
+    settings: &Settings,
+    decimator: &Decimator,
+) -> Result<DVector<f64>> {
+    let (b0, b1) = settings.border();
+    let torque: Vec<f64> = data
+        .vir
+        .iter()
+        .map(|v| settings.controller().gtau * v)
+        .collect();
+    let y = DVector::from_vec(decimator.apply(trim(&torque, b0, b1))?);
+    finite("the decimated force gτ·vir", y.as_slice())?;
+    Ok(y)
+}
+
+/// The closed loop the instruments are simulated with: the data's reference (and pulses),
+/// the settings' controller, model and plant law.
+fn instrument_simulator(
+    data: &Dataset,
+    settings: &Settings,
+    decimator: &Decimator,
+) -> InstrumentSimulator {
+    InstrumentSimulator {
+        reference: data.qg.clone(),
+        ts: settings.ts(),
+        controller: *settings.controller(),
+        model: *settings.model(),
+        integration: *settings.integration(),
+        border: settings.border(),
+        decimator: decimator.clone(),
+        extra_volts: data.pulses.clone(),
+        coulomb_column: settings.coulomb_column(),
+        alignment: settings.pipeline_alignment(),
+    }
+}
+
+/// What the IRW derivatives say of themselves, for the result.
+fn irw_info(d: &IrwDerivatives, settings: &Settings) -> IrwInfo {
+    IrwInfo {
+        alignment: settings.alignment(),
+        pass1: d.pass1,
+        pass2: d.pass2,
+        velocity_lead_samples: d.velocity_lead,
+        acceleration_lead_samples: d.acceleration_lead,
+    }
 }
 
 /// A position on a coarser encoder grid: step·round(q/step).

@@ -428,28 +428,38 @@ pub enum JsonlLine {
 }
 
 /// Every run's estimates have one value per parameter of the model.
-fn check_records(config: &McConfig, records: &[RunRecord]) -> Result<()> {
+/// The largest estimate or standard deviation a record may hold: past it the sums of the
+/// summary overflow (a θ of 1e308 gave σ – and a ratio of 0.00).
+const MAX_RECORD_VALUE: f64 = 1e100;
+
+/// What is wrong with one record for `config`, if anything: estimates of the wrong count, a
+/// negative standard deviation, or a converged estimate too large to average.
+fn record_problem(config: &McConfig, r: &RunRecord) -> Option<String> {
     let b = config.model.len();
-    for r in records {
-        for s in &r.settings {
-            for m in &s.methods {
-                if m.theta.len() != b || m.std.len() != b {
-                    return Err(Error::Data {
-                        path: "merge".into(),
-                        what: format!(
-                            "run of seed {}, {} {}: {} estimates and {} standard deviations, the model has {b} parameters",
-                            r.seed,
-                            s.setting,
-                            m.method.title(),
-                            m.theta.len(),
-                            m.std.len()
-                        ),
-                    });
-                }
+    for s in &r.settings {
+        for m in &s.methods {
+            let at = format!("run of seed {}, {} {}", r.seed, s.setting, m.method.title());
+            if m.theta.len() != b || m.std.len() != b {
+                return Some(format!(
+                    "{at}: {} estimates and {} standard deviations, the model has {b} parameters",
+                    m.theta.len(),
+                    m.std.len()
+                ));
+            }
+            if let Some(sd) = m.std.iter().find(|sd| !(**sd >= 0.0)) {
+                return Some(format!("{at}: standard deviation {sd} (expected ≥ 0)"));
+            }
+            let huge = |v: &f64| !(v.abs() <= MAX_RECORD_VALUE);
+            if converged(m)
+                && let Some(v) = m.theta.iter().chain(&m.std).find(|v| huge(v))
+            {
+                return Some(format!(
+                    "{at}: value {v:e} of a converged run (expected |x| ≤ {MAX_RECORD_VALUE:e})"
+                ));
             }
         }
     }
-    Ok(())
+    None
 }
 
 /// Parses per-run JSONL files; every file's configuration must be the same.
@@ -472,7 +482,7 @@ pub fn read_jsonl(files: &[(String, String)]) -> Result<(McConfig, Vec<RunRecord
                     Some(existing) if *existing == c => {}
                     Some(_) => return Err(bad(i + 1, "its configuration differs from the first file's: these shards are not of one experiment".into())),
                 },
-                JsonlLine::Run { record } => records.push(record),
+                JsonlLine::Run { record } => records.push((path.as_str(), i + 1, record)),
             }
         }
     }
@@ -486,6 +496,13 @@ pub fn read_jsonl(files: &[(String, String)]) -> Result<(McConfig, Vec<RunRecord
             what: "the files hold a header but no run".into(),
         });
     }
-    check_records(&config, &records)?;
-    Ok((config, records))
+    for (path, line, record) in &records {
+        if let Some(what) = record_problem(&config, record) {
+            return Err(Error::Data {
+                path: (*path).into(),
+                what: format!("line {line}: {what}"),
+            });
+        }
+    }
+    Ok((config, records.into_iter().map(|(_, _, r)| r).collect()))
 }

@@ -294,7 +294,35 @@ fn monte_carlo_shards_are_checked_when_merged() {
         .map(|l| serde_json::to_string(l).unwrap())
         .collect();
     std::fs::write(d.join("short.jsonl"), short.join("\n") + "\n").unwrap();
-    fails(d, &["montecarlo", "merge", "short.jsonl"], "estimates");
+    fails(
+        d,
+        &["montecarlo", "merge", "short.jsonl"],
+        "short.jsonl: line 2: run of seed",
+    );
+    // Issue 18: θ = 1e308 gave σ – and a ratio of 0.00, a negative σ was accepted, and the
+    // errors named no file or line.
+    let edited = |pointer: &str, value: f64, name: &str| {
+        let mut lines: Vec<serde_json::Value> = text
+            .lines()
+            .map(|l| serde_json::from_str(l).unwrap())
+            .collect();
+        let v = lines[2].pointer_mut(pointer).expect("the value");
+        *v = serde_json::json!(value);
+        let out: Vec<String> = lines.iter().map(|l| l.to_string()).collect();
+        std::fs::write(d.join(name), out.join("\n") + "\n").unwrap();
+    };
+    edited("/record/settings/0/methods/0/theta/0", 1e308, "huge.jsonl");
+    fails(
+        d,
+        &["montecarlo", "merge", "huge.jsonl"],
+        "huge.jsonl: line 3: run of seed",
+    );
+    edited("/record/settings/0/methods/1/std/1", -1.0, "negative.jsonl");
+    fails(
+        d,
+        &["montecarlo", "merge", "runs.jsonl", "negative.jsonl"],
+        "negative.jsonl: line 3: run of seed",
+    );
 }
 
 #[test]
@@ -313,6 +341,12 @@ fn data_that_cannot_identify_anything_is_refused_with_the_reason() {
         "dup.csv"
     };
     fails(d, &["identify", &zero], "`vir` is zero everywhere");
+    // Issue 18: one stray 1e-300 passed the zero check and gave NaN.
+    let stray = variant(d, "vir_stray.csv", |r, c| {
+        scale(r, c.vir, |_| 0.0);
+        r[0][c.vir] = "1e-300".into();
+    });
+    fails(d, &["identify", &stray], "`vir` is zero everywhere");
     fails(
         d,
         &["validate", "short.csv", "--with", &zero],
@@ -719,7 +753,25 @@ fn a_monte_carlo_with_no_estimate_fails() {
     let tmp = tempfile::tempdir().unwrap();
     fails(
         tmp.path(),
-        &["montecarlo", "--runs", "2", "--kv", "1e-300"],
+        &["montecarlo", "--runs", "2", "--params", "95,1e11,20"],
         "no run of any method gave an estimate",
     );
+}
+
+/// Issue 18: `--gtau 1e300` printed NaN diagnostics and σ `(inf%)`, `--kv 1e-300` a singular
+/// system naming no setting, and `--requantise 1` "IRW smoothing: non-finite values".
+#[test]
+fn gains_and_encoder_steps_no_bench_has_are_refused_by_name() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/emps_synthetic.csv");
+    let data = data.to_str().unwrap();
+    for (flag, value, name) in [
+        ("--gtau", "1e300", "`gtau`"),
+        ("--kv", "1e-300", "`kv`"),
+        ("--kp", "1e9", "`kp`"),
+        ("--requantise", "1", "`encoder_step`"),
+    ] {
+        fails(d, &["identify", data, flag, value], name);
+    }
 }

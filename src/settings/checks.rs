@@ -89,9 +89,9 @@ pub(super) fn filters(raw: &RawSettings, preset: Preset, fs: f64) -> Result<Filt
 /// EMPS values.
 pub fn controller(raw: &RawSettings, file: &FileScalars) -> Result<Controller> {
     Ok(Controller {
-        kp: positive("kp", raw.kp.or(file.kp).unwrap_or(Controller::EMPS.kp))?,
-        kv: positive("kv", raw.kv.or(file.kv).unwrap_or(Controller::EMPS.kv))?,
-        gtau: positive(
+        kp: gain("kp", raw.kp.or(file.kp).unwrap_or(Controller::EMPS.kp))?,
+        kv: gain("kv", raw.kv.or(file.kv).unwrap_or(Controller::EMPS.kv))?,
+        gtau: gain(
             "gtau",
             raw.gtau.or(file.gtau).unwrap_or(Controller::EMPS.gtau),
         )?,
@@ -242,6 +242,26 @@ fn check_frequency(name: &'static str, f: f64, nyquist: f64, preset: Option<Pres
         ),
     };
     Err(Error::setting(name, what))
+}
+
+/// The range a controller gain or drive gain is taken from. Outside it the loop is no
+/// controller of a real axis (a gain of 1e-300 makes the instruments' regression singular;
+/// 1e300 makes every force overflow), so it is refused as a mistyped value.
+const GAIN_RANGE: (f64, f64) = (1e-6, 1e6);
+
+fn gain(name: &'static str, v: f64) -> Result<f64> {
+    let v = positive(name, v)?;
+    if v < GAIN_RANGE.0 || v > GAIN_RANGE.1 {
+        return Err(Error::setting(
+            name,
+            format!(
+                "expected a gain from {:e} to {:e}, found {v:e} (are the units those of the \
+                 knob: 1/s, V/(m/s), N/V?)",
+                GAIN_RANGE.0, GAIN_RANGE.1
+            ),
+        ));
+    }
+    Ok(v)
 }
 
 fn positive(name: &'static str, v: f64) -> Result<f64> {
