@@ -1444,3 +1444,27 @@ fn undoing_a_model_change_on_the_history_screen_draws_before_its_result() {
     draw_at(&app, (100, 30));
     assert_eq!(app.result(Method::Aiv).unwrap().names.len(), 5);
 }
+
+/// Issue 18: asymmetric friction turned the offset off with no word, switching back left it
+/// off, and the refusal of an offset named command-line flags.
+#[test]
+fn a_setting_carried_along_by_a_knob_is_said_and_put_back() {
+    let mut h = headless(100, 30, false);
+    h.line("set offset on").unwrap();
+    assert!(h.app.settings.model().offset);
+    h.line("set friction asymmetric").unwrap();
+    assert!(!h.app.settings.model().offset);
+    let (status, _) = h.app.status.clone().expect("a message");
+    assert!(
+        status.contains("offset off") && status.contains("restores"),
+        "{status}"
+    );
+    let refused = h.line("set offset on").unwrap_err();
+    assert!(!refused.contains("--"), "{refused}");
+    h.line("set friction symmetric").unwrap();
+    assert!(h.app.settings.model().offset, "the offset came back");
+    // One that the user set again in between is left as set.
+    h.line("set friction asymmetric").unwrap();
+    h.line("set friction symmetric").unwrap();
+    assert!(h.app.settings.model().offset);
+}

@@ -133,6 +133,76 @@ pub struct App {
     pub mc_runs: usize,
     /// The terminal's size at the last draw, if known.
     terminal_size: Option<(u16, u16)>,
+    /// Settings the last knob change carried along, to put back when it is undone.
+    coupled: Option<Coupled>,
+}
+
+/// Settings a knob change carried along with it (the table's `couple`): the knob, its raw
+/// value before the change, and each other setting's values before and after.
+#[derive(Debug, Clone)]
+struct Coupled {
+    knob: Knob,
+    /// The knob's value as shown before the change.
+    cause: String,
+    others: Vec<(
+        &'static crate::settings::Spec,
+        Option<crate::settings::Value>,
+        Option<crate::settings::Value>,
+    )>,
+}
+
+impl Coupled {
+    /// What changed besides `knob` between `before` and `after` (θ⁰, which every model
+    /// change resets, is not counted), if anything.
+    fn between(
+        knob: Knob,
+        (before, cause): (RawSettings, String),
+        after: &RawSettings,
+    ) -> Option<Coupled> {
+        let before = &before;
+        let own = knob.spec();
+        let others: Vec<_> = crate::settings::SETTINGS
+            .iter()
+            .filter(|s| s.key != own.key && !own.reset_with.contains(&s.key))
+            .filter_map(|s| {
+                let (b, a) = ((s.get)(before), (s.get)(after));
+                (b != a).then_some((s, b, a))
+            })
+            .collect();
+        (!others.is_empty()).then_some(Coupled {
+            knob,
+            cause,
+            others,
+        })
+    }
+
+    /// `raw` (the knob back at its value before the change) with the carried settings put
+    /// back, those the user has not set since.
+    fn restored(&self, mut raw: RawSettings) -> RawSettings {
+        for (spec, before, after) in &self.others {
+            if (spec.get)(&raw) == *after {
+                (spec.set)(&mut raw, before.clone());
+            }
+        }
+        raw
+    }
+
+    fn describe(&self) -> String {
+        let what: Vec<String> = self
+            .others
+            .iter()
+            .map(|(s, _, a)| {
+                let value = a.as_ref().map_or("default".into(), |v| v.text());
+                format!("{} {value}", s.key)
+            })
+            .collect();
+        format!(
+            "{} changed {} with it; turning {} back restores it",
+            self.knob.name(),
+            what.join(", "),
+            self.knob.name()
+        )
+    }
 }
 
 impl App {
@@ -182,6 +252,7 @@ impl App {
             mc: None,
             mc_runs: MC_RUNS,
             terminal_size: None,
+            coupled: None,
         }
     }
 
@@ -784,7 +855,12 @@ impl App {
         for _ in 0..MAX_STEPS_PER_TURN {
             raw = knob.step(&raw, &settings, up);
             match raw.validate(self.fs, &self.file_scalars) {
-                Ok(next) if knob.value(&next, &raw) != shown => return self.apply(raw, next, knob),
+                Ok(next) if knob.value(&next, &raw) != shown => {
+                    return self.knob_change(raw, knob).unwrap_or_else(|e| {
+                        self.error(e);
+                        vec![]
+                    });
+                }
                 Ok(next) => settings = next,
                 Err(e) => {
                     self.error(format!("refused: {e}"));
@@ -800,7 +876,10 @@ impl App {
         let knob = self.knob();
         match knob.parse(&self.raw, &self.settings, text) {
             Ok(raw) => {
-                let commands = self.accept(raw, knob);
+                let commands = self.knob_change(raw, knob).unwrap_or_else(|e| {
+                    self.error(e);
+                    vec![]
+                });
                 self.say_if_adjusted(knob, text);
                 commands
             }
@@ -889,10 +968,44 @@ impl App {
         })?;
         self.update(Action::SelectKnob(knob));
         let raw = knob.parse(&self.raw, &self.settings, value)?;
-        let settings = raw
-            .validate(self.fs, &self.file_scalars)
-            .map_err(|e| format!("refused: {e}"))?;
-        Ok(self.apply(raw, settings, knob))
+        self.knob_change(raw, knob)
+    }
+
+    /// A change of `knob` to `raw` (a turn, a typed value, a script's `set`): validated and
+    /// applied, with the settings it carried along said, and those it carried along before
+    /// put back when the knob returns to the value it then left (friction back to symmetric
+    /// turns the offset that asymmetric friction turned off on again).
+    fn knob_change(&mut self, raw: RawSettings, knob: Knob) -> Result<Vec<Command>, String> {
+        let validate = |raw: &RawSettings| {
+            raw.validate(self.fs, &self.file_scalars)
+                .map_err(|e| in_knob_words(&format!("refused: {e}")))
+        };
+        let (mut raw, mut settings) = (raw.clone(), validate(&raw));
+        if let Some(c) = self.coupled.take() {
+            let back = settings
+                .as_ref()
+                .is_ok_and(|s| c.knob == knob && knob.value(s, &raw) == c.cause);
+            if back {
+                raw = c.restored(raw);
+                settings = validate(&raw);
+            } else {
+                self.coupled = Some(c);
+            }
+        }
+        let settings = settings?;
+        let before = (self.raw.clone(), knob.value(&self.settings, &self.raw));
+        let commands = self.apply(raw, settings, knob);
+        if !commands.is_empty() {
+            let carried = Coupled::between(knob, before, &self.raw);
+            let said = carried.as_ref().map(Coupled::describe);
+            if let Some(c) = carried {
+                self.coupled = Some(c);
+            }
+            if let Some(text) = said {
+                self.info(text);
+            }
+        }
+        Ok(commands)
     }
 
     fn info(&mut self, message: impl Into<String>) {
@@ -900,8 +1013,24 @@ impl App {
     }
 
     fn error(&mut self, message: impl Into<String>) {
-        self.status = Some((message.into(), StatusKind::Error));
+        self.status = Some((in_knob_words(&message.into()), StatusKind::Error));
     }
+}
+
+/// A message of the core in the interface's words: each command-line flag of a setting
+/// that has a knob (`--offset`, `--no-offset`, `--friction`) becomes the knob's name.
+fn in_knob_words(message: &str) -> String {
+    let mut text = message.to_string();
+    let all = Knob::all();
+    // A list setting (θ⁰) has a knob per element, so its flag names no one knob.
+    let sole = |k: &Knob| all.iter().filter(|o| o.spec().key == k.spec().key).count() == 1;
+    for knob in all.iter().filter(|k| sole(k)) {
+        let flag = knob.spec().flag;
+        for form in [format!("--no-{flag}"), format!("--{flag}")] {
+            text = text.replace(&form, knob.name());
+        }
+    }
+    text
 }
 
 /// True if any estimate or iteration count differs between two result sets.
