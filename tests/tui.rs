@@ -1463,6 +1463,8 @@ fn a_setting_carried_along_by_a_knob_is_said_and_put_back() {
     assert!(!refused.contains("--"), "{refused}");
     h.line("set friction symmetric").unwrap();
     assert!(h.app.settings.model().offset, "the offset came back");
+    let (status, _) = h.app.status.clone().expect("a message");
+    assert!(status.contains("offset on back as before"), "{status}");
     // One that the user set again in between is left as set.
     h.line("set friction asymmetric").unwrap();
     h.line("set friction symmetric").unwrap();

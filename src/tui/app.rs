@@ -187,6 +187,36 @@ impl Coupled {
         raw
     }
 
+    /// The carried settings whose shown value moved from `from` to `to` when they were put
+    /// back, said; None if none moved.
+    fn described_back(
+        &self,
+        from: (&Settings, &RawSettings),
+        to: (&Settings, &RawSettings),
+    ) -> Option<String> {
+        let shown = |key: &str, (s, r): (&Settings, &RawSettings)| {
+            Knob::all()
+                .iter()
+                .find(|k| k.spec().key == key)
+                .map(|k| k.value(s, r))
+        };
+        let moved: Vec<String> = self
+            .others
+            .iter()
+            .filter_map(|(spec, _, _)| {
+                let now = shown(spec.key, to)?;
+                (shown(spec.key, from)? != now).then(|| format!("{} {now}", spec.key))
+            })
+            .collect();
+        (!moved.is_empty()).then(|| {
+            format!(
+                "{} back as before {} changed it",
+                moved.join(", "),
+                self.knob.name()
+            )
+        })
+    }
+
     fn describe(&self) -> String {
         let what: Vec<String> = self
             .others
@@ -197,7 +227,7 @@ impl Coupled {
             })
             .collect();
         format!(
-            "{} changed {} with it; turning {} back restores it",
+            "{} turned {} with it; turning {} back restores it",
             self.knob.name(),
             what.join(", "),
             self.knob.name()
@@ -981,13 +1011,16 @@ impl App {
                 .map_err(|e| in_knob_words(&format!("refused: {e}")))
         };
         let (mut raw, mut settings) = (raw.clone(), validate(&raw));
+        let mut restored = None;
         if let Some(c) = self.coupled.take() {
             let back = settings
                 .as_ref()
                 .is_ok_and(|s| c.knob == knob && knob.value(s, &raw) == c.cause);
-            if back {
+            if let (true, Ok(unrestored)) = (back, &settings) {
+                let unrestored = (unrestored.clone(), raw.clone());
                 raw = c.restored(raw);
                 settings = validate(&raw);
+                restored = Some((c, unrestored));
             } else {
                 self.coupled = Some(c);
             }
@@ -995,15 +1028,21 @@ impl App {
         let settings = settings?;
         let before = (self.raw.clone(), knob.value(&self.settings, &self.raw));
         let commands = self.apply(raw, settings, knob);
-        if !commands.is_empty() {
-            let carried = Coupled::between(knob, before, &self.raw);
-            let said = carried.as_ref().map(Coupled::describe);
-            if let Some(c) = carried {
-                self.coupled = Some(c);
+        if commands.is_empty() {
+            return Ok(commands);
+        }
+        let said = match restored {
+            // Said only where the value in force moved (an offset off by default stays off).
+            Some((c, (s, r))) => c.described_back((&s, &r), (&self.settings, &self.raw)),
+            None => {
+                let carried = Coupled::between(knob, before, &self.raw);
+                let said = carried.as_ref().map(Coupled::describe);
+                self.coupled = carried;
+                said
             }
-            if let Some(text) = said {
-                self.info(text);
-            }
+        };
+        if let Some(text) = said {
+            self.info(text);
         }
         Ok(commands)
     }
