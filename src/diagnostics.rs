@@ -1,5 +1,5 @@
 //! Whiteness of a residual: sample autocorrelation with its ±2/√N bound and the Ljung–Box
-//! portmanteau test (ALGORITHMS.md §11, eqs. S27–S28) [P Figs. 4–5].
+//! portmanteau test (docs/method.md §11, eqs. S27–S28) [P Figs. 4–5].
 //!
 //! The covariance formulas of every estimator assume a white residual; these statistics say
 //! whether that holds for the residual the covariance was computed from.

@@ -1,5 +1,5 @@
 //! The whole identification of one data set: observation matrices from the measured
-//! position, the decimated torque, and the three estimators on them (ALGORITHMS.md §5.7).
+//! position, the decimated torque, and the three estimators on them (docs/method.md §5.7).
 //!
 //! [`Problem`] holds what every method shares (built once per settings); LS is a single
 //! solve, IV and AIV are [`InstrumentalStepper`]s that a caller may step or run.

@@ -1,5 +1,5 @@
 //! The inverse dynamic model of one prismatic axis: parameters, regressor row and the
-//! three-valued sign (ALGORITHMS.md §1, §5.1).
+//! three-valued sign (docs/method.md §1, §5.1).
 //!
 //! `τ = φ(q̇, q̈) θ` with, for symmetric friction, `φ = [q̈, q̇, sgn q̇ (, 1)]` and
 //! `θ = [M, Fv, Fc (, OF)]`; for asymmetric friction (the benchmark's

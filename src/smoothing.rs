@@ -1,5 +1,5 @@
 //! Integrated-random-walk smoothing (IRWSM) for derivative estimation [P §4.1]
-//! (ALGORITHMS.md §8).
+//! (docs/method.md §8).
 //!
 //! The position is modelled as level T and slope S in sample units,
 //! `T_k = T_{k−1} + S_{k−1}`, `S_k = S_{k−1} + ϖ`, observed with white noise; the noise
@@ -14,7 +14,7 @@
 //!
 //! Alignment: the slope state `S_k = T_{k+1} − T_k` is a forward difference and leads by
 //! half a sample. [`SlopeAlignment::Centred`] averages neighbouring slopes, which centres
-//! it (`(T_{k+1} − T_{k−1})/2`); see ALGORITHMS.md "Read this first", item 5.
+//! it (`(T_{k+1} − T_{k−1})/2`); see docs/method.md, "What the real data showed", item 5.
 //! [`SlopeAlignment::Zoh`] (the default) matches a zero-order-hold loop: the torque τ(k)
 //! acts over [t_k, t_k+1), where the exact equation is the interval mean,
 //! `τ(k) = M·(v(k+1) − v(k))/Ts + Fv·(q(k+1) − q(k))/Ts + …`: the velocity is the forward

@@ -133,8 +133,8 @@ fn replaying_the_reference_reproduces_the_measured_position() {
         .unwrap();
         let err = relative_error_pct(&data.qm, &run.q);
         // The benchmark's own simulation documents 0.013752 %; replay on the sample index from
-        // the recorded initial state does ten times better (measured 0.0011 %; ALGORITHMS.md's
-        // reference implementation 0.0012 %).
+        // the recorded initial state does ten times better (measured 0.0011 %; the project's
+        // reference implementation 0.0012 %, docs/method.md §12).
         assert!(
             err < 0.013752 / 4.0,
             "ε {eps}: position relative error {err} %"
@@ -160,7 +160,7 @@ fn the_papers_aiv_on_real_data_runs_and_warns() {
     let codes: Vec<&str> = aiv.warnings.iter().map(|w| w.code).collect();
     assert!(codes.contains(&"ar_dc_gain"), "{codes:?}");
     assert!(codes.contains(&"residual_ratio"), "{codes:?}");
-    // Mass stays right; friction is implausible (ALGORITHMS.md "Read this first", item 5).
+    // Mass stays right; friction is implausible (docs/method.md, "What the real data showed", item 5).
     let iv = one(&id.results, Method::Iv);
     assert!(rel(aiv.estimate.theta[0], iv.estimate.theta[0]) < 0.02);
     assert!(aiv.estimate.theta[1] > 1.3 * iv.estimate.theta[1]);

@@ -1,5 +1,5 @@
 //! Filters, zero-phase filtering, differences and decimation against scipy's values
-//! (tests/reference/vectors.json) and closed-form cases (ALGORITHMS.md §12.4).
+//! (tests/reference/vectors.json) and closed-form cases (docs/method.md §12.4).
 
 mod common;
 
@@ -51,7 +51,7 @@ fn chebyshev_coefficients_match_scipy_and_ripple_is_005_db() {
             );
         }
     }
-    // Largest pole radius (ALGORITHMS.md §5.5).
+    // Largest pole radius (docs/method.md §5.5).
     assert!((chebyshev1_lowpass(8, 0.05, 0.08).unwrap().max_pole_radius() - 0.98205).abs() < 5e-6);
     assert!(
         (chebyshev1_lowpass(8, 0.05, 0.8 / 3.0)
@@ -88,7 +88,7 @@ fn filtfilt_keeps_a_constant_and_a_ramp() {
     assert!(y.iter().all(|v| (v - 3.25).abs() < tol::ROUNDING));
     let ramp: Vec<f64> = (0..2000).map(|k| 0.5 + 1e-3 * k as f64).collect();
     let y = filtfilt(&filter, &ramp).unwrap();
-    // ALGORITHMS.md §12.4 gives ≈ 1e-10 here (measured 1.3e-10); wrong initial conditions
+    // docs/method.md §12.4 gives ≈ 1e-10 here (measured 1.3e-10); wrong initial conditions
     // would leave an edge transient of ≈ 1e-3.
     let interior = max_rel_diff(&y[100..1900], &ramp[100..1900]);
     assert!(

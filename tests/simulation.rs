@@ -75,7 +75,7 @@ fn halving_the_sub_step_changes_the_solution_by_little() {
         },
         Controller::EMPS,
     );
-    // ALGORITHMS.md §4.3: ≈ 4e-11, 2e-8, 4e-6 (max-relative).
+    // docs/method.md §4.3: ≈ 4e-11, 2e-8, 4e-6 (max-relative).
     assert!(
         max_rel(&a.q, &b.q) < tol::DISCRETISATION,
         "q {}",

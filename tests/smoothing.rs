@@ -1,5 +1,5 @@
 //! The IRW smoother against its closed-form frequency response and a quantised cubic
-//! (ALGORITHMS.md §8.7, §12.4).
+//! (docs/method.md §8.7, §12.4).
 
 use idim::smoothing::{NvrSearch, SlopeAlignment, irw_gain, irw_smooth_with_nvr, irw_smoother};
 
@@ -59,7 +59,7 @@ fn irw_velocity_of_a_quantised_cubic_is_within_a_fraction_of_an_lsb_per_sample()
     let rms = (errors.iter().map(|e| e * e).sum::<f64>() / errors.len() as f64).sqrt();
     let max = errors.iter().fold(0.0_f64, |m, e| m.max(e.abs()));
     let unit = lsb / ts;
-    // ALGORITHMS.md §12.4 (reference implementation: NVR 0.071, rms 0.034, max 0.12 LSB/Ts).
+    // docs/method.md §12.4 (reference implementation: NVR 0.071, rms 0.034, max 0.12 LSB/Ts).
     assert!(
         rms < 0.05 * unit,
         "rms velocity error {} LSB/Ts (NVR {})",

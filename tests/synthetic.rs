@@ -1,4 +1,4 @@
-//! The paper's pattern on synthetic data with known parameters (ALGORITHMS.md §12.3, T1–T5):
+//! The paper's pattern on synthetic data with known parameters (docs/method.md §12.3, T1–T5):
 //! the embedded data set (`paper` noise, seed 1) and a second seed simulated here.
 
 use idim::embedded::default_dataset;

@@ -1,5 +1,5 @@
 //! AR noise model with order chosen by AIC, and its inverse as an FIR prefilter
-//! [P §4.2–4.3] (ALGORITHMS.md §9, eqs. S24–S25).
+//! [P §4.2–4.3] (docs/method.md §9, eqs. S24–S25).
 //!
 //! `D(z⁻¹) ε(t) = e(t)` with `D = 1 + d₁z⁻¹ + … + d_p z⁻ᵖ`. All orders 1..p_max are fitted by
 //! least squares on the same sample t = p_max..N−1 (statsmodels' `hold_back`), so their AIC

@@ -1,6 +1,6 @@
 //! Instruments of IDIM-IV: the regressor of a noise-free closed-loop simulation of the model
 //! at the previous estimate, filtered exactly like the observation matrix [P eq. 9]
-//! (ALGORITHMS.md §7.1, §5.7).
+//! (docs/method.md §7.1, §5.7).
 
 use nalgebra::DMatrix;
 

@@ -1,4 +1,4 @@
-//! The linear-algebra core of LS and IV on column-scaled matrices (ALGORITHMS.md §6, §7.4).
+//! The linear-algebra core of LS and IV on column-scaled matrices (docs/method.md §6, §7.4).
 //!
 //! Columns of the observation matrix are scaled to unit norm before factorising (S), which
 //! protects the offset column and poorly excited tests; results are unscaled afterwards.

@@ -1,4 +1,4 @@
-//! IDIM-LS on a prepared regression (ALGORITHMS.md §6).
+//! IDIM-LS on a prepared regression (docs/method.md §6).
 
 use nalgebra::{DMatrix, DVector};
 

@@ -1,5 +1,5 @@
 //! The estimators of IDIM: least squares, instrumental variables with instruments from a
-//! closed-loop simulation, and the automated IV with an AR noise model (ALGORITHMS.md §6–10).
+//! closed-loop simulation, and the automated IV with an AR noise model (docs/method.md §6–10).
 //!
 //! IV and AIV are one iterative method, [`InstrumentalStepper`], that differs in its
 //! [`NoiseSchedule`]: one call of `step()` is one iteration and returns a full

@@ -1,4 +1,4 @@
-//! IDIM-IV and IDIM-AIV as a stepper: one `step()` is one iteration (ALGORITHMS.md §7, §10).
+//! IDIM-IV and IDIM-AIV as a stepper: one `step()` is one iteration (docs/method.md §7, §10).
 //!
 //! Each iteration simulates the closed loop at the current estimate to build the
 //! instruments Z, filters y, W and Z by the current noise model D (D = 1 for IV), solves

@@ -6,7 +6,7 @@
 //! file, the interface and the README's settings reference are made from that table;
 //! [`checks`] holds the validation, one function per group.
 //!
-//! Presets (ALGORITHMS.md §2 and "Read this first", item 3):
+//! Presets (docs/method.md §2 and "What the real data showed", item 3):
 //! - `good`: the paper's good a-priori knowledge, Butterworth 60 Hz, decimate 40 Hz (n_d 10);
 //! - `poor`: the paper's poor case, 180 Hz / 120 Hz (n_d = round(0.8·500/120) = 3);
 //! - `benchmark`: the EMPS benchmark script `Script_IDIM_LS.m`: Butterworth 100 Hz, n_d 10,

@@ -1,4 +1,4 @@
-//! Butterworth low-pass design (ALGORITHMS.md §5.2), as MATLAB/scipy `butter`.
+//! Butterworth low-pass design (docs/method.md §5.2), as MATLAB/scipy `butter`.
 
 use nalgebra::Complex;
 

@@ -1,4 +1,4 @@
-//! Chebyshev type I low-pass design (ALGORITHMS.md §5.5), as MATLAB/scipy `cheby1`.
+//! Chebyshev type I low-pass design (docs/method.md §5.5), as MATLAB/scipy `cheby1`.
 //!
 //! This is the anti-alias filter of MATLAB's `decimate`: order 8, 0.05 dB ripple, pass-band
 //! edge 0.8/n_d. For even orders the DC gain is −Rp dB (a constant comes out of the

@@ -1,5 +1,5 @@
 //! Decimation = zero-phase anti-alias filter + down-sampling (MATLAB `decimate`, IIR
-//! variant; ALGORITHMS.md §5.5, eq. S9).
+//! variant; docs/method.md §5.5, eq. S9).
 //!
 //! IDIM's "parallel filtering" applies the same decimate to the torque and to each column of
 //! the observation and instrument matrices, with the same phase for all (pitfall 4).

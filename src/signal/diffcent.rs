@@ -1,4 +1,4 @@
-//! Central differences with one-sided ends (`diffcent`, M. Gautier 1994; ALGORITHMS.md §5.4).
+//! Central differences with one-sided ends (`diffcent`, M. Gautier 1994; docs/method.md §5.4).
 
 /// Derivative of `y` sampled every `ts` seconds: forward difference at the first sample,
 /// backward at the last, central inside (eq. S8). Signals shorter than two samples give zeros.

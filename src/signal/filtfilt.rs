@@ -1,4 +1,4 @@
-//! Zero-phase filtering with MATLAB's edge handling (ALGORITHMS.md §5.3).
+//! Zero-phase filtering with MATLAB's edge handling (docs/method.md §5.3).
 //!
 //! The signal is extended at both ends by odd reflection of length `3·order` (MATLAB's
 //! `nfact = 3·(nfilt − 1)`), filtered forward from steady-state initial conditions scaled by

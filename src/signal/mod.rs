@@ -1,4 +1,4 @@
-//! Signal-processing building blocks of the IDIM pipeline (ALGORITHMS.md §5).
+//! Signal-processing building blocks of the IDIM pipeline (docs/method.md §5).
 //!
 //! Filters are designed once as cascades of second-order sections ([`Sos`]) and applied
 //! zero-phase with MATLAB's edge handling ([`filtfilt`]). The observation matrix is built

@@ -2,7 +2,7 @@
 //!
 //! High-order, narrow-band filters (the order-8 Chebyshev of `decimate` has poles at radius
 //! 0.982) are numerically fragile in transfer-function form; as biquads they are not
-//! (ALGORITHMS.md pitfall 8).
+//! (docs/method.md, pitfall 8).
 
 use nalgebra::Complex;
 

@@ -1,6 +1,6 @@
 //! Zero-pole-gain digital design shared by the Butterworth and Chebyshev low-pass filters:
 //! low-pass frequency scaling with pre-warping and the bilinear transform, as MATLAB's and
-//! scipy's `butter`/`cheby1` do (ALGORITHMS.md §5.2, §5.5).
+//! scipy's `butter`/`cheby1` do (docs/method.md §5.2, §5.5).
 
 use nalgebra::Complex;
 

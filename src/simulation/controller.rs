@@ -1,4 +1,4 @@
-//! The PD position controller and the drive of the EMPS loop (ALGORITHMS.md §4; "Read this
+//! The PD position controller and the drive of the EMPS loop (docs/method.md §4; "Read this
 //! first" item 1 for the benchmark's velocity estimate).
 
 use serde::{Deserialize, Serialize};

@@ -1,6 +1,6 @@
 //! Closed-loop simulation of the EMPS axis: a discrete PD controller at the sampling rate,
 //! zero-order hold, drive gain, ±10 V saturation, and the rigid plant
-//! `M q̈ = τ + d − friction(q̇) − OF` integrated with RK4 sub-steps (ALGORITHMS.md §4).
+//! `M q̈ = τ + d − friction(q̇) − OF` integrated with RK4 sub-steps (docs/method.md §4).
 //!
 //! The same function makes synthetic "measured" data (quantised encoder, force disturbance)
 //! and the noise-free instruments of IDIM-IV/AIV; only the [`Measurement`] differs.

@@ -14,7 +14,7 @@ use rand_distr::{Distribution, StandardNormal};
 use serde::{Deserialize, Serialize};
 
 crate::choice_enum! {
-    /// Named noise settings (ALGORITHMS.md §3.2 and "Read this first", item 4).
+    /// Named noise settings (docs/method.md §3.2 and "What the real data showed", item 4).
     pub enum NoisePreset {
         /// Exact position, no disturbance.
         None = "none",

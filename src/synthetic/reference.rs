@@ -7,7 +7,7 @@ pub const LAP_SAMPLES: usize = 6256;
 /// Laps of a default experiment (25.024 s at 1 kHz, as DATA_EMPS).
 pub const DEFAULT_LAPS: usize = 4;
 
-/// The EMPS-like reference of ALGORITHMS.md §3.2: four positive moves with plateau speeds
+/// The EMPS-like reference of docs/method.md §3.2: four positive moves with plateau speeds
 /// v₁, 2v₁, 3v₁, v₁ (v₁ = 0.0415 m/s, acceleration ±0.83 m/s²), then the four mirrored
 /// negative moves, one zero-acceleration sample between moves; `laps` laps, from q = 0 at
 /// rest. 6256 samples per lap at 1 kHz.
