@@ -120,7 +120,11 @@ fn the_valid_files_are_valid() {
 proptest! {
     #[test]
     fn csv_bytes_never_panic(bytes in prop::collection::vec(any::<u8>(), 0..2000)) {
-        let _ = Dataset::from_csv_str("x.csv", &String::from_utf8_lossy(&bytes));
+        // Either a data set that passed every check, or an error that names the file.
+        match Dataset::from_csv_str("x.csv", &String::from_utf8_lossy(&bytes)) {
+            Ok(d) => prop_assert!(d.len() >= 300 && d.qm.iter().all(|v| v.is_finite())),
+            Err(e) => prop_assert!(e.to_string().contains("x.csv"), "{e}"),
+        }
     }
 
     #[test]
@@ -131,7 +135,12 @@ proptest! {
 
     #[test]
     fn mat_bytes_never_panic(bytes in prop::collection::vec(any::<u8>(), 0..4000)) {
-        let _ = idim::matv5::read(&bytes);
+        // Variables only from bytes that hold at least the 128-byte header, else a reason in
+        // words.
+        match idim::matv5::read(&bytes) {
+            Ok(_) => prop_assert!(bytes.len() >= 128),
+            Err(e) => prop_assert!(e.to_string().len() > 10, "{e}"),
+        }
     }
 
     #[test]
@@ -224,8 +233,14 @@ proptest! {
         let launch = idim::tui::launch(&options, data).unwrap();
         let mut session = idim::tui::script::Headless::new(launch.data, launch.app, 80, 24);
         for line in &lines {
-            let _ = session.line(line);
-            let _ = session.screen();
+            // A line runs or is refused with a reason; either way the screen is whole.
+            if let Err(message) = session.line(line) {
+                prop_assert!(!message.trim().is_empty(), "{line:?}: an empty error");
+            }
+            prop_assert_eq!(session.screen().lines().count(), 24, "{:?}", line);
+            if session.app.quit {
+                break;
+            }
         }
     }
 }

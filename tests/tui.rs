@@ -655,18 +655,18 @@ fn bursts_of_keys_with_no_gap_end_on_the_batch_result_for_the_final_settings() {
 #[test]
 fn quitting_while_a_computation_runs_returns_at_once() {
     let (data, mut app) = app_with(TuiArgs::default());
-    let worker = idim::tui::engine::Worker::start(data);
+    let worker = idim::tui::engine::Worker::start(data.clone());
     worker.send(app.start());
     worker.send(app.update(Action::Increase));
     assert!(app.computing());
-    let started = std::time::Instant::now();
     app.key(key('q'));
     assert!(app.quit);
-    drop(worker); // what leaving the interface does: it must not wait for the computation
+    // What leaving the interface does. Had dropping the worker waited for its thread, the
+    // thread would have ended and let go of the data set; it still holds it, mid-computation.
+    drop(worker);
     assert!(
-        started.elapsed() < std::time::Duration::from_millis(20),
-        "{:?}",
-        started.elapsed()
+        Arc::strong_count(&data) > 1,
+        "leaving waited for the computation to end"
     );
 }
 
