@@ -15,6 +15,9 @@ pub const DC_GAIN_LIMIT: f64 = 0.2;
 pub const RESIDUAL_RATIO_LIMIT: f64 = 1.1;
 /// Share of the residual that repeats from lap to lap above which it is model error.
 pub const MODEL_ERROR_SHARE_LIMIT: f64 = 0.5;
+/// Ljung–Box p-value below which LS's or IV's residual is said not to be white (AIV's
+/// whiteness is what its noise model is for, and its own warnings speak of it).
+pub const WHITENESS_P_LIMIT: f64 = 1e-3;
 /// |θ_AIV − θ_IV| / √(σ²_AIV + σ²_IV) above which the two disagree.
 pub const DISAGREEMENT_LIMIT: f64 = 3.0;
 
@@ -59,65 +62,151 @@ pub fn aiv_iv_gap(aiv: &MethodResult, iv: Option<&MethodResult>) -> Option<(&'st
         .max_by(|a, b| a.1.total_cmp(&b.1))
 }
 
-/// Which estimate to report and why, from the AIV–IV cross-check.
+/// Half-width of the band around [`DISAGREEMENT_LIMIT`] in which a gap is borderline.
+pub const BORDERLINE_BAND: f64 = 0.5;
+
+/// Warnings that say the residual is model error rather than noise.
+const MODEL_ERROR_CODES: [&str; 2] = ["model_error", "ar_dc_gain"];
+
+/// Which estimate to report and why. Given only when IV and AIV have both run to a stop;
+/// never for a method that diverged, cycled, hit its cap or is implausible, and never AIV
+/// while the warnings say the residual is model error (AIV's σ then rest on a noise model
+/// of what is not noise).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Verdict {
-    /// The parameter on which AIV and IV are farthest apart, and by how many combined σ.
-    pub parameter: &'static str,
-    pub gap: f64,
-    /// The residual is mostly model error (it repeats from lap to lap).
+    /// The method to report, if either can be.
+    pub report: Option<Method>,
+    /// The parameter on which AIV and IV are farthest apart, and by how many combined σ
+    /// (rounded to one decimal everywhere it is shown).
+    pub gap: Option<(&'static str, f64)>,
+    /// The residual is mostly model error (it repeats from lap to lap, or the noise model
+    /// notches out DC).
     pub model_error: bool,
+    /// The gap lies within [`BORDERLINE_BAND`] of the limit.
+    pub borderline: bool,
+    /// Why a method cannot be reported: `AIV diverged`, `IV is implausible`, ….
+    pub unusable: Vec<String>,
 }
 
 impl Verdict {
-    /// The method to report.
-    pub fn report(&self) -> Method {
-        if self.agree() {
-            Method::Aiv
-        } else {
-            Method::Iv
-        }
+    /// The method to report (None: neither).
+    pub fn report(&self) -> Option<Method> {
+        self.report
     }
 
-    /// AIV and IV agree within what their σ explain.
+    /// AIV is reported: AIV and IV agree and nothing speaks against AIV's σ.
     pub fn agree(&self) -> bool {
-        self.gap <= DISAGREEMENT_LIMIT
+        self.report == Some(Method::Aiv)
+    }
+
+    fn gap_text(&self) -> Option<String> {
+        self.gap.map(|(name, z)| format!("{z:.1} σ on {name}"))
     }
 
     /// The verdict as a sentence (the table and the JSON report).
     pub fn sentence(&self) -> String {
-        let (name, z) = (self.parameter, self.gap);
-        if self.agree() {
-            format!(
-                "AIV and IV agree within their σ (largest gap {z:.1} σ, on {name}): report AIV, whose σ accounts for the coloured noise"
-            )
-        } else if self.model_error {
-            format!(
-                "AIV disagrees with IV by {z:.0} σ on {name} and the residual is mostly model error: report IV, and look at the model"
-            )
+        let gap = self.gap_text().unwrap_or_default();
+        let near = if self.borderline {
+            format!(", near the {DISAGREEMENT_LIMIT:.1} σ limit: check with another setting")
         } else {
-            format!("AIV disagrees with IV by {z:.0} σ on {name}: report IV")
+            String::new()
+        };
+        match (self.report, self.model_error) {
+            (None, _) => format!("no estimate to report: {}", self.unusable.join(", ")),
+            (Some(Method::Aiv), _) => format!(
+                "AIV and IV agree within their σ (largest gap {gap}{near}): report AIV, whose σ accounts for the coloured noise"
+            ),
+            (Some(m), true) => format!(
+                "the residual is mostly model error, so AIV's σ do not hold (AIV–IV gap {gap}){}: report {}, and look at the model (the residual against position and speed, another friction model)",
+                self.unusable_text(),
+                m.key().to_uppercase()
+            ),
+            (Some(m), false) if !self.unusable.is_empty() => {
+                format!(
+                    "{}: report {}",
+                    self.unusable.join(", "),
+                    m.key().to_uppercase()
+                )
+            }
+            (Some(m), false) => format!(
+                "AIV disagrees with IV by {gap}{near}: report {}",
+                m.key().to_uppercase()
+            ),
+        }
+    }
+
+    fn unusable_text(&self) -> String {
+        if self.unusable.is_empty() {
+            String::new()
+        } else {
+            format!("; {}", self.unusable.join(", "))
         }
     }
 
     /// The verdict in the fewest words (a narrow pane).
     pub fn tiny(&self) -> String {
-        let method = if self.agree() { "AIV" } else { "IV" };
-        format!("report {method} ({:.1} σ on {})", self.gap, self.parameter)
+        match (self.report, self.gap) {
+            (None, _) => "no estimate to report".into(),
+            (Some(m), Some((name, z))) => {
+                format!("report {} ({z:.1} σ on {name})", m.key().to_uppercase())
+            }
+            (Some(m), None) => format!("report {}", m.key().to_uppercase()),
+        }
     }
 
     /// The verdict in a few words (the interface).
     pub fn short(&self) -> String {
-        let (name, z) = (self.parameter, self.gap);
-        match (self.agree(), self.model_error) {
-            (true, _) => format!("report AIV: agrees with IV ({z:.1} σ on {name})"),
-            (false, true) => format!("report IV: AIV off by {z:.0} σ on {name}, model error"),
-            (false, false) => format!("report IV: AIV off by {z:.0} σ on {name}"),
+        let gap = self.gap_text().unwrap_or_default();
+        let near = if self.borderline { ", borderline" } else { "" };
+        match (self.report, self.model_error) {
+            (None, _) => format!("no estimate to report: {}", self.unusable.join(", ")),
+            (Some(Method::Aiv), _) => format!("report AIV: agrees with IV ({gap}{near})"),
+            (Some(m), true) => format!(
+                "report {}: model error, AIV's σ do not hold ({gap})",
+                m.key().to_uppercase()
+            ),
+            (Some(m), false) if !self.unusable.is_empty() => {
+                format!(
+                    "report {}: {}",
+                    m.key().to_uppercase(),
+                    self.unusable.join(", ")
+                )
+            }
+            (Some(m), false) => {
+                format!("report {}: AIV off by {gap}{near}", m.key().to_uppercase())
+            }
         }
     }
 }
 
-/// The verdict of a set of results, if AIV ran and could be checked against IV.
+/// Why `r` cannot be reported, if it cannot: it stopped without converging, or its
+/// estimate is implausible or not finite.
+fn unusable(r: &MethodResult) -> Option<String> {
+    let title = r.method.key().to_uppercase();
+    let why = match &r.estimate.stop.stop_reason {
+        StopReason::Diverged { .. } => "diverged",
+        StopReason::Cycling { .. } => "cycles",
+        StopReason::CapReached => "stopped at its iteration cap",
+        StopReason::Direct | StopReason::Converged | StopReason::InProgress => {
+            let finite = r
+                .estimate
+                .theta
+                .iter()
+                .chain(&r.estimate.std)
+                .all(|v| v.is_finite());
+            if !finite {
+                "has no finite estimate"
+            } else if r.warnings.iter().any(|w| w.code == "implausible") {
+                "is implausible"
+            } else {
+                return None;
+            }
+        }
+    };
+    Some(format!("{title} {why}"))
+}
+
+/// The verdict of a set of results: None until IV and AIV have both run to a stop.
 pub fn verdict<'a>(results: impl IntoIterator<Item = &'a MethodResult>) -> Option<Verdict> {
     let (mut aiv, mut iv) = (None, None);
     for r in results {
@@ -127,12 +216,32 @@ pub fn verdict<'a>(results: impl IntoIterator<Item = &'a MethodResult>) -> Optio
             Method::Ls => {}
         }
     }
-    let aiv = aiv?;
-    let (parameter, gap) = aiv_iv_gap(aiv, iv)?;
+    let (aiv, iv) = (aiv?, iv?);
+    let running = |r: &MethodResult| r.estimate.stop.stop_reason == StopReason::InProgress;
+    if running(aiv) || running(iv) {
+        return None;
+    }
+    let (aiv_bad, iv_bad) = (unusable(aiv), unusable(iv));
+    let model_error = aiv
+        .warnings
+        .iter()
+        .any(|w| MODEL_ERROR_CODES.contains(&w.code));
+    let gap = aiv_iv_gap(aiv, Some(iv)).filter(|(_, z)| z.is_finite());
+    let agree = gap.is_some_and(|(_, z)| z <= DISAGREEMENT_LIMIT);
+    let report = match (&aiv_bad, &iv_bad) {
+        (Some(_), Some(_)) => None,
+        (Some(_), None) => Some(Method::Iv),
+        (None, Some(_)) if model_error => None,
+        (None, Some(_)) => Some(Method::Aiv),
+        (None, None) if agree && !model_error => Some(Method::Aiv),
+        (None, None) => Some(Method::Iv),
+    };
     Some(Verdict {
-        parameter,
+        report,
         gap,
-        model_error: aiv.warnings.iter().any(|w| w.code == "model_error"),
+        model_error,
+        borderline: gap.is_some_and(|(_, z)| (z - DISAGREEMENT_LIMIT).abs() <= BORDERLINE_BAND),
+        unusable: [aiv_bad, iv_bad].into_iter().flatten().collect(),
     })
 }
 
@@ -153,6 +262,18 @@ fn own_warnings(r: &MethodResult) -> Vec<Warning> {
             format!("{title} failed at iteration {iteration} ({why}); the last good iterate is reported."),
         )),
         StopReason::Direct | StopReason::Converged | StopReason::InProgress => {}
+    }
+    if let Some(p) = r.estimate.whiteness.ljung_box.p_value
+        && r.method != Method::Aiv
+        && p < WHITENESS_P_LIMIT
+    {
+        out.push(warning(
+            "not_white",
+            format!(
+                "{title}'s residual is not white (Ljung–Box p {}): its σ assume white noise and understate the uncertainty.",
+                crate::report::format::p_value_text(Some(p))
+            ),
+        ));
     }
     if r.history.iter().any(|h| h.mass_floored) {
         out.push(warning(
@@ -179,12 +300,16 @@ fn own_warnings(r: &MethodResult) -> Vec<Warning> {
             ));
         }
     }
+    // At the search's top the likelihood asks the smoother to pass everything: the position
+    // is smooth down to its encoder step, which is no fault and needs no action. Only the
+    // bottom, where the smoothing is as strong as the search allows, is worth a word.
     if let Some(irw) = &r.irw
         && irw.pass1.on_bound
+        && irw.pass1.nvr_sample < 1.0
     {
         out.push(warning(
                 "nvr_on_bound",
-                format!("IRWSM position pass: the ML noise variance ratio is on a bound of the search (NVR {:.3e}); the derivative bandwidth was not chosen by the data.", irw.pass1.nvr_sample),
+                format!("IRWSM position pass: the ML noise variance ratio is at the bottom of its search (NVR {:.3e}): the derivatives are smoothed as much as the search allows, not as much as the data ask; compare with --derivatives butterworth.", irw.pass1.nvr_sample),
             ));
     }
     if let Some(share) = r.model_error_share

@@ -326,7 +326,7 @@ fn the_cross_check_flags_aiv_on_real_data_with_the_defaults() {
             aiv.warnings
         );
         let v = idim::warnings::verdict(&id.results).unwrap();
-        assert!(!v.agree() && v.report() == Method::Iv, "{v:?}");
+        assert!(!v.agree() && v.report() == Some(Method::Iv), "{v:?}");
         let json: serde_json::Value =
             serde_json::from_str(&idim::report::identify::json(&id)).unwrap();
         assert!(json["verdict"].as_str().unwrap().contains("report IV"));

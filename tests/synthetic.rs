@@ -251,7 +251,7 @@ fn the_cross_check_runs_with_the_defaults_and_agrees_where_both_are_right() {
         aiv.warnings
     );
     let v = idim::warnings::verdict(&id.results).expect("a verdict");
-    assert!(v.agree() && v.report() == Method::Aiv, "{v:?}");
+    assert!(v.agree() && v.report() == Some(Method::Aiv), "{v:?}");
     // With one derivative source for all, IV itself is the comparison: no second run.
     let same = RawSettings {
         derivatives: Some(idim::settings::DerivativeSource::Irwsm),

@@ -363,7 +363,7 @@ fn colours_follow_the_theme_and_selection_shows_without_colour() {
     let buffer = h.terminal.backend().buffer().clone();
     let row = text
         .lines()
-        .position(|l| l.contains("! IDIM-AIV"))
+        .position(|l| l.contains("! IDIM-"))
         .expect("a warning line");
     let col = text
         .lines()

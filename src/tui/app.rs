@@ -1058,7 +1058,7 @@ impl App {
 
 /// A message of the core in the interface's words: each command-line flag of a setting
 /// that has a knob (`--offset`, `--no-offset`, `--friction`) becomes the knob's name.
-fn in_knob_words(message: &str) -> String {
+pub fn in_knob_words(message: &str) -> String {
     let mut text = message.to_string();
     let all = Knob::all();
     // A list setting (θ⁰) has a knob per element, so its flag names no one knob.

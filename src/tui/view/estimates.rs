@@ -38,9 +38,10 @@ fn warning_lines(app: &App) -> Vec<String> {
         .iter()
         .filter_map(|m| app.result(*m))
         .flat_map(|r| {
-            r.warnings
-                .iter()
-                .map(move |w| format!("{} {}: {}", r.method.title(), w.code, w.message))
+            r.warnings.iter().map(move |w| {
+                let message = crate::tui::app::in_knob_words(&w.message);
+                format!("{} {}: {message}", r.method.title(), w.code)
+            })
         })
         .collect()
 }

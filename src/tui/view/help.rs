@@ -190,7 +190,11 @@ pub(super) fn render_warnings(app: &App, frame: &mut Frame, body: Rect, scroll: 
     {
         for w in &r.warnings {
             let head = format!("{} {} ", app.glyphs().warning, r.method.title());
-            let text = format!("{head}[{}] {}", w.code, w.message);
+            let text = format!(
+                "{head}[{}] {}",
+                w.code,
+                crate::tui::app::in_knob_words(&w.message)
+            );
             for (i, l) in wrap_words(&text, room, 2).into_iter().enumerate() {
                 lines.push(if i == 0 {
                     // The mark and the method in the warning colour, the code dimmed.

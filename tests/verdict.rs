@@ -1,0 +1,126 @@
+//! The verdict (which estimate to report) follows its rules on real results whose state is
+//! set as a session produces it (issue 18): only for methods that ran to a stop, never for
+//! a diverged or implausible one, never AIV while the warnings say model error, one rounding
+//! of the σ gap in every wording, and a borderline band near the limit.
+
+use idim::embedded::default_dataset;
+use idim::estimation::StopReason;
+use idim::identify::identify;
+use idim::result::{Method, MethodResult, Warning};
+use idim::settings::RawSettings;
+use idim::warnings::{BORDERLINE_BAND, DISAGREEMENT_LIMIT, verdict};
+
+fn results() -> Vec<MethodResult> {
+    let data = default_dataset().unwrap();
+    let settings = RawSettings::default()
+        .validate(data.sample_rate(), &data.scalars)
+        .unwrap();
+    identify(&data, &settings, &Method::ALL).unwrap().results
+}
+
+fn of(results: &mut [MethodResult], m: Method) -> &mut MethodResult {
+    results.iter_mut().find(|r| r.method == m).unwrap()
+}
+
+fn warn(r: &mut MethodResult, code: &'static str) {
+    r.warnings.push(Warning {
+        code,
+        message: String::new(),
+    });
+}
+
+#[test]
+fn the_embedded_data_give_aiv_with_one_rounding() {
+    let r = results();
+    let v = verdict(&r).expect("a verdict");
+    assert_eq!(v.report(), Some(Method::Aiv));
+    let (name, z) = v.gap.unwrap();
+    let gap = format!("{z:.1} σ on {name}");
+    for text in [v.sentence(), v.short(), v.tiny()] {
+        assert!(text.contains(&gap), "`{gap}` not in `{text}`");
+    }
+}
+
+#[test]
+fn no_verdict_while_a_method_is_running_or_absent() {
+    let mut r = results();
+    of(&mut r, Method::Aiv).estimate.stop.stop_reason = StopReason::InProgress;
+    assert!(verdict(&r).is_none(), "AIV still in its IV stage");
+    let r: Vec<MethodResult> = results()
+        .into_iter()
+        .filter(|r| r.method != Method::Iv)
+        .collect();
+    assert!(verdict(&r).is_none(), "IV reset to θ⁰");
+}
+
+#[test]
+fn a_diverged_or_implausible_method_is_never_reported() {
+    let mut r = results();
+    of(&mut r, Method::Aiv).estimate.stop.stop_reason = StopReason::Diverged {
+        iteration: 3,
+        why: "singular".into(),
+    };
+    let v = verdict(&r).unwrap();
+    assert_eq!(v.report(), Some(Method::Iv));
+    assert!(v.sentence().contains("AIV diverged"), "{}", v.sentence());
+    warn(of(&mut r, Method::Iv), "implausible");
+    let v = verdict(&r).unwrap();
+    assert_eq!(v.report(), None, "{}", v.sentence());
+    let mut r = results();
+    of(&mut r, Method::Aiv).estimate.theta[0] = f64::NAN;
+    assert_eq!(verdict(&r).unwrap().report(), Some(Method::Iv));
+}
+
+#[test]
+fn never_aiv_while_the_residual_is_model_error() {
+    for code in ["model_error", "ar_dc_gain"] {
+        let mut r = results();
+        warn(of(&mut r, Method::Aiv), code);
+        let v = verdict(&r).unwrap();
+        assert_eq!(v.report(), Some(Method::Iv), "{code}");
+        assert!(v.sentence().contains("model error"), "{}", v.sentence());
+        assert!(!v.short().contains("report AIV"), "{}", v.short());
+    }
+}
+
+#[test]
+fn a_gap_near_the_limit_is_borderline() {
+    let mut r = results();
+    // Scale AIV's σ so that its largest gap lands on chosen values around the limit.
+    let v0 = verdict(&r).unwrap();
+    let (_, z0) = v0.gap.unwrap();
+    for (target, borderline, report) in [
+        (DISAGREEMENT_LIMIT - 1.0, false, Method::Aiv),
+        (
+            DISAGREEMENT_LIMIT - BORDERLINE_BAND / 2.0,
+            true,
+            Method::Aiv,
+        ),
+        (DISAGREEMENT_LIMIT + BORDERLINE_BAND / 2.0, true, Method::Iv),
+        (DISAGREEMENT_LIMIT + 2.0, false, Method::Iv),
+    ] {
+        let aiv = of(&mut r, Method::Aiv).clone();
+        let fresh = results();
+        let base = fresh.iter().find(|m| m.method == Method::Aiv).unwrap();
+        let cross = base.iv_cross_check.as_ref().unwrap();
+        let mut moved = aiv;
+        // Move AIV's estimates away from the cross-check by `target` combined σ on every
+        // parameter, keeping σ.
+        for j in 0..moved.estimate.theta.len() {
+            let s = (base.estimate.std[j].powi(2) + cross.std[j].powi(2)).sqrt();
+            moved.estimate.theta[j] = cross.theta[j] + target * s;
+        }
+        *of(&mut r, Method::Aiv) = moved;
+        let v = verdict(&r).unwrap();
+        let (_, z) = v.gap.unwrap();
+        assert!(
+            (z - target).abs() < 1e-9,
+            "{z} against {target} (start {z0})"
+        );
+        assert_eq!(v.borderline, borderline, "{target}: {}", v.sentence());
+        assert_eq!(v.report(), Some(report), "{target}: {}", v.sentence());
+        if borderline {
+            assert!(v.sentence().contains("near the"), "{}", v.sentence());
+        }
+    }
+}
