@@ -23,7 +23,7 @@ use crate::signal::{
     diff_forward, diffcent, filtfilt_with, trim,
 };
 use crate::smoothing::{IrwDerivatives, SlopeAlignment, irw_derivatives};
-use crate::warnings::{self, lap_repeat_share, reference_period};
+use crate::warnings::{self, lap_repeat_share_of_kept, reference_period};
 
 /// What a data set is, for reports.
 #[derive(Debug, Clone, Serialize)]
@@ -254,7 +254,6 @@ impl Problem {
             &self.settings.iteration().whiteness,
         )?;
         let theta = estimate.theta.clone();
-        let residual = reg.residual(&theta);
         let identifiability = self.identifiability(Method::Ls, &theta);
         Ok(MethodResult {
             method: Method::Ls,
@@ -268,7 +267,7 @@ impl Problem {
             warnings: vec![],
             identifiability,
             iv_cross_check: None,
-            model_error_share: self.lap_share(&residual),
+            model_error_share: self.lap_share(&reg, &theta),
             regressor_lead_samples: regressor_lead(&reg.y, &reg.w, &theta, self.settings.nd()),
         })
     }
@@ -301,7 +300,7 @@ impl Problem {
     pub fn result_of(&self, method: Method, stepper: &InstrumentalStepper) -> Option<MethodResult> {
         let estimate = stepper.result()?;
         let (reg, irw) = self.regression(method);
-        let residual = reg.residual(&estimate.theta);
+        let model_error_share = self.lap_share(&reg, &estimate.theta);
         let last = stepper.records().last()?;
         let regressor_lead_samples =
             regressor_lead(&reg.y, &reg.w, &estimate.theta, self.settings.nd());
@@ -318,7 +317,7 @@ impl Problem {
             warnings: vec![],
             identifiability,
             iv_cross_check: None,
-            model_error_share: self.lap_share(&residual),
+            model_error_share,
             regressor_lead_samples,
         })
     }
@@ -400,11 +399,16 @@ impl Problem {
             }))
     }
 
-    /// Share of a decimated residual that repeats from lap to lap, for a periodic reference.
-    fn lap_share(&self, residual: &[f64]) -> Option<f64> {
+    /// Share of the decimated residual on the rows solved on that repeats from lap to lap,
+    /// for a periodic reference (the rows left out of the solve do not count).
+    fn lap_share(&self, reg: &Regression, theta: &[f64]) -> Option<f64> {
         let period = self.reference_period?;
+        let residual = reg.residual(theta);
+        let kept = reg.kept_mask();
         (period % self.settings.nd() == 0)
-            .then(|| lap_repeat_share(residual, period / self.settings.nd()))
+            .then(|| {
+                lap_repeat_share_of_kept(&residual, period / self.settings.nd(), kept.as_deref())
+            })
             .flatten()
     }
 }

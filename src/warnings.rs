@@ -319,9 +319,9 @@ fn own_warnings(r: &MethodResult) -> Vec<Warning> {
         out.push(warning(
                 "model_error",
                 format!(
-                    "{:.0} % of the residual repeats from lap to lap: the residual is dominated by model error, which the noise model absorbs as if it were noise{}.",
+                    "{:.0} % of the residual repeats from lap to lap: it is deterministic, not noise (a force the model lacks, or derivative error where the acceleration jumps), and the noise model absorbs it as if it were noise; look at the residual against position and speed{}.",
                     100.0 * share,
-                    if r.names.contains(&"Fv") { " (try --friction asymmetric)" } else { "" }
+                    if r.names.contains(&"Fv") { ", and try --friction asymmetric if it differs by direction" } else { "" }
                 ),
             ));
     }
@@ -388,6 +388,12 @@ pub fn reference_period(qg: &[f64]) -> Option<usize> {
 /// Share of the variance of `e` explained by its lap-synchronous mean over complete laps of
 /// `period` samples; None with fewer than two laps.
 pub fn lap_repeat_share(e: &[f64], period: usize) -> Option<f64> {
+    lap_repeat_share_of_kept(e, period, None)
+}
+
+/// [`lap_repeat_share`] over the samples `kept` marks (None: all): a phase of the lap
+/// counts where at least two laps keep it, and only its kept samples enter.
+pub fn lap_repeat_share_of_kept(e: &[f64], period: usize, kept: Option<&[bool]>) -> Option<f64> {
     if period == 0 {
         return None;
     }
@@ -395,14 +401,27 @@ pub fn lap_repeat_share(e: &[f64], period: usize) -> Option<f64> {
     if laps < 2 {
         return None;
     }
-    let used = &e[..laps * period];
-    let mean = used.iter().sum::<f64>() / used.len() as f64;
-    let total: f64 = used.iter().map(|v| (v - mean).powi(2)).sum();
-    let lap_mean: Vec<f64> = (0..period)
-        .map(|i| (0..laps).map(|l| used[l * period + i]).sum::<f64>() / laps as f64)
+    let keep = |k: usize| kept.is_none_or(|m| m.get(k).copied().unwrap_or(false));
+    // Per phase: the sum and count of its kept samples.
+    let mut sums = vec![(0.0, 0usize); period];
+    for k in (0..laps * period).filter(|&k| keep(k)) {
+        sums[k % period].0 += e[k];
+        sums[k % period].1 += 1;
+    }
+    let used: Vec<usize> = (0..laps * period)
+        .filter(|&k| keep(k) && sums[k % period].1 >= 2)
         .collect();
-    let repeating: f64 = (0..laps * period)
-        .map(|k| (lap_mean[k % period] - mean).powi(2))
+    if used.is_empty() {
+        return None;
+    }
+    let mean = used.iter().map(|&k| e[k]).sum::<f64>() / used.len() as f64;
+    let total: f64 = used.iter().map(|&k| (e[k] - mean).powi(2)).sum();
+    let repeating: f64 = used
+        .iter()
+        .map(|&k| {
+            let (s, n) = sums[k % period];
+            (s / n as f64 - mean).powi(2)
+        })
         .sum();
     (total > 0.0).then(|| repeating / total)
 }

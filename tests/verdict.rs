@@ -124,3 +124,25 @@ fn a_gap_near_the_limit_is_borderline() {
         }
     }
 }
+
+/// The lap share counts only the rows solved on: a repeating spike in rows left out (a
+/// standstill below the low-speed cut) does not make the residual model error.
+#[test]
+fn the_lap_share_counts_only_the_rows_kept() {
+    use idim::warnings::{lap_repeat_share, lap_repeat_share_of_kept};
+    let period = 50;
+    // White-ish noise (a fixed pseudo-random sequence) plus a spike at phase 10 of each lap.
+    let mut state = 12345u64;
+    let e: Vec<f64> = (0..period * 8)
+        .map(|k| {
+            state = state.wrapping_mul(6364136223846793005).wrapping_add(1);
+            let noise = ((state >> 33) as f64 / (1u64 << 31) as f64) - 0.5;
+            noise + if k % period == 10 { 50.0 } else { 0.0 }
+        })
+        .collect();
+    let all = lap_repeat_share(&e, period).unwrap();
+    let kept: Vec<bool> = (0..e.len()).map(|k| k % period != 10).collect();
+    let solved = lap_repeat_share_of_kept(&e, period, Some(&kept)).unwrap();
+    assert!(all > 0.9, "{all}");
+    assert!(solved < 0.3, "{solved}");
+}

@@ -174,8 +174,21 @@ impl Regression {
             .collect()
     }
 
+    /// Sets to zero the values (one per row) of the rows left out of the solve: their misfit
+    /// (a sign at standstill, a reversal) is model error of the low-speed rows, which the
+    /// estimate does not answer for, and would shape the noise model or the lap repetition.
+    pub fn zero_left_out(&self, values: &mut [f64]) {
+        if let Some(kept) = self.kept_mask() {
+            for (v, k) in values.iter_mut().zip(kept) {
+                if !k {
+                    *v = 0.0;
+                }
+            }
+        }
+    }
+
     /// Which rows are solved on, as a mask over all rows (None: every row).
-    fn kept_mask(&self) -> Option<Vec<bool>> {
+    pub fn kept_mask(&self) -> Option<Vec<bool>> {
         self.rows.as_ref().map(|rows| {
             let mut kept = vec![false; self.y.len()];
             for &i in rows {
@@ -348,13 +361,7 @@ impl InstrumentalStepper {
         let mut centred: Vec<f64> = residual.iter().map(|v| v - mean).collect();
         // The rows left out of the solve (low speed: sticking, reversals) carry model error,
         // not noise: they are zeroed so that their spikes do not shape the noise model.
-        if let Some(kept) = self.regression.kept_mask() {
-            for (v, k) in centred.iter_mut().zip(kept) {
-                if !k {
-                    *v = 0.0;
-                }
-            }
-        }
+        self.regression.zero_left_out(&mut centred);
         ar_order_by_aic(&centred, self.settings.max_ar).map_err(|e| match e {
             Error::Singular { method, rcond, .. } => Error::Singular {
                 method,

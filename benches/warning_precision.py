@@ -1,0 +1,120 @@
+#!/usr/bin/env python3
+"""The warnings' precision: how often each warning fires on data whose model is correct.
+
+Simulates closed-loop experiments with `idim simulate` (the model identified is the model
+simulated, so a warning that says "model error", "AIV and IV disagree" or "implausible" is
+contradicted by the truth) over trajectories (the trapezoid, the EMPS pulses reference, a
+reference of many speeds with dwell between moves), noise regimes, plant friction laws,
+masses and controller gains, identifies each with the defaults, and counts every warning
+code per method. Then the same count on the two real EMPS files.
+
+    benches/warning_precision.py [EMPS_DIR]     # needs cargo build --release
+
+Prints a markdown table (docs/validation.md, "The warnings' precision").
+"""
+
+import collections
+import json
+import math
+import os
+import subprocess
+import sys
+import tempfile
+
+IDIM = os.path.join(os.path.dirname(__file__), "..", "target", "release", "idim")
+EMPS = sys.argv[1] if len(sys.argv) > 1 else os.path.join("..", "shared", "emps")
+
+# Warnings whose statement a correct model with known truth contradicts.
+CONTRADICTED = {
+    "model_error": "the model is the simulated one",
+    "ar_dc_gain": "it says the residual is model error",
+    "aiv_iv_disagree": "both estimate the simulated truth",
+    "residual_ratio": "AIV fits the same model",
+    "implausible": "the truth is plausible",
+    "not_excited": "the trajectory moves both ways",
+}
+
+
+def run(args):
+    out = subprocess.run([IDIM, *args], capture_output=True, text=True)
+    if out.returncode != 0:
+        raise RuntimeError(f"idim {' '.join(args)}: {out.stderr.strip()}")
+    return out.stdout
+
+
+def dwell_reference(path):
+    """Moves at five speeds, each followed by a 0.5 s dwell, out and back, 1 kHz, 24 s."""
+    ts, q, t, rows = 1e-3, 0.0, 0.0, []
+    speeds = [0.02, 0.05, 0.1, 0.15, 0.2]
+    plan = []
+    for v in speeds:
+        plan += [(v, 0.4), (0.0, 0.5), (-v, 0.4), (0.0, 0.5)]
+    plan = plan * 3
+    for v, dur in plan:
+        for _ in range(int(round(dur / ts))):
+            rows.append((t, q))
+            q += v * ts
+            t += ts
+    with open(path, "w") as f:
+        f.write("t,qm,qg,vir\n")
+        for k, (t, q) in enumerate(rows):
+            f.write(f"{t:.6f},{q:.9f},{q:.9f},{0.1 * math.sin(k * 1e-3):.6f}\n")
+
+
+def warnings_of(data):
+    report = json.loads(run(["identify", data, "--format", "json"]))
+    for r in report["results"]:
+        for w in r["warnings"]:
+            yield r["method"], w["code"]
+
+
+def main():
+    tmp = tempfile.mkdtemp()
+    dwell = os.path.join(tmp, "dwell.csv")
+    dwell_reference(dwell)
+    trajectories = {"trapezoid": ["--trajectory", "trapezoid"], "dwell, 5 speeds": ["--reference", dwell]}
+    pulses = os.path.join(EMPS, "DATA_EMPS_PULSES.mat")
+    if os.path.exists(pulses):
+        trajectories["EMPS pulses"] = ["--reference", pulses]
+    cases = []
+    for tname, traj in trajectories.items():
+        for noise in ["none", "emps", "paper", "real"]:
+            for plant in ["smooth", "exact"]:
+                for params, gains in [
+                    ("95.1089,203.5034,20.3935", []),
+                    ("60,120,10", ["--kp", "100", "--kv", "150"]),
+                    ("150,300,35", []),
+                ]:
+                    for seed in [1, 2]:
+                        cases.append((tname, traj, noise, plant, params, gains, seed))
+    counts = collections.Counter()
+    runs = collections.Counter()
+    for n, (tname, traj, noise, plant, params, gains, seed) in enumerate(cases):
+        out = os.path.join(tmp, f"case{n}.csv")
+        run(["simulate", "--out", out, *traj, "--noise", noise, "--plant-friction", plant,
+             "--params", params, "--seed", str(seed), *gains])
+        runs[tname] += 1
+        for method, code in set(warnings_of(out)):
+            counts[(tname, method, code)] += 1
+    codes = sorted({c for (_, _, c) in counts})
+    print(f"Correct-model data: {sum(runs.values())} simulated experiments "
+          "(noise none/emps/paper/real × plant smooth/exact × three masses and gains × two seeds).\n")
+    print("| warning | method | " + " | ".join(f"{t} ({runs[t]})" for t in trajectories) + " | contradicted by the truth? |")
+    print("|---|---|" + "---|" * len(trajectories) + "---|")
+    for code in codes:
+        for method in ["ls", "iv", "aiv"]:
+            row = [counts[(t, method, code)] for t in trajectories]
+            if sum(row) == 0:
+                continue
+            verdict = f"yes: {CONTRADICTED[code]}" if code in CONTRADICTED else "no"
+            print(f"| `{code}` | {method} | " + " | ".join(str(c) for c in row) + f" | {verdict} |")
+    print("\nThe real files, with the defaults:\n")
+    for name in ["DATA_EMPS.mat", "DATA_EMPS_PULSES.mat"]:
+        path = os.path.join(EMPS, name)
+        if os.path.exists(path):
+            fired = sorted({f"{m} {c}" for m, c in warnings_of(path)})
+            print(f"- {name}: " + ", ".join(f"`{w}`" for w in fired))
+
+
+if __name__ == "__main__":
+    main()
