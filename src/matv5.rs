@@ -139,7 +139,7 @@ pub fn read(bytes: &[u8]) -> Result<Vec<Variable>, String> {
         match kind {
             MI_MATRIX => variables.push(matrix(data, big_endian)?),
             MI_COMPRESSED => {
-                let plain = inflate(data, &mut inflated)?;
+                let plain = inflate(data, &mut inflated, big_endian)?;
                 let mut inner = Cursor {
                     bytes: &plain,
                     at: 0,
@@ -158,11 +158,56 @@ pub fn read(bytes: &[u8]) -> Result<Vec<Variable>, String> {
     Ok(variables)
 }
 
-/// Inflates one compressed element. The stream is inflated twice: once into nothing, to
-/// learn its size and refuse a bomb before any memory is taken, then into a buffer of exactly
-/// that size (a growing buffer would take up to twice the cap on the way).
-fn inflate(data: &[u8], inflated: &mut usize) -> Result<Vec<u8>, String> {
+/// Inflates one compressed element without ever holding more than the cap, nor growing a
+/// buffer past twice what the element is. The element inside declares its size in its tag
+/// (the first 8 inflated bytes): a size past the cap is refused before anything else is
+/// inflated, and the buffer is allocated once at that size. A stream that runs on past its
+/// declared size (which MATLAB never writes) is measured first, inflated into nothing, and
+/// then inflated again into a buffer of exactly its size.
+fn inflate(data: &[u8], inflated: &mut usize, big_endian: bool) -> Result<Vec<u8>, String> {
     let room = MAX_INFLATED.saturating_sub(*inflated);
+    let damaged = |e: std::io::Error| format!("a compressed variable is damaged ({e})");
+    let mut decoder = flate2::read::ZlibDecoder::new(data);
+    let mut out = Vec::new();
+    (&mut decoder)
+        .take(8)
+        .read_to_end(&mut out)
+        .map_err(damaged)?;
+    if out.len() == 8 {
+        let size: [u8; 4] = out[4..8].try_into().expect("four bytes");
+        let declared = if big_endian {
+            u32::from_be_bytes(size)
+        } else {
+            u32::from_le_bytes(size)
+        } as usize;
+        // The tag, the data, and up to 7 bytes of padding to the 8-byte boundary.
+        let expected = 8 + declared.div_ceil(8) * 8;
+        if expected > room {
+            return Err(too_large());
+        }
+        out.reserve_exact(expected - 8);
+        (&mut decoder)
+            .take((expected - 8) as u64)
+            .read_to_end(&mut out)
+            .map_err(damaged)?;
+        let mut probe = [0u8; 1];
+        if decoder.read(&mut probe).map_err(damaged)? > 0 {
+            return inflate_measured(data, room).inspect(|o| *inflated += o.len());
+        }
+    }
+    *inflated += out.len();
+    Ok(out)
+}
+
+fn too_large() -> String {
+    format!(
+        "the compressed variables expand beyond {} MB: not a data set of idim's size",
+        MAX_INFLATED / (1024 * 1024)
+    )
+}
+
+/// The whole inflated stream, measured before it is held: refused past `room` bytes.
+fn inflate_measured(data: &[u8], room: usize) -> Result<Vec<u8>, String> {
     let damaged = |e: std::io::Error| format!("a compressed variable is damaged ({e})");
     let size = std::io::copy(
         &mut flate2::read::ZlibDecoder::new(data).take(room as u64 + 1),
@@ -170,17 +215,13 @@ fn inflate(data: &[u8], inflated: &mut usize) -> Result<Vec<u8>, String> {
     )
     .map_err(damaged)? as usize;
     if size > room {
-        return Err(format!(
-            "the compressed variables expand beyond {} MB: not a data set of idim's size",
-            MAX_INFLATED / (1024 * 1024)
-        ));
+        return Err(too_large());
     }
     let mut out = Vec::with_capacity(size);
     flate2::read::ZlibDecoder::new(data)
         .take(size as u64)
         .read_to_end(&mut out)
         .map_err(damaged)?;
-    *inflated += out.len();
     Ok(out)
 }
 
