@@ -58,7 +58,17 @@ impl DataSummary {
 pub struct Identification {
     pub data: DataSummary,
     pub settings: Settings,
+    /// The methods that gave a result, in table order.
     pub results: Vec<MethodResult>,
+    /// The methods asked for that gave none, each with its error.
+    pub failures: Vec<MethodFailure>,
+}
+
+/// A method that gave no result, and why.
+#[derive(Debug, Clone, Serialize)]
+pub struct MethodFailure {
+    pub method: Method,
+    pub error: String,
 }
 
 /// Everything the methods share for one data set and one settings value.
@@ -335,43 +345,41 @@ impl Problem {
     }
 
     /// Runs `methods` (in table order) on two threads: AIV, the longest, on one; LS and IV
-    /// on the other.
+    /// on the other. The first method that fails fails the whole.
     pub fn run_all(&self, methods: &[Method]) -> Result<Vec<MethodResult>> {
-        Ok(self.run_all_with_cross_check(methods, false)?.0)
+        self.run_each(methods, false)
+            .0
+            .into_iter()
+            .map(|(_, r)| r)
+            .collect()
     }
 
-    /// As [`Problem::run_all`], with the IV cross-check of AIV (see
+    /// Each of `methods` run (in table order) with its own outcome, so that one failure
+    /// does not hide the others' results, and the IV cross-check of AIV (see
     /// [`Problem::iv_cross_check`]) when `cross_check` is set, on the thread that is not
-    /// running AIV.
-    pub fn run_all_with_cross_check(
+    /// running AIV (None if it cannot be made).
+    pub fn run_each(
         &self,
         methods: &[Method],
         cross_check: bool,
-    ) -> Result<(Vec<MethodResult>, Option<CrossCheck>)> {
+    ) -> (Vec<(Method, Result<MethodResult>)>, Option<CrossCheck>) {
         let wanted = |m: Method| methods.contains(&m);
-        let (aiv, (others, cross)) = rayon::join(
+        let (aiv, (mut outcomes, cross)) = rayon::join(
+            || wanted(Method::Aiv).then(|| (Method::Aiv, self.run(Method::Aiv))),
             || {
-                wanted(Method::Aiv)
-                    .then(|| self.run(Method::Aiv))
-                    .transpose()
-            },
-            || {
-                let others: Result<Vec<MethodResult>> = [Method::Ls, Method::Iv]
+                let others: Vec<_> = [Method::Ls, Method::Iv]
                     .into_iter()
                     .filter(|&m| wanted(m))
-                    .map(|m| self.run(m))
+                    .map(|m| (m, self.run(m)))
                     .collect();
-                let cross = if cross_check {
-                    self.iv_cross_check(methods)
-                } else {
-                    Ok(None)
-                };
+                let cross = cross_check
+                    .then(|| self.iv_cross_check(methods).ok().flatten())
+                    .flatten();
                 (others, cross)
             },
         );
-        let mut results = others?;
-        results.extend(aiv?);
-        Ok((results, cross?))
+        outcomes.extend(aiv);
+        (outcomes, cross)
     }
 
     /// IV on AIV's derivatives, when AIV is among `methods` and IV uses other derivatives:
@@ -552,14 +560,58 @@ pub fn requantise(q: &[f64], step: f64) -> Vec<f64> {
 
 /// Identifies `data` with `methods`, in table order, and attaches the warnings.
 pub fn identify(data: &Dataset, settings: &Settings, methods: &[Method]) -> Result<Identification> {
-    let problem = Problem::new(data, settings, methods)?;
-    let (mut results, cross) = problem.run_all_with_cross_check(methods, true)?;
+    let (outcomes, cross) = match Problem::new(data, settings, methods) {
+        Ok(problem) => problem.run_each(methods, true),
+        Err(e) if methods.len() <= 1 => return Err(e),
+        // One derivative source failed: find the methods it fails, run the others.
+        Err(_) => each_method_apart(data, settings, methods),
+    };
+    let (mut results, mut failures) = (vec![], vec![]);
+    let mut first_error = None;
+    for (method, outcome) in outcomes {
+        match outcome {
+            Ok(r) => results.push(r),
+            Err(e) => {
+                failures.push(MethodFailure {
+                    method,
+                    error: e.to_string(),
+                });
+                first_error.get_or_insert(e);
+            }
+        }
+    }
+    if let (true, Some(e)) = (results.is_empty(), first_error) {
+        return Err(e);
+    }
     warnings::attach(&mut results, cross);
     Ok(Identification {
-        data: DataSummary::with_period(data, problem.reference_period),
+        data: DataSummary::of(data),
         settings: settings.clone(),
         results,
+        failures,
     })
+}
+
+/// Each method on a problem of its own (what a failure of one derivative source leaves to
+/// run), with AIV's IV cross-check on AIV's problem.
+fn each_method_apart(
+    data: &Dataset,
+    settings: &Settings,
+    methods: &[Method],
+) -> (Vec<(Method, Result<MethodResult>)>, Option<CrossCheck>) {
+    let mut cross = None;
+    let outcomes = Method::ALL
+        .into_iter()
+        .filter(|m| methods.contains(m))
+        .map(|m| {
+            let problem = Problem::new(data, settings, &[m]);
+            if let (Method::Aiv, Ok(p)) = (m, &problem) {
+                cross = p.iv_cross_check(methods).ok().flatten();
+            }
+            (m, problem.and_then(|p| p.run(m)))
+        })
+        .collect();
+    (outcomes, cross)
 }
 
 /// The decimate filter of the settings; a filter that cannot be designed names fp and nd.
@@ -574,7 +626,7 @@ fn decimator_for(settings: &Settings) -> Result<Decimator> {
             "fp",
             format!(
                 "no decimate filter for fp = {} Hz with nd = {} at {} Hz ({e}): {}",
-                settings.fp(),
+                crate::settings::number_text(settings.fp()),
                 settings.nd(),
                 settings.fs(),
                 match settings.filter_form() {
@@ -600,7 +652,10 @@ fn butterworth_derivatives(
     .map_err(|e| {
         Error::setting(
             "fq",
-            format!("no Butterworth filter for fq = {} Hz: {e}", settings.fq()),
+            format!(
+                "no Butterworth filter for fq = {} Hz: {e}",
+                crate::settings::number_text(settings.fq())
+            ),
         )
     })?;
     let filter = match settings.filter_form() {
@@ -615,7 +670,7 @@ fn butterworth_derivatives(
             "fq",
             format!(
                 "the Butterworth filter at {} Hz gives non-finite derivatives of qm: raise fq",
-                settings.fq()
+                crate::settings::number_text(settings.fq())
             ),
         ));
     }

@@ -100,9 +100,19 @@ fn run_identify(args: &IdentifyArgs) -> Result<()> {
     let id = identify(&data, &settings, &args.method.methods())
         .with_context(|| args.data.display().to_string())?;
     match args.format {
-        Format::Table => emit(&report::identify::table(&id)),
-        Format::Json => emit(&format!("{}\n", report::identify::json(&id))),
+        Format::Table => emit(&report::identify::table(&id))?,
+        Format::Json => emit(&format!("{}\n", report::identify::json(&id)))?,
     }
+    // The others' results are printed; the command still fails.
+    if !id.failures.is_empty() {
+        let said: Vec<String> = id
+            .failures
+            .iter()
+            .map(|f| format!("{} gave no result ({})", f.method.title(), f.error))
+            .collect();
+        bail!("{}: {}", args.data.display(), said.join("; "));
+    }
+    Ok(())
 }
 
 fn run_simulate(args: &SimulateArgs) -> Result<()> {

@@ -209,6 +209,7 @@ impl Session {
                 .iter()
                 .filter_map(|m| self.results()[*m].clone())
                 .collect(),
+            failures: vec![],
         }
     }
 

@@ -775,3 +775,73 @@ fn gains_and_encoder_steps_no_bench_has_are_refused_by_name() {
         fails(d, &["identify", data, flag, value], name);
     }
 }
+
+/// Values far outside a setting's range are echoed in a few digits (1e300, not 301
+/// digits), and the interface without a terminal says what to use instead, once.
+#[test]
+fn extreme_values_are_echoed_short_and_the_interface_without_a_terminal_says_what_to_use() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/emps_synthetic.csv");
+    let data = data.to_str().unwrap();
+    for (args, said) in [
+        (&["--fq", "1e300"][..], "1e300 Hz is outside (0, 500) Hz"),
+        (&["--fq", "1e-300"][..], "1e-300 Hz"),
+        (&["--fp", "1e300", "--nd", "2"][..], "1e300 Hz is outside"),
+        (&["--fp", "1e-300"][..], "1e-300"),
+    ] {
+        let o = idim(d, &[&["identify", data][..], args].concat());
+        let err = o.stderr.trim();
+        let longest_digits = err
+            .split(|c: char| !c.is_ascii_digit())
+            .map(str::len)
+            .max()
+            .unwrap_or(0);
+        assert!(!o.ok, "{args:?}");
+        assert!(err.contains(said), "{args:?}: `{said}` not in {err}");
+        assert!(longest_digits < 20, "{args:?}: {err}");
+    }
+    fails(d, &["tui", data], "give --script FILE for a headless run");
+    let o = idim(d, &["tui", data]);
+    assert_eq!(o.stderr.matches("not one").count(), 1, "{}", o.stderr);
+}
+
+/// With `--method all`, a method that fails does not hide the others: their results are
+/// printed (table and JSON, with the failures), the error names the method, and the
+/// command exits non-zero.
+#[test]
+fn one_method_failing_leaves_the_others_results_and_fails_the_command() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/emps_synthetic.csv");
+    let data = data.to_str().unwrap();
+    // The Butterworth derivatives (LS, IV) cannot be made at 1e-6 Hz; AIV's IRWSM can.
+    let o = idim(d, &["identify", data, "--fq", "1e-6"]);
+    assert!(!o.ok);
+    assert!(o.stdout.contains("IDIM-AIV"), "{}", o.stdout);
+    assert!(o.stdout.contains("IDIM-LS gave no result"), "{}", o.stdout);
+    let err = o.stderr.trim();
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(
+        err.contains("IDIM-LS gave no result") && err.contains("raise fq"),
+        "{err}"
+    );
+    let o = idim(d, &["identify", data, "--fq", "1e-6", "--format", "json"]);
+    assert!(!o.ok);
+    let json: serde_json::Value = serde_json::from_str(&o.stdout).unwrap();
+    assert_eq!(json["results"].as_array().unwrap().len(), 1);
+    assert_eq!(json["results"][0]["method"], "aiv");
+    let failed: Vec<&str> = json["failures"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|f| f["method"].as_str().unwrap())
+        .collect();
+    assert_eq!(failed, ["ls", "iv"]);
+    // One method asked for, and it fails: the plain error.
+    fails(
+        d,
+        &["identify", data, "--fq", "1e-6", "--method", "ls"],
+        "raise fq",
+    );
+}

@@ -37,6 +37,13 @@ pub fn table(id: &Identification) -> String {
         out.push('\n');
     }
     out.push_str(&warning_lines(&id.results));
+    for f in &id.failures {
+        out.push_str(&format!(
+            "\n{} gave no result: {}\n",
+            f.method.title(),
+            f.error
+        ));
+    }
     if let Some(v) = crate::warnings::verdict(&id.results) {
         out.push_str(&format!("\n{}\n", v.sentence()));
     }
@@ -99,6 +106,9 @@ pub struct IdentifyReport<'a> {
     pub data: &'a DataSummary,
     pub settings: &'a Settings,
     pub results: Vec<MethodReport<'a>>,
+    /// The methods asked for that gave no result, each with its error (the command then
+    /// exits non-zero).
+    pub failures: &'a [crate::identify::MethodFailure],
     /// Which estimate to report and why (the AIV–IV cross-check), if AIV ran.
     pub verdict: Option<String>,
 }
@@ -229,6 +239,7 @@ pub fn json(id: &Identification) -> String {
         data: &id.data,
         settings: &id.settings,
         results: id.results.iter().map(MethodReport::new).collect(),
+        failures: &id.failures,
         verdict: crate::warnings::verdict(&id.results).map(|v| v.sentence()),
     })
 }

@@ -3,7 +3,7 @@
 //! setting at fault and what was expected.
 
 use super::{DEFAULT_BORDER, DEFAULT_MAX_AR, DEFAULT_MAX_ITER, DEFAULT_TOLERANCE};
-use super::{DerivativeSource, Preset, RawSettings, default_theta0};
+use super::{DerivativeSource, Preset, RawSettings, default_theta0, number_text};
 use crate::dataset::FileScalars;
 use crate::diagnostics::WhitenessSettings;
 use crate::error::{Error, Result};
@@ -63,8 +63,9 @@ pub(super) fn filters(raw: &RawSettings, preset: Preset, fs: f64) -> Result<Filt
             return Err(Error::setting(
                 "fp",
                 format!(
-                    "cut-off {fp} Hz is not below the decimated Nyquist frequency {} Hz (fs/2/nd with nd = {nd})",
-                    nyquist / nd as f64
+                    "cut-off {} Hz is not below the decimated Nyquist frequency {} Hz (fs/2/nd with nd = {nd})",
+                    number_text(fp),
+                    number_text(nyquist / nd as f64)
                 ),
             ));
         }
@@ -212,7 +213,19 @@ pub(super) fn encoder_step(raw: &RawSettings) -> Result<Option<f64>> {
 /// n_d = round(0.8·(fs/2)/fp), at least 1 (MATLAB's convention, [BIRDy-init]).
 pub fn factor_for_cutoff(fp: f64, nyquist: f64) -> Result<usize> {
     check_frequency("fp", fp, nyquist, None)?;
-    Ok(((DECIMATE_EDGE * nyquist / fp).round() as usize).max(1))
+    let factor = (DECIMATE_EDGE * nyquist / fp).round();
+    if factor > crate::dataset::MAX_SAMPLES as f64 {
+        return Err(Error::setting(
+            "fp",
+            format!(
+                "{} Hz asks for a decimation factor of {:.1e} (0.8·fs/2/fp), more than a data set \
+                 has samples: raise fp",
+                number_text(fp),
+                factor
+            ),
+        ));
+    }
+    Ok((factor as usize).max(1))
 }
 
 fn at_least_one(name: &'static str, what: &str, v: Option<usize>, default: usize) -> Result<usize> {
@@ -230,12 +243,13 @@ fn check_frequency(name: &'static str, f: f64, nyquist: f64, preset: Option<Pres
     if f.is_finite() && f > 0.0 && f < nyquist {
         return Ok(());
     }
+    let (f, nyquist_text) = (number_text(f), number_text(nyquist));
     let what = match preset {
         None => format!(
-            "{f} Hz is outside (0, {nyquist}) Hz: it must be positive and below the Nyquist frequency of the data"
+            "{f} Hz is outside (0, {nyquist_text}) Hz: it must be positive and below the Nyquist frequency of the data"
         ),
         Some(p) => format!(
-            "the {} preset's {f} Hz is above the Nyquist frequency of the data, {nyquist} Hz \
+            "the {} preset's {f} Hz is above the Nyquist frequency of the data, {nyquist_text} Hz \
              (sampled at {} Hz: is the time column in seconds?)",
             crate::choice::Choice::name(p),
             2.0 * nyquist
@@ -270,7 +284,7 @@ fn positive(name: &'static str, v: f64) -> Result<f64> {
     } else {
         Err(Error::setting(
             name,
-            format!("expected a positive number, found {v}"),
+            format!("expected a positive number, found {}", number_text(v)),
         ))
     }
 }

@@ -27,7 +27,7 @@ use serde::Serialize;
 pub use checks::{controller, factor_for_cutoff};
 pub use spec::{KnobSpec, Shown, Spec, Step};
 pub use table::{RawSettings, SETTINGS, spec};
-pub use value::{Kind, SettingType, Value};
+pub use value::{Kind, SettingType, Value, number_text};
 
 use crate::choice_enum;
 use crate::dataset::FileScalars;

@@ -21,17 +21,27 @@ pub enum Value {
     Numbers(Vec<f64>),
 }
 
+/// A number as a person reads it and as it reads back: the shortest digits that give the
+/// same double, in exponent form outside 1e-4 ≤ |x| < 1e7 (1e300 is `1e300`, not 301 digits).
+pub fn number_text(x: f64) -> String {
+    if x != 0.0 && x.is_finite() && !(1e-4..1e7).contains(&x.abs()) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
+
 impl Value {
     /// The value as text that reads back to the same value.
     pub fn text(&self) -> String {
         match self {
-            Value::Number(x) => format!("{x}"),
+            Value::Number(x) => number_text(*x),
             Value::Count(n) => n.to_string(),
             Value::Switch(b) => if *b { "on" } else { "off" }.to_string(),
             Value::Choice(name) => (*name).to_string(),
             Value::Numbers(v) => v
                 .iter()
-                .map(|x| format!("{x}"))
+                .map(|&x| number_text(x))
                 .collect::<Vec<_>>()
                 .join(","),
         }

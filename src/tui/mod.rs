@@ -37,10 +37,22 @@ pub enum TuiError {
     Theme(#[from] theme::ThemeError),
     #[error(transparent)]
     Script(#[from] script::ScriptError),
+    #[error(
+        "the interface needs a terminal, and standard {0} is not one: run it in a terminal, \
+         give --script FILE for a headless run, or use idim identify for a batch report"
+    )]
+    NotATerminal(&'static str),
+    /// The terminal's error, said once (not also as a source, which would repeat it).
     #[error("terminal: {0}")]
-    Terminal(#[from] std::io::Error),
+    Terminal(std::io::Error),
     #[error("invalid --size `{0}`: expected WIDTHxHEIGHT, e.g. 100x30")]
     Size(String),
+}
+
+impl From<std::io::Error> for TuiError {
+    fn from(e: std::io::Error) -> Self {
+        TuiError::Terminal(e)
+    }
 }
 
 /// Settings file used when `--config` is not given.
@@ -190,6 +202,15 @@ impl Drop for TerminalGuard {
 }
 
 fn interactive(data: Arc<Dataset>, mut app: App, mouse: bool) -> Result<(), TuiError> {
+    use std::io::IsTerminal as _;
+    // Checked before the terminal is touched: crossterm's own error on a pipe names the
+    // device, not what to do instead.
+    if !std::io::stdin().is_terminal() {
+        return Err(TuiError::NotATerminal("input"));
+    }
+    if !std::io::stdout().is_terminal() {
+        return Err(TuiError::NotATerminal("output"));
+    }
     let mut terminal = ratatui::try_init()?;
     let _guard = TerminalGuard { mouse };
     if mouse {
