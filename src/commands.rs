@@ -9,7 +9,9 @@ use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result};
 
-use crate::cli::{BenchArgs, Format, McCommand, McSetting, MonteCarloArgs, TuiArgs, ValidateArgs};
+use crate::cli::{
+    BenchArgs, Format, IdentifyFlags, McCommand, McSetting, MonteCarloArgs, TuiArgs, ValidateArgs,
+};
 use idim::dataset::Dataset;
 use idim::identify::{Problem, identify};
 use idim::method::Method;
@@ -20,6 +22,30 @@ use idim::smoothing::irw_derivatives;
 #[cfg(feature = "tui")]
 use idim::tui::Launch;
 use idim::validate::cross_validate;
+
+/// The settings the flags give over their `--config` file, validated for `data`: an error
+/// names the data set, or the settings file and its key.
+pub fn settings_for(flags: &IdentifyFlags, data: &Dataset) -> Result<(RawSettings, Settings)> {
+    use idim::settings::file::{FileOrSettingError, validated_with_flags};
+    validated_with_flags(
+        flags.config.as_deref(),
+        &flags.raw,
+        data.sample_rate(),
+        &data.scalars,
+    )
+    .map_err(|e| match e {
+        FileOrSettingError::File(e) => anyhow::Error::new(e),
+        FileOrSettingError::Setting(e) => anyhow::Error::new(e).context(data.source.clone()),
+    })
+}
+
+/// The raw settings `flags` give over the settings file `config`, if any (validated later).
+pub fn raw_settings(flags: &RawSettings, config: Option<&std::path::Path>) -> Result<RawSettings> {
+    Ok(match config {
+        Some(path) => idim::settings::file::load(path)?.overridden_by(flags),
+        None => flags.clone(),
+    })
+}
 
 /// The data set of `path`, or the embedded one.
 pub fn load_or_default(path: Option<&std::path::Path>) -> Result<Dataset> {
@@ -52,16 +78,14 @@ pub fn bench(args: &BenchArgs) -> Result<()> {
         );
     }
     let data = load_or_default(args.data.as_deref())?;
-    let settings = args
-        .flags
-        .raw
-        .validate(data.sample_rate(), &data.scalars)
-        .with_context(|| data.source.clone())?;
+    let (raw, settings) = settings_for(&args.flags, &data)?;
     let r = args.repeat;
     let mut rows = signal_timings(&data, &settings, r)?;
     rows.extend(method_timings(&data, &settings, r)?);
     #[cfg(feature = "tui")]
-    rows.extend(interface_timing(&data, &args.flags.raw, r)?);
+    rows.extend(interface_timing(&data, &raw, r)?);
+    #[cfg(not(feature = "tui"))]
+    let _ = raw;
     outln!(
         "{} ({} samples), median of {r} runs",
         data.source,
@@ -242,11 +266,7 @@ pub fn tui(_args: &TuiArgs) -> Result<()> {
 pub fn validate(args: &ValidateArgs) -> Result<()> {
     let train = Dataset::load(&args.data)?;
     let test = Dataset::load(&args.with)?;
-    let settings = args
-        .flags
-        .raw
-        .validate(train.sample_rate(), &train.scalars)
-        .with_context(|| args.data.display().to_string())?;
+    let (_, settings) = settings_for(&args.flags, &train)?;
     let v =
         cross_validate(&train, &test, &settings, &args.method.methods()).with_context(|| {
             format!(
@@ -264,7 +284,7 @@ pub fn validate(args: &ValidateArgs) -> Result<()> {
 
 /// The Monte Carlo configuration the flags describe.
 fn mc_config(args: &MonteCarloArgs) -> Result<McConfig> {
-    let flags = args.flags.raw.clone();
+    let flags = raw_settings(&args.flags.raw, args.flags.config.as_deref())?;
     let custom = flags.fq.is_some() || flags.fp.is_some() || flags.nd.is_some();
     let with_preset = |p: Preset| RawSettings {
         preset: Some(p),

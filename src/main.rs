@@ -92,11 +92,7 @@ fn run(cli: Cli) -> Result<()> {
 
 fn run_identify(args: &IdentifyArgs) -> Result<()> {
     let data = Dataset::load(&args.data)?;
-    let settings = args
-        .flags
-        .raw
-        .validate(data.sample_rate(), &data.scalars)
-        .with_context(|| args.data.display().to_string())?;
+    let (_, settings) = commands::settings_for(&args.flags, &data)?;
     let id = identify(&data, &settings, &args.method.methods())
         .with_context(|| args.data.display().to_string())?;
     match args.format {
@@ -116,7 +112,7 @@ fn run_identify(args: &IdentifyArgs) -> Result<()> {
 }
 
 fn run_simulate(args: &SimulateArgs) -> Result<()> {
-    let plant = &args.plant.raw;
+    let plant = &commands::raw_settings(&args.plant.raw, args.plant.config.as_deref())?;
     let extension = args
         .out
         .extension()

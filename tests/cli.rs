@@ -197,3 +197,65 @@ fn json_report_has_the_stable_names() {
     }
     assert!(results[0]["ar_order"].is_null() && results[2]["ar_order"].is_number());
 }
+
+/// The settings file the interface writes is read by every command: its values apply, a
+/// flag overrides them, a refused value names the file and its key, a missing file is an
+/// error (the interface alone creates it on save).
+#[test]
+fn every_command_reads_the_settings_file_the_interface_writes() {
+    let dir = tempfile::tempdir().unwrap();
+    let data = concat!(env!("CARGO_MANIFEST_DIR"), "/data/emps_synthetic.csv");
+    let config = write(&dir, "idim.toml", "nd = 6\nfriction = \"asymmetric\"\n");
+    let (ok, out, err) = idim(&["identify", data, "--config", &config, "--method", "ls"]);
+    assert!(ok, "{err}");
+    assert!(
+        out.contains("nd 6") && out.contains("asymmetric friction"),
+        "{out}"
+    );
+    let (ok, out, _) = idim(&["identify", data, "--config", &config, "--nd", "5"]);
+    assert!(ok && out.contains("nd 5"), "{out}");
+    let (ok, out, err) = idim(&[
+        "validate", data, "--with", data, "--config", &config, "--method", "ls", "--format", "json",
+    ]);
+    assert!(ok, "{err}");
+    let json: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(json["settings"]["nd"], 6, "{out}");
+    let (ok, out, err) = idim(&[
+        "montecarlo",
+        "--runs",
+        "2",
+        "--config",
+        &config,
+        "--format",
+        "json",
+    ]);
+    assert!(ok, "{err}");
+    assert!(
+        out.contains("Fv+"),
+        "the asymmetric model of the file: {out}"
+    );
+    let gains = write(&dir, "gains.toml", "kp = 100\n");
+    let sim = dir.path().join("sim.csv");
+    let (ok, _, err) = idim(&[
+        "simulate",
+        "--out",
+        sim.to_str().unwrap(),
+        "--config",
+        &gains,
+    ]);
+    assert!(ok, "{err}");
+    assert!(
+        std::fs::read_to_string(&sim)
+            .unwrap()
+            .contains("# kp = 100")
+    );
+    let bad = write(&dir, "bad.toml", "fq = 1e300\n");
+    assert_fails_with(
+        &["identify", data, "--config", &bad],
+        "bad.toml: key `fq`: 1e300 Hz",
+    );
+    assert_fails_with(
+        &["bench", data, "--config", "no-such.toml"],
+        "no-such.toml: cannot read the settings file",
+    );
+}

@@ -2,6 +2,8 @@
 //! setting (two for a switch: `--offset` and `--no-offset`), each read with the setting's
 //! own parser, so a flag accepts exactly what the settings file and the interface accept.
 
+use std::path::PathBuf;
+
 use clap::builder::{PossibleValue, PossibleValuesParser, TypedValueParser};
 use clap::{Arg, ArgAction, ArgMatches, Args, Command, FromArgMatches};
 
@@ -94,6 +96,8 @@ macro_rules! setting_flags {
         pub struct $name {
             /// The settings given (unset flags stay unset).
             pub raw: RawSettings,
+            /// The settings file they override (`--config`).
+            pub config: Option<PathBuf>,
         }
 
         impl $name {
@@ -102,23 +106,43 @@ macro_rules! setting_flags {
 
         impl FromArgMatches for $name {
             fn from_arg_matches(m: &ArgMatches) -> Result<Self, clap::Error> {
-                Ok($name { raw: read(m, Self::KEEP) })
+                Ok($name {
+                    raw: read(m, Self::KEEP),
+                    config: m.get_one::<PathBuf>(CONFIG_ID).cloned(),
+                })
             }
             fn update_from_arg_matches(&mut self, m: &ArgMatches) -> Result<(), clap::Error> {
-                self.raw = read(m, Self::KEEP);
+                *self = Self::from_arg_matches(m)?;
                 Ok(())
             }
         }
 
         impl Args for $name {
             fn augment_args(cmd: Command) -> Command {
-                augment(cmd, Self::KEEP)
+                with_config(augment(cmd, Self::KEEP))
             }
             fn augment_args_for_update(cmd: Command) -> Command {
-                augment(cmd, Self::KEEP)
+                Self::augment_args(cmd)
             }
         }
     };
+}
+
+/// The id of `--config`.
+const CONFIG_ID: &str = "config";
+
+/// `cmd` with `--config FILE`.
+fn with_config(cmd: Command) -> Command {
+    cmd.arg(
+        Arg::new(CONFIG_ID)
+            .long("config")
+            .value_name("FILE")
+            .value_parser(clap::value_parser!(PathBuf))
+            .help(
+                "Settings file (TOML, as the interface's w writes it); the flags given \
+                 override its values (simulate reads its plant and controller keys)",
+            ),
+    )
 }
 
 setting_flags!(

@@ -284,9 +284,6 @@ pub struct TuiArgs {
     pub file: Option<PathBuf>,
     #[command(flatten)]
     pub flags: IdentifyFlags,
-    /// Settings file (TOML); written by the interface's save key.
-    #[arg(long, value_name = "FILE")]
-    pub config: Option<PathBuf>,
     /// Theme name (dark, light, mono) or path to a theme TOML file.
     #[arg(long, value_name = "NAME|PATH")]
     pub theme: Option<String>,
@@ -325,7 +322,7 @@ impl TuiArgs {
     pub fn options(&self) -> idim::tui::Options {
         idim::tui::Options {
             settings: self.flags.raw.clone(),
-            config: self.config.clone(),
+            config: self.flags.config.clone(),
             theme: self.theme.clone(),
             ascii: self.ascii || !utf8_locale(),
             script: self.script.clone(),

@@ -100,3 +100,54 @@ pub fn save(path: &Path, raw: &RawSettings) -> Result<(), ConfigError> {
     crate::output::write_atomically(path, format!("{header}{}", to_toml(raw)).as_bytes())
         .map_err(|cause| ConfigError::Write { path: p, cause })
 }
+
+/// The settings of a file overridden by those given on the command line, validated for a
+/// data set sampled at `fs`. A value refused that came from the file (and not from a
+/// flag) names the file and its key.
+pub fn validated_with_flags(
+    file: Option<&Path>,
+    flags: &RawSettings,
+    fs: f64,
+    scalars: &crate::dataset::FileScalars,
+) -> Result<(RawSettings, super::Settings), FileOrSettingError> {
+    let from_file = match file {
+        Some(path) => load(path)?,
+        None => RawSettings::default(),
+    };
+    let raw = from_file.overridden_by(flags);
+    match (raw.validate(fs, scalars), file) {
+        (Ok(settings), _) => Ok((raw, settings)),
+        (Err(e), Some(path)) => Err(blame_the_file(e, flags, &from_file, path)),
+        (Err(e), None) => Err(e.into()),
+    }
+}
+
+/// A settings file that cannot be read, or settings refused.
+#[derive(Debug, thiserror::Error)]
+pub enum FileOrSettingError {
+    #[error(transparent)]
+    File(#[from] ConfigError),
+    #[error(transparent)]
+    Setting(#[from] crate::error::Error),
+}
+
+/// A setting refused because of the value the settings file gave it (no flag set it)
+/// names the file and the key.
+pub fn blame_the_file(
+    e: crate::error::Error,
+    flags: &RawSettings,
+    file: &RawSettings,
+    path: &Path,
+) -> FileOrSettingError {
+    match e {
+        crate::error::Error::Setting { name, what }
+            if spec(name).is_some_and(|s| (s.get)(flags).is_none() && (s.get)(file).is_some()) =>
+        {
+            FileOrSettingError::File(ConfigError::Parse {
+                path: path.display().to_string(),
+                message: format!("key `{name}`: {what}"),
+            })
+        }
+        other => FileOrSettingError::Setting(other),
+    }
+}

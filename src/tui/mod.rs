@@ -114,7 +114,13 @@ pub fn launch(args: &Options, data: Dataset) -> Result<Launch, TuiError> {
     let raw = from_file.overridden_by(&args.settings);
     let settings = raw
         .validate(data.sample_rate(), &data.scalars)
-        .map_err(|e| blame_the_file(e, &args.settings, &from_file, &config_path))?;
+        .map_err(|e| {
+            match crate::settings::file::blame_the_file(e, &args.settings, &from_file, &config_path)
+            {
+                crate::settings::file::FileOrSettingError::File(e) => TuiError::Config(e),
+                crate::settings::file::FileOrSettingError::Setting(e) => TuiError::Core(e),
+            }
+        })?;
     let theme = match (
         &args.theme,
         std::env::var_os("NO_COLOR").is_some_and(|v| !v.is_empty()),
@@ -154,27 +160,6 @@ pub fn launch(args: &Options, data: Dataset) -> Result<Launch, TuiError> {
         data: Arc::new(data),
         app,
     })
-}
-
-/// A setting refused because of the value the settings file gave it names the file.
-fn blame_the_file(
-    e: crate::error::Error,
-    flags: &RawSettings,
-    file: &RawSettings,
-    path: &Path,
-) -> TuiError {
-    match e {
-        crate::error::Error::Setting { name, what }
-            if crate::settings::spec(name)
-                .is_some_and(|s| (s.get)(flags).is_none() && (s.get)(file).is_some()) =>
-        {
-            TuiError::Config(crate::settings::file::ConfigError::Parse {
-                path: path.display().to_string(),
-                message: format!("key `{name}`: {what}"),
-            })
-        }
-        other => TuiError::Core(other),
-    }
 }
 
 /// `idim tui`: a script run when `--script` is given, else the interactive interface.
