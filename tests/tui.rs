@@ -33,6 +33,11 @@ fn key(c: char) -> KeyEvent {
     KeyEvent::new(KeyCode::Char(c), KeyModifiers::NONE)
 }
 
+/// Ctrl-U: clears the text being typed (which starts as the value in force).
+fn ctrl_u() -> KeyEvent {
+    KeyEvent::new(KeyCode::Char('u'), KeyModifiers::CONTROL)
+}
+
 #[test]
 fn turning_a_knob_asks_for_a_recompute_with_validated_settings() {
     let (_, mut app) = app_with(TuiArgs::default());
@@ -64,6 +69,7 @@ fn an_invalid_value_is_refused_and_the_last_valid_settings_stay() {
     let (_, mut app) = app_with(TuiArgs::default());
     let before = app.settings.clone();
     app.update(Action::Edit);
+    app.key(ctrl_u());
     for c in "900".chars() {
         app.key(key(c));
     }
@@ -78,6 +84,7 @@ fn an_invalid_value_is_refused_and_the_last_valid_settings_stay() {
     );
     // Non-numbers too.
     app.update(Action::Edit);
+    app.key(ctrl_u());
     app.key(key('x'));
     assert!(
         app.key(KeyEvent::new(KeyCode::Enter, KeyModifiers::NONE))
@@ -705,6 +712,7 @@ fn a_turn_shows_the_decimal_it_stepped_to_and_a_typed_fp_that_moved_is_said() {
         idim::tui::knobs::Knob::by_name("fp").unwrap(),
     ));
     app.update(Action::Edit);
+    app.key(ctrl_u());
     for c in "70".chars() {
         app.key(key(c));
     }
@@ -1035,27 +1043,36 @@ fn the_arrows_set_the_monte_carlo_run_count_on_its_screen() {
     assert_eq!(h.app.raw, idim::settings::RawSettings::default());
 }
 
-/// A refusal longer than the bottom line is wrapped over up to three rows, not cut.
+/// A refusal longer than the bottom line takes one row, cut with a mark that points to the
+/// warnings window, which shows it whole: the panes never move for a message.
 #[test]
-fn a_long_status_message_is_shown_whole_at_60x20() {
+fn a_long_status_message_is_cut_with_a_mark_and_shown_whole_by_the_warnings_window() {
     let mut h = headless(60, 20, false);
+    let rows_before: Vec<String> = h.screen().lines().take(19).map(String::from).collect();
     h.line("select knob max_ar").unwrap();
-    for k in ["Enter", "5", "0", "0", "0", "Enter"] {
+    for k in ["Enter", "C-u", "5", "0", "0", "0", "Enter"] {
         h.line(&format!("key {k}")).unwrap();
     }
     let (message, kind) = h.app.status.clone().expect("the refusal is said");
     assert_eq!(kind, StatusKind::Error);
     assert!(message.chars().count() > 60, "{message}");
     let screen = h.screen();
-    let bottom: Vec<&str> = screen.lines().rev().take(3).collect();
-    let shown: String = bottom
-        .iter()
-        .rev()
-        .flat_map(|l| l.split_whitespace())
+    let last = screen.lines().last().unwrap();
+    assert!(last.ends_with("… (! shows all)"), "{screen}");
+    // The row above the status is the panes' (their bottom border), as before the message.
+    let above = screen.lines().nth(18).unwrap();
+    assert_eq!(above, rows_before[18], "{screen}");
+    h.line("key !").unwrap();
+    let window = h.screen();
+    let shown: String = window
+        .lines()
+        .flat_map(str::split_whitespace)
+        .map(|w| w.trim_matches(|c| "│▶┌┐└┘─!".contains(c)))
+        .filter(|w| !w.is_empty())
         .collect::<Vec<_>>()
         .join(" ");
     let words: String = message.split_whitespace().collect::<Vec<_>>().join(" ");
-    assert!(shown.ends_with(&words), "`{words}` not whole in:\n{screen}");
+    assert!(shown.contains(&words), "`{words}` not whole in:\n{window}");
 }
 
 /// `t` shows θ per iteration of the selected method, from θ⁰ to the stop, each number whole
@@ -1469,4 +1486,67 @@ fn a_setting_carried_along_by_a_knob_is_said_and_put_back() {
     h.line("set friction asymmetric").unwrap();
     h.line("set friction symmetric").unwrap();
     assert!(h.app.settings.model().offset);
+}
+
+/// Typing a value: the field starts from the value in force in full and shows what is
+/// typed; the panel's rounded value typed back keeps the value in force (a gain of the
+/// data file is 35.150652…, shown 35.1507).
+#[test]
+fn typing_starts_from_the_value_in_force_shows_what_is_typed_and_a_shown_value_keeps_it() {
+    let mut h = headless(100, 30, false);
+    h.line("select knob gtau").unwrap();
+    let knob = idim::tui::knobs::Knob::by_name("gtau").unwrap();
+    let exact = knob.exact_value(&h.app.settings, &h.app.raw);
+    let shown = knob.value(&h.app.settings, &h.app.raw);
+    assert_ne!(exact, shown, "the file's gain is rounded on the panel");
+    h.line("key Enter").unwrap();
+    assert_eq!(h.app.editing.as_deref(), Some(exact.as_str()));
+    h.line("key C-u").unwrap();
+    for c in shown.chars() {
+        h.line(&format!("key {c}")).unwrap();
+    }
+    let last = h.screen().lines().last().unwrap().to_string();
+    assert!(last.starts_with(&format!("gtau = {shown}_")), "{last}");
+    let settings = h.app.settings.clone();
+    h.line("key Enter").unwrap();
+    assert_eq!(h.app.settings, settings, "the numbers do not move");
+    assert!(h.app.raw.gtau.is_none());
+    let (message, _) = h.app.status.clone().unwrap();
+    assert!(
+        message.contains(&format!("gtau stays {exact}")),
+        "{message}"
+    );
+    // Enter alone applies the full value: nothing changes either.
+    h.line("key Enter").unwrap();
+    h.line("key Enter").unwrap();
+    assert_eq!(h.app.settings, settings);
+}
+
+/// A message answers one key: the next key clears it (or replaces it); `u` and `R` say
+/// which knobs they moved.
+#[test]
+fn a_message_lasts_one_key_and_undo_and_reset_all_say_what_they_moved() {
+    let mut h = headless(100, 30, false);
+    h.line("key u").unwrap();
+    assert_eq!(h.app.status.as_ref().unwrap().0, "nothing to undo");
+    h.line("key j").unwrap();
+    assert!(h.app.status.is_none(), "{:?}", h.app.status);
+    h.line("select knob fq").unwrap();
+    h.line("key l").unwrap();
+    h.line("key l").unwrap();
+    h.line("key u").unwrap();
+    let (message, _) = h.app.status.clone().unwrap();
+    assert!(message.starts_with("undone: fq "), "{message}");
+    assert!(message.contains('→'), "{message}");
+    h.line("key R").unwrap();
+    let (message, _) = h.app.status.clone().unwrap();
+    assert!(
+        message.starts_with("every knob back to its start: fq "),
+        "{message}"
+    );
+    h.line("key R").unwrap();
+    assert_eq!(
+        h.app.status.as_ref().unwrap().0,
+        "every knob is at its start already"
+    );
 }

@@ -83,6 +83,20 @@ pub fn to_toml(raw: &RawSettings) -> String {
     toml::to_string_pretty(&table).expect("a table of plain values serialises")
 }
 
+/// The settings that are set, as the flags that give them (`--fq 60`, `--no-offset`), in
+/// the table's order; each value reads back to the same value.
+pub fn to_flags(raw: &RawSettings) -> Vec<String> {
+    SETTINGS
+        .iter()
+        .filter_map(|spec| Some((spec, (spec.get)(raw)?)))
+        .map(|(spec, v)| match v {
+            Value::Switch(true) => format!("--{}", spec.flag),
+            Value::Switch(false) => format!("--no-{}", spec.flag),
+            v => format!("--{} {}", spec.flag, v.text()),
+        })
+        .collect()
+}
+
 fn toml_value(v: &Value) -> toml::Value {
     match v {
         Value::Number(x) => toml::Value::Float(*x),

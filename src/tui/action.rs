@@ -479,7 +479,7 @@ fn key_name(shown: &str) -> &str {
     }
 }
 
-/// Parses a key name of a script (`j`, `Enter`, `Esc`, `Tab`, `Up`, `C-c`, …).
+/// Parses a key name of a script (`j`, `Enter`, `Esc`, `Tab`, `Up`, `C-c`, `C-u`, …).
 pub fn parse_key(name: &str) -> Option<KeyEvent> {
     let code = match name {
         "Enter" => KeyCode::Enter,
@@ -494,7 +494,10 @@ pub fn parse_key(name: &str) -> Option<KeyEvent> {
         "PgDn" => KeyCode::PageDown,
         "Backspace" => KeyCode::Backspace,
         "Space" => KeyCode::Char(' '),
-        "C-c" => return Some(KeyEvent::new(KeyCode::Char('c'), KeyModifiers::CONTROL)),
+        s if s.len() == 3 && s.starts_with("C-") && s.as_bytes()[2].is_ascii_lowercase() => {
+            let c = char::from(s.as_bytes()[2]);
+            return Some(KeyEvent::new(KeyCode::Char(c), KeyModifiers::CONTROL));
+        }
         s if s.chars().count() == 1 => KeyCode::Char(s.chars().next().expect("one char")),
         _ => return None,
     };

@@ -6,7 +6,7 @@
 use std::collections::VecDeque;
 use std::path::PathBuf;
 
-use crossterm::event::{KeyCode, KeyEvent};
+use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 
 use super::action::{Action, action_for_key};
 use super::knobs::Knob;
@@ -135,7 +135,13 @@ pub struct App {
     terminal_size: Option<(u16, u16)>,
     /// Settings the last knob change carried along, to put back when it is undone.
     coupled: Option<Coupled>,
+    /// The last messages of the status row, newest first (the warnings window lists them
+    /// whole: the row cuts a long one).
+    pub messages: VecDeque<(String, StatusKind)>,
 }
+
+/// Messages the warnings window keeps.
+const MESSAGES_KEPT: usize = 5;
 
 /// Settings a knob change carried along with it (the table's `couple`): the knob, its raw
 /// value before the change, and each other setting's values before and after.
@@ -283,6 +289,7 @@ impl App {
             mc_runs: MC_RUNS,
             terminal_size: None,
             coupled: None,
+            messages: VecDeque::new(),
         }
     }
 
@@ -360,9 +367,7 @@ impl App {
         // In the help, `q` closes it (Ctrl-C still quits).
         if matches!(self.overlay, Some(Overlay::Help { .. }))
             && key.code == KeyCode::Char('q')
-            && !key
-                .modifiers
-                .contains(crossterm::event::KeyModifiers::CONTROL)
+            && !key.modifiers.contains(KeyModifiers::CONTROL)
         {
             self.overlay = None;
             return vec![];
@@ -381,6 +386,10 @@ impl App {
                 KeyCode::Backspace => {
                     text.pop();
                 }
+                KeyCode::Char('u') if key.modifiers.contains(KeyModifiers::CONTROL) => {
+                    text.clear();
+                }
+                KeyCode::Char(_) if key.modifiers.contains(KeyModifiers::CONTROL) => {}
                 KeyCode::Char(c) => text.push(c),
                 _ => {}
             }
@@ -394,6 +403,8 @@ impl App {
 
     /// The state transition of one action.
     pub fn update(&mut self, action: Action) -> Vec<Command> {
+        // A message answers the key before; the next key replaces it or clears it.
+        self.status = None;
         if self.too_small() && action != Action::Quit {
             // Nothing the screen cannot show may change behind it.
             return vec![];
@@ -554,11 +565,8 @@ impl App {
             Action::Decrease => self.turn(false),
             Action::Increase => self.turn(true),
             Action::Edit => {
-                self.editing = Some(String::new());
-                self.info(format!(
-                    "type a value for {} and press Enter (Esc cancels)",
-                    self.knob().name()
-                ));
+                // From the value in force, in full: Enter alone keeps it.
+                self.editing = Some(self.knob().exact_value(&self.settings, &self.raw));
                 vec![]
             }
             Action::ResetKnob => {
@@ -609,7 +617,7 @@ impl App {
                 Some(raw) => {
                     // Undoing is not itself a change to undo.
                     let depth = self.undo.len();
-                    let commands = self.accept(raw, self.knob());
+                    let commands = self.accept_said(raw, "undone");
                     self.undo.truncate(depth);
                     commands
                 }
@@ -618,7 +626,13 @@ impl App {
                     vec![]
                 }
             },
-            Action::ResetAll => self.accept(self.base.clone(), self.knob()),
+            Action::ResetAll => {
+                if self.raw == self.base {
+                    self.info("every knob is at its start already");
+                    return vec![];
+                }
+                self.accept_said(self.base.clone(), "every knob back to its start")
+            }
             Action::Export => {
                 let dir = self
                     .config_path
@@ -904,6 +918,16 @@ impl App {
 
     fn apply_text(&mut self, text: &str) -> Vec<Command> {
         let knob = self.knob();
+        let shown = knob.value(&self.settings, &self.raw);
+        let exact = knob.exact_value(&self.settings, &self.raw);
+        if text.trim() == shown && shown != exact {
+            // The value as the panel rounds it, typed back: meant as the value in force.
+            self.info(format!(
+                "{} stays {exact} ({shown} is how the panel shows it)",
+                knob.name()
+            ));
+            return vec![];
+        }
         match knob.parse(&self.raw, &self.settings, text) {
             Ok(raw) => {
                 let commands = self.knob_change(raw, knob).unwrap_or_else(|e| {
@@ -943,6 +967,22 @@ impl App {
                 self.settings.nd()
             ));
         }
+    }
+
+    /// [`App::accept`] of settings that may move several knobs at once (undo, reset all),
+    /// saying `what` was done and which knobs it moved.
+    fn accept_said(&mut self, raw: RawSettings, what: &str) -> Vec<Command> {
+        let before = (self.settings.clone(), self.raw.clone());
+        let commands = self.accept(raw, self.knob());
+        if !commands.is_empty() {
+            let moved = knob_moves((&before.0, &before.1), (&self.settings, &self.raw));
+            self.info(if moved.is_empty() {
+                format!("{what}: no value in force changed")
+            } else {
+                format!("{what}: {}", moved.join(", "))
+            });
+        }
+        commands
     }
 
     /// Validates new raw settings; on success asks for a recompute, else keeps the old ones.
@@ -1048,11 +1088,21 @@ impl App {
     }
 
     fn info(&mut self, message: impl Into<String>) {
-        self.status = Some((message.into(), StatusKind::Info));
+        self.say(message.into(), StatusKind::Info);
     }
 
     fn error(&mut self, message: impl Into<String>) {
-        self.status = Some((in_knob_words(&message.into()), StatusKind::Error));
+        self.say(in_knob_words(&message.into()), StatusKind::Error);
+    }
+
+    /// Shows a message in the status row until the next key, and keeps it for the warnings
+    /// window.
+    pub fn say(&mut self, message: String, kind: StatusKind) {
+        if self.messages.front().is_none_or(|(m, _)| *m != message) {
+            self.messages.push_front((message.clone(), kind));
+            self.messages.truncate(MESSAGES_KEPT);
+        }
+        self.status = Some((message, kind));
     }
 }
 
@@ -1070,6 +1120,17 @@ pub fn in_knob_words(message: &str) -> String {
         }
     }
     text
+}
+
+/// The knobs whose shown value differs between two settings, each said `name old → new`.
+fn knob_moves(before: (&Settings, &RawSettings), after: (&Settings, &RawSettings)) -> Vec<String> {
+    Knob::all()
+        .iter()
+        .filter_map(|k| {
+            let (old, new) = (k.value(before.0, before.1), k.value(after.0, after.1));
+            (old != new).then(|| format!("{} {old} → {new}", k.name()))
+        })
+        .collect()
 }
 
 /// True if any estimate or iteration count differs between two result sets.

@@ -100,6 +100,15 @@ impl Knob {
         }
     }
 
+    /// The value in force in full (what typing starts from: a gain of the data file is
+    /// 35.150652, though shown as 35.1507), or the `unset` text where it is unset.
+    pub fn exact_value(self, s: &Settings, raw: &RawSettings) -> String {
+        match self.current(s, raw) {
+            Some(v) => v.text(),
+            None => self.spec().unset.unwrap_or("").to_string(),
+        }
+    }
+
     /// Raw settings with this knob moved one step (`up` = increase / next choice).
     pub fn step(self, raw: &RawSettings, s: &Settings, up: bool) -> RawSettings {
         let sign = if up { 1.0 } else { -1.0 };

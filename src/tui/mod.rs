@@ -148,13 +148,13 @@ pub fn launch(args: &Options, data: Dataset) -> Result<Launch, TuiError> {
             .map(PathBuf::from),
     );
     if args.config.is_some() && !config_path.exists() {
-        app.status = Some((
+        app.say(
             format!(
                 "settings file {} does not exist yet: the defaults apply, and w creates it",
                 config_path.display()
             ),
             app::StatusKind::Info,
-        ));
+        );
     }
     Ok(Launch {
         data: Arc::new(data),

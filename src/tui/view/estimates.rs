@@ -9,7 +9,7 @@ use ratatui::style::Modifier;
 use ratatui::text::{Line, Span};
 use ratatui::widgets::Paragraph;
 
-use super::text::{cut, first_fitting, wrap_words};
+use super::text::{cut, first_fitting, in_charset, wrap_words};
 pub use crate::report::format::cell;
 use crate::report::rows::{Row, Width};
 use crate::result::Method;
@@ -40,7 +40,10 @@ fn warning_lines(app: &App) -> Vec<String> {
         .flat_map(|r| {
             r.warnings.iter().map(move |w| {
                 let message = crate::tui::app::in_knob_words(&w.message);
-                format!("{} {}: {message}", r.method.title(), w.code)
+                in_charset(
+                    &format!("{} {}: {message}", r.method.title(), w.code),
+                    app.ascii,
+                )
             })
         })
         .collect()
@@ -224,7 +227,13 @@ fn verdict_line(app: &App, width: usize) -> Option<Line<'static>> {
     } else {
         app.theme.fg(Role::Warning)
     };
-    let text = first_fitting(vec![v.short(), v.tiny()], width);
+    let text = first_fitting(
+        vec![
+            in_charset(&v.short(), app.ascii),
+            in_charset(&v.tiny(), app.ascii),
+        ],
+        width,
+    );
     Some(Line::from(Span::styled(
         text,
         style.add_modifier(Modifier::BOLD),

@@ -6,7 +6,7 @@ use ratatui::layout::Rect;
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Clear, Paragraph};
 
-use super::text::wrap_words;
+use super::text::{in_charset, wrap_words};
 use crate::tui::action::ACTIONS;
 use crate::tui::app::App;
 use crate::tui::knobs::Knob;
@@ -26,29 +26,33 @@ fn action_lines(
     with_name: bool,
 ) -> Vec<Line<'static>> {
     let lead = KEYS + if with_name { NAME } else { 0 };
-    wrap_words(a.description, room.saturating_sub(lead), 0)
-        .into_iter()
-        .enumerate()
-        .map(|(i, d)| {
-            let (keys, name) = if i == 0 {
-                (crate::tui::action::keys_shown(a, app.ascii), a.name)
-            } else {
-                (String::new(), "")
-            };
-            let mut spans = vec![Span::styled(
-                format!("{keys:<KEYS$}"),
-                app.theme.fg(Role::Accent),
-            )];
-            if with_name {
-                spans.push(Span::styled(
-                    format!("{name:<NAME$}"),
-                    app.theme.fg(Role::Dim),
-                ));
-            }
-            spans.push(Span::raw(d));
-            Line::from(spans)
-        })
-        .collect()
+    wrap_words(
+        &in_charset(a.description, app.ascii),
+        room.saturating_sub(lead),
+        0,
+    )
+    .into_iter()
+    .enumerate()
+    .map(|(i, d)| {
+        let (keys, name) = if i == 0 {
+            (crate::tui::action::keys_shown(a, app.ascii), a.name)
+        } else {
+            (String::new(), "")
+        };
+        let mut spans = vec![Span::styled(
+            format!("{keys:<KEYS$}"),
+            app.theme.fg(Role::Accent),
+        )];
+        if with_name {
+            spans.push(Span::styled(
+                format!("{name:<NAME$}"),
+                app.theme.fg(Role::Dim),
+            ));
+        }
+        spans.push(Span::raw(d));
+        Line::from(spans)
+    })
+    .collect()
 }
 
 /// A window over the body with `lines`, scrolled to `scroll` when they do not fit; the title
@@ -183,17 +187,21 @@ pub(super) fn render_warnings(app: &App, frame: &mut Frame, body: Rect, scroll: 
     let height = body.height.saturating_sub(2);
     let area = Rect::new(body.x + (body.width - width) / 2, body.y + 1, width, height);
     let room = area.width.saturating_sub(2) as usize;
-    let mut lines: Vec<Line> = Vec::new();
+    let mut lines = message_lines(app, room);
+    let before_warnings = lines.len();
     for r in crate::result::Method::ALL
         .iter()
         .filter_map(|m| app.result(*m))
     {
         for w in &r.warnings {
             let head = format!("{} {} ", app.glyphs().warning, r.method.title());
-            let text = format!(
-                "{head}[{}] {}",
-                w.code,
-                crate::tui::app::in_knob_words(&w.message)
+            let text = in_charset(
+                &format!(
+                    "{head}[{}] {}",
+                    w.code,
+                    crate::tui::app::in_knob_words(&w.message)
+                ),
+                app.ascii,
             );
             for (i, l) in wrap_words(&text, room, 2).into_iter().enumerate() {
                 lines.push(if i == 0 {
@@ -213,7 +221,7 @@ pub(super) fn render_warnings(app: &App, frame: &mut Frame, body: Rect, scroll: 
             }
         }
     }
-    if lines.is_empty() {
+    if lines.len() == before_warnings {
         lines.extend(
             wrap_words(
                 "no warnings: every result converged and no diagnostic fired",
@@ -225,4 +233,29 @@ pub(super) fn render_warnings(app: &App, frame: &mut Frame, body: Rect, scroll: 
         );
     }
     scrolled_window(app, frame, area, "Warnings", "!", lines, scroll);
+}
+
+/// The last messages of the status row, whole and newest first (the row cuts a long one),
+/// then the heading of the warnings; nothing before the first message.
+fn message_lines(app: &App, room: usize) -> Vec<Line<'static>> {
+    if app.messages.is_empty() {
+        return vec![];
+    }
+    let mut lines = vec![Line::from(Span::styled(
+        "messages, newest first:",
+        app.theme.fg(Role::Dim),
+    ))];
+    for (message, kind) in &app.messages {
+        let mark = match kind {
+            crate::tui::app::StatusKind::Error => app.glyphs().warning,
+            crate::tui::app::StatusKind::Info => "-",
+        };
+        let text = in_charset(&format!("{mark} {message}"), app.ascii);
+        lines.extend(wrap_words(&text, room, 2).into_iter().map(Line::from));
+    }
+    lines.push(Line::from(Span::styled(
+        "warnings:",
+        app.theme.fg(Role::Dim),
+    )));
+    lines
 }

@@ -124,7 +124,7 @@ pub fn render(app: &App, frame: &mut Frame) {
         frame.render_widget(Paragraph::new(text), area);
         return;
     }
-    let (title, body, bottom) = screen_areas(app, area);
+    let (title, body, bottom) = screen_areas(area);
     render_title(app, frame, title);
     match app.screen {
         Screen::Main => render_main(app, frame, body),
@@ -178,18 +178,14 @@ const MIN_PLOT_ROWS_TALL: u16 = 20;
 /// Rows of the iteration strip (six lines and its border).
 const ITERATION_ROWS: u16 = 8;
 
-/// The title line, the body and the status rows of a screen of `area`.
-fn screen_areas(app: &App, area: Rect) -> (Rect, Rect, Rect) {
-    // A status message longer than the line takes up to three rows, wrapped.
-    let status_rows = app.status.as_ref().map_or(1, |(text, _)| {
-        status_lines(text, "!", area.width as usize)
-            .len()
-            .clamp(1, 3) as u16
-    });
+/// The title line, the body and the status row of a screen of `area`. The status is one
+/// row whatever its message (a long one is cut with a mark, and `!` shows it whole), so a
+/// message never moves the panes.
+fn screen_areas(area: Rect) -> (Rect, Rect, Rect) {
     let [title, body, bottom] = Layout::vertical([
         Constraint::Length(1),
         Constraint::Min(0),
-        Constraint::Length(status_rows),
+        Constraint::Length(1),
     ])
     .areas(area);
     (title, body, bottom)
@@ -258,7 +254,7 @@ pub fn click(app: &App, area: Rect, column: u16, row: u16) -> Option<crate::tui:
     {
         return None;
     }
-    let (_, body, _) = screen_areas(app, area);
+    let (_, body, _) = screen_areas(area);
     let a = main_areas(app, body);
     let inside =
         |r: Rect| column > r.x && column + 1 < r.right() && row > r.y && row + 1 < r.bottom();
@@ -329,59 +325,59 @@ fn render_title(app: &App, frame: &mut Frame, area: Rect) {
     frame.render_widget(Paragraph::new(Line::from(spans)), area);
 }
 
-/// A status message wrapped to `width`, each line with its lead (`mark` and a space on the
-/// first line of an error, as wide a space on the next ones).
-fn status_lines(text: &str, mark: &str, width: usize) -> Vec<(String, String)> {
-    let lead = if mark.is_empty() {
-        0
-    } else {
-        mark.chars().count() + 1
-    };
-    text::wrap_words(text, width.saturating_sub(lead), 0)
-        .into_iter()
-        .enumerate()
-        .map(|(i, l)| {
-            let first = if i == 0 && lead > 0 {
-                format!("{mark} ")
-            } else {
-                " ".repeat(lead)
-            };
-            (first, l)
-        })
-        .collect()
-}
-
+/// What the status row says: the text being typed for a knob (what is typed must be seen),
+/// else the message, else the key hints.
 fn render_bottom(app: &App, frame: &mut Frame, area: Rect) {
-    let line = match &app.status {
-        Some((text, kind)) => {
+    let width = area.width as usize;
+    let line = match (&app.editing, &app.status) {
+        (Some(t), _) => Line::from(text::cut(
+            &format!(
+                "{} = {t}_   (Enter applies, Esc cancels, Ctrl-U clears)",
+                app.knob().name()
+            ),
+            width,
+        )),
+        (None, Some((message, kind))) => {
             let (style, mark) = match kind {
                 StatusKind::Error => (app.theme.fg(Role::Warning), app.glyphs().warning),
                 StatusKind::Info => (app.theme.fg(Role::Accent), ""),
             };
-            let lines: Vec<Line> = status_lines(text, mark, area.width as usize)
-                .into_iter()
-                .map(|(lead, l)| {
-                    Line::from(vec![
-                        Span::styled(lead, style.add_modifier(Modifier::BOLD)),
-                        Span::styled(l, style),
-                    ])
-                })
-                .collect();
-            frame.render_widget(Paragraph::new(lines), area);
-            return;
+            let lead = if mark.is_empty() {
+                String::new()
+            } else {
+                format!("{mark} ")
+            };
+            Line::from(vec![
+                Span::styled(lead.clone(), style.add_modifier(Modifier::BOLD)),
+                Span::styled(
+                    status_text(app, message, width.saturating_sub(lead.chars().count())),
+                    style,
+                ),
+            ])
         }
-        None => match &app.editing {
-            Some(t) => Line::from(format!(
-                "{} = {t}_   (Enter applies, Esc cancels)",
-                app.knob().name()
-            )),
-            None => Line::from(Span::styled(
-                super::action::screen_hints(app.screen, app.ascii, area.width as usize),
-                app.theme.fg(Role::Dim),
-            )),
-        },
+        (None, None) => Line::from(Span::styled(
+            super::action::screen_hints(app.screen, app.ascii, width),
+            app.theme.fg(Role::Dim),
+        )),
     };
     frame.render_widget(Paragraph::new(line), area);
+}
+
+/// A status message in one row of `width`: whole if it fits, else cut with a pointer to the
+/// warnings window, which shows it whole.
+fn status_text(app: &App, message: &str, width: usize) -> String {
+    let message = text::in_charset(message, app.ascii);
+    if message.chars().count() <= width {
+        return message;
+    }
+    let more = if app.ascii {
+        "... (! shows all)"
+    } else {
+        "… (! shows all)"
+    };
+    let room = width.saturating_sub(more.chars().count());
+    let kept: String = message.chars().take(room).collect();
+    format!("{}{more}", kept.trim_end())
 }
 
 /// The screen as plain text, one line per row (for scripted runs and snapshot tests).

@@ -10,7 +10,7 @@ use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Gauge, Paragraph};
 
-use super::text::{first_fitting, wrap_words};
+use super::text::{first_fitting, in_charset, wrap_words};
 use crate::montecarlo::{MethodSummary, ParameterSummary, summarise};
 use crate::report::format::significant;
 use crate::tui::app::App;
@@ -271,7 +271,7 @@ fn table_lines(
 ) -> Vec<Line<'static>> {
     let columns = columns_that_fit(width);
     let mut lines = vec![Line::from(Span::styled(
-        table_line(&columns, |c| c.header.to_string()),
+        table_line(&columns, |c| in_charset(c.header, app.ascii)),
         app.theme.fg(Role::Dim),
     ))];
     for m in results {
@@ -299,7 +299,7 @@ fn table_lines(
         width,
     );
     lines.extend(
-        wrap_words(&legend, width, 2)
+        wrap_words(&in_charset(&legend, app.ascii), width, 2)
             .into_iter()
             .map(|l| Line::from(Span::styled(l, app.theme.fg(Role::Dim)))),
     );

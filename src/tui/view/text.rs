@@ -1,6 +1,36 @@
 //! Text laid out to a width: words wrapped whole, text cut visibly. The panes use these so
 //! that nothing is cut silently by the terminal's edge.
 
+/// Words of a message as the terminal can show them: unchanged in Unicode; in ASCII each
+/// symbol becomes the word or the characters that mean it, before the text is laid out
+/// (σ is `sd`: "3.5 sd on Fc", where the one-cell fallback "3.5 s" reads as seconds).
+pub(crate) fn in_charset(text: &str, ascii: bool) -> String {
+    if !ascii || text.is_ascii() {
+        return text.to_string();
+    }
+    const WORDS: [(&str, &str); 16] = [
+        ("θ⁰", "theta0"),
+        ("σ", "sd"),
+        ("θ", "theta"),
+        ("Δ", "d"),
+        ("±", "+-"),
+        ("√", "sqrt"),
+        ("≤", "<="),
+        ("≥", ">="),
+        ("≈", "~"),
+        ("–", "-"),
+        ("—", "-"),
+        ("…", "..."),
+        ("·", "*"),
+        ("×", "x"),
+        ("²", "^2"),
+        ("→", "->"),
+    ];
+    WORDS
+        .iter()
+        .fold(text.to_string(), |t, (from, to)| t.replace(from, to))
+}
+
 /// `text` in `width` characters, ending in `…` when cut (`.` in ASCII).
 pub(crate) fn cut(text: &str, width: usize) -> String {
     if text.chars().count() <= width {
@@ -60,6 +90,13 @@ pub(crate) fn wrap_words(text: &str, width: usize, indent: usize) -> Vec<String>
 #[cfg(test)]
 mod tests {
     use super::{first_fitting, wrap_words};
+
+    #[test]
+    fn sigma_is_a_word_in_ascii_and_unicode_stays() {
+        assert_eq!(in_charset("3.5 σ on Fc", true), "3.5 sd on Fc");
+        assert_eq!(in_charset("θ⁰ ± 2/√N", true), "theta0 +- 2/sqrtN");
+        assert_eq!(in_charset("3.5 σ on Fc", false), "3.5 σ on Fc");
+    }
 
     #[test]
     fn the_first_candidate_that_fits_or_the_last() {
