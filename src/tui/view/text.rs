@@ -89,7 +89,7 @@ pub(crate) fn wrap_words(text: &str, width: usize, indent: usize) -> Vec<String>
 
 #[cfg(test)]
 mod tests {
-    use super::{first_fitting, wrap_words};
+    use super::{first_fitting, in_charset, wrap_words};
 
     #[test]
     fn sigma_is_a_word_in_ascii_and_unicode_stays() {
