@@ -47,19 +47,22 @@ pub fn cross_validate(
     settings: &Settings,
     methods: &[Method],
 ) -> Result<Validation> {
-    let (fs_train, fs_test) = (train.sample_rate(), test.sample_rate());
-    if ((fs_test - fs_train) / fs_train).abs() > MAX_RATE_MISMATCH {
-        return Err(crate::error::Error::Data {
-            path: test.source.clone().into(),
-            what: format!(
-                "sampled at {fs_test:.6} Hz, the identification data {} at {fs_train:.6} Hz: \
-                 validate on data of the same sampling rate",
-                train.source
-            ),
-        });
-    }
+    check_rates(train, test)?;
     let id = identify(train, settings, methods)?;
-    let problem = Problem::new(test, settings, methods)?;
+    validate_results(id.data, test, settings, id.results)
+}
+
+/// Validates on `test` the results of an identification on the data `train` summarises
+/// (those of `identify`, or the interface's, a method stepped part-way included).
+pub fn validate_results(
+    train: DataSummary,
+    test: &Dataset,
+    settings: &Settings,
+    identified: Vec<MethodResult>,
+) -> Result<Validation> {
+    check_rate(&train.path, train.sample_rate, test)?;
+    let methods: Vec<Method> = identified.iter().map(|r| r.method).collect();
+    let problem = Problem::new(test, settings, &methods)?;
     let ts = test.ts;
     let filter = butterworth_lowpass(
         settings.butterworth_order(),
@@ -71,8 +74,7 @@ pub fn cross_validate(
         .iter()
         .map(|v| settings.controller().gtau * v)
         .collect();
-    let results = id
-        .results
+    let results = identified
         .into_iter()
         .map(|r| {
             let reg = problem.regression_of(r.method);
@@ -96,9 +98,33 @@ pub fn cross_validate(
         })
         .collect::<Result<Vec<_>>>()?;
     Ok(Validation {
-        train: id.data,
+        train,
         test: DataSummary::of(test),
         settings: settings.clone(),
         results,
     })
+}
+
+/// The two data sets are sampled at rates within [`MAX_RATE_MISMATCH`] of each other (the
+/// settings, cut-offs and decimation, are the identification data's).
+fn check_rates(train: &Dataset, test: &Dataset) -> Result<()> {
+    check_rate(&train.source, train.sample_rate(), test)
+}
+
+fn check_rate(train: &str, fs_train: f64, test: &Dataset) -> Result<()> {
+    if ((test.sample_rate() - fs_train) / fs_train).abs() > MAX_RATE_MISMATCH {
+        return Err(rate_mismatch(train, fs_train, test));
+    }
+    Ok(())
+}
+
+fn rate_mismatch(train: &str, fs_train: f64, test: &Dataset) -> crate::error::Error {
+    crate::error::Error::Data {
+        path: test.source.clone().into(),
+        what: format!(
+            "sampled at {:.6} Hz, the identification data {train} at {fs_train:.6} Hz: \
+             validate on data of the same sampling rate",
+            test.sample_rate()
+        ),
+    }
 }

@@ -1550,3 +1550,85 @@ fn a_message_lasts_one_key_and_undo_and_reset_all_say_what_they_moved() {
         "every knob is at its start already"
     );
 }
+
+/// `:` shows the command line of the settings in force; run as shown, it prints the numbers
+/// of the interface. `V` validates the estimates on another file, as `idim validate` does.
+#[test]
+fn the_command_line_shown_gives_the_interfaces_numbers_and_v_validates_on_another_file() {
+    let mut h = headless(160, 48, false);
+    h.line("set nd 6").unwrap();
+    h.line("set friction asymmetric").unwrap();
+    h.line("key :").unwrap();
+    let screen = h.screen();
+    let line = screen
+        .lines()
+        .find_map(|l| {
+            let at = l.find("idim identify ")?;
+            Some(l[at..].split('│').next()?.trim_end().to_string())
+        })
+        .unwrap_or_else(|| panic!("no command line in:\n{screen}"));
+    assert_eq!(
+        line,
+        "idim identify data/emps_synthetic.csv --nd 6 --no-offset --friction asymmetric"
+    );
+    let words: Vec<&str> = line.split_whitespace().skip(1).collect();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_idim"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args(&words)
+        .args(["--format", "json"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for (i, r) in json["results"].as_array().unwrap().iter().enumerate() {
+        let m = idim::method::Method::ALL[i];
+        let shown = h.app.result(m).unwrap();
+        for (j, name) in shown.names.iter().enumerate() {
+            assert_eq!(
+                r["parameters"][&**name]["value"].as_f64().unwrap(),
+                shown.estimate.theta[j],
+                "{m:?} {name}"
+            );
+        }
+    }
+    h.line("key Esc").unwrap();
+    let other = concat!(env!("CARGO_MANIFEST_DIR"), "/data/emps_synthetic.csv");
+    h.line("key V").unwrap();
+    for c in other.chars() {
+        h.line(&format!("key {c}")).unwrap();
+    }
+    h.line("key Enter").unwrap();
+    let v = h.app.validation.clone().expect("validated");
+    assert_eq!(v.results.len(), 3);
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_idim"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args(["validate", "data/emps_synthetic.csv", "--with", other])
+        .args(["--nd", "6", "--friction", "asymmetric", "--format", "json"])
+        .output()
+        .unwrap();
+    let batch: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for (r, b) in v.results.iter().zip(batch["results"].as_array().unwrap()) {
+        assert_eq!(
+            r.position_rel_error_pct,
+            b["position_rel_error_pct"].as_f64().unwrap()
+        );
+    }
+    assert!(h.screen().contains("Validation"), "{}", h.screen());
+    // A file that is not there: one clear line, nothing else changes.
+    h.line("key V").unwrap();
+    h.line("key C-u").unwrap();
+    for c in "nothere.csv".chars() {
+        h.line(&format!("key {c}")).unwrap();
+    }
+    h.line("key Enter").unwrap();
+    let (message, kind) = h.app.status.clone().unwrap();
+    assert_eq!(kind, StatusKind::Error);
+    assert!(
+        message.contains("nothere.csv: cannot read the file"),
+        "{message}"
+    );
+}

@@ -37,6 +37,8 @@ pub enum Action {
     Undo,
     ResetAll,
     Export,
+    ShowCommandLine,
+    Validate,
     /// Select a knob (scripts: `select knob NAME`; the mouse).
     SelectKnob(super::knobs::Knob),
     /// Select a method (scripts: `select method NAME`).
@@ -380,6 +382,22 @@ pub const ACTIONS: &[ActionInfo] = &[
         name: "scroll_down",
         keys: "PgDn",
         description: "scroll the autocorrelation bars down",
+        hint: None,
+    },
+    ActionInfo {
+        action: Action::ShowCommandLine,
+        name: "command_line",
+        keys: ":",
+        description: "show the command lines that give these numbers in batch (identify, \
+                      validate, the interface), to copy into a script",
+        hint: None,
+    },
+    ActionInfo {
+        action: Action::Validate,
+        name: "validate",
+        keys: "V",
+        description: "validate the estimates on another data file of the same rate (type \
+                      its path): the errors idim validate reports",
         hint: None,
     },
     ActionInfo {

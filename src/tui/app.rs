@@ -93,8 +93,13 @@ pub struct App {
     /// run ahead of the results between a knob turn and its answer.
     pub computed: Settings,
     pub selected_knob: usize,
-    /// Text being typed for the selected knob.
+    /// Text being typed: for the selected knob, or what [`App::entry`] says.
     pub editing: Option<String>,
+    /// What the text being typed is for.
+    pub entry: Entry,
+    /// The last validation on another data file (`V`), and the path it was asked for.
+    pub validation: Option<Box<crate::validate::Validation>>,
+    validation_path: Option<String>,
     /// Knob whose last turn produced the results being computed or shown.
     pub last_knob: Option<Knob>,
     pub method: Method,
@@ -138,6 +143,16 @@ pub struct App {
     /// The last messages of the status row, newest first (the warnings window lists them
     /// whole: the row cuts a long one).
     pub messages: VecDeque<(String, StatusKind)>,
+}
+
+/// What text being typed is for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Entry {
+    /// A value of the selected knob.
+    #[default]
+    Knob,
+    /// The path of a data file to validate on.
+    ValidationFile,
 }
 
 /// Messages the warnings window keeps.
@@ -263,6 +278,9 @@ impl App {
             settings,
             selected_knob: 0,
             editing: None,
+            entry: Entry::Knob,
+            validation: None,
+            validation_path: None,
             last_knob: None,
             method: Method::Aiv,
             focus: Pane::Knobs,
@@ -377,10 +395,14 @@ impl App {
                 KeyCode::Enter => {
                     let text = std::mem::take(text);
                     self.editing = None;
-                    return self.apply_text(&text);
+                    return match std::mem::take(&mut self.entry) {
+                        Entry::Knob => self.apply_text(&text),
+                        Entry::ValidationFile => self.validate_on(&text),
+                    };
                 }
                 KeyCode::Esc => {
                     self.editing = None;
+                    self.entry = Entry::Knob;
                     self.info("typing cancelled");
                 }
                 KeyCode::Backspace => {
@@ -462,6 +484,11 @@ impl App {
             Action::PinBaseline | Action::Undo | Action::ResetAll | Action::Export => {
                 return self.update_compare(action);
             }
+            Action::ShowCommandLine => self.toggle_overlay(Overlay::CommandLine { scroll: 0 }),
+            Action::Validate => {
+                self.entry = Entry::ValidationFile;
+                self.editing = Some(self.validation_path.clone().unwrap_or_default());
+            }
             Action::NextMethod
             | Action::SelectMethod(_)
             | Action::Step
@@ -483,13 +510,18 @@ impl App {
     /// Only quitting and switching to the other window pass through: a key never turns a
     /// knob, steps or moves a selection hidden behind the window.
     fn update_overlay(&mut self, overlay: Overlay, action: Action) -> bool {
+        let window_of = |action: Action| match action {
+            Action::ToggleHelp => Some(Overlay::Help { scroll: 0 }),
+            Action::ToggleWarnings => Some(Overlay::Warnings { scroll: 0 }),
+            Action::ShowCommandLine => Some(Overlay::CommandLine { scroll: 0 }),
+            _ => None,
+        };
         match (overlay, action) {
-            (_, Action::Quit) => return false,
-            (Overlay::Help { .. }, Action::ToggleWarnings)
-            | (Overlay::Warnings { .. }, Action::ToggleHelp) => return false,
-            (_, Action::Cancel)
-            | (Overlay::Help { .. }, Action::ToggleHelp)
-            | (Overlay::Warnings { .. }, Action::ToggleWarnings) => self.overlay = None,
+            // Quitting, another window, and typing a file to validate on act as without it.
+            (_, Action::Quit | Action::Validate) => return false,
+            (_, a) if window_of(a).is_some_and(|w| !w.same_window(overlay)) => return false,
+            (_, Action::Cancel) => self.overlay = None,
+            (_, a) if window_of(a).is_some() => self.overlay = None,
             (_, Action::Up) => self.overlay = Some(overlay.scrolled(-1)),
             (_, Action::Down) => self.overlay = Some(overlay.scrolled(1)),
             (_, Action::ScrollUp) => self.overlay = Some(overlay.scrolled(-10)),
@@ -530,12 +562,21 @@ impl App {
     }
 
     fn toggle_overlay(&mut self, overlay: Overlay) {
-        let same = matches!(
-            (self.overlay, overlay),
-            (Some(Overlay::Help { .. }), Overlay::Help { .. })
-                | (Some(Overlay::Warnings { .. }), Overlay::Warnings { .. })
-        );
+        let same = self.overlay.is_some_and(|o| o.same_window(overlay));
         self.overlay = if same { None } else { Some(overlay) };
+    }
+
+    /// Asks for the results to be validated on the data file `path`.
+    fn validate_on(&mut self, path: &str) -> Vec<Command> {
+        let path = path.trim();
+        if path.is_empty() {
+            self.info("no file given: nothing validated");
+            return vec![];
+        }
+        self.validation_path = Some(path.to_string());
+        self.pending.push_back(None);
+        self.info(format!("validating on {path}…"));
+        vec![Command::Validate { path: path.into() }]
     }
 
     /// Turning, typing, resetting and selecting knobs; saving the settings. Knobs turn on
@@ -839,6 +880,12 @@ impl App {
             }
             Reply::Saved(path) => self.info(format!("written: {}", path.display())),
             Reply::NotWritten(message) => self.error(message),
+            Reply::Validated(Ok(v)) => {
+                self.info(format!("validated on {} (Esc closes)", v.test.path));
+                self.validation = Some(v);
+                self.overlay = Some(Overlay::Validation { scroll: 0 });
+            }
+            Reply::Validated(Err(message)) => self.error(message),
             Reply::Superseded => {}
             Reply::McRun { id, record } => {
                 if let Some(mc) = self.mc.as_mut().filter(|m| m.id == id) {

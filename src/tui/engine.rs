@@ -116,11 +116,23 @@ impl Engine {
                     None => failed("nothing computed yet".into()),
                 }
             }
+            Command::Validate { path } => Reply::Validated(match self.session.as_ref() {
+                Some(session) => validate_on(session, &path).map(Box::new),
+                None => Err("nothing computed yet".into()),
+            }),
             Command::StartMonteCarlo { .. } | Command::CancelMonteCarlo => {
                 failed("the Monte Carlo runs on its own worker, not on the engine".into())
             }
         }
     }
+}
+
+/// The session's results validated on the data file at `path`.
+fn validate_on(session: &Session, path: &Path) -> Result<crate::validate::Validation, String> {
+    let test = Dataset::load(path).map_err(|e| e.to_string())?;
+    let id = session.identification();
+    crate::validate::validate_results(id.data, &test, &id.settings, id.results)
+        .map_err(|e| format!("validation on {}: {e}", path.display()))
 }
 
 /// Writes the session's results as `STEM.json` (the report of `identify`) and `STEM.csv`

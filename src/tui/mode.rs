@@ -42,6 +42,10 @@ pub enum Overlay {
     Help { scroll: usize },
     /// Every warning of the results in full, scrolled to this first line.
     Warnings { scroll: usize },
+    /// The command lines of the settings in force.
+    CommandLine { scroll: usize },
+    /// The last validation on another data file.
+    Validation { scroll: usize },
 }
 
 impl Overlay {
@@ -51,6 +55,13 @@ impl Overlay {
         match self {
             Overlay::Help { scroll } => Overlay::Help { scroll: by(scroll) },
             Overlay::Warnings { scroll } => Overlay::Warnings { scroll: by(scroll) },
+            Overlay::CommandLine { scroll } => Overlay::CommandLine { scroll: by(scroll) },
+            Overlay::Validation { scroll } => Overlay::Validation { scroll: by(scroll) },
         }
+    }
+
+    /// True if `other` is the same window (whatever its scroll).
+    pub fn same_window(self, other: Overlay) -> bool {
+        std::mem::discriminant(&self) == std::mem::discriminant(&other)
     }
 }

@@ -37,6 +37,10 @@ pub enum Command {
         stem: PathBuf,
         inputs: Vec<PathBuf>,
     },
+    /// Validate the results computed on the data file at `path` (as `idim validate`).
+    Validate {
+        path: PathBuf,
+    },
     /// Start a Monte Carlo (supersedes one running).
     StartMonteCarlo {
         id: u64,
@@ -78,4 +82,6 @@ pub enum Reply {
     },
     /// A file the user asked for (settings, export) was not written: why.
     NotWritten(String),
+    /// The results validated on another data file, or why they could not be.
+    Validated(Result<Box<crate::validate::Validation>, String>),
 }

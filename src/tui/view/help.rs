@@ -57,7 +57,7 @@ fn action_lines(
 
 /// A window over the body with `lines`, scrolled to `scroll` when they do not fit; the title
 /// says which lines are shown.
-fn scrolled_window(
+pub(super) fn scrolled_window(
     app: &App,
     frame: &mut Frame,
     area: Rect,
@@ -70,14 +70,19 @@ fn scrolled_window(
     let rows = area.height.saturating_sub(2) as usize;
     let first = scroll.min(lines.len().saturating_sub(rows));
     let last = (first + rows).min(lines.len());
+    let closing = if closes == "Esc" {
+        "Esc".to_string()
+    } else {
+        format!("Esc or {closes}")
+    };
     let title = if lines.len() > rows {
         format!(
-            " {name} — lines {}-{last} of {} (↑↓ scroll, Esc or {closes} closes) ",
+            " {name} — lines {}-{last} of {} (↑↓ scroll, {closing} closes) ",
             first + 1,
             lines.len()
         )
     } else {
-        format!(" {name} (Esc or {closes} closes) ")
+        format!(" {name} ({closing} closes) ")
     };
     let title = if title.chars().count() + 2 > area.width as usize {
         format!(" {name} {}-{last}/{} ", first + 1, lines.len())

@@ -1,6 +1,7 @@
 //! Rendering: one function per region, all reading the [`App`] and the results it holds.
 
 mod bars;
+mod batch;
 pub mod estimates;
 mod help;
 mod history;
@@ -136,6 +137,10 @@ pub fn render(app: &App, frame: &mut Frame) {
     match app.overlay {
         Some(Overlay::Warnings { scroll }) => help::render_warnings(app, frame, body, scroll),
         Some(Overlay::Help { .. }) => help::render(app, frame, body),
+        Some(Overlay::CommandLine { scroll }) => {
+            batch::render_command_line(app, frame, body, scroll)
+        }
+        Some(Overlay::Validation { scroll }) => batch::render_validation(app, frame, body, scroll),
         None => {}
     }
     if app.ascii {
@@ -331,10 +336,15 @@ fn render_bottom(app: &App, frame: &mut Frame, area: Rect) {
     let width = area.width as usize;
     let line = match (&app.editing, &app.status) {
         (Some(t), _) => Line::from(text::cut(
-            &format!(
-                "{} = {t}_   (Enter applies, Esc cancels, Ctrl-U clears)",
-                app.knob().name()
-            ),
+            &match app.entry {
+                crate::tui::app::Entry::Knob => format!(
+                    "{} = {t}_   (Enter applies, Esc cancels, Ctrl-U clears)",
+                    app.knob().name()
+                ),
+                crate::tui::app::Entry::ValidationFile => {
+                    format!("validate on file: {t}_   (Enter validates, Esc cancels)")
+                }
+            },
             width,
         )),
         (None, Some((message, kind))) => {
