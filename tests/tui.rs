@@ -1632,3 +1632,37 @@ fn the_command_line_shown_gives_the_interfaces_numbers_and_v_validates_on_anothe
         "{message}"
     );
 }
+
+/// Nothing is hidden without a mark: the `a` view names every method's column and count at
+/// every size, the knob list and the lags say which of them are shown when not all are.
+#[test]
+fn hidden_rows_and_columns_carry_a_mark_at_every_size() {
+    let knobs = idim::tui::knobs::Knob::all().len();
+    for (w, h_) in [(60, 20), (80, 24), (100, 30), (160, 48)] {
+        let mut h = headless(w, h_, false);
+        let screen = h.screen();
+        let shown_knobs = idim::tui::knobs::Knob::all()
+            .iter()
+            .filter(|k| screen.contains(k.label()))
+            .count();
+        if shown_knobs < knobs {
+            assert!(
+                screen.contains(&format!("-{shown_knobs} of {knobs} ↓")),
+                "{w}x{h_}: {shown_knobs} knobs shown, no mark:\n{screen}"
+            );
+        }
+        assert!(screen.contains("lags 1-"), "{w}x{h_}:\n{screen}");
+        h.line("key a").unwrap();
+        let screen = h.screen();
+        let bars: Vec<&str> = screen
+            .lines()
+            .skip_while(|l| !l.contains("LS|IV|AIV") && !l.contains("LS | IV | AIV"))
+            .take(3)
+            .collect();
+        assert!(bars.len() == 3, "{w}x{h_}: no bars pane:\n{screen}");
+        assert!(bars[1].contains("aiv"), "{w}x{h_}: {}", bars[1]);
+        for name in ["LS", "IV", "AIV"] {
+            assert!(bars[2].contains(name), "{w}x{h_}: {}", bars[2]);
+        }
+    }
+}

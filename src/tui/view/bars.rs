@@ -7,7 +7,7 @@ use ratatui::layout::Rect;
 use ratatui::text::{Line, Span};
 use ratatui::widgets::Paragraph;
 
-use super::text::first_fitting;
+use super::text::{first_fitting, in_charset};
 use crate::diagnostics::Whiteness;
 use crate::report::format::p_value_text;
 use crate::result::Method;
@@ -113,83 +113,218 @@ fn pane_title(app: &App, width: u16) -> String {
     )
 }
 
+/// The header of several methods' bars in `width`: counts outside the bound and Ljung–Box
+/// Q per method where they fit, else the counts alone, so that no method is left out.
+fn all_methods_summary(
+    methods: &[Method],
+    whites: &[Option<&Whiteness>],
+    pm: &str,
+    scale: f64,
+    width: usize,
+) -> String {
+    let each = |with_q: bool| -> Vec<String> {
+        methods
+            .iter()
+            .zip(whites)
+            .map(|(m, w)| {
+                w.map_or(format!("{} –", m.key()), |w| {
+                    if with_q {
+                        format!(
+                            "{} out {}/{} Q {:.0}",
+                            m.key(),
+                            w.outside,
+                            w.acf.len(),
+                            w.ljung_box.q
+                        )
+                    } else {
+                        format!("{} {}", m.key(), w.outside)
+                    }
+                })
+            })
+            .collect()
+    };
+    let lags = whites
+        .iter()
+        .flatten()
+        .map(|w| w.acf.len())
+        .max()
+        .unwrap_or(0);
+    first_fitting(
+        vec![
+            format!("lag scale {pm}{scale:.2}  {}", each(true).join("  ")),
+            format!(
+                "scale {pm}{scale:.2} out of {lags}: {}",
+                each(false).join(" ")
+            ),
+            format!("out of {lags}: {}", each(false).join(" ")),
+        ],
+        width,
+    )
+}
+
+/// Value cells' width (`+0.123*`) and the narrowest bar worth drawing.
+const VALUE_WIDTH: usize = 8;
+const MIN_BAR: usize = 5;
+
+/// How each method's column of a row is laid out: a bar and the value, or the value alone
+/// where three bars would not fit (the `a` view of a narrow pane).
+struct Columns {
+    /// Cells per method.
+    per: usize,
+    /// Cells of each bar (odd), 0 for none.
+    bar: usize,
+}
+
+impl Columns {
+    fn of(methods: usize, width: usize) -> Columns {
+        let per = width.saturating_sub(4) / methods.max(1);
+        if per < MIN_BAR + VALUE_WIDTH + 1 && methods > 1 {
+            return Columns {
+                per: VALUE_WIDTH + 1,
+                bar: 0,
+            };
+        }
+        let w = per.saturating_sub(VALUE_WIDTH + 1).max(MIN_BAR);
+        Columns {
+            per,
+            bar: if w.is_multiple_of(2) { w - 1 } else { w },
+        }
+    }
+
+    /// The methods' names over their columns, right-aligned over the values.
+    fn labels(&self, methods: &[Method]) -> String {
+        let mut line = String::from("    ");
+        for m in methods {
+            let cell = format!("{}{:>7}", " ".repeat(self.bar), m.key().to_uppercase());
+            line.push_str(&format!("{cell:<per$}", per = self.per));
+        }
+        line.trim_end().to_string()
+    }
+
+    /// One method's cells of the row of `lag`.
+    fn cells(
+        &self,
+        app: &App,
+        w: Option<&Whiteness>,
+        lag: usize,
+        scale: f64,
+    ) -> Vec<Span<'static>> {
+        let Some(w) = w else {
+            return vec![Span::raw(format!("{:<per$}", " –", per = self.per))];
+        };
+        let r = w.acf[lag];
+        let mut spans = if self.bar > 0 {
+            bar(app, r, w.bound, scale, self.bar)
+        } else {
+            vec![]
+        };
+        let star = if r.abs() > w.bound {
+            app.glyphs().outside
+        } else {
+            " "
+        };
+        spans.push(Span::raw(format!(" {r:+.3}{star}")));
+        spans.push(Span::raw(
+            " ".repeat(self.per.saturating_sub(self.bar + VALUE_WIDTH)),
+        ));
+        spans
+    }
+}
+
+/// The lags shown in `rows` rows from the pane's scroll, and the bottom border's mark of
+/// them when they are not all shown (nothing is hidden without a mark).
+fn shown_lags(
+    app: &App,
+    lags: usize,
+    rows: usize,
+    width: usize,
+) -> (std::ops::Range<usize>, Option<String>) {
+    let first = app.bars_scroll.min(lags.saturating_sub(rows));
+    let shown = first..(first + rows).min(lags);
+    if shown.len() == lags {
+        return (shown, None);
+    }
+    let (up, down) = if app.ascii {
+        ("^", "v")
+    } else {
+        ("↑", "↓")
+    };
+    let more = format!(
+        "{}{}",
+        if first > 0 { up } else { "" },
+        if shown.end < lags { down } else { "" }
+    );
+    let how = if app.focus == Pane::Bars {
+        "↑↓ PgUp PgDn"
+    } else {
+        "Tab here, ↑↓"
+    };
+    let (a, b) = (shown.start + 1, shown.end);
+    let mark = first_fitting(
+        vec![
+            in_charset(
+                &format!(" lags {a}-{b} of {lags} {more} ({how}) "),
+                app.ascii,
+            ),
+            in_charset(&format!(" lags {a}-{b} of {lags} {more} "), app.ascii),
+            in_charset(&format!(" {a}-{b}/{lags}{more} "), app.ascii),
+        ],
+        width,
+    );
+    (shown, Some(mark))
+}
+
 pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
     let methods: Vec<Method> = if app.all_methods {
         Method::ALL.to_vec()
     } else {
         vec![app.method]
     };
-    let title = pane_title(app, area.width);
-    let block = app.block(title, Some(Pane::Bars));
-    let inner = block.inner(area);
-    frame.render_widget(block, area);
     let whites: Vec<Option<&Whiteness>> = methods.iter().map(|m| whiteness_of(app, *m)).collect();
+    let block = app.block(pane_title(app, area.width), Some(Pane::Bars));
     let Some(first) = whites.iter().flatten().next() else {
+        let inner = block.inner(area);
+        frame.render_widget(block, area);
         frame.render_widget(Paragraph::new("no result yet for this method"), inner);
         return;
     };
-    let lags = first.acf.len();
-    let rows = (inner.height as usize).saturating_sub(1);
-    let scroll = app.bars_scroll.min(lags.saturating_sub(rows));
-    // A common scale for the bars: the largest |r|, at least twice the bound.
+    // A common scale for the bars: the largest |r| over every lag (scrolling does not
+    // change it), at least twice the bound.
     let scale = whites
         .iter()
         .flatten()
-        .flat_map(|w| {
-            // Over every lag, so that scrolling does not change the scale.
-            w.acf.iter().map(|r| r.abs()).chain([2.0 * w.bound])
-        })
+        .flat_map(|w| w.acf.iter().map(|r| r.abs()).chain([2.0 * w.bound]))
         .fold(0.0_f64, f64::max);
     let pm = if app.ascii { "+/-" } else { "±" };
-    let mut lines = Vec::new();
+    let width = area.width.saturating_sub(2) as usize;
     let head = if methods.len() == 1 {
-        summary(first, pm, scale, inner.width as usize)
+        summary(first, pm, scale, width)
     } else {
-        let parts: Vec<String> = methods
-            .iter()
-            .zip(&whites)
-            .map(|(m, w)| {
-                w.map_or(format!("{}: –", m.key()), |w| {
-                    format!(
-                        "{} out {}/{} Q {:.0}",
-                        m.key(),
-                        w.outside,
-                        w.acf.len(),
-                        w.ljung_box.q
-                    )
-                })
-            })
-            .collect();
-        format!("lag scale {pm}{scale:.2}  {}", parts.join("  "))
+        all_methods_summary(&methods, &whites, pm, scale, width)
     };
-    lines.push(Line::from(Span::styled(head, app.theme.fg(Role::Dim))));
-    let value_width = 8;
-    let per = ((inner.width as usize).saturating_sub(4)) / methods.len();
-    let bar_width = {
-        let w = per.saturating_sub(value_width + 1).max(5);
-        if w.is_multiple_of(2) { w - 1 } else { w }
-    };
-    for lag in scroll..(scroll + rows).min(lags) {
+    let mut lines = vec![Line::from(Span::styled(head, app.theme.fg(Role::Dim)))];
+    let layout = Columns::of(methods.len(), width);
+    if methods.len() > 1 {
+        // Which column is which method.
+        lines.push(Line::from(Span::styled(
+            layout.labels(&methods),
+            app.theme.fg(Role::Dim),
+        )));
+    }
+    let rows = (area.height.saturating_sub(2) as usize).saturating_sub(lines.len());
+    let (shown, mark) = shown_lags(app, first.acf.len(), rows, width);
+    for lag in shown {
         let mut spans = vec![Span::raw(format!("{:>3} ", lag + 1))];
         for w in &whites {
-            match w {
-                Some(w) => {
-                    let r = w.acf[lag];
-                    spans.extend(bar(app, r, w.bound, scale, bar_width));
-                    let star = if r.abs() > w.bound {
-                        app.glyphs().outside
-                    } else {
-                        " "
-                    };
-                    spans.push(Span::raw(format!(" {r:+.3}{star}")));
-                    spans.push(Span::raw(
-                        " ".repeat(per.saturating_sub(bar_width + value_width)),
-                    ));
-                }
-                None => spans.push(Span::raw(format!("{:<per$}", " –"))),
-            }
+            spans.extend(layout.cells(app, *w, lag, scale));
         }
         lines.push(Line::from(spans));
     }
+    let block = match mark {
+        Some(m) => block.title_bottom(Line::from(Span::styled(m, app.theme.fg(Role::Dim)))),
+        None => block,
+    };
+    let inner = block.inner(area);
+    frame.render_widget(block, area);
     frame.render_widget(Paragraph::new(lines), inner);
 }

@@ -15,12 +15,30 @@ pub(super) fn first_shown(app: &App, rows: usize) -> usize {
     app.selected_knob.saturating_sub(rows.saturating_sub(1))
 }
 
+/// The pane's title: with the knobs shown and marks for those above and below when the
+/// list does not fit (nothing is hidden without a mark).
+fn title(app: &App, first: usize, rows: usize) -> String {
+    let n = Knob::all().len();
+    if rows >= n {
+        return " Knobs ".into();
+    }
+    let last = (first + rows).min(n);
+    let (up, down) = if app.ascii {
+        ("^", "v")
+    } else {
+        ("↑", "↓")
+    };
+    let above = if first > 0 { up } else { "" };
+    let below = if last < n { down } else { "" };
+    format!(" Knobs {}-{last} of {n} {above}{below} ", first + 1)
+}
+
 pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
-    let block = app.block(" Knobs ", Some(Pane::Knobs));
+    let rows = area.height.saturating_sub(2) as usize;
+    let first = first_shown(app, rows);
+    let block = app.block(title(app, first, rows), Some(Pane::Knobs));
     let inner = block.inner(area);
     frame.render_widget(block, area);
-    let rows = inner.height as usize;
-    let first = first_shown(app, rows);
     let g = app.glyphs();
     let lines: Vec<Line> = Knob::all()
         .iter()
@@ -29,8 +47,8 @@ pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
         .take(rows)
         .map(|(i, knob)| {
             let selected = i == app.selected_knob;
-            let value = match (&app.editing, selected) {
-                (Some(text), true) => format!("[{text}_]"),
+            let value = match (&app.editing, selected, app.entry) {
+                (Some(text), true, crate::tui::app::Entry::Knob) => format!("[{text}_]"),
                 _ => knob.value(&app.settings, &app.raw),
             };
             let mark = if app.last_knob == Some(*knob) {

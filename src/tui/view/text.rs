@@ -8,7 +8,10 @@ pub(crate) fn in_charset(text: &str, ascii: bool) -> String {
     if !ascii || text.is_ascii() {
         return text.to_string();
     }
-    const WORDS: [(&str, &str); 16] = [
+    const WORDS: [(&str, &str); 19] = [
+        ("↑↓", "up/dn"),
+        ("↑", "^"),
+        ("↓", "v"),
         ("θ⁰", "theta0"),
         ("σ", "sd"),
         ("θ", "theta"),
