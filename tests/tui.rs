@@ -835,11 +835,10 @@ fn pin_undo_reset_all_and_export() {
     h.line("pin").unwrap();
     h.line("set fq 80").unwrap();
     let screen = h.screen();
-    assert!(screen.contains("change against the pinned"), "{screen}");
-    assert!(
-        screen.contains("%)") && (screen.contains("(+") || screen.contains("(-")),
-        "{screen}"
-    );
+    assert!(screen.contains("Δ against the pinned"), "{screen}");
+    // The σ stay beside each value; the change is on a row of its own.
+    assert!(screen.contains("(0.12%)"), "{screen}");
+    assert!(screen.contains(" Δ pinned "), "{screen}");
     h.line("set max_ar 4").unwrap();
     h.line("undo").unwrap();
     assert_eq!(
@@ -1665,4 +1664,27 @@ fn hidden_rows_and_columns_carry_a_mark_at_every_size() {
             assert!(bars[2].contains(name), "{w}x{h_}: {}", bars[2]);
         }
     }
+}
+
+/// Pinned, then the model changed: a parameter is compared with the pinned one of the same
+/// name only (Fv+ is not the pinned Fv), and every value keeps its σ.
+#[test]
+fn after_a_model_change_the_pinned_comparison_is_by_name_and_keeps_the_sigmas() {
+    let mut h = headless(100, 30, false);
+    h.line("pin").unwrap();
+    h.line("set friction asymmetric").unwrap();
+    let screen = h.screen();
+    let row = |label: &str| -> String {
+        let lines: Vec<&str> = screen.lines().collect();
+        let at = lines
+            .iter()
+            .position(|l| l.contains(&format!("││{label} ")))
+            .unwrap_or_else(|| panic!("no row {label}:\n{screen}"));
+        lines[at + 1].to_string()
+    };
+    assert_eq!(row("Fv+").matches("new").count(), 3, "{screen}");
+    assert_eq!(row("Fc-").matches("new").count(), 3, "{screen}");
+    assert_eq!(row("M").matches('%').count(), 3, "{screen}");
+    let fv = screen.lines().find(|l| l.contains("││Fv+ ")).unwrap();
+    assert_eq!(fv.matches("%)").count(), 3, "σ beside each value: {fv}");
 }

@@ -20,7 +20,8 @@ const LABEL: usize = 10;
 
 /// Rows of the pane other than its warnings: borders, header, parameters, summary, verdict.
 pub(super) fn fixed_rows(app: &App) -> u16 {
-    let params = app.computed.model().len() as u16;
+    // With estimates pinned, a row of changes under each parameter.
+    let params = app.computed.model().len() as u16 * if app.baseline.is_some() { 2 } else { 1 };
     let verdict = u16::from(app.result(Method::Aiv).is_some());
     2 + 1 + params + 4 + verdict
 }
@@ -51,7 +52,7 @@ fn warning_lines(app: &App) -> Vec<String> {
 
 pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
     let title = if app.baseline.is_some() {
-        " Estimates — change against the pinned ones (p unpins) "
+        " Estimates — Δ against the pinned ones (p unpins) "
     } else {
         " Estimates "
     };
@@ -143,15 +144,7 @@ fn parameter_lines(app: &App, col: usize) -> Vec<Line<'static>> {
                 spans.push(Span::raw(format!("{:>col$}", "")));
                 continue;
             }
-            let pinned = app.baseline.as_ref().and_then(|b| b[m].as_ref());
-            let text = if let Some(b) = pinned.filter(|b| j < b.estimate.theta.len()) {
-                let base = b.estimate.theta[j];
-                let change = 100.0 * (e.theta[j] - base) / base.abs().max(f64::MIN_POSITIVE);
-                format!(
-                    "{} ({change:+.2}%)",
-                    crate::report::format::significant(e.theta[j], digits)
-                )
-            } else if with_sigma {
+            let text = if with_sigma {
                 cell(e.theta[j], e.rel_std_pct[j], digits)
             } else {
                 crate::report::format::significant(e.theta[j], digits.min(col.saturating_sub(2)))
@@ -176,8 +169,49 @@ fn parameter_lines(app: &App, col: usize) -> Vec<Line<'static>> {
             ));
         }
         lines.push(Line::from(spans));
+        if app.baseline.is_some() {
+            lines.push(pinned_line(app, name, col));
+        }
     }
     lines
+}
+
+/// Under a parameter, each method's change against the pinned estimate of the parameter of
+/// the same name, in %: `new` where the pinned model had no such parameter (a model changed
+/// since the pin), `–` where nothing of that method was pinned.
+fn pinned_line(app: &App, name: &str, col: usize) -> Line<'static> {
+    let mut spans = vec![Span::styled(
+        format!("{:<LABEL$}", in_charset(" Δ pinned", app.ascii)),
+        app.theme.fg(Role::Dim),
+    )];
+    for m in Method::ALL {
+        let pinned = app.baseline.as_ref().and_then(|b| b[m].as_ref());
+        let now = app.shown_estimate(m).zip(app.result(m));
+        let text = match (pinned, now) {
+            (Some(b), Some((e, r))) => {
+                let at = |names: &[&str]| names.iter().position(|n| *n == name);
+                match (at(&b.names), at(&r.names)) {
+                    (Some(i), Some(j)) => {
+                        let base = b.estimate.theta[i];
+                        let change =
+                            100.0 * (e.theta[j] - base) / base.abs().max(f64::MIN_POSITIVE);
+                        if change.abs() < 0.005 {
+                            "<0.01%".into()
+                        } else {
+                            format!("{change:+.2}%")
+                        }
+                    }
+                    _ => "new".into(),
+                }
+            }
+            _ => "–".into(),
+        };
+        spans.push(Span::styled(
+            format!("{text:>w$} ", w = col.saturating_sub(1)),
+            app.theme.fg(Role::Dim),
+        ));
+    }
+    Line::from(spans)
 }
 
 /// The summary rows of the shared row model, in their compact form.
