@@ -1688,3 +1688,39 @@ fn after_a_model_change_the_pinned_comparison_is_by_name_and_keeps_the_sigmas() 
     let fv = screen.lines().find(|l| l.contains("││Fv+ ")).unwrap();
     assert_eq!(fv.matches("%)").count(), 3, "σ beside each value: {fv}");
 }
+
+/// `/` in the help searches it: only the lines that hold the words are shown (typed `q`
+/// is a letter of the search, not a close); Esc clears the search, a second Esc closes.
+#[test]
+fn the_help_is_searched_with_slash() {
+    let mut h = headless(100, 30, false);
+    h.line("key ?").unwrap();
+    h.line("key /").unwrap();
+    for c in "quit".chars() {
+        h.line(&format!("key {c}")).unwrap();
+    }
+    let screen = h.screen();
+    assert!(
+        h.app.overlay.is_some(),
+        "q typed into the search closed the help"
+    );
+    assert!(screen.contains("Help: /quit"), "{screen}");
+    assert!(
+        screen.contains("quit (the terminal is restored)"),
+        "{screen}"
+    );
+    assert!(!screen.contains("take one more iteration"), "{screen}");
+    h.line("key Enter").unwrap();
+    assert_eq!(h.app.help_search, "quit");
+    h.line("key /").unwrap();
+    h.line("key C-u").unwrap();
+    for c in "zzz".chars() {
+        h.line(&format!("key {c}")).unwrap();
+    }
+    assert!(h.screen().contains("nothing in the help matches `zzz`"));
+    h.line("key Esc").unwrap();
+    assert!(h.app.help_search.is_empty() && h.app.overlay.is_some());
+    assert!(h.screen().contains("take one more iteration"));
+    h.line("key Esc").unwrap();
+    assert!(h.app.overlay.is_none());
+}

@@ -100,6 +100,8 @@ pub struct App {
     /// The last validation on another data file (`V`), and the path it was asked for.
     pub validation: Option<Box<crate::validate::Validation>>,
     validation_path: Option<String>,
+    /// The words the help shows only the lines of (empty: every line).
+    pub help_search: String,
     /// Knob whose last turn produced the results being computed or shown.
     pub last_knob: Option<Knob>,
     pub method: Method,
@@ -153,6 +155,8 @@ pub enum Entry {
     Knob,
     /// The path of a data file to validate on.
     ValidationFile,
+    /// Words the help is filtered by (`/` in the help).
+    HelpSearch,
 }
 
 /// Messages the warnings window keeps.
@@ -281,6 +285,7 @@ impl App {
             entry: Entry::Knob,
             validation: None,
             validation_path: None,
+            help_search: String::new(),
             last_knob: None,
             method: Method::Aiv,
             focus: Pane::Knobs,
@@ -382,14 +387,6 @@ impl App {
 
     /// A key press: text entry while typing, else the mapped action.
     pub fn key(&mut self, key: KeyEvent) -> Vec<Command> {
-        // In the help, `q` closes it (Ctrl-C still quits).
-        if matches!(self.overlay, Some(Overlay::Help { .. }))
-            && key.code == KeyCode::Char('q')
-            && !key.modifiers.contains(KeyModifiers::CONTROL)
-        {
-            self.overlay = None;
-            return vec![];
-        }
         if let Some(text) = self.editing.as_mut() {
             match key.code {
                 KeyCode::Enter => {
@@ -398,12 +395,20 @@ impl App {
                     return match std::mem::take(&mut self.entry) {
                         Entry::Knob => self.apply_text(&text),
                         Entry::ValidationFile => self.validate_on(&text),
+                        Entry::HelpSearch => {
+                            self.help_search = text.trim().to_string();
+                            self.overlay = Some(Overlay::Help { scroll: 0 });
+                            vec![]
+                        }
                     };
                 }
                 KeyCode::Esc => {
                     self.editing = None;
-                    self.entry = Entry::Knob;
-                    self.info("typing cancelled");
+                    if std::mem::take(&mut self.entry) == Entry::HelpSearch {
+                        self.help_search.clear();
+                    } else {
+                        self.info("typing cancelled");
+                    }
                 }
                 KeyCode::Backspace => {
                     text.pop();
@@ -416,6 +421,24 @@ impl App {
                 _ => {}
             }
             return vec![];
+        }
+        let plain = !key.modifiers.contains(KeyModifiers::CONTROL);
+        if matches!(self.overlay, Some(Overlay::Help { .. })) && plain {
+            match key.code {
+                // In the help, `q` closes it (Ctrl-C still quits), `/` searches it.
+                KeyCode::Char('q') => {
+                    self.overlay = None;
+                    self.help_search.clear();
+                    return vec![];
+                }
+                KeyCode::Char('/') => {
+                    self.status = None;
+                    self.entry = Entry::HelpSearch;
+                    self.editing = Some(self.help_search.clone());
+                    return vec![];
+                }
+                _ => {}
+            }
         }
         match action_for_key(key) {
             Some(a) => self.update(a),
@@ -520,8 +543,8 @@ impl App {
             // Quitting, another window, and typing a file to validate on act as without it.
             (_, Action::Quit | Action::Validate) => return false,
             (_, a) if window_of(a).is_some_and(|w| !w.same_window(overlay)) => return false,
-            (_, Action::Cancel) => self.overlay = None,
-            (_, a) if window_of(a).is_some() => self.overlay = None,
+            (_, Action::Cancel) => self.close_overlay(),
+            (_, a) if window_of(a).is_some() => self.close_overlay(),
             (_, Action::Up) => self.overlay = Some(overlay.scrolled(-1)),
             (_, Action::Down) => self.overlay = Some(overlay.scrolled(1)),
             (_, Action::ScrollUp) => self.overlay = Some(overlay.scrolled(-10)),
@@ -559,6 +582,11 @@ impl App {
         } else {
             screen
         };
+    }
+
+    fn close_overlay(&mut self) {
+        self.overlay = None;
+        self.help_search.clear();
     }
 
     fn toggle_overlay(&mut self, overlay: Overlay) {

@@ -150,22 +150,45 @@ fn symbol_lines(app: &App, room: usize) -> Vec<Line<'static>> {
     lines
 }
 
+/// The words the help is searched for: those being typed, else those kept (lower case).
+fn search_words(app: &App) -> String {
+    match (&app.editing, app.entry) {
+        (Some(t), crate::tui::app::Entry::HelpSearch) => t.trim().to_lowercase(),
+        _ => app.help_search.to_lowercase(),
+    }
+}
+
+/// True if `texts` hold `words` (empty words: everything matches).
+fn matches(words: &str, texts: &[&str]) -> bool {
+    words.is_empty() || texts.iter().any(|t| t.to_lowercase().contains(words))
+}
+
 pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
     let width = body.width.saturating_sub(4).min(100);
     let height = body.height.saturating_sub(1);
     let area = Rect::new(body.x + (body.width - width) / 2, body.y + 1, width, height);
     let room = area.width.saturating_sub(2) as usize;
     let with_name = room >= KEYS + NAME + DESCRIPTION_MIN;
+    let words = search_words(app);
     let mut lines: Vec<Line> = ACTIONS
         .iter()
+        .filter(|a| matches(&words, &[a.keys, a.name, a.description]))
         .flat_map(|a| action_lines(app, a, room, with_name))
         .collect();
-    lines.push(Line::from(""));
-    lines.extend(symbol_lines(app, room));
-    lines.push(Line::from(""));
+    if words.is_empty() {
+        lines.push(Line::from(""));
+        lines.extend(symbol_lines(app, room));
+        lines.push(Line::from(""));
+    }
     // Knob names for scripts, as many per line as fit.
     let mut text = String::from("knobs (scripts: set NAME VALUE):");
-    for name in Knob::all().iter().map(|k| k.name()) {
+    let knobs = Knob::all()
+        .iter()
+        .map(|k| k.name())
+        .filter(|name| matches(&words, &[name]));
+    let mut any_knob = false;
+    for name in knobs {
+        any_knob = true;
         if text.chars().count() + 1 + name.len() > room {
             lines.push(Line::from(std::mem::take(&mut text)));
             text.push(' ');
@@ -173,7 +196,12 @@ pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
         text.push(' ');
         text.push_str(name);
     }
-    lines.push(Line::from(text));
+    if any_knob {
+        lines.push(Line::from(text));
+    }
+    if lines.is_empty() {
+        lines.push(Line::from(format!("nothing in the help matches `{words}`")));
+    }
     let scroll = match app.overlay {
         Some(crate::tui::app::Overlay::Help { scroll }) => scroll,
         _ => 0,
@@ -183,7 +211,12 @@ pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
         height: area.height.min(lines.len() as u16 + 2),
         ..area
     };
-    scrolled_window(app, frame, area, "Help", "?", lines, scroll);
+    let name = if words.is_empty() {
+        "Help (/ searches)".to_string()
+    } else {
+        format!("Help: /{words}")
+    };
+    scrolled_window(app, frame, area, &name, "?", lines, scroll);
 }
 
 /// Every warning of the results shown, in full and wrapped.

@@ -344,6 +344,9 @@ fn render_bottom(app: &App, frame: &mut Frame, area: Rect) {
                 crate::tui::app::Entry::ValidationFile => {
                     format!("validate on file: {t}_   (Enter validates, Esc cancels)")
                 }
+                crate::tui::app::Entry::HelpSearch => {
+                    format!("search the help: {t}_   (Enter keeps it, Esc clears)")
+                }
             },
             width,
         )),
