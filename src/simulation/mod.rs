@@ -121,7 +121,9 @@ pub struct SimOutput {
 }
 
 /// Simulates the closed loop driven by `reference` (sampled every `ts`) for the plant
-/// `model` with parameters `theta`.
+/// `model` with parameters `theta`: each period the controller reads the measured position
+/// ([`LoopController`]), its output and the measurement's extra inputs make the force
+/// ([`applied_force`]), and the plant integrates one period under it ([`PlantIntegrator`]).
 pub fn simulate_closed_loop(
     reference: &[f64],
     ts: f64,
@@ -139,23 +141,7 @@ pub fn simulate_closed_loop(
             needed: 0,
         });
     }
-    let mass_floored = theta[0] < MASS_FLOOR;
-    let plant = Plant::new(
-        model,
-        theta,
-        integration.coulomb_eps,
-        integration.static_ratio,
-    );
-    let h = ts / integration.substeps as f64;
-    // Closed-form periods while the sign is saturated (see `SaturatedMap`).
-    let saturated = (integration.substeps > 0 && !integration.is_exact()).then(|| {
-        let (lp, _) = plant.linear_form(1.0, 0.0);
-        let (ln, _) = plant.linear_form(-1.0, 0.0);
-        [
-            SaturatedMap::new(lp, h, integration.substeps),
-            SaturatedMap::new(ln, h, integration.substeps),
-        ]
-    });
+    let plant = PlantIntegrator::new(model, theta, integration, ts);
     let quantise = |q: f64| match measurement.encoder_step {
         Some(step) => step * (q / step).round(),
         None => q,
@@ -166,59 +152,143 @@ pub fn simulate_closed_loop(
         qdd: Vec::with_capacity(n),
         qm: Vec::with_capacity(n),
         nu: Vec::with_capacity(n),
-        mass_floored,
+        mass_floored: theta[0] < MASS_FLOOR,
     };
     let (mut q, mut v) = measurement.start.unwrap_or((reference[0], 0.0));
-    // The controller's past positions, consistent with the initial velocity.
-    let mut history = [quantise(q - v * ts), quantise(q - 2.0 * v * ts)]; // q_c(k−1), q_c(k−2)
-    let mut pending = vec![0.0; controller.delay]; // outputs computed but not yet applied
+    let mut law = LoopController::with_history(
+        controller,
+        [quantise(q - v * ts), quantise(q - 2.0 * v * ts)],
+    );
     for k in 0..n {
         let qc = quantise(q + measurement.position_noise.map_or(0.0, |e| e[k]));
-        let command = controller
-            .pd_law(reference[k], qc, history[1], ts)
-            .clamp(-controller.saturation, controller.saturation);
-        let mut nu = if controller.delay == 0 {
-            command
-        } else {
-            pending.push(command);
-            pending.remove(0)
-        };
-        if let Some(extra) = measurement.extra_volts {
-            nu += extra[k];
-        }
-        let ripple = measurement.ripple.map_or(0.0, |(amplitude, period)| {
-            amplitude * (std::f64::consts::TAU * q / period).sin()
-        });
-        let force = controller.gtau * nu + measurement.disturbance.map_or(0.0, |d| d[k]) + ripple;
+        let nu = law.output(reference[k], qc, ts) + measurement.extra_volts.map_or(0.0, |e| e[k]);
+        let force = applied_force(controller, measurement, nu, k, q);
         out.q.push(q);
         out.qd.push(v);
         out.qm.push(qc);
         out.nu.push(nu);
-        if integration.is_exact() {
-            let period = exact::exact_period(&plant, q, v, force, ts);
-            out.qdd.push(period.qdd_start);
-            (q, v) = (period.q, period.v);
-        } else {
-            out.qdd.push(plant.acceleration(v, force));
-            (q, v) = smooth_period(
-                &plant,
-                saturated.as_ref(),
-                q,
-                v,
-                force,
-                h,
-                integration.substeps,
-            );
-        }
+        let (qdd, next) = plant.period(q, v, force);
+        out.qdd.push(qdd);
+        (q, v) = next;
         if !(q.is_finite() && v.is_finite()) {
             return Err(Error::NonFinite {
                 stage: "closed-loop simulation",
                 what: format!("state diverged at sample {k} with parameters {theta:?}"),
             });
         }
-        history = [qc, history[0]];
     }
     Ok(out)
+}
+
+/// The controller's state in the loop: the measured positions it has seen and the outputs
+/// computed but not yet applied (an output delay).
+struct LoopController<'a> {
+    controller: &'a Controller,
+    /// q_c(k−1), q_c(k−2).
+    history: [f64; 2],
+    pending: Vec<f64>,
+}
+
+impl<'a> LoopController<'a> {
+    /// A controller whose past positions are `history` (consistent with the initial
+    /// velocity), with no output pending.
+    fn with_history(controller: &'a Controller, history: [f64; 2]) -> Self {
+        LoopController {
+            controller,
+            history,
+            pending: vec![0.0; controller.delay],
+        }
+    }
+
+    /// The output applied this period, from the reference and the measured position.
+    fn output(&mut self, reference: f64, qc: f64, ts: f64) -> f64 {
+        let c = self.controller;
+        let command = c
+            .pd_law(reference, qc, self.history[1], ts)
+            .clamp(-c.saturation, c.saturation);
+        self.history = [qc, self.history[0]];
+        if c.delay == 0 {
+            command
+        } else {
+            self.pending.push(command);
+            self.pending.remove(0)
+        }
+    }
+}
+
+/// The force on the plant in period `k`: the drive's, the disturbance's and a
+/// position-periodic ripple's.
+fn applied_force(
+    controller: &Controller,
+    measurement: &Measurement<'_>,
+    nu: f64,
+    k: usize,
+    q: f64,
+) -> f64 {
+    let ripple = measurement.ripple.map_or(0.0, |(amplitude, period)| {
+        amplitude * (std::f64::consts::TAU * q / period).sin()
+    });
+    controller.gtau * nu + measurement.disturbance.map_or(0.0, |d| d[k]) + ripple
+}
+
+/// The plant and how one period of it is integrated: exactly (the sticking plant), or the
+/// smooth plant by RK4 sub-steps, in closed form while the sign is saturated.
+struct PlantIntegrator {
+    plant: Plant,
+    saturated: Option<[SaturatedMap; 2]>,
+    exact: bool,
+    h: f64,
+    substeps: usize,
+    ts: f64,
+}
+
+impl PlantIntegrator {
+    fn new(model: &ModelSpec, theta: &[f64], integration: &Integration, ts: f64) -> Self {
+        let plant = Plant::new(
+            model,
+            theta,
+            integration.coulomb_eps,
+            integration.static_ratio,
+        );
+        let h = ts / integration.substeps as f64;
+        // Closed-form periods while the sign is saturated (see `SaturatedMap`).
+        let saturated = (integration.substeps > 0 && !integration.is_exact()).then(|| {
+            let (lp, _) = plant.linear_form(1.0, 0.0);
+            let (ln, _) = plant.linear_form(-1.0, 0.0);
+            [
+                SaturatedMap::new(lp, h, integration.substeps),
+                SaturatedMap::new(ln, h, integration.substeps),
+            ]
+        });
+        PlantIntegrator {
+            plant,
+            saturated,
+            exact: integration.is_exact(),
+            h,
+            substeps: integration.substeps,
+            ts,
+        }
+    }
+
+    /// The acceleration at the start of the period and the state at its end, under a
+    /// constant `force`.
+    fn period(&self, q: f64, v: f64, force: f64) -> (f64, (f64, f64)) {
+        if self.exact {
+            let period = exact::exact_period(&self.plant, q, v, force, self.ts);
+            return (period.qdd_start, (period.q, period.v));
+        }
+        let qdd = self.plant.acceleration(v, force);
+        let next = smooth_period(
+            &self.plant,
+            self.saturated.as_ref(),
+            q,
+            v,
+            force,
+            self.h,
+            self.substeps,
+        );
+        (qdd, next)
+    }
 }
 
 /// One period of the smooth (tanh) plant: in closed form while the sign is saturated, else

@@ -45,82 +45,122 @@ fn stage(r: &IterationRecord) -> &'static str {
     }
 }
 
-pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
-    let m = app.method;
-    let block = app.block(format!(" θ per iteration — {} ", m.title()), None);
-    let inner = block.inner(body);
-    frame.render_widget(block, body);
-    let message = |text: &str| Paragraph::new(text.to_string());
-    let Some(r) = app.result(m).filter(|_| m != Method::Ls) else {
-        let text = if m == Method::Ls {
-            "LS is a closed form: no iterations (m selects IV or AIV)"
-        } else {
-            "at θ⁰: no iteration yet (s steps, S runs)"
-        };
-        frame.render_widget(message(text), inner);
-        return;
-    };
-    let width = inner.width as usize;
-    let names = app.computed.model().names();
-    // it, stage, the parameters (six digits where they fit, else five or four), then the
-    // extras that fit.
-    let (theta_width, digits) = [(THETA_WIDTH, 6), (THETA_WIDTH - 1, 5), (THETA_WIDTH - 2, 4)]
-        .into_iter()
-        .find(|(w, _)| 4 + 8 + names.len() * (w + 1) <= width)
-        .unwrap_or((THETA_WIDTH - 2, 4));
-    let fixed = 4 + 8 + names.len() * (theta_width + 1);
-    let mut used = fixed;
-    let extras: Vec<&Extra> = EXTRAS
-        .iter()
-        .take_while(|(_, w, _)| {
-            used += w + 1;
-            used <= width
-        })
-        .collect();
-    let mut header = format!(" {:>3} {:<7}", "it", "stage");
-    for n in names {
-        header.push_str(&format!(" {n:>theta_width$}"));
-    }
-    for (h, w, _) in &extras {
-        header.push_str(&format!(" {h:>w$}"));
-    }
-    let shown = app.shown_iteration(m).unwrap_or(r.history.len());
-    // Header, θ⁰, the footer.
-    let rows = (inner.height as usize).saturating_sub(3);
-    // Keep the browsed iteration in view.
-    let first = shown
-        .saturating_sub(rows)
-        .min(r.history.len().saturating_sub(rows));
-    let mut start = format!(" {:>3} {:<7}", 0, "θ⁰");
-    for t in &app.computed.iteration().theta0 {
-        start.push_str(&format!(" {:>theta_width$}", significant(*t, digits)));
-    }
-    let mut lines = vec![
-        Line::from(Span::styled(header, app.theme.fg(Role::Dim))),
-        Line::from(Span::styled(start, app.theme.fg(Role::Dim))),
-    ];
-    for rec in r.history.iter().skip(first).take(rows) {
-        let mark = if rec.iteration == shown {
-            app.glyphs().selected
-        } else {
-            " "
-        };
-        let mut text = format!("{mark}{:>3} {:<7}", rec.iteration, stage(rec));
-        for t in &rec.estimate.theta {
-            text.push_str(&format!(" {:>theta_width$}", significant(*t, digits)));
+/// How the table's columns fit a width: the parameters' width and digits, and the extra
+/// columns kept.
+struct Columns {
+    theta_width: usize,
+    digits: usize,
+    extras: Vec<&'static Extra>,
+}
+
+impl Columns {
+    /// `it`, the stage, the parameters (six digits where they fit, else five or four), then
+    /// the extras that fit `width`.
+    fn fitting(parameters: usize, width: usize) -> Columns {
+        let (theta_width, digits) = [(THETA_WIDTH, 6), (THETA_WIDTH - 1, 5), (THETA_WIDTH - 2, 4)]
+            .into_iter()
+            .find(|(w, _)| 4 + 8 + parameters * (w + 1) <= width)
+            .unwrap_or((THETA_WIDTH - 2, 4));
+        let mut used = 4 + 8 + parameters * (theta_width + 1);
+        let extras = EXTRAS
+            .iter()
+            .take_while(|(_, w, _)| {
+                used += w + 1;
+                used <= width
+            })
+            .collect();
+        Columns {
+            theta_width,
+            digits,
+            extras,
         }
-        for (_, w, cell) in &extras {
+    }
+
+    fn theta_cells(&self, theta: &[f64]) -> String {
+        theta
+            .iter()
+            .map(|t| {
+                format!(
+                    " {:>w$}",
+                    significant(*t, self.digits),
+                    w = self.theta_width
+                )
+            })
+            .collect()
+    }
+
+    /// The header and the θ⁰ row.
+    fn head(&self, app: &App, names: &[&str]) -> Vec<Line<'static>> {
+        let mut header = format!(" {:>3} {:<7}", "it", "stage");
+        for n in names {
+            header.push_str(&format!(" {n:>w$}", w = self.theta_width));
+        }
+        for (h, w, _) in &self.extras {
+            header.push_str(&format!(" {h:>w$}"));
+        }
+        let start = format!(
+            " {:>3} {:<7}{}",
+            0,
+            "θ⁰",
+            self.theta_cells(&app.computed.iteration().theta0)
+        );
+        vec![
+            Line::from(Span::styled(header, app.theme.fg(Role::Dim))),
+            Line::from(Span::styled(start, app.theme.fg(Role::Dim))),
+        ]
+    }
+
+    /// One iteration's row, highlighted where it is the one browsed.
+    fn row(&self, app: &App, rec: &IterationRecord, shown: usize) -> Line<'static> {
+        let here = rec.iteration == shown;
+        let mark = if here { app.glyphs().selected } else { " " };
+        let mut text = format!("{mark}{:>3} {:<7}", rec.iteration, stage(rec));
+        text.push_str(&self.theta_cells(&rec.estimate.theta));
+        for (_, w, cell) in &self.extras {
             text.push_str(&format!(" {:>w$}", cell(rec)));
         }
-        let style = if rec.iteration == shown {
+        let style = if here {
             app.theme
                 .fg(Role::Accent)
                 .add_modifier(Modifier::BOLD | Modifier::REVERSED)
         } else {
             app.theme.fg(Role::Foreground)
         };
-        lines.push(Line::from(Span::styled(text, style)));
+        Line::from(Span::styled(text, style))
     }
+}
+
+pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
+    let m = app.method;
+    let block = app.block(format!(" θ per iteration — {} ", m.title()), None);
+    let inner = block.inner(body);
+    frame.render_widget(block, body);
+    let Some(r) = app.result(m).filter(|_| m != Method::Ls) else {
+        let text = if m == Method::Ls {
+            "LS is a closed form: no iterations (m selects IV or AIV)"
+        } else {
+            "at θ⁰: no iteration yet (s steps, S runs)"
+        };
+        frame.render_widget(Paragraph::new(text), inner);
+        return;
+    };
+    let width = inner.width as usize;
+    let names = app.computed.model().names();
+    let columns = Columns::fitting(names.len(), width);
+    let shown = app.shown_iteration(m).unwrap_or(r.history.len());
+    // Header, θ⁰, the footer; the browsed iteration kept in view.
+    let rows = (inner.height as usize).saturating_sub(3);
+    let first = shown
+        .saturating_sub(rows)
+        .min(r.history.len().saturating_sub(rows));
+    let mut lines = columns.head(app, names);
+    lines.extend(
+        r.history
+            .iter()
+            .skip(first)
+            .take(rows)
+            .map(|rec| columns.row(app, rec, shown)),
+    );
     lines.push(Line::from(Span::styled(
         format!(
             "{} iterations, {} · ←→ browse · m method · t back",
@@ -131,18 +171,31 @@ pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
     )));
     let room = (inner.height as usize).saturating_sub(lines.len() + 2);
     if room >= names.len() {
-        lines.push(Line::from(""));
-        let g = app.glyphs();
-        lines.push(Line::from(Span::styled(
+        lines.extend(paths_section(app, r, shown, width));
+    }
+    frame.render_widget(Paragraph::new(lines), inner);
+}
+
+/// The sparklines of every parameter under the table, with their legend.
+fn paths_section(
+    app: &App,
+    r: &crate::result::MethodResult,
+    shown: usize,
+    width: usize,
+) -> Vec<Line<'static>> {
+    let g = app.glyphs();
+    let mut lines = vec![
+        Line::from(""),
+        Line::from(Span::styled(
             format!(
                 "each θ on its own scale, {} lowest to {} highest:",
                 g.spark[0], g.spark[7]
             ),
             app.theme.fg(Role::Dim),
-        )));
-        lines.extend(paths(app, r, shown, width));
-    }
-    frame.render_widget(Paragraph::new(lines), inner);
+        )),
+    ];
+    lines.extend(paths(app, r, shown, width));
+    lines
 }
 
 /// One line per parameter: its value at each iteration as a sparkline on the parameter's own
