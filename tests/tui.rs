@@ -113,14 +113,14 @@ fn quitting_by_q_and_ctrl_c_never_by_esc() {
     let (_, mut app) = app_with(TuiArgs::default());
     app.update(Action::ToggleHelp);
     app.update(Action::Cancel);
-    assert!(!app.quit && app.overlay.is_none());
+    assert!(!app.quit && app.overlay().is_none());
     app.key(esc);
     assert!(!app.quit);
     assert!(app.status.as_ref().unwrap().0.contains("q quits"));
     app.key(key('v'));
     app.key(esc);
     app.key(esc);
-    assert!(!app.quit && app.screen == Screen::Main);
+    assert!(!app.quit && app.screen() == Screen::Main);
 }
 
 /// Issue 18: keys passed through the help and the warnings (`l` turned fq behind them), `j`
@@ -137,11 +137,11 @@ fn keys_act_only_on_what_is_shown() {
         ] {
             assert!(app.key(key(k)).is_empty(), "{k} acted behind {overlay:?}");
         }
-        assert!(app.overlay.is_some() && app.selected_knob == 0);
+        assert!(app.overlay().is_some() && app.selected_knob == 0);
         app.update(Action::Cancel);
     }
     app.key(key('t'));
-    assert_eq!(app.screen, Screen::History);
+    assert_eq!(app.screen(), Screen::History);
     app.key(key('j'));
     app.key(key('j'));
     assert_eq!(app.selected_knob, 0, "the hidden knob selection moved");
@@ -153,7 +153,7 @@ fn keys_act_only_on_what_is_shown() {
             "{k} acted on the too-small screen"
         );
     }
-    assert!(app.overlay.is_none() && app.screen == Screen::Main && app.selected_knob == 0);
+    assert!(app.overlay().is_none() && app.screen() == Screen::Main && app.selected_knob == 0);
     app.key(key('q'));
     assert!(app.quit, "q still quits");
 }
@@ -180,9 +180,9 @@ fn a_split_escape_sequence_is_dropped() {
 #[test]
 fn stepping_needs_an_iterative_method_that_has_not_stopped() {
     let mut h = headless(100, 30, false);
-    h.app.method = Method::Ls;
+    h.app.update(Action::SelectMethod(Method::Ls));
     assert!(h.app.update(Action::Step).is_empty());
-    h.app.method = Method::Iv;
+    h.app.update(Action::SelectMethod(Method::Iv));
     assert!(
         h.app.update(Action::Step).is_empty(),
         "IV has converged already"
@@ -195,7 +195,7 @@ fn stepping_needs_an_iterative_method_that_has_not_stopped() {
 #[test]
 fn browsing_iterations_moves_the_cursor_within_the_history() {
     let mut h = headless(100, 30, false);
-    h.app.method = Method::Aiv;
+    h.app.update(Action::SelectMethod(Method::Aiv));
     let last = h.app.result(Method::Aiv).unwrap().history.len();
     assert_eq!(h.app.shown_iteration(Method::Aiv), Some(last));
     h.app.update(Action::PrevIteration);
@@ -243,7 +243,7 @@ fn help_screen() {
 fn signals_screen() {
     let mut h = headless(100, 30, false);
     h.line("toggle_signals").unwrap();
-    assert_eq!(h.app.screen, Screen::Signals);
+    assert_eq!(h.app.screen(), Screen::Signals);
     insta::assert_snapshot!("signals_100x30", h.screen());
     let mut a = headless(100, 30, true);
     a.line("toggle_signals").unwrap();
@@ -476,7 +476,7 @@ fn monte_carlo_screen_shows_predicted_against_empirical_sigma() {
     assert!(!screen.contains("earlier settings"));
     // Esc goes back to the main screen.
     h.line("cancel").unwrap();
-    assert_eq!(h.app.screen, Screen::Main);
+    assert_eq!(h.app.screen(), Screen::Main);
     // A knob turned since: the runs shown are said to be of earlier settings.
     h.line("set fq 75").unwrap();
     h.line("toggle_monte_carlo").unwrap();
@@ -562,7 +562,7 @@ fn settings_files_round_trip_and_refuse_unknown_keys() {
 fn the_warnings_popup_lists_every_warning_in_full() {
     let mut h = headless(100, 30, false);
     h.line("warnings").unwrap();
-    assert_eq!(h.app.overlay, Some(Overlay::Warnings { scroll: 0 }));
+    assert_eq!(h.app.overlay(), Some(Overlay::Warnings { scroll: 0 }));
     let screen = h.screen();
     let all: Vec<String> = Method::ALL
         .iter()
@@ -578,7 +578,7 @@ fn the_warnings_popup_lists_every_warning_in_full() {
     }
     insta::assert_snapshot!("warnings_100x30", screen);
     h.line("cancel").unwrap();
-    assert!(h.app.overlay.is_none() && !h.app.quit);
+    assert!(h.app.overlay().is_none() && !h.app.quit);
 }
 
 /// Drains the worker's replies into the app until it has nothing pending (at most 60 s).
@@ -745,7 +745,7 @@ fn keys_act_on_what_is_shown() {
     app.update(Action::Cancel);
     app.update(Action::ToggleHelp);
     app.key(key('q'));
-    assert!(!app.quit && app.overlay.is_none());
+    assert!(!app.quit && app.overlay().is_none());
     // The ASCII help names the arrow keys.
     let mut h = headless(100, 30, true);
     h.line("help").unwrap();
@@ -1081,7 +1081,7 @@ fn the_history_screen_lists_theta_per_iteration() {
     use idim::report::format::significant;
     let mut h = headless(100, 30, false);
     h.line("toggle_history").unwrap();
-    assert_eq!(h.app.screen, Screen::History);
+    assert_eq!(h.app.screen(), Screen::History);
     let aiv = h.app.result(Method::Aiv).unwrap().clone();
     let screen = h.screen();
     insta::assert_snapshot!("history_100x30", screen);
@@ -1120,7 +1120,7 @@ fn the_history_screen_lists_theta_per_iteration() {
     // Knobs stay as they were; Esc goes back.
     assert_eq!(h.app.raw, idim::settings::RawSettings::default());
     h.line("cancel").unwrap();
-    assert_eq!(h.app.screen, Screen::Main);
+    assert_eq!(h.app.screen(), Screen::Main);
 }
 
 /// `r` puts the selected knob back to the program's default, not to the value given at
@@ -1220,10 +1220,10 @@ fn a_click_selects_a_knob_or_a_method() {
     let iv_column = header[..header.find("IDIM-IV").unwrap()].chars().count() + 3;
     h.line(&format!("click {iv_column} {}", row_of("││M ")))
         .unwrap();
-    assert_eq!(h.app.method, Method::Iv);
+    assert_eq!(h.app.method(), Method::Iv);
     // The labels column selects nothing; nor does a click with the help open.
     h.line(&format!("click 33 {}", row_of("││M "))).unwrap();
-    assert_eq!(h.app.method, Method::Iv);
+    assert_eq!(h.app.method(), Method::Iv);
     h.line("help").unwrap();
     h.line(&format!("click 5 {}", row_of("fq Butterworth")))
         .unwrap();
@@ -1295,10 +1295,12 @@ fn a_storm_of_any_keys_ends_on_the_batch_result() {
     }
     settle(&mut app, &worker);
     // The storm did turn knobs (a storm that only browsed would prove little).
-    assert!(app.generation > 50, "{} recomputes", app.generation);
+    assert!(app.generation() > 50, "{} recomputes", app.generation());
     // Back to the main screen, every method run to its stop.
-    app.overlay = None;
-    app.screen = Screen::Main;
+    app.set_terminal_size(100, 30);
+    while app.overlay().is_some() || app.screen() != Screen::Main {
+        worker.send(app.update(Action::Cancel));
+    }
     for m in [Method::Iv, Method::Aiv] {
         worker.send(app.update(Action::SelectMethod(m)));
         worker.send(app.update(Action::Run));
@@ -1455,7 +1457,7 @@ fn undoing_a_model_change_on_the_history_screen_draws_before_its_result() {
             settle(&mut app, &worker);
         }
     }
-    assert_eq!(app.screen, Screen::History);
+    assert_eq!(app.screen(), Screen::History);
     settle(&mut app, &worker);
     draw_at(&app, (100, 30));
     assert_eq!(app.result(Method::Aiv).unwrap().names.len(), 5);
@@ -1701,7 +1703,7 @@ fn the_help_is_searched_with_slash() {
     }
     let screen = h.screen();
     assert!(
-        h.app.overlay.is_some(),
+        h.app.overlay().is_some(),
         "q typed into the search closed the help"
     );
     assert!(screen.contains("Help: /quit"), "{screen}");
@@ -1719,8 +1721,8 @@ fn the_help_is_searched_with_slash() {
     }
     assert!(h.screen().contains("nothing in the help matches `zzz`"));
     h.line("key Esc").unwrap();
-    assert!(h.app.help_search.is_empty() && h.app.overlay.is_some());
+    assert!(h.app.help_search.is_empty() && h.app.overlay().is_some());
     assert!(h.screen().contains("take one more iteration"));
     h.line("key Esc").unwrap();
-    assert!(h.app.overlay.is_none());
+    assert!(h.app.overlay().is_none());
 }

@@ -85,7 +85,7 @@ pub struct App {
     pub file_scalars: FileScalars,
     /// Raw settings the user has set, and those a knob reset returns to.
     pub raw: RawSettings,
-    pub base: RawSettings,
+    base: RawSettings,
     /// The validated settings in force (of the last accepted knob turn).
     pub settings: Settings,
     /// The settings the results on screen were computed with: the views take the shape of
@@ -104,22 +104,22 @@ pub struct App {
     pub help_search: String,
     /// Knob whose last turn produced the results being computed or shown.
     pub last_knob: Option<Knob>,
-    pub method: Method,
+    method: Method,
     pub focus: Pane,
-    pub screen: Screen,
+    screen: Screen,
     /// The help or the warnings, over the screen.
-    pub overlay: Option<Overlay>,
-    pub all_methods: bool,
+    overlay: Option<Overlay>,
+    all_methods: bool,
     /// Iteration shown per method (None = the latest).
-    pub cursor: PerMethod<Option<usize>>,
+    cursor: PerMethod<Option<usize>>,
     pub bars_scroll: usize,
     /// Latest results and those before them (to mark what changed).
-    pub results: Option<PerMethod<Option<MethodResult>>>,
-    pub previous: Option<PerMethod<Option<MethodResult>>>,
-    pub signals: Option<Signals>,
+    results: Option<PerMethod<Option<MethodResult>>>,
+    previous: Option<PerMethod<Option<MethodResult>>>,
+    signals: Option<Signals>,
     /// Generation of the newest recompute asked for, and of the results shown.
-    pub generation: u64,
-    pub shown_generation: u64,
+    generation: u64,
+    shown_generation: u64,
     /// Engine jobs not yet answered, in the order they were sent (the engine answers in that
     /// order), each with the method it steps, runs or resets, if any.
     pending: VecDeque<Option<Method>>,
@@ -131,9 +131,9 @@ pub struct App {
     pub theme: Theme,
     pub quit: bool,
     /// Estimates pinned with `p`: the table shows the change against them.
-    pub baseline: Option<PerMethod<Option<MethodResult>>>,
+    baseline: Option<PerMethod<Option<MethodResult>>>,
     /// Raw settings before each accepted change, for undo.
-    pub undo: Vec<RawSettings>,
+    undo: Vec<RawSettings>,
     /// The Monte Carlo screen's run, if one was started.
     pub mc: Option<McView>,
     /// Runs of a Monte Carlo started from the interface.
@@ -314,6 +314,56 @@ impl App {
             coupled: None,
             messages: VecDeque::new(),
         }
+    }
+
+    /// The selected method.
+    pub fn method(&self) -> Method {
+        self.method
+    }
+
+    /// The screen shown.
+    pub fn screen(&self) -> Screen {
+        self.screen
+    }
+
+    /// The window over the screen, if any.
+    pub fn overlay(&self) -> Option<Overlay> {
+        self.overlay
+    }
+
+    /// True when the bars show every method (`a`).
+    pub fn all_methods(&self) -> bool {
+        self.all_methods
+    }
+
+    /// The iteration browsed for `method` (None: the latest).
+    pub fn cursor(&self, method: Method) -> Option<usize> {
+        self.cursor[method]
+    }
+
+    /// True once the first results have come.
+    pub fn has_results(&self) -> bool {
+        self.results.is_some()
+    }
+
+    /// The signals of the signals screen, once computed.
+    pub fn signals(&self) -> Option<&Signals> {
+        self.signals.as_ref()
+    }
+
+    /// Recomputes asked for so far (each knob change is one).
+    pub fn generation(&self) -> u64 {
+        self.generation
+    }
+
+    /// The pinned result of `method`, while estimates are pinned (`p`).
+    pub fn pinned(&self, method: Method) -> Option<&MethodResult> {
+        self.baseline.as_ref()?[method].as_ref()
+    }
+
+    /// True while estimates are pinned.
+    pub fn is_pinned(&self) -> bool {
+        self.baseline.is_some()
     }
 
     /// The first command: compute everything for the initial settings.

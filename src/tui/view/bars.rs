@@ -90,18 +90,18 @@ fn fit(parts: &[(u8, String)], width: usize) -> String {
 /// The pane's title: which method and iteration, long where it fits `width`, else short
 /// (the pane's border takes two columns).
 fn pane_title(app: &App, width: u16) -> String {
-    let (which, short) = match app.shown_iteration(app.method) {
-        Some(i) if !app.all_methods => {
-            let total = app.result(app.method).map_or(0, |r| r.history.len());
+    let (which, short) = match app.shown_iteration(app.method()) {
+        Some(i) if !app.all_methods() => {
+            let total = app.result(app.method()).map_or(0, |r| r.history.len());
             (
-                format!("{}, iteration {i}/{total}", app.method.title()),
-                format!("{} it {i}/{total}", app.method.key().to_uppercase()),
+                format!("{}, iteration {i}/{total}", app.method().title()),
+                format!("{} it {i}/{total}", app.method().key().to_uppercase()),
             )
         }
-        _ if app.all_methods => ("LS | IV | AIV".into(), "LS|IV|AIV".into()),
+        _ if app.all_methods() => ("LS | IV | AIV".into(), "LS|IV|AIV".into()),
         _ => (
-            app.method.title().to_string(),
-            app.method.key().to_uppercase(),
+            app.method().title().to_string(),
+            app.method().key().to_uppercase(),
         ),
     };
     first_fitting(
@@ -275,10 +275,10 @@ fn shown_lags(
 }
 
 pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
-    let methods: Vec<Method> = if app.all_methods {
+    let methods: Vec<Method> = if app.all_methods() {
         Method::ALL.to_vec()
     } else {
-        vec![app.method]
+        vec![app.method()]
     };
     let whites: Vec<Option<&Whiteness>> = methods.iter().map(|m| whiteness_of(app, *m)).collect();
     let block = app.block(pane_title(app, area.width), Some(Pane::Bars));

@@ -21,7 +21,7 @@ const LABEL: usize = 10;
 /// Rows of the pane other than its warnings: borders, header, parameters, summary, verdict.
 pub(super) fn fixed_rows(app: &App) -> u16 {
     // With estimates pinned, a row of changes under each parameter.
-    let params = app.computed.model().len() as u16 * if app.baseline.is_some() { 2 } else { 1 };
+    let params = app.computed.model().len() as u16 * if app.is_pinned() { 2 } else { 1 };
     let verdict = u16::from(app.result(Method::Aiv).is_some());
     2 + 1 + params + 4 + verdict
 }
@@ -51,7 +51,7 @@ fn warning_lines(app: &App) -> Vec<String> {
 }
 
 pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
-    let title = if app.baseline.is_some() {
+    let title = if app.is_pinned() {
         " Estimates — Δ against the pinned ones (p unpins) "
     } else {
         " Estimates "
@@ -86,7 +86,7 @@ fn header_line(app: &App, col: usize) -> Line<'static> {
         } else {
             m.key().to_uppercase()
         };
-        if let (Some(i), Some(r)) = (app.cursor[m], app.result(m))
+        if let (Some(i), Some(r)) = (app.cursor(m), app.result(m))
             && i < r.history.len()
         {
             title = format!("{} @{i}", m.key().to_uppercase());
@@ -95,7 +95,7 @@ fn header_line(app: &App, col: usize) -> Line<'static> {
             title.push(' ');
             title.push_str(app.glyphs().warning);
         }
-        let style = if m == app.method {
+        let style = if m == app.method() {
             app.theme.fg(Role::Accent).add_modifier(Modifier::BOLD)
         } else {
             app.theme.fg(Role::Title)
@@ -131,7 +131,7 @@ fn parameter_lines(app: &App, col: usize) -> Vec<Line<'static>> {
             let Some(e) = app.shown_estimate(m) else {
                 // A method reset before its first iteration stands at θ⁰.
                 let theta0 = &app.computed.iteration().theta0;
-                let text = match (m, app.results.is_some(), theta0.get(j)) {
+                let text = match (m, app.has_results(), theta0.get(j)) {
                     (Method::Iv | Method::Aiv, true, Some(t)) => {
                         format!("θ⁰ {}", crate::report::format::significant(*t, digits))
                     }
@@ -169,7 +169,7 @@ fn parameter_lines(app: &App, col: usize) -> Vec<Line<'static>> {
             ));
         }
         lines.push(Line::from(spans));
-        if app.baseline.is_some() {
+        if app.is_pinned() {
             lines.push(pinned_line(app, name, col));
         }
     }
@@ -185,7 +185,7 @@ fn pinned_line(app: &App, name: &str, col: usize) -> Line<'static> {
         app.theme.fg(Role::Dim),
     )];
     for m in Method::ALL {
-        let pinned = app.baseline.as_ref().and_then(|b| b[m].as_ref());
+        let pinned = app.pinned(m);
         let now = app.shown_estimate(m).zip(app.result(m));
         let text = match (pinned, now) {
             (Some(b), Some((e, r))) => {
@@ -245,7 +245,7 @@ fn summary_lines(app: &App, col: usize) -> Vec<Line<'static>> {
 /// While an iteration is browsed, its own position and AR order (not the final ones).
 fn browsed_text(app: &App, m: Method, row: Row) -> Option<String> {
     let r = app.result(m)?;
-    let i = app.cursor[m].filter(|i| *i >= 1 && *i < r.history.len())?;
+    let i = app.cursor(m).filter(|i| *i >= 1 && *i < r.history.len())?;
     match row {
         Row::Iterations => Some(format!("{i}/{}", r.history.len())),
         Row::ArOrder => Some(r.history[i - 1].noise_model.order.to_string()),

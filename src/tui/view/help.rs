@@ -202,7 +202,7 @@ pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
     if lines.is_empty() {
         lines.push(Line::from(format!("nothing in the help matches `{words}`")));
     }
-    let scroll = match app.overlay {
+    let scroll = match app.overlay() {
         Some(crate::tui::app::Overlay::Help { scroll }) => scroll,
         _ => 0,
     };

@@ -131,7 +131,7 @@ impl Columns {
 }
 
 pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
-    let m = app.method;
+    let m = app.method();
     let block = app.block(format!(" θ per iteration — {} ", m.title()), None);
     let inner = block.inner(body);
     frame.render_widget(block, body);

@@ -55,7 +55,7 @@ pub(super) fn scaled_sparkline(
 
 pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
     let block = app.block(
-        format!(" Iterations — {} ", app.method.key().to_uppercase()),
+        format!(" Iterations — {} ", app.method().key().to_uppercase()),
         Some(Pane::Iterations),
     );
     let inner = block.inner(area);
@@ -66,8 +66,8 @@ pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
 /// The lines of the strip at an inner width of `width` (their count sizes the pane).
 pub(super) fn strip_lines(app: &App, width: u16) -> Vec<Line<'static>> {
     let g = app.glyphs();
-    match app.result(app.method) {
-        _ if app.method == crate::result::Method::Ls => vec![
+    match app.result(app.method()) {
+        _ if app.method() == crate::result::Method::Ls => vec![
             Line::from("LS: closed form, no iterations"),
             Line::from("m selects IV or AIV"),
         ],
@@ -84,7 +84,7 @@ pub(super) fn strip_lines(app: &App, width: u16) -> Vec<Line<'static>> {
         .collect(),
         Some(r) if r.history.is_empty() => vec![Line::from("no iteration yet")],
         Some(r) => {
-            let shown = app.shown_iteration(app.method).unwrap_or(r.history.len());
+            let shown = app.shown_iteration(app.method()).unwrap_or(r.history.len());
             let rec = &r.history[shown - 1];
             let width = width as usize;
             let position = format!("{} {shown}/{} {}", g.left, r.history.len(), g.right);

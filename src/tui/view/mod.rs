@@ -90,7 +90,7 @@ impl App {
 
     /// A bordered block, highlighted when `pane` has the focus.
     pub(crate) fn block<'a>(&self, title: impl Into<Line<'a>>, pane: Option<Pane>) -> Block<'a> {
-        let focused = pane == Some(self.focus) && self.screen == Screen::Main;
+        let focused = pane == Some(self.focus) && self.screen() == Screen::Main;
         let border = if focused {
             self.theme
                 .fg(Role::BorderFocus)
@@ -127,14 +127,14 @@ pub fn render(app: &App, frame: &mut Frame) {
     }
     let (title, body, bottom) = screen_areas(area);
     render_title(app, frame, title);
-    match app.screen {
+    match app.screen() {
         Screen::Main => render_main(app, frame, body),
         Screen::Signals => signals::render(app, frame, body),
         Screen::MonteCarlo => montecarlo::render(app, frame, body),
         Screen::History => history::render(app, frame, body),
     }
     render_bottom(app, frame, bottom);
-    match app.overlay {
+    match app.overlay() {
         Some(Overlay::Warnings { scroll }) => help::render_warnings(app, frame, body, scroll),
         Some(Overlay::Help { .. }) => help::render(app, frame, body),
         Some(Overlay::CommandLine { scroll }) => {
@@ -252,8 +252,8 @@ fn render_main(app: &App, frame: &mut Frame, body: Rect) {
 /// or a method by its column of the estimates (main screen, no window open).
 pub fn click(app: &App, area: Rect, column: u16, row: u16) -> Option<crate::tui::action::Action> {
     use crate::tui::action::Action;
-    if app.screen != Screen::Main
-        || app.overlay.is_some()
+    if app.screen() != Screen::Main
+        || app.overlay().is_some()
         || area.width < MIN_SIZE.0
         || area.height < MIN_SIZE.1
     {
@@ -369,7 +369,7 @@ fn render_bottom(app: &App, frame: &mut Frame, area: Rect) {
             ])
         }
         (None, None) => Line::from(Span::styled(
-            super::action::screen_hints(app.screen, app.ascii, width),
+            super::action::screen_hints(app.screen(), app.ascii, width),
             app.theme.fg(Role::Dim),
         )),
     };

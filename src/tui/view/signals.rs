@@ -46,7 +46,7 @@ fn bounds(series: &[&[(f64, f64)]]) -> ([f64; 2], [f64; 2]) {
 }
 
 pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
-    let Some(s) = &app.signals else {
+    let Some(s) = app.signals() else {
         let block = app.block(" Signals ", None);
         let inner = block.inner(body);
         frame.render_widget(block, body);
