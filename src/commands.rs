@@ -279,6 +279,15 @@ pub fn validate(args: &ValidateArgs) -> Result<()> {
         Format::Json => outln!("{}", idim::report::validate::json(&v)),
         Format::Table => crate::emit(&idim::report::validate::table(&v))?,
     }
+    // The others are validated; the command still fails.
+    if !v.failures.is_empty() {
+        let said: Vec<String> = v
+            .failures
+            .iter()
+            .map(|f| format!("{} gave no result ({})", f.method.title(), f.error))
+            .collect();
+        anyhow::bail!("{}: {}", args.data.display(), said.join("; "));
+    }
     Ok(())
 }
 

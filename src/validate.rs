@@ -34,6 +34,9 @@ pub struct Validation {
     pub test: DataSummary,
     pub settings: Settings,
     pub results: Vec<MethodValidation>,
+    /// The methods asked for that gave no result on the identification data, each with
+    /// its error (the others are validated; the command then exits non-zero).
+    pub failures: Vec<crate::identify::MethodFailure>,
 }
 
 /// Largest relative difference of the two data sets' sampling rates: the settings (cut-offs,
@@ -49,7 +52,9 @@ pub fn cross_validate(
 ) -> Result<Validation> {
     check_rates(train, test)?;
     let id = identify(train, settings, methods)?;
-    validate_results(id.data, test, settings, id.results)
+    let mut v = validate_results(id.data, test, settings, id.results)?;
+    v.failures = id.failures;
+    Ok(v)
 }
 
 /// Validates on `test` the results of an identification on the data `train` summarises
@@ -102,6 +107,7 @@ pub fn validate_results(
         test: DataSummary::of(test),
         settings: settings.clone(),
         results,
+        failures: vec![],
     })
 }
 

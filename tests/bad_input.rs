@@ -838,6 +838,11 @@ fn one_method_failing_leaves_the_others_results_and_fails_the_command() {
         .map(|f| f["method"].as_str().unwrap())
         .collect();
     assert_eq!(failed, ["ls", "iv"]);
+    // validate too: AIV validated, LS and IV named, exit 1.
+    let o = idim(d, &["validate", data, "--with", data, "--fq", "1e-6"]);
+    assert!(!o.ok);
+    assert!(o.stdout.contains("IDIM-AIV") && o.stdout.contains("IDIM-IV gave no result"));
+    assert!(o.stderr.trim().lines().count() == 1, "{}", o.stderr);
     // One method asked for, and it fails: the plain error.
     fails(
         d,

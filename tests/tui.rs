@@ -1726,3 +1726,14 @@ fn the_help_is_searched_with_slash() {
     h.line("key Esc").unwrap();
     assert!(h.app.overlay().is_none());
 }
+
+/// Pinned at the smallest size, the Estimates title is whole (a shorter one, never cut by
+/// the border).
+#[test]
+fn the_pinned_title_is_whole_at_60x20() {
+    let mut h = headless(60, 20, false);
+    h.line("pin").unwrap();
+    let screen = h.screen();
+    let title = screen.lines().nth(1).unwrap();
+    assert!(title.contains("┐┌ Estimates, pinned ─"), "{screen}");
+}

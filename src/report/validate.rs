@@ -31,16 +31,24 @@ pub fn table(v: &Validation) -> String {
             r.force_rel_error_pct
         ));
     }
+    for f in &v.failures {
+        out.push_str(&format!(
+            "\n{} gave no result: {}\n",
+            f.method.title(),
+            f.error
+        ));
+    }
     out
 }
 
-/// The JSON report: `train`, `test`, `settings`, `results`.
+/// The JSON report: `train`, `test`, `settings`, `results`, `failures`.
 #[derive(Serialize)]
 pub struct ValidateReport<'a> {
     pub train: &'a DataSummary,
     pub test: &'a DataSummary,
     pub settings: &'a Settings,
     pub results: Vec<MethodValidationReport<'a>>,
+    pub failures: &'a [crate::identify::MethodFailure],
 }
 
 /// One method's parameters and errors on the test data.
@@ -61,6 +69,7 @@ pub fn json(v: &Validation) -> String {
         train: &v.train,
         test: &v.test,
         settings: &v.settings,
+        failures: &v.failures,
         results: v
             .results
             .iter()

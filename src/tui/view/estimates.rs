@@ -51,10 +51,18 @@ fn warning_lines(app: &App) -> Vec<String> {
 }
 
 pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
+    // Never cut by the border: the longest title that fits.
     let title = if app.is_pinned() {
-        " Estimates — Δ against the pinned ones (p unpins) "
+        first_fitting(
+            vec![
+                " Estimates — Δ against the pinned ones (p unpins) ".into(),
+                " Estimates — Δ pinned (p unpins) ".into(),
+                " Estimates, pinned ".into(),
+            ],
+            (area.width as usize).saturating_sub(2),
+        )
     } else {
-        " Estimates "
+        " Estimates ".into()
     };
     let block = app.block(title, Some(Pane::Estimates));
     let inner = block.inner(area);
