@@ -1300,10 +1300,14 @@ fn a_storm_of_any_keys_ends_on_the_batch_result() {
     .iter()
     .map(|k| idim::tui::action::parse_key(k).unwrap_or_else(|| panic!("key {k}")))
     .collect();
+    // The first 3000 keys turn, step and move; the last 1500 add typing, validating on a
+    // typed path and searching the help (which take many keys as text).
+    let moving = keys.len() - 9;
     let mut next = draws(987654321);
     let sizes = [(60, 20), (80, 24), (100, 30), (160, 48)];
-    for i in 0..3000 {
-        let k = keys[next(keys.len() as u64) as usize];
+    for i in 0..4500 {
+        let alphabet = if i < 3000 { &keys[..moving] } else { &keys[..] };
+        let k = alphabet[next(alphabet.len() as u64) as usize];
         // The screen is drawn between every key and its result, at a size that changes
         // every 100 keys, and results are delivered at random moments: all that has come,
         // one waited for, or none.
