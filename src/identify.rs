@@ -9,6 +9,7 @@ use std::sync::Arc;
 use nalgebra::DVector;
 use serde::Serialize;
 
+use crate::controller_fit::{ControllerFit, controller_fit, controller_warnings};
 use crate::dataset::Dataset;
 use crate::error::{Error, Result};
 use crate::estimation::instruments::decimated_regressor;
@@ -34,6 +35,9 @@ pub struct DataSummary {
     pub ts_jitter: f64,
     /// Period of the reference in samples, if it repeats exactly.
     pub reference_period: Option<usize>,
+    /// How well the declared controller explains the recorded output (identification
+    /// data only; None where no controller was declared for these data).
+    pub controller_fit: Option<ControllerFit>,
 }
 
 impl DataSummary {
@@ -49,6 +53,15 @@ impl DataSummary {
             sample_rate: data.sample_rate(),
             ts_jitter: data.ts_jitter,
             reference_period,
+            controller_fit: None,
+        }
+    }
+
+    /// The summary with the fit of the controller `settings` declare.
+    pub fn with_controller_fit(self, data: &Dataset, settings: &Settings) -> Self {
+        DataSummary {
+            controller_fit: recorded_controller_fit(data, settings),
+            ..self
         }
     }
 }
@@ -80,6 +93,8 @@ pub struct Problem {
     data_warnings: Vec<Warning>,
     butterworth_warnings: Vec<Warning>,
     irwsm_warnings: Vec<Warning>,
+    /// Of a declared controller the recorded output contradicts (IV and AIV simulate it).
+    controller_warnings: Vec<Warning>,
     butterworth: Option<Arc<Regression>>,
     irwsm: Option<(Arc<Regression>, IrwInfo)>,
     reference_period: Option<usize>,
@@ -184,6 +199,8 @@ impl Problem {
             data_warnings: identifiability::data_warnings(qm, settings.ts()),
             butterworth_warnings,
             irwsm_warnings,
+            controller_warnings: recorded_controller_fit(data, settings)
+                .map_or_else(Vec::new, |f| controller_warnings(&f)),
             butterworth,
             irwsm,
             reference_period: reference_period(&data.qg),
@@ -293,6 +310,9 @@ impl Problem {
             self.settings.model().names(),
             theta,
         ));
+        if method != Method::Ls {
+            out.extend(self.controller_warnings.iter().cloned());
+        }
         out
     }
 
@@ -585,11 +605,22 @@ pub fn identify(data: &Dataset, settings: &Settings, methods: &[Method]) -> Resu
     }
     warnings::attach(&mut results, cross);
     Ok(Identification {
-        data: DataSummary::of(data),
+        data: DataSummary::of(data).with_controller_fit(data, settings),
         settings: settings.clone(),
         results,
         failures,
     })
+}
+
+/// The fit of the declared controller to the recorded output, over the whole record.
+fn recorded_controller_fit(data: &Dataset, settings: &Settings) -> Option<ControllerFit> {
+    let recorded = crate::controller_fit::Recorded {
+        qm: &data.qm,
+        qg: &data.qg,
+        vir: &data.vir,
+        extra: data.pulses.as_deref(),
+    };
+    controller_fit(recorded, data.ts, settings.controller())
 }
 
 /// Each method on a problem of its own (what a failure of one derivative source leaves to

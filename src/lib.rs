@@ -47,6 +47,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod choice;
+pub mod controller_fit;
 pub mod dataset;
 pub mod diagnostics;
 pub mod embedded;

@@ -259,3 +259,32 @@ fn every_command_reads_the_settings_file_the_interface_writes() {
         "no-such.toml: cannot read the settings file",
     );
 }
+
+/// Data recorded under a one-sample output delay, identified with the default law (no
+/// delay): the controller-fit diagnostic says which delay to set, and with it is quiet.
+#[test]
+fn a_controller_delay_the_data_contradict_is_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let sim = dir.path().join("delayed.csv");
+    let sim = sim.to_str().unwrap();
+    let (ok, _, err) = idim(&["simulate", "--out", sim, "--delay", "1", "--noise", "emps"]);
+    assert!(ok, "{err}");
+    let (ok, out, err) = idim(&["identify", sim, "--format", "json", "--delay", "0"]);
+    assert!(ok, "{err}");
+    let json: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let fit = &json["data"]["controller_fit"];
+    assert_eq!(fit["best"]["delay"], 1, "{fit}");
+    assert_eq!(fit["best"]["velocity"], "two-step", "{fit}");
+    let warned: Vec<&str> = json["results"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .flat_map(|r| r["warnings"].as_array().unwrap())
+        .filter(|w| w["code"] == "controller_misfit")
+        .map(|w| w["message"].as_str().unwrap())
+        .collect();
+    assert_eq!(warned.len(), 2, "IV and AIV, not LS: {warned:?}");
+    assert!(warned[0].ends_with("set --delay 1"), "{}", warned[0]);
+    let (ok, out, _) = idim(&["identify", sim, "--format", "json", "--delay", "1"]);
+    assert!(ok && !out.contains("controller_misfit"));
+}

@@ -333,3 +333,55 @@ fn the_cross_check_flags_aiv_on_real_data_with_the_defaults() {
         assert!(json["results"][2]["iv_cross_check"]["theta"].is_array());
     }
 }
+
+/// The declared EMPS law (two-step velocity, no delay) explains the recorded controller
+/// output of both files best, with the misfits tests/reference/controller_fit.py computes
+/// apart from idim (the pulses file's extra input subtracted), and no warning fires.
+#[test]
+#[ignore = "needs the EMPS files (set IDIM_EMPS_DIR)"]
+fn the_declared_controller_fits_the_recorded_output() {
+    use idim::controller_fit::VelocityEstimate::{OneStep, TwoStep};
+    let reference = [
+        (
+            "DATA_EMPS.mat",
+            [
+                (TwoStep, 0, 0.0036549596467261064),
+                (TwoStep, 1, 0.05441412838292924),
+                (OneStep, 0, 0.050175454995563744),
+                (OneStep, 2, 0.11664099898379617),
+            ],
+        ),
+        (
+            "DATA_EMPS_PULSES.mat",
+            [
+                (TwoStep, 0, 0.051459606319433894),
+                (TwoStep, 2, 0.2129207249103679),
+                (OneStep, 0, 0.07628216566830558),
+                (OneStep, 1, 0.11228132768459961),
+            ],
+        ),
+    ];
+    for (name, figures) in reference {
+        let data = emps(name);
+        let settings = RawSettings::default()
+            .validate(data.sample_rate(), &data.scalars)
+            .unwrap();
+        let id = identify(&data, &settings, &Method::ALL).unwrap();
+        let fit = id.data.controller_fit.as_ref().expect("a fit");
+        assert_eq!(fit.best, fit.declared, "{name}");
+        for (velocity, delay, misfit) in figures {
+            let c = fit
+                .candidates
+                .iter()
+                .find(|c| c.velocity == velocity && c.delay == delay)
+                .unwrap();
+            assert!(rel(c.rms_misfit, misfit) < 1e-9, "{name} {c:?} vs {misfit}");
+        }
+        let codes: Vec<&str> = id
+            .results
+            .iter()
+            .flat_map(|r| r.warnings.iter().map(|w| w.code))
+            .collect();
+        assert!(!codes.contains(&"controller_misfit"), "{name}: {codes:?}");
+    }
+}
