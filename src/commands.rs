@@ -280,15 +280,19 @@ pub fn validate(args: &ValidateArgs) -> Result<()> {
         Format::Table => crate::emit(&idim::report::validate::table(&v))?,
     }
     // The others are validated; the command still fails.
-    if !v.failures.is_empty() {
-        let said: Vec<String> = v
-            .failures
-            .iter()
-            .map(|f| format!("{} gave no result ({})", f.method.title(), f.error))
-            .collect();
-        anyhow::bail!("{}: {}", args.data.display(), said.join("; "));
+    fail_on(&args.data, &v.failures)
+}
+
+/// The error of methods that gave no result on `data` (their errors, one line), if any.
+pub fn fail_on(data: &std::path::Path, failures: &[idim::identify::MethodFailure]) -> Result<()> {
+    if failures.is_empty() {
+        return Ok(());
     }
-    Ok(())
+    let said: Vec<String> = failures
+        .iter()
+        .map(|f| format!("{} gave no result ({})", f.method.title(), f.error))
+        .collect();
+    anyhow::bail!("{}: {}", data.display(), said.join("; "))
 }
 
 /// The Monte Carlo configuration the flags describe.

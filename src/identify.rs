@@ -56,14 +56,6 @@ impl DataSummary {
             controller_fit: None,
         }
     }
-
-    /// The summary with the fit of the controller `settings` declare.
-    pub fn with_controller_fit(self, data: &Dataset, settings: &Settings) -> Self {
-        DataSummary {
-            controller_fit: recorded_controller_fit(data, settings),
-            ..self
-        }
-    }
 }
 
 /// Full result of `identify`.
@@ -93,7 +85,9 @@ pub struct Problem {
     data_warnings: Vec<Warning>,
     butterworth_warnings: Vec<Warning>,
     irwsm_warnings: Vec<Warning>,
-    /// Of a declared controller the recorded output contradicts (IV and AIV simulate it).
+    /// How well the declared controller explains the recorded output, and its warning
+    /// where the record contradicts it (IV and AIV simulate that controller).
+    controller_fit: Option<ControllerFit>,
     controller_warnings: Vec<Warning>,
     butterworth: Option<Arc<Regression>>,
     irwsm: Option<(Arc<Regression>, IrwInfo)>,
@@ -194,13 +188,14 @@ impl Problem {
         let irwsm_warnings = irwsm.as_ref().map_or_else(Vec::new, |(r, _)| {
             identifiability::regression_warnings(names, &r.w)
         });
+        let fit = recorded_controller_fit(data, settings);
         Problem {
             settings: settings.clone(),
             data_warnings: identifiability::data_warnings(qm, settings.ts()),
             butterworth_warnings,
             irwsm_warnings,
-            controller_warnings: recorded_controller_fit(data, settings)
-                .map_or_else(Vec::new, |f| controller_warnings(&f)),
+            controller_warnings: fit.as_ref().map_or_else(Vec::new, controller_warnings),
+            controller_fit: fit,
             butterworth,
             irwsm,
             reference_period: reference_period(&data.qg),
@@ -241,6 +236,11 @@ impl Problem {
     /// True if `method` works on the Butterworth derivatives.
     pub fn uses_butterworth(&self, method: Method) -> bool {
         self.source(method) == DerivativeSource::Butterworth
+    }
+
+    /// How well the declared controller explains the recorded output.
+    pub fn controller_fit(&self) -> Option<&ControllerFit> {
+        self.controller_fit.as_ref()
     }
 
     /// The settings this problem was built with.
@@ -580,11 +580,17 @@ pub fn requantise(q: &[f64], step: f64) -> Vec<f64> {
 
 /// Identifies `data` with `methods`, in table order, and attaches the warnings.
 pub fn identify(data: &Dataset, settings: &Settings, methods: &[Method]) -> Result<Identification> {
-    let (outcomes, cross) = match Problem::new(data, settings, methods) {
-        Ok(problem) => problem.run_each(methods, true),
+    let (outcomes, cross, fit) = match Problem::new(data, settings, methods) {
+        Ok(problem) => {
+            let (outcomes, cross) = problem.run_each(methods, true);
+            (outcomes, cross, problem.controller_fit)
+        }
         Err(e) if methods.len() <= 1 => return Err(e),
         // One derivative source failed: find the methods it fails, run the others.
-        Err(_) => each_method_apart(data, settings, methods),
+        Err(_) => {
+            let (outcomes, cross) = each_method_apart(data, settings, methods);
+            (outcomes, cross, recorded_controller_fit(data, settings))
+        }
     };
     let (mut results, mut failures) = (vec![], vec![]);
     let mut first_error = None;
@@ -605,7 +611,10 @@ pub fn identify(data: &Dataset, settings: &Settings, methods: &[Method]) -> Resu
     }
     warnings::attach(&mut results, cross);
     Ok(Identification {
-        data: DataSummary::of(data).with_controller_fit(data, settings),
+        data: DataSummary {
+            controller_fit: fit,
+            ..DataSummary::of(data)
+        },
         settings: settings.clone(),
         results,
         failures,

@@ -100,15 +100,7 @@ fn run_identify(args: &IdentifyArgs) -> Result<()> {
         Format::Json => emit(&format!("{}\n", report::identify::json(&id)))?,
     }
     // The others' results are printed; the command still fails.
-    if !id.failures.is_empty() {
-        let said: Vec<String> = id
-            .failures
-            .iter()
-            .map(|f| format!("{} gave no result ({})", f.method.title(), f.error))
-            .collect();
-        bail!("{}: {}", args.data.display(), said.join("; "));
-    }
-    Ok(())
+    commands::fail_on(&args.data, &id.failures)
 }
 
 fn run_simulate(args: &SimulateArgs) -> Result<()> {

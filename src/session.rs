@@ -203,7 +203,10 @@ impl Session {
     /// The results so far as an identification (what `identify` reports).
     pub fn identification(&self) -> crate::identify::Identification {
         crate::identify::Identification {
-            data: crate::identify::DataSummary::of(&self.data),
+            data: crate::identify::DataSummary {
+                controller_fit: self.problem.controller_fit().cloned(),
+                ..crate::identify::DataSummary::of(&self.data)
+            },
             settings: self.settings().clone(),
             results: Method::ALL
                 .iter()

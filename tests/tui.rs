@@ -864,6 +864,8 @@ fn pin_undo_reset_all_and_export() {
     ))
     .unwrap();
     assert_eq!(json["results"], batch["results"]);
+    // The export is identify's report: the data's summary too (the controller fit).
+    assert_eq!(json["data"], batch["data"]);
     let csv = std::fs::read_to_string(dir.path().join("idim-report.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1 + 9, "{csv}");
     assert!(
