@@ -238,9 +238,13 @@ impl Problem {
         self.source(method) == DerivativeSource::Butterworth
     }
 
-    /// How well the declared controller explains the recorded output.
-    pub fn controller_fit(&self) -> Option<&ControllerFit> {
-        self.controller_fit.as_ref()
+    /// The report's summary of `data`, the data this problem was built on, from what the
+    /// problem found of it (the reference's period, the controller's fit).
+    pub fn data_summary(&self, data: &Dataset) -> DataSummary {
+        DataSummary {
+            controller_fit: self.controller_fit.clone(),
+            ..DataSummary::with_period(data, self.reference_period)
+        }
     }
 
     /// The settings this problem was built with.
@@ -580,16 +584,20 @@ pub fn requantise(q: &[f64], step: f64) -> Vec<f64> {
 
 /// Identifies `data` with `methods`, in table order, and attaches the warnings.
 pub fn identify(data: &Dataset, settings: &Settings, methods: &[Method]) -> Result<Identification> {
-    let (outcomes, cross, fit) = match Problem::new(data, settings, methods) {
+    let (outcomes, cross, summary) = match Problem::new(data, settings, methods) {
         Ok(problem) => {
             let (outcomes, cross) = problem.run_each(methods, true);
-            (outcomes, cross, problem.controller_fit)
+            (outcomes, cross, problem.data_summary(data))
         }
         Err(e) if methods.len() <= 1 => return Err(e),
         // One derivative source failed: find the methods it fails, run the others.
         Err(_) => {
             let (outcomes, cross) = each_method_apart(data, settings, methods);
-            (outcomes, cross, recorded_controller_fit(data, settings))
+            let summary = DataSummary {
+                controller_fit: recorded_controller_fit(data, settings),
+                ..DataSummary::of(data)
+            };
+            (outcomes, cross, summary)
         }
     };
     let (mut results, mut failures) = (vec![], vec![]);
@@ -611,10 +619,7 @@ pub fn identify(data: &Dataset, settings: &Settings, methods: &[Method]) -> Resu
     }
     warnings::attach(&mut results, cross);
     Ok(Identification {
-        data: DataSummary {
-            controller_fit: fit,
-            ..DataSummary::of(data)
-        },
+        data: summary,
         settings: settings.clone(),
         results,
         failures,

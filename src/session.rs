@@ -203,10 +203,7 @@ impl Session {
     /// The results so far as an identification (what `identify` reports).
     pub fn identification(&self) -> crate::identify::Identification {
         crate::identify::Identification {
-            data: crate::identify::DataSummary {
-                controller_fit: self.problem.controller_fit().cloned(),
-                ..crate::identify::DataSummary::of(&self.data)
-            },
+            data: self.problem.data_summary(&self.data),
             settings: self.settings().clone(),
             results: Method::ALL
                 .iter()
