@@ -41,10 +41,7 @@ pub fn settings_for(flags: &IdentifyFlags, data: &Dataset) -> Result<(RawSetting
 
 /// The raw settings `flags` give over the settings file `config`, if any (validated later).
 pub fn raw_settings(flags: &RawSettings, config: Option<&std::path::Path>) -> Result<RawSettings> {
-    Ok(match config {
-        Some(path) => idim::settings::file::load(path)?.overridden_by(flags),
-        None => flags.clone(),
-    })
+    Ok(idim::settings::file::with_flags(config, flags)?)
 }
 
 /// The data set of `path`, or the embedded one.

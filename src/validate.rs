@@ -50,7 +50,7 @@ pub fn cross_validate(
     settings: &Settings,
     methods: &[Method],
 ) -> Result<Validation> {
-    check_rates(train, test)?;
+    check_rate(&train.source, train.sample_rate(), test)?;
     let id = identify(train, settings, methods)?;
     let mut v = validate_results(id.data, test, settings, id.results)?;
     v.failures = id.failures;
@@ -111,26 +111,18 @@ pub fn validate_results(
     })
 }
 
-/// The two data sets are sampled at rates within [`MAX_RATE_MISMATCH`] of each other (the
-/// settings, cut-offs and decimation, are the identification data's).
-fn check_rates(train: &Dataset, test: &Dataset) -> Result<()> {
-    check_rate(&train.source, train.sample_rate(), test)
-}
-
+/// The test data are sampled within [`MAX_RATE_MISMATCH`] of the identification data's
+/// rate `fs_train` (the settings, cut-offs and decimation, are the identification data's).
 fn check_rate(train: &str, fs_train: f64, test: &Dataset) -> Result<()> {
-    if ((test.sample_rate() - fs_train) / fs_train).abs() > MAX_RATE_MISMATCH {
-        return Err(rate_mismatch(train, fs_train, test));
+    let fs_test = test.sample_rate();
+    if ((fs_test - fs_train) / fs_train).abs() <= MAX_RATE_MISMATCH {
+        return Ok(());
     }
-    Ok(())
-}
-
-fn rate_mismatch(train: &str, fs_train: f64, test: &Dataset) -> crate::error::Error {
-    crate::error::Error::Data {
+    Err(crate::error::Error::Data {
         path: test.source.clone().into(),
         what: format!(
-            "sampled at {:.6} Hz, the identification data {train} at {fs_train:.6} Hz: \
-             validate on data of the same sampling rate",
-            test.sample_rate()
+            "sampled at {fs_test:.6} Hz, the identification data {train} at {fs_train:.6} Hz: \
+             validate on data of the same sampling rate"
         ),
-    }
+    })
 }

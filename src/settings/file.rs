@@ -115,6 +115,14 @@ pub fn save(path: &Path, raw: &RawSettings) -> Result<(), ConfigError> {
         .map_err(|cause| ConfigError::Write { path: p, cause })
 }
 
+/// The settings of the file `file`, if any, overridden by `flags` (not yet validated).
+pub fn with_flags(file: Option<&Path>, flags: &RawSettings) -> Result<RawSettings, ConfigError> {
+    Ok(match file {
+        Some(path) => load(path)?.overridden_by(flags),
+        None => flags.clone(),
+    })
+}
+
 /// The settings of a file overridden by those given on the command line, validated for a
 /// data set sampled at `fs`. A value refused that came from the file (and not from a
 /// flag) names the file and its key.
