@@ -477,8 +477,7 @@ impl App {
             match key.code {
                 // In the help, `q` closes it (Ctrl-C still quits), `/` searches it.
                 KeyCode::Char('q') => {
-                    self.overlay = None;
-                    self.help_search.clear();
+                    self.close_overlay();
                     return vec![];
                 }
                 KeyCode::Char('/') => {
@@ -639,9 +638,14 @@ impl App {
         self.help_search.clear();
     }
 
+    /// Opens `overlay`, or closes it if it is open; whatever window was open closes
+    /// through [`App::close_overlay`] (so a help search ends with its window).
     fn toggle_overlay(&mut self, overlay: Overlay) {
         let same = self.overlay.is_some_and(|o| o.same_window(overlay));
-        self.overlay = if same { None } else { Some(overlay) };
+        self.close_overlay();
+        if !same {
+            self.overlay = Some(overlay);
+        }
     }
 
     /// Asks for the results to be validated on the data file `path`.

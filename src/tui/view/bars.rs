@@ -7,7 +7,7 @@ use ratatui::layout::Rect;
 use ratatui::text::{Line, Span};
 use ratatui::widgets::Paragraph;
 
-use super::text::{first_fitting, in_charset};
+use super::text::{first_fitting, in_charset, more_marks};
 use crate::diagnostics::Whiteness;
 use crate::report::format::p_value_text;
 use crate::result::Method;
@@ -244,16 +244,7 @@ fn shown_lags(
     if shown.len() == lags {
         return (shown, None);
     }
-    let (up, down) = if app.ascii {
-        ("^", "v")
-    } else {
-        ("↑", "↓")
-    };
-    let more = format!(
-        "{}{}",
-        if first > 0 { up } else { "" },
-        if shown.end < lags { down } else { "" }
-    );
+    let more = more_marks(&shown, lags);
     let how = if app.focus == Pane::Bars {
         "↑↓ PgUp PgDn"
     } else {

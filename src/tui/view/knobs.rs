@@ -22,15 +22,10 @@ fn title(app: &App, first: usize, rows: usize) -> String {
     if rows >= n {
         return " Knobs ".into();
     }
-    let last = (first + rows).min(n);
-    let (up, down) = if app.ascii {
-        ("^", "v")
-    } else {
-        ("↑", "↓")
-    };
-    let above = if first > 0 { up } else { "" };
-    let below = if last < n { down } else { "" };
-    format!(" Knobs {}-{last} of {n} {above}{below} ", first + 1)
+    let shown = first..(first + rows).min(n);
+    let more = super::text::more_marks(&shown, n);
+    let title = format!(" Knobs {}-{} of {n} {more} ", shown.start + 1, shown.end);
+    super::text::in_charset(&title, app.ascii)
 }
 
 pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {

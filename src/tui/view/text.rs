@@ -34,6 +34,17 @@ pub(crate) fn in_charset(text: &str, ascii: bool) -> String {
         .fold(text.to_string(), |t, (from, to)| t.replace(from, to))
 }
 
+/// The arrows that mark a list showing `shown` of `total` rows: `↑` when rows lie above,
+/// `↓` when rows lie below (pass the text through [`in_charset`] for ASCII).
+pub(crate) fn more_marks(shown: &std::ops::Range<usize>, total: usize) -> &'static str {
+    match (shown.start > 0, shown.end < total) {
+        (true, true) => "↑↓",
+        (true, false) => "↑",
+        (false, true) => "↓",
+        (false, false) => "",
+    }
+}
+
 /// `text` in `width` characters, ending in `…` when cut (`.` in ASCII).
 pub(crate) fn cut(text: &str, width: usize) -> String {
     if text.chars().count() <= width {
