@@ -7,7 +7,7 @@ macro_rules! outln {
 
 use std::time::{Duration, Instant};
 
-use anyhow::{Context, Result};
+use anyhow::{Context, Result, bail};
 
 use crate::cli::{
     BenchArgs, Format, IdentifyFlags, McCommand, McSetting, MonteCarloArgs, TuiArgs, ValidateArgs,
@@ -15,6 +15,7 @@ use crate::cli::{
 use idim::dataset::Dataset;
 use idim::identify::{Problem, identify};
 use idim::method::Method;
+use idim::model::{Friction, Model};
 use idim::montecarlo::{JsonlLine, McConfig, McSummary, read_jsonl, summarise};
 use idim::settings::{Preset, RawSettings, Settings};
 use idim::signal::{Decimator, butterworth_lowpass, diffcent, filtfilt, trim};
@@ -312,21 +313,18 @@ fn mc_config(args: &MonteCarloArgs) -> Result<McConfig> {
             ],
         }
     };
-    let friction = flags.friction.unwrap_or_default();
-    // Four values are M, Fv, Fc and the offset; asymmetric friction has no offset (its five
-    // values are checked against its names below).
-    let offset = friction == idim::model::Friction::Symmetric
-        && args.params.as_ref().is_some_and(|p| p.len() == 4);
-    let model = idim::model::ModelSpec::new(friction, offset)?;
-    let truth = match &args.params {
-        Some(p) => model.parameters(p)?,
-        None => model.published_parameters(),
+    // The truth's offset is the declared model's or the count of --params; --offset and
+    // --no-offset are the identification's (a mismatch is refused below).
+    let truth_flags = RawSettings {
+        offset: None,
+        ..flags.clone()
     };
+    let (model, truth) = truth_of(&truth_flags, args.params.as_deref())?;
     // The identification must use the model of the truth (offset or not).
     let settings = settings
         .into_iter()
         .map(|(n, mut r)| {
-            r.offset = r.offset.or(Some(offset));
+            r.offset = r.offset.or(Some(model.has_offset()));
             (n, r)
         })
         .collect();
@@ -340,6 +338,41 @@ fn mc_config(args: &MonteCarloArgs) -> Result<McConfig> {
         laps: idim::synthetic::DEFAULT_LAPS,
         settings,
     })
+}
+
+/// The model of a simulated truth and its parameters: the declared model (`--model`, with
+/// `--friction` and `--offset` applied), else the shorthands' model, where four values of
+/// `--params` mean M, Fv, Fc and the offset. Without `--params` the benchmark's published
+/// values, which exist for the shorthands' terms only.
+pub fn truth_of(raw: &RawSettings, params: Option<&[f64]>) -> Result<(Model, Vec<f64>)> {
+    let declared = match &raw.model {
+        Some(terms) => Model::new(terms.0.clone())?,
+        None => Model::default(),
+    };
+    let model = match raw.friction {
+        Some(f) => declared.with_friction(f)?,
+        None => declared,
+    };
+    let offset = match (raw.offset, &raw.model) {
+        (Some(offset), _) => offset,
+        (None, Some(_)) => model.has_offset(),
+        (None, None) => {
+            model.friction() == Friction::Symmetric && params.is_some_and(|p| p.len() == 4)
+        }
+    };
+    let model = model.with_offset(offset)?;
+    let theta = match params {
+        Some(p) => model.parameters(p)?,
+        None if model.is_classic() => model.published_parameters(),
+        None => bail!(
+            "invalid setting `params`: the model `{}` has terms the benchmark publishes no value for; \
+             give --params with {} values ({})",
+            model.text(),
+            model.len(),
+            model.names().join(",")
+        ),
+    };
+    Ok((model, theta))
 }
 
 /// `idim montecarlo` and `idim montecarlo merge`.
@@ -369,7 +402,7 @@ pub fn montecarlo(args: &MonteCarloArgs) -> Result<()> {
     bar.finish_and_clear();
     if let Some(path) = &args.per_run {
         let mut text = serde_json::to_string(&JsonlLine::Header {
-            config: config.clone(),
+            config: Box::new(config.clone()),
         })?;
         text.push('\n');
         for r in &records {

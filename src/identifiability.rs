@@ -7,6 +7,7 @@
 
 use nalgebra::DMatrix;
 
+use crate::model::{Model, SignConstraint};
 use crate::result::Warning;
 
 /// Share of the rows in which a column must be non-zero for its parameter to count as
@@ -30,37 +31,35 @@ fn warning(code: &'static str, message: String) -> Warning {
     Warning { code, message }
 }
 
-/// Parameters the regression `w` (columns named `names`) does not support.
-pub fn regression_warnings(names: &[&str], w: &DMatrix<f64>) -> Vec<Warning> {
+/// Parameters the regression `w` (the columns of `model`) does not support.
+pub fn regression_warnings(model: &Model, w: &DMatrix<f64>) -> Vec<Warning> {
     let mut out = Vec::new();
     let rows = w.nrows().max(1);
-    let mut idle: Vec<&str> = names
+    let columns = model.columns();
+    let mut idle: Vec<&str> = columns
         .iter()
         .enumerate()
         .filter(|(j, _)| {
             let excited = w.column(*j).iter().filter(|v| v.abs() > 0.0).count();
             (excited as f64) < MIN_EXCITED_SHARE * rows as f64
         })
-        .map(|(_, n)| *n)
+        .map(|(_, c)| c.name.as_str())
         .collect();
-    // Asymmetric friction: one direction of motion much less present than the other.
-    let norm = |name: &str| {
-        names
+    // Friction split by direction: one direction of motion much less present than the
+    // other (measured on the velocity columns of each direction).
+    let direction_norm = |d: i8| {
+        columns
             .iter()
-            .position(|n| *n == name)
+            .position(|c| c.kind.is_velocity() && c.kind.direction() == d)
             .map(|j| w.column(j).norm())
     };
-    if let (Some(plus), Some(minus)) = (norm("Fv+"), norm("Fv-")) {
-        let weaker = if plus < minus {
-            ["Fv+", "Fc+"]
-        } else {
-            ["Fv-", "Fc-"]
-        };
-        if plus.min(minus) < MIN_DIRECTION_SHARE * plus.max(minus) {
-            for name in weaker {
-                if !idle.contains(&name) {
-                    idle.push(name);
-                }
+    if let (Some(plus), Some(minus)) = (direction_norm(1), direction_norm(-1))
+        && plus.min(minus) < MIN_DIRECTION_SHARE * plus.max(minus)
+    {
+        let weaker = if plus < minus { 1 } else { -1 };
+        for c in columns.iter().filter(|c| c.kind.direction() == weaker) {
+            if !idle.contains(&c.name.as_str()) {
+                idle.push(&c.name);
             }
         }
     }
@@ -74,7 +73,8 @@ pub fn regression_warnings(names: &[&str], w: &DMatrix<f64>) -> Vec<Warning> {
             ),
         ));
     }
-    if let Some((cond, tangled)) = scaled_condition(names, w)
+    let names = model.names();
+    if let Some((cond, tangled)) = scaled_condition(&names, w)
         && cond > MAX_SCALED_CONDITION
     {
         out.push(warning(
@@ -92,7 +92,7 @@ pub fn regression_warnings(names: &[&str], w: &DMatrix<f64>) -> Vec<Warning> {
 
 /// The condition number of `w` with unit-norm columns, and the parameters of the direction
 /// that is worst determined.
-fn scaled_condition(names: &[&str], w: &DMatrix<f64>) -> Option<(f64, Vec<String>)> {
+fn scaled_condition(names: &[String], w: &DMatrix<f64>) -> Option<(f64, Vec<String>)> {
     let mut scaled = w.clone();
     for mut c in scaled.column_iter_mut() {
         let n = c.norm();
@@ -119,17 +119,19 @@ fn scaled_condition(names: &[&str], w: &DMatrix<f64>) -> Option<(f64, Vec<String
     Some((cond, tangled))
 }
 
-/// Values no physical axis has: a mass that is not positive, negative friction.
-pub fn estimate_warnings(names: &[&str], theta: &[f64]) -> Vec<Warning> {
-    let impossible: Vec<String> = names
+/// Values no physical axis has: a mass that is not positive, negative friction (each
+/// column's sign constraint).
+pub fn estimate_warnings(model: &Model, theta: &[f64]) -> Vec<Warning> {
+    let impossible: Vec<String> = model
+        .columns()
         .iter()
         .zip(theta)
-        .filter(|(n, v)| match **n {
-            "M" => !(**v > 0.0),
-            n if n.starts_with("Fv") || n.starts_with("Fc") => **v < 0.0,
-            _ => false,
+        .filter(|(c, v)| match c.sign {
+            SignConstraint::Positive => !(**v > 0.0),
+            SignConstraint::NonNegative => **v < 0.0,
+            SignConstraint::Free => false,
         })
-        .map(|(n, v)| format!("{n} = {v:.4}"))
+        .map(|(c, v)| format!("{} = {v:.4}", c.name))
         .collect();
     if impossible.is_empty() {
         return vec![];

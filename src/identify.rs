@@ -125,15 +125,15 @@ impl Problem {
                 Method::Aiv => settings.derivatives_aiv() == source,
             })
         };
-        let regression = |qdd: &[f64], qd: &[f64]| {
-            build_regression(settings, &y, &decimator, &simulator, (qdd, qd))
+        let regression = |q: &[f64], qd: &[f64], qdd: &[f64]| {
+            build_regression(settings, &y, &decimator, &simulator, (q, qd, qdd))
         };
         let butterworth = || -> Result<Option<(Arc<Regression>, Vec<Warning>)>> {
             if !needs(DerivativeSource::Butterworth) {
                 return Ok(None);
             }
-            let (qd, qdd, warnings) = butterworth_derivatives(qm, settings)?;
-            Ok(Some((regression(&qdd, &qd)?, warnings)))
+            let ((qf, qd, qdd), warnings) = butterworth_derivatives(qm, settings)?;
+            Ok(Some((regression(&qf, &qd, &qdd)?, warnings)))
         };
         let irwsm = || -> Result<Option<(Arc<Regression>, IrwInfo)>> {
             if !needs(DerivativeSource::Irwsm) {
@@ -153,7 +153,7 @@ impl Problem {
                 }
             };
             Ok(Some((
-                regression(&d.acceleration, &d.velocity)?,
+                regression(&d.position, &d.velocity, &d.acceleration)?,
                 irw_info(d, settings),
             )))
         };
@@ -177,16 +177,16 @@ impl Problem {
         butterworth: Option<(Arc<Regression>, Vec<Warning>)>,
         irwsm: Option<(Arc<Regression>, IrwInfo)>,
     ) -> Self {
-        let names = settings.model().names();
+        let model = settings.model();
         let (butterworth, butterworth_warnings) = match butterworth {
             Some((r, mut w)) => {
-                w.extend(identifiability::regression_warnings(names, &r.w));
+                w.extend(identifiability::regression_warnings(model, &r.w));
                 (Some(r), w)
             }
             None => (None, vec![]),
         };
         let irwsm_warnings = irwsm.as_ref().map_or_else(Vec::new, |(r, _)| {
-            identifiability::regression_warnings(names, &r.w)
+            identifiability::regression_warnings(model, &r.w)
         });
         let fit = recorded_controller_fit(data, settings);
         Problem {
@@ -290,7 +290,7 @@ impl Problem {
             method: Method::Ls,
             derivatives: self.source(Method::Ls),
             noise_schedule: None,
-            names: self.settings.model().names().to_vec(),
+            names: self.settings.model().names(),
             estimate,
             noise_model: None,
             irw,
@@ -311,7 +311,7 @@ impl Problem {
             DerivativeSource::Irwsm => &self.irwsm_warnings,
         });
         out.extend(identifiability::estimate_warnings(
-            self.settings.model().names(),
+            self.settings.model(),
             theta,
         ));
         if method != Method::Ls {
@@ -343,7 +343,7 @@ impl Problem {
             method,
             derivatives: self.source(method),
             noise_schedule: (method == Method::Aiv).then_some(stepper.schedule()),
-            names: self.settings.model().names().to_vec(),
+            names: self.settings.model().names(),
             estimate,
             noise_model: (method == Method::Aiv).then(|| last.noise_model.clone()),
             irw,
@@ -475,17 +475,20 @@ pub const TOP_SPEED_QUANTILE: f64 = 0.95;
 /// percentile of the speed, so that a glitch in qm (which a filter spreads over tens of
 /// rows) does not set it.
 pub fn low_speed_rows(
-    model: &crate::model::ModelSpec,
+    model: &crate::model::Model,
     w: &nalgebra::DMatrix<f64>,
     fraction: f64,
 ) -> Option<Vec<usize>> {
     if fraction <= 0.0 {
         return None;
     }
+    let velocity = model.velocity_columns();
     let speed: Vec<f64> = (0..w.nrows())
-        .map(|i| match model.friction {
-            crate::model::Friction::Symmetric => w[(i, 1)].abs(),
-            crate::model::Friction::Asymmetric => (w[(i, 1)] + w[(i, 3)]).abs(),
+        .map(|i| match velocity[..] {
+            // A model without a viscous term has no speed among its columns: no cut.
+            [] => f64::INFINITY,
+            [j] => w[(i, j)].abs(),
+            _ => velocity.iter().map(|&j| w[(i, j)]).sum::<f64>().abs(),
         })
         .collect();
     let mut sorted = speed.clone();
@@ -556,7 +559,7 @@ fn instrument_simulator(
         reference: data.qg.clone(),
         ts: settings.ts(),
         controller: *settings.controller(),
-        model: *settings.model(),
+        model: settings.model().clone(),
         integration: *settings.integration(),
         border: settings.border(),
         decimator: decimator.clone(),
@@ -683,12 +686,15 @@ fn decimator_for(settings: &Settings) -> Result<Decimator> {
     })
 }
 
-/// Velocity and acceleration by central differences of the Butterworth-filtered position,
-/// with the warning of a cut-off below the motion.
+/// A position series with its velocity and acceleration.
+type FilteredMotion = (Vec<f64>, Vec<f64>, Vec<f64>);
+
+/// The Butterworth-filtered position, its velocity and acceleration by differences, with
+/// the warning of a cut-off below the motion.
 fn butterworth_derivatives(
     qm: &[f64],
     settings: &Settings,
-) -> Result<(Vec<f64>, Vec<f64>, Vec<Warning>)> {
+) -> Result<(FilteredMotion, Vec<Warning>)> {
     let ts = settings.ts();
     let filter = butterworth_lowpass(
         settings.butterworth_order(),
@@ -719,7 +725,7 @@ fn butterworth_derivatives(
             ),
         ));
     }
-    Ok((qd, qdd, warnings))
+    Ok(((qf, qd, qdd), warnings))
 }
 
 /// Velocity and acceleration of a filtered position by differences, aligned in time as
@@ -770,18 +776,18 @@ fn check_rows(rows: usize, settings: &Settings) -> Result<()> {
     Ok(())
 }
 
-/// The regression of one derivative source: W from (q̈, q̇), the rows solved on after the
-/// low-speed cut, and the shared y and instrument simulator.
+/// The regression of one derivative source: W from (q, q̇, q̈), the rows solved on after
+/// the low-speed cut, and the shared y and instrument simulator.
 fn build_regression(
     settings: &Settings,
     y: &DVector<f64>,
     decimator: &Decimator,
     simulator: &Arc<InstrumentSimulator>,
-    (qdd, qd): (&[f64], &[f64]),
+    motion: (&[f64], &[f64], &[f64]),
 ) -> Result<Arc<Regression>> {
     let w = decimated_regressor(
         settings.model(),
-        (qdd, qd),
+        motion,
         settings.border(),
         decimator,
         (settings.coulomb_column(), settings.ts()),

@@ -9,7 +9,6 @@ use clap::Parser as _;
 use cli::{Cli, Command, Format, IdentifyArgs, SimulateArgs};
 use idim::dataset::Dataset;
 use idim::identify::identify;
-use idim::model::ModelSpec;
 use idim::report;
 use idim::synthetic::{
     DEFAULT_LAPS, EMPS_TS, Experiment, LAP_SAMPLES, relative_error_pct, trapezoid_reference,
@@ -119,14 +118,7 @@ fn run_simulate(args: &SimulateArgs) -> Result<()> {
     if let Some(reference) = &args.reference {
         idim::output::check_not_an_input(&args.out, &[reference])?;
     }
-    let model = ModelSpec::new(
-        plant.friction.unwrap_or_default(),
-        args.params.as_ref().is_some_and(|p| p.len() == 4),
-    )?;
-    let theta = match &args.params {
-        Some(p) => model.parameters(p)?,
-        None => model.published_parameters(),
-    };
+    let (model, theta) = commands::truth_of(plant, args.params.as_deref())?;
     let (reference, ts, scalars, extra, replay) = match &args.reference {
         Some(path) => {
             let data = Dataset::load(path)?;

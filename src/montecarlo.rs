@@ -15,7 +15,7 @@ use statrs::distribution::{ChiSquared, ContinuousCDF};
 use crate::error::{Error, Result};
 use crate::estimation::StopReason;
 use crate::identify::Problem;
-use crate::model::ModelSpec;
+use crate::model::Model;
 use crate::result::Method;
 use crate::settings::{DerivativeSource, RawSettings};
 use crate::simulation::{Controller, Integration};
@@ -30,7 +30,7 @@ pub struct McConfig {
     /// The simulated plant's Coulomb law (the identification's instruments keep theirs).
     #[serde(default)]
     pub plant: Integration,
-    pub model: ModelSpec,
+    pub model: Model,
     pub truth: Vec<f64>,
     pub controller: Controller,
     /// Laps of the EMPS-like reference.
@@ -119,7 +119,7 @@ impl McConfig {
         McConfig {
             noise,
             plant: Integration::default(),
-            model: *settings.model(),
+            model: settings.model().clone(),
             truth,
             controller: *settings.controller(),
             laps: DEFAULT_LAPS,
@@ -141,7 +141,7 @@ impl McConfig {
             reference,
             ts: EMPS_TS,
             controller: self.controller,
-            model: self.model,
+            model: self.model.clone(),
             theta: self.truth.clone(),
             noise: self.noise,
             seed,
@@ -160,7 +160,7 @@ impl McConfig {
             gtau: Some(self.controller.gtau),
         };
         for (name, raw) in &self.settings {
-            let identified = *raw.validate(1000.0, &scalars)?.model();
+            let identified = raw.validate(1000.0, &scalars)?.model().clone();
             if identified != self.model {
                 return Err(Error::setting(
                     "params",
@@ -422,7 +422,7 @@ fn parameter_summary(truth: f64, used: &[&MethodOutcome], j: usize) -> Parameter
 #[serde(tag = "kind", rename_all = "lowercase")]
 pub enum JsonlLine {
     /// First line: the configuration the runs share.
-    Header { config: McConfig },
+    Header { config: Box<McConfig> },
     /// One run.
     Run { record: RunRecord },
 }
@@ -478,8 +478,8 @@ pub fn read_jsonl(files: &[(String, String)]) -> Result<(McConfig, Vec<RunRecord
         {
             match serde_json::from_str::<JsonlLine>(line).map_err(|e| bad(i + 1, format!("not a Monte Carlo record ({e})")))? {
                 JsonlLine::Header { config: c } => match &config {
-                    None => config = Some(c),
-                    Some(existing) if *existing == c => {}
+                    None => config = Some(*c),
+                    Some(existing) if *existing == *c => {}
                     Some(_) => return Err(bad(i + 1, "its configuration differs from the first file's: these shards are not of one experiment".into())),
                 },
                 JsonlLine::Run { record } => records.push((path.as_str(), i + 1, record)),

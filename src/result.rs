@@ -51,7 +51,7 @@ pub struct MethodResult {
     pub derivatives: DerivativeSource,
     /// AIV only: when the noise model was identified.
     pub noise_schedule: Option<NoiseSchedule>,
-    pub names: Vec<&'static str>,
+    pub names: Vec<String>,
     pub estimate: EstimateSummary,
     /// AIV: the noise model used in the final solve.
     pub noise_model: Option<ArModel>,

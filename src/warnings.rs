@@ -43,7 +43,7 @@ pub fn attach(results: &mut [MethodResult], cross: Option<CrossCheck>) {
 
 /// How far AIV is from IV on the same derivatives: the parameter with the largest
 /// difference in combined standard deviations, and that number.
-pub fn aiv_iv_gap(aiv: &MethodResult, iv: Option<&MethodResult>) -> Option<(&'static str, f64)> {
+pub fn aiv_iv_gap<'a>(aiv: &'a MethodResult, iv: Option<&MethodResult>) -> Option<(&'a str, f64)> {
     let (theta, std): (&[f64], &[f64]) = match (&aiv.iv_cross_check, iv) {
         (Some(c), _) => (&c.theta, &c.std),
         (None, Some(iv)) if iv.derivatives == aiv.derivatives && iv.names == aiv.names => {
@@ -57,7 +57,7 @@ pub fn aiv_iv_gap(aiv: &MethodResult, iv: Option<&MethodResult>) -> Option<(&'st
         .filter(|(j, _)| *j < theta.len())
         .map(|(j, name)| {
             let s = (aiv.estimate.std[j].powi(2) + std[j].powi(2)).sqrt();
-            (*name, (aiv.estimate.theta[j] - theta[j]).abs() / s)
+            (name.as_str(), (aiv.estimate.theta[j] - theta[j]).abs() / s)
         })
         .max_by(|a, b| a.1.total_cmp(&b.1))
 }
@@ -78,7 +78,7 @@ pub struct Verdict {
     pub report: Option<Method>,
     /// The parameter on which AIV and IV are farthest apart, and by how many combined σ
     /// (rounded to one decimal everywhere it is shown).
-    pub gap: Option<(&'static str, f64)>,
+    pub gap: Option<(String, f64)>,
     /// The residual is mostly model error (it repeats from lap to lap, or the noise model
     /// notches out DC).
     pub model_error: bool,
@@ -100,7 +100,9 @@ impl Verdict {
     }
 
     fn gap_text(&self) -> Option<String> {
-        self.gap.map(|(name, z)| format!("{z:.1} σ on {name}"))
+        self.gap
+            .as_ref()
+            .map(|(name, z)| format!("{z:.1} σ on {name}"))
     }
 
     /// The verdict as a sentence (the table and the JSON report).
@@ -145,7 +147,7 @@ impl Verdict {
 
     /// The verdict in the fewest words (a narrow pane).
     pub fn tiny(&self) -> String {
-        match (self.report, self.gap) {
+        match (self.report, self.gap.clone()) {
             (None, _) => "no estimate to report".into(),
             (Some(m), Some((name, z))) => {
                 format!("report {} ({z:.1} σ on {name})", m.key().to_uppercase())
@@ -226,8 +228,10 @@ pub fn verdict<'a>(results: impl IntoIterator<Item = &'a MethodResult>) -> Optio
         .warnings
         .iter()
         .any(|w| MODEL_ERROR_CODES.contains(&w.code));
-    let gap = aiv_iv_gap(aiv, Some(iv)).filter(|(_, z)| z.is_finite());
-    let agree = gap.is_some_and(|(_, z)| z <= DISAGREEMENT_LIMIT);
+    let gap = aiv_iv_gap(aiv, Some(iv))
+        .filter(|(_, z)| z.is_finite())
+        .map(|(name, z)| (name.to_string(), z));
+    let agree = gap.as_ref().is_some_and(|(_, z)| *z <= DISAGREEMENT_LIMIT);
     let report = match (&aiv_bad, &iv_bad) {
         (Some(_), Some(_)) => None,
         (Some(_), None) => Some(Method::Iv),
@@ -238,9 +242,11 @@ pub fn verdict<'a>(results: impl IntoIterator<Item = &'a MethodResult>) -> Optio
     };
     Some(Verdict {
         report,
-        gap,
         model_error,
-        borderline: gap.is_some_and(|(_, z)| (z - DISAGREEMENT_LIMIT).abs() <= BORDERLINE_BAND),
+        borderline: gap
+            .as_ref()
+            .is_some_and(|(_, z)| (z - DISAGREEMENT_LIMIT).abs() <= BORDERLINE_BAND),
+        gap,
         unusable: [aiv_bad, iv_bad].into_iter().flatten().collect(),
     })
 }
@@ -321,7 +327,7 @@ fn own_warnings(r: &MethodResult) -> Vec<Warning> {
                 format!(
                     "{:.0} % of the residual repeats from lap to lap: it is deterministic, not noise (a force the model lacks, or derivative error where the acceleration jumps), and the noise model absorbs it as if it were noise; look at the residual against position and speed{}.",
                     100.0 * share,
-                    if r.names.contains(&"Fv") { ", and try --friction asymmetric if it differs by direction" } else { "" }
+                    if r.names.iter().any(|n| n == "Fv") { ", and try --friction asymmetric if it differs by direction" } else { "" }
                 ),
             ));
     }

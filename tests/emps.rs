@@ -29,7 +29,7 @@ fn benchmark_preset_reproduces_the_published_ls_estimates() {
         ..Default::default()
     };
     let settings = raw.validate(data.sample_rate(), &data.scalars).unwrap();
-    assert!(settings.model().offset && settings.fq() == 100.0 && settings.nd() == 10);
+    assert!(settings.model().has_offset() && settings.fq() == 100.0 && settings.nd() == 10);
     let id = identify(&data, &settings, &[Method::Ls]).unwrap();
     let ls = &id.results[0];
     // Published (Script_IDIM_LS.m): value, std.
@@ -78,7 +78,7 @@ fn benchmark_preset_with_asymmetric_friction_reproduces_the_published_estimates(
     };
     let settings = raw.validate(data.sample_rate(), &data.scalars).unwrap();
     assert!(
-        !settings.model().offset,
+        !settings.model().has_offset(),
         "the preset leaves the offset out for asymmetric friction"
     );
     let id = identify(&data, &settings, &[Method::Ls]).unwrap();
@@ -104,7 +104,7 @@ fn benchmark_preset_with_asymmetric_friction_reproduces_the_published_estimates(
 #[ignore = "needs the EMPS files (set IDIM_EMPS_DIR)"]
 fn replaying_the_reference_reproduces_the_measured_position() {
     let data = emps("DATA_EMPS.mat");
-    let model = idim::model::ModelSpec::new(Friction::Symmetric, true).unwrap();
+    let model = idim::model::Model::classic(Friction::Symmetric, true).unwrap();
     let controller = Controller {
         kp: data.scalars.kp.unwrap(),
         kv: data.scalars.kv.unwrap(),

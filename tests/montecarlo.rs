@@ -1,7 +1,7 @@
 //! The Monte Carlo: deterministic whatever the number of threads, and shards merge into
 //! exactly the summary of one run.
 
-use idim::model::{Friction, ModelSpec};
+use idim::model::{Friction, Model};
 use idim::montecarlo::{JsonlLine, McConfig, read_jsonl, summarise};
 use idim::settings::{Preset, RawSettings};
 use idim::simulation::Controller;
@@ -11,7 +11,7 @@ fn config() -> McConfig {
     McConfig {
         noise: NoisePreset::Paper.into(),
         plant: Default::default(),
-        model: ModelSpec::new(Friction::Symmetric, false).unwrap(),
+        model: Model::classic(Friction::Symmetric, false).unwrap(),
         truth: vec![95.1089, 203.5034, 20.3935],
         controller: Controller::EMPS,
         laps: 1,
@@ -36,7 +36,7 @@ fn config() -> McConfig {
 
 fn jsonl(config: &McConfig, records: &[idim::montecarlo::RunRecord]) -> String {
     let mut text = serde_json::to_string(&JsonlLine::Header {
-        config: config.clone(),
+        config: Box::new(config.clone()),
     })
     .unwrap()
         + "\n";

@@ -3,7 +3,7 @@
 //! disturbance); and the regime matrix.
 
 use idim::identify::identify;
-use idim::model::{Friction, ModelSpec};
+use idim::model::{Friction, Model};
 use idim::montecarlo::{McConfig, summarise};
 use idim::result::Method;
 use idim::settings::{Preset, RawSettings};
@@ -13,8 +13,8 @@ use idim::synthetic::{Experiment, NoisePreset, trapezoid_reference};
 /// The hidden-style truth of issue 8: M, Fv, Fc, offset.
 const TRUTH: [f64; 4] = [120.0, 260.0, 27.5, -2.0];
 
-fn model() -> ModelSpec {
-    ModelSpec::new(Friction::Symmetric, true).unwrap()
+fn model() -> Model {
+    Model::classic(Friction::Symmetric, true).unwrap()
 }
 
 /// A loop that applies only `extra` volts (kp = kv = 0: no feedback).
@@ -183,7 +183,7 @@ fn the_regime_matrix_runs_every_regime_with_the_same_seeds() {
     let config = McConfig {
         noise: NoisePreset::None.noise(),
         plant: Integration::default(),
-        model: ModelSpec::new(Friction::Symmetric, false).unwrap(),
+        model: Model::classic(Friction::Symmetric, false).unwrap(),
         truth: model().published_parameters()[..3].to_vec(),
         controller: Controller::EMPS,
         laps: 1,

@@ -1,6 +1,6 @@
 //! The closed-loop simulator: integration accuracy, saturation, delay, the reference.
 
-use idim::model::{Friction, ModelSpec};
+use idim::model::{Friction, Model};
 use idim::simulation::{Controller, Integration, Measurement, simulate_closed_loop};
 use idim::synthetic::trapezoid_reference;
 
@@ -18,7 +18,7 @@ fn run(
     integration: Integration,
     controller: Controller,
 ) -> idim::simulation::SimOutput {
-    let model = ModelSpec::new(Friction::Symmetric, false).unwrap();
+    let model = Model::classic(Friction::Symmetric, false).unwrap();
     simulate_closed_loop(
         reference,
         1e-3,
@@ -153,7 +153,7 @@ fn a_controller_delay_shifts_the_applied_output_by_one_sample() {
 #[test]
 fn a_non_positive_mass_is_floored_for_the_simulation_only() {
     let r = trapezoid_reference(1e-3, 1);
-    let model = ModelSpec::new(Friction::Symmetric, false).unwrap();
+    let model = Model::classic(Friction::Symmetric, false).unwrap();
     let out = simulate_closed_loop(
         &r,
         1e-3,
@@ -175,7 +175,7 @@ fn the_embedded_data_set_is_reproduced_by_its_documented_command() {
         reference: trapezoid_reference(1e-3, 4),
         ts: 1e-3,
         controller: Controller::EMPS,
-        model: ModelSpec::new(Friction::Symmetric, false).unwrap(),
+        model: Model::classic(Friction::Symmetric, false).unwrap(),
         theta: THETA.to_vec(),
         noise: idim::synthetic::NoisePreset::Paper.into(),
         seed: 1,

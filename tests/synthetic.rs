@@ -3,7 +3,7 @@
 
 use idim::embedded::default_dataset;
 use idim::identify::{Identification, identify};
-use idim::model::{Friction, ModelSpec};
+use idim::model::{Friction, Model};
 use idim::result::Method;
 use idim::settings::{Preset, RawSettings};
 use idim::simulation::{Controller, Integration};
@@ -31,7 +31,7 @@ fn second_seed() -> idim::dataset::Dataset {
         reference: trapezoid_reference(1e-3, 4),
         ts: 1e-3,
         controller: Controller::EMPS,
-        model: ModelSpec::new(Friction::Symmetric, false).unwrap(),
+        model: Model::classic(Friction::Symmetric, false).unwrap(),
         theta: TRUTH.to_vec(),
         noise: NoisePreset::Paper.into(),
         seed: 2,

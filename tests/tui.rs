@@ -546,7 +546,7 @@ fn settings_files_round_trip_and_refuse_unknown_keys() {
         (
             app.settings.fq(),
             app.settings.iteration().max_ar,
-            app.settings.model().offset
+            app.settings.model().has_offset()
         ),
         (75.0, 6, true)
     );
@@ -1513,9 +1513,9 @@ fn undoing_a_model_change_on_the_history_screen_draws_before_its_result() {
 fn a_setting_carried_along_by_a_knob_is_said_and_put_back() {
     let mut h = headless(100, 30, false);
     h.line("set offset on").unwrap();
-    assert!(h.app.settings.model().offset);
+    assert!(h.app.settings.model().has_offset());
     h.line("set friction asymmetric").unwrap();
-    assert!(!h.app.settings.model().offset);
+    assert!(!h.app.settings.model().has_offset());
     let (status, _) = h.app.status.clone().expect("a message");
     assert!(
         status.contains("offset off") && status.contains("restores"),
@@ -1524,13 +1524,13 @@ fn a_setting_carried_along_by_a_knob_is_said_and_put_back() {
     let refused = h.line("set offset on").unwrap_err();
     assert!(!refused.contains("--"), "{refused}");
     h.line("set friction symmetric").unwrap();
-    assert!(h.app.settings.model().offset, "the offset came back");
+    assert!(h.app.settings.model().has_offset(), "the offset came back");
     let (status, _) = h.app.status.clone().expect("a message");
     assert!(status.contains("offset on back as before"), "{status}");
     // One that the user set again in between is left as set.
     h.line("set friction asymmetric").unwrap();
     h.line("set friction symmetric").unwrap();
-    assert!(h.app.settings.model().offset);
+    assert!(h.app.settings.model().has_offset());
 }
 
 /// Typing a value: the field starts from the value in force in full and shows what is

@@ -34,7 +34,7 @@ fn the_embedded_data_give_aiv_with_one_rounding() {
     let r = results();
     let v = verdict(&r).expect("a verdict");
     assert_eq!(v.report(), Some(Method::Aiv));
-    let (name, z) = v.gap.unwrap();
+    let (name, z) = v.gap.clone().unwrap();
     let gap = format!("{z:.1} σ on {name}");
     for text in [v.sentence(), v.short(), v.tiny()] {
         assert!(text.contains(&gap), "`{gap}` not in `{text}`");
@@ -112,7 +112,7 @@ fn a_gap_near_the_limit_is_borderline() {
         }
         *of(&mut r, Method::Aiv) = moved;
         let v = verdict(&r).unwrap();
-        let (_, z) = v.gap.unwrap();
+        let (_, z) = v.gap.clone().unwrap();
         assert!(
             (z - target).abs() < 1e-9,
             "{z} against {target} (start {z0})"

@@ -5,7 +5,7 @@
 use nalgebra::DMatrix;
 
 use crate::error::Result;
-use crate::model::{CoulombColumn, ModelSpec};
+use crate::model::{CoulombColumn, Model};
 use crate::signal::{Decimator, diff_forward, trim};
 use crate::simulation::{Controller, Integration, Measurement, SimOutput, simulate_closed_loop};
 use crate::smoothing::SlopeAlignment;
@@ -17,7 +17,7 @@ pub struct InstrumentSimulator {
     pub reference: Vec<f64>,
     pub ts: f64,
     pub controller: Controller,
-    pub model: ModelSpec,
+    pub model: Model,
     pub integration: Integration,
     /// Samples dropped at the start and at the end before decimation.
     pub border: (usize, usize),
@@ -63,13 +63,13 @@ impl InstrumentSimulator {
         )
     }
 
-    /// Z = decimate_cols(trim(φ(q̈_s, q̇_s))) at `theta`.
+    /// Z = decimate_cols(trim(φ(q_s, q̇_s, q̈_s))) at `theta`.
     pub fn instruments(&self, theta: &[f64]) -> Result<Instruments> {
         let run = self.simulate(theta)?;
         let (qd, qdd) = aligned_states(&run, self.ts, self.alignment);
         let z = decimated_regressor(
             &self.model,
-            (&qdd, &qd),
+            (&run.q, &qd, &qdd),
             self.border,
             &self.decimator,
             (self.coulomb_column, self.ts),
@@ -100,16 +100,16 @@ pub fn aligned_states(run: &SimOutput, ts: f64, alignment: SlopeAlignment) -> (V
     (v, a)
 }
 
-/// The regressor φ(q̈, q̇) at the full rate, trimmed and decimated column by column; the
-/// Coulomb columns are formed as `coulomb` (column, sampling period) says.
+/// The regressor φ(q, q̇, q̈) at the full rate, trimmed and decimated column by column;
+/// the Coulomb columns are formed as `coulomb` (column, sampling period) says.
 pub fn decimated_regressor(
-    model: &ModelSpec,
-    (qdd, qd): (&[f64], &[f64]),
+    model: &Model,
+    motion: (&[f64], &[f64], &[f64]),
     border: (usize, usize),
     decimator: &Decimator,
     coulomb: (CoulombColumn, f64),
 ) -> Result<DMatrix<f64>> {
-    let columns = model.regressor_columns(qdd, qd, coulomb.0, coulomb.1);
+    let columns = model.regressor_columns(motion, coulomb.0, coulomb.1);
     let trimmed: Vec<&[f64]> = columns
         .iter()
         .map(|c| trim(c, border.0, border.1))

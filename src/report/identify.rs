@@ -54,7 +54,7 @@ pub fn table(id: &Identification) -> String {
 fn heading(id: &Identification) -> String {
     let s = &id.settings;
     format!(
-        "{}: {} samples at {:.1} Hz; fq {} Hz, fp {:.2} Hz, nd {}, max AR {}, {} friction{}\n\n",
+        "{}: {} samples at {:.1} Hz; fq {} Hz, fp {:.2} Hz, nd {}, max AR {}, {}\n\n",
         id.data.path,
         id.data.samples,
         id.data.sample_rate,
@@ -62,9 +62,18 @@ fn heading(id: &Identification) -> String {
         s.fp(),
         s.nd(),
         s.iteration().max_ar,
-        s.model().friction.name(),
-        if s.model().offset { ", offset" } else { "" },
+        model_words(s.model()),
     )
+}
+
+/// The model in the heading: `symmetric friction, offset` for the shorthands' models, the
+/// terms otherwise.
+fn model_words(model: &crate::model::Model) -> String {
+    if !model.is_classic() {
+        return format!("model {}", model.text());
+    }
+    let offset = if model.has_offset() { ", offset" } else { "" };
+    format!("{} friction{offset}", model.friction().name())
 }
 
 /// One line per parameter: `value (rel std %)`, marked `!` where the method has warnings.
@@ -122,7 +131,7 @@ pub struct ParameterReport {
 }
 
 /// Parameters by name.
-pub fn parameters(r: &MethodResult) -> BTreeMap<&'static str, ParameterReport> {
+pub fn parameters(r: &MethodResult) -> BTreeMap<&str, ParameterReport> {
     r.names
         .iter()
         .enumerate()
@@ -133,7 +142,7 @@ pub fn parameters(r: &MethodResult) -> BTreeMap<&'static str, ParameterReport> {
                 std: e.std[j],
                 rel_std_pct: e.rel_std_pct[j],
             };
-            (*name, p)
+            (name.as_str(), p)
         })
         .collect()
 }
@@ -144,7 +153,7 @@ pub struct MethodReport<'a> {
     pub method: Method,
     pub derivatives: DerivativeSource,
     pub noise_schedule: Option<NoiseSchedule>,
-    pub parameters: BTreeMap<&'static str, ParameterReport>,
+    pub parameters: BTreeMap<&'a str, ParameterReport>,
     pub rel_std_sym_pct: Option<Vec<f64>>,
     pub covariance: Vec<Vec<f64>>,
     pub iterations: Option<usize>,

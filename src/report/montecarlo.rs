@@ -65,8 +65,8 @@ pub fn table(summary: &McSummary) -> String {
     out.push('\n');
     for m in &summary.results {
         for name in summary.settings.model.names() {
-            if let Some(p) = m.parameters.get(*name) {
-                out.push_str(&row(m, name, p));
+            if let Some(p) = m.parameters.get(&name) {
+                out.push_str(&row(m, &name, p));
                 out.push('\n');
             }
         }

@@ -18,7 +18,7 @@ pub fn table(results: &[RegimeResult]) -> String {
     let Some(first) = results.first() else {
         return String::new();
     };
-    let names = first.summary.settings.model.names();
+    let names = &first.summary.settings.model.names();
     let runs = first.summary.runs;
     let mut out = format!(
         "{runs} runs per regime (seeds {}..{}), truth {}; bias % and σ ratio (predicted / empirical) over converged runs\n\n",
@@ -48,7 +48,7 @@ pub fn table(results: &[RegimeResult]) -> String {
                 for n in names {
                     let text = m
                         .parameters
-                        .get(*n)
+                        .get(n.as_str())
                         .map_or("–".into(), |p| cell(stat(p), 2));
                     line.push_str(&format!(" {text:>width$}"));
                 }

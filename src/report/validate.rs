@@ -55,7 +55,7 @@ pub struct ValidateReport<'a> {
 #[derive(Serialize)]
 pub struct MethodValidationReport<'a> {
     pub method: Method,
-    pub parameters: BTreeMap<&'static str, ParameterReport>,
+    pub parameters: BTreeMap<&'a str, ParameterReport>,
     pub idim_rel_error_pct: f64,
     pub position_rel_error_pct: f64,
     pub velocity_rel_error_pct: f64,

@@ -8,7 +8,7 @@ use crate::dataset::FileScalars;
 use crate::diagnostics::WhitenessSettings;
 use crate::error::{Error, Result};
 use crate::estimation::{IterationSettings, NoiseSchedule, VarianceConvention};
-use crate::model::{Friction, ModelSpec};
+use crate::model::{Friction, Model};
 use crate::signal::{DECIMATE_EDGE, FilterForm};
 use crate::simulation::Controller;
 
@@ -109,21 +109,32 @@ pub fn controller(raw: &RawSettings, file: &FileScalars) -> Result<Controller> {
     })
 }
 
-/// The parameters identified: friction model and offset (the benchmark preset identifies an
-/// offset unless friction is asymmetric).
-pub(super) fn model(raw: &RawSettings, preset: Preset) -> Result<ModelSpec> {
-    let friction = raw.friction.unwrap_or_default();
-    let offset = raw
-        .offset
-        .unwrap_or(preset == Preset::Benchmark && friction == Friction::Symmetric);
-    ModelSpec::new(friction, offset)
+/// The parameters identified: the declared terms (`inertia + viscous + coulomb` when none
+/// are), then the two shorthands: `friction` splits viscous and Coulomb friction by
+/// direction or not, `offset` adds or drops the offset. Without a declared model the
+/// benchmark preset identifies an offset unless friction is asymmetric.
+pub(super) fn model(raw: &RawSettings, preset: Preset) -> Result<Model> {
+    let declared = match &raw.model {
+        Some(terms) => Model::new(terms.0.clone())?,
+        None => Model::default(),
+    };
+    let model = match raw.friction {
+        Some(friction) => declared.with_friction(friction)?,
+        None => declared,
+    };
+    let offset = match (raw.offset, &raw.model) {
+        (Some(offset), _) => offset,
+        (None, Some(_)) => model.has_offset(),
+        (None, None) => preset == Preset::Benchmark && model.friction() == Friction::Symmetric,
+    };
+    model.with_offset(offset)
 }
 
 /// The IV/AIV iterations: θ⁰, caps, the AR order and the whiteness diagnostics.
 pub(super) fn iteration(
     raw: &RawSettings,
     preset: Preset,
-    model: &ModelSpec,
+    model: &Model,
 ) -> Result<IterationSettings> {
     let max_ar = at_least_one("max_ar", "the maximum AR order", raw.max_ar, DEFAULT_MAX_AR)?;
     if max_ar > MAX_AR_ORDER {

@@ -104,6 +104,7 @@ fn toml_value(v: &Value) -> toml::Value {
         Value::Switch(b) => toml::Value::Boolean(*b),
         Value::Choice(name) => toml::Value::String((*name).to_string()),
         Value::Numbers(v) => toml::Value::Array(v.iter().map(|x| toml::Value::Float(*x)).collect()),
+        Value::Text(t) => toml::Value::String(t.clone()),
     }
 }
 

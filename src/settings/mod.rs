@@ -33,7 +33,7 @@ use crate::choice_enum;
 use crate::dataset::FileScalars;
 use crate::error::Result;
 use crate::estimation::{IterationSettings, NoiseSchedule};
-use crate::model::{CoulombColumn, ModelSpec};
+use crate::model::{CoulombColumn, Model};
 use crate::signal::{DECIMATE_EDGE, FilterForm};
 use crate::simulation::{Controller, Integration};
 use crate::smoothing::{NvrSearch, SlopeAlignment};
@@ -66,7 +66,7 @@ pub struct Settings {
     preset: Preset,
     fs: f64,
     controller: Controller,
-    model: ModelSpec,
+    model: Model,
     derivatives_ls_iv: DerivativeSource,
     derivatives_aiv: DerivativeSource,
     butterworth_order: usize,
@@ -150,7 +150,7 @@ impl Settings {
     pub fn controller(&self) -> &Controller {
         &self.controller
     }
-    pub fn model(&self) -> &ModelSpec {
+    pub fn model(&self) -> &Model {
         &self.model
     }
     /// Derivatives of LS and IV.
@@ -252,7 +252,7 @@ impl Settings {
 }
 
 /// θ⁰ of [P §5]: M = 100 kg, all friction (and offset) zero.
-pub fn default_theta0(model: &ModelSpec) -> Vec<f64> {
+pub fn default_theta0(model: &Model) -> Vec<f64> {
     let mut t = vec![0.0; model.len()];
     t[0] = 100.0;
     t

@@ -14,7 +14,7 @@ use super::value::{Kind, SettingType, Value};
 use super::{DerivativeSource, Preset};
 use crate::estimation::NoiseSchedule;
 use crate::method::Method;
-use crate::model::{CoulombColumn, Friction};
+use crate::model::{CoulombColumn, Friction, Terms};
 use crate::smoothing::SlopeAlignment;
 
 /// Declares [`RawSettings`] and [`SETTINGS`] from one list: `field: Type { spec fields }`,
@@ -136,12 +136,20 @@ declare_settings! {
         knob: knob(5, "max AR order", Step::Count, Shown::Plain,
             |s, _| Some(Value::Count(s.iteration().max_ar))),
     }
+    /// The model's terms, joined by `+` (--friction and --offset then adjust it).
+    model: Terms {
+        flag: "model", value_name: "TERMS", unit: "", default: "inertia + viscous + coulomb",
+        affects: ALL, unset: None, reset_with: &["theta0"], couple: Some(|_, after| {
+            // θ⁰ has one value per parameter: start the new model from its default.
+            after.theta0 = None;
+        }),
+    }
     /// Identify a constant offset force.
     offset: bool {
         flag: "offset", value_name: "", unit: "", default: "off (on with the benchmark preset and symmetric friction)",
         affects: ALL,
         knob: knob(8, "offset", Step::Toggle, Shown::Plain,
-            |s, _| Some(Value::Switch(s.model().offset))),
+            |s, _| Some(Value::Switch(s.model().has_offset()))),
     }
     /// Friction model.
     friction: Friction {
@@ -153,7 +161,7 @@ declare_settings! {
             if after.friction == Some(Friction::Asymmetric) { after.offset = Some(false); }
         }),
         knob: knob(9, "friction", Step::Among(&["symmetric", "asymmetric"]), Shown::Plain,
-            |s, _| Some(s.model().friction.to_value())),
+            |s, _| Some(s.model().friction().to_value())),
     }
     /// Derivative estimator of every method (auto: Butterworth for LS/IV, IRWSM for AIV).
     derivatives: DerivativeSource {

@@ -5,6 +5,7 @@
 //! and refuse the rest with the same message.
 
 use crate::choice::{Choice, ChoiceInfo, expected};
+use crate::model::{Terms, parse_terms, terms_text};
 
 /// A setting's value.
 #[derive(Debug, Clone, PartialEq)]
@@ -19,6 +20,8 @@ pub enum Value {
     Choice(&'static str),
     /// A comma-separated list of numbers.
     Numbers(Vec<f64>),
+    /// Text in a grammar of its own (a model's terms), kept in its canonical form.
+    Text(String),
 }
 
 /// A number as a person reads it and as it reads back: the shortest digits that give the
@@ -44,6 +47,7 @@ impl Value {
                 .map(|&x| number_text(x))
                 .collect::<Vec<_>>()
                 .join(","),
+            Value::Text(t) => t.clone(),
         }
     }
 
@@ -72,6 +76,8 @@ pub enum Kind {
     Switch,
     Choice(&'static [ChoiceInfo]),
     Numbers,
+    /// A model's terms (see [`crate::model::parse_terms`]).
+    Terms,
 }
 
 impl Kind {
@@ -83,6 +89,10 @@ impl Kind {
             Kind::Switch => "on or off".into(),
             Kind::Choice(info) => expected(info),
             Kind::Numbers => "comma-separated numbers".into(),
+            Kind::Terms => format!(
+                "terms joined by `+` ({})",
+                crate::model::TERM_NAMES.join(", ")
+            ),
         }
     }
 }
@@ -168,6 +178,22 @@ impl SettingType for Vec<f64> {
     fn from_value(value: &Value) -> Option<Self> {
         match value {
             Value::Numbers(v) => Some(v.clone()),
+            _ => None,
+        }
+    }
+}
+
+impl SettingType for Terms {
+    const KIND: Kind = Kind::Terms;
+    fn parse(text: &str) -> Result<Self, String> {
+        parse_terms(text).map(Terms)
+    }
+    fn to_value(&self) -> Value {
+        Value::Text(terms_text(&self.0))
+    }
+    fn from_value(value: &Value) -> Option<Self> {
+        match value {
+            Value::Text(t) => parse_terms(t).ok().map(Terms),
             _ => None,
         }
     }

@@ -7,6 +7,11 @@
 //! until the next period's force) or breaks away in the direction of the force. No
 //! regularisation, no sub-steps, no chatter: the reference against which a tanh plant or an
 //! estimator's sign column can be judged.
+//!
+//! A model with forces beyond viscous, Coulomb and offset (Stribeck, ripple, position,
+//! gravity, quadratic) is not linear between events: those forces are held over each
+//! segment at its start state (as the force of the period is), and at rest the
+//! position's forces join the applied force and the Stribeck force the static limit.
 
 use super::plant::Plant;
 use crate::model::sgn;
@@ -55,7 +60,7 @@ pub(super) fn exact_period(plant: &Plant, q: f64, v: f64, force: f64, ts: f64) -
         let sign = if v != 0.0 {
             sgn(v)
         } else {
-            match plant.breakaway(force) {
+            match plant.breakaway(q, force) {
                 Some(s) => s,
                 None => {
                     // Stuck: the friction force balances the applied one.
@@ -64,7 +69,13 @@ pub(super) fn exact_period(plant: &Plant, q: f64, v: f64, force: f64, ts: f64) -
                 }
             }
         };
-        let (lambda, c) = plant.linear_form(sign, force);
+        // The model's forces beyond the classic law are held over the segment at its start.
+        let held = if plant.has_extra_forces() {
+            force - plant.extra_force(q, v, sign)
+        } else {
+            force
+        };
+        let (lambda, c) = plant.linear_form(sign, held);
         qdd_start.get_or_insert(lambda * v + c);
         let (q_end, v_end) = linear_solution(lambda, c, q, v, left);
         if sgn(v_end) == sign {

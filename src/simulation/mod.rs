@@ -24,7 +24,7 @@ pub use controller::Controller;
 use plant::{Plant, SaturatedMap};
 
 use crate::error::{Error, Result};
-use crate::model::ModelSpec;
+use crate::model::Model;
 
 /// Mass used by the simulator when an iterate has M ≤ this floor (the estimate itself is
 /// never clamped).
@@ -128,7 +128,7 @@ pub fn simulate_closed_loop(
     reference: &[f64],
     ts: f64,
     controller: &Controller,
-    model: &ModelSpec,
+    model: &Model,
     theta: &[f64],
     integration: &Integration,
     measurement: &Measurement<'_>,
@@ -243,7 +243,7 @@ struct PlantIntegrator {
 }
 
 impl PlantIntegrator {
-    fn new(model: &ModelSpec, theta: &[f64], integration: &Integration, ts: f64) -> Self {
+    fn new(model: &Model, theta: &[f64], integration: &Integration, ts: f64) -> Self {
         let plant = Plant::new(
             model,
             theta,
@@ -252,7 +252,8 @@ impl PlantIntegrator {
         );
         let h = ts / integration.substeps as f64;
         // Closed-form periods while the sign is saturated (see `SaturatedMap`).
-        let saturated = (integration.substeps > 0 && !integration.is_exact()).then(|| {
+        let closed_form = !(integration.is_exact() || plant.has_extra_forces());
+        let saturated = (integration.substeps > 0 && closed_form).then(|| {
             let (lp, _) = plant.linear_form(1.0, 0.0);
             let (ln, _) = plant.linear_form(-1.0, 0.0);
             [
@@ -277,7 +278,7 @@ impl PlantIntegrator {
             let period = exact::exact_period(&self.plant, q, v, force, self.ts);
             return (period.qdd_start, (period.q, period.v));
         }
-        let qdd = self.plant.acceleration(v, force);
+        let qdd = self.plant.acceleration(q, v, force);
         let next = smooth_period(
             &self.plant,
             self.saturated.as_ref(),

@@ -2,7 +2,7 @@
 //! closed-form map of the periods where the Coulomb sign is saturated.
 
 use super::{ACCELERATION_LIMIT, MASS_FLOOR};
-use crate::model::{Friction, ModelSpec, sgn};
+use crate::model::{ColumnKind, Model, Motion, sgn};
 
 /// The plant's right-hand side with its coefficients unpacked once per run (the
 /// integrator calls it 40 times per sample).
@@ -13,6 +13,11 @@ pub(super) struct Plant {
     /// Static friction over Coulomb friction (≥ 1) of the exact, sticking plant.
     static_ratio: f64,
     friction: FrictionCoefficients,
+    /// The model's other forces (Stribeck, ripple, position, gravity, quadratic): each
+    /// column with its parameter. Empty for the classic friction law.
+    extra: Vec<(ColumnKind, f64)>,
+    /// Σ Fs of the Stribeck columns: the friction at rest beyond Coulomb's.
+    stribeck_at_rest: f64,
 }
 
 /// Ten (`substeps`) RK4 steps of the plant while the sign is saturated at ±1, where the
@@ -74,39 +79,115 @@ enum FrictionCoefficients {
         fc_pos: f64,
         fv_neg: f64,
         fc_neg: f64,
+        offset: f64,
     },
 }
 
-impl Plant {
-    pub(super) fn new(model: &ModelSpec, theta: &[f64], eps: f64, static_ratio: f64) -> Self {
-        let friction = match model.friction {
-            Friction::Symmetric => FrictionCoefficients::Symmetric {
-                fv: theta[1],
-                fc: theta[2],
-                offset: if model.offset { theta[3] } else { 0.0 },
-            },
-            Friction::Asymmetric => FrictionCoefficients::Asymmetric {
-                fv_pos: theta[1],
-                fc_pos: theta[2],
-                fv_neg: theta[3],
-                fc_neg: theta[4],
-            },
+impl FrictionCoefficients {
+    /// The classic columns' coefficients: symmetric unless a column is split by direction
+    /// (a term not split then counts for both directions).
+    fn of(model: &Model, theta: &[f64]) -> Self {
+        let mut c = [0.0; 7]; // fv, fc, offset, fv+, fc+, fv-, fc-
+        for (col, &t) in model.columns().iter().zip(theta) {
+            match col.kind {
+                ColumnKind::Velocity => c[0] = t,
+                ColumnKind::Sign => c[1] = t,
+                ColumnKind::Constant => c[2] = t,
+                ColumnKind::VelocityForward => c[3] = t,
+                ColumnKind::SignForward => c[4] = t,
+                ColumnKind::VelocityBackward => c[5] = t,
+                ColumnKind::SignBackward => c[6] = t,
+                _ => {}
+            }
+        }
+        let split = model.columns().iter().any(|col| col.kind.direction() != 0);
+        if !split {
+            return FrictionCoefficients::Symmetric {
+                fv: c[0],
+                fc: c[1],
+                offset: c[2],
+            };
+        }
+        let has = |k: ColumnKind| model.columns().iter().any(|col| col.kind == k);
+        let (fv_pos, fv_neg) = if has(ColumnKind::Velocity) {
+            (c[0], c[0])
+        } else {
+            (c[3], c[5])
         };
+        let (fc_pos, fc_neg) = if has(ColumnKind::Sign) {
+            (c[1], c[1])
+        } else {
+            (c[4], c[6])
+        };
+        FrictionCoefficients::Asymmetric {
+            fv_pos,
+            fc_pos,
+            fv_neg,
+            fc_neg,
+            offset: c[2],
+        }
+    }
+}
+
+impl Plant {
+    pub(super) fn new(model: &Model, theta: &[f64], eps: f64, static_ratio: f64) -> Self {
+        let extra: Vec<(ColumnKind, f64)> = model
+            .columns()
+            .iter()
+            .zip(theta)
+            .filter(|(c, _)| !c.kind.is_classic())
+            .map(|(c, &t)| (c.kind, t))
+            .collect();
+        let stribeck_at_rest = extra
+            .iter()
+            .filter(|(k, _)| matches!(k, ColumnKind::Stribeck { .. }))
+            .map(|(_, t)| t)
+            .sum();
         Plant {
             inv_mass: 1.0 / theta[0].max(MASS_FLOOR),
             inv_eps: if eps > 0.0 { 1.0 / eps } else { 0.0 },
             static_ratio,
-            friction,
+            friction: FrictionCoefficients::of(model, theta),
+            extra,
+            stribeck_at_rest,
         }
     }
 
-    /// Friction force (the same columns as [`ModelSpec::friction_force`]).
-    fn friction(&self, v: f64) -> f64 {
-        let s = if self.inv_eps > 0.0 {
+    /// True when the model has forces beyond the classic friction law: the closed-form
+    /// saturated periods do not apply, and the exact plant holds them over each segment.
+    pub(super) fn has_extra_forces(&self) -> bool {
+        !self.extra.is_empty()
+    }
+
+    /// The sign the plant uses at velocity `v`: tanh(v/ε), or the exact sign.
+    fn sign(&self, v: f64) -> f64 {
+        if self.inv_eps > 0.0 {
             smooth_sign(v * self.inv_eps)
         } else {
             sgn(v)
-        };
+        }
+    }
+
+    /// The extra forces at position `q`, velocity `v` and sign `s`.
+    pub(super) fn extra_force(&self, q: f64, v: f64, s: f64) -> f64 {
+        let m = Motion::pointwise(q, v, 0.0, s);
+        self.extra.iter().map(|(k, t)| t * k.value(&m)).sum()
+    }
+
+    /// The extra forces that act at rest at position `q` (ripple, position, gravity).
+    fn extra_force_at_rest(&self, q: f64) -> f64 {
+        let m = Motion::pointwise(q, 0.0, 0.0, 0.0);
+        self.extra
+            .iter()
+            .filter(|(k, _)| k.is_positional())
+            .map(|(k, t)| t * k.value(&m))
+            .sum()
+    }
+
+    /// Friction force of the classic law (the same columns as the model's viscous,
+    /// Coulomb and offset terms).
+    fn friction(&self, v: f64) -> f64 {
+        let s = self.sign(v);
         match self.friction {
             FrictionCoefficients::Symmetric { fv, fc, offset } => fv * v + fc * s + offset,
             FrictionCoefficients::Asymmetric {
@@ -114,9 +195,10 @@ impl Plant {
                 fc_pos,
                 fv_neg,
                 fc_neg,
+                offset,
             } => {
                 let (pos, neg) = ((1.0 + s) / 2.0, (1.0 - s) / 2.0);
-                pos * (fv_pos * v + fc_pos * s) + neg * (fv_neg * v + fc_neg * s)
+                pos * (fv_pos * v + fc_pos * s) + neg * (fv_neg * v + fc_neg * s) + offset
             }
         }
     }
@@ -133,22 +215,44 @@ impl Plant {
                 fc_pos,
                 fv_neg,
                 fc_neg,
+                offset,
             } => {
                 if sign > 0.0 {
-                    (-fv_pos * self.inv_mass, (force - fc_pos) * self.inv_mass)
+                    (
+                        -fv_pos * self.inv_mass,
+                        (force - fc_pos - offset) * self.inv_mass,
+                    )
                 } else {
-                    (-fv_neg * self.inv_mass, (force + fc_neg) * self.inv_mass)
+                    (
+                        -fv_neg * self.inv_mass,
+                        (force + fc_neg - offset) * self.inv_mass,
+                    )
                 }
             }
         }
     }
 
-    /// At rest under `force`: the direction the axis breaks away in, or None while the net
-    /// force stays within the static friction force (static_ratio × Fc of that direction).
-    pub(super) fn breakaway(&self, force: f64) -> Option<f64> {
+    /// At rest at `q` under `force`: the direction the axis breaks away in, or None while
+    /// the net force (less the offset and the position's forces) stays within the static
+    /// friction force (static_ratio × the friction at rest of that direction: Fc, plus Fs).
+    pub(super) fn breakaway(&self, q: f64, force: f64) -> Option<f64> {
         let (net, limit_pos, limit_neg) = match self.friction {
             FrictionCoefficients::Symmetric { fc, offset, .. } => (force - offset, fc, fc),
-            FrictionCoefficients::Asymmetric { fc_pos, fc_neg, .. } => (force, fc_pos, fc_neg),
+            FrictionCoefficients::Asymmetric {
+                fc_pos,
+                fc_neg,
+                offset,
+                ..
+            } => (force - offset, fc_pos, fc_neg),
+        };
+        let (net, limit_pos, limit_neg) = if self.has_extra_forces() {
+            (
+                net - self.extra_force_at_rest(q),
+                limit_pos + self.stribeck_at_rest,
+                limit_neg + self.stribeck_at_rest,
+            )
+        } else {
+            (net, limit_pos, limit_neg)
         };
         if net > self.static_ratio * limit_pos {
             Some(1.0)
@@ -169,8 +273,13 @@ impl Plant {
     }
 
     #[inline]
-    pub(super) fn acceleration(&self, v: f64, force: f64) -> f64 {
-        ((force - self.friction(v)) * self.inv_mass).clamp(-ACCELERATION_LIMIT, ACCELERATION_LIMIT)
+    pub(super) fn acceleration(&self, q: f64, v: f64, force: f64) -> f64 {
+        let resisting = if self.extra.is_empty() {
+            self.friction(v)
+        } else {
+            self.friction(v) + self.extra_force(q, v, self.sign(v))
+        };
+        ((force - resisting) * self.inv_mass).clamp(-ACCELERATION_LIMIT, ACCELERATION_LIMIT)
     }
 
     /// One sampling period in closed form, if the sign stays saturated over all its RK4
@@ -199,11 +308,15 @@ impl Plant {
         ok.then_some((q1, v1))
     }
 
+    /// One RK4 step of (q, v); the stage names are the slopes of q (`q2`…) and of v.
     pub(super) fn rk4_step(&self, q: f64, v: f64, force: f64, h: f64) -> (f64, f64) {
-        let a1 = self.acceleration(v, force);
-        let (q2, v2) = (v + 0.5 * h * a1, self.acceleration(v + 0.5 * h * a1, force));
-        let (q3, v3) = (v + 0.5 * h * v2, self.acceleration(v + 0.5 * h * v2, force));
-        let (q4, v4) = (v + h * v3, self.acceleration(v + h * v3, force));
+        let a1 = self.acceleration(q, v, force);
+        let q2 = v + 0.5 * h * a1;
+        let v2 = self.acceleration(q + 0.5 * h * v, q2, force);
+        let q3 = v + 0.5 * h * v2;
+        let v3 = self.acceleration(q + 0.5 * h * q2, q3, force);
+        let q4 = v + h * v3;
+        let v4 = self.acceleration(q + h * q3, q4, force);
         (
             q + h / 6.0 * (v + 2.0 * q2 + 2.0 * q3 + q4),
             v + h / 6.0 * (a1 + 2.0 * v2 + 2.0 * v3 + v4),
@@ -226,12 +339,12 @@ fn smooth_sign(x: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::model::{Friction, ModelSpec};
+    use crate::model::{Friction, Model};
 
     /// The closed-form saturated periods agree with plain RK4 sub-steps.
     #[test]
     fn saturated_map_equals_rk4_substeps() {
-        let model = ModelSpec::new(Friction::Symmetric, true).unwrap();
+        let model = Model::classic(Friction::Symmetric, true).unwrap();
         let plant = Plant::new(&model, &[95.1, 203.5, 20.4, -3.2], 1e-4, 1.0);
         let h = 1e-4;
         let (lambda, _) = plant.linear_form(1.0, 0.0);

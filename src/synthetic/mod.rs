@@ -9,7 +9,7 @@ use std::fmt::Write as _;
 
 use crate::dataset::{Dataset, FileScalars};
 use crate::error::Result;
-use crate::model::ModelSpec;
+use crate::model::Model;
 use crate::simulation::{Controller, Integration, Measurement, SimOutput, simulate_closed_loop};
 
 mod noise;
@@ -24,7 +24,7 @@ pub struct Experiment {
     pub reference: Vec<f64>,
     pub ts: f64,
     pub controller: Controller,
-    pub model: ModelSpec,
+    pub model: Model,
     pub theta: Vec<f64>,
     pub noise: Noise,
     pub seed: u64,
@@ -92,7 +92,10 @@ impl Experiment {
         let _ = writeln!(out, "# idim simulate: synthetic closed-loop experiment");
         let _ = writeln!(out, "# command = {command}");
         let _ = writeln!(out, "# truth = {}", truth.join(", "));
-        let _ = writeln!(out, "# friction = {:?}", self.model.friction);
+        let _ = writeln!(out, "# friction = {:?}", self.model.friction());
+        if !self.model.is_classic() {
+            let _ = writeln!(out, "# model = {}", self.model.text());
+        }
         let _ = writeln!(out, "# noise = {}: {}", self.noise, self.noise.describe());
         let _ = writeln!(out, "# seed = {}", self.seed);
         let _ = writeln!(out, "# delay = {}", self.controller.delay);

@@ -197,7 +197,7 @@ fn pinned_line(app: &App, name: &str, col: usize) -> Line<'static> {
         let now = app.shown_estimate(m).zip(app.result(m));
         let text = match (pinned, now) {
             (Some(b), Some((e, r))) => {
-                let at = |names: &[&str]| names.iter().position(|n| *n == name);
+                let at = |names: &[String]| names.iter().position(|n| n == name);
                 match (at(&b.names), at(&r.names)) {
                     (Some(i), Some(j)) => {
                         let base = b.estimate.theta[i];

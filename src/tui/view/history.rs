@@ -90,7 +90,7 @@ impl Columns {
     }
 
     /// The header and the θ⁰ row.
-    fn head(&self, app: &App, names: &[&str]) -> Vec<Line<'static>> {
+    fn head(&self, app: &App, names: &[String]) -> Vec<Line<'static>> {
         let mut header = format!(" {:>3} {:<7}", "it", "stage");
         for n in names {
             header.push_str(&format!(" {n:>w$}", w = self.theta_width));
@@ -153,7 +153,7 @@ pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
     let first = shown
         .saturating_sub(rows)
         .min(r.history.len().saturating_sub(rows));
-    let mut lines = columns.head(app, names);
+    let mut lines = columns.head(app, &names);
     lines.extend(
         r.history
             .iter()

@@ -200,7 +200,7 @@ pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
     frame.render_widget(
         Paragraph::new(table_lines(
             app,
-            mc.config.model.names(),
+            &mc.config.model.names(),
             &summary.results,
             width,
         )),
@@ -265,7 +265,7 @@ fn head_lines(
 /// The header, a row per method and parameter, and the legend of `!`.
 fn table_lines(
     app: &App,
-    names: &[&str],
+    names: &[String],
     results: &[MethodSummary],
     width: usize,
 ) -> Vec<Line<'static>> {
@@ -277,7 +277,7 @@ fn table_lines(
     for m in results {
         for (name, p) in names
             .iter()
-            .filter_map(|n| m.parameters.get(*n).map(|p| (*n, p)))
+            .filter_map(|n| m.parameters.get(n).map(|p| (n.as_str(), p)))
         {
             let off = m.runs_used > 2 && (p.ratio_ci[0] > 1.0 || p.ratio_ci[1] < 1.0);
             let (mark, style) = if off {
