@@ -11,7 +11,7 @@ use idim::dataset::Dataset;
 use idim::identify::identify;
 use idim::report;
 use idim::synthetic::{
-    DEFAULT_LAPS, EMPS_TS, Experiment, LAP_SAMPLES, relative_error_pct, trapezoid_reference,
+    DEFAULT_LAPS, EMPS_TS, Experiment, relative_error_pct, speed_ladder_reference, trapezoid_reference,
 };
 
 mod cli;
@@ -132,7 +132,13 @@ fn run_simulate(args: &SimulateArgs) -> Result<()> {
         }
         None => {
             let ts = EMPS_TS;
-            let mut r = trapezoid_reference(ts, DEFAULT_LAPS);
+            // The ladder's lap is 10.5 s: two of them are about as long as the trapezoid's four.
+            let (generate, default_laps): (fn(f64, usize) -> Vec<f64>, usize) = match args.trajectory {
+                Some(cli::Trajectory::Speeds) => (speed_ladder_reference, 2),
+                _ => (trapezoid_reference, DEFAULT_LAPS),
+            };
+            let lap_samples = generate(ts, 1).len();
+            let mut r = generate(ts, default_laps);
             if let Some(d) = args.duration {
                 let longest = idim::dataset::MAX_SAMPLES as f64 * ts;
                 if !(d > 0.0 && d <= longest) {
@@ -141,8 +147,8 @@ fn run_simulate(args: &SimulateArgs) -> Result<()> {
                     );
                 }
                 let n = (d / ts).round() as usize;
-                let laps = n.div_ceil(LAP_SAMPLES).max(1);
-                r = trapezoid_reference(ts, laps);
+                let laps = n.div_ceil(lap_samples).max(1);
+                r = generate(ts, laps);
                 r.truncate(n.max(2));
             }
             (r, ts, Default::default(), None, None)

@@ -180,6 +180,9 @@ pub struct IdentifyArgs {
 pub enum Trajectory {
     /// The EMPS-like three-speed trapezoid, back and forth.
     Trapezoid,
+    /// Eight plateau speeds doubling from 2 mm/s to 0.2 m/s, out and back, with rest
+    /// between moves (excites Stribeck and quadratic friction).
+    Speeds,
 }
 
 #[derive(Debug, Args)]
@@ -196,7 +199,7 @@ pub struct SimulateArgs {
     /// Duration of a generated reference, s (default: four laps, 25.024 s).
     #[arg(long, value_name = "S")]
     pub duration: Option<f64>,
-    /// True parameters in model order (symmetric: M,Fv,Fc[,OF]; asymmetric: M,Fv+,Fc+,Fv-,Fc-).
+    /// True parameters in the model's order (symmetric: M,Fv,Fc[,OF]; asymmetric: M,Fv+,Fc+,Fv-,Fc-; a declared --model: its parameter names).
     #[arg(
         long,
         value_name = "M,Fv,Fc[,OF]",

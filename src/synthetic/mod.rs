@@ -16,7 +16,9 @@ mod noise;
 mod reference;
 
 pub use noise::{Ar1, Noise, NoisePreset, PAPER_AR1, Ripple};
-pub use reference::{DEFAULT_LAPS, EMPS_TS, LAP_SAMPLES, trapezoid_reference};
+pub use reference::{
+    DEFAULT_LAPS, EMPS_TS, LADDER_SPEEDS, LAP_SAMPLES, speed_ladder_reference, trapezoid_reference,
+};
 
 /// A fully specified synthetic experiment.
 #[derive(Debug, Clone)]

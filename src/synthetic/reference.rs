@@ -1,4 +1,6 @@
-//! The generated reference trajectory of synthetic experiments: the EMPS-like trapezoid.
+//! The generated reference trajectories of synthetic experiments: the EMPS-like trapezoid,
+//! and a ladder of speeds that excites what the trapezoid's three speeds do not (Stribeck
+//! friction at low speed, quadratic friction against viscous).
 
 /// Sampling period of the EMPS benchmark and of generated experiments, s.
 pub const EMPS_TS: f64 = 1e-3;
@@ -38,9 +40,54 @@ pub fn trapezoid_reference(ts: f64, laps: usize) -> Vec<f64> {
         .collect()
 }
 
+/// Plateau speeds of [`speed_ladder_reference`], m/s: doubling from 2 mm/s to 0.2 m/s.
+pub const LADDER_SPEEDS: [f64; 8] = [0.002, 0.004, 0.008, 0.016, 0.032, 0.064, 0.128, 0.2];
+
+/// A ladder of speeds: for each of [`LADDER_SPEEDS`] a move out at that plateau speed and a
+/// move back, ramps at ±0.83 m/s² (the trapezoid's), plateaus of 0.5 s, and 0.1 s at rest
+/// after each move; `laps` laps, from q = 0 at rest. Every lap ends where it started.
+pub fn speed_ladder_reference(ts: f64, laps: usize) -> Vec<f64> {
+    const A0: f64 = 0.83;
+    let samples = |seconds: f64| (seconds / ts).round() as usize;
+    let mut accel = Vec::new();
+    for _ in 0..laps {
+        for v in LADDER_SPEEDS {
+            for direction in [1.0, -1.0] {
+                let ramp = samples(v / A0).max(1);
+                let a = direction * v / (ramp as f64 * ts);
+                accel.extend(std::iter::repeat_n(a, ramp));
+                accel.extend(std::iter::repeat_n(0.0, samples(0.5)));
+                accel.extend(std::iter::repeat_n(-a, ramp));
+                accel.extend(std::iter::repeat_n(0.0, samples(0.1)));
+            }
+        }
+    }
+    let (mut q, mut v) = (0.0, 0.0);
+    accel
+        .iter()
+        .map(|a| {
+            v += a * ts;
+            q += v * ts;
+            q
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_ladder_reaches_each_speed_and_comes_back() {
+        let r = speed_ladder_reference(EMPS_TS, 1);
+        assert!(r.last().unwrap().abs() < 1e-9, "{}", r.last().unwrap());
+        let top = r
+            .windows(2)
+            .map(|w| (w[1] - w[0]) / EMPS_TS)
+            .fold(0.0f64, |a, v| a.max(v.abs()));
+        assert!((top - 0.2).abs() < 1e-9, "{top}");
+        assert!(r.iter().all(|q| (-1e-9..0.11).contains(q)));
+    }
 
     #[test]
     fn a_lap_has_the_named_length_and_ends_where_it_started() {

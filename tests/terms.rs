@@ -1,0 +1,160 @@
+//! Every term of the model grammar, recovered: data simulated by `idim simulate` with the
+//! term in the truth (the `emps` noise: the benchmark's 5e-8 m encoder, no force noise, so
+//! what is measured is each estimator's own error), identified by `idim identify` with the
+//! same `--model`: LS, IV and AIV within 2 % of every parameter, ripple amplitudes within
+//! 5 % (docs/model.md).
+
+use std::process::Command;
+
+fn idim(args: &[&str]) -> String {
+    let out = Command::new(env!("CARGO_BIN_EXE_idim"))
+        .args(args)
+        .output()
+        .expect("idim runs");
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+/// Simulates `model` at `truth` on `trajectory` and identifies it with every method; each
+/// parameter must be within `tolerance` (a fraction), or `ripple_tolerance` for the ripple
+/// amplitudes, of the truth.
+fn recovers(trajectory: &str, model: &str, truth: &[f64], tolerance: f64, ripple_tolerance: f64) {
+    let dir = tempfile::tempdir().unwrap();
+    let data = dir.path().join("term.csv").display().to_string();
+    let params = truth
+        .iter()
+        .map(|v| v.to_string())
+        .collect::<Vec<_>>()
+        .join(",");
+    idim(&[
+        "simulate",
+        "--trajectory",
+        trajectory,
+        "--model",
+        model,
+        "--params",
+        &params,
+        "--noise",
+        "emps",
+        "--seed",
+        "3",
+        "--out",
+        &data,
+    ]);
+    let report: serde_json::Value = serde_json::from_str(&idim(&[
+        "identify", &data, "--model", model, "--method", "all", "--format", "json",
+    ]))
+    .unwrap();
+    let results = report["results"].as_array().unwrap();
+    assert_eq!(results.len(), 3, "{model}: three methods");
+    assert_eq!(order_of(model).len(), truth.len(), "{model}: one value per parameter");
+    for r in results {
+        let method = r["method"].as_str().unwrap();
+        let parameters = r["parameters"].as_object().unwrap();
+        let estimates: Vec<(String, f64)> = order_of(model)
+            .into_iter()
+            .map(|n| (n.clone(), parameters[&n]["value"].as_f64().unwrap()))
+            .collect();
+        for ((name, estimate), truth) in estimates.iter().zip(truth) {
+            let limit = if name.starts_with("ripple") {
+                ripple_tolerance
+            } else {
+                tolerance
+            };
+            let error = (estimate - truth).abs() / truth.abs();
+            assert!(
+                error <= limit,
+                "{model}, {method}: {name} = {estimate} against {truth} ({:.2} %)",
+                100.0 * error
+            );
+        }
+    }
+}
+
+/// The parameter names of `model` in θ order, as the library lays them out.
+fn order_of(model: &str) -> Vec<String> {
+    let terms = idim::model::parse_terms(model).unwrap();
+    idim::model::Model::new(terms).unwrap().names()
+}
+
+const EMPS: [f64; 3] = [95.1089, 203.5034, 20.3935];
+
+fn with_emps(extra: &[f64]) -> Vec<f64> {
+    EMPS.iter().chain(extra).copied().collect()
+}
+
+#[test]
+fn ripple_is_recovered() {
+    recovers(
+        "trapezoid",
+        "inertia + viscous + coulomb + ripple(period = 2.5e-3, harmonics = 2)",
+        &with_emps(&[4.0, -2.0, 3.0, 2.0]),
+        0.02,
+        0.05,
+    );
+}
+
+#[test]
+fn a_spring_with_an_offset_is_recovered() {
+    recovers(
+        "trapezoid",
+        "inertia + viscous + coulomb + offset + position",
+        &with_emps(&[-3.0, 200.0]),
+        0.02,
+        0.05,
+    );
+}
+
+#[test]
+fn rotary_gravity_is_recovered() {
+    recovers(
+        "trapezoid",
+        "inertia + viscous + coulomb + gravity",
+        &with_emps(&[50.0, 10.0]),
+        0.02,
+        0.05,
+    );
+}
+
+#[test]
+fn quadratic_viscous_friction_is_recovered_on_the_speed_ladder() {
+    recovers(
+        "speeds",
+        "inertia + viscous + coulomb + quadratic_viscous",
+        &with_emps(&[500.0]),
+        0.02,
+        0.05,
+    );
+}
+
+#[test]
+fn asymmetric_friction_is_recovered() {
+    recovers(
+        "trapezoid",
+        "inertia + viscous(directions = 2) + coulomb(directions = 2)",
+        &[95.1540, 166.7061, 20.1440, 240.4236, 20.6277],
+        0.02,
+        0.05,
+    );
+}
+
+/// The shorthands are the same terms: `--friction asymmetric` identifies exactly what the
+/// declared model does.
+#[test]
+fn the_shorthand_and_the_declared_model_give_the_same_numbers() {
+    let data = concat!(env!("CARGO_MANIFEST_DIR"), "/data/emps_synthetic.csv");
+    let shorthand = idim(&["identify", data, "--friction", "asymmetric", "--method", "all"]);
+    let declared = idim(&[
+        "identify",
+        data,
+        "--model",
+        "inertia + viscous(directions = 2) + coulomb(directions = 2)",
+        "--method",
+        "all",
+    ]);
+    assert_eq!(shorthand, declared);
+}
