@@ -13,9 +13,12 @@ pub(super) struct Plant {
     /// Static friction over Coulomb friction (≥ 1) of the exact, sticking plant.
     static_ratio: f64,
     friction: FrictionCoefficients,
-    /// The model's other forces (Stribeck, ripple, position, gravity, quadratic): each
-    /// column with its parameter. Empty for the classic friction law.
+    /// The model's other forces (Stribeck, position, gravity, quadratic): each column with
+    /// its parameter. Empty for the classic friction law.
     extra: Vec<(ColumnKind, f64)>,
+    /// The model's ripple forces, one per period (evaluated by a harmonic recurrence: the
+    /// integrator calls them 40 times per sample).
+    ripples: Vec<RippleForce>,
     /// Σ Fs of the Stribeck columns: the friction at rest beyond Coulomb's.
     stribeck_at_rest: f64,
 }
@@ -131,13 +134,15 @@ impl FrictionCoefficients {
 
 impl Plant {
     pub(super) fn new(model: &Model, theta: &[f64], eps: f64, static_ratio: f64) -> Self {
-        let extra: Vec<(ColumnKind, f64)> = model
+        let (ripple_columns, extra): (Vec<(ColumnKind, f64)>, Vec<(ColumnKind, f64)>) = model
             .columns()
             .iter()
             .zip(theta)
             .filter(|(c, _)| !c.kind.is_classic())
             .map(|(c, &t)| (c.kind, t))
-            .collect();
+            .partition(|(k, _)| {
+                matches!(k, ColumnKind::RippleSin { .. } | ColumnKind::RippleCos { .. })
+            });
         let stribeck_at_rest = extra
             .iter()
             .filter(|(k, _)| matches!(k, ColumnKind::Stribeck { .. }))
@@ -149,6 +154,7 @@ impl Plant {
             static_ratio,
             friction: FrictionCoefficients::of(model, theta),
             extra,
+            ripples: RippleForce::of(&ripple_columns),
             stribeck_at_rest,
         }
     }
@@ -156,7 +162,7 @@ impl Plant {
     /// True when the model has forces beyond the classic friction law: the closed-form
     /// saturated periods do not apply, and the exact plant holds them over each segment.
     pub(super) fn has_extra_forces(&self) -> bool {
-        !self.extra.is_empty()
+        !(self.extra.is_empty() && self.ripples.is_empty())
     }
 
     /// The sign the plant uses at velocity `v`: tanh(v/ε), or the exact sign.
@@ -171,17 +177,24 @@ impl Plant {
     /// The extra forces at position `q`, velocity `v` and sign `s`.
     pub(super) fn extra_force(&self, q: f64, v: f64, s: f64) -> f64 {
         let m = Motion::pointwise(q, v, 0.0, s);
-        self.extra.iter().map(|(k, t)| t * k.value(&m)).sum()
+        let other: f64 = self.extra.iter().map(|(k, t)| t * k.value(&m)).sum();
+        other + self.ripple_force(q)
+    }
+
+    fn ripple_force(&self, q: f64) -> f64 {
+        self.ripples.iter().map(|r| r.force(q)).sum()
     }
 
     /// The extra forces that act at rest at position `q` (ripple, position, gravity).
     fn extra_force_at_rest(&self, q: f64) -> f64 {
         let m = Motion::pointwise(q, 0.0, 0.0, 0.0);
-        self.extra
+        let other: f64 = self
+            .extra
             .iter()
             .filter(|(k, _)| k.is_positional())
             .map(|(k, t)| t * k.value(&m))
-            .sum()
+            .sum();
+        other + self.ripple_force(q)
     }
 
     /// Friction force of the classic law (the same columns as the model's viscous,
@@ -274,7 +287,7 @@ impl Plant {
 
     #[inline]
     pub(super) fn acceleration(&self, q: f64, v: f64, force: f64) -> f64 {
-        let resisting = if self.extra.is_empty() {
+        let resisting = if !self.has_extra_forces() {
             self.friction(v)
         } else {
             self.friction(v) + self.extra_force(q, v, self.sign(v))
@@ -324,6 +337,60 @@ impl Plant {
     }
 }
 
+/// A ripple force of one period, Σₖ aₖ sin(kθ) + bₖ cos(kθ) with θ = 2πq/P.
+#[derive(Debug, Clone, PartialEq)]
+struct RippleForce {
+    period: f64,
+    /// (aₖ, bₖ) for k = 1, 2, …
+    coefficients: Vec<(f64, f64)>,
+}
+
+impl RippleForce {
+    /// The ripple columns grouped by period.
+    fn of(columns: &[(ColumnKind, f64)]) -> Vec<RippleForce> {
+        let mut out: Vec<RippleForce> = Vec::new();
+        for &(kind, t) in columns {
+            let (period, harmonic, is_sin) = match kind {
+                ColumnKind::RippleSin { period, harmonic } => (period, harmonic, true),
+                ColumnKind::RippleCos { period, harmonic } => (period, harmonic, false),
+                _ => continue,
+            };
+            let i = match out.iter().position(|r| r.period == period) {
+                Some(i) => i,
+                None => {
+                    out.push(RippleForce {
+                        period,
+                        coefficients: Vec::new(),
+                    });
+                    out.len() - 1
+                }
+            };
+            let c = &mut out[i].coefficients;
+            if c.len() < harmonic {
+                c.resize(harmonic, (0.0, 0.0));
+            }
+            if is_sin {
+                c[harmonic - 1].0 = t;
+            } else {
+                c[harmonic - 1].1 = t;
+            }
+        }
+        out
+    }
+
+    /// The force at `q`: one sin_cos, the higher harmonics by angle addition.
+    fn force(&self, q: f64) -> f64 {
+        let (s1, c1) = (std::f64::consts::TAU * q / self.period).sin_cos();
+        let (mut s, mut c) = (s1, c1);
+        let mut total = 0.0;
+        for &(a, b) in &self.coefficients {
+            total += a * s + b * c;
+            (s, c) = (s * c1 + c * s1, c * c1 - s * s1);
+        }
+        total
+    }
+}
+
 /// tanh(x), skipping the call where it is exactly ±1 in double precision
 /// (1 − tanh x < 2e−17 below half an ulp of 1 for |x| ≥ 19.1).
 fn smooth_sign(x: f64) -> f64 {
@@ -367,6 +434,27 @@ mod tests {
         for i in -4000..=4000 {
             let x = i as f64 * 0.01;
             assert_eq!(smooth_sign(x), x.tanh(), "x = {x}");
+        }
+    }
+
+    /// The recurrence gives the ripple columns' own sums.
+    #[test]
+    fn the_ripple_recurrence_equals_the_columns() {
+        let model = Model::new(
+            crate::model::parse_terms("inertia + ripple(period = 2.5e-3, harmonics = 4)").unwrap(),
+        )
+        .unwrap();
+        let theta = [95.0, 1.0, -0.5, 0.3, 0.2, -0.1, 0.7, 0.05, -0.3];
+        let plant = Plant::new(&model, &theta, 1e-4, 1.0);
+        for i in 0..1000 {
+            let q = -0.1 + i as f64 * 3.1e-4;
+            let m = Motion::pointwise(q, 0.0, 0.0, 0.0);
+            let direct: f64 = model.columns()[1..]
+                .iter()
+                .zip(&theta[1..])
+                .map(|(c, t)| t * c.kind.value(&m))
+                .sum();
+            assert!((plant.extra_force(q, 0.0, 0.0) - direct).abs() < 1e-12, "q = {q}");
         }
     }
 }
