@@ -11,7 +11,8 @@ use idim::dataset::Dataset;
 use idim::identify::identify;
 use idim::report;
 use idim::synthetic::{
-    DEFAULT_LAPS, EMPS_TS, Experiment, relative_error_pct, speed_ladder_reference, trapezoid_reference,
+    DEFAULT_LAPS, EMPS_TS, Experiment, relative_error_pct, speed_ladder_reference,
+    trapezoid_reference,
 };
 
 mod cli;
@@ -133,10 +134,15 @@ fn run_simulate(args: &SimulateArgs) -> Result<()> {
         None => {
             let ts = EMPS_TS;
             // The ladder's lap is 10.5 s: two of them are about as long as the trapezoid's four.
-            let (generate, default_laps): (fn(f64, usize) -> Vec<f64>, usize) = match args.trajectory {
-                Some(cli::Trajectory::Speeds) => (speed_ladder_reference, 2),
-                _ => (trapezoid_reference, DEFAULT_LAPS),
+            let speeds = args.trajectory == Some(cli::Trajectory::Speeds);
+            let generate = |ts: f64, laps: usize| {
+                if speeds {
+                    speed_ladder_reference(ts, laps)
+                } else {
+                    trapezoid_reference(ts, laps)
+                }
             };
+            let default_laps = if speeds { 2 } else { DEFAULT_LAPS };
             let lap_samples = generate(ts, 1).len();
             let mut r = generate(ts, default_laps);
             if let Some(d) = args.duration {

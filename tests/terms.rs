@@ -51,7 +51,11 @@ fn recovers(trajectory: &str, model: &str, truth: &[f64], tolerance: f64, ripple
     .unwrap();
     let results = report["results"].as_array().unwrap();
     assert_eq!(results.len(), 3, "{model}: three methods");
-    assert_eq!(order_of(model).len(), truth.len(), "{model}: one value per parameter");
+    assert_eq!(
+        order_of(model).len(),
+        truth.len(),
+        "{model}: one value per parameter"
+    );
     for r in results {
         let method = r["method"].as_str().unwrap();
         let parameters = r["parameters"].as_object().unwrap();
@@ -147,7 +151,14 @@ fn asymmetric_friction_is_recovered() {
 #[test]
 fn the_shorthand_and_the_declared_model_give_the_same_numbers() {
     let data = concat!(env!("CARGO_MANIFEST_DIR"), "/data/emps_synthetic.csv");
-    let shorthand = idim(&["identify", data, "--friction", "asymmetric", "--method", "all"]);
+    let shorthand = idim(&[
+        "identify",
+        data,
+        "--friction",
+        "asymmetric",
+        "--method",
+        "all",
+    ]);
     let declared = idim(&[
         "identify",
         data,

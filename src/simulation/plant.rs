@@ -134,14 +134,17 @@ impl FrictionCoefficients {
 
 impl Plant {
     pub(super) fn new(model: &Model, theta: &[f64], eps: f64, static_ratio: f64) -> Self {
-        let (ripple_columns, extra): (Vec<(ColumnKind, f64)>, Vec<(ColumnKind, f64)>) = model
+        let (ripple_columns, extra): (Vec<Weighted>, Vec<Weighted>) = model
             .columns()
             .iter()
             .zip(theta)
             .filter(|(c, _)| !c.kind.is_classic())
             .map(|(c, &t)| (c.kind, t))
             .partition(|(k, _)| {
-                matches!(k, ColumnKind::RippleSin { .. } | ColumnKind::RippleCos { .. })
+                matches!(
+                    k,
+                    ColumnKind::RippleSin { .. } | ColumnKind::RippleCos { .. }
+                )
             });
         let stribeck_at_rest = extra
             .iter()
@@ -337,6 +340,9 @@ impl Plant {
     }
 }
 
+/// A column with its parameter.
+type Weighted = (ColumnKind, f64);
+
 /// A ripple force of one period, Σₖ aₖ sin(kθ) + bₖ cos(kθ) with θ = 2πq/P.
 #[derive(Debug, Clone, PartialEq)]
 struct RippleForce {
@@ -454,7 +460,10 @@ mod tests {
                 .zip(&theta[1..])
                 .map(|(c, t)| t * c.kind.value(&m))
                 .sum();
-            assert!((plant.extra_force(q, 0.0, 0.0) - direct).abs() < 1e-12, "q = {q}");
+            assert!(
+                (plant.extra_force(q, 0.0, 0.0) - direct).abs() < 1e-12,
+                "q = {q}"
+            );
         }
     }
 }

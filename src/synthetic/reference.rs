@@ -86,7 +86,8 @@ mod tests {
             .map(|w| (w[1] - w[0]) / EMPS_TS)
             .fold(0.0f64, |a, v| a.max(v.abs()));
         assert!((top - 0.2).abs() < 1e-9, "{top}");
-        assert!(r.iter().all(|q| (-1e-9..0.11).contains(q)));
+        // The longest move: 0.2 m/s over its 0.5 s plateau and a ramp of 0.24 s.
+        assert!(r.iter().all(|q| (-1e-9..0.15).contains(q)));
     }
 
     #[test]
