@@ -10,34 +10,8 @@
 use serde::Serialize;
 
 use crate::result::Warning;
-use crate::simulation::Controller;
-
-/// How the controller estimates the velocity from the measured position.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum VelocityEstimate {
-    /// (q(k) − q(k−1)) / ts.
-    OneStep,
-    /// (q(k) − q(k−2)) / (2·ts): the EMPS law, the one idim simulates.
-    TwoStep,
-}
-
-impl VelocityEstimate {
-    /// The name used in reports.
-    pub fn name(self) -> &'static str {
-        match self {
-            VelocityEstimate::OneStep => "one-step",
-            VelocityEstimate::TwoStep => "two-step",
-        }
-    }
-
-    fn velocity(self, q: &[f64], k: usize, ts: f64) -> f64 {
-        match self {
-            VelocityEstimate::OneStep => (q[k] - q[k - 1]) / ts,
-            VelocityEstimate::TwoStep => (q[k] - q[k - 2]) / (2.0 * ts),
-        }
-    }
-}
+pub use crate::simulation::VelocityEstimate;
+use crate::simulation::{ControlLaw, Controller, LawState, MAX_DELAY, law_text};
 
 /// One candidate law and how far its output is from the recorded one.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -52,23 +26,33 @@ pub struct LawFit {
 /// The declared law's fit, the best candidate's, and the recorded output's own rms.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct ControllerFit {
+    /// The declared law's text (`pd(velocity = two-step)`).
+    pub law: String,
     pub declared: LawFit,
     pub best: LawFit,
     /// rms of the recorded output, V (what a misfit is measured against).
     pub output_rms: f64,
+    /// The recorded output's largest magnitude, V, and the declared saturation.
+    pub output_peak: f64,
+    pub saturation: f64,
     pub candidates: Vec<LawFit>,
 }
 
 /// Output delays tried, samples.
 const DELAYS: [usize; 3] = [0, 1, 2];
-/// The longest output delay the instrument simulation takes (the `delay` setting).
-const MAX_SIMULATED_DELAY: usize = 1;
+/// The longest output delay the instrument simulation takes.
+const MAX_SIMULATED_DELAY: usize = MAX_DELAY;
+/// Cut-offs of the filtered velocity estimates tried, Hz.
+const FILTER_CUTOFFS: [f64; 5] = [25.0, 50.0, 100.0, 200.0, 400.0];
 
 /// A declared law whose misfit is more than this many times the best's, and more than
 /// [`MISFIT_SHARE`] of the output, is said not to be the bench's.
 pub const MISFIT_RATIO: f64 = 2.0;
 /// Share of the output's rms below which any misfit is quantisation and rounding.
 pub const MISFIT_SHARE: f64 = 0.01;
+/// Share of the output's rms above which even the best law tried does not explain the
+/// recorded output (DATA_EMPS: 0.24 %, its pulses file 3.1 %).
+pub const NO_FIT_SHARE: f64 = 0.05;
 
 /// The recorded signals a law is fitted to: measured position, reference, controller output
 /// and, where the experiment added one to the output (the pulses of DATA_EMPS_PULSES), the
@@ -81,9 +65,10 @@ pub struct Recorded<'a> {
     pub extra: Option<&'a [f64]>,
 }
 
-/// The rms misfit of one law: the PD law of `controller`'s gains, saturated, with the
-/// velocity estimate `velocity`, applied to the recorded `qm` and `qg`, its output `delay`
-/// samples late (plus the extra input of that sample), against the recorded `vir`.
+/// The rms misfit of one law: `controller`'s gains and law with the velocity estimate
+/// `velocity`, applied to the recorded `qm` and `qg`, its output `delay` samples late (plus
+/// the extra input of that sample), against the recorded `vir`. The `true` velocity is not
+/// recorded: the central difference of qm stands for it.
 pub fn law_misfit(
     recorded: Recorded<'_>,
     ts: f64,
@@ -94,19 +79,45 @@ pub fn law_misfit(
     let Recorded { qm, qg, vir, extra } = recorded;
     let n = qm.len().min(qg.len()).min(vir.len());
     let first = 2;
-    if n <= first + delay {
+    if n <= first + delay + 1 {
         return None;
     }
+    let law = Controller {
+        law: ControlLaw {
+            velocity,
+            ..controller.law
+        },
+        ..*controller
+    };
+    let mut state = LawState::new(
+        &law,
+        [qm[1], qm[0]],
+        [qg[1], qg[0]],
+        (qm[1] - qm[0]) / ts,
+        ts,
+    );
     let squares: f64 = (first..n - delay)
         .map(|k| {
-            let v = velocity.velocity(qm, k, ts);
-            let u = (controller.kv * (controller.kp * (qg[k] - qm[k]) - v))
-                .clamp(-controller.saturation, controller.saturation);
+            let central = qm
+                .get(k + 1)
+                .map_or(0.0, |next| (next - qm[k - 1]) / (2.0 * ts));
+            let u = state.command(qg[k], qm[k], central, ts);
             let extra = extra.and_then(|e| e.get(k + delay)).copied().unwrap_or(0.0);
             (vir[k + delay] - extra - u).powi(2)
         })
         .sum();
     Some((squares / (n - delay - first) as f64).sqrt())
+}
+
+/// The velocity estimates tried: the two differences, the filtered one at several
+/// cut-offs, and the declared one.
+fn estimates_tried(declared: VelocityEstimate) -> Vec<VelocityEstimate> {
+    let mut out = vec![VelocityEstimate::TwoStep, VelocityEstimate::OneStep];
+    out.extend(FILTER_CUTOFFS.map(|hz| VelocityEstimate::Filtered { hz }));
+    if !out.contains(&declared) {
+        out.push(declared);
+    }
+    out
 }
 
 /// Every candidate law scored on the recorded signals; None on records too short.
@@ -116,8 +127,12 @@ pub fn controller_fit(
     controller: &Controller,
 ) -> Option<ControllerFit> {
     let mut candidates = Vec::new();
-    for velocity in [VelocityEstimate::TwoStep, VelocityEstimate::OneStep] {
-        for delay in DELAYS {
+    let mut delays = DELAYS.to_vec();
+    if !delays.contains(&controller.delay) {
+        delays.push(controller.delay);
+    }
+    for velocity in estimates_tried(controller.law.velocity) {
+        for &delay in &delays {
             let rms_misfit = law_misfit(signals, ts, controller, velocity, delay)?;
             candidates.push(LawFit {
                 velocity,
@@ -128,23 +143,54 @@ pub fn controller_fit(
     }
     let declared = *candidates
         .iter()
-        .find(|c| c.velocity == VelocityEstimate::TwoStep && c.delay == controller.delay)?;
+        .find(|c| c.velocity == controller.law.velocity && c.delay == controller.delay)?;
     let best = *candidates
         .iter()
         .min_by(|a, b| a.rms_misfit.total_cmp(&b.rms_misfit))?;
     let vir = signals.vir;
     let output_rms = (vir.iter().map(|v| v * v).sum::<f64>() / vir.len() as f64).sqrt();
+    let output_peak = vir.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     Some(ControllerFit {
         declared,
         best,
         output_rms,
+        output_peak,
+        saturation: controller.saturation,
         candidates,
+        law: law_text(&controller.law),
     })
 }
 
 /// The warning of a declared law the recorded output contradicts, naming the law that fits.
 pub fn controller_warnings(fit: &ControllerFit) -> Vec<Warning> {
     let (declared, best) = (fit.declared, fit.best);
+    if best.rms_misfit > NO_FIT_SHARE * fit.output_rms {
+        let peak = if fit.output_peak < 0.99 * fit.saturation {
+            format!(
+                "; the recorded output peaks at {:.3} V against the declared saturation of {} V: \
+                 a lower saturation (saturation = …)?",
+                fit.output_peak,
+                crate::settings::number_text(fit.saturation)
+            )
+        } else {
+            String::new()
+        };
+        return vec![Warning {
+            code: "controller_misfit",
+            message: format!(
+                "no law tried fits the recorded controller output: the best ({} velocity, delay {}) \
+                 is {:.3} V rms from it, {:.0} % of the output's {:.3} V; the bench's controller has \
+                 parts the declared law `{}` lacks (an integral, feedforward) or other gains: \
+                 declare them with --controller (pid(ki = …), kvff = …, kaff = …) or check kp and kv{peak}",
+                best.velocity.name(),
+                best.delay,
+                best.rms_misfit,
+                100.0 * best.rms_misfit / fit.output_rms,
+                fit.output_rms,
+                fit.law
+            ),
+        }];
+    }
     let misfit = declared.rms_misfit > MISFIT_RATIO * best.rms_misfit
         && declared.rms_misfit > MISFIT_SHARE * fit.output_rms;
     if !misfit {
@@ -153,17 +199,22 @@ pub fn controller_warnings(fit: &ControllerFit) -> Vec<Warning> {
     let what = if best.velocity == declared.velocity && best.delay <= MAX_SIMULATED_DELAY {
         format!("set --delay {}", best.delay)
     } else {
-        format!(
-            "the bench's law ({} velocity, delay {}) is not one idim's instrument \
-             simulation offers yet: the IV and AIV instruments are those of another loop",
-            best.velocity.name(),
-            best.delay
-        )
+        let law = ControlLaw {
+            velocity: best.velocity,
+            delay: None,
+            ..ControlLaw::default()
+        };
+        let delay = if best.delay == declared.delay {
+            String::new()
+        } else {
+            format!(" --delay {}", best.delay)
+        };
+        format!("set --controller \"{}\"{delay}", law_text(&law))
     };
     vec![Warning {
         code: "controller_misfit",
         message: format!(
-            "the recorded controller output is {:.3} V rms from the declared PD law \
+            "the recorded controller output is {:.3} V rms from the declared law \
              ({} velocity, delay {}) on the recorded positions, and {:.3} V from the law \
              with {} velocity and delay {} (output {:.3} V rms): {what}",
             declared.rms_misfit,
@@ -201,7 +252,10 @@ mod tests {
             .collect();
         let mut vir = vec![0.0; n];
         for k in 2..n - delay {
-            let v = velocity.velocity(&qm, k, ts);
+            let v = match velocity {
+                VelocityEstimate::OneStep => (qm[k] - qm[k - 1]) / ts,
+                _ => (qm[k] - qm[k - 2]) / (2.0 * ts),
+            };
             vir[k + delay] = (c.kv * (c.kp * (qg[k] - qm[k]) - v)).clamp(-10.0, 10.0);
         }
         (qm, qg, vir)

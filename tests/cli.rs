@@ -93,7 +93,7 @@ fn bad_settings_are_refused_with_their_name() {
         "`fq`: 700 Hz is outside (0, 500) Hz",
     );
     assert_fails_with(&["identify", &f, "--max-ar", "0"], "`max_ar`");
-    assert_fails_with(&["identify", &f, "--delay", "3"], "`delay`");
+    assert_fails_with(&["identify", &f, "--delay", "11"], "`delay`");
     assert_fails_with(
         &["identify", &f, "--friction", "asymmetric", "--offset"],
         "cannot be identified",

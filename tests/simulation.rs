@@ -131,9 +131,9 @@ fn a_controller_delay_shifts_the_applied_output_by_one_sample() {
     // The output applied at k is the PD law of sample k (direct) or of k − 1 (delayed),
     // each computed from that run's own measured positions.
     let law = |out: &idim::simulation::SimOutput, k: usize| {
-        Controller::EMPS
-            .pd_law(r[k], out.qm[k], out.qm[k - 2], 1e-3)
-            .clamp(-10.0, 10.0)
+        let c = Controller::EMPS;
+        let velocity = (out.qm[k] - out.qm[k - 2]) / 2e-3;
+        (c.kv * (c.kp * (r[k] - out.qm[k]) - velocity)).clamp(-10.0, 10.0)
     };
     let (mut direct_off, mut delayed_off, mut delayed_as_direct) = (0.0_f64, 0.0_f64, 0.0_f64);
     for k in 3..r.len() {

@@ -139,6 +139,7 @@ fn a_setting_leaves_the_methods_it_does_not_affect_unchanged() {
         ("kp", "150"),
         ("kv", "230"),
         ("delay", "1"),
+        ("controller", "pd(velocity = one-step)"),
         ("max_iter", "3"),
         ("theta0", "90,10,5"),
     ];

@@ -58,7 +58,7 @@ fn args_of(spec: &'static Spec) -> Vec<Arg> {
             let parser = PossibleValuesParser::new(names).try_map(move |s| spec.read(&s));
             vec![long.value_name(spec.value_name).value_parser(parser)]
         }
-        Kind::Number | Kind::Count | Kind::Numbers | Kind::Terms => vec![
+        Kind::Number | Kind::Count | Kind::Numbers | Kind::Terms | Kind::Law => vec![
             long.value_name(spec.value_name)
                 .allow_hyphen_values(true)
                 .value_parser(move |s: &str| spec.read(s)),
@@ -154,5 +154,5 @@ setting_flags!(
 setting_flags!(
     /// The settings that describe the plant and its controller (`simulate`).
     PlantFlags,
-    |s| matches!(s.key, "model" | "friction" | "offset" | "kp" | "kv" | "gtau" | "delay")
+    |s| matches!(s.key, "model" | "friction" | "offset" | "controller" | "kp" | "kv" | "gtau" | "delay")
 );

@@ -10,7 +10,7 @@ use crate::error::{Error, Result};
 use crate::estimation::{IterationSettings, NoiseSchedule, VarianceConvention};
 use crate::model::{Friction, Model};
 use crate::signal::{DECIMATE_EDGE, FilterForm};
-use crate::simulation::Controller;
+use crate::simulation::{ControlLaw, Controller, MAX_DELAY, law_text};
 
 /// The largest AR order a search may go to.
 pub const MAX_AR_ORDER: usize = 100;
@@ -97,16 +97,34 @@ pub fn controller(raw: &RawSettings, file: &FileScalars) -> Result<Controller> {
             raw.gtau.or(file.gtau).unwrap_or(Controller::EMPS.gtau),
         )?,
         delay: match raw.delay.unwrap_or(0) {
-            d @ (0 | 1) => d,
+            d if d <= MAX_DELAY => d,
             d => {
                 return Err(Error::setting(
                     "delay",
-                    format!("the controller delay is 0 or 1 sample, found {d}"),
+                    format!("the controller delay is 0 to {MAX_DELAY} samples, found {d}"),
                 ));
             }
         },
         saturation: Controller::EMPS.saturation,
-    })
+        law: ControlLaw::default(),
+    }
+    .with_law(declared_law(raw)?))
+}
+
+/// The declared law; its delay, if it gives one, must not contradict `delay`.
+fn declared_law(raw: &RawSettings) -> Result<ControlLaw> {
+    let law = raw.controller.unwrap_or_default();
+    match (law.delay, raw.delay) {
+        (Some(a), Some(b)) if a != b => Err(Error::setting(
+            "delay",
+            format!(
+                "the delay is given twice: {b} by the delay setting and {a} by the controller law \
+                 `{}`; give it once",
+                law_text(&law)
+            ),
+        )),
+        _ => Ok(law),
+    }
 }
 
 /// The parameters identified: the declared terms (`inertia + viscous + coulomb` when none

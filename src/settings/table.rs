@@ -15,6 +15,7 @@ use super::{DerivativeSource, Preset};
 use crate::estimation::NoiseSchedule;
 use crate::method::Method;
 use crate::model::{CoulombColumn, Friction, Terms};
+use crate::simulation::ControlLaw;
 use crate::smoothing::SlopeAlignment;
 
 /// Declares [`RawSettings`] and [`SETTINGS`] from one list: `field: Type { spec fields }`,
@@ -190,6 +191,11 @@ declare_settings! {
         affects: ALL,
         knob: knob(12, "gtau (N/V)", Step::Add { by: 0.01, round: Some(1e-4) }, Shown::Fixed(4),
             |s, _| Some(Value::Number(s.controller().gtau))),
+    }
+    /// The control law's form (velocity estimate, integral, feedforward, saturation, delay).
+    controller: ControlLaw {
+        flag: "controller", value_name: "LAW", unit: "", default: "pd(velocity = two-step)",
+        affects: ITERATIVE,
     }
     /// Controller output delay of the instrument simulation, samples (0 or 1).
     delay: usize {

@@ -6,6 +6,7 @@
 
 use crate::choice::{Choice, ChoiceInfo, expected};
 use crate::model::{Terms, parse_terms, terms_text};
+use crate::simulation::{ControlLaw, law_text, parse_law};
 
 /// A setting's value.
 #[derive(Debug, Clone, PartialEq)]
@@ -78,6 +79,8 @@ pub enum Kind {
     Numbers,
     /// A model's terms (see [`crate::model::parse_terms`]).
     Terms,
+    /// A control law (see [`crate::simulation::parse_law`]).
+    Law,
 }
 
 impl Kind {
@@ -89,6 +92,7 @@ impl Kind {
             Kind::Switch => "on or off".into(),
             Kind::Choice(info) => expected(info),
             Kind::Numbers => "comma-separated numbers".into(),
+            Kind::Law => "a law pd(…) or pid(ki = …, …)".into(),
             Kind::Terms => format!(
                 "terms joined by `+` ({})",
                 crate::model::TERM_NAMES.join(", ")
@@ -194,6 +198,22 @@ impl SettingType for Terms {
     fn from_value(value: &Value) -> Option<Self> {
         match value {
             Value::Text(t) => parse_terms(t).ok().map(Terms),
+            _ => None,
+        }
+    }
+}
+
+impl SettingType for ControlLaw {
+    const KIND: Kind = Kind::Law;
+    fn parse(text: &str) -> Result<Self, String> {
+        parse_law(text)
+    }
+    fn to_value(&self) -> Value {
+        Value::Text(law_text(self))
+    }
+    fn from_value(value: &Value) -> Option<Self> {
+        match value {
+            Value::Text(t) => parse_law(t).ok(),
             _ => None,
         }
     }

@@ -1,4 +1,4 @@
-//! Closed-loop simulation of the EMPS axis: a discrete PD controller at the sampling rate,
+//! Closed-loop simulation of the EMPS axis: the declared controller law at the sampling rate,
 //! zero-order hold, drive gain, ±10 V saturation, and the rigid plant
 //! `M q̈ = τ + d − friction(q̇) − OF` integrated with RK4 sub-steps (docs/method.md §4).
 //!
@@ -16,11 +16,13 @@
 
 mod controller;
 mod exact;
+mod law_text;
 mod plant;
 
 use serde::{Deserialize, Serialize};
 
-pub use controller::Controller;
+pub use controller::{ControlLaw, Controller, LawState, VelocityEstimate};
+pub use law_text::{MAX_DELAY, law_text, parse_law};
 use plant::{Plant, SaturatedMap};
 
 use crate::error::{Error, Result};
@@ -155,13 +157,20 @@ pub fn simulate_closed_loop(
         mass_floored: theta[0] < MASS_FLOOR,
     };
     let (mut q, mut v) = measurement.start.unwrap_or((reference[0], 0.0));
-    let mut law = LoopController::with_history(
-        controller,
-        [quantise(q - v * ts), quantise(q - 2.0 * v * ts)],
+    let mut law = LoopController::new(
+        LawState::new(
+            controller,
+            [quantise(q - v * ts), quantise(q - 2.0 * v * ts)],
+            [reference[0], reference[0]],
+            v,
+            ts,
+        ),
+        controller.delay,
     );
     for k in 0..n {
         let qc = quantise(q + measurement.position_noise.map_or(0.0, |e| e[k]));
-        let nu = law.output(reference[k], qc, ts) + measurement.extra_volts.map_or(0.0, |e| e[k]);
+        let nu =
+            law.output(reference[k], qc, v, ts) + measurement.extra_volts.map_or(0.0, |e| e[k]);
         let force = applied_force(controller, measurement, nu, k, q);
         out.q.push(q);
         out.qd.push(v);
@@ -180,38 +189,31 @@ pub fn simulate_closed_loop(
     Ok(out)
 }
 
-/// The controller's state in the loop: the measured positions it has seen and the outputs
-/// computed but not yet applied (an output delay).
-struct LoopController<'a> {
-    controller: &'a Controller,
-    /// q_c(k−1), q_c(k−2).
-    history: [f64; 2],
-    pending: Vec<f64>,
+/// The controller in the loop: the law's state and the outputs computed but not yet
+/// applied (an output delay).
+struct LoopController {
+    law: LawState,
+    pending: std::collections::VecDeque<f64>,
 }
 
-impl<'a> LoopController<'a> {
-    /// A controller whose past positions are `history` (consistent with the initial
-    /// velocity), with no output pending.
-    fn with_history(controller: &'a Controller, history: [f64; 2]) -> Self {
+impl LoopController {
+    /// A law with `delay` samples of zero output pending.
+    fn new(law: LawState, delay: usize) -> Self {
         LoopController {
-            controller,
-            history,
-            pending: vec![0.0; controller.delay],
+            law,
+            pending: std::iter::repeat_n(0.0, delay).collect(),
         }
     }
 
-    /// The output applied this period, from the reference and the measured position.
-    fn output(&mut self, reference: f64, qc: f64, ts: f64) -> f64 {
-        let c = self.controller;
-        let command = c
-            .pd_law(reference, qc, self.history[1], ts)
-            .clamp(-c.saturation, c.saturation);
-        self.history = [qc, self.history[0]];
-        if c.delay == 0 {
+    /// The output applied this period, from the reference, the measured position and the
+    /// true velocity (which only the `true` velocity estimate reads).
+    fn output(&mut self, reference: f64, qc: f64, v: f64, ts: f64) -> f64 {
+        let command = self.law.command(reference, qc, v, ts);
+        if self.pending.is_empty() {
             command
         } else {
-            self.pending.push(command);
-            self.pending.remove(0)
+            self.pending.push_back(command);
+            self.pending.pop_front().unwrap_or(command)
         }
     }
 }
