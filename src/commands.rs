@@ -265,14 +265,19 @@ pub fn validate(args: &ValidateArgs) -> Result<()> {
     let train = Dataset::load(&args.data)?;
     let test = Dataset::load(&args.with)?;
     let (_, settings) = settings_for(&args.flags, &train)?;
-    let v =
-        cross_validate(&train, &test, &settings, &args.method.methods()).with_context(|| {
-            format!(
-                "{} validated on {}",
-                args.data.display(),
-                args.with.display()
-            )
-        })?;
+    let v = cross_validate(
+        &train,
+        &test,
+        &settings,
+        &crate::cli::methods_of(&args.method),
+    )
+    .with_context(|| {
+        format!(
+            "{} validated on {}",
+            args.data.display(),
+            args.with.display()
+        )
+    })?;
     match args.format {
         Format::Json => outln!("{}", idim::report::validate::json(&v)),
         Format::Table => crate::emit(&idim::report::validate::table(&v))?,
@@ -337,6 +342,7 @@ fn mc_config(args: &MonteCarloArgs) -> Result<McConfig> {
         controller,
         laps: idim::synthetic::DEFAULT_LAPS,
         settings,
+        methods: crate::cli::methods_of(&args.method),
     })
 }
 

@@ -121,7 +121,7 @@ impl Problem {
         let simulator = Arc::new(instrument_simulator(data, settings, &decimator));
         let needs = |source: DerivativeSource| {
             methods.iter().any(|m| match m {
-                Method::Ls | Method::Iv => settings.derivatives_ls_iv() == source,
+                Method::Ls | Method::Iv | Method::Didim => settings.derivatives_ls_iv() == source,
                 Method::Aiv => settings.derivatives_aiv() == source,
             })
         };
@@ -254,7 +254,7 @@ impl Problem {
 
     fn source(&self, method: Method) -> DerivativeSource {
         match method {
-            Method::Ls | Method::Iv => self.settings.derivatives_ls_iv(),
+            Method::Ls | Method::Iv | Method::Didim => self.settings.derivatives_ls_iv(),
             Method::Aiv => self.settings.derivatives_aiv(),
         }
     }
@@ -320,14 +320,15 @@ impl Problem {
         out
     }
 
-    /// A stepper for IV or AIV at θ⁰ (LS has none: use [`Problem::ls`]).
+    /// A stepper for IV, AIV or DIDIM at θ⁰ (LS has none: use [`Problem::ls`]).
     pub fn stepper(&self, method: Method) -> InstrumentalStepper {
         let (reg, _) = self.regression(method);
-        let schedule = match method {
-            Method::Aiv => self.settings.noise_model(),
-            Method::Iv | Method::Ls => NoiseSchedule::None,
-        };
-        InstrumentalStepper::new(reg, self.settings.iteration().clone(), schedule)
+        let settings = self.settings.iteration().clone();
+        match method {
+            Method::Didim => InstrumentalStepper::output_error(reg, settings),
+            Method::Aiv => InstrumentalStepper::new(reg, settings, self.settings.noise_model()),
+            Method::Iv | Method::Ls => InstrumentalStepper::new(reg, settings, NoiseSchedule::None),
+        }
     }
 
     /// The result of a stepper, as far as it has gone (None before the first iteration).
@@ -391,7 +392,7 @@ impl Problem {
         let (aiv, (mut outcomes, cross)) = rayon::join(
             || wanted(Method::Aiv).then(|| (Method::Aiv, self.run(Method::Aiv))),
             || {
-                let others: Vec<_> = [Method::Ls, Method::Iv]
+                let others: Vec<_> = [Method::Ls, Method::Iv, Method::Didim]
                     .into_iter()
                     .filter(|&m| wanted(m))
                     .map(|m| (m, self.run(m)))
@@ -403,6 +404,7 @@ impl Problem {
             },
         );
         outcomes.extend(aiv);
+        outcomes.sort_by_key(|(m, _)| m.index());
         (outcomes, cross)
     }
 
@@ -648,7 +650,7 @@ fn each_method_apart(
     methods: &[Method],
 ) -> (Vec<(Method, Result<MethodResult>)>, Option<CrossCheck>) {
     let mut cross = None;
-    let outcomes = Method::ALL
+    let outcomes = Method::EVERY
         .into_iter()
         .filter(|m| methods.contains(m))
         .map(|m| {

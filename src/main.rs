@@ -93,7 +93,7 @@ fn run(cli: Cli) -> Result<()> {
 fn run_identify(args: &IdentifyArgs) -> Result<()> {
     let data = Dataset::load(&args.data)?;
     let (_, settings) = commands::settings_for(&args.flags, &data)?;
-    let id = identify(&data, &settings, &args.method.methods())
+    let id = identify(&data, &settings, &cli::methods_of(&args.method))
         .with_context(|| args.data.display().to_string())?;
     match args.format {
         Format::Table => emit(&report::identify::table(&id))?,

@@ -1,4 +1,4 @@
-//! The three identification methods, and a value per method.
+//! The identification methods, and a value per method.
 
 use std::ops::{Index, IndexMut};
 
@@ -13,12 +13,18 @@ crate::choice_enum! {
         Iv = "iv",
         /// IDIM-AIV: IV with IRW derivatives and an AR noise model (the automated IV).
         Aiv = "aiv",
+        /// DIDIM: the closed-loop output-error method (Gautier, Janot & Vandanjon 2013):
+        /// least squares of the measured force on the regressor of the closed loop
+        /// simulated at the previous estimate.
+        Didim = "didim",
     }
 }
 
 impl Method {
-    /// All methods, in table order.
+    /// The methods of `--method all` and of the interface, in table order: the paper's three.
     pub const ALL: [Method; 3] = [Method::Ls, Method::Iv, Method::Aiv];
+    /// Every method, DIDIM included, in table order.
+    pub const EVERY: [Method; 4] = [Method::Ls, Method::Iv, Method::Aiv, Method::Didim];
 
     /// The name of the paper's tables.
     pub fn title(self) -> &'static str {
@@ -26,6 +32,7 @@ impl Method {
             Method::Ls => "IDIM-LS",
             Method::Iv => "IDIM-IV",
             Method::Aiv => "IDIM-AIV",
+            Method::Didim => "DIDIM",
         }
     }
 
@@ -34,29 +41,30 @@ impl Method {
         crate::choice::Choice::name(self)
     }
 
-    /// Position in [`Method::ALL`].
+    /// Position in [`Method::EVERY`].
     pub fn index(self) -> usize {
         match self {
             Method::Ls => 0,
             Method::Iv => 1,
             Method::Aiv => 2,
+            Method::Didim => 3,
         }
     }
 }
 
 /// One value per method, indexed by [`Method`].
 #[derive(Debug, Clone, Default, PartialEq, Serialize)]
-pub struct PerMethod<T>([T; 3]);
+pub struct PerMethod<T>([T; 4]);
 
 impl<T> PerMethod<T> {
     /// A value per method from a function of the method.
     pub fn from_fn(mut f: impl FnMut(Method) -> T) -> Self {
-        PerMethod(Method::ALL.map(&mut f))
+        PerMethod(Method::EVERY.map(&mut f))
     }
 
     /// The methods with their values, in table order.
     pub fn iter(&self) -> impl Iterator<Item = (Method, &T)> {
-        Method::ALL.into_iter().zip(self.0.iter())
+        Method::EVERY.into_iter().zip(self.0.iter())
     }
 }
 

@@ -37,6 +37,13 @@ pub struct McConfig {
     pub laps: usize,
     /// Named identification settings, each run on the same simulated experiments.
     pub settings: Vec<(String, RawSettings)>,
+    /// The methods run (LS, IV and AIV unless DIDIM is asked for too).
+    #[serde(default = "the_paper_methods")]
+    pub methods: Vec<Method>,
+}
+
+fn the_paper_methods() -> Vec<Method> {
+    Method::ALL.to_vec()
 }
 
 /// One method's outcome in one run and setting.
@@ -124,6 +131,7 @@ impl McConfig {
             controller: *settings.controller(),
             laps: DEFAULT_LAPS,
             settings: vec![("current".to_string(), raw.clone())],
+            methods: the_paper_methods(),
         }
     }
 
@@ -186,7 +194,9 @@ impl McConfig {
                 let mut shared: Option<(SlopeAlignment, Option<f64>, IrwDerivatives)> = None;
                 self.settings
                     .iter()
-                    .map(|(name, raw)| identify_setting(&data, name, raw, &mut shared))
+                    .map(|(name, raw)| {
+                        identify_setting(&data, name, raw, &self.methods, &mut shared)
+                    })
                     .collect()
             }
             Err(e) => self
@@ -237,6 +247,7 @@ fn identify_setting(
     data: &crate::dataset::Dataset,
     name: &str,
     raw: &RawSettings,
+    methods: &[Method],
     shared: &mut Option<(SlopeAlignment, Option<f64>, IrwDerivatives)>,
 ) -> SettingOutcome {
     let outcome = raw
@@ -259,8 +270,8 @@ fn identify_setting(
                 *shared = Some((key.0, key.1, d));
             }
             let irw = shared.as_ref().filter(|s| (s.0, s.1) == key).map(|s| &s.2);
-            let problem = Problem::with_derivatives(data, &settings, &Method::ALL, irw)?;
-            problem.run_all(&Method::ALL)
+            let problem = Problem::with_derivatives(data, &settings, methods, irw)?;
+            problem.run_all(methods)
         });
     match outcome {
         Ok(results) => SettingOutcome {
@@ -328,7 +339,7 @@ pub fn summarise(config: &McConfig, records: &[RunRecord]) -> Result<McSummary> 
     let names = config.model.names();
     let mut results = Vec::new();
     for (setting, _) in &config.settings {
-        for method in Method::ALL {
+        for &method in &config.methods {
             let mut used: Vec<&MethodOutcome> = Vec::new();
             let mut failed = Failures {
                 count: 0,

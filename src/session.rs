@@ -147,10 +147,11 @@ impl Session {
         &self.data
     }
 
-    /// The stepper of IV or AIV (None for LS).
+    /// The stepper of IV or AIV (None for LS, and for DIDIM, which the interface does not
+    /// run yet).
     pub fn stepper(&self, method: Method) -> Option<&InstrumentalStepper> {
         match method {
-            Method::Ls => None,
+            Method::Ls | Method::Didim => None,
             Method::Iv => Some(&self.iv),
             Method::Aiv => Some(&self.aiv),
         }
@@ -158,7 +159,7 @@ impl Session {
 
     fn stepper_mut(&mut self, method: Method) -> Option<&mut InstrumentalStepper> {
         match method {
-            Method::Ls => None,
+            Method::Ls | Method::Didim => None,
             Method::Iv => Some(&mut self.iv),
             Method::Aiv => Some(&mut self.aiv),
         }

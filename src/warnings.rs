@@ -215,7 +215,7 @@ pub fn verdict<'a>(results: impl IntoIterator<Item = &'a MethodResult>) -> Optio
         match r.method {
             Method::Aiv => aiv = Some(r),
             Method::Iv => iv = Some(r),
-            Method::Ls => {}
+            Method::Ls | Method::Didim => {}
         }
     }
     let (aiv, iv) = (aiv?, iv?);

@@ -31,6 +31,7 @@ fn config() -> McConfig {
                 },
             ),
         ],
+        methods: idim::method::Method::ALL.to_vec(),
     }
 }
 

@@ -156,6 +156,7 @@ fn a_hundred_run_monte_carlo_on_the_exact_plant_has_aiv_unbiased_with_right_sigm
             ("good".into(), raw(Preset::Good)),
             ("poor".into(), raw(Preset::Poor)),
         ],
+        methods: idim::method::Method::ALL.to_vec(),
     };
     let records = config.run(1, 100, 0, &|_| {}).unwrap();
     let summary = summarise(&config, &records).unwrap();
@@ -188,6 +189,7 @@ fn the_regime_matrix_runs_every_regime_with_the_same_seeds() {
         controller: Controller::EMPS,
         laps: 1,
         settings: vec![("good".into(), RawSettings::default())],
+        methods: idim::method::Method::ALL.to_vec(),
     };
     let matrix = idim::regimes::regime_matrix();
     let results = idim::regimes::run_regimes(&config, &matrix, 5, 2, 0, &|_, _| {}).unwrap();

@@ -57,8 +57,9 @@ pub struct ValidateArgs {
     /// Data set they are validated on (e.g. DATA_EMPS_PULSES.mat).
     #[arg(long, value_name = "OTHER")]
     pub with: PathBuf,
-    #[arg(long, value_enum, default_value = "all")]
-    pub method: MethodChoice,
+    /// Methods to validate, comma-separated (e.g. iv,aiv,didim).
+    #[arg(long, value_enum, value_delimiter = ',', default_value = "all")]
+    pub method: Vec<MethodChoice>,
     #[command(flatten)]
     pub flags: IdentifyFlags,
     #[arg(long, value_enum, default_value = "table")]
@@ -101,6 +102,9 @@ pub struct MonteCarloArgs {
     /// Identification settings (ignored when --fq, --fp or --nd set a custom one).
     #[arg(long, value_enum, default_value = "both")]
     pub setting: McSetting,
+    /// Methods run on every experiment, comma-separated (e.g. iv,aiv,didim).
+    #[arg(long, value_enum, value_delimiter = ',', default_value = "all")]
+    pub method: Vec<MethodChoice>,
     /// First seed.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
@@ -138,7 +142,12 @@ pub enum MethodChoice {
     Ls,
     Iv,
     Aiv,
+    /// The closed-loop output-error method.
+    Didim,
+    /// LS, IV and AIV.
     All,
+    /// LS, IV, AIV and DIDIM.
+    Every,
 }
 
 impl MethodChoice {
@@ -148,9 +157,19 @@ impl MethodChoice {
             MethodChoice::Ls => vec![Method::Ls],
             MethodChoice::Iv => vec![Method::Iv],
             MethodChoice::Aiv => vec![Method::Aiv],
+            MethodChoice::Didim => vec![Method::Didim],
             MethodChoice::All => Method::ALL.to_vec(),
+            MethodChoice::Every => Method::EVERY.to_vec(),
         }
     }
+}
+
+/// The methods of a comma-separated `--method` list, in table order, each once.
+pub fn methods_of(choices: &[MethodChoice]) -> Vec<Method> {
+    Method::EVERY
+        .into_iter()
+        .filter(|m| choices.iter().any(|c| c.methods().contains(m)))
+        .collect()
 }
 
 /// Output format of the batch commands.
@@ -165,9 +184,9 @@ pub enum Format {
 pub struct IdentifyArgs {
     /// Data set (.mat or .csv).
     pub data: PathBuf,
-    /// Methods to run.
-    #[arg(long, value_enum, default_value = "all")]
-    pub method: MethodChoice,
+    /// Methods to run, comma-separated (e.g. iv,aiv,didim).
+    #[arg(long, value_enum, value_delimiter = ',', default_value = "all")]
+    pub method: Vec<MethodChoice>,
     #[command(flatten)]
     pub flags: IdentifyFlags,
     /// Output format.

@@ -19,7 +19,7 @@ use serde::{Deserialize, Serialize};
 
 use super::ar::{ArModel, ar_order_by_aic, prefilter};
 use super::instruments::InstrumentSimulator;
-use super::linear::{VarianceConvention, iv_solve};
+use super::linear::{IvSolve, VarianceConvention, iv_solve, least_squares};
 use super::ls::relative_error_pct;
 use super::{EstimateSummary, StopSummary};
 use crate::diagnostics::{WhitenessSettings, whiteness};
@@ -65,6 +65,19 @@ pub enum Stage {
     NoiseModelEvery,
     /// Noise model fixed (fitted once on the converged IV residual).
     NoiseModelFixed,
+    /// DIDIM's output-error solve on the simulated regressor.
+    OutputError,
+}
+
+/// How an iteration solves for θ from the simulated regressor Z.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Solver {
+    /// IV: θ = (ZᵀW)⁻¹Zᵀy, Z the instruments (IDIM-IV, IDIM-AIV).
+    Instrumental,
+    /// Output error: θ = argmin ‖y − Zθ‖², Z the regressor of the simulated closed loop, so
+    /// that Zθ is the force the simulated loop would need (one Gauss–Newton step of DIDIM:
+    /// the simulated force is linear in θ at the simulated states).
+    OutputError,
 }
 
 /// Why an iterative method stopped.
@@ -235,6 +248,7 @@ pub struct InstrumentalStepper {
     regression: Arc<Regression>,
     settings: IterationSettings,
     schedule: NoiseSchedule,
+    solver: Solver,
     name: &'static str,
     theta: Vec<f64>,
     noise: ArModel,
@@ -261,12 +275,23 @@ impl InstrumentalStepper {
             regression,
             settings,
             schedule,
+            solver: Solver::Instrumental,
             name,
             noise: ArModel::identity(),
             noise_from: None,
             stage,
             records: Vec::new(),
             stop: None,
+        }
+    }
+
+    /// DIDIM at θ⁰: output-error solves, no noise model.
+    pub fn output_error(regression: Arc<Regression>, settings: IterationSettings) -> Self {
+        InstrumentalStepper {
+            solver: Solver::OutputError,
+            name: "DIDIM",
+            stage: Stage::OutputError,
+            ..InstrumentalStepper::new(regression, settings, NoiseSchedule::None)
         }
     }
 
@@ -378,7 +403,7 @@ impl InstrumentalStepper {
         let instruments = reg.simulator.instruments(&self.theta)?;
         let d = &self.noise.d;
         let (wf, yf, zf) = if self.noise.order == 0 {
-            (reg.w.clone(), reg.y.clone(), instruments.z)
+            (reg.w.clone(), reg.y.clone(), instruments.z.clone())
         } else {
             (
                 filter_columns(d, &reg.w),
@@ -401,8 +426,20 @@ impl InstrumentalStepper {
             select_rows(wf, rows),
             select_vector(yf, rows),
         );
-        let fit = iv_solve(&zf, &wf, &yf, self.settings.variance, self.name, iteration)?;
-        let raw_residual = reg.residual(&fit.theta);
+        let fit = match self.solver {
+            Solver::Instrumental => {
+                iv_solve(&zf, &wf, &yf, self.settings.variance, self.name, iteration)?
+            }
+            Solver::OutputError => output_error_solve(&zf, &yf, self.settings.variance, iteration)?,
+        };
+        let raw_residual = match self.solver {
+            Solver::Instrumental => reg.residual(&fit.theta),
+            Solver::OutputError => (&reg.y
+                - &instruments.z * DVector::from_column_slice(&fit.theta))
+            .iter()
+            .copied()
+            .collect(),
+        };
         let white = whiteness(&fit.residual, &self.settings.whiteness, self.noise.order);
         let change = relative_change(&fit.theta, &self.theta);
         let rms =
@@ -510,6 +547,38 @@ impl InstrumentalStepper {
         };
         Some(estimate)
     }
+}
+
+/// DIDIM's solve: least squares of `y` on the simulated regressor `z`, its σ from that fit
+/// (σ̂² (ZᵀZ)⁻¹, which is also the symmetric covariance).
+fn output_error_solve(
+    z: &DMatrix<f64>,
+    y: &DVector<f64>,
+    variance: VarianceConvention,
+    iteration: usize,
+) -> Result<IvSolve> {
+    let fit = least_squares(z, y, variance).map_err(|e| match e {
+        Error::Singular { rcond, .. } => Error::Singular {
+            method: "DIDIM",
+            iteration,
+            rcond,
+        },
+        other => other,
+    })?;
+    if fit.theta.iter().any(|t| !t.is_finite()) {
+        return Err(Error::NonFinite {
+            stage: "DIDIM",
+            what: format!("estimate at iteration {iteration}"),
+        });
+    }
+    Ok(IvSolve {
+        covariance_sym: fit.covariance.clone(),
+        covariance: fit.covariance,
+        theta: fit.theta,
+        residual: fit.residual,
+        sigma2: fit.sigma2,
+        rcond: 1.0 / fit.cond_scaled,
+    })
 }
 
 /// max_j |θ_j − θ_j^prev| / max(|θ_j^prev|, floor) (eq. S14).

@@ -808,7 +808,8 @@ impl App {
                 let next = match self.method {
                     Method::Ls => Method::Iv,
                     Method::Iv => Method::Aiv,
-                    Method::Aiv => Method::Ls,
+                    // The interface does not run DIDIM yet.
+                    Method::Aiv | Method::Didim => Method::Ls,
                 };
                 self.select_method(next)
             }

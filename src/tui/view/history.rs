@@ -42,6 +42,7 @@ fn stage(r: &IterationRecord) -> &'static str {
         Stage::Iv => "IV",
         Stage::NoiseModelEvery => "D every",
         Stage::NoiseModelFixed => "D fixed",
+        Stage::OutputError => "OE",
     }
 }
 

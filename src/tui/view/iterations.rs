@@ -101,6 +101,7 @@ pub(super) fn strip_lines(app: &App, width: u16) -> Vec<Line<'static>> {
                 Stage::Iv => "IV",
                 Stage::NoiseModelEvery => "D every it.",
                 Stage::NoiseModelFixed => "D fixed",
+                Stage::OutputError => "output error",
             };
             let noise = if rec.noise_model.order == 0 {
                 "D = 1".to_string()
