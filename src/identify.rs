@@ -285,7 +285,9 @@ impl Problem {
             &self.settings.iteration().whiteness,
         )?;
         let theta = estimate.theta.clone();
-        let identifiability = self.identifiability(Method::Ls, &theta);
+        let residual_map = residual_map_of(&reg, &theta, self.settings.fp());
+        let mut identifiability = self.identifiability(Method::Ls, &theta);
+        identifiability.extend(self.position_warning(residual_map.as_ref()));
         Ok(MethodResult {
             method: Method::Ls,
             derivatives: self.source(Method::Ls),
@@ -300,6 +302,7 @@ impl Problem {
             iv_cross_check: None,
             model_error_share: self.lap_share(&reg, &theta),
             regressor_lead_samples: regressor_lead(&reg.y, &reg.w, &theta, self.settings.nd()),
+            residual_map,
         })
     }
 
@@ -318,6 +321,11 @@ impl Problem {
             out.extend(self.controller_warnings.iter().cloned());
         }
         out
+    }
+
+    /// The residual's position-periodic part the model lacks, if any.
+    fn position_warning(&self, map: Option<&crate::residual_map::ResidualMap>) -> Option<Warning> {
+        crate::warnings::position_periodic_warning(self.settings.model(), map?)
     }
 
     /// A stepper for IV, AIV or DIDIM at θ⁰ (LS has none: use [`Problem::ls`]).
@@ -339,7 +347,9 @@ impl Problem {
         let last = stepper.records().last()?;
         let regressor_lead_samples =
             regressor_lead(&reg.y, &reg.w, &estimate.theta, self.settings.nd());
-        let identifiability = self.identifiability(method, &estimate.theta);
+        let residual_map = residual_map_of(&reg, &estimate.theta, self.settings.fp());
+        let mut identifiability = self.identifiability(method, &estimate.theta);
+        identifiability.extend(self.position_warning(residual_map.as_ref()));
         Some(MethodResult {
             method,
             derivatives: self.source(method),
@@ -354,6 +364,7 @@ impl Problem {
             iv_cross_check: None,
             model_error_share,
             regressor_lead_samples,
+            residual_map,
         })
     }
 
@@ -467,6 +478,22 @@ pub fn regressor_lead(
         den += dm * dm;
     }
     if den > 0.0 { num / den } else { f64::NAN }
+}
+
+/// The residual y − Wθ of a regression against its rows' position and velocity (the
+/// decimate filter passing up to `fp`).
+fn residual_map_of(
+    reg: &Regression,
+    theta: &[f64],
+    fp: f64,
+) -> Option<crate::residual_map::ResidualMap> {
+    let (q, qd) = reg.motion.as_ref()?;
+    Some(crate::residual_map::residual_map(
+        &reg.residual(theta),
+        q,
+        qd,
+        fp,
+    ))
 }
 
 /// The quantile of the decimated speed the low-speed cut is a fraction of.
@@ -799,12 +826,13 @@ fn build_regression(
     if let Some(r) = &rows {
         check_kept_rows(r.len(), w.nrows(), settings)?;
     }
-    Ok(Arc::new(Regression::new(
-        y.clone(),
-        w,
-        simulator.clone(),
-        rows,
-    )))
+    let (b0, b1) = settings.border();
+    let mut regression = Regression::new(y.clone(), w, simulator.clone(), rows);
+    regression.motion = Some((
+        decimator.subsample(trim(motion.0, b0, b1)),
+        decimator.subsample(trim(motion.1, b0, b1)),
+    ));
+    Ok(Arc::new(regression))
 }
 
 /// The rows left after the low-speed cut must still be enough.

@@ -64,6 +64,7 @@ pub mod optimize;
 pub mod output;
 pub mod regimes;
 pub mod report;
+pub mod residual_map;
 pub mod result;
 pub mod session;
 pub mod settings;

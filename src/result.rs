@@ -70,6 +70,8 @@ pub struct MethodResult {
     /// Lead of the model force Wθ over the measured force, in samples at the full rate,
     /// estimated from the data: y(k) ≈ (Wθ)(k − lead). ≈ 0 when the regressor is aligned.
     pub regressor_lead_samples: f64,
+    /// The residual y − Wθ against position and velocity.
+    pub residual_map: Option<crate::residual_map::ResidualMap>,
 }
 
 impl MethodResult {

@@ -66,7 +66,7 @@ pub fn aiv_iv_gap<'a>(aiv: &'a MethodResult, iv: Option<&MethodResult>) -> Optio
 pub const BORDERLINE_BAND: f64 = 0.5;
 
 /// Warnings that say the residual is model error rather than noise.
-const MODEL_ERROR_CODES: [&str; 2] = ["model_error", "ar_dc_gain"];
+const MODEL_ERROR_CODES: [&str; 3] = ["model_error", "ar_dc_gain", "position_periodic"];
 
 /// Which estimate to report and why. Given only when IV and AIV have both run to a stop;
 /// never for a method that diverged, cycled, hit its cap or is implausible, and never AIV
@@ -430,4 +430,47 @@ pub fn lap_repeat_share_of_kept(e: &[f64], period: usize, kept: Option<&[bool]>)
         })
         .sum();
     (total > 0.0).then(|| repeating / total)
+}
+
+/// F statistic above which a spatial peak is a ripple (correct-model simulations reach
+/// 10-20; a 1 N ripple at 2.5 mm in the `real` noise gives 100, DATA_EMPS 100).
+pub const RIPPLE_F_STATISTIC: f64 = 40.0;
+/// Share of the residual variance (on the rows it is fitted on) a ripple must explain.
+pub const RIPPLE_VARIANCE_SHARE: f64 = 0.05;
+/// Relative distance of periods within which the model's ripple term is the peak's.
+const SAME_PERIOD: f64 = 0.02;
+
+/// The `position_periodic` warning: the residual has a position-periodic part the model
+/// has no ripple term for. It names the term to add.
+pub fn position_periodic_warning(
+    model: &crate::model::Model,
+    map: &crate::residual_map::ResidualMap,
+) -> Option<Warning> {
+    let peak = map.spatial_peak?;
+    if peak.f_statistic < RIPPLE_F_STATISTIC || peak.variance_share < RIPPLE_VARIANCE_SHARE {
+        return None;
+    }
+    let modelled = model.terms().iter().any(|t| match t {
+        crate::model::Term::Ripple { period, .. } => {
+            (period / peak.period_m - 1.0).abs() < SAME_PERIOD
+        }
+        _ => false,
+    });
+    if modelled {
+        return None;
+    }
+    let period = format!("{:.3e}", peak.period_m);
+    Some(Warning {
+        code: "position_periodic",
+        message: format!(
+            "a {:.2} mm position-periodic residual of {:.2} N ({:.0} % of the residual where it \
+             shows, F = {:.0}): a force the model lacks (screw, cogging); try --model \"{} + \
+             ripple(period = {period})\"",
+            peak.period_m * 1e3,
+            peak.amplitude_n,
+            100.0 * peak.variance_share,
+            peak.f_statistic,
+            model.text()
+        ),
+    })
 }

@@ -385,3 +385,39 @@ fn the_declared_controller_fits_the_recorded_output() {
         assert!(!codes.contains(&"controller_misfit"), "{name}: {codes:?}");
     }
 }
+
+/// A replay of the pulses experiment keeps its extra input: `simulate --reference
+/// DATA_EMPS_PULSES.mat` writes the `pulses_N` column, so the record's controller output
+/// is the declared law plus the pulses, as on the bench (the column was lost, and every
+/// identification of such a file said that no law fits its controller output).
+#[test]
+#[ignore = "needs the EMPS files (set IDIM_EMPS_DIR)"]
+fn a_simulated_pulse_experiment_keeps_its_pulses() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("pulses.csv");
+    let pulses = common::emps_file("DATA_EMPS_PULSES.mat");
+    let status = std::process::Command::new(env!("CARGO_BIN_EXE_idim"))
+        .args(["simulate", "--noise", "emps", "--reference"])
+        .arg(&pulses)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(
+        status.status.success(),
+        "{}",
+        String::from_utf8_lossy(&status.stderr)
+    );
+    let data = idim::dataset::Dataset::load(&out).unwrap();
+    let recorded = emps("DATA_EMPS_PULSES.mat");
+    assert_eq!(
+        data.pulses, recorded.pulses,
+        "the pulses are written as read"
+    );
+    let settings = RawSettings::default()
+        .validate(data.sample_rate(), &data.scalars)
+        .unwrap();
+    let id = identify(&data, &settings, &[Method::Iv]).unwrap();
+    let codes: Vec<&str> = id.results[0].warnings.iter().map(|w| w.code).collect();
+    assert!(!codes.contains(&"controller_misfit"), "{codes:?}");
+}

@@ -148,6 +148,8 @@ pub struct Regression {
     pub rows: Option<Vec<usize>>,
     /// cond(W) over the rows solved on, computed once.
     pub cond_w: f64,
+    /// The decimated position and velocity of every row (the residual's diagnostics).
+    pub motion: Option<(Vec<f64>, Vec<f64>)>,
 }
 
 impl Regression {
@@ -165,6 +167,7 @@ impl Regression {
             simulator,
             rows,
             cond_w,
+            motion: None,
         }
     }
 

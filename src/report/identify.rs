@@ -173,6 +173,32 @@ pub struct MethodReport<'a> {
     pub history: Vec<IterationReport<'a>>,
     /// AIV: IV recomputed on AIV's derivatives, when the table's IV uses others.
     pub iv_cross_check: &'a Option<CrossCheck>,
+    /// The residual against position and velocity.
+    pub diagnostics: Option<DiagnosticsReport<'a>>,
+}
+
+/// Where the residual lives: the spatial periodogram's peak, the binned residuals.
+#[derive(Serialize)]
+pub struct DiagnosticsReport<'a> {
+    pub spatial_peak_period_m: Option<f64>,
+    pub spatial_peak_amplitude_n: Option<f64>,
+    pub spatial_peak_variance_share: Option<f64>,
+    pub spatial_peak_f_statistic: Option<f64>,
+    pub residual_by_position: &'a [crate::residual_map::Bin],
+    pub residual_by_velocity: &'a [crate::residual_map::Bin],
+}
+
+impl<'a> DiagnosticsReport<'a> {
+    fn new(m: &'a crate::residual_map::ResidualMap) -> Self {
+        DiagnosticsReport {
+            spatial_peak_period_m: m.spatial_peak.map(|p| p.period_m),
+            spatial_peak_amplitude_n: m.spatial_peak.map(|p| p.amplitude_n),
+            spatial_peak_variance_share: m.spatial_peak.map(|p| p.variance_share),
+            spatial_peak_f_statistic: m.spatial_peak.map(|p| p.f_statistic),
+            residual_by_position: &m.by_position,
+            residual_by_velocity: &m.by_velocity,
+        }
+    }
 }
 
 /// One iteration of IV or AIV.
@@ -221,6 +247,7 @@ impl<'a> MethodReport<'a> {
             whiteness: &e.whiteness,
             warnings: &r.warnings,
             iv_cross_check: &r.iv_cross_check,
+            diagnostics: r.residual_map.as_ref().map(DiagnosticsReport::new),
             history: r
                 .history
                 .iter()

@@ -119,6 +119,14 @@ impl Decimator {
             .collect())
     }
 
+    /// The samples of `x` that [`Decimator::apply`] keeps, unfiltered: the rows' own values
+    /// of a smooth signal (the anti-alias filter's passband gain, 1 − 1.1 % for the
+    /// Chebyshev filter run twice, would scale a position).
+    pub fn subsample(&self, x: &[f64]) -> Vec<f64> {
+        let start = decimation_start(x.len(), self.factor);
+        x.iter().skip(start).step_by(self.factor).copied().collect()
+    }
+
     /// Filters `x` zero-phase and keeps every `factor`-th sample, ending on the last one.
     pub fn apply(&self, x: &[f64]) -> Result<Vec<f64>> {
         if self.factor == 1 {

@@ -81,7 +81,7 @@ impl Experiment {
         }
     }
 
-    /// CSV text: header comments (how it was made), then `t,qm,qg,vir[,q,qd,qdd]`.
+    /// CSV text: header comments (how it was made), then `t,qm,qg,vir[,pulses_N][,q,qd,qdd]`.
     pub fn to_csv(&self, run: &SimOutput, command: &str, states: bool) -> String {
         let mut out = String::with_capacity(self.reference.len() * 80);
         let truth: Vec<String> = self
@@ -105,14 +105,20 @@ impl Experiment {
         let _ = writeln!(out, "# kp = {}", self.controller.kp);
         let _ = writeln!(out, "# kv = {}", self.controller.kv);
         let _ = writeln!(out, "# gtau = {}", self.controller.gtau);
-        out.push_str(if states {
-            "t,qm,qg,vir,q,qd,qdd\n"
-        } else {
-            "t,qm,qg,vir\n"
-        });
+        // The experiment's extra input (the pulses) is written as the benchmark's file has
+        // it, so that an identification subtracts it and simulates it as the bench did.
+        let pulses = self.extra_volts.as_deref();
+        out.push_str("t,qm,qg,vir");
+        if pulses.is_some() {
+            out.push_str(",pulses_N");
+        }
+        out.push_str(if states { ",q,qd,qdd\n" } else { "\n" });
         for k in 0..self.reference.len() {
             let t = k as f64 * self.ts;
             let _ = write!(out, "{t},{},{},{}", run.qm[k], self.reference[k], run.nu[k]);
+            if let Some(p) = pulses {
+                let _ = write!(out, ",{}", p[k]);
+            }
             if states {
                 let _ = write!(out, ",{},{},{}", run.q[k], run.qd[k], run.qdd[k]);
             }
