@@ -286,6 +286,39 @@ pub fn validate(args: &ValidateArgs) -> Result<()> {
     fail_on(&args.data, &v.failures)
 }
 
+/// `idim compare`.
+pub fn compare(args: &crate::cli::CompareArgs) -> Result<()> {
+    let data = Dataset::load(&args.data)?;
+    let other = args.with.as_deref().map(Dataset::load).transpose()?;
+    let settings = args
+        .models
+        .iter()
+        .map(|text| {
+            let terms = idim::model::parse_terms(text)
+                .map_err(|e| anyhow::anyhow!("invalid setting `model`: {e}"))?;
+            let flags = RawSettings {
+                model: Some(idim::model::Terms(terms)),
+                ..args.flags.raw.clone()
+            };
+            let with = crate::cli::IdentifyFlags {
+                raw: flags,
+                config: args.flags.config.clone(),
+            };
+            Ok(settings_for(&with, &data)?.1)
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let models = idim::compare::compare_models(&data, other.as_ref(), &settings)?;
+    let (name, with) = (
+        data.source.as_str(),
+        other.as_ref().map(|o| o.source.as_str()),
+    );
+    match args.format {
+        Format::Json => outln!("{}", idim::report::compare::json(name, with, &models)),
+        Format::Table => crate::emit(&idim::report::compare::table(name, with, &models))?,
+    }
+    Ok(())
+}
+
 /// The error of methods that gave no result on `data` (their errors, one line), if any.
 pub fn fail_on(data: &std::path::Path, failures: &[idim::identify::MethodFailure]) -> Result<()> {
     if failures.is_empty() {

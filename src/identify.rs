@@ -12,7 +12,7 @@ use serde::Serialize;
 use crate::controller_fit::{ControllerFit, controller_fit, controller_warnings};
 use crate::dataset::Dataset;
 use crate::error::{Error, Result};
-use crate::estimation::instruments::decimated_regressor;
+use crate::estimation::instruments::{aligned_position, decimated_regressor};
 use crate::estimation::{
     InstrumentSimulator, InstrumentalStepper, NoiseSchedule, Regression, ls_result,
 };
@@ -133,7 +133,8 @@ impl Problem {
                 return Ok(None);
             }
             let ((qf, qd, qdd), warnings) = butterworth_derivatives(qm, settings)?;
-            Ok(Some((regression(&qf, &qd, &qdd)?, warnings)))
+            let q = aligned_position(&qf, settings.pipeline_alignment());
+            Ok(Some((regression(&q, &qd, &qdd)?, warnings)))
         };
         let irwsm = || -> Result<Option<(Arc<Regression>, IrwInfo)>> {
             if !needs(DerivativeSource::Irwsm) {
@@ -153,7 +154,11 @@ impl Problem {
                 }
             };
             Ok(Some((
-                regression(&d.position, &d.velocity, &d.acceleration)?,
+                regression(
+                    &aligned_position(&d.position, settings.alignment()),
+                    &d.velocity,
+                    &d.acceleration,
+                )?,
                 irw_info(d, settings),
             )))
         };

@@ -47,6 +47,7 @@
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
 pub mod choice;
+pub mod compare;
 pub mod controller_fit;
 pub mod dataset;
 pub mod diagnostics;

@@ -82,6 +82,7 @@ fn run(cli: Cli) -> Result<()> {
         Some(Command::Simulate(args)) => run_simulate(&args),
         Some(Command::Bench(args)) => commands::bench(&args),
         Some(Command::Validate(args)) => commands::validate(&args),
+        Some(Command::Compare(args)) => commands::compare(&args),
         Some(Command::Montecarlo(args)) => commands::montecarlo(&args),
         Some(Command::Tui(args)) => commands::tui(&args),
         Some(Command::Completions { shell }) => commands::completions(shell),

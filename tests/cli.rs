@@ -288,3 +288,42 @@ fn a_controller_delay_the_data_contradict_is_named() {
     let (ok, out, _) = idim(&["identify", sim, "--format", "json", "--delay", "1"]);
     assert!(ok && !out.contains("controller_misfit"));
 }
+
+/// `compare` identifies each model and reports its numbers; a model the grammar refuses is
+/// named.
+#[test]
+fn compare_reports_every_model_and_names_a_bad_one() {
+    let data = concat!(env!("CARGO_MANIFEST_DIR"), "/data/emps_synthetic.csv");
+    let (ok, out, err) = idim(&[
+        "compare",
+        data,
+        "--model",
+        "inertia + viscous + coulomb",
+        "--model",
+        "inertia + viscous + coulomb + offset + position",
+        "--with",
+        data,
+        "--format",
+        "json",
+    ]);
+    assert!(ok, "{err}");
+    let report: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let models = report["models"].as_array().unwrap();
+    assert_eq!(models.len(), 2);
+    assert_eq!(models[0]["parameters"], 3);
+    assert_eq!(models[1]["parameters"], 5);
+    for m in models {
+        let (n, s2, b) = (
+            m["rows"].as_f64().unwrap(),
+            m["residual_variance"].as_f64().unwrap(),
+            m["parameters"].as_f64().unwrap(),
+        );
+        let aic = m["aic"].as_f64().unwrap();
+        assert!((aic - (n * s2.ln() + 2.0 * b)).abs() < 1e-9, "{m}");
+        assert!(m["cross_test_idim_error_pct"].as_f64().unwrap() > 0.0);
+    }
+    assert_fails_with(
+        &["compare", data, "--model", "inertia + ripple"],
+        "`period = …` is required",
+    );
+}

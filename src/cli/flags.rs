@@ -152,6 +152,12 @@ setting_flags!(
 );
 
 setting_flags!(
+    /// Every identification setting but the model (`compare`, which takes several).
+    CompareFlags,
+    |s| s.key != "model"
+);
+
+setting_flags!(
     /// The settings that describe the plant and its controller (`simulate`).
     PlantFlags,
     |s| matches!(s.key, "model" | "friction" | "offset" | "controller" | "kp" | "kv" | "gtau" | "delay")

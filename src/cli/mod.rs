@@ -13,7 +13,7 @@ use idim::method::Method;
 use idim::simulation::Integration;
 use idim::synthetic::Noise;
 
-pub use flags::{IdentifyFlags, PlantFlags};
+pub use flags::{CompareFlags, IdentifyFlags, PlantFlags};
 
 /// idim: identify the inertia and friction of a closed-loop axis (IDIM-LS, IDIM-IV, IDIM-AIV).
 #[derive(Debug, Parser)]
@@ -36,6 +36,8 @@ pub enum Command {
     Tui(TuiArgs),
     /// Identify on one data set, validate on another (IDIM and simulation errors).
     Validate(ValidateArgs),
+    /// Compare models on a data set: residual, AIC/BIC, lap share, AIV–IV gap, cross-test.
+    Compare(CompareArgs),
     /// Check the predicted standard deviations against a Monte Carlo of simulated experiments.
     Montecarlo(MonteCarloArgs),
     /// Time each stage of the pipeline on a data set (release builds).
@@ -48,6 +50,22 @@ pub enum Command {
     },
     /// Print the manual page (roff; e.g. `idim man > idim.1`).
     Man,
+}
+
+#[derive(Debug, Args)]
+pub struct CompareArgs {
+    /// Data set the models are identified on.
+    pub data: PathBuf,
+    /// A model to compare (the terms, as for identify); give it once per model.
+    #[arg(long = "model", value_name = "TERMS", required = true)]
+    pub models: Vec<String>,
+    /// Data set each model's IV estimate is cross-tested on.
+    #[arg(long, value_name = "OTHER")]
+    pub with: Option<PathBuf>,
+    #[command(flatten)]
+    pub flags: CompareFlags,
+    #[arg(long, value_enum, default_value = "table")]
+    pub format: Format,
 }
 
 #[derive(Debug, Args)]

@@ -67,9 +67,10 @@ impl InstrumentSimulator {
     pub fn instruments(&self, theta: &[f64]) -> Result<Instruments> {
         let run = self.simulate(theta)?;
         let (qd, qdd) = aligned_states(&run, self.ts, self.alignment);
+        let q = aligned_position(&run.q, self.alignment);
         let z = decimated_regressor(
             &self.model,
-            (&run.q, &qd, &qdd),
+            (&q, &qd, &qdd),
             self.border,
             &self.decimator,
             (self.coulomb_column, self.ts),
@@ -98,6 +99,19 @@ pub fn aligned_states(run: &SimOutput, ts: f64, alignment: SlopeAlignment) -> (V
     };
     a[last] = run.qdd[last];
     (v, a)
+}
+
+/// The position at the instant the velocity and acceleration stand for: the sample for
+/// `centred`; the mean over [t_k, t_k+1), (q(k) + q(k+1))/2, for `zoh` and `forward` (the
+/// last sample keeps its own). The position columns (ripple, spring, gravity) then see the
+/// force's instant, not half a sample before it.
+pub fn aligned_position(q: &[f64], alignment: SlopeAlignment) -> Vec<f64> {
+    if alignment == SlopeAlignment::Centred || q.len() < 2 {
+        return q.to_vec();
+    }
+    let mut out: Vec<f64> = q.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect();
+    out.push(q[q.len() - 1]);
+    out
 }
 
 /// The regressor φ(q, q̇, q̈) at the full rate, trimmed and decimated column by column;

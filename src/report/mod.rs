@@ -4,6 +4,7 @@
 //! result types; the tables and the interface share the number formats ([`format`]) and
 //! the summary rows ([`rows`]), so every view shows the same numbers.
 
+pub mod compare;
 pub mod format;
 pub mod identify;
 pub mod montecarlo;
