@@ -1781,3 +1781,37 @@ fn the_pinned_title_is_whole_at_60x20() {
     let title = screen.lines().nth(1).unwrap();
     assert!(title.contains("┐┌ Estimates, pinned ─"), "{screen}");
 }
+
+/// A model with long parameter names (ripple_sin1, …) keeps every estimate in its column:
+/// the label column widens, and a value too long for a narrow column loses digits, never
+/// its separation from the next (at 60×20 the values ran together and were cut).
+#[test]
+fn long_parameter_names_keep_the_columns_apart() {
+    let terms = idim::model::parse_terms(
+        "inertia + viscous + coulomb + ripple(period = 2.5e-3, harmonics = 2)",
+    )
+    .unwrap();
+    for (w, h) in [(60, 20), (80, 24), (160, 48)] {
+        let (data, app) = app_with(TuiArgs {
+            settings: idim::settings::RawSettings {
+                model: Some(idim::model::Terms(terms.clone())),
+                ..Default::default()
+            },
+            theme: Some("dark".into()),
+            ..Default::default()
+        });
+        let screen = Headless::new(data, app, w, h).screen();
+        let rows: Vec<&str> = screen.lines().filter(|l| l.contains("ripple_")).collect();
+        assert!(
+            rows.len() >= 4,
+            "{w}x{h}: the ripple rows are shown\n{screen}"
+        );
+        for row in rows.iter().filter(|l| l.contains("││ripple_")) {
+            let pane = row.split("││").nth(1).unwrap();
+            let cells: Vec<&str> = pane.trim_end_matches('│').split_whitespace().collect();
+            // The name, then one value per method (each possibly with its σ).
+            let values = cells.iter().filter(|c| !c.starts_with('(')).count();
+            assert_eq!(values, 4, "{w}x{h}: `{pane}`");
+        }
+    }
+}

@@ -28,6 +28,16 @@ pub fn significant(v: f64, digits: usize) -> String {
     format!("{v:.decimals$}")
 }
 
+/// `v` with at most `digits` significant digits, as many as fit in `width` characters (at
+/// least one digit: a number is never cut by its column).
+pub fn significant_within(v: f64, digits: usize, width: usize) -> String {
+    (1..=digits.max(1))
+        .rev()
+        .map(|d| significant(v, d))
+        .find(|t| t.chars().count() <= width)
+        .unwrap_or_else(|| significant(v, 1))
+}
+
 /// A p-value for display: `<1e-300` below what a double holds, else 3 significant digits.
 pub fn p_value_text(p: Option<f64>) -> String {
     match p {

@@ -17,6 +17,22 @@ use crate::tui::app::{App, Pane};
 use crate::tui::theme::Role;
 
 const LABEL: usize = 10;
+/// The widest the label column grows for long parameter names (ripple_sin1, …).
+const LABEL_MAX: usize = 14;
+
+/// The label column's width for the parameters of `app`'s model: [`LABEL`], or the
+/// longest name and a space, up to [`LABEL_MAX`].
+pub(super) fn label_width(app: &App) -> usize {
+    let longest = app
+        .computed
+        .model()
+        .names()
+        .iter()
+        .map(|n| n.chars().count() + 1)
+        .max()
+        .unwrap_or(0);
+    longest.clamp(LABEL, LABEL_MAX)
+}
 
 /// Rows of the pane other than its warnings: borders, header, parameters, summary, verdict.
 pub(super) fn fixed_rows(app: &App) -> u16 {
@@ -67,7 +83,7 @@ pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
     let block = app.block(title, Some(Pane::Estimates));
     let inner = block.inner(area);
     frame.render_widget(block, area);
-    let col = ((inner.width as usize).saturating_sub(LABEL)) / 3;
+    let col = ((inner.width as usize).saturating_sub(label_width(app))) / 3;
     let mut lines = vec![header_line(app, col)];
     lines.extend(parameter_lines(app, col));
     lines.extend(summary_lines(app, col));
@@ -78,15 +94,17 @@ pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
 }
 
 /// The method whose column holds inner column `x` of a pane `width` wide (None on the labels).
-pub(super) fn method_at(width: u16, x: u16) -> Option<Method> {
-    let col = (width as usize).saturating_sub(LABEL) / 3;
-    let x = (x as usize).checked_sub(LABEL)?;
+pub(super) fn method_at(app: &App, width: u16, x: u16) -> Option<Method> {
+    let label = label_width(app);
+    let col = (width as usize).saturating_sub(label) / 3;
+    let x = (x as usize).checked_sub(label)?;
     Method::ALL.get(x / col.max(1)).copied()
 }
 
 /// Method names, the browsed iteration, a warning mark; the selected method highlighted.
 fn header_line(app: &App, col: usize) -> Line<'static> {
-    let mut header = vec![Span::raw(format!("{:<LABEL$}", ""))];
+    let label = label_width(app);
+    let mut header = vec![Span::raw(format!("{:<label$}", ""))];
     for m in Method::ALL {
         // The paper's titles where they fit with a space to spare, else the short keys.
         let mut title = if col >= "IDIM-AIV !".len() + 2 {
@@ -125,16 +143,17 @@ fn parameter_lines(app: &App, col: usize) -> Vec<Line<'static>> {
     let g = app.glyphs();
     let names = app.computed.model().names();
     let units = app.computed.model().units();
+    let label_w = label_width(app);
     let mut lines = Vec::new();
     for (j, name) in names.iter().enumerate() {
         // The unit beside the name, in the short form N·s/m for N/(m/s).
         let label = format!("{name} {}", units[j].replace("N/(m/s)", "N·s/m"));
-        let label = if label.chars().count() <= LABEL {
+        let label = if label.chars().count() <= label_w {
             label
         } else {
             name.to_string()
         };
-        let mut spans = vec![Span::raw(format!("{label:<LABEL$}"))];
+        let mut spans = vec![Span::raw(format!("{label:<label_w$}"))];
         for m in Method::ALL {
             let Some(e) = app.shown_estimate(m) else {
                 // A method reset before its first iteration stands at θ⁰.
@@ -152,10 +171,17 @@ fn parameter_lines(app: &App, col: usize) -> Vec<Line<'static>> {
                 spans.push(Span::raw(format!("{:>col$}", "")));
                 continue;
             }
-            let text = if with_sigma {
-                cell(e.theta[j], e.rel_std_pct[j], digits)
-            } else {
-                crate::report::format::significant(e.theta[j], digits.min(col.saturating_sub(2)))
+            let plain = || {
+                crate::report::format::significant_within(
+                    e.theta[j],
+                    digits.min(col.saturating_sub(2)),
+                    col.saturating_sub(1),
+                )
+            };
+            // The value with its σ where both fit the column, else the value alone.
+            let text = match with_sigma.then(|| cell(e.theta[j], e.rel_std_pct[j], digits)) {
+                Some(t) if t.chars().count() <= col => t,
+                _ => plain(),
             };
             let changed = app
                 .previous_estimate(m)
@@ -189,7 +215,11 @@ fn parameter_lines(app: &App, col: usize) -> Vec<Line<'static>> {
 /// since the pin), `–` where nothing of that method was pinned.
 fn pinned_line(app: &App, name: &str, col: usize) -> Line<'static> {
     let mut spans = vec![Span::styled(
-        format!("{:<LABEL$}", in_charset(" Δ pinned", app.ascii)),
+        format!(
+            "{:<w$}",
+            in_charset(" Δ pinned", app.ascii),
+            w = label_width(app)
+        ),
         app.theme.fg(Role::Dim),
     )];
     for m in Method::ALL {
@@ -233,7 +263,7 @@ fn summary_lines(app: &App, col: usize) -> Vec<Line<'static>> {
         .iter()
         .map(|row| {
             let mut spans = vec![Span::styled(
-                format!("{:<LABEL$}", row.label(width)),
+                format!("{:<w$}", row.label(width), w = label_width(app)),
                 app.theme.fg(Role::Dim),
             )];
             for m in Method::ALL {

@@ -272,7 +272,7 @@ pub fn click(app: &App, area: Rect, column: u16, row: u16) -> Option<crate::tui:
     }
     if inside(a.estimates) {
         let inner_width = a.estimates.width.saturating_sub(2);
-        return estimates::method_at(inner_width, column - a.estimates.x - 1)
+        return estimates::method_at(app, inner_width, column - a.estimates.x - 1)
             .map(Action::SelectMethod);
     }
     None
