@@ -384,22 +384,9 @@ fn mc_config(args: &MonteCarloArgs) -> Result<McConfig> {
 /// `--params` mean M, Fv, Fc and the offset. Without `--params` the benchmark's published
 /// values, which exist for the shorthands' terms only.
 pub fn truth_of(raw: &RawSettings, params: Option<&[f64]>) -> Result<(Model, Vec<f64>)> {
-    let declared = match &raw.model {
-        Some(terms) => Model::new(terms.0.clone())?,
-        None => Model::default(),
-    };
-    let model = match raw.friction {
-        Some(f) => declared.with_friction(f)?,
-        None => declared,
-    };
-    let offset = match (raw.offset, &raw.model) {
-        (Some(offset), _) => offset,
-        (None, Some(_)) => model.has_offset(),
-        (None, None) => {
-            model.friction() == Friction::Symmetric && params.is_some_and(|p| p.len() == 4)
-        }
-    };
-    let model = model.with_offset(offset)?;
+    let model = idim::settings::model_with_offset_default(raw, |m| {
+        m.friction() == Friction::Symmetric && params.is_some_and(|p| p.len() == 4)
+    })?;
     let theta = match params {
         Some(p) => model.parameters(p)?,
         None if model.is_classic() => model.published_parameters(),

@@ -3,20 +3,9 @@
 //! of the truth. Identified with the default description, the controller-fit diagnostic
 //! names the law that fits (or says that none does).
 
-use std::process::Command;
+mod common;
 
-fn idim(args: &[&str]) -> String {
-    let out = Command::new(env!("CARGO_BIN_EXE_idim"))
-        .args(args)
-        .output()
-        .expect("idim runs");
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8_lossy(&out.stdout).into_owned()
-}
+use common::idim_ok as idim;
 
 const TRUTH: [(&str, f64); 3] = [("M", 95.1089), ("Fv", 203.5034), ("Fc", 20.3935)];
 

@@ -2,8 +2,12 @@
 //! table) and the commands' shell completions and man page build. A change to the table
 //! rewrites the README's copy with `IDIM_BLESS=1 cargo test --test readme`.
 
+mod common;
+
 use std::path::Path;
 use std::process::Command;
+
+use common::idim_ok as idim;
 
 const BEGIN: &str = "<!-- settings reference: generated from src/settings/table.rs -->\n";
 const END: &str = "<!-- end of settings reference -->";
@@ -43,19 +47,6 @@ fn every_setting_has_a_flag_a_default_and_help() {
             s.key
         );
     }
-}
-
-fn idim(args: &[&str]) -> String {
-    let out = Command::new(env!("CARGO_BIN_EXE_idim"))
-        .args(args)
-        .output()
-        .expect("idim runs");
-    assert!(
-        out.status.success(),
-        "idim {args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout).expect("UTF-8")
 }
 
 #[test]

@@ -4,20 +4,9 @@
 //! same `--model`: LS, IV and AIV within 2 % of every parameter, ripple amplitudes within
 //! 5 % (docs/model.md).
 
-use std::process::Command;
+mod common;
 
-fn idim(args: &[&str]) -> String {
-    let out = Command::new(env!("CARGO_BIN_EXE_idim"))
-        .args(args)
-        .output()
-        .expect("idim runs");
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8_lossy(&out.stdout).into_owned()
-}
+use common::idim_ok as idim;
 
 /// Simulates `model` at `truth` on `trajectory` and identifies it with every method; each
 /// parameter must be within `tolerance` (a fraction), or `ripple_tolerance` for the ripple

@@ -132,6 +132,17 @@ fn declared_law(raw: &RawSettings) -> Result<ControlLaw> {
 /// direction or not, `offset` adds or drops the offset. Without a declared model the
 /// benchmark preset identifies an offset unless friction is asymmetric.
 pub(super) fn model(raw: &RawSettings, preset: Preset) -> Result<Model> {
+    model_with_offset_default(raw, |m| {
+        preset == Preset::Benchmark && m.friction() == Friction::Symmetric
+    })
+}
+
+/// The declared model (or the default one) with the shorthands applied; where neither a
+/// model nor `offset` is given, `offset_default` of the model says whether it has one.
+pub fn model_with_offset_default(
+    raw: &RawSettings,
+    offset_default: impl FnOnce(&Model) -> bool,
+) -> Result<Model> {
     let declared = match &raw.model {
         Some(terms) => Model::new(terms.0.clone())?,
         None => Model::default(),
@@ -143,7 +154,7 @@ pub(super) fn model(raw: &RawSettings, preset: Preset) -> Result<Model> {
     let offset = match (raw.offset, &raw.model) {
         (Some(offset), _) => offset,
         (None, Some(_)) => model.has_offset(),
-        (None, None) => preset == Preset::Benchmark && model.friction() == Friction::Symmetric,
+        (None, None) => offset_default(&model),
     };
     model.with_offset(offset)
 }

@@ -59,16 +59,21 @@ pub struct ControlLaw {
     pub saturation: Option<f64>,
 }
 
+impl ControlLaw {
+    /// The EMPS law: PD with the two-step velocity, nothing else declared.
+    pub const EMPS: ControlLaw = ControlLaw {
+        velocity: VelocityEstimate::TwoStep,
+        ki: 0.0,
+        kvff: 0.0,
+        kaff: 0.0,
+        delay: None,
+        saturation: None,
+    };
+}
+
 impl Default for ControlLaw {
     fn default() -> Self {
-        ControlLaw {
-            velocity: VelocityEstimate::TwoStep,
-            ki: 0.0,
-            kvff: 0.0,
-            kaff: 0.0,
-            delay: None,
-            saturation: None,
-        }
+        ControlLaw::EMPS
     }
 }
 
@@ -101,14 +106,7 @@ impl Controller {
         gtau: 35.15,
         delay: 0,
         saturation: 10.0,
-        law: ControlLaw {
-            velocity: VelocityEstimate::TwoStep,
-            ki: 0.0,
-            kvff: 0.0,
-            kaff: 0.0,
-            delay: None,
-            saturation: None,
-        },
+        law: ControlLaw::EMPS,
     };
 
     /// The same gains under another law's form (its delay and saturation, if it declares

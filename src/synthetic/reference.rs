@@ -29,6 +29,12 @@ pub fn trapezoid_reference(ts: f64, laps: usize) -> Vec<f64> {
             }
         }
     }
+    integrate_acceleration(&accel, ts)
+}
+
+/// The position of an acceleration profile from rest at 0 (semi-implicit Euler, as the
+/// EMPS reference was made).
+fn integrate_acceleration(accel: &[f64], ts: f64) -> Vec<f64> {
     let (mut q, mut v) = (0.0, 0.0);
     accel
         .iter()
@@ -62,15 +68,7 @@ pub fn speed_ladder_reference(ts: f64, laps: usize) -> Vec<f64> {
             }
         }
     }
-    let (mut q, mut v) = (0.0, 0.0);
-    accel
-        .iter()
-        .map(|a| {
-            v += a * ts;
-            q += v * ts;
-            q
-        })
-        .collect()
+    integrate_acceleration(&accel, ts)
 }
 
 #[cfg(test)]

@@ -78,3 +78,18 @@ pub mod tol {
     /// smoother on a polynomial).
     pub const DISCRETISATION: f64 = 1e-6;
 }
+
+/// Runs the `idim` binary with `args`; its standard output (the run must succeed, else the
+/// test fails with its standard error).
+pub fn idim_ok(args: &[&str]) -> String {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_idim"))
+        .args(args)
+        .output()
+        .expect("idim runs");
+    assert!(
+        out.status.success(),
+        "idim {args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).expect("UTF-8")
+}
