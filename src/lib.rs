@@ -54,6 +54,7 @@ pub mod diagnostics;
 pub mod embedded;
 pub mod error;
 pub mod estimation;
+pub mod grammar;
 pub mod identifiability;
 pub mod identify;
 pub mod input;

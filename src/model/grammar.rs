@@ -38,26 +38,7 @@ pub fn parse_terms(text: &str) -> Result<Vec<Term>, String> {
 /// The terms' text, at the top level only (a `+` inside parentheses, as in `1e+3`, is
 /// not a separator), each with its ordinal.
 fn split_terms(text: &str) -> Result<Vec<(usize, &str)>, String> {
-    let (mut parts, mut depth, mut start) = (Vec::new(), 0i32, 0);
-    for (i, c) in text.char_indices() {
-        match c {
-            '(' => depth += 1,
-            ')' => depth -= 1,
-            '+' if depth == 0 => {
-                parts.push(&text[start..i]);
-                start = i + 1;
-            }
-            _ => {}
-        }
-        if !(0..=1).contains(&depth) {
-            return Err(format!("unbalanced parentheses in `{text}`"));
-        }
-    }
-    if depth != 0 {
-        return Err(format!("unbalanced parentheses in `{text}`"));
-    }
-    parts.push(&text[start..]);
-    Ok(parts
+    Ok(crate::grammar::split_top_level(text, '+')?
         .into_iter()
         .enumerate()
         .map(|(i, p)| (i + 1, p))

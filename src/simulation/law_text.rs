@@ -53,26 +53,10 @@ pub fn parse_law(text: &str) -> Result<ControlLaw, String> {
 
 /// The comma-separated parts at the top level (the comma inside `filtered(hz = …)` is not).
 fn split_top_level(text: &str) -> Result<Vec<&str>, String> {
-    let (mut parts, mut depth, mut start) = (Vec::new(), 0i32, 0);
-    for (i, c) in text.char_indices() {
-        match c {
-            '(' => depth += 1,
-            ')' => depth -= 1,
-            ',' if depth == 0 => {
-                parts.push(&text[start..i]);
-                start = i + 1;
-            }
-            _ => {}
-        }
-        if depth < 0 {
-            return Err(format!("unbalanced parentheses in `{text}`"));
-        }
-    }
-    if depth != 0 {
-        return Err(format!("unbalanced parentheses in `{text}`"));
-    }
-    parts.push(&text[start..]);
-    Ok(parts.into_iter().filter(|p| !p.trim().is_empty()).collect())
+    Ok(crate::grammar::split_top_level(text, ',')?
+        .into_iter()
+        .filter(|p| !p.trim().is_empty())
+        .collect())
 }
 
 fn number(key: &str, value: &str) -> Result<f64, String> {
