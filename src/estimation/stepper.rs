@@ -405,8 +405,11 @@ impl InstrumentalStepper {
         let reg = &*self.regression;
         let instruments = reg.simulator.instruments(&self.theta)?;
         let d = &self.noise.d;
+        // DIDIM's residual is y − Zθ on the unfiltered Z: keep it only for that solve, so
+        // that an IV iteration does not copy its instruments.
+        let unfiltered_z = (self.solver == Solver::OutputError).then(|| instruments.z.clone());
         let (wf, yf, zf) = if self.noise.order == 0 {
-            (reg.w.clone(), reg.y.clone(), instruments.z.clone())
+            (reg.w.clone(), reg.y.clone(), instruments.z)
         } else {
             (
                 filter_columns(d, &reg.w),
@@ -435,13 +438,12 @@ impl InstrumentalStepper {
             }
             Solver::OutputError => output_error_solve(&zf, &yf, self.settings.variance, iteration)?,
         };
-        let raw_residual = match self.solver {
-            Solver::Instrumental => reg.residual(&fit.theta),
-            Solver::OutputError => (&reg.y
-                - &instruments.z * DVector::from_column_slice(&fit.theta))
-            .iter()
-            .copied()
-            .collect(),
+        let raw_residual = match &unfiltered_z {
+            None => reg.residual(&fit.theta),
+            Some(z) => (&reg.y - z * DVector::from_column_slice(&fit.theta))
+                .iter()
+                .copied()
+                .collect(),
         };
         let white = whiteness(&fit.residual, &self.settings.whiteness, self.noise.order);
         let change = relative_change(&fit.theta, &self.theta);
