@@ -32,6 +32,7 @@ CONTRADICTED = {
     "residual_ratio": "AIV fits the same model",
     "implausible": "the truth is plausible",
     "not_excited": "the trajectory moves both ways",
+    "position_periodic": "the simulated model has no ripple",
 }
 
 

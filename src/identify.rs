@@ -162,14 +162,18 @@ impl Problem {
                 irw_info(d, settings),
             )))
         };
-        // The two derivative sources are independent: build them on two threads.
-        let (butterworth, irwsm) = rayon::join(butterworth, irwsm);
+        // The two derivative sources are independent: build them on two threads, the
+        // controller fit beside the shorter (Butterworth).
+        let ((butterworth, fit), irwsm) = rayon::join(
+            || (butterworth(), recorded_controller_fit(data, settings)),
+            irwsm,
+        );
         Ok(Self::from_regressions(
             data,
             settings,
             qm,
-            butterworth?,
-            irwsm?,
+            (butterworth?, irwsm?),
+            fit,
         ))
     }
 
@@ -179,8 +183,8 @@ impl Problem {
         data: &Dataset,
         settings: &Settings,
         qm: &[f64],
-        butterworth: Option<(Arc<Regression>, Vec<Warning>)>,
-        irwsm: Option<(Arc<Regression>, IrwInfo)>,
+        (butterworth, irwsm): BuiltSources,
+        fit: Option<ControllerFit>,
     ) -> Self {
         let model = settings.model();
         let (butterworth, butterworth_warnings) = match butterworth {
@@ -193,7 +197,6 @@ impl Problem {
         let irwsm_warnings = irwsm.as_ref().map_or_else(Vec::new, |(r, _)| {
             identifiability::regression_warnings(model, &r.w)
         });
-        let fit = recorded_controller_fit(data, settings);
         Problem {
             settings: settings.clone(),
             data_warnings: identifiability::data_warnings(qm, settings.ts()),
@@ -618,6 +621,13 @@ fn irw_info(d: &IrwDerivatives, settings: &Settings) -> IrwInfo {
 pub fn requantise(q: &[f64], step: f64) -> Vec<f64> {
     q.iter().map(|v| step * (v / step).round()).collect()
 }
+
+/// The regressions of the two derivative sources as built: Butterworth's with its
+/// warnings, IRWSM's with what the smoother says of itself (None where no method needs one).
+type BuiltSources = (
+    Option<(Arc<Regression>, Vec<Warning>)>,
+    Option<(Arc<Regression>, IrwInfo)>,
+);
 
 /// Identifies `data` with `methods`, in table order, and attaches the warnings.
 pub fn identify(data: &Dataset, settings: &Settings, methods: &[Method]) -> Result<Identification> {

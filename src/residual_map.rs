@@ -19,8 +19,11 @@ pub const BINS: usize = 20;
 pub const PERIOD_RANGE: (f64, f64) = (5e-4, 5e-2);
 /// Periods the travel must hold at least.
 pub const MIN_PERIODS_IN_TRAVEL: f64 = 10.0;
-/// Periods of the coarse grid (log-spaced), refined around the best.
-const GRID: usize = 240;
+/// Points of the coarse wavenumber grid per Rayleigh resolution (1 / travel): two, so
+/// that a peak lies within a quarter of its width of a grid point.
+const GRID_PER_RESOLUTION: f64 = 2.0;
+/// Points of the fine grid between the neighbours of the coarse peak.
+const REFINE: usize = 41;
 /// Share of the top speed under which a row is at rest (its position does not move the
 /// residual through a period).
 const MOVING_SHARE: f64 = 0.05;
@@ -47,6 +50,13 @@ pub struct SpatialPeak {
     /// Its F statistic, (explained / 2) / (unexplained / (rows − 3)): how far it stands out
     /// of noise, comparable between periods fitted on different rows (what is maximised).
     pub f_statistic: f64,
+    /// How far the sinusoid fitted on the rows moving forward is from the one fitted on the
+    /// rows moving back, |A₊ − A₋| / (|A₊| + |A₋|) with A = a + ib: 0 when they are the
+    /// same, 1 when opposite or when one direction has none. A force that is a function of
+    /// the position is the same in both directions; a residual the motion leaves at the
+    /// same places each lap (filter transients at the ends of a stroke) is not. None when
+    /// a direction has too few rows.
+    pub direction_mismatch: Option<f64>,
 }
 
 /// The residual against position and velocity.
@@ -105,87 +115,257 @@ pub fn binned(values: &[f64], key: &[f64]) -> Vec<Bin> {
 }
 
 /// The period in [`PERIOD_RANGE`] (and at most a tenth of the travel) whose sinusoid in q
-/// stands out most (largest F statistic of the least-squares a·sin + b·cos, the mean
-/// removed), refined
-/// around the best of a log grid. A ripple of period P at speed v is a frequency v/P in
-/// time, and the decimate filter passes only those below `passband` Hz: each period is
-/// fitted on the moving rows where it passes (|q̇| < passband·P), so that neither the
-/// filtered-out rows dilute it nor their aliases fake one.
+/// stands out most (largest F statistic of the least-squares a·sin + b·cos + mean),
+/// searched on a grid of wavenumbers 1/P spaced at half the resolution of the travel and
+/// refined around the best. A ripple of period P at speed v is a frequency v/P in time,
+/// and the decimate filter passes only those below `passband` Hz: each period is fitted on
+/// the moving rows where it passes (|q̇| < passband·P), so that neither the filtered-out
+/// rows dilute it nor their aliases fake one.
 pub fn spatial_peak(residual: &[f64], q: &[f64], qd: &[f64], passband: f64) -> Option<SpatialPeak> {
-    let top = qd.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-    let moving: Vec<usize> = (0..residual.len())
-        .filter(|&i| {
-            qd[i].abs() > MOVING_SHARE * top && residual[i].is_finite() && q[i].is_finite()
-        })
-        .collect();
-    if moving.len() < MIN_ROWS {
-        return None;
-    }
-    let (qmin, qmax) = moving
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &i| {
-            (lo.min(q[i]), hi.max(q[i]))
-        });
-    let longest = PERIOD_RANGE.1.min((qmax - qmin) / MIN_PERIODS_IN_TRAVEL);
+    let rows = MovingRows::of(residual, q, qd, passband)?;
+    let longest = PERIOD_RANGE.1.min(rows.travel / MIN_PERIODS_IN_TRAVEL);
     if !(longest > PERIOD_RANGE.0) {
         return None;
     }
-    let fit = |period: f64| -> Option<SpatialPeak> {
-        let rows: Vec<usize> = moving
-            .iter()
-            .copied()
-            .filter(|&i| qd[i].abs() < passband * period)
-            .collect();
-        if rows.len() < MIN_ROWS {
-            return None;
-        }
-        let mean = rows.iter().map(|&i| residual[i]).sum::<f64>() / rows.len() as f64;
-        let e: Vec<f64> = rows.iter().map(|&i| residual[i] - mean).collect();
-        let x: Vec<f64> = rows.iter().map(|&i| q[i]).collect();
-        let total: f64 = e.iter().map(|v| v * v).sum();
-        let (ss, amplitude) = explained(&e, &x, period);
-        (total > 0.0).then(|| SpatialPeak {
-            period_m: period,
-            amplitude_n: amplitude,
-            variance_share: ss / total,
-            rows: rows.len(),
-            f_statistic: (ss / 2.0)
-                / ((total - ss).max(f64::MIN_POSITIVE) / (rows.len() - 3) as f64),
-        })
-    };
-    let (lo, hi) = (PERIOD_RANGE.0.ln(), longest.ln());
-    let at = |k: f64| (lo + (hi - lo) * k / (GRID - 1) as f64).exp();
-    let better = |a: &SpatialPeak, b: &SpatialPeak| a.f_statistic.total_cmp(&b.f_statistic);
-    let coarse = (0..GRID)
-        .filter_map(|k| fit(at(k as f64)).map(|p| (k, p)))
-        .max_by(|a, b| better(&a.1, &b.1))?;
-    // Refine between the neighbouring grid points.
-    (0..=40)
-        .filter_map(|j| fit(at(coarse.0 as f64 - 1.0 + j as f64 / 20.0)))
-        .max_by(better)
+    let (lowest, highest) = (1.0 / longest, 1.0 / PERIOD_RANGE.0);
+    let step = 1.0 / (GRID_PER_RESOLUTION * rows.travel);
+    let count = ((highest - lowest) / step).ceil() as usize + 1;
+    let coarse = best(&rows.scan(lowest, step, count))?;
+    let from = (coarse.0.saturating_sub(1) as f64 * step + lowest).max(lowest);
+    let fine_step = 2.0 * step / (REFINE - 1) as f64;
+    let (_, peak) = best(&rows.scan(from, fine_step, REFINE))?;
+    Some(SpatialPeak {
+        direction_mismatch: rows.direction_mismatch(peak.period_m),
+        ..peak
+    })
+}
+
+/// The grid point of largest F statistic, with its index.
+fn best(peaks: &[Option<SpatialPeak>]) -> Option<(usize, SpatialPeak)> {
+    peaks
+        .iter()
+        .enumerate()
+        .filter_map(|(k, p)| p.map(|p| (k, p)))
+        .filter(|(_, p)| p.period_m >= PERIOD_RANGE.0)
+        .max_by(|a, b| a.1.f_statistic.total_cmp(&b.1.f_statistic))
 }
 
 /// Rows a period must be fitted on.
 const MIN_ROWS: usize = 20;
 
-/// The sum of squares a sinusoid of `period` in x explains of `e`, and its amplitude.
-fn explained(e: &[f64], x: &[f64], period: f64) -> (f64, f64) {
-    let (mut ss, mut sc, mut cc, mut es, mut ec) = (0.0, 0.0, 0.0, 0.0, 0.0);
-    for (&v, &q) in e.iter().zip(x) {
-        let (s, c) = (TAU * q / period).sin_cos();
-        ss += s * s;
-        sc += s * c;
-        cc += c * c;
-        es += v * s;
-        ec += v * c;
+/// The moving rows, sorted by speed: the rows a period P is fitted on (|q̇| < passband·P)
+/// are then a prefix, shorter as the wavenumber grows.
+struct MovingRows {
+    q: Vec<f64>,
+    e: Vec<f64>,
+    speed: Vec<f64>,
+    forward: Vec<bool>,
+    passband: f64,
+    travel: f64,
+}
+
+impl MovingRows {
+    fn of(residual: &[f64], q: &[f64], qd: &[f64], passband: f64) -> Option<Self> {
+        let top = qd.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let mut moving: Vec<usize> = (0..residual.len())
+            .filter(|&i| {
+                qd[i].abs() > MOVING_SHARE * top && residual[i].is_finite() && q[i].is_finite()
+            })
+            .collect();
+        if moving.len() < MIN_ROWS {
+            return None;
+        }
+        moving.sort_by(|&a, &b| qd[a].abs().total_cmp(&qd[b].abs()));
+        let pick = |x: &[f64]| moving.iter().map(|&i| x[i]).collect::<Vec<f64>>();
+        let q = pick(q);
+        let (lo, hi) = q
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &x| {
+                (lo.min(x), hi.max(x))
+            });
+        Some(Self {
+            e: pick(residual),
+            speed: moving.iter().map(|&i| qd[i].abs()).collect(),
+            forward: moving.iter().map(|&i| qd[i] > 0.0).collect(),
+            q,
+            passband,
+            travel: hi - lo,
+        })
     }
-    let det = ss * cc - sc * sc;
-    if !(det.abs() > 1e-12 * ss * cc) {
-        return (0.0, 0.0);
+
+    /// How many rows a wavenumber `f` (1/m) is fitted on.
+    fn rows_at(&self, f: f64) -> usize {
+        let limit = self.passband / f;
+        self.speed.partition_point(|&v| v < limit)
     }
-    let a = (es * cc - ec * sc) / det;
-    let b = (ec * ss - es * sc) / det;
-    (a * es + b * ec, a.hypot(b))
+
+    /// The coefficients a + ib of the sinusoid of `period` fitted on the rows it passes
+    /// that move in one direction.
+    fn coefficients(&self, period: f64, forward: bool) -> Option<(f64, f64)> {
+        let rows: Vec<usize> = (0..self.rows_at(1.0 / period))
+            .filter(|&i| self.forward[i] == forward)
+            .collect();
+        let pick = |x: &[f64]| rows.iter().map(|&i| x[i]).collect::<Vec<f64>>();
+        let e = pick(&self.e);
+        let (s, c): (Vec<f64>, Vec<f64>) = pick(&self.q)
+            .iter()
+            .map(|&x| (TAU * x / period).sin_cos())
+            .unzip();
+        let sums = Sums::over(&e, &s, &c);
+        let (sum_e, sum_ee) = e.iter().fold((0.0, 0.0), |(a, b), v| (a + v, b + v * v));
+        sums.coefficients(rows.len(), sum_e, sum_ee)
+    }
+
+    /// See [`SpatialPeak::direction_mismatch`].
+    fn direction_mismatch(&self, period: f64) -> Option<f64> {
+        let (a1, b1) = self.coefficients(period, true)?;
+        let (a2, b2) = self.coefficients(period, false)?;
+        let size = a1.hypot(b1) + a2.hypot(b2);
+        (size > 0.0).then(|| (a1 - a2).hypot(b1 - b2) / size)
+    }
+
+    /// The fit at each wavenumber `from + k·step`, k < `count`. Each row's sin and cos are
+    /// carried from one wavenumber to the next by a rotation (one sin_cos per row, not one
+    /// per row and period).
+    fn scan(&self, from: f64, step: f64, count: usize) -> Vec<Option<SpatialPeak>> {
+        let n = self.rows_at(from);
+        let phase = |x: f64, f: f64| (TAU * x * f).sin_cos();
+        let (mut s, mut c): (Vec<f64>, Vec<f64>) =
+            self.q[..n].iter().map(|&x| phase(x, from)).unzip();
+        let (rs, rc): (Vec<f64>, Vec<f64>) = self.q[..n].iter().map(|&x| phase(x, step)).unzip();
+        let (mut sum_e, mut sum_ee) = (0.0, 0.0);
+        let mut counted = 0;
+        let mut out = Vec::with_capacity(count);
+        for k in 0..count {
+            let f = from + k as f64 * step;
+            let rows = self.rows_at(f).min(n);
+            // The prefix sums of e and e² for the rows in use.
+            while counted < rows {
+                sum_e += self.e[counted];
+                sum_ee += self.e[counted] * self.e[counted];
+                counted += 1;
+            }
+            while counted > rows {
+                counted -= 1;
+                sum_e -= self.e[counted];
+                sum_ee -= self.e[counted] * self.e[counted];
+            }
+            let sums = Sums::over(&self.e[..rows], &s[..rows], &c[..rows]);
+            out.push(sums.peak(1.0 / f, rows, sum_e, sum_ee));
+            rotate(&mut s[..rows], &mut c[..rows], &rs[..rows], &rc[..rows]);
+        }
+        out
+    }
+}
+
+/// Advance each (sin, cos) by its row's angle (sin, cos of the step).
+fn rotate(s: &mut [f64], c: &mut [f64], rs: &[f64], rc: &[f64]) {
+    for (((s, c), &rs), &rc) in s.iter_mut().zip(c.iter_mut()).zip(rs).zip(rc) {
+        let next_s = *s * rc + *c * rs;
+        *c = *c * rc - *s * rs;
+        *s = next_s;
+    }
+}
+
+/// The sums a sinusoid's least-squares fit needs.
+#[derive(Default)]
+struct Sums {
+    s: f64,
+    c: f64,
+    ss: f64,
+    sc: f64,
+    cc: f64,
+    es: f64,
+    ec: f64,
+}
+
+impl Sums {
+    /// Accumulated in four lanes, which the compiler vectorises.
+    fn over(e: &[f64], s: &[f64], c: &[f64]) -> Self {
+        let mut lanes = [[0.0f64; 4]; 7];
+        let chunks = e.len() / 4 * 4;
+        for ((e, s), c) in e[..chunks]
+            .chunks_exact(4)
+            .zip(s[..chunks].chunks_exact(4))
+            .zip(c[..chunks].chunks_exact(4))
+        {
+            for j in 0..4 {
+                lanes[0][j] += s[j];
+                lanes[1][j] += c[j];
+                lanes[2][j] += s[j] * s[j];
+                lanes[3][j] += s[j] * c[j];
+                lanes[4][j] += c[j] * c[j];
+                lanes[5][j] += e[j] * s[j];
+                lanes[6][j] += e[j] * c[j];
+            }
+        }
+        let mut total = lanes.map(|l| l.iter().sum::<f64>());
+        for i in chunks..e.len() {
+            let (e, s, c) = (e[i], s[i], c[i]);
+            for (t, v) in total
+                .iter_mut()
+                .zip([s, c, s * s, s * c, c * c, e * s, e * c])
+            {
+                *t += v;
+            }
+        }
+        let [s, c, ss, sc, cc, es, ec] = total;
+        Self {
+            s,
+            c,
+            ss,
+            sc,
+            cc,
+            es,
+            ec,
+        }
+    }
+
+    /// The fit of a·sin + b·cos + mean on `rows` rows whose residuals sum to `sum_e` and
+    /// their squares to `sum_ee`: (a, b, explained sum of squares, total sum of squares).
+    fn fit(&self, rows: usize, sum_e: f64, sum_ee: f64) -> Option<(f64, f64, f64, f64)> {
+        if rows < MIN_ROWS {
+            return None;
+        }
+        let n = rows as f64;
+        let centred = |xy: f64, x: f64, y: f64| xy - x * y / n;
+        let (ss, sc, cc) = (
+            centred(self.ss, self.s, self.s),
+            centred(self.sc, self.s, self.c),
+            centred(self.cc, self.c, self.c),
+        );
+        let (es, ec) = (
+            centred(self.es, sum_e, self.s),
+            centred(self.ec, sum_e, self.c),
+        );
+        let total = centred(sum_ee, sum_e, sum_e);
+        let det = ss * cc - sc * sc;
+        if !(det.abs() > 1e-12 * ss * cc) || !(total > 0.0) {
+            return None;
+        }
+        let a = (es * cc - ec * sc) / det;
+        let b = (ec * ss - es * sc) / det;
+        Some((a, b, (a * es + b * ec).clamp(0.0, total), total))
+    }
+
+    /// The sinusoid's coefficients (a, b).
+    fn coefficients(&self, rows: usize, sum_e: f64, sum_ee: f64) -> Option<(f64, f64)> {
+        self.fit(rows, sum_e, sum_ee).map(|(a, b, _, _)| (a, b))
+    }
+
+    /// The fit as a peak of `period` (its direction mismatch left to the caller).
+    fn peak(&self, period: f64, rows: usize, sum_e: f64, sum_ee: f64) -> Option<SpatialPeak> {
+        let (a, b, explained, total) = self.fit(rows, sum_e, sum_ee)?;
+        Some(SpatialPeak {
+            period_m: period,
+            amplitude_n: a.hypot(b),
+            variance_share: explained / total,
+            rows,
+            f_statistic: (explained / 2.0)
+                / ((total - explained).max(f64::MIN_POSITIVE) / (rows as f64 - 3.0)),
+            direction_mismatch: None,
+        })
+    }
 }
 
 #[cfg(test)]
@@ -212,6 +392,24 @@ mod tests {
         let peak = spatial_peak(&residual, &q, &qd, 1e9).unwrap();
         assert!((peak.period_m - 2.5e-3).abs() < 2e-6, "{peak:?}");
         assert!((peak.amplitude_n - 0.9).abs() < 0.03, "{peak:?}");
+        assert!(peak.direction_mismatch.unwrap() < 0.05, "{peak:?}");
+    }
+
+    /// A sinusoid that changes sign with the direction (a residual the motion leaves, not
+    /// a force of the position) is found, and its directions disagree.
+    #[test]
+    fn a_sinusoid_that_turns_with_the_direction_is_told_apart() {
+        let n = 4000;
+        let q: Vec<f64> = (0..n).map(|k| 0.1 * (k as f64 * 3e-3).sin()).collect();
+        let qd: Vec<f64> = (0..n).map(|k| 0.3e-3 * (k as f64 * 3e-3).cos()).collect();
+        let residual: Vec<f64> = q
+            .iter()
+            .zip(&qd)
+            .map(|(&x, &v)| v.signum() * (TAU * x / 4e-3).sin())
+            .collect();
+        let peak = spatial_peak(&residual, &q, &qd, 1e9).unwrap();
+        assert!((peak.period_m / 4e-3 - 1.0).abs() < 0.01, "{peak:?}");
+        assert!(peak.direction_mismatch.unwrap() > 0.95, "{peak:?}");
     }
 
     #[test]

@@ -437,6 +437,12 @@ pub fn lap_repeat_share_of_kept(e: &[f64], period: usize, kept: Option<&[bool]>)
 pub const RIPPLE_F_STATISTIC: f64 = 40.0;
 /// Share of the residual variance (on the rows it is fitted on) a ripple must explain.
 pub const RIPPLE_VARIANCE_SHARE: f64 = 0.05;
+/// Largest direction mismatch of a ripple: the sinusoids fitted on each direction differ by
+/// less than their mean amplitude. A force of the position is the same both ways
+/// (DATA_EMPS: 0.37-0.43, DATA_EMPS_PULSES: 0.01); the filter transients a dwell
+/// trajectory leaves at the same places each lap, which reach F = 40 on noise-free
+/// correct-model data, are not (0.65-0.71). See docs/model.md.
+pub const RIPPLE_DIRECTION_MISMATCH: f64 = 0.5;
 /// Relative distance of periods within which the model's ripple term is the peak's.
 const SAME_PERIOD: f64 = 0.02;
 
@@ -447,7 +453,12 @@ pub fn position_periodic_warning(
     map: &crate::residual_map::ResidualMap,
 ) -> Option<Warning> {
     let peak = map.spatial_peak?;
-    if peak.f_statistic < RIPPLE_F_STATISTIC || peak.variance_share < RIPPLE_VARIANCE_SHARE {
+    if peak.f_statistic < RIPPLE_F_STATISTIC
+        || peak.variance_share < RIPPLE_VARIANCE_SHARE
+        || !peak
+            .direction_mismatch
+            .is_some_and(|m| m < RIPPLE_DIRECTION_MISMATCH)
+    {
         return None;
     }
     let modelled = model.terms().iter().any(|t| match t {

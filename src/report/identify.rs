@@ -184,6 +184,7 @@ pub struct DiagnosticsReport<'a> {
     pub spatial_peak_amplitude_n: Option<f64>,
     pub spatial_peak_variance_share: Option<f64>,
     pub spatial_peak_f_statistic: Option<f64>,
+    pub spatial_peak_direction_mismatch: Option<f64>,
     pub residual_by_position: &'a [crate::residual_map::Bin],
     pub residual_by_velocity: &'a [crate::residual_map::Bin],
 }
@@ -195,6 +196,7 @@ impl<'a> DiagnosticsReport<'a> {
             spatial_peak_amplitude_n: m.spatial_peak.map(|p| p.amplitude_n),
             spatial_peak_variance_share: m.spatial_peak.map(|p| p.variance_share),
             spatial_peak_f_statistic: m.spatial_peak.map(|p| p.f_statistic),
+            spatial_peak_direction_mismatch: m.spatial_peak.and_then(|p| p.direction_mismatch),
             residual_by_position: &m.by_position,
             residual_by_velocity: &m.by_velocity,
         }
