@@ -246,6 +246,15 @@ impl Problem {
         self.source(method) == DerivativeSource::Butterworth
     }
 
+    /// True if the regression `method` works on was built (the problem was built for the
+    /// methods asked, and builds only the derivatives they need).
+    pub fn has_regression(&self, method: Method) -> bool {
+        match self.source(method) {
+            DerivativeSource::Butterworth => self.butterworth.is_some(),
+            DerivativeSource::Irwsm => self.irwsm.is_some(),
+        }
+    }
+
     /// The report's summary of `data`, the data this problem was built on, from what the
     /// problem found of it (the reference's period, the controller's fit).
     pub fn data_summary(&self, data: &Dataset) -> DataSummary {

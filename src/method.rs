@@ -66,6 +66,11 @@ impl<T> PerMethod<T> {
     pub fn iter(&self) -> impl Iterator<Item = (Method, &T)> {
         Method::EVERY.into_iter().zip(self.0.iter())
     }
+
+    /// The methods with their values to change, in table order.
+    pub fn iter_mut(&mut self) -> impl Iterator<Item = (Method, &mut T)> {
+        Method::EVERY.into_iter().zip(self.0.iter_mut())
+    }
 }
 
 impl<T> Index<Method> for PerMethod<T> {

@@ -41,69 +41,150 @@ pub struct Signals {
     pub residual: Vec<f64>,
 }
 
-/// LS, IV and AIV on one data set.
+/// LS and the iterative methods asked for (IV, AIV, DIDIM) on one data set.
 #[derive(Debug, Clone)]
 pub struct Session {
     data: Arc<Dataset>,
     problem: Arc<Problem>,
     ls: MethodResult,
-    iv: InstrumentalStepper,
-    aiv: InstrumentalStepper,
+    /// The stepper of each iterative method the session runs.
+    steppers: PerMethod<Option<InstrumentalStepper>>,
     /// IV on AIV's derivatives, when IV uses others (the cross-check).
     cross: Option<CrossCheck>,
 }
 
+/// The methods a session runs for `asked`: LS always (the table's first column and the
+/// start of every comparison), then those asked for, in table order.
+fn session_methods(asked: &[Method]) -> Vec<Method> {
+    Method::EVERY
+        .into_iter()
+        .filter(|m| *m == Method::Ls || asked.contains(m))
+        .collect()
+}
+
 impl Session {
-    /// Builds the problem and runs every method to its stop.
+    /// Builds the problem and runs LS, IV and AIV (the paper's three) to their stop.
     pub fn new(data: Arc<Dataset>, settings: &Settings) -> Result<Self> {
-        let problem = Arc::new(Problem::new(&data, settings, &Method::ALL)?);
+        Self::with_methods(data, settings, &Method::ALL)
+    }
+
+    /// Builds the problem and runs LS and the iterative methods of `methods` to their
+    /// stop: AIV (the longest) on one thread, the others and AIV's IV cross-check on the
+    /// other.
+    pub fn with_methods(
+        data: Arc<Dataset>,
+        settings: &Settings,
+        methods: &[Method],
+    ) -> Result<Self> {
+        let methods = session_methods(methods);
+        let problem = Arc::new(Problem::new(&data, settings, &methods)?);
         let ls = problem.ls()?;
-        let (mut iv, mut aiv) = (problem.stepper(Method::Iv), problem.stepper(Method::Aiv));
-        let ((a, cross), b) = rayon::join(
-            || (iv.run().map(|_| ()), problem.iv_cross_check(&Method::ALL)),
-            || aiv.run().map(|_| ()),
+        let mut steppers = PerMethod::from_fn(|m| {
+            (m != Method::Ls && methods.contains(&m)).then(|| problem.stepper(m))
+        });
+        let (mut aiv, mut others) = (steppers[Method::Aiv].take(), steppers.clone());
+        let (a, (b, cross)) = rayon::join(
+            || aiv.as_mut().map_or(Ok(()), |s| s.run().map(|_| ())),
+            || {
+                let runs: Result<()> = others
+                    .iter_mut()
+                    .filter_map(|(_, s)| s.as_mut())
+                    .try_for_each(|s| s.run().map(|_| ()));
+                (runs, problem.iv_cross_check(&methods))
+            },
         );
         a?;
         b?;
+        others[Method::Aiv] = aiv;
         Ok(Session {
             data,
             problem,
             ls,
-            iv,
-            aiv,
+            steppers: others,
             cross: cross?,
         })
     }
 
+    /// The methods a session asked for `asked` runs, in table order (LS always first).
+    pub fn methods_for(asked: &[Method]) -> Vec<Method> {
+        session_methods(asked)
+    }
+
+    /// The methods this session runs, in table order (LS always first).
+    pub fn methods(&self) -> Vec<Method> {
+        std::iter::once(Method::Ls)
+            .chain(
+                self.steppers
+                    .iter()
+                    .filter(|(_, s)| s.is_some())
+                    .map(|(m, _)| m),
+            )
+            .collect()
+    }
+
+    /// This session with the methods `methods`: those it already runs are kept as they
+    /// are (stepped, browsed or at their stop), the new ones run to their stop on the same
+    /// problem, the others are dropped. A method whose derivatives the problem did not
+    /// build starts the session again.
+    pub fn with_methods_of(&self, methods: &[Method]) -> Result<Self> {
+        let wanted = session_methods(methods);
+        let built = wanted
+            .iter()
+            .all(|&m| m == Method::Ls || self.problem.has_regression(m));
+        if !built {
+            return Session::with_methods(self.data.clone(), self.settings(), &wanted);
+        }
+        let mut next = self.clone();
+        for m in Method::EVERY.into_iter().filter(|&m| m != Method::Ls) {
+            match (wanted.contains(&m), next.steppers[m].is_some()) {
+                (true, false) => {
+                    let mut s = self.problem.stepper(m);
+                    s.run()?;
+                    next.steppers[m] = Some(s);
+                }
+                (false, true) => next.steppers[m] = None,
+                _ => {}
+            }
+        }
+        if wanted.contains(&Method::Aiv) && next.cross.is_none() {
+            next.cross = self.problem.iv_cross_check(&wanted)?;
+        }
+        Ok(next)
+    }
+
     /// A session for `settings` that differ from this one's only in what affects AIV alone
-    /// (the AR order, the noise-model schedule): the regressions, LS and IV are kept and AIV
-    /// runs again.
+    /// (the AR order, the noise-model schedule): the regressions, LS, IV and DIDIM are kept
+    /// and AIV runs again.
     fn with_aiv_settings(&self, settings: &Settings) -> Result<Self> {
         let problem = Arc::new(self.problem.with_settings(settings.clone()));
-        let fresh = problem.stepper(Method::Aiv);
-        // A change of the AR order cap alone keeps AIV's IV stage, which it does not touch.
-        let mut kept = self.aiv.settings().clone();
-        kept.max_ar = fresh.settings().max_ar;
-        let mut aiv = (fresh.schedule() == self.aiv.schedule() && kept == *fresh.settings())
-            .then(|| self.aiv.with_max_ar(kept.max_ar))
-            .flatten()
-            .unwrap_or(fresh);
-        aiv.run()?;
+        let mut steppers = run_each_to_stop(&self.steppers)?;
+        if let Some(old) = &self.steppers[Method::Aiv] {
+            let fresh = problem.stepper(Method::Aiv);
+            // A change of the AR order cap alone keeps AIV's IV stage, which it does not
+            // touch.
+            let mut kept = old.settings().clone();
+            kept.max_ar = fresh.settings().max_ar;
+            let mut aiv = (fresh.schedule() == old.schedule() && kept == *fresh.settings())
+                .then(|| old.with_max_ar(kept.max_ar))
+                .flatten()
+                .unwrap_or(fresh);
+            aiv.run()?;
+            steppers[Method::Aiv] = Some(aiv);
+        }
         Ok(Session {
             data: self.data.clone(),
             problem,
             ls: self.ls.clone(),
-            iv: run_to_stop(&self.iv)?,
-            aiv,
+            steppers,
             cross: self.cross.clone(),
         })
     }
 
     /// A session for `settings`, reusing what they leave unchanged: AIV alone reruns after a
-    /// change that only AIV reads; LS and IV alone (with the Butterworth regression) after a
-    /// change of the Butterworth filter, when AIV and its IV cross-check use the IRWSM
-    /// derivatives; everything else is computed from scratch. The results are those of
-    /// [`Session::new`] for `settings` in every case.
+    /// change that only AIV reads; LS, IV and DIDIM alone (with the Butterworth regression)
+    /// after a change of the Butterworth filter, when AIV and its IV cross-check use the
+    /// IRWSM derivatives; everything else is computed from scratch. The results are those
+    /// of [`Session::with_methods`] for `settings` in every case.
     pub fn recomputed(&self, settings: &Settings) -> Result<Self> {
         let old = self.settings();
         if old.differs_only_for_aiv(settings) {
@@ -113,11 +194,11 @@ impl Session {
         {
             self.with_butterworth_settings(settings)
         } else {
-            Session::new(self.data.clone(), settings)
+            Session::with_methods(self.data.clone(), settings, &self.methods())
         }
     }
 
-    /// After a change of the Butterworth filter alone: LS and IV run again on a new
+    /// After a change of the Butterworth filter alone: LS, IV and DIDIM run again on a new
     /// Butterworth regression; AIV and the cross-check (on the IRWSM derivatives) are kept.
     fn with_butterworth_settings(&self, settings: &Settings) -> Result<Self> {
         let problem = Arc::new(
@@ -125,14 +206,21 @@ impl Session {
                 .with_butterworth_settings(&self.data, settings)?,
         );
         let ls = problem.ls()?;
-        let mut iv = problem.stepper(Method::Iv);
-        iv.run()?;
+        let mut steppers =
+            PerMethod::from_fn(|m| self.steppers[m].as_ref().map(|_| problem.stepper(m)));
+        for (m, s) in steppers.iter_mut() {
+            if let Some(s) = s {
+                if m == Method::Aiv {
+                    *s = self.steppers[m].clone().expect("AIV is run");
+                }
+                s.run()?;
+            }
+        }
         Ok(Session {
             data: self.data.clone(),
             problem,
             ls,
-            iv,
-            aiv: run_to_stop(&self.aiv)?,
+            steppers,
             cross: self.cross.clone(),
         })
     }
@@ -147,25 +235,18 @@ impl Session {
         &self.data
     }
 
-    /// The stepper of IV or AIV (None for LS, and for DIDIM, which the interface does not
-    /// run yet).
+    /// The stepper of an iterative method the session runs (None for LS, and for a method
+    /// it does not run).
     pub fn stepper(&self, method: Method) -> Option<&InstrumentalStepper> {
-        match method {
-            Method::Ls | Method::Didim => None,
-            Method::Iv => Some(&self.iv),
-            Method::Aiv => Some(&self.aiv),
-        }
+        self.steppers[method].as_ref()
     }
 
     fn stepper_mut(&mut self, method: Method) -> Option<&mut InstrumentalStepper> {
-        match method {
-            Method::Ls | Method::Didim => None,
-            Method::Iv => Some(&mut self.iv),
-            Method::Aiv => Some(&mut self.aiv),
-        }
+        self.steppers[method].as_mut()
     }
 
-    /// One more iteration of IV or AIV; false if it had already stopped (or for LS).
+    /// One more iteration of an iterative method; false if it had already stopped (or for
+    /// LS).
     pub fn step(&mut self, method: Method) -> Result<bool> {
         match self.stepper_mut(method) {
             Some(s) => Ok(s.step()?.is_some()),
@@ -173,7 +254,7 @@ impl Session {
         }
     }
 
-    /// Runs IV or AIV to its stop.
+    /// Runs an iterative method to its stop.
     pub fn run(&mut self, method: Method) -> Result<()> {
         if let Some(s) = self.stepper_mut(method) {
             s.run()?;
@@ -181,13 +262,10 @@ impl Session {
         Ok(())
     }
 
-    /// Puts IV or AIV back at θ⁰, before its first iteration.
+    /// Puts an iterative method back at θ⁰, before its first iteration.
     pub fn reset(&mut self, method: Method) {
-        if method != Method::Ls {
-            let fresh = self.problem.stepper(method);
-            if let Some(s) = self.stepper_mut(method) {
-                *s = fresh;
-            }
+        if self.steppers[method].is_some() {
+            self.steppers[method] = Some(self.problem.stepper(method));
         }
     }
 
@@ -195,8 +273,9 @@ impl Session {
     /// iteration has none.
     pub fn results(&self) -> PerMethod<Option<MethodResult>> {
         let mut present: Vec<MethodResult> = vec![self.ls.clone()];
-        present.extend(self.problem.result_of(Method::Iv, &self.iv));
-        present.extend(self.problem.result_of(Method::Aiv, &self.aiv));
+        for (m, s) in self.steppers.iter() {
+            present.extend(s.as_ref().and_then(|s| self.problem.result_of(m, s)));
+        }
         warnings::attach(&mut present, self.cross.clone());
         PerMethod::from_fn(|m| present.iter().find(|r| r.method == m).cloned())
     }
@@ -206,7 +285,8 @@ impl Session {
         crate::identify::Identification {
             data: self.problem.data_summary(&self.data),
             settings: self.settings().clone(),
-            results: Method::ALL
+            results: self
+                .methods()
                 .iter()
                 .filter_map(|m| self.results()[*m].clone())
                 .collect(),
@@ -255,10 +335,16 @@ impl Session {
     }
 }
 
-/// A kept stepper, run on to its stop if it was being stepped (or had been reset): a
+/// Kept steppers, each run on to its stop if it was being stepped (or had been reset): a
 /// recompute leaves every method at its stop, whatever the user had browsed.
-fn run_to_stop(stepper: &InstrumentalStepper) -> Result<InstrumentalStepper> {
-    let mut s = stepper.clone();
-    s.run()?;
-    Ok(s)
+fn run_each_to_stop(
+    steppers: &PerMethod<Option<InstrumentalStepper>>,
+) -> Result<PerMethod<Option<InstrumentalStepper>>> {
+    let mut kept = steppers.clone();
+    for (_, s) in kept.iter_mut() {
+        if let Some(s) = s {
+            s.run()?;
+        }
+    }
+    Ok(kept)
 }

@@ -86,6 +86,11 @@ pub struct Verdict {
     pub borderline: bool,
     /// Why a method cannot be reported: `AIV diverged`, `IV is implausible`, ….
     pub unusable: Vec<String>,
+    /// When DIDIM ran: the parameter on which it is farthest from IV, and by how many
+    /// combined σ (both are consistent when the model and the controller are right, so a
+    /// gap says the closed-loop simulation does not reproduce the data); None when DIDIM
+    /// did not run, is still running, or cannot be reported.
+    pub didim_gap: Option<(String, f64)>,
 }
 
 impl Verdict {
@@ -105,8 +110,27 @@ impl Verdict {
             .map(|(name, z)| format!("{z:.1} σ on {name}"))
     }
 
-    /// The verdict as a sentence (the table and the JSON report).
+    /// The verdict as a sentence (the table and the JSON report), with what DIDIM says
+    /// when it ran.
     pub fn sentence(&self) -> String {
+        format!("{}{}", self.main_sentence(), self.didim_clause())
+    }
+
+    /// What DIDIM adds to the verdict: its agreement with IV, or not.
+    fn didim_clause(&self) -> String {
+        match &self.didim_gap {
+            None => String::new(),
+            Some((name, z)) if *z <= DISAGREEMENT_LIMIT => {
+                format!("; DIDIM agrees with IV ({z:.1} σ on {name})")
+            }
+            Some((name, z)) => format!(
+                "; DIDIM disagrees with IV by {z:.1} σ on {name}: the loop simulated with the \
+                 model and the declared controller does not reproduce the data (look at both)"
+            ),
+        }
+    }
+
+    fn main_sentence(&self) -> String {
         let gap = self.gap_text().unwrap_or_default();
         let near = if self.borderline {
             format!(", near the {DISAGREEMENT_LIMIT:.1} σ limit: check with another setting")
@@ -130,6 +154,10 @@ impl Verdict {
                     m.key().to_uppercase()
                 )
             }
+            (Some(Method::Didim), _) => format!(
+                "{}: report DIDIM, the one iterative estimate left",
+                self.unusable.join(", ")
+            ),
             (Some(m), false) => format!(
                 "AIV disagrees with IV by {gap}{near}: report {}",
                 m.key().to_uppercase()
@@ -154,6 +182,21 @@ impl Verdict {
             }
             (Some(m), None) => format!("report {}", m.key().to_uppercase()),
         }
+    }
+
+    /// The verdict in a few words with DIDIM's agreement with IV, when it ran (a wide
+    /// pane; [`Verdict::short`] where it does not fit).
+    pub fn short_with_didim(&self) -> Option<String> {
+        let (name, z) = self.didim_gap.as_ref()?;
+        let word = if *z <= DISAGREEMENT_LIMIT {
+            "agrees with"
+        } else {
+            "disagrees with"
+        };
+        Some(format!(
+            "{}; DIDIM {word} IV ({z:.1} σ on {name})",
+            self.short()
+        ))
     }
 
     /// The verdict in a few words (the interface).
@@ -210,12 +253,13 @@ fn unusable(r: &MethodResult) -> Option<String> {
 
 /// The verdict of a set of results: None until IV and AIV have both run to a stop.
 pub fn verdict<'a>(results: impl IntoIterator<Item = &'a MethodResult>) -> Option<Verdict> {
-    let (mut aiv, mut iv) = (None, None);
+    let (mut aiv, mut iv, mut didim) = (None, None, None);
     for r in results {
         match r.method {
             Method::Aiv => aiv = Some(r),
             Method::Iv => iv = Some(r),
-            Method::Ls | Method::Didim => {}
+            Method::Didim => didim = Some(r),
+            Method::Ls => {}
         }
     }
     let (aiv, iv) = (aiv?, iv?);
@@ -239,7 +283,14 @@ pub fn verdict<'a>(results: impl IntoIterator<Item = &'a MethodResult>) -> Optio
         (None, Some(_)) => Some(Method::Aiv),
         (None, None) if agree && !model_error => Some(Method::Aiv),
         (None, None) => Some(Method::Iv),
-    };
+    }
+    .or_else(|| {
+        // Neither AIV nor IV can be reported (not a model error's doing): DIDIM, if it can.
+        let both_bad = aiv_bad.is_some() && iv_bad.is_some();
+        didim
+            .filter(|d| both_bad && unusable(d).is_none())
+            .map(|_| Method::Didim)
+    });
     Some(Verdict {
         report,
         model_error,
@@ -248,7 +299,30 @@ pub fn verdict<'a>(results: impl IntoIterator<Item = &'a MethodResult>) -> Optio
             .is_some_and(|(_, z)| (z - DISAGREEMENT_LIMIT).abs() <= BORDERLINE_BAND),
         gap,
         unusable: [aiv_bad, iv_bad].into_iter().flatten().collect(),
+        didim_gap: didim.and_then(|d| didim_iv_gap(d, iv)),
     })
+}
+
+/// The parameter on which DIDIM is farthest from IV, in combined σ; None while DIDIM runs,
+/// when either cannot be reported, or when their models differ.
+fn didim_iv_gap(didim: &MethodResult, iv: &MethodResult) -> Option<(String, f64)> {
+    let running = didim.estimate.stop.stop_reason == StopReason::InProgress;
+    if running || unusable(didim).is_some() || unusable(iv).is_some() || didim.names != iv.names {
+        return None;
+    }
+    didim
+        .names
+        .iter()
+        .enumerate()
+        .map(|(j, name)| {
+            let s = (didim.estimate.std[j].powi(2) + iv.estimate.std[j].powi(2)).sqrt();
+            (
+                name.clone(),
+                (didim.estimate.theta[j] - iv.estimate.theta[j]).abs() / s,
+            )
+        })
+        .filter(|(_, z)| z.is_finite())
+        .max_by(|a, b| a.1.total_cmp(&b.1))
 }
 
 fn own_warnings(r: &MethodResult) -> Vec<Warning> {

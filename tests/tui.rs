@@ -614,7 +614,7 @@ fn draw_at(app: &App, (w, h): (u16, u16)) {
 
 /// The app shows exactly `identify`'s numbers for the settings it is on.
 fn assert_shows_the_batch_result(app: &App, data: &idim::dataset::Dataset) {
-    let id = identify(data, &app.settings, &Method::ALL).unwrap();
+    let id = identify(data, &app.settings, app.methods()).unwrap();
     for r in &id.results {
         let shown = app.result(r.method).expect("a result per method");
         assert_eq!(shown.estimate.theta, r.estimate.theta, "{:?}", r.method);
@@ -637,7 +637,12 @@ fn bursts_of_keys_with_no_gap_end_on_the_batch_result_for_the_final_settings() {
         let knob = idim::tui::knobs::Knob::by_name(knobs[next(5) as usize]).unwrap();
         worker.send(app.update(Action::SelectKnob(knob)));
         for _ in 0..50 {
-            let c = if next(2) == 0 { 'l' } else { 'h' };
+            // Mostly knob turns, now and then DIDIM added or removed.
+            let c = match next(25) {
+                0 => 'd',
+                n if n % 2 == 0 => 'l',
+                _ => 'h',
+            };
             worker.send(app.key(key(c)));
             // Replies are taken as they come, as the interactive loop does between keys.
             while let Ok(reply) = worker.replies.try_recv() {
@@ -1814,4 +1819,110 @@ fn long_parameter_names_keep_the_columns_apart() {
             assert_eq!(values, 4, "{w}x{h}: `{pane}`");
         }
     }
+}
+
+/// A headless interface running every method (DIDIM included) at `width`×`height`.
+fn headless_every(width: u16, height: u16) -> Headless {
+    let (data, app) = app_with(TuiArgs {
+        theme: Some("dark".into()),
+        methods: Method::EVERY.to_vec(),
+        ..Default::default()
+    });
+    Headless::new(data, app, width, height)
+}
+
+/// The numbers of a parameter's row of the estimates pane.
+fn estimate_row(text: &str, name: &str) -> Vec<f64> {
+    let line = text
+        .lines()
+        .find(|l| l.contains(&format!("││{name} ")))
+        .unwrap_or_else(|| panic!("no {name} row:\n{text}"));
+    let cells = line.split("││").nth(1).unwrap().trim_end_matches('│');
+    cells[name.len()..]
+        .split_whitespace()
+        .filter_map(|t| t.trim_end_matches(['!', 'Δ']).parse().ok())
+        .collect()
+}
+
+#[test]
+fn d_adds_didim_beside_the_others_and_it_matches_the_batch_result() {
+    let (data, mut app) = app_with(TuiArgs::default());
+    let worker = idim::tui::engine::Worker::start(data.clone());
+    worker.send(app.start());
+    settle(&mut app, &worker);
+    assert!(
+        app.result(Method::Didim).is_none(),
+        "DIDIM is not run by default"
+    );
+    let before = app.result(Method::Aiv).unwrap().estimate.theta.clone();
+    worker.send(app.key(key('d')));
+    settle(&mut app, &worker);
+    assert_eq!(app.methods(), &Method::EVERY);
+    let batch = identify(&data, &app.settings, &[Method::Didim]).unwrap();
+    let shown = app.result(Method::Didim).expect("DIDIM's result");
+    assert_eq!(shown.estimate.theta, batch.results[0].estimate.theta);
+    assert_eq!(shown.estimate.std, batch.results[0].estimate.std);
+    // The others were kept, not recomputed differently.
+    assert_eq!(app.result(Method::Aiv).unwrap().estimate.theta, before);
+    // m cycles through the four; d again removes DIDIM and its column.
+    let mut seen = vec![];
+    for _ in 0..4 {
+        app.key(key('m'));
+        seen.push(app.method());
+    }
+    assert_eq!(seen, [Method::Didim, Method::Ls, Method::Iv, Method::Aiv]);
+    worker.send(app.key(key('d')));
+    settle(&mut app, &worker);
+    assert_eq!(app.methods(), &Method::ALL);
+    assert!(app.result(Method::Didim).is_none());
+}
+
+#[test]
+fn four_methods_side_by_side_where_there_is_room_and_a_window_where_not() {
+    for (w, h) in [(60, 20), (70, 22), (80, 24), (100, 30), (160, 48)] {
+        let mut ui = headless_every(w, h);
+        let text = ui.screen();
+        let header = text
+            .lines()
+            .find(|l| l.contains("AIV"))
+            .unwrap()
+            .to_string();
+        let shown = estimate_row(&text, "M").len();
+        assert!(shown == 3 || shown == 4, "{w}x{h}: {shown} values\n{text}");
+        if shown == 3 {
+            // The hidden method is named, on its side, and selecting it brings it in.
+            assert!(header.contains("◀LS"), "{w}x{h}: {header}");
+            ui.line("select method ls").unwrap();
+            let text = ui.screen();
+            let header = text.lines().find(|l| l.contains("IV")).unwrap();
+            assert!(header.contains("DIDIM▶"), "{w}x{h}: {header}");
+            assert_eq!(estimate_row(&text, "M").len(), 3, "{w}x{h}\n{text}");
+        } else {
+            for title in ["LS", "IV", "AIV", "DIDIM"] {
+                assert!(
+                    header
+                        .split_whitespace()
+                        .any(|t| t.trim_start_matches("IDIM-").trim_end_matches('!') == title),
+                    "{w}x{h}: `{title}` runs into its neighbour: {header}"
+                );
+            }
+        }
+        assert!(w < 100 || shown == 4, "{w}x{h}: room for four\n{text}");
+    }
+}
+
+#[test]
+fn didim_steps_like_iv_and_aiv() {
+    let mut ui = headless_every(100, 30);
+    ui.line("select method didim").unwrap();
+    ui.line("reset didim").unwrap();
+    let text = ui.screen();
+    assert!(text.contains("θ⁰"), "a reset DIDIM stands at θ⁰:\n{text}");
+    ui.line("step didim").unwrap();
+    let text = ui.screen();
+    assert!(text.contains("Iterations — DIDIM"), "{text}");
+    assert!(text.contains("1 running"), "{text}");
+    ui.line("run didim").unwrap();
+    let text = ui.screen();
+    assert!(text.contains("conv."), "{text}");
 }

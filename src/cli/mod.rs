@@ -324,6 +324,9 @@ pub struct TuiArgs {
     pub file: Option<PathBuf>,
     #[command(flatten)]
     pub flags: IdentifyFlags,
+    /// Methods to run, comma-separated (LS always runs; `d` adds or removes DIDIM).
+    #[arg(long, value_enum, value_delimiter = ',', default_value = "all")]
+    pub method: Vec<MethodChoice>,
     /// Theme name (dark, light, mono) or path to a theme TOML file.
     #[arg(long, value_name = "NAME|PATH")]
     pub theme: Option<String>,
@@ -369,6 +372,7 @@ impl TuiArgs {
             size: self.size.clone(),
             screen_out: self.screen_out.clone(),
             mouse: self.mouse,
+            methods: methods_of(&self.method),
         }
     }
 }

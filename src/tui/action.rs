@@ -23,6 +23,7 @@ pub enum Action {
     NextIteration,
     ResetIterations,
     NextMethod,
+    ToggleDidim,
     ToggleAllMethods,
     ToggleSignals,
     ToggleHistory,
@@ -275,10 +276,17 @@ pub const ACTIONS: &[ActionInfo] = &[
         hint: None,
     },
     ActionInfo {
+        action: Action::ToggleDidim,
+        name: "toggle_didim",
+        keys: "d",
+        description: "add DIDIM (closed-loop output error) to the methods, or remove it",
+        hint: None,
+    },
+    ActionInfo {
         action: Action::ToggleAllMethods,
         name: "toggle_all_methods",
         keys: "a",
-        description: "bars of all three methods side by side, or of the selected one",
+        description: "bars of all the methods side by side, or of the selected one",
         hint: None,
     },
     ActionInfo {

@@ -110,6 +110,8 @@ pub struct App {
     /// The help or the warnings, over the screen.
     overlay: Option<Overlay>,
     all_methods: bool,
+    /// The methods the session runs, in table order (LS always first).
+    methods: Vec<Method>,
     /// Iteration shown per method (None = the latest).
     cursor: PerMethod<Option<usize>>,
     pub bars_scroll: usize,
@@ -292,6 +294,7 @@ impl App {
             screen: Screen::Main,
             overlay: None,
             all_methods: false,
+            methods: Method::ALL.to_vec(),
             cursor: PerMethod::default(),
             bars_scroll: 0,
             results: None,
@@ -336,6 +339,19 @@ impl App {
         self.all_methods
     }
 
+    /// The methods the session runs, in table order (LS always first).
+    pub fn methods(&self) -> &[Method] {
+        &self.methods
+    }
+
+    /// Sets the methods to run (before the first command; [`Action::ToggleDidim`] after).
+    pub fn set_methods(&mut self, methods: &[Method]) {
+        self.methods = crate::session::Session::methods_for(methods);
+        if !self.methods.contains(&self.method) {
+            self.method = Method::Ls;
+        }
+    }
+
     /// The iteration browsed for `method` (None: the latest).
     pub fn cursor(&self, method: Method) -> Option<usize> {
         self.cursor[method]
@@ -373,6 +389,7 @@ impl App {
         vec![Command::Recompute {
             generation: self.generation,
             settings: self.settings.clone(),
+            methods: self.methods.clone(),
         }]
     }
 
@@ -561,6 +578,7 @@ impl App {
                 self.entry = Entry::ValidationFile;
                 self.editing = Some(self.validation_path.clone().unwrap_or_default());
             }
+            Action::ToggleDidim => return self.toggle_didim(),
             Action::NextMethod
             | Action::SelectMethod(_)
             | Action::Step
@@ -785,8 +803,7 @@ impl App {
         Some(match (self.screen, self.focus) {
             (Screen::History, _) | (Screen::Main, Pane::Iterations) => self.browse(browse),
             (Screen::Main, Pane::Estimates) => {
-                let i = self.method.index();
-                let next = Method::ALL[if forward { (i + 1) % 3 } else { (i + 2) % 3 }];
+                let next = self.neighbour_method(forward);
                 self.select_method(next)
             }
             (Screen::MonteCarlo, _) => {
@@ -805,12 +822,7 @@ impl App {
     fn update_iterations(&mut self, action: Action) -> Vec<Command> {
         match action {
             Action::NextMethod => {
-                let next = match self.method {
-                    Method::Ls => Method::Iv,
-                    Method::Iv => Method::Aiv,
-                    // The interface does not run DIDIM yet.
-                    Method::Aiv | Method::Didim => Method::Ls,
-                };
+                let next = self.neighbour_method(true);
                 self.select_method(next)
             }
             Action::SelectMethod(m) => self.select_method(m),
@@ -1143,6 +1155,7 @@ impl App {
         vec![Command::Recompute {
             generation: self.generation,
             settings,
+            methods: self.methods.clone(),
         }]
     }
 
@@ -1155,6 +1168,45 @@ impl App {
     }
 
     /// Selects a method (what `m` cycles through), refreshing the signals if shown.
+    /// The method after (`forward`) or before the selected one among those run, cycling.
+    fn neighbour_method(&self, forward: bool) -> Method {
+        let n = self.methods.len();
+        let i = self
+            .methods
+            .iter()
+            .position(|&m| m == self.method)
+            .unwrap_or(0);
+        self.methods[if forward {
+            (i + 1) % n
+        } else {
+            (i + n - 1) % n
+        }]
+    }
+
+    /// Adds DIDIM to the methods run, or removes it: the engine runs it on the problem it
+    /// has (or drops it), keeping the others as they are.
+    fn toggle_didim(&mut self) -> Vec<Command> {
+        let mut methods = self.methods.clone();
+        if methods.contains(&Method::Didim) {
+            methods.retain(|&m| m != Method::Didim);
+        } else {
+            methods.push(Method::Didim);
+        }
+        self.set_methods(&methods);
+        self.info(if self.methods.contains(&Method::Didim) {
+            "DIDIM added: it runs on the next result (d removes it)".to_string()
+        } else {
+            "DIDIM removed (d adds it back)".to_string()
+        });
+        self.generation += 1;
+        self.pending.push_back(None);
+        vec![Command::Recompute {
+            generation: self.generation,
+            settings: self.settings.clone(),
+            methods: self.methods.clone(),
+        }]
+    }
+
     pub fn select_method(&mut self, method: Method) -> Vec<Command> {
         self.method = method;
         self.signals_command()
@@ -1268,7 +1320,7 @@ fn results_differ(
     a: &PerMethod<Option<MethodResult>>,
     b: &PerMethod<Option<MethodResult>>,
 ) -> bool {
-    Method::ALL.iter().any(|&m| match (&a[m], &b[m]) {
+    Method::EVERY.iter().any(|&m| match (&a[m], &b[m]) {
         (Some(x), Some(y)) => {
             x.estimate.theta != y.estimate.theta || x.history.len() != y.history.len()
         }

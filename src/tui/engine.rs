@@ -10,6 +10,7 @@ use std::thread::JoinHandle;
 
 use super::app::{Command, Reply};
 use crate::dataset::Dataset;
+use crate::method::Method;
 use crate::session::Session;
 use crate::settings::Settings;
 
@@ -32,11 +33,18 @@ impl Engine {
 
     /// A new session for `settings`, from the current one where it can reuse its work (see
     /// [`Session::recomputed`]).
-    fn recompute(&mut self, generation: u64, settings: Settings) -> Reply {
+    fn recompute(&mut self, generation: u64, settings: Settings, methods: &[Method]) -> Reply {
         self.generation = generation;
         let session = match &self.session {
-            Some(old) => old.recomputed(&settings),
-            None => Session::new(self.data.clone(), &settings),
+            Some(old) if *old.settings() == settings => old.with_methods_of(methods),
+            Some(old) => old.recomputed(&settings).and_then(|s| {
+                if s.methods() == Session::methods_for(methods) {
+                    Ok(s)
+                } else {
+                    s.with_methods_of(methods)
+                }
+            }),
+            None => Session::with_methods(self.data.clone(), &settings, methods),
         };
         match session {
             Ok(session) => {
@@ -66,7 +74,8 @@ impl Engine {
             Command::Recompute {
                 generation,
                 settings,
-            } => self.recompute(generation, settings),
+                methods,
+            } => self.recompute(generation, settings, &methods),
             Command::Step(m) | Command::Run(m) | Command::Reset(m) => {
                 let Some(session) = self.session.as_mut() else {
                     return failed("nothing computed yet".into());

@@ -78,6 +78,8 @@ pub struct Options {
     /// Select knobs and methods by clicking (the terminal's own text selection then needs
     /// Shift in most terminals, so it is off unless asked for).
     pub mouse: bool,
+    /// The methods the interface runs (LS always; `d` adds or removes DIDIM).
+    pub methods: Vec<crate::method::Method>,
 }
 
 impl Default for Options {
@@ -91,6 +93,7 @@ impl Default for Options {
             size: "100x30".into(),
             screen_out: None,
             mouse: false,
+            methods: crate::method::Method::ALL.to_vec(),
         }
     }
 }
@@ -140,6 +143,7 @@ pub fn launch(args: &Options, data: Dataset) -> Result<Launch, TuiError> {
         scalars: data.scalars,
     };
     let mut app = App::new(info, raw, settings, config_path.clone(), theme, args.ascii);
+    app.set_methods(&args.methods);
     app.inputs.extend(args.script.iter().cloned());
     app.inputs.extend(
         args.theme

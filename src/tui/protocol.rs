@@ -19,6 +19,8 @@ pub enum Command {
     Recompute {
         generation: u64,
         settings: Settings,
+        /// The methods to run (LS always).
+        methods: Vec<Method>,
     },
     Step(Method),
     Run(Method),

@@ -98,7 +98,14 @@ fn pane_title(app: &App, width: u16) -> String {
                 format!("{} it {i}/{total}", app.method().key().to_uppercase()),
             )
         }
-        _ if app.all_methods() => ("LS | IV | AIV".into(), "LS|IV|AIV".into()),
+        _ if app.all_methods() => {
+            let keys: Vec<String> = app
+                .methods()
+                .iter()
+                .map(|m| m.key().to_uppercase())
+                .collect();
+            (keys.join(" | "), keys.join("|"))
+        }
         _ => (
             app.method().title().to_string(),
             app.method().key().to_uppercase(),
@@ -267,7 +274,7 @@ fn shown_lags(
 
 pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
     let methods: Vec<Method> = if app.all_methods() {
-        Method::ALL.to_vec()
+        app.methods().to_vec()
     } else {
         vec![app.method()]
     };

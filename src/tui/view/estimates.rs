@@ -34,6 +34,27 @@ pub(super) fn label_width(app: &App) -> usize {
     longest.clamp(LABEL, LABEL_MAX)
 }
 
+/// The narrowest a method's column gets before the table shows fewer methods.
+const MIN_COLUMN: usize = 11;
+/// The fewest methods the table shows side by side (the paper's three fit every size).
+const MIN_SHOWN: usize = 3;
+
+/// The methods whose columns the pane shows in `inner` columns: every method run where
+/// each column is at least [`MIN_COLUMN`] wide, else [`MIN_SHOWN`] of them around the
+/// selected one (←/→ and `m` move the selection, and the window follows it).
+pub(super) fn shown_methods(app: &App, inner: usize) -> Vec<Method> {
+    let methods = app.methods();
+    let room = inner.saturating_sub(label_width(app));
+    let fits = (MIN_SHOWN..=methods.len())
+        .rev()
+        .find(|&n| room / n >= MIN_COLUMN)
+        .unwrap_or(MIN_SHOWN)
+        .min(methods.len());
+    let selected = methods.iter().position(|&m| m == app.method()).unwrap_or(0);
+    let start = selected.saturating_sub(fits / 2).min(methods.len() - fits);
+    methods[start..start + fits].to_vec()
+}
+
 /// Rows of the pane other than its warnings: borders, header, parameters, summary, verdict.
 pub(super) fn fixed_rows(app: &App) -> u16 {
     // With estimates pinned, a row of changes under each parameter.
@@ -51,7 +72,7 @@ pub(super) fn height(app: &App, width: u16, warning_rows: u16) -> u16 {
 }
 
 fn warning_lines(app: &App) -> Vec<String> {
-    Method::ALL
+    app.methods()
         .iter()
         .filter_map(|m| app.result(*m))
         .flat_map(|r| {
@@ -83,10 +104,11 @@ pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
     let block = app.block(title, Some(Pane::Estimates));
     let inner = block.inner(area);
     frame.render_widget(block, area);
-    let col = ((inner.width as usize).saturating_sub(label_width(app))) / 3;
-    let mut lines = vec![header_line(app, col)];
-    lines.extend(parameter_lines(app, col));
-    lines.extend(summary_lines(app, col));
+    let shown = shown_methods(app, inner.width as usize);
+    let col = ((inner.width as usize).saturating_sub(label_width(app))) / shown.len();
+    let mut lines = vec![header_line(app, &shown, col)];
+    lines.extend(parameter_lines(app, &shown, col));
+    lines.extend(summary_lines(app, &shown, col));
     lines.extend(verdict_line(app, inner.width as usize));
     let rows = (inner.height as usize).saturating_sub(lines.len());
     lines.extend(warning_block(app, inner.width as usize, rows));
@@ -96,16 +118,44 @@ pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
 /// The method whose column holds inner column `x` of a pane `width` wide (None on the labels).
 pub(super) fn method_at(app: &App, width: u16, x: u16) -> Option<Method> {
     let label = label_width(app);
-    let col = (width as usize).saturating_sub(label) / 3;
+    let shown = shown_methods(app, width as usize);
+    let col = (width as usize).saturating_sub(label) / shown.len();
     let x = (x as usize).checked_sub(label)?;
-    Method::ALL.get(x / col.max(1)).copied()
+    shown.get(x / col.max(1)).copied()
+}
+
+/// The methods run but not shown, with the side they are on (`◀LS`, `DIDIM▶`): `m` and
+/// ←/→ bring them in. Empty when every method is shown.
+fn hidden_methods_text(app: &App, shown: &[Method]) -> String {
+    let methods = app.methods();
+    let (Some(first), Some(last)) = (shown.first(), shown.last()) else {
+        return String::new();
+    };
+    let at = |m: &Method| methods.iter().position(|x| x == m).unwrap_or(0);
+    let key = |m: &Method| m.key().to_uppercase();
+    let left: Vec<String> = methods[..at(first)].iter().map(key).collect();
+    let right: Vec<String> = methods[at(last) + 1..].iter().map(key).collect();
+    let g = app.glyphs();
+    let mut text = String::new();
+    if !left.is_empty() {
+        text = format!("{}{}", g.left, left.join(","));
+    }
+    if !right.is_empty() {
+        text = format!("{text} {}{}", right.join(","), g.right)
+            .trim()
+            .to_string();
+    }
+    text
 }
 
 /// Method names, the browsed iteration, a warning mark; the selected method highlighted.
-fn header_line(app: &App, col: usize) -> Line<'static> {
+fn header_line(app: &App, shown: &[Method], col: usize) -> Line<'static> {
     let label = label_width(app);
-    let mut header = vec![Span::raw(format!("{:<label$}", ""))];
-    for m in Method::ALL {
+    let mut header = vec![Span::styled(
+        format!("{:<label$}", hidden_methods_text(app, shown)),
+        app.theme.fg(Role::Dim),
+    )];
+    for &m in shown {
         // The paper's titles where they fit with a space to spare, else the short keys.
         let mut title = if col >= "IDIM-AIV !".len() + 2 {
             m.title().to_string()
@@ -118,7 +168,10 @@ fn header_line(app: &App, col: usize) -> Line<'static> {
             title = format!("{} @{i}", m.key().to_uppercase());
         }
         if app.result(m).is_some_and(|r| !r.warnings.is_empty()) {
-            title.push(' ');
+            // The mark's space only where a space is left before the title.
+            if title.chars().count() + 2 < col {
+                title.push(' ');
+            }
             title.push_str(app.glyphs().warning);
         }
         let style = if m == app.method() {
@@ -132,7 +185,7 @@ fn header_line(app: &App, col: usize) -> Line<'static> {
 }
 
 /// One line per parameter: value (rel σ), marked where the last change moved it.
-fn parameter_lines(app: &App, col: usize) -> Vec<Line<'static>> {
+fn parameter_lines(app: &App, shown: &[Method], col: usize) -> Vec<Line<'static>> {
     // Full digits where there is room; in a narrow pane the value alone (σ in the
     // warnings' popup and the JSON), never a number cut by the pane.
     let (digits, with_sigma) = match col {
@@ -154,12 +207,12 @@ fn parameter_lines(app: &App, col: usize) -> Vec<Line<'static>> {
             name.to_string()
         };
         let mut spans = vec![Span::raw(format!("{label:<label_w$}"))];
-        for m in Method::ALL {
+        for &m in shown {
             let Some(e) = app.shown_estimate(m) else {
                 // A method reset before its first iteration stands at θ⁰.
                 let theta0 = &app.computed.iteration().theta0;
                 let text = match (m, app.has_results(), theta0.get(j)) {
-                    (Method::Iv | Method::Aiv, true, Some(t)) => {
+                    (Method::Iv | Method::Aiv | Method::Didim, true, Some(t)) => {
                         format!("θ⁰ {}", crate::report::format::significant(*t, digits))
                     }
                     _ => "–".into(),
@@ -204,7 +257,7 @@ fn parameter_lines(app: &App, col: usize) -> Vec<Line<'static>> {
         }
         lines.push(Line::from(spans));
         if app.is_pinned() {
-            lines.push(pinned_line(app, name, col));
+            lines.push(pinned_line(app, shown, name, col));
         }
     }
     lines
@@ -213,7 +266,7 @@ fn parameter_lines(app: &App, col: usize) -> Vec<Line<'static>> {
 /// Under a parameter, each method's change against the pinned estimate of the parameter of
 /// the same name, in %: `new` where the pinned model had no such parameter (a model changed
 /// since the pin), `–` where nothing of that method was pinned.
-fn pinned_line(app: &App, name: &str, col: usize) -> Line<'static> {
+fn pinned_line(app: &App, shown: &[Method], name: &str, col: usize) -> Line<'static> {
     let mut spans = vec![Span::styled(
         format!(
             "{:<w$}",
@@ -222,7 +275,7 @@ fn pinned_line(app: &App, name: &str, col: usize) -> Line<'static> {
         ),
         app.theme.fg(Role::Dim),
     )];
-    for m in Method::ALL {
+    for &m in shown {
         let pinned = app.pinned(m);
         let now = app.shown_estimate(m).zip(app.result(m));
         let text = match (pinned, now) {
@@ -253,7 +306,7 @@ fn pinned_line(app: &App, name: &str, col: usize) -> Line<'static> {
 }
 
 /// The summary rows of the shared row model, in their compact form.
-fn summary_lines(app: &App, col: usize) -> Vec<Line<'static>> {
+fn summary_lines(app: &App, shown: &[Method], col: usize) -> Vec<Line<'static>> {
     let width = if col >= 13 {
         Width::Compact
     } else {
@@ -266,7 +319,7 @@ fn summary_lines(app: &App, col: usize) -> Vec<Line<'static>> {
                 format!("{:<w$}", row.label(width), w = label_width(app)),
                 app.theme.fg(Role::Dim),
             )];
-            for m in Method::ALL {
+            for &m in shown {
                 let text = match (app.result(m), app.shown_estimate(m)) {
                     (Some(r), Some(e)) => {
                         browsed_text(app, m, *row).unwrap_or_else(|| row.text(r, e, width))
@@ -293,17 +346,18 @@ fn browsed_text(app: &App, m: Method, row: Row) -> Option<String> {
 
 /// Which estimate to report, from the AIV–IV cross-check (when AIV has a result).
 fn verdict_line(app: &App, width: usize) -> Option<Line<'static>> {
-    let v = crate::warnings::verdict(Method::ALL.iter().filter_map(|m| app.result(*m)))?;
+    let v = crate::warnings::verdict(app.methods().iter().filter_map(|m| app.result(*m)))?;
     let style = if v.agree() {
         app.theme.fg(Role::Good)
     } else {
         app.theme.fg(Role::Warning)
     };
     let text = first_fitting(
-        vec![
-            in_charset(&v.short(), app.ascii),
-            in_charset(&v.tiny(), app.ascii),
-        ],
+        v.short_with_didim()
+            .into_iter()
+            .chain([v.short(), v.tiny()])
+            .map(|t| in_charset(&t, app.ascii))
+            .collect(),
         width,
     );
     Some(Line::from(Span::styled(

@@ -227,10 +227,7 @@ pub(super) fn render_warnings(app: &App, frame: &mut Frame, body: Rect, scroll: 
     let room = area.width.saturating_sub(2) as usize;
     let mut lines = message_lines(app, room);
     let before_warnings = lines.len();
-    for r in crate::result::Method::ALL
-        .iter()
-        .filter_map(|m| app.result(*m))
-    {
+    for r in app.methods().iter().filter_map(|m| app.result(*m)) {
         for w in &r.warnings {
             let head = format!("{} {} ", app.glyphs().warning, r.method.title());
             let text = in_charset(
