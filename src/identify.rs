@@ -17,6 +17,7 @@ use crate::estimation::{
     InstrumentSimulator, InstrumentalStepper, NoiseSchedule, Regression, ls_result,
 };
 use crate::identifiability;
+use crate::method::{Derivatives, Estimator};
 use crate::result::{CrossCheck, IrwInfo, Method, MethodResult, Warning};
 use crate::settings::{DerivativeSource, Settings};
 use crate::signal::{
@@ -119,12 +120,8 @@ impl Problem {
         let decimator = decimator_for(settings)?;
         let y = decimated_force(data, settings, &decimator)?;
         let simulator = Arc::new(instrument_simulator(data, settings, &decimator));
-        let needs = |source: DerivativeSource| {
-            methods.iter().any(|m| match m {
-                Method::Ls | Method::Iv | Method::Didim => settings.derivatives_ls_iv() == source,
-                Method::Aiv => settings.derivatives_aiv() == source,
-            })
-        };
+        let needs =
+            |source: DerivativeSource| methods.iter().any(|m| source_of(settings, *m) == source);
         let regression = |q: &[f64], qd: &[f64], qdd: &[f64]| {
             build_regression(settings, &y, &decimator, &simulator, (q, qd, qdd))
         };
@@ -270,10 +267,7 @@ impl Problem {
     }
 
     fn source(&self, method: Method) -> DerivativeSource {
-        match method {
-            Method::Ls | Method::Iv | Method::Didim => self.settings.derivatives_ls_iv(),
-            Method::Aiv => self.settings.derivatives_aiv(),
-        }
+        source_of(&self.settings, method)
     }
 
     fn regression(&self, method: Method) -> (Arc<Regression>, Option<IrwInfo>) {
@@ -345,14 +339,19 @@ impl Problem {
         crate::warnings::position_periodic_warning(self.settings.model(), map?)
     }
 
-    /// A stepper for IV, AIV or DIDIM at θ⁰ (LS has none: use [`Problem::ls`]).
+    /// A stepper for an iterative method at θ⁰, as its registry entry says (LS has none:
+    /// use [`Problem::ls`]; asked for one, it gets IV's).
     pub fn stepper(&self, method: Method) -> InstrumentalStepper {
         let (reg, _) = self.regression(method);
         let settings = self.settings.iteration().clone();
-        match method {
-            Method::Didim => InstrumentalStepper::output_error(reg, settings),
-            Method::Aiv => InstrumentalStepper::new(reg, settings, self.settings.noise_model()),
-            Method::Iv | Method::Ls => InstrumentalStepper::new(reg, settings, NoiseSchedule::None),
+        match method.info().estimator {
+            Estimator::OutputError => InstrumentalStepper::output_error(reg, settings),
+            Estimator::Instrumental { noise_model: true } => {
+                InstrumentalStepper::new(reg, settings, self.settings.noise_model())
+            }
+            Estimator::Instrumental { noise_model: false } | Estimator::LeastSquares => {
+                InstrumentalStepper::new(reg, settings, NoiseSchedule::None)
+            }
         }
     }
 
@@ -416,22 +415,26 @@ impl Problem {
         methods: &[Method],
         cross_check: bool,
     ) -> (Vec<(Method, Result<MethodResult>)>, Option<CrossCheck>) {
-        let wanted = |m: Method| methods.contains(&m);
-        let (aiv, (mut outcomes, cross)) = rayon::join(
-            || wanted(Method::Aiv).then(|| (Method::Aiv, self.run(Method::Aiv))),
+        let lane = |own: bool| -> Vec<Method> {
+            methods
+                .iter()
+                .copied()
+                .filter(|m| m.info().own_thread == own)
+                .collect()
+        };
+        let run_all =
+            |lane: Vec<Method>| -> Vec<_> { lane.into_iter().map(|m| (m, self.run(m))).collect() };
+        let (alone, (mut outcomes, cross)) = rayon::join(
+            || run_all(lane(true)),
             || {
-                let others: Vec<_> = [Method::Ls, Method::Iv, Method::Didim]
-                    .into_iter()
-                    .filter(|&m| wanted(m))
-                    .map(|m| (m, self.run(m)))
-                    .collect();
+                let others = run_all(lane(false));
                 let cross = cross_check
                     .then(|| self.iv_cross_check(methods).ok().flatten())
                     .flatten();
                 (others, cross)
             },
         );
-        outcomes.extend(aiv);
+        outcomes.extend(alone);
         outcomes.sort_by_key(|(m, _)| m.index());
         (outcomes, cross)
     }
@@ -629,6 +632,14 @@ fn irw_info(d: &IrwDerivatives, settings: &Settings) -> IrwInfo {
 /// A position on a coarser encoder grid: step·round(q/step).
 pub fn requantise(q: &[f64], step: f64) -> Vec<f64> {
     q.iter().map(|v| step * (v / step).round()).collect()
+}
+
+/// The derivative source of `method`'s regression under `settings`.
+fn source_of(settings: &Settings, method: Method) -> DerivativeSource {
+    match method.info().derivatives {
+        Derivatives::LsIv => settings.derivatives_ls_iv(),
+        Derivatives::Aiv => settings.derivatives_aiv(),
+    }
 }
 
 /// The regressions of the two derivative sources as built: Butterworth's with its

@@ -58,7 +58,7 @@ pub struct Session {
 fn session_methods(asked: &[Method]) -> Vec<Method> {
     Method::EVERY
         .into_iter()
-        .filter(|m| *m == Method::Ls || asked.contains(m))
+        .filter(|m| !m.is_iterative() || asked.contains(m))
         .collect()
 }
 
@@ -79,23 +79,24 @@ impl Session {
         let methods = session_methods(methods);
         let problem = Arc::new(Problem::new(&data, settings, &methods)?);
         let ls = problem.ls()?;
-        let mut steppers = PerMethod::from_fn(|m| {
-            (m != Method::Ls && methods.contains(&m)).then(|| problem.stepper(m))
-        });
-        let (mut aiv, mut others) = (steppers[Method::Aiv].take(), steppers.clone());
+        let lane = |own: bool| {
+            PerMethod::from_fn(|m| {
+                (m.is_iterative() && methods.contains(&m) && m.info().own_thread == own)
+                    .then(|| problem.stepper(m))
+            })
+        };
+        let (mut alone, mut others) = (lane(true), lane(false));
         let (a, (b, cross)) = rayon::join(
-            || aiv.as_mut().map_or(Ok(()), |s| s.run().map(|_| ())),
-            || {
-                let runs: Result<()> = others
-                    .iter_mut()
-                    .filter_map(|(_, s)| s.as_mut())
-                    .try_for_each(|s| s.run().map(|_| ()));
-                (runs, problem.iv_cross_check(&methods))
-            },
+            || run_each(&mut alone),
+            || (run_each(&mut others), problem.iv_cross_check(&methods)),
         );
         a?;
         b?;
-        others[Method::Aiv] = aiv;
+        for (m, s) in alone.iter_mut() {
+            if s.is_some() {
+                others[m] = s.take();
+            }
+        }
         Ok(Session {
             data,
             problem,
@@ -130,12 +131,12 @@ impl Session {
         let wanted = session_methods(methods);
         let built = wanted
             .iter()
-            .all(|&m| m == Method::Ls || self.problem.has_regression(m));
+            .all(|&m| !m.is_iterative() || self.problem.has_regression(m));
         if !built {
             return Session::with_methods(self.data.clone(), self.settings(), &wanted);
         }
         let mut next = self.clone();
-        for m in Method::EVERY.into_iter().filter(|&m| m != Method::Ls) {
+        for m in Method::EVERY.into_iter().filter(|m| m.is_iterative()) {
             match (wanted.contains(&m), next.steppers[m].is_some()) {
                 (true, false) => {
                     let mut s = self.problem.stepper(m);
@@ -335,16 +336,20 @@ impl Session {
     }
 }
 
+/// Runs each stepper to its stop.
+fn run_each(steppers: &mut PerMethod<Option<InstrumentalStepper>>) -> Result<()> {
+    steppers
+        .iter_mut()
+        .filter_map(|(_, s)| s.as_mut())
+        .try_for_each(|s| s.run().map(|_| ()))
+}
+
 /// Kept steppers, each run on to its stop if it was being stepped (or had been reset): a
 /// recompute leaves every method at its stop, whatever the user had browsed.
 fn run_each_to_stop(
     steppers: &PerMethod<Option<InstrumentalStepper>>,
 ) -> Result<PerMethod<Option<InstrumentalStepper>>> {
     let mut kept = steppers.clone();
-    for (_, s) in kept.iter_mut() {
-        if let Some(s) = s {
-            s.run()?;
-        }
-    }
+    run_each(&mut kept)?;
     Ok(kept)
 }

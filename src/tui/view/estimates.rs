@@ -211,8 +211,8 @@ fn parameter_lines(app: &App, shown: &[Method], col: usize) -> Vec<Line<'static>
             let Some(e) = app.shown_estimate(m) else {
                 // A method reset before its first iteration stands at θ⁰.
                 let theta0 = &app.computed.iteration().theta0;
-                let text = match (m, app.has_results(), theta0.get(j)) {
-                    (Method::Iv | Method::Aiv | Method::Didim, true, Some(t)) => {
+                let text = match (m.is_iterative(), app.has_results(), theta0.get(j)) {
+                    (true, true, Some(t)) => {
                         format!("θ⁰ {}", crate::report::format::significant(*t, digits))
                     }
                     _ => "–".into(),

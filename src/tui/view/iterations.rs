@@ -67,9 +67,9 @@ pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
 pub(super) fn strip_lines(app: &App, width: u16) -> Vec<Line<'static>> {
     let g = app.glyphs();
     match app.result(app.method()) {
-        _ if app.method() == crate::result::Method::Ls => vec![
+        _ if !app.method().is_iterative() => vec![
             Line::from("LS: closed form, no iterations"),
-            Line::from("m selects IV or AIV"),
+            Line::from("m selects an iterative method"),
         ],
         None => vec![
             Line::from("at θ⁰: no iteration yet"),
