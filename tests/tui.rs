@@ -788,10 +788,7 @@ fn every_method_is_visible_with_whole_numbers_from_60x20_to_160x48() {
                 .collect()
         };
         for name in ["M", "Fv", "Fc"] {
-            let numbers: Vec<f64> = row(name)
-                .iter()
-                .filter_map(|t| t.trim_end_matches(['!', 'Δ']).parse().ok())
-                .collect();
+            let numbers: Vec<f64> = row(name).iter().filter_map(|t| cell_value(t)).collect();
             assert_eq!(
                 numbers.len(),
                 3,
@@ -1840,8 +1837,23 @@ fn estimate_row(text: &str, name: &str) -> Vec<f64> {
     let cells = line.split("││").nth(1).unwrap().trim_end_matches('│');
     cells[name.len()..]
         .split_whitespace()
-        .filter_map(|t| t.trim_end_matches(['!', 'Δ']).parse().ok())
+        .filter_map(cell_value)
         .collect()
+}
+
+/// The value of a table cell: `95.18`, `95.18Δ`, or with its σ run on, `95.18(0.12%)`
+/// (a σ alone, `(0.12%)`, is not a value).
+fn cell_value(cell: &str) -> Option<f64> {
+    let cell = cell.trim_end_matches(['!', 'Δ']);
+    match cell.split_once('(') {
+        None => cell.parse().ok(),
+        Some((value, sigma)) => {
+            let sigma_ok = sigma
+                .strip_suffix("%)")
+                .is_some_and(|s| s.parse::<f64>().is_ok());
+            value.parse().ok().filter(|_| sigma_ok)
+        }
+    }
 }
 
 #[test]
@@ -1925,4 +1937,45 @@ fn didim_steps_like_iv_and_aiv() {
     ui.line("run didim").unwrap();
     let text = ui.screen();
     assert!(text.contains("conv."), "{text}");
+}
+
+/// Values with σ of every width (a ripple the data do not have: σ of hundreds of %) at
+/// every width from 60 to 160: each cell is a number or its `(σ%)`, never two run together,
+/// and nothing passes the pane's border.
+#[test]
+fn cells_never_run_together_at_any_width() {
+    let terms = idim::model::parse_terms(
+        "inertia + viscous(directions = 2) + coulomb(directions = 2) + ripple(period = 2.5e-3, harmonics = 3)",
+    )
+    .unwrap();
+    let (data, app) = app_with(TuiArgs {
+        settings: idim::settings::RawSettings {
+            model: Some(idim::model::Terms(terms)),
+            ..Default::default()
+        },
+        theme: Some("dark".into()),
+        ..Default::default()
+    });
+    let mut ui = Headless::new(data, app, 60, 48);
+    for w in (60..=160).step_by(4) {
+        ui.line(&format!("resize {w} 48")).unwrap();
+        let screen = ui.screen();
+        for row in screen
+            .lines()
+            .filter(|l| l.contains("││ripple_") || l.contains("││F"))
+        {
+            assert_eq!(row.chars().count(), w as usize, "{w}: `{row}`");
+            let pane = row.split("││").nth(1).unwrap().trim_end_matches('│');
+            // The label column is the longest name and a space (`ripple_cos3 `).
+            let values: String = pane.chars().skip("ripple_cos3 ".len()).collect();
+            for cell in values.split_whitespace() {
+                let cell = cell.trim_end_matches(['!', 'Δ']);
+                let sigma = cell.starts_with('(') && cell.ends_with("%)");
+                assert!(
+                    sigma || cell_value(cell).is_some(),
+                    "{w}: `{cell}` in `{pane}`"
+                );
+            }
+        }
+    }
 }

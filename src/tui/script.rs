@@ -9,6 +9,7 @@
 //! step iv               # step / run / reset take an optional method
 //! key j                 # a key, as the key map reads it
 //! click 3 5             # a left click at column 3, row 5 (0-based), as with --mouse
+//! resize 80 24          # the terminal resized (width, height)
 //! mc_runs 20            # runs of a Monte Carlo started next (start_monte_carlo)
 //! snapshot after-step   # the screen as text to after-step.txt
 //! ```
@@ -75,6 +76,13 @@ impl Headless {
                     super::knobs::Knob::by_name(k).ok_or_else(|| format!("unknown knob `{k}`"))?;
                 self.app.update(Action::SelectKnob(knob))
             }
+            ["resize", width, height] => {
+                let (w, h) = parse_size(&format!("{width}x{height}")).map_err(|_| {
+                    format!("resize: `{width} {height}` is not a size (e.g. resize 80 24)")
+                })?;
+                self.resize(w, h);
+                vec![]
+            }
             ["mc_runs", n] => {
                 let max = super::app::MC_RUNS_MAX;
                 let runs = n
@@ -130,6 +138,14 @@ impl Headless {
         Ok(None)
     }
 
+    /// The terminal resized to `width`×`height`, as a terminal window is: the next screen
+    /// is drawn at that size.
+    pub fn resize(&mut self, width: u16, height: u16) {
+        self.app.set_terminal_size(width, height);
+        self.terminal =
+            Terminal::new(TestBackend::new(width, height)).expect("a test backend never fails");
+    }
+
     /// The screen as text.
     pub fn screen(&mut self) -> String {
         let app = &self.app;
@@ -159,7 +175,10 @@ fn snapshot_name(name: &str) -> Result<String, String> {
 fn parse_method(name: &str) -> Result<Method, String> {
     match <Method as crate::choice::Choice>::from_name(name) {
         Some(m) => Ok(m),
-        None => Err(format!("unknown method `{name}`; expected ls, iv or aiv")),
+        None => Err(format!(
+            "unknown method `{name}`; expected {}",
+            Method::EVERY.map(Method::key).join(", ")
+        )),
     }
 }
 

@@ -231,11 +231,16 @@ fn parameter_lines(app: &App, shown: &[Method], col: usize) -> Vec<Line<'static>
                     col.saturating_sub(1),
                 )
             };
-            // The value with its σ where both fit the column, else the value alone.
-            let text = match with_sigma.then(|| cell(e.theta[j], e.rel_std_pct[j], digits)) {
-                Some(t) if t.chars().count() <= col => t,
-                _ => plain(),
-            };
+            // The value with its σ where both fit the column beside the change mark (one
+            // column, the space between cells), else the value alone.
+            let text = with_sigma
+                .then(|| cell(e.theta[j], e.rel_std_pct[j], digits))
+                .and_then(|t| {
+                    // Without the space before the σ where the cell is one too wide.
+                    let tight = t.replacen(" (", "(", 1);
+                    [t, tight].into_iter().find(|t| t.chars().count() < col)
+                })
+                .unwrap_or_else(plain);
             let changed = app
                 .previous_estimate(m)
                 .filter(|p| p.theta.len() == e.theta.len())
