@@ -39,6 +39,13 @@ pub struct Signals {
     pub force_model: Vec<f64>,
     /// y − Wθ, N.
     pub residual: Vec<f64>,
+    /// The decimated rows' position, m, and velocity, m/s (empty when the regression has
+    /// none): what the residual is plotted against besides time.
+    pub q_decimated: Vec<f64>,
+    pub qd_decimated: Vec<f64>,
+    /// The residual against the motion: binned by position and velocity, and its spatial
+    /// periodogram's peak (None without the rows' motion).
+    pub residual_map: Option<crate::residual_map::ResidualMap>,
 }
 
 /// LS and the iterative methods asked for (IV, AIV, DIDIM) on one data set.
@@ -321,6 +328,12 @@ impl Session {
         let t_decimated: Vec<f64> = (0..n_dec)
             .map(|i| self.data.t[start + i * settings.nd()])
             .collect();
+        let residual: Vec<f64> = (&reg.y - &model).iter().copied().collect();
+        let (q_decimated, qd_decimated) = reg.motion.clone().unwrap_or_default();
+        let residual_map = reg
+            .motion
+            .as_ref()
+            .map(|(q, qd)| crate::residual_map::residual_map(&residual, q, qd, settings.fp()));
         Ok(Some(Signals {
             method,
             iteration,
@@ -331,7 +344,10 @@ impl Session {
             t_decimated,
             force: reg.y.iter().copied().collect(),
             force_model: model.iter().copied().collect(),
-            residual: (&reg.y - &model).iter().copied().collect(),
+            residual,
+            q_decimated,
+            qd_decimated,
+            residual_map,
         }))
     }
 }

@@ -1979,3 +1979,45 @@ fn cells_never_run_together_at_any_width() {
         }
     }
 }
+
+/// `f` on the signals screen plots the residual against position (with the spatial
+/// periodogram's peak, the same as the JSON's) and velocity, then time again, at every size,
+/// in Unicode and ASCII.
+#[test]
+fn f_plots_the_residual_against_position_and_velocity() {
+    for (w, h, ascii) in [
+        (60, 20, false),
+        (100, 30, false),
+        (160, 48, false),
+        (80, 24, true),
+    ] {
+        let mut ui = headless(w, h, ascii);
+        ui.line("toggle_signals").unwrap();
+        ui.line("residual_against").unwrap();
+        let text = ui.screen();
+        let peak = ui
+            .app
+            .signals()
+            .unwrap()
+            .residual_map
+            .as_ref()
+            .unwrap()
+            .spatial_peak;
+        let period = format!("{:.3} mm", peak.unwrap().period_m * 1e3);
+        assert!(text.contains(&period), "{w}x{h}: {period}\n{text}");
+        // The legend, where the chart has room for it.
+        assert!(
+            w < 100 || text.contains("binned me"),
+            "{w}x{h}: the binned means\n{text}"
+        );
+        ui.line("residual_against").unwrap();
+        let text = ui.screen();
+        assert!(text.contains("velocity"), "{w}x{h}\n{text}");
+        ui.line("residual_against").unwrap();
+        let text = ui.screen();
+        assert!(
+            text.contains("Residual y − Wθ (N)") || text.contains("Residual y - W"),
+            "{w}x{h}\n{text}"
+        );
+    }
+}

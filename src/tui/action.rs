@@ -26,6 +26,7 @@ pub enum Action {
     ToggleDidim,
     ToggleAllMethods,
     ToggleSignals,
+    CycleResidualAxis,
     ToggleHistory,
     SaveConfig,
     ScrollUp,
@@ -115,6 +116,7 @@ pub const SCREEN_HINTS: &[(super::mode::Screen, &[ScreenHint])] = {
             &[
                 ("[ ]", "[ ]", "iteration"),
                 ("m", "m", "method"),
+                ("f", "f", "against"),
                 ("v", "v", "back"),
                 ("?", "?", "help"),
             ],
@@ -287,6 +289,13 @@ pub const ACTIONS: &[ActionInfo] = &[
         name: "toggle_all_methods",
         keys: "a",
         description: "bars of all the methods side by side, or of the selected one",
+        hint: None,
+    },
+    ActionInfo {
+        action: Action::CycleResidualAxis,
+        name: "residual_against",
+        keys: "f",
+        description: "signals: the residual against time, position or velocity (binned means)",
         hint: None,
     },
     ActionInfo {

@@ -112,6 +112,8 @@ pub struct App {
     all_methods: bool,
     /// The methods the session runs, in table order (LS always first).
     methods: Vec<Method>,
+    /// What the signals screen plots the residual against.
+    residual_axis: super::mode::ResidualAxis,
     /// Iteration shown per method (None = the latest).
     cursor: PerMethod<Option<usize>>,
     pub bars_scroll: usize,
@@ -295,6 +297,7 @@ impl App {
             overlay: None,
             all_methods: false,
             methods: Method::ALL.to_vec(),
+            residual_axis: super::mode::ResidualAxis::Time,
             cursor: PerMethod::default(),
             bars_scroll: 0,
             results: None,
@@ -337,6 +340,11 @@ impl App {
     /// True when the bars show every method (`a`).
     pub fn all_methods(&self) -> bool {
         self.all_methods
+    }
+
+    /// What the signals screen plots the residual against.
+    pub fn residual_axis(&self) -> super::mode::ResidualAxis {
+        self.residual_axis
     }
 
     /// The methods the session runs, in table order (LS always first).
@@ -587,6 +595,7 @@ impl App {
             | Action::PrevIteration
             | Action::NextIteration => return self.update_iterations(action),
             Action::ToggleSignals
+            | Action::CycleResidualAxis
             | Action::ToggleHistory
             | Action::ToggleMonteCarlo
             | Action::StartMonteCarlo
@@ -887,6 +896,19 @@ impl App {
             Action::ToggleSignals => {
                 self.toggle_screen(Screen::Signals);
                 self.signals_command()
+            }
+            Action::CycleResidualAxis => {
+                self.residual_axis = self.residual_axis.next();
+                let on = if self.screen == Screen::Signals {
+                    ""
+                } else {
+                    " (v shows the signals)"
+                };
+                self.info(format!(
+                    "the residual against {}{on}",
+                    self.residual_axis.name()
+                ));
+                vec![]
             }
             Action::ToggleHistory => {
                 self.toggle_screen(Screen::History);

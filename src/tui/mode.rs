@@ -35,6 +35,38 @@ pub enum Screen {
     History,
 }
 
+/// What the signals screen plots the residual against.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ResidualAxis {
+    #[default]
+    Time,
+    /// The position: a force the model lacks that depends on where the axis is (ripple,
+    /// a spring, gravity) shows as a shape; the spatial periodogram's peak is named.
+    Position,
+    /// The velocity: the friction law the model lacks (Stribeck, asymmetry) shows.
+    Velocity,
+}
+
+impl ResidualAxis {
+    /// The next axis (time, position, velocity, time, …).
+    pub fn next(self) -> ResidualAxis {
+        match self {
+            ResidualAxis::Time => ResidualAxis::Position,
+            ResidualAxis::Position => ResidualAxis::Velocity,
+            ResidualAxis::Velocity => ResidualAxis::Time,
+        }
+    }
+
+    /// The axis's words, for messages.
+    pub fn name(self) -> &'static str {
+        match self {
+            ResidualAxis::Time => "time",
+            ResidualAxis::Position => "position",
+            ResidualAxis::Velocity => "velocity",
+        }
+    }
+}
+
 /// A window over the screen (one at a time).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Overlay {

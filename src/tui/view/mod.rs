@@ -157,7 +157,7 @@ fn to_ascii(buffer: &mut ratatui::buffer::Buffer) {
             let cell = &mut buffer[(x, y)];
             if !cell.symbol().is_ascii() {
                 let replacement = match cell.symbol() {
-                    "–" | "—" | "─" => "-",
+                    "–" | "—" | "─" | "−" => "-",
                     "Δ" => "d",
                     "θ" => "t",
                     "±" => "+",

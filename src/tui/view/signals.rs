@@ -1,6 +1,8 @@
 //! The signals screen: measured against simulated position, measured against model force,
 //! and the residual, for the selected method (at the browsed iteration), so a bad fit is
-//! seen. Braille charts, or a plain character plot in ASCII mode.
+//! seen. The residual is plotted against time, position or velocity (`f`): against the
+//! motion, with its binned means and the spatial periodogram's peak, it shows the shape of
+//! the force the model lacks. Braille charts, or a plain character plot in ASCII mode.
 
 use ratatui::Frame;
 use ratatui::buffer::Buffer;
@@ -11,12 +13,27 @@ use ratatui::widgets::{Axis, Chart, Dataset, GraphType, LegendPosition, Paragrap
 
 use super::text::first_fitting;
 use crate::report::format::significant;
+use crate::residual_map::{Bin, ResidualMap};
 use crate::synthetic::relative_error_pct;
 use crate::tui::app::App;
+use crate::tui::mode::ResidualAxis;
 use crate::tui::theme::Role;
 
 /// One series of a panel: legend name, points, theme colour role.
 type Series<'a> = (&'a str, &'a [(f64, f64)], Role);
+
+/// A panel's horizontal axis: its label, and whether its first series is a scatter of
+/// points (the residual against the motion) rather than a line in time.
+#[derive(Clone, Copy)]
+struct XAxis {
+    label: &'static str,
+    scatter: bool,
+}
+
+const TIME: XAxis = XAxis {
+    label: "t (s)",
+    scatter: false,
+};
 
 /// At most this many points per series are drawn.
 const MAX_POINTS: usize = 2000;
@@ -74,8 +91,8 @@ pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
     let qs = points(&s.t, &s.q_sim);
     let y = points(&s.t_decimated, &s.force);
     let ym = points(&s.t_decimated, &s.force_model);
-    let e = points(&s.t_decimated, &s.residual);
-    let panels: [(String, Vec<Series>); 3] = [
+    let residual = residual_panel(app.residual_axis(), s, &which);
+    let panels: [(String, XAxis, Vec<Series>); 3] = [
         (
             fit(
                 format!(
@@ -83,6 +100,7 @@ pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
                 ),
                 format!(" q (m) — {short}, error {pos_err:.4} % "),
             ),
+            TIME,
             vec![
                 ("measured", &qm, Role::Foreground),
                 ("simulated", &qs, Role::Position),
@@ -93,30 +111,109 @@ pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
                 format!(" Force (N): measured vs model Wθ, rel. error {force_err:.3} % "),
                 format!(" Force (N) vs Wθ, error {force_err:.3} % "),
             ),
+            TIME,
             vec![
                 ("measured", &y, Role::Foreground),
                 ("model", &ym, Role::Model),
             ],
         ),
         (
-            " Residual y − Wθ (N) ".to_string(),
-            vec![("residual", &e, Role::Residual)],
+            fit(residual.title.clone(), residual.short.clone()),
+            residual.axis,
+            residual.series(),
         ),
     ];
-    for ((title, series), area) in panels.into_iter().zip(areas.iter()) {
-        let block = app.block(title, None);
+    for ((title, axis, series), area) in panels.into_iter().zip(areas.iter()) {
+        let block = app.block(super::text::in_charset(&title, app.ascii), None);
         let inner = block.inner(*area);
         frame.render_widget(block, *area);
         if app.ascii {
-            ascii_plot(app, frame.buffer_mut(), inner, &series);
+            ascii_plot(app, frame.buffer_mut(), inner, &series, axis);
         } else {
-            chart_plot(app, frame, inner, &series);
+            chart_plot(app, frame, inner, &series, axis);
         }
     }
 }
 
+/// The residual panel's titles, axis and points.
+struct ResidualPanel {
+    title: String,
+    short: String,
+    axis: XAxis,
+    points: Vec<(f64, f64)>,
+    /// The binned means (empty against time).
+    means: Vec<(f64, f64)>,
+}
+
+impl ResidualPanel {
+    fn series(&self) -> Vec<Series<'_>> {
+        let mut out: Vec<Series> = vec![("residual", &self.points, Role::Residual)];
+        if !self.means.is_empty() {
+            out.push(("binned mean", &self.means, Role::Model));
+        }
+        out
+    }
+}
+
+/// The residual against `axis`: in time as decimated; against position or velocity as a
+/// scatter of the decimated rows with the binned means of the core's residual map.
+fn residual_panel(axis: ResidualAxis, s: &crate::session::Signals, which: &str) -> ResidualPanel {
+    let map = s
+        .residual_map
+        .as_ref()
+        .filter(|_| !s.q_decimated.is_empty());
+    let means = |bins: &[Bin]| bins.iter().map(|b| (b.centre, b.mean)).collect();
+    match (axis, map) {
+        (ResidualAxis::Position, Some(map)) => ResidualPanel {
+            title: format!(
+                " Residual (N) against position (m) — {which}: {} ",
+                peak_text(map)
+            ),
+            short: format!(" Residual vs q: {} ", peak_text(map)),
+            axis: XAxis {
+                label: "q (m)",
+                scatter: true,
+            },
+            points: points(&s.q_decimated, &s.residual),
+            means: means(&map.by_position),
+        },
+        (ResidualAxis::Velocity, Some(map)) => ResidualPanel {
+            title: format!(
+                " Residual (N) against velocity (m/s) — {which}: friction the model lacks "
+            ),
+            short: " Residual vs velocity (m/s) ".into(),
+            axis: XAxis {
+                label: "q̇ (m/s)",
+                scatter: true,
+            },
+            points: points(&s.qd_decimated, &s.residual),
+            means: means(&map.by_velocity),
+        },
+        _ => ResidualPanel {
+            title: " Residual y − Wθ (N) ".into(),
+            short: " Residual y − Wθ (N) ".into(),
+            axis: TIME,
+            points: points(&s.t_decimated, &s.residual),
+            means: vec![],
+        },
+    }
+}
+
+/// The spatial periodogram's peak in words.
+fn peak_text(map: &ResidualMap) -> String {
+    match map.spatial_peak {
+        Some(p) => format!(
+            "peak {:.3} mm, {:.2} N, F {:.0}",
+            p.period_m * 1e3,
+            p.amplitude_n,
+            p.f_statistic
+        ),
+        None => "no periodic peak".into(),
+    }
+}
+
 /// A Braille chart of `series` with a legend and labelled axes.
-fn chart_plot(app: &App, frame: &mut Frame, inner: Rect, series: &[Series]) {
+fn chart_plot(app: &App, frame: &mut Frame, inner: Rect, series: &[Series], axis: XAxis) {
     let refs: Vec<&[(f64, f64)]> = series.iter().map(|(_, p, _)| *p).collect();
     let (xb, yb) = bounds(&refs);
     // The second curve is drawn with other marks, so the two differ without colour.
@@ -127,7 +224,11 @@ fn chart_plot(app: &App, frame: &mut Frame, inner: Rect, series: &[Series]) {
             Dataset::default()
                 .name(*name)
                 .marker(if k == 0 { Marker::Braille } else { Marker::Dot })
-                .graph_type(GraphType::Line)
+                .graph_type(if k == 0 && axis.scatter {
+                    GraphType::Scatter
+                } else {
+                    GraphType::Line
+                })
                 .style(app.theme.fg(*role))
                 .data(p)
         })
@@ -140,7 +241,7 @@ fn chart_plot(app: &App, frame: &mut Frame, inner: Rect, series: &[Series]) {
         .hidden_legend_constraints((Constraint::Percentage(60), Constraint::Percentage(80)))
         .x_axis(
             Axis::default()
-                .title("t (s)")
+                .title(axis.label)
                 .bounds(xb)
                 .labels([label(xb[0]), label(mid(xb)), label(xb[1])])
                 .style(app.theme.fg(Role::Dim)),
@@ -155,7 +256,7 @@ fn chart_plot(app: &App, frame: &mut Frame, inner: Rect, series: &[Series]) {
 }
 
 /// A character plot: one mark per column and series, with the y range written at the left.
-fn ascii_plot(app: &App, buf: &mut Buffer, area: Rect, series: &[Series]) {
+fn ascii_plot(app: &App, buf: &mut Buffer, area: Rect, series: &[Series], axis: XAxis) {
     if area.width < 12 || area.height < 3 {
         return;
     }
@@ -199,12 +300,17 @@ fn ascii_plot(app: &App, buf: &mut Buffer, area: Rect, series: &[Series]) {
         .enumerate()
         .map(|(k, (n, _, _))| format!("{} {n}", marks[k % 3]))
         .collect();
-    let line = Line::from(format!(
-        "t {:.1}..{:.1} s   {}",
-        xb[0],
-        xb[1],
-        legend.join("  ")
-    ));
+    let range = if axis.scatter {
+        format!(
+            "{} {}..{}",
+            super::text::in_charset(axis.label, true),
+            significant(xb[0], 3),
+            significant(xb[1], 3)
+        )
+    } else {
+        format!("t {:.1}..{:.1} s", xb[0], xb[1])
+    };
+    let line = Line::from(format!("{range}   {}", legend.join("  ")));
     buf.set_line(
         area.x + label_w,
         area.y + area.height - 1,

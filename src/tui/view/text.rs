@@ -8,7 +8,9 @@ pub(crate) fn in_charset(text: &str, ascii: bool) -> String {
     if !ascii || text.is_ascii() {
         return text.to_string();
     }
-    const WORDS: [(&str, &str); 19] = [
+    const WORDS: [(&str, &str); 21] = [
+        ("q̇", "qd"),
+        ("−", "-"),
         ("↑↓", "up/dn"),
         ("↑", "^"),
         ("↓", "v"),
