@@ -1463,6 +1463,7 @@ fn each_screen_hints_its_own_keys() {
         for (keys, _, word) in *hints {
             let names: Vec<&str> = match *keys {
                 "←→" => vec!["Left", "Right"],
+                "↑↓" => vec!["Up", "Down"],
                 other => other.split(' ').collect(),
             };
             for name in names {
@@ -2019,5 +2020,103 @@ fn f_plots_the_residual_against_position_and_velocity() {
             text.contains("Residual y − Wθ (N)") || text.contains("Residual y - W"),
             "{w}x{h}\n{text}"
         );
+    }
+}
+
+/// Types `text` into the entry the last key opened (after clearing it) and applies it.
+fn type_and_enter(app: &mut App, text: &str) -> Vec<Command> {
+    app.key(ctrl_u());
+    for c in text.chars() {
+        app.key(key(c));
+    }
+    app.key(KeyEvent::new(KeyCode::Enter, KeyModifiers::NONE))
+}
+
+#[test]
+fn the_model_editor_adds_edits_and_removes_terms_and_sets_the_controller() {
+    let (data, mut app) = app_with(TuiArgs::default());
+    let worker = idim::tui::engine::Worker::start(data.clone());
+    worker.send(app.start());
+    settle(&mut app, &worker);
+    worker.send(app.key(key('M')));
+    assert_eq!(app.screen(), Screen::Model);
+    let ripple = app
+        .model_rows()
+        .iter()
+        .position(|r| r.name == "ripple")
+        .unwrap();
+    for _ in 0..ripple {
+        app.key(KeyEvent::new(KeyCode::Down, KeyModifiers::NONE));
+    }
+    // Enter opens the term's example; typed numbers replace it.
+    app.key(KeyEvent::new(KeyCode::Enter, KeyModifiers::NONE));
+    assert_eq!(
+        app.editing.as_deref(),
+        Some("ripple(period = 2.5e-3, harmonics = 1)")
+    );
+    worker.send(type_and_enter(
+        &mut app,
+        "ripple(period = 3e-3, harmonics = 2)",
+    ));
+    settle(&mut app, &worker);
+    let declared = "inertia + viscous + coulomb + ripple(period = 0.003, harmonics = 2)";
+    assert_eq!(app.settings.model().text(), declared);
+    assert_shows_the_batch_result(&app, &data);
+    assert!(
+        app.result(Method::Aiv)
+            .unwrap()
+            .names
+            .contains(&"ripple_cos2".to_string())
+    );
+    // A mistake is refused with its reason, and the model stays.
+    app.key(KeyEvent::new(KeyCode::Enter, KeyModifiers::NONE));
+    let refused = type_and_enter(&mut app, "ripple(period = -1)");
+    assert!(refused.is_empty());
+    let (message, kind) = app.status.clone().unwrap();
+    assert_eq!(kind, StatusKind::Error, "{message}");
+    assert!(message.contains("ripple"), "{message}");
+    assert_eq!(app.settings.model().text(), declared);
+    // The controller's row takes a law.
+    let controller = app.model_rows().len() - 1;
+    for _ in ripple..controller {
+        app.key(KeyEvent::new(KeyCode::Down, KeyModifiers::NONE));
+    }
+    app.key(KeyEvent::new(KeyCode::Enter, KeyModifiers::NONE));
+    worker.send(type_and_enter(&mut app, "pd(velocity = one-step)"));
+    settle(&mut app, &worker);
+    assert_eq!(
+        idim::simulation::law_text(&app.settings.controller().law),
+        "pd(velocity = one-step)"
+    );
+    assert_shows_the_batch_result(&app, &data);
+    // An empty text removes the term; undo puts the last change back.
+    for _ in 0..(controller - ripple) {
+        app.key(KeyEvent::new(KeyCode::Up, KeyModifiers::NONE));
+    }
+    app.key(KeyEvent::new(KeyCode::Enter, KeyModifiers::NONE));
+    worker.send(type_and_enter(&mut app, ""));
+    settle(&mut app, &worker);
+    assert_eq!(app.settings.model().text(), "inertia + viscous + coulomb");
+    worker.send(app.key(key('u')));
+    settle(&mut app, &worker);
+    assert_eq!(app.settings.model().text(), declared);
+    assert_shows_the_batch_result(&app, &data);
+}
+
+#[test]
+fn the_model_editor_fits_every_size() {
+    for (w, h, ascii) in [(60, 20, false), (80, 24, true), (160, 48, false)] {
+        let mut ui = headless(w, h, ascii);
+        ui.line("model").unwrap();
+        let text = ui.screen();
+        for name in ["inertia", "stribeck", "quadratic_viscous", "controller"] {
+            assert!(text.contains(name), "{w}x{h}: {name}\n{text}");
+        }
+        assert!(text.contains("pd(velocity = two-step)"), "{w}x{h}\n{text}");
+        for line in text.lines() {
+            assert!(line.chars().count() <= w as usize, "{w}x{h}: `{line}`");
+        }
+        let hints = text.lines().last().unwrap();
+        assert!(hints.contains("Enter"), "{w}x{h}: {hints}");
     }
 }

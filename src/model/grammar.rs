@@ -225,6 +225,19 @@ impl<'de> serde::Deserialize<'de> for Terms {
 }
 
 /// The terms in the canonical text form.
+/// The text a term starts from when it is added (its required numbers at a typical
+/// value: a ripple needs its period, Stribeck friction its velocity).
+pub fn term_example(name: &str) -> String {
+    match name {
+        "stribeck" => "stribeck(velocity = 0.01, shape = 2)".into(),
+        "ripple" => "ripple(period = 2.5e-3, harmonics = 1)".into(),
+        "position" => "position(degree = 1)".into(),
+        "viscous" => "viscous(directions = 1)".into(),
+        "coulomb" => "coulomb(directions = 1)".into(),
+        other => other.into(),
+    }
+}
+
 pub fn terms_text(terms: &[Term]) -> String {
     terms.iter().map(term_text).collect::<Vec<_>>().join(" + ")
 }

@@ -17,7 +17,7 @@ mod term;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
-pub use grammar::{TERM_NAMES, Terms, parse_terms, term_text, terms_text};
+pub use grammar::{TERM_NAMES, Terms, parse_terms, term_example, term_text, terms_text};
 pub use term::{Column, ColumnKind, Motion, SignConstraint, Term};
 
 /// Sign as MATLAB's `sign`: +1, −1, or 0 at zero (never `f64::signum`, which gives ±1 at ±0).

@@ -26,6 +26,7 @@ pub enum Action {
     ToggleDidim,
     ToggleAllMethods,
     ToggleSignals,
+    ToggleModel,
     CycleResidualAxis,
     ToggleHistory,
     SaveConfig,
@@ -108,6 +109,15 @@ pub const SCREEN_HINTS: &[(super::mode::Screen, &[ScreenHint])] = {
                 ("g", "g", "start"),
                 ("G", "G", "stop"),
                 ("Esc", "Esc", "back"),
+                ("?", "?", "help"),
+            ],
+        ),
+        (
+            Screen::Model,
+            &[
+                ("↑↓", "up/dn", "select"),
+                ("Enter", "Enter", "edit (empty removes)"),
+                ("M", "M", "back"),
                 ("?", "?", "help"),
             ],
         ),
@@ -289,6 +299,13 @@ pub const ACTIONS: &[ActionInfo] = &[
         name: "toggle_all_methods",
         keys: "a",
         description: "bars of all the methods side by side, or of the selected one",
+        hint: None,
+    },
+    ActionInfo {
+        action: Action::ToggleModel,
+        name: "model",
+        keys: "M",
+        description: "the model's terms and the controller: add, remove, set their numbers",
         hint: None,
     },
     ActionInfo {

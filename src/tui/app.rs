@@ -3,6 +3,8 @@
 //! The app holds view state only (selection, focus, cursors, text being typed) and the
 //! latest results the engine sent; every number on screen comes from those results.
 
+mod model_edit;
+
 use std::collections::VecDeque;
 use std::path::PathBuf;
 
@@ -21,6 +23,7 @@ use crate::result::{EstimateSummary, MethodResult};
 use crate::session::Signals;
 use crate::settings::{RawSettings, Settings};
 use crate::synthetic::NoisePreset;
+pub use model_edit::ModelRow;
 
 /// The smallest terminal the interface draws in (columns, rows).
 pub const MIN_SIZE: (u16, u16) = (60, 20);
@@ -114,6 +117,8 @@ pub struct App {
     methods: Vec<Method>,
     /// What the signals screen plots the residual against.
     residual_axis: super::mode::ResidualAxis,
+    /// The selected row of the model editor.
+    model_row: usize,
     /// Iteration shown per method (None = the latest).
     cursor: PerMethod<Option<usize>>,
     pub bars_scroll: usize,
@@ -161,6 +166,8 @@ pub enum Entry {
     ValidationFile,
     /// Words the help is filtered by (`/` in the help).
     HelpSearch,
+    /// The text of the model editor's row (a term, or the controller's law).
+    ModelRow(usize),
 }
 
 /// Messages the warnings window keeps.
@@ -298,6 +305,7 @@ impl App {
             all_methods: false,
             methods: Method::ALL.to_vec(),
             residual_axis: super::mode::ResidualAxis::Time,
+            model_row: 0,
             cursor: PerMethod::default(),
             bars_scroll: 0,
             results: None,
@@ -470,6 +478,7 @@ impl App {
                     return match std::mem::take(&mut self.entry) {
                         Entry::Knob => self.apply_text(&text),
                         Entry::ValidationFile => self.validate_on(&text),
+                        Entry::ModelRow(row) => self.apply_model_row(row, &text),
                         Entry::HelpSearch => {
                             self.help_search = text.trim().to_string();
                             self.overlay = Some(Overlay::Help { scroll: 0 });
@@ -541,6 +550,11 @@ impl App {
                 Action::PrevIteration
             });
         }
+        if self.screen == Screen::Model
+            && let Some(commands) = self.update_model_editor(action)
+        {
+            return commands;
+        }
         if matches!(action, Action::Up | Action::Down)
             && matches!(self.screen, Screen::Signals | Screen::MonteCarlo)
         {
@@ -595,6 +609,7 @@ impl App {
             | Action::PrevIteration
             | Action::NextIteration => return self.update_iterations(action),
             Action::ToggleSignals
+            | Action::ToggleModel
             | Action::CycleResidualAxis
             | Action::ToggleHistory
             | Action::ToggleMonteCarlo
@@ -914,6 +929,10 @@ impl App {
                 self.toggle_screen(Screen::History);
                 vec![]
             }
+            Action::ToggleModel => {
+                self.toggle_screen(Screen::Model);
+                vec![]
+            }
             Action::ToggleMonteCarlo => {
                 self.toggle_screen(Screen::MonteCarlo);
                 vec![]
@@ -1170,9 +1189,14 @@ impl App {
         self.raw = raw;
         self.settings = settings.clone();
         self.last_knob = Some(knob);
+        self.status = None;
+        self.recompute_command(settings)
+    }
+
+    /// A recompute for `settings` (the next generation), every method back at its stop.
+    fn recompute_command(&mut self, settings: Settings) -> Vec<Command> {
         self.generation += 1;
         self.pending.push_back(None);
-        self.status = None;
         self.cursor = PerMethod::default();
         vec![Command::Recompute {
             generation: self.generation,

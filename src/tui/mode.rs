@@ -33,6 +33,8 @@ pub enum Screen {
     MonteCarlo,
     /// θ per iteration of the selected method.
     History,
+    /// The model's terms and the controller's law, to add, remove and edit.
+    Model,
 }
 
 /// What the signals screen plots the residual against.

@@ -7,6 +7,7 @@ mod help;
 mod history;
 mod iterations;
 mod knobs;
+mod model;
 mod montecarlo;
 mod signals;
 mod text;
@@ -132,6 +133,7 @@ pub fn render(app: &App, frame: &mut Frame) {
         Screen::Signals => signals::render(app, frame, body),
         Screen::MonteCarlo => montecarlo::render(app, frame, body),
         Screen::History => history::render(app, frame, body),
+        Screen::Model => model::render(app, frame, body),
     }
     render_bottom(app, frame, bottom);
     match app.overlay() {
@@ -346,6 +348,9 @@ fn render_bottom(app: &App, frame: &mut Frame, area: Rect) {
                 }
                 crate::tui::app::Entry::HelpSearch => {
                     format!("search the help: {t}_   (Enter keeps it, Esc clears)")
+                }
+                crate::tui::app::Entry::ModelRow(_) => {
+                    format!("{t}_   (Enter applies, empty removes the term, Esc cancels)")
                 }
             },
             width,
