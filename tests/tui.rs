@@ -2118,5 +2118,11 @@ fn the_model_editor_fits_every_size() {
         }
         let hints = text.lines().last().unwrap();
         assert!(hints.contains("Enter"), "{w}x{h}: {hints}");
+        // The title is whole: it ends with its border's corner, not a cut word.
+        let title = text.lines().nth(1).unwrap();
+        assert!(
+            title.contains(" M back ") || title.contains(" Model "),
+            "{w}x{h}: {title}"
+        );
     }
 }

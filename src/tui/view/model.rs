@@ -8,7 +8,7 @@ use ratatui::style::Modifier;
 use ratatui::text::{Line, Span};
 use ratatui::widgets::Paragraph;
 
-use super::text::{cut, in_charset, wrap_words};
+use super::text::{cut, first_fitting, in_charset, wrap_words};
 use crate::tui::app::App;
 use crate::tui::theme::Role;
 
@@ -16,13 +16,18 @@ use crate::tui::theme::Role;
 const NAME: usize = 18;
 
 pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
-    let block = app.block(
-        in_charset(
+    // The longest title that fits the border.
+    let title = first_fitting(
+        [
             " Model and controller — Enter edits a row (empty removes a term), M back ",
-            app.ascii,
-        ),
-        None,
+            " Model and controller — Enter edits, M back ",
+            " Model ",
+        ]
+        .map(|t| in_charset(t, app.ascii))
+        .to_vec(),
+        (area.width as usize).saturating_sub(2),
     );
+    let block = app.block(title, None);
     let inner = block.inner(area);
     frame.render_widget(block, area);
     let width = inner.width as usize;
