@@ -20,6 +20,18 @@ fn app_with(args: TuiArgs) -> (Arc<idim::dataset::Dataset>, App) {
     (data, app)
 }
 
+/// An app on the embedded data with the model `terms` (the grammar of `--model`).
+fn app_with_model(terms: &str) -> (Arc<idim::dataset::Dataset>, App) {
+    app_with(TuiArgs {
+        settings: idim::settings::RawSettings {
+            model: Some(idim::model::Terms(idim::model::parse_terms(terms).unwrap())),
+            ..Default::default()
+        },
+        theme: Some("dark".into()),
+        ..Default::default()
+    })
+}
+
 fn headless(width: u16, height: u16, ascii: bool) -> Headless {
     let (data, app) = app_with(TuiArgs {
         ascii,
@@ -582,6 +594,15 @@ fn the_warnings_popup_lists_every_warning_in_full() {
 }
 
 /// Drains the worker's replies into the app until it has nothing pending (at most 60 s).
+/// An app on the embedded data with its worker, its first results in.
+fn started(args: TuiArgs) -> (Arc<idim::dataset::Dataset>, App, idim::tui::engine::Worker) {
+    let (data, mut app) = app_with(args);
+    let worker = idim::tui::engine::Worker::start(data.clone());
+    worker.send(app.start());
+    settle(&mut app, &worker);
+    (data, app, worker)
+}
+
 fn settle(app: &mut App, worker: &idim::tui::engine::Worker) {
     let deadline = std::time::Instant::now() + std::time::Duration::from_secs(60);
     while app.computing() {
@@ -776,25 +797,9 @@ fn the_acf_header_keeps_the_p_value_of_the_table_at_every_size() {
 fn every_method_is_visible_with_whole_numbers_from_60x20_to_160x48() {
     for (w, h) in [(60, 20), (70, 22), (80, 24), (100, 30), (160, 48)] {
         let text = headless(w, h, false).screen();
-        let row = |name: &str| -> Vec<String> {
-            let line = text
-                .lines()
-                .find(|l| l.contains(&format!("││{name} ")))
-                .unwrap_or_else(|| panic!("{w}x{h}: no {name} row:\n{text}"));
-            let cells = line.split("││").nth(1).unwrap().trim_end_matches('│');
-            cells[name.len()..]
-                .split_whitespace()
-                .map(String::from)
-                .collect()
-        };
         for name in ["M", "Fv", "Fc"] {
-            let numbers: Vec<f64> = row(name).iter().filter_map(|t| cell_value(t)).collect();
-            assert_eq!(
-                numbers.len(),
-                3,
-                "{w}x{h}: {name} row {:?}\n{text}",
-                row(name)
-            );
+            let numbers = estimate_row(&text, name);
+            assert_eq!(numbers.len(), 3, "{w}x{h}: {name} row {numbers:?}\n{text}");
         }
         let header = text.lines().find(|l| l.contains("AIV")).unwrap();
         for title in ["LS", "IV", "AIV"] {
@@ -1790,19 +1795,9 @@ fn the_pinned_title_is_whole_at_60x20() {
 /// its separation from the next (at 60×20 the values ran together and were cut).
 #[test]
 fn long_parameter_names_keep_the_columns_apart() {
-    let terms = idim::model::parse_terms(
-        "inertia + viscous + coulomb + ripple(period = 2.5e-3, harmonics = 2)",
-    )
-    .unwrap();
     for (w, h) in [(60, 20), (80, 24), (160, 48)] {
-        let (data, app) = app_with(TuiArgs {
-            settings: idim::settings::RawSettings {
-                model: Some(idim::model::Terms(terms.clone())),
-                ..Default::default()
-            },
-            theme: Some("dark".into()),
-            ..Default::default()
-        });
+        let (data, app) =
+            app_with_model("inertia + viscous + coulomb + ripple(period = 2.5e-3, harmonics = 2)");
         let screen = Headless::new(data, app, w, h).screen();
         let rows: Vec<&str> = screen.lines().filter(|l| l.contains("ripple_")).collect();
         assert!(
@@ -1859,10 +1854,7 @@ fn cell_value(cell: &str) -> Option<f64> {
 
 #[test]
 fn d_adds_didim_beside_the_others_and_it_matches_the_batch_result() {
-    let (data, mut app) = app_with(TuiArgs::default());
-    let worker = idim::tui::engine::Worker::start(data.clone());
-    worker.send(app.start());
-    settle(&mut app, &worker);
+    let (data, mut app, worker) = started(TuiArgs::default());
     assert!(
         app.result(Method::Didim).is_none(),
         "DIDIM is not run by default"
@@ -1945,18 +1937,9 @@ fn didim_steps_like_iv_and_aiv() {
 /// and nothing passes the pane's border.
 #[test]
 fn cells_never_run_together_at_any_width() {
-    let terms = idim::model::parse_terms(
+    let (data, app) = app_with_model(
         "inertia + viscous(directions = 2) + coulomb(directions = 2) + ripple(period = 2.5e-3, harmonics = 3)",
-    )
-    .unwrap();
-    let (data, app) = app_with(TuiArgs {
-        settings: idim::settings::RawSettings {
-            model: Some(idim::model::Terms(terms)),
-            ..Default::default()
-        },
-        theme: Some("dark".into()),
-        ..Default::default()
-    });
+    );
     let mut ui = Headless::new(data, app, 60, 48);
     for w in (60..=160).step_by(4) {
         ui.line(&format!("resize {w} 48")).unwrap();
@@ -2034,10 +2017,7 @@ fn type_and_enter(app: &mut App, text: &str) -> Vec<Command> {
 
 #[test]
 fn the_model_editor_adds_edits_and_removes_terms_and_sets_the_controller() {
-    let (data, mut app) = app_with(TuiArgs::default());
-    let worker = idim::tui::engine::Worker::start(data.clone());
-    worker.send(app.start());
-    settle(&mut app, &worker);
+    let (data, mut app, worker) = started(TuiArgs::default());
     worker.send(app.key(key('M')));
     assert_eq!(app.screen(), Screen::Model);
     let ripple = app
