@@ -386,14 +386,20 @@ impl Problem {
 
     /// Runs one method to its stop.
     pub fn run(&self, method: Method) -> Result<MethodResult> {
-        if method == Method::Ls {
-            return self.ls();
+        self.run_kept(method).map(|(r, _)| r)
+    }
+
+    /// [`Problem::run`], with the stepper run (None for LS).
+    fn run_kept(&self, method: Method) -> Result<(MethodResult, Option<InstrumentalStepper>)> {
+        if !method.is_iterative() {
+            return Ok((self.ls()?, None));
         }
         let mut stepper = self.stepper(method);
         stepper.run()?;
-        Ok(self
+        let result = self
             .result_of(method, &stepper)
-            .expect("a run has at least one iteration"))
+            .expect("a run has at least one iteration");
+        Ok((result, Some(stepper)))
     }
 
     /// Runs `methods` (in table order) on two threads: AIV, the longest, on one; LS and IV
@@ -422,34 +428,67 @@ impl Problem {
                 .filter(|m| m.info().own_thread == own)
                 .collect()
         };
-        let run_all =
-            |lane: Vec<Method>| -> Vec<_> { lane.into_iter().map(|m| (m, self.run(m))).collect() };
-        let (alone, (mut outcomes, cross)) = rayon::join(
-            || run_all(lane(true)),
-            || {
-                let others = run_all(lane(false));
-                let cross = cross_check
-                    .then(|| self.iv_cross_check(methods).ok().flatten())
-                    .flatten();
-                (others, cross)
-            },
-        );
-        outcomes.extend(alone);
+        let run_all = |lane: Vec<Method>| -> Vec<_> {
+            lane.into_iter().map(|m| (m, self.run_kept(m))).collect()
+        };
+        let (alone, others) = rayon::join(|| run_all(lane(true)), || run_all(lane(false)));
+        let mut aiv = None;
+        let mut outcomes: Vec<(Method, Result<MethodResult>)> = alone
+            .into_iter()
+            .chain(others)
+            .map(|(m, outcome)| match outcome {
+                Ok((result, stepper)) => {
+                    if m == Method::Aiv {
+                        aiv = stepper;
+                    }
+                    (m, Ok(result))
+                }
+                Err(e) => (m, Err(e)),
+            })
+            .collect();
         outcomes.sort_by_key(|(m, _)| m.index());
+        // AIV's IV stage is the cross-check's IV run; read after AIV, not run beside it.
+        let cross = cross_check
+            .then(|| {
+                self.iv_cross_check_after(methods, aiv.as_ref())
+                    .ok()
+                    .flatten()
+            })
+            .flatten();
         (outcomes, cross)
     }
 
     /// IV on AIV's derivatives, when AIV is among `methods` and IV uses other derivatives:
     /// what AIV is checked against (one more IV run). None when IV already uses them.
     pub fn iv_cross_check(&self, methods: &[Method]) -> Result<Option<CrossCheck>> {
+        self.iv_cross_check_after(methods, None)
+    }
+
+    /// [`Problem::iv_cross_check`], read off AIV's run (`aiv`) where its IV stage converged:
+    /// that stage is the IV run on AIV's regression, iteration for iteration
+    /// ([`InstrumentalStepper::converged_iv_stage`]); run again only where it did not.
+    pub fn iv_cross_check_after(
+        &self,
+        methods: &[Method],
+        aiv: Option<&InstrumentalStepper>,
+    ) -> Result<Option<CrossCheck>> {
         let source = self.source(Method::Aiv);
         if !methods.contains(&Method::Aiv) || self.source(Method::Iv) == source {
             return Ok(None);
         }
-        let (reg, _) = self.regression(Method::Aiv);
-        let mut stepper =
-            InstrumentalStepper::new(reg, self.settings.iteration().clone(), NoiseSchedule::None);
-        stepper.run()?;
+        let stepper = match aiv.and_then(InstrumentalStepper::converged_iv_stage) {
+            Some(stage) => stage,
+            None => {
+                let (reg, _) = self.regression(Method::Aiv);
+                let mut stepper = InstrumentalStepper::new(
+                    reg,
+                    self.settings.iteration().clone(),
+                    NoiseSchedule::None,
+                );
+                stepper.run()?;
+                stepper
+            }
+        };
         let residual_rms = stepper.records().last().map(|r| r.residual_rms);
         Ok(stepper
             .result()

@@ -93,12 +93,10 @@ impl Session {
             })
         };
         let (mut alone, mut others) = (lane(true), lane(false));
-        let (a, (b, cross)) = rayon::join(
-            || run_each(&mut alone),
-            || (run_each(&mut others), problem.iv_cross_check(&methods)),
-        );
+        let (a, b) = rayon::join(|| run_each(&mut alone), || run_each(&mut others));
         a?;
         b?;
+        let cross = problem.iv_cross_check_after(&methods, alone[Method::Aiv].as_ref());
         for (m, s) in alone.iter_mut() {
             if s.is_some() {
                 others[m] = s.take();
@@ -155,7 +153,9 @@ impl Session {
             }
         }
         if wanted.contains(&Method::Aiv) && next.cross.is_none() {
-            next.cross = self.problem.iv_cross_check(&wanted)?;
+            next.cross = self
+                .problem
+                .iv_cross_check_after(&wanted, next.steppers[Method::Aiv].as_ref())?;
         }
         Ok(next)
     }

@@ -482,6 +482,32 @@ impl InstrumentalStepper {
         Ok((record, raw_residual))
     }
 
+    /// With the `once` schedule, the IV stage up to its convergence (the switch to the noise
+    /// model) as an IV stepper of its own, stopped converged: the same iterations an IV
+    /// stepper on this regression from θ⁰ runs (same solves, same checks, the same first
+    /// converged iterate), without running them again. None when the IV stage did not
+    /// converge (it cycled, hit the cap or failed first) or the schedule is another.
+    pub fn converged_iv_stage(&self) -> Option<Self> {
+        if self.schedule != NoiseSchedule::Once || self.solver != Solver::Instrumental {
+            return None;
+        }
+        let switch = self
+            .records
+            .iter()
+            .position(|r| r.stage == Stage::Iv && r.change < self.settings.tolerance)?;
+        let mut s = self.clone();
+        s.records.truncate(switch + 1);
+        s.records[switch].ar_order_chosen = None;
+        s.theta = s.records[switch].estimate.theta.clone();
+        s.schedule = NoiseSchedule::None;
+        s.name = "IDIM-IV";
+        s.noise = ArModel::identity();
+        s.noise_from = None;
+        s.stage = Stage::Iv;
+        s.stop = Some(StopReason::Converged);
+        Some(s)
+    }
+
     /// This stepper for a largest AR order of `max_ar`, keeping what the order does not
     /// touch: with the `once` schedule, the IV stage up to its convergence (the switch), where
     /// the noise model is fitted again under the new cap; the stepper then stands where
