@@ -214,16 +214,14 @@ impl Session {
                 .with_butterworth_settings(&self.data, settings)?,
         );
         let ls = problem.ls()?;
-        let mut steppers =
-            PerMethod::from_fn(|m| self.steppers[m].as_ref().map(|_| problem.stepper(m)));
-        for (m, s) in steppers.iter_mut() {
-            if let Some(s) = s {
-                if m == Method::Aiv {
-                    *s = self.steppers[m].clone().expect("AIV is run");
-                }
-                s.run()?;
-            }
-        }
+        // AIV kept as it is (run on to its stop), the others new on the new regression.
+        let mut steppers = PerMethod::from_fn(|m| {
+            self.steppers[m].as_ref().map(|old| match m {
+                Method::Aiv => old.clone(),
+                _ => problem.stepper(m),
+            })
+        });
+        run_each(&mut steppers)?;
         Ok(Session {
             data: self.data.clone(),
             problem,

@@ -1190,14 +1190,14 @@ impl App {
         self.settings = settings.clone();
         self.last_knob = Some(knob);
         self.status = None;
+        self.cursor = PerMethod::default();
         self.recompute_command(settings)
     }
 
-    /// A recompute for `settings` (the next generation), every method back at its stop.
+    /// A recompute for `settings` and the methods run (the next generation).
     fn recompute_command(&mut self, settings: Settings) -> Vec<Command> {
         self.generation += 1;
         self.pending.push_back(None);
-        self.cursor = PerMethod::default();
         vec![Command::Recompute {
             generation: self.generation,
             settings,
@@ -1244,13 +1244,7 @@ impl App {
         } else {
             "DIDIM removed (d adds it back)".to_string()
         });
-        self.generation += 1;
-        self.pending.push_back(None);
-        vec![Command::Recompute {
-            generation: self.generation,
-            settings: self.settings.clone(),
-            methods: self.methods.clone(),
-        }]
+        self.recompute_command(self.settings.clone())
     }
 
     pub fn select_method(&mut self, method: Method) -> Vec<Command> {

@@ -168,6 +168,7 @@ impl App {
         self.raw = raw;
         self.settings = settings.clone();
         self.last_knob = None;
+        self.cursor = crate::method::PerMethod::default();
         self.info(format!(
             "model: {}; controller: {}",
             self.settings.model().text(),
