@@ -105,7 +105,7 @@ pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
     let inner = block.inner(area);
     frame.render_widget(block, area);
     let shown = shown_methods(app, inner.width as usize);
-    let col = ((inner.width as usize).saturating_sub(label_width(app))) / shown.len();
+    let col = ((inner.width as usize).saturating_sub(label_width(app))) / shown.len().max(1);
     let mut lines = vec![header_line(app, &shown, col)];
     lines.extend(parameter_lines(app, &shown, col));
     lines.extend(summary_lines(app, &shown, col));
@@ -119,7 +119,7 @@ pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
 pub(super) fn method_at(app: &App, width: u16, x: u16) -> Option<Method> {
     let label = label_width(app);
     let shown = shown_methods(app, width as usize);
-    let col = (width as usize).saturating_sub(label) / shown.len();
+    let col = (width as usize).saturating_sub(label) / shown.len().max(1);
     let x = (x as usize).checked_sub(label)?;
     shown.get(x / col.max(1)).copied()
 }
