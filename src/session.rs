@@ -60,15 +60,6 @@ pub struct Session {
     cross: Option<CrossCheck>,
 }
 
-/// The methods a session runs for `asked`: LS always (the table's first column and the
-/// start of every comparison), then those asked for, in table order.
-fn session_methods(asked: &[Method]) -> Vec<Method> {
-    Method::EVERY
-        .into_iter()
-        .filter(|m| !m.is_iterative() || asked.contains(m))
-        .collect()
-}
-
 impl Session {
     /// Builds the problem and runs LS, IV and AIV (the paper's three) to their stop.
     pub fn new(data: Arc<Dataset>, settings: &Settings) -> Result<Self> {
@@ -76,14 +67,14 @@ impl Session {
     }
 
     /// Builds the problem and runs LS and the iterative methods of `methods` to their
-    /// stop: AIV (the longest) on one thread, the others and AIV's IV cross-check on the
-    /// other.
+    /// stop: AIV (the longest) on one thread, the others on the other; AIV's IV
+    /// cross-check is then read off AIV's run.
     pub fn with_methods(
         data: Arc<Dataset>,
         settings: &Settings,
         methods: &[Method],
     ) -> Result<Self> {
-        let methods = session_methods(methods);
+        let methods = Self::methods_for(methods);
         let problem = Arc::new(Problem::new(&data, settings, &methods)?);
         let ls = problem.ls()?;
         let lane = |own: bool| {
@@ -111,9 +102,13 @@ impl Session {
         })
     }
 
-    /// The methods a session asked for `asked` runs, in table order (LS always first).
+    /// The methods a session asked for `asked` runs, in table order: LS always (the
+    /// table's first column and the start of every comparison), then those asked for.
     pub fn methods_for(asked: &[Method]) -> Vec<Method> {
-        session_methods(asked)
+        Method::EVERY
+            .into_iter()
+            .filter(|m| !m.is_iterative() || asked.contains(m))
+            .collect()
     }
 
     /// The methods this session runs, in table order (LS always first).
@@ -133,7 +128,7 @@ impl Session {
     /// problem, the others are dropped. A method whose derivatives the problem did not
     /// build starts the session again.
     pub fn with_methods_of(&self, methods: &[Method]) -> Result<Self> {
-        let wanted = session_methods(methods);
+        let wanted = Self::methods_for(methods);
         let built = wanted
             .iter()
             .all(|&m| !m.is_iterative() || self.problem.has_regression(m));

@@ -51,15 +51,24 @@ pub fn aiv_iv_gap<'a>(aiv: &'a MethodResult, iv: Option<&MethodResult>) -> Optio
         }
         _ => return None,
     };
-    aiv.names
+    gaps(&aiv.names, &aiv.estimate, (theta, std)).max_by(|a, b| a.1.total_cmp(&b.1))
+}
+
+/// Each parameter's distance between `estimate` and `(theta, std)` in combined standard
+/// deviations, |θ₁ − θ₂| / √(σ₁² + σ₂²), with its name (as far as both go).
+fn gaps<'a, 'b>(
+    names: &'a [String],
+    estimate: &'b crate::result::EstimateSummary,
+    (theta, std): (&'b [f64], &'b [f64]),
+) -> impl Iterator<Item = (&'a str, f64)> {
+    names
         .iter()
         .enumerate()
-        .filter(|(j, _)| *j < theta.len())
-        .map(|(j, name)| {
-            let s = (aiv.estimate.std[j].powi(2) + std[j].powi(2)).sqrt();
-            (name.as_str(), (aiv.estimate.theta[j] - theta[j]).abs() / s)
+        .filter(move |(j, _)| *j < theta.len() && *j < estimate.theta.len())
+        .map(move |(j, name)| {
+            let s = (estimate.std[j].powi(2) + std[j].powi(2)).sqrt();
+            (name.as_str(), (estimate.theta[j] - theta[j]).abs() / s)
         })
-        .max_by(|a, b| a.1.total_cmp(&b.1))
 }
 
 /// Half-width of the band around [`DISAGREEMENT_LIMIT`] in which a gap is borderline.
@@ -310,19 +319,14 @@ fn didim_iv_gap(didim: &MethodResult, iv: &MethodResult) -> Option<(String, f64)
     if running || unusable(didim).is_some() || unusable(iv).is_some() || didim.names != iv.names {
         return None;
     }
-    didim
-        .names
-        .iter()
-        .enumerate()
-        .map(|(j, name)| {
-            let s = (didim.estimate.std[j].powi(2) + iv.estimate.std[j].powi(2)).sqrt();
-            (
-                name.clone(),
-                (didim.estimate.theta[j] - iv.estimate.theta[j]).abs() / s,
-            )
-        })
-        .filter(|(_, z)| z.is_finite())
-        .max_by(|a, b| a.1.total_cmp(&b.1))
+    gaps(
+        &didim.names,
+        &didim.estimate,
+        (&iv.estimate.theta, &iv.estimate.std),
+    )
+    .filter(|(_, z)| z.is_finite())
+    .max_by(|a, b| a.1.total_cmp(&b.1))
+    .map(|(name, z)| (name.to_string(), z))
 }
 
 fn own_warnings(r: &MethodResult) -> Vec<Warning> {

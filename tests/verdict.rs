@@ -146,3 +146,50 @@ fn the_lap_share_counts_only_the_rows_kept() {
     assert!(all > 0.9, "{all}");
     assert!(solved < 0.3, "{solved}");
 }
+
+fn results_with_didim() -> Vec<MethodResult> {
+    let data = default_dataset().unwrap();
+    let settings = RawSettings::default()
+        .validate(data.sample_rate(), &data.scalars)
+        .unwrap();
+    identify(&data, &settings, &Method::EVERY).unwrap().results
+}
+
+#[test]
+fn didim_is_weighed_against_iv_and_reported_when_neither_iv_nor_aiv_can_be() {
+    let mut r = results_with_didim();
+    let v = verdict(&r).expect("a verdict");
+    assert_eq!(
+        v.report(),
+        Some(Method::Aiv),
+        "DIDIM does not change the choice"
+    );
+    let (name, z) = v.didim_gap.clone().expect("DIDIM's gap to IV");
+    assert!(z <= DISAGREEMENT_LIMIT, "{name}: {z}");
+    assert!(
+        v.sentence()
+            .contains(&format!("DIDIM agrees with IV ({z:.1} σ on {name})")),
+        "{}",
+        v.sentence()
+    );
+    // DIDIM far from IV: said, with what it means.
+    let iv_m = of(&mut r, Method::Iv).estimate.clone();
+    let didim = of(&mut r, Method::Didim);
+    didim.estimate.theta[0] = iv_m.theta[0] + 10.0 * iv_m.std[0].max(1e-9) * 2.0;
+    let v = verdict(&r).unwrap();
+    assert!(
+        v.sentence().contains("DIDIM disagrees with IV"),
+        "{}",
+        v.sentence()
+    );
+    // Neither IV nor AIV usable: DIDIM is the one reported.
+    let mut r = results_with_didim();
+    for m in [Method::Iv, Method::Aiv] {
+        of(&mut r, m).estimate.stop.stop_reason = StopReason::CapReached;
+    }
+    assert_eq!(verdict(&r).unwrap().report(), Some(Method::Didim));
+    // DIDIM still running: no gap is given.
+    let mut r = results_with_didim();
+    of(&mut r, Method::Didim).estimate.stop.stop_reason = StopReason::InProgress;
+    assert!(verdict(&r).unwrap().didim_gap.is_none());
+}
