@@ -11,11 +11,16 @@ use idim::settings::RawSettings;
 use idim::warnings::{BORDERLINE_BAND, DISAGREEMENT_LIMIT, verdict};
 
 fn results() -> Vec<MethodResult> {
+    results_of(&Method::ALL)
+}
+
+/// The results of `methods` on the embedded data with the defaults.
+fn results_of(methods: &[Method]) -> Vec<MethodResult> {
     let data = default_dataset().unwrap();
     let settings = RawSettings::default()
         .validate(data.sample_rate(), &data.scalars)
         .unwrap();
-    identify(&data, &settings, &Method::ALL).unwrap().results
+    identify(&data, &settings, methods).unwrap().results
 }
 
 fn of(results: &mut [MethodResult], m: Method) -> &mut MethodResult {
@@ -148,11 +153,7 @@ fn the_lap_share_counts_only_the_rows_kept() {
 }
 
 fn results_with_didim() -> Vec<MethodResult> {
-    let data = default_dataset().unwrap();
-    let settings = RawSettings::default()
-        .validate(data.sample_rate(), &data.scalars)
-        .unwrap();
-    identify(&data, &settings, &Method::EVERY).unwrap().results
+    results_of(&Method::EVERY)
 }
 
 #[test]
