@@ -68,6 +68,7 @@ pub mod regimes;
 pub mod report;
 pub mod residual_map;
 pub mod result;
+pub mod robot;
 pub mod session;
 pub mod settings;
 pub mod signal;

@@ -93,3 +93,22 @@ pub fn idim_ok(args: &[&str]) -> String {
     );
     String::from_utf8(out.stdout).expect("UTF-8")
 }
+
+/// Environment variable naming the folder with the robots' URDFs (`../shared/robots`).
+pub const ROBOTS_DIR_VAR: &str = "IDIM_ROBOTS_DIR";
+
+/// Path of a URDF in the shared robots folder. Tests that call this are `#[ignore]`d by
+/// default; when they run, a missing variable or file is a failure, never a skip.
+pub fn shared_robot(name: &str) -> PathBuf {
+    let dir = std::env::var(ROBOTS_DIR_VAR).unwrap_or_else(|_| {
+        panic!("{ROBOTS_DIR_VAR} is not set: point it at the folder with the robots' URDFs (e.g. ../shared/robots)")
+    });
+    let path = PathBuf::from(dir).join(name);
+    assert!(path.is_file(), "robot file {} is missing", path.display());
+    path
+}
+
+/// Path of a file of this repository.
+pub fn repo_file(path: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(path)
+}

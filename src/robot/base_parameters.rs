@@ -1,0 +1,216 @@
+//! Base parameters: the combinations of the standard parameters that the joint efforts
+//! determine, by the numerical QR method (Gautier 1990).
+//!
+//! Many standard parameters do not act on the efforts (the first link's mass on a base
+//! that does not move) or act only in fixed combinations (a link's mass and the inertia of
+//! the link before it). The regressor stacked at random states shows which: its QR
+//! decomposition with column pivoting, W P = Q R, has as many diagonal entries of R above a
+//! tolerance as the efforts have independent parameters (the rank r). The first r pivoted
+//! columns are the base columns; every other column is a combination of them,
+//! W₂ = W₁ R₁⁻¹ R₂, so W χ = W₁ (χ₁ + R₁⁻¹ R₂ χ₂): each base parameter is one standard
+//! parameter plus a linear combination of the dropped ones.
+//!
+//! The tolerance is numpy's `matrix_rank` default, max(rows, columns)·ε·|R₁₁|; the test
+//! suite compares the rank with scipy's QR on pinocchio's regressor.
+
+use nalgebra::DMatrix;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rand_distr::{Distribution, Uniform};
+use serde::Serialize;
+
+use super::chain::Chain;
+use super::dynamics::regressor;
+
+/// Coefficients smaller than this (in the standard parameters' units) are rounding, not
+/// structure, and are left out of a definition.
+const COEFFICIENT_FLOOR: f64 = 1e-11;
+
+/// A joint state (q, q̇, q̈) at which the regressor is evaluated.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JointState {
+    pub q: Vec<f64>,
+    pub qd: Vec<f64>,
+    pub qdd: Vec<f64>,
+}
+
+/// One base parameter: a standard parameter and the dropped ones regrouped onto it.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BaseParameter {
+    /// The leading standard parameter's name, `R` appended to the parameter when others
+    /// are regrouped onto it (Khalil's notation: `IzzR.shoulder_pan_joint`).
+    pub name: String,
+    /// The leading standard parameter's index.
+    #[serde(skip)]
+    pub leading: usize,
+    /// (standard parameter index, coefficient), the leading one first with coefficient 1.
+    #[serde(skip)]
+    pub terms: Vec<(usize, f64)>,
+}
+
+/// The base parameters of a regressor, and how they were found.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BaseParameters {
+    pub standard_names: Vec<String>,
+    pub parameters: Vec<BaseParameter>,
+    /// The tolerance on |Rᵢᵢ| that decided the rank.
+    pub tolerance: f64,
+    /// The rows and states of the stacked regressor.
+    pub rows: usize,
+}
+
+impl BaseParameters {
+    /// The base parameters of the columns of `stacked` (any regressor, rows from many
+    /// states), whose standard parameters are named `names`.
+    pub fn of_regressor(stacked: &DMatrix<f64>, names: Vec<String>) -> Self {
+        assert_eq!(stacked.ncols(), names.len(), "a name per column");
+        let qr = stacked.clone().col_piv_qr();
+        let r = qr.r();
+        let order = pivot_order(&qr, stacked.ncols());
+        let tolerance =
+            stacked.nrows().max(stacked.ncols()) as f64 * f64::EPSILON * r[(0, 0)].abs();
+        let rank = (0..r.nrows().min(r.ncols()))
+            .take_while(|&i| r[(i, i)].abs() > tolerance)
+            .count();
+        let regrouping = regrouping_coefficients(&r, rank);
+        let mut parameters: Vec<BaseParameter> = (0..rank)
+            .map(|k| {
+                let mut terms = vec![(order[k], 1.0)];
+                for (j, &dropped) in order[rank..].iter().enumerate() {
+                    let c = regrouping[(k, j)];
+                    if c.abs() > COEFFICIENT_FLOOR {
+                        terms.push((dropped, c));
+                    }
+                }
+                BaseParameter {
+                    name: base_name(&names[order[k]], terms.len() > 1),
+                    leading: order[k],
+                    terms,
+                }
+            })
+            .collect();
+        parameters.sort_by_key(|p| p.leading);
+        BaseParameters {
+            standard_names: names,
+            parameters,
+            tolerance,
+            rows: stacked.nrows(),
+        }
+    }
+
+    /// The base parameters of a chain's rigid-body regressor, from `states` seeded random
+    /// states inside its joint limits.
+    pub fn of_chain(chain: &Chain, states: usize, seed: u64) -> Self {
+        let stacked = stacked_regressor(chain, &random_states(chain, states, seed));
+        Self::of_regressor(&stacked, chain.standard_names())
+    }
+
+    pub fn rank(&self) -> usize {
+        self.parameters.len()
+    }
+
+    pub fn names(&self) -> Vec<String> {
+        self.parameters.iter().map(|p| p.name.clone()).collect()
+    }
+
+    /// The base parameters' values for the standard parameters `standard`.
+    pub fn values(&self, standard: &[f64]) -> Vec<f64> {
+        self.parameters
+            .iter()
+            .map(|p| p.terms.iter().map(|&(i, c)| c * standard[i]).sum())
+            .collect()
+    }
+
+    /// The columns of `full` (a regressor in the standard parameters) that the base
+    /// parameters multiply.
+    pub fn base_regressor(&self, full: &DMatrix<f64>) -> DMatrix<f64> {
+        let leading: Vec<usize> = self.parameters.iter().map(|p| p.leading).collect();
+        full.select_columns(&leading)
+    }
+
+    /// A base parameter's definition, `Izz.j1 + 0.425·m.j2 + …`.
+    pub fn definition_text(&self, parameter: &BaseParameter) -> String {
+        let mut text = String::new();
+        for (k, &(index, c)) in parameter.terms.iter().enumerate() {
+            let name = &self.standard_names[index];
+            text.push_str(&match (k, c) {
+                (0, _) => name.clone(),
+                (_, c) if c < 0.0 => format!(" − {}·{name}", fmt_coefficient(-c)),
+                (_, c) => format!(" + {}·{name}", fmt_coefficient(c)),
+            });
+        }
+        text
+    }
+}
+
+fn fmt_coefficient(c: f64) -> String {
+    if (c - 1.0).abs() < 1e-12 {
+        "1".to_string()
+    } else {
+        format!("{c:.6}")
+    }
+}
+
+fn base_name(standard: &str, regrouped: bool) -> String {
+    match (regrouped, standard.split_once('.')) {
+        (true, Some((param, joint))) => format!("{param}R.{joint}"),
+        (true, None) => format!("{standard}R"),
+        (false, _) => standard.to_string(),
+    }
+}
+
+/// The column order of the pivoted decomposition: position k holds the original column.
+fn pivot_order(
+    qr: &nalgebra::linalg::ColPivQR<f64, nalgebra::Dyn, nalgebra::Dyn>,
+    columns: usize,
+) -> Vec<usize> {
+    let mut indices = DMatrix::from_fn(1, columns, |_, j| j as f64);
+    qr.p().permute_columns(&mut indices);
+    indices.iter().map(|&x| x as usize).collect()
+}
+
+/// R₁⁻¹ R₂: how each dropped column is made of the base columns.
+fn regrouping_coefficients(r: &DMatrix<f64>, rank: usize) -> DMatrix<f64> {
+    let columns = r.ncols();
+    let r1 = r.view((0, 0), (rank, rank)).into_owned();
+    let r2 = r.view((0, rank), (rank, columns - rank)).into_owned();
+    r1.solve_upper_triangular(&r2)
+        .expect("the first rank diagonal entries are above the tolerance")
+}
+
+/// `count` states with q uniform inside the joint limits (within ±π), q̇ in ±2 and q̈ in
+/// ±5 (per second, per second squared), from the seed.
+pub fn random_states(chain: &Chain, count: usize, seed: u64) -> Vec<JointState> {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    let unit = Uniform::new(-1.0, 1.0).expect("a valid interval");
+    let mut draw = move |half: f64, centre: f64| centre + half * unit.sample(&mut rng);
+    (0..count)
+        .map(|_| {
+            let q = chain
+                .joints
+                .iter()
+                .map(|j| {
+                    let (lo, hi) = j
+                        .limits
+                        .unwrap_or((-std::f64::consts::PI, std::f64::consts::PI));
+                    let (lo, hi) = (lo.max(-std::f64::consts::PI), hi.min(std::f64::consts::PI));
+                    draw((hi - lo) / 2.0, (hi + lo) / 2.0)
+                })
+                .collect();
+            let qd = (0..chain.dof()).map(|_| draw(2.0, 0.0)).collect();
+            let qdd = (0..chain.dof()).map(|_| draw(5.0, 0.0)).collect();
+            JointState { q, qd, qdd }
+        })
+        .collect()
+}
+
+/// The chain's regressor at each state, one block of n rows per state.
+pub fn stacked_regressor(chain: &Chain, states: &[JointState]) -> DMatrix<f64> {
+    let n = chain.dof();
+    let mut stacked = DMatrix::zeros(n * states.len(), 10 * n);
+    for (k, s) in states.iter().enumerate() {
+        let w = regressor(chain, &s.q, &s.qd, &s.qdd);
+        stacked.view_mut((k * n, 0), (n, 10 * n)).copy_from(&w);
+    }
+    stacked
+}

@@ -1,0 +1,123 @@
+//! A kinematic tree of moving joints: what the dynamics need of a robot, and nothing else.
+//!
+//! Each moving joint carries the body it moves (its child link with every link fixed to it
+//! merged in), expressed in the joint's frame. Joints are ordered so that a parent comes
+//! before its children, as a URDF chain reads from base to tip; a serial robot is the
+//! case where every joint's parent is the one before it.
+
+use nalgebra::Vector3;
+
+use super::inertia::BodyInertia;
+use super::spatial::{Motion, Transform};
+
+/// How a joint moves its child.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum JointKind {
+    /// About its axis, q in radians.
+    Revolute,
+    /// Along its axis, q in metres.
+    Prismatic,
+}
+
+impl JointKind {
+    /// The unit of the joint's effort.
+    pub fn effort_unit(self) -> &'static str {
+        match self {
+            JointKind::Revolute => "N·m",
+            JointKind::Prismatic => "N",
+        }
+    }
+
+    pub fn position_unit(self) -> &'static str {
+        match self {
+            JointKind::Revolute => "rad",
+            JointKind::Prismatic => "m",
+        }
+    }
+}
+
+/// A moving joint and the body it carries.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ChainJoint {
+    pub name: String,
+    pub kind: JointKind,
+    /// The index of the moving joint this one hangs from; None for the robot's base.
+    pub parent: Option<usize>,
+    /// The joint's frame at q = 0 in its parent joint's frame (the fixed links between
+    /// them folded in).
+    pub placement: Transform,
+    /// The unit axis in the joint's own frame.
+    pub axis: Vector3<f64>,
+    /// The body the joint moves, in the joint's frame.
+    pub body: BodyInertia,
+    /// The URDF's position limits, if it gives them (lower, upper).
+    pub limits: Option<(f64, f64)>,
+}
+
+impl ChainJoint {
+    /// The joint's frame at position q in its parent joint's frame.
+    pub fn placement_at(&self, q: f64) -> Transform {
+        let motion = match self.kind {
+            JointKind::Revolute => Transform::rotation_about(&self.axis, q),
+            JointKind::Prismatic => Transform::translation_along(&self.axis, q),
+        };
+        self.placement.compose(&motion)
+    }
+
+    /// The joint's motion subspace: the body's motion per unit of q̇.
+    pub fn subspace(&self) -> Motion {
+        match self.kind {
+            JointKind::Revolute => Motion::new(Vector3::zeros(), self.axis),
+            JointKind::Prismatic => Motion::new(self.axis, Vector3::zeros()),
+        }
+    }
+}
+
+/// A robot's moving joints, parents first, and the gravity it moves in.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Chain {
+    pub name: String,
+    pub joints: Vec<ChainJoint>,
+    /// Gravity in the base frame, m/s².
+    pub gravity: Vector3<f64>,
+}
+
+impl Chain {
+    pub fn dof(&self) -> usize {
+        self.joints.len()
+    }
+
+    /// The standard parameters of every joint's body, joint after joint (10 each).
+    pub fn standard_parameters(&self) -> Vec<f64> {
+        self.joints
+            .iter()
+            .flat_map(|j| j.body.dynamic_parameters())
+            .collect()
+    }
+
+    /// The names `<param>.<joint>` of [`Chain::standard_parameters`].
+    pub fn standard_names(&self) -> Vec<String> {
+        self.joints
+            .iter()
+            .flat_map(|j| {
+                super::inertia::STANDARD_NAMES
+                    .iter()
+                    .map(move |p| format!("{p}.{}", j.name))
+            })
+            .collect()
+    }
+
+    /// The same chain with the bodies whose parameters are `p` (10 per joint).
+    pub fn with_standard_parameters(&self, p: &[f64]) -> Chain {
+        let mut chain = self.clone();
+        for (joint, chunk) in chain.joints.iter_mut().zip(p.chunks_exact(10)) {
+            let params: [f64; 10] = chunk.try_into().expect("chunks of ten");
+            joint.body = BodyInertia::from_dynamic_parameters(&params);
+        }
+        chain
+    }
+
+    pub fn joint_index(&self, name: &str) -> Option<usize> {
+        self.joints.iter().position(|j| j.name == name)
+    }
+}

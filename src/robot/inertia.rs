@@ -1,0 +1,125 @@
+//! A body's inertia and its ten standard dynamic parameters.
+//!
+//! The rigid-body dynamics are linear in `m, mx, my, mz, Ixx, Ixy, Iyy, Ixz, Iyz, Izz`:
+//! the mass, the first moment m·c (c the centre of mass) and the rotational inertia about
+//! the frame's origin (not about the centre of mass), all in the body's own frame. That is
+//! what identification estimates, and the order is pinocchio's
+//! (`Inertia::toDynamicParameters`).
+
+use nalgebra::{Matrix3, Vector3};
+
+use super::spatial::{Force, Motion, Transform, skew};
+
+/// The standard parameters' names, in their order.
+pub const STANDARD_NAMES: [&str; 10] = [
+    "m", "mx", "my", "mz", "Ixx", "Ixy", "Iyy", "Ixz", "Iyz", "Izz",
+];
+
+/// The standard parameters' units for a body on a revolute or prismatic joint.
+pub const STANDARD_UNITS: [&str; 10] = [
+    "kg", "kg·m", "kg·m", "kg·m", "kg·m²", "kg·m²", "kg·m²", "kg·m²", "kg·m²", "kg·m²",
+];
+
+/// Mass, first moment and rotational inertia about the frame's origin.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BodyInertia {
+    pub mass: f64,
+    /// m·c: the mass times the centre of mass.
+    pub first_moment: Vector3<f64>,
+    /// The rotational inertia about the frame's origin.
+    pub rotational: Matrix3<f64>,
+}
+
+impl BodyInertia {
+    pub fn zero() -> Self {
+        BodyInertia {
+            mass: 0.0,
+            first_moment: Vector3::zeros(),
+            rotational: Matrix3::zeros(),
+        }
+    }
+
+    /// A body of `mass` whose centre of mass is at `com` with `inertia_com` about it,
+    /// expressed in this frame's axes.
+    pub fn from_com(mass: f64, com: Vector3<f64>, inertia_com: Matrix3<f64>) -> Self {
+        let c = skew(&com);
+        BodyInertia {
+            mass,
+            first_moment: com * mass,
+            rotational: inertia_com - c * c * mass,
+        }
+    }
+
+    /// The same body seen from the parent frame that `placement` places this frame in.
+    pub fn in_parent(&self, placement: &Transform) -> BodyInertia {
+        let r = placement.rotation;
+        let p = placement.translation;
+        let h = r * self.first_moment;
+        let rotational = r * self.rotational * r.transpose();
+        // About the parent's origin: I_O' = R I_O Rᵀ − [p][h] − [h][p] − m [p]².
+        let (sp, sh) = (skew(&p), skew(&h));
+        BodyInertia {
+            mass: self.mass,
+            first_moment: h + p * self.mass,
+            rotational: rotational - sp * sh - sh * sp - sp * sp * self.mass,
+        }
+    }
+
+    pub fn added(&self, other: &BodyInertia) -> BodyInertia {
+        BodyInertia {
+            mass: self.mass + other.mass,
+            first_moment: self.first_moment + other.first_moment,
+            rotational: self.rotational + other.rotational,
+        }
+    }
+
+    /// The ten standard parameters, in [`STANDARD_NAMES`]' order.
+    pub fn dynamic_parameters(&self) -> [f64; 10] {
+        let (h, i) = (self.first_moment, self.rotational);
+        [
+            self.mass,
+            h.x,
+            h.y,
+            h.z,
+            i[(0, 0)],
+            i[(0, 1)],
+            i[(1, 1)],
+            i[(0, 2)],
+            i[(1, 2)],
+            i[(2, 2)],
+        ]
+    }
+
+    /// The body whose standard parameters are `p` (any ten numbers: the dynamics are
+    /// linear in them, physical or not).
+    pub fn from_dynamic_parameters(p: &[f64; 10]) -> Self {
+        BodyInertia {
+            mass: p[0],
+            first_moment: Vector3::new(p[1], p[2], p[3]),
+            rotational: Matrix3::new(p[4], p[5], p[7], p[5], p[6], p[8], p[7], p[8], p[9]),
+        }
+    }
+
+    /// The momentum of the body moving at `v`: `I·v`.
+    pub fn momentum(&self, v: &Motion) -> Force {
+        Force {
+            linear: v.linear * self.mass - self.first_moment.cross(&v.angular),
+            angular: self.first_moment.cross(&v.linear) + self.rotational * v.angular,
+        }
+    }
+
+    /// The force the body needs to move at `v` with acceleration `a`: `I·a + v ×* I·v`.
+    pub fn force(&self, v: &Motion, a: &Motion) -> Force {
+        self.momentum(a) + v.cross_force(&self.momentum(v))
+    }
+}
+
+/// The force of each standard parameter at unit value: column k of the body's 6×10
+/// regressor, `force(v, a) = Σ_k p_k · columns[k]`.
+pub fn force_columns(v: &Motion, a: &Motion) -> [Force; 10] {
+    std::array::from_fn(|k| {
+        let mut unit = [0.0; 10];
+        unit[k] = 1.0;
+        BodyInertia::from_dynamic_parameters(&unit).force(v, a)
+    })
+}

@@ -1,0 +1,20 @@
+//! Robots of n joints: a URDF chain, its rigid-body dynamics, and its base parameters.
+//!
+//! The method identifies τ = IDM(q, q̇, q̈)·χ, linear in the dynamic parameters; the axis of
+//! the EMPS benchmark is its one-joint case. This module gives the n-joint parts that the
+//! estimators need: a [`Chain`] read from a URDF ([`urdf`]), the inverse dynamics and their
+//! regressor in the standard parameters ([`dynamics`]), the forward dynamics for
+//! simulation, and the base parameters, the identifiable combinations of the standard ones
+//! ([`base_parameters`]), found by the numerical QR method. Everything is checked against
+//! pinocchio (`tests/robot.rs`, reference vectors made by `tests/reference/robot_dynamics.py`).
+
+pub mod base_parameters;
+pub mod chain;
+pub mod dynamics;
+pub mod inertia;
+pub mod spatial;
+pub mod urdf;
+
+pub use base_parameters::{BaseParameter, BaseParameters};
+pub use chain::{Chain, ChainJoint, JointKind};
+pub use inertia::{BodyInertia, STANDARD_NAMES};
