@@ -81,6 +81,7 @@ fn run(cli: Cli) -> Result<()> {
         Some(Command::Identify(args)) => run_identify(&args),
         Some(Command::Simulate(args)) => run_simulate(&args),
         Some(Command::Bench(args)) => commands::bench(&args),
+        Some(Command::Robot(command)) => commands::robot(&command),
         Some(Command::Validate(args)) => commands::validate(&args),
         Some(Command::Compare(args)) => commands::compare(&args),
         Some(Command::Montecarlo(args)) => commands::montecarlo(&args),

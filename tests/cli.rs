@@ -327,3 +327,50 @@ fn compare_reports_every_model_and_names_a_bad_one() {
         "`period = …` is required",
     );
 }
+
+/// `idim robot describe`: the chain, the standard parameters and the base parameters, as
+/// a table and as JSON whose base values follow from its definitions.
+#[test]
+fn robot_describe_prints_the_base_parameters() {
+    let robot = concat!(env!("CARGO_MANIFEST_DIR"), "/data/robots/planar_2r.toml");
+    let idim_ok = |args: &[&str]| {
+        let (ok, out, err) = idim(args);
+        assert!(ok, "idim {args:?}: {err}");
+        out
+    };
+    let table = idim_ok(&["robot", "describe", "--robot", robot]);
+    assert!(table.contains("base parameters: 11 of 26"), "{table}");
+    assert!(table.contains("IyyR.shoulder"), "{table}");
+    let out = idim_ok(&["robot", "describe", "--robot", robot, "--format", "json"]);
+    let report: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(report["base_rank"], 11);
+    assert_eq!(report["joints"][1]["parent"], "shoulder");
+    let standard: std::collections::HashMap<String, f64> = report["standard_parameters"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| {
+            (
+                p["name"].as_str().unwrap().to_string(),
+                p["value"].as_f64().unwrap(),
+            )
+        })
+        .collect();
+    for base in report["base_parameters"].as_array().unwrap() {
+        let from_definition: f64 = base["definition"]
+            .as_object()
+            .unwrap()
+            .iter()
+            .map(|(name, c)| c.as_f64().unwrap() * standard[name])
+            .sum();
+        let value = base["value"].as_f64().unwrap();
+        assert!(
+            (value - from_definition).abs() <= 1e-12 * value.abs().max(1.0),
+            "{base}"
+        );
+    }
+    assert_fails_with(
+        &["robot", "describe", "--robot", "no/such.toml"],
+        "no/such.toml: cannot read the file",
+    );
+}

@@ -175,3 +175,212 @@ fn panda_matches_pinocchio() {
     check_against_pinocchio("panda");
     check_base_parameters("panda");
 }
+
+/// A URDF the dynamics cannot represent is refused with the element named.
+#[test]
+fn unsupported_urdf_names_the_element() {
+    use idim::robot::urdf::chain_from_urdf_text;
+    let link = |name: &str| format!(r#"<link name="{name}"/>"#);
+    let joint = |name: &str, kind: &str, parent: &str, child: &str, extra: &str| {
+        format!(
+            r#"<joint name="{name}" type="{kind}"><parent link="{parent}"/><child link="{child}"/><axis xyz="0 0 1"/>{extra}</joint>"#
+        )
+    };
+    let robot = |body: String| format!(r#"<robot name="r">{body}</robot>"#);
+    let cases = [
+        (
+            robot(link("a") + &link("b") + &joint("free", "floating", "a", "b", "")),
+            "joint `free` is floating",
+        ),
+        (
+            robot(
+                link("a")
+                    + &link("b")
+                    + &link("c")
+                    + &joint("j1", "revolute", "a", "b", "")
+                    + &joint("j2", "revolute", "b", "c", r#"<mimic joint="j1"/>"#),
+            ),
+            "joint `j2` mimics `j1`",
+        ),
+        (
+            robot(
+                link("a")
+                    + &link("b")
+                    + &link("c")
+                    + &joint("j1", "revolute", "a", "b", "")
+                    + &joint("j2", "revolute", "a", "c", "")
+                    + &joint("j3", "revolute", "b", "c", ""),
+            ),
+            "link `c` is the child of joints `j2` and `j3`",
+        ),
+        (
+            robot(link("a") + &joint("j1", "revolute", "a", "ghost", "")),
+            "joint `j1` names link `ghost`",
+        ),
+        (
+            robot(link("a") + &link("b") + &link("c") + &joint("j1", "revolute", "a", "b", "")),
+            "2 links have no parent joint (a, c)",
+        ),
+        (
+            robot(link("a") + &link("b") + &joint("j1", "fixed", "a", "b", "")),
+            "no moving joint",
+        ),
+        (
+            "<robot name=\"r\"><link name=\"a\">".to_string(),
+            "not a URDF document",
+        ),
+    ];
+    for (text, expected) in cases {
+        let error = chain_from_urdf_text(&text, Vector3::zeros()).expect_err(expected);
+        assert!(
+            error.contains(expected),
+            "expected «{expected}», got «{error}»"
+        );
+    }
+}
+
+/// A missing file is an I/O error that names it.
+#[test]
+fn missing_urdf_names_the_file() {
+    let error = read_chain("no/such/robot.urdf".as_ref(), Vector3::zeros()).unwrap_err();
+    assert!(
+        error
+            .to_string()
+            .starts_with("no/such/robot.urdf: cannot read the file"),
+        "{error}"
+    );
+}
+
+/// A description in a fresh folder beside a copy of the planar arm's URDF.
+fn description_with(toml: &str) -> (tempfile::TempDir, std::path::PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::copy(
+        repo_file("data/robots/planar_2r.urdf"),
+        dir.path().join("planar_2r.urdf"),
+    )
+    .unwrap();
+    let path = dir.path().join("robot.toml");
+    std::fs::write(&path, toml).unwrap();
+    (dir, path)
+}
+
+/// The description's keys reach the model: defaults for every joint, a joint's own keys
+/// over them, and the terms' columns named per joint with a revolute joint's units.
+#[test]
+fn description_sets_each_joints_terms_and_gains() {
+    use idim::robot::RobotDescription;
+    let robot = RobotDescription::load(&repo_file("data/robots/planar_2r.toml")).unwrap();
+    assert_eq!(robot.joints[0].kp, Some(40.0));
+    assert_eq!(robot.joints[1].gtau, Some(6.0));
+    assert_eq!(robot.joints[1].umax, Some(10.0), "from [defaults]");
+    let names = robot.model.parameter_names();
+    assert_eq!(
+        &names[10..13],
+        ["Ia.shoulder", "Fv.shoulder", "Fc.shoulder"]
+    );
+    assert_eq!(
+        &robot.model.parameter_units()[10..13],
+        ["kg·m²", "N·m/(rad/s)", "N·m"]
+    );
+    let (_dir, path) = description_with(
+        "urdf = \"planar_2r.urdf\"\n[defaults]\nterms = \"viscous\"\n[joints.elbow]\nterms = \"coulomb(directions = 2) + offset\"\n",
+    );
+    let robot = RobotDescription::load(&path).unwrap();
+    let names = robot.model.parameter_names();
+    assert_eq!(names.len(), 10 + 1 + 10 + 3);
+    assert_eq!(&names[21..], ["Fc+.elbow", "Fc-.elbow", "offset.elbow"]);
+    assert_eq!(
+        robot.model.chain.gravity,
+        Vector3::new(0.0, 0.0, -9.81),
+        "the default gravity"
+    );
+}
+
+/// Bad descriptions are errors that name the file, the line or the key, and what was expected.
+#[test]
+fn bad_description_names_the_key() {
+    use idim::robot::RobotDescription;
+    let cases = [
+        ("[defaults]\nkp = 1\n", "missing field `urdf`"),
+        (
+            "urdf = \"planar_2r.urdf\"\n[defaults]\nkpp = 3\n",
+            "line 3, column 1: unknown field `kpp`",
+        ),
+        (
+            "urdf = \"planar_2r.urdf\"\ngravity = [0, \"x\", 1]\n",
+            "line 2, column 15",
+        ),
+        (
+            "urdf = \"planar_2r.urdf\"\n[joints.wrist]\nkp = 1\n",
+            "has no moving joint `wrist`; its moving joints are shoulder, elbow",
+        ),
+        (
+            "urdf = \"planar_2r.urdf\"\n[defaults]\nterms = \"inertia + viscous\"\n",
+            "joint `shoulder`, terms: `inertia` is the axis's moving mass",
+        ),
+        (
+            "urdf = \"planar_2r.urdf\"\n[joints.elbow]\nterms = \"viscous + wobble\"\n",
+            "joint `elbow`, terms: term 2 (`wobble`): unknown term",
+        ),
+        (
+            "urdf = \"planar_2r.urdf\"\n[joints.elbow]\ncontroller = \"pd(velocity = psychic)\"\n",
+            "joint `elbow`, controller:",
+        ),
+        (
+            "urdf = \"planar_2r.urdf\"\n[joints.elbow]\nkv = -2\n",
+            "joint `elbow`, kv: expected a positive number, found -2",
+        ),
+        (
+            "urdf = \"missing.urdf\"\n",
+            "missing.urdf: cannot read the file",
+        ),
+    ];
+    for (toml, expected) in cases {
+        let (_dir, path) = description_with(toml);
+        let error = RobotDescription::load(&path).unwrap_err().to_string();
+        assert!(
+            error.contains(expected),
+            "expected «{expected}» in «{error}»"
+        );
+        if !expected.starts_with("missing.urdf") {
+            assert!(
+                error.starts_with(&path.display().to_string()),
+                "names the file: {error}"
+            );
+        }
+    }
+}
+
+/// The base parameters of the planar arm with its joint terms: the classic regrouping
+/// (Khalil & Dombre): the elbow's mass onto the shoulder's first moment and inertia, the
+/// shoulder's rotor inertia onto its link's Iyy; 11 of 26.
+#[test]
+fn planar_arm_base_parameters_are_the_classic_regrouping() {
+    use idim::robot::RobotDescription;
+    let robot = RobotDescription::load(&repo_file("data/robots/planar_2r.toml")).unwrap();
+    let base = BaseParameters::of_model(&robot.model, 60, 1);
+    assert_eq!(base.rank(), 11);
+    let iyy = base
+        .parameters
+        .iter()
+        .find(|p| p.name == "IyyR.shoulder")
+        .expect("IyyR.shoulder");
+    let text = base.definition_text(iyy);
+    assert!(
+        text.starts_with("Iyy.shoulder + 0.202500·m.elbow + 1·Ia.shoulder"),
+        "{text}"
+    );
+    let values = base.values(&robot.model.urdf_parameters());
+    let k = base
+        .parameters
+        .iter()
+        .position(|p| p.name == "mxR.shoulder")
+        .unwrap();
+    let chain = &robot.model.chain;
+    let expected = chain.joints[0].body.first_moment.x + 0.45 * chain.joints[1].body.mass;
+    assert!(
+        (values[k] - expected).abs() < 1e-12,
+        "{} against {expected}",
+        values[k]
+    );
+}

@@ -42,6 +42,9 @@ pub enum Command {
     Montecarlo(MonteCarloArgs),
     /// Time each stage of the pipeline on a data set (release builds).
     Bench(BenchArgs),
+    /// Robots of n joints: read a robot description (TOML naming a URDF).
+    #[command(subcommand)]
+    Robot(RobotCommand),
     /// Print a shell completion script.
     Completions {
         /// The shell.
@@ -50,6 +53,28 @@ pub enum Command {
     },
     /// Print the manual page (roff; e.g. `idim man > idim.1`).
     Man,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum RobotCommand {
+    /// Print the chain, the standard parameters the URDF gives, and the base parameters
+    /// with their definitions and the URDF's values of them.
+    Describe(RobotDescribeArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct RobotDescribeArgs {
+    /// The robot description (TOML: `urdf = "…"`, gravity, per-joint terms and gains).
+    #[arg(long, value_name = "FILE.toml")]
+    pub robot: PathBuf,
+    /// Random states the base parameters are found at.
+    #[arg(long, default_value_t = 60)]
+    pub states: usize,
+    /// Seed of the random states.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    #[arg(long, value_enum, default_value = "table")]
+    pub format: Format,
 }
 
 #[derive(Debug, Args)]

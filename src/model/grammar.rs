@@ -79,9 +79,10 @@ fn parse_term(text: &str) -> Result<Term, String> {
         },
         "gravity" => Term::Gravity,
         "quadratic_viscous" => Term::QuadraticViscous,
+        "armature" => Term::Armature,
         other => {
             return Err(format!(
-                "unknown term `{other}`; expected one of {}",
+                "unknown term `{other}`; expected one of {} (and, for a robot's joints, armature)",
                 TERM_NAMES.join(", ")
             ));
         }

@@ -115,6 +115,13 @@ impl Model {
                 ));
             }
         }
+        if terms.contains(&Term::Armature) {
+            return Err(Error::setting(
+                "model",
+                "`armature` is a robot joint's term (the rotor inertia beside the links'); an \
+                 axis's moving mass is its `inertia`",
+            ));
+        }
         if !terms.contains(&Term::Inertia) {
             return Err(Error::setting(
                 "model",

@@ -31,6 +31,9 @@ pub enum Term {
     Gravity,
     /// Quadratic (aerodynamic, fluid) friction, Fv2 q̇|q̇|.
     QuadraticViscous,
+    /// A robot joint's rotor (armature) inertia seen through its gear, Ia q̈ (Ia). A
+    /// robot's links give their own inertia; an axis's inertia is its `inertia` term.
+    Armature,
 }
 
 /// The sign a parameter must have on a physical axis (the `implausible` check).
@@ -234,6 +237,7 @@ impl Term {
             Term::Position { .. } => "position",
             Term::Gravity => "gravity",
             Term::QuadraticViscous => "quadratic_viscous",
+            Term::Armature => "armature",
         }
     }
 
@@ -302,6 +306,7 @@ impl Term {
             Term::QuadraticViscous => {
                 vec![column(K::VelocitySquared, "Fv2", "N/(m/s)^2", NonNegative)]
             }
+            Term::Armature => vec![column(K::Acceleration, "Ia", "kg", NonNegative)],
         }
     }
 }

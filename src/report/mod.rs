@@ -9,6 +9,7 @@ pub mod format;
 pub mod identify;
 pub mod montecarlo;
 pub mod regimes;
+pub mod robot;
 pub mod rows;
 pub mod validate;
 

@@ -105,6 +105,21 @@ impl BaseParameters {
         Self::of_regressor(&stacked, chain.standard_names())
     }
 
+    /// The base parameters of a robot model (the links' and the joints' terms), from
+    /// `states` seeded random states.
+    pub fn of_model(model: &super::RobotModel, states: usize, seed: u64) -> Self {
+        let states = random_states(&model.chain, states, seed);
+        let n = model.chain.dof();
+        let p = model.parameter_count();
+        let mut stacked = DMatrix::zeros(n * states.len(), p);
+        for (k, s) in states.iter().enumerate() {
+            stacked
+                .view_mut((k * n, 0), (n, p))
+                .copy_from(&model.regressor(&s.q, &s.qd, &s.qdd));
+        }
+        Self::of_regressor(&stacked, model.parameter_names())
+    }
+
     pub fn rank(&self) -> usize {
         self.parameters.len()
     }

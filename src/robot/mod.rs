@@ -10,11 +10,15 @@
 
 pub mod base_parameters;
 pub mod chain;
+pub mod description;
 pub mod dynamics;
 pub mod inertia;
+pub mod model;
 pub mod spatial;
 pub mod urdf;
 
 pub use base_parameters::{BaseParameter, BaseParameters};
 pub use chain::{Chain, ChainJoint, JointKind};
+pub use description::{JointDescription, RobotDescription};
 pub use inertia::{BodyInertia, STANDARD_NAMES};
+pub use model::RobotModel;

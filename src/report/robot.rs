@@ -1,0 +1,268 @@
+//! `idim robot describe`: a robot's chain, its standard parameters as the URDF gives them,
+//! and its base parameters with their definitions and the URDF's values of them.
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+
+use serde::Serialize;
+
+use crate::model::terms_text;
+use crate::robot::{BaseParameters, JointKind, RobotDescription};
+use crate::simulation::law_text;
+
+#[derive(Serialize)]
+struct JointReport<'a> {
+    name: &'a str,
+    #[serde(rename = "type")]
+    kind: &'static str,
+    parent: Option<&'a str>,
+    axis: [f64; 3],
+    limits: Option<[f64; 2]>,
+    terms: String,
+    controller: ControllerReport,
+}
+
+#[derive(Serialize)]
+struct ControllerReport {
+    law: String,
+    kp: Option<f64>,
+    kv: Option<f64>,
+    gtau: Option<f64>,
+    umax: Option<f64>,
+}
+
+#[derive(Serialize)]
+struct ParameterReport {
+    name: String,
+    unit: String,
+    value: f64,
+}
+
+#[derive(Serialize)]
+struct BaseReport {
+    name: String,
+    value: f64,
+    definition: BTreeMap<String, f64>,
+}
+
+#[derive(Serialize)]
+struct DescribeReport<'a> {
+    robot: &'a str,
+    description: String,
+    urdf: String,
+    gravity: [f64; 3],
+    joints: Vec<JointReport<'a>>,
+    standard_parameters: Vec<ParameterReport>,
+    base_parameters: Vec<BaseReport>,
+    base_rank: usize,
+    base_tolerance: f64,
+    base_rows: usize,
+}
+
+fn kind_name(kind: JointKind) -> &'static str {
+    match kind {
+        JointKind::Revolute => "revolute",
+        JointKind::Prismatic => "prismatic",
+    }
+}
+
+fn report<'a>(robot: &'a RobotDescription, base: &BaseParameters) -> DescribeReport<'a> {
+    let chain = &robot.model.chain;
+    let joints = chain
+        .joints
+        .iter()
+        .zip(&robot.joints)
+        .map(|(j, d)| JointReport {
+            name: &j.name,
+            kind: kind_name(j.kind),
+            parent: j.parent.map(|p| chain.joints[p].name.as_str()),
+            axis: [j.axis.x, j.axis.y, j.axis.z],
+            limits: j.limits.map(|(lo, hi)| [lo, hi]),
+            terms: terms_text(&d.terms),
+            controller: ControllerReport {
+                law: law_text(&d.law),
+                kp: d.kp,
+                kv: d.kv,
+                gtau: d.gtau,
+                umax: d.umax,
+            },
+        })
+        .collect();
+    let values = robot.model.urdf_parameters();
+    let standard_parameters = robot
+        .model
+        .parameter_names()
+        .into_iter()
+        .zip(robot.model.parameter_units())
+        .zip(&values)
+        .map(|((name, unit), &value)| ParameterReport { name, unit, value })
+        .collect();
+    let base_values = base.values(&values);
+    let base_parameters = base
+        .parameters
+        .iter()
+        .zip(base_values)
+        .map(|(p, value)| BaseReport {
+            name: p.name.clone(),
+            value,
+            definition: p
+                .terms
+                .iter()
+                .map(|&(i, c)| (base.standard_names[i].clone(), c))
+                .collect(),
+        })
+        .collect();
+    let g = chain.gravity;
+    DescribeReport {
+        robot: &chain.name,
+        description: robot.path.display().to_string(),
+        urdf: robot.urdf.display().to_string(),
+        gravity: [g.x, g.y, g.z],
+        joints,
+        standard_parameters,
+        base_parameters,
+        base_rank: base.rank(),
+        base_tolerance: base.tolerance,
+        base_rows: base.rows,
+    }
+}
+
+/// The description as JSON (stable key order).
+pub fn describe_json(robot: &RobotDescription, base: &BaseParameters) -> String {
+    super::pretty_json(&report(robot, base))
+}
+
+/// The description as text tables.
+pub fn describe_table(robot: &RobotDescription, base: &BaseParameters) -> String {
+    let r = report(robot, base);
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "robot {} ({}, from {}), {} moving joints, gravity {:?} m/s²\n",
+        r.robot,
+        r.urdf,
+        r.description,
+        r.joints.len(),
+        r.gravity
+    );
+    joints_table(&mut out, &r.joints);
+    let _ = writeln!(
+        out,
+        "\nstandard parameters: {} (the URDF's bodies; the joints' terms are 0 until identified)\n",
+        r.standard_parameters.len()
+    );
+    let width = name_width(r.standard_parameters.iter().map(|p| p.name.as_str()));
+    for p in &r.standard_parameters {
+        let _ = writeln!(
+            out,
+            "{:<width$}  {:>13}  {}",
+            p.name,
+            number(p.value),
+            p.unit
+        );
+    }
+    let _ = writeln!(
+        out,
+        "\nbase parameters: {} of {} (QR with column pivoting of the regressor at {} rows of random states, |Rii| > {:.2e})\n",
+        r.base_rank,
+        r.standard_parameters.len(),
+        r.base_rows,
+        r.base_tolerance
+    );
+    let width = name_width(r.base_parameters.iter().map(|p| p.name.as_str()));
+    for (p, definition) in r.base_parameters.iter().zip(&base.parameters) {
+        let _ = writeln!(
+            out,
+            "{:<width$}  {:>13}  = {}",
+            p.name,
+            number(p.value),
+            base.definition_text(definition)
+        );
+    }
+    out
+}
+
+fn joints_table(out: &mut String, joints: &[JointReport<'_>]) {
+    let rows: Vec<[String; 6]> = joints
+        .iter()
+        .map(|j| {
+            let axis = format!(
+                "[{}, {}, {}]",
+                short(j.axis[0]),
+                short(j.axis[1]),
+                short(j.axis[2])
+            );
+            let limits = j
+                .limits
+                .map(|[lo, hi]| format!("{} … {}", short(lo), short(hi)))
+                .unwrap_or_else(|| "none".into());
+            let c = &j.controller;
+            let gains: String = [
+                ("kp", c.kp),
+                ("kv", c.kv),
+                ("gtau", c.gtau),
+                ("umax", c.umax),
+            ]
+            .iter()
+            .filter_map(|(k, v)| v.map(|v| format!(" {k} {}", short(v))))
+            .collect();
+            let parent = j.parent.unwrap_or("(base)").to_string();
+            let controller = format!("{}; {}{gains}", j.terms, c.law);
+            [
+                j.name.to_string(),
+                j.kind.to_string(),
+                parent,
+                axis,
+                limits,
+                controller,
+            ]
+        })
+        .collect();
+    let header = [
+        "joint",
+        "type",
+        "parent",
+        "axis",
+        "limits",
+        "terms; controller",
+    ]
+    .map(String::from);
+    let widths: Vec<usize> = (0..6)
+        .map(|c| {
+            std::iter::once(&header)
+                .chain(&rows)
+                .map(|r| r[c].chars().count())
+                .max()
+                .unwrap_or(0)
+        })
+        .collect();
+    for row in std::iter::once(&header).chain(&rows) {
+        let cells: Vec<String> = row
+            .iter()
+            .zip(&widths)
+            .map(|(cell, &w)| format!("{cell}{}", " ".repeat(w - cell.chars().count())))
+            .collect();
+        let _ = writeln!(out, "{}", cells.join("  ").trim_end());
+    }
+}
+
+fn name_width<'a>(names: impl Iterator<Item = &'a str>) -> usize {
+    names.map(|n| n.chars().count()).max().unwrap_or(0)
+}
+
+/// Six significant digits, fixed where that reads (1e-3 ≤ |v| < 1e4), else exponent.
+fn number(v: f64) -> String {
+    let magnitude = v.abs();
+    if v == 0.0 {
+        "0".into()
+    } else if (1e-3..1e4).contains(&magnitude) {
+        let decimals = (5 - magnitude.log10().floor() as i32).max(0) as usize;
+        format!("{v:.decimals$}")
+    } else {
+        format!("{v:.5e}")
+    }
+}
+
+fn short(v: f64) -> String {
+    crate::settings::number_text((v * 1e6).round() / 1e6)
+}

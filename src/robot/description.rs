@@ -1,0 +1,205 @@
+//! A robot description: the TOML file `--robot FILE` names, with the URDF, the gravity,
+//! and each joint's terms and controller.
+//!
+//! ```toml
+//! urdf = "ur5_robot.urdf"                 # relative to this file
+//! gravity = [0, 0, -9.81]
+//! [defaults]                              # every moving joint unless overridden
+//! terms = "armature + viscous + coulomb + offset"
+//! controller = "pd(velocity = two-step)"
+//! [joints.shoulder_pan_joint]
+//! kp = 53.86
+//! kv = 12.61
+//! gtau = 15.0
+//! umax = 10.0
+//! ```
+//!
+//! Every key is checked: an unknown key, a joint the URDF does not have, terms or a law
+//! that do not parse are errors naming the file and the key.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use nalgebra::Vector3;
+use serde::Deserialize;
+
+use super::model::RobotModel;
+use super::urdf::read_chain;
+use crate::error::{Error, Result};
+use crate::model::{Term, parse_terms};
+use crate::simulation::{ControlLaw, parse_law};
+
+/// The per-joint terms when the description gives none.
+pub const DEFAULT_JOINT_TERMS: &str = "armature + viscous + coulomb + offset";
+
+/// The gravity when the description gives none, m/s² in the base frame.
+pub const DEFAULT_GRAVITY: [f64; 3] = [0.0, 0.0, -9.81];
+
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawDescription {
+    urdf: String,
+    gravity: Option<[f64; 3]>,
+    #[serde(default)]
+    defaults: RawJoint,
+    #[serde(default)]
+    joints: BTreeMap<String, RawJoint>,
+}
+
+#[derive(Debug, Default, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawJoint {
+    terms: Option<String>,
+    controller: Option<String>,
+    kp: Option<f64>,
+    kv: Option<f64>,
+    gtau: Option<f64>,
+    umax: Option<f64>,
+}
+
+impl RawJoint {
+    /// This joint's keys, the defaults' where it gives none.
+    fn over(&self, defaults: &RawJoint) -> RawJoint {
+        RawJoint {
+            terms: self.terms.clone().or_else(|| defaults.terms.clone()),
+            controller: self
+                .controller
+                .clone()
+                .or_else(|| defaults.controller.clone()),
+            kp: self.kp.or(defaults.kp),
+            kv: self.kv.or(defaults.kv),
+            gtau: self.gtau.or(defaults.gtau),
+            umax: self.umax.or(defaults.umax),
+        }
+    }
+}
+
+/// One moving joint's terms and controller as described.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JointDescription {
+    pub terms: Vec<Term>,
+    /// The law's form (`pd(velocity = two-step)` unless described).
+    pub law: ControlLaw,
+    /// Position gain, 1/s.
+    pub kp: Option<f64>,
+    /// Velocity gain, controller output per unit of velocity.
+    pub kv: Option<f64>,
+    /// Controller output to effort (N·m or N per unit of output).
+    pub gtau: Option<f64>,
+    /// Output saturation, in controller output units.
+    pub umax: Option<f64>,
+}
+
+/// A robot described: the file, the URDF it names, the model and each joint's controller.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RobotDescription {
+    pub path: PathBuf,
+    pub urdf: PathBuf,
+    pub model: RobotModel,
+    pub joints: Vec<JointDescription>,
+}
+
+impl RobotDescription {
+    /// Reads the description at `path` and the URDF it names.
+    pub fn load(path: &Path) -> Result<Self> {
+        let text = std::fs::read_to_string(path).map_err(|cause| Error::Io {
+            path: path.to_path_buf(),
+            cause,
+        })?;
+        let data_error = |what: String| Error::Data {
+            path: path.to_path_buf(),
+            what,
+        };
+        let raw: RawDescription =
+            toml::from_str(&text).map_err(|e| data_error(toml_message(&text, &e)))?;
+        let urdf = path.parent().unwrap_or(Path::new("")).join(&raw.urdf);
+        let gravity = Vector3::from(raw.gravity.unwrap_or(DEFAULT_GRAVITY));
+        if gravity.iter().any(|g| !g.is_finite()) {
+            return Err(data_error(format!(
+                "gravity: expected three finite numbers, found {:?}",
+                raw.gravity
+            )));
+        }
+        let chain = read_chain(&urdf, gravity)?;
+        for name in raw.joints.keys() {
+            if chain.joint_index(name).is_none() {
+                let known: Vec<&str> = chain.joints.iter().map(|j| j.name.as_str()).collect();
+                return Err(data_error(format!(
+                    "[joints.{name}]: the URDF {} has no moving joint `{name}`; its moving joints are {}",
+                    urdf.display(),
+                    known.join(", ")
+                )));
+            }
+        }
+        let joints = chain
+            .joints
+            .iter()
+            .map(|j| {
+                let raw_joint = raw
+                    .joints
+                    .get(&j.name)
+                    .cloned()
+                    .unwrap_or_default()
+                    .over(&raw.defaults);
+                joint_description(&j.name, &raw_joint).map_err(data_error)
+            })
+            .collect::<Result<Vec<_>>>()?;
+        let terms = joints.iter().map(|j| j.terms.clone()).collect();
+        Ok(RobotDescription {
+            path: path.to_path_buf(),
+            urdf,
+            model: RobotModel::new(chain, terms),
+            joints,
+        })
+    }
+}
+
+fn joint_description(name: &str, raw: &RawJoint) -> Result<JointDescription, String> {
+    let terms_text = raw.terms.as_deref().unwrap_or(DEFAULT_JOINT_TERMS);
+    let terms = parse_terms(terms_text).map_err(|e| format!("joint `{name}`, terms: {e}"))?;
+    if let Some(t) = terms.iter().find(|t| **t == Term::Inertia) {
+        return Err(format!(
+            "joint `{name}`, terms: `{}` is the axis's moving mass; a robot's links give their own inertia (the rotor's is `armature`)",
+            t.name()
+        ));
+    }
+    let law = match &raw.controller {
+        Some(text) => parse_law(text).map_err(|e| format!("joint `{name}`, controller: {e}"))?,
+        None => ControlLaw::EMPS,
+    };
+    for (key, value) in [
+        ("kp", raw.kp),
+        ("kv", raw.kv),
+        ("gtau", raw.gtau),
+        ("umax", raw.umax),
+    ] {
+        if let Some(v) = value
+            && !(v > 0.0 && v.is_finite())
+        {
+            return Err(format!(
+                "joint `{name}`, {key}: expected a positive number, found {v}"
+            ));
+        }
+    }
+    Ok(JointDescription {
+        terms,
+        law,
+        kp: raw.kp,
+        kv: raw.kv,
+        gtau: raw.gtau,
+        umax: raw.umax,
+    })
+}
+
+/// toml's message, at its line and column.
+fn toml_message(text: &str, e: &toml::de::Error) -> String {
+    match e.span() {
+        Some(span) => {
+            let before = &text[..span.start.min(text.len())];
+            let line = before.matches('\n').count() + 1;
+            let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+            format!("line {line}, column {column}: {}", e.message())
+        }
+        None => e.message().to_string(),
+    }
+}

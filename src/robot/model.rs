@@ -1,0 +1,131 @@
+//! A robot's identification model: the links' rigid-body dynamics plus each joint's own
+//! terms (rotor inertia, friction, offset, any term of the axis grammar).
+//!
+//! τⱼ = Σᵢ Wⱼᵢ(q, q̇, q̈) χᵢ + Σₖ φⱼₖ(qⱼ, q̇ⱼ, q̈ⱼ) θⱼₖ: the parameters are laid out joint by
+//! joint, the ten standard parameters of the joint's body first, then its terms' columns,
+//! each named `<param>.<joint>` (`Izz.shoulder_pan_joint`, `Fv.shoulder_pan_joint`).
+
+use nalgebra::DMatrix;
+
+use super::chain::{Chain, JointKind};
+use super::dynamics::regressor;
+use super::inertia::{STANDARD_NAMES, STANDARD_UNITS};
+use crate::model::{Column, Motion, Term, sgn};
+
+/// The chain and each moving joint's terms.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RobotModel {
+    pub chain: Chain,
+    /// Per moving joint, in the chain's order.
+    pub joint_terms: Vec<Vec<Term>>,
+}
+
+impl RobotModel {
+    pub fn new(chain: Chain, joint_terms: Vec<Vec<Term>>) -> Self {
+        assert_eq!(chain.dof(), joint_terms.len(), "terms for every joint");
+        RobotModel { chain, joint_terms }
+    }
+
+    /// The columns of joint j's terms, with the units of its kind of joint.
+    pub fn joint_columns(&self, j: usize) -> Vec<Column> {
+        let kind = self.chain.joints[j].kind;
+        self.joint_terms[j]
+            .iter()
+            .flat_map(|t| t.columns())
+            .map(|c| Column {
+                unit: joint_unit(&c.unit, kind),
+                ..c
+            })
+            .collect()
+    }
+
+    /// Where joint j's parameters start.
+    fn offsets(&self) -> Vec<usize> {
+        let mut offsets = Vec::with_capacity(self.chain.dof() + 1);
+        let mut at = 0;
+        for j in 0..self.chain.dof() {
+            offsets.push(at);
+            at += 10 + self.joint_columns(j).len();
+        }
+        offsets.push(at);
+        offsets
+    }
+
+    pub fn parameter_count(&self) -> usize {
+        *self.offsets().last().expect("one offset more than joints")
+    }
+
+    /// `<param>.<joint>` for every parameter, in order.
+    pub fn parameter_names(&self) -> Vec<String> {
+        self.parameters()
+            .into_iter()
+            .map(|(name, _)| name)
+            .collect()
+    }
+
+    /// Every parameter's unit, in order.
+    pub fn parameter_units(&self) -> Vec<String> {
+        self.parameters()
+            .into_iter()
+            .map(|(_, unit)| unit)
+            .collect()
+    }
+
+    /// (name, unit) of every parameter, joint by joint.
+    fn parameters(&self) -> Vec<(String, String)> {
+        let mut out = Vec::with_capacity(self.parameter_count());
+        for (j, joint) in self.chain.joints.iter().enumerate() {
+            for (name, unit) in STANDARD_NAMES.iter().zip(STANDARD_UNITS) {
+                out.push((format!("{name}.{}", joint.name), unit.to_string()));
+            }
+            for c in self.joint_columns(j) {
+                out.push((format!("{}.{}", c.name, joint.name), c.unit));
+            }
+        }
+        out
+    }
+
+    /// The regressor at (q, q̇, q̈): n rows, [`RobotModel::parameter_count`] columns.
+    pub fn regressor(&self, q: &[f64], qd: &[f64], qdd: &[f64]) -> DMatrix<f64> {
+        let n = self.chain.dof();
+        let offsets = self.offsets();
+        let rigid = regressor(&self.chain, q, qd, qdd);
+        let mut w = DMatrix::zeros(n, self.parameter_count());
+        for (body, &offset) in offsets[..n].iter().enumerate() {
+            w.view_mut((0, offset), (n, 10))
+                .copy_from(&rigid.view((0, 10 * body), (n, 10)));
+        }
+        for j in 0..n {
+            let motion = Motion::pointwise(q[j], qd[j], qdd[j], sgn(qd[j]));
+            for (k, c) in self.joint_columns(j).iter().enumerate() {
+                w[(j, offsets[j] + 10 + k)] = c.kind.value(&motion);
+            }
+        }
+        w
+    }
+
+    /// The parameters of the URDF's bodies with every joint term zero, in order.
+    pub fn urdf_parameters(&self) -> Vec<f64> {
+        let mut out = Vec::with_capacity(self.parameter_count());
+        for (j, joint) in self.chain.joints.iter().enumerate() {
+            out.extend(joint.body.dynamic_parameters());
+            out.extend(std::iter::repeat_n(0.0, self.joint_columns(j).len()));
+        }
+        out
+    }
+}
+
+/// An axis term's unit on a joint of `kind`: a revolute joint's efforts are torques and its
+/// motion angles.
+fn joint_unit(axis_unit: &str, kind: JointKind) -> String {
+    match kind {
+        JointKind::Prismatic => axis_unit.to_string(),
+        JointKind::Revolute => match axis_unit {
+            "kg" => "kg·m²".into(),
+            "N" => "N·m".into(),
+            "N/(m/s)" => "N·m/(rad/s)".into(),
+            "N/(m/s)^2" => "N·m/(rad/s)^2".into(),
+            other => other.replace("N/m", "N·m/rad"),
+        },
+    }
+}
