@@ -27,7 +27,7 @@ use super::model::RobotModel;
 use super::urdf::read_chain;
 use crate::error::{Error, Result};
 use crate::model::{Term, parse_terms};
-use crate::simulation::{ControlLaw, parse_law};
+use crate::simulation::{ControlLaw, Controller, parse_law};
 
 /// The per-joint terms when the description gives none.
 pub const DEFAULT_JOINT_TERMS: &str = "armature + viscous + coulomb + offset";
@@ -55,6 +55,8 @@ struct RawJoint {
     kv: Option<f64>,
     gtau: Option<f64>,
     umax: Option<f64>,
+    /// The terms' values for simulation, by parameter name (`Fv = 0.8`).
+    values: Option<BTreeMap<String, f64>>,
 }
 
 impl RawJoint {
@@ -70,6 +72,7 @@ impl RawJoint {
             kv: self.kv.or(defaults.kv),
             gtau: self.gtau.or(defaults.gtau),
             umax: self.umax.or(defaults.umax),
+            values: self.values.clone().or_else(|| defaults.values.clone()),
         }
     }
 }
@@ -88,9 +91,33 @@ pub struct JointDescription {
     pub gtau: Option<f64>,
     /// Output saturation, in controller output units.
     pub umax: Option<f64>,
+    /// The terms' values a simulation uses, in the order of their columns (0 where the
+    /// description gives none).
+    pub values: Vec<f64>,
+}
+
+impl JointDescription {
+    /// The joint's controller: its gains and law; the error names the missing key.
+    pub fn controller(&self, joint: &str) -> Result<Controller, String> {
+        let need = |key: &str, v: Option<f64>| {
+            v.ok_or_else(|| {
+                format!("joint `{joint}` has no `{key}`: set it in [joints.{joint}] or [defaults]")
+            })
+        };
+        let controller = Controller {
+            kp: need("kp", self.kp)?,
+            kv: need("kv", self.kv)?,
+            gtau: need("gtau", self.gtau)?,
+            delay: 0,
+            saturation: self.umax.unwrap_or(Controller::EMPS.saturation),
+            law: ControlLaw::EMPS,
+        };
+        Ok(controller.with_law(self.law))
+    }
 }
 
 /// A robot described: the file, the URDF it names, the model and each joint's controller.
+/// `values` per joint are the terms' parameters a simulation uses (the URDF gives the links').
 #[derive(Debug, Clone, PartialEq)]
 pub struct RobotDescription {
     pub path: PathBuf,
@@ -100,6 +127,33 @@ pub struct RobotDescription {
 }
 
 impl RobotDescription {
+    /// The model's parameters for a simulation: the URDF's bodies and the described terms'
+    /// values, in [`RobotModel::parameter_names`]' order.
+    pub fn true_parameters(&self) -> Vec<f64> {
+        let mut theta = Vec::with_capacity(self.model.parameter_count());
+        for (joint, d) in self.model.chain.joints.iter().zip(&self.joints) {
+            theta.extend(joint.body.dynamic_parameters());
+            theta.extend(&d.values);
+        }
+        theta
+    }
+
+    /// Every joint's controller; the error names the file and the missing key.
+    pub fn controllers(&self) -> Result<Vec<Controller>> {
+        self.model
+            .chain
+            .joints
+            .iter()
+            .zip(&self.joints)
+            .map(|(j, d)| {
+                d.controller(&j.name).map_err(|what| Error::Data {
+                    path: self.path.clone(),
+                    what,
+                })
+            })
+            .collect()
+    }
+
     /// Reads the description at `path` and the URDF it names.
     pub fn load(path: &Path) -> Result<Self> {
         let text = std::fs::read_to_string(path).map_err(|cause| Error::Io {
@@ -181,7 +235,9 @@ fn joint_description(name: &str, raw: &RawJoint) -> Result<JointDescription, Str
             ));
         }
     }
+    let values = term_values(name, &terms, raw.values.as_ref())?;
     Ok(JointDescription {
+        values,
         terms,
         law,
         kp: raw.kp,
@@ -189,6 +245,33 @@ fn joint_description(name: &str, raw: &RawJoint) -> Result<JointDescription, Str
         gtau: raw.gtau,
         umax: raw.umax,
     })
+}
+
+/// The values of the terms' columns from the `values` table; a name that is not a column
+/// of the joint's terms is an error.
+fn term_values(
+    joint: &str,
+    terms: &[Term],
+    values: Option<&BTreeMap<String, f64>>,
+) -> Result<Vec<f64>, String> {
+    let columns: Vec<String> = terms
+        .iter()
+        .flat_map(|t| t.columns())
+        .map(|c| c.name)
+        .collect();
+    let Some(values) = values else {
+        return Ok(vec![0.0; columns.len()]);
+    };
+    if let Some(unknown) = values.keys().find(|k| !columns.contains(k)) {
+        return Err(format!(
+            "joint `{joint}`, values: `{unknown}` is not a parameter of its terms; they are {}",
+            columns.join(", ")
+        ));
+    }
+    Ok(columns
+        .iter()
+        .map(|c| values.get(c).copied().unwrap_or(0.0))
+        .collect())
 }
 
 /// toml's message, at its line and column.

@@ -10,10 +10,15 @@
 
 pub mod base_parameters;
 pub mod chain;
+pub mod data;
 pub mod description;
 pub mod dynamics;
+pub mod excitation;
+pub mod identify;
 pub mod inertia;
 pub mod model;
+pub mod plant;
+pub mod simulate;
 pub mod spatial;
 pub mod urdf;
 

@@ -191,14 +191,14 @@ pub fn simulate_closed_loop(
 
 /// The controller in the loop: the law's state and the outputs computed but not yet
 /// applied (an output delay).
-struct LoopController {
+pub(crate) struct LoopController {
     law: LawState,
     pending: std::collections::VecDeque<f64>,
 }
 
 impl LoopController {
     /// A law with `delay` samples of zero output pending.
-    fn new(law: LawState, delay: usize) -> Self {
+    pub(crate) fn new(law: LawState, delay: usize) -> Self {
         LoopController {
             law,
             pending: std::iter::repeat_n(0.0, delay).collect(),
@@ -207,7 +207,7 @@ impl LoopController {
 
     /// The output applied this period, from the reference, the measured position and the
     /// true velocity (which only the `true` velocity estimate reads).
-    fn output(&mut self, reference: f64, qc: f64, v: f64, ts: f64) -> f64 {
+    pub(crate) fn output(&mut self, reference: f64, qc: f64, v: f64, ts: f64) -> f64 {
         let command = self.law.command(reference, qc, v, ts);
         if self.pending.is_empty() {
             command

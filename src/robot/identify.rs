@@ -1,0 +1,258 @@
+//! IDIM-LS on a robot: the base parameters from the stacked, filtered and decimated
+//! regressor of every joint, weighted per joint by its residual's σ (Gautier's weighting).
+//!
+//! Each joint's position is filtered (Butterworth, zero phase) and differentiated as on the
+//! axis; the regressor of the base parameters is formed at every sample, and each joint's
+//! rows (its effort and its row of every column) are trimmed at the borders and decimated
+//! column by column (parallel filtering). A joint's rows where it moves slower than a
+//! fraction of its top speed are left out (its sgn q̇ is least certain there). The
+//! unweighted fit gives each joint's residual σⱼ; the rows are divided by σⱼ and solved
+//! again, so that a joint with a noisier effort does not weigh as much as a clean one.
+
+use nalgebra::{DMatrix, DVector};
+
+use super::base_parameters::BaseParameters;
+use super::data::RobotData;
+use super::model::RobotModel;
+use crate::error::{Error, Result};
+use crate::signal::{Decimator, butterworth_lowpass, diffcent, filtfilt, trim};
+
+/// The filters and the low-speed cut of a robot identification.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RobotSettings {
+    /// The Butterworth cut-off of the positions, Hz.
+    pub fq: f64,
+    /// The decimation factor.
+    pub nd: usize,
+    /// Samples dropped at each end before decimating (the filters' edges).
+    pub border: usize,
+    /// A joint's rows slower than this fraction of its top speed are left out (0: none).
+    pub low_speed: f64,
+}
+
+impl Default for RobotSettings {
+    /// The axis's `good` preset: 60 Hz, decimation by 10, 50 samples of border, 0.1.
+    fn default() -> Self {
+        RobotSettings {
+            fq: 60.0,
+            nd: 10,
+            border: crate::settings::DEFAULT_BORDER,
+            low_speed: 0.1,
+        }
+    }
+}
+
+/// The base parameters estimated by weighted least squares.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RobotEstimate {
+    pub names: Vec<String>,
+    pub theta: Vec<f64>,
+    pub std: Vec<f64>,
+    /// Each joint's residual σ (N·m or N) of the unweighted fit, the weights.
+    pub joint_sigma: Vec<f64>,
+    /// Each joint's rows solved on.
+    pub joint_rows: Vec<usize>,
+    /// The condition number of the weighted base regressor.
+    pub condition: f64,
+}
+
+/// One joint's decimated rows: its effort and the base regressor's row.
+struct JointRows {
+    y: Vec<f64>,
+    w: Vec<Vec<f64>>,
+}
+
+/// IDIM-LS of the base parameters `base` of `model` on `data`.
+pub fn identify_robot_ls(
+    model: &RobotModel,
+    base: &BaseParameters,
+    data: &RobotData,
+    settings: &RobotSettings,
+) -> Result<RobotEstimate> {
+    let ts = data.ts();
+    let motion = filtered_motion(data, settings, ts)?;
+    let decimator = Decimator::new(settings.nd)?;
+    let n = model.chain.dof();
+    let columns = base_columns(model, base, &motion);
+    let blocks: Vec<JointRows> = (0..n)
+        .map(|j| {
+            joint_rows(
+                &data.tau[j],
+                &columns[j],
+                &motion[j][1],
+                settings,
+                &decimator,
+            )
+        })
+        .collect::<Result<_>>()?;
+    let unweighted = solve(&blocks, &vec![1.0; n])?;
+    let joint_sigma: Vec<f64> = blocks
+        .iter()
+        .map(|b| {
+            residual_sigma(
+                b,
+                &unweighted.0,
+                base.rank(),
+                blocks.iter().map(|b| b.y.len()).sum(),
+            )
+        })
+        .collect();
+    let weights: Vec<f64> = joint_sigma
+        .iter()
+        .map(|s| if *s > 0.0 { 1.0 / s } else { 1.0 })
+        .collect();
+    let (theta, std, condition) = solve(&blocks, &weights)?;
+    Ok(RobotEstimate {
+        names: base.names(),
+        theta: theta.as_slice().to_vec(),
+        std,
+        joint_sigma,
+        joint_rows: blocks.iter().map(|b| b.y.len()).collect(),
+        condition,
+    })
+}
+
+/// Every joint's filtered position, velocity and acceleration.
+fn filtered_motion(
+    data: &RobotData,
+    settings: &RobotSettings,
+    ts: f64,
+) -> Result<Vec<[Vec<f64>; 3]>> {
+    let nyquist = 0.5 / ts;
+    if !(settings.fq > 0.0 && settings.fq < nyquist) {
+        return Err(Error::setting(
+            "fq",
+            format!(
+                "expected a cut-off between 0 and {nyquist} Hz, found {}",
+                settings.fq
+            ),
+        ));
+    }
+    let filter = butterworth_lowpass(4, settings.fq / nyquist)?;
+    data.q
+        .iter()
+        .map(|q| {
+            let qf = filtfilt(&filter, q)?;
+            let qd = diffcent(&qf, ts);
+            let qdd = diffcent(&qd, ts);
+            Ok([qf, qd, qdd])
+        })
+        .collect()
+}
+
+/// The base regressor's columns at every sample, per joint: `[joint][column][sample]`.
+fn base_columns(
+    model: &RobotModel,
+    base: &BaseParameters,
+    motion: &[[Vec<f64>; 3]],
+) -> Vec<Vec<Vec<f64>>> {
+    let n = model.chain.dof();
+    let samples = motion[0][0].len();
+    let mut columns = vec![vec![Vec::with_capacity(samples); base.rank()]; n];
+    let (mut q, mut qd, mut qdd) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    for k in 0..samples {
+        for j in 0..n {
+            (q[j], qd[j], qdd[j]) = (motion[j][0][k], motion[j][1][k], motion[j][2][k]);
+        }
+        let full = model.regressor(&q, &qd, &qdd);
+        for (j, joint) in columns.iter_mut().enumerate() {
+            for (column, p) in joint.iter_mut().zip(&base.parameters) {
+                column.push(full[(j, p.leading)]);
+            }
+        }
+    }
+    columns
+}
+
+/// A joint's decimated effort and base-regressor row, its slow rows left out.
+fn joint_rows(
+    tau: &[f64],
+    columns: &[Vec<f64>],
+    velocity: &[f64],
+    settings: &RobotSettings,
+    decimator: &Decimator,
+) -> Result<JointRows> {
+    let b = settings.border;
+    let mut series: Vec<&[f64]> = vec![trim(tau, b, b)];
+    series.extend(columns.iter().map(|c| trim(c, b, b)));
+    let decimated = decimator.apply_columns(&series)?;
+    let speed = decimator.subsample(trim(velocity, b, b));
+    let top = speed.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    let keep: Vec<usize> = (0..speed.len())
+        .filter(|&k| speed[k].abs() >= settings.low_speed * top)
+        .collect();
+    let pick = |x: &Vec<f64>| keep.iter().map(|&k| x[k]).collect::<Vec<f64>>();
+    Ok(JointRows {
+        y: pick(&decimated[0]),
+        w: decimated[1..].iter().map(pick).collect(),
+    })
+}
+
+/// The weighted least-squares solution, the σ of each parameter and the condition number.
+fn solve(blocks: &[JointRows], weights: &[f64]) -> Result<(DVector<f64>, Vec<f64>, f64)> {
+    let rows: usize = blocks.iter().map(|b| b.y.len()).sum();
+    let r = blocks[0].w.len();
+    if rows <= r {
+        return Err(Error::TooShort {
+            stage: "robot identification",
+            found: rows,
+            needed: r,
+        });
+    }
+    let mut w = DMatrix::zeros(rows, r);
+    let mut y = DVector::zeros(rows);
+    let mut at = 0;
+    for (block, &weight) in blocks.iter().zip(weights) {
+        for k in 0..block.y.len() {
+            y[at + k] = block.y[k] * weight;
+            for c in 0..r {
+                w[(at + k, c)] = block.w[c][k] * weight;
+            }
+        }
+        at += block.y.len();
+    }
+    let svd = w.clone().svd(true, true);
+    let (largest, smallest) = (svd.singular_values.max(), svd.singular_values.min());
+    if !(smallest > largest * 1e-12) {
+        return Err(Error::Singular {
+            method: "robot LS",
+            iteration: 0,
+            rcond: smallest / largest,
+        });
+    }
+    let theta = svd.solve(&y, 0.0).map_err(|e| Error::NonFinite {
+        stage: "robot LS",
+        what: e.to_string(),
+    })?;
+    let residual = &y - &w * &theta;
+    let variance = residual.norm_squared() / (rows - r) as f64;
+    let gram = w.transpose() * &w;
+    let inverse = gram.try_inverse().ok_or(Error::Singular {
+        method: "robot LS",
+        iteration: 0,
+        rcond: smallest / largest,
+    })?;
+    let std = (0..r)
+        .map(|i| (variance * inverse[(i, i)]).sqrt())
+        .collect();
+    Ok((theta, std, largest / smallest))
+}
+
+/// A joint's residual σ at θ, its degrees of freedom its share of the rows less its share
+/// of the parameters.
+fn residual_sigma(block: &JointRows, theta: &DVector<f64>, parameters: usize, rows: usize) -> f64 {
+    let n = block.y.len();
+    let sum: f64 = (0..n)
+        .map(|k| {
+            let fit: f64 = block
+                .w
+                .iter()
+                .zip(theta.iter())
+                .map(|(c, t)| c[k] * t)
+                .sum();
+            (block.y[k] - fit).powi(2)
+        })
+        .sum();
+    let dof = n as f64 - parameters as f64 * n as f64 / rows as f64;
+    (sum / dof.max(1.0)).sqrt()
+}
