@@ -287,26 +287,6 @@ pub fn validate(args: &ValidateArgs) -> Result<()> {
 }
 
 /// `idim compare`.
-/// `idim robot …`.
-pub fn robot(command: &crate::cli::RobotCommand) -> Result<()> {
-    match command {
-        crate::cli::RobotCommand::Describe(args) => robot_describe(args),
-    }
-}
-
-fn robot_describe(args: &crate::cli::RobotDescribeArgs) -> Result<()> {
-    if args.states == 0 {
-        anyhow::bail!("--states: expected at least 1 random state, found 0");
-    }
-    let robot = idim::robot::RobotDescription::load(&args.robot)?;
-    let base = idim::robot::BaseParameters::of_model(&robot.model, args.states, args.seed);
-    match args.format {
-        Format::Json => outln!("{}", idim::report::robot::describe_json(&robot, &base)),
-        Format::Table => crate::emit(&idim::report::robot::describe_table(&robot, &base))?,
-    }
-    Ok(())
-}
-
 pub fn compare(args: &crate::cli::CompareArgs) -> Result<()> {
     let data = Dataset::load(&args.data)?;
     let other = args.with.as_deref().map(Dataset::load).transpose()?;

@@ -17,6 +17,8 @@ use idim::synthetic::{
 
 mod cli;
 mod commands;
+mod robot_commands;
+use robot_commands as robot;
 
 /// The pipeline allocates and frees series of the data's length at every iteration; with the
 /// system allocator each one came back as fresh pages (page faults were 15 % of a full
@@ -81,7 +83,7 @@ fn run(cli: Cli) -> Result<()> {
         Some(Command::Identify(args)) => run_identify(&args),
         Some(Command::Simulate(args)) => run_simulate(&args),
         Some(Command::Bench(args)) => commands::bench(&args),
-        Some(Command::Robot(command)) => commands::robot(&command),
+        Some(Command::Robot(command)) => robot::robot(&command),
         Some(Command::Validate(args)) => commands::validate(&args),
         Some(Command::Compare(args)) => commands::compare(&args),
         Some(Command::Montecarlo(args)) => commands::montecarlo(&args),
@@ -93,6 +95,9 @@ fn run(cli: Cli) -> Result<()> {
 }
 
 fn run_identify(args: &IdentifyArgs) -> Result<()> {
+    if let Some(robot) = &args.robot {
+        return robot::identify(args, robot);
+    }
     let data = Dataset::load(&args.data)?;
     let (_, settings) = commands::settings_for(&args.flags, &data)?;
     let id = identify(&data, &settings, &cli::methods_of(&args.method))
@@ -106,6 +111,9 @@ fn run_identify(args: &IdentifyArgs) -> Result<()> {
 }
 
 fn run_simulate(args: &SimulateArgs) -> Result<()> {
+    if let Some(robot) = &args.robot {
+        return robot::simulate(args, robot);
+    }
     let plant = &commands::raw_settings(&args.plant.raw, args.plant.config.as_deref())?;
     let extension = args
         .out

@@ -374,3 +374,49 @@ fn robot_describe_prints_the_base_parameters() {
         "no/such.toml: cannot read the file",
     );
 }
+
+/// `idim simulate --robot` writes an n-joint CSV that `idim identify --robot` reads: the
+/// base parameters come back near the description's truth; other methods are refused.
+#[test]
+fn robot_simulate_then_identify() {
+    let robot = concat!(env!("CARGO_MANIFEST_DIR"), "/data/robots/planar_2r.toml");
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("arm.csv");
+    let out = out.to_str().unwrap();
+    let (ok, _, err) = idim(&[
+        "simulate",
+        "--robot",
+        robot,
+        "--out",
+        out,
+        "--duration",
+        "12",
+        "--noise",
+        "emps",
+    ]);
+    assert!(ok, "{err}");
+    assert!(err.contains("wrote 12000 samples of 2 joints"), "{err}");
+    let text = std::fs::read_to_string(out).unwrap();
+    assert!(text.contains("\nt,q_shoulder,qg_shoulder,tau_shoulder,q_elbow,qg_elbow,tau_elbow\n"));
+    let (ok, json, err) = idim(&[
+        "identify", out, "--robot", robot, "--method", "ls", "--format", "json",
+    ]);
+    assert!(ok, "{err}");
+    let report: serde_json::Value = serde_json::from_str(&json).unwrap();
+    let params = report["base_parameters"].as_array().unwrap();
+    assert_eq!(params.len(), 11);
+    let fc = params.iter().find(|p| p["name"] == "Fc.shoulder").unwrap();
+    let value = fc["value"].as_f64().unwrap();
+    assert!(
+        (value - 1.2).abs() < 0.02,
+        "Fc.shoulder {value} against 1.2"
+    );
+    assert_fails_with(
+        &["identify", out, "--robot", robot, "--method", "iv"],
+        "only --method ls runs on robots so far",
+    );
+    assert_fails_with(
+        &["identify", robot, "--robot", robot, "--method", "ls"],
+        "no column `t`",
+    );
+}

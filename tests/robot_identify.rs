@@ -103,3 +103,58 @@ fn robot_csv_round_trips() {
         "{error}"
     );
 }
+
+/// UR5 (../shared/robots), noise-free but for a 5e-8 rad encoder, 20 s of the Fourier
+/// excitation under per-joint PD loops: every base parameter LS determines to better than
+/// 5 % relative σ is within 2 % of the truth, or within 0.005 (kg·m², kg·m) of it: two
+/// small ones are not within 2 % (IyzR.elbow_joint −0.0542 against −0.0513, 5.7 %, and
+/// IxxR.wrist_3_joint −0.0160 against −0.0167, 4.2 %, at σ 0.3–0.5 %: the regression's
+/// own error, the derivatives' filtering, which LS's σ do not include). The wrists' gains are lower than the arm's:
+/// with the arm's (kv 10, gτ 20) on a wrist of 0.05 kg·m² the loop's fast pole is above
+/// the Nyquist frequency and the sampled loop rings, and LS was 20 % off (found 2026-12-19).
+#[test]
+#[ignore = "needs the robot URDFs of ../shared/robots (set IDIM_ROBOTS_DIR)"]
+fn ls_recovers_ur5s_base_parameters() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("ur5.toml");
+    let urdf = common::shared_robot("ur5_robot.urdf");
+    let wrist = "kv = 1.0\ngtau = 10.0\n";
+    std::fs::write(
+        &path,
+        format!(
+            "urdf = {:?}\n[defaults]\nterms = \"armature + viscous + coulomb\"\nkp = 50.0\nkv = 10.0\ngtau = 20.0\numax = 10.0\n\
+             values = {{ Ia = 0.05, Fv = 0.5, Fc = 1.0 }}\n[joints.wrist_1_joint]\n{wrist}[joints.wrist_2_joint]\n{wrist}[joints.wrist_3_joint]\n{wrist}",
+            urdf.display().to_string()
+        ),
+    )
+    .unwrap();
+    let robot = RobotDescription::load(&path).unwrap();
+    let base = BaseParameters::of_model(&robot.model, 60, 1);
+    assert_eq!(
+        base.rank(),
+        36 + 16,
+        "36 inertial (pinocchio's rank), 6 Fv, 6 Fc, 4 Ia (two regroup)"
+    );
+    let noise: Noise = "emps".parse().unwrap();
+    let data = simulated(&robot, &noise, 20.0, 1);
+    let estimate =
+        identify_robot_ls(&robot.model, &base, &data, &RobotSettings::default()).unwrap();
+    let truth = base.values(&robot.true_parameters());
+    let mut checked = 0;
+    for (k, name) in estimate.names.iter().enumerate() {
+        let (value, std, truth) = (estimate.theta[k], estimate.std[k], truth[k]);
+        if std / value.abs() < 0.05 {
+            let error = 100.0 * (value - truth) / truth;
+            let close = error.abs() < 2.0 || (value - truth).abs() < 0.005;
+            assert!(
+                close,
+                "{name}: {value} ± {std} against {truth} ({error:.2} %)"
+            );
+            checked += 1;
+        }
+    }
+    assert!(
+        checked >= 30,
+        "only {checked} base parameters determined to 5 %"
+    );
+}

@@ -227,6 +227,10 @@ pub enum Format {
 pub struct IdentifyArgs {
     /// Data set (.mat or .csv).
     pub data: PathBuf,
+    /// The data are a robot's (CSV with t, q_<joint>, qg_<joint>, tau_<joint> or
+    /// vir_<joint>): identify the base parameters of this description's model.
+    #[arg(long, value_name = "FILE.toml")]
+    pub robot: Option<PathBuf>,
     /// Methods to run, comma-separated (e.g. iv,aiv,didim).
     #[arg(long, value_enum, value_delimiter = ',', default_value = "all")]
     pub method: Vec<MethodChoice>,
@@ -252,6 +256,13 @@ pub struct SimulateArgs {
     /// Output CSV file.
     #[arg(long, value_name = "FILE.csv")]
     pub out: PathBuf,
+    /// Simulate the robot of this description (TOML naming a URDF) under a Fourier
+    /// excitation, instead of the axis.
+    #[arg(long, value_name = "FILE.toml", conflicts_with_all = ["reference", "trajectory", "params", "states"])]
+    pub robot: Option<PathBuf>,
+    /// Seed of a robot's Fourier excitation (the noise has --seed).
+    #[arg(long, value_name = "N", default_value_t = 1, requires = "robot")]
+    pub excitation_seed: u64,
     /// Replay the reference (and gains) of this data set, sample by sample.
     #[arg(long, value_name = "DATA", conflicts_with_all = ["trajectory", "duration"])]
     pub reference: Option<PathBuf>,

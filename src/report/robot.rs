@@ -7,6 +7,7 @@ use std::fmt::Write as _;
 use serde::Serialize;
 
 use crate::model::terms_text;
+use crate::robot::identify::RobotEstimate;
 use crate::robot::{BaseParameters, JointKind, RobotDescription};
 use crate::simulation::law_text;
 
@@ -265,4 +266,137 @@ fn number(v: f64) -> String {
 
 fn short(v: f64) -> String {
     crate::settings::number_text((v * 1e6).round() / 1e6)
+}
+
+#[derive(Serialize)]
+struct EstimateParameter<'a> {
+    name: &'a str,
+    value: f64,
+    std: f64,
+    relative_std_pct: f64,
+    urdf_value: f64,
+    definition: BTreeMap<String, f64>,
+}
+
+#[derive(Serialize)]
+struct JointFit<'a> {
+    joint: &'a str,
+    residual_std: f64,
+    rows: usize,
+}
+
+#[derive(Serialize)]
+struct EstimateReport<'a> {
+    data: &'a str,
+    robot: &'a str,
+    method: &'static str,
+    base_parameters: Vec<EstimateParameter<'a>>,
+    joints: Vec<JointFit<'a>>,
+    condition_number: f64,
+}
+
+fn estimate_report<'a>(
+    data: &'a str,
+    robot: &'a RobotDescription,
+    base: &'a BaseParameters,
+    estimate: &'a RobotEstimate,
+) -> EstimateReport<'a> {
+    let urdf = base.values(&robot.model.urdf_parameters());
+    let base_parameters = base
+        .parameters
+        .iter()
+        .zip(&estimate.theta)
+        .zip(&estimate.std)
+        .zip(urdf)
+        .map(|(((p, &value), &std), urdf_value)| EstimateParameter {
+            name: &p.name,
+            value,
+            std,
+            relative_std_pct: 100.0 * std / value.abs(),
+            urdf_value,
+            definition: p
+                .terms
+                .iter()
+                .map(|&(i, c)| (base.standard_names[i].clone(), c))
+                .collect(),
+        })
+        .collect();
+    let joints = robot
+        .model
+        .chain
+        .joints
+        .iter()
+        .zip(&estimate.joint_sigma)
+        .zip(&estimate.joint_rows)
+        .map(|((j, &residual_std), &rows)| JointFit {
+            joint: &j.name,
+            residual_std,
+            rows,
+        })
+        .collect();
+    EstimateReport {
+        data,
+        robot: &robot.model.chain.name,
+        method: "ls",
+        base_parameters,
+        joints,
+        condition_number: estimate.condition,
+    }
+}
+
+/// A robot's LS estimate as JSON.
+pub fn estimate_json(
+    data: &str,
+    robot: &RobotDescription,
+    base: &BaseParameters,
+    estimate: &RobotEstimate,
+) -> String {
+    super::pretty_json(&estimate_report(data, robot, base, estimate))
+}
+
+/// A robot's LS estimate as a table: each base parameter with its σ, and the URDF's value.
+pub fn estimate_table(
+    data: &str,
+    robot: &RobotDescription,
+    base: &BaseParameters,
+    estimate: &RobotEstimate,
+) -> String {
+    let r = estimate_report(data, robot, base, estimate);
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "IDIM-LS of robot {} on {}: {} base parameters, weighted per joint (condition number {:.1})\n",
+        r.robot,
+        r.data,
+        r.base_parameters.len(),
+        r.condition_number
+    );
+    let width = name_width(r.base_parameters.iter().map(|p| p.name)).max(4);
+    let _ = writeln!(
+        out,
+        "{:<width$}  {:>13}  {:>11}  {:>8}  {:>13}",
+        "name", "estimate", "σ", "σ %", "URDF"
+    );
+    for p in &r.base_parameters {
+        let _ = writeln!(
+            out,
+            "{:<width$}  {:>13}  {:>11}  {:>8.3}  {:>13}",
+            p.name,
+            number(p.value),
+            number(p.std),
+            p.relative_std_pct,
+            number(p.urdf_value)
+        );
+    }
+    let _ = writeln!(out, "\njoint residual σ (effort units), rows solved on:");
+    for j in &r.joints {
+        let _ = writeln!(
+            out,
+            "  {}: {} ({} rows)",
+            j.joint,
+            number(j.residual_std),
+            j.rows
+        );
+    }
+    out
 }

@@ -20,6 +20,27 @@ pub struct RobotData {
     pub tau: Vec<Vec<f64>>,
 }
 
+/// The header must name `t` and every joint's columns, before any row is read.
+fn check_header(names: &[&str], robot: &RobotDescription) -> Result<(), String> {
+    let has = |name: &str| names.contains(&name);
+    let missing = |name: &str| format!("no column `{name}`; the header has {}", names.join(", "));
+    if !has("t") {
+        return Err(missing("t"));
+    }
+    for joint in &robot.model.chain.joints {
+        let j = &joint.name;
+        for name in [format!("q_{j}"), format!("qg_{j}")] {
+            if !has(&name) {
+                return Err(missing(&name));
+            }
+        }
+        if !has(&format!("tau_{j}")) && !has(&format!("vir_{j}")) {
+            return Err(missing(&format!("tau_{j}` or `vir_{j}")));
+        }
+    }
+    Ok(())
+}
+
 impl RobotData {
     pub fn samples(&self) -> usize {
         self.t.len()
@@ -56,6 +77,7 @@ impl RobotData {
             "no header line (expected t, q_<joint>, qg_<joint>, tau_<joint> or vir_<joint>)",
         )?;
         let names: Vec<&str> = header.split(',').map(str::trim).collect();
+        check_header(&names, robot)?;
         let mut columns: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
         for (index, line) in lines {
             let cells: Vec<&str> = line.split(',').map(str::trim).collect();

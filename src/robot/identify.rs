@@ -149,11 +149,9 @@ fn base_columns(
     let n = model.chain.dof();
     let samples = motion[0][0].len();
     let mut columns = vec![vec![Vec::with_capacity(samples); base.rank()]; n];
-    let (mut q, mut qd, mut qdd) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     for k in 0..samples {
-        for j in 0..n {
-            (q[j], qd[j], qdd[j]) = (motion[j][0][k], motion[j][1][k], motion[j][2][k]);
-        }
+        let at = |d: usize| -> Vec<f64> { motion.iter().map(|m| m[d][k]).collect() };
+        let (q, qd, qdd) = (at(0), at(1), at(2));
         let full = model.regressor(&q, &qd, &qdd);
         for (j, joint) in columns.iter_mut().enumerate() {
             for (column, p) in joint.iter_mut().zip(&base.parameters) {
@@ -255,4 +253,44 @@ fn residual_sigma(block: &JointRows, theta: &DVector<f64>, parameters: usize, ro
         .sum();
     let dof = n as f64 - parameters as f64 * n as f64 / rows as f64;
     (sum / dof.max(1.0)).sqrt()
+}
+
+/// The condition number of the base regressor on the data's reference trajectory (its
+/// derivatives by central differences, every tenth sample): how well the excitation
+/// separates the base parameters.
+pub fn excitation_condition(
+    model: &RobotModel,
+    base: &BaseParameters,
+    data: &RobotData,
+) -> Result<f64> {
+    let ts = data.ts();
+    let n = model.chain.dof();
+    let derivatives: Vec<(Vec<f64>, Vec<f64>)> = data
+        .qg
+        .iter()
+        .map(|q| {
+            let qd = diffcent(q, ts);
+            let qdd = diffcent(&qd, ts);
+            (qd, qdd)
+        })
+        .collect();
+    let samples: Vec<usize> = (2..data.samples().saturating_sub(2)).step_by(10).collect();
+    let mut w = DMatrix::zeros(samples.len() * n, base.rank());
+    for (row, &k) in samples.iter().enumerate() {
+        let q: Vec<f64> = data.qg.iter().map(|s| s[k]).collect();
+        let qd: Vec<f64> = derivatives.iter().map(|d| d.0[k]).collect();
+        let qdd: Vec<f64> = derivatives.iter().map(|d| d.1[k]).collect();
+        let full = base.base_regressor(&model.regressor(&q, &qd, &qdd));
+        w.view_mut((row * n, 0), (n, base.rank())).copy_from(&full);
+    }
+    let singular = w.singular_values();
+    let smallest = singular.min();
+    if !(smallest > 0.0) {
+        return Err(Error::Singular {
+            method: "excitation",
+            iteration: 0,
+            rcond: 0.0,
+        });
+    }
+    Ok(singular.max() / smallest)
 }

@@ -18,7 +18,7 @@ use crate::error::{Error, Result};
 use crate::model::{ColumnKind, Motion};
 
 /// The smooth sign's velocity scale when none is given, in the joint's unit per second.
-pub const DEFAULT_SMOOTH_SIGN: f64 = 1e-3;
+pub const DEFAULT_SMOOTH_SIGN: f64 = 1e-2;
 
 /// The robot at parameters θ, ready to integrate.
 #[derive(Debug, Clone)]
