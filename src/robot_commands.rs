@@ -6,11 +6,13 @@ use std::path::Path;
 use anyhow::{Result, bail};
 
 use crate::cli::{Format, IdentifyArgs, RobotCommand, RobotDescribeArgs, SimulateArgs};
+use idim::report::robot::RobotResult;
 use idim::robot::RobotDescription;
 use idim::robot::base_parameters::BaseParameters;
 use idim::robot::data::RobotData;
 use idim::robot::excitation::{FourierExcitation, fourier_reference};
 use idim::robot::identify::{RobotSettings, identify_robot_ls};
+use idim::robot::instrumental::{RobotIteration, identify_robot_iv};
 use idim::robot::plant::{DEFAULT_SMOOTH_SIGN, RobotPlant};
 use idim::robot::simulate::{Stepping, simulate_robot};
 
@@ -125,26 +127,65 @@ fn truth_text(robot: &RobotDescription) -> String {
         .join(", ")
 }
 
-/// `idim identify DATA --robot FILE`: IDIM-LS of the base parameters.
+/// `idim identify DATA --robot FILE`: IDIM-LS and IDIM-IV of the base parameters (AIV and
+/// DIDIM on robots are not built yet: asked for, they are named on stderr and not run).
 pub fn identify(args: &IdentifyArgs, robot_path: &Path) -> Result<()> {
-    let methods = crate::cli::methods_of(&args.method);
-    if methods != [idim::method::Method::Ls] {
+    use idim::method::Method;
+    let asked = crate::cli::methods_of(&args.method);
+    let (runnable, missing): (Vec<Method>, Vec<Method>) = asked
+        .iter()
+        .partition(|m| matches!(m, Method::Ls | Method::Iv));
+    if runnable.is_empty() {
         bail!(
-            "--robot: only --method ls runs on robots so far (IV, AIV and DIDIM on robots need the robot simulation's instruments, not built yet)"
+            "--robot: only ls and iv run on robots so far (AIV and DIDIM on robots are not built yet); give --method ls,iv"
+        );
+    }
+    if !missing.is_empty() {
+        let names: Vec<&str> = missing.iter().map(|m| m.title()).collect();
+        let running: Vec<&str> = runnable.iter().map(|m| m.title()).collect();
+        eprintln!(
+            "idim: not built for robots yet: {}; running {}",
+            names.join(", "),
+            running.join(" and ")
         );
     }
     let robot = RobotDescription::load(robot_path)?;
     let data = RobotData::load_csv(&args.data, &robot)?;
     let base = BaseParameters::of_model(&robot.model, BASE_STATES, BASE_SEED);
-    let estimate = identify_robot_ls(&robot.model, &base, &data, &RobotSettings::default())?;
+    let settings = RobotSettings::default();
+    let (ls, iv) = if runnable.contains(&Method::Iv) {
+        let run = identify_robot_iv(&robot, &base, &data, &settings, &RobotIteration::default())?;
+        let stop = (run.history.len() - 1, run.converged);
+        (run.ls, Some((run.iv, stop)))
+    } else {
+        (
+            identify_robot_ls(&robot.model, &base, &data, &settings)?,
+            None,
+        )
+    };
+    let mut results = Vec::new();
+    if runnable.contains(&Method::Ls) {
+        results.push(RobotResult {
+            method: "ls",
+            estimate: &ls,
+            iterations: None,
+        });
+    }
+    if let Some((iv, stop)) = &iv {
+        results.push(RobotResult {
+            method: "iv",
+            estimate: iv,
+            iterations: Some(*stop),
+        });
+    }
     let name = args.data.display().to_string();
     match args.format {
         Format::Json => crate::emit(&format!(
             "{}\n",
-            idim::report::robot::estimate_json(&name, &robot, &base, &estimate)
+            idim::report::robot::estimate_json(&name, &robot, &base, &results)
         ))?,
         Format::Table => crate::emit(&idim::report::robot::estimate_table(
-            &name, &robot, &base, &estimate,
+            &name, &robot, &base, &results,
         ))?,
     }
     Ok(())

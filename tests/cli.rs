@@ -376,7 +376,7 @@ fn robot_describe_prints_the_base_parameters() {
 }
 
 /// `idim simulate --robot` writes an n-joint CSV that `idim identify --robot` reads: the
-/// base parameters come back near the description's truth; other methods are refused.
+/// base parameters come back near the description's truth; AIV and DIDIM alone are refused.
 #[test]
 fn robot_simulate_then_identify() {
     let robot = concat!(env!("CARGO_MANIFEST_DIR"), "/data/robots/planar_2r.toml");
@@ -403,7 +403,9 @@ fn robot_simulate_then_identify() {
     ]);
     assert!(ok, "{err}");
     let report: serde_json::Value = serde_json::from_str(&json).unwrap();
-    let params = report["base_parameters"].as_array().unwrap();
+    assert_eq!(report["base_parameters"].as_array().unwrap().len(), 11);
+    assert_eq!(report["results"][0]["method"], "ls");
+    let params = report["results"][0]["base_parameters"].as_array().unwrap();
     assert_eq!(params.len(), 11);
     let fc = params.iter().find(|p| p["name"] == "Fc.shoulder").unwrap();
     let value = fc["value"].as_f64().unwrap();
@@ -412,8 +414,8 @@ fn robot_simulate_then_identify() {
         "Fc.shoulder {value} against 1.2"
     );
     assert_fails_with(
-        &["identify", out, "--robot", robot, "--method", "iv"],
-        "only --method ls runs on robots so far",
+        &["identify", out, "--robot", robot, "--method", "aiv,didim"],
+        "only ls and iv run on robots so far",
     );
     assert_fails_with(
         &["identify", robot, "--robot", robot, "--method", "ls"],

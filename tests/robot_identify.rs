@@ -158,3 +158,51 @@ fn ls_recovers_ur5s_base_parameters() {
         "only {checked} base parameters determined to 5 %"
     );
 }
+
+/// The closed loop's bias of LS, and IV's answer to it: the planar arm under the `paper`
+/// noise (an AR(1) torque disturbance of 2 N·m, pole 0.95, on each joint; 5e-6 rad
+/// encoder), seed 3. The disturbance moves the arm, so the measured motion is correlated
+/// with it and LS is biased by many of its σ (Iyy.elbow −50 %, 8σ; Ia.elbow +510 %).
+/// IV's instruments come from a noise-free simulation and are not: it converges, and every
+/// base parameter is within 3 of its σ of the truth (measured 2026-12-19: at most 2.4σ,
+/// Ia.elbow; 4 iterations, 8 s).
+#[test]
+fn iv_removes_the_closed_loop_bias_of_ls() {
+    use idim::robot::instrumental::{RobotIteration, identify_robot_iv};
+    let robot = RobotDescription::load(&repo_file("data/robots/planar_2r.toml")).unwrap();
+    let base = BaseParameters::of_model(&robot.model, 60, 1);
+    let noise: Noise = "paper".parse().unwrap();
+    let data = simulated(&robot, &noise, 20.0, 3);
+    let run = identify_robot_iv(
+        &robot,
+        &base,
+        &data,
+        &RobotSettings::default(),
+        &RobotIteration::default(),
+    )
+    .unwrap();
+    assert!(
+        run.converged,
+        "IV stopped after {} iterations",
+        run.history.len() - 1
+    );
+    let truth = base.values(&robot.true_parameters());
+    let gap = |e: &idim::robot::identify::RobotEstimate, k: usize| {
+        (e.theta[k] - truth[k]).abs() / e.std[k]
+    };
+    for (k, name) in run.iv.names.iter().enumerate() {
+        let (value, std, g) = (run.iv.theta[k], run.iv.std[k], gap(&run.iv, k));
+        assert!(
+            g < 3.0,
+            "IV {name}: {value} ± {std} against {} ({g:.1} σ)",
+            truth[k]
+        );
+    }
+    let worst_ls = (0..truth.len())
+        .map(|k| gap(&run.ls, k))
+        .fold(0.0, f64::max);
+    assert!(
+        worst_ls > 5.0,
+        "LS's worst gap is {worst_ls:.1} σ: this noise should bias it"
+    );
+}

@@ -18,6 +18,6 @@ pub use linear::{IvSolve, LsSolve, VarianceConvention, condition, iv_solve, leas
 pub use ls::ls_result;
 pub use stepper::{
     InstrumentalStepper, IterationRecord, IterationSettings, NoiseSchedule, Regression, Stage,
-    StopReason,
+    StopReason, relative_change,
 };
 pub use summary::{EstimateSummary, StopSummary};

@@ -268,14 +268,21 @@ fn short(v: f64) -> String {
     crate::settings::number_text((v * 1e6).round() / 1e6)
 }
 
+/// One method's result on a robot, for the report.
+#[derive(Debug, Clone, Copy)]
+pub struct RobotResult<'a> {
+    pub method: &'static str,
+    pub estimate: &'a RobotEstimate,
+    /// IV's iterations and whether they converged.
+    pub iterations: Option<(usize, bool)>,
+}
+
 #[derive(Serialize)]
 struct EstimateParameter<'a> {
     name: &'a str,
     value: f64,
     std: f64,
     relative_std_pct: f64,
-    urdf_value: f64,
-    definition: BTreeMap<String, f64>,
 }
 
 #[derive(Serialize)]
@@ -286,117 +293,163 @@ struct JointFit<'a> {
 }
 
 #[derive(Serialize)]
-struct EstimateReport<'a> {
-    data: &'a str,
-    robot: &'a str,
+struct MethodReport<'a> {
     method: &'static str,
     base_parameters: Vec<EstimateParameter<'a>>,
     joints: Vec<JointFit<'a>>,
     condition_number: f64,
+    iterations: Option<usize>,
+    converged: Option<bool>,
+}
+
+#[derive(Serialize)]
+struct BaseDefinition<'a> {
+    name: &'a str,
+    urdf_value: f64,
+    definition: BTreeMap<String, f64>,
+}
+
+#[derive(Serialize)]
+struct EstimateReport<'a> {
+    data: &'a str,
+    robot: &'a str,
+    base_parameters: Vec<BaseDefinition<'a>>,
+    results: Vec<MethodReport<'a>>,
+}
+
+fn method_report<'a>(robot: &'a RobotDescription, result: &RobotResult<'a>) -> MethodReport<'a> {
+    let e = result.estimate;
+    MethodReport {
+        method: result.method,
+        base_parameters: e
+            .names
+            .iter()
+            .zip(&e.theta)
+            .zip(&e.std)
+            .map(|((name, &value), &std)| EstimateParameter {
+                name,
+                value,
+                std,
+                relative_std_pct: 100.0 * std / value.abs(),
+            })
+            .collect(),
+        joints: robot
+            .model
+            .chain
+            .joints
+            .iter()
+            .zip(&e.joint_sigma)
+            .zip(&e.joint_rows)
+            .map(|((j, &residual_std), &rows)| JointFit {
+                joint: &j.name,
+                residual_std,
+                rows,
+            })
+            .collect(),
+        condition_number: e.condition,
+        iterations: result.iterations.map(|(n, _)| n),
+        converged: result.iterations.map(|(_, c)| c),
+    }
 }
 
 fn estimate_report<'a>(
     data: &'a str,
     robot: &'a RobotDescription,
     base: &'a BaseParameters,
-    estimate: &'a RobotEstimate,
+    results: &[RobotResult<'a>],
 ) -> EstimateReport<'a> {
     let urdf = base.values(&robot.model.urdf_parameters());
-    let base_parameters = base
-        .parameters
-        .iter()
-        .zip(&estimate.theta)
-        .zip(&estimate.std)
-        .zip(urdf)
-        .map(|(((p, &value), &std), urdf_value)| EstimateParameter {
-            name: &p.name,
-            value,
-            std,
-            relative_std_pct: 100.0 * std / value.abs(),
-            urdf_value,
-            definition: p
-                .terms
-                .iter()
-                .map(|&(i, c)| (base.standard_names[i].clone(), c))
-                .collect(),
-        })
-        .collect();
-    let joints = robot
-        .model
-        .chain
-        .joints
-        .iter()
-        .zip(&estimate.joint_sigma)
-        .zip(&estimate.joint_rows)
-        .map(|((j, &residual_std), &rows)| JointFit {
-            joint: &j.name,
-            residual_std,
-            rows,
-        })
-        .collect();
     EstimateReport {
         data,
         robot: &robot.model.chain.name,
-        method: "ls",
-        base_parameters,
-        joints,
-        condition_number: estimate.condition,
+        base_parameters: base
+            .parameters
+            .iter()
+            .zip(urdf)
+            .map(|(p, urdf_value)| BaseDefinition {
+                name: &p.name,
+                urdf_value,
+                definition: p
+                    .terms
+                    .iter()
+                    .map(|&(i, c)| (base.standard_names[i].clone(), c))
+                    .collect(),
+            })
+            .collect(),
+        results: results.iter().map(|r| method_report(robot, r)).collect(),
     }
 }
 
-/// A robot's LS estimate as JSON.
+/// A robot's estimates as JSON.
 pub fn estimate_json(
     data: &str,
     robot: &RobotDescription,
     base: &BaseParameters,
-    estimate: &RobotEstimate,
+    results: &[RobotResult<'_>],
 ) -> String {
-    super::pretty_json(&estimate_report(data, robot, base, estimate))
+    super::pretty_json(&estimate_report(data, robot, base, results))
 }
 
-/// A robot's LS estimate as a table: each base parameter with its σ, and the URDF's value.
+/// A robot's estimates as a table: each base parameter by each method with its σ, and the
+/// URDF's value (the links' only: the joints' terms are not in a URDF).
 pub fn estimate_table(
     data: &str,
     robot: &RobotDescription,
     base: &BaseParameters,
-    estimate: &RobotEstimate,
+    results: &[RobotResult<'_>],
 ) -> String {
-    let r = estimate_report(data, robot, base, estimate);
+    let r = estimate_report(data, robot, base, results);
     let mut out = String::new();
+    let methods: Vec<String> = r.results.iter().map(|m| m.method.to_uppercase()).collect();
     let _ = writeln!(
         out,
-        "IDIM-LS of robot {} on {}: {} base parameters, weighted per joint (condition number {:.1})\n",
+        "IDIM-{} of robot {} on {}: {} base parameters, each joint's rows weighted by 1/σ of its LS residual\n",
+        methods.join(", IDIM-"),
         r.robot,
         r.data,
-        r.base_parameters.len(),
-        r.condition_number
+        r.base_parameters.len()
     );
     let width = name_width(r.base_parameters.iter().map(|p| p.name)).max(4);
-    let _ = writeln!(
-        out,
-        "{:<width$}  {:>13}  {:>11}  {:>8}  {:>13}",
-        "name", "estimate", "σ", "σ %", "URDF"
-    );
-    for p in &r.base_parameters {
-        let _ = writeln!(
-            out,
-            "{:<width$}  {:>13}  {:>11}  {:>8.3}  {:>13}",
-            p.name,
-            number(p.value),
-            number(p.std),
-            p.relative_std_pct,
-            number(p.urdf_value)
-        );
+    let mut header = format!("{:<width$}", "name");
+    for m in &methods {
+        let _ = write!(header, "  {:>13}  {:>8}", m, "σ %");
     }
-    let _ = writeln!(out, "\njoint residual σ (effort units), rows solved on:");
-    for j in &r.joints {
+    let _ = writeln!(out, "{header}  {:>13}", "URDF");
+    for (k, p) in r.base_parameters.iter().enumerate() {
+        let mut line = format!("{:<width$}", p.name);
+        for m in &r.results {
+            let e = &m.base_parameters[k];
+            let _ = write!(
+                line,
+                "  {:>13}  {:>8.3}",
+                number(e.value),
+                e.relative_std_pct
+            );
+        }
+        let _ = writeln!(out, "{line}  {:>13}", number(p.urdf_value));
+    }
+    for m in &r.results {
+        let stop = match (m.iterations, m.converged) {
+            (Some(n), Some(true)) => format!(", converged in {n} iterations"),
+            (Some(n), _) => format!(", NOT converged after {n} iterations"),
+            _ => String::new(),
+        };
+        let system = if m.iterations.is_some() { "ZᵀW" } else { "W" };
         let _ = writeln!(
             out,
-            "  {}: {} ({} rows)",
-            j.joint,
-            number(j.residual_std),
-            j.rows
+            "\n{}: condition number of {system} {:.1}{stop}; each joint's residual σ (effort units) and rows:",
+            m.method.to_uppercase(),
+            m.condition_number
         );
+        for j in &m.joints {
+            let _ = writeln!(
+                out,
+                "  {}: {} ({} rows)",
+                j.joint,
+                number(j.residual_std),
+                j.rows
+            );
+        }
     }
     out
 }

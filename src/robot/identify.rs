@@ -52,14 +52,17 @@ pub struct RobotEstimate {
     pub joint_sigma: Vec<f64>,
     /// Each joint's rows solved on.
     pub joint_rows: Vec<usize>,
-    /// The condition number of the weighted base regressor.
+    /// The condition number of the system solved: the weighted base regressor W's for LS,
+    /// ZᵀW's for IV.
     pub condition: f64,
 }
 
-/// One joint's decimated rows: its effort and the base regressor's row.
-struct JointRows {
-    y: Vec<f64>,
-    w: Vec<Vec<f64>>,
+/// One joint's decimated rows: its effort and the base regressor's row, and which of the
+/// decimated samples they are (the low-speed cut's choice, which the instruments follow).
+pub(crate) struct JointRows {
+    pub(crate) y: Vec<f64>,
+    pub(crate) w: Vec<Vec<f64>>,
+    pub(crate) keep: Vec<usize>,
 }
 
 /// IDIM-LS of the base parameters `base` of `model` on `data`.
@@ -69,38 +72,8 @@ pub fn identify_robot_ls(
     data: &RobotData,
     settings: &RobotSettings,
 ) -> Result<RobotEstimate> {
-    let ts = data.ts();
-    let motion = filtered_motion(data, settings, ts)?;
-    let decimator = Decimator::new(settings.nd)?;
-    let n = model.chain.dof();
-    let columns = base_columns(model, base, &motion);
-    let blocks: Vec<JointRows> = (0..n)
-        .map(|j| {
-            joint_rows(
-                &data.tau[j],
-                &columns[j],
-                &motion[j][1],
-                settings,
-                &decimator,
-            )
-        })
-        .collect::<Result<_>>()?;
-    let unweighted = solve(&blocks, &vec![1.0; n])?;
-    let joint_sigma: Vec<f64> = blocks
-        .iter()
-        .map(|b| {
-            residual_sigma(
-                b,
-                &unweighted.0,
-                base.rank(),
-                blocks.iter().map(|b| b.y.len()).sum(),
-            )
-        })
-        .collect();
-    let weights: Vec<f64> = joint_sigma
-        .iter()
-        .map(|s| if *s > 0.0 { 1.0 / s } else { 1.0 })
-        .collect();
+    let blocks = regression_blocks(model, base, data, settings)?;
+    let (joint_sigma, weights) = joint_weights(&blocks, base.rank())?;
     let (theta, std, condition) = solve(&blocks, &weights)?;
     Ok(RobotEstimate {
         names: base.names(),
@@ -112,8 +85,49 @@ pub fn identify_robot_ls(
     })
 }
 
+/// Every joint's decimated rows of the measured data.
+pub(crate) fn regression_blocks(
+    model: &RobotModel,
+    base: &BaseParameters,
+    data: &RobotData,
+    settings: &RobotSettings,
+) -> Result<Vec<JointRows>> {
+    let motion = filtered_motion(data, settings, data.ts())?;
+    let decimator = Decimator::new(settings.nd)?;
+    let columns = base_columns(model, base, &motion);
+    (0..model.chain.dof())
+        .map(|j| {
+            joint_rows(
+                &data.tau[j],
+                &columns[j],
+                &motion[j][1],
+                settings,
+                &decimator,
+            )
+        })
+        .collect()
+}
+
+/// Each joint's residual σ of the unweighted LS fit, and the weights 1/σⱼ.
+pub(crate) fn joint_weights(
+    blocks: &[JointRows],
+    parameters: usize,
+) -> Result<(Vec<f64>, Vec<f64>)> {
+    let unweighted = solve(blocks, &vec![1.0; blocks.len()])?;
+    let rows: usize = blocks.iter().map(|b| b.y.len()).sum();
+    let sigma: Vec<f64> = blocks
+        .iter()
+        .map(|b| residual_sigma(b, &unweighted.0, parameters, rows))
+        .collect();
+    let weights = sigma
+        .iter()
+        .map(|s| if *s > 0.0 { 1.0 / s } else { 1.0 })
+        .collect();
+    Ok((sigma, weights))
+}
+
 /// Every joint's filtered position, velocity and acceleration.
-fn filtered_motion(
+pub(crate) fn filtered_motion(
     data: &RobotData,
     settings: &RobotSettings,
     ts: f64,
@@ -141,7 +155,7 @@ fn filtered_motion(
 }
 
 /// The base regressor's columns at every sample, per joint: `[joint][column][sample]`.
-fn base_columns(
+pub(crate) fn base_columns(
     model: &RobotModel,
     base: &BaseParameters,
     motion: &[[Vec<f64>; 3]],
@@ -163,7 +177,7 @@ fn base_columns(
 }
 
 /// A joint's decimated effort and base-regressor row, its slow rows left out.
-fn joint_rows(
+pub(crate) fn joint_rows(
     tau: &[f64],
     columns: &[Vec<f64>],
     velocity: &[f64],
@@ -183,7 +197,27 @@ fn joint_rows(
     Ok(JointRows {
         y: pick(&decimated[0]),
         w: decimated[1..].iter().map(pick).collect(),
+        keep,
     })
+}
+
+/// The rows of every joint stacked, each joint's scaled by its weight: (W, y).
+pub(crate) fn stacked(blocks: &[JointRows], weights: &[f64]) -> (DMatrix<f64>, DVector<f64>) {
+    let rows: usize = blocks.iter().map(|b| b.y.len()).sum();
+    let r = blocks[0].w.len();
+    let mut w = DMatrix::zeros(rows, r);
+    let mut y = DVector::zeros(rows);
+    let mut at = 0;
+    for (block, &weight) in blocks.iter().zip(weights) {
+        for k in 0..block.y.len() {
+            y[at + k] = block.y[k] * weight;
+            for c in 0..r {
+                w[(at + k, c)] = block.w[c][k] * weight;
+            }
+        }
+        at += block.y.len();
+    }
+    (w, y)
 }
 
 /// The weighted least-squares solution, the σ of each parameter and the condition number.
@@ -197,18 +231,7 @@ fn solve(blocks: &[JointRows], weights: &[f64]) -> Result<(DVector<f64>, Vec<f64
             needed: r,
         });
     }
-    let mut w = DMatrix::zeros(rows, r);
-    let mut y = DVector::zeros(rows);
-    let mut at = 0;
-    for (block, &weight) in blocks.iter().zip(weights) {
-        for k in 0..block.y.len() {
-            y[at + k] = block.y[k] * weight;
-            for c in 0..r {
-                w[(at + k, c)] = block.w[c][k] * weight;
-            }
-        }
-        at += block.y.len();
-    }
+    let (w, y) = stacked(blocks, weights);
     let svd = w.clone().svd(true, true);
     let (largest, smallest) = (svd.singular_values.max(), svd.singular_values.min());
     if !(smallest > largest * 1e-12) {
@@ -238,7 +261,12 @@ fn solve(blocks: &[JointRows], weights: &[f64]) -> Result<(DVector<f64>, Vec<f64
 
 /// A joint's residual σ at θ, its degrees of freedom its share of the rows less its share
 /// of the parameters.
-fn residual_sigma(block: &JointRows, theta: &DVector<f64>, parameters: usize, rows: usize) -> f64 {
+pub(crate) fn residual_sigma(
+    block: &JointRows,
+    theta: &DVector<f64>,
+    parameters: usize,
+    rows: usize,
+) -> f64 {
     let n = block.y.len();
     let sum: f64 = (0..n)
         .map(|k| {

@@ -16,6 +16,7 @@ pub mod dynamics;
 pub mod excitation;
 pub mod identify;
 pub mod inertia;
+pub mod instrumental;
 pub mod model;
 pub mod plant;
 pub mod simulate;

@@ -19,6 +19,8 @@ pub struct RobotRun {
     /// The true position and velocity, per joint.
     pub q_true: Vec<Vec<f64>>,
     pub qd_true: Vec<Vec<f64>>,
+    /// The true acceleration at each sample, under that period's effort.
+    pub qdd_true: Vec<Vec<f64>>,
     /// The controller output, per joint.
     pub vir: Vec<Vec<f64>>,
     /// The effort the drive applied, gτ·output (the disturbance not included), per joint.
@@ -89,6 +91,7 @@ pub fn simulate_robot(
         q: series(),
         q_true: series(),
         qd_true: series(),
+        qdd_true: series(),
         vir: series(),
         tau: series(),
     };
@@ -105,7 +108,11 @@ pub fn simulate_robot(
             run.vir[j].push(output);
             run.tau[j].push(effort);
         }
-        (q, qd) = rk4_period(plant, &q, &qd, &applied, stepping)?;
+        let (next_q, next_qd, qdd) = rk4_period(plant, &q, &qd, &applied, stepping)?;
+        for (series, a) in run.qdd_true.iter_mut().zip(qdd.iter()) {
+            series.push(*a);
+        }
+        (q, qd) = (next_q, next_qd);
         if q.iter().chain(&qd).any(|x| !x.is_finite()) {
             return Err(Error::NonFinite {
                 stage: "robot simulation",
@@ -116,21 +123,24 @@ pub fn simulate_robot(
     Ok(run)
 }
 
-/// One sampling period of RK4 steps under constant efforts.
+/// One sampling period of RK4 steps under constant efforts: the state at its end, and the
+/// acceleration at its start.
 fn rk4_period(
     plant: &RobotPlant,
     q: &[f64],
     qd: &[f64],
     tau: &[f64],
     stepping: Stepping,
-) -> Result<(Vec<f64>, Vec<f64>)> {
+) -> Result<(Vec<f64>, Vec<f64>, Vec<f64>)> {
     let h = stepping.ts / stepping.substeps as f64;
     let (mut q, mut qd) = (q.to_vec(), qd.to_vec());
+    let mut start = None;
     let along = |x: &[f64], dx: &[f64], s: f64| -> Vec<f64> {
         x.iter().zip(dx).map(|(a, b)| a + s * b).collect()
     };
     for _ in 0..stepping.substeps {
         let a1 = plant.acceleration(&q, &qd, tau)?;
+        start.get_or_insert_with(|| a1.as_slice().to_vec());
         let (q2, v2) = (along(&q, &qd, h / 2.0), along(&qd, a1.as_slice(), h / 2.0));
         let a2 = plant.acceleration(&q2, &v2, tau)?;
         let (q3, v3) = (along(&q, &v2, h / 2.0), along(&qd, a2.as_slice(), h / 2.0));
@@ -142,5 +152,6 @@ fn rk4_period(
             qd[j] += h / 6.0 * (a1[j] + 2.0 * a2[j] + 2.0 * a3[j] + a4[j]);
         }
     }
-    Ok((q, qd))
+    let start = start.unwrap_or_else(|| vec![0.0; q.len()]);
+    Ok((q, qd, start))
 }
