@@ -118,20 +118,40 @@ pub fn regressor(chain: &Chain, q: &[f64], qd: &[f64], qdd: &[f64]) -> DMatrix<f
     w
 }
 
-/// The joint-space inertia matrix M(q): column k is the effort of a unit q̈ₖ at rest
-/// without gravity (one Newton–Euler pass per joint).
+/// The joint-space inertia matrix M(q), by the composite-rigid-body algorithm: each joint
+/// carries the inertia of everything beyond it, Mᵢᵢ is that inertia seen along its own
+/// axis, and the force of a unit q̈ᵢ, carried toward the base, gives Mᵢⱼ for each joint j
+/// it passes.
 pub fn mass_matrix(chain: &Chain, q: &[f64]) -> DMatrix<f64> {
     let n = chain.dof();
-    let zero = vec![0.0; n];
-    let mut m = DMatrix::zeros(n, n);
-    for c in 0..n {
-        let mut unit = vec![0.0; n];
-        unit[c] = 1.0;
-        let column = efforts(chain, &kinematics(chain, q, &zero, &unit, false));
-        m.set_column(c, &column);
+    assert_eq!(q.len(), n, "a joint vector's length is the chain's dof");
+    let placements: Vec<Transform> = chain
+        .joints
+        .iter()
+        .zip(q)
+        .map(|(j, &qi)| j.placement_at(qi))
+        .collect();
+    let mut composite: Vec<_> = chain.joints.iter().map(|j| j.body).collect();
+    for i in (0..n).rev() {
+        if let Some(p) = chain.joints[i].parent {
+            let seen_from_parent = composite[i].in_parent(&placements[i]);
+            composite[p] = composite[p].added(&seen_from_parent);
+        }
     }
-    // Symmetric by construction up to rounding; make it exactly so for the Cholesky.
-    (&m + m.transpose()) * 0.5
+    let mut m = DMatrix::zeros(n, n);
+    for i in 0..n {
+        let mut force = composite[i].momentum(&chain.joints[i].subspace());
+        m[(i, i)] = chain.joints[i].subspace().dot(&force);
+        let mut j = i;
+        while let Some(p) = chain.joints[j].parent {
+            force = placements[j].act_force(&force);
+            j = p;
+            let mij = chain.joints[j].subspace().dot(&force);
+            m[(i, j)] = mij;
+            m[(j, i)] = mij;
+        }
+    }
+    m
 }
 
 /// The joint accelerations the efforts `tau` give at (q, q̇): M(q)⁻¹ (τ − c(q, q̇)), c the
