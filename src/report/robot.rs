@@ -164,9 +164,10 @@ pub fn describe_table(robot: &RobotDescription, base: &BaseParameters) -> String
     }
     let _ = writeln!(
         out,
-        "\nbase parameters: {} of {} (QR with column pivoting of the regressor at {} rows of random states, |Rii| > {:.2e})\n",
+        "\nbase parameters: {} of {} (QR with column pivoting of the regressor at {} random states, {} rows; |Rii| > {:.2e})\n",
         r.base_rank,
         r.standard_parameters.len(),
+        r.base_rows / r.joints.len().max(1),
         r.base_rows,
         r.base_tolerance
     );
