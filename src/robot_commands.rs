@@ -100,13 +100,7 @@ pub fn simulate(args: &SimulateArgs, robot_path: &Path) -> Result<()> {
         format!("truth = {}", truth_text(&robot)),
         format!("condition number of the base regressor on this excitation = {condition:.1}"),
     ];
-    let joints: Vec<String> = robot
-        .model
-        .chain
-        .joints
-        .iter()
-        .map(|j| j.name.clone())
-        .collect();
+    let joints = robot.model.chain.joint_names();
     crate::write_atomically(&args.out, data.to_csv(&joints, &header).as_bytes())?;
     eprintln!(
         "wrote {samples} samples of {} joints to {} (base regressor condition number {condition:.1})",

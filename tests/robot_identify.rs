@@ -70,13 +70,7 @@ fn ls_recovers_the_planar_arms_base_parameters() {
 fn robot_csv_round_trips() {
     let robot = RobotDescription::load(&repo_file("data/robots/planar_2r.toml")).unwrap();
     let data = simulated(&robot, &Noise::default(), 0.5, 1);
-    let joints: Vec<String> = robot
-        .model
-        .chain
-        .joints
-        .iter()
-        .map(|j| j.name.clone())
-        .collect();
+    let joints = robot.model.chain.joint_names();
     let text = data.to_csv(&joints, &["made by a test".to_string()]);
     assert!(text.starts_with("# made by a test\nt,q_shoulder,qg_shoulder,tau_shoulder,q_elbow,"));
     let back = RobotData::from_csv_text(&text, &robot, "simulated").unwrap();
