@@ -42,10 +42,9 @@ fn simulated(robot: &RobotDescription, noise: &Noise, seconds: f64, seed: u64) -
 }
 
 /// Noise-free data of the planar arm (20 s of the default Fourier excitation, exact
-/// encoder): every base parameter within 1.5 % of the truth. What remains is the
-/// regression's own error (the derivatives' filtering, the effort held over each period
-/// while the derivatives are centred on its start): up to 0.9 % on Fv.shoulder, measured
-/// 2026-12-19, many of LS's σ, which assume a white residual.
+/// encoder): every base parameter within 0.5 % of the truth (at most 0.25 %, Ia.elbow,
+/// measured 2026-12-19). With centred derivatives against the effort held over each period
+/// it had been 0.9 % (Fv.shoulder); the zoh alignment, the axis's default, removed that.
 #[test]
 fn ls_recovers_the_planar_arms_base_parameters() {
     let robot = RobotDescription::load(&repo_file("data/robots/planar_2r.toml")).unwrap();
@@ -100,10 +99,9 @@ fn robot_csv_round_trips() {
 
 /// UR5 (../shared/robots), noise-free but for a 5e-8 rad encoder, 20 s of the Fourier
 /// excitation under per-joint PD loops: every base parameter LS determines to better than
-/// 5 % relative σ is within 2 % of the truth, or within 0.005 (kg·m², kg·m) of it: two
-/// small ones are not within 2 % (IyzR.elbow_joint −0.0542 against −0.0513, 5.7 %, and
-/// IxxR.wrist_3_joint −0.0160 against −0.0167, 4.2 %, at σ 0.3–0.5 %: the regression's
-/// own error, the derivatives' filtering, which LS's σ do not include). The wrists' gains are lower than the arm's:
+/// 5 % relative σ is within 0.5 % of the truth, and every one within 3 of its σ (measured
+/// 2026-12-19: at most 0.05 %, 1.4σ). With centred derivatives two small ones had been 4–6 %
+/// off (IyzR.elbow_joint, IxxR.wrist_3_joint). The wrists' gains are lower than the arm's:
 /// with the arm's (kv 10, gτ 20) on a wrist of 0.05 kg·m² the loop's fast pole is above
 /// the Nyquist frequency and the sampled loop rings, and LS was 20 % off (found 2026-12-19).
 #[test]
@@ -137,11 +135,15 @@ fn ls_recovers_ur5s_base_parameters() {
     let mut checked = 0;
     for (k, name) in estimate.names.iter().enumerate() {
         let (value, std, truth) = (estimate.theta[k], estimate.std[k], truth[k]);
+        let gap = (value - truth).abs() / std;
+        assert!(
+            gap < 3.0,
+            "{name}: {value} ± {std} against {truth} ({gap:.1} σ)"
+        );
         if std / value.abs() < 0.05 {
             let error = 100.0 * (value - truth) / truth;
-            let close = error.abs() < 2.0 || (value - truth).abs() < 0.005;
             assert!(
-                close,
+                error.abs() < 0.5,
                 "{name}: {value} ± {std} against {truth} ({error:.2} %)"
             );
             checked += 1;
@@ -156,10 +158,10 @@ fn ls_recovers_ur5s_base_parameters() {
 /// The closed loop's bias of LS, and IV's answer to it: the planar arm under the `paper`
 /// noise (an AR(1) torque disturbance of 2 N·m, pole 0.95, on each joint; 5e-6 rad
 /// encoder), seed 3. The disturbance moves the arm, so the measured motion is correlated
-/// with it and LS is biased by many of its σ (Iyy.elbow −50 %, 8σ; Ia.elbow +510 %).
+/// with it and LS is biased by many of its σ (Iyy.elbow −53 %, 9.5σ; Ia.elbow +574 %, 10σ).
 /// IV's instruments come from a noise-free simulation and are not: it converges, and every
-/// base parameter is within 3 of its σ of the truth (measured 2026-12-19: at most 2.4σ,
-/// Ia.elbow; 4 iterations, 8 s).
+/// base parameter is within 3 of its σ of the truth (measured 2026-12-19: at most 2.5σ,
+/// Ia.elbow; 5 iterations, 8 s).
 #[test]
 fn iv_removes_the_closed_loop_bias_of_ls() {
     use idim::robot::instrumental::{RobotIteration, identify_robot_iv};

@@ -15,7 +15,10 @@ use super::base_parameters::BaseParameters;
 use super::data::RobotData;
 use super::model::RobotModel;
 use crate::error::{Error, Result};
+use crate::estimation::aligned_position;
+use crate::identify::differentiate;
 use crate::signal::{Decimator, butterworth_lowpass, diffcent, filtfilt, trim};
+use crate::smoothing::SlopeAlignment;
 
 /// The filters and the low-speed cut of a robot identification.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -28,16 +31,20 @@ pub struct RobotSettings {
     pub border: usize,
     /// A joint's rows slower than this fraction of its top speed are left out (0: none).
     pub low_speed: f64,
+    /// Which instant or period the derivatives (and the instruments' states) stand for:
+    /// the axis's default, `zoh`, the period [t_k, t_k+1) the effort is held over.
+    pub alignment: SlopeAlignment,
 }
 
 impl Default for RobotSettings {
-    /// The axis's `good` preset: 60 Hz, decimation by 10, 50 samples of border, 0.1.
+    /// The axis's `good` preset: 60 Hz, decimation by 10, 50 samples of border, 0.1, zoh.
     fn default() -> Self {
         RobotSettings {
             fq: 60.0,
             nd: 10,
             border: crate::settings::DEFAULT_BORDER,
             low_speed: 0.1,
+            alignment: SlopeAlignment::Zoh,
         }
     }
 }
@@ -147,9 +154,8 @@ pub(crate) fn filtered_motion(
         .iter()
         .map(|q| {
             let qf = filtfilt(&filter, q)?;
-            let qd = diffcent(&qf, ts);
-            let qdd = diffcent(&qd, ts);
-            Ok([qf, qd, qdd])
+            let (qd, qdd) = differentiate(&qf, ts, settings.alignment);
+            Ok([aligned_position(&qf, settings.alignment), qd, qdd])
         })
         .collect()
 }

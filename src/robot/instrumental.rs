@@ -21,8 +21,10 @@ use super::identify::{
 use super::plant::{DEFAULT_SMOOTH_SIGN, RobotPlant};
 use super::simulate::{Stepping, simulate_robot};
 use crate::error::{Error, Result};
+use crate::estimation::aligned_position;
 use crate::estimation::relative_change;
-use crate::signal::{Decimator, trim};
+use crate::signal::{Decimator, diff_forward, trim};
+use crate::smoothing::SlopeAlignment;
 use crate::synthetic::Noise;
 
 /// When the IV iterations stop.
@@ -99,11 +101,13 @@ pub fn identify_robot_iv(
         )?;
         let motion: Vec<[Vec<f64>; 3]> = (0..run.q_true.len())
             .map(|j| {
-                [
-                    run.q_true[j].clone(),
-                    run.qd_true[j].clone(),
-                    run.qdd_true[j].clone(),
-                ]
+                aligned_motion(
+                    &run.q_true[j],
+                    &run.qd_true[j],
+                    &run.qdd_true[j],
+                    stepping.ts,
+                    settings.alignment,
+                )
             })
             .collect();
         let z = instrument_matrix(
@@ -143,6 +147,31 @@ pub fn identify_robot_iv(
         history,
         converged,
     })
+}
+
+/// A simulated joint's position, velocity and acceleration standing for the instant or
+/// period the measured derivatives do (as the axis's instruments, `aligned_states`):
+/// `centred`, the states at the samples; `zoh`, the means over [t_k, t_k+1); `forward`,
+/// the zoh velocity and its forward difference. The last sample keeps its own states.
+fn aligned_motion(
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+    ts: f64,
+    alignment: SlopeAlignment,
+) -> [Vec<f64>; 3] {
+    if alignment == SlopeAlignment::Centred || q.len() < 2 {
+        return [q.to_vec(), qd.to_vec(), qdd.to_vec()];
+    }
+    let last = q.len() - 1;
+    let mut v = diff_forward(q, ts);
+    v[last] = qd[last];
+    let mut a = match alignment {
+        SlopeAlignment::Zoh => diff_forward(qd, ts),
+        _ => diff_forward(&v, ts),
+    };
+    a[last] = qdd[last];
+    [aligned_position(q, alignment), v, a]
 }
 
 /// The instruments' rows: the simulated base columns of each joint, trimmed, decimated,
