@@ -101,6 +101,17 @@ pub fn simulate(args: &SimulateArgs, robot_path: &Path) -> Result<()> {
         format!("condition number of the base regressor on this excitation = {condition:.1}"),
     ];
     let joints = robot.model.chain.joint_names();
+    let decimator = idim::signal::Decimator::new(RobotSettings::default().nd)?;
+    for (joint, tau) in joints.iter().zip(&data.tau) {
+        let share = idim::robot::identify::effort_above_passband(tau, &decimator)?;
+        if share > idim::robot::identify::RINGING_SHARE {
+            eprintln!(
+                "idim: warning: joint `{joint}`: {:.0} % of its effort's variance is above the decimate filter's pass band: \
+                 the simulated loop rings (its gains are too high for the joint's inertia at 1 kHz)",
+                100.0 * share
+            );
+        }
+    }
     crate::write_atomically(&args.out, data.to_csv(&joints, &header).as_bytes())?;
     eprintln!(
         "wrote {samples} samples of {} joints to {} (base regressor condition number {condition:.1})",

@@ -202,3 +202,42 @@ fn iv_removes_the_closed_loop_bias_of_ls() {
         "LS's worst gap is {worst_ls:.1} σ: this noise should bias it"
     );
 }
+
+/// A loop whose gains are too high for its joint's inertia at 1 kHz rings, and the
+/// identification says so: the planar arm's elbow with kv 40, gτ 30 (its velocity loop's
+/// pole far above the Nyquist frequency) puts nearly all its effort above the decimate
+/// filter's pass band; with the description's gains a joint puts under 1 % there.
+#[test]
+fn a_ringing_loop_is_named() {
+    use idim::robot::identify::{RINGING_SHARE, effort_above_passband};
+    use idim::signal::Decimator;
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::copy(
+        repo_file("data/robots/planar_2r.urdf"),
+        dir.path().join("planar_2r.urdf"),
+    )
+    .unwrap();
+    let text = std::fs::read_to_string(repo_file("data/robots/planar_2r.toml")).unwrap();
+    let ringing =
+        text.replacen("kv = 4.0", "kv = 40.0", 1)
+            .replacen("gtau = 6.0", "gtau = 30.0", 1);
+    assert_ne!(ringing, text);
+    let path = dir.path().join("ringing.toml");
+    std::fs::write(&path, ringing).unwrap();
+    let decimator = Decimator::new(RobotSettings::default().nd).unwrap();
+    let emps: Noise = "emps".parse().unwrap();
+    let healthy = RobotDescription::load(&repo_file("data/robots/planar_2r.toml")).unwrap();
+    let data = simulated(&healthy, &emps, 3.0, 1);
+    for tau in &data.tau {
+        let share = effort_above_passband(tau, &decimator).unwrap();
+        assert!(share < 0.01, "a healthy loop: {share}");
+    }
+    let robot = RobotDescription::load(&path).unwrap();
+    let data = simulated(&robot, &emps, 3.0, 1);
+    let elbow = effort_above_passband(&data.tau[1], &decimator).unwrap();
+    assert!(elbow > RINGING_SHARE, "the ringing elbow: {elbow}");
+    let base = BaseParameters::of_model(&robot.model, 60, 1);
+    let estimate =
+        identify_robot_ls(&robot.model, &base, &data, &RobotSettings::default()).unwrap();
+    assert_eq!(estimate.effort_above_passband[1], elbow);
+}

@@ -7,7 +7,7 @@ use std::fmt::Write as _;
 use serde::Serialize;
 
 use crate::model::terms_text;
-use crate::robot::identify::RobotEstimate;
+use crate::robot::identify::{RINGING_SHARE, RobotEstimate};
 use crate::robot::{BaseParameters, JointKind, RobotDescription};
 use crate::simulation::law_text;
 
@@ -291,6 +291,8 @@ struct JointFit<'a> {
     joint: &'a str,
     residual_std: f64,
     rows: usize,
+    /// The share of the joint's effort variance above the decimate filter's pass band.
+    effort_above_passband: f64,
 }
 
 #[derive(Serialize)]
@@ -311,9 +313,40 @@ struct BaseDefinition<'a> {
 }
 
 #[derive(Serialize)]
+struct RobotWarning {
+    code: &'static str,
+    joint: String,
+    message: String,
+}
+
+/// The warnings of a robot's data: each joint whose loop rings.
+fn data_warnings(robot: &RobotDescription, estimate: &RobotEstimate) -> Vec<RobotWarning> {
+    robot
+        .model
+        .chain
+        .joints
+        .iter()
+        .zip(&estimate.effort_above_passband)
+        .filter(|(_, share)| **share > RINGING_SHARE)
+        .map(|(j, share)| RobotWarning {
+            code: "loop_rings",
+            joint: j.name.clone(),
+            message: format!(
+                "joint `{}`: {:.0} % of its effort's variance is above the decimate filter's pass band: \
+                 the sampled loop rings (its gains are too high for the joint's inertia at this rate), \
+                 and its estimates are not to be trusted",
+                j.name,
+                100.0 * share
+            ),
+        })
+        .collect()
+}
+
+#[derive(Serialize)]
 struct EstimateReport<'a> {
     data: &'a str,
     robot: &'a str,
+    warnings: Vec<RobotWarning>,
     base_parameters: Vec<BaseDefinition<'a>>,
     results: Vec<MethodReport<'a>>,
 }
@@ -341,11 +374,15 @@ fn method_report<'a>(robot: &'a RobotDescription, result: &RobotResult<'a>) -> M
             .iter()
             .zip(&e.joint_sigma)
             .zip(&e.joint_rows)
-            .map(|((j, &residual_std), &rows)| JointFit {
-                joint: &j.name,
-                residual_std,
-                rows,
-            })
+            .zip(&e.effort_above_passband)
+            .map(
+                |(((j, &residual_std), &rows), &effort_above_passband)| JointFit {
+                    joint: &j.name,
+                    residual_std,
+                    rows,
+                    effort_above_passband,
+                },
+            )
             .collect(),
         condition_number: e.condition,
         iterations: result.iterations.map(|(n, _)| n),
@@ -363,6 +400,10 @@ fn estimate_report<'a>(
     EstimateReport {
         data,
         robot: &robot.model.chain.name,
+        warnings: results
+            .first()
+            .map(|r| data_warnings(robot, r.estimate))
+            .unwrap_or_default(),
         base_parameters: base
             .parameters
             .iter()
@@ -410,6 +451,9 @@ pub fn estimate_table(
         r.data,
         r.base_parameters.len()
     );
+    for w in &r.warnings {
+        let _ = writeln!(out, "warning: {}\n", w.message);
+    }
     let width = name_width(r.base_parameters.iter().map(|p| p.name)).max(4);
     let mut header = format!("{:<width$}", "name");
     for m in &methods {
@@ -438,17 +482,18 @@ pub fn estimate_table(
         let system = if m.iterations.is_some() { "ZᵀW" } else { "W" };
         let _ = writeln!(
             out,
-            "\n{}: condition number of {system} {:.1}{stop}; each joint's residual σ (effort units) and rows:",
+            "\n{}: condition number of {system} {:.1}{stop}; each joint's residual σ (effort units), rows, and share of its effort above the pass band:",
             m.method.to_uppercase(),
             m.condition_number
         );
         for j in &m.joints {
             let _ = writeln!(
                 out,
-                "  {}: {} ({} rows)",
+                "  {}: {} ({} rows; {:.2} % above)",
                 j.joint,
                 number(j.residual_std),
-                j.rows
+                j.rows,
+                100.0 * j.effort_above_passband
             );
         }
     }

@@ -59,6 +59,9 @@ pub struct RobotEstimate {
     pub joint_sigma: Vec<f64>,
     /// Each joint's rows solved on.
     pub joint_rows: Vec<usize>,
+    /// Each joint's share of its effort's variance above the decimate filter's pass band
+    /// ([`effort_above_passband`]): a sampled loop that rings shows here.
+    pub effort_above_passband: Vec<f64>,
     /// The condition number of the system solved: the weighted base regressor W's for LS,
     /// ZᵀW's for IV.
     pub condition: f64,
@@ -88,8 +91,32 @@ pub fn identify_robot_ls(
         std,
         joint_sigma,
         joint_rows: blocks.iter().map(|b| b.y.len()).collect(),
+        effort_above_passband: data
+            .tau
+            .iter()
+            .map(|tau| effort_above_passband(tau, &Decimator::new(settings.nd)?))
+            .collect::<Result<_>>()?,
         condition,
     })
+}
+
+/// A share of an effort's variance above this is a loop that rings at the sampling rate.
+pub const RINGING_SHARE: f64 = 0.25;
+
+/// The share of `tau`'s variance that the decimate filter removes, var(τ − F τ) / var(τ).
+///
+/// The identification sees only the pass band. A healthy loop's effort lies almost all in
+/// it: 0.01–3 % above it on simulated arms, whose noise is the encoder's rounding and an
+/// AR(1) disturbance. A loop whose gains are too high for the joint's inertia at this
+/// sampling rate rings near the Nyquist frequency, and puts 89–100 % of its effort there
+/// (UR5's wrists with the arm's gains, 2026-12-19). Above [`RINGING_SHARE`] the joint's
+/// estimates are not to be trusted.
+pub fn effort_above_passband(tau: &[f64], decimator: &Decimator) -> Result<f64> {
+    let low = filtfilt(decimator.filter(), tau)?;
+    let mean = tau.iter().sum::<f64>() / tau.len() as f64;
+    let total: f64 = tau.iter().map(|t| (t - mean).powi(2)).sum();
+    let high: f64 = tau.iter().zip(&low).map(|(t, l)| (t - l).powi(2)).sum();
+    Ok(if total > 0.0 { high / total } else { 0.0 })
 }
 
 /// Every joint's decimated rows of the measured data.
