@@ -33,7 +33,8 @@ pub struct RobotIteration {
     pub max_iter: usize,
     /// On the largest relative change of a parameter between iterations.
     pub tolerance: f64,
-    /// RK4 steps per sample of the instruments' simulation.
+    /// RK4 steps per sample of the instruments' simulation: 2 unless asked (on UR5 with 4
+    /// the estimates moved by 2e-7 of their σ, 2026-12-19, and the run took 30 s, not 22).
     pub substeps: usize,
 }
 
@@ -42,7 +43,7 @@ impl Default for RobotIteration {
         RobotIteration {
             max_iter: 30,
             tolerance: 1e-6,
-            substeps: 4,
+            substeps: 2,
         }
     }
 }
