@@ -241,3 +241,47 @@ fn a_ringing_loop_is_named() {
         identify_robot_ls(&robot.model, &base, &data, &RobotSettings::default()).unwrap();
     assert_eq!(estimate.effort_above_passband[1], elbow);
 }
+
+/// The Panda arm (../shared/robots, 7 joints, the hand merged into the last body), as UR5:
+/// noise-free but for a 5e-8 rad encoder, 20 s of the Fourier excitation. Rank 62 (43
+/// inertial, pinocchio's, with 7 Fv, 7 Fc and 5 Ia), and every base parameter within 3 of
+/// its σ of the truth (measured 2026-12-19: at most 1.2σ). Joints 3–7 have the wrists'
+/// gains: with the arm's, joints 1, 3 and 4 rang (`loop_rings` named them at once).
+#[test]
+#[ignore = "needs the robot URDFs of ../shared/robots (set IDIM_ROBOTS_DIR)"]
+fn ls_recovers_pandas_base_parameters() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("panda.toml");
+    let urdf = common::shared_robot("panda_arm.urdf");
+    let mut text = format!(
+        "urdf = {:?}\n[defaults]\nterms = \"armature + viscous + coulomb\"\nkp = 50.0\nkv = 5.0\ngtau = 20.0\numax = 10.0\n\
+         values = {{ Ia = 0.05, Fv = 0.5, Fc = 1.0 }}\n",
+        urdf.display().to_string()
+    );
+    for j in 3..=7 {
+        text.push_str(&format!("[joints.panda_joint{j}]\nkv = 1.0\ngtau = 10.0\n"));
+    }
+    std::fs::write(&path, text).unwrap();
+    let robot = RobotDescription::load(&path).unwrap();
+    let base = BaseParameters::of_model(&robot.model, 60, 1);
+    assert_eq!(base.rank(), 43 + 19);
+    let noise: Noise = "emps".parse().unwrap();
+    let data = simulated(&robot, &noise, 20.0, 1);
+    let estimate =
+        identify_robot_ls(&robot.model, &base, &data, &RobotSettings::default()).unwrap();
+    let truth = base.values(&robot.true_parameters());
+    for (k, name) in estimate.names.iter().enumerate() {
+        let (value, std) = (estimate.theta[k], estimate.std[k]);
+        let gap = (value - truth[k]).abs() / std;
+        assert!(
+            gap < 3.0,
+            "{name}: {value} ± {std} against {} ({gap:.1} σ)",
+            truth[k]
+        );
+    }
+    assert!(
+        estimate.effort_above_passband.iter().all(|s| *s < 0.05),
+        "{:?}",
+        estimate.effort_above_passband
+    );
+}
