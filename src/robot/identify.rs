@@ -83,9 +83,20 @@ pub fn identify_robot_ls(
     settings: &RobotSettings,
 ) -> Result<RobotEstimate> {
     let blocks = regression_blocks(model, base, data, settings)?;
-    let (joint_sigma, weights) = joint_weights(&blocks, base.rank())?;
-    let (theta, std, condition) = solve(&blocks, &weights)?;
-    Ok(RobotEstimate {
+    Ok(ls_of_blocks(&blocks, base, data, settings)?.0)
+}
+
+/// LS on rows already built, and the per-joint weights it found (IV keeps them).
+pub(crate) fn ls_of_blocks(
+    blocks: &[JointRows],
+    base: &BaseParameters,
+    data: &RobotData,
+    settings: &RobotSettings,
+) -> Result<(RobotEstimate, Vec<f64>)> {
+    let (joint_sigma, weights) = joint_weights(blocks, base.rank())?;
+    let (theta, std, condition) = solve(blocks, &weights)?;
+    let decimator = Decimator::new(settings.nd)?;
+    let estimate = RobotEstimate {
         names: base.names(),
         theta: theta.as_slice().to_vec(),
         std,
@@ -94,10 +105,11 @@ pub fn identify_robot_ls(
         effort_above_passband: data
             .tau
             .iter()
-            .map(|tau| effort_above_passband(tau, &Decimator::new(settings.nd)?))
+            .map(|tau| effort_above_passband(tau, &decimator))
             .collect::<Result<_>>()?,
         condition,
-    })
+    };
+    Ok((estimate, weights))
 }
 
 /// A share of an effort's variance above this is a loop that rings at the sampling rate.
@@ -143,10 +155,7 @@ pub(crate) fn regression_blocks(
 }
 
 /// Each joint's residual σ of the unweighted LS fit, and the weights 1/σⱼ.
-pub(crate) fn joint_weights(
-    blocks: &[JointRows],
-    parameters: usize,
-) -> Result<(Vec<f64>, Vec<f64>)> {
+fn joint_weights(blocks: &[JointRows], parameters: usize) -> Result<(Vec<f64>, Vec<f64>)> {
     let unweighted = solve(blocks, &vec![1.0; blocks.len()])?;
     let rows: usize = blocks.iter().map(|b| b.y.len()).sum();
     let sigma: Vec<f64> = blocks

@@ -15,8 +15,8 @@ use super::base_parameters::BaseParameters;
 use super::data::RobotData;
 use super::description::RobotDescription;
 use super::identify::{
-    JointRows, RobotEstimate, RobotSettings, base_columns, identify_robot_ls, joint_weights,
-    regression_blocks, residual_sigma, stacked,
+    JointRows, RobotEstimate, RobotSettings, base_columns, ls_of_blocks, regression_blocks,
+    residual_sigma, stacked,
 };
 use super::plant::{DEFAULT_SMOOTH_SIGN, RobotPlant};
 use super::simulate::{Stepping, simulate_robot};
@@ -75,9 +75,8 @@ pub fn identify_robot_iv(
     settings: &RobotSettings,
     iteration: &RobotIteration,
 ) -> Result<RobotIvRun> {
-    let ls = identify_robot_ls(&robot.model, base, data, settings)?;
     let blocks = regression_blocks(&robot.model, base, data, settings)?;
-    let (_, weights) = joint_weights(&blocks, base.rank())?;
+    let (ls, weights) = ls_of_blocks(&blocks, base, data, settings)?;
     let (w, y) = stacked(&blocks, &weights);
     let controllers = robot.controllers()?;
     let decimator = Decimator::new(settings.nd)?;
