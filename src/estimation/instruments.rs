@@ -87,17 +87,29 @@ impl InstrumentSimulator {
 /// `zoh`, the means over [t_k, t_k+1), (q(k+1) − q(k))/Ts and (q̇(k+1) − q̇(k))/Ts;
 /// `forward`, the zoh velocity and its forward difference. The last sample keeps its state.
 pub fn aligned_states(run: &SimOutput, ts: f64, alignment: SlopeAlignment) -> (Vec<f64>, Vec<f64>) {
-    if alignment == SlopeAlignment::Centred || run.q.len() < 2 {
-        return (run.qd.clone(), run.qdd.clone());
+    aligned_derivatives(&run.q, &run.qd, &run.qdd, ts, alignment)
+}
+
+/// [`aligned_states`] of any simulated position, velocity and acceleration (one axis, or
+/// one joint of a robot).
+pub fn aligned_derivatives(
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+    ts: f64,
+    alignment: SlopeAlignment,
+) -> (Vec<f64>, Vec<f64>) {
+    if alignment == SlopeAlignment::Centred || q.len() < 2 {
+        return (qd.to_vec(), qdd.to_vec());
     }
-    let last = run.q.len() - 1;
-    let mut v = diff_forward(&run.q, ts);
-    v[last] = run.qd[last];
+    let last = q.len() - 1;
+    let mut v = diff_forward(q, ts);
+    v[last] = qd[last];
     let mut a = match alignment {
-        SlopeAlignment::Zoh => diff_forward(&run.qd, ts),
+        SlopeAlignment::Zoh => diff_forward(qd, ts),
         _ => diff_forward(&v, ts),
     };
-    a[last] = run.qdd[last];
+    a[last] = qdd[last];
     (v, a)
 }
 

@@ -13,7 +13,7 @@ mod stepper;
 mod summary;
 
 pub use ar::{ArModel, ar_order_by_aic, fit_ar, prefilter};
-pub use instruments::{InstrumentSimulator, aligned_position};
+pub use instruments::{InstrumentSimulator, aligned_derivatives, aligned_position};
 pub use linear::{IvSolve, LsSolve, VarianceConvention, condition, iv_solve, least_squares};
 pub use ls::ls_result;
 pub use stepper::{

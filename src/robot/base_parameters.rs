@@ -205,10 +205,7 @@ pub fn random_states(chain: &Chain, count: usize, seed: u64) -> Vec<JointState> 
                 .joints
                 .iter()
                 .map(|j| {
-                    let (lo, hi) = j
-                        .limits
-                        .unwrap_or((-std::f64::consts::PI, std::f64::consts::PI));
-                    let (lo, hi) = (lo.max(-std::f64::consts::PI), hi.min(std::f64::consts::PI));
+                    let (lo, hi) = j.sampling_range();
                     draw((hi - lo) / 2.0, (hi + lo) / 2.0)
                 })
                 .collect();

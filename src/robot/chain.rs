@@ -64,6 +64,14 @@ impl ChainJoint {
         self.placement.compose(&motion)
     }
 
+    /// The positions random states and excitations are drawn in: the URDF's limits, within
+    /// ±π (a continuous joint, or one without limits, gets ±π).
+    pub fn sampling_range(&self) -> (f64, f64) {
+        use std::f64::consts::PI;
+        let (lo, hi) = self.limits.unwrap_or((-PI, PI));
+        (lo.max(-PI), hi.min(PI))
+    }
+
     /// The joint's motion subspace: the body's motion per unit of q̇.
     pub fn subspace(&self) -> Motion {
         match self.kind {

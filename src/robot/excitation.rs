@@ -7,7 +7,7 @@
 //! and the series scaled so that each joint stays inside the middle 80 % of its limits and
 //! under the speed asked.
 
-use std::f64::consts::{PI, TAU};
+use std::f64::consts::TAU;
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -88,8 +88,7 @@ pub fn fourier_reference(
         .joints
         .iter()
         .map(|joint| {
-            let (lo, hi) = joint.limits.unwrap_or((-PI, PI));
-            let (lo, hi) = (lo.max(-PI), hi.min(PI));
+            let (lo, hi) = joint.sampling_range();
             let mut a: Vec<f64> = (0..excitation.harmonics)
                 .map(|_| unit.sample(&mut rng))
                 .collect();

@@ -21,9 +21,9 @@ use super::identify::{
 use super::plant::{DEFAULT_SMOOTH_SIGN, RobotPlant};
 use super::simulate::{Stepping, simulate_robot};
 use crate::error::{Error, Result};
-use crate::estimation::aligned_position;
 use crate::estimation::relative_change;
-use crate::signal::{Decimator, diff_forward, trim};
+use crate::estimation::{aligned_derivatives, aligned_position};
+use crate::signal::{Decimator, trim};
 use crate::smoothing::SlopeAlignment;
 use crate::synthetic::Noise;
 
@@ -150,9 +150,8 @@ pub fn identify_robot_iv(
 }
 
 /// A simulated joint's position, velocity and acceleration standing for the instant or
-/// period the measured derivatives do (as the axis's instruments, `aligned_states`):
-/// `centred`, the states at the samples; `zoh`, the means over [t_k, t_k+1); `forward`,
-/// the zoh velocity and its forward difference. The last sample keeps its own states.
+/// period the measured derivatives do, as the axis's instruments
+/// ([`aligned_derivatives`], [`aligned_position`]).
 fn aligned_motion(
     q: &[f64],
     qd: &[f64],
@@ -160,17 +159,7 @@ fn aligned_motion(
     ts: f64,
     alignment: SlopeAlignment,
 ) -> [Vec<f64>; 3] {
-    if alignment == SlopeAlignment::Centred || q.len() < 2 {
-        return [q.to_vec(), qd.to_vec(), qdd.to_vec()];
-    }
-    let last = q.len() - 1;
-    let mut v = diff_forward(q, ts);
-    v[last] = qd[last];
-    let mut a = match alignment {
-        SlopeAlignment::Zoh => diff_forward(qd, ts),
-        _ => diff_forward(&v, ts),
-    };
-    a[last] = qdd[last];
+    let (v, a) = aligned_derivatives(q, qd, qdd, ts, alignment);
     [aligned_position(q, alignment), v, a]
 }
 
