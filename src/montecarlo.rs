@@ -390,8 +390,15 @@ pub fn summarise(config: &McConfig, records: &[RunRecord]) -> Result<McSummary> 
 }
 
 fn parameter_summary(truth: f64, used: &[&MethodOutcome], j: usize) -> ParameterSummary {
-    let n = used.len();
     let values: Vec<f64> = used.iter().map(|o| o.theta[j]).collect();
+    let stds: Vec<f64> = used.iter().map(|o| o.std[j]).collect();
+    summary_of_runs(truth, &values, &stds)
+}
+
+/// The bias, the empirical σ and the mean predicted σ of one parameter over the runs that
+/// gave `values` with predicted σ `stds`, and their ratio with its 95 % interval.
+pub fn summary_of_runs(truth: f64, values: &[f64], stds: &[f64]) -> ParameterSummary {
+    let n = values.len();
     // With no converged run there is no mean: NaN (null in JSON, – in the table), never 0.
     let mean = values.iter().sum::<f64>() / n as f64;
     let emp_std = if n > 1 {
@@ -399,7 +406,7 @@ fn parameter_summary(truth: f64, used: &[&MethodOutcome], j: usize) -> Parameter
     } else {
         f64::NAN
     };
-    let pred_std = used.iter().map(|o| o.std[j]).sum::<f64>() / n as f64;
+    let pred_std = stds.iter().sum::<f64>() / n as f64;
     // Runs that are all the same (no random part in the noise) have no spread to compare.
     let emp_std = if emp_std > 1e-12 * mean.abs() {
         emp_std

@@ -11,8 +11,9 @@ use idim::robot::RobotDescription;
 use idim::robot::base_parameters::BaseParameters;
 use idim::robot::data::RobotData;
 use idim::robot::excitation::{FourierExcitation, fourier_reference};
-use idim::robot::identify::{RobotSettings, identify_robot_ls};
-use idim::robot::instrumental::{RobotIteration, identify_robot_iv};
+use idim::robot::automated::{RobotAivRun, RobotNoiseSettings, identify_robot_aiv};
+use idim::robot::identify::{RobotEstimate, RobotSettings, identify_robot_ls};
+use idim::robot::instrumental::{RobotIteration, RobotIvRun, identify_robot_iv};
 use idim::robot::plant::{DEFAULT_SMOOTH_SIGN, RobotPlant};
 use idim::robot::simulate::{Stepping, simulate_robot};
 
@@ -132,17 +133,17 @@ fn truth_text(robot: &RobotDescription) -> String {
         .join(", ")
 }
 
-/// `idim identify DATA --robot FILE`: IDIM-LS and IDIM-IV of the base parameters (AIV and
-/// DIDIM on robots are not built yet: asked for, they are named on stderr and not run).
+/// `idim identify DATA --robot FILE`: IDIM-LS, IDIM-IV and IDIM-AIV of the base parameters
+/// (DIDIM on robots is not built yet: asked for, it is named on stderr and not run).
 pub fn identify(args: &IdentifyArgs, robot_path: &Path) -> Result<()> {
     use idim::method::Method;
     let asked = crate::cli::methods_of(&args.method);
     let (runnable, missing): (Vec<Method>, Vec<Method>) = asked
         .iter()
-        .partition(|m| matches!(m, Method::Ls | Method::Iv));
+        .partition(|m| matches!(m, Method::Ls | Method::Iv | Method::Aiv));
     if runnable.is_empty() {
         bail!(
-            "--robot: only ls and iv run on robots so far (AIV and DIDIM on robots are not built yet); give --method ls,iv"
+            "--robot: only ls, iv and aiv run on robots so far (DIDIM on robots is not built yet); give --method ls,iv,aiv"
         );
     }
     if !missing.is_empty() {
@@ -151,38 +152,14 @@ pub fn identify(args: &IdentifyArgs, robot_path: &Path) -> Result<()> {
         eprintln!(
             "idim: not built for robots yet: {}; running {}",
             names.join(", "),
-            running.join(" and ")
+            running.join(", ")
         );
     }
     let robot = RobotDescription::load(robot_path)?;
     let data = RobotData::load_csv(&args.data, &robot)?;
     let base = BaseParameters::of_model(&robot.model, BASE_STATES, BASE_SEED);
-    let settings = RobotSettings::default();
-    let (ls, iv) = if runnable.contains(&Method::Iv) {
-        let run = identify_robot_iv(&robot, &base, &data, &settings, &RobotIteration::default())?;
-        let stop = (run.history.len() - 1, run.converged);
-        (run.ls, Some((run.iv, stop)))
-    } else {
-        (
-            identify_robot_ls(&robot.model, &base, &data, &settings)?,
-            None,
-        )
-    };
-    let mut results = Vec::new();
-    if runnable.contains(&Method::Ls) {
-        results.push(RobotResult {
-            method: "ls",
-            estimate: &ls,
-            iterations: None,
-        });
-    }
-    if let Some((iv, stop)) = &iv {
-        results.push(RobotResult {
-            method: "iv",
-            estimate: iv,
-            iterations: Some(*stop),
-        });
-    }
+    let runs = run_robot_methods(&robot, &base, &data, &runnable)?;
+    let results = runs.results(&runnable);
     let name = args.data.display().to_string();
     match args.format {
         Format::Json => crate::emit(&format!(
@@ -194,4 +171,83 @@ pub fn identify(args: &IdentifyArgs, robot_path: &Path) -> Result<()> {
         ))?,
     }
     Ok(())
+}
+
+/// The runs of the robot methods asked for.
+struct RobotRuns {
+    ls: RobotEstimate,
+    iv: Option<RobotIvRun>,
+    aiv: Option<RobotAivRun>,
+}
+
+impl RobotRuns {
+    /// The results to report, in the order of `methods`.
+    fn results(&self, methods: &[idim::method::Method]) -> Vec<RobotResult<'_>> {
+        use idim::method::Method;
+        methods
+            .iter()
+            .filter_map(|m| match m {
+                Method::Ls => Some(RobotResult {
+                    method: "ls",
+                    estimate: &self.ls,
+                    iterations: None,
+                    noise_models: None,
+                }),
+                Method::Iv => self.iv.as_ref().map(|run| RobotResult {
+                    method: "iv",
+                    estimate: &run.iv,
+                    iterations: Some((run.history.len() - 1, run.converged)),
+                    noise_models: None,
+                }),
+                Method::Aiv => self.aiv.as_ref().map(|run| RobotResult {
+                    method: "aiv",
+                    estimate: &run.aiv,
+                    iterations: Some((run.history.len() - 1, run.converged)),
+                    noise_models: Some(&run.noise_models),
+                }),
+                _ => None,
+            })
+            .collect()
+    }
+}
+
+/// LS, and IV and AIV when asked (the two on two threads).
+fn run_robot_methods(
+    robot: &RobotDescription,
+    base: &BaseParameters,
+    data: &RobotData,
+    methods: &[idim::method::Method],
+) -> Result<RobotRuns> {
+    use idim::method::Method;
+    let settings = RobotSettings::default();
+    let iteration = RobotIteration::default();
+    let (iv, aiv) = rayon::join(
+        || {
+            methods
+                .contains(&Method::Iv)
+                .then(|| identify_robot_iv(robot, base, data, &settings, &iteration))
+                .transpose()
+        },
+        || {
+            methods
+                .contains(&Method::Aiv)
+                .then(|| {
+                    identify_robot_aiv(
+                        robot,
+                        base,
+                        data,
+                        &settings,
+                        &iteration,
+                        &RobotNoiseSettings::default(),
+                    )
+                })
+                .transpose()
+        },
+    );
+    let (iv, aiv) = (iv?, aiv?);
+    let ls = match &iv {
+        Some(run) => run.ls.clone(),
+        None => identify_robot_ls(&robot.model, base, data, &settings)?,
+    };
+    Ok(RobotRuns { ls, iv, aiv })
 }

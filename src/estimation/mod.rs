@@ -21,3 +21,4 @@ pub use stepper::{
     StopReason, relative_change,
 };
 pub use summary::{EstimateSummary, StopSummary};
+pub(crate) use stepper::rows_with_whole_window;

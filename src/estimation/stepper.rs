@@ -217,7 +217,7 @@ impl Regression {
 
 /// The filtered rows (indices after dropping the first `p`) whose prefilter window
 /// `t − p..=t` lies wholly in the rows `kept` marks.
-fn rows_with_whole_window(kept: &[bool], p: usize) -> Vec<usize> {
+pub(crate) fn rows_with_whole_window(kept: &[bool], p: usize) -> Vec<usize> {
     let mut out = Vec::with_capacity(kept.len());
     let mut run = 0; // kept rows in a row ending at t
     for (t, &k) in kept.iter().enumerate() {

@@ -6,6 +6,7 @@ use std::fmt::Write as _;
 
 use serde::Serialize;
 
+use crate::estimation::ArModel;
 use crate::model::terms_text;
 use crate::robot::identify::{RINGING_SHARE, RobotEstimate};
 use crate::robot::{BaseParameters, JointKind, RobotDescription};
@@ -276,6 +277,8 @@ pub struct RobotResult<'a> {
     pub estimate: &'a RobotEstimate,
     /// IV's iterations and whether they converged.
     pub iterations: Option<(usize, bool)>,
+    /// AIV's noise model of each joint's residual.
+    pub noise_models: Option<&'a [ArModel]>,
 }
 
 #[derive(Serialize)]
@@ -293,6 +296,10 @@ struct JointFit<'a> {
     rows: usize,
     /// The share of the joint's effort variance above the decimate filter's pass band.
     effort_above_passband: f64,
+    /// Ljung–Box p-value of the residual (whitened for AIV) on the rows solved on.
+    ljung_box_p: Option<f64>,
+    /// AIV's AR order of the joint's noise model.
+    ar_order: Option<usize>,
 }
 
 #[derive(Serialize)]
@@ -375,12 +382,15 @@ fn method_report<'a>(robot: &'a RobotDescription, result: &RobotResult<'a>) -> M
             .zip(&e.joint_sigma)
             .zip(&e.joint_rows)
             .zip(&e.effort_above_passband)
+            .enumerate()
             .map(
-                |(((j, &residual_std), &rows), &effort_above_passband)| JointFit {
+                |(k, (((j, &residual_std), &rows), &effort_above_passband))| JointFit {
                     joint: &j.name,
                     residual_std,
                     rows,
                     effort_above_passband,
+                    ljung_box_p: e.joint_whiteness_p.get(k).copied().flatten(),
+                    ar_order: result.noise_models.map(|m| m[k].order),
                 },
             )
             .collect(),
@@ -445,7 +455,7 @@ pub fn estimate_table(
     let methods: Vec<String> = r.results.iter().map(|m| m.method.to_uppercase()).collect();
     let _ = writeln!(
         out,
-        "IDIM-{} of robot {} on {}: {} base parameters, each joint's rows weighted by 1/σ of its LS residual\n",
+        "IDIM-{} of robot {} on {}: {} base parameters, each joint's rows weighted by 1/σ of its LS residual (AIV's: of its whitened residual)\n",
         methods.join(", IDIM-"),
         r.robot,
         r.data,
@@ -479,17 +489,29 @@ pub fn estimate_table(
             (Some(n), _) => format!(", NOT converged after {n} iterations"),
             _ => String::new(),
         };
-        let system = if m.iterations.is_some() { "ZᵀW" } else { "W" };
+        let system = if m.iterations.is_some() {
+            "ZᵀW"
+        } else {
+            "W"
+        };
         let _ = writeln!(
             out,
-            "\n{}: condition number of {system} {:.1}{stop}; each joint's residual σ (effort units), rows, and share of its effort above the pass band:",
+            "\n{}: condition number of {system} {:.1}{stop}; each joint's residual σ (effort units), rows, share of its effort above the pass band, whiteness:",
             m.method.to_uppercase(),
             m.condition_number
         );
         for j in &m.joints {
+            let noise = j
+                .ar_order
+                .map(|p| format!(", whitened by AR({p})"))
+                .unwrap_or_default();
+            let white = j
+                .ljung_box_p
+                .map(|p| format!("Ljung–Box p {p:.2e}"))
+                .unwrap_or_else(|| "Ljung–Box p n/a".into());
             let _ = writeln!(
                 out,
-                "  {}: {} ({} rows; {:.2} % above)",
+                "  {}: {} ({} rows; {:.2} % above; {white}{noise})",
                 j.joint,
                 number(j.residual_std),
                 j.rows,

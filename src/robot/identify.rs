@@ -10,10 +10,12 @@
 //! again, so that a joint with a noisier effort does not weigh as much as a clean one.
 
 use nalgebra::{DMatrix, DVector};
+use rayon::prelude::*;
 
 use super::base_parameters::BaseParameters;
 use super::data::RobotData;
 use super::model::RobotModel;
+use crate::diagnostics::{WhitenessSettings, whiteness};
 use crate::error::{Error, Result};
 use crate::estimation::aligned_position;
 use crate::identify::differentiate;
@@ -62,6 +64,9 @@ pub struct RobotEstimate {
     /// Each joint's share of its effort's variance above the decimate filter's pass band
     /// ([`effort_above_passband`]): a sampled loop that rings shows here.
     pub effort_above_passband: Vec<f64>,
+    /// Each joint's Ljung–Box p-value of its residual on the rows solved on (the whitened
+    /// residual for AIV): a small p says the residual is not white and the σ are too small.
+    pub joint_whiteness_p: Vec<Option<f64>>,
     /// The condition number of the system solved: the weighted base regressor W's for LS,
     /// ZᵀW's for IV.
     pub condition: f64,
@@ -69,10 +74,58 @@ pub struct RobotEstimate {
 
 /// One joint's decimated rows: its effort and the base regressor's row, and which of the
 /// decimated samples they are (the low-speed cut's choice, which the instruments follow).
+#[derive(Debug, Clone)]
 pub(crate) struct JointRows {
     pub(crate) y: Vec<f64>,
     pub(crate) w: Vec<Vec<f64>>,
     pub(crate) keep: Vec<usize>,
+    /// Every decimated row, the left-out ones too, in time order: the series a noise
+    /// model is fitted on and filtered through.
+    pub(crate) all_y: Vec<f64>,
+    pub(crate) all_w: Vec<Vec<f64>>,
+}
+
+impl JointRows {
+    /// The rows `keep` of the series `all_y` and `all_w`.
+    pub(crate) fn of_series(all_y: Vec<f64>, all_w: Vec<Vec<f64>>, keep: Vec<usize>) -> Self {
+        let pick = |x: &Vec<f64>| keep.iter().map(|&k| x[k]).collect::<Vec<f64>>();
+        JointRows {
+            y: pick(&all_y),
+            w: all_w.iter().map(pick).collect(),
+            keep,
+            all_y,
+            all_w,
+        }
+    }
+
+    /// Which of the decimated rows are solved on, as a mask over all of them.
+    pub(crate) fn kept_mask(&self) -> Vec<bool> {
+        let mut kept = vec![false; self.all_y.len()];
+        for &k in &self.keep {
+            kept[k] = true;
+        }
+        kept
+    }
+
+    /// The residual y − Wθ over every decimated row.
+    pub(crate) fn residual_of_all(&self, theta: &[f64]) -> Vec<f64> {
+        (0..self.all_y.len())
+            .map(|k| {
+                let fit: f64 = self.all_w.iter().zip(theta).map(|(c, t)| c[k] * t).sum();
+                self.all_y[k] - fit
+            })
+            .collect()
+    }
+
+    /// The residual y − Wθ on the rows solved on.
+    pub(crate) fn residual(&self, theta: &[f64]) -> Vec<f64> {
+        (0..self.y.len())
+            .map(|k| {
+                let fit: f64 = self.w.iter().zip(theta).map(|(c, t)| c[k] * t).sum();
+                self.y[k] - fit
+            })
+            .collect()
+    }
 }
 
 /// IDIM-LS of the base parameters `base` of `model` on `data`.
@@ -102,6 +155,7 @@ pub(crate) fn ls_of_blocks(
         std,
         joint_sigma,
         joint_rows: blocks.iter().map(|b| b.y.len()).collect(),
+        joint_whiteness_p: joint_whiteness(blocks, theta.as_slice(), &vec![0; blocks.len()]),
         effort_above_passband: data
             .tau
             .iter()
@@ -110,6 +164,21 @@ pub(crate) fn ls_of_blocks(
         condition,
     };
     Ok((estimate, weights))
+}
+
+/// Each joint's Ljung–Box p-value of its residual at θ on the rows solved on, the lags of
+/// the axis's default; `model_df` is each joint's noise-model order (0 for none).
+pub(crate) fn joint_whiteness(
+    blocks: &[JointRows],
+    theta: &[f64],
+    model_df: &[usize],
+) -> Vec<Option<f64>> {
+    let settings = WhitenessSettings::default();
+    blocks
+        .iter()
+        .zip(model_df)
+        .map(|(b, &df)| whiteness(&b.residual(theta), &settings, df).ljung_box.p_value)
+        .collect()
 }
 
 /// A share of an effort's variance above this is a loop that rings at the sampling rate.
@@ -139,8 +208,20 @@ pub(crate) fn regression_blocks(
     settings: &RobotSettings,
 ) -> Result<Vec<JointRows>> {
     let motion = filtered_motion(data, settings, data.ts())?;
+    blocks_of_motion(model, base, data, &motion, settings)
+}
+
+/// Every joint's decimated rows of the measured efforts, the regressor formed on `motion`
+/// (each joint's position, velocity and acceleration, however they were estimated).
+pub(crate) fn blocks_of_motion(
+    model: &RobotModel,
+    base: &BaseParameters,
+    data: &RobotData,
+    motion: &[[Vec<f64>; 3]],
+    settings: &RobotSettings,
+) -> Result<Vec<JointRows>> {
     let decimator = Decimator::new(settings.nd)?;
-    let columns = base_columns(model, base, &motion);
+    let columns = base_columns(model, base, motion);
     (0..model.chain.dof())
         .map(|j| {
             joint_rows(
@@ -196,18 +277,46 @@ pub(crate) fn filtered_motion(
         .collect()
 }
 
-/// The base regressor's columns at every sample, per joint: `[joint][column][sample]`.
+/// The base regressor's columns at every sample, per joint: `[joint][column][sample]`
+/// (the samples in chunks on every core, each chunk's columns then joined in order).
 pub(crate) fn base_columns(
     model: &RobotModel,
     base: &BaseParameters,
     motion: &[[Vec<f64>; 3]],
 ) -> Vec<Vec<Vec<f64>>> {
+    const CHUNK: usize = 1024;
     let n = model.chain.dof();
     let samples = motion[0][0].len();
+    let starts: Vec<usize> = (0..samples).step_by(CHUNK).collect();
+    let chunks: Vec<Vec<Vec<Vec<f64>>>> = starts
+        .par_iter()
+        .map(|&start| base_columns_of(model, base, motion, start..(start + CHUNK).min(samples)))
+        .collect();
     let mut columns = vec![vec![Vec::with_capacity(samples); base.rank()]; n];
-    for k in 0..samples {
-        let at = |d: usize| -> Vec<f64> { motion.iter().map(|m| m[d][k]).collect() };
-        let (q, qd, qdd) = (at(0), at(1), at(2));
+    for chunk in chunks {
+        for (joint, part) in columns.iter_mut().zip(chunk) {
+            for (column, values) in joint.iter_mut().zip(part) {
+                column.extend(values);
+            }
+        }
+    }
+    columns
+}
+
+/// The base regressor's columns at the samples `range`, per joint.
+fn base_columns_of(
+    model: &RobotModel,
+    base: &BaseParameters,
+    motion: &[[Vec<f64>; 3]],
+    range: std::ops::Range<usize>,
+) -> Vec<Vec<Vec<f64>>> {
+    let n = model.chain.dof();
+    let mut columns = vec![vec![Vec::with_capacity(range.len()); base.rank()]; n];
+    let (mut q, mut qd, mut qdd) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    for k in range {
+        for (j, m) in motion.iter().enumerate() {
+            (q[j], qd[j], qdd[j]) = (m[0][k], m[1][k], m[2][k]);
+        }
         let full = model.regressor(&q, &qd, &qdd);
         for (j, joint) in columns.iter_mut().enumerate() {
             for (column, p) in joint.iter_mut().zip(&base.parameters) {
@@ -235,12 +344,9 @@ pub(crate) fn joint_rows(
     let keep: Vec<usize> = (0..speed.len())
         .filter(|&k| speed[k].abs() >= settings.low_speed * top)
         .collect();
-    let pick = |x: &Vec<f64>| keep.iter().map(|&k| x[k]).collect::<Vec<f64>>();
-    Ok(JointRows {
-        y: pick(&decimated[0]),
-        w: decimated[1..].iter().map(pick).collect(),
-        keep,
-    })
+    let mut decimated = decimated.into_iter();
+    let all_y = decimated.next().unwrap_or_default();
+    Ok(JointRows::of_series(all_y, decimated.collect(), keep))
 }
 
 /// The rows of every joint stacked, each joint's scaled by its weight: (W, y).
@@ -310,16 +416,10 @@ pub(crate) fn residual_sigma(
     rows: usize,
 ) -> f64 {
     let n = block.y.len();
-    let sum: f64 = (0..n)
-        .map(|k| {
-            let fit: f64 = block
-                .w
-                .iter()
-                .zip(theta.iter())
-                .map(|(c, t)| c[k] * t)
-                .sum();
-            (block.y[k] - fit).powi(2)
-        })
+    let sum: f64 = block
+        .residual(theta.as_slice())
+        .iter()
+        .map(|e| e * e)
         .sum();
     let dof = n as f64 - parameters as f64 * n as f64 / rows as f64;
     (sum / dof.max(1.0)).sqrt()

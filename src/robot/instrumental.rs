@@ -15,13 +15,13 @@ use super::base_parameters::BaseParameters;
 use super::data::RobotData;
 use super::description::RobotDescription;
 use super::identify::{
-    JointRows, RobotEstimate, RobotSettings, base_columns, ls_of_blocks, regression_blocks,
-    residual_sigma, stacked,
+    JointRows, RobotEstimate, RobotSettings, base_columns, joint_whiteness, ls_of_blocks,
+    regression_blocks, residual_sigma, stacked,
 };
 use super::plant::{DEFAULT_SMOOTH_SIGN, RobotPlant};
 use super::simulate::{Stepping, simulate_robot};
 use crate::error::{Error, Result};
-use crate::estimation::relative_change;
+use crate::estimation::{ArModel, prefilter, relative_change};
 use crate::estimation::{aligned_derivatives, aligned_position};
 use crate::signal::{Decimator, trim};
 use crate::smoothing::SlopeAlignment;
@@ -77,25 +77,103 @@ pub fn identify_robot_iv(
 ) -> Result<RobotIvRun> {
     let blocks = regression_blocks(&robot.model, base, data, settings)?;
     let (ls, weights) = ls_of_blocks(&blocks, base, data, settings)?;
-    let (w, y) = stacked(&blocks, &weights);
-    let controllers = robot.controllers()?;
-    let decimator = Decimator::new(settings.nd)?;
-    let stepping = Stepping {
-        ts: data.ts(),
-        substeps: iteration.substeps,
-    };
-    let mut theta = ls.theta.clone();
-    let mut history = vec![theta.clone()];
-    let mut converged = false;
-    let mut fit = None;
-    for _ in 0..iteration.max_iter {
-        let chi = standard_of_base(base, &theta);
-        let plant = RobotPlant::new(&robot.model, &chi, DEFAULT_SMOOTH_SIGN)?;
+    let instruments = InstrumentLoop::new(robot, base, data, settings, iteration)?;
+    let filters = vec![ArModel::identity(); blocks.len()];
+    let stage = instruments.iterate(&blocks, &weights, &filters, &ls.theta, iteration.max_iter)?;
+    let iv = stage.estimate(&blocks, base.rank(), &filters, &ls);
+    let mut history = vec![ls.theta.clone()];
+    history.extend(stage.history);
+    Ok(RobotIvRun {
+        ls,
+        iv,
+        history,
+        converged: stage.converged,
+    })
+}
+
+/// The instruments' side of IV and AIV: the closed loop simulated at an estimate under the
+/// described controllers and the measured references, its base columns decimated as the
+/// data's.
+pub(crate) struct InstrumentLoop<'a> {
+    robot: &'a RobotDescription,
+    base: &'a BaseParameters,
+    reference: &'a [Vec<f64>],
+    settings: &'a RobotSettings,
+    controllers: Vec<crate::simulation::Controller>,
+    decimator: Decimator,
+    stepping: Stepping,
+    tolerance: f64,
+}
+
+/// The iterations of one stage: the last solve (θ, σ, condition of ZᵀW), every iterate, and
+/// whether the relative change fell below the tolerance.
+pub(crate) struct StageRun {
+    pub(crate) fit: (DVector<f64>, Vec<f64>, f64),
+    pub(crate) history: Vec<Vec<f64>>,
+    pub(crate) converged: bool,
+}
+
+impl StageRun {
+    /// The stage's estimate on `blocks` (σⱼ unweighted there, whiteness with each joint's
+    /// noise-model order), what does not depend on the solve taken from `ls`.
+    pub(crate) fn estimate(
+        &self,
+        blocks: &[JointRows],
+        parameters: usize,
+        filters: &[ArModel],
+        ls: &RobotEstimate,
+    ) -> RobotEstimate {
+        let (theta, std, condition) = &self.fit;
+        let rows: usize = blocks.iter().map(|b| b.y.len()).sum();
+        let orders: Vec<usize> = filters.iter().map(|f| f.order).collect();
+        RobotEstimate {
+            theta: theta.as_slice().to_vec(),
+            std: std.clone(),
+            condition: *condition,
+            joint_sigma: blocks
+                .iter()
+                .map(|b| residual_sigma(b, theta, parameters, rows))
+                .collect(),
+            joint_rows: blocks.iter().map(|b| b.y.len()).collect(),
+            joint_whiteness_p: joint_whiteness(blocks, theta.as_slice(), &orders),
+            ..ls.clone()
+        }
+    }
+}
+
+impl<'a> InstrumentLoop<'a> {
+    pub(crate) fn new(
+        robot: &'a RobotDescription,
+        base: &'a BaseParameters,
+        data: &'a RobotData,
+        settings: &'a RobotSettings,
+        iteration: &RobotIteration,
+    ) -> Result<Self> {
+        Ok(InstrumentLoop {
+            robot,
+            base,
+            reference: &data.qg,
+            settings,
+            controllers: robot.controllers()?,
+            decimator: Decimator::new(settings.nd)?,
+            stepping: Stepping {
+                ts: data.ts(),
+                substeps: iteration.substeps,
+            },
+            tolerance: iteration.tolerance,
+        })
+    }
+
+    /// The simulated base columns at base values `theta`, every joint's trimmed and
+    /// decimated: `[joint][column][decimated row]`.
+    fn simulated_columns(&self, theta: &[f64]) -> Result<Vec<Vec<Vec<f64>>>> {
+        let chi = standard_of_base(self.base, theta);
+        let plant = RobotPlant::new(&self.robot.model, &chi, DEFAULT_SMOOTH_SIGN)?;
         let run = simulate_robot(
             &plant,
-            &controllers,
-            &data.qg,
-            stepping,
+            &self.controllers,
+            self.reference,
+            self.stepping,
             &Noise::default(),
             0,
         )?;
@@ -105,48 +183,58 @@ pub fn identify_robot_iv(
                     &run.q_true[j],
                     &run.qd_true[j],
                     &run.qdd_true[j],
-                    stepping.ts,
-                    settings.alignment,
+                    self.stepping.ts,
+                    self.settings.alignment,
                 )
             })
             .collect();
-        let z = instrument_matrix(
-            &base_columns(&robot.model, base, &motion),
-            &blocks,
-            &weights,
-            settings,
-            &decimator,
-        )?;
-        let next = iv_solve(&z, &w, &y)?;
-        let change = relative_change(next.0.as_slice(), &theta);
-        theta = next.0.as_slice().to_vec();
-        history.push(theta.clone());
-        fit = Some(next);
-        if change < iteration.tolerance {
-            converged = true;
-            break;
-        }
+        let b = self.settings.border;
+        base_columns(&self.robot.model, self.base, &motion)
+            .iter()
+            .map(|joint| {
+                let series: Vec<&[f64]> = joint.iter().map(|c| trim(c, b, b)).collect();
+                self.decimator.apply_columns(&series)
+            })
+            .collect()
     }
-    let (theta_v, std, condition) = fit
-        .ok_or_else(|| Error::setting("max_iter", "expected at least one IV iteration, found 0"))?;
-    let rows: usize = blocks.iter().map(|b| b.y.len()).sum();
-    let joint_sigma = blocks
-        .iter()
-        .map(|b| residual_sigma(b, &theta_v, base.rank(), rows))
-        .collect();
-    let iv = RobotEstimate {
-        theta: theta_v.as_slice().to_vec(),
-        std,
-        condition,
-        joint_sigma,
-        ..ls.clone()
-    };
-    Ok(RobotIvRun {
-        ls,
-        iv,
-        history,
-        converged,
-    })
+
+    /// IV iterations from `theta0` on `blocks` (each joint's weighted by `weights` and its
+    /// rows filtered by `filters`, the instruments alike), at most `max_iter`.
+    pub(crate) fn iterate(
+        &self,
+        blocks: &[JointRows],
+        weights: &[f64],
+        filters: &[ArModel],
+        theta0: &[f64],
+        max_iter: usize,
+    ) -> Result<StageRun> {
+        let (w, y) = stacked(blocks, weights);
+        let mut theta = theta0.to_vec();
+        let mut history = Vec::new();
+        let mut fit = None;
+        let mut converged = false;
+        for _ in 0..max_iter {
+            let columns = self.simulated_columns(&theta)?;
+            let z = instrument_matrix(&columns, blocks, weights, filters);
+            let next = iv_solve(&z, &w, &y)?;
+            let change = relative_change(next.0.as_slice(), &theta);
+            theta = next.0.as_slice().to_vec();
+            history.push(theta.clone());
+            fit = Some(next);
+            if change < self.tolerance {
+                converged = true;
+                break;
+            }
+        }
+        let fit = fit.ok_or_else(|| {
+            Error::setting("max_iter", "expected at least one IV iteration, found 0")
+        })?;
+        Ok(StageRun {
+            fit,
+            history,
+            converged,
+        })
+    }
 }
 
 /// A simulated joint's position, velocity and acceleration standing for the instant or
@@ -163,31 +251,29 @@ fn aligned_motion(
     [aligned_position(q, alignment), v, a]
 }
 
-/// The instruments' rows: the simulated base columns of each joint, trimmed, decimated,
-/// the data's rows kept, and weighted as the data's.
+/// The instruments' rows: each joint's decimated simulated columns, filtered as its rows
+/// are, the rows solved on picked, and weighted as the data's.
 fn instrument_matrix(
     columns: &[Vec<Vec<f64>>],
     blocks: &[JointRows],
     weights: &[f64],
-    settings: &RobotSettings,
-    decimator: &Decimator,
-) -> Result<DMatrix<f64>> {
-    let b = settings.border;
+    filters: &[ArModel],
+) -> DMatrix<f64> {
     let rows: usize = blocks.iter().map(|block| block.y.len()).sum();
     let r = columns[0].len();
     let mut z = DMatrix::zeros(rows, r);
     let mut at = 0;
-    for ((joint, block), &weight) in columns.iter().zip(blocks).zip(weights) {
-        let series: Vec<&[f64]> = joint.iter().map(|c| trim(c, b, b)).collect();
-        let decimated = decimator.apply_columns(&series)?;
-        for (row, &k) in block.keep.iter().enumerate() {
-            for (c, column) in decimated.iter().enumerate() {
-                z[(at + row, c)] = column[k] * weight;
+    for (((joint, block), &weight), filter) in columns.iter().zip(blocks).zip(weights).zip(filters)
+    {
+        for (c, column) in joint.iter().enumerate() {
+            let filtered = prefilter(&filter.d, column);
+            for (row, &k) in block.keep.iter().enumerate() {
+                z[(at + row, c)] = filtered[k] * weight;
             }
         }
         at += block.keep.len();
     }
-    Ok(z)
+    z
 }
 
 /// θ = (ZᵀW)⁻¹Zᵀy, its σ from σ²(ZᵀW)⁻¹ZᵀZ(WᵀZ)⁻¹, and the condition number of ZᵀW.

@@ -8,6 +8,7 @@
 //! ([`base_parameters`]), found by the numerical QR method. Everything is checked against
 //! pinocchio (`tests/robot.rs`, reference vectors made by `tests/reference/robot_dynamics.py`).
 
+pub mod automated;
 pub mod base_parameters;
 pub mod chain;
 pub mod data;
