@@ -466,7 +466,7 @@ fn regimes(config: &McConfig, args: &MonteCarloArgs) -> Result<()> {
 
 /// The progress bar of `runs` Monte Carlo runs. It draws only on a terminal (indicatif hides
 /// it when stderr is not one).
-fn runs_bar(runs: usize) -> indicatif::ProgressBar {
+pub(crate) fn runs_bar(runs: usize) -> indicatif::ProgressBar {
     indicatif::ProgressBar::new(runs as u64).with_style(
         indicatif::ProgressStyle::with_template(
             "[{bar:30}] {pos}/{len} runs  {per_sec}  ETA {eta}  {elapsed}",

@@ -528,7 +528,7 @@ fn read_csv_rows(
 }
 
 /// The bytes of a data file, refused before reading when it is larger than any data set.
-fn read_bounded(path: &Path) -> Result<Vec<u8>> {
+pub(crate) fn read_bounded(path: &Path) -> Result<Vec<u8>> {
     let io = |cause| Error::Io {
         path: path.to_path_buf(),
         cause,

@@ -84,9 +84,15 @@ fn run(cli: Cli) -> Result<()> {
         Some(Command::Simulate(args)) => run_simulate(&args),
         Some(Command::Bench(args)) => commands::bench(&args),
         Some(Command::Robot(command)) => robot::robot(&command),
-        Some(Command::Validate(args)) => commands::validate(&args),
+        Some(Command::Validate(args)) => match &args.robot {
+            Some(robot) => robot::validate(&args, robot),
+            None => commands::validate(&args),
+        },
         Some(Command::Compare(args)) => commands::compare(&args),
-        Some(Command::Montecarlo(args)) => commands::montecarlo(&args),
+        Some(Command::Montecarlo(args)) => match &args.robot {
+            Some(robot) => robot::montecarlo(&args, robot),
+            None => commands::montecarlo(&args),
+        },
         Some(Command::Tui(args)) => commands::tui(&args),
         Some(Command::Completions { shell }) => commands::completions(shell),
         Some(Command::Man) => commands::man(),

@@ -5,17 +5,24 @@ use std::path::Path;
 
 use anyhow::{Result, bail};
 
-use crate::cli::{Format, IdentifyArgs, RobotCommand, RobotDescribeArgs, SimulateArgs};
+use crate::cli::{
+    Format, IdentifyArgs, MethodChoice, MonteCarloArgs, RobotCommand, RobotDescribeArgs,
+    SimulateArgs, ValidateArgs,
+};
+use idim::method::Method;
+use idim::report::robot::RobotMcSetup;
+use idim::robot::montecarlo::{RobotMcConfig, robot_monte_carlo};
+use idim::robot::options::{RobotOptions, robot_options};
+use idim::robot::validate::validate_robot;
 use idim::report::robot::RobotResult;
 use idim::robot::RobotDescription;
 use idim::robot::base_parameters::BaseParameters;
 use idim::robot::data::RobotData;
 use idim::robot::excitation::{FourierExcitation, fourier_reference};
-use idim::robot::automated::{RobotAivRun, RobotNoiseSettings, identify_robot_aiv};
+use idim::robot::automated::{RobotAivRun, identify_robot_aiv};
 use idim::robot::identify::{RobotEstimate, RobotSettings, identify_robot_ls};
-use idim::robot::instrumental::{RobotIteration, RobotIvRun, identify_robot_iv};
-use idim::robot::plant::{DEFAULT_SMOOTH_SIGN, RobotPlant};
-use idim::robot::simulate::{Stepping, simulate_robot};
+use idim::robot::instrumental::{RobotIvRun, identify_robot_iv};
+use idim::robot::simulate::{Stepping, simulate_experiment};
 
 /// Random states the base parameters are found at, and their seed, unless asked.
 const BASE_STATES: usize = 60;
@@ -51,32 +58,21 @@ fn describe(args: &RobotDescribeArgs) -> Result<()> {
 pub fn simulate(args: &SimulateArgs, robot_path: &Path) -> Result<()> {
     let robot = RobotDescription::load(robot_path)?;
     let stepping = Stepping::default();
-    let duration = args.duration.unwrap_or(DEFAULT_ROBOT_DURATION);
-    if !(duration > 3.0 * stepping.ts && duration <= 3600.0) {
-        bail!("invalid setting `duration`: expected seconds in (0.003, 3600], found {duration}");
-    }
+    let duration = robot_duration(args.duration, stepping)?;
     let samples = (duration / stepping.ts).round() as usize;
     let excitation = FourierExcitation {
         seed: args.excitation_seed,
         ..FourierExcitation::default()
     };
     let reference = fourier_reference(&robot.model.chain, &excitation, stepping.ts, samples);
-    let plant = RobotPlant::new(&robot.model, &robot.true_parameters(), DEFAULT_SMOOTH_SIGN)?;
-    let run = simulate_robot(
-        &plant,
-        &robot.controllers()?,
-        &reference,
+    let data = simulate_experiment(
+        &robot,
+        reference,
         stepping,
         &args.noise,
         args.seed,
+        args.out.display().to_string(),
     )?;
-    let data = RobotData {
-        source: args.out.display().to_string(),
-        t: (0..samples).map(|k| k as f64 * stepping.ts).collect(),
-        q: run.q,
-        qg: reference,
-        tau: run.tau,
-    };
     let base = BaseParameters::of_model(&robot.model, BASE_STATES, BASE_SEED);
     let condition = idim::robot::identify::excitation_condition(&robot.model, &base, &data)?;
     let command = std::iter::once("idim".to_string())
@@ -136,29 +132,12 @@ fn truth_text(robot: &RobotDescription) -> String {
 /// `idim identify DATA --robot FILE`: IDIM-LS, IDIM-IV and IDIM-AIV of the base parameters
 /// (DIDIM on robots is not built yet: asked for, it is named on stderr and not run).
 pub fn identify(args: &IdentifyArgs, robot_path: &Path) -> Result<()> {
-    use idim::method::Method;
-    let asked = crate::cli::methods_of(&args.method);
-    let (runnable, missing): (Vec<Method>, Vec<Method>) = asked
-        .iter()
-        .partition(|m| matches!(m, Method::Ls | Method::Iv | Method::Aiv));
-    if runnable.is_empty() {
-        bail!(
-            "--robot: only ls, iv and aiv run on robots so far (DIDIM on robots is not built yet); give --method ls,iv,aiv"
-        );
-    }
-    if !missing.is_empty() {
-        let names: Vec<&str> = missing.iter().map(|m| m.title()).collect();
-        let running: Vec<&str> = runnable.iter().map(|m| m.title()).collect();
-        eprintln!(
-            "idim: not built for robots yet: {}; running {}",
-            names.join(", "),
-            running.join(", ")
-        );
-    }
+    let runnable = robot_methods(&args.method)?;
+    let options = options_of(&args.flags)?;
     let robot = RobotDescription::load(robot_path)?;
-    let data = RobotData::load_csv(&args.data, &robot)?;
+    let data = RobotData::load(&args.data, &robot)?;
     let base = BaseParameters::of_model(&robot.model, BASE_STATES, BASE_SEED);
-    let runs = run_robot_methods(&robot, &base, &data, &runnable)?;
+    let runs = run_robot_methods(&robot, &base, &data, &runnable, &options)?;
     let results = runs.results(&runnable);
     let name = args.data.display().to_string();
     match args.format {
@@ -182,8 +161,7 @@ struct RobotRuns {
 
 impl RobotRuns {
     /// The results to report, in the order of `methods`.
-    fn results(&self, methods: &[idim::method::Method]) -> Vec<RobotResult<'_>> {
-        use idim::method::Method;
+    fn results(&self, methods: &[Method]) -> Vec<RobotResult<'_>> {
         methods
             .iter()
             .filter_map(|m| match m {
@@ -216,11 +194,10 @@ fn run_robot_methods(
     robot: &RobotDescription,
     base: &BaseParameters,
     data: &RobotData,
-    methods: &[idim::method::Method],
+    methods: &[Method],
+    options: &RobotOptions,
 ) -> Result<RobotRuns> {
-    use idim::method::Method;
-    let settings = RobotSettings::default();
-    let iteration = RobotIteration::default();
+    let (settings, iteration) = (options.settings, options.iteration);
     let (iv, aiv) = rayon::join(
         || {
             methods
@@ -238,7 +215,7 @@ fn run_robot_methods(
                         data,
                         &settings,
                         &iteration,
-                        &RobotNoiseSettings::default(),
+                        &options.noise,
                     )
                 })
                 .transpose()
@@ -250,4 +227,131 @@ fn run_robot_methods(
         None => identify_robot_ls(&robot.model, base, data, &settings)?,
     };
     Ok(RobotRuns { ls, iv, aiv })
+}
+
+/// The robot options of a command's setting flags and settings file.
+fn options_of(flags: &crate::cli::IdentifyFlags) -> Result<RobotOptions> {
+    let raw = crate::commands::raw_settings(&flags.raw, flags.config.as_deref())?;
+    Ok(robot_options(&raw)?)
+}
+
+/// The methods asked that run on robots; DIDIM, not built for robots, is named on stderr.
+fn robot_methods(asked: &[MethodChoice]) -> Result<Vec<Method>> {
+    let asked = crate::cli::methods_of(asked);
+    let (runnable, missing): (Vec<Method>, Vec<Method>) = asked
+        .iter()
+        .partition(|m| matches!(m, Method::Ls | Method::Iv | Method::Aiv));
+    if runnable.is_empty() {
+        bail!(
+            "--robot: only ls, iv and aiv run on robots so far (DIDIM on robots is not built yet); give --method ls,iv,aiv"
+        );
+    }
+    if !missing.is_empty() {
+        let names: Vec<&str> = missing.iter().map(|m| m.title()).collect();
+        let running: Vec<&str> = runnable.iter().map(|m| m.title()).collect();
+        eprintln!(
+            "idim: not built for robots yet: {}; running {}",
+            names.join(", "),
+            running.join(", ")
+        );
+    }
+    Ok(runnable)
+}
+
+/// `idim montecarlo --robot FILE`: the robot's experiment simulated with `--runs` noise
+/// seeds, each identified by the methods asked.
+pub fn montecarlo(args: &MonteCarloArgs, robot_path: &Path) -> Result<()> {
+    idim::montecarlo::check_counts(args.runs, args.threads)?;
+    let methods = robot_methods(&args.method)?;
+    let options = options_of(&args.flags)?;
+    let robot = RobotDescription::load(robot_path)?;
+    let base = BaseParameters::of_model(&robot.model, BASE_STATES, BASE_SEED);
+    let stepping = Stepping::default();
+    let duration = robot_duration(args.duration, stepping)?;
+    let samples = (duration / stepping.ts).round() as usize;
+    let excitation = FourierExcitation {
+        seed: args.excitation_seed,
+        ..FourierExcitation::default()
+    };
+    let config = RobotMcConfig {
+        runs: args.runs,
+        first_seed: args.seed,
+        noise: args.noise,
+        reference: fourier_reference(&robot.model.chain, &excitation, stepping.ts, samples),
+        stepping,
+        methods,
+        settings: options.settings,
+        iteration: options.iteration,
+        noise_model: options.noise,
+    };
+    let bar = crate::commands::runs_bar(args.runs);
+    let progress = |done: usize| bar.set_position(done as u64);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(args.threads)
+        .build()?;
+    let summary = pool.install(|| robot_monte_carlo(&robot, &base, &config, &progress))?;
+    bar.finish_and_clear();
+    let setup = RobotMcSetup {
+        noise: args.noise.describe(),
+        duration_s: duration,
+        excitation_seed: args.excitation_seed,
+    };
+    match args.format {
+        Format::Json => crate::emit(&format!(
+            "{}\n",
+            idim::report::robot::montecarlo_json(&robot, &summary, &setup)
+        ))?,
+        Format::Table => crate::emit(&idim::report::robot::montecarlo_table(
+            &robot, &summary, &setup,
+        ))?,
+    }
+    if summary.methods.iter().all(|m| m.used == 0) {
+        bail!("no run of any method gave a converged estimate (the reasons are in the table)");
+    }
+    Ok(())
+}
+
+/// A robot experiment's length: `asked`, or 20 s; checked.
+fn robot_duration(asked: Option<f64>, stepping: Stepping) -> Result<f64> {
+    let duration = asked.unwrap_or(DEFAULT_ROBOT_DURATION);
+    if !(duration > 3.0 * stepping.ts && duration <= 3600.0) {
+        bail!("invalid setting `duration`: expected seconds in (0.003, 3600], found {duration}");
+    }
+    Ok(duration)
+}
+
+/// `idim validate TRAIN --with TEST --robot FILE`: each method's base parameters from one
+/// experiment, its efforts and a closed-loop simulation of the other, per joint.
+pub fn validate(args: &ValidateArgs, robot_path: &Path) -> Result<()> {
+    let methods = robot_methods(&args.method)?;
+    let options = options_of(&args.flags)?;
+    let robot = RobotDescription::load(robot_path)?;
+    let train = RobotData::load(&args.data, &robot)?;
+    let test = RobotData::load(&args.with, &robot)?;
+    let (train_rate, test_rate) = (1.0 / train.ts(), 1.0 / test.ts());
+    if ((test_rate - train_rate) / train_rate).abs() > idim::validate::MAX_RATE_MISMATCH {
+        bail!(
+            "{}: sampled at {test_rate:.6} Hz, {} at {train_rate:.6} Hz: the settings (cut-offs, decimation) are the identification data's and need the same rate",
+            args.with.display(),
+            args.data.display()
+        );
+    }
+    let base = BaseParameters::of_model(&robot.model, BASE_STATES, BASE_SEED);
+    let runs = run_robot_methods(&robot, &base, &train, &methods, &options)?;
+    let results = runs.results(&methods);
+    let validations = results
+        .iter()
+        .map(|r| validate_robot(&robot, &base, &r.estimate.theta, &test, &options.settings))
+        .collect::<idim::error::Result<Vec<_>>>()?;
+    let names = (args.data.display().to_string(), args.with.display().to_string());
+    match args.format {
+        Format::Json => crate::emit(&format!(
+            "{}\n",
+            idim::report::robot::validation_json(&names, &robot, &results, &validations)
+        ))?,
+        Format::Table => crate::emit(&idim::report::robot::validation_table(
+            &names, &robot, &results, &validations,
+        ))?,
+    }
+    Ok(())
 }

@@ -376,7 +376,7 @@ fn robot_describe_prints_the_base_parameters() {
 }
 
 /// `idim simulate --robot` writes an n-joint CSV that `idim identify --robot` reads: the
-/// base parameters come back near the description's truth; AIV and DIDIM alone are refused.
+/// base parameters come back near the description's truth; DIDIM alone is refused.
 #[test]
 fn robot_simulate_then_identify() {
     let robot = concat!(env!("CARGO_MANIFEST_DIR"), "/data/robots/planar_2r.toml");
@@ -414,11 +414,115 @@ fn robot_simulate_then_identify() {
         "Fc.shoulder {value} against 1.2"
     );
     assert_fails_with(
-        &["identify", out, "--robot", robot, "--method", "aiv,didim"],
-        "only ls and iv run on robots so far",
+        &["identify", out, "--robot", robot, "--method", "didim"],
+        "only ls, iv and aiv run on robots so far",
     );
     assert_fails_with(
         &["identify", robot, "--robot", robot, "--method", "ls"],
         "no column `t`",
     );
+}
+
+/// Simulates the planar arm for `seconds` with a light AR(1) torque disturbance into `dir`.
+fn planar_experiment(dir: &tempfile::TempDir, name: &str, seed: &str, excitation: &str) -> String {
+    let robot = concat!(env!("CARGO_MANIFEST_DIR"), "/data/robots/planar_2r.toml");
+    let out = dir.path().join(name).display().to_string();
+    let (ok, _, err) = idim(&[
+        "simulate",
+        "--robot",
+        robot,
+        "--out",
+        &out,
+        "--duration",
+        "12",
+        "--noise",
+        "encoder=5e-8,ar1=0.1@0.95",
+        "--seed",
+        seed,
+        "--excitation-seed",
+        excitation,
+    ]);
+    assert!(ok, "{err}");
+    out
+}
+
+/// `idim validate --robot`: identified on one experiment, each method's efforts and a
+/// closed-loop simulation of another excitation come within a few % per joint; AIV's JSON
+/// names each joint's noise model.
+#[test]
+fn robot_validate_predicts_another_experiment() {
+    let robot = concat!(env!("CARGO_MANIFEST_DIR"), "/data/robots/planar_2r.toml");
+    let dir = tempfile::tempdir().unwrap();
+    let train = planar_experiment(&dir, "train.csv", "1", "1");
+    let test = planar_experiment(&dir, "test.csv", "2", "2");
+    let (ok, json, err) = idim(&[
+        "validate", &train, "--with", &test, "--robot", robot, "--method", "ls,aiv", "--format",
+        "json",
+    ]);
+    assert!(ok, "{err}");
+    let report: serde_json::Value = serde_json::from_str(&json).unwrap();
+    let results = report["results"].as_array().unwrap();
+    assert_eq!(results.len(), 2);
+    for r in results {
+        for j in r["joints"].as_array().unwrap() {
+            let idm = j["torque_rel_error_pct"].as_f64().unwrap();
+            let simulated = j["simulated_torque_rel_error_pct"].as_f64().unwrap();
+            let position = j["simulated_position_rel_error_pct"].as_f64().unwrap();
+            assert!(idm < 6.0 && simulated < 6.0 && position < 0.1, "{r}");
+        }
+    }
+    let (ok, json, err) = idim(&[
+        "identify", &train, "--robot", robot, "--method", "aiv", "--format", "json",
+    ]);
+    assert!(ok, "{err}");
+    let report: serde_json::Value = serde_json::from_str(&json).unwrap();
+    for j in report["results"][0]["joints"].as_array().unwrap() {
+        assert!(j["ar_order"].as_u64().unwrap() >= 1, "{j}");
+        assert!(j["ljung_box_p"].is_number(), "{j}");
+    }
+}
+
+/// The settings every joint shares (fq, nd, …) are taken with `--robot`; the axis's
+/// per-joint ones are refused by name, never ignored.
+#[test]
+fn robot_commands_take_the_shared_settings_and_refuse_the_axis_ones() {
+    let robot = concat!(env!("CARGO_MANIFEST_DIR"), "/data/robots/planar_2r.toml");
+    let dir = tempfile::tempdir().unwrap();
+    let data = planar_experiment(&dir, "arm.csv", "1", "1");
+    let ls = |extra: &[&str]| {
+        let mut args = vec!["identify", &data, "--robot", robot, "--method", "ls", "--format", "json"];
+        args.extend_from_slice(extra);
+        let (ok, json, err) = idim(&args);
+        assert!(ok, "{err}");
+        let report: serde_json::Value = serde_json::from_str(&json).unwrap();
+        report["results"][0]["joints"][0]["rows"].as_u64().unwrap()
+    };
+    assert_ne!(ls(&[]), ls(&["--nd", "5"]), "--nd changes the rows");
+    assert_fails_with(
+        &["identify", &data, "--robot", robot, "--kp", "3"],
+        "invalid setting `kp`: expected none with a robot",
+    );
+    assert_fails_with(
+        &["identify", &data, "--robot", robot, "--fq", "900"],
+        "fq",
+    );
+}
+
+/// `idim montecarlo --robot`: a small run prints every base parameter for every method.
+#[test]
+fn robot_montecarlo_reports_each_base_parameter() {
+    let robot = concat!(env!("CARGO_MANIFEST_DIR"), "/data/robots/planar_2r.toml");
+    let (ok, json, err) = idim(&[
+        "montecarlo", "--robot", robot, "--runs", "3", "--duration", "6", "--noise",
+        "encoder=5e-8,ar1=0.1@0.95", "--method", "ls,iv", "--format", "json",
+    ]);
+    assert!(ok, "{err}");
+    let report: serde_json::Value = serde_json::from_str(&json).unwrap();
+    let methods = report["methods"].as_array().unwrap();
+    assert_eq!(methods.len(), 2);
+    for m in methods {
+        assert_eq!(m["used"], 3, "{m}");
+        assert_eq!(m["base_parameters"].as_array().unwrap().len(), 11);
+        assert!(m["base_parameters"][0]["ratio"].is_number(), "{m}");
+    }
 }

@@ -8,8 +8,7 @@ use idim::robot::base_parameters::BaseParameters;
 use idim::robot::data::RobotData;
 use idim::robot::excitation::{FourierExcitation, fourier_reference};
 use idim::robot::identify::{RobotSettings, identify_robot_ls};
-use idim::robot::plant::{DEFAULT_SMOOTH_SIGN, RobotPlant};
-use idim::robot::simulate::{Stepping, simulate_robot};
+use idim::robot::simulate::{Stepping, simulate_experiment};
 use idim::synthetic::Noise;
 
 fn simulated(robot: &RobotDescription, noise: &Noise, seconds: f64, seed: u64) -> RobotData {
@@ -21,24 +20,7 @@ fn simulated(robot: &RobotDescription, noise: &Noise, seconds: f64, seed: u64) -
         stepping.ts,
         samples,
     );
-    let plant =
-        RobotPlant::new(&robot.model, &robot.true_parameters(), DEFAULT_SMOOTH_SIGN).unwrap();
-    let run = simulate_robot(
-        &plant,
-        &robot.controllers().unwrap(),
-        &reference,
-        stepping,
-        noise,
-        seed,
-    )
-    .unwrap();
-    RobotData {
-        source: "simulated".into(),
-        t: (0..samples).map(|k| k as f64 * stepping.ts).collect(),
-        q: run.q,
-        qg: reference,
-        tau: run.tau,
-    }
+    simulate_experiment(robot, reference, stepping, noise, seed, "simulated".into()).unwrap()
 }
 
 /// Noise-free data of the planar arm (20 s of the default Fourier excitation, exact

@@ -100,6 +100,10 @@ pub struct ValidateArgs {
     /// Data set they are validated on (e.g. DATA_EMPS_PULSES.mat).
     #[arg(long, value_name = "OTHER")]
     pub with: PathBuf,
+    /// Both data sets are a robot's (see `identify --robot`): validate the base parameters
+    /// of this description's model, per joint.
+    #[arg(long, value_name = "FILE.toml")]
+    pub robot: Option<PathBuf>,
     /// Methods to validate, comma-separated (e.g. iv,aiv,didim).
     #[arg(long, value_enum, value_delimiter = ',', default_value = "all")]
     pub method: Vec<MethodChoice>,
@@ -161,6 +165,17 @@ pub struct MonteCarloArgs {
     /// disturbance none/AR(1) × plant friction smooth/exact, the same seeds in each.
     #[arg(long, conflicts_with_all = ["noise", "plant_friction", "static_friction", "coulomb_eps"])]
     pub regimes: bool,
+    /// Simulate and identify the robot of this description (TOML naming a URDF) under a
+    /// Fourier excitation, the same in every run, instead of the axis: per base parameter
+    /// each method's bias and σ ratio.
+    #[arg(long, value_name = "FILE.toml", conflicts_with_all = ["regimes", "per_run", "params"])]
+    pub robot: Option<PathBuf>,
+    /// A robot experiment's length, s (default 20).
+    #[arg(long, value_name = "S", requires = "robot")]
+    pub duration: Option<f64>,
+    /// Seed of a robot's Fourier excitation (the noise has --seed).
+    #[arg(long, value_name = "N", default_value_t = 1, requires = "robot")]
+    pub excitation_seed: u64,
     #[command(flatten)]
     pub flags: IdentifyFlags,
     #[arg(long, value_enum, default_value = "table")]

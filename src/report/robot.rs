@@ -8,6 +8,9 @@ use serde::Serialize;
 
 use crate::estimation::ArModel;
 use crate::model::terms_text;
+use crate::montecarlo::ParameterSummary;
+use crate::robot::montecarlo::RobotMcSummary;
+use crate::robot::validate::RobotValidation;
 use crate::robot::identify::{RINGING_SHARE, RobotEstimate};
 use crate::robot::{BaseParameters, JointKind, RobotDescription};
 use crate::simulation::law_text;
@@ -310,6 +313,8 @@ struct MethodReport<'a> {
     condition_number: f64,
     iterations: Option<usize>,
     converged: Option<bool>,
+    /// Periods of the last instruments' simulation whose inertia matrix was floored.
+    inertia_floored: usize,
 }
 
 #[derive(Serialize)]
@@ -397,6 +402,7 @@ fn method_report<'a>(robot: &'a RobotDescription, result: &RobotResult<'a>) -> M
         condition_number: e.condition,
         iterations: result.iterations.map(|(n, _)| n),
         converged: result.iterations.map(|(_, c)| c),
+        inertia_floored: e.inertia_floored,
     }
 }
 
@@ -500,6 +506,13 @@ pub fn estimate_table(
             m.method.to_uppercase(),
             m.condition_number
         );
+        if m.inertia_floored > 0 {
+            let _ = writeln!(
+                out,
+                "  warning: at this estimate the inertia matrix is not positive definite in {} of the instruments' periods (floored there): the estimate is not a physical robot's",
+                m.inertia_floored
+            );
+        }
         for j in &m.joints {
             let noise = j
                 .ar_order
@@ -516,6 +529,285 @@ pub fn estimate_table(
                 number(j.residual_std),
                 j.rows,
                 100.0 * j.effort_above_passband
+            );
+        }
+    }
+    out
+}
+
+/// What a robot Monte Carlo was run on, for its report.
+#[derive(Debug, Clone, Serialize)]
+pub struct RobotMcSetup {
+    pub noise: String,
+    pub duration_s: f64,
+    pub excitation_seed: u64,
+}
+
+#[derive(Serialize)]
+struct McParameter<'a> {
+    name: &'a str,
+    #[serde(flatten)]
+    summary: &'a ParameterSummary,
+    /// The empirical σ relative to the truth, %.
+    relative_std_pct: f64,
+}
+
+#[derive(Serialize)]
+struct McMethod<'a> {
+    method: &'static str,
+    used: usize,
+    failures: &'a BTreeMap<String, usize>,
+    base_parameters: Vec<McParameter<'a>>,
+}
+
+#[derive(Serialize)]
+struct McReport<'a> {
+    robot: &'a str,
+    runs: usize,
+    first_seed: u64,
+    #[serde(flatten)]
+    setup: &'a RobotMcSetup,
+    methods: Vec<McMethod<'a>>,
+}
+
+fn mc_report<'a>(
+    robot: &'a RobotDescription,
+    summary: &'a RobotMcSummary,
+    setup: &'a RobotMcSetup,
+) -> McReport<'a> {
+    McReport {
+        robot: &robot.model.chain.name,
+        runs: summary.runs,
+        first_seed: summary.first_seed,
+        setup,
+        methods: summary
+            .methods
+            .iter()
+            .map(|m| McMethod {
+                method: m.method.key(),
+                used: m.used,
+                failures: &m.failures,
+                base_parameters: summary
+                    .names
+                    .iter()
+                    .zip(&m.parameters)
+                    .map(|(name, p)| McParameter {
+                        name,
+                        summary: p,
+                        relative_std_pct: 100.0 * p.emp_std / p.truth.abs(),
+                    })
+                    .collect(),
+            })
+            .collect(),
+    }
+}
+
+/// A robot Monte Carlo as JSON.
+pub fn montecarlo_json(
+    robot: &RobotDescription,
+    summary: &RobotMcSummary,
+    setup: &RobotMcSetup,
+) -> String {
+    super::pretty_json(&mc_report(robot, summary, setup))
+}
+
+/// A robot Monte Carlo as a table: per base parameter and method the bias of the mean, the
+/// empirical relative σ and the σ ratio with its 95 % interval.
+pub fn montecarlo_table(
+    robot: &RobotDescription,
+    summary: &RobotMcSummary,
+    setup: &RobotMcSetup,
+) -> String {
+    let r = mc_report(robot, summary, setup);
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "Monte Carlo of robot {}: {} runs (noise seeds {}…{}), noise {}, {} s of the Fourier excitation (seed {})",
+        r.robot,
+        r.runs,
+        r.first_seed,
+        r.first_seed + r.runs.saturating_sub(1) as u64,
+        setup.noise,
+        setup.duration_s,
+        setup.excitation_seed
+    );
+    let _ = writeln!(
+        out,
+        "per method: bias of the mean (% of the truth), σ % (the runs' spread over |truth|), and the σ ratio (mean reported σ / the runs' spread) with its 95 % interval\n"
+    );
+    let width = name_width(summary.names.iter().map(String::as_str)).max(4);
+    let mut header = format!("{:<width$}  {:>12}", "name", "truth");
+    for m in &r.methods {
+        let title = m.method.to_uppercase();
+        let _ = write!(header, "  {:>8}  {:>7}  {:<18}", format!("{title} bias"), "σ %", "ratio [95 %]");
+    }
+    let _ = writeln!(out, "{}", header.trim_end());
+    for (k, name) in summary.names.iter().enumerate() {
+        let mut line = format!("{name:<width$}  {:>12}", number(summary.truth[k]));
+        for m in &r.methods {
+            let p = &m.base_parameters[k];
+            let s = p.summary;
+            let ratio = format!("{:.2} [{:.2}, {:.2}]", s.ratio, s.ratio_ci[0], s.ratio_ci[1]);
+            let _ = write!(
+                line,
+                "  {:>8}  {:>7}  {:<18}",
+                percent(s.bias_pct),
+                percent(p.relative_std_pct),
+                ratio
+            );
+        }
+        let _ = writeln!(out, "{}", line.trim_end());
+    }
+    for m in &r.methods {
+        let failures: Vec<String> = m
+            .failures
+            .iter()
+            .map(|(why, n)| format!("{n} {why}"))
+            .collect();
+        let left_out = if failures.is_empty() {
+            String::new()
+        } else {
+            format!("; left out: {}", failures.join(", "))
+        };
+        let _ = writeln!(
+            out,
+            "\n{}: {} of {} runs used{left_out}",
+            m.method.to_uppercase(),
+            m.used,
+            r.runs
+        );
+    }
+    out
+}
+
+/// A percentage with two decimals, or – when there is none (no runs, zero truth).
+fn percent(v: f64) -> String {
+    if v.is_finite() {
+        format!("{v:.2}")
+    } else {
+        "–".into()
+    }
+}
+
+#[derive(Serialize)]
+struct JointValidationReport<'a> {
+    joint: &'a str,
+    torque_rel_error_pct: f64,
+    simulated_position_rel_error_pct: f64,
+    simulated_torque_rel_error_pct: f64,
+}
+
+#[derive(Serialize)]
+struct MethodValidationReport<'a> {
+    method: &'static str,
+    base_parameters: Vec<EstimateParameter<'a>>,
+    torque_rel_error_pct: f64,
+    joints: Vec<JointValidationReport<'a>>,
+    inertia_floored: usize,
+}
+
+#[derive(Serialize)]
+struct ValidationReport<'a> {
+    identified_on: &'a str,
+    validated_on: &'a str,
+    robot: &'a str,
+    results: Vec<MethodValidationReport<'a>>,
+}
+
+fn validation_report<'a>(
+    (train, test): &'a (String, String),
+    robot: &'a RobotDescription,
+    results: &[RobotResult<'a>],
+    validations: &'a [RobotValidation],
+) -> ValidationReport<'a> {
+    ValidationReport {
+        identified_on: train,
+        validated_on: test,
+        robot: &robot.model.chain.name,
+        results: results
+            .iter()
+            .zip(validations)
+            .map(|(r, v)| MethodValidationReport {
+                method: r.method,
+                base_parameters: method_report(robot, r).base_parameters,
+                torque_rel_error_pct: v.torque_rel_error_pct,
+                joints: robot
+                    .model
+                    .chain
+                    .joints
+                    .iter()
+                    .zip(&v.joints)
+                    .map(|(j, e)| JointValidationReport {
+                        joint: &j.name,
+                        torque_rel_error_pct: e.torque_rel_error_pct,
+                        simulated_position_rel_error_pct: e.simulated_position_rel_error_pct,
+                        simulated_torque_rel_error_pct: e.simulated_torque_rel_error_pct,
+                    })
+                    .collect(),
+                inertia_floored: v.inertia_floored,
+            })
+            .collect(),
+    }
+}
+
+/// A robot's cross-validation as JSON.
+pub fn validation_json(
+    names: &(String, String),
+    robot: &RobotDescription,
+    results: &[RobotResult<'_>],
+    validations: &[RobotValidation],
+) -> String {
+    super::pretty_json(&validation_report(names, robot, results, validations))
+}
+
+/// A robot's cross-validation as a table: per method and joint, the inverse model's effort
+/// error and the closed-loop simulation's position and effort errors.
+pub fn validation_table(
+    names: &(String, String),
+    robot: &RobotDescription,
+    results: &[RobotResult<'_>],
+    validations: &[RobotValidation],
+) -> String {
+    let r = validation_report(names, robot, results, validations);
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        "robot {}: identified on {}, validated on {}",
+        r.robot, r.identified_on, r.validated_on
+    );
+    let _ = writeln!(
+        out,
+        "relative errors, % of the measured signal's norm: the effort the inverse model predicts from the measured motion, \
+         and a closed-loop simulation of the validation experiment (its references, the described controllers)\n"
+    );
+    let width = name_width(robot.model.chain.joints.iter().map(|j| j.name.as_str())).max(5);
+    let _ = writeln!(
+        out,
+        "{:<6}  {:<width$}  {:>14}  {:>20}  {:>18}",
+        "method", "joint", "effort (IDM) %", "simulated position %", "simulated effort %"
+    );
+    for m in &r.results {
+        let title = m.method.to_uppercase();
+        for j in &m.joints {
+            let _ = writeln!(
+                out,
+                "{title:<6}  {:<width$}  {:>14.3}  {:>20.4}  {:>18.3}",
+                j.joint,
+                j.torque_rel_error_pct,
+                j.simulated_position_rel_error_pct,
+                j.simulated_torque_rel_error_pct
+            );
+        }
+        let _ = writeln!(
+            out,
+            "{title:<6}  {:<width$}  {:>14.3}",
+            "(all)", m.torque_rel_error_pct
+        );
+        if m.inertia_floored > 0 {
+            let _ = writeln!(
+                out,
+                "{title}: warning: the estimate's inertia matrix is not positive definite in {} periods of the simulation (floored there)",
+                m.inertia_floored
             );
         }
     }

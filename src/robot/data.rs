@@ -53,9 +53,13 @@ impl RobotData {
 
     /// Reads a CSV file for the joints of `robot`.
     pub fn load_csv(path: &Path, robot: &RobotDescription) -> Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|cause| Error::Io {
+        let bytes = crate::dataset::read_bounded(path)?;
+        let text = String::from_utf8(bytes).map_err(|e| Error::Data {
             path: path.to_path_buf(),
-            cause,
+            what: format!(
+                "not UTF-8 text at byte {} (expected CSV, or a .mat file)",
+                e.utf8_error().valid_up_to()
+            ),
         })?;
         Self::from_csv_text(&text, robot, &path.display().to_string()).map_err(|what| Error::Data {
             path: path.to_path_buf(),
@@ -103,22 +107,65 @@ impl RobotData {
                 column.push(value);
             }
         }
+        Self::from_named_columns(&names, columns, robot, source)
+    }
+
+    /// Reads a MAT v5 file whose variables have the CSV's column names (`t`, and per joint
+    /// `q_<joint>`, `qg_<joint>`, `tau_<joint>` or `vir_<joint>`), each a vector.
+    pub fn load_mat(path: &Path, robot: &RobotDescription) -> Result<Self> {
+        let bad = |what: String| Error::Data {
+            path: path.to_path_buf(),
+            what,
+        };
+        let bytes = crate::dataset::read_bounded(path)?;
+        let variables = crate::matv5::read(&bytes).map_err(bad)?;
+        let mut names = Vec::new();
+        let mut columns = Vec::new();
+        for v in &variables {
+            let crate::matv5::Contents::Numbers(x) = &v.contents else {
+                continue;
+            };
+            if v.dims.iter().filter(|d| **d > 1).count() > 1 {
+                let dims: Vec<String> = v.dims.iter().map(|d| d.to_string()).collect();
+                return Err(bad(format!(
+                    "variable `{}` is a {} matrix; expected a vector",
+                    v.name,
+                    dims.join("×")
+                )));
+            }
+            names.push(v.name.as_str());
+            columns.push(x.clone());
+        }
+        Self::from_named_columns(&names, columns, robot, &path.display().to_string())
+            .map_err(bad)
+    }
+
+    /// Reads a robot data file, CSV or MAT by its extension.
+    pub fn load(path: &Path, robot: &RobotDescription) -> Result<Self> {
+        let extension = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
+        match extension.as_deref() {
+            Some("mat") => Self::load_mat(path, robot),
+            _ => Self::load_csv(path, robot),
+        }
+    }
+
+    /// The data of the columns `names` hold: the robot's joints' columns picked, checked
+    /// for length and time.
+    fn from_named_columns(
+        names: &[&str],
+        columns: Vec<Vec<f64>>,
+        robot: &RobotDescription,
+        source: &str,
+    ) -> Result<Self, String> {
         let find = |name: &str| names.iter().position(|n| *n == name);
         let take = |name: &str| find(name).map(|i| columns[i].clone());
         let missing =
-            |name: &str| format!("no column `{name}`; the header has {}", names.join(", "));
+            |name: &str| format!("no column `{name}`; the data have {}", names.join(", "));
         let t = take("t").ok_or_else(|| missing("t"))?;
-        if t.len() < 3 {
-            return Err(format!("{} samples; at least 3 are needed", t.len()));
-        }
-        if let Some(k) = t.windows(2).position(|w| !(w[1] > w[0])) {
-            return Err(format!(
-                "column `t`: time does not increase at sample {} ({} then {})",
-                k + 2,
-                t[k],
-                t[k + 1]
-            ));
-        }
+        check_time(&t)?;
         let (mut q, mut qg, mut tau) = (Vec::new(), Vec::new(), Vec::new());
         for (joint, description) in robot.model.chain.joints.iter().zip(&robot.joints) {
             let j = &joint.name;
@@ -135,6 +182,22 @@ impl RobotData {
                 (None, None) => return Err(missing(&format!("tau_{j}` or `vir_{j}"))),
             };
             tau.push(effort);
+        }
+        for (name, column) in names.iter().zip(&columns) {
+            if column.len() != t.len() {
+                return Err(format!(
+                    "column `{name}` has {} samples, `t` has {}",
+                    column.len(),
+                    t.len()
+                ));
+            }
+            if let Some(k) = column.iter().position(|v| !v.is_finite()) {
+                return Err(format!(
+                    "column `{name}`, sample {}: expected a finite number, found {}",
+                    k + 1,
+                    column[k]
+                ));
+            }
         }
         Ok(RobotData {
             source: source.to_string(),
@@ -170,4 +233,35 @@ impl RobotData {
         }
         out
     }
+}
+
+/// Largest relative difference of a sampling interval from the first: the filters and the
+/// instruments' simulation assume one sampling period.
+pub const MAX_SAMPLING_JITTER: f64 = 0.01;
+
+/// `t` has at least 3 samples, increases, and is sampled regularly.
+fn check_time(t: &[f64]) -> Result<(), String> {
+    if t.len() < 3 {
+        return Err(format!("{} samples; at least 3 are needed", t.len()));
+    }
+    if let Some(k) = t.windows(2).position(|w| !(w[1] > w[0])) {
+        return Err(format!(
+            "column `t`: time does not increase at sample {} ({} then {})",
+            k + 2,
+            t[k],
+            t[k + 1]
+        ));
+    }
+    let ts = t[1] - t[0];
+    if let Some(k) = t
+        .windows(2)
+        .position(|w| ((w[1] - w[0]) - ts).abs() > MAX_SAMPLING_JITTER * ts)
+    {
+        return Err(format!(
+            "column `t`: the sampling is not regular: the interval before sample {} is {} s, the first is {ts} s (expected one period, within 1 %)",
+            k + 2,
+            t[k + 1] - t[k]
+        ));
+    }
+    Ok(())
 }

@@ -67,6 +67,9 @@ pub struct RobotEstimate {
     /// Each joint's Ljung–Box p-value of its residual on the rows solved on (the whitened
     /// residual for AIV): a small p says the residual is not white and the σ are too small.
     pub joint_whiteness_p: Vec<Option<f64>>,
+    /// IV's and AIV's: the periods of the last instruments' simulation in which the
+    /// estimate's inertia matrix was not positive definite and was floored (0 for LS).
+    pub inertia_floored: usize,
     /// The condition number of the system solved: the weighted base regressor W's for LS,
     /// ZᵀW's for IV.
     pub condition: f64,
@@ -156,6 +159,7 @@ pub(crate) fn ls_of_blocks(
         joint_sigma,
         joint_rows: blocks.iter().map(|b| b.y.len()).collect(),
         joint_whiteness_p: joint_whiteness(blocks, theta.as_slice(), &vec![0; blocks.len()]),
+        inertia_floored: 0,
         effort_above_passband: data
             .tau
             .iter()

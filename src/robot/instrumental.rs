@@ -18,7 +18,7 @@ use super::identify::{
     JointRows, RobotEstimate, RobotSettings, base_columns, joint_whiteness, ls_of_blocks,
     regression_blocks, residual_sigma, stacked,
 };
-use super::plant::{DEFAULT_SMOOTH_SIGN, RobotPlant};
+use super::plant::{DEFAULT_SMOOTH_SIGN, INSTRUMENT_INERTIA_FLOOR, RobotPlant};
 use super::simulate::{Stepping, simulate_robot};
 use crate::error::{Error, Result};
 use crate::estimation::{ArModel, prefilter, relative_change};
@@ -111,6 +111,8 @@ pub(crate) struct StageRun {
     pub(crate) fit: (DVector<f64>, Vec<f64>, f64),
     pub(crate) history: Vec<Vec<f64>>,
     pub(crate) converged: bool,
+    /// Periods of the last iteration's simulation in which the inertia matrix was floored.
+    pub(crate) inertia_floored: usize,
 }
 
 impl StageRun {
@@ -136,6 +138,7 @@ impl StageRun {
                 .collect(),
             joint_rows: blocks.iter().map(|b| b.y.len()).collect(),
             joint_whiteness_p: joint_whiteness(blocks, theta.as_slice(), &orders),
+            inertia_floored: self.inertia_floored,
             ..ls.clone()
         }
     }
@@ -165,10 +168,12 @@ impl<'a> InstrumentLoop<'a> {
     }
 
     /// The simulated base columns at base values `theta`, every joint's trimmed and
-    /// decimated: `[joint][column][decimated row]`.
-    fn simulated_columns(&self, theta: &[f64]) -> Result<Vec<Vec<Vec<f64>>>> {
+    /// decimated: `[joint][column][decimated row]`; and the periods in which the plant's
+    /// inertia matrix was floored.
+    fn simulated_columns(&self, theta: &[f64]) -> Result<(Vec<Vec<Vec<f64>>>, usize)> {
         let chi = standard_of_base(self.base, theta);
-        let plant = RobotPlant::new(&self.robot.model, &chi, DEFAULT_SMOOTH_SIGN)?;
+        let plant = RobotPlant::new(&self.robot.model, &chi, DEFAULT_SMOOTH_SIGN)?
+            .with_inertia_floor(INSTRUMENT_INERTIA_FLOOR);
         let run = simulate_robot(
             &plant,
             &self.controllers,
@@ -189,13 +194,14 @@ impl<'a> InstrumentLoop<'a> {
             })
             .collect();
         let b = self.settings.border;
-        base_columns(&self.robot.model, self.base, &motion)
+        let columns = base_columns(&self.robot.model, self.base, &motion)
             .iter()
             .map(|joint| {
                 let series: Vec<&[f64]> = joint.iter().map(|c| trim(c, b, b)).collect();
                 self.decimator.apply_columns(&series)
             })
-            .collect()
+            .collect::<Result<_>>()?;
+        Ok((columns, run.inertia_floored))
     }
 
     /// IV iterations from `theta0` on `blocks` (each joint's weighted by `weights` and its
@@ -213,8 +219,10 @@ impl<'a> InstrumentLoop<'a> {
         let mut history = Vec::new();
         let mut fit = None;
         let mut converged = false;
+        let mut inertia_floored = 0;
         for _ in 0..max_iter {
-            let columns = self.simulated_columns(&theta)?;
+            let (columns, floored) = self.simulated_columns(&theta)?;
+            inertia_floored = floored;
             let z = instrument_matrix(&columns, blocks, weights, filters);
             let next = iv_solve(&z, &w, &y)?;
             let change = relative_change(next.0.as_slice(), &theta);
@@ -233,6 +241,7 @@ impl<'a> InstrumentLoop<'a> {
             fit,
             history,
             converged,
+            inertia_floored,
         })
     }
 }

@@ -19,10 +19,13 @@ pub mod identify;
 pub mod inertia;
 pub mod instrumental;
 pub mod model;
+pub mod montecarlo;
+pub mod options;
 pub mod plant;
 pub mod simulate;
 pub mod spatial;
 pub mod urdf;
+pub mod validate;
 
 pub use base_parameters::{BaseParameter, BaseParameters};
 pub use chain::{Chain, ChainJoint, JointKind};

@@ -27,7 +27,15 @@ pub struct RobotPlant {
     /// Per joint, its columns and their parameters.
     terms: Vec<Vec<(ColumnKind, f64)>>,
     smooth_sign: f64,
+    /// When set, an inertia matrix that is not positive definite has its eigenvalues raised
+    /// to this share of its largest instead of failing (the instruments' plant: an
+    /// estimate on noisy data need not be a physical robot's).
+    inertia_floor: Option<f64>,
 }
+
+/// The share of the largest eigenvalue the instruments' plant floors the inertia matrix's
+/// eigenvalues at.
+pub const INSTRUMENT_INERTIA_FLOOR: f64 = 1e-3;
 
 impl RobotPlant {
     /// The plant of `model` at `theta` (in [`RobotModel::parameter_names`]' order).
@@ -63,7 +71,17 @@ impl RobotPlant {
             chain: model.chain.with_standard_parameters(&bodies),
             terms,
             smooth_sign,
+            inertia_floor: None,
         })
+    }
+
+    /// This plant, flooring a non-positive-definite inertia matrix's eigenvalues at `share`
+    /// of its largest rather than failing.
+    pub fn with_inertia_floor(self, share: f64) -> Self {
+        RobotPlant {
+            inertia_floor: Some(share),
+            ..self
+        }
     }
 
     pub fn dof(&self) -> usize {
@@ -84,6 +102,16 @@ impl RobotPlant {
 
     /// The joint accelerations under the efforts `tau` at (q, q̇).
     pub fn acceleration(&self, q: &[f64], qd: &[f64], tau: &[f64]) -> Result<DVector<f64>> {
+        Ok(self.acceleration_floored(q, qd, tau)?.0)
+    }
+
+    /// The joint accelerations, and whether the inertia matrix had to be floored.
+    pub(crate) fn acceleration_floored(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        tau: &[f64],
+    ) -> Result<(DVector<f64>, bool)> {
         let n = self.dof();
         let zero = vec![0.0; n];
         let mut m: DMatrix<f64> = mass_matrix(&self.chain, q);
@@ -93,12 +121,31 @@ impl RobotPlant {
             m[(j, j)] += armature;
             rhs[j] -= effort;
         }
-        let cholesky = m.cholesky().ok_or_else(|| Error::NonFinite {
+        if let Some(cholesky) = m.clone().cholesky() {
+            return Ok((cholesky.solve(&rhs), false));
+        }
+        let not_physical = || Error::NonFinite {
             stage: "robot simulation",
             what: format!(
                 "the inertia matrix at q = {q:?} is not positive definite: the parameters are not those of a physical robot"
             ),
-        })?;
-        Ok(cholesky.solve(&rhs))
+        };
+        let share = self.inertia_floor.ok_or_else(not_physical)?;
+        let floored = floor_eigenvalues(m, share).ok_or_else(not_physical)?;
+        Ok((floored.solve(&rhs), true))
     }
+}
+
+/// `m` with its eigenvalues raised to at least `share` of the largest, factored; None when
+/// no eigenvalue is positive.
+fn floor_eigenvalues(m: DMatrix<f64>, share: f64) -> Option<nalgebra::Cholesky<f64, nalgebra::Dyn>> {
+    let eigen = m.symmetric_eigen();
+    let largest = eigen.eigenvalues.max();
+    if !(largest > 0.0) {
+        return None;
+    }
+    let floor = share * largest;
+    let values = eigen.eigenvalues.map(|l| l.max(floor));
+    let rebuilt = &eigen.eigenvectors * DMatrix::from_diagonal(&values) * eigen.eigenvectors.transpose();
+    rebuilt.cholesky()
 }

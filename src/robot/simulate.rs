@@ -6,6 +6,8 @@
 //! It makes the data of `idim simulate --robot` and, with the estimated parameters, the
 //! instruments of IV on a robot.
 
+use nalgebra::DVector;
+
 use super::plant::RobotPlant;
 use crate::error::{Error, Result};
 use crate::simulation::{Controller, LawState, LoopController};
@@ -25,6 +27,9 @@ pub struct RobotRun {
     pub vir: Vec<Vec<f64>>,
     /// The effort the drive applied, gτ·output (the disturbance not included), per joint.
     pub tau: Vec<Vec<f64>>,
+    /// Sampling periods in which the plant floored its inertia matrix (0 unless it was
+    /// built with [`RobotPlant::with_inertia_floor`]).
+    pub inertia_floored: usize,
 }
 
 /// How the loop is integrated.
@@ -94,6 +99,7 @@ pub fn simulate_robot(
         qdd_true: series(),
         vir: series(),
         tau: series(),
+        inertia_floored: 0,
     };
     let mut applied = vec![0.0; n];
     for k in 0..samples {
@@ -108,7 +114,8 @@ pub fn simulate_robot(
             run.vir[j].push(output);
             run.tau[j].push(effort);
         }
-        let (next_q, next_qd, qdd) = rk4_period(plant, &q, &qd, &applied, stepping)?;
+        let (next_q, next_qd, qdd, floored) = rk4_period(plant, &q, &qd, &applied, stepping)?;
+        run.inertia_floored += usize::from(floored);
         for (series, a) in run.qdd_true.iter_mut().zip(qdd.iter()) {
             series.push(*a);
         }
@@ -123,35 +130,74 @@ pub fn simulate_robot(
     Ok(run)
 }
 
-/// One sampling period of RK4 steps under constant efforts: the state at its end, and the
-/// acceleration at its start.
+/// One sampling period of RK4 steps under constant efforts: the state at its end, the
+/// acceleration at its start, and whether the inertia matrix was floored in it.
 fn rk4_period(
     plant: &RobotPlant,
     q: &[f64],
     qd: &[f64],
     tau: &[f64],
     stepping: Stepping,
-) -> Result<(Vec<f64>, Vec<f64>, Vec<f64>)> {
+) -> Result<(Vec<f64>, Vec<f64>, Vec<f64>, bool)> {
     let h = stepping.ts / stepping.substeps as f64;
+    let mut floored = false;
+    let mut acceleration = |q: &[f64], qd: &[f64]| -> Result<DVector<f64>> {
+        let (a, f) = plant.acceleration_floored(q, qd, tau)?;
+        floored |= f;
+        Ok(a)
+    };
     let (mut q, mut qd) = (q.to_vec(), qd.to_vec());
     let mut start = None;
     let along = |x: &[f64], dx: &[f64], s: f64| -> Vec<f64> {
         x.iter().zip(dx).map(|(a, b)| a + s * b).collect()
     };
     for _ in 0..stepping.substeps {
-        let a1 = plant.acceleration(&q, &qd, tau)?;
+        let a1 = acceleration(&q, &qd)?;
         start.get_or_insert_with(|| a1.as_slice().to_vec());
         let (q2, v2) = (along(&q, &qd, h / 2.0), along(&qd, a1.as_slice(), h / 2.0));
-        let a2 = plant.acceleration(&q2, &v2, tau)?;
+        let a2 = acceleration(&q2, &v2)?;
         let (q3, v3) = (along(&q, &v2, h / 2.0), along(&qd, a2.as_slice(), h / 2.0));
-        let a3 = plant.acceleration(&q3, &v3, tau)?;
+        let a3 = acceleration(&q3, &v3)?;
         let (q4, v4) = (along(&q, &v3, h), along(&qd, a3.as_slice(), h));
-        let a4 = plant.acceleration(&q4, &v4, tau)?;
+        let a4 = acceleration(&q4, &v4)?;
         for j in 0..q.len() {
             q[j] += h / 6.0 * (qd[j] + 2.0 * v2[j] + 2.0 * v3[j] + v4[j]);
             qd[j] += h / 6.0 * (a1[j] + 2.0 * a2[j] + 2.0 * a3[j] + a4[j]);
         }
     }
     let start = start.unwrap_or_else(|| vec![0.0; q.len()]);
-    Ok((q, qd, start))
+    Ok((q, qd, start, floored))
+}
+
+/// A simulated experiment on `robot` at its true parameters: the closed loop on
+/// `reference` (integrated as `stepping`), recorded as a data file records it.
+pub fn simulate_experiment(
+    robot: &super::RobotDescription,
+    reference: Vec<Vec<f64>>,
+    stepping: Stepping,
+    noise: &Noise,
+    seed: u64,
+    source: String,
+) -> Result<super::data::RobotData> {
+    let plant = RobotPlant::new(
+        &robot.model,
+        &robot.true_parameters(),
+        super::plant::DEFAULT_SMOOTH_SIGN,
+    )?;
+    let run = simulate_robot(
+        &plant,
+        &robot.controllers()?,
+        &reference,
+        stepping,
+        noise,
+        seed,
+    )?;
+    let samples = reference.first().map_or(0, Vec::len);
+    Ok(super::data::RobotData {
+        source,
+        t: (0..samples).map(|k| k as f64 * stepping.ts).collect(),
+        q: run.q,
+        qg: reference,
+        tau: run.tau,
+    })
 }

@@ -1,0 +1,81 @@
+//! Which of the axis's settings a robot identification takes, from the same flags and
+//! settings file.
+//!
+//! A robot's gains, drive gains, control laws and terms are per joint, in its description;
+//! what is shared by every joint is the filtering (fq, nd), the low-speed cut, the
+//! alignment of the derivatives, the iteration cap and the largest AR order. Any other
+//! setting given with `--robot` is refused by name rather than ignored, so that a tuned
+//! axis settings file does not silently mean nothing.
+
+use super::automated::RobotNoiseSettings;
+use super::identify::RobotSettings;
+use super::instrumental::RobotIteration;
+use crate::error::{Error, Result};
+use crate::settings::{RawSettings, SETTINGS};
+
+/// The settings a robot identification reads.
+pub const ROBOT_SETTING_KEYS: [&str; 6] = ["fq", "nd", "low_speed", "alignment", "max_iter", "max_ar"];
+
+/// Everything a robot identification is tuned by.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct RobotOptions {
+    pub settings: RobotSettings,
+    pub iteration: RobotIteration,
+    pub noise: RobotNoiseSettings,
+}
+
+/// The robot options of `raw`, the defaults where it is silent; an error naming the first
+/// setting a robot does not take, or a value out of range.
+pub fn robot_options(raw: &RawSettings) -> Result<RobotOptions> {
+    if let Some(spec) = SETTINGS
+        .iter()
+        .find(|s| (s.get)(raw).is_some() && !ROBOT_SETTING_KEYS.contains(&s.key))
+    {
+        return Err(Error::setting(
+            spec.key,
+            format!(
+                "expected none with a robot: gains, control laws and terms are per joint in the robot description, \
+                 and the settings every joint shares are {}",
+                ROBOT_SETTING_KEYS.join(", ")
+            ),
+        ));
+    }
+    let defaults = RobotOptions::default();
+    let settings = RobotSettings {
+        fq: raw.fq.unwrap_or(defaults.settings.fq),
+        nd: positive("nd", raw.nd, defaults.settings.nd)?,
+        low_speed: fraction("low_speed", raw.low_speed, defaults.settings.low_speed)?,
+        alignment: raw.alignment.unwrap_or(defaults.settings.alignment),
+        ..defaults.settings
+    };
+    Ok(RobotOptions {
+        settings,
+        iteration: RobotIteration {
+            max_iter: positive("max_iter", raw.max_iter, defaults.iteration.max_iter)?,
+            ..defaults.iteration
+        },
+        noise: RobotNoiseSettings {
+            max_ar: positive("max_ar", raw.max_ar, defaults.noise.max_ar)?,
+            ..defaults.noise
+        },
+    })
+}
+
+fn positive(name: &'static str, value: Option<usize>, default: usize) -> Result<usize> {
+    match value {
+        Some(0) => Err(Error::setting(name, "expected at least 1, found 0")),
+        Some(v) => Ok(v),
+        None => Ok(default),
+    }
+}
+
+fn fraction(name: &'static str, value: Option<f64>, default: f64) -> Result<f64> {
+    match value {
+        Some(v) if !(0.0..1.0).contains(&v) => Err(Error::setting(
+            name,
+            format!("expected a fraction of the top speed in [0, 1), found {v}"),
+        )),
+        Some(v) => Ok(v),
+        None => Ok(default),
+    }
+}

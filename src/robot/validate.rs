@@ -1,0 +1,116 @@
+//! Cross-validation on a robot: base parameters identified on one experiment, judged on
+//! another, per joint.
+//!
+//! Two predictions of the other experiment's efforts, as the axis's `validate` gives
+//! them. The inverse model's: each joint's effort predicted from the measured motion
+//! (filtered and differentiated as the identification does), 100·‖τ − W θ‖/‖τ‖ on the rows
+//! the identification would solve on, which is what a model-based controller's feedforward
+//! would see. The direct model's: the closed loop simulated at θ under the described
+//! controllers on the other experiment's references, started at rest on their first
+//! sample, its positions and efforts against the measured ones; this judges the model and
+//! the controllers together, and drifts where the model is wrong.
+
+use super::base_parameters::BaseParameters;
+use super::data::RobotData;
+use super::description::RobotDescription;
+use super::identify::{RobotSettings, regression_blocks};
+use super::instrumental::standard_of_base;
+use super::plant::{DEFAULT_SMOOTH_SIGN, INSTRUMENT_INERTIA_FLOOR, RobotPlant};
+use super::simulate::{Stepping, simulate_robot};
+use crate::error::{Error, Result};
+use crate::synthetic::Noise;
+
+/// One joint's errors on the validation experiment, in % of the measured signal's norm.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JointValidation {
+    /// The inverse model's effort from the measured motion.
+    pub torque_rel_error_pct: f64,
+    /// The closed-loop simulation's position and effort.
+    pub simulated_position_rel_error_pct: f64,
+    pub simulated_torque_rel_error_pct: f64,
+}
+
+/// The validation of one estimate.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RobotValidation {
+    pub joints: Vec<JointValidation>,
+    /// The inverse model's effort error over every joint's rows together.
+    pub torque_rel_error_pct: f64,
+    /// Periods of the simulation whose inertia matrix was floored (the estimate is not a
+    /// physical robot's there).
+    pub inertia_floored: usize,
+}
+
+/// Validates base values `theta` (of `base`) on the experiment `test`.
+pub fn validate_robot(
+    robot: &RobotDescription,
+    base: &BaseParameters,
+    theta: &[f64],
+    test: &RobotData,
+    settings: &RobotSettings,
+) -> Result<RobotValidation> {
+    let blocks = regression_blocks(&robot.model, base, test, settings)?;
+    let (mut error_sum, mut norm_sum) = (0.0, 0.0);
+    let inverse: Vec<f64> = blocks
+        .iter()
+        .map(|b| {
+            let e: f64 = b.residual(theta).iter().map(|v| v * v).sum();
+            let y: f64 = b.y.iter().map(|v| v * v).sum();
+            error_sum += e;
+            norm_sum += y;
+            relative_pct(e, y)
+        })
+        .collect();
+    let plant = RobotPlant::new(
+        &robot.model,
+        &standard_of_base(base, theta),
+        DEFAULT_SMOOTH_SIGN,
+    )?
+    .with_inertia_floor(INSTRUMENT_INERTIA_FLOOR);
+    let stepping = Stepping {
+        ts: test.ts(),
+        ..Stepping::default()
+    };
+    let run = simulate_robot(
+        &plant,
+        &robot.controllers()?,
+        &test.qg,
+        stepping,
+        &Noise::default(),
+        0,
+    )
+    .map_err(|e| Error::NonFinite {
+        stage: "validation simulation",
+        what: e.to_string(),
+    })?;
+    let joints = inverse
+        .into_iter()
+        .enumerate()
+        .map(|(j, torque_rel_error_pct)| JointValidation {
+            torque_rel_error_pct,
+            simulated_position_rel_error_pct: series_error_pct(&run.q_true[j], &test.q[j]),
+            simulated_torque_rel_error_pct: series_error_pct(&run.tau[j], &test.tau[j]),
+        })
+        .collect();
+    Ok(RobotValidation {
+        joints,
+        torque_rel_error_pct: relative_pct(error_sum, norm_sum),
+        inertia_floored: run.inertia_floored,
+    })
+}
+
+/// 100·√(error² / norm²), NaN for a zero norm.
+fn relative_pct(error_squared: f64, norm_squared: f64) -> f64 {
+    if norm_squared > 0.0 {
+        100.0 * (error_squared / norm_squared).sqrt()
+    } else {
+        f64::NAN
+    }
+}
+
+/// 100·‖a − b‖/‖b‖.
+fn series_error_pct(a: &[f64], b: &[f64]) -> f64 {
+    let e: f64 = a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum();
+    let n: f64 = b.iter().map(|y| y * y).sum();
+    relative_pct(e, n)
+}
