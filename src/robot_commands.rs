@@ -11,18 +11,18 @@ use crate::cli::{
 };
 use idim::method::Method;
 use idim::report::robot::RobotMcSetup;
-use idim::robot::montecarlo::{RobotMcConfig, robot_monte_carlo};
-use idim::robot::options::{RobotOptions, robot_options};
-use idim::robot::validate::validate_robot;
 use idim::report::robot::RobotResult;
 use idim::robot::RobotDescription;
+use idim::robot::automated::{RobotAivRun, identify_robot_aiv};
 use idim::robot::base_parameters::BaseParameters;
 use idim::robot::data::RobotData;
 use idim::robot::excitation::{FourierExcitation, fourier_reference};
-use idim::robot::automated::{RobotAivRun, identify_robot_aiv};
 use idim::robot::identify::{RobotEstimate, RobotSettings, identify_robot_ls};
 use idim::robot::instrumental::{RobotIvRun, identify_robot_iv};
+use idim::robot::montecarlo::{RobotMcConfig, robot_monte_carlo};
+use idim::robot::options::{RobotOptions, robot_options};
 use idim::robot::simulate::{Stepping, simulate_experiment};
+use idim::robot::validate::validate_robot;
 
 /// Random states the base parameters are found at, and their seed, unless asked.
 const BASE_STATES: usize = 60;
@@ -209,14 +209,7 @@ fn run_robot_methods(
             methods
                 .contains(&Method::Aiv)
                 .then(|| {
-                    identify_robot_aiv(
-                        robot,
-                        base,
-                        data,
-                        &settings,
-                        &iteration,
-                        &options.noise,
-                    )
+                    identify_robot_aiv(robot, base, data, &settings, &iteration, &options.noise)
                 })
                 .transpose()
         },
@@ -343,14 +336,20 @@ pub fn validate(args: &ValidateArgs, robot_path: &Path) -> Result<()> {
         .iter()
         .map(|r| validate_robot(&robot, &base, &r.estimate.theta, &test, &options.settings))
         .collect::<idim::error::Result<Vec<_>>>()?;
-    let names = (args.data.display().to_string(), args.with.display().to_string());
+    let names = (
+        args.data.display().to_string(),
+        args.with.display().to_string(),
+    );
     match args.format {
         Format::Json => crate::emit(&format!(
             "{}\n",
             idim::report::robot::validation_json(&names, &robot, &results, &validations)
         ))?,
         Format::Table => crate::emit(&idim::report::robot::validation_table(
-            &names, &robot, &results, &validations,
+            &names,
+            &robot,
+            &results,
+            &validations,
         ))?,
     }
     Ok(())

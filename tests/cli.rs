@@ -490,7 +490,9 @@ fn robot_commands_take_the_shared_settings_and_refuse_the_axis_ones() {
     let dir = tempfile::tempdir().unwrap();
     let data = planar_experiment(&dir, "arm.csv", "1", "1");
     let ls = |extra: &[&str]| {
-        let mut args = vec!["identify", &data, "--robot", robot, "--method", "ls", "--format", "json"];
+        let mut args = vec![
+            "identify", &data, "--robot", robot, "--method", "ls", "--format", "json",
+        ];
         args.extend_from_slice(extra);
         let (ok, json, err) = idim(&args);
         assert!(ok, "{err}");
@@ -502,10 +504,7 @@ fn robot_commands_take_the_shared_settings_and_refuse_the_axis_ones() {
         &["identify", &data, "--robot", robot, "--kp", "3"],
         "invalid setting `kp`: expected none with a robot",
     );
-    assert_fails_with(
-        &["identify", &data, "--robot", robot, "--fq", "900"],
-        "fq",
-    );
+    assert_fails_with(&["identify", &data, "--robot", robot, "--fq", "900"], "fq");
 }
 
 /// `idim montecarlo --robot`: a small run prints every base parameter for every method.
@@ -513,8 +512,19 @@ fn robot_commands_take_the_shared_settings_and_refuse_the_axis_ones() {
 fn robot_montecarlo_reports_each_base_parameter() {
     let robot = concat!(env!("CARGO_MANIFEST_DIR"), "/data/robots/planar_2r.toml");
     let (ok, json, err) = idim(&[
-        "montecarlo", "--robot", robot, "--runs", "3", "--duration", "6", "--noise",
-        "encoder=5e-8,ar1=0.1@0.95", "--method", "ls,iv", "--format", "json",
+        "montecarlo",
+        "--robot",
+        robot,
+        "--runs",
+        "3",
+        "--duration",
+        "6",
+        "--noise",
+        "encoder=5e-8,ar1=0.1@0.95",
+        "--method",
+        "ls,iv",
+        "--format",
+        "json",
     ]);
     assert!(ok, "{err}");
     let report: serde_json::Value = serde_json::from_str(&json).unwrap();

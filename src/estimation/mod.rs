@@ -16,9 +16,9 @@ pub use ar::{ArModel, ar_order_by_aic, fit_ar, prefilter};
 pub use instruments::{InstrumentSimulator, aligned_derivatives, aligned_position};
 pub use linear::{IvSolve, LsSolve, VarianceConvention, condition, iv_solve, least_squares};
 pub use ls::ls_result;
+pub(crate) use stepper::rows_with_whole_window;
 pub use stepper::{
     InstrumentalStepper, IterationRecord, IterationSettings, NoiseSchedule, Regression, Stage,
     StopReason, relative_change,
 };
 pub use summary::{EstimateSummary, StopSummary};
-pub(crate) use stepper::rows_with_whole_window;

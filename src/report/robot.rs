@@ -9,9 +9,9 @@ use serde::Serialize;
 use crate::estimation::ArModel;
 use crate::model::terms_text;
 use crate::montecarlo::ParameterSummary;
+use crate::robot::identify::{RINGING_SHARE, RobotEstimate};
 use crate::robot::montecarlo::RobotMcSummary;
 use crate::robot::validate::RobotValidation;
-use crate::robot::identify::{RINGING_SHARE, RobotEstimate};
 use crate::robot::{BaseParameters, JointKind, RobotDescription};
 use crate::simulation::law_text;
 
@@ -495,11 +495,7 @@ pub fn estimate_table(
             (Some(n), _) => format!(", NOT converged after {n} iterations"),
             _ => String::new(),
         };
-        let system = if m.iterations.is_some() {
-            "ZᵀW"
-        } else {
-            "W"
-        };
+        let system = if m.iterations.is_some() { "ZᵀW" } else { "W" };
         let _ = writeln!(
             out,
             "\n{}: condition number of {system} {:.1}{stop}; each joint's residual σ (effort units), rows, share of its effort above the pass band, whiteness:",
@@ -639,7 +635,13 @@ pub fn montecarlo_table(
     let mut header = format!("{:<width$}  {:>12}", "name", "truth");
     for m in &r.methods {
         let title = m.method.to_uppercase();
-        let _ = write!(header, "  {:>8}  {:>7}  {:<18}", format!("{title} bias"), "σ %", "ratio [95 %]");
+        let _ = write!(
+            header,
+            "  {:>8}  {:>7}  {:<18}",
+            format!("{title} bias"),
+            "σ %",
+            "ratio [95 %]"
+        );
     }
     let _ = writeln!(out, "{}", header.trim_end());
     for (k, name) in summary.names.iter().enumerate() {
@@ -647,7 +649,10 @@ pub fn montecarlo_table(
         for m in &r.methods {
             let p = &m.base_parameters[k];
             let s = p.summary;
-            let ratio = format!("{:.2} [{:.2}, {:.2}]", s.ratio, s.ratio_ci[0], s.ratio_ci[1]);
+            let ratio = format!(
+                "{:.2} [{:.2}, {:.2}]",
+                s.ratio, s.ratio_ci[0], s.ratio_ci[1]
+            );
             let _ = write!(
                 line,
                 "  {:>8}  {:>7}  {:<18}",

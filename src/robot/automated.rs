@@ -20,8 +20,8 @@ use super::description::RobotDescription;
 use super::identify::{JointRows, RobotEstimate, RobotSettings, blocks_of_motion, ls_of_blocks};
 use super::instrumental::{InstrumentLoop, RobotIteration, StageRun};
 use crate::error::Result;
-use crate::estimation::{ArModel, aligned_position, ar_order_by_aic, prefilter};
 use crate::estimation::rows_with_whole_window;
+use crate::estimation::{ArModel, aligned_position, ar_order_by_aic, prefilter};
 use crate::smoothing::{NvrSearch, irw_derivatives};
 
 /// The noise model's settings: the largest AR order AIC may choose and the IRWSM's NVR
@@ -85,7 +85,15 @@ pub fn identify_robot_aiv(
     let innovation = innovation_weights(&whitened, &theta_iv);
     let remaining = iteration.max_iter.saturating_sub(iv.history.len()).max(1);
     let fixed = instruments.iterate(&whitened, &innovation, &noise_models, &theta_iv, remaining)?;
-    Ok(assemble(ls, iv, fixed, &whitened, base.rank(), noise_models, f50))
+    Ok(assemble(
+        ls,
+        iv,
+        fixed,
+        &whitened,
+        base.rank(),
+        noise_models,
+        f50,
+    ))
 }
 
 /// The run of both stages.
@@ -113,15 +121,21 @@ fn assemble(
     }
 }
 
+/// One joint's position, velocity and acceleration.
+type JointMotion = [Vec<f64>; 3];
+
+/// A pass band of each of the two IRWSM passes, Hz.
+type PassBands = (f64, f64);
+
 /// Every joint's position, velocity and acceleration by IRWSM, aligned as the settings ask,
 /// and the smoother's pass bands (the joints in parallel).
 fn irwsm_motion(
     data: &RobotData,
     settings: &RobotSettings,
     search: &NvrSearch,
-) -> Result<(Vec<[Vec<f64>; 3]>, Vec<(f64, f64)>)> {
+) -> Result<(Vec<JointMotion>, Vec<PassBands>)> {
     let ts = data.ts();
-    let per_joint: Vec<([Vec<f64>; 3], (f64, f64))> = data
+    let per_joint: Vec<(JointMotion, PassBands)> = data
         .q
         .par_iter()
         .map(|q| {

@@ -136,8 +136,7 @@ impl RobotData {
             names.push(v.name.as_str());
             columns.push(x.clone());
         }
-        Self::from_named_columns(&names, columns, robot, &path.display().to_string())
-            .map_err(bad)
+        Self::from_named_columns(&names, columns, robot, &path.display().to_string()).map_err(bad)
     }
 
     /// Reads a robot data file, CSV or MAT by its extension.

@@ -181,7 +181,11 @@ pub(crate) fn joint_whiteness(
     blocks
         .iter()
         .zip(model_df)
-        .map(|(b, &df)| whiteness(&b.residual(theta), &settings, df).ljung_box.p_value)
+        .map(|(b, &df)| {
+            whiteness(&b.residual(theta), &settings, df)
+                .ljung_box
+                .p_value
+        })
         .collect()
 }
 
@@ -420,11 +424,7 @@ pub(crate) fn residual_sigma(
     rows: usize,
 ) -> f64 {
     let n = block.y.len();
-    let sum: f64 = block
-        .residual(theta.as_slice())
-        .iter()
-        .map(|e| e * e)
-        .sum();
+    let sum: f64 = block.residual(theta.as_slice()).iter().map(|e| e * e).sum();
     let dof = n as f64 - parameters as f64 * n as f64 / rows as f64;
     (sum / dof.max(1.0)).sqrt()
 }

@@ -134,8 +134,10 @@ fn one_run(
                     .map(|e| (e.theta, e.std, true)),
                 Method::Iv => identify_robot_iv(robot, base, &data, settings, iteration)
                     .map(|r| (r.iv.theta, r.iv.std, r.converged)),
-                _ => identify_robot_aiv(robot, base, &data, settings, iteration, &config.noise_model)
-                    .map(|r| (r.aiv.theta, r.aiv.std, r.converged)),
+                _ => {
+                    identify_robot_aiv(robot, base, &data, settings, iteration, &config.noise_model)
+                        .map(|r| (r.aiv.theta, r.aiv.std, r.converged))
+                }
             };
             match outcome {
                 Ok((theta, std, converged)) => RobotOutcome::Estimate {

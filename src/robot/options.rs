@@ -14,7 +14,8 @@ use crate::error::{Error, Result};
 use crate::settings::{RawSettings, SETTINGS};
 
 /// The settings a robot identification reads.
-pub const ROBOT_SETTING_KEYS: [&str; 6] = ["fq", "nd", "low_speed", "alignment", "max_iter", "max_ar"];
+pub const ROBOT_SETTING_KEYS: [&str; 6] =
+    ["fq", "nd", "low_speed", "alignment", "max_iter", "max_ar"];
 
 /// Everything a robot identification is tuned by.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]

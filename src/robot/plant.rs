@@ -138,7 +138,10 @@ impl RobotPlant {
 
 /// `m` with its eigenvalues raised to at least `share` of the largest, factored; None when
 /// no eigenvalue is positive.
-fn floor_eigenvalues(m: DMatrix<f64>, share: f64) -> Option<nalgebra::Cholesky<f64, nalgebra::Dyn>> {
+fn floor_eigenvalues(
+    m: DMatrix<f64>,
+    share: f64,
+) -> Option<nalgebra::Cholesky<f64, nalgebra::Dyn>> {
     let eigen = m.symmetric_eigen();
     let largest = eigen.eigenvalues.max();
     if !(largest > 0.0) {
@@ -146,6 +149,7 @@ fn floor_eigenvalues(m: DMatrix<f64>, share: f64) -> Option<nalgebra::Cholesky<f
     }
     let floor = share * largest;
     let values = eigen.eigenvalues.map(|l| l.max(floor));
-    let rebuilt = &eigen.eigenvectors * DMatrix::from_diagonal(&values) * eigen.eigenvectors.transpose();
+    let rebuilt =
+        &eigen.eigenvectors * DMatrix::from_diagonal(&values) * eigen.eigenvectors.transpose();
     rebuilt.cholesky()
 }

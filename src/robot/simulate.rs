@@ -130,6 +130,10 @@ pub fn simulate_robot(
     Ok(run)
 }
 
+/// One sampling period's end: q, q̇, the acceleration at its start, and whether the
+/// inertia matrix was floored in it.
+type PeriodEnd = (Vec<f64>, Vec<f64>, Vec<f64>, bool);
+
 /// One sampling period of RK4 steps under constant efforts: the state at its end, the
 /// acceleration at its start, and whether the inertia matrix was floored in it.
 fn rk4_period(
@@ -138,7 +142,7 @@ fn rk4_period(
     qd: &[f64],
     tau: &[f64],
     stepping: Stepping,
-) -> Result<(Vec<f64>, Vec<f64>, Vec<f64>, bool)> {
+) -> Result<PeriodEnd> {
     let h = stepping.ts / stepping.substeps as f64;
     let mut floored = false;
     let mut acceleration = |q: &[f64], qd: &[f64]| -> Result<DVector<f64>> {

@@ -1,0 +1,208 @@
+//! AIV, the Monte Carlo, validation and MAT data on robots.
+
+mod common;
+
+use common::repo_file;
+use idim::method::Method;
+use idim::robot::RobotDescription;
+use idim::robot::base_parameters::BaseParameters;
+use idim::robot::data::RobotData;
+use idim::robot::excitation::{FourierExcitation, fourier_reference};
+use idim::robot::montecarlo::{RobotMcConfig, robot_monte_carlo};
+use idim::robot::plant::{DEFAULT_SMOOTH_SIGN, RobotPlant};
+use idim::robot::simulate::{Stepping, simulate_experiment};
+use idim::synthetic::Noise;
+
+fn planar() -> RobotDescription {
+    RobotDescription::load(&repo_file("data/robots/planar_2r.toml")).unwrap()
+}
+
+fn reference(robot: &RobotDescription, seconds: f64) -> Vec<Vec<f64>> {
+    let ts = Stepping::default().ts;
+    fourier_reference(
+        &robot.model.chain,
+        &FourierExcitation::default(),
+        ts,
+        (seconds / ts) as usize,
+    )
+}
+
+/// The Monte Carlo on the planar arm: 100 runs of 20 s, an AR(1) torque disturbance
+/// per joint (0.2 N·m std, pole 0.95: 3–8 % of the joints' efforts' std) and the fine
+/// encoder. Every base parameter whose relative σ is below 5 % has AIV's bias within 1 %
+/// and AIV's σ ratio in [0.75, 1.33]; LS's and IV's, which take the coloured residual for
+/// white, are below 0.6 (measured 2026-12-20: AIV bias at most 0.27 %, ratios 0.76–0.92;
+/// LS 0.44–0.50, IV 0.42–0.50; docs/robots.md has the table).
+#[test]
+#[ignore = "a 100-run robot Monte Carlo (8 min on 2 cores): run with --include-ignored, as CI does"]
+fn aiv_on_the_planar_arm_has_honest_sigmas() {
+    let robot = planar();
+    let base = BaseParameters::of_model(&robot.model, 60, 1);
+    let config = RobotMcConfig {
+        runs: 100,
+        first_seed: 1,
+        noise: "encoder=5e-8,ar1=0.2@0.95".parse().unwrap(),
+        reference: reference(&robot, 20.0),
+        stepping: Stepping::default(),
+        methods: vec![Method::Ls, Method::Iv, Method::Aiv],
+        settings: Default::default(),
+        iteration: Default::default(),
+        noise_model: Default::default(),
+    };
+    let summary = robot_monte_carlo(&robot, &base, &config, &|_| {}).unwrap();
+    let [ls, iv, aiv] = &summary.methods[..] else {
+        panic!("three methods")
+    };
+    assert_eq!((ls.used, iv.used, aiv.used), (100, 100, 100));
+    let mut checked = 0;
+    for (k, name) in summary.names.iter().enumerate() {
+        let a = &aiv.parameters[k];
+        if 100.0 * a.emp_std / a.truth.abs() >= 5.0 {
+            continue;
+        }
+        checked += 1;
+        assert!(
+            a.bias_pct.abs() <= 1.0,
+            "AIV {name}: bias {:.2} %",
+            a.bias_pct
+        );
+        assert!(
+            (0.75..=1.33).contains(&a.ratio),
+            "AIV {name}: σ ratio {:.2}",
+            a.ratio
+        );
+        for (method, m) in [("LS", ls), ("IV", iv)] {
+            let ratio = m.parameters[k].ratio;
+            assert!(
+                ratio < 0.6,
+                "{method} {name}: σ ratio {ratio:.2}, expected too small"
+            );
+        }
+    }
+    assert!(checked >= 7, "only {checked} base parameters below 5 %");
+}
+
+/// A MAT file with the CSV's names reads to the same data.
+#[test]
+fn robot_mat_data_read_as_the_csv() {
+    let robot = planar();
+    let data = simulate_experiment(
+        &robot,
+        reference(&robot, 0.5),
+        Stepping::default(),
+        &Noise::default(),
+        1,
+        "simulated".into(),
+    )
+    .unwrap();
+    let joints = robot.model.chain.joint_names();
+    let mut variables: Vec<(String, Vec<f64>)> = vec![("t".into(), data.t.clone())];
+    for (j, name) in joints.iter().enumerate() {
+        variables.push((format!("q_{name}"), data.q[j].clone()));
+        variables.push((format!("qg_{name}"), data.qg[j].clone()));
+        variables.push((format!("tau_{name}"), data.tau[j].clone()));
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("arm.mat");
+    std::fs::write(&path, mat_v5(&variables)).unwrap();
+    let back = RobotData::load(&path, &robot).unwrap();
+    assert_eq!(back.q, data.q);
+    assert_eq!(back.qg, data.qg);
+    assert_eq!(back.tau, data.tau);
+    assert_eq!(back.t, data.t);
+    variables[3].1.pop();
+    std::fs::write(&path, mat_v5(&variables)).unwrap();
+    let error = RobotData::load(&path, &robot).unwrap_err().to_string();
+    assert!(
+        error.contains("column `tau_shoulder` has 499 samples, `t` has 500"),
+        "{error}"
+    );
+}
+
+/// Time sampled irregularly is refused, naming the sample.
+#[test]
+fn robot_data_with_irregular_time_is_refused() {
+    let robot = planar();
+    let mut text =
+        String::from("t,q_shoulder,qg_shoulder,tau_shoulder,q_elbow,qg_elbow,tau_elbow\n");
+    for k in 0..10 {
+        let t = if k == 6 { 0.0065 } else { k as f64 * 1e-3 };
+        text.push_str(&format!("{t},0,0,0,0,0,0\n"));
+    }
+    let error = RobotData::from_csv_text(&text, &robot, "x").unwrap_err();
+    assert!(
+        error.contains("the sampling is not regular: the interval before sample 7"),
+        "{error}"
+    );
+}
+
+/// An estimate whose inertia matrix is not positive definite (a negative armature, as LS
+/// gives on noisy data) fails the plant unless it floors it; floored, it runs and counts
+/// the periods.
+#[test]
+fn the_instruments_plant_floors_a_non_physical_inertia() {
+    use idim::robot::simulate::simulate_robot;
+    let robot = planar();
+    let mut theta = robot.true_parameters();
+    let names = robot.model.parameter_names();
+    let ia = names.iter().position(|n| n == "Ia.elbow").unwrap();
+    theta[ia] = -1.0;
+    let plant = RobotPlant::new(&robot.model, &theta, DEFAULT_SMOOTH_SIGN).unwrap();
+    let controllers = robot.controllers().unwrap();
+    let reference = reference(&robot, 0.2);
+    let stepping = Stepping::default();
+    let error = simulate_robot(
+        &plant,
+        &controllers,
+        &reference,
+        stepping,
+        &Noise::default(),
+        0,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(error.contains("not positive definite"), "{error}");
+    let floored = plant.with_inertia_floor(1e-3);
+    let run = simulate_robot(
+        &floored,
+        &controllers,
+        &reference,
+        stepping,
+        &Noise::default(),
+        0,
+    )
+    .unwrap();
+    assert_eq!(run.inertia_floored, reference[0].len());
+}
+
+/// A MAT v5 file (uncompressed, little-endian) of row vectors of doubles.
+fn mat_v5(variables: &[(String, Vec<f64>)]) -> Vec<u8> {
+    let mut out = b"MATLAB 5.0 MAT-file, written by a test".to_vec();
+    out.resize(116, b' ');
+    out.extend_from_slice(&[0; 8]);
+    out.extend_from_slice(&0x0100u16.to_le_bytes());
+    out.extend_from_slice(b"IM");
+    for (name, values) in variables {
+        let mut body = Vec::new();
+        element(
+            &mut body,
+            6,
+            &[6u32.to_le_bytes(), 0u32.to_le_bytes()].concat(),
+        );
+        let dims = [1i32.to_le_bytes(), (values.len() as i32).to_le_bytes()].concat();
+        element(&mut body, 5, &dims);
+        element(&mut body, 1, name.as_bytes());
+        let data: Vec<u8> = values.iter().flat_map(|v| v.to_le_bytes()).collect();
+        element(&mut body, 9, &data);
+        element(&mut out, 14, &body);
+    }
+    out
+}
+
+/// A tagged data element, padded to 8 bytes.
+fn element(out: &mut Vec<u8>, kind: u32, data: &[u8]) {
+    out.extend_from_slice(&kind.to_le_bytes());
+    out.extend_from_slice(&(data.len() as u32).to_le_bytes());
+    out.extend_from_slice(data);
+    out.resize(out.len().div_ceil(8) * 8, 0);
+}
