@@ -92,7 +92,7 @@ pub fn regression_warnings(model: &Model, w: &DMatrix<f64>) -> Vec<Warning> {
 
 /// The condition number of `w` with unit-norm columns, and the parameters of the direction
 /// that is worst determined.
-fn scaled_condition(names: &[String], w: &DMatrix<f64>) -> Option<(f64, Vec<String>)> {
+pub(crate) fn scaled_condition(names: &[String], w: &DMatrix<f64>) -> Option<(f64, Vec<String>)> {
     let mut scaled = w.clone();
     for mut c in scaled.column_iter_mut() {
         let n = c.norm();

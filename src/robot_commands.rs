@@ -18,7 +18,9 @@ use idim::robot::base_parameters::BaseParameters;
 use idim::robot::data::RobotData;
 use idim::robot::excitation::{FourierExcitation, fourier_reference};
 use idim::robot::identify::{RobotEstimate, RobotSettings, identify_robot_ls};
-use idim::robot::instrumental::{RobotIvRun, identify_robot_iv};
+use idim::robot::instrumental::{
+    RobotDidimRun, RobotIvRun, identify_robot_didim, identify_robot_iv,
+};
 use idim::robot::montecarlo::{RobotMcConfig, robot_monte_carlo};
 use idim::robot::options::{RobotOptions, robot_options};
 use idim::robot::simulate::{Stepping, simulate_experiment};
@@ -157,6 +159,7 @@ struct RobotRuns {
     ls: RobotEstimate,
     iv: Option<RobotIvRun>,
     aiv: Option<RobotAivRun>,
+    didim: Option<RobotDidimRun>,
 }
 
 impl RobotRuns {
@@ -183,7 +186,12 @@ impl RobotRuns {
                     iterations: Some((run.history.len() - 1, run.converged)),
                     noise_models: Some(&run.noise_models),
                 }),
-                _ => None,
+                Method::Didim => self.didim.as_ref().map(|run| RobotResult {
+                    method: "didim",
+                    estimate: &run.didim,
+                    iterations: Some((run.history.len() - 1, run.converged)),
+                    noise_models: None,
+                }),
             })
             .collect()
     }
@@ -198,28 +206,30 @@ fn run_robot_methods(
     options: &RobotOptions,
 ) -> Result<RobotRuns> {
     let (settings, iteration) = (options.settings, options.iteration);
-    let (iv, aiv) = rayon::join(
-        || {
-            methods
-                .contains(&Method::Iv)
-                .then(|| identify_robot_iv(robot, base, data, &settings, &iteration))
-                .transpose()
-        },
-        || {
-            methods
-                .contains(&Method::Aiv)
-                .then(|| {
-                    identify_robot_aiv(robot, base, data, &settings, &iteration, &options.noise)
-                })
-                .transpose()
-        },
-    );
-    let (iv, aiv) = (iv?, aiv?);
-    let ls = match &iv {
-        Some(run) => run.ls.clone(),
-        None => identify_robot_ls(&robot.model, base, data, &settings)?,
+    let asked = |m: Method| methods.contains(&m);
+    let iv = || {
+        asked(Method::Iv)
+            .then(|| identify_robot_iv(robot, base, data, &settings, &iteration))
+            .transpose()
     };
-    Ok(RobotRuns { ls, iv, aiv })
+    let aiv = || {
+        asked(Method::Aiv)
+            .then(|| identify_robot_aiv(robot, base, data, &settings, &iteration, &options.noise))
+            .transpose()
+    };
+    let didim = || {
+        asked(Method::Didim)
+            .then(|| identify_robot_didim(robot, base, data, &settings, &iteration))
+            .transpose()
+    };
+    let (iv, (aiv, didim)) = rayon::join(iv, || rayon::join(aiv, didim));
+    let (iv, aiv, didim) = (iv?, aiv?, didim?);
+    let ls = match (&iv, &didim) {
+        (Some(run), _) => run.ls.clone(),
+        (None, Some(run)) => run.ls.clone(),
+        (None, None) => identify_robot_ls(&robot.model, base, data, &settings)?,
+    };
+    Ok(RobotRuns { ls, iv, aiv, didim })
 }
 
 /// The robot options of a command's setting flags and settings file.
@@ -228,27 +238,9 @@ fn options_of(flags: &crate::cli::IdentifyFlags) -> Result<RobotOptions> {
     Ok(robot_options(&raw)?)
 }
 
-/// The methods asked that run on robots; DIDIM, not built for robots, is named on stderr.
+/// The methods asked (every method runs on robots).
 fn robot_methods(asked: &[MethodChoice]) -> Result<Vec<Method>> {
-    let asked = crate::cli::methods_of(asked);
-    let (runnable, missing): (Vec<Method>, Vec<Method>) = asked
-        .iter()
-        .partition(|m| matches!(m, Method::Ls | Method::Iv | Method::Aiv));
-    if runnable.is_empty() {
-        bail!(
-            "--robot: only ls, iv and aiv run on robots so far (DIDIM on robots is not built yet); give --method ls,iv,aiv"
-        );
-    }
-    if !missing.is_empty() {
-        let names: Vec<&str> = missing.iter().map(|m| m.title()).collect();
-        let running: Vec<&str> = runnable.iter().map(|m| m.title()).collect();
-        eprintln!(
-            "idim: not built for robots yet: {}; running {}",
-            names.join(", "),
-            running.join(", ")
-        );
-    }
-    Ok(runnable)
+    Ok(crate::cli::methods_of(asked))
 }
 
 /// `idim montecarlo --robot FILE`: the robot's experiment simulated with `--runs` noise

@@ -206,3 +206,77 @@ fn element(out: &mut Vec<u8>, kind: u32, data: &[u8]) {
     out.extend_from_slice(data);
     out.resize(out.len().div_ceil(8) * 8, 0);
 }
+
+/// An elbow that moves one way nearly all the time cannot tell its Coulomb friction from
+/// its offset (sgn q̇ is 1 in nearly every row): LS still solves, but the data's warnings
+/// name the tangle (`ill_conditioned`), as the axis's do; the default excitation gives a
+/// scaled condition number of 28 with the offset (2026-12-20) and no warning.
+#[test]
+fn an_elbow_that_moves_one_way_is_ill_conditioned() {
+    use idim::identifiability::MAX_SCALED_CONDITION;
+    use idim::report::robot::{RobotResult, estimate_json};
+    use idim::robot::identify::{RobotSettings, identify_robot_ls};
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::copy(
+        repo_file("data/robots/planar_2r.urdf"),
+        dir.path().join("planar_2r.urdf"),
+    )
+    .unwrap();
+    let text = std::fs::read_to_string(repo_file("data/robots/planar_2r.toml")).unwrap();
+    let with_offset = text.replacen(
+        "terms = \"armature + viscous + coulomb\"",
+        "terms = \"armature + viscous + coulomb + offset\"",
+        1,
+    );
+    assert_ne!(with_offset, text);
+    let path = dir.path().join("offset.toml");
+    std::fs::write(&path, with_offset).unwrap();
+    let robot = RobotDescription::load(&path).unwrap();
+    let base = BaseParameters::of_model(&robot.model, 60, 1);
+    let noise: Noise = "encoder=5e-8,ar1=0.1@0.95".parse().unwrap();
+    let run = |reference: Vec<Vec<f64>>| {
+        let data = simulate_experiment(
+            &robot,
+            reference,
+            Stepping::default(),
+            &noise,
+            1,
+            "x".into(),
+        )
+        .unwrap();
+        identify_robot_ls(&robot.model, &base, &data, &RobotSettings::default()).unwrap()
+    };
+    let healthy = run(reference(&robot, 10.0));
+    assert!(
+        healthy.scaled_condition < 100.0,
+        "{}",
+        healthy.scaled_condition
+    );
+    let mut one_way = reference(&robot, 10.0);
+    let ts = Stepping::default().ts;
+    for (k, q) in one_way[1].iter_mut().enumerate() {
+        let t = k as f64 * ts;
+        *q = -1.5 + 0.3 * t + 0.0465 * (6.5 * t).sin();
+    }
+    let estimate = run(one_way);
+    assert!(
+        estimate.scaled_condition > MAX_SCALED_CONDITION,
+        "{}",
+        estimate.scaled_condition
+    );
+    assert!(
+        estimate.tangled.contains(&"Fc.elbow".to_string())
+            && estimate.tangled.contains(&"offset.elbow".to_string()),
+        "{:?}",
+        estimate.tangled
+    );
+    let result = RobotResult {
+        method: "ls",
+        estimate: &estimate,
+        iterations: None,
+        noise_models: None,
+    };
+    let json: serde_json::Value =
+        serde_json::from_str(&estimate_json("x", &robot, &base, &[result])).unwrap();
+    assert_eq!(json["warnings"][0]["code"], "ill_conditioned", "{json}");
+}

@@ -7,6 +7,7 @@ use std::fmt::Write as _;
 use serde::Serialize;
 
 use crate::estimation::ArModel;
+use crate::identifiability::MAX_SCALED_CONDITION;
 use crate::model::terms_text;
 use crate::montecarlo::ParameterSummary;
 use crate::robot::identify::{RINGING_SHARE, RobotEstimate};
@@ -331,8 +332,28 @@ struct RobotWarning {
     message: String,
 }
 
-/// The warnings of a robot's data: each joint whose loop rings.
+/// The warnings of a robot's data: each joint whose loop rings, and an excitation that
+/// cannot tell base parameters apart.
 fn data_warnings(robot: &RobotDescription, estimate: &RobotEstimate) -> Vec<RobotWarning> {
+    let mut out = ringing_warnings(robot, estimate);
+    if estimate.scaled_condition > MAX_SCALED_CONDITION {
+        out.push(RobotWarning {
+            code: "ill_conditioned",
+            joint: String::new(),
+            message: format!(
+                "the data cannot tell {} apart (condition number {:.1e} of the normalised regression): \
+                 their estimates and σ are not to be trusted; excite the robot with a richer trajectory \
+                 (another --excitation-seed, more harmonics, larger motion)",
+                estimate.tangled.join(" and "),
+                estimate.scaled_condition
+            ),
+        });
+    }
+    out
+}
+
+/// Each joint whose loop rings.
+fn ringing_warnings(robot: &RobotDescription, estimate: &RobotEstimate) -> Vec<RobotWarning> {
     robot
         .model
         .chain
@@ -354,11 +375,21 @@ fn data_warnings(robot: &RobotDescription, estimate: &RobotEstimate) -> Vec<Robo
         .collect()
 }
 
+/// How well the data's excitation separates the base parameters.
+#[derive(Serialize)]
+struct ExcitationReport<'a> {
+    /// The condition number of LS's weighted regressor with unit-norm columns.
+    scaled_condition_number: f64,
+    /// The base parameters of its worst determined direction.
+    worst_determined: &'a [String],
+}
+
 #[derive(Serialize)]
 struct EstimateReport<'a> {
     data: &'a str,
     robot: &'a str,
     warnings: Vec<RobotWarning>,
+    excitation: Option<ExcitationReport<'a>>,
     base_parameters: Vec<BaseDefinition<'a>>,
     results: Vec<MethodReport<'a>>,
 }
@@ -420,6 +451,10 @@ fn estimate_report<'a>(
             .first()
             .map(|r| data_warnings(robot, r.estimate))
             .unwrap_or_default(),
+        excitation: results.first().map(|r| ExcitationReport {
+            scaled_condition_number: r.estimate.scaled_condition,
+            worst_determined: &r.estimate.tangled,
+        }),
         base_parameters: base
             .parameters
             .iter()
@@ -459,10 +494,17 @@ pub fn estimate_table(
     let r = estimate_report(data, robot, base, results);
     let mut out = String::new();
     let methods: Vec<String> = r.results.iter().map(|m| m.method.to_uppercase()).collect();
+    let titles: Vec<String> = methods
+        .iter()
+        .map(|m| match m.as_str() {
+            "DIDIM" => m.clone(),
+            _ => format!("IDIM-{m}"),
+        })
+        .collect();
     let _ = writeln!(
         out,
-        "IDIM-{} of robot {} on {}: {} base parameters, each joint's rows weighted by 1/σ of its LS residual (AIV's: of its whitened residual)\n",
-        methods.join(", IDIM-"),
+        "{} of robot {} on {}: {} base parameters, each joint's rows weighted by 1/σ of its LS residual (AIV's: of its whitened residual)\n",
+        titles.join(", "),
         r.robot,
         r.data,
         r.base_parameters.len()

@@ -73,6 +73,11 @@ pub struct RobotEstimate {
     /// The condition number of the system solved: the weighted base regressor W's for LS,
     /// ZᵀW's for IV.
     pub condition: f64,
+    /// The condition number of the weighted base regressor with unit-norm columns (the
+    /// excitation's, free of the parameters' units), and the base parameters of its worst
+    /// determined direction.
+    pub scaled_condition: f64,
+    pub tangled: Vec<String>,
 }
 
 /// One joint's decimated rows: its effort and the base regressor's row, and which of the
@@ -151,6 +156,9 @@ pub(crate) fn ls_of_blocks(
 ) -> Result<(RobotEstimate, Vec<f64>)> {
     let (joint_sigma, weights) = joint_weights(blocks, base.rank())?;
     let (theta, std, condition) = solve(blocks, &weights)?;
+    let (scaled_condition, tangled) =
+        crate::identifiability::scaled_condition(&base.names(), &stacked(blocks, &weights).0)
+            .unwrap_or((f64::NAN, Vec::new()));
     let decimator = Decimator::new(settings.nd)?;
     let estimate = RobotEstimate {
         names: base.names(),
@@ -160,6 +168,8 @@ pub(crate) fn ls_of_blocks(
         joint_rows: blocks.iter().map(|b| b.y.len()).collect(),
         joint_whiteness_p: joint_whiteness(blocks, theta.as_slice(), &vec![0; blocks.len()]),
         inertia_floored: 0,
+        scaled_condition,
+        tangled,
         effort_above_passband: data
             .tau
             .iter()

@@ -105,6 +105,15 @@ pub(crate) struct InstrumentLoop<'a> {
     tolerance: f64,
 }
 
+/// How an iteration solves for θ once the closed loop is simulated at the last estimate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum RobotSolver {
+    /// IV: θ = (ZᵀW)⁻¹Zᵀy, the simulated regressor as instruments.
+    Instrumental,
+    /// DIDIM's Gauss–Newton step: the simulated effort Zθ is linear in θ, θ = (ZᵀZ)⁻¹Zᵀy.
+    OutputError,
+}
+
 /// The iterations of one stage: the last solve (θ, σ, condition of ZᵀW), every iterate, and
 /// whether the relative change fell below the tolerance.
 pub(crate) struct StageRun {
@@ -113,6 +122,9 @@ pub(crate) struct StageRun {
     pub(crate) converged: bool,
     /// Periods of the last iteration's simulation in which the inertia matrix was floored.
     pub(crate) inertia_floored: usize,
+    /// The last iteration's simulated regressor, unweighted, when DIDIM's residual (the
+    /// measured effort less the simulated one) is the one to report.
+    pub(crate) output_error_z: Option<DMatrix<f64>>,
 }
 
 impl StageRun {
@@ -128,6 +140,16 @@ impl StageRun {
         let (theta, std, condition) = &self.fit;
         let rows: usize = blocks.iter().map(|b| b.y.len()).sum();
         let orders: Vec<usize> = filters.iter().map(|f| f.order).collect();
+        // DIDIM's residual is the measured effort less the simulated one: the rows of its
+        // simulated regressor stand for W in each joint's block.
+        let simulated;
+        let blocks = match &self.output_error_z {
+            Some(z) => {
+                simulated = blocks_with_regressor(blocks, z);
+                &simulated[..]
+            }
+            None => blocks,
+        };
         RobotEstimate {
             theta: theta.as_slice().to_vec(),
             std: std.clone(),
@@ -214,17 +236,45 @@ impl<'a> InstrumentLoop<'a> {
         theta0: &[f64],
         max_iter: usize,
     ) -> Result<StageRun> {
+        self.iterate_with(
+            RobotSolver::Instrumental,
+            blocks,
+            weights,
+            filters,
+            theta0,
+            max_iter,
+        )
+    }
+
+    /// Iterations of `solver` from `theta0`: each simulates the closed loop at the last
+    /// estimate and solves on the rows of `blocks`.
+    pub(crate) fn iterate_with(
+        &self,
+        solver: RobotSolver,
+        blocks: &[JointRows],
+        weights: &[f64],
+        filters: &[ArModel],
+        theta0: &[f64],
+        max_iter: usize,
+    ) -> Result<StageRun> {
         let (w, y) = stacked(blocks, weights);
         let mut theta = theta0.to_vec();
         let mut history = Vec::new();
         let mut fit = None;
         let mut converged = false;
         let mut inertia_floored = 0;
+        let mut last_z = None;
         for _ in 0..max_iter {
             let (columns, floored) = self.simulated_columns(&theta)?;
             inertia_floored = floored;
             let z = instrument_matrix(&columns, blocks, weights, filters);
-            let next = iv_solve(&z, &w, &y)?;
+            let next = match solver {
+                RobotSolver::Instrumental => iv_solve(&z, &w, &y)?,
+                RobotSolver::OutputError => output_error_solve(&z, &y)?,
+            };
+            if solver == RobotSolver::OutputError {
+                last_z = Some(unweighted(z, blocks, weights));
+            }
             let change = relative_change(next.0.as_slice(), &theta);
             theta = next.0.as_slice().to_vec();
             history.push(theta.clone());
@@ -242,8 +292,53 @@ impl<'a> InstrumentLoop<'a> {
             history,
             converged,
             inertia_floored,
+            output_error_z: last_z,
         })
     }
+}
+
+/// DIDIM's estimate, the iterates from LS's, and how it stopped.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RobotDidimRun {
+    pub ls: RobotEstimate,
+    pub didim: RobotEstimate,
+    /// θ after each iteration (the first is LS's).
+    pub history: Vec<Vec<f64>>,
+    pub converged: bool,
+}
+
+/// IDIM-LS, then DIDIM from it (Gautier, Janot & Vandanjon 2013): each iteration simulates
+/// the closed loop at the last estimate under the described controllers and the measured
+/// references, and fits the measured efforts by the simulated ones, which are linear in θ
+/// (the simulated motion's regressor). The rows and weights are LS's.
+pub fn identify_robot_didim(
+    robot: &RobotDescription,
+    base: &BaseParameters,
+    data: &RobotData,
+    settings: &RobotSettings,
+    iteration: &RobotIteration,
+) -> Result<RobotDidimRun> {
+    let blocks = regression_blocks(&robot.model, base, data, settings)?;
+    let (ls, weights) = ls_of_blocks(&blocks, base, data, settings)?;
+    let loop_ = InstrumentLoop::new(robot, base, data, settings, iteration)?;
+    let filters = vec![ArModel::identity(); blocks.len()];
+    let stage = loop_.iterate_with(
+        RobotSolver::OutputError,
+        &blocks,
+        &weights,
+        &filters,
+        &ls.theta,
+        iteration.max_iter,
+    )?;
+    let didim = stage.estimate(&blocks, base.rank(), &filters, &ls);
+    let mut history = vec![ls.theta.clone()];
+    history.extend(stage.history);
+    Ok(RobotDidimRun {
+        ls,
+        didim,
+        history,
+        converged: stage.converged,
+    })
 }
 
 /// A simulated joint's position, velocity and acceleration standing for the instant or
@@ -283,6 +378,61 @@ fn instrument_matrix(
         at += block.keep.len();
     }
     z
+}
+
+/// The stacked rows `z`, each joint's block divided by its weight again.
+fn unweighted(mut z: DMatrix<f64>, blocks: &[JointRows], weights: &[f64]) -> DMatrix<f64> {
+    let mut at = 0;
+    for (block, &weight) in blocks.iter().zip(weights) {
+        let rows = block.y.len();
+        z.rows_mut(at, rows).scale_mut(1.0 / weight);
+        at += rows;
+    }
+    z
+}
+
+/// `blocks` with their regressor rows replaced by the stacked rows `z` (their effort and
+/// rows kept).
+fn blocks_with_regressor(blocks: &[JointRows], z: &DMatrix<f64>) -> Vec<JointRows> {
+    let mut at = 0;
+    blocks
+        .iter()
+        .map(|block| {
+            let rows = block.y.len();
+            let w = (0..z.ncols())
+                .map(|c| (at..at + rows).map(|k| z[(k, c)]).collect())
+                .collect();
+            at += rows;
+            JointRows { w, ..block.clone() }
+        })
+        .collect()
+}
+
+/// DIDIM's step: θ = (ZᵀZ)⁻¹Zᵀy, its σ from σ²(ZᵀZ)⁻¹ (the output error taken for white),
+/// and the condition number of Z.
+fn output_error_solve(z: &DMatrix<f64>, y: &DVector<f64>) -> Result<(DVector<f64>, Vec<f64>, f64)> {
+    let svd = z.clone().svd(true, true);
+    let (largest, smallest) = (svd.singular_values.max(), svd.singular_values.min());
+    let singular = Error::Singular {
+        method: "robot DIDIM",
+        iteration: 0,
+        rcond: smallest / largest,
+    };
+    if !(smallest > largest * 1e-12) {
+        return Err(singular);
+    }
+    let theta = svd.solve(y, 0.0).map_err(|e| Error::NonFinite {
+        stage: "robot DIDIM",
+        what: e.to_string(),
+    })?;
+    let residual = y - z * &theta;
+    let (rows, r) = (z.nrows(), z.ncols());
+    let variance = residual.norm_squared() / (rows - r) as f64;
+    let inverse = (z.transpose() * z).try_inverse().ok_or(singular)?;
+    let std = (0..r)
+        .map(|i| (variance * inverse[(i, i)]).sqrt())
+        .collect();
+    Ok((theta, std, largest / smallest))
 }
 
 /// θ = (ZᵀW)⁻¹Zᵀy, its σ from σ²(ZᵀW)⁻¹ZᵀZ(WᵀZ)⁻¹, and the condition number of ZᵀW.

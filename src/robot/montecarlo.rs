@@ -1,5 +1,5 @@
 //! The Monte Carlo of a robot: the same experiment simulated with many noise seeds, each
-//! identified by LS, IV and AIV, and per base parameter the bias of each method's mean and
+//! identified by LS, IV, AIV and DIDIM, and per base parameter the bias of each method's mean and
 //! the ratio of its mean reported σ to the spread of its estimates.
 //!
 //! This is how the σ a method reports is judged: a ratio near 1 means the σ of one run
@@ -17,7 +17,7 @@ use super::automated::{RobotNoiseSettings, identify_robot_aiv};
 use super::base_parameters::BaseParameters;
 use super::description::RobotDescription;
 use super::identify::{RobotSettings, identify_robot_ls};
-use super::instrumental::{RobotIteration, identify_robot_iv};
+use super::instrumental::{RobotIteration, identify_robot_didim, identify_robot_iv};
 use super::simulate::{Stepping, simulate_experiment};
 use crate::error::Result;
 use crate::method::Method;
@@ -34,7 +34,7 @@ pub struct RobotMcConfig {
     /// The reference of every joint, the same in every run.
     pub reference: Vec<Vec<f64>>,
     pub stepping: Stepping,
-    /// LS, IV and AIV, in the order reported (others are not run on robots).
+    /// The methods run on every experiment, in the order reported.
     pub methods: Vec<Method>,
     pub settings: RobotSettings,
     pub iteration: RobotIteration,
@@ -134,10 +134,12 @@ fn one_run(
                     .map(|e| (e.theta, e.std, true)),
                 Method::Iv => identify_robot_iv(robot, base, &data, settings, iteration)
                     .map(|r| (r.iv.theta, r.iv.std, r.converged)),
-                _ => {
+                Method::Aiv => {
                     identify_robot_aiv(robot, base, &data, settings, iteration, &config.noise_model)
                         .map(|r| (r.aiv.theta, r.aiv.std, r.converged))
                 }
+                Method::Didim => identify_robot_didim(robot, base, &data, settings, iteration)
+                    .map(|r| (r.didim.theta, r.didim.std, r.converged)),
             };
             match outcome {
                 Ok((theta, std, converged)) => RobotOutcome::Estimate {
