@@ -53,7 +53,7 @@ pub fn load_or_default(path: Option<&std::path::Path>) -> Result<Dataset> {
     })
 }
 
-fn median_time(repeat: usize, mut f: impl FnMut() -> Result<()>) -> Result<Duration> {
+pub(crate) fn median_time(repeat: usize, mut f: impl FnMut() -> Result<()>) -> Result<Duration> {
     let mut times = Vec::with_capacity(repeat);
     for _ in 0..repeat.max(1) {
         let start = Instant::now();
@@ -65,7 +65,7 @@ fn median_time(repeat: usize, mut f: impl FnMut() -> Result<()>) -> Result<Durat
 }
 
 /// Most repetitions of `idim bench`.
-const MAX_REPEAT: usize = 1000;
+pub(crate) const MAX_REPEAT: usize = 1000;
 
 /// `idim bench`: median wall time of each stage and of whole runs.
 pub fn bench(args: &BenchArgs) -> Result<()> {

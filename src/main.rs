@@ -82,7 +82,10 @@ fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Some(Command::Identify(args)) => run_identify(&args),
         Some(Command::Simulate(args)) => run_simulate(&args),
-        Some(Command::Bench(args)) => commands::bench(&args),
+        Some(Command::Bench(args)) => match &args.robot {
+            Some(robot) => robot::bench(&args, robot),
+            None => commands::bench(&args),
+        },
         Some(Command::Robot(command)) => robot::robot(&command),
         Some(Command::Validate(args)) => match &args.robot {
             Some(robot) => robot::validate(&args, robot),

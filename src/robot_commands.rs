@@ -6,7 +6,7 @@ use std::path::Path;
 use anyhow::{Result, bail};
 
 use crate::cli::{
-    Format, IdentifyArgs, MethodChoice, MonteCarloArgs, RobotCommand, RobotDescribeArgs,
+    BenchArgs, Format, IdentifyArgs, MethodChoice, MonteCarloArgs, RobotCommand, RobotDescribeArgs,
     SimulateArgs, ValidateArgs,
 };
 use idim::method::Method;
@@ -343,6 +343,93 @@ pub fn validate(args: &ValidateArgs, robot_path: &Path) -> Result<()> {
             &results,
             &validations,
         ))?,
+    }
+    Ok(())
+}
+
+/// `idim bench --robot FILE`: the median wall time of simulating a 20 s experiment, of each
+/// method on it, and of every method together as `identify --method every` runs them.
+pub fn bench(args: &BenchArgs, robot_path: &Path) -> Result<()> {
+    if !(1..=crate::commands::MAX_REPEAT).contains(&args.repeat) {
+        bail!(
+            "invalid setting `repeat`: {} repetitions; between 1 and {}",
+            args.repeat,
+            crate::commands::MAX_REPEAT
+        );
+    }
+    let options = options_of(&args.flags)?;
+    let robot = RobotDescription::load(robot_path)?;
+    let stepping = Stepping::default();
+    let samples = (DEFAULT_ROBOT_DURATION / stepping.ts).round() as usize;
+    let reference = fourier_reference(
+        &robot.model.chain,
+        &FourierExcitation::default(),
+        stepping.ts,
+        samples,
+    );
+    let r = args.repeat;
+    use crate::commands::median_time as time;
+    let simulate = || {
+        simulate_experiment(
+            &robot,
+            reference.clone(),
+            stepping,
+            &args.noise,
+            1,
+            "bench".into(),
+        )
+    };
+    let mut rows = vec![(
+        format!(
+            "simulate {DEFAULT_ROBOT_DURATION} s ({} RK4 steps per sample)",
+            stepping.substeps
+        ),
+        time(r, || Ok(simulate().map(drop)?))?,
+    )];
+    let data = simulate()?;
+    rows.push((
+        "base parameters (QR at 60 random states)".into(),
+        time(r, || {
+            std::hint::black_box(BaseParameters::of_model(
+                &robot.model,
+                BASE_STATES,
+                BASE_SEED,
+            ));
+            Ok(())
+        })?,
+    ));
+    let base = BaseParameters::of_model(&robot.model, BASE_STATES, BASE_SEED);
+    for method in Method::EVERY {
+        rows.push((
+            match method {
+                Method::Ls => method.title().to_string(),
+                _ => format!("{} (and the LS it starts from)", method.title()),
+            },
+            time(r, || {
+                Ok(run_robot_methods(&robot, &base, &data, &[method], &options).map(drop)?)
+            })?,
+        ));
+    }
+    rows.push((
+        "every method together (identify --method every)".into(),
+        time(r, || {
+            Ok(run_robot_methods(&robot, &base, &data, &Method::EVERY, &options).map(drop)?)
+        })?,
+    ));
+    let mut out = format!(
+        "robot {} ({} joints, {} base parameters), {samples} samples, median of {r} runs\n",
+        robot.model.chain.name,
+        robot.model.chain.dof(),
+        base.rank()
+    );
+    for (name, t) in rows {
+        out.push_str(&format!("{name:<52} {:>9.2} ms\n", t.as_secs_f64() * 1e3));
+    }
+    crate::emit(&out)?;
+    if cfg!(debug_assertions) {
+        eprintln!(
+            "note: this is a debug build; run `cargo run --release -- bench --robot …` for meaningful figures"
+        );
     }
     Ok(())
 }

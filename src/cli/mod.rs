@@ -406,6 +406,13 @@ pub struct BenchArgs {
     /// Repetitions of each measurement (the median is reported).
     #[arg(long, default_value_t = 5)]
     pub repeat: usize,
+    /// Time the robot of this description instead of the axis: a 20 s experiment simulated
+    /// (with the noise of `--noise`), then each method on it and all of them together.
+    #[arg(long, value_name = "FILE.toml", conflicts_with = "data")]
+    pub robot: Option<PathBuf>,
+    /// The robot experiment's noise (see `idim simulate --help`).
+    #[arg(long, value_name = "SPEC", value_parser = noise_spec, default_value = "encoder=5e-8,ar1=0.2@0.95", requires = "robot")]
+    pub noise: Noise,
     #[command(flatten)]
     pub flags: IdentifyFlags,
 }
