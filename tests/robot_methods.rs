@@ -280,3 +280,75 @@ fn an_elbow_that_moves_one_way_is_ill_conditioned() {
         serde_json::from_str(&estimate_json("x", &robot, &base, &[result])).unwrap();
     assert_eq!(json["warnings"][0]["code"], "ill_conditioned", "{json}");
 }
+
+/// Issue 17, item 8: the EMPS axis as a one-joint robot (`data/robots/emps_axis.toml`) on
+/// DATA_EMPS.mat, read through the one-joint names t, qm, qg, vir. Its LS is the axis's
+/// default LS to 1e-9 (the same filters, rows and weights: measured 1e-14, 2026-12-20). IV,
+/// AIV and DIDIM run other code (the robot's plant has the smooth sign tanh(q̇/0.01) where the
+/// axis's instruments have the axis's plant, and AIV's stages and weights are per joint) and
+/// come within one σ of the axis's (measured: IV 5e-6 relative, AIV 0.33 % on Fv (0.25 σ),
+/// DIDIM 0.56 % on Fv (0.5 σ)).
+#[test]
+#[ignore = "needs the EMPS files of ../shared/emps (set IDIM_EMPS_DIR)"]
+fn the_emps_axis_is_the_one_joint_robot() {
+    use idim::identify::identify;
+    use idim::robot::automated::identify_robot_aiv;
+    use idim::robot::identify::{RobotSettings, identify_robot_ls};
+    use idim::robot::instrumental::{RobotIteration, identify_robot_didim, identify_robot_iv};
+    use idim::settings::RawSettings;
+    let path = common::emps_file("DATA_EMPS.mat");
+    let robot = RobotDescription::load(&repo_file("data/robots/emps_axis.toml")).unwrap();
+    let base = BaseParameters::of_model(&robot.model, 60, 1);
+    assert_eq!(base.names(), ["m.axis", "Fv.axis", "Fc.axis"]);
+    let data = RobotData::load(&path, &robot).unwrap();
+    let axis_data = idim::dataset::Dataset::load(&path).unwrap();
+    let settings = RawSettings::default()
+        .validate(axis_data.sample_rate(), &axis_data.scalars)
+        .unwrap();
+    let axis = identify(&axis_data, &settings, &Method::EVERY).unwrap();
+    let axis_of = |m: Method| {
+        let r = axis.results.iter().find(|r| r.method == m).unwrap();
+        (r.estimate.theta.clone(), r.estimate.std.clone())
+    };
+    let (rs, ri) = (RobotSettings::default(), RobotIteration::default());
+    let ls = identify_robot_ls(&robot.model, &base, &data, &rs).unwrap();
+    let (theta, std) = axis_of(Method::Ls);
+    for k in 0..3 {
+        let rel = |a: f64, b: f64| ((a - b) / b).abs();
+        assert!(
+            rel(ls.theta[k], theta[k]) < 1e-9,
+            "LS {k}: {} against {}",
+            ls.theta[k],
+            theta[k]
+        );
+        assert!(
+            rel(ls.std[k], std[k]) < 1e-9,
+            "LS σ {k}: {} against {}",
+            ls.std[k],
+            std[k]
+        );
+    }
+    let iv = identify_robot_iv(&robot, &base, &data, &rs, &ri)
+        .unwrap()
+        .iv;
+    let aiv = identify_robot_aiv(&robot, &base, &data, &rs, &ri, &Default::default())
+        .unwrap()
+        .aiv;
+    let didim = identify_robot_didim(&robot, &base, &data, &rs, &ri)
+        .unwrap()
+        .didim;
+    for (method, estimate) in [(Method::Iv, iv), (Method::Aiv, aiv), (Method::Didim, didim)] {
+        let (theta, std) = axis_of(method);
+        for k in 0..3 {
+            let gap = (estimate.theta[k] - theta[k]).abs() / std[k];
+            assert!(
+                gap < 1.0,
+                "{method:?} {}: {} against the axis's {} ± {} ({gap:.2} σ)",
+                base.names()[k],
+                estimate.theta[k],
+                theta[k],
+                std[k]
+            );
+        }
+    }
+}

@@ -22,7 +22,11 @@ pub struct RobotData {
 
 /// The header must name `t` and every joint's columns, before any row is read.
 fn check_header(names: &[&str], robot: &RobotDescription) -> Result<(), String> {
-    let has = |name: &str| names.contains(&name);
+    let one_joint = robot.model.chain.dof() == 1;
+    let has = |name: &str| {
+        names.contains(&name)
+            || (one_joint && one_joint_alias(name).is_some_and(|a| names.contains(&a)))
+    };
     let missing = |name: &str| format!("no column `{name}`; the header has {}", names.join(", "));
     if !has("t") {
         return Err(missing("t"));
@@ -46,9 +50,10 @@ impl RobotData {
         self.t.len()
     }
 
-    /// The sampling period, from the first two samples.
+    /// The sampling period: the time grid's span over its intervals, as the axis's data
+    /// (the first interval alone carries the clock's jitter).
     pub fn ts(&self) -> f64 {
-        self.t[1] - self.t[0]
+        (self.t[self.t.len() - 1] - self.t[0]) / (self.t.len() - 1) as f64
     }
 
     /// Reads a CSV file for the joints of `robot`.
@@ -159,42 +164,58 @@ impl RobotData {
         robot: &RobotDescription,
         source: &str,
     ) -> Result<Self, String> {
-        let find = |name: &str| names.iter().position(|n| *n == name);
-        let take = |name: &str| find(name).map(|i| columns[i].clone());
+        let one_joint = robot.model.chain.dof() == 1;
+        let used = std::cell::RefCell::new(Vec::new());
+        let take = |name: &str| -> Result<Option<Vec<f64>>, String> {
+            let alias = one_joint.then(|| one_joint_alias(name)).flatten();
+            let Some(i) = names
+                .iter()
+                .position(|n| *n == name)
+                .or_else(|| alias.and_then(|a| names.iter().position(|n| *n == a)))
+            else {
+                return Ok(None);
+            };
+            used.borrow_mut().push(i);
+            let column = &columns[i];
+            if let Some(k) = column.iter().position(|v| !v.is_finite()) {
+                return Err(format!(
+                    "column `{}`, sample {}: expected a finite number, found {}",
+                    names[i],
+                    k + 1,
+                    column[k]
+                ));
+            }
+            Ok(Some(column.clone()))
+        };
         let missing =
             |name: &str| format!("no column `{name}`; the data have {}", names.join(", "));
-        let t = take("t").ok_or_else(|| missing("t"))?;
+        let t = take("t")?.ok_or_else(|| missing("t"))?;
         check_time(&t)?;
         let (mut q, mut qg, mut tau) = (Vec::new(), Vec::new(), Vec::new());
         for (joint, description) in robot.model.chain.joints.iter().zip(&robot.joints) {
             let j = &joint.name;
-            q.push(take(&format!("q_{j}")).ok_or_else(|| missing(&format!("q_{j}")))?);
-            qg.push(take(&format!("qg_{j}")).ok_or_else(|| missing(&format!("qg_{j}")))?);
-            let effort = match (take(&format!("tau_{j}")), take(&format!("vir_{j}"))) {
-                (Some(tau), _) => tau,
-                (None, Some(vir)) => {
+            q.push(take(&format!("q_{j}"))?.ok_or_else(|| missing(&format!("q_{j}")))?);
+            qg.push(take(&format!("qg_{j}"))?.ok_or_else(|| missing(&format!("qg_{j}")))?);
+            let effort = match take(&format!("tau_{j}"))? {
+                Some(tau) => tau,
+                None => {
+                    let vir = take(&format!("vir_{j}"))?
+                        .ok_or_else(|| missing(&format!("tau_{j}` or `vir_{j}")))?;
                     let gtau = description.gtau.ok_or_else(|| {
                         format!("column `vir_{j}` needs joint `{j}`'s `gtau` in the robot description (or give `tau_{j}`)")
                     })?;
                     vir.iter().map(|v| v * gtau).collect()
                 }
-                (None, None) => return Err(missing(&format!("tau_{j}` or `vir_{j}"))),
             };
             tau.push(effort);
         }
-        for (name, column) in names.iter().zip(&columns) {
-            if column.len() != t.len() {
+        for &i in used.borrow().iter() {
+            if columns[i].len() != t.len() {
                 return Err(format!(
-                    "column `{name}` has {} samples, `t` has {}",
-                    column.len(),
+                    "column `{}` has {} samples, `t` has {}",
+                    names[i],
+                    columns[i].len(),
                     t.len()
-                ));
-            }
-            if let Some(k) = column.iter().position(|v| !v.is_finite()) {
-                return Err(format!(
-                    "column `{name}`, sample {}: expected a finite number, found {}",
-                    k + 1,
-                    column[k]
                 ));
             }
         }
@@ -234,11 +255,8 @@ impl RobotData {
     }
 }
 
-/// Largest relative difference of a sampling interval from the first: the filters and the
-/// instruments' simulation assume one sampling period.
-pub const MAX_SAMPLING_JITTER: f64 = 0.01;
-
-/// `t` has at least 3 samples, increases, and is sampled regularly.
+/// `t` has at least 3 samples, increases, and is sampled regularly: no interval departs
+/// from the mean by more than the axis's [`crate::dataset::MAX_STEP_JITTER`].
 fn check_time(t: &[f64]) -> Result<(), String> {
     if t.len() < 3 {
         return Err(format!("{} samples; at least 3 are needed", t.len()));
@@ -251,16 +269,32 @@ fn check_time(t: &[f64]) -> Result<(), String> {
             t[k + 1]
         ));
     }
-    let ts = t[1] - t[0];
+    let ts = (t[t.len() - 1] - t[0]) / (t.len() - 1) as f64;
+    let limit = crate::dataset::MAX_STEP_JITTER;
     if let Some(k) = t
         .windows(2)
-        .position(|w| ((w[1] - w[0]) - ts).abs() > MAX_SAMPLING_JITTER * ts)
+        .position(|w| ((w[1] - w[0]) - ts).abs() > limit * ts)
     {
         return Err(format!(
-            "column `t`: the sampling is not regular: the interval before sample {} is {} s, the first is {ts} s (expected one period, within 1 %)",
+            "column `t`: the sampling is not regular: the interval before sample {} is {} s, the mean is {ts} s (expected within {:.0} % of it)",
             k + 2,
-            t[k + 1] - t[k]
+            t[k + 1] - t[k],
+            100.0 * limit
         ));
     }
     Ok(())
+}
+
+/// The axis's column a one-joint robot's column may be given as: `q_<joint>` as `qm`,
+/// `qg_<joint>` as `qg`, `vir_<joint>` as `vir` (the EMPS files' names).
+fn one_joint_alias(name: &str) -> Option<&'static str> {
+    if name.starts_with("q_") {
+        Some("qm")
+    } else if name.starts_with("qg_") {
+        Some("qg")
+    } else if name.starts_with("vir_") {
+        Some("vir")
+    } else {
+        None
+    }
 }
