@@ -406,14 +406,14 @@ pub fn bench(args: &BenchArgs, robot_path: &Path) -> Result<()> {
                 _ => format!("{} (and the LS it starts from)", method.title()),
             },
             time(r, || {
-                Ok(run_robot_methods(&robot, &base, &data, &[method], &options).map(drop)?)
+                run_robot_methods(&robot, &base, &data, &[method], &options).map(drop)
             })?,
         ));
     }
     rows.push((
         "every method together (identify --method every)".into(),
         time(r, || {
-            Ok(run_robot_methods(&robot, &base, &data, &Method::EVERY, &options).map(drop)?)
+            run_robot_methods(&robot, &base, &data, &Method::EVERY, &options).map(drop)
         })?,
     ));
     let mut out = format!(
