@@ -8,11 +8,13 @@ use serde::Serialize;
 
 use crate::estimation::ArModel;
 use crate::identifiability::MAX_SCALED_CONDITION;
+use crate::method::Method;
 use crate::model::terms_text;
 use crate::montecarlo::ParameterSummary;
 use crate::robot::identify::{RINGING_SHARE, RobotEstimate};
 use crate::robot::montecarlo::RobotMcSummary;
 use crate::robot::validate::RobotValidation;
+use crate::robot::verdict::{Candidate, robot_verdict};
 use crate::robot::{BaseParameters, JointKind, RobotDescription};
 use crate::simulation::law_text;
 
@@ -389,9 +391,35 @@ struct EstimateReport<'a> {
     data: &'a str,
     robot: &'a str,
     warnings: Vec<RobotWarning>,
+    /// The method to report and why (none when no method could be recommended).
+    verdict: Option<VerdictReport>,
     excitation: Option<ExcitationReport<'a>>,
     base_parameters: Vec<BaseDefinition<'a>>,
     results: Vec<MethodReport<'a>>,
+}
+
+#[derive(Serialize)]
+struct VerdictReport {
+    report: &'static str,
+    why: String,
+}
+
+/// The verdict over `results` ([`robot_verdict`]).
+fn verdict_of(results: &[RobotResult<'_>]) -> Option<VerdictReport> {
+    let candidates: Vec<Candidate<'_>> = results
+        .iter()
+        .filter_map(|r| {
+            Some(Candidate {
+                method: Method::EVERY.into_iter().find(|m| m.key() == r.method)?,
+                estimate: r.estimate,
+                converged: r.iterations.map(|(_, c)| c),
+            })
+        })
+        .collect();
+    robot_verdict(&candidates).map(|v| VerdictReport {
+        report: v.method.key(),
+        why: v.why,
+    })
 }
 
 fn method_report<'a>(robot: &'a RobotDescription, result: &RobotResult<'a>) -> MethodReport<'a> {
@@ -451,6 +479,7 @@ fn estimate_report<'a>(
             .first()
             .map(|r| data_warnings(robot, r.estimate))
             .unwrap_or_default(),
+        verdict: verdict_of(results),
         excitation: results.first().map(|r| ExcitationReport {
             scaled_condition_number: r.estimate.scaled_condition,
             worst_determined: &r.estimate.tangled,
@@ -511,6 +540,17 @@ pub fn estimate_table(
     );
     for w in &r.warnings {
         let _ = writeln!(out, "warning: {}\n", w.message);
+    }
+    match &r.verdict {
+        Some(v) => {
+            let _ = writeln!(out, "report {}: {}\n", v.report.to_uppercase(), v.why);
+        }
+        None => {
+            let _ = writeln!(
+                out,
+                "no method to report: none of the iterative methods converged to a physical estimate\n"
+            );
+        }
     }
     let width = name_width(r.base_parameters.iter().map(|p| p.name)).max(4);
     let mut header = format!("{:<width$}", "name");

@@ -26,6 +26,7 @@ pub mod simulate;
 pub mod spatial;
 pub mod urdf;
 pub mod validate;
+pub mod verdict;
 
 pub use base_parameters::{BaseParameter, BaseParameters};
 pub use chain::{Chain, ChainJoint, JointKind};

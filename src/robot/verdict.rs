@@ -1,0 +1,182 @@
+//! Which robot estimate to report, and why: the axis's rule, with the robot's checks.
+//!
+//! A verdict is given only for a method that ran to convergence at a physical estimate (no
+//! floored inertia matrix in its last simulation). AIV is preferred, because its σ account
+//! for each joint's coloured residual (the Monte Carlo of docs/robots.md: AIV's σ ratios
+//! 0.76–0.92 where LS's and IV's are 0.42–0.50), but only when it agrees with IV: two
+//! consistent estimators of the same parameters that disagree by more than
+//! [`AGREEMENT_SIGMAS`] of AIV's σ on a well-determined parameter say that one of them (or
+//! the model) is wrong, and then IV, which assumes less, is reported with the gap named. LS is
+//! never recommended when an iterative method ran: in closed loop it is biased by the noise
+//! the loop feeds back.
+
+use super::identify::RobotEstimate;
+use crate::method::Method;
+
+/// The gap between AIV and IV, in AIV's σ, above which they disagree.
+pub const AGREEMENT_SIGMAS: f64 = 3.0;
+
+/// Relative σ, %, below which a base parameter is well determined (the gap is judged there).
+pub const WELL_DETERMINED_PCT: f64 = 5.0;
+
+/// One method's result as the verdict sees it.
+#[derive(Debug, Clone, Copy)]
+pub struct Candidate<'a> {
+    pub method: Method,
+    pub estimate: &'a RobotEstimate,
+    /// None for LS (no iterations).
+    pub converged: Option<bool>,
+}
+
+/// The method to report and the reason, in words a user can act on.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RobotVerdict {
+    pub method: Method,
+    pub why: String,
+}
+
+/// The verdict over the methods that ran; None when none could be recommended.
+pub fn robot_verdict(candidates: &[Candidate<'_>]) -> Option<RobotVerdict> {
+    let usable = |m: Method| {
+        candidates
+            .iter()
+            .find(|c| c.method == m && c.converged == Some(true) && c.estimate.inertia_floored == 0)
+    };
+    let ran = |m: Method| candidates.iter().any(|c| c.method == m);
+    let (aiv, iv) = (usable(Method::Aiv), usable(Method::Iv));
+    if let Some(aiv) = aiv {
+        let Some(iv) = iv else {
+            return Some(RobotVerdict {
+                method: Method::Aiv,
+                why: "AIV converged; its σ account for each joint's coloured residual (add iv to --method to cross-check it)".into(),
+            });
+        };
+        return Some(match largest_gap(aiv.estimate, iv.estimate) {
+            Some((name, gap)) if gap > AGREEMENT_SIGMAS => RobotVerdict {
+                method: Method::Iv,
+                why: format!(
+                    "AIV disagrees with IV by {gap:.1} of its σ on {name}: one of them, or the model, is wrong there; IV assumes less (its σ take the residual for white and are too small)"
+                ),
+            },
+            gap => RobotVerdict {
+                method: Method::Aiv,
+                why: format!(
+                    "AIV converged, agrees with IV (largest gap {:.1} σ), and its σ account for each joint's coloured residual",
+                    gap.map_or(0.0, |(_, g)| g)
+                ),
+            },
+        });
+    }
+    let not_usable = if ran(Method::Aiv) {
+        "AIV did not converge to a physical estimate; "
+    } else {
+        ""
+    };
+    for (method, title) in [(Method::Iv, "IV"), (Method::Didim, "DIDIM")] {
+        if usable(method).is_some() {
+            return Some(RobotVerdict {
+                method,
+                why: format!(
+                    "{not_usable}{title} converged; its σ take the residual for white and are too small when it is coloured (add aiv to --method for σ that account for it)"
+                ),
+            });
+        }
+    }
+    let iterative = [Method::Iv, Method::Aiv, Method::Didim];
+    if iterative.iter().any(|m| ran(*m)) {
+        return None;
+    }
+    candidates
+        .iter()
+        .find(|c| c.method == Method::Ls)
+        .map(|_| RobotVerdict {
+            method: Method::Ls,
+            why: "only LS ran: in closed loop it is biased by the noise the loop feeds back; give --method iv,aiv".into(),
+        })
+}
+
+/// The largest |θ_AIV − θ_IV| / σ_AIV over the base parameters AIV determines to better
+/// than [`WELL_DETERMINED_PCT`], and its name.
+fn largest_gap(aiv: &RobotEstimate, iv: &RobotEstimate) -> Option<(String, f64)> {
+    (0..aiv.theta.len())
+        .filter(|&k| 100.0 * aiv.std[k] / aiv.theta[k].abs() < WELL_DETERMINED_PCT)
+        .map(|k| {
+            (
+                aiv.names[k].clone(),
+                (aiv.theta[k] - iv.theta[k]).abs() / aiv.std[k],
+            )
+        })
+        .filter(|(_, gap)| gap.is_finite())
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn estimate(theta: &[f64], std: &[f64]) -> RobotEstimate {
+        RobotEstimate {
+            names: (0..theta.len()).map(|k| format!("p{k}")).collect(),
+            theta: theta.to_vec(),
+            std: std.to_vec(),
+            joint_sigma: vec![1.0],
+            joint_rows: vec![100],
+            effort_above_passband: vec![0.0],
+            joint_whiteness_p: vec![None],
+            inertia_floored: 0,
+            condition: 1.0,
+            scaled_condition: 1.0,
+            tangled: vec![],
+        }
+    }
+
+    fn candidate(method: Method, e: &RobotEstimate, converged: bool) -> Candidate<'_> {
+        Candidate {
+            method,
+            estimate: e,
+            converged: (method != Method::Ls).then_some(converged),
+        }
+    }
+
+    #[test]
+    fn aiv_is_reported_when_it_agrees_with_iv_and_iv_when_it_does_not() {
+        let ls = estimate(&[1.0, 2.0], &[0.01, 0.01]);
+        let iv = estimate(&[1.0, 2.0], &[0.01, 0.01]);
+        let close = estimate(&[1.02, 2.0], &[0.01, 1.0]);
+        let far = estimate(&[1.04, 2.0], &[0.01, 1.0]);
+        let with = |aiv: &RobotEstimate| {
+            robot_verdict(&[
+                candidate(Method::Ls, &ls, true),
+                candidate(Method::Iv, &iv, true),
+                candidate(Method::Aiv, aiv, true),
+            ])
+            .unwrap()
+        };
+        assert_eq!(with(&close).method, Method::Aiv);
+        let v = with(&far);
+        assert_eq!(v.method, Method::Iv);
+        assert!(v.why.contains("4.0 of its σ on p0"), "{}", v.why);
+    }
+
+    #[test]
+    fn no_verdict_for_what_did_not_converge_or_is_not_physical() {
+        let ls = estimate(&[1.0], &[0.01]);
+        let mut floored = estimate(&[1.0], &[0.01]);
+        floored.inertia_floored = 3;
+        let v = robot_verdict(&[
+            candidate(Method::Ls, &ls, true),
+            candidate(Method::Iv, &ls, false),
+            candidate(Method::Aiv, &floored, true),
+        ]);
+        assert_eq!(v, None);
+        let v = robot_verdict(&[
+            candidate(Method::Iv, &ls, true),
+            candidate(Method::Aiv, &ls, false),
+        ])
+        .unwrap();
+        assert_eq!(v.method, Method::Iv);
+        assert!(v.why.starts_with("AIV did not converge"), "{}", v.why);
+        let v = robot_verdict(&[candidate(Method::Ls, &ls, true)]).unwrap();
+        assert_eq!(v.method, Method::Ls);
+    }
+}
