@@ -62,11 +62,8 @@ pub fn simulate(args: &SimulateArgs, robot_path: &Path) -> Result<()> {
     let stepping = Stepping::default();
     let duration = robot_duration(args.duration, stepping)?;
     let samples = (duration / stepping.ts).round() as usize;
-    let excitation = FourierExcitation {
-        seed: args.excitation_seed,
-        ..FourierExcitation::default()
-    };
-    let reference = fourier_reference(&robot.model.chain, &excitation, stepping.ts, samples);
+    let excitation = args.excitation.excitation(args.excitation_seed);
+    let reference = excitation.reference(&robot.model.chain, stepping.ts, samples);
     let data = simulate_experiment(
         &robot,
         reference,
@@ -89,12 +86,10 @@ pub fn simulate(args: &SimulateArgs, robot_path: &Path) -> Result<()> {
             robot.urdf.display()
         ),
         format!(
-            "noise = {}, seed {}; Fourier excitation {} Hz, {} harmonics, seed {}",
+            "noise = {}, seed {}; {}",
             args.noise.describe(),
             args.seed,
-            excitation.frequency,
-            excitation.harmonics,
-            excitation.seed
+            excitation.describe()
         ),
         format!("truth = {}", truth_text(&robot)),
         format!("condition number of the base regressor on this excitation = {condition:.1}"),
@@ -254,15 +249,12 @@ pub fn montecarlo(args: &MonteCarloArgs, robot_path: &Path) -> Result<()> {
     let stepping = Stepping::default();
     let duration = robot_duration(args.duration, stepping)?;
     let samples = (duration / stepping.ts).round() as usize;
-    let excitation = FourierExcitation {
-        seed: args.excitation_seed,
-        ..FourierExcitation::default()
-    };
+    let excitation = args.excitation.excitation(args.excitation_seed);
     let config = RobotMcConfig {
         runs: args.runs,
         first_seed: args.seed,
         noise: args.noise,
-        reference: fourier_reference(&robot.model.chain, &excitation, stepping.ts, samples),
+        reference: excitation.reference(&robot.model.chain, stepping.ts, samples),
         stepping,
         methods,
         settings: options.settings,
@@ -279,7 +271,7 @@ pub fn montecarlo(args: &MonteCarloArgs, robot_path: &Path) -> Result<()> {
     let setup = RobotMcSetup {
         noise: args.noise.describe(),
         duration_s: duration,
-        excitation_seed: args.excitation_seed,
+        excitation: excitation.describe(),
     };
     match args.format {
         Format::Json => crate::emit(&format!(

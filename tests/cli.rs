@@ -376,7 +376,8 @@ fn robot_describe_prints_the_base_parameters() {
 }
 
 /// `idim simulate --robot` writes an n-joint CSV that `idim identify --robot` reads: the
-/// base parameters come back near the description's truth; DIDIM alone is refused.
+/// base parameters come back near the description's truth; the trapezoid excitation is
+/// named in the file's header.
 #[test]
 fn robot_simulate_then_identify() {
     let robot = concat!(env!("CARGO_MANIFEST_DIR"), "/data/robots/planar_2r.toml");
@@ -413,9 +414,25 @@ fn robot_simulate_then_identify() {
         (value - 1.2).abs() < 0.02,
         "Fc.shoulder {value} against 1.2"
     );
-    assert_fails_with(
-        &["identify", out, "--robot", robot, "--method", "didim"],
-        "only ls, iv and aiv run on robots so far",
+    let trapezoid = dir.path().join("trapezoid.csv");
+    let trapezoid = trapezoid.to_str().unwrap();
+    let (ok, _, err) = idim(&[
+        "simulate",
+        "--robot",
+        robot,
+        "--out",
+        trapezoid,
+        "--duration",
+        "6",
+        "--excitation",
+        "trapezoid",
+    ]);
+    assert!(ok, "{err}");
+    let text = std::fs::read_to_string(trapezoid).unwrap();
+    assert!(
+        text.contains("; trapezoid excitation, top speed 1.5"),
+        "{}",
+        &text[..600]
     );
     assert_fails_with(
         &["identify", robot, "--robot", robot, "--method", "ls"],

@@ -173,9 +173,12 @@ pub struct MonteCarloArgs {
     /// A robot experiment's length, s (default 20).
     #[arg(long, value_name = "S", requires = "robot")]
     pub duration: Option<f64>,
-    /// Seed of a robot's Fourier excitation (the noise has --seed).
+    /// Seed of a robot's excitation (the noise has --seed).
     #[arg(long, value_name = "N", default_value_t = 1, requires = "robot")]
     pub excitation_seed: u64,
+    /// A robot's excitation: a Fourier series per joint, or trapezoid moves with dwell.
+    #[arg(long, value_enum, default_value = "fourier", requires = "robot")]
+    pub excitation: ExcitationKind,
     #[command(flatten)]
     pub flags: IdentifyFlags,
     #[arg(long, value_enum, default_value = "table")]
@@ -230,6 +233,32 @@ pub fn methods_of(choices: &[MethodChoice]) -> Vec<Method> {
         .collect()
 }
 
+/// The kind of a robot's excitation trajectory.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ExcitationKind {
+    /// A finite Fourier series per joint (Swevers et al.), 0.1 Hz, 5 harmonics.
+    Fourier,
+    /// Per-joint rest-to-rest trapezoid moves at many speeds, 0.25 s dwell between them.
+    Trapezoid,
+}
+
+impl ExcitationKind {
+    /// The excitation of this kind with `seed`.
+    pub fn excitation(self, seed: u64) -> idim::robot::excitation::Excitation {
+        use idim::robot::excitation::{Excitation, FourierExcitation, TrapezoidExcitation};
+        match self {
+            ExcitationKind::Fourier => Excitation::Fourier(FourierExcitation {
+                seed,
+                ..FourierExcitation::default()
+            }),
+            ExcitationKind::Trapezoid => Excitation::Trapezoid(TrapezoidExcitation {
+                seed,
+                ..TrapezoidExcitation::default()
+            }),
+        }
+    }
+}
+
 /// Output format of the batch commands.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum, Default)]
 pub enum Format {
@@ -275,9 +304,12 @@ pub struct SimulateArgs {
     /// excitation, instead of the axis.
     #[arg(long, value_name = "FILE.toml", conflicts_with_all = ["reference", "trajectory", "params", "states"])]
     pub robot: Option<PathBuf>,
-    /// Seed of a robot's Fourier excitation (the noise has --seed).
+    /// Seed of a robot's excitation (the noise has --seed).
     #[arg(long, value_name = "N", default_value_t = 1, requires = "robot")]
     pub excitation_seed: u64,
+    /// A robot's excitation: a Fourier series per joint, or trapezoid moves with dwell.
+    #[arg(long, value_enum, default_value = "fourier", requires = "robot")]
+    pub excitation: ExcitationKind,
     /// Replay the reference (and gains) of this data set, sample by sample.
     #[arg(long, value_name = "DATA", conflicts_with_all = ["trajectory", "duration"])]
     pub reference: Option<PathBuf>,

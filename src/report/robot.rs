@@ -618,7 +618,8 @@ pub fn estimate_table(
 pub struct RobotMcSetup {
     pub noise: String,
     pub duration_s: f64,
-    pub excitation_seed: u64,
+    /// The excitation, described ([`crate::robot::excitation::Excitation::describe`]).
+    pub excitation: String,
 }
 
 #[derive(Serialize)]
@@ -700,14 +701,14 @@ pub fn montecarlo_table(
     let mut out = String::new();
     let _ = writeln!(
         out,
-        "Monte Carlo of robot {}: {} runs (noise seeds {}…{}), noise {}, {} s of the Fourier excitation (seed {})",
+        "Monte Carlo of robot {}: {} runs (noise seeds {}…{}), noise {}, {} s of the {}",
         r.robot,
         r.runs,
         r.first_seed,
         r.first_seed + r.runs.saturating_sub(1) as u64,
         setup.noise,
         setup.duration_s,
-        setup.excitation_seed
+        setup.excitation
     );
     let _ = writeln!(
         out,
