@@ -406,6 +406,19 @@ fn robot_simulate_then_identify() {
     let report: serde_json::Value = serde_json::from_str(&json).unwrap();
     assert_eq!(report["base_parameters"].as_array().unwrap().len(), 11);
     assert_eq!(report["results"][0]["method"], "ls");
+    // The shape: each base parameter with its value, σ and definition at the top,
+    // the reported method's (the verdict's: LS when it alone ran).
+    let first = &report["base_parameters"][0];
+    assert_eq!(first["method"], "ls");
+    assert_eq!(report["verdict"]["report"], "ls");
+    assert_eq!(
+        first["value"],
+        report["results"][0]["base_parameters"][0]["value"]
+    );
+    assert!(
+        first["std"].is_number() && first["definition"].is_object(),
+        "{first}"
+    );
     let params = report["results"][0]["base_parameters"].as_array().unwrap();
     assert_eq!(params.len(), 11);
     let fc = params.iter().find(|p| p["name"] == "Fc.shoulder").unwrap();

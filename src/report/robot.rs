@@ -323,6 +323,12 @@ struct MethodReport<'a> {
 #[derive(Serialize)]
 struct BaseDefinition<'a> {
     name: &'a str,
+    /// The reported method's estimate (the verdict's, else the first method's) and σ.
+    value: f64,
+    std: f64,
+    relative_std_pct: f64,
+    /// Which method `value` is.
+    method: &'static str,
     urdf_value: f64,
     definition: BTreeMap<String, f64>,
 }
@@ -471,7 +477,11 @@ fn estimate_report<'a>(
     base: &'a BaseParameters,
     results: &[RobotResult<'a>],
 ) -> EstimateReport<'a> {
-    let urdf = base.values(&robot.model.urdf_parameters());
+    let verdict = verdict_of(results);
+    let reported = verdict
+        .as_ref()
+        .and_then(|v| results.iter().find(|r| r.method == v.report))
+        .or(results.first());
     EstimateReport {
         data,
         robot: &robot.model.chain.name,
@@ -479,27 +489,46 @@ fn estimate_report<'a>(
             .first()
             .map(|r| data_warnings(robot, r.estimate))
             .unwrap_or_default(),
-        verdict: verdict_of(results),
+        verdict,
         excitation: results.first().map(|r| ExcitationReport {
             scaled_condition_number: r.estimate.scaled_condition,
             worst_determined: &r.estimate.tangled,
         }),
-        base_parameters: base
-            .parameters
-            .iter()
-            .zip(urdf)
-            .map(|(p, urdf_value)| BaseDefinition {
+        base_parameters: definitions(robot, base, reported),
+        results: results.iter().map(|r| method_report(robot, r)).collect(),
+    }
+}
+
+/// Each base parameter's definition, URDF value and the reported method's estimate.
+fn definitions<'a>(
+    robot: &RobotDescription,
+    base: &'a BaseParameters,
+    reported: Option<&RobotResult<'_>>,
+) -> Vec<BaseDefinition<'a>> {
+    let urdf = base.values(&robot.model.urdf_parameters());
+    base.parameters
+        .iter()
+        .zip(urdf)
+        .enumerate()
+        .map(|(k, (p, urdf_value))| {
+            let (value, std) = reported.map_or((f64::NAN, f64::NAN), |r| {
+                (r.estimate.theta[k], r.estimate.std[k])
+            });
+            BaseDefinition {
                 name: &p.name,
+                value,
+                std,
+                relative_std_pct: 100.0 * std / value.abs(),
+                method: reported.map_or("", |r| r.method),
                 urdf_value,
                 definition: p
                     .terms
                     .iter()
                     .map(|&(i, c)| (base.standard_names[i].clone(), c))
                     .collect(),
-            })
-            .collect(),
-        results: results.iter().map(|r| method_report(robot, r)).collect(),
-    }
+            }
+        })
+        .collect()
 }
 
 /// A robot's estimates as JSON.
