@@ -200,7 +200,7 @@ fn run_robot_methods(
     methods: &[Method],
     options: &RobotOptions,
 ) -> Result<RobotRuns> {
-    let (settings, iteration) = (options.settings, options.iteration);
+    let (settings, iteration) = (options.settings_at(data.ts())?, options.iteration);
     let asked = |m: Method| methods.contains(&m);
     let iv = || {
         asked(Method::Iv)
@@ -257,7 +257,7 @@ pub fn montecarlo(args: &MonteCarloArgs, robot_path: &Path) -> Result<()> {
         reference: excitation.reference(&robot.model.chain, stepping.ts, samples),
         stepping,
         methods,
-        settings: options.settings,
+        settings: options.settings_at(stepping.ts)?,
         iteration: options.iteration,
         noise_model: options.noise,
     };
@@ -316,9 +316,10 @@ pub fn validate(args: &ValidateArgs, robot_path: &Path) -> Result<()> {
     let base = BaseParameters::of_model(&robot.model, BASE_STATES, BASE_SEED);
     let runs = run_robot_methods(&robot, &base, &train, &methods, &options)?;
     let results = runs.results(&methods);
+    let settings = options.settings_at(train.ts())?;
     let validations = results
         .iter()
-        .map(|r| validate_robot(&robot, &base, &r.estimate.theta, &test, &options.settings))
+        .map(|r| validate_robot(&robot, &base, &r.estimate.theta, &test, &settings))
         .collect::<idim::error::Result<Vec<_>>>()?;
     let names = (
         args.data.display().to_string(),

@@ -2,7 +2,7 @@
 //! settings file.
 //!
 //! A robot's gains, drive gains, control laws and terms are per joint, in its description;
-//! what is shared by every joint is the filtering (fq, nd), the low-speed cut, the
+//! what is shared by every joint is the filtering (fq, fp or nd), the low-speed cut, the
 //! alignment of the derivatives, the iteration cap and the largest AR order. Any other
 //! setting given with `--robot` is refused by name rather than ignored, so that a tuned
 //! axis settings file does not silently mean nothing.
@@ -14,15 +14,57 @@ use crate::error::{Error, Result};
 use crate::settings::{RawSettings, SETTINGS};
 
 /// The settings a robot identification reads.
-pub const ROBOT_SETTING_KEYS: [&str; 6] =
-    ["fq", "nd", "low_speed", "alignment", "max_iter", "max_ar"];
+pub const ROBOT_SETTING_KEYS: [&str; 7] = [
+    "fq",
+    "fp",
+    "nd",
+    "low_speed",
+    "alignment",
+    "max_iter",
+    "max_ar",
+];
+
+/// The decimate filter's cut-off when neither `fp` nor `nd` is given, Hz: the axis's
+/// `good` preset's, which gives the decimation by 10 at 1 kHz.
+pub const DEFAULT_FP: f64 = 40.0;
 
 /// Everything a robot identification is tuned by.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RobotOptions {
+    /// The settings at 1 kHz; [`RobotOptions::settings_at`] gives them at a data set's rate.
     pub settings: RobotSettings,
+    /// The decimation factor asked for (`nd`), else found from `fp` at the data's rate.
+    pub nd: Option<usize>,
+    pub fp: f64,
     pub iteration: RobotIteration,
     pub noise: RobotNoiseSettings,
+}
+
+impl Default for RobotOptions {
+    fn default() -> Self {
+        RobotOptions {
+            settings: RobotSettings::default(),
+            nd: None,
+            fp: DEFAULT_FP,
+            iteration: RobotIteration::default(),
+            noise: RobotNoiseSettings::default(),
+        }
+    }
+}
+
+impl RobotOptions {
+    /// The settings for data sampled every `ts` seconds: the decimation factor `nd` as
+    /// asked, or round(0.8·(fs/2)/fp) as the axis finds it (10 at 1 kHz with fp 40 Hz).
+    pub fn settings_at(&self, ts: f64) -> Result<RobotSettings> {
+        let nd = match self.nd {
+            Some(nd) => nd,
+            None => crate::settings::factor_for_cutoff(self.fp, 0.5 / ts)?,
+        };
+        Ok(RobotSettings {
+            nd,
+            ..self.settings
+        })
+    }
 }
 
 /// The robot options of `raw`, the defaults where it is silent; an error naming the first
@@ -42,15 +84,18 @@ pub fn robot_options(raw: &RawSettings) -> Result<RobotOptions> {
         ));
     }
     let defaults = RobotOptions::default();
+    let nd = raw.nd.map(|nd| positive("nd", Some(nd), nd)).transpose()?;
     let settings = RobotSettings {
         fq: raw.fq.unwrap_or(defaults.settings.fq),
-        nd: positive("nd", raw.nd, defaults.settings.nd)?,
+        nd: nd.unwrap_or(defaults.settings.nd),
         low_speed: fraction("low_speed", raw.low_speed, defaults.settings.low_speed)?,
         alignment: raw.alignment.unwrap_or(defaults.settings.alignment),
         ..defaults.settings
     };
     Ok(RobotOptions {
         settings,
+        nd,
+        fp: raw.fp.unwrap_or(DEFAULT_FP),
         iteration: RobotIteration {
             max_iter: positive("max_iter", raw.max_iter, defaults.iteration.max_iter)?,
             ..defaults.iteration
