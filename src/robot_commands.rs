@@ -126,8 +126,8 @@ fn truth_text(robot: &RobotDescription) -> String {
         .join(", ")
 }
 
-/// `idim identify DATA --robot FILE`: IDIM-LS, IDIM-IV and IDIM-AIV of the base parameters
-/// (DIDIM on robots is not built yet: asked for, it is named on stderr and not run).
+/// `idim identify DATA --robot FILE`: the base parameters by the methods asked; a method
+/// that fails is named after the others are printed, and the command then fails.
 pub fn identify(args: &IdentifyArgs, robot_path: &Path) -> Result<()> {
     let runnable = robot_methods(&args.method)?;
     let options = options_of(&args.flags)?;
@@ -146,7 +146,7 @@ pub fn identify(args: &IdentifyArgs, robot_path: &Path) -> Result<()> {
             &name, &robot, &base, &results,
         ))?,
     }
-    Ok(())
+    fail_on(&args.data, &runs.failures)
 }
 
 /// The runs of the robot methods asked for.
@@ -155,6 +155,8 @@ struct RobotRuns {
     iv: Option<RobotIvRun>,
     aiv: Option<RobotAivRun>,
     didim: Option<RobotDidimRun>,
+    /// The iterative methods asked that failed, and why.
+    failures: Vec<(Method, String)>,
 }
 
 impl RobotRuns {
@@ -192,7 +194,8 @@ impl RobotRuns {
     }
 }
 
-/// LS, and IV and AIV when asked (the two on two threads).
+/// LS, then IV, AIV and DIDIM when asked (on the cores there are). LS failing fails all;
+/// an iterative method that fails is kept in `failures` and the others are reported.
 fn run_robot_methods(
     robot: &RobotDescription,
     base: &BaseParameters,
@@ -201,30 +204,58 @@ fn run_robot_methods(
     options: &RobotOptions,
 ) -> Result<RobotRuns> {
     let (settings, iteration) = (options.settings_at(data.ts())?, options.iteration);
+    let ls = identify_robot_ls(&robot.model, base, data, &settings)?;
     let asked = |m: Method| methods.contains(&m);
-    let iv = || {
-        asked(Method::Iv)
-            .then(|| identify_robot_iv(robot, base, data, &settings, &iteration))
-            .transpose()
-    };
+    let iv =
+        || asked(Method::Iv).then(|| identify_robot_iv(robot, base, data, &settings, &iteration));
     let aiv = || {
         asked(Method::Aiv)
             .then(|| identify_robot_aiv(robot, base, data, &settings, &iteration, &options.noise))
-            .transpose()
     };
     let didim = || {
-        asked(Method::Didim)
-            .then(|| identify_robot_didim(robot, base, data, &settings, &iteration))
-            .transpose()
+        asked(Method::Didim).then(|| identify_robot_didim(robot, base, data, &settings, &iteration))
     };
     let (iv, (aiv, didim)) = rayon::join(iv, || rayon::join(aiv, didim));
-    let (iv, aiv, didim) = (iv?, aiv?, didim?);
-    let ls = match (&iv, &didim) {
-        (Some(run), _) => run.ls.clone(),
-        (None, Some(run)) => run.ls.clone(),
-        (None, None) => identify_robot_ls(&robot.model, base, data, &settings)?,
-    };
-    Ok(RobotRuns { ls, iv, aiv, didim })
+    let mut failures = Vec::new();
+    let (iv, aiv, didim) = (
+        kept(&mut failures, Method::Iv, iv),
+        kept(&mut failures, Method::Aiv, aiv),
+        kept(&mut failures, Method::Didim, didim),
+    );
+    Ok(RobotRuns {
+        ls,
+        iv,
+        aiv,
+        didim,
+        failures,
+    })
+}
+
+/// The run of a method asked, or None with its error kept in `failures`.
+fn kept<T>(
+    failures: &mut Vec<(Method, String)>,
+    method: Method,
+    run: Option<idim::error::Result<T>>,
+) -> Option<T> {
+    match run? {
+        Ok(run) => Some(run),
+        Err(e) => {
+            failures.push((method, e.to_string()));
+            None
+        }
+    }
+}
+
+/// Fails naming each method that gave no result, after the others were reported.
+fn fail_on(data: &Path, failures: &[(Method, String)]) -> Result<()> {
+    if failures.is_empty() {
+        return Ok(());
+    }
+    let text: Vec<String> = failures
+        .iter()
+        .map(|(m, why)| format!("{} gave no result: {why}", m.title()))
+        .collect();
+    bail!("{}: {}", data.display(), text.join("; "))
 }
 
 /// The robot options of a command's setting flags and settings file.
@@ -337,7 +368,7 @@ pub fn validate(args: &ValidateArgs, robot_path: &Path) -> Result<()> {
             &validations,
         ))?,
     }
-    Ok(())
+    fail_on(&args.data, &runs.failures)
 }
 
 /// `idim bench --robot FILE`: the median wall time of simulating a 20 s experiment, of each

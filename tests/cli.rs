@@ -566,3 +566,26 @@ fn robot_montecarlo_reports_each_base_parameter() {
         assert!(m["base_parameters"][0]["ratio"].is_number(), "{m}");
     }
 }
+
+/// A method that fails on a robot (IV's loop diverges at an estimate from 45 rows) is named
+/// after the others are printed, and the command fails; LS's table is still there.
+#[test]
+fn a_robot_method_that_fails_is_named_and_the_others_printed() {
+    let robot = concat!(env!("CARGO_MANIFEST_DIR"), "/data/robots/planar_2r.toml");
+    let dir = tempfile::tempdir().unwrap();
+    let data = planar_experiment(&dir, "arm.csv", "1", "1");
+    let (ok, out, err) = idim(&[
+        "identify",
+        &data,
+        "--robot",
+        robot,
+        "--method",
+        "ls,iv",
+        "--low-speed",
+        "0.99",
+    ]);
+    assert!(!ok, "{out}");
+    assert!(out.contains("LS: condition number"), "{out}");
+    assert!(err.contains("IDIM-IV gave no result"), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+}

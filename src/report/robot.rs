@@ -627,6 +627,7 @@ pub fn estimate_table(
                 .unwrap_or_default();
             let white = j
                 .ljung_box_p
+                .filter(|p| p.is_finite())
                 .map(|p| format!("Ljung–Box p {p:.2e}"))
                 .unwrap_or_else(|| "Ljung–Box p n/a".into());
             let _ = writeln!(

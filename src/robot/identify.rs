@@ -238,6 +238,15 @@ pub(crate) fn blocks_of_motion(
     motion: &[[Vec<f64>; 3]],
     settings: &RobotSettings,
 ) -> Result<Vec<JointRows>> {
+    let samples = data.samples().saturating_sub(2 * settings.border);
+    let rows = samples / settings.nd.max(1);
+    if rows <= base.rank() {
+        return Err(Error::TooShort {
+            stage: "robot identification (samples less the borders, decimated by nd)",
+            found: rows,
+            needed: base.rank(),
+        });
+    }
     let decimator = Decimator::new(settings.nd)?;
     let columns = base_columns(model, base, motion);
     (0..model.chain.dof())

@@ -113,6 +113,14 @@ impl RobotPlant {
         tau: &[f64],
     ) -> Result<(DVector<f64>, bool)> {
         let n = self.dof();
+        if q.iter().chain(qd).chain(tau).any(|x| !x.is_finite()) {
+            return Err(Error::NonFinite {
+                stage: "robot simulation",
+                what: format!(
+                    "the state diverged (q = {q:?}, q̇ = {qd:?}): the parameters or the gains do not give a stable loop"
+                ),
+            });
+        }
         let zero = vec![0.0; n];
         let mut m: DMatrix<f64> = mass_matrix(&self.chain, q);
         let mut rhs = DVector::from_column_slice(tau) - inverse_dynamics(&self.chain, q, qd, &zero);
