@@ -194,18 +194,11 @@ fn a_ringing_loop_is_named() {
     use idim::robot::identify::{RINGING_SHARE, effort_above_passband};
     use idim::signal::Decimator;
     let dir = tempfile::tempdir().unwrap();
-    std::fs::copy(
-        repo_file("data/robots/planar_2r.urdf"),
-        dir.path().join("planar_2r.urdf"),
-    )
-    .unwrap();
-    let text = std::fs::read_to_string(repo_file("data/robots/planar_2r.toml")).unwrap();
-    let ringing =
-        text.replacen("kv = 4.0", "kv = 40.0", 1)
-            .replacen("gtau = 6.0", "gtau = 30.0", 1);
-    assert_ne!(ringing, text);
-    let path = dir.path().join("ringing.toml");
-    std::fs::write(&path, ringing).unwrap();
+    let path = common::planar_variant(
+        dir.path(),
+        "ringing.toml",
+        &[("kv = 4.0", "kv = 40.0"), ("gtau = 6.0", "gtau = 30.0")],
+    );
     let decimator = Decimator::new(RobotSettings::default().nd).unwrap();
     let emps: Noise = "emps".parse().unwrap();
     let healthy = RobotDescription::load(&repo_file("data/robots/planar_2r.toml")).unwrap();

@@ -217,20 +217,14 @@ fn an_elbow_that_moves_one_way_is_ill_conditioned() {
     use idim::report::robot::{RobotResult, estimate_json};
     use idim::robot::identify::{RobotSettings, identify_robot_ls};
     let dir = tempfile::tempdir().unwrap();
-    std::fs::copy(
-        repo_file("data/robots/planar_2r.urdf"),
-        dir.path().join("planar_2r.urdf"),
-    )
-    .unwrap();
-    let text = std::fs::read_to_string(repo_file("data/robots/planar_2r.toml")).unwrap();
-    let with_offset = text.replacen(
-        "terms = \"armature + viscous + coulomb\"",
-        "terms = \"armature + viscous + coulomb + offset\"",
-        1,
+    let path = common::planar_variant(
+        dir.path(),
+        "offset.toml",
+        &[(
+            "terms = \"armature + viscous + coulomb\"",
+            "terms = \"armature + viscous + coulomb + offset\"",
+        )],
     );
-    assert_ne!(with_offset, text);
-    let path = dir.path().join("offset.toml");
-    std::fs::write(&path, with_offset).unwrap();
     let robot = RobotDescription::load(&path).unwrap();
     let base = BaseParameters::of_model(&robot.model, 60, 1);
     let noise: Noise = "encoder=5e-8,ar1=0.1@0.95".parse().unwrap();

@@ -75,20 +75,48 @@ pub fn identify_robot_iv(
     settings: &RobotSettings,
     iteration: &RobotIteration,
 ) -> Result<RobotIvRun> {
-    let blocks = regression_blocks(&robot.model, base, data, settings)?;
-    let (ls, weights) = ls_of_blocks(&blocks, base, data, settings)?;
-    let instruments = InstrumentLoop::new(robot, base, data, settings, iteration)?;
-    let filters = vec![ArModel::identity(); blocks.len()];
-    let stage = instruments.iterate(&blocks, &weights, &filters, &ls.theta, iteration.max_iter)?;
-    let iv = stage.estimate(&blocks, base.rank(), &filters, &ls);
-    let mut history = vec![ls.theta.clone()];
-    history.extend(stage.history);
+    let (ls, iv, history, converged) = iterated_from_ls(
+        RobotSolver::Instrumental,
+        robot,
+        base,
+        data,
+        settings,
+        iteration,
+    )?;
     Ok(RobotIvRun {
         ls,
         iv,
         history,
-        converged: stage.converged,
+        converged,
     })
+}
+
+/// LS on the measured rows, then `solver`'s iterations from its estimate with LS's rows and
+/// weights: LS's estimate, the last, the iterates (LS's first) and whether they converged.
+fn iterated_from_ls(
+    solver: RobotSolver,
+    robot: &RobotDescription,
+    base: &BaseParameters,
+    data: &RobotData,
+    settings: &RobotSettings,
+    iteration: &RobotIteration,
+) -> Result<(RobotEstimate, RobotEstimate, Vec<Vec<f64>>, bool)> {
+    let blocks = regression_blocks(&robot.model, base, data, settings)?;
+    let (ls, weights) = ls_of_blocks(&blocks, base, data, settings)?;
+    let instruments = InstrumentLoop::new(robot, base, data, settings, iteration)?;
+    let filters = vec![ArModel::identity(); blocks.len()];
+    let stage = instruments.iterate_with(
+        solver,
+        &blocks,
+        &weights,
+        &filters,
+        &ls.theta,
+        iteration.max_iter,
+    )?;
+    let last = stage.estimate(&blocks, base.rank(), &filters, &ls);
+    let mut history = vec![ls.theta.clone()];
+    history.extend(stage.history);
+    Ok((ls, last, history, stage.converged))
 }
 
 /// The instruments' side of IV and AIV: the closed loop simulated at an estimate under the
@@ -318,26 +346,19 @@ pub fn identify_robot_didim(
     settings: &RobotSettings,
     iteration: &RobotIteration,
 ) -> Result<RobotDidimRun> {
-    let blocks = regression_blocks(&robot.model, base, data, settings)?;
-    let (ls, weights) = ls_of_blocks(&blocks, base, data, settings)?;
-    let loop_ = InstrumentLoop::new(robot, base, data, settings, iteration)?;
-    let filters = vec![ArModel::identity(); blocks.len()];
-    let stage = loop_.iterate_with(
+    let (ls, didim, history, converged) = iterated_from_ls(
         RobotSolver::OutputError,
-        &blocks,
-        &weights,
-        &filters,
-        &ls.theta,
-        iteration.max_iter,
+        robot,
+        base,
+        data,
+        settings,
+        iteration,
     )?;
-    let didim = stage.estimate(&blocks, base.rank(), &filters, &ls);
-    let mut history = vec![ls.theta.clone()];
-    history.extend(stage.history);
     Ok(RobotDidimRun {
         ls,
         didim,
         history,
-        converged: stage.converged,
+        converged,
     })
 }
 

@@ -112,3 +112,24 @@ pub fn shared_robot(name: &str) -> PathBuf {
 pub fn repo_file(path: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(path)
 }
+
+/// The planar arm's description with each `(from, to)` replaced once, written beside a copy
+/// of its URDF in `dir`; panics when a `from` is not in the description.
+pub fn planar_variant(dir: &std::path::Path, name: &str, edits: &[(&str, &str)]) -> PathBuf {
+    std::fs::copy(
+        repo_file("data/robots/planar_2r.urdf"),
+        dir.join("planar_2r.urdf"),
+    )
+    .unwrap();
+    let mut text = std::fs::read_to_string(repo_file("data/robots/planar_2r.toml")).unwrap();
+    for (from, to) in edits {
+        assert!(
+            text.contains(from),
+            "the planar description has no `{from}`"
+        );
+        text = text.replacen(from, to, 1);
+    }
+    let path = dir.join(name);
+    std::fs::write(&path, text).unwrap();
+    path
+}
