@@ -194,8 +194,8 @@ impl RobotRuns {
     }
 }
 
-/// LS, then IV, AIV and DIDIM when asked (on the cores there are). LS failing fails all;
-/// an iterative method that fails is kept in `failures` and the others are reported.
+/// LS, IV, AIV and DIDIM as asked (on the cores there are). LS failing fails all; an
+/// iterative method that fails is kept in `failures` and the others are reported.
 fn run_robot_methods(
     robot: &RobotDescription,
     base: &BaseParameters,
@@ -204,7 +204,6 @@ fn run_robot_methods(
     options: &RobotOptions,
 ) -> Result<RobotRuns> {
     let (settings, iteration) = (options.settings_at(data.ts())?, options.iteration);
-    let ls = identify_robot_ls(&robot.model, base, data, &settings)?;
     let asked = |m: Method| methods.contains(&m);
     let iv =
         || asked(Method::Iv).then(|| identify_robot_iv(robot, base, data, &settings, &iteration));
@@ -216,6 +215,13 @@ fn run_robot_methods(
         asked(Method::Didim).then(|| identify_robot_didim(robot, base, data, &settings, &iteration))
     };
     let (iv, (aiv, didim)) = rayon::join(iv, || rayon::join(aiv, didim));
+    // IV and DIDIM start from the LS of the same rows: take theirs rather than solve again;
+    // without them (or when both failed) LS runs here, and its error fails the command.
+    let ls = match (&iv, &didim) {
+        (Some(Ok(run)), _) => run.ls.clone(),
+        (_, Some(Ok(run))) => run.ls.clone(),
+        _ => identify_robot_ls(&robot.model, base, data, &settings)?,
+    };
     let mut failures = Vec::new();
     let (iv, aiv, didim) = (
         kept(&mut failures, Method::Iv, iv),
