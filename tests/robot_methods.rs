@@ -346,3 +346,67 @@ fn the_emps_axis_is_the_one_joint_robot() {
         }
     }
 }
+
+/// Stepping AIV one iteration at a time (as the interface does) takes its IV stage to its
+/// stop, fits the noise models, and ends on exactly the batch run's estimate; every step
+/// adds one iterate, and a step once stopped does nothing.
+#[test]
+fn a_stepped_aiv_is_the_batch_aiv() {
+    use idim::robot::automated::identify_robot_aiv;
+    use idim::robot::identify::RobotSettings;
+    use idim::robot::instrumental::RobotIteration;
+    use idim::robot::stepper::{RobotProblem, RobotStepper, StepperState};
+    let robot = planar();
+    let base = BaseParameters::of_model(&robot.model, 60, 1);
+    let noise: Noise = "encoder=5e-8,ar1=0.2@0.95".parse().unwrap();
+    let data = simulate_experiment(
+        &robot,
+        reference(&robot, 8.0),
+        Stepping::default(),
+        &noise,
+        3,
+        "stepped".into(),
+    )
+    .unwrap();
+    let (settings, iteration) = (RobotSettings::default(), RobotIteration::default());
+    let noise_settings = Default::default();
+    let problem = RobotProblem {
+        robot: &robot,
+        base: &base,
+        data: &data,
+        settings: &settings,
+        iteration: &iteration,
+        noise: &noise_settings,
+    };
+    let batch =
+        identify_robot_aiv(&robot, &base, &data, &settings, &iteration, &noise_settings).unwrap();
+    let mut stepper = RobotStepper::start(Method::Aiv, problem).unwrap();
+    assert_eq!(
+        stepper.estimate(),
+        batch.ls,
+        "before a step the estimate is LS's"
+    );
+    let mut states = Vec::new();
+    while !stepper.stopped() {
+        let before = stepper.iterations();
+        stepper.step(problem).unwrap();
+        assert_eq!(stepper.iterations(), before + 1);
+        states.push(stepper.state());
+    }
+    assert_eq!(
+        stepper.iv_stage_iterations(),
+        Some(batch.iv_stage_iterations)
+    );
+    assert!(states.contains(&StepperState::Running { whitened: true }));
+    assert_eq!(stepper.history(), &batch.history[..]);
+    assert_eq!(stepper.estimate(), batch.aiv);
+    assert_eq!(stepper.converged(), batch.converged);
+    let done = stepper.iterations();
+    stepper.step(problem).unwrap();
+    assert_eq!(
+        stepper.iterations(),
+        done,
+        "a stopped stepper stays stopped"
+    );
+    assert_eq!(stepper.joint_residuals().len(), 2);
+}

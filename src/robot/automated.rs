@@ -17,11 +17,13 @@ use rayon::prelude::*;
 use super::base_parameters::BaseParameters;
 use super::data::RobotData;
 use super::description::RobotDescription;
-use super::identify::{JointRows, RobotEstimate, RobotSettings, blocks_of_motion, ls_of_blocks};
-use super::instrumental::{InstrumentLoop, RobotIteration, StageRun};
+use super::identify::{JointRows, RobotEstimate, RobotSettings};
+use super::instrumental::{RobotIteration, at_least_one_iteration};
+use super::stepper::{RobotProblem, RobotStepper};
 use crate::error::Result;
 use crate::estimation::rows_with_whole_window;
 use crate::estimation::{ArModel, aligned_position, ar_order_by_aic, prefilter};
+use crate::method::Method;
 use crate::smoothing::{NvrSearch, irw_derivatives};
 
 /// The noise model's settings: the largest AR order AIC may choose and the IRWSM's NVR
@@ -69,56 +71,30 @@ pub fn identify_robot_aiv(
     iteration: &RobotIteration,
     noise: &RobotNoiseSettings,
 ) -> Result<RobotAivRun> {
-    let (motion, f50) = irwsm_motion(data, settings, &noise.nvr)?;
-    let blocks = blocks_of_motion(&robot.model, base, data, &motion, settings)?;
-    let (ls, weights) = ls_of_blocks(&blocks, base, data, settings)?;
-    let instruments = InstrumentLoop::new(robot, base, data, settings, iteration)?;
-    let white = vec![ArModel::identity(); blocks.len()];
-    let iv = instruments.iterate(&blocks, &weights, &white, &ls.theta, iteration.max_iter)?;
-    let theta_iv = iv.fit.0.as_slice().to_vec();
-    let noise_models = joint_noise_models(&blocks, &theta_iv, noise.max_ar)?;
-    let whitened: Vec<JointRows> = blocks
-        .iter()
-        .zip(&noise_models)
-        .map(|(b, m)| whiten(b, m))
-        .collect();
-    let innovation = innovation_weights(&whitened, &theta_iv);
-    let remaining = iteration.max_iter.saturating_sub(iv.history.len()).max(1);
-    let fixed = instruments.iterate(&whitened, &innovation, &noise_models, &theta_iv, remaining)?;
-    Ok(assemble(
-        ls,
-        iv,
-        fixed,
-        &whitened,
-        base.rank(),
-        noise_models,
-        f50,
-    ))
-}
-
-/// The run of both stages.
-fn assemble(
-    ls: RobotEstimate,
-    iv: StageRun,
-    fixed: StageRun,
-    whitened: &[JointRows],
-    parameters: usize,
-    noise_models: Vec<ArModel>,
-    smoother_f50_hz: Vec<(f64, f64)>,
-) -> RobotAivRun {
-    let aiv = fixed.estimate(whitened, parameters, &noise_models, &ls);
-    let mut history = vec![ls.theta.clone()];
-    history.extend(iv.history.iter().cloned());
-    history.extend(fixed.history.iter().cloned());
-    RobotAivRun {
-        ls,
-        aiv,
-        iv_stage_iterations: iv.history.len(),
-        history,
-        noise_models,
-        smoother_f50_hz,
-        converged: iv.converged && fixed.converged,
-    }
+    let problem = RobotProblem {
+        robot,
+        base,
+        data,
+        settings,
+        iteration,
+        noise,
+    };
+    let stepper = RobotStepper::start(Method::Aiv, problem)?.run(problem)?;
+    let stepper = at_least_one_iteration(stepper)?;
+    Ok(RobotAivRun {
+        ls: stepper.ls().clone(),
+        aiv: stepper.estimate(),
+        history: stepper.history().to_vec(),
+        iv_stage_iterations: stepper
+            .iv_stage_iterations()
+            .unwrap_or(stepper.iterations()),
+        noise_models: stepper
+            .noise_models()
+            .map(<[ArModel]>::to_vec)
+            .unwrap_or_default(),
+        smoother_f50_hz: stepper.smoother_f50_hz().to_vec(),
+        converged: stepper.converged(),
+    })
 }
 
 /// One joint's position, velocity and acceleration.
@@ -129,7 +105,7 @@ type PassBands = (f64, f64);
 
 /// Every joint's position, velocity and acceleration by IRWSM, aligned as the settings ask,
 /// and the smoother's pass bands (the joints in parallel).
-fn irwsm_motion(
+pub(crate) fn irwsm_motion(
     data: &RobotData,
     settings: &RobotSettings,
     search: &NvrSearch,
@@ -151,7 +127,11 @@ fn irwsm_motion(
 /// Each joint's AR model of its residual at θ over every decimated row, centred, its
 /// left-out rows zeroed (their misfit is the low-speed model error, not noise), the order
 /// chosen by AIC up to `max_ar`.
-fn joint_noise_models(blocks: &[JointRows], theta: &[f64], max_ar: usize) -> Result<Vec<ArModel>> {
+pub(crate) fn joint_noise_models(
+    blocks: &[JointRows],
+    theta: &[f64],
+    max_ar: usize,
+) -> Result<Vec<ArModel>> {
     blocks
         .iter()
         .map(|block| {
@@ -170,7 +150,7 @@ fn joint_noise_models(blocks: &[JointRows], theta: &[f64], max_ar: usize) -> Res
 
 /// A joint's rows filtered by the inverse of its noise model: every series through the
 /// FIR D(q), and of the filtered rows those whose window lies wholly in the rows solved on.
-fn whiten(block: &JointRows, model: &ArModel) -> JointRows {
+pub(crate) fn whiten(block: &JointRows, model: &ArModel) -> JointRows {
     let all_y = prefilter(&model.d, &block.all_y);
     let all_w = block.all_w.iter().map(|c| prefilter(&model.d, c)).collect();
     let keep = rows_with_whole_window(&block.kept_mask(), model.d.len() - 1);
@@ -178,7 +158,7 @@ fn whiten(block: &JointRows, model: &ArModel) -> JointRows {
 }
 
 /// 1/σⱼ of each joint's whitened residual at θ: its innovation's σ.
-fn innovation_weights(whitened: &[JointRows], theta: &[f64]) -> Vec<f64> {
+pub(crate) fn innovation_weights(whitened: &[JointRows], theta: &[f64]) -> Vec<f64> {
     whitened
         .iter()
         .map(|b| {

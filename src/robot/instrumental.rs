@@ -14,15 +14,14 @@ use nalgebra::{DMatrix, DVector};
 use super::base_parameters::BaseParameters;
 use super::data::RobotData;
 use super::description::RobotDescription;
-use super::identify::{
-    JointRows, RobotEstimate, RobotSettings, base_columns, joint_whiteness, ls_of_blocks,
-    regression_blocks, residual_sigma, stacked,
-};
+use super::identify::{JointRows, RobotEstimate, RobotSettings, base_columns};
 use super::plant::{DEFAULT_SMOOTH_SIGN, INSTRUMENT_INERTIA_FLOOR, RobotPlant};
 use super::simulate::{Stepping, simulate_robot};
+use super::stepper::{RobotProblem, RobotStepper};
 use crate::error::{Error, Result};
-use crate::estimation::{ArModel, prefilter, relative_change};
+use crate::estimation::{ArModel, prefilter};
 use crate::estimation::{aligned_derivatives, aligned_position};
+use crate::method::Method;
 use crate::signal::{Decimator, trim};
 use crate::smoothing::SlopeAlignment;
 use crate::synthetic::Noise;
@@ -75,48 +74,45 @@ pub fn identify_robot_iv(
     settings: &RobotSettings,
     iteration: &RobotIteration,
 ) -> Result<RobotIvRun> {
-    let (ls, iv, history, converged) = iterated_from_ls(
-        RobotSolver::Instrumental,
-        robot,
-        base,
-        data,
-        settings,
-        iteration,
-    )?;
+    let stepper = stepped_to_stop(Method::Iv, robot, base, data, settings, iteration)?;
     Ok(RobotIvRun {
-        ls,
-        iv,
-        history,
-        converged,
+        ls: stepper.ls().clone(),
+        iv: stepper.estimate(),
+        history: stepper.history().to_vec(),
+        converged: stepper.converged(),
     })
 }
 
-/// LS on the measured rows, then `solver`'s iterations from its estimate with LS's rows and
-/// weights: LS's estimate, the last, the iterates (LS's first) and whether they converged.
-fn iterated_from_ls(
-    solver: RobotSolver,
+/// `method` run to its stop from LS (the noise settings are AIV's only).
+fn stepped_to_stop(
+    method: Method,
     robot: &RobotDescription,
     base: &BaseParameters,
     data: &RobotData,
     settings: &RobotSettings,
     iteration: &RobotIteration,
-) -> Result<(RobotEstimate, RobotEstimate, Vec<Vec<f64>>, bool)> {
-    let blocks = regression_blocks(&robot.model, base, data, settings)?;
-    let (ls, weights) = ls_of_blocks(&blocks, base, data, settings)?;
-    let instruments = InstrumentLoop::new(robot, base, data, settings, iteration)?;
-    let filters = vec![ArModel::identity(); blocks.len()];
-    let stage = instruments.iterate_with(
-        solver,
-        &blocks,
-        &weights,
-        &filters,
-        &ls.theta,
-        iteration.max_iter,
-    )?;
-    let last = stage.estimate(&blocks, base.rank(), &filters, &ls);
-    let mut history = vec![ls.theta.clone()];
-    history.extend(stage.history);
-    Ok((ls, last, history, stage.converged))
+) -> Result<RobotStepper> {
+    let noise = super::automated::RobotNoiseSettings::default();
+    let problem = RobotProblem {
+        robot,
+        base,
+        data,
+        settings,
+        iteration,
+        noise: &noise,
+    };
+    at_least_one_iteration(RobotStepper::start(method, problem)?.run(problem)?)
+}
+
+/// The stepper, or the error of a cap that allowed no iteration.
+pub(crate) fn at_least_one_iteration(stepper: RobotStepper) -> Result<RobotStepper> {
+    if stepper.iterations() == 0 {
+        return Err(Error::setting(
+            "max_iter",
+            "expected at least one IV iteration, found 0",
+        ));
+    }
+    Ok(stepper)
 }
 
 /// The instruments' side of IV and AIV: the closed loop simulated at an estimate under the
@@ -130,7 +126,6 @@ pub(crate) struct InstrumentLoop<'a> {
     controllers: Vec<crate::simulation::Controller>,
     decimator: Decimator,
     stepping: Stepping,
-    tolerance: f64,
 }
 
 /// How an iteration solves for θ once the closed loop is simulated at the last estimate.
@@ -142,56 +137,15 @@ pub(crate) enum RobotSolver {
     OutputError,
 }
 
-/// The iterations of one stage: the last solve (θ, σ, condition of ZᵀW), every iterate, and
-/// whether the relative change fell below the tolerance.
-pub(crate) struct StageRun {
+/// One iteration's solve: θ, σ and the condition of the system solved; the periods of its
+/// simulation in which the inertia matrix was floored; and for DIDIM the simulated
+/// regressor, unweighted (its residual, the measured effort less the simulated one, is the
+/// one to report).
+#[derive(Debug, Clone)]
+pub(crate) struct Solved {
     pub(crate) fit: (DVector<f64>, Vec<f64>, f64),
-    pub(crate) history: Vec<Vec<f64>>,
-    pub(crate) converged: bool,
-    /// Periods of the last iteration's simulation in which the inertia matrix was floored.
-    pub(crate) inertia_floored: usize,
-    /// The last iteration's simulated regressor, unweighted, when DIDIM's residual (the
-    /// measured effort less the simulated one) is the one to report.
+    pub(crate) floored: usize,
     pub(crate) output_error_z: Option<DMatrix<f64>>,
-}
-
-impl StageRun {
-    /// The stage's estimate on `blocks` (σⱼ unweighted there, whiteness with each joint's
-    /// noise-model order), what does not depend on the solve taken from `ls`.
-    pub(crate) fn estimate(
-        &self,
-        blocks: &[JointRows],
-        parameters: usize,
-        filters: &[ArModel],
-        ls: &RobotEstimate,
-    ) -> RobotEstimate {
-        let (theta, std, condition) = &self.fit;
-        let rows: usize = blocks.iter().map(|b| b.y.len()).sum();
-        let orders: Vec<usize> = filters.iter().map(|f| f.order).collect();
-        // DIDIM's residual is the measured effort less the simulated one: the rows of its
-        // simulated regressor stand for W in each joint's block.
-        let simulated;
-        let blocks = match &self.output_error_z {
-            Some(z) => {
-                simulated = blocks_with_regressor(blocks, z);
-                &simulated[..]
-            }
-            None => blocks,
-        };
-        RobotEstimate {
-            theta: theta.as_slice().to_vec(),
-            std: std.clone(),
-            condition: *condition,
-            joint_sigma: blocks
-                .iter()
-                .map(|b| residual_sigma(b, theta, parameters, rows))
-                .collect(),
-            joint_rows: blocks.iter().map(|b| b.y.len()).collect(),
-            joint_whiteness_p: joint_whiteness(blocks, theta.as_slice(), &orders),
-            inertia_floored: self.inertia_floored,
-            ..ls.clone()
-        }
-    }
 }
 
 impl<'a> InstrumentLoop<'a> {
@@ -213,7 +167,6 @@ impl<'a> InstrumentLoop<'a> {
                 ts: data.ts(),
                 substeps: iteration.substeps,
             },
-            tolerance: iteration.tolerance,
         })
     }
 
@@ -254,73 +207,30 @@ impl<'a> InstrumentLoop<'a> {
         Ok((columns, run.inertia_floored))
     }
 
-    /// IV iterations from `theta0` on `blocks` (each joint's weighted by `weights` and its
-    /// rows filtered by `filters`, the instruments alike), at most `max_iter`.
-    pub(crate) fn iterate(
-        &self,
-        blocks: &[JointRows],
-        weights: &[f64],
-        filters: &[ArModel],
-        theta0: &[f64],
-        max_iter: usize,
-    ) -> Result<StageRun> {
-        self.iterate_with(
-            RobotSolver::Instrumental,
-            blocks,
-            weights,
-            filters,
-            theta0,
-            max_iter,
-        )
-    }
-
-    /// Iterations of `solver` from `theta0`: each simulates the closed loop at the last
-    /// estimate and solves on the rows of `blocks`.
-    pub(crate) fn iterate_with(
+    /// One iteration of `solver` at `theta`: the closed loop simulated there, its
+    /// instruments built like the rows of `blocks` (each joint's weighted by `weights` and
+    /// filtered by `filters`), solved against the stacked rows `(w, y)`.
+    pub(crate) fn solve_once(
         &self,
         solver: RobotSolver,
+        (w, y): (&DMatrix<f64>, &DVector<f64>),
         blocks: &[JointRows],
         weights: &[f64],
         filters: &[ArModel],
-        theta0: &[f64],
-        max_iter: usize,
-    ) -> Result<StageRun> {
-        let (w, y) = stacked(blocks, weights);
-        let mut theta = theta0.to_vec();
-        let mut history = Vec::new();
-        let mut fit = None;
-        let mut converged = false;
-        let mut inertia_floored = 0;
-        let mut last_z = None;
-        for _ in 0..max_iter {
-            let (columns, floored) = self.simulated_columns(&theta)?;
-            inertia_floored = floored;
-            let z = instrument_matrix(&columns, blocks, weights, filters);
-            let next = match solver {
-                RobotSolver::Instrumental => iv_solve(&z, &w, &y)?,
-                RobotSolver::OutputError => output_error_solve(&z, &y)?,
-            };
-            if solver == RobotSolver::OutputError {
-                last_z = Some(unweighted(z, blocks, weights));
-            }
-            let change = relative_change(next.0.as_slice(), &theta);
-            theta = next.0.as_slice().to_vec();
-            history.push(theta.clone());
-            fit = Some(next);
-            if change < self.tolerance {
-                converged = true;
-                break;
-            }
-        }
-        let fit = fit.ok_or_else(|| {
-            Error::setting("max_iter", "expected at least one IV iteration, found 0")
-        })?;
-        Ok(StageRun {
+        theta: &[f64],
+    ) -> Result<Solved> {
+        let (columns, floored) = self.simulated_columns(theta)?;
+        let z = instrument_matrix(&columns, blocks, weights, filters);
+        let fit = match solver {
+            RobotSolver::Instrumental => iv_solve(&z, w, y)?,
+            RobotSolver::OutputError => output_error_solve(&z, y)?,
+        };
+        let output_error_z =
+            (solver == RobotSolver::OutputError).then(|| unweighted(z, blocks, weights));
+        Ok(Solved {
             fit,
-            history,
-            converged,
-            inertia_floored,
-            output_error_z: last_z,
+            floored,
+            output_error_z,
         })
     }
 }
@@ -346,19 +256,12 @@ pub fn identify_robot_didim(
     settings: &RobotSettings,
     iteration: &RobotIteration,
 ) -> Result<RobotDidimRun> {
-    let (ls, didim, history, converged) = iterated_from_ls(
-        RobotSolver::OutputError,
-        robot,
-        base,
-        data,
-        settings,
-        iteration,
-    )?;
+    let stepper = stepped_to_stop(Method::Didim, robot, base, data, settings, iteration)?;
     Ok(RobotDidimRun {
-        ls,
-        didim,
-        history,
-        converged,
+        ls: stepper.ls().clone(),
+        didim: stepper.estimate(),
+        history: stepper.history().to_vec(),
+        converged: stepper.converged(),
     })
 }
 
@@ -414,7 +317,7 @@ fn unweighted(mut z: DMatrix<f64>, blocks: &[JointRows], weights: &[f64]) -> DMa
 
 /// `blocks` with their regressor rows replaced by the stacked rows `z` (their effort and
 /// rows kept).
-fn blocks_with_regressor(blocks: &[JointRows], z: &DMatrix<f64>) -> Vec<JointRows> {
+pub(crate) fn blocks_with_regressor(blocks: &[JointRows], z: &DMatrix<f64>) -> Vec<JointRows> {
     let mut at = 0;
     blocks
         .iter()

@@ -24,6 +24,7 @@ pub mod options;
 pub mod plant;
 pub mod simulate;
 pub mod spatial;
+pub mod stepper;
 pub mod urdf;
 pub mod validate;
 pub mod verdict;

@@ -1,0 +1,321 @@
+//! A robot's IV, AIV or DIDIM one iteration at a time.
+//!
+//! The batch commands run a method to its stop; the interface steps through the same
+//! iterations one by one to show why a run converges or does not. Both go through this
+//! stepper, so a stepped run and a batch run are the same arithmetic: the batch
+//! `identify_robot_*` functions are [`RobotStepper::run`].
+//!
+//! Every iteration simulates the closed loop at the last estimate ([`InstrumentLoop`]) and
+//! solves on the rows of its stage. IV and DIDIM have one stage, on LS's rows and weights.
+//! AIV has two: IV on the IRWSM rows until it stops, then each joint's AR noise model is
+//! fitted at that estimate and the iterations go on with the rows and instruments
+//! whitened by it, each joint weighted by its innovation σ, with what is left of the
+//! iteration cap (at least one).
+
+use nalgebra::{DMatrix, DVector};
+
+use super::automated::{
+    RobotNoiseSettings, innovation_weights, irwsm_motion, joint_noise_models, whiten,
+};
+use super::base_parameters::BaseParameters;
+use super::data::RobotData;
+use super::description::RobotDescription;
+use super::identify::{
+    JointRows, RobotEstimate, RobotSettings, blocks_of_motion, joint_whiteness, ls_of_blocks,
+    regression_blocks, residual_sigma, stacked,
+};
+use super::instrumental::{InstrumentLoop, RobotIteration, RobotSolver, Solved};
+use crate::error::{Error, Result};
+use crate::estimation::{ArModel, relative_change};
+use crate::method::Method;
+
+/// What a method reads: the robot, its base parameters, the data and the settings.
+#[derive(Debug, Clone, Copy)]
+pub struct RobotProblem<'a> {
+    pub robot: &'a RobotDescription,
+    pub base: &'a BaseParameters,
+    pub data: &'a RobotData,
+    pub settings: &'a RobotSettings,
+    pub iteration: &'a RobotIteration,
+    pub noise: &'a RobotNoiseSettings,
+}
+
+/// The rows an iteration solves on, their weights and filters, stacked once per stage.
+#[derive(Debug, Clone)]
+struct StageRows {
+    blocks: Vec<JointRows>,
+    weights: Vec<f64>,
+    /// Each joint's noise model (the identity before AIV's second stage).
+    filters: Vec<ArModel>,
+    w: DMatrix<f64>,
+    y: DVector<f64>,
+}
+
+impl StageRows {
+    fn new(blocks: Vec<JointRows>, weights: Vec<f64>, filters: Vec<ArModel>) -> Self {
+        let (w, y) = stacked(&blocks, &weights);
+        StageRows {
+            blocks,
+            weights,
+            filters,
+            w,
+            y,
+        }
+    }
+}
+
+/// Where a stepped method is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StepperState {
+    /// More iterations to take; `whitened` once AIV's noise models are in.
+    Running { whitened: bool },
+    /// Stopped: converged, or at the iteration cap.
+    Stopped { converged: bool },
+}
+
+/// One method's iterations from LS's estimate, one [`RobotStepper::step`] at a time.
+#[derive(Debug, Clone)]
+pub struct RobotStepper {
+    method: Method,
+    ls: RobotEstimate,
+    rows: StageRows,
+    /// θ after each iteration, every stage (the first is LS's).
+    history: Vec<Vec<f64>>,
+    /// Iterations of the current stage, and of AIV's first stage once it ended.
+    stage_iterations: usize,
+    iv_stage_iterations: Option<usize>,
+    /// The first stage converged (AIV's second stage needs both).
+    first_converged: bool,
+    last: Option<Solved>,
+    state: StepperState,
+    noise_models: Option<Vec<ArModel>>,
+    smoother_f50_hz: Vec<(f64, f64)>,
+}
+
+impl RobotStepper {
+    /// LS on the method's rows (the filtered data's for IV and DIDIM, the IRWSM
+    /// derivatives' for AIV), ready for the first iteration.
+    pub fn start(method: Method, p: RobotProblem<'_>) -> Result<Self> {
+        let (blocks, smoother_f50_hz) = match method {
+            Method::Iv | Method::Didim => (
+                regression_blocks(&p.robot.model, p.base, p.data, p.settings)?,
+                Vec::new(),
+            ),
+            Method::Aiv => {
+                let (motion, f50) = irwsm_motion(p.data, p.settings, &p.noise.nvr)?;
+                let blocks = blocks_of_motion(&p.robot.model, p.base, p.data, &motion, p.settings)?;
+                (blocks, f50)
+            }
+            Method::Ls => {
+                return Err(Error::setting(
+                    "method",
+                    "expected an iterative method (iv, aiv or didim), found ls",
+                ));
+            }
+        };
+        let (ls, weights) = ls_of_blocks(&blocks, p.base, p.data, p.settings)?;
+        let white = vec![ArModel::identity(); blocks.len()];
+        let state = if p.iteration.max_iter == 0 {
+            StepperState::Stopped { converged: false }
+        } else {
+            StepperState::Running { whitened: false }
+        };
+        Ok(RobotStepper {
+            method,
+            history: vec![ls.theta.clone()],
+            ls,
+            rows: StageRows::new(blocks, weights, white),
+            stage_iterations: 0,
+            iv_stage_iterations: None,
+            first_converged: false,
+            last: None,
+            state,
+            noise_models: None,
+            smoother_f50_hz,
+        })
+    }
+
+    /// One iteration: the closed loop simulated at the last estimate, solved on the
+    /// stage's rows. Nothing happens once stopped.
+    pub fn step(&mut self, p: RobotProblem<'_>) -> Result<()> {
+        let StepperState::Running { whitened } = self.state else {
+            return Ok(());
+        };
+        let solver = match self.method {
+            Method::Didim => RobotSolver::OutputError,
+            _ => RobotSolver::Instrumental,
+        };
+        let instruments = InstrumentLoop::new(p.robot, p.base, p.data, p.settings, p.iteration)?;
+        let theta = self.theta().to_vec();
+        let r = &self.rows;
+        let solved = instruments.solve_once(
+            solver,
+            (&r.w, &r.y),
+            &r.blocks,
+            &r.weights,
+            &r.filters,
+            &theta,
+        )?;
+        let next = solved.fit.0.as_slice().to_vec();
+        let converged = relative_change(&next, &theta) < p.iteration.tolerance;
+        self.history.push(next);
+        self.last = Some(solved);
+        self.stage_iterations += 1;
+        let cap = match self.iv_stage_iterations {
+            Some(first) => p.iteration.max_iter.saturating_sub(first).max(1),
+            None => p.iteration.max_iter,
+        };
+        if converged || self.stage_iterations >= cap {
+            self.end_stage(converged, whitened, p)?;
+        }
+        Ok(())
+    }
+
+    /// A stage stopped: AIV's first goes on to the whitened stage, any other stops.
+    fn end_stage(&mut self, converged: bool, whitened: bool, p: RobotProblem<'_>) -> Result<()> {
+        if self.method != Method::Aiv || whitened {
+            let converged =
+                converged && (self.iv_stage_iterations.is_none() || self.first_converged);
+            self.state = StepperState::Stopped { converged };
+            return Ok(());
+        }
+        let theta_iv = self.theta().to_vec();
+        let models = joint_noise_models(&self.rows.blocks, &theta_iv, p.noise.max_ar)?;
+        let blocks: Vec<JointRows> = self
+            .rows
+            .blocks
+            .iter()
+            .zip(&models)
+            .map(|(b, m)| whiten(b, m))
+            .collect();
+        let weights = innovation_weights(&blocks, &theta_iv);
+        self.rows = StageRows::new(blocks, weights, models.clone());
+        self.noise_models = Some(models);
+        self.first_converged = converged;
+        self.iv_stage_iterations = Some(self.stage_iterations);
+        self.stage_iterations = 0;
+        self.state = StepperState::Running { whitened: true };
+        Ok(())
+    }
+
+    /// Steps until the method stops.
+    pub fn run(mut self, p: RobotProblem<'_>) -> Result<Self> {
+        while !self.stopped() {
+            self.step(p)?;
+        }
+        Ok(self)
+    }
+
+    pub fn method(&self) -> Method {
+        self.method
+    }
+
+    pub fn state(&self) -> StepperState {
+        self.state
+    }
+
+    pub fn stopped(&self) -> bool {
+        matches!(self.state, StepperState::Stopped { .. })
+    }
+
+    /// Stopped by convergence (both stages for AIV).
+    pub fn converged(&self) -> bool {
+        self.state == StepperState::Stopped { converged: true }
+    }
+
+    /// The last iterate (LS's before the first iteration).
+    pub fn theta(&self) -> &[f64] {
+        self.history.last().expect("the history starts with LS's θ")
+    }
+
+    /// θ after each iteration (the first is LS's).
+    pub fn history(&self) -> &[Vec<f64>] {
+        &self.history
+    }
+
+    pub fn ls(&self) -> &RobotEstimate {
+        &self.ls
+    }
+
+    /// Iterations taken, every stage.
+    pub fn iterations(&self) -> usize {
+        self.history.len() - 1
+    }
+
+    /// AIV's iterations before its noise models were fitted (None before then).
+    pub fn iv_stage_iterations(&self) -> Option<usize> {
+        self.iv_stage_iterations
+    }
+
+    /// AIV's noise models, once fitted.
+    pub fn noise_models(&self) -> Option<&[ArModel]> {
+        self.noise_models.as_deref()
+    }
+
+    /// AIV's IRWSM pass bands per joint (empty for IV and DIDIM).
+    pub fn smoother_f50_hz(&self) -> &[(f64, f64)] {
+        &self.smoother_f50_hz
+    }
+
+    /// The estimate at the last iteration, on the rows of its stage (σⱼ unweighted there,
+    /// the whiteness with each joint's noise-model order); LS's before the first.
+    pub fn estimate(&self) -> RobotEstimate {
+        let Some(last) = &self.last else {
+            return self.ls.clone();
+        };
+        let (theta, std, condition) = &last.fit;
+        let blocks = self.residual_blocks();
+        let rows: usize = blocks.iter().map(|b| b.y.len()).sum();
+        let parameters = self.ls.theta.len();
+        let orders: Vec<usize> = self.rows.filters.iter().map(|f| f.order).collect();
+        RobotEstimate {
+            theta: theta.as_slice().to_vec(),
+            std: std.clone(),
+            condition: *condition,
+            joint_sigma: blocks
+                .iter()
+                .map(|b| residual_sigma(b, theta, parameters, rows))
+                .collect(),
+            joint_rows: blocks.iter().map(|b| b.y.len()).collect(),
+            joint_whiteness_p: joint_whiteness(&blocks, theta.as_slice(), &orders),
+            inertia_floored: last.floored,
+            ..self.ls.clone()
+        }
+    }
+
+    /// The rows the residual is reported on: the stage's, and for DIDIM the simulated
+    /// regressor in place of the measured one (its residual is the output error).
+    fn residual_blocks(&self) -> Vec<JointRows> {
+        match self.last.as_ref().and_then(|l| l.output_error_z.as_ref()) {
+            Some(z) => super::instrumental::blocks_with_regressor(&self.rows.blocks, z),
+            None => self.rows.blocks.clone(),
+        }
+    }
+
+    /// Each joint's residual at the last iterate on the rows solved on (whitened in AIV's
+    /// second stage, the output error for DIDIM): what the whiteness is judged on.
+    pub fn joint_residuals(&self) -> Vec<Vec<f64>> {
+        let theta = self.theta();
+        let blocks = if self.last.is_some() {
+            self.residual_blocks()
+        } else {
+            self.rows.blocks.clone()
+        };
+        blocks.iter().map(|b| b.residual(theta)).collect()
+    }
+
+    /// Each joint's measured effort and the model's at the last iterate, on every decimated
+    /// row of the stage (whitened in AIV's second stage).
+    pub fn joint_efforts(&self) -> Vec<(Vec<f64>, Vec<f64>)> {
+        let theta = self.theta();
+        self.rows
+            .blocks
+            .iter()
+            .map(|b| {
+                let residual = b.residual_of_all(theta);
+                let model = b.all_y.iter().zip(&residual).map(|(y, e)| y - e).collect();
+                (b.all_y.clone(), model)
+            })
+            .collect()
+    }
+}
