@@ -247,6 +247,9 @@ fn interface_timing(data: &Dataset, raw: &RawSettings, r: usize) -> Result<Timin
 /// `idim tui` / `idim [FILE]`.
 #[cfg(feature = "tui")]
 pub fn tui(args: &TuiArgs) -> Result<()> {
+    if let (Some(robot), Some(data)) = (&args.robot, &args.file) {
+        return crate::robot_commands::tui(args, data, robot);
+    }
     let data = load_or_default(args.file.as_deref())?;
     idim::tui::run(&args.options(), data)?;
     Ok(())

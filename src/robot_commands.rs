@@ -270,6 +270,24 @@ fn options_of(flags: &crate::cli::IdentifyFlags) -> Result<RobotOptions> {
     Ok(robot_options(&raw)?)
 }
 
+/// `idim tui DATA --robot FILE`: the robot interface.
+#[cfg(feature = "tui")]
+pub fn tui(args: &crate::cli::TuiArgs, data: &Path, robot: &Path) -> Result<()> {
+    let options = idim::tui::robot::RobotTuiOptions {
+        data: data.to_path_buf(),
+        robot: robot.to_path_buf(),
+        options: options_of(&args.flags)?,
+        methods: robot_methods(&args.method)?,
+        theme: args.theme.clone(),
+        ascii: args.ascii || !crate::cli::utf8_locale(),
+        script: args.script.clone(),
+        size: args.size.clone(),
+        screen_out: args.screen_out.clone(),
+    };
+    idim::tui::robot::run(&options)?;
+    Ok(())
+}
+
 /// The methods asked (every method runs on robots).
 fn robot_methods(asked: &[MethodChoice]) -> Result<Vec<Method>> {
     Ok(crate::cli::methods_of(asked))

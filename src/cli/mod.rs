@@ -405,6 +405,10 @@ fn noise_spec(text: &str) -> Result<Noise, String> {
 pub struct TuiArgs {
     /// Data set (.mat or .csv); the embedded synthetic data set if omitted.
     pub file: Option<PathBuf>,
+    /// Open a robot's data set (columns t, then q_, qg_ and tau_ or vir_ per joint) with the
+    /// robot of this description: base parameters, a joint selector, per-joint gains.
+    #[arg(long, value_name = "FILE.toml", requires = "file")]
+    pub robot: Option<PathBuf>,
     #[command(flatten)]
     pub flags: IdentifyFlags,
     /// Methods to run, comma-separated (LS always runs; `d` adds or removes DIDIM).
@@ -470,7 +474,7 @@ impl TuiArgs {
 /// False when the locale says the terminal cannot draw Unicode (LANG=C, POSIX or a
 /// non-UTF-8 charset); an unset locale counts as UTF-8, as most terminals are.
 #[cfg(feature = "tui")]
-fn utf8_locale() -> bool {
+pub fn utf8_locale() -> bool {
     let locale = ["LC_ALL", "LC_CTYPE", "LANG"]
         .iter()
         .find_map(|v| std::env::var(v).ok().filter(|s| !s.is_empty()));

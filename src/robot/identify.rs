@@ -125,6 +125,18 @@ impl JointRows {
             .collect()
     }
 
+    /// The measured effort and the model's Wθ over every decimated row.
+    pub(crate) fn efforts_of_all(&self, theta: &[f64]) -> (Vec<f64>, Vec<f64>) {
+        let residual = self.residual_of_all(theta);
+        let model = self
+            .all_y
+            .iter()
+            .zip(&residual)
+            .map(|(y, e)| y - e)
+            .collect();
+        (self.all_y.clone(), model)
+    }
+
     /// The residual y − Wθ on the rows solved on.
     pub(crate) fn residual(&self, theta: &[f64]) -> Vec<f64> {
         (0..self.y.len())

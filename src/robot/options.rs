@@ -7,9 +7,9 @@
 //! setting given with `--robot` is refused by name rather than ignored, so that a tuned
 //! axis settings file does not silently mean nothing.
 
-use super::automated::RobotNoiseSettings;
 use super::identify::RobotSettings;
-use super::instrumental::RobotIteration;
+use super::instruments::RobotIteration;
+use super::joint_noise::RobotNoiseSettings;
 use crate::error::{Error, Result};
 use crate::settings::{RawSettings, SETTINGS};
 

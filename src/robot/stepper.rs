@@ -14,9 +14,6 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use super::automated::{
-    RobotNoiseSettings, innovation_weights, irwsm_motion, joint_noise_models, whiten,
-};
 use super::base_parameters::BaseParameters;
 use super::data::RobotData;
 use super::description::RobotDescription;
@@ -24,7 +21,10 @@ use super::identify::{
     JointRows, RobotEstimate, RobotSettings, blocks_of_motion, joint_whiteness, ls_of_blocks,
     regression_blocks, residual_sigma, stacked,
 };
-use super::instrumental::{InstrumentLoop, RobotIteration, RobotSolver, Solved};
+use super::instruments::{InstrumentLoop, RobotIteration, RobotSolver, Solved};
+use super::joint_noise::{
+    RobotNoiseSettings, innovation_weights, irwsm_motion, joint_noise_models, whiten,
+};
 use crate::error::{Error, Result};
 use crate::estimation::{ArModel, relative_change};
 use crate::method::Method;
@@ -96,11 +96,23 @@ impl RobotStepper {
     /// LS on the method's rows (the filtered data's for IV and DIDIM, the IRWSM
     /// derivatives' for AIV), ready for the first iteration.
     pub fn start(method: Method, p: RobotProblem<'_>) -> Result<Self> {
+        Self::start_with(method, None, p)
+    }
+
+    /// [`RobotStepper::start`], IV's and DIDIM's rows given when they are already built.
+    pub(crate) fn start_with(
+        method: Method,
+        rows: Option<Vec<JointRows>>,
+        p: RobotProblem<'_>,
+    ) -> Result<Self> {
         let (blocks, smoother_f50_hz) = match method {
-            Method::Iv | Method::Didim => (
-                regression_blocks(&p.robot.model, p.base, p.data, p.settings)?,
-                Vec::new(),
-            ),
+            Method::Iv | Method::Didim => match rows {
+                Some(rows) => (rows, Vec::new()),
+                None => (
+                    regression_blocks(&p.robot.model, p.base, p.data, p.settings)?,
+                    Vec::new(),
+                ),
+            },
             Method::Aiv => {
                 let (motion, f50) = irwsm_motion(p.data, p.settings, &p.noise.nvr)?;
                 let blocks = blocks_of_motion(&p.robot.model, p.base, p.data, &motion, p.settings)?;
@@ -287,7 +299,7 @@ impl RobotStepper {
     /// regressor in place of the measured one (its residual is the output error).
     fn residual_blocks(&self) -> Vec<JointRows> {
         match self.last.as_ref().and_then(|l| l.output_error_z.as_ref()) {
-            Some(z) => super::instrumental::blocks_with_regressor(&self.rows.blocks, z),
+            Some(z) => super::instruments::blocks_with_regressor(&self.rows.blocks, z),
             None => self.rows.blocks.clone(),
         }
     }
@@ -311,11 +323,7 @@ impl RobotStepper {
         self.rows
             .blocks
             .iter()
-            .map(|b| {
-                let residual = b.residual_of_all(theta);
-                let model = b.all_y.iter().zip(&residual).map(|(y, e)| y - e).collect();
-                (b.all_y.clone(), model)
-            })
+            .map(|b| b.efforts_of_all(theta))
             .collect()
     }
 }

@@ -10,6 +10,7 @@ pub mod knobs;
 pub mod mc_worker;
 pub mod mode;
 pub mod protocol;
+pub mod robot;
 pub mod script;
 pub mod theme;
 pub mod view;
@@ -178,7 +179,7 @@ pub fn run(args: &Options, data: Dataset) -> Result<(), TuiError> {
 /// Restores the terminal when dropped (errors and early returns included; panics are
 /// covered by the hook `ratatui::try_init` installs, and by this drop while unwinding).
 struct TerminalGuard {
-    mouse: bool,
+    pub(crate) mouse: bool,
 }
 
 impl Drop for TerminalGuard {

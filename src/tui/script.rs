@@ -157,7 +157,7 @@ impl Headless {
 }
 
 /// A snapshot's name: a file name in the `--screen-out` folder, never a path out of it.
-fn snapshot_name(name: &str) -> Result<String, String> {
+pub(crate) fn snapshot_name(name: &str) -> Result<String, String> {
     let plain = name
         .chars()
         .all(|c| c.is_alphanumeric() || matches!(c, '-' | '_' | '.'))
@@ -218,7 +218,7 @@ pub fn run_commands(
 }
 
 /// Writes a screen to `out`, which must not be one of the run's inputs.
-fn write_output(out: &Path, screen: &str, inputs: &[&Path]) -> Result<(), String> {
+pub(crate) fn write_output(out: &Path, screen: &str, inputs: &[&Path]) -> Result<(), String> {
     crate::output::write_output(out, screen.as_bytes(), inputs)
         .map_err(|e| format!("cannot write {}: {e}", out.display()))
 }

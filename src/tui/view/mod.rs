@@ -10,7 +10,7 @@ mod knobs;
 mod model;
 mod montecarlo;
 mod signals;
-mod text;
+pub(crate) mod text;
 
 use ratatui::Frame;
 use ratatui::layout::{Constraint, Layout, Rect};
@@ -152,7 +152,7 @@ pub fn render(app: &App, frame: &mut Frame) {
 
 /// Replaces every non-ASCII symbol left in the buffer (a safety net for `--ascii`: text
 /// from results and messages may carry Greek letters or dashes).
-fn to_ascii(buffer: &mut ratatui::buffer::Buffer) {
+pub(crate) fn to_ascii(buffer: &mut ratatui::buffer::Buffer) {
     let area = buffer.area;
     for y in area.top()..area.bottom() {
         for x in area.left()..area.right() {

@@ -1,0 +1,296 @@
+//! The instruments of IV, AIV and DIDIM on a robot: the closed loop simulated at the last
+//! estimate under the described controllers and the measured references, its base
+//! columns built, filtered and decimated exactly like the observation matrix (the axis's
+//! method, [P eq. 9], with a block per joint), and one iteration's solve against them.
+//!
+//! The simulation needs standard parameters; the base parameters give them exactly: the
+//! standard vector whose leading parameters are the base values and whose regrouped ones
+//! are zero has the same efforts at every state (W χ = W₁ β), hence the same inertia matrix
+//! and the same motion. Each joint's rows keep the weight 1/σⱼ of the LS fit, and the rows
+//! the low-speed cut left in the data's regressor are the instruments' rows too.
+
+use nalgebra::{DMatrix, DVector};
+
+use super::base_parameters::BaseParameters;
+use super::data::RobotData;
+use super::description::RobotDescription;
+use super::identify::{JointRows, RobotSettings, base_columns};
+use super::plant::{DEFAULT_SMOOTH_SIGN, INSTRUMENT_INERTIA_FLOOR, RobotPlant};
+use super::simulate::{Stepping, simulate_robot};
+use crate::error::{Error, Result};
+use crate::estimation::{ArModel, prefilter};
+use crate::estimation::{aligned_derivatives, aligned_position};
+use crate::signal::{Decimator, trim};
+use crate::smoothing::SlopeAlignment;
+use crate::synthetic::Noise;
+
+/// When the IV iterations stop.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RobotIteration {
+    pub max_iter: usize,
+    /// On the largest relative change of a parameter between iterations.
+    pub tolerance: f64,
+    /// RK4 steps per sample of the instruments' simulation: 2 unless asked (on UR5 with 4
+    /// the estimates moved by 2e-7 of their σ, 2026-12-19, and the run took 30 s, not 22).
+    pub substeps: usize,
+}
+
+impl Default for RobotIteration {
+    fn default() -> Self {
+        RobotIteration {
+            max_iter: 30,
+            tolerance: 1e-6,
+            substeps: 2,
+        }
+    }
+}
+
+/// The standard parameters of base values `theta`: the leading ones, the others zero.
+pub fn standard_of_base(base: &BaseParameters, theta: &[f64]) -> Vec<f64> {
+    let mut chi = vec![0.0; base.standard_names.len()];
+    for (p, &value) in base.parameters.iter().zip(theta) {
+        chi[p.leading] = value;
+    }
+    chi
+}
+
+/// The instruments' side of IV and AIV: the closed loop simulated at an estimate under the
+/// described controllers and the measured references, its base columns decimated as the
+/// data's.
+pub(crate) struct InstrumentLoop<'a> {
+    robot: &'a RobotDescription,
+    base: &'a BaseParameters,
+    reference: &'a [Vec<f64>],
+    settings: &'a RobotSettings,
+    controllers: Vec<crate::simulation::Controller>,
+    decimator: Decimator,
+    stepping: Stepping,
+}
+
+/// How an iteration solves for θ once the closed loop is simulated at the last estimate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum RobotSolver {
+    /// IV: θ = (ZᵀW)⁻¹Zᵀy, the simulated regressor as instruments.
+    Instrumental,
+    /// DIDIM's Gauss–Newton step: the simulated effort Zθ is linear in θ, θ = (ZᵀZ)⁻¹Zᵀy.
+    OutputError,
+}
+
+/// One iteration's solve: θ, σ and the condition of the system solved; the periods of its
+/// simulation in which the inertia matrix was floored; and for DIDIM the simulated
+/// regressor, unweighted (its residual, the measured effort less the simulated one, is the
+/// one to report).
+#[derive(Debug, Clone)]
+pub(crate) struct Solved {
+    pub(crate) fit: (DVector<f64>, Vec<f64>, f64),
+    pub(crate) floored: usize,
+    pub(crate) output_error_z: Option<DMatrix<f64>>,
+}
+
+impl<'a> InstrumentLoop<'a> {
+    pub(crate) fn new(
+        robot: &'a RobotDescription,
+        base: &'a BaseParameters,
+        data: &'a RobotData,
+        settings: &'a RobotSettings,
+        iteration: &RobotIteration,
+    ) -> Result<Self> {
+        Ok(InstrumentLoop {
+            robot,
+            base,
+            reference: &data.qg,
+            settings,
+            controllers: robot.controllers()?,
+            decimator: Decimator::new(settings.nd)?,
+            stepping: Stepping {
+                ts: data.ts(),
+                substeps: iteration.substeps,
+            },
+        })
+    }
+
+    /// The simulated base columns at base values `theta`, every joint's trimmed and
+    /// decimated: `[joint][column][decimated row]`; and the periods in which the plant's
+    /// inertia matrix was floored.
+    fn simulated_columns(&self, theta: &[f64]) -> Result<(Vec<Vec<Vec<f64>>>, usize)> {
+        let chi = standard_of_base(self.base, theta);
+        let plant = RobotPlant::new(&self.robot.model, &chi, DEFAULT_SMOOTH_SIGN)?
+            .with_inertia_floor(INSTRUMENT_INERTIA_FLOOR);
+        let run = simulate_robot(
+            &plant,
+            &self.controllers,
+            self.reference,
+            self.stepping,
+            &Noise::default(),
+            0,
+        )?;
+        let motion: Vec<[Vec<f64>; 3]> = (0..run.q_true.len())
+            .map(|j| {
+                aligned_motion(
+                    &run.q_true[j],
+                    &run.qd_true[j],
+                    &run.qdd_true[j],
+                    self.stepping.ts,
+                    self.settings.alignment,
+                )
+            })
+            .collect();
+        let b = self.settings.border;
+        let columns = base_columns(&self.robot.model, self.base, &motion)
+            .iter()
+            .map(|joint| {
+                let series: Vec<&[f64]> = joint.iter().map(|c| trim(c, b, b)).collect();
+                self.decimator.apply_columns(&series)
+            })
+            .collect::<Result<_>>()?;
+        Ok((columns, run.inertia_floored))
+    }
+
+    /// One iteration of `solver` at `theta`: the closed loop simulated there, its
+    /// instruments built like the rows of `blocks` (each joint's weighted by `weights` and
+    /// filtered by `filters`), solved against the stacked rows `(w, y)`.
+    pub(crate) fn solve_once(
+        &self,
+        solver: RobotSolver,
+        (w, y): (&DMatrix<f64>, &DVector<f64>),
+        blocks: &[JointRows],
+        weights: &[f64],
+        filters: &[ArModel],
+        theta: &[f64],
+    ) -> Result<Solved> {
+        let (columns, floored) = self.simulated_columns(theta)?;
+        let z = instrument_matrix(&columns, blocks, weights, filters);
+        let fit = match solver {
+            RobotSolver::Instrumental => iv_solve(&z, w, y)?,
+            RobotSolver::OutputError => output_error_solve(&z, y)?,
+        };
+        let output_error_z =
+            (solver == RobotSolver::OutputError).then(|| unweighted(z, blocks, weights));
+        Ok(Solved {
+            fit,
+            floored,
+            output_error_z,
+        })
+    }
+}
+
+/// A simulated joint's position, velocity and acceleration standing for the instant or
+/// period the measured derivatives do, as the axis's instruments
+/// ([`aligned_derivatives`], [`aligned_position`]).
+fn aligned_motion(
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+    ts: f64,
+    alignment: SlopeAlignment,
+) -> [Vec<f64>; 3] {
+    let (v, a) = aligned_derivatives(q, qd, qdd, ts, alignment);
+    [aligned_position(q, alignment), v, a]
+}
+
+/// The instruments' rows: each joint's decimated simulated columns, filtered as its rows
+/// are, the rows solved on picked, and weighted as the data's.
+fn instrument_matrix(
+    columns: &[Vec<Vec<f64>>],
+    blocks: &[JointRows],
+    weights: &[f64],
+    filters: &[ArModel],
+) -> DMatrix<f64> {
+    let rows: usize = blocks.iter().map(|block| block.y.len()).sum();
+    let r = columns[0].len();
+    let mut z = DMatrix::zeros(rows, r);
+    let mut at = 0;
+    for (((joint, block), &weight), filter) in columns.iter().zip(blocks).zip(weights).zip(filters)
+    {
+        for (c, column) in joint.iter().enumerate() {
+            let filtered = prefilter(&filter.d, column);
+            for (row, &k) in block.keep.iter().enumerate() {
+                z[(at + row, c)] = filtered[k] * weight;
+            }
+        }
+        at += block.keep.len();
+    }
+    z
+}
+
+/// The stacked rows `z`, each joint's block divided by its weight again.
+fn unweighted(mut z: DMatrix<f64>, blocks: &[JointRows], weights: &[f64]) -> DMatrix<f64> {
+    let mut at = 0;
+    for (block, &weight) in blocks.iter().zip(weights) {
+        let rows = block.y.len();
+        z.rows_mut(at, rows).scale_mut(1.0 / weight);
+        at += rows;
+    }
+    z
+}
+
+/// `blocks` with their regressor rows replaced by the stacked rows `z` (their effort and
+/// rows kept).
+pub(crate) fn blocks_with_regressor(blocks: &[JointRows], z: &DMatrix<f64>) -> Vec<JointRows> {
+    let mut at = 0;
+    blocks
+        .iter()
+        .map(|block| {
+            let rows = block.y.len();
+            let w = (0..z.ncols())
+                .map(|c| (at..at + rows).map(|k| z[(k, c)]).collect())
+                .collect();
+            at += rows;
+            JointRows { w, ..block.clone() }
+        })
+        .collect()
+}
+
+/// DIDIM's step: θ = (ZᵀZ)⁻¹Zᵀy, its σ from σ²(ZᵀZ)⁻¹ (the output error taken for white),
+/// and the condition number of Z.
+fn output_error_solve(z: &DMatrix<f64>, y: &DVector<f64>) -> Result<(DVector<f64>, Vec<f64>, f64)> {
+    let svd = z.clone().svd(true, true);
+    let (largest, smallest) = (svd.singular_values.max(), svd.singular_values.min());
+    let singular = Error::Singular {
+        method: "robot DIDIM",
+        iteration: 0,
+        rcond: smallest / largest,
+    };
+    if !(smallest > largest * 1e-12) {
+        return Err(singular);
+    }
+    let theta = svd.solve(y, 0.0).map_err(|e| Error::NonFinite {
+        stage: "robot DIDIM",
+        what: e.to_string(),
+    })?;
+    let residual = y - z * &theta;
+    let (rows, r) = (z.nrows(), z.ncols());
+    let variance = residual.norm_squared() / (rows - r) as f64;
+    let inverse = (z.transpose() * z).try_inverse().ok_or(singular)?;
+    let std = (0..r)
+        .map(|i| (variance * inverse[(i, i)]).sqrt())
+        .collect();
+    Ok((theta, std, largest / smallest))
+}
+
+/// θ = (ZᵀW)⁻¹Zᵀy, its σ from σ²(ZᵀW)⁻¹ZᵀZ(WᵀZ)⁻¹, and the condition number of ZᵀW.
+fn iv_solve(
+    z: &DMatrix<f64>,
+    w: &DMatrix<f64>,
+    y: &DVector<f64>,
+) -> Result<(DVector<f64>, Vec<f64>, f64)> {
+    let zw = z.transpose() * w;
+    let singular = zw.singular_values();
+    let condition = singular.max() / singular.min();
+    let inverse = zw
+        .clone()
+        .try_inverse()
+        .filter(|_| condition.is_finite() && condition < 1e14)
+        .ok_or(Error::Singular {
+            method: "robot IV",
+            iteration: 0,
+            rcond: 1.0 / condition,
+        })?;
+    let theta = &inverse * (z.transpose() * y);
+    let residual = y - w * &theta;
+    let (rows, r) = (w.nrows(), w.ncols());
+    let variance = residual.norm_squared() / (rows - r) as f64;
+    let covariance = &inverse * (z.transpose() * z) * inverse.transpose() * variance;
+    let std = (0..r).map(|i| covariance[(i, i)].sqrt()).collect();
+    Ok((theta, std, condition))
+}

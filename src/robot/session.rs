@@ -1,0 +1,306 @@
+//! A robot identification held open for the interface: the data, the robot with the
+//! gains the user tuned, LS and a [`RobotStepper`] per iterative method, and a snapshot of
+//! what each shows (estimates, iterations, each joint's residual autocorrelation and
+//! efforts) that the interface formats without computing anything itself.
+//!
+//! A change of tuning is a new session (LS and every stepper from the start); a step,
+//! a run or a reset touches one method's stepper.
+
+use std::sync::Arc;
+
+use super::base_parameters::BaseParameters;
+use super::data::RobotData;
+use super::description::RobotDescription;
+use super::identify::{JointRows, RobotEstimate, ls_of_blocks, regression_blocks};
+use super::options::RobotOptions;
+use super::stepper::{RobotProblem, RobotStepper, StepperState};
+use super::verdict::{Candidate, RobotVerdict, robot_verdict};
+use crate::error::{Error, Result};
+use crate::method::Method;
+
+/// Lags of the residual autocorrelation a snapshot carries.
+pub const SNAPSHOT_LAGS: usize = 50;
+
+/// What the user tunes: the shared filters and caps, and each joint's controller gains
+/// (the instruments' simulation runs the loop with them).
+#[derive(Debug, Clone, PartialEq)]
+pub struct RobotTuning {
+    pub fq: f64,
+    pub fp: f64,
+    pub low_speed: f64,
+    pub max_iter: usize,
+    pub max_ar: usize,
+    /// Per joint (kp, kv).
+    pub gains: Vec<(f64, f64)>,
+}
+
+impl RobotTuning {
+    /// The tuning of `options` and of the gains `robot` describes (0 where it gives none).
+    pub fn of(robot: &RobotDescription, options: &RobotOptions) -> Self {
+        RobotTuning {
+            fq: options.settings.fq,
+            fp: options.fp,
+            low_speed: options.settings.low_speed,
+            max_iter: options.iteration.max_iter,
+            max_ar: options.noise.max_ar,
+            gains: robot
+                .joints
+                .iter()
+                .map(|j| (j.kp.unwrap_or(0.0), j.kv.unwrap_or(0.0)))
+                .collect(),
+        }
+    }
+
+    /// `robot` with these gains and `options` with these settings (`fp` decides the
+    /// decimation: a factor `nd` given at the start no longer holds once tuned).
+    fn applied(
+        &self,
+        robot: &RobotDescription,
+        options: &RobotOptions,
+    ) -> (RobotDescription, RobotOptions) {
+        let mut robot = robot.clone();
+        for (joint, &(kp, kv)) in robot.joints.iter_mut().zip(&self.gains) {
+            joint.kp = Some(kp);
+            joint.kv = Some(kv);
+        }
+        let mut options = *options;
+        options.settings.fq = self.fq;
+        options.settings.low_speed = self.low_speed;
+        options.fp = self.fp;
+        options.nd = None;
+        options.iteration.max_iter = self.max_iter;
+        options.noise.max_ar = self.max_ar;
+        (robot, options)
+    }
+}
+
+/// One method as the interface shows it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MethodSnapshot {
+    pub method: Method,
+    pub estimate: RobotEstimate,
+    /// θ after each iteration (LS's first); LS's alone for LS.
+    pub history: Vec<Vec<f64>>,
+    /// None for LS.
+    pub state: Option<StepperState>,
+    /// AIV's iterations before its noise models, once fitted.
+    pub iv_stage_iterations: Option<usize>,
+    /// AIV's AR order per joint, once fitted.
+    pub ar_orders: Option<Vec<usize>>,
+    /// Per joint, the autocorrelation of the residual the whiteness is judged on (lags 0 to
+    /// [`SNAPSHOT_LAGS`]) and its length.
+    pub autocorrelation: Vec<(Vec<f64>, usize)>,
+    /// Per joint, the measured effort and the model's on every decimated row.
+    pub efforts: Vec<(Vec<f64>, Vec<f64>)>,
+}
+
+/// Every method's snapshot and the verdict over those that stopped.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RobotSnapshot {
+    pub methods: Vec<MethodSnapshot>,
+    pub verdict: Option<RobotVerdict>,
+    /// The decimation factor the tuning gave at the data's rate.
+    pub nd: usize,
+}
+
+/// LS and the iterative methods on one data set at one tuning.
+pub struct RobotSession {
+    robot: RobotDescription,
+    base: Arc<BaseParameters>,
+    data: Arc<RobotData>,
+    options: RobotOptions,
+    settings: super::identify::RobotSettings,
+    ls: RobotEstimate,
+    /// LS's rows (the filtered data's), which IV and DIDIM iterate on too.
+    ls_rows: Vec<JointRows>,
+    /// Each iterative method and its stepper, once started.
+    steppers: Vec<(Method, Option<RobotStepper>)>,
+}
+
+impl RobotSession {
+    /// LS at `tuning` (LS always runs); `methods`' steppers start when first stepped or
+    /// [`RobotSession::prepare`]d (AIV's start smooths every joint: seconds on UR5).
+    pub fn new(
+        robot: &RobotDescription,
+        base: Arc<BaseParameters>,
+        data: Arc<RobotData>,
+        options: &RobotOptions,
+        tuning: &RobotTuning,
+        methods: &[Method],
+    ) -> Result<Self> {
+        let (robot, options) = tuning.applied(robot, options);
+        robot.controllers()?;
+        let settings = options.settings_at(data.ts())?;
+        let ls_rows = regression_blocks(&robot.model, &base, &data, &settings)?;
+        let ls = ls_of_blocks(&ls_rows, &base, &data, &settings)?.0;
+        let mut session = RobotSession {
+            robot,
+            base,
+            data,
+            options,
+            settings,
+            ls,
+            ls_rows,
+            steppers: Vec::new(),
+        };
+        session.steppers = methods
+            .iter()
+            .filter(|m| **m != Method::Ls)
+            .map(|&m| (m, None))
+            .collect();
+        Ok(session)
+    }
+
+    /// A method's stepper at its start (IV and DIDIM on LS's rows, built once).
+    fn start(&self, method: Method) -> Result<RobotStepper> {
+        let rows = (method != Method::Aiv).then(|| self.ls_rows.clone());
+        RobotStepper::start_with(method, rows, self.problem())
+    }
+
+    fn problem(&self) -> RobotProblem<'_> {
+        RobotProblem {
+            robot: &self.robot,
+            base: &self.base,
+            data: &self.data,
+            settings: &self.settings,
+            iteration: &self.options.iteration,
+            noise: &self.options.noise,
+        }
+    }
+
+    /// The iterative methods, in order.
+    pub fn methods(&self) -> Vec<Method> {
+        self.steppers.iter().map(|(m, _)| *m).collect()
+    }
+
+    fn index_of(&self, method: Method) -> Result<usize> {
+        self.steppers
+            .iter()
+            .position(|(m, _)| *m == method)
+            .ok_or_else(|| {
+                Error::setting(
+                    "method",
+                    format!(
+                        "expected a method this session runs, found {}",
+                        crate::choice::Choice::name(method)
+                    ),
+                )
+            })
+    }
+
+    /// Starts `method`'s stepper if it has not started: true if it did now.
+    pub fn prepare(&mut self, method: Method) -> Result<bool> {
+        let k = self.index_of(method)?;
+        if self.steppers[k].1.is_some() {
+            return Ok(false);
+        }
+        self.steppers[k].1 = Some(self.start(method)?);
+        Ok(true)
+    }
+
+    /// One iteration of `method` (started first if it has not; nothing once it stopped).
+    pub fn step(&mut self, method: Method) -> Result<()> {
+        self.prepare(method)?;
+        let k = self.index_of(method)?;
+        let problem = self.problem();
+        let mut stepper = self.steppers[k].1.clone().expect("prepared");
+        stepper.step(problem)?;
+        self.steppers[k].1 = Some(stepper);
+        Ok(())
+    }
+
+    /// `method` back at LS's estimate.
+    pub fn reset(&mut self, method: Method) -> Result<()> {
+        let k = self.index_of(method)?;
+        self.steppers[k].1 = Some(self.start(method)?);
+        Ok(())
+    }
+
+    /// Whether `method` started and stopped.
+    pub fn stopped(&self, method: Method) -> bool {
+        self.index_of(method).is_ok_and(|k| {
+            self.steppers[k]
+                .1
+                .as_ref()
+                .is_some_and(RobotStepper::stopped)
+        })
+    }
+
+    /// What every method shows now.
+    pub fn snapshot(&self) -> RobotSnapshot {
+        let mut methods = vec![ls_snapshot(&self.ls, &self.ls_rows)];
+        methods.extend(
+            self.steppers
+                .iter()
+                .filter_map(|(_, s)| s.as_ref())
+                .map(stepper_snapshot),
+        );
+        let estimates: Vec<RobotEstimate> = methods.iter().map(|m| m.estimate.clone()).collect();
+        let candidates: Vec<Candidate<'_>> = methods
+            .iter()
+            .zip(&estimates)
+            .filter(|(m, _)| {
+                m.state
+                    .is_none_or(|s| matches!(s, StepperState::Stopped { .. }))
+            })
+            .map(|(m, estimate)| Candidate {
+                method: m.method,
+                estimate,
+                converged: m
+                    .state
+                    .map(|s| s == StepperState::Stopped { converged: true }),
+            })
+            .collect();
+        RobotSnapshot {
+            verdict: robot_verdict(&candidates),
+            methods,
+            nd: self.settings.nd,
+        }
+    }
+}
+
+/// LS's snapshot: its residual and efforts on its rows.
+fn ls_snapshot(ls: &RobotEstimate, rows: &[JointRows]) -> MethodSnapshot {
+    MethodSnapshot {
+        method: Method::Ls,
+        estimate: ls.clone(),
+        history: vec![ls.theta.clone()],
+        state: None,
+        iv_stage_iterations: None,
+        ar_orders: None,
+        autocorrelation: rows
+            .iter()
+            .map(|b| residual_autocorrelation(&b.residual(&ls.theta)))
+            .collect(),
+        efforts: rows.iter().map(|b| b.efforts_of_all(&ls.theta)).collect(),
+    }
+}
+
+fn stepper_snapshot(s: &RobotStepper) -> MethodSnapshot {
+    MethodSnapshot {
+        method: s.method(),
+        estimate: s.estimate(),
+        history: s.history().to_vec(),
+        state: Some(s.state()),
+        iv_stage_iterations: s.iv_stage_iterations(),
+        ar_orders: s
+            .noise_models()
+            .map(|m| m.iter().map(|a| a.order).collect()),
+        autocorrelation: joint_autocorrelation(s),
+        efforts: s.joint_efforts(),
+    }
+}
+
+fn joint_autocorrelation(s: &RobotStepper) -> Vec<(Vec<f64>, usize)> {
+    s.joint_residuals()
+        .iter()
+        .map(|e| residual_autocorrelation(e))
+        .collect()
+}
+
+fn residual_autocorrelation(e: &[f64]) -> (Vec<f64>, usize) {
+    (
+        crate::diagnostics::autocorrelation(e, SNAPSHOT_LAGS),
+        e.len(),
+    )
+}

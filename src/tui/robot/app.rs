@@ -1,0 +1,439 @@
+//! The robot interface's view state: which knob, joint, method and pane are selected, the
+//! table's scroll and filter, and the last snapshot the engine sent. Keys become
+//! [`RobotCommand`]s; replies of an older tuning are dropped.
+
+use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+
+use super::engine::{RobotCommand, RobotReply};
+use crate::method::Method;
+use crate::robot::session::{RobotSnapshot, RobotTuning};
+use crate::tui::theme::Theme;
+
+/// A knob of the robot interface.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RobotKnob {
+    Fq,
+    Fp,
+    LowSpeed,
+    MaxIter,
+    MaxAr,
+    /// The selected joint's position gain.
+    Kp,
+    /// The selected joint's velocity gain.
+    Kv,
+}
+
+impl RobotKnob {
+    pub const ALL: [RobotKnob; 7] = [
+        RobotKnob::Fq,
+        RobotKnob::Fp,
+        RobotKnob::LowSpeed,
+        RobotKnob::MaxIter,
+        RobotKnob::MaxAr,
+        RobotKnob::Kp,
+        RobotKnob::Kv,
+    ];
+
+    /// The knob's name, as the settings file and the command line call it (`kp` and `kv`
+    /// are the description's keys of the selected joint).
+    pub fn name(self) -> &'static str {
+        match self {
+            RobotKnob::Fq => "fq",
+            RobotKnob::Fp => "fp",
+            RobotKnob::LowSpeed => "low_speed",
+            RobotKnob::MaxIter => "max_iter",
+            RobotKnob::MaxAr => "max_ar",
+            RobotKnob::Kp => "kp",
+            RobotKnob::Kv => "kv",
+        }
+    }
+}
+
+/// What the lower pane shows for the selected joint and method.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LowerPane {
+    Autocorrelation,
+    Signals,
+    Iterations,
+}
+
+impl LowerPane {
+    fn next(self) -> Self {
+        match self {
+            LowerPane::Autocorrelation => LowerPane::Signals,
+            LowerPane::Signals => LowerPane::Iterations,
+            LowerPane::Iterations => LowerPane::Autocorrelation,
+        }
+    }
+}
+
+/// What the data and the robot are, for the title.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RobotInfo {
+    pub robot: String,
+    pub data: String,
+    pub samples: usize,
+    pub fs: f64,
+    pub joints: Vec<String>,
+    /// Each joint's effort unit.
+    pub effort_units: Vec<&'static str>,
+    /// The base parameters' names, and the joint of each (its leading standard
+    /// parameter's).
+    pub names: Vec<String>,
+    pub parameter_joint: Vec<Option<usize>>,
+    /// The URDF's (and the description's) value of each base parameter.
+    pub urdf_values: Vec<f64>,
+}
+
+/// The robot interface's state.
+pub struct RobotApp {
+    pub info: RobotInfo,
+    pub tuning: RobotTuning,
+    /// The tuning the interface started with (`X` returns to it).
+    pub start_tuning: RobotTuning,
+    pub nyquist: f64,
+    pub knob: usize,
+    pub joint: usize,
+    /// Only the selected joint's base parameters in the table.
+    pub filter: bool,
+    pub scroll: usize,
+    /// The method the lower pane shows and s, S and x act on.
+    pub method: Method,
+    pub methods: Vec<Method>,
+    pub pane: LowerPane,
+    pub snapshot: Option<RobotSnapshot>,
+    pub generation: u64,
+    /// Methods running on, per the engine's last answer; a recompute queued and not answered.
+    pub running: Vec<Method>,
+    pub recomputing: bool,
+    pub status: Option<(String, bool)>,
+    pub help: Option<usize>,
+    pub quit: bool,
+    pub ascii: bool,
+    pub theme: Theme,
+    pub size: (u16, u16),
+}
+
+/// A knob's relative step for gains, and the cut-offs' step in Hz.
+const GAIN_STEP: f64 = 1.1;
+const CUTOFF_STEP_HZ: f64 = 5.0;
+
+impl RobotApp {
+    pub fn new(
+        info: RobotInfo,
+        tuning: RobotTuning,
+        methods: Vec<Method>,
+        theme: Theme,
+        ascii: bool,
+    ) -> Self {
+        let nyquist = info.fs / 2.0;
+        let method = methods
+            .iter()
+            .copied()
+            .find(|m| *m != Method::Ls)
+            .unwrap_or(Method::Ls);
+        RobotApp {
+            info,
+            start_tuning: tuning.clone(),
+            tuning,
+            nyquist,
+            knob: 0,
+            joint: 0,
+            filter: false,
+            scroll: 0,
+            method,
+            methods,
+            pane: LowerPane::Autocorrelation,
+            snapshot: None,
+            generation: 0,
+            running: Vec::new(),
+            recomputing: false,
+            status: None,
+            help: None,
+            quit: false,
+            ascii,
+            theme,
+            size: (100, 30),
+        }
+    }
+
+    /// The first commands: a recompute at the start's tuning.
+    pub fn start(&mut self) -> Vec<RobotCommand> {
+        self.recompute()
+    }
+
+    fn recompute(&mut self) -> Vec<RobotCommand> {
+        self.generation += 1;
+        self.recomputing = true;
+        vec![RobotCommand::Recompute {
+            generation: self.generation,
+            tuning: self.tuning.clone(),
+        }]
+    }
+
+    pub fn computing(&self) -> bool {
+        self.recomputing || !self.running.is_empty()
+    }
+
+    pub fn say(&mut self, text: impl Into<String>, warning: bool) {
+        self.status = Some((text.into(), warning));
+    }
+
+    /// The rows of the table: every base parameter, or the selected joint's.
+    pub fn table_rows(&self) -> Vec<usize> {
+        (0..self.info.names.len())
+            .filter(|&k| !self.filter || self.info.parameter_joint[k] == Some(self.joint))
+            .collect()
+    }
+
+    /// The snapshot's view of `method`.
+    pub fn method_snapshot(
+        &self,
+        method: Method,
+    ) -> Option<&crate::robot::session::MethodSnapshot> {
+        self.snapshot
+            .as_ref()?
+            .methods
+            .iter()
+            .find(|m| m.method == method)
+    }
+
+    /// A reply from the engine.
+    pub fn receive(&mut self, reply: RobotReply) {
+        match reply {
+            RobotReply::Snapshot {
+                generation,
+                snapshot,
+                running,
+            } if generation == self.generation => {
+                if self.recomputing && self.status.as_ref().is_some_and(|(_, warning)| !warning) {
+                    self.status = None; // "recomputing" is answered
+                }
+                self.snapshot = Some(*snapshot);
+                self.running = running;
+                self.running.sort_by_key(|m| m.index());
+                self.recomputing = false;
+            }
+            RobotReply::Failed {
+                generation,
+                message,
+                running,
+            } if generation == self.generation => {
+                self.recomputing = false;
+                self.running = running;
+                self.say(message, true);
+            }
+            _ => {} // an older tuning's
+        }
+    }
+
+    /// A key pressed.
+    pub fn key(&mut self, key: KeyEvent) -> Vec<RobotCommand> {
+        if key.code == KeyCode::Char('c') && key.modifiers.contains(KeyModifiers::CONTROL) {
+            self.quit = true;
+            return vec![];
+        }
+        if self.too_small() {
+            if matches!(key.code, KeyCode::Char('q')) {
+                self.quit = true;
+            }
+            return vec![];
+        }
+        if let Some(scroll) = self.help {
+            self.help_key(key, scroll);
+            return vec![];
+        }
+        self.main_key(key)
+    }
+
+    /// The screen is below the smallest the panes fit in: only q (and Ctrl-C) act.
+    pub fn too_small(&self) -> bool {
+        self.size.0 < super::layout::MIN_WIDTH || self.size.1 < super::layout::MIN_HEIGHT
+    }
+
+    fn help_key(&mut self, key: KeyEvent, scroll: usize) {
+        self.help = match key.code {
+            KeyCode::Down | KeyCode::Char('j') | KeyCode::PageDown => Some(scroll + 1),
+            KeyCode::Up | KeyCode::Char('k') | KeyCode::PageUp => Some(scroll.saturating_sub(1)),
+            KeyCode::Char('?') | KeyCode::Esc | KeyCode::Char('q') | KeyCode::Enter => None,
+            _ => Some(scroll),
+        };
+    }
+
+    fn main_key(&mut self, key: KeyEvent) -> Vec<RobotCommand> {
+        match key.code {
+            KeyCode::Char('q') => {
+                self.quit = true;
+                vec![]
+            }
+            KeyCode::Char('?') => {
+                self.help = Some(0);
+                vec![]
+            }
+            KeyCode::Up | KeyCode::Char('k') => {
+                self.knob = (self.knob + RobotKnob::ALL.len() - 1) % RobotKnob::ALL.len();
+                vec![]
+            }
+            KeyCode::Down | KeyCode::Char('j') => {
+                self.knob = (self.knob + 1) % RobotKnob::ALL.len();
+                vec![]
+            }
+            KeyCode::Left | KeyCode::Char('h') => self.turn(-1),
+            KeyCode::Right | KeyCode::Char('l') => self.turn(1),
+            KeyCode::Char('X') => self.reset_tuning(),
+            KeyCode::Char(']') => self.select_joint(1),
+            KeyCode::Char('[') => self.select_joint(-1),
+            KeyCode::Char('f') => {
+                self.filter = !self.filter;
+                self.scroll = 0;
+                vec![]
+            }
+            KeyCode::PageDown | KeyCode::Char('}') => self.scroll_table(1),
+            KeyCode::PageUp | KeyCode::Char('{') => self.scroll_table(-1),
+            KeyCode::Char('m') => self.next_method(),
+            KeyCode::Char('v') => {
+                self.pane = self.pane.next();
+                vec![]
+            }
+            KeyCode::Char('s') => self.iterate(RobotCommand::Step),
+            KeyCode::Char('S') => self.iterate(RobotCommand::Run),
+            KeyCode::Char('x') => self.iterate(RobotCommand::Reset),
+            _ => vec![],
+        }
+    }
+
+    fn select_joint(&mut self, by: isize) -> Vec<RobotCommand> {
+        let n = self.info.joints.len() as isize;
+        self.joint = (self.joint as isize + by).rem_euclid(n) as usize;
+        self.scroll = 0;
+        vec![]
+    }
+
+    /// Rows of the table a page moves: the rows shown, as the view last drew them.
+    fn scroll_table(&mut self, by: isize) -> Vec<RobotCommand> {
+        let page = super::layout::table_page(self.size).max(1);
+        let rows = self.table_rows().len();
+        let last = rows.saturating_sub(page);
+        let next = self.scroll as isize + by * page as isize;
+        self.scroll = next.clamp(0, last as isize) as usize;
+        vec![]
+    }
+
+    fn next_method(&mut self) -> Vec<RobotCommand> {
+        let k = self
+            .methods
+            .iter()
+            .position(|m| *m == self.method)
+            .unwrap_or(0);
+        self.method = self.methods[(k + 1) % self.methods.len()];
+        vec![]
+    }
+
+    /// Step, run or reset the selected method; LS has no iterations.
+    fn iterate(&mut self, command: fn(Method) -> RobotCommand) -> Vec<RobotCommand> {
+        if self.method == Method::Ls {
+            self.say("LS has no iterations: m selects IV, AIV or DIDIM", true);
+            return vec![];
+        }
+        if self.snapshot.is_none() {
+            self.say("no results yet: wait for the first recompute", true);
+            return vec![];
+        }
+        self.status = None;
+        let c = command(self.method);
+        if matches!(c, RobotCommand::Run(_)) && !self.running.contains(&self.method) {
+            self.running.push(self.method);
+        }
+        vec![c]
+    }
+
+    fn reset_tuning(&mut self) -> Vec<RobotCommand> {
+        if self.tuning == self.start_tuning {
+            self.say("the knobs are at their start already", false);
+            return vec![];
+        }
+        self.tuning = self.start_tuning.clone();
+        self.say("every knob back at its start: recomputing", false);
+        self.recompute()
+    }
+
+    /// The selected knob turned one step down (−1) or up (+1).
+    fn turn(&mut self, by: i32) -> Vec<RobotCommand> {
+        let knob = RobotKnob::ALL[self.knob];
+        let before = self.tuning.clone();
+        let t = &mut self.tuning;
+        let up = by > 0;
+        let j = self.joint;
+        match knob {
+            RobotKnob::Fq => t.fq = stepped_hz(t.fq, up, self.nyquist),
+            RobotKnob::Fp => t.fp = stepped_hz(t.fp, up, 0.8 * self.nyquist),
+            RobotKnob::LowSpeed => {
+                t.low_speed = ((t.low_speed + 0.05 * f64::from(by)) * 100.0).round() / 100.0;
+                t.low_speed = t.low_speed.clamp(0.0, 0.9);
+            }
+            RobotKnob::MaxIter => {
+                t.max_iter = (t.max_iter as i64 + i64::from(by)).clamp(1, 200) as usize
+            }
+            RobotKnob::MaxAr => t.max_ar = (t.max_ar as i64 + i64::from(by)).clamp(1, 40) as usize,
+            RobotKnob::Kp => t.gains[j].0 = stepped_gain(t.gains[j].0, up),
+            RobotKnob::Kv => t.gains[j].1 = stepped_gain(t.gains[j].1, up),
+        }
+        if self.tuning == before {
+            self.say(format!("{} is at its limit", self.knob_label(knob)), false);
+            return vec![];
+        }
+        self.say(
+            format!(
+                "{} {}: recomputing",
+                self.knob_label(knob),
+                self.knob_value(knob)
+            ),
+            false,
+        );
+        self.recompute()
+    }
+
+    /// A knob's label: the per-joint gains name their joint.
+    pub fn knob_label(&self, knob: RobotKnob) -> String {
+        match knob {
+            RobotKnob::Kp | RobotKnob::Kv => {
+                format!("{}.{}", knob.name(), self.info.joints[self.joint])
+            }
+            _ => knob.name().to_string(),
+        }
+    }
+
+    /// A knob's value as shown, with its unit.
+    pub fn knob_value(&self, knob: RobotKnob) -> String {
+        let t = &self.tuning;
+        let (kp, kv) = t.gains[self.joint];
+        match knob {
+            RobotKnob::Fq => format!("{} Hz", crate::settings::number_text(t.fq)),
+            RobotKnob::Fp => format!("{} Hz", crate::settings::number_text(t.fp)),
+            RobotKnob::LowSpeed => crate::settings::number_text(t.low_speed),
+            RobotKnob::MaxIter => t.max_iter.to_string(),
+            RobotKnob::MaxAr => t.max_ar.to_string(),
+            RobotKnob::Kp => format!("{:.4}", kp),
+            RobotKnob::Kv => format!("{:.4}", kv),
+        }
+    }
+}
+
+/// A cut-off one step of [`CUTOFF_STEP_HZ`] up or down, within (0, `top`).
+fn stepped_hz(hz: f64, up: bool, top: f64) -> f64 {
+    let next = if up {
+        hz + CUTOFF_STEP_HZ
+    } else {
+        hz - CUTOFF_STEP_HZ
+    };
+    if next <= 0.0 || next >= top { hz } else { next }
+}
+
+/// A gain one step of [`GAIN_STEP`] up or down (gains stay positive).
+fn stepped_gain(gain: f64, up: bool) -> f64 {
+    if up {
+        gain * GAIN_STEP
+    } else {
+        gain / GAIN_STEP
+    }
+}

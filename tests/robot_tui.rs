@@ -1,0 +1,337 @@
+//! The robot interface as a person uses it: every screen size from 60×20 to 160×48, the
+//! step-through of the iterations against the batch runs, keys that must not pass through
+//! the help or the too-small notice, and a storm of keys with the screen drawn between a
+//! key and its result and the results delivered at random moments.
+#![cfg(feature = "tui")]
+
+mod common;
+
+use std::path::{Path, PathBuf};
+
+use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+use idim::method::Method;
+use idim::robot::RobotDescription;
+use idim::robot::base_parameters::BaseParameters;
+use idim::robot::excitation::{FourierExcitation, fourier_reference};
+use idim::robot::identify::RobotSettings;
+use idim::robot::instrumental::{RobotIteration, identify_robot_didim, identify_robot_iv};
+use idim::robot::simulate::{Stepping, simulate_experiment};
+use idim::robot::stepper::StepperState;
+use idim::tui::robot::app::RobotApp;
+use idim::tui::robot::engine::{RobotCommand, RobotEngine, RobotInputs};
+use idim::tui::robot::{RobotHeadless, RobotTuiOptions, launch, view};
+use ratatui::Terminal;
+use ratatui::backend::TestBackend;
+
+const EVERY: [Method; 4] = [Method::Ls, Method::Iv, Method::Aiv, Method::Didim];
+
+/// The planar arm's 8 s experiment with an AR(1) torque disturbance, written as a data
+/// file in `dir`.
+fn planar_data(dir: &Path) -> (PathBuf, PathBuf) {
+    let robot_path = common::repo_file("data/robots/planar_2r.toml");
+    let robot = RobotDescription::load(&robot_path).unwrap();
+    let ts = Stepping::default().ts;
+    let reference = fourier_reference(
+        &robot.model.chain,
+        &FourierExcitation::default(),
+        ts,
+        (8.0 / ts) as usize,
+    );
+    let data = simulate_experiment(
+        &robot,
+        reference,
+        Stepping::default(),
+        &"encoder=5e-8,ar1=0.2@0.95".parse().unwrap(),
+        5,
+        "planar".into(),
+    )
+    .unwrap();
+    let path = dir.join("planar.csv");
+    std::fs::write(&path, data.to_csv(&robot.model.chain.joint_names(), &[])).unwrap();
+    (path, robot_path)
+}
+
+fn options(data: &Path, robot: &Path) -> RobotTuiOptions {
+    RobotTuiOptions {
+        data: data.to_path_buf(),
+        robot: robot.to_path_buf(),
+        options: Default::default(),
+        methods: EVERY.to_vec(),
+        theme: None,
+        ascii: false,
+        script: None,
+        size: "100x30".into(),
+        screen_out: None,
+    }
+}
+
+fn key(c: char) -> KeyEvent {
+    KeyEvent::new(KeyCode::Char(c), KeyModifiers::NONE)
+}
+
+fn headless(data: &Path, robot: &Path, width: u16, height: u16) -> RobotHeadless {
+    let (app, inputs) = launch(&options(data, robot)).unwrap();
+    RobotHeadless::new(app, inputs, width, height)
+}
+
+fn press(h: &mut RobotHeadless, keys: &str) {
+    for k in keys.split_whitespace() {
+        h.line(&format!("key {k}")).unwrap();
+    }
+}
+
+/// At every size the title, the knobs, the table (with a mark for the methods it has no
+/// room for), each lower pane, the verdict and the keys are drawn, and no line is wider
+/// than the screen.
+#[test]
+fn every_pane_fits_from_60x20_to_160x48() {
+    let dir = tempfile::tempdir().unwrap();
+    let (data, robot) = planar_data(dir.path());
+    for (w, h) in [(60, 20), (80, 24), (100, 30), (160, 48)] {
+        let mut session = headless(&data, &robot, w, h);
+        for pane in 0..3 {
+            let screen = session.screen();
+            let lines: Vec<&str> = screen.lines().collect();
+            assert_eq!(lines.len(), h as usize, "{w}x{h}: {screen}");
+            for line in &lines {
+                assert!(line.chars().count() <= w as usize, "{w}x{h}: `{line}`");
+            }
+            assert!(screen.contains(" of 11"), "{w}x{h}:\n{screen}");
+            assert!(screen.contains("kv.shoulder"), "{w}x{h}:\n{screen}");
+            assert!(screen.contains("mxR.shoulder"), "{w}x{h}:\n{screen}");
+            assert!(screen.contains("report "), "{w}x{h}:\n{screen}");
+            let title = ["residual autocorrelation", "efforts", "iterations"][pane];
+            assert!(screen.contains(title), "{w}x{h} pane {pane}:\n{screen}");
+            if w < 100 {
+                assert!(screen.contains("methods (m)"), "{w}x{h}:\n{screen}");
+            }
+            press(&mut session, "v");
+        }
+    }
+}
+
+/// Restarting IV puts it at LS's estimate; one step takes one iteration; running it to its
+/// stop ends on exactly the batch IV. DIDIM likewise.
+#[test]
+fn stepping_through_iv_and_didim_ends_on_the_batch_runs() {
+    let dir = tempfile::tempdir().unwrap();
+    let (data_path, robot_path) = planar_data(dir.path());
+    let robot = RobotDescription::load(&robot_path).unwrap();
+    let data = idim::robot::data::RobotData::load(&data_path, &robot).unwrap();
+    let base = BaseParameters::of_model(&robot.model, 60, 1);
+    let (rs, ri) = (RobotSettings::default(), RobotIteration::default());
+    let batch_iv = identify_robot_iv(&robot, &base, &data, &rs, &ri).unwrap();
+    let batch_didim = identify_robot_didim(&robot, &base, &data, &rs, &ri).unwrap();
+    let mut h = headless(&data_path, &robot_path, 100, 30);
+    assert_eq!(h.app.method, Method::Iv);
+    let iv = |h: &RobotHeadless| h.app.method_snapshot(Method::Iv).unwrap().clone();
+    assert_eq!(
+        iv(&h).estimate.theta,
+        batch_iv.iv.theta,
+        "the start runs IV to its stop"
+    );
+    press(&mut h, "x");
+    assert_eq!(iv(&h).history.len(), 1);
+    assert_eq!(iv(&h).estimate.theta, batch_iv.ls.theta);
+    press(&mut h, "v v s");
+    assert_eq!(iv(&h).history.len(), 2);
+    assert_eq!(iv(&h).history[1], batch_iv.history[1]);
+    let screen = h.screen();
+    assert!(
+        screen.contains("iterations · IV · 1 taken · paused"),
+        "{screen}"
+    );
+    press(&mut h, "S");
+    assert_eq!(iv(&h).estimate.theta, batch_iv.iv.theta);
+    assert_eq!(
+        iv(&h).state,
+        Some(StepperState::Stopped {
+            converged: batch_iv.converged
+        })
+    );
+    press(&mut h, "m m x S");
+    assert_eq!(h.app.method, Method::Didim);
+    let didim = h.app.method_snapshot(Method::Didim).unwrap();
+    assert_eq!(didim.estimate.theta, batch_didim.didim.theta);
+    assert_eq!(didim.history, batch_didim.history);
+}
+
+/// With the help open, or the screen too small, keys do nothing but close or quit; Esc
+/// never quits; q does.
+#[test]
+fn keys_do_not_pass_through_the_help_or_a_small_screen() {
+    let dir = tempfile::tempdir().unwrap();
+    let (data, robot) = planar_data(dir.path());
+    let (mut app, _) = launch(&options(&data, &robot)).unwrap();
+    app.size = (100, 30);
+    let _ = app.start();
+    let fq = app.tuning.fq;
+    assert!(app.key(key('?')).is_empty());
+    assert!(app.help.is_some());
+    for c in ['l', 'h', 's', 'S', 'x', ']', 'X', 'q'] {
+        assert!(app.key(key(c)).is_empty(), "`{c}` passed through the help");
+    }
+    assert!(!app.quit, "q closes the help, it does not quit");
+    assert!(app.help.is_none());
+    assert_eq!(app.tuning.fq, fq);
+    app.size = (40, 12);
+    assert!(app.key(key('l')).is_empty());
+    assert_eq!(app.tuning.fq, fq);
+    app.size = (100, 30);
+    assert!(
+        app.key(KeyEvent::new(KeyCode::Esc, KeyModifiers::NONE))
+            .is_empty()
+    );
+    assert!(!app.quit, "Esc quits nothing");
+    assert_eq!(app.key(key('l')).len(), 1, "l turns fq and recomputes");
+    assert_eq!(app.tuning.fq, fq + 5.0);
+    app.key(key('q'));
+    assert!(app.quit);
+}
+
+/// A small deterministic generator (the storm must replay the same way on every machine).
+struct Lcg(u64);
+
+impl Lcg {
+    fn next(&mut self, below: usize) -> usize {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((self.0 >> 33) % below as u64) as usize
+    }
+}
+
+/// 150 keys in bursts, the screen drawn after each, results delivered at random moments
+/// (a command may wait several keys before the engine takes it, an iteration several keys
+/// before its snapshot arrives) and the screen resized among the sizes people use. Nothing
+/// panics, and once every knob is back at its start and every method restarted and run,
+/// the table holds exactly the batch runs' numbers.
+#[test]
+fn a_key_storm_ends_on_the_batch_numbers() {
+    let dir = tempfile::tempdir().unwrap();
+    let (data_path, robot_path) = planar_data(dir.path());
+    let (mut app, inputs): (RobotApp, RobotInputs) =
+        launch(&options(&data_path, &robot_path)).unwrap();
+    let mut engine = RobotEngine::new(inputs);
+    let mut queue: Vec<RobotCommand> = app.start();
+    let sizes = [(60, 20), (80, 24), (100, 30), (160, 48)];
+    let mut terminal = Terminal::new(TestBackend::new(100, 30)).unwrap();
+    app.size = (100, 30);
+    let keys = [
+        "l", "h", "j", "k", "]", "[", "f", "PgDn", "PgUp", "m", "v", "s", "S", "x", "?", "Esc",
+        "Down", "Right", "Left",
+    ];
+    let mut rng = Lcg(7);
+    for _ in 0..150 {
+        let k = keys[rng.next(keys.len())];
+        queue.extend(app.key(idim::tui::action::parse_key(k).unwrap()));
+        terminal.draw(|f| view::render(&app, f)).unwrap();
+        if rng.next(10) == 0 {
+            let (w, h) = sizes[rng.next(sizes.len())];
+            app.size = (w, h);
+            terminal = Terminal::new(TestBackend::new(w, h)).unwrap();
+        }
+        // The engine takes what is queued at random moments, the newest recompute first.
+        if rng.next(3) == 0 {
+            if let Some(last) = queue
+                .iter()
+                .rposition(|c| matches!(c, RobotCommand::Recompute { .. }))
+            {
+                queue.drain(..last);
+            }
+            for command in queue.drain(..) {
+                if let Some(reply) = engine.handle(command) {
+                    app.receive(reply);
+                    terminal.draw(|f| view::render(&app, f)).unwrap();
+                }
+            }
+        }
+        for _ in 0..rng.next(3) {
+            if let Some(reply) = engine.work() {
+                app.receive(reply);
+            }
+        }
+        assert!(!app.quit);
+    }
+    // Close whatever is open, put every knob back, restart and run every method.
+    let mut settle = |app: &mut RobotApp, commands: Vec<RobotCommand>| {
+        for command in commands {
+            for reply in engine.settle(command) {
+                app.receive(reply);
+            }
+        }
+    };
+    settle(&mut app, std::mem::take(&mut queue));
+    app.help = None;
+    let back = app.key(key('X'));
+    settle(&mut app, back);
+    for _ in 0..EVERY.len() {
+        let commands: Vec<RobotCommand> = ["m", "x", "S"]
+            .iter()
+            .flat_map(|k| app.key(idim::tui::action::parse_key(k).unwrap()))
+            .collect();
+        settle(&mut app, commands);
+    }
+    terminal.draw(|f| view::render(&app, f)).unwrap();
+    assert_eq!(app.tuning, app.start_tuning);
+    assert!(!app.computing());
+    let robot = RobotDescription::load(&robot_path).unwrap();
+    let data = idim::robot::data::RobotData::load(&data_path, &robot).unwrap();
+    let base = BaseParameters::of_model(&robot.model, 60, 1);
+    let (rs, ri) = (RobotSettings::default(), RobotIteration::default());
+    let iv = identify_robot_iv(&robot, &base, &data, &rs, &ri).unwrap();
+    let aiv = idim::robot::automated::identify_robot_aiv(
+        &robot,
+        &base,
+        &data,
+        &rs,
+        &ri,
+        &Default::default(),
+    )
+    .unwrap();
+    let didim = identify_robot_didim(&robot, &base, &data, &rs, &ri).unwrap();
+    for (method, theta) in [
+        (Method::Ls, &iv.ls.theta),
+        (Method::Iv, &iv.iv.theta),
+        (Method::Aiv, &aiv.aiv.theta),
+        (Method::Didim, &didim.didim.theta),
+    ] {
+        let shown = &app.method_snapshot(method).unwrap().estimate.theta;
+        assert_eq!(shown, theta, "{method:?}");
+    }
+}
+
+/// The binary: a script on a robot data set writes the screen; `--robot` without a data
+/// set is refused by name.
+#[test]
+fn the_binary_runs_a_robot_script_and_refuses_a_robot_without_data() {
+    let dir = tempfile::tempdir().unwrap();
+    let (data, robot) = planar_data(dir.path());
+    let script = dir.path().join("steps.txt");
+    std::fs::write(&script, "key ]\nkey f\nkey v\nsnapshot elbow\n").unwrap();
+    let out = dir.path().join("final.txt");
+    let args = [
+        "tui",
+        data.to_str().unwrap(),
+        "--robot",
+        robot.to_str().unwrap(),
+        "--script",
+        script.to_str().unwrap(),
+        "--size",
+        "60x20",
+        "--screen-out",
+        out.to_str().unwrap(),
+    ];
+    common::idim_ok(&args);
+    let elbow = std::fs::read_to_string(dir.path().join("elbow.txt")).unwrap();
+    assert!(elbow.contains("joint 2/2 elbow"), "{elbow}");
+    assert!(elbow.contains("efforts · elbow"), "{elbow}");
+    let refused = std::process::Command::new(env!("CARGO_BIN_EXE_idim"))
+        .args(["tui", "--robot", robot.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(!refused.status.success());
+    let message = String::from_utf8_lossy(&refused.stderr);
+    assert!(message.contains("<FILE>"), "{message}");
+}
