@@ -25,6 +25,7 @@ fn glyphs(app: &RobotApp) -> &'static Glyphs {
 }
 
 fn block<'a>(app: &RobotApp, title: String) -> Block<'a> {
+    let title = crate::tui::view::text::in_charset(&title, app.ascii);
     Block::bordered()
         .border_set(glyphs(app).border)
         .border_style(app.theme.fg(Role::Border))
@@ -71,7 +72,10 @@ pub fn render(app: &RobotApp, frame: &mut Frame) {
 }
 
 fn render_line(app: &RobotApp, frame: &mut Frame, area: Rect, text: String, role: Role) {
-    let text = cut(&text, area.width as usize);
+    let text = cut(
+        &crate::tui::view::text::in_charset(&text, app.ascii),
+        area.width as usize,
+    );
     frame.render_widget(
         Paragraph::new(Line::from(text)).style(app.theme.fg(role)),
         area,
@@ -350,7 +354,8 @@ fn table_row(
     for &m in methods {
         let cell = app.method_snapshot(m).map_or_else(String::new, |s| {
             let (v, sd) = (s.estimate.theta[k], s.estimate.std[k]);
-            format!("{} {:>7}", value_text(v), relative_text(sd, v))
+            let relative = crate::tui::view::text::in_charset(&relative_text(sd, v), app.ascii);
+            format!("{} {relative:>7}", value_text(v))
         });
         let settled = app.method_snapshot(m).is_some_and(|s| {
             s.state
@@ -790,7 +795,7 @@ fn render_help(app: &RobotApp, frame: &mut Frame, area: Rect, scroll: usize) {
     let block = block(
         app,
         format!(
-            "help · keys {}-{} of {}{more} · ? closes",
+            "help · lines {}-{} of {}{more} · ? closes",
             shown.start + 1,
             shown.end,
             lines.len()
