@@ -265,7 +265,7 @@ impl Model {
         ts: f64,
     ) -> Vec<Vec<f64>> {
         let b = self.len();
-        let mut cols = vec![Vec::with_capacity(qd.len()); b];
+        let mut cols: Vec<Vec<f64>> = (0..b).map(|_| Vec::with_capacity(qd.len())).collect();
         let mut row = vec![0.0; b];
         for ((&p, &v), &a) in q.iter().zip(qd).zip(qdd) {
             let m = match column {

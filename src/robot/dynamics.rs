@@ -22,19 +22,39 @@ struct Kinematics {
     accelerations: Vec<Motion>,
 }
 
+/// Every joint's frame at q in its parent joint's frame.
+fn placements(chain: &Chain, q: &[f64]) -> Vec<Transform> {
+    chain
+        .joints
+        .iter()
+        .zip(q)
+        .map(|(j, &qi)| j.placement_at(qi))
+        .collect()
+}
+
 /// The base-to-tip pass. `with_gravity` false gives the accelerations of the motion alone.
 fn kinematics(chain: &Chain, q: &[f64], qd: &[f64], qdd: &[f64], with_gravity: bool) -> Kinematics {
+    kinematics_at(chain, placements(chain, q), qd, qdd, with_gravity)
+}
+
+/// The base-to-tip pass at the joints' `placements`.
+fn kinematics_at(
+    chain: &Chain,
+    placements: Vec<Transform>,
+    qd: &[f64],
+    qdd: &[f64],
+    with_gravity: bool,
+) -> Kinematics {
     let n = chain.dof();
     let base_acceleration = if with_gravity {
         Motion::new(-chain.gravity, nalgebra::Vector3::zeros())
     } else {
         Motion::ZERO
     };
-    let mut placements = Vec::with_capacity(n);
     let mut velocities: Vec<Motion> = Vec::with_capacity(n);
     let mut accelerations: Vec<Motion> = Vec::with_capacity(n);
     for (i, joint) in chain.joints.iter().enumerate() {
-        let placement = joint.placement_at(q[i]);
+        let placement = &placements[i];
         let (v_parent, a_parent) = match joint.parent {
             Some(p) => (velocities[p], accelerations[p]),
             None => (Motion::ZERO, base_acceleration),
@@ -43,7 +63,6 @@ fn kinematics(chain: &Chain, q: &[f64], qd: &[f64], qdd: &[f64], with_gravity: b
         let joint_velocity = s.scaled(qd[i]);
         let v = placement.act_inv_motion(&v_parent) + joint_velocity;
         let a = placement.act_inv_motion(&a_parent) + s.scaled(qdd[i]) + v.cross(&joint_velocity);
-        placements.push(placement);
         velocities.push(v);
         accelerations.push(a);
     }
@@ -123,14 +142,17 @@ pub fn regressor(chain: &Chain, q: &[f64], qd: &[f64], qdd: &[f64]) -> DMatrix<f
 /// axis, and the force of a unit q̈ᵢ, carried toward the base, gives Mᵢⱼ for each joint j
 /// it passes.
 pub fn mass_matrix(chain: &Chain, q: &[f64]) -> DMatrix<f64> {
+    assert_eq!(
+        q.len(),
+        chain.dof(),
+        "a joint vector's length is the chain's dof"
+    );
+    mass_matrix_at(chain, &placements(chain, q))
+}
+
+/// The inertia matrix at the joints' `placements`.
+fn mass_matrix_at(chain: &Chain, placements: &[Transform]) -> DMatrix<f64> {
     let n = chain.dof();
-    assert_eq!(q.len(), n, "a joint vector's length is the chain's dof");
-    let placements: Vec<Transform> = chain
-        .joints
-        .iter()
-        .zip(q)
-        .map(|(j, &qi)| j.placement_at(qi))
-        .collect();
     let mut composite: Vec<_> = chain.joints.iter().map(|j| j.body).collect();
     for i in (0..n).rev() {
         if let Some(p) = chain.joints[i].parent {
@@ -154,13 +176,22 @@ pub fn mass_matrix(chain: &Chain, q: &[f64]) -> DMatrix<f64> {
     m
 }
 
+/// The inertia matrix M(q) and the bias efforts c(q, q̇) (gravity, Coriolis and
+/// centrifugal: the inverse dynamics at q̈ = 0), the joints' placements found once for both.
+pub fn mass_matrix_and_bias(chain: &Chain, q: &[f64], qd: &[f64]) -> (DMatrix<f64>, DVector<f64>) {
+    check_lengths(chain, &[q, qd]);
+    let placements = placements(chain, q);
+    let m = mass_matrix_at(chain, &placements);
+    let zero = vec![0.0; chain.dof()];
+    let bias = efforts(chain, &kinematics_at(chain, placements, qd, &zero, true));
+    (m, bias)
+}
+
 /// The joint accelerations the efforts `tau` give at (q, q̇): M(q)⁻¹ (τ − c(q, q̇)), c the
 /// Coriolis, centrifugal and gravity efforts.
 pub fn forward_dynamics(chain: &Chain, q: &[f64], qd: &[f64], tau: &[f64]) -> Result<DVector<f64>> {
     check_lengths(chain, &[q, qd, tau]);
-    let zero = vec![0.0; chain.dof()];
-    let bias = inverse_dynamics(chain, q, qd, &zero);
-    let m = mass_matrix(chain, q);
+    let (m, bias) = mass_matrix_and_bias(chain, q, qd);
     let rhs = DVector::from_column_slice(tau) - bias;
     let cholesky = m.cholesky().ok_or_else(|| Error::NonFinite {
         stage: "forward dynamics",

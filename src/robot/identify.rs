@@ -331,7 +331,7 @@ pub(crate) fn base_columns(
         .par_iter()
         .map(|&start| base_columns_of(model, base, motion, start..(start + CHUNK).min(samples)))
         .collect();
-    let mut columns = vec![vec![Vec::with_capacity(samples); base.rank()]; n];
+    let mut columns = empty_columns(n, base.rank(), samples);
     for chunk in chunks {
         for (joint, part) in columns.iter_mut().zip(chunk) {
             for (column, values) in joint.iter_mut().zip(part) {
@@ -342,6 +342,14 @@ pub(crate) fn base_columns(
     columns
 }
 
+/// `joints` × `columns` empty series, each with room for `samples` (`vec![v; n]` clones
+/// `v`, and a clone does not keep the capacity).
+fn empty_columns(joints: usize, columns: usize, samples: usize) -> Vec<Vec<Vec<f64>>> {
+    (0..joints)
+        .map(|_| (0..columns).map(|_| Vec::with_capacity(samples)).collect())
+        .collect()
+}
+
 /// The base regressor's columns at the samples `range`, per joint.
 fn base_columns_of(
     model: &RobotModel,
@@ -350,13 +358,14 @@ fn base_columns_of(
     range: std::ops::Range<usize>,
 ) -> Vec<Vec<Vec<f64>>> {
     let n = model.chain.dof();
-    let mut columns = vec![vec![Vec::with_capacity(range.len()); base.rank()]; n];
+    let mut columns = empty_columns(n, base.rank(), range.len());
     let (mut q, mut qd, mut qdd) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let layout = model.layout();
     for k in range {
         for (j, m) in motion.iter().enumerate() {
             (q[j], qd[j], qdd[j]) = (m[0][k], m[1][k], m[2][k]);
         }
-        let full = model.regressor(&q, &qd, &qdd);
+        let full = model.regressor_in(&layout, &q, &qd, &qdd);
         for (j, joint) in columns.iter_mut().enumerate() {
             for (column, p) in joint.iter_mut().zip(&base.parameters) {
                 column.push(full[(j, p.leading)]);

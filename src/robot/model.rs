@@ -10,7 +10,16 @@ use nalgebra::DMatrix;
 use super::chain::{Chain, JointKind};
 use super::dynamics::regressor;
 use super::inertia::{STANDARD_NAMES, STANDARD_UNITS};
-use crate::model::{Column, Motion, Term, sgn};
+use crate::model::{Column, ColumnKind, Motion, Term, sgn};
+
+/// Where each joint's parameters start in the regressor's columns, and the kinds of its
+/// terms' columns.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct ColumnLayout {
+    offsets: Vec<usize>,
+    kinds: Vec<Vec<ColumnKind>>,
+    count: usize,
+}
 
 /// The chain and each moving joint's terms.
 #[derive(Debug, Clone, PartialEq)]
@@ -87,18 +96,47 @@ impl RobotModel {
 
     /// The regressor at (q, q̇, q̈): n rows, [`RobotModel::parameter_count`] columns.
     pub fn regressor(&self, q: &[f64], qd: &[f64], qdd: &[f64]) -> DMatrix<f64> {
+        self.regressor_in(&self.layout(), q, qd, qdd)
+    }
+
+    /// Where each joint's parameters start and its terms' column kinds: what
+    /// [`RobotModel::regressor_in`] needs at every sample, found once.
+    pub(crate) fn layout(&self) -> ColumnLayout {
+        let kinds: Vec<Vec<ColumnKind>> = (0..self.chain.dof())
+            .map(|j| self.joint_columns(j).iter().map(|c| c.kind).collect())
+            .collect();
+        let mut offsets = Vec::with_capacity(kinds.len());
+        let mut at = 0;
+        for joint in &kinds {
+            offsets.push(at);
+            at += 10 + joint.len();
+        }
+        ColumnLayout {
+            offsets,
+            kinds,
+            count: at,
+        }
+    }
+
+    /// The regressor at (q, q̇, q̈) laid out as `layout` (this model's).
+    pub(crate) fn regressor_in(
+        &self,
+        layout: &ColumnLayout,
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+    ) -> DMatrix<f64> {
         let n = self.chain.dof();
-        let offsets = self.offsets();
         let rigid = regressor(&self.chain, q, qd, qdd);
-        let mut w = DMatrix::zeros(n, self.parameter_count());
-        for (body, &offset) in offsets[..n].iter().enumerate() {
+        let mut w = DMatrix::zeros(n, layout.count);
+        for (body, &offset) in layout.offsets.iter().enumerate() {
             w.view_mut((0, offset), (n, 10))
                 .copy_from(&rigid.view((0, 10 * body), (n, 10)));
         }
         for j in 0..n {
             let motion = Motion::pointwise(q[j], qd[j], qdd[j], sgn(qd[j]));
-            for (k, c) in self.joint_columns(j).iter().enumerate() {
-                w[(j, offsets[j] + 10 + k)] = c.kind.value(&motion);
+            for (k, kind) in layout.kinds[j].iter().enumerate() {
+                w[(j, layout.offsets[j] + 10 + k)] = kind.value(&motion);
             }
         }
         w

@@ -12,7 +12,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::chain::Chain;
-use super::dynamics::{inverse_dynamics, mass_matrix};
+use super::dynamics::mass_matrix_and_bias;
 use super::model::RobotModel;
 use crate::error::{Error, Result};
 use crate::model::{ColumnKind, Motion};
@@ -121,15 +121,14 @@ impl RobotPlant {
                 ),
             });
         }
-        let zero = vec![0.0; n];
-        let mut m: DMatrix<f64> = mass_matrix(&self.chain, q);
-        let mut rhs = DVector::from_column_slice(tau) - inverse_dynamics(&self.chain, q, qd, &zero);
+        let (mut m, bias) = mass_matrix_and_bias(&self.chain, q, qd);
+        let mut rhs = DVector::from_column_slice(tau) - bias;
         for j in 0..n {
             let (armature, effort) = self.joint_terms(j, q[j], qd[j]);
             m[(j, j)] += armature;
             rhs[j] -= effort;
         }
-        if let Some(cholesky) = m.clone().cholesky() {
+        if let Some(cholesky) = nalgebra::Cholesky::new(m.clone()) {
             return Ok((cholesky.solve(&rhs), false));
         }
         let not_physical = || Error::NonFinite {

@@ -91,7 +91,11 @@ pub fn simulate_robot(
             )
         })
         .collect();
-    let series = || vec![Vec::with_capacity(samples); n];
+    let series = || {
+        (0..n)
+            .map(|_| Vec::with_capacity(samples))
+            .collect::<Vec<_>>()
+    };
     let mut run = RobotRun {
         q: series(),
         q_true: series(),
