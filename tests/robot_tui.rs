@@ -335,3 +335,66 @@ fn the_binary_runs_a_robot_script_and_refuses_a_robot_without_data() {
     let message = String::from_utf8_lossy(&refused.stderr);
     assert!(message.contains("<FILE>"), "{message}");
 }
+
+/// Enter types a knob's value: every digit of the current one is offered, so Enter on it
+/// changes nothing; a typed value applies once; a bad one is refused with what was
+/// expected; keys other than the entry's (q among them) do nothing meanwhile; Esc cancels.
+#[test]
+fn a_typed_knob_value_applies_once_and_a_bad_one_is_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let (data, robot) = planar_data(dir.path());
+    let (mut app, _) = launch(&options(&data, &robot)).unwrap();
+    app.size = (100, 30);
+    let _ = app.start();
+    let enter = KeyEvent::new(KeyCode::Enter, KeyModifiers::NONE);
+    let backspace = KeyEvent::new(KeyCode::Backspace, KeyModifiers::NONE);
+    // kp of the first joint, retyped as shown: nothing to recompute.
+    for _ in 0..5 {
+        app.key(key('j'));
+    }
+    let kp = app.tuning.gains[0].0;
+    app.key(enter);
+    assert!(
+        app.key(enter).is_empty(),
+        "the same gain again recomputes nothing"
+    );
+    assert_eq!(app.tuning.gains[0].0, kp);
+    // fq typed.
+    for _ in 0..5 {
+        app.key(key('k'));
+    }
+    app.key(enter);
+    assert!(app.key(key('q')).is_empty());
+    assert!(
+        !app.quit,
+        "q is not part of a number: it does nothing while typing"
+    );
+    for _ in 0..10 {
+        app.key(backspace);
+    }
+    for c in "65".chars() {
+        app.key(key(c));
+    }
+    let commands = app.key(enter);
+    assert_eq!(commands.len(), 1, "one recompute");
+    assert_eq!(app.tuning.fq, 65.0);
+    app.key(enter);
+    for _ in 0..10 {
+        app.key(backspace);
+    }
+    for c in "900".chars() {
+        app.key(key(c));
+    }
+    assert!(app.key(enter).is_empty());
+    assert_eq!(app.tuning.fq, 65.0);
+    let (message, warning) = app.status.clone().unwrap();
+    assert!(
+        warning && message.contains("`900` is not a cut-off between 0 and 500 Hz"),
+        "{message}"
+    );
+    app.key(enter);
+    app.key(key('1'));
+    app.key(KeyEvent::new(KeyCode::Esc, KeyModifiers::NONE));
+    assert!(app.editing.is_none());
+    assert_eq!(app.tuning.fq, 65.0);
+}

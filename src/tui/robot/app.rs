@@ -108,6 +108,8 @@ pub struct RobotApp {
     pub recomputing: bool,
     pub status: Option<(String, bool)>,
     pub help: Option<usize>,
+    /// The text typed into the selected knob (Enter opened it; Enter applies, Esc cancels).
+    pub editing: Option<String>,
     pub quit: bool,
     pub ascii: bool,
     pub theme: Theme,
@@ -150,6 +152,7 @@ impl RobotApp {
             recomputing: false,
             status: None,
             help: None,
+            editing: None,
             quit: false,
             ascii,
             theme,
@@ -243,6 +246,9 @@ impl RobotApp {
             self.help_key(key, scroll);
             return vec![];
         }
+        if self.editing.is_some() {
+            return self.edit_key(key);
+        }
         self.main_key(key)
     }
 
@@ -281,6 +287,18 @@ impl RobotApp {
             KeyCode::Left | KeyCode::Char('h') => self.turn(-1),
             KeyCode::Right | KeyCode::Char('l') => self.turn(1),
             KeyCode::Char('X') => self.reset_tuning(),
+            KeyCode::Enter | KeyCode::Char('e') => {
+                let knob = RobotKnob::ALL[self.knob];
+                self.editing = Some(self.knob_raw(knob));
+                self.say(
+                    format!(
+                        "{}: type a value, Enter applies, Esc cancels",
+                        self.knob_label(knob)
+                    ),
+                    false,
+                );
+                vec![]
+            }
             KeyCode::Char(']') => self.select_joint(1),
             KeyCode::Char('[') => self.select_joint(-1),
             KeyCode::Char('f') => {
@@ -299,6 +317,67 @@ impl RobotApp {
             KeyCode::Char('S') => self.iterate(RobotCommand::Run),
             KeyCode::Char('x') => self.iterate(RobotCommand::Reset),
             _ => vec![],
+        }
+    }
+
+    /// A key while a knob's value is typed: only the entry sees it.
+    fn edit_key(&mut self, key: KeyEvent) -> Vec<RobotCommand> {
+        let text = self.editing.get_or_insert_with(String::new);
+        match key.code {
+            KeyCode::Char(c) if c.is_ascii_digit() || matches!(c, '.' | '-' | '+' | 'e' | 'E') => {
+                if text.len() < 24 {
+                    text.push(c);
+                }
+                vec![]
+            }
+            KeyCode::Backspace => {
+                text.pop();
+                vec![]
+            }
+            KeyCode::Esc => {
+                self.editing = None;
+                self.say("edit cancelled", false);
+                vec![]
+            }
+            KeyCode::Enter => {
+                let text = self.editing.take().unwrap_or_default();
+                self.apply_typed(RobotKnob::ALL[self.knob], &text)
+            }
+            _ => vec![],
+        }
+    }
+
+    /// The typed `text` as the knob's value, or a message saying what was expected.
+    fn apply_typed(&mut self, knob: RobotKnob, text: &str) -> Vec<RobotCommand> {
+        let label = self.knob_label(knob);
+        let before = self.tuning.clone();
+        match typed_value(knob, text, self.nyquist) {
+            Ok(value) => {
+                let j = self.joint;
+                let t = &mut self.tuning;
+                match knob {
+                    RobotKnob::Fq => t.fq = value,
+                    RobotKnob::Fp => t.fp = value,
+                    RobotKnob::LowSpeed => t.low_speed = value,
+                    RobotKnob::MaxIter => t.max_iter = value as usize,
+                    RobotKnob::MaxAr => t.max_ar = value as usize,
+                    RobotKnob::Kp => t.gains[j].0 = value,
+                    RobotKnob::Kv => t.gains[j].1 = value,
+                }
+                if self.tuning == before {
+                    self.say(format!("{label} is {text} already"), false);
+                    return vec![];
+                }
+                self.say(
+                    format!("{label} {}: recomputing", self.knob_value(knob)),
+                    false,
+                );
+                self.recompute()
+            }
+            Err(expected) => {
+                self.say(format!("{label}: `{text}` is not {expected}"), true);
+                vec![]
+            }
         }
     }
 
@@ -403,8 +482,28 @@ impl RobotApp {
         }
     }
 
-    /// A knob's value as shown, with its unit.
+    /// A knob's value as typed: every digit, so that Enter on it changes nothing.
+    pub fn knob_raw(&self, knob: RobotKnob) -> String {
+        let t = &self.tuning;
+        let (kp, kv) = t.gains[self.joint];
+        match knob {
+            RobotKnob::Fq => t.fq.to_string(),
+            RobotKnob::Fp => t.fp.to_string(),
+            RobotKnob::LowSpeed => t.low_speed.to_string(),
+            RobotKnob::MaxIter => t.max_iter.to_string(),
+            RobotKnob::MaxAr => t.max_ar.to_string(),
+            RobotKnob::Kp => kp.to_string(),
+            RobotKnob::Kv => kv.to_string(),
+        }
+    }
+
+    /// A knob's value as shown, with its unit (what is being typed, while it is).
     pub fn knob_value(&self, knob: RobotKnob) -> String {
+        if let Some(text) = &self.editing
+            && RobotKnob::ALL[self.knob] == knob
+        {
+            return format!("[{text}_]");
+        }
         let t = &self.tuning;
         let (kp, kv) = t.gains[self.joint];
         match knob {
@@ -416,6 +515,32 @@ impl RobotApp {
             RobotKnob::Kp => format!("{:.4}", kp),
             RobotKnob::Kv => format!("{:.4}", kv),
         }
+    }
+}
+
+/// The value typed for `knob`, or what was expected of it.
+fn typed_value(knob: RobotKnob, text: &str, nyquist: f64) -> Result<f64, String> {
+    let value: f64 = text.trim().parse().map_err(|_| "a number".to_string())?;
+    let whole = |lo: f64, hi: f64| {
+        if value.fract() == 0.0 && (lo..=hi).contains(&value) {
+            Ok(value)
+        } else {
+            Err(format!("a whole number from {lo} to {hi}"))
+        }
+    };
+    match knob {
+        RobotKnob::Fq if value > 0.0 && value < nyquist => Ok(value),
+        RobotKnob::Fq => Err(format!(
+            "a cut-off between 0 and {nyquist} Hz (the Nyquist frequency)"
+        )),
+        RobotKnob::Fp if value > 0.0 && value < 0.8 * nyquist => Ok(value),
+        RobotKnob::Fp => Err(format!("a cut-off between 0 and {} Hz", 0.8 * nyquist)),
+        RobotKnob::LowSpeed if (0.0..1.0).contains(&value) => Ok(value),
+        RobotKnob::LowSpeed => Err("a fraction of the top speed in [0, 1)".into()),
+        RobotKnob::MaxIter => whole(1.0, 200.0),
+        RobotKnob::MaxAr => whole(1.0, 40.0),
+        RobotKnob::Kp | RobotKnob::Kv if value > 0.0 && value.is_finite() => Ok(value),
+        RobotKnob::Kp | RobotKnob::Kv => Err("a positive gain".into()),
     }
 }
 

@@ -722,13 +722,17 @@ fn key_hints(app: &RobotApp, width: usize) -> String {
 }
 
 /// Every key and what it does, for the help.
-pub const HELP: [(&str, &str); 17] = [
+pub const HELP: [(&str, &str); 18] = [
     ("q, Ctrl-C", "quit (Esc only closes this help)"),
     ("?", "this help; ↑↓ scroll it, ? or Esc close it"),
     ("↑ ↓ (k j)", "select a knob"),
     (
         "← → (h l)",
         "turn the knob: cut-offs by 5 Hz, gains by 10 %, caps by 1; every method recomputes",
+    ),
+    (
+        "Enter, e",
+        "type the knob's value (every digit is kept); Enter applies, Esc cancels",
     ),
     ("X", "every knob back at its start"),
     (
