@@ -203,7 +203,7 @@ fn run_robot_methods(
     methods: &[Method],
     options: &RobotOptions,
 ) -> Result<RobotRuns> {
-    let (settings, iteration) = (options.settings_at(data.ts())?, options.iteration);
+    let (settings, iteration) = (options.settings_for(robot, data.ts())?, options.iteration);
     let asked = |m: Method| methods.contains(&m);
     let iv =
         || asked(Method::Iv).then(|| identify_robot_iv(robot, base, data, &settings, &iteration));
@@ -312,7 +312,7 @@ pub fn montecarlo(args: &MonteCarloArgs, robot_path: &Path) -> Result<()> {
         reference: excitation.reference(&robot.model.chain, stepping.ts, samples),
         stepping,
         methods,
-        settings: options.settings_at(stepping.ts)?,
+        settings: options.settings_for(&robot, stepping.ts)?,
         iteration: options.iteration,
         noise_model: options.noise,
     };
@@ -371,7 +371,7 @@ pub fn validate(args: &ValidateArgs, robot_path: &Path) -> Result<()> {
     let base = BaseParameters::of_model(&robot.model, BASE_STATES, BASE_SEED);
     let runs = run_robot_methods(&robot, &base, &train, &methods, &options)?;
     let results = runs.results(&methods);
-    let settings = options.settings_at(train.ts())?;
+    let settings = options.settings_for(&robot, train.ts())?;
     let validations = results
         .iter()
         .map(|r| validate_robot(&robot, &base, &r.estimate.theta, &test, &settings))

@@ -410,3 +410,59 @@ fn a_stepped_aiv_is_the_batch_aiv() {
     );
     assert_eq!(stepper.joint_residuals().len(), 2);
 }
+
+/// A joint's own position cut-off (`[joints.NAME] fq`): equal to the shared one it changes
+/// nothing, to the bit; lower, it changes that joint's rows and so the estimates; under
+/// `[defaults]` it is refused, naming the flag that sets the shared one.
+#[test]
+fn a_joints_own_cut_off_filters_its_rows() {
+    use idim::robot::identify::identify_robot_ls;
+    use idim::robot::options::RobotOptions;
+    let dir = tempfile::tempdir().unwrap();
+    let robot = planar();
+    let data = simulate_experiment(
+        &robot,
+        reference(&robot, 6.0),
+        Stepping::default(),
+        &"encoder=5e-8,ar1=0.2@0.95".parse().unwrap(),
+        2,
+        "cut-off".into(),
+    )
+    .unwrap();
+    let base = BaseParameters::of_model(&robot.model, 60, 1);
+    let ls_with = |path: &std::path::Path| {
+        let robot = RobotDescription::load(path).unwrap();
+        let settings = RobotOptions::default()
+            .settings_for(&robot, data.ts())
+            .unwrap();
+        identify_robot_ls(&robot.model, &base, &data, &settings).unwrap()
+    };
+    let shared = ls_with(&repo_file("data/robots/planar_2r.toml"));
+    let same = common::planar_variant(
+        dir.path(),
+        "same.toml",
+        &[("kp = 50.0", "kp = 50.0\nfq = 60.0")],
+    );
+    assert_eq!(ls_with(&same), shared);
+    let lower = common::planar_variant(
+        dir.path(),
+        "lower.toml",
+        &[("kp = 50.0", "kp = 50.0\nfq = 20.0")],
+    );
+    let lowered = ls_with(&lower);
+    assert_ne!(lowered.theta, shared.theta);
+    assert_eq!(
+        lowered.joint_rows[0], shared.joint_rows[0],
+        "the shoulder's rows are its own filter's"
+    );
+    let defaults = common::planar_variant(
+        dir.path(),
+        "defaults.toml",
+        &[("umax = 10.0", "umax = 10.0\nfq = 30.0")],
+    );
+    let message = RobotDescription::load(&defaults).unwrap_err().to_string();
+    assert!(
+        message.contains("[defaults] fq = 30") && message.contains("--fq"),
+        "{message}"
+    );
+}

@@ -398,3 +398,35 @@ fn a_typed_knob_value_applies_once_and_a_bad_one_is_named() {
     assert!(app.editing.is_none());
     assert_eq!(app.tuning.fq, 65.0);
 }
+
+/// The last knob is the selected joint's own position cut-off: turned, it starts from the
+/// shared fq; typed empty, it is the shared one again.
+#[test]
+fn a_joints_own_cut_off_is_a_knob() {
+    let dir = tempfile::tempdir().unwrap();
+    let (data, robot) = planar_data(dir.path());
+    let (mut app, _) = launch(&options(&data, &robot)).unwrap();
+    app.size = (100, 30);
+    let _ = app.start();
+    for _ in 0..7 {
+        app.key(key('j'));
+    }
+    app.key(key(']'));
+    assert_eq!(
+        app.knob_label(idim::tui::robot::app::RobotKnob::JointFq),
+        "fq.elbow"
+    );
+    assert_eq!(app.key(key('l')).len(), 1);
+    assert_eq!(app.tuning.joint_fq, vec![None, Some(65.0)]);
+    app.key(KeyEvent::new(KeyCode::Enter, KeyModifiers::NONE));
+    for _ in 0..6 {
+        app.key(KeyEvent::new(KeyCode::Backspace, KeyModifiers::NONE));
+    }
+    assert_eq!(
+        app.key(KeyEvent::new(KeyCode::Enter, KeyModifiers::NONE))
+            .len(),
+        1
+    );
+    assert_eq!(app.tuning.joint_fq, vec![None, None]);
+    assert_eq!(app.tuning, app.start_tuning);
+}

@@ -12,6 +12,7 @@
 //! kv = 12.61
 //! gtau = 15.0
 //! umax = 10.0
+//! fq = 30.0                               # this joint's position cut-off, Hz (else --fq)
 //! ```
 //!
 //! Every key is checked: an unknown key, a joint the URDF does not have, terms or a law
@@ -55,6 +56,8 @@ struct RawJoint {
     kv: Option<f64>,
     gtau: Option<f64>,
     umax: Option<f64>,
+    /// The joint's own position cut-off, Hz (only under `[joints.NAME]`).
+    fq: Option<f64>,
     /// The terms' values for simulation, by parameter name (`Fv = 0.8`).
     values: Option<BTreeMap<String, f64>>,
 }
@@ -72,6 +75,7 @@ impl RawJoint {
             kv: self.kv.or(defaults.kv),
             gtau: self.gtau.or(defaults.gtau),
             umax: self.umax.or(defaults.umax),
+            fq: self.fq,
             values: self.values.clone().or_else(|| defaults.values.clone()),
         }
     }
@@ -91,6 +95,8 @@ pub struct JointDescription {
     pub gtau: Option<f64>,
     /// Output saturation, in controller output units.
     pub umax: Option<f64>,
+    /// The joint's own position cut-off, Hz, in place of the shared `fq`.
+    pub fq: Option<f64>,
     /// The terms' values a simulation uses, in the order of their columns (0 where the
     /// description gives none).
     pub values: Vec<f64>,
@@ -174,6 +180,11 @@ impl RobotDescription {
                 raw.gravity
             )));
         }
+        if let Some(fq) = raw.defaults.fq {
+            return Err(data_error(format!(
+                "[defaults] fq = {fq}: the cut-off every joint shares is --fq (or the settings file's fq); a joint's own goes under [joints.NAME]"
+            )));
+        }
         let chain = read_chain(&urdf, gravity)?;
         for name in raw.joints.keys() {
             if chain.joint_index(name).is_none() {
@@ -226,6 +237,7 @@ fn joint_description(name: &str, raw: &RawJoint) -> Result<JointDescription, Str
         ("kv", raw.kv),
         ("gtau", raw.gtau),
         ("umax", raw.umax),
+        ("fq", raw.fq),
     ] {
         if let Some(v) = value
             && !(v > 0.0 && v.is_finite())
@@ -244,6 +256,7 @@ fn joint_description(name: &str, raw: &RawJoint) -> Result<JointDescription, Str
         kv: raw.kv,
         gtau: raw.gtau,
         umax: raw.umax,
+        fq: raw.fq,
     })
 }
 

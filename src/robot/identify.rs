@@ -23,10 +23,13 @@ use crate::signal::{Decimator, butterworth_lowpass, diffcent, filtfilt, trim};
 use crate::smoothing::SlopeAlignment;
 
 /// The filters and the low-speed cut of a robot identification.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct RobotSettings {
     /// The Butterworth cut-off of the positions, Hz.
     pub fq: f64,
+    /// A joint's own cut-off in place of `fq` (the description's `[joints.NAME] fq`); empty
+    /// when every joint has `fq`.
+    pub joint_fq: Vec<Option<f64>>,
     /// The decimation factor.
     pub nd: usize,
     /// Samples dropped at each end before decimating (the filters' edges).
@@ -43,6 +46,7 @@ impl Default for RobotSettings {
     fn default() -> Self {
         RobotSettings {
             fq: 60.0,
+            joint_fq: Vec::new(),
             nd: 10,
             border: crate::settings::DEFAULT_BORDER,
             low_speed: 0.1,
@@ -289,26 +293,40 @@ fn joint_weights(blocks: &[JointRows], parameters: usize) -> Result<(Vec<f64>, V
     Ok((sigma, weights))
 }
 
-/// Every joint's filtered position, velocity and acceleration.
+impl RobotSettings {
+    /// Joint j's position cut-off: its own if described, else the shared `fq`.
+    pub fn fq_of(&self, j: usize) -> f64 {
+        self.joint_fq.get(j).copied().flatten().unwrap_or(self.fq)
+    }
+}
+
+/// Every joint's filtered position, velocity and acceleration, each with its cut-off.
 pub(crate) fn filtered_motion(
     data: &RobotData,
     settings: &RobotSettings,
     ts: f64,
 ) -> Result<Vec<[Vec<f64>; 3]>> {
     let nyquist = 0.5 / ts;
-    if !(settings.fq > 0.0 && settings.fq < nyquist) {
-        return Err(Error::setting(
-            "fq",
-            format!(
-                "expected a cut-off between 0 and {nyquist} Hz, found {}",
-                settings.fq
-            ),
-        ));
-    }
-    let filter = butterworth_lowpass(4, settings.fq / nyquist)?;
     data.q
         .iter()
-        .map(|q| {
+        .enumerate()
+        .map(|(j, q)| {
+            let fq = settings.fq_of(j);
+            if !(fq > 0.0 && fq < nyquist) {
+                let key = if settings.joint_fq.get(j).copied().flatten().is_some() {
+                    "joint fq"
+                } else {
+                    "fq"
+                };
+                return Err(Error::setting(
+                    key,
+                    format!(
+                        "expected a cut-off between 0 and {nyquist} Hz for joint {}, found {fq}",
+                        j + 1
+                    ),
+                ));
+            }
+            let filter = butterworth_lowpass(4, fq / nyquist)?;
             let qf = filtfilt(&filter, q)?;
             let (qd, qdd) = differentiate(&qf, ts, settings.alignment);
             Ok([aligned_position(&qf, settings.alignment), qd, qdd])

@@ -7,6 +7,7 @@
 //! setting given with `--robot` is refused by name rather than ignored, so that a tuned
 //! axis settings file does not silently mean nothing.
 
+use super::description::RobotDescription;
 use super::identify::RobotSettings;
 use super::instruments::RobotIteration;
 use super::joint_noise::RobotNoiseSettings;
@@ -29,7 +30,7 @@ pub const ROBOT_SETTING_KEYS: [&str; 7] = [
 pub const DEFAULT_FP: f64 = 40.0;
 
 /// Everything a robot identification is tuned by.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct RobotOptions {
     /// The settings at 1 kHz; [`RobotOptions::settings_at`] gives them at a data set's rate.
     pub settings: RobotSettings,
@@ -62,7 +63,15 @@ impl RobotOptions {
         };
         Ok(RobotSettings {
             nd,
-            ..self.settings
+            ..self.settings.clone()
+        })
+    }
+
+    /// [`RobotOptions::settings_at`] with the cut-offs `robot` describes per joint.
+    pub fn settings_for(&self, robot: &RobotDescription, ts: f64) -> Result<RobotSettings> {
+        Ok(RobotSettings {
+            joint_fq: robot.joints.iter().map(|j| j.fq).collect(),
+            ..self.settings_at(ts)?
         })
     }
 }

@@ -32,6 +32,8 @@ pub struct RobotTuning {
     pub max_ar: usize,
     /// Per joint (kp, kv).
     pub gains: Vec<(f64, f64)>,
+    /// Per joint, its own position cut-off (None: the shared `fq`).
+    pub joint_fq: Vec<Option<f64>>,
 }
 
 impl RobotTuning {
@@ -48,10 +50,11 @@ impl RobotTuning {
                 .iter()
                 .map(|j| (j.kp.unwrap_or(0.0), j.kv.unwrap_or(0.0)))
                 .collect(),
+            joint_fq: robot.joints.iter().map(|j| j.fq).collect(),
         }
     }
 
-    /// `robot` with these gains and `options` with these settings (`fp` decides the
+    /// `robot` with these gains and cut-offs and `options` with these settings (`fp` decides the
     /// decimation: a factor `nd` given at the start no longer holds once tuned).
     fn applied(
         &self,
@@ -59,11 +62,14 @@ impl RobotTuning {
         options: &RobotOptions,
     ) -> (RobotDescription, RobotOptions) {
         let mut robot = robot.clone();
-        for (joint, &(kp, kv)) in robot.joints.iter_mut().zip(&self.gains) {
+        for ((joint, &(kp, kv)), &fq) in
+            robot.joints.iter_mut().zip(&self.gains).zip(&self.joint_fq)
+        {
             joint.kp = Some(kp);
             joint.kv = Some(kv);
+            joint.fq = fq;
         }
-        let mut options = *options;
+        let mut options = options.clone();
         options.settings.fq = self.fq;
         options.settings.low_speed = self.low_speed;
         options.fp = self.fp;
@@ -130,7 +136,7 @@ impl RobotSession {
     ) -> Result<Self> {
         let (robot, options) = tuning.applied(robot, options);
         robot.controllers()?;
-        let settings = options.settings_at(data.ts())?;
+        let settings = options.settings_for(&robot, data.ts())?;
         let ls_rows = regression_blocks(&robot.model, &base, &data, &settings)?;
         let ls = ls_of_blocks(&ls_rows, &base, &data, &settings)?.0;
         let mut session = RobotSession {

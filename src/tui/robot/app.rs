@@ -21,10 +21,12 @@ pub enum RobotKnob {
     Kp,
     /// The selected joint's velocity gain.
     Kv,
+    /// The selected joint's own position cut-off (the shared fq unless set).
+    JointFq,
 }
 
 impl RobotKnob {
-    pub const ALL: [RobotKnob; 7] = [
+    pub const ALL: [RobotKnob; 8] = [
         RobotKnob::Fq,
         RobotKnob::Fp,
         RobotKnob::LowSpeed,
@@ -32,6 +34,7 @@ impl RobotKnob {
         RobotKnob::MaxAr,
         RobotKnob::Kp,
         RobotKnob::Kv,
+        RobotKnob::JointFq,
     ];
 
     /// The knob's name, as the settings file and the command line call it (`kp` and `kv`
@@ -45,6 +48,7 @@ impl RobotKnob {
             RobotKnob::MaxAr => "max_ar",
             RobotKnob::Kp => "kp",
             RobotKnob::Kv => "kv",
+            RobotKnob::JointFq => "fq",
         }
     }
 }
@@ -351,6 +355,15 @@ impl RobotApp {
     fn apply_typed(&mut self, knob: RobotKnob, text: &str) -> Vec<RobotCommand> {
         let label = self.knob_label(knob);
         let before = self.tuning.clone();
+        if knob == RobotKnob::JointFq && text.trim().is_empty() {
+            self.tuning.joint_fq[self.joint] = None;
+            if self.tuning == before {
+                self.say(format!("{label} is the shared fq already"), false);
+                return vec![];
+            }
+            self.say(format!("{label}: the shared fq again, recomputing"), false);
+            return self.recompute();
+        }
         match typed_value(knob, text, self.nyquist) {
             Ok(value) => {
                 let j = self.joint;
@@ -363,6 +376,7 @@ impl RobotApp {
                     RobotKnob::MaxAr => t.max_ar = value as usize,
                     RobotKnob::Kp => t.gains[j].0 = value,
                     RobotKnob::Kv => t.gains[j].1 = value,
+                    RobotKnob::JointFq => t.joint_fq[j] = Some(value),
                 }
                 if self.tuning == before {
                     self.say(format!("{label} is {text} already"), false);
@@ -456,6 +470,10 @@ impl RobotApp {
             RobotKnob::MaxAr => t.max_ar = (t.max_ar as i64 + i64::from(by)).clamp(1, 40) as usize,
             RobotKnob::Kp => t.gains[j].0 = stepped_gain(t.gains[j].0, up),
             RobotKnob::Kv => t.gains[j].1 = stepped_gain(t.gains[j].1, up),
+            RobotKnob::JointFq => {
+                let from = t.joint_fq[j].unwrap_or(t.fq);
+                t.joint_fq[j] = Some(stepped_hz(from, up, self.nyquist));
+            }
         }
         if self.tuning == before {
             self.say(format!("{} is at its limit", self.knob_label(knob)), false);
@@ -475,7 +493,7 @@ impl RobotApp {
     /// A knob's label: the per-joint gains name their joint.
     pub fn knob_label(&self, knob: RobotKnob) -> String {
         match knob {
-            RobotKnob::Kp | RobotKnob::Kv => {
+            RobotKnob::Kp | RobotKnob::Kv | RobotKnob::JointFq => {
                 format!("{}.{}", knob.name(), self.info.joints[self.joint])
             }
             _ => knob.name().to_string(),
@@ -494,6 +512,7 @@ impl RobotApp {
             RobotKnob::MaxAr => t.max_ar.to_string(),
             RobotKnob::Kp => kp.to_string(),
             RobotKnob::Kv => kv.to_string(),
+            RobotKnob::JointFq => t.joint_fq[self.joint].map_or(String::new(), |f| f.to_string()),
         }
     }
 
@@ -514,6 +533,10 @@ impl RobotApp {
             RobotKnob::MaxAr => t.max_ar.to_string(),
             RobotKnob::Kp => format!("{:.4}", kp),
             RobotKnob::Kv => format!("{:.4}", kv),
+            RobotKnob::JointFq => match t.joint_fq[self.joint] {
+                Some(fq) => format!("{} Hz", crate::settings::number_text(fq)),
+                None => "= fq".into(),
+            },
         }
     }
 }
@@ -529,8 +552,8 @@ fn typed_value(knob: RobotKnob, text: &str, nyquist: f64) -> Result<f64, String>
         }
     };
     match knob {
-        RobotKnob::Fq if value > 0.0 && value < nyquist => Ok(value),
-        RobotKnob::Fq => Err(format!(
+        RobotKnob::Fq | RobotKnob::JointFq if value > 0.0 && value < nyquist => Ok(value),
+        RobotKnob::Fq | RobotKnob::JointFq => Err(format!(
             "a cut-off between 0 and {nyquist} Hz (the Nyquist frequency)"
         )),
         RobotKnob::Fp if value > 0.0 && value < 0.8 * nyquist => Ok(value),

@@ -74,7 +74,7 @@ pub fn launch(args: &RobotTuiOptions) -> Result<(RobotApp, RobotInputs), TuiErro
         robot: Arc::new(robot),
         base: Arc::new(base),
         data: Arc::new(data),
-        options: args.options,
+        options: args.options.clone(),
         methods,
     };
     Ok((app, inputs))

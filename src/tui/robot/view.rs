@@ -722,7 +722,7 @@ fn key_hints(app: &RobotApp, width: usize) -> String {
 }
 
 /// Every key and what it does, for the help.
-pub const HELP: [(&str, &str); 18] = [
+pub const HELP: [(&str, &str); 19] = [
     ("q, Ctrl-C", "quit (Esc only closes this help)"),
     ("?", "this help; ↑↓ scroll it, ? or Esc close it"),
     ("↑ ↓ (k j)", "select a knob"),
@@ -762,6 +762,10 @@ pub const HELP: [(&str, &str); 18] = [
     (
         "fq, fp",
         "the position filter's and the decimate filter's cut-offs (the decimation follows fp)",
+    ),
+    (
+        "fq.JOINT",
+        "the selected joint's own position cut-off (= fq: the shared one; typed empty, back to it)",
     ),
     (
         "low_speed",
