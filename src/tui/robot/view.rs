@@ -403,6 +403,26 @@ fn render_autocorrelation(app: &RobotApp, frame: &mut Frame, area: Rect) {
     frame.render_widget(Paragraph::new(lines), inner);
 }
 
+/// A p-value in a few characters (one that underflowed is below the smallest double).
+fn p_text(p: f64) -> String {
+    if p > 0.0 {
+        format!("{p:.2e}")
+    } else {
+        "<1e-300".into()
+    }
+}
+
+/// Which residual a method's snapshot shows: AIV's is whitened in its second stage, DIDIM's
+/// is the output error.
+fn residual_kind(s: &MethodSnapshot) -> &'static str {
+    match (s.method, s.state) {
+        (Method::Aiv, Some(StepperState::Running { whitened: false })) => " (IV stage)",
+        (Method::Aiv, _) => " (whitened)",
+        (Method::Didim, _) => " (output error)",
+        _ => "",
+    }
+}
+
 /// The title and bars of the selected joint's residual autocorrelation: a column per lag,
 /// up from the middle row for positive values and down for negative ones, the 95 % bound
 /// ±1.96/√N marked, bars beyond it in the warning colour.
@@ -426,16 +446,11 @@ fn autocorrelation_lines(
         .get(app.joint)
         .copied()
         .flatten();
-    let which = match (s.method, s.state) {
-        (Method::Aiv, Some(StepperState::Running { whitened: false })) => " (IV stage)",
-        (Method::Aiv, _) => " (whitened)",
-        (Method::Didim, _) => " (output error)",
-        _ => "",
-    };
+    let which = residual_kind(s);
     let title = format!(
         "residual autocorrelation · {joint} · {}{which} · Ljung-Box p {} · {outside}/{} lags outside ±{bound:.3} · lags 1-{lags}",
         s.method.key().to_uppercase(),
-        p.map_or("-".into(), |p| format!("{p:.2e}")),
+        p.map_or("-".into(), p_text),
         r.len() - 1
     );
     let half = (area.height.saturating_sub(2) as usize / 2).max(1);
@@ -490,8 +505,12 @@ fn render_signals(app: &RobotApp, frame: &mut Frame, area: Rect) {
                     .sqrt();
                 let (m, f) = if app.ascii { (".", "o") } else { ("·", "•") };
                 block_title = format!(
-                    "efforts · {joint} · {} · measured {m} model {f} · {unit} · rms misfit {} · {} decimated rows",
+                    "efforts · {joint} · {}{} · measured {m} model {f} · {unit} · rms misfit {} · {} decimated rows",
                     s.method.key().to_uppercase(),
+                    match s.method {
+                        Method::Aiv if s.ar_orders.is_some() => " (whitened)",
+                        _ => "",
+                    },
                     value_text(rms),
                     measured.len()
                 );
