@@ -38,13 +38,18 @@ pub struct NvrSearch {
     pub tolerance: f64,
 }
 
+impl NvrSearch {
+    /// NVR from 1e-12 to 1e2, to 1e-3 in log10.
+    pub const DEFAULT: NvrSearch = NvrSearch {
+        log10_min: -12.0,
+        log10_max: 2.0,
+        tolerance: 1e-3,
+    };
+}
+
 impl Default for NvrSearch {
     fn default() -> Self {
-        NvrSearch {
-            log10_min: -12.0,
-            log10_max: 2.0,
-            tolerance: 1e-3,
-        }
+        Self::DEFAULT
     }
 }
 

@@ -15,9 +15,9 @@ use super::base_parameters::BaseParameters;
 use super::data::RobotData;
 use super::description::RobotDescription;
 use super::identify::{RobotEstimate, RobotSettings};
-use super::instrumental::{RobotIteration, at_least_one_iteration};
+use super::instrumental::{RobotIteration, stepped_to_stop};
 pub use super::joint_noise::RobotNoiseSettings;
-use super::stepper::{RobotProblem, RobotStepper};
+use super::stepper::RobotProblem;
 use crate::error::Result;
 use crate::estimation::ArModel;
 use crate::method::Method;
@@ -58,8 +58,7 @@ pub fn identify_robot_aiv(
         iteration,
         noise,
     };
-    let stepper = RobotStepper::start(Method::Aiv, problem)?.run(problem)?;
-    let stepper = at_least_one_iteration(stepper)?;
+    let stepper = stepped_to_stop(Method::Aiv, problem)?;
     Ok(RobotAivRun {
         ls: stepper.ls().clone(),
         aiv: stepper.estimate(),

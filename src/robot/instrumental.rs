@@ -29,7 +29,7 @@ pub fn identify_robot_iv(
     settings: &RobotSettings,
     iteration: &RobotIteration,
 ) -> Result<RobotIvRun> {
-    let stepper = stepped_to_stop(Method::Iv, robot, base, data, settings, iteration)?;
+    let stepper = stepped_to_stop(Method::Iv, problem(robot, base, data, settings, iteration))?;
     Ok(RobotIvRun {
         ls: stepper.ls().clone(),
         iv: stepper.estimate(),
@@ -38,29 +38,33 @@ pub fn identify_robot_iv(
     })
 }
 
-/// `method` run to its stop from LS (the noise settings are AIV's only).
-fn stepped_to_stop(
-    method: Method,
-    robot: &RobotDescription,
-    base: &BaseParameters,
-    data: &RobotData,
-    settings: &RobotSettings,
-    iteration: &RobotIteration,
-) -> Result<RobotStepper> {
-    let noise = super::joint_noise::RobotNoiseSettings::default();
-    let problem = RobotProblem {
+/// `method` run to its stop from LS, with at least one iteration.
+pub(crate) fn stepped_to_stop(method: Method, problem: RobotProblem<'_>) -> Result<RobotStepper> {
+    at_least_one_iteration(RobotStepper::start(method, problem)?.run(problem)?)
+}
+
+/// The problem of IV's and DIDIM's batch runs (the noise settings are AIV's only).
+fn problem<'a>(
+    robot: &'a RobotDescription,
+    base: &'a BaseParameters,
+    data: &'a RobotData,
+    settings: &'a RobotSettings,
+    iteration: &'a RobotIteration,
+) -> RobotProblem<'a> {
+    const NOISE: super::joint_noise::RobotNoiseSettings =
+        super::joint_noise::RobotNoiseSettings::DEFAULT;
+    RobotProblem {
         robot,
         base,
         data,
         settings,
         iteration,
-        noise: &noise,
-    };
-    at_least_one_iteration(RobotStepper::start(method, problem)?.run(problem)?)
+        noise: &NOISE,
+    }
 }
 
 /// The stepper, or the error of a cap that allowed no iteration.
-pub(crate) fn at_least_one_iteration(stepper: RobotStepper) -> Result<RobotStepper> {
+fn at_least_one_iteration(stepper: RobotStepper) -> Result<RobotStepper> {
     if stepper.iterations() == 0 {
         return Err(Error::setting(
             "max_iter",
@@ -91,7 +95,10 @@ pub fn identify_robot_didim(
     settings: &RobotSettings,
     iteration: &RobotIteration,
 ) -> Result<RobotDidimRun> {
-    let stepper = stepped_to_stop(Method::Didim, robot, base, data, settings, iteration)?;
+    let stepper = stepped_to_stop(
+        Method::Didim,
+        problem(robot, base, data, settings, iteration),
+    )?;
     Ok(RobotDidimRun {
         ls: stepper.ls().clone(),
         didim: stepper.estimate(),

@@ -19,12 +19,17 @@ pub struct RobotNoiseSettings {
     pub nvr: NvrSearch,
 }
 
+impl RobotNoiseSettings {
+    /// The axis's defaults.
+    pub const DEFAULT: RobotNoiseSettings = RobotNoiseSettings {
+        max_ar: crate::settings::DEFAULT_MAX_AR,
+        nvr: NvrSearch::DEFAULT,
+    };
+}
+
 impl Default for RobotNoiseSettings {
     fn default() -> Self {
-        RobotNoiseSettings {
-            max_ar: crate::settings::DEFAULT_MAX_AR,
-            nvr: NvrSearch::default(),
-        }
+        Self::DEFAULT
     }
 }
 

@@ -237,6 +237,27 @@ pub fn parse_size(size: &str) -> Result<(u16, u16), TuiError> {
     Ok((w, h))
 }
 
+/// A script's name as messages give it, and its text.
+pub(crate) fn read_script(path: &Path) -> Result<(String, String), ScriptError> {
+    let file = path.display().to_string();
+    let text = crate::input::read_stream_text(path, crate::input::MAX_TEXT_BYTES).map_err(|e| {
+        ScriptError {
+            file: file.clone(),
+            line: 0,
+            message: format!("cannot read: {e}"),
+        }
+    })?;
+    Ok((file, text))
+}
+
+/// Where a script's snapshots go: beside `screen_out`, or in the current folder.
+pub(crate) fn snapshot_dir(screen_out: Option<&Path>) -> PathBuf {
+    screen_out
+        .and_then(Path::parent)
+        .filter(|p| !p.as_os_str().is_empty())
+        .map_or_else(|| PathBuf::from("."), Path::to_path_buf)
+}
+
 /// Runs a script file; snapshots go beside `screen_out` (or to the current folder), the
 /// final screen to `screen_out` (or standard output).
 pub fn run_file(
@@ -251,19 +272,9 @@ pub fn run_file(
     let mut inputs: Vec<&Path> = protected.iter().map(PathBuf::as_path).collect();
     inputs.push(path);
     let (w, h) = parse_size(size)?;
-    let file = path.display().to_string();
-    let text = crate::input::read_stream_text(path, crate::input::MAX_TEXT_BYTES).map_err(|e| {
-        ScriptError {
-            file: file.clone(),
-            line: 0,
-            message: format!("cannot read: {e}"),
-        }
-    })?;
+    let (file, text) = read_script(path)?;
     let mut session = Headless::new(data, app, w, h);
-    let dir: PathBuf = screen_out
-        .and_then(|p| p.parent())
-        .filter(|p| !p.as_os_str().is_empty())
-        .map_or_else(|| PathBuf::from("."), Path::to_path_buf);
+    let dir = snapshot_dir(screen_out);
     let lines: Vec<&str> = text
         .lines()
         .map(|l| l.split('#').next().unwrap_or("").trim())

@@ -226,22 +226,10 @@ fn run_script(
     inputs: RobotInputs,
 ) -> Result<(), TuiError> {
     let (w, h) = parse_size(&args.size)?;
-    let file = path.display().to_string();
-    let text = crate::input::read_stream_text(path, crate::input::MAX_TEXT_BYTES).map_err(|e| {
-        ScriptError {
-            file: file.clone(),
-            line: 0,
-            message: format!("cannot read: {e}"),
-        }
-    })?;
+    let (file, text) = super::script::read_script(path)?;
     let inputs_read: Vec<&Path> = vec![path, &args.data, &args.robot];
     let mut session = RobotHeadless::new(app, inputs, w, h);
-    let dir: PathBuf = args
-        .screen_out
-        .as_deref()
-        .and_then(Path::parent)
-        .filter(|p| !p.as_os_str().is_empty())
-        .map_or_else(|| PathBuf::from("."), Path::to_path_buf);
+    let dir = super::script::snapshot_dir(args.screen_out.as_deref());
     for (i, line) in text.lines().enumerate() {
         let line = line.split('#').next().unwrap_or("").trim();
         let err = |message: String| ScriptError {
