@@ -430,3 +430,49 @@ fn a_joints_own_cut_off_is_a_knob() {
     assert_eq!(app.tuning.joint_fq, vec![None, None]);
     assert_eq!(app.tuning, app.start_tuning);
 }
+
+/// `c` shows the batch command of the screen; run, it gives the screen's numbers exactly
+/// (fq turned to 65 Hz here), and a tuned gain is given as the description's line.
+#[test]
+fn the_shown_command_line_computes_the_screens_numbers() {
+    let dir = tempfile::tempdir().unwrap();
+    let (data, robot) = planar_data(dir.path());
+    let mut h = headless(&data, &robot, 100, 30);
+    press(&mut h, "l c");
+    let screen = h.screen();
+    assert!(
+        screen.contains("the batch command of this screen"),
+        "{screen}"
+    );
+    let lines = h.app.command_lines();
+    assert_eq!(lines.len(), 1, "{lines:?}");
+    let words: Vec<&str> = lines[0].split_whitespace().skip(1).collect();
+    let mut args = words.clone();
+    args.extend(["--format", "json"]);
+    let json: serde_json::Value = serde_json::from_str(&common::idim_ok(&args)).unwrap();
+    let methods = json["results"].as_array().unwrap();
+    for m in methods {
+        let method = match m["method"].as_str().unwrap() {
+            "ls" => Method::Ls,
+            "iv" => Method::Iv,
+            "aiv" => Method::Aiv,
+            _ => Method::Didim,
+        };
+        let batch: Vec<f64> = m["base_parameters"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| p["value"].as_f64().unwrap())
+            .collect();
+        let shown = &h.app.method_snapshot(method).unwrap().estimate.theta;
+        assert_eq!(&batch, shown, "{method:?}");
+    }
+    assert_eq!(methods.len(), 4);
+    press(&mut h, "c j j j j j l");
+    let lines = h.app.command_lines();
+    assert_eq!(lines.len(), 3, "{lines:?}");
+    assert!(
+        lines[2].starts_with("[joints.shoulder] kp = 44"),
+        "{lines:?}"
+    );
+}

@@ -76,6 +76,9 @@ impl LowerPane {
 pub struct RobotInfo {
     pub robot: String,
     pub data: String,
+    /// The data's and the description's paths as given (for the command line).
+    pub data_path: String,
+    pub robot_path: String,
     pub samples: usize,
     pub fs: f64,
     pub joints: Vec<String>,
@@ -112,6 +115,8 @@ pub struct RobotApp {
     pub recomputing: bool,
     pub status: Option<(String, bool)>,
     pub help: Option<usize>,
+    /// The command line and description lines of the tuning shown (`c`).
+    pub command: bool,
     /// The text typed into the selected knob (Enter opened it; Enter applies, Esc cancels).
     pub editing: Option<String>,
     pub quit: bool,
@@ -156,6 +161,7 @@ impl RobotApp {
             recomputing: false,
             status: None,
             help: None,
+            command: false,
             editing: None,
             quit: false,
             ascii,
@@ -253,6 +259,15 @@ impl RobotApp {
         if self.editing.is_some() {
             return self.edit_key(key);
         }
+        if self.command {
+            if matches!(
+                key.code,
+                KeyCode::Char('c' | 'q') | KeyCode::Esc | KeyCode::Enter
+            ) {
+                self.command = false;
+            }
+            return vec![];
+        }
         self.main_key(key)
     }
 
@@ -278,6 +293,10 @@ impl RobotApp {
             }
             KeyCode::Char('?') => {
                 self.help = Some(0);
+                vec![]
+            }
+            KeyCode::Char('c') => {
+                self.command = true;
                 vec![]
             }
             KeyCode::Up | KeyCode::Char('k') => {
@@ -500,6 +519,38 @@ impl RobotApp {
         }
     }
 
+    /// The batch command that computes what the screen shows, and the description's lines
+    /// for the joints whose gains or cut-off were tuned (the command line has no per-joint
+    /// flags).
+    pub fn command_lines(&self) -> Vec<String> {
+        let t = &self.tuning;
+        let methods: Vec<&str> = self.methods.iter().map(|m| m.key()).collect();
+        let mut lines = vec![format!(
+            "idim identify {} --robot {} --method {} --fq {} --fp {} --low-speed {} --max-iter {} --max-ar {}",
+            shell_word(&self.info.data_path),
+            shell_word(&self.info.robot_path),
+            methods.join(","),
+            t.fq,
+            t.fp,
+            t.low_speed,
+            t.max_iter,
+            t.max_ar
+        )];
+        let start = &self.start_tuning;
+        for (j, joint) in self.info.joints.iter().enumerate() {
+            if t.gains[j] == start.gains[j] && t.joint_fq[j] == start.joint_fq[j] {
+                continue;
+            }
+            if lines.len() == 1 {
+                lines.push(format!("with, in {}:", self.info.robot_path));
+            }
+            let (kp, kv) = t.gains[j];
+            let fq = t.joint_fq[j].map_or(String::new(), |f| format!(", fq = {f}"));
+            lines.push(format!("[joints.{joint}] kp = {kp}, kv = {kv}{fq}"));
+        }
+        lines
+    }
+
     /// A knob's value as typed: every digit, so that Enter on it changes nothing.
     pub fn knob_raw(&self, knob: RobotKnob) -> String {
         let t = &self.tuning;
@@ -538,6 +589,19 @@ impl RobotApp {
                 None => "= fq".into(),
             },
         }
+    }
+}
+
+/// `word` as a shell reads it: quoted when it holds anything but plain path characters.
+fn shell_word(word: &str) -> String {
+    let plain = !word.is_empty()
+        && word
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || matches!(c, '/' | '.' | '_' | '-' | '+' | ','));
+    if plain {
+        word.to_string()
+    } else {
+        format!("'{}'", word.replace('\'', "'\\''"))
     }
 }
 

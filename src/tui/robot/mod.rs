@@ -101,6 +101,8 @@ fn robot_info(
         data: path.file_name().map_or(path.display().to_string(), |n| {
             n.to_string_lossy().into_owned()
         }),
+        data_path: path.display().to_string(),
+        robot_path: robot.path.display().to_string(),
         samples: data.samples(),
         fs: 1.0 / data.ts(),
         joints: chain.joint_names(),

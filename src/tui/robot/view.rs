@@ -64,6 +64,8 @@ pub fn render(app: &RobotApp, frame: &mut Frame) {
         );
         if let Some(scroll) = app.help {
             render_help(app, frame, area, scroll);
+        } else if app.command {
+            render_command(app, frame, area);
         }
     }
     if app.ascii {
@@ -741,7 +743,7 @@ fn key_hints(app: &RobotApp, width: usize) -> String {
 }
 
 /// Every key and what it does, for the help.
-pub const HELP: [(&str, &str); 19] = [
+pub const HELP: [(&str, &str); 20] = [
     ("q, Ctrl-C", "quit (Esc only closes this help)"),
     ("?", "this help; ↑↓ scroll it, ? or Esc close it"),
     ("↑ ↓ (k j)", "select a knob"),
@@ -754,6 +756,10 @@ pub const HELP: [(&str, &str); 19] = [
         "type the knob's value (every digit is kept); Enter applies, Esc cancels",
     ),
     ("X", "every knob back at its start"),
+    (
+        "c",
+        "the batch command that computes this screen, and the description lines of tuned joints",
+    ),
     (
         "[ ]",
         "previous / next joint: its gains on the knobs, its lower pane, its rows in bold",
@@ -795,6 +801,26 @@ pub const HELP: [(&str, &str); 19] = [
         "the iteration cap, and the largest AR order of AIV's noise models",
     ),
 ];
+
+/// The command line and description lines of the tuning shown, wrapped (a shell reads the
+/// wrapped command whole when pasted with the breaks removed).
+fn render_command(app: &RobotApp, frame: &mut Frame, area: Rect) {
+    let width = area.width.saturating_sub(4);
+    let height = area.height.saturating_sub(2);
+    let popup = Rect::new(area.x + 2, area.y + 1, width, height);
+    let room = (width as usize).saturating_sub(2);
+    let lines: Vec<Line> = app
+        .command_lines()
+        .iter()
+        .flat_map(|l| crate::tui::view::text::wrap_words(l, room, 4))
+        .map(Line::from)
+        .collect();
+    let block = block(app, "the batch command of this screen · c closes".into());
+    frame.render_widget(Clear, popup);
+    let inner = block.inner(popup);
+    frame.render_widget(block, popup);
+    frame.render_widget(Paragraph::new(lines), inner);
+}
 
 fn render_help(app: &RobotApp, frame: &mut Frame, area: Rect, scroll: usize) {
     let width = area.width.saturating_sub(4).min(100);
