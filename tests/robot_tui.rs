@@ -476,3 +476,18 @@ fn the_shown_command_line_computes_the_screens_numbers() {
         "{lines:?}"
     );
 }
+
+/// A start that cannot compute is refused before the terminal is touched, naming the
+/// setting: a cut-off above the Nyquist frequency.
+#[test]
+fn a_cut_off_above_nyquist_is_refused_at_launch() {
+    let dir = tempfile::tempdir().unwrap();
+    let (data, robot) = planar_data(dir.path());
+    let mut args = options(&data, &robot);
+    args.options.settings.fq = 900.0;
+    let message = launch(&args).err().unwrap().to_string();
+    assert!(
+        message.contains("`fq`") && message.contains("between 0 and 500 Hz"),
+        "{message}"
+    );
+}

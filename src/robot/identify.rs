@@ -298,22 +298,15 @@ impl RobotSettings {
     pub fn fq_of(&self, j: usize) -> f64 {
         self.joint_fq.get(j).copied().flatten().unwrap_or(self.fq)
     }
-}
 
-/// Every joint's filtered position, velocity and acceleration, each with its cut-off.
-pub(crate) fn filtered_motion(
-    data: &RobotData,
-    settings: &RobotSettings,
-    ts: f64,
-) -> Result<Vec<[Vec<f64>; 3]>> {
-    let nyquist = 0.5 / ts;
-    data.q
-        .iter()
-        .enumerate()
-        .map(|(j, q)| {
-            let fq = settings.fq_of(j);
+    /// Every joint's cut-off lies below the Nyquist frequency of data sampled every `ts`
+    /// seconds (the error names the setting: `fq`, or the joint's own).
+    pub fn check_cutoffs(&self, joints: usize, ts: f64) -> Result<()> {
+        let nyquist = 0.5 / ts;
+        for j in 0..joints {
+            let fq = self.fq_of(j);
             if !(fq > 0.0 && fq < nyquist) {
-                let key = if settings.joint_fq.get(j).copied().flatten().is_some() {
+                let key = if self.joint_fq.get(j).copied().flatten().is_some() {
                     "joint fq"
                 } else {
                     "fq"
@@ -326,7 +319,24 @@ pub(crate) fn filtered_motion(
                     ),
                 ));
             }
-            let filter = butterworth_lowpass(4, fq / nyquist)?;
+        }
+        Ok(())
+    }
+}
+
+/// Every joint's filtered position, velocity and acceleration, each with its cut-off.
+pub(crate) fn filtered_motion(
+    data: &RobotData,
+    settings: &RobotSettings,
+    ts: f64,
+) -> Result<Vec<[Vec<f64>; 3]>> {
+    settings.check_cutoffs(data.q.len(), ts)?;
+    let nyquist = 0.5 / ts;
+    data.q
+        .iter()
+        .enumerate()
+        .map(|(j, q)| {
+            let filter = butterworth_lowpass(4, settings.fq_of(j) / nyquist)?;
             let qf = filtfilt(&filter, q)?;
             let (qd, qdd) = differentiate(&qf, ts, settings.alignment);
             Ok([aligned_position(&qf, settings.alignment), qd, qdd])

@@ -448,7 +448,11 @@ impl RobotApp {
             return vec![];
         }
         if self.snapshot.is_none() {
-            self.say("no results yet: wait for the first recompute", true);
+            let why = match (&self.status, self.recomputing) {
+                (Some((message, true)), false) => format!("no results to iterate on: {message}"),
+                _ => "no results yet: wait for the first recompute".into(),
+            };
+            self.say(why, true);
             return vec![];
         }
         self.status = None;

@@ -57,6 +57,9 @@ pub fn launch(args: &RobotTuiOptions) -> Result<(RobotApp, RobotInputs), TuiErro
     let robot = RobotDescription::load(&args.robot)?;
     robot.controllers()?;
     let data = RobotData::load(&args.data, &robot)?;
+    args.options
+        .settings_for(&robot, data.ts())?
+        .check_cutoffs(robot.model.chain.dof(), data.ts())?;
     let base = BaseParameters::of_model(&robot.model, BASE_STATES, BASE_SEED);
     let theme = match &args.theme {
         Some(name) => super::theme::Theme::load(name)?,
