@@ -11,9 +11,9 @@ use std::sync::Arc;
 use super::base_parameters::BaseParameters;
 use super::data::RobotData;
 use super::description::RobotDescription;
-use super::identify::{JointRows, RobotEstimate, ls_of_blocks, regression_blocks};
+use super::identify::{JointRows, RobotEstimate, regression_blocks};
 use super::options::RobotOptions;
-use super::stepper::{RobotProblem, RobotStepper, StepperState};
+use super::stepper::{LsOnRows, RobotProblem, RobotStepper, StepperState};
 use super::verdict::{Candidate, RobotVerdict, robot_verdict};
 use crate::error::{Error, Result};
 use crate::method::Method;
@@ -116,9 +116,8 @@ pub struct RobotSession {
     data: Arc<RobotData>,
     options: RobotOptions,
     settings: super::identify::RobotSettings,
-    ls: RobotEstimate,
-    /// LS's rows (the filtered data's), which IV and DIDIM iterate on too.
-    ls_rows: Vec<JointRows>,
+    /// LS on the filtered data's rows, where IV and DIDIM start.
+    ls: LsOnRows,
     /// Each iterative method and its stepper, once started.
     steppers: Vec<(Method, Option<RobotStepper>)>,
 }
@@ -137,41 +136,38 @@ impl RobotSession {
         let (robot, options) = tuning.applied(robot, options);
         robot.controllers()?;
         let settings = options.settings_for(&robot, data.ts())?;
-        let ls_rows = regression_blocks(&robot.model, &base, &data, &settings)?;
-        let ls = ls_of_blocks(&ls_rows, &base, &data, &settings)?.0;
-        let mut session = RobotSession {
+        let rows = regression_blocks(&robot.model, &base, &data, &settings)?;
+        let ls = LsOnRows::solve(rows, problem_of(&robot, &base, &data, &settings, &options))?;
+        let steppers = methods
+            .iter()
+            .filter(|m| **m != Method::Ls)
+            .map(|&m| (m, None))
+            .collect();
+        Ok(RobotSession {
             robot,
             base,
             data,
             options,
             settings,
             ls,
-            ls_rows,
-            steppers: Vec::new(),
-        };
-        session.steppers = methods
-            .iter()
-            .filter(|m| **m != Method::Ls)
-            .map(|&m| (m, None))
-            .collect();
-        Ok(session)
+            steppers,
+        })
     }
 
     /// A method's stepper at its start (IV and DIDIM on LS's rows, built once).
     fn start(&self, method: Method) -> Result<RobotStepper> {
-        let rows = (method != Method::Aiv).then(|| self.ls_rows.clone());
-        RobotStepper::start_with(method, rows, self.problem())
+        let ls = (method != Method::Aiv).then(|| self.ls.clone());
+        RobotStepper::start_with(method, ls, self.problem())
     }
 
     fn problem(&self) -> RobotProblem<'_> {
-        RobotProblem {
-            robot: &self.robot,
-            base: &self.base,
-            data: &self.data,
-            settings: &self.settings,
-            iteration: &self.options.iteration,
-            noise: &self.options.noise,
-        }
+        problem_of(
+            &self.robot,
+            &self.base,
+            &self.data,
+            &self.settings,
+            &self.options,
+        )
     }
 
     /// The iterative methods, in order.
@@ -208,11 +204,16 @@ impl RobotSession {
     pub fn step(&mut self, method: Method) -> Result<()> {
         self.prepare(method)?;
         let k = self.index_of(method)?;
-        let problem = self.problem();
-        let mut stepper = self.steppers[k].1.clone().expect("prepared");
-        stepper.step(problem)?;
-        self.steppers[k].1 = Some(stepper);
-        Ok(())
+        // The fields borrowed apart, so that the stepper is stepped in place.
+        let problem = problem_of(
+            &self.robot,
+            &self.base,
+            &self.data,
+            &self.settings,
+            &self.options,
+        );
+        let stepper = self.steppers[k].1.as_mut().expect("prepared");
+        stepper.step(problem)
     }
 
     /// `method` back at LS's estimate.
@@ -234,24 +235,22 @@ impl RobotSession {
 
     /// What every method shows now.
     pub fn snapshot(&self) -> RobotSnapshot {
-        let mut methods = vec![ls_snapshot(&self.ls, &self.ls_rows)];
+        let mut methods = vec![ls_snapshot(&self.ls.ls, &self.ls.blocks)];
         methods.extend(
             self.steppers
                 .iter()
                 .filter_map(|(_, s)| s.as_ref())
                 .map(stepper_snapshot),
         );
-        let estimates: Vec<RobotEstimate> = methods.iter().map(|m| m.estimate.clone()).collect();
         let candidates: Vec<Candidate<'_>> = methods
             .iter()
-            .zip(&estimates)
-            .filter(|(m, _)| {
+            .filter(|m| {
                 m.state
                     .is_none_or(|s| matches!(s, StepperState::Stopped { .. }))
             })
-            .map(|(m, estimate)| Candidate {
+            .map(|m| Candidate {
                 method: m.method,
-                estimate,
+                estimate: &m.estimate,
                 converged: m
                     .state
                     .map(|s| s == StepperState::Stopped { converged: true }),
@@ -262,6 +261,24 @@ impl RobotSession {
             methods,
             nd: self.settings.nd,
         }
+    }
+}
+
+/// The problem the session's parts make.
+fn problem_of<'a>(
+    robot: &'a RobotDescription,
+    base: &'a BaseParameters,
+    data: &'a RobotData,
+    settings: &'a super::identify::RobotSettings,
+    options: &'a RobotOptions,
+) -> RobotProblem<'a> {
+    RobotProblem {
+        robot,
+        base,
+        data,
+        settings,
+        iteration: &options.iteration,
+        noise: &options.noise,
     }
 }
 

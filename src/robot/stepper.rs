@@ -12,6 +12,8 @@
 //! whitened by it, each joint weighted by its innovation σ, with what is left of the
 //! iteration cap (at least one).
 
+use std::borrow::Cow;
+
 use nalgebra::{DMatrix, DVector};
 
 use super::base_parameters::BaseParameters;
@@ -64,6 +66,25 @@ impl StageRows {
     }
 }
 
+/// LS solved on a method's rows: the rows, the estimate and each joint's weight.
+#[derive(Debug, Clone)]
+pub(crate) struct LsOnRows {
+    pub(crate) blocks: Vec<JointRows>,
+    pub(crate) ls: RobotEstimate,
+    pub(crate) weights: Vec<f64>,
+}
+
+impl LsOnRows {
+    pub(crate) fn solve(blocks: Vec<JointRows>, p: RobotProblem<'_>) -> Result<Self> {
+        let (ls, weights) = ls_of_blocks(&blocks, p.base, p.data, p.settings)?;
+        Ok(LsOnRows {
+            blocks,
+            ls,
+            weights,
+        })
+    }
+}
+
 /// Where a stepped method is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum StepperState {
@@ -88,7 +109,6 @@ pub struct RobotStepper {
     first_converged: bool,
     last: Option<Solved>,
     state: StepperState,
-    noise_models: Option<Vec<ArModel>>,
     smoother_f50_hz: Vec<(f64, f64)>,
 }
 
@@ -99,33 +119,38 @@ impl RobotStepper {
         Self::start_with(method, None, p)
     }
 
-    /// [`RobotStepper::start`], IV's and DIDIM's rows given when they are already built.
+    /// [`RobotStepper::start`], IV's and DIDIM's LS given when it is already solved (its
+    /// rows, its estimate and its weights: the same for both).
     pub(crate) fn start_with(
         method: Method,
-        rows: Option<Vec<JointRows>>,
+        solved_ls: Option<LsOnRows>,
         p: RobotProblem<'_>,
     ) -> Result<Self> {
-        let (blocks, smoother_f50_hz) = match method {
-            Method::Iv | Method::Didim => match rows {
-                Some(rows) => (rows, Vec::new()),
-                None => (
-                    regression_blocks(&p.robot.model, p.base, p.data, p.settings)?,
-                    Vec::new(),
-                ),
+        let (
+            LsOnRows {
+                blocks,
+                ls,
+                weights,
             },
-            Method::Aiv => {
+            smoother_f50_hz,
+        ) = match (method, solved_ls) {
+            (Method::Iv | Method::Didim, Some(given)) => (given, Vec::new()),
+            (Method::Iv | Method::Didim, None) => {
+                let blocks = regression_blocks(&p.robot.model, p.base, p.data, p.settings)?;
+                (LsOnRows::solve(blocks, p)?, Vec::new())
+            }
+            (Method::Aiv, _) => {
                 let (motion, f50) = irwsm_motion(p.data, p.settings, &p.noise.nvr)?;
                 let blocks = blocks_of_motion(&p.robot.model, p.base, p.data, &motion, p.settings)?;
-                (blocks, f50)
+                (LsOnRows::solve(blocks, p)?, f50)
             }
-            Method::Ls => {
+            (Method::Ls, _) => {
                 return Err(Error::setting(
                     "method",
                     "expected an iterative method (iv, aiv or didim), found ls",
                 ));
             }
         };
-        let (ls, weights) = ls_of_blocks(&blocks, p.base, p.data, p.settings)?;
         let white = vec![ArModel::identity(); blocks.len()];
         let state = if p.iteration.max_iter == 0 {
             StepperState::Stopped { converged: false }
@@ -142,7 +167,6 @@ impl RobotStepper {
             first_converged: false,
             last: None,
             state,
-            noise_models: None,
             smoother_f50_hz,
         })
     }
@@ -201,8 +225,7 @@ impl RobotStepper {
             .map(|(b, m)| whiten(b, m))
             .collect();
         let weights = innovation_weights(&blocks, &theta_iv);
-        self.rows = StageRows::new(blocks, weights, models.clone());
-        self.noise_models = Some(models);
+        self.rows = StageRows::new(blocks, weights, models);
         self.first_converged = converged;
         self.iv_stage_iterations = Some(self.stage_iterations);
         self.stage_iterations = 0;
@@ -261,7 +284,8 @@ impl RobotStepper {
 
     /// AIV's noise models, once fitted.
     pub fn noise_models(&self) -> Option<&[ArModel]> {
-        self.noise_models.as_deref()
+        // The second stage's filters are the models.
+        self.iv_stage_iterations.map(|_| &self.rows.filters[..])
     }
 
     /// AIV's IRWSM pass bands per joint (empty for IV and DIDIM).
@@ -297,10 +321,13 @@ impl RobotStepper {
 
     /// The rows the residual is reported on: the stage's, and for DIDIM the simulated
     /// regressor in place of the measured one (its residual is the output error).
-    fn residual_blocks(&self) -> Vec<JointRows> {
+    fn residual_blocks(&self) -> Cow<'_, [JointRows]> {
         match self.last.as_ref().and_then(|l| l.output_error_z.as_ref()) {
-            Some(z) => super::instruments::blocks_with_regressor(&self.rows.blocks, z),
-            None => self.rows.blocks.clone(),
+            Some(z) => Cow::Owned(super::instruments::blocks_with_regressor(
+                &self.rows.blocks,
+                z,
+            )),
+            None => Cow::Borrowed(&self.rows.blocks),
         }
     }
 
@@ -308,12 +335,10 @@ impl RobotStepper {
     /// second stage, the output error for DIDIM): what the whiteness is judged on.
     pub fn joint_residuals(&self) -> Vec<Vec<f64>> {
         let theta = self.theta();
-        let blocks = if self.last.is_some() {
-            self.residual_blocks()
-        } else {
-            self.rows.blocks.clone()
-        };
-        blocks.iter().map(|b| b.residual(theta)).collect()
+        self.residual_blocks()
+            .iter()
+            .map(|b| b.residual(theta))
+            .collect()
     }
 
     /// Each joint's measured effort and the model's at the last iterate, on every decimated
