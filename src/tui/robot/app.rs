@@ -385,18 +385,7 @@ impl RobotApp {
         }
         match typed_value(knob, text, self.nyquist) {
             Ok(value) => {
-                let j = self.joint;
-                let t = &mut self.tuning;
-                match knob {
-                    RobotKnob::Fq => t.fq = value,
-                    RobotKnob::Fp => t.fp = value,
-                    RobotKnob::LowSpeed => t.low_speed = value,
-                    RobotKnob::MaxIter => t.max_iter = value as usize,
-                    RobotKnob::MaxAr => t.max_ar = value as usize,
-                    RobotKnob::Kp => t.gains[j].0 = value,
-                    RobotKnob::Kv => t.gains[j].1 = value,
-                    RobotKnob::JointFq => t.joint_fq[j] = Some(value),
-                }
+                self.set_knob(knob, value);
                 if self.tuning == before {
                     self.say(format!("{label} is {text} already"), false);
                     return vec![];
@@ -477,27 +466,20 @@ impl RobotApp {
     fn turn(&mut self, by: i32) -> Vec<RobotCommand> {
         let knob = RobotKnob::ALL[self.knob];
         let before = self.tuning.clone();
-        let t = &mut self.tuning;
+        // A joint's own cut-off starts from the shared one.
+        let from = self.knob_number(knob).unwrap_or(self.tuning.fq);
         let up = by > 0;
-        let j = self.joint;
-        match knob {
-            RobotKnob::Fq => t.fq = stepped_hz(t.fq, up, self.nyquist),
-            RobotKnob::Fp => t.fp = stepped_hz(t.fp, up, 0.8 * self.nyquist),
+        let next = match knob {
+            RobotKnob::Fq | RobotKnob::JointFq => stepped_hz(from, up, self.nyquist),
+            RobotKnob::Fp => stepped_hz(from, up, 0.8 * self.nyquist),
             RobotKnob::LowSpeed => {
-                t.low_speed = ((t.low_speed + 0.05 * f64::from(by)) * 100.0).round() / 100.0;
-                t.low_speed = t.low_speed.clamp(0.0, 0.9);
+                (((from + 0.05 * f64::from(by)) * 100.0).round() / 100.0).clamp(0.0, 0.9)
             }
-            RobotKnob::MaxIter => {
-                t.max_iter = (t.max_iter as i64 + i64::from(by)).clamp(1, 200) as usize
-            }
-            RobotKnob::MaxAr => t.max_ar = (t.max_ar as i64 + i64::from(by)).clamp(1, 40) as usize,
-            RobotKnob::Kp => t.gains[j].0 = stepped_gain(t.gains[j].0, up),
-            RobotKnob::Kv => t.gains[j].1 = stepped_gain(t.gains[j].1, up),
-            RobotKnob::JointFq => {
-                let from = t.joint_fq[j].unwrap_or(t.fq);
-                t.joint_fq[j] = Some(stepped_hz(from, up, self.nyquist));
-            }
-        }
+            RobotKnob::MaxIter => (from + f64::from(by)).clamp(1.0, 200.0),
+            RobotKnob::MaxAr => (from + f64::from(by)).clamp(1.0, 40.0),
+            RobotKnob::Kp | RobotKnob::Kv => stepped_gain(from, up),
+        };
+        self.set_knob(knob, next);
         if self.tuning == before {
             self.say(format!("{} is at its limit", self.knob_label(knob)), false);
             return vec![];
@@ -557,17 +539,38 @@ impl RobotApp {
 
     /// A knob's value as typed: every digit, so that Enter on it changes nothing.
     pub fn knob_raw(&self, knob: RobotKnob) -> String {
+        self.knob_number(knob)
+            .map_or(String::new(), |v| v.to_string())
+    }
+
+    /// A knob's value (None for a joint's own cut-off it does not have: the shared fq).
+    fn knob_number(&self, knob: RobotKnob) -> Option<f64> {
         let t = &self.tuning;
         let (kp, kv) = t.gains[self.joint];
+        Some(match knob {
+            RobotKnob::Fq => t.fq,
+            RobotKnob::Fp => t.fp,
+            RobotKnob::LowSpeed => t.low_speed,
+            RobotKnob::MaxIter => t.max_iter as f64,
+            RobotKnob::MaxAr => t.max_ar as f64,
+            RobotKnob::Kp => kp,
+            RobotKnob::Kv => kv,
+            RobotKnob::JointFq => return t.joint_fq[self.joint],
+        })
+    }
+
+    /// Sets a knob (the caps take whole numbers: the callers give them).
+    fn set_knob(&mut self, knob: RobotKnob, value: f64) {
+        let (t, j) = (&mut self.tuning, self.joint);
         match knob {
-            RobotKnob::Fq => t.fq.to_string(),
-            RobotKnob::Fp => t.fp.to_string(),
-            RobotKnob::LowSpeed => t.low_speed.to_string(),
-            RobotKnob::MaxIter => t.max_iter.to_string(),
-            RobotKnob::MaxAr => t.max_ar.to_string(),
-            RobotKnob::Kp => kp.to_string(),
-            RobotKnob::Kv => kv.to_string(),
-            RobotKnob::JointFq => t.joint_fq[self.joint].map_or(String::new(), |f| f.to_string()),
+            RobotKnob::Fq => t.fq = value,
+            RobotKnob::Fp => t.fp = value,
+            RobotKnob::LowSpeed => t.low_speed = value,
+            RobotKnob::MaxIter => t.max_iter = value as usize,
+            RobotKnob::MaxAr => t.max_ar = value as usize,
+            RobotKnob::Kp => t.gains[j].0 = value,
+            RobotKnob::Kv => t.gains[j].1 = value,
+            RobotKnob::JointFq => t.joint_fq[j] = Some(value),
         }
     }
 
