@@ -14,6 +14,7 @@ use rayon::prelude::*;
 
 use super::base_parameters::BaseParameters;
 use super::data::RobotData;
+use super::dynamics::DynamicsScratch;
 use super::model::RobotModel;
 use crate::diagnostics::{WhitenessSettings, whiteness};
 use crate::error::{Error, Result};
@@ -344,8 +345,10 @@ pub(crate) fn filtered_motion(
         .collect()
 }
 
-/// The base regressor's columns at every sample, per joint: `[joint][column][sample]`
-/// (the samples in chunks on every core, each chunk's columns then joined in order).
+/// The base regressor's columns at every sample, per joint: `[joint][column][sample]`.
+/// The samples are cut in chunks, every core filling its chunks' part of each column in
+/// place; a column a joint's row cannot reach (a body the joint does not carry, another
+/// joint's term) is left as allocated, zero, and never touched.
 pub(crate) fn base_columns(
     model: &RobotModel,
     base: &BaseParameters,
@@ -354,53 +357,95 @@ pub(crate) fn base_columns(
     const CHUNK: usize = 1024;
     let n = model.chain.dof();
     let samples = motion[0][0].len();
-    let starts: Vec<usize> = (0..samples).step_by(CHUNK).collect();
-    let chunks: Vec<Vec<Vec<Vec<f64>>>> = starts
-        .par_iter()
-        .map(|&start| base_columns_of(model, base, motion, start..(start + CHUNK).min(samples)))
+    let reached = reached_columns(model, base);
+    let mut columns: Vec<Vec<Vec<f64>>> = (0..n)
+        .map(|_| (0..base.rank()).map(|_| vec![0.0; samples]).collect())
         .collect();
-    let mut columns = empty_columns(n, base.rank(), samples);
-    for chunk in chunks {
-        for (joint, part) in columns.iter_mut().zip(chunk) {
-            for (column, values) in joint.iter_mut().zip(part) {
-                column.extend(values);
+    let chunks = samples.div_ceil(CHUNK);
+    // parts[chunk][joint][i]: the chunk's slice of the joint's i-th reached column.
+    let mut parts: Vec<Vec<Vec<&mut [f64]>>> = (0..chunks)
+        .map(|_| (0..n).map(|_| Vec::new()).collect())
+        .collect();
+    for (j, joint) in columns.iter_mut().enumerate() {
+        for (c, column) in joint.iter_mut().enumerate() {
+            if !reached[j].contains(&c) {
+                continue;
+            }
+            for (chunk, slice) in column.chunks_mut(CHUNK).enumerate() {
+                parts[chunk][j].push(slice);
             }
         }
     }
+    parts
+        .into_par_iter()
+        .enumerate()
+        .for_each(|(chunk, mut part)| {
+            fill_base_columns(model, base, &reached, motion, chunk * CHUNK, &mut part);
+        });
     columns
 }
 
-/// `joints` × `columns` empty series, each with room for `samples` (`vec![v; n]` clones
-/// `v`, and a clone does not keep the capacity).
-fn empty_columns(joints: usize, columns: usize, samples: usize) -> Vec<Vec<Vec<f64>>> {
-    (0..joints)
-        .map(|_| (0..columns).map(|_| Vec::with_capacity(samples)).collect())
+/// For each joint, the base columns its row of the regressor can be non-zero in: those
+/// whose leading parameter is of a body the joint carries, or one of the joint's terms.
+fn reached_columns(model: &RobotModel, base: &BaseParameters) -> Vec<Vec<usize>> {
+    let chain = &model.chain;
+    let layout = model.layout();
+    let carries = |j: usize, mut b: usize| loop {
+        if b == j {
+            return true;
+        }
+        match chain.joints[b].parent {
+            Some(p) => b = p,
+            None => return false,
+        }
+    };
+    (0..chain.dof())
+        .map(|j| {
+            base.parameters
+                .iter()
+                .enumerate()
+                .filter(|(_, p)| {
+                    let (owner, is_body) = layout.owner(p.leading);
+                    if is_body {
+                        carries(j, owner)
+                    } else {
+                        owner == j
+                    }
+                })
+                .map(|(c, _)| c)
+                .collect()
+        })
         .collect()
 }
 
-/// The base regressor's columns at the samples `range`, per joint.
-fn base_columns_of(
+/// The reached base columns at the samples from `start`, into `part[joint][i]` (the
+/// joint's i-th reached column's slice).
+fn fill_base_columns(
     model: &RobotModel,
     base: &BaseParameters,
+    reached: &[Vec<usize>],
     motion: &[[Vec<f64>; 3]],
-    range: std::ops::Range<usize>,
-) -> Vec<Vec<Vec<f64>>> {
+    start: usize,
+    part: &mut [Vec<&mut [f64]>],
+) {
     let n = model.chain.dof();
-    let mut columns = empty_columns(n, base.rank(), range.len());
     let (mut q, mut qd, mut qdd) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     let layout = model.layout();
-    for k in range {
+    let mut scratch = DynamicsScratch::new(&model.chain);
+    let mut full = DMatrix::zeros(n, layout.count());
+    let len = part.iter().flatten().map(|s| s.len()).next().unwrap_or(0);
+    for i in 0..len {
+        let k = start + i;
         for (j, m) in motion.iter().enumerate() {
             (q[j], qd[j], qdd[j]) = (m[0][k], m[1][k], m[2][k]);
         }
-        let full = model.regressor_in(&layout, &q, &qd, &qdd);
-        for (j, joint) in columns.iter_mut().enumerate() {
-            for (column, p) in joint.iter_mut().zip(&base.parameters) {
-                column.push(full[(j, p.leading)]);
+        model.regressor_into(&layout, &mut scratch, (&q, &qd, &qdd), &mut full);
+        for (j, slices) in part.iter_mut().enumerate() {
+            for (slice, &c) in slices.iter_mut().zip(&reached[j]) {
+                slice[i] = full[(j, base.parameters[c].leading)];
             }
         }
     }
-    columns
 }
 
 /// A joint's decimated effort and base-regressor row, its slow rows left out.

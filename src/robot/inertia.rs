@@ -56,12 +56,15 @@ impl BodyInertia {
         let p = placement.translation;
         let h = r * self.first_moment;
         let rotational = r * self.rotational * r.transpose();
-        // About the parent's origin: I_O' = R I_O Rᵀ − [p][h] − [h][p] − m [p]².
-        let (sp, sh) = (skew(&p), skew(&h));
+        // About the parent's origin: I_O' = R I_O Rᵀ − [p][h] − [h][p] − m [p]², written
+        // with [a][b] = b aᵀ − (a·b) 1 (the simulation's inertia matrix calls this for
+        // every body at every RK4 stage).
+        let outer = h * p.transpose() + p * h.transpose() + p * p.transpose() * self.mass;
+        let diagonal = 2.0 * p.dot(&h) + self.mass * p.norm_squared();
         BodyInertia {
             mass: self.mass,
             first_moment: h + p * self.mass,
-            rotational: rotational - sp * sh - sh * sp - sp * sp * self.mass,
+            rotational: rotational - outer + Matrix3::from_diagonal_element(diagonal),
         }
     }
 
@@ -115,11 +118,89 @@ impl BodyInertia {
 }
 
 /// The force of each standard parameter at unit value: column k of the body's 6×10
-/// regressor, `force(v, a) = Σ_k p_k · columns[k]`.
+/// regressor, `force(v, a) = Σ_k p_k · columns[k]`. Written out per parameter (the regressor
+/// needs it at every sample of every body): with v = (v, ω) and a = (a, α),
+/// - m gives (a + ω × v, 0);
+/// - the first moment's eᵢ gives (−eᵢ × α − ω × (eᵢ × ω), eᵢ × a − v × (eᵢ × ω) + ω × (eᵢ × v));
+/// - a rotational entry E (eₐeₐᵀ, or eₐe_bᵀ + e_beₐᵀ off the diagonal) gives (0, Eα + ω × Eω).
 pub fn force_columns(v: &Motion, a: &Motion) -> [Force; 10] {
-    std::array::from_fn(|k| {
-        let mut unit = [0.0; 10];
-        unit[k] = 1.0;
-        BodyInertia::from_dynamic_parameters(&unit).force(v, a)
-    })
+    let (vl, w) = (v.linear, v.angular);
+    let (al, aw) = (a.linear, a.angular);
+    let mass = Force {
+        linear: al + w.cross(&vl),
+        angular: Vector3::zeros(),
+    };
+    let first_moment = |i: usize| {
+        let e = Vector3::ith(i, 1.0);
+        let e_w = e.cross(&w);
+        Force {
+            linear: -e.cross(&aw) - w.cross(&e_w),
+            angular: e.cross(&al) - vl.cross(&e_w) + w.cross(&e.cross(&vl)),
+        }
+    };
+    let rotational = |x: usize, y: usize| {
+        let entry = |u: &Vector3<f64>| {
+            let mut out = Vector3::zeros();
+            out[x] += u[y];
+            if x != y {
+                out[y] += u[x];
+            }
+            out
+        };
+        Force {
+            linear: Vector3::zeros(),
+            angular: entry(&aw) + w.cross(&entry(&w)),
+        }
+    };
+    [
+        mass,
+        first_moment(0),
+        first_moment(1),
+        first_moment(2),
+        rotational(0, 0),
+        rotational(0, 1),
+        rotational(1, 1),
+        rotational(0, 2),
+        rotational(1, 2),
+        rotational(2, 2),
+    ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The written-out columns are the forces of the unit bodies.
+    #[test]
+    fn force_columns_are_the_unit_bodies_forces() {
+        let v = Motion::new(Vector3::new(0.3, -1.2, 0.7), Vector3::new(-0.4, 0.9, 1.6));
+        let a = Motion::new(Vector3::new(2.1, 0.5, -9.8), Vector3::new(0.2, -3.3, 0.8));
+        for (k, column) in force_columns(&v, &a).iter().enumerate() {
+            let mut unit = [0.0; 10];
+            unit[k] = 1.0;
+            let expected = BodyInertia::from_dynamic_parameters(&unit).force(&v, &a);
+            let gap = (column.linear - expected.linear).norm()
+                + (column.angular - expected.angular).norm();
+            assert!(gap < 1e-14, "column {k}: {column:?} against {expected:?}");
+        }
+    }
+
+    /// The body seen from the parent is the skew-matrix formula's.
+    #[test]
+    fn in_parent_is_the_parallel_axis_theorem() {
+        let body = BodyInertia::from_com(
+            2.5,
+            Vector3::new(0.1, -0.3, 0.2),
+            Matrix3::new(0.4, 0.01, -0.02, 0.01, 0.3, 0.03, -0.02, 0.03, 0.2),
+        );
+        let placement = Transform::from_xyz_rpy([0.3, -0.2, 0.5], [0.4, -1.1, 2.0]);
+        let seen = body.in_parent(&placement);
+        let (r, p) = (placement.rotation, placement.translation);
+        let h = r * body.first_moment;
+        let (sp, sh) = (skew(&p), skew(&h));
+        let expected =
+            r * body.rotational * r.transpose() - sp * sh - sh * sp - sp * sp * body.mass;
+        assert!((seen.rotational - expected).norm() < 1e-14);
+        assert!((seen.first_moment - (h + p * body.mass)).norm() < 1e-15);
+    }
 }

@@ -8,7 +8,7 @@
 use nalgebra::DMatrix;
 
 use super::chain::{Chain, JointKind};
-use super::dynamics::regressor;
+use super::dynamics::{DynamicsScratch, regressor_into};
 use super::inertia::{STANDARD_NAMES, STANDARD_UNITS};
 use crate::model::{Column, ColumnKind, Motion, Term, sgn};
 
@@ -19,6 +19,20 @@ pub(crate) struct ColumnLayout {
     offsets: Vec<usize>,
     kinds: Vec<Vec<ColumnKind>>,
     count: usize,
+}
+
+impl ColumnLayout {
+    /// How many columns a regressor in this layout has.
+    pub(crate) fn count(&self) -> usize {
+        self.count
+    }
+
+    /// The joint whose parameter column `index` is, and whether it is of the joint's body
+    /// (else of one of its terms).
+    pub(crate) fn owner(&self, index: usize) -> (usize, bool) {
+        let joint = self.offsets.partition_point(|&o| o <= index) - 1;
+        (joint, index - self.offsets[joint] < 10)
+    }
 }
 
 /// The chain and each moving joint's terms.
@@ -126,20 +140,33 @@ impl RobotModel {
         qd: &[f64],
         qdd: &[f64],
     ) -> DMatrix<f64> {
-        let n = self.chain.dof();
-        let rigid = regressor(&self.chain, q, qd, qdd);
-        let mut w = DMatrix::zeros(n, layout.count);
-        for (body, &offset) in layout.offsets.iter().enumerate() {
-            w.view_mut((0, offset), (n, 10))
-                .copy_from(&rigid.view((0, 10 * body), (n, 10)));
-        }
-        for j in 0..n {
+        let mut w = DMatrix::zeros(self.chain.dof(), layout.count);
+        self.regressor_into(
+            layout,
+            &mut DynamicsScratch::new(&self.chain),
+            (q, qd, qdd),
+            &mut w,
+        );
+        w
+    }
+
+    /// The regressor at the motion `(q, q̇, q̈)` laid out as `layout`, written into `w`
+    /// (n × the layout's columns) with the passes' buffers in `scratch`.
+    pub(crate) fn regressor_into(
+        &self,
+        layout: &ColumnLayout,
+        scratch: &mut DynamicsScratch,
+        (q, qd, qdd): (&[f64], &[f64], &[f64]),
+        w: &mut DMatrix<f64>,
+    ) {
+        w.fill(0.0);
+        regressor_into(&self.chain, scratch, (q, qd, qdd), &layout.offsets, w);
+        for j in 0..self.chain.dof() {
             let motion = Motion::pointwise(q[j], qd[j], qdd[j], sgn(qd[j]));
             for (k, kind) in layout.kinds[j].iter().enumerate() {
                 w[(j, layout.offsets[j] + 10 + k)] = kind.value(&motion);
             }
         }
-        w
     }
 
     /// The parameters of the URDF's bodies with every joint term zero, in order.

@@ -12,7 +12,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::chain::Chain;
-use super::dynamics::mass_matrix_and_bias;
+use super::dynamics::{DynamicsScratch, mass_matrix_and_bias_into};
 use super::model::RobotModel;
 use crate::error::{Error, Result};
 use crate::model::{ColumnKind, Motion};
@@ -102,17 +102,20 @@ impl RobotPlant {
 
     /// The joint accelerations under the efforts `tau` at (q, q̇).
     pub fn acceleration(&self, q: &[f64], qd: &[f64], tau: &[f64]) -> Result<DVector<f64>> {
-        Ok(self.acceleration_floored(q, qd, tau)?.0)
+        let mut out = DVector::zeros(self.dof());
+        let mut scratch = PlantScratch::new(self);
+        self.acceleration_into(&mut scratch, (q, qd, tau), out.as_mut_slice())?;
+        Ok(out)
     }
 
-    /// The joint accelerations, and whether the inertia matrix had to be floored.
-    pub(crate) fn acceleration_floored(
+    /// The joint accelerations under the efforts `tau` at (q, q̇) into `out`, with the
+    /// buffers of `scratch`; whether the inertia matrix had to be floored.
+    pub(crate) fn acceleration_into(
         &self,
-        q: &[f64],
-        qd: &[f64],
-        tau: &[f64],
-    ) -> Result<(DVector<f64>, bool)> {
-        let n = self.dof();
+        scratch: &mut PlantScratch,
+        (q, qd, tau): (&[f64], &[f64], &[f64]),
+        out: &mut [f64],
+    ) -> Result<bool> {
         if q.iter().chain(qd).chain(tau).any(|x| !x.is_finite()) {
             return Err(Error::NonFinite {
                 stage: "robot simulation",
@@ -121,15 +124,20 @@ impl RobotPlant {
                 ),
             });
         }
-        let (mut m, bias) = mass_matrix_and_bias(&self.chain, q, qd);
-        let mut rhs = DVector::from_column_slice(tau) - bias;
-        for j in 0..n {
+        let PlantScratch {
+            dynamics,
+            mass,
+            factor,
+        } = scratch;
+        mass_matrix_and_bias_into(&self.chain, dynamics, (q, qd), mass, out);
+        for j in 0..self.dof() {
             let (armature, effort) = self.joint_terms(j, q[j], qd[j]);
-            m[(j, j)] += armature;
-            rhs[j] -= effort;
+            mass[(j, j)] += armature;
+            out[j] = tau[j] - out[j] - effort;
         }
-        if let Some(cholesky) = nalgebra::Cholesky::new(m.clone()) {
-            return Ok((cholesky.solve(&rhs), false));
+        factor.copy_from(mass);
+        if cholesky_solve_in_place(factor, out) {
+            return Ok(false);
         }
         let not_physical = || Error::NonFinite {
             stage: "robot simulation",
@@ -138,9 +146,71 @@ impl RobotPlant {
             ),
         };
         let share = self.inertia_floor.ok_or_else(not_physical)?;
-        let floored = floor_eigenvalues(m, share).ok_or_else(not_physical)?;
-        Ok((floored.solve(&rhs), true))
+        let floored = floor_eigenvalues(mass.clone(), share).ok_or_else(not_physical)?;
+        let rhs = DVector::from_column_slice(out);
+        out.copy_from_slice(floored.solve(&rhs).as_slice());
+        Ok(true)
     }
+}
+
+/// The buffers of a plant's forward-dynamics calls: the passes', the inertia matrix and
+/// its factor.
+#[derive(Debug, Clone)]
+pub(crate) struct PlantScratch {
+    dynamics: DynamicsScratch,
+    mass: DMatrix<f64>,
+    factor: DMatrix<f64>,
+}
+
+impl PlantScratch {
+    pub(crate) fn new(plant: &RobotPlant) -> Self {
+        let n = plant.dof();
+        PlantScratch {
+            dynamics: DynamicsScratch::new(&plant.chain),
+            mass: DMatrix::zeros(n, n),
+            factor: DMatrix::zeros(n, n),
+        }
+    }
+}
+
+/// Solves `a x = b` for a symmetric positive definite `a` by its Cholesky factor, both in
+/// place (`a`'s lower triangle becomes the factor, `b` becomes x); false, with `a` and `b`
+/// spoiled, when `a` is not positive definite.
+fn cholesky_solve_in_place(a: &mut DMatrix<f64>, b: &mut [f64]) -> bool {
+    let n = b.len();
+    for j in 0..n {
+        let mut d = a[(j, j)];
+        for k in 0..j {
+            d -= a[(j, k)] * a[(j, k)];
+        }
+        if !(d > 0.0) {
+            return false;
+        }
+        let d = d.sqrt();
+        a[(j, j)] = d;
+        for i in j + 1..n {
+            let mut s = a[(i, j)];
+            for k in 0..j {
+                s -= a[(i, k)] * a[(j, k)];
+            }
+            a[(i, j)] = s / d;
+        }
+    }
+    for i in 0..n {
+        let mut s = b[i];
+        for k in 0..i {
+            s -= a[(i, k)] * b[k];
+        }
+        b[i] = s / a[(i, i)];
+    }
+    for i in (0..n).rev() {
+        let mut s = b[i];
+        for k in i + 1..n {
+            s -= a[(k, i)] * b[k];
+        }
+        b[i] = s / a[(i, i)];
+    }
+    true
 }
 
 /// `m` with its eigenvalues raised to at least `share` of the largest, factored; None when

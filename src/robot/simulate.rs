@@ -6,9 +6,7 @@
 //! It makes the data of `idim simulate --robot` and, with the estimated parameters, the
 //! instruments of IV on a robot.
 
-use nalgebra::DVector;
-
-use super::plant::RobotPlant;
+use super::plant::{PlantScratch, RobotPlant};
 use crate::error::{Error, Result};
 use crate::simulation::{Controller, LawState, LoopController};
 use crate::synthetic::Noise;
@@ -106,6 +104,7 @@ pub fn simulate_robot(
         inertia_floored: 0,
     };
     let mut applied = vec![0.0; n];
+    let mut integrator = Rk4::new(plant);
     for k in 0..samples {
         for j in 0..n {
             let measured = quantise(q[j] + position_noise[j].as_ref().map_or(0.0, |e| e[k]));
@@ -118,12 +117,11 @@ pub fn simulate_robot(
             run.vir[j].push(output);
             run.tau[j].push(effort);
         }
-        let (next_q, next_qd, qdd, floored) = rk4_period(plant, &q, &qd, &applied, stepping)?;
+        let floored = integrator.period(plant, (&mut q, &mut qd), &applied, stepping)?;
         run.inertia_floored += usize::from(floored);
-        for (series, a) in run.qdd_true.iter_mut().zip(qdd.iter()) {
+        for (series, a) in run.qdd_true.iter_mut().zip(&integrator.start) {
             series.push(*a);
         }
-        (q, qd) = (next_q, next_qd);
         if q.iter().chain(&qd).any(|x| !x.is_finite()) {
             return Err(Error::NonFinite {
                 stage: "robot simulation",
@@ -134,47 +132,82 @@ pub fn simulate_robot(
     Ok(run)
 }
 
-/// One sampling period's end: q, q̇, the acceleration at its start, and whether the
-/// inertia matrix was floored in it.
-type PeriodEnd = (Vec<f64>, Vec<f64>, Vec<f64>, bool);
+/// Fixed-step RK4 on a plant, with the buffers of its stages (a period runs
+/// `4 × substeps` forward-dynamics calls, and none of them allocates).
+struct Rk4 {
+    scratch: PlantScratch,
+    /// The accelerations at the four stages.
+    a: [Vec<f64>; 4],
+    /// The positions and velocities of stages two to four.
+    q: [Vec<f64>; 3],
+    v: [Vec<f64>; 3],
+    /// The acceleration at the last period's start.
+    start: Vec<f64>,
+}
 
-/// One sampling period of RK4 steps under constant efforts: the state at its end, the
-/// acceleration at its start, and whether the inertia matrix was floored in it.
-fn rk4_period(
-    plant: &RobotPlant,
-    q: &[f64],
-    qd: &[f64],
-    tau: &[f64],
-    stepping: Stepping,
-) -> Result<PeriodEnd> {
-    let h = stepping.ts / stepping.substeps as f64;
-    let mut floored = false;
-    let mut acceleration = |q: &[f64], qd: &[f64]| -> Result<DVector<f64>> {
-        let (a, f) = plant.acceleration_floored(q, qd, tau)?;
-        floored |= f;
-        Ok(a)
-    };
-    let (mut q, mut qd) = (q.to_vec(), qd.to_vec());
-    let mut start = None;
-    let along = |x: &[f64], dx: &[f64], s: f64| -> Vec<f64> {
-        x.iter().zip(dx).map(|(a, b)| a + s * b).collect()
-    };
-    for _ in 0..stepping.substeps {
-        let a1 = acceleration(&q, &qd)?;
-        start.get_or_insert_with(|| a1.as_slice().to_vec());
-        let (q2, v2) = (along(&q, &qd, h / 2.0), along(&qd, a1.as_slice(), h / 2.0));
-        let a2 = acceleration(&q2, &v2)?;
-        let (q3, v3) = (along(&q, &v2, h / 2.0), along(&qd, a2.as_slice(), h / 2.0));
-        let a3 = acceleration(&q3, &v3)?;
-        let (q4, v4) = (along(&q, &v3, h), along(&qd, a3.as_slice(), h));
-        let a4 = acceleration(&q4, &v4)?;
-        for j in 0..q.len() {
-            q[j] += h / 6.0 * (qd[j] + 2.0 * v2[j] + 2.0 * v3[j] + v4[j]);
-            qd[j] += h / 6.0 * (a1[j] + 2.0 * a2[j] + 2.0 * a3[j] + a4[j]);
+impl Rk4 {
+    fn new(plant: &RobotPlant) -> Self {
+        let zeros = || vec![0.0; plant.dof()];
+        Rk4 {
+            scratch: PlantScratch::new(plant),
+            a: std::array::from_fn(|_| zeros()),
+            q: std::array::from_fn(|_| zeros()),
+            v: std::array::from_fn(|_| zeros()),
+            start: zeros(),
         }
     }
-    let start = start.unwrap_or_else(|| vec![0.0; q.len()]);
-    Ok((q, qd, start, floored))
+
+    /// One sampling period of RK4 steps under constant efforts `tau`: (q, q̇) moved to
+    /// the period's end, the acceleration at its start kept in `start`; whether the
+    /// inertia matrix was floored in it.
+    fn period(
+        &mut self,
+        plant: &RobotPlant,
+        (q, qd): (&mut [f64], &mut [f64]),
+        tau: &[f64],
+        stepping: Stepping,
+    ) -> Result<bool> {
+        let h = stepping.ts / stepping.substeps as f64;
+        let mut floored = false;
+        for step in 0..stepping.substeps {
+            let Rk4 {
+                scratch,
+                a,
+                q: qs,
+                v: vs,
+                ..
+            } = self;
+            let [a1, a2, a3, a4] = a;
+            floored |= plant.acceleration_into(scratch, (q, qd, tau), a1)?;
+            along(&mut qs[0], q, qd, h / 2.0);
+            along(&mut vs[0], qd, a1, h / 2.0);
+            floored |= plant.acceleration_into(scratch, (&qs[0], &vs[0], tau), a2)?;
+            along(&mut qs[1], q, &vs[0], h / 2.0);
+            along(&mut vs[1], qd, a2, h / 2.0);
+            floored |= plant.acceleration_into(scratch, (&qs[1], &vs[1], tau), a3)?;
+            along(&mut qs[2], q, &vs[1], h);
+            along(&mut vs[2], qd, a3, h);
+            floored |= plant.acceleration_into(scratch, (&qs[2], &vs[2], tau), a4)?;
+            if step == 0 {
+                self.start.copy_from_slice(a1);
+            }
+            for j in 0..q.len() {
+                q[j] += h / 6.0 * (qd[j] + 2.0 * vs[0][j] + 2.0 * vs[1][j] + vs[2][j]);
+                qd[j] += h / 6.0 * (a1[j] + 2.0 * a2[j] + 2.0 * a3[j] + a4[j]);
+            }
+        }
+        if stepping.substeps == 0 {
+            self.start.fill(0.0);
+        }
+        Ok(floored)
+    }
+}
+
+/// `out = x + s·dx`.
+fn along(out: &mut [f64], x: &[f64], dx: &[f64], s: f64) {
+    for ((o, a), b) in out.iter_mut().zip(x).zip(dx) {
+        *o = a + s * b;
+    }
 }
 
 /// A simulated experiment on `robot` at its true parameters: the closed loop on

@@ -104,16 +104,36 @@ impl Decimator {
         &self.sos
     }
 
-    /// [`Decimator::apply`] on several columns of one length (filtered side by side).
+    /// [`Decimator::apply`] on several columns of one length (filtered side by side). A
+    /// column of zeros decimates to zeros without being filtered: a robot joint's row of
+    /// the regressor is zero in the columns of the bodies it does not carry, often half of
+    /// them.
     pub fn apply_columns(&self, columns: &[&[f64]]) -> Result<Vec<Vec<f64>>> {
         if self.factor == 1 {
             return Ok(columns.iter().map(|c| c.to_vec()).collect());
         }
-        let filtered = filtfilt_columns(&self.filter, columns)?;
-        Ok(filtered
-            .into_iter()
-            .map(|f| {
-                let start = decimation_start(f.len(), self.factor);
+        let zero: Vec<bool> = columns
+            .iter()
+            .map(|c| c.iter().all(|&x| x == 0.0))
+            .collect();
+        let moving: Vec<&[f64]> = columns
+            .iter()
+            .zip(&zero)
+            .filter(|(_, z)| !**z)
+            .map(|(c, _)| *c)
+            .collect();
+        let mut filtered = filtfilt_columns(&self.filter, &moving)?.into_iter();
+        Ok(columns
+            .iter()
+            .zip(zero)
+            .map(|(c, zero)| {
+                let start = decimation_start(c.len(), self.factor);
+                if zero {
+                    return vec![0.0; decimated_len(c.len(), self.factor)];
+                }
+                let f = filtered
+                    .next()
+                    .expect("a filtered series per moving column");
                 f.into_iter().skip(start).step_by(self.factor).collect()
             })
             .collect())
