@@ -501,29 +501,42 @@ fn solve(blocks: &[JointRows], weights: &[f64]) -> Result<(DVector<f64>, Vec<f64
         });
     }
     let (w, y) = stacked(blocks, weights);
-    let svd = w.clone().svd(true, true);
-    let (largest, smallest) = (svd.singular_values.max(), svd.singular_values.min());
-    if !(smallest > largest * 1e-12) {
-        return Err(Error::Singular {
-            method: "robot LS",
-            iteration: 0,
-            rcond: smallest / largest,
-        });
-    }
-    let theta = svd.solve(&y, 0.0).map_err(|e| Error::NonFinite {
-        stage: "robot LS",
-        what: e.to_string(),
-    })?;
-    let residual = &y - &w * &theta;
-    let variance = residual.norm_squared() / (rows - r) as f64;
-    let gram = w.transpose() * &w;
-    let inverse = gram.try_inverse().ok_or(Error::Singular {
-        method: "robot LS",
+    least_squares(&w, &y, "robot LS")
+}
+
+/// The least-squares solution of `w θ = y` by Householder QR (w = QR), the σ of each
+/// parameter from σ²(WᵀW)⁻¹ = σ² R⁻¹R⁻ᵀ, and the condition number of `w` (its singular
+/// values are R's). `method` names the fit in its errors.
+pub(crate) fn least_squares(
+    w: &DMatrix<f64>,
+    y: &DVector<f64>,
+    method: &'static str,
+) -> Result<(DVector<f64>, Vec<f64>, f64)> {
+    let (rows, r) = (w.nrows(), w.ncols());
+    let qr = w.clone().qr();
+    let upper = qr.r();
+    let singular_values = upper.singular_values();
+    let (largest, smallest) = (singular_values.max(), singular_values.min());
+    let singular = || Error::Singular {
+        method,
         iteration: 0,
         rcond: smallest / largest,
-    })?;
+    };
+    if !(smallest > largest * 1e-12) {
+        return Err(singular());
+    }
+    let mut rotated = y.clone();
+    qr.q_tr_mul(&mut rotated);
+    let theta = upper
+        .solve_upper_triangular(&rotated.rows(0, r).into_owned())
+        .ok_or_else(singular)?;
+    let inverse = upper
+        .solve_upper_triangular(&DMatrix::identity(r, r))
+        .ok_or_else(singular)?;
+    let residual = y - w * &theta;
+    let variance = residual.norm_squared() / (rows - r) as f64;
     let std = (0..r)
-        .map(|i| (variance * inverse[(i, i)]).sqrt())
+        .map(|i| (variance * inverse.row(i).norm_squared()).sqrt())
         .collect();
     Ok((theta, std, largest / smallest))
 }

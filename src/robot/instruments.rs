@@ -14,7 +14,7 @@ use nalgebra::{DMatrix, DVector};
 use super::base_parameters::BaseParameters;
 use super::data::RobotData;
 use super::description::RobotDescription;
-use super::identify::{JointRows, RobotSettings, base_columns};
+use super::identify::{JointRows, RobotSettings, base_columns, least_squares};
 use super::plant::{DEFAULT_SMOOTH_SIGN, INSTRUMENT_INERTIA_FLOOR, RobotPlant};
 use super::simulate::{Stepping, simulate_robot};
 use crate::error::{Error, Result};
@@ -162,7 +162,7 @@ impl<'a> InstrumentLoop<'a> {
         let z = instrument_matrix(&columns, blocks, weights, filters);
         let fit = match solver {
             RobotSolver::Instrumental => iv_solve(&z, w, y)?,
-            RobotSolver::OutputError => output_error_solve(&z, y)?,
+            RobotSolver::OutputError => least_squares(&z, y, "robot DIDIM")?,
         };
         let output_error_z =
             (solver == RobotSolver::OutputError).then(|| unweighted(z, blocks, weights));
@@ -239,33 +239,6 @@ pub(crate) fn blocks_with_regressor(blocks: &[JointRows], z: &DMatrix<f64>) -> V
             JointRows { w, ..block.clone() }
         })
         .collect()
-}
-
-/// DIDIM's step: θ = (ZᵀZ)⁻¹Zᵀy, its σ from σ²(ZᵀZ)⁻¹ (the output error taken for white),
-/// and the condition number of Z.
-fn output_error_solve(z: &DMatrix<f64>, y: &DVector<f64>) -> Result<(DVector<f64>, Vec<f64>, f64)> {
-    let svd = z.clone().svd(true, true);
-    let (largest, smallest) = (svd.singular_values.max(), svd.singular_values.min());
-    let singular = Error::Singular {
-        method: "robot DIDIM",
-        iteration: 0,
-        rcond: smallest / largest,
-    };
-    if !(smallest > largest * 1e-12) {
-        return Err(singular);
-    }
-    let theta = svd.solve(y, 0.0).map_err(|e| Error::NonFinite {
-        stage: "robot DIDIM",
-        what: e.to_string(),
-    })?;
-    let residual = y - z * &theta;
-    let (rows, r) = (z.nrows(), z.ncols());
-    let variance = residual.norm_squared() / (rows - r) as f64;
-    let inverse = (z.transpose() * z).try_inverse().ok_or(singular)?;
-    let std = (0..r)
-        .map(|i| (variance * inverse[(i, i)]).sqrt())
-        .collect();
-    Ok((theta, std, largest / smallest))
 }
 
 /// θ = (ZᵀW)⁻¹Zᵀy, its σ from σ²(ZᵀW)⁻¹ZᵀZ(WᵀZ)⁻¹, and the condition number of ZᵀW.
