@@ -19,7 +19,7 @@ use idim::robot::data::RobotData;
 use idim::robot::excitation::{FourierExcitation, fourier_reference};
 use idim::robot::identify::{RobotEstimate, RobotSettings, identify_robot_ls};
 use idim::robot::instrumental::{
-    RobotDidimRun, RobotIvRun, identify_robot_didim, identify_robot_iv,
+    RobotDidimRun, RobotIvRun, identify_robot_didim, identify_robot_iv, identify_robot_iv_and_didim,
 };
 use idim::robot::montecarlo::{RobotMcConfig, robot_monte_carlo};
 use idim::robot::options::{RobotOptions, robot_options};
@@ -205,16 +205,21 @@ fn run_robot_methods(
 ) -> Result<RobotRuns> {
     let (settings, iteration) = (options.settings_for(robot, data.ts())?, options.iteration);
     let asked = |m: Method| methods.contains(&m);
-    let iv =
-        || asked(Method::Iv).then(|| identify_robot_iv(robot, base, data, &settings, &iteration));
+    let iv_and_didim = || match (asked(Method::Iv), asked(Method::Didim)) {
+        (true, true) => {
+            let (iv, didim) = identify_robot_iv_and_didim(robot, base, data, &settings, &iteration);
+            (Some(iv), Some(didim))
+        }
+        (iv, didim) => rayon::join(
+            || iv.then(|| identify_robot_iv(robot, base, data, &settings, &iteration)),
+            || didim.then(|| identify_robot_didim(robot, base, data, &settings, &iteration)),
+        ),
+    };
     let aiv = || {
         asked(Method::Aiv)
             .then(|| identify_robot_aiv(robot, base, data, &settings, &iteration, &options.noise))
     };
-    let didim = || {
-        asked(Method::Didim).then(|| identify_robot_didim(robot, base, data, &settings, &iteration))
-    };
-    let (iv, (aiv, didim)) = rayon::join(iv, || rayon::join(aiv, didim));
+    let ((iv, didim), aiv) = rayon::join(iv_and_didim, aiv);
     // IV and DIDIM start from the LS of the same rows: take theirs rather than solve again;
     // without them (or when both failed) LS runs here, and its error fails the command.
     let ls = match (&iv, &didim) {

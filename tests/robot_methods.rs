@@ -466,3 +466,48 @@ fn a_joints_own_cut_off_filters_its_rows() {
         "{message}"
     );
 }
+
+/// IV and DIDIM run together share their LS and their first simulation (both at LS's
+/// estimate): each is exactly what it is alone, history and σ included.
+#[test]
+fn iv_and_didim_together_are_each_alone() {
+    use idim::robot::identify::RobotSettings;
+    use idim::robot::instrumental::{
+        RobotIteration, identify_robot_didim, identify_robot_iv, identify_robot_iv_and_didim,
+    };
+    let robot = planar();
+    let base = BaseParameters::of_model(&robot.model, 60, 1);
+    let noise: Noise = "encoder=5e-8,ar1=0.2@0.95".parse().unwrap();
+    let data = simulate_experiment(
+        &robot,
+        reference(&robot, 8.0),
+        Stepping::default(),
+        &noise,
+        5,
+        "together".into(),
+    )
+    .unwrap();
+    let (settings, iteration) = (RobotSettings::default(), RobotIteration::default());
+    let (iv, didim) = identify_robot_iv_and_didim(&robot, &base, &data, &settings, &iteration);
+    let (iv, didim) = (iv.unwrap(), didim.unwrap());
+    assert_eq!(
+        iv,
+        identify_robot_iv(&robot, &base, &data, &settings, &iteration).unwrap()
+    );
+    assert_eq!(
+        didim,
+        identify_robot_didim(&robot, &base, &data, &settings, &iteration).unwrap()
+    );
+    assert!(iv.history.len() > 2 && didim.history.len() > 2);
+    assert_eq!(iv.history[0], didim.history[0], "both start from LS");
+
+    // A failure of the shared part (no iteration allowed) is each method's own error.
+    let none = RobotIteration {
+        max_iter: 0,
+        ..iteration
+    };
+    let (iv, didim) = identify_robot_iv_and_didim(&robot, &base, &data, &settings, &none);
+    for error in [iv.unwrap_err().to_string(), didim.unwrap_err().to_string()] {
+        assert!(error.contains("max_iter"), "{error}");
+    }
+}

@@ -5,9 +5,10 @@
 use super::base_parameters::BaseParameters;
 use super::data::RobotData;
 use super::description::RobotDescription;
-use super::identify::{RobotEstimate, RobotSettings};
+use super::identify::{RobotEstimate, RobotSettings, regression_blocks};
+use super::instruments::InstrumentLoop;
 pub use super::instruments::{RobotIteration, standard_of_base};
-use super::stepper::{RobotProblem, RobotStepper};
+use super::stepper::{LsOnRows, RobotProblem, RobotStepper};
 use crate::error::{Error, Result};
 use crate::method::Method;
 
@@ -30,12 +31,57 @@ pub fn identify_robot_iv(
     iteration: &RobotIteration,
 ) -> Result<RobotIvRun> {
     let stepper = stepped_to_stop(Method::Iv, problem(robot, base, data, settings, iteration))?;
-    Ok(RobotIvRun {
+    Ok(iv_run(stepper))
+}
+
+fn iv_run(stepper: RobotStepper) -> RobotIvRun {
+    RobotIvRun {
         ls: stepper.ls().clone(),
         iv: stepper.estimate(),
         history: stepper.history().to_vec(),
         converged: stepper.converged(),
-    })
+    }
+}
+
+/// IV and DIDIM of the same data together: both start from the LS of the filtered data's
+/// rows, and their first iterations simulate the loop at that same estimate, so the LS
+/// and that simulation are done once (then each runs to its stop, on both cores). An error
+/// of the shared part is each method's.
+pub fn identify_robot_iv_and_didim(
+    robot: &RobotDescription,
+    base: &BaseParameters,
+    data: &RobotData,
+    settings: &RobotSettings,
+    iteration: &RobotIteration,
+) -> (Result<RobotIvRun>, Result<RobotDidimRun>) {
+    let p = problem(robot, base, data, settings, iteration);
+    let shared = || -> Result<(RobotStepper, RobotStepper)> {
+        let blocks = regression_blocks(&robot.model, base, data, settings)?;
+        let ls = LsOnRows::solve(blocks, p)?;
+        let mut iv = RobotStepper::start_with(Method::Iv, Some(ls.clone()), p)?;
+        let mut didim = RobotStepper::start_with(Method::Didim, Some(ls), p)?;
+        if !iv.stopped() {
+            let simulated = InstrumentLoop::new(robot, base, data, settings, iteration)?
+                .simulate(iv.theta())?;
+            iv.step_sharing(p, Some(&simulated))?;
+            didim.step_sharing(p, Some(&simulated))?;
+        }
+        Ok((iv, didim))
+    };
+    match shared() {
+        Ok((iv, didim)) => {
+            let (iv, didim) = rayon::join(
+                || at_least_one_iteration(iv.run(p)?).map(iv_run),
+                || at_least_one_iteration(didim.run(p)?).map(didim_run),
+            );
+            (iv, didim)
+        }
+        // The same failure, found again by each (LS or the first simulation).
+        Err(_) => (
+            identify_robot_iv(robot, base, data, settings, iteration),
+            identify_robot_didim(robot, base, data, settings, iteration),
+        ),
+    }
 }
 
 /// `method` run to its stop from LS, with at least one iteration.
@@ -99,10 +145,14 @@ pub fn identify_robot_didim(
         Method::Didim,
         problem(robot, base, data, settings, iteration),
     )?;
-    Ok(RobotDidimRun {
+    Ok(didim_run(stepper))
+}
+
+fn didim_run(stepper: RobotStepper) -> RobotDidimRun {
+    RobotDidimRun {
         ls: stepper.ls().clone(),
         didim: stepper.estimate(),
         history: stepper.history().to_vec(),
         converged: stepper.converged(),
-    })
+    }
 }

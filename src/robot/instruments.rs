@@ -14,7 +14,7 @@ use nalgebra::{DMatrix, DVector};
 use super::base_parameters::BaseParameters;
 use super::data::RobotData;
 use super::description::RobotDescription;
-use super::identify::{JointRows, RobotSettings, base_columns, least_squares};
+use super::identify::{JointRows, RobotSettings, base_columns, least_squares, stacked};
 use super::plant::{DEFAULT_SMOOTH_SIGN, INSTRUMENT_INERTIA_FLOOR, RobotPlant};
 use super::simulate::{Stepping, simulate_robot};
 use crate::error::{Error, Result};
@@ -109,10 +109,10 @@ impl<'a> InstrumentLoop<'a> {
         })
     }
 
-    /// The simulated base columns at base values `theta`, every joint's trimmed and
-    /// decimated: `[joint][column][decimated row]`; and the periods in which the plant's
-    /// inertia matrix was floored.
-    fn simulated_columns(&self, theta: &[f64]) -> Result<(Vec<Vec<Vec<f64>>>, usize)> {
+    /// The closed loop simulated at base values `theta`: its base columns, every joint's
+    /// trimmed and decimated, and the periods in which the plant's inertia matrix was
+    /// floored.
+    pub(crate) fn simulate(&self, theta: &[f64]) -> Result<SimulatedColumns> {
         let chi = standard_of_base(self.base, theta);
         let plant = RobotPlant::new(&self.robot.model, &chi, DEFAULT_SMOOTH_SIGN)?
             .with_inertia_floor(INSTRUMENT_INERTIA_FLOOR);
@@ -143,23 +143,39 @@ impl<'a> InstrumentLoop<'a> {
                 self.decimator.apply_columns(&series)
             })
             .collect::<Result<_>>()?;
-        Ok((columns, run.inertia_floored))
+        Ok(SimulatedColumns {
+            theta: theta.to_vec(),
+            columns,
+            floored: run.inertia_floored,
+        })
     }
 
-    /// One iteration of `solver` at `theta`: the closed loop simulated there, its
-    /// instruments built like the rows of `blocks` (each joint's weighted by `weights` and
-    /// filtered by `filters`), solved against the stacked rows `(w, y)`.
+    /// One iteration of `solver` at `theta`: the closed loop simulated there (or taken
+    /// from `simulated` when that is of the same `theta`), its instruments built like the
+    /// stage's rows (each joint's weighted and filtered as they are), solved against them.
     pub(crate) fn solve_once(
         &self,
         solver: RobotSolver,
-        (w, y): (&DMatrix<f64>, &DVector<f64>),
-        blocks: &[JointRows],
-        weights: &[f64],
-        filters: &[ArModel],
+        rows: &StageRows,
         theta: &[f64],
+        simulated: Option<&SimulatedColumns>,
     ) -> Result<Solved> {
-        let (columns, floored) = self.simulated_columns(theta)?;
-        let z = instrument_matrix(&columns, blocks, weights, filters);
+        let StageRows {
+            blocks,
+            weights,
+            filters,
+            w,
+            y,
+        } = rows;
+        let own;
+        let simulated = match simulated.filter(|s| s.theta == theta) {
+            Some(given) => given,
+            None => {
+                own = self.simulate(theta)?;
+                &own
+            }
+        };
+        let z = instrument_matrix(&simulated.columns, blocks, weights, filters);
         let fit = match solver {
             RobotSolver::Instrumental => iv_solve(&z, w, y)?,
             RobotSolver::OutputError => least_squares(&z, y, "robot DIDIM")?,
@@ -168,10 +184,45 @@ impl<'a> InstrumentLoop<'a> {
             (solver == RobotSolver::OutputError).then(|| unweighted(z, blocks, weights));
         Ok(Solved {
             fit,
-            floored,
+            floored: simulated.floored,
             output_error_z,
         })
     }
+}
+
+/// The rows an iteration solves on, their weights and filters, stacked once per stage.
+#[derive(Debug, Clone)]
+pub(crate) struct StageRows {
+    pub(crate) blocks: Vec<JointRows>,
+    pub(crate) weights: Vec<f64>,
+    /// Each joint's noise model (the identity before AIV's second stage).
+    pub(crate) filters: Vec<ArModel>,
+    pub(crate) w: DMatrix<f64>,
+    pub(crate) y: DVector<f64>,
+}
+
+impl StageRows {
+    pub(crate) fn new(blocks: Vec<JointRows>, weights: Vec<f64>, filters: Vec<ArModel>) -> Self {
+        let (w, y) = stacked(&blocks, &weights);
+        StageRows {
+            blocks,
+            weights,
+            filters,
+            w,
+            y,
+        }
+    }
+}
+
+/// The closed loop simulated at base values `theta`: per joint, its base columns trimmed
+/// and decimated (`[joint][column][decimated row]`), and the periods in which the plant's
+/// inertia matrix was floored. IV's and DIDIM's first iterations simulate at the same LS
+/// estimate and can share one.
+#[derive(Debug, Clone)]
+pub(crate) struct SimulatedColumns {
+    theta: Vec<f64>,
+    columns: Vec<Vec<Vec<f64>>>,
+    floored: usize,
 }
 
 /// A simulated joint's position, velocity and acceleration standing for the instant or

@@ -175,40 +175,43 @@ impl PlantScratch {
 
 /// Solves `a x = b` for a symmetric positive definite `a` by its Cholesky factor, both in
 /// place (`a`'s lower triangle becomes the factor, `b` becomes x); false, with `a` and `b`
-/// spoiled, when `a` is not positive definite.
+/// spoiled, when `a` is not positive definite. On the column-major slice: the simulation
+/// solves one at every RK4 stage.
 fn cholesky_solve_in_place(a: &mut DMatrix<f64>, b: &mut [f64]) -> bool {
     let n = b.len();
+    let a = a.as_mut_slice();
+    let at = |i: usize, j: usize| i + j * n;
     for j in 0..n {
-        let mut d = a[(j, j)];
+        let mut d = a[at(j, j)];
         for k in 0..j {
-            d -= a[(j, k)] * a[(j, k)];
+            d -= a[at(j, k)] * a[at(j, k)];
         }
         if !(d > 0.0) {
             return false;
         }
         let d = d.sqrt();
-        a[(j, j)] = d;
+        a[at(j, j)] = d;
         for i in j + 1..n {
-            let mut s = a[(i, j)];
+            let mut s = a[at(i, j)];
             for k in 0..j {
-                s -= a[(i, k)] * a[(j, k)];
+                s -= a[at(i, k)] * a[at(j, k)];
             }
-            a[(i, j)] = s / d;
+            a[at(i, j)] = s / d;
         }
     }
     for i in 0..n {
         let mut s = b[i];
         for k in 0..i {
-            s -= a[(i, k)] * b[k];
+            s -= a[at(i, k)] * b[k];
         }
-        b[i] = s / a[(i, i)];
+        b[i] = s / a[at(i, i)];
     }
     for i in (0..n).rev() {
         let mut s = b[i];
         for k in i + 1..n {
-            s -= a[(k, i)] * b[k];
+            s -= a[at(k, i)] * b[k];
         }
-        b[i] = s / a[(i, i)];
+        b[i] = s / a[at(i, i)];
     }
     true
 }

@@ -14,16 +14,16 @@
 
 use std::borrow::Cow;
 
-use nalgebra::{DMatrix, DVector};
-
 use super::base_parameters::BaseParameters;
 use super::data::RobotData;
 use super::description::RobotDescription;
 use super::identify::{
     JointRows, RobotEstimate, RobotSettings, blocks_of_motion, joint_whiteness, ls_of_blocks,
-    regression_blocks, residual_sigma, stacked,
+    regression_blocks, residual_sigma,
 };
-use super::instruments::{InstrumentLoop, RobotIteration, RobotSolver, Solved};
+use super::instruments::{
+    InstrumentLoop, RobotIteration, RobotSolver, SimulatedColumns, Solved, StageRows,
+};
 use super::joint_noise::{
     RobotNoiseSettings, innovation_weights, irwsm_motion, joint_noise_models, whiten,
 };
@@ -40,30 +40,6 @@ pub struct RobotProblem<'a> {
     pub settings: &'a RobotSettings,
     pub iteration: &'a RobotIteration,
     pub noise: &'a RobotNoiseSettings,
-}
-
-/// The rows an iteration solves on, their weights and filters, stacked once per stage.
-#[derive(Debug, Clone)]
-struct StageRows {
-    blocks: Vec<JointRows>,
-    weights: Vec<f64>,
-    /// Each joint's noise model (the identity before AIV's second stage).
-    filters: Vec<ArModel>,
-    w: DMatrix<f64>,
-    y: DVector<f64>,
-}
-
-impl StageRows {
-    fn new(blocks: Vec<JointRows>, weights: Vec<f64>, filters: Vec<ArModel>) -> Self {
-        let (w, y) = stacked(&blocks, &weights);
-        StageRows {
-            blocks,
-            weights,
-            filters,
-            w,
-            y,
-        }
-    }
 }
 
 /// LS solved on a method's rows: the rows, the estimate and each joint's weight.
@@ -174,6 +150,16 @@ impl RobotStepper {
     /// One iteration: the closed loop simulated at the last estimate, solved on the
     /// stage's rows. Nothing happens once stopped.
     pub fn step(&mut self, p: RobotProblem<'_>) -> Result<()> {
+        self.step_sharing(p, None)
+    }
+
+    /// [`RobotStepper::step`], the simulation taken from `simulated` when it is at this
+    /// stepper's last estimate.
+    pub(crate) fn step_sharing(
+        &mut self,
+        p: RobotProblem<'_>,
+        simulated: Option<&SimulatedColumns>,
+    ) -> Result<()> {
         let StepperState::Running { whitened } = self.state else {
             return Ok(());
         };
@@ -183,15 +169,7 @@ impl RobotStepper {
         };
         let instruments = InstrumentLoop::new(p.robot, p.base, p.data, p.settings, p.iteration)?;
         let theta = self.theta().to_vec();
-        let r = &self.rows;
-        let solved = instruments.solve_once(
-            solver,
-            (&r.w, &r.y),
-            &r.blocks,
-            &r.weights,
-            &r.filters,
-            &theta,
-        )?;
+        let solved = instruments.solve_once(solver, &self.rows, &theta, simulated)?;
         let next = solved.fit.0.as_slice().to_vec();
         let converged = relative_change(&next, &theta) < p.iteration.tolerance;
         self.history.push(next);
