@@ -511,3 +511,60 @@ fn iv_and_didim_together_are_each_alone() {
         assert!(error.contains("max_iter"), "{error}");
     }
 }
+
+/// DIDIM's efforts (the interface's efforts pane) are its simulated motion's, the output
+/// its residual is the error of; IV's are the inverse model's on the measured motion.
+#[test]
+fn didims_model_efforts_are_the_simulated_ones() {
+    use idim::robot::identify::RobotSettings;
+    use idim::robot::instrumental::RobotIteration;
+    use idim::robot::stepper::{RobotProblem, RobotStepper};
+    let robot = planar();
+    let base = BaseParameters::of_model(&robot.model, 60, 1);
+    let noise: Noise = "encoder=5e-8,ar1=0.2@0.95".parse().unwrap();
+    let data = simulate_experiment(
+        &robot,
+        reference(&robot, 8.0),
+        Stepping::default(),
+        &noise,
+        7,
+        "efforts".into(),
+    )
+    .unwrap();
+    // Every row kept, so that the residual is on the efforts' rows.
+    let settings = RobotSettings {
+        low_speed: 0.0,
+        ..RobotSettings::default()
+    };
+    let (iteration, noise_settings) = (RobotIteration::default(), Default::default());
+    let problem = RobotProblem {
+        robot: &robot,
+        base: &base,
+        data: &data,
+        settings: &settings,
+        iteration: &iteration,
+        noise: &noise_settings,
+    };
+    let misfit = |method: Method| {
+        let stepper = RobotStepper::start(method, problem)
+            .unwrap()
+            .run(problem)
+            .unwrap();
+        let (efforts, residuals) = (stepper.joint_efforts(), stepper.joint_residuals());
+        let mut worst: f64 = 0.0;
+        for ((measured, model), residual) in efforts.iter().zip(&residuals) {
+            assert_eq!(residual.len(), measured.len());
+            let scale = measured.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+            for k in 0..residual.len() {
+                worst = worst.max((measured[k] - model[k] - residual[k]).abs() / scale);
+            }
+        }
+        worst
+    };
+    assert!(
+        misfit(Method::Didim) < 1e-9,
+        "DIDIM: {}",
+        misfit(Method::Didim)
+    );
+    assert!(misfit(Method::Iv) < 1e-9, "IV: {}", misfit(Method::Iv));
+}

@@ -85,6 +85,9 @@ pub(crate) struct Solved {
     pub(crate) fit: (DVector<f64>, Vec<f64>, f64),
     pub(crate) floored: usize,
     pub(crate) output_error_z: Option<DMatrix<f64>>,
+    /// For DIDIM, the simulated base columns on every decimated row, per joint
+    /// (`[joint][column][row]`, unweighted): the model's efforts it fits to the measured.
+    pub(crate) simulated_rows: Option<Vec<Vec<Vec<f64>>>>,
 }
 
 impl<'a> InstrumentLoop<'a> {
@@ -182,10 +185,13 @@ impl<'a> InstrumentLoop<'a> {
         };
         let output_error_z =
             (solver == RobotSolver::OutputError).then(|| unweighted(z, blocks, weights));
+        let simulated_rows =
+            (solver == RobotSolver::OutputError).then(|| simulated.columns.clone());
         Ok(Solved {
             fit,
             floored: simulated.floored,
             output_error_z,
+            simulated_rows,
         })
     }
 }

@@ -320,13 +320,29 @@ impl RobotStepper {
     }
 
     /// Each joint's measured effort and the model's at the last iterate, on every decimated
-    /// row of the stage (whitened in AIV's second stage).
+    /// row of the stage (whitened in AIV's second stage): the inverse model on the measured
+    /// motion, and for DIDIM the efforts of the last iteration's simulated motion, the
+    /// output its residual is the error of.
     pub fn joint_efforts(&self) -> Vec<(Vec<f64>, Vec<f64>)> {
         let theta = self.theta();
-        self.rows
-            .blocks
-            .iter()
-            .map(|b| b.efforts_of_all(theta))
-            .collect()
+        let simulated = self.last.as_ref().and_then(|l| l.simulated_rows.as_ref());
+        match simulated {
+            Some(columns) => self
+                .rows
+                .blocks
+                .iter()
+                .zip(columns)
+                .map(|(b, joint)| {
+                    JointRows::of_series(b.all_y.clone(), joint.clone(), b.keep.clone())
+                        .efforts_of_all(theta)
+                })
+                .collect(),
+            None => self
+                .rows
+                .blocks
+                .iter()
+                .map(|b| b.efforts_of_all(theta))
+                .collect(),
+        }
     }
 }

@@ -511,6 +511,7 @@ fn render_signals(app: &RobotApp, frame: &mut Frame, area: Rect) {
                     s.method.key().to_uppercase(),
                     match s.method {
                         Method::Aiv if s.ar_orders.is_some() => " (whitened)",
+                        Method::Didim => " (simulated)",
                         _ => "",
                     },
                     value_text(rms),
