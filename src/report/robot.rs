@@ -408,6 +408,16 @@ struct EstimateReport<'a> {
 struct VerdictReport {
     report: &'static str,
     why: String,
+    /// Per joint, AIV's largest gap to IV (empty unless both converged).
+    joints: Vec<JointGapReport>,
+}
+
+#[derive(Serialize)]
+struct JointGapReport {
+    joint: String,
+    parameter: String,
+    gap_sigmas: f64,
+    disagrees: bool,
 }
 
 /// The verdict over `results` ([`robot_verdict`]).
@@ -425,6 +435,16 @@ fn verdict_of(results: &[RobotResult<'_>]) -> Option<VerdictReport> {
     robot_verdict(&candidates).map(|v| VerdictReport {
         report: v.method.key(),
         why: v.why,
+        joints: v
+            .joints
+            .into_iter()
+            .map(|j| JointGapReport {
+                joint: j.joint,
+                parameter: j.parameter,
+                gap_sigmas: j.sigmas,
+                disagrees: j.disagrees,
+            })
+            .collect(),
     })
 }
 
@@ -572,7 +592,19 @@ pub fn estimate_table(
     }
     match &r.verdict {
         Some(v) => {
-            let _ = writeln!(out, "report {}: {}\n", v.report.to_uppercase(), v.why);
+            let _ = writeln!(out, "report {}: {}", v.report.to_uppercase(), v.why);
+            if !v.joints.is_empty() {
+                let gaps: Vec<String> = v
+                    .joints
+                    .iter()
+                    .map(|j| {
+                        let mark = if j.disagrees { " (disagrees)" } else { "" };
+                        format!("{} {:.1} σ on {}{mark}", j.joint, j.gap_sigmas, j.parameter)
+                    })
+                    .collect();
+                let _ = writeln!(out, "AIV against IV per joint: {}", gaps.join(", "));
+            }
+            let _ = writeln!(out);
         }
         None => {
             let _ = writeln!(

@@ -33,6 +33,21 @@ pub struct Candidate<'a> {
 pub struct RobotVerdict {
     pub method: Method,
     pub why: String,
+    /// Per joint, AIV's largest gap to IV on the joint's well-determined base parameters
+    /// (when both converged): where a disagreement sits, or that every joint agrees.
+    pub joints: Vec<JointGap>,
+}
+
+/// A joint's largest |θ_AIV − θ_IV| / σ_AIV, on the base parameters whose leading
+/// standard parameter is the joint's and that AIV determines to better than
+/// [`WELL_DETERMINED_PCT`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct JointGap {
+    pub joint: String,
+    pub parameter: String,
+    pub sigmas: f64,
+    /// Above [`AGREEMENT_SIGMAS`].
+    pub disagrees: bool,
 }
 
 /// The verdict over the methods that ran; None when none could be recommended.
@@ -49,14 +64,17 @@ pub fn robot_verdict(candidates: &[Candidate<'_>]) -> Option<RobotVerdict> {
             return Some(RobotVerdict {
                 method: Method::Aiv,
                 why: "AIV converged; its σ account for each joint's coloured residual (add iv to --method to cross-check it)".into(),
+                joints: Vec::new(),
             });
         };
+        let joints = joint_gaps(aiv.estimate, iv.estimate);
         return Some(match largest_gap(aiv.estimate, iv.estimate) {
             Some((name, gap)) if gap > AGREEMENT_SIGMAS => RobotVerdict {
                 method: Method::Iv,
                 why: format!(
                     "AIV disagrees with IV by {gap:.1} of its σ on {name}: one of them, or the model, is wrong there; IV assumes less (its σ take the residual for white and are too small)"
                 ),
+                joints,
             },
             gap => RobotVerdict {
                 method: Method::Aiv,
@@ -64,6 +82,7 @@ pub fn robot_verdict(candidates: &[Candidate<'_>]) -> Option<RobotVerdict> {
                     "AIV converged, agrees with IV (largest gap {:.1} σ), and its σ account for each joint's coloured residual",
                     gap.map_or(0.0, |(_, g)| g)
                 ),
+                joints,
             },
         });
     }
@@ -79,6 +98,7 @@ pub fn robot_verdict(candidates: &[Candidate<'_>]) -> Option<RobotVerdict> {
                 why: format!(
                     "{not_usable}{title} converged; its σ take the residual for white and are too small when it is coloured (add aiv to --method for σ that account for it)"
                 ),
+                joints: Vec::new(),
             });
         }
     }
@@ -92,12 +112,21 @@ pub fn robot_verdict(candidates: &[Candidate<'_>]) -> Option<RobotVerdict> {
         .map(|_| RobotVerdict {
             method: Method::Ls,
             why: "only LS ran: in closed loop it is biased by the noise the loop feeds back; give --method iv,aiv".into(),
+            joints: Vec::new(),
         })
 }
 
 /// The largest |θ_AIV − θ_IV| / σ_AIV over the base parameters AIV determines to better
 /// than [`WELL_DETERMINED_PCT`], and its name.
 fn largest_gap(aiv: &RobotEstimate, iv: &RobotEstimate) -> Option<(String, f64)> {
+    gaps(aiv, iv).max_by(|a, b| a.1.total_cmp(&b.1))
+}
+
+/// Each well-determined base parameter's name and gap.
+fn gaps<'a>(
+    aiv: &'a RobotEstimate,
+    iv: &'a RobotEstimate,
+) -> impl Iterator<Item = (String, f64)> + 'a {
     (0..aiv.theta.len())
         .filter(|&k| 100.0 * aiv.std[k] / aiv.theta[k].abs() < WELL_DETERMINED_PCT)
         .map(|k| {
@@ -107,7 +136,34 @@ fn largest_gap(aiv: &RobotEstimate, iv: &RobotEstimate) -> Option<(String, f64)>
             )
         })
         .filter(|(_, gap)| gap.is_finite())
-        .max_by(|a, b| a.1.total_cmp(&b.1))
+}
+
+/// The joint of a base parameter: its name is its leading standard parameter's,
+/// `<param>.<joint>` (the parameter itself has no dot).
+fn joint_of(name: &str) -> &str {
+    name.split_once('.').map_or(name, |(_, joint)| joint)
+}
+
+/// Per joint (in the order the base parameters name them), the largest gap.
+fn joint_gaps(aiv: &RobotEstimate, iv: &RobotEstimate) -> Vec<JointGap> {
+    let mut joints: Vec<JointGap> = Vec::new();
+    for (name, gap) in gaps(aiv, iv) {
+        let joint = joint_of(&name);
+        match joints.iter_mut().find(|j| j.joint == joint) {
+            Some(j) if gap > j.sigmas => (j.parameter, j.sigmas) = (name.clone(), gap),
+            Some(_) => {}
+            None => joints.push(JointGap {
+                joint: joint.to_string(),
+                parameter: name.clone(),
+                sigmas: gap,
+                disagrees: false,
+            }),
+        }
+    }
+    for j in &mut joints {
+        j.disagrees = j.sigmas > AGREEMENT_SIGMAS;
+    }
+    joints
 }
 
 #[cfg(test)]
@@ -156,6 +212,41 @@ mod tests {
         let v = with(&far);
         assert_eq!(v.method, Method::Iv);
         assert!(v.why.contains("4.0 of its σ on p0"), "{}", v.why);
+    }
+
+    #[test]
+    fn the_gap_is_given_per_joint() {
+        let named = |theta: &[f64], std: &[f64]| RobotEstimate {
+            names: vec![
+                "m.shoulder".into(),
+                "IzzR.shoulder".into(),
+                "Fv.elbow".into(),
+                "Fc.elbow".into(),
+            ],
+            ..estimate(theta, std)
+        };
+        let iv = named(&[1.0, 2.0, 3.0, 4.0], &[0.01; 4]);
+        // Fc.elbow is 40 % uncertain: not judged.
+        let aiv = named(&[1.01, 2.05, 3.02, 9.0], &[0.01, 0.01, 0.01, 1.6]);
+        let v = robot_verdict(&[
+            candidate(Method::Iv, &iv, true),
+            candidate(Method::Aiv, &aiv, true),
+        ])
+        .unwrap();
+        assert_eq!(v.method, Method::Iv);
+        let gaps: Vec<(&str, &str, bool)> = v
+            .joints
+            .iter()
+            .map(|j| (j.joint.as_str(), j.parameter.as_str(), j.disagrees))
+            .collect();
+        assert_eq!(
+            gaps,
+            [
+                ("shoulder", "IzzR.shoulder", true),
+                ("elbow", "Fv.elbow", false)
+            ]
+        );
+        assert!((v.joints[0].sigmas - 5.0).abs() < 1e-9);
     }
 
     #[test]
