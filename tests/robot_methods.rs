@@ -27,6 +27,24 @@ fn reference(robot: &RobotDescription, seconds: f64) -> Vec<Vec<f64>> {
     )
 }
 
+/// The planar arm, its base parameters and `seconds` of its closed loop under the issue's
+/// noise (seed `seed`).
+fn planar_experiment(seconds: f64, seed: u64) -> (RobotDescription, BaseParameters, RobotData) {
+    let robot = planar();
+    let base = BaseParameters::of_model(&robot.model, 60, 1);
+    let noise: Noise = "encoder=5e-8,ar1=0.2@0.95".parse().unwrap();
+    let data = simulate_experiment(
+        &robot,
+        reference(&robot, seconds),
+        Stepping::default(),
+        &noise,
+        seed,
+        format!("planar arm, seed {seed}"),
+    )
+    .unwrap();
+    (robot, base, data)
+}
+
 /// The Monte Carlo on the planar arm: 100 runs of 20 s, an AR(1) torque disturbance
 /// per joint (0.2 N·m std, pole 0.95: 3–8 % of the joints' efforts' std) and the fine
 /// encoder. Every base parameter whose relative σ is below 5 % has AIV's bias within 1 %
@@ -356,18 +374,7 @@ fn a_stepped_aiv_is_the_batch_aiv() {
     use idim::robot::identify::RobotSettings;
     use idim::robot::instrumental::RobotIteration;
     use idim::robot::stepper::{RobotProblem, RobotStepper, StepperState};
-    let robot = planar();
-    let base = BaseParameters::of_model(&robot.model, 60, 1);
-    let noise: Noise = "encoder=5e-8,ar1=0.2@0.95".parse().unwrap();
-    let data = simulate_experiment(
-        &robot,
-        reference(&robot, 8.0),
-        Stepping::default(),
-        &noise,
-        3,
-        "stepped".into(),
-    )
-    .unwrap();
+    let (robot, base, data) = planar_experiment(8.0, 3);
     let (settings, iteration) = (RobotSettings::default(), RobotIteration::default());
     let noise_settings = Default::default();
     let problem = RobotProblem {
@@ -475,18 +482,7 @@ fn iv_and_didim_together_are_each_alone() {
     use idim::robot::instrumental::{
         RobotIteration, identify_robot_didim, identify_robot_iv, identify_robot_iv_and_didim,
     };
-    let robot = planar();
-    let base = BaseParameters::of_model(&robot.model, 60, 1);
-    let noise: Noise = "encoder=5e-8,ar1=0.2@0.95".parse().unwrap();
-    let data = simulate_experiment(
-        &robot,
-        reference(&robot, 8.0),
-        Stepping::default(),
-        &noise,
-        5,
-        "together".into(),
-    )
-    .unwrap();
+    let (robot, base, data) = planar_experiment(8.0, 5);
     let (settings, iteration) = (RobotSettings::default(), RobotIteration::default());
     let (iv, didim) = identify_robot_iv_and_didim(&robot, &base, &data, &settings, &iteration);
     let (iv, didim) = (iv.unwrap(), didim.unwrap());
@@ -519,18 +515,7 @@ fn didims_model_efforts_are_the_simulated_ones() {
     use idim::robot::identify::RobotSettings;
     use idim::robot::instrumental::RobotIteration;
     use idim::robot::stepper::{RobotProblem, RobotStepper};
-    let robot = planar();
-    let base = BaseParameters::of_model(&robot.model, 60, 1);
-    let noise: Noise = "encoder=5e-8,ar1=0.2@0.95".parse().unwrap();
-    let data = simulate_experiment(
-        &robot,
-        reference(&robot, 8.0),
-        Stepping::default(),
-        &noise,
-        7,
-        "efforts".into(),
-    )
-    .unwrap();
+    let (robot, base, data) = planar_experiment(8.0, 7);
     // Every row kept, so that the residual is on the efforts' rows.
     let settings = RobotSettings {
         low_speed: 0.0,
