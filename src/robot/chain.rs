@@ -5,10 +5,10 @@
 //! before its children, as a URDF chain reads from base to tip; a serial robot is the
 //! case where every joint's parent is the one before it.
 
-use nalgebra::Vector3;
+use nalgebra::{Matrix3, Vector3};
 
 use super::inertia::BodyInertia;
-use super::spatial::{Motion, Transform};
+use super::spatial::{Motion, Transform, skew};
 
 /// How a joint moves its child.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -55,13 +55,10 @@ pub struct ChainJoint {
 }
 
 impl ChainJoint {
-    /// The joint's frame at position q in its parent joint's frame.
+    /// The joint's frame at position q in its parent joint's frame (many positions of one
+    /// joint: [`JointPlacement`]).
     pub fn placement_at(&self, q: f64) -> Transform {
-        let motion = match self.kind {
-            JointKind::Revolute => Transform::rotation_about(&self.axis, q),
-            JointKind::Prismatic => Transform::translation_along(&self.axis, q),
-        };
-        self.placement.compose(&motion)
+        JointPlacement::of(self).at(q)
     }
 
     /// The positions random states and excitations are drawn in: the URDF's limits, within
@@ -77,6 +74,61 @@ impl ChainJoint {
         match self.kind {
             JointKind::Revolute => Motion::new(Vector3::zeros(), self.axis),
             JointKind::Prismatic => Motion::new(self.axis, Vector3::zeros()),
+        }
+    }
+}
+
+/// A joint's frame in its parent's as a function of q, precomputed: rotation
+/// R₀ + sin q·A + (1 − cos q)·B and translation p₀ for a revolute joint (Rodrigues' formula
+/// in the parent's frame, A = R₀[a], B = R₀[a]², a the axis), rotation R₀ and translation
+/// p₀ + q·d for a prismatic one (d = R₀a). The dynamics place every joint at every sample
+/// and RK4 stage, so the products that do not depend on q are made once.
+#[derive(Debug, Clone)]
+pub enum JointPlacement {
+    Revolute {
+        fixed: Transform,
+        a: Matrix3<f64>,
+        b: Matrix3<f64>,
+    },
+    Prismatic {
+        fixed: Transform,
+        direction: Vector3<f64>,
+    },
+}
+
+impl JointPlacement {
+    pub fn of(joint: &ChainJoint) -> Self {
+        let fixed = joint.placement;
+        match joint.kind {
+            JointKind::Revolute => {
+                let axis = skew(&joint.axis);
+                JointPlacement::Revolute {
+                    fixed,
+                    a: fixed.rotation * axis,
+                    b: fixed.rotation * axis * axis,
+                }
+            }
+            JointKind::Prismatic => JointPlacement::Prismatic {
+                fixed,
+                direction: fixed.rotation * joint.axis,
+            },
+        }
+    }
+
+    /// The joint's frame at position q in its parent joint's frame.
+    pub fn at(&self, q: f64) -> Transform {
+        match self {
+            JointPlacement::Revolute { fixed, a, b } => {
+                let (sin, cos) = q.sin_cos();
+                Transform {
+                    rotation: fixed.rotation + a * sin + b * (1.0 - cos),
+                    translation: fixed.translation,
+                }
+            }
+            JointPlacement::Prismatic { fixed, direction } => Transform {
+                rotation: fixed.rotation,
+                translation: fixed.translation + direction * q,
+            },
         }
     }
 }

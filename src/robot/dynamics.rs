@@ -18,7 +18,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
-use super::chain::{Chain, JointKind};
+use super::chain::{Chain, JointPlacement};
 use super::inertia::{BodyInertia, force_columns};
 use super::spatial::{Force, Motion, Transform};
 use crate::error::{Error, Result};
@@ -34,62 +34,8 @@ pub struct DynamicsScratch {
     forces: Vec<Force>,
     composite: Vec<BodyInertia>,
     carried: Vec<Option<Motion>>,
-    /// Per joint, its placement as a function of q, precomputed (Rodrigues' formula in
-    /// the parent's frame).
-    motions: Vec<JointMotion>,
-}
-
-/// A joint's frame in its parent's at q: rotation R₀ + sin q·A + (1 − cos q)·B and
-/// translation p₀ for a revolute joint (A = R₀[a], B = R₀[a]², a its axis), rotation R₀
-/// and translation p₀ + q·d for a prismatic one (d = R₀a). The same placement as
-/// [`super::chain::ChainJoint::placement_at`], for a tenth of its products.
-#[derive(Debug, Clone)]
-enum JointMotion {
-    Revolute {
-        fixed: Transform,
-        a: nalgebra::Matrix3<f64>,
-        b: nalgebra::Matrix3<f64>,
-    },
-    Prismatic {
-        fixed: Transform,
-        direction: nalgebra::Vector3<f64>,
-    },
-}
-
-impl JointMotion {
-    fn of(joint: &super::chain::ChainJoint) -> Self {
-        let fixed = joint.placement;
-        match joint.kind {
-            JointKind::Revolute => {
-                let axis = super::spatial::skew(&joint.axis);
-                JointMotion::Revolute {
-                    fixed,
-                    a: fixed.rotation * axis,
-                    b: fixed.rotation * axis * axis,
-                }
-            }
-            JointKind::Prismatic => JointMotion::Prismatic {
-                fixed,
-                direction: fixed.rotation * joint.axis,
-            },
-        }
-    }
-
-    fn at(&self, q: f64) -> Transform {
-        match self {
-            JointMotion::Revolute { fixed, a, b } => {
-                let (sin, cos) = q.sin_cos();
-                Transform {
-                    rotation: fixed.rotation + a * sin + b * (1.0 - cos),
-                    translation: fixed.translation,
-                }
-            }
-            JointMotion::Prismatic { fixed, direction } => Transform {
-                rotation: fixed.rotation,
-                translation: fixed.translation + direction * q,
-            },
-        }
-    }
+    /// Per joint, its placement as a function of q, precomputed.
+    placement_of_q: Vec<JointPlacement>,
 }
 
 impl DynamicsScratch {
@@ -102,15 +48,20 @@ impl DynamicsScratch {
             forces: vec![Force::ZERO; n],
             composite: vec![BodyInertia::zero(); n],
             carried: vec![None; n],
-            motions: chain.joints.iter().map(JointMotion::of).collect(),
+            placement_of_q: chain.joints.iter().map(JointPlacement::of).collect(),
         }
     }
 
     /// Every joint's frame at q in its parent joint's frame.
     fn place(&mut self, chain: &Chain, q: &[f64]) {
-        debug_assert_eq!(self.motions.len(), chain.dof(), "a scratch of this chain");
-        for ((placement, motion), &qi) in self.placements.iter_mut().zip(&self.motions).zip(q) {
-            *placement = motion.at(qi);
+        debug_assert_eq!(
+            self.placement_of_q.len(),
+            chain.dof(),
+            "a scratch of this chain"
+        );
+        for ((placement, of_q), &qi) in self.placements.iter_mut().zip(&self.placement_of_q).zip(q)
+        {
+            *placement = of_q.at(qi);
         }
     }
 

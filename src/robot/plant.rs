@@ -135,10 +135,17 @@ impl RobotPlant {
             mass[(j, j)] += armature;
             out[j] = tau[j] - out[j] - effort;
         }
-        factor.copy_from(mass);
-        if cholesky_solve_in_place(factor, out) {
+        // nalgebra factors the matrix it is given in place: lend it the buffer, and take
+        // the factor back as the next call's buffer.
+        let mut buffer = std::mem::replace(factor, DMatrix::zeros(0, 0));
+        buffer.copy_from(mass);
+        if let Some(cholesky) = nalgebra::Cholesky::new(buffer) {
+            let n = out.len();
+            cholesky.solve_mut(&mut nalgebra::DVectorViewMut::from_slice(out, n));
+            *factor = cholesky.unpack_dirty();
             return Ok(false);
         }
+        *factor = DMatrix::zeros(mass.nrows(), mass.ncols());
         let not_physical = || Error::NonFinite {
             stage: "robot simulation",
             what: format!(
@@ -171,49 +178,6 @@ impl PlantScratch {
             factor: DMatrix::zeros(n, n),
         }
     }
-}
-
-/// Solves `a x = b` for a symmetric positive definite `a` by its Cholesky factor, both in
-/// place (`a`'s lower triangle becomes the factor, `b` becomes x); false, with `a` and `b`
-/// spoiled, when `a` is not positive definite. On the column-major slice: the simulation
-/// solves one at every RK4 stage.
-fn cholesky_solve_in_place(a: &mut DMatrix<f64>, b: &mut [f64]) -> bool {
-    let n = b.len();
-    let a = a.as_mut_slice();
-    let at = |i: usize, j: usize| i + j * n;
-    for j in 0..n {
-        let mut d = a[at(j, j)];
-        for k in 0..j {
-            d -= a[at(j, k)] * a[at(j, k)];
-        }
-        if !(d > 0.0) {
-            return false;
-        }
-        let d = d.sqrt();
-        a[at(j, j)] = d;
-        for i in j + 1..n {
-            let mut s = a[at(i, j)];
-            for k in 0..j {
-                s -= a[at(i, k)] * a[at(j, k)];
-            }
-            a[at(i, j)] = s / d;
-        }
-    }
-    for i in 0..n {
-        let mut s = b[i];
-        for k in 0..i {
-            s -= a[at(i, k)] * b[k];
-        }
-        b[i] = s / a[at(i, i)];
-    }
-    for i in (0..n).rev() {
-        let mut s = b[i];
-        for k in i + 1..n {
-            s -= a[at(k, i)] * b[k];
-        }
-        b[i] = s / a[at(i, i)];
-    }
-    true
 }
 
 /// `m` with its eigenvalues raised to at least `share` of the largest, factored; None when

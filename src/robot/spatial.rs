@@ -114,21 +114,6 @@ impl Transform {
         }
     }
 
-    pub fn rotation_about(axis: &Vector3<f64>, angle: f64) -> Self {
-        let rotation = Rotation3::from_axis_angle(&nalgebra::Unit::new_unchecked(*axis), angle);
-        Transform {
-            rotation: *rotation.matrix(),
-            translation: Vector3::zeros(),
-        }
-    }
-
-    pub fn translation_along(axis: &Vector3<f64>, distance: f64) -> Self {
-        Transform {
-            rotation: Matrix3::identity(),
-            translation: axis * distance,
-        }
-    }
-
     /// The placement of a grandchild: `self` places the child in the parent, `inner` the
     /// grandchild in the child.
     pub fn compose(&self, inner: &Transform) -> Transform {
