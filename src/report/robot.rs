@@ -561,6 +561,34 @@ pub fn estimate_json(
     super::pretty_json(&estimate_report(data, robot, base, results))
 }
 
+/// The verdict's lines of the table: the method to report and why, and the AIV–IV gap per
+/// joint when there is one.
+fn write_verdict(out: &mut String, verdict: Option<&VerdictReport>) {
+    match verdict {
+        Some(v) => {
+            let _ = writeln!(out, "report {}: {}", v.report.to_uppercase(), v.why);
+            if !v.joints.is_empty() {
+                let gaps: Vec<String> = v
+                    .joints
+                    .iter()
+                    .map(|j| {
+                        let mark = if j.disagrees { " (disagrees)" } else { "" };
+                        format!("{} {:.1} σ on {}{mark}", j.joint, j.gap_sigmas, j.parameter)
+                    })
+                    .collect();
+                let _ = writeln!(out, "AIV against IV per joint: {}", gaps.join(", "));
+            }
+            let _ = writeln!(out);
+        }
+        None => {
+            let _ = writeln!(
+                out,
+                "no method to report: none of the iterative methods converged to a physical estimate\n"
+            );
+        }
+    }
+}
+
 /// A robot's estimates as a table: each base parameter by each method with its σ, and the
 /// URDF's value (the links' only: the joints' terms are not in a URDF).
 pub fn estimate_table(
@@ -590,29 +618,7 @@ pub fn estimate_table(
     for w in &r.warnings {
         let _ = writeln!(out, "warning: {}\n", w.message);
     }
-    match &r.verdict {
-        Some(v) => {
-            let _ = writeln!(out, "report {}: {}", v.report.to_uppercase(), v.why);
-            if !v.joints.is_empty() {
-                let gaps: Vec<String> = v
-                    .joints
-                    .iter()
-                    .map(|j| {
-                        let mark = if j.disagrees { " (disagrees)" } else { "" };
-                        format!("{} {:.1} σ on {}{mark}", j.joint, j.gap_sigmas, j.parameter)
-                    })
-                    .collect();
-                let _ = writeln!(out, "AIV against IV per joint: {}", gaps.join(", "));
-            }
-            let _ = writeln!(out);
-        }
-        None => {
-            let _ = writeln!(
-                out,
-                "no method to report: none of the iterative methods converged to a physical estimate\n"
-            );
-        }
-    }
+    write_verdict(&mut out, r.verdict.as_ref());
     let width = name_width(r.base_parameters.iter().map(|p| p.name)).max(4);
     let mut header = format!("{:<width$}", "name");
     for m in &methods {
