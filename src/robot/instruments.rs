@@ -30,8 +30,9 @@ pub struct RobotIteration {
     pub max_iter: usize,
     /// On the largest relative change of a parameter between iterations.
     pub tolerance: f64,
-    /// RK4 steps per sample of the instruments' simulation: 2 unless asked (on UR5 with 4
-    /// the estimates moved by 2e-7 of their σ, 2026-12-19, and the run took 30 s, not 22).
+    /// RK4 steps per sample of the instruments' simulation: 2 unless asked (on UR5, IV and
+    /// DIDIM at 2 are within 6e-6 of their σ of the run at 4, and at 1 within 2e-4, but 1 is
+    /// near RK4's stability edge there: docs/robots.md, Speed).
     pub substeps: usize,
 }
 
