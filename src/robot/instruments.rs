@@ -79,13 +79,12 @@ pub(crate) enum RobotSolver {
 
 /// One iteration's solve: θ, σ and the condition of the system solved; the periods of its
 /// simulation in which the inertia matrix was floored; and for DIDIM the simulated
-/// regressor, unweighted (its residual, the measured effort less the simulated one, is the
-/// one to report).
+/// regressor on every decimated row, unweighted (its residual, the measured effort less
+/// the simulated one, is the one to report).
 #[derive(Debug, Clone)]
 pub(crate) struct Solved {
     pub(crate) fit: (DVector<f64>, Vec<f64>, f64),
     pub(crate) floored: usize,
-    pub(crate) output_error_z: Option<DMatrix<f64>>,
     /// For DIDIM, the simulated base columns on every decimated row, per joint
     /// (`[joint][column][row]`, unweighted): the model's efforts it fits to the measured.
     pub(crate) simulated_rows: Option<Vec<Vec<Vec<f64>>>>,
@@ -171,27 +170,26 @@ impl<'a> InstrumentLoop<'a> {
             w,
             y,
         } = rows;
-        let own;
-        let simulated = match simulated.filter(|s| s.theta == theta) {
-            Some(given) => given,
-            None => {
-                own = self.simulate(theta)?;
-                &own
-            }
+        let given = simulated.filter(|s| s.theta == theta);
+        let own = match given {
+            Some(_) => None,
+            None => Some(self.simulate(theta)?),
         };
+        let simulated = given.or(own.as_ref()).expect("given, or simulated here");
         let z = instrument_matrix(&simulated.columns, blocks, weights, filters);
         let fit = match solver {
             RobotSolver::Instrumental => iv_solve(&z, w, y)?,
             RobotSolver::OutputError => least_squares(&z, y, "robot DIDIM")?,
         };
-        let output_error_z =
-            (solver == RobotSolver::OutputError).then(|| unweighted(z, blocks, weights));
-        let simulated_rows =
-            (solver == RobotSolver::OutputError).then(|| simulated.columns.clone());
+        let floored = simulated.floored;
+        let simulated_rows = match (solver, own) {
+            (RobotSolver::Instrumental, _) => None,
+            (RobotSolver::OutputError, Some(own)) => Some(own.columns),
+            (RobotSolver::OutputError, None) => given.map(|g| g.columns.clone()),
+        };
         Ok(Solved {
             fit,
-            floored: simulated.floored,
-            output_error_z,
+            floored,
             simulated_rows,
         })
     }
@@ -269,34 +267,6 @@ fn instrument_matrix(
         at += block.keep.len();
     }
     z
-}
-
-/// The stacked rows `z`, each joint's block divided by its weight again.
-fn unweighted(mut z: DMatrix<f64>, blocks: &[JointRows], weights: &[f64]) -> DMatrix<f64> {
-    let mut at = 0;
-    for (block, &weight) in blocks.iter().zip(weights) {
-        let rows = block.y.len();
-        z.rows_mut(at, rows).scale_mut(1.0 / weight);
-        at += rows;
-    }
-    z
-}
-
-/// `blocks` with their regressor rows replaced by the stacked rows `z` (their effort and
-/// rows kept).
-pub(crate) fn blocks_with_regressor(blocks: &[JointRows], z: &DMatrix<f64>) -> Vec<JointRows> {
-    let mut at = 0;
-    blocks
-        .iter()
-        .map(|block| {
-            let rows = block.y.len();
-            let w = (0..z.ncols())
-                .map(|c| (at..at + rows).map(|k| z[(k, c)]).collect())
-                .collect();
-            at += rows;
-            JointRows { w, ..block.clone() }
-        })
-        .collect()
 }
 
 /// θ = (ZᵀW)⁻¹Zᵀy, its σ from σ²(ZᵀW)⁻¹ZᵀZ(WᵀZ)⁻¹, and the condition number of ZᵀW.

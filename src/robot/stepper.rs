@@ -300,11 +300,17 @@ impl RobotStepper {
     /// The rows the residual is reported on: the stage's, and for DIDIM the simulated
     /// regressor in place of the measured one (its residual is the output error).
     fn residual_blocks(&self) -> Cow<'_, [JointRows]> {
-        match self.last.as_ref().and_then(|l| l.output_error_z.as_ref()) {
-            Some(z) => Cow::Owned(super::instruments::blocks_with_regressor(
-                &self.rows.blocks,
-                z,
-            )),
+        match self.last.as_ref().and_then(|l| l.simulated_rows.as_ref()) {
+            Some(columns) => Cow::Owned(
+                self.rows
+                    .blocks
+                    .iter()
+                    .zip(columns)
+                    .map(|(b, joint)| {
+                        JointRows::of_series(b.all_y.clone(), joint.clone(), b.keep.clone())
+                    })
+                    .collect(),
+            ),
             None => Cow::Borrowed(&self.rows.blocks),
         }
     }
@@ -325,24 +331,9 @@ impl RobotStepper {
     /// output its residual is the error of.
     pub fn joint_efforts(&self) -> Vec<(Vec<f64>, Vec<f64>)> {
         let theta = self.theta();
-        let simulated = self.last.as_ref().and_then(|l| l.simulated_rows.as_ref());
-        match simulated {
-            Some(columns) => self
-                .rows
-                .blocks
-                .iter()
-                .zip(columns)
-                .map(|(b, joint)| {
-                    JointRows::of_series(b.all_y.clone(), joint.clone(), b.keep.clone())
-                        .efforts_of_all(theta)
-                })
-                .collect(),
-            None => self
-                .rows
-                .blocks
-                .iter()
-                .map(|b| b.efforts_of_all(theta))
-                .collect(),
-        }
+        self.residual_blocks()
+            .iter()
+            .map(|b| b.efforts_of_all(theta))
+            .collect()
     }
 }
