@@ -48,6 +48,13 @@ pub struct BaseParameter {
     pub terms: Vec<(usize, f64)>,
 }
 
+/// The name of the joint a base parameter belongs to: its name is its leading standard
+/// parameter's, `<param>.<joint>` (R appended to the parameter when others regroup onto
+/// it), and the parameter itself has no dot.
+pub fn joint_of_name(name: &str) -> &str {
+    name.split_once('.').map_or(name, |(_, joint)| joint)
+}
+
 /// The base parameters of a regressor, and how they were found.
 #[derive(Debug, Clone, PartialEq)]
 pub struct BaseParameters {

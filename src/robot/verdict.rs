@@ -10,6 +10,7 @@
 //! never recommended when an iterative method ran: in closed loop it is biased by the noise
 //! the loop feeds back.
 
+use super::base_parameters::joint_of_name;
 use super::identify::RobotEstimate;
 use crate::method::Method;
 
@@ -68,7 +69,11 @@ pub fn robot_verdict(candidates: &[Candidate<'_>]) -> Option<RobotVerdict> {
             });
         };
         let joints = joint_gaps(aiv.estimate, iv.estimate);
-        return Some(match largest_gap(aiv.estimate, iv.estimate) {
+        let largest = joints
+            .iter()
+            .max_by(|a, b| a.sigmas.total_cmp(&b.sigmas))
+            .map(|j| (j.parameter.clone(), j.sigmas));
+        return Some(match largest {
             Some((name, gap)) if gap > AGREEMENT_SIGMAS => RobotVerdict {
                 method: Method::Iv,
                 why: format!(
@@ -116,13 +121,8 @@ pub fn robot_verdict(candidates: &[Candidate<'_>]) -> Option<RobotVerdict> {
         })
 }
 
-/// The largest |θ_AIV − θ_IV| / σ_AIV over the base parameters AIV determines to better
-/// than [`WELL_DETERMINED_PCT`], and its name.
-fn largest_gap(aiv: &RobotEstimate, iv: &RobotEstimate) -> Option<(String, f64)> {
-    gaps(aiv, iv).max_by(|a, b| a.1.total_cmp(&b.1))
-}
-
-/// Each well-determined base parameter's name and gap.
+/// |θ_AIV − θ_IV| / σ_AIV and the name of each base parameter AIV determines to better
+/// than [`WELL_DETERMINED_PCT`].
 fn gaps<'a>(
     aiv: &'a RobotEstimate,
     iv: &'a RobotEstimate,
@@ -138,17 +138,11 @@ fn gaps<'a>(
         .filter(|(_, gap)| gap.is_finite())
 }
 
-/// The joint of a base parameter: its name is its leading standard parameter's,
-/// `<param>.<joint>` (the parameter itself has no dot).
-fn joint_of(name: &str) -> &str {
-    name.split_once('.').map_or(name, |(_, joint)| joint)
-}
-
 /// Per joint (in the order the base parameters name them), the largest gap.
 fn joint_gaps(aiv: &RobotEstimate, iv: &RobotEstimate) -> Vec<JointGap> {
     let mut joints: Vec<JointGap> = Vec::new();
     for (name, gap) in gaps(aiv, iv) {
-        let joint = joint_of(&name);
+        let joint = joint_of_name(&name);
         match joints.iter_mut().find(|j| j.joint == joint) {
             Some(j) if gap > j.sigmas => (j.parameter, j.sigmas) = (name.clone(), gap),
             Some(_) => {}

@@ -25,7 +25,7 @@ use ratatui::backend::TestBackend;
 use super::TuiError;
 use super::script::{ScriptError, parse_size};
 use crate::method::Method;
-use crate::robot::base_parameters::BaseParameters;
+use crate::robot::base_parameters::{BaseParameters, joint_of_name};
 use crate::robot::data::RobotData;
 use crate::robot::description::RobotDescription;
 use crate::robot::options::RobotOptions;
@@ -93,10 +93,7 @@ fn robot_info(
     let names = base.names();
     let parameter_joint = names
         .iter()
-        .map(|n| {
-            n.split_once('.')
-                .and_then(|(_, joint)| chain.joint_index(joint))
-        })
+        .map(|n| chain.joint_index(joint_of_name(n)))
         .collect();
     let truth = robot.true_parameters();
     RobotInfo {
