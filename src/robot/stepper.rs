@@ -171,7 +171,8 @@ impl RobotStepper {
         let theta = self.theta().to_vec();
         let solved = instruments.solve_once(solver, &self.rows, &theta, simulated)?;
         let next = solved.fit.0.as_slice().to_vec();
-        let converged = relative_change(&next, &theta) < p.iteration.tolerance;
+        let converged = relative_change(&next, &theta) < p.iteration.tolerance
+            || change_in_sigmas(&next, &theta, &solved.fit.1) < p.iteration.sigma_tolerance;
         self.history.push(next);
         self.last = Some(solved);
         self.stage_iterations += 1;
@@ -335,5 +336,39 @@ impl RobotStepper {
             .iter()
             .map(|b| b.efforts_of_all(theta))
             .collect()
+    }
+}
+
+/// The largest change of a parameter between iterations in units of its σ; infinite when a
+/// σ is zero or not finite, or a change is not a number (then only the relative change can
+/// stop the iterations).
+fn change_in_sigmas(theta: &[f64], previous: &[f64], std: &[f64]) -> f64 {
+    theta
+        .iter()
+        .zip(previous)
+        .zip(std)
+        .map(|((t, p), s)| {
+            let change = (t - p).abs() / s;
+            if *s > 0.0 && change.is_finite() {
+                change
+            } else {
+                f64::INFINITY
+            }
+        })
+        .fold(0.0, f64::max)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::change_in_sigmas;
+
+    #[test]
+    fn a_change_is_measured_in_its_own_sigma() {
+        let change = change_in_sigmas(&[1.0, 10.5], &[1.1, 10.0], &[1.0, 0.01]);
+        assert!((change - 50.0).abs() < 1e-9, "{change}");
+        // A σ of zero, or a change that is not a number, never stops the iterations.
+        assert_eq!(change_in_sigmas(&[1.0], &[1.0], &[0.0]), f64::INFINITY);
+        assert_eq!(change_in_sigmas(&[f64::NAN], &[1.0], &[1.0]), f64::INFINITY);
+        assert_eq!(change_in_sigmas(&[1.0], &[1.0], &[f64::NAN]), f64::INFINITY);
     }
 }
