@@ -90,18 +90,7 @@ fn robot_csv_round_trips() {
 #[ignore = "needs the robot URDFs of ../shared/robots (set IDIM_ROBOTS_DIR)"]
 fn ls_recovers_ur5s_base_parameters() {
     let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("ur5.toml");
-    let urdf = common::shared_robot("ur5_robot.urdf");
-    let wrist = "kv = 1.0\ngtau = 10.0\n";
-    std::fs::write(
-        &path,
-        format!(
-            "urdf = {:?}\n[defaults]\nterms = \"armature + viscous + coulomb\"\nkp = 50.0\nkv = 10.0\ngtau = 20.0\numax = 10.0\n\
-             values = {{ Ia = 0.05, Fv = 0.5, Fc = 1.0 }}\n[joints.wrist_1_joint]\n{wrist}[joints.wrist_2_joint]\n{wrist}[joints.wrist_3_joint]\n{wrist}",
-            urdf.display().to_string()
-        ),
-    )
-    .unwrap();
+    let path = common::ur5_description_file(dir.path());
     let robot = RobotDescription::load(&path).unwrap();
     let base = BaseParameters::of_model(&robot.model, 60, 1);
     assert_eq!(

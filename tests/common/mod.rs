@@ -108,6 +108,26 @@ pub fn shared_robot(name: &str) -> PathBuf {
     path
 }
 
+/// A UR5 description written in `dir` (the URDF from the shared robots folder): every joint
+/// armature + viscous + coulomb (Ia 0.05, Fv 0.5, Fc 1.0), the arm's gains kp 50, kv 10,
+/// gτ 20, ±10, and the wrists' kv 1, gτ 10 (with the arm's, a wrist's sampled loop rings).
+/// The independent experiments of `tests/reference/independent_robot.py` use the same.
+pub fn ur5_description_file(dir: &std::path::Path) -> PathBuf {
+    let path = dir.join("ur5.toml");
+    let urdf = shared_robot("ur5_robot.urdf");
+    let wrist = "kv = 1.0\ngtau = 10.0\n";
+    std::fs::write(
+        &path,
+        format!(
+            "urdf = {:?}\n[defaults]\nterms = \"armature + viscous + coulomb\"\nkp = 50.0\nkv = 10.0\ngtau = 20.0\numax = 10.0\n\
+             values = {{ Ia = 0.05, Fv = 0.5, Fc = 1.0 }}\n[joints.wrist_1_joint]\n{wrist}[joints.wrist_2_joint]\n{wrist}[joints.wrist_3_joint]\n{wrist}",
+            urdf.display().to_string()
+        ),
+    )
+    .unwrap();
+    path
+}
+
 /// Path of a file of this repository.
 pub fn repo_file(path: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(path)
