@@ -249,3 +249,30 @@ fn ls_recovers_pandas_base_parameters() {
         estimate.effort_above_passband
     );
 }
+
+/// A record too short for UR5 (4 s): LS's estimate has negative armatures on the wrists, so
+/// its inertia matrix is not positive definite, and the loop simulated at it for IV's
+/// instruments diverges at once. The error says so, and what to do, instead of only that
+/// the state diverged (found 2026-12-22: it printed the diverged state, 1e260 in full).
+#[test]
+#[ignore = "needs the robot URDFs of ../shared/robots (set IDIM_ROBOTS_DIR)"]
+fn ivs_failure_on_a_short_record_says_the_estimate_is_not_physical() {
+    use idim::robot::instrumental::{RobotIteration, identify_robot_iv};
+    let dir = tempfile::tempdir().unwrap();
+    let robot = RobotDescription::load(&common::ur5_description_file(dir.path())).unwrap();
+    let base = BaseParameters::of_model(&robot.model, 60, 1);
+    let noise: Noise = "encoder=5e-8,ar1=0.2@0.95".parse().unwrap();
+    let data = simulated(&robot, &noise, 4.0, 1);
+    let error = identify_robot_iv(
+        &robot,
+        &base,
+        &data,
+        &RobotSettings::default(),
+        &RobotIteration::default(),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(error.contains("not positive definite at"), "{error}");
+    assert!(error.contains("use a longer or richer one"), "{error}");
+    assert!(!error.contains("e260") && error.len() < 1000, "{error}");
+}

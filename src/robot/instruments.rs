@@ -24,6 +24,9 @@ use crate::signal::{Decimator, trim};
 use crate::smoothing::SlopeAlignment;
 use crate::synthetic::Noise;
 
+/// Postures of the reference at which a failed simulation's parameters are checked.
+const PHYSICAL_CHECK_POSTURES: usize = 16;
+
 /// When the IV iterations stop.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct RobotIteration {
@@ -132,7 +135,8 @@ impl<'a> InstrumentLoop<'a> {
             self.stepping,
             &Noise::default(),
             0,
-        )?;
+        )
+        .map_err(|e| self.explained(e, &plant))?;
         let motion: Vec<[Vec<f64>; 3]> = (0..run.q_true.len())
             .map(|j| {
                 aligned_motion(
@@ -157,6 +161,39 @@ impl<'a> InstrumentLoop<'a> {
             columns,
             floored: run.inertia_floored,
         })
+    }
+
+    /// A failed simulation's error, with the reason when the parameters are not a physical
+    /// robot's: an inertia matrix that is not positive definite along the reference (the
+    /// plant floors it, but a loop at such parameters need not be stable, and a short
+    /// record's LS gives them: a wrist's armature of −0.03 kg·m² on 4 s of UR5).
+    fn explained(&self, error: Error, plant: &RobotPlant) -> Error {
+        let Error::NonFinite { stage, what } = error else {
+            return error;
+        };
+        let samples = self.reference.first().map_or(0, Vec::len);
+        let postures: Vec<Vec<f64>> = (0..PHYSICAL_CHECK_POSTURES)
+            .map(|i| {
+                let k = i * samples.saturating_sub(1) / (PHYSICAL_CHECK_POSTURES - 1);
+                self.reference.iter().map(|r| r[k]).collect()
+            })
+            .collect();
+        let joints = plant.non_physical_postures(&postures);
+        let Some(&first) = joints.first() else {
+            return Error::NonFinite { stage, what };
+        };
+        let names = self.robot.model.chain.joint_names();
+        Error::NonFinite {
+            stage,
+            what: format!(
+                "{what}; at these parameters the inertia matrix is not positive definite at {} of \
+                 {PHYSICAL_CHECK_POSTURES} postures of the reference (first along {}): they are not a \
+                 physical robot's, and the loop simulated at them diverges. The record does not \
+                 determine them well enough: use a longer or richer one",
+                joints.len(),
+                names[first]
+            ),
+        }
     }
 
     /// One iteration of `solver` at `theta`: the closed loop simulated there (or taken

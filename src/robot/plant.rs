@@ -88,6 +88,35 @@ impl RobotPlant {
         self.chain.dof()
     }
 
+    /// Where the inertia matrix with the armatures is not positive definite: for each of
+    /// the `postures` at which it is not, the joint that leads the eigenvector of its
+    /// smallest eigenvalue (the joint whose inertia the parameters make negative).
+    pub fn non_physical_postures(&self, postures: &[Vec<f64>]) -> Vec<usize> {
+        let n = self.dof();
+        let mut scratch = PlantScratch::new(self);
+        let (rest, mut bias) = (vec![0.0; n], vec![0.0; n]);
+        postures
+            .iter()
+            .filter_map(|q| {
+                let mass = &mut scratch.mass;
+                mass_matrix_and_bias_into(
+                    &self.chain,
+                    &mut scratch.dynamics,
+                    (q, &rest),
+                    mass,
+                    &mut bias,
+                );
+                for j in 0..n {
+                    mass[(j, j)] += self.joint_terms(j, q[j], 0.0).0;
+                }
+                let eigen = mass.clone().symmetric_eigen();
+                let smallest = eigen.eigenvalues.imin();
+                (eigen.eigenvalues[smallest] <= 0.0)
+                    .then(|| eigen.eigenvectors.column(smallest).iamax())
+            })
+            .collect()
+    }
+
     /// Joint j's armature (the sum of its acceleration columns' parameters) and the effort
     /// of its other terms at (q, q̇).
     fn joint_terms(&self, j: usize, q: f64, qd: f64) -> (f64, f64) {
@@ -119,9 +148,8 @@ impl RobotPlant {
         if q.iter().chain(qd).chain(tau).any(|x| !x.is_finite()) {
             return Err(Error::NonFinite {
                 stage: "robot simulation",
-                what: format!(
-                    "the state diverged (q = {q:?}, q̇ = {qd:?}): the parameters or the gains do not give a stable loop"
-                ),
+                what: "the state diverged: the parameters or the gains do not give a stable loop"
+                    .to_string(),
             });
         }
         let PlantScratch {
@@ -149,7 +177,8 @@ impl RobotPlant {
         let not_physical = || Error::NonFinite {
             stage: "robot simulation",
             what: format!(
-                "the inertia matrix at q = {q:?} is not positive definite: the parameters are not those of a physical robot"
+                "the inertia matrix at q = {} is not positive definite: the parameters are not those of a physical robot",
+                short(q)
             ),
         };
         let share = self.inertia_floor.ok_or_else(not_physical)?;
@@ -158,6 +187,22 @@ impl RobotPlant {
         out.copy_from_slice(floored.solve(&rhs).as_slice());
         Ok(true)
     }
+}
+
+/// A state for a message: four decimals each, or four digits and an exponent when large
+/// (a diverged state reaches 1e260).
+fn short(values: &[f64]) -> String {
+    let each: Vec<String> = values
+        .iter()
+        .map(|v| {
+            if v.abs() < 1e4 {
+                format!("{v:.4}")
+            } else {
+                format!("{v:.3e}")
+            }
+        })
+        .collect();
+    format!("[{}]", each.join(", "))
 }
 
 /// The buffers of a plant's forward-dynamics calls: the passes', the inertia matrix and

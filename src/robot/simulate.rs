@@ -117,7 +117,15 @@ pub fn simulate_robot(
             run.vir[j].push(output);
             run.tau[j].push(effort);
         }
-        let floored = integrator.period(plant, (&mut q, &mut qd), &applied, stepping)?;
+        let floored = integrator
+            .period(plant, (&mut q, &mut qd), &applied, stepping)
+            .map_err(|e| match e {
+                Error::NonFinite { stage, what } => Error::NonFinite {
+                    stage,
+                    what: format!("sample {k}: {what}"),
+                },
+                e => e,
+            })?;
         run.inertia_floored += usize::from(floored);
         for (series, a) in run.qdd_true.iter_mut().zip(&integrator.start) {
             series.push(*a);
@@ -125,7 +133,9 @@ pub fn simulate_robot(
         if q.iter().chain(&qd).any(|x| !x.is_finite()) {
             return Err(Error::NonFinite {
                 stage: "robot simulation",
-                what: format!("the state diverged at sample {k}"),
+                what: format!(
+                    "sample {k}: the state diverged: the parameters or the gains do not give a stable loop"
+                ),
             });
         }
     }
