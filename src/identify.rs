@@ -331,7 +331,16 @@ impl Problem {
         if method != Method::Ls {
             out.extend(self.controller_warnings.iter().cloned());
         }
+        out.extend(self.stribeck_warning(method));
         out
+    }
+
+    /// A Stribeck term whose speeds the low-speed cut leaves out ([`stribeck_cut_warning`]).
+    fn stribeck_warning(&self, method: Method) -> Option<Warning> {
+        let (reg, _) = self.regression(method);
+        let model = self.settings.model();
+        let cut = low_speed_cut(model, &reg.w, self.settings.low_speed())?;
+        crate::warnings::stribeck_cut_warning(model, cut, self.settings.low_speed())
     }
 
     /// The residual's position-periodic part the model lacks, if any.
@@ -558,10 +567,41 @@ fn residual_map_of(
 /// The quantile of the decimated speed the low-speed cut is a fraction of.
 pub const TOP_SPEED_QUANTILE: f64 = 0.95;
 
+/// Each row's decimated speed, the viscous columns' velocity (infinite for a model without a
+/// viscous term: it has no speed among its columns), and the top speed, their 95th
+/// percentile, so that a glitch in qm (which a filter spreads over tens of rows) does not
+/// set it.
+fn row_speeds(model: &crate::model::Model, w: &nalgebra::DMatrix<f64>) -> (Vec<f64>, f64) {
+    let velocity = model.velocity_columns();
+    let speed: Vec<f64> = (0..w.nrows())
+        .map(|i| match velocity[..] {
+            [] => f64::INFINITY,
+            [j] => w[(i, j)].abs(),
+            _ => velocity.iter().map(|&j| w[(i, j)]).sum::<f64>().abs(),
+        })
+        .collect();
+    let mut sorted = speed.clone();
+    sorted.sort_by(f64::total_cmp);
+    let top = sorted
+        .get((TOP_SPEED_QUANTILE * sorted.len().saturating_sub(1) as f64).round() as usize)
+        .copied()
+        .unwrap_or(f64::INFINITY);
+    (speed, top)
+}
+
+/// The speed below which the low-speed cut leaves rows out: `fraction` of the top speed
+/// ([`row_speeds`]); None when `fraction` is 0 or the model has no speed column.
+pub fn low_speed_cut(
+    model: &crate::model::Model,
+    w: &nalgebra::DMatrix<f64>,
+    fraction: f64,
+) -> Option<f64> {
+    let top = row_speeds(model, w).1;
+    (fraction > 0.0 && top.is_finite()).then_some(fraction * top)
+}
+
 /// The rows whose decimated speed (the viscous columns' velocity) is at least `fraction`
-/// of the top speed; None when `fraction` is 0 (every row). The top speed is the 95th
-/// percentile of the speed, so that a glitch in qm (which a filter spreads over tens of
-/// rows) does not set it.
+/// of the top speed ([`row_speeds`]); None when `fraction` is 0 (every row).
 pub fn low_speed_rows(
     model: &crate::model::Model,
     w: &nalgebra::DMatrix<f64>,
@@ -570,18 +610,7 @@ pub fn low_speed_rows(
     if fraction <= 0.0 {
         return None;
     }
-    let velocity = model.velocity_columns();
-    let speed: Vec<f64> = (0..w.nrows())
-        .map(|i| match velocity[..] {
-            // A model without a viscous term has no speed among its columns: no cut.
-            [] => f64::INFINITY,
-            [j] => w[(i, j)].abs(),
-            _ => velocity.iter().map(|&j| w[(i, j)]).sum::<f64>().abs(),
-        })
-        .collect();
-    let mut sorted = speed.clone();
-    sorted.sort_by(f64::total_cmp);
-    let top = sorted[(TOP_SPEED_QUANTILE * (sorted.len() - 1) as f64).round() as usize];
+    let (speed, top) = row_speeds(model, w);
     Some(
         (0..w.nrows())
             .filter(|&i| speed[i] >= fraction * top)

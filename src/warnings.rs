@@ -524,6 +524,63 @@ pub const RIPPLE_DIRECTION_MISMATCH: f64 = 0.5;
 /// Relative distance of periods within which the model's ripple term is the peak's.
 const SAME_PERIOD: f64 = 0.02;
 
+/// The share of the Stribeck velocity above which a low-speed cut leaves out the rows that
+/// determine Fs: at vs/2 the Stribeck column exp(−|q̇/vs|^δ) is still 0.78 of its full
+/// size (δ = 2), and at vs it is 0.37.
+pub const STRIBECK_CUT_SHARE: f64 = 0.5;
+
+/// The cut the warning proposes, as a share of the Stribeck velocity (the column at 0.94).
+pub const STRIBECK_CUT_PROPOSED: f64 = 0.25;
+
+/// A warning when the low-speed cut at `cut` (the `fraction` of the top speed) is above
+/// half a Stribeck term's velocity: the rows where the term acts are not solved on. On the
+/// speed ladder with vs = 10 mm/s the default cut (20 mm/s) gave Fs 6.8 / 10.7 / 7.2 (LS,
+/// IV, AIV) against 10; at vs/4, 9.6 / 9.7 / 9.9, DIDIM 10.0 (docs/model.md).
+pub fn stribeck_cut_warning(
+    model: &crate::model::Model,
+    cut: f64,
+    fraction: f64,
+) -> Option<Warning> {
+    let vs = model
+        .columns()
+        .iter()
+        .filter_map(|c| match c.kind {
+            crate::model::ColumnKind::Stribeck { velocity, .. } => Some(velocity),
+            _ => None,
+        })
+        .fold(f64::INFINITY, f64::min);
+    if !(vs.is_finite() && cut > STRIBECK_CUT_SHARE * vs) {
+        return None;
+    }
+    // Down to the low-speed knob's step of 0.01 where it can, so that the value proposed is
+    // one the interface shows.
+    let quarter = fraction * STRIBECK_CUT_PROPOSED * vs / cut;
+    let proposed = if quarter >= 0.01 {
+        (quarter * 100.0).floor() / 100.0
+    } else {
+        round_to_significant(quarter, 1)
+    };
+    Some(warning(
+        "stribeck_cut",
+        format!(
+            "the low-speed cut leaves out the rows below {} m/s, more than half the Stribeck velocity ({} m/s), \
+             where the Stribeck term acts: Fs rests on the few rows above; lower --low-speed to {} (at most a quarter of the Stribeck velocity)",
+            crate::settings::number_text(round_to_significant(cut, 2)),
+            crate::settings::number_text(vs),
+            crate::settings::number_text(proposed)
+        ),
+    ))
+}
+
+/// `x` rounded to `digits` significant digits.
+fn round_to_significant(x: f64, digits: i32) -> f64 {
+    if x == 0.0 || !x.is_finite() {
+        return x;
+    }
+    let scale = 10f64.powi(digits - 1 - x.abs().log10().floor() as i32);
+    (x * scale).round() / scale
+}
+
 /// The `position_periodic` warning: the residual has a position-periodic part the model
 /// has no ripple term for. It names the term to add.
 pub fn position_periodic_warning(
@@ -562,4 +619,39 @@ pub fn position_periodic_warning(
             model.text()
         ),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn model(text: &str) -> crate::model::Model {
+        crate::model::Model::new(crate::model::parse_terms(text).unwrap()).unwrap()
+    }
+
+    /// The warning fires above half the Stribeck velocity, not below, and never for a model
+    /// without the term; it proposes a quarter of it, down to the knob's 0.01 step.
+    #[test]
+    fn a_cut_above_half_the_stribeck_velocity_is_named() {
+        let stribeck = model("inertia + viscous + coulomb + stribeck(velocity = 0.01)");
+        // A 0.2 m/s top speed: 0.1 of it is 0.02 m/s, twice vs.
+        let w = stribeck_cut_warning(&stribeck, 0.02, 0.1).expect("above vs/2");
+        assert_eq!(w.code, "stribeck_cut");
+        assert!(w.message.contains("below 0.02 m/s"), "{}", w.message);
+        assert!(w.message.contains("--low-speed to 0.01 "), "{}", w.message);
+        assert!(stribeck_cut_warning(&stribeck, 0.004, 0.02).is_none());
+        // A slower Stribeck term: a quarter is below the knob's step.
+        let slow = model("inertia + viscous + coulomb + stribeck(velocity = 0.001)");
+        let w = stribeck_cut_warning(&slow, 0.02, 0.1).unwrap();
+        assert!(w.message.contains("--low-speed to 0.001 "), "{}", w.message);
+        let plain = model("inertia + viscous + coulomb");
+        assert!(stribeck_cut_warning(&plain, 0.02, 0.1).is_none());
+    }
+
+    #[test]
+    fn values_round_to_significant_digits() {
+        assert_eq!(round_to_significant(0.019771057, 2), 0.02);
+        assert_eq!(round_to_significant(1234.5, 2), 1200.0);
+        assert_eq!(round_to_significant(0.0, 2), 0.0);
+    }
 }

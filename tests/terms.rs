@@ -158,3 +158,63 @@ fn the_shorthand_and_the_declared_model_give_the_same_numbers() {
     ]);
     assert_eq!(shorthand, declared);
 }
+
+/// Stribeck friction (Fs = 10 N, vs = 10 mm/s) on the speed ladder, whose plateaus from 2 to
+/// 16 mm/s are where the term acts. The default low-speed cut (0.1 of the 0.2 m/s top: 20
+/// mm/s) leaves exactly those rows out, and Fs came out 6.8 / 10.7 / 7.2 / 5.4 (LS, IV, AIV,
+/// DIDIM; 2353984 for DIDIM with the `paper` noise): every method says so (`stribeck_cut`)
+/// and proposes a cut of at most vs/4. With it (0.01) the warning is gone and AIV and DIDIM
+/// are within 2 % (measured 2026-12-22: −0.9 % and +0.1 %); LS and IV are not (−3.5 %,
+/// −2.5 %; the `stribeck` term stays outside the 2 % of the others, docs/model.md).
+#[test]
+fn a_low_speed_cut_above_the_stribeck_velocity_is_named_and_the_proposed_cut_recovers_fs() {
+    let model = "inertia + viscous + coulomb + stribeck(velocity = 0.01)";
+    let dir = tempfile::tempdir().unwrap();
+    let data = dir.path().join("stribeck.csv").display().to_string();
+    idim(&[
+        "simulate",
+        "--trajectory",
+        "speeds",
+        "--model",
+        model,
+        "--params",
+        "95.1089,203.5034,20.3935,10",
+        "--noise",
+        "emps",
+        "--seed",
+        "3",
+        "--out",
+        &data,
+    ]);
+    let run = |extra: &[&str]| -> serde_json::Value {
+        let mut args = vec!["identify", &data, "--model", model, "--method", "every"];
+        args.extend_from_slice(extra);
+        args.extend_from_slice(&["--format", "json"]);
+        serde_json::from_str(&idim(&args)).unwrap()
+    };
+    let fired = |r: &serde_json::Value| {
+        r["warnings"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|w| w["code"] == "stribeck_cut")
+    };
+    let default = run(&[]);
+    for r in default["results"].as_array().unwrap() {
+        assert!(fired(r), "{}: no stribeck_cut warning", r["method"]);
+        let text = r["warnings"].to_string();
+        assert!(text.contains("lower --low-speed to 0.01"), "{text}");
+    }
+    let proposed = run(&["--low-speed", "0.01"]);
+    for r in proposed["results"].as_array().unwrap() {
+        assert!(
+            !fired(r),
+            "{}: stribeck_cut at the proposed cut",
+            r["method"]
+        );
+        let fs = r["parameters"]["Fs"]["value"].as_f64().unwrap();
+        if r["method"] == "aiv" || r["method"] == "didim" {
+            assert!((fs - 10.0).abs() < 0.2, "{}: Fs = {fs}", r["method"]);
+        }
+    }
+}
