@@ -13,27 +13,12 @@ use common::idim_ok as idim;
 /// amplitudes, of the truth.
 fn recovers(trajectory: &str, model: &str, truth: &[f64], tolerance: f64, ripple_tolerance: f64) {
     let dir = tempfile::tempdir().unwrap();
-    let data = dir.path().join("term.csv").display().to_string();
     let params = truth
         .iter()
         .map(|v| v.to_string())
         .collect::<Vec<_>>()
         .join(",");
-    idim(&[
-        "simulate",
-        "--trajectory",
-        trajectory,
-        "--model",
-        model,
-        "--params",
-        &params,
-        "--noise",
-        "emps",
-        "--seed",
-        "3",
-        "--out",
-        &data,
-    ]);
+    let data = simulated(dir.path(), trajectory, model, &params);
     let report: serde_json::Value = serde_json::from_str(&idim(&[
         "identify", &data, "--model", model, "--method", "all", "--format", "json",
     ]))
@@ -66,6 +51,28 @@ fn recovers(trajectory: &str, model: &str, truth: &[f64], tolerance: f64, ripple
             );
         }
     }
+}
+
+/// `idim simulate` of `model` at `params` on `trajectory` with the `emps` noise (seed 3),
+/// written in `dir`; its path.
+fn simulated(dir: &std::path::Path, trajectory: &str, model: &str, params: &str) -> String {
+    let data = dir.join("term.csv").display().to_string();
+    idim(&[
+        "simulate",
+        "--trajectory",
+        trajectory,
+        "--model",
+        model,
+        "--params",
+        params,
+        "--noise",
+        "emps",
+        "--seed",
+        "3",
+        "--out",
+        &data,
+    ]);
+    data
 }
 
 /// The parameter names of `model` in θ order, as the library lays them out.
@@ -170,22 +177,7 @@ fn the_shorthand_and_the_declared_model_give_the_same_numbers() {
 fn a_low_speed_cut_above_the_stribeck_velocity_is_named_and_the_proposed_cut_recovers_fs() {
     let model = "inertia + viscous + coulomb + stribeck(velocity = 0.01)";
     let dir = tempfile::tempdir().unwrap();
-    let data = dir.path().join("stribeck.csv").display().to_string();
-    idim(&[
-        "simulate",
-        "--trajectory",
-        "speeds",
-        "--model",
-        model,
-        "--params",
-        "95.1089,203.5034,20.3935,10",
-        "--noise",
-        "emps",
-        "--seed",
-        "3",
-        "--out",
-        &data,
-    ]);
+    let data = simulated(dir.path(), "speeds", model, "95.1089,203.5034,20.3935,10");
     let run = |extra: &[&str]| -> serde_json::Value {
         let mut args = vec!["identify", &data, "--model", model, "--method", "every"];
         args.extend_from_slice(extra);
