@@ -220,7 +220,7 @@ fn a_key_storm_ends_on_the_batch_numbers() {
     app.size = (100, 30);
     let keys = [
         "l", "h", "j", "k", "]", "[", "f", "PgDn", "PgUp", "m", "v", "s", "S", "x", "?", "Esc",
-        "Down", "Right", "Left",
+        "Down", "Right", "Left", "!",
     ];
     let mut rng = Lcg(7);
     for _ in 0..150 {
@@ -264,6 +264,7 @@ fn a_key_storm_ends_on_the_batch_numbers() {
     };
     settle(&mut app, std::mem::take(&mut queue));
     app.help = None;
+    app.warnings = None;
     let back = app.key(key('X'));
     settle(&mut app, back);
     for _ in 0..EVERY.len() {
@@ -490,4 +491,34 @@ fn a_cut_off_above_nyquist_is_refused_at_launch() {
         message.contains("`fq`") && message.contains("between 0 and 500 Hz"),
         "{message}"
     );
+}
+
+/// The warnings window (`!`, its count on the keys line): the data's warnings and each
+/// stopped method's; on this experiment LS, IV and DIDIM take the coloured residual for
+/// white on both joints (`not_white`), AIV does not. Keys do not pass through it (`l` does
+/// not turn fq), and `!` closes it.
+#[test]
+fn the_warnings_window_lists_each_stopped_methods_warnings() {
+    let dir = tempfile::tempdir().unwrap();
+    let (data, robot) = planar_data(dir.path());
+    let mut session = headless(&data, &robot, 100, 30);
+    press(&mut session, "S m S m S m S");
+    let main = session.screen();
+    assert!(main.contains("! 6 warnings"), "{main}");
+    press(&mut session, "!");
+    let window = session.screen();
+    for (method, joint) in [
+        ("IDIM-LS", "shoulder"),
+        ("IDIM-LS", "elbow"),
+        ("IDIM-IV", "shoulder"),
+        ("DIDIM", "elbow"),
+    ] {
+        let line = format!("not_white: {method}, joint `{joint}`");
+        assert!(window.contains(&line), "{line}:\n{window}");
+    }
+    assert!(!window.contains("IDIM-AIV, joint"), "{window}");
+    press(&mut session, "l !");
+    let closed = session.screen();
+    assert!(!closed.contains("not_white:"), "{closed}");
+    assert!(closed.contains("fq                  60 Hz"), "{closed}");
 }

@@ -7,11 +7,10 @@ use std::fmt::Write as _;
 use serde::Serialize;
 
 use crate::estimation::ArModel;
-use crate::identifiability::MAX_SCALED_CONDITION;
 use crate::method::Method;
 use crate::model::terms_text;
 use crate::montecarlo::ParameterSummary;
-use crate::robot::identify::{RINGING_SHARE, RobotEstimate};
+use crate::robot::identify::RobotEstimate;
 use crate::robot::montecarlo::RobotMcSummary;
 use crate::robot::validate::RobotValidation;
 use crate::robot::verdict::{Candidate, robot_verdict};
@@ -333,56 +332,6 @@ struct BaseDefinition<'a> {
     definition: BTreeMap<String, f64>,
 }
 
-#[derive(Serialize)]
-struct RobotWarning {
-    code: &'static str,
-    joint: String,
-    message: String,
-}
-
-/// The warnings of a robot's data: each joint whose loop rings, and an excitation that
-/// cannot tell base parameters apart.
-fn data_warnings(robot: &RobotDescription, estimate: &RobotEstimate) -> Vec<RobotWarning> {
-    let mut out = ringing_warnings(robot, estimate);
-    if estimate.scaled_condition > MAX_SCALED_CONDITION {
-        out.push(RobotWarning {
-            code: "ill_conditioned",
-            joint: String::new(),
-            message: format!(
-                "the data cannot tell {} apart (condition number {:.1e} of the normalised regression): \
-                 their estimates and σ are not to be trusted; excite the robot with a richer trajectory \
-                 (another --excitation-seed, more harmonics, larger motion)",
-                estimate.tangled.join(" and "),
-                estimate.scaled_condition
-            ),
-        });
-    }
-    out
-}
-
-/// Each joint whose loop rings.
-fn ringing_warnings(robot: &RobotDescription, estimate: &RobotEstimate) -> Vec<RobotWarning> {
-    robot
-        .model
-        .chain
-        .joints
-        .iter()
-        .zip(&estimate.effort_above_passband)
-        .filter(|(_, share)| **share > RINGING_SHARE)
-        .map(|(j, share)| RobotWarning {
-            code: "loop_rings",
-            joint: j.name.clone(),
-            message: format!(
-                "joint `{}`: {:.0} % of its effort's variance is above the decimate filter's pass band: \
-                 the sampled loop rings (its gains are too high for the joint's inertia at this rate), \
-                 and its estimates are not to be trusted",
-                j.name,
-                100.0 * share
-            ),
-        })
-        .collect()
-}
-
 /// How well the data's excitation separates the base parameters.
 #[derive(Serialize)]
 struct ExcitationReport<'a> {
@@ -396,7 +345,7 @@ struct ExcitationReport<'a> {
 struct EstimateReport<'a> {
     data: &'a str,
     robot: &'a str,
-    warnings: Vec<RobotWarning>,
+    warnings: Vec<crate::robot::warnings::RobotWarning>,
     /// The method to report and why (none when no method could be recommended).
     verdict: Option<VerdictReport>,
     excitation: Option<ExcitationReport<'a>>,
@@ -507,7 +456,7 @@ fn estimate_report<'a>(
         robot: &robot.model.chain.name,
         warnings: results
             .first()
-            .map(|r| data_warnings(robot, r.estimate))
+            .map(|r| crate::robot::warnings::data_warnings(robot, r.estimate))
             .unwrap_or_default(),
         verdict,
         excitation: results.first().map(|r| ExcitationReport {

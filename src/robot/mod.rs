@@ -31,6 +31,7 @@ pub mod stepper;
 pub mod urdf;
 pub mod validate;
 pub mod verdict;
+pub mod warnings;
 
 pub use base_parameters::{BaseParameter, BaseParameters};
 pub use chain::{Chain, ChainJoint, JointKind};

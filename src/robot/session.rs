@@ -105,6 +105,8 @@ pub struct MethodSnapshot {
 pub struct RobotSnapshot {
     pub methods: Vec<MethodSnapshot>,
     pub verdict: Option<RobotVerdict>,
+    /// The data's warnings (on LS's estimate) and those of each method that stopped.
+    pub warnings: Vec<super::warnings::RobotWarning>,
     /// The decimation factor the tuning gave at the data's rate.
     pub nd: usize,
 }
@@ -256,8 +258,17 @@ impl RobotSession {
                     .map(|s| s == StepperState::Stopped { converged: true }),
             })
             .collect();
+        let mut warnings = super::warnings::data_warnings(&self.robot, &self.ls.ls);
+        for c in &candidates {
+            warnings.extend(super::warnings::method_warnings(
+                &self.robot,
+                c.method,
+                c.estimate,
+            ));
+        }
         RobotSnapshot {
             verdict: robot_verdict(&candidates),
+            warnings,
             methods,
             nd: self.settings.nd,
         }

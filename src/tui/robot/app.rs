@@ -117,6 +117,8 @@ pub struct RobotApp {
     pub help: Option<usize>,
     /// The command line and description lines of the tuning shown (`c`).
     pub command: bool,
+    /// The warnings window, open at this scroll.
+    pub warnings: Option<usize>,
     /// The text typed into the selected knob (Enter opened it; Enter applies, Esc cancels).
     pub editing: Option<String>,
     pub quit: bool,
@@ -162,6 +164,7 @@ impl RobotApp {
             status: None,
             help: None,
             command: false,
+            warnings: None,
             editing: None,
             quit: false,
             ascii,
@@ -256,6 +259,10 @@ impl RobotApp {
             self.help_key(key, scroll);
             return vec![];
         }
+        if let Some(scroll) = self.warnings {
+            self.warnings_key(key, scroll);
+            return vec![];
+        }
         if self.editing.is_some() {
             return self.edit_key(key);
         }
@@ -285,6 +292,20 @@ impl RobotApp {
         };
     }
 
+    fn warnings_key(&mut self, key: KeyEvent, scroll: usize) {
+        self.warnings = match key.code {
+            KeyCode::Down | KeyCode::Char('j') | KeyCode::PageDown => Some(scroll + 1),
+            KeyCode::Up | KeyCode::Char('k') | KeyCode::PageUp => Some(scroll.saturating_sub(1)),
+            KeyCode::Char('!') | KeyCode::Esc | KeyCode::Char('q') | KeyCode::Enter => None,
+            _ => Some(scroll),
+        };
+    }
+
+    /// The warnings the window lists: the data's, then each stopped method's.
+    pub fn warning_list(&self) -> &[crate::robot::warnings::RobotWarning] {
+        self.snapshot.as_ref().map_or(&[], |s| &s.warnings)
+    }
+
     fn main_key(&mut self, key: KeyEvent) -> Vec<RobotCommand> {
         match key.code {
             KeyCode::Char('q') => {
@@ -293,6 +314,10 @@ impl RobotApp {
             }
             KeyCode::Char('?') => {
                 self.help = Some(0);
+                vec![]
+            }
+            KeyCode::Char('!') => {
+                self.warnings = Some(0);
                 vec![]
             }
             KeyCode::Char('c') => {

@@ -64,6 +64,8 @@ pub fn render(app: &RobotApp, frame: &mut Frame) {
         );
         if let Some(scroll) = app.help {
             render_help(app, frame, area, scroll);
+        } else if let Some(scroll) = app.warnings {
+            render_warnings(app, frame, area, scroll);
         } else if app.command {
             render_command(app, frame, area);
         }
@@ -732,7 +734,14 @@ const HINTS: [(&str, &str, &str); 11] = [
 
 fn key_hints(app: &RobotApp, width: usize) -> String {
     let mut text = String::new();
-    for (keys, ascii, word) in HINTS {
+    // The warnings' key, with their count, comes right after the help's when there are any.
+    let count = app.warning_list().len();
+    let warnings = format!("{count} warning{}", if count == 1 { "" } else { "s" });
+    let mut hints: Vec<(&str, &str, &str)> = HINTS.to_vec();
+    if count > 0 {
+        hints.insert(2, ("!", "!", &warnings));
+    }
+    for (keys, ascii, word) in hints {
         let hint = format!("{} {word}", if app.ascii { ascii } else { keys });
         let sep = if text.is_empty() { "" } else { "  " };
         if text.chars().count() + sep.len() + hint.chars().count() > width {
@@ -744,9 +753,13 @@ fn key_hints(app: &RobotApp, width: usize) -> String {
 }
 
 /// Every key and what it does, for the help.
-pub const HELP: [(&str, &str); 20] = [
+pub const HELP: [(&str, &str); 21] = [
     ("q, Ctrl-C", "quit (Esc only closes this help)"),
     ("?", "this help; ↑↓ scroll it, ? or Esc close it"),
+    (
+        "!",
+        "the warnings: the data's (on LS's estimate) and each stopped method's; ↑↓ scroll, ! or Esc close",
+    ),
     ("↑ ↓ (k j)", "select a knob"),
     (
         "← → (h l)",
@@ -821,6 +834,53 @@ fn render_command(app: &RobotApp, frame: &mut Frame, area: Rect) {
     let inner = block.inner(popup);
     frame.render_widget(block, popup);
     frame.render_widget(Paragraph::new(lines), inner);
+}
+
+/// The warnings window: each warning wrapped, its code first, scrolled with a mark for
+/// what is hidden.
+fn render_warnings(app: &RobotApp, frame: &mut Frame, area: Rect, scroll: usize) {
+    let width = area.width.saturating_sub(4).min(110);
+    let height = area.height.saturating_sub(2);
+    let popup = Rect::new(area.x + (area.width - width) / 2, area.y + 1, width, height);
+    let room_width = (width as usize).saturating_sub(2);
+    let mut lines: Vec<Line> = Vec::new();
+    for w in app.warning_list() {
+        let text = format!("{}: {}", w.code, w.message);
+        for (i, part) in crate::tui::view::text::wrap_words(&text, room_width, 2)
+            .into_iter()
+            .enumerate()
+        {
+            let role = if i == 0 {
+                Role::Warning
+            } else {
+                Role::Foreground
+            };
+            lines.push(Line::from(Span::styled(part, app.theme.fg(role))));
+        }
+    }
+    if lines.is_empty() {
+        lines.push(Line::from(
+            "no warnings: the data's and every stopped method's are clear",
+        ));
+    }
+    let room = height.saturating_sub(2) as usize;
+    let first = scroll.min(lines.len().saturating_sub(room));
+    let shown = first..(first + room).min(lines.len());
+    let more = crate::tui::view::text::more_marks(&shown, lines.len());
+    let block = block(
+        app,
+        format!(
+            "{} warnings · lines {}-{} of {}{more} · ! closes",
+            app.warning_list().len(),
+            shown.start + 1,
+            shown.end,
+            lines.len()
+        ),
+    );
+    frame.render_widget(Clear, popup);
+    let inner = block.inner(popup);
+    frame.render_widget(block, popup);
+    frame.render_widget(Paragraph::new(lines[shown].to_vec()), inner);
 }
 
 fn render_help(app: &RobotApp, frame: &mut Frame, area: Rect, scroll: usize) {

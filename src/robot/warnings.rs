@@ -1,0 +1,114 @@
+//! What a robot's estimates cannot be trusted for, as data: the batch report prints and
+//! writes these, and the interface's warnings window lists them, so both say the same.
+//!
+//! Two kinds: the data's, judged on LS's estimate (a joint whose sampled loop rings, an
+//! excitation that cannot tell base parameters apart), and each method's own (an estimate
+//! whose inertia matrix had to be floored in its simulation, a residual that is not white
+//! where the σ assume it is).
+
+use serde::Serialize;
+
+use super::RobotDescription;
+use super::identify::{RINGING_SHARE, RobotEstimate};
+use crate::identifiability::MAX_SCALED_CONDITION;
+use crate::method::Method;
+use crate::warnings::WHITENESS_P_LIMIT;
+
+/// One warning: a stable code, the joint it is about (empty when about the robot), and
+/// what it means.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RobotWarning {
+    pub code: &'static str,
+    pub joint: String,
+    pub message: String,
+}
+
+/// The warnings of a robot's data: each joint whose loop rings, and an excitation that
+/// cannot tell base parameters apart.
+pub fn data_warnings(robot: &RobotDescription, estimate: &RobotEstimate) -> Vec<RobotWarning> {
+    let mut out = ringing_warnings(robot, estimate);
+    if estimate.scaled_condition > MAX_SCALED_CONDITION {
+        out.push(RobotWarning {
+            code: "ill_conditioned",
+            joint: String::new(),
+            message: format!(
+                "the data cannot tell {} apart (condition number {:.1e} of the normalised regression): \
+                 their estimates and σ are not to be trusted; excite the robot with a richer trajectory \
+                 (another --excitation-seed, more harmonics, larger motion)",
+                estimate.tangled.join(" and "),
+                estimate.scaled_condition
+            ),
+        });
+    }
+    out
+}
+
+/// Each joint whose loop rings.
+fn ringing_warnings(robot: &RobotDescription, estimate: &RobotEstimate) -> Vec<RobotWarning> {
+    robot
+        .model
+        .chain
+        .joints
+        .iter()
+        .zip(&estimate.effort_above_passband)
+        .filter(|(_, share)| **share > RINGING_SHARE)
+        .map(|(j, share)| RobotWarning {
+            code: "loop_rings",
+            joint: j.name.clone(),
+            message: format!(
+                "joint `{}`: {:.0} % of its effort's variance is above the decimate filter's pass band: \
+                 the sampled loop rings (its gains are too high for the joint's inertia at this rate), \
+                 and its estimates are not to be trusted",
+                j.name,
+                100.0 * share
+            ),
+        })
+        .collect()
+}
+
+/// A method's own warnings: its simulation floored the estimate's inertia matrix (IV, AIV,
+/// DIDIM), or a joint's residual is not white while the method's σ assume it is (LS, IV,
+/// DIDIM: Ljung–Box p below [`WHITENESS_P_LIMIT`]).
+pub fn method_warnings(
+    robot: &RobotDescription,
+    method: Method,
+    estimate: &RobotEstimate,
+) -> Vec<RobotWarning> {
+    let title = method.title();
+    let mut out = Vec::new();
+    if estimate.inertia_floored > 0 {
+        out.push(RobotWarning {
+            code: "inertia_floored",
+            joint: String::new(),
+            message: format!(
+                "{title}: at this estimate the inertia matrix is not positive definite in {} periods of \
+                 its simulation (floored there): the estimate is not a physical robot's",
+                estimate.inertia_floored
+            ),
+        });
+    }
+    if method == Method::Aiv {
+        return out;
+    }
+    for (joint, p) in robot
+        .model
+        .chain
+        .joints
+        .iter()
+        .zip(&estimate.joint_whiteness_p)
+    {
+        if let Some(p) = p.filter(|p| *p < WHITENESS_P_LIMIT) {
+            out.push(RobotWarning {
+                code: "not_white",
+                joint: joint.name.clone(),
+                message: format!(
+                    "{title}, joint `{}`: the residual is not white (Ljung–Box p {}): the σ assume white \
+                     noise and understate the uncertainty; AIV's account for it",
+                    joint.name,
+                    crate::report::format::p_value_text(Some(p))
+                ),
+            });
+        }
+    }
+    out
+}
