@@ -220,7 +220,7 @@ fn a_key_storm_ends_on_the_batch_numbers() {
     app.size = (100, 30);
     let keys = [
         "l", "h", "j", "k", "]", "[", "f", "PgDn", "PgUp", "m", "v", "s", "S", "x", "?", "Esc",
-        "Down", "Right", "Left", "!",
+        "Down", "Right", "Left", "!", "p", "P",
     ];
     let mut rng = Lcg(7);
     for _ in 0..150 {
@@ -265,6 +265,7 @@ fn a_key_storm_ends_on_the_batch_numbers() {
     settle(&mut app, std::mem::take(&mut queue));
     app.help = None;
     app.warnings = None;
+    app.changes = None;
     let back = app.key(key('X'));
     settle(&mut app, back);
     for _ in 0..EVERY.len() {
@@ -521,4 +522,39 @@ fn the_warnings_window_lists_each_stopped_methods_warnings() {
     let closed = session.screen();
     assert!(!closed.contains("not_white:"), "{closed}");
     assert!(closed.contains("fq                  60 Hz"), "{closed}");
+}
+
+/// Pin and compare: `p` keeps the stopped methods' estimates and the knobs; after a knob
+/// turn, `P` shows the knob's move and every method's base parameters, pinned → now, by
+/// their change in the pinned σ; keys do not pass through the window, `P` closes it.
+#[test]
+fn pinning_the_table_shows_what_a_knob_turn_moved() {
+    let dir = tempfile::tempdir().unwrap();
+    let (data, robot) = planar_data(dir.path());
+    let mut session = headless(&data, &robot, 100, 30);
+    press(&mut session, "P");
+    assert!(
+        session
+            .screen()
+            .contains("nothing pinned: p pins the table")
+    );
+    press(&mut session, "P S m S m S m S p");
+    assert!(
+        session
+            .screen()
+            .contains("pinned IDIM-LS, IDIM-IV, IDIM-AIV, DIDIM")
+    );
+    press(&mut session, "l S m S m S m S P");
+    let window = session.screen();
+    assert!(window.contains("since the pin: fq 60 → 65"), "{window}");
+    assert!(
+        window.contains("IDIM-LS (pinned → now, change in the pinned σ):"),
+        "{window}"
+    );
+    assert!(window.contains("IDIM-IV (pinned → now"), "{window}");
+    assert!(window.contains(" σ "), "{window}");
+    press(&mut session, "l P");
+    let closed = session.screen();
+    assert!(!closed.contains("since the pin"), "{closed}");
+    assert!(closed.contains("fq                  65 Hz"), "{closed}");
 }

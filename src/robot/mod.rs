@@ -11,6 +11,7 @@
 pub mod automated;
 pub mod base_parameters;
 pub mod chain;
+pub mod compare;
 pub mod data;
 pub mod description;
 pub mod dynamics;

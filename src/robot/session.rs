@@ -54,6 +54,47 @@ impl RobotTuning {
         }
     }
 
+    /// The settings that differ from `before`, each `name old → new` (a joint's gains and
+    /// cut-off named `kp.JOINT`, `kv.JOINT`, `fq.JOINT`; `joints` names them).
+    pub fn moves_from(&self, before: &RobotTuning, joints: &[String]) -> Vec<String> {
+        let number = crate::settings::number_text;
+        let mut out = Vec::new();
+        let mut moved = |name: String, old: String, new: String| {
+            if old != new {
+                out.push(format!("{name} {old} → {new}"));
+            }
+        };
+        moved("fq".into(), number(before.fq), number(self.fq));
+        moved("fp".into(), number(before.fp), number(self.fp));
+        moved(
+            "low_speed".into(),
+            number(before.low_speed),
+            number(self.low_speed),
+        );
+        moved(
+            "max_iter".into(),
+            before.max_iter.to_string(),
+            self.max_iter.to_string(),
+        );
+        moved(
+            "max_ar".into(),
+            before.max_ar.to_string(),
+            self.max_ar.to_string(),
+        );
+        let cut = |f: Option<f64>| f.map_or("= fq".to_string(), number);
+        for (j, joint) in joints.iter().enumerate() {
+            let ((kp0, kv0), (kp, kv)) = (before.gains[j], self.gains[j]);
+            moved(format!("kp.{joint}"), number(kp0), number(kp));
+            moved(format!("kv.{joint}"), number(kv0), number(kv));
+            moved(
+                format!("fq.{joint}"),
+                cut(before.joint_fq[j]),
+                cut(self.joint_fq[j]),
+            );
+        }
+        out
+    }
+
     /// `robot` with these gains and cut-offs and `options` with these settings (`fp` decides the
     /// decimation: a factor `nd` given at the start no longer holds once tuned).
     fn applied(

@@ -7,6 +7,7 @@ use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 use super::engine::{RobotCommand, RobotReply};
 use crate::method::Method;
 use crate::robot::session::{RobotSnapshot, RobotTuning};
+use crate::robot::stepper::StepperState;
 use crate::tui::theme::Theme;
 
 /// A knob of the robot interface.
@@ -119,6 +120,13 @@ pub struct RobotApp {
     pub command: bool,
     /// The warnings window, open at this scroll.
     pub warnings: Option<usize>,
+    /// What `p` pinned: the tuning then and each stopped method's estimate.
+    pub pinned: Option<(
+        RobotTuning,
+        Vec<(Method, crate::robot::identify::RobotEstimate)>,
+    )>,
+    /// The changes-since-the-pin window, open at this scroll.
+    pub changes: Option<usize>,
     /// The text typed into the selected knob (Enter opened it; Enter applies, Esc cancels).
     pub editing: Option<String>,
     pub quit: bool,
@@ -165,6 +173,8 @@ impl RobotApp {
             help: None,
             command: false,
             warnings: None,
+            pinned: None,
+            changes: None,
             editing: None,
             quit: false,
             ascii,
@@ -263,6 +273,10 @@ impl RobotApp {
             self.warnings_key(key, scroll);
             return vec![];
         }
+        if let Some(scroll) = self.changes {
+            self.changes = scrolled(key, scroll, 'P');
+            return vec![];
+        }
         if self.editing.is_some() {
             return self.edit_key(key);
         }
@@ -293,12 +307,33 @@ impl RobotApp {
     }
 
     fn warnings_key(&mut self, key: KeyEvent, scroll: usize) {
-        self.warnings = match key.code {
-            KeyCode::Down | KeyCode::Char('j') | KeyCode::PageDown => Some(scroll + 1),
-            KeyCode::Up | KeyCode::Char('k') | KeyCode::PageUp => Some(scroll.saturating_sub(1)),
-            KeyCode::Char('!') | KeyCode::Esc | KeyCode::Char('q') | KeyCode::Enter => None,
-            _ => Some(scroll),
+        self.warnings = scrolled(key, scroll, '!');
+    }
+
+    /// `p`: the table of the methods that stopped, and the tuning, kept to compare with.
+    fn pin(&mut self) {
+        let Some(snapshot) = &self.snapshot else {
+            self.say("nothing to pin yet: LS is computing".to_string(), false);
+            return;
         };
+        let estimates: Vec<_> = snapshot
+            .methods
+            .iter()
+            .filter(|m| {
+                m.state
+                    .is_none_or(|s| matches!(s, StepperState::Stopped { .. }))
+            })
+            .map(|m| (m.method, m.estimate.clone()))
+            .collect();
+        let names: Vec<&str> = estimates.iter().map(|(m, _)| m.title()).collect();
+        self.say(
+            format!(
+                "pinned {}: turn knobs, then P shows what moved",
+                names.join(", ")
+            ),
+            false,
+        );
+        self.pinned = Some((self.tuning.clone(), estimates));
     }
 
     /// The warnings the window lists: the data's, then each stopped method's.
@@ -318,6 +353,14 @@ impl RobotApp {
             }
             KeyCode::Char('!') => {
                 self.warnings = Some(0);
+                vec![]
+            }
+            KeyCode::Char('p') => {
+                self.pin();
+                vec![]
+            }
+            KeyCode::Char('P') => {
+                self.changes = Some(0);
                 vec![]
             }
             KeyCode::Char('c') => {
@@ -621,6 +664,18 @@ impl RobotApp {
                 None => "= fq".into(),
             },
         }
+    }
+}
+
+/// A scrolled window's next scroll after `key`: ↑↓ (k j, PgUp PgDn) scroll, `close`, Esc,
+/// q or Enter close it (None), anything else leaves it.
+fn scrolled(key: KeyEvent, scroll: usize, close: char) -> Option<usize> {
+    match key.code {
+        KeyCode::Down | KeyCode::Char('j') | KeyCode::PageDown => Some(scroll + 1),
+        KeyCode::Up | KeyCode::Char('k') | KeyCode::PageUp => Some(scroll.saturating_sub(1)),
+        KeyCode::Esc | KeyCode::Char('q') | KeyCode::Enter => None,
+        KeyCode::Char(c) if c == close => None,
+        _ => Some(scroll),
     }
 }
 

@@ -66,6 +66,8 @@ pub fn render(app: &RobotApp, frame: &mut Frame) {
             render_help(app, frame, area, scroll);
         } else if let Some(scroll) = app.warnings {
             render_warnings(app, frame, area, scroll);
+        } else if let Some(scroll) = app.changes {
+            render_changes(app, frame, area, scroll);
         } else if app.command {
             render_command(app, frame, area);
         }
@@ -753,7 +755,7 @@ fn key_hints(app: &RobotApp, width: usize) -> String {
 }
 
 /// Every key and what it does, for the help.
-pub const HELP: [(&str, &str); 21] = [
+pub const HELP: [(&str, &str); 23] = [
     ("q, Ctrl-C", "quit (Esc only closes this help)"),
     ("?", "this help; ↑↓ scroll it, ? or Esc close it"),
     (
@@ -770,6 +772,14 @@ pub const HELP: [(&str, &str); 21] = [
         "type the knob's value (every digit is kept); Enter applies, Esc cancels",
     ),
     ("X", "every knob back at its start"),
+    (
+        "p",
+        "pin the table: the stopped methods' estimates and the knobs, to compare with",
+    ),
+    (
+        "P",
+        "what moved since the pin: the knobs, then each method's base parameters by their change in the pinned σ",
+    ),
     (
         "c",
         "the batch command that computes this screen, and the description lines of tuned joints",
@@ -836,17 +846,59 @@ fn render_command(app: &RobotApp, frame: &mut Frame, area: Rect) {
     frame.render_widget(Paragraph::new(lines), inner);
 }
 
-/// The warnings window: each warning wrapped, its code first, scrolled with a mark for
-/// what is hidden.
+/// The changes window's lines: the knobs moved since the pin, then per method pinned and
+/// stopped now, its base parameters by their change in the pin's σ.
+pub fn change_lines(app: &RobotApp) -> Vec<String> {
+    let Some((tuning, pinned)) = &app.pinned else {
+        return vec!["nothing pinned: p pins the table".into()];
+    };
+    let moves = app.tuning.moves_from(tuning, &app.info.joints);
+    let mut lines = vec![if moves.is_empty() {
+        "since the pin: no knob moved".to_string()
+    } else {
+        format!("since the pin: {}", moves.join(", "))
+    }];
+    for (method, before) in pinned {
+        let now = app.snapshot.as_ref().and_then(|s| {
+            s.methods.iter().find(|m| {
+                m.method == *method
+                    && m.state
+                        .is_none_or(|st| matches!(st, StepperState::Stopped { .. }))
+            })
+        });
+        let Some(now) = now else {
+            lines.push(format!("{}: not stopped yet", method.title()));
+            continue;
+        };
+        let changes = crate::robot::compare::parameter_changes(before, &now.estimate);
+        lines.push(format!(
+            "{} (pinned → now, change in the pinned σ):",
+            method.title()
+        ));
+        for c in changes {
+            let sigmas = c.sigmas.map_or("–".to_string(), |z| format!("{z:+.2} σ"));
+            lines.push(format!(
+                "  {:<24} {} → {}  {sigmas}",
+                c.name,
+                value_text(c.before),
+                value_text(c.after)
+            ));
+        }
+    }
+    lines
+}
+
+/// The widest the help is drawn, and the warnings and changes windows.
+const HELP_WIDTH: u16 = 100;
+const WINDOW_WIDTH: u16 = 110;
+
+/// The warnings window: each warning wrapped, its code first.
 fn render_warnings(app: &RobotApp, frame: &mut Frame, area: Rect, scroll: usize) {
-    let width = area.width.saturating_sub(4).min(110);
-    let height = area.height.saturating_sub(2);
-    let popup = Rect::new(area.x + (area.width - width) / 2, area.y + 1, width, height);
-    let room_width = (width as usize).saturating_sub(2);
+    let room = (area.width.saturating_sub(4).min(WINDOW_WIDTH) as usize).saturating_sub(2);
     let mut lines: Vec<Line> = Vec::new();
     for w in app.warning_list() {
         let text = format!("{}: {}", w.code, w.message);
-        for (i, part) in crate::tui::view::text::wrap_words(&text, room_width, 2)
+        for (i, part) in crate::tui::view::text::wrap_words(&text, room, 2)
             .into_iter()
             .enumerate()
         {
@@ -863,6 +915,45 @@ fn render_warnings(app: &RobotApp, frame: &mut Frame, area: Rect, scroll: usize)
             "no warnings: the data's and every stopped method's are clear",
         ));
     }
+    let title = format!("{} warnings", app.warning_list().len());
+    render_scrolled(
+        app,
+        frame,
+        area,
+        (lines, scroll),
+        (title, '!', WINDOW_WIDTH),
+    );
+}
+
+/// The changes since the pin (`P`), one line each, wrapped.
+fn render_changes(app: &RobotApp, frame: &mut Frame, area: Rect, scroll: usize) {
+    let room = (area.width.saturating_sub(4).min(WINDOW_WIDTH) as usize).saturating_sub(2);
+    let lines: Vec<Line> = change_lines(app)
+        .iter()
+        .flat_map(|l| crate::tui::view::text::wrap_words(l, room, 4))
+        .map(Line::from)
+        .collect();
+    render_scrolled(
+        app,
+        frame,
+        area,
+        (lines, scroll),
+        ("since the pin".into(), 'P', WINDOW_WIDTH),
+    );
+}
+
+/// A window over the screen, at most `max_width` wide, showing `lines` from `scroll` on, its title
+/// saying which lines and with marks for those hidden, and the key that closes it.
+fn render_scrolled(
+    app: &RobotApp,
+    frame: &mut Frame,
+    area: Rect,
+    (lines, scroll): (Vec<Line>, usize),
+    (title, close, max_width): (String, char, u16),
+) {
+    let width = area.width.saturating_sub(4).min(max_width);
+    let height = area.height.saturating_sub(2);
+    let popup = Rect::new(area.x + (area.width - width) / 2, area.y + 1, width, height);
     let room = height.saturating_sub(2) as usize;
     let first = scroll.min(lines.len().saturating_sub(room));
     let shown = first..(first + room).min(lines.len());
@@ -870,8 +961,7 @@ fn render_warnings(app: &RobotApp, frame: &mut Frame, area: Rect, scroll: usize)
     let block = block(
         app,
         format!(
-            "{} warnings · lines {}-{} of {}{more} · ! closes",
-            app.warning_list().len(),
+            "{title} · lines {}-{} of {}{more} · {close} closes",
             shown.start + 1,
             shown.end,
             lines.len()
@@ -884,9 +974,7 @@ fn render_warnings(app: &RobotApp, frame: &mut Frame, area: Rect, scroll: usize)
 }
 
 fn render_help(app: &RobotApp, frame: &mut Frame, area: Rect, scroll: usize) {
-    let width = area.width.saturating_sub(4).min(100);
-    let height = area.height.saturating_sub(2);
-    let popup = Rect::new(area.x + (area.width - width) / 2, area.y + 1, width, height);
+    let width = area.width.saturating_sub(4).min(HELP_WIDTH);
     let key_width = 18usize;
     let text_width = (width as usize).saturating_sub(key_width + 3);
     let mut lines: Vec<Line> = Vec::new();
@@ -902,21 +990,11 @@ fn render_help(app: &RobotApp, frame: &mut Frame, area: Rect, scroll: usize) {
             ]));
         }
     }
-    let room = height.saturating_sub(2) as usize;
-    let first = scroll.min(lines.len().saturating_sub(room));
-    let shown = first..(first + room).min(lines.len());
-    let more = crate::tui::view::text::more_marks(&shown, lines.len());
-    let block = block(
+    render_scrolled(
         app,
-        format!(
-            "help · lines {}-{} of {}{more} · ? closes",
-            shown.start + 1,
-            shown.end,
-            lines.len()
-        ),
+        frame,
+        area,
+        (lines, scroll),
+        ("help".into(), '?', HELP_WIDTH),
     );
-    frame.render_widget(Clear, popup);
-    let inner = block.inner(popup);
-    frame.render_widget(block, popup);
-    frame.render_widget(Paragraph::new(lines[shown].to_vec()), inner);
 }
