@@ -596,9 +596,11 @@ pub fn position_periodic_warning(
     {
         return None;
     }
+    // A ripple term of h harmonics has the periods P, P/2, … P/h: a peak at one of them is
+    // the term's (misfitted, as by a DIDIM that did not converge), not a force it lacks.
     let modelled = model.terms().iter().any(|t| match t {
-        crate::model::Term::Ripple { period, .. } => {
-            (period / peak.period_m - 1.0).abs() < SAME_PERIOD
+        crate::model::Term::Ripple { period, harmonics } => {
+            (1..=*harmonics).any(|k| (period / k as f64 / peak.period_m - 1.0).abs() < SAME_PERIOD)
         }
         _ => false,
     });
@@ -646,6 +648,34 @@ mod tests {
         assert!(w.message.contains("--low-speed to 0.001 "), "{}", w.message);
         let plain = model("inertia + viscous + coulomb");
         assert!(stribeck_cut_warning(&plain, 0.02, 0.1).is_none());
+    }
+
+    /// A peak at a ripple term's second harmonic is the term's: no advice to add it again
+    /// (DIDIM on a two-harmonic ripple, cap reached, had said "try … + ripple(period =
+    /// 1.250e-3)" for the model's own P/2). A period no harmonic has still warns.
+    #[test]
+    fn a_peak_at_a_modelled_harmonic_is_not_a_missing_force() {
+        let ripple = model("inertia + viscous + coulomb + ripple(period = 2.5e-3, harmonics = 2)");
+        let map = |period_m: f64| crate::residual_map::ResidualMap {
+            spatial_peak: Some(crate::residual_map::SpatialPeak {
+                period_m,
+                amplitude_n: 25.0,
+                variance_share: 0.89,
+                rows: 1000,
+                f_statistic: 3444.0,
+                direction_mismatch: Some(0.01),
+            }),
+            by_position: vec![],
+            by_velocity: vec![],
+        };
+        assert!(position_periodic_warning(&ripple, &map(1.25e-3)).is_none());
+        assert!(position_periodic_warning(&ripple, &map(2.5e-3)).is_none());
+        let w = position_periodic_warning(&ripple, &map(0.8e-3)).expect("no harmonic at 0.8 mm");
+        assert!(
+            w.message.contains("ripple(period = 8.000e-4)"),
+            "{}",
+            w.message
+        );
     }
 
     #[test]
