@@ -1,17 +1,35 @@
 //! Every term of the model grammar, recovered: data simulated by `idim simulate` with the
 //! term in the truth (the `emps` noise: the benchmark's 5e-8 m encoder, no force noise, so
 //! what is measured is each estimator's own error), identified by `idim identify` with the
-//! same `--model`: LS, IV and AIV within 2 % of every parameter, ripple amplitudes within
-//! 5 % (docs/model.md).
+//! same `--model`: LS, IV, AIV and DIDIM within 2 % of every parameter, ripple amplitudes
+//! within 5 % (docs/model.md). DIDIM is left out of the two-harmonic ripple, on which it
+//! does not converge (docs/model.md); it is checked on a one-harmonic ripple instead.
 
 mod common;
 
 use common::idim_ok as idim;
 
-/// Simulates `model` at `truth` on `trajectory` and identifies it with every method; each
+/// Simulates `model` at `truth` on `trajectory` and identifies it with every method (LS, IV,
+/// AIV and DIDIM; `--method all`, without DIDIM, where `didim` is false); each
 /// parameter must be within `tolerance` (a fraction), or `ripple_tolerance` for the ripple
 /// amplitudes, of the truth.
 fn recovers(trajectory: &str, model: &str, truth: &[f64], tolerance: f64, ripple_tolerance: f64) {
+    recovers_by(
+        trajectory,
+        model,
+        truth,
+        (tolerance, ripple_tolerance),
+        true,
+    );
+}
+
+fn recovers_by(
+    trajectory: &str,
+    model: &str,
+    truth: &[f64],
+    (tolerance, ripple_tolerance): (f64, f64),
+    didim: bool,
+) {
     let dir = tempfile::tempdir().unwrap();
     let params = truth
         .iter()
@@ -19,12 +37,17 @@ fn recovers(trajectory: &str, model: &str, truth: &[f64], tolerance: f64, ripple
         .collect::<Vec<_>>()
         .join(",");
     let data = simulated(dir.path(), trajectory, model, &params);
+    let methods = if didim { "every" } else { "all" };
     let report: serde_json::Value = serde_json::from_str(&idim(&[
-        "identify", &data, "--model", model, "--method", "all", "--format", "json",
+        "identify", &data, "--model", model, "--method", methods, "--format", "json",
     ]))
     .unwrap();
     let results = report["results"].as_array().unwrap();
-    assert_eq!(results.len(), 3, "{model}: three methods");
+    assert_eq!(
+        results.len(),
+        if didim { 4 } else { 3 },
+        "{model}: the methods"
+    );
     assert_eq!(
         order_of(model).len(),
         truth.len(),
@@ -87,12 +110,25 @@ fn with_emps(extra: &[f64]) -> Vec<f64> {
     EMPS.iter().chain(extra).copied().collect()
 }
 
+/// DIDIM is not asked: on two harmonics it reaches its cap (docs/model.md).
 #[test]
 fn ripple_is_recovered() {
-    recovers(
+    recovers_by(
         "trapezoid",
         "inertia + viscous + coulomb + ripple(period = 2.5e-3, harmonics = 2)",
         &with_emps(&[4.0, -2.0, 3.0, 2.0]),
+        (0.02, 0.05),
+        false,
+    );
+}
+
+/// One harmonic, DIDIM included (measured 2026-12-22: DIDIM within 0.2 %, 14 iterations).
+#[test]
+fn a_one_harmonic_ripple_is_recovered_by_every_method() {
+    recovers(
+        "trapezoid",
+        "inertia + viscous + coulomb + ripple(period = 2.5e-3)",
+        &with_emps(&[4.0, -2.0]),
         0.02,
         0.05,
     );
