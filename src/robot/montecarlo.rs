@@ -17,7 +17,9 @@ use super::automated::{RobotNoiseSettings, identify_robot_aiv};
 use super::base_parameters::BaseParameters;
 use super::description::RobotDescription;
 use super::identify::{RobotSettings, identify_robot_ls};
-use super::instrumental::{RobotIteration, identify_robot_didim, identify_robot_iv};
+use super::instrumental::{
+    RobotIteration, identify_robot_didim, identify_robot_iv, identify_robot_iv_and_didim,
+};
 use super::simulate::{Stepping, simulate_experiment};
 use crate::error::Result;
 use crate::method::Method;
@@ -125,32 +127,43 @@ fn one_run(
         format!("Monte Carlo run, seed {seed}"),
     )?;
     let (settings, iteration) = (&config.settings, &config.iteration);
-    Ok(config
-        .methods
-        .iter()
-        .map(|method| {
-            let outcome = match method {
-                Method::Ls => identify_robot_ls(&robot.model, base, &data, settings)
-                    .map(|e| (e.theta, e.std, true)),
-                Method::Iv => identify_robot_iv(robot, base, &data, settings, iteration)
-                    .map(|r| (r.iv.theta, r.iv.std, r.converged)),
-                Method::Aiv => {
-                    identify_robot_aiv(robot, base, &data, settings, iteration, &config.noise_model)
-                        .map(|r| (r.aiv.theta, r.aiv.std, r.converged))
-                }
-                Method::Didim => identify_robot_didim(robot, base, &data, settings, iteration)
-                    .map(|r| (r.didim.theta, r.didim.std, r.converged)),
-            };
-            match outcome {
-                Ok((theta, std, converged)) => RobotOutcome::Estimate {
-                    theta,
-                    std,
-                    converged,
-                },
-                Err(e) => RobotOutcome::Failed(e.to_string()),
+    // IV and DIDIM asked together share their LS and first simulation, as `identify` does
+    // (each result is its run alone's: tests/robot_methods.rs).
+    let (mut iv_shared, mut didim_shared) =
+        if config.methods.contains(&Method::Iv) && config.methods.contains(&Method::Didim) {
+            let (iv, didim) = identify_robot_iv_and_didim(robot, base, &data, settings, iteration);
+            (Some(iv), Some(didim))
+        } else {
+            (None, None)
+        };
+    let mut outcomes = Vec::with_capacity(config.methods.len());
+    for method in &config.methods {
+        let outcome = match method {
+            Method::Ls => identify_robot_ls(&robot.model, base, &data, settings)
+                .map(|e| (e.theta, e.std, true)),
+            Method::Iv => iv_shared
+                .take()
+                .unwrap_or_else(|| identify_robot_iv(robot, base, &data, settings, iteration))
+                .map(|r| (r.iv.theta, r.iv.std, r.converged)),
+            Method::Aiv => {
+                identify_robot_aiv(robot, base, &data, settings, iteration, &config.noise_model)
+                    .map(|r| (r.aiv.theta, r.aiv.std, r.converged))
             }
-        })
-        .collect())
+            Method::Didim => didim_shared
+                .take()
+                .unwrap_or_else(|| identify_robot_didim(robot, base, &data, settings, iteration))
+                .map(|r| (r.didim.theta, r.didim.std, r.converged)),
+        };
+        outcomes.push(match outcome {
+            Ok((theta, std, converged)) => RobotOutcome::Estimate {
+                theta,
+                std,
+                converged,
+            },
+            Err(e) => RobotOutcome::Failed(e.to_string()),
+        });
+    }
+    Ok(outcomes)
 }
 
 /// A method's summary over its runs' outcomes.
