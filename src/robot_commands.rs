@@ -401,7 +401,8 @@ pub fn validate(args: &ValidateArgs, robot_path: &Path) -> Result<()> {
 }
 
 /// `idim bench --robot FILE`: the median wall time of simulating a 20 s experiment, of each
-/// method on it, and of every method together as `identify --method every` runs them.
+/// method on it, and of the methods together as `identify --method all` (LS, IV, AIV) and
+/// `--method every` run them.
 pub fn bench(args: &BenchArgs, robot_path: &Path) -> Result<()> {
     if !(1..=crate::commands::MAX_REPEAT).contains(&args.repeat) {
         bail!(
@@ -463,6 +464,12 @@ pub fn bench(args: &BenchArgs, robot_path: &Path) -> Result<()> {
             })?,
         ));
     }
+    rows.push((
+        "LS, IV and AIV together (identify --method all)".into(),
+        time(r, || {
+            run_robot_methods(&robot, &base, &data, &Method::ALL, &options).map(drop)
+        })?,
+    ));
     rows.push((
         "every method together (identify --method every)".into(),
         time(r, || {
