@@ -337,8 +337,14 @@ impl Problem {
 
     /// A Stribeck term whose speeds the low-speed cut leaves out ([`stribeck_cut_warning`]).
     fn stribeck_warning(&self, method: Method) -> Option<Warning> {
-        let (reg, _) = self.regression(method);
         let model = self.settings.model();
+        // Most models have none: no sort of the rows' speeds for them.
+        let stribeck =
+            |c: &crate::model::Column| matches!(c.kind, crate::model::ColumnKind::Stribeck { .. });
+        if !model.columns().iter().any(stribeck) {
+            return None;
+        }
+        let (reg, _) = self.regression(method);
         let cut = low_speed_cut(model, &reg.w, self.settings.low_speed())?;
         crate::warnings::stribeck_cut_warning(model, cut, self.settings.low_speed())
     }
