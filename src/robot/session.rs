@@ -141,6 +141,15 @@ pub struct MethodSnapshot {
     pub efforts: Vec<(Vec<f64>, Vec<f64>)>,
 }
 
+impl MethodSnapshot {
+    /// LS, or an iterative method that ran to its stop: what the verdict, the warnings and
+    /// the pin take.
+    pub fn stopped(&self) -> bool {
+        self.state
+            .is_none_or(|s| matches!(s, StepperState::Stopped { .. }))
+    }
+}
+
 /// Every method's snapshot and the verdict over those that stopped.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RobotSnapshot {
@@ -287,10 +296,7 @@ impl RobotSession {
         );
         let candidates: Vec<Candidate<'_>> = methods
             .iter()
-            .filter(|m| {
-                m.state
-                    .is_none_or(|s| matches!(s, StepperState::Stopped { .. }))
-            })
+            .filter(|m| m.stopped())
             .map(|m| Candidate {
                 method: m.method,
                 estimate: &m.estimate,

@@ -7,7 +7,6 @@ use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 use super::engine::{RobotCommand, RobotReply};
 use crate::method::Method;
 use crate::robot::session::{RobotSnapshot, RobotTuning};
-use crate::robot::stepper::StepperState;
 use crate::tui::theme::Theme;
 
 /// A knob of the robot interface.
@@ -266,11 +265,11 @@ impl RobotApp {
             return vec![];
         }
         if let Some(scroll) = self.help {
-            self.help_key(key, scroll);
+            self.help = scrolled(key, scroll, '?');
             return vec![];
         }
         if let Some(scroll) = self.warnings {
-            self.warnings_key(key, scroll);
+            self.warnings = scrolled(key, scroll, '!');
             return vec![];
         }
         if let Some(scroll) = self.changes {
@@ -297,19 +296,6 @@ impl RobotApp {
         self.size.0 < super::layout::MIN_WIDTH || self.size.1 < super::layout::MIN_HEIGHT
     }
 
-    fn help_key(&mut self, key: KeyEvent, scroll: usize) {
-        self.help = match key.code {
-            KeyCode::Down | KeyCode::Char('j') | KeyCode::PageDown => Some(scroll + 1),
-            KeyCode::Up | KeyCode::Char('k') | KeyCode::PageUp => Some(scroll.saturating_sub(1)),
-            KeyCode::Char('?') | KeyCode::Esc | KeyCode::Char('q') | KeyCode::Enter => None,
-            _ => Some(scroll),
-        };
-    }
-
-    fn warnings_key(&mut self, key: KeyEvent, scroll: usize) {
-        self.warnings = scrolled(key, scroll, '!');
-    }
-
     /// `p`: the table of the methods that stopped, and the tuning, kept to compare with.
     fn pin(&mut self) {
         let Some(snapshot) = &self.snapshot else {
@@ -319,10 +305,7 @@ impl RobotApp {
         let estimates: Vec<_> = snapshot
             .methods
             .iter()
-            .filter(|m| {
-                m.state
-                    .is_none_or(|s| matches!(s, StepperState::Stopped { .. }))
-            })
+            .filter(|m| m.stopped())
             .map(|m| (m.method, m.estimate.clone()))
             .collect();
         let names: Vec<&str> = estimates.iter().map(|(m, _)| m.title()).collect();

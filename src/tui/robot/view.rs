@@ -363,10 +363,7 @@ fn table_row(
             let relative = crate::tui::view::text::in_charset(&relative_text(sd, v), app.ascii);
             format!("{} {relative:>7}", value_text(v))
         });
-        let settled = app.method_snapshot(m).is_some_and(|s| {
-            s.state
-                .is_none_or(|st| matches!(st, StepperState::Stopped { .. }))
-        });
+        let settled = app.method_snapshot(m).is_some_and(|s| s.stopped());
         let role = if settled && !app.recomputing {
             Role::Foreground
         } else {
@@ -860,11 +857,9 @@ pub fn change_lines(app: &RobotApp) -> Vec<String> {
     }];
     for (method, before) in pinned {
         let now = app.snapshot.as_ref().and_then(|s| {
-            s.methods.iter().find(|m| {
-                m.method == *method
-                    && m.state
-                        .is_none_or(|st| matches!(st, StepperState::Stopped { .. }))
-            })
+            s.methods
+                .iter()
+                .find(|m| m.method == *method && m.stopped())
         });
         let Some(now) = now else {
             lines.push(format!("{}: not stopped yet", method.title()));
