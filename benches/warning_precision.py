@@ -6,7 +6,8 @@ simulated, so a warning that says "model error", "AIV and IV disagree" or "impla
 contradicted by the truth) over trajectories (the trapezoid, the EMPS pulses reference, a
 reference of many speeds with dwell between moves), noise regimes, plant friction laws,
 masses and controller gains, identifies each with the defaults, and counts every warning
-code per method. Then the same count on the two real EMPS files.
+code per method. Then the same count on the two real EMPS files, and on the benchmark's own
+Simulink run (every method), whose model is known.
 
     benches/warning_precision.py [EMPS_DIR]     # needs cargo build --release
 
@@ -33,6 +34,7 @@ CONTRADICTED = {
     "implausible": "the truth is plausible",
     "not_excited": "the trajectory moves both ways",
     "position_periodic": "the simulated model has no ripple",
+    "offset_missing": "the simulated model has no offset",
 }
 
 
@@ -62,8 +64,29 @@ def dwell_reference(path):
             f.write(f"{t:.6f},{q:.9f},{q:.9f},{0.1 * math.sin(k * 1e-3):.6f}\n")
 
 
-def warnings_of(data):
-    report = json.loads(run(["identify", data, "--format", "json"]))
+def simulink_run(emps, path):
+    """The benchmark's own Simulink run (M 95.1089, Fv 203.5034, Fc 20.3935, OF -3.1648) as a
+    data file: its position and force, and the recorded reference read at its own instants,
+    as its model does (tests/simulink_reference.rs)."""
+    def read(name, wanted):
+        with open(os.path.join(emps, name)) as f:
+            rows = [line.split(",") for line in f.read().splitlines()[1:]]
+        return [[float(r[j]) for r in rows] for j in wanted]
+
+    t, q, force = read("emps_trapezoid_simulink_reference.csv", [0, 1, 4])
+    tm, qg = read("emps_trapezoid.csv", [0, 2])
+    gtau, k = 35.15065188248547, 0
+    with open(path, "w") as f:
+        f.write(f"# gtau = {gtau!r}\n# kp = 160.18\n# kv = 243.45\nt,qm,qg,vir\n")
+        for i, ti in enumerate(t):
+            while k + 2 < len(tm) and tm[k + 1] <= ti:
+                k += 1
+            a = min(max((ti - tm[k]) / (tm[k + 1] - tm[k]), 0.0), 1.0)
+            f.write(f"{ti!r},{q[i]!r},{qg[k] + a * (qg[k + 1] - qg[k])!r},{force[i] / gtau!r}\n")
+
+
+def warnings_of(data, *extra):
+    report = json.loads(run(["identify", data, "--format", "json", *extra]))
     for r in report["results"]:
         for w in r["warnings"]:
             yield r["method"], w["code"]
@@ -115,6 +138,14 @@ def main():
         if os.path.exists(path):
             fired = sorted({f"{m} {c}" for m, c in warnings_of(path)})
             print(f"- {name}: " + ", ".join(f"`{w}`" for w in fired))
+    if os.path.exists(os.path.join(EMPS, "emps_trapezoid_simulink_reference.csv")):
+        sim = os.path.join(tmp, "simulink.csv")
+        simulink_run(EMPS, sim)
+        print("\nThe benchmark's own Simulink run (its model is M, Fv, Fc and an offset; its controller has a one-sample delay):\n")
+        declared = ["--offset", "--controller", "pd(velocity = two-step, delay = 1)"]
+        for label, extra in [("with `--offset` and its controller declared", declared), ("with the defaults", [])]:
+            fired = sorted({f"{m} {c}" for m, c in warnings_of(sim, "--method", "every", *extra)})
+            print(f"- {label}: " + ", ".join(f"`{w}`" for w in fired))
 
 
 if __name__ == "__main__":

@@ -299,6 +299,7 @@ impl Problem {
         let residual_map = residual_map_of(&reg, &theta, self.settings.fp());
         let mut identifiability = self.identifiability(Method::Ls, &theta);
         identifiability.extend(self.position_warning(residual_map.as_ref()));
+        identifiability.extend(self.offset_warning(&reg, &theta));
         Ok(MethodResult {
             method: Method::Ls,
             derivatives: self.source(Method::Ls),
@@ -354,6 +355,21 @@ impl Problem {
         crate::warnings::position_periodic_warning(self.settings.model(), map?)
     }
 
+    /// The constant force the model lacks, if it has no offset and the residual of the rows
+    /// solved on has one.
+    fn offset_warning(&self, reg: &Regression, theta: &[f64]) -> Option<Warning> {
+        let model = self.settings.model();
+        if model.has_offset() {
+            return None;
+        }
+        let (y, w) = reg.solved_rows();
+        let e = y.as_ref() - w.as_ref() * DVector::from_column_slice(theta);
+        crate::warnings::offset_missing_warning(
+            model,
+            crate::omitted_offset::omitted_offset(&w, &e),
+        )
+    }
+
     /// A stepper for an iterative method at θ⁰, as its registry entry says (LS has none:
     /// use [`Problem::ls`]; asked for one, it gets IV's).
     pub fn stepper(&self, method: Method) -> InstrumentalStepper {
@@ -381,6 +397,7 @@ impl Problem {
         let residual_map = residual_map_of(&reg, &estimate.theta, self.settings.fp());
         let mut identifiability = self.identifiability(method, &estimate.theta);
         identifiability.extend(self.position_warning(residual_map.as_ref()));
+        identifiability.extend(self.offset_warning(&reg, &estimate.theta));
         Some(MethodResult {
             method,
             derivatives: self.source(method),

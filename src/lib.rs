@@ -62,6 +62,7 @@ pub mod matv5;
 pub mod method;
 pub mod model;
 pub mod montecarlo;
+pub mod omitted_offset;
 pub mod optimize;
 pub mod output;
 pub mod regimes;

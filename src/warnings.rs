@@ -75,7 +75,12 @@ fn gaps<'a, 'b>(
 pub const BORDERLINE_BAND: f64 = 0.5;
 
 /// Warnings that say the residual is model error rather than noise.
-const MODEL_ERROR_CODES: [&str; 3] = ["model_error", "ar_dc_gain", "position_periodic"];
+const MODEL_ERROR_CODES: [&str; 4] = [
+    "model_error",
+    "ar_dc_gain",
+    "position_periodic",
+    "offset_missing",
+];
 
 /// Which estimate to report and why. Given only when IV and AIV have both run to a stop;
 /// never for a method that diverged, cycled, hit its cap or is implausible, and never AIV
@@ -91,6 +96,9 @@ pub struct Verdict {
     /// The residual is mostly model error (it repeats from lap to lap, or the noise model
     /// notches out DC).
     pub model_error: bool,
+    /// Part of that model error is a constant force the model lacks (`offset_missing`):
+    /// the first thing to try.
+    pub offset_missing: bool,
     /// The gap lies within [`BORDERLINE_BAND`] of the limit.
     pub borderline: bool,
     /// Why a method cannot be reported: `AIV diverged`, `IV is implausible`, ….
@@ -152,9 +160,14 @@ impl Verdict {
                 "AIV and IV agree within their σ (largest gap {gap}{near}): report AIV, whose σ accounts for the coloured noise"
             ),
             (Some(m), true) => format!(
-                "the residual is mostly model error, so AIV's σ do not hold (AIV–IV gap {gap}){}: report {}, and look at the model (the residual against position and speed, another friction model)",
+                "the residual is mostly model error, so AIV's σ do not hold (AIV–IV gap {gap}){}: report {}, and look at the model ({}the residual against position and speed, another friction model)",
                 self.unusable_text(),
-                m.key().to_uppercase()
+                m.key().to_uppercase(),
+                if self.offset_missing {
+                    "turn --offset on; "
+                } else {
+                    ""
+                }
             ),
             (Some(m), false) if !self.unusable.is_empty() => {
                 format!(
@@ -303,6 +316,7 @@ pub fn verdict<'a>(results: impl IntoIterator<Item = &'a MethodResult>) -> Optio
     Some(Verdict {
         report,
         model_error,
+        offset_missing: aiv.warnings.iter().any(|w| w.code == "offset_missing"),
         borderline: gap
             .as_ref()
             .is_some_and(|(_, z)| (z - DISAGREEMENT_LIMIT).abs() <= BORDERLINE_BAND),
@@ -572,6 +586,28 @@ pub fn stribeck_cut_warning(
     ))
 }
 
+/// Share of the residual's sum of squares above which an omitted offset is named: the
+/// share a ripple must explain to be named ([`RIPPLE_VARIANCE_SHARE`]).
+pub const OFFSET_VARIANCE_SHARE: f64 = RIPPLE_VARIANCE_SHARE;
+
+/// The `offset_missing` warning: the model has no offset, and one would take a share of
+/// the residual ([`crate::omitted_offset`]). DATA_EMPS with the default model: LS's
+/// offset would be −3.3 N, and adding it takes LS's relative error from 7.1 % to 3.4 %.
+pub fn offset_missing_warning(
+    model: &crate::model::Model,
+    omitted: Option<crate::omitted_offset::OmittedOffset>,
+) -> Option<Warning> {
+    let o = omitted.filter(|o| o.share > OFFSET_VARIANCE_SHARE && !model.has_offset())?;
+    Some(warning(
+        "offset_missing",
+        format!(
+            "an offset of {} N would take {:.0} % of the residual's variance, and the model has none: turn --offset on",
+            crate::settings::number_text(round_to_significant(o.force, 3)),
+            100.0 * o.share
+        ),
+    ))
+}
+
 /// `x` rounded to `digits` significant digits.
 fn round_to_significant(x: f64, digits: i32) -> f64 {
     if x == 0.0 || !x.is_finite() {
@@ -648,6 +684,35 @@ mod tests {
         assert!(w.message.contains("--low-speed to 0.001 "), "{}", w.message);
         let plain = model("inertia + viscous + coulomb");
         assert!(stribeck_cut_warning(&plain, 0.02, 0.1).is_none());
+    }
+
+    /// The offset is named above its share of the residual, with the force it would take
+    /// and the flag, and never for a model that has one.
+    #[test]
+    fn an_omitted_offset_is_named_above_its_share() {
+        use crate::omitted_offset::OmittedOffset;
+        let plain = model("inertia + viscous + coulomb");
+        let large = OmittedOffset {
+            force: -3.2345,
+            share: 0.77,
+        };
+        let w = offset_missing_warning(&plain, Some(large)).expect("77 % of the residual");
+        assert_eq!(w.code, "offset_missing");
+        assert!(
+            w.message
+                .starts_with("an offset of -3.23 N would take 77 %"),
+            "{}",
+            w.message
+        );
+        assert!(w.message.ends_with("turn --offset on"), "{}", w.message);
+        let small = OmittedOffset {
+            force: -0.1,
+            share: 0.01,
+        };
+        assert!(offset_missing_warning(&plain, Some(small)).is_none());
+        assert!(offset_missing_warning(&plain, None).is_none());
+        let with_offset = model("inertia + viscous + coulomb + offset");
+        assert!(offset_missing_warning(&with_offset, Some(large)).is_none());
     }
 
     /// A peak at a ripple term's second harmonic is the term's: no advice to add it again

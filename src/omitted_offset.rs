@@ -1,0 +1,120 @@
+//! The constant force a model without an offset leaves in its residual.
+//!
+//! An unmodelled constant force (the EMPS benchmark's own reference model has an offset of
+//! −3.16 N) shows as a residual mean. None of the residual's other checks names it: its
+//! colour is the noise model's business, the lap repetition is computed about the mean,
+//! and the spatial periodogram looks for periods. So the default model, which has no
+//! offset, gave no sign of one on DATA_EMPS, where adding it halves LS's residual.
+//!
+//! The statistic is the least-squares test of adding a constant column to the regression
+//! of the rows solved on: the part of the unit column that the model's columns cannot
+//! explain, p = (I − W(WᵀW)⁻¹Wᵀ)·1, fitted to the residual e. The offset it would take is
+//! pᵀe / pᵀp, and the share of the residual's sum of squares it would remove is
+//! (pᵀe)² / (pᵀp · eᵀe). For LS, whose residual is orthogonal to W, that share is exactly
+//! what the added column removes; for IV, AIV and DIDIM it is the same projection of their
+//! own residual.
+
+use nalgebra::{DMatrix, DVector};
+
+/// What an offset column would take out of a residual.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct OmittedOffset {
+    /// The constant force an added offset column would fit, in the force's unit.
+    pub force: f64,
+    /// The share of the residual's sum of squares it would remove (0–1).
+    pub share: f64,
+}
+
+/// The share of the unit column that must lie outside the model's columns for an offset to
+/// be told apart from them: with Coulomb friction per direction (Fc+ and Fc−) the constant
+/// is their difference on every moving row, and only the smoothed reversals are left.
+pub const OUTSIDE_SHARE_MIN: f64 = 0.1;
+
+/// The offset the residual `e` of the regressor rows `w` leaves unexplained, or None when
+/// the model's columns (nearly) contain a constant or the rows are too few or degenerate.
+pub fn omitted_offset(w: &DMatrix<f64>, e: &DVector<f64>) -> Option<OmittedOffset> {
+    let n = w.nrows();
+    if n <= w.ncols() || e.len() != n {
+        return None;
+    }
+    let outside = unexplained_constant(w)?;
+    let size = outside.norm_squared();
+    let total = e.norm_squared();
+    if !(size >= OUTSIDE_SHARE_MIN * n as f64) || !(total > 0.0) || !total.is_finite() {
+        return None;
+    }
+    let score = outside.dot(e);
+    Some(OmittedOffset {
+        force: score / size,
+        share: score * score / (size * total),
+    })
+}
+
+/// p = 1 − W(WᵀW)⁻¹Wᵀ1: the unit column less its least-squares fit on the columns of `w`.
+fn unexplained_constant(w: &DMatrix<f64>) -> Option<DVector<f64>> {
+    let ones = DVector::from_element(w.nrows(), 1.0);
+    let normal = w.tr_mul(w).cholesky()?;
+    let coefficients = normal.solve(&w.tr_mul(&ones));
+    let p = ones - w * coefficients;
+    p.iter().all(|x| x.is_finite()).then_some(p)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Rows of a velocity and its sign on a back-and-forth motion.
+    fn rows(n: usize) -> DMatrix<f64> {
+        DMatrix::from_fn(n, 2, |k, j| {
+            let v = (k as f64 * 0.05).sin();
+            if j == 0 { v } else { v.signum() }
+        })
+    }
+
+    #[test]
+    fn a_constant_residual_is_taken_whole() {
+        let w = rows(400);
+        // A residual that is a constant plus something the columns explain would be
+        // removed by LS; the constant's part outside the columns is what is left.
+        let e = DVector::from_element(400, -3.0);
+        let o = omitted_offset(&w, &e).expect("the columns hold no constant");
+        // p is a projection of 1, so pᵀ1 = pᵀp: the fit takes the constant whole, and the
+        // share it removes is the part of the unit column outside the columns, pᵀp / n.
+        let p = unexplained_constant(&w).unwrap();
+        assert!((o.force + 3.0).abs() < 1e-12, "{o:?}");
+        assert!((o.share - p.norm_squared() / 400.0).abs() < 1e-12, "{o:?}");
+        assert!(o.share > 0.8, "{o:?}");
+    }
+
+    #[test]
+    fn a_residual_without_a_mean_gives_a_small_share() {
+        let w = rows(400);
+        let e = DVector::from_fn(400, |k, _| (k as f64 * 1.7).cos());
+        let o = omitted_offset(&w, &e).unwrap();
+        assert!(o.share < 0.05, "{o:?}");
+    }
+
+    #[test]
+    fn columns_that_hold_a_constant_give_none() {
+        // Coulomb per direction: their difference is 1 on every moving row.
+        let w = DMatrix::from_fn(400, 2, |k, j| {
+            let s = (k as f64 * 0.05).sin().signum();
+            if j == 0 {
+                s * (1.0 + s) / 2.0
+            } else {
+                s * (1.0 - s) / 2.0
+            }
+        });
+        let e = DVector::from_element(400, 1.0);
+        assert_eq!(omitted_offset(&w, &e), None);
+    }
+
+    #[test]
+    fn degenerate_input_gives_none() {
+        let w = DMatrix::zeros(3, 2);
+        assert_eq!(omitted_offset(&w, &DVector::zeros(3)), None);
+        let w = rows(100);
+        assert_eq!(omitted_offset(&w, &DVector::zeros(100)), None);
+        assert_eq!(omitted_offset(&w, &DVector::zeros(99)), None);
+    }
+}
