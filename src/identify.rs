@@ -332,22 +332,36 @@ impl Problem {
         if method != Method::Ls {
             out.extend(self.controller_warnings.iter().cloned());
         }
-        out.extend(self.stribeck_warning(method));
+        out.extend(self.stribeck_warnings(method));
         out
     }
 
-    /// A Stribeck term whose speeds the low-speed cut leaves out ([`stribeck_cut_warning`]).
-    fn stribeck_warning(&self, method: Method) -> Option<Warning> {
+    /// A Stribeck term whose speeds the low-speed cut leaves out ([`crate::warnings::stribeck_cut_warning`]),
+    /// or whose column takes a Butterworth velocity filtered too close to the decimate
+    /// band ([`crate::warnings::stribeck_fq_warning`]; LS and IV: DIDIM's columns are the simulated loop's).
+    fn stribeck_warnings(&self, method: Method) -> Vec<Warning> {
         let model = self.settings.model();
         // Most models have none: no sort of the rows' speeds for them.
         let stribeck =
             |c: &crate::model::Column| matches!(c.kind, crate::model::ColumnKind::Stribeck { .. });
         if !model.columns().iter().any(stribeck) {
-            return None;
+            return vec![];
         }
         let (reg, _) = self.regression(method);
-        let cut = low_speed_cut(model, &reg.w, self.settings.low_speed())?;
-        crate::warnings::stribeck_cut_warning(model, cut, self.settings.low_speed())
+        let cut = low_speed_cut(model, &reg.w, self.settings.low_speed());
+        let measured_velocity = self.source(method) == DerivativeSource::Butterworth
+            && method.info().estimator != Estimator::OutputError;
+        let s = &self.settings;
+        cut.and_then(|cut| crate::warnings::stribeck_cut_warning(model, cut, s.low_speed()))
+            .into_iter()
+            .chain(
+                measured_velocity
+                    .then(|| {
+                        crate::warnings::stribeck_fq_warning(s.fq(), s.fp(), s.butterworth_order())
+                    })
+                    .flatten(),
+            )
+            .collect()
     }
 
     /// The residual's position-periodic part the model lacks, if any.

@@ -608,6 +608,36 @@ pub fn offset_missing_warning(
     ))
 }
 
+/// The Butterworth cut-off, as a multiple of the decimate band's edge fp, below which the
+/// velocity inside a Stribeck column is named: at 3·fp the order-4 filtfilt loses 0.015 %
+/// at fp, at the paper's 1.5·fp (60 against 40 Hz) 3.8 %.
+pub const STRIBECK_FQ_SHARE: f64 = 3.0;
+
+/// The `stribeck_fq` warning (LS and IV, whose columns take the Butterworth velocity): the
+/// cut-off `fq` is under [`STRIBECK_FQ_SHARE`] × `fp`, so the filtered velocity is low
+/// inside the band the decimation keeps, and the Stribeck column, which turns on at low
+/// speed, takes the error. On the speed ladder (vs = 10 mm/s, Fs = 10 N, the `emps` noise,
+/// the cut at vs/5) LS's Fs was −3.5 % at fq = 60 Hz, −1.5 % at 80, −0.7 % at 120 and
+/// 0.0 % at 200, with fp = 40 Hz; AIV's and DIDIM's did not move (docs/model.md).
+pub fn stribeck_fq_warning(fq: f64, fp: f64, order: usize) -> Option<Warning> {
+    if !(fq < STRIBECK_FQ_SHARE * fp) {
+        return None;
+    }
+    // filtfilt squares the magnitude: |H(f)|² = 1 / (1 + (f/fq)^(2n)).
+    let gain = 1.0 / (1.0 + (fp / fq).powi(2 * order as i32));
+    Some(warning(
+        "stribeck_fq",
+        format!(
+            "the Butterworth cut-off (--fq {} Hz) is under {STRIBECK_FQ_SHARE}× the decimate band's edge ({} Hz): \
+             its velocity is {:.1} % low there, and the Stribeck column, which turns on at low speed, takes the error; raise --fq to {}",
+            crate::settings::number_text(fq),
+            crate::settings::number_text(round_to_significant(fp, 3)),
+            100.0 * (1.0 - gain),
+            crate::settings::number_text((STRIBECK_FQ_SHARE * fp).ceil())
+        ),
+    ))
+}
+
 /// `x` rounded to `digits` significant digits.
 fn round_to_significant(x: f64, digits: i32) -> f64 {
     if x == 0.0 || !x.is_finite() {
@@ -684,6 +714,19 @@ mod tests {
         assert!(w.message.contains("--low-speed to 0.001 "), "{}", w.message);
         let plain = model("inertia + viscous + coulomb");
         assert!(stribeck_cut_warning(&plain, 0.02, 0.1).is_none());
+    }
+
+    /// The Butterworth velocity is named under 3·fp, with its loss at fp and the cut-off
+    /// to raise it to, and not at or above.
+    #[test]
+    fn a_butterworth_too_close_to_the_band_is_named_for_stribeck() {
+        let w = stribeck_fq_warning(60.0, 40.0, 4).expect("1.5 fp");
+        assert_eq!(w.code, "stribeck_fq");
+        assert!(w.message.contains("(--fq 60 Hz)"), "{}", w.message);
+        assert!(w.message.contains("3.8 % low"), "{}", w.message);
+        assert!(w.message.ends_with("raise --fq to 120"), "{}", w.message);
+        assert!(stribeck_fq_warning(120.0, 40.0, 4).is_none());
+        assert!(stribeck_fq_warning(f64::NAN, 40.0, 4).is_none());
     }
 
     /// The offset is named above its share of the residual, with the force it would take

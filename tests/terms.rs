@@ -206,9 +206,11 @@ fn the_shorthand_and_the_declared_model_give_the_same_numbers() {
 /// 16 mm/s are where the term acts. The default low-speed cut (0.1 of the 0.2 m/s top: 20
 /// mm/s) leaves exactly those rows out, and Fs came out 6.8 / 10.7 / 7.2 / 5.4 (LS, IV, AIV,
 /// DIDIM; 2353984 for DIDIM with the `paper` noise): every method says so (`stribeck_cut`)
-/// and proposes a cut of at most vs/4. With it (0.01) the warning is gone and AIV and DIDIM
-/// are within 2 % (measured 2026-12-22: −0.9 % and +0.1 %); LS and IV are not (−3.5 %,
-/// −2.5 %; the `stribeck` term stays outside the 2 % of the others, docs/model.md).
+/// and proposes a cut of at most vs/4. With it (0.01) AIV and DIDIM are within 2 %
+/// (measured 2026-12-22: −0.9 % and +0.1 %), and LS and IV, still −3.5 % and −2.5 %, say
+/// why (`stribeck_fq`: their Butterworth velocity at fq = 60 Hz is 3.8 % low at fp = 40
+/// Hz) and propose fq = 120 Hz. With both, every method is within 2 % (LS −0.7 %, IV
+/// −0.6 %) and no Stribeck warning is left.
 #[test]
 fn a_low_speed_cut_above_the_stribeck_velocity_is_named_and_the_proposed_cut_recovers_fs() {
     let model = "inertia + viscous + coulomb + stribeck(velocity = 0.01)";
@@ -220,13 +222,14 @@ fn a_low_speed_cut_above_the_stribeck_velocity_is_named_and_the_proposed_cut_rec
         args.extend_from_slice(&["--format", "json"]);
         serde_json::from_str(&idim(&args)).unwrap()
     };
-    let fired = |r: &serde_json::Value| {
+    let says = |r: &serde_json::Value, code: &str| {
         r["warnings"]
             .as_array()
             .unwrap()
             .iter()
-            .any(|w| w["code"] == "stribeck_cut")
+            .any(|w| w["code"] == code)
     };
+    let fired = |r: &serde_json::Value| says(r, "stribeck_cut");
     let default = run(&[]);
     for r in default["results"].as_array().unwrap() {
         assert!(fired(r), "{}: no stribeck_cut warning", r["method"]);
@@ -240,9 +243,27 @@ fn a_low_speed_cut_above_the_stribeck_velocity_is_named_and_the_proposed_cut_rec
             "{}: stribeck_cut at the proposed cut",
             r["method"]
         );
-        let fs = r["parameters"]["Fs"]["value"].as_f64().unwrap();
-        if r["method"] == "aiv" || r["method"] == "didim" {
-            assert!((fs - 10.0).abs() < 0.2, "{}: Fs = {fs}", r["method"]);
+        let butterworth = r["method"] == "ls" || r["method"] == "iv";
+        assert_eq!(says(r, "stribeck_fq"), butterworth, "{}", r["warnings"]);
+        if butterworth {
+            assert!(r["warnings"].to_string().contains("raise --fq to 120"));
+        }
+    }
+    let both = run(&["--low-speed", "0.01", "--fq", "120"]);
+    for r in both["results"].as_array().unwrap() {
+        assert!(!fired(r) && !says(r, "stribeck_fq"), "{}", r["warnings"]);
+        for (name, truth) in [
+            ("M", 95.1089),
+            ("Fv", 203.5034),
+            ("Fc", 20.3935),
+            ("Fs", 10.0),
+        ] {
+            let value = r["parameters"][name]["value"].as_f64().unwrap();
+            assert!(
+                ((value - truth) / truth).abs() < 0.02,
+                "{}: {name} = {value}",
+                r["method"]
+            );
         }
     }
 }
