@@ -376,7 +376,8 @@ fn mc_config(args: &MonteCarloArgs) -> Result<McConfig> {
         model,
         truth,
         controller,
-        laps: idim::synthetic::DEFAULT_LAPS,
+        trajectory: args.trajectory.shape(),
+        laps: args.trajectory.shape().default_laps(),
         settings,
         methods: crate::cli::methods_of(&args.method),
     })

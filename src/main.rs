@@ -10,10 +10,7 @@ use cli::{Cli, Command, Format, IdentifyArgs, SimulateArgs};
 use idim::dataset::Dataset;
 use idim::identify::identify;
 use idim::report;
-use idim::synthetic::{
-    DEFAULT_LAPS, EMPS_TS, Experiment, relative_error_pct, speed_ladder_reference,
-    trapezoid_reference,
-};
+use idim::synthetic::{EMPS_TS, Experiment, relative_error_pct};
 
 mod cli;
 mod commands;
@@ -152,16 +149,12 @@ fn run_simulate(args: &SimulateArgs) -> Result<()> {
         }
         None => {
             let ts = EMPS_TS;
-            // The ladder's lap is 10.5 s: two of them are about as long as the trapezoid's four.
-            let speeds = args.trajectory == Some(cli::Trajectory::Speeds);
-            let generate = |ts: f64, laps: usize| {
-                if speeds {
-                    speed_ladder_reference(ts, laps)
-                } else {
-                    trapezoid_reference(ts, laps)
-                }
-            };
-            let default_laps = if speeds { 2 } else { DEFAULT_LAPS };
+            let shape = args
+                .trajectory
+                .unwrap_or(cli::Trajectory::Trapezoid)
+                .shape();
+            let generate = |ts: f64, laps: usize| shape.reference(ts, laps);
+            let default_laps = shape.default_laps();
             let lap_samples = generate(ts, 1).len();
             let mut r = generate(ts, default_laps);
             if let Some(d) = args.duration {

@@ -21,7 +21,7 @@ use crate::settings::{DerivativeSource, RawSettings};
 use crate::simulation::{Controller, Integration};
 use crate::smoothing::{IrwDerivatives, SlopeAlignment, irw_derivatives};
 use crate::synthetic::Experiment;
-use crate::synthetic::{DEFAULT_LAPS, EMPS_TS, Noise, trapezoid_reference};
+use crate::synthetic::{DEFAULT_LAPS, EMPS_TS, Noise, ReferenceShape};
 
 /// What every run shares.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -33,7 +33,10 @@ pub struct McConfig {
     pub model: Model,
     pub truth: Vec<f64>,
     pub controller: Controller,
-    /// Laps of the EMPS-like reference.
+    /// The generated reference (the trapezoid unless declared).
+    #[serde(default, skip_serializing_if = "ReferenceShape::is_trapezoid")]
+    pub trajectory: ReferenceShape,
+    /// Laps of the reference.
     pub laps: usize,
     /// Named identification settings, each run on the same simulated experiments.
     pub settings: Vec<(String, RawSettings)>,
@@ -129,18 +132,19 @@ impl McConfig {
             model: settings.model().clone(),
             truth,
             controller: *settings.controller(),
+            trajectory: ReferenceShape::Trapezoid,
             laps: DEFAULT_LAPS,
             settings: vec![("current".to_string(), raw.clone())],
             methods: the_paper_methods(),
         }
     }
 
-    /// The EMPS-like experiment of `seed`.
+    /// The experiment of `seed` on the configuration's reference.
     ///
     /// When the noise draws nothing from the seed (an encoder step alone), the run starts at
     /// rest at a seeded fraction of a step from the reference, so runs still differ.
     pub fn experiment(&self, seed: u64) -> Experiment {
-        let reference = trapezoid_reference(EMPS_TS, self.laps);
+        let reference = self.trajectory.reference(EMPS_TS, self.laps);
         let start = self
             .noise
             .is_deterministic()

@@ -19,6 +19,7 @@ fn monte_carlo(noise: NoisePreset) {
         model: Model::classic(Friction::Symmetric, false).unwrap(),
         truth: vec![95.1089, 203.5034, 20.3935],
         controller: Controller::EMPS,
+        trajectory: Default::default(),
         laps: idim::synthetic::DEFAULT_LAPS,
         settings: vec![
             ("good".into(), raw(Preset::Good)),

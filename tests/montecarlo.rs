@@ -14,6 +14,7 @@ fn config() -> McConfig {
         model: Model::classic(Friction::Symmetric, false).unwrap(),
         truth: vec![95.1089, 203.5034, 20.3935],
         controller: Controller::EMPS,
+        trajectory: Default::default(),
         laps: 1,
         settings: vec![
             (
@@ -118,4 +119,32 @@ fn summary_statistics_are_those_of_the_runs() {
     assert!(m.ratio_ci[0] < m.ratio && m.ratio < m.ratio_ci[1]);
     // The paper's poor-setting effect: LS mass biased low.
     assert!(m.bias_pct < -10.0, "LS mass bias {} %", m.bias_pct);
+}
+
+/// `--trajectory speeds`: every run follows the speed ladder, the configuration says so in
+/// its JSON and reads back, and the trapezoid (the default) is left out of what is written,
+/// so that earlier records and outputs read and print as before.
+#[test]
+fn a_ladder_monte_carlo_runs_on_the_ladder_and_says_so() {
+    use idim::synthetic::{EMPS_TS, ReferenceShape, speed_ladder_reference, trapezoid_reference};
+    let trapezoid = config();
+    assert_eq!(
+        trapezoid.experiment(1).reference,
+        trapezoid_reference(EMPS_TS, 1)
+    );
+    let written = serde_json::to_string(&trapezoid).unwrap();
+    assert!(!written.contains("trajectory"), "{written}");
+    let ladder = McConfig {
+        trajectory: ReferenceShape::Speeds,
+        laps: ReferenceShape::Speeds.default_laps(),
+        ..config()
+    };
+    assert_eq!(
+        ladder.experiment(1).reference,
+        speed_ladder_reference(EMPS_TS, 2)
+    );
+    let written = serde_json::to_string(&ladder).unwrap();
+    assert!(written.contains(r#""trajectory":"speeds""#), "{written}");
+    let back: McConfig = serde_json::from_str(&written).unwrap();
+    assert_eq!(back, ladder);
 }

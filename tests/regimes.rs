@@ -151,6 +151,7 @@ fn a_hundred_run_monte_carlo_on_the_exact_plant_has_aiv_unbiased_with_right_sigm
         model: model(),
         truth: TRUTH.to_vec(),
         controller: Controller::EMPS,
+        trajectory: Default::default(),
         laps: idim::synthetic::DEFAULT_LAPS,
         settings: vec![
             ("good".into(), raw(Preset::Good)),
@@ -187,6 +188,7 @@ fn the_regime_matrix_runs_every_regime_with_the_same_seeds() {
         model: Model::classic(Friction::Symmetric, false).unwrap(),
         truth: model().published_parameters()[..3].to_vec(),
         controller: Controller::EMPS,
+        trajectory: Default::default(),
         laps: 1,
         settings: vec![("good".into(), RawSettings::default())],
         methods: idim::method::Method::ALL.to_vec(),

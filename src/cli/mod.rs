@@ -138,6 +138,15 @@ pub struct MonteCarloArgs {
     pub noise: Noise,
     #[command(flatten)]
     pub plant_law: PlantLawFlags,
+    /// The generated reference of every experiment (the ladder excites Stribeck and
+    /// quadratic friction, which the trapezoid's three speeds do not).
+    #[arg(
+        long,
+        value_enum,
+        default_value = "trapezoid",
+        conflicts_with = "robot"
+    )]
+    pub trajectory: Trajectory,
     /// True parameters in model order (default: the benchmark's published values).
     #[arg(
         long,
@@ -293,6 +302,16 @@ pub enum Trajectory {
     /// Eight plateau speeds doubling from 2 mm/s to 0.2 m/s, out and back, with rest
     /// between moves (excites Stribeck and quadratic friction).
     Speeds,
+}
+
+impl Trajectory {
+    /// The core's name of the reference.
+    pub fn shape(self) -> idim::synthetic::ReferenceShape {
+        match self {
+            Trajectory::Trapezoid => idim::synthetic::ReferenceShape::Trapezoid,
+            Trajectory::Speeds => idim::synthetic::ReferenceShape::Speeds,
+        }
+    }
 }
 
 #[derive(Debug, Args)]

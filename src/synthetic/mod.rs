@@ -17,7 +17,8 @@ mod reference;
 
 pub use noise::{Ar1, Noise, NoisePreset, PAPER_AR1, Ripple};
 pub use reference::{
-    DEFAULT_LAPS, EMPS_TS, LADDER_SPEEDS, LAP_SAMPLES, speed_ladder_reference, trapezoid_reference,
+    DEFAULT_LAPS, EMPS_TS, LADDER_SPEEDS, LAP_SAMPLES, ReferenceShape, speed_ladder_reference,
+    trapezoid_reference,
 };
 
 /// A fully specified synthetic experiment.

@@ -9,6 +9,40 @@ pub const LAP_SAMPLES: usize = 6256;
 /// Laps of a default experiment (25.024 s at 1 kHz, as DATA_EMPS).
 pub const DEFAULT_LAPS: usize = 4;
 
+/// Which generated reference an experiment follows.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ReferenceShape {
+    /// [`trapezoid_reference`].
+    #[default]
+    Trapezoid,
+    /// [`speed_ladder_reference`].
+    Speeds,
+}
+
+impl ReferenceShape {
+    /// The reference of `laps` laps sampled every `ts`.
+    pub fn reference(self, ts: f64, laps: usize) -> Vec<f64> {
+        match self {
+            ReferenceShape::Trapezoid => trapezoid_reference(ts, laps),
+            ReferenceShape::Speeds => speed_ladder_reference(ts, laps),
+        }
+    }
+
+    /// The laps of a default experiment: about 25 s either way (the ladder's lap is 10.5 s).
+    pub fn default_laps(self) -> usize {
+        match self {
+            ReferenceShape::Trapezoid => DEFAULT_LAPS,
+            ReferenceShape::Speeds => 2,
+        }
+    }
+
+    /// True for the trapezoid (the default, left out of written configurations).
+    pub fn is_trapezoid(&self) -> bool {
+        *self == ReferenceShape::Trapezoid
+    }
+}
+
 /// The EMPS-like reference of docs/method.md §3.2: four positive moves with plateau speeds
 /// v₁, 2v₁, 3v₁, v₁ (v₁ = 0.0415 m/s, acceleration ±0.83 m/s²), then the four mirrored
 /// negative moves, one zero-acceleration sample between moves; `laps` laps, from q = 0 at
