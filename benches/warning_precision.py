@@ -25,17 +25,25 @@ import tempfile
 IDIM = os.path.join(os.path.dirname(__file__), "..", "target", "release", "idim")
 EMPS = sys.argv[1] if len(sys.argv) > 1 else os.path.join("..", "shared", "emps")
 
-# Warnings whose statement a correct model with known truth contradicts.
+# Warnings whose statement a correct model with known truth contradicts whenever they fire.
 CONTRADICTED = {
-    "model_error": "the model is the simulated one",
-    "ar_dc_gain": "it says the residual is model error",
-    "aiv_iv_disagree": "both estimate the simulated truth",
-    "residual_ratio": "AIV fits the same model",
     "implausible": "the truth is plausible",
     "not_excited": "the trajectory moves both ways",
     "position_periodic": "the simulated model has no ripple",
     "offset_missing": "the simulated model has no offset",
+    "controller_misfit": "the simulated controller is the declared one",
 }
+
+# Warnings that say AIV's estimate or its σ cannot be taken as they stand (the verdict then
+# reports IV): the truth contradicts one only in a run where AIV is within 3 of its σ of the
+# truth on every parameter, and confirms it where AIV is not.
+SIGMA_CLAIMS = {
+    "model_error": "the residual repeats from lap to lap, so AIV's σ do not hold",
+    "ar_dc_gain": "the residual is probably not noise",
+    "aiv_iv_disagree": "one of AIV's and IV's σ is wrong",
+    "residual_ratio": "AIV fits worse than IV",
+}
+HOLDS_SIGMAS = 3.0
 
 
 def run(args):
@@ -85,11 +93,25 @@ def simulink_run(emps, path):
             f.write(f"{ti!r},{q[i]!r},{qg[k] + a * (qg[k + 1] - qg[k])!r},{force[i] / gtau!r}\n")
 
 
+def report_of(data, *extra):
+    return json.loads(run(["identify", data, "--format", "json", *extra]))
+
+
 def warnings_of(data, *extra):
-    report = json.loads(run(["identify", data, "--format", "json", *extra]))
+    report = report_of(data, *extra)
     for r in report["results"]:
         for w in r["warnings"]:
             yield r["method"], w["code"]
+
+
+def aiv_holds(report, truth):
+    """True if AIV's estimate is within HOLDS_SIGMAS of its σ of the truth on every parameter."""
+    aiv = next(r for r in report["results"] if r["method"] == "aiv")
+    names = ["M", "Fv", "Fc"]
+    return all(
+        abs(aiv["parameters"][n]["value"] - t) <= HOLDS_SIGMAS * aiv["parameters"][n]["std"]
+        for n, t in zip(names, truth)
+    )
 
 
 def main():
@@ -112,26 +134,41 @@ def main():
                     for seed in [1, 2]:
                         cases.append((tname, traj, noise, plant, params, gains, seed))
     counts = collections.Counter()
+    contradicted = collections.Counter()
     runs = collections.Counter()
+    holding = collections.Counter()
     for n, (tname, traj, noise, plant, params, gains, seed) in enumerate(cases):
         out = os.path.join(tmp, f"case{n}.csv")
         run(["simulate", "--out", out, *traj, "--noise", noise, "--plant-friction", plant,
              "--params", params, "--seed", str(seed), *gains])
         runs[tname] += 1
-        for method, code in set(warnings_of(out)):
+        report = report_of(out)
+        holds = aiv_holds(report, [float(v) for v in params.split(",")])
+        holding[tname] += holds
+        for method, code in {(r["method"], w["code"]) for r in report["results"] for w in r["warnings"]}:
             counts[(tname, method, code)] += 1
+            if code in CONTRADICTED or (code in SIGMA_CLAIMS and holds):
+                contradicted[(tname, method, code)] += 1
     codes = sorted({c for (_, _, c) in counts})
     print(f"Correct-model data: {sum(runs.values())} simulated experiments "
-          "(noise none/emps/paper/real × plant smooth/exact × three masses and gains × two seeds).\n")
-    print("| warning | method | " + " | ".join(f"{t} ({runs[t]})" for t in trajectories) + " | contradicted by the truth? |")
+          "(noise none/emps/paper/real × plant smooth/exact × three masses and gains × two seeds). "
+          "Each cell: runs where the warning fired, and in brackets those where the truth contradicts it.\n")
+    print("| warning | method | " + " | ".join(f"{t} ({runs[t]})" for t in trajectories) + " | when the truth contradicts it |")
     print("|---|---|" + "---|" * len(trajectories) + "---|")
     for code in codes:
         for method in ["ls", "iv", "aiv"]:
-            row = [counts[(t, method, code)] for t in trajectories]
-            if sum(row) == 0:
+            row = [(counts[(t, method, code)], contradicted[(t, method, code)]) for t in trajectories]
+            if sum(c for c, _ in row) == 0:
                 continue
-            verdict = f"yes: {CONTRADICTED[code]}" if code in CONTRADICTED else "no"
-            print(f"| `{code}` | {method} | " + " | ".join(str(c) for c in row) + f" | {verdict} |")
+            if code in CONTRADICTED:
+                when = f"always ({CONTRADICTED[code]})"
+            elif code in SIGMA_CLAIMS:
+                when = f"when AIV is within {HOLDS_SIGMAS:g} σ of the truth ({SIGMA_CLAIMS[code]})"
+            else:
+                when = "never"
+            print(f"| `{code}` | {method} | " + " | ".join(f"{c} ({x})" for c, x in row) + f" | {when} |")
+    print("\nRuns where AIV is within " + f"{HOLDS_SIGMAS:g} σ of the truth on every parameter: "
+          + ", ".join(f"{t} {holding[t]} of {runs[t]}" for t in trajectories) + ".")
     print("\nThe real files, with the defaults:\n")
     for name in ["DATA_EMPS.mat", "DATA_EMPS_PULSES.mat"]:
         path = os.path.join(EMPS, name)
