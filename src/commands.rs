@@ -407,7 +407,12 @@ pub fn truth_of(raw: &RawSettings, params: Option<&[f64]>) -> Result<(Model, Vec
 
 /// `idim montecarlo` and `idim montecarlo merge`.
 pub fn montecarlo(args: &MonteCarloArgs) -> Result<()> {
-    if let Some(McCommand::Merge { files, format }) = &args.merge {
+    if let Some(McCommand::Merge {
+        files,
+        robot,
+        format,
+    }) = &args.merge
+    {
         let texts = files
             .iter()
             .map(|f| {
@@ -418,6 +423,9 @@ pub fn montecarlo(args: &MonteCarloArgs) -> Result<()> {
                 ))
             })
             .collect::<Result<Vec<_>>>()?;
+        if let Some(robot) = robot {
+            return crate::robot_commands::merge(robot, &texts, *format);
+        }
         let (config, records) = read_jsonl(&texts)?;
         return print_mc(&summarise(&config, &records)?, *format);
     }

@@ -449,6 +449,16 @@ pub enum JsonlLine {
     Run { record: RunRecord },
 }
 
+/// The `kind` of a per-run line (`header`, `run`, or a robot's `robot_header`,
+/// `robot_run`), if it has one.
+pub fn line_kind(line: &str) -> Option<String> {
+    #[derive(Deserialize)]
+    struct Kind {
+        kind: String,
+    }
+    serde_json::from_str::<Kind>(line).ok().map(|k| k.kind)
+}
+
 /// Every run's estimates have one value per parameter of the model.
 /// The largest estimate or standard deviation a record may hold: past it the sums of the
 /// summary overflow (a θ of 1e308 gave σ – and a ratio of 0.00).
@@ -498,7 +508,15 @@ pub fn read_jsonl(files: &[(String, String)]) -> Result<(McConfig, Vec<RunRecord
             .enumerate()
             .filter(|(_, l)| !l.trim().is_empty())
         {
-            match serde_json::from_str::<JsonlLine>(line).map_err(|e| bad(i + 1, format!("not a Monte Carlo record ({e})")))? {
+            let parsed = serde_json::from_str::<JsonlLine>(line).map_err(|e| {
+                let what = if line_kind(line).is_some_and(|k| k.starts_with("robot_")) {
+                    "a robot Monte Carlo's record: merge it with --robot FILE.toml, the description it was run with".to_string()
+                } else {
+                    format!("not a Monte Carlo record ({e})")
+                };
+                bad(i + 1, what)
+            })?;
+            match parsed {
                 JsonlLine::Header { config: c } => match &config {
                     None => config = Some(*c),
                     Some(existing) if *existing == *c => {}

@@ -21,7 +21,8 @@ use idim::robot::identify::{RobotEstimate, RobotSettings, identify_robot_ls};
 use idim::robot::instrumental::{
     RobotDidimRun, RobotIvRun, identify_robot_didim, identify_robot_iv, identify_robot_iv_and_didim,
 };
-use idim::robot::montecarlo::{RobotMcConfig, robot_monte_carlo};
+use idim::robot::mc_records::{header_of, jsonl_text, read_robot_jsonl};
+use idim::robot::montecarlo::{RobotMcConfig, robot_mc_runs, robot_mc_summary};
 use idim::robot::options::{RobotOptions, robot_options};
 use idim::robot::simulate::{Stepping, simulate_experiment};
 use idim::robot::validate::validate_robot;
@@ -326,20 +327,63 @@ pub fn montecarlo(args: &MonteCarloArgs, robot_path: &Path) -> Result<()> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(args.threads)
         .build()?;
-    let summary = pool.install(|| robot_monte_carlo(&robot, &base, &config, &progress))?;
+    let records = pool.install(|| robot_mc_runs(&robot, &base, &config, &progress))?;
     bar.finish_and_clear();
     let setup = RobotMcSetup {
         noise: args.noise.describe(),
         duration_s: duration,
         excitation: excitation.describe(),
     };
-    match args.format {
+    if let Some(path) = &args.per_run {
+        let header = header_of(
+            &robot,
+            &config,
+            base.rank(),
+            (setup.noise.clone(), setup.excitation.clone(), duration),
+        );
+        crate::write_atomically(path, jsonl_text(&header, &records)?.as_bytes())?;
+    }
+    let summary = robot_mc_summary(&robot, &base, &config.methods, &records);
+    print_robot_mc(&robot, &summary, &setup, args.format)
+}
+
+/// `idim montecarlo merge --robot FILE A.jsonl B.jsonl …`: the summary of shards `texts`
+/// (path, text) of a robot Monte Carlo, exactly that of one run over their seeds.
+pub fn merge(robot_path: &Path, texts: &[(String, String)], format: Format) -> Result<()> {
+    let robot = RobotDescription::load(robot_path)?;
+    let base = BaseParameters::of_model(&robot.model, BASE_STATES, BASE_SEED);
+    let (header, records) = read_robot_jsonl(&robot, texts)?;
+    if header.parameters != base.rank() {
+        bail!(
+            "{}: the shards hold {} base parameters, the description {}",
+            robot_path.display(),
+            header.parameters,
+            base.rank()
+        );
+    }
+    let setup = RobotMcSetup {
+        noise: header.noise.clone(),
+        duration_s: header.duration_s,
+        excitation: header.excitation.clone(),
+    };
+    let summary = robot_mc_summary(&robot, &base, &header.methods, &records);
+    print_robot_mc(&robot, &summary, &setup, format)
+}
+
+/// The robot Monte Carlo's report; an error when no run of any method converged.
+fn print_robot_mc(
+    robot: &RobotDescription,
+    summary: &idim::robot::montecarlo::RobotMcSummary,
+    setup: &RobotMcSetup,
+    format: Format,
+) -> Result<()> {
+    match format {
         Format::Json => crate::emit(&format!(
             "{}\n",
-            idim::report::robot::montecarlo_json(&robot, &summary, &setup)
+            idim::report::robot::montecarlo_json(robot, summary, setup)
         ))?,
         Format::Table => crate::emit(&idim::report::robot::montecarlo_table(
-            &robot, &summary, &setup,
+            robot, summary, setup,
         ))?,
     }
     if summary.methods.iter().all(|m| m.used == 0) {

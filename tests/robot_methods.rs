@@ -553,3 +553,80 @@ fn didims_model_efforts_are_the_simulated_ones() {
     );
     assert!(misfit(Method::Iv) < 1e-9, "IV: {}", misfit(Method::Iv));
 }
+
+/// A robot Monte Carlo split into shards (`--seed S --runs N --per-run FILE`) merges, in any
+/// order, into exactly the report of one run over the same seeds; shards that overlap,
+/// differ, are of another robot or are the axis's are refused, naming the file and line.
+#[test]
+fn robot_shards_merge_into_the_report_of_one_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let at = |name: &str| dir.path().join(name).to_str().unwrap().to_string();
+    let planar = repo_file("data/robots/planar_2r.toml");
+    let planar = planar.to_str().unwrap();
+    let mc = |extra: &[&str]| {
+        let mut args = vec![
+            "montecarlo",
+            "--robot",
+            planar,
+            "--duration",
+            "8",
+            "--noise",
+            "encoder=5e-8,ar1=0.2@0.95",
+            "--method",
+            "ls,iv,aiv",
+            "--format",
+            "json",
+        ];
+        args.extend_from_slice(extra);
+        common::idim_ok(&args)
+    };
+    let one = mc(&["--runs", "4"]);
+    let (a, b, c) = (at("a.jsonl"), at("b.jsonl"), at("c.jsonl"));
+    mc(&["--runs", "2", "--per-run", &a]);
+    mc(&["--runs", "2", "--seed", "3", "--per-run", &b]);
+    let merged = common::idim_ok(&[
+        "montecarlo",
+        "merge",
+        "--robot",
+        planar,
+        &b,
+        &a,
+        "--format",
+        "json",
+    ]);
+    assert_eq!(merged, one, "the merged shards differ from one run");
+
+    let refused = |args: &[&str]| {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_idim"))
+            .args(args)
+            .output()
+            .unwrap();
+        assert!(!out.status.success(), "{args:?} was accepted");
+        String::from_utf8_lossy(&out.stderr).into_owned()
+    };
+    let twice = refused(&["montecarlo", "merge", "--robot", planar, &a, &a]);
+    assert!(twice.contains("appears twice"), "{twice}");
+    mc(&[
+        "--runs",
+        "2",
+        "--seed",
+        "3",
+        "--max-ar",
+        "5",
+        "--per-run",
+        &c,
+    ]);
+    let other = refused(&["montecarlo", "merge", "--robot", planar, &a, &c]);
+    assert!(other.contains("differs from the first file's"), "{other}");
+    let stiffer = common::planar_variant(dir.path(), "stiffer.toml", &[("kp = 40.0", "kp = 45.0")]);
+    let robot = refused(&[
+        "montecarlo",
+        "merge",
+        "--robot",
+        stiffer.to_str().unwrap(),
+        &a,
+    ]);
+    assert!(robot.contains("another robot"), "{robot}");
+    let axis_merge = refused(&["montecarlo", "merge", &a]);
+    assert!(axis_merge.contains("--robot FILE.toml"), "{axis_merge}");
+}

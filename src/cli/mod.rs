@@ -177,7 +177,7 @@ pub struct MonteCarloArgs {
     /// Simulate and identify the robot of this description (TOML naming a URDF) under a
     /// Fourier excitation, the same in every run, instead of the axis: per base parameter
     /// each method's bias and σ ratio.
-    #[arg(long, value_name = "FILE.toml", conflicts_with_all = ["regimes", "per_run", "params"])]
+    #[arg(long, value_name = "FILE.toml", conflicts_with_all = ["regimes", "params"])]
     pub robot: Option<PathBuf>,
     /// A robot experiment's length, s (default 20).
     #[arg(long, value_name = "S", requires = "robot")]
@@ -201,6 +201,9 @@ pub enum McCommand {
         /// Per-run JSON-lines files written with --per-run.
         #[arg(required = true)]
         files: Vec<PathBuf>,
+        /// The robot description the shards were run with (shards of a robot Monte Carlo).
+        #[arg(long, value_name = "FILE.toml")]
+        robot: Option<PathBuf>,
         #[arg(long, value_enum, default_value = "table")]
         format: Format,
     },

@@ -21,6 +21,7 @@ pub mod inertia;
 pub mod instrumental;
 pub mod instruments;
 pub mod joint_noise;
+pub mod mc_records;
 pub mod model;
 pub mod montecarlo;
 pub mod options;

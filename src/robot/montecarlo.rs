@@ -44,7 +44,7 @@ pub struct RobotMcConfig {
 }
 
 /// One method's estimate in one run, or why it failed.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum RobotOutcome {
     Estimate {
         theta: Vec<f64>,
@@ -77,6 +77,14 @@ pub struct RobotMcSummary {
     pub methods: Vec<RobotMcMethod>,
 }
 
+/// One run: its noise seed and each method's outcome, in the configuration's order (a
+/// line of a `--per-run` file).
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct RobotRunRecord {
+    pub seed: u64,
+    pub outcomes: Vec<RobotOutcome>,
+}
+
 /// Runs the Monte Carlo (the runs on every core of the current pool; the result does not
 /// depend on how many). `progress` is told the number of runs done after each.
 pub fn robot_monte_carlo(
@@ -85,29 +93,53 @@ pub fn robot_monte_carlo(
     config: &RobotMcConfig,
     progress: &(dyn Fn(usize) + Sync),
 ) -> Result<RobotMcSummary> {
+    let records = robot_mc_runs(robot, base, config, progress)?;
+    Ok(robot_mc_summary(robot, base, &config.methods, &records))
+}
+
+/// Every run of the Monte Carlo, in seed order.
+pub fn robot_mc_runs(
+    robot: &RobotDescription,
+    base: &BaseParameters,
+    config: &RobotMcConfig,
+    progress: &(dyn Fn(usize) + Sync),
+) -> Result<Vec<RobotRunRecord>> {
     let done = AtomicUsize::new(0);
-    let outcomes: Vec<Vec<RobotOutcome>> = (0..config.runs)
+    (0..config.runs)
         .into_par_iter()
         .map(|i| {
-            let outcome = one_run(robot, base, config, config.first_seed + i as u64);
+            let seed = config.first_seed + i as u64;
+            let outcomes = one_run(robot, base, config, seed);
             progress(done.fetch_add(1, Ordering::Relaxed) + 1);
-            outcome
+            Ok(RobotRunRecord {
+                seed,
+                outcomes: outcomes?,
+            })
         })
-        .collect::<Result<_>>()?;
+        .collect()
+}
+
+/// The summary of `records` (runs of `methods`, in seed order, none twice; shards merged
+/// give exactly the summary of one run over their seeds).
+pub fn robot_mc_summary(
+    robot: &RobotDescription,
+    base: &BaseParameters,
+    methods: &[Method],
+    records: &[RobotRunRecord],
+) -> RobotMcSummary {
     let truth = base.values(&robot.true_parameters());
-    let methods = config
-        .methods
+    let summaries = methods
         .iter()
         .enumerate()
-        .map(|(m, &method)| summarise(method, &truth, outcomes.iter().map(|run| &run[m])))
+        .map(|(m, &method)| summarise(method, &truth, records.iter().map(|r| &r.outcomes[m])))
         .collect();
-    Ok(RobotMcSummary {
-        runs: config.runs,
-        first_seed: config.first_seed,
+    RobotMcSummary {
+        runs: records.len(),
+        first_seed: records.first().map_or(0, |r| r.seed),
         names: base.names(),
         truth,
-        methods,
-    })
+        methods: summaries,
+    }
 }
 
 /// One experiment and every method's outcome on it (a simulation that fails is an error
