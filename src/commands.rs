@@ -430,6 +430,9 @@ pub fn montecarlo(args: &MonteCarloArgs) -> Result<()> {
         return print_mc(&summarise(&config, &records)?, *format);
     }
     idim::montecarlo::check_counts(args.runs, args.threads)?;
+    if let (Some(path), Some(config_file)) = (&args.per_run, &args.flags.config) {
+        idim::output::check_not_an_input(path, &[config_file])?;
+    }
     let config = mc_config(args)?;
     if args.regimes {
         return regimes(&config, args);

@@ -121,17 +121,7 @@ fn run_simulate(args: &SimulateArgs) -> Result<()> {
         return robot::simulate(args, robot);
     }
     let plant = &commands::raw_settings(&args.plant.raw, args.plant.config.as_deref())?;
-    let extension = args
-        .out
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase);
-    if !matches!(extension.as_deref(), Some("csv") | Some("txt")) {
-        bail!(
-            "{}: simulate writes CSV; give the output a .csv name",
-            args.out.display()
-        );
-    }
+    check_csv_output(&args.out)?;
     if let Some(reference) = &args.reference {
         idim::output::check_not_an_input(&args.out, &[reference])?;
     }
@@ -216,6 +206,21 @@ pub(crate) fn emit(text: &str) -> Result<()> {
 }
 
 /// Writes `bytes` to `path` through a temporary file; the error names `path`.
+/// Refuses an output name that is not CSV's (`simulate` writes CSV only).
+pub(crate) fn check_csv_output(out: &std::path::Path) -> Result<()> {
+    let extension = out
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    if !matches!(extension.as_deref(), Some("csv") | Some("txt")) {
+        bail!(
+            "{}: simulate writes CSV; give the output a .csv name",
+            out.display()
+        );
+    }
+    Ok(())
+}
+
 pub(crate) fn write_atomically(path: &std::path::Path, bytes: &[u8]) -> Result<()> {
     idim::output::write_atomically(path, bytes)
         .with_context(|| format!("{}: cannot write", path.display()))

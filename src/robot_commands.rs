@@ -59,7 +59,9 @@ fn describe(args: &RobotDescribeArgs) -> Result<()> {
 
 /// `idim simulate --robot FILE --out F.csv`.
 pub fn simulate(args: &SimulateArgs, robot_path: &Path) -> Result<()> {
+    crate::check_csv_output(&args.out)?;
     let robot = RobotDescription::load(robot_path)?;
+    idim::output::check_not_an_input(&args.out, &[robot_path, &robot.urdf])?;
     let stepping = Stepping::default();
     let duration = robot_duration(args.duration, stepping)?;
     let samples = (duration / stepping.ts).round() as usize;
@@ -285,6 +287,7 @@ pub fn tui(args: &crate::cli::TuiArgs, data: &Path, robot: &Path) -> Result<()> 
         options: options_of(&args.flags)?,
         methods: robot_methods(&args.method)?,
         theme: args.theme.clone(),
+        config: args.flags.config.clone(),
         ascii: args.ascii || !crate::cli::utf8_locale(),
         script: args.script.clone(),
         size: args.size.clone(),
@@ -306,6 +309,14 @@ pub fn montecarlo(args: &MonteCarloArgs, robot_path: &Path) -> Result<()> {
     let methods = robot_methods(&args.method)?;
     let options = options_of(&args.flags)?;
     let robot = RobotDescription::load(robot_path)?;
+    if let Some(path) = &args.per_run {
+        let config_file = args.flags.config.as_deref();
+        let inputs: Vec<&Path> = [robot_path, &robot.urdf]
+            .into_iter()
+            .chain(config_file)
+            .collect();
+        idim::output::check_not_an_input(path, &inputs)?;
+    }
     let base = BaseParameters::of_model(&robot.model, BASE_STATES, BASE_SEED);
     let stepping = Stepping::default();
     let duration = robot_duration(args.duration, stepping)?;

@@ -240,6 +240,138 @@ fn outputs_never_overwrite_inputs() {
     );
 }
 
+/// Found 2026-12-22: `simulate --robot R --out R` wrote its CSV over the description (and
+/// `--out` over its URDF), and `montecarlo --per-run` over a `--config` file or, with
+/// `--robot`, over the description. Every output of a robot command, and the per-run file,
+/// is checked against the run's inputs; the robot's `simulate` asks for a .csv name as the
+/// axis's does.
+#[test]
+fn robot_and_monte_carlo_outputs_never_overwrite_their_inputs() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let robot = common::planar_variant(d, "arm.toml", &[]);
+    let robot = robot.to_str().unwrap();
+    std::fs::write(d.join("cfg.toml"), "fq = 60\n").unwrap();
+    let before = digest(d);
+    for out in ["arm.toml", "planar_2r.urdf"] {
+        fails(
+            d,
+            &[
+                "simulate",
+                "--robot",
+                robot,
+                "--duration",
+                "1",
+                "--out",
+                out,
+            ],
+            ".csv",
+        );
+        fails(
+            d,
+            &[
+                "montecarlo",
+                "--robot",
+                robot,
+                "--runs",
+                "2",
+                "--duration",
+                "1",
+                "--method",
+                "ls",
+                "--per-run",
+                out,
+            ],
+            "refusing to overwrite",
+        );
+    }
+    assert_eq!(before, digest(d), "an input changed");
+    // The robot interface's screens: nor over the URDF, the settings file or the theme.
+    let data = d.join("run.csv");
+    let data = data.to_str().unwrap();
+    let o = idim(
+        d,
+        &[
+            "simulate",
+            "--robot",
+            robot,
+            "--duration",
+            "2",
+            "--out",
+            data,
+        ],
+    );
+    assert!(o.ok, "{}", o.stderr);
+    std::fs::write(d.join("s.script"), "key s\n").unwrap();
+    std::fs::copy(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("themes/mono.toml"),
+        d.join("look.toml"),
+    )
+    .unwrap();
+    let before = digest(d);
+    for out in [
+        "planar_2r.urdf",
+        "cfg.toml",
+        "look.toml",
+        "run.csv",
+        "s.script",
+    ] {
+        fails(
+            d,
+            &[
+                "tui",
+                data,
+                "--robot",
+                robot,
+                "--config",
+                "cfg.toml",
+                "--theme",
+                "look.toml",
+                "--script",
+                "s.script",
+                "--size",
+                "80x24",
+                "--screen-out",
+                out,
+            ],
+            "refusing to overwrite",
+        );
+    }
+    assert_eq!(before, digest(d), "an input changed");
+    // A description named as text is still an input.
+    std::fs::copy(d.join("arm.toml"), d.join("arm.txt")).unwrap();
+    let before = digest(d);
+    fails(
+        d,
+        &[
+            "simulate",
+            "--robot",
+            "arm.txt",
+            "--duration",
+            "1",
+            "--out",
+            "arm.txt",
+        ],
+        "refusing to overwrite",
+    );
+    fails(
+        d,
+        &[
+            "montecarlo",
+            "--runs",
+            "2",
+            "--setting",
+            "good",
+            "--config",
+            "cfg.toml",
+            "--per-run",
+            "cfg.toml",
+        ],
+        "refusing to overwrite",
+    );
+    assert_eq!(before, digest(d), "an input changed");
+}
+
 #[test]
 fn counts_and_sizes_are_refused_before_allocating() {
     let tmp = tempfile::tempdir().unwrap();

@@ -58,6 +58,7 @@ fn options(data: &Path, robot: &Path) -> RobotTuiOptions {
         options: Default::default(),
         methods: EVERY.to_vec(),
         theme: None,
+        config: None,
         ascii: false,
         script: None,
         size: "100x30".into(),

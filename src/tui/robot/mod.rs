@@ -45,6 +45,9 @@ pub struct RobotTuiOptions {
     pub options: RobotOptions,
     pub methods: Vec<Method>,
     pub theme: Option<String>,
+    /// The settings file the options were read from, if any (an input no output may
+    /// overwrite).
+    pub config: Option<PathBuf>,
     pub ascii: bool,
     pub script: Option<PathBuf>,
     pub size: String,
@@ -229,7 +232,13 @@ fn run_script(
 ) -> Result<(), TuiError> {
     let (w, h) = parse_size(&args.size)?;
     let (file, text) = super::script::read_script(path)?;
-    let inputs_read: Vec<&Path> = vec![path, &args.data, &args.robot];
+    let urdf = inputs.robot.urdf.clone();
+    let theme = args.theme.as_deref().map(Path::new).filter(|p| p.is_file());
+    let inputs_read: Vec<&Path> = [path, &args.data, &args.robot, &urdf]
+        .into_iter()
+        .chain(args.config.as_deref())
+        .chain(theme)
+        .collect();
     let mut session = RobotHeadless::new(app, inputs, w, h);
     let dir = super::script::snapshot_dir(args.screen_out.as_deref());
     for (i, line) in text.lines().enumerate() {
