@@ -494,38 +494,101 @@ fn record_problem(config: &McConfig, r: &RunRecord) -> Option<String> {
     None
 }
 
-/// Parses per-run JSONL files; every file's configuration must be the same.
-pub fn read_jsonl(files: &[(String, String)]) -> Result<(McConfig, Vec<RunRecord>)> {
-    let mut config: Option<McConfig> = None;
-    let mut records = Vec::new();
+/// One line of per-run files, parsed: its file, its line number and what it holds.
+pub struct ParsedLine<L> {
+    pub path: String,
+    pub line: usize,
+    pub parsed: L,
+}
+
+/// Every non-empty line of the per-run `files` (path, text) as an `L`. A line that is not
+/// one is an error naming its file and line: `foreign` gives what the line is instead from
+/// its `kind` (the other Monte Carlo's records), else serde's reason follows `what`.
+pub fn jsonl_lines<L: serde::de::DeserializeOwned>(
+    files: &[(String, String)],
+    foreign: impl Fn(&str) -> Option<&'static str>,
+    what: &str,
+) -> Result<Vec<ParsedLine<L>>> {
+    let mut out = Vec::new();
     for (path, text) in files {
-        let bad = |line: usize, what: String| Error::Data {
-            path: path.into(),
-            what: format!("line {line}: {what}"),
-        };
         for (i, line) in text
             .lines()
             .enumerate()
             .filter(|(_, l)| !l.trim().is_empty())
         {
-            let parsed = serde_json::from_str::<JsonlLine>(line).map_err(|e| {
-                let what = if line_kind(line).is_some_and(|k| k.starts_with("robot_")) {
-                    "a robot Monte Carlo's record: merge it with --robot FILE.toml, the description it was run with".to_string()
-                } else {
-                    format!("not a Monte Carlo record ({e})")
-                };
-                bad(i + 1, what)
+            let parsed = serde_json::from_str::<L>(line).map_err(|e| Error::Data {
+                path: path.into(),
+                what: format!(
+                    "line {}: {}",
+                    i + 1,
+                    line_kind(line)
+                        .and_then(|k| foreign(&k))
+                        .map_or_else(|| format!("not {what} ({e})"), str::to_string)
+                ),
             })?;
-            match parsed {
-                JsonlLine::Header { config: c } => match &config {
-                    None => config = Some(*c),
-                    Some(existing) if *existing == *c => {}
-                    Some(_) => return Err(bad(i + 1, "its configuration differs from the first file's: these shards are not of one experiment".into())),
-                },
-                JsonlLine::Run { record } => records.push((path.as_str(), i + 1, record)),
-            }
+            out.push(ParsedLine {
+                path: path.clone(),
+                line: i + 1,
+                parsed,
+            });
         }
     }
+    Ok(out)
+}
+
+/// What a per-run line holds, whatever the Monte Carlo: the shared header or one run.
+pub enum HeaderOrRun<H, R> {
+    Header(H),
+    Run(R),
+}
+
+/// A record with the file and line it came from.
+pub type LocatedRecord<R> = (String, usize, R);
+
+/// The header the `lines` share and their runs. Every header after the first must equal it
+/// (else the error names its file and line: shards of two experiments).
+pub fn headers_and_runs<L, H: PartialEq, R>(
+    lines: Vec<ParsedLine<L>>,
+    split: impl Fn(L) -> HeaderOrRun<H, R>,
+) -> Result<(Option<H>, Vec<LocatedRecord<R>>)> {
+    let mut header: Option<H> = None;
+    let mut runs = Vec::new();
+    for l in lines {
+        match split(l.parsed) {
+            HeaderOrRun::Header(h) => match &header {
+                None => header = Some(h),
+                Some(existing) if *existing == h => {}
+                Some(_) => {
+                    return Err(Error::Data {
+                        path: l.path.into(),
+                        what: format!(
+                            "line {}: its configuration differs from the first file's: these shards are not of one experiment",
+                            l.line
+                        ),
+                    });
+                }
+            },
+            HeaderOrRun::Run(r) => runs.push((l.path, l.line, r)),
+        }
+    }
+    Ok((header, runs))
+}
+
+/// Parses per-run JSONL files; every file's configuration must be the same.
+pub fn read_jsonl(files: &[(String, String)]) -> Result<(McConfig, Vec<RunRecord>)> {
+    let lines = jsonl_lines::<JsonlLine>(
+        files,
+        |kind| {
+            kind.starts_with("robot_").then_some(
+                "a robot Monte Carlo's record: merge it with --robot FILE.toml, the description it was run with",
+            )
+        },
+        "a Monte Carlo record",
+    )?;
+    let (config, records) = headers_and_runs(lines, |l| match l {
+        JsonlLine::Header { config } => HeaderOrRun::Header(*config),
+        JsonlLine::Run { record } => HeaderOrRun::Run(record),
+    })?;
     let config = config.ok_or_else(|| Error::Data {
         path: files.first().map_or("merge".into(), |(p, _)| p.into()),
         what: "no header line in any file: not written by `idim montecarlo --per-run`".into(),
@@ -539,7 +602,7 @@ pub fn read_jsonl(files: &[(String, String)]) -> Result<(McConfig, Vec<RunRecord
     for (path, line, record) in &records {
         if let Some(what) = record_problem(&config, record) {
             return Err(Error::Data {
-                path: (*path).into(),
+                path: path.into(),
                 what: format!("line {line}: {what}"),
             });
         }

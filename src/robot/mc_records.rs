@@ -15,6 +15,7 @@ use super::description::RobotDescription;
 use super::montecarlo::{RobotMcConfig, RobotOutcome, RobotRunRecord};
 use crate::error::{Error, Result};
 use crate::method::Method;
+use crate::montecarlo::{HeaderOrRun, LocatedRecord, headers_and_runs, jsonl_lines};
 
 /// What every run of a shard shares.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -155,48 +156,22 @@ pub fn read_robot_jsonl(
 }
 
 /// A record's file and line, and the record.
-type Located = (String, usize, RobotRunRecord);
+type Located = LocatedRecord<RobotRunRecord>;
 
 /// Every file's header (all equal) and records.
 fn lines_of(files: &[(String, String)]) -> Result<(Option<RobotMcHeader>, Vec<Located>)> {
-    let mut header: Option<RobotMcHeader> = None;
-    let mut records = Vec::new();
-    for (path, text) in files {
-        let bad = |line: usize, what: String| Error::Data {
-            path: path.into(),
-            what: format!("line {line}: {what}"),
-        };
-        for (i, line) in text
-            .lines()
-            .enumerate()
-            .filter(|(_, l)| !l.trim().is_empty())
-        {
-            let parsed = serde_json::from_str::<RobotJsonlLine>(line).map_err(|e| {
-                let what = if crate::montecarlo::line_kind(line)
-                    .is_some_and(|k| !k.starts_with("robot_"))
-                {
-                    "an axis Monte Carlo's record: merge it without --robot".to_string()
-                } else {
-                    format!("not a robot Monte Carlo record ({e})")
-                };
-                bad(i + 1, what)
-            })?;
-            match parsed {
-                RobotJsonlLine::RobotHeader { header: h } => match &header {
-                    None => header = Some(*h),
-                    Some(existing) if *existing == *h => {}
-                    Some(_) => {
-                        return Err(bad(
-                            i + 1,
-                            "its configuration differs from the first file's: these shards are not of one experiment".into(),
-                        ));
-                    }
-                },
-                RobotJsonlLine::RobotRun { record } => records.push((path.clone(), i + 1, record)),
-            }
-        }
-    }
-    Ok((header, records))
+    let lines = jsonl_lines::<RobotJsonlLine>(
+        files,
+        |kind| {
+            (!kind.starts_with("robot_"))
+                .then_some("an axis Monte Carlo's record: merge it without --robot")
+        },
+        "a robot Monte Carlo record",
+    )?;
+    headers_and_runs(lines, |l| match l {
+        RobotJsonlLine::RobotHeader { header } => HeaderOrRun::Header(*header),
+        RobotJsonlLine::RobotRun { record } => HeaderOrRun::Run(record),
+    })
 }
 
 /// What is wrong with one record for `header`, if anything.
