@@ -2106,3 +2106,28 @@ fn the_model_editor_fits_every_size() {
         );
     }
 }
+
+/// The advice of the warnings names what the interface has: the knobs for their flags, and
+/// the model screen and its key for `--model` and `--controller`, which it sets (they were
+/// shown as flags, which the interface has no field for).
+#[test]
+fn warnings_name_the_model_screen_where_they_name_model_or_controller_flags() {
+    use idim::tui::app::in_knob_words;
+    let ripple = in_knob_words(
+        "a force the model lacks (screw, cogging); try --model \"inertia + viscous + coulomb + ripple(period = 2.501e-3)\"",
+    );
+    assert!(
+        ripple.ends_with(
+            "try the model screen (M): \"inertia + viscous + coulomb + ripple(period = 2.501e-3)\""
+        ),
+        "{ripple}"
+    );
+    let law = in_knob_words("set --controller \"pd(velocity = one-step)\" --delay 1");
+    assert!(!law.contains("--"), "{law}");
+    assert!(
+        law.contains("the controller on the model screen (M): "),
+        "{law}"
+    );
+    let offset = in_knob_words("an offset of -3.23 N would take 77 %: turn --offset on");
+    assert!(offset.ends_with("turn offset on"), "{offset}");
+}

@@ -1329,7 +1329,8 @@ impl App {
 }
 
 /// A message of the core in the interface's words: each command-line flag of a setting
-/// that has a knob (`--offset`, `--no-offset`, `--friction`) becomes the knob's name.
+/// that has a knob (`--offset`, `--no-offset`, `--friction`) becomes the knob's name, and
+/// `--model` and `--controller`, which the model screen sets, name that screen and its key.
 pub fn in_knob_words(message: &str) -> String {
     let mut text = message.to_string();
     let all = Knob::all();
@@ -1341,7 +1342,12 @@ pub fn in_knob_words(message: &str) -> String {
             text = text.replace(&form, knob.name());
         }
     }
-    text
+    let screen = Action::ToggleModel.info().keys;
+    text.replace("--model ", &format!("the model screen ({screen}): "))
+        .replace(
+            "--controller ",
+            &format!("the controller on the model screen ({screen}): "),
+        )
 }
 
 /// The knobs whose shown value differs between two settings, each said `name old → new`.
