@@ -352,16 +352,18 @@ impl Problem {
         let measured_velocity = self.source(method) == DerivativeSource::Butterworth
             && method.info().estimator != Estimator::OutputError;
         let s = &self.settings;
-        cut.and_then(|cut| crate::warnings::stribeck_cut_warning(model, cut, s.low_speed()))
+        let mut out: Vec<Warning> = cut
+            .and_then(|cut| crate::warnings::stribeck_cut_warning(model, cut, s.low_speed()))
             .into_iter()
-            .chain(
-                measured_velocity
-                    .then(|| {
-                        crate::warnings::stribeck_fq_warning(s.fq(), s.fp(), s.butterworth_order())
-                    })
-                    .flatten(),
-            )
-            .collect()
+            .collect();
+        if measured_velocity {
+            out.extend(crate::warnings::stribeck_fq_warning(
+                s.fq(),
+                s.fp(),
+                s.butterworth_order(),
+            ));
+        }
+        out
     }
 
     /// The residual's position-periodic part the model lacks, if any.
@@ -372,14 +374,10 @@ impl Problem {
     /// The constant force the model lacks, if it has no offset and the residual of the rows
     /// solved on has one.
     fn offset_warning(&self, reg: &Regression, theta: &[f64]) -> Option<Warning> {
-        let model = self.settings.model();
-        if model.has_offset() {
-            return None;
-        }
         let (y, w) = reg.solved_rows();
         let e = y.as_ref() - w.as_ref() * DVector::from_column_slice(theta);
         crate::warnings::offset_missing_warning(
-            model,
+            self.settings.model(),
             crate::omitted_offset::omitted_offset(&w, &e),
         )
     }

@@ -462,34 +462,51 @@ pub fn line_kind(line: &str) -> Option<String> {
 /// Every run's estimates have one value per parameter of the model.
 /// The largest estimate or standard deviation a record may hold: past it the sums of the
 /// summary overflow (a θ of 1e308 gave σ – and a ratio of 0.00).
-const MAX_RECORD_VALUE: f64 = 1e100;
+pub const MAX_RECORD_VALUE: f64 = 1e100;
 
 /// What is wrong with one record for `config`, if anything: estimates of the wrong count, a
 /// negative standard deviation, or a converged estimate too large to average.
 fn record_problem(config: &McConfig, r: &RunRecord) -> Option<String> {
     let b = config.model.len();
-    for s in &r.settings {
-        for m in &s.methods {
+    r.settings.iter().find_map(|s| {
+        s.methods.iter().find_map(|m| {
             let at = format!("run of seed {}, {} {}", r.seed, s.setting, m.method.title());
-            if m.theta.len() != b || m.std.len() != b {
-                return Some(format!(
-                    "{at}: {} estimates and {} standard deviations, the model has {b} parameters",
-                    m.theta.len(),
-                    m.std.len()
-                ));
-            }
-            if let Some(sd) = m.std.iter().find(|sd| !(**sd >= 0.0)) {
-                return Some(format!("{at}: standard deviation {sd} (expected ≥ 0)"));
-            }
-            let huge = |v: &f64| !(v.abs() <= MAX_RECORD_VALUE);
-            if converged(m)
-                && let Some(v) = m.theta.iter().chain(&m.std).find(|v| huge(v))
-            {
-                return Some(format!(
-                    "{at}: value {v:e} of a converged run (expected |x| ≤ {MAX_RECORD_VALUE:e})"
-                ));
-            }
-        }
+            estimate_problem(
+                &at,
+                (&m.theta, &m.std),
+                (b, "the model's parameters"),
+                converged(m),
+            )
+        })
+    })
+}
+
+/// What is wrong with one estimate of a per-run record (`at` names it), if anything: not
+/// `count.0` values and σ (`count.1` says of what), a σ that is negative or not a number,
+/// or, in a converged run, a value too large to average ([`MAX_RECORD_VALUE`]; a run that
+/// did not converge is left out of the summary, whatever it holds).
+pub fn estimate_problem(
+    at: &str,
+    (theta, std): (&[f64], &[f64]),
+    count: (usize, &str),
+    converged: bool,
+) -> Option<String> {
+    let (b, of) = count;
+    if theta.len() != b || std.len() != b {
+        return Some(format!(
+            "{at}: {} estimates and {} standard deviations, expected {b} ({of})",
+            theta.len(),
+            std.len()
+        ));
+    }
+    if let Some(sd) = std.iter().find(|sd| !(**sd >= 0.0)) {
+        return Some(format!("{at}: standard deviation {sd} (expected ≥ 0)"));
+    }
+    let huge = |v: &&f64| !(v.abs() <= MAX_RECORD_VALUE);
+    if converged && let Some(v) = theta.iter().chain(std).find(huge) {
+        return Some(format!(
+            "{at}: value {v:e} of a converged run (expected |x| ≤ {MAX_RECORD_VALUE:e})"
+        ));
     }
     None
 }

@@ -629,4 +629,18 @@ fn robot_shards_merge_into_the_report_of_one_run() {
     assert!(robot.contains("another robot"), "{robot}");
     let axis_merge = refused(&["montecarlo", "merge", &a]);
     assert!(axis_merge.contains("--robot FILE.toml"), "{axis_merge}");
+    // A record whose σ is negative: no run gives one.
+    let text = std::fs::read_to_string(&a).unwrap();
+    let first_std = text.find("\"std\":[").unwrap() + "\"std\":[".len();
+    let bad = at("bad.jsonl");
+    std::fs::write(
+        &bad,
+        format!("{}-{}", &text[..first_std], &text[first_std..]),
+    )
+    .unwrap();
+    let negative = refused(&["montecarlo", "merge", "--robot", planar, &bad]);
+    assert!(
+        negative.contains("line 2") && negative.contains("expected ≥ 0"),
+        "{negative}"
+    );
 }

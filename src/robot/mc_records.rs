@@ -15,7 +15,9 @@ use super::description::RobotDescription;
 use super::montecarlo::{RobotMcConfig, RobotOutcome, RobotRunRecord};
 use crate::error::{Error, Result};
 use crate::method::Method;
-use crate::montecarlo::{HeaderOrRun, LocatedRecord, headers_and_runs, jsonl_lines};
+use crate::montecarlo::{
+    HeaderOrRun, LocatedRecord, estimate_problem, headers_and_runs, jsonl_lines,
+};
 
 /// What every run of a shard shares.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -44,10 +46,6 @@ pub enum RobotJsonlLine {
     RobotHeader { header: Box<RobotMcHeader> },
     RobotRun { record: RobotRunRecord },
 }
-
-/// The largest estimate or σ a record may hold (past it the summary's sums overflow), as
-/// for the axis.
-const MAX_RECORD_VALUE: f64 = 1e100;
 
 /// A digest of the robot as parsed (the model and every joint's description, not the
 /// files' paths): 64-bit FNV-1a of their debug text, which prints every number so that it
@@ -174,40 +172,31 @@ fn lines_of(files: &[(String, String)]) -> Result<(Option<RobotMcHeader>, Vec<Lo
     })
 }
 
-/// What is wrong with one record for `header`, if anything.
+/// What is wrong with one record for `header`, if anything: an outcome per method, and
+/// each estimate as [`estimate_problem`] checks the axis's.
 fn record_problem(header: &RobotMcHeader, r: &RobotRunRecord) -> Option<String> {
     if r.outcomes.len() != header.methods.len() {
         return Some(format!(
-            "seed {}: {} outcomes, expected one per method ({})",
+            "run of seed {}: {} outcomes, expected one per method ({})",
             r.seed,
             r.outcomes.len(),
             header.methods.len()
         ));
     }
-    r.outcomes.iter().find_map(|o| match o {
-        RobotOutcome::Estimate { theta, std, .. } => {
-            if theta.len() != header.parameters || std.len() != header.parameters {
-                Some(format!(
-                    "seed {}: an estimate of {} values, expected {} base parameters",
-                    r.seed,
-                    theta.len(),
-                    header.parameters
-                ))
-            } else if theta
-                .iter()
-                .chain(std)
-                .any(|v| !(v.abs() <= MAX_RECORD_VALUE))
-            {
-                Some(format!(
-                    "seed {}: a value that is not a number or beyond ±{MAX_RECORD_VALUE:e}",
-                    r.seed
-                ))
-            } else if std.iter().any(|s| *s < 0.0) {
-                Some(format!("seed {}: a negative standard deviation", r.seed))
-            } else {
-                None
-            }
-        }
-        RobotOutcome::Failed(_) => None,
-    })
+    r.outcomes
+        .iter()
+        .zip(&header.methods)
+        .find_map(|(o, method)| match o {
+            RobotOutcome::Estimate {
+                theta,
+                std,
+                converged,
+            } => estimate_problem(
+                &format!("run of seed {}, {}", r.seed, method.title()),
+                (theta, std),
+                (header.parameters, "the base parameters"),
+                *converged,
+            ),
+            RobotOutcome::Failed(_) => None,
+        })
 }
