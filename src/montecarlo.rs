@@ -330,6 +330,28 @@ pub fn check_counts(runs: usize, threads: usize) -> Result<()> {
     Ok(())
 }
 
+/// The seeds that shards leave out between their first and last, said as an error, if any
+/// (`seeds` in increasing order, none twice): the summary would claim consecutive seeds.
+pub fn missing_seeds(seeds: impl Iterator<Item = u64>) -> Option<String> {
+    let mut previous: Option<u64> = None;
+    for seed in seeds {
+        if let Some(p) = previous
+            && seed > p + 1
+        {
+            let gap = if seed == p + 2 {
+                format!("seed {}", p + 1)
+            } else {
+                format!("seeds {}..{}", p + 1, seed - 1)
+            };
+            return Some(format!(
+                "the shards leave out {gap}: their runs are not one Monte Carlo's consecutive seeds"
+            ));
+        }
+        previous = Some(seed);
+    }
+    None
+}
+
 /// Summarises run records (aggregated in seed order, so shards merge exactly).
 pub fn summarise(config: &McConfig, records: &[RunRecord]) -> Result<McSummary> {
     let mut sorted: Vec<&RunRecord> = records.iter().collect();
@@ -339,6 +361,9 @@ pub fn summarise(config: &McConfig, records: &[RunRecord]) -> Result<McSummary> 
             "runs",
             format!("seed {} appears twice: shards overlap", w[0].seed),
         ));
+    }
+    if let Some(gap) = missing_seeds(sorted.iter().map(|r| r.seed)) {
+        return Err(Error::setting("runs", gap));
     }
     let names = config.model.names();
     let mut results = Vec::new();

@@ -148,3 +148,18 @@ fn a_ladder_monte_carlo_runs_on_the_ladder_and_says_so() {
     let back: McConfig = serde_json::from_str(&written).unwrap();
     assert_eq!(back, ladder);
 }
+
+/// Shards that leave seeds out between them are refused: the summary says "seeds a..b" and
+/// would claim runs it does not hold (seeds 10, 11, 14 and 15 had been summarised as
+/// "4 runs (seeds 10..13)").
+#[test]
+fn shards_that_leave_seeds_out_are_refused() {
+    let c = config();
+    let mut records = c.run(10, 2, 2, &|_| {}).unwrap();
+    records.extend(c.run(14, 2, 2, &|_| {}).unwrap());
+    let err = summarise(&c, &records).unwrap_err().to_string();
+    assert!(err.contains("leave out seeds 12..13"), "{err}");
+    let one_gap = idim::montecarlo::missing_seeds([1, 2, 4].into_iter()).unwrap();
+    assert!(one_gap.contains("leave out seed 3:"), "{one_gap}");
+    assert_eq!(idim::montecarlo::missing_seeds([1, 2, 3].into_iter()), None);
+}

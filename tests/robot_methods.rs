@@ -629,6 +629,10 @@ fn robot_shards_merge_into_the_report_of_one_run() {
     assert!(robot.contains("another robot"), "{robot}");
     let axis_merge = refused(&["montecarlo", "merge", &a]);
     assert!(axis_merge.contains("--robot FILE.toml"), "{axis_merge}");
+    let later = at("later.jsonl");
+    mc(&["--runs", "2", "--seed", "6", "--per-run", &later]);
+    let gap = refused(&["montecarlo", "merge", "--robot", planar, &a, &later]);
+    assert!(gap.contains("leave out seeds 3..5"), "{gap}");
     // A record whose σ is negative: no run gives one.
     let text = std::fs::read_to_string(&a).unwrap();
     let first_std = text.find("\"std\":[").unwrap() + "\"std\":[".len();

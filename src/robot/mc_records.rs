@@ -16,7 +16,7 @@ use super::montecarlo::{RobotMcConfig, RobotOutcome, RobotRunRecord};
 use crate::error::{Error, Result};
 use crate::method::Method;
 use crate::montecarlo::{
-    HeaderOrRun, LocatedRecord, estimate_problem, headers_and_runs, jsonl_lines,
+    HeaderOrRun, LocatedRecord, estimate_problem, headers_and_runs, jsonl_lines, missing_seeds,
 };
 
 /// What every run of a shard shares.
@@ -148,6 +148,18 @@ pub fn read_robot_jsonl(
                 "line {}: the run of seed {} appears twice (also {} line {}): the shards overlap",
                 pair[1].1, pair[1].2.seed, pair[0].0, pair[0].1
             ),
+        });
+    }
+    if records.is_empty() {
+        return Err(Error::Data {
+            path: first.into(),
+            what: "the files hold a header but no run".into(),
+        });
+    }
+    if let Some(gap) = missing_seeds(records.iter().map(|(_, _, r)| r.seed)) {
+        return Err(Error::Data {
+            path: first.into(),
+            what: gap,
         });
     }
     Ok((header, records.into_iter().map(|(_, _, r)| r).collect()))
