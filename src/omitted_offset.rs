@@ -33,14 +33,32 @@ pub const OUTSIDE_SHARE_MIN: f64 = 0.1;
 /// The offset the residual `e` of the regressor rows `w` leaves unexplained, or None when
 /// the model's columns (nearly) contain a constant or the rows are too few or degenerate.
 pub fn omitted_offset(w: &DMatrix<f64>, e: &DVector<f64>) -> Option<OmittedOffset> {
+    omitted_column(
+        w,
+        e,
+        &DVector::from_element(w.nrows(), 1.0),
+        e.norm_squared(),
+    )
+}
+
+/// [`omitted_offset`] for any candidate `column` (a robot joint's offset is 1 on that
+/// joint's rows of the stacked regression and 0 on the others'): the value the column
+/// would take, and the share it would remove of `total`, the sum of squares it is judged
+/// against (the joint's own rows' for a joint).
+pub fn omitted_column(
+    w: &DMatrix<f64>,
+    e: &DVector<f64>,
+    column: &DVector<f64>,
+    total: f64,
+) -> Option<OmittedOffset> {
     let n = w.nrows();
-    if n <= w.ncols() || e.len() != n {
+    if n <= w.ncols() || e.len() != n || column.len() != n {
         return None;
     }
-    let outside = unexplained_constant(w)?;
+    let outside = unexplained(w, column)?;
     let size = outside.norm_squared();
-    let total = e.norm_squared();
-    if !(size >= OUTSIDE_SHARE_MIN * n as f64) || !(total > 0.0) || !total.is_finite() {
+    if !(size >= OUTSIDE_SHARE_MIN * column.norm_squared()) || !(total > 0.0) || !total.is_finite()
+    {
         return None;
     }
     let score = outside.dot(e);
@@ -50,12 +68,11 @@ pub fn omitted_offset(w: &DMatrix<f64>, e: &DVector<f64>) -> Option<OmittedOffse
     })
 }
 
-/// p = 1 − W(WᵀW)⁻¹Wᵀ1: the unit column less its least-squares fit on the columns of `w`.
-fn unexplained_constant(w: &DMatrix<f64>) -> Option<DVector<f64>> {
-    let ones = DVector::from_element(w.nrows(), 1.0);
+/// p = c − W(WᵀW)⁻¹Wᵀc: the column `c` less its least-squares fit on the columns of `w`.
+fn unexplained(w: &DMatrix<f64>, c: &DVector<f64>) -> Option<DVector<f64>> {
     let normal = w.tr_mul(w).cholesky()?;
-    let coefficients = normal.solve(&w.tr_mul(&ones));
-    let p = ones - w * coefficients;
+    let coefficients = normal.solve(&w.tr_mul(c));
+    let p = c - w * coefficients;
     p.iter().all(|x| x.is_finite()).then_some(p)
 }
 
@@ -80,7 +97,7 @@ mod tests {
         let o = omitted_offset(&w, &e).expect("the columns hold no constant");
         // p is a projection of 1, so pᵀ1 = pᵀp: the fit takes the constant whole, and the
         // share it removes is the part of the unit column outside the columns, pᵀp / n.
-        let p = unexplained_constant(&w).unwrap();
+        let p = unexplained(&w, &DVector::from_element(400, 1.0)).unwrap();
         assert!((o.force + 3.0).abs() < 1e-12, "{o:?}");
         assert!((o.share - p.norm_squared() / 400.0).abs() < 1e-12, "{o:?}");
         assert!(o.share > 0.8, "{o:?}");

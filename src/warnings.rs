@@ -639,7 +639,7 @@ pub fn stribeck_fq_warning(fq: f64, fp: f64, order: usize) -> Option<Warning> {
 }
 
 /// `x` rounded to `digits` significant digits.
-fn round_to_significant(x: f64, digits: i32) -> f64 {
+pub fn round_to_significant(x: f64, digits: i32) -> f64 {
     if x == 0.0 || !x.is_finite() {
         return x;
     }

@@ -206,6 +206,78 @@ fn a_ringing_loop_is_named() {
     assert_eq!(estimate.effort_above_passband[1], elbow);
 }
 
+/// `offset_missing` per joint: the planar arm in a horizontal plane (no gravity, whose
+/// cos q columns would nearly span a constant), simulated with offsets of 0.3 and −0.2
+/// N·m, identified with terms that have none: each joint names its offset (measured
+/// 2026-12-22: 0.303 and −0.200 N·m, 72 % and 53 % of the residual). Identified with the
+/// offset, or on data without one, nothing is said (UR5 without offsets: shares under
+/// 0.6 % on three seeds, against the 5 % limit).
+#[test]
+fn a_joints_missing_offset_is_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let flat = ("gravity = [0, 0, -9.81]", "gravity = [0, 0, 0]");
+    let plain = common::planar_variant(dir.path(), "plain.toml", &[flat]);
+    let with_offset = common::planar_variant(
+        dir.path(),
+        "offset.toml",
+        &[
+            flat,
+            (
+                "terms = \"armature + viscous + coulomb\"",
+                "terms = \"armature + viscous + coulomb + offset\"",
+            ),
+            ("Fc = 1.2 }", "Fc = 1.2, offset = 0.3 }"),
+            ("Fc = 0.6 }", "Fc = 0.6, offset = -0.2 }"),
+        ],
+    );
+    let data = |truth: &std::path::Path, name: &str| {
+        let out = dir.path().join(name).to_str().unwrap().to_string();
+        common::idim_ok(&[
+            "simulate",
+            "--robot",
+            truth.to_str().unwrap(),
+            "--noise",
+            "encoder=5e-8,ar1=0.2@0.95",
+            "--out",
+            &out,
+        ]);
+        out
+    };
+    let offsets = |data: &str, robot: &std::path::Path| -> Vec<String> {
+        let report: serde_json::Value = serde_json::from_str(&common::idim_ok(&[
+            "identify",
+            data,
+            "--robot",
+            robot.to_str().unwrap(),
+            "--method",
+            "ls",
+            "--format",
+            "json",
+        ]))
+        .unwrap();
+        report["warnings"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|w| w["code"] == "offset_missing")
+            .map(|w| w["message"].as_str().unwrap().to_string())
+            .collect()
+    };
+    let shifted = data(&with_offset, "offset.csv");
+    let named = offsets(&shifted, &plain);
+    assert_eq!(named.len(), 2, "{named:?}");
+    assert!(
+        named[0].starts_with("joint `shoulder`: an offset of 0.3"),
+        "{named:?}"
+    );
+    assert!(
+        named[1].starts_with("joint `elbow`: an offset of -0.2"),
+        "{named:?}"
+    );
+    assert!(offsets(&shifted, &with_offset).is_empty());
+    assert!(offsets(&data(&plain, "plain.csv"), &plain).is_empty());
+}
+
 /// The Panda arm (../shared/robots, 7 joints, the hand merged into the last body), as UR5:
 /// noise-free but for a 5e-8 rad encoder, 20 s of the Fourier excitation. Rank 62 (43
 /// inertial, pinocchio's, with 7 Fv, 7 Fc and 5 Ia), and every base parameter within 3 of

@@ -53,6 +53,7 @@ mod tests {
             joint_sigma: vec![],
             joint_rows: vec![],
             effort_above_passband: vec![],
+            joint_offset: vec![],
             joint_whiteness_p: vec![],
             inertia_floored: 0,
             condition: 1.0,

@@ -69,6 +69,9 @@ pub struct RobotEstimate {
     /// Each joint's share of its effort's variance above the decimate filter's pass band
     /// ([`effort_above_passband`]): a sampled loop that rings shows here.
     pub effort_above_passband: Vec<f64>,
+    /// Per joint, the constant effort an offset of that joint would take out of its
+    /// residual (None where its terms have one, or the rows cannot tell one apart).
+    pub joint_offset: Vec<Option<crate::omitted_offset::OmittedOffset>>,
     /// Each joint's Ljung–Box p-value of its residual on the rows solved on (the whitened
     /// residual for AIV): a small p says the residual is not white and the σ are too small.
     pub joint_whiteness_p: Vec<Option<f64>>,
@@ -173,6 +176,7 @@ pub(crate) fn ls_of_blocks(
 ) -> Result<(RobotEstimate, Vec<f64>)> {
     let (joint_sigma, weights) = joint_weights(blocks, base.rank())?;
     let (theta, std, condition) = solve(blocks, &weights)?;
+    let joint_offset = joint_offsets(blocks, &weights, &theta);
     let (scaled_condition, tangled) =
         crate::identifiability::scaled_condition(&base.names(), &stacked(blocks, &weights).0)
             .unwrap_or((f64::NAN, Vec::new()));
@@ -192,9 +196,37 @@ pub(crate) fn ls_of_blocks(
             .iter()
             .map(|tau| effort_above_passband(tau, &decimator))
             .collect::<Result<_>>()?,
+        joint_offset,
         condition,
     };
     Ok((estimate, weights))
+}
+
+/// Each joint's omitted offset at θ: the column that is the joint's weight on its rows of
+/// the stacked, weighted regression and 0 on the others', judged against its own rows'
+/// residual (so that its value is in the joint's effort unit).
+fn joint_offsets(
+    blocks: &[JointRows],
+    weights: &[f64],
+    theta: &DVector<f64>,
+) -> Vec<Option<crate::omitted_offset::OmittedOffset>> {
+    let (w, y) = stacked(blocks, weights);
+    let e = &y - &w * theta;
+    let mut start = 0;
+    blocks
+        .iter()
+        .zip(weights)
+        .map(|(b, &weight)| {
+            let rows = start..start + b.y.len();
+            start = rows.end;
+            let column = DVector::from_fn(
+                w.nrows(),
+                |k, _| if rows.contains(&k) { weight } else { 0.0 },
+            );
+            let total = rows.clone().map(|k| e[k] * e[k]).sum();
+            crate::omitted_offset::omitted_column(&w, &e, &column, total)
+        })
+        .collect()
 }
 
 /// Each joint's Ljung–Box p-value of its residual at θ on the rows solved on, the lags of

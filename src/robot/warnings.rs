@@ -27,6 +27,7 @@ pub struct RobotWarning {
 /// cannot tell base parameters apart.
 pub fn data_warnings(robot: &RobotDescription, estimate: &RobotEstimate) -> Vec<RobotWarning> {
     let mut out = ringing_warnings(robot, estimate);
+    out.extend(offset_warnings(robot, estimate));
     if estimate.scaled_condition > MAX_SCALED_CONDITION {
         out.push(RobotWarning {
             code: "ill_conditioned",
@@ -41,6 +42,36 @@ pub fn data_warnings(robot: &RobotDescription, estimate: &RobotEstimate) -> Vec<
         });
     }
     out
+}
+
+/// Each joint whose terms have no offset while one would take more than
+/// [`crate::warnings::OFFSET_VARIANCE_SHARE`] of its residual (the axis's `offset_missing`).
+fn offset_warnings(robot: &RobotDescription, estimate: &RobotEstimate) -> Vec<RobotWarning> {
+    robot
+        .model
+        .chain
+        .joints
+        .iter()
+        .zip(&estimate.joint_offset)
+        .filter_map(|(joint, offset)| {
+            let o = offset.filter(|o| o.share > crate::warnings::OFFSET_VARIANCE_SHARE)?;
+            let unit = match joint.kind {
+                super::chain::JointKind::Revolute => "N·m",
+                super::chain::JointKind::Prismatic => "N",
+            };
+            Some(RobotWarning {
+                code: "offset_missing",
+                joint: joint.name.clone(),
+                message: format!(
+                    "joint `{}`: an offset of {} {unit} would take {:.0} % of its residual's variance, and its terms have none: \
+                     add `offset` to its terms in the description",
+                    joint.name,
+                    crate::settings::number_text(crate::warnings::round_to_significant(o.force, 3)),
+                    100.0 * o.share
+                ),
+            })
+        })
+        .collect()
 }
 
 /// Each joint whose loop rings.
