@@ -51,29 +51,45 @@ pub fn omitted_column(
     column: &DVector<f64>,
     total: f64,
 ) -> Option<OmittedOffset> {
-    let n = w.nrows();
-    if n <= w.ncols() || e.len() != n || column.len() != n {
-        return None;
-    }
-    let outside = unexplained(w, column)?;
-    let size = outside.norm_squared();
-    if !(size >= OUTSIDE_SHARE_MIN * column.norm_squared()) || !(total > 0.0) || !total.is_finite()
-    {
-        return None;
-    }
-    let score = outside.dot(e);
-    Some(OmittedOffset {
-        force: score / size,
-        share: score * score / (size * total),
-    })
+    omitted_columns(w, e, &[(column.clone(), total)])
+        .into_iter()
+        .next()
+        .flatten()
 }
 
-/// p = c − W(WᵀW)⁻¹Wᵀc: the column `c` less its least-squares fit on the columns of `w`.
-fn unexplained(w: &DMatrix<f64>, c: &DVector<f64>) -> Option<DVector<f64>> {
-    let normal = w.tr_mul(w).cholesky()?;
-    let coefficients = normal.solve(&w.tr_mul(c));
-    let p = c - w * coefficients;
-    p.iter().all(|x| x.is_finite()).then_some(p)
+/// [`omitted_column`] for several candidates on the same rows, each with its `total`: the
+/// normal equations of `w` are factored once for all of them.
+pub fn omitted_columns(
+    w: &DMatrix<f64>,
+    e: &DVector<f64>,
+    candidates: &[(DVector<f64>, f64)],
+) -> Vec<Option<OmittedOffset>> {
+    let n = w.nrows();
+    let normal = (n > w.ncols() && e.len() == n)
+        .then(|| w.tr_mul(w).cholesky())
+        .flatten();
+    candidates
+        .iter()
+        .map(|(column, total)| {
+            let normal = normal.as_ref()?;
+            if column.len() != n {
+                return None;
+            }
+            let outside = column - w * normal.solve(&w.tr_mul(column));
+            let size = outside.norm_squared();
+            let usable = outside.iter().all(|x| x.is_finite())
+                && size >= OUTSIDE_SHARE_MIN * column.norm_squared()
+                && *total > 0.0
+                && total.is_finite();
+            usable.then(|| {
+                let score = outside.dot(e);
+                OmittedOffset {
+                    force: score / size,
+                    share: score * score / (size * total),
+                }
+            })
+        })
+        .collect()
 }
 
 #[cfg(test)]
@@ -97,7 +113,8 @@ mod tests {
         let o = omitted_offset(&w, &e).expect("the columns hold no constant");
         // p is a projection of 1, so pᵀ1 = pᵀp: the fit takes the constant whole, and the
         // share it removes is the part of the unit column outside the columns, pᵀp / n.
-        let p = unexplained(&w, &DVector::from_element(400, 1.0)).unwrap();
+        let ones = DVector::from_element(400, 1.0);
+        let p = &ones - &w * w.tr_mul(&w).cholesky().unwrap().solve(&w.tr_mul(&ones));
         assert!((o.force + 3.0).abs() < 1e-12, "{o:?}");
         assert!((o.share - p.norm_squared() / 400.0).abs() < 1e-12, "{o:?}");
         assert!(o.share > 0.8, "{o:?}");

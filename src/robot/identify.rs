@@ -213,7 +213,7 @@ fn joint_offsets(
     let (w, y) = stacked(blocks, weights);
     let e = &y - &w * theta;
     let mut start = 0;
-    blocks
+    let candidates: Vec<(DVector<f64>, f64)> = blocks
         .iter()
         .zip(weights)
         .map(|(b, &weight)| {
@@ -223,10 +223,11 @@ fn joint_offsets(
                 w.nrows(),
                 |k, _| if rows.contains(&k) { weight } else { 0.0 },
             );
-            let total = rows.clone().map(|k| e[k] * e[k]).sum();
-            crate::omitted_offset::omitted_column(&w, &e, &column, total)
+            let total = rows.map(|k| e[k] * e[k]).sum();
+            (column, total)
         })
-        .collect()
+        .collect();
+    crate::omitted_offset::omitted_columns(&w, &e, &candidates)
 }
 
 /// Each joint's Ljung–Box p-value of its residual at θ on the rows solved on, the lags of
