@@ -427,6 +427,29 @@ fn robot_simulate_then_identify() {
         (value - 1.2).abs() < 0.02,
         "Fc.shoulder {value} against 1.2"
     );
+    // The table's whiteness p-values read as the axis's do: none below the smallest normal
+    // double printed as a denormal or as 0.00e0, "<1e-300" instead (issue 18).
+    let (ok, table, err) = idim(&["identify", out, "--robot", robot]);
+    assert!(ok, "{err}");
+    let p_values: Vec<&str> = table
+        .split("Ljung–Box p ")
+        .skip(1)
+        .map(|rest| rest.split([',', ')']).next().unwrap())
+        .collect();
+    assert_eq!(p_values.len(), 6, "{table}");
+    for p in p_values {
+        let readable = p == "<1e-300"
+            || p.parse::<f64>().is_ok_and(|v| {
+                let mantissa = p.split('e').next().unwrap();
+                v >= 1e-300
+                    && if v < 1e-3 {
+                        mantissa.len() == 3 && mantissa != "0.0"
+                    } else {
+                        p.len() == 5 && p.starts_with("0.")
+                    }
+            });
+        assert!(readable, "p-value {p:?} in\n{table}");
+    }
     let trapezoid = dir.path().join("trapezoid.csv");
     let trapezoid = trapezoid.to_str().unwrap();
     let (ok, _, err) = idim(&[

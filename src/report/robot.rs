@@ -612,11 +612,10 @@ pub fn estimate_table(
                 .ar_order
                 .map(|p| format!(", whitened by AR({p})"))
                 .unwrap_or_default();
-            let white = j
-                .ljung_box_p
-                .filter(|p| p.is_finite())
-                .map(|p| format!("Ljung–Box p {p:.2e}"))
-                .unwrap_or_else(|| "Ljung–Box p n/a".into());
+            let white = match j.ljung_box_p.filter(|p| p.is_finite()) {
+                Some(p) => format!("Ljung–Box p {}", super::format::p_value_text(Some(p))),
+                None => "Ljung–Box p n/a".into(),
+            };
             let _ = writeln!(
                 out,
                 "  {}: {} ({} rows; {:.2} % above; {white}{noise})",

@@ -406,15 +406,6 @@ fn render_autocorrelation(app: &RobotApp, frame: &mut Frame, area: Rect) {
     frame.render_widget(Paragraph::new(lines), inner);
 }
 
-/// A p-value in a few characters (one that underflowed is below the smallest double).
-fn p_text(p: f64) -> String {
-    if p > 0.0 {
-        format!("{p:.2e}")
-    } else {
-        "<1e-300".into()
-    }
-}
-
 /// Which residual a method's snapshot shows: AIV's is whitened in its second stage, DIDIM's
 /// is the output error.
 fn residual_kind(s: &MethodSnapshot) -> &'static str {
@@ -453,7 +444,7 @@ fn autocorrelation_lines(
     let title = format!(
         "residual autocorrelation · {joint} · {}{which} · Ljung-Box p {} · {outside}/{} lags outside ±{bound:.3} · lags 1-{lags}",
         s.method.key().to_uppercase(),
-        p.map_or("-".into(), p_text),
+        crate::report::format::p_value_text(p),
         r.len() - 1
     );
     let half = (area.height.saturating_sub(2) as usize / 2).max(1);
