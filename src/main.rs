@@ -35,6 +35,8 @@ fn main() -> ExitCode {
     };
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
+        // Quietly, as a process killed by SIGPIPE would end.
+        Err(e) if is_broken_pipe(&e) => ExitCode::from(BROKEN_PIPE_STATUS),
         Err(e) => {
             let _ = std::io::stdout().flush();
             eprintln!("idim: error: {e:#}");
@@ -195,14 +197,27 @@ fn run_simulate(args: &SimulateArgs) -> Result<()> {
     Ok(())
 }
 
-/// Writes to standard output; a reader that has gone away (`idim … | head`) ends the
-/// program quietly with success instead of an error.
+/// Writes to standard output. A reader that has gone away (`idim … | head`) is an error
+/// like any other failed write: `main` ends such a run quietly with status 141, not 0,
+/// since the report was cut short.
 pub(crate) fn emit(text: &str) -> Result<()> {
     let mut out = std::io::stdout().lock();
-    match out.write_all(text.as_bytes()).and_then(|_| out.flush()) {
-        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => std::process::exit(0),
-        other => Ok(other?),
-    }
+    out.write_all(text.as_bytes())
+        .and_then(|_| out.flush())
+        .context("cannot write to standard output")
+}
+
+/// Exit status of a command whose reader went away (`| head`): the shell's for a process
+/// ended by SIGPIPE, 128 + 13, so that `set -o pipefail` sees the report was cut short.
+const BROKEN_PIPE_STATUS: u8 = 141;
+
+/// Whether `e` is, at its root, a write to a pipe whose reader has gone.
+fn is_broken_pipe(e: &anyhow::Error) -> bool {
+    e.chain().any(|cause| {
+        cause
+            .downcast_ref::<std::io::Error>()
+            .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
+    })
 }
 
 /// Writes `bytes` to `path` through a temporary file; the error names `path`.

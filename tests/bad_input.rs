@@ -982,3 +982,51 @@ fn one_method_failing_leaves_the_others_results_and_fails_the_command() {
         "raise fq",
     );
 }
+
+/// Issue 18: output to a closed stdout exited 0 (a broken pipe was taken for success), and
+/// a full disk said "No space left on device" without saying where. A report cut short is
+/// a failure: 141 for a reader that went away (the shell's status of a process ended by
+/// SIGPIPE, which `set -o pipefail` sees), 1 with one line naming standard output for any
+/// other write error; the headless interface's screen likewise.
+#[cfg(target_os = "linux")]
+#[test]
+fn a_report_that_cannot_be_written_is_not_a_success() {
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/emps_synthetic.csv");
+    let data = data.to_str().unwrap();
+    let script = tempfile::NamedTempFile::new().unwrap();
+    let script = script.path().to_str().unwrap();
+    let commands: [&[&str]; 3] = [
+        &["identify", data],
+        &["completions", "bash"],
+        &["tui", data, "--script", script],
+    ];
+    for args in commands {
+        // The reader closes its end before idim writes: the write fails with EPIPE.
+        let mut child = Command::new(env!("CARGO_BIN_EXE_idim"))
+            .args(args)
+            .stdin(Stdio::null())
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("idim starts");
+        drop(child.stdout.take());
+        let out = child.wait_with_output().expect("a status");
+        assert_eq!(out.status.code(), Some(141), "{args:?} into a closed pipe");
+        assert!(out.stderr.is_empty(), "{args:?}: {:?}", out.stderr);
+        let full = std::fs::OpenOptions::new()
+            .write(true)
+            .open("/dev/full")
+            .expect("/dev/full");
+        let out = Command::new(env!("CARGO_BIN_EXE_idim"))
+            .args(args)
+            .stdin(Stdio::null())
+            .stdout(full)
+            .stderr(Stdio::piped())
+            .output()
+            .expect("a status");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{args:?} into a full device");
+        assert_eq!(err.trim().lines().count(), 1, "{args:?}: {err}");
+        assert!(err.contains("standard output"), "{args:?}: {err}");
+    }
+}

@@ -48,6 +48,9 @@ pub enum TuiError {
     Terminal(std::io::Error),
     #[error("invalid --size `{0}`: expected WIDTHxHEIGHT, e.g. 100x30")]
     Size(String),
+    /// A headless run's final screen could not be written to standard output.
+    #[error("cannot write the screen to standard output")]
+    Output(#[source] std::io::Error),
 }
 
 impl From<std::io::Error> for TuiError {

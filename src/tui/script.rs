@@ -309,13 +309,10 @@ pub fn run_file(
         })?,
         None => {
             use std::io::Write as _;
-            let mut out = std::io::stdout().lock();
-            match out.write_all(screen.as_bytes()) {
-                Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
-                    return Err(TuiError::Terminal(e));
-                }
-                _ => {}
-            }
+            std::io::stdout()
+                .lock()
+                .write_all(screen.as_bytes())
+                .map_err(TuiError::Output)?;
         }
     }
     Ok(())

@@ -267,12 +267,10 @@ fn run_script(
         })?,
         None => {
             use std::io::Write as _;
-            match std::io::stdout().lock().write_all(screen.as_bytes()) {
-                Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
-                    return Err(TuiError::Terminal(e));
-                }
-                _ => {}
-            }
+            std::io::stdout()
+                .lock()
+                .write_all(screen.as_bytes())
+                .map_err(TuiError::Output)?;
         }
     }
     Ok(())
