@@ -410,6 +410,13 @@ impl Problem {
         let mut identifiability = self.identifiability(method, &estimate.theta);
         identifiability.extend(self.position_warning(residual_map.as_ref()));
         identifiability.extend(self.offset_warning(&reg, &estimate.theta));
+        if method.info().estimator == Estimator::OutputError {
+            identifiability.extend(crate::warnings::didim_jacobian_warning(
+                self.settings.iteration().didim_jacobian,
+                &estimate.stop.stop_reason,
+                stepper.records(),
+            ));
+        }
         Some(MethodResult {
             method,
             derivatives: self.source(method),

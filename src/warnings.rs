@@ -613,6 +613,41 @@ pub fn offset_missing_warning(
 /// at fp, at the paper's 1.5·fp (60 against 40 Hz) 3.8 %.
 pub const STRIBECK_FQ_SHARE: f64 = 3.0;
 
+/// DIDIM, stepped with the simulated regressor as its Jacobian (the paper's step), that
+/// stopped without converging: the full Gauss–Newton step is the setting to try. On a term
+/// whose column changes fast with position (a short-period ripple) the regressor step can
+/// leave the truth as an unstable fixed point, and the output error then grows from its
+/// least (docs/model.md); the message gives both.
+pub fn didim_jacobian_warning(
+    jacobian: crate::estimation::DidimJacobian,
+    stop: &StopReason,
+    history: &[crate::estimation::IterationRecord],
+) -> Option<Warning> {
+    let unsettled = matches!(stop, StopReason::CapReached | StopReason::Cycling { .. });
+    if jacobian != crate::estimation::DidimJacobian::Regressor || !unsettled {
+        return None;
+    }
+    let least = history
+        .iter()
+        .min_by(|a, b| a.residual_rms.total_cmp(&b.residual_rms))?;
+    let last = history.last()?;
+    Some(warning(
+        "didim_jacobian",
+        format!(
+            "DIDIM did not converge with the simulated regressor as its Jacobian (rms output error {} at iteration {}, its least; {} at iteration {}): try --didim-jacobian sensitivity, the full Gauss–Newton step",
+            significant(least.residual_rms),
+            least.iteration,
+            significant(last.residual_rms),
+            last.iteration
+        ),
+    ))
+}
+
+/// `x` to four significant digits, for messages.
+fn significant(x: f64) -> String {
+    format!("{}", round_to_significant(x, 4))
+}
+
 /// The `stribeck_fq` warning (LS and IV, whose columns take the Butterworth velocity): the
 /// cut-off `fq` is under [`STRIBECK_FQ_SHARE`] × `fp`, so the filtered velocity is low
 /// inside the band the decimation keeps, and the Stribeck column, which turns on at low

@@ -142,6 +142,7 @@ fn a_setting_leaves_the_methods_it_does_not_affect_unchanged() {
         ("controller", "pd(velocity = one-step)"),
         ("max_iter", "3"),
         ("theta0", "90,10,5"),
+        ("didim_jacobian", "sensitivity"),
     ];
     let base = identify(
         &data,

@@ -2,25 +2,20 @@
 //! term in the truth (the `emps` noise: the benchmark's 5e-8 m encoder, no force noise, so
 //! what is measured is each estimator's own error), identified by `idim identify` with the
 //! same `--model`: LS, IV, AIV and DIDIM within 2 % of every parameter, ripple amplitudes
-//! within 5 % (docs/model.md). DIDIM is left out of the two-harmonic ripple, on which it
-//! does not converge (docs/model.md); it is checked on a one-harmonic ripple instead.
+//! within 5 % (docs/model.md). On the two-harmonic ripple DIDIM takes its full Gauss–Newton
+//! step (`--didim-jacobian sensitivity`): with the paper's step it does not converge there
+//! (docs/model.md), which is checked too; the one-harmonic ripple checks the paper's step.
 
 mod common;
 
 use common::idim_ok as idim;
 
 /// Simulates `model` at `truth` on `trajectory` and identifies it with every method (LS, IV,
-/// AIV and DIDIM; `--method all`, without DIDIM, where `didim` is false); each
+/// AIV and DIDIM, with `extra` flags); each
 /// parameter must be within `tolerance` (a fraction), or `ripple_tolerance` for the ripple
 /// amplitudes, of the truth.
 fn recovers(trajectory: &str, model: &str, truth: &[f64], tolerance: f64, ripple_tolerance: f64) {
-    recovers_by(
-        trajectory,
-        model,
-        truth,
-        (tolerance, ripple_tolerance),
-        true,
-    );
+    recovers_by(trajectory, model, truth, (tolerance, ripple_tolerance), &[]);
 }
 
 fn recovers_by(
@@ -28,7 +23,7 @@ fn recovers_by(
     model: &str,
     truth: &[f64],
     (tolerance, ripple_tolerance): (f64, f64),
-    didim: bool,
+    extra: &[&str],
 ) {
     let dir = tempfile::tempdir().unwrap();
     let params = truth
@@ -37,17 +32,13 @@ fn recovers_by(
         .collect::<Vec<_>>()
         .join(",");
     let data = simulated(dir.path(), trajectory, model, &params);
-    let methods = if didim { "every" } else { "all" };
-    let report: serde_json::Value = serde_json::from_str(&idim(&[
-        "identify", &data, "--model", model, "--method", methods, "--format", "json",
-    ]))
-    .unwrap();
+    let mut args = vec![
+        "identify", &data, "--model", model, "--method", "every", "--format", "json",
+    ];
+    args.extend_from_slice(extra);
+    let report: serde_json::Value = serde_json::from_str(&idim(&args)).unwrap();
     let results = report["results"].as_array().unwrap();
-    assert_eq!(
-        results.len(),
-        if didim { 4 } else { 3 },
-        "{model}: the methods"
-    );
+    assert_eq!(results.len(), 4, "{model}: the methods");
     assert_eq!(
         order_of(model).len(),
         truth.len(),
@@ -110,15 +101,39 @@ fn with_emps(extra: &[f64]) -> Vec<f64> {
     EMPS.iter().chain(extra).copied().collect()
 }
 
-/// DIDIM is not asked: on two harmonics it reaches its cap (docs/model.md).
+/// DIDIM with its full Gauss–Newton step; with the paper's step it does not converge on
+/// these data, and says what to try (docs/model.md: started at the truth, its iterates
+/// leave it).
 #[test]
 fn ripple_is_recovered() {
+    let model = "inertia + viscous + coulomb + ripple(period = 2.5e-3, harmonics = 2)";
+    let truth = with_emps(&[4.0, -2.0, 3.0, 2.0]);
     recovers_by(
         "trapezoid",
-        "inertia + viscous + coulomb + ripple(period = 2.5e-3, harmonics = 2)",
-        &with_emps(&[4.0, -2.0, 3.0, 2.0]),
+        model,
+        &truth,
         (0.02, 0.05),
-        false,
+        &["--didim-jacobian", "sensitivity"],
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let params: Vec<String> = truth.iter().map(|v| v.to_string()).collect();
+    let data = simulated(dir.path(), "trapezoid", model, &params.join(","));
+    let report: serde_json::Value = serde_json::from_str(&idim(&[
+        "identify", &data, "--model", model, "--method", "didim", "--format", "json",
+    ]))
+    .unwrap();
+    let didim = &report["results"][0];
+    assert_eq!(didim["stop_reason"], "cap_reached", "{didim}");
+    let advice = didim["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|w| w["code"] == "didim_jacobian")
+        .unwrap_or_else(|| panic!("{}", didim["warnings"]));
+    let message = advice["message"].as_str().unwrap();
+    assert!(
+        message.contains("--didim-jacobian sensitivity"),
+        "{message}"
     );
 }
 

@@ -9,6 +9,7 @@ mod ar;
 pub(crate) mod instruments;
 mod linear;
 mod ls;
+mod output_error;
 mod stepper;
 mod summary;
 
@@ -16,6 +17,7 @@ pub use ar::{ArModel, ar_order_by_aic, fit_ar, prefilter};
 pub use instruments::{InstrumentSimulator, aligned_derivatives, aligned_position};
 pub use linear::{IvSolve, LsSolve, VarianceConvention, condition, iv_solve, least_squares};
 pub use ls::ls_result;
+pub use output_error::{DidimJacobian, force_sensitivity, simulated_force};
 pub(crate) use stepper::rows_with_whole_window;
 pub use stepper::{
     InstrumentalStepper, IterationRecord, IterationSettings, NoiseSchedule, Regression, Stage,

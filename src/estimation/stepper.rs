@@ -19,8 +19,11 @@ use serde::{Deserialize, Serialize};
 
 use super::ar::{ArModel, ar_order_by_aic, prefilter};
 use super::instruments::InstrumentSimulator;
-use super::linear::{IvSolve, VarianceConvention, iv_solve, least_squares};
+use super::linear::{IvSolve, VarianceConvention, iv_solve};
 use super::ls::relative_error_pct;
+use super::output_error::{
+    DidimJacobian, force_sensitivity, output_error_solve, sensitivity_solve, simulated_force,
+};
 use super::{EstimateSummary, StopSummary};
 use crate::diagnostics::{WhitenessSettings, whiteness};
 use crate::error::{Error, Result};
@@ -53,6 +56,9 @@ pub struct IterationSettings {
     pub max_ar: usize,
     pub variance: VarianceConvention,
     pub whiteness: WhitenessSettings,
+    /// The Jacobian of DIDIM's step (left out of the JSON at its default).
+    #[serde(default, skip_serializing_if = "DidimJacobian::is_default")]
+    pub didim_jacobian: DidimJacobian,
 }
 
 /// Which stage of the method an iteration belongs to.
@@ -384,6 +390,36 @@ impl InstrumentalStepper {
         Ok(self.records.last())
     }
 
+    /// DIDIM's full Gauss–Newton step from the current iterate, `z` its simulated regressor
+    /// (unfiltered: DIDIM has no noise model), solved on `rows`: the solve of the next
+    /// iterate and the force residual y − τ_s(θ) − JΔθ it predicts on every row.
+    fn sensitivity_step(
+        &self,
+        z: &DMatrix<f64>,
+        rows: Option<&[usize]>,
+        iteration: usize,
+    ) -> Result<(IvSolve, Vec<f64>)> {
+        let reg = &*self.regression;
+        let force = simulated_force(z, &self.theta);
+        let jacobian = force_sensitivity(&reg.simulator, &self.theta, &force)?;
+        let force_residual = &reg.y - force;
+        let fit = sensitivity_solve(
+            &select_rows(jacobian.clone(), rows),
+            &select_vector(force_residual.clone(), rows),
+            &self.theta,
+            self.settings.variance,
+            iteration,
+        )?;
+        let step: Vec<f64> = fit
+            .theta
+            .iter()
+            .zip(&self.theta)
+            .map(|(t, p)| t - p)
+            .collect();
+        let predicted = force_residual - jacobian * DVector::from_vec(step);
+        Ok((fit, predicted.as_slice().to_vec()))
+    }
+
     fn fit_noise_model(&self, residual: &[f64], iteration: usize) -> Result<ArModel> {
         let mean = residual.iter().sum::<f64>() / residual.len() as f64;
         let mut centred: Vec<f64> = residual.iter().map(|v| v - mean).collect();
@@ -432,18 +468,24 @@ impl InstrumentalStepper {
             select_rows(wf, rows),
             select_vector(yf, rows),
         );
-        let fit = match self.solver {
-            Solver::Instrumental => {
-                iv_solve(&zf, &wf, &yf, self.settings.variance, self.name, iteration)?
+        let (fit, raw_residual) = match (self.solver, &unfiltered_z) {
+            (Solver::OutputError, Some(z))
+                if self.settings.didim_jacobian == DidimJacobian::Sensitivity =>
+            {
+                self.sensitivity_step(z, rows, iteration)?
             }
-            Solver::OutputError => output_error_solve(&zf, &yf, self.settings.variance, iteration)?,
-        };
-        let raw_residual = match &unfiltered_z {
-            None => reg.residual(&fit.theta),
-            Some(z) => (&reg.y - z * DVector::from_column_slice(&fit.theta))
-                .iter()
-                .copied()
-                .collect(),
+            (Solver::OutputError, Some(z)) => {
+                let fit = output_error_solve(&zf, &yf, self.settings.variance, iteration)?;
+                let residual = (&reg.y - simulated_force(z, &fit.theta))
+                    .as_slice()
+                    .to_vec();
+                (fit, residual)
+            }
+            _ => {
+                let fit = iv_solve(&zf, &wf, &yf, self.settings.variance, self.name, iteration)?;
+                let residual = reg.residual(&fit.theta);
+                (fit, residual)
+            }
         };
         let white = whiteness(&fit.residual, &self.settings.whiteness, self.noise.order);
         let change = relative_change(&fit.theta, &self.theta);
@@ -578,38 +620,6 @@ impl InstrumentalStepper {
         };
         Some(estimate)
     }
-}
-
-/// DIDIM's solve: least squares of `y` on the simulated regressor `z`, its σ from that fit
-/// (σ̂² (ZᵀZ)⁻¹, which is also the symmetric covariance).
-fn output_error_solve(
-    z: &DMatrix<f64>,
-    y: &DVector<f64>,
-    variance: VarianceConvention,
-    iteration: usize,
-) -> Result<IvSolve> {
-    let fit = least_squares(z, y, variance).map_err(|e| match e {
-        Error::Singular { rcond, .. } => Error::Singular {
-            method: "DIDIM",
-            iteration,
-            rcond,
-        },
-        other => other,
-    })?;
-    if fit.theta.iter().any(|t| !t.is_finite()) {
-        return Err(Error::NonFinite {
-            stage: "DIDIM",
-            what: format!("estimate at iteration {iteration}"),
-        });
-    }
-    Ok(IvSolve {
-        covariance_sym: fit.covariance.clone(),
-        covariance: fit.covariance,
-        theta: fit.theta,
-        residual: fit.residual,
-        sigma2: fit.sigma2,
-        rcond: 1.0 / fit.cond_scaled,
-    })
 }
 
 /// max_j |θ_j − θ_j^prev| / max(|θ_j^prev|, floor) (eq. S14).

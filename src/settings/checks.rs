@@ -217,6 +217,7 @@ pub(super) fn iteration(
             _ => VarianceConvention::Unbiased,
         },
         whiteness,
+        didim_jacobian: raw.didim_jacobian.unwrap_or_default(),
     })
 }
 

@@ -12,7 +12,7 @@ use super::Settings;
 use super::spec::{Element, KnobSpec, Shown, Spec, Step};
 use super::value::{Kind, SettingType, Value};
 use super::{DerivativeSource, Preset};
-use crate::estimation::NoiseSchedule;
+use crate::estimation::{DidimJacobian, NoiseSchedule};
 use crate::method::Method;
 use crate::model::{CoulombColumn, Friction, Terms};
 use crate::simulation::ControlLaw;
@@ -61,6 +61,7 @@ macro_rules! declare_settings {
 const ALL: &[Method] = &Method::ALL;
 const ITERATIVE: &[Method] = &[Method::Iv, Method::Aiv];
 const AIV: &[Method] = &[Method::Aiv];
+const DIDIM: &[Method] = &[Method::Didim];
 
 /// What an entry leaves out: no `unset` text, nothing reset or coupled with it, no knob.
 /// The names, help, kind and accessors are always given by the declaration.
@@ -210,6 +211,13 @@ declare_settings! {
         affects: ITERATIVE,
         knob: knob(15, "max iterations", Step::Count, Shown::Plain,
             |s, _| Some(Value::Count(s.iteration().max_iter))),
+    }
+    /// DIDIM's Gauss–Newton Jacobian: the simulated regressor (the paper's), or the simulated force's sensitivity (for a term that changes fast with position, as a ripple does).
+    didim_jacobian: DidimJacobian {
+        flag: "didim-jacobian", value_name: "FORM", unit: "", default: "regressor",
+        affects: DIDIM,
+        knob: knob(19, "DIDIM Jacobian", Step::Among(&["regressor", "sensitivity"]), Shown::Plain,
+            |s, _| Some(s.iteration().didim_jacobian.to_value())),
     }
     /// Starting estimate of IV/AIV, comma-separated in parameter order.
     theta0: Vec<f64> {
