@@ -22,7 +22,7 @@ use crate::result::{CrossCheck, IrwInfo, Method, MethodResult, Warning};
 use crate::settings::{DerivativeSource, Settings};
 use crate::signal::{
     Decimator, FilterForm, LinearFilter, TransferFunction, butterworth_lowpass, decimated_len,
-    diff_forward, diffcent, filtfilt_with, trim,
+    diff_forward, diffcent, filtfilt_with, sample_slope_fourth_order, trim,
 };
 use crate::smoothing::{IrwDerivatives, SlopeAlignment, irw_derivatives};
 use crate::warnings::{self, lap_repeat_share_of_kept, reference_period};
@@ -905,8 +905,9 @@ fn butterworth_derivatives(
 /// Velocity and acceleration of a filtered position by differences, aligned in time as
 /// the IRW slopes are: `centred`, central differences twice (the benchmark script);
 /// `zoh`, the forward difference (the mean velocity over [t_k, t_k+1)) and the forward
-/// difference of the centred velocity (the mean acceleration over the same period);
-/// `forward`, forward differences twice.
+/// difference of the centred velocity (the mean acceleration over the same period); `zoh4`,
+/// the same with the five-point velocity at the samples; `forward`, forward differences
+/// twice.
 pub fn differentiate(q: &[f64], ts: f64, alignment: SlopeAlignment) -> (Vec<f64>, Vec<f64>) {
     match alignment {
         SlopeAlignment::Centred => {
@@ -915,6 +916,11 @@ pub fn differentiate(q: &[f64], ts: f64, alignment: SlopeAlignment) -> (Vec<f64>
             (qd, qdd)
         }
         SlopeAlignment::Zoh => (diff_forward(q, ts), diff_forward(&diffcent(q, ts), ts)),
+        SlopeAlignment::Zoh4 => {
+            let qd = diff_forward(q, ts);
+            let qdd = diff_forward(&sample_slope_fourth_order(&qd), ts);
+            (qd, qdd)
+        }
         SlopeAlignment::Forward => {
             let qd = diff_forward(q, ts);
             let qdd = diff_forward(&qd, ts);

@@ -29,6 +29,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 use crate::optimize::brent_bounded;
+use crate::signal::sample_slope_fourth_order;
 
 /// Bounds and tolerance of the NVR search, in log10 of the NVR in sample units.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -65,6 +66,18 @@ crate::choice_enum! {
         /// slope of the centred velocity (the interval's mean acceleration); both lead by half
         /// a sample.
         Zoh = "zoh",
+        /// As `zoh`, with the velocity at the samples, whose forward slope is the acceleration,
+        /// of fourth order (the five-point difference) instead of the centred average, which
+        /// loses 1 % of the band at 40 Hz (docs/model.md, "The ripple's bias").
+        Zoh4 = "zoh4",
+    }
+}
+
+impl SlopeAlignment {
+    /// True for the alignments of a zero-order-hold torque (`zoh`, `zoh4`): the velocity and
+    /// the acceleration are the interval's means, the position its midpoint.
+    pub fn is_zoh(self) -> bool {
+        matches!(self, SlopeAlignment::Zoh | SlopeAlignment::Zoh4)
     }
 }
 
@@ -200,7 +213,7 @@ fn smooth_standardised(
     let forward: Vec<f64> = slope_std.iter().map(|s| sd * s / ts).collect();
     // One pass: the ZOH alignment of a slope is the forward one (the interval's mean).
     let slope = match alignment {
-        SlopeAlignment::Forward | SlopeAlignment::Zoh => forward,
+        SlopeAlignment::Forward | SlopeAlignment::Zoh | SlopeAlignment::Zoh4 => forward,
         SlopeAlignment::Centred => centre(&forward),
     };
     (neg2_log_lik, level, slope)
@@ -468,16 +481,21 @@ pub fn irw_derivatives(
             let pass2 = irw_smoother(&pass1.slope, ts, search, alignment)?;
             (pass1, pass2)
         }
-        SlopeAlignment::Zoh => {
+        SlopeAlignment::Zoh | SlopeAlignment::Zoh4 => {
             let pass1 = irw_smoother(qm, ts, search, SlopeAlignment::Forward)?;
-            let pass2 = irw_smoother(&centre(&pass1.slope), ts, search, SlopeAlignment::Forward)?;
+            let sample_velocity = if alignment == SlopeAlignment::Zoh {
+                centre(&pass1.slope)
+            } else {
+                sample_slope_fourth_order(&pass1.slope)
+            };
+            let pass2 = irw_smoother(&sample_velocity, ts, search, SlopeAlignment::Forward)?;
             (pass1, pass2)
         }
     };
     // Pass 2's level is the smoothed velocity it was given; the acceleration leads that by
     // its own lead, plus the lead of its input (the velocity, or its centred form for Zoh).
     let velocity_lead = lead_samples(&pass1.level, &pass1.slope, ts);
-    let input_lead = if alignment == SlopeAlignment::Zoh {
+    let input_lead = if alignment.is_zoh() {
         0.0
     } else {
         velocity_lead

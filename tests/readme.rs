@@ -12,6 +12,11 @@ use common::idim_ok as idim;
 const BEGIN: &str = "<!-- settings reference: generated from src/settings/table.rs -->\n";
 const END: &str = "<!-- end of settings reference -->";
 
+/// Held while a test reads and rewrites a document: the settings reference and the screens
+/// both rewrite the README when blessing, and tests run side by side (without it, one
+/// test's write of the old text undid the other's).
+static DOCUMENTS: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 fn readme_path() -> std::path::PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("README.md")
 }
@@ -19,6 +24,7 @@ fn readme_path() -> std::path::PathBuf {
 #[test]
 fn the_settings_reference_in_the_readme_is_current() {
     let path = readme_path();
+    let _documents = DOCUMENTS.lock().unwrap_or_else(|e| e.into_inner());
     let text = std::fs::read_to_string(&path).expect("README.md");
     let start = text
         .find(BEGIN)
@@ -87,6 +93,7 @@ fn the_screen_captures_in_the_docs_are_current() {
         ),
     ];
     let mut stale = Vec::new();
+    let _documents = DOCUMENTS.lock().unwrap_or_else(|e| e.into_inner());
     for (doc, names) in docs {
         let path = root.join(doc);
         let mut text = std::fs::read_to_string(&path).expect("the document");

@@ -137,6 +137,66 @@ fn ripple_is_recovered() {
     );
 }
 
+/// The largest relative error of the ripple amplitudes, per method, identified on `data`
+/// with `--alignment alignment`.
+fn ripple_errors(data: &str, model: &str, truth: &[f64], alignment: &str) -> Vec<(String, f64)> {
+    let report: serde_json::Value = serde_json::from_str(&idim(&[
+        "identify",
+        data,
+        "--model",
+        model,
+        "--method",
+        "all",
+        "--alignment",
+        alignment,
+        "--format",
+        "json",
+    ]))
+    .unwrap();
+    let names = order_of(model);
+    report["results"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| {
+            let largest = names
+                .iter()
+                .zip(truth)
+                .filter(|(name, _)| name.starts_with("ripple"))
+                .map(|(name, t)| {
+                    let estimate = r["parameters"][name]["value"].as_f64().unwrap();
+                    (estimate - t).abs() / t.abs()
+                })
+                .fold(0.0, f64::max);
+            (r["method"].as_str().unwrap().to_string(), largest)
+        })
+        .collect()
+}
+
+/// `zoh4` differences the interval's mean acceleration from a fourth-order velocity at the
+/// samples; `zoh`'s centred one loses 1 % at 40 Hz, where the ripple's high-speed rows sit.
+/// Measured 2026-12-22 on these data: AIV's largest ripple error 0.56 % → 0.08 %, LS's
+/// 2.3 % → 1.6 % (the rest is the 60 Hz Butterworth's own droop).
+#[test]
+fn zoh4_takes_the_central_difference_droop_out_of_the_ripple() {
+    let model = "inertia + viscous + coulomb + ripple(period = 2.5e-3, harmonics = 2)";
+    let truth = with_emps(&[4.0, -2.0, 3.0, 2.0]);
+    let dir = tempfile::tempdir().unwrap();
+    let params: Vec<String> = truth.iter().map(|v| v.to_string()).collect();
+    let data = simulated(dir.path(), "trapezoid", model, &params.join(","));
+    let zoh = ripple_errors(&data, model, &truth, "zoh");
+    let zoh4 = ripple_errors(&data, model, &truth, "zoh4");
+    for ((method, before), (_, after)) in zoh.iter().zip(&zoh4) {
+        assert!(
+            after < before,
+            "{method}: zoh4 {after} against zoh {before}"
+        );
+    }
+    let aiv = |errors: &[(String, f64)]| errors.iter().find(|(m, _)| m == "aiv").unwrap().1;
+    assert!(aiv(&zoh) > 0.004, "AIV with zoh: {}", aiv(&zoh));
+    assert!(aiv(&zoh4) < 0.002, "AIV with zoh4: {}", aiv(&zoh4));
+}
+
 /// One harmonic, DIDIM included (measured 2026-12-22: DIDIM within 0.2 %, 14 iterations).
 #[test]
 fn a_one_harmonic_ripple_is_recovered_by_every_method() {

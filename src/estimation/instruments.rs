@@ -84,7 +84,7 @@ impl InstrumentSimulator {
 
 /// The simulated velocity and acceleration aligned as the measured derivatives are:
 /// `centred`, the state at the sample (and the acceleration right after its command);
-/// `zoh`, the means over [t_k, t_k+1), (q(k+1) − q(k))/Ts and (q̇(k+1) − q̇(k))/Ts;
+/// `zoh` and `zoh4`, the means over [t_k, t_k+1), (q(k+1) − q(k))/Ts and (q̇(k+1) − q̇(k))/Ts;
 /// `forward`, the zoh velocity and its forward difference. The last sample keeps its state.
 pub fn aligned_states(run: &SimOutput, ts: f64, alignment: SlopeAlignment) -> (Vec<f64>, Vec<f64>) {
     aligned_derivatives(&run.q, &run.qd, &run.qdd, ts, alignment)
@@ -105,16 +105,17 @@ pub fn aligned_derivatives(
     let last = q.len() - 1;
     let mut v = diff_forward(q, ts);
     v[last] = qd[last];
-    let mut a = match alignment {
-        SlopeAlignment::Zoh => diff_forward(qd, ts),
-        _ => diff_forward(&v, ts),
+    let mut a = if alignment.is_zoh() {
+        diff_forward(qd, ts)
+    } else {
+        diff_forward(&v, ts)
     };
     a[last] = qdd[last];
     (v, a)
 }
 
 /// The position at the instant the velocity and acceleration stand for: the sample for
-/// `centred`; the mean over [t_k, t_k+1), (q(k) + q(k+1))/2, for `zoh` and `forward` (the
+/// `centred`; the mean over [t_k, t_k+1), (q(k) + q(k+1))/2, for the others (the
 /// last sample keeps its own). The position columns (ripple, spring, gravity) then see the
 /// force's instant, not half a sample before it.
 pub fn aligned_position(q: &[f64], alignment: SlopeAlignment) -> Vec<f64> {

@@ -244,7 +244,7 @@ declare_settings! {
     alignment: SlopeAlignment {
         flag: "alignment", value_name: "ALIGN", unit: "", default: "zoh",
         affects: ALL,
-        knob: knob(7, "alignment", Step::Among(&["centred", "forward", "zoh"]), Shown::Plain,
+        knob: knob(7, "alignment", Step::Among(&["centred", "forward", "zoh", "zoh4"]), Shown::Plain,
             |s, _| Some(s.alignment().to_value())),
     }
     /// Requantise the measured position to a coarser encoder step (e.g. 5e-6).

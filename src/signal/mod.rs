@@ -21,7 +21,7 @@ pub use decimate::{Decimator, FilterForm, decimated_len, decimation_start};
 /// Pass-band edge of MATLAB's `decimate` filter as a share of the decimated Nyquist
 /// frequency: fp = 0.8·(fs/2)/n_d.
 pub const DECIMATE_EDGE: f64 = 0.8;
-pub use diffcent::{diff_forward, diffcent};
+pub use diffcent::{diff_forward, diffcent, sample_slope_fourth_order};
 pub use filtfilt::{LinearFilter, filtfilt, filtfilt_columns, filtfilt_with};
 pub use sos::{Biquad, Sos};
 pub use tf::TransferFunction;
