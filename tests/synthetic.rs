@@ -149,12 +149,12 @@ fn a_setting_leaves_the_methods_it_does_not_affect_unchanged() {
         &RawSettings::default()
             .validate(data.sample_rate(), &data.scalars)
             .unwrap(),
-        &Method::ALL,
+        &Method::EVERY,
     )
     .unwrap();
     for spec in SETTINGS
         .iter()
-        .filter(|s| s.affects.len() < Method::ALL.len())
+        .filter(|s| s.affects.len() < Method::EVERY.len())
     {
         let (_, text) = changed
             .iter()
@@ -163,8 +163,8 @@ fn a_setting_leaves_the_methods_it_does_not_affect_unchanged() {
         let mut raw = RawSettings::default();
         (spec.set)(&mut raw, spec.read(text).unwrap());
         let settings = raw.validate(data.sample_rate(), &data.scalars).unwrap();
-        let id = identify(&data, &settings, &Method::ALL).unwrap();
-        for m in Method::ALL.iter().filter(|m| !spec.affects.contains(m)) {
+        let id = identify(&data, &settings, &Method::EVERY).unwrap();
+        for m in Method::EVERY.iter().filter(|m| !spec.affects.contains(m)) {
             let before = base.results.iter().find(|r| r.method == *m).unwrap();
             let after = id.results.iter().find(|r| r.method == *m).unwrap();
             assert_eq!(

@@ -58,8 +58,11 @@ macro_rules! declare_settings {
     };
 }
 
-const ALL: &[Method] = &Method::ALL;
-const ITERATIVE: &[Method] = &[Method::Iv, Method::Aiv];
+/// Every method: what shapes the data, the model or the rows solved on (DIDIM's rows too
+/// are chosen by the measured speed).
+const ALL: &[Method] = &Method::EVERY;
+/// The methods that simulate the closed loop.
+const ITERATIVE: &[Method] = &[Method::Iv, Method::Aiv, Method::Didim];
 const AIV: &[Method] = &[Method::Aiv];
 const DIDIM: &[Method] = &[Method::Didim];
 
@@ -205,7 +208,7 @@ declare_settings! {
         knob: knob(13, "delay (samples)", Step::Among(&["0", "1"]), Shown::Plain,
             |s, _| Some(Value::Count(s.controller().delay))),
     }
-    /// Iteration cap of IV and AIV.
+    /// Iteration cap of IV, AIV and DIDIM.
     max_iter: usize {
         flag: "max-iter", value_name: "N", unit: "", default: "50",
         affects: ITERATIVE,
@@ -219,7 +222,7 @@ declare_settings! {
         knob: knob(19, "DIDIM Jacobian", Step::Among(&["regressor", "sensitivity"]), Shown::Plain,
             |s, _| Some(s.iteration().didim_jacobian.to_value())),
     }
-    /// Starting estimate of IV/AIV, comma-separated in parameter order.
+    /// Starting estimate of IV, AIV and DIDIM, comma-separated in parameter order.
     theta0: Vec<f64> {
         flag: "theta0", value_name: "M,Fv,Fc", unit: "", default: "100,0,0 (M 100 kg, friction 0)",
         affects: ITERATIVE,
