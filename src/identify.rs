@@ -356,6 +356,11 @@ impl Problem {
             .and_then(|cut| crate::warnings::stribeck_cut_warning(model, cut, s.low_speed()))
             .into_iter()
             .collect();
+        if cut.is_some() {
+            out.extend(crate::warnings::stribeck_margin_warning(
+                s.low_speed_margin(),
+            ));
+        }
         if measured_velocity {
             out.extend(crate::warnings::stribeck_fq_warning(
                 s.fq(),
@@ -643,21 +648,57 @@ pub fn low_speed_cut(
 }
 
 /// The rows whose decimated speed (the viscous columns' velocity) is at least `fraction`
-/// of the top speed ([`row_speeds`]); None when `fraction` is 0 (every row).
+/// of the top speed ([`row_speeds`]) and that are more than `margin` rows from any row below
+/// it; None when `fraction` is 0 (every row).
+///
+/// Why a margin: at rest the force is whatever holds the axis, which no column describes,
+/// and the decimate filter, zero-phase, spreads it into the rows on both sides. Those rows
+/// sit where a start or a stop is, where the Coulomb and Stribeck columns change, and AIV's
+/// prefilter, a high-pass, weighs them most (docs/model.md, "The Stribeck term's bias").
 pub fn low_speed_rows(
     model: &crate::model::Model,
     w: &nalgebra::DMatrix<f64>,
     fraction: f64,
+    margin: usize,
 ) -> Option<Vec<usize>> {
     if fraction <= 0.0 {
         return None;
     }
     let (speed, top) = row_speeds(model, w);
-    Some(
-        (0..w.nrows())
-            .filter(|&i| speed[i] >= fraction * top)
-            .collect(),
-    )
+    let fast: Vec<bool> = speed.iter().map(|&v| v >= fraction * top).collect();
+    let kept = away_from_left_out(&fast, margin);
+    Some((0..w.nrows()).filter(|&i| kept[i]).collect())
+}
+
+/// The rows of `kept` that are more than `margin` rows from every row it leaves out.
+fn away_from_left_out(kept: &[bool], margin: usize) -> Vec<bool> {
+    if margin == 0 {
+        return kept.to_vec();
+    }
+    // Distance to the nearest left-out row before (and at) each row, then after it.
+    let n = kept.len();
+    let mut since = vec![usize::MAX; n];
+    let mut last: Option<usize> = None;
+    for i in 0..n {
+        if !kept[i] {
+            last = Some(i);
+        }
+        since[i] = last.map_or(usize::MAX, |j| i - j);
+    }
+    let mut next: Option<usize> = None;
+    (0..n)
+        .rev()
+        .map(|i| {
+            if !kept[i] {
+                next = Some(i);
+            }
+            let until = next.map_or(usize::MAX, |j| j - i);
+            since[i].min(until) > margin
+        })
+        .collect::<Vec<bool>>()
+        .into_iter()
+        .rev()
+        .collect()
 }
 
 /// The measured position on the coarser encoder grid the settings ask for (None: as
@@ -973,7 +1014,12 @@ fn build_regression(
         (settings.coulomb_column(), settings.ts()),
     )?;
     finite("the decimated regressors (derivatives of qm)", w.as_slice())?;
-    let rows = low_speed_rows(settings.model(), &w, settings.low_speed());
+    let rows = low_speed_rows(
+        settings.model(),
+        &w,
+        settings.low_speed(),
+        settings.low_speed_margin(),
+    );
     if let Some(r) = &rows {
         check_kept_rows(r.len(), w.nrows(), settings)?;
     }
@@ -993,9 +1039,13 @@ fn check_kept_rows(kept: usize, rows: usize, settings: &Settings) -> Result<()> 
         return Err(Error::setting(
             "low_speed",
             format!(
-                "the low-speed cut at {} of the top speed leaves {kept} of {rows} rows; at least {needed} \
-                 are needed: lower it (0 turns it off)",
-                settings.low_speed()
+                "the low-speed cut at {} of the top speed{} leaves {kept} of {rows} rows; at least \
+                 {needed} are needed: lower it (0 turns it off)",
+                settings.low_speed(),
+                match settings.low_speed_margin() {
+                    0 => String::new(),
+                    m => format!(" with a margin of {m} rows (low_speed_margin)"),
+                }
             ),
         ));
     }
@@ -1015,5 +1065,25 @@ fn finite(stage: &str, values: &[f64]) -> Result<()> {
                 values[k]
             ),
         }),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::away_from_left_out;
+
+    #[test]
+    fn the_margin_leaves_out_the_rows_beside_a_left_out_one() {
+        let kept: Vec<bool> = "1111011111100111".chars().map(|c| c == '1').collect();
+        let text = |m: &[bool]| {
+            m.iter()
+                .map(|&k| if k { '1' } else { '0' })
+                .collect::<String>()
+        };
+        assert_eq!(text(&away_from_left_out(&kept, 0)), "1111011111100111");
+        assert_eq!(text(&away_from_left_out(&kept, 1)), "1110001111000011");
+        assert_eq!(text(&away_from_left_out(&kept, 2)), "1100000110000001");
+        assert_eq!(text(&away_from_left_out(&kept, 9)), "0000000000000000");
+        assert_eq!(text(&away_from_left_out(&[true; 5], 3)), "11111");
     }
 }

@@ -586,6 +586,31 @@ pub fn stribeck_cut_warning(
     ))
 }
 
+/// Decimated rows the `stribeck_margin` warning proposes to leave out on each side of the
+/// rows below the low-speed cut. On the speed ladder (100 runs, `real` noise, cut 0.005) AIV's
+/// Fs is −5.0 % with none, −2.0 % with 2, −0.6 % with 3 and 5, −0.4 % with 8, its spread
+/// growing with the rows left out (docs/model.md).
+pub const STRIBECK_MARGIN_PROPOSED: usize = 3;
+
+/// The `stribeck_margin` warning: the model has a Stribeck term and the low-speed cut leaves
+/// no margin (`margin` rows) beside the rows it leaves out. Those rows are where a move
+/// starts or stops, and they carry the force that held the axis at rest, which the decimate
+/// filter spreads into them and which no column describes; the Stribeck column, which acts
+/// there, takes it.
+pub fn stribeck_margin_warning(margin: usize) -> Option<Warning> {
+    if margin > 0 {
+        return None;
+    }
+    Some(warning(
+        "stribeck_margin",
+        format!(
+            "the rows beside those below the low-speed cut carry the force that held the axis at rest, \
+             which the decimate filter spreads into them, and the Stribeck term, which acts there, takes it \
+             (AIV most, whose prefilter weighs those rows): set --low-speed-margin {STRIBECK_MARGIN_PROPOSED}"
+        ),
+    ))
+}
+
 /// Share of the residual's sum of squares above which an omitted offset is named: the
 /// share a ripple must explain to be named ([`RIPPLE_VARIANCE_SHARE`]).
 pub const OFFSET_VARIANCE_SHARE: f64 = RIPPLE_VARIANCE_SHARE;
@@ -762,6 +787,20 @@ mod tests {
         assert!(w.message.ends_with("raise --fq to 120"), "{}", w.message);
         assert!(stribeck_fq_warning(120.0, 40.0, 4).is_none());
         assert!(stribeck_fq_warning(f64::NAN, 40.0, 4).is_none());
+    }
+
+    /// A Stribeck model with no margin beside the cut is told the margin to set, and not
+    /// once it has one.
+    #[test]
+    fn no_margin_beside_the_cut_is_named_for_stribeck() {
+        let w = stribeck_margin_warning(0).expect("no margin");
+        assert_eq!(w.code, "stribeck_margin");
+        assert!(
+            w.message.ends_with("set --low-speed-margin 3"),
+            "{}",
+            w.message
+        );
+        assert!(stribeck_margin_warning(1).is_none());
     }
 
     /// The offset is named above its share of the residual, with the force it would take

@@ -285,7 +285,8 @@ fn the_shorthand_and_the_declared_model_give_the_same_numbers() {
 /// (measured 2026-12-22: −0.9 % and +0.1 %), and LS and IV, still −3.5 % and −2.5 %, say
 /// why (`stribeck_fq`: their Butterworth velocity at fq = 60 Hz is 3.8 % low at fp = 40
 /// Hz) and propose fq = 120 Hz. With both, every method is within 2 % (LS −0.7 %, IV
-/// −0.6 %) and no Stribeck warning is left.
+/// −0.6 %), and what is left is `stribeck_margin`: with `--low-speed-margin 3` too every
+/// method is within 1 % and no Stribeck warning is left.
 #[test]
 fn a_low_speed_cut_above_the_stribeck_velocity_is_named_and_the_proposed_cut_recovers_fs() {
     let model = "inertia + viscous + coulomb + stribeck(velocity = 0.01)";
@@ -324,9 +325,7 @@ fn a_low_speed_cut_above_the_stribeck_velocity_is_named_and_the_proposed_cut_rec
             assert!(r["warnings"].to_string().contains("raise --fq to 120"));
         }
     }
-    let both = run(&["--low-speed", "0.01", "--fq", "120"]);
-    for r in both["results"].as_array().unwrap() {
-        assert!(!fired(r) && !says(r, "stribeck_fq"), "{}", r["warnings"]);
+    let within = |r: &serde_json::Value, limit: f64| {
         for (name, truth) in [
             ("M", 95.1089),
             ("Fv", 203.5034),
@@ -335,10 +334,40 @@ fn a_low_speed_cut_above_the_stribeck_velocity_is_named_and_the_proposed_cut_rec
         ] {
             let value = r["parameters"][name]["value"].as_f64().unwrap();
             assert!(
-                ((value - truth) / truth).abs() < 0.02,
+                ((value - truth) / truth).abs() < limit,
                 "{}: {name} = {value}",
                 r["method"]
             );
         }
+    };
+    let both = run(&["--low-speed", "0.01", "--fq", "120"]);
+    for r in both["results"].as_array().unwrap() {
+        assert!(!fired(r) && !says(r, "stribeck_fq"), "{}", r["warnings"]);
+        assert!(says(r, "stribeck_margin"), "{}", r["warnings"]);
+        assert!(
+            r["warnings"]
+                .to_string()
+                .contains("set --low-speed-margin 3")
+        );
+        within(r, 0.02);
+    }
+    // The margin too: measured 2026-12-22, Fs −0.07 / −0.06 / −0.44 / −0.05 % (LS, IV, AIV,
+    // DIDIM) against −0.72 / −0.56 / −0.92 / +0.12 % without it, M within 0.06 %.
+    let all = run(&[
+        "--low-speed",
+        "0.01",
+        "--fq",
+        "120",
+        "--low-speed-margin",
+        "3",
+    ]);
+    for r in all["results"].as_array().unwrap() {
+        let stribeck = r["warnings"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|w| w["code"].as_str().unwrap().starts_with("stribeck"));
+        assert!(!stribeck, "{}", r["warnings"]);
+        within(r, 0.01);
     }
 }

@@ -2130,4 +2130,8 @@ fn warnings_name_the_model_screen_where_they_name_model_or_controller_flags() {
     );
     let offset = in_knob_words("an offset of -3.23 N would take 77 %: turn --offset on");
     assert!(offset.ends_with("turn offset on"), "{offset}");
+    // A flag that begins with another's name (`--low-speed-margin`, `--low-speed`) is its own
+    // knob, not the shorter one's with a tail.
+    let margin = in_knob_words("lower --low-speed to 0.01 and set --low-speed-margin 3");
+    assert_eq!(margin, "lower low_speed to 0.01 and set low_speed_margin 3");
 }

@@ -330,6 +330,25 @@ fn positive(name: &'static str, v: f64) -> Result<f64> {
     }
 }
 
+/// The most rows the low-speed margin may leave out on each side of a row below the cut.
+const MAX_LOW_SPEED_MARGIN: usize = 100;
+
+/// The low-speed margin, decimated rows on each side of a row below the cut, at most
+/// [`MAX_LOW_SPEED_MARGIN`].
+pub(super) fn low_speed_margin(raw: &RawSettings) -> Result<usize> {
+    let rows = raw.low_speed_margin.unwrap_or(0);
+    if rows > MAX_LOW_SPEED_MARGIN {
+        return Err(Error::setting(
+            "low_speed_margin",
+            format!(
+                "expected from 0 to {MAX_LOW_SPEED_MARGIN} decimated rows, found {rows} (the \
+                 decimate filter's response spans a few rows)"
+            ),
+        ));
+    }
+    Ok(rows)
+}
+
 /// Default fraction of the top speed below which rows are not solved on.
 pub const DEFAULT_LOW_SPEED: f64 = 0.1;
 

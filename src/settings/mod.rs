@@ -84,6 +84,13 @@ pub struct Settings {
     encoder_step: Option<f64>,
     coulomb_column: CoulombColumn,
     low_speed: f64,
+    /// Left out of the report at its default (0), so that the default JSON is unchanged.
+    #[serde(skip_serializing_if = "is_zero")]
+    low_speed_margin: usize,
+}
+
+fn is_zero(n: &usize) -> bool {
+    *n == 0
 }
 
 /// Default IV/AIV tolerance on the relative change.
@@ -130,6 +137,7 @@ impl RawSettings {
             encoder_step: checks::encoder_step(self)?,
             coulomb_column: self.coulomb_column.unwrap_or_default(),
             low_speed: checks::low_speed(self, preset)?,
+            low_speed_margin: checks::low_speed_margin(self)?,
         })
     }
 }
@@ -215,6 +223,10 @@ impl Settings {
     /// Rows with a decimated speed below this fraction of the top speed are not solved on.
     pub fn low_speed(&self) -> f64 {
         self.low_speed
+    }
+    /// Decimated rows left out on each side of a row below the low-speed cut.
+    pub fn low_speed_margin(&self) -> usize {
+        self.low_speed_margin
     }
     pub fn integration(&self) -> &Integration {
         &self.integration

@@ -219,7 +219,7 @@ declare_settings! {
     didim_jacobian: DidimJacobian {
         flag: "didim-jacobian", value_name: "FORM", unit: "", default: "regressor",
         affects: DIDIM,
-        knob: knob(19, "DIDIM Jacobian", Step::Among(&["regressor", "sensitivity"]), Shown::Plain,
+        knob: knob(20, "DIDIM Jacobian", Step::Among(&["regressor", "sensitivity"]), Shown::Plain,
             |s, _| Some(s.iteration().didim_jacobian.to_value())),
     }
     /// Starting estimate of IV, AIV and DIDIM, comma-separated in parameter order.
@@ -270,6 +270,13 @@ declare_settings! {
         affects: ALL,
         knob: knob(18, "low-speed cut", Step::Add { by: 0.01, round: Some(0.01) }, Shown::Fixed(2),
             |s, _| Some(Value::Number(s.low_speed()))),
+    }
+    /// Also leave out this many decimated rows on each side of a row below the low-speed cut: the decimate filter spreads the force at rest, which the model does not describe, into its neighbours (0: none; docs/model.md).
+    low_speed_margin: usize {
+        flag: "low-speed-margin", value_name: "ROWS", unit: "rows", default: "0",
+        affects: ALL,
+        knob: knob(19, "low-speed margin", Step::Count, Shown::Plain,
+            |s, _| Some(Value::Count(s.low_speed_margin()))),
     }
     /// Autocorrelation lags in the whiteness diagnostics (Ljung–Box uses 20).
     acf_lags: usize {

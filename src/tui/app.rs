@@ -1336,7 +1336,10 @@ pub fn in_knob_words(message: &str) -> String {
     let all = Knob::all();
     // A list setting (θ⁰) has a knob per element, so its flag names no one knob.
     let sole = |k: &Knob| all.iter().filter(|o| o.spec().key == k.spec().key).count() == 1;
-    for knob in all.iter().filter(|k| sole(k)) {
+    // Longest flag first: `--low-speed` is the start of `--low-speed-margin`.
+    let mut knobs: Vec<&Knob> = all.iter().filter(|k| sole(k)).collect();
+    knobs.sort_by_key(|k| std::cmp::Reverse(k.spec().flag.len()));
+    for knob in knobs {
         let flag = knob.spec().flag;
         for form in [format!("--no-{flag}"), format!("--{flag}")] {
             text = text.replace(&form, knob.name());
