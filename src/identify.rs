@@ -1038,15 +1038,19 @@ fn check_kept_rows(kept: usize, rows: usize, settings: &Settings) -> Result<()> 
     if kept < needed {
         return Err(Error::setting(
             "low_speed",
-            format!(
-                "the low-speed cut at {} of the top speed{} leaves {kept} of {rows} rows; at least \
-                 {needed} are needed: lower it (0 turns it off)",
-                settings.low_speed(),
-                match settings.low_speed_margin() {
-                    0 => String::new(),
-                    m => format!(" with a margin of {m} rows (low_speed_margin)"),
-                }
-            ),
+            match settings.low_speed_margin() {
+                0 => format!(
+                    "the low-speed cut at {} of the top speed leaves {kept} of {rows} rows; at \
+                     least {needed} are needed: lower it (0 turns it off)",
+                    settings.low_speed()
+                ),
+                m => format!(
+                    "the low-speed cut at {} of the top speed with a margin of {m} rows \
+                     (low_speed_margin) leaves {kept} of {rows} rows; at least {needed} are \
+                     needed: lower either (0 turns it off)",
+                    settings.low_speed()
+                ),
+            },
         ));
     }
     Ok(())

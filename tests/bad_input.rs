@@ -179,6 +179,23 @@ fn data_that_used_to_hang_gets_an_error_that_names_the_cause() {
     fails(d, &["identify", "good.csv", "--nd", "100000"], "`nd`");
     fails(d, &["identify", "good.csv", "--fp", "1e-3"], "rows");
     fails(d, &["identify", "good.csv", "--nd", "2000"], "rows");
+    fails(
+        d,
+        &["identify", "good.csv", "--low-speed-margin", "101"],
+        "`low_speed_margin`: expected from 0 to 100",
+    );
+    fails(
+        d,
+        &[
+            "identify",
+            "good.csv",
+            "--low-speed-margin",
+            "100",
+            "--low-speed",
+            "0.3",
+        ],
+        "with a margin of 100 rows (low_speed_margin) leaves",
+    );
     fails(d, &["montecarlo", "--threads", "1000000"], "threads");
     assert_eq!(before, digest(d), "an input changed");
 }
