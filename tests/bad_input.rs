@@ -18,16 +18,21 @@ struct Outcome {
     stderr: String,
 }
 
-/// Runs idim in `dir`, killing it at the time limit (which fails the test).
-fn idim(dir: &Path, args: &[&str]) -> Outcome {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_idim"))
+/// idim started on `args` in `dir`, with no input, its output and its errors piped.
+fn started(dir: &Path, args: &[&str]) -> std::process::Child {
+    Command::new(env!("CARGO_BIN_EXE_idim"))
         .current_dir(dir)
         .args(args)
         .stdin(Stdio::null())
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
-        .expect("idim starts");
+        .expect("idim starts")
+}
+
+/// Runs idim in `dir`, killing it at the time limit (which fails the test).
+fn idim(dir: &Path, args: &[&str]) -> Outcome {
+    let mut child = started(dir, args);
     let started = Instant::now();
     loop {
         if child.try_wait().expect("a status").is_some() {
@@ -1019,13 +1024,7 @@ fn a_report_that_cannot_be_written_is_not_a_success() {
     ];
     for args in commands {
         // The reader closes its end before idim writes: the write fails with EPIPE.
-        let mut child = Command::new(env!("CARGO_BIN_EXE_idim"))
-            .args(args)
-            .stdin(Stdio::null())
-            .stdout(Stdio::piped())
-            .stderr(Stdio::piped())
-            .spawn()
-            .expect("idim starts");
+        let mut child = started(Path::new(env!("CARGO_MANIFEST_DIR")), args);
         drop(child.stdout.take());
         let out = child.wait_with_output().expect("a status");
         assert_eq!(out.status.code(), Some(141), "{args:?} into a closed pipe");
