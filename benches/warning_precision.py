@@ -9,7 +9,10 @@ masses and controller gains, identifies each with the defaults, and counts every
 code per method. Then the same count on the two real EMPS files, and on the benchmark's own
 Simulink run (every method), whose model is known.
 
-    benches/warning_precision.py [EMPS_DIR]     # needs cargo build --release
+    benches/warning_precision.py [EMPS_DIR] [-- FLAG …]     # needs cargo build --release
+
+Flags after `--` are given to every `identify` of the simulated experiments and the real
+files (e.g. `-- --alignment zoh4`), to see how a setting changes the table.
 
 Prints a markdown table (docs/validation.md, "The warnings' precision").
 """
@@ -23,7 +26,9 @@ import sys
 import tempfile
 
 IDIM = os.path.join(os.path.dirname(__file__), "..", "target", "release", "idim")
-EMPS = sys.argv[1] if len(sys.argv) > 1 else os.path.join("..", "shared", "emps")
+ARGS, FLAGS = (sys.argv[1:sys.argv.index("--")], sys.argv[sys.argv.index("--") + 1:]) \
+    if "--" in sys.argv else (sys.argv[1:], [])
+EMPS = ARGS[0] if ARGS else os.path.join("..", "shared", "emps")
 
 # Warnings whose statement a correct model with known truth contradicts whenever they fire.
 CONTRADICTED = {
@@ -142,7 +147,7 @@ def main():
         run(["simulate", "--out", out, *traj, "--noise", noise, "--plant-friction", plant,
              "--params", params, "--seed", str(seed), *gains])
         runs[tname] += 1
-        report = report_of(out)
+        report = report_of(out, *FLAGS)
         holds = aiv_holds(report, [float(v) for v in params.split(",")])
         holding[tname] += holds
         for method, code in {(r["method"], w["code"]) for r in report["results"] for w in r["warnings"]}:
@@ -150,8 +155,10 @@ def main():
             if code in CONTRADICTED or (code in SIGMA_CLAIMS and holds):
                 contradicted[(tname, method, code)] += 1
     codes = sorted({c for (_, _, c) in counts})
+    flags = f" and `{' '.join(FLAGS)}`" if FLAGS else ""
     print(f"Correct-model data: {sum(runs.values())} simulated experiments "
-          "(noise none/emps/paper/real × plant smooth/exact × three masses and gains × two seeds). "
+          "(noise none/emps/paper/real × plant smooth/exact × three masses and gains × two seeds), "
+          f"identified with the defaults{flags}. "
           "Each cell: runs where the warning fired, and in brackets those where the truth contradicts it.\n")
     print("| warning | method | " + " | ".join(f"{t} ({runs[t]})" for t in trajectories) + " | when the truth contradicts it |")
     print("|---|---|" + "---|" * len(trajectories) + "---|")
@@ -169,11 +176,11 @@ def main():
             print(f"| `{code}` | {method} | " + " | ".join(f"{c} ({x})" for c, x in row) + f" | {when} |")
     print("\nRuns where AIV is within " + f"{HOLDS_SIGMAS:g} σ of the truth on every parameter: "
           + ", ".join(f"{t} {holding[t]} of {runs[t]}" for t in trajectories) + ".")
-    print("\nThe real files, with the defaults:\n")
+    print(f"\nThe real files, with the defaults{flags}:\n")
     for name in ["DATA_EMPS.mat", "DATA_EMPS_PULSES.mat"]:
         path = os.path.join(EMPS, name)
         if os.path.exists(path):
-            fired = sorted({f"{m} {c}" for m, c in warnings_of(path)})
+            fired = sorted({f"{m} {c}" for m, c in warnings_of(path, *FLAGS)})
             print(f"- {name}: " + ", ".join(f"`{w}`" for w in fired))
     if os.path.exists(os.path.join(EMPS, "emps_trapezoid_simulink_reference.csv")):
         sim = os.path.join(tmp, "simulink.csv")
