@@ -2,12 +2,16 @@
 """The warnings' precision: how often each warning fires on data whose model is correct.
 
 Simulates closed-loop experiments with `idim simulate` (the model identified is the model
-simulated, so a warning that says "model error", "AIV and IV disagree" or "implausible" is
-contradicted by the truth) over trajectories (the trapezoid, the EMPS pulses reference, a
-reference of many speeds with dwell between moves), noise regimes, plant friction laws,
-masses and controller gains, identifies each with the defaults, and counts every warning
-code per method. Then the same count on the two real EMPS files, and on the benchmark's own
-Simulink run (every method), whose model is known.
+simulated) over trajectories (the trapezoid, the EMPS pulses reference, a reference of many
+speeds with dwell between moves), noise regimes, plant friction laws, masses and controller
+gains, each experiment with SEEDS noise seeds, identifies every run with the defaults, and
+counts every warning code per method. Then the same count on the two real EMPS files, and on
+the benchmark's own Simulink run (every method), whose model is known.
+
+A warning that says AIV's σ do not hold is a statement about the experiment, not about one
+draw of its noise: it is judged over the experiment's seeds (the rms of AIV's error over its
+σ, against the level that N(0, 1) errors exceed with probability HOLDS_LEVEL). The run-by-run
+judgement (within HOLDS_SIGMAS of σ on that run) is printed beside it.
 
     benches/warning_precision.py [EMPS_DIR] [-- FLAG …]     # needs cargo build --release
 
@@ -18,8 +22,10 @@ Prints a markdown table (docs/validation.md, "The warnings' precision").
 """
 
 import collections
+import concurrent.futures
 import json
 import math
+import statistics
 import os
 import subprocess
 import sys
@@ -49,6 +55,8 @@ SIGMA_CLAIMS = {
     "residual_ratio": "AIV fits worse than IV",
 }
 HOLDS_SIGMAS = 3.0
+HOLDS_LEVEL = 0.01
+SEEDS = 20
 
 
 def run(args):
@@ -109,17 +117,25 @@ def warnings_of(data, *extra):
             yield r["method"], w["code"]
 
 
-def aiv_holds(report, truth):
-    """True if AIV's estimate is within HOLDS_SIGMAS of its σ of the truth on every parameter."""
+def aiv_z_scores(report, truth):
+    """AIV's error on each parameter in units of its own σ."""
     aiv = next(r for r in report["results"] if r["method"] == "aiv")
-    names = ["M", "Fv", "Fc"]
-    return all(
-        abs(aiv["parameters"][n]["value"] - t) <= HOLDS_SIGMAS * aiv["parameters"][n]["std"]
-        for n, t in zip(names, truth)
-    )
+    return [
+        (aiv["parameters"][n]["value"] - t) / aiv["parameters"][n]["std"]
+        for n, t in zip(["M", "Fv", "Fc"], truth)
+    ]
 
 
-def main():
+def rms_limit(n):
+    """The rms of n draws of N(0, 1) that is exceeded with probability HOLDS_LEVEL / 3 (one
+    test per parameter): the χ² quantile by the Wilson–Hilferty approximation."""
+    z = statistics.NormalDist().inv_cdf(1.0 - HOLDS_LEVEL / 3.0)
+    chi2 = n * (1.0 - 2.0 / (9.0 * n) + z * math.sqrt(2.0 / (9.0 * n))) ** 3
+    return math.sqrt(chi2 / n)
+
+
+def experiments():
+    """(trajectory name, simulate flags, label) of every experiment, each run for SEEDS seeds."""
     tmp = tempfile.mkdtemp()
     dwell = os.path.join(tmp, "dwell.csv")
     dwell_reference(dwell)
@@ -136,46 +152,103 @@ def main():
                     ("60,120,10", ["--kp", "100", "--kv", "150"]),
                     ("150,300,35", []),
                 ]:
-                    for seed in [1, 2]:
-                        cases.append((tname, traj, noise, plant, params, gains, seed))
+                    flags = [*traj, "--noise", noise, "--plant-friction", plant, "--params", params, *gains]
+                    cases.append((tname, flags, [float(v) for v in params.split(",")]))
+    return tmp, list(trajectories), cases
+
+
+def one_run(tmp, n, flags, seed, truth):
+    """Simulates one experiment with one seed and identifies it: AIV's z-scores and the
+    (method, code) of every warning that fired."""
+    out = os.path.join(tmp, f"case{n}-{seed}.csv")
+    run(["simulate", "--out", out, *flags, "--seed", str(seed)])
+    report = report_of(out, *FLAGS)
+    os.remove(out)
+    fired = {(r["method"], w["code"]) for r in report["results"] for w in r["warnings"]}
+    return aiv_z_scores(report, truth), fired
+
+
+def print_experiments(cases, runs_of, limit):
+    """Per trajectory and noise: in how many of the six experiments AIV's σ hold, the range
+    of the largest rms z over the parameters, and how often the warnings on AIV's σ fired."""
+    groups = collections.defaultdict(list)
+    for (tname, flags, _), results in zip(cases, runs_of):
+        noise = flags[flags.index("--noise") + 1]
+        rms = max(math.sqrt(statistics.fmean(z[j] ** 2 for z, _ in results)) for j in range(3))
+        fired = sum(any(c in SIGMA_CLAIMS for m, c in f if m == "aiv") for _, f in results)
+        groups[(tname, noise)].append((rms, fired, len(results)))
+    print("| trajectory | noise | AIV's σ hold | largest rms of AIV's error / σ | runs where a warning on AIV's σ fired |")
+    print("|---|---|---|---|---|")
+    for (tname, noise), rows in groups.items():
+        held = sum(r <= limit for r, _, _ in rows)
+        lo, hi = min(r for r, _, _ in rows), max(r for r, _, _ in rows)
+        fired = sum(f for _, f, _ in rows)
+        total = sum(n for _, _, n in rows)
+        print(f"| {tname} | {noise} | {held} of {len(rows)} | {lo:.2f}–{hi:.2f} | {fired} of {total} |")
+    print()
+
+
+def main():
+    tmp, trajectories, cases = experiments()
+    with concurrent.futures.ThreadPoolExecutor(os.cpu_count() or 1) as pool:
+        runs_of = [
+            [pool.submit(one_run, tmp, n, flags, seed, truth) for seed in range(1, SEEDS + 1)]
+            for n, (_, flags, truth) in enumerate(cases)
+        ]
+        runs_of = [[f.result() for f in futures] for futures in runs_of]
+    limit = rms_limit(SEEDS)
     counts = collections.Counter()
     contradicted = collections.Counter()
+    contradicted_run_by_run = collections.Counter()
     runs = collections.Counter()
-    holding = collections.Counter()
-    for n, (tname, traj, noise, plant, params, gains, seed) in enumerate(cases):
-        out = os.path.join(tmp, f"case{n}.csv")
-        run(["simulate", "--out", out, *traj, "--noise", noise, "--plant-friction", plant,
-             "--params", params, "--seed", str(seed), *gains])
-        runs[tname] += 1
-        report = report_of(out, *FLAGS)
-        holds = aiv_holds(report, [float(v) for v in params.split(",")])
-        holding[tname] += holds
-        for method, code in {(r["method"], w["code"]) for r in report["results"] for w in r["warnings"]}:
-            counts[(tname, method, code)] += 1
-            if code in CONTRADICTED or (code in SIGMA_CLAIMS and holds):
-                contradicted[(tname, method, code)] += 1
+    experiments_held = collections.Counter()
+    runs_held = collections.Counter()
+    for (tname, _, _), results in zip(cases, runs_of):
+        rms = [math.sqrt(statistics.fmean(z[j] ** 2 for z, _ in results)) for j in range(3)]
+        holds = max(rms) <= limit
+        experiments_held[tname] += holds
+        for z, fired in results:
+            runs[tname] += 1
+            run_holds = all(abs(v) <= HOLDS_SIGMAS for v in z)
+            runs_held[tname] += run_holds
+            for method, code in fired:
+                counts[(tname, method, code)] += 1
+                if code in CONTRADICTED or (code in SIGMA_CLAIMS and holds):
+                    contradicted[(tname, method, code)] += 1
+                if code in CONTRADICTED or (code in SIGMA_CLAIMS and run_holds):
+                    contradicted_run_by_run[(tname, method, code)] += 1
+    print_experiments(cases, runs_of, limit)
     codes = sorted({c for (_, _, c) in counts})
     flags = f" and `{' '.join(FLAGS)}`" if FLAGS else ""
-    print(f"Correct-model data: {sum(runs.values())} simulated experiments "
-          "(noise none/emps/paper/real × plant smooth/exact × three masses and gains × two seeds), "
-          f"identified with the defaults{flags}. "
+    per = len(cases) // len(trajectories)
+    print(f"Correct-model data: {len(cases)} simulated experiments "
+          "(noise none/emps/paper/real × plant smooth/exact × three masses and gains), "
+          f"each with {SEEDS} noise seeds, {sum(runs.values())} runs, identified with the defaults{flags}. "
           "Each cell: runs where the warning fired, and in brackets those where the truth contradicts it.\n")
     print("| warning | method | " + " | ".join(f"{t} ({runs[t]})" for t in trajectories) + " | when the truth contradicts it |")
     print("|---|---|" + "---|" * len(trajectories) + "---|")
     for code in codes:
-        for method in ["ls", "iv", "aiv"]:
+        for method in ["ls", "iv", "aiv", "didim"]:
             row = [(counts[(t, method, code)], contradicted[(t, method, code)]) for t in trajectories]
             if sum(c for c, _ in row) == 0:
                 continue
             if code in CONTRADICTED:
                 when = f"always ({CONTRADICTED[code]})"
             elif code in SIGMA_CLAIMS:
-                when = f"when AIV is within {HOLDS_SIGMAS:g} σ of the truth ({SIGMA_CLAIMS[code]})"
+                when = f"when AIV's σ hold on that experiment ({SIGMA_CLAIMS[code]})"
             else:
                 when = "never"
             print(f"| `{code}` | {method} | " + " | ".join(f"{c} ({x})" for c, x in row) + f" | {when} |")
-    print("\nRuns where AIV is within " + f"{HOLDS_SIGMAS:g} σ of the truth on every parameter: "
-          + ", ".join(f"{t} {holding[t]} of {runs[t]}" for t in trajectories) + ".")
+    print(f"\nExperiments where AIV's σ hold (over the {SEEDS} seeds, the rms of AIV's error over its σ "
+          f"is at most {limit:.2f} on every parameter, the level N(0, 1) errors exceed with "
+          f"probability {HOLDS_LEVEL:g}): "
+          + ", ".join(f"{t} {experiments_held[t]} of {per}" for t in trajectories) + ".")
+    print(f"\nJudged run by run instead (a run where AIV is within {HOLDS_SIGMAS:g} of its σ of the "
+          "truth on every parameter contradicts the warnings on AIV's σ): AIV within "
+          + ", ".join(f"{t} {runs_held[t]} of {runs[t]}" for t in trajectories)
+          + " runs; contradicted "
+          + ", ".join(f"`{c}` {m} {t} {x}" for (t, m, c), x in sorted(contradicted_run_by_run.items()) if x and c in SIGMA_CLAIMS)
+          + ".")
     print(f"\nThe real files, with the defaults{flags}:\n")
     for name in ["DATA_EMPS.mat", "DATA_EMPS_PULSES.mat"]:
         path = os.path.join(EMPS, name)
