@@ -28,7 +28,7 @@ pub struct Cli {
 
 #[derive(Debug, Subcommand)]
 pub enum Command {
-    /// Identify the parameters of a data set with LS, IV and/or AIV.
+    /// Identify the parameters of a data set with LS, IV, AIV and/or DIDIM.
     Identify(IdentifyArgs),
     /// Simulate a closed-loop experiment and write it as a data set.
     Simulate(SimulateArgs),
