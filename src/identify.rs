@@ -292,7 +292,10 @@ impl Problem {
         let (estimate, _) = ls_result(
             &w,
             &y,
-            self.settings.iteration().variance,
+            (
+                self.settings.iteration().variance,
+                self.settings.iteration().covariance,
+            ),
             &self.settings.iteration().whiteness,
         )?;
         let theta = estimate.theta.clone();

@@ -5,7 +5,7 @@
 //! the user.
 
 use crate::choice::Choice;
-use crate::estimation::StopReason;
+use crate::estimation::{CovarianceForm, StopReason};
 pub use crate::result::Warning;
 use crate::result::{CrossCheck, Method, MethodResult};
 
@@ -361,9 +361,12 @@ fn own_warnings(r: &MethodResult) -> Vec<Warning> {
         )),
         StopReason::Direct | StopReason::Converged | StopReason::InProgress => {}
     }
+    // With the lag-window covariance the σ take the residual's autocorrelation into
+    // account, so its colour does not make them understate the uncertainty.
     if let Some(p) = r.estimate.whiteness.ljung_box.p_value
         && r.method != Method::Aiv
         && p < WHITENESS_P_LIMIT
+        && r.estimate.covariance_form == CovarianceForm::White
     {
         out.push(warning(
             "not_white",

@@ -7,7 +7,7 @@ use common::tol;
 use common::{floats, test_signal, vectors};
 use idim::diagnostics::{WhitenessSettings, autocorrelation, ljung_box, whiteness};
 use idim::estimation::{
-    VarianceConvention, ar_order_by_aic, fit_ar, iv_solve, least_squares, prefilter,
+    CovarianceForm, VarianceConvention, ar_order_by_aic, fit_ar, iv_solve, least_squares, prefilter,
 };
 use nalgebra::{DMatrix, DVector};
 use rand::SeedableRng;
@@ -139,7 +139,7 @@ fn regression_case() -> (DMatrix<f64>, DVector<f64>, Vec<f64>) {
 #[test]
 fn least_squares_matches_the_normal_equations() {
     let (w, y, _) = regression_case();
-    let fit = least_squares(&w, &y, VarianceConvention::Unbiased).unwrap();
+    let fit = least_squares(&w, &y, VarianceConvention::Unbiased, CovarianceForm::White).unwrap();
     let wtw = w.transpose() * &w;
     let normal = wtw.clone().try_inverse().unwrap() * (w.transpose() * &y);
     for j in 0..3 {
@@ -159,8 +159,17 @@ fn least_squares_matches_the_normal_equations() {
 #[test]
 fn iv_with_the_regressors_as_instruments_is_least_squares() {
     let (w, y, truth) = regression_case();
-    let ls = least_squares(&w, &y, VarianceConvention::Unbiased).unwrap();
-    let iv = iv_solve(&w, &w, &y, VarianceConvention::Unbiased, "test", 1).unwrap();
+    let ls = least_squares(&w, &y, VarianceConvention::Unbiased, CovarianceForm::White).unwrap();
+    let iv = iv_solve(
+        &w,
+        &w,
+        &y,
+        VarianceConvention::Unbiased,
+        CovarianceForm::White,
+        "test",
+        1,
+    )
+    .unwrap();
     for (j, t) in truth.iter().enumerate() {
         assert!((iv.theta[j] - ls.theta[j]).abs() < 1e-10);
         assert!((iv.theta[j] - t).abs() < 1e-2);
@@ -181,6 +190,15 @@ fn iv_refuses_singular_instruments() {
     let mut z = w.clone();
     let c0 = z.column(0).clone_owned();
     z.set_column(1, &c0);
-    let err = iv_solve(&z, &w, &y, VarianceConvention::Unbiased, "IDIM-IV", 4).unwrap_err();
+    let err = iv_solve(
+        &z,
+        &w,
+        &y,
+        VarianceConvention::Unbiased,
+        CovarianceForm::White,
+        "IDIM-IV",
+        4,
+    )
+    .unwrap_err();
     assert!(err.to_string().contains("iteration 4"), "{err}");
 }

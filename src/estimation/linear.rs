@@ -6,6 +6,7 @@
 use nalgebra::{DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
+use super::lag_window::{CovarianceForm, LAG_WINDOW_LAGS, lag_window_covariance};
 use crate::error::{Error, Result};
 
 /// How the residual variance σ̂² is computed.
@@ -93,6 +94,7 @@ pub fn least_squares(
     w: &DMatrix<f64>,
     y: &DVector<f64>,
     variance: VarianceConvention,
+    form: CovarianceForm,
 ) -> Result<LsSolve> {
     let (n, b) = w.shape();
     if n <= b {
@@ -129,7 +131,17 @@ pub fn least_squares(
     let residual: Vec<f64> = (y - w * &theta_v).iter().copied().collect();
     let sigma2 = variance.variance(&residual, b);
     let inv_wtw_s = &r_inv * r_inv.transpose();
-    let covariance = unscale(&inv_wtw_s, &s) * sigma2;
+    let covariance = match form {
+        CovarianceForm::White => unscale(&inv_wtw_s, &s) * sigma2,
+        CovarianceForm::LagWindow => {
+            // `ws` went into the QR: scaled again for the scores.
+            let ws = DMatrix::from_fn(n, b, |i, j| w[(i, j)] / s[j]);
+            unscale(
+                &lag_window_covariance(&inv_wtw_s, &ws, &residual, LAG_WINDOW_LAGS),
+                &s,
+            )
+        }
+    };
     let cond = condition(&w.clone().qr().r());
     Ok(LsSolve {
         theta,
@@ -152,6 +164,7 @@ pub fn iv_solve(
     w: &DMatrix<f64>,
     y: &DVector<f64>,
     variance: VarianceConvention,
+    form: CovarianceForm,
     method: &'static str,
     iteration: usize,
 ) -> Result<IvSolve> {
@@ -206,8 +219,13 @@ pub fn iv_solve(
         rcond,
     })?;
     let ztz = zs.transpose() * &zs;
-    let sandwich = &a_inv * &ztz * a_inv.transpose();
-    let covariance = unscale(&sandwich, &s) * sigma2;
+    let covariance = match form {
+        CovarianceForm::White => unscale(&(&a_inv * &ztz * a_inv.transpose()), &s) * sigma2,
+        CovarianceForm::LagWindow => unscale(
+            &lag_window_covariance(&a_inv, &zs, &residual, LAG_WINDOW_LAGS),
+            &s,
+        ),
+    };
     let covariance_sym = ztz
         .try_inverse()
         .map(|m| unscale(&m, &s) * sigma2)

@@ -2,6 +2,7 @@
 
 use nalgebra::{DMatrix, DVector};
 
+use super::lag_window::CovarianceForm;
 use super::linear::{VarianceConvention, least_squares};
 use super::{EstimateSummary, StopSummary};
 use crate::diagnostics::{WhitenessSettings, whiteness};
@@ -11,10 +12,10 @@ use crate::error::Result;
 pub fn ls_result(
     w: &DMatrix<f64>,
     y: &DVector<f64>,
-    variance: VarianceConvention,
+    (variance, form): (VarianceConvention, CovarianceForm),
     whiteness_settings: &WhitenessSettings,
 ) -> Result<(EstimateSummary, Vec<f64>)> {
-    let fit = least_squares(w, y, variance)?;
+    let fit = least_squares(w, y, variance, form)?;
     let white = whiteness(&fit.residual, whiteness_settings, 0);
     let summary = EstimateSummary::new(
         fit.theta,
@@ -26,7 +27,8 @@ pub fn ls_result(
         relative_error_pct(&fit.residual, y),
         white,
         StopSummary::direct(),
-    );
+    )
+    .with_covariance_form(form);
     Ok((summary, fit.residual))
 }
 

@@ -7,6 +7,7 @@
 
 mod ar;
 pub(crate) mod instruments;
+mod lag_window;
 mod linear;
 mod ls;
 mod output_error;
@@ -15,6 +16,7 @@ mod summary;
 
 pub use ar::{ArModel, ar_order_by_aic, fit_ar, prefilter};
 pub use instruments::{InstrumentSimulator, aligned_derivatives, aligned_position};
+pub use lag_window::{CovarianceForm, LAG_WINDOW_LAGS, lag_window_covariance};
 pub use linear::{IvSolve, LsSolve, VarianceConvention, condition, iv_solve, least_squares};
 pub use ls::ls_result;
 pub use output_error::{DidimJacobian, force_sensitivity, simulated_force};

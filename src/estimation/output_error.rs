@@ -17,6 +17,7 @@ use std::thread;
 use nalgebra::{DMatrix, DVector};
 
 use super::instruments::InstrumentSimulator;
+use super::lag_window::CovarianceForm;
 use super::linear::{IvSolve, VarianceConvention, least_squares};
 use crate::error::{Error, Result};
 
@@ -53,10 +54,10 @@ const SENSITIVITY_STEP: f64 = 1e-4;
 pub fn output_error_solve(
     z: &DMatrix<f64>,
     y: &DVector<f64>,
-    variance: VarianceConvention,
+    (variance, form): (VarianceConvention, CovarianceForm),
     iteration: usize,
 ) -> Result<IvSolve> {
-    let fit = least_squares(z, y, variance).map_err(|e| match e {
+    let fit = least_squares(z, y, variance, form).map_err(|e| match e {
         Error::Singular { rcond, .. } => Error::Singular {
             method: "DIDIM",
             iteration,
@@ -120,10 +121,10 @@ pub fn sensitivity_solve(
     jacobian: &DMatrix<f64>,
     force_residual: &DVector<f64>,
     theta: &[f64],
-    variance: VarianceConvention,
+    uncertainty: (VarianceConvention, CovarianceForm),
     iteration: usize,
 ) -> Result<IvSolve> {
-    let mut fit = output_error_solve(jacobian, force_residual, variance, iteration)?;
+    let mut fit = output_error_solve(jacobian, force_residual, uncertainty, iteration)?;
     for (t, previous) in fit.theta.iter_mut().zip(theta) {
         *t += previous;
     }

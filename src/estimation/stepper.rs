@@ -19,6 +19,7 @@ use serde::{Deserialize, Serialize};
 
 use super::ar::{ArModel, ar_order_by_aic, prefilter};
 use super::instruments::InstrumentSimulator;
+use super::lag_window::CovarianceForm;
 use super::linear::{IvSolve, VarianceConvention, iv_solve};
 use super::ls::relative_error_pct;
 use super::output_error::{
@@ -59,6 +60,9 @@ pub struct IterationSettings {
     /// The Jacobian of DIDIM's step (left out of the JSON at its default).
     #[serde(default, skip_serializing_if = "DidimJacobian::is_default")]
     pub didim_jacobian: DidimJacobian,
+    /// How the σ are computed from the residual (left out of the JSON at its default).
+    #[serde(default, skip_serializing_if = "CovarianceForm::is_default")]
+    pub covariance: CovarianceForm,
 }
 
 /// Which stage of the method an iteration belongs to.
@@ -407,7 +411,7 @@ impl InstrumentalStepper {
             &select_rows(jacobian.clone(), rows),
             &select_vector(force_residual.clone(), rows),
             &self.theta,
-            self.settings.variance,
+            (self.settings.variance, self.settings.covariance),
             iteration,
         )?;
         let step: Vec<f64> = fit
@@ -475,14 +479,27 @@ impl InstrumentalStepper {
                 self.sensitivity_step(z, rows, iteration)?
             }
             (Solver::OutputError, Some(z)) => {
-                let fit = output_error_solve(&zf, &yf, self.settings.variance, iteration)?;
+                let fit = output_error_solve(
+                    &zf,
+                    &yf,
+                    (self.settings.variance, self.settings.covariance),
+                    iteration,
+                )?;
                 let residual = (&reg.y - simulated_force(z, &fit.theta))
                     .as_slice()
                     .to_vec();
                 (fit, residual)
             }
             _ => {
-                let fit = iv_solve(&zf, &wf, &yf, self.settings.variance, self.name, iteration)?;
+                let fit = iv_solve(
+                    &zf,
+                    &wf,
+                    &yf,
+                    self.settings.variance,
+                    self.settings.covariance,
+                    self.name,
+                    iteration,
+                )?;
                 let residual = reg.residual(&fit.theta);
                 (fit, residual)
             }
@@ -508,7 +525,8 @@ impl InstrumentalStepper {
                 iterations: Some(iteration),
                 stop_reason: StopReason::InProgress,
             },
-        );
+        )
+        .with_covariance_form(self.settings.covariance);
         let record = IterationRecord {
             iteration,
             stage: self.stage,

@@ -6,6 +6,7 @@ use nalgebra::DMatrix;
 use serde::{Serialize, Serializer};
 
 use super::StopReason;
+use super::lag_window::CovarianceForm;
 use crate::diagnostics::Whiteness;
 
 /// How a method stopped.
@@ -49,6 +50,10 @@ pub struct EstimateSummary {
     /// Whiteness of the residual the covariance was computed from.
     pub whiteness: Whiteness,
     pub stop: StopSummary,
+    /// How `covariance` was computed from the residual (left out of the JSON when white,
+    /// the default).
+    #[serde(skip_serializing_if = "CovarianceForm::is_default")]
+    pub covariance_form: CovarianceForm,
 }
 
 impl EstimateSummary {
@@ -85,6 +90,15 @@ impl EstimateSummary {
             idim_rel_error_pct,
             whiteness,
             stop,
+            covariance_form: CovarianceForm::default(),
+        }
+    }
+
+    /// The summary, saying how its covariance was computed.
+    pub fn with_covariance_form(self, covariance_form: CovarianceForm) -> Self {
+        Self {
+            covariance_form,
+            ..self
         }
     }
 

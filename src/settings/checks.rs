@@ -218,6 +218,7 @@ pub(super) fn iteration(
         },
         whiteness,
         didim_jacobian: raw.didim_jacobian.unwrap_or_default(),
+        covariance: raw.covariance.unwrap_or_default(),
     })
 }
 

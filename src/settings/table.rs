@@ -12,7 +12,7 @@ use super::Settings;
 use super::spec::{Element, KnobSpec, Shown, Spec, Step};
 use super::value::{Kind, SettingType, Value};
 use super::{DerivativeSource, Preset};
-use crate::estimation::{DidimJacobian, NoiseSchedule};
+use crate::estimation::{CovarianceForm, DidimJacobian, NoiseSchedule};
 use crate::method::Method;
 use crate::model::{CoulombColumn, Friction, Terms};
 use crate::simulation::ControlLaw;
@@ -221,6 +221,13 @@ declare_settings! {
         affects: DIDIM,
         knob: knob(20, "DIDIM Jacobian", Step::Among(&["regressor", "sensitivity"]), Shown::Plain,
             |s, _| Some(s.iteration().didim_jacobian.to_value())),
+    }
+    /// How the σ of every method are computed: white takes the decimated residual for white (the paper); lag-window uses its own autocorrelation over 20 lags (Newey–West), which the decimate filter gives even white noise (docs/validation.md).
+    covariance: CovarianceForm {
+        flag: "covariance", value_name: "FORM", unit: "", default: "white",
+        affects: ALL,
+        knob: knob(21, "covariance", Step::Among(&["white", "lag-window"]), Shown::Plain,
+            |s, _| Some(s.iteration().covariance.to_value())),
     }
     /// Starting estimate of IV, AIV and DIDIM, comma-separated in parameter order.
     theta0: Vec<f64> {
