@@ -480,6 +480,46 @@ fn the_shown_command_line_computes_the_screens_numbers() {
     );
 }
 
+/// Started with settings no knob turns (`--alignment zoh4 --covariance lag-window`), `c`
+/// names them, and the command run gives the screen's estimates and σ exactly.
+#[test]
+fn the_shown_command_line_keeps_the_settings_no_knob_turns() {
+    let dir = tempfile::tempdir().unwrap();
+    let (data, robot) = planar_data(dir.path());
+    let mut args = options(&data, &robot);
+    args.options.settings.alignment = idim::smoothing::SlopeAlignment::Zoh4;
+    args.options.settings.covariance = idim::estimation::CovarianceForm::LagWindow;
+    args.methods = vec![Method::Ls, Method::Iv];
+    let (app, inputs) = launch(&args).unwrap();
+    let mut h = RobotHeadless::new(app, inputs, 100, 30);
+    press(&mut h, "c");
+    let lines = h.app.command_lines();
+    assert!(
+        lines[0].ends_with("--alignment zoh4 --covariance lag-window"),
+        "{lines:?}"
+    );
+    let mut words: Vec<&str> = lines[0].split_whitespace().skip(1).collect();
+    words.extend(["--format", "json"]);
+    let json: serde_json::Value = serde_json::from_str(&common::idim_ok(&words)).unwrap();
+    for m in json["results"].as_array().unwrap() {
+        let method = match m["method"].as_str().unwrap() {
+            "ls" => Method::Ls,
+            _ => Method::Iv,
+        };
+        let column = |key: &str| -> Vec<f64> {
+            m["base_parameters"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|p| p[key].as_f64().unwrap())
+                .collect()
+        };
+        let shown = &h.app.method_snapshot(method).unwrap().estimate;
+        assert_eq!(column("value"), shown.theta, "{method:?}");
+        assert_eq!(column("std"), shown.std, "{method:?}");
+    }
+}
+
 /// A start that cannot compute is refused before the terminal is touched, naming the
 /// setting: a cut-off above the Nyquist frequency.
 #[test]

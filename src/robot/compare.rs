@@ -50,6 +50,7 @@ mod tests {
             names: vec!["a".into(), "b".into(), "c".into()],
             theta: theta.to_vec(),
             std: std.to_vec(),
+            covariance: Default::default(),
             joint_sigma: vec![],
             joint_rows: vec![],
             effort_above_passband: vec![],

@@ -18,7 +18,7 @@ use super::dynamics::DynamicsScratch;
 use super::model::RobotModel;
 use crate::diagnostics::{WhitenessSettings, whiteness};
 use crate::error::{Error, Result};
-use crate::estimation::aligned_position;
+use crate::estimation::{CovarianceForm, LAG_WINDOW_LAGS, aligned_position, lag_window_scores};
 use crate::identify::differentiate;
 use crate::signal::{Decimator, butterworth_lowpass, diffcent, filtfilt, trim};
 use crate::smoothing::SlopeAlignment;
@@ -40,6 +40,9 @@ pub struct RobotSettings {
     /// Which instant or period the derivatives (and the instruments' states) stand for:
     /// the axis's default, `zoh`, the period [t_k, t_k+1) the effort is held over.
     pub alignment: SlopeAlignment,
+    /// How every method's σ are computed from its residual: white (the paper's) or over a
+    /// lag window, within each joint's rows (the axis's `--covariance`).
+    pub covariance: CovarianceForm,
 }
 
 impl Default for RobotSettings {
@@ -52,6 +55,7 @@ impl Default for RobotSettings {
             border: crate::settings::DEFAULT_BORDER,
             low_speed: 0.1,
             alignment: SlopeAlignment::Zoh,
+            covariance: CovarianceForm::White,
         }
     }
 }
@@ -62,6 +66,8 @@ pub struct RobotEstimate {
     pub names: Vec<String>,
     pub theta: Vec<f64>,
     pub std: Vec<f64>,
+    /// How `std` was computed from the residual.
+    pub covariance: CovarianceForm,
     /// Each joint's residual σ (N·m or N) of the unweighted fit, the weights.
     pub joint_sigma: Vec<f64>,
     /// Each joint's rows solved on.
@@ -175,7 +181,7 @@ pub(crate) fn ls_of_blocks(
     settings: &RobotSettings,
 ) -> Result<(RobotEstimate, Vec<f64>)> {
     let (joint_sigma, weights) = joint_weights(blocks, base.rank())?;
-    let (theta, std, condition) = solve(blocks, &weights)?;
+    let (theta, std, condition) = solve(blocks, &weights, settings.covariance)?;
     let joint_offset = joint_offsets(blocks, &weights, &theta);
     let (scaled_condition, tangled) =
         crate::identifiability::scaled_condition(&base.names(), &stacked(blocks, &weights).0)
@@ -185,6 +191,7 @@ pub(crate) fn ls_of_blocks(
         names: base.names(),
         theta: theta.as_slice().to_vec(),
         std,
+        covariance: settings.covariance,
         joint_sigma,
         joint_rows: blocks.iter().map(|b| b.y.len()).collect(),
         joint_whiteness_p: joint_whiteness(blocks, theta.as_slice(), &vec![0; blocks.len()]),
@@ -314,7 +321,7 @@ pub(crate) fn blocks_of_motion(
 
 /// Each joint's residual σ of the unweighted LS fit, and the weights 1/σⱼ.
 fn joint_weights(blocks: &[JointRows], parameters: usize) -> Result<(Vec<f64>, Vec<f64>)> {
-    let unweighted = solve(blocks, &vec![1.0; blocks.len()])?;
+    let unweighted = solve(blocks, &vec![1.0; blocks.len()], CovarianceForm::White)?;
     let rows: usize = blocks.iter().map(|b| b.y.len()).sum();
     let sigma: Vec<f64> = blocks
         .iter()
@@ -523,7 +530,11 @@ pub(crate) fn stacked(blocks: &[JointRows], weights: &[f64]) -> (DMatrix<f64>, D
 }
 
 /// The weighted least-squares solution, the σ of each parameter and the condition number.
-fn solve(blocks: &[JointRows], weights: &[f64]) -> Result<(DVector<f64>, Vec<f64>, f64)> {
+fn solve(
+    blocks: &[JointRows],
+    weights: &[f64],
+    covariance: CovarianceForm,
+) -> Result<(DVector<f64>, Vec<f64>, f64)> {
     let rows: usize = blocks.iter().map(|b| b.y.len()).sum();
     let r = blocks[0].w.len();
     if rows <= r {
@@ -534,7 +545,33 @@ fn solve(blocks: &[JointRows], weights: &[f64]) -> Result<(DVector<f64>, Vec<f64
         });
     }
     let (w, y) = stacked(blocks, weights);
-    least_squares(&w, &y, "robot LS")
+    least_squares(&w, &y, "robot LS", window(covariance, blocks).as_deref())
+}
+
+/// The joints' row counts when the σ are computed over a lag window (within each joint's
+/// rows), None for the white form.
+pub(crate) fn window(covariance: CovarianceForm, blocks: &[JointRows]) -> Option<Vec<usize>> {
+    (covariance == CovarianceForm::LagWindow).then(|| blocks.iter().map(|b| b.y.len()).collect())
+}
+
+/// The σ of A⁻¹ S A⁻ᵀ · N/(N − r), S summed over the joints' blocks of rows (`blocks`:
+/// their lengths, in the order they are stacked), each the lag-window sum of its scores.
+pub(crate) fn lag_window_std(
+    a_inv: &DMatrix<f64>,
+    z: &DMatrix<f64>,
+    residual: &DVector<f64>,
+    blocks: &[usize],
+) -> Vec<f64> {
+    let (rows, r) = z.shape();
+    let mut scores = DMatrix::zeros(r, r);
+    let mut at = 0;
+    for &n in blocks {
+        let block = z.rows(at, n).into_owned();
+        scores += lag_window_scores(&block, &residual.as_slice()[at..at + n], LAG_WINDOW_LAGS);
+        at += n;
+    }
+    let covariance = a_inv * scores * a_inv.transpose() * (rows as f64 / (rows - r) as f64);
+    (0..r).map(|i| covariance[(i, i)].max(0.0).sqrt()).collect()
 }
 
 /// The least-squares solution of `w θ = y` by Householder QR (w = QR), the σ of each
@@ -544,6 +581,7 @@ pub(crate) fn least_squares(
     w: &DMatrix<f64>,
     y: &DVector<f64>,
     method: &'static str,
+    window: Option<&[usize]>,
 ) -> Result<(DVector<f64>, Vec<f64>, f64)> {
     let (rows, r) = (w.nrows(), w.ncols());
     let qr = w.clone().qr();
@@ -567,10 +605,15 @@ pub(crate) fn least_squares(
         .solve_upper_triangular(&DMatrix::identity(r, r))
         .ok_or_else(singular)?;
     let residual = y - w * &theta;
-    let variance = residual.norm_squared() / (rows - r) as f64;
-    let std = (0..r)
-        .map(|i| (variance * inverse.row(i).norm_squared()).sqrt())
-        .collect();
+    let std = match window {
+        Some(blocks) => lag_window_std(&(&inverse * inverse.transpose()), w, &residual, blocks),
+        None => {
+            let variance = residual.norm_squared() / (rows - r) as f64;
+            (0..r)
+                .map(|i| (variance * inverse.row(i).norm_squared()).sqrt())
+                .collect()
+        }
+    };
     Ok((theta, std, largest / smallest))
 }
 

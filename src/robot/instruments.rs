@@ -14,11 +14,13 @@ use nalgebra::{DMatrix, DVector};
 use super::base_parameters::BaseParameters;
 use super::data::RobotData;
 use super::description::RobotDescription;
-use super::identify::{JointRows, RobotSettings, base_columns, least_squares, stacked};
+use super::identify::{
+    JointRows, RobotSettings, base_columns, lag_window_std, least_squares, stacked, window,
+};
 use super::plant::{DEFAULT_SMOOTH_SIGN, INSTRUMENT_INERTIA_FLOOR, RobotPlant};
 use super::simulate::{Stepping, simulate_robot};
 use crate::error::{Error, Result};
-use crate::estimation::{ArModel, prefilter};
+use crate::estimation::{ArModel, CovarianceForm, prefilter};
 use crate::estimation::{aligned_derivatives, aligned_position};
 use crate::signal::{Decimator, trim};
 use crate::smoothing::SlopeAlignment;
@@ -205,6 +207,7 @@ impl<'a> InstrumentLoop<'a> {
         rows: &StageRows,
         theta: &[f64],
         simulated: Option<&SimulatedColumns>,
+        covariance: CovarianceForm,
     ) -> Result<Solved> {
         let StageRows {
             blocks,
@@ -220,9 +223,10 @@ impl<'a> InstrumentLoop<'a> {
         };
         let simulated = given.or(own.as_ref()).expect("given, or simulated here");
         let z = instrument_matrix(&simulated.columns, blocks, weights, filters);
+        let window = window(covariance, blocks);
         let fit = match solver {
-            RobotSolver::Instrumental => iv_solve(&z, w, y)?,
-            RobotSolver::OutputError => least_squares(&z, y, "robot DIDIM")?,
+            RobotSolver::Instrumental => iv_solve(&z, w, y, window.as_deref())?,
+            RobotSolver::OutputError => least_squares(&z, y, "robot DIDIM", window.as_deref())?,
         };
         let floored = simulated.floored;
         let simulated_rows = match (solver, own) {
@@ -317,6 +321,7 @@ fn iv_solve(
     z: &DMatrix<f64>,
     w: &DMatrix<f64>,
     y: &DVector<f64>,
+    window: Option<&[usize]>,
 ) -> Result<(DVector<f64>, Vec<f64>, f64)> {
     let zw = z.transpose() * w;
     let singular = zw.singular_values();
@@ -332,6 +337,13 @@ fn iv_solve(
         })?;
     let theta = &inverse * (z.transpose() * y);
     let residual = y - w * &theta;
+    if let Some(blocks) = window {
+        return Ok((
+            theta,
+            lag_window_std(&inverse, z, &residual, blocks),
+            condition,
+        ));
+    }
     let (rows, r) = (w.nrows(), w.ncols());
     let variance = residual.norm_squared() / (rows - r) as f64;
     let covariance = &inverse * (z.transpose() * z) * inverse.transpose() * variance;

@@ -3,7 +3,8 @@
 //!
 //! A robot's gains, drive gains, control laws and terms are per joint, in its description;
 //! what is shared by every joint is the filtering (fq, fp or nd), the low-speed cut, the
-//! alignment of the derivatives, the iteration cap and the largest AR order. Any other
+//! alignment of the derivatives, the iteration cap, the largest AR order and the form of
+//! the covariance. Any other
 //! setting given with `--robot` is refused by name rather than ignored, so that a tuned
 //! axis settings file does not silently mean nothing.
 
@@ -15,7 +16,7 @@ use crate::error::{Error, Result};
 use crate::settings::{RawSettings, SETTINGS};
 
 /// The settings a robot identification reads.
-pub const ROBOT_SETTING_KEYS: [&str; 7] = [
+pub const ROBOT_SETTING_KEYS: [&str; 8] = [
     "fq",
     "fp",
     "nd",
@@ -23,6 +24,7 @@ pub const ROBOT_SETTING_KEYS: [&str; 7] = [
     "alignment",
     "max_iter",
     "max_ar",
+    "covariance",
 ];
 
 /// The decimate filter's cut-off when neither `fp` nor `nd` is given, Hz: the axis's
@@ -99,6 +101,7 @@ pub fn robot_options(raw: &RawSettings) -> Result<RobotOptions> {
         nd: nd.unwrap_or(defaults.settings.nd),
         low_speed: fraction("low_speed", raw.low_speed, defaults.settings.low_speed)?,
         alignment: raw.alignment.unwrap_or(defaults.settings.alignment),
+        covariance: raw.covariance.unwrap_or(defaults.settings.covariance),
         ..defaults.settings
     };
     Ok(RobotOptions {

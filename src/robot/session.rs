@@ -16,7 +16,9 @@ use super::options::RobotOptions;
 use super::stepper::{LsOnRows, RobotProblem, RobotStepper, StepperState};
 use super::verdict::{Candidate, RobotVerdict, robot_verdict};
 use crate::error::{Error, Result};
+use crate::estimation::CovarianceForm;
 use crate::method::Method;
+use crate::smoothing::SlopeAlignment;
 
 /// Lags of the residual autocorrelation a snapshot carries.
 pub const SNAPSHOT_LAGS: usize = 50;
@@ -34,6 +36,10 @@ pub struct RobotTuning {
     pub gains: Vec<(f64, f64)>,
     /// Per joint, its own position cut-off (None: the shared `fq`).
     pub joint_fq: Vec<Option<f64>>,
+    /// The derivatives' alignment and the σ's form, as started (no knob turns them; the
+    /// batch command names them).
+    pub alignment: SlopeAlignment,
+    pub covariance: CovarianceForm,
 }
 
 impl RobotTuning {
@@ -51,6 +57,8 @@ impl RobotTuning {
                 .map(|j| (j.kp.unwrap_or(0.0), j.kv.unwrap_or(0.0)))
                 .collect(),
             joint_fq: robot.joints.iter().map(|j| j.fq).collect(),
+            alignment: options.settings.alignment,
+            covariance: options.settings.covariance,
         }
     }
 

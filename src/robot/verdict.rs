@@ -12,6 +12,7 @@
 
 use super::base_parameters::joint_of_name;
 use super::identify::RobotEstimate;
+use crate::estimation::CovarianceForm;
 use crate::method::Method;
 
 /// The gap between AIV and IV, in AIV's σ, above which they disagree.
@@ -53,6 +54,20 @@ pub struct JointGap {
 
 /// The verdict over the methods that ran; None when none could be recommended.
 pub fn robot_verdict(candidates: &[Candidate<'_>]) -> Option<RobotVerdict> {
+    // What the σ of LS, IV and DIDIM assume, in the words of the reasons below.
+    let covariance = candidates
+        .first()
+        .map_or(CovarianceForm::White, |c| c.estimate.covariance);
+    let (iv_sigmas, iv_only) = match covariance {
+        CovarianceForm::White => (
+            "its σ take the residual for white and are too small",
+            "its σ take the residual for white and are too small when it is coloured (add aiv to --method for σ that account for it)",
+        ),
+        CovarianceForm::LagWindow => (
+            "its σ come from the residual's own autocorrelation",
+            "its σ come from the residual's own autocorrelation (--covariance lag-window)",
+        ),
+    };
     let usable = |m: Method| {
         candidates
             .iter()
@@ -77,7 +92,7 @@ pub fn robot_verdict(candidates: &[Candidate<'_>]) -> Option<RobotVerdict> {
             Some((name, gap)) if gap > AGREEMENT_SIGMAS => RobotVerdict {
                 method: Method::Iv,
                 why: format!(
-                    "AIV disagrees with IV by {gap:.1} of its σ on {name}: one of them, or the model, is wrong there; IV assumes less (its σ take the residual for white and are too small)"
+                    "AIV disagrees with IV by {gap:.1} of its σ on {name}: one of them, or the model, is wrong there; IV assumes less ({iv_sigmas})"
                 ),
                 joints,
             },
@@ -100,9 +115,7 @@ pub fn robot_verdict(candidates: &[Candidate<'_>]) -> Option<RobotVerdict> {
         if usable(method).is_some() {
             return Some(RobotVerdict {
                 method,
-                why: format!(
-                    "{not_usable}{title} converged; its σ take the residual for white and are too small when it is coloured (add aiv to --method for σ that account for it)"
-                ),
+                why: format!("{not_usable}{title} converged; {iv_only}"),
                 joints: Vec::new(),
             });
         }
@@ -169,6 +182,7 @@ mod tests {
             names: (0..theta.len()).map(|k| format!("p{k}")).collect(),
             theta: theta.to_vec(),
             std: std.to_vec(),
+            covariance: Default::default(),
             joint_sigma: vec![1.0],
             joint_rows: vec![100],
             effort_above_passband: vec![0.0],

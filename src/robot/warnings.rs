@@ -10,6 +10,7 @@ use serde::Serialize;
 
 use super::RobotDescription;
 use super::identify::{RINGING_SHARE, RobotEstimate};
+use crate::estimation::CovarianceForm;
 use crate::identifiability::MAX_SCALED_CONDITION;
 use crate::method::Method;
 use crate::warnings::WHITENESS_P_LIMIT;
@@ -99,7 +100,7 @@ fn ringing_warnings(robot: &RobotDescription, estimate: &RobotEstimate) -> Vec<R
 
 /// A method's own warnings: its simulation floored the estimate's inertia matrix (IV, AIV,
 /// DIDIM), or a joint's residual is not white while the method's σ assume it is (LS, IV,
-/// DIDIM: Ljung–Box p below [`WHITENESS_P_LIMIT`]).
+/// DIDIM: Ljung–Box p below [`WHITENESS_P_LIMIT`]; not with the lag-window covariance).
 pub fn method_warnings(
     robot: &RobotDescription,
     method: Method,
@@ -118,7 +119,9 @@ pub fn method_warnings(
             ),
         });
     }
-    if method == Method::Aiv {
+    // AIV's σ account for the colour through its noise models, the lag window's for
+    // every method through the residual's autocorrelation.
+    if method == Method::Aiv || estimate.covariance == CovarianceForm::LagWindow {
         return out;
     }
     for (joint, p) in robot

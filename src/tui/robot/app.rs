@@ -5,8 +5,10 @@
 use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
 
 use super::engine::{RobotCommand, RobotReply};
+use crate::choice::Choice;
 use crate::method::Method;
 use crate::robot::session::{RobotSnapshot, RobotTuning};
+use crate::smoothing::SlopeAlignment;
 use crate::tui::theme::Theme;
 
 /// A knob of the robot interface.
@@ -562,7 +564,7 @@ impl RobotApp {
     pub fn command_lines(&self) -> Vec<String> {
         let t = &self.tuning;
         let methods: Vec<&str> = self.methods.iter().map(|m| m.key()).collect();
-        let mut lines = vec![format!(
+        let mut command = format!(
             "idim identify {} --robot {} --method {} --fq {} --fp {} --low-speed {} --max-iter {} --max-ar {}",
             shell_word(&self.info.data_path),
             shell_word(&self.info.robot_path),
@@ -572,7 +574,15 @@ impl RobotApp {
             t.low_speed,
             t.max_iter,
             t.max_ar
-        )];
+        );
+        // The shared settings no knob turns, when they are not the defaults.
+        if t.alignment != SlopeAlignment::default() {
+            command += &format!(" --alignment {}", t.alignment.name());
+        }
+        if !t.covariance.is_default() {
+            command += &format!(" --covariance {}", t.covariance.name());
+        }
+        let mut lines = vec![command];
         let start = &self.start_tuning;
         for (j, joint) in self.info.joints.iter().enumerate() {
             if t.gains[j] == start.gains[j] && t.joint_fq[j] == start.joint_fq[j] {
