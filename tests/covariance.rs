@@ -5,12 +5,12 @@
 //! white-residual σ are about half the estimates' spread (ratio 0.50–0.54 over 200 runs);
 //! the lag-window σ come within [0.75, 1.33] of it, as the issues ask of AIV's.
 
+mod common;
+
 use idim::estimation::CovarianceForm;
 use idim::method::Method;
-use idim::model::{Friction, Model};
-use idim::montecarlo::{McConfig, summarise};
+use idim::montecarlo::summarise;
 use idim::settings::{Preset, RawSettings};
-use idim::simulation::Controller;
 use idim::synthetic::NoisePreset;
 
 fn setting(name: &str, covariance: CovarianceForm) -> (String, RawSettings) {
@@ -26,20 +26,14 @@ fn setting(name: &str, covariance: CovarianceForm) -> (String, RawSettings) {
 
 #[test]
 fn lag_window_sigmas_hold_where_white_ones_are_half_the_spread() {
-    let config = McConfig {
-        noise: NoisePreset::Real.into(),
-        plant: Default::default(),
-        model: Model::classic(Friction::Symmetric, false).unwrap(),
-        truth: vec![95.1089, 203.5034, 20.3935],
-        controller: Controller::EMPS,
-        trajectory: Default::default(),
-        laps: 1,
-        settings: vec![
+    let config = common::classic_monte_carlo(
+        NoisePreset::Real.into(),
+        vec![
             setting("white", CovarianceForm::White),
             setting("lag-window", CovarianceForm::LagWindow),
         ],
-        methods: vec![Method::Ls, Method::Iv],
-    };
+        vec![Method::Ls, Method::Iv],
+    );
     let records = config.run(1, 100, 2, &|_| {}).unwrap();
     let summary = summarise(&config, &records).unwrap();
     for result in &summary.results {

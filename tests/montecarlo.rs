@@ -1,22 +1,16 @@
 //! The Monte Carlo: deterministic whatever the number of threads, and shards merge into
 //! exactly the summary of one run.
 
-use idim::model::{Friction, Model};
+mod common;
+
 use idim::montecarlo::{JsonlLine, McConfig, read_jsonl, summarise};
 use idim::settings::{Preset, RawSettings};
-use idim::simulation::Controller;
 use idim::synthetic::NoisePreset;
 
 fn config() -> McConfig {
-    McConfig {
-        noise: NoisePreset::Paper.into(),
-        plant: Default::default(),
-        model: Model::classic(Friction::Symmetric, false).unwrap(),
-        truth: vec![95.1089, 203.5034, 20.3935],
-        controller: Controller::EMPS,
-        trajectory: Default::default(),
-        laps: 1,
-        settings: vec![
+    common::classic_monte_carlo(
+        NoisePreset::Paper.into(),
+        vec![
             (
                 "good".into(),
                 RawSettings {
@@ -32,8 +26,8 @@ fn config() -> McConfig {
                 },
             ),
         ],
-        methods: idim::method::Method::ALL.to_vec(),
-    }
+        idim::method::Method::ALL.to_vec(),
+    )
 }
 
 fn jsonl(config: &McConfig, records: &[idim::montecarlo::RunRecord]) -> String {

@@ -153,3 +153,23 @@ pub fn planar_variant(dir: &std::path::Path, name: &str, edits: &[(&str, &str)])
     std::fs::write(&path, text).unwrap();
     path
 }
+
+/// A Monte Carlo of the classic model (M, Fv, Fc at the benchmark's published values) on
+/// the trapezoid under the EMPS controller, one lap, with these noise, settings and methods.
+pub fn classic_monte_carlo(
+    noise: idim::synthetic::Noise,
+    settings: Vec<(String, idim::settings::RawSettings)>,
+    methods: Vec<idim::method::Method>,
+) -> idim::montecarlo::McConfig {
+    idim::montecarlo::McConfig {
+        noise,
+        plant: Default::default(),
+        model: idim::model::Model::classic(idim::model::Friction::Symmetric, false).unwrap(),
+        truth: vec![95.1089, 203.5034, 20.3935],
+        controller: idim::simulation::Controller::EMPS,
+        trajectory: Default::default(),
+        laps: 1,
+        settings,
+        methods,
+    }
+}
