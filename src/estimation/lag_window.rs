@@ -66,8 +66,27 @@ pub fn lag_window_covariance(
     residual: &[f64],
     lags: usize,
 ) -> DMatrix<f64> {
+    lag_window_covariance_in_blocks(a_inv, z, residual, &[z.nrows()], lags)
+}
+
+/// [`lag_window_covariance`] of rows stacked in blocks of `blocks` rows each (a robot's
+/// joints, in the order they are stacked): S is the sum of each block's own, so no lag
+/// reaches from one block into the next.
+pub fn lag_window_covariance_in_blocks(
+    a_inv: &DMatrix<f64>,
+    z: &DMatrix<f64>,
+    residual: &[f64],
+    blocks: &[usize],
+    lags: usize,
+) -> DMatrix<f64> {
     let (n, b) = z.shape();
-    let s = lag_window_scores(z, residual, lags);
+    let mut s = DMatrix::zeros(b, b);
+    let mut at = 0;
+    for &rows in blocks {
+        let block = z.rows(at, rows).into_owned();
+        s += lag_window_scores(&block, &residual[at..at + rows], lags);
+        at += rows;
+    }
     a_inv * s * a_inv.transpose() * (n as f64 / (n - b) as f64)
 }
 

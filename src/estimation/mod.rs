@@ -16,7 +16,10 @@ mod summary;
 
 pub use ar::{ArModel, ar_order_by_aic, fit_ar, prefilter};
 pub use instruments::{InstrumentSimulator, aligned_derivatives, aligned_position};
-pub use lag_window::{CovarianceForm, LAG_WINDOW_LAGS, lag_window_covariance, lag_window_scores};
+pub use lag_window::{
+    CovarianceForm, LAG_WINDOW_LAGS, lag_window_covariance, lag_window_covariance_in_blocks,
+    lag_window_scores,
+};
 pub use linear::{IvSolve, LsSolve, VarianceConvention, condition, iv_solve, least_squares};
 pub use ls::ls_result;
 pub use output_error::{DidimJacobian, force_sensitivity, simulated_force};

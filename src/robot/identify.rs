@@ -18,7 +18,9 @@ use super::dynamics::DynamicsScratch;
 use super::model::RobotModel;
 use crate::diagnostics::{WhitenessSettings, whiteness};
 use crate::error::{Error, Result};
-use crate::estimation::{CovarianceForm, LAG_WINDOW_LAGS, aligned_position, lag_window_scores};
+use crate::estimation::{
+    CovarianceForm, LAG_WINDOW_LAGS, aligned_position, lag_window_covariance_in_blocks,
+};
 use crate::identify::differentiate;
 use crate::signal::{Decimator, butterworth_lowpass, diffcent, filtfilt, trim};
 use crate::smoothing::SlopeAlignment;
@@ -554,7 +556,7 @@ pub(crate) fn window(covariance: CovarianceForm, blocks: &[JointRows]) -> Option
     (covariance == CovarianceForm::LagWindow).then(|| blocks.iter().map(|b| b.y.len()).collect())
 }
 
-/// The σ of A⁻¹ S A⁻ᵀ · N/(N − r), S summed over the joints' blocks of rows (`blocks`:
+/// The σ of the lag-window covariance, S summed over the joints' blocks of rows (`blocks`:
 /// their lengths, in the order they are stacked), each the lag-window sum of its scores.
 pub(crate) fn lag_window_std(
     a_inv: &DMatrix<f64>,
@@ -562,16 +564,11 @@ pub(crate) fn lag_window_std(
     residual: &DVector<f64>,
     blocks: &[usize],
 ) -> Vec<f64> {
-    let (rows, r) = z.shape();
-    let mut scores = DMatrix::zeros(r, r);
-    let mut at = 0;
-    for &n in blocks {
-        let block = z.rows(at, n).into_owned();
-        scores += lag_window_scores(&block, &residual.as_slice()[at..at + n], LAG_WINDOW_LAGS);
-        at += n;
-    }
-    let covariance = a_inv * scores * a_inv.transpose() * (rows as f64 / (rows - r) as f64);
-    (0..r).map(|i| covariance[(i, i)].max(0.0).sqrt()).collect()
+    let covariance =
+        lag_window_covariance_in_blocks(a_inv, z, residual.as_slice(), blocks, LAG_WINDOW_LAGS);
+    (0..z.ncols())
+        .map(|i| covariance[(i, i)].max(0.0).sqrt())
+        .collect()
 }
 
 /// The least-squares solution of `w θ = y` by Householder QR (w = QR), the σ of each
