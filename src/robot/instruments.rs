@@ -20,7 +20,7 @@ use super::identify::{
 use super::plant::{DEFAULT_SMOOTH_SIGN, INSTRUMENT_INERTIA_FLOOR, RobotPlant};
 use super::simulate::{Stepping, simulate_robot};
 use crate::error::{Error, Result};
-use crate::estimation::{ArModel, CovarianceForm, prefilter};
+use crate::estimation::{ArModel, prefilter};
 use crate::estimation::{aligned_derivatives, aligned_position};
 use crate::signal::{Decimator, trim};
 use crate::smoothing::SlopeAlignment;
@@ -207,7 +207,6 @@ impl<'a> InstrumentLoop<'a> {
         rows: &StageRows,
         theta: &[f64],
         simulated: Option<&SimulatedColumns>,
-        covariance: CovarianceForm,
     ) -> Result<Solved> {
         let StageRows {
             blocks,
@@ -223,7 +222,7 @@ impl<'a> InstrumentLoop<'a> {
         };
         let simulated = given.or(own.as_ref()).expect("given, or simulated here");
         let z = instrument_matrix(&simulated.columns, blocks, weights, filters);
-        let window = window(covariance, blocks);
+        let window = window(self.settings.covariance, blocks);
         let fit = match solver {
             RobotSolver::Instrumental => iv_solve(&z, w, y, window.as_deref())?,
             RobotSolver::OutputError => least_squares(&z, y, "robot DIDIM", window.as_deref())?,

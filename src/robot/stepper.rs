@@ -169,8 +169,7 @@ impl RobotStepper {
         };
         let instruments = InstrumentLoop::new(p.robot, p.base, p.data, p.settings, p.iteration)?;
         let theta = self.theta().to_vec();
-        let solved =
-            instruments.solve_once(solver, &self.rows, &theta, simulated, p.settings.covariance)?;
+        let solved = instruments.solve_once(solver, &self.rows, &theta, simulated)?;
         let next = solved.fit.0.as_slice().to_vec();
         let converged = relative_change(&next, &theta) < p.iteration.tolerance
             || change_in_sigmas(&next, &theta, &solved.fit.1) < p.iteration.sigma_tolerance;
