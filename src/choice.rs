@@ -40,6 +40,13 @@ pub trait Choice: Copy + PartialEq + 'static {
     }
 }
 
+/// Whether `value` is its type's default: settings whose default leaves them out of the
+/// JSON (`skip_serializing_if = "crate::choice::is_default"`), so that reports made
+/// before they existed read the same.
+pub fn is_default<T: Default + PartialEq>(value: &T) -> bool {
+    *value == T::default()
+}
+
 /// "a, b or c": the names of `info`, for messages.
 pub fn expected(info: &[ChoiceInfo]) -> String {
     let names: Vec<&str> = info.iter().map(|c| c.name).collect();

@@ -31,14 +31,6 @@ crate::choice_enum! {
     }
 }
 
-impl CovarianceForm {
-    /// Whether this is the default (the JSON leaves it out then, so that reports made
-    /// before the setting existed are unchanged).
-    pub fn is_default(&self) -> bool {
-        *self == CovarianceForm::default()
-    }
-}
-
 /// Lags of the window, in decimated rows: the Ljung–Box test's 20. The decimated
 /// residual's autocorrelation has died out by then in every regime measured (the
 /// band-limited white noise's by lag 6, the `real` noise's AR(1) at 0.6 per row by 10).

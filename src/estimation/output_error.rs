@@ -31,14 +31,6 @@ crate::choice_enum! {
     }
 }
 
-impl DidimJacobian {
-    /// Whether this is the default (the JSON leaves it out then, so that reports made
-    /// before the setting existed are unchanged).
-    pub fn is_default(&self) -> bool {
-        *self == DidimJacobian::default()
-    }
-}
-
 /// Relative size of a parameter's forward-difference step; parameters below 1 in size
 /// step by this much in absolute terms. Not smaller: the simulated force is smooth in θ
 /// only down to about 1e-10 of it (the sign columns of the simulated velocity, the

@@ -58,10 +58,10 @@ pub struct IterationSettings {
     pub variance: VarianceConvention,
     pub whiteness: WhitenessSettings,
     /// The Jacobian of DIDIM's step (left out of the JSON at its default).
-    #[serde(default, skip_serializing_if = "DidimJacobian::is_default")]
+    #[serde(default, skip_serializing_if = "crate::choice::is_default")]
     pub didim_jacobian: DidimJacobian,
     /// How the σ are computed from the residual (left out of the JSON at its default).
-    #[serde(default, skip_serializing_if = "CovarianceForm::is_default")]
+    #[serde(default, skip_serializing_if = "crate::choice::is_default")]
     pub covariance: CovarianceForm,
 }
 

@@ -52,7 +52,7 @@ pub struct EstimateSummary {
     pub stop: StopSummary,
     /// How `covariance` was computed from the residual (left out of the JSON when white,
     /// the default).
-    #[serde(skip_serializing_if = "CovarianceForm::is_default")]
+    #[serde(skip_serializing_if = "crate::choice::is_default")]
     pub covariance_form: CovarianceForm,
 }
 

@@ -85,12 +85,8 @@ pub struct Settings {
     coulomb_column: CoulombColumn,
     low_speed: f64,
     /// Left out of the report at its default (0), so that the default JSON is unchanged.
-    #[serde(skip_serializing_if = "is_zero")]
+    #[serde(skip_serializing_if = "crate::choice::is_default")]
     low_speed_margin: usize,
-}
-
-fn is_zero(n: &usize) -> bool {
-    *n == 0
 }
 
 /// Default IV/AIV tolerance on the relative change.

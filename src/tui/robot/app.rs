@@ -8,7 +8,6 @@ use super::engine::{RobotCommand, RobotReply};
 use crate::choice::Choice;
 use crate::method::Method;
 use crate::robot::session::{RobotSnapshot, RobotTuning};
-use crate::smoothing::SlopeAlignment;
 use crate::tui::theme::Theme;
 
 /// A knob of the robot interface.
@@ -576,10 +575,10 @@ impl RobotApp {
             t.max_ar
         );
         // The shared settings no knob turns, when they are not the defaults.
-        if t.alignment != SlopeAlignment::default() {
+        if !crate::choice::is_default(&t.alignment) {
             command += &format!(" --alignment {}", t.alignment.name());
         }
-        if !t.covariance.is_default() {
+        if !crate::choice::is_default(&t.covariance) {
             command += &format!(" --covariance {}", t.covariance.name());
         }
         let mut lines = vec![command];
