@@ -17,7 +17,7 @@ use idim::robot::automated::{RobotAivRun, identify_robot_aiv};
 use idim::robot::base_parameters::BaseParameters;
 use idim::robot::data::RobotData;
 use idim::robot::excitation::{FourierExcitation, fourier_reference};
-use idim::robot::identify::{RobotEstimate, RobotSettings, identify_robot_ls};
+use idim::robot::identify::{RobotEstimate, identify_robot_ls};
 use idim::robot::instrumental::{
     RobotDidimRun, RobotIvRun, identify_robot_didim, identify_robot_iv, identify_robot_iv_and_didim,
 };
@@ -98,9 +98,11 @@ pub fn simulate(args: &SimulateArgs, robot_path: &Path) -> Result<()> {
         format!("condition number of the base regressor on this excitation = {condition:.1}"),
     ];
     let joints = robot.model.chain.joint_names();
-    let decimator = idim::signal::Decimator::new(RobotSettings::default().nd)?;
-    for (joint, tau) in joints.iter().zip(&data.tau) {
-        let share = idim::robot::identify::effort_above_passband(tau, &decimator)?;
+    let decimators = RobotOptions::default()
+        .settings_for(&robot, stepping.ts)?
+        .decimators(joints.len())?;
+    for ((joint, tau), decimator) in joints.iter().zip(&data.tau).zip(&decimators) {
+        let share = idim::robot::identify::effort_above_passband(tau, decimator)?;
         if share > idim::robot::identify::RINGING_SHARE {
             eprintln!(
                 "idim: warning: joint `{joint}`: {:.0} % of its effort's variance is above the decimate filter's pass band: \

@@ -474,6 +474,127 @@ fn a_joints_own_cut_off_filters_its_rows() {
     );
 }
 
+/// A joint's own decimate cut-off (`[joints.NAME] fp`): equal to the shared one it changes
+/// nothing, to the bit; lower, that joint's rows are decimated by its own factor (20 at
+/// 20 Hz, half the rows) while the other's stay as they were, and IV and AIV, whose
+/// instruments are decimated joint by joint as the rows, move by less than half a σ (AIV
+/// within 3 of its σ of the truth: measured at most 2.2 σ, IyyR.shoulder); out of range
+/// it is refused naming the joint, and under `[defaults]` naming the shared flag.
+#[test]
+fn a_joints_own_decimate_cut_off_decimates_its_rows() {
+    use idim::robot::automated::identify_robot_aiv;
+    use idim::robot::identify::identify_robot_ls;
+    use idim::robot::instrumental::{RobotIteration, identify_robot_iv};
+    use idim::robot::options::RobotOptions;
+    let dir = tempfile::tempdir().unwrap();
+    let (robot, base, data) = planar_experiment(20.0, 4);
+    let settings_of = |robot: &RobotDescription| {
+        RobotOptions::default()
+            .settings_for(robot, data.ts())
+            .unwrap()
+    };
+    let load = |edits: &[(&str, &str)], name: &str| {
+        RobotDescription::load(&common::planar_variant(dir.path(), name, edits)).unwrap()
+    };
+    let shared = identify_robot_ls(&robot.model, &base, &data, &settings_of(&robot)).unwrap();
+    let same = load(&[("kp = 50.0", "kp = 50.0\nfp = 40.0")], "same.toml");
+    assert_eq!(
+        identify_robot_ls(&same.model, &base, &data, &settings_of(&same)).unwrap(),
+        shared
+    );
+    let lower = load(&[("kp = 50.0", "kp = 50.0\nfp = 20.0")], "lower.toml");
+    let settings = settings_of(&lower);
+    assert_eq!((settings.nd_of(0), settings.nd_of(1)), (10, 20));
+    let ls = identify_robot_ls(&lower.model, &base, &data, &settings).unwrap();
+    assert_eq!(
+        ls.joint_rows[0], shared.joint_rows[0],
+        "the shoulder's own rows"
+    );
+    let (elbow, before) = (ls.joint_rows[1] as f64, shared.joint_rows[1] as f64);
+    assert!(
+        (elbow / before - 0.5).abs() < 0.02,
+        "the elbow's rows: {elbow} against {before}"
+    );
+    let iteration = RobotIteration::default();
+    let iv = identify_robot_iv(&lower, &base, &data, &settings, &iteration)
+        .unwrap()
+        .iv;
+    let aiv = identify_robot_aiv(
+        &lower,
+        &base,
+        &data,
+        &settings,
+        &iteration,
+        &Default::default(),
+    )
+    .unwrap()
+    .aiv;
+    let shared_of = |method: &str| {
+        let settings = settings_of(&robot);
+        match method {
+            "IV" => {
+                identify_robot_iv(&robot, &base, &data, &settings, &iteration)
+                    .unwrap()
+                    .iv
+            }
+            _ => {
+                identify_robot_aiv(
+                    &robot,
+                    &base,
+                    &data,
+                    &settings,
+                    &iteration,
+                    &Default::default(),
+                )
+                .unwrap()
+                .aiv
+            }
+        }
+    };
+    let truth = base.values(&robot.true_parameters());
+    for (method, own) in [("IV", &iv), ("AIV", &aiv)] {
+        let shared = shared_of(method);
+        for (k, name) in base.names().iter().enumerate() {
+            let moved = (own.theta[k] - shared.theta[k]).abs() / own.std[k];
+            assert!(
+                moved < 0.5,
+                "{method} {name}: {} with the elbow's own fp, {} with the shared ({moved:.2} σ)",
+                own.theta[k],
+                shared.theta[k]
+            );
+        }
+    }
+    for (k, name) in base.names().iter().enumerate() {
+        let gap = (aiv.theta[k] - truth[k]).abs() / aiv.std[k];
+        assert!(
+            gap < 3.0,
+            "AIV {name}: {} ± {} against the truth {} ({gap:.2} σ)",
+            aiv.theta[k],
+            aiv.std[k],
+            truth[k]
+        );
+    }
+    let too_high = load(&[("kp = 50.0", "kp = 50.0\nfp = 600.0")], "high.toml");
+    let message = RobotOptions::default()
+        .settings_for(&too_high, data.ts())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        message.contains("[joints.elbow] fp in") && message.contains("high.toml"),
+        "{message}"
+    );
+    let defaults = common::planar_variant(
+        dir.path(),
+        "defaults.toml",
+        &[("umax = 10.0", "umax = 10.0\nfp = 30.0")],
+    );
+    let message = RobotDescription::load(&defaults).unwrap_err().to_string();
+    assert!(
+        message.contains("[defaults] fp = 30") && message.contains("--fp"),
+        "{message}"
+    );
+}
+
 /// IV and DIDIM run together share their LS and their first simulation (both at LS's
 /// estimate): each is exactly what it is alone, history and σ included.
 #[test]

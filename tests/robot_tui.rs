@@ -402,8 +402,8 @@ fn a_typed_knob_value_applies_once_and_a_bad_one_is_named() {
     assert_eq!(app.tuning.fq, 65.0);
 }
 
-/// The last knob is the selected joint's own position cut-off: turned, it starts from the
-/// shared fq; typed empty, it is the shared one again.
+/// The selected joint's own position cut-off is a knob: turned, it starts from the shared
+/// fq; typed empty, it is the shared one again.
 #[test]
 fn a_joints_own_cut_off_is_a_knob() {
     let dir = tempfile::tempdir().unwrap();
@@ -432,6 +432,66 @@ fn a_joints_own_cut_off_is_a_knob() {
     );
     assert_eq!(app.tuning.joint_fq, vec![None, None]);
     assert_eq!(app.tuning, app.start_tuning);
+}
+
+/// The last knob is the selected joint's own decimate cut-off: turned from the shared fp
+/// (40 → 45 Hz) it decimates that joint by 9 and the status says so; `c` gives its line for
+/// the description, and that description run in batch gives the screen's numbers exactly;
+/// typed empty, the joint has the shared fp again.
+#[test]
+fn a_joints_own_decimate_cut_off_is_a_knob() {
+    let dir = tempfile::tempdir().unwrap();
+    let (data, robot) = planar_data(dir.path());
+    let mut h = headless(&data, &robot, 100, 30);
+    press(&mut h, "j j j j j j j j ] l");
+    assert_eq!(h.app.tuning.joint_fp, vec![None, Some(45.0)]);
+    let screen = h.screen();
+    assert!(
+        screen.contains("fp.elbow") && screen.contains("45 Hz"),
+        "{screen}"
+    );
+    assert!(screen.contains("decimation by 10/9"), "{screen}");
+    let lines = h.app.command_lines();
+    assert_eq!(
+        lines.last().unwrap(),
+        "[joints.elbow] kp = 50, kv = 4, fp = 45",
+        "{lines:?}"
+    );
+    let tuned = common::planar_variant(
+        dir.path(),
+        "tuned.toml",
+        &[("kp = 50.0", "kp = 50.0\nfp = 45.0")],
+    );
+    let mut words: Vec<String> = lines[0]
+        .split_whitespace()
+        .skip(1)
+        .map(str::to_string)
+        .collect();
+    let at = words.iter().position(|w| w == "--robot").unwrap() + 1;
+    words[at] = tuned.display().to_string();
+    words.extend(["--format".into(), "json".into()]);
+    let words: Vec<&str> = words.iter().map(String::as_str).collect();
+    let json: serde_json::Value = serde_json::from_str(&common::idim_ok(&words)).unwrap();
+    for m in json["results"].as_array().unwrap() {
+        let method = Method::EVERY
+            .into_iter()
+            .find(|k| k.key() == m["method"].as_str().unwrap())
+            .unwrap();
+        let batch: Vec<f64> = m["base_parameters"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| p["value"].as_f64().unwrap())
+            .collect();
+        let shown = &h.app.method_snapshot(method).unwrap().estimate.theta;
+        assert_eq!(&batch, shown, "{method:?}");
+    }
+    press(
+        &mut h,
+        "Enter Backspace Backspace Backspace Backspace Enter",
+    );
+    assert_eq!(h.app.tuning.joint_fp, vec![None, None]);
+    assert!(h.screen().contains("= fp"), "{}", h.screen());
 }
 
 /// `c` shows the batch command of the screen; run, it gives the screen's numbers exactly

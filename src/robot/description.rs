@@ -13,6 +13,7 @@
 //! gtau = 15.0
 //! umax = 10.0
 //! fq = 30.0                               # this joint's position cut-off, Hz (else --fq)
+//! fp = 20.0                               # this joint's decimate cut-off, Hz (else --fp or --nd)
 //! ```
 //!
 //! Every key is checked: an unknown key, a joint the URDF does not have, terms or a law
@@ -58,6 +59,8 @@ struct RawJoint {
     umax: Option<f64>,
     /// The joint's own position cut-off, Hz (only under `[joints.NAME]`).
     fq: Option<f64>,
+    /// The joint's own decimate filter cut-off, Hz (only under `[joints.NAME]`).
+    fp: Option<f64>,
     /// The terms' values for simulation, by parameter name (`Fv = 0.8`).
     values: Option<BTreeMap<String, f64>>,
 }
@@ -76,6 +79,7 @@ impl RawJoint {
             gtau: self.gtau.or(defaults.gtau),
             umax: self.umax.or(defaults.umax),
             fq: self.fq,
+            fp: self.fp,
             values: self.values.clone().or_else(|| defaults.values.clone()),
         }
     }
@@ -97,6 +101,9 @@ pub struct JointDescription {
     pub umax: Option<f64>,
     /// The joint's own position cut-off, Hz, in place of the shared `fq`.
     pub fq: Option<f64>,
+    /// The joint's own decimate filter cut-off, Hz, in place of the shared `fp` (or `nd`):
+    /// its rows are decimated by round(0.8·(fs/2)/fp).
+    pub fp: Option<f64>,
     /// The terms' values a simulation uses, in the order of their columns (0 where the
     /// description gives none).
     pub values: Vec<f64>,
@@ -180,10 +187,12 @@ impl RobotDescription {
                 raw.gravity
             )));
         }
-        if let Some(fq) = raw.defaults.fq {
-            return Err(data_error(format!(
-                "[defaults] fq = {fq}: the cut-off every joint shares is --fq (or the settings file's fq); a joint's own goes under [joints.NAME]"
-            )));
+        for (key, value) in [("fq", raw.defaults.fq), ("fp", raw.defaults.fp)] {
+            if let Some(v) = value {
+                return Err(data_error(format!(
+                    "[defaults] {key} = {v}: the cut-off every joint shares is --{key} (or the settings file's {key}); a joint's own goes under [joints.NAME]"
+                )));
+            }
         }
         let chain = read_chain(&urdf, gravity)?;
         for name in raw.joints.keys() {
@@ -238,6 +247,7 @@ fn joint_description(name: &str, raw: &RawJoint) -> Result<JointDescription, Str
         ("gtau", raw.gtau),
         ("umax", raw.umax),
         ("fq", raw.fq),
+        ("fp", raw.fp),
     ] {
         if let Some(v) = value
             && !(v > 0.0 && v.is_finite())
@@ -257,6 +267,7 @@ fn joint_description(name: &str, raw: &RawJoint) -> Result<JointDescription, Str
         gtau: raw.gtau,
         umax: raw.umax,
         fq: raw.fq,
+        fp: raw.fp,
     })
 }
 

@@ -35,6 +35,9 @@ pub struct RobotSettings {
     pub joint_fq: Vec<Option<f64>>,
     /// The decimation factor.
     pub nd: usize,
+    /// A joint's own decimation factor in place of `nd` (from the description's
+    /// `[joints.NAME] fp`); empty when every joint has `nd`.
+    pub joint_nd: Vec<Option<usize>>,
     /// Samples dropped at each end before decimating (the filters' edges).
     pub border: usize,
     /// A joint's rows slower than this fraction of its top speed are left out (0: none).
@@ -54,6 +57,7 @@ impl Default for RobotSettings {
             fq: 60.0,
             joint_fq: Vec::new(),
             nd: 10,
+            joint_nd: Vec::new(),
             border: crate::settings::DEFAULT_BORDER,
             low_speed: 0.1,
             alignment: SlopeAlignment::Zoh,
@@ -188,7 +192,7 @@ pub(crate) fn ls_of_blocks(
     let (scaled_condition, tangled) =
         crate::identifiability::scaled_condition(&base.names(), &stacked(blocks, &weights).0)
             .unwrap_or((f64::NAN, Vec::new()));
-    let decimator = Decimator::new(settings.nd)?;
+    let decimators = settings.decimators(blocks.len())?;
     let estimate = RobotEstimate {
         names: base.names(),
         theta: theta.as_slice().to_vec(),
@@ -203,7 +207,8 @@ pub(crate) fn ls_of_blocks(
         effort_above_passband: data
             .tau
             .iter()
-            .map(|tau| effort_above_passband(tau, &decimator))
+            .zip(&decimators)
+            .map(|(tau, decimator)| effort_above_passband(tau, decimator))
             .collect::<Result<_>>()?,
         joint_offset,
         condition,
@@ -298,7 +303,11 @@ pub(crate) fn blocks_of_motion(
     settings: &RobotSettings,
 ) -> Result<Vec<JointRows>> {
     let samples = data.samples().saturating_sub(2 * settings.border);
-    let rows = samples / settings.nd.max(1);
+    let dof = model.chain.dof();
+    let rows = (0..dof)
+        .map(|j| samples / settings.nd_of(j).max(1))
+        .min()
+        .unwrap_or(0);
     if rows <= base.rank() {
         return Err(Error::TooShort {
             stage: "robot identification (samples less the borders, decimated by nd)",
@@ -306,16 +315,16 @@ pub(crate) fn blocks_of_motion(
             needed: base.rank(),
         });
     }
-    let decimator = Decimator::new(settings.nd)?;
+    let decimators = settings.decimators(dof)?;
     let columns = base_columns(model, base, motion);
-    (0..model.chain.dof())
+    (0..dof)
         .map(|j| {
             joint_rows(
                 &data.tau[j],
                 &columns[j],
                 &motion[j][1],
                 settings,
-                &decimator,
+                &decimators[j],
             )
         })
         .collect()
@@ -340,6 +349,17 @@ impl RobotSettings {
     /// Joint j's position cut-off: its own if described, else the shared `fq`.
     pub fn fq_of(&self, j: usize) -> f64 {
         self.joint_fq.get(j).copied().flatten().unwrap_or(self.fq)
+    }
+
+    /// Joint j's decimation factor: its own if its decimate cut-off is described, else the
+    /// shared `nd`.
+    pub fn nd_of(&self, j: usize) -> usize {
+        self.joint_nd.get(j).copied().flatten().unwrap_or(self.nd)
+    }
+
+    /// Each joint's decimate filter (its own factor's, or the shared one's).
+    pub fn decimators(&self, joints: usize) -> Result<Vec<Decimator>> {
+        (0..joints).map(|j| Decimator::new(self.nd_of(j))).collect()
     }
 
     /// Every joint's cut-off lies below the Nyquist frequency of data sampled every `ts`

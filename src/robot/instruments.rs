@@ -75,7 +75,8 @@ pub(crate) struct InstrumentLoop<'a> {
     reference: &'a [Vec<f64>],
     settings: &'a RobotSettings,
     controllers: Vec<crate::simulation::Controller>,
-    decimator: Decimator,
+    /// Each joint's decimate filter, as its rows were decimated.
+    decimators: Vec<Decimator>,
     stepping: Stepping,
 }
 
@@ -115,7 +116,7 @@ impl<'a> InstrumentLoop<'a> {
             reference: &data.qg,
             settings,
             controllers: robot.controllers()?,
-            decimator: Decimator::new(settings.nd)?,
+            decimators: settings.decimators(robot.model.chain.dof())?,
             stepping: Stepping {
                 ts: data.ts(),
                 substeps: iteration.substeps,
@@ -153,9 +154,10 @@ impl<'a> InstrumentLoop<'a> {
         let b = self.settings.border;
         let columns = base_columns(&self.robot.model, self.base, &motion)
             .iter()
-            .map(|joint| {
+            .zip(&self.decimators)
+            .map(|(joint, decimator)| {
                 let series: Vec<&[f64]> = joint.iter().map(|c| trim(c, b, b)).collect();
-                self.decimator.apply_columns(&series)
+                decimator.apply_columns(&series)
             })
             .collect::<Result<_>>()?;
         Ok(SimulatedColumns {

@@ -2,11 +2,14 @@
 //! settings file.
 //!
 //! A robot's gains, drive gains, control laws and terms are per joint, in its description;
-//! what is shared by every joint is the filtering (fq, fp or nd), the low-speed cut, the
+//! what is shared by every joint is the filtering (fq, fp or nd, unless the description
+//! gives a joint its own fq or fp), the low-speed cut, the
 //! alignment of the derivatives, the iteration cap, the largest AR order and the form of
 //! the covariance. Any other
 //! setting given with `--robot` is refused by name rather than ignored, so that a tuned
 //! axis settings file does not silently mean nothing.
+
+use std::path::Path;
 
 use super::description::RobotDescription;
 use super::identify::RobotSettings;
@@ -69,10 +72,23 @@ impl RobotOptions {
         })
     }
 
-    /// [`RobotOptions::settings_at`] with the cut-offs `robot` describes per joint.
+    /// [`RobotOptions::settings_at`] with the cut-offs `robot` describes per joint: a
+    /// joint's own `fp` gives its own decimation factor, as the shared one is found.
     pub fn settings_for(&self, robot: &RobotDescription, ts: f64) -> Result<RobotSettings> {
+        let names = robot.model.chain.joint_names();
+        let joint_nd = robot
+            .joints
+            .iter()
+            .zip(&names)
+            .map(|(j, name)| {
+                j.fp.map(|fp| crate::settings::factor_for_cutoff(fp, 0.5 / ts))
+                    .transpose()
+                    .map_err(|e| joint_setting_error(&robot.path, name, "fp", e))
+            })
+            .collect::<Result<_>>()?;
         Ok(RobotSettings {
             joint_fq: robot.joints.iter().map(|j| j.fq).collect(),
+            joint_nd,
             ..self.settings_at(ts)?
         })
     }
@@ -117,6 +133,18 @@ pub fn robot_options(raw: &RawSettings) -> Result<RobotOptions> {
             ..defaults.noise
         },
     })
+}
+
+/// A setting's error, said of joint `joint`'s own value of it (`[joints.NAME] key` in the
+/// description at `path`).
+fn joint_setting_error(path: &Path, joint: &str, key: &'static str, error: Error) -> Error {
+    match error {
+        Error::Setting { what, .. } => Error::setting(
+            key,
+            format!("[joints.{joint}] {key} in {}: {what}", path.display()),
+        ),
+        other => other,
+    }
 }
 
 fn positive(name: &'static str, value: Option<usize>, default: usize) -> Result<usize> {

@@ -36,6 +36,8 @@ pub struct RobotTuning {
     pub gains: Vec<(f64, f64)>,
     /// Per joint, its own position cut-off (None: the shared `fq`).
     pub joint_fq: Vec<Option<f64>>,
+    /// Per joint, its own decimate cut-off (None: the shared `fp`).
+    pub joint_fp: Vec<Option<f64>>,
     /// The derivatives' alignment and the σ's form, as started (no knob turns them; the
     /// batch command names them).
     pub alignment: SlopeAlignment,
@@ -57,13 +59,14 @@ impl RobotTuning {
                 .map(|j| (j.kp.unwrap_or(0.0), j.kv.unwrap_or(0.0)))
                 .collect(),
             joint_fq: robot.joints.iter().map(|j| j.fq).collect(),
+            joint_fp: robot.joints.iter().map(|j| j.fp).collect(),
             alignment: options.settings.alignment,
             covariance: options.settings.covariance,
         }
     }
 
     /// The settings that differ from `before`, each `name old → new` (a joint's gains and
-    /// cut-off named `kp.JOINT`, `kv.JOINT`, `fq.JOINT`; `joints` names them).
+    /// cut-offs named `kp.JOINT`, `kv.JOINT`, `fq.JOINT`, `fp.JOINT`; `joints` names them).
     pub fn moves_from(&self, before: &RobotTuning, joints: &[String]) -> Vec<String> {
         let number = crate::settings::number_text;
         let mut out = Vec::new();
@@ -89,15 +92,20 @@ impl RobotTuning {
             before.max_ar.to_string(),
             self.max_ar.to_string(),
         );
-        let cut = |f: Option<f64>| f.map_or("= fq".to_string(), number);
+        let cut = |f: Option<f64>, shared: &str| f.map_or(format!("= {shared}"), number);
         for (j, joint) in joints.iter().enumerate() {
             let ((kp0, kv0), (kp, kv)) = (before.gains[j], self.gains[j]);
             moved(format!("kp.{joint}"), number(kp0), number(kp));
             moved(format!("kv.{joint}"), number(kv0), number(kv));
             moved(
                 format!("fq.{joint}"),
-                cut(before.joint_fq[j]),
-                cut(self.joint_fq[j]),
+                cut(before.joint_fq[j], "fq"),
+                cut(self.joint_fq[j], "fq"),
+            );
+            moved(
+                format!("fp.{joint}"),
+                cut(before.joint_fp[j], "fp"),
+                cut(self.joint_fp[j], "fp"),
             );
         }
         out
@@ -111,12 +119,17 @@ impl RobotTuning {
         options: &RobotOptions,
     ) -> (RobotDescription, RobotOptions) {
         let mut robot = robot.clone();
-        for ((joint, &(kp, kv)), &fq) in
-            robot.joints.iter_mut().zip(&self.gains).zip(&self.joint_fq)
+        for (((joint, &(kp, kv)), &fq), &fp) in robot
+            .joints
+            .iter_mut()
+            .zip(&self.gains)
+            .zip(&self.joint_fq)
+            .zip(&self.joint_fp)
         {
             joint.kp = Some(kp);
             joint.kv = Some(kv);
             joint.fq = fq;
+            joint.fp = fp;
         }
         let mut options = options.clone();
         options.settings.fq = self.fq;
@@ -165,8 +178,8 @@ pub struct RobotSnapshot {
     pub verdict: Option<RobotVerdict>,
     /// The data's warnings (on LS's estimate) and those of each method that stopped.
     pub warnings: Vec<super::warnings::RobotWarning>,
-    /// The decimation factor the tuning gave at the data's rate.
-    pub nd: usize,
+    /// Each joint's decimation factor the tuning gave at the data's rate.
+    pub nd: Vec<usize>,
 }
 
 /// LS and the iterative methods on one data set at one tuning.
@@ -325,7 +338,9 @@ impl RobotSession {
             verdict: robot_verdict(&candidates),
             warnings,
             methods,
-            nd: self.settings.nd,
+            nd: (0..self.data.q.len())
+                .map(|j| self.settings.nd_of(j))
+                .collect(),
         }
     }
 }

@@ -24,10 +24,12 @@ pub enum RobotKnob {
     Kv,
     /// The selected joint's own position cut-off (the shared fq unless set).
     JointFq,
+    /// The selected joint's own decimate cut-off (the shared fp unless set).
+    JointFp,
 }
 
 impl RobotKnob {
-    pub const ALL: [RobotKnob; 8] = [
+    pub const ALL: [RobotKnob; 9] = [
         RobotKnob::Fq,
         RobotKnob::Fp,
         RobotKnob::LowSpeed,
@@ -36,6 +38,7 @@ impl RobotKnob {
         RobotKnob::Kp,
         RobotKnob::Kv,
         RobotKnob::JointFq,
+        RobotKnob::JointFp,
     ];
 
     /// The knob's name, as the settings file and the command line call it (`kp` and `kv`
@@ -50,6 +53,7 @@ impl RobotKnob {
             RobotKnob::Kp => "kp",
             RobotKnob::Kv => "kv",
             RobotKnob::JointFq => "fq",
+            RobotKnob::JointFp => "fp",
         }
     }
 }
@@ -426,13 +430,21 @@ impl RobotApp {
     fn apply_typed(&mut self, knob: RobotKnob, text: &str) -> Vec<RobotCommand> {
         let label = self.knob_label(knob);
         let before = self.tuning.clone();
-        if knob == RobotKnob::JointFq && text.trim().is_empty() {
-            self.tuning.joint_fq[self.joint] = None;
+        if matches!(knob, RobotKnob::JointFq | RobotKnob::JointFp) && text.trim().is_empty() {
+            let shared = match knob {
+                RobotKnob::JointFq => &mut self.tuning.joint_fq[self.joint],
+                _ => &mut self.tuning.joint_fp[self.joint],
+            };
+            *shared = None;
+            let name = knob.name();
             if self.tuning == before {
-                self.say(format!("{label} is the shared fq already"), false);
+                self.say(format!("{label} is the shared {name} already"), false);
                 return vec![];
             }
-            self.say(format!("{label}: the shared fq again, recomputing"), false);
+            self.say(
+                format!("{label}: the shared {name} again, recomputing"),
+                false,
+            );
             return self.recompute();
         }
         match typed_value(knob, text, self.nyquist) {
@@ -519,11 +531,15 @@ impl RobotApp {
         let knob = RobotKnob::ALL[self.knob];
         let before = self.tuning.clone();
         // A joint's own cut-off starts from the shared one.
-        let from = self.knob_number(knob).unwrap_or(self.tuning.fq);
+        let shared = match knob {
+            RobotKnob::JointFp => self.tuning.fp,
+            _ => self.tuning.fq,
+        };
+        let from = self.knob_number(knob).unwrap_or(shared);
         let up = by > 0;
         let next = match knob {
             RobotKnob::Fq | RobotKnob::JointFq => stepped_hz(from, up, self.nyquist),
-            RobotKnob::Fp => stepped_hz(from, up, 0.8 * self.nyquist),
+            RobotKnob::Fp | RobotKnob::JointFp => stepped_hz(from, up, 0.8 * self.nyquist),
             RobotKnob::LowSpeed => {
                 (((from + 0.05 * f64::from(by)) * 100.0).round() / 100.0).clamp(0.0, 0.9)
             }
@@ -550,7 +566,7 @@ impl RobotApp {
     /// A knob's label: the per-joint gains name their joint.
     pub fn knob_label(&self, knob: RobotKnob) -> String {
         match knob {
-            RobotKnob::Kp | RobotKnob::Kv | RobotKnob::JointFq => {
+            RobotKnob::Kp | RobotKnob::Kv | RobotKnob::JointFq | RobotKnob::JointFp => {
                 format!("{}.{}", knob.name(), self.info.joints[self.joint])
             }
             _ => knob.name().to_string(),
@@ -584,7 +600,10 @@ impl RobotApp {
         let mut lines = vec![command];
         let start = &self.start_tuning;
         for (j, joint) in self.info.joints.iter().enumerate() {
-            if t.gains[j] == start.gains[j] && t.joint_fq[j] == start.joint_fq[j] {
+            if t.gains[j] == start.gains[j]
+                && t.joint_fq[j] == start.joint_fq[j]
+                && t.joint_fp[j] == start.joint_fp[j]
+            {
                 continue;
             }
             if lines.len() == 1 {
@@ -592,7 +611,8 @@ impl RobotApp {
             }
             let (kp, kv) = t.gains[j];
             let fq = t.joint_fq[j].map_or(String::new(), |f| format!(", fq = {f}"));
-            lines.push(format!("[joints.{joint}] kp = {kp}, kv = {kv}{fq}"));
+            let fp = t.joint_fp[j].map_or(String::new(), |f| format!(", fp = {f}"));
+            lines.push(format!("[joints.{joint}] kp = {kp}, kv = {kv}{fq}{fp}"));
         }
         lines
     }
@@ -616,6 +636,7 @@ impl RobotApp {
             RobotKnob::Kp => kp,
             RobotKnob::Kv => kv,
             RobotKnob::JointFq => return t.joint_fq[self.joint],
+            RobotKnob::JointFp => return t.joint_fp[self.joint],
         })
     }
 
@@ -631,6 +652,7 @@ impl RobotApp {
             RobotKnob::Kp => t.gains[j].0 = value,
             RobotKnob::Kv => t.gains[j].1 = value,
             RobotKnob::JointFq => t.joint_fq[j] = Some(value),
+            RobotKnob::JointFp => t.joint_fp[j] = Some(value),
         }
     }
 
@@ -654,6 +676,10 @@ impl RobotApp {
             RobotKnob::JointFq => match t.joint_fq[self.joint] {
                 Some(fq) => format!("{} Hz", crate::settings::number_text(fq)),
                 None => "= fq".into(),
+            },
+            RobotKnob::JointFp => match t.joint_fp[self.joint] {
+                Some(fp) => format!("{} Hz", crate::settings::number_text(fp)),
+                None => "= fp".into(),
             },
         }
     }
@@ -699,8 +725,10 @@ fn typed_value(knob: RobotKnob, text: &str, nyquist: f64) -> Result<f64, String>
         RobotKnob::Fq | RobotKnob::JointFq => Err(format!(
             "a cut-off between 0 and {nyquist} Hz (the Nyquist frequency)"
         )),
-        RobotKnob::Fp if value > 0.0 && value < 0.8 * nyquist => Ok(value),
-        RobotKnob::Fp => Err(format!("a cut-off between 0 and {} Hz", 0.8 * nyquist)),
+        RobotKnob::Fp | RobotKnob::JointFp if value > 0.0 && value < 0.8 * nyquist => Ok(value),
+        RobotKnob::Fp | RobotKnob::JointFp => {
+            Err(format!("a cut-off between 0 and {} Hz", 0.8 * nyquist))
+        }
         RobotKnob::LowSpeed if (0.0..1.0).contains(&value) => Ok(value),
         RobotKnob::LowSpeed => Err("a fraction of the top speed in [0, 1)".into()),
         RobotKnob::MaxIter => whole(1.0, 200.0),

@@ -7,8 +7,8 @@ use ratatui::layout::{Constraint, Layout, Rect};
 pub const MIN_WIDTH: u16 = 56;
 pub const MIN_HEIGHT: u16 = 16;
 
-/// Rows of the knobs' pane (eight knobs and the border).
-const KNOB_ROWS: u16 = 10;
+/// Rows of the knobs' pane (nine knobs and the border).
+const KNOB_ROWS: u16 = 11;
 
 /// The areas of the screen: title, knobs, table, lower pane, verdict, status, keys.
 pub struct Areas {

@@ -170,6 +170,18 @@ fn render_knobs(app: &RobotApp, frame: &mut Frame, area: Rect) {
     frame.render_widget(Paragraph::new(lines), inner);
 }
 
+/// The decimation factor, or each joint's when they differ.
+fn decimation_text(nd: &[usize]) -> String {
+    match nd.split_first() {
+        Some((first, rest)) if rest.iter().all(|n| n == first) => first.to_string(),
+        _ => nd
+            .iter()
+            .map(usize::to_string)
+            .collect::<Vec<_>>()
+            .join("/"),
+    }
+}
+
 /// A number in at most ten characters.
 fn value_text(v: f64) -> String {
     if !v.is_finite() {
@@ -692,7 +704,7 @@ fn status_text(app: &RobotApp) -> (String, bool) {
         Some(s) => (
             format!(
                 "decimation by {} · LS σ per joint: {}",
-                s.nd,
+                decimation_text(&s.nd),
                 s.methods[0]
                     .estimate
                     .joint_sigma
