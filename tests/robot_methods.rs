@@ -48,9 +48,10 @@ fn planar_experiment(seconds: f64, seed: u64) -> (RobotDescription, BaseParamete
 /// The Monte Carlo on the planar arm: 100 runs of 20 s, an AR(1) torque disturbance
 /// per joint (0.2 N·m std, pole 0.95: 3–8 % of the joints' efforts' std) and the fine
 /// encoder. Every base parameter whose relative σ is below 5 % has AIV's bias within 1 %
-/// and AIV's σ ratio in [0.75, 1.33]; LS's and IV's, which take the coloured residual for
-/// white, are below 0.6 (measured 2026-12-20: AIV bias at most 0.27 %, ratios 0.76–0.92;
-/// LS 0.44–0.50, IV 0.42–0.50; docs/robots.md has the table).
+/// and AIV's σ ratio in [0.75, 1.33], and so have LS's and IV's ratios with the robot's
+/// default lag-window σ (measured 2026-12-22: AIV 0.79–0.99, LS 0.80–0.95, IV 0.79–0.95;
+/// with the white form LS 0.44–0.50, IV 0.42–0.50, AIV 0.76–0.92; docs/robots.md has the
+/// tables).
 #[test]
 #[ignore = "a 100-run robot Monte Carlo (8 min on 2 cores): run with --include-ignored, as CI does"]
 fn aiv_on_the_planar_arm_has_honest_sigmas() {
@@ -92,8 +93,8 @@ fn aiv_on_the_planar_arm_has_honest_sigmas() {
         for (method, m) in [("LS", ls), ("IV", iv)] {
             let ratio = m.parameters[k].ratio;
             assert!(
-                ratio < 0.6,
-                "{method} {name}: σ ratio {ratio:.2}, expected too small"
+                (0.75..=1.33).contains(&ratio),
+                "{method} {name}: σ ratio {ratio:.2}"
             );
         }
     }
@@ -322,7 +323,13 @@ fn the_emps_axis_is_the_one_joint_robot() {
         let r = axis.results.iter().find(|r| r.method == m).unwrap();
         (r.estimate.theta.clone(), r.estimate.std.clone())
     };
-    let (rs, ri) = (RobotSettings::default(), RobotIteration::default());
+    // The axis's σ are the white form's (its default, the paper's); a robot's default is
+    // the lag window.
+    let rs = RobotSettings {
+        covariance: idim::estimation::CovarianceForm::White,
+        ..RobotSettings::default()
+    };
+    let ri = RobotIteration::default();
     let ls = identify_robot_ls(&robot.model, &base, &data, &rs).unwrap();
     let (theta, std) = axis_of(Method::Ls);
     for k in 0..3 {

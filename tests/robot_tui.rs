@@ -540,22 +540,23 @@ fn the_shown_command_line_computes_the_screens_numbers() {
     );
 }
 
-/// Started with settings no knob turns (`--alignment zoh4 --covariance lag-window`), `c`
-/// names them, and the command run gives the screen's estimates and σ exactly.
+/// Started with settings no knob turns (`--alignment zoh4 --covariance white`, a robot's
+/// default σ being the lag window's), `c` names them, and the command run gives the
+/// screen's estimates and σ exactly.
 #[test]
 fn the_shown_command_line_keeps_the_settings_no_knob_turns() {
     let dir = tempfile::tempdir().unwrap();
     let (data, robot) = planar_data(dir.path());
     let mut args = options(&data, &robot);
     args.options.settings.alignment = idim::smoothing::SlopeAlignment::Zoh4;
-    args.options.settings.covariance = idim::estimation::CovarianceForm::LagWindow;
+    args.options.settings.covariance = idim::estimation::CovarianceForm::White;
     args.methods = vec![Method::Ls, Method::Iv];
     let (app, inputs) = launch(&args).unwrap();
     let mut h = RobotHeadless::new(app, inputs, 100, 30);
     press(&mut h, "c");
     let lines = h.app.command_lines();
     assert!(
-        lines[0].ends_with("--alignment zoh4 --covariance lag-window"),
+        lines[0].ends_with("--alignment zoh4 --covariance white"),
         "{lines:?}"
     );
     let mut words: Vec<&str> = lines[0].split_whitespace().skip(1).collect();
@@ -596,14 +597,25 @@ fn a_cut_off_above_nyquist_is_refused_at_launch() {
 }
 
 /// The warnings window (`!`, its count on the keys line): the data's warnings and each
-/// stopped method's; on this experiment LS, IV and DIDIM take the coloured residual for
-/// white on both joints (`not_white`), AIV does not. Keys do not pass through it (`l` does
-/// not turn fq), and `!` closes it.
+/// stopped method's; on this experiment, with the white σ (`--covariance white`), LS, IV and
+/// DIDIM take the coloured residual for white on both joints (`not_white`), AIV does not.
+/// Keys do not pass through it (`l` does not turn fq), and `!` closes it. With a robot's
+/// default lag-window σ no method takes the residual for white, and none is warned.
 #[test]
 fn the_warnings_window_lists_each_stopped_methods_warnings() {
     let dir = tempfile::tempdir().unwrap();
     let (data, robot) = planar_data(dir.path());
-    let mut session = headless(&data, &robot, 100, 30);
+    let mut default = headless(&data, &robot, 100, 30);
+    press(&mut default, "S m S m S m S !");
+    assert!(
+        !default.screen().contains("not_white"),
+        "{}",
+        default.screen()
+    );
+    let mut args = options(&data, &robot);
+    args.options.settings.covariance = idim::estimation::CovarianceForm::White;
+    let (app, inputs) = launch(&args).unwrap();
+    let mut session = RobotHeadless::new(app, inputs, 100, 30);
     press(&mut session, "S m S m S m S");
     let main = session.screen();
     assert!(main.contains("! 6 warnings"), "{main}");

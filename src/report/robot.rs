@@ -317,6 +317,8 @@ struct MethodReport<'a> {
     converged: Option<bool>,
     /// Periods of the last instruments' simulation whose inertia matrix was floored.
     inertia_floored: usize,
+    /// How `std` was computed from the residual: `lag-window` (a robot's default) or `white`.
+    covariance: &'static str,
 }
 
 #[derive(Serialize)]
@@ -437,6 +439,7 @@ fn method_report<'a>(robot: &'a RobotDescription, result: &RobotResult<'a>) -> M
         iterations: result.iterations.map(|(n, _)| n),
         converged: result.iterations.map(|(_, c)| c),
         inertia_floored: e.inertia_floored,
+        covariance: crate::choice::Choice::name(e.covariance),
     }
 }
 
@@ -556,9 +559,14 @@ pub fn estimate_table(
             _ => format!("IDIM-{m}"),
         })
         .collect();
+    let sigmas = match r.results.first().map(|m| m.covariance) {
+        Some("white") => "; σ from the residual taken as white (--covariance white)",
+        Some(_) => "; σ from each joint's residual over a lag window",
+        None => "",
+    };
     let _ = writeln!(
         out,
-        "{} of robot {} on {}: {} base parameters, each joint's rows weighted by 1/σ of its LS residual (AIV's: of its whitened residual)\n",
+        "{} of robot {} on {}: {} base parameters, each joint's rows weighted by 1/σ of its LS residual (AIV's: of its whitened residual){sigmas}\n",
         titles.join(", "),
         r.robot,
         r.data,

@@ -45,13 +45,25 @@ pub struct RobotSettings {
     /// Which instant or period the derivatives (and the instruments' states) stand for:
     /// the axis's default, `zoh`, the period [t_k, t_k+1) the effort is held over.
     pub alignment: SlopeAlignment,
-    /// How every method's σ are computed from its residual: white (the paper's) or over a
-    /// lag window, within each joint's rows (the axis's `--covariance`).
+    /// How every method's σ are computed from its residual: over a lag window within each
+    /// joint's rows (a robot's default, [`ROBOT_COVARIANCE`]) or white (the paper's, the
+    /// axis's default): the axis's `--covariance`.
     pub covariance: CovarianceForm,
 }
 
+/// A robot's default form of the σ: the lag window. The decimate filter passes only 0.8 of
+/// the decimated band, so even a white disturbance reaches the rows band-limited and no AR
+/// model whitens it; taken as white, the σ of every method are too small on a robot. In
+/// the Monte Carlos (100 runs each, AR(1) torque disturbance, fine encoder) the
+/// white σ ratios were LS 0.42–0.75 and IV 0.42–0.58 on UR5, and AIV's 0.71–1.04 (three
+/// batches; 0.76–0.92 on the planar arm); over the lag window every method's were 0.78–1.07
+/// (docs/robots.md). The axis keeps the white form as its default: its numbers are the
+/// paper's.
+pub const ROBOT_COVARIANCE: CovarianceForm = CovarianceForm::LagWindow;
+
 impl Default for RobotSettings {
-    /// The axis's `good` preset: 60 Hz, decimation by 10, 50 samples of border, 0.1, zoh.
+    /// The axis's `good` preset (60 Hz, decimation by 10, 50 samples of border, 0.1, zoh),
+    /// and the lag-window σ ([`ROBOT_COVARIANCE`]).
     fn default() -> Self {
         RobotSettings {
             fq: 60.0,
@@ -61,7 +73,7 @@ impl Default for RobotSettings {
             border: crate::settings::DEFAULT_BORDER,
             low_speed: 0.1,
             alignment: SlopeAlignment::Zoh,
-            covariance: CovarianceForm::White,
+            covariance: ROBOT_COVARIANCE,
         }
     }
 }

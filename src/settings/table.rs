@@ -222,9 +222,9 @@ declare_settings! {
         knob: knob(20, "DIDIM Jacobian", Step::Among(&["regressor", "sensitivity"]), Shown::Plain,
             |s, _| Some(s.iteration().didim_jacobian.to_value())),
     }
-    /// How the σ of every method are computed: white takes the decimated residual for white (the paper); lag-window uses its own autocorrelation over 20 lags (Newey–West), which the decimate filter gives even white noise (docs/validation.md).
+    /// How the σ of every method are computed: white takes the decimated residual for white (the paper); lag-window uses its own autocorrelation over 20 lags (Newey–West), which the decimate filter gives even white noise (docs/validation.md, docs/robots.md).
     covariance: CovarianceForm {
-        flag: "covariance", value_name: "FORM", unit: "", default: "white",
+        flag: "covariance", value_name: "FORM", unit: "", default: "white (robots: lag-window)",
         affects: ALL,
         knob: knob(21, "covariance", Step::Among(&["white", "lag-window"]), Shown::Plain,
             |s, _| Some(s.iteration().covariance.to_value())),

@@ -594,7 +594,7 @@ impl RobotApp {
         if !crate::choice::is_default(&t.alignment) {
             command += &format!(" --alignment {}", t.alignment.name());
         }
-        if !crate::choice::is_default(&t.covariance) {
+        if t.covariance != crate::robot::identify::ROBOT_COVARIANCE {
             command += &format!(" --covariance {}", t.covariance.name());
         }
         let mut lines = vec![command];
