@@ -36,18 +36,24 @@ crate::choice_enum! {
 /// band-limited white noise's by lag 6, the `real` noise's AR(1) at 0.6 per row by 10).
 pub const LAG_WINDOW_LAGS: usize = 20;
 
-/// S = Γ₀ + Σ_{l=1..lags} (1 − l/(lags+1)) (Γ_l + Γ_lᵀ) of the scores z_k ε_k, where
+/// S = Γ₀ + Σ_{l=1..lags} (1 − l/(lags+1)) (Γ_l + Γ_lᵀ) of the scores u_k = z_k ε_k, where
 /// `z` has a row per residual.
+///
+/// Computed as one Gram matrix instead of one per lag: with the box sums
+/// v_k = Σ_{i=0..L} u_{k−i} (u zero outside its rows, k = 0 … N+L−1), Σ_k v_k v_kᵀ counts
+/// each product u_m u_{m+l}ᵀ once for every pair (i, j) in 0..=L with j − i = l, that is
+/// L + 1 − |l| times, so S = Σ_k v_k v_kᵀ / (L + 1) exactly (the Bartlett weights are the
+/// box's autocorrelation). That is N·b² multiplications against L·N·b²: on a robot of 52
+/// base parameters and 20 lags, 0.55 G per solve had been a tenth of AIV's time.
 pub fn lag_window_scores(z: &DMatrix<f64>, residual: &[f64], lags: usize) -> DMatrix<f64> {
     let (n, b) = z.shape();
-    let scores = DMatrix::from_fn(n, b, |k, j| z[(k, j)] * residual[k]);
-    let mut s = scores.transpose() * &scores;
-    for l in 1..=lags.min(n.saturating_sub(1)) {
-        let weight = 1.0 - l as f64 / (lags as f64 + 1.0);
-        let lagged = scores.rows(0, n - l).transpose() * scores.rows(l, n - l);
-        s += (&lagged + lagged.transpose()) * weight;
-    }
-    s
+    let box_sums = DMatrix::from_fn(n + lags, b, |k, j| {
+        let first = k.saturating_sub(lags);
+        (first..=k.min(n.saturating_sub(1)))
+            .map(|m| z[(m, j)] * residual[m])
+            .sum::<f64>()
+    });
+    box_sums.tr_mul(&box_sums) / (lags as f64 + 1.0)
 }
 
 /// The lag-window covariance A⁻¹ S A⁻ᵀ · N/(N − b), from the inverse `a_inv` of
@@ -148,6 +154,31 @@ mod tests {
         for j in 0..2 {
             let ratio = windowed[(j, j)] / white[(j, j)];
             assert!((ratio - 1.0).abs() < 0.1, "parameter {j}: ratio {ratio}");
+        }
+    }
+
+    /// The box sums' Gram is the Bartlett sum of the lagged products, lag by lag, to
+    /// rounding (and past the rows' count, where the products are none).
+    #[test]
+    fn the_box_sums_are_the_bartlett_sum_of_lags() {
+        let (n, b) = (300, 3);
+        let e = ar1(n, 0.7, 5);
+        let noise = ar1(n * b, 0.0, 9);
+        let z = DMatrix::from_fn(n, b, |k, j| 1.0 + noise[k * b + j]);
+        for lags in [0, 1, 5, 20, 400] {
+            let scores = DMatrix::from_fn(n, b, |k, j| z[(k, j)] * e[k]);
+            let mut expected = scores.transpose() * &scores;
+            for l in 1..=lags.min(n - 1) {
+                let weight = 1.0 - l as f64 / (lags as f64 + 1.0);
+                let lagged = scores.rows(0, n - l).transpose() * scores.rows(l, n - l);
+                expected += (&lagged + lagged.transpose()) * weight;
+            }
+            let s = lag_window_scores(&z, &e, lags);
+            let scale = expected.abs().max();
+            assert!(
+                (&s - &expected).abs().max() < 1e-12 * scale,
+                "{lags} lags: {s} against {expected}"
+            );
         }
     }
 
