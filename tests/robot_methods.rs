@@ -469,16 +469,7 @@ fn a_joints_own_cut_off_filters_its_rows() {
         lowered.joint_rows[0], shared.joint_rows[0],
         "the shoulder's rows are its own filter's"
     );
-    let defaults = common::planar_variant(
-        dir.path(),
-        "defaults.toml",
-        &[("umax = 10.0", "umax = 10.0\nfq = 30.0")],
-    );
-    let message = RobotDescription::load(&defaults).unwrap_err().to_string();
-    assert!(
-        message.contains("[defaults] fq = 30") && message.contains("--fq"),
-        "{message}"
-    );
+    a_shared_cut_off_is_refused_under_defaults(dir.path(), "fq");
 }
 
 /// A joint's own decimate cut-off (`[joints.NAME] fp`): equal to the shared one it changes
@@ -523,44 +514,20 @@ fn a_joints_own_decimate_cut_off_decimates_its_rows() {
         "the elbow's rows: {elbow} against {before}"
     );
     let iteration = RobotIteration::default();
-    let iv = identify_robot_iv(&lower, &base, &data, &settings, &iteration)
-        .unwrap()
-        .iv;
-    let aiv = identify_robot_aiv(
-        &lower,
-        &base,
-        &data,
-        &settings,
-        &iteration,
-        &Default::default(),
-    )
-    .unwrap()
-    .aiv;
-    let shared_of = |method: &str| {
-        let settings = settings_of(&robot);
+    let run = |robot: &RobotDescription, method: &str| {
+        let settings = settings_of(robot);
+        let noise = Default::default();
         match method {
-            "IV" => {
-                identify_robot_iv(&robot, &base, &data, &settings, &iteration)
-                    .unwrap()
-                    .iv
-            }
-            _ => {
-                identify_robot_aiv(
-                    &robot,
-                    &base,
-                    &data,
-                    &settings,
-                    &iteration,
-                    &Default::default(),
-                )
-                .unwrap()
-                .aiv
-            }
+            "IV" => identify_robot_iv(robot, &base, &data, &settings, &iteration).map(|r| r.iv),
+            _ => identify_robot_aiv(robot, &base, &data, &settings, &iteration, &noise)
+                .map(|r| r.aiv),
         }
+        .unwrap()
     };
+    let (iv, aiv) = (run(&lower, "IV"), run(&lower, "AIV"));
     let truth = base.values(&robot.true_parameters());
     for (method, own) in [("IV", &iv), ("AIV", &aiv)] {
-        let shared = shared_of(method);
+        let shared = run(&robot, method);
         for (k, name) in base.names().iter().enumerate() {
             let moved = (own.theta[k] - shared.theta[k]).abs() / own.std[k];
             assert!(
@@ -590,14 +557,21 @@ fn a_joints_own_decimate_cut_off_decimates_its_rows() {
         message.contains("[joints.elbow] fp in") && message.contains("high.toml"),
         "{message}"
     );
+    a_shared_cut_off_is_refused_under_defaults(dir.path(), "fp");
+}
+
+/// A cut-off every joint shares (`fq`, `fp`) given under `[defaults]` is refused, naming the
+/// flag that sets it.
+fn a_shared_cut_off_is_refused_under_defaults(dir: &std::path::Path, key: &str) {
     let defaults = common::planar_variant(
-        dir.path(),
+        dir,
         "defaults.toml",
-        &[("umax = 10.0", "umax = 10.0\nfp = 30.0")],
+        &[("umax = 10.0", &format!("umax = 10.0\n{key} = 30.0"))],
     );
     let message = RobotDescription::load(&defaults).unwrap_err().to_string();
     assert!(
-        message.contains("[defaults] fp = 30") && message.contains("--fp"),
+        message.contains(&format!("[defaults] {key} = 30"))
+            && message.contains(&format!("--{key}")),
         "{message}"
     );
 }

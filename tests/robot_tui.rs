@@ -472,20 +472,7 @@ fn a_joints_own_decimate_cut_off_is_a_knob() {
     words.extend(["--format".into(), "json".into()]);
     let words: Vec<&str> = words.iter().map(String::as_str).collect();
     let json: serde_json::Value = serde_json::from_str(&common::idim_ok(&words)).unwrap();
-    for m in json["results"].as_array().unwrap() {
-        let method = Method::EVERY
-            .into_iter()
-            .find(|k| k.key() == m["method"].as_str().unwrap())
-            .unwrap();
-        let batch: Vec<f64> = m["base_parameters"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|p| p["value"].as_f64().unwrap())
-            .collect();
-        let shown = &h.app.method_snapshot(method).unwrap().estimate.theta;
-        assert_eq!(&batch, shown, "{method:?}");
-    }
+    assert_eq!(batch_is_the_screen(&h, &json, false), 4);
     press(
         &mut h,
         "Enter Backspace Backspace Backspace Backspace Enter",
@@ -513,24 +500,7 @@ fn the_shown_command_line_computes_the_screens_numbers() {
     let mut args = words.clone();
     args.extend(["--format", "json"]);
     let json: serde_json::Value = serde_json::from_str(&common::idim_ok(&args)).unwrap();
-    let methods = json["results"].as_array().unwrap();
-    for m in methods {
-        let method = match m["method"].as_str().unwrap() {
-            "ls" => Method::Ls,
-            "iv" => Method::Iv,
-            "aiv" => Method::Aiv,
-            _ => Method::Didim,
-        };
-        let batch: Vec<f64> = m["base_parameters"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|p| p["value"].as_f64().unwrap())
-            .collect();
-        let shown = &h.app.method_snapshot(method).unwrap().estimate.theta;
-        assert_eq!(&batch, shown, "{method:?}");
-    }
-    assert_eq!(methods.len(), 4);
+    assert_eq!(batch_is_the_screen(&h, &json, false), 4);
     press(&mut h, "c j j j j j l");
     let lines = h.app.command_lines();
     assert_eq!(lines.len(), 3, "{lines:?}");
@@ -562,11 +532,18 @@ fn the_shown_command_line_keeps_the_settings_no_knob_turns() {
     let mut words: Vec<&str> = lines[0].split_whitespace().skip(1).collect();
     words.extend(["--format", "json"]);
     let json: serde_json::Value = serde_json::from_str(&common::idim_ok(&words)).unwrap();
-    for m in json["results"].as_array().unwrap() {
-        let method = match m["method"].as_str().unwrap() {
-            "ls" => Method::Ls,
-            _ => Method::Iv,
-        };
+    assert_eq!(batch_is_the_screen(&h, &json, true), 2);
+}
+
+/// Every method of a batch report (`--format json`) has the screen's base parameters
+/// exactly, and their σ too when `with_std`; the number of methods compared.
+fn batch_is_the_screen(h: &RobotHeadless, json: &serde_json::Value, with_std: bool) -> usize {
+    let results = json["results"].as_array().unwrap();
+    for m in results {
+        let method = Method::EVERY
+            .into_iter()
+            .find(|k| k.key() == m["method"].as_str().unwrap())
+            .unwrap();
         let column = |key: &str| -> Vec<f64> {
             m["base_parameters"]
                 .as_array()
@@ -577,8 +554,11 @@ fn the_shown_command_line_keeps_the_settings_no_knob_turns() {
         };
         let shown = &h.app.method_snapshot(method).unwrap().estimate;
         assert_eq!(column("value"), shown.theta, "{method:?}");
-        assert_eq!(column("std"), shown.std, "{method:?}");
+        if with_std {
+            assert_eq!(column("std"), shown.std, "{method:?}");
+        }
     }
+    results.len()
 }
 
 /// A start that cannot compute is refused before the terminal is touched, naming the
