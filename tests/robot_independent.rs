@@ -4,10 +4,12 @@
 //! idim's simulator and estimators share the rigid-body code, so only such data can show a
 //! blind spot the two share.
 //!
-//! What is checked, for AIV (the method whose σ the verdict reports): every base parameter
-//! determined to better than 5 % is within 3 of its σ of the truth, and the efforts it
-//! predicts on a validation experiment (another excitation) are as close to the measured ones
-//! as the truth's own prediction, which leaves only the disturbance.
+//! What is checked: for LS, IV, AIV and DIDIM, every base parameter determined to better than
+//! 5 % is within 3 of its σ of the truth (a robot's default σ, the lag window's; with the
+//! white form LS, IV and DIDIM are 3.3–5.2 σ off on UR5, docs/robots.md); for AIV (the
+//! method whose σ the verdict reports) also that the efforts it predicts on a validation
+//! experiment (another excitation) are as close to the measured ones as the truth's own
+//! prediction, which leaves only the disturbance.
 
 mod common;
 
@@ -17,13 +19,13 @@ use idim::robot::automated::identify_robot_aiv;
 use idim::robot::base_parameters::BaseParameters;
 use idim::robot::data::RobotData;
 use idim::robot::identify::{RobotEstimate, RobotSettings};
-use idim::robot::instrumental::RobotIteration;
+use idim::robot::instrumental::{RobotIteration, identify_robot_iv_and_didim};
 use idim::robot::joint_noise::RobotNoiseSettings;
 use idim::robot::validate::validate_robot;
 
 /// The largest gap to the truth, in σ, over the base parameters of relative σ below 5 %,
-/// with their count; panics naming the first one beyond 3 σ.
-fn checked_against_truth(estimate: &RobotEstimate, truth: &[f64]) -> (f64, usize) {
+/// with their count; panics naming the method and the first one beyond 3 σ.
+fn checked_against_truth(method: &str, estimate: &RobotEstimate, truth: &[f64]) -> (f64, usize) {
     let (mut largest, mut checked) = (0.0_f64, 0);
     for (k, name) in estimate.names.iter().enumerate() {
         let (value, std) = (estimate.theta[k], estimate.std[k]);
@@ -33,7 +35,7 @@ fn checked_against_truth(estimate: &RobotEstimate, truth: &[f64]) -> (f64, usize
         let gap = (value - truth[k]).abs() / std;
         assert!(
             gap < 3.0,
-            "AIV {name}: {value} ± {std} against the truth {} ({gap:.2} σ)",
+            "{method} {name}: {value} ± {std} against the truth {} ({gap:.2} σ)",
             truth[k]
         );
         largest = largest.max(gap);
@@ -64,7 +66,14 @@ fn independent_check(robot: &RobotDescription, name: &str) -> (f64, usize, f64) 
     .unwrap();
     assert!(run.converged, "AIV did not converge on {name}");
     let truth = base.values(&robot.true_parameters());
-    let (largest, checked) = checked_against_truth(&run.aiv, &truth);
+    let (iv, didim) =
+        identify_robot_iv_and_didim(robot, &base, &train, &settings, &RobotIteration::default());
+    let (iv, didim) = (iv.unwrap(), didim.unwrap());
+    for (method, estimate) in [("LS", &iv.ls), ("IV", &iv.iv), ("DIDIM", &didim.didim)] {
+        let (largest, checked) = checked_against_truth(method, estimate, &truth);
+        eprintln!("{name} {method}: {checked} checked, largest gap {largest:.2} σ");
+    }
+    let (largest, checked) = checked_against_truth("AIV", &run.aiv, &truth);
     let aiv = validate_robot(robot, &base, &run.aiv.theta, &test, &settings).unwrap();
     let true_model = validate_robot(robot, &base, &truth, &test, &settings).unwrap();
     let model_part = |estimate: f64, truth: f64| (estimate.powi(2) - truth.powi(2)).max(0.0).sqrt();
@@ -95,10 +104,11 @@ fn independent_check(robot: &RobotDescription, name: &str) -> (f64, usize, f64) 
     (largest, checked, overall)
 }
 
-/// The planar arm (measured 2026-12-22: 11 base parameters, AIV's largest gap 1.9 σ,
-/// effort error on the validation experiment equal to the truth's).
+/// The planar arm (measured 2026-12-22 with the lag-window σ: 8 of 11 base parameters below
+/// 5 %, largest gaps LS 2.18, IV 2.09, AIV 1.71, DIDIM 1.97 σ; effort error on the
+/// validation experiment equal to the truth's).
 #[test]
-fn aiv_recovers_the_planar_arm_from_an_independent_simulator() {
+fn every_method_recovers_the_planar_arm_from_an_independent_simulator() {
     let robot = RobotDescription::load(&repo_file("data/robots/planar_2r.toml")).unwrap();
     let (largest, checked, model) = independent_check(&robot, "planar");
     assert!(checked >= 8, "only {checked} base parameters below 5 %");
@@ -110,7 +120,7 @@ fn aiv_recovers_the_planar_arm_from_an_independent_simulator() {
 /// UR5 with the arm's gains of tests/robot_identify.rs (the wrists' loops slower).
 #[test]
 #[ignore = "needs the robot URDFs of ../shared/robots (set IDIM_ROBOTS_DIR)"]
-fn aiv_recovers_ur5_from_an_independent_simulator() {
+fn every_method_recovers_ur5_from_an_independent_simulator() {
     let dir = tempfile::tempdir().unwrap();
     let robot = RobotDescription::load(&common::ur5_description_file(dir.path())).unwrap();
     let (largest, checked, model) = independent_check(&robot, "ur5");
