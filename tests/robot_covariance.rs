@@ -2,7 +2,7 @@
 //! joint's block of rows gets the window, the estimates do not move, and under the AR(1)
 //! torque disturbance of the independent planar experiment the σ grow to what the
 //! residual's autocorrelation says (in the planar Monte Carlo, LS's and IV's σ ratios go
-//! from 0.42–0.50 to 0.79–0.95: docs/robots.md).
+//! from 0.42–0.50 to 0.79–0.95: docs/robot-evidence.md).
 
 mod common;
 

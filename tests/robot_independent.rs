@@ -6,7 +6,7 @@
 //!
 //! What is checked: for LS, IV, AIV and DIDIM, every base parameter determined to better than
 //! 5 % is within 3 of its σ of the truth (a robot's default σ, the lag window's; with the
-//! white form LS, IV and DIDIM are 3.3–5.2 σ off on UR5, docs/robots.md); for AIV (the
+//! white form LS, IV and DIDIM are 3.3–5.2 σ off on UR5, docs/robot-evidence.md); for AIV (the
 //! method whose σ the verdict reports) also that the efforts it predicts on a validation
 //! experiment (another excitation) are as close to the measured ones as the truth's own
 //! prediction, which leaves only the disturbance.

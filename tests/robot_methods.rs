@@ -50,7 +50,7 @@ fn planar_experiment(seconds: f64, seed: u64) -> (RobotDescription, BaseParamete
 /// encoder. Every base parameter whose relative σ is below 5 % has AIV's bias within 1 %
 /// and AIV's σ ratio in [0.75, 1.33], and so have LS's and IV's ratios with the robot's
 /// default lag-window σ (measured 2026-12-22: AIV 0.79–0.99, LS 0.80–0.95, IV 0.79–0.95;
-/// with the white form LS 0.44–0.50, IV 0.42–0.50, AIV 0.76–0.92; docs/robots.md has the
+/// with the white form LS 0.44–0.50, IV 0.42–0.50, AIV 0.76–0.92; docs/robot-evidence.md has the
 /// tables).
 #[test]
 #[ignore = "a 100-run robot Monte Carlo (8 min on 2 cores): run with --include-ignored, as CI does"]

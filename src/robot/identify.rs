@@ -57,7 +57,7 @@ pub struct RobotSettings {
 /// the Monte Carlos (100 runs each, AR(1) torque disturbance, fine encoder) the
 /// white σ ratios were LS 0.42–0.75 and IV 0.42–0.58 on UR5, and AIV's 0.71–1.04 (three
 /// batches; 0.76–0.92 on the planar arm); over the lag window every method's were 0.78–1.07
-/// (docs/robots.md). The axis keeps the white form as its default: its numbers are the
+/// (docs/robot-evidence.md). The axis keeps the white form as its default: its numbers are the
 /// paper's.
 pub const ROBOT_COVARIANCE: CovarianceForm = CovarianceForm::LagWindow;
 

@@ -38,11 +38,11 @@ pub struct RobotIteration {
     /// Or on the largest change of a parameter in its own σ: an iteration that moves no
     /// estimate by more than this fraction of its standard deviation changes nothing a
     /// user can read (on UR5 it stops IV after 3 iterations instead of 6, DIDIM after 5
-    /// instead of 9: docs/robots.md, Speed).
+    /// instead of 9: docs/robot-evidence.md, Speed).
     pub sigma_tolerance: f64,
     /// RK4 steps per sample of the instruments' simulation: 2 unless asked (on UR5, IV and
     /// DIDIM at 2 are within 6e-6 of their σ of the run at 4, and at 1 within 2e-4, but 1 is
-    /// near RK4's stability edge there: docs/robots.md, Speed).
+    /// near RK4's stability edge there: docs/robot-evidence.md, Speed).
     pub substeps: usize,
 }
 

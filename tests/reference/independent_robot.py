@@ -20,7 +20,7 @@ Run from the repository root, with ../shared beside it:
 
 Each writes a training experiment (20 s, seed 11) and a validation experiment (8 s, seed
 12, another excitation). `... ur5 DIR 20 21 22 23 24` writes one 20 s experiment per seed
-(the study of docs/robots.md). Made with pinocchio 4.1.0 (PyPI `pin`), numpy 2.4.6, scipy
+(the study of docs/robot-evidence.md). Made with pinocchio 4.1.0 (PyPI `pin`), numpy 2.4.6, scipy
 1.17.1, Python 3.11.7; the versions go into the provenance.
 """
 import math
