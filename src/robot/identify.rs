@@ -54,10 +54,10 @@ pub struct RobotSettings {
 /// A robot's default form of the σ: the lag window. The decimate filter passes only 0.8 of
 /// the decimated band, so even a white disturbance reaches the rows band-limited and no AR
 /// model whitens it; taken as white, the σ of every method are too small on a robot. In
-/// the Monte Carlos (100 runs each, AR(1) torque disturbance, fine encoder) the
-/// white σ ratios were LS 0.42–0.75 and IV 0.42–0.58 on UR5, and AIV's 0.71–1.04 (three
-/// batches; 0.76–0.92 on the planar arm); over the lag window every method's were 0.78–1.07
-/// (docs/robot-evidence.md). The axis keeps the white form as its default: its numbers are the
+/// the Monte Carlos (100 runs each, AR(1) torque disturbance, fine encoder; the base
+/// parameters below 5 %) the white σ ratios on UR5 were LS 0.42–0.55, IV 0.41–0.55 and
+/// AIV 0.71–1.01 over three batches (0.76–0.92 for AIV on the planar arm); over the lag
+/// window every method's were 0.76–1.07 (docs/robot-evidence.md). The axis keeps the white form as its default: its numbers are the
 /// paper's.
 pub const ROBOT_COVARIANCE: CovarianceForm = CovarianceForm::LagWindow;
 

@@ -2,8 +2,10 @@
 //!
 //! A verdict is given only for a method that ran to convergence at a physical estimate (no
 //! floored inertia matrix in its last simulation). AIV is preferred, because its σ account
-//! for each joint's coloured residual (the Monte Carlo of docs/robot-evidence.md: AIV's σ ratios
-//! 0.76–0.92 where LS's and IV's are 0.42–0.50), but only when it agrees with IV: two
+//! for each joint's coloured residual (the Monte Carlo of docs/robot-evidence.md: with the
+//! white form AIV's σ ratios were 0.71–1.01 where LS's and IV's were 0.41–0.55; with a
+//! robot's default lag window all three hold, and AIV stays first as the method whose noise
+//! model whitens the rows it solves on), but only when it agrees with IV: two
 //! consistent estimators of the same parameters that disagree by more than
 //! [`AGREEMENT_SIGMAS`] of AIV's σ on a well-determined parameter say that one of them (or
 //! the model) is wrong, and then IV, which assumes less, is reported with the gap named. LS is
