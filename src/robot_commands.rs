@@ -346,6 +346,7 @@ pub fn montecarlo(args: &MonteCarloArgs, robot_path: &Path) -> Result<()> {
         noise: args.noise.describe(),
         duration_s: duration,
         excitation: excitation.describe(),
+        covariance: idim::choice::Choice::name(config.settings.covariance).to_string(),
     };
     if let Some(path) = &args.per_run {
         let header = header_of(
@@ -378,6 +379,7 @@ pub fn merge(robot_path: &Path, texts: &[(String, String)], format: Format) -> R
         noise: header.noise.clone(),
         duration_s: header.duration_s,
         excitation: header.excitation.clone(),
+        covariance: header.covariance.clone(),
     };
     let summary = robot_mc_summary(&robot, &base, &header.methods, &records);
     print_robot_mc(&robot, &summary, &setup, format)

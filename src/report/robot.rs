@@ -644,6 +644,9 @@ pub struct RobotMcSetup {
     pub duration_s: f64,
     /// The excitation, described ([`crate::robot::excitation::Excitation::describe`]).
     pub excitation: String,
+    /// The form of the σ whose ratios are reported (`lag-window`, a robot's default, or
+    /// `white`).
+    pub covariance: String,
 }
 
 #[derive(Serialize)]
@@ -734,9 +737,13 @@ pub fn montecarlo_table(
         setup.duration_s,
         setup.excitation
     );
+    let sigmas = match setup.covariance.as_str() {
+        "white" => "the residual taken as white",
+        _ => "each joint's residual over a lag window",
+    };
     let _ = writeln!(
         out,
-        "per method: bias of the mean (% of the truth), σ % (the runs' spread over |truth|), and the σ ratio (mean reported σ / the runs' spread) with its 95 % interval\n"
+        "per method: bias of the mean (% of the truth), σ % (the runs' spread over |truth|), and the σ ratio (mean reported σ / the runs' spread; σ from {sigmas}) with its 95 % interval\n"
     );
     let width = name_width(summary.names.iter().map(String::as_str)).max(4);
     let mut header = format!("{:<width$}  {:>12}", "name", "truth");

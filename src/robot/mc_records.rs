@@ -36,6 +36,13 @@ pub struct RobotMcHeader {
     pub excitation: String,
     /// The experiment's length, s.
     pub duration_s: f64,
+    /// The form of the runs' σ (shards written before it was recorded had the white form).
+    #[serde(default = "white_form")]
+    pub covariance: String,
+}
+
+fn white_form() -> String {
+    "white".into()
 }
 
 /// One line of a per-run file, tagged as the axis's lines are (`kind`), with kinds of its
@@ -83,6 +90,7 @@ pub fn header_of(
         noise,
         excitation,
         duration_s,
+        covariance: crate::choice::Choice::name(config.settings.covariance).to_string(),
     }
 }
 
