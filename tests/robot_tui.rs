@@ -481,6 +481,106 @@ fn a_joints_own_decimate_cut_off_is_a_knob() {
     assert!(h.screen().contains("= fp"), "{}", h.screen());
 }
 
+/// `w` writes the tuned joints into `NAME.tuned.toml` beside the description, the
+/// description itself untouched; the command in its note, run, gives the screen's numbers
+/// exactly; a file of that name idim did not write is not overwritten; with nothing tuned
+/// nothing is written.
+#[test]
+fn w_writes_the_tuned_description_beside_the_original() {
+    let dir = tempfile::tempdir().unwrap();
+    let (data, _) = planar_data(dir.path());
+    let robot = common::planar_variant(dir.path(), "arm.toml", &[]);
+    let original = std::fs::read(&robot).unwrap();
+    let tuned = dir.path().join("arm.tuned.toml");
+    let mut h = headless(&data, &robot, 100, 30);
+    press(&mut h, "w");
+    let status = |h: &RobotHeadless| h.app.status.clone().unwrap_or_default();
+    assert!(
+        status(&h).0.contains("nothing to write"),
+        "{:?}",
+        status(&h)
+    );
+    assert!(!tuned.exists());
+    press(&mut h, "] j j j j j l j j j l w");
+    assert!(status(&h).0.starts_with("wrote "), "{:?}", status(&h));
+    assert_eq!(
+        std::fs::read(&robot).unwrap(),
+        original,
+        "the description is untouched"
+    );
+    let text = std::fs::read_to_string(&tuned).unwrap();
+    let written = RobotDescription::load(&tuned).unwrap();
+    let (kp, kv) = h.app.tuning.gains[1];
+    assert_eq!(
+        (written.joints[1].kp, written.joints[1].kv),
+        (Some(kp), Some(kv))
+    );
+    assert_eq!(written.joints[1].fp, Some(45.0));
+    assert_eq!(
+        written.joints[0],
+        RobotDescription::load(&robot).unwrap().joints[0]
+    );
+    let command = text
+        .lines()
+        .find_map(|l| l.strip_prefix("# idim: this screen: idim "))
+        .expect("the command in the notes");
+    let mut words: Vec<&str> = command.split_whitespace().collect();
+    words.extend(["--format", "json"]);
+    let json: serde_json::Value = serde_json::from_str(&common::idim_ok(&words)).unwrap();
+    assert_eq!(batch_is_the_screen(&h, &json, true), 4);
+    std::fs::write(&tuned, "urdf = \"mine.urdf\"\n").unwrap();
+    press(&mut h, "w");
+    let (message, warning) = status(&h);
+    assert!(
+        warning && message.contains("idim did not write it"),
+        "{message}"
+    );
+    assert_eq!(
+        std::fs::read_to_string(&tuned).unwrap(),
+        "urdf = \"mine.urdf\"\n"
+    );
+}
+
+/// A file written while a turn is computed (`l` then `w`, a burst): the answer of that
+/// turn clears its own "recomputing" line, not the "wrote" line said since, which was lost
+/// before (found in tmux, 2026-12-22).
+#[test]
+fn a_status_said_while_recomputing_outlives_the_answer() {
+    let dir = tempfile::tempdir().unwrap();
+    let (data, _) = planar_data(dir.path());
+    let robot = common::planar_variant(dir.path(), "arm.toml", &[]);
+    let (mut app, inputs): (RobotApp, RobotInputs) = launch(&options(&data, &robot)).unwrap();
+    let mut engine = RobotEngine::new(inputs);
+    let mut queue = app.start();
+    let key = |k: &str| idim::tui::action::parse_key(k).unwrap();
+    for k in ["j", "j", "j", "j", "j", "l"] {
+        queue.extend(app.key(key(k)));
+    }
+    assert!(app.status.as_ref().unwrap().0.ends_with("recomputing"));
+    queue.extend(app.key(key("w")));
+    let wrote = app.status.clone().unwrap();
+    assert!(wrote.0.starts_with("wrote "), "{wrote:?}");
+    for command in queue.drain(..) {
+        if let Some(reply) = engine.handle(command) {
+            app.receive(reply);
+        }
+    }
+    while let Some(reply) = engine.work() {
+        app.receive(reply);
+    }
+    assert!(!app.computing());
+    assert_eq!(app.status, Some(wrote));
+    // A turn's own line is still cleared by its answer.
+    let turned = app.key(key("l"));
+    assert!(app.status.as_ref().unwrap().0.ends_with("recomputing"));
+    for command in turned {
+        if let Some(reply) = engine.handle(command) {
+            app.receive(reply);
+        }
+    }
+    assert_eq!(app.status, None);
+}
+
 /// `c` shows the batch command of the screen; run, it gives the screen's numbers exactly
 /// (fq turned to 65 Hz here), and a tuned gain is given as the description's line.
 #[test]

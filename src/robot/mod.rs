@@ -30,6 +30,7 @@ pub mod session;
 pub mod simulate;
 pub mod spatial;
 pub mod stepper;
+pub mod tuned_description;
 pub mod urdf;
 pub mod validate;
 pub mod verdict;

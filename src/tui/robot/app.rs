@@ -118,6 +118,9 @@ pub struct RobotApp {
     /// Methods running on, per the engine's last answer; a recompute queued and not answered.
     pub running: Vec<Method>,
     pub recomputing: bool,
+    /// The status line the last recompute started with (`… recomputing`): its answer clears
+    /// that line, not one said since (a file written while it computed).
+    recompute_status: Option<(String, bool)>,
     pub status: Option<(String, bool)>,
     pub help: Option<usize>,
     /// The command line and description lines of the tuning shown (`c`).
@@ -173,6 +176,7 @@ impl RobotApp {
             generation: 0,
             running: Vec::new(),
             recomputing: false,
+            recompute_status: None,
             status: None,
             help: None,
             command: false,
@@ -195,6 +199,7 @@ impl RobotApp {
     fn recompute(&mut self) -> Vec<RobotCommand> {
         self.generation += 1;
         self.recomputing = true;
+        self.recompute_status = self.status.clone();
         vec![RobotCommand::Recompute {
             generation: self.generation,
             tuning: self.tuning.clone(),
@@ -236,7 +241,10 @@ impl RobotApp {
                 snapshot,
                 running,
             } if generation == self.generation => {
-                if self.recomputing && self.status.as_ref().is_some_and(|(_, warning)| !warning) {
+                if self.recomputing
+                    && self.status.as_ref().is_some_and(|(_, warning)| !warning)
+                    && self.status == self.recompute_status
+                {
                     self.status = None; // "recomputing" is answered
                 }
                 self.snapshot = Some(*snapshot);
@@ -353,6 +361,10 @@ impl RobotApp {
             }
             KeyCode::Char('c') => {
                 self.command = true;
+                vec![]
+            }
+            KeyCode::Char('w') => {
+                self.write_tuned();
                 vec![]
             }
             KeyCode::Up | KeyCode::Char('k') => {
@@ -615,6 +627,87 @@ impl RobotApp {
             lines.push(format!("[joints.{joint}] kp = {kp}, kv = {kv}{fq}{fp}"));
         }
         lines
+    }
+
+    /// The joints whose gains or own cut-offs differ from the start, with their values.
+    fn tuned_joints(&self) -> Vec<crate::robot::tuned_description::JointTuning> {
+        let (t, start) = (&self.tuning, &self.start_tuning);
+        (0..self.info.joints.len())
+            .filter(|&j| {
+                t.gains[j] != start.gains[j]
+                    || t.joint_fq[j] != start.joint_fq[j]
+                    || t.joint_fp[j] != start.joint_fp[j]
+            })
+            .map(|j| crate::robot::tuned_description::JointTuning {
+                joint: self.info.joints[j].clone(),
+                kp: t.gains[j].0,
+                kv: t.gains[j].1,
+                fq: t.joint_fq[j],
+                fp: t.joint_fp[j],
+            })
+            .collect()
+    }
+
+    /// `w`: the tuned joints' gains and cut-offs written into `NAME.tuned.toml` beside the
+    /// description (never the description itself, nor a file of that name idim did not
+    /// write), with the command that gives this screen from it as a note.
+    fn write_tuned(&mut self) {
+        use crate::robot::tuned_description::{
+            may_write_tuned, tuned_description_text, tuned_path,
+        };
+        let joints = self.tuned_joints();
+        if joints.is_empty() {
+            self.say(
+                "no joint's gains or cut-offs are tuned: nothing to write (c shows the command of the shared settings)",
+                false,
+            );
+            return;
+        }
+        let source = std::path::Path::new(&self.info.robot_path);
+        let target = tuned_path(source);
+        let command = self.command_lines()[0].replacen(
+            &format!("--robot {}", shell_word(&self.info.robot_path)),
+            &format!("--robot {}", shell_word(&target.display().to_string())),
+            1,
+        );
+        let written = std::fs::read_to_string(source)
+            .map_err(|e| format!("{}: {e}", source.display()))
+            .and_then(|text| {
+                let name = source.file_name().map_or_else(
+                    || source.display().to_string(),
+                    |n| n.to_string_lossy().into_owned(),
+                );
+                tuned_description_text(&text, &name, &joints, &[format!("this screen: {command}")])
+            })
+            .and_then(|text| {
+                if !may_write_tuned(&target) {
+                    return Err(format!(
+                        "{} exists and idim did not write it: not overwritten",
+                        target.display()
+                    ));
+                }
+                // A tuned description given as --robot is idim's own, and is rewritten.
+                let data = std::path::Path::new(&self.info.data_path);
+                let inputs: Vec<&std::path::Path> = match may_write_tuned(source) {
+                    true => vec![data],
+                    false => vec![data, source],
+                };
+                crate::output::check_not_an_input(&target, &inputs)
+                    .and_then(|()| crate::output::write_atomically(&target, text.as_bytes()))
+                    .map_err(|e| format!("{}: {e}", target.display()))
+            });
+        match written {
+            Ok(()) => self.say(
+                format!(
+                    "wrote {} ({} tuned joint{}): give it as --robot",
+                    target.display(),
+                    joints.len(),
+                    if joints.len() == 1 { "" } else { "s" }
+                ),
+                false,
+            ),
+            Err(why) => self.say(format!("not written: {why}"), true),
+        }
     }
 
     /// A knob's value as typed: every digit, so that Enter on it changes nothing.

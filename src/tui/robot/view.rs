@@ -755,7 +755,7 @@ fn key_hints(app: &RobotApp, width: usize) -> String {
 }
 
 /// Every key and what it does, for the help.
-pub const HELP: [(&str, &str); 23] = [
+pub const HELP: [(&str, &str); 24] = [
     ("q, Ctrl-C", "quit (Esc only closes this help)"),
     ("?", "this help; ↑↓ scroll it, ? or Esc close it"),
     (
@@ -783,6 +783,10 @@ pub const HELP: [(&str, &str); 23] = [
     (
         "c",
         "the batch command that computes this screen, and the description lines of tuned joints",
+    ),
+    (
+        "w",
+        "write the tuned joints into NAME.tuned.toml beside the description (never the description itself)",
     ),
     (
         "[ ]",
