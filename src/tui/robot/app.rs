@@ -610,21 +610,17 @@ impl RobotApp {
             command += &format!(" --covariance {}", t.covariance.name());
         }
         let mut lines = vec![command];
-        let start = &self.start_tuning;
-        for (j, joint) in self.info.joints.iter().enumerate() {
-            if t.gains[j] == start.gains[j]
-                && t.joint_fq[j] == start.joint_fq[j]
-                && t.joint_fp[j] == start.joint_fp[j]
-            {
-                continue;
-            }
-            if lines.len() == 1 {
-                lines.push(format!("with, in {}:", self.info.robot_path));
-            }
-            let (kp, kv) = t.gains[j];
-            let fq = t.joint_fq[j].map_or(String::new(), |f| format!(", fq = {f}"));
-            let fp = t.joint_fp[j].map_or(String::new(), |f| format!(", fp = {f}"));
-            lines.push(format!("[joints.{joint}] kp = {kp}, kv = {kv}{fq}{fp}"));
+        let tuned = self.tuned_joints();
+        if !tuned.is_empty() {
+            lines.push(format!("with, in {}:", self.info.robot_path));
+        }
+        for j in tuned {
+            let fq = j.fq.map_or(String::new(), |f| format!(", fq = {f}"));
+            let fp = j.fp.map_or(String::new(), |f| format!(", fp = {f}"));
+            lines.push(format!(
+                "[joints.{}] kp = {}, kv = {}{fq}{fp}",
+                j.joint, j.kp, j.kv
+            ));
         }
         lines
     }
