@@ -92,6 +92,41 @@ fn strip_mark(text: &str) -> &str {
     rest
 }
 
+/// Writes the tuned copy of the description at `source` ([`tuned_path`]: the original's
+/// text with `joints` set, `notes` after the mark) and returns its path; refused, with the
+/// reason, when that file exists and idim did not write it, or is the data at `data` or the
+/// user's own description (a tuned description given as the source is idim's, and is
+/// rewritten).
+pub fn write_tuned_description(
+    source: &Path,
+    data: &Path,
+    joints: &[JointTuning],
+    notes: &[String],
+) -> Result<PathBuf, String> {
+    let target = tuned_path(source);
+    let original =
+        std::fs::read_to_string(source).map_err(|e| format!("{}: {e}", source.display()))?;
+    let name = source.file_name().map_or_else(
+        || source.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    );
+    let text = tuned_description_text(&original, &name, joints, notes)?;
+    if !may_write_tuned(&target) {
+        return Err(format!(
+            "{} exists and idim did not write it: not overwritten",
+            target.display()
+        ));
+    }
+    let inputs = match may_write_tuned(source) {
+        true => vec![data],
+        false => vec![data, source],
+    };
+    crate::output::check_not_an_input(&target, &inputs)
+        .and_then(|()| crate::output::write_atomically(&target, text.as_bytes()))
+        .map_err(|e| format!("{}: {e}", target.display()))?;
+    Ok(target)
+}
+
 /// Whether the file at `path` may be written with a tuned description: absent, or one
 /// idim wrote (its first line is the mark).
 pub fn may_write_tuned(path: &Path) -> bool {

@@ -648,9 +648,7 @@ impl RobotApp {
     /// description (never the description itself, nor a file of that name idim did not
     /// write), with the command that gives this screen from it as a note.
     fn write_tuned(&mut self) {
-        use crate::robot::tuned_description::{
-            may_write_tuned, tuned_description_text, tuned_path,
-        };
+        use crate::robot::tuned_description::{tuned_path, write_tuned_description};
         let joints = self.tuned_joints();
         if joints.is_empty() {
             self.say(
@@ -666,34 +664,14 @@ impl RobotApp {
             &format!("--robot {}", shell_word(&target.display().to_string())),
             1,
         );
-        let written = std::fs::read_to_string(source)
-            .map_err(|e| format!("{}: {e}", source.display()))
-            .and_then(|text| {
-                let name = source.file_name().map_or_else(
-                    || source.display().to_string(),
-                    |n| n.to_string_lossy().into_owned(),
-                );
-                tuned_description_text(&text, &name, &joints, &[format!("this screen: {command}")])
-            })
-            .and_then(|text| {
-                if !may_write_tuned(&target) {
-                    return Err(format!(
-                        "{} exists and idim did not write it: not overwritten",
-                        target.display()
-                    ));
-                }
-                // A tuned description given as --robot is idim's own, and is rewritten.
-                let data = std::path::Path::new(&self.info.data_path);
-                let inputs: Vec<&std::path::Path> = match may_write_tuned(source) {
-                    true => vec![data],
-                    false => vec![data, source],
-                };
-                crate::output::check_not_an_input(&target, &inputs)
-                    .and_then(|()| crate::output::write_atomically(&target, text.as_bytes()))
-                    .map_err(|e| format!("{}: {e}", target.display()))
-            });
+        let written = write_tuned_description(
+            source,
+            std::path::Path::new(&self.info.data_path),
+            &joints,
+            &[format!("this screen: {command}")],
+        );
         match written {
-            Ok(()) => self.say(
+            Ok(target) => self.say(
                 format!(
                     "wrote {} ({} tuned joint{}): give it as --robot",
                     target.display(),
