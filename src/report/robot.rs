@@ -6,7 +6,7 @@ use std::fmt::Write as _;
 
 use serde::Serialize;
 
-use crate::estimation::ArModel;
+use crate::estimation::{ArModel, CovarianceForm};
 use crate::method::Method;
 use crate::model::terms_text;
 use crate::montecarlo::ParameterSummary;
@@ -559,9 +559,9 @@ pub fn estimate_table(
             _ => format!("IDIM-{m}"),
         })
         .collect();
-    let sigmas = match r.results.first().map(|m| m.covariance) {
-        Some("white") => "; σ from the residual taken as white (--covariance white)",
-        Some(_) => "; σ from each joint's residual over a lag window",
+    let sigmas = match results.first().map(|m| m.estimate.covariance) {
+        Some(CovarianceForm::White) => "; σ from the residual taken as white (--covariance white)",
+        Some(CovarianceForm::LagWindow) => "; σ from each joint's residual over a lag window",
         None => "",
     };
     let _ = writeln!(
