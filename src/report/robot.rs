@@ -6,6 +6,7 @@ use std::fmt::Write as _;
 
 use serde::Serialize;
 
+use crate::choice::Choice;
 use crate::estimation::{ArModel, CovarianceForm};
 use crate::method::Method;
 use crate::model::terms_text;
@@ -439,7 +440,7 @@ fn method_report<'a>(robot: &'a RobotDescription, result: &RobotResult<'a>) -> M
         iterations: result.iterations.map(|(n, _)| n),
         converged: result.iterations.map(|(_, c)| c),
         inertia_floored: e.inertia_floored,
-        covariance: crate::choice::Choice::name(e.covariance),
+        covariance: e.covariance.name(),
     }
 }
 
@@ -560,9 +561,11 @@ pub fn estimate_table(
         })
         .collect();
     let sigmas = match results.first().map(|m| m.estimate.covariance) {
-        Some(CovarianceForm::White) => "; σ from the residual taken as white (--covariance white)",
-        Some(CovarianceForm::LagWindow) => "; σ from each joint's residual over a lag window",
-        None => "",
+        Some(form @ CovarianceForm::White) => {
+            format!("; σ from {} (--covariance white)", sigma_source(form))
+        }
+        Some(form) => format!("; σ from {}", sigma_source(form)),
+        None => String::new(),
     };
     let _ = writeln!(
         out,
@@ -635,6 +638,14 @@ pub fn estimate_table(
         }
     }
     out
+}
+
+/// What a robot's σ are computed from, in the words of the reports.
+fn sigma_source(form: CovarianceForm) -> &'static str {
+    match form {
+        CovarianceForm::White => "the residual taken as white",
+        CovarianceForm::LagWindow => "each joint's residual over a lag window",
+    }
 }
 
 /// What a robot Monte Carlo was run on, for its report.
@@ -737,9 +748,9 @@ pub fn montecarlo_table(
         setup.duration_s,
         setup.excitation
     );
-    let sigmas = match setup.covariance.as_str() {
-        "white" => "the residual taken as white",
-        _ => "each joint's residual over a lag window",
+    let sigmas: &str = match CovarianceForm::from_name(&setup.covariance) {
+        Some(form) => sigma_source(form),
+        None => &setup.covariance,
     };
     let _ = writeln!(
         out,

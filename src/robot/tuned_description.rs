@@ -117,7 +117,7 @@ pub fn write_tuned_description(
             target.display()
         ));
     }
-    let inputs = match may_write_tuned(source) {
+    let inputs = match original.starts_with(TUNED_MARK) {
         true => vec![data],
         false => vec![data, source],
     };
