@@ -336,7 +336,23 @@ impl Problem {
             out.extend(self.controller_warnings.iter().cloned());
         }
         out.extend(self.stribeck_warnings(method));
+        out.extend(self.ripple_alignment_warning(method));
         out
+    }
+
+    /// A ripple term whose columns take derivatives aligned `zoh`
+    /// ([`crate::warnings::ripple_alignment_warning`]; LS, IV and AIV: DIDIM's columns are the
+    /// simulated loop's, whose velocity at the samples is exact).
+    fn ripple_alignment_warning(&self, method: Method) -> Option<Warning> {
+        if method.info().estimator == Estimator::OutputError {
+            return None;
+        }
+        let s = &self.settings;
+        let alignment = match self.source(method) {
+            DerivativeSource::Butterworth => s.pipeline_alignment(),
+            DerivativeSource::Irwsm => s.alignment(),
+        };
+        crate::warnings::ripple_alignment_warning(s.model(), alignment, s.fp(), s.fs())
     }
 
     /// A Stribeck term whose speeds the low-speed cut leaves out ([`crate::warnings::stribeck_cut_warning`]),

@@ -614,6 +614,44 @@ pub fn stribeck_margin_warning(margin: usize) -> Option<Warning> {
     ))
 }
 
+/// The `ripple_alignment` warning (LS, IV and AIV, whose columns take the measured
+/// derivatives): the model has a ripple term and the derivatives are aligned `zoh`, whose
+/// acceleration takes the velocity at the samples as a central difference, with gain
+/// sin(ωTs)/(ωTs) (1.05 % low at 40 Hz, the `good` decimate band's edge). A ripple's force
+/// lies up there at speed (harmonic k of period P at k·v/P Hz), and the part of it the loop
+/// does not follow is then partly missing from M·q̈. `zoh4` takes a fourth-order velocity
+/// at the samples instead (gain 0.99987 at 40 Hz). 100 runs under `real` noise, a
+/// two-harmonic 2.5 mm ripple: AIV's largest bias −1.02 % with `zoh`, 0.33 % with `zoh4`
+/// (docs/model.md).
+pub fn ripple_alignment_warning(
+    model: &crate::model::Model,
+    alignment: crate::smoothing::SlopeAlignment,
+    fp: f64,
+    fs: f64,
+) -> Option<Warning> {
+    let ripple = model.columns().iter().any(|c| {
+        matches!(
+            c.kind,
+            crate::model::ColumnKind::RippleSin { .. } | crate::model::ColumnKind::RippleCos { .. }
+        )
+    });
+    if !ripple || alignment != crate::smoothing::SlopeAlignment::Zoh {
+        return None;
+    }
+    let x = std::f64::consts::TAU * fp / fs;
+    let loss = 1.0 - x.sin() / x;
+    Some(warning(
+        "ripple_alignment",
+        format!(
+            "the zoh acceleration takes the velocity at the samples as a central difference, {:.2} % low at the \
+             decimate band's edge ({} Hz), where a ripple's force lies at speed, and the ripple's amplitudes take \
+             the error: set --alignment zoh4",
+            100.0 * loss,
+            crate::settings::number_text(round_to_significant(fp, 3)),
+        ),
+    ))
+}
+
 /// Share of the residual's sum of squares above which an omitted offset is named: the
 /// share a ripple must explain to be named ([`RIPPLE_VARIANCE_SHARE`]).
 pub const OFFSET_VARIANCE_SHARE: f64 = RIPPLE_VARIANCE_SHARE;
@@ -804,6 +842,24 @@ mod tests {
             w.message
         );
         assert!(stribeck_margin_warning(1).is_none());
+    }
+
+    /// A ripple model aligned zoh is told to take zoh4, with the central difference's loss
+    /// at the band's edge; not once it has, nor a model without a ripple.
+    #[test]
+    fn a_ripple_under_the_zoh_alignment_is_told_zoh4() {
+        use crate::smoothing::SlopeAlignment;
+        let ripple = model("inertia + viscous + coulomb + ripple(period = 2.5e-3)");
+        let w = ripple_alignment_warning(&ripple, SlopeAlignment::Zoh, 40.0, 1000.0).unwrap();
+        assert_eq!(w.code, "ripple_alignment");
+        assert!(w.message.contains("1.05 % low"), "{}", w.message);
+        assert!(w.message.contains("(40 Hz)"), "{}", w.message);
+        assert!(w.message.ends_with("set --alignment zoh4"), "{}", w.message);
+        for other in [SlopeAlignment::Zoh4, SlopeAlignment::Centred] {
+            assert!(ripple_alignment_warning(&ripple, other, 40.0, 1000.0).is_none());
+        }
+        let plain = model("inertia + viscous + coulomb + position");
+        assert!(ripple_alignment_warning(&plain, SlopeAlignment::Zoh, 40.0, 1000.0).is_none());
     }
 
     /// The offset is named above its share of the residual, with the force it would take

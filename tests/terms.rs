@@ -138,8 +138,13 @@ fn ripple_is_recovered() {
 }
 
 /// The largest relative error of the ripple amplitudes, per method, identified on `data`
-/// with `--alignment alignment`.
-fn ripple_errors(data: &str, model: &str, truth: &[f64], alignment: &str) -> Vec<(String, f64)> {
+/// with `--alignment alignment`, and whether the method warned `ripple_alignment`.
+fn ripple_errors(
+    data: &str,
+    model: &str,
+    truth: &[f64],
+    alignment: &str,
+) -> Vec<(String, f64, bool)> {
     let report: serde_json::Value = serde_json::from_str(&idim(&[
         "identify",
         data,
@@ -168,7 +173,12 @@ fn ripple_errors(data: &str, model: &str, truth: &[f64], alignment: &str) -> Vec
                     (estimate - t).abs() / t.abs()
                 })
                 .fold(0.0, f64::max);
-            (r["method"].as_str().unwrap().to_string(), largest)
+            let warned = r["warnings"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .any(|w| w["code"] == "ripple_alignment");
+            (r["method"].as_str().unwrap().to_string(), largest, warned)
         })
         .collect()
 }
@@ -176,7 +186,9 @@ fn ripple_errors(data: &str, model: &str, truth: &[f64], alignment: &str) -> Vec
 /// `zoh4` differences the interval's mean acceleration from a fourth-order velocity at the
 /// samples; `zoh`'s centred one loses 1 % at 40 Hz, where the ripple's high-speed rows sit.
 /// Measured 2026-12-22 on these data: AIV's largest ripple error 0.56 % → 0.08 %, LS's
-/// 2.3 % → 1.6 % (the rest is the 60 Hz Butterworth's own droop).
+/// 2.3 % → 1.6 % (the rest is the 60 Hz Butterworth's own droop). LS, IV and AIV, whose
+/// columns take the measured derivatives, say so under `zoh` (`ripple_alignment`), and
+/// not under `zoh4`.
 #[test]
 fn zoh4_takes_the_central_difference_droop_out_of_the_ripple() {
     let model = "inertia + viscous + coulomb + ripple(period = 2.5e-3, harmonics = 2)";
@@ -186,13 +198,15 @@ fn zoh4_takes_the_central_difference_droop_out_of_the_ripple() {
     let data = simulated(dir.path(), "trapezoid", model, &params.join(","));
     let zoh = ripple_errors(&data, model, &truth, "zoh");
     let zoh4 = ripple_errors(&data, model, &truth, "zoh4");
-    for ((method, before), (_, after)) in zoh.iter().zip(&zoh4) {
+    for ((method, before, warned), (_, after, warned_zoh4)) in zoh.iter().zip(&zoh4) {
         assert!(
             after < before,
             "{method}: zoh4 {after} against zoh {before}"
         );
+        assert!(warned, "{method} under zoh");
+        assert!(!warned_zoh4, "{method} under zoh4");
     }
-    let aiv = |errors: &[(String, f64)]| errors.iter().find(|(m, _)| m == "aiv").unwrap().1;
+    let aiv = |errors: &[(String, f64, bool)]| errors.iter().find(|e| e.0 == "aiv").unwrap().1;
     assert!(aiv(&zoh) > 0.004, "AIV with zoh: {}", aiv(&zoh));
     assert!(aiv(&zoh4) < 0.002, "AIV with zoh4: {}", aiv(&zoh4));
 }
