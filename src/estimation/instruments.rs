@@ -47,9 +47,16 @@ impl InstrumentSimulator {
 
     /// As [`InstrumentSimulator::simulate`] from a given initial position and velocity.
     pub fn simulate_from(&self, theta: &[f64], start: Option<(f64, f64)>) -> Result<SimOutput> {
+        self.run(theta, start, false)
+    }
+
+    /// The closed loop at `theta` from `start`; with `states_only` the output's measured
+    /// position and drive voltage are left empty.
+    fn run(&self, theta: &[f64], start: Option<(f64, f64)>, states_only: bool) -> Result<SimOutput> {
         let measurement = Measurement {
             extra_volts: self.extra_volts.as_deref(),
             start,
+            states_only,
             ..Measurement::default()
         };
         simulate_closed_loop(
@@ -65,7 +72,7 @@ impl InstrumentSimulator {
 
     /// Z = decimate_cols(trim(φ(q_s, q̇_s, q̈_s))) at `theta`.
     pub fn instruments(&self, theta: &[f64]) -> Result<Instruments> {
-        let run = self.simulate(theta)?;
+        let run = self.run(theta, None, true)?;
         let (qd, qdd) = aligned_states(&run, self.ts, self.alignment);
         let q = aligned_position(&run.q, self.alignment);
         let z = decimated_regressor(

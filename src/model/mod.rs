@@ -264,20 +264,29 @@ impl Model {
         column: CoulombColumn,
         ts: f64,
     ) -> Vec<Vec<f64>> {
-        let b = self.len();
-        let mut cols: Vec<Vec<f64>> = (0..b).map(|_| Vec::with_capacity(qd.len())).collect();
-        let mut row = vec![0.0; b];
-        for ((&p, &v), &a) in q.iter().zip(qd).zip(qdd) {
-            let m = match column {
-                CoulombColumn::Sign => Motion::pointwise(p, v, a, sgn(v)),
-                CoulombColumn::Interval => Motion::interval(p, v, a, ts),
-            };
-            self.row(&m, &mut row);
-            for (c, r) in cols.iter_mut().zip(&row) {
-                c.push(*r);
-            }
-        }
-        cols
+        let n = q.len().min(qd.len()).min(qdd.len());
+        let (q, qd, qdd) = (&q[..n], &qd[..n], &qdd[..n]);
+        // Column by column: the states themselves are copied, the rest evaluated sample by
+        // sample as `row` would (the same value, without a row's every field per sample).
+        self.columns
+            .iter()
+            .map(|c| match c.kind {
+                ColumnKind::Acceleration => qdd.to_vec(),
+                ColumnKind::Velocity => qd.to_vec(),
+                ColumnKind::Constant => vec![1.0; n],
+                kind => q
+                    .iter()
+                    .zip(qd)
+                    .zip(qdd)
+                    .map(|((&p, &v), &a)| {
+                        kind.value(&match column {
+                            CoulombColumn::Sign => Motion::pointwise(p, v, a, sgn(v)),
+                            CoulombColumn::Interval => Motion::interval(p, v, a, ts),
+                        })
+                    })
+                    .collect(),
+            })
+            .collect()
     }
 
     /// The columns whose sum is the velocity (the low-speed cut's speed); empty without a

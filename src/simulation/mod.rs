@@ -97,6 +97,9 @@ pub struct Measurement<'a> {
     /// Initial position and velocity (None: at rest at the first reference sample). A
     /// replay of a recorded run starts where the record does ([`measured_start`]).
     pub start: Option<(f64, f64)>,
+    /// Keep only the true states: `qm` and `nu` of the output are left empty (the
+    /// instruments read q, q̇ and q̈ alone, seven times per AIV run).
+    pub states_only: bool,
 }
 
 /// The initial state of a recorded run: the first measured position and the first
@@ -114,9 +117,9 @@ pub struct SimOutput {
     pub qd: Vec<f64>,
     /// Acceleration right after the command of the period is applied, m/s².
     pub qdd: Vec<f64>,
-    /// Measured (quantised) position, m.
+    /// Measured (quantised) position, m (empty with [`Measurement::states_only`]).
     pub qm: Vec<f64>,
-    /// Voltage applied to the drive, V.
+    /// Voltage applied to the drive, V (empty with [`Measurement::states_only`]).
     pub nu: Vec<f64>,
     /// True if the iterate's mass was below [`MASS_FLOOR`] and was floored for the run.
     pub mass_floored: bool,
@@ -148,12 +151,13 @@ pub fn simulate_closed_loop(
         Some(step) => step * (q / step).round(),
         None => q,
     };
+    let measured = if measurement.states_only { 0 } else { n };
     let mut out = SimOutput {
         q: Vec::with_capacity(n),
         qd: Vec::with_capacity(n),
         qdd: Vec::with_capacity(n),
-        qm: Vec::with_capacity(n),
-        nu: Vec::with_capacity(n),
+        qm: Vec::with_capacity(measured),
+        nu: Vec::with_capacity(measured),
         mass_floored: theta[0] < MASS_FLOOR,
     };
     let (mut q, mut v) = measurement.start.unwrap_or((reference[0], 0.0));
@@ -174,8 +178,10 @@ pub fn simulate_closed_loop(
         let force = applied_force(controller, measurement, nu, k, q);
         out.q.push(q);
         out.qd.push(v);
-        out.qm.push(qc);
-        out.nu.push(nu);
+        if !measurement.states_only {
+            out.qm.push(qc);
+            out.nu.push(nu);
+        }
         let (qdd, next) = plant.period(q, v, force);
         out.qdd.push(qdd);
         (q, v) = next;

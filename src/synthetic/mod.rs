@@ -50,6 +50,7 @@ impl Experiment {
             ripple: self.noise.ripple.map(|r| (r.amplitude, r.period)),
             extra_volts: self.extra_volts.as_deref(),
             start: self.start,
+            states_only: false,
         };
         simulate_closed_loop(
             &self.reference,
