@@ -234,11 +234,13 @@ fn optimise_log10_nvr(y: &[f64], search: &NvrSearch) -> (f64, usize, bool) {
     let grid: Vec<f64> = (0..=steps)
         .map(|i| search.log10_min + (search.log10_max - search.log10_min) * i as f64 / steps as f64)
         .collect();
-    // The scan's points are independent: evaluated side by side (the same numbers).
+    // The scan's points are independent: evaluated side by side, SCAN_LANES to a pass over
+    // the data and the passes on both cores (the same numbers).
     let values: Vec<f64> = grid
-        .par_iter()
-        .map(|&l| kalman_filter(y, 10f64.powf(l), &mut LikelihoodOnly))
-        .collect();
+        .par_chunks(SCAN_LANES)
+        .map(|chunk| scan_likelihoods(y, chunk))
+        .collect::<Vec<_>>()
+        .concat();
     let best = values
         .iter()
         .enumerate()
@@ -354,6 +356,61 @@ fn kalman_filter(y: &[f64], nvr: f64, out: &mut impl PassRecord) -> f64 {
     }
     let m = (n - 2) as f64;
     m * (sum_e2_f / m).ln() + sum_ln_f
+}
+
+/// NVR scan points evaluated in one pass over the data ([`kalman_likelihoods`]).
+const SCAN_LANES: usize = 4;
+
+/// The −2 log-likelihood at each log10 NVR of `chunk` (at most [`SCAN_LANES`]).
+fn scan_likelihoods(y: &[f64], chunk: &[f64]) -> Vec<f64> {
+    let nvr = |i: usize| 10f64.powf(chunk[i]);
+    match chunk.len() {
+        1 => kalman_likelihoods(y, [nvr(0)]).to_vec(),
+        2 => kalman_likelihoods(y, [nvr(0), nvr(1)]).to_vec(),
+        3 => kalman_likelihoods(y, [nvr(0), nvr(1), nvr(2)]).to_vec(),
+        _ => kalman_likelihoods(y, std::array::from_fn::<_, SCAN_LANES, _>(nvr)).to_vec(),
+    }
+}
+
+/// [`kalman_filter`]'s likelihood for `L` NVRs in one pass over `y`. Each lane is the same
+/// arithmetic in the same order as a pass of its own, so the same number to the bit; but
+/// one pass is a chain of dependent operations that leaves the processor waiting, and the
+/// lanes' chains fill those waits.
+fn kalman_likelihoods<const L: usize>(y: &[f64], nvr: [f64; L]) -> [f64; L] {
+    let n = y.len();
+    let mut xf = [[y[1], y[1] - y[0]]; L];
+    let mut pf: [[f64; 3]; L] = std::array::from_fn(|l| [1.0, 1.0, 2.0 + nvr[l]]);
+    let mut pp_prev = [[0.0; 3]; L];
+    let mut steady: [Option<(f64, f64, f64, f64)>; L] = [None; L];
+    let (mut sum_e2_f, mut sum_ln_f) = ([0.0; L], [0.0; L]);
+    for &yk in y.iter().skip(2) {
+        for l in 0..L {
+            let [t, s] = xf[l];
+            let xp = [t + s, s];
+            let e = yk - xp[0];
+            let (k0, k1, f, ln_f) = match steady[l] {
+                Some(g) => g,
+                None => {
+                    let [p00, p01, p11] = pf[l];
+                    let pp = [p00 + 2.0 * p01 + p11, p01 + p11, p11 + nvr[l]];
+                    let f = 1.0 + pp[0];
+                    let (k0, k1) = (pp[0] / f, pp[1] / f);
+                    let next = [pp[0] - k0 * pp[0], pp[1] - k0 * pp[1], pp[2] - k1 * pp[1]];
+                    if next == pf[l] && pp == pp_prev[l] {
+                        steady[l] = Some((k0, k1, f, f.ln()));
+                    }
+                    pp_prev[l] = pp;
+                    pf[l] = next;
+                    (k0, k1, f, f.ln())
+                }
+            };
+            xf[l] = [xp[0] + k0 * e, xp[1] + k1 * e];
+            sum_e2_f[l] += e * e / f;
+            sum_ln_f[l] += ln_f;
+        }
+    }
+    let m = (n - 2) as f64;
+    std::array::from_fn(|l| m * (sum_e2_f[l] / m).ln() + sum_ln_f[l])
 }
 
 /// Storage of one forward Kalman pass (normalised by σ²) for the RTS smoother.
@@ -510,4 +567,39 @@ pub fn irw_derivatives(
         velocity: pass1.slope,
         acceleration: pass2.slope,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The scan's lanes give each NVR's likelihood to the bit of a pass of its own, before
+    /// and after the covariance settles, whatever the number of lanes.
+    #[test]
+    fn lanes_give_the_likelihood_of_a_pass_of_their_own() {
+        let y: Vec<f64> = (0..3000)
+            .map(|k| (k as f64 * 0.01).sin() + 0.01 * ((k * 7919 % 101) as f64 - 50.0))
+            .collect();
+        let grid = [-12.0, -7.5, -3.0, -0.5, 2.0];
+        let alone: Vec<f64> = grid
+            .iter()
+            .map(|&l| kalman_filter(&y, 10f64.powf(l), &mut LikelihoodOnly))
+            .collect();
+        for lanes in 1..=SCAN_LANES {
+            let together: Vec<f64> = grid
+                .chunks(lanes)
+                .flat_map(|chunk| scan_likelihoods(&y, chunk))
+                .collect();
+            assert_eq!(together, alone, "{lanes} lanes");
+        }
+        // The short series never settles: the same.
+        let short = &y[..12];
+        assert_eq!(
+            scan_likelihoods(short, &grid[..4]),
+            grid[..4]
+                .iter()
+                .map(|&l| kalman_filter(short, 10f64.powf(l), &mut LikelihoodOnly))
+                .collect::<Vec<_>>()
+        );
+    }
 }
