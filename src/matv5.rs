@@ -11,6 +11,8 @@
 
 use std::io::Read;
 
+use rayon::prelude::*;
+
 /// Most bytes all the compressed variables of one file may inflate to (five columns of
 /// the largest data set idim reads, with room for extra variables).
 pub const MAX_INFLATED: usize = 512 * 1024 * 1024;
@@ -132,41 +134,114 @@ pub fn read(bytes: &[u8]) -> Result<Vec<Variable>, String> {
         at: 0,
         big_endian,
     };
-    let mut variables = Vec::new();
-    let mut inflated = 0usize;
+    let mut elements = Vec::new();
     while !cursor.done() {
         let (kind, data) = cursor.element()?;
-        match kind {
-            MI_MATRIX => variables.push(matrix(data, big_endian)?),
-            MI_COMPRESSED => {
-                let plain = inflate(data, &mut inflated, big_endian)?;
-                let mut inner = Cursor {
-                    bytes: &plain,
-                    at: 0,
-                    big_endian,
-                };
-                while !inner.done() {
-                    let (k, d) = inner.element()?;
-                    if k == MI_MATRIX {
-                        variables.push(matrix(d, big_endian)?);
-                    }
-                }
-            }
-            _ => {} // other top-level elements carry no variable
+        // Other top-level elements carry no variable.
+        if kind == MI_MATRIX || kind == MI_COMPRESSED {
+            elements.push((kind, data));
+        }
+    }
+    let rooms = inflate_rooms(&elements, big_endian)?;
+    // Each element is read on its own (a compressed one inflated): side by side, in order.
+    let read: Vec<Result<Vec<Variable>, String>> = elements
+        .par_iter()
+        .zip(rooms)
+        .map(|(&(kind, data), room)| match kind {
+            MI_MATRIX => matrix(data, big_endian).map(|v| vec![v]),
+            _ => compressed_variables(data, room, big_endian),
+        })
+        .collect();
+    let mut variables = Vec::new();
+    for r in read {
+        variables.extend(r?);
+    }
+    Ok(variables)
+}
+
+/// The variables of one compressed element, inflating at most `room` bytes.
+fn compressed_variables(
+    data: &[u8],
+    room: usize,
+    big_endian: bool,
+) -> Result<Vec<Variable>, String> {
+    let plain = inflate(data, room, big_endian)?;
+    let mut inner = Cursor {
+        bytes: &plain,
+        at: 0,
+        big_endian,
+    };
+    let mut variables = Vec::new();
+    while !inner.done() {
+        let (k, d) = inner.element()?;
+        if k == MI_MATRIX {
+            variables.push(matrix(d, big_endian)?);
         }
     }
     Ok(variables)
 }
 
-/// Inflates one compressed element without ever holding more than the cap, nor growing a
+/// What each element may inflate, so that all of them together stay within
+/// [`MAX_INFLATED`]: the sizes the compressed elements declare (their first 8 inflated
+/// bytes) are summed and refused past the cap before anything else is inflated, and each
+/// element may take the cap less what the others declare (0 for an uncompressed one).
+fn inflate_rooms(elements: &[(u32, &[u8])], big_endian: bool) -> Result<Vec<usize>, String> {
+    let declared: Vec<usize> = elements
+        .iter()
+        .map(|&(kind, data)| match kind {
+            MI_COMPRESSED => declared_size(data, big_endian),
+            _ => Ok(0),
+        })
+        .collect::<Result<_, _>>()?;
+    let total = declared
+        .iter()
+        .try_fold(0usize, |sum, d| {
+            sum.checked_add(*d).filter(|s| *s <= MAX_INFLATED)
+        })
+        .ok_or_else(too_large)?;
+    Ok(declared
+        .iter()
+        .map(|d| MAX_INFLATED - (total - d))
+        .collect())
+}
+
+/// The bytes a compressed element declares it inflates to: its tag and data, padded to
+/// the 8-byte boundary (what there is, for a stream too short to hold a tag).
+fn declared_size(data: &[u8], big_endian: bool) -> Result<usize, String> {
+    let mut tag = Vec::with_capacity(8);
+    flate2::read::ZlibDecoder::new(data)
+        .take(8)
+        .read_to_end(&mut tag)
+        .map_err(damaged)?;
+    if tag.len() < 8 {
+        return Ok(tag.len());
+    }
+    Ok(padded_size(&tag, big_endian))
+}
+
+/// The size a tag (8 bytes) declares for its element, with the tag and the padding to the
+/// 8-byte boundary.
+fn padded_size(tag: &[u8], big_endian: bool) -> usize {
+    let size: [u8; 4] = tag[4..8].try_into().expect("four bytes");
+    let declared = if big_endian {
+        u32::from_be_bytes(size)
+    } else {
+        u32::from_le_bytes(size)
+    } as usize;
+    8 + declared.div_ceil(8) * 8
+}
+
+fn damaged(e: std::io::Error) -> String {
+    format!("a compressed variable is damaged ({e})")
+}
+
+/// Inflates one compressed element without ever holding more than `room`, nor growing a
 /// buffer past twice what the element is. The element inside declares its size in its tag
-/// (the first 8 inflated bytes): a size past the cap is refused before anything else is
+/// (the first 8 inflated bytes): a size past the room is refused before anything else is
 /// inflated, and the buffer is allocated once at that size. A stream that runs on past its
 /// declared size (which MATLAB never writes) is measured first, inflated into nothing, and
 /// then inflated again into a buffer of exactly its size.
-fn inflate(data: &[u8], inflated: &mut usize, big_endian: bool) -> Result<Vec<u8>, String> {
-    let room = MAX_INFLATED.saturating_sub(*inflated);
-    let damaged = |e: std::io::Error| format!("a compressed variable is damaged ({e})");
+fn inflate(data: &[u8], room: usize, big_endian: bool) -> Result<Vec<u8>, String> {
     let mut decoder = flate2::read::ZlibDecoder::new(data);
     let mut out = Vec::new();
     (&mut decoder)
@@ -174,14 +249,8 @@ fn inflate(data: &[u8], inflated: &mut usize, big_endian: bool) -> Result<Vec<u8
         .read_to_end(&mut out)
         .map_err(damaged)?;
     if out.len() == 8 {
-        let size: [u8; 4] = out[4..8].try_into().expect("four bytes");
-        let declared = if big_endian {
-            u32::from_be_bytes(size)
-        } else {
-            u32::from_le_bytes(size)
-        } as usize;
         // The tag, the data, and up to 7 bytes of padding to the 8-byte boundary.
-        let expected = 8 + declared.div_ceil(8) * 8;
+        let expected = padded_size(&out, big_endian);
         if expected > room {
             return Err(too_large());
         }
@@ -192,10 +261,9 @@ fn inflate(data: &[u8], inflated: &mut usize, big_endian: bool) -> Result<Vec<u8
             .map_err(damaged)?;
         let mut probe = [0u8; 1];
         if decoder.read(&mut probe).map_err(damaged)? > 0 {
-            return inflate_measured(data, room).inspect(|o| *inflated += o.len());
+            return inflate_measured(data, room);
         }
     }
-    *inflated += out.len();
     Ok(out)
 }
 
@@ -208,7 +276,6 @@ fn too_large() -> String {
 
 /// The whole inflated stream, measured before it is held: refused past `room` bytes.
 fn inflate_measured(data: &[u8], room: usize) -> Result<Vec<u8>, String> {
-    let damaged = |e: std::io::Error| format!("a compressed variable is damaged ({e})");
     let size = std::io::copy(
         &mut flate2::read::ZlibDecoder::new(data).take(room as u64 + 1),
         &mut std::io::sink(),

@@ -52,7 +52,12 @@ impl InstrumentSimulator {
 
     /// The closed loop at `theta` from `start`; with `states_only` the output's measured
     /// position and drive voltage are left empty.
-    fn run(&self, theta: &[f64], start: Option<(f64, f64)>, states_only: bool) -> Result<SimOutput> {
+    fn run(
+        &self,
+        theta: &[f64],
+        start: Option<(f64, f64)>,
+        states_only: bool,
+    ) -> Result<SimOutput> {
         let measurement = Measurement {
             extra_volts: self.extra_volts.as_deref(),
             start,
