@@ -134,7 +134,8 @@ pub fn aligned_position(q: &[f64], alignment: SlopeAlignment) -> Vec<f64> {
     if alignment == SlopeAlignment::Centred || q.len() < 2 {
         return q.to_vec();
     }
-    let mut out: Vec<f64> = q.windows(2).map(|w| 0.5 * (w[0] + w[1])).collect();
+    let mut out = Vec::with_capacity(q.len());
+    out.extend(q.windows(2).map(|w| 0.5 * (w[0] + w[1])));
     out.push(q[q.len() - 1]);
     out
 }

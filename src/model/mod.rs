@@ -274,6 +274,9 @@ impl Model {
                 ColumnKind::Acceleration => qdd.to_vec(),
                 ColumnKind::Velocity => qd.to_vec(),
                 ColumnKind::Constant => vec![1.0; n],
+                ColumnKind::Sign if column == CoulombColumn::Sign => {
+                    qd.iter().map(|&v| sgn(v)).collect()
+                }
                 kind => q
                     .iter()
                     .zip(qd)

@@ -22,7 +22,10 @@ pub fn diff_forward(y: &[f64], ts: f64) -> Vec<f64> {
     if n < 2 {
         return vec![0.0; n];
     }
-    let mut d: Vec<f64> = y.windows(2).map(|w| (w[1] - w[0]) / ts).collect();
+    // Room for the last sample from the start: collecting n − 1 and pushing one would
+    // reallocate (and copy) the whole series.
+    let mut d = Vec::with_capacity(n);
+    d.extend(y.windows(2).map(|w| (w[1] - w[0]) / ts));
     d.push(d[n - 2]);
     d
 }
