@@ -301,89 +301,60 @@ impl PassRecord for LikelihoodOnly {
 
 /// Runs the filter with an exact diffuse start (eq. S19–S20); returns the concentrated
 /// −2 log-likelihood (eq. S21).
-///
-/// Once the predicted covariance stops changing (to the last bit) the filter is in its
-/// steady state: gains and ln f are then reused instead of recomputed.
 fn kalman_filter(y: &[f64], nvr: f64, out: &mut impl PassRecord) -> f64 {
-    let n = y.len();
-    let mut xf = [y[1], y[1] - y[0]];
-    let mut pf = [1.0, 1.0, 2.0 + nvr];
-    let mut pp_prev = [0.0; 3];
-    out.record(
-        1,
-        &FilterStep {
-            xp: [0.0; 2],
-            xf,
-            pp: pp_prev,
-            pf,
-        },
-    );
-    let (mut sum_e2_f, mut sum_ln_f) = (0.0, 0.0);
-    let mut steady: Option<(f64, f64, f64, f64)> = None; // (k0, k1, f, ln f)
-    for (k, &yk) in y.iter().enumerate().skip(2) {
-        let [t, s] = xf;
-        let xp = [t + s, s];
-        let e = yk - xp[0];
-        let (k0, k1, f, ln_f) = match steady {
-            Some(g) => g,
-            None => {
-                // Predict: F = [[1, 1], [0, 1]], Q = NVR·G Gᵀ with G = [0, 1]ᵀ.
-                let [p00, p01, p11] = pf;
-                let pp = [p00 + 2.0 * p01 + p11, p01 + p11, p11 + nvr];
-                let f = 1.0 + pp[0];
-                let (k0, k1) = (pp[0] / f, pp[1] / f);
-                let next = [pp[0] - k0 * pp[0], pp[1] - k0 * pp[1], pp[2] - k1 * pp[1]];
-                if next == pf && pp == pp_prev {
-                    steady = Some((k0, k1, f, f.ln()));
-                }
-                pp_prev = pp;
-                pf = next;
-                (k0, k1, f, f.ln())
-            }
-        };
-        xf = [xp[0] + k0 * e, xp[1] + k1 * e];
-        out.record(
-            k,
-            &FilterStep {
-                xp,
-                xf,
-                pp: pp_prev,
-                pf,
-            },
-        );
-        sum_e2_f += e * e / f;
-        sum_ln_f += ln_f;
-    }
-    let m = (n - 2) as f64;
-    m * (sum_e2_f / m).ln() + sum_ln_f
+    kalman_lanes(y, [nvr], [out])[0]
 }
 
-/// NVR scan points evaluated in one pass over the data ([`kalman_likelihoods`]).
+/// NVR scan points evaluated in one pass over the data ([`kalman_lanes`]).
 const SCAN_LANES: usize = 4;
 
 /// The −2 log-likelihood at each log10 NVR of `chunk` (at most [`SCAN_LANES`]).
 fn scan_likelihoods(y: &[f64], chunk: &[f64]) -> Vec<f64> {
     let nvr = |i: usize| 10f64.powf(chunk[i]);
     match chunk.len() {
-        1 => kalman_likelihoods(y, [nvr(0)]).to_vec(),
-        2 => kalman_likelihoods(y, [nvr(0), nvr(1)]).to_vec(),
-        3 => kalman_likelihoods(y, [nvr(0), nvr(1), nvr(2)]).to_vec(),
-        _ => kalman_likelihoods(y, std::array::from_fn::<_, SCAN_LANES, _>(nvr)).to_vec(),
+        1 => likelihoods(y, [nvr(0)]).to_vec(),
+        2 => likelihoods(y, [nvr(0), nvr(1)]).to_vec(),
+        3 => likelihoods(y, [nvr(0), nvr(1), nvr(2)]).to_vec(),
+        _ => likelihoods(y, std::array::from_fn::<_, SCAN_LANES, _>(nvr)).to_vec(),
     }
 }
 
-/// [`kalman_filter`]'s likelihood for `L` NVRs in one pass over `y`. Each lane is the same
-/// arithmetic in the same order as a pass of its own, so the same number to the bit; but
-/// one pass is a chain of dependent operations that leaves the processor waiting, and the
-/// lanes' chains fill those waits.
-fn kalman_likelihoods<const L: usize>(y: &[f64], nvr: [f64; L]) -> [f64; L] {
+/// The likelihoods alone of `L` filter passes ([`kalman_lanes`]).
+fn likelihoods<const L: usize>(y: &[f64], nvr: [f64; L]) -> [f64; L] {
+    let mut nothing = [(); L].map(|_| LikelihoodOnly);
+    kalman_lanes(y, nvr, nothing.each_mut())
+}
+
+/// [`kalman_filter`] for `L` NVRs in one pass over `y`, lane `l` recorded by `out[l]`.
+///
+/// Each lane is the same arithmetic in the same order as a pass of its own, so the same
+/// numbers to the bit; but one pass is a chain of dependent operations that leaves the
+/// processor waiting, and the lanes' chains fill those waits (the NVR scan runs four).
+/// Once a lane's predicted covariance stops changing (to the last bit) it is in its steady
+/// state: its gains and ln f are then reused instead of recomputed.
+fn kalman_lanes<const L: usize, R: PassRecord>(
+    y: &[f64],
+    nvr: [f64; L],
+    out: [&mut R; L],
+) -> [f64; L] {
     let n = y.len();
     let mut xf = [[y[1], y[1] - y[0]]; L];
     let mut pf: [[f64; 3]; L] = std::array::from_fn(|l| [1.0, 1.0, 2.0 + nvr[l]]);
     let mut pp_prev = [[0.0; 3]; L];
-    let mut steady: [Option<(f64, f64, f64, f64)>; L] = [None; L];
+    for l in 0..L {
+        out[l].record(
+            1,
+            &FilterStep {
+                xp: [0.0; 2],
+                xf: xf[l],
+                pp: pp_prev[l],
+                pf: pf[l],
+            },
+        );
+    }
     let (mut sum_e2_f, mut sum_ln_f) = ([0.0; L], [0.0; L]);
-    for &yk in y.iter().skip(2) {
+    let mut steady: [Option<(f64, f64, f64, f64)>; L] = [None; L]; // (k0, k1, f, ln f)
+    for (k, &yk) in y.iter().enumerate().skip(2) {
         for l in 0..L {
             let [t, s] = xf[l];
             let xp = [t + s, s];
@@ -391,6 +362,7 @@ fn kalman_likelihoods<const L: usize>(y: &[f64], nvr: [f64; L]) -> [f64; L] {
             let (k0, k1, f, ln_f) = match steady[l] {
                 Some(g) => g,
                 None => {
+                    // Predict: F = [[1, 1], [0, 1]], Q = NVR·G Gᵀ with G = [0, 1]ᵀ.
                     let [p00, p01, p11] = pf[l];
                     let pp = [p00 + 2.0 * p01 + p11, p01 + p11, p11 + nvr[l]];
                     let f = 1.0 + pp[0];
@@ -405,6 +377,15 @@ fn kalman_likelihoods<const L: usize>(y: &[f64], nvr: [f64; L]) -> [f64; L] {
                 }
             };
             xf[l] = [xp[0] + k0 * e, xp[1] + k1 * e];
+            out[l].record(
+                k,
+                &FilterStep {
+                    xp,
+                    xf: xf[l],
+                    pp: pp_prev[l],
+                    pf: pf[l],
+                },
+            );
             sum_e2_f[l] += e * e / f;
             sum_ln_f[l] += ln_f;
         }
