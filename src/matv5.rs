@@ -137,19 +137,20 @@ pub fn read(bytes: &[u8]) -> Result<Vec<Variable>, String> {
     let mut elements = Vec::new();
     while !cursor.done() {
         let (kind, data) = cursor.element()?;
-        // Other top-level elements carry no variable.
-        if kind == MI_MATRIX || kind == MI_COMPRESSED {
-            elements.push((kind, data));
+        match kind {
+            MI_MATRIX => elements.push(Element::Matrix(data)),
+            MI_COMPRESSED => elements.push(Element::Compressed(Opened::new(data)?)),
+            _ => {} // other top-level elements carry no variable
         }
     }
-    let rooms = inflate_rooms(&elements, big_endian)?;
+    let rooms = inflate_rooms(&elements, big_endian).ok_or_else(too_large)?;
     // Each element is read on its own (a compressed one inflated): side by side, in order.
     let read: Vec<Result<Vec<Variable>, String>> = elements
-        .par_iter()
+        .into_par_iter()
         .zip(rooms)
-        .map(|(&(kind, data), room)| match kind {
-            MI_MATRIX => matrix(data, big_endian).map(|v| vec![v]),
-            _ => compressed_variables(data, room, big_endian),
+        .map(|(element, room)| match element {
+            Element::Matrix(data) => matrix(data, big_endian).map(|v| vec![v]),
+            Element::Compressed(opened) => compressed_variables(opened, room, big_endian),
         })
         .collect();
     let mut variables = Vec::new();
@@ -159,13 +160,54 @@ pub fn read(bytes: &[u8]) -> Result<Vec<Variable>, String> {
     Ok(variables)
 }
 
+/// A top-level element that holds variables.
+enum Element<'a> {
+    Matrix(&'a [u8]),
+    Compressed(Opened<'a>),
+}
+
+/// A compressed element whose first 8 inflated bytes, the tag of the element inside (which
+/// declares its size), have been read.
+struct Opened<'a> {
+    data: &'a [u8],
+    decoder: flate2::read::ZlibDecoder<&'a [u8]>,
+    tag: Vec<u8>,
+}
+
+impl<'a> Opened<'a> {
+    fn new(data: &'a [u8]) -> Result<Self, String> {
+        let mut decoder = flate2::read::ZlibDecoder::new(data);
+        let mut tag = Vec::with_capacity(8);
+        (&mut decoder)
+            .take(8)
+            .read_to_end(&mut tag)
+            .map_err(damaged)?;
+        Ok(Opened { data, decoder, tag })
+    }
+
+    /// The bytes the element declares it inflates to: its tag and data, padded to the
+    /// 8-byte boundary (what there is, for a stream too short to hold a tag).
+    fn declared(&self, big_endian: bool) -> usize {
+        if self.tag.len() < 8 {
+            return self.tag.len();
+        }
+        let size: [u8; 4] = self.tag[4..8].try_into().expect("four bytes");
+        let declared = if big_endian {
+            u32::from_be_bytes(size)
+        } else {
+            u32::from_le_bytes(size)
+        } as usize;
+        8 + declared.div_ceil(8) * 8
+    }
+}
+
 /// The variables of one compressed element, inflating at most `room` bytes.
 fn compressed_variables(
-    data: &[u8],
+    opened: Opened<'_>,
     room: usize,
     big_endian: bool,
 ) -> Result<Vec<Variable>, String> {
-    let plain = inflate(data, room, big_endian)?;
+    let plain = inflate(opened, room, big_endian)?;
     let mut inner = Cursor {
         bytes: &plain,
         at: 0,
@@ -182,53 +224,26 @@ fn compressed_variables(
 }
 
 /// What each element may inflate, so that all of them together stay within
-/// [`MAX_INFLATED`]: the sizes the compressed elements declare (their first 8 inflated
-/// bytes) are summed and refused past the cap before anything else is inflated, and each
-/// element may take the cap less what the others declare (0 for an uncompressed one).
-fn inflate_rooms(elements: &[(u32, &[u8])], big_endian: bool) -> Result<Vec<usize>, String> {
+/// [`MAX_INFLATED`]: the sizes the compressed elements declare are summed and refused past
+/// the cap (None) before anything else is inflated, and each element may take the cap less
+/// what the others declare (0 for an uncompressed one).
+fn inflate_rooms(elements: &[Element<'_>], big_endian: bool) -> Option<Vec<usize>> {
     let declared: Vec<usize> = elements
         .iter()
-        .map(|&(kind, data)| match kind {
-            MI_COMPRESSED => declared_size(data, big_endian),
-            _ => Ok(0),
+        .map(|e| match e {
+            Element::Compressed(opened) => opened.declared(big_endian),
+            Element::Matrix(_) => 0,
         })
-        .collect::<Result<_, _>>()?;
-    let total = declared
-        .iter()
-        .try_fold(0usize, |sum, d| {
-            sum.checked_add(*d).filter(|s| *s <= MAX_INFLATED)
-        })
-        .ok_or_else(too_large)?;
-    Ok(declared
-        .iter()
-        .map(|d| MAX_INFLATED - (total - d))
-        .collect())
-}
-
-/// The bytes a compressed element declares it inflates to: its tag and data, padded to
-/// the 8-byte boundary (what there is, for a stream too short to hold a tag).
-fn declared_size(data: &[u8], big_endian: bool) -> Result<usize, String> {
-    let mut tag = Vec::with_capacity(8);
-    flate2::read::ZlibDecoder::new(data)
-        .take(8)
-        .read_to_end(&mut tag)
-        .map_err(damaged)?;
-    if tag.len() < 8 {
-        return Ok(tag.len());
-    }
-    Ok(padded_size(&tag, big_endian))
-}
-
-/// The size a tag (8 bytes) declares for its element, with the tag and the padding to the
-/// 8-byte boundary.
-fn padded_size(tag: &[u8], big_endian: bool) -> usize {
-    let size: [u8; 4] = tag[4..8].try_into().expect("four bytes");
-    let declared = if big_endian {
-        u32::from_be_bytes(size)
-    } else {
-        u32::from_le_bytes(size)
-    } as usize;
-    8 + declared.div_ceil(8) * 8
+        .collect();
+    let total = declared.iter().try_fold(0usize, |sum, d| {
+        sum.checked_add(*d).filter(|s| *s <= MAX_INFLATED)
+    })?;
+    Some(
+        declared
+            .iter()
+            .map(|d| MAX_INFLATED - (total - d))
+            .collect(),
+    )
 }
 
 fn damaged(e: std::io::Error) -> String {
@@ -241,16 +256,14 @@ fn damaged(e: std::io::Error) -> String {
 /// inflated, and the buffer is allocated once at that size. A stream that runs on past its
 /// declared size (which MATLAB never writes) is measured first, inflated into nothing, and
 /// then inflated again into a buffer of exactly its size.
-fn inflate(data: &[u8], room: usize, big_endian: bool) -> Result<Vec<u8>, String> {
-    let mut decoder = flate2::read::ZlibDecoder::new(data);
-    let mut out = Vec::new();
-    (&mut decoder)
-        .take(8)
-        .read_to_end(&mut out)
-        .map_err(damaged)?;
+fn inflate(opened: Opened<'_>, room: usize, big_endian: bool) -> Result<Vec<u8>, String> {
+    let expected = opened.declared(big_endian);
+    let Opened {
+        data,
+        mut decoder,
+        tag: mut out,
+    } = opened;
     if out.len() == 8 {
-        // The tag, the data, and up to 7 bytes of padding to the 8-byte boundary.
-        let expected = padded_size(&out, big_endian);
         if expected > room {
             return Err(too_large());
         }
