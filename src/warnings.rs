@@ -629,12 +629,7 @@ pub fn ripple_alignment_warning(
     fp: f64,
     fs: f64,
 ) -> Option<Warning> {
-    let ripple = model.columns().iter().any(|c| {
-        matches!(
-            c.kind,
-            crate::model::ColumnKind::RippleSin { .. } | crate::model::ColumnKind::RippleCos { .. }
-        )
-    });
+    let ripple = model.columns().iter().any(|c| c.kind.is_ripple());
     if !ripple || alignment != crate::smoothing::SlopeAlignment::Zoh {
         return None;
     }

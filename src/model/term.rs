@@ -183,17 +183,24 @@ impl ColumnKind {
         )
     }
 
-    /// True for the columns that depend on the position only (at rest they still push).
-    pub fn is_positional(&self) -> bool {
+    /// True for a ripple's sine and cosine columns.
+    pub fn is_ripple(&self) -> bool {
         matches!(
             self,
-            ColumnKind::RippleSin { .. }
-                | ColumnKind::RippleCos { .. }
-                | ColumnKind::PositionPower { .. }
-                | ColumnKind::GravitySin
-                | ColumnKind::GravityCos
-                | ColumnKind::Constant
+            ColumnKind::RippleSin { .. } | ColumnKind::RippleCos { .. }
         )
+    }
+
+    /// True for the columns that depend on the position only (at rest they still push).
+    pub fn is_positional(&self) -> bool {
+        self.is_ripple()
+            || matches!(
+                self,
+                ColumnKind::PositionPower { .. }
+                    | ColumnKind::GravitySin
+                    | ColumnKind::GravityCos
+                    | ColumnKind::Constant
+            )
     }
 
     /// True for the columns that are the velocity in some direction (the low-speed cut's

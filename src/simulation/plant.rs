@@ -140,12 +140,7 @@ impl Plant {
             .zip(theta)
             .filter(|(c, _)| !c.kind.is_classic())
             .map(|(c, &t)| (c.kind, t))
-            .partition(|(k, _)| {
-                matches!(
-                    k,
-                    ColumnKind::RippleSin { .. } | ColumnKind::RippleCos { .. }
-                )
-            });
+            .partition(|(k, _)| k.is_ripple());
         let stribeck_at_rest = extra
             .iter()
             .filter(|(k, _)| matches!(k, ColumnKind::Stribeck { .. }))
