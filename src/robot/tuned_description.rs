@@ -51,17 +51,11 @@ pub fn tuned_description_text(
     let mut doc: DocumentMut = body
         .parse()
         .map_err(|e: toml_edit::TomlError| format!("{source}: {}", e.message()))?;
-    let tables = doc
-        .entry("joints")
-        .or_insert_with(|| Item::Table(Table::new()))
-        .as_table_mut()
+    let tables = table_under(&mut doc, "joints")
         .ok_or_else(|| format!("{source}: `joints` is not a table"))?;
     tables.set_implicit(true);
     for j in joints {
-        let table = tables
-            .entry(&j.joint)
-            .or_insert_with(|| Item::Table(Table::new()))
-            .as_table_mut()
+        let table = table_under(tables, &j.joint)
             .ok_or_else(|| format!("{source}: `joints.{}` is not a table", j.joint))?;
         table["kp"] = value(j.kp);
         table["kv"] = value(j.kv);
@@ -80,6 +74,14 @@ pub fn tuned_description_text(
     }
     text.push_str(&doc.to_string());
     Ok(text)
+}
+
+/// The table under `key` in `parent`, made when missing; None when `key` holds a value.
+fn table_under<'a>(parent: &'a mut Table, key: &str) -> Option<&'a mut Table> {
+    parent
+        .entry(key)
+        .or_insert_with(|| Item::Table(Table::new()))
+        .as_table_mut()
 }
 
 /// `text` without the mark and the notes a tuned description starts with, so that tuning a
