@@ -249,13 +249,6 @@ impl Model {
         self.columns.iter().map(|c| c.unit.clone()).collect()
     }
 
-    /// Writes the regressor row at the motion `m` into `row` (length `len()`).
-    pub fn row(&self, m: &Motion, row: &mut [f64]) {
-        for (r, c) in row.iter_mut().zip(&self.columns) {
-            *r = c.kind.value(m);
-        }
-    }
-
     /// Regression columns φ_j over whole series of position, velocity and acceleration,
     /// sampled every `ts`, with the sign columns formed as `column` says.
     pub fn regressor_columns(
@@ -267,7 +260,7 @@ impl Model {
         let n = q.len().min(qd.len()).min(qdd.len());
         let (q, qd, qdd) = (&q[..n], &qd[..n], &qdd[..n]);
         // Column by column: the states themselves are copied, the rest evaluated sample by
-        // sample as `row` would (the same value, without a row's every field per sample).
+        // sample (the same value a row at that sample gives, without its every field).
         self.columns
             .iter()
             .map(|c| match c.kind {
@@ -434,11 +427,14 @@ mod tests {
     fn asymmetric_row_splits_by_direction() {
         let m = Model::classic(Friction::Asymmetric, false).unwrap();
         assert_eq!(m.names(), ["M", "Fv+", "Fc+", "Fv-", "Fc-"]);
-        let mut row = [0.0; 5];
-        m.row(&Motion::pointwise(0.0, 0.5, 2.0, 1.0), &mut row);
-        assert_eq!(row, [2.0, 0.5, 1.0, 0.0, 0.0]);
-        m.row(&Motion::pointwise(0.0, -0.5, 2.0, -1.0), &mut row);
-        assert_eq!(row, [2.0, 0.0, 0.0, -0.5, -1.0]);
+        let columns = m.regressor_columns(
+            (&[0.0, 0.0], &[0.5, -0.5], &[2.0, 2.0]),
+            CoulombColumn::Sign,
+            1e-3,
+        );
+        let row = |k: usize| columns.iter().map(|c| c[k]).collect::<Vec<f64>>();
+        assert_eq!(row(0), [2.0, 0.5, 1.0, 0.0, 0.0]);
+        assert_eq!(row(1), [2.0, 0.0, 0.0, -0.5, -1.0]);
     }
 
     /// The interval mean of the sign on a known crossing: v(t) = a·(t − t0) over a period
