@@ -1,12 +1,61 @@
-//! Writing output files safely: through a temporary file in the same folder, renamed over
-//! the target, and removed if anything fails, so that a failed write leaves nothing behind
-//! and never a half-written file.
+//! Writing output files safely. A regular file (or a new one) is written through a temporary
+//! file in the same folder, renamed over the target, and removed if anything fails, so that a
+//! failed write leaves nothing behind and never a half-written file. What is not a regular
+//! file is never replaced: a symbolic link is followed and the file it names is written (the
+//! link stays), and a device, a FIFO or a terminal (`--out /dev/stdout`, `/dev/full`) is
+//! written through, its errors reported.
 
-use std::io;
-use std::path::Path;
+use std::io::{self, Write as _};
+use std::path::{Path, PathBuf};
 
-/// Writes `bytes` to `path` atomically. The error is about `path`, never the temporary name.
+/// Writes `bytes` to `path`: atomically when it is (or will be) a regular file, through it
+/// when it is a device or a FIFO. The error is about `path`, never the temporary name.
 pub fn write_atomically(path: &Path, bytes: &[u8]) -> io::Result<()> {
+    match destination(path)? {
+        Destination::Regular(target) => replace_atomically(&target, bytes),
+        Destination::Stream => write_through(path, bytes),
+    }
+}
+
+/// Where an output goes: a regular file at this path (a link's target, or the path itself),
+/// or a stream that is written in place.
+enum Destination {
+    Regular(PathBuf),
+    Stream,
+}
+
+/// What `path` is, following a symbolic link: a dangling link is refused rather than
+/// replaced by a file.
+fn destination(path: &Path) -> io::Result<Destination> {
+    let Ok(own) = std::fs::symlink_metadata(path) else {
+        return Ok(Destination::Regular(path.to_path_buf()));
+    };
+    if !own.file_type().is_symlink() {
+        return Ok(regular_or_stream(&own, path));
+    }
+    let target = std::fs::metadata(path).map_err(|e| {
+        io::Error::new(
+            e.kind(),
+            format!("is a symbolic link to nothing that can be written ({e}): refusing to replace the link"),
+        )
+    })?;
+    if target.is_file() {
+        return Ok(Destination::Regular(std::fs::canonicalize(path)?));
+    }
+    Ok(regular_or_stream(&target, path))
+}
+
+fn regular_or_stream(meta: &std::fs::Metadata, path: &Path) -> Destination {
+    if meta.is_file() || meta.is_dir() {
+        // A folder is left to the rename, which refuses it with the system's word.
+        Destination::Regular(path.to_path_buf())
+    } else {
+        Destination::Stream
+    }
+}
+
+/// The temporary-then-rename write of a regular file.
+fn replace_atomically(path: &Path, bytes: &[u8]) -> io::Result<()> {
     let dir = path
         .parent()
         .filter(|p| !p.as_os_str().is_empty())
@@ -21,6 +70,13 @@ pub fn write_atomically(path: &Path, bytes: &[u8]) -> io::Result<()> {
         let _ = std::fs::remove_file(&tmp);
     }
     result
+}
+
+/// Writes into an existing device or FIFO without creating, truncating or replacing it.
+fn write_through(path: &Path, bytes: &[u8]) -> io::Result<()> {
+    let mut stream = std::fs::OpenOptions::new().write(true).open(path)?;
+    stream.write_all(bytes)?;
+    stream.flush()
 }
 
 /// True when `a` and `b` name one file: the same device and inode on Unix, so that a hard
@@ -96,5 +152,83 @@ mod tests {
             .collect();
         assert!(names.iter().all(|n| !n.contains(".tmp")), "{names:?}");
         std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    /// What is not a regular file is written through and never replaced: a link stays a link
+    /// (its target gets the bytes), a FIFO stays a FIFO (its reader gets them), a device's
+    /// error is the write's, and a dangling link is refused and left.
+    #[cfg(unix)]
+    #[test]
+    fn links_fifos_and_devices_are_written_through_never_replaced() {
+        let dir = tempfile_dir("links");
+        let target = dir.join("target.csv");
+        std::fs::write(&target, "old").unwrap();
+        let link = dir.join("link.csv");
+        std::os::unix::fs::symlink(&target, &link).unwrap();
+        write_atomically(&link, b"new").unwrap();
+        assert!(
+            std::fs::symlink_metadata(&link)
+                .unwrap()
+                .file_type()
+                .is_symlink()
+        );
+        assert_eq!(std::fs::read(&target).unwrap(), b"new");
+
+        let null = dir.join("null.csv");
+        std::os::unix::fs::symlink("/dev/null", &null).unwrap();
+        write_atomically(&null, b"x").unwrap();
+        assert!(
+            std::fs::symlink_metadata(&null)
+                .unwrap()
+                .file_type()
+                .is_symlink()
+        );
+        write_atomically(Path::new("/dev/null"), b"x").unwrap();
+        let e = write_atomically(Path::new("/dev/full"), b"x").unwrap_err();
+        assert_eq!(e.kind(), io::ErrorKind::StorageFull, "{e}");
+        assert!(is_char_device(Path::new("/dev/full")));
+
+        let dangling = dir.join("dangling.csv");
+        std::os::unix::fs::symlink(dir.join("nowhere"), &dangling).unwrap();
+        assert!(write_atomically(&dangling, b"x").is_err());
+        assert!(
+            std::fs::symlink_metadata(&dangling)
+                .unwrap()
+                .file_type()
+                .is_symlink()
+        );
+        assert!(!dir.join("nowhere").exists());
+
+        let fifo = dir.join("fifo.csv");
+        let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+        if made.is_ok_and(|s| s.success()) {
+            let reader = {
+                let fifo = fifo.clone();
+                std::thread::spawn(move || std::fs::read(fifo).unwrap())
+            };
+            write_atomically(&fifo, b"through").unwrap();
+            assert_eq!(reader.join().unwrap(), b"through");
+            use std::os::unix::fs::FileTypeExt as _;
+            assert!(
+                std::fs::symlink_metadata(&fifo)
+                    .unwrap()
+                    .file_type()
+                    .is_fifo()
+            );
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    #[cfg(unix)]
+    fn is_char_device(path: &Path) -> bool {
+        use std::os::unix::fs::FileTypeExt as _;
+        std::fs::symlink_metadata(path).is_ok_and(|m| m.file_type().is_char_device())
+    }
+
+    fn tempfile_dir(what: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("idim-output-{what}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        dir
     }
 }

@@ -33,6 +33,9 @@ fn started(dir: &Path, args: &[&str]) -> std::process::Child {
 /// Runs idim in `dir`, killing it at the time limit (which fails the test).
 fn idim(dir: &Path, args: &[&str]) -> Outcome {
     let mut child = started(dir, args);
+    // Read while it runs, so that an output larger than a pipe's buffer cannot block it.
+    let stdout = drained(child.stdout.take().expect("a pipe"));
+    let stderr = drained(child.stderr.take().expect("a pipe"));
     let started = Instant::now();
     loop {
         if child.try_wait().expect("a status").is_some() {
@@ -44,12 +47,21 @@ fn idim(dir: &Path, args: &[&str]) -> Outcome {
         }
         std::thread::sleep(Duration::from_millis(20));
     }
-    let out = child.wait_with_output().expect("output");
+    let status = child.wait().expect("a status");
     Outcome {
-        ok: out.status.success(),
-        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
-        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
+        ok: status.success(),
+        stdout: stdout.join().expect("the reader"),
+        stderr: stderr.join().expect("the reader"),
     }
+}
+
+/// A thread that reads `pipe` to its end.
+fn drained(mut pipe: impl std::io::Read + Send + 'static) -> std::thread::JoinHandle<String> {
+    std::thread::spawn(move || {
+        let mut bytes = Vec::new();
+        let _ = pipe.read_to_end(&mut bytes);
+        String::from_utf8_lossy(&bytes).into_owned()
+    })
 }
 
 fn fails(dir: &Path, args: &[&str], needle: &str) {
@@ -1044,5 +1056,90 @@ fn a_report_that_cannot_be_written_is_not_a_success() {
         assert_eq!(out.status.code(), Some(1), "{args:?} into a full device");
         assert_eq!(err.trim().lines().count(), 1, "{args:?}: {err}");
         assert!(err.contains("standard output"), "{args:?}: {err}");
+    }
+}
+
+/// What a path is, without following a link: compared before and after a run.
+#[cfg(unix)]
+fn kind(path: &Path) -> &'static str {
+    use std::os::unix::fs::FileTypeExt as _;
+    let Ok(meta) = std::fs::symlink_metadata(path) else {
+        return "nothing";
+    };
+    let t = meta.file_type();
+    match () {
+        _ if t.is_symlink() => "link",
+        _ if t.is_char_device() => "char device",
+        _ if t.is_fifo() => "fifo",
+        _ if t.is_file() => "file",
+        _ => "other",
+    }
+}
+
+/// Issue 34: write-to-temporary-then-rename replaced a device or a link at the output with a
+/// regular file (as root, `montecarlo --per-run /dev/full` replaced the machine's
+/// `/dev/full`). Each output is written through what is not a regular file: the link stays a
+/// link, the device a device, and a device's error is the command's.
+#[cfg(unix)]
+#[test]
+fn outputs_on_links_and_devices_are_written_through_never_replaced() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    std::os::unix::fs::symlink("/dev/null", d.join("null.csv")).unwrap();
+    std::os::unix::fs::symlink("/proc/self/fd/1", d.join("stdout.csv")).unwrap();
+    std::fs::write(d.join("kept.csv"), "old").unwrap();
+    std::os::unix::fs::symlink("kept.csv", d.join("to_kept.csv")).unwrap();
+    std::fs::write(d.join("s.script"), "step\n").unwrap();
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/emps_synthetic.csv");
+    let data = data.to_str().unwrap();
+    fn runs<'a>(data: &'a str, out: &'a str) -> Vec<Vec<&'a str>> {
+        vec![
+            vec!["simulate", "--duration", "1", "--out", out],
+            vec![
+                "montecarlo",
+                "--runs",
+                "2",
+                "--setting",
+                "good",
+                "--per-run",
+                out,
+            ],
+            vec![
+                "tui",
+                data,
+                "--script",
+                "s.script",
+                "--size",
+                "80x24",
+                "--screen-out",
+                out,
+            ],
+        ]
+    }
+    for out in ["null.csv", "stdout.csv", "to_kept.csv"] {
+        for args in runs(data, out) {
+            let o = idim(d, &args);
+            assert!(o.ok, "{args:?}: {}", o.stderr);
+            assert_eq!(kind(&d.join(out)), "link", "{args:?} replaced the link");
+        }
+    }
+    assert_eq!(kind(&d.join("kept.csv")), "file");
+    assert_ne!(std::fs::read(d.join("kept.csv")).unwrap(), b"old");
+    // A device of the machine's own, made here so that the test replaces nothing real.
+    let made = Command::new("mknod")
+        .arg(d.join("full.csv"))
+        .args(["c", "1", "7"])
+        .status();
+    if made.is_ok_and(|s| s.success()) {
+        for args in runs(data, "full.csv") {
+            let o = idim(d, &args);
+            assert!(!o.ok, "{args:?}: a full device accepted the write");
+            assert!(o.stderr.contains("full.csv"), "{args:?}: {}", o.stderr);
+            assert_eq!(kind(&d.join("full.csv")), "char device", "{args:?}");
+        }
+    } else {
+        use std::os::unix::fs::MetadataExt as _;
+        let uid = std::fs::metadata("/proc/self").map(|m| m.uid());
+        assert_ne!(uid.ok(), Some(0), "as root (CI) the device must be made");
     }
 }
