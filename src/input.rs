@@ -6,7 +6,8 @@
 use std::io::{self, Read as _};
 use std::path::Path;
 
-/// The most bytes of a settings file, theme, script or Monte Carlo record read.
+/// The most bytes of a settings file, theme, script, Monte Carlo record, robot description or
+/// URDF read.
 pub const MAX_TEXT_BYTES: u64 = 64 << 20;
 
 /// The bytes of the regular file `path`, refused unread when it is not a regular file or is

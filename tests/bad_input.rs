@@ -797,12 +797,20 @@ fn what_used_to_panic_or_exhaust_memory_gets_one_clear_line() {
         "lags.toml: key `acf_lags`",
     );
     std::os::unix::fs::symlink("/dev/zero", d.join("zero.csv")).unwrap();
-    fails(d, &["identify", "zero.csv"], "zero.csv: is a device");
+    fails(
+        d,
+        &["identify", "zero.csv"],
+        "zero.csv: cannot read the file: is a device",
+    );
     let fifo = std::process::Command::new("mkfifo")
         .arg(d.join("fifo.csv"))
         .status();
     if fifo.is_ok_and(|s| s.success()) {
-        fails(d, &["identify", "fifo.csv"], "fifo.csv: is a FIFO");
+        fails(
+            d,
+            &["identify", "fifo.csv"],
+            "fifo.csv: cannot read the file: is a FIFO",
+        );
     }
     std::fs::write(d.join("runs.script"), "mc_runs 1000000000\n").unwrap();
     fails(
@@ -1141,5 +1149,64 @@ fn outputs_on_links_and_devices_are_written_through_never_replaced() {
         use std::os::unix::fs::MetadataExt as _;
         let uid = std::fs::metadata("/proc/self").map(|m| m.uid());
         assert_ne!(uid.ok(), Some(0), "as root (CI) the device must be made");
+    }
+}
+
+/// Issue 34: robot files were read without the bounded reader the data, settings, themes and
+/// scripts use: a description or URDF on `/dev/zero` read 2 GB, on a FIFO it hung for ever.
+/// Each is refused unread, the message naming the file and what it is.
+#[cfg(unix)]
+#[test]
+fn robot_files_on_devices_and_fifos_are_refused_unread() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    common::planar_variant(d, "arm.toml", &[]);
+    common::planar_variant(
+        d,
+        "zero_urdf.toml",
+        &[("urdf = \"planar_2r.urdf\"", "urdf = \"zero.urdf\"")],
+    );
+    common::planar_variant(
+        d,
+        "fifo_urdf.toml",
+        &[("urdf = \"planar_2r.urdf\"", "urdf = \"fifo.urdf\"")],
+    );
+    std::os::unix::fs::symlink("/dev/zero", d.join("zero.urdf")).unwrap();
+    std::os::unix::fs::symlink("/dev/zero", d.join("zero.toml")).unwrap();
+    let fifos = ["fifo.urdf", "fifo.toml"].map(|f| {
+        Command::new("mkfifo")
+            .arg(d.join(f))
+            .status()
+            .is_ok_and(|s| s.success())
+    });
+    let mut cases = vec![
+        ("zero.toml", "zero.toml: cannot read the file: is a device"),
+        (
+            "zero_urdf.toml",
+            "zero.urdf: cannot read the file: is a device",
+        ),
+    ];
+    if fifos == [true, true] {
+        cases.push(("fifo.toml", "fifo.toml: cannot read the file: is a FIFO"));
+        cases.push((
+            "fifo_urdf.toml",
+            "fifo.urdf: cannot read the file: is a FIFO",
+        ));
+    }
+    for (robot, needle) in cases {
+        fails(d, &["robot", "describe", "--robot", robot], needle);
+        fails(
+            d,
+            &[
+                "simulate",
+                "--robot",
+                robot,
+                "--duration",
+                "1",
+                "--out",
+                "a.csv",
+            ],
+            needle,
+        );
     }
 }

@@ -751,3 +751,28 @@ fn pinning_the_table_shows_what_a_knob_turn_moved() {
     assert!(!closed.contains("since the pin"), "{closed}");
     assert!(closed.contains("fq                  65 Hz"), "{closed}");
 }
+
+/// Issue 34: `w` on a FIFO named `NAME.tuned.toml` read it for ever (the check for idim's
+/// mark used an unbounded read). It is refused at once, as a file idim did not write.
+#[cfg(unix)]
+#[test]
+fn w_refuses_a_fifo_at_the_tuned_name_without_reading_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let (data, _) = planar_data(dir.path());
+    let robot = common::planar_variant(dir.path(), "arm.toml", &[]);
+    let fifo = dir.path().join("arm.tuned.toml");
+    let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+    if !made.is_ok_and(|s| s.success()) {
+        return;
+    }
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        let mut h = headless(&data, &robot, 100, 30);
+        press(&mut h, "] j j j j j l j j j l w");
+        let _ = tx.send(h.app.status.clone().unwrap_or_default());
+    });
+    let (message, warning) = rx
+        .recv_timeout(std::time::Duration::from_secs(20))
+        .expect("`w` returned within 20 s");
+    assert!(warning && message.contains("not overwritten"), "{message}");
+}

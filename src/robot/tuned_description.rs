@@ -106,8 +106,8 @@ pub fn write_tuned_description(
     notes: &[String],
 ) -> Result<PathBuf, String> {
     let target = tuned_path(source);
-    let original =
-        std::fs::read_to_string(source).map_err(|e| format!("{}: {e}", source.display()))?;
+    let original = crate::input::read_regular_text(source, crate::input::MAX_TEXT_BYTES)
+        .map_err(|e| format!("{}: {e}", source.display()))?;
     let name = source.file_name().map_or_else(
         || source.display().to_string(),
         |n| n.to_string_lossy().into_owned(),
@@ -132,7 +132,7 @@ pub fn write_tuned_description(
 /// Whether the file at `path` may be written with a tuned description: absent, or one
 /// idim wrote (its first line is the mark).
 pub fn may_write_tuned(path: &Path) -> bool {
-    match std::fs::read_to_string(path) {
+    match crate::input::read_regular_text(path, crate::input::MAX_TEXT_BYTES) {
         Ok(text) => text.starts_with(TUNED_MARK),
         Err(e) => e.kind() == std::io::ErrorKind::NotFound,
     }

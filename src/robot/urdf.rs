@@ -20,10 +20,13 @@ use crate::error::{Error, Result};
 
 /// Reads `path` as a URDF robot in the gravity `gravity` (base frame, m/s²).
 pub fn read_chain(path: &Path, gravity: Vector3<f64>) -> Result<Chain> {
-    let text = std::fs::read_to_string(path).map_err(|cause| Error::Io {
-        path: path.to_path_buf(),
-        cause,
-    })?;
+    let text =
+        crate::input::read_regular_text(path, crate::input::MAX_TEXT_BYTES).map_err(|cause| {
+            Error::Io {
+                path: path.to_path_buf(),
+                cause,
+            }
+        })?;
     chain_from_urdf_text(&text, gravity).map_err(|what| Error::Data {
         path: path.to_path_buf(),
         what,
