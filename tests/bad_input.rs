@@ -1210,3 +1210,56 @@ fn robot_files_on_devices_and_fifos_are_refused_unread() {
         );
     }
 }
+
+/// Issue 34's aborts and hangs on robots: a gravity of 1e308 panicked in the SVD, a joint's
+/// own `fq = 1e-9` ran for ever (nalgebra's SVD loops on a NaN), `fq = 1e308` was refused
+/// with 309 digits and no joint name, and `--fp 60 --nd 10` was taken where the axis refuses
+/// it. Each ends at once with the setting, the joint and the file named.
+#[test]
+fn robot_settings_that_aborted_or_hung_are_refused_by_name() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let robot = common::planar_variant(d, "arm.toml", &[]);
+    let robot = robot.to_str().unwrap();
+    let o = idim(
+        d,
+        &[
+            "simulate",
+            "--robot",
+            robot,
+            "--duration",
+            "3",
+            "--out",
+            "run.csv",
+        ],
+    );
+    assert!(o.ok, "{}", o.stderr);
+    common::planar_variant(
+        d,
+        "heavy.toml",
+        &[("gravity = [0, 0, -9.81]", "gravity = [1e308, 1e308, 0]")],
+    );
+    common::planar_variant(d, "slow.toml", &[("kv = 4.0", "kv = 4.0\nfq = 1e-9")]);
+    common::planar_variant(d, "fast.toml", &[("kv = 4.0", "kv = 4.0\nfq = 1e308")]);
+    fn identify(robot: &str) -> Vec<&str> {
+        vec!["identify", "run.csv", "--robot", robot, "--method", "ls"]
+    }
+    fails(
+        d,
+        &["robot", "describe", "--robot", "heavy.toml"],
+        "heavy.toml: gravity",
+    );
+    fails(
+        d,
+        &identify("slow.toml"),
+        "non-finite derivatives of joint 2",
+    );
+    fails(
+        d,
+        &identify("fast.toml"),
+        "[joints.elbow] fq in fast.toml: 1e308 Hz is outside (0, 500) Hz",
+    );
+    let mut both = identify("arm.toml");
+    both.extend(["--fp", "60", "--nd", "10"]);
+    fails(d, &both, "not below the decimated Nyquist frequency 50 Hz");
+}

@@ -239,6 +239,123 @@ fn unsupported_urdf_names_the_element() {
     }
 }
 
+/// Issue 34: what no robot has was accepted: origins, rpy, centres of mass and limits of NaN
+/// or inf, an inertia with a negative principal moment, names given twice or empty, a joint
+/// name a data column cannot hold, a loop of links cut off from the root (its joints silently
+/// dropped), and chains so large that the work asked for gigabytes.
+#[test]
+fn urdf_numbers_names_and_sizes_no_robot_has_are_refused() {
+    use idim::robot::urdf::chain_from_urdf_text;
+    let link = |name: &str| format!(r#"<link name="{name}"/>"#);
+    let body = |name: &str, origin: &str, inertia: &str| {
+        format!(
+            r#"<link name="{name}"><inertial><origin {origin}/><mass value="1"/><inertia {inertia}/></inertial></link>"#
+        )
+    };
+    let unit = r#"ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1""#;
+    let joint = |name: &str, parent: &str, child: &str, extra: &str| {
+        format!(
+            r#"<joint name="{name}" type="revolute"><parent link="{parent}"/><child link="{child}"/><axis xyz="0 0 1"/>{extra}</joint>"#
+        )
+    };
+    let robot = |body: String| format!(r#"<robot name="r">{body}</robot>"#);
+    let two = |extra: &str| robot(link("a") + &link("b") + &joint("j1", "a", "b", extra));
+    let serial = |n: usize| {
+        let links: String = (0..=n).map(|k| link(&format!("l{k}"))).collect();
+        let joints: String = (0..n)
+            .map(|k| {
+                joint(
+                    &format!("j{k}"),
+                    &format!("l{k}"),
+                    &format!("l{}", k + 1),
+                    "",
+                )
+            })
+            .collect();
+        robot(links + &joints)
+    };
+    let cases = [
+        (
+            two(r#"<origin xyz="NaN 0 0"/>"#),
+            "joint `j1`: its origin xyz must be finite",
+        ),
+        (
+            two(r#"<origin rpy="0 inf 0"/>"#),
+            "joint `j1`: its origin rpy must be finite",
+        ),
+        (
+            two(r#"<limit lower="NaN" upper="1" effort="1" velocity="1"/>"#),
+            "joint `j1`: its limit must be finite",
+        ),
+        (
+            robot(link("a") + &body("b", r#"xyz="0 NaN 0""#, unit) + &joint("j1", "a", "b", "")),
+            "link `b`: the inertial's origin, mass and inertia must be finite",
+        ),
+        (
+            robot(
+                link("a")
+                    + &body(
+                        "b",
+                        r#"xyz="0 0 0""#,
+                        r#"ixx="1" ixy="2" ixz="0" iyy="1" iyz="0" izz="1""#,
+                    )
+                    + &joint("j1", "a", "b", ""),
+            ),
+            "link `b`: its inertia has a negative principal moment",
+        ),
+        (
+            robot(
+                link("a")
+                    + &link("b")
+                    + &link("c")
+                    + &joint("j1", "a", "b", "")
+                    + &joint("j1", "b", "c", ""),
+            ),
+            "joint `j1` is defined twice",
+        ),
+        (
+            robot(link("a") + &link("a") + &link("b") + &joint("j1", "a", "b", "")),
+            "link `a` is defined twice",
+        ),
+        (
+            robot(link("a") + &link("b") + &joint("", "a", "b", "")),
+            "a joint has an empty name",
+        ),
+        (
+            robot(link("a") + &link("b") + &joint("elbow,x", "a", "b", "")),
+            "joint `elbow,x`: its name holds ','",
+        ),
+        (
+            robot(
+                link("a")
+                    + &link("b")
+                    + &link("c")
+                    + &link("d")
+                    + &joint("j1", "a", "b", "")
+                    + &joint("j2", "c", "d", "")
+                    + &joint("j3", "d", "c", ""),
+            ),
+            "joints j2, j3 are not reached from the root link",
+        ),
+        (serial(17), "17 moving joints: more than the 16"),
+        (serial(1001), "links and joints: more than the 2000"),
+    ];
+    for (text, expected) in cases {
+        let error = chain_from_urdf_text(&text, Vector3::zeros()).expect_err(expected);
+        assert!(
+            error.contains(expected),
+            "expected «{expected}», got «{error}»"
+        );
+    }
+    assert_eq!(
+        chain_from_urdf_text(&serial(16), Vector3::zeros())
+            .unwrap()
+            .joints
+            .len(),
+        16
+    );
+}
+
 /// A missing file is an I/O error that names it.
 #[test]
 fn missing_urdf_names_the_file() {

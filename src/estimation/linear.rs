@@ -74,18 +74,23 @@ fn column_scales(w: &DMatrix<f64>) -> DVector<f64> {
 /// Iterations the SVD may take (nalgebra's own default is unbounded).
 const SVD_MAX_ITERATIONS: usize = 10_000;
 
+/// The singular values of `m`; None for a matrix with a non-finite entry or an SVD that does
+/// not converge within its iteration cap (nalgebra's own `singular_values` loops for ever on
+/// a NaN).
+pub fn singular_values(m: &DMatrix<f64>) -> Option<DVector<f64>> {
+    if !m.iter().all(|v| v.is_finite()) {
+        return None;
+    }
+    nalgebra::SVD::try_new(m.clone(), false, false, f64::EPSILON, SVD_MAX_ITERATIONS)
+        .map(|svd| svd.singular_values)
+}
+
 /// The 2-norm condition number σ_max/σ_min; infinite for a matrix with a non-finite entry,
 /// a zero singular value, or an SVD that does not converge within its iteration cap.
 pub fn condition(m: &DMatrix<f64>) -> f64 {
-    if !m.iter().all(|v| v.is_finite()) {
-        return f64::INFINITY;
-    }
-    match nalgebra::SVD::try_new(m.clone(), false, false, f64::EPSILON, SVD_MAX_ITERATIONS) {
-        Some(svd) => {
-            let (max, min) = (svd.singular_values.max(), svd.singular_values.min());
-            if min > 0.0 { max / min } else { f64::INFINITY }
-        }
-        None => f64::INFINITY,
+    match singular_values(m) {
+        Some(values) if values.min() > 0.0 => values.max() / values.min(),
+        _ => f64::INFINITY,
     }
 }
 

@@ -20,7 +20,9 @@ pub use lag_window::{
     CovarianceForm, LAG_WINDOW_LAGS, lag_window_covariance, lag_window_covariance_in_blocks,
     lag_window_scores,
 };
-pub use linear::{IvSolve, LsSolve, VarianceConvention, condition, iv_solve, least_squares};
+pub use linear::{
+    IvSolve, LsSolve, VarianceConvention, condition, iv_solve, least_squares, singular_values,
+};
 pub use ls::ls_result;
 pub use output_error::{DidimJacobian, force_sensitivity, simulated_force};
 pub(crate) use stepper::rows_with_whole_window;

@@ -146,11 +146,12 @@ pub fn describe_table(robot: &RobotDescription, base: &BaseParameters) -> String
     let mut out = String::new();
     let _ = writeln!(
         out,
-        "robot {} ({}, from {}), {} moving joints, gravity {:?} m/s²\n",
+        "robot {} ({}, from {}), {} moving joint{}, gravity {:?} m/s²\n",
         r.robot,
         r.urdf,
         r.description,
         r.joints.len(),
+        if r.joints.len() == 1 { "" } else { "s" },
         r.gravity
     );
     joints_table(&mut out, &r.joints);

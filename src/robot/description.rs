@@ -34,6 +34,10 @@ use crate::simulation::{ControlLaw, Controller, parse_law};
 /// The per-joint terms when the description gives none.
 pub const DEFAULT_JOINT_TERMS: &str = "armature + viscous + coulomb + offset";
 
+/// The largest gravity a description may give, m/s² (a thousand g): beyond it the dynamics'
+/// squares overflow long before any bench is that far from the Earth.
+const MAX_GRAVITY: f64 = 1e4;
+
 /// The gravity when the description gives none, m/s² in the base frame.
 pub const DEFAULT_GRAVITY: [f64; 3] = [0.0, 0.0, -9.81];
 
@@ -183,10 +187,10 @@ impl RobotDescription {
             toml::from_str(&text).map_err(|e| data_error(toml_message(&text, &e)))?;
         let urdf = path.parent().unwrap_or(Path::new("")).join(&raw.urdf);
         let gravity = Vector3::from(raw.gravity.unwrap_or(DEFAULT_GRAVITY));
-        if gravity.iter().any(|g| !g.is_finite()) {
+        if gravity.iter().any(|g| !g.is_finite()) || gravity.norm() > MAX_GRAVITY {
             return Err(data_error(format!(
-                "gravity: expected three finite numbers, found {:?}",
-                raw.gravity
+                "gravity: expected three finite numbers of at most {MAX_GRAVITY} m/s² together, found {:?}",
+                raw.gravity.unwrap_or(DEFAULT_GRAVITY)
             )));
         }
         for (key, value) in [("fq", raw.defaults.fq), ("fp", raw.defaults.fp)] {

@@ -389,8 +389,10 @@ impl RobotSettings {
                 return Err(Error::setting(
                     key,
                     format!(
-                        "expected a cut-off between 0 and {nyquist} Hz for joint {}, found {fq}",
-                        j + 1
+                        "expected a cut-off between 0 and {} Hz for joint {}, found {}",
+                        crate::settings::number_text(nyquist),
+                        j + 1,
+                        crate::settings::number_text(fq)
                     ),
                 ));
             }
@@ -414,6 +416,16 @@ pub(crate) fn filtered_motion(
             let filter = butterworth_lowpass(4, settings.fq_of(j) / nyquist)?;
             let qf = filtfilt(&filter, q)?;
             let (qd, qdd) = differentiate(&qf, ts, settings.alignment);
+            if !qdd.iter().all(|v| v.is_finite()) {
+                return Err(Error::setting(
+                    "fq",
+                    format!(
+                        "the Butterworth filter at {} Hz gives non-finite derivatives of joint {}: raise its fq",
+                        crate::settings::number_text(settings.fq_of(j)),
+                        j + 1
+                    ),
+                ));
+            }
             Ok([aligned_position(&qf, settings.alignment), qd, qdd])
         })
         .collect()
@@ -615,8 +627,8 @@ pub(crate) fn least_squares(
     let (rows, r) = (w.nrows(), w.ncols());
     let qr = w.clone().qr();
     let upper = qr.r();
-    let singular_values = upper.singular_values();
-    let (largest, smallest) = (singular_values.max(), singular_values.min());
+    let (largest, smallest) = crate::estimation::singular_values(&upper)
+        .map_or((f64::NAN, f64::NAN), |s| (s.max(), s.min()));
     let singular = || Error::Singular {
         method,
         iteration: 0,
@@ -688,14 +700,12 @@ pub fn excitation_condition(
         let full = base.base_regressor(&model.regressor(&q, &qd, &qdd));
         w.view_mut((row * n, 0), (n, base.rank())).copy_from(&full);
     }
-    let singular = w.singular_values();
-    let smallest = singular.min();
-    if !(smallest > 0.0) {
-        return Err(Error::Singular {
+    match crate::estimation::condition(&w) {
+        c if c.is_finite() => Ok(c),
+        _ => Err(Error::Singular {
             method: "excitation",
             iteration: 0,
             rcond: 0.0,
-        });
+        }),
     }
-    Ok(singular.max() / smallest)
 }

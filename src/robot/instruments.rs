@@ -325,8 +325,7 @@ fn iv_solve(
     window: Option<&[usize]>,
 ) -> Result<(DVector<f64>, Vec<f64>, f64)> {
     let zw = z.transpose() * w;
-    let singular = zw.singular_values();
-    let condition = singular.max() / singular.min();
+    let condition = crate::estimation::condition(&zw);
     let inverse = zw
         .clone()
         .try_inverse()

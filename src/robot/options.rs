@@ -16,7 +16,7 @@ use super::identify::RobotSettings;
 use super::instruments::RobotIteration;
 use super::joint_noise::RobotNoiseSettings;
 use crate::error::{Error, Result};
-use crate::settings::{RawSettings, SETTINGS};
+use crate::settings::{RawSettings, SETTINGS, number_text};
 
 /// The settings a robot identification reads.
 pub const ROBOT_SETTING_KEYS: [&str; 8] = [
@@ -42,6 +42,9 @@ pub struct RobotOptions {
     /// The decimation factor asked for (`nd`), else found from `fp` at the data's rate.
     pub nd: Option<usize>,
     pub fp: f64,
+    /// Whether `fp` was given (not the default): given with `nd`, it must lie below the
+    /// decimated Nyquist frequency, as the axis requires.
+    pub fp_given: bool,
     pub iteration: RobotIteration,
     pub noise: RobotNoiseSettings,
 }
@@ -52,6 +55,7 @@ impl Default for RobotOptions {
             settings: RobotSettings::default(),
             nd: None,
             fp: DEFAULT_FP,
+            fp_given: false,
             iteration: RobotIteration::default(),
             noise: RobotNoiseSettings::default(),
         }
@@ -62,9 +66,20 @@ impl RobotOptions {
     /// The settings for data sampled every `ts` seconds: the decimation factor `nd` as
     /// asked, or round(0.8·(fs/2)/fp) as the axis finds it (10 at 1 kHz with fp 40 Hz).
     pub fn settings_at(&self, ts: f64) -> Result<RobotSettings> {
+        let nyquist = 0.5 / ts;
         let nd = match self.nd {
+            Some(nd) if self.fp_given && !(self.fp < nyquist / nd as f64) => {
+                return Err(Error::setting(
+                    "fp",
+                    format!(
+                        "cut-off {} Hz is not below the decimated Nyquist frequency {} Hz (fs/2/nd with nd = {nd})",
+                        number_text(self.fp),
+                        number_text(nyquist / nd as f64)
+                    ),
+                ));
+            }
             Some(nd) => nd,
-            None => crate::settings::factor_for_cutoff(self.fp, 0.5 / ts)?,
+            None => crate::settings::factor_for_cutoff(self.fp, nyquist)?,
         };
         Ok(RobotSettings {
             nd,
@@ -86,6 +101,12 @@ impl RobotOptions {
                     .map_err(|e| joint_setting_error(&robot.path, name, "fp", e))
             })
             .collect::<Result<_>>()?;
+        for (j, name) in robot.joints.iter().zip(&names) {
+            if let Some(fq) = j.fq {
+                own_cutoff_below_nyquist(fq, 0.5 / ts)
+                    .map_err(|e| joint_setting_error(&robot.path, name, "fq", e))?;
+            }
+        }
         Ok(RobotSettings {
             joint_fq: robot.joints.iter().map(|j| j.fq).collect(),
             joint_nd,
@@ -124,6 +145,7 @@ pub fn robot_options(raw: &RawSettings) -> Result<RobotOptions> {
         settings,
         nd,
         fp: raw.fp.unwrap_or(DEFAULT_FP),
+        fp_given: raw.fp.is_some(),
         iteration: RobotIteration {
             max_iter: positive("max_iter", raw.max_iter, defaults.iteration.max_iter)?,
             ..defaults.iteration
@@ -133,6 +155,21 @@ pub fn robot_options(raw: &RawSettings) -> Result<RobotOptions> {
             ..defaults.noise
         },
     })
+}
+
+/// A joint's own position cut-off lies in (0, Nyquist).
+fn own_cutoff_below_nyquist(fq: f64, nyquist: f64) -> Result<()> {
+    if fq > 0.0 && fq < nyquist {
+        return Ok(());
+    }
+    Err(Error::setting(
+        "fq",
+        format!(
+            "{} Hz is outside (0, {}) Hz: it must be positive and below the Nyquist frequency of the data",
+            number_text(fq),
+            number_text(nyquist)
+        ),
+    ))
 }
 
 /// A setting's error, said of joint `joint`'s own value of it (`[joints.NAME] key` in the

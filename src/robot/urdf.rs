@@ -6,7 +6,11 @@
 //! link's moving joint's frame), as pinocchio's URDF reader does, so a hand or a tool
 //! flange is part of the last moving body. What the dynamics here cannot represent is
 //! refused with the element named: a floating, planar or spherical joint, a mimic joint, a
-//! link with two parents (a closed chain), more than one root.
+//! link with two parents (a closed chain), more than one root, joints cut off from the root.
+//! So is what no robot has: a name that is empty, given twice, or not a plain word (joint
+//! names become data columns and description keys), a number that is not finite, an
+//! inertia that is not positive semi-definite, more than [`MAX_MOVING_JOINTS`] moving joints
+//! or more than [`MAX_ELEMENTS`] links and joints.
 
 use std::collections::HashMap;
 use std::path::Path;
@@ -17,6 +21,13 @@ use super::chain::{Chain, ChainJoint, JointKind};
 use super::inertia::BodyInertia;
 use super::spatial::Transform;
 use crate::error::{Error, Result};
+
+/// The most moving joints a chain may have: the dynamics and the base-parameter search grow
+/// with the square and the cube of it, and no fixed-base arm has more.
+pub const MAX_MOVING_JOINTS: usize = 16;
+
+/// The most links plus joints (fixed ones included) a URDF may have.
+pub const MAX_ELEMENTS: usize = 2_000;
 
 /// Reads `path` as a URDF robot in the gravity `gravity` (base frame, m/s²).
 pub fn read_chain(path: &Path, gravity: Vector3<f64>) -> Result<Chain> {
@@ -35,7 +46,9 @@ pub fn read_chain(path: &Path, gravity: Vector3<f64>) -> Result<Chain> {
 
 /// The chain of a URDF document; the error says what in the document is wrong.
 pub fn chain_from_urdf_text(text: &str, gravity: Vector3<f64>) -> Result<Chain, String> {
+    check_element_count(text)?;
     let robot = urdf_rs::read_from_string(text).map_err(|e| format!("not a URDF document: {e}"))?;
+    check_names(&robot)?;
     check_joints(&robot)?;
     let tree = Tree::of(&robot)?;
     let mut walk = Walk {
@@ -43,6 +56,7 @@ pub fn chain_from_urdf_text(text: &str, gravity: Vector3<f64>) -> Result<Chain, 
         joints: Vec::new(),
     };
     walk.link(tree.root, None, Transform::identity())?;
+    check_all_reached(&robot, &walk.joints)?;
     if walk.joints.is_empty() {
         return Err(format!("robot `{}` has no moving joint", robot.name));
     }
@@ -53,9 +67,75 @@ pub fn chain_from_urdf_text(text: &str, gravity: Vector3<f64>) -> Result<Chain, 
     })
 }
 
+/// Refuses, before parsing, a document with more `<link` and `<joint` elements than any
+/// robot idim identifies (the parse and the walk would otherwise take minutes).
+fn check_element_count(text: &str) -> Result<(), String> {
+    let count = text.matches("<link").count() + text.matches("<joint").count();
+    if count > MAX_ELEMENTS {
+        return Err(format!(
+            "{count} links and joints: more than the {MAX_ELEMENTS} idim reads"
+        ));
+    }
+    Ok(())
+}
+
+/// Names are non-empty, given once each (links among links, joints among joints), and a
+/// joint's name is a plain word: no comma, quote or control character, since it becomes a
+/// data column and a description key.
+fn check_names(robot: &urdf_rs::Robot) -> Result<(), String> {
+    let links = robot.links.iter().map(|l| ("link", l.name.as_str()));
+    let joints = robot.joints.iter().map(|j| ("joint", j.name.as_str()));
+    let mut seen = std::collections::HashSet::new();
+    for (what, name) in links.chain(joints) {
+        if name.trim().is_empty() {
+            return Err(format!("a {what} has an empty name"));
+        }
+        if !seen.insert((what, name)) {
+            return Err(format!("{what} `{name}` is defined twice"));
+        }
+        let odd = name
+            .chars()
+            .find(|c| c.is_control() || matches!(c, ',' | '"' | '\'' | ';'));
+        if let (Some(c), "joint") = (odd, what) {
+            return Err(format!(
+                "joint `{}`: its name holds {c:?}, which a data column cannot (letters, digits, `_`, `-`, `.` and spaces are fine)",
+                name.escape_debug()
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Every moving joint is reached from the root: one left out hangs from a loop of links
+/// cut off from the rest, which a single root cannot hold.
+fn check_all_reached(robot: &urdf_rs::Robot, reached: &[ChainJoint]) -> Result<(), String> {
+    let moving = robot
+        .joints
+        .iter()
+        .filter(|j| j.joint_type != urdf_rs::JointType::Fixed);
+    let left: Vec<&str> = moving
+        .map(|j| j.name.as_str())
+        .filter(|name| !reached.iter().any(|r| r.name == *name))
+        .collect();
+    if !left.is_empty() {
+        return Err(format!(
+            "joints {} are not reached from the root link: their links form a loop cut off from the robot",
+            left.join(", ")
+        ));
+    }
+    if reached.len() > MAX_MOVING_JOINTS {
+        return Err(format!(
+            "{} moving joints: more than the {MAX_MOVING_JOINTS} idim identifies",
+            reached.len()
+        ));
+    }
+    Ok(())
+}
+
 fn check_joints(robot: &urdf_rs::Robot) -> Result<(), String> {
     use urdf_rs::JointType as T;
     for joint in &robot.joints {
+        check_joint_numbers(joint)?;
         match joint.joint_type {
             T::Revolute | T::Continuous | T::Prismatic | T::Fixed => {}
             ref other => {
@@ -199,6 +279,26 @@ impl Walk<'_> {
     }
 }
 
+/// A joint's origin, axis and limits are finite numbers (a limit of inf is no limit only when
+/// both are left out: urdf-rs reads a missing limit as 0).
+fn check_joint_numbers(joint: &urdf_rs::Joint) -> Result<(), String> {
+    let fields = [
+        ("origin xyz", &joint.origin.xyz.0[..]),
+        ("origin rpy", &joint.origin.rpy.0[..]),
+        ("axis", &joint.axis.xyz.0[..]),
+        ("limit", &[joint.limit.lower, joint.limit.upper][..]),
+    ];
+    for (field, values) in fields {
+        if values.iter().any(|v| !v.is_finite()) {
+            return Err(format!(
+                "joint `{}`: its {field} must be finite numbers, found {values:?}",
+                joint.name
+            ));
+        }
+    }
+    Ok(())
+}
+
 fn pose(p: &urdf_rs::Pose) -> Transform {
     Transform::from_xyz_rpy(p.xyz.0, p.rpy.0)
 }
@@ -217,22 +317,40 @@ fn link_inertia(link: &urdf_rs::Link) -> Result<BodyInertia, String> {
         i.iyz,
         i.izz,
     ];
-    if values.iter().any(|v| !v.is_finite()) || inertial.mass.value < 0.0 {
+    let origin = inertial.origin.xyz.0.iter().chain(&inertial.origin.rpy.0);
+    if values.iter().chain(origin).any(|v| !v.is_finite()) || inertial.mass.value < 0.0 {
         return Err(format!(
-            "link `{}`: the inertial's mass and inertia must be finite and the mass not negative, found mass {} and inertia {:?}",
+            "link `{}`: the inertial's origin, mass and inertia must be finite and the mass not negative, found mass {}, inertia {:?}, origin {:?} {:?}",
             link.name,
             inertial.mass.value,
-            &values[1..]
+            &values[1..],
+            inertial.origin.xyz.0,
+            inertial.origin.rpy.0
         ));
     }
     let frame = pose(&inertial.origin);
     let about_com = Matrix3::new(
         i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz,
     );
+    check_semi_definite(&link.name, &about_com)?;
     let r = frame.rotation;
     Ok(BodyInertia::from_com(
         inertial.mass.value,
         frame.translation,
         r * about_com * r.transpose(),
     ))
+}
+
+/// A rotational inertia about the centre of mass has no negative principal moment (beyond
+/// the rounding of a file printed to a few digits).
+fn check_semi_definite(link: &str, about_com: &Matrix3<f64>) -> Result<(), String> {
+    let moments = about_com.symmetric_eigenvalues();
+    let scale = moments.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    let least = moments.min();
+    if least < -1e-9 * scale {
+        return Err(format!(
+            "link `{link}`: its inertia has a negative principal moment ({least:e} kg m²): no body has one"
+        ));
+    }
+    Ok(())
 }
