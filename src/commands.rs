@@ -369,7 +369,8 @@ fn mc_config(args: &MonteCarloArgs) -> Result<McConfig> {
             (n, r)
         })
         .collect();
-    let controller = idim::settings::controller(&flags, &Default::default())?;
+    let controller =
+        idim::settings::controller(&flags, &Default::default(), idim::synthetic::EMPS_TS)?;
     Ok(McConfig {
         noise: args.noise,
         plant: args.plant_law.integration()?,

@@ -167,7 +167,7 @@ fn run_simulate(args: &SimulateArgs) -> Result<()> {
     let experiment = Experiment {
         reference,
         ts,
-        controller: idim::settings::controller(plant, &scalars)?,
+        controller: idim::settings::controller(plant, &scalars, ts)?,
         model,
         theta,
         noise: args.noise,

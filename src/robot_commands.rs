@@ -64,6 +64,12 @@ pub fn simulate(args: &SimulateArgs, robot_path: &Path) -> Result<()> {
     idim::output::check_not_an_input(&args.out, &[robot_path, &robot.urdf])?;
     let stepping = Stepping::default();
     let duration = robot_duration(args.duration, stepping)?;
+    // The settings file is read and the joints' settings are checked against the sample
+    // rate before the run (a robot takes only the settings every joint shares).
+    let raw = crate::commands::raw_settings(&args.plant.raw, args.plant.config.as_deref())?;
+    let decimators = robot_options(&raw)?
+        .settings_for(&robot, stepping.ts)?
+        .decimators(robot.model.chain.joint_names().len())?;
     let samples = (duration / stepping.ts).round() as usize;
     let excitation = args.excitation.excitation(args.excitation_seed);
     let reference = excitation.reference(&robot.model.chain, stepping.ts, samples);
@@ -98,9 +104,6 @@ pub fn simulate(args: &SimulateArgs, robot_path: &Path) -> Result<()> {
         format!("condition number of the base regressor on this excitation = {condition:.1}"),
     ];
     let joints = robot.model.chain.joint_names();
-    let decimators = RobotOptions::default()
-        .settings_for(&robot, stepping.ts)?
-        .decimators(joints.len())?;
     for ((joint, tau), decimator) in joints.iter().zip(&data.tau).zip(&decimators) {
         let share = idim::robot::identify::effort_above_passband(tau, decimator)?;
         if share > idim::robot::identify::RINGING_SHARE {

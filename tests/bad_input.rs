@@ -489,6 +489,21 @@ fn monte_carlo_shards_are_checked_when_merged() {
         &["montecarlo", "merge", "runs.jsonl", "negative.jsonl"],
         "negative.jsonl: line 3: run of seed",
     );
+    // Issue 34: a setting of no method and no error was counted as a run.
+    let mut lines: Vec<serde_json::Value> = text
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    *lines[2]
+        .pointer_mut("/record/settings/0/methods")
+        .expect("the methods") = serde_json::json!([]);
+    let out: Vec<String> = lines.iter().map(|l| l.to_string()).collect();
+    std::fs::write(d.join("empty.jsonl"), out.join("\n") + "\n").unwrap();
+    fails(
+        d,
+        &["montecarlo", "merge", "empty.jsonl"],
+        "empty.jsonl: line 3: run of seed 2, good: no method's outcome and no error",
+    );
 }
 
 #[test]
@@ -800,7 +815,7 @@ fn what_used_to_panic_or_exhaust_memory_gets_one_clear_line() {
     fails(
         d,
         &["identify", "zero.csv"],
-        "zero.csv: cannot read the file: is a device",
+        "zero.csv: is a device, not a regular file",
     );
     let fifo = std::process::Command::new("mkfifo")
         .arg(d.join("fifo.csv"))
@@ -809,7 +824,7 @@ fn what_used_to_panic_or_exhaust_memory_gets_one_clear_line() {
         fails(
             d,
             &["identify", "fifo.csv"],
-            "fifo.csv: cannot read the file: is a FIFO",
+            "fifo.csv: is a FIFO (named pipe), not a regular file",
         );
     }
     std::fs::write(d.join("runs.script"), "mc_runs 1000000000\n").unwrap();
@@ -1262,4 +1277,103 @@ fn robot_settings_that_aborted_or_hung_are_refused_by_name() {
     let mut both = identify("arm.toml");
     both.extend(["--fp", "60", "--nd", "10"]);
     fails(d, &both, "not below the decimated Nyquist frequency 50 Hz");
+}
+
+/// Grammar values that ran for ever or were silently overridden: a ripple period of 1e-300
+/// (38 s on a 5 s record), a controller key given twice (the last was kept), and a velocity
+/// filter at or above the data's Nyquist frequency, on the axis and on a robot's joint.
+#[test]
+fn grammar_values_that_hung_or_were_overridden_are_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let simulate = |extra: &[&'static str]| {
+        let mut args = vec!["simulate", "--duration", "2", "--out", "run.csv"];
+        args.extend_from_slice(extra);
+        args
+    };
+    fails(
+        d,
+        &simulate(&["--model", "inertia + viscous + ripple(period = 1e-300)"]),
+        "`period` is at least 1e-6",
+    );
+    fails(
+        d,
+        &simulate(&["--controller", "pd(kvff = 1, kvff = 2)"]),
+        "`kvff` is given twice",
+    );
+    fails(
+        d,
+        &simulate(&["--controller", "pd(velocity = filtered(hz = 500))"]),
+        "invalid setting `controller`: `filtered(hz = 500)` is not below the Nyquist frequency of the data, 500 Hz",
+    );
+    let o = idim(
+        d,
+        &simulate(&["--controller", "pd(velocity = filtered(hz = 499))"]),
+    );
+    assert!(o.ok, "{}", o.stderr);
+    fails(
+        d,
+        &[
+            "identify",
+            "run.csv",
+            "--method",
+            "ls",
+            "--controller",
+            "pd(velocity = filtered(hz = 800))",
+        ],
+        "is not below the Nyquist frequency of the data, 500 Hz",
+    );
+    common::planar_variant(
+        d,
+        "filtered.toml",
+        &[(
+            "kv = 4.0",
+            "kv = 4.0\ncontroller = \"pd(velocity = filtered(hz = 700))\"",
+        )],
+    );
+    fails(
+        d,
+        &[
+            "simulate",
+            "--robot",
+            "filtered.toml",
+            "--duration",
+            "1",
+            "--out",
+            "arm.csv",
+        ],
+        "[joints.elbow] controller in filtered.toml: `filtered(hz = 700)` is not below",
+    );
+}
+
+/// `simulate --robot` reads its settings file and refuses the axis's settings: a missing
+/// `--config` exited 0 and `--kp` was dropped without a word.
+#[test]
+fn robot_simulate_reads_its_config_and_refuses_the_axis_settings() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let robot = common::planar_variant(d, "arm.toml", &[]);
+    let robot = robot.to_str().unwrap();
+    let simulate = |extra: &[&'static str]| {
+        let mut args = vec![
+            "simulate",
+            "--robot",
+            robot,
+            "--duration",
+            "1",
+            "--out",
+            "arm.csv",
+        ];
+        args.extend_from_slice(extra);
+        args
+    };
+    fails(d, &simulate(&["--config", "missing.toml"]), "missing.toml");
+    fails(d, &simulate(&["--kp", "30"]), "`kp`");
+    assert!(
+        !d.join("arm.csv").exists(),
+        "a refused run wrote its output"
+    );
+    std::fs::write(d.join("shared.toml"), "fq = 30\n").unwrap();
+    let o = idim(d, &simulate(&["--config", "shared.toml"]));
+    assert!(o.ok, "{}", o.stderr);
 }

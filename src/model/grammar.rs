@@ -71,7 +71,7 @@ fn parse_term(text: &str) -> Result<Term, String> {
             shape: args.positive("shape", Some(2.0))?,
         },
         "ripple" => Term::Ripple {
-            period: args.positive("period", None)?,
+            period: ripple_period(args.positive("period", None)?)?,
             harmonics: args.count("harmonics", 1)?,
         },
         "position" => Term::Position {
@@ -225,7 +225,22 @@ impl<'de> serde::Deserialize<'de> for Terms {
     }
 }
 
-/// The terms in the canonical text form.
+/// The shortest ripple period taken, in the position's unit: a micrometre or microradian
+/// of travel. Below it the ripple's sine is evaluated at arguments so large that its value
+/// is noise (and its argument reduction slow: 38 s on a 5 s record at 1e-300).
+pub const MIN_RIPPLE_PERIOD: f64 = 1e-6;
+
+fn ripple_period(period: f64) -> Result<f64, String> {
+    if period < MIN_RIPPLE_PERIOD {
+        return Err(format!(
+            "`period` is at least {} (a micrometre or microradian of travel), found {}",
+            number_text(MIN_RIPPLE_PERIOD),
+            number_text(period)
+        ));
+    }
+    Ok(period)
+}
+
 /// The text a term starts from when it is added (its required numbers at a typical
 /// value: a ripple needs its period, Stribeck friction its velocity).
 pub fn term_example(name: &str) -> String {
@@ -239,6 +254,7 @@ pub fn term_example(name: &str) -> String {
     }
 }
 
+/// The terms in the canonical text form.
 pub fn terms_text(terms: &[Term]) -> String {
     terms.iter().map(term_text).collect::<Vec<_>>().join(" + ")
 }
@@ -289,6 +305,10 @@ mod tests {
             ),
             ("inertia + viscous(directions = 3)", "found 3"),
             ("inertia + coulomb(period = 1)", "`coulomb` has no `period`"),
+            (
+                "inertia + ripple(period = 1e-300)",
+                "`period` is at least 1e-6 (a micrometre or microradian of travel), found 1e-300",
+            ),
             ("inertia + offset(x = 1)", "`offset` takes no numbers"),
             (
                 "inertia + ripple(period = x)",

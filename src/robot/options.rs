@@ -102,6 +102,14 @@ impl RobotOptions {
             })
             .collect::<Result<_>>()?;
         for (j, name) in robot.joints.iter().zip(&names) {
+            crate::simulation::check_law_at(&j.law, ts).map_err(|e| {
+                joint_setting_error(
+                    &robot.path,
+                    name,
+                    "controller",
+                    Error::setting("controller", e),
+                )
+            })?;
             if let Some(fq) = j.fq {
                 own_cutoff_below_nyquist(fq, 0.5 / ts)
                     .map_err(|e| joint_setting_error(&robot.path, name, "fq", e))?;

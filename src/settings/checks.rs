@@ -87,9 +87,10 @@ pub(super) fn filters(raw: &RawSettings, preset: Preset, fs: f64) -> Result<Filt
 }
 
 /// The PD controller and drive: each gain from the settings, else the data file, else the
-/// EMPS values.
-pub fn controller(raw: &RawSettings, file: &FileScalars) -> Result<Controller> {
-    Ok(Controller {
+/// EMPS values; the law must suit data sampled every `ts` seconds (a velocity filter below
+/// Nyquist).
+pub fn controller(raw: &RawSettings, file: &FileScalars, ts: f64) -> Result<Controller> {
+    let controller = Controller {
         kp: gain("kp", raw.kp.or(file.kp).unwrap_or(Controller::EMPS.kp))?,
         kv: gain("kv", raw.kv.or(file.kv).unwrap_or(Controller::EMPS.kv))?,
         gtau: gain(
@@ -108,7 +109,10 @@ pub fn controller(raw: &RawSettings, file: &FileScalars) -> Result<Controller> {
         saturation: Controller::EMPS.saturation,
         law: ControlLaw::default(),
     }
-    .with_law(declared_law(raw)?))
+    .with_law(declared_law(raw)?);
+    crate::simulation::check_law_at(&controller.law, ts)
+        .map_err(|e| Error::setting("controller", e))?;
+    Ok(controller)
 }
 
 /// The declared law; its delay, if it gives one, must not contradict `delay`.

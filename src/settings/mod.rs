@@ -107,7 +107,7 @@ impl RawSettings {
         let preset = self.preset.unwrap_or_default();
         let filters = checks::filters(self, preset, fs)?;
         let model = checks::model(self, preset)?;
-        let controller = checks::controller(self, file)?;
+        let controller = checks::controller(self, file, 1.0 / fs)?;
         let iteration = checks::iteration(self, preset, &model)?;
         let noise_model = checks::noise_model(self)?;
         let (derivatives_ls_iv, derivatives_aiv) = checks::derivatives(self);

@@ -35,11 +35,17 @@ pub fn parse_law(text: &str) -> Result<ControlLaw, String> {
         ));
     }
     let mut law = ControlLaw::default();
+    let mut seen: Vec<&str> = Vec::new();
     for part in split_top_level(inner)? {
         let Some((key, value)) = part.split_once('=') else {
             return Err(format!("expected `key = value`, found `{}`", part.trim()));
         };
-        set(&mut law, key.trim(), value.trim())?;
+        let key = key.trim();
+        if seen.contains(&key) {
+            return Err(format!("`{key}` is given twice; give it once"));
+        }
+        seen.push(key);
+        set(&mut law, key, value.trim())?;
     }
     let integral = law.ki != 0.0;
     if name == "pd" && integral {
@@ -49,6 +55,20 @@ pub fn parse_law(text: &str) -> Result<ControlLaw, String> {
         return Err("`pid` needs `ki = …` (a positive number)".into());
     }
     Ok(law)
+}
+
+/// The law's velocity filter, if it has one, lies below the Nyquist frequency of data
+/// sampled every `ts` seconds: at or above it the filter is no low-pass of that data.
+pub fn check_law_at(law: &ControlLaw, ts: f64) -> Result<(), String> {
+    let nyquist = 0.5 / ts;
+    match law.velocity {
+        VelocityEstimate::Filtered { hz } if hz >= nyquist => Err(format!(
+            "`filtered(hz = {})` is not below the Nyquist frequency of the data, {} Hz",
+            number_text(hz),
+            number_text(nyquist)
+        )),
+        _ => Ok(()),
+    }
 }
 
 /// The comma-separated parts at the top level (the comma inside `filtered(hz = …)` is not).
@@ -185,9 +205,26 @@ mod tests {
             ("pd(velocity = filtered(hz = -1))", "`hz` must be positive"),
             ("pd(gain = 1)", "unknown `gain`"),
             ("pd(velocity = one-step", "expected `)`"),
+            ("pd(kvff = 1, kvff = 2)", "`kvff` is given twice"),
+            (
+                "pid(ki = 1, velocity = true, ki = 2)",
+                "`ki` is given twice",
+            ),
         ] {
             let err = parse_law(text).unwrap_err();
             assert!(err.contains(expected), "{text}: {err}");
         }
+    }
+
+    #[test]
+    fn a_velocity_filter_must_lie_below_nyquist() {
+        let law = parse_law("pd(velocity = filtered(hz = 500))").unwrap();
+        let err = check_law_at(&law, 1e-3).unwrap_err();
+        assert!(
+            err.contains("not below the Nyquist frequency of the data, 500 Hz"),
+            "{err}"
+        );
+        assert!(check_law_at(&law, 1e-4).is_ok());
+        assert!(check_law_at(&ControlLaw::default(), 1e-3).is_ok());
     }
 }
