@@ -494,6 +494,19 @@ pub const MAX_RECORD_VALUE: f64 = 1e100;
 fn record_problem(config: &McConfig, r: &RunRecord) -> Option<String> {
     let b = config.model.len();
     r.settings.iter().find_map(|s| {
+        if s.methods.is_empty() && s.error.is_none() {
+            return Some(format!(
+                "run of seed {}, {}: no method's outcome and no error (expected one of {} or the error that stopped the run)",
+                r.seed,
+                s.setting,
+                config
+                    .methods
+                    .iter()
+                    .map(|m| m.title())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ));
+        }
         s.methods.iter().find_map(|m| {
             let at = format!("run of seed {}, {} {}", r.seed, s.setting, m.method.title());
             estimate_problem(

@@ -776,3 +776,76 @@ fn w_refuses_a_fifo_at_the_tuned_name_without_reading_it() {
         .expect("`w` returned within 20 s");
     assert!(warning && message.contains("not overwritten"), "{message}");
 }
+
+/// Shell and editor habits over SSH: Ctrl-W, Ctrl-S, Ctrl-R, Ctrl-X, Ctrl-P and Alt-w after
+/// a knob turn neither write the tuned description nor step, reset or pin; the plain keys
+/// still do.
+#[test]
+fn ctrl_and_alt_letters_do_not_do_the_plain_keys_action() {
+    let dir = tempfile::tempdir().unwrap();
+    let (data, _) = planar_data(dir.path());
+    let robot = common::planar_variant(dir.path(), "arm.toml", &[]);
+    let tuned = dir.path().join("arm.tuned.toml");
+    let mut h = headless(&data, &robot, 100, 30);
+    press(&mut h, "] j j j j j l");
+    let turned = h.app.tuning.clone();
+    let before = h.screen();
+    for c in ['w', 's', 'r', 'x', 'p', 'R', 'X', 'l', 'j'] {
+        for held in [KeyModifiers::CONTROL, KeyModifiers::ALT] {
+            for command in h.app.key(KeyEvent::new(KeyCode::Char(c), held)) {
+                for reply in h.engine.settle(command) {
+                    h.app.receive(reply);
+                }
+            }
+        }
+    }
+    assert!(!tuned.exists(), "a held key wrote the tuned description");
+    assert_eq!(h.app.tuning, turned, "a held key turned a knob");
+    assert_eq!(h.screen(), before, "a held key changed the screen");
+    press(&mut h, "w");
+    assert!(tuned.exists(), "w itself writes");
+}
+
+/// A script whose `w` writes nothing fails on that line, as the axis's refused save does:
+/// nothing tuned, or a file of the tuned name that idim did not write (it exited 0).
+#[test]
+fn a_scripts_refused_w_fails_the_script_on_its_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let (data, _) = planar_data(dir.path());
+    let robot = common::planar_variant(dir.path(), "arm.toml", &[]);
+    let run = |script: &str| {
+        let path = dir.path().join("w.txt");
+        std::fs::write(&path, script).unwrap();
+        std::process::Command::new(env!("CARGO_BIN_EXE_idim"))
+            .current_dir(dir.path())
+            .args(["tui", data.to_str().unwrap(), "--robot", "arm.toml"])
+            .args(["--script", "w.txt", "--screen-out", "final.txt"])
+            .output()
+            .unwrap()
+    };
+    let nothing = run("key j\nkey w\n");
+    let err = String::from_utf8_lossy(&nothing.stderr);
+    assert!(!nothing.status.success(), "{err}");
+    assert!(
+        err.contains("w.txt") && err.contains("line 2") && err.contains("nothing to write"),
+        "{err}"
+    );
+    std::fs::write(dir.path().join("arm.tuned.toml"), "urdf = \"mine.urdf\"\n").unwrap();
+    let tune_kp = "key ]\nkey j\nkey j\nkey j\nkey j\nkey j\nkey l\nkey w\n";
+    let foreign = run(tune_kp);
+    let err = String::from_utf8_lossy(&foreign.stderr);
+    assert!(!foreign.status.success(), "{err}");
+    assert!(
+        err.contains("line 8") && err.contains("idim did not write it"),
+        "{err}"
+    );
+    std::fs::remove_file(dir.path().join("arm.tuned.toml")).unwrap();
+    let written = run(tune_kp);
+    assert!(
+        written.status.success(),
+        "{}",
+        String::from_utf8_lossy(&written.stderr)
+    );
+    assert!(dir.path().join("arm.tuned.toml").exists());
+    let _ = robot;
+}

@@ -2135,3 +2135,35 @@ fn warnings_name_the_model_screen_where_they_name_model_or_controller_flags() {
     let margin = in_knob_words("lower --low-speed to 0.01 and set --low-speed-margin 3");
     assert_eq!(margin, "lower low_speed to 0.01 and set low_speed_margin 3");
 }
+
+/// Shell and editor habits over SSH: Ctrl or Alt with a letter is not the letter. Ctrl-W
+/// wrote `idim.toml`, Ctrl-E the report files, Ctrl-U undid, Ctrl-S stepped, Ctrl-R reset,
+/// Ctrl-X restarted and Ctrl-P pinned; now each does nothing, and Ctrl-C still quits.
+#[test]
+fn ctrl_and_alt_letters_do_not_do_the_plain_keys_action() {
+    let (_, mut app) = app_with(TuiArgs::default());
+    app.update(Action::Increase);
+    let settings = app.settings.clone();
+    let raw = app.raw.clone();
+    let status = app.status.clone();
+    for c in "weusrxpPRXjklhvmdn[]".chars() {
+        for held in [KeyModifiers::CONTROL, KeyModifiers::ALT] {
+            let commands = app.key(KeyEvent::new(KeyCode::Char(c), held));
+            assert!(commands.is_empty(), "{held:?} + {c}: {commands:?}");
+            assert_eq!(
+                app.settings, settings,
+                "{held:?} + {c} changed the settings"
+            );
+            assert_eq!(app.raw, raw, "{held:?} + {c} changed a knob");
+            assert_eq!(app.status, status, "{held:?} + {c} said something");
+            assert!(
+                app.overlay().is_none(),
+                "{held:?} + {c} opened {:?}",
+                app.overlay()
+            );
+        }
+    }
+    assert!(!app.quit);
+    app.key(KeyEvent::new(KeyCode::Char('c'), KeyModifiers::CONTROL));
+    assert!(app.quit, "Ctrl-C quits");
+}

@@ -68,20 +68,39 @@ pub fn tuned_description_text(
             }
         }
     }
-    let mut text = format!("{TUNED_MARK} from {source}\n");
+    let mut text = format!("{TUNED_MARK} from {}\n", comment_text(source));
     for note in notes {
-        text.push_str(&format!("{NOTE}{note}\n"));
+        text.push_str(&format!("{NOTE}{}\n", comment_text(note)));
     }
     text.push_str(&doc.to_string());
     Ok(text)
 }
 
-/// The table under `key` in `parent`, made when missing; None when `key` holds a value.
+/// `text` as the body of one comment line: a control character (a newline in a file
+/// name would end the comment and put the rest into the file as TOML) is written as its
+/// escape, `\n`.
+fn comment_text(text: &str) -> String {
+    text.chars()
+        .map(|c| match c.is_control() {
+            true => c.escape_default().to_string(),
+            false => c.to_string(),
+        })
+        .collect()
+}
+
+/// The table under `key` in `parent`, made when missing, and an inline table (`joints =
+/// { elbow = { … } }`) made a table of its own; None when `key` holds another value.
 fn table_under<'a>(parent: &'a mut Table, key: &str) -> Option<&'a mut Table> {
-    parent
+    let item = parent
         .entry(key)
-        .or_insert_with(|| Item::Table(Table::new()))
-        .as_table_mut()
+        .or_insert_with(|| Item::Table(Table::new()));
+    if item.is_inline_table() {
+        *item = match std::mem::take(item).into_table() {
+            Ok(table) => Item::Table(table),
+            Err(item) => item,
+        };
+    }
+    item.as_table_mut()
 }
 
 /// `text` without the mark and the notes a tuned description starts with, so that tuning a
@@ -221,5 +240,44 @@ mod tests {
     fn a_description_that_does_not_parse_is_named() {
         let error = tuned_description_text("urdf = ", "arm.toml", &[], &[]).unwrap_err();
         assert!(error.starts_with("arm.toml: "), "{error}");
+    }
+
+    /// A newline in the source's name or a note stays inside its comment: the file reads
+    /// back to the same keys (it injected `urdf = …` before).
+    #[test]
+    fn names_and_notes_cannot_inject_toml() {
+        let text = tuned_description_text(
+            ORIGINAL,
+            "arm\nurdf = \"evil.urdf\"\n.toml",
+            &[elbow(None, None)],
+            &["idim tui 'd\r\n[defaults]\nkp = 1.csv'".into()],
+        )
+        .unwrap();
+        let parsed: toml::Table = toml::from_str(&text).unwrap();
+        assert_eq!(parsed["urdf"].as_str(), Some("arm.urdf"), "{text}");
+        assert_eq!(parsed["defaults"]["kp"].as_float(), Some(40.0), "{text}");
+        assert!(
+            text.starts_with(&format!("{TUNED_MARK} from arm\\nurdf")),
+            "{text}"
+        );
+    }
+
+    /// Joints given as inline tables are tuned as well (`w` refused them before).
+    #[test]
+    fn inline_joint_tables_are_tuned() {
+        for original in [
+            "urdf = \"arm.urdf\"\njoints = { elbow = { kv = 4.0, fq = 30.0 } }\n",
+            "urdf = \"arm.urdf\"\n[joints]\nelbow = { kv = 4.0, fq = 30.0 }\n",
+        ] {
+            let text =
+                tuned_description_text(original, "arm.toml", &[elbow(None, Some(45.0))], &[])
+                    .unwrap();
+            let parsed: toml::Table = toml::from_str(&text).unwrap();
+            let joint = &parsed["joints"]["elbow"];
+            assert_eq!(joint["kv"].as_float(), Some(4.4), "{text}");
+            assert_eq!(joint["fp"].as_float(), Some(45.0), "{text}");
+            assert!(joint.get("fq").is_none(), "{text}");
+            assert_eq!(parsed["urdf"].as_str(), Some("arm.urdf"), "{text}");
+        }
     }
 }

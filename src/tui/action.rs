@@ -490,19 +490,18 @@ impl Action {
 }
 
 /// The action a key press stands for, outside text entry: the key map is the table's
-/// `keys` column (modifiers other than Ctrl-C are not told apart).
+/// `keys` column. A key held with Ctrl or Alt is its own key, never the plain one: over
+/// SSH, shell and editor habits (Ctrl-W, Ctrl-S, Ctrl-U, Alt-B) must not write files or
+/// change state. Shift is not told apart (a terminal sends `R` with or without it).
 pub fn action_for_key(key: KeyEvent) -> Option<Action> {
-    let control = key.modifiers.contains(KeyModifiers::CONTROL);
+    let held = key.modifiers & (KeyModifiers::CONTROL | KeyModifiers::ALT);
     ACTIONS.iter().map(|a| a.action).find(|&action| {
         action
             .info()
             .keys
             .split(' ')
             .any(|name| match parse_key(key_name(name)) {
-                Some(k) if k.modifiers.contains(KeyModifiers::CONTROL) => {
-                    control && k.code == key.code
-                }
-                Some(k) => k.code == key.code && !(control && key.code == KeyCode::Char('c')),
+                Some(k) => k.code == key.code && k.modifiers == held,
                 None => false,
             })
     })
@@ -567,6 +566,33 @@ mod tests {
                 let event = parse_key(key_name(key))
                     .unwrap_or_else(|| panic!("key `{key}` of {} does not parse", info.name));
                 assert_eq!(action_for_key(event), Some(info.action), "key `{key}`");
+            }
+        }
+    }
+
+    #[test]
+    fn a_key_held_with_ctrl_or_alt_is_never_the_plain_key() {
+        for info in ACTIONS {
+            for key in info.keys.split(' ') {
+                let Some(plain) = parse_key(key_name(key)) else {
+                    continue;
+                };
+                if plain.modifiers != KeyModifiers::NONE {
+                    continue;
+                }
+                for held in [KeyModifiers::CONTROL, KeyModifiers::ALT] {
+                    let event = KeyEvent::new(plain.code, held);
+                    let expected = (event
+                        == KeyEvent::new(KeyCode::Char('c'), KeyModifiers::CONTROL))
+                    .then_some(Action::Quit);
+                    assert_eq!(action_for_key(event), expected, "{held:?} + `{key}`");
+                }
+                let shifted = KeyEvent::new(plain.code, KeyModifiers::SHIFT);
+                assert_eq!(
+                    action_for_key(shifted),
+                    Some(info.action),
+                    "Shift + `{key}`"
+                );
             }
         }
     }

@@ -9,6 +9,7 @@ use crate::choice::Choice;
 use crate::method::Method;
 use crate::robot::session::{RobotSnapshot, RobotTuning};
 use crate::tui::theme::Theme;
+use crate::tui::view::batch::shell_word;
 
 /// A knob of the robot interface.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -136,6 +137,9 @@ pub struct RobotApp {
     pub changes: Option<usize>,
     /// The text typed into the selected knob (Enter opened it; Enter applies, Esc cancels).
     pub editing: Option<String>,
+    /// Why the last `w` wrote nothing, until a script reads it (a script that writes must
+    /// not succeed without its file).
+    pub not_written: Option<String>,
     pub quit: bool,
     pub ascii: bool,
     pub theme: Theme,
@@ -184,6 +188,7 @@ impl RobotApp {
             pinned: None,
             changes: None,
             editing: None,
+            not_written: None,
             quit: false,
             ascii,
             theme,
@@ -269,6 +274,14 @@ impl RobotApp {
     pub fn key(&mut self, key: KeyEvent) -> Vec<RobotCommand> {
         if key.code == KeyCode::Char('c') && key.modifiers.contains(KeyModifiers::CONTROL) {
             self.quit = true;
+            return vec![];
+        }
+        // Ctrl or Alt with a key is its own key, never the plain one (Ctrl-W must not write,
+        // Ctrl-S must not step); only text entry reads them (Ctrl-U clears).
+        let held = key
+            .modifiers
+            .intersects(KeyModifiers::CONTROL | KeyModifiers::ALT);
+        if held && self.editing.is_none() {
             return vec![];
         }
         if self.too_small() {
@@ -651,10 +664,9 @@ impl RobotApp {
         use crate::robot::tuned_description::{tuned_path, write_tuned_description};
         let joints = self.tuned_joints();
         if joints.is_empty() {
-            self.say(
-                "no joint's gains or cut-offs are tuned: nothing to write (c shows the command of the shared settings)",
-                false,
-            );
+            let why = "no joint's gains or cut-offs are tuned: nothing to write (c shows the command of the shared settings)";
+            self.not_written = Some(why.into());
+            self.say(why, false);
             return;
         }
         let source = std::path::Path::new(&self.info.robot_path);
@@ -680,7 +692,11 @@ impl RobotApp {
                 ),
                 false,
             ),
-            Err(why) => self.say(format!("not written: {why}"), true),
+            Err(why) => {
+                let message = format!("not written: {why}");
+                self.not_written = Some(message.clone());
+                self.say(message, true);
+            }
         }
     }
 
@@ -761,19 +777,6 @@ fn scrolled(key: KeyEvent, scroll: usize, close: char) -> Option<usize> {
         KeyCode::Esc | KeyCode::Char('q') | KeyCode::Enter => None,
         KeyCode::Char(c) if c == close => None,
         _ => Some(scroll),
-    }
-}
-
-/// `word` as a shell reads it: quoted when it holds anything but plain path characters.
-fn shell_word(word: &str) -> String {
-    let plain = !word.is_empty()
-        && word
-            .chars()
-            .all(|c| c.is_ascii_alphanumeric() || matches!(c, '/' | '.' | '_' | '-' | '+' | ','));
-    if plain {
-        word.to_string()
-    } else {
-        format!("'{}'", word.replace('\'', "'\\''"))
     }
 }
 

@@ -252,6 +252,9 @@ fn run_script(
             let out = dir.join(format!("{name}.txt"));
             super::script::write_output(&out, &session.screen(), &inputs_read).map_err(err)?;
         }
+        if let Some(why) = session.app.not_written.take() {
+            return Err(err(why).into());
+        }
         if session.app.quit {
             break;
         }

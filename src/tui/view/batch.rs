@@ -20,8 +20,9 @@ fn data_path(app: &App) -> String {
     }
 }
 
-/// `word` as one shell word: as it is when it has no character a shell reads, else quoted.
-fn shell_word(word: &str) -> String {
+/// `word` as one shell word: as it is when it has no character a shell reads, else quoted
+/// (the axis's and the robot's command lines alike).
+pub(crate) fn shell_word(word: &str) -> String {
     let plain = !word.is_empty()
         && word
             .chars()

@@ -1,7 +1,7 @@
 //! Rendering: one function per region, all reading the [`App`] and the results it holds.
 
 mod bars;
-mod batch;
+pub(crate) mod batch;
 pub mod estimates;
 mod help;
 mod history;
