@@ -849,3 +849,25 @@ fn a_scripts_refused_w_fails_the_script_on_its_line() {
     assert!(dir.path().join("arm.tuned.toml").exists());
     let _ = robot;
 }
+
+/// A paste is one edit: into a knob's value only a number's characters go, up to the
+/// field's length; outside typing it does nothing (pasted `wq` never writes or quits).
+#[test]
+fn a_paste_is_one_edit_and_never_keys() {
+    let dir = tempfile::tempdir().unwrap();
+    let (data, robot) = planar_data(dir.path());
+    let mut h = headless(&data, &robot, 100, 30);
+    let tuning = h.app.tuning.clone();
+    h.app.paste("wqX");
+    assert!(!h.app.quit && h.app.editing.is_none());
+    assert_eq!(h.app.tuning, tuning);
+    press(
+        &mut h,
+        "Enter Backspace Backspace Backspace Backspace Backspace Backspace",
+    );
+    let typed = h.app.editing.clone().unwrap();
+    h.app.paste(&format!("1\n2x{}", "3".repeat(1 << 20)));
+    let text = h.app.editing.clone().unwrap();
+    assert!(text.starts_with(&format!("{typed}12")), "{text}");
+    assert_eq!(text.len(), 24, "{text}");
+}

@@ -2167,3 +2167,34 @@ fn ctrl_and_alt_letters_do_not_do_the_plain_keys_action() {
     app.key(KeyEvent::new(KeyCode::Char('c'), KeyModifiers::CONTROL));
     assert!(app.quit, "Ctrl-C quits");
 }
+
+/// A paste is one edit (the terminal's bracketed paste): a megabyte pasted into a field
+/// is cut to the field's length at once (it was a redraw per character, minutes), its line
+/// ends left out; a paste while not typing does nothing (pasted text never acts as keys).
+#[test]
+fn a_paste_is_one_edit_cut_to_the_field_and_never_keys() {
+    use idim::tui::app::MAX_TYPED_CHARS;
+    let (_, mut app) = app_with(TuiArgs::default());
+    let settings = app.settings.clone();
+    app.paste("wqRXS\n");
+    assert_eq!(app.settings, settings);
+    assert!(!app.quit && app.editing.is_none());
+    let (message, _) = app.status.clone().unwrap();
+    assert!(message.starts_with("paste ignored"), "{message}");
+    app.update(Action::Edit);
+    app.key(ctrl_u());
+    app.paste("6\r\n5");
+    assert_eq!(app.editing.as_deref(), Some("65"));
+    app.paste(&"9".repeat(1 << 20));
+    assert_eq!(
+        app.editing.as_ref().unwrap().chars().count(),
+        MAX_TYPED_CHARS
+    );
+    let (message, _) = app.status.clone().unwrap();
+    assert!(message.contains("paste cut"), "{message}");
+    app.key(key('9'));
+    assert_eq!(
+        app.editing.as_ref().unwrap().chars().count(),
+        MAX_TYPED_CHARS
+    );
+}

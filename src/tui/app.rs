@@ -78,6 +78,10 @@ pub struct DataInfo {
     pub scalars: FileScalars,
 }
 
+/// The longest text a field takes (a path, a model, a value): a paste of a megabyte stops
+/// there instead of filling the line.
+pub const MAX_TYPED_CHARS: usize = 4096;
+
 /// The state of the interface.
 #[derive(Debug, Clone)]
 pub struct App {
@@ -468,6 +472,25 @@ impl App {
         Some(&r.estimate)
     }
 
+    /// A paste (the terminal's bracketed paste: one event, however long). While typing, its
+    /// text is added to the field as one edit, control characters (a pasted line end among
+    /// them) left out and the field kept to [`MAX_TYPED_CHARS`]; otherwise it is ignored,
+    /// so that pasted text never acts as keys.
+    pub fn paste(&mut self, pasted: &str) {
+        let Some(text) = self.editing.as_mut() else {
+            self.info("paste ignored: press Enter on a knob (or e, :, /) to type, then paste");
+            return;
+        };
+        let room = MAX_TYPED_CHARS.saturating_sub(text.chars().count());
+        let kept: String = pasted.chars().filter(|c| !c.is_control()).collect();
+        text.extend(kept.chars().take(room));
+        if kept.chars().count() > room {
+            self.info(format!(
+                "paste cut to the field's {MAX_TYPED_CHARS} characters"
+            ));
+        }
+    }
+
     /// A key press: text entry while typing, else the mapped action.
     pub fn key(&mut self, key: KeyEvent) -> Vec<Command> {
         if let Some(text) = self.editing.as_mut() {
@@ -501,7 +524,7 @@ impl App {
                     text.clear();
                 }
                 KeyCode::Char(_) if key.modifiers.contains(KeyModifiers::CONTROL) => {}
-                KeyCode::Char(c) => text.push(c),
+                KeyCode::Char(c) if text.chars().count() < MAX_TYPED_CHARS => text.push(c),
                 _ => {}
             }
             return vec![];

@@ -187,6 +187,7 @@ struct TerminalGuard {
 
 impl Drop for TerminalGuard {
     fn drop(&mut self) {
+        let _ = crossterm::execute!(std::io::stdout(), crossterm::event::DisableBracketedPaste);
         if self.mouse {
             let _ = crossterm::execute!(std::io::stdout(), crossterm::event::DisableMouseCapture);
         }
@@ -206,6 +207,8 @@ fn interactive(data: Arc<Dataset>, mut app: App, mouse: bool) -> Result<(), TuiE
     }
     let mut terminal = ratatui::try_init()?;
     let _guard = TerminalGuard { mouse };
+    // A paste comes as one event, not as keys (a megabyte took a redraw per character).
+    crossterm::execute!(std::io::stdout(), crossterm::event::EnableBracketedPaste)?;
     if mouse {
         crossterm::execute!(std::io::stdout(), crossterm::event::EnableMouseCapture)?;
     }
@@ -260,6 +263,7 @@ fn interactive(data: Arc<Dataset>, mut app: App, mouse: bool) -> Result<(), TuiE
                         dispatch(commands, &mut mc);
                     }
                 }
+                Event::Paste(text) => app.paste(&text),
                 _ => {} // resize and others: the next draw uses the new size
             }
         }

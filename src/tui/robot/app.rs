@@ -146,6 +146,14 @@ pub struct RobotApp {
     pub size: (u16, u16),
 }
 
+/// The longest value typed into a knob.
+const MAX_TYPED_NUMBER: usize = 24;
+
+/// Whether `c` may be part of a typed number (`-1.5e+3`).
+fn typed_number_char(c: char) -> bool {
+    c.is_ascii_digit() || matches!(c, '.' | '-' | '+' | 'e' | 'E')
+}
+
 /// A knob's relative step for gains, and the cut-offs' step in Hz.
 const GAIN_STEP: f64 = 1.1;
 const CUTOFF_STEP_HZ: f64 = 5.0;
@@ -425,11 +433,30 @@ impl RobotApp {
     }
 
     /// A key while a knob's value is typed: only the entry sees it.
+    /// A paste (bracketed: one event, however long): while a knob's value is typed, the
+    /// characters a number has are added as one edit, up to the field's length; otherwise
+    /// it is ignored, so that pasted text never acts as keys.
+    pub fn paste(&mut self, pasted: &str) {
+        let Some(text) = self.editing.as_mut() else {
+            self.say(
+                "paste ignored: press Enter on a knob to type its value, then paste",
+                false,
+            );
+            return;
+        };
+        for c in pasted.chars().filter(|&c| typed_number_char(c)) {
+            if text.len() >= MAX_TYPED_NUMBER {
+                break;
+            }
+            text.push(c);
+        }
+    }
+
     fn edit_key(&mut self, key: KeyEvent) -> Vec<RobotCommand> {
         let text = self.editing.get_or_insert_with(String::new);
         match key.code {
-            KeyCode::Char(c) if c.is_ascii_digit() || matches!(c, '.' | '-' | '+' | 'e' | 'E') => {
-                if text.len() < 24 {
+            KeyCode::Char(c) if typed_number_char(c) => {
+                if text.len() < MAX_TYPED_NUMBER {
                     text.push(c);
                 }
                 vec![]

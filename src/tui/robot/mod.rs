@@ -136,6 +136,7 @@ fn interactive(mut app: RobotApp, inputs: RobotInputs) -> Result<(), TuiError> {
     }
     let mut terminal = ratatui::try_init()?;
     let _guard = super::TerminalGuard { mouse: false };
+    crossterm::execute!(std::io::stdout(), crossterm::event::EnableBracketedPaste)?;
     let worker = RobotWorker::start(inputs);
     worker.send(app.start());
     let mut split_escape = super::action::SplitEscape::default();
@@ -144,12 +145,16 @@ fn interactive(mut app: RobotApp, inputs: RobotInputs) -> Result<(), TuiError> {
         app.size = (size.width, size.height);
         terminal.draw(|f| view::render(&app, f))?;
         let wait = if app.computing() { 5 } else { 25 };
-        if event::poll(Duration::from_millis(wait))?
-            && let Event::Key(key) = event::read()?
-            && key.kind == KeyEventKind::Press
-            && let Some(key) = split_escape.filter(key, std::time::Instant::now())
-        {
-            worker.send(app.key(key));
+        if event::poll(Duration::from_millis(wait))? {
+            match event::read()? {
+                Event::Key(key) if key.kind == KeyEventKind::Press => {
+                    if let Some(key) = split_escape.filter(key, std::time::Instant::now()) {
+                        worker.send(app.key(key));
+                    }
+                }
+                Event::Paste(text) => app.paste(&text),
+                _ => {}
+            }
         }
         while let Ok(reply) = worker.replies.try_recv() {
             app.receive(reply);
