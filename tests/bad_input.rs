@@ -1377,3 +1377,54 @@ fn robot_simulate_reads_its_config_and_refuses_the_axis_settings() {
     let o = idim(d, &simulate(&["--config", "shared.toml"]));
     assert!(o.ok, "{}", o.stderr);
 }
+
+/// Robot data that cannot identify a joint is refused naming it: an effort of zero gave
+/// every parameter 0 with σ NaN and a verdict of "report LS"; a joint that never moves got
+/// a message without its name.
+#[test]
+fn robot_data_that_cannot_identify_a_joint_names_it() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let robot = common::planar_variant(d, "arm.toml", &[]);
+    let robot = robot.to_str().unwrap();
+    let o = idim(
+        d,
+        &[
+            "simulate",
+            "--robot",
+            robot,
+            "--duration",
+            "3",
+            "--out",
+            "run.csv",
+        ],
+    );
+    assert!(o.ok, "{}", o.stderr);
+    let text = std::fs::read_to_string(d.join("run.csv")).unwrap();
+    let with_column = |name: &str, value: &str, file: &str| {
+        let mut lines = text.lines().filter(|l| !l.starts_with('#'));
+        let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+        let at = header.iter().position(|h| *h == name).expect("the column");
+        let mut out = header.join(",") + "\n";
+        for line in lines {
+            let mut cells: Vec<&str> = line.split(',').collect();
+            cells[at] = value;
+            out.push_str(&(cells.join(",") + "\n"));
+        }
+        std::fs::write(d.join(file), out).unwrap();
+    };
+    with_column("tau_elbow", "0", "still_effort.csv");
+    with_column("q_shoulder", "0.3", "still_joint.csv");
+    for command in ["identify", "validate"] {
+        let mut args = vec![command, "still_effort.csv", "--robot", robot];
+        if command == "validate" {
+            args.extend(["--with", "run.csv"]);
+        }
+        fails(d, &args, "the effort of joint `elbow` is zero everywhere");
+    }
+    fails(
+        d,
+        &["identify", "still_joint.csv", "--robot", robot],
+        "joint `shoulder` does not move",
+    );
+}

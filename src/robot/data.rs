@@ -219,6 +219,9 @@ impl RobotData {
                 ));
             }
         }
+        for ((joint, q), tau) in robot.model.chain.joints.iter().zip(&q).zip(&tau) {
+            check_joint_columns(&joint.name, q, tau)?;
+        }
         Ok(RobotData {
             source: source.to_string(),
             t,
@@ -257,6 +260,33 @@ impl RobotData {
 
 /// `t` has at least 3 samples, increases, and is sampled regularly: no interval departs
 /// from the mean by more than the axis's [`crate::dataset::MAX_STEP_JITTER`].
+/// The smallest effort magnitude that counts as an effort at all (N or N·m): below it
+/// everywhere, a column holds no force to identify from (all zero gave every parameter 0
+/// with σ NaN).
+const MIN_EFFORT: f64 = 1e-9;
+
+/// A joint's position moves and its effort is not zero throughout: otherwise none of its
+/// parameters can be identified, and the message names the joint.
+fn check_joint_columns(joint: &str, q: &[f64], tau: &[f64]) -> Result<(), String> {
+    let (lo, hi) = q
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &v| {
+            (lo.min(v), hi.max(v))
+        });
+    if !(hi > lo) {
+        return Err(format!(
+            "column `q_{joint}` never changes: joint `{joint}` does not move, so nothing can be identified from it"
+        ));
+    }
+    if tau.iter().all(|v| !(v.abs() >= MIN_EFFORT)) {
+        return Err(format!(
+            "the effort of joint `{joint}` is zero everywhere (never {MIN_EFFORT:e} or more): \
+             without it there is no force to identify the joint's parameters from"
+        ));
+    }
+    Ok(())
+}
+
 fn check_time(t: &[f64]) -> Result<(), String> {
     if t.len() < 3 {
         return Err(format!("{} samples; at least 3 are needed", t.len()));

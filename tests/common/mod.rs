@@ -20,7 +20,7 @@ pub fn emps_file(name: &str) -> PathBuf {
         "EMPS benchmark file {} is missing",
         path.display()
     );
-    path
+    std::fs::canonicalize(&path).expect("an existing file has a canonical path")
 }
 
 /// Loads an EMPS benchmark file.
@@ -105,7 +105,9 @@ pub fn shared_robot(name: &str) -> PathBuf {
     });
     let path = PathBuf::from(dir).join(name);
     assert!(path.is_file(), "robot file {} is missing", path.display());
-    path
+    // Absolute: a description written in a temporary folder names it (the variable may be
+    // given relative to the package, as `../shared/robots`).
+    std::fs::canonicalize(&path).expect("an existing file has a canonical path")
 }
 
 /// A UR5 description written in `dir` (the URDF from the shared robots folder): every joint
