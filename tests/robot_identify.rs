@@ -219,6 +219,30 @@ fn a_ringing_loop_is_named() {
     assert_eq!(estimate.effort_above_passband[1], elbow);
 }
 
+/// The share above the pass band is a share: in [0, 1] for what a bench records, a ramp,
+/// a step at the record's end, a square wave at Nyquist on a large offset, one spike
+/// (against var(τ) alone it reached 223 % and 504 %).
+#[test]
+fn the_effort_above_the_pass_band_is_a_share() {
+    use idim::robot::identify::effort_above_passband;
+    use idim::signal::Decimator;
+    let decimator = Decimator::new(RobotSettings::default().nd).unwrap();
+    let n = 3000;
+    let signals: Vec<Vec<f64>> = vec![
+        (0..n).map(|i| i as f64 * 1e-3).collect(),
+        (0..n).map(|i| if i > n - 5 { 50.0 } else { 0.0 }).collect(),
+        (0..n).map(|i| 1e3 + if i % 2 == 0 { 1.0 } else { -1.0 }).collect(),
+        (0..n).map(|i| if i == n / 2 { 1.0 } else { 0.0 }).collect(),
+    ];
+    for (k, tau) in signals.iter().enumerate() {
+        let share = effort_above_passband(tau, &decimator).unwrap();
+        assert!((0.0..=1.0).contains(&share), "signal {k}: {share}");
+    }
+    let nyquist = &signals[2];
+    let share = effort_above_passband(nyquist, &decimator).unwrap();
+    assert!(share > 0.99, "{share}");
+}
+
 /// `offset_missing` per joint: the planar arm in a horizontal plane (no gravity, whose
 /// cos q columns would nearly span a constant), simulated with offsets of 0.3 and −0.2
 /// N·m, identified with terms that have none: each joint names its offset (measured

@@ -278,7 +278,10 @@ pub(crate) fn joint_whiteness(
 /// A share of an effort's variance above this is a loop that rings at the sampling rate.
 pub const RINGING_SHARE: f64 = 0.25;
 
-/// The share of `tau`'s variance that the decimate filter removes, var(τ − F τ) / var(τ).
+/// The share of `tau`'s variance that the decimate filter removes: with c = τ − mean(τ),
+/// the energy of c − F c against that energy plus the pass band's, Σ(c − Fc)² / (Σ(c −
+/// Fc)² + Σ(Fc)²), which lies in [0, 1] (var(τ − Fτ) / var(τ) reached 223 % and 504 %:
+/// the filter's edge transients on an offset are not orthogonal to the pass band).
 ///
 /// The identification sees only the pass band. A healthy loop's effort lies almost all in
 /// it: 0.01–3 % above it on simulated arms, whose noise is the encoder's rounding and an
@@ -287,10 +290,14 @@ pub const RINGING_SHARE: f64 = 0.25;
 /// (UR5's wrists with the arm's gains, 2026-12-19). Above [`RINGING_SHARE`] the joint's
 /// estimates are not to be trusted.
 pub fn effort_above_passband(tau: &[f64], decimator: &Decimator) -> Result<f64> {
-    let low = filtfilt(decimator.filter(), tau)?;
+    // The mean is taken out first: filtered with it, a large offset's edge transients
+    // counted as effort above the pass band.
     let mean = tau.iter().sum::<f64>() / tau.len() as f64;
-    let total: f64 = tau.iter().map(|t| (t - mean).powi(2)).sum();
-    let high: f64 = tau.iter().zip(&low).map(|(t, l)| (t - l).powi(2)).sum();
+    let centred: Vec<f64> = tau.iter().map(|t| t - mean).collect();
+    let low = filtfilt(decimator.filter(), &centred)?;
+    let pass: f64 = low.iter().map(|l| l * l).sum();
+    let high: f64 = centred.iter().zip(&low).map(|(t, l)| (t - l).powi(2)).sum();
+    let total = high + pass;
     Ok(if total > 0.0 { high / total } else { 0.0 })
 }
 
