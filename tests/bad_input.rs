@@ -1277,6 +1277,13 @@ fn robot_settings_that_aborted_or_hung_are_refused_by_name() {
     let mut both = identify("arm.toml");
     both.extend(["--fp", "60", "--nd", "10"]);
     fails(d, &both, "not below the decimated Nyquist frequency 50 Hz");
+    // A finite 1e308 gain was shown as inf; the axis's range holds for a joint's gains.
+    common::planar_variant(d, "strong.toml", &[("kv = 4.0", "kv = 1e308")]);
+    fails(
+        d,
+        &["robot", "describe", "--robot", "strong.toml"],
+        "strong.toml: joint `elbow`, kv: expected a value from 1e-6 to 1000000, found 1e308",
+    );
 }
 
 /// Grammar values that ran for ever or were silently overridden: a ripple period of 1e-300

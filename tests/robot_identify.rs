@@ -231,7 +231,9 @@ fn the_effort_above_the_pass_band_is_a_share() {
     let signals: Vec<Vec<f64>> = vec![
         (0..n).map(|i| i as f64 * 1e-3).collect(),
         (0..n).map(|i| if i > n - 5 { 50.0 } else { 0.0 }).collect(),
-        (0..n).map(|i| 1e3 + if i % 2 == 0 { 1.0 } else { -1.0 }).collect(),
+        (0..n)
+            .map(|i| 1e3 + if i % 2 == 0 { 1.0 } else { -1.0 })
+            .collect(),
         (0..n).map(|i| if i == n / 2 { 1.0 } else { 0.0 }).collect(),
     ];
     for (k, tau) in signals.iter().enumerate() {

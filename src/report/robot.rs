@@ -776,8 +776,14 @@ pub fn montecarlo_table(
             let p = &m.base_parameters[k];
             let s = p.summary;
             // As the axis's table: `–` where there is no ratio (no converged run, one run).
-            let ratio = match [s.ratio, s.ratio_ci[0], s.ratio_ci[1]].iter().all(|v| v.is_finite()) {
-                true => format!("{:.2} [{:.2}, {:.2}]", s.ratio, s.ratio_ci[0], s.ratio_ci[1]),
+            let ratio = match [s.ratio, s.ratio_ci[0], s.ratio_ci[1]]
+                .iter()
+                .all(|v| v.is_finite())
+            {
+                true => format!(
+                    "{:.2} [{:.2}, {:.2}]",
+                    s.ratio, s.ratio_ci[0], s.ratio_ci[1]
+                ),
                 false => percent(s.ratio),
             };
             let _ = write!(

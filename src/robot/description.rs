@@ -29,6 +29,7 @@ use super::model::RobotModel;
 use super::urdf::read_chain;
 use crate::error::{Error, Result};
 use crate::model::{Term, parse_terms};
+use crate::settings::number_text;
 use crate::simulation::{ControlLaw, Controller, parse_law};
 
 /// The per-joint terms when the description gives none.
@@ -259,7 +260,28 @@ fn joint_description(name: &str, raw: &RawJoint) -> Result<JointDescription, Str
             && !(v > 0.0 && v.is_finite())
         {
             return Err(format!(
-                "joint `{name}`, {key}: expected a positive number, found {v}"
+                "joint `{name}`, {key}: expected a positive number, found {}",
+                number_text(v)
+            ));
+        }
+    }
+    // A gain outside the axis's range is no controller of a real joint (1e308 overflowed
+    // to inf on the screen), as on the axis.
+    let (lo, hi) = crate::settings::GAIN_RANGE;
+    for (key, value) in [
+        ("kp", raw.kp),
+        ("kv", raw.kv),
+        ("gtau", raw.gtau),
+        ("umax", raw.umax),
+    ] {
+        if let Some(v) = value
+            && !(lo..=hi).contains(&v)
+        {
+            return Err(format!(
+                "joint `{name}`, {key}: expected a value from {} to {}, found {}",
+                number_text(lo),
+                number_text(hi),
+                number_text(v)
             ));
         }
     }

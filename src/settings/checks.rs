@@ -307,7 +307,7 @@ fn check_frequency(name: &'static str, f: f64, nyquist: f64, preset: Option<Pres
 /// The range a controller gain or drive gain is taken from. Outside it the loop is no
 /// controller of a real axis (a gain of 1e-300 makes the instruments' regression singular;
 /// 1e300 makes every force overflow), so it is refused as a mistyped value.
-const GAIN_RANGE: (f64, f64) = (1e-6, 1e6);
+pub const GAIN_RANGE: (f64, f64) = (1e-6, 1e6);
 
 fn gain(name: &'static str, v: f64) -> Result<f64> {
     let v = positive(name, v)?;

@@ -830,8 +830,16 @@ fn typed_value(knob: RobotKnob, text: &str, nyquist: f64) -> Result<f64, String>
         RobotKnob::LowSpeed => Err("a fraction of the top speed in [0, 1)".into()),
         RobotKnob::MaxIter => whole(1.0, 200.0),
         RobotKnob::MaxAr => whole(1.0, 40.0),
-        RobotKnob::Kp | RobotKnob::Kv if value > 0.0 && value.is_finite() => Ok(value),
-        RobotKnob::Kp | RobotKnob::Kv => Err("a positive gain".into()),
+        RobotKnob::Kp | RobotKnob::Kv
+            if (crate::settings::GAIN_RANGE.0..=crate::settings::GAIN_RANGE.1).contains(&value) =>
+        {
+            Ok(value)
+        }
+        RobotKnob::Kp | RobotKnob::Kv => Err(format!(
+            "a gain from {} to {}",
+            crate::settings::number_text(crate::settings::GAIN_RANGE.0),
+            crate::settings::number_text(crate::settings::GAIN_RANGE.1)
+        )),
     }
 }
 
@@ -845,11 +853,18 @@ fn stepped_hz(hz: f64, up: bool, top: f64) -> f64 {
     if next <= 0.0 || next >= top { hz } else { next }
 }
 
-/// A gain one step of [`GAIN_STEP`] up or down (gains stay positive).
+/// A gain one step of [`GAIN_STEP`] up or down, kept where it is at the ends of the
+/// gains' range ([`crate::settings::GAIN_RANGE`], which the description is held to).
 fn stepped_gain(gain: f64, up: bool) -> f64 {
-    if up {
+    let next = if up {
         gain * GAIN_STEP
     } else {
         gain / GAIN_STEP
+    };
+    let (lo, hi) = crate::settings::GAIN_RANGE;
+    if (lo..=hi).contains(&next) {
+        next
+    } else {
+        gain
     }
 }
