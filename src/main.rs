@@ -39,7 +39,7 @@ fn main() -> ExitCode {
         Err(e) if is_broken_pipe(&e) => ExitCode::from(BROKEN_PIPE_STATUS),
         Err(e) => {
             let _ = std::io::stdout().flush();
-            eprintln!("idim: error: {e:#}");
+            eprintln!("idim: error: {}", shortened_quotes(&format!("{e:#}")));
             ExitCode::FAILURE
         }
     }
@@ -74,7 +74,48 @@ fn one_line(rendered: &str) -> String {
         .collect();
     let text = parts.join(" ");
     let text = text.strip_prefix("error: ").unwrap_or(&text);
-    text.replace(" tip:", "; tip:")
+    shortened_quotes(&text.replace(" tip:", "; tip:"))
+}
+
+/// The longest quoted value an error repeats in full.
+const MAX_QUOTED_CHARS: usize = 120;
+
+/// `text` with each quoted value (between `'…'` or `` `…` ``) longer than
+/// [`MAX_QUOTED_CHARS`] cut to its start and its length: a 100 KB `--model` was echoed
+/// twice, in one 300 KB line.
+fn shortened_quotes(text: &str) -> String {
+    let mut out = String::with_capacity(text.len().min(4096));
+    let mut rest = text;
+    while let Some(open) = rest.find(['\'', '`']) {
+        let quote = rest[open..].chars().next().expect("found");
+        out.push_str(&rest[..=open]);
+        // An apostrophe within a word (`joint's`) opens no quote.
+        let in_word = out[..out.len() - 1]
+            .chars()
+            .next_back()
+            .is_some_and(char::is_alphanumeric);
+        if quote == '\'' && in_word {
+            rest = &rest[open + 1..];
+            continue;
+        }
+        let after = &rest[open + 1..];
+        let Some(close) = after.find(quote) else {
+            rest = after;
+            break;
+        };
+        let quoted = &after[..close];
+        let count = quoted.chars().count();
+        if count > MAX_QUOTED_CHARS {
+            let start: String = quoted.chars().take(60).collect();
+            out.push_str(&format!("{start}… ({count} characters)"));
+        } else {
+            out.push_str(quoted);
+        }
+        out.push(quote);
+        rest = &after[close + 1..];
+    }
+    out.push_str(rest);
+    out
 }
 
 fn run(cli: Cli) -> Result<()> {
@@ -239,4 +280,26 @@ pub(crate) fn check_csv_output(out: &std::path::Path) -> Result<()> {
 pub(crate) fn write_atomically(path: &std::path::Path, bytes: &[u8]) -> Result<()> {
     idim::output::write_atomically(path, bytes)
         .with_context(|| format!("{}: cannot write", path.display()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::shortened_quotes;
+
+    #[test]
+    fn long_quoted_values_are_cut_and_short_ones_kept() {
+        let long = "x".repeat(1000);
+        let text =
+            format!("invalid value 'inertia + {long}': term 2 (`{long}`): unknown; it's fine");
+        let short = shortened_quotes(&text);
+        assert!(short.len() < 400, "{short}");
+        assert!(short.contains("'inertia + xxx"), "{short}");
+        assert!(short.contains("… (1010 characters)'"), "{short}");
+        assert!(short.contains("… (1000 characters)`"), "{short}");
+        assert!(short.ends_with("unknown; it's fine"), "{short}");
+        let plain = "unknown term `foo`; expected 'a' or 'b', it's `x";
+        let prose = format!("the joint's {long} value 'a'");
+        assert_eq!(shortened_quotes(&prose), prose);
+        assert_eq!(shortened_quotes(plain), plain);
+    }
 }

@@ -1435,3 +1435,24 @@ fn robot_data_that_cannot_identify_a_joint_names_it() {
         "joint `shoulder` does not move",
     );
 }
+
+/// A long bad value is named by its start and length, not echoed in full: a 100 KB
+/// `--model` came back twice, in one 300 KB line.
+#[test]
+fn a_long_bad_value_is_not_echoed_in_full() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let model = format!("inertia + {}", "x".repeat(100_000));
+    std::fs::write(d.join("long.toml"), format!("model = \"{model}\"\n")).unwrap();
+    for args in [
+        vec!["simulate", "--out", "a.csv", "--model", model.as_str()],
+        vec!["simulate", "--out", "a.csv", "--config", "long.toml"],
+    ] {
+        let o = idim(d, &args);
+        assert!(!o.ok);
+        let err = o.stderr.trim();
+        assert_eq!(err.lines().count(), 1, "{err}");
+        assert!(err.len() < 1000, "{} bytes", err.len());
+        assert!(err.contains("(100000 characters)"), "{err}");
+    }
+}
