@@ -210,6 +210,23 @@ mod tests {
         }
     }
 
+    /// On a white background ANSI light grey (`gray`) and white vanish: the light theme's
+    /// text colours are neither (its `dim` was `gray`: the key hints and row labels were
+    /// invisible).
+    #[test]
+    fn the_light_themes_text_shows_on_white() {
+        let light = Theme::bundled("light").unwrap();
+        for (key, colour) in &light.colors {
+            if matches!(*key, "background" | "selection_fg") {
+                continue;
+            }
+            assert!(
+                !matches!(colour, Color::Gray | Color::White),
+                "light `{key}` is {colour:?}"
+            );
+        }
+    }
+
     #[test]
     fn unknown_keys_and_bad_colours_are_reported() {
         let err = Theme::parse("t.toml", "[colors]\nforegroud = \"red\"\n", 0)
