@@ -509,6 +509,11 @@ fn w_writes_the_tuned_description_beside_the_original() {
         "the description is untouched"
     );
     let text = std::fs::read_to_string(&tuned).unwrap();
+    // A stepped gain is written as typed, not as its binary rounding (55.00000000000001).
+    assert!(
+        !text.contains("0000000") && !text.contains("9999999"),
+        "{text}"
+    );
     let written = RobotDescription::load(&tuned).unwrap();
     let (kp, kv) = h.app.tuning.gains[1];
     assert_eq!(

@@ -856,11 +856,16 @@ fn stepped_hz(hz: f64, up: bool, top: f64) -> f64 {
 /// A gain one step of [`GAIN_STEP`] up or down, kept where it is at the ends of the
 /// gains' range ([`crate::settings::GAIN_RANGE`], which the description is held to).
 fn stepped_gain(gain: f64, up: bool) -> f64 {
-    let next = if up {
-        gain * GAIN_STEP
-    } else {
-        gain / GAIN_STEP
-    };
+    // To 12 significant digits: 50 × 1.1 is 55.00000000000001 in binary, and the tuned
+    // description and the command line would say so.
+    let next = crate::warnings::round_to_significant(
+        if up {
+            gain * GAIN_STEP
+        } else {
+            gain / GAIN_STEP
+        },
+        12,
+    );
     let (lo, hi) = crate::settings::GAIN_RANGE;
     if (lo..=hi).contains(&next) {
         next
