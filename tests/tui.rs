@@ -2198,3 +2198,60 @@ fn a_paste_is_one_edit_cut_to_the_field_and_never_keys() {
         MAX_TYPED_CHARS
     );
 }
+
+/// `V` offers the last validation file again: Enter validates on it, the first character
+/// typed replaces it (typing appended to it before), Backspace edits it.
+#[test]
+fn the_offered_validation_file_is_replaced_by_typing() {
+    let (_, mut app) = app_with(TuiArgs::default());
+    app.update(Action::Validate);
+    assert_eq!(app.editing.as_deref(), Some(""));
+    for c in "old.csv".chars() {
+        app.key(key(c));
+    }
+    app.key(KeyEvent::new(KeyCode::Enter, KeyModifiers::NONE));
+    app.update(Action::Validate);
+    assert_eq!(app.editing.as_deref(), Some("old.csv"));
+    for c in "new.csv".chars() {
+        app.key(key(c));
+    }
+    assert_eq!(app.editing.as_deref(), Some("new.csv"));
+    app.key(KeyEvent::new(KeyCode::Esc, KeyModifiers::NONE));
+    app.update(Action::Validate);
+    app.key(KeyEvent::new(KeyCode::Backspace, KeyModifiers::NONE));
+    app.key(key('x'));
+    assert_eq!(app.editing.as_deref(), Some("old.csx"));
+}
+
+/// The help is found by the words a user tries, not only by its own: `/plot` finds the
+/// signals and `/compare` the pin (both found nothing); every word of a search must match.
+#[test]
+fn help_search_finds_equivalent_words() {
+    for (search, found) in [
+        ("plot", "signals: the residual against time"),
+        ("compare", "pin the current estimates"),
+        ("save", "write the settings to the --config file"),
+        (
+            "monte carlo start",
+            "start a Monte Carlo of the current settings",
+        ),
+    ] {
+        let mut h = headless(160, 48, false);
+        h.line("key ?").unwrap();
+        h.line("key /").unwrap();
+        for c in search.chars() {
+            let name = if c == ' ' {
+                "Space".to_string()
+            } else {
+                c.to_string()
+            };
+            h.line(&format!("key {name}")).unwrap();
+        }
+        let screen = h.screen();
+        assert!(screen.contains(found), "/{search}:\n{screen}");
+        assert!(
+            !screen.contains("nothing in the help matches"),
+            "/{search}:\n{screen}"
+        );
+    }
+}

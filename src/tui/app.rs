@@ -102,6 +102,9 @@ pub struct App {
     pub selected_knob: usize,
     /// Text being typed: for the selected knob, or what [`App::entry`] says.
     pub editing: Option<String>,
+    /// The text being typed is the last one offered again (the validation file): the first
+    /// character typed replaces it instead of being appended; Backspace edits it.
+    pub offered: bool,
     /// What the text being typed is for.
     pub entry: Entry,
     /// The last validation on another data file (`V`), and the path it was asked for.
@@ -297,6 +300,7 @@ impl App {
             settings,
             selected_knob: 0,
             editing: None,
+            offered: false,
             entry: Entry::Knob,
             validation: None,
             validation_path: None,
@@ -478,9 +482,14 @@ impl App {
     /// so that pasted text never acts as keys.
     pub fn paste(&mut self, pasted: &str) {
         let Some(text) = self.editing.as_mut() else {
-            self.info("paste ignored: press Enter on a knob (or e, :, /) to type, then paste");
+            self.info(
+                "paste ignored: nothing is being typed (Enter on a knob, or V, opens a field)",
+            );
             return;
         };
+        if std::mem::take(&mut self.offered) {
+            text.clear();
+        }
         let room = MAX_TYPED_CHARS.saturating_sub(text.chars().count());
         let kept: String = pasted.chars().filter(|c| !c.is_control()).collect();
         text.extend(kept.chars().take(room));
@@ -493,7 +502,14 @@ impl App {
 
     /// A key press: text entry while typing, else the mapped action.
     pub fn key(&mut self, key: KeyEvent) -> Vec<Command> {
+        let offered = std::mem::take(&mut self.offered);
         if let Some(text) = self.editing.as_mut() {
+            if offered
+                && matches!(key.code, KeyCode::Char(_))
+                && !key.modifiers.contains(KeyModifiers::CONTROL)
+            {
+                text.clear();
+            }
             match key.code {
                 KeyCode::Enter => {
                     let text = std::mem::take(text);
@@ -622,6 +638,7 @@ impl App {
             Action::Validate => {
                 self.entry = Entry::ValidationFile;
                 self.editing = Some(self.validation_path.clone().unwrap_or_default());
+                self.offered = self.validation_path.is_some();
             }
             Action::ToggleDidim => return self.toggle_didim(),
             Action::NextMethod

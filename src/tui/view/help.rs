@@ -158,9 +158,41 @@ fn search_words(app: &App) -> String {
     }
 }
 
-/// True if `texts` hold `words` (empty words: everything matches).
+/// Words a user searches for that the help says otherwise: each also finds its
+/// equivalents (`/plot` found nothing though `v` plots the signals).
+const EQUIVALENTS: &[(&str, &[&str])] = &[
+    ("plot", &["signals", "bars", "sparkline"]),
+    ("graph", &["signals", "bars"]),
+    ("chart", &["signals", "bars"]),
+    (
+        "compare",
+        &["pin", "against", "side by side", "command lines"],
+    ),
+    ("diff", &["pin", "change"]),
+    ("baseline", &["pin"]),
+    ("save", &["write"]),
+    ("export", &["write"]),
+    ("exit", &["quit"]),
+    ("close", &["cancel", "hide"]),
+    ("iterate", &["iteration", "step"]),
+    ("converge", &["iteration", "stop"]),
+    ("filter", &["cut-off", "fq", "fp", "nd"]),
+    ("batch", &["command lines"]),
+    ("reset", &["back to", "restart"]),
+];
+
+/// True if `texts` hold every word of `words`, or one of its equivalents (empty words:
+/// everything matches).
 fn matches(words: &str, texts: &[&str]) -> bool {
-    words.is_empty() || texts.iter().any(|t| t.to_lowercase().contains(words))
+    let texts: Vec<String> = texts.iter().map(|t| t.to_lowercase()).collect();
+    let holds = |word: &str| texts.iter().any(|t| t.contains(word));
+    words.split_whitespace().all(|word| {
+        holds(word)
+            || EQUIVALENTS
+                .iter()
+                .filter(|(w, _)| *w == word)
+                .any(|(_, others)| others.iter().any(|o| holds(o)))
+    })
 }
 
 pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {

@@ -343,6 +343,9 @@ fn render_bottom(app: &App, frame: &mut Frame, area: Rect) {
                     "{} = {t}_   (Enter applies, Esc cancels, Ctrl-U clears)",
                     app.knob().name()
                 ),
+                crate::tui::app::Entry::ValidationFile if app.offered => format!(
+                    "validate on file: {t}_   (Enter validates on it again, typing replaces it, Esc cancels)"
+                ),
                 crate::tui::app::Entry::ValidationFile => {
                     format!("validate on file: {t}_   (Enter validates, Esc cancels)")
                 }
