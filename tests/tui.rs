@@ -2255,3 +2255,45 @@ fn help_search_finds_equivalent_words() {
         );
     }
 }
+
+/// Undo and reset-all name every value they move, the model's terms and the law among
+/// them: undoing an added ripple said "no value in force changed" while it came back, and
+/// `R` named only the delay.
+#[test]
+fn undo_and_reset_name_the_model_and_the_law() {
+    let (_, mut app) = app_with(TuiArgs::default());
+    let start = app.settings.model().text();
+    app.key(key('M'));
+    let row = |app: &App, name: &str| {
+        app.model_rows()
+            .iter()
+            .position(|r| r.name == name)
+            .unwrap()
+    };
+    for _ in 0..row(&app, "ripple") {
+        app.key(KeyEvent::new(KeyCode::Down, KeyModifiers::NONE));
+    }
+    app.key(KeyEvent::new(KeyCode::Enter, KeyModifiers::NONE));
+    type_and_enter(&mut app, "ripple(period = 3e-3)");
+    assert!(app.settings.model().text().contains("ripple"));
+    app.key(key('u'));
+    let (message, _) = app.status.clone().unwrap();
+    assert!(
+        message.starts_with("undone: model `inertia + viscous + coulomb + ripple"),
+        "{message}"
+    );
+    assert!(message.ends_with(&format!("→ `{start}`")), "{message}");
+    for _ in row(&app, "ripple")..row(&app, "controller") {
+        app.key(KeyEvent::new(KeyCode::Down, KeyModifiers::NONE));
+    }
+    app.key(KeyEvent::new(KeyCode::Enter, KeyModifiers::NONE));
+    type_and_enter(&mut app, "pd(velocity = one-step, delay = 2)");
+    app.key(key('M'));
+    app.key(key('R'));
+    let (message, _) = app.status.clone().unwrap();
+    assert!(message.contains("delay 2 → 0"), "{message}");
+    assert!(
+        message.contains("controller `pd(velocity = one-step, delay = 2)` →"),
+        "{message}"
+    );
+}

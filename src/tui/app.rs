@@ -1395,13 +1395,25 @@ pub fn in_knob_words(message: &str) -> String {
 
 /// The knobs whose shown value differs between two settings, each said `name old → new`.
 fn knob_moves(before: (&Settings, &RawSettings), after: (&Settings, &RawSettings)) -> Vec<String> {
-    Knob::all()
+    let mut moves: Vec<String> = Knob::all()
         .iter()
         .filter_map(|k| {
             let (old, new) = (k.value(before.0, before.1), k.value(after.0, after.1));
             (old != new).then(|| format!("{} {old} → {new}", k.name()))
         })
-        .collect()
+        .collect();
+    // The model editor's terms and law are no knobs, and move too (undo said "no value in
+    // force changed" while the ripple came back).
+    let (old, new) = (before.0.model().text(), after.0.model().text());
+    if old != new {
+        moves.push(format!("model `{old}` → `{new}`"));
+    }
+    let law = |s: &Settings| crate::simulation::law_text(&s.controller().law);
+    let (old, new) = (law(before.0), law(after.0));
+    if old != new {
+        moves.push(format!("controller `{old}` → `{new}`"));
+    }
+    moves
 }
 
 /// True if any estimate or iteration count differs between two result sets.
