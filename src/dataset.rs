@@ -185,52 +185,21 @@ impl Dataset {
     pub fn from_csv_str(source: &str, text: &str) -> Result<Self> {
         let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         let scalars = header_scalars(source, text)?;
-        let delimiter = detect_delimiter(text);
-        let mut reader = csv::ReaderBuilder::new()
-            .delimiter(delimiter)
-            .comment(Some(b'#'))
-            .trim(csv::Trim::All)
-            .flexible(true)
-            .from_reader(text.as_bytes());
-        let names: Vec<String> = reader
-            .headers()
-            .map_err(|e| bad(source, format!("cannot read the header: {e}")))?
-            .iter()
-            .map(str::to_string)
-            .collect();
-        if names.iter().all(|n| n.is_empty()) {
-            return Err(bad(
-                source,
-                "no header line: expected `t,qm,qg,vir[,pulses_N]`",
-            ));
-        }
-        if let Some((j, name)) = names
-            .iter()
-            .enumerate()
-            .find(|(j, n)| DATA_COLUMNS.contains(&n.as_str()) && names[..*j].contains(n))
-        {
-            return Err(bad(
-                source,
-                format!(
-                    "column `{name}` appears twice in the header (columns {} and {})",
-                    names.iter().position(|n| n == name).unwrap_or(0) + 1,
-                    j + 1
-                ),
-            ));
-        }
-        let (columns, line_numbers) = read_csv_rows(source, &mut reader, &names, delimiter)?;
-        let mut columns: Vec<Option<Vec<f64>>> = columns.into_iter().map(Some).collect();
-        let mut take = |name: &str| -> Option<Vec<f64>> {
-            names
-                .iter()
-                .position(|n| n == name)
-                .and_then(|j| columns[j].take())
-        };
+        let mut table = crate::csv_table::read_numeric_table(
+            text,
+            |name| DATA_COLUMNS.contains(&name),
+            |names| match names.iter().all(|n| n.is_empty()) {
+                true => Err("no header line: expected `t,qm,qg,vir[,pulses_N]`".into()),
+                false => Ok(()),
+            },
+            crate::csv_table::Numbers::Parsed,
+        )
+        .map_err(|what| bad(source, what))?;
+        let (names, delimiter) = (table.names.join(","), table.delimiter_name());
         let mut required = |name: &str| -> Result<Vec<f64>> {
-            take(name).ok_or_else(|| {
+            table.take(name).ok_or_else(|| {
                 bad(source, format!(
-                    "column `{name}` is missing from the header (found: {}; expected t,qm,qg,vir, separated by `{}`)",
-                    names.join(","), delimiter as char
+                    "column `{name}` is missing from the header (found: {names}; expected t,qm,qg,vir, separated by `{delimiter}`)"
                 ))
             })
         };
@@ -239,9 +208,10 @@ impl Dataset {
             qm: required("qm")?,
             qg: required("qg")?,
             vir: required("vir")?,
-            pulses: take("pulses_N"),
+            pulses: table.take("pulses_N"),
         };
-        Self::validated(source.to_string(), raw, scalars, Rows::Csv(line_numbers))
+        let rows = Rows::Csv(std::mem::take(&mut table.line_numbers));
+        Self::validated(source.to_string(), raw, scalars, rows)
     }
 
     fn validated(
@@ -453,78 +423,6 @@ fn header_scalars(source: &str, text: &str) -> Result<FileScalars> {
         }
     }
     Ok(scalars)
-}
-
-/// The delimiter of the first line that is not a comment: the most frequent of `,`, `;`
-/// and tab (a comma if none).
-fn detect_delimiter(text: &str) -> u8 {
-    let header = text
-        .lines()
-        .map(str::trim)
-        .find(|l| !l.is_empty() && !l.starts_with('#'))
-        .unwrap_or("");
-    [b',', b';', b'\t']
-        .into_iter()
-        .max_by_key(|d| (header.bytes().filter(|b| b == d).count(), *d == b','))
-        .unwrap_or(b',')
-}
-
-/// The numbers of every data row, column by column, with each row's line number.
-fn read_csv_rows(
-    source: &str,
-    reader: &mut csv::Reader<&[u8]>,
-    names: &[String],
-    delimiter: u8,
-) -> Result<(Vec<Vec<f64>>, Vec<usize>)> {
-    let mut columns: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
-    let mut line_numbers = Vec::new();
-    for record in reader.records() {
-        let record = record.map_err(|e| {
-            let line = e
-                .position()
-                .map_or(String::new(), |p| format!("line {}: ", p.line()));
-            bad(source, format!("{line}cannot read the row: {e}"))
-        })?;
-        let lineno = record.position().map_or(0, |p| p.line() as usize);
-        if record.iter().all(str::is_empty) {
-            continue;
-        }
-        // Fields past the header's (a trailing delimiter) are allowed when empty.
-        let extra_empty =
-            record.len() > names.len() && record.iter().skip(names.len()).all(str::is_empty);
-        if record.len() != names.len() && !extra_empty {
-            return Err(bad(
-                source,
-                format!(
-                    "line {lineno}: {} fields, expected {} as in the header (delimiter `{}`)",
-                    record.len(),
-                    names.len(),
-                    if delimiter == b'\t' {
-                        "tab".to_string()
-                    } else {
-                        (delimiter as char).to_string()
-                    }
-                ),
-            ));
-        }
-        for (j, field) in record.iter().enumerate().take(names.len()) {
-            if !DATA_COLUMNS.contains(&names[j].as_str()) {
-                continue; // a column idim does not read: a label, a note, an empty column
-            }
-            let v: f64 = field.parse().map_err(|_| {
-                bad(
-                    source,
-                    format!(
-                        "line {lineno}, column `{}`: `{field}` is not a number",
-                        names[j]
-                    ),
-                )
-            })?;
-            columns[j].push(v);
-        }
-        line_numbers.push(lineno);
-    }
-    Ok((columns, line_numbers))
 }
 
 /// The bytes of a data file, refused before reading when it is larger than any data set.

@@ -49,6 +49,7 @@
 pub mod choice;
 pub mod compare;
 pub mod controller_fit;
+pub mod csv_table;
 pub mod dataset;
 pub mod diagnostics;
 pub mod embedded;

@@ -1456,3 +1456,101 @@ fn a_long_bad_value_is_not_echoed_in_full() {
         assert!(err.contains("(100000 characters)"), "{err}");
     }
 }
+
+/// The robot's CSV reader is the axis's: what a logger writes is read (a byte-order mark,
+/// `;` or tab, quoted names, a note column), a column named twice is refused (it was taken
+/// silently), and a value out of any unit's range is named.
+#[test]
+fn robot_csv_is_read_as_the_axis_reads_csv() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let robot = common::planar_variant(d, "arm.toml", &[]);
+    let robot = robot.to_str().unwrap();
+    let o = idim(
+        d,
+        &[
+            "simulate",
+            "--robot",
+            robot,
+            "--duration",
+            "3",
+            "--out",
+            "run.csv",
+        ],
+    );
+    assert!(o.ok, "{}", o.stderr);
+    let text = std::fs::read_to_string(d.join("run.csv")).unwrap();
+    let data: Vec<&str> = text.lines().filter(|l| !l.starts_with('#')).collect();
+    let reference = idim(
+        d,
+        &["identify", "run.csv", "--robot", robot, "--method", "ls"],
+    );
+    assert!(reference.ok, "{}", reference.stderr);
+    let rewritten = |f: &dyn Fn(usize, &str) -> String| -> String {
+        data.iter()
+            .enumerate()
+            .map(|(i, l)| f(i, l) + "\n")
+            .collect()
+    };
+    let variants = [
+        (
+            "bom.csv",
+            format!("\u{feff}{}", rewritten(&|_, l| l.to_string())),
+        ),
+        ("semicolon.csv", rewritten(&|_, l| l.replace(',', ";"))),
+        ("tab.csv", rewritten(&|_, l| l.replace(',', "\t"))),
+        (
+            "quoted.csv",
+            rewritten(&|i, l| match i {
+                0 => l
+                    .split(',')
+                    .map(|n| format!("\"{n}\""))
+                    .collect::<Vec<_>>()
+                    .join(","),
+                _ => l.to_string(),
+            }),
+        ),
+        (
+            "note.csv",
+            rewritten(&|i, l| format!("{l},{}", if i == 0 { "note" } else { "ok" })),
+        ),
+    ];
+    for (name, text) in &variants {
+        std::fs::write(d.join(name), text).unwrap();
+        let o = idim(d, &["identify", name, "--robot", robot, "--method", "ls"]);
+        assert!(o.ok, "{name}: {}", o.stderr);
+        assert_eq!(
+            o.stdout.replace(name, "run.csv"),
+            reference.stdout,
+            "{name}"
+        );
+    }
+    let twice = rewritten(&|i, l| {
+        let first = l.split(',').nth(1).unwrap();
+        if i == 0 {
+            format!("{l},q_shoulder")
+        } else {
+            format!("{l},{first}")
+        }
+    });
+    std::fs::write(d.join("twice.csv"), twice).unwrap();
+    fails(
+        d,
+        &["identify", "twice.csv", "--robot", robot],
+        "column `q_shoulder` appears twice in the header",
+    );
+    let glitch = rewritten(&|i, l| match i {
+        100 => {
+            let mut cells: Vec<&str> = l.split(',').collect();
+            cells[1] = "1e300";
+            cells.join(",")
+        }
+        _ => l.to_string(),
+    });
+    std::fs::write(d.join("glitch.csv"), glitch).unwrap();
+    fails(
+        d,
+        &["identify", "glitch.csv", "--robot", robot],
+        "column `q_shoulder`, sample 100: value 1e300 is out of range",
+    );
+}

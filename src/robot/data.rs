@@ -2,7 +2,9 @@
 //! `q_<joint>` (measured position), `qg_<joint>` (reference) and either `tau_<joint>` (the
 //! effort, N·m or N) or `vir_<joint>` (the controller output, turned into effort with the
 //! description's `gtau`). Lines starting with `#` are comments (the header of a simulated
-//! file says how it was made).
+//! file says how it was made). The CSV is read by the axis's reader
+//! ([`crate::csv_table`]): `;` or tab, quotes, a byte-order mark and columns of other
+//! names (left unread) are taken as there; a column named twice is refused.
 
 use std::path::Path;
 
@@ -78,40 +80,32 @@ impl RobotData {
         robot: &RobotDescription,
         source: &str,
     ) -> Result<Self, String> {
-        let mut lines = text
-            .lines()
-            .enumerate()
-            .filter(|(_, l)| !l.trim_start().starts_with('#') && !l.trim().is_empty());
-        let (_, header) = lines.next().ok_or(
-            "no header line (expected t, q_<joint>, qg_<joint>, tau_<joint> or vir_<joint>)",
+        // The columns a robot reads; any other (a label, a note, another joint's) is left
+        // unread, as the axis's reader does.
+        let wanted = |name: &str| {
+            name == "t"
+                || ["q_", "qg_", "tau_", "vir_"]
+                    .iter()
+                    .any(|p| name.strip_prefix(p).is_some_and(|j| !j.is_empty()))
+                || (robot.model.chain.dof() == 1 && matches!(name, "qm" | "qg" | "vir"))
+        };
+        let table = crate::csv_table::read_numeric_table(
+            text,
+            wanted,
+            |names| {
+                if names.iter().all(|n| n.is_empty()) {
+                    return Err("no header line (expected t, q_<joint>, qg_<joint>, tau_<joint> or vir_<joint>)".into());
+                }
+                check_header(&names.iter().map(String::as_str).collect::<Vec<_>>(), robot)
+            },
+            crate::csv_table::Numbers::Finite,
         )?;
-        let names: Vec<&str> = header.split(',').map(str::trim).collect();
-        check_header(&names, robot)?;
-        let mut columns: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
-        for (index, line) in lines {
-            let cells: Vec<&str> = line.split(',').map(str::trim).collect();
-            if cells.len() != names.len() {
-                return Err(format!(
-                    "line {}: {} values, expected {} (one per column of the header)",
-                    index + 1,
-                    cells.len(),
-                    names.len()
-                ));
-            }
-            for ((column, cell), name) in columns.iter_mut().zip(&cells).zip(&names) {
-                let value: f64 = cell
-                    .parse()
-                    .ok()
-                    .filter(|v: &f64| v.is_finite())
-                    .ok_or_else(|| {
-                        format!(
-                            "line {}, column `{name}`: expected a finite number, found `{cell}`",
-                            index + 1
-                        )
-                    })?;
-                column.push(value);
-            }
-        }
+        let names: Vec<&str> = table.names.iter().map(String::as_str).collect();
+        let columns = table
+            .columns
+            .iter()
+            .map(|c| c.clone().unwrap_or_default())
+            .collect();
         Self::from_named_columns(&names, columns, robot, source)
     }
 
@@ -180,6 +174,15 @@ impl RobotData {
             if let Some(k) = column.iter().position(|v| !v.is_finite()) {
                 return Err(format!(
                     "column `{}`, sample {}: expected a finite number, found {}",
+                    names[i],
+                    k + 1,
+                    column[k]
+                ));
+            }
+            let limit = crate::dataset::MAX_ABS_VALUE;
+            if let Some(k) = column.iter().position(|v| v.abs() > limit) {
+                return Err(format!(
+                    "column `{}`, sample {}: value {:e} is out of range (|x| ≤ {limit:e} expected: are the units s, rad or m, and N·m or N?)",
                     names[i],
                     k + 1,
                     column[k]

@@ -1,0 +1,235 @@
+//! Reading a table of numbers from CSV text: a header naming the columns, then rows.
+//!
+//! Why one reader: the axis's data and a robot's data are both such tables, and a user's
+//! logger writes them the same way whichever is read — a byte-order mark, `;` or tab as
+//! the delimiter, quoted headers, a label or note column beside the numbers, a trailing
+//! delimiter. The robot's first reader was a second, minimal parser that refused all of
+//! these and took a duplicated column silently; both now read through this one.
+
+/// What a row's field must hold.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Numbers {
+    /// Anything `f64` parses (NaN and inf included: the caller's range check names them).
+    Parsed,
+    /// A finite number; anything else is refused with the line and the column.
+    Finite,
+}
+
+/// The columns of a CSV table that were asked for, with each row's line number.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NumericTable {
+    /// The header's names, trimmed and unquoted, in order.
+    pub names: Vec<String>,
+    /// Column by column: the numbers of a column asked for, None for one left unread.
+    pub columns: Vec<Option<Vec<f64>>>,
+    /// The line number of each row read.
+    pub line_numbers: Vec<usize>,
+    /// The delimiter the header uses.
+    pub delimiter: u8,
+}
+
+impl NumericTable {
+    /// The numbers of column `name`, taken out of the table (None when it has none, or
+    /// they were taken already).
+    pub fn take(&mut self, name: &str) -> Option<Vec<f64>> {
+        let j = self.names.iter().position(|n| n == name)?;
+        self.columns[j].take()
+    }
+
+    /// The delimiter as a person reads it (`,`, `;`, `tab`).
+    pub fn delimiter_name(&self) -> String {
+        delimiter_name(self.delimiter)
+    }
+}
+
+/// Reads `text` (a UTF-8 byte-order mark skipped; `#` lines are comments) as a table whose
+/// columns `wanted` says are read; the others are left unread, whatever they hold. The
+/// delimiter is the header's most frequent of `,`, `;` and tab. An error says what is
+/// wrong, at which line and column: the header as `check_header` finds it (called before
+/// any row is read, so that a file of another kind is named as such), a wanted column
+/// named twice, a row of another length than the header (empty fields past it are
+/// allowed), a field that is not a number.
+pub fn read_numeric_table(
+    text: &str,
+    wanted: impl Fn(&str) -> bool,
+    check_header: impl FnOnce(&[String]) -> Result<(), String>,
+    numbers: Numbers,
+) -> Result<NumericTable, String> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let delimiter = detect_delimiter(text);
+    let mut reader = csv::ReaderBuilder::new()
+        .delimiter(delimiter)
+        .comment(Some(b'#'))
+        .trim(csv::Trim::All)
+        .flexible(true)
+        .from_reader(text.as_bytes());
+    let names: Vec<String> = reader
+        .headers()
+        .map_err(|e| format!("cannot read the header: {e}"))?
+        .iter()
+        .map(str::to_string)
+        .collect();
+    check_header(&names)?;
+    let read: Vec<bool> = names.iter().map(|n| wanted(n)).collect();
+    check_no_wanted_twice(&names, &read)?;
+    let mut columns: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
+    let mut line_numbers = Vec::new();
+    for record in reader.records() {
+        let record = record.map_err(|e| {
+            let line = e
+                .position()
+                .map_or(String::new(), |p| format!("line {}: ", p.line()));
+            format!("{line}cannot read the row: {e}")
+        })?;
+        let line = record.position().map_or(0, |p| p.line() as usize);
+        if record.iter().all(str::is_empty) {
+            continue;
+        }
+        check_row_length(&record, names.len(), line, delimiter)?;
+        for (j, field) in record.iter().enumerate().take(names.len()) {
+            if read[j] {
+                columns[j].push(number(field, &names[j], line, numbers)?);
+            }
+        }
+        line_numbers.push(line);
+    }
+    Ok(NumericTable {
+        columns: columns
+            .into_iter()
+            .zip(&read)
+            .map(|(c, &r)| r.then_some(c))
+            .collect(),
+        names,
+        line_numbers,
+        delimiter,
+    })
+}
+
+/// A column that is read may be named once only: which of two would be meant?
+fn check_no_wanted_twice(names: &[String], read: &[bool]) -> Result<(), String> {
+    match names
+        .iter()
+        .enumerate()
+        .find(|(j, n)| read[*j] && names[..*j].contains(n))
+    {
+        Some((j, name)) => Err(format!(
+            "column `{name}` appears twice in the header (columns {} and {})",
+            names.iter().position(|n| n == name).unwrap_or(0) + 1,
+            j + 1
+        )),
+        None => Ok(()),
+    }
+}
+
+/// A row has the header's fields (a trailing delimiter's empty fields allowed).
+fn check_row_length(
+    record: &csv::StringRecord,
+    fields: usize,
+    line: usize,
+    delimiter: u8,
+) -> Result<(), String> {
+    let extra_empty = record.len() > fields && record.iter().skip(fields).all(str::is_empty);
+    if record.len() == fields || extra_empty {
+        return Ok(());
+    }
+    Err(format!(
+        "line {line}: {} fields, expected {fields} as in the header (delimiter `{}`)",
+        record.len(),
+        delimiter_name(delimiter)
+    ))
+}
+
+fn number(field: &str, name: &str, line: usize, numbers: Numbers) -> Result<f64, String> {
+    match (field.parse::<f64>(), numbers) {
+        (Ok(v), Numbers::Parsed) => Ok(v),
+        (Ok(v), Numbers::Finite) if v.is_finite() => Ok(v),
+        (_, Numbers::Finite) => Err(format!(
+            "line {line}, column `{name}`: expected a finite number, found `{field}`"
+        )),
+        (Err(_), Numbers::Parsed) => Err(format!(
+            "line {line}, column `{name}`: `{field}` is not a number"
+        )),
+    }
+}
+
+/// The delimiter of the first line that is not a comment: the most frequent of `,`, `;`
+/// and tab (a comma if none).
+fn detect_delimiter(text: &str) -> u8 {
+    let header = text
+        .lines()
+        .map(str::trim)
+        .find(|l| !l.is_empty() && !l.starts_with('#'))
+        .unwrap_or("");
+    [b',', b';', b'\t']
+        .into_iter()
+        .max_by_key(|d| (header.bytes().filter(|b| b == d).count(), *d == b','))
+        .unwrap_or(b',')
+}
+
+fn delimiter_name(delimiter: u8) -> String {
+    match delimiter {
+        b'\t' => "tab".into(),
+        d => (d as char).to_string(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn wanted(name: &str) -> bool {
+        matches!(name, "t" | "x")
+    }
+
+    #[test]
+    fn what_loggers_write_is_read() {
+        for text in [
+            "\u{feff}t,x,label\n0,1,a\n1,2,b\n",
+            "t;x;label\n0;1;a\n1;2;b\n",
+            "t\tx\tlabel\n0\t1\ta\n1\t2\tb\n",
+            "# a comment\n\"t\",\"x\",\"label\"\n0,1,\"a, quoted\"\n\n1,2,b,\n",
+        ] {
+            let mut table = read_numeric_table(text, wanted, |_| Ok(()), Numbers::Finite).unwrap();
+            assert_eq!(table.take("t"), Some(vec![0.0, 1.0]), "{text:?}");
+            assert_eq!(table.take("x"), Some(vec![1.0, 2.0]), "{text:?}");
+            assert_eq!(table.take("label"), None, "{text:?}");
+        }
+    }
+
+    #[test]
+    fn mistakes_are_named_by_line_and_column() {
+        for (text, numbers, expected) in [
+            (
+                "t,x,x\n0,1,2\n",
+                Numbers::Finite,
+                "column `x` appears twice in the header (columns 2 and 3)",
+            ),
+            (
+                "t,x\n0,1\n1\n",
+                Numbers::Finite,
+                "line 3: 1 fields, expected 2 as in the header (delimiter `,`)",
+            ),
+            (
+                "t;x\n0;nan\n",
+                Numbers::Finite,
+                "line 2, column `x`: expected a finite number, found `nan`",
+            ),
+            (
+                "t,x\n0,one\n",
+                Numbers::Parsed,
+                "line 2, column `x`: `one` is not a number",
+            ),
+        ] {
+            let error = read_numeric_table(text, wanted, |_| Ok(()), numbers).unwrap_err();
+            assert_eq!(error, expected, "{text:?}");
+        }
+        let mut table = read_numeric_table(
+            "t,x,note,note\n0,inf,a,b\n",
+            wanted,
+            |_| Ok(()),
+            Numbers::Parsed,
+        )
+        .unwrap();
+        assert_eq!(table.take("x"), Some(vec![f64::INFINITY]));
+    }
+}
