@@ -876,3 +876,22 @@ fn a_paste_is_one_edit_and_never_keys() {
     assert!(text.starts_with(&format!("{typed}12")), "{text}");
     assert_eq!(text.len(), 24, "{text}");
 }
+
+/// A message answers one key, as on the axis: the next key clears it (it stayed for ever,
+/// so an old "wrote …" read as the answer of a later key).
+#[test]
+fn a_message_lasts_one_key() {
+    let dir = tempfile::tempdir().unwrap();
+    let (data, robot) = planar_data(dir.path());
+    let mut h = headless(&data, &robot, 100, 30);
+    press(&mut h, "w");
+    assert!(h.app.status.is_some());
+    press(&mut h, "j");
+    assert_eq!(h.app.status, None);
+    press(&mut h, "j j j j l");
+    press(&mut h, "k");
+    assert_eq!(
+        h.app.status, None,
+        "the recompute's answer cleared its line"
+    );
+}

@@ -359,6 +359,11 @@ impl RobotApp {
     }
 
     fn main_key(&mut self, key: KeyEvent) -> Vec<RobotCommand> {
+        // A message answers the key before, as on the axis: the next key clears it (or
+        // replaces it). "recomputing" stays until its answer clears it.
+        if self.status != self.recompute_status {
+            self.status = None;
+        }
         match key.code {
             KeyCode::Char('q') => {
                 self.quit = true;
