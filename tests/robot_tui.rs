@@ -895,3 +895,35 @@ fn a_message_lasts_one_key() {
         "the recompute's answer cleared its line"
     );
 }
+
+/// The table shows the method the verdict reports beside the selected one, whichever is
+/// selected, wherever two methods fit (UR5 at 100×30 hid it behind "+1 methods (m)").
+#[test]
+fn the_reported_method_is_in_the_table() {
+    let dir = tempfile::tempdir().unwrap();
+    let (data, robot) = planar_data(dir.path());
+    for (w, h) in [(80, 24), (100, 30)] {
+        let mut session = headless(&data, &robot, w, h);
+        let reported = session
+            .app
+            .snapshot
+            .as_ref()
+            .and_then(|s| s.verdict.as_ref())
+            .map(|v| v.method)
+            .expect("a verdict");
+        for _ in 0..EVERY.len() {
+            let screen = session.screen();
+            let header = screen
+                .lines()
+                .find(|l| l.contains("parameter "))
+                .expect("the table's header");
+            let key = reported.key().to_uppercase();
+            assert!(
+                header.split_whitespace().any(|w| w == key),
+                "{w}x{h}, {:?} selected: {key} not in `{header}`",
+                session.app.method
+            );
+            press(&mut session, "m");
+        }
+    }
+}

@@ -201,16 +201,31 @@ fn relative_text(std: f64, value: f64) -> String {
         p if !p.is_finite() => "±-".into(),
         p if p >= 999.5 => "±>999%".into(),
         p if p >= 9.95 => format!("±{p:.0}%"),
-        p => format!("±{p:.1}%"),
+        p if p >= 0.05 => format!("±{p:.1}%"),
+        // Never shown as zero: 0.045 % was `±0.0%`.
+        _ => "±<0.1%".into(),
     }
 }
 
-/// The methods the table has room for: the selected one first, then the others in
-/// order, shown in order.
+/// The methods the table has room for: the selected one first, then the one the verdict
+/// reports (UR5 at 100×30 hid it behind "+1 methods"), then the others in order; shown
+/// in order.
 fn shown_methods(app: &RobotApp, room: usize) -> Vec<Method> {
     let fit = (room / CELL).max(1);
     let mut chosen = vec![app.method];
-    chosen.extend(app.methods.iter().copied().filter(|m| *m != app.method));
+    let reported = app
+        .snapshot
+        .as_ref()
+        .and_then(|s| s.verdict.as_ref())
+        .map(|v| v.method)
+        .filter(|m| *m != app.method && app.methods.contains(m));
+    chosen.extend(reported);
+    chosen.extend(
+        app.methods
+            .iter()
+            .copied()
+            .filter(|m| *m != app.method && Some(*m) != reported),
+    );
     chosen.truncate(fit);
     app.methods
         .iter()
@@ -247,7 +262,8 @@ fn render_table(app: &RobotApp, frame: &mut Frame, area: Rect) {
         .max()
         .unwrap_or(4)
         .clamp(8, 26)
-        .min(inner_width.saturating_sub(CELL));
+        // The name, its space and one method's cell fit (the cell lost its `%` at 60×20).
+        .min(inner_width.saturating_sub(CELL + 1));
     let methods = shown_methods(app, inner_width.saturating_sub(name_width + 1));
     let urdf = inner_width >= name_width + 1 + methods.len() * CELL + 11;
     let block = block(
@@ -999,4 +1015,20 @@ fn render_help(app: &RobotApp, frame: &mut Frame, area: Rect, scroll: usize) {
         (lines, scroll),
         ("help".into(), '?', HELP_WIDTH),
     );
+}
+
+#[cfg(test)]
+mod tests {
+    use super::relative_text;
+
+    /// A relative σ is never shown as zero, and always with its `%`.
+    #[test]
+    fn a_small_relative_sigma_is_not_zero() {
+        assert_eq!(relative_text(0.045, 100.0), "±<0.1%");
+        assert_eq!(relative_text(0.05, 100.0), "±0.1%");
+        assert_eq!(relative_text(5.0, 100.0), "±5.0%");
+        assert_eq!(relative_text(50.0, 100.0), "±50%");
+        assert_eq!(relative_text(1e4, 1.0), "±>999%");
+        assert_eq!(relative_text(1.0, 0.0), "±-");
+    }
 }
