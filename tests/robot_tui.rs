@@ -103,6 +103,14 @@ fn every_pane_fits_from_60x20_to_160x48() {
             assert!(screen.contains("report "), "{w}x{h}:\n{screen}");
             let title = ["residual autocorrelation", "efforts", "iterations"][pane];
             assert!(screen.contains(title), "{w}x{h} pane {pane}:\n{screen}");
+            if pane == 0 {
+                // A scale and a zero line: the bars read without the title.
+                assert!(screen.contains("│ 0    ──"), "{w}x{h}:\n{screen}");
+                assert!(
+                    screen.contains("│+0.") && screen.contains("│-0."),
+                    "{w}x{h}:\n{screen}"
+                );
+            }
             if w < 100 {
                 assert!(screen.contains("methods (m)"), "{w}x{h}:\n{screen}");
             }

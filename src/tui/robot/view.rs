@@ -459,7 +459,10 @@ fn autocorrelation_lines(
         return (format!("residual autocorrelation · {joint}"), vec![]);
     };
     let bound = 1.96 / (*n as f64).sqrt();
-    let width = area.width.saturating_sub(2) as usize;
+    // A scale at the left (+top, 0, −top) and a zero line between the positive and the
+    // negative bars, so that the pane reads without its title.
+    const GUTTER: usize = 6;
+    let width = (area.width.saturating_sub(2) as usize).saturating_sub(GUTTER);
     let lags = (r.len() - 1).min(width / 2).max(1);
     let outside = r[1..].iter().filter(|v| v.abs() > bound).count();
     let p = s
@@ -475,32 +478,44 @@ fn autocorrelation_lines(
         crate::report::format::p_value_text(p),
         r.len() - 1
     );
-    let half = (area.height.saturating_sub(2) as usize / 2).max(1);
+    let half = (area.height.saturating_sub(3) as usize / 2).max(1);
     let top = r[1..=lags].iter().fold(bound * 1.5, |m, v| m.max(v.abs()));
     let level = |v: f64| ((v.abs() / top) * half as f64).round() as usize;
     let bound_level = level(bound).max(1);
+    let scale = |text: String| Span::styled(format!("{text:<GUTTER$}"), app.theme.fg(Role::Dim));
     let mut lines = Vec::new();
-    for row in 0..2 * half {
-        // Rows above the middle count down from `half`, below it up from 1.
+    for row in 0..=2 * half {
+        if row == half {
+            let axis = if app.ascii { "-" } else { "─" };
+            lines.push(Line::from(vec![
+                scale(" 0".into()),
+                Span::styled(axis.repeat(2 * lags), app.theme.fg(Role::Dim)),
+            ]));
+            continue;
+        }
+        // Rows above the zero line count down from `half`, below it up from 1.
         let (positive, depth) = if row < half {
             (true, half - row)
         } else {
-            (false, row - half + 1)
+            (false, row - half)
         };
-        let spans: Vec<Span> = r[1..=lags]
-            .iter()
-            .map(|&v| {
-                let on = (v >= 0.0) == positive && level(v) >= depth;
-                let beyond = v.abs() > bound;
-                let (glyph, role) = match (on, beyond) {
-                    (true, true) => (g.outside, Role::BarOutside),
-                    (true, false) => (g.full, Role::Bar),
-                    (false, _) if depth == bound_level => (g.bound, Role::Bound),
-                    _ => (" ", Role::Foreground),
-                };
-                Span::styled(format!("{glyph} "), app.theme.fg(role))
-            })
-            .collect();
+        let label = match row {
+            0 => format!("+{top:.2}"),
+            r if r == 2 * half => format!("-{top:.2}"),
+            _ => String::new(),
+        };
+        let mut spans = vec![scale(label)];
+        spans.extend(r[1..=lags].iter().map(|&v| {
+            let on = (v >= 0.0) == positive && level(v) >= depth;
+            let beyond = v.abs() > bound;
+            let (glyph, role) = match (on, beyond) {
+                (true, true) => (g.outside, Role::BarOutside),
+                (true, false) => (g.full, Role::Bar),
+                (false, _) if depth == bound_level => (g.bound, Role::Bound),
+                _ => (" ", Role::Foreground),
+            };
+            Span::styled(format!("{glyph} "), app.theme.fg(role))
+        }));
         lines.push(Line::from(spans));
     }
     (title, lines)
