@@ -90,7 +90,7 @@ fn every_pane_fits_from_60x20_to_160x48() {
     let (data, robot) = planar_data(dir.path());
     for (w, h) in [(60, 20), (80, 24), (100, 30), (160, 48)] {
         let mut session = headless(&data, &robot, w, h);
-        for pane in 0..3 {
+        for pane in 0..4 {
             let screen = session.screen();
             let lines: Vec<&str> = screen.lines().collect();
             assert_eq!(lines.len(), h as usize, "{w}x{h}: {screen}");
@@ -101,7 +101,12 @@ fn every_pane_fits_from_60x20_to_160x48() {
             assert!(screen.contains("kv.shoulder"), "{w}x{h}:\n{screen}");
             assert!(screen.contains("mxR.shoulder"), "{w}x{h}:\n{screen}");
             assert!(screen.contains("report "), "{w}x{h}:\n{screen}");
-            let title = ["residual autocorrelation", "efforts", "iterations"][pane];
+            let title = [
+                "residual autocorrelation",
+                "efforts",
+                "iterations",
+                "residual · ",
+            ][pane];
             assert!(screen.contains(title), "{w}x{h} pane {pane}:\n{screen}");
             if pane == 0 {
                 // A scale and a zero line: the bars read without the title.

@@ -65,6 +65,8 @@ pub enum LowerPane {
     Autocorrelation,
     Signals,
     Iterations,
+    /// The selected joint's residual, measured minus model effort, over the record.
+    Residual,
 }
 
 impl LowerPane {
@@ -72,7 +74,8 @@ impl LowerPane {
         match self {
             LowerPane::Autocorrelation => LowerPane::Signals,
             LowerPane::Signals => LowerPane::Iterations,
-            LowerPane::Iterations => LowerPane::Autocorrelation,
+            LowerPane::Iterations => LowerPane::Residual,
+            LowerPane::Residual => LowerPane::Autocorrelation,
         }
     }
 }

@@ -1,5 +1,5 @@
 //! Drawing the robot interface: the knobs, the base parameters' table, the selected
-//! joint's lower pane (residual autocorrelation, efforts or iterations), the verdict, the
+//! joint's lower pane (residual autocorrelation, efforts, iterations or the residual over time), the verdict, the
 //! status and the keys. Everything shown is formatted from the engine's last snapshot.
 
 use ratatui::Frame;
@@ -49,6 +49,7 @@ pub fn render(app: &RobotApp, frame: &mut Frame) {
         match app.pane {
             LowerPane::Autocorrelation => render_autocorrelation(app, frame, a.lower),
             LowerPane::Signals => render_signals(app, frame, a.lower),
+            LowerPane::Residual => render_residual(app, frame, a.lower),
             LowerPane::Iterations => render_iterations(app, frame, a.lower),
         }
         render_line(app, frame, a.verdict, verdict_text(app), Role::Accent);
@@ -575,6 +576,52 @@ fn render_signals(app: &RobotApp, frame: &mut Frame, area: Rect) {
     frame.render_widget(Paragraph::new(lines), inner);
 }
 
+/// The selected joint's residual, measured minus model effort on the decimated rows, over
+/// the record: where in time the model misses (a lap, a reversal, a transient), which the
+/// autocorrelation and the rms misfit do not say.
+fn render_residual(app: &RobotApp, frame: &mut Frame, area: Rect) {
+    let joint = &app.info.joints[app.joint];
+    let unit = app.info.effort_units[app.joint];
+    let (title, lines) = match selected(app) {
+        Err(why) => (format!("residual · {joint}"), vec![Line::from(why)]),
+        Ok(s) => match s.efforts.get(app.joint) {
+            Some((measured, model)) => {
+                let residual: Vec<f64> = measured.iter().zip(model).map(|(a, b)| a - b).collect();
+                let zero = vec![0.0; residual.len()];
+                let (z, e) = if app.ascii {
+                    ("-", "o")
+                } else {
+                    ("─", "•")
+                };
+                let inner = Rect::new(
+                    0,
+                    0,
+                    area.width.saturating_sub(2),
+                    area.height.saturating_sub(2),
+                );
+                (
+                    format!(
+                        "residual · {joint} · {} · measured − model {e} · zero {z} · {unit} · {} decimated rows over {} s",
+                        s.method.key().to_uppercase(),
+                        residual.len(),
+                        value_text(app.info.samples as f64 / app.info.fs)
+                    ),
+                    plot_lines(
+                        app,
+                        &[(&zero, z, Role::Dim), (&residual, e, Role::Residual)],
+                        inner,
+                    ),
+                )
+            }
+            None => (format!("residual · {joint}"), vec![]),
+        },
+    };
+    let block = block(app, title);
+    let inner = block.inner(area);
+    frame.render_widget(block, area);
+    frame.render_widget(Paragraph::new(lines), inner);
+}
+
 /// Series drawn as glyphs on a grid of `area`'s size: each column the mean of its samples,
 /// the later series over the earlier, the range of values labelled at the left.
 fn plot_lines(
@@ -837,7 +884,7 @@ pub const HELP: [(&str, &str); 24] = [
     ("x", "restart that method from LS's estimate"),
     (
         "v",
-        "the lower pane: residual autocorrelation, efforts, iterations",
+        "the lower pane: residual autocorrelation, efforts, iterations, residual over time",
     ),
     (
         "kp, kv",
