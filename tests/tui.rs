@@ -2297,3 +2297,47 @@ fn undo_and_reset_name_the_model_and_the_law() {
         "{message}"
     );
 }
+
+/// The signals screen zooms into a window of the record and moves it (+ - < >), its
+/// samples picked before they are thinned; the titles say which window; elsewhere the keys
+/// move nothing unseen.
+#[test]
+fn the_signals_zoom_into_a_window_and_pan_within_the_record() {
+    let mut h = headless(100, 30, false);
+    h.line("key +").unwrap();
+    assert_eq!(
+        h.app.time_window().magnification(),
+        1,
+        "not on the signals screen"
+    );
+    let (message, _) = h.app.status.clone().unwrap();
+    assert!(message.contains("act on the signals screen"), "{message}");
+    h.line("key v").unwrap();
+    let whole = h.screen();
+    assert!(!whole.contains("(×"), "{whole}");
+    h.line("key +").unwrap();
+    h.line("key =").unwrap();
+    let zoomed = h.screen();
+    assert!(zoomed.contains("· t 9.384–15.64 s (×4)"), "{zoomed}");
+    assert!(
+        zoomed.contains("Force (N) · t 9.384–15.64 s (×4)"),
+        "{zoomed}"
+    );
+    for _ in 0..5 {
+        h.line("key >").unwrap();
+    }
+    assert_eq!(h.app.time_window().range(), (0.75, 1.0));
+    let (message, _) = h.app.status.clone().unwrap();
+    assert!(message.contains("at the end of the record"), "{message}");
+    h.line("key <").unwrap();
+    assert_eq!(h.app.time_window().range(), (0.625, 0.875));
+    for _ in 0..2 {
+        h.line("key -").unwrap();
+    }
+    assert_eq!(h.app.time_window().magnification(), 1);
+    assert_eq!(
+        h.screen(),
+        whole,
+        "zoomed out, the screen is the whole record's again"
+    );
+}

@@ -124,6 +124,8 @@ pub struct App {
     methods: Vec<Method>,
     /// What the signals screen plots the residual against.
     residual_axis: super::mode::ResidualAxis,
+    /// The part of the record the signals screen plots.
+    time_window: super::mode::TimeWindow,
     /// The selected row of the model editor.
     model_row: usize,
     /// Iteration shown per method (None = the latest).
@@ -313,6 +315,7 @@ impl App {
             all_methods: false,
             methods: Method::ALL.to_vec(),
             residual_axis: super::mode::ResidualAxis::Time,
+            time_window: super::mode::TimeWindow::default(),
             model_row: 0,
             cursor: PerMethod::default(),
             bars_scroll: 0,
@@ -361,6 +364,11 @@ impl App {
     /// What the signals screen plots the residual against.
     pub fn residual_axis(&self) -> super::mode::ResidualAxis {
         self.residual_axis
+    }
+
+    /// The part of the record the signals screen plots.
+    pub fn time_window(&self) -> super::mode::TimeWindow {
+        self.time_window
     }
 
     /// The methods the session runs, in table order (LS always first).
@@ -651,6 +659,10 @@ impl App {
             Action::ToggleSignals
             | Action::ToggleModel
             | Action::CycleResidualAxis
+            | Action::ZoomIn
+            | Action::ZoomOut
+            | Action::PanEarlier
+            | Action::PanLater
             | Action::ToggleHistory
             | Action::ToggleMonteCarlo
             | Action::StartMonteCarlo
@@ -945,6 +957,30 @@ impl App {
         self.signals_command()
     }
 
+    /// `+` `-` `<` `>`: the signals screen's window zoomed or moved (elsewhere the plots are
+    /// not shown, and nothing moves unseen).
+    fn move_time_window(&mut self, action: Action) {
+        if self.screen != Screen::Signals {
+            self.info("zoom (+ -) and pan (< >) act on the signals screen: v shows it");
+            return;
+        }
+        let window = self.time_window;
+        self.time_window = match action {
+            Action::ZoomIn => window.zoomed_in(),
+            Action::ZoomOut => window.zoomed_out(),
+            Action::PanEarlier => window.panned(false),
+            _ => window.panned(true),
+        };
+        if self.time_window == window {
+            let why = match action {
+                Action::ZoomIn => "zoomed in as far as it goes",
+                Action::ZoomOut => "the whole record is shown",
+                _ => "the window is at the end of the record",
+            };
+            self.info(why);
+        }
+    }
+
     /// The signals and Monte Carlo screens.
     fn update_screens(&mut self, action: Action) -> Vec<Command> {
         match action {
@@ -963,6 +999,10 @@ impl App {
                     "the residual against {}{on}",
                     self.residual_axis.name()
                 ));
+                vec![]
+            }
+            Action::ZoomIn | Action::ZoomOut | Action::PanEarlier | Action::PanLater => {
+                self.move_time_window(action);
                 vec![]
             }
             Action::ToggleHistory => {

@@ -99,3 +99,91 @@ impl Overlay {
         std::mem::discriminant(&self) == std::mem::discriminant(&other)
     }
 }
+
+/// The window of the record the signals screen plots, as fractions of its duration: all
+/// of it, or a zoomed part (each zoom halves it about its centre) moved by half its width.
+/// Zoomed, the samples are picked within the window before they are thinned for the
+/// screen, so a zoom shows detail (25,000 samples in 100 columns were a smear).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TimeWindow {
+    zoom: u32,
+    centre: f64,
+}
+
+impl Default for TimeWindow {
+    fn default() -> Self {
+        TimeWindow {
+            zoom: 0,
+            centre: 0.5,
+        }
+    }
+}
+
+impl TimeWindow {
+    /// The deepest zoom: 1/1024 of the record (25 ms of the benchmark's 25 s).
+    pub const MAX_ZOOM: u32 = 10;
+
+    /// The magnification, 1 for the whole record.
+    pub fn magnification(self) -> u32 {
+        1 << self.zoom
+    }
+
+    /// The window's ends as fractions of the record, within [0, 1].
+    pub fn range(self) -> (f64, f64) {
+        let width = 1.0 / self.magnification() as f64;
+        let lo = (self.centre - width / 2.0).clamp(0.0, 1.0 - width);
+        (lo, lo + width)
+    }
+
+    /// Twice as deep, about the same centre (no deeper than [`Self::MAX_ZOOM`]).
+    pub fn zoomed_in(self) -> Self {
+        self.with_zoom((self.zoom + 1).min(Self::MAX_ZOOM))
+    }
+
+    /// Half as deep, about the same centre.
+    pub fn zoomed_out(self) -> Self {
+        self.with_zoom(self.zoom.saturating_sub(1))
+    }
+
+    /// Moved by half its width, later (`forward`) or earlier, within the record.
+    pub fn panned(self, forward: bool) -> Self {
+        let width = 1.0 / self.magnification() as f64;
+        let step = if forward { width / 2.0 } else { -width / 2.0 };
+        TimeWindow {
+            centre: (self.range().0 + width / 2.0 + step).clamp(width / 2.0, 1.0 - width / 2.0),
+            ..self
+        }
+    }
+
+    fn with_zoom(self, zoom: u32) -> Self {
+        let (lo, hi) = self.range();
+        let width = 1.0 / (1u32 << zoom) as f64;
+        TimeWindow {
+            zoom,
+            centre: ((lo + hi) / 2.0).clamp(width / 2.0, 1.0 - width / 2.0),
+        }
+    }
+}
+
+#[cfg(test)]
+mod time_window_tests {
+    use super::TimeWindow;
+
+    #[test]
+    fn zoom_halves_about_the_centre_and_pan_stays_within_the_record() {
+        let all = TimeWindow::default();
+        assert_eq!(all.range(), (0.0, 1.0));
+        assert_eq!(all.panned(true), all, "the whole record does not move");
+        let two = all.zoomed_in();
+        assert_eq!((two.magnification(), two.range()), (2, (0.25, 0.75)));
+        assert_eq!(two.panned(true).range(), (0.5, 1.0));
+        assert_eq!(two.panned(true).panned(true).range(), (0.5, 1.0));
+        assert_eq!(two.panned(false).panned(false).range(), (0.0, 0.5));
+        let late = two.panned(true).zoomed_in();
+        assert_eq!(late.range(), (0.625, 0.875));
+        assert_eq!(late.zoomed_out().range(), (0.5, 1.0));
+        let deepest = (0..20).fold(all, |w, _| w.zoomed_in());
+        assert_eq!(deepest.magnification(), 1 << TimeWindow::MAX_ZOOM);
+        assert_eq!((0..20).fold(deepest, |w, _| w.zoomed_out()), all);
+    }
+}

@@ -38,13 +38,40 @@ const TIME: XAxis = XAxis {
 /// At most this many points per series are drawn.
 const MAX_POINTS: usize = 2000;
 
-fn points(x: &[f64], y: &[f64]) -> Vec<(f64, f64)> {
-    let stride = x.len().div_ceil(MAX_POINTS).max(1);
-    x.iter()
-        .zip(y)
+/// The points (x, y) of the samples whose time `t` lies in `window` (seconds), thinned to
+/// at most [`MAX_POINTS`] after they are picked (so a zoom shows the window's detail).
+fn points(t: &[f64], x: &[f64], y: &[f64], window: (f64, f64)) -> Vec<(f64, f64)> {
+    let inside: Vec<usize> = (0..t.len().min(x.len()).min(y.len()))
+        .filter(|&k| t[k] >= window.0 && t[k] <= window.1)
+        .collect();
+    let stride = inside.len().div_ceil(MAX_POINTS).max(1);
+    inside
+        .iter()
         .step_by(stride)
-        .map(|(a, b)| (*a, *b))
+        .map(|&k| (x[k], y[k]))
         .collect()
+}
+
+/// The app's time window in seconds of the record `t`, and its words for a title (none
+/// for the whole record).
+fn seconds_window(app: &App, t: &[f64]) -> ((f64, f64), String) {
+    let (Some(&first), Some(&last)) = (t.first(), t.last()) else {
+        return ((f64::NEG_INFINITY, f64::INFINITY), String::new());
+    };
+    let window = app.time_window();
+    if window.magnification() == 1 {
+        return ((f64::NEG_INFINITY, f64::INFINITY), String::new());
+    }
+    let (lo, hi) = window.range();
+    let span = last - first;
+    let (a, b) = (first + lo * span, first + hi * span);
+    let text = format!(
+        " · t {}–{} s (×{})",
+        significant(a, 4),
+        significant(b, 4),
+        window.magnification()
+    );
+    ((a, b), text)
 }
 
 fn bounds(series: &[&[(f64, f64)]]) -> ([f64; 2], [f64; 2]) {
@@ -87,11 +114,15 @@ pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
     let areas = Layout::vertical([Constraint::Ratio(1, 3); 3]).split(body);
     let pos_err = relative_error_pct(&s.qm, &s.q_sim);
     let force_err = relative_error_pct(&s.force, &s.force_model);
-    let qm = points(&s.t, &s.qm);
-    let qs = points(&s.t, &s.q_sim);
-    let y = points(&s.t_decimated, &s.force);
-    let ym = points(&s.t_decimated, &s.force_model);
-    let residual = residual_panel(app.residual_axis(), s, &which);
+    let (window, zoomed) = seconds_window(app, &s.t);
+    let which = format!("{which}{zoomed}");
+    let short = format!("{short}{zoomed}");
+    let z = zoomed.as_str();
+    let qm = points(&s.t, &s.t, &s.qm, window);
+    let qs = points(&s.t, &s.t, &s.q_sim, window);
+    let y = points(&s.t_decimated, &s.t_decimated, &s.force, window);
+    let ym = points(&s.t_decimated, &s.t_decimated, &s.force_model, window);
+    let residual = residual_panel(app.residual_axis(), s, &which, (window, z));
     let panels: [(String, XAxis, Vec<Series>); 3] = [
         (
             fit(
@@ -108,8 +139,8 @@ pub(super) fn render(app: &App, frame: &mut Frame, body: Rect) {
         ),
         (
             fit(
-                format!(" Force (N): measured vs model Wθ, rel. error {force_err:.3} % "),
-                format!(" Force (N) vs Wθ, error {force_err:.3} % "),
+                format!(" Force (N){z}: measured vs model Wθ, rel. error {force_err:.3} % "),
+                format!(" Force (N){z} vs Wθ, error {force_err:.3} % "),
             ),
             TIME,
             vec![
@@ -157,12 +188,24 @@ impl ResidualPanel {
 
 /// The residual against `axis`: in time as decimated; against position or velocity as a
 /// scatter of the decimated rows with the binned means of the core's residual map.
-fn residual_panel(axis: ResidualAxis, s: &crate::session::Signals, which: &str) -> ResidualPanel {
+fn residual_panel(
+    axis: ResidualAxis,
+    s: &crate::session::Signals,
+    which: &str,
+    (window, zoomed): ((f64, f64), &str),
+) -> ResidualPanel {
+    let td = &s.t_decimated;
     let map = s
         .residual_map
         .as_ref()
         .filter(|_| !s.q_decimated.is_empty());
-    let means = |bins: &[Bin]| bins.iter().map(|b| (b.centre, b.mean)).collect();
+    // The binned means are the whole record's: zoomed into a window, they are left out
+    // rather than drawn over another part's points.
+    let whole = !window.0.is_finite();
+    let means = |bins: &[Bin]| match whole {
+        true => bins.iter().map(|b| (b.centre, b.mean)).collect(),
+        false => vec![],
+    };
     match (axis, map) {
         (ResidualAxis::Position, Some(map)) => ResidualPanel {
             title: format!(
@@ -174,7 +217,7 @@ fn residual_panel(axis: ResidualAxis, s: &crate::session::Signals, which: &str) 
                 label: "q (m)",
                 scatter: true,
             },
-            points: points(&s.q_decimated, &s.residual),
+            points: points(td, &s.q_decimated, &s.residual, window),
             means: means(&map.by_position),
         },
         (ResidualAxis::Velocity, Some(map)) => ResidualPanel {
@@ -186,14 +229,14 @@ fn residual_panel(axis: ResidualAxis, s: &crate::session::Signals, which: &str) 
                 label: "q̇ (m/s)",
                 scatter: true,
             },
-            points: points(&s.qd_decimated, &s.residual),
+            points: points(td, &s.qd_decimated, &s.residual, window),
             means: means(&map.by_velocity),
         },
         _ => ResidualPanel {
-            title: " Residual y − Wθ (N) ".into(),
-            short: " Residual y − Wθ (N) ".into(),
+            title: format!(" Residual y − Wθ (N){zoomed} "),
+            short: format!(" Residual y − Wθ (N){zoomed} "),
             axis: TIME,
-            points: points(&s.t_decimated, &s.residual),
+            points: points(td, td, &s.residual, window),
             means: vec![],
         },
     }
