@@ -386,3 +386,44 @@ fn ivs_failure_on_a_short_record_says_the_estimate_is_not_physical() {
     assert!(error.contains("use a longer or richer one"), "{error}");
     assert!(!error.contains("e260") && error.len() < 1000, "{error}");
 }
+
+/// A robot joint with Coulomb friction by direction is said to have its Fc+ and Fc− take
+/// in the effort's offset (the report said nothing, and they read as friction alone).
+#[test]
+fn a_joints_directional_coulomb_is_said_to_take_in_the_offset() {
+    let dir = tempfile::tempdir().unwrap();
+    let robot = common::planar_variant(
+        dir.path(),
+        "arm.toml",
+        &[
+            (
+                "[joints.elbow]\n",
+                "[joints.elbow]\nterms = \"armature + viscous + coulomb(directions = 2)\"\n",
+            ),
+            (
+                "values = { Ia = 0.02, Fv = 0.4, Fc = 0.6 }",
+                "values = { Ia = 0.02, Fv = 0.4, \"Fc+\" = 0.6, \"Fc-\" = 0.5 }",
+            ),
+        ],
+    );
+    let robot = robot.to_str().unwrap();
+    let data = dir.path().join("run.csv");
+    let data = data.to_str().unwrap();
+    common::idim_ok(&[
+        "simulate",
+        "--robot",
+        robot,
+        "--duration",
+        "4",
+        "--out",
+        data,
+    ]);
+    let out = common::idim_ok(&["identify", data, "--robot", robot, "--method", "ls"]);
+    assert!(
+        out.contains(
+            "joint `elbow`: with coulomb(directions = 2), Fc+ and Fc− take in any constant offset"
+        ),
+        "{out}"
+    );
+    assert!(!out.contains("joint `shoulder`: with coulomb"), "{out}");
+}

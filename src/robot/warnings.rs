@@ -29,6 +29,7 @@ pub struct RobotWarning {
 pub fn data_warnings(robot: &RobotDescription, estimate: &RobotEstimate) -> Vec<RobotWarning> {
     let mut out = ringing_warnings(robot, estimate);
     out.extend(offset_warnings(robot, estimate));
+    out.extend(coulomb_offset_warnings(robot));
     if estimate.scaled_condition > MAX_SCALED_CONDITION {
         out.push(RobotWarning {
             code: "ill_conditioned",
@@ -43,6 +44,33 @@ pub fn data_warnings(robot: &RobotDescription, estimate: &RobotEstimate) -> Vec<
         });
     }
     out
+}
+
+/// Each joint with Coulomb friction by direction: its Fc+ and Fc− columns sum to a
+/// constant wherever the joint moves, so they take in any offset of its effort (gravity
+/// the links do not explain, a bias of the torque sensor): they are friction plus and
+/// minus the offset, not friction alone, and the report must say so.
+fn coulomb_offset_warnings(robot: &RobotDescription) -> Vec<RobotWarning> {
+    robot
+        .model
+        .chain
+        .joints
+        .iter()
+        .zip(&robot.joints)
+        .filter(|(_, d)| {
+            d.terms
+                .iter()
+                .any(|t| matches!(t, crate::model::Term::Coulomb { directions: 2 }))
+        })
+        .map(|(joint, _)| RobotWarning {
+            code: "coulomb_takes_offset",
+            joint: joint.name.clone(),
+            message: format!(
+                "joint `{}`: with coulomb(directions = 2), Fc+ and Fc− take in any constant offset of its effort                  (their columns sum to one wherever it moves): they are the friction plus and minus the offset,                  not the friction alone",
+                joint.name
+            ),
+        })
+        .collect()
 }
 
 /// Each joint whose terms have no offset while one would take more than
