@@ -234,12 +234,18 @@ fn a_key_storm_ends_on_the_batch_numbers() {
     app.size = (100, 30);
     let keys = [
         "l", "h", "j", "k", "]", "[", "f", "PgDn", "PgUp", "m", "v", "s", "S", "x", "?", "Esc",
-        "Down", "Right", "Left", "!", "p", "P",
+        "Down", "Right", "Left", "!", "p", "P", "C-w", "C-s", "C-x", "C-r", "C-p",
     ];
+    let tuned = robot_path.with_file_name("planar_2r.tuned.toml");
+    let tuned_before = tuned.exists();
     let mut rng = Lcg(7);
     for _ in 0..150 {
         let k = keys[rng.next(keys.len())];
         queue.extend(app.key(idim::tui::action::parse_key(k).unwrap()));
+        // A paste now and then: no field is open, so it must act as no key at all.
+        if rng.next(15) == 0 {
+            app.paste("wqXS");
+        }
         terminal.draw(|f| view::render(&app, f)).unwrap();
         if rng.next(10) == 0 {
             let (w, h) = sizes[rng.next(sizes.len())];
@@ -268,6 +274,12 @@ fn a_key_storm_ends_on_the_batch_numbers() {
         }
         assert!(!app.quit);
     }
+    assert_eq!(
+        tuned.exists(),
+        tuned_before,
+        "a Ctrl key or a paste wrote {}",
+        tuned.display()
+    );
     // Close whatever is open, put every knob back, restart and run every method.
     let mut settle = |app: &mut RobotApp, commands: Vec<RobotCommand>| {
         for command in commands {

@@ -1296,6 +1296,22 @@ fn a_storm_of_any_keys_ends_on_the_batch_result() {
         "Down",
         "Left",
         "Right",
+        // Shell and editor habits: Ctrl with the letters that write, step, reset, pin
+        // (with two more turns, so that the storm still turns knobs as often).
+        "h",
+        "l",
+        "h",
+        "l",
+        "C-w",
+        "C-e",
+        "C-s",
+        "C-r",
+        "C-x",
+        "C-p",
+        "+",
+        "-",
+        "<",
+        ">",
         ":",
         "V",
         "/",
@@ -1312,6 +1328,12 @@ fn a_storm_of_any_keys_ends_on_the_batch_result() {
     // The first 3000 keys turn, step and move; the last 1500 add typing, validating on a
     // typed path and searching the help (which take many keys as text).
     let moving = keys.len() - 9;
+    let written = ["idim.toml", "idim-report.json", "idim-report.csv"];
+    let existed: Vec<bool> = written
+        .iter()
+        .map(|f| std::path::Path::new(f).exists())
+        .collect();
+    let big_paste = "9".repeat(100_000);
     let mut next = draws(987654321);
     let sizes = [(60, 20), (80, 24), (100, 30), (160, 48)];
     for i in 0..4500 {
@@ -1321,6 +1343,12 @@ fn a_storm_of_any_keys_ends_on_the_batch_result() {
         // every 100 keys, and results are delivered at random moments: all that has come,
         // one waited for, or none.
         let commands = app.key(k);
+        // A paste now and then, as one event: typed into a field, or ignored as keys.
+        match next(40) {
+            0 => app.paste("wqRX\n"),
+            1 => app.paste(&big_paste),
+            _ => {}
+        }
         let size = sizes[(i / 100) % sizes.len()];
         draw_at(&app, size);
         worker.send(commands);
@@ -1345,6 +1373,13 @@ fn a_storm_of_any_keys_ends_on_the_batch_result() {
         draw_at(&app, size);
     }
     settle(&mut app, &worker);
+    for (file, existed) in written.iter().zip(existed) {
+        assert_eq!(
+            std::path::Path::new(file).exists(),
+            existed,
+            "the storm wrote {file} (a Ctrl key did the plain key's action)"
+        );
+    }
     // The storm did turn knobs (a storm that only browsed would prove little).
     assert!(app.generation() > 50, "{} recomputes", app.generation());
     // Back to the main screen, every method run to its stop.
