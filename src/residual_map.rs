@@ -122,31 +122,44 @@ pub fn binned(values: &[f64], key: &[f64]) -> Vec<Bin> {
 /// the moving rows where it passes (|q̇| < passband·P), so that neither the filtered-out
 /// rows dilute it nor their aliases fake one.
 pub fn spatial_peak(residual: &[f64], q: &[f64], qd: &[f64], passband: f64) -> Option<SpatialPeak> {
+    spatial_peak_within(residual, q, qd, passband, PERIOD_RANGE)
+}
+
+/// [`spatial_peak`] over the periods `range` (in the position's unit: a revolute joint's
+/// ripple periods are radians, not the axis's metres).
+pub fn spatial_peak_within(
+    residual: &[f64],
+    q: &[f64],
+    qd: &[f64],
+    passband: f64,
+    range: (f64, f64),
+) -> Option<SpatialPeak> {
     let rows = MovingRows::of(residual, q, qd, passband)?;
-    let longest = PERIOD_RANGE.1.min(rows.travel / MIN_PERIODS_IN_TRAVEL);
-    if !(longest > PERIOD_RANGE.0) {
+    let longest = range.1.min(rows.travel / MIN_PERIODS_IN_TRAVEL);
+    if !(longest > range.0) {
         return None;
     }
-    let (lowest, highest) = (1.0 / longest, 1.0 / PERIOD_RANGE.0);
+    let (lowest, highest) = (1.0 / longest, 1.0 / range.0);
     let step = 1.0 / (GRID_PER_RESOLUTION * rows.travel);
     let count = ((highest - lowest) / step).ceil() as usize + 1;
-    let coarse = best(&rows.scan(lowest, step, count))?;
+    let coarse = best(&rows.scan(lowest, step, count), range.0)?;
     let from = (coarse.0.saturating_sub(1) as f64 * step + lowest).max(lowest);
     let fine_step = 2.0 * step / (REFINE - 1) as f64;
-    let (_, peak) = best(&rows.scan(from, fine_step, REFINE))?;
+    let (_, peak) = best(&rows.scan(from, fine_step, REFINE), range.0)?;
     Some(SpatialPeak {
         direction_mismatch: rows.direction_mismatch(peak.period_m),
         ..peak
     })
 }
 
-/// The grid point of largest F statistic, with its index.
-fn best(peaks: &[Option<SpatialPeak>]) -> Option<(usize, SpatialPeak)> {
+/// The grid point of largest F statistic with a period of at least `shortest`, with its
+/// index.
+fn best(peaks: &[Option<SpatialPeak>], shortest: f64) -> Option<(usize, SpatialPeak)> {
     peaks
         .iter()
         .enumerate()
         .filter_map(|(k, p)| p.map(|p| (k, p)))
-        .filter(|(_, p)| p.period_m >= PERIOD_RANGE.0)
+        .filter(|(_, p)| p.period_m >= shortest)
         .max_by(|a, b| a.1.f_statistic.total_cmp(&b.1.f_statistic))
 }
 

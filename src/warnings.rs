@@ -743,6 +743,28 @@ pub fn round_to_significant(x: f64, digits: i32) -> f64 {
     (x * scale).round() / scale
 }
 
+/// Whether a spatial peak is a ripple: it stands out of the noise, explains a share of the
+/// residual, and is the same in both directions (a force of the position).
+pub fn is_ripple(peak: &crate::residual_map::SpatialPeak) -> bool {
+    peak.f_statistic >= RIPPLE_F_STATISTIC
+        && peak.variance_share >= RIPPLE_VARIANCE_SHARE
+        && peak
+            .direction_mismatch
+            .is_some_and(|m| m < RIPPLE_DIRECTION_MISMATCH)
+}
+
+/// Whether `terms` have a ripple of the period `period`: a term of h harmonics has the
+/// periods P, P/2, … P/h, and a peak at one of them is the term's (misfitted, as by a
+/// DIDIM that did not converge), not a force it lacks.
+pub fn ripple_modelled(terms: &[crate::model::Term], period_of_peak: f64) -> bool {
+    terms.iter().any(|t| match t {
+        crate::model::Term::Ripple { period, harmonics } => {
+            (1..=*harmonics).any(|k| (period / k as f64 / period_of_peak - 1.0).abs() < SAME_PERIOD)
+        }
+        _ => false,
+    })
+}
+
 /// The `position_periodic` warning: the residual has a position-periodic part the model
 /// has no ripple term for. It names the term to add.
 pub fn position_periodic_warning(
@@ -750,23 +772,7 @@ pub fn position_periodic_warning(
     map: &crate::residual_map::ResidualMap,
 ) -> Option<Warning> {
     let peak = map.spatial_peak?;
-    if peak.f_statistic < RIPPLE_F_STATISTIC
-        || peak.variance_share < RIPPLE_VARIANCE_SHARE
-        || !peak
-            .direction_mismatch
-            .is_some_and(|m| m < RIPPLE_DIRECTION_MISMATCH)
-    {
-        return None;
-    }
-    // A ripple term of h harmonics has the periods P, P/2, … P/h: a peak at one of them is
-    // the term's (misfitted, as by a DIDIM that did not converge), not a force it lacks.
-    let modelled = model.terms().iter().any(|t| match t {
-        crate::model::Term::Ripple { period, harmonics } => {
-            (1..=*harmonics).any(|k| (period / k as f64 / peak.period_m - 1.0).abs() < SAME_PERIOD)
-        }
-        _ => false,
-    });
-    if modelled {
+    if !is_ripple(&peak) || ripple_modelled(model.terms(), peak.period_m) {
         return None;
     }
     let period = format!("{:.3e}", peak.period_m);

@@ -427,3 +427,56 @@ fn a_joints_directional_coulomb_is_said_to_take_in_the_offset() {
     );
     assert!(!out.contains("joint `shoulder`: with coulomb"), "{out}");
 }
+
+/// `position_periodic` per joint: the planar arm's elbow simulated with a 0.05 rad ripple of
+/// 0.18 N·m and identified with terms that have none is named, with the period and the
+/// term to add (measured 2026-12-24: 0.05 rad, 0.187 N·m, 35 % of its residual, F = 506);
+/// identified with the ripple, or on data without one, nothing is said.
+#[test]
+fn a_joints_missing_ripple_is_named() {
+    use idim::robot::warnings::data_warnings;
+    let dir = tempfile::tempdir().unwrap();
+    let rippled = common::planar_variant(
+        dir.path(),
+        "rippled.toml",
+        &[
+            (
+                "[joints.elbow]\n",
+                "[joints.elbow]\nterms = \"armature + viscous + coulomb + ripple(period = 0.05)\"\n",
+            ),
+            (
+                "values = { Ia = 0.02, Fv = 0.4, Fc = 0.6 }",
+                "values = { Ia = 0.02, Fv = 0.4, Fc = 0.6, ripple_sin1 = 0.15, ripple_cos1 = 0.1 }",
+            ),
+        ],
+    );
+    let rippled = RobotDescription::load(&rippled).unwrap();
+    let plain = RobotDescription::load(&repo_file("data/robots/planar_2r.toml")).unwrap();
+    let noise: Noise = "encoder=5e-8,ar1=0.2@0.95".parse().unwrap();
+    let codes = |robot: &RobotDescription, data: &RobotData| {
+        let base = BaseParameters::of_model(&robot.model, 60, 1);
+        let ls = identify_robot_ls(&robot.model, &base, data, &RobotSettings::default()).unwrap();
+        data_warnings(robot, &ls)
+            .into_iter()
+            .filter(|w| w.code == "position_periodic")
+            .collect::<Vec<_>>()
+    };
+    let with_ripple = simulated(&rippled, &noise, 20.0, 1);
+    let named = codes(&plain, &with_ripple);
+    assert_eq!(named.len(), 1, "{named:?}");
+    assert_eq!(named[0].joint, "elbow");
+    assert!(
+        named[0]
+            .message
+            .contains("a 0.05 rad position-periodic residual")
+            && named[0].message.contains("ripple(period = 5.0"),
+        "{}",
+        named[0].message
+    );
+    assert!(
+        codes(&rippled, &with_ripple).is_empty(),
+        "the ripple is modelled"
+    );
+    let without = simulated(&plain, &noise, 20.0, 1);
+    assert!(codes(&plain, &without).is_empty(), "no ripple in the data");
+}

@@ -55,6 +55,7 @@ mod tests {
             joint_rows: vec![],
             effort_above_passband: vec![],
             joint_offset: vec![],
+            joint_ripple: vec![],
             joint_whiteness_p: vec![],
             inertia_floored: 0,
             condition: 1.0,

@@ -96,6 +96,10 @@ pub struct RobotEstimate {
     /// Per joint, the constant effort an offset of that joint would take out of its
     /// residual (None where its terms have one, or the rows cannot tell one apart).
     pub joint_offset: Vec<Option<crate::omitted_offset::OmittedOffset>>,
+    /// Per joint, the strongest sinusoid of its residual in its position (the axis's
+    /// spatial periodogram, over [`RIPPLE_PERIOD_RANGE`]): a cogging or a gear's mesh the
+    /// terms lack shows here (None where the joint moves too little to tell).
+    pub joint_ripple: Vec<Option<crate::residual_map::SpatialPeak>>,
     /// Each joint's Ljung–Box p-value of its residual on the rows solved on (the whitened
     /// residual for AIV): a small p says the residual is not white and the σ are too small.
     pub joint_whiteness_p: Vec<Option<f64>>,
@@ -123,6 +127,9 @@ pub(crate) struct JointRows {
     /// model is fitted on and filtered through.
     pub(crate) all_y: Vec<f64>,
     pub(crate) all_w: Vec<Vec<f64>>,
+    /// The joint's position and velocity on every decimated row (where the rows were
+    /// built from a motion): what its residual is mapped against.
+    pub(crate) motion: Option<(Vec<f64>, Vec<f64>)>,
 }
 
 impl JointRows {
@@ -135,6 +142,7 @@ impl JointRows {
             keep,
             all_y,
             all_w,
+            motion: None,
         }
     }
 
@@ -201,6 +209,7 @@ pub(crate) fn ls_of_blocks(
     let (joint_sigma, weights) = joint_weights(blocks, base.rank())?;
     let (theta, std, condition) = solve(blocks, &weights, settings.covariance)?;
     let joint_offset = joint_offsets(blocks, &weights, &theta);
+    let joint_ripple = joint_ripples(blocks, theta.as_slice(), settings, data.ts());
     let (scaled_condition, tangled) =
         crate::identifiability::scaled_condition(&base.names(), &stacked(blocks, &weights).0)
             .unwrap_or((f64::NAN, Vec::new()));
@@ -223,6 +232,7 @@ pub(crate) fn ls_of_blocks(
             .map(|(tau, decimator)| effort_above_passband(tau, decimator))
             .collect::<Result<_>>()?,
         joint_offset,
+        joint_ripple,
         condition,
     };
     Ok((estimate, weights))
@@ -341,7 +351,7 @@ pub(crate) fn blocks_of_motion(
             joint_rows(
                 &data.tau[j],
                 &columns[j],
-                &motion[j][1],
+                (&motion[j][0], &motion[j][1]),
                 settings,
                 &decimators[j],
             )
@@ -545,7 +555,7 @@ fn fill_base_columns(
 pub(crate) fn joint_rows(
     tau: &[f64],
     columns: &[Vec<f64>],
-    velocity: &[f64],
+    (position, velocity): (&[f64], &[f64]),
     settings: &RobotSettings,
     decimator: &Decimator,
 ) -> Result<JointRows> {
@@ -554,13 +564,47 @@ pub(crate) fn joint_rows(
     series.extend(columns.iter().map(|c| trim(c, b, b)));
     let decimated = decimator.apply_columns(&series)?;
     let speed = decimator.subsample(trim(velocity, b, b));
+    let at = decimator.subsample(trim(position, b, b));
     let top = speed.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
     let keep: Vec<usize> = (0..speed.len())
         .filter(|&k| speed[k].abs() >= settings.low_speed * top)
         .collect();
     let mut decimated = decimated.into_iter();
     let all_y = decimated.next().unwrap_or_default();
-    Ok(JointRows::of_series(all_y, decimated.collect(), keep))
+    Ok(JointRows {
+        motion: Some((at, speed)),
+        ..JointRows::of_series(all_y, decimated.collect(), keep)
+    })
+}
+
+/// The periods a robot joint's ripple is looked for over, in its position's unit (m or
+/// rad; at most a tenth of its travel, as on the axis): down to the axis's shortest, up to
+/// half a radian (a gear's mesh or a motor's cogging seen at the link is 2π over hundreds).
+pub const RIPPLE_PERIOD_RANGE: (f64, f64) = (crate::residual_map::PERIOD_RANGE.0, 0.5);
+
+/// Each joint's strongest position-periodic sinusoid of its residual at θ, over every
+/// decimated row (the axis's spatial periodogram), each joint with its own pass band.
+fn joint_ripples(
+    blocks: &[JointRows],
+    theta: &[f64],
+    settings: &RobotSettings,
+    ts: f64,
+) -> Vec<Option<crate::residual_map::SpatialPeak>> {
+    blocks
+        .iter()
+        .enumerate()
+        .map(|(j, b)| {
+            let (q, qd) = b.motion.as_ref()?;
+            let passband = crate::signal::DECIMATE_EDGE * 0.5 / ts / settings.nd_of(j) as f64;
+            crate::residual_map::spatial_peak_within(
+                &b.residual_of_all(theta),
+                q,
+                qd,
+                passband,
+                RIPPLE_PERIOD_RANGE,
+            )
+        })
+        .collect()
 }
 
 /// The rows of every joint stacked, each joint's scaled by its weight: (W, y).

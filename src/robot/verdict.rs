@@ -189,6 +189,7 @@ mod tests {
             joint_rows: vec![100],
             effort_above_passband: vec![0.0],
             joint_offset: vec![],
+            joint_ripple: vec![],
             joint_whiteness_p: vec![None],
             inertia_floored: 0,
             condition: 1.0,

@@ -30,6 +30,7 @@ pub fn data_warnings(robot: &RobotDescription, estimate: &RobotEstimate) -> Vec<
     let mut out = ringing_warnings(robot, estimate);
     out.extend(offset_warnings(robot, estimate));
     out.extend(coulomb_offset_warnings(robot));
+    out.extend(ripple_warnings(robot, estimate));
     if estimate.scaled_condition > MAX_SCALED_CONDITION {
         out.push(RobotWarning {
             code: "ill_conditioned",
@@ -44,6 +45,45 @@ pub fn data_warnings(robot: &RobotDescription, estimate: &RobotEstimate) -> Vec<
         });
     }
     out
+}
+
+/// Each joint whose residual has a position-periodic part its terms have no ripple for
+/// (the axis's `position_periodic`, per joint, in the joint's own unit): it names the term
+/// to add.
+fn ripple_warnings(robot: &RobotDescription, estimate: &RobotEstimate) -> Vec<RobotWarning> {
+    robot
+        .model
+        .chain
+        .joints
+        .iter()
+        .zip(&robot.joints)
+        .zip(&estimate.joint_ripple)
+        .filter_map(|((joint, d), peak)| {
+            let peak = peak.as_ref()?;
+            if !crate::warnings::is_ripple(peak)
+                || crate::warnings::ripple_modelled(&d.terms, peak.period_m)
+            {
+                return None;
+            }
+            let (position, effort) = match joint.kind {
+                super::chain::JointKind::Prismatic => ("m", "N"),
+                super::chain::JointKind::Revolute => ("rad", "N·m"),
+            };
+            Some(RobotWarning {
+                code: "position_periodic",
+                joint: joint.name.clone(),
+                message: format!(
+                    "joint `{}`: a {} {position} position-periodic residual of {} {effort} ({:.0} % of its residual where it shows, F = {:.0}): a force its terms lack (cogging, a gear's mesh); add `ripple(period = {:.3e})` to its terms in the description",
+                    joint.name,
+                    crate::settings::number_text(crate::warnings::round_to_significant(peak.period_m, 3)),
+                    crate::settings::number_text(crate::warnings::round_to_significant(peak.amplitude_n, 3)),
+                    100.0 * peak.variance_share,
+                    peak.f_statistic,
+                    peak.period_m
+                ),
+            })
+        })
+        .collect()
 }
 
 /// Each joint with Coulomb friction by direction: its Fc+ and Fc− columns sum to a
@@ -66,7 +106,7 @@ fn coulomb_offset_warnings(robot: &RobotDescription) -> Vec<RobotWarning> {
             code: "coulomb_takes_offset",
             joint: joint.name.clone(),
             message: format!(
-                "joint `{}`: with coulomb(directions = 2), Fc+ and Fc− take in any constant offset of its effort                  (their columns sum to one wherever it moves): they are the friction plus and minus the offset,                  not the friction alone",
+                "joint `{}`: with coulomb(directions = 2), Fc+ and Fc− take in any constant offset of its effort (their columns sum to one wherever it moves): they are the friction plus and minus the offset, not the friction alone",
                 joint.name
             ),
         })
