@@ -605,7 +605,13 @@ pub fn estimate_table(
             (Some(n), _) => format!(", NOT converged after {n} iterations"),
             _ => String::new(),
         };
-        let system = if m.iterations.is_some() { "ZᵀW" } else { "W" };
+        // The systems differ, and so do their condition numbers: IV's and AIV's ZᵀW is a
+        // product of two regressors, about the square of W's (1e8 beside LS's 1e4).
+        let system = match m.method {
+            "iv" | "aiv" => "ZᵀW (a product of two regressors: about the square of W's)",
+            "didim" => "the regressor of its simulated motion",
+            _ => "W",
+        };
         let _ = writeln!(
             out,
             "\n{}: condition number of {system} {:.1}{stop}; each joint's residual σ (effort units), rows, share of its effort above the pass band, whiteness:",
