@@ -374,8 +374,9 @@ struct JointGapReport {
 }
 
 /// The verdict over `results` ([`robot_verdict`]).
-fn verdict_of(results: &[RobotResult<'_>]) -> Option<VerdictReport> {
-    let candidates: Vec<Candidate<'_>> = results
+/// The results as the verdict sees them.
+fn candidates_of<'a>(results: &[RobotResult<'a>]) -> Vec<Candidate<'a>> {
+    results
         .iter()
         .filter_map(|r| {
             Some(Candidate {
@@ -384,7 +385,11 @@ fn verdict_of(results: &[RobotResult<'_>]) -> Option<VerdictReport> {
                 converged: r.iterations.map(|(_, c)| c),
             })
         })
-        .collect();
+        .collect()
+}
+
+fn verdict_of(results: &[RobotResult<'_>]) -> Option<VerdictReport> {
+    let candidates = candidates_of(results);
     robot_verdict(&candidates).map(|v| VerdictReport {
         report: v.method.key(),
         why: v.why,
@@ -462,7 +467,12 @@ fn estimate_report<'a>(
         warnings: results
             .first()
             .map(|r| crate::robot::warnings::data_warnings(robot, r.estimate))
-            .unwrap_or_default(),
+            .unwrap_or_default()
+            .into_iter()
+            .chain(crate::robot::warnings::ls_bias_warning(&candidates_of(
+                results,
+            )))
+            .collect(),
         verdict,
         excitation: results.first().map(|r| ExcitationReport {
             scaled_condition_number: r.estimate.scaled_condition,
@@ -600,51 +610,57 @@ pub fn estimate_table(
         let _ = writeln!(out, "{line}  {:>13}", number(p.urdf_value));
     }
     for m in &r.results {
-        let stop = match (m.iterations, m.converged) {
-            (Some(n), Some(true)) => format!(", converged in {n} iterations"),
-            (Some(n), _) => format!(", NOT converged after {n} iterations"),
-            _ => String::new(),
-        };
-        // The systems differ, and so do their condition numbers: IV's and AIV's ZᵀW is a
-        // product of two regressors, about the square of W's (1e8 beside LS's 1e4).
-        let system = match m.method {
-            "iv" | "aiv" => "ZᵀW (a product of two regressors: about the square of W's)",
-            "didim" => "the regressor of its simulated motion",
-            _ => "W",
+        write_method_fit(&mut out, m);
+    }
+    out
+}
+
+/// One method's fit in the table: the condition number of the system it solved, its stop,
+/// and each joint's residual σ, rows, share above the pass band and whiteness.
+fn write_method_fit(out: &mut String, m: &MethodReport<'_>) {
+    let stop = match (m.iterations, m.converged) {
+        (Some(n), Some(true)) => format!(", converged in {n} iterations"),
+        (Some(n), _) => format!(", NOT converged after {n} iterations"),
+        _ => String::new(),
+    };
+    // The systems differ, and so do their condition numbers: IV's and AIV's ZᵀW is a
+    // product of two regressors, about the square of W's (1e8 beside LS's 1e4).
+    let system = match m.method {
+        "iv" | "aiv" => "ZᵀW (a product of two regressors: about the square of W's)",
+        "didim" => "the regressor of its simulated motion",
+        _ => "W",
+    };
+    let _ = writeln!(
+        out,
+        "\n{}: condition number of {system} {:.1}{stop}; each joint's residual σ (effort units), rows, share of its effort above the pass band, whiteness:",
+        m.method.to_uppercase(),
+        m.condition_number
+    );
+    if m.inertia_floored > 0 {
+        let _ = writeln!(
+            out,
+            "  warning: at this estimate the inertia matrix is not positive definite in {} of the instruments' periods (floored there): the estimate is not a physical robot's",
+            m.inertia_floored
+        );
+    }
+    for j in &m.joints {
+        let noise = j
+            .ar_order
+            .map(|p| format!(", whitened by AR({p})"))
+            .unwrap_or_default();
+        let white = match j.ljung_box_p.filter(|p| p.is_finite()) {
+            Some(p) => format!("Ljung–Box p {}", super::format::p_value_text(Some(p))),
+            None => "Ljung–Box p n/a".into(),
         };
         let _ = writeln!(
             out,
-            "\n{}: condition number of {system} {:.1}{stop}; each joint's residual σ (effort units), rows, share of its effort above the pass band, whiteness:",
-            m.method.to_uppercase(),
-            m.condition_number
+            "  {}: {} ({} rows; {:.2} % above; {white}{noise})",
+            j.joint,
+            number(j.residual_std),
+            j.rows,
+            100.0 * j.effort_above_passband
         );
-        if m.inertia_floored > 0 {
-            let _ = writeln!(
-                out,
-                "  warning: at this estimate the inertia matrix is not positive definite in {} of the instruments' periods (floored there): the estimate is not a physical robot's",
-                m.inertia_floored
-            );
-        }
-        for j in &m.joints {
-            let noise = j
-                .ar_order
-                .map(|p| format!(", whitened by AR({p})"))
-                .unwrap_or_default();
-            let white = match j.ljung_box_p.filter(|p| p.is_finite()) {
-                Some(p) => format!("Ljung–Box p {}", super::format::p_value_text(Some(p))),
-                None => "Ljung–Box p n/a".into(),
-            };
-            let _ = writeln!(
-                out,
-                "  {}: {} ({} rows; {:.2} % above; {white}{noise})",
-                j.joint,
-                number(j.residual_std),
-                j.rows,
-                100.0 * j.effort_above_passband
-            );
-        }
     }
-    out
 }
 
 /// What a robot's σ are computed from, in the words of the reports.

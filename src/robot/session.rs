@@ -327,6 +327,7 @@ impl RobotSession {
             })
             .collect();
         let mut warnings = super::warnings::data_warnings(&self.robot, &self.ls.ls);
+        warnings.extend(super::warnings::ls_bias_warning(&candidates));
         for c in &candidates {
             warnings.extend(super::warnings::method_warnings(
                 &self.robot,

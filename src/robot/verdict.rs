@@ -136,6 +136,29 @@ pub fn robot_verdict(candidates: &[Candidate<'_>]) -> Option<RobotVerdict> {
         })
 }
 
+/// Where LS's σ do not cover its closed-loop bias: LS against the instrumental estimate
+/// (IV's, else AIV's, converged at a physical estimate), on the base parameters LS
+/// determines to better than [`WELL_DETERMINED_PCT`]. The largest gap, in LS's σ, with the
+/// parameter and the relative difference in %, when it is above [`AGREEMENT_SIGMAS`] (on
+/// a 7-joint arm a well-determined Coulomb coefficient was 3.3 σ and 8.4 % off, and
+/// nothing said so).
+pub fn ls_bias(candidates: &[Candidate<'_>]) -> Option<(String, f64, f64)> {
+    let usable = |m: Method| {
+        candidates
+            .iter()
+            .find(|c| c.method == m && c.converged == Some(true) && c.estimate.inertia_floored == 0)
+    };
+    let ls = candidates.iter().find(|c| c.method == Method::Ls)?;
+    let reference = usable(Method::Iv).or_else(|| usable(Method::Aiv))?;
+    let (name, gap) = gaps(ls.estimate, reference.estimate)
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .filter(|(_, gap)| *gap > AGREEMENT_SIGMAS)?;
+    let k = ls.estimate.names.iter().position(|n| *n == name)?;
+    let relative = 100.0 * (ls.estimate.theta[k] - reference.estimate.theta[k])
+        / reference.estimate.theta[k].abs();
+    Some((name, gap, relative))
+}
+
 /// |θ_AIV − θ_IV| / σ_AIV and the name of each base parameter AIV determines to better
 /// than [`WELL_DETERMINED_PCT`].
 fn gaps<'a>(
@@ -224,6 +247,29 @@ mod tests {
         let v = with(&far);
         assert_eq!(v.method, Method::Iv);
         assert!(v.why.contains("4.0 of its σ on p0"), "{}", v.why);
+    }
+
+    /// LS 5 of its σ from a converged IV on a well-determined parameter is named, with the
+    /// relative gap; within 3 σ, against an IV that did not converge, or on a parameter LS
+    /// determines poorly, nothing is said.
+    #[test]
+    fn ls_bias_beyond_its_sigma_is_named() {
+        let ls = estimate(&[1.0, 2.0, 0.01], &[0.01, 0.01, 1.0]);
+        let iv = estimate(&[0.95, 2.02, 1.0], &[0.02, 0.02, 1.0]);
+        let ls_c = Candidate {
+            method: Method::Ls,
+            estimate: &ls,
+            converged: None,
+        };
+        let (name, gap, relative) =
+            ls_bias(&[ls_c, candidate(Method::Iv, &iv, true)]).expect("named");
+        assert_eq!(name, "p0");
+        assert!((gap - 5.0).abs() < 1e-9, "{gap}");
+        assert!((relative - 100.0 * 0.05 / 0.95).abs() < 1e-9, "{relative}");
+        assert_eq!(ls_bias(&[ls_c, candidate(Method::Iv, &iv, false)]), None);
+        let near = estimate(&[0.98, 2.0, 1.0], &[0.02, 0.02, 1.0]);
+        assert_eq!(ls_bias(&[ls_c, candidate(Method::Iv, &near, true)]), None);
+        assert_eq!(ls_bias(&[ls_c]), None, "no instrumental estimate");
     }
 
     #[test]

@@ -86,6 +86,20 @@ fn ripple_warnings(robot: &RobotDescription, estimate: &RobotEstimate) -> Vec<Ro
         .collect()
 }
 
+/// LS's σ do not cover its closed-loop bias: it differs from the instrumental estimate by
+/// more than [`super::verdict::AGREEMENT_SIGMAS`] of its own σ on a well-determined base
+/// parameter ([`super::verdict::ls_bias`]).
+pub fn ls_bias_warning(candidates: &[super::verdict::Candidate<'_>]) -> Option<RobotWarning> {
+    let (name, gap, relative) = super::verdict::ls_bias(candidates)?;
+    Some(RobotWarning {
+        code: "ls_bias",
+        joint: super::base_parameters::joint_of_name(&name).to_string(),
+        message: format!(
+            "IDIM-LS is {gap:.1} of its σ ({relative:+.1} %) from the instrumental estimate on {name}: its σ do not cover the bias the closed loop gives it (the noise the loop feeds back); report IV or AIV"
+        ),
+    })
+}
+
 /// Each joint with Coulomb friction by direction: its Fc+ and Fc− columns sum to a
 /// constant wherever the joint moves, so they take in any offset of its effort (gravity
 /// the links do not explain, a bias of the torque sensor): they are friction plus and
