@@ -952,3 +952,42 @@ fn the_reported_method_is_in_the_table() {
         }
     }
 }
+
+/// The efforts and residual panes zoom into a window of the record and move it (+ - < >),
+/// as the axis's signals screen; on the other panes the keys move nothing unseen.
+#[test]
+fn the_effort_and_residual_panes_zoom_and_pan() {
+    let dir = tempfile::tempdir().unwrap();
+    let (data, robot) = planar_data(dir.path());
+    let mut h = headless(&data, &robot, 100, 30);
+    press(&mut h, "+");
+    assert_eq!(h.app.time_window.magnification(), 1);
+    assert!(
+        h.app
+            .status
+            .as_ref()
+            .is_some_and(|(m, _)| m.contains("v shows them")),
+        "{:?}",
+        h.app.status
+    );
+    press(&mut h, "v");
+    let whole = h.screen();
+    press(&mut h, "+ = >");
+    assert_eq!(h.app.time_window.range(), (0.5, 0.75));
+    let screen = h.screen();
+    assert!(
+        screen.contains("efforts · shoulder · t 4.0000–6.0000 s (×4)"),
+        "{screen}"
+    );
+    press(&mut h, "v v");
+    assert!(
+        h.screen()
+            .contains("residual · shoulder · t 4.0000–6.0000 s (×4)")
+    );
+    press(&mut h, "v v - -");
+    assert_eq!(
+        h.screen(),
+        whole,
+        "zoomed out, the pane is the whole record's again"
+    );
+}

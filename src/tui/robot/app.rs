@@ -117,6 +117,8 @@ pub struct RobotApp {
     pub method: Method,
     pub methods: Vec<Method>,
     pub pane: LowerPane,
+    /// The part of the record the efforts and residual panes plot.
+    pub time_window: crate::tui::mode::TimeWindow,
     pub snapshot: Option<RobotSnapshot>,
     pub generation: u64,
     /// Methods running on, per the engine's last answer; a recompute queued and not answered.
@@ -187,6 +189,7 @@ impl RobotApp {
             method,
             methods,
             pane: LowerPane::Autocorrelation,
+            time_window: Default::default(),
             snapshot: None,
             generation: 0,
             running: Vec::new(),
@@ -333,6 +336,33 @@ impl RobotApp {
         self.size.0 < super::layout::MIN_WIDTH || self.size.1 < super::layout::MIN_HEIGHT
     }
 
+    /// `+` `-` `<` `>`: the window of the record the efforts and residual panes plot, zoomed
+    /// or moved as on the axis's signals screen (elsewhere nothing moves unseen).
+    fn move_time_window(&mut self, key: char) {
+        if !matches!(self.pane, LowerPane::Signals | LowerPane::Residual) {
+            self.say(
+                "zoom (+ -) and pan (< >) act on the efforts and residual panes: v shows them",
+                false,
+            );
+            return;
+        }
+        let window = self.time_window;
+        self.time_window = match key {
+            '+' | '=' => window.zoomed_in(),
+            '-' => window.zoomed_out(),
+            '<' => window.panned(false),
+            _ => window.panned(true),
+        };
+        if self.time_window == window {
+            let why = match key {
+                '+' | '=' => "zoomed in as far as it goes",
+                '-' => "the whole record is shown",
+                _ => "the window is at the end of the record",
+            };
+            self.say(why, false);
+        }
+    }
+
     /// `p`: the table of the methods that stopped, and the tuning, kept to compare with.
     fn pin(&mut self) {
         let Some(snapshot) = &self.snapshot else {
@@ -431,6 +461,10 @@ impl RobotApp {
             KeyCode::Char('m') => self.next_method(),
             KeyCode::Char('v') => {
                 self.pane = self.pane.next();
+                vec![]
+            }
+            KeyCode::Char(c @ ('+' | '=' | '-' | '<' | '>')) => {
+                self.move_time_window(c);
                 vec![]
             }
             KeyCode::Char('s') => self.iterate(RobotCommand::Step),

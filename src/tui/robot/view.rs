@@ -534,6 +534,9 @@ fn render_signals(app: &RobotApp, frame: &mut Frame, area: Rect) {
         }
         Ok(s) => match s.efforts.get(app.joint) {
             Some((measured, model)) => {
+                let (measured, zoomed) = windowed(app, measured);
+                let (model, _) = windowed(app, model);
+                let (measured, model) = (&measured.to_vec(), &model.to_vec());
                 let rms = (measured
                     .iter()
                     .zip(model)
@@ -543,7 +546,7 @@ fn render_signals(app: &RobotApp, frame: &mut Frame, area: Rect) {
                     .sqrt();
                 let (m, f) = if app.ascii { (".", "o") } else { ("·", "•") };
                 block_title = format!(
-                    "efforts · {joint} · {}{} · measured {m} model {f} · {unit} · rms misfit {} · {} decimated rows",
+                    "efforts · {joint}{zoomed} · {}{} · measured {m} model {f} · {unit} · rms misfit {} · {} decimated rows",
                     s.method.key().to_uppercase(),
                     match s.method {
                         Method::Aiv if s.ar_orders.is_some() => " (whitened)",
@@ -586,7 +589,9 @@ fn render_residual(app: &RobotApp, frame: &mut Frame, area: Rect) {
         Err(why) => (format!("residual · {joint}"), vec![Line::from(why)]),
         Ok(s) => match s.efforts.get(app.joint) {
             Some((measured, model)) => {
-                let residual: Vec<f64> = measured.iter().zip(model).map(|(a, b)| a - b).collect();
+                let all: Vec<f64> = measured.iter().zip(model).map(|(a, b)| a - b).collect();
+                let (residual, zoomed) = windowed(app, &all);
+                let residual = residual.to_vec();
                 let zero = vec![0.0; residual.len()];
                 let (z, e) = if app.ascii {
                     ("-", "o")
@@ -601,10 +606,9 @@ fn render_residual(app: &RobotApp, frame: &mut Frame, area: Rect) {
                 );
                 (
                     format!(
-                        "residual · {joint} · {} · measured − model {e} · zero {z} · {unit} · {} decimated rows over {} s",
+                        "residual · {joint}{zoomed} · {} · measured − model {e} · zero {z} · {unit} · {} decimated rows",
                         s.method.key().to_uppercase(),
                         residual.len(),
-                        value_text(app.info.samples as f64 / app.info.fs)
                     ),
                     plot_lines(
                         app,
@@ -620,6 +624,29 @@ fn render_residual(app: &RobotApp, frame: &mut Frame, area: Rect) {
     let inner = block.inner(area);
     frame.render_widget(block, area);
     frame.render_widget(Paragraph::new(lines), inner);
+}
+
+/// The rows of `values` (decimated rows over the whole record) in the app's time window,
+/// and the window's words for a title (none for the whole record).
+fn windowed<'a>(app: &RobotApp, values: &'a [f64]) -> (&'a [f64], String) {
+    let window = app.time_window;
+    if window.magnification() == 1 {
+        return (values, String::new());
+    }
+    let (lo, hi) = window.range();
+    let n = values.len();
+    let (from, to) = (
+        (lo * n as f64) as usize,
+        ((hi * n as f64).ceil() as usize).min(n),
+    );
+    let seconds = app.info.samples as f64 / app.info.fs;
+    let text = format!(
+        " · t {}–{} s (×{})",
+        value_text(lo * seconds).trim(),
+        value_text(hi * seconds).trim(),
+        window.magnification()
+    );
+    (&values[from..to.max(from)], text)
 }
 
 /// Series drawn as glyphs on a grid of `area`'s size: each column the mean of its samples,
@@ -833,7 +860,7 @@ fn key_hints(app: &RobotApp, width: usize) -> String {
 }
 
 /// Every key and what it does, for the help.
-pub const HELP: [(&str, &str); 24] = [
+pub const HELP: [(&str, &str); 25] = [
     ("q, Ctrl-C", "quit (Esc only closes this help)"),
     ("?", "this help; ↑↓ scroll it, ? or Esc close it"),
     (
@@ -876,6 +903,10 @@ pub const HELP: [(&str, &str); 24] = [
     ),
     ("PgUp PgDn ({ })", "scroll the table a page"),
     ("m", "the method the lower pane shows and s, S, x act on"),
+    (
+        "+ - < >",
+        "the efforts and residual panes: zoom into the record (+ or =), out (-), move the window (< >)",
+    ),
     (
         "s",
         "one iteration of that method (it then stops running on by itself)",
