@@ -2376,3 +2376,37 @@ fn the_signals_zoom_into_a_window_and_pan_within_the_record() {
         "zoomed out, the screen is the whole record's again"
     );
 }
+
+/// Tab completes the path typed for `V`, as a shell does: the one match in full (a folder
+/// with its `/`), several to their common start with the matches shown after the field.
+#[test]
+fn tab_completes_the_validation_path() {
+    let dir = tempfile::tempdir().unwrap();
+    for name in ["run_a.csv", "run_b.csv", "other.mat"] {
+        std::fs::write(dir.path().join(name), "").unwrap();
+    }
+    std::fs::create_dir(dir.path().join("sub")).unwrap();
+    let root = format!("{}/", dir.path().display());
+    let mut h = headless(100, 30, false);
+    h.line("key V").unwrap();
+    let typed = |h: &mut Headless, text: &str| {
+        h.line("key C-u").unwrap();
+        h.app.paste(text);
+    };
+    typed(&mut h, &format!("{root}ot"));
+    h.line("key Tab").unwrap();
+    assert_eq!(h.app.editing.clone().unwrap(), format!("{root}other.mat"));
+    typed(&mut h, &format!("{root}r"));
+    h.line("key Tab").unwrap();
+    assert_eq!(h.app.editing.clone().unwrap(), format!("{root}run_"));
+    let last = h.screen().lines().last().unwrap().to_string();
+    assert!(last.contains("(2 match: run_a.csv  run_b.csv)"), "{last}");
+    h.line("key a").unwrap();
+    assert!(
+        !h.screen().lines().last().unwrap().contains("match"),
+        "the matches go with the next key"
+    );
+    typed(&mut h, &format!("{root}s"));
+    h.line("key Tab").unwrap();
+    assert_eq!(h.app.editing.clone().unwrap(), format!("{root}sub/"));
+}

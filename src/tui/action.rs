@@ -465,7 +465,7 @@ pub const ACTIONS: &[ActionInfo] = &[
         name: "validate",
         keys: "V",
         description: "validate the estimates on another data file of the same rate (type \
-                      its path): the errors idim validate reports",
+                      its path, Tab completes it): the errors idim validate reports",
         hint: None,
     },
     ActionInfo {

@@ -3,6 +3,7 @@
 //! The app holds view state only (selection, focus, cursors, text being typed) and the
 //! latest results the engine sent; every number on screen comes from those results.
 
+mod completion;
 mod model_edit;
 
 use std::collections::VecDeque;
@@ -105,6 +106,8 @@ pub struct App {
     /// The text being typed is the last one offered again (the validation file): the first
     /// character typed replaces it instead of being appended; Backspace edits it.
     pub offered: bool,
+    /// The files a Tab in the validation field left to choose from (shown after it).
+    pub path_matches: Vec<String>,
     /// What the text being typed is for.
     pub entry: Entry,
     /// The last validation on another data file (`V`), and the path it was asked for.
@@ -303,6 +306,7 @@ impl App {
             selected_knob: 0,
             editing: None,
             offered: false,
+            path_matches: Vec::new(),
             entry: Entry::Knob,
             validation: None,
             validation_path: None,
@@ -511,6 +515,7 @@ impl App {
     /// A key press: text entry while typing, else the mapped action.
     pub fn key(&mut self, key: KeyEvent) -> Vec<Command> {
         let offered = std::mem::take(&mut self.offered);
+        self.path_matches.clear();
         if let Some(text) = self.editing.as_mut() {
             if offered
                 && matches!(key.code, KeyCode::Char(_))
@@ -543,6 +548,12 @@ impl App {
                 }
                 KeyCode::Backspace => {
                     text.pop();
+                }
+                KeyCode::Tab if self.entry == Entry::ValidationFile => {
+                    let (done, matches) =
+                        completion::completed(text, &completion::entries_of(text));
+                    *text = done;
+                    self.path_matches = matches;
                 }
                 KeyCode::Char('u') if key.modifiers.contains(KeyModifiers::CONTROL) => {
                     text.clear();

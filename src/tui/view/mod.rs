@@ -343,11 +343,18 @@ fn render_bottom(app: &App, frame: &mut Frame, area: Rect) {
                     "{} = {t}_   (Enter applies, Esc cancels, Ctrl-U clears)",
                     app.knob().name()
                 ),
+                crate::tui::app::Entry::ValidationFile if !app.path_matches.is_empty() => format!(
+                    "validate on file: {t}_   ({} match: {})",
+                    app.path_matches.len(),
+                    app.path_matches.join("  ")
+                ),
                 crate::tui::app::Entry::ValidationFile if app.offered => format!(
                     "validate on file: {t}_   (Enter validates on it again, typing replaces it, Esc cancels)"
                 ),
                 crate::tui::app::Entry::ValidationFile => {
-                    format!("validate on file: {t}_   (Enter validates, Esc cancels)")
+                    format!(
+                        "validate on file: {t}_   (Enter validates, Tab completes, Esc cancels)"
+                    )
                 }
                 crate::tui::app::Entry::HelpSearch => {
                     format!("search the help: {t}_   (Enter keeps it, Esc clears)")
