@@ -2410,3 +2410,30 @@ fn tab_completes_the_validation_path() {
     h.line("key Tab").unwrap();
     assert_eq!(h.app.editing.clone().unwrap(), format!("{root}sub/"));
 }
+
+/// The command lines can be shown plain (`p` in the `:` window): no frame, from the left
+/// edge, the words around them as `#` comments, so that a mouse selection copies only
+/// what a shell runs (the window's box was copied with the command).
+#[test]
+fn the_command_lines_show_plain_for_copying() {
+    let mut h = headless(100, 30, false);
+    h.line("key :").unwrap();
+    let framed = h.screen();
+    assert!(framed.contains("p shows these lines plain"), "{framed}");
+    h.line("key p").unwrap();
+    let plain = h.screen();
+    let lines: Vec<&str> = plain.lines().collect();
+    assert!(lines[1].starts_with("# these numbers in batch"), "{plain}");
+    let command = lines
+        .iter()
+        .find(|l| l.starts_with("idim identify "))
+        .unwrap_or_else(|| panic!("{plain}"));
+    assert!(!command.contains('│') && !command.contains('┐'), "{command}");
+    for l in &lines[1..lines.len() - 1] {
+        assert!(!l.contains('│'), "a frame in the plain view: `{l}`");
+    }
+    h.line("key p").unwrap();
+    assert_eq!(h.screen(), framed);
+    h.line("key Esc").unwrap();
+    assert!(h.app.overlay().is_none());
+}

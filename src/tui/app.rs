@@ -653,7 +653,10 @@ impl App {
             Action::PinBaseline | Action::Undo | Action::ResetAll | Action::Export => {
                 return self.update_compare(action);
             }
-            Action::ShowCommandLine => self.toggle_overlay(Overlay::CommandLine { scroll: 0 }),
+            Action::ShowCommandLine => self.toggle_overlay(Overlay::CommandLine {
+                scroll: 0,
+                plain: false,
+            }),
             Action::Validate => {
                 self.entry = Entry::ValidationFile;
                 self.editing = Some(self.validation_path.clone().unwrap_or_default());
@@ -690,7 +693,10 @@ impl App {
         let window_of = |action: Action| match action {
             Action::ToggleHelp => Some(Overlay::Help { scroll: 0 }),
             Action::ToggleWarnings => Some(Overlay::Warnings { scroll: 0 }),
-            Action::ShowCommandLine => Some(Overlay::CommandLine { scroll: 0 }),
+            Action::ShowCommandLine => Some(Overlay::CommandLine {
+                scroll: 0,
+                plain: false,
+            }),
             _ => None,
         };
         match (overlay, action) {
@@ -698,6 +704,12 @@ impl App {
             (_, Action::Quit | Action::Validate) => return false,
             (_, a) if window_of(a).is_some_and(|w| !w.same_window(overlay)) => return false,
             (_, Action::Cancel) => self.close_overlay(),
+            (Overlay::CommandLine { scroll, plain }, Action::PinBaseline) => {
+                self.overlay = Some(Overlay::CommandLine {
+                    scroll,
+                    plain: !plain,
+                });
+            }
             (_, a) if window_of(a).is_some() => self.close_overlay(),
             (_, Action::Up) => self.overlay = Some(overlay.scrolled(-1)),
             (_, Action::Down) => self.overlay = Some(overlay.scrolled(1)),

@@ -76,8 +76,10 @@ pub enum Overlay {
     Help { scroll: usize },
     /// Every warning of the results in full, scrolled to this first line.
     Warnings { scroll: usize },
-    /// The command lines of the settings in force.
-    CommandLine { scroll: usize },
+    /// The command lines of the settings in force; `plain`: without the window's frame, at
+    /// the left edge, the words around them as `#` comments, so that a mouse selection
+    /// copies what a shell runs (`p` switches).
+    CommandLine { scroll: usize, plain: bool },
     /// The last validation on another data file.
     Validation { scroll: usize },
 }
@@ -89,7 +91,10 @@ impl Overlay {
         match self {
             Overlay::Help { scroll } => Overlay::Help { scroll: by(scroll) },
             Overlay::Warnings { scroll } => Overlay::Warnings { scroll: by(scroll) },
-            Overlay::CommandLine { scroll } => Overlay::CommandLine { scroll: by(scroll) },
+            Overlay::CommandLine { scroll, plain } => Overlay::CommandLine {
+                scroll: by(scroll),
+                plain,
+            },
             Overlay::Validation { scroll } => Overlay::Validation { scroll: by(scroll) },
         }
     }

@@ -67,19 +67,32 @@ fn command_words(app: &App, command: &str, extra: &[&str]) -> Vec<String> {
     words
 }
 
-/// The window of command lines (`:`).
-pub(super) fn render_command_line(app: &App, frame: &mut Frame, body: Rect, scroll: usize) {
+/// The window of command lines (`:`), or the same lines plain, for copying.
+pub(super) fn render_command_line(
+    app: &App,
+    frame: &mut Frame,
+    body: Rect,
+    (scroll, plain): (usize, bool),
+) {
     let width = body.width.saturating_sub(4).min(110);
     let height = body.height.saturating_sub(2);
     let area = Rect::new(body.x + (body.width - width) / 2, body.y + 1, width, height);
-    let room = area.width.saturating_sub(2) as usize;
+    let room = match plain {
+        true => body.width as usize,
+        false => area.width.saturating_sub(2) as usize,
+    };
     let dim = app.theme.fg(Role::Dim);
+    let lead = if plain { "# " } else { "" };
     let mut lines: Vec<Line<'static>> = Vec::new();
     let say = |lines: &mut Vec<Line<'static>>, text: &str| {
         lines.extend(
-            wrap_words(&in_charset(text, app.ascii), room, 0)
-                .into_iter()
-                .map(|l| Line::from(Span::styled(l, dim))),
+            wrap_words(
+                &in_charset(text, app.ascii),
+                room.saturating_sub(lead.len()),
+                0,
+            )
+            .into_iter()
+            .map(|l| Line::from(Span::styled(format!("{lead}{l}"), dim))),
         );
     };
     let commands = [
@@ -124,11 +137,29 @@ pub(super) fn render_command_line(app: &App, frame: &mut Frame, body: Rect, scro
             "the embedded data set is data/emps_synthetic.csv of the repository",
         );
     }
+    if plain {
+        render_plain(frame, body, lines, scroll);
+        return;
+    }
+    say(
+        &mut lines,
+        "p shows these lines plain, without this frame, to copy them with the mouse",
+    );
     let area = Rect {
         height: area.height.min(lines.len() as u16 + 2),
         ..area
     };
     scrolled_window(app, frame, area, "Command lines", ":", lines, scroll);
+}
+
+/// `lines` over the whole of `body` from its left edge, nothing else drawn there: a mouse
+/// selection copies them and no frame.
+fn render_plain(frame: &mut Frame, body: Rect, lines: Vec<Line<'static>>, scroll: usize) {
+    frame.render_widget(ratatui::widgets::Clear, body);
+    let rows = body.height as usize;
+    let first = scroll.min(lines.len().saturating_sub(rows));
+    let shown: Vec<Line<'static>> = lines.into_iter().skip(first).take(rows).collect();
+    frame.render_widget(ratatui::widgets::Paragraph::new(shown), body);
 }
 
 /// The window of the last validation (`V`): the table `idim validate` prints.

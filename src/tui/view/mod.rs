@@ -139,8 +139,8 @@ pub fn render(app: &App, frame: &mut Frame) {
     match app.overlay() {
         Some(Overlay::Warnings { scroll }) => help::render_warnings(app, frame, body, scroll),
         Some(Overlay::Help { .. }) => help::render(app, frame, body),
-        Some(Overlay::CommandLine { scroll }) => {
-            batch::render_command_line(app, frame, body, scroll)
+        Some(Overlay::CommandLine { scroll, plain }) => {
+            batch::render_command_line(app, frame, body, (scroll, plain))
         }
         Some(Overlay::Validation { scroll }) => batch::render_validation(app, frame, body, scroll),
         None => {}
