@@ -1434,6 +1434,25 @@ fn robot_data_that_cannot_identify_a_joint_names_it() {
         &["identify", "still_joint.csv", "--robot", robot],
         "joint `shoulder` does not move",
     );
+    // One glitch sample gave "singular system" instead of the sample.
+    let glitch: String = text
+        .lines()
+        .filter(|l| !l.starts_with('#'))
+        .enumerate()
+        .map(|(i, l)| {
+            let mut cells: Vec<String> = l.split(',').map(str::to_string).collect();
+            if i == 1001 {
+                cells[1] = (cells[1].parse::<f64>().unwrap() + 3.0).to_string();
+            }
+            cells.join(",") + "\n"
+        })
+        .collect();
+    std::fs::write(d.join("glitch.csv"), glitch).unwrap();
+    fails(
+        d,
+        &["identify", "glitch.csv", "--robot", robot],
+        "column `q_shoulder`, sample 1001: the position jumps by 3 and back at the next sample",
+    );
 }
 
 /// A long bad value is named by its start and length, not echoed in full: a 100 KB

@@ -2428,7 +2428,10 @@ fn the_command_lines_show_plain_for_copying() {
         .iter()
         .find(|l| l.starts_with("idim identify "))
         .unwrap_or_else(|| panic!("{plain}"));
-    assert!(!command.contains('│') && !command.contains('┐'), "{command}");
+    assert!(
+        !command.contains('│') && !command.contains('┐'),
+        "{command}"
+    );
     for l in &lines[1..lines.len() - 1] {
         assert!(!l.contains('│'), "a frame in the plain view: `{l}`");
     }

@@ -281,6 +281,15 @@ fn check_joint_columns(joint: &str, q: &[f64], tau: &[f64]) -> Result<(), String
             "column `q_{joint}` never changes: joint `{joint}` does not move, so nothing can be identified from it"
         ));
     }
+    if let Some((k, jump)) = position_glitch(q) {
+        return Err(format!(
+            "column `q_{joint}`, sample {}: the position jumps by {} and back at the next sample, \
+             {GLITCH_STEPS:.0} times more than its usual largest step: a glitch of the encoder or the logger \
+             (remove or repair the sample)",
+            k + 1,
+            crate::settings::number_text(crate::warnings::round_to_significant(jump, 3))
+        ));
+    }
     if tau.iter().all(|v| !(v.abs() >= MIN_EFFORT)) {
         return Err(format!(
             "the effort of joint `{joint}` is zero everywhere (never {MIN_EFFORT:e} or more): \
@@ -288,6 +297,31 @@ fn check_joint_columns(joint: &str, q: &[f64], tau: &[f64]) -> Result<(), String
         ));
     }
     Ok(())
+}
+
+/// How many of a position's usual largest steps a one-sample spike must jump to be a
+/// glitch (its 99th percentile of |Δq|, or its smallest step where it barely moves).
+const GLITCH_STEPS: f64 = 20.0;
+
+/// The first sample where `q` jumps away and straight back (both steps more than
+/// [`GLITCH_STEPS`] of its usual largest step, opposite, and its neighbours close to each
+/// other), with the jump: one such sample made the derivatives explode and the solve
+/// report a "singular system" instead of the sample.
+fn position_glitch(q: &[f64]) -> Option<(usize, f64)> {
+    let mut steps: Vec<f64> = q.windows(2).map(|w| (w[1] - w[0]).abs()).collect();
+    steps.sort_by(f64::total_cmp);
+    let usual = steps.get(steps.len() * 99 / 100).copied().unwrap_or(0.0);
+    let smallest = steps.iter().copied().find(|&d| d > 0.0).unwrap_or(0.0);
+    let limit = GLITCH_STEPS * usual.max(smallest);
+    if !(limit > 0.0) {
+        return None;
+    }
+    (1..q.len().saturating_sub(1)).find_map(|k| {
+        let (away, back) = (q[k] - q[k - 1], q[k + 1] - q[k]);
+        let spike = away.abs().min(back.abs());
+        let returns = (q[k + 1] - q[k - 1]).abs() < 0.5 * spike;
+        (spike > limit && away.signum() != back.signum() && returns).then_some((k, away))
+    })
 }
 
 fn check_time(t: &[f64]) -> Result<(), String> {
