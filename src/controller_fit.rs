@@ -109,11 +109,17 @@ pub fn law_misfit(
     Some((squares / (n - delay - first) as f64).sqrt())
 }
 
-/// The velocity estimates tried: the two differences, the filtered one at several
-/// cut-offs, and the declared one.
-fn estimates_tried(declared: VelocityEstimate) -> Vec<VelocityEstimate> {
+/// The velocity estimates tried: the two differences, the filtered one at the cut-offs
+/// below the Nyquist frequency of data sampled every `ts` seconds (400 Hz is none at
+/// 500 Hz), and the declared one.
+fn estimates_tried(declared: VelocityEstimate, ts: f64) -> Vec<VelocityEstimate> {
     let mut out = vec![VelocityEstimate::TwoStep, VelocityEstimate::OneStep];
-    out.extend(FILTER_CUTOFFS.map(|hz| VelocityEstimate::Filtered { hz }));
+    out.extend(
+        FILTER_CUTOFFS
+            .into_iter()
+            .filter(|&hz| hz < 0.5 / ts)
+            .map(|hz| VelocityEstimate::Filtered { hz }),
+    );
     if !out.contains(&declared) {
         out.push(declared);
     }
@@ -131,7 +137,7 @@ pub fn controller_fit(
     if !delays.contains(&controller.delay) {
         delays.push(controller.delay);
     }
-    for velocity in estimates_tried(controller.law.velocity) {
+    for velocity in estimates_tried(controller.law.velocity, ts) {
         for &delay in &delays {
             let rms_misfit = law_misfit(signals, ts, controller, velocity, delay)?;
             candidates.push(LawFit {
@@ -273,6 +279,22 @@ mod tests {
         let w = controller_warnings(&fit);
         assert_eq!(w.len(), 1);
         assert!(w[0].message.contains("one-step"), "{}", w[0].message);
+    }
+
+    #[test]
+    fn filter_cut_offs_tried_lie_below_nyquist() {
+        let at = |ts: f64| -> Vec<f64> {
+            estimates_tried(VelocityEstimate::TwoStep, ts)
+                .into_iter()
+                .filter_map(|v| match v {
+                    VelocityEstimate::Filtered { hz } => Some(hz),
+                    _ => None,
+                })
+                .collect()
+        };
+        assert_eq!(at(1e-3), FILTER_CUTOFFS.to_vec());
+        assert_eq!(at(2e-3), [25.0, 50.0, 100.0, 200.0]);
+        assert_eq!(at(1e-2), [25.0]);
     }
 
     #[test]
