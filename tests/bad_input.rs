@@ -1267,7 +1267,7 @@ fn robot_settings_that_aborted_or_hung_are_refused_by_name() {
     fails(
         d,
         &identify("slow.toml"),
-        "non-finite derivatives of joint 2",
+        "non-finite derivatives of joint `elbow`",
     );
     fails(
         d,

@@ -318,7 +318,7 @@ pub(crate) fn regression_blocks(
     data: &RobotData,
     settings: &RobotSettings,
 ) -> Result<Vec<JointRows>> {
-    let motion = filtered_motion(data, settings, data.ts())?;
+    let motion = filtered_motion(&model.chain.joint_names(), data, settings, data.ts())?;
     blocks_of_motion(model, base, data, &motion, settings)
 }
 
@@ -393,9 +393,9 @@ impl RobotSettings {
 
     /// Every joint's cut-off lies below the Nyquist frequency of data sampled every `ts`
     /// seconds (the error names the setting: `fq`, or the joint's own).
-    pub fn check_cutoffs(&self, joints: usize, ts: f64) -> Result<()> {
+    pub fn check_cutoffs(&self, joints: &[String], ts: f64) -> Result<()> {
         let nyquist = 0.5 / ts;
-        for j in 0..joints {
+        for (j, name) in joints.iter().enumerate() {
             let fq = self.fq_of(j);
             if !(fq > 0.0 && fq < nyquist) {
                 let key = if self.joint_fq.get(j).copied().flatten().is_some() {
@@ -406,9 +406,8 @@ impl RobotSettings {
                 return Err(Error::setting(
                     key,
                     format!(
-                        "expected a cut-off between 0 and {} Hz for joint {}, found {}",
+                        "expected a cut-off between 0 and {} Hz for joint `{name}`, found {}",
                         crate::settings::number_text(nyquist),
-                        j + 1,
                         crate::settings::number_text(fq)
                     ),
                 ));
@@ -420,11 +419,12 @@ impl RobotSettings {
 
 /// Every joint's filtered position, velocity and acceleration, each with its cut-off.
 pub(crate) fn filtered_motion(
+    joints: &[String],
     data: &RobotData,
     settings: &RobotSettings,
     ts: f64,
 ) -> Result<Vec<[Vec<f64>; 3]>> {
-    settings.check_cutoffs(data.q.len(), ts)?;
+    settings.check_cutoffs(joints, ts)?;
     let nyquist = 0.5 / ts;
     data.q
         .iter()
@@ -437,9 +437,9 @@ pub(crate) fn filtered_motion(
                 return Err(Error::setting(
                     "fq",
                     format!(
-                        "the Butterworth filter at {} Hz gives non-finite derivatives of joint {}: raise its fq",
+                        "the Butterworth filter at {} Hz gives non-finite derivatives of joint `{}`: raise its fq",
                         crate::settings::number_text(settings.fq_of(j)),
-                        j + 1
+                        joints.get(j).map_or("?", String::as_str)
                     ),
                 ));
             }

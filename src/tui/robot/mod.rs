@@ -62,7 +62,7 @@ pub fn launch(args: &RobotTuiOptions) -> Result<(RobotApp, RobotInputs), TuiErro
     let data = RobotData::load(&args.data, &robot)?;
     args.options
         .settings_for(&robot, data.ts())?
-        .check_cutoffs(robot.model.chain.dof(), data.ts())?;
+        .check_cutoffs(&robot.model.chain.joint_names(), data.ts())?;
     let base = BaseParameters::of_model(&robot.model, BASE_STATES, BASE_SEED);
     let theme = match &args.theme {
         Some(name) => super::theme::Theme::load(name)?,
