@@ -7,9 +7,22 @@ pub fn value_with_rel_std(value: f64, rel_std_pct: f64) -> String {
     cell(value, rel_std_pct, 6)
 }
 
-/// Cell text of one estimate: value to `digits` significant digits and relative σ.
+/// Cell text of one estimate: value to `digits` significant digits and relative σ (to two
+/// decimals as the paper's tables; below 0.005 % to one significant digit, never `0.00%`).
 pub fn cell(value: f64, rel_std_pct: f64, digits: usize) -> String {
-    format!("{} ({:.2}%)", significant(value, digits), rel_std_pct)
+    format!(
+        "{} ({}%)",
+        significant(value, digits),
+        relative_std_text(rel_std_pct)
+    )
+}
+
+/// A relative σ in %, two decimals; a σ too small for them to one significant digit.
+pub fn relative_std_text(rel_std_pct: f64) -> String {
+    match rel_std_pct {
+        r if r > 0.0 && r < 0.005 => significant(r, 1),
+        r => format!("{r:.2}"),
+    }
 }
 
 /// A number to `digits` significant digits, without exponent for ordinary magnitudes.
@@ -65,5 +78,18 @@ pub fn short_reason(name: &str) -> &str {
         "diverged" => "div.",
         "in_progress" => "running",
         other => other,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::cell;
+
+    /// A σ is never shown as zero: below 0.005 % it keeps one significant digit.
+    #[test]
+    fn a_small_sigma_is_not_zero() {
+        assert_eq!(cell(95.1, 0.2134, 6), "95.1000 (0.21%)");
+        assert_eq!(cell(95.1, 0.0042, 6), "95.1000 (0.004%)");
+        assert_eq!(cell(95.1, 0.0, 6), "95.1000 (0.00%)");
     }
 }
