@@ -67,7 +67,9 @@ pub fn read_numeric_table(
         .headers()
         .map_err(|e| format!("cannot read the header: {e}"))?
         .iter()
-        .map(str::to_string)
+        // A quoted name may hold a line break: escaped, so that an error naming it stays
+        // on one line (no name a reader wants has one).
+        .map(crate::error::control_escaped)
         .collect();
     check_header(&names)?;
     let read: Vec<bool> = names.iter().map(|n| wanted(n)).collect();

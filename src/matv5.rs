@@ -322,9 +322,7 @@ fn matrix(data: &[u8], big_endian: bool) -> Result<Variable, String> {
         .map(|d| d.max(0.0) as usize)
         .collect();
     let (_, name) = c.element()?;
-    let name = String::from_utf8_lossy(name)
-        .trim_end_matches('\0')
-        .to_string();
+    let name = printable_name(String::from_utf8_lossy(name).trim_end_matches('\0'));
     let contents = match class {
         _ if complex => Contents::Other("complex numbers"),
         4 => {
@@ -404,4 +402,30 @@ fn characters(kind: u32, data: &[u8], big_endian: bool) -> Result<String, String
         }
         other => return Err(format!("text of element type {other}")),
     })
+}
+
+/// A variable's name as an error may quote it: control characters escaped (a corrupt
+/// name's newline split an error over several lines) and at most 64 characters (MATLAB's
+/// names have 63). A real name is unchanged.
+fn printable_name(raw: &str) -> String {
+    let escaped = crate::error::control_escaped(raw);
+    match escaped.chars().count() {
+        n if n > 64 => escaped.chars().take(63).chain(['…']).collect(),
+        _ => escaped,
+    }
+}
+
+#[cfg(test)]
+mod printable_name_tests {
+    use super::printable_name;
+
+    #[test]
+    fn a_corrupt_name_stays_on_one_line() {
+        assert_eq!(printable_name("qm"), "qm");
+        assert_eq!(printable_name("pulses_N"), "pulses_N");
+        assert_eq!(printable_name("t\n\u{1}x"), "t\\n\\u{1}x");
+        let long = printable_name(&"\n".repeat(100));
+        assert_eq!(long.chars().count(), 64);
+        assert!(!long.contains('\n'));
+    }
 }

@@ -68,24 +68,15 @@ pub fn tuned_description_text(
             }
         }
     }
-    let mut text = format!("{TUNED_MARK} from {}\n", comment_text(source));
+    let mut text = format!(
+        "{TUNED_MARK} from {}\n",
+        crate::error::control_escaped(source)
+    );
     for note in notes {
-        text.push_str(&format!("{NOTE}{}\n", comment_text(note)));
+        text.push_str(&format!("{NOTE}{}\n", crate::error::control_escaped(note)));
     }
     text.push_str(&doc.to_string());
     Ok(text)
-}
-
-/// `text` as the body of one comment line: a control character (a newline in a file
-/// name would end the comment and put the rest into the file as TOML) is written as its
-/// escape, `\n`.
-fn comment_text(text: &str) -> String {
-    text.chars()
-        .map(|c| match c.is_control() {
-            true => c.escape_default().to_string(),
-            false => c.to_string(),
-        })
-        .collect()
 }
 
 /// The table under `key` in `parent`, made when missing, and an inline table (`joints =
