@@ -166,23 +166,13 @@ mod tests {
         let link = dir.join("link.csv");
         std::os::unix::fs::symlink(&target, &link).unwrap();
         write_atomically(&link, b"new").unwrap();
-        assert!(
-            std::fs::symlink_metadata(&link)
-                .unwrap()
-                .file_type()
-                .is_symlink()
-        );
+        assert!(is_symlink(&link));
         assert_eq!(std::fs::read(&target).unwrap(), b"new");
 
         let null = dir.join("null.csv");
         std::os::unix::fs::symlink("/dev/null", &null).unwrap();
         write_atomically(&null, b"x").unwrap();
-        assert!(
-            std::fs::symlink_metadata(&null)
-                .unwrap()
-                .file_type()
-                .is_symlink()
-        );
+        assert!(is_symlink(&null));
         write_atomically(Path::new("/dev/null"), b"x").unwrap();
         let e = write_atomically(Path::new("/dev/full"), b"x").unwrap_err();
         assert_eq!(e.kind(), io::ErrorKind::StorageFull, "{e}");
@@ -191,12 +181,7 @@ mod tests {
         let dangling = dir.join("dangling.csv");
         std::os::unix::fs::symlink(dir.join("nowhere"), &dangling).unwrap();
         assert!(write_atomically(&dangling, b"x").is_err());
-        assert!(
-            std::fs::symlink_metadata(&dangling)
-                .unwrap()
-                .file_type()
-                .is_symlink()
-        );
+        assert!(is_symlink(&dangling));
         assert!(!dir.join("nowhere").exists());
 
         let fifo = dir.join("fifo.csv");
@@ -217,6 +202,10 @@ mod tests {
             );
         }
         std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    fn is_symlink(path: &Path) -> bool {
+        std::fs::symlink_metadata(path).is_ok_and(|m| m.file_type().is_symlink())
     }
 
     #[cfg(unix)]

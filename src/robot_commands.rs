@@ -67,9 +67,10 @@ pub fn simulate(args: &SimulateArgs, robot_path: &Path) -> Result<()> {
     // The settings file is read and the joints' settings are checked against the sample
     // rate before the run (a robot takes only the settings every joint shares).
     let raw = crate::commands::raw_settings(&args.plant.raw, args.plant.config.as_deref())?;
+    let joints = robot.model.chain.joint_names();
     let decimators = robot_options(&raw)?
         .settings_for(&robot, stepping.ts)?
-        .decimators(robot.model.chain.joint_names().len())?;
+        .decimators(joints.len())?;
     let samples = (duration / stepping.ts).round() as usize;
     let excitation = args.excitation.excitation(args.excitation_seed);
     let reference = excitation.reference(&robot.model.chain, stepping.ts, samples);
@@ -103,7 +104,6 @@ pub fn simulate(args: &SimulateArgs, robot_path: &Path) -> Result<()> {
         format!("truth = {}", truth_text(&robot)),
         format!("condition number of the base regressor on this excitation = {condition:.1}"),
     ];
-    let joints = robot.model.chain.joint_names();
     for ((joint, tau), decimator) in joints.iter().zip(&data.tau).zip(&decimators) {
         let share = idim::robot::identify::effort_above_passband(tau, decimator)?;
         if share > idim::robot::identify::RINGING_SHARE {

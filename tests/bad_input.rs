@@ -76,6 +76,27 @@ fn fails(dir: &Path, args: &[&str], needle: &str) {
     );
 }
 
+/// The planar arm's description as `arm.toml` in `dir` and a 3 s experiment of it as
+/// `run.csv` beside it; the description's path.
+fn simulated_arm(dir: &Path) -> String {
+    let robot = common::planar_variant(dir, "arm.toml", &[]);
+    let robot = robot.to_str().unwrap().to_string();
+    let o = idim(
+        dir,
+        &[
+            "simulate",
+            "--robot",
+            &robot,
+            "--duration",
+            "3",
+            "--out",
+            "run.csv",
+        ],
+    );
+    assert!(o.ok, "{}", o.stderr);
+    robot
+}
+
 fn warns(dir: &Path, args: &[&str], code: &str) {
     let o = idim(dir, args);
     assert!(o.ok, "{args:?} failed:\n{}", o.stderr);
@@ -1234,21 +1255,7 @@ fn robot_files_on_devices_and_fifos_are_refused_unread() {
 fn robot_settings_that_aborted_or_hung_are_refused_by_name() {
     let tmp = tempfile::tempdir().unwrap();
     let d = tmp.path();
-    let robot = common::planar_variant(d, "arm.toml", &[]);
-    let robot = robot.to_str().unwrap();
-    let o = idim(
-        d,
-        &[
-            "simulate",
-            "--robot",
-            robot,
-            "--duration",
-            "3",
-            "--out",
-            "run.csv",
-        ],
-    );
-    assert!(o.ok, "{}", o.stderr);
+    simulated_arm(d);
     common::planar_variant(
         d,
         "heavy.toml",
@@ -1392,21 +1399,8 @@ fn robot_simulate_reads_its_config_and_refuses_the_axis_settings() {
 fn robot_data_that_cannot_identify_a_joint_names_it() {
     let tmp = tempfile::tempdir().unwrap();
     let d = tmp.path();
-    let robot = common::planar_variant(d, "arm.toml", &[]);
-    let robot = robot.to_str().unwrap();
-    let o = idim(
-        d,
-        &[
-            "simulate",
-            "--robot",
-            robot,
-            "--duration",
-            "3",
-            "--out",
-            "run.csv",
-        ],
-    );
-    assert!(o.ok, "{}", o.stderr);
+    let robot = simulated_arm(d);
+    let robot = robot.as_str();
     let text = std::fs::read_to_string(d.join("run.csv")).unwrap();
     let with_column = |name: &str, value: &str, file: &str| {
         let mut lines = text.lines().filter(|l| !l.starts_with('#'));
@@ -1483,21 +1477,8 @@ fn a_long_bad_value_is_not_echoed_in_full() {
 fn robot_csv_is_read_as_the_axis_reads_csv() {
     let tmp = tempfile::tempdir().unwrap();
     let d = tmp.path();
-    let robot = common::planar_variant(d, "arm.toml", &[]);
-    let robot = robot.to_str().unwrap();
-    let o = idim(
-        d,
-        &[
-            "simulate",
-            "--robot",
-            robot,
-            "--duration",
-            "3",
-            "--out",
-            "run.csv",
-        ],
-    );
-    assert!(o.ok, "{}", o.stderr);
+    let robot = simulated_arm(d);
+    let robot = robot.as_str();
     let text = std::fs::read_to_string(d.join("run.csv")).unwrap();
     let data: Vec<&str> = text.lines().filter(|l| !l.starts_with('#')).collect();
     let reference = idim(

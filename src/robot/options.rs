@@ -111,7 +111,7 @@ impl RobotOptions {
                 )
             })?;
             if let Some(fq) = j.fq {
-                own_cutoff_below_nyquist(fq, 0.5 / ts)
+                crate::settings::check_frequency("fq", fq, 0.5 / ts, None)
                     .map_err(|e| joint_setting_error(&robot.path, name, "fq", e))?;
             }
         }
@@ -163,21 +163,6 @@ pub fn robot_options(raw: &RawSettings) -> Result<RobotOptions> {
             ..defaults.noise
         },
     })
-}
-
-/// A joint's own position cut-off lies in (0, Nyquist).
-fn own_cutoff_below_nyquist(fq: f64, nyquist: f64) -> Result<()> {
-    if fq > 0.0 && fq < nyquist {
-        return Ok(());
-    }
-    Err(Error::setting(
-        "fq",
-        format!(
-            "{} Hz is outside (0, {}) Hz: it must be positive and below the Nyquist frequency of the data",
-            number_text(fq),
-            number_text(nyquist)
-        ),
-    ))
 }
 
 /// A setting's error, said of joint `joint`'s own value of it (`[joints.NAME] key` in the

@@ -285,7 +285,12 @@ fn at_least_one(name: &'static str, what: &str, v: Option<usize>, default: usize
 }
 
 /// A cut-off within (0, Nyquist); `preset` names where a value not given came from.
-fn check_frequency(name: &'static str, f: f64, nyquist: f64, preset: Option<Preset>) -> Result<()> {
+pub fn check_frequency(
+    name: &'static str,
+    f: f64,
+    nyquist: f64,
+    preset: Option<Preset>,
+) -> Result<()> {
     if f.is_finite() && f > 0.0 && f < nyquist {
         return Ok(());
     }

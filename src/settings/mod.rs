@@ -24,7 +24,9 @@ pub mod value;
 
 use serde::Serialize;
 
-pub use checks::{GAIN_RANGE, controller, factor_for_cutoff, model_with_offset_default};
+pub use checks::{
+    GAIN_RANGE, check_frequency, controller, factor_for_cutoff, model_with_offset_default,
+};
 pub use spec::{KnobSpec, Shown, Spec, Step};
 pub use table::{RawSettings, SETTINGS, spec};
 pub use value::{Kind, SettingType, Value, number_text};

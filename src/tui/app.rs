@@ -987,19 +987,16 @@ impl App {
             self.info("zoom (+ -) and pan (< >) act on the signals screen: v shows it");
             return;
         }
-        let window = self.time_window;
-        self.time_window = match action {
-            Action::ZoomIn => window.zoomed_in(),
-            Action::ZoomOut => window.zoomed_out(),
-            Action::PanEarlier => window.panned(false),
-            _ => window.panned(true),
+        use super::mode::WindowMove;
+        let step = match action {
+            Action::ZoomIn => WindowMove::In,
+            Action::ZoomOut => WindowMove::Out,
+            Action::PanEarlier => WindowMove::Earlier,
+            _ => WindowMove::Later,
         };
-        if self.time_window == window {
-            let why = match action {
-                Action::ZoomIn => "zoomed in as far as it goes",
-                Action::ZoomOut => "the whole record is shown",
-                _ => "the window is at the end of the record",
-            };
+        let (window, unmoved) = self.time_window.moved(step);
+        self.time_window = window;
+        if let Some(why) = unmoved {
             self.info(why);
         }
     }

@@ -124,7 +124,39 @@ impl Default for TimeWindow {
     }
 }
 
+/// A move of a [`TimeWindow`], as the keys `+` (or `=`), `-`, `<` and `>` ask for it on
+/// the axis's signals screen and the robot's plot panes alike.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum WindowMove {
+    In,
+    Out,
+    Earlier,
+    Later,
+}
+
+impl WindowMove {
+    /// What a window that did not move says: why it could not.
+    pub fn why_unmoved(self) -> &'static str {
+        match self {
+            WindowMove::In => "zoomed in as far as it goes",
+            WindowMove::Out => "the whole record is shown",
+            WindowMove::Earlier | WindowMove::Later => "the window is at the end of the record",
+        }
+    }
+}
+
 impl TimeWindow {
+    /// The window after `step`, and, when it could not move, why.
+    pub fn moved(self, step: WindowMove) -> (Self, Option<&'static str>) {
+        let next = match step {
+            WindowMove::In => self.zoomed_in(),
+            WindowMove::Out => self.zoomed_out(),
+            WindowMove::Earlier => self.panned(false),
+            WindowMove::Later => self.panned(true),
+        };
+        (next, (next == self).then(|| step.why_unmoved()))
+    }
+
     /// The deepest zoom: 1/1024 of the record (25 ms of the benchmark's 25 s).
     pub const MAX_ZOOM: u32 = 10;
 

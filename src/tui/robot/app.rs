@@ -346,19 +346,16 @@ impl RobotApp {
             );
             return;
         }
-        let window = self.time_window;
-        self.time_window = match key {
-            '+' | '=' => window.zoomed_in(),
-            '-' => window.zoomed_out(),
-            '<' => window.panned(false),
-            _ => window.panned(true),
+        use crate::tui::mode::WindowMove;
+        let step = match key {
+            '+' | '=' => WindowMove::In,
+            '-' => WindowMove::Out,
+            '<' => WindowMove::Earlier,
+            _ => WindowMove::Later,
         };
-        if self.time_window == window {
-            let why = match key {
-                '+' | '=' => "zoomed in as far as it goes",
-                '-' => "the whole record is shown",
-                _ => "the window is at the end of the record",
-            };
+        let (window, unmoved) = self.time_window.moved(step);
+        self.time_window = window;
+        if let Some(why) = unmoved {
             self.say(why, false);
         }
     }
