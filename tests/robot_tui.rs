@@ -991,3 +991,31 @@ fn the_effort_and_residual_panes_zoom_and_pan() {
         "zoomed out, the pane is the whole record's again"
     );
 }
+
+/// `S` or `s` on a method that has stopped says so and leaves the screen idle: it used to
+/// mark the method running for ever ("computing", "no verdict while AIV run") since the
+/// engine has nothing to run and never answered.
+#[test]
+fn running_a_stopped_method_says_so_and_stays_idle() {
+    let dir = tempfile::tempdir().unwrap();
+    let (data, robot) = planar_data(dir.path());
+    let mut h = headless(&data, &robot, 100, 30);
+    let before = h.screen();
+    for keys in ["m S", "s"] {
+        press(&mut h, keys);
+        assert!(!h.app.computing(), "{keys}: still computing");
+        let screen = h.screen();
+        assert!(!screen.contains("computing"), "{keys}:\n{screen}");
+        assert!(
+            screen.contains("has stopped (converged) after"),
+            "{keys}:\n{screen}"
+        );
+        assert!(
+            screen.contains("x restarts it from LS"),
+            "{keys}:\n{screen}"
+        );
+    }
+    press(&mut h, "m m m");
+    let lines = |s: &str| s.lines().skip(1).take(15).collect::<Vec<_>>().join("\n");
+    assert_eq!(lines(&h.screen()), lines(&before), "the table moved");
+}

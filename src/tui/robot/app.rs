@@ -280,6 +280,14 @@ impl RobotApp {
                 self.running = running;
                 self.say(message, true);
             }
+            RobotReply::Said {
+                generation,
+                message,
+                running,
+            } if generation == self.generation => {
+                self.running = running;
+                self.say(message, false);
+            }
             _ => {} // an older tuning's
         }
     }

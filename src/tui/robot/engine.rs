@@ -16,6 +16,7 @@ use crate::robot::data::RobotData;
 use crate::robot::description::RobotDescription;
 use crate::robot::options::RobotOptions;
 use crate::robot::session::{RobotSession, RobotSnapshot, RobotTuning};
+use crate::robot::stepper::StepperState;
 
 /// What the app asks of the engine.
 #[derive(Debug, Clone, PartialEq)]
@@ -46,6 +47,12 @@ pub enum RobotReply {
         generation: u64,
         message: String,
         /// Methods still running (the others go on when one fails).
+        running: Vec<Method>,
+    },
+    /// A command that had nothing to do, and why (nothing changed).
+    Said {
+        generation: u64,
+        message: String,
         running: Vec<Method>,
     },
 }
@@ -93,15 +100,24 @@ impl RobotEngine {
             }
             RobotCommand::Step(m) => {
                 self.running.retain(|r| *r != m);
+                if let Some(said) = self.stopped_already(m) {
+                    return Some(said);
+                }
                 Some(self.on_session(m, |s| s.step(m)))
             }
             RobotCommand::Run(m) => {
-                if self.session.as_ref().is_some_and(|s| !s.stopped(m))
-                    && !self.running.contains(&m)
-                {
+                if self.session.is_none() {
+                    return Some(self.no_session());
+                }
+                // A stopped method has nothing to run: the answer says so at once (the
+                // interface waited for it for ever).
+                if let Some(said) = self.stopped_already(m) {
+                    return Some(said);
+                }
+                if !self.running.contains(&m) {
                     self.running.push(m);
                 }
-                self.session.is_none().then(|| self.no_session())
+                None
             }
             RobotCommand::Reset(m) => {
                 self.running.retain(|r| *r != m);
@@ -136,6 +152,26 @@ impl RobotEngine {
                 }
             }
         }
+    }
+
+    /// The answer to a step or a run of a method that has stopped, as the axis gives it.
+    fn stopped_already(&self, method: Method) -> Option<RobotReply> {
+        let session = self.session.as_ref().filter(|s| s.stopped(method))?;
+        let snapshot = session.snapshot();
+        let shown = snapshot.methods.iter().find(|m| m.method == method)?;
+        let reason = match shown.state {
+            Some(StepperState::Stopped { converged: false }) => "at the iteration cap",
+            _ => "converged",
+        };
+        Some(RobotReply::Said {
+            generation: self.generation,
+            message: format!(
+                "{} has stopped ({reason}) after {} iterations; x restarts it from LS",
+                method.title(),
+                shown.history.len() - 1
+            ),
+            running: self.running.clone(),
+        })
     }
 
     fn no_session(&self) -> RobotReply {
