@@ -1,7 +1,9 @@
 //! Every batch output, byte for byte, against the files in `tests/golden/`.
 //!
-//! The files were written by the binary before the settings redesign (issue 11), so this test
-//! proves that restructuring the code changed no output. A change that is meant to change an
+//! The axis's files were written by the binary before the settings redesign (issue 11), the
+//! robots' (`robot_*`: the planar arm everywhere, UR5 with `IDIM_ROBOTS_DIR`) before the axis
+//! and the robots become one system (issue 32), so this test proves that restructuring the
+//! code changed no output. A change that is meant to change an
 //! output rewrites the files with `IDIM_BLESS=1 cargo test --test golden -- --include-ignored`
 //! and says why in its commit.
 
@@ -181,18 +183,173 @@ const EMPS: &[Case] = &[
     },
 ];
 
+/// Robot cases on the planar arm and its data from the independent simulator, both in
+/// `data/robots/` (run everywhere), recorded before the axis and the robots became one
+/// system (issue 32).
+const PLANAR: &[Case] = &[
+    Case {
+        name: "robot_planar_describe",
+        args: &["robot", "describe", "--robot", "data/robots/planar_2r.toml"],
+    },
+    Case {
+        name: "robot_planar_identify_table",
+        args: &[
+            "identify",
+            "data/robots/independent/planar_train.mat",
+            "--robot",
+            "data/robots/planar_2r.toml",
+            "--method",
+            "every",
+        ],
+    },
+    Case {
+        name: "robot_planar_identify_json",
+        args: &[
+            "identify",
+            "data/robots/independent/planar_train.mat",
+            "--robot",
+            "data/robots/planar_2r.toml",
+            "--method",
+            "every",
+            "--format",
+            "json",
+        ],
+    },
+    Case {
+        name: "robot_planar_validate_table",
+        args: &[
+            "validate",
+            "data/robots/independent/planar_train.mat",
+            "--with",
+            "data/robots/independent/planar_validation.mat",
+            "--robot",
+            "data/robots/planar_2r.toml",
+        ],
+    },
+    Case {
+        name: "robot_planar_validate_json",
+        args: &[
+            "validate",
+            "data/robots/independent/planar_train.mat",
+            "--with",
+            "data/robots/independent/planar_validation.mat",
+            "--robot",
+            "data/robots/planar_2r.toml",
+            "--format",
+            "json",
+        ],
+    },
+    Case {
+        name: "robot_planar_montecarlo_table",
+        args: &[
+            "montecarlo",
+            "--robot",
+            "data/robots/planar_2r.toml",
+            "--runs",
+            "10",
+        ],
+    },
+    Case {
+        name: "robot_planar_tui_script",
+        args: &[
+            "tui",
+            "data/robots/independent/planar_train.mat",
+            "--robot",
+            "data/robots/planar_2r.toml",
+            "--script",
+            "tests/golden/robot_session.script",
+            "--size",
+            "100x30",
+        ],
+    },
+];
+
+/// Robot cases on UR5 (`$IDIM_ROBOTS_DIR`) and its data from the independent simulator;
+/// `{robot}` stands for the folder of its description (written by the test), `{shared}` for
+/// the robots' folder.
+const UR5: &[Case] = &[
+    Case {
+        name: "robot_ur5_describe",
+        args: &["robot", "describe", "--robot", "{robot}/ur5.toml"],
+    },
+    Case {
+        name: "robot_ur5_identify_table",
+        args: &[
+            "identify",
+            "data/robots/independent/ur5_train.mat",
+            "--robot",
+            "{robot}/ur5.toml",
+            "--method",
+            "every",
+        ],
+    },
+    Case {
+        name: "robot_ur5_identify_json",
+        args: &[
+            "identify",
+            "data/robots/independent/ur5_train.mat",
+            "--robot",
+            "{robot}/ur5.toml",
+            "--method",
+            "every",
+            "--format",
+            "json",
+        ],
+    },
+    Case {
+        name: "robot_ur5_validate_json",
+        args: &[
+            "validate",
+            "data/robots/independent/ur5_train.mat",
+            "--with",
+            "data/robots/independent/ur5_validation.mat",
+            "--robot",
+            "{robot}/ur5.toml",
+            "--format",
+            "json",
+        ],
+    },
+    Case {
+        name: "robot_ur5_montecarlo_json",
+        args: &[
+            "montecarlo",
+            "--robot",
+            "{robot}/ur5.toml",
+            "--runs",
+            "3",
+            "--format",
+            "json",
+        ],
+    },
+    Case {
+        name: "robot_ur5_tui_script",
+        args: &[
+            "tui",
+            "data/robots/independent/ur5_train.mat",
+            "--robot",
+            "{robot}/ur5.toml",
+            "--script",
+            "tests/golden/robot_session.script",
+            "--size",
+            "100x30",
+        ],
+    },
+];
+
 fn golden_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden")
 }
 
-/// Runs one case from the package root; the output has the EMPS folder written as `{emps}`.
-fn run(case: &Case, emps: Option<&str>) -> String {
+/// Runs one case from the package root. Each `(placeholder, folder)` of `places` is put in
+/// the arguments, and the output has the folder written back as its placeholder.
+fn run(case: &Case, places: &[(&str, &str)]) -> String {
     let args: Vec<String> = case
         .args
         .iter()
-        .map(|a| match emps {
-            Some(dir) => a.replace("{emps}", dir),
-            None => a.to_string(),
+        .map(|a| {
+            places
+                .iter()
+                .fold(a.to_string(), |a, (key, dir)| a.replace(key, dir))
         })
         .collect();
     let out = Command::new(env!("CARGO_BIN_EXE_idim"))
@@ -209,17 +366,16 @@ fn run(case: &Case, emps: Option<&str>) -> String {
         String::from_utf8_lossy(&out.stderr)
     );
     let text = String::from_utf8(out.stdout).expect("output is UTF-8");
-    match emps {
-        Some(dir) => text.replace(dir, "{emps}"),
-        None => text,
-    }
+    places
+        .iter()
+        .fold(text, |text, (key, dir)| text.replace(dir, key))
 }
 
-fn check(cases: &[Case], emps: Option<&str>) {
+fn check(cases: &[Case], places: &[(&str, &str)]) {
     let bless = std::env::var_os("IDIM_BLESS").is_some();
     let mut differ = Vec::new();
     for case in cases {
-        let got = run(case, emps);
+        let got = run(case, places);
         let path = golden_dir().join(format!("{}.txt", case.name));
         if bless {
             std::fs::write(&path, &got).expect("golden file written");
@@ -241,7 +397,7 @@ fn check(cases: &[Case], emps: Option<&str>) {
 
 #[test]
 fn outputs_on_the_embedded_data_are_unchanged() {
-    check(EMBEDDED, None);
+    check(EMBEDDED, &[]);
 }
 
 #[test]
@@ -252,5 +408,28 @@ fn outputs_on_the_emps_files_are_unchanged() {
         .expect("a folder")
         .display()
         .to_string();
-    check(EMPS, Some(&dir));
+    check(EMPS, &[("{emps}", &dir)]);
+}
+
+#[test]
+fn robot_outputs_on_the_planar_arm_are_unchanged() {
+    check(PLANAR, &[]);
+}
+
+#[test]
+#[ignore = "needs the robots' URDFs (set IDIM_ROBOTS_DIR)"]
+fn robot_outputs_on_ur5_are_unchanged() {
+    let dir = tempfile::tempdir().expect("a temporary folder");
+    let description = common::ur5_description_file(dir.path());
+    let robot = description
+        .parent()
+        .expect("a folder")
+        .display()
+        .to_string();
+    let shared = common::shared_robot("ur5_robot.urdf")
+        .parent()
+        .expect("a folder")
+        .display()
+        .to_string();
+    check(UR5, &[("{robot}", &robot), ("{shared}", &shared)]);
 }
