@@ -176,7 +176,7 @@ pub fn controller_warnings(fit: &ControllerFit) -> Vec<Warning> {
                 "; the recorded output peaks at {:.3} V against the declared saturation of {} V: \
                  a lower saturation (saturation = …)?",
                 fit.output_peak,
-                crate::settings::number_text(fit.saturation)
+                crate::number_format::number_text(fit.saturation)
             )
         } else {
             String::new()

@@ -188,7 +188,7 @@ pub fn filter_warnings(qm: &[f64], filtered: &[f64], fq: f64) -> Vec<Warning> {
         format!(
             "the Butterworth filter at {} Hz removes {:.0} % (RMS) of the motion itself: the LS/IV \
              derivatives are those of another trajectory; raise fq",
-            crate::settings::number_text(fq),
+            crate::number_format::number_text(fq),
             100.0 * share
         ),
     )]

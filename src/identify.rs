@@ -908,7 +908,7 @@ fn decimator_for(settings: &Settings) -> Result<Decimator> {
             "fp",
             format!(
                 "no decimate filter for fp = {} Hz with nd = {} at {} Hz ({e}): {}",
-                crate::settings::number_text(settings.fp()),
+                crate::number_format::number_text(settings.fp()),
                 settings.nd(),
                 settings.fs(),
                 match settings.filter_form() {
@@ -939,7 +939,7 @@ fn butterworth_derivatives(
             "fq",
             format!(
                 "no Butterworth filter for fq = {} Hz: {e}",
-                crate::settings::number_text(settings.fq())
+                crate::number_format::number_text(settings.fq())
             ),
         )
     })?;
@@ -955,7 +955,7 @@ fn butterworth_derivatives(
             "fq",
             format!(
                 "the Butterworth filter at {} Hz gives non-finite derivatives of qm: raise fq",
-                crate::settings::number_text(settings.fq())
+                crate::number_format::number_text(settings.fq())
             ),
         ));
     }

@@ -63,6 +63,7 @@ pub mod matv5;
 pub mod method;
 pub mod model;
 pub mod montecarlo;
+pub mod number_format;
 pub mod omitted_offset;
 pub mod optimize;
 pub mod output;

@@ -6,6 +6,7 @@
 
 use crate::choice::Choice;
 use crate::estimation::{CovarianceForm, StopReason};
+use crate::number_format::round_to_significant;
 pub use crate::result::Warning;
 use crate::result::{CrossCheck, Method, MethodResult};
 
@@ -372,7 +373,7 @@ fn own_warnings(r: &MethodResult) -> Vec<Warning> {
             "not_white",
             format!(
                 "{title}'s residual is not white (Ljung–Box p {}): its σ assume white noise and understate the uncertainty.",
-                crate::report::format::p_value_text(Some(p))
+                crate::number_format::p_value_text(Some(p))
             ),
         ));
     }
@@ -582,9 +583,9 @@ pub fn stribeck_cut_warning(
         format!(
             "the low-speed cut leaves out the rows below {} m/s, more than half the Stribeck velocity ({} m/s), \
              where the Stribeck term acts: Fs rests on the few rows above; lower --low-speed to {} (at most a quarter of the Stribeck velocity)",
-            crate::settings::number_text(round_to_significant(cut, 2)),
-            crate::settings::number_text(vs),
-            crate::settings::number_text(proposed)
+            crate::number_format::number_text(round_to_significant(cut, 2)),
+            crate::number_format::number_text(vs),
+            crate::number_format::number_text(proposed)
         ),
     ))
 }
@@ -642,7 +643,7 @@ pub fn ripple_alignment_warning(
              decimate band's edge ({} Hz), where a ripple's force lies at speed, and the ripple's amplitudes take \
              the error: set --alignment zoh4",
             100.0 * loss,
-            crate::settings::number_text(round_to_significant(fp, 3)),
+            crate::number_format::number_text(round_to_significant(fp, 3)),
         ),
     ))
 }
@@ -663,7 +664,7 @@ pub fn offset_missing_warning(
         "offset_missing",
         format!(
             "an offset of {} N would take {:.0} % of the residual's variance, and the model has none: turn --offset on",
-            crate::settings::number_text(round_to_significant(o.force, 3)),
+            crate::number_format::number_text(round_to_significant(o.force, 3)),
             100.0 * o.share
         ),
     ))
@@ -726,21 +727,12 @@ pub fn stribeck_fq_warning(fq: f64, fp: f64, order: usize) -> Option<Warning> {
         format!(
             "the Butterworth cut-off (--fq {} Hz) is under {STRIBECK_FQ_SHARE}× the decimate band's edge ({} Hz): \
              its velocity is {:.1} % low there, and the Stribeck column, which turns on at low speed, takes the error; raise --fq to {}",
-            crate::settings::number_text(fq),
-            crate::settings::number_text(round_to_significant(fp, 3)),
+            crate::number_format::number_text(fq),
+            crate::number_format::number_text(round_to_significant(fp, 3)),
             100.0 * (1.0 - gain),
-            crate::settings::number_text((STRIBECK_FQ_SHARE * fp).ceil())
+            crate::number_format::number_text((STRIBECK_FQ_SHARE * fp).ceil())
         ),
     ))
-}
-
-/// `x` rounded to `digits` significant digits.
-pub fn round_to_significant(x: f64, digits: i32) -> f64 {
-    if x == 0.0 || !x.is_finite() {
-        return x;
-    }
-    let scale = 10f64.powi(digits - 1 - x.abs().log10().floor() as i32);
-    (x * scale).round() / scale
 }
 
 /// Whether a spatial peak is a ripple: it stands out of the noise, explains a share of the

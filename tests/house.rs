@@ -1,6 +1,8 @@
 //! House rules of the source tree, checked on the text of `src/`: no function longer than
-//! [`MAX_FUNCTION_LINES`], and no circle among the library's modules at any depth (module
-//! `a` naming `crate::b` or `super::b` is an arrow a → b; comments do not count).
+//! [`MAX_FUNCTION_LINES`], no circle among the library's modules at any depth (module `a`
+//! naming `crate::b`, `super::b` or its own child `b::` is an arrow a → b; comments do not
+//! count), and no arrow from the core up to the report layer or the interface (the report
+//! may name the core, the interface both).
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -200,8 +202,43 @@ fn paths_in(line: &str) -> Vec<String> {
     out
 }
 
+/// Every path in `line` that starts at one of `children` (a module's own submodules, which
+/// it names without a prefix: `use value::format;`), written from `self::`.
+fn child_paths_in(line: &str, children: &BTreeSet<String>) -> Vec<String> {
+    let mut out = Vec::new();
+    for child in children {
+        let start = format!("{child}::");
+        let mut from = 0;
+        while let Some(i) = line[from..].find(&start) {
+            let at = from + i;
+            from = at + start.len();
+            let before = line[..at].chars().next_back();
+            if before.is_some_and(|c| c.is_alphanumeric() || c == '_' || c == '$' || c == ':') {
+                continue;
+            }
+            let path: String = line[at..]
+                .chars()
+                .take_while(|c| c.is_alphanumeric() || *c == '_' || *c == ':')
+                .collect();
+            out.push(format!("self::{}", path.trim_end_matches(':')));
+        }
+    }
+    out
+}
+
+/// The direct submodules of `module` among `modules`, by their last name.
+fn children_of(module: &str, modules: &BTreeSet<String>) -> BTreeSet<String> {
+    let prefix = format!("{module}::");
+    modules
+        .iter()
+        .filter_map(|m| m.strip_prefix(&prefix))
+        .filter(|rest| !rest.contains("::"))
+        .map(str::to_string)
+        .collect()
+}
+
 /// Module → the modules it names, at every depth of `src/`: `crate::` and `super::` paths
-/// both count. A module naming one of its own ancestors is no arrow (a parent's items are
+/// count, and so does a parent naming its child (`use child::Item`, `child::f()`). A module naming one of its own ancestors is no arrow (a parent's items are
 /// the common ground of its children, and a parent names its children by declaring them).
 fn module_graph() -> BTreeMap<String, BTreeSet<String>> {
     let files: Vec<(String, String)> = src_files()
@@ -215,9 +252,13 @@ fn module_graph() -> BTreeMap<String, BTreeSet<String>> {
     let mut graph: BTreeMap<String, BTreeSet<String>> = BTreeMap::new();
     for (file, text) in &files {
         let module = module_of(file);
+        let children = children_of(&module, &modules);
         let arrows = graph.entry(module.clone()).or_default();
         for line in statements(text) {
-            for path in paths_in(&line) {
+            let paths = paths_in(&line)
+                .into_iter()
+                .chain(child_paths_in(&line, &children));
+            for path in paths {
                 let Some(target) = target_of(&module, &path, &modules) else {
                     continue;
                 };
@@ -263,6 +304,49 @@ fn the_library_modules_have_no_import_circle() {
     );
 }
 
+/// The layers above the core: they may name the core, never the reverse.
+const ABOVE_THE_CORE: &[&str] = &["report", "tui"];
+
+/// Whether `module` is `layer` or inside it.
+fn in_layer(module: &str, layer: &str) -> bool {
+    module == layer || module.starts_with(&format!("{layer}::"))
+}
+
+/// The layer of `module` among [`ABOVE_THE_CORE`] (its index), None for the core.
+fn layer_of(module: &str) -> Option<usize> {
+    ABOVE_THE_CORE.iter().position(|l| in_layer(module, l))
+}
+
+/// Every arrow of `graph` that goes up: from the core to a layer above it, or from a layer
+/// to one listed after it.
+fn upward_arrows(graph: &BTreeMap<String, BTreeSet<String>>) -> Vec<String> {
+    let mut upward = Vec::new();
+    for (module, arrows) in graph {
+        let own = layer_of(module);
+        for target in arrows {
+            let up = match (own, layer_of(target)) {
+                (_, None) => false,
+                (None, Some(_)) => true,
+                (Some(a), Some(b)) => b > a,
+            };
+            if up {
+                upward.push(format!("{module} → {target}"));
+            }
+        }
+    }
+    upward
+}
+
+#[test]
+fn the_core_names_neither_the_report_layer_nor_the_interface() {
+    let upward = upward_arrows(&module_graph());
+    assert!(
+        upward.is_empty(),
+        "modules naming a layer above their own:\n{}",
+        upward.join("\n")
+    );
+}
+
 #[test]
 fn the_checks_themselves_find_what_they_look_for() {
     let text = "fn short() {\n}\n\npub fn long() {\n".to_string() + &"    x;\n".repeat(120) + "}\n";
@@ -274,6 +358,23 @@ fn the_checks_themselves_find_what_they_look_for() {
     assert_eq!(
         circle_from(&g, "a"),
         Some(vec!["a".into(), "b".into(), "a".into()])
+    );
+    let mut layered = BTreeMap::new();
+    layered.insert(
+        "warnings".to_string(),
+        BTreeSet::from(["report::format".to_string(), "model".to_string()]),
+    );
+    layered.insert(
+        "tui::view".to_string(),
+        BTreeSet::from(["report".to_string()]),
+    );
+    layered.insert("report".to_string(), BTreeSet::from(["tui".to_string()]));
+    assert_eq!(
+        upward_arrows(&layered),
+        vec![
+            "report → tui".to_string(),
+            "warnings → report::format".to_string()
+        ]
     );
     let modules = BTreeSet::from(["tui".into(), "tui::app".into(), "tui::action".into()]);
     assert_eq!(
@@ -294,6 +395,17 @@ fn the_checks_themselves_find_what_they_look_for() {
     assert_eq!(
         target_of("tui::app", "super::TuiError", &modules),
         Some("tui".into())
+    );
+    assert_eq!(
+        child_paths_in(
+            "use app::{App, Pane}; let x = action::run(); crate::z::app::Y;",
+            &BTreeSet::from(["app".into(), "action".into()])
+        ),
+        vec!["self::action::run".to_string(), "self::app".to_string()]
+    );
+    assert_eq!(
+        target_of("tui", "self::app::App", &modules),
+        Some("tui::app".into())
     );
     assert_eq!(
         statements("use super::{\n    app::{App, Pane},\n    action,\n};\nfn f() {}"),

@@ -785,7 +785,7 @@ fn the_acf_header_keeps_the_p_value_of_the_table_at_every_size() {
         let mut s = headless(w, h, false);
         let text = s.screen();
         let aiv = s.app.result(Method::Aiv).unwrap();
-        let p = idim::report::format::p_value_text(aiv.estimate.whiteness.ljung_box.p_value);
+        let p = idim::number_format::p_value_text(aiv.estimate.whiteness.ljung_box.p_value);
         assert!(
             text.contains(&format!("p={p}")),
             "{w}x{h}: p={p} not whole:\n{text}"

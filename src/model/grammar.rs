@@ -5,7 +5,7 @@
 //! ([`terms_text`]) that reads back to the same terms.
 
 use super::term::Term;
-use crate::settings::number_text;
+use crate::number_format::number_text;
 
 /// The term names of the grammar, for messages.
 pub const TERM_NAMES: &[&str] = &[

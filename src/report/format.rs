@@ -51,16 +51,6 @@ pub fn significant_within(v: f64, digits: usize, width: usize) -> String {
         .unwrap_or_else(|| significant(v, 1))
 }
 
-/// A p-value for display: `<1e-300` below what a double holds, else 3 significant digits.
-pub fn p_value_text(p: Option<f64>) -> String {
-    match p {
-        None => "–".into(),
-        Some(p) if p < 1e-300 => "<1e-300".into(),
-        Some(p) if p < 1e-3 => format!("{p:.1e}"),
-        Some(p) => format!("{p:.3}"),
-    }
-}
-
 /// Iterations and stop reason, e.g. `5 converged`.
 pub fn iterations_text(r: &MethodResult) -> String {
     match r.estimate.stop.iterations {

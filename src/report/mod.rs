@@ -13,7 +13,7 @@ pub mod robot;
 pub mod rows;
 pub mod validate;
 
-pub use format::{iterations_text, p_value_text, significant, value_with_rel_std};
+pub use format::{iterations_text, significant, value_with_rel_std};
 
 /// A report as pretty JSON with its keys in alphabetical order (the stable layout of the
 /// reports: serialised through a `serde_json::Value`, whose maps are ordered).

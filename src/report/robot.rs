@@ -274,7 +274,7 @@ fn number(v: f64) -> String {
 }
 
 fn short(v: f64) -> String {
-    crate::settings::number_text((v * 1e6).round() / 1e6)
+    crate::number_format::number_text((v * 1e6).round() / 1e6)
 }
 
 /// One method's result on a robot, for the report.
@@ -649,7 +649,10 @@ fn write_method_fit(out: &mut String, m: &MethodReport<'_>) {
             .map(|p| format!(", whitened by AR({p})"))
             .unwrap_or_default();
         let white = match j.ljung_box_p.filter(|p| p.is_finite()) {
-            Some(p) => format!("Ljung–Box p {}", super::format::p_value_text(Some(p))),
+            Some(p) => format!(
+                "Ljung–Box p {}",
+                crate::number_format::p_value_text(Some(p))
+            ),
             None => "Ljung–Box p n/a".into(),
         };
         let _ = writeln!(

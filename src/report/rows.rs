@@ -2,9 +2,10 @@
 //! interface: each row has a label and reads a method's result (and, in the interface,
 //! the estimate of the iteration shown) in a full or a compact form.
 
-use super::format::{p_value_text, short_reason};
+use super::format::short_reason;
 use crate::choice::Choice;
 use crate::estimation::EstimateSummary;
+use crate::number_format::p_value_text;
 use crate::result::MethodResult;
 
 /// A summary row.

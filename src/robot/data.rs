@@ -287,7 +287,7 @@ fn check_joint_columns(joint: &str, q: &[f64], tau: &[f64]) -> Result<(), String
              {GLITCH_STEPS:.0} times more than its usual largest step: a glitch of the encoder or the logger \
              (remove or repair the sample)",
             k + 1,
-            crate::settings::number_text(crate::warnings::round_to_significant(jump, 3))
+            crate::number_format::number_text(crate::number_format::round_to_significant(jump, 3))
         ));
     }
     if tau.iter().all(|v| !(v.abs() >= MIN_EFFORT)) {

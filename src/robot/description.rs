@@ -29,7 +29,7 @@ use super::model::RobotModel;
 use super::urdf::read_chain;
 use crate::error::{Error, Result};
 use crate::model::{Term, parse_terms};
-use crate::settings::number_text;
+use crate::number_format::number_text;
 use crate::simulation::{ControlLaw, Controller, parse_law};
 
 /// The per-joint terms when the description gives none.

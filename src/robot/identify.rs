@@ -407,8 +407,8 @@ impl RobotSettings {
                     key,
                     format!(
                         "expected a cut-off between 0 and {} Hz for joint `{name}`, found {}",
-                        crate::settings::number_text(nyquist),
-                        crate::settings::number_text(fq)
+                        crate::number_format::number_text(nyquist),
+                        crate::number_format::number_text(fq)
                     ),
                 ));
             }
@@ -438,7 +438,7 @@ pub(crate) fn filtered_motion(
                     "fq",
                     format!(
                         "the Butterworth filter at {} Hz gives non-finite derivatives of joint `{}`: raise its fq",
-                        crate::settings::number_text(settings.fq_of(j)),
+                        crate::number_format::number_text(settings.fq_of(j)),
                         joints.get(j).map_or("?", String::as_str)
                     ),
                 ));

@@ -16,7 +16,8 @@ use super::identify::RobotSettings;
 use super::instruments::RobotIteration;
 use super::joint_noise::RobotNoiseSettings;
 use crate::error::{Error, Result};
-use crate::settings::{RawSettings, SETTINGS, number_text};
+use crate::number_format::number_text;
+use crate::settings::{RawSettings, SETTINGS};
 
 /// The settings a robot identification reads.
 pub const ROBOT_SETTING_KEYS: [&str; 8] = [

@@ -68,7 +68,7 @@ impl RobotTuning {
     /// The settings that differ from `before`, each `name old → new` (a joint's gains and
     /// cut-offs named `kp.JOINT`, `kv.JOINT`, `fq.JOINT`, `fp.JOINT`; `joints` names them).
     pub fn moves_from(&self, before: &RobotTuning, joints: &[String]) -> Vec<String> {
-        let number = crate::settings::number_text;
+        let number = crate::number_format::number_text;
         let mut out = Vec::new();
         let mut moved = |name: String, old: String, new: String| {
             if old != new {

@@ -75,8 +75,8 @@ fn ripple_warnings(robot: &RobotDescription, estimate: &RobotEstimate) -> Vec<Ro
                 message: format!(
                     "joint `{}`: a {} {position} position-periodic residual of {} {effort} ({:.0} % of its residual where it shows, F = {:.0}): a force its terms lack (cogging, a gear's mesh); add `ripple(period = {:.3e})` to its terms in the description",
                     joint.name,
-                    crate::settings::number_text(crate::warnings::round_to_significant(peak.period_m, 3)),
-                    crate::settings::number_text(crate::warnings::round_to_significant(peak.amplitude_n, 3)),
+                    crate::number_format::number_text(crate::number_format::round_to_significant(peak.period_m, 3)),
+                    crate::number_format::number_text(crate::number_format::round_to_significant(peak.amplitude_n, 3)),
                     100.0 * peak.variance_share,
                     peak.f_statistic,
                     peak.period_m
@@ -149,7 +149,7 @@ fn offset_warnings(robot: &RobotDescription, estimate: &RobotEstimate) -> Vec<Ro
                     "joint `{}`: an offset of {} {unit} would take {:.0} % of its residual's variance, and its terms have none: \
                      add `offset` to its terms in the description",
                     joint.name,
-                    crate::settings::number_text(crate::warnings::round_to_significant(o.force, 3)),
+                    crate::number_format::number_text(crate::number_format::round_to_significant(o.force, 3)),
                     100.0 * o.share
                 ),
             })
@@ -221,7 +221,7 @@ pub fn method_warnings(
                     "{title}, joint `{}`: the residual is not white (Ljung–Box p {}): the σ assume white \
                      noise and understate the uncertainty; AIV's account for it",
                     joint.name,
-                    crate::report::format::p_value_text(Some(p))
+                    crate::number_format::p_value_text(Some(p))
                 ),
             });
         }

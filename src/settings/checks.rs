@@ -3,12 +3,13 @@
 //! setting at fault and what was expected.
 
 use super::{DEFAULT_BORDER, DEFAULT_MAX_AR, DEFAULT_MAX_ITER, DEFAULT_TOLERANCE};
-use super::{DerivativeSource, Preset, RawSettings, default_theta0, number_text};
+use super::{DerivativeSource, Preset, RawSettings, default_theta0};
 use crate::dataset::FileScalars;
 use crate::diagnostics::WhitenessSettings;
 use crate::error::{Error, Result};
 use crate::estimation::{IterationSettings, NoiseSchedule, VarianceConvention};
 use crate::model::{Friction, Model};
+use crate::number_format::number_text;
 use crate::signal::{DECIMATE_EDGE, FilterForm};
 use crate::simulation::{ControlLaw, Controller, MAX_DELAY, law_text};
 

@@ -29,7 +29,7 @@ pub use checks::{
 };
 pub use spec::{KnobSpec, Shown, Spec, Step};
 pub use table::{RawSettings, SETTINGS, spec};
-pub use value::{Kind, SettingType, Value, number_text};
+pub use value::{Kind, SettingType, Value};
 
 use crate::choice_enum;
 use crate::dataset::FileScalars;

@@ -6,6 +6,7 @@
 
 use crate::choice::{Choice, ChoiceInfo, expected};
 use crate::model::{Terms, parse_terms, terms_text};
+use crate::number_format::number_text;
 use crate::simulation::{ControlLaw, law_text, parse_law};
 
 /// A setting's value.
@@ -23,16 +24,6 @@ pub enum Value {
     Numbers(Vec<f64>),
     /// Text in a grammar of its own (a model's terms), kept in its canonical form.
     Text(String),
-}
-
-/// A number as a person reads it and as it reads back: the shortest digits that give the
-/// same double, in exponent form outside 1e-4 ≤ |x| < 1e7 (1e300 is `1e300`, not 301 digits).
-pub fn number_text(x: f64) -> String {
-    if x != 0.0 && x.is_finite() && !(1e-4..1e7).contains(&x.abs()) {
-        format!("{x:e}")
-    } else {
-        format!("{x}")
-    }
 }
 
 impl Value {

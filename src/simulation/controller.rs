@@ -85,7 +85,7 @@ impl VelocityEstimate {
             VelocityEstimate::TwoStep => "two-step".into(),
             VelocityEstimate::True => "true".into(),
             VelocityEstimate::Filtered { hz } => {
-                format!("filtered(hz = {})", crate::settings::number_text(hz))
+                format!("filtered(hz = {})", crate::number_format::number_text(hz))
             }
         }
     }

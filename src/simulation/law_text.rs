@@ -4,7 +4,7 @@
 //! the settings file's `controller` key, written back in one canonical form.
 
 use super::controller::{ControlLaw, VelocityEstimate};
-use crate::settings::number_text;
+use crate::number_format::number_text;
 
 /// A law is written in reports and settings files as its text.
 impl serde::Serialize for ControlLaw {

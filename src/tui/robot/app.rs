@@ -823,19 +823,19 @@ impl RobotApp {
         let t = &self.tuning;
         let (kp, kv) = t.gains[self.joint];
         match knob {
-            RobotKnob::Fq => format!("{} Hz", crate::settings::number_text(t.fq)),
-            RobotKnob::Fp => format!("{} Hz", crate::settings::number_text(t.fp)),
-            RobotKnob::LowSpeed => crate::settings::number_text(t.low_speed),
+            RobotKnob::Fq => format!("{} Hz", crate::number_format::number_text(t.fq)),
+            RobotKnob::Fp => format!("{} Hz", crate::number_format::number_text(t.fp)),
+            RobotKnob::LowSpeed => crate::number_format::number_text(t.low_speed),
             RobotKnob::MaxIter => t.max_iter.to_string(),
             RobotKnob::MaxAr => t.max_ar.to_string(),
             RobotKnob::Kp => format!("{:.4}", kp),
             RobotKnob::Kv => format!("{:.4}", kv),
             RobotKnob::JointFq => match t.joint_fq[self.joint] {
-                Some(fq) => format!("{} Hz", crate::settings::number_text(fq)),
+                Some(fq) => format!("{} Hz", crate::number_format::number_text(fq)),
                 None => "= fq".into(),
             },
             RobotKnob::JointFp => match t.joint_fp[self.joint] {
-                Some(fp) => format!("{} Hz", crate::settings::number_text(fp)),
+                Some(fp) => format!("{} Hz", crate::number_format::number_text(fp)),
                 None => "= fp".into(),
             },
         }
@@ -884,8 +884,8 @@ fn typed_value(knob: RobotKnob, text: &str, nyquist: f64) -> Result<f64, String>
         }
         RobotKnob::Kp | RobotKnob::Kv => Err(format!(
             "a gain from {} to {}",
-            crate::settings::number_text(crate::settings::GAIN_RANGE.0),
-            crate::settings::number_text(crate::settings::GAIN_RANGE.1)
+            crate::number_format::number_text(crate::settings::GAIN_RANGE.0),
+            crate::number_format::number_text(crate::settings::GAIN_RANGE.1)
         )),
     }
 }
@@ -905,7 +905,7 @@ fn stepped_hz(hz: f64, up: bool, top: f64) -> f64 {
 fn stepped_gain(gain: f64, up: bool) -> f64 {
     // To 12 significant digits: 50 × 1.1 is 55.00000000000001 in binary, and the tuned
     // description and the command line would say so.
-    let next = crate::warnings::round_to_significant(
+    let next = crate::number_format::round_to_significant(
         if up {
             gain * GAIN_STEP
         } else {

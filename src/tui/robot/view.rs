@@ -115,7 +115,7 @@ fn render_title(app: &RobotApp, frame: &mut Frame, area: Rect) {
             i.robot,
             i.data,
             i.samples,
-            crate::settings::number_text(i.fs),
+            crate::number_format::number_text(i.fs),
             app.joint + 1,
             i.joints.len(),
             joint
@@ -476,7 +476,7 @@ fn autocorrelation_lines(
     let title = format!(
         "residual autocorrelation · {joint} · {}{which} · Ljung-Box p {} · {outside}/{} lags outside ±{bound:.3} · lags 1-{lags}",
         s.method.key().to_uppercase(),
-        crate::report::format::p_value_text(p),
+        crate::number_format::p_value_text(p),
         r.len() - 1
     );
     let half = (area.height.saturating_sub(3) as usize / 2).max(1);

@@ -9,7 +9,7 @@ use ratatui::widgets::Paragraph;
 
 use super::text::{first_fitting, in_charset, more_marks};
 use crate::diagnostics::Whiteness;
-use crate::report::format::p_value_text;
+use crate::number_format::p_value_text;
 use crate::result::Method;
 use crate::tui::app::{App, Pane};
 use crate::tui::theme::Role;

@@ -10,7 +10,8 @@ use ratatui::text::{Line, Span};
 use ratatui::widgets::Paragraph;
 
 use crate::estimation::{IterationRecord, Stage};
-use crate::report::format::{p_value_text, significant};
+use crate::number_format::p_value_text;
+use crate::report::format::significant;
 use crate::result::Method;
 use crate::tui::app::App;
 use crate::tui::theme::Role;
