@@ -18,6 +18,7 @@ use idim::robot::instrumental::{RobotIteration, identify_robot_didim, identify_r
 use idim::robot::simulate::{Stepping, simulate_experiment};
 use idim::robot::stepper::StepperState;
 use idim::tui::robot::app::RobotApp;
+use idim::tui::robot::app::RobotKnob;
 use idim::tui::robot::engine::{RobotCommand, RobotEngine, RobotInputs};
 use idim::tui::robot::{RobotHeadless, RobotTuiOptions, launch, view};
 use ratatui::Terminal;
@@ -436,7 +437,7 @@ fn a_joints_own_cut_off_is_a_knob() {
     let (mut app, _) = launch(&options(&data, &robot)).unwrap();
     app.size = (100, 30);
     let _ = app.start();
-    for _ in 0..7 {
+    for _ in 0..8 {
         app.key(key('j'));
     }
     app.key(key(']'));
@@ -468,7 +469,7 @@ fn a_joints_own_decimate_cut_off_is_a_knob() {
     let dir = tempfile::tempdir().unwrap();
     let (data, robot) = planar_data(dir.path());
     let mut h = headless(&data, &robot, 100, 30);
-    press(&mut h, "j j j j j j j j ] l");
+    press(&mut h, "j j j j j j j j j ] l");
     assert_eq!(h.app.tuning.joint_fp, vec![None, Some(45.0)]);
     let screen = h.screen();
     assert!(
@@ -526,7 +527,7 @@ fn w_writes_the_tuned_description_beside_the_original() {
         status(&h)
     );
     assert!(!tuned.exists());
-    press(&mut h, "] j j j j j l j j j l w");
+    press(&mut h, "] j j j j j j l j j j l w");
     assert!(status(&h).0.starts_with("wrote "), "{:?}", status(&h));
     assert_eq!(
         std::fs::read(&robot).unwrap(),
@@ -583,7 +584,7 @@ fn a_status_said_while_recomputing_outlives_the_answer() {
     let mut engine = RobotEngine::new(inputs);
     let mut queue = app.start();
     let key = |k: &str| idim::tui::action::parse_key(k).unwrap();
-    for k in ["j", "j", "j", "j", "j", "l"] {
+    for k in ["j", "j", "j", "j", "j", "j", "l"] {
         queue.extend(app.key(key(k)));
     }
     assert!(app.status.as_ref().unwrap().0.ends_with("recomputing"));
@@ -631,7 +632,7 @@ fn the_shown_command_line_computes_the_screens_numbers() {
     args.extend(["--format", "json"]);
     let json: serde_json::Value = serde_json::from_str(&common::idim_ok(&args)).unwrap();
     assert_eq!(batch_is_the_screen(&h, &json, false), 4);
-    press(&mut h, "c j j j j j l");
+    press(&mut h, "c j j j j j j l");
     let lines = h.app.command_lines();
     assert_eq!(lines.len(), 3, "{lines:?}");
     assert!(
@@ -798,7 +799,7 @@ fn w_refuses_a_fifo_at_the_tuned_name_without_reading_it() {
     let (tx, rx) = std::sync::mpsc::channel();
     std::thread::spawn(move || {
         let mut h = headless(&data, &robot, 100, 30);
-        press(&mut h, "] j j j j j l j j j l w");
+        press(&mut h, "] j j j j j j l j j j l w");
         let _ = tx.send(h.app.status.clone().unwrap_or_default());
     });
     let (message, warning) = rx
@@ -817,7 +818,7 @@ fn ctrl_and_alt_letters_do_not_do_the_plain_keys_action() {
     let robot = common::planar_variant(dir.path(), "arm.toml", &[]);
     let tuned = dir.path().join("arm.tuned.toml");
     let mut h = headless(&data, &robot, 100, 30);
-    press(&mut h, "] j j j j j l");
+    press(&mut h, "] j j j j j j l");
     let turned = h.app.tuning.clone();
     let before = h.screen();
     for c in ['w', 's', 'r', 'x', 'p', 'R', 'X', 'l', 'j'] {
@@ -861,12 +862,12 @@ fn a_scripts_refused_w_fails_the_script_on_its_line() {
         "{err}"
     );
     std::fs::write(dir.path().join("arm.tuned.toml"), "urdf = \"mine.urdf\"\n").unwrap();
-    let tune_kp = "key ]\nkey j\nkey j\nkey j\nkey j\nkey j\nkey l\nkey w\n";
+    let tune_kp = "key ]\nkey j\nkey j\nkey j\nkey j\nkey j\nkey j\nkey l\nkey w\n";
     let foreign = run(tune_kp);
     let err = String::from_utf8_lossy(&foreign.stderr);
     assert!(!foreign.status.success(), "{err}");
     assert!(
-        err.contains("line 8") && err.contains("idim did not write it"),
+        err.contains("line 9") && err.contains("idim did not write it"),
         "{err}"
     );
     std::fs::remove_file(dir.path().join("arm.tuned.toml")).unwrap();
@@ -913,7 +914,7 @@ fn a_message_lasts_one_key() {
     assert!(h.app.status.is_some());
     press(&mut h, "j");
     assert_eq!(h.app.status, None);
-    press(&mut h, "j j j j l");
+    press(&mut h, "j j j j j l");
     press(&mut h, "k");
     assert_eq!(
         h.app.status, None,
@@ -1018,4 +1019,66 @@ fn running_a_stopped_method_says_so_and_stays_idle() {
     press(&mut h, "m m m");
     let lines = |s: &str| s.lines().skip(1).take(15).collect::<Vec<_>>().join("\n");
     assert_eq!(lines(&h.screen()), lines(&before), "the table moved");
+}
+
+/// `--nd` reaches the screen as it reaches `identify` (the interface's tuning dropped it and
+/// decimated by fp's factor), the nd knob turns it, turning fp lets go of it, and each
+/// time the shown command computes the screen's estimates and σ exactly.
+#[test]
+fn a_given_nd_reaches_the_screen_and_the_nd_knob_turns_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let (data, robot) = planar_data(dir.path());
+    let mut args = options(&data, &robot);
+    args.options.nd = Some(5);
+    args.methods = vec![Method::Ls, Method::Iv];
+    let (app, inputs) = launch(&args).unwrap();
+    let mut h = RobotHeadless::new(app, inputs, 100, 30);
+    let check = |h: &RobotHeadless, nd: usize, flag: &str| {
+        assert_eq!(h.app.snapshot.as_ref().unwrap().nd, vec![nd, nd]);
+        let lines = h.app.command_lines();
+        assert!(lines[0].contains(flag), "{lines:?}");
+        let mut words: Vec<&str> = lines[0].split_whitespace().skip(1).collect();
+        words.extend(["--format", "json"]);
+        let json: serde_json::Value = serde_json::from_str(&common::idim_ok(&words)).unwrap();
+        assert_eq!(batch_is_the_screen(h, &json, true), 2);
+    };
+    check(&h, 5, " --nd 5 ");
+    assert!(h.screen().contains("decimation by 5"));
+    press(&mut h, "j j l");
+    assert_eq!(h.app.tuning.nd, Some(6));
+    check(&h, 6, " --nd 6 ");
+    // fp steps from the cut-off nd gives (0.8·500/6 = 66.7 Hz, down to 65) and decides again.
+    press(&mut h, "k h");
+    assert_eq!(h.app.tuning.nd, None);
+    check(&h, 6, " --fp 65 ");
+    let screen = std::process::Command::new(env!("CARGO_BIN_EXE_idim"))
+        .args([
+            "tui",
+            data.to_str().unwrap(),
+            "--robot",
+            robot.to_str().unwrap(),
+        ])
+        .args(["--nd", "4", "--script", "/dev/null", "--size", "100x30"])
+        .output()
+        .unwrap();
+    let screen = String::from_utf8_lossy(&screen.stdout);
+    assert!(screen.contains("decimation by 4"), "{screen}");
+}
+
+/// On a short screen the knob list scrolls to the selected knob (at 60×20 the last of ten
+/// knobs, a joint's own fp, was selected out of sight).
+#[test]
+fn the_selected_knob_is_in_sight_on_a_short_screen() {
+    let dir = tempfile::tempdir().unwrap();
+    let (data, robot) = planar_data(dir.path());
+    let mut h = headless(&data, &robot, 60, 20);
+    for k in 0..RobotKnob::ALL.len() {
+        let label = h.app.knob_label(RobotKnob::ALL[k]);
+        let screen = h.screen();
+        assert!(
+            screen.lines().any(|l| l.contains(&format!("▶{label} "))),
+            "knob {k} ({label}) is not in sight:\n{screen}"
+        );
+        press(&mut h, "j");
+    }
 }

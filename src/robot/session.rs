@@ -29,6 +29,8 @@ pub const SNAPSHOT_LAGS: usize = 50;
 pub struct RobotTuning {
     pub fq: f64,
     pub fp: f64,
+    /// The decimation factor as given (`--nd`, or the nd knob); None: found from `fp`.
+    pub nd: Option<usize>,
     pub low_speed: f64,
     pub max_iter: usize,
     pub max_ar: usize,
@@ -50,6 +52,7 @@ impl RobotTuning {
         RobotTuning {
             fq: options.settings.fq,
             fp: options.fp,
+            nd: options.nd,
             low_speed: options.settings.low_speed,
             max_iter: options.iteration.max_iter,
             max_ar: options.noise.max_ar,
@@ -77,6 +80,8 @@ impl RobotTuning {
         };
         moved("fq".into(), number(before.fq), number(self.fq));
         moved("fp".into(), number(before.fp), number(self.fp));
+        let factor = |nd: Option<usize>| nd.map_or("from fp".to_string(), |n| n.to_string());
+        moved("nd".into(), factor(before.nd), factor(self.nd));
         moved(
             "low_speed".into(),
             number(before.low_speed),
@@ -111,8 +116,9 @@ impl RobotTuning {
         out
     }
 
-    /// `robot` with these gains and cut-offs and `options` with these settings (`fp` decides the
-    /// decimation: a factor `nd` given at the start no longer holds once tuned).
+    /// `robot` with these gains and cut-offs and `options` with these settings (`nd` decides
+    /// the decimation when it is given, else `fp`; the check of a given `fp` against a given
+    /// `nd` was made at the start, and turning either knob lets go of the other).
     fn applied(
         &self,
         robot: &RobotDescription,
@@ -134,8 +140,10 @@ impl RobotTuning {
         let mut options = options.clone();
         options.settings.fq = self.fq;
         options.settings.low_speed = self.low_speed;
+        // A given fp is checked against a given nd only while both are as started.
+        options.fp_given &= self.fp == options.fp && self.nd == options.nd;
         options.fp = self.fp;
-        options.nd = None;
+        options.nd = self.nd;
         options.iteration.max_iter = self.max_iter;
         options.noise.max_ar = self.max_ar;
         (robot, options)

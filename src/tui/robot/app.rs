@@ -16,6 +16,8 @@ use crate::tui::view::batch::shell_word;
 pub enum RobotKnob {
     Fq,
     Fp,
+    /// The decimation factor (found from fp until it is turned or given).
+    Nd,
     LowSpeed,
     MaxIter,
     MaxAr,
@@ -30,9 +32,10 @@ pub enum RobotKnob {
 }
 
 impl RobotKnob {
-    pub const ALL: [RobotKnob; 9] = [
+    pub const ALL: [RobotKnob; 10] = [
         RobotKnob::Fq,
         RobotKnob::Fp,
+        RobotKnob::Nd,
         RobotKnob::LowSpeed,
         RobotKnob::MaxIter,
         RobotKnob::MaxAr,
@@ -48,6 +51,7 @@ impl RobotKnob {
         match self {
             RobotKnob::Fq => "fq",
             RobotKnob::Fp => "fp",
+            RobotKnob::Nd => "nd",
             RobotKnob::LowSpeed => "low_speed",
             RobotKnob::MaxIter => "max_iter",
             RobotKnob::MaxAr => "max_ar",
@@ -162,6 +166,9 @@ fn typed_number_char(c: char) -> bool {
 /// A knob's relative step for gains, and the cut-offs' step in Hz.
 const GAIN_STEP: f64 = 1.1;
 const CUTOFF_STEP_HZ: f64 = 5.0;
+
+/// The largest decimation factor the nd knob takes.
+const MAX_ND: f64 = 100.0;
 
 impl RobotApp {
     pub fn new(
@@ -631,7 +638,7 @@ impl RobotApp {
         let before = self.tuning.clone();
         // A joint's own cut-off starts from the shared one.
         let shared = match knob {
-            RobotKnob::JointFp => self.tuning.fp,
+            RobotKnob::JointFp => self.knob_number(RobotKnob::Fp).unwrap_or(self.tuning.fp),
             _ => self.tuning.fq,
         };
         let from = self.knob_number(knob).unwrap_or(shared);
@@ -642,6 +649,7 @@ impl RobotApp {
             RobotKnob::LowSpeed => {
                 (((from + 0.05 * f64::from(by)) * 100.0).round() / 100.0).clamp(0.0, 0.9)
             }
+            RobotKnob::Nd => (from + f64::from(by)).clamp(1.0, MAX_ND),
             RobotKnob::MaxIter => (from + f64::from(by)).clamp(1.0, 200.0),
             RobotKnob::MaxAr => (from + f64::from(by)).clamp(1.0, 40.0),
             RobotKnob::Kp | RobotKnob::Kv => stepped_gain(from, up),
@@ -662,6 +670,12 @@ impl RobotApp {
         self.recompute()
     }
 
+    /// The shared decimation factor: as given, else found from fp (as the batch finds it).
+    pub fn decimation(&self) -> usize {
+        let t = &self.tuning;
+        t.nd.unwrap_or_else(|| crate::settings::factor_for_cutoff(t.fp, self.nyquist).unwrap_or(1))
+    }
+
     /// A knob's label: the per-joint gains name their joint.
     pub fn knob_label(&self, knob: RobotKnob) -> String {
         match knob {
@@ -678,13 +692,17 @@ impl RobotApp {
     pub fn command_lines(&self) -> Vec<String> {
         let t = &self.tuning;
         let methods: Vec<&str> = self.methods.iter().map(|m| m.key()).collect();
+        let decimation = match t.nd {
+            // With nd given, fp decides nothing (a given fp was checked against it at start).
+            Some(nd) => format!("--nd {nd}"),
+            None => format!("--fp {}", t.fp),
+        };
         let mut command = format!(
-            "idim identify {} --robot {} --method {} --fq {} --fp {} --low-speed {} --max-iter {} --max-ar {}",
+            "idim identify {} --robot {} --method {} --fq {} {decimation} --low-speed {} --max-iter {} --max-ar {}",
             shell_word(&self.info.data_path),
             shell_word(&self.info.robot_path),
             methods.join(","),
             t.fq,
-            t.fp,
             t.low_speed,
             t.max_iter,
             t.max_ar
@@ -786,7 +804,11 @@ impl RobotApp {
         let (kp, kv) = t.gains[self.joint];
         Some(match knob {
             RobotKnob::Fq => t.fq,
-            RobotKnob::Fp => t.fp,
+            RobotKnob::Fp => match t.nd {
+                Some(nd) => crate::signal::DECIMATE_EDGE * self.nyquist / nd as f64,
+                None => t.fp,
+            },
+            RobotKnob::Nd => self.decimation() as f64,
             RobotKnob::LowSpeed => t.low_speed,
             RobotKnob::MaxIter => t.max_iter as f64,
             RobotKnob::MaxAr => t.max_ar as f64,
@@ -802,7 +824,11 @@ impl RobotApp {
         let (t, j) = (&mut self.tuning, self.joint);
         match knob {
             RobotKnob::Fq => t.fq = value,
-            RobotKnob::Fp => t.fp = value,
+            RobotKnob::Fp => {
+                t.fp = value;
+                t.nd = None;
+            }
+            RobotKnob::Nd => t.nd = Some(value as usize),
             RobotKnob::LowSpeed => t.low_speed = value,
             RobotKnob::MaxIter => t.max_iter = value as usize,
             RobotKnob::MaxAr => t.max_ar = value as usize,
@@ -824,7 +850,20 @@ impl RobotApp {
         let (kp, kv) = t.gains[self.joint];
         match knob {
             RobotKnob::Fq => format!("{} Hz", crate::number_format::number_text(t.fq)),
-            RobotKnob::Fp => format!("{} Hz", crate::number_format::number_text(t.fp)),
+            RobotKnob::Fp => match t.nd {
+                Some(nd) => format!(
+                    "{} Hz (nd)",
+                    crate::number_format::number_text(crate::number_format::round_to_significant(
+                        crate::signal::DECIMATE_EDGE * self.nyquist / nd as f64,
+                        4
+                    ))
+                ),
+                None => format!("{} Hz", crate::number_format::number_text(t.fp)),
+            },
+            RobotKnob::Nd => match t.nd {
+                Some(nd) => nd.to_string(),
+                None => format!("{} (fp)", self.decimation()),
+            },
             RobotKnob::LowSpeed => crate::number_format::number_text(t.low_speed),
             RobotKnob::MaxIter => t.max_iter.to_string(),
             RobotKnob::MaxAr => t.max_ar.to_string(),
@@ -875,6 +914,7 @@ fn typed_value(knob: RobotKnob, text: &str, nyquist: f64) -> Result<f64, String>
         }
         RobotKnob::LowSpeed if (0.0..1.0).contains(&value) => Ok(value),
         RobotKnob::LowSpeed => Err("a fraction of the top speed in [0, 1)".into()),
+        RobotKnob::Nd => whole(1.0, MAX_ND),
         RobotKnob::MaxIter => whole(1.0, 200.0),
         RobotKnob::MaxAr => whole(1.0, 40.0),
         RobotKnob::Kp | RobotKnob::Kv
@@ -890,12 +930,19 @@ fn typed_value(knob: RobotKnob, text: &str, nyquist: f64) -> Result<f64, String>
     }
 }
 
-/// A cut-off one step of [`CUTOFF_STEP_HZ`] up or down, within (0, `top`).
+/// A cut-off one step up or down to the next multiple of [`CUTOFF_STEP_HZ`] (a cut-off
+/// typed or found from nd, 66.67 Hz, steps to 65 or 70), within (0, `top`).
 fn stepped_hz(hz: f64, up: bool, top: f64) -> f64 {
-    let next = if up {
-        hz + CUTOFF_STEP_HZ
+    let steps = hz / CUTOFF_STEP_HZ;
+    let steps = if (steps - steps.round()).abs() < 1e-9 {
+        steps.round()
     } else {
-        hz - CUTOFF_STEP_HZ
+        steps
+    };
+    let next = if up {
+        (steps.floor() + 1.0) * CUTOFF_STEP_HZ
+    } else {
+        (steps.ceil() - 1.0) * CUTOFF_STEP_HZ
     };
     if next <= 0.0 || next >= top { hz } else { next }
 }

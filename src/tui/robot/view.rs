@@ -148,9 +148,13 @@ fn render_knobs(app: &RobotApp, frame: &mut Frame, area: Rect) {
     frame.render_widget(block, area);
     let g = glyphs(app);
     let width = inner.width as usize;
+    // On a short screen the list scrolls so that the selected knob is in it.
+    let rows = (inner.height as usize).max(1);
+    let first = app.knob.saturating_sub(rows - 1);
     let lines: Vec<Line> = RobotKnob::ALL
         .iter()
         .enumerate()
+        .skip(first)
         .map(|(k, &knob)| {
             let selected = k == app.knob;
             let value = app.knob_value(knob);
