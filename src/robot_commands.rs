@@ -182,19 +182,19 @@ impl RobotRuns {
                 Method::Iv => self.iv.as_ref().map(|run| RobotResult {
                     method: "iv",
                     estimate: &run.iv,
-                    iterations: Some((run.history.len() - 1, run.converged)),
+                    iterations: Some((run.history.len() - 1, &run.stop)),
                     noise_models: None,
                 }),
                 Method::Aiv => self.aiv.as_ref().map(|run| RobotResult {
                     method: "aiv",
                     estimate: &run.aiv,
-                    iterations: Some((run.history.len() - 1, run.converged)),
+                    iterations: Some((run.history.len() - 1, &run.stop)),
                     noise_models: Some(&run.noise_models),
                 }),
                 Method::Didim => self.didim.as_ref().map(|run| RobotResult {
                     method: "didim",
                     estimate: &run.didim,
-                    iterations: Some((run.history.len() - 1, run.converged)),
+                    iterations: Some((run.history.len() - 1, &run.stop)),
                     noise_models: None,
                 }),
             })

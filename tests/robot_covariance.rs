@@ -25,7 +25,7 @@ fn iv(
         ..RobotSettings::default()
     };
     let run = identify_robot_iv(robot, &base, data, &settings, &RobotIteration::default()).unwrap();
-    assert!(run.converged);
+    assert!(run.converged());
     (run.ls, run.iv)
 }
 

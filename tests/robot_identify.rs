@@ -162,7 +162,7 @@ fn iv_removes_the_closed_loop_bias_of_ls() {
     )
     .unwrap();
     assert!(
-        run.converged,
+        run.converged(),
         "IV stopped after {} iterations",
         run.history.len() - 1
     );
@@ -362,7 +362,7 @@ fn ls_recovers_pandas_base_parameters() {
 
 /// A record too short for UR5 (4 s): LS's estimate has negative armatures on the wrists, so
 /// its inertia matrix is not positive definite, and the loop simulated at it for IV's
-/// instruments diverges at once. The error says so, and what to do, instead of only that
+/// instruments diverges. The reason says so, and what to do, instead of only that
 /// the state diverged (found 2026-12-22: it printed the diverged state, 1e260 in full).
 #[test]
 #[ignore = "needs the robot URDFs of ../shared/robots (set IDIM_ROBOTS_DIR)"]
@@ -373,15 +373,29 @@ fn ivs_failure_on_a_short_record_says_the_estimate_is_not_physical() {
     let base = BaseParameters::of_model(&robot.model, 60, 1);
     let noise: Noise = "encoder=5e-8,ar1=0.2@0.95".parse().unwrap();
     let data = simulated(&robot, &noise, 4.0, 1);
-    let error = identify_robot_iv(
+    let run = identify_robot_iv(
         &robot,
         &base,
         &data,
         &RobotSettings::default(),
         &RobotIteration::default(),
-    )
-    .unwrap_err()
-    .to_string();
+    );
+    // At once, or after an iteration (then IV stops diverged at its last good iterate, as
+    // on the axis); either way the reason is the same.
+    let error = match run {
+        Err(e) => e.to_string(),
+        Ok(run) => match run.stop {
+            idim::estimation::StopReason::Diverged { iteration, why } => {
+                assert_eq!(
+                    run.history.len(),
+                    iteration,
+                    "the last good iterate is kept"
+                );
+                why
+            }
+            other => panic!("IV stopped {other:?}, expected diverged"),
+        },
+    };
     assert!(error.contains("not positive definite at"), "{error}");
     assert!(error.contains("use a longer or richer one"), "{error}");
     assert!(!error.contains("e260") && error.len() < 1000, "{error}");

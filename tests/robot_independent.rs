@@ -64,7 +64,7 @@ fn independent_check(robot: &RobotDescription, name: &str) -> (f64, usize, f64) 
         &RobotNoiseSettings::default(),
     )
     .unwrap();
-    assert!(run.converged, "AIV did not converge on {name}");
+    assert!(run.converged(), "AIV did not converge on {name}");
     let truth = base.values(&robot.true_parameters());
     let (iv, didim) =
         identify_robot_iv_and_didim(robot, &base, &train, &settings, &RobotIteration::default());

@@ -405,7 +405,7 @@ fn a_stepped_aiv_is_the_batch_aiv() {
         let before = stepper.iterations();
         stepper.step(problem).unwrap();
         assert_eq!(stepper.iterations(), before + 1);
-        states.push(stepper.state());
+        states.push(stepper.state().clone());
     }
     assert_eq!(
         stepper.iv_stage_iterations(),
@@ -414,7 +414,7 @@ fn a_stepped_aiv_is_the_batch_aiv() {
     assert!(states.contains(&StepperState::Running { whitened: true }));
     assert_eq!(stepper.history(), &batch.history[..]);
     assert_eq!(stepper.estimate(), batch.aiv);
-    assert_eq!(stepper.converged(), batch.converged);
+    assert_eq!(stepper.converged(), batch.converged());
     let done = stepper.iterations();
     stepper.step(problem).unwrap();
     assert_eq!(

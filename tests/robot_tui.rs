@@ -160,9 +160,7 @@ fn stepping_through_iv_and_didim_ends_on_the_batch_runs() {
     assert_eq!(iv(&h).estimate.theta, batch_iv.iv.theta);
     assert_eq!(
         iv(&h).state,
-        Some(StepperState::Stopped {
-            converged: batch_iv.converged
-        })
+        Some(StepperState::Stopped(batch_iv.stop.clone()))
     );
     press(&mut h, "m m x S");
     assert_eq!(h.app.method, Method::Didim);

@@ -28,6 +28,6 @@ pub use output_error::{DidimJacobian, force_sensitivity, simulated_force};
 pub(crate) use stepper::rows_with_whole_window;
 pub use stepper::{
     InstrumentalStepper, IterationRecord, IterationSettings, NoiseSchedule, Regression, Stage,
-    StopReason, relative_change,
+    StopReason, cycle_period, relative_change,
 };
 pub use summary::{EstimateSummary, StopSummary};

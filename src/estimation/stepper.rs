@@ -618,14 +618,13 @@ impl InstrumentalStepper {
         if last.change < self.settings.tolerance {
             return None;
         }
-        (2..=4).find_map(|period| {
-            let earlier = self.records.len().checked_sub(period + 1)?;
-            let older = &self.records[earlier];
-            (older.stage == last.stage
-                && relative_change(&last.estimate.theta, &older.estimate.theta)
-                    < self.settings.tolerance)
-                .then_some(StopReason::Cycling { period })
-        })
+        let n = self.records.len();
+        let back = |period: usize| {
+            let older = &self.records[n.checked_sub(period + 1)?];
+            (older.stage == last.stage).then_some(&older.estimate.theta[..])
+        };
+        cycle_period(&last.estimate.theta, back, self.settings.tolerance)
+            .map(|period| StopReason::Cycling { period })
     }
 
     /// The final result: the last iterate with the stop reason.
@@ -638,6 +637,19 @@ impl InstrumentalStepper {
         };
         Some(estimate)
     }
+}
+
+/// The period, 2 to 4, with which the iterate `last` repeats an earlier one of its stage
+/// (`back(period)`: the iterate `period` iterations before it, None before the stage's
+/// start): their relative change below `tolerance`. The axis and the robots stop on it
+/// ([`StopReason::Cycling`]) when the last change did not converge.
+pub fn cycle_period<'a>(
+    last: &[f64],
+    back: impl Fn(usize) -> Option<&'a [f64]>,
+    tolerance: f64,
+) -> Option<usize> {
+    (2..=4)
+        .find(|&period| back(period).is_some_and(|older| relative_change(last, older) < tolerance))
 }
 
 /// max_j |θ_j − θ_j^prev| / max(|θ_j^prev|, floor) (eq. S14).

@@ -7,7 +7,7 @@ use std::fmt::Write as _;
 use serde::Serialize;
 
 use crate::choice::Choice;
-use crate::estimation::{ArModel, CovarianceForm};
+use crate::estimation::{ArModel, CovarianceForm, StopReason};
 use crate::method::Method;
 use crate::model::terms_text;
 use crate::montecarlo::ParameterSummary;
@@ -282,8 +282,8 @@ fn short(v: f64) -> String {
 pub struct RobotResult<'a> {
     pub method: &'static str,
     pub estimate: &'a RobotEstimate,
-    /// IV's iterations and whether they converged.
-    pub iterations: Option<(usize, bool)>,
+    /// An iterative method's iterations and why it stopped.
+    pub iterations: Option<(usize, &'a StopReason)>,
     /// AIV's noise model of each joint's residual.
     pub noise_models: Option<&'a [ArModel]>,
 }
@@ -317,6 +317,9 @@ struct MethodReport<'a> {
     condition_number: f64,
     iterations: Option<usize>,
     converged: Option<bool>,
+    /// Why it stopped, for the table (the JSON says `converged`).
+    #[serde(skip)]
+    stop: Option<&'a StopReason>,
     /// Periods of the last instruments' simulation whose inertia matrix was floored.
     inertia_floored: usize,
     /// How `std` was computed from the residual: `lag-window` (a robot's default) or `white`.
@@ -382,7 +385,7 @@ fn candidates_of<'a>(results: &[RobotResult<'a>]) -> Vec<Candidate<'a>> {
             Some(Candidate {
                 method: Method::EVERY.into_iter().find(|m| m.key() == r.method)?,
                 estimate: r.estimate,
-                converged: r.iterations.map(|(_, c)| c),
+                converged: r.iterations.map(|(_, stop)| *stop == StopReason::Converged),
             })
         })
         .collect()
@@ -444,7 +447,10 @@ fn method_report<'a>(robot: &'a RobotDescription, result: &RobotResult<'a>) -> M
             .collect(),
         condition_number: e.condition,
         iterations: result.iterations.map(|(n, _)| n),
-        converged: result.iterations.map(|(_, c)| c),
+        converged: result
+            .iterations
+            .map(|(_, stop)| *stop == StopReason::Converged),
+        stop: result.iterations.map(|(_, stop)| stop),
         inertia_floored: e.inertia_floored,
         covariance: e.covariance.name(),
     }
@@ -618,8 +624,14 @@ pub fn estimate_table(
 /// One method's fit in the table: the condition number of the system it solved, its stop,
 /// and each joint's residual σ, rows, share above the pass band and whiteness.
 fn write_method_fit(out: &mut String, m: &MethodReport<'_>) {
-    let stop = match (m.iterations, m.converged) {
-        (Some(n), Some(true)) => format!(", converged in {n} iterations"),
+    let stop = match (m.iterations, m.stop) {
+        (Some(n), Some(StopReason::Converged)) => format!(", converged in {n} iterations"),
+        (Some(n), Some(StopReason::Cycling { period })) => {
+            format!(", NOT converged: cycling with period {period} after {n} iterations")
+        }
+        (Some(n), Some(StopReason::Diverged { iteration, why })) => format!(
+            ", NOT converged: iteration {iteration} failed ({why}); its last good iterate after {n} iterations"
+        ),
         (Some(n), _) => format!(", NOT converged after {n} iterations"),
         _ => String::new(),
     };

@@ -19,7 +19,7 @@ use super::instrumental::{RobotIteration, stepped_to_stop};
 pub use super::joint_noise::RobotNoiseSettings;
 use super::stepper::RobotProblem;
 use crate::error::Result;
-use crate::estimation::ArModel;
+use crate::estimation::{ArModel, StopReason};
 use crate::method::Method;
 
 /// AIV's estimate and how it got there.
@@ -37,8 +37,14 @@ pub struct RobotAivRun {
     /// Each joint's IRWSM 50 % frequency, Hz, of its position's pass and its velocity's (the
     /// NVR the likelihood chose, as a pass band).
     pub smoother_f50_hz: Vec<(f64, f64)>,
-    /// Both stages converged within the iteration cap.
-    pub converged: bool,
+    /// Why it stopped (converged: both stages within the iteration cap).
+    pub stop: StopReason,
+}
+
+impl RobotAivRun {
+    pub fn converged(&self) -> bool {
+        self.stop == StopReason::Converged
+    }
 }
 
 /// IDIM-AIV of `robot`'s base parameters on `data`.
@@ -71,6 +77,6 @@ pub fn identify_robot_aiv(
             .map(<[ArModel]>::to_vec)
             .unwrap_or_default(),
         smoother_f50_hz: stepper.smoother_f50_hz().to_vec(),
-        converged: stepper.converged(),
+        stop: stepper.stop_reason(),
     })
 }

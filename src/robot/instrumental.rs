@@ -10,6 +10,7 @@ use super::instruments::InstrumentLoop;
 pub use super::instruments::{RobotIteration, standard_of_base};
 use super::stepper::{LsOnRows, RobotProblem, RobotStepper};
 use crate::error::{Error, Result};
+use crate::estimation::StopReason;
 use crate::method::Method;
 
 /// IV's estimate, the iterates from LS's, and how it stopped.
@@ -19,7 +20,13 @@ pub struct RobotIvRun {
     pub iv: RobotEstimate,
     /// θ after each iteration (the first is LS's).
     pub history: Vec<Vec<f64>>,
-    pub converged: bool,
+    pub stop: StopReason,
+}
+
+impl RobotIvRun {
+    pub fn converged(&self) -> bool {
+        self.stop == StopReason::Converged
+    }
 }
 
 /// IDIM-LS, then IDIM-IV from it, of `robot`'s base parameters on `data`.
@@ -39,7 +46,7 @@ fn iv_run(stepper: RobotStepper) -> RobotIvRun {
         ls: stepper.ls().clone(),
         iv: stepper.estimate(),
         history: stepper.history().to_vec(),
-        converged: stepper.converged(),
+        stop: stepper.stop_reason(),
     }
 }
 
@@ -127,7 +134,13 @@ pub struct RobotDidimRun {
     pub didim: RobotEstimate,
     /// θ after each iteration (the first is LS's).
     pub history: Vec<Vec<f64>>,
-    pub converged: bool,
+    pub stop: StopReason,
+}
+
+impl RobotDidimRun {
+    pub fn converged(&self) -> bool {
+        self.stop == StopReason::Converged
+    }
 }
 
 /// IDIM-LS, then DIDIM from it (Gautier, Janot & Vandanjon 2013): each iteration simulates
@@ -153,6 +166,6 @@ fn didim_run(stepper: RobotStepper) -> RobotDidimRun {
         ls: stepper.ls().clone(),
         didim: stepper.estimate(),
         history: stepper.history().to_vec(),
-        converged: stepper.converged(),
+        stop: stepper.stop_reason(),
     }
 }

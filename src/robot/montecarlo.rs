@@ -22,6 +22,7 @@ use super::instrumental::{
 };
 use super::simulate::{Stepping, simulate_experiment};
 use crate::error::Result;
+use crate::estimation::StopReason;
 use crate::method::Method;
 use crate::montecarlo::{ParameterSummary, summary_of_runs};
 use crate::synthetic::Noise;
@@ -172,25 +173,27 @@ fn one_run(
     for method in &config.methods {
         let outcome = match method {
             Method::Ls => identify_robot_ls(&robot.model, base, &data, settings)
-                .map(|e| (e.theta, e.std, true)),
+                .map(|e| (StopReason::Direct, e.theta, e.std)),
             Method::Iv => iv_shared
                 .take()
                 .unwrap_or_else(|| identify_robot_iv(robot, base, &data, settings, iteration))
-                .map(|r| (r.iv.theta, r.iv.std, r.converged)),
+                .map(|r| (r.stop, r.iv.theta, r.iv.std)),
             Method::Aiv => {
                 identify_robot_aiv(robot, base, &data, settings, iteration, &config.noise_model)
-                    .map(|r| (r.aiv.theta, r.aiv.std, r.converged))
+                    .map(|r| (r.stop, r.aiv.theta, r.aiv.std))
             }
             Method::Didim => didim_shared
                 .take()
                 .unwrap_or_else(|| identify_robot_didim(robot, base, &data, settings, iteration))
-                .map(|r| (r.didim.theta, r.didim.std, r.converged)),
+                .map(|r| (r.stop, r.didim.theta, r.didim.std)),
         };
         outcomes.push(match outcome {
-            Ok((theta, std, converged)) => RobotOutcome::Estimate {
+            // A run whose iterations diverged failed, as one whose first did.
+            Ok((StopReason::Diverged { why, .. }, _, _)) => RobotOutcome::Failed(why),
+            Ok((stop, theta, std)) => RobotOutcome::Estimate {
                 theta,
                 std,
-                converged,
+                converged: matches!(stop, StopReason::Direct | StopReason::Converged),
             },
             Err(e) => RobotOutcome::Failed(e.to_string()),
         });

@@ -175,6 +175,7 @@ impl MethodSnapshot {
     /// the pin take.
     pub fn stopped(&self) -> bool {
         self.state
+            .as_ref()
             .is_none_or(|s| matches!(s, StepperState::Stopped { .. }))
     }
 }
@@ -329,9 +330,7 @@ impl RobotSession {
             .map(|m| Candidate {
                 method: m.method,
                 estimate: &m.estimate,
-                converged: m
-                    .state
-                    .map(|s| s == StepperState::Stopped { converged: true }),
+                converged: m.state.as_ref().map(StepperState::converged),
             })
             .collect();
         let mut warnings = super::warnings::data_warnings(&self.robot, &self.ls.ls);
@@ -394,7 +393,7 @@ fn stepper_snapshot(s: &RobotStepper) -> MethodSnapshot {
         method: s.method(),
         estimate: s.estimate(),
         history: s.history().to_vec(),
-        state: Some(s.state()),
+        state: Some(s.state().clone()),
         iv_stage_iterations: s.iv_stage_iterations(),
         ar_orders: s
             .noise_models()

@@ -11,6 +11,12 @@
 //! fitted at that estimate and the iterations go on with the rows and instruments
 //! whitened by it, each joint weighted by its innovation σ, with what is left of the
 //! iteration cap (at least one).
+//!
+//! The stop rule is the axis's ([`StopReason`]): converged (the relative change, or the
+//! change in σ, below its tolerance), the cap, cycling (an iterate repeats one 2 to 4
+//! iterations back in the same stage without converging), or diverged (an iteration after
+//! the first failed: its simulation diverged or its system was singular; the last good
+//! iterate is kept). A failure at the first iteration is an error: there is nothing to keep.
 
 use std::borrow::Cow;
 
@@ -28,7 +34,7 @@ use super::joint_noise::{
     RobotNoiseSettings, innovation_weights, irwsm_motion, joint_noise_models, whiten,
 };
 use crate::error::{Error, Result};
-use crate::estimation::{ArModel, relative_change};
+use crate::estimation::{ArModel, StopReason, cycle_period, relative_change};
 use crate::method::Method;
 
 /// What a method reads: the robot, its base parameters, the data and the settings.
@@ -62,12 +68,19 @@ impl LsOnRows {
 }
 
 /// Where a stepped method is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum StepperState {
     /// More iterations to take; `whitened` once AIV's noise models are in.
     Running { whitened: bool },
-    /// Stopped: converged, or at the iteration cap.
-    Stopped { converged: bool },
+    /// Stopped, and why (never [`StopReason::Direct`] or [`StopReason::InProgress`]).
+    Stopped(StopReason),
+}
+
+impl StepperState {
+    /// Stopped by convergence (both stages for AIV).
+    pub fn converged(&self) -> bool {
+        *self == StepperState::Stopped(StopReason::Converged)
+    }
 }
 
 /// One method's iterations from LS's estimate, one [`RobotStepper::step`] at a time.
@@ -129,7 +142,7 @@ impl RobotStepper {
         };
         let white = vec![ArModel::identity(); blocks.len()];
         let state = if p.iteration.max_iter == 0 {
-            StepperState::Stopped { converged: false }
+            StepperState::Stopped(StopReason::CapReached)
         } else {
             StepperState::Running { whitened: false }
         };
@@ -169,7 +182,10 @@ impl RobotStepper {
         };
         let instruments = InstrumentLoop::new(p.robot, p.base, p.data, p.settings, p.iteration)?;
         let theta = self.theta().to_vec();
-        let solved = instruments.solve_once(solver, &self.rows, &theta, simulated)?;
+        let solved = match instruments.solve_once(solver, &self.rows, &theta, simulated) {
+            Ok(solved) => solved,
+            Err(e) => return self.failed(e),
+        };
         let next = solved.fit.0.as_slice().to_vec();
         let converged = relative_change(&next, &theta) < p.iteration.tolerance
             || change_in_sigmas(&next, &theta, &solved.fit.1) < p.iteration.sigma_tolerance;
@@ -180,10 +196,39 @@ impl RobotStepper {
             Some(first) => p.iteration.max_iter.saturating_sub(first).max(1),
             None => p.iteration.max_iter,
         };
-        if converged || self.stage_iterations >= cap {
+        if !converged && let Some(period) = self.cycle_period(p.iteration.tolerance) {
+            self.state = StepperState::Stopped(StopReason::Cycling { period });
+        } else if converged || self.stage_iterations >= cap {
             self.end_stage(converged, whitened, p)?;
         }
         Ok(())
+    }
+
+    /// An iteration failed: an error at the first (nothing to keep), else the method stops
+    /// diverged at its last good iterate.
+    fn failed(&mut self, error: Error) -> Result<()> {
+        if self.iterations() == 0 {
+            return Err(error);
+        }
+        self.state = StepperState::Stopped(StopReason::Diverged {
+            iteration: self.iterations() + 1,
+            why: error.to_string(),
+        });
+        Ok(())
+    }
+
+    /// The period (2 to 4) with which the last iterate repeats an earlier one of its stage
+    /// (relative change below `tolerance`), as the axis finds cycling.
+    fn cycle_period(&self, tolerance: f64) -> Option<usize> {
+        let last = self.history.len() - 1;
+        // The history's first entry is LS's start, not an iteration; AIV's whitened stage
+        // starts after its first stage's iterations.
+        let stage_start = self.iv_stage_iterations.map_or(1, |first| first + 1);
+        let back = |period: usize| {
+            let earlier = last.checked_sub(period).filter(|&e| e >= stage_start)?;
+            Some(&self.history[earlier][..])
+        };
+        cycle_period(&self.history[last], back, tolerance)
     }
 
     /// A stage stopped: AIV's first goes on to the whitened stage, any other stops.
@@ -191,11 +236,18 @@ impl RobotStepper {
         if self.method != Method::Aiv || whitened {
             let converged =
                 converged && (self.iv_stage_iterations.is_none() || self.first_converged);
-            self.state = StepperState::Stopped { converged };
+            self.state = StepperState::Stopped(if converged {
+                StopReason::Converged
+            } else {
+                StopReason::CapReached
+            });
             return Ok(());
         }
         let theta_iv = self.theta().to_vec();
-        let models = joint_noise_models(&self.rows.blocks, &theta_iv, p.noise.max_ar)?;
+        let models = match joint_noise_models(&self.rows.blocks, &theta_iv, p.noise.max_ar) {
+            Ok(models) => models,
+            Err(e) => return self.failed(e),
+        };
         let blocks: Vec<JointRows> = self
             .rows
             .blocks
@@ -224,8 +276,8 @@ impl RobotStepper {
         self.method
     }
 
-    pub fn state(&self) -> StepperState {
-        self.state
+    pub fn state(&self) -> &StepperState {
+        &self.state
     }
 
     pub fn stopped(&self) -> bool {
@@ -234,7 +286,15 @@ impl RobotStepper {
 
     /// Stopped by convergence (both stages for AIV).
     pub fn converged(&self) -> bool {
-        self.state == StepperState::Stopped { converged: true }
+        self.state.converged()
+    }
+
+    /// Why the method stopped; [`StopReason::InProgress`] while it runs.
+    pub fn stop_reason(&self) -> StopReason {
+        match &self.state {
+            StepperState::Stopped(reason) => reason.clone(),
+            StepperState::Running { .. } => StopReason::InProgress,
+        }
     }
 
     /// The last iterate (LS's before the first iteration).
@@ -362,6 +422,39 @@ fn change_in_sigmas(theta: &[f64], previous: &[f64], std: &[f64]) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::change_in_sigmas;
+    use crate::estimation::cycle_period;
+
+    /// The iterate `period` before the last of `history`, within the stage from `start`.
+    fn back_in<'a>(history: &'a [Vec<f64>], start: usize) -> impl Fn(usize) -> Option<&'a [f64]> {
+        move |period| {
+            let earlier = (history.len() - 1)
+                .checked_sub(period)
+                .filter(|&e| e >= start)?;
+            Some(&history[earlier][..])
+        }
+    }
+
+    /// The axis's rule, on a robot's history: an iterate that comes back 2 to 4 iterations
+    /// later in the same stage is a cycle; one from before the stage's start is not.
+    #[test]
+    fn a_cycle_is_an_iterate_repeated_within_its_stage() {
+        let history = vec![
+            vec![1.0, 2.0],
+            vec![1.5, 2.5],
+            vec![1.2, 2.2],
+            vec![1.5, 2.5],
+        ];
+        assert_eq!(
+            cycle_period(&history[3], back_in(&history, 1), 1e-6),
+            Some(2)
+        );
+        // The repeated iterate lies before the stage's start (AIV's whitened stage).
+        assert_eq!(cycle_period(&history[3], back_in(&history, 2), 1e-6), None);
+        // Nothing repeats within the tolerance, or it does within a looser one.
+        let drifting = [1.5 + 1e-3, 2.5];
+        assert_eq!(cycle_period(&drifting, back_in(&history, 1), 1e-6), None);
+        assert_eq!(cycle_period(&drifting, back_in(&history, 1), 1e-2), Some(2));
+    }
 
     #[test]
     fn a_change_is_measured_in_its_own_sigma() {

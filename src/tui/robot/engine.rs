@@ -159,10 +159,10 @@ impl RobotEngine {
         let session = self.session.as_ref().filter(|s| s.stopped(method))?;
         let snapshot = session.snapshot();
         let shown = snapshot.methods.iter().find(|m| m.method == method)?;
-        let reason = match shown.state {
-            Some(StepperState::Stopped { converged: false }) => "at the iteration cap",
-            _ => "converged",
+        let Some(StepperState::Stopped(reason)) = &shown.state else {
+            return None;
         };
+        let reason = reason.name();
         Some(RobotReply::Said {
             generation: self.generation,
             message: format!(

@@ -10,6 +10,7 @@ use ratatui::widgets::{Block, Clear, Paragraph};
 
 use super::app::{LowerPane, RobotApp, RobotKnob};
 use super::layout::{MIN_HEIGHT, MIN_WIDTH, areas};
+use crate::estimation::StopReason;
 use crate::method::Method;
 use crate::robot::session::MethodSnapshot;
 use crate::robot::stepper::StepperState;
@@ -241,10 +242,17 @@ fn shown_methods(app: &RobotApp, room: usize) -> Vec<Method> {
 
 /// A method's column heading: its name and where its iterations are.
 fn method_heading(app: &RobotApp, m: &MethodSnapshot) -> String {
-    let state = match m.state {
+    let state = match &m.state {
         None => String::new(),
-        Some(StepperState::Stopped { converged: true }) => format!(" ok {}", m.history.len() - 1),
-        Some(StepperState::Stopped { converged: false }) => format!(" cap {}", m.history.len() - 1),
+        Some(StepperState::Stopped(reason)) => {
+            let short = match reason {
+                StopReason::Converged => "ok",
+                StopReason::Cycling { .. } => "cyc",
+                StopReason::Diverged { .. } => "div",
+                _ => "cap",
+            };
+            format!(" {short} {}", m.history.len() - 1)
+        }
         Some(StepperState::Running { .. }) if app.running.contains(&m.method) => {
             format!(" run {}", m.history.len() - 1)
         }
@@ -442,7 +450,7 @@ fn render_autocorrelation(app: &RobotApp, frame: &mut Frame, area: Rect) {
 /// Which residual a method's snapshot shows: AIV's is whitened in its second stage, DIDIM's
 /// is the output error.
 fn residual_kind(s: &MethodSnapshot) -> &'static str {
-    match (s.method, s.state) {
+    match (s.method, &s.state) {
         (Method::Aiv, Some(StepperState::Running { whitened: false })) => " (IV stage)",
         (Method::Aiv, _) => " (whitened)",
         (Method::Didim, _) => " (output error)",
@@ -736,9 +744,15 @@ fn iteration_lines(
     rows: usize,
 ) -> (String, Vec<Line<'static>>) {
     let done = s.history.len() - 1;
-    let state = match s.state {
-        Some(StepperState::Stopped { converged: true }) => "converged".to_string(),
-        Some(StepperState::Stopped { converged: false }) => "stopped at the cap (max_iter)".into(),
+    let state = match &s.state {
+        Some(StepperState::Stopped(StopReason::Converged)) => "converged".to_string(),
+        Some(StepperState::Stopped(StopReason::Cycling { period })) => {
+            format!("cycling with period {period}")
+        }
+        Some(StepperState::Stopped(StopReason::Diverged { iteration, why })) => {
+            format!("diverged at iteration {iteration}: {why}")
+        }
+        Some(StepperState::Stopped(_)) => "stopped at the cap (max_iter)".into(),
         _ if app.running.contains(&s.method) => "running".into(),
         _ => "paused: s steps, S runs, x restarts from LS".into(),
     };
