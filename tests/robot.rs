@@ -501,3 +501,74 @@ fn planar_arm_base_parameters_are_the_classic_regrouping() {
         values[k]
     );
 }
+
+/// A URDF that writes π/2 rounded (`1.57079632679`, as the TX40's does) has as many base
+/// parameters as the exact one: the column that exact perpendicular axes make a
+/// combination of others is independent only by rounding (1e-12 of the largest), which
+/// numpy's default rank tolerance took for a base parameter (53 on the TX40 for 52).
+#[test]
+fn a_rounded_right_angle_makes_no_base_parameter() {
+    let dir = tempfile::tempdir().unwrap();
+    let base_of = |angle: &str| {
+        let link = |name: &str, m: f64| {
+            format!(
+                "<link name=\"{name}\"><inertial><origin xyz=\"0.05 0.01 0.02\"/><mass value=\"{m}\"/>\
+                 <inertia ixx=\"0.02\" ixy=\"0.001\" ixz=\"0.002\" iyy=\"0.03\" iyz=\"0.001\" izz=\"0.04\"/></inertial></link>"
+            )
+        };
+        let joint = |name: &str, parent: &str, child: &str, origin: &str| {
+            format!(
+                "<joint name=\"{name}\" type=\"revolute\"><parent link=\"{parent}\"/><child link=\"{child}\"/>\
+                 <origin {origin}/><axis xyz=\"0 0 1\"/><limit lower=\"-3\" upper=\"3\" effort=\"50\" velocity=\"3\"/></joint>"
+            )
+        };
+        let urdf = format!(
+            "<robot name=\"mdh\"><link name=\"base\"/>{}{}{}{}{}{}</robot>",
+            joint("j1", "base", "l1", "xyz=\"0 0 0.3\" rpy=\"0 0 0\""),
+            link("l1", 4.0),
+            joint(
+                "j2",
+                "l1",
+                "l2",
+                &format!("xyz=\"0 0 0\" rpy=\"-{angle} 0 0\"")
+            ),
+            link("l2", 3.0),
+            joint(
+                "j3",
+                "l2",
+                "l3",
+                &format!("xyz=\"0.225 0 0\" rpy=\"0 0 {angle}\"")
+            ),
+            link("l3", 2.0),
+        );
+        let name = format!("mdh_{}.urdf", angle.len());
+        std::fs::write(dir.path().join(&name), urdf).unwrap();
+        let toml = dir.path().join(format!("mdh_{}.toml", angle.len()));
+        std::fs::write(
+            &toml,
+            format!("urdf = \"{name}\"\n[defaults]\nterms = \"armature + viscous + coulomb\"\n"),
+        )
+        .unwrap();
+        let robot = idim::robot::RobotDescription::load(&toml).unwrap();
+        BaseParameters::of_model(&robot.model, 60, 1)
+    };
+    let exact = base_of("1.5707963267948966");
+    let rounded = base_of("1.57079632679");
+    // The same number (the column pivoting may pick other representatives of the same
+    // combinations: IxxR for IyyR, IaR for IzzR, as ties break by rounding).
+    assert_eq!(rounded.rank(), exact.rank());
+    assert!(
+        rounded.largest_left_out < 1e-10 && rounded.smallest_kept > 1e-4,
+        "the gap: kept down to {:e}, left out up to {:e}",
+        rounded.smallest_kept,
+        rounded.largest_left_out
+    );
+}
+
+#[test]
+fn the_rank_tolerance_is_the_square_root_of_epsilon() {
+    assert_eq!(
+        idim::robot::base_parameters::RANK_TOLERANCE,
+        f64::EPSILON.sqrt()
+    );
+}

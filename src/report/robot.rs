@@ -64,6 +64,9 @@ struct DescribeReport<'a> {
     base_parameters: Vec<BaseReport>,
     base_rank: usize,
     base_tolerance: f64,
+    /// The smallest |Rii| kept and the largest left out, relative to the largest.
+    base_smallest_kept: f64,
+    base_largest_left_out: f64,
     base_rows: usize,
 }
 
@@ -131,6 +134,8 @@ fn report<'a>(robot: &'a RobotDescription, base: &BaseParameters) -> DescribeRep
         base_parameters,
         base_rank: base.rank(),
         base_tolerance: base.tolerance,
+        base_smallest_kept: base.smallest_kept,
+        base_largest_left_out: base.largest_left_out,
         base_rows: base.rows,
     }
 }
@@ -172,12 +177,14 @@ pub fn describe_table(robot: &RobotDescription, base: &BaseParameters) -> String
     }
     let _ = writeln!(
         out,
-        "\nbase parameters: {} of {} (QR with column pivoting of the regressor at {} random states, {} rows; |Rii| > {:.2e})\n",
+        "\nbase parameters: {} of {} (QR with column pivoting of the regressor at {} random states, {} rows; |Rii| > {:.2e}, √ε of the largest; the smallest kept is {:.1e} of it, the largest left out {:.1e})\n",
         r.base_rank,
         r.standard_parameters.len(),
         r.base_rows / r.joints.len().max(1),
         r.base_rows,
-        r.base_tolerance
+        r.base_tolerance,
+        r.base_smallest_kept,
+        r.base_largest_left_out
     );
     let width = name_width(r.base_parameters.iter().map(|p| p.name.as_str()));
     for (p, definition) in r.base_parameters.iter().zip(&base.parameters) {

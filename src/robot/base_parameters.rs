@@ -10,8 +10,15 @@
 //! W₂ = W₁ R₁⁻¹ R₂, so W χ = W₁ (χ₁ + R₁⁻¹ R₂ χ₂): each base parameter is one standard
 //! parameter plus a linear combination of the dropped ones.
 //!
-//! The tolerance is numpy's `matrix_rank` default, max(rows, columns)·ε·|R₁₁|; the test
-//! suite compares the rank with scipy's QR on pinocchio's regressor.
+//! The tolerance is relative, √ε·|R₁₁| (1.5e-8 of the largest). numpy's `matrix_rank`
+//! default, max(rows, columns)·ε·|R₁₁| (8e-14 of it at 360 rows), is fooled by a
+//! URDF's rounded numbers: the TX40's writes π/2 as `1.57079632679`, and the column that
+//! exact π/2 makes a combination of others is then independent by 1.1e-12 of the largest, a
+//! 53rd base parameter (`IaR.joint_2`, of value 5e-7) that no record can determine. On the
+//! robots here every structural |Rᵢᵢ| is above 1e-2 of the largest and every dependent one
+//! below 1e-11: √ε, the usual rank threshold for numbers that carry about half a double's
+//! digits, lies in that gap with room on both sides. The test suite compares the rank with
+//! scipy's QR on pinocchio's regressor.
 
 use nalgebra::DMatrix;
 use rand::SeedableRng;
@@ -21,6 +28,9 @@ use serde::Serialize;
 
 use super::chain::Chain;
 use super::dynamics::regressor;
+
+/// The rank tolerance on |Rᵢᵢ|, relative to |R₁₁| (the module's documentation says why).
+pub const RANK_TOLERANCE: f64 = 1.4901161193847656e-8; // √ε
 
 /// Coefficients smaller than this (in the standard parameters' units) are rounding, not
 /// structure, and are left out of a definition.
@@ -62,6 +72,10 @@ pub struct BaseParameters {
     pub parameters: Vec<BaseParameter>,
     /// The tolerance on |Rᵢᵢ| that decided the rank.
     pub tolerance: f64,
+    /// The gap the tolerance lies in, relative to |R₁₁|: the smallest |Rᵢᵢ| kept, and the
+    /// largest left out (0 when every column is a base column).
+    pub smallest_kept: f64,
+    pub largest_left_out: f64,
     /// The rows and states of the stacked regressor.
     pub rows: usize,
 }
@@ -74,11 +88,15 @@ impl BaseParameters {
         let qr = stacked.clone().col_piv_qr();
         let r = qr.r();
         let order = pivot_order(&qr, stacked.ncols());
-        let tolerance =
-            stacked.nrows().max(stacked.ncols()) as f64 * f64::EPSILON * r[(0, 0)].abs();
+        let tolerance = RANK_TOLERANCE * r[(0, 0)].abs();
         let rank = (0..r.nrows().min(r.ncols()))
             .take_while(|&i| r[(i, i)].abs() > tolerance)
             .count();
+        let relative = |i: usize| r[(i, i)].abs() / r[(0, 0)].abs();
+        let smallest_kept = if rank > 0 { relative(rank - 1) } else { 0.0 };
+        let largest_left_out = (rank..r.nrows().min(r.ncols()))
+            .map(relative)
+            .fold(0.0, f64::max);
         let regrouping = regrouping_coefficients(&r, rank);
         let mut parameters: Vec<BaseParameter> = (0..rank)
             .map(|k| {
@@ -101,6 +119,8 @@ impl BaseParameters {
             standard_names: names,
             parameters,
             tolerance,
+            smallest_kept,
+            largest_left_out,
             rows: stacked.nrows(),
         }
     }
