@@ -54,6 +54,20 @@ pub enum Error {
         iteration: usize,
         rcond: f64,
     },
+    /// A robot's regression is singular, and these are the base parameters of its weakest
+    /// direction: the combination the data do not excite.
+    #[error(
+        "{method}: the data do not tell apart {} (the regression's weakest direction; reciprocal \
+         condition {rcond:.1e}): the motion does not excite them, or on it they act alike; record a \
+         richer motion (every joint, both directions, several speeds) or leave one of them out of \
+         the joint's terms",
+        names.join(", ")
+    )]
+    Unexcited {
+        method: &'static str,
+        names: Vec<String>,
+        rcond: f64,
+    },
     /// A filter design failed its own check.
     #[error("filter design: {0}")]
     FilterDesign(String),

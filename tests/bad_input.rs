@@ -1554,3 +1554,46 @@ fn robot_csv_is_read_as_the_axis_reads_csv() {
         "column `q_shoulder`, sample 100: value 1e300 is out of range",
     );
 }
+
+/// A robot record that does not excite a combination of base parameters is refused naming
+/// them: a joint that only moves one way cannot tell its Coulomb friction from an offset
+/// (it said "singular system" and named nothing).
+#[test]
+fn a_combination_the_record_does_not_excite_is_named() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::copy(
+        common::repo_file("data/robots/emps_axis.urdf"),
+        dir.path().join("emps_axis.urdf"),
+    )
+    .unwrap();
+    std::fs::write(
+        dir.path().join("oneway.toml"),
+        "urdf = \"emps_axis.urdf\"\n[defaults]\nterms = \"viscous + coulomb + offset\"\n",
+    )
+    .unwrap();
+    let mut csv = String::from("t,q_axis,qg_axis,tau_axis\n");
+    for k in 0..5000 {
+        let t = k as f64 / 1000.0;
+        let w = 2.0 * std::f64::consts::PI;
+        let (q, qd, qdd) = (
+            0.1 * t + 0.01 * (w * t).sin(),
+            0.1 + 0.01 * w * (w * t).cos(),
+            -0.01 * w * w * (w * t).sin(),
+        );
+        let tau = 95.0 * qdd + 200.0 * qd + 23.0 + 0.5 * (37.0 * t).sin();
+        csv += &format!("{t},{q},{q},{tau}\n");
+    }
+    std::fs::write(dir.path().join("oneway.csv"), csv).unwrap();
+    fails(
+        dir.path(),
+        &[
+            "identify",
+            "oneway.csv",
+            "--robot",
+            "oneway.toml",
+            "--method",
+            "ls",
+        ],
+        "the data do not tell apart Fc.axis, offset.axis",
+    );
+}

@@ -206,8 +206,10 @@ pub(crate) fn ls_of_blocks(
     data: &RobotData,
     settings: &RobotSettings,
 ) -> Result<(RobotEstimate, Vec<f64>)> {
-    let (joint_sigma, weights) = joint_weights(blocks, base.rank())?;
-    let (theta, std, condition) = solve(blocks, &weights, settings.covariance)?;
+    let (joint_sigma, weights) =
+        joint_weights(blocks, base.rank()).map_err(|e| named_if_singular(e, blocks, base))?;
+    let (theta, std, condition) = solve(blocks, &weights, settings.covariance)
+        .map_err(|e| named_if_singular(e, blocks, base))?;
     let joint_offset = joint_offsets(blocks, &weights, &theta);
     let joint_ripple = joint_ripples(blocks, theta.as_slice(), settings, data.ts());
     let (scaled_condition, tangled) =
@@ -360,6 +362,23 @@ pub(crate) fn blocks_of_motion(
 }
 
 /// Each joint's residual σ of the unweighted LS fit, and the weights 1/σⱼ.
+/// A singular LS said with the base parameters of the regression's weakest direction (its
+/// columns scaled to unit norm, as the scaled condition number is found).
+fn named_if_singular(error: Error, blocks: &[JointRows], base: &BaseParameters) -> Error {
+    let Error::Singular { method, rcond, .. } = error else {
+        return error;
+    };
+    let w = stacked(blocks, &vec![1.0; blocks.len()]).0;
+    match crate::identifiability::scaled_condition(&base.names(), &w) {
+        Some((_, names)) if !names.is_empty() => Error::Unexcited {
+            method,
+            names,
+            rcond,
+        },
+        _ => error,
+    }
+}
+
 fn joint_weights(blocks: &[JointRows], parameters: usize) -> Result<(Vec<f64>, Vec<f64>)> {
     let unweighted = solve(blocks, &vec![1.0; blocks.len()], CovarianceForm::White)?;
     let rows: usize = blocks.iter().map(|b| b.y.len()).sum();
