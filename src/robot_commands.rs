@@ -137,10 +137,10 @@ fn truth_text(robot: &RobotDescription) -> String {
 /// `idim identify DATA --robot FILE`: the base parameters by the methods asked; a method
 /// that fails is named after the others are printed, and the command then fails.
 pub fn identify(args: &IdentifyArgs, robot_path: &Path) -> Result<()> {
-    let runnable = robot_methods(&args.method)?;
     let options = options_of(&args.flags)?;
     let robot = RobotDescription::load(robot_path)?;
     let data = RobotData::load(&args.data, &robot)?;
+    let runnable = methods_on(&data, &args.method)?;
     let base = BaseParameters::of_model(&robot.model, BASE_STATES, BASE_SEED);
     let runs = run_robot_methods(&robot, &base, &data, &runnable, &options)?;
     let results = runs.results(&runnable);
@@ -307,6 +307,32 @@ fn robot_methods(asked: &[MethodChoice]) -> Result<Vec<Method>> {
     Ok(crate::cli::methods_of(asked))
 }
 
+/// The methods asked that can run on `data`: on a record without references, `all` and
+/// `every` mean LS (said on standard error), and a method that simulates the loop, named
+/// alone, is refused with the reason.
+fn methods_on(data: &RobotData, asked: &[MethodChoice]) -> Result<Vec<Method>> {
+    let methods = robot_methods(asked)?;
+    if data.qg.is_some() {
+        return Ok(methods);
+    }
+    let named = asked.iter().find(|c| {
+        matches!(
+            c,
+            MethodChoice::Iv | MethodChoice::Aiv | MethodChoice::Didim
+        )
+    });
+    if let Some(&choice) = named {
+        data.reference(choice.methods()[0].title())?;
+    }
+    if methods.iter().any(|m| *m != Method::Ls) {
+        eprintln!(
+            "idim: {} has no references (qg_<joint> columns): LS only (IV, AIV and DIDIM simulate the loop on them)",
+            data.source
+        );
+    }
+    Ok(vec![Method::Ls])
+}
+
 /// `idim montecarlo --robot FILE`: the robot's experiment simulated with `--runs` noise
 /// seeds, each identified by the methods asked.
 pub fn montecarlo(args: &MonteCarloArgs, robot_path: &Path) -> Result<()> {
@@ -422,11 +448,11 @@ fn robot_duration(asked: Option<f64>, stepping: Stepping) -> Result<f64> {
 /// `idim validate TRAIN --with TEST --robot FILE`: each method's base parameters from one
 /// experiment, its efforts and a closed-loop simulation of the other, per joint.
 pub fn validate(args: &ValidateArgs, robot_path: &Path) -> Result<()> {
-    let methods = robot_methods(&args.method)?;
     let options = options_of(&args.flags)?;
     let robot = RobotDescription::load(robot_path)?;
     let train = RobotData::load(&args.data, &robot)?;
     let test = RobotData::load(&args.with, &robot)?;
+    let methods = methods_on(&train, &args.method)?;
     let (train_rate, test_rate) = (1.0 / train.ts(), 1.0 / test.ts());
     if ((test_rate - train_rate) / train_rate).abs() > idim::validate::MAX_RATE_MISMATCH {
         bail!(

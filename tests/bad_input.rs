@@ -1597,3 +1597,73 @@ fn a_combination_the_record_does_not_excite_is_named() {
         "the data do not tell apart Fc.axis, offset.axis",
     );
 }
+
+/// `run.csv` in `dir` written again as `name` without the columns `drop` says to leave out.
+fn without_columns(dir: &Path, name: &str, drop: impl Fn(&str) -> bool) {
+    let text = std::fs::read_to_string(dir.join("run.csv")).unwrap();
+    let mut lines = text.lines().filter(|l| !l.starts_with('#'));
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let keep: Vec<usize> = (0..header.len()).filter(|&i| !drop(header[i])).collect();
+    let mut out = String::new();
+    for line in std::iter::once(header.join(",")).chain(lines.map(str::to_string)) {
+        let fields: Vec<&str> = line.split(',').collect();
+        out += &keep
+            .iter()
+            .map(|&i| fields[i])
+            .collect::<Vec<_>>()
+            .join(",");
+        out.push('\n');
+    }
+    std::fs::write(dir.join(name), out).unwrap();
+}
+
+/// A robot record without references (a measured log: positions and efforts only) is read:
+/// `identify` runs LS and says why only LS, a method that simulates the loop named alone is
+/// refused with the reason, `validate` gives the inverse model's errors and says why there
+/// is no simulation; one joint's reference without the other's is refused naming both.
+#[test]
+fn a_robot_record_without_references_is_identified_by_ls() {
+    let dir = tempfile::tempdir().unwrap();
+    let robot = simulated_arm(dir.path());
+    without_columns(dir.path(), "log.csv", |n| n.starts_with("qg_"));
+    let o = idim(dir.path(), &["identify", "log.csv", "--robot", &robot]);
+    assert!(o.ok, "{}", o.stderr);
+    assert!(
+        o.stdout.starts_with("IDIM-LS of robot planar_2r"),
+        "{}",
+        o.stdout
+    );
+    assert!(
+        o.stderr
+            .contains("has no references (qg_<joint> columns): LS only"),
+        "{}",
+        o.stderr
+    );
+    fails(
+        dir.path(),
+        &[
+            "identify", "log.csv", "--robot", &robot, "--method", "didim",
+        ],
+        "DIDIM simulates the closed loop on the reference, and log.csv has no `qg_<joint>` columns",
+    );
+    let v = idim(
+        dir.path(),
+        &[
+            "validate", "run.csv", "--with", "log.csv", "--robot", &robot, "--method", "ls",
+        ],
+    );
+    assert!(v.ok, "{}", v.stderr);
+    assert!(v.stdout.contains("LS      (all)"), "{}", v.stdout);
+    assert!(
+        v.stdout
+            .contains("LS: no closed-loop simulation: log.csv has no references"),
+        "{}",
+        v.stdout
+    );
+    without_columns(dir.path(), "half.csv", |n| n == "qg_elbow");
+    fails(
+        dir.path(),
+        &["identify", "half.csv", "--robot", &robot, "--method", "ls"],
+        "column `qg_shoulder` is given and `qg_elbow` is not",
+    );
+}

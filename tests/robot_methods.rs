@@ -118,7 +118,7 @@ fn robot_mat_data_read_as_the_csv() {
     let mut variables: Vec<(String, Vec<f64>)> = vec![("t".into(), data.t.clone())];
     for (j, name) in joints.iter().enumerate() {
         variables.push((format!("q_{name}"), data.q[j].clone()));
-        variables.push((format!("qg_{name}"), data.qg[j].clone()));
+        variables.push((format!("qg_{name}"), data.qg.as_ref().unwrap()[j].clone()));
         variables.push((format!("tau_{name}"), data.tau[j].clone()));
     }
     let dir = tempfile::tempdir().unwrap();

@@ -1080,3 +1080,26 @@ fn the_selected_knob_is_in_sight_on_a_short_screen() {
         press(&mut h, "j");
     }
 }
+
+/// A record without references opens on LS alone and says why (IV, AIV and DIDIM simulate
+/// the loop on the references); stepping says LS has no iterations and nothing hangs.
+#[test]
+fn a_record_without_references_opens_on_ls_alone() {
+    let dir = tempfile::tempdir().unwrap();
+    let (data_path, robot_path) = planar_data(dir.path());
+    let robot = RobotDescription::load(&robot_path).unwrap();
+    let mut data = idim::robot::data::RobotData::load(&data_path, &robot).unwrap();
+    data.qg = None;
+    let log = dir.path().join("log.csv");
+    std::fs::write(&log, data.to_csv(&robot.model.chain.joint_names(), &[])).unwrap();
+    let mut h = headless(&log, &robot_path, 100, 30);
+    assert_eq!(h.app.methods, vec![Method::Ls]);
+    let screen = h.screen();
+    assert!(
+        screen.contains("has no references (qg_<joint> columns): LS only"),
+        "{screen}"
+    );
+    press(&mut h, "m S s x");
+    assert!(!h.app.computing());
+    assert!(h.app.method_snapshot(Method::Ls).is_some());
+}

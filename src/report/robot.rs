@@ -886,6 +886,9 @@ struct MethodValidationReport<'a> {
     torque_rel_error_pct: f64,
     joints: Vec<JointValidationReport<'a>>,
     inertia_floored: usize,
+    /// Why the closed loop was not simulated (left out when it was).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    not_simulated: Option<&'a str>,
 }
 
 #[derive(Serialize)]
@@ -927,6 +930,7 @@ fn validation_report<'a>(
                     })
                     .collect(),
                 inertia_floored: v.inertia_floored,
+                not_simulated: v.not_simulated.as_deref(),
             })
             .collect(),
     }
@@ -971,13 +975,20 @@ pub fn validation_table(
     for m in &r.results {
         let title = m.method.to_uppercase();
         for j in &m.joints {
+            let simulated = |v: f64, digits: usize| {
+                if v.is_finite() {
+                    format!("{v:.digits$}")
+                } else {
+                    "–".into()
+                }
+            };
             let _ = writeln!(
                 out,
-                "{title:<6}  {:<width$}  {:>14.3}  {:>20.4}  {:>18.3}",
+                "{title:<6}  {:<width$}  {:>14.3}  {:>20}  {:>18}",
                 j.joint,
                 j.torque_rel_error_pct,
-                j.simulated_position_rel_error_pct,
-                j.simulated_torque_rel_error_pct
+                simulated(j.simulated_position_rel_error_pct, 4),
+                simulated(j.simulated_torque_rel_error_pct, 3)
             );
         }
         let _ = writeln!(
@@ -985,6 +996,9 @@ pub fn validation_table(
             "{title:<6}  {:<width$}  {:>14.3}",
             "(all)", m.torque_rel_error_pct
         );
+        if let Some(why) = m.not_simulated {
+            let _ = writeln!(out, "{title}: no closed-loop simulation: {why}");
+        }
         if m.inertia_floored > 0 {
             let _ = writeln!(
                 out,

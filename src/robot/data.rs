@@ -1,7 +1,9 @@
 //! Data of an n-joint experiment: CSV with the columns `t`, then per moving joint
 //! `q_<joint>` (measured position), `qg_<joint>` (reference) and either `tau_<joint>` (the
 //! effort, N·m or N) or `vir_<joint>` (the controller output, turned into effort with the
-//! description's `gtau`). Lines starting with `#` are comments (the header of a simulated
+//! description's `gtau`). The references may be left out, all of them (a measured log
+//! without its controller's reference): LS needs only positions and efforts, the methods
+//! that simulate the loop refuse such data by name. Lines starting with `#` are comments (the header of a simulated
 //! file says how it was made). The CSV is read by the axis's reader
 //! ([`crate::csv_table`]): `;` or tab, quotes, a byte-order mark and columns of other
 //! names (left unread) are taken as there; a column named twice is refused.
@@ -17,7 +19,8 @@ pub struct RobotData {
     pub source: String,
     pub t: Vec<f64>,
     pub q: Vec<Vec<f64>>,
-    pub qg: Vec<Vec<f64>>,
+    /// Each joint's reference, None when the record has none (every joint's, or none).
+    pub qg: Option<Vec<Vec<f64>>>,
     /// The joints' efforts (from `tau_` columns, or `vir_` times gτ).
     pub tau: Vec<Vec<f64>>,
 }
@@ -35,10 +38,8 @@ fn check_header(names: &[&str], robot: &RobotDescription) -> Result<(), String> 
     }
     for joint in &robot.model.chain.joints {
         let j = &joint.name;
-        for name in [format!("q_{j}"), format!("qg_{j}")] {
-            if !has(&name) {
-                return Err(missing(&name));
-            }
+        if !has(&format!("q_{j}")) {
+            return Err(missing(&format!("q_{j}")));
         }
         if !has(&format!("tau_{j}")) && !has(&format!("vir_{j}")) {
             return Err(missing(&format!("tau_{j}` or `vir_{j}")));
@@ -56,6 +57,21 @@ impl RobotData {
     /// (the first interval alone carries the clock's jitter).
     pub fn ts(&self) -> f64 {
         (self.t[self.t.len() - 1] - self.t[0]) / (self.t.len() - 1) as f64
+    }
+
+    /// Each joint's reference, or an error saying that `what` needs it and the record has
+    /// none.
+    pub fn reference(&self, what: &str) -> Result<&[Vec<f64>]> {
+        self.qg.as_deref().ok_or_else(|| {
+            Error::setting(
+                "method",
+                format!(
+                    "{what} simulates the closed loop on the reference, and {} has no `qg_<joint>` \
+                     columns: LS needs only positions and efforts (--method ls)",
+                    self.source
+                ),
+            )
+        })
     }
 
     /// Reads a CSV file for the joints of `robot`.
@@ -198,7 +214,7 @@ impl RobotData {
         for (joint, description) in robot.model.chain.joints.iter().zip(&robot.joints) {
             let j = &joint.name;
             q.push(take(&format!("q_{j}"))?.ok_or_else(|| missing(&format!("q_{j}")))?);
-            qg.push(take(&format!("qg_{j}"))?.ok_or_else(|| missing(&format!("qg_{j}")))?);
+            qg.push(take(&format!("qg_{j}"))?);
             let effort = match take(&format!("tau_{j}"))? {
                 Some(tau) => tau,
                 None => {
@@ -229,7 +245,7 @@ impl RobotData {
             source: source.to_string(),
             t,
             q,
-            qg,
+            qg: every_reference_or_none(&robot.model.chain.joint_names(), qg)?,
             tau,
         })
     }
@@ -243,21 +259,41 @@ impl RobotData {
         }
         let mut names = vec!["t".to_string()];
         for j in joints {
-            names.extend([format!("q_{j}"), format!("qg_{j}"), format!("tau_{j}")]);
+            names.push(format!("q_{j}"));
+            if self.qg.is_some() {
+                names.push(format!("qg_{j}"));
+            }
+            names.push(format!("tau_{j}"));
         }
         let _ = writeln!(out, "{}", names.join(","));
         for k in 0..self.samples() {
             let _ = write!(out, "{}", self.t[k]);
             for j in 0..joints.len() {
-                let _ = write!(
-                    out,
-                    ",{},{},{}",
-                    self.q[j][k], self.qg[j][k], self.tau[j][k]
-                );
+                let _ = write!(out, ",{}", self.q[j][k]);
+                if let Some(qg) = &self.qg {
+                    let _ = write!(out, ",{}", qg[j][k]);
+                }
+                let _ = write!(out, ",{}", self.tau[j][k]);
             }
             out.push('\n');
         }
         out
+    }
+}
+
+/// The references when every joint has one, None when none has; one joint's missing beside
+/// another's given is an error naming both.
+fn every_reference_or_none(
+    joints: &[String],
+    qg: Vec<Option<Vec<f64>>>,
+) -> Result<Option<Vec<Vec<f64>>>, String> {
+    let given = |want: bool| joints.iter().zip(&qg).find(|(_, r)| r.is_some() == want);
+    match (given(true), given(false)) {
+        (Some((with, _)), Some((without, _))) => Err(format!(
+            "column `qg_{with}` is given and `qg_{without}` is not: give every joint's reference, or none (LS needs none)"
+        )),
+        (Some(_), None) => Ok(Some(qg.into_iter().flatten().collect())),
+        _ => Ok(None),
     }
 }
 

@@ -742,9 +742,9 @@ pub(crate) fn residual_sigma(
     (sum / dof.max(1.0)).sqrt()
 }
 
-/// The condition number of the base regressor on the data's reference trajectory (its
-/// derivatives by central differences, every tenth sample): how well the excitation
-/// separates the base parameters.
+/// The condition number of the base regressor on the data's reference trajectory, or the
+/// measured positions when the record has no reference (its derivatives by central
+/// differences, every tenth sample): how well the excitation separates the base parameters.
 pub fn excitation_condition(
     model: &RobotModel,
     base: &BaseParameters,
@@ -752,8 +752,8 @@ pub fn excitation_condition(
 ) -> Result<f64> {
     let ts = data.ts();
     let n = model.chain.dof();
-    let derivatives: Vec<(Vec<f64>, Vec<f64>)> = data
-        .qg
+    let motion = data.qg.as_ref().unwrap_or(&data.q);
+    let derivatives: Vec<(Vec<f64>, Vec<f64>)> = motion
         .iter()
         .map(|q| {
             let qd = diffcent(q, ts);
@@ -764,7 +764,7 @@ pub fn excitation_condition(
     let samples: Vec<usize> = (2..data.samples().saturating_sub(2)).step_by(10).collect();
     let mut w = DMatrix::zeros(samples.len() * n, base.rank());
     for (row, &k) in samples.iter().enumerate() {
-        let q: Vec<f64> = data.qg.iter().map(|s| s[k]).collect();
+        let q: Vec<f64> = motion.iter().map(|s| s[k]).collect();
         let qd: Vec<f64> = derivatives.iter().map(|d| d.0[k]).collect();
         let qdd: Vec<f64> = derivatives.iter().map(|d| d.1[k]).collect();
         let full = base.base_regressor(&model.regressor(&q, &qd, &qdd));

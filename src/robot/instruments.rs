@@ -113,7 +113,7 @@ impl<'a> InstrumentLoop<'a> {
         Ok(InstrumentLoop {
             robot,
             base,
-            reference: &data.qg,
+            reference: data.reference("the instruments' closed-loop simulation")?,
             settings,
             controllers: robot.controllers()?,
             decimators: settings.decimators(robot.model.chain.dof())?,

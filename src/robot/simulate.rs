@@ -248,7 +248,7 @@ pub fn simulate_experiment(
         source,
         t: (0..samples).map(|k| k as f64 * stepping.ts).collect(),
         q: run.q,
-        qg: reference,
+        qg: Some(reference),
         tau: run.tau,
     })
 }

@@ -115,6 +115,9 @@ impl RobotStepper {
         solved_ls: Option<LsOnRows>,
         p: RobotProblem<'_>,
     ) -> Result<Self> {
+        if method != Method::Ls {
+            p.data.reference(method.title())?;
+        }
         let (
             LsOnRows {
                 blocks,

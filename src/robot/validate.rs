@@ -8,7 +8,9 @@
 //! would see. The direct model's: the closed loop simulated at θ under the described
 //! controllers on the other experiment's references, started at rest on their first
 //! sample, its positions and efforts against the measured ones; this judges the model and
-//! the controllers together, and drifts where the model is wrong.
+//! the controllers together, and drifts where the model is wrong. The inverse model's is
+//! always given; the simulation's only when it can run (the record has references and the
+//! loop at the estimate stays finite), and otherwise the validation says why not.
 
 use super::base_parameters::BaseParameters;
 use super::data::RobotData;
@@ -17,7 +19,7 @@ use super::identify::{RobotSettings, regression_blocks};
 use super::instruments::standard_of_base;
 use super::plant::{DEFAULT_SMOOTH_SIGN, INSTRUMENT_INERTIA_FLOOR, RobotPlant};
 use super::simulate::{Stepping, simulate_robot};
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::synthetic::Noise;
 
 /// One joint's errors on the validation experiment, in % of the measured signal's norm.
@@ -25,7 +27,7 @@ use crate::synthetic::Noise;
 pub struct JointValidation {
     /// The inverse model's effort from the measured motion.
     pub torque_rel_error_pct: f64,
-    /// The closed-loop simulation's position and effort.
+    /// The closed-loop simulation's position and effort (NaN when it did not run).
     pub simulated_position_rel_error_pct: f64,
     pub simulated_torque_rel_error_pct: f64,
 }
@@ -39,6 +41,8 @@ pub struct RobotValidation {
     /// Periods of the simulation whose inertia matrix was floored (the estimate is not a
     /// physical robot's there).
     pub inertia_floored: usize,
+    /// Why the closed loop was not simulated (no references, or it diverged).
+    pub not_simulated: Option<String>,
 }
 
 /// Validates base values `theta` (of `base`) on the experiment `test`.
@@ -61,6 +65,45 @@ pub fn validate_robot(
             relative_pct(e, y)
         })
         .collect();
+    let (run, not_simulated) = match simulated(robot, base, theta, test)? {
+        Ok(run) => (Some(run), None),
+        Err(why) => (None, Some(why)),
+    };
+    let joints = inverse
+        .into_iter()
+        .enumerate()
+        .map(|(j, torque_rel_error_pct)| JointValidation {
+            torque_rel_error_pct,
+            simulated_position_rel_error_pct: run
+                .as_ref()
+                .map_or(f64::NAN, |r| series_error_pct(&r.q_true[j], &test.q[j])),
+            simulated_torque_rel_error_pct: run
+                .as_ref()
+                .map_or(f64::NAN, |r| series_error_pct(&r.tau[j], &test.tau[j])),
+        })
+        .collect();
+    Ok(RobotValidation {
+        joints,
+        torque_rel_error_pct: relative_pct(error_sum, norm_sum),
+        inertia_floored: run.as_ref().map_or(0, |r| r.inertia_floored),
+        not_simulated,
+    })
+}
+
+/// The closed loop at `theta` on the test's references, or why it cannot be simulated
+/// (an error of the description or the estimate is the validation's).
+fn simulated(
+    robot: &RobotDescription,
+    base: &BaseParameters,
+    theta: &[f64],
+    test: &RobotData,
+) -> Result<std::result::Result<super::simulate::RobotRun, String>> {
+    let Some(reference) = &test.qg else {
+        return Ok(Err(format!(
+            "{} has no references (qg_<joint> columns) to run the described controllers on",
+            test.source
+        )));
+    };
     let plant = RobotPlant::new(
         &robot.model,
         &standard_of_base(base, theta),
@@ -71,32 +114,16 @@ pub fn validate_robot(
         ts: test.ts(),
         ..Stepping::default()
     };
-    let run = simulate_robot(
+    let controllers = robot.controllers()?;
+    Ok(simulate_robot(
         &plant,
-        &robot.controllers()?,
-        &test.qg,
+        &controllers,
+        reference,
         stepping,
         &Noise::default(),
         0,
     )
-    .map_err(|e| Error::NonFinite {
-        stage: "validation simulation",
-        what: e.to_string(),
-    })?;
-    let joints = inverse
-        .into_iter()
-        .enumerate()
-        .map(|(j, torque_rel_error_pct)| JointValidation {
-            torque_rel_error_pct,
-            simulated_position_rel_error_pct: series_error_pct(&run.q_true[j], &test.q[j]),
-            simulated_torque_rel_error_pct: series_error_pct(&run.tau[j], &test.tau[j]),
-        })
-        .collect();
-    Ok(RobotValidation {
-        joints,
-        torque_rel_error_pct: relative_pct(error_sum, norm_sum),
-        inertia_floored: run.inertia_floored,
-    })
+    .map_err(|e| format!("the loop simulated at this estimate failed: {e}")))
 }
 
 /// 100·√(error² / norm²), NaN for a zero norm.

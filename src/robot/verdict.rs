@@ -131,7 +131,7 @@ pub fn robot_verdict(candidates: &[Candidate<'_>]) -> Option<RobotVerdict> {
         .find(|c| c.method == Method::Ls)
         .map(|_| RobotVerdict {
             method: Method::Ls,
-            why: "only LS ran: in closed loop it is biased by the noise the loop feeds back; give --method iv,aiv".into(),
+            why: "only LS ran: in closed loop it is biased by the noise the loop feeds back; give --method iv,aiv (they need the record's references, qg_<joint>)".into(),
             joints: Vec::new(),
         })
 }

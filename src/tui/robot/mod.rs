@@ -74,8 +74,20 @@ pub fn launch(args: &RobotTuiOptions) -> Result<(RobotApp, RobotInputs), TuiErro
     let info = robot_info(&robot, &base, &data, &args.data);
     let tuning = RobotTuning::of(&robot, &args.options);
     let mut methods = vec![Method::Ls];
-    methods.extend(args.methods.iter().filter(|m| **m != Method::Ls));
-    let app = RobotApp::new(info, tuning, methods.clone(), theme, args.ascii);
+    // Without references only LS can run (the others simulate the loop on them).
+    if data.qg.is_some() {
+        methods.extend(args.methods.iter().filter(|m| **m != Method::Ls));
+    }
+    let mut app = RobotApp::new(info, tuning, methods.clone(), theme, args.ascii);
+    if data.qg.is_none() && args.methods.iter().any(|m| *m != Method::Ls) {
+        app.say(
+            format!(
+                "{} has no references (qg_<joint> columns): LS only; IV, AIV and DIDIM simulate the loop on them",
+                data.source
+            ),
+            true,
+        );
+    }
     let inputs = RobotInputs {
         robot: Arc::new(robot),
         base: Arc::new(base),
