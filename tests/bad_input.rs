@@ -1667,3 +1667,55 @@ fn a_robot_record_without_references_is_identified_by_ls() {
         "column `qg_shoulder` is given and `qg_elbow` is not",
     );
 }
+
+/// A joint whose effort the model leaves mostly unexplained is warned of, by name (a log's
+/// default filters left 84 % of a joint's torque in the residual, and nothing said so).
+#[test]
+fn a_joints_unexplained_effort_is_warned_of() {
+    let dir = tempfile::tempdir().unwrap();
+    let robot_path = simulated_arm(dir.path());
+    let robot = idim::robot::RobotDescription::load(Path::new(&robot_path)).unwrap();
+    let mut data = idim::robot::data::RobotData::load(&dir.path().join("run.csv"), &robot).unwrap();
+    // A force no term has, as large as the elbow's effort: a 7 Hz sine of its RMS, √2 high.
+    let rms = (data.tau[1].iter().map(|v| v * v).sum::<f64>() / data.tau[1].len() as f64).sqrt();
+    for (tau, t) in data.tau[1].iter_mut().zip(&data.t) {
+        *tau += 2f64.sqrt() * rms * (2.0 * std::f64::consts::PI * 7.0 * t).sin();
+    }
+    let names = robot.model.chain.joint_names();
+    std::fs::write(dir.path().join("forced.csv"), data.to_csv(&names, &[])).unwrap();
+    let o = idim(
+        dir.path(),
+        &[
+            "identify",
+            "forced.csv",
+            "--robot",
+            &robot_path,
+            "--method",
+            "ls",
+        ],
+    );
+    assert!(o.ok, "{}", o.stderr);
+    assert!(
+        o.stdout.contains("joint `elbow`: the model leaves")
+            && o.stdout.contains("of its effort unexplained"),
+        "{}",
+        o.stdout
+    );
+    assert!(
+        !o.stdout.contains("joint `shoulder`: the model leaves"),
+        "{}",
+        o.stdout
+    );
+    let clean = idim(
+        dir.path(),
+        &[
+            "identify",
+            "run.csv",
+            "--robot",
+            &robot_path,
+            "--method",
+            "ls",
+        ],
+    );
+    assert!(!clean.stdout.contains("unexplained"), "{}", clean.stdout);
+}

@@ -53,6 +53,7 @@ mod tests {
             covariance: Default::default(),
             joint_sigma: vec![],
             joint_rows: vec![],
+            joint_unexplained: vec![],
             effort_above_passband: vec![],
             joint_offset: vec![],
             joint_ripple: vec![],

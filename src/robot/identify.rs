@@ -90,6 +90,10 @@ pub struct RobotEstimate {
     pub joint_sigma: Vec<f64>,
     /// Each joint's rows solved on.
     pub joint_rows: Vec<usize>,
+    /// Each joint's share of its effort the estimate leaves unexplained on its rows,
+    /// ‖y − Wθ‖/‖y‖ (the stage's rows: whitened in AIV's second stage, the output error
+    /// for DIDIM).
+    pub joint_unexplained: Vec<f64>,
     /// Each joint's share of its effort's variance above the decimate filter's pass band
     /// ([`effort_above_passband`]): a sampled loop that rings shows here.
     pub effort_above_passband: Vec<f64>,
@@ -223,6 +227,7 @@ pub(crate) fn ls_of_blocks(
         covariance: settings.covariance,
         joint_sigma,
         joint_rows: blocks.iter().map(|b| b.y.len()).collect(),
+        joint_unexplained: unexplained_shares(blocks, theta.as_slice()),
         joint_whiteness_p: joint_whiteness(blocks, theta.as_slice(), &vec![0; blocks.len()]),
         inertia_floored: 0,
         scaled_condition,
@@ -726,6 +731,22 @@ pub(crate) fn least_squares(
         }
     };
     Ok((theta, std, largest / smallest))
+}
+
+/// Each joint's ‖y − Wθ‖/‖y‖ on its rows (NaN for a joint whose effort is zero there).
+pub(crate) fn unexplained_shares(blocks: &[JointRows], theta: &[f64]) -> Vec<f64> {
+    blocks
+        .iter()
+        .map(|b| {
+            let residual: f64 = b.residual(theta).iter().map(|e| e * e).sum();
+            let effort: f64 = b.y.iter().map(|y| y * y).sum();
+            if effort > 0.0 {
+                (residual / effort).sqrt()
+            } else {
+                f64::NAN
+            }
+        })
+        .collect()
 }
 
 /// A joint's residual σ at θ, its degrees of freedom its share of the rows less its share

@@ -25,7 +25,7 @@ use super::data::RobotData;
 use super::description::RobotDescription;
 use super::identify::{
     JointRows, RobotEstimate, RobotSettings, blocks_of_motion, joint_whiteness, ls_of_blocks,
-    regression_blocks, residual_sigma,
+    regression_blocks, residual_sigma, unexplained_shares,
 };
 use super::instruments::{
     InstrumentLoop, RobotIteration, RobotSolver, SimulatedColumns, Solved, StageRows,
@@ -356,6 +356,7 @@ impl RobotStepper {
                 .map(|b| residual_sigma(b, theta, parameters, rows))
                 .collect(),
             joint_rows: blocks.iter().map(|b| b.y.len()).collect(),
+            joint_unexplained: unexplained_shares(&blocks, theta.as_slice()),
             joint_whiteness_p: joint_whiteness(&blocks, theta.as_slice(), &orders),
             inertia_floored: last.floored,
             ..self.ls.clone()

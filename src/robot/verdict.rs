@@ -210,6 +210,7 @@ mod tests {
             covariance: Default::default(),
             joint_sigma: vec![1.0],
             joint_rows: vec![100],
+            joint_unexplained: vec![0.1],
             effort_above_passband: vec![0.0],
             joint_offset: vec![],
             joint_ripple: vec![],

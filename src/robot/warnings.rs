@@ -28,6 +28,7 @@ pub struct RobotWarning {
 /// cannot tell base parameters apart.
 pub fn data_warnings(robot: &RobotDescription, estimate: &RobotEstimate) -> Vec<RobotWarning> {
     let mut out = ringing_warnings(robot, estimate);
+    out.extend(unexplained_warnings(robot, estimate));
     out.extend(offset_warnings(robot, estimate));
     out.extend(coulomb_offset_warnings(robot));
     out.extend(ripple_warnings(robot, estimate));
@@ -173,6 +174,33 @@ fn ringing_warnings(robot: &RobotDescription, estimate: &RobotEstimate) -> Vec<R
                 "joint `{}`: {:.0} % of its effort's variance is above the decimate filter's pass band: \
                  the sampled loop rings (its gains are too high for the joint's inertia at this rate), \
                  and its estimates are not to be trusted",
+                j.name,
+                100.0 * share
+            ),
+        })
+        .collect()
+}
+
+/// The share of a joint's effort that, left unexplained by LS, is warned of (issue 33 names
+/// 20 %): above it the filters' band holds mostly noise, or the joint's terms miss a force.
+pub const MAX_UNEXPLAINED_SHARE: f64 = 0.2;
+
+/// Each joint whose effort LS leaves more than [`MAX_UNEXPLAINED_SHARE`] of unexplained.
+fn unexplained_warnings(robot: &RobotDescription, estimate: &RobotEstimate) -> Vec<RobotWarning> {
+    robot
+        .model
+        .chain
+        .joints
+        .iter()
+        .zip(&estimate.joint_unexplained)
+        .filter(|(_, share)| **share > MAX_UNEXPLAINED_SHARE)
+        .map(|(j, share)| RobotWarning {
+            code: "effort_unexplained",
+            joint: j.name.clone(),
+            message: format!(
+                "joint `{}`: the model leaves {:.0} % of its effort unexplained (‖residual‖/‖effort‖ on its rows): \
+                 above a slow motion the filters' band may hold mostly noise (try a lower fq and fp), or its terms \
+                 miss a force (an offset, a Coulomb law by direction, a spring); its estimates are not to be trusted",
                 j.name,
                 100.0 * share
             ),
