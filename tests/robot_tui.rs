@@ -181,7 +181,7 @@ fn keys_do_not_pass_through_the_help_or_a_small_screen() {
     let fq = app.tuning.fq;
     assert!(app.key(key('?')).is_empty());
     assert!(app.help.is_some());
-    for c in ['l', 'h', 's', 'S', 'x', ']', 'X', 'q'] {
+    for c in ['l', 'h', 's', 'S', 'x', ']', 'R', ':', 'q'] {
         assert!(app.key(key(c)).is_empty(), "`{c}` passed through the help");
     }
     assert!(!app.quit, "q closes the help, it does not quit");
@@ -233,7 +233,8 @@ fn a_key_storm_ends_on_the_batch_numbers() {
     app.size = (100, 30);
     let keys = [
         "l", "h", "j", "k", "]", "[", "f", "PgDn", "PgUp", "m", "v", "s", "S", "x", "?", "Esc",
-        "Down", "Right", "Left", "!", "p", "P", "C-w", "C-s", "C-x", "C-r", "C-p",
+        ":", "c", "e", "X", "R", "Down", "Right", "Left", "!", "p", "P", "C-w", "C-s", "C-x",
+        "C-r", "C-p",
     ];
     let tuned = robot_path.with_file_name("planar_2r.tuned.toml");
     let tuned_before = tuned.exists();
@@ -291,7 +292,7 @@ fn a_key_storm_ends_on_the_batch_numbers() {
     app.help = None;
     app.warnings = None;
     app.changes = None;
-    let back = app.key(key('X'));
+    let back = app.key(key('R'));
     settle(&mut app, back);
     for _ in 0..EVERY.len() {
         let commands: Vec<RobotCommand> = ["m", "x", "S"]
@@ -459,7 +460,7 @@ fn a_joints_own_cut_off_is_a_knob() {
 }
 
 /// The last knob is the selected joint's own decimate cut-off: turned from the shared fp
-/// (40 → 45 Hz) it decimates that joint by 9 and the status says so; `c` gives its line for
+/// (40 → 45 Hz) it decimates that joint by 9 and the status says so; `:` gives its line for
 /// the description, and that description run in batch gives the screen's numbers exactly;
 /// typed empty, the joint has the shared fp again.
 #[test]
@@ -610,14 +611,14 @@ fn a_status_said_while_recomputing_outlives_the_answer() {
     assert_eq!(app.status, None);
 }
 
-/// `c` shows the batch command of the screen; run, it gives the screen's numbers exactly
+/// `:` shows the batch command of the screen; run, it gives the screen's numbers exactly
 /// (fq turned to 65 Hz here), and a tuned gain is given as the description's line.
 #[test]
 fn the_shown_command_line_computes_the_screens_numbers() {
     let dir = tempfile::tempdir().unwrap();
     let (data, robot) = planar_data(dir.path());
     let mut h = headless(&data, &robot, 100, 30);
-    press(&mut h, "l c");
+    press(&mut h, "l :");
     let screen = h.screen();
     assert!(
         screen.contains("the batch command of this screen"),
@@ -630,7 +631,7 @@ fn the_shown_command_line_computes_the_screens_numbers() {
     args.extend(["--format", "json"]);
     let json: serde_json::Value = serde_json::from_str(&common::idim_ok(&args)).unwrap();
     assert_eq!(batch_is_the_screen(&h, &json, false), 4);
-    press(&mut h, "c j j j j j j l");
+    press(&mut h, ": j j j j j j l");
     let lines = h.app.command_lines();
     assert_eq!(lines.len(), 3, "{lines:?}");
     assert!(
@@ -640,7 +641,7 @@ fn the_shown_command_line_computes_the_screens_numbers() {
 }
 
 /// Started with settings no knob turns (`--alignment zoh4 --covariance white`, a robot's
-/// default σ being the lag window's), `c` names them, and the command run gives the
+/// default σ being the lag window's), `:` names them, and the command run gives the
 /// screen's estimates and σ exactly.
 #[test]
 fn the_shown_command_line_keeps_the_settings_no_knob_turns() {
@@ -652,7 +653,7 @@ fn the_shown_command_line_keeps_the_settings_no_knob_turns() {
     args.methods = vec![Method::Ls, Method::Iv];
     let (app, inputs) = launch(&args).unwrap();
     let mut h = RobotHeadless::new(app, inputs, 100, 30);
-    press(&mut h, "c");
+    press(&mut h, ":");
     let lines = h.app.command_lines();
     assert!(
         lines[0].ends_with("--alignment zoh4 --covariance white"),
@@ -1102,4 +1103,32 @@ fn a_record_without_references_opens_on_ls_alone() {
     press(&mut h, "m S s x");
     assert!(!h.app.computing());
     assert!(h.app.method_snapshot(Method::Ls).is_some());
+}
+
+/// The keys the robot screen shares with the axis's (issue 32): `:` shows the batch command,
+/// `R` puts every knob back; the robot's old `c`, `X` and `e` do nothing but say where their
+/// action went.
+#[test]
+fn the_batch_command_and_reset_keys_are_the_axis_ones() {
+    let dir = tempfile::tempdir().unwrap();
+    let (data, robot) = planar_data(dir.path());
+    let mut h = headless(&data, &robot, 100, 30);
+    let start = h.app.tuning.clone();
+    press(&mut h, "l");
+    assert_ne!(h.app.tuning, start);
+    for (k, said) in [("c", "`:` now"), ("X", "`R` now"), ("e", "Enter types")] {
+        press(&mut h, k);
+        let status = h.app.status.clone().unwrap_or_default().0;
+        assert!(status.contains(said), "{k}: {status}");
+        assert!(
+            !h.app.command && h.app.editing.is_none(),
+            "{k} did its old action"
+        );
+    }
+    assert_ne!(h.app.tuning, start, "X reset the knobs");
+    press(&mut h, ":");
+    assert!(h.app.command);
+    press(&mut h, ": R");
+    assert!(!h.app.command);
+    assert_eq!(h.app.tuning, start);
 }

@@ -337,7 +337,7 @@ impl RobotApp {
         if self.command {
             if matches!(
                 key.code,
-                KeyCode::Char('c' | 'q') | KeyCode::Esc | KeyCode::Enter
+                KeyCode::Char(':' | 'q') | KeyCode::Esc | KeyCode::Enter
             ) {
                 self.command = false;
             }
@@ -430,8 +430,30 @@ impl RobotApp {
                 self.changes = Some(0);
                 vec![]
             }
-            KeyCode::Char('c') => {
+            KeyCode::Char(':') => {
                 self.command = true;
+                vec![]
+            }
+            // The keys that moved to the axis's (issue 32): each says where it went.
+            KeyCode::Char('c') => {
+                self.say(
+                    "the batch command is `:` now, as on the axis (c is the axis's Monte Carlo screen; a robot's is idim montecarlo --robot)",
+                    false,
+                );
+                vec![]
+            }
+            KeyCode::Char('X') => {
+                self.say(
+                    "every knob back at its start is `R` now, as on the axis",
+                    false,
+                );
+                vec![]
+            }
+            KeyCode::Char('e') => {
+                self.say(
+                    "Enter types the knob's value (e writes the axis's report)",
+                    false,
+                );
                 vec![]
             }
             KeyCode::Char('w') => {
@@ -448,8 +470,8 @@ impl RobotApp {
             }
             KeyCode::Left | KeyCode::Char('h') => self.turn(-1),
             KeyCode::Right | KeyCode::Char('l') => self.turn(1),
-            KeyCode::Char('X') => self.reset_tuning(),
-            KeyCode::Enter | KeyCode::Char('e') => {
+            KeyCode::Char('R') => self.reset_tuning(),
+            KeyCode::Enter => {
                 let knob = RobotKnob::ALL[self.knob];
                 self.editing = Some(self.knob_raw(knob));
                 self.say(

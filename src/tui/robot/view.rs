@@ -891,10 +891,10 @@ pub const HELP: [(&str, &str); 25] = [
         "turn the knob: cut-offs by 5 Hz, gains by 10 %, caps by 1; every method recomputes",
     ),
     (
-        "Enter, e",
+        "Enter",
         "type the knob's value (every digit is kept); Enter applies, Esc cancels",
     ),
-    ("X", "every knob back at its start"),
+    ("R", "every knob back at its start (was X)"),
     (
         "p",
         "pin the table: the stopped methods' estimates and the knobs, to compare with",
@@ -904,8 +904,8 @@ pub const HELP: [(&str, &str); 25] = [
         "what moved since the pin: the knobs, then each method's base parameters by their change in the pinned σ",
     ),
     (
-        "c",
-        "the batch command that computes this screen, and the description lines of tuned joints",
+        ":",
+        "the batch command that computes this screen, and the description lines of tuned joints (was c)",
     ),
     (
         "w",
