@@ -1128,6 +1128,10 @@ fn the_batch_command_and_reset_keys_are_the_axis_ones() {
     assert_ne!(h.app.tuning, start, "X reset the knobs");
     press(&mut h, ":");
     assert!(h.app.command);
+    assert!(
+        h.screen()
+            .contains("the batch command of this screen · : closes")
+    );
     press(&mut h, ": R");
     assert!(!h.app.command);
     assert_eq!(h.app.tuning, start);

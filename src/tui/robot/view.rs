@@ -970,7 +970,7 @@ fn render_command(app: &RobotApp, frame: &mut Frame, area: Rect) {
         .flat_map(|l| crate::tui::view::text::wrap_words(l, room, 4))
         .map(Line::from)
         .collect();
-    let block = block(app, "the batch command of this screen · c closes".into());
+    let block = block(app, "the batch command of this screen · : closes".into());
     frame.render_widget(Clear, popup);
     let inner = block.inner(popup);
     frame.render_widget(block, popup);
