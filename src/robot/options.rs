@@ -17,19 +17,16 @@ use super::instruments::RobotIteration;
 use super::joint_noise::RobotNoiseSettings;
 use crate::error::{Error, Result};
 use crate::number_format::number_text;
-use crate::settings::{RawSettings, SETTINGS};
+use crate::settings::{RawSettings, SETTINGS, Scope};
 
-/// The settings a robot identification reads.
-pub const ROBOT_SETTING_KEYS: [&str; 8] = [
-    "fq",
-    "fp",
-    "nd",
-    "low_speed",
-    "alignment",
-    "max_iter",
-    "max_ar",
-    "covariance",
-];
+/// The settings a robot identification reads: those of the table's [`Scope::Shared`].
+pub fn robot_setting_keys() -> Vec<&'static str> {
+    SETTINGS
+        .iter()
+        .filter(|s| s.scope == Scope::Shared)
+        .map(|s| s.key)
+        .collect()
+}
 
 /// The decimate filter's cut-off when neither `fp` nor `nd` is given, Hz: the axis's
 /// `good` preset's, which gives the decimation by 10 at 1 kHz.
@@ -129,14 +126,14 @@ impl RobotOptions {
 pub fn robot_options(raw: &RawSettings) -> Result<RobotOptions> {
     if let Some(spec) = SETTINGS
         .iter()
-        .find(|s| (s.get)(raw).is_some() && !ROBOT_SETTING_KEYS.contains(&s.key))
+        .find(|s| (s.get)(raw).is_some() && s.scope != Scope::Shared)
     {
         return Err(Error::setting(
             spec.key,
             format!(
                 "expected none with a robot: gains, control laws and terms are per joint in the robot description, \
                  and the settings every joint shares are {}",
-                ROBOT_SETTING_KEYS.join(", ")
+                robot_setting_keys().join(", ")
             ),
         ));
     }

@@ -27,7 +27,7 @@ use serde::Serialize;
 pub use checks::{
     GAIN_RANGE, check_frequency, controller, factor_for_cutoff, model_with_offset_default,
 };
-pub use spec::{KnobSpec, Shown, Spec, Step};
+pub use spec::{KnobSpec, Scope, Shown, Spec, Step};
 pub use table::{RawSettings, SETTINGS, spec};
 pub use value::{Kind, SettingType, Value};
 

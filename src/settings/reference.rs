@@ -3,10 +3,12 @@
 
 use super::SETTINGS;
 
-/// A Markdown table: key, flag, kind, unit, default, help.
+/// A Markdown table: key, flag, kind, unit, default, what a change reruns, whether robots
+/// take it (their joints share it; the others a robot's description gives per joint, or
+/// it has no such stage), help.
 pub fn markdown() -> String {
     let mut out = String::from(
-        "| TOML key / knob | flag | value | unit | default | a change reruns | what it is |\n|---|---|---|---|---|---|---|\n",
+        "| TOML key / knob | flag | value | unit | default | a change reruns | robots | what it is |\n|---|---|---|---|---|---|---|---|\n",
     );
     for s in SETTINGS {
         let flag = match s.kind {
@@ -28,6 +30,10 @@ pub fn markdown() -> String {
                 .map(|m| m.key().to_uppercase())
                 .collect::<Vec<_>>()
                 .join(", "),
+            match s.scope {
+                super::Scope::Shared => "yes".to_string(),
+                super::Scope::AxisOnly => "–".to_string(),
+            },
             s.help_line().to_string(),
         ];
         let row: Vec<String> = cells.iter().map(|c| c.replace('|', "\\|")).collect();

@@ -7,11 +7,25 @@ use super::value::{Kind, Value};
 use super::{RawSettings, Settings};
 use crate::method::Method;
 
+/// Which systems a setting means something for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Scope {
+    /// The axis and every robot, whose joints share it: the filters and decimation, the
+    /// low-speed cut, the derivatives' alignment, the caps and the σ's form.
+    Shared,
+    /// The axis only: a robot gives it per joint in its description (gains, terms, law), or
+    /// has no such stage.
+    AxisOnly,
+}
+
 /// One setting.
 #[derive(Debug)]
 pub struct Spec {
     /// The TOML key, the knob and script name, and the field of [`RawSettings`].
     pub key: &'static str,
+    /// Which systems it means something for: a robot takes the shared ones from the same
+    /// flags and file, and refuses the others by name.
+    pub scope: Scope,
     /// The long flag, without `--`.
     pub flag: &'static str,
     /// The placeholder of the flag's value in `--help`.

@@ -9,7 +9,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::Settings;
-use super::spec::{Element, KnobSpec, Shown, Spec, Step};
+use super::spec::{Element, KnobSpec, Scope, Shown, Spec, Step};
 use super::value::{Kind, SettingType, Value};
 use super::{DerivativeSource, Preset};
 use crate::estimation::{CovarianceForm, DidimJacobian, NoiseSchedule};
@@ -70,6 +70,7 @@ const DIDIM: &[Method] = &[Method::Didim];
 /// The names, help, kind and accessors are always given by the declaration.
 const PLAIN: Spec = Spec {
     key: "",
+    scope: Scope::AxisOnly,
     flag: "",
     value_name: "",
     help: "",
@@ -111,6 +112,7 @@ declare_settings! {
     }
     /// Butterworth cut-off of the LS/IV derivatives.
     fq: f64 {
+        scope: Scope::Shared,
         flag: "fq", value_name: "HZ", unit: "Hz", default: "preset: 60 (good), 180 (poor), 100 (benchmark)",
         affects: ALL,
         knob: knob(1, "fq Butterworth Hz", Step::Add { by: 5.0, round: Some(5.0) }, Shown::Fixed(1),
@@ -118,6 +120,7 @@ declare_settings! {
     }
     /// Decimate cut-off (sets nd = round(0.8·fs/2/fp) unless nd is given).
     fp: f64 {
+        scope: Scope::Shared,
         flag: "fp", value_name: "HZ", unit: "Hz", default: "preset: 40 (good), 120 (poor); else 0.8·fs/2/nd",
         affects: ALL, unset: None, reset_with: &["nd"], couple: Some(|before, after| {
             if !(before.fp.is_some() && before.nd.is_some()) { after.nd = None; }
@@ -127,6 +130,7 @@ declare_settings! {
     }
     /// Decimation factor (sets fp = 0.8·fs/2/nd unless fp is given).
     nd: usize {
+        scope: Scope::Shared,
         flag: "nd", value_name: "N", unit: "", default: "from fp; 10 (benchmark)",
         affects: ALL, unset: None, reset_with: &["fp"], couple: Some(|before, after| {
             if !(before.fp.is_some() && before.nd.is_some()) { after.fp = None; }
@@ -136,6 +140,7 @@ declare_settings! {
     }
     /// Largest AR order searched by AIC (AIV).
     max_ar: usize {
+        scope: Scope::Shared,
         flag: "max-ar", value_name: "P", unit: "", default: "10",
         affects: AIV,
         knob: knob(5, "max AR order", Step::Count, Shown::Plain,
@@ -210,7 +215,8 @@ declare_settings! {
     }
     /// Iteration cap of IV, AIV and DIDIM.
     max_iter: usize {
-        flag: "max-iter", value_name: "N", unit: "", default: "50",
+        scope: Scope::Shared,
+        flag: "max-iter", value_name: "N", unit: "", default: "50 (robots: 30)",
         affects: ITERATIVE,
         knob: knob(15, "max iterations", Step::Count, Shown::Plain,
             |s, _| Some(Value::Count(s.iteration().max_iter))),
@@ -224,6 +230,7 @@ declare_settings! {
     }
     /// How the σ of every method are computed: white takes the decimated residual for white (the paper); lag-window uses its own autocorrelation over 20 lags (Newey–West), which the decimate filter gives even white noise (docs/validation.md, docs/robots.md).
     covariance: CovarianceForm {
+        scope: Scope::Shared,
         flag: "covariance", value_name: "FORM", unit: "", default: "white (robots: lag-window)",
         affects: ALL,
         knob: knob(21, "covariance", Step::Among(&["white", "lag-window"]), Shown::Plain,
@@ -252,6 +259,7 @@ declare_settings! {
     }
     /// Alignment of the derivatives in time (IRW slopes; Butterworth and instruments too, except with the benchmark preset).
     alignment: SlopeAlignment {
+        scope: Scope::Shared,
         flag: "alignment", value_name: "ALIGN", unit: "", default: "zoh",
         affects: ALL,
         knob: knob(7, "alignment", Step::Among(&["centred", "forward", "zoh", "zoh4"]), Shown::Plain,
@@ -273,6 +281,7 @@ declare_settings! {
     }
     /// Leave out of the solve the rows whose decimated speed is below this fraction of the top (95th-percentile) speed (0: none).
     low_speed: f64 {
+        scope: Scope::Shared,
         flag: "low-speed", value_name: "FRACTION", unit: "", default: "0.1 (0 with the benchmark preset)",
         affects: ALL,
         knob: knob(18, "low-speed cut", Step::Add { by: 0.01, round: Some(0.01) }, Shown::Fixed(2),
