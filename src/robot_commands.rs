@@ -140,6 +140,7 @@ pub fn identify(args: &IdentifyArgs, robot_path: &Path) -> Result<()> {
     let options = options_of(&args.flags)?;
     let robot = RobotDescription::load(robot_path)?;
     let data = RobotData::load(&args.data, &robot)?;
+    say_notes(&data);
     let runnable = methods_on(&data, &args.method)?;
     let base = BaseParameters::of_model(&robot.model, BASE_STATES, BASE_SEED);
     let runs = run_robot_methods(&robot, &base, &data, &runnable, &options)?;
@@ -307,6 +308,13 @@ fn robot_methods(asked: &[MethodChoice]) -> Result<Vec<Method>> {
     Ok(crate::cli::methods_of(asked))
 }
 
+/// What was done to read `data` (repeated rows, resampling), on standard error.
+fn say_notes(data: &RobotData) {
+    for note in &data.notes {
+        eprintln!("idim: {}: {note}", data.source);
+    }
+}
+
 /// The methods asked that can run on `data`: on a record without references, `all` and
 /// `every` mean LS (said on standard error), and a method that simulates the loop, named
 /// alone, is refused with the reason.
@@ -452,6 +460,8 @@ pub fn validate(args: &ValidateArgs, robot_path: &Path) -> Result<()> {
     let robot = RobotDescription::load(robot_path)?;
     let train = RobotData::load(&args.data, &robot)?;
     let test = RobotData::load(&args.with, &robot)?;
+    say_notes(&train);
+    say_notes(&test);
     let methods = methods_on(&train, &args.method)?;
     let (train_rate, test_rate) = (1.0 / train.ts(), 1.0 / test.ts());
     if ((test_rate - train_rate) / train_rate).abs() > idim::validate::MAX_RATE_MISMATCH {

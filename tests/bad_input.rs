@@ -1719,3 +1719,77 @@ fn a_joints_unexplained_effort_is_warned_of() {
     );
     assert!(!clean.stdout.contains("unexplained"), "{}", clean.stdout);
 }
+
+/// A logger's record (irregular stamps, now and then the same state stamped twice) is
+/// refused with its intervals measured and the way to take it named; with `[record] time =
+/// "resample"` the repeated rows are dropped and counted, the rest resampled onto the median
+/// interval, and LS runs; another `time` is refused saying what is expected.
+#[test]
+fn a_loggers_irregular_record_is_resampled_when_the_description_says_so() {
+    let dir = tempfile::tempdir().unwrap();
+    let robot = simulated_arm(dir.path());
+    let text = std::fs::read_to_string(dir.path().join("run.csv")).unwrap();
+    let mut lines = text.lines().filter(|l| !l.starts_with('#'));
+    let mut log = format!("{}\n", lines.next().unwrap());
+    let rows: Vec<&str> = lines.collect();
+    let (mut k, mut step, mut repeated) = (0, 0, 0);
+    while k < rows.len() {
+        log += &format!("{}\n", rows[k]);
+        if step % 17 == 5 {
+            // The same state again, stamped 0.4 ms later.
+            let (t, rest) = rows[k].split_once(',').unwrap();
+            log += &format!("{},{rest}\n", t.parse::<f64>().unwrap() + 4e-4);
+            repeated += 1;
+        }
+        k += [1, 2, 1, 3][step % 4];
+        step += 1;
+    }
+    std::fs::write(dir.path().join("log.csv"), log).unwrap();
+    fails(
+        dir.path(),
+        &["identify", "log.csv", "--robot", &robot, "--method", "ls"],
+        "the intervals range from 0.0004 to 0.003 s): a logger's clock is taken as it is with `[record] time = \"resample\"`",
+    );
+    let resampling = common::planar_variant(
+        dir.path(),
+        "log.toml",
+        &[("[defaults]", "[record]\ntime = \"resample\"\n\n[defaults]")],
+    );
+    let resampling = resampling.to_str().unwrap();
+    let o = idim(
+        dir.path(),
+        &[
+            "identify", "log.csv", "--robot", resampling, "--method", "ls",
+        ],
+    );
+    assert!(o.ok, "{}", o.stderr);
+    assert!(
+        o.stderr.contains(&format!("{repeated} of "))
+            && o.stderr.contains("repeat the previous row's values"),
+        "{repeated} repeated:\n{}",
+        o.stderr
+    );
+    assert!(o.stderr.contains("resampled linearly onto"), "{}", o.stderr);
+    assert!(
+        o.stdout.starts_with("IDIM-LS of robot planar_2r"),
+        "{}",
+        o.stdout
+    );
+    let wrong = common::planar_variant(
+        dir.path(),
+        "wrong.toml",
+        &[("[defaults]", "[record]\ntime = \"fast\"\n\n[defaults]")],
+    );
+    fails(
+        dir.path(),
+        &[
+            "identify",
+            "log.csv",
+            "--robot",
+            wrong.to_str().unwrap(),
+            "--method",
+            "ls",
+        ],
+        "[record] time = \"fast\": expected \"regular\"",
+    );
+}

@@ -23,6 +23,9 @@ pub struct RobotData {
     pub qg: Option<Vec<Vec<f64>>>,
     /// The joints' efforts (from `tau_` columns, or `vir_` times gτ).
     pub tau: Vec<Vec<f64>>,
+    /// What was done to the record to read it (repeated rows dropped, irregular time
+    /// resampled), for the user; empty when it was read as it is.
+    pub notes: Vec<String>,
 }
 
 /// The header must name `t` and every joint's columns, before any row is read.
@@ -208,8 +211,10 @@ impl RobotData {
         };
         let missing =
             |name: &str| format!("no column `{name}`; the data have {}", names.join(", "));
-        let t = take("t")?.ok_or_else(|| missing("t"))?;
-        check_time(&t)?;
+        let mut t = take("t")?.ok_or_else(|| missing("t"))?;
+        if robot.record_time == super::RecordTime::Regular {
+            check_time(&t)?;
+        }
         let (mut q, mut qg, mut tau) = (Vec::new(), Vec::new(), Vec::new());
         for (joint, description) in robot.model.chain.joints.iter().zip(&robot.joints) {
             let j = &joint.name;
@@ -238,6 +243,11 @@ impl RobotData {
                 ));
             }
         }
+        let mut qg = every_reference_or_none(&robot.model.chain.joint_names(), qg)?;
+        let notes = match robot.record_time {
+            super::RecordTime::Regular => Vec::new(),
+            super::RecordTime::Resample => on_uniform_grid(&mut t, &mut q, &mut qg, &mut tau)?,
+        };
         for ((joint, q), tau) in robot.model.chain.joints.iter().zip(&q).zip(&tau) {
             check_joint_columns(&joint.name, q, tau)?;
         }
@@ -245,8 +255,9 @@ impl RobotData {
             source: source.to_string(),
             t,
             q,
-            qg: every_reference_or_none(&robot.model.chain.joint_names(), qg)?,
+            qg,
             tau,
+            notes,
         })
     }
 
@@ -279,6 +290,65 @@ impl RobotData {
         }
         out
     }
+}
+
+/// A record taken as its logger stamped it (`[record] time = "resample"`): its repeated
+/// rows dropped and the rest resampled linearly at the median interval; what was done.
+fn on_uniform_grid(
+    t: &mut Vec<f64>,
+    q: &mut [Vec<f64>],
+    qg: &mut Option<Vec<Vec<f64>>>,
+    tau: &mut [Vec<f64>],
+) -> Result<Vec<String>, String> {
+    use super::irregular_time::{Series, drop_repeated_rows, median_interval, resample_linear};
+    let rows = t.len();
+    let mut columns: Vec<&mut Vec<f64>> = q.iter_mut().chain(tau.iter_mut()).collect();
+    columns.extend(qg.iter_mut().flatten());
+    let mut series = Series { t, columns };
+    let dropped = drop_repeated_rows(&mut series);
+    let t = &*series.t;
+    if t.len() < 3 {
+        return Err(format!(
+            "{} samples left once repeated rows are dropped; at least 3 are needed",
+            t.len()
+        ));
+    }
+    if let Some(k) = t.windows(2).position(|w| !(w[1] > w[0])) {
+        return Err(format!(
+            "column `t`: time does not increase at sample {} ({} then {}) once repeated rows are dropped",
+            k + 2,
+            t[k],
+            t[k + 1]
+        ));
+    }
+    let (shortest, longest) = interval_range(t);
+    let ts = median_interval(t);
+    let kept = t.len();
+    resample_linear(&mut series, ts);
+    let mut notes = Vec::new();
+    if dropped > 0 {
+        notes.push(format!(
+            "{dropped} of {rows} rows ({:.1} %) repeat the previous row's values (the same state stamped again) and were dropped",
+            100.0 * dropped as f64 / rows as f64
+        ));
+    }
+    notes.push(format!(
+        "{kept} rows stamped {} to {} s apart were resampled linearly onto {} samples every {} s (the median interval)",
+        crate::number_format::number_text(crate::number_format::round_to_significant(shortest, 3)),
+        crate::number_format::number_text(crate::number_format::round_to_significant(longest, 3)),
+        series.t.len(),
+        crate::number_format::number_text(crate::number_format::round_to_significant(ts, 6)),
+    ));
+    Ok(notes)
+}
+
+/// The shortest and the longest interval of `t`.
+fn interval_range(t: &[f64]) -> (f64, f64) {
+    t.windows(2)
+        .map(|w| w[1] - w[0])
+        .fold((f64::INFINITY, 0.0_f64), |(lo, hi), d| {
+            (lo.min(d), hi.max(d))
+        })
 }
 
 /// The references when every joint has one, None when none has; one joint's missing beside
@@ -378,11 +448,18 @@ fn check_time(t: &[f64]) -> Result<(), String> {
         .windows(2)
         .position(|w| ((w[1] - w[0]) - ts).abs() > limit * ts)
     {
+        let (shortest, longest) = interval_range(t);
         return Err(format!(
-            "column `t`: the sampling is not regular: the interval before sample {} is {} s, the mean is {ts} s (expected within {:.0} % of it)",
+            "column `t`: the sampling is not regular: the interval before sample {} is {} s, the mean is {ts} s (expected within {:.0} % of it; the intervals range from {} to {} s): a logger's clock is taken as it is with `[record] time = \"resample\"` in the robot description",
             k + 2,
             t[k + 1] - t[k],
-            100.0 * limit
+            100.0 * limit,
+            crate::number_format::number_text(crate::number_format::round_to_significant(
+                shortest, 3
+            )),
+            crate::number_format::number_text(crate::number_format::round_to_significant(
+                longest, 3
+            )),
         ));
     }
     Ok(())

@@ -51,6 +51,28 @@ struct RawDescription {
     defaults: RawJoint,
     #[serde(default)]
     joints: BTreeMap<String, RawJoint>,
+    #[serde(default)]
+    record: RawRecord,
+}
+
+/// How the record is read (`[record]`).
+#[derive(Debug, Default, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawRecord {
+    /// `regular` (irregular time stamps refused, the default) or `resample`.
+    time: Option<String>,
+}
+
+/// How a record's time stamps are taken.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum RecordTime {
+    /// Regular sampling, checked: an irregular clock is refused with its jitter measured.
+    #[default]
+    Regular,
+    /// Taken as they are (a logger's PC clock): rows that repeat the previous one's values
+    /// are dropped, and the rest resampled linearly onto a uniform grid at the median
+    /// interval; the data's notes say what was done.
+    Resample,
 }
 
 #[derive(Debug, Default, Clone, Deserialize)]
@@ -142,6 +164,8 @@ pub struct RobotDescription {
     pub urdf: PathBuf,
     pub model: RobotModel,
     pub joints: Vec<JointDescription>,
+    /// How its records' time stamps are taken.
+    pub record_time: RecordTime,
 }
 
 impl RobotDescription {
@@ -226,11 +250,21 @@ impl RobotDescription {
             })
             .collect::<Result<Vec<_>>>()?;
         let terms = joints.iter().map(|j| j.terms.clone()).collect();
+        let record_time = match raw.record.time.as_deref() {
+            None | Some("regular") => RecordTime::Regular,
+            Some("resample") => RecordTime::Resample,
+            Some(other) => {
+                return Err(data_error(format!(
+                    "[record] time = {other:?}: expected \"regular\" (irregular time stamps are refused) or \"resample\" (taken as they are, resampled linearly onto a uniform grid)"
+                )));
+            }
+        };
         Ok(RobotDescription {
             path: path.to_path_buf(),
             urdf,
             model: RobotModel::new(chain, terms),
             joints,
+            record_time,
         })
     }
 }

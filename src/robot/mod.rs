@@ -20,6 +20,7 @@ pub mod identify;
 pub mod inertia;
 pub mod instrumental;
 pub mod instruments;
+pub mod irregular_time;
 pub mod joint_noise;
 pub mod mc_records;
 pub mod model;
@@ -38,6 +39,6 @@ pub mod warnings;
 
 pub use base_parameters::{BaseParameter, BaseParameters};
 pub use chain::{Chain, ChainJoint, JointKind};
-pub use description::{JointDescription, RobotDescription};
+pub use description::{JointDescription, RecordTime, RobotDescription};
 pub use inertia::{BodyInertia, STANDARD_NAMES};
 pub use model::RobotModel;

@@ -249,6 +249,7 @@ pub fn simulate_experiment(
         t: (0..samples).map(|k| k as f64 * stepping.ts).collect(),
         q: run.q,
         qg: Some(reference),
+        notes: Vec::new(),
         tau: run.tau,
     })
 }

@@ -79,6 +79,9 @@ pub fn launch(args: &RobotTuiOptions) -> Result<(RobotApp, RobotInputs), TuiErro
         methods.extend(args.methods.iter().filter(|m| **m != Method::Ls));
     }
     let mut app = RobotApp::new(info, tuning, methods.clone(), theme, args.ascii);
+    if !data.notes.is_empty() {
+        app.say(data.notes.join("; "), false);
+    }
     if data.qg.is_none() && args.methods.iter().any(|m| *m != Method::Ls) {
         app.say(
             format!(
