@@ -1136,3 +1136,36 @@ fn the_batch_command_and_reset_keys_are_the_axis_ones() {
     assert!(!h.app.command);
     assert_eq!(h.app.tuning, start);
 }
+
+/// What was done to read a logger's record (repeated rows dropped, resampled) is on the
+/// status line once the first results are in (a plain message was taken for the
+/// recompute's own and cleared by its answer).
+#[test]
+fn the_notes_of_a_resampled_record_outlive_the_first_recompute() {
+    let dir = tempfile::tempdir().unwrap();
+    let (data_path, _) = planar_data(dir.path());
+    let robot = common::planar_variant(
+        dir.path(),
+        "log.toml",
+        &[("[defaults]", "[record]\ntime = \"resample\"\n\n[defaults]")],
+    );
+    let text = std::fs::read_to_string(&data_path).unwrap();
+    let mut lines = text.lines();
+    let mut log = format!("{}\n", lines.next().unwrap());
+    for (k, line) in lines.enumerate().filter(|(k, _)| k % 3 != 1) {
+        log += &format!("{line}\n");
+        if k % 50 == 0 {
+            let (t, rest) = line.split_once(',').unwrap();
+            log += &format!("{},{rest}\n", t.parse::<f64>().unwrap() + 4e-4);
+        }
+    }
+    let path = dir.path().join("log.csv");
+    std::fs::write(&path, log).unwrap();
+    let mut h = headless(&path, &robot, 100, 30);
+    assert!(!h.app.computing());
+    let screen = h.screen();
+    assert!(
+        screen.contains("repeat the previous row's values"),
+        "{screen}"
+    );
+}

@@ -79,8 +79,10 @@ pub fn launch(args: &RobotTuiOptions) -> Result<(RobotApp, RobotInputs), TuiErro
         methods.extend(args.methods.iter().filter(|m| **m != Method::Ls));
     }
     let mut app = RobotApp::new(info, tuning, methods.clone(), theme, args.ascii);
+    // Said as a warning: the data were changed to be read, and the first recompute's
+    // answer must not clear it as it clears its own "recomputing".
     if !data.notes.is_empty() {
-        app.say(data.notes.join("; "), false);
+        app.say(data.notes.join("; "), true);
     }
     if data.qg.is_none() && args.methods.iter().any(|m| *m != Method::Ls) {
         app.say(
