@@ -434,26 +434,8 @@ impl RobotApp {
                 self.command = true;
                 vec![]
             }
-            // The keys that moved to the axis's (issue 32): each says where it went.
-            KeyCode::Char('c') => {
-                self.say(
-                    "the batch command is `:` now, as on the axis (c is the axis's Monte Carlo screen; a robot's is idim montecarlo --robot)",
-                    false,
-                );
-                vec![]
-            }
-            KeyCode::Char('X') => {
-                self.say(
-                    "every knob back at its start is `R` now, as on the axis",
-                    false,
-                );
-                vec![]
-            }
-            KeyCode::Char('e') => {
-                self.say(
-                    "Enter types the knob's value (e writes the axis's report)",
-                    false,
-                );
+            KeyCode::Char(c @ ('c' | 'X' | 'e')) => {
+                self.say(moved_key(c), false);
                 vec![]
             }
             KeyCode::Char('w') => {
@@ -900,6 +882,17 @@ impl RobotApp {
                 None => "= fp".into(),
             },
         }
+    }
+}
+
+/// Where the action of a key that moved to the axis's (issue 32) went.
+fn moved_key(key: char) -> &'static str {
+    match key {
+        'c' => {
+            "the batch command is `:` now, as on the axis (c is the axis's Monte Carlo screen; a robot's is idim montecarlo --robot)"
+        }
+        'X' => "every knob back at its start is `R` now, as on the axis",
+        _ => "Enter types the knob's value (e writes the axis's report)",
     }
 }
 
