@@ -1793,3 +1793,82 @@ fn a_loggers_irregular_record_is_resampled_when_the_description_says_so() {
         "[record] time = \"fast\": expected \"regular\"",
     );
 }
+
+/// A record without a time column (the TX40's files) is read at the description's
+/// `[record] rate`; a record with both a `t` and a rate, or a rate that is no rate, is
+/// refused saying which.
+#[test]
+fn a_record_without_time_is_read_at_the_described_rate() {
+    let dir = tempfile::tempdir().unwrap();
+    let robot = simulated_arm(dir.path());
+    without_columns(dir.path(), "untimed.csv", |n| n == "t");
+    let rated = |name: &str, rate: &str| {
+        let edit = format!("[record]\nrate = {rate}\n\n[defaults]");
+        let path = common::planar_variant(dir.path(), name, &[("[defaults]", &edit)]);
+        path.to_str().unwrap().to_string()
+    };
+    let at_1khz = rated("rated.toml", "1000");
+    let timed = idim(
+        dir.path(),
+        &[
+            "identify", "run.csv", "--robot", &robot, "--method", "ls", "--format", "json",
+        ],
+    );
+    let untimed = idim(
+        dir.path(),
+        &[
+            "identify",
+            "untimed.csv",
+            "--robot",
+            &at_1khz,
+            "--method",
+            "ls",
+            "--format",
+            "json",
+        ],
+    );
+    assert!(untimed.ok, "{}", untimed.stderr);
+    let values = |o: &Outcome| -> Vec<f64> {
+        let json: serde_json::Value = serde_json::from_str(&o.stdout).unwrap();
+        json["results"][0]["base_parameters"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| p["value"].as_f64().unwrap())
+            .collect()
+    };
+    let (a, b) = (values(&timed), values(&untimed));
+    for (x, y) in a.iter().zip(&b) {
+        assert!((x - y).abs() <= 1e-6 * x.abs().max(1e-9), "{a:?}\n{b:?}");
+    }
+    fails(
+        dir.path(),
+        &["identify", "run.csv", "--robot", &at_1khz, "--method", "ls"],
+        "the record has a column `t` and the description a [record] rate = 1000: give one of them",
+    );
+    fails(
+        dir.path(),
+        &[
+            "identify",
+            "untimed.csv",
+            "--robot",
+            &robot,
+            "--method",
+            "ls",
+        ],
+        "no column `t`",
+    );
+    let zero = rated("zero.toml", "0");
+    fails(
+        dir.path(),
+        &[
+            "identify",
+            "untimed.csv",
+            "--robot",
+            &zero,
+            "--method",
+            "ls",
+        ],
+        "[record] rate = 0: expected a sample rate above 0",
+    );
+}

@@ -36,7 +36,7 @@ fn check_header(names: &[&str], robot: &RobotDescription) -> Result<(), String> 
             || (one_joint && one_joint_alias(name).is_some_and(|a| names.contains(&a)))
     };
     let missing = |name: &str| format!("no column `{name}`; the header has {}", names.join(", "));
-    if !has("t") {
+    if !has("t") && robot.record_rate.is_none() {
         return Err(missing("t"));
     }
     for joint in &robot.model.chain.joints {
@@ -170,78 +170,35 @@ impl RobotData {
     }
 
     /// The data of the columns `names` hold: the robot's joints' columns picked, checked
-    /// for length and time.
+    /// for length and time (the time made from the description's `[record] rate` when the
+    /// record has no `t`).
     fn from_named_columns(
         names: &[&str],
         columns: Vec<Vec<f64>>,
         robot: &RobotDescription,
         source: &str,
     ) -> Result<Self, String> {
-        let one_joint = robot.model.chain.dof() == 1;
-        let used = std::cell::RefCell::new(Vec::new());
-        let take = |name: &str| -> Result<Option<Vec<f64>>, String> {
-            let alias = one_joint.then(|| one_joint_alias(name)).flatten();
-            let Some(i) = names
-                .iter()
-                .position(|n| *n == name)
-                .or_else(|| alias.and_then(|a| names.iter().position(|n| *n == a)))
-            else {
-                return Ok(None);
-            };
-            used.borrow_mut().push(i);
-            let column = &columns[i];
-            if let Some(k) = column.iter().position(|v| !v.is_finite()) {
-                return Err(format!(
-                    "column `{}`, sample {}: expected a finite number, found {}",
-                    names[i],
-                    k + 1,
-                    column[k]
-                ));
-            }
-            let limit = crate::dataset::MAX_ABS_VALUE;
-            if let Some(k) = column.iter().position(|v| v.abs() > limit) {
-                return Err(format!(
-                    "column `{}`, sample {}: value {:e} is out of range (|x| ≤ {limit:e} expected: are the units s, rad or m, and N·m or N?)",
-                    names[i],
-                    k + 1,
-                    column[k]
-                ));
-            }
-            Ok(Some(column.clone()))
+        let table = NamedColumns {
+            names,
+            columns: &columns,
+            one_joint: robot.model.chain.dof() == 1,
+            used: std::cell::RefCell::new(Vec::new()),
         };
-        let missing =
-            |name: &str| format!("no column `{name}`; the data have {}", names.join(", "));
-        let mut t = take("t")?.ok_or_else(|| missing("t"))?;
+        let (mut q, qg, mut tau) = table.joint_series(robot)?;
+        let mut t = match (table.take("t")?, robot.record_rate) {
+            (Some(t), None) => t,
+            (None, Some(rate)) => (0..q[0].len()).map(|k| k as f64 / rate).collect(),
+            (Some(_), Some(rate)) => {
+                return Err(format!(
+                    "the record has a column `t` and the description a [record] rate = {}: give one of them",
+                    crate::number_format::number_text(rate)
+                ));
+            }
+            (None, None) => return Err(table.missing("t")),
+        };
+        table.check_lengths(t.len())?;
         if robot.record_time == super::RecordTime::Regular {
             check_time(&t)?;
-        }
-        let (mut q, mut qg, mut tau) = (Vec::new(), Vec::new(), Vec::new());
-        for (joint, description) in robot.model.chain.joints.iter().zip(&robot.joints) {
-            let j = &joint.name;
-            q.push(take(&format!("q_{j}"))?.ok_or_else(|| missing(&format!("q_{j}")))?);
-            qg.push(take(&format!("qg_{j}"))?);
-            let effort = match take(&format!("tau_{j}"))? {
-                Some(tau) => tau,
-                None => {
-                    let vir = take(&format!("vir_{j}"))?
-                        .ok_or_else(|| missing(&format!("tau_{j}` or `vir_{j}")))?;
-                    let gtau = description.gtau.ok_or_else(|| {
-                        format!("column `vir_{j}` needs joint `{j}`'s `gtau` in the robot description (or give `tau_{j}`)")
-                    })?;
-                    vir.iter().map(|v| v * gtau).collect()
-                }
-            };
-            tau.push(effort);
-        }
-        for &i in used.borrow().iter() {
-            if columns[i].len() != t.len() {
-                return Err(format!(
-                    "column `{}` has {} samples, `t` has {}",
-                    names[i],
-                    columns[i].len(),
-                    t.len()
-                ));
-            }
         }
         let mut qg = every_reference_or_none(&robot.model.chain.joint_names(), qg)?;
         let notes = match robot.record_time {
@@ -289,6 +246,101 @@ impl RobotData {
             out.push('\n');
         }
         out
+    }
+}
+
+/// A record's columns by name, and which were read (their lengths are checked together).
+struct NamedColumns<'a> {
+    names: &'a [&'a str],
+    columns: &'a [Vec<f64>],
+    one_joint: bool,
+    used: std::cell::RefCell<Vec<usize>>,
+}
+
+/// Each joint's position, reference (if given) and effort.
+type JointSeries = (Vec<Vec<f64>>, Vec<Option<Vec<f64>>>, Vec<Vec<f64>>);
+
+impl NamedColumns<'_> {
+    /// The column `name` (or its one-joint alias), checked finite and in range; None when
+    /// the record has none.
+    fn take(&self, name: &str) -> Result<Option<Vec<f64>>, String> {
+        let alias = self.one_joint.then(|| one_joint_alias(name)).flatten();
+        let names = self.names;
+        let Some(i) = names
+            .iter()
+            .position(|n| *n == name)
+            .or_else(|| alias.and_then(|a| names.iter().position(|n| *n == a)))
+        else {
+            return Ok(None);
+        };
+        self.used.borrow_mut().push(i);
+        let column = &self.columns[i];
+        if let Some(k) = column.iter().position(|v| !v.is_finite()) {
+            return Err(format!(
+                "column `{}`, sample {}: expected a finite number, found {}",
+                names[i],
+                k + 1,
+                column[k]
+            ));
+        }
+        let limit = crate::dataset::MAX_ABS_VALUE;
+        if let Some(k) = column.iter().position(|v| v.abs() > limit) {
+            return Err(format!(
+                "column `{}`, sample {}: value {:e} is out of range (|x| ≤ {limit:e} expected: are the units s, rad or m, and N·m or N?)",
+                names[i],
+                k + 1,
+                column[k]
+            ));
+        }
+        Ok(Some(column.clone()))
+    }
+
+    fn missing(&self, name: &str) -> String {
+        format!(
+            "no column `{name}`; the data have {}",
+            self.names.join(", ")
+        )
+    }
+
+    /// Every joint's position, reference and effort (`vir_` times the joint's gτ).
+    fn joint_series(&self, robot: &RobotDescription) -> Result<JointSeries, String> {
+        let (mut q, mut qg, mut tau) = (Vec::new(), Vec::new(), Vec::new());
+        for (joint, description) in robot.model.chain.joints.iter().zip(&robot.joints) {
+            let j = &joint.name;
+            q.push(
+                self.take(&format!("q_{j}"))?
+                    .ok_or_else(|| self.missing(&format!("q_{j}")))?,
+            );
+            qg.push(self.take(&format!("qg_{j}"))?);
+            let effort = match self.take(&format!("tau_{j}"))? {
+                Some(tau) => tau,
+                None => {
+                    let vir = self
+                        .take(&format!("vir_{j}"))?
+                        .ok_or_else(|| self.missing(&format!("tau_{j}` or `vir_{j}")))?;
+                    let gtau = description.gtau.ok_or_else(|| {
+                        format!("column `vir_{j}` needs joint `{j}`'s `gtau` in the robot description (or give `tau_{j}`)")
+                    })?;
+                    vir.iter().map(|v| v * gtau).collect()
+                }
+            };
+            tau.push(effort);
+        }
+        Ok((q, qg, tau))
+    }
+
+    /// Every column read has `samples` values.
+    fn check_lengths(&self, samples: usize) -> Result<(), String> {
+        for &i in self.used.borrow().iter() {
+            if self.columns[i].len() != samples {
+                return Err(format!(
+                    "column `{}` has {} samples, `t` has {samples}",
+                    self.names[i],
+                    self.columns[i].len()
+                ));
+            }
+        }
+        Ok(())
     }
 }
 

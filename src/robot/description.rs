@@ -61,7 +61,12 @@ struct RawDescription {
 struct RawRecord {
     /// `regular` (irregular time stamps refused, the default) or `resample`.
     time: Option<String>,
+    /// The sample rate, Hz, of a record without a `t` column.
+    rate: Option<f64>,
 }
+
+/// The highest sample rate `[record] rate` takes, Hz.
+pub const MAX_RECORD_RATE: f64 = 1e6;
 
 /// How a record's time stamps are taken.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -166,6 +171,8 @@ pub struct RobotDescription {
     pub joints: Vec<JointDescription>,
     /// How its records' time stamps are taken.
     pub record_time: RecordTime,
+    /// The sample rate of its records that have no `t` column, Hz (`[record] rate`).
+    pub record_rate: Option<f64>,
 }
 
 impl RobotDescription {
@@ -259,12 +266,20 @@ impl RobotDescription {
                 )));
             }
         };
+        if let Some(rate) = raw.record.rate
+            && !(rate > 0.0 && rate <= MAX_RECORD_RATE)
+        {
+            return Err(data_error(format!(
+                "[record] rate = {rate}: expected a sample rate above 0 and at most {MAX_RECORD_RATE:e} Hz"
+            )));
+        }
         Ok(RobotDescription {
             path: path.to_path_buf(),
             urdf,
             model: RobotModel::new(chain, terms),
             joints,
             record_time,
+            record_rate: raw.record.rate,
         })
     }
 }
