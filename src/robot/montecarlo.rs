@@ -160,29 +160,46 @@ fn one_run(
         format!("Monte Carlo run, seed {seed}"),
     )?;
     let (settings, iteration) = (&config.settings, &config.iteration);
+    let asked = |m: Method| config.methods.contains(&m);
     // IV and DIDIM asked together share their LS and first simulation, as `identify` does
     // (each result is its run alone's: tests/robot_methods.rs).
-    let (mut iv_shared, mut didim_shared) =
-        if config.methods.contains(&Method::Iv) && config.methods.contains(&Method::Didim) {
+    let (mut iv, mut didim) = match (asked(Method::Iv), asked(Method::Didim)) {
+        (true, true) => {
             let (iv, didim) = identify_robot_iv_and_didim(robot, base, &data, settings, iteration);
             (Some(iv), Some(didim))
-        } else {
-            (None, None)
-        };
+        }
+        (iv, didim) => (
+            iv.then(|| identify_robot_iv(robot, base, &data, settings, iteration)),
+            didim.then(|| identify_robot_didim(robot, base, &data, settings, iteration)),
+        ),
+    };
+    // LS is where IV and DIDIM start: taken from their run when one ran (the same solve).
+    let mut ls = asked(Method::Ls).then(|| match (&iv, &didim) {
+        (Some(Ok(run)), _) => Ok(run.ls.clone()),
+        (_, Some(Ok(run))) => Ok(run.ls.clone()),
+        _ => identify_robot_ls(&robot.model, base, &data, settings),
+    });
+    let mut aiv = asked(Method::Aiv)
+        .then(|| identify_robot_aiv(robot, base, &data, settings, iteration, &config.noise_model));
     let mut outcomes = Vec::with_capacity(config.methods.len());
     for method in &config.methods {
+        // Each was run above; a method listed twice is run again.
         let outcome = match method {
-            Method::Ls => identify_robot_ls(&robot.model, base, &data, settings)
+            Method::Ls => ls
+                .take()
+                .unwrap_or_else(|| identify_robot_ls(&robot.model, base, &data, settings))
                 .map(|e| (StopReason::Direct, e.theta, e.std)),
-            Method::Iv => iv_shared
+            Method::Iv => iv
                 .take()
                 .unwrap_or_else(|| identify_robot_iv(robot, base, &data, settings, iteration))
                 .map(|r| (r.stop, r.iv.theta, r.iv.std)),
-            Method::Aiv => {
-                identify_robot_aiv(robot, base, &data, settings, iteration, &config.noise_model)
-                    .map(|r| (r.stop, r.aiv.theta, r.aiv.std))
-            }
-            Method::Didim => didim_shared
+            Method::Aiv => aiv
+                .take()
+                .unwrap_or_else(|| {
+                    identify_robot_aiv(robot, base, &data, settings, iteration, &config.noise_model)
+                })
+                .map(|r| (r.stop, r.aiv.theta, r.aiv.std)),
+            Method::Didim => didim
                 .take()
                 .unwrap_or_else(|| identify_robot_didim(robot, base, &data, settings, iteration))
                 .map(|r| (r.stop, r.didim.theta, r.didim.std)),
