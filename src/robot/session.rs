@@ -16,7 +16,7 @@ use super::options::RobotOptions;
 use super::stepper::{LsOnRows, RobotProblem, RobotStepper, StepperState};
 use super::verdict::{Candidate, RobotVerdict, robot_verdict};
 use crate::error::{Error, Result};
-use crate::estimation::CovarianceForm;
+use crate::estimation::{CovarianceForm, StopReason};
 use crate::method::Method;
 use crate::smoothing::SlopeAlignment;
 
@@ -307,12 +307,14 @@ impl RobotSession {
 
     /// Whether `method` started and stopped.
     pub fn stopped(&self, method: Method) -> bool {
-        self.index_of(method).is_ok_and(|k| {
-            self.steppers[k]
-                .1
-                .as_ref()
-                .is_some_and(RobotStepper::stopped)
-        })
+        self.stop_of(method).is_some()
+    }
+
+    /// Why `method` stopped and after how many iterations, if it started and stopped.
+    pub fn stop_of(&self, method: Method) -> Option<(StopReason, usize)> {
+        let k = self.index_of(method).ok()?;
+        let stepper = self.steppers[k].1.as_ref().filter(|s| s.stopped())?;
+        Some((stepper.stop_reason(), stepper.iterations()))
     }
 
     /// What every method shows now.

@@ -16,7 +16,6 @@ use crate::robot::data::RobotData;
 use crate::robot::description::RobotDescription;
 use crate::robot::options::RobotOptions;
 use crate::robot::session::{RobotSession, RobotSnapshot, RobotTuning};
-use crate::robot::stepper::StepperState;
 
 /// What the app asks of the engine.
 #[derive(Debug, Clone, PartialEq)]
@@ -156,19 +155,13 @@ impl RobotEngine {
 
     /// The answer to a step or a run of a method that has stopped, as the axis gives it.
     fn stopped_already(&self, method: Method) -> Option<RobotReply> {
-        let session = self.session.as_ref().filter(|s| s.stopped(method))?;
-        let snapshot = session.snapshot();
-        let shown = snapshot.methods.iter().find(|m| m.method == method)?;
-        let Some(StepperState::Stopped(reason)) = &shown.state else {
-            return None;
-        };
-        let reason = reason.name();
+        let (reason, iterations) = self.session.as_ref()?.stop_of(method)?;
         Some(RobotReply::Said {
             generation: self.generation,
             message: format!(
-                "{} has stopped ({reason}) after {} iterations; x restarts it from LS",
+                "{} has stopped ({}) after {iterations} iterations; x restarts it from LS",
                 method.title(),
-                shown.history.len() - 1
+                reason.name()
             ),
             running: self.running.clone(),
         })
