@@ -179,51 +179,43 @@ fn expand_groups(path: &str) -> Vec<String> {
         .collect()
 }
 
-/// Every path in `line` that starts at `crate::`, `super::` or `self::`.
-fn paths_in(line: &str) -> Vec<String> {
+/// Every path in `line` that starts at `start` (`crate::`, `child::`) where a path can
+/// start: `$crate::` in a macro, and the inside of a longer word or path, are not paths.
+fn paths_from(line: &str, start: &str) -> Vec<String> {
     let mut out = Vec::new();
-    for start in ["crate::", "super::", "self::"] {
-        let mut from = 0;
-        while let Some(i) = line[from..].find(start) {
-            let at = from + i;
-            from = at + start.len();
-            let before = line[..at].chars().next_back();
-            // `$crate::` in a macro, and the inside of a longer word or path, are not paths.
-            if before.is_some_and(|c| c.is_alphanumeric() || c == '_' || c == '$' || c == ':') {
-                continue;
-            }
-            let path: String = line[at..]
-                .chars()
-                .take_while(|c| c.is_alphanumeric() || *c == '_' || *c == ':')
-                .collect();
-            out.push(path.trim_end_matches(':').to_string());
+    let mut from = 0;
+    while let Some(i) = line[from..].find(start) {
+        let at = from + i;
+        from = at + start.len();
+        let before = line[..at].chars().next_back();
+        if before.is_some_and(|c| c.is_alphanumeric() || c == '_' || c == '$' || c == ':') {
+            continue;
         }
+        let path: String = line[at..]
+            .chars()
+            .take_while(|c| c.is_alphanumeric() || *c == '_' || *c == ':')
+            .collect();
+        out.push(path.trim_end_matches(':').to_string());
     }
     out
+}
+
+/// Every path in `line` that starts at `crate::`, `super::` or `self::`.
+fn paths_in(line: &str) -> Vec<String> {
+    ["crate::", "super::", "self::"]
+        .iter()
+        .flat_map(|start| paths_from(line, start))
+        .collect()
 }
 
 /// Every path in `line` that starts at one of `children` (a module's own submodules, which
 /// it names without a prefix: `use value::format;`), written from `self::`.
 fn child_paths_in(line: &str, children: &BTreeSet<String>) -> Vec<String> {
-    let mut out = Vec::new();
-    for child in children {
-        let start = format!("{child}::");
-        let mut from = 0;
-        while let Some(i) = line[from..].find(&start) {
-            let at = from + i;
-            from = at + start.len();
-            let before = line[..at].chars().next_back();
-            if before.is_some_and(|c| c.is_alphanumeric() || c == '_' || c == '$' || c == ':') {
-                continue;
-            }
-            let path: String = line[at..]
-                .chars()
-                .take_while(|c| c.is_alphanumeric() || *c == '_' || *c == ':')
-                .collect();
-            out.push(format!("self::{}", path.trim_end_matches(':')));
-        }
-    }
-    out
+    children
+        .iter()
+        .flat_map(|child| paths_from(line, &format!("{child}::")))
+        .map(|path| format!("self::{path}"))
+        .collect()
 }
 
 /// The direct submodules of `module` among `modules`, by their last name.
