@@ -158,27 +158,45 @@ fn offset_warnings(robot: &RobotDescription, estimate: &RobotEstimate) -> Vec<Ro
         .collect()
 }
 
-/// Each joint whose loop rings.
-fn ringing_warnings(robot: &RobotDescription, estimate: &RobotEstimate) -> Vec<RobotWarning> {
+/// A warning `code` for each joint whose share in `shares` (a fraction) is above `limit`;
+/// `message` says it of the joint's name and the share in %.
+fn joints_above(
+    robot: &RobotDescription,
+    shares: &[f64],
+    limit: f64,
+    code: &'static str,
+    message: impl Fn(&str, f64) -> String,
+) -> Vec<RobotWarning> {
     robot
         .model
         .chain
         .joints
         .iter()
-        .zip(&estimate.effort_above_passband)
-        .filter(|(_, share)| **share > RINGING_SHARE)
+        .zip(shares)
+        .filter(|(_, share)| **share > limit)
         .map(|(j, share)| RobotWarning {
-            code: "loop_rings",
+            code,
             joint: j.name.clone(),
-            message: format!(
-                "joint `{}`: {:.0} % of its effort's variance is above the decimate filter's pass band: \
-                 the sampled loop rings (its gains are too high for the joint's inertia at this rate), \
-                 and its estimates are not to be trusted",
-                j.name,
-                100.0 * share
-            ),
+            message: message(&j.name, 100.0 * share),
         })
         .collect()
+}
+
+/// Each joint whose loop rings.
+fn ringing_warnings(robot: &RobotDescription, estimate: &RobotEstimate) -> Vec<RobotWarning> {
+    joints_above(
+        robot,
+        &estimate.effort_above_passband,
+        RINGING_SHARE,
+        "loop_rings",
+        |joint, pct| {
+            format!(
+                "joint `{joint}`: {pct:.0} % of its effort's variance is above the decimate filter's pass band: \
+                 the sampled loop rings (its gains are too high for the joint's inertia at this rate), \
+                 and its estimates are not to be trusted"
+            )
+        },
+    )
 }
 
 /// The share of a joint's effort that, left unexplained by LS, is warned of (issue 33 names
@@ -187,25 +205,19 @@ pub const MAX_UNEXPLAINED_SHARE: f64 = 0.2;
 
 /// Each joint whose effort LS leaves more than [`MAX_UNEXPLAINED_SHARE`] of unexplained.
 fn unexplained_warnings(robot: &RobotDescription, estimate: &RobotEstimate) -> Vec<RobotWarning> {
-    robot
-        .model
-        .chain
-        .joints
-        .iter()
-        .zip(&estimate.joint_unexplained)
-        .filter(|(_, share)| **share > MAX_UNEXPLAINED_SHARE)
-        .map(|(j, share)| RobotWarning {
-            code: "effort_unexplained",
-            joint: j.name.clone(),
-            message: format!(
-                "joint `{}`: the model leaves {:.0} % of its effort unexplained (‖residual‖/‖effort‖ on its rows): \
+    joints_above(
+        robot,
+        &estimate.joint_unexplained,
+        MAX_UNEXPLAINED_SHARE,
+        "effort_unexplained",
+        |joint, pct| {
+            format!(
+                "joint `{joint}`: the model leaves {pct:.0} % of its effort unexplained (‖residual‖/‖effort‖ on its rows): \
                  above a slow motion the filters' band may hold mostly noise (try a lower fq and fp), or its terms \
-                 miss a force (an offset, a Coulomb law by direction, a spring); its estimates are not to be trusted",
-                j.name,
-                100.0 * share
-            ),
-        })
-        .collect()
+                 miss a force (an offset, a Coulomb law by direction, a spring); its estimates are not to be trusted"
+            )
+        },
+    )
 }
 
 /// A method's own warnings: its simulation floored the estimate's inertia matrix (IV, AIV,
