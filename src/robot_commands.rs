@@ -19,7 +19,7 @@ use idim::robot::data::RobotData;
 use idim::robot::excitation::{FourierExcitation, fourier_reference};
 use idim::robot::identify::{RobotEstimate, identify_robot_ls};
 use idim::robot::instrumental::{
-    RobotDidimRun, RobotIvRun, identify_robot_didim, identify_robot_iv, identify_robot_iv_and_didim,
+    RobotDidimRun, RobotIvRun, identify_robot_iv_didim_asked, ls_of_runs,
 };
 use idim::robot::mc_records::{header_of, jsonl_text, read_robot_jsonl};
 use idim::robot::montecarlo::{RobotMcConfig, robot_mc_runs, robot_mc_summary};
@@ -214,15 +214,9 @@ fn run_robot_methods(
 ) -> Result<RobotRuns> {
     let (settings, iteration) = (options.settings_for(robot, data.ts())?, options.iteration);
     let asked = |m: Method| methods.contains(&m);
-    let iv_and_didim = || match (asked(Method::Iv), asked(Method::Didim)) {
-        (true, true) => {
-            let (iv, didim) = identify_robot_iv_and_didim(robot, base, data, &settings, &iteration);
-            (Some(iv), Some(didim))
-        }
-        (iv, didim) => rayon::join(
-            || iv.then(|| identify_robot_iv(robot, base, data, &settings, &iteration)),
-            || didim.then(|| identify_robot_didim(robot, base, data, &settings, &iteration)),
-        ),
+    let iv_and_didim = || {
+        let asked = (asked(Method::Iv), asked(Method::Didim));
+        identify_robot_iv_didim_asked(robot, base, data, &settings, &iteration, asked)
     };
     let aiv = || {
         asked(Method::Aiv)
@@ -231,10 +225,9 @@ fn run_robot_methods(
     let ((iv, didim), aiv) = rayon::join(iv_and_didim, aiv);
     // IV and DIDIM start from the LS of the same rows: take theirs rather than solve again;
     // without them (or when both failed) LS runs here, and its error fails the command.
-    let ls = match (&iv, &didim) {
-        (Some(Ok(run)), _) => run.ls.clone(),
-        (_, Some(Ok(run))) => run.ls.clone(),
-        _ => identify_robot_ls(&robot.model, base, data, &settings)?,
+    let ls = match ls_of_runs(iv.as_ref(), didim.as_ref()) {
+        Some(ls) => ls,
+        None => identify_robot_ls(&robot.model, base, data, &settings)?,
     };
     let mut failures = Vec::new();
     let (iv, aiv, didim) = (

@@ -91,6 +91,38 @@ pub fn identify_robot_iv_and_didim(
     }
 }
 
+/// IV's and DIDIM's runs as asked (`iv`, `didim`): together when both are, sharing LS and
+/// the first simulation ([`identify_robot_iv_and_didim`]), else each alone, on both cores.
+pub fn identify_robot_iv_didim_asked(
+    robot: &RobotDescription,
+    base: &BaseParameters,
+    data: &RobotData,
+    settings: &RobotSettings,
+    iteration: &RobotIteration,
+    (iv, didim): (bool, bool),
+) -> (Option<Result<RobotIvRun>>, Option<Result<RobotDidimRun>>) {
+    if iv && didim {
+        let (iv, didim) = identify_robot_iv_and_didim(robot, base, data, settings, iteration);
+        return (Some(iv), Some(didim));
+    }
+    rayon::join(
+        || iv.then(|| identify_robot_iv(robot, base, data, settings, iteration)),
+        || didim.then(|| identify_robot_didim(robot, base, data, settings, iteration)),
+    )
+}
+
+/// The LS IV and DIDIM started from, when either ran (the LS of the same rows).
+pub fn ls_of_runs(
+    iv: Option<&Result<RobotIvRun>>,
+    didim: Option<&Result<RobotDidimRun>>,
+) -> Option<RobotEstimate> {
+    match (iv, didim) {
+        (Some(Ok(run)), _) => Some(run.ls.clone()),
+        (_, Some(Ok(run))) => Some(run.ls.clone()),
+        _ => None,
+    }
+}
+
 /// `method` run to its stop from LS, with at least one iteration.
 pub(crate) fn stepped_to_stop(method: Method, problem: RobotProblem<'_>) -> Result<RobotStepper> {
     at_least_one_iteration(RobotStepper::start(method, problem)?.run(problem)?)

@@ -18,7 +18,8 @@ use super::base_parameters::BaseParameters;
 use super::description::RobotDescription;
 use super::identify::{RobotSettings, identify_robot_ls};
 use super::instrumental::{
-    RobotIteration, identify_robot_didim, identify_robot_iv, identify_robot_iv_and_didim,
+    RobotIteration, identify_robot_didim, identify_robot_iv, identify_robot_iv_didim_asked,
+    ls_of_runs,
 };
 use super::simulate::{Stepping, simulate_experiment};
 use crate::error::Result;
@@ -163,21 +164,18 @@ fn one_run(
     let asked = |m: Method| config.methods.contains(&m);
     // IV and DIDIM asked together share their LS and first simulation, as `identify` does
     // (each result is its run alone's: tests/robot_methods.rs).
-    let (mut iv, mut didim) = match (asked(Method::Iv), asked(Method::Didim)) {
-        (true, true) => {
-            let (iv, didim) = identify_robot_iv_and_didim(robot, base, &data, settings, iteration);
-            (Some(iv), Some(didim))
-        }
-        (iv, didim) => (
-            iv.then(|| identify_robot_iv(robot, base, &data, settings, iteration)),
-            didim.then(|| identify_robot_didim(robot, base, &data, settings, iteration)),
-        ),
-    };
+    let (mut iv, mut didim) = identify_robot_iv_didim_asked(
+        robot,
+        base,
+        &data,
+        settings,
+        iteration,
+        (asked(Method::Iv), asked(Method::Didim)),
+    );
     // LS is where IV and DIDIM start: taken from their run when one ran (the same solve).
-    let mut ls = asked(Method::Ls).then(|| match (&iv, &didim) {
-        (Some(Ok(run)), _) => Ok(run.ls.clone()),
-        (_, Some(Ok(run))) => Ok(run.ls.clone()),
-        _ => identify_robot_ls(&robot.model, base, &data, settings),
+    let mut ls = asked(Method::Ls).then(|| match ls_of_runs(iv.as_ref(), didim.as_ref()) {
+        Some(ls) => Ok(ls),
+        None => identify_robot_ls(&robot.model, base, &data, settings),
     });
     let mut aiv = asked(Method::Aiv)
         .then(|| identify_robot_aiv(robot, base, &data, settings, iteration, &config.noise_model));
