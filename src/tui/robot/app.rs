@@ -642,7 +642,7 @@ impl RobotApp {
         let before = self.tuning.clone();
         // A joint's own cut-off starts from the shared one.
         let shared = match knob {
-            RobotKnob::JointFp => self.knob_number(RobotKnob::Fp).unwrap_or(self.tuning.fp),
+            RobotKnob::JointFp => self.shared_fp(),
             _ => self.tuning.fq,
         };
         let from = self.knob_number(knob).unwrap_or(shared);
@@ -672,6 +672,14 @@ impl RobotApp {
             false,
         );
         self.recompute()
+    }
+
+    /// The shared decimate cut-off in force: fp, or the one a given nd makes, 0.8·(fs/2)/nd.
+    fn shared_fp(&self) -> f64 {
+        match self.tuning.nd {
+            Some(nd) => crate::signal::DECIMATE_EDGE * self.nyquist / nd as f64,
+            None => self.tuning.fp,
+        }
     }
 
     /// The shared decimation factor: as given, else found from fp (as the batch finds it).
@@ -808,10 +816,7 @@ impl RobotApp {
         let (kp, kv) = t.gains[self.joint];
         Some(match knob {
             RobotKnob::Fq => t.fq,
-            RobotKnob::Fp => match t.nd {
-                Some(nd) => crate::signal::DECIMATE_EDGE * self.nyquist / nd as f64,
-                None => t.fp,
-            },
+            RobotKnob::Fp => self.shared_fp(),
             RobotKnob::Nd => self.decimation() as f64,
             RobotKnob::LowSpeed => t.low_speed,
             RobotKnob::MaxIter => t.max_iter as f64,
@@ -855,10 +860,10 @@ impl RobotApp {
         match knob {
             RobotKnob::Fq => format!("{} Hz", crate::number_format::number_text(t.fq)),
             RobotKnob::Fp => match t.nd {
-                Some(nd) => format!(
+                Some(_) => format!(
                     "{} Hz (nd)",
                     crate::number_format::number_text(crate::number_format::round_to_significant(
-                        crate::signal::DECIMATE_EDGE * self.nyquist / nd as f64,
+                        self.shared_fp(),
                         4
                     ))
                 ),
