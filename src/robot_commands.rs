@@ -114,6 +114,17 @@ pub fn simulate(args: &SimulateArgs, robot_path: &Path) -> Result<()> {
             );
         }
     }
+    let (data, header) = match &robot.transmission {
+        Some(transmission) => {
+            let mut header = header;
+            header.push(
+                "motor side: the positions, references and efforts are the motors' (the description's [transmission]), as the robot logs them"
+                    .to_string(),
+            );
+            (data.on_motor_side(transmission), header)
+        }
+        None => (data, header),
+    };
     crate::write_atomically(&args.out, data.to_csv(&joints, &header).as_bytes())?;
     eprintln!(
         "wrote {samples} samples of {} joints to {} (base regressor condition number {condition:.1})",

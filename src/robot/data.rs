@@ -157,8 +157,21 @@ impl RobotData {
         Self::from_named_columns(&names, columns, robot, &path.display().to_string()).map_err(bad)
     }
 
-    /// Reads a robot data file, CSV or MAT by its extension.
+    /// Reads a robot data file, CSV or MAT by its extension; or, when the description says
+    /// where the signals are (`[record.q]`, …), the files it names in the folder `path` (or
+    /// in the folder of the file `path`).
     pub fn load(path: &Path, robot: &RobotDescription) -> Result<Self> {
+        if let Some(layout) = &robot.record_layout {
+            let (names, columns) = layout.read(path)?;
+            let names: Vec<&str> = names.iter().map(String::as_str).collect();
+            let source = path.display().to_string();
+            return Self::from_named_columns(&names, columns, robot, &source).map_err(|what| {
+                Error::Data {
+                    path: path.to_path_buf(),
+                    what,
+                }
+            });
+        }
         let extension = path
             .extension()
             .and_then(|e| e.to_str())
@@ -184,7 +197,7 @@ impl RobotData {
             one_joint: robot.model.chain.dof() == 1,
             used: std::cell::RefCell::new(Vec::new()),
         };
-        let (mut q, qg, mut tau) = table.joint_series(robot)?;
+        let (mut q, mut qg, mut tau) = table.joint_series(robot)?;
         let mut t = match (table.take("t")?, robot.record_rate) {
             (Some(t), None) => t,
             (None, Some(rate)) => (0..q[0].len()).map(|k| k as f64 / rate).collect(),
@@ -197,6 +210,9 @@ impl RobotData {
             (None, None) => return Err(table.missing("t")),
         };
         table.check_lengths(t.len())?;
+        if let Some(transmission) = &robot.transmission {
+            on_joint_side(transmission, &mut q, &mut qg, &mut tau);
+        }
         if robot.record_time == super::RecordTime::Regular {
             check_time(&t)?;
         }
@@ -216,6 +232,18 @@ impl RobotData {
             tau,
             notes,
         })
+    }
+
+    /// The record a motor-side logger writes of these joint-side data: positions,
+    /// references and efforts through `transmission` the other way.
+    pub fn on_motor_side(&self, transmission: &super::transmission::Transmission) -> RobotData {
+        let mut data = self.clone();
+        transmission.motor_positions(&mut data.q);
+        if let Some(qg) = &mut data.qg {
+            transmission.motor_positions(qg);
+        }
+        transmission.motor_efforts(&mut data.tau);
+        data
     }
 
     /// The data as CSV, `header` lines first as comments, with `tau_` columns.
@@ -341,6 +369,24 @@ impl NamedColumns<'_> {
             }
         }
         Ok(())
+    }
+}
+
+/// A motor-side record's positions, references and efforts turned into the joints'.
+fn on_joint_side(
+    transmission: &super::transmission::Transmission,
+    q: &mut [Vec<f64>],
+    qg: &mut [Option<Vec<f64>>],
+    tau: &mut [Vec<f64>],
+) {
+    transmission.joint_positions(q);
+    transmission.joint_efforts(tau);
+    if qg.iter().all(Option::is_some) {
+        let mut references: Vec<Vec<f64>> = qg.iter_mut().map(|r| r.take().unwrap_or_default()).collect();
+        transmission.joint_positions(&mut references);
+        for (slot, r) in qg.iter_mut().zip(references) {
+            *slot = Some(r);
+        }
     }
 }
 

@@ -22,10 +22,11 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use nalgebra::Vector3;
+use nalgebra::{DMatrix, Vector3};
 use serde::Deserialize;
 
-use super::model::RobotModel;
+use super::model::{MotorTerms, RobotModel};
+use super::transmission::Transmission;
 use super::urdf::read_chain;
 use crate::error::{Error, Result};
 use crate::model::{Term, parse_terms};
@@ -53,6 +54,30 @@ struct RawDescription {
     joints: BTreeMap<String, RawJoint>,
     #[serde(default)]
     record: RawRecord,
+    transmission: Option<RawTransmission>,
+}
+
+/// A motor-side record's transmission (`[transmission]`, see [`super::transmission`]).
+#[derive(Debug, Default, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawTransmission {
+    /// The reduction ratios, motor turns per joint turn, in the chain's order.
+    ratio: Option<Vec<f64>>,
+    /// The whole matrix (motor angles = matrix · joint angles), rows the motors.
+    matrix: Option<Vec<Vec<f64>>>,
+    /// Added to each joint's angle after the conversion.
+    offset: Option<Vec<f64>>,
+    /// A coupled motor's own terms, under the name of the joint it drives.
+    #[serde(default)]
+    motor: BTreeMap<String, RawMotor>,
+}
+
+/// A motor's own terms and their values for simulation.
+#[derive(Debug, Default, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawMotor {
+    terms: String,
+    values: Option<BTreeMap<String, f64>>,
 }
 
 /// How the record is read (`[record]`).
@@ -63,6 +88,11 @@ struct RawRecord {
     time: Option<String>,
     /// The sample rate, Hz, of a record without a `t` column.
     rate: Option<f64>,
+    /// Where each signal is in the record's own files ([`super::record_layout`]).
+    t: Option<super::record_layout::RawTime>,
+    q: Option<super::record_layout::RawSignal>,
+    qg: Option<super::record_layout::RawSignal>,
+    tau: Option<super::record_layout::RawSignal>,
 }
 
 /// The highest sample rate `[record] rate` takes, Hz.
@@ -173,6 +203,12 @@ pub struct RobotDescription {
     pub record_time: RecordTime,
     /// The sample rate of its records that have no `t` column, Hz (`[record] rate`).
     pub record_rate: Option<f64>,
+    /// Where the signals are in the record's own files, when the description says.
+    pub record_layout: Option<super::record_layout::RecordLayout>,
+    /// How a motor-side record's signals become the joints', when it is motor-side.
+    pub transmission: Option<super::transmission::Transmission>,
+    /// The coupled motors' terms' values for simulation, as `model.motor_terms`.
+    pub motor_values: Vec<Vec<f64>>,
 }
 
 impl RobotDescription {
@@ -180,9 +216,12 @@ impl RobotDescription {
     /// values, in [`RobotModel::parameter_names`]' order.
     pub fn true_parameters(&self) -> Vec<f64> {
         let mut theta = Vec::with_capacity(self.model.parameter_count());
-        for (joint, d) in self.model.chain.joints.iter().zip(&self.joints) {
+        for (j, (joint, d)) in self.model.chain.joints.iter().zip(&self.joints).enumerate() {
             theta.extend(joint.body.dynamic_parameters());
             theta.extend(&d.values);
+            if let Some(m) = self.model.motor_terms.iter().position(|m| m.joint == j) {
+                theta.extend(&self.motor_values[m]);
+            }
         }
         theta
     }
@@ -273,15 +312,120 @@ impl RobotDescription {
                 "[record] rate = {rate}: expected a sample rate above 0 and at most {MAX_RECORD_RATE:e} Hz"
             )));
         }
+        let joint_names = chain.joint_names();
+        let record_layout = record_layout_of(&raw.record)
+            .checked(&joint_names)
+            .map_err(data_error)?;
+        let (transmission, motors) = match &raw.transmission {
+            Some(t) => transmission_of(t, &joint_names).map_err(data_error)?,
+            None => (None, Vec::new()),
+        };
+        let (motor_terms, motor_values) = motors.into_iter().unzip();
         Ok(RobotDescription {
             path: path.to_path_buf(),
             urdf,
-            model: RobotModel::new(chain, terms),
+            model: RobotModel::new(chain, terms).with_motor_terms(motor_terms),
             joints,
             record_time,
             record_rate: raw.record.rate,
+            record_layout,
+            transmission,
+            motor_values,
         })
     }
+}
+
+fn record_layout_of(raw: &RawRecord) -> super::record_layout::RawLayout {
+    super::record_layout::RawLayout {
+        t: raw.t.clone(),
+        q: raw.q.clone(),
+        qg: raw.qg.clone(),
+        tau: raw.tau.clone(),
+    }
+}
+
+/// A coupled motor's terms with their values for simulation.
+type MotorDescription = (MotorTerms, Vec<f64>);
+
+/// The transmission and its motors' terms; the error names the key.
+fn transmission_of(
+    raw: &RawTransmission,
+    joints: &[String],
+) -> Result<(Option<Transmission>, Vec<MotorDescription>), String> {
+    let n = joints.len();
+    let offset = raw.offset.clone().unwrap_or_else(|| vec![0.0; n]);
+    if offset.len() != n {
+        return Err(format!(
+            "[transmission] offset: expected {n} numbers, one per moving joint ({}), found {}",
+            joints.join(", "),
+            offset.len()
+        ));
+    }
+    let matrix = match (&raw.ratio, &raw.matrix) {
+        (Some(ratio), None) if ratio.len() == n => DMatrix::from_diagonal(&ratio.clone().into()),
+        (Some(ratio), None) => {
+            return Err(format!(
+                "[transmission] ratio: expected {n} numbers, one per moving joint ({}), found {}",
+                joints.join(", "),
+                ratio.len()
+            ));
+        }
+        (None, Some(rows)) => {
+            if rows.len() != n || rows.iter().any(|r| r.len() != n) {
+                let lengths: Vec<String> = rows.iter().map(|r| r.len().to_string()).collect();
+                return Err(format!(
+                    "[transmission] matrix: expected {n} rows of {n} numbers (rows the motors, columns the joints {}), found rows of {}",
+                    joints.join(", "),
+                    if lengths.is_empty() { "none".to_string() } else { lengths.join(", ") }
+                ));
+            }
+            DMatrix::from_fn(n, n, |i, j| rows[i][j])
+        }
+        (Some(_), Some(_)) => {
+            return Err("[transmission]: give `ratio` (a diagonal transmission) or `matrix`, not both".into());
+        }
+        (None, None) => {
+            return Err("[transmission]: expected `ratio` (motor turns per joint turn, one per joint) or `matrix`".into());
+        }
+    };
+    let transmission =
+        Transmission::new(matrix, offset).map_err(|e| format!("[transmission]: {e}"))?;
+    let motors = raw
+        .motor
+        .iter()
+        .map(|(name, motor)| motor_description(name, motor, joints, &transmission))
+        .collect::<Result<Vec<_>, String>>()?;
+    Ok((Some(transmission), motors))
+}
+
+/// One coupled motor's terms (`[transmission.motor.NAME]`).
+fn motor_description(
+    name: &str,
+    raw: &RawMotor,
+    joints: &[String],
+    transmission: &Transmission,
+) -> Result<MotorDescription, String> {
+    let section = format!("[transmission.motor.{name}]");
+    let joint = joints.iter().position(|j| j == name).ok_or_else(|| {
+        format!(
+            "{section}: a motor is named by the joint it drives; the moving joints are {}",
+            joints.join(", ")
+        )
+    })?;
+    let terms = parse_terms(&raw.terms).map_err(|e| format!("{section} terms: {e}"))?;
+    if terms.contains(&Term::Inertia) {
+        return Err(format!(
+            "{section} terms: a motor's rotor inertia is `armature` (on the motor's velocity)"
+        ));
+    }
+    let values =
+        term_values(&format!("motor {name}"), &terms, raw.values.as_ref()).map_err(|e| format!("{section}: {e}"))?;
+    let motor = MotorTerms {
+        joint,
+        weights: transmission.motor_velocity_weights(joint),
+        terms,
+    };
+    Ok((motor, values))
 }
 
 fn joint_description(name: &str, raw: &RawJoint) -> Result<JointDescription, String> {

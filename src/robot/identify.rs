@@ -359,9 +359,26 @@ pub(crate) fn blocks_of_motion(
                 &data.tau[j],
                 &columns[j],
                 (&motion[j][0], &motion[j][1]),
+                &coupled_motor_speeds(model, motion, j),
                 settings,
                 &decimators[j],
             )
+        })
+        .collect()
+}
+
+/// The velocities of the coupled motors that turn with joint j (their Coulomb columns
+/// reach its rows): u̇ = Σᵢ wᵢ q̇ᵢ of each.
+fn coupled_motor_speeds(model: &RobotModel, motion: &[[Vec<f64>; 3]], j: usize) -> Vec<Vec<f64>> {
+    model
+        .motor_terms
+        .iter()
+        .filter(|m| m.weights.iter().any(|(i, _)| *i == j))
+        .map(|m| {
+            let samples = motion[j][1].len();
+            (0..samples)
+                .map(|k| m.weights.iter().map(|&(i, w)| w * motion[i][1][k]).sum())
+                .collect()
         })
         .collect()
 }
@@ -513,7 +530,8 @@ pub(crate) fn base_columns(
 }
 
 /// For each joint, the base columns its row of the regressor can be non-zero in: those
-/// whose leading parameter is of a body the joint carries, or one of the joint's terms.
+/// whose leading parameter is of a body the joint carries, or one of the joint's terms (or
+/// of a motor's that turns with the joint).
 fn reached_columns(model: &RobotModel, base: &BaseParameters) -> Vec<Vec<usize>> {
     let chain = &model.chain;
     let layout = model.layout();
@@ -536,7 +554,7 @@ fn reached_columns(model: &RobotModel, base: &BaseParameters) -> Vec<Vec<usize>>
                     if is_body {
                         carries(j, owner)
                     } else {
-                        owner == j
+                        layout.term_reaches(p.leading, j)
                     }
                 })
                 .map(|(c, _)| c)
@@ -580,6 +598,7 @@ pub(crate) fn joint_rows(
     tau: &[f64],
     columns: &[Vec<f64>],
     (position, velocity): (&[f64], &[f64]),
+    motor_speeds: &[Vec<f64>],
     settings: &RobotSettings,
     decimator: &Decimator,
 ) -> Result<JointRows> {
@@ -589,9 +608,26 @@ pub(crate) fn joint_rows(
     let decimated = decimator.apply_columns(&series)?;
     let speed = decimator.subsample(trim(velocity, b, b));
     let at = decimator.subsample(trim(position, b, b));
-    let top = speed.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    // A row is kept where the joint, and every coupled motor turning with it, moves at
+    // least low_speed of its top speed: where the regressor's sign and the plant's smooth
+    // sign agree.
+    let mut speeds = vec![speed.clone()];
+    speeds.extend(
+        motor_speeds
+            .iter()
+            .map(|u| decimator.subsample(trim(u, b, b))),
+    );
+    let tops: Vec<f64> = speeds
+        .iter()
+        .map(|s| s.iter().fold(0.0_f64, |m, v| m.max(v.abs())))
+        .collect();
     let keep: Vec<usize> = (0..speed.len())
-        .filter(|&k| speed[k].abs() >= settings.low_speed * top)
+        .filter(|&k| {
+            speeds
+                .iter()
+                .zip(&tops)
+                .all(|(s, top)| s[k].abs() >= settings.low_speed * top)
+        })
         .collect();
     let mut decimated = decimated.into_iter();
     let all_y = decimated.next().unwrap_or_default();

@@ -4,6 +4,11 @@
 //! τⱼ = Σᵢ Wⱼᵢ(q, q̇, q̈) χᵢ + Σₖ φⱼₖ(qⱼ, q̇ⱼ, q̈ⱼ) θⱼₖ: the parameters are laid out joint by
 //! joint, the ten standard parameters of the joint's body first, then its terms' columns,
 //! each named `<param>.<joint>` (`Izz.shoulder_pan_joint`, `Fv.shoulder_pan_joint`).
+//!
+//! A coupled transmission's motor adds its own terms ([`MotorTerms`]): they act on the
+//! motor's velocity, u = Σⱼ wⱼ q̇ⱼ, and reach every joint it turns with (wⱼ f on joint j).
+//! Their columns follow the terms of the motor's own joint, named with an `m`
+//! (`Iam.joint_6`: motor 6's inertia, as FIGAROH's `Iam6`).
 
 use nalgebra::DMatrix;
 
@@ -18,6 +23,9 @@ use crate::model::{Column, ColumnKind, Motion, Term, sgn};
 pub(crate) struct ColumnLayout {
     offsets: Vec<usize>,
     kinds: Vec<Vec<ColumnKind>>,
+    /// Per joint, the columns of the motor terms after its own: their first column, the
+    /// motor's velocity weights and the columns' kinds.
+    motors: Vec<Option<(usize, Vec<(usize, f64)>, Vec<ColumnKind>)>>,
     count: usize,
 }
 
@@ -33,6 +41,39 @@ impl ColumnLayout {
         let joint = self.offsets.partition_point(|&o| o <= index) - 1;
         (joint, index - self.offsets[joint] < 10)
     }
+
+    /// Whether joint j's row of the regressor can be non-zero in the column `index` of a
+    /// term (its own joint's, or a motor's that turns with joint j).
+    pub(crate) fn term_reaches(&self, index: usize, j: usize) -> bool {
+        let (owner, _) = self.owner(index);
+        match &self.motors[owner] {
+            Some((start, weights, _)) if index >= *start => {
+                weights.iter().any(|(joint, _)| *joint == j)
+            }
+            _ => owner == j,
+        }
+    }
+}
+
+/// A motor's own terms (inertia, friction) on its velocity, when the transmission couples it
+/// to more than its joint.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MotorTerms {
+    /// The joint the motor drives (its row of the transmission).
+    pub joint: usize,
+    /// The motor's velocity on the joint side: (joint, weight), u = Σⱼ wⱼ q̇ⱼ.
+    pub weights: Vec<(usize, f64)>,
+    pub terms: Vec<Term>,
+}
+
+/// A motor's motion (u, u̇, ü) at the joints' motion, from its velocity `weights`.
+pub(crate) fn motor_motion(
+    weights: &[(usize, f64)],
+    (q, qd, qdd): (&[f64], &[f64], &[f64]),
+) -> (f64, f64, f64) {
+    weights.iter().fold((0.0, 0.0, 0.0), |(u, ud, udd), &(j, w)| {
+        (u + w * q[j], ud + w * qd[j], udd + w * qdd[j])
+    })
 }
 
 /// The chain and each moving joint's terms.
@@ -41,25 +82,63 @@ pub struct RobotModel {
     pub chain: Chain,
     /// Per moving joint, in the chain's order.
     pub joint_terms: Vec<Vec<Term>>,
+    /// The coupled motors' own terms, at most one entry per joint.
+    pub motor_terms: Vec<MotorTerms>,
 }
 
 impl RobotModel {
     pub fn new(chain: Chain, joint_terms: Vec<Vec<Term>>) -> Self {
         assert_eq!(chain.dof(), joint_terms.len(), "terms for every joint");
-        RobotModel { chain, joint_terms }
+        RobotModel {
+            chain,
+            joint_terms,
+            motor_terms: Vec::new(),
+        }
     }
 
-    /// The columns of joint j's terms, with the units of its kind of joint.
-    pub fn joint_columns(&self, j: usize) -> Vec<Column> {
+    /// This model with the coupled motors' own terms.
+    pub fn with_motor_terms(self, motor_terms: Vec<MotorTerms>) -> Self {
+        RobotModel {
+            motor_terms,
+            ..self
+        }
+    }
+
+    /// The motor terms of joint j's motor, if it has any.
+    pub fn motor_of(&self, j: usize) -> Option<&MotorTerms> {
+        self.motor_terms.iter().find(|m| m.joint == j)
+    }
+
+    /// The columns of joint j's own terms (not its motor's).
+    fn own_columns(&self, j: usize) -> Vec<Column> {
         let kind = self.chain.joints[j].kind;
-        self.joint_terms[j]
-            .iter()
-            .flat_map(|t| t.columns())
-            .map(|c| Column {
-                unit: joint_unit(&c.unit, kind),
-                ..c
-            })
-            .collect()
+        with_joint_units(self.joint_terms[j].iter().flat_map(|t| t.columns()), kind)
+    }
+
+    /// The columns of joint j's motor's own terms, named with an `m` (`Iam`, `Fvm`).
+    fn motor_columns(&self, j: usize) -> Vec<Column> {
+        let kind = self.chain.joints[j].kind;
+        let Some(motor) = self.motor_of(j) else {
+            return Vec::new();
+        };
+        let columns = motor.terms.iter().flat_map(|t| t.columns()).map(|c| Column {
+            name: format!("{}m", c.name),
+            ..c
+        });
+        with_joint_units(columns, kind)
+    }
+
+    /// The columns of joint j's terms, its motor's after its own, with the units of its
+    /// kind of joint.
+    pub fn joint_columns(&self, j: usize) -> Vec<Column> {
+        let mut columns = self.own_columns(j);
+        columns.extend(self.motor_columns(j));
+        columns
+    }
+
+    /// How many of joint j's term columns are its own (the rest are its motor's).
+    pub fn own_column_count(&self, j: usize) -> usize {
+        self.own_columns(j).len()
     }
 
     /// Where joint j's parameters start.
@@ -116,18 +195,27 @@ impl RobotModel {
     /// Where each joint's parameters start and its terms' column kinds: what
     /// [`RobotModel::regressor_in`] needs at every sample, found once.
     pub(crate) fn layout(&self) -> ColumnLayout {
+        let kind_of = |columns: Vec<Column>| columns.iter().map(|c| c.kind).collect::<Vec<_>>();
         let kinds: Vec<Vec<ColumnKind>> = (0..self.chain.dof())
-            .map(|j| self.joint_columns(j).iter().map(|c| c.kind).collect())
+            .map(|j| kind_of(self.own_columns(j)))
             .collect();
         let mut offsets = Vec::with_capacity(kinds.len());
+        let mut motors = Vec::with_capacity(kinds.len());
         let mut at = 0;
-        for joint in &kinds {
+        for (j, own) in kinds.iter().enumerate() {
             offsets.push(at);
-            at += 10 + joint.len();
+            at += 10 + own.len();
+            motors.push(self.motor_of(j).map(|m| {
+                let motor_kinds = kind_of(self.motor_columns(j));
+                let start = at;
+                at += motor_kinds.len();
+                (start, m.weights.clone(), motor_kinds)
+            }));
         }
         ColumnLayout {
             offsets,
             kinds,
+            motors,
             count: at,
         }
     }
@@ -167,6 +255,16 @@ impl RobotModel {
                 w[(j, layout.offsets[j] + 10 + k)] = kind.value(&motion);
             }
         }
+        for (start, weights, kinds) in layout.motors.iter().flatten() {
+            let (u, ud, udd) = motor_motion(weights, (q, qd, qdd));
+            let motion = Motion::pointwise(u, ud, udd, sgn(ud));
+            for (k, kind) in kinds.iter().enumerate() {
+                let value = kind.value(&motion);
+                for &(j, weight) in weights {
+                    w[(j, start + k)] = weight * value;
+                }
+            }
+        }
     }
 
     /// The parameters of the URDF's bodies with every joint term zero, in order.
@@ -178,6 +276,16 @@ impl RobotModel {
         }
         out
     }
+}
+
+/// Axis terms' columns with the units of a joint of `kind`.
+fn with_joint_units(columns: impl Iterator<Item = Column>, kind: JointKind) -> Vec<Column> {
+    columns
+        .map(|c| Column {
+            unit: joint_unit(&c.unit, kind),
+            ..c
+        })
+        .collect()
 }
 
 /// An axis term's unit on a joint of `kind`: a revolute joint's efforts are torques and its

@@ -8,6 +8,9 @@
 //! take a smooth sign, tanh(q̇/ε), so that the fixed-step integration stays stable; the
 //! identification's regressor keeps sgn q̇, and the low-speed cut keeps the rows where the
 //! two differ out of the estimates.
+//!
+//! A coupled motor's own terms act on its velocity u = wᵀq̇: its inertia adds Iₘ w wᵀ to the
+//! inertia matrix, its other terms' force f adds w f to the efforts.
 
 use nalgebra::{DMatrix, DVector};
 
@@ -26,6 +29,8 @@ pub struct RobotPlant {
     chain: Chain,
     /// Per joint, its columns and their parameters.
     terms: Vec<Vec<(ColumnKind, f64)>>,
+    /// The coupled motors': velocity weights, columns and parameters.
+    motors: Vec<(Vec<(usize, f64)>, Vec<(ColumnKind, f64)>)>,
     smooth_sign: f64,
     /// When set, an inertia matrix that is not positive definite has its eigenvalues raised
     /// to this share of its largest instead of failing (the instruments' plant: an
@@ -53,23 +58,28 @@ impl RobotPlant {
         }
         let mut bodies = Vec::with_capacity(10 * model.chain.dof());
         let mut terms = Vec::with_capacity(model.chain.dof());
+        let mut motors = Vec::new();
         let mut at = 0;
         for j in 0..model.chain.dof() {
             bodies.extend_from_slice(&theta[at..at + 10]);
             at += 10;
             let columns = model.joint_columns(j);
-            terms.push(
-                columns
-                    .iter()
-                    .zip(&theta[at..at + columns.len()])
-                    .map(|(c, &p)| (c.kind, p))
-                    .collect(),
-            );
+            let mut valued: Vec<(ColumnKind, f64)> = columns
+                .iter()
+                .zip(&theta[at..at + columns.len()])
+                .map(|(c, &p)| (c.kind, p))
+                .collect();
+            let motor_columns = valued.split_off(model.own_column_count(j));
+            if let Some(motor) = model.motor_of(j) {
+                motors.push((motor.weights.clone(), motor_columns));
+            }
+            terms.push(valued);
             at += columns.len();
         }
         Ok(RobotPlant {
             chain: model.chain.with_standard_parameters(&bodies),
             terms,
+            motors,
             smooth_sign,
             inertia_floor: None,
         })
@@ -109,6 +119,7 @@ impl RobotPlant {
                 for j in 0..n {
                     mass[(j, j)] += self.joint_terms(j, q[j], 0.0).0;
                 }
+                self.add_motor_terms(mass, &mut bias, (q, &rest));
                 let eigen = mass.clone().symmetric_eigen();
                 let smallest = eigen.eigenvalues.imin();
                 (eigen.eigenvalues[smallest] <= 0.0)
@@ -127,6 +138,25 @@ impl RobotPlant {
                 ColumnKind::Acceleration => (ia + p, f),
                 kind => (ia, f + p * kind.value(&motion)),
             })
+    }
+
+    /// The coupled motors' terms at (q, q̇): their inertias added to `mass`, their other
+    /// terms' efforts subtracted from `free` (the efforts left to accelerate the joints).
+    fn add_motor_terms(&self, mass: &mut DMatrix<f64>, free: &mut [f64], (q, qd): (&[f64], &[f64])) {
+        for (weights, columns) in &self.motors {
+            let (u, ud, _) = super::model::motor_motion(weights, (q, qd, qd));
+            let motion = Motion::pointwise(u, ud, 0.0, (ud / self.smooth_sign).tanh());
+            let (inertia, force) = columns.iter().fold((0.0, 0.0), |(ia, f), (kind, p)| match kind {
+                ColumnKind::Acceleration => (ia + p, f),
+                kind => (ia, f + p * kind.value(&motion)),
+            });
+            for &(i, wi) in weights {
+                free[i] -= wi * force;
+                for &(j, wj) in weights {
+                    mass[(i, j)] += inertia * wi * wj;
+                }
+            }
+        }
     }
 
     /// The joint accelerations under the efforts `tau` at (q, q̇).
@@ -163,6 +193,7 @@ impl RobotPlant {
             mass[(j, j)] += armature;
             out[j] = tau[j] - out[j] - effort;
         }
+        self.add_motor_terms(mass, out, (q, qd));
         // nalgebra factors the matrix it is given in place: lend it the buffer, and take
         // the factor back as the next call's buffer.
         let mut buffer = std::mem::replace(factor, DMatrix::zeros(0, 0));

@@ -1,0 +1,264 @@
+//! A record read as its logger wrote it: which file holds each signal, under which column
+//! names, in which scale (`[record.q]`, `[record.tau]`, `[record.qg]`, `[record.t]` in the
+//! robot description).
+//!
+//! Why: a measured log is rarely idim's own CSV. The Stäubli TX40's record is two files,
+//! the motors' positions in one and their torques in the other, each with the columns
+//! `Joint_1…Joint_6` and no time; another logger writes milliseconds, or currents that a
+//! drive gain turns into torques. Described once, the record is read as it is, with no
+//! conversion script: each signal's columns are taken from their file, scaled, and handed
+//! to the same checks as idim's own columns (`q_<joint>`, `tau_<joint>`, …).
+//!
+//! ```toml
+//! [record]
+//! rate = 5000                               # the files have no time column
+//! [record.q]
+//! file = "pos_read_data.csv"                # relative to the data folder given on the command line
+//! columns = ["Joint_1", "Joint_2", "Joint_3", "Joint_4", "Joint_5", "Joint_6"]   # chain order
+//! [record.tau]
+//! file = "curr_data.csv"
+//! columns = ["Joint_1", "Joint_2", "Joint_3", "Joint_4", "Joint_5", "Joint_6"]
+//! scale = 1.0                               # or one per joint: a drive's current-to-torque gain
+//! ```
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+
+use crate::error::{Error, Result};
+
+/// One signal's columns as the description gives them.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawSignal {
+    file: String,
+    columns: Vec<String>,
+    scale: Option<RawScale>,
+}
+
+/// The time column as the description gives it.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct RawTime {
+    file: String,
+    column: String,
+    scale: Option<f64>,
+}
+
+/// One scale for every joint's column, or one each.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(untagged)]
+pub(crate) enum RawScale {
+    One(f64),
+    Each(Vec<f64>),
+}
+
+/// The signals' sections of `[record]`.
+#[derive(Debug, Default, Clone)]
+pub(crate) struct RawLayout {
+    pub t: Option<RawTime>,
+    pub q: Option<RawSignal>,
+    pub qg: Option<RawSignal>,
+    pub tau: Option<RawSignal>,
+}
+
+/// Where one of idim's columns (`q_<joint>`, `t`, …) is in a record's files.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ColumnSource {
+    /// idim's name of the column.
+    pub name: String,
+    /// The file, relative to the data folder.
+    pub file: String,
+    /// The column's name in that file.
+    pub column: String,
+    /// What its values are multiplied by.
+    pub scale: f64,
+}
+
+/// A record's layout: idim's columns and where each is read from.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RecordLayout {
+    pub columns: Vec<ColumnSource>,
+}
+
+impl RawLayout {
+    /// The layout for the moving `joints` (chain order), or None when the description
+    /// names no files; the error names the section and what is wrong.
+    pub(crate) fn checked(&self, joints: &[String]) -> Result<Option<RecordLayout>, String> {
+        let (q, tau) = match (&self.q, &self.tau) {
+            (None, None) if self.qg.is_none() && self.t.is_none() => return Ok(None),
+            (Some(q), Some(tau)) => (q, tau),
+            (None, _) => return Err("[record.q] is missing: a described record names the file and columns of the positions".into()),
+            (_, None) => return Err("[record.tau] is missing: a described record names the file and columns of the efforts".into()),
+        };
+        let mut columns = Vec::new();
+        if let Some(t) = &self.t {
+            let scale = t.scale.unwrap_or(1.0);
+            check_scale("[record.t] scale", scale)?;
+            check_file("[record.t]", &t.file)?;
+            columns.push(ColumnSource {
+                name: "t".into(),
+                file: t.file.clone(),
+                column: t.column.clone(),
+                scale,
+            });
+        }
+        for (signal, raw) in [("q", Some(q)), ("qg", self.qg.as_ref()), ("tau", Some(tau))] {
+            if let Some(raw) = raw {
+                columns.extend(signal_columns(signal, raw, joints)?);
+            }
+        }
+        Ok(Some(RecordLayout { columns }))
+    }
+}
+
+/// One signal's column for each joint.
+fn signal_columns(
+    signal: &str,
+    raw: &RawSignal,
+    joints: &[String],
+) -> Result<Vec<ColumnSource>, String> {
+    let section = format!("[record.{signal}]");
+    check_file(&section, &raw.file)?;
+    if raw.columns.len() != joints.len() {
+        return Err(format!(
+            "{section} columns: expected {} names, one per moving joint in the chain's order ({}), found {}",
+            joints.len(),
+            joints.join(", "),
+            raw.columns.len()
+        ));
+    }
+    let scales = match &raw.scale {
+        None => vec![1.0; joints.len()],
+        Some(RawScale::One(s)) => vec![*s; joints.len()],
+        Some(RawScale::Each(each)) if each.len() == joints.len() => each.clone(),
+        Some(RawScale::Each(each)) => {
+            return Err(format!(
+                "{section} scale: expected one number, or {} (one per joint), found {}",
+                joints.len(),
+                each.len()
+            ));
+        }
+    };
+    for s in &scales {
+        check_scale(&format!("{section} scale"), *s)?;
+    }
+    Ok(joints
+        .iter()
+        .zip(&raw.columns)
+        .zip(scales)
+        .map(|((joint, column), scale)| ColumnSource {
+            name: format!("{signal}_{joint}"),
+            file: raw.file.clone(),
+            column: column.clone(),
+            scale,
+        })
+        .collect())
+}
+
+fn check_scale(key: &str, scale: f64) -> Result<(), String> {
+    if scale.is_finite() && scale != 0.0 && scale.abs() <= 1e12 {
+        Ok(())
+    } else {
+        Err(format!(
+            "{key}: expected a finite, non-zero number of magnitude at most 1e12, found {scale}"
+        ))
+    }
+}
+
+/// A record's file is named relative to the data folder, and stays inside it.
+fn check_file(section: &str, file: &str) -> Result<(), String> {
+    let path = Path::new(file);
+    if file.is_empty() || path.is_absolute() {
+        return Err(format!(
+            "{section} file = {file:?}: expected a file name relative to the data folder given on the command line"
+        ));
+    }
+    Ok(())
+}
+
+impl RecordLayout {
+    /// Reads the layout's columns from their files under `data` (a folder, or one of the
+    /// files, whose folder is taken): (idim's names, their scaled values).
+    pub fn read(&self, data: &Path) -> Result<(Vec<String>, Vec<Vec<f64>>)> {
+        let folder = if data.is_dir() {
+            data.to_path_buf()
+        } else {
+            data.parent().unwrap_or(Path::new("")).to_path_buf()
+        };
+        let mut by_file: BTreeMap<&str, Vec<&ColumnSource>> = BTreeMap::new();
+        for c in &self.columns {
+            by_file.entry(c.file.as_str()).or_default().push(c);
+        }
+        let mut names = Vec::new();
+        let mut values = Vec::new();
+        for (file, sources) in by_file {
+            let path = folder.join(file);
+            let mut table = read_columns(&path, &sources)?;
+            for source in sources {
+                let column = table.take(&source.column).unwrap_or_default();
+                names.push(source.name.clone());
+                values.push(column.iter().map(|v| v * source.scale).collect());
+            }
+        }
+        Ok((names, values))
+    }
+
+    /// The files the layout reads, each once, in the order first named.
+    pub fn files(&self) -> Vec<&str> {
+        let mut files: Vec<&str> = Vec::new();
+        for c in &self.columns {
+            if !files.contains(&c.file.as_str()) {
+                files.push(&c.file);
+            }
+        }
+        files
+    }
+}
+
+/// The named columns of one CSV file.
+fn read_columns(
+    path: &PathBuf,
+    sources: &[&ColumnSource],
+) -> Result<crate::csv_table::NumericTable> {
+    let bad = |what: String| Error::Data {
+        path: path.clone(),
+        what,
+    };
+    // One file's column given for two signals is a slip of the description.
+    for (i, s) in sources.iter().enumerate() {
+        if sources[..i].iter().any(|o| o.column == s.column) {
+            return Err(bad(format!(
+                "column `{}` is named for both {} and {}: each signal has its own column",
+                s.column,
+                sources[..i]
+                    .iter()
+                    .find(|o| o.column == s.column)
+                    .map_or("", |o| o.name.as_str()),
+                s.name
+            )));
+        }
+    }
+    let bytes = crate::dataset::read_bounded(path)?;
+    let text = String::from_utf8(bytes).map_err(|e| {
+        bad(format!(
+            "not UTF-8 text at byte {} (expected CSV)",
+            e.utf8_error().valid_up_to()
+        ))
+    })?;
+    let wanted: Vec<&str> = sources.iter().map(|s| s.column.as_str()).collect();
+    crate::csv_table::read_numeric_table(
+        &text,
+        |name| wanted.contains(&name),
+        |names| match wanted.iter().find(|w| !names.iter().any(|n| n == *w)) {
+            Some(w) => Err(format!(
+                "no column `{w}` (the description's [record] names it); the header has {}",
+                names.join(", ")
+            )),
+            None => Ok(()),
+        },
+        crate::csv_table::Numbers::Finite,
+    )
+    .map_err(bad)
+}

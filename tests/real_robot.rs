@@ -1,0 +1,367 @@
+//! Real robots' records read as they come: the logger's own files and column names, no time
+//! column, motor-side positions and currents through a coupled transmission, a coupled
+//! motor's own terms; and the Stäubli TX40's measured record (FIGAROH's examples) read with
+//! `data/robots/tx40.toml`, against FIGAROH's published figures.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+
+/// Runs idim in `dir`; its standard output, the run having succeeded.
+fn idim_in(dir: &Path, args: &[&str]) -> String {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_idim"))
+        .current_dir(dir)
+        .args(args)
+        .output()
+        .expect("idim runs");
+    assert!(
+        out.status.success(),
+        "idim {args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).expect("UTF-8")
+}
+
+/// Runs idim in `dir`, which must fail; its standard error.
+fn idim_fails(dir: &Path, args: &[&str]) -> String {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_idim"))
+        .current_dir(dir)
+        .args(args)
+        .output()
+        .expect("idim runs");
+    assert!(!out.status.success(), "idim {args:?} succeeded");
+    String::from_utf8(out.stderr).expect("UTF-8")
+}
+
+/// The columns of an idim CSV (comment lines skipped), by name.
+fn read_csv(path: &Path) -> Vec<(String, Vec<f64>)> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines().filter(|l| !l.starts_with('#'));
+    let names: Vec<String> = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(str::to_string)
+        .collect();
+    let mut columns: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
+    for line in lines {
+        for (c, field) in columns.iter_mut().zip(line.split(',')) {
+            c.push(field.parse().unwrap());
+        }
+    }
+    names.into_iter().zip(columns).collect()
+}
+
+fn column<'a>(table: &'a [(String, Vec<f64>)], name: &str) -> &'a [f64] {
+    &table.iter().find(|(n, _)| n == name).unwrap().1
+}
+
+/// The base parameters' estimates of an `identify --format json` report's first method.
+fn estimates(json: &str) -> Vec<(String, f64, f64)> {
+    let report: serde_json::Value = serde_json::from_str(json).unwrap();
+    report["results"][0]["base_parameters"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| {
+            (
+                p["name"].as_str().unwrap().to_string(),
+                p["value"].as_f64().unwrap(),
+                p["std"].as_f64().unwrap_or(f64::NAN),
+            )
+        })
+        .collect()
+}
+
+/// Each joint's LS residual σ of an `identify --format json` report.
+fn residual_sigmas(json: &str) -> Vec<f64> {
+    let report: serde_json::Value = serde_json::from_str(json).unwrap();
+    report["results"][0]["joints"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|j| j["residual_std"].as_f64().unwrap())
+        .collect()
+}
+
+/// A joint-side record of the planar arm converted by hand to what a motor-side logger
+/// writes — two files, its own column names, `;` in one, currents, no time — reads through
+/// a description of that layout and transmission into the same estimates as the record.
+#[test]
+fn a_motor_side_record_in_the_loggers_own_files_gives_the_joint_side_estimates() {
+    let dir = tempfile::tempdir().unwrap();
+    let arm = common::planar_variant(dir.path(), "arm.toml", &[]);
+    let arm = arm.to_str().unwrap();
+    idim_in(
+        dir.path(),
+        &["simulate", "--robot", arm, "--duration", "4", "--out", "run.csv"],
+    );
+    let run = read_csv(&dir.path().join("run.csv"));
+    let t = column(&run, "t");
+    let rate = (t.len() - 1) as f64 / (t[t.len() - 1] - t[0]);
+    // Motor 2 turns with both joints: motor angles = R (q - offset), R = [[50, 0], [30, 40]];
+    // joint torques = Rᵀ motor torques, so τm2 = τ2/40 and τm1 = (τ1 - 30 τm2)/50; the
+    // drives log currents, τm / gain.
+    let (offset, gain) = ([0.3, -0.2], [0.5, 2.0]);
+    let (q1, q2) = (column(&run, "q_shoulder"), column(&run, "q_elbow"));
+    let (tau1, tau2) = (column(&run, "tau_shoulder"), column(&run, "tau_elbow"));
+    let mut positions = String::from("enc_b;enc_a\n");
+    let mut currents = String::from("note,i_a,i_b\n");
+    for k in 0..t.len() {
+        let (a, b) = (q1[k] - offset[0], q2[k] - offset[1]);
+        positions.push_str(&format!("{:e};{:e}\n", 30.0 * a + 40.0 * b, 50.0 * a));
+        let tm2 = tau2[k] / 40.0;
+        let tm1 = (tau1[k] - 30.0 * tm2) / 50.0;
+        currents.push_str(&format!("x,{:e},{:e}\n", tm1 / gain[0], tm2 / gain[1]));
+    }
+    let log = dir.path().join("log");
+    std::fs::create_dir(&log).unwrap();
+    std::fs::write(log.join("encoders.csv"), positions).unwrap();
+    std::fs::write(log.join("drives.csv"), currents).unwrap();
+    let described = common::planar_variant(
+        dir.path(),
+        "logged.toml",
+        &[(
+            "[defaults]",
+            &format!(
+                "[record]\nrate = {rate}\n[record.q]\nfile = \"encoders.csv\"\ncolumns = [\"enc_a\", \"enc_b\"]\n\
+                 [record.tau]\nfile = \"drives.csv\"\ncolumns = [\"i_a\", \"i_b\"]\nscale = [0.5, 2.0]\n\
+                 [transmission]\nmatrix = [[50, 0], [30, 40]]\noffset = [0.3, -0.2]\n\n[defaults]"
+            ),
+        )],
+    );
+    let ls = ["identify", "--method", "ls", "--format", "json", "--robot"];
+    let direct = estimates(&idim_in(
+        dir.path(),
+        &[&ls[..], &[arm, "run.csv"]].concat(),
+    ));
+    let logged = estimates(&idim_in(
+        dir.path(),
+        &[&ls[..], &[described.to_str().unwrap(), "log"]].concat(),
+    ));
+    assert_eq!(direct.len(), logged.len());
+    for ((name, a, sa), (other, b, _)) in direct.iter().zip(&logged) {
+        assert_eq!(name, other);
+        assert!(
+            (a - b).abs() <= 1e-6 * sa.max(a.abs()),
+            "{name}: {a} from the record, {b} from the motor-side log"
+        );
+    }
+    // One of the files named is the data folder's file as well.
+    let via_file = estimates(&idim_in(
+        dir.path(),
+        &[&ls[..], &[described.to_str().unwrap(), "log/drives.csv"]].concat(),
+    ));
+    assert_eq!(via_file, logged);
+}
+
+/// A coupled motor's own inertia and friction act on its velocity (q̇1 + q̇2 here) and reach
+/// both joints: simulated with them (the record written motor side, as the robot logs it),
+/// they are found again by every method, within three σ.
+#[test]
+fn a_coupled_motors_own_terms_are_identified() {
+    let dir = tempfile::tempdir().unwrap();
+    let coupled = common::planar_variant(
+        dir.path(),
+        "coupled.toml",
+        &[(
+            "[defaults]",
+            "[transmission]\nmatrix = [[20, 0], [20, 20]]\n\
+             [transmission.motor.elbow]\nterms = \"armature + viscous + coulomb\"\n\
+             values = { Ia = 0.03, Fv = 0.5, Fc = 0.4 }\n\n[defaults]",
+        )],
+    );
+    let coupled = coupled.to_str().unwrap();
+    idim_in(
+        dir.path(),
+        &["simulate", "--robot", coupled, "--duration", "20", "--out", "run.csv"],
+    );
+    let header = std::fs::read_to_string(dir.path().join("run.csv")).unwrap();
+    assert!(header.contains("# motor side:"), "the record says it is the motors'");
+    let report = idim_in(
+        dir.path(),
+        &[
+            "identify", "--robot", coupled, "run.csv", "--method", "ls,iv", "--format", "json",
+        ],
+    );
+    let value: serde_json::Value = serde_json::from_str(&report).unwrap();
+    let names: Vec<String> = estimates(&report).into_iter().map(|p| p.0).collect();
+    assert!(
+        names.contains(&"Fvm.elbow".to_string()) && names.contains(&"Fcm.elbow".to_string()),
+        "the motor's friction is identifiable: {names:?}"
+    );
+    let iv = &value["results"][1];
+    assert_eq!(iv["method"], "iv");
+    for p in iv["base_parameters"].as_array().unwrap() {
+        let name = p["name"].as_str().unwrap();
+        if let Some(truth) = match name {
+            "Fvm.elbow" => Some(0.5),
+            "Fcm.elbow" => Some(0.4),
+            _ => None,
+        } {
+            let (estimate, std) = (p["value"].as_f64().unwrap(), p["std"].as_f64().unwrap());
+            assert!(
+                (estimate - truth).abs() < 3.0 * std + 1e-3 * truth,
+                "{name}: {estimate} ± {std}, truth {truth}"
+            );
+        }
+    }
+}
+
+/// What is wrong in a described layout or a transmission is said with the section and the
+/// joints.
+#[test]
+fn a_wrong_layout_or_transmission_names_its_section() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("a.csv"), "x,y\n1,2\n").unwrap();
+    let cases: [(&str, &str); 6] = [
+        (
+            "[record.q]\nfile = \"a.csv\"\ncolumns = [\"x\"]\n[record.tau]\nfile = \"a.csv\"\ncolumns = [\"x\", \"y\"]\n",
+            "[record.q] columns: expected 2 names, one per moving joint in the chain's order (shoulder, elbow), found 1",
+        ),
+        (
+            "[record.q]\nfile = \"a.csv\"\ncolumns = [\"x\", \"y\"]\n",
+            "[record.tau] is missing",
+        ),
+        (
+            "[record.q]\nfile = \"a.csv\"\ncolumns = [\"x\", \"z\"]\n[record.tau]\nfile = \"a.csv\"\ncolumns = [\"x\", \"y\"]\n",
+            "column `x` is named for both",
+        ),
+        (
+            "[transmission]\nmatrix = [[1, 2], [2, 4]]\n",
+            "[transmission]: the matrix is singular",
+        ),
+        (
+            "[transmission]\nratio = [10]\n",
+            "[transmission] ratio: expected 2 numbers, one per moving joint (shoulder, elbow), found 1",
+        ),
+        (
+            "[transmission]\nratio = [10, 10]\n[transmission.motor.wrist]\nterms = \"viscous\"\n",
+            "[transmission.motor.wrist]: a motor is named by the joint it drives; the moving joints are shoulder, elbow",
+        ),
+    ];
+    for (i, (section, needle)) in cases.iter().enumerate() {
+        let robot = common::planar_variant(
+            dir.path(),
+            &format!("r{i}.toml"),
+            &[("[defaults]", &format!("{section}\n[defaults]"))],
+        );
+        let error = idim_fails(
+            dir.path(),
+            &["identify", "--robot", robot.to_str().unwrap(), "a.csv", "--method", "ls"],
+        );
+        assert!(error.contains(needle), "case {i}: {error}");
+        assert_eq!(error.trim_end().lines().count(), 1, "one line: {error}");
+    }
+    // A column the file does not have names the file and what it has.
+    let robot = common::planar_variant(
+        dir.path(),
+        "missing.toml",
+        &[(
+            "[defaults]",
+            "[record]\nrate = 1000\n[record.q]\nfile = \"a.csv\"\ncolumns = [\"x\", \"y\"]\n[record.tau]\nfile = \"b.csv\"\ncolumns = [\"i1\", \"i2\"]\n[defaults]",
+        )],
+    );
+    std::fs::write(dir.path().join("b.csv"), "i1,i3\n1,2\n").unwrap();
+    let error = idim_fails(
+        dir.path(),
+        &["identify", "--robot", robot.to_str().unwrap(), ".", "--method", "ls"],
+    );
+    assert!(
+        error.contains("b.csv") && error.contains("no column `i2`") && error.contains("i1, i3"),
+        "{error}"
+    );
+}
+
+/// Environment variable naming the folder of the TX40's record as shipped
+/// (`../shared/real_robots/tx40`).
+const TX40_DIR_VAR: &str = "IDIM_TX40_DIR";
+
+/// The TX40's folder; a missing variable or file fails the test, never skips it.
+fn tx40_dir() -> PathBuf {
+    let dir = std::env::var(TX40_DIR_VAR).unwrap_or_else(|_| {
+        panic!("{TX40_DIR_VAR} is not set: point it at the TX40's record (e.g. ../shared/real_robots/tx40)")
+    });
+    let dir = PathBuf::from(dir);
+    for file in ["pos_read_data.csv", "curr_data.csv", "tx40_mdh_modified.urdf"] {
+        assert!(dir.join(file).is_file(), "{} is missing", dir.join(file).display());
+    }
+    std::fs::canonicalize(dir).unwrap()
+}
+
+/// The project's TX40 description, its URDF path pointed at `tx40_dir()`, written in `dir`;
+/// without the coupled motor's terms when `coupled` is false.
+fn tx40_description(dir: &Path, coupled: bool) -> PathBuf {
+    let text = std::fs::read_to_string(common::repo_file("data/robots/tx40.toml")).unwrap();
+    let shipped = "urdf = \"../../../shared/real_robots/tx40/tx40_mdh_modified.urdf\"";
+    assert!(text.contains(shipped), "the description names the URDF where CI has it");
+    let urdf = tx40_dir().join("tx40_mdh_modified.urdf");
+    let mut text = text.replace(shipped, &format!("urdf = {:?}", urdf.display().to_string()));
+    if !coupled {
+        let at = text.find("[transmission.motor.joint_6]").unwrap();
+        text.truncate(at);
+    }
+    let path = dir.join(if coupled { "tx40.toml" } else { "tx40_uncoupled.toml" });
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+fn base_parameter_count(dir: &Path, robot: &Path) -> usize {
+    let json = idim_in(
+        dir,
+        &["robot", "describe", "--robot", robot.to_str().unwrap(), "--format", "json"],
+    );
+    let value: serde_json::Value = serde_json::from_str(&json).unwrap();
+    value["base_parameters"].as_array().unwrap().len()
+}
+
+/// FIGAROH 1.0.2's LS residual σ per joint on this record at its filters (issue 33).
+const FIGAROH_RESIDUAL_SIGMA: [f64; 6] = [3.87, 4.64, 2.63, 1.09, 4.41, 1.87];
+
+/// The TX40 from its files as shipped: 58 base parameters with the URDF as it is (its π/2
+/// written `1.57079632679`), 61 with the coupled wrist's motor; at FIGAROH's filters the LS
+/// residual σ of every joint at or below FIGAROH's, joints 5 and 6 at most 1.7 and 1.1 N·m
+/// with the coupling, and the coupled motor's friction positive.
+#[test]
+#[ignore = "needs the TX40 record: set IDIM_TX40_DIR (../shared/real_robots/tx40)"]
+fn the_tx40_as_shipped_identifies_below_figaroh() {
+    let dir = tempfile::tempdir().unwrap();
+    let (coupled, uncoupled) = (
+        tx40_description(dir.path(), true),
+        tx40_description(dir.path(), false),
+    );
+    assert_eq!(base_parameter_count(dir.path(), &uncoupled), 58);
+    assert_eq!(base_parameter_count(dir.path(), &coupled), 61);
+    let data = tx40_dir();
+    let data = data.to_str().unwrap();
+    let figaroh = ["--fq", "100", "--nd", "10", "--low-speed", "0"];
+    let run = |robot: &Path| {
+        idim_in(
+            dir.path(),
+            &[
+                &["identify", data, "--robot", robot.to_str().unwrap()][..],
+                &["--method", "ls", "--format", "json"],
+                &figaroh,
+            ]
+            .concat(),
+        )
+    };
+    let without = residual_sigmas(&run(&uncoupled));
+    let with = run(&coupled);
+    let sigmas = residual_sigmas(&with);
+    for (j, ((s, w), f)) in sigmas
+        .iter()
+        .zip(&without)
+        .zip(FIGAROH_RESIDUAL_SIGMA)
+        .enumerate()
+    {
+        assert!(*s <= f && *w <= f, "joint {}: {s} (coupled), {w} against FIGAROH's {f}", j + 1);
+    }
+    assert!(sigmas[4] <= 1.7 && sigmas[5] <= 1.1, "{sigmas:?}");
+    assert!(without[4] > 4.0, "without the coupling joint 5 keeps its residual: {without:?}");
+    for (name, estimate, _) in estimates(&with) {
+        if name == "Fvm.joint_6" || name == "Fcm.joint_6" {
+            assert!(estimate > 0.0, "{name} = {estimate}");
+        }
+    }
+}
