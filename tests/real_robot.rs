@@ -94,7 +94,15 @@ fn a_motor_side_record_in_the_loggers_own_files_gives_the_joint_side_estimates()
     let arm = arm.to_str().unwrap();
     idim_in(
         dir.path(),
-        &["simulate", "--robot", arm, "--duration", "4", "--out", "run.csv"],
+        &[
+            "simulate",
+            "--robot",
+            arm,
+            "--duration",
+            "4",
+            "--out",
+            "run.csv",
+        ],
     );
     let run = read_csv(&dir.path().join("run.csv"));
     let t = column(&run, "t");
@@ -130,11 +138,23 @@ fn a_motor_side_record_in_the_loggers_own_files_gives_the_joint_side_estimates()
             ),
         )],
     );
-    let ls = ["identify", "--method", "ls", "--format", "json", "--robot"];
-    let direct = estimates(&idim_in(
+    // `robot describe` says how the record is read and turned into the joints' signals.
+    let described_text = idim_in(
         dir.path(),
-        &[&ls[..], &[arm, "run.csv"]].concat(),
-    ));
+        &["robot", "describe", "--robot", described.to_str().unwrap()],
+    );
+    for line in [
+        "  drives.csv: tau_shoulder ← i_a × 0.5, tau_elbow ← i_b × 2",
+        "  encoders.csv: q_shoulder ← enc_a, q_elbow ← enc_b",
+        "motor side: joint angles = R⁻¹ · motor angles + offset, joint efforts = Rᵀ · motor efforts (a coupled transmission)",
+    ] {
+        assert!(
+            described_text.contains(line),
+            "no `{line}` in:\n{described_text}"
+        );
+    }
+    let ls = ["identify", "--method", "ls", "--format", "json", "--robot"];
+    let direct = estimates(&idim_in(dir.path(), &[&ls[..], &[arm, "run.csv"]].concat()));
     let logged = estimates(&idim_in(
         dir.path(),
         &[&ls[..], &[described.to_str().unwrap(), "log"]].concat(),
@@ -174,10 +194,21 @@ fn a_coupled_motors_own_terms_are_identified() {
     let coupled = coupled.to_str().unwrap();
     idim_in(
         dir.path(),
-        &["simulate", "--robot", coupled, "--duration", "20", "--out", "run.csv"],
+        &[
+            "simulate",
+            "--robot",
+            coupled,
+            "--duration",
+            "20",
+            "--out",
+            "run.csv",
+        ],
     );
     let header = std::fs::read_to_string(dir.path().join("run.csv")).unwrap();
-    assert!(header.contains("# motor side:"), "the record says it is the motors'");
+    assert!(
+        header.contains("# motor side:"),
+        "the record says it is the motors'"
+    );
     let report = idim_in(
         dir.path(),
         &[
@@ -248,7 +279,14 @@ fn a_wrong_layout_or_transmission_names_its_section() {
         );
         let error = idim_fails(
             dir.path(),
-            &["identify", "--robot", robot.to_str().unwrap(), "a.csv", "--method", "ls"],
+            &[
+                "identify",
+                "--robot",
+                robot.to_str().unwrap(),
+                "a.csv",
+                "--method",
+                "ls",
+            ],
         );
         assert!(error.contains(needle), "case {i}: {error}");
         assert_eq!(error.trim_end().lines().count(), 1, "one line: {error}");
@@ -265,7 +303,14 @@ fn a_wrong_layout_or_transmission_names_its_section() {
     std::fs::write(dir.path().join("b.csv"), "i1,i3\n1,2\n").unwrap();
     let error = idim_fails(
         dir.path(),
-        &["identify", "--robot", robot.to_str().unwrap(), ".", "--method", "ls"],
+        &[
+            "identify",
+            "--robot",
+            robot.to_str().unwrap(),
+            ".",
+            "--method",
+            "ls",
+        ],
     );
     assert!(
         error.contains("b.csv") && error.contains("no column `i2`") && error.contains("i1, i3"),
@@ -283,8 +328,16 @@ fn tx40_dir() -> PathBuf {
         panic!("{TX40_DIR_VAR} is not set: point it at the TX40's record (e.g. ../shared/real_robots/tx40)")
     });
     let dir = PathBuf::from(dir);
-    for file in ["pos_read_data.csv", "curr_data.csv", "tx40_mdh_modified.urdf"] {
-        assert!(dir.join(file).is_file(), "{} is missing", dir.join(file).display());
+    for file in [
+        "pos_read_data.csv",
+        "curr_data.csv",
+        "tx40_mdh_modified.urdf",
+    ] {
+        assert!(
+            dir.join(file).is_file(),
+            "{} is missing",
+            dir.join(file).display()
+        );
     }
     std::fs::canonicalize(dir).unwrap()
 }
@@ -294,14 +347,21 @@ fn tx40_dir() -> PathBuf {
 fn tx40_description(dir: &Path, coupled: bool) -> PathBuf {
     let text = std::fs::read_to_string(common::repo_file("data/robots/tx40.toml")).unwrap();
     let shipped = "urdf = \"../../../shared/real_robots/tx40/tx40_mdh_modified.urdf\"";
-    assert!(text.contains(shipped), "the description names the URDF where CI has it");
+    assert!(
+        text.contains(shipped),
+        "the description names the URDF where CI has it"
+    );
     let urdf = tx40_dir().join("tx40_mdh_modified.urdf");
     let mut text = text.replace(shipped, &format!("urdf = {:?}", urdf.display().to_string()));
     if !coupled {
         let at = text.find("[transmission.motor.joint_6]").unwrap();
         text.truncate(at);
     }
-    let path = dir.join(if coupled { "tx40.toml" } else { "tx40_uncoupled.toml" });
+    let path = dir.join(if coupled {
+        "tx40.toml"
+    } else {
+        "tx40_uncoupled.toml"
+    });
     std::fs::write(&path, text).unwrap();
     path
 }
@@ -309,7 +369,14 @@ fn tx40_description(dir: &Path, coupled: bool) -> PathBuf {
 fn base_parameter_count(dir: &Path, robot: &Path) -> usize {
     let json = idim_in(
         dir,
-        &["robot", "describe", "--robot", robot.to_str().unwrap(), "--format", "json"],
+        &[
+            "robot",
+            "describe",
+            "--robot",
+            robot.to_str().unwrap(),
+            "--format",
+            "json",
+        ],
     );
     let value: serde_json::Value = serde_json::from_str(&json).unwrap();
     value["base_parameters"].as_array().unwrap().len()
@@ -355,10 +422,17 @@ fn the_tx40_as_shipped_identifies_below_figaroh() {
         .zip(FIGAROH_RESIDUAL_SIGMA)
         .enumerate()
     {
-        assert!(*s <= f && *w <= f, "joint {}: {s} (coupled), {w} against FIGAROH's {f}", j + 1);
+        assert!(
+            *s <= f && *w <= f,
+            "joint {}: {s} (coupled), {w} against FIGAROH's {f}",
+            j + 1
+        );
     }
     assert!(sigmas[4] <= 1.7 && sigmas[5] <= 1.1, "{sigmas:?}");
-    assert!(without[4] > 4.0, "without the coupling joint 5 keeps its residual: {without:?}");
+    assert!(
+        without[4] > 4.0,
+        "without the coupling joint 5 keeps its residual: {without:?}"
+    );
     for (name, estimate, _) in estimates(&with) {
         if name == "Fvm.joint_6" || name == "Fcm.joint_6" {
             assert!(estimate > 0.0, "{name} = {estimate}");

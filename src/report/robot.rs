@@ -160,6 +160,8 @@ pub fn describe_table(robot: &RobotDescription, base: &BaseParameters) -> String
         r.gravity
     );
     joints_table(&mut out, &r.joints);
+    record_layout_text(&mut out, robot);
+    transmission_text(&mut out, robot);
     let _ = writeln!(
         out,
         "\nstandard parameters: {} (the URDF's bodies; the joints' terms are 0 until identified)\n",
@@ -197,6 +199,98 @@ pub fn describe_table(robot: &RobotDescription, base: &BaseParameters) -> String
         );
     }
     out
+}
+
+/// Where the description reads each signal from, when it names the record's files.
+use crate::number_format::number_text;
+
+fn record_layout_text(out: &mut String, robot: &RobotDescription) {
+    let Some(layout) = &robot.record_layout else {
+        return;
+    };
+    let _ = writeln!(
+        out,
+        "\nrecord: read from its own files (the description's [record]):"
+    );
+    for file in layout.files() {
+        let read: Vec<String> = layout
+            .columns
+            .iter()
+            .filter(|c| c.file == file)
+            .map(|c| match c.scale {
+                1.0 => format!("{} ← {}", c.name, c.column),
+                scale => format!("{} ← {} × {}", c.name, c.column, number_text(scale)),
+            })
+            .collect();
+        let _ = writeln!(out, "  {file}: {}", read.join(", "));
+    }
+    if let Some(rate) = robot.record_rate {
+        let _ = writeln!(
+            out,
+            "  time: no column, sample k at k / {} Hz",
+            number_text(rate)
+        );
+    }
+}
+
+/// A motor-side record's transmission: the matrix, the offsets, and the coupled motors.
+fn transmission_text(out: &mut String, robot: &RobotDescription) {
+    let Some(t) = &robot.transmission else {
+        return;
+    };
+    let joints = robot.model.chain.joint_names();
+    let _ = writeln!(
+        out,
+        "\nmotor side: joint angles = R⁻¹ · motor angles + offset, joint efforts = Rᵀ · motor efforts{}",
+        if t.is_coupled() {
+            " (a coupled transmission)"
+        } else {
+            ""
+        }
+    );
+    let mut rows = vec![
+        std::iter::once("R (motor \\ joint)".to_string())
+            .chain(joints.iter().cloned())
+            .collect::<Vec<_>>(),
+    ];
+    for (m, joint) in joints.iter().enumerate() {
+        rows.push(
+            std::iter::once(joint.clone())
+                .chain((0..joints.len()).map(|j| number_text(t.matrix()[(m, j)])))
+                .collect(),
+        );
+    }
+    rows.push(
+        std::iter::once("offset".to_string())
+            .chain(t.offset().iter().map(|o| number(*o)))
+            .collect(),
+    );
+    let widths: Vec<usize> = (0..rows[0].len())
+        .map(|c| rows.iter().map(|r| r[c].chars().count()).max().unwrap_or(0))
+        .collect();
+    for row in rows {
+        let cells: Vec<String> = row
+            .iter()
+            .zip(&widths)
+            .map(|(cell, w)| format!("{cell:<w$}"))
+            .collect();
+        let _ = writeln!(out, "  {}", cells.join("  ").trim_end());
+    }
+    for motor in &robot.model.motor_terms {
+        let velocity: Vec<String> = motor
+            .weights
+            .iter()
+            .map(|&(j, w)| format!("{}·q̇({})", number_text(w), joints[j]))
+            .collect();
+        let terms: Vec<&str> = motor.terms.iter().map(|t| t.name()).collect();
+        let _ = writeln!(
+            out,
+            "  motor of {}: {} on its velocity {} (parameters named with an m: Iam, Fvm, Fcm)",
+            joints[motor.joint],
+            terms.join(" + "),
+            velocity.join(" + ")
+        );
+    }
 }
 
 fn joints_table(out: &mut String, joints: &[JointReport<'_>]) {

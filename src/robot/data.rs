@@ -382,7 +382,10 @@ fn on_joint_side(
     transmission.joint_positions(q);
     transmission.joint_efforts(tau);
     if qg.iter().all(Option::is_some) {
-        let mut references: Vec<Vec<f64>> = qg.iter_mut().map(|r| r.take().unwrap_or_default()).collect();
+        let mut references: Vec<Vec<f64>> = qg
+            .iter_mut()
+            .map(|r| r.take().unwrap_or_default())
+            .collect();
         transmission.joint_positions(&mut references);
         for (slot, r) in qg.iter_mut().zip(references) {
             *slot = Some(r);

@@ -376,13 +376,20 @@ fn transmission_of(
                 return Err(format!(
                     "[transmission] matrix: expected {n} rows of {n} numbers (rows the motors, columns the joints {}), found rows of {}",
                     joints.join(", "),
-                    if lengths.is_empty() { "none".to_string() } else { lengths.join(", ") }
+                    if lengths.is_empty() {
+                        "none".to_string()
+                    } else {
+                        lengths.join(", ")
+                    }
                 ));
             }
             DMatrix::from_fn(n, n, |i, j| rows[i][j])
         }
         (Some(_), Some(_)) => {
-            return Err("[transmission]: give `ratio` (a diagonal transmission) or `matrix`, not both".into());
+            return Err(
+                "[transmission]: give `ratio` (a diagonal transmission) or `matrix`, not both"
+                    .into(),
+            );
         }
         (None, None) => {
             return Err("[transmission]: expected `ratio` (motor turns per joint turn, one per joint) or `matrix`".into());
@@ -418,8 +425,8 @@ fn motor_description(
             "{section} terms: a motor's rotor inertia is `armature` (on the motor's velocity)"
         ));
     }
-    let values =
-        term_values(&format!("motor {name}"), &terms, raw.values.as_ref()).map_err(|e| format!("{section}: {e}"))?;
+    let values = term_values(&format!("motor {name}"), &terms, raw.values.as_ref())
+        .map_err(|e| format!("{section}: {e}"))?;
     let motor = MotorTerms {
         joint,
         weights: transmission.motor_velocity_weights(joint),

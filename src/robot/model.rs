@@ -23,9 +23,8 @@ use crate::model::{Column, ColumnKind, Motion, Term, sgn};
 pub(crate) struct ColumnLayout {
     offsets: Vec<usize>,
     kinds: Vec<Vec<ColumnKind>>,
-    /// Per joint, the columns of the motor terms after its own: their first column, the
-    /// motor's velocity weights and the columns' kinds.
-    motors: Vec<Option<(usize, Vec<(usize, f64)>, Vec<ColumnKind>)>>,
+    /// Per joint, the columns of its motor's terms after its own.
+    motors: Vec<Option<PlacedMotor>>,
     count: usize,
 }
 
@@ -47,12 +46,22 @@ impl ColumnLayout {
     pub(crate) fn term_reaches(&self, index: usize, j: usize) -> bool {
         let (owner, _) = self.owner(index);
         match &self.motors[owner] {
-            Some((start, weights, _)) if index >= *start => {
-                weights.iter().any(|(joint, _)| *joint == j)
+            Some(motor) if index >= motor.start => {
+                motor.weights.iter().any(|(joint, _)| *joint == j)
             }
             _ => owner == j,
         }
     }
+}
+
+/// Where a coupled motor's columns are in the layout.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct PlacedMotor {
+    /// Its first column.
+    start: usize,
+    /// Its velocity on the joint side: (joint, weight).
+    weights: Vec<(usize, f64)>,
+    kinds: Vec<ColumnKind>,
 }
 
 /// A motor's own terms (inertia, friction) on its velocity, when the transmission couples it
@@ -71,9 +80,11 @@ pub(crate) fn motor_motion(
     weights: &[(usize, f64)],
     (q, qd, qdd): (&[f64], &[f64], &[f64]),
 ) -> (f64, f64, f64) {
-    weights.iter().fold((0.0, 0.0, 0.0), |(u, ud, udd), &(j, w)| {
-        (u + w * q[j], ud + w * qd[j], udd + w * qdd[j])
-    })
+    weights
+        .iter()
+        .fold((0.0, 0.0, 0.0), |(u, ud, udd), &(j, w)| {
+            (u + w * q[j], ud + w * qd[j], udd + w * qdd[j])
+        })
 }
 
 /// The chain and each moving joint's terms.
@@ -121,10 +132,14 @@ impl RobotModel {
         let Some(motor) = self.motor_of(j) else {
             return Vec::new();
         };
-        let columns = motor.terms.iter().flat_map(|t| t.columns()).map(|c| Column {
-            name: format!("{}m", c.name),
-            ..c
-        });
+        let columns = motor
+            .terms
+            .iter()
+            .flat_map(|t| t.columns())
+            .map(|c| Column {
+                name: format!("{}m", c.name),
+                ..c
+            });
         with_joint_units(columns, kind)
     }
 
@@ -209,7 +224,11 @@ impl RobotModel {
                 let motor_kinds = kind_of(self.motor_columns(j));
                 let start = at;
                 at += motor_kinds.len();
-                (start, m.weights.clone(), motor_kinds)
+                PlacedMotor {
+                    start,
+                    weights: m.weights.clone(),
+                    kinds: motor_kinds,
+                }
             }));
         }
         ColumnLayout {
@@ -255,7 +274,12 @@ impl RobotModel {
                 w[(j, layout.offsets[j] + 10 + k)] = kind.value(&motion);
             }
         }
-        for (start, weights, kinds) in layout.motors.iter().flatten() {
+        for PlacedMotor {
+            start,
+            weights,
+            kinds,
+        } in layout.motors.iter().flatten()
+        {
             let (u, ud, udd) = motor_motion(weights, (q, qd, qdd));
             let motion = Motion::pointwise(u, ud, udd, sgn(ud));
             for (k, kind) in kinds.iter().enumerate() {

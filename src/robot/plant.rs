@@ -23,14 +23,21 @@ use crate::model::{ColumnKind, Motion};
 /// The smooth sign's velocity scale when none is given, in the joint's unit per second.
 pub const DEFAULT_SMOOTH_SIGN: f64 = 1e-2;
 
+/// A coupled motor's velocity weights (joint, w) and its columns with their parameters.
+#[derive(Debug, Clone)]
+struct MotorColumns {
+    weights: Vec<(usize, f64)>,
+    columns: Vec<(ColumnKind, f64)>,
+}
+
 /// The robot at parameters θ, ready to integrate.
 #[derive(Debug, Clone)]
 pub struct RobotPlant {
     chain: Chain,
     /// Per joint, its columns and their parameters.
     terms: Vec<Vec<(ColumnKind, f64)>>,
-    /// The coupled motors': velocity weights, columns and parameters.
-    motors: Vec<(Vec<(usize, f64)>, Vec<(ColumnKind, f64)>)>,
+    /// The coupled motors' terms.
+    motors: Vec<MotorColumns>,
     smooth_sign: f64,
     /// When set, an inertia matrix that is not positive definite has its eigenvalues raised
     /// to this share of its largest instead of failing (the instruments' plant: an
@@ -71,7 +78,10 @@ impl RobotPlant {
                 .collect();
             let motor_columns = valued.split_off(model.own_column_count(j));
             if let Some(motor) = model.motor_of(j) {
-                motors.push((motor.weights.clone(), motor_columns));
+                motors.push(MotorColumns {
+                    weights: motor.weights.clone(),
+                    columns: motor_columns,
+                });
             }
             terms.push(valued);
             at += columns.len();
@@ -142,14 +152,22 @@ impl RobotPlant {
 
     /// The coupled motors' terms at (q, q̇): their inertias added to `mass`, their other
     /// terms' efforts subtracted from `free` (the efforts left to accelerate the joints).
-    fn add_motor_terms(&self, mass: &mut DMatrix<f64>, free: &mut [f64], (q, qd): (&[f64], &[f64])) {
-        for (weights, columns) in &self.motors {
+    fn add_motor_terms(
+        &self,
+        mass: &mut DMatrix<f64>,
+        free: &mut [f64],
+        (q, qd): (&[f64], &[f64]),
+    ) {
+        for MotorColumns { weights, columns } in &self.motors {
             let (u, ud, _) = super::model::motor_motion(weights, (q, qd, qd));
             let motion = Motion::pointwise(u, ud, 0.0, (ud / self.smooth_sign).tanh());
-            let (inertia, force) = columns.iter().fold((0.0, 0.0), |(ia, f), (kind, p)| match kind {
-                ColumnKind::Acceleration => (ia + p, f),
-                kind => (ia, f + p * kind.value(&motion)),
-            });
+            let (inertia, force) =
+                columns
+                    .iter()
+                    .fold((0.0, 0.0), |(ia, f), (kind, p)| match kind {
+                        ColumnKind::Acceleration => (ia + p, f),
+                        kind => (ia, f + p * kind.value(&motion)),
+                    });
             for &(i, wi) in weights {
                 free[i] -= wi * force;
                 for &(j, wj) in weights {

@@ -22,7 +22,7 @@
 //! ```
 
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use serde::Deserialize;
 
@@ -218,12 +218,9 @@ impl RecordLayout {
 }
 
 /// The named columns of one CSV file.
-fn read_columns(
-    path: &PathBuf,
-    sources: &[&ColumnSource],
-) -> Result<crate::csv_table::NumericTable> {
+fn read_columns(path: &Path, sources: &[&ColumnSource]) -> Result<crate::csv_table::NumericTable> {
     let bad = |what: String| Error::Data {
-        path: path.clone(),
+        path: path.to_path_buf(),
         what,
     };
     // One file's column given for two signals is a slip of the description.

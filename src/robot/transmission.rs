@@ -162,7 +162,14 @@ mod tests {
     fn motor_angles_of_known_joint_angles_come_back() {
         let joints = [0.1, 0.2, -0.3, 0.4, 0.5, -0.6];
         // Motor angles written by hand from R: motor 6 = 32·(q5 + q6).
-        let motors = [3.2, 32.0 * (0.2 + FRAC), 45.0 * (-0.3 - FRAC), -48.0 * 0.4, 22.5, -3.2];
+        let motors = [
+            3.2,
+            32.0 * (0.2 + FRAC),
+            45.0 * (-0.3 - FRAC),
+            -48.0 * 0.4,
+            22.5,
+            -3.2,
+        ];
         const FRAC: f64 = std::f64::consts::FRAC_PI_2;
         let mut series: Vec<Vec<f64>> = motors.iter().map(|m| vec![*m]).collect();
         tx40().joint_positions(&mut series);
@@ -186,7 +193,14 @@ mod tests {
     #[test]
     fn the_motor_side_of_the_joint_side_is_the_record() {
         let t = tx40();
-        let motors = vec![vec![1.0], vec![60.0], vec![-80.0], vec![12.0], vec![-3.0], vec![7.0]];
+        let motors = vec![
+            vec![1.0],
+            vec![60.0],
+            vec![-80.0],
+            vec![12.0],
+            vec![-3.0],
+            vec![7.0],
+        ];
         let (mut angles, mut efforts) = (motors.clone(), motors.clone());
         t.joint_positions(&mut angles);
         t.motor_positions(&mut angles);
