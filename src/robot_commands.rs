@@ -68,12 +68,12 @@ pub fn simulate(args: &SimulateArgs, robot_path: &Path) -> Result<()> {
     // rate before the run (a robot takes only the settings every joint shares).
     let raw = crate::commands::raw_settings(&args.plant.raw, args.plant.config.as_deref())?;
     let joints = robot.model.chain.joint_names();
-    let decimators = robot_options(&raw)?
-        .settings_for(&robot, stepping.ts)?
-        .decimators(joints.len())?;
     let samples = (duration / stepping.ts).round() as usize;
     let excitation = args.excitation.excitation(args.excitation_seed);
     let reference = excitation.reference(&robot.model.chain, stepping.ts, samples);
+    let decimators = robot_options(&raw)?
+        .settings_for(&robot, stepping.ts)?
+        .decimators(joints.len())?;
     let data = simulate_experiment(
         &robot,
         reference,
@@ -148,11 +148,11 @@ fn truth_text(robot: &RobotDescription) -> String {
 /// `idim identify DATA --robot FILE`: the base parameters by the methods asked; a method
 /// that fails is named after the others are printed, and the command then fails.
 pub fn identify(args: &IdentifyArgs, robot_path: &Path) -> Result<()> {
-    let options = options_of(&args.flags)?;
     let robot = RobotDescription::load(robot_path)?;
     let data = RobotData::load(&args.data, &robot)?;
     say_notes(&data);
     let runnable = methods_on(&data, &args.method)?;
+    let (options, band) = options_for_record(&options_of(&args.flags)?, &robot, &data)?;
     let base = BaseParameters::of_model(&robot.model, BASE_STATES, BASE_SEED);
     let runs = run_robot_methods(&robot, &base, &data, &runnable, &options)?;
     let results = runs.results(&runnable);
@@ -160,10 +160,14 @@ pub fn identify(args: &IdentifyArgs, robot_path: &Path) -> Result<()> {
     match args.format {
         Format::Json => crate::emit(&format!(
             "{}\n",
-            idim::report::robot::estimate_json(&name, &robot, &base, &results)
+            idim::report::robot::estimate_json(&name, band.as_ref(), &robot, &base, &results)
         ))?,
         Format::Table => crate::emit(&idim::report::robot::estimate_table(
-            &name, &robot, &base, &results,
+            &name,
+            band.as_ref(),
+            &robot,
+            &base,
+            &results,
         ))?,
     }
     fail_on(&args.data, &runs.failures)
@@ -313,6 +317,32 @@ fn robot_methods(asked: &[MethodChoice]) -> Result<Vec<Method>> {
 }
 
 /// What was done to read `data` (repeated rows, resampling), on standard error.
+/// The options for `data`: on a record without references (LS alone), with the filters of
+/// its motion's band where the user chose none, and that band (the report says it).
+fn options_for_record(
+    options: &RobotOptions,
+    robot: &RobotDescription,
+    data: &RobotData,
+) -> Result<(RobotOptions, Option<idim::robot::band::MotionBand>)> {
+    if data.qg.is_some() {
+        return Ok((options.clone(), None));
+    }
+    Ok(options.with_band(band_of(options, robot, &data.q, data.ts())?))
+}
+
+fn band_of(
+    options: &RobotOptions,
+    robot: &RobotDescription,
+    positions: &[Vec<f64>],
+    ts: f64,
+) -> Result<Option<idim::robot::band::MotionBand>> {
+    let names = robot.model.chain.joint_names();
+    let border = options.settings.border;
+    Ok(idim::robot::band::band_of_motion(
+        &names, positions, ts, border,
+    )?)
+}
+
 fn say_notes(data: &RobotData) {
     for note in &data.notes {
         eprintln!("idim: {}: {note}", data.source);
@@ -365,11 +395,12 @@ pub fn montecarlo(args: &MonteCarloArgs, robot_path: &Path) -> Result<()> {
     let duration = robot_duration(args.duration, stepping)?;
     let samples = (duration / stepping.ts).round() as usize;
     let excitation = args.excitation.excitation(args.excitation_seed);
+    let reference = excitation.reference(&robot.model.chain, stepping.ts, samples);
     let config = RobotMcConfig {
         runs: args.runs,
         first_seed: args.seed,
         noise: args.noise,
-        reference: excitation.reference(&robot.model.chain, stepping.ts, samples),
+        reference,
         stepping,
         methods,
         settings: options.settings_for(&robot, stepping.ts)?,
@@ -460,13 +491,13 @@ fn robot_duration(asked: Option<f64>, stepping: Stepping) -> Result<f64> {
 /// `idim validate TRAIN --with TEST --robot FILE`: each method's base parameters from one
 /// experiment, its efforts and a closed-loop simulation of the other, per joint.
 pub fn validate(args: &ValidateArgs, robot_path: &Path) -> Result<()> {
-    let options = options_of(&args.flags)?;
     let robot = RobotDescription::load(robot_path)?;
     let train = RobotData::load(&args.data, &robot)?;
     let test = RobotData::load(&args.with, &robot)?;
     say_notes(&train);
     say_notes(&test);
     let methods = methods_on(&train, &args.method)?;
+    let (options, band) = options_for_record(&options_of(&args.flags)?, &robot, &train)?;
     let (train_rate, test_rate) = (1.0 / train.ts(), 1.0 / test.ts());
     if ((test_rate - train_rate) / train_rate).abs() > idim::validate::MAX_RATE_MISMATCH {
         bail!(
@@ -490,10 +521,17 @@ pub fn validate(args: &ValidateArgs, robot_path: &Path) -> Result<()> {
     match args.format {
         Format::Json => crate::emit(&format!(
             "{}\n",
-            idim::report::robot::validation_json(&names, &robot, &results, &validations)
+            idim::report::robot::validation_json(
+                &names,
+                band.as_ref(),
+                &robot,
+                &results,
+                &validations
+            )
         ))?,
         Format::Table => crate::emit(&idim::report::robot::validation_table(
             &names,
+            band.as_ref(),
             &robot,
             &results,
             &validations,

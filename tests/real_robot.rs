@@ -85,8 +85,9 @@ fn residual_sigmas(json: &str) -> Vec<f64> {
 }
 
 /// A joint-side record of the planar arm converted by hand to what a motor-side logger
-/// writes — two files, its own column names, `;` in one, currents, no time — reads through
-/// a description of that layout and transmission into the same estimates as the record.
+/// writes — two files, its own column names, `;` in one, currents, the references on the
+/// motor side too, no time — reads through a description of that layout and transmission
+/// into the same estimates as the record.
 #[test]
 fn a_motor_side_record_in_the_loggers_own_files_gives_the_joint_side_estimates() {
     let dir = tempfile::tempdir().unwrap();
@@ -113,11 +114,19 @@ fn a_motor_side_record_in_the_loggers_own_files_gives_the_joint_side_estimates()
     let (offset, gain) = ([0.3, -0.2], [0.5, 2.0]);
     let (q1, q2) = (column(&run, "q_shoulder"), column(&run, "q_elbow"));
     let (tau1, tau2) = (column(&run, "tau_shoulder"), column(&run, "tau_elbow"));
-    let mut positions = String::from("enc_b;enc_a\n");
+    let (g1, g2) = (column(&run, "qg_shoulder"), column(&run, "qg_elbow"));
+    let mut positions = String::from("enc_b;enc_a;ref_a;ref_b\n");
     let mut currents = String::from("note,i_a,i_b\n");
     for k in 0..t.len() {
         let (a, b) = (q1[k] - offset[0], q2[k] - offset[1]);
-        positions.push_str(&format!("{:e};{:e}\n", 30.0 * a + 40.0 * b, 50.0 * a));
+        let (ga, gb) = (g1[k] - offset[0], g2[k] - offset[1]);
+        positions.push_str(&format!(
+            "{:e};{:e};{:e};{:e}\n",
+            30.0 * a + 40.0 * b,
+            50.0 * a,
+            50.0 * ga,
+            30.0 * ga + 40.0 * gb
+        ));
         let tm2 = tau2[k] / 40.0;
         let tm1 = (tau1[k] - 30.0 * tm2) / 50.0;
         currents.push_str(&format!("x,{:e},{:e}\n", tm1 / gain[0], tm2 / gain[1]));
@@ -133,6 +142,7 @@ fn a_motor_side_record_in_the_loggers_own_files_gives_the_joint_side_estimates()
             "[defaults]",
             &format!(
                 "[record]\nrate = {rate}\n[record.q]\nfile = \"encoders.csv\"\ncolumns = [\"enc_a\", \"enc_b\"]\n\
+                 [record.qg]\nfile = \"encoders.csv\"\ncolumns = [\"ref_a\", \"ref_b\"]\n\
                  [record.tau]\nfile = \"drives.csv\"\ncolumns = [\"i_a\", \"i_b\"]\nscale = [0.5, 2.0]\n\
                  [transmission]\nmatrix = [[50, 0], [30, 40]]\noffset = [0.3, -0.2]\n\n[defaults]"
             ),
@@ -237,6 +247,88 @@ fn a_coupled_motors_own_terms_are_identified() {
             );
         }
     }
+}
+
+/// A record without references (LS alone) is filtered at its motion's band unless the user
+/// chooses filters: the table says so on its second line, the JSON in `filters_from_motion`,
+/// and a given `--fq` (or `--fp`, `--nd`) keeps the user's; a closed-loop record keeps the
+/// fixed filters. Each joint's line gives the residual's share of its effort.
+#[test]
+fn a_log_without_references_is_filtered_at_its_motions_band() {
+    let dir = tempfile::tempdir().unwrap();
+    let arm = common::planar_variant(dir.path(), "arm.toml", &[]);
+    let arm = arm.to_str().unwrap();
+    idim_in(
+        dir.path(),
+        &[
+            "simulate",
+            "--robot",
+            arm,
+            "--duration",
+            "20",
+            "--out",
+            "run.csv",
+        ],
+    );
+    let run = read_csv(&dir.path().join("run.csv"));
+    let kept: Vec<&(String, Vec<f64>)> =
+        run.iter().filter(|(n, _)| !n.starts_with("qg_")).collect();
+    let mut log = kept
+        .iter()
+        .map(|(n, _)| n.as_str())
+        .collect::<Vec<_>>()
+        .join(",")
+        + "\n";
+    for k in 0..kept[0].1.len() {
+        let row: Vec<String> = kept.iter().map(|(_, c)| c[k].to_string()).collect();
+        log += &(row.join(",") + "\n");
+    }
+    std::fs::write(dir.path().join("log.csv"), log).unwrap();
+    let table = idim_in(
+        dir.path(),
+        &["identify", "log.csv", "--robot", arm, "--method", "ls"],
+    );
+    let second = table.lines().nth(1).unwrap();
+    assert!(
+        second.starts_with(
+            "filters from the motion: 99 % of joint `shoulder`'s velocity energy is below"
+        ),
+        "{table}"
+    );
+    assert!(table.contains("% of its effort;"), "{table}");
+    let json = |args: &[&str]| -> serde_json::Value {
+        let out = idim_in(
+            dir.path(),
+            &[
+                &[
+                    "identify", "--robot", arm, "--method", "ls", "--format", "json",
+                ][..],
+                args,
+            ]
+            .concat(),
+        );
+        serde_json::from_str(&out).unwrap()
+    };
+    let chosen = json(&["log.csv"]);
+    let band = &chosen["filters_from_motion"];
+    // The Fourier reference's top harmonic is 0.5 Hz; the band (99 % of the velocity's
+    // energy) lies just above it.
+    let hz = band["band_hz"].as_f64().unwrap();
+    assert!((0.45..0.8).contains(&hz), "{band}");
+    assert_eq!(
+        band["nd"], 99,
+        "capped at 200 rows of the 19,900 samples: {band}"
+    );
+    assert!(chosen["results"][0]["joints"][0]["effort_unexplained"].is_number());
+    assert!(
+        json(&["log.csv", "--fq", "30"])
+            .get("filters_from_motion")
+            .is_none()
+    );
+    assert!(
+        json(&["run.csv"]).get("filters_from_motion").is_none(),
+        "closed loop: fixed filters"
+    );
 }
 
 /// What is wrong in a described layout or a transmission is said with the section and the
@@ -432,6 +524,29 @@ fn the_tx40_as_shipped_identifies_below_figaroh() {
     assert!(
         without[4] > 4.0,
         "without the coupling joint 5 keeps its residual: {without:?}"
+    );
+    // With the defaults: the band from the record, each joint's residual share printed.
+    let defaults = idim_in(
+        dir.path(),
+        &[
+            "identify",
+            data,
+            "--robot",
+            coupled.to_str().unwrap(),
+            "--method",
+            "ls",
+        ],
+    );
+    assert!(
+        defaults.contains(
+            "filters from the motion: 99 % of joint `joint_3`'s velocity energy is below 3.33 Hz"
+        ),
+        "{defaults}"
+    );
+    assert_eq!(
+        defaults.matches("% of its effort;").count(),
+        6,
+        "{defaults}"
     );
     for (name, estimate, _) in estimates(&with) {
         if name == "Fvm.joint_6" || name == "Fcm.joint_6" {

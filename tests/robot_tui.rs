@@ -1169,3 +1169,57 @@ fn the_notes_of_a_resampled_record_outlive_the_first_recompute() {
         "{screen}"
     );
 }
+
+/// On a record without references (a measured log, LS alone), with no filters chosen, the
+/// knobs start at the band of the record's motion, as the batch command's: the screen's LS
+/// is `identify --format json`'s, and the fq knob shows the band's. With references, the
+/// fixed filters stay.
+#[test]
+fn the_knobs_start_at_the_records_band() {
+    let dir = tempfile::tempdir().unwrap();
+    let (with_references, robot_path) = planar_data(dir.path());
+    let robot = RobotDescription::load(&robot_path).unwrap();
+    let mut data = idim::robot::data::RobotData::load(&with_references, &robot).unwrap();
+    data.qg = None;
+    let data_path = dir.path().join("log.csv");
+    std::fs::write(
+        &data_path,
+        data.to_csv(&robot.model.chain.joint_names(), &[]),
+    )
+    .unwrap();
+    let (app, _) = launch(&options(&with_references, &robot_path)).unwrap();
+    assert_eq!(
+        app.tuning.fq, 60.0,
+        "a closed-loop record keeps the fixed filters"
+    );
+    let (app, inputs) = launch(&options(&data_path, &robot_path)).unwrap();
+    let h = RobotHeadless::new(app, inputs, 100, 30);
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_idim"))
+        .args(["identify", data_path.to_str().unwrap(), "--robot"])
+        .args([
+            robot_path.to_str().unwrap(),
+            "--method",
+            "ls",
+            "--format",
+            "json",
+        ])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let band = &json["filters_from_motion"];
+    assert!(band["band_hz"].as_f64().unwrap() > 0.0, "{json}");
+    assert_eq!(h.app.tuning.fq, band["fq"].as_f64().unwrap());
+    let shown = &h.app.method_snapshot(Method::Ls).unwrap().estimate.theta;
+    let batch: Vec<f64> = json["results"][0]["base_parameters"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["value"].as_f64().unwrap())
+        .collect();
+    assert_eq!(shown.as_slice(), batch.as_slice());
+}

@@ -11,6 +11,7 @@ use crate::estimation::{ArModel, CovarianceForm, StopReason};
 use crate::method::Method;
 use crate::model::terms_text;
 use crate::montecarlo::ParameterSummary;
+use crate::robot::band::MotionBand;
 use crate::robot::identify::RobotEstimate;
 use crate::robot::montecarlo::RobotMcSummary;
 use crate::robot::validate::RobotValidation;
@@ -203,6 +204,17 @@ pub fn describe_table(robot: &RobotDescription, base: &BaseParameters) -> String
 
 /// Where the description reads each signal from, when it names the record's files.
 use crate::number_format::number_text;
+
+/// `table` with the line of the filters chosen from the motion after its title.
+fn with_band_line(table: String, band: Option<&MotionBand>) -> String {
+    let Some(band) = band else {
+        return table;
+    };
+    match table.split_once('\n') {
+        Some((title, rest)) => format!("{title}\n{}\n{rest}", band.describe()),
+        None => format!("{table}\n{}\n", band.describe()),
+    }
+}
 
 fn record_layout_text(out: &mut String, robot: &RobotDescription) {
     let Some(layout) = &robot.record_layout else {
@@ -402,6 +414,9 @@ struct JointFit<'a> {
     joint: &'a str,
     residual_std: f64,
     rows: usize,
+    /// The share of the joint's effort the estimate leaves unexplained on its rows,
+    /// ‖y − Wθ‖/‖y‖.
+    effort_unexplained: f64,
     /// The share of the joint's effort variance above the decimate filter's pass band.
     effort_above_passband: f64,
     /// Ljung–Box p-value of the residual (whitened for AIV) on the rows solved on.
@@ -453,6 +468,9 @@ struct ExcitationReport<'a> {
 struct EstimateReport<'a> {
     data: &'a str,
     robot: &'a str,
+    /// The filters chosen from the record's motion, when the user chose none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    filters_from_motion: Option<&'a MotionBand>,
     warnings: Vec<crate::robot::warnings::RobotWarning>,
     /// The method to report and why (none when no method could be recommended).
     verdict: Option<VerdictReport>,
@@ -540,6 +558,7 @@ fn method_report<'a>(robot: &'a RobotDescription, result: &RobotResult<'a>) -> M
                     joint: &j.name,
                     residual_std,
                     rows,
+                    effort_unexplained: e.joint_unexplained.get(k).copied().unwrap_or(f64::NAN),
                     effort_above_passband,
                     ljung_box_p: e.joint_whiteness_p.get(k).copied().flatten(),
                     ar_order: result.noise_models.map(|m| m[k].order),
@@ -570,6 +589,7 @@ fn estimate_report<'a>(
         .or(results.first());
     EstimateReport {
         data,
+        filters_from_motion: None,
         robot: &robot.model.chain.name,
         warnings: results
             .first()
@@ -625,11 +645,16 @@ fn definitions<'a>(
 /// A robot's estimates as JSON.
 pub fn estimate_json(
     data: &str,
+    band: Option<&MotionBand>,
     robot: &RobotDescription,
     base: &BaseParameters,
     results: &[RobotResult<'_>],
 ) -> String {
-    super::pretty_json(&estimate_report(data, robot, base, results))
+    let report = EstimateReport {
+        filters_from_motion: band,
+        ..estimate_report(data, robot, base, results)
+    };
+    super::pretty_json(&report)
 }
 
 /// The verdict's lines of the table: the method to report and why, and the AIV–IV gap per
@@ -664,12 +689,14 @@ fn write_verdict(out: &mut String, verdict: Option<&VerdictReport>) {
 /// URDF's value (the links' only: the joints' terms are not in a URDF).
 pub fn estimate_table(
     data: &str,
+    band: Option<&MotionBand>,
     robot: &RobotDescription,
     base: &BaseParameters,
     results: &[RobotResult<'_>],
 ) -> String {
     let r = estimate_report(data, robot, base, results);
     let mut out = String::new();
+
     let methods: Vec<String> = r.results.iter().map(|m| m.method.to_uppercase()).collect();
     let titles: Vec<String> = methods
         .iter()
@@ -719,7 +746,7 @@ pub fn estimate_table(
     for m in &r.results {
         write_method_fit(&mut out, m);
     }
-    out
+    with_band_line(out, band)
 }
 
 /// One method's fit in the table: the condition number of the system it solved, its stop,
@@ -745,7 +772,7 @@ fn write_method_fit(out: &mut String, m: &MethodReport<'_>) {
     };
     let _ = writeln!(
         out,
-        "\n{}: condition number of {system} {:.1}{stop}; each joint's residual σ (effort units), rows, share of its effort above the pass band, whiteness:",
+        "\n{}: condition number of {system} {:.1}{stop}; each joint's residual σ (effort units), rows, the residual's share of its effort, its effort's share above the pass band, whiteness:",
         m.method.to_uppercase(),
         m.condition_number
     );
@@ -770,10 +797,11 @@ fn write_method_fit(out: &mut String, m: &MethodReport<'_>) {
         };
         let _ = writeln!(
             out,
-            "  {}: {} ({} rows; {:.2} % above; {white}{noise})",
+            "  {}: {} ({} rows; {:.1} % of its effort; {:.2} % above; {white}{noise})",
             j.joint,
             number(j.residual_std),
             j.rows,
+            100.0 * j.effort_unexplained,
             100.0 * j.effort_above_passband
         );
     }
@@ -990,6 +1018,9 @@ struct ValidationReport<'a> {
     identified_on: &'a str,
     validated_on: &'a str,
     robot: &'a str,
+    /// The filters chosen from the identification record's motion, when the user chose none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    filters_from_motion: Option<&'a MotionBand>,
     results: Vec<MethodValidationReport<'a>>,
 }
 
@@ -1003,6 +1034,7 @@ fn validation_report<'a>(
         identified_on: train,
         validated_on: test,
         robot: &robot.model.chain.name,
+        filters_from_motion: None,
         results: results
             .iter()
             .zip(validations)
@@ -1033,23 +1065,30 @@ fn validation_report<'a>(
 /// A robot's cross-validation as JSON.
 pub fn validation_json(
     names: &(String, String),
+    band: Option<&MotionBand>,
     robot: &RobotDescription,
     results: &[RobotResult<'_>],
     validations: &[RobotValidation],
 ) -> String {
-    super::pretty_json(&validation_report(names, robot, results, validations))
+    let report = ValidationReport {
+        filters_from_motion: band,
+        ..validation_report(names, robot, results, validations)
+    };
+    super::pretty_json(&report)
 }
 
 /// A robot's cross-validation as a table: per method and joint, the inverse model's effort
 /// error and the closed-loop simulation's position and effort errors.
 pub fn validation_table(
     names: &(String, String),
+    band: Option<&MotionBand>,
     robot: &RobotDescription,
     results: &[RobotResult<'_>],
     validations: &[RobotValidation],
 ) -> String {
     let r = validation_report(names, robot, results, validations);
     let mut out = String::new();
+
     let _ = writeln!(
         out,
         "robot {}: identified on {}, validated on {}",
@@ -1101,5 +1140,5 @@ pub fn validation_table(
             );
         }
     }
-    out
+    with_band_line(out, band)
 }

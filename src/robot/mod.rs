@@ -9,6 +9,7 @@
 //! pinocchio (`tests/robot.rs`, reference vectors made by `tests/reference/robot_dynamics.py`).
 
 pub mod automated;
+pub mod band;
 pub mod base_parameters;
 pub mod chain;
 pub mod compare;

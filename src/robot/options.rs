@@ -43,6 +43,9 @@ pub struct RobotOptions {
     /// Whether `fp` was given (not the default): given with `nd`, it must lie below the
     /// decimated Nyquist frequency, as the axis requires.
     pub fp_given: bool,
+    /// Whether `fq` was given (not the default): a band from the data is chosen only when
+    /// none of fq, fp and nd is ([`super::band`]).
+    pub fq_given: bool,
     pub iteration: RobotIteration,
     pub noise: RobotNoiseSettings,
 }
@@ -54,6 +57,7 @@ impl Default for RobotOptions {
             nd: None,
             fp: DEFAULT_FP,
             fp_given: false,
+            fq_given: false,
             iteration: RobotIteration::default(),
             noise: RobotNoiseSettings::default(),
         }
@@ -152,6 +156,7 @@ pub fn robot_options(raw: &RawSettings) -> Result<RobotOptions> {
         nd,
         fp: raw.fp.unwrap_or(DEFAULT_FP),
         fp_given: raw.fp.is_some(),
+        fq_given: raw.fq.is_some(),
         iteration: RobotIteration {
             max_iter: positive("max_iter", raw.max_iter, defaults.iteration.max_iter)?,
             ..defaults.iteration

@@ -113,7 +113,7 @@ declare_settings! {
     /// Butterworth cut-off of the LS/IV derivatives.
     fq: f64 {
         scope: Scope::Shared,
-        flag: "fq", value_name: "HZ", unit: "Hz", default: "preset: 60 (good), 180 (poor), 100 (benchmark)",
+        flag: "fq", value_name: "HZ", unit: "Hz", default: "preset: 60 (good), 180 (poor), 100 (benchmark) (a robot record without references: 10·the motion's band, unless fp or nd is given)",
         affects: ALL,
         knob: knob(1, "fq Butterworth Hz", Step::Add { by: 5.0, round: Some(5.0) }, Shown::Fixed(1),
             |s, _| Some(Value::Number(s.fq()))),
@@ -121,7 +121,7 @@ declare_settings! {
     /// Decimate cut-off (sets nd = round(0.8·fs/2/fp) unless nd is given).
     fp: f64 {
         scope: Scope::Shared,
-        flag: "fp", value_name: "HZ", unit: "Hz", default: "preset: 40 (good), 120 (poor); else 0.8·fs/2/nd",
+        flag: "fp", value_name: "HZ", unit: "Hz", default: "preset: 40 (good), 120 (poor); else 0.8·fs/2/nd (a robot record without references: 5·the motion's band, unless fq or nd is given)",
         affects: ALL, unset: None, reset_with: &["nd"], couple: Some(|before, after| {
             if !(before.fp.is_some() && before.nd.is_some()) { after.nd = None; }
         }),

@@ -10,6 +10,7 @@ mod chebyshev;
 mod decimate;
 mod diffcent;
 mod filtfilt;
+mod motion_band;
 mod sos;
 mod tf;
 mod zpk;
@@ -23,6 +24,7 @@ pub use decimate::{Decimator, FilterForm, decimated_len, decimation_start};
 pub const DECIMATE_EDGE: f64 = 0.8;
 pub use diffcent::{diff_forward, diffcent, sample_slope_fourth_order};
 pub use filtfilt::{LinearFilter, filtfilt, filtfilt_columns, filtfilt_with};
+pub use motion_band::{MOTION_CEILING_HZ, MOTION_ENERGY_SHARE, velocity_band};
 pub use sos::{Biquad, Sos};
 pub use tf::TransferFunction;
 

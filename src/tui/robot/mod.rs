@@ -60,7 +60,14 @@ pub fn launch(args: &RobotTuiOptions) -> Result<(RobotApp, RobotInputs), TuiErro
     let robot = RobotDescription::load(&args.robot)?;
     robot.controllers()?;
     let data = RobotData::load(&args.data, &robot)?;
-    args.options
+    // On a record without references (LS alone), where the user chose no filters, the knobs
+    // start at the record's motion's band, as the batch command's filters.
+    let band = match data.qg {
+        Some(_) => None,
+        None => idim_band(&robot, &data, &args.options)?,
+    };
+    let (options, _) = args.options.with_band(band);
+    options
         .settings_for(&robot, data.ts())?
         .check_cutoffs(&robot.model.chain.joint_names(), data.ts())?;
     let base = BaseParameters::of_model(&robot.model, BASE_STATES, BASE_SEED);
@@ -72,7 +79,7 @@ pub fn launch(args: &RobotTuiOptions) -> Result<(RobotApp, RobotInputs), TuiErro
         None => super::theme::Theme::default_theme(),
     };
     let info = robot_info(&robot, &base, &data, &args.data);
-    let tuning = RobotTuning::of(&robot, &args.options);
+    let tuning = RobotTuning::of(&robot, &options);
     let mut methods = vec![Method::Ls];
     // Without references only LS can run (the others simulate the loop on them).
     if data.qg.is_some() {
@@ -97,10 +104,24 @@ pub fn launch(args: &RobotTuiOptions) -> Result<(RobotApp, RobotInputs), TuiErro
         robot: Arc::new(robot),
         base: Arc::new(base),
         data: Arc::new(data),
-        options: args.options.clone(),
+        options,
         methods,
     };
     Ok((app, inputs))
+}
+
+/// The filters of `data`'s motion ([`crate::robot::band`]).
+fn idim_band(
+    robot: &RobotDescription,
+    data: &RobotData,
+    options: &crate::robot::options::RobotOptions,
+) -> Result<Option<crate::robot::band::MotionBand>, TuiError> {
+    Ok(crate::robot::band::band_of_motion(
+        &robot.model.chain.joint_names(),
+        &data.q,
+        data.ts(),
+        options.settings.border,
+    )?)
 }
 
 fn robot_info(
