@@ -58,6 +58,10 @@ fn ls_recovers_the_planar_arms_base_parameters() {
         );
     }
     assert!(estimate.condition < 1e3, "condition {}", estimate.condition);
+    assert!(
+        estimate.non_physical_postures.is_empty(),
+        "the arm's own parameters are a physical robot's along the record"
+    );
 }
 
 /// The simulated run written as CSV reads back to the same series.
@@ -399,6 +403,49 @@ fn ivs_failure_on_a_short_record_says_the_estimate_is_not_physical() {
     assert!(error.contains("not positive definite at"), "{error}");
     assert!(error.contains("use a longer or richer one"), "{error}");
     assert!(!error.contains("e260") && error.len() < 1000, "{error}");
+}
+
+/// LS's estimate whose inertia matrix is not positive definite along the record (UR5, 2 s
+/// under the `paper` noise: a wrist's inertia below zero) is said to be no physical robot's,
+/// naming the joint that leads the weakest direction, before any simulation from it is
+/// tried; the measured 7-joint log had such an estimate and nothing said so.
+#[test]
+#[ignore = "needs the robot URDFs of ../shared/robots (set IDIM_ROBOTS_DIR)"]
+fn an_ls_estimate_that_is_no_physical_robot_is_named() {
+    let dir = tempfile::tempdir().unwrap();
+    let robot = common::ur5_description_file(dir.path());
+    let robot = robot.to_str().unwrap();
+    let data = dir.path().join("short.csv");
+    let data = data.to_str().unwrap();
+    common::idim_ok(&[
+        "simulate",
+        "--robot",
+        robot,
+        "--duration",
+        "2",
+        "--noise",
+        "paper",
+        "--out",
+        data,
+    ]);
+    let report: serde_json::Value = serde_json::from_str(&common::idim_ok(&[
+        "identify", data, "--robot", robot, "--method", "ls", "--format", "json",
+    ]))
+    .unwrap();
+    let warnings = report["warnings"].as_array().unwrap();
+    let not_physical = warnings
+        .iter()
+        .find(|w| w["code"] == "not_physical")
+        .unwrap_or_else(|| panic!("{warnings:?}"));
+    let joint = not_physical["joint"].as_str().unwrap();
+    let message = not_physical["message"].as_str().unwrap();
+    assert!(joint.starts_with("wrist_"), "{not_physical}");
+    assert!(
+        message.starts_with(&format!(
+            "joint `{joint}`: at LS's estimate the inertia matrix"
+        )) && message.contains("of 16 postures along the record"),
+        "{message}"
+    );
 }
 
 /// A robot joint with Coulomb friction by direction is said to have its Fc+ and Fc− take

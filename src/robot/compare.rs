@@ -54,6 +54,7 @@ mod tests {
             joint_sigma: vec![],
             joint_rows: vec![],
             joint_unexplained: vec![],
+            non_physical_postures: vec![],
             effort_above_passband: vec![],
             joint_offset: vec![],
             joint_ripple: vec![],

@@ -94,6 +94,10 @@ pub struct RobotEstimate {
     /// ‖y − Wθ‖/‖y‖ (the stage's rows: whitened in AIV's second stage, the output error
     /// for DIDIM).
     pub joint_unexplained: Vec<f64>,
+    /// For each of the postures along the record at which this estimate's inertia matrix is
+    /// not positive definite, the joint leading its weakest direction (empty: a physical
+    /// robot's there; checked for LS, whose estimate the simulations start from).
+    pub non_physical_postures: Vec<usize>,
     /// Each joint's share of its effort's variance above the decimate filter's pass band
     /// ([`effort_above_passband`]): a sampled loop that rings shows here.
     pub effort_above_passband: Vec<f64>,
@@ -200,11 +204,12 @@ pub fn identify_robot_ls(
     settings: &RobotSettings,
 ) -> Result<RobotEstimate> {
     let blocks = regression_blocks(model, base, data, settings)?;
-    Ok(ls_of_blocks(&blocks, base, data, settings)?.0)
+    Ok(ls_of_blocks(model, &blocks, base, data, settings)?.0)
 }
 
 /// LS on rows already built, and the per-joint weights it found (IV keeps them).
 pub(crate) fn ls_of_blocks(
+    model: &RobotModel,
     blocks: &[JointRows],
     base: &BaseParameters,
     data: &RobotData,
@@ -240,6 +245,12 @@ pub(crate) fn ls_of_blocks(
             .collect::<Result<_>>()?,
         joint_offset,
         joint_ripple,
+        non_physical_postures: super::instruments::non_physical_along(
+            model,
+            base,
+            theta.as_slice(),
+            &data.q,
+        )?,
         condition,
     };
     Ok((estimate, weights))

@@ -27,7 +27,7 @@ use crate::smoothing::SlopeAlignment;
 use crate::synthetic::Noise;
 
 /// Postures of the reference at which a failed simulation's parameters are checked.
-const PHYSICAL_CHECK_POSTURES: usize = 16;
+pub(crate) const PHYSICAL_CHECK_POSTURES: usize = 16;
 
 /// When the IV iterations stop.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -55,6 +55,33 @@ impl Default for RobotIteration {
             substeps: 2,
         }
     }
+}
+
+/// [`PHYSICAL_CHECK_POSTURES`] postures spread evenly along the joints' `series`.
+pub(crate) fn postures_along(series: &[Vec<f64>]) -> Vec<Vec<f64>> {
+    let samples = series.first().map_or(0, Vec::len);
+    if samples == 0 {
+        return Vec::new();
+    }
+    (0..PHYSICAL_CHECK_POSTURES)
+        .map(|i| {
+            let k = i * (samples - 1) / (PHYSICAL_CHECK_POSTURES - 1);
+            series.iter().map(|r| r[k]).collect()
+        })
+        .collect()
+}
+
+/// For each posture along the record `q` at which the base estimate `theta` gives an
+/// inertia matrix (links and joint terms) that is not positive definite, the joint that
+/// leads its weakest direction; empty when the estimate is a physical robot's there.
+pub(crate) fn non_physical_along(
+    model: &super::RobotModel,
+    base: &BaseParameters,
+    theta: &[f64],
+    q: &[Vec<f64>],
+) -> Result<Vec<usize>> {
+    let plant = RobotPlant::new(model, &standard_of_base(base, theta), DEFAULT_SMOOTH_SIGN)?;
+    Ok(plant.non_physical_postures(&postures_along(q)))
 }
 
 /// The standard parameters of base values `theta`: the leading ones, the others zero.
@@ -175,14 +202,7 @@ impl<'a> InstrumentLoop<'a> {
         let Error::NonFinite { stage, what } = error else {
             return error;
         };
-        let samples = self.reference.first().map_or(0, Vec::len);
-        let postures: Vec<Vec<f64>> = (0..PHYSICAL_CHECK_POSTURES)
-            .map(|i| {
-                let k = i * samples.saturating_sub(1) / (PHYSICAL_CHECK_POSTURES - 1);
-                self.reference.iter().map(|r| r[k]).collect()
-            })
-            .collect();
-        let joints = plant.non_physical_postures(&postures);
+        let joints = plant.non_physical_postures(&postures_along(self.reference));
         let Some(&first) = joints.first() else {
             return Error::NonFinite { stage, what };
         };

@@ -58,7 +58,7 @@ pub(crate) struct LsOnRows {
 
 impl LsOnRows {
     pub(crate) fn solve(blocks: Vec<JointRows>, p: RobotProblem<'_>) -> Result<Self> {
-        let (ls, weights) = ls_of_blocks(&blocks, p.base, p.data, p.settings)?;
+        let (ls, weights) = ls_of_blocks(&p.robot.model, &blocks, p.base, p.data, p.settings)?;
         Ok(LsOnRows {
             blocks,
             ls,
@@ -359,6 +359,9 @@ impl RobotStepper {
             joint_unexplained: unexplained_shares(&blocks, theta.as_slice()),
             joint_whiteness_p: joint_whiteness(&blocks, theta.as_slice(), &orders),
             inertia_floored: last.floored,
+            // Not checked here: the instruments' simulation at this estimate floors such an
+            // inertia matrix and counts it (`inertia_floored`).
+            non_physical_postures: Vec::new(),
             ..self.ls.clone()
         }
     }

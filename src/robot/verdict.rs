@@ -211,6 +211,7 @@ mod tests {
             joint_sigma: vec![1.0],
             joint_rows: vec![100],
             joint_unexplained: vec![0.1],
+            non_physical_postures: vec![],
             effort_above_passband: vec![0.0],
             joint_offset: vec![],
             joint_ripple: vec![],

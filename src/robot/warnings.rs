@@ -32,6 +32,7 @@ pub fn data_warnings(robot: &RobotDescription, estimate: &RobotEstimate) -> Vec<
     out.extend(offset_warnings(robot, estimate));
     out.extend(coulomb_offset_warnings(robot));
     out.extend(ripple_warnings(robot, estimate));
+    out.extend(not_physical_warning(robot, estimate));
     if estimate.scaled_condition > MAX_SCALED_CONDITION {
         out.push(RobotWarning {
             code: "ill_conditioned",
@@ -46,6 +47,26 @@ pub fn data_warnings(robot: &RobotDescription, estimate: &RobotEstimate) -> Vec<
         });
     }
     out
+}
+
+/// LS's estimate whose inertia matrix is not positive definite along the record: not a
+/// physical robot's, and a simulation from it (IV's, AIV's, DIDIM's, `validate`'s) can
+/// diverge.
+fn not_physical_warning(
+    robot: &RobotDescription,
+    estimate: &RobotEstimate,
+) -> Option<RobotWarning> {
+    let first = *estimate.non_physical_postures.first()?;
+    let joint = robot.model.chain.joints[first].name.clone();
+    Some(RobotWarning {
+        code: "not_physical",
+        message: format!(
+            "joint `{joint}`: at LS's estimate the inertia matrix (links and joint terms) is not positive definite at {} of {} postures along the record, its weakest direction led by this joint: the estimate is not a physical robot's, and a simulation from it (IV, AIV, DIDIM, validate) can diverge; the record does not determine the inertias: record a longer or richer motion, or leave out terms it cannot tell apart",
+            estimate.non_physical_postures.len(),
+            super::instruments::PHYSICAL_CHECK_POSTURES
+        ),
+        joint,
+    })
 }
 
 /// Each joint whose residual has a position-periodic part its terms have no ripple for
