@@ -331,6 +331,80 @@ fn a_log_without_references_is_filtered_at_its_motions_band() {
     );
 }
 
+/// A logger's own single-file log as the issue's 7-joint arm's was — its own column names,
+/// time stamps in milliseconds 1 to 3 ms apart, rows logged twice, no reference, no
+/// controller used — is read through one description (no `file`: the file given), and
+/// `validate` trains LS on one half and predicts the other with the default settings.
+#[test]
+fn a_loggers_log_split_in_halves_is_validated_with_the_defaults() {
+    let dir = tempfile::tempdir().unwrap();
+    let arm = common::planar_variant(dir.path(), "arm.toml", &[]);
+    let arm = arm.to_str().unwrap();
+    idim_in(
+        dir.path(),
+        &[
+            "simulate",
+            "--robot",
+            arm,
+            "--duration",
+            "40",
+            "--out",
+            "run.csv",
+        ],
+    );
+    let run = read_csv(&dir.path().join("run.csv"));
+    let t = column(&run, "t");
+    let signals = ["q_shoulder", "q_elbow", "tau_shoulder", "tau_elbow"];
+    let series: Vec<&[f64]> = signals.iter().map(|n| column(&run, n)).collect();
+    let header = "stamp_ms,pos1,pos2,trq1,trq2\n";
+    let (mut halves, mut k, mut step) = ([header.to_string(), header.to_string()], 0, 0);
+    while k < t.len() {
+        let row: Vec<String> = series.iter().map(|s| s[k].to_string()).collect();
+        let half = usize::from(k >= t.len() / 2);
+        halves[half] += &format!("{},{}\n", t[k] * 1e3, row.join(","));
+        if step % 16 == 5 {
+            // The logger read the same state again, 0.4 ms later.
+            halves[half] += &format!("{},{}\n", t[k] * 1e3 + 0.4, row.join(","));
+        }
+        k += [1, 2, 1, 3][step % 4];
+        step += 1;
+    }
+    std::fs::write(dir.path().join("first.csv"), &halves[0]).unwrap();
+    std::fs::write(dir.path().join("second.csv"), &halves[1]).unwrap();
+    let logged = common::planar_variant(
+        dir.path(),
+        "logged.toml",
+        &[(
+            "[defaults]",
+            "[record]\ntime = \"resample\"\n[record.t]\ncolumn = \"stamp_ms\"\nscale = 1e-3\n\
+             [record.q]\ncolumns = [\"pos1\", \"pos2\"]\n[record.tau]\ncolumns = [\"trq1\", \"trq2\"]\n\n[defaults]",
+        )],
+    );
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_idim"))
+        .current_dir(dir.path())
+        .args(["validate", "first.csv", "--with", "second.csv", "--robot"])
+        .args([logged.to_str().unwrap(), "--format", "json"])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("repeat the previous row's values"),
+        "{stderr}"
+    );
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(
+        report["filters_from_motion"]["band_hz"].is_number(),
+        "{report}"
+    );
+    let ls = &report["results"][0];
+    assert_eq!(ls["method"], "ls");
+    for joint in ls["joints"].as_array().unwrap() {
+        let error = joint["torque_rel_error_pct"].as_f64().unwrap();
+        assert!(error < 5.0, "{joint}");
+    }
+}
+
 /// What is wrong in a described layout or a transmission is said with the section and the
 /// joints.
 #[test]

@@ -228,13 +228,18 @@ fn record_layout_text(out: &mut String, robot: &RobotDescription) {
         let read: Vec<String> = layout
             .columns
             .iter()
-            .filter(|c| c.file == file)
+            .filter(|c| c.file.as_deref() == file)
             .map(|c| match c.scale {
                 1.0 => format!("{} ← {}", c.name, c.column),
                 scale => format!("{} ← {} × {}", c.name, c.column, number_text(scale)),
             })
             .collect();
-        let _ = writeln!(out, "  {file}: {}", read.join(", "));
+        let _ = writeln!(
+            out,
+            "  {}: {}",
+            file.unwrap_or("the data file given"),
+            read.join(", ")
+        );
     }
     if let Some(rate) = robot.record_rate {
         let _ = writeln!(

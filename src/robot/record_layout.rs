@@ -13,7 +13,8 @@
 //! [record]
 //! rate = 5000                               # the files have no time column
 //! [record.q]
-//! file = "pos_read_data.csv"                # relative to the data folder given on the command line
+//! file = "pos_read_data.csv"                # in the data folder given on the command line;
+//!                                           # no `file`: the data file given is read
 //! columns = ["Joint_1", "Joint_2", "Joint_3", "Joint_4", "Joint_5", "Joint_6"]   # chain order
 //! [record.tau]
 //! file = "curr_data.csv"
@@ -32,7 +33,7 @@ use crate::error::{Error, Result};
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct RawSignal {
-    file: String,
+    file: Option<String>,
     columns: Vec<String>,
     scale: Option<RawScale>,
 }
@@ -41,7 +42,7 @@ pub(crate) struct RawSignal {
 #[derive(Debug, Clone, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub(crate) struct RawTime {
-    file: String,
+    file: Option<String>,
     column: String,
     scale: Option<f64>,
 }
@@ -68,8 +69,9 @@ pub(crate) struct RawLayout {
 pub struct ColumnSource {
     /// idim's name of the column.
     pub name: String,
-    /// The file, relative to the data folder.
-    pub file: String,
+    /// The file, relative to the data folder; None: the data file itself (the file given on
+    /// the command line), so that one description reads any log of that layout.
+    pub file: Option<String>,
     /// The column's name in that file.
     pub column: String,
     /// What its values are multiplied by.
@@ -96,7 +98,7 @@ impl RawLayout {
         if let Some(t) = &self.t {
             let scale = t.scale.unwrap_or(1.0);
             check_scale("[record.t] scale", scale)?;
-            check_file("[record.t]", &t.file)?;
+            check_file("[record.t]", t.file.as_deref())?;
             columns.push(ColumnSource {
                 name: "t".into(),
                 file: t.file.clone(),
@@ -120,7 +122,7 @@ fn signal_columns(
     joints: &[String],
 ) -> Result<Vec<ColumnSource>, String> {
     let section = format!("[record.{signal}]");
-    check_file(&section, &raw.file)?;
+    check_file(&section, raw.file.as_deref())?;
     if raw.columns.len() != joints.len() {
         return Err(format!(
             "{section} columns: expected {} names, one per moving joint in the chain's order ({}), found {}",
@@ -167,10 +169,12 @@ fn check_scale(key: &str, scale: f64) -> Result<(), String> {
     }
 }
 
-/// A record's file is named relative to the data folder, and stays inside it.
-fn check_file(section: &str, file: &str) -> Result<(), String> {
-    let path = Path::new(file);
-    if file.is_empty() || path.is_absolute() {
+/// A record's file is named relative to the data folder (or not at all: the data file).
+fn check_file(section: &str, file: Option<&str>) -> Result<(), String> {
+    let Some(file) = file else {
+        return Ok(());
+    };
+    if file.is_empty() || Path::new(file).is_absolute() {
         return Err(format!(
             "{section} file = {file:?}: expected a file name relative to the data folder given on the command line"
         ));
@@ -180,21 +184,34 @@ fn check_file(section: &str, file: &str) -> Result<(), String> {
 
 impl RecordLayout {
     /// Reads the layout's columns from their files under `data` (a folder, or one of the
-    /// files, whose folder is taken): (idim's names, their scaled values).
+    /// files, whose folder is taken; the signals that name no file are read from `data`
+    /// itself): (idim's names, their scaled values).
     pub fn read(&self, data: &Path) -> Result<(Vec<String>, Vec<Vec<f64>>)> {
         let folder = if data.is_dir() {
             data.to_path_buf()
         } else {
             data.parent().unwrap_or(Path::new("")).to_path_buf()
         };
-        let mut by_file: BTreeMap<&str, Vec<&ColumnSource>> = BTreeMap::new();
+        let mut by_file: BTreeMap<Option<&str>, Vec<&ColumnSource>> = BTreeMap::new();
         for c in &self.columns {
-            by_file.entry(c.file.as_str()).or_default().push(c);
+            by_file.entry(c.file.as_deref()).or_default().push(c);
         }
         let mut names = Vec::new();
         let mut values = Vec::new();
         for (file, sources) in by_file {
-            let path = folder.join(file);
+            let path = match file {
+                Some(file) => folder.join(file),
+                None if data.is_dir() => {
+                    return Err(Error::Data {
+                        path: data.to_path_buf(),
+                        what: format!(
+                            "a folder, and the description's [record.{}] names no file: give the record's file as DATA, or `file = …` in the description",
+                            sources[0].name.split('_').next().unwrap_or("q")
+                        ),
+                    });
+                }
+                None => data.to_path_buf(),
+            };
             let mut table = read_columns(&path, &sources)?;
             for source in sources {
                 let column = table.take(&source.column).unwrap_or_default();
@@ -205,12 +222,13 @@ impl RecordLayout {
         Ok((names, values))
     }
 
-    /// The files the layout reads, each once, in the order first named.
-    pub fn files(&self) -> Vec<&str> {
-        let mut files: Vec<&str> = Vec::new();
+    /// The files the layout reads, each once, in the order first named (None: the data
+    /// file itself).
+    pub fn files(&self) -> Vec<Option<&str>> {
+        let mut files: Vec<Option<&str>> = Vec::new();
         for c in &self.columns {
-            if !files.contains(&c.file.as_str()) {
-                files.push(&c.file);
+            if !files.contains(&c.file.as_deref()) {
+                files.push(c.file.as_deref());
             }
         }
         files
