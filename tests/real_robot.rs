@@ -405,6 +405,85 @@ fn a_loggers_log_split_in_halves_is_validated_with_the_defaults() {
     }
 }
 
+/// A joint's Coulomb friction through a smooth sign (`coulomb(smooth = v)`, Fc tanh(q̇/v), as
+/// real joints' friction is often fitted) is simulated and identified by the same law: LS
+/// and IV find Fc within three σ, with or without the low-speed cut; the term reads back
+/// in its canonical text and a wrong argument is named.
+#[test]
+fn a_smooth_coulomb_law_is_simulated_and_identified() {
+    let dir = tempfile::tempdir().unwrap();
+    let smooth = common::planar_variant(
+        dir.path(),
+        "smooth.toml",
+        &[(
+            "[joints.elbow]",
+            "[joints.elbow]\nterms = \"armature + viscous + coulomb(smooth = 0.05)\"",
+        )],
+    );
+    let smooth = smooth.to_str().unwrap();
+    idim_in(
+        dir.path(),
+        &[
+            "simulate",
+            "--robot",
+            smooth,
+            "--duration",
+            "20",
+            "--out",
+            "run.csv",
+        ],
+    );
+    let described = idim_in(dir.path(), &["robot", "describe", "--robot", smooth]);
+    assert!(
+        described.contains("armature + viscous + coulomb(smooth = 0.05)"),
+        "{described}"
+    );
+    for cut in ["0.1", "0"] {
+        let report: serde_json::Value = serde_json::from_str(&idim_in(
+            dir.path(),
+            &[
+                "identify",
+                "run.csv",
+                "--robot",
+                smooth,
+                "--method",
+                "ls,iv",
+                "--low-speed",
+                cut,
+                "--format",
+                "json",
+            ],
+        ))
+        .unwrap();
+        for result in report["results"].as_array().unwrap() {
+            let fc = result["base_parameters"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .find(|p| p["name"] == "Fc.elbow")
+                .unwrap();
+            let (value, std) = (fc["value"].as_f64().unwrap(), fc["std"].as_f64().unwrap());
+            assert!((value - 0.6).abs() < 3.0 * std + 1e-3, "cut {cut}: {fc}");
+        }
+    }
+    let wrong = common::planar_variant(
+        dir.path(),
+        "wrong.toml",
+        &[(
+            "[joints.elbow]",
+            "[joints.elbow]\nterms = \"coulomb(smooth = 0.05, directions = 2)\"",
+        )],
+    );
+    let error = idim_fails(
+        dir.path(),
+        &["robot", "describe", "--robot", wrong.to_str().unwrap()],
+    );
+    assert!(
+        error.contains("give `smooth` or `directions = 2`, not both"),
+        "{error}"
+    );
+}
+
 /// What is wrong in a described layout or a transmission is said with the section and the
 /// joints.
 #[test]

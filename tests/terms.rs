@@ -256,6 +256,19 @@ fn quadratic_viscous_friction_is_recovered_on_the_speed_ladder() {
     );
 }
 
+/// Coulomb friction through a smooth sign, Fc tanh(q̇/v) in the plant and the regressor
+/// alike (the axis side of issue 33's `coulomb(smooth = …)`).
+#[test]
+fn smooth_coulomb_friction_is_recovered() {
+    recovers(
+        "trapezoid",
+        "inertia + viscous + coulomb(smooth = 0.005)",
+        &with_emps(&[]),
+        0.02,
+        0.05,
+    );
+}
+
 #[test]
 fn asymmetric_friction_is_recovered() {
     recovers(

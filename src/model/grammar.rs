@@ -62,8 +62,16 @@ fn parse_term(text: &str) -> Result<Term, String> {
         "viscous" => Term::Viscous {
             directions: args.directions()?,
         },
-        "coulomb" => Term::Coulomb {
-            directions: args.directions()?,
+        "coulomb" => match (args.directions()?, args.get("smooth")) {
+            (directions, None) => Term::Coulomb { directions },
+            (1, Some(_)) => Term::SmoothCoulomb {
+                velocity: args.positive("smooth", None)?,
+            },
+            (_, Some(_)) => {
+                return Err(
+                    "`coulomb(smooth = …)` is one parameter in both directions: give `smooth` or `directions = 2`, not both".into(),
+                );
+            }
         },
         "offset" => Term::Offset,
         "stribeck" => Term::Stribeck {
@@ -127,7 +135,11 @@ fn parse_arguments(text: &str) -> Result<Arguments, String> {
 
 impl Arguments {
     fn get(&self, key: &str) -> Option<f64> {
-        self.used.borrow_mut().push(key.to_string());
+        let mut used = self.used.borrow_mut();
+        if !used.iter().any(|k| k == key) {
+            used.push(key.to_string());
+        }
+        drop(used);
         self.pairs.iter().find(|(k, _)| k == key).map(|(_, v)| *v)
     }
 
@@ -188,6 +200,9 @@ pub fn term_text(term: &Term) -> String {
     match *term {
         Term::Viscous { directions: 2 } | Term::Coulomb { directions: 2 } => {
             format!("{name}(directions = 2)")
+        }
+        Term::SmoothCoulomb { velocity } => {
+            format!("{name}(smooth = {})", number_text(velocity))
         }
         Term::Stribeck { velocity, shape } => format!(
             "{name}(velocity = {}, shape = {})",

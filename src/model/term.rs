@@ -19,6 +19,10 @@ pub enum Term {
     Coulomb { directions: u8 },
     /// A constant force (offset).
     Offset,
+    /// Coulomb friction through a smooth sign, Fc tanh(q̇/v) (`coulomb(smooth = v)`): the
+    /// law a real joint's friction is often fitted with, the same function in the
+    /// regressor and in the simulated plant.
+    SmoothCoulomb { velocity: f64 },
     /// Stribeck friction, Fs exp(−|q̇/vs|^δ) sgn q̇ (Fs).
     Stribeck { velocity: f64, shape: f64 },
     /// A position-periodic force, Σₖ aₖ sin(2πkq/P) + bₖ cos(2πkq/P), k = 1…h
@@ -66,6 +70,8 @@ pub enum ColumnKind {
     SignBackward,
     /// 1.
     Constant,
+    /// tanh(q̇/v).
+    SmoothSign { velocity: f64 },
     /// exp(−|q̇/vs|^δ) s.
     Stribeck { velocity: f64, shape: f64 },
     /// sin(2πkq/P).
@@ -150,6 +156,7 @@ impl ColumnKind {
             ColumnKind::SignForward => m.sign_parts[0],
             ColumnKind::SignBackward => m.sign_parts[1],
             ColumnKind::Constant => 1.0,
+            ColumnKind::SmoothSign { velocity } => (m.qd / velocity).tanh(),
             ColumnKind::Stribeck { velocity, shape } => {
                 (-(m.qd / velocity).abs().powf(shape)).exp() * m.s
             }
@@ -237,7 +244,7 @@ impl Term {
         match self {
             Term::Inertia => "inertia",
             Term::Viscous { .. } => "viscous",
-            Term::Coulomb { .. } => "coulomb",
+            Term::Coulomb { .. } | Term::SmoothCoulomb { .. } => "coulomb",
             Term::Offset => "offset",
             Term::Stribeck { .. } => "stribeck",
             Term::Ripple { .. } => "ripple",
@@ -274,6 +281,9 @@ impl Term {
                 column(K::SignBackward, "Fc-", force, NonNegative),
             ],
             Term::Coulomb { .. } => vec![column(K::Sign, "Fc", force, NonNegative)],
+            Term::SmoothCoulomb { velocity } => {
+                vec![column(K::SmoothSign { velocity }, "Fc", force, NonNegative)]
+            }
             Term::Offset => vec![column(K::Constant, "offset", force, Free)],
             Term::Stribeck { velocity, shape } => {
                 vec![column(K::Stribeck { velocity, shape }, "Fs", force, Free)]
