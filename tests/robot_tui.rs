@@ -1223,3 +1223,37 @@ fn the_knobs_start_at_the_records_band() {
         .collect();
     assert_eq!(shown.as_slice(), batch.as_slice());
 }
+
+/// A measured log without references, described without controllers (the TX40's case: no
+/// gains, no drive gains), opens on LS as the batch command runs it; it was refused for a
+/// missing `kp`.
+#[test]
+fn a_log_without_controllers_opens_on_ls() {
+    let dir = tempfile::tempdir().unwrap();
+    let (with_references, robot_path) = planar_data(dir.path());
+    let robot = RobotDescription::load(&robot_path).unwrap();
+    let mut data = idim::robot::data::RobotData::load(&with_references, &robot).unwrap();
+    data.qg = None;
+    let data_path = dir.path().join("log.csv");
+    std::fs::write(
+        &data_path,
+        data.to_csv(&robot.model.chain.joint_names(), &[]),
+    )
+    .unwrap();
+    std::fs::copy(
+        common::repo_file("data/robots/planar_2r.urdf"),
+        dir.path().join("planar_2r.urdf"),
+    )
+    .unwrap();
+    let bare = dir.path().join("bare.toml");
+    std::fs::write(
+        &bare,
+        "urdf = \"planar_2r.urdf\"\n[defaults]\nterms = \"armature + viscous + coulomb\"\n",
+    )
+    .unwrap();
+    let (app, inputs) = launch(&options(&data_path, &bare)).unwrap();
+    let mut h = RobotHeadless::new(app, inputs, 100, 30);
+    assert!(h.app.method_snapshot(Method::Ls).is_some());
+    let screen = h.screen();
+    assert!(screen.contains("LS only"), "{screen}");
+}

@@ -101,7 +101,11 @@ pub fn band_of_motion(
     // The decimate filter the factor gives; the position's Butterworth stays above it (at
     // twice it at least), so that the rows' regressor holds all the band their efforts do.
     let fp = edge / nd as f64;
-    let fq = (FQ_PER_BAND * band_hz).max(2.0 * fp).min(0.9 * nyquist);
+    // Three digits: a cut-off a person reads and types back (the interface's knob shows it).
+    let fq = crate::number_format::round_to_significant(
+        (FQ_PER_BAND * band_hz).max(2.0 * fp).min(0.9 * nyquist),
+        3,
+    );
     Ok(Some(MotionBand {
         joint,
         joint_name: names[joint].clone(),

@@ -216,7 +216,9 @@ impl RobotSession {
         methods: &[Method],
     ) -> Result<Self> {
         let (robot, options) = tuning.applied(robot, options);
-        robot.controllers()?;
+        if data.qg.is_some() {
+            robot.controllers()?;
+        }
         let settings = options.settings_for(&robot, data.ts())?;
         let rows = regression_blocks(&robot.model, &base, &data, &settings)?;
         let ls = LsOnRows::solve(rows, problem_of(&robot, &base, &data, &settings, &options))?;

@@ -58,8 +58,12 @@ pub struct RobotTuiOptions {
 /// parameters and the start's tuning.
 pub fn launch(args: &RobotTuiOptions) -> Result<(RobotApp, RobotInputs), TuiError> {
     let robot = RobotDescription::load(&args.robot)?;
-    robot.controllers()?;
     let data = RobotData::load(&args.data, &robot)?;
+    // The controllers are the closed-loop methods' (a log without references runs LS alone,
+    // and its description need not have any).
+    if data.qg.is_some() {
+        robot.controllers()?;
+    }
     // On a record without references (LS alone), where the user chose no filters, the knobs
     // start at the record's motion's band, as the batch command's filters.
     let band = match data.qg {
