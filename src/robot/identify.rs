@@ -245,7 +245,7 @@ pub(crate) fn ls_of_blocks(
             .collect::<Result<_>>()?,
         joint_offset,
         joint_ripple,
-        non_physical_postures: super::instruments::non_physical_along(
+        non_physical_postures: super::physical::non_physical_along(
             model,
             base,
             theta.as_slice(),

@@ -26,8 +26,8 @@ use crate::signal::{Decimator, trim};
 use crate::smoothing::SlopeAlignment;
 use crate::synthetic::Noise;
 
-/// Postures of the reference at which a failed simulation's parameters are checked.
-pub(crate) const PHYSICAL_CHECK_POSTURES: usize = 16;
+pub use super::physical::standard_of_base;
+use super::physical::{PHYSICAL_CHECK_POSTURES, postures_along};
 
 /// When the IV iterations stop.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -55,42 +55,6 @@ impl Default for RobotIteration {
             substeps: 2,
         }
     }
-}
-
-/// [`PHYSICAL_CHECK_POSTURES`] postures spread evenly along the joints' `series`.
-pub(crate) fn postures_along(series: &[Vec<f64>]) -> Vec<Vec<f64>> {
-    let samples = series.first().map_or(0, Vec::len);
-    if samples == 0 {
-        return Vec::new();
-    }
-    (0..PHYSICAL_CHECK_POSTURES)
-        .map(|i| {
-            let k = i * (samples - 1) / (PHYSICAL_CHECK_POSTURES - 1);
-            series.iter().map(|r| r[k]).collect()
-        })
-        .collect()
-}
-
-/// For each posture along the record `q` at which the base estimate `theta` gives an
-/// inertia matrix (links and joint terms) that is not positive definite, the joint that
-/// leads its weakest direction; empty when the estimate is a physical robot's there.
-pub(crate) fn non_physical_along(
-    model: &super::RobotModel,
-    base: &BaseParameters,
-    theta: &[f64],
-    q: &[Vec<f64>],
-) -> Result<Vec<usize>> {
-    let plant = RobotPlant::new(model, &standard_of_base(base, theta), DEFAULT_SMOOTH_SIGN)?;
-    Ok(plant.non_physical_postures(&postures_along(q)))
-}
-
-/// The standard parameters of base values `theta`: the leading ones, the others zero.
-pub fn standard_of_base(base: &BaseParameters, theta: &[f64]) -> Vec<f64> {
-    let mut chi = vec![0.0; base.standard_names.len()];
-    for (p, &value) in base.parameters.iter().zip(theta) {
-        chi[p.leading] = value;
-    }
-    chi
 }
 
 /// The instruments' side of IV and AIV: the closed loop simulated at an estimate under the

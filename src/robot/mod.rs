@@ -27,6 +27,7 @@ pub mod mc_records;
 pub mod model;
 pub mod montecarlo;
 pub mod options;
+pub mod physical;
 pub mod plant;
 pub mod record_layout;
 pub mod session;

@@ -16,7 +16,7 @@ use super::base_parameters::BaseParameters;
 use super::data::RobotData;
 use super::description::RobotDescription;
 use super::identify::{RobotSettings, regression_blocks};
-use super::instruments::standard_of_base;
+use super::physical::standard_of_base;
 use super::plant::{DEFAULT_SMOOTH_SIGN, INSTRUMENT_INERTIA_FLOOR, RobotPlant};
 use super::simulate::{Stepping, simulate_robot};
 use crate::error::Result;

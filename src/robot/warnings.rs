@@ -63,7 +63,7 @@ fn not_physical_warning(
         message: format!(
             "joint `{joint}`: at LS's estimate the inertia matrix (links and joint terms) is not positive definite at {} of {} postures along the record, its weakest direction led by this joint: the estimate is not a physical robot's, and a simulation from it (IV, AIV, DIDIM, validate) can diverge; the record does not determine the inertias: record a longer or richer motion, or leave out terms it cannot tell apart",
             estimate.non_physical_postures.len(),
-            super::instruments::PHYSICAL_CHECK_POSTURES
+            super::physical::PHYSICAL_CHECK_POSTURES
         ),
         joint,
     })
