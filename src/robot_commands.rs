@@ -68,12 +68,12 @@ pub fn simulate(args: &SimulateArgs, robot_path: &Path) -> Result<()> {
     // rate before the run (a robot takes only the settings every joint shares).
     let raw = crate::commands::raw_settings(&args.plant.raw, args.plant.config.as_deref())?;
     let joints = robot.model.chain.joint_names();
-    let samples = (duration / stepping.ts).round() as usize;
-    let excitation = args.excitation.excitation(args.excitation_seed);
-    let reference = excitation.reference(&robot.model.chain, stepping.ts, samples);
     let decimators = robot_options(&raw)?
         .settings_for(&robot, stepping.ts)?
         .decimators(joints.len())?;
+    let samples = (duration / stepping.ts).round() as usize;
+    let excitation = args.excitation.excitation(args.excitation_seed);
+    let reference = excitation.reference(&robot.model.chain, stepping.ts, samples);
     let data = simulate_experiment(
         &robot,
         reference,
@@ -88,7 +88,7 @@ pub fn simulate(args: &SimulateArgs, robot_path: &Path) -> Result<()> {
         .chain(std::env::args().skip(1))
         .collect::<Vec<_>>()
         .join(" ");
-    let header = vec![
+    let mut header = vec![
         format!("command = {command}"),
         format!(
             "robot = {} (URDF {})",
@@ -114,16 +114,15 @@ pub fn simulate(args: &SimulateArgs, robot_path: &Path) -> Result<()> {
             );
         }
     }
-    let (data, header) = match &robot.transmission {
+    let data = match &robot.transmission {
         Some(transmission) => {
-            let mut header = header;
             header.push(
                 "motor side: the positions, references and efforts are the motors' (the description's [transmission]), as the robot logs them"
                     .to_string(),
             );
-            (data.on_motor_side(transmission), header)
+            data.on_motor_side(transmission)
         }
-        None => (data, header),
+        None => data,
     };
     crate::write_atomically(&args.out, data.to_csv(&joints, &header).as_bytes())?;
     eprintln!(
@@ -152,7 +151,7 @@ pub fn identify(args: &IdentifyArgs, robot_path: &Path) -> Result<()> {
     let data = RobotData::load(&args.data, &robot)?;
     say_notes(&data);
     let runnable = methods_on(&data, &args.method)?;
-    let (options, band) = options_for_record(&options_of(&args.flags)?, &robot, &data)?;
+    let (options, band) = options_of(&args.flags)?.for_record(&robot, &data)?;
     let base = BaseParameters::of_model(&robot.model, BASE_STATES, BASE_SEED);
     let runs = run_robot_methods(&robot, &base, &data, &runnable, &options)?;
     let results = runs.results(&runnable);
@@ -317,32 +316,6 @@ fn robot_methods(asked: &[MethodChoice]) -> Result<Vec<Method>> {
 }
 
 /// What was done to read `data` (repeated rows, resampling), on standard error.
-/// The options for `data`: on a record without references (LS alone), with the filters of
-/// its motion's band where the user chose none, and that band (the report says it).
-fn options_for_record(
-    options: &RobotOptions,
-    robot: &RobotDescription,
-    data: &RobotData,
-) -> Result<(RobotOptions, Option<idim::robot::band::MotionBand>)> {
-    if data.qg.is_some() {
-        return Ok((options.clone(), None));
-    }
-    Ok(options.with_band(band_of(options, robot, &data.q, data.ts())?))
-}
-
-fn band_of(
-    options: &RobotOptions,
-    robot: &RobotDescription,
-    positions: &[Vec<f64>],
-    ts: f64,
-) -> Result<Option<idim::robot::band::MotionBand>> {
-    let names = robot.model.chain.joint_names();
-    let border = options.settings.border;
-    Ok(idim::robot::band::band_of_motion(
-        &names, positions, ts, border,
-    )?)
-}
-
 fn say_notes(data: &RobotData) {
     for note in &data.notes {
         eprintln!("idim: {}: {note}", data.source);
@@ -395,12 +368,11 @@ pub fn montecarlo(args: &MonteCarloArgs, robot_path: &Path) -> Result<()> {
     let duration = robot_duration(args.duration, stepping)?;
     let samples = (duration / stepping.ts).round() as usize;
     let excitation = args.excitation.excitation(args.excitation_seed);
-    let reference = excitation.reference(&robot.model.chain, stepping.ts, samples);
     let config = RobotMcConfig {
         runs: args.runs,
         first_seed: args.seed,
         noise: args.noise,
-        reference,
+        reference: excitation.reference(&robot.model.chain, stepping.ts, samples),
         stepping,
         methods,
         settings: options.settings_for(&robot, stepping.ts)?,
@@ -497,7 +469,7 @@ pub fn validate(args: &ValidateArgs, robot_path: &Path) -> Result<()> {
     say_notes(&train);
     say_notes(&test);
     let methods = methods_on(&train, &args.method)?;
-    let (options, band) = options_for_record(&options_of(&args.flags)?, &robot, &train)?;
+    let (options, band) = options_of(&args.flags)?.for_record(&robot, &train)?;
     let (train_rate, test_rate) = (1.0 / train.ts(), 1.0 / test.ts());
     if ((test_rate - train_rate) / train_rate).abs() > idim::validate::MAX_RATE_MISMATCH {
         bail!(

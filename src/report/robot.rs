@@ -282,17 +282,7 @@ fn transmission_text(out: &mut String, robot: &RobotDescription) {
             .chain(t.offset().iter().map(|o| number(*o)))
             .collect(),
     );
-    let widths: Vec<usize> = (0..rows[0].len())
-        .map(|c| rows.iter().map(|r| r[c].chars().count()).max().unwrap_or(0))
-        .collect();
-    for row in rows {
-        let cells: Vec<String> = row
-            .iter()
-            .zip(&widths)
-            .map(|(cell, w)| format!("{cell:<w$}"))
-            .collect();
-        let _ = writeln!(out, "  {}", cells.join("  ").trim_end());
-    }
+    write_aligned(out, &rows, "  ");
     for motor in &robot.model.motor_terms {
         let velocity: Vec<String> = motor
             .weights
@@ -355,22 +345,33 @@ fn joints_table(out: &mut String, joints: &[JointReport<'_>]) {
         "terms; controller",
     ]
     .map(String::from);
-    let widths: Vec<usize> = (0..6)
+    let table: Vec<Vec<String>> = std::iter::once(header)
+        .chain(rows)
+        .map(|r| r.to_vec())
+        .collect();
+    write_aligned(out, &table, "");
+}
+
+/// `rows` as columns aligned on each column's widest cell, two spaces apart, every line
+/// after `indent` and without trailing spaces.
+fn write_aligned(out: &mut String, rows: &[Vec<String>], indent: &str) {
+    let columns = rows.iter().map(Vec::len).max().unwrap_or(0);
+    let widths: Vec<usize> = (0..columns)
         .map(|c| {
-            std::iter::once(&header)
-                .chain(&rows)
-                .map(|r| r[c].chars().count())
+            rows.iter()
+                .filter_map(|r| r.get(c))
+                .map(|cell| cell.chars().count())
                 .max()
                 .unwrap_or(0)
         })
         .collect();
-    for row in std::iter::once(&header).chain(&rows) {
+    for row in rows {
         let cells: Vec<String> = row
             .iter()
             .zip(&widths)
-            .map(|(cell, &w)| format!("{cell}{}", " ".repeat(w - cell.chars().count())))
+            .map(|(cell, w)| format!("{cell:<w$}"))
             .collect();
-        let _ = writeln!(out, "{}", cells.join("  ").trim_end());
+        let _ = writeln!(out, "{indent}{}", cells.join("  ").trim_end());
     }
 }
 

@@ -19,6 +19,8 @@
 //! 10 of 10 runs used, against 9) but left AIV 5 runs of 10 (8 with the decimation capped at
 //! 400 rows) and its IyyR.shoulder σ at 21–23 % against 16 % (docs/robots.md, "Identify").
 
+use super::RobotDescription;
+use super::data::RobotData;
 use super::options::RobotOptions;
 use crate::error::Result;
 
@@ -118,18 +120,26 @@ pub fn band_of_motion(
 }
 
 impl RobotOptions {
-    /// These options with the filters of `band` where the user gave none (`fq`, `fp`,
-    /// `nd`); the band when it was used.
-    pub fn with_band(&self, band: Option<MotionBand>) -> (RobotOptions, Option<MotionBand>) {
-        match band {
-            Some(band) if !self.fq_given && !self.fp_given && self.nd.is_none() => {
-                let mut options = self.clone();
-                options.settings.fq = band.fq;
-                options.fp = band.fp;
-                options.nd = Some(band.nd);
-                (options, Some(band))
-            }
-            _ => (self.clone(), None),
+    /// The options for `data`: on a record without references (LS alone), the filters of
+    /// its motion's band where none of fq, fp and nd is given, and that band (the report
+    /// says it); a closed-loop record's as they are.
+    pub fn for_record(
+        &self,
+        robot: &RobotDescription,
+        data: &RobotData,
+    ) -> Result<(RobotOptions, Option<MotionBand>)> {
+        let chosen = self.fq_given || self.fp_given || self.nd.is_some();
+        if data.qg.is_some() || chosen {
+            return Ok((self.clone(), None));
         }
+        let names = robot.model.chain.joint_names();
+        let Some(band) = band_of_motion(&names, &data.q, data.ts(), self.settings.border)? else {
+            return Ok((self.clone(), None));
+        };
+        let mut options = self.clone();
+        options.settings.fq = band.fq;
+        options.fp = band.fp;
+        options.nd = Some(band.nd);
+        Ok((options, Some(band)))
     }
 }

@@ -197,7 +197,7 @@ impl RobotData {
             one_joint: robot.model.chain.dof() == 1,
             used: std::cell::RefCell::new(Vec::new()),
         };
-        let (mut q, mut qg, mut tau) = table.joint_series(robot)?;
+        let (mut q, qg, mut tau) = table.joint_series(robot)?;
         let mut t = match (table.take("t")?, robot.record_rate) {
             (Some(t), None) => t,
             (None, Some(rate)) => (0..q[0].len()).map(|k| k as f64 / rate).collect(),
@@ -210,13 +210,13 @@ impl RobotData {
             (None, None) => return Err(table.missing("t")),
         };
         table.check_lengths(t.len())?;
-        if let Some(transmission) = &robot.transmission {
-            on_joint_side(transmission, &mut q, &mut qg, &mut tau);
-        }
         if robot.record_time == super::RecordTime::Regular {
             check_time(&t)?;
         }
         let mut qg = every_reference_or_none(&robot.model.chain.joint_names(), qg)?;
+        if let Some(transmission) = &robot.transmission {
+            on_joint_side(transmission, &mut q, qg.as_deref_mut(), &mut tau);
+        }
         let notes = match robot.record_time {
             super::RecordTime::Regular => Vec::new(),
             super::RecordTime::Resample => on_uniform_grid(&mut t, &mut q, &mut qg, &mut tau)?,
@@ -376,21 +376,14 @@ impl NamedColumns<'_> {
 fn on_joint_side(
     transmission: &super::transmission::Transmission,
     q: &mut [Vec<f64>],
-    qg: &mut [Option<Vec<f64>>],
+    qg: Option<&mut [Vec<f64>]>,
     tau: &mut [Vec<f64>],
 ) {
     transmission.joint_positions(q);
-    transmission.joint_efforts(tau);
-    if qg.iter().all(Option::is_some) {
-        let mut references: Vec<Vec<f64>> = qg
-            .iter_mut()
-            .map(|r| r.take().unwrap_or_default())
-            .collect();
-        transmission.joint_positions(&mut references);
-        for (slot, r) in qg.iter_mut().zip(references) {
-            *slot = Some(r);
-        }
+    if let Some(qg) = qg {
+        transmission.joint_positions(qg);
     }
+    transmission.joint_efforts(tau);
 }
 
 /// A record taken as its logger stamped it (`[record] time = "resample"`): its repeated

@@ -95,7 +95,7 @@ impl Transmission {
 
     /// The joints' angles of the motors' `angles` (one series per motor), in place.
     pub fn joint_positions(&self, angles: &mut [Vec<f64>]) {
-        self.map_in_place(&self.inverse, angles);
+        map_in_place(&self.inverse, angles);
         for (series, offset) in angles.iter_mut().zip(&self.offset) {
             series.iter_mut().for_each(|v| *v += offset);
         }
@@ -103,7 +103,7 @@ impl Transmission {
 
     /// The joints' efforts of the motors' `efforts` (τ = Rᵀ τ_motor), in place.
     pub fn joint_efforts(&self, efforts: &mut [Vec<f64>]) {
-        self.map_in_place(&self.matrix.transpose(), efforts);
+        map_in_place(&self.matrix.transpose(), efforts);
     }
 
     /// The motors' angles of the joints' `angles`, in place: R · (q − offset), the record a
@@ -112,27 +112,12 @@ impl Transmission {
         for (series, offset) in angles.iter_mut().zip(&self.offset) {
             series.iter_mut().for_each(|v| *v -= offset);
         }
-        self.map_in_place(&self.matrix, angles);
+        map_in_place(&self.matrix, angles);
     }
 
     /// The motors' efforts of the joints' `efforts` (τ_motor = R⁻ᵀ τ), in place.
     pub fn motor_efforts(&self, efforts: &mut [Vec<f64>]) {
-        self.map_in_place(&self.inverse.transpose(), efforts);
-    }
-
-    /// `series` ← `map` · `series`, sample by sample.
-    fn map_in_place(&self, map: &DMatrix<f64>, series: &mut [Vec<f64>]) {
-        let n = series.len();
-        let samples = series.first().map_or(0, Vec::len);
-        let mut at = vec![0.0; n];
-        for k in 0..samples {
-            for (i, out) in at.iter_mut().enumerate() {
-                *out = (0..n).map(|j| map[(i, j)] * series[j][k]).sum();
-            }
-            for (s, v) in series.iter_mut().zip(&at) {
-                s[k] = *v;
-            }
-        }
+        map_in_place(&self.inverse.transpose(), efforts);
     }
 
     /// Motor m's velocity on the joint side as (joint, weight) pairs: u = Σⱼ wⱼ q̇ⱼ with
@@ -143,6 +128,21 @@ impl Transmission {
             .filter(|&j| self.matrix[(m, j)] != 0.0)
             .map(|j| (j, self.matrix[(m, j)] / own))
             .collect()
+    }
+}
+
+/// `series` ← `map` · `series`, sample by sample.
+fn map_in_place(map: &DMatrix<f64>, series: &mut [Vec<f64>]) {
+    let n = series.len();
+    let samples = series.first().map_or(0, Vec::len);
+    let mut at = vec![0.0; n];
+    for k in 0..samples {
+        for (i, out) in at.iter_mut().enumerate() {
+            *out = (0..n).map(|j| map[(i, j)] * series[j][k]).sum();
+        }
+        for (s, v) in series.iter_mut().zip(&at) {
+            s[k] = *v;
+        }
     }
 }
 

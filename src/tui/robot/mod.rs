@@ -66,11 +66,7 @@ pub fn launch(args: &RobotTuiOptions) -> Result<(RobotApp, RobotInputs), TuiErro
     }
     // On a record without references (LS alone), where the user chose no filters, the knobs
     // start at the record's motion's band, as the batch command's filters.
-    let band = match data.qg {
-        Some(_) => None,
-        None => idim_band(&robot, &data, &args.options)?,
-    };
-    let (options, _) = args.options.with_band(band);
+    let (options, _) = args.options.for_record(&robot, &data)?;
     options
         .settings_for(&robot, data.ts())?
         .check_cutoffs(&robot.model.chain.joint_names(), data.ts())?;
@@ -112,20 +108,6 @@ pub fn launch(args: &RobotTuiOptions) -> Result<(RobotApp, RobotInputs), TuiErro
         methods,
     };
     Ok((app, inputs))
-}
-
-/// The filters of `data`'s motion ([`crate::robot::band`]).
-fn idim_band(
-    robot: &RobotDescription,
-    data: &RobotData,
-    options: &crate::robot::options::RobotOptions,
-) -> Result<Option<crate::robot::band::MotionBand>, TuiError> {
-    Ok(crate::robot::band::band_of_motion(
-        &robot.model.chain.joint_names(),
-        &data.q,
-        data.ts(),
-        options.settings.border,
-    )?)
 }
 
 fn robot_info(
