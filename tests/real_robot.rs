@@ -7,21 +7,6 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
-/// Runs idim in `dir`; its standard output, the run having succeeded.
-fn idim_in(dir: &Path, args: &[&str]) -> String {
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_idim"))
-        .current_dir(dir)
-        .args(args)
-        .output()
-        .expect("idim runs");
-    assert!(
-        out.status.success(),
-        "idim {args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout).expect("UTF-8")
-}
-
 /// Runs idim in `dir`, which must fail; its standard error.
 fn idim_fails(dir: &Path, args: &[&str]) -> String {
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_idim"))
@@ -31,6 +16,27 @@ fn idim_fails(dir: &Path, args: &[&str]) -> String {
         .expect("idim runs");
     assert!(!out.status.success(), "idim {args:?} succeeded");
     String::from_utf8(out.stderr).expect("UTF-8")
+}
+
+/// The planar arm's description with `edits` (see `common::planar_variant`) written in
+/// `dir` as `name`, and `seconds` of its closed loop simulated into `dir/run.csv`; the
+/// description's path.
+fn simulated_planar(dir: &Path, name: &str, edits: &[(&str, &str)], seconds: &str) -> String {
+    let robot = common::planar_variant(dir, name, edits);
+    let robot = robot.to_str().unwrap().to_string();
+    common::idim_ok_in(
+        dir,
+        &[
+            "simulate",
+            "--robot",
+            &robot,
+            "--duration",
+            seconds,
+            "--out",
+            "run.csv",
+        ],
+    );
+    robot
 }
 
 /// The columns of an idim CSV (comment lines skipped), by name.
@@ -91,20 +97,8 @@ fn residual_sigmas(json: &str) -> Vec<f64> {
 #[test]
 fn a_motor_side_record_in_the_loggers_own_files_gives_the_joint_side_estimates() {
     let dir = tempfile::tempdir().unwrap();
-    let arm = common::planar_variant(dir.path(), "arm.toml", &[]);
-    let arm = arm.to_str().unwrap();
-    idim_in(
-        dir.path(),
-        &[
-            "simulate",
-            "--robot",
-            arm,
-            "--duration",
-            "4",
-            "--out",
-            "run.csv",
-        ],
-    );
+    let arm = simulated_planar(dir.path(), "arm.toml", &[], "4");
+    let arm = arm.as_str();
     let run = read_csv(&dir.path().join("run.csv"));
     let t = column(&run, "t");
     let rate = (t.len() - 1) as f64 / (t[t.len() - 1] - t[0]);
@@ -149,7 +143,7 @@ fn a_motor_side_record_in_the_loggers_own_files_gives_the_joint_side_estimates()
         )],
     );
     // `robot describe` says how the record is read and turned into the joints' signals.
-    let described_text = idim_in(
+    let described_text = common::idim_ok_in(
         dir.path(),
         &["robot", "describe", "--robot", described.to_str().unwrap()],
     );
@@ -164,8 +158,11 @@ fn a_motor_side_record_in_the_loggers_own_files_gives_the_joint_side_estimates()
         );
     }
     let ls = ["identify", "--method", "ls", "--format", "json", "--robot"];
-    let direct = estimates(&idim_in(dir.path(), &[&ls[..], &[arm, "run.csv"]].concat()));
-    let logged = estimates(&idim_in(
+    let direct = estimates(&common::idim_ok_in(
+        dir.path(),
+        &[&ls[..], &[arm, "run.csv"]].concat(),
+    ));
+    let logged = estimates(&common::idim_ok_in(
         dir.path(),
         &[&ls[..], &[described.to_str().unwrap(), "log"]].concat(),
     ));
@@ -178,7 +175,7 @@ fn a_motor_side_record_in_the_loggers_own_files_gives_the_joint_side_estimates()
         );
     }
     // One of the files named is the data folder's file as well.
-    let via_file = estimates(&idim_in(
+    let via_file = estimates(&common::idim_ok_in(
         dir.path(),
         &[&ls[..], &[described.to_str().unwrap(), "log/drives.csv"]].concat(),
     ));
@@ -191,7 +188,7 @@ fn a_motor_side_record_in_the_loggers_own_files_gives_the_joint_side_estimates()
 #[test]
 fn a_coupled_motors_own_terms_are_identified() {
     let dir = tempfile::tempdir().unwrap();
-    let coupled = common::planar_variant(
+    let coupled = simulated_planar(
         dir.path(),
         "coupled.toml",
         &[(
@@ -200,26 +197,15 @@ fn a_coupled_motors_own_terms_are_identified() {
              [transmission.motor.elbow]\nterms = \"armature + viscous + coulomb\"\n\
              values = { Ia = 0.03, Fv = 0.5, Fc = 0.4 }\n\n[defaults]",
         )],
+        "20",
     );
-    let coupled = coupled.to_str().unwrap();
-    idim_in(
-        dir.path(),
-        &[
-            "simulate",
-            "--robot",
-            coupled,
-            "--duration",
-            "20",
-            "--out",
-            "run.csv",
-        ],
-    );
+    let coupled = coupled.as_str();
     let header = std::fs::read_to_string(dir.path().join("run.csv")).unwrap();
     assert!(
         header.contains("# motor side:"),
         "the record says it is the motors'"
     );
-    let report = idim_in(
+    let report = common::idim_ok_in(
         dir.path(),
         &[
             "identify", "--robot", coupled, "run.csv", "--method", "ls,iv", "--format", "json",
@@ -256,20 +242,8 @@ fn a_coupled_motors_own_terms_are_identified() {
 #[test]
 fn a_log_without_references_is_filtered_at_its_motions_band() {
     let dir = tempfile::tempdir().unwrap();
-    let arm = common::planar_variant(dir.path(), "arm.toml", &[]);
-    let arm = arm.to_str().unwrap();
-    idim_in(
-        dir.path(),
-        &[
-            "simulate",
-            "--robot",
-            arm,
-            "--duration",
-            "20",
-            "--out",
-            "run.csv",
-        ],
-    );
+    let arm = simulated_planar(dir.path(), "arm.toml", &[], "20");
+    let arm = arm.as_str();
     let run = read_csv(&dir.path().join("run.csv"));
     let kept: Vec<&(String, Vec<f64>)> =
         run.iter().filter(|(n, _)| !n.starts_with("qg_")).collect();
@@ -284,7 +258,7 @@ fn a_log_without_references_is_filtered_at_its_motions_band() {
         log += &(row.join(",") + "\n");
     }
     std::fs::write(dir.path().join("log.csv"), log).unwrap();
-    let table = idim_in(
+    let table = common::idim_ok_in(
         dir.path(),
         &["identify", "log.csv", "--robot", arm, "--method", "ls"],
     );
@@ -297,7 +271,7 @@ fn a_log_without_references_is_filtered_at_its_motions_band() {
     );
     assert!(table.contains("% of its effort;"), "{table}");
     let json = |args: &[&str]| -> serde_json::Value {
-        let out = idim_in(
+        let out = common::idim_ok_in(
             dir.path(),
             &[
                 &[
@@ -338,20 +312,7 @@ fn a_log_without_references_is_filtered_at_its_motions_band() {
 #[test]
 fn a_loggers_log_split_in_halves_is_validated_with_the_defaults() {
     let dir = tempfile::tempdir().unwrap();
-    let arm = common::planar_variant(dir.path(), "arm.toml", &[]);
-    let arm = arm.to_str().unwrap();
-    idim_in(
-        dir.path(),
-        &[
-            "simulate",
-            "--robot",
-            arm,
-            "--duration",
-            "40",
-            "--out",
-            "run.csv",
-        ],
-    );
+    simulated_planar(dir.path(), "arm.toml", &[], "40");
     let run = read_csv(&dir.path().join("run.csv"));
     let t = column(&run, "t");
     let signals = ["q_shoulder", "q_elbow", "tau_shoulder", "tau_elbow"];
@@ -412,34 +373,23 @@ fn a_loggers_log_split_in_halves_is_validated_with_the_defaults() {
 #[test]
 fn a_smooth_coulomb_law_is_simulated_and_identified() {
     let dir = tempfile::tempdir().unwrap();
-    let smooth = common::planar_variant(
+    let smooth = simulated_planar(
         dir.path(),
         "smooth.toml",
         &[(
             "[joints.elbow]",
             "[joints.elbow]\nterms = \"armature + viscous + coulomb(smooth = 0.05)\"",
         )],
+        "20",
     );
-    let smooth = smooth.to_str().unwrap();
-    idim_in(
-        dir.path(),
-        &[
-            "simulate",
-            "--robot",
-            smooth,
-            "--duration",
-            "20",
-            "--out",
-            "run.csv",
-        ],
-    );
-    let described = idim_in(dir.path(), &["robot", "describe", "--robot", smooth]);
+    let smooth = smooth.as_str();
+    let described = common::idim_ok_in(dir.path(), &["robot", "describe", "--robot", smooth]);
     assert!(
         described.contains("armature + viscous + coulomb(smooth = 0.05)"),
         "{described}"
     );
     for cut in ["0.1", "0"] {
-        let report: serde_json::Value = serde_json::from_str(&idim_in(
+        let report: serde_json::Value = serde_json::from_str(&common::idim_ok_in(
             dir.path(),
             &[
                 "identify",
@@ -612,7 +562,7 @@ fn tx40_description(dir: &Path, coupled: bool) -> PathBuf {
 }
 
 fn base_parameter_count(dir: &Path, robot: &Path) -> usize {
-    let json = idim_in(
+    let json = common::idim_ok_in(
         dir,
         &[
             "robot",
@@ -648,7 +598,7 @@ fn the_tx40_as_shipped_identifies_below_figaroh() {
     let data = data.to_str().unwrap();
     let figaroh = ["--fq", "100", "--nd", "10", "--low-speed", "0"];
     let run = |robot: &Path| {
-        idim_in(
+        common::idim_ok_in(
             dir.path(),
             &[
                 &["identify", data, "--robot", robot.to_str().unwrap()][..],
@@ -679,7 +629,7 @@ fn the_tx40_as_shipped_identifies_below_figaroh() {
         "without the coupling joint 5 keeps its residual: {without:?}"
     );
     // With the defaults: the band from the record, each joint's residual share printed.
-    let defaults = idim_in(
+    let defaults = common::idim_ok_in(
         dir.path(),
         &[
             "identify",

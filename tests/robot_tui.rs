@@ -52,6 +52,17 @@ fn planar_data(dir: &Path) -> (PathBuf, PathBuf) {
     (path, robot_path)
 }
 
+/// The record at `data` written again beside it as `log.csv` without its references (a
+/// measured log); its path.
+fn without_references(data: &Path, robot: &Path) -> PathBuf {
+    let robot = RobotDescription::load(robot).unwrap();
+    let mut record = idim::robot::data::RobotData::load(data, &robot).unwrap();
+    record.qg = None;
+    let path = data.with_file_name("log.csv");
+    std::fs::write(&path, record.to_csv(&robot.model.chain.joint_names(), &[])).unwrap();
+    path
+}
+
 fn options(data: &Path, robot: &Path) -> RobotTuiOptions {
     RobotTuiOptions {
         data: data.to_path_buf(),
@@ -1178,15 +1189,7 @@ fn the_notes_of_a_resampled_record_outlive_the_first_recompute() {
 fn the_knobs_start_at_the_records_band() {
     let dir = tempfile::tempdir().unwrap();
     let (with_references, robot_path) = planar_data(dir.path());
-    let robot = RobotDescription::load(&robot_path).unwrap();
-    let mut data = idim::robot::data::RobotData::load(&with_references, &robot).unwrap();
-    data.qg = None;
-    let data_path = dir.path().join("log.csv");
-    std::fs::write(
-        &data_path,
-        data.to_csv(&robot.model.chain.joint_names(), &[]),
-    )
-    .unwrap();
+    let data_path = without_references(&with_references, &robot_path);
     let (app, _) = launch(&options(&with_references, &robot_path)).unwrap();
     assert_eq!(
         app.tuning.fq, 60.0,
@@ -1231,15 +1234,7 @@ fn the_knobs_start_at_the_records_band() {
 fn a_log_without_controllers_opens_on_ls() {
     let dir = tempfile::tempdir().unwrap();
     let (with_references, robot_path) = planar_data(dir.path());
-    let robot = RobotDescription::load(&robot_path).unwrap();
-    let mut data = idim::robot::data::RobotData::load(&with_references, &robot).unwrap();
-    data.qg = None;
-    let data_path = dir.path().join("log.csv");
-    std::fs::write(
-        &data_path,
-        data.to_csv(&robot.model.chain.joint_names(), &[]),
-    )
-    .unwrap();
+    let data_path = without_references(&with_references, &robot_path);
     std::fs::copy(
         common::repo_file("data/robots/planar_2r.urdf"),
         dir.path().join("planar_2r.urdf"),

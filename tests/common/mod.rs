@@ -82,7 +82,13 @@ pub mod tol {
 /// Runs the `idim` binary with `args`; its standard output (the run must succeed, else the
 /// test fails with its standard error).
 pub fn idim_ok(args: &[&str]) -> String {
+    idim_ok_in(std::path::Path::new("."), args)
+}
+
+/// [`idim_ok`] run in the folder `dir` (relative paths in `args` are from there).
+pub fn idim_ok_in(dir: &std::path::Path, args: &[&str]) -> String {
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_idim"))
+        .current_dir(dir)
         .args(args)
         .output()
         .expect("idim runs");
