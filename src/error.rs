@@ -71,6 +71,9 @@ pub enum Error {
     /// A filter design failed its own check.
     #[error("filter design: {0}")]
     FilterDesign(String),
+    /// An excitation cannot be designed as asked (a limit no motion can hold, say).
+    #[error("excitation design: {0}")]
+    Design(String),
     /// A numerical stage produced non-finite values.
     #[error("{stage}: non-finite values ({what})")]
     NonFinite { stage: &'static str, what: String },

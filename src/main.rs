@@ -14,6 +14,7 @@ use idim::synthetic::{EMPS_TS, Experiment, relative_error_pct};
 
 mod cli;
 mod commands;
+mod excite_command;
 mod robot_commands;
 use robot_commands as robot;
 
@@ -126,7 +127,8 @@ fn run(cli: Cli) -> Result<()> {
             Some(robot) => robot::bench(&args, robot),
             None => commands::bench(&args),
         },
-        Some(Command::Robot(command)) => robot::robot(&command),
+        Some(Command::Robot(cli::RobotCommand::Describe(args))) => robot::describe(&args),
+        Some(Command::Robot(cli::RobotCommand::Excite(args))) => excite_command::excite(&args),
         Some(Command::Validate(args)) => match &args.robot {
             Some(robot) => robot::validate(&args, robot),
             None => commands::validate(&args),

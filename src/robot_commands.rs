@@ -6,8 +6,8 @@ use std::path::Path;
 use anyhow::{Result, bail};
 
 use crate::cli::{
-    BenchArgs, Format, IdentifyArgs, MethodChoice, MonteCarloArgs, RobotCommand, RobotDescribeArgs,
-    SimulateArgs, ValidateArgs,
+    BenchArgs, ExcitationKind, Format, IdentifyArgs, MethodChoice, MonteCarloArgs,
+    RobotDescribeArgs, SimulateArgs, ValidateArgs,
 };
 use idim::method::Method;
 use idim::report::robot::RobotMcSetup;
@@ -28,20 +28,14 @@ use idim::robot::simulate::{Stepping, simulate_experiment};
 use idim::robot::validate::validate_robot;
 
 /// Random states the base parameters are found at, and their seed, unless asked.
-const BASE_STATES: usize = 60;
-const BASE_SEED: u64 = 1;
+pub(crate) const BASE_STATES: usize = 60;
+pub(crate) const BASE_SEED: u64 = 1;
 
 /// A robot simulation's length unless asked, s.
 const DEFAULT_ROBOT_DURATION: f64 = 20.0;
 
-/// `idim robot …`.
-pub fn robot(command: &RobotCommand) -> Result<()> {
-    match command {
-        RobotCommand::Describe(args) => describe(args),
-    }
-}
-
-fn describe(args: &RobotDescribeArgs) -> Result<()> {
+/// `idim robot describe`.
+pub fn describe(args: &RobotDescribeArgs) -> Result<()> {
     if args.states == 0 {
         bail!("--states: expected at least 1 random state, found 0");
     }
@@ -63,7 +57,6 @@ pub fn simulate(args: &SimulateArgs, robot_path: &Path) -> Result<()> {
     let robot = RobotDescription::load(robot_path)?;
     idim::output::check_not_an_input(&args.out, &[robot_path, &robot.urdf])?;
     let stepping = Stepping::default();
-    let duration = robot_duration(args.duration, stepping)?;
     // The settings file is read and the joints' settings are checked against the sample
     // rate before the run (a robot takes only the settings every joint shares).
     let raw = crate::commands::raw_settings(&args.plant.raw, args.plant.config.as_deref())?;
@@ -71,9 +64,14 @@ pub fn simulate(args: &SimulateArgs, robot_path: &Path) -> Result<()> {
     let decimators = robot_options(&raw)?
         .settings_for(&robot, stepping.ts)?
         .decimators(joints.len())?;
-    let samples = (duration / stepping.ts).round() as usize;
-    let excitation = args.excitation.excitation(args.excitation_seed);
-    let reference = excitation.reference(&robot.model.chain, stepping.ts, samples);
+    let (reference, excitation_text) = excitation_reference(
+        &args.excitation,
+        args.excitation_seed,
+        &robot,
+        args.duration,
+        stepping,
+    )?;
+    let samples = reference.first().map_or(0, Vec::len);
     let data = simulate_experiment(
         &robot,
         reference,
@@ -99,7 +97,7 @@ pub fn simulate(args: &SimulateArgs, robot_path: &Path) -> Result<()> {
             "noise = {}, seed {}; {}",
             args.noise.describe(),
             args.seed,
-            excitation.describe()
+            excitation_text
         ),
         format!("truth = {}", truth_text(&robot)),
         format!("condition number of the base regressor on this excitation = {condition:.1}"),
@@ -286,7 +284,7 @@ fn fail_on(data: &Path, failures: &[(Method, String)]) -> Result<()> {
 }
 
 /// The robot options of a command's setting flags and settings file.
-fn options_of(flags: &crate::cli::IdentifyFlags) -> Result<RobotOptions> {
+pub(crate) fn options_of(flags: &crate::cli::IdentifyFlags) -> Result<RobotOptions> {
     let raw = crate::commands::raw_settings(&flags.raw, flags.config.as_deref())?;
     Ok(robot_options(&raw)?)
 }
@@ -365,14 +363,19 @@ pub fn montecarlo(args: &MonteCarloArgs, robot_path: &Path) -> Result<()> {
     }
     let base = BaseParameters::of_model(&robot.model, BASE_STATES, BASE_SEED);
     let stepping = Stepping::default();
-    let duration = robot_duration(args.duration, stepping)?;
-    let samples = (duration / stepping.ts).round() as usize;
-    let excitation = args.excitation.excitation(args.excitation_seed);
+    let (reference, excitation_text) = excitation_reference(
+        &args.excitation,
+        args.excitation_seed,
+        &robot,
+        args.duration,
+        stepping,
+    )?;
+    let duration = reference.first().map_or(0, Vec::len) as f64 * stepping.ts;
     let config = RobotMcConfig {
         runs: args.runs,
         first_seed: args.seed,
         noise: args.noise,
-        reference: excitation.reference(&robot.model.chain, stepping.ts, samples),
+        reference,
         stepping,
         methods,
         settings: options.settings_for(&robot, stepping.ts)?,
@@ -389,7 +392,7 @@ pub fn montecarlo(args: &MonteCarloArgs, robot_path: &Path) -> Result<()> {
     let setup = RobotMcSetup {
         noise: args.noise.describe(),
         duration_s: duration,
-        excitation: excitation.describe(),
+        excitation: excitation_text,
         covariance: idim::choice::Choice::name(config.settings.covariance).to_string(),
     };
     if let Some(path) = &args.per_run {
@@ -451,8 +454,38 @@ fn print_robot_mc(
     Ok(())
 }
 
+/// Every joint's reference under the excitation asked and its description: one idim makes,
+/// `duration` long (20 s unless asked), or a trajectory file's, which sets the length.
+fn excitation_reference(
+    kind: &ExcitationKind,
+    seed: u64,
+    robot: &RobotDescription,
+    duration: Option<f64>,
+    stepping: Stepping,
+) -> Result<(Vec<Vec<f64>>, String)> {
+    let Some(excitation) = kind.excitation(seed) else {
+        let ExcitationKind::File(path) = kind else {
+            unreachable!("only a file's excitation is made elsewhere")
+        };
+        if let Some(asked) = duration {
+            bail!(
+                "--duration {asked}: the trajectory file {} sets the record's length",
+                path.display()
+            );
+        }
+        let joints = robot.model.chain.joint_names();
+        let reference = idim::robot::excitation_file::read_reference(path, &joints, stepping.ts)?;
+        return Ok((reference, format!("the trajectory of {}", path.display())));
+    };
+    let samples = (robot_duration(duration, stepping)? / stepping.ts).round() as usize;
+    Ok((
+        excitation.reference(&robot.model.chain, stepping.ts, samples),
+        excitation.describe(),
+    ))
+}
+
 /// A robot experiment's length: `asked`, or 20 s; checked.
-fn robot_duration(asked: Option<f64>, stepping: Stepping) -> Result<f64> {
+pub(crate) fn robot_duration(asked: Option<f64>, stepping: Stepping) -> Result<f64> {
     let duration = asked.unwrap_or(DEFAULT_ROBOT_DURATION);
     if !(duration > 3.0 * stepping.ts && duration <= 3600.0) {
         bail!("invalid setting `duration`: expected seconds in (0.003, 3600], found {duration}");

@@ -5,18 +5,9 @@
 
 mod common;
 
-use std::path::{Path, PathBuf};
+use common::{column, idim_fails, read_csv};
 
-/// Runs idim in `dir`, which must fail; its standard error.
-fn idim_fails(dir: &Path, args: &[&str]) -> String {
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_idim"))
-        .current_dir(dir)
-        .args(args)
-        .output()
-        .expect("idim runs");
-    assert!(!out.status.success(), "idim {args:?} succeeded");
-    String::from_utf8(out.stderr).expect("UTF-8")
-}
+use std::path::{Path, PathBuf};
 
 /// The planar arm's description with `edits` (see `common::planar_variant`) written in
 /// `dir` as `name`, and `seconds` of its closed loop simulated into `dir/run.csv`; the
@@ -37,29 +28,6 @@ fn simulated_planar(dir: &Path, name: &str, edits: &[(&str, &str)], seconds: &st
         ],
     );
     robot
-}
-
-/// The columns of an idim CSV (comment lines skipped), by name.
-fn read_csv(path: &Path) -> Vec<(String, Vec<f64>)> {
-    let text = std::fs::read_to_string(path).unwrap();
-    let mut lines = text.lines().filter(|l| !l.starts_with('#'));
-    let names: Vec<String> = lines
-        .next()
-        .unwrap()
-        .split(',')
-        .map(str::to_string)
-        .collect();
-    let mut columns: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
-    for line in lines {
-        for (c, field) in columns.iter_mut().zip(line.split(',')) {
-            c.push(field.parse().unwrap());
-        }
-    }
-    names.into_iter().zip(columns).collect()
-}
-
-fn column<'a>(table: &'a [(String, Vec<f64>)], name: &str) -> &'a [f64] {
-    &table.iter().find(|(n, _)| n == name).unwrap().1
 }
 
 /// The base parameters' estimates of an `identify --format json` report's first method.
@@ -654,6 +622,59 @@ fn the_tx40_as_shipped_identifies_below_figaroh() {
     for (name, estimate, _) in estimates(&with) {
         if name == "Fvm.joint_6" || name == "Fcm.joint_6" {
             assert!(estimate > 0.0, "{name} = {estimate}");
+        }
+    }
+}
+
+/// The TX40's excitation designed on its URDF's limits (no controller is described: the
+/// prediction takes the arm to follow its reference): every position within its range on
+/// the written trajectory, no speed or effort limit passed, and a base regressor far better
+/// conditioned than the design FIGAROH's TX40 example reports (about 2e12) and than the
+/// project's default excitation.
+#[test]
+#[ignore = "needs the TX40 record: set IDIM_TX40_DIR (../shared/real_robots/tx40)"]
+fn the_tx40s_designed_excitation_beats_figarohs_condition_number() {
+    let dir = tempfile::tempdir().unwrap();
+    let robot = tx40_description(dir.path(), true);
+    let report: serde_json::Value = serde_json::from_str(&common::idim_ok_in(
+        dir.path(),
+        &[
+            "robot",
+            "excite",
+            "--robot",
+            robot.to_str().unwrap(),
+            "--noise-sd",
+            "1",
+            "--out",
+            "design.csv",
+            "--format",
+            "json",
+        ],
+    ))
+    .unwrap();
+    let (condition, default) = (
+        report["condition"].as_f64().unwrap(),
+        report["default_condition"].as_f64().unwrap(),
+    );
+    assert!(
+        condition < 2e12 && condition <= default,
+        "{condition} against {default}"
+    );
+    let table = read_csv(&dir.path().join("design.csv"));
+    for row in report["limits"].as_array().unwrap() {
+        let joint = row["joint"].as_str().unwrap();
+        let (lower, upper) = (
+            row["lower"].as_f64().unwrap(),
+            row["upper"].as_f64().unwrap(),
+        );
+        let q = column(&table, &format!("qg_{joint}"));
+        assert!(q.iter().all(|x| (lower..=upper).contains(x)), "{joint}");
+        for use_ in ["speed_use", "effort_use"] {
+            assert!(
+                row[use_].as_f64().unwrap() <= 1.0,
+                "{joint}: {use_} {}",
+                row[use_]
+            );
         }
     }
 }

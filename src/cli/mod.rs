@@ -60,6 +60,81 @@ pub enum RobotCommand {
     /// Print the chain, the standard parameters the URDF gives, and the base parameters
     /// with their definitions and the URDF's values of them.
     Describe(RobotDescribeArgs),
+    /// Design the excitation: a Fourier series per joint optimised for a criterion within
+    /// the joints' limits, the σ every base parameter is predicted to get, and the
+    /// trajectory for the robot to run (`--out`).
+    Excite(Box<RobotExciteArgs>),
+}
+
+/// What the excitation design minimises.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum CriterionChoice {
+    /// The condition number of the base regressor.
+    Condition,
+    /// D-optimal: the largest log-determinant of the information matrix.
+    DOptimal,
+    /// The largest predicted relative σ of a base parameter.
+    Sigma,
+}
+
+impl CriterionChoice {
+    pub fn criterion(self) -> idim::robot::excitation_design::DesignCriterion {
+        use idim::robot::excitation_design::DesignCriterion;
+        match self {
+            CriterionChoice::Condition => DesignCriterion::Condition,
+            CriterionChoice::DOptimal => DesignCriterion::DOptimal,
+            CriterionChoice::Sigma => DesignCriterion::WorstSigma,
+        }
+    }
+}
+
+#[derive(Debug, Args)]
+pub struct RobotExciteArgs {
+    /// The robot description (TOML); limits from its URDF, narrowed by its `limits`.
+    #[arg(long, value_name = "FILE.toml")]
+    pub robot: PathBuf,
+    /// What the design minimises.
+    #[arg(long, value_enum, default_value = "condition")]
+    pub criterion: CriterionChoice,
+    /// The fundamental frequency, Hz (the motion repeats at its period).
+    #[arg(long, value_name = "HZ", default_value_t = 0.1)]
+    pub frequency: f64,
+    /// Harmonics of the fundamental per joint.
+    #[arg(long, default_value_t = 5)]
+    pub harmonics: usize,
+    /// The record's length, s, rounded to whole periods (default 20).
+    #[arg(long, value_name = "S")]
+    pub duration: Option<f64>,
+    /// Random starts of the optimiser (run in parallel).
+    #[arg(long, default_value_t = 4)]
+    pub starts: usize,
+    /// L-BFGS iterations per start.
+    #[arg(long, default_value_t = 60)]
+    pub iterations: usize,
+    /// Seed of the starts.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// The noise the σ are predicted for: the simulator's force disturbance (as
+    /// `simulate --noise`; its encoder and position parts are not counted).
+    #[arg(long, value_name = "SPEC", value_parser = noise_spec, default_value = "paper", conflicts_with_all = ["noise_of", "noise_sd"])]
+    pub noise: Noise,
+    /// Take the noise from LS's residual on this record of the robot.
+    #[arg(long, value_name = "DATA", conflicts_with = "noise_sd")]
+    pub noise_of: Option<PathBuf>,
+    /// Take the noise as white on the identification rows, σ per joint (one value for all,
+    /// or one per joint in chain order), N·m or N.
+    #[arg(long, value_name = "SD[,SD…]", value_delimiter = ',')]
+    pub noise_sd: Option<Vec<f64>>,
+    /// The relative σ every base parameter should reach (the report names those above it).
+    #[arg(long, value_name = "SHARE", default_value_t = 0.05)]
+    pub target: f64,
+    /// Write the trajectory at 1 kHz (t, qg_, dqg_, ddqg_ per joint, and the coefficients).
+    #[arg(long, value_name = "FILE.csv")]
+    pub out: Option<PathBuf>,
+    #[command(flatten)]
+    pub flags: IdentifyFlags,
+    #[arg(long, value_enum, default_value = "table")]
+    pub format: Format,
 }
 
 #[derive(Debug, Args)]
@@ -185,8 +260,10 @@ pub struct MonteCarloArgs {
     /// Seed of a robot's excitation (the noise has --seed).
     #[arg(long, value_name = "N", default_value_t = 1, requires = "robot")]
     pub excitation_seed: u64,
-    /// A robot's excitation: a Fourier series per joint, or trapezoid moves with dwell.
-    #[arg(long, value_enum, default_value = "fourier", requires = "robot")]
+    /// A robot's excitation: `fourier` (a Fourier series per joint), `trapezoid` (moves
+    /// with dwell), or a trajectory file (as `idim robot excite --out` writes; it sets the
+    /// length).
+    #[arg(long, value_name = "fourier|trapezoid|FILE.csv", value_parser = excitation_kind, default_value = "fourier", requires = "robot")]
     pub excitation: ExcitationKind,
     #[command(flatten)]
     pub flags: IdentifyFlags,
@@ -245,28 +322,43 @@ pub fn methods_of(choices: &[MethodChoice]) -> Vec<Method> {
         .collect()
 }
 
-/// The kind of a robot's excitation trajectory.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+/// A robot's excitation trajectory: one idim makes, or a file's.
+#[derive(Debug, Clone, PartialEq, Eq)]
 pub enum ExcitationKind {
     /// A finite Fourier series per joint (Swevers et al.), 0.1 Hz, 5 harmonics.
     Fourier,
     /// Per-joint rest-to-rest trapezoid moves at many speeds, 0.25 s dwell between them.
     Trapezoid,
+    /// The reference of a trajectory file (`idim robot excite --out`: t and qg_<joint>).
+    File(PathBuf),
+}
+
+/// `fourier`, `trapezoid`, or a trajectory file's path.
+fn excitation_kind(text: &str) -> Result<ExcitationKind, String> {
+    match text {
+        "fourier" => Ok(ExcitationKind::Fourier),
+        "trapezoid" => Ok(ExcitationKind::Trapezoid),
+        "" => Err(
+            "expected fourier, trapezoid or a trajectory file (CSV with t and qg_<joint>)".into(),
+        ),
+        path => Ok(ExcitationKind::File(PathBuf::from(path))),
+    }
 }
 
 impl ExcitationKind {
-    /// The excitation of this kind with `seed`.
-    pub fn excitation(self, seed: u64) -> idim::robot::excitation::Excitation {
+    /// The excitation of this kind with `seed` (None for a file's).
+    pub fn excitation(&self, seed: u64) -> Option<idim::robot::excitation::Excitation> {
         use idim::robot::excitation::{Excitation, FourierExcitation, TrapezoidExcitation};
         match self {
-            ExcitationKind::Fourier => Excitation::Fourier(FourierExcitation {
+            ExcitationKind::Fourier => Some(Excitation::Fourier(FourierExcitation {
                 seed,
                 ..FourierExcitation::default()
-            }),
-            ExcitationKind::Trapezoid => Excitation::Trapezoid(TrapezoidExcitation {
+            })),
+            ExcitationKind::Trapezoid => Some(Excitation::Trapezoid(TrapezoidExcitation {
                 seed,
                 ..TrapezoidExcitation::default()
-            }),
+            })),
+            ExcitationKind::File(_) => None,
         }
     }
 }
@@ -329,8 +421,10 @@ pub struct SimulateArgs {
     /// Seed of a robot's excitation (the noise has --seed).
     #[arg(long, value_name = "N", default_value_t = 1, requires = "robot")]
     pub excitation_seed: u64,
-    /// A robot's excitation: a Fourier series per joint, or trapezoid moves with dwell.
-    #[arg(long, value_enum, default_value = "fourier", requires = "robot")]
+    /// A robot's excitation: `fourier` (a Fourier series per joint), `trapezoid` (moves
+    /// with dwell), or a trajectory file (as `idim robot excite --out` writes; it sets the
+    /// length).
+    #[arg(long, value_name = "fourier|trapezoid|FILE.csv", value_parser = excitation_kind, default_value = "fourier", requires = "robot")]
     pub excitation: ExcitationKind,
     /// Replay the reference (and gains) of this data set, sample by sample.
     #[arg(long, value_name = "DATA", conflicts_with_all = ["trajectory", "duration"])]

@@ -354,7 +354,7 @@ fn joints_table(out: &mut String, joints: &[JointReport<'_>]) {
 
 /// `rows` as columns aligned on each column's widest cell, two spaces apart, every line
 /// after `indent` and without trailing spaces.
-fn write_aligned(out: &mut String, rows: &[Vec<String>], indent: &str) {
+pub(crate) fn write_aligned(out: &mut String, rows: &[Vec<String>], indent: &str) {
     let columns = rows.iter().map(Vec::len).max().unwrap_or(0);
     let widths: Vec<usize> = (0..columns)
         .map(|c| {

@@ -52,6 +52,17 @@ pub struct ChainJoint {
     pub body: BodyInertia,
     /// The URDF's position limits, if it gives them (lower, upper).
     pub limits: Option<(f64, f64)>,
+    /// The URDF's speed, acceleration and effort limits, where it gives them (positive).
+    pub motion_limits: MotionLimits,
+}
+
+/// A joint's limits on its speed (unit/s), acceleration (unit/s²) and effort (N·m or N):
+/// None where none is given.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct MotionLimits {
+    pub speed: Option<f64>,
+    pub acceleration: Option<f64>,
+    pub effort: Option<f64>,
 }
 
 impl ChainJoint {

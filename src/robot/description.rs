@@ -25,6 +25,7 @@ use std::path::{Path, PathBuf};
 use nalgebra::{DMatrix, Vector3};
 use serde::Deserialize;
 
+use super::joint_limits::{JointLimits, RawLimits, joint_limits};
 use super::model::{MotorTerms, RobotModel};
 use super::transmission::Transmission;
 use super::urdf::read_chain;
@@ -125,6 +126,8 @@ struct RawJoint {
     fp: Option<f64>,
     /// The terms' values for simulation, by parameter name (`Fv = 0.8`).
     values: Option<BTreeMap<String, f64>>,
+    /// Limits narrowing the URDF's ([`super::joint_limits`]).
+    limits: Option<RawLimits>,
 }
 
 impl RawJoint {
@@ -143,6 +146,10 @@ impl RawJoint {
             fq: self.fq,
             fp: self.fp,
             values: self.values.clone().or_else(|| defaults.values.clone()),
+            limits: match (self.limits, defaults.limits) {
+                (Some(own), Some(shared)) => Some(own.over(&shared)),
+                (own, shared) => own.or(shared),
+            },
         }
     }
 }
@@ -209,6 +216,8 @@ pub struct RobotDescription {
     pub transmission: Option<super::transmission::Transmission>,
     /// The coupled motors' terms' values for simulation, as `model.motor_terms`.
     pub motor_values: Vec<Vec<f64>>,
+    /// Each joint's limits: the URDF's, narrowed by the description's `limits`.
+    pub limits: Vec<JointLimits>,
 }
 
 impl RobotDescription {
@@ -282,19 +291,7 @@ impl RobotDescription {
                 )));
             }
         }
-        let joints = chain
-            .joints
-            .iter()
-            .map(|j| {
-                let raw_joint = raw
-                    .joints
-                    .get(&j.name)
-                    .cloned()
-                    .unwrap_or_default()
-                    .over(&raw.defaults);
-                joint_description(&j.name, &raw_joint).map_err(data_error)
-            })
-            .collect::<Result<Vec<_>>>()?;
+        let (joints, limits) = joints_and_limits(&chain, &raw).map_err(data_error)?;
         let terms = joints.iter().map(|j| j.terms.clone()).collect();
         let record_time = match raw.record.time.as_deref() {
             None | Some("regular") => RecordTime::Regular,
@@ -331,8 +328,33 @@ impl RobotDescription {
             record_layout,
             transmission,
             motor_values,
+            limits,
         })
     }
+}
+
+/// Each joint's description and limits: its own keys over `[defaults]`.
+fn joints_and_limits(
+    chain: &super::Chain,
+    raw: &RawDescription,
+) -> Result<(Vec<JointDescription>, Vec<JointLimits>), String> {
+    chain
+        .joints
+        .iter()
+        .map(|j| {
+            let own = raw
+                .joints
+                .get(&j.name)
+                .cloned()
+                .unwrap_or_default()
+                .over(&raw.defaults);
+            Ok((
+                joint_description(&j.name, &own)?,
+                joint_limits(j, &own.limits.unwrap_or_default())?,
+            ))
+        })
+        .collect::<Result<Vec<_>, String>>()
+        .map(|pairs| pairs.into_iter().unzip())
 }
 
 fn record_layout_of(raw: &RawRecord) -> super::record_layout::RawLayout {

@@ -39,16 +39,18 @@ impl Default for FourierExcitation {
     }
 }
 
-/// One joint's series: centre, and the sine and cosine coefficients per harmonic.
+/// One joint's series: centre, and the sine and cosine coefficients per harmonic (a_l and
+/// b_l in the joint's unit per second: the velocity is Σₗ a_l cos(ω l t) + b_l sin(ω l t)).
 #[derive(Debug, Clone, PartialEq)]
-struct JointSeries {
-    centre: f64,
-    a: Vec<f64>,
-    b: Vec<f64>,
+pub struct JointSeries {
+    pub centre: f64,
+    pub a: Vec<f64>,
+    pub b: Vec<f64>,
 }
 
 impl JointSeries {
-    fn position(&self, omega: f64, t: f64) -> f64 {
+    /// The position at `t` of the series of fundamental `omega` (rad/s).
+    pub fn position(&self, omega: f64, t: f64) -> f64 {
         let mut q = self.centre;
         for (l, (a, b)) in self.a.iter().zip(&self.b).enumerate() {
             let w = omega * (l + 1) as f64;
@@ -57,7 +59,7 @@ impl JointSeries {
         q
     }
 
-    fn velocity(&self, omega: f64, t: f64) -> f64 {
+    pub fn velocity(&self, omega: f64, t: f64) -> f64 {
         let mut v = 0.0;
         for (l, (a, b)) in self.a.iter().zip(&self.b).enumerate() {
             let w = omega * (l + 1) as f64;
@@ -66,7 +68,17 @@ impl JointSeries {
         v
     }
 
-    fn scaled(&self, s: f64) -> JointSeries {
+    pub fn acceleration(&self, omega: f64, t: f64) -> f64 {
+        let mut v = 0.0;
+        for (l, (a, b)) in self.a.iter().zip(&self.b).enumerate() {
+            let w = omega * (l + 1) as f64;
+            v += w * (b * (w * t).cos() - a * (w * t).sin());
+        }
+        v
+    }
+
+    /// The series with every coefficient times `s` (the centre kept).
+    pub fn scaled(&self, s: f64) -> JointSeries {
         JointSeries {
             centre: self.centre,
             a: self.a.iter().map(|a| a * s).collect(),

@@ -17,7 +17,7 @@ use std::path::Path;
 
 use nalgebra::{Matrix3, Vector3};
 
-use super::chain::{Chain, ChainJoint, JointKind};
+use super::chain::{Chain, ChainJoint, JointKind, MotionLimits};
 use super::inertia::BodyInertia;
 use super::spatial::Transform;
 use crate::error::{Error, Result};
@@ -274,8 +274,20 @@ impl Walk<'_> {
             axis: axis / norm,
             body: BodyInertia::zero(),
             limits,
+            motion_limits: motion_limits_of(&joint.limit),
         });
         Ok(self.joints.len() - 1)
+    }
+}
+
+/// The speed, acceleration and effort limits a URDF joint gives (urdf-rs reads a missing
+/// effort as 0 and a missing acceleration as infinity: neither is a limit).
+fn motion_limits_of(limit: &urdf_rs::JointLimit) -> MotionLimits {
+    let positive = |v: f64| (v > 0.0 && v.is_finite()).then_some(v);
+    MotionLimits {
+        speed: positive(limit.velocity),
+        acceleration: positive(limit.acceleration),
+        effort: positive(limit.effort),
     }
 }
 

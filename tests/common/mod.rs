@@ -100,6 +100,40 @@ pub fn idim_ok_in(dir: &std::path::Path, args: &[&str]) -> String {
     String::from_utf8(out.stdout).expect("UTF-8")
 }
 
+/// Runs idim in `dir`, which must fail; its standard error.
+pub fn idim_fails(dir: &std::path::Path, args: &[&str]) -> String {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_idim"))
+        .current_dir(dir)
+        .args(args)
+        .output()
+        .expect("idim runs");
+    assert!(!out.status.success(), "idim {args:?} succeeded");
+    String::from_utf8(out.stderr).expect("UTF-8")
+}
+
+/// The columns of an idim CSV (comment lines skipped), by name.
+pub fn read_csv(path: &std::path::Path) -> Vec<(String, Vec<f64>)> {
+    let text = std::fs::read_to_string(path).unwrap();
+    let mut lines = text.lines().filter(|l| !l.starts_with('#'));
+    let names: Vec<String> = lines
+        .next()
+        .unwrap()
+        .split(',')
+        .map(str::to_string)
+        .collect();
+    let mut columns: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
+    for line in lines {
+        for (c, field) in columns.iter_mut().zip(line.split(',')) {
+            c.push(field.parse().unwrap());
+        }
+    }
+    names.into_iter().zip(columns).collect()
+}
+
+pub fn column<'a>(table: &'a [(String, Vec<f64>)], name: &str) -> &'a [f64] {
+    &table.iter().find(|(n, _)| n == name).unwrap().1
+}
+
 /// Environment variable naming the folder with the robots' URDFs (`../shared/robots`).
 pub const ROBOTS_DIR_VAR: &str = "IDIM_ROBOTS_DIR";
 

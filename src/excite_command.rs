@@ -1,0 +1,207 @@
+//! `idim robot excite`: design the excitation of a described robot, predict its σ, write
+//! the trajectory — over the core's `idim::robot::excitation_design` and
+//! `excitation_prediction`.
+
+use anyhow::{Result, bail};
+
+use crate::cli::{Format, RobotExciteArgs};
+use crate::robot_commands::{BASE_SEED, BASE_STATES, options_of, robot_duration};
+use idim::report::excitation::{DesignOutcome, design_json, design_table};
+use idim::robot::RobotDescription;
+use idim::robot::base_parameters::BaseParameters;
+use idim::robot::data::RobotData;
+use idim::robot::excitation::{Excitation, FourierExcitation};
+use idim::robot::excitation_design::{DesignSpec, design_excitation};
+use idim::robot::excitation_file::trajectory_csv;
+use idim::robot::excitation_prediction::{RowNoise, predict_sigma};
+use idim::robot::identify::{RobotSettings, excitation_condition};
+use idim::robot::simulate::Stepping;
+
+pub fn excite(args: &RobotExciteArgs) -> Result<()> {
+    if let Some(out) = &args.out {
+        crate::check_csv_output(out)?;
+    }
+    if !(args.target > 0.0 && args.target < 1.0) {
+        bail!(
+            "--target: expected a share of the value in (0, 1), found {}",
+            args.target
+        );
+    }
+    let robot = RobotDescription::load(&args.robot)?;
+    if let Some(out) = &args.out {
+        let inputs: Vec<&std::path::Path> = [args.robot.as_path(), robot.urdf.as_path()]
+            .into_iter()
+            .chain(args.noise_of.as_deref())
+            .collect();
+        idim::output::check_not_an_input(out, &inputs)?;
+    }
+    let base = BaseParameters::of_model(&robot.model, BASE_STATES, BASE_SEED);
+    let stepping = Stepping::default();
+    let settings = options_of(&args.flags)?.settings_for(&robot, stepping.ts)?;
+    let samples = whole_periods(args, stepping)?;
+    let noise = row_noise(args, &robot, &base, &settings)?;
+    let spec = DesignSpec {
+        frequency: args.frequency,
+        harmonics: args.harmonics,
+        criterion: args.criterion.criterion(),
+        starts: args.starts,
+        seed: args.seed,
+        iterations: args.iterations,
+        noise_sd: noise.sd(),
+        margin: 0.95,
+    };
+    let nominal = base.values(&robot.true_parameters());
+    let design = design_excitation(&robot.model, &base, &nominal, &robot.limits, &spec)?;
+    let reference = design.trajectory.sampled(stepping.ts, samples)[0].clone();
+    let prediction = predict_sigma(
+        &robot,
+        &base,
+        reference.clone(),
+        stepping,
+        &settings,
+        &noise,
+    )?;
+    let default_reference = Excitation::Fourier(FourierExcitation::default()).reference(
+        &robot.model.chain,
+        stepping.ts,
+        samples,
+    );
+    let outcome = DesignOutcome {
+        robot: &robot,
+        design: &design,
+        prediction: &prediction,
+        condition: reference_condition(&robot, &base, reference, stepping)?,
+        default_condition: reference_condition(&robot, &base, default_reference, stepping)?,
+        target: args.target,
+        starts: args.starts,
+        iterations: args.iterations,
+        seed: args.seed,
+        filters: filters_text(&settings),
+        noise: noise.source.clone(),
+    };
+    if let Some(out) = &args.out {
+        write_trajectory(out, &outcome, stepping, samples)?;
+    }
+    match args.format {
+        Format::Json => crate::emit(&format!("{}\n", design_json(&outcome))),
+        Format::Table => crate::emit(&design_table(&outcome)),
+    }
+}
+
+/// The record's samples: `--duration` (20 s) rounded to whole periods, at least one.
+fn whole_periods(args: &RobotExciteArgs, stepping: Stepping) -> Result<usize> {
+    if !(args.frequency > 0.0 && args.frequency <= 10.0) {
+        bail!(
+            "--frequency: expected Hz in (0, 10], found {}",
+            args.frequency
+        );
+    }
+    let duration = robot_duration(args.duration, stepping)?;
+    let periods = (duration * args.frequency).round().max(1.0);
+    Ok((periods / args.frequency / stepping.ts).round() as usize)
+}
+
+/// The rows' noise as the user stated it.
+fn row_noise(
+    args: &RobotExciteArgs,
+    robot: &RobotDescription,
+    base: &BaseParameters,
+    settings: &RobotSettings,
+) -> Result<RowNoise> {
+    let joints = robot.model.chain.dof();
+    if let Some(sd) = &args.noise_sd {
+        let sd = match sd.len() {
+            1 => vec![sd[0]; joints],
+            n if n == joints => sd.clone(),
+            n => bail!("--noise-sd: expected one σ or one per joint ({joints}), found {n}"),
+        };
+        if let Some(bad) = sd.iter().find(|s| !(**s > 0.0 && s.is_finite())) {
+            bail!("--noise-sd: expected positive σ, found {bad}");
+        }
+        return Ok(RowNoise::white(&sd));
+    }
+    if let Some(path) = &args.noise_of {
+        let data = RobotData::load(path, robot)?;
+        return Ok(RowNoise::of_record(&robot.model, base, &data, settings)?);
+    }
+    Ok(RowNoise::of_disturbance(
+        &args.noise,
+        &settings.decimators(joints)?,
+    )?)
+}
+
+/// The base regressor's condition number on a reference, as `simulate` reports it.
+fn reference_condition(
+    robot: &RobotDescription,
+    base: &BaseParameters,
+    reference: Vec<Vec<f64>>,
+    stepping: Stepping,
+) -> Result<f64> {
+    let samples = reference.first().map_or(0, Vec::len);
+    let data = RobotData {
+        source: "the reference".into(),
+        t: (0..samples).map(|k| k as f64 * stepping.ts).collect(),
+        q: reference.clone(),
+        qg: Some(reference),
+        notes: Vec::new(),
+        tau: vec![vec![0.0; samples]; robot.model.chain.dof()],
+    };
+    Ok(excitation_condition(&robot.model, base, &data)?)
+}
+
+fn filters_text(settings: &RobotSettings) -> String {
+    format!(
+        "fq {} Hz, nd {}{}",
+        settings.fq,
+        settings.nd,
+        if settings.low_speed > 0.0 {
+            format!(", rows below {} of top speed left out", settings.low_speed)
+        } else {
+            String::new()
+        }
+    )
+}
+
+/// The trajectory's CSV, its header saying what made it.
+fn write_trajectory(
+    out: &std::path::Path,
+    outcome: &DesignOutcome,
+    stepping: Stepping,
+    samples: usize,
+) -> Result<()> {
+    let command = std::iter::once("idim".to_string())
+        .chain(std::env::args().skip(1))
+        .collect::<Vec<_>>()
+        .join(" ");
+    let design = outcome.design;
+    let header = vec![
+        format!("command = {command}"),
+        format!(
+            "robot = {} (URDF {})",
+            outcome.robot.path.display(),
+            outcome.robot.urdf.display()
+        ),
+        format!(
+            "criterion {} = {}, condition number of the base regressor {:.1}, seed {}",
+            design.criterion.name(),
+            design.value,
+            outcome.condition,
+            outcome.seed
+        ),
+    ];
+    let text = trajectory_csv(
+        &design.trajectory,
+        &outcome.robot.model.chain.joint_names(),
+        stepping.ts,
+        samples,
+        &header,
+    );
+    crate::write_atomically(out, text.as_bytes())?;
+    eprintln!(
+        "wrote {samples} samples of {} joints at {} Hz to {}",
+        outcome.robot.model.chain.dof(),
+        1.0 / stepping.ts,
+        out.display()
+    );
+    Ok(())
+}
