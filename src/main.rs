@@ -271,10 +271,7 @@ pub(crate) fn check_csv_output(out: &std::path::Path) -> Result<()> {
         .and_then(|e| e.to_str())
         .map(str::to_ascii_lowercase);
     if !matches!(extension.as_deref(), Some("csv") | Some("txt")) {
-        bail!(
-            "{}: simulate writes CSV; give the output a .csv name",
-            out.display()
-        );
+        bail!("{}: the output is CSV; give it a .csv name", out.display());
     }
     Ok(())
 }

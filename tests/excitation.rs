@@ -416,3 +416,49 @@ fn the_panda_arms_design_holds_its_limits_and_predicts_every_sigma_below_five_pe
     // the noise: at 0.5 N·m, 36 of 62 stay above 5 % (docs/excitation.md).
     check_arm("panda_arm.urdf", "0.003", "100");
 }
+
+#[test]
+fn a_design_that_cannot_be_asked_for_is_refused_with_the_flag_and_what_was_expected() {
+    let dir = tempfile::tempdir().unwrap();
+    let robot = repo_file("data/robots/planar_2r.toml");
+    let robot = robot.to_str().unwrap();
+    for (args, expected) in [
+        (
+            &["--harmonics", "1"][..],
+            "expected 2 to 20 harmonics, found 1",
+        ),
+        (
+            &["--frequency", "0"],
+            "--frequency: expected Hz in (0, 10], found 0",
+        ),
+        (&["--frequency", "nan"], "found NaN"),
+        (&["--noise", "none"], "has no force disturbance"),
+        (
+            &["--noise-sd", "1,2,3"],
+            "expected one σ or one per joint (2), found 3",
+        ),
+        (
+            &["--noise-sd", "-1"],
+            "--noise-sd: expected positive σ, found -1",
+        ),
+        (
+            &["--target", "2"],
+            "--target: expected a share of the value in (0, 1), found 2",
+        ),
+        (&["--starts", "0"], "expected 1 to 64 starts, found 0"),
+        (
+            &["--iterations", "0"],
+            "expected 1 to 10000 iterations, found 0",
+        ),
+        (
+            &["--noise-of", "absent.csv"],
+            "absent.csv: cannot read the file",
+        ),
+        (&["--out", "design.txt.json"], "the output is CSV"),
+    ] {
+        let mut all = vec!["robot", "excite", "--robot", robot];
+        all.extend_from_slice(args);
+        let error = idim_fails(dir.path(), &all);
+        assert!(error.contains(expected), "{args:?}: {error}");
+    }
+}

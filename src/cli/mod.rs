@@ -123,7 +123,12 @@ pub struct RobotExciteArgs {
     pub noise_of: Option<PathBuf>,
     /// Take the noise as white on the identification rows, σ per joint (one value for all,
     /// or one per joint in chain order), N·m or N.
-    #[arg(long, value_name = "SD[,SD…]", value_delimiter = ',')]
+    #[arg(
+        long,
+        value_name = "SD[,SD…]",
+        value_delimiter = ',',
+        allow_hyphen_values = true
+    )]
     pub noise_sd: Option<Vec<f64>>,
     /// The relative σ every base parameter should reach (the report names those above it).
     #[arg(long, value_name = "SHARE", default_value_t = 0.05)]

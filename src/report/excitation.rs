@@ -181,13 +181,20 @@ pub fn design_table(outcome: &DesignOutcome) -> String {
 fn design_head(out: &mut String, r: &DesignReport) {
     let _ = writeln!(
         out,
-        "excitation of {}: Fourier {} Hz × {} harmonics, criterion {}, {} starts of {} L-BFGS iterations, seed {}",
-        r.robot, r.frequency_hz, r.harmonics, r.criterion, r.starts, r.iterations, r.seed
+        "excitation of {}: Fourier {} Hz × {} harmonics, criterion {}, {} start{} of {} L-BFGS iterations, seed {}",
+        r.robot,
+        r.frequency_hz,
+        r.harmonics,
+        r.criterion,
+        r.starts,
+        if r.starts == 1 { "" } else { "s" },
+        r.iterations,
+        r.seed
     );
     let values: Vec<String> = r.start_values.iter().map(|v| significant(*v, 4)).collect();
     let _ = writeln!(
         out,
-        "  each start's {}: {} (kept: start {})",
+        "  each start's {} on the design grid: {} (kept: start {})",
         r.criterion,
         values.join(", "),
         r.best_start

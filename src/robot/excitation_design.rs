@@ -96,13 +96,16 @@ impl DesignSpec {
                 format!("expected 2 to 20 harmonics, found {}", self.harmonics),
             ));
         }
-        if !(1..=64).contains(&self.starts) || !(1..=10_000).contains(&self.iterations) {
+        if !(1..=64).contains(&self.starts) {
             return Err(Error::setting(
                 "starts",
-                format!(
-                    "expected 1 to 64 starts of 1 to 10000 iterations, found {} starts of {}",
-                    self.starts, self.iterations
-                ),
+                format!("expected 1 to 64 starts, found {}", self.starts),
+            ));
+        }
+        if !(1..=10_000).contains(&self.iterations) {
+            return Err(Error::setting(
+                "iterations",
+                format!("expected 1 to 10000 iterations, found {}", self.iterations),
             ));
         }
         if self.noise_sd.len() != joints || !self.noise_sd.iter().all(|s| *s > 0.0 && s.is_finite())

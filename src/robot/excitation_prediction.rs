@@ -61,7 +61,7 @@ impl RowNoise {
             return Err(Error::setting(
                 "noise",
                 format!(
-                    "`{}` has no force disturbance: the rows' noise cannot be predicted from it (give white=N or ar1=N@POLE)",
+                    "the noise ({}) has no force disturbance: the rows' noise cannot be predicted from it (give white=N or ar1=N@POLE, --noise-sd or --noise-of)",
                     noise.describe()
                 ),
             ));
@@ -75,7 +75,7 @@ impl RowNoise {
             .collect::<Result<_>>()?;
         Ok(RowNoise {
             autocovariance,
-            source: format!("the force disturbance {}", noise.describe()),
+            source: format!("the force disturbance of the noise {}", noise.describe()),
         })
     }
 
