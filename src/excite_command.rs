@@ -6,15 +6,15 @@ use anyhow::{Result, bail};
 
 use crate::cli::{Format, RobotExciteArgs};
 use crate::robot_commands::{BASE_SEED, BASE_STATES, options_of, robot_duration};
-use idim::report::excitation::{DesignOutcome, design_json, design_table};
+use idim::report::excitation::{DesignOutcome, design_json, design_table, filters_text};
 use idim::robot::RobotDescription;
 use idim::robot::base_parameters::BaseParameters;
 use idim::robot::data::RobotData;
-use idim::robot::excitation::{Excitation, FourierExcitation};
-use idim::robot::excitation_design::{DesignSpec, design_excitation};
+use idim::robot::excitation_design::DesignSpec;
 use idim::robot::excitation_file::trajectory_csv;
-use idim::robot::excitation_prediction::{RowNoise, predict_sigma};
-use idim::robot::identify::{RobotSettings, excitation_condition};
+use idim::robot::excitation_prediction::RowNoise;
+use idim::robot::excitation_study::study_excitation;
+use idim::robot::identify::RobotSettings;
 use idim::robot::simulate::Stepping;
 
 pub fn excite(args: &RobotExciteArgs) -> Result<()> {
@@ -50,28 +50,16 @@ pub fn excite(args: &RobotExciteArgs) -> Result<()> {
         noise_sd: noise.sd(),
         margin: 0.95,
     };
-    let nominal = base.values(&robot.true_parameters());
-    let design = design_excitation(&robot.model, &base, &nominal, &robot.limits, &spec)?;
-    let reference = design.trajectory.sampled(stepping.ts, samples)[0].clone();
-    let prediction = predict_sigma(
-        &robot,
-        &base,
-        reference.clone(),
-        stepping,
-        &settings,
-        &noise,
-    )?;
-    let default_reference = Excitation::Fourier(FourierExcitation::default()).reference(
-        &robot.model.chain,
-        stepping.ts,
-        samples,
-    );
+    if args.tui {
+        return screen(args, robot, base, settings, noise, spec);
+    }
+    let study = study_excitation(&robot, &base, &settings, &spec, samples, stepping, &noise)?;
     let outcome = DesignOutcome {
         robot: &robot,
-        design: &design,
-        prediction: &prediction,
-        condition: reference_condition(&robot, &base, reference, stepping)?,
-        default_condition: reference_condition(&robot, &base, default_reference, stepping)?,
+        design: &study.design,
+        prediction: &study.prediction,
+        condition: study.condition,
+        default_condition: study.default_condition,
         target: args.target,
         starts: args.starts,
         iterations: args.iterations,
@@ -86,6 +74,67 @@ pub fn excite(args: &RobotExciteArgs) -> Result<()> {
         Format::Json => crate::emit(&format!("{}\n", design_json(&outcome))),
         Format::Table => crate::emit(&design_table(&outcome)),
     }
+}
+
+/// `--tui`: the excitation screen, its knobs at the flags' values.
+#[cfg(feature = "tui")]
+fn screen(
+    args: &RobotExciteArgs,
+    robot: RobotDescription,
+    base: BaseParameters,
+    settings: RobotSettings,
+    noise: RowNoise,
+    spec: DesignSpec,
+) -> Result<()> {
+    use idim::tui::excite::{ExciteInputs, app::ExciteKnobs, app_for, run};
+    let theme = match &args.theme {
+        Some(name) => idim::tui::theme::Theme::load(name)?,
+        None if std::env::var_os("NO_COLOR").is_some_and(|v| !v.is_empty()) => {
+            idim::tui::theme::Theme::bundled("mono")?
+        }
+        None => idim::tui::theme::Theme::default_theme(),
+    };
+    let knobs = ExciteKnobs {
+        harmonics: spec.harmonics,
+        frequency: spec.frequency,
+        duration: robot_duration(args.duration, Stepping::default())?,
+        criterion: spec.criterion,
+    };
+    let protected: Vec<std::path::PathBuf> = [
+        Some(args.robot.clone()),
+        Some(robot.urdf.clone()),
+        args.noise_of.clone(),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
+    let inputs = ExciteInputs {
+        robot: std::sync::Arc::new(robot),
+        base: std::sync::Arc::new(base),
+        filters: filters_text(&settings),
+        settings,
+        noise,
+        spec,
+        stepping: Stepping::default(),
+    };
+    let mut app = app_for(&inputs, knobs, theme);
+    app.ascii = args.ascii || !crate::cli::utf8_locale();
+    if let Some(out) = &args.out {
+        app.out = out.display().to_string();
+    }
+    Ok(run(app, inputs, protected)?)
+}
+
+#[cfg(not(feature = "tui"))]
+fn screen(
+    _: &RobotExciteArgs,
+    _: RobotDescription,
+    _: BaseParameters,
+    _: RobotSettings,
+    _: RowNoise,
+    _: DesignSpec,
+) -> Result<()> {
+    bail!("this idim was built without the interface (the `tui` feature)")
 }
 
 /// The record's samples: `--duration` (20 s) rounded to whole periods, at least one.
@@ -128,38 +177,6 @@ fn row_noise(
         &args.noise,
         &settings.decimators(joints)?,
     )?)
-}
-
-/// The base regressor's condition number on a reference, as `simulate` reports it.
-fn reference_condition(
-    robot: &RobotDescription,
-    base: &BaseParameters,
-    reference: Vec<Vec<f64>>,
-    stepping: Stepping,
-) -> Result<f64> {
-    let samples = reference.first().map_or(0, Vec::len);
-    let data = RobotData {
-        source: "the reference".into(),
-        t: (0..samples).map(|k| k as f64 * stepping.ts).collect(),
-        q: reference.clone(),
-        qg: Some(reference),
-        notes: Vec::new(),
-        tau: vec![vec![0.0; samples]; robot.model.chain.dof()],
-    };
-    Ok(excitation_condition(&robot.model, base, &data)?)
-}
-
-fn filters_text(settings: &RobotSettings) -> String {
-    format!(
-        "fq {} Hz, nd {}{}",
-        settings.fq,
-        settings.nd,
-        if settings.low_speed > 0.0 {
-            format!(", rows below {} of top speed left out", settings.low_speed)
-        } else {
-            String::new()
-        }
-    )
 }
 
 /// The trajectory's CSV, its header saying what made it.

@@ -133,9 +133,20 @@ pub struct RobotExciteArgs {
     /// The relative σ every base parameter should reach (the report names those above it).
     #[arg(long, value_name = "SHARE", default_value_t = 0.05)]
     pub target: f64,
-    /// Write the trajectory at 1 kHz (t, qg_, dqg_, ddqg_ per joint, and the coefficients).
+    /// Write the trajectory at 1 kHz (t, qg_, dqg_, ddqg_ per joint, and the coefficients);
+    /// with --tui, where `w` writes (default excite.csv).
     #[arg(long, value_name = "FILE.csv")]
     pub out: Option<PathBuf>,
+    /// Open the excitation screen: the knobs (harmonics, frequency, duration, criterion)
+    /// redesign as they turn.
+    #[arg(long, conflicts_with = "format")]
+    pub tui: bool,
+    /// The screen's theme (dark, light, mono) or a theme TOML file.
+    #[arg(long, value_name = "NAME|PATH", requires = "tui")]
+    pub theme: Option<String>,
+    /// Draw the screen with ASCII characters only.
+    #[arg(long, requires = "tui")]
+    pub ascii: bool,
     #[command(flatten)]
     pub flags: IdentifyFlags,
     #[arg(long, value_enum, default_value = "table")]

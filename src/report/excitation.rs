@@ -163,6 +163,20 @@ fn report(o: &DesignOutcome) -> DesignReport {
     }
 }
 
+/// The filters a prediction's rows are made with, as a person reads them.
+pub fn filters_text(settings: &crate::robot::identify::RobotSettings) -> String {
+    format!(
+        "fq {} Hz, nd {}{}",
+        settings.fq,
+        settings.nd,
+        if settings.low_speed > 0.0 {
+            format!(", rows below {} of top speed left out", settings.low_speed)
+        } else {
+            String::new()
+        }
+    )
+}
+
 /// The report as JSON.
 pub fn design_json(outcome: &DesignOutcome) -> String {
     super::pretty_json(&report(outcome))

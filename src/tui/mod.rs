@@ -6,6 +6,7 @@
 pub mod action;
 pub mod app;
 pub mod engine;
+pub mod excite;
 pub mod knobs;
 pub mod mc_worker;
 pub mod mode;

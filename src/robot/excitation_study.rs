@@ -1,0 +1,79 @@
+//! One excitation studied for a robot: designed ([`super::excitation_design`]), its σ
+//! predicted ([`super::excitation_prediction`]), and its base regressor's condition number
+//! set beside the project's default excitation's — what `idim robot excite` reports and the
+//! excitation screen shows, computed once for both.
+
+use super::RobotDescription;
+use super::base_parameters::BaseParameters;
+use super::data::RobotData;
+use super::excitation::{Excitation, FourierExcitation};
+use super::excitation_design::{Design, DesignSpec, design_excitation};
+use super::excitation_prediction::{Prediction, RowNoise, predict_sigma};
+use super::identify::{RobotSettings, excitation_condition};
+use super::simulate::Stepping;
+use crate::error::Result;
+
+/// A designed excitation, its prediction and its conditioning.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ExcitationStudy {
+    pub design: Design,
+    pub prediction: Prediction,
+    /// The designed reference, one series per joint, at the stepping's rate.
+    pub reference: Vec<Vec<f64>>,
+    /// The base regressor's condition number on the designed reference and on the default
+    /// Fourier excitation (seed 1) of the same length, as `simulate --robot` reports it.
+    pub condition: f64,
+    pub default_condition: f64,
+}
+
+/// Designs the excitation `spec` asks of `robot` (its `noise_sd` taken from `noise`), then
+/// predicts the σ of LS with `settings` on `samples` samples of it.
+pub fn study_excitation(
+    robot: &RobotDescription,
+    base: &BaseParameters,
+    settings: &RobotSettings,
+    spec: &DesignSpec,
+    samples: usize,
+    stepping: Stepping,
+    noise: &RowNoise,
+) -> Result<ExcitationStudy> {
+    let spec = DesignSpec {
+        noise_sd: noise.sd(),
+        ..spec.clone()
+    };
+    let nominal = base.values(&robot.true_parameters());
+    let design = design_excitation(&robot.model, base, &nominal, &robot.limits, &spec)?;
+    let reference = design.trajectory.sampled(stepping.ts, samples)[0].clone();
+    let prediction = predict_sigma(robot, base, reference.clone(), stepping, settings, noise)?;
+    let default_reference = Excitation::Fourier(FourierExcitation::default()).reference(
+        &robot.model.chain,
+        stepping.ts,
+        samples,
+    );
+    Ok(ExcitationStudy {
+        condition: reference_condition(robot, base, reference.clone(), stepping)?,
+        default_condition: reference_condition(robot, base, default_reference, stepping)?,
+        design,
+        prediction,
+        reference,
+    })
+}
+
+/// The base regressor's condition number on a reference, as `simulate` reports it.
+fn reference_condition(
+    robot: &RobotDescription,
+    base: &BaseParameters,
+    reference: Vec<Vec<f64>>,
+    stepping: Stepping,
+) -> Result<f64> {
+    let samples = reference.first().map_or(0, Vec::len);
+    let data = RobotData {
+        source: "the reference".into(),
+        t: (0..samples).map(|k| k as f64 * stepping.ts).collect(),
+        q: reference.clone(),
+        qg: Some(reference),
+        notes: Vec::new(),
+        tau: vec![vec![0.0; samples]; robot.model.chain.dof()],
+    };
+    excitation_condition(&robot.model, base, &data)
+}
