@@ -13,7 +13,7 @@ use idim::robot::data::RobotData;
 use idim::robot::excitation_design::DesignSpec;
 use idim::robot::excitation_file::trajectory_csv;
 use idim::robot::excitation_prediction::RowNoise;
-use idim::robot::excitation_study::study_excitation;
+use idim::robot::excitation_study::{StudyAsk, study_excitation};
 use idim::robot::identify::RobotSettings;
 use idim::robot::simulate::Stepping;
 
@@ -53,7 +53,12 @@ pub fn excite(args: &RobotExciteArgs) -> Result<()> {
     if args.tui {
         return screen(args, robot, base, settings, noise, spec);
     }
-    let study = study_excitation(&robot, &base, &settings, &spec, samples, stepping, &noise)?;
+    let ask = StudyAsk {
+        spec,
+        samples,
+        stepping,
+    };
+    let study = study_excitation(&robot, &base, &settings, &noise, &ask, &|| false)?;
     let outcome = DesignOutcome {
         robot: &robot,
         design: &study.design,

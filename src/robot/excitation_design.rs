@@ -202,7 +202,7 @@ pub struct Design {
 }
 
 /// Points per period of the grid the kinematic limits are held on, and of the grid the
-/// regressor is formed on.
+/// regressor is formed on, at least (and at least 80 and 24 a cycle of the highest harmonic).
 const LIMIT_POINTS: usize = 400;
 const REGRESSOR_POINTS: usize = 120;
 
@@ -221,12 +221,28 @@ pub fn design_excitation(
     limits: &[JointLimits],
     spec: &DesignSpec,
 ) -> Result<Design> {
+    design_excitation_unless(model, base, nominal_base, limits, spec, &|| false)
+}
+
+/// [`design_excitation`], given up as soon as `superseded` says so (an interface whose
+/// user has asked for another design): then an error saying so.
+pub fn design_excitation_unless(
+    model: &RobotModel,
+    base: &BaseParameters,
+    nominal_base: &[f64],
+    limits: &[JointLimits],
+    spec: &DesignSpec,
+    superseded: &(dyn Fn() -> bool + Sync),
+) -> Result<Design> {
     spec.check(model.chain.dof())?;
-    let context = DesignContext::new(model, base, nominal_base, limits, spec);
+    let context = DesignContext::new(model, base, nominal_base, limits, spec, superseded);
     let starts: Vec<(f64, Vec<f64>)> = (0..spec.starts)
         .into_par_iter()
         .map(|start| context.optimised_from(start))
         .collect();
+    if superseded() {
+        return Err(Error::Design("superseded by another design".into()));
+    }
     let best_start = (0..starts.len())
         .min_by(|&i, &k| starts[i].0.total_cmp(&starts[k].0))
         .expect("at least one start");
@@ -315,6 +331,7 @@ struct DesignContext<'a> {
     leading: Vec<usize>,
     limit_grid: Basis,
     regressor_grid: Basis,
+    superseded: &'a (dyn Fn() -> bool + Sync),
 }
 
 impl<'a> DesignContext<'a> {
@@ -324,8 +341,10 @@ impl<'a> DesignContext<'a> {
         nominal_base: &'a [f64],
         limits: &'a [JointLimits],
         spec: &'a DesignSpec,
+        superseded: &'a (dyn Fn() -> bool + Sync),
     ) -> Self {
         DesignContext {
+            superseded,
             model,
             base,
             nominal_base,
@@ -333,8 +352,16 @@ impl<'a> DesignContext<'a> {
             spec,
             layout: model.layout(),
             leading: base.parameters.iter().map(|p| p.leading).collect(),
-            limit_grid: Basis::over_period(LIMIT_POINTS, spec.frequency, spec.harmonics),
-            regressor_grid: Basis::over_period(REGRESSOR_POINTS, spec.frequency, spec.harmonics),
+            limit_grid: Basis::over_period(
+                LIMIT_POINTS.max(80 * spec.harmonics),
+                spec.frequency,
+                spec.harmonics,
+            ),
+            regressor_grid: Basis::over_period(
+                REGRESSOR_POINTS.max(24 * spec.harmonics),
+                spec.frequency,
+                spec.harmonics,
+            ),
         }
     }
 
@@ -614,6 +641,9 @@ impl CostFunction for ProblemRef<'_, '_, '_> {
     type Output = f64;
 
     fn cost(&self, x: &Vec<f64>) -> std::result::Result<f64, argmin::core::Error> {
+        if (self.0.context.superseded)() {
+            return Err(argmin::core::Error::msg("superseded"));
+        }
         Ok(self.0.recorded(x))
     }
 }
@@ -624,6 +654,9 @@ impl Gradient for ProblemRef<'_, '_, '_> {
 
     fn gradient(&self, x: &Vec<f64>) -> std::result::Result<Vec<f64>, argmin::core::Error> {
         let problem = self.0;
+        if (problem.context.superseded)() {
+            return Err(argmin::core::Error::msg("superseded"));
+        }
         let at = problem.recorded(x);
         let mut moved = x.clone();
         Ok((0..x.len())

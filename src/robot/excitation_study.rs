@@ -7,7 +7,7 @@ use super::RobotDescription;
 use super::base_parameters::BaseParameters;
 use super::data::RobotData;
 use super::excitation::{Excitation, FourierExcitation};
-use super::excitation_design::{Design, DesignSpec, design_excitation};
+use super::excitation_design::{Design, DesignSpec, design_excitation_unless};
 use super::excitation_prediction::{Prediction, RowNoise, predict_sigma};
 use super::identify::{RobotSettings, excitation_condition};
 use super::simulate::Stepping;
@@ -26,23 +26,40 @@ pub struct ExcitationStudy {
     pub default_condition: f64,
 }
 
-/// Designs the excitation `spec` asks of `robot` (its `noise_sd` taken from `noise`), then
-/// predicts the σ of LS with `settings` on `samples` samples of it.
+/// What a study is asked for: the design, and the record it predicts for (`samples` at the
+/// stepping's rate).
+#[derive(Debug, Clone, PartialEq)]
+pub struct StudyAsk {
+    pub spec: DesignSpec,
+    pub samples: usize,
+    pub stepping: Stepping,
+}
+
+/// Designs the excitation `ask` asks of `robot` (the spec's `noise_sd` taken from `noise`),
+/// then predicts the σ of LS with `settings` on its samples; given up as soon as
+/// `superseded` says so.
 pub fn study_excitation(
     robot: &RobotDescription,
     base: &BaseParameters,
     settings: &RobotSettings,
-    spec: &DesignSpec,
-    samples: usize,
-    stepping: Stepping,
     noise: &RowNoise,
+    ask: &StudyAsk,
+    superseded: &(dyn Fn() -> bool + Sync),
 ) -> Result<ExcitationStudy> {
+    let (samples, stepping) = (ask.samples, ask.stepping);
     let spec = DesignSpec {
         noise_sd: noise.sd(),
-        ..spec.clone()
+        ..ask.spec.clone()
     };
     let nominal = base.values(&robot.true_parameters());
-    let design = design_excitation(&robot.model, base, &nominal, &robot.limits, &spec)?;
+    let design = design_excitation_unless(
+        &robot.model,
+        base,
+        &nominal,
+        &robot.limits,
+        &spec,
+        superseded,
+    )?;
     let reference = design.trajectory.sampled(stepping.ts, samples)[0].clone();
     let prediction = predict_sigma(robot, base, reference.clone(), stepping, settings, noise)?;
     let default_reference = Excitation::Fourier(FourierExcitation::default()).reference(

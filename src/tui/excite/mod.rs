@@ -14,6 +14,7 @@ pub mod view;
 
 use std::path::PathBuf;
 use std::sync::Arc;
+use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::mpsc::{Receiver, Sender, channel};
 use std::time::Duration;
 
@@ -24,7 +25,7 @@ use crate::robot::RobotDescription;
 use crate::robot::base_parameters::BaseParameters;
 use crate::robot::excitation_design::DesignSpec;
 use crate::robot::excitation_prediction::RowNoise;
-use crate::robot::excitation_study::{ExcitationStudy, study_excitation};
+use crate::robot::excitation_study::{ExcitationStudy, StudyAsk, study_excitation};
 use crate::robot::identify::RobotSettings;
 use crate::robot::simulate::Stepping;
 use app::{ExciteApp, ExciteKnobs, KeyOutcome};
@@ -46,6 +47,15 @@ pub struct ExciteInputs {
 impl ExciteInputs {
     /// The study the knobs ask for.
     pub fn study(&self, knobs: &ExciteKnobs) -> Result<ExcitationStudy, String> {
+        self.study_unless(knobs, &|| false)
+    }
+
+    /// [`ExciteInputs::study`], given up as soon as `superseded` says so.
+    pub fn study_unless(
+        &self,
+        knobs: &ExciteKnobs,
+        superseded: &(dyn Fn() -> bool + Sync),
+    ) -> Result<ExcitationStudy, String> {
         let spec = DesignSpec {
             frequency: knobs.frequency,
             harmonics: knobs.harmonics,
@@ -54,14 +64,18 @@ impl ExciteInputs {
         };
         let periods = (knobs.duration * knobs.frequency).round().max(1.0);
         let samples = (periods / knobs.frequency / self.stepping.ts).round() as usize;
+        let ask = StudyAsk {
+            spec,
+            samples,
+            stepping: self.stepping,
+        };
         study_excitation(
             &self.robot,
             &self.base,
             &self.settings,
-            &spec,
-            samples,
-            self.stepping,
             &self.noise,
+            &ask,
+            superseded,
         )
         .map_err(|e| e.to_string())
     }
@@ -87,16 +101,21 @@ pub fn app_for(inputs: &ExciteInputs, knobs: ExciteKnobs, theme: super::theme::T
     app
 }
 
-/// A worker that designs on its own thread, always the newest request it holds.
+/// A worker that designs on its own thread, always the newest request it holds; a design
+/// a newer request supersedes is given up at once (its answer would be dropped).
 struct DesignWorker {
     requests: Sender<(u64, ExciteKnobs)>,
     replies: Receiver<(u64, Result<ExcitationStudy, String>)>,
+    /// The newest request sent.
+    newest: Arc<AtomicU64>,
 }
 
 impl DesignWorker {
     fn start(inputs: ExciteInputs) -> Self {
         let (requests, asked) = channel::<(u64, ExciteKnobs)>();
         let (answer, replies) = channel();
+        let newest = Arc::new(AtomicU64::new(0));
+        let seen = newest.clone();
         std::thread::spawn(move || {
             while let Ok(mut request) = asked.recv() {
                 // Requests superseded while the last design ran are never designed.
@@ -104,12 +123,23 @@ impl DesignWorker {
                     request = newer;
                 }
                 let (generation, knobs) = request;
-                if answer.send((generation, inputs.study(&knobs))).is_err() {
+                let superseded = || seen.load(Ordering::Relaxed) != generation;
+                let study = inputs.study_unless(&knobs, &superseded);
+                if answer.send((generation, study)).is_err() {
                     return;
                 }
             }
         });
-        DesignWorker { requests, replies }
+        DesignWorker {
+            requests,
+            replies,
+            newest,
+        }
+    }
+
+    fn send(&self, (generation, knobs): (u64, ExciteKnobs)) {
+        self.newest.store(generation, Ordering::Relaxed);
+        let _ = self.requests.send((generation, knobs));
     }
 }
 
@@ -168,7 +198,7 @@ pub fn run(
     let _guard = super::TerminalGuard { mouse: false };
     crossterm::execute!(std::io::stdout(), crossterm::event::EnableBracketedPaste)?;
     let worker = DesignWorker::start(inputs.clone());
-    let _ = worker.requests.send(app.start());
+    worker.send(app.start());
     let mut split_escape = super::action::SplitEscape::default();
     while !app.quit {
         terminal.draw(|f| view::render(&app, f))?;
@@ -178,7 +208,7 @@ pub fn run(
                     if let Some(key) = split_escape.filter(key, std::time::Instant::now()) {
                         match app.key(key) {
                             KeyOutcome::Design(generation, knobs) => {
-                                let _ = worker.requests.send((generation, knobs));
+                                worker.send((generation, knobs))
                             }
                             KeyOutcome::Write => write_shown(&mut app, &inputs, &protected),
                             KeyOutcome::Nothing => {}
@@ -285,6 +315,16 @@ mod tests {
         let shown = app.study.as_ref().unwrap();
         assert_eq!(shown.design.trajectory.frequency, 2.0);
         assert_eq!(app.knob_text(ExciteKnob::Frequency), "2 Hz");
+    }
+
+    /// A design a newer request supersedes gives up at once, saying so.
+    #[test]
+    fn a_superseded_design_gives_up() {
+        let inputs = planar_inputs();
+        let started = std::time::Instant::now();
+        let error = inputs.study_unless(&knobs(), &|| true).unwrap_err();
+        assert!(error.contains("superseded"), "{error}");
+        assert!(started.elapsed().as_secs_f64() < 0.5);
     }
 
     /// Ctrl or Alt with a letter is never the letter: Ctrl-W writes nothing, Ctrl-R resets
