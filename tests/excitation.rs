@@ -462,3 +462,70 @@ fn a_design_that_cannot_be_asked_for_is_refused_with_the_flag_and_what_was_expec
         assert!(error.contains(expected), "{args:?}: {error}");
     }
 }
+
+/// `--noise-of DATA` takes each joint's noise from LS's residual on a record: the rows' σ
+/// it reports are the ones `identify` reports for that record.
+#[test]
+fn the_noise_of_a_record_is_its_ls_residual() {
+    let dir = tempfile::tempdir().unwrap();
+    let robot = repo_file("data/robots/planar_2r.toml");
+    let robot = robot.to_str().unwrap();
+    idim_ok_in(
+        dir.path(),
+        &[
+            "simulate",
+            "--robot",
+            robot,
+            "--noise",
+            "ar1=0.2@0.95",
+            "--out",
+            "record.csv",
+        ],
+    );
+    let report = excite(
+        dir.path(),
+        &[
+            "--robot",
+            robot,
+            "--noise-of",
+            "record.csv",
+            "--starts",
+            "1",
+            "--iterations",
+            "5",
+        ],
+    );
+    let identified: serde_json::Value = serde_json::from_str(&idim_ok_in(
+        dir.path(),
+        &[
+            "identify",
+            "record.csv",
+            "--robot",
+            robot,
+            "--method",
+            "ls",
+            "--format",
+            "json",
+        ],
+    ))
+    .unwrap();
+    let rows = report["prediction"]["joint_sd"].as_array().unwrap();
+    let joints = identified["results"][0]["joints"].as_array().unwrap();
+    for (predicted, joint) in rows.iter().zip(joints) {
+        let (p, r) = (
+            predicted.as_f64().unwrap(),
+            joint["residual_std"].as_f64().unwrap(),
+        );
+        assert!(
+            (p / r - 1.0).abs() < 0.02,
+            "{}: {p} against {r}",
+            joint["joint"]
+        );
+    }
+    assert!(
+        report["prediction"]["noise"]
+            .as_str()
+            .unwrap()
+            .contains("LS's residual on record.csv")
+    );
+}

@@ -79,15 +79,9 @@ impl RowNoise {
         })
     }
 
-    /// The rows of each joint's residual `residuals` (every decimated row, in time order).
-    pub fn of_residuals(residuals: &[Vec<f64>], source: String) -> RowNoise {
-        RowNoise {
-            autocovariance: residuals.iter().map(|e| autocovariance_of(e)).collect(),
-            source,
-        }
-    }
-
-    /// The rows of LS's residual on a record `data` of the robot (its every decimated row).
+    /// The rows of LS's residual on a record `data` of the robot: the shape of each joint's
+    /// autocovariance from its every decimated row (in time order), its level from the rows
+    /// LS solves on (the slow rows the low-speed cut leaves out carry more misfit).
     pub fn of_record(
         model: &super::RobotModel,
         base: &BaseParameters,
@@ -96,14 +90,19 @@ impl RowNoise {
     ) -> Result<RowNoise> {
         let blocks = regression_blocks(model, base, data, settings)?;
         let (estimate, _) = super::identify::ls_of_blocks(model, &blocks, base, data, settings)?;
-        let residuals: Vec<Vec<f64>> = blocks
+        let autocovariance = blocks
             .iter()
-            .map(|b| b.residual_of_all(&estimate.theta))
+            .map(|b| {
+                let all = autocovariance_of(&b.residual_of_all(&estimate.theta));
+                let kept = b.residual(&estimate.theta);
+                let level = kept.iter().map(|e| e * e).sum::<f64>() / kept.len().max(1) as f64;
+                all.iter().map(|r| r / all[0] * level).collect()
+            })
             .collect();
-        Ok(Self::of_residuals(
-            &residuals,
-            format!("LS's residual on {}", data.source),
-        ))
+        Ok(RowNoise {
+            autocovariance,
+            source: format!("LS's residual on {}", data.source),
+        })
     }
 
     /// Each joint's σ on its rows.
