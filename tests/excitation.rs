@@ -529,3 +529,43 @@ fn the_noise_of_a_record_is_its_ls_residual() {
             .contains("LS's residual on record.csv")
     );
 }
+
+/// Every criterion keeps its best start (the largest log-determinant for D-optimal, the
+/// smallest value for the others) and holds the limits.
+#[test]
+fn every_criterion_keeps_its_best_start_within_the_limits() {
+    let dir = tempfile::tempdir().unwrap();
+    let robot = repo_file("data/robots/planar_2r.toml");
+    let description = RobotDescription::load(&robot).unwrap();
+    for criterion in ["condition", "d-optimal", "sigma"] {
+        let report = excite(
+            dir.path(),
+            &[
+                "--robot",
+                robot.to_str().unwrap(),
+                "--criterion",
+                criterion,
+                "--starts",
+                "3",
+                "--iterations",
+                "30",
+                "--out",
+                "design.csv",
+            ],
+        );
+        let starts: Vec<f64> = report["start_values"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect();
+        let kept = starts[report["best_start"].as_u64().unwrap() as usize - 1];
+        let best = match criterion {
+            "d-optimal" => starts.iter().cloned().fold(f64::MIN, f64::max),
+            _ => starts.iter().cloned().fold(f64::MAX, f64::min),
+        };
+        assert_eq!(kept, best, "{criterion}: {starts:?}");
+        assert!(report["criterion_value"].as_f64().unwrap().is_finite());
+        check_limits(&description, &dir.path().join("design.csv"));
+    }
+}
