@@ -176,6 +176,15 @@ fn row_noise(
     }
     if let Some(path) = &args.noise_of {
         let data = RobotData::load(path, robot)?;
+        let ts = Stepping::default().ts;
+        if (data.ts() / ts - 1.0).abs() > 1e-6 {
+            eprintln!(
+                "idim: warning: {} is sampled at {} Hz, the design at {} Hz: its residual's autocovariance is taken row for row, so a lag there is not the same time as here",
+                path.display(),
+                1.0 / data.ts(),
+                1.0 / ts
+            );
+        }
         return Ok(RowNoise::of_record(&robot.model, base, &data, settings)?);
     }
     Ok(RowNoise::of_disturbance(
