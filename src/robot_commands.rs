@@ -1,7 +1,7 @@
 //! The robot commands of the binary: `robot describe`, `simulate --robot` and
 //! `identify --robot`, over the core's `idim::robot`.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Result, bail};
 
@@ -145,6 +145,9 @@ fn truth_text(robot: &RobotDescription) -> String {
 /// `idim identify DATA --robot FILE`: the base parameters by the methods asked; a method
 /// that fails is named after the others are printed, and the command then fails.
 pub fn identify(args: &IdentifyArgs, robot_path: &Path) -> Result<()> {
+    if !args.more.is_empty() {
+        return identify_records(args, robot_path);
+    }
     let robot = RobotDescription::load(robot_path)?;
     let data = RobotData::load(&args.data, &robot)?;
     say_notes(&data);
@@ -168,6 +171,72 @@ pub fn identify(args: &IdentifyArgs, robot_path: &Path) -> Result<()> {
         ))?,
     }
     fail_on(&args.data, &runs.failures)
+}
+
+/// `idim identify A B … --robot FILE`: LS on the records' rows stacked, each record
+/// filtered and decimated on its own (at the first record's filters when they are chosen
+/// from the motion).
+fn identify_records(args: &IdentifyArgs, robot_path: &Path) -> Result<()> {
+    let robot = RobotDescription::load(robot_path)?;
+    let paths: Vec<&Path> = std::iter::once(args.data.as_path())
+        .chain(args.more.iter().map(PathBuf::as_path))
+        .collect();
+    let records = paths
+        .iter()
+        .map(|path| RobotData::load(path, &robot))
+        .collect::<Result<Vec<_>, _>>()?;
+    records.iter().for_each(say_notes);
+    for (path, data) in paths.iter().zip(&records).skip(1) {
+        if (data.ts() / records[0].ts() - 1.0).abs() > 1e-9 {
+            bail!(
+                "{}: sampled at {} Hz, {} at {} Hz: records identified together share one rate (resample one of them)",
+                path.display(),
+                1.0 / data.ts(),
+                paths[0].display(),
+                1.0 / records[0].ts()
+            );
+        }
+    }
+    let methods = crate::cli::methods_of(&args.method);
+    if methods.iter().any(|m| *m != Method::Ls) {
+        eprintln!(
+            "idim: {} records: LS only (IV, AIV and DIDIM simulate one record's loop)",
+            records.len()
+        );
+    }
+    let (options, band) = options_of(&args.flags)?.for_record(&robot, &records[0])?;
+    let base = BaseParameters::of_model(&robot.model, BASE_STATES, BASE_SEED);
+    let settings = options.settings_for(&robot, records[0].ts())?;
+    let ls = idim::robot::identify::identify_robot_ls_of_records(
+        &robot.model,
+        &base,
+        &records,
+        &settings,
+    )?;
+    let results = vec![RobotResult {
+        method: "ls",
+        estimate: &ls,
+        iterations: None,
+        noise_models: None,
+    }];
+    let name = paths
+        .iter()
+        .map(|p| p.display().to_string())
+        .collect::<Vec<_>>()
+        .join(" + ");
+    match args.format {
+        Format::Json => crate::emit(&format!(
+            "{}\n",
+            idim::report::robot::estimate_json(&name, band.as_ref(), &robot, &base, &results)
+        )),
+        Format::Table => crate::emit(&idim::report::robot::estimate_table(
+            &name,
+            band.as_ref(),
+            &robot,
+            &base,
+            &results,
+        )),
+    }
 }
 
 /// The runs of the robot methods asked for.

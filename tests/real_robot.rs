@@ -678,3 +678,83 @@ fn the_tx40s_designed_excitation_beats_figarohs_condition_number() {
         }
     }
 }
+
+/// Several records in one identification (`identify A B … --robot R`): each filtered and
+/// decimated on its own, their rows stacked. A record given twice gives its own estimate
+/// with σ/√2 and twice its rows; two records of other seeds together give smaller σ than
+/// either; records of other rates are refused, and so is MORE without --robot.
+#[test]
+fn several_records_are_identified_together() {
+    let dir = tempfile::tempdir().unwrap();
+    let robot = common::repo_file("data/robots/planar_2r.toml");
+    let robot = robot.to_str().unwrap();
+    for (seed, out) in [("1", "a.csv"), ("2", "b.csv")] {
+        common::idim_ok_in(
+            dir.path(),
+            &[
+                "simulate",
+                "--robot",
+                robot,
+                "--noise",
+                "ar1=0.2@0.95",
+                "--seed",
+                seed,
+                "--excitation-seed",
+                seed,
+                "--duration",
+                "10",
+                "--out",
+                out,
+            ],
+        );
+    }
+    let ls = |records: &[&str]| {
+        let mut args = vec!["identify"];
+        args.extend_from_slice(records);
+        args.extend_from_slice(&["--robot", robot, "--method", "ls", "--format", "json"]);
+        let json = common::idim_ok_in(dir.path(), &args);
+        let report: serde_json::Value = serde_json::from_str(&json).unwrap();
+        let rows: Vec<u64> = report["results"][0]["joints"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|j| j["rows"].as_u64().unwrap())
+            .collect();
+        (estimates(&json), rows)
+    };
+    let (a, a_rows) = ls(&["a.csv"]);
+    let (b, _) = ls(&["b.csv"]);
+    let (twice, twice_rows) = ls(&["a.csv", "a.csv"]);
+    assert_eq!(twice_rows, a_rows.iter().map(|r| 2 * r).collect::<Vec<_>>());
+    for ((name, value, std), (_, value2, std2)) in a.iter().zip(&twice) {
+        assert!(
+            (value - value2).abs() <= 1e-9 * value.abs().max(1e-6),
+            "{name}"
+        );
+        let ratio = std2 / std * 2f64.sqrt();
+        assert!(
+            (ratio - 1.0).abs() < 0.01,
+            "{name}: σ ratio {ratio} of 1/√2"
+        );
+    }
+    let (both, _) = ls(&["a.csv", "b.csv"]);
+    for ((name, _, std), ((_, _, sa), (_, _, sb))) in both.iter().zip(a.iter().zip(&b)) {
+        assert!(*std < sa.min(*sb), "{name}: {std} against {sa} and {sb}");
+    }
+    // Every other row of a: 500 Hz.
+    let text = std::fs::read_to_string(dir.path().join("a.csv")).unwrap();
+    let mut lines = text.lines().filter(|l| !l.starts_with('#'));
+    let mut half = vec![lines.next().unwrap().to_string()];
+    half.extend(lines.step_by(2).map(str::to_string));
+    std::fs::write(dir.path().join("half.csv"), half.join("\n") + "\n").unwrap();
+    let error = idim_fails(
+        dir.path(),
+        &["identify", "a.csv", "half.csv", "--robot", robot],
+    );
+    assert!(
+        error.contains("half.csv: sampled at 500 Hz, a.csv at 1000 Hz"),
+        "{error}"
+    );
+    let error = idim_fails(dir.path(), &["identify", "a.csv", "b.csv"]);
+    assert!(error.contains("--robot"), "{error}");
+}

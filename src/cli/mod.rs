@@ -391,6 +391,10 @@ pub enum Format {
 pub struct IdentifyArgs {
     /// Data set (.mat or .csv).
     pub data: PathBuf,
+    /// More records of the same robot (with --robot): each filtered and decimated on its
+    /// own, their rows stacked for LS.
+    #[arg(value_name = "MORE", requires = "robot")]
+    pub more: Vec<PathBuf>,
     /// The data are a robot's (CSV with t, q_<joint>, qg_<joint>, tau_<joint> or
     /// vir_<joint>): identify the base parameters of this description's model.
     #[arg(long, value_name = "FILE.toml")]

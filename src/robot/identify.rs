@@ -138,20 +138,54 @@ pub(crate) struct JointRows {
     /// The joint's position and velocity on every decimated row (where the rows were
     /// built from a motion): what its residual is mapped against.
     pub(crate) motion: Option<(Vec<f64>, Vec<f64>)>,
+    /// The lengths of the runs of `y` that are one record's each, in order (one run unless
+    /// several records were stacked): no lag of the σ's window reaches across them.
+    pub(crate) segments: Vec<usize>,
 }
 
 impl JointRows {
     /// The rows `keep` of the series `all_y` and `all_w`.
     pub(crate) fn of_series(all_y: Vec<f64>, all_w: Vec<Vec<f64>>, keep: Vec<usize>) -> Self {
         let pick = |x: &Vec<f64>| keep.iter().map(|&k| x[k]).collect::<Vec<f64>>();
+        let y = pick(&all_y);
         JointRows {
-            y: pick(&all_y),
+            segments: vec![y.len()],
+            y,
             w: all_w.iter().map(pick).collect(),
             keep,
             all_y,
             all_w,
             motion: None,
         }
+    }
+
+    /// One joint's rows of several records, one after the other: each record's kept rows
+    /// indexed past the rows of the records before it.
+    pub(crate) fn stacked_records(parts: Vec<JointRows>) -> JointRows {
+        let mut parts = parts.into_iter();
+        let mut out = parts.next().expect("at least one record");
+        for part in parts {
+            let offset = out.all_y.len();
+            out.keep.extend(part.keep.iter().map(|k| k + offset));
+            out.y.extend(part.y);
+            out.all_y.extend(part.all_y);
+            for (column, more) in out.w.iter_mut().zip(part.w) {
+                column.extend(more);
+            }
+            for (column, more) in out.all_w.iter_mut().zip(part.all_w) {
+                column.extend(more);
+            }
+            out.motion = match (out.motion.take(), part.motion) {
+                (Some((mut q, mut v)), Some((more_q, more_v))) => {
+                    q.extend(more_q);
+                    v.extend(more_v);
+                    Some((q, v))
+                }
+                _ => None,
+            };
+            out.segments.extend(part.segments);
+        }
+        out
     }
 
     /// Which of the decimated rows are solved on, as a mask over all of them.
@@ -205,6 +239,50 @@ pub fn identify_robot_ls(
 ) -> Result<RobotEstimate> {
     let blocks = regression_blocks(model, base, data, settings)?;
     Ok(ls_of_blocks(model, &blocks, base, data, settings)?.0)
+}
+
+/// IDIM-LS of the base parameters `base` of `model` on several records at once: each
+/// filtered and decimated on its own, each joint's rows of all of them stacked (no σ's lag
+/// reaches from one record into the next). The diagnostics that look at a record's
+/// signals are each record's worst (the share above the pass band) or all of theirs (the
+/// postures where the estimate is not physical, counted over the records in order).
+pub fn identify_robot_ls_of_records(
+    model: &RobotModel,
+    base: &BaseParameters,
+    records: &[RobotData],
+    settings: &RobotSettings,
+) -> Result<RobotEstimate> {
+    let per_record = records
+        .iter()
+        .map(|data| regression_blocks(model, base, data, settings))
+        .collect::<Result<Vec<_>>>()?;
+    let mut per_joint: Vec<Vec<JointRows>> = vec![Vec::new(); model.chain.dof()];
+    for blocks in per_record {
+        for (j, block) in blocks.into_iter().enumerate() {
+            per_joint[j].push(block);
+        }
+    }
+    let blocks: Vec<JointRows> = per_joint
+        .into_iter()
+        .map(JointRows::stacked_records)
+        .collect();
+    let (mut estimate, _) = ls_of_blocks(model, &blocks, base, &records[0], settings)?;
+    let decimators = settings.decimators(blocks.len())?;
+    for data in &records[1..] {
+        for (j, (tau, decimator)) in data.tau.iter().zip(&decimators).enumerate() {
+            let share = effort_above_passband(tau, decimator)?;
+            estimate.effort_above_passband[j] = estimate.effort_above_passband[j].max(share);
+        }
+        estimate
+            .non_physical_postures
+            .extend(super::physical::non_physical_along(
+                model,
+                base,
+                &estimate.theta,
+                &data.q,
+            )?);
+    }
+    Ok(estimate)
 }
 
 /// LS on rows already built, and the per-joint weights it found (IV keeps them).
@@ -719,7 +797,12 @@ fn solve(
 /// The joints' row counts when the σ are computed over a lag window (within each joint's
 /// rows), None for the white form.
 pub(crate) fn window(covariance: CovarianceForm, blocks: &[JointRows]) -> Option<Vec<usize>> {
-    (covariance == CovarianceForm::LagWindow).then(|| blocks.iter().map(|b| b.y.len()).collect())
+    (covariance == CovarianceForm::LagWindow).then(|| {
+        blocks
+            .iter()
+            .flat_map(|b| b.segments.iter().copied())
+            .collect()
+    })
 }
 
 /// The σ of the lag-window covariance, S summed over the joints' blocks of rows (`blocks`:
