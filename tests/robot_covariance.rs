@@ -55,3 +55,57 @@ fn the_window_widens_the_planar_arms_sigma_and_leaves_its_estimates() {
         }
     }
 }
+
+/// Every method's JSON carries the base parameters' covariance (issue 33, item 8): its
+/// diagonal is the σ², it is symmetric and positive semi-definite, in both forms; so the σ
+/// of a combination of parameters (or of the same model in another basis) can be computed
+/// from the report.
+#[test]
+fn every_methods_json_carries_the_covariance_of_its_base_parameters() {
+    let data = repo_file("data/robots/independent/planar_train.mat");
+    let robot = repo_file("data/robots/planar_2r.toml");
+    for form in ["lag-window", "white"] {
+        let json = common::idim_ok(&[
+            "identify",
+            data.to_str().unwrap(),
+            "--robot",
+            robot.to_str().unwrap(),
+            "--method",
+            "every",
+            "--covariance",
+            form,
+            "--format",
+            "json",
+        ]);
+        let report: serde_json::Value = serde_json::from_str(&json).unwrap();
+        for result in report["results"].as_array().unwrap() {
+            let method = result["method"].as_str().unwrap();
+            let std: Vec<f64> = result["base_parameters"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|p| p["std"].as_f64().unwrap())
+                .collect();
+            let rows = result["covariance_matrix"].as_array().unwrap();
+            let n = std.len();
+            let c = nalgebra::DMatrix::from_fn(n, n, |i, j| rows[i][j].as_f64().unwrap());
+            for i in 0..n {
+                let relative = (c[(i, i)].sqrt() / std[i] - 1.0).abs();
+                assert!(relative < 1e-9, "{method} {form}: σ {i} {relative}");
+                for j in 0..n {
+                    let scale = (c[(i, i)] * c[(j, j)]).sqrt();
+                    assert!(
+                        (c[(i, j)] - c[(j, i)]).abs() <= 1e-9 * scale,
+                        "{method} {form}"
+                    );
+                }
+            }
+            let smallest = c.symmetric_eigenvalues().min();
+            let largest = c.symmetric_eigenvalues().max();
+            assert!(
+                smallest >= -1e-9 * largest,
+                "{method} {form}: {smallest} of {largest}"
+            );
+        }
+    }
+}

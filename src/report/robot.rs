@@ -446,6 +446,8 @@ struct MethodReport<'a> {
     inertia_floored: usize,
     /// How `std` was computed from the residual: `lag-window` (a robot's default) or `white`.
     covariance: &'static str,
+    /// The base parameters' covariance, row by row in `base_parameters`' order.
+    covariance_matrix: &'a [Vec<f64>],
 }
 
 #[derive(Serialize)]
@@ -537,6 +539,7 @@ fn verdict_of(results: &[RobotResult<'_>]) -> Option<VerdictReport> {
 fn method_report<'a>(robot: &'a RobotDescription, result: &RobotResult<'a>) -> MethodReport<'a> {
     let e = result.estimate;
     MethodReport {
+        covariance_matrix: &e.covariance_matrix,
         method: result.method,
         base_parameters: e
             .names

@@ -51,6 +51,7 @@ mod tests {
             theta: theta.to_vec(),
             std: std.to_vec(),
             covariance: Default::default(),
+            covariance_matrix: vec![],
             joint_sigma: vec![],
             joint_rows: vec![],
             joint_unexplained: vec![],

@@ -86,6 +86,9 @@ pub struct RobotEstimate {
     pub std: Vec<f64>,
     /// How `std` was computed from the residual.
     pub covariance: CovarianceForm,
+    /// The base parameters' covariance, row by row (`std` is the root of its diagonal):
+    /// what a σ of a combination of them, or in another basis, is computed from.
+    pub covariance_matrix: Vec<Vec<f64>>,
     /// Each joint's residual σ (N·m or N) of the unweighted fit, the weights.
     pub joint_sigma: Vec<f64>,
     /// Each joint's rows solved on.
@@ -295,7 +298,12 @@ pub(crate) fn ls_of_blocks(
 ) -> Result<(RobotEstimate, Vec<f64>)> {
     let (joint_sigma, weights) =
         joint_weights(blocks, base.rank()).map_err(|e| named_if_singular(e, blocks, base))?;
-    let (theta, std, condition) = solve(blocks, &weights, settings.covariance)
+    let Fit {
+        theta,
+        std,
+        covariance: covariance_matrix,
+        condition,
+    } = solve(blocks, &weights, settings.covariance)
         .map_err(|e| named_if_singular(e, blocks, base))?;
     let joint_offset = joint_offsets(blocks, &weights, &theta);
     let joint_ripple = joint_ripples(blocks, theta.as_slice(), settings, data.ts());
@@ -308,6 +316,7 @@ pub(crate) fn ls_of_blocks(
         theta: theta.as_slice().to_vec(),
         std,
         covariance: settings.covariance,
+        covariance_matrix: rows_of(&covariance_matrix),
         joint_sigma,
         joint_rows: blocks.iter().map(|b| b.y.len()).collect(),
         joint_unexplained: unexplained_shares(blocks, theta.as_slice()),
@@ -495,7 +504,7 @@ fn joint_weights(blocks: &[JointRows], parameters: usize) -> Result<(Vec<f64>, V
     let rows: usize = blocks.iter().map(|b| b.y.len()).sum();
     let sigma: Vec<f64> = blocks
         .iter()
-        .map(|b| residual_sigma(b, &unweighted.0, parameters, rows))
+        .map(|b| residual_sigma(b, &unweighted.theta, parameters, rows))
         .collect();
     let weights = sigma
         .iter()
@@ -775,12 +784,9 @@ pub(crate) fn stacked(blocks: &[JointRows], weights: &[f64]) -> (DMatrix<f64>, D
     (w, y)
 }
 
-/// The weighted least-squares solution, the σ of each parameter and the condition number.
-fn solve(
-    blocks: &[JointRows],
-    weights: &[f64],
-    covariance: CovarianceForm,
-) -> Result<(DVector<f64>, Vec<f64>, f64)> {
+/// The weighted least-squares solution, the σ of each parameter, their covariance and the
+/// condition number.
+fn solve(blocks: &[JointRows], weights: &[f64], covariance: CovarianceForm) -> Result<Fit> {
     let rows: usize = blocks.iter().map(|b| b.y.len()).sum();
     let r = blocks[0].w.len();
     if rows <= r {
@@ -805,19 +811,31 @@ pub(crate) fn window(covariance: CovarianceForm, blocks: &[JointRows]) -> Option
     })
 }
 
-/// The σ of the lag-window covariance, S summed over the joints' blocks of rows (`blocks`:
-/// their lengths, in the order they are stacked), each the lag-window sum of its scores.
-pub(crate) fn lag_window_std(
+/// A solve of the base parameters: θ, the σ of each, their covariance, and the condition
+/// number of the system solved.
+#[derive(Debug, Clone)]
+pub(crate) struct Fit {
+    pub(crate) theta: DVector<f64>,
+    pub(crate) std: Vec<f64>,
+    pub(crate) covariance: DMatrix<f64>,
+    pub(crate) condition: f64,
+}
+
+/// The lag-window covariance and its σ, S summed over the joints' blocks of rows
+/// (`blocks`: their lengths, in the order they are stacked), each the lag-window sum of
+/// its scores.
+pub(crate) fn lag_window_fit(
     a_inv: &DMatrix<f64>,
     z: &DMatrix<f64>,
     residual: &DVector<f64>,
     blocks: &[usize],
-) -> Vec<f64> {
+) -> (Vec<f64>, DMatrix<f64>) {
     let covariance =
         lag_window_covariance_in_blocks(a_inv, z, residual.as_slice(), blocks, LAG_WINDOW_LAGS);
-    (0..z.ncols())
+    let std = (0..z.ncols())
         .map(|i| covariance[(i, i)].max(0.0).sqrt())
-        .collect()
+        .collect();
+    (std, covariance)
 }
 
 /// The least-squares solution of `w θ = y` by Householder QR (w = QR), the σ of each
@@ -828,7 +846,7 @@ pub(crate) fn least_squares(
     y: &DVector<f64>,
     method: &'static str,
     window: Option<&[usize]>,
-) -> Result<(DVector<f64>, Vec<f64>, f64)> {
+) -> Result<Fit> {
     let (rows, r) = (w.nrows(), w.ncols());
     let qr = w.clone().qr();
     let upper = qr.r();
@@ -851,16 +869,27 @@ pub(crate) fn least_squares(
         .solve_upper_triangular(&DMatrix::identity(r, r))
         .ok_or_else(singular)?;
     let residual = y - w * &theta;
-    let std = match window {
-        Some(blocks) => lag_window_std(&(&inverse * inverse.transpose()), w, &residual, blocks),
+    let (std, covariance) = match window {
+        Some(blocks) => lag_window_fit(&(&inverse * inverse.transpose()), w, &residual, blocks),
         None => {
             let variance = residual.norm_squared() / (rows - r) as f64;
-            (0..r)
+            let std = (0..r)
                 .map(|i| (variance * inverse.row(i).norm_squared()).sqrt())
-                .collect()
+                .collect();
+            (std, &inverse * inverse.transpose() * variance)
         }
     };
-    Ok((theta, std, largest / smallest))
+    Ok(Fit {
+        theta,
+        std,
+        covariance,
+        condition: largest / smallest,
+    })
+}
+
+/// The rows of a matrix.
+pub(crate) fn rows_of(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
+    m.row_iter().map(|r| r.iter().copied().collect()).collect()
 }
 
 /// Each joint's ‖y − Wθ‖/‖y‖ on its rows (NaN for a joint whose effort is zero there).

@@ -15,7 +15,7 @@ use super::base_parameters::BaseParameters;
 use super::data::RobotData;
 use super::description::RobotDescription;
 use super::identify::{
-    JointRows, RobotSettings, base_columns, lag_window_std, least_squares, stacked, window,
+    Fit, JointRows, RobotSettings, base_columns, lag_window_fit, least_squares, stacked, window,
 };
 use super::plant::{DEFAULT_SMOOTH_SIGN, INSTRUMENT_INERTIA_FLOOR, RobotPlant};
 use super::simulate::{Stepping, simulate_robot};
@@ -86,7 +86,7 @@ pub(crate) enum RobotSolver {
 /// the simulated one, is the one to report).
 #[derive(Debug, Clone)]
 pub(crate) struct Solved {
-    pub(crate) fit: (DVector<f64>, Vec<f64>, f64),
+    pub(crate) fit: Fit,
     pub(crate) floored: usize,
     /// For DIDIM, the simulated base columns on every decimated row, per joint
     /// (`[joint][column][row]`, unweighted): the model's efforts it fits to the measured.
@@ -301,13 +301,14 @@ fn instrument_matrix(
     z
 }
 
-/// θ = (ZᵀW)⁻¹Zᵀy, its σ from σ²(ZᵀW)⁻¹ZᵀZ(WᵀZ)⁻¹, and the condition number of ZᵀW.
+/// θ = (ZᵀW)⁻¹Zᵀy, its covariance σ²(ZᵀW)⁻¹ZᵀZ(WᵀZ)⁻¹ and σ, and the condition number of
+/// ZᵀW.
 fn iv_solve(
     z: &DMatrix<f64>,
     w: &DMatrix<f64>,
     y: &DVector<f64>,
     window: Option<&[usize]>,
-) -> Result<(DVector<f64>, Vec<f64>, f64)> {
+) -> Result<Fit> {
     let zw = z.transpose() * w;
     let condition = crate::estimation::condition(&zw);
     let inverse = zw
@@ -322,15 +323,22 @@ fn iv_solve(
     let theta = &inverse * (z.transpose() * y);
     let residual = y - w * &theta;
     if let Some(blocks) = window {
-        return Ok((
+        let (std, covariance) = lag_window_fit(&inverse, z, &residual, blocks);
+        return Ok(Fit {
             theta,
-            lag_window_std(&inverse, z, &residual, blocks),
+            std,
+            covariance,
             condition,
-        ));
+        });
     }
     let (rows, r) = (w.nrows(), w.ncols());
     let variance = residual.norm_squared() / (rows - r) as f64;
     let covariance = &inverse * (z.transpose() * z) * inverse.transpose() * variance;
     let std = (0..r).map(|i| covariance[(i, i)].sqrt()).collect();
-    Ok((theta, std, condition))
+    Ok(Fit {
+        theta,
+        std,
+        covariance,
+        condition,
+    })
 }

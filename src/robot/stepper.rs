@@ -189,9 +189,9 @@ impl RobotStepper {
             Ok(solved) => solved,
             Err(e) => return self.failed(e),
         };
-        let next = solved.fit.0.as_slice().to_vec();
+        let next = solved.fit.theta.as_slice().to_vec();
         let converged = relative_change(&next, &theta) < p.iteration.tolerance
-            || change_in_sigmas(&next, &theta, &solved.fit.1) < p.iteration.sigma_tolerance;
+            || change_in_sigmas(&next, &theta, &solved.fit.std) < p.iteration.sigma_tolerance;
         self.history.push(next);
         self.last = Some(solved);
         self.stage_iterations += 1;
@@ -341,7 +341,12 @@ impl RobotStepper {
         let Some(last) = &self.last else {
             return self.ls.clone();
         };
-        let (theta, std, condition) = &last.fit;
+        let crate::robot::identify::Fit {
+            theta,
+            std,
+            covariance,
+            condition,
+        } = &last.fit;
         let blocks = self.residual_blocks();
         let rows: usize = blocks.iter().map(|b| b.y.len()).sum();
         let parameters = self.ls.theta.len();
@@ -350,6 +355,7 @@ impl RobotStepper {
             theta: theta.as_slice().to_vec(),
             std: std.clone(),
             covariance: self.ls.covariance,
+            covariance_matrix: crate::robot::identify::rows_of(covariance),
             condition: *condition,
             joint_sigma: blocks
                 .iter()

@@ -208,6 +208,7 @@ mod tests {
             theta: theta.to_vec(),
             std: std.to_vec(),
             covariance: Default::default(),
+            covariance_matrix: vec![],
             joint_sigma: vec![1.0],
             joint_rows: vec![100],
             joint_unexplained: vec![0.1],
