@@ -582,7 +582,28 @@ pub fn validate(args: &ValidateArgs, robot_path: &Path) -> Result<()> {
     }
     let base = BaseParameters::of_model(&robot.model, BASE_STATES, BASE_SEED);
     let runs = run_robot_methods(&robot, &base, &train, &methods, &options)?;
-    let results = runs.results(&methods);
+    let given = match &args.given {
+        Some(path) => {
+            let given = idim::robot::given_parameters::given_base_values(&robot, &base, path)?;
+            eprintln!("idim: GIVEN is {}: {}", path.display(), given.note);
+            Some(RobotEstimate {
+                theta: given.theta,
+                std: vec![f64::NAN; base.rank()],
+                covariance_matrix: Vec::new(),
+                ..runs.ls.clone()
+            })
+        }
+        None => None,
+    };
+    let mut results = runs.results(&methods);
+    if let Some(estimate) = &given {
+        results.push(RobotResult {
+            method: "given",
+            estimate,
+            iterations: None,
+            noise_models: None,
+        });
+    }
     let settings = options.settings_for(&robot, train.ts())?;
     let validations = results
         .iter()

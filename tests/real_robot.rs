@@ -758,3 +758,118 @@ fn several_records_are_identified_together() {
     let error = idim_fails(dir.path(), &["identify", "a.csv", "b.csv"]);
     assert!(error.contains("--robot"), "{error}");
 }
+
+/// `validate --params FILE` scores given parameters through the same filters: LS's own
+/// base values, written as a table, validate exactly as LS does; the description's URDF
+/// (the truth of the simulation) validates at least as well as LS; a table that is not one
+/// is refused with the line and what was expected.
+#[test]
+fn given_parameters_are_validated_beside_the_estimates() {
+    let dir = tempfile::tempdir().unwrap();
+    let robot = common::repo_file("data/robots/planar_2r.toml");
+    let robot = robot.to_str().unwrap();
+    for (seed, out) in [("1", "a.csv"), ("2", "b.csv")] {
+        common::idim_ok_in(
+            dir.path(),
+            &[
+                "simulate",
+                "--robot",
+                robot,
+                "--noise",
+                "ar1=0.2@0.95",
+                "--seed",
+                seed,
+                "--excitation-seed",
+                seed,
+                "--duration",
+                "10",
+                "--out",
+                out,
+            ],
+        );
+    }
+    let ls = common::idim_ok_in(
+        dir.path(),
+        &[
+            "identify", "a.csv", "--robot", robot, "--method", "ls", "--format", "json",
+        ],
+    );
+    let table: String = estimates(&ls)
+        .iter()
+        .map(|(name, value, _)| format!("{name} {value:e}\n"))
+        .collect();
+    std::fs::write(dir.path().join("ls.txt"), format!("# LS of a.csv\n{table}")).unwrap();
+    let validate = |params: &str| {
+        let json = common::idim_ok_in(
+            dir.path(),
+            &[
+                "validate", "a.csv", "--with", "b.csv", "--robot", robot, "--method", "ls",
+                "--params", params, "--format", "json",
+            ],
+        );
+        let report: serde_json::Value = serde_json::from_str(&json).unwrap();
+        let errors: Vec<f64> = report["results"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|r| r["torque_rel_error_pct"].as_f64().unwrap())
+            .collect();
+        (
+            report["results"][1]["method"].as_str().unwrap().to_string(),
+            errors,
+        )
+    };
+    let (method, errors) = validate("ls.txt");
+    assert_eq!(method, "given");
+    assert!((errors[0] - errors[1]).abs() < 1e-9, "{errors:?}");
+    let urdf = common::repo_file("data/robots/planar_2r.urdf");
+    let (_, errors) = validate(urdf.to_str().unwrap());
+    assert!(
+        errors[1] <= errors[0] * 1.05,
+        "the truth against LS: {errors:?}"
+    );
+    for (text, expected) in [
+        ("mxR.shoulder 2\n", "missing: mz.shoulder"),
+        (
+            "m.shoulder 4\nfoo 2\n",
+            "line 2: `foo` is neither a base parameter",
+        ),
+        (
+            "m.shoulder 4\nm.shoulder 5\n",
+            "line 2: `m.shoulder` is given again (first on line 1)",
+        ),
+        ("m.shoulder four\n", "line 1: `four` is not a finite number"),
+        ("m.shoulder 4 kg\n", "line 1: expected `name value`"),
+        ("# nothing\n", "no parameters"),
+    ] {
+        std::fs::write(dir.path().join("bad.txt"), text).unwrap();
+        let error = idim_fails(
+            dir.path(),
+            &[
+                "validate", "a.csv", "--with", "b.csv", "--robot", robot, "--params", "bad.txt",
+            ],
+        );
+        assert!(
+            error.contains("bad.txt") && error.contains(expected),
+            "{text:?}: {error}"
+        );
+    }
+    let other = common::repo_file("data/robots/rp_arm.urdf");
+    let error = idim_fails(
+        dir.path(),
+        &[
+            "validate",
+            "a.csv",
+            "--with",
+            "b.csv",
+            "--robot",
+            robot,
+            "--params",
+            other.to_str().unwrap(),
+        ],
+    );
+    assert!(
+        error.contains("its moving joints are turn, slide"),
+        "{error}"
+    );
+}

@@ -195,6 +195,11 @@ pub struct ValidateArgs {
     /// of this description's model, per joint.
     #[arg(long, value_name = "FILE.toml")]
     pub robot: Option<PathBuf>,
+    /// Score these parameters too (with --robot): a URDF of the same chain, or a table of
+    /// `name value` lines, every base parameter or any standard ones (a paper's, another
+    /// tool's), through the same filters.
+    #[arg(long = "params", value_name = "FILE", requires = "robot")]
+    pub given: Option<PathBuf>,
     /// Methods to validate, comma-separated (e.g. iv,aiv,didim).
     #[arg(long, value_enum, value_delimiter = ',', default_value = "all")]
     pub method: Vec<MethodChoice>,

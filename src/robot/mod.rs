@@ -21,6 +21,7 @@ pub mod excitation_design;
 pub mod excitation_file;
 pub mod excitation_prediction;
 pub mod excitation_study;
+pub mod given_parameters;
 pub mod identify;
 pub mod inertia;
 pub mod instrumental;
