@@ -873,3 +873,64 @@ fn given_parameters_are_validated_beside_the_estimates() {
         "{error}"
     );
 }
+
+/// A friction no physical joint has is named (the axis's `implausible`, per joint): the
+/// elbow's viscous friction simulated at 0 and identified by LS on a short noisy record
+/// comes out well below zero, and the warning gives its value and σ.
+#[test]
+fn a_negative_friction_is_named_with_its_joint() {
+    let dir = tempfile::tempdir().unwrap();
+    common::planar_variant(
+        dir.path(),
+        "no_fv.toml",
+        &[(
+            "Ia = 0.02, Fv = 0.4, Fc = 0.6",
+            "Ia = 0.02, Fv = 0.0, Fc = 0.6",
+        )],
+    );
+    common::idim_ok_in(
+        dir.path(),
+        &[
+            "simulate",
+            "--robot",
+            "no_fv.toml",
+            "--noise",
+            "paper",
+            "--duration",
+            "10",
+            "--out",
+            "run.csv",
+        ],
+    );
+    let json = common::idim_ok_in(
+        dir.path(),
+        &[
+            "identify",
+            "run.csv",
+            "--robot",
+            "no_fv.toml",
+            "--method",
+            "ls",
+            "--format",
+            "json",
+        ],
+    );
+    let fv = estimates(&json)
+        .into_iter()
+        .find(|(name, _, _)| name == "Fv.elbow")
+        .unwrap();
+    assert!(fv.1 + 2.0 * fv.2 < 0.0, "{fv:?}");
+    let report: serde_json::Value = serde_json::from_str(&json).unwrap();
+    let warning = report["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|w| w["code"] == "implausible")
+        .unwrap_or_else(|| panic!("no implausible warning: {}", report["warnings"]));
+    assert_eq!(warning["joint"], "elbow");
+    let message = warning["message"].as_str().unwrap();
+    assert!(
+        message.starts_with("IDIM-LS: joint `elbow`: Fv.elbow = -") && message.contains("(σ 0."),
+        "{message}"
+    );
+}

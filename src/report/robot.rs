@@ -608,6 +608,9 @@ fn estimate_report<'a>(
             .chain(crate::robot::warnings::ls_bias_warning(&candidates_of(
                 results,
             )))
+            .chain(candidates_of(results).iter().flat_map(|c| {
+                crate::robot::warnings::implausible_warnings(robot, c.method, c.estimate)
+            }))
             .collect(),
         verdict,
         excitation: results.first().map(|r| ExcitationReport {

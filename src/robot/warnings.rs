@@ -69,6 +69,53 @@ fn not_physical_warning(
     })
 }
 
+/// Each joint whose terms' base parameters take a value no physical joint has: friction or
+/// armature below zero (each column's sign constraint, the axis's `implausible`), with its
+/// σ so that a value within noise of zero reads as such. A regrouped parameter (`R`) holds
+/// link inertia too and is not judged.
+pub fn implausible_warnings(
+    robot: &RobotDescription,
+    method: Method,
+    estimate: &RobotEstimate,
+) -> Vec<RobotWarning> {
+    let index = |name: &str| estimate.names.iter().position(|n| n == name);
+    (0..robot.model.chain.dof())
+        .filter_map(|j| {
+            let joint = &robot.model.chain.joints[j].name;
+            let negative: Vec<String> = robot
+                .model
+                .joint_columns(j)
+                .iter()
+                .filter(|c| c.sign == crate::model::SignConstraint::NonNegative)
+                .filter_map(|c| {
+                    let name = format!("{}.{joint}", c.name);
+                    let k = index(&name)?;
+                    (estimate.theta[k] < 0.0).then(|| {
+                        format!(
+                            "{name} = {} (σ {})",
+                            crate::number_format::number_text(
+                                crate::number_format::round_to_significant(estimate.theta[k], 4)
+                            ),
+                            crate::number_format::number_text(
+                                crate::number_format::round_to_significant(estimate.std[k], 2)
+                            )
+                        )
+                    })
+                })
+                .collect();
+            (!negative.is_empty()).then(|| RobotWarning {
+                code: "implausible",
+                joint: joint.clone(),
+                message: format!(
+                    "{}: joint `{joint}`: {}: no physical joint has a negative friction or armature; the term takes up what another force does (an offset, a ripple, a velocity the filters delay), or the record does not excite it",
+                    method.title(),
+                    negative.join(", ")
+                ),
+            })
+        })
+        .collect()
+}
+
 /// Each joint whose residual has a position-periodic part its terms have no ripple for
 /// (the axis's `position_periodic`, per joint, in the joint's own unit): it names the term
 /// to add.
@@ -250,7 +297,7 @@ pub fn method_warnings(
     estimate: &RobotEstimate,
 ) -> Vec<RobotWarning> {
     let title = method.title();
-    let mut out = Vec::new();
+    let mut out = implausible_warnings(robot, method, estimate);
     if estimate.inertia_floored > 0 {
         out.push(RobotWarning {
             code: "inertia_floored",
