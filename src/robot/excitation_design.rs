@@ -187,8 +187,9 @@ pub struct LimitUse {
 pub struct Design {
     pub trajectory: FourierTrajectory,
     pub criterion: DesignCriterion,
-    /// The criterion's value on the design grid (a condition number, a log-determinant per
-    /// parameter, or a relative σ of the grid's rows).
+    /// The criterion's value on the design grid: a condition number; for D-optimal the mean
+    /// log singular value of the weighted regressor, log det(WᵀW)/(2p); for σ the largest
+    /// relative σ of rows of unit σ.
     pub value: f64,
     /// The base regressor's condition number on the design grid.
     pub condition: f64,
