@@ -34,6 +34,15 @@ pub fn read_regular_text(path: &Path, max: u64) -> io::Result<String> {
     utf8(read_regular(path, max)?)
 }
 
+/// A text file a robot command names (a description, a URDF, a table of parameters), at
+/// most [`MAX_TEXT_BYTES`], its error naming the file.
+pub fn read_named_text(path: &Path) -> crate::error::Result<String> {
+    read_regular_text(path, MAX_TEXT_BYTES).map_err(|cause| crate::error::Error::Io {
+        path: path.to_path_buf(),
+        cause,
+    })
+}
+
 /// The text of `path`, which may also be a pipe (`--script /dev/stdin`): at most `max` bytes
 /// are read, so that a device behind the name cannot exhaust memory.
 pub fn read_stream_text(path: &Path, max: u64) -> io::Result<String> {

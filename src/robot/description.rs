@@ -253,12 +253,7 @@ impl RobotDescription {
 
     /// Reads the description at `path` and the URDF it names.
     pub fn load(path: &Path) -> Result<Self> {
-        let text = crate::input::read_regular_text(path, crate::input::MAX_TEXT_BYTES).map_err(
-            |cause| Error::Io {
-                path: path.to_path_buf(),
-                cause,
-            },
-        )?;
+        let text = crate::input::read_named_text(path)?;
         let data_error = |what: String| Error::Data {
             path: path.to_path_buf(),
             what,

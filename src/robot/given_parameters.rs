@@ -36,13 +36,7 @@ pub fn given_base_values(
     if is_urdf {
         return of_urdf(robot, base, path);
     }
-    let text =
-        crate::input::read_regular_text(path, crate::input::MAX_TEXT_BYTES).map_err(|cause| {
-            Error::Io {
-                path: path.to_path_buf(),
-                cause,
-            }
-        })?;
+    let text = crate::input::read_named_text(path)?;
     of_table(robot, base, &text).map_err(|what| Error::Data {
         path: path.to_path_buf(),
         what,

@@ -31,13 +31,7 @@ pub const MAX_ELEMENTS: usize = 2_000;
 
 /// Reads `path` as a URDF robot in the gravity `gravity` (base frame, m/s²).
 pub fn read_chain(path: &Path, gravity: Vector3<f64>) -> Result<Chain> {
-    let text =
-        crate::input::read_regular_text(path, crate::input::MAX_TEXT_BYTES).map_err(|cause| {
-            Error::Io {
-                path: path.to_path_buf(),
-                cause,
-            }
-        })?;
+    let text = crate::input::read_named_text(path)?;
     chain_from_urdf_text(&text, gravity).map_err(|what| Error::Data {
         path: path.to_path_buf(),
         what,
