@@ -228,20 +228,11 @@ fn grid_plot(values: &[f64], (lo, hi): (f64, f64), area: Rect, glyph: &str) -> V
     }
     let columns = width - label;
     let mut grid = vec![vec![' '; columns]; height];
-    let per = values.len() as f64 / columns as f64;
-    for (c, column) in (0..columns).zip(0..) {
-        let from = (c as f64 * per) as usize;
-        let to = (((c + 1) as f64 * per) as usize)
-            .max(from + 1)
-            .min(values.len());
-        if from >= to {
-            continue;
+    let rows = crate::tui::view::grid::column_rows(values, columns, height, (lo, hi));
+    for (column, row) in rows.into_iter().enumerate() {
+        if let Some(row) = row {
+            grid[row][column] = '#';
         }
-        let mean = values[from..to].iter().sum::<f64>() / (to - from) as f64;
-        let row = ((hi - mean) / (hi - lo) * (height - 1) as f64)
-            .round()
-            .clamp(0.0, (height - 1) as f64);
-        grid[row as usize][column] = '#';
     }
     grid.into_iter()
         .enumerate()

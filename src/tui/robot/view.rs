@@ -683,18 +683,11 @@ fn plot_lines(
     }
     let mut grid: Vec<Vec<Option<(&str, Role)>>> = vec![vec![None; columns]; height];
     for (values, glyph, role) in series {
-        let per = values.len() as f64 / columns as f64;
-        for (c, cell_column) in (0..columns).zip(0..) {
-            let from = (c as f64 * per) as usize;
-            let to = (((c + 1) as f64 * per) as usize)
-                .max(from + 1)
-                .min(values.len());
-            if from >= to {
-                continue;
+        let rows = crate::tui::view::grid::column_rows(values, columns, height, (lo, hi));
+        for (column, row) in rows.into_iter().enumerate() {
+            if let Some(row) = row {
+                grid[row][column] = Some((*glyph, *role));
             }
-            let mean = values[from..to].iter().sum::<f64>() / (to - from) as f64;
-            let row = ((hi - mean) / (hi - lo) * (height - 1) as f64).round() as usize;
-            grid[row.min(height - 1)][cell_column] = Some((*glyph, *role));
         }
     }
     grid.into_iter()

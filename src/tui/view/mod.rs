@@ -3,6 +3,7 @@
 mod bars;
 pub(crate) mod batch;
 pub mod estimates;
+pub(crate) mod grid;
 mod help;
 mod history;
 mod iterations;
