@@ -679,22 +679,18 @@ fn the_tx40s_designed_excitation_beats_figarohs_condition_number() {
     }
 }
 
-/// Several records in one identification (`identify A B … --robot R`): each filtered and
-/// decimated on its own, their rows stacked. A record given twice gives its own estimate
-/// with σ/√2 and twice its rows; two records of other seeds together give smaller σ than
-/// either; records of other rates are refused, and so is MORE without --robot.
-#[test]
-fn several_records_are_identified_together() {
-    let dir = tempfile::tempdir().unwrap();
+/// The planar arm's description, and two 10 s records of it in `dir`, `a.csv` and
+/// `b.csv`: AR(1) noise of 0.2, noise and excitation seeds 1 and 2.
+fn two_planar_records(dir: &Path) -> String {
     let robot = common::repo_file("data/robots/planar_2r.toml");
-    let robot = robot.to_str().unwrap();
+    let robot = robot.to_str().unwrap().to_string();
     for (seed, out) in [("1", "a.csv"), ("2", "b.csv")] {
         common::idim_ok_in(
-            dir.path(),
+            dir,
             &[
                 "simulate",
                 "--robot",
-                robot,
+                &robot,
                 "--noise",
                 "ar1=0.2@0.95",
                 "--seed",
@@ -708,6 +704,18 @@ fn several_records_are_identified_together() {
             ],
         );
     }
+    robot
+}
+
+/// Several records in one identification (`identify A B … --robot R`): each filtered and
+/// decimated on its own, their rows stacked. A record given twice gives its own estimate
+/// with σ/√2 and twice its rows; two records of other seeds together give smaller σ than
+/// either; records of other rates are refused, and so is MORE without --robot.
+#[test]
+fn several_records_are_identified_together() {
+    let dir = tempfile::tempdir().unwrap();
+    let robot = two_planar_records(dir.path());
+    let robot = robot.as_str();
     let ls = |records: &[&str]| {
         let mut args = vec!["identify"];
         args.extend_from_slice(records);
@@ -766,28 +774,8 @@ fn several_records_are_identified_together() {
 #[test]
 fn given_parameters_are_validated_beside_the_estimates() {
     let dir = tempfile::tempdir().unwrap();
-    let robot = common::repo_file("data/robots/planar_2r.toml");
-    let robot = robot.to_str().unwrap();
-    for (seed, out) in [("1", "a.csv"), ("2", "b.csv")] {
-        common::idim_ok_in(
-            dir.path(),
-            &[
-                "simulate",
-                "--robot",
-                robot,
-                "--noise",
-                "ar1=0.2@0.95",
-                "--seed",
-                seed,
-                "--excitation-seed",
-                seed,
-                "--duration",
-                "10",
-                "--out",
-                out,
-            ],
-        );
-    }
+    let robot = two_planar_records(dir.path());
+    let robot = robot.as_str();
     let ls = common::idim_ok_in(
         dir.path(),
         &[

@@ -1197,23 +1197,17 @@ fn the_knobs_start_at_the_records_band() {
     );
     let (app, inputs) = launch(&options(&data_path, &robot_path)).unwrap();
     let h = RobotHeadless::new(app, inputs, 100, 30);
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_idim"))
-        .args(["identify", data_path.to_str().unwrap(), "--robot"])
-        .args([
-            robot_path.to_str().unwrap(),
-            "--method",
-            "ls",
-            "--format",
-            "json",
-        ])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let json: serde_json::Value = serde_json::from_str(&common::idim_ok(&[
+        "identify",
+        data_path.to_str().unwrap(),
+        "--robot",
+        robot_path.to_str().unwrap(),
+        "--method",
+        "ls",
+        "--format",
+        "json",
+    ]))
+    .unwrap();
     let band = &json["filters_from_motion"];
     assert!(band["band_hz"].as_f64().unwrap() > 0.0, "{json}");
     assert_eq!(h.app.tuning.fq, band["fq"].as_f64().unwrap());
