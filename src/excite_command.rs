@@ -13,7 +13,7 @@ use idim::robot::data::RobotData;
 use idim::robot::excitation_design::DesignSpec;
 use idim::robot::excitation_file::trajectory_csv;
 use idim::robot::excitation_prediction::RowNoise;
-use idim::robot::excitation_study::{StudyAsk, study_excitation};
+use idim::robot::excitation_study::{StudyAsk, study_excitation, whole_period_samples};
 use idim::robot::identify::RobotSettings;
 use idim::robot::simulate::Stepping;
 
@@ -92,13 +92,7 @@ fn screen(
     spec: DesignSpec,
 ) -> Result<()> {
     use idim::tui::excite::{ExciteInputs, app::ExciteKnobs, app_for, run};
-    let theme = match &args.theme {
-        Some(name) => idim::tui::theme::Theme::load(name)?,
-        None if std::env::var_os("NO_COLOR").is_some_and(|v| !v.is_empty()) => {
-            idim::tui::theme::Theme::bundled("mono")?
-        }
-        None => idim::tui::theme::Theme::default_theme(),
-    };
+    let theme = idim::tui::theme::Theme::asked(args.theme.as_deref())?;
     let knobs = ExciteKnobs {
         harmonics: spec.harmonics,
         frequency: spec.frequency,
@@ -151,8 +145,7 @@ fn whole_periods(args: &RobotExciteArgs, stepping: Stepping) -> Result<usize> {
         );
     }
     let duration = robot_duration(args.duration, stepping)?;
-    let periods = (duration * args.frequency).round().max(1.0);
-    Ok((periods / args.frequency / stepping.ts).round() as usize)
+    Ok(whole_period_samples(duration, args.frequency, stepping.ts))
 }
 
 /// The rows' noise as the user stated it.

@@ -157,19 +157,7 @@ pub fn identify(args: &IdentifyArgs, robot_path: &Path) -> Result<()> {
     let runs = run_robot_methods(&robot, &base, &data, &runnable, &options)?;
     let results = runs.results(&runnable);
     let name = args.data.display().to_string();
-    match args.format {
-        Format::Json => crate::emit(&format!(
-            "{}\n",
-            idim::report::robot::estimate_json(&name, band.as_ref(), &robot, &base, &results)
-        ))?,
-        Format::Table => crate::emit(&idim::report::robot::estimate_table(
-            &name,
-            band.as_ref(),
-            &robot,
-            &base,
-            &results,
-        ))?,
-    }
+    print_estimates(&name, band.as_ref(), &robot, &base, &results, args.format)?;
     fail_on(&args.data, &runs.failures)
 }
 
@@ -224,17 +212,25 @@ fn identify_records(args: &IdentifyArgs, robot_path: &Path) -> Result<()> {
         .map(|p| p.display().to_string())
         .collect::<Vec<_>>()
         .join(" + ");
-    match args.format {
+    print_estimates(&name, band.as_ref(), &robot, &base, &results, args.format)
+}
+
+/// `identify --robot`'s report of `results` on the records `name`, as a table or JSON.
+fn print_estimates(
+    name: &str,
+    band: Option<&idim::robot::band::MotionBand>,
+    robot: &RobotDescription,
+    base: &BaseParameters,
+    results: &[RobotResult<'_>],
+    format: Format,
+) -> Result<()> {
+    match format {
         Format::Json => crate::emit(&format!(
             "{}\n",
-            idim::report::robot::estimate_json(&name, band.as_ref(), &robot, &base, &results)
+            idim::report::robot::estimate_json(name, band, robot, base, results)
         )),
         Format::Table => crate::emit(&idim::report::robot::estimate_table(
-            &name,
-            band.as_ref(),
-            &robot,
-            &base,
-            &results,
+            name, band, robot, base, results,
         )),
     }
 }

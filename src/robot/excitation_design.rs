@@ -514,11 +514,10 @@ impl<'a> DesignContext<'a> {
             self.model
                 .regressor_into(&self.layout, &mut scratch, (&q, &qd, &qdd), &mut full);
             for j in 0..n {
-                let mut effort = 0.0;
                 for (c, &col) in self.leading.iter().enumerate() {
                     w[(k * n + j, c)] = full[(j, col)];
-                    effort += full[(j, col)] * self.nominal_base[c];
                 }
+                let effort = joint_effort(&full, &self.leading, self.nominal_base, j);
                 peaks[j] = peaks[j].max(effort.abs());
             }
         }
@@ -541,7 +540,13 @@ impl<'a> DesignContext<'a> {
         &self,
         trajectory: FourierTrajectory,
     ) -> Result<(FourierTrajectory, Vec<LimitUse>, f64)> {
-        let check = RateCheck::new(self.model, self.base, self.nominal_base, self.limits);
+        let check = RateCheck {
+            model: self.model,
+            layout: &self.layout,
+            leading: &self.leading,
+            nominal_base: self.nominal_base,
+            limits: self.limits,
+        };
         let trajectory = check.kinematics_held(trajectory);
         let (trajectory, shrink) = check.efforts_held(trajectory)?;
         let limit_use = check.limit_use(&trajectory);
@@ -675,7 +680,9 @@ impl Gradient for ProblemRef<'_, '_, '_> {
 /// The check of a design at the controller's rate (1 kHz) over one period.
 struct RateCheck<'a> {
     model: &'a RobotModel,
-    base: &'a BaseParameters,
+    layout: &'a ColumnLayout,
+    /// The standard columns the base parameters lead, and their nominal values.
+    leading: &'a [usize],
     nominal_base: &'a [f64],
     limits: &'a [JointLimits],
 }
@@ -683,21 +690,7 @@ struct RateCheck<'a> {
 /// The check's sampling period, s.
 pub const CHECK_PERIOD: f64 = 1e-3;
 
-impl<'a> RateCheck<'a> {
-    fn new(
-        model: &'a RobotModel,
-        base: &'a BaseParameters,
-        nominal_base: &'a [f64],
-        limits: &'a [JointLimits],
-    ) -> Self {
-        RateCheck {
-            model,
-            base,
-            nominal_base,
-            limits,
-        }
-    }
-
+impl RateCheck<'_> {
     fn samples(trajectory: &FourierTrajectory) -> usize {
         (trajectory.period() / CHECK_PERIOD).round() as usize
     }
@@ -732,24 +725,20 @@ impl<'a> RateCheck<'a> {
     fn effort_peaks(&self, trajectory: &FourierTrajectory) -> Vec<f64> {
         let [q, qd, qdd] = trajectory.sampled(CHECK_PERIOD, Self::samples(trajectory));
         let n = self.model.chain.dof();
-        let layout = self.model.layout();
         let mut scratch = DynamicsScratch::new(&self.model.chain);
-        let mut full = DMatrix::zeros(n, layout.count());
+        let mut full = DMatrix::zeros(n, self.layout.count());
         let mut peaks = vec![0.0_f64; n];
         let at = |s: &[Vec<f64>], k: usize| s.iter().map(|x| x[k]).collect::<Vec<f64>>();
         for k in 0..q[0].len() {
             let motion = (at(&q, k), at(&qd, k), at(&qdd, k));
             self.model.regressor_into(
-                &layout,
+                self.layout,
                 &mut scratch,
                 (&motion.0, &motion.1, &motion.2),
                 &mut full,
             );
-            let base = self.base.base_regressor(&full);
             for (j, peak) in peaks.iter_mut().enumerate() {
-                let effort: f64 = (0..base.ncols())
-                    .map(|c| base[(j, c)] * self.nominal_base[c])
-                    .sum();
+                let effort = joint_effort(&full, self.leading, self.nominal_base, j);
                 *peak = peak.max(effort.abs());
             }
         }
@@ -810,6 +799,16 @@ impl<'a> RateCheck<'a> {
             })
             .collect()
     }
+}
+
+/// Joint j's effort at the nominal base values, from the regressor `full` in the standard
+/// parameters (the base parameters multiply the columns they lead).
+fn joint_effort(full: &DMatrix<f64>, leading: &[usize], nominal: &[f64], j: usize) -> f64 {
+    leading
+        .iter()
+        .zip(nominal)
+        .map(|(&col, value)| full[(j, col)] * value)
+        .sum()
 }
 
 /// The largest |x|.

@@ -35,6 +35,13 @@ pub struct StudyAsk {
     pub stepping: Stepping,
 }
 
+/// The samples at `ts` of a record `duration` long at the fundamental `frequency`,
+/// rounded to whole periods (at least one): the motion ends at rest where it started.
+pub fn whole_period_samples(duration: f64, frequency: f64, ts: f64) -> usize {
+    let periods = (duration * frequency).round().max(1.0);
+    (periods / frequency / ts).round() as usize
+}
+
 /// Designs the excitation `ask` asks of `robot` (the spec's `noise_sd` taken from `noise`),
 /// then predicts the σ of LS with `settings` on its samples; given up as soon as
 /// `superseded` says so.

@@ -129,14 +129,7 @@ pub fn launch(args: &Options, data: Dataset) -> Result<Launch, TuiError> {
                 crate::settings::file::FileOrSettingError::Setting(e) => TuiError::Core(e),
             }
         })?;
-    let theme = match (
-        &args.theme,
-        std::env::var_os("NO_COLOR").is_some_and(|v| !v.is_empty()),
-    ) {
-        (Some(name), _) => Theme::load(name)?,
-        (None, true) => Theme::bundled("mono")?,
-        (None, false) => Theme::default_theme(),
-    };
+    let theme = Theme::asked(args.theme.as_deref())?;
     let name = Path::new(&data.source)
         .file_name()
         .map_or(data.source.clone(), |n| n.to_string_lossy().into_owned());
@@ -196,7 +189,10 @@ impl Drop for TerminalGuard {
     }
 }
 
-fn interactive(data: Arc<Dataset>, mut app: App, mouse: bool) -> Result<(), TuiError> {
+/// The terminal of an interactive screen (the axis's, the robot's, the excitation's), in
+/// raw mode with bracketed paste and, when asked, mouse capture; restored when the guard
+/// drops.
+fn open_terminal(mouse: bool) -> Result<(ratatui::DefaultTerminal, TerminalGuard), TuiError> {
     use std::io::IsTerminal as _;
     // Checked before the terminal is touched: crossterm's own error on a pipe names the
     // device, not what to do instead.
@@ -206,13 +202,18 @@ fn interactive(data: Arc<Dataset>, mut app: App, mouse: bool) -> Result<(), TuiE
     if !std::io::stdout().is_terminal() {
         return Err(TuiError::NotATerminal("output"));
     }
-    let mut terminal = ratatui::try_init()?;
-    let _guard = TerminalGuard { mouse };
+    let terminal = ratatui::try_init()?;
+    let guard = TerminalGuard { mouse };
     // A paste comes as one event, not as keys (a megabyte took a redraw per character).
     crossterm::execute!(std::io::stdout(), crossterm::event::EnableBracketedPaste)?;
     if mouse {
         crossterm::execute!(std::io::stdout(), crossterm::event::EnableMouseCapture)?;
     }
+    Ok((terminal, guard))
+}
+
+fn interactive(data: Arc<Dataset>, mut app: App, mouse: bool) -> Result<(), TuiError> {
+    let (mut terminal, _guard) = open_terminal(mouse)?;
     let worker = Worker::start(data);
     let (mc_replies, mc_inbox) = std::sync::mpsc::channel();
     let mut mc: Option<mc_worker::McWorker> = None;

@@ -104,6 +104,18 @@ impl Theme {
         Theme::parse(&format!("themes/{name}.toml"), text, 0)
     }
 
+    /// The theme a user asked for by `--theme` (a name or a file), else `mono` when
+    /// NO_COLOR is set and not empty, else the default.
+    pub fn asked(name: Option<&str>) -> Result<Theme, ThemeError> {
+        match name {
+            Some(name) => Theme::load(name),
+            None if std::env::var_os("NO_COLOR").is_some_and(|v| !v.is_empty()) => {
+                Theme::bundled("mono")
+            }
+            None => Ok(Theme::default_theme()),
+        }
+    }
+
     /// A bundled theme name or a path to a TOML file.
     pub fn load(name_or_path: &str) -> Result<Theme, ThemeError> {
         if BUNDLED.iter().any(|(n, _)| *n == name_or_path) {

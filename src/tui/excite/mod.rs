@@ -25,7 +25,9 @@ use crate::robot::RobotDescription;
 use crate::robot::base_parameters::BaseParameters;
 use crate::robot::excitation_design::DesignSpec;
 use crate::robot::excitation_prediction::RowNoise;
-use crate::robot::excitation_study::{ExcitationStudy, StudyAsk, study_excitation};
+use crate::robot::excitation_study::{
+    ExcitationStudy, StudyAsk, study_excitation, whole_period_samples,
+};
 use crate::robot::identify::RobotSettings;
 use crate::robot::simulate::Stepping;
 use app::{ExciteApp, ExciteKnobs, KeyOutcome};
@@ -62,8 +64,7 @@ impl ExciteInputs {
             criterion: knobs.criterion,
             ..self.spec.clone()
         };
-        let periods = (knobs.duration * knobs.frequency).round().max(1.0);
-        let samples = (periods / knobs.frequency / self.stepping.ts).round() as usize;
+        let samples = whole_period_samples(knobs.duration, knobs.frequency, self.stepping.ts);
         let ask = StudyAsk {
             spec,
             samples,
@@ -187,16 +188,7 @@ pub fn run(
     inputs: ExciteInputs,
     protected: Vec<PathBuf>,
 ) -> Result<(), TuiError> {
-    use std::io::IsTerminal as _;
-    if !std::io::stdin().is_terminal() {
-        return Err(TuiError::NotATerminal("input"));
-    }
-    if !std::io::stdout().is_terminal() {
-        return Err(TuiError::NotATerminal("output"));
-    }
-    let mut terminal = ratatui::try_init()?;
-    let _guard = super::TerminalGuard { mouse: false };
-    crossterm::execute!(std::io::stdout(), crossterm::event::EnableBracketedPaste)?;
+    let (mut terminal, _guard) = super::open_terminal(false)?;
     let worker = DesignWorker::start(inputs.clone());
     worker.send(app.start());
     let mut split_escape = super::action::SplitEscape::default();

@@ -71,13 +71,7 @@ pub fn launch(args: &RobotTuiOptions) -> Result<(RobotApp, RobotInputs), TuiErro
         .settings_for(&robot, data.ts())?
         .check_cutoffs(&robot.model.chain.joint_names(), data.ts())?;
     let base = BaseParameters::of_model(&robot.model, BASE_STATES, BASE_SEED);
-    let theme = match &args.theme {
-        Some(name) => super::theme::Theme::load(name)?,
-        None if std::env::var_os("NO_COLOR").is_some_and(|v| !v.is_empty()) => {
-            super::theme::Theme::bundled("mono")?
-        }
-        None => super::theme::Theme::default_theme(),
-    };
+    let theme = super::theme::Theme::asked(args.theme.as_deref())?;
     let info = robot_info(&robot, &base, &data, &args.data);
     let tuning = RobotTuning::of(&robot, &options);
     let mut methods = vec![Method::Ls];
@@ -151,16 +145,7 @@ pub fn run(args: &RobotTuiOptions) -> Result<(), TuiError> {
 }
 
 fn interactive(mut app: RobotApp, inputs: RobotInputs) -> Result<(), TuiError> {
-    use std::io::IsTerminal as _;
-    if !std::io::stdin().is_terminal() {
-        return Err(TuiError::NotATerminal("input"));
-    }
-    if !std::io::stdout().is_terminal() {
-        return Err(TuiError::NotATerminal("output"));
-    }
-    let mut terminal = ratatui::try_init()?;
-    let _guard = super::TerminalGuard { mouse: false };
-    crossterm::execute!(std::io::stdout(), crossterm::event::EnableBracketedPaste)?;
+    let (mut terminal, _guard) = super::open_terminal(false)?;
     let worker = RobotWorker::start(inputs);
     worker.send(app.start());
     let mut split_escape = super::action::SplitEscape::default();
