@@ -13,6 +13,7 @@ use idim::report;
 use idim::synthetic::{EMPS_TS, Experiment, relative_error_pct};
 
 mod cli;
+mod closed_stdout;
 mod commands;
 mod excite_command;
 mod robot_commands;
@@ -30,6 +31,12 @@ fn main() -> ExitCode {
     std::panic::set_hook(Box::new(|info| {
         eprintln!("idim: internal error (please report): {info}");
     }));
+    if closed_stdout::was_closed_at_start() {
+        eprintln!(
+            "idim: error: standard output (descriptor 1) is closed, and idim writes its report there: give it a file, or >/dev/null to discard it"
+        );
+        return ExitCode::FAILURE;
+    }
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => return usage_error(e),

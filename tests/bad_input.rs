@@ -1103,6 +1103,43 @@ fn a_report_that_cannot_be_written_is_not_a_success() {
     }
 }
 
+/// Issue 34: started with standard output closed (`identify DATA >&-`), idim printed nothing
+/// and exited 0 (Rust's runtime had put /dev/null there). It fails with one line naming
+/// standard output, as for a full device; `>/dev/null` and a harness's null output still
+/// succeed.
+#[cfg(target_os = "linux")]
+#[test]
+fn a_closed_standard_output_is_a_failure() {
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("data/emps_synthetic.csv");
+    let data = data.to_str().unwrap();
+    for (redirect, code) in [(">&-", 1), (">/dev/null", 0)] {
+        let out = Command::new("sh")
+            .arg("-c")
+            .arg(format!(
+                "exec \"$0\" identify \"$1\" --method ls {redirect}"
+            ))
+            .arg(env!("CARGO_BIN_EXE_idim"))
+            .arg(data)
+            .stdin(Stdio::null())
+            .stderr(Stdio::piped())
+            .output()
+            .expect("a status");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(code), "{redirect}: {err}");
+        if code == 1 {
+            assert_eq!(err.trim().lines().count(), 1, "{err}");
+            assert!(err.contains("standard output"), "{err}");
+        }
+    }
+    let out = Command::new(env!("CARGO_BIN_EXE_idim"))
+        .args(["identify", data, "--method", "ls"])
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .output()
+        .expect("a status");
+    assert!(out.status.success(), "a null standard output");
+}
+
 /// What a path is, without following a link: compared before and after a run.
 #[cfg(unix)]
 fn kind(path: &Path) -> &'static str {
