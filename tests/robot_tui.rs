@@ -582,6 +582,40 @@ fn w_writes_the_tuned_description_beside_the_original() {
     );
 }
 
+/// Issue 34: `q` quit with a tuning not written, without a word. In the live interface it
+/// says so once and quits on a second `q`; after `w` it quits at once; a script's `q` quits
+/// at once.
+#[test]
+fn q_with_a_tuning_not_written_asks_once_in_the_live_interface() {
+    let dir = tempfile::tempdir().unwrap();
+    let (data, _) = planar_data(dir.path());
+    let robot = common::planar_variant(dir.path(), "arm.toml", &[]);
+    let mut h = headless(&data, &robot, 100, 30);
+    h.app.ask_before_quit = true;
+    press(&mut h, "q");
+    assert!(h.app.quit, "nothing turned: q quits");
+    let mut h = headless(&data, &robot, 100, 30);
+    h.app.ask_before_quit = true;
+    press(&mut h, "] j j j j j j l q");
+    assert!(!h.app.quit);
+    let message = h.app.status.clone().unwrap_or_default().0;
+    assert!(
+        message.contains("not written") && message.contains("q again"),
+        "{message}"
+    );
+    press(&mut h, "j q");
+    assert!(!h.app.quit, "a key in between asks again");
+    press(&mut h, "q");
+    assert!(h.app.quit, "q q quits");
+    let mut h = headless(&data, &robot, 100, 30);
+    h.app.ask_before_quit = true;
+    press(&mut h, "] j j j j j j l w q");
+    assert!(h.app.quit, "written: q quits");
+    let mut h = headless(&data, &robot, 100, 30);
+    press(&mut h, "] j j j j j j l q");
+    assert!(h.app.quit, "a script's q quits at once");
+}
+
 /// A file written while a turn is computed (`l` then `w`, a burst): the answer of that
 /// turn clears its own "recomputing" line, not the "wrote" line said since, which was lost
 /// before (found in tmux, 2026-12-22).

@@ -135,6 +135,56 @@ fn quitting_by_q_and_ctrl_c_never_by_esc() {
     assert!(!app.quit && app.screen() == Screen::Main);
 }
 
+/// Issue 34: `q` quit with knob turns not written, without a word. In the live interface it
+/// now names them once and quits on a second `q`; another key in between, a write, or
+/// Ctrl-C end the question; a script's `q` still quits at once.
+#[test]
+fn q_with_settings_not_written_asks_once_in_the_live_interface() {
+    let dir = tempfile::tempdir().unwrap();
+    let (data, mut app, worker) = started(TuiArgs::default());
+    app.config_path = dir.path().join("idim.toml");
+    app.ask_before_quit = true;
+    app.key(key('q'));
+    assert!(app.quit, "nothing turned: q quits");
+    let (_, mut app) = app_with(TuiArgs::default());
+    app.config_path = dir.path().join("idim.toml");
+    app.ask_before_quit = true;
+    worker.send(app.update(Action::Increase));
+    settle(&mut app, &worker);
+    app.key(key('q'));
+    assert!(!app.quit);
+    let message = app.status.clone().unwrap().0;
+    assert!(
+        message.contains("fq not written") && message.contains("q again"),
+        "{message}"
+    );
+    app.key(key('j'));
+    app.key(key('q'));
+    assert!(!app.quit, "a key in between asks again");
+    app.key(key('q'));
+    assert!(app.quit, "q q quits");
+    let (_, mut app) = app_with(TuiArgs::default());
+    app.config_path = dir.path().join("idim.toml");
+    app.ask_before_quit = true;
+    worker.send(app.update(Action::Increase));
+    settle(&mut app, &worker);
+    worker.send(app.key(key('w')));
+    settle(&mut app, &worker);
+    assert!(dir.path().join("idim.toml").exists());
+    app.key(key('q'));
+    assert!(app.quit, "written: q quits");
+    let (_, mut app) = app_with(TuiArgs::default());
+    app.ask_before_quit = true;
+    app.update(Action::Increase);
+    app.key(KeyEvent::new(KeyCode::Char('c'), KeyModifiers::CONTROL));
+    assert!(app.quit, "Ctrl-C quits at once");
+    let (_, mut app) = app_with(TuiArgs::default());
+    app.update(Action::Increase);
+    app.key(key('q'));
+    assert!(app.quit, "a script's q quits at once");
+    drop(data);
+}
+
 /// Issue 18: keys passed through the help and the warnings (`l` turned fq behind them), `j`
 /// on the θ table moved the hidden knob selection, and `l` on the "terminal too small"
 /// screen changed fq. Nothing hidden changes now.

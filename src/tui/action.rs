@@ -498,7 +498,7 @@ pub const ACTIONS: &[ActionInfo] = &[
         action: Action::Quit,
         name: "quit",
         keys: "q C-c",
-        description: "quit (the terminal is restored)",
+        description: "quit (the terminal is restored); with settings turned and not written, q asks once more (C-c quits at once)",
         hint: Some(Hint {
             rank: 11,
             keys: "q",

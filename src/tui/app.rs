@@ -151,6 +151,14 @@ pub struct App {
     pub ascii: bool,
     pub theme: Theme,
     pub quit: bool,
+    /// Ask before `q` quits with settings not written (the live interface; a script's `q`
+    /// quits at once, as every script and test ending in `q` expects).
+    pub ask_before_quit: bool,
+    /// The settings of the `w` not yet answered, and of the last one written.
+    writing: Option<RawSettings>,
+    written: Option<RawSettings>,
+    /// The key before was a `q` that asked.
+    quit_asked: bool,
     /// Estimates pinned with `p`: the table shows the change against them.
     baseline: Option<PerMethod<Option<MethodResult>>>,
     /// Raw settings before each accepted change, for undo.
@@ -300,6 +308,10 @@ impl App {
             fs: data.fs,
             file_scalars: data.scalars,
             base: raw.clone(),
+            writing: None,
+            written: None,
+            quit_asked: false,
+            ask_before_quit: false,
             raw,
             computed: settings.clone(),
             settings,
@@ -564,6 +576,11 @@ impl App {
             }
             return vec![];
         }
+        if key == KeyEvent::new(KeyCode::Char('c'), KeyModifiers::CONTROL) {
+            // Ctrl-C quits at once, settings written or not.
+            self.quit = true;
+            return vec![];
+        }
         let plain = !key.modifiers.contains(KeyModifiers::CONTROL);
         if matches!(self.overlay, Some(Overlay::Help { .. })) && plain {
             match key.code {
@@ -591,6 +608,11 @@ impl App {
     pub fn update(&mut self, action: Action) -> Vec<Command> {
         // A message answers the key before; the next key replaces it or clears it.
         self.status = None;
+        let asked = std::mem::take(&mut self.quit_asked);
+        if action == Action::Quit {
+            self.quit_or_ask(asked);
+            return vec![];
+        }
         if self.too_small() && action != Action::Quit {
             // Nothing the screen cannot show may change behind it.
             return vec![];
@@ -720,10 +742,37 @@ impl App {
         true
     }
 
-    /// Quitting, overlays, focus and scrolling.
+    /// Quits, unless settings turned in the live interface are not written and this `q`
+    /// is not the second in a row: then it says which, and how to keep them.
+    fn quit_or_ask(&mut self, asked: bool) {
+        let unwritten = self.unwritten_settings();
+        if asked || !self.ask_before_quit || unwritten.is_empty() {
+            self.quit = true;
+            return;
+        }
+        self.quit_asked = true;
+        self.info(format!(
+            "{} not written: q again quits without {}, w writes {}",
+            unwritten.join(", "),
+            if unwritten.len() == 1 { "it" } else { "them" },
+            self.config_path.display()
+        ));
+    }
+
+    /// The settings whose value differs from the last one written (or, before any, from
+    /// the session's start).
+    fn unwritten_settings(&self) -> Vec<&'static str> {
+        let saved = self.written.as_ref().unwrap_or(&self.base);
+        crate::settings::SETTINGS
+            .iter()
+            .filter(|s| (s.get)(&self.raw) != (s.get)(saved))
+            .map(|s| s.key)
+            .collect()
+    }
+
+    /// Overlays, focus and scrolling.
     fn update_view(&mut self, action: Action) {
         match action {
-            Action::Quit => self.quit = true,
             Action::Cancel if self.screen != Screen::Main => self.screen = Screen::Main,
             // Esc never quits: one stray Esc (or the first byte of an arrow key's sequence,
             // split by a slow link) would lose the session.
@@ -829,6 +878,7 @@ impl App {
                 vec![]
             }
             Action::SaveConfig => {
+                self.writing = Some(self.raw.clone());
                 self.pending.push_back(None);
                 vec![Command::Save {
                     path: self.config_path.clone(),
@@ -1114,8 +1164,16 @@ impl App {
                     self.signals = *signals;
                 }
             }
-            Reply::Saved(path) => self.info(format!("written: {}", path.display())),
-            Reply::NotWritten(message) => self.error(message),
+            Reply::Saved(path) => {
+                if path == self.config_path && self.writing.is_some() {
+                    self.written = self.writing.take();
+                }
+                self.info(format!("written: {}", path.display()));
+            }
+            Reply::NotWritten(message) => {
+                self.writing = None;
+                self.error(message);
+            }
             Reply::Validated(Ok(v)) => {
                 self.info(format!("validated on {} (Esc closes)", v.test.path));
                 self.validation = Some(v);

@@ -214,6 +214,7 @@ fn open_terminal(mouse: bool) -> Result<(ratatui::DefaultTerminal, TerminalGuard
 
 fn interactive(data: Arc<Dataset>, mut app: App, mouse: bool) -> Result<(), TuiError> {
     let (mut terminal, _guard) = open_terminal(mouse)?;
+    app.ask_before_quit = true;
     let worker = Worker::start(data);
     let (mc_replies, mc_inbox) = std::sync::mpsc::channel();
     let mut mc: Option<mc_worker::McWorker> = None;

@@ -150,6 +150,13 @@ pub struct RobotApp {
     /// not succeed without its file).
     pub not_written: Option<String>,
     pub quit: bool,
+    /// Ask before `q` quits with a tuning neither written nor the start's (the live
+    /// interface; a script's `q` quits at once).
+    pub ask_before_quit: bool,
+    /// The tuning the last `w` wrote.
+    written_tuning: Option<RobotTuning>,
+    /// The key before was a `q` that asked.
+    quit_asked: bool,
     pub ascii: bool,
     pub theme: Theme,
     pub size: (u16, u16),
@@ -211,6 +218,9 @@ impl RobotApp {
             editing: None,
             not_written: None,
             quit: false,
+            ask_before_quit: false,
+            written_tuning: None,
+            quit_asked: false,
             ascii,
             theme,
             size: (100, 30),
@@ -313,9 +323,10 @@ impl RobotApp {
         if held && self.editing.is_none() {
             return vec![];
         }
+        let asked = std::mem::take(&mut self.quit_asked);
         if self.too_small() {
             if matches!(key.code, KeyCode::Char('q')) {
-                self.quit = true;
+                self.quit_or_ask(asked);
             }
             return vec![];
         }
@@ -343,7 +354,7 @@ impl RobotApp {
             }
             return vec![];
         }
-        self.main_key(key)
+        self.main_key(key, asked)
     }
 
     /// The screen is below the smallest the panes fit in: only q (and Ctrl-C) act.
@@ -403,7 +414,8 @@ impl RobotApp {
         self.snapshot.as_ref().map_or(&[], |s| &s.warnings)
     }
 
-    fn main_key(&mut self, key: KeyEvent) -> Vec<RobotCommand> {
+    /// A key on the main screen; `asked`: the key before was a `q` that asked.
+    fn main_key(&mut self, key: KeyEvent, asked: bool) -> Vec<RobotCommand> {
         // A message answers the key before, as on the axis: the next key clears it (or
         // replaces it). "recomputing" stays until its answer clears it.
         if self.status != self.recompute_status {
@@ -411,7 +423,7 @@ impl RobotApp {
         }
         match key.code {
             KeyCode::Char('q') => {
-                self.quit = true;
+                self.quit_or_ask(asked);
                 vec![]
             }
             KeyCode::Char('?') => {
@@ -761,6 +773,21 @@ impl RobotApp {
             .collect()
     }
 
+    /// Quits, unless the tuning turned in the live interface is neither written nor the
+    /// start's and this `q` is not the second in a row: then it says so, and how to keep it.
+    fn quit_or_ask(&mut self, asked: bool) {
+        let kept = self.written_tuning.as_ref().unwrap_or(&self.start_tuning);
+        if asked || !self.ask_before_quit || *kept == self.tuning {
+            self.quit = true;
+            return;
+        }
+        self.quit_asked = true;
+        self.say(
+            "the tuning is not written: q again quits without it; w writes the joints' gains and cut-offs, c shows the command line",
+            false,
+        );
+    }
+
     /// `w`: the tuned joints' gains and cut-offs written into `NAME.tuned.toml` beside the
     /// description (never the description itself, nor a file of that name idim did not
     /// write), with the command that gives this screen from it as a note.
@@ -786,6 +813,9 @@ impl RobotApp {
             &joints,
             &[format!("this screen: {command}")],
         );
+        if written.is_ok() {
+            self.written_tuning = Some(self.tuning.clone());
+        }
         match written {
             Ok(target) => self.say(
                 format!(

@@ -872,7 +872,10 @@ fn key_hints(app: &RobotApp, width: usize) -> String {
 
 /// Every key and what it does, for the help.
 pub const HELP: [(&str, &str); 25] = [
-    ("q, Ctrl-C", "quit (Esc only closes this help)"),
+    (
+        "q, Ctrl-C",
+        "quit (Esc only closes this help); with a tuning not written, q asks once more (Ctrl-C quits at once)",
+    ),
     ("?", "this help; ↑↓ scroll it, ? or Esc close it"),
     (
         "!",
