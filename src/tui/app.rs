@@ -604,42 +604,28 @@ impl App {
         }
     }
 
-    /// The state transition of one action.
-    pub fn update(&mut self, action: Action) -> Vec<Command> {
-        // A message answers the key before; the next key replaces it or clears it.
-        self.status = None;
-        let asked = std::mem::take(&mut self.quit_asked);
-        if action == Action::Quit {
-            self.quit_or_ask(asked);
-            return vec![];
-        }
-        if self.too_small() && action != Action::Quit {
-            // Nothing the screen cannot show may change behind it.
-            return vec![];
-        }
-        if let Some(overlay) = self.overlay
-            && self.update_overlay(overlay, action)
-        {
-            return vec![];
-        }
+    /// What the screen or pane shown does with an action before the general dispatch (the
+    /// θ table's arrows, the model editor, arrows where no knob list is shown); None: it
+    /// does nothing of its own.
+    fn update_on_screen(&mut self, action: Action) -> Option<Vec<Command>> {
         if matches!(action, Action::Up | Action::Down) && self.screen == Screen::History {
             // The θ table runs down the screen: ↑↓ browse it, as ←→ do.
-            return self.browse(if action == Action::Down {
+            return Some(self.browse(if action == Action::Down {
                 Action::NextIteration
             } else {
                 Action::PrevIteration
-            });
+            }));
         }
         if self.screen == Screen::Model
             && let Some(commands) = self.update_model_editor(action)
         {
-            return commands;
+            return Some(commands);
         }
         if matches!(action, Action::Up | Action::Down)
             && matches!(self.screen, Screen::Signals | Screen::MonteCarlo)
         {
             // The knob list is not on screen: its selection does not move unseen.
-            return vec![];
+            return Some(vec![]);
         }
         if matches!(action, Action::Up | Action::Down)
             && matches!(self.focus, Pane::Iterations | Pane::Estimates)
@@ -650,9 +636,34 @@ impl App {
             } else {
                 Action::Increase
             };
-            return self
-                .arrows_elsewhere(arrow == Action::Increase)
-                .expect("the iterations and estimates panes take the arrows");
+            return Some(
+                self.arrows_elsewhere(arrow == Action::Increase)
+                    .expect("the iterations and estimates panes take the arrows"),
+            );
+        }
+        None
+    }
+
+    /// The state transition of one action.
+    pub fn update(&mut self, action: Action) -> Vec<Command> {
+        // A message answers the key before; the next key replaces it or clears it.
+        self.status = None;
+        let asked = std::mem::take(&mut self.quit_asked);
+        if action == Action::Quit {
+            self.quit_or_ask(asked);
+            return vec![];
+        }
+        if self.too_small() {
+            // Nothing the screen cannot show may change behind it.
+            return vec![];
+        }
+        if let Some(overlay) = self.overlay
+            && self.update_overlay(overlay, action)
+        {
+            return vec![];
+        }
+        if let Some(commands) = self.update_on_screen(action) {
+            return commands;
         }
         match action {
             Action::Quit
