@@ -24,7 +24,7 @@ use crate::signal::{
     Decimator, FilterForm, LinearFilter, TransferFunction, butterworth_lowpass, decimated_len,
     diff_forward, diffcent, filtfilt_with, sample_slope_fourth_order, trim,
 };
-use crate::smoothing::{IrwDerivatives, SlopeAlignment, irw_derivatives};
+use crate::smoothing::{IrwDerivatives, SlopeAlignment, irw_derivatives, irw_derivatives_at};
 use crate::warnings::{self, lap_repeat_share_of_kept, reference_period};
 
 /// What a data set is, for reports.
@@ -316,6 +316,7 @@ impl Problem {
             identifiability,
             iv_cross_check: None,
             model_error_share: self.lap_share(&reg, &theta),
+            derivative_bias: None,
             regressor_lead_samples: regressor_lead(&reg.y, &reg.w, &theta, self.settings.nd()),
             residual_map,
         })
@@ -406,6 +407,35 @@ impl Problem {
         )
     }
 
+    /// The bias an instrumental method's own derivatives give its estimate `theta` with the
+    /// noise model `noise`: the estimate on the record's noise-free twin minus `theta`
+    /// ([`derivative_bias`](crate::estimation::derivative_bias)).
+    fn derivative_bias(
+        &self,
+        (reg, irw): (&Regression, Option<&IrwInfo>),
+        theta: &[f64],
+        noise: &crate::estimation::ArModel,
+    ) -> Option<Vec<f64>> {
+        let s = &self.settings;
+        let derivatives = |qm: &[f64]| -> Result<crate::estimation::Motion> {
+            let step = s.encoder_step();
+            let requantised = step.map(|step| requantise(qm, step));
+            let qm = requantised.as_deref().unwrap_or(qm);
+            match irw {
+                Some(info) => {
+                    let nvr = [info.pass1.nvr_sample, info.pass2.nvr_sample];
+                    let (q, qd, qdd) = irw_derivatives_at(qm, s.ts(), nvr, s.alignment())?;
+                    Ok((aligned_position(&q, s.alignment()), qd, qdd))
+                }
+                None => {
+                    let ((qf, qd, qdd), _) = butterworth_derivatives(qm, s)?;
+                    Ok((aligned_position(&qf, s.pipeline_alignment()), qd, qdd))
+                }
+            }
+        };
+        crate::estimation::derivative_bias(reg, theta, (&noise.d, noise.order), &derivatives)
+    }
+
     /// A stepper for an iterative method at θ⁰, as its registry entry says (LS has none:
     /// use [`Problem::ls`]; asked for one, it gets IV's).
     pub fn stepper(&self, method: Method) -> InstrumentalStepper {
@@ -434,6 +464,19 @@ impl Problem {
         let mut identifiability = self.identifiability(method, &estimate.theta);
         identifiability.extend(self.position_warning(residual_map.as_ref()));
         identifiability.extend(self.offset_warning(&reg, &estimate.theta));
+        let stopped = estimate.stop.stop_reason != crate::estimation::StopReason::InProgress;
+        let instrumental = matches!(method.info().estimator, Estimator::Instrumental { .. });
+        let derivative_bias = (stopped && instrumental)
+            .then(|| self.derivative_bias((&reg, irw.as_ref()), &estimate.theta, &last.noise_model))
+            .flatten();
+        if let Some(bias) = &derivative_bias {
+            identifiability.extend(crate::warnings::derivative_bias_warning(
+                method,
+                &self.settings.model().names(),
+                &estimate,
+                bias,
+            ));
+        }
         if method.info().estimator == Estimator::OutputError {
             identifiability.extend(crate::warnings::didim_jacobian_warning(
                 self.settings.iteration().didim_jacobian,
@@ -454,6 +497,7 @@ impl Problem {
             identifiability,
             iv_cross_check: None,
             model_error_share,
+            derivative_bias,
             regressor_lead_samples,
             residual_map,
         })

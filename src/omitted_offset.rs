@@ -13,6 +13,14 @@
 //! (pᵀe)² / (pᵀp · eᵀe). For LS, whose residual is orthogonal to W, that share is exactly
 //! what the added column removes; for IV, AIV and DIDIM it is the same projection of their
 //! own residual.
+//!
+//! A share alone cannot tell an offset from slow noise: a disturbance that drifts over
+//! seconds has a mean over one record too, and on data of a simulator that is not idim's
+//! (a 1 Hz band-limited force, no offset) the share passed 5 % in some records. An offset is
+//! the same in every part of the record, a drift's mean is not, so the offset's t statistic
+//! is taken over [`BLOCKS`] contiguous blocks of the rows (the cluster-robust
+//! variance of one regressor, each block a cluster): it holds however slow the noise is, as
+//! long as a block is longer than the noise's memory.
 
 use nalgebra::{DMatrix, DVector};
 
@@ -23,12 +31,19 @@ pub struct OmittedOffset {
     pub force: f64,
     /// The share of the residual's sum of squares it would remove (0–1).
     pub share: f64,
+    /// The force over its standard error from the spread of [`BLOCKS`] contiguous blocks of
+    /// the rows (Student's t with `BLOCKS − 1` degrees of freedom when there is
+    /// no offset).
+    pub t_statistic: f64,
 }
 
 /// The share of the unit column that must lie outside the model's columns for an offset to
 /// be told apart from them: with Coulomb friction per direction (Fc+ and Fc−) the constant
 /// is their difference on every moving row, and only the smoothed reversals are left.
 pub const OUTSIDE_SHARE_MIN: f64 = 0.1;
+
+/// Contiguous blocks of rows the offset's t statistic is taken over.
+pub const BLOCKS: usize = 10;
 
 /// The offset the residual `e` of the regressor rows `w` leaves unexplained, or None when
 /// the model's columns (nearly) contain a constant or the rows are too few or degenerate.
@@ -83,13 +98,37 @@ pub fn omitted_columns(
                 && total.is_finite();
             usable.then(|| {
                 let score = outside.dot(e);
+                let force = score / size;
                 OmittedOffset {
-                    force: score / size,
+                    force,
                     share: score * score / (size * total),
+                    t_statistic: force / block_standard_error(&outside, e, force),
                 }
             })
         })
         .collect()
+}
+
+/// The standard error of the offset `force` fitted by the projected column `outside` to
+/// `e`: the cluster-robust variance Σ_b (s_b − force·q_b)² / (Σ q_b)², with s_b = Σ p·e and
+/// q_b = Σ p² over block b of the rows (contiguous, [`BLOCKS`] of them), times B/(B − 1).
+/// A robot's stacked rows hold one joint after another, so a joint's offset column lies in
+/// a few of the blocks: its warning keeps to the share (src/robot/warnings.rs).
+fn block_standard_error(outside: &DVector<f64>, e: &DVector<f64>, force: f64) -> f64 {
+    let size = outside.len().div_ceil(BLOCKS).max(1);
+    let (mut spread, mut weight, mut blocks) = (0.0, 0.0, 0.0);
+    for (p, e) in outside
+        .as_slice()
+        .chunks(size)
+        .zip(e.as_slice().chunks(size))
+    {
+        let s: f64 = p.iter().zip(e).map(|(p, e)| p * e).sum();
+        let q: f64 = p.iter().map(|p| p * p).sum();
+        spread += (s - force * q).powi(2);
+        weight += q;
+        blocks += 1.0;
+    }
+    (spread * blocks / (blocks - 1.0)).sqrt() / weight
 }
 
 #[cfg(test)]
@@ -118,6 +157,24 @@ mod tests {
         assert!((o.force + 3.0).abs() < 1e-12, "{o:?}");
         assert!((o.share - p.norm_squared() / 400.0).abs() < 1e-12, "{o:?}");
         assert!(o.share > 0.8, "{o:?}");
+    }
+
+    /// An offset is the same in every block of the record: its t is large. A slow drift
+    /// with a mean over the record (seven-tenths of a period of a sine) takes a share too,
+    /// but its blocks disagree: its t is small.
+    #[test]
+    fn the_blocks_tell_an_offset_from_a_drift() {
+        let w = rows(4000);
+        let wiggle = |k: usize| 0.3 * (k as f64 * 1.7).cos();
+        let offset = DVector::from_fn(4000, |k, _| -3.0 + wiggle(k));
+        let o = omitted_offset(&w, &offset).unwrap();
+        assert!(o.t_statistic < -50.0, "{o:?}");
+        let drift = DVector::from_fn(4000, |k, _| {
+            (2.0 * std::f64::consts::PI * 0.7 * k as f64 / 4000.0).sin() + wiggle(k)
+        });
+        let o = omitted_offset(&w, &drift).unwrap();
+        assert!(o.share > 0.05, "the drift has a mean: {o:?}");
+        assert!(o.t_statistic.abs() < 4.78, "{o:?}");
     }
 
     #[test]

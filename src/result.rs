@@ -67,6 +67,9 @@ pub struct MethodResult {
     pub iv_cross_check: Option<CrossCheck>,
     /// For a periodic reference: share of the residual variance that repeats from lap to lap.
     pub model_error_share: Option<f64>,
+    /// IV and AIV, once stopped: the bias their own derivatives give the estimate, per
+    /// parameter (the estimate on the record's noise-free twin minus the estimate).
+    pub derivative_bias: Option<Vec<f64>>,
     /// Lead of the model force Wθ over the measured force, in samples at the full rate,
     /// estimated from the data: y(k) ≈ (Wθ)(k − lead). ≈ 0 when the regressor is aligned.
     pub regressor_lead_samples: f64,

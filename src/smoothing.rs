@@ -506,6 +506,53 @@ pub fn lead_samples(level: &[f64], d: &[f64], ts: f64) -> f64 {
     if den > 0.0 { num / den } else { f64::NAN }
 }
 
+/// The two IRW passes of the derivatives in `alignment`'s form, each made by `pass` (of its
+/// index, its series and the slope form it smooths with): the position's, then its slope's
+/// (for the zoh forms, the slope at the samples, centred or of fourth order).
+fn two_passes<P>(
+    qm: &[f64],
+    alignment: SlopeAlignment,
+    pass: impl Fn(usize, &[f64], SlopeAlignment) -> Result<P>,
+    slope: impl Fn(&P) -> &[f64],
+) -> Result<(P, P)> {
+    match alignment {
+        SlopeAlignment::Forward | SlopeAlignment::Centred => {
+            let pass1 = pass(0, qm, alignment)?;
+            let pass2 = pass(1, slope(&pass1), alignment)?;
+            Ok((pass1, pass2))
+        }
+        SlopeAlignment::Zoh | SlopeAlignment::Zoh4 => {
+            let pass1 = pass(0, qm, SlopeAlignment::Forward)?;
+            let sample_velocity = if alignment == SlopeAlignment::Zoh {
+                centre(slope(&pass1))
+            } else {
+                sample_slope_fourth_order(slope(&pass1))
+            };
+            let pass2 = pass(1, &sample_velocity, SlopeAlignment::Forward)?;
+            Ok((pass1, pass2))
+        }
+    }
+}
+
+/// The IRW derivatives of `qm` at the NVRs (sample units) of the position's pass and the
+/// velocity's, given rather than found: the same linear smoother on another series (the
+/// noise-free twin of a record, [`crate::estimation::derivative_bias`]). Position,
+/// velocity and acceleration.
+pub fn irw_derivatives_at(
+    qm: &[f64],
+    ts: f64,
+    nvr: [f64; 2],
+    alignment: SlopeAlignment,
+) -> Result<(Vec<f64>, Vec<f64>, Vec<f64>)> {
+    let ((position, velocity), (_, acceleration)) = two_passes(
+        qm,
+        alignment,
+        |i, x, form| irw_smooth_with_nvr(x, ts, nvr[i], form),
+        |p| &p.1,
+    )?;
+    Ok((position, velocity, acceleration))
+}
+
 /// Velocity and acceleration of a measured position by IRWSM applied twice.
 pub fn irw_derivatives(
     qm: &[f64],
@@ -513,23 +560,12 @@ pub fn irw_derivatives(
     search: &NvrSearch,
     alignment: SlopeAlignment,
 ) -> Result<IrwDerivatives> {
-    let (pass1, pass2) = match alignment {
-        SlopeAlignment::Forward | SlopeAlignment::Centred => {
-            let pass1 = irw_smoother(qm, ts, search, alignment)?;
-            let pass2 = irw_smoother(&pass1.slope, ts, search, alignment)?;
-            (pass1, pass2)
-        }
-        SlopeAlignment::Zoh | SlopeAlignment::Zoh4 => {
-            let pass1 = irw_smoother(qm, ts, search, SlopeAlignment::Forward)?;
-            let sample_velocity = if alignment == SlopeAlignment::Zoh {
-                centre(&pass1.slope)
-            } else {
-                sample_slope_fourth_order(&pass1.slope)
-            };
-            let pass2 = irw_smoother(&sample_velocity, ts, search, SlopeAlignment::Forward)?;
-            (pass1, pass2)
-        }
-    };
+    let (pass1, pass2) = two_passes(
+        qm,
+        alignment,
+        |_, x, form| irw_smoother(x, ts, search, form),
+        |p| &p.slope,
+    )?;
     // Pass 2's level is the smoothed velocity it was given; the acceleration leads that by
     // its own lead, plus the lead of its input (the velocity, or its centred form for Zoh).
     let velocity_lead = lead_samples(&pass1.level, &pass1.slope, ts);
@@ -553,6 +589,31 @@ pub fn irw_derivatives(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// At the NVRs the search found, the given-NVR derivatives are the searched ones, bit
+    /// for bit, in every alignment (the twin's derivatives are the record's smoother).
+    #[test]
+    fn derivatives_at_the_found_nvrs_are_the_found_derivatives() {
+        let qm: Vec<f64> = (0..4000)
+            .map(|k| {
+                let t = k as f64 * 1e-3;
+                ((0.3 * t).sin() * 0.1 / 5e-8).round() * 5e-8
+            })
+            .collect();
+        for alignment in [
+            SlopeAlignment::Forward,
+            SlopeAlignment::Centred,
+            SlopeAlignment::Zoh,
+            SlopeAlignment::Zoh4,
+        ] {
+            let found = irw_derivatives(&qm, 1e-3, &NvrSearch::DEFAULT, alignment).unwrap();
+            let nvr = [found.pass1.nvr_sample, found.pass2.nvr_sample];
+            let at = irw_derivatives_at(&qm, 1e-3, nvr, alignment).unwrap();
+            assert_eq!(at.0, found.position, "{alignment:?}");
+            assert_eq!(at.1, found.velocity, "{alignment:?}");
+            assert_eq!(at.2, found.acceleration, "{alignment:?}");
+        }
+    }
 
     /// The scan's lanes give each NVR's likelihood to the bit of a pass of its own, before
     /// and after the covariance settles, whatever the number of lanes.

@@ -75,13 +75,10 @@ fn gaps<'a, 'b>(
 /// Half-width of the band around [`DISAGREEMENT_LIMIT`] in which a gap is borderline.
 pub const BORDERLINE_BAND: f64 = 0.5;
 
-/// Warnings that say the residual is model error rather than noise.
-const MODEL_ERROR_CODES: [&str; 4] = [
-    "model_error",
-    "ar_dc_gain",
-    "position_periodic",
-    "offset_missing",
-];
+/// Warnings that say the residual is model error rather than noise. (`ar_dc_gain` said so
+/// until 2026-12-25; on data of a simulator that is not idim's, with slow noise and a right
+/// model, AIV's σ held where it fired: a notch at DC is what slow noise asks for.)
+const MODEL_ERROR_CODES: [&str; 3] = ["model_error", "position_periodic", "offset_missing"];
 
 /// Which estimate to report and why. Given only when IV and AIV have both run to a stop;
 /// never for a method that diverged, cycled, hit its cap or is implausible, and never AIV
@@ -247,8 +244,8 @@ impl Verdict {
     }
 }
 
-/// Why `r` cannot be reported, if it cannot: it stopped without converging, or its
-/// estimate is implausible or not finite.
+/// Why `r` cannot be reported, if it cannot: it stopped without converging, its estimate
+/// is implausible or not finite, or (AIV) its own derivatives bias it beyond its σ.
 fn unusable(r: &MethodResult) -> Option<String> {
     let title = r.method.key().to_uppercase();
     let why = match &r.estimate.stop.stop_reason {
@@ -266,6 +263,10 @@ fn unusable(r: &MethodResult) -> Option<String> {
                 "has no finite estimate"
             } else if r.warnings.iter().any(|w| w.code == "implausible") {
                 "is implausible"
+            } else if r.method == Method::Aiv
+                && r.warnings.iter().any(|w| w.code == "derivative_bias")
+            {
+                "is biased beyond its σ by its own derivatives (derivative_bias)"
             } else {
                 return None;
             }
@@ -388,8 +389,8 @@ fn own_warnings(r: &MethodResult) -> Vec<Warning> {
             out.push(warning(
                 "ar_dc_gain",
                 format!(
-                    "AR noise model gain at DC is {:.3} (< {DC_GAIN_LIMIT}): it filters out the slow, constant-speed data that separate Fv from Fc, \
-                     so the residual is probably model error rather than noise; compare with IV.",
+                    "AR noise model gain at DC is {:.3} (< {DC_GAIN_LIMIT}): the noise model finds the residual mostly slow, so AIV weighs little the slow, \
+                     constant-speed rows that separate Fv from Fc; that is right for slow noise, but a slow force the model lacks would pass for noise: compare with IV.",
                     m.gain_dc
                 ),
             ));
@@ -652,6 +653,63 @@ pub fn ripple_alignment_warning(
 /// share a ripple must explain to be named ([`RIPPLE_VARIANCE_SHARE`]).
 pub const OFFSET_VARIANCE_SHARE: f64 = RIPPLE_VARIANCE_SHARE;
 
+/// The false-alarm rate of the offset's t test ([`crate::omitted_offset`]), two-sided.
+pub const OFFSET_FALSE_ALARM: f64 = 0.001;
+
+/// The |t| above which the blocks of the record agree on an offset: Student's t quantile
+/// with `BLOCKS − 1` degrees of freedom at [`OFFSET_FALSE_ALARM`] (4.78 for ten blocks).
+pub fn offset_t_limit() -> f64 {
+    use statrs::distribution::{ContinuousCDF, StudentsT};
+    let dof = (crate::omitted_offset::BLOCKS - 1) as f64;
+    StudentsT::new(0.0, 1.0, dof)
+        .map(|t| t.inverse_cdf(1.0 - OFFSET_FALSE_ALARM / 2.0))
+        .unwrap_or(f64::INFINITY)
+}
+
+/// A bias, in σ of its parameter, from which the σ no longer cover an estimate's error: at
+/// one σ of bias the error's rms is √2 σ, past the level a χ² test of N(0, 1) errors over 20
+/// records holds (docs/validation.md, "The warnings' precision").
+pub const DERIVATIVE_BIAS_LIMIT: f64 = 1.0;
+
+/// The `derivative_bias` warning: on the record's noise-free twin (simulated at the
+/// estimate, through the same derivatives, filters and noise model) the method comes out
+/// more than [`DERIVATIVE_BIAS_LIMIT`] of its σ away from the estimate on a parameter
+/// ([`crate::estimation::derivative_bias`]); the parameters past it are named, largest first.
+pub fn derivative_bias_warning(
+    method: Method,
+    names: &[String],
+    estimate: &crate::result::EstimateSummary,
+    bias: &[f64],
+) -> Option<Warning> {
+    let mut past: Vec<(&str, f64, f64)> = names
+        .iter()
+        .zip(bias)
+        .zip(estimate.theta.iter().zip(&estimate.std))
+        .map(|((name, b), (theta, std))| (name.as_str(), b / std, 100.0 * b / theta.abs()))
+        .filter(|(_, z, _)| z.abs() > DERIVATIVE_BIAS_LIMIT)
+        .collect();
+    past.sort_by(|a, b| b.1.abs().total_cmp(&a.1.abs()));
+    let said: Vec<String> = past
+        .iter()
+        .take(3)
+        .map(|(name, z, pct)| {
+            let pct = crate::number_format::number_text(round_to_significant(*pct, 2));
+            let sign = if pct.starts_with('-') { "" } else { "+" };
+            format!("{name} {sign}{pct} % ({z:+.1} σ)")
+        })
+        .collect();
+    (!said.is_empty()).then(|| {
+        warning(
+            "derivative_bias",
+            format!(
+                "on this record's noise-free twin (the loop simulated at {title}'s estimate, through the same derivatives, filters and noise model) {title} comes out {}: its derivatives fall short near the band's edge, which biases it beyond its σ; a lower fp shrinks that shortfall (so does --alignment zoh4).",
+                said.join(", "),
+                title = method.title()
+            ),
+        )
+    })
+}
+
 /// The `offset_missing` warning: the model has no offset, and one would take a share of
 /// the residual ([`crate::omitted_offset`]). DATA_EMPS with the default model: LS's
 /// offset would be −3.3 N, and adding it takes LS's relative error from 7.1 % to 3.4 %.
@@ -659,13 +717,18 @@ pub fn offset_missing_warning(
     model: &crate::model::Model,
     omitted: Option<crate::omitted_offset::OmittedOffset>,
 ) -> Option<Warning> {
-    let o = omitted.filter(|o| o.share > OFFSET_VARIANCE_SHARE && !model.has_offset())?;
+    let o = omitted.filter(|o| {
+        o.share > OFFSET_VARIANCE_SHARE
+            && o.t_statistic.abs() > offset_t_limit()
+            && !model.has_offset()
+    })?;
     Some(warning(
         "offset_missing",
         format!(
-            "an offset of {} N would take {:.0} % of the residual's variance, and the model has none: turn --offset on",
+            "an offset of {} N would take {:.0} % of the residual's variance, the same in every tenth of the record (t = {:.1}), and the model has none: turn --offset on",
             crate::number_format::number_text(round_to_significant(o.force, 3)),
-            100.0 * o.share
+            100.0 * o.share,
+            o.t_statistic
         ),
     ))
 }
@@ -855,8 +918,8 @@ mod tests {
         assert!(ripple_alignment_warning(&plain, SlopeAlignment::Zoh, 40.0, 1000.0).is_none());
     }
 
-    /// The offset is named above its share of the residual, with the force it would take
-    /// and the flag, and never for a model that has one.
+    /// The offset is named above its share of the residual when the record's tenths agree
+    /// on it, with the force it would take and the flag, and never for a model that has one.
     #[test]
     fn an_omitted_offset_is_named_above_its_share() {
         use crate::omitted_offset::OmittedOffset;
@@ -864,6 +927,7 @@ mod tests {
         let large = OmittedOffset {
             force: -3.2345,
             share: 0.77,
+            t_statistic: -21.1,
         };
         let w = offset_missing_warning(&plain, Some(large)).expect("77 % of the residual");
         assert_eq!(w.code, "offset_missing");
@@ -877,8 +941,20 @@ mod tests {
         let small = OmittedOffset {
             force: -0.1,
             share: 0.01,
+            t_statistic: -21.1,
         };
         assert!(offset_missing_warning(&plain, Some(small)).is_none());
+        // A share that the record's tenths do not agree on is slow noise, not an offset.
+        let drifting = OmittedOffset {
+            t_statistic: 3.0,
+            ..large
+        };
+        assert!(offset_missing_warning(&plain, Some(drifting)).is_none());
+        assert!(
+            (offset_t_limit() - 4.781).abs() < 1e-3,
+            "{}",
+            offset_t_limit()
+        );
         assert!(offset_missing_warning(&plain, None).is_none());
         let with_offset = model("inertia + viscous + coulomb + offset");
         assert!(offset_missing_warning(&with_offset, Some(large)).is_none());

@@ -163,7 +163,6 @@ fn every_method_recovers_the_simulink_runs_parameters() {
     // contradicts every one of them here.
     let contradicted = [
         "model_error",
-        "ar_dc_gain",
         "aiv_iv_disagree",
         "residual_ratio",
         "implausible",

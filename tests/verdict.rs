@@ -76,9 +76,35 @@ fn a_diverged_or_implausible_method_is_never_reported() {
     assert_eq!(verdict(&r).unwrap().report(), Some(Method::Iv));
 }
 
+/// Issue 34: `ar_dc_gain` alone said "the residual is mostly model error" and reported IV
+/// on data of another simulator whose noise was slow and whose model was right, where AIV
+/// was within its σ. A notch at DC is what slow noise asks for: it no longer decides.
+#[test]
+fn a_noise_model_that_notches_dc_does_not_decide_alone() {
+    let mut r = results();
+    warn(of(&mut r, Method::Aiv), "ar_dc_gain");
+    let v = verdict(&r).unwrap();
+    assert_eq!(v.report(), Some(Method::Aiv), "{}", v.sentence());
+    assert!(!v.sentence().contains("model error"), "{}", v.sentence());
+}
+
+/// AIV biased beyond its σ by its own derivatives (on the record's noise-free twin) is not
+/// reported; IV is, with the reason.
+#[test]
+fn aiv_biased_by_its_derivatives_is_not_reported() {
+    let mut r = results();
+    warn(of(&mut r, Method::Aiv), "derivative_bias");
+    let v = verdict(&r).unwrap();
+    assert_eq!(v.report(), Some(Method::Iv), "{}", v.sentence());
+    assert!(v.sentence().contains("derivative_bias"), "{}", v.sentence());
+    let mut r = results();
+    warn(of(&mut r, Method::Iv), "derivative_bias");
+    assert_eq!(verdict(&r).unwrap().report(), Some(Method::Aiv));
+}
+
 #[test]
 fn never_aiv_while_the_residual_is_model_error() {
-    for code in ["model_error", "ar_dc_gain"] {
+    for code in ["model_error", "offset_missing"] {
         let mut r = results();
         warn(of(&mut r, Method::Aiv), code);
         let v = verdict(&r).unwrap();

@@ -2,7 +2,7 @@
 //! at the previous estimate, filtered exactly like the observation matrix [P eq. 9]
 //! (docs/method.md §7.1, §5.7).
 
-use nalgebra::DMatrix;
+use nalgebra::{DMatrix, DVector};
 
 use crate::error::Result;
 use crate::model::{CoulombColumn, Model};
@@ -78,19 +78,33 @@ impl InstrumentSimulator {
     /// Z = decimate_cols(trim(φ(q_s, q̇_s, q̈_s))) at `theta`.
     pub fn instruments(&self, theta: &[f64]) -> Result<Instruments> {
         let run = self.run(theta, None, true)?;
-        let (qd, qdd) = aligned_states(&run, self.ts, self.alignment);
+        Ok(Instruments {
+            z: self.regressor_of(&run)?,
+            mass_floored: run.mass_floored,
+        })
+    }
+
+    /// The decimated regressor of a run's true states: the instruments of that run.
+    pub fn regressor_of(&self, run: &SimOutput) -> Result<DMatrix<f64>> {
+        let (qd, qdd) = aligned_states(run, self.ts, self.alignment);
         let q = aligned_position(&run.q, self.alignment);
-        let z = decimated_regressor(
+        decimated_regressor(
             &self.model,
             (&q, &qd, &qdd),
             self.border,
             &self.decimator,
             (self.coulomb_column, self.ts),
-        )?;
-        Ok(Instruments {
-            z,
-            mass_floored: run.mass_floored,
-        })
+        )
+    }
+
+    /// The decimated drive force gτ·ν of a run (its `nu`, which a states-only run lacks).
+    pub fn force_of(&self, run: &SimOutput) -> Result<DVector<f64>> {
+        let torque: Vec<f64> = run.nu.iter().map(|v| self.controller.gtau * v).collect();
+        Ok(DVector::from_vec(self.decimator.apply(trim(
+            &torque,
+            self.border.0,
+            self.border.1,
+        ))?))
     }
 }
 

@@ -13,6 +13,7 @@ mod ls;
 mod output_error;
 mod stepper;
 mod summary;
+mod twin;
 
 pub use ar::{ArModel, ar_order_by_aic, fit_ar, prefilter};
 pub use instruments::{InstrumentSimulator, aligned_derivatives, aligned_position};
@@ -31,3 +32,4 @@ pub use stepper::{
     StopReason, cycle_period, relative_change,
 };
 pub use summary::{EstimateSummary, StopSummary};
+pub use twin::{Motion, derivative_bias};

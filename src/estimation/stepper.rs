@@ -239,6 +239,39 @@ pub(crate) fn rows_with_whole_window(kept: &[bool], p: usize) -> Vec<usize> {
     out
 }
 
+/// Z, W and y prefiltered by the noise model D (of `order`; 0: none) and cut to the rows
+/// solved on. The prefilter drops its first p rows: row j of the filtered series is row
+/// j + p, and it is kept only if every row its window reaches (j..=j + p) is kept (`kept`;
+/// None: all), so that a left-out row's error does not leak into the rows solved on. The
+/// filtered rows solved on are returned with them (None: all).
+pub(crate) fn solved_filtered_rows(
+    (w, y, z): (&DMatrix<f64>, &DVector<f64>, DMatrix<f64>),
+    (d, order): (&[f64], usize),
+    kept: Option<Vec<bool>>,
+) -> FilteredRows {
+    let (wf, yf, zf) = if order == 0 {
+        (w.clone(), y.clone(), z)
+    } else {
+        (
+            filter_columns(d, w),
+            DVector::from_vec(prefilter(d, y.as_slice())),
+            filter_columns(d, &z),
+        )
+    };
+    let p = if order == 0 { 0 } else { d.len() - 1 };
+    let shifted = kept.map(|kept| rows_with_whole_window(&kept, p));
+    let rows = shifted.as_deref();
+    (
+        select_rows(zf, rows),
+        select_rows(wf, rows),
+        select_vector(yf, rows),
+        shifted,
+    )
+}
+
+/// Z, W and y as solved on, and the filtered rows they are (None: all).
+pub(crate) type FilteredRows = (DMatrix<f64>, DMatrix<f64>, DVector<f64>, Option<Vec<usize>>);
+
 /// The rows `rows` of `m` (all of it for None).
 fn select_rows(m: DMatrix<f64>, rows: Option<&[usize]>) -> DMatrix<f64> {
     match rows {
@@ -448,30 +481,12 @@ impl InstrumentalStepper {
         // DIDIM's residual is y − Zθ on the unfiltered Z: keep it only for that solve, so
         // that an IV iteration does not copy its instruments.
         let unfiltered_z = (self.solver == Solver::OutputError).then(|| instruments.z.clone());
-        let (wf, yf, zf) = if self.noise.order == 0 {
-            (reg.w.clone(), reg.y.clone(), instruments.z)
-        } else {
-            (
-                filter_columns(d, &reg.w),
-                DVector::from_vec(prefilter(d, reg.y.as_slice())),
-                filter_columns(d, &instruments.z),
-            )
-        };
-        // The prefilter drops its first p rows: row j of the filtered series is row j + p,
-        // and it is kept only if every row its window reaches (j..=j + p) is kept, so that a
-        // left-out row's error does not leak into the rows solved on.
-        let p = if self.noise.order == 0 {
-            0
-        } else {
-            d.len() - 1
-        };
-        let shifted = reg.kept_mask().map(|kept| rows_with_whole_window(&kept, p));
-        let rows = shifted.as_deref();
-        let (zf, wf, yf) = (
-            select_rows(zf, rows),
-            select_rows(wf, rows),
-            select_vector(yf, rows),
+        let (zf, wf, yf, shifted) = solved_filtered_rows(
+            (&reg.w, &reg.y, instruments.z),
+            (d, self.noise.order),
+            reg.kept_mask(),
         );
+        let rows = shifted.as_deref();
         let (fit, raw_residual) = match (self.solver, &unfiltered_z) {
             (Solver::OutputError, Some(z))
                 if self.settings.didim_jacobian == DidimJacobian::Sensitivity =>
