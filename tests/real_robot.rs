@@ -864,7 +864,8 @@ fn given_parameters_are_validated_beside_the_estimates() {
 
 /// A friction no physical joint has is named (the axis's `implausible`, per joint): the
 /// elbow's viscous friction simulated at 0 and identified by LS on a short noisy record
-/// comes out well below zero, and the warning gives its value and σ.
+/// comes out more than 3 σ below zero, and the warning gives its value and σ. (A value
+/// within 3 σ of zero is not named: the record does not determine its sign.)
 #[test]
 fn a_negative_friction_is_named_with_its_joint() {
     let dir = tempfile::tempdir().unwrap();
@@ -907,7 +908,7 @@ fn a_negative_friction_is_named_with_its_joint() {
         .into_iter()
         .find(|(name, _, _)| name == "Fv.elbow")
         .unwrap();
-    assert!(fv.1 + 2.0 * fv.2 < 0.0, "{fv:?}");
+    assert!(fv.1 + 3.0 * fv.2 < 0.0, "{fv:?}");
     let report: serde_json::Value = serde_json::from_str(&json).unwrap();
     let warning = report["warnings"]
         .as_array()

@@ -70,9 +70,10 @@ fn not_physical_warning(
 }
 
 /// Each joint whose terms' base parameters take a value no physical joint has: friction or
-/// armature below zero (each column's sign constraint, the axis's `implausible`), with its
-/// σ so that a value within noise of zero reads as such. A regrouped parameter (`R`) holds
-/// link inertia too and is not judged.
+/// armature more than [`super::verdict::AGREEMENT_SIGMAS`] of its σ below zero (each
+/// column's sign constraint, the axis's `implausible`); a value within them of zero is
+/// not determined, not implausible. A regrouped parameter (`R`) holds link inertia too and
+/// is not judged.
 pub fn implausible_warnings(
     robot: &RobotDescription,
     method: Method,
@@ -90,9 +91,13 @@ pub fn implausible_warnings(
                 .filter_map(|c| {
                     let name = format!("{}.{joint}", c.name);
                     let k = index(&name)?;
-                    (estimate.theta[k] < 0.0).then(|| {
+                    // Below zero by more than its σ can explain: a value within them of zero
+                    // is a term the record does not determine, and on data of a simulator
+                    // that is not idim's a positive armature came out −1 σ so (UR5's wrists).
+                    let below = -estimate.theta[k] / estimate.std[k];
+                    (below > super::verdict::AGREEMENT_SIGMAS).then(|| {
                         format!(
-                            "{name} = {} (σ {})",
+                            "{name} = {} (σ {}, {below:.1} σ below zero)",
                             crate::number_format::number_text(
                                 crate::number_format::round_to_significant(estimate.theta[k], 4)
                             ),
