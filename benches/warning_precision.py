@@ -13,10 +13,17 @@ draw of its noise: it is judged over the experiment's seeds (the rms of AIV's er
 σ, against the level that N(0, 1) errors exceed with probability HOLDS_LEVEL). The run-by-run
 judgement (within HOLDS_SIGMAS of σ on that run) is printed beside it.
 
-    benches/warning_precision.py [EMPS_DIR] [-- FLAG …]     # needs cargo build --release
+    benches/warning_precision.py [EMPS_DIR] [--independent] [-- FLAG …]   # needs cargo build --release
 
 Flags after `--` are given to every `identify` of the simulated experiments and the real
-files (e.g. `-- --alignment zoh4`), to see how a setting changes the table.
+files (e.g. `-- --alignment zoh4`, `-- --preset poor`), to see how a setting changes the table.
+
+With `--independent` the experiments come from tests/reference/independent_axis.py, a
+simulator that shares nothing with idim (scipy's integrator, a band-limited disturbance, a
+multi-sine reference of its own; needs numpy and scipy): references trapezoid, pulses and
+multi-sine × four disturbances × two masses and gains, INDEPENDENT_SEEDS seeds each. Its
+files are kept in the temporary folder's `idim-independent-axis` (the simulation is the
+slow part), so a second run with other flags reuses them.
 
 Prints a markdown table (docs/validation.md, "The warnings' precision").
 """
@@ -31,10 +38,14 @@ import subprocess
 import sys
 import tempfile
 
-IDIM = os.path.join(os.path.dirname(__file__), "..", "target", "release", "idim")
+IDIM = os.environ.get("IDIM_BINARY", os.path.join(os.path.dirname(__file__), "..", "target", "release", "idim"))
 ARGS, FLAGS = (sys.argv[1:sys.argv.index("--")], sys.argv[sys.argv.index("--") + 1:]) \
     if "--" in sys.argv else (sys.argv[1:], [])
+INDEPENDENT = "--independent" in ARGS
+ARGS = [a for a in ARGS if a != "--independent"]
 EMPS = ARGS[0] if ARGS else os.path.join("..", "shared", "emps")
+INDEPENDENT_SIMULATOR = os.path.join(os.path.dirname(__file__), "..", "tests", "reference", "independent_axis.py")
+INDEPENDENT_SEEDS = 10
 
 # Warnings whose statement a correct model with known truth contradicts whenever they fire.
 CONTRADICTED = {
@@ -50,10 +61,13 @@ CONTRADICTED = {
 # truth on every parameter, and confirms it where AIV is not.
 SIGMA_CLAIMS = {
     "model_error": "the residual repeats from lap to lap, so AIV's σ do not hold",
-    "ar_dc_gain": "the residual is probably not noise",
+    "derivative_bias": "AIV's own derivatives bias it beyond its σ",
     "aiv_iv_disagree": "one of AIV's and IV's σ is wrong",
     "residual_ratio": "AIV fits worse than IV",
 }
+# `ar_dc_gain` was a claim on AIV's σ ("the residual is probably model error") until
+# 2026-12-25; it now says what the noise model does (weighs the slow rows little), which
+# no truth contradicts. On the independent simulator's data it had fired where AIV's σ held.
 HOLDS_SIGMAS = 3.0
 HOLDS_LEVEL = 0.01
 SEEDS = 20
@@ -157,15 +171,45 @@ def experiments():
     return tmp, list(trajectories), cases
 
 
+def independent_experiments():
+    """(reference, simulator keys, truth) of the independent simulator's experiments; the
+    noise is named in the keys as `std` and `cutoff` (and `encoder`)."""
+    cases = []
+    for reference in ["trapezoid", "pulses", "multisine"]:
+        for noise in [["cutoff=1", "encoder=5e-6"], ["cutoff=5"], ["cutoff=5", "encoder=5e-6"], ["cutoff=100"]]:
+            for params in [["M=95.1089", "Fv=203.5034", "Fc=20.3935"],
+                           ["M=60", "Fv=120", "Fc=10", "kp=100", "kv=150"]]:
+                truth = [float(k.split("=")[1]) for k in params[:3]]
+                cases.append((reference, [*noise, *params], truth))
+    return cases
+
+
+def independent_file(reference, keys, seed):
+    folder = os.path.join(tempfile.gettempdir(), "idim-independent-axis")
+    os.makedirs(folder, exist_ok=True)
+    path = os.path.join(folder, f"{reference}-{'-'.join(keys)}-{seed}.csv")
+    if not os.path.exists(path):
+        partial = path + ".partial"
+        subprocess.run([sys.executable, INDEPENDENT_SIMULATOR, partial, reference, str(seed), *keys], check=True)
+        os.replace(partial, path)
+    return path
+
+
 def one_run(tmp, n, flags, seed, truth):
     """Simulates one experiment with one seed and identifies it: AIV's z-scores and the
     (method, code) of every warning that fired."""
+    if INDEPENDENT:
+        report = report_of(independent_file(flags[0], flags[1:], seed), *FLAGS)
+        return aiv_z_scores(report, truth), fired_in(report)
     out = os.path.join(tmp, f"case{n}-{seed}.csv")
     run(["simulate", "--out", out, *flags, "--seed", str(seed)])
     report = report_of(out, *FLAGS)
     os.remove(out)
-    fired = {(r["method"], w["code"]) for r in report["results"] for w in r["warnings"]}
-    return aiv_z_scores(report, truth), fired
+    return aiv_z_scores(report, truth), fired_in(report)
+
+
+def fired_in(report):
+    return {(r["method"], w["code"]) for r in report["results"] for w in r["warnings"]}
 
 
 def print_experiments(cases, runs_of, limit):
@@ -173,7 +217,8 @@ def print_experiments(cases, runs_of, limit):
     of the largest rms z over the parameters, and how often the warnings on AIV's σ fired."""
     groups = collections.defaultdict(list)
     for (tname, flags, _), results in zip(cases, runs_of):
-        noise = flags[flags.index("--noise") + 1]
+        noise = " ".join(k for k in flags if k.split("=")[0] in ("cutoff", "encoder")) + " Hz/m" \
+            if INDEPENDENT else flags[flags.index("--noise") + 1]
         rms = max(math.sqrt(statistics.fmean(z[j] ** 2 for z, _ in results)) for j in range(3))
         fired = sum(any(c in SIGMA_CLAIMS for m, c in f if m == "aiv") for _, f in results)
         groups[(tname, noise)].append((rms, fired, len(results)))
@@ -189,14 +234,19 @@ def print_experiments(cases, runs_of, limit):
 
 
 def main():
-    tmp, trajectories, cases = experiments()
+    if INDEPENDENT:
+        tmp, cases = tempfile.mkdtemp(), [((r, [r, *k], t)) for r, k, t in independent_experiments()]
+        trajectories, seeds = ["trapezoid", "pulses", "multisine"], INDEPENDENT_SEEDS
+    else:
+        (tmp, trajectories, cases), seeds = experiments(), SEEDS
     with concurrent.futures.ThreadPoolExecutor(os.cpu_count() or 1) as pool:
         runs_of = [
-            [pool.submit(one_run, tmp, n, flags, seed, truth) for seed in range(1, SEEDS + 1)]
+            [pool.submit(one_run, tmp, n, flags, seed, truth) for seed in range(1, seeds + 1)]
             for n, (_, flags, truth) in enumerate(cases)
         ]
         runs_of = [[f.result() for f in futures] for futures in runs_of]
-    limit = rms_limit(SEEDS)
+    limit = rms_limit(seeds)
+    missed = collections.Counter()
     counts = collections.Counter()
     contradicted = collections.Counter()
     contradicted_run_by_run = collections.Counter()
@@ -211,19 +261,23 @@ def main():
             runs[tname] += 1
             run_holds = all(abs(v) <= HOLDS_SIGMAS for v in z)
             runs_held[tname] += run_holds
+            if not holds and not any(m == "aiv" and c in SIGMA_CLAIMS for m, c in fired):
+                missed[tname] += 1
             for method, code in fired:
                 counts[(tname, method, code)] += 1
-                if code in CONTRADICTED or (code in SIGMA_CLAIMS and holds):
+                judged = code in SIGMA_CLAIMS and method == "aiv"
+                if code in CONTRADICTED or (judged and holds):
                     contradicted[(tname, method, code)] += 1
-                if code in CONTRADICTED or (code in SIGMA_CLAIMS and run_holds):
+                if code in CONTRADICTED or (judged and run_holds):
                     contradicted_run_by_run[(tname, method, code)] += 1
     print_experiments(cases, runs_of, limit)
     codes = sorted({c for (_, _, c) in counts})
     flags = f" and `{' '.join(FLAGS)}`" if FLAGS else ""
     per = len(cases) // len(trajectories)
-    print(f"Correct-model data: {len(cases)} simulated experiments "
-          "(noise none/emps/paper/real × plant smooth/exact × three masses and gains), "
-          f"each with {SEEDS} noise seeds, {sum(runs.values())} runs, identified with the defaults{flags}. "
+    what = ("the independent simulator's disturbances × two masses and gains" if INDEPENDENT
+            else "noise none/emps/paper/real × plant smooth/exact × three masses and gains")
+    print(f"Correct-model data: {len(cases)} simulated experiments ({what}), "
+          f"each with {seeds} noise seeds, {sum(runs.values())} runs, identified with the defaults{flags}. "
           "Each cell: runs where the warning fired, and in brackets those where the truth contradicts it.\n")
     print("| warning | method | " + " | ".join(f"{t} ({runs[t]})" for t in trajectories) + " | when the truth contradicts it |")
     print("|---|---|" + "---|" * len(trajectories) + "---|")
@@ -234,12 +288,16 @@ def main():
                 continue
             if code in CONTRADICTED:
                 when = f"always ({CONTRADICTED[code]})"
-            elif code in SIGMA_CLAIMS:
+            elif code in SIGMA_CLAIMS and method == "aiv":
                 when = f"when AIV's σ hold on that experiment ({SIGMA_CLAIMS[code]})"
+            elif code in SIGMA_CLAIMS:
+                when = "not judged (a claim on IV's σ, which assume white noise)"
             else:
                 when = "never"
             print(f"| `{code}` | {method} | " + " | ".join(f"{c} ({x})" for c, x in row) + f" | {when} |")
-    print(f"\nExperiments where AIV's σ hold (over the {SEEDS} seeds, the rms of AIV's error over its σ "
+    print("\nWhat the warnings miss (runs of experiments where AIV's σ do not hold and no warning on AIV's "
+          "σ fired): " + ", ".join(f"{t} {missed[t]}" for t in trajectories) + ".")
+    print(f"\nExperiments where AIV's σ hold (over the {seeds} seeds, the rms of AIV's error over its σ "
           f"is at most {limit:.2f} on every parameter, the level N(0, 1) errors exceed with "
           f"probability {HOLDS_LEVEL:g}): "
           + ", ".join(f"{t} {experiments_held[t]} of {per}" for t in trajectories) + ".")
@@ -249,6 +307,8 @@ def main():
           + " runs; contradicted "
           + ", ".join(f"`{c}` {m} {t} {x}" for (t, m, c), x in sorted(contradicted_run_by_run.items()) if x and c in SIGMA_CLAIMS)
           + ".")
+    if INDEPENDENT:
+        return
     print(f"\nThe real files, with the defaults{flags}:\n")
     for name in ["DATA_EMPS.mat", "DATA_EMPS_PULSES.mat"]:
         path = os.path.join(EMPS, name)
