@@ -17,15 +17,13 @@ fn report(data: &str, flags: &[&str]) -> serde_json::Value {
     serde_json::from_str(&common::idim_ok(&args)).unwrap()
 }
 
-#[test]
-fn on_a_noise_free_record_the_twins_bias_is_the_estimates_error() {
-    let dir = tempfile::tempdir().unwrap();
-    let data = dir.path().join("none.csv");
-    let data = data.to_str().unwrap();
+/// The trapezoid simulated by idim without noise (exact position, no disturbance), in `dir`.
+fn noise_free_record(dir: &std::path::Path) -> String {
+    let data = dir.join("none.csv").to_str().unwrap().to_string();
     common::idim_ok(&[
         "simulate",
         "--out",
-        data,
+        &data,
         "--trajectory",
         "trapezoid",
         "--noise",
@@ -33,6 +31,14 @@ fn on_a_noise_free_record_the_twins_bias_is_the_estimates_error() {
         "--seed",
         "1",
     ]);
+    data
+}
+
+#[test]
+fn on_a_noise_free_record_the_twins_bias_is_the_estimates_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let data = noise_free_record(dir.path());
+    let data = data.as_str();
     for flags in [&[][..], &["--preset", "poor"], &["--alignment", "centred"]] {
         let json = report(data, flags);
         for r in json["results"].as_array().unwrap() {
@@ -75,19 +81,8 @@ fn on_a_noise_free_record_the_twins_bias_is_the_estimates_error() {
 #[test]
 fn a_bias_beyond_the_sigma_is_named_and_aiv_is_not_reported() {
     let dir = tempfile::tempdir().unwrap();
-    let data = dir.path().join("none.csv");
-    let data = data.to_str().unwrap();
-    common::idim_ok(&[
-        "simulate",
-        "--out",
-        data,
-        "--trajectory",
-        "trapezoid",
-        "--noise",
-        "none",
-        "--seed",
-        "1",
-    ]);
+    let data = noise_free_record(dir.path());
+    let data = data.as_str();
     let json = report(data, &["--preset", "poor"]);
     let aiv = json["results"]
         .as_array()

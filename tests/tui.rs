@@ -135,20 +135,26 @@ fn quitting_by_q_and_ctrl_c_never_by_esc() {
     assert!(!app.quit && app.screen() == Screen::Main);
 }
 
+/// An app on the embedded data as the live interface has it (asking before `q` quits),
+/// writing its settings into `dir`.
+fn live(dir: &std::path::Path) -> App {
+    let (_, mut app) = app_with(TuiArgs::default());
+    app.config_path = dir.join("idim.toml");
+    app.ask_before_quit = true;
+    app
+}
+
 /// Issue 34: `q` quit with knob turns not written, without a word. In the live interface it
 /// now names them once and quits on a second `q`; another key in between, a write, or
 /// Ctrl-C end the question; a script's `q` still quits at once.
 #[test]
 fn q_with_settings_not_written_asks_once_in_the_live_interface() {
     let dir = tempfile::tempdir().unwrap();
-    let (data, mut app, worker) = started(TuiArgs::default());
-    app.config_path = dir.path().join("idim.toml");
-    app.ask_before_quit = true;
+    let (data, _, worker) = started(TuiArgs::default());
+    let mut app = live(dir.path());
     app.key(key('q'));
     assert!(app.quit, "nothing turned: q quits");
-    let (_, mut app) = app_with(TuiArgs::default());
-    app.config_path = dir.path().join("idim.toml");
-    app.ask_before_quit = true;
+    let mut app = live(dir.path());
     worker.send(app.update(Action::Increase));
     settle(&mut app, &worker);
     app.key(key('q'));
@@ -163,9 +169,7 @@ fn q_with_settings_not_written_asks_once_in_the_live_interface() {
     assert!(!app.quit, "a key in between asks again");
     app.key(key('q'));
     assert!(app.quit, "q q quits");
-    let (_, mut app) = app_with(TuiArgs::default());
-    app.config_path = dir.path().join("idim.toml");
-    app.ask_before_quit = true;
+    let mut app = live(dir.path());
     worker.send(app.update(Action::Increase));
     settle(&mut app, &worker);
     worker.send(app.key(key('w')));
@@ -173,8 +177,7 @@ fn q_with_settings_not_written_asks_once_in_the_live_interface() {
     assert!(dir.path().join("idim.toml").exists());
     app.key(key('q'));
     assert!(app.quit, "written: q quits");
-    let (_, mut app) = app_with(TuiArgs::default());
-    app.ask_before_quit = true;
+    let mut app = live(dir.path());
     app.update(Action::Increase);
     app.key(KeyEvent::new(KeyCode::Char('c'), KeyModifiers::CONTROL));
     assert!(app.quit, "Ctrl-C quits at once");
