@@ -93,6 +93,9 @@ pub struct Problem {
     butterworth: Option<Arc<Regression>>,
     irwsm: Option<(Arc<Regression>, IrwInfo)>,
     reference_period: Option<usize>,
+    /// Compute each instrumental result's noise-free twin (`derivative_bias`); off for a
+    /// caller that reads no warnings ([`Problem::without_twin`]).
+    twin: bool,
 }
 
 impl Problem {
@@ -204,6 +207,7 @@ impl Problem {
             butterworth,
             irwsm,
             reference_period: reference_period(&data.qg),
+            twin: true,
         }
     }
 
@@ -407,6 +411,14 @@ impl Problem {
         )
     }
 
+    /// The problem without the noise-free twin of each instrumental result: its
+    /// `derivative_bias` is None and its warning never given. For the Monte Carlo, which
+    /// reads estimates and σ only (the twin is a sixth of an identification's work).
+    pub fn without_twin(mut self) -> Self {
+        self.twin = false;
+        self
+    }
+
     /// The bias an instrumental method's own derivatives give its estimate `theta` with the
     /// noise model `noise`: the estimate on the record's noise-free twin minus `theta`
     /// ([`derivative_bias`](crate::estimation::derivative_bias)).
@@ -466,7 +478,7 @@ impl Problem {
         identifiability.extend(self.offset_warning(&reg, &estimate.theta));
         let stopped = estimate.stop.stop_reason != crate::estimation::StopReason::InProgress;
         let instrumental = matches!(method.info().estimator, Estimator::Instrumental { .. });
-        let derivative_bias = (stopped && instrumental)
+        let derivative_bias = (self.twin && stopped && instrumental)
             .then(|| self.derivative_bias((&reg, irw.as_ref()), &estimate.theta, &last.noise_model))
             .flatten();
         if let Some(bias) = &derivative_bias {

@@ -274,7 +274,7 @@ fn identify_setting(
                 *shared = Some((key.0, key.1, d));
             }
             let irw = shared.as_ref().filter(|s| (s.0, s.1) == key).map(|s| &s.2);
-            let problem = Problem::with_derivatives(data, &settings, methods, irw)?;
+            let problem = Problem::with_derivatives(data, &settings, methods, irw)?.without_twin();
             problem.run_all(methods)
         });
     match outcome {

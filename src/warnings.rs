@@ -685,6 +685,7 @@ pub fn derivative_bias_warning(
         .iter()
         .zip(bias)
         .zip(estimate.theta.iter().zip(&estimate.std))
+        .filter(|(_, (_, std))| std.is_finite() && **std > 0.0)
         .map(|((name, b), (theta, std))| (name.as_str(), b / std, 100.0 * b / theta.abs()))
         .filter(|(_, z, _)| z.abs() > DERIVATIVE_BIAS_LIMIT)
         .collect();
