@@ -505,21 +505,26 @@ struct JointGapReport {
 
 /// The verdict over `results` ([`robot_verdict`]).
 /// The results as the verdict sees them.
-fn candidates_of<'a>(results: &[RobotResult<'a>]) -> Vec<Candidate<'a>> {
+fn candidates_of<'a>(robot: &RobotDescription, results: &[RobotResult<'a>]) -> Vec<Candidate<'a>> {
     results
         .iter()
         .filter_map(|r| {
+            let method = Method::EVERY.into_iter().find(|m| m.key() == r.method)?;
             Some(Candidate {
-                method: Method::EVERY.into_iter().find(|m| m.key() == r.method)?,
+                method,
                 estimate: r.estimate,
                 converged: r.iterations.map(|(_, stop)| *stop == StopReason::Converged),
+                implausible: !crate::robot::warnings::implausible_warnings(
+                    robot, method, r.estimate,
+                )
+                .is_empty(),
             })
         })
         .collect()
 }
 
-fn verdict_of(results: &[RobotResult<'_>]) -> Option<VerdictReport> {
-    let candidates = candidates_of(results);
+fn verdict_of(robot: &RobotDescription, results: &[RobotResult<'_>]) -> Option<VerdictReport> {
+    let candidates = candidates_of(robot, results);
     robot_verdict(&candidates).map(|v| VerdictReport {
         report: v.method.key(),
         why: v.why,
@@ -591,7 +596,7 @@ fn estimate_report<'a>(
     base: &'a BaseParameters,
     results: &[RobotResult<'a>],
 ) -> EstimateReport<'a> {
-    let verdict = verdict_of(results);
+    let verdict = verdict_of(robot, results);
     let reported = verdict
         .as_ref()
         .and_then(|v| results.iter().find(|r| r.method == v.report))
@@ -606,9 +611,9 @@ fn estimate_report<'a>(
             .unwrap_or_default()
             .into_iter()
             .chain(crate::robot::warnings::ls_bias_warning(&candidates_of(
-                results,
+                robot, results,
             )))
-            .chain(candidates_of(results).iter().flat_map(|c| {
+            .chain(candidates_of(robot, results).iter().flat_map(|c| {
                 crate::robot::warnings::implausible_warnings(robot, c.method, c.estimate)
             }))
             .collect(),

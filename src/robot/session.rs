@@ -335,6 +335,12 @@ impl RobotSession {
                 method: m.method,
                 estimate: &m.estimate,
                 converged: m.state.as_ref().map(StepperState::converged),
+                implausible: !super::warnings::implausible_warnings(
+                    &self.robot,
+                    m.method,
+                    &m.estimate,
+                )
+                .is_empty(),
             })
             .collect();
         let mut warnings = super::warnings::data_warnings(&self.robot, &self.ls.ls);

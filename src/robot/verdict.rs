@@ -1,7 +1,8 @@
 //! Which robot estimate to report, and why: the axis's rule, with the robot's checks.
 //!
 //! A verdict is given only for a method that ran to convergence at a physical estimate (no
-//! floored inertia matrix in its last simulation). AIV is preferred, because its σ account
+//! floored inertia matrix in its last simulation) that is plausible (no friction or armature
+//! more than 3 σ below zero, the `implausible` warning). AIV is preferred, because its σ account
 //! for each joint's coloured residual (the Monte Carlo of docs/robot-evidence.md: with the
 //! white form AIV's σ ratios were 0.71–1.01 where LS's and IV's were 0.41–0.55; with a
 //! robot's default lag window all three hold, and AIV stays first as the method whose noise
@@ -30,6 +31,16 @@ pub struct Candidate<'a> {
     pub estimate: &'a RobotEstimate,
     /// None for LS (no iterations).
     pub converged: Option<bool>,
+    /// A friction or armature more than 3 σ below zero (the `implausible` warning): no
+    /// physical joint's, so never reported nor taken as the reference.
+    pub implausible: bool,
+}
+
+impl Candidate<'_> {
+    /// Converged, at a physical estimate (no floored inertia matrix), and plausible.
+    fn usable(&self) -> bool {
+        self.converged == Some(true) && self.estimate.inertia_floored == 0 && !self.implausible
+    }
 }
 
 /// The method to report and the reason, in words a user can act on.
@@ -70,18 +81,24 @@ pub fn robot_verdict(candidates: &[Candidate<'_>]) -> Option<RobotVerdict> {
             "its σ come from the residual's own autocorrelation (--covariance lag-window)",
         ),
     };
-    let usable = |m: Method| {
-        candidates
-            .iter()
-            .find(|c| c.method == m && c.converged == Some(true) && c.estimate.inertia_floored == 0)
-    };
+    let usable = |m: Method| candidates.iter().find(|c| c.method == m && c.usable());
     let ran = |m: Method| candidates.iter().any(|c| c.method == m);
+    let implausible = |m: Method| candidates.iter().any(|c| c.method == m && c.implausible);
     let (aiv, iv) = (usable(Method::Aiv), usable(Method::Iv));
     if let Some(aiv) = aiv {
         let Some(iv) = iv else {
+            let unchecked = if implausible(Method::Iv) {
+                "IV is implausible (a friction or armature below zero), so nothing cross-checks it"
+            } else if ran(Method::Iv) {
+                "IV did not converge to a physical estimate, so nothing cross-checks it"
+            } else {
+                "add iv to --method to cross-check it"
+            };
             return Some(RobotVerdict {
                 method: Method::Aiv,
-                why: "AIV converged; its σ account for each joint's coloured residual (add iv to --method to cross-check it)".into(),
+                why: format!(
+                    "AIV converged; its σ account for each joint's coloured residual ({unchecked})"
+                ),
                 joints: Vec::new(),
             });
         };
@@ -108,7 +125,9 @@ pub fn robot_verdict(candidates: &[Candidate<'_>]) -> Option<RobotVerdict> {
             },
         });
     }
-    let not_usable = if ran(Method::Aiv) {
+    let not_usable = if implausible(Method::Aiv) {
+        "AIV is implausible (a friction or armature below zero); "
+    } else if ran(Method::Aiv) {
         "AIV did not converge to a physical estimate; "
     } else {
         ""
@@ -143,11 +162,7 @@ pub fn robot_verdict(candidates: &[Candidate<'_>]) -> Option<RobotVerdict> {
 /// a 7-joint arm a well-determined Coulomb coefficient was 3.3 σ and 8.4 % off, and
 /// nothing said so).
 pub fn ls_bias(candidates: &[Candidate<'_>]) -> Option<(String, f64, f64)> {
-    let usable = |m: Method| {
-        candidates
-            .iter()
-            .find(|c| c.method == m && c.converged == Some(true) && c.estimate.inertia_floored == 0)
-    };
+    let usable = |m: Method| candidates.iter().find(|c| c.method == m && c.usable());
     let ls = candidates.iter().find(|c| c.method == Method::Ls)?;
     let reference = usable(Method::Iv).or_else(|| usable(Method::Aiv))?;
     let (name, gap) = gaps(ls.estimate, reference.estimate)
@@ -229,6 +244,7 @@ mod tests {
             method,
             estimate: e,
             converged: (method != Method::Ls).then_some(converged),
+            implausible: false,
         }
     }
 
@@ -252,6 +268,37 @@ mod tests {
         assert!(v.why.contains("4.0 of its σ on p0"), "{}", v.why);
     }
 
+    /// An implausible method (a friction or armature more than 3 σ below zero) is never
+    /// reported, and the reason names it (the robot verdict ignored it before issue 34).
+    #[test]
+    fn an_implausible_method_is_not_reported() {
+        let ls = estimate(&[1.0, 2.0], &[0.01, 0.01]);
+        let iv = estimate(&[1.0, 2.0], &[0.01, 0.01]);
+        let aiv = estimate(&[1.0, 2.0], &[0.01, 1.0]);
+        fn implausible(c: Candidate<'_>) -> Candidate<'_> {
+            Candidate {
+                implausible: true,
+                ..c
+            }
+        }
+        let v = robot_verdict(&[
+            candidate(Method::Ls, &ls, true),
+            candidate(Method::Iv, &iv, true),
+            implausible(candidate(Method::Aiv, &aiv, true)),
+        ])
+        .unwrap();
+        assert_eq!(v.method, Method::Iv);
+        assert!(v.why.starts_with("AIV is implausible"), "{}", v.why);
+        let v = robot_verdict(&[
+            candidate(Method::Ls, &ls, true),
+            implausible(candidate(Method::Iv, &iv, true)),
+            candidate(Method::Aiv, &aiv, true),
+        ])
+        .unwrap();
+        assert_eq!(v.method, Method::Aiv);
+        assert!(v.why.contains("IV is implausible"), "{}", v.why);
+    }
+
     /// LS 5 of its σ from a converged IV on a well-determined parameter is named, with the
     /// relative gap; within 3 σ, against an IV that did not converge, or on a parameter LS
     /// determines poorly, nothing is said.
@@ -263,6 +310,7 @@ mod tests {
             method: Method::Ls,
             estimate: &ls,
             converged: None,
+            implausible: false,
         };
         let (name, gap, relative) =
             ls_bias(&[ls_c, candidate(Method::Iv, &iv, true)]).expect("named");
