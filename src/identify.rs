@@ -11,20 +11,18 @@ use serde::Serialize;
 
 use crate::controller_fit::{ControllerFit, controller_fit, controller_warnings};
 use crate::dataset::Dataset;
+use crate::derivatives::{butterworth_derivatives, requantised_position, source_of};
 use crate::error::{Error, Result};
 use crate::estimation::instruments::{aligned_position, decimated_regressor};
 use crate::estimation::{
     InstrumentSimulator, InstrumentalStepper, NoiseSchedule, Regression, ls_result,
 };
 use crate::identifiability;
-use crate::method::{Derivatives, Estimator};
+use crate::method::Estimator;
 use crate::result::{CrossCheck, IrwInfo, Method, MethodResult, Warning};
 use crate::settings::{DerivativeSource, Settings};
-use crate::signal::{
-    Decimator, FilterForm, LinearFilter, TransferFunction, butterworth_lowpass, decimated_len,
-    diff_forward, diffcent, filtfilt_with, sample_slope_fourth_order, trim,
-};
-use crate::smoothing::{IrwDerivatives, SlopeAlignment, irw_derivatives, irw_derivatives_at};
+use crate::signal::{Decimator, FilterForm, decimated_len, trim};
+use crate::smoothing::{IrwDerivatives, irw_derivatives};
 use crate::warnings::{self, lap_repeat_share_of_kept, reference_period};
 
 /// What a data set is, for reports.
@@ -428,23 +426,8 @@ impl Problem {
         theta: &[f64],
         noise: &crate::estimation::ArModel,
     ) -> Option<Vec<f64>> {
-        let s = &self.settings;
-        let derivatives = |qm: &[f64]| -> Result<crate::estimation::Motion> {
-            let step = s.encoder_step();
-            let requantised = step.map(|step| requantise(qm, step));
-            let qm = requantised.as_deref().unwrap_or(qm);
-            match irw {
-                Some(info) => {
-                    let nvr = [info.pass1.nvr_sample, info.pass2.nvr_sample];
-                    let (q, qd, qdd) = irw_derivatives_at(qm, s.ts(), nvr, s.alignment())?;
-                    Ok((aligned_position(&q, s.alignment()), qd, qdd))
-                }
-                None => {
-                    let ((qf, qd, qdd), _) = butterworth_derivatives(qm, s)?;
-                    Ok((aligned_position(&qf, s.pipeline_alignment()), qd, qdd))
-                }
-            }
-        };
+        let derivatives =
+            |qm: &[f64]| crate::derivatives::same_derivatives_of(qm, &self.settings, irw);
         crate::estimation::derivative_bias(reg, theta, (&noise.d, noise.order), &derivatives)
     }
 
@@ -776,36 +759,6 @@ fn away_from_left_out(kept: &[bool], margin: usize) -> Vec<bool> {
         .collect()
 }
 
-/// The measured position on the coarser encoder grid the settings ask for (None: as
-/// recorded). A step that leaves the position constant is refused, naming the setting.
-fn requantised_position(qm: &[f64], settings: &Settings) -> Result<Option<Vec<f64>>> {
-    let Some(step) = settings.encoder_step() else {
-        return Ok(None);
-    };
-    let q = requantise(qm, step);
-    let (lo, hi) = q
-        .iter()
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
-            (lo.min(*v), hi.max(*v))
-        });
-    if !(hi > lo) {
-        let (lo, hi) = qm
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
-                (lo.min(*v), hi.max(*v))
-            });
-        return Err(Error::setting(
-            "encoder_step",
-            format!(
-                "requantised to a {step:e} m grid the position never changes (it spans \
-                 {:e} m): give --requantise a step far below the motion, e.g. 5e-6",
-                hi - lo
-            ),
-        ));
-    }
-    Ok(Some(q))
-}
-
 /// The measured force gτ·vir, trimmed and decimated as the regressor rows are.
 fn decimated_force(
     data: &Dataset,
@@ -852,19 +805,6 @@ fn irw_info(d: &IrwDerivatives, settings: &Settings) -> IrwInfo {
         pass2: d.pass2,
         velocity_lead_samples: d.velocity_lead,
         acceleration_lead_samples: d.acceleration_lead,
-    }
-}
-
-/// A position on a coarser encoder grid: step·round(q/step).
-pub fn requantise(q: &[f64], step: f64) -> Vec<f64> {
-    q.iter().map(|v| step * (v / step).round()).collect()
-}
-
-/// The derivative source of `method`'s regression under `settings`.
-fn source_of(settings: &Settings, method: Method) -> DerivativeSource {
-    match method.info().derivatives {
-        Derivatives::LsIv => settings.derivatives_ls_iv(),
-        Derivatives::Aiv => settings.derivatives_aiv(),
     }
 }
 
@@ -974,75 +914,6 @@ fn decimator_for(settings: &Settings) -> Result<Decimator> {
             ),
         )
     })
-}
-
-/// A position series with its velocity and acceleration.
-type FilteredMotion = (Vec<f64>, Vec<f64>, Vec<f64>);
-
-/// The Butterworth-filtered position, its velocity and acceleration by differences, with
-/// the warning of a cut-off below the motion.
-fn butterworth_derivatives(
-    qm: &[f64],
-    settings: &Settings,
-) -> Result<(FilteredMotion, Vec<Warning>)> {
-    let ts = settings.ts();
-    let filter = butterworth_lowpass(
-        settings.butterworth_order(),
-        settings.fq() / (settings.fs() / 2.0),
-    )
-    .map_err(|e| {
-        Error::setting(
-            "fq",
-            format!(
-                "no Butterworth filter for fq = {} Hz: {e}",
-                crate::number_format::number_text(settings.fq())
-            ),
-        )
-    })?;
-    let filter = match settings.filter_form() {
-        FilterForm::Sos => LinearFilter::Sos(filter),
-        FilterForm::TransferFunction => LinearFilter::Tf(TransferFunction::from_sos(&filter)),
-    };
-    let qf = filtfilt_with(&filter, qm)?;
-    let warnings = identifiability::filter_warnings(qm, &qf, settings.fq());
-    let (qd, qdd) = differentiate(&qf, ts, settings.pipeline_alignment());
-    if !qdd.iter().all(|v| v.is_finite()) {
-        return Err(Error::setting(
-            "fq",
-            format!(
-                "the Butterworth filter at {} Hz gives non-finite derivatives of qm: raise fq",
-                crate::number_format::number_text(settings.fq())
-            ),
-        ));
-    }
-    Ok(((qf, qd, qdd), warnings))
-}
-
-/// Velocity and acceleration of a filtered position by differences, aligned in time as
-/// the IRW slopes are: `centred`, central differences twice (the benchmark script);
-/// `zoh`, the forward difference (the mean velocity over [t_k, t_k+1)) and the forward
-/// difference of the centred velocity (the mean acceleration over the same period); `zoh4`,
-/// the same with the five-point velocity at the samples; `forward`, forward differences
-/// twice.
-pub fn differentiate(q: &[f64], ts: f64, alignment: SlopeAlignment) -> (Vec<f64>, Vec<f64>) {
-    match alignment {
-        SlopeAlignment::Centred => {
-            let qd = diffcent(q, ts);
-            let qdd = diffcent(&qd, ts);
-            (qd, qdd)
-        }
-        SlopeAlignment::Zoh => (diff_forward(q, ts), diff_forward(&diffcent(q, ts), ts)),
-        SlopeAlignment::Zoh4 => {
-            let qd = diff_forward(q, ts);
-            let qdd = diff_forward(&sample_slope_fourth_order(&qd), ts);
-            (qd, qdd)
-        }
-        SlopeAlignment::Forward => {
-            let qd = diff_forward(q, ts);
-            let qdd = diff_forward(&qd, ts);
-            (qd, qdd)
-        }
-    }
 }
 
 /// Decimated rows needed per parameter for the estimates and their diagnostics to mean

@@ -51,6 +51,7 @@ pub mod compare;
 pub mod controller_fit;
 pub mod csv_table;
 pub mod dataset;
+pub mod derivatives;
 pub mod diagnostics;
 pub mod embedded;
 pub mod error;

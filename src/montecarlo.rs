@@ -262,7 +262,7 @@ fn identify_setting(
                 && shared.as_ref().is_none_or(|s| (s.0, s.1) != key)
             {
                 let qm = match settings.encoder_step() {
-                    Some(step) => crate::identify::requantise(&data.qm, step),
+                    Some(step) => crate::derivatives::requantise(&data.qm, step),
                     None => data.qm.clone(),
                 };
                 let d = irw_derivatives(

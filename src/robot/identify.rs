@@ -16,12 +16,12 @@ use super::base_parameters::BaseParameters;
 use super::data::RobotData;
 use super::dynamics::DynamicsScratch;
 use super::model::RobotModel;
+use crate::derivatives::differentiate;
 use crate::diagnostics::{WhitenessSettings, whiteness};
 use crate::error::{Error, Result};
 use crate::estimation::{
     CovarianceForm, LAG_WINDOW_LAGS, aligned_position, lag_window_covariance_in_blocks,
 };
-use crate::identify::differentiate;
 use crate::signal::{Decimator, butterworth_lowpass, diffcent, filtfilt, trim};
 use crate::smoothing::SlopeAlignment;
 
