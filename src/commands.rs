@@ -430,7 +430,8 @@ pub fn montecarlo(args: &MonteCarloArgs) -> Result<()> {
         let (config, records) = read_jsonl(&texts)?;
         return print_mc(&summarise(&config, &records)?, *format);
     }
-    idim::montecarlo::check_counts(args.runs, args.threads)?;
+    let (first_seed, runs) = args.seeds();
+    idim::montecarlo::check_counts(runs, args.threads)?;
     if let (Some(path), Some(config_file)) = (&args.per_run, &args.flags.config) {
         idim::output::check_not_an_input(path, &[config_file])?;
     }
@@ -438,9 +439,9 @@ pub fn montecarlo(args: &MonteCarloArgs) -> Result<()> {
     if args.regimes {
         return regimes(&config, args);
     }
-    let bar = runs_bar(args.runs);
+    let bar = runs_bar(runs);
     let progress = |done: usize| bar.set_position(done as u64);
-    let records = config.run(args.seed, args.runs, args.threads, &progress)?;
+    let records = config.run(first_seed, runs, args.threads, &progress)?;
     bar.finish_and_clear();
     if let Some(path) = &args.per_run {
         let mut text = serde_json::to_string(&JsonlLine::Header {

@@ -310,6 +310,43 @@ pub const MAX_RUNS: usize = 100_000;
 /// Most worker threads.
 pub const MAX_THREADS: usize = 256;
 
+/// Shard `index` of `count` (`--shard K/N`): the K-th of N near-equal, contiguous parts of
+/// a Monte Carlo's seeds, for N processes or cluster tasks whose per-run files
+/// `idim montecarlo merge` puts together into exactly the one big run's summary.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Shard {
+    /// 1 ≤ index ≤ count.
+    pub index: usize,
+    pub count: usize,
+}
+
+impl std::str::FromStr for Shard {
+    type Err = String;
+
+    fn from_str(text: &str) -> std::result::Result<Self, Self::Err> {
+        let expected = || format!("expected K/N with 1 ≤ K ≤ N (e.g. 2/4), found `{text}`");
+        let (k, n) = text.split_once('/').ok_or_else(expected)?;
+        let (index, count) = (
+            k.trim().parse::<usize>().map_err(|_| expected())?,
+            n.trim().parse::<usize>().map_err(|_| expected())?,
+        );
+        if !(1..=count).contains(&index) {
+            return Err(expected());
+        }
+        Ok(Shard { index, count })
+    }
+}
+
+impl Shard {
+    /// The first seed and the number of runs of this shard of `runs` runs from
+    /// `first_seed`: seeds first_seed + ⌊runs·(K−1)/N⌋ up to first_seed + ⌊runs·K/N⌋ − 1.
+    pub fn seeds(&self, first_seed: u64, runs: usize) -> (u64, usize) {
+        let bound = |k: usize| (runs as u128 * k as u128 / self.count as u128) as usize;
+        let (start, end) = (bound(self.index - 1), bound(self.index));
+        (first_seed + start as u64, end - start)
+    }
+}
+
 /// Runs and threads within their limits, checked before anything is allocated.
 pub fn check_counts(runs: usize, threads: usize) -> Result<()> {
     if !(2..=MAX_RUNS).contains(&runs) {

@@ -414,7 +414,8 @@ fn methods_on(data: &RobotData, asked: &[MethodChoice]) -> Result<Vec<Method>> {
 /// `idim montecarlo --robot FILE`: the robot's experiment simulated with `--runs` noise
 /// seeds, each identified by the methods asked.
 pub fn montecarlo(args: &MonteCarloArgs, robot_path: &Path) -> Result<()> {
-    idim::montecarlo::check_counts(args.runs, args.threads)?;
+    let (first_seed, runs) = args.seeds();
+    idim::montecarlo::check_counts(runs, args.threads)?;
     let methods = robot_methods(&args.method)?;
     let options = options_of(&args.flags)?;
     let robot = RobotDescription::load(robot_path)?;
@@ -437,8 +438,8 @@ pub fn montecarlo(args: &MonteCarloArgs, robot_path: &Path) -> Result<()> {
     )?;
     let duration = reference.first().map_or(0, Vec::len) as f64 * stepping.ts;
     let config = RobotMcConfig {
-        runs: args.runs,
-        first_seed: args.seed,
+        runs,
+        first_seed,
         noise: args.noise,
         reference,
         stepping,
@@ -447,7 +448,7 @@ pub fn montecarlo(args: &MonteCarloArgs, robot_path: &Path) -> Result<()> {
         iteration: options.iteration,
         noise_model: options.noise,
     };
-    let bar = crate::commands::runs_bar(args.runs);
+    let bar = crate::commands::runs_bar(runs);
     let progress = |done: usize| bar.set_position(done as u64);
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(args.threads)

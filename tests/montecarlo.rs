@@ -157,3 +157,64 @@ fn shards_that_leave_seeds_out_are_refused() {
     assert!(one_gap.contains("leave out seed 3:"), "{one_gap}");
     assert_eq!(idim::montecarlo::missing_seeds([1, 2, 3].into_iter()), None);
 }
+
+/// Issue 35: `--shard K/N` splits the seeds into N contiguous, near-equal parts; four
+/// shards run as separate processes, each writing its per-run file, merge into exactly the
+/// one big run's summary (the JSON byte for byte). The parts cover the seeds once, and a
+/// malformed K/N is refused with what was expected.
+#[test]
+fn four_shard_processes_merge_into_the_one_big_run() {
+    use idim::montecarlo::Shard;
+    for (runs, count) in [(100, 4), (10, 3), (7, 7), (1000, 9)] {
+        let mut next = 5;
+        for index in 1..=count {
+            let (seed, n) = Shard { index, count }.seeds(5, runs);
+            assert_eq!(seed, next, "{runs} runs, shard {index}/{count}");
+            assert!(n.abs_diff(runs / count) <= 1);
+            next = seed + n as u64;
+        }
+        assert_eq!(next, 5 + runs as u64);
+    }
+    for bad in ["0/4", "5/4", "4", "a/b", "1/0"] {
+        assert!(bad.parse::<Shard>().unwrap_err().contains("K/N"), "{bad}");
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let common_args = [
+        "montecarlo",
+        "--runs",
+        "8",
+        "--seed",
+        "3",
+        "--setting",
+        "good",
+        "--format",
+        "json",
+    ];
+    let whole = common::idim_ok(&common_args);
+    let shards: Vec<std::path::PathBuf> = (1..=4)
+        .map(|k| dir.path().join(format!("shard{k}.jsonl")))
+        .collect();
+    let children: Vec<std::process::Child> = shards
+        .iter()
+        .enumerate()
+        .map(|(k, path)| {
+            std::process::Command::new(env!("CARGO_BIN_EXE_idim"))
+                .args(common_args)
+                .args([
+                    "--shard",
+                    &format!("{}/4", k + 1),
+                    "--per-run",
+                    path.to_str().unwrap(),
+                ])
+                .stdout(std::process::Stdio::null())
+                .spawn()
+                .expect("idim starts")
+        })
+        .collect();
+    for mut child in children {
+        assert!(child.wait().unwrap().success());
+    }
+    let mut merge = vec!["montecarlo", "merge", "--format", "json"];
+    merge.extend(shards.iter().map(|p| p.to_str().unwrap()));
+    assert_eq!(common::idim_ok(&merge), whole);
+}

@@ -260,6 +260,10 @@ pub struct MonteCarloArgs {
     /// First seed.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// Run only shard K of N of the --runs seeds (contiguous, near-equal parts; with
+    /// --per-run, `idim montecarlo merge` of the N files gives the one big run's summary).
+    #[arg(long, value_name = "K/N", conflicts_with = "regimes")]
+    pub shard: Option<idim::montecarlo::Shard>,
     /// Worker threads (0: one per core). The result does not depend on it.
     #[arg(long, default_value_t = 0)]
     pub threads: usize,
@@ -290,6 +294,17 @@ pub struct MonteCarloArgs {
     pub flags: IdentifyFlags,
     #[arg(long, value_enum, default_value = "table")]
     pub format: Format,
+}
+
+impl MonteCarloArgs {
+    /// The first seed and the number of runs this process runs: all of `--runs` from
+    /// `--seed`, or its `--shard`.
+    pub fn seeds(&self) -> (u64, usize) {
+        match self.shard {
+            Some(shard) => shard.seeds(self.seed, self.runs),
+            None => (self.seed, self.runs),
+        }
+    }
 }
 
 #[derive(Debug, Subcommand)]
