@@ -430,8 +430,7 @@ pub fn montecarlo(args: &MonteCarloArgs) -> Result<()> {
         let (config, records) = read_jsonl(&texts)?;
         return print_mc(&summarise(&config, &records)?, *format);
     }
-    let (first_seed, runs) = args.seeds();
-    idim::montecarlo::check_counts(runs, args.threads)?;
+    let (first_seed, runs) = args.seeds()?;
     if let (Some(path), Some(config_file)) = (&args.per_run, &args.flags.config) {
         idim::output::check_not_an_input(path, &[config_file])?;
     }

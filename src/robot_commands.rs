@@ -414,8 +414,7 @@ fn methods_on(data: &RobotData, asked: &[MethodChoice]) -> Result<Vec<Method>> {
 /// `idim montecarlo --robot FILE`: the robot's experiment simulated with `--runs` noise
 /// seeds, each identified by the methods asked.
 pub fn montecarlo(args: &MonteCarloArgs, robot_path: &Path) -> Result<()> {
-    let (first_seed, runs) = args.seeds();
-    idim::montecarlo::check_counts(runs, args.threads)?;
+    let (first_seed, runs) = args.seeds()?;
     let methods = robot_methods(&args.method)?;
     let options = options_of(&args.flags)?;
     let robot = RobotDescription::load(robot_path)?;

@@ -178,6 +178,14 @@ fn four_shard_processes_merge_into_the_one_big_run() {
     for bad in ["0/4", "5/4", "4", "a/b", "1/0"] {
         assert!(bad.parse::<Shard>().unwrap_err().contains("K/N"), "{bad}");
     }
+    let too_small = common::idim_fails(
+        std::path::Path::new("."),
+        &["montecarlo", "--runs", "3", "--shard", "1/2"],
+    );
+    assert!(
+        too_small.contains("--shard 1/2 of --runs 3 has 1 run"),
+        "{too_small}"
+    );
     let dir = tempfile::tempdir().unwrap();
     let common_args = [
         "montecarlo",

@@ -298,12 +298,23 @@ pub struct MonteCarloArgs {
 
 impl MonteCarloArgs {
     /// The first seed and the number of runs this process runs: all of `--runs` from
-    /// `--seed`, or its `--shard`.
-    pub fn seeds(&self) -> (u64, usize) {
-        match self.shard {
+    /// `--seed`, or its `--shard`; checked with the threads, a shard too small named.
+    pub fn seeds(&self) -> anyhow::Result<(u64, usize)> {
+        let (first, runs) = match self.shard {
             Some(shard) => shard.seeds(self.seed, self.runs),
             None => (self.seed, self.runs),
-        }
+        };
+        idim::montecarlo::check_counts(runs, self.threads).map_err(|e| match self.shard {
+            Some(shard) => anyhow::anyhow!(
+                "--shard {}/{} of --runs {} has {runs} run{}: {e}",
+                shard.index,
+                shard.count,
+                self.runs,
+                if runs == 1 { "" } else { "s" }
+            ),
+            None => e.into(),
+        })?;
+        Ok((first, runs))
     }
 }
 
