@@ -523,9 +523,8 @@ fn candidates_of<'a>(robot: &RobotDescription, results: &[RobotResult<'a>]) -> V
         .collect()
 }
 
-fn verdict_of(robot: &RobotDescription, results: &[RobotResult<'_>]) -> Option<VerdictReport> {
-    let candidates = candidates_of(robot, results);
-    robot_verdict(&candidates).map(|v| VerdictReport {
+fn verdict_of(candidates: &[Candidate<'_>]) -> Option<VerdictReport> {
+    robot_verdict(candidates).map(|v| VerdictReport {
         report: v.method.key(),
         why: v.why,
         joints: v
@@ -596,7 +595,8 @@ fn estimate_report<'a>(
     base: &'a BaseParameters,
     results: &[RobotResult<'a>],
 ) -> EstimateReport<'a> {
-    let verdict = verdict_of(robot, results);
+    let candidates = candidates_of(robot, results);
+    let verdict = verdict_of(&candidates);
     let reported = verdict
         .as_ref()
         .and_then(|v| results.iter().find(|r| r.method == v.report))
@@ -610,10 +610,8 @@ fn estimate_report<'a>(
             .map(|r| crate::robot::warnings::data_warnings(robot, r.estimate))
             .unwrap_or_default()
             .into_iter()
-            .chain(crate::robot::warnings::ls_bias_warning(&candidates_of(
-                robot, results,
-            )))
-            .chain(candidates_of(robot, results).iter().flat_map(|c| {
+            .chain(crate::robot::warnings::ls_bias_warning(&candidates))
+            .chain(candidates.iter().flat_map(|c| {
                 crate::robot::warnings::implausible_warnings(robot, c.method, c.estimate)
             }))
             .collect(),
