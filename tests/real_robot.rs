@@ -619,11 +619,64 @@ fn the_tx40_as_shipped_identifies_below_figaroh() {
         6,
         "{defaults}"
     );
+    tx40_is_five_sigmas_from_a_physical_robot(&with);
     for (name, estimate, _) in estimates(&with) {
         if name == "Fvm.joint_6" || name == "Fcm.joint_6" {
             assert!(estimate > 0.0, "{name} = {estimate}");
         }
     }
+}
+
+/// The TX40's LS estimate (coupled wrist, FIGAROH's filters) is 4.98 σ from every physical
+/// robot: idim's distance at or just above Clarabel's infimum (within 0.1 %), held mostly
+/// by joint 5's link, and no `inconsistent` warning: with 45 constraint dimensions, noise
+/// takes a physical robot's estimate that far.
+fn tx40_is_five_sigmas_from_a_physical_robot(report: &str) {
+    let value: serde_json::Value = serde_json::from_str(report).unwrap();
+    let fixture: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(common::repo_file(
+            "tests/reference/nearest_physical_tx40.json",
+        ))
+        .unwrap(),
+    )
+    .unwrap();
+    // Clarabel's, by `tests/reference/nearest_physical.py` on this report.
+    let clarabel = fixture["distance_sigmas"]["ls"].as_f64().unwrap();
+    let d = value["results"][0]["physical"]["distance_sigmas"]
+        .as_f64()
+        .unwrap();
+    assert!(
+        (clarabel - 1e-6..clarabel * 1.001).contains(&d) && clarabel > 4.9,
+        "{d} against Clarabel's {clarabel}"
+    );
+    // Joint 5's link and terms hold most of it (3.3 σ left without their constraints)…
+    let joints = value["results"][0]["physical"]["joints"]
+        .as_array()
+        .unwrap();
+    let holding = joints
+        .iter()
+        .min_by(|a, b| {
+            let without = |j: &serde_json::Value| {
+                j["distance_without_its_constraints_sigmas"]
+                    .as_f64()
+                    .unwrap()
+            };
+            without(a).total_cmp(&without(b))
+        })
+        .unwrap();
+    assert_eq!(holding["joint"], "joint_5", "{joints:?}");
+    // …but over 45 constraint dimensions a physical robot's estimate is as far by chance.
+    let p = value["results"][0]["physical"]["p_value"].as_f64().unwrap();
+    assert!(p > 0.5, "p {p}");
+    assert!(
+        !value["warnings"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|w| w["code"] == "inconsistent"),
+        "{}",
+        value["warnings"]
+    );
 }
 
 /// The TX40's excitation designed on its URDF's limits (no controller is described: the

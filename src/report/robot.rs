@@ -4,6 +4,7 @@
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
+use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::choice::Choice;
@@ -14,6 +15,7 @@ use crate::montecarlo::ParameterSummary;
 use crate::robot::band::MotionBand;
 use crate::robot::identify::RobotEstimate;
 use crate::robot::montecarlo::RobotMcSummary;
+use crate::robot::nearest_physical::{PhysicalDistance, physical_distance};
 use crate::robot::validate::RobotValidation;
 use crate::robot::verdict::{Candidate, robot_verdict};
 use crate::robot::{BaseParameters, JointKind, RobotDescription};
@@ -448,6 +450,30 @@ struct MethodReport<'a> {
     covariance: &'static str,
     /// The base parameters' covariance, row by row in `base_parameters`' order.
     covariance_matrix: &'a [Vec<f64>],
+    /// How far the estimate is from every physical robot.
+    physical: PhysicalReport<'a>,
+}
+
+/// The estimate's distance to the nearest physical robot
+/// ([`crate::robot::nearest_physical`]): links of positive semidefinite pseudo-inertia,
+/// armature and friction ≥ 0.
+#[derive(Serialize)]
+struct PhysicalReport<'a> {
+    /// √((Kφ − θ)ᵀ C⁻¹ (Kφ − θ)) at the nearest physical standard parameters φ: 0 when a
+    /// physical robot gives the estimate itself.
+    distance_sigmas: f64,
+    /// At most the chance that a physical robot's estimate is this far (a χ² bound over
+    /// the constraints' dimensions).
+    p_value: f64,
+    /// When the distance is above 3 σ, each joint with the distance left when its link and
+    /// terms are not constrained.
+    joints: Vec<JointDistance<'a>>,
+}
+
+#[derive(Serialize)]
+struct JointDistance<'a> {
+    joint: &'a str,
+    distance_without_its_constraints_sigmas: f64,
 }
 
 #[derive(Serialize)]
@@ -540,23 +566,17 @@ fn verdict_of(candidates: &[Candidate<'_>]) -> Option<VerdictReport> {
     })
 }
 
-fn method_report<'a>(robot: &'a RobotDescription, result: &RobotResult<'a>) -> MethodReport<'a> {
+fn method_report<'a>(
+    robot: &'a RobotDescription,
+    result: &RobotResult<'a>,
+    physical: &PhysicalDistance,
+) -> MethodReport<'a> {
     let e = result.estimate;
     MethodReport {
+        physical: physical_report(robot, physical),
         covariance_matrix: &e.covariance_matrix,
         method: result.method,
-        base_parameters: e
-            .names
-            .iter()
-            .zip(&e.theta)
-            .zip(&e.std)
-            .map(|((name, &value), &std)| EstimateParameter {
-                name,
-                value,
-                std,
-                relative_std_pct: 100.0 * std / value.abs(),
-            })
-            .collect(),
+        base_parameters: parameters_of(e),
         joints: robot
             .model
             .chain
@@ -589,6 +609,39 @@ fn method_report<'a>(robot: &'a RobotDescription, result: &RobotResult<'a>) -> M
     }
 }
 
+/// Each base parameter's estimate and σ.
+fn parameters_of(e: &RobotEstimate) -> Vec<EstimateParameter<'_>> {
+    e.names
+        .iter()
+        .zip(&e.theta)
+        .zip(&e.std)
+        .map(|((name, &value), &std)| EstimateParameter {
+            name,
+            value,
+            std,
+            relative_std_pct: 100.0 * std / value.abs(),
+        })
+        .collect()
+}
+
+fn physical_report<'a>(robot: &'a RobotDescription, d: &PhysicalDistance) -> PhysicalReport<'a> {
+    PhysicalReport {
+        distance_sigmas: d.nearest.sigmas,
+        p_value: d.p_value(),
+        joints: robot
+            .model
+            .chain
+            .joints
+            .iter()
+            .zip(&d.without_joint)
+            .map(|(j, &sigmas)| JointDistance {
+                joint: &j.name,
+                distance_without_its_constraints_sigmas: sigmas,
+            })
+            .collect(),
+    }
+}
+
 fn estimate_report<'a>(
     data: &'a str,
     robot: &'a RobotDescription,
@@ -597,6 +650,10 @@ fn estimate_report<'a>(
 ) -> EstimateReport<'a> {
     let candidates = candidates_of(robot, results);
     let verdict = verdict_of(&candidates);
+    let physical: Vec<PhysicalDistance> = results
+        .par_iter()
+        .map(|r| physical_distance(&robot.model, base, r.estimate))
+        .collect();
     let reported = verdict
         .as_ref()
         .and_then(|v| results.iter().find(|r| r.method == v.report))
@@ -614,6 +671,10 @@ fn estimate_report<'a>(
             .chain(candidates.iter().flat_map(|c| {
                 crate::robot::warnings::implausible_warnings(robot, c.method, c.estimate)
             }))
+            .chain(results.iter().zip(&physical).filter_map(|(r, d)| {
+                let method = Method::EVERY.into_iter().find(|m| m.key() == r.method)?;
+                crate::robot::warnings::inconsistent_warning(robot, method, d)
+            }))
             .collect(),
         verdict,
         excitation: results.first().map(|r| ExcitationReport {
@@ -621,7 +682,11 @@ fn estimate_report<'a>(
             worst_determined: &r.estimate.tangled,
         }),
         base_parameters: definitions(robot, base, reported),
-        results: results.iter().map(|r| method_report(robot, r)).collect(),
+        results: results
+            .iter()
+            .zip(&physical)
+            .map(|(r, d)| method_report(robot, r, d))
+            .collect(),
     }
 }
 
@@ -790,6 +855,12 @@ fn write_method_fit(out: &mut String, m: &MethodReport<'_>) {
         "\n{}: condition number of {system} {:.1}{stop}; each joint's residual σ (effort units), rows, the residual's share of its effort, its effort's share above the pass band, whiteness:",
         m.method.to_uppercase(),
         m.condition_number
+    );
+    let _ = writeln!(
+        out,
+        "  the nearest physical robot (links of positive semidefinite pseudo-inertia, armature and friction ≥ 0): {:.2} σ away (a physical robot's estimate is as far with p ≤ {})",
+        m.physical.distance_sigmas,
+        crate::number_format::p_value_text(Some(m.physical.p_value))
     );
     if m.inertia_floored > 0 {
         let _ = writeln!(
@@ -1055,7 +1126,7 @@ fn validation_report<'a>(
             .zip(validations)
             .map(|(r, v)| MethodValidationReport {
                 method: r.method,
-                base_parameters: method_report(robot, r).base_parameters,
+                base_parameters: parameters_of(r.estimate),
                 torque_rel_error_pct: v.torque_rel_error_pct,
                 joints: robot
                     .model

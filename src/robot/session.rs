@@ -6,12 +6,13 @@
 //! A change of tuning is a new session (LS and every stepper from the start); a step,
 //! a run or a reset touches one method's stepper.
 
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 
 use super::base_parameters::BaseParameters;
 use super::data::RobotData;
 use super::description::RobotDescription;
 use super::identify::{JointRows, RobotEstimate, regression_blocks};
+use super::nearest_physical::{PhysicalDistance, physical_distance};
 use super::options::RobotOptions;
 use super::stepper::{LsOnRows, RobotProblem, RobotStepper, StepperState};
 use super::verdict::{Candidate, RobotVerdict, robot_verdict};
@@ -202,6 +203,9 @@ pub struct RobotSession {
     ls: LsOnRows,
     /// Each iterative method and its stepper, once started.
     steppers: Vec<(Method, Option<RobotStepper>)>,
+    /// The physical distance of each stopped method's estimate, kept with the estimate it
+    /// was found for: a snapshot is taken after every step, the search costs milliseconds.
+    physical: Mutex<Vec<(Method, Vec<f64>, PhysicalDistance)>>,
 }
 
 impl RobotSession {
@@ -235,7 +239,23 @@ impl RobotSession {
             settings,
             ls,
             steppers,
+            physical: Mutex::new(Vec::new()),
         })
+    }
+
+    /// The physical distance of `method`'s `estimate`, found once for each estimate.
+    fn physical_distance(&self, method: Method, estimate: &RobotEstimate) -> PhysicalDistance {
+        let mut cache = self.physical.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some((_, _, d)) = cache
+            .iter()
+            .find(|(m, theta, _)| *m == method && *theta == estimate.theta)
+        {
+            return d.clone();
+        }
+        let d = physical_distance(&self.robot.model, &self.base, estimate);
+        cache.retain(|(m, _, _)| *m != method);
+        cache.push((method, estimate.theta.clone(), d.clone()));
+        d
     }
 
     /// A method's stepper at its start (IV and DIDIM on LS's rows, built once).
@@ -350,6 +370,14 @@ impl RobotSession {
                 &self.robot,
                 c.method,
                 c.estimate,
+            ));
+        }
+        for c in &candidates {
+            let distance = self.physical_distance(c.method, c.estimate);
+            warnings.extend(super::warnings::inconsistent_warning(
+                &self.robot,
+                c.method,
+                &distance,
             ));
         }
         RobotSnapshot {

@@ -10,6 +10,7 @@ use serde::Serialize;
 
 use super::RobotDescription;
 use super::identify::{RINGING_SHARE, RobotEstimate};
+use super::nearest_physical::PhysicalDistance;
 use crate::estimation::CovarianceForm;
 use crate::identifiability::MAX_SCALED_CONDITION;
 use crate::method::Method;
@@ -119,6 +120,65 @@ pub fn implausible_warnings(
             })
         })
         .collect()
+}
+
+/// The chance below which an estimate is called too far from every physical robot: the
+/// two-sided tail of a normal beyond 3 σ, as [`super::verdict::AGREEMENT_SIGMAS`].
+pub const INCONSISTENT_P_LIMIT: f64 = 0.0027;
+
+/// An estimate farther from every physical robot than noise can take a physical robot's
+/// ([`PhysicalDistance::p_value`] below [`INCONSISTENT_P_LIMIT`]): it names the joints
+/// whose link and terms hold the distance by the same bound on their own part (else the
+/// one that holds most).
+pub fn inconsistent_warning(
+    robot: &RobotDescription,
+    method: Method,
+    distance: &PhysicalDistance,
+) -> Option<RobotWarning> {
+    let p = distance.p_value();
+    if p.is_nan() || p >= INCONSISTENT_P_LIMIT {
+        return None;
+    }
+    let names = &robot.model.chain.joints;
+    let joints = 0..distance.without_joint.len();
+    let mut holding: Vec<usize> = joints
+        .clone()
+        .filter(|&j| {
+            distance
+                .joint_p_value(j)
+                .is_some_and(|p| p < INCONSISTENT_P_LIMIT)
+        })
+        .collect();
+    // The joint that holds most first: the one whose freedom leaves least.
+    let least_left =
+        |a: &usize, b: &usize| distance.without_joint[*a].total_cmp(&distance.without_joint[*b]);
+    holding.sort_by(least_left);
+    if holding.is_empty() {
+        holding.extend(joints.min_by(least_left));
+    }
+    let held = holding
+        .iter()
+        .map(|&j| {
+            format!(
+                "joint `{}` ({:.1} σ without its link's and terms' constraints)",
+                names[j].name, distance.without_joint[j]
+            )
+        })
+        .collect::<Vec<_>>()
+        .join(", ");
+    Some(RobotWarning {
+        code: "inconsistent",
+        message: format!(
+            "{}: the estimate is {:.1} σ from the nearest physical robot (links whose pseudo-inertia is positive semidefinite, armature and friction ≥ 0), farther than noise takes a physical robot's (p ≤ {}); held by {held}: its inertias there are no real body's — the record does not determine them, or a term takes up what another force does",
+            method.title(),
+            distance.nearest.sigmas,
+            crate::number_format::p_value_text(Some(p)),
+        ),
+        joint: holding
+            .first()
+            .map(|&j| names[j].name.clone())
+            .unwrap_or_default(),
+    })
 }
 
 /// Each joint whose residual has a position-periodic part its terms have no ripple for
