@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{Result, bail};
+use anyhow::{Context, Result, anyhow, bail};
 
 use crate::cli::{
     BenchArgs, ExcitationKind, Format, IdentifyArgs, MethodChoice, MonteCarloArgs,
@@ -15,6 +15,7 @@ use idim::report::robot::RobotResult;
 use idim::robot::RobotDescription;
 use idim::robot::automated::{RobotAivRun, identify_robot_aiv};
 use idim::robot::base_parameters::BaseParameters;
+use idim::robot::consistent::{ConsistentEstimate, consistent_ls};
 use idim::robot::data::RobotData;
 use idim::robot::excitation::{FourierExcitation, fourier_reference};
 use idim::robot::identify::{RobotEstimate, identify_robot_ls};
@@ -25,6 +26,7 @@ use idim::robot::mc_records::{header_of, jsonl_text, read_robot_jsonl};
 use idim::robot::montecarlo::{RobotMcConfig, robot_mc_runs, robot_mc_summary};
 use idim::robot::options::{RobotOptions, robot_options};
 use idim::robot::simulate::{Stepping, simulate_experiment};
+use idim::robot::urdf_export::urdf_with_standard;
 use idim::robot::validate::validate_robot;
 
 /// Random states the base parameters are found at, and their seed, unless asked.
@@ -156,9 +158,33 @@ pub fn identify(args: &IdentifyArgs, robot_path: &Path) -> Result<()> {
     let base = BaseParameters::of_model(&robot.model, BASE_STATES, BASE_SEED);
     let runs = run_robot_methods(&robot, &base, &data, &runnable, &options)?;
     let results = runs.results(&runnable);
+    let consistent = (args.consistent || args.export_urdf.is_some())
+        .then(|| {
+            let settings = options.settings_for(&robot, data.ts())?;
+            consistent_ls(&robot.model, &base, &data, &settings, &runs.ls)
+        })
+        .transpose()?;
+    if let (Some(out), Some(c)) = (&args.export_urdf, &consistent) {
+        export_urdf(&robot, c, out)?;
+    }
     let name = args.data.display().to_string();
-    print_estimates(&name, band.as_ref(), &robot, &base, &results, args.format)?;
+    let consistent = consistent.as_ref().map(|c| (&runs.ls, c));
+    let report = (name.as_str(), band.as_ref());
+    print_estimates(report, &robot, &base, &results, consistent, args.format)?;
     fail_on(&args.data, &runs.failures)
+}
+
+/// Writes `robot`'s URDF with the consistent estimate's links and friction to `out`.
+fn export_urdf(
+    robot: &RobotDescription,
+    consistent: &ConsistentEstimate,
+    out: &Path,
+) -> Result<()> {
+    let text = std::fs::read_to_string(&robot.urdf)
+        .with_context(|| format!("{}: cannot read the URDF", robot.urdf.display()))?;
+    let written = urdf_with_standard(&text, &robot.model, &consistent.standard)
+        .map_err(|e| anyhow!("{}: {e}", robot.urdf.display()))?;
+    std::fs::write(out, written).with_context(|| format!("{}: cannot write", out.display()))
 }
 
 /// `idim identify A B … --robot FILE`: LS on the records' rows stacked, each record
@@ -184,6 +210,12 @@ fn identify_records(args: &IdentifyArgs, robot_path: &Path) -> Result<()> {
                 1.0 / records[0].ts()
             );
         }
+    }
+    if args.consistent || args.export_urdf.is_some() {
+        bail!(
+            "--consistent and --export-urdf take one record, found {}: identify them on one (the consistent estimate's cost is on its rows)",
+            paths.len()
+        );
     }
     let methods = crate::cli::methods_of(&args.method);
     if methods.iter().any(|m| *m != Method::Ls) {
@@ -212,25 +244,32 @@ fn identify_records(args: &IdentifyArgs, robot_path: &Path) -> Result<()> {
         .map(|p| p.display().to_string())
         .collect::<Vec<_>>()
         .join(" + ");
-    print_estimates(&name, band.as_ref(), &robot, &base, &results, args.format)
+    print_estimates(
+        (name.as_str(), band.as_ref()),
+        &robot,
+        &base,
+        &results,
+        None,
+        args.format,
+    )
 }
 
 /// `identify --robot`'s report of `results` on the records `name`, as a table or JSON.
 fn print_estimates(
-    name: &str,
-    band: Option<&idim::robot::band::MotionBand>,
+    (name, band): (&str, Option<&idim::robot::band::MotionBand>),
     robot: &RobotDescription,
     base: &BaseParameters,
     results: &[RobotResult<'_>],
+    consistent: idim::report::robot::ConsistentOfLs<'_>,
     format: Format,
 ) -> Result<()> {
     match format {
         Format::Json => crate::emit(&format!(
             "{}\n",
-            idim::report::robot::estimate_json(name, band, robot, base, results)
+            idim::report::robot::estimate_json(name, band, robot, base, results, consistent)
         )),
         Format::Table => crate::emit(&idim::report::robot::estimate_table(
-            name, band, robot, base, results,
+            name, band, robot, base, results, consistent,
         )),
     }
 }

@@ -76,3 +76,95 @@ fn a_negative_inertia_is_far_from_every_physical_robot_and_named() {
         );
     }
 }
+
+/// `identify --consistent --export-urdf` on the independent simulator's planar record: LS's
+/// estimate is a physical robot's, so the consistent one is LS's (distance 0, the same base
+/// values) with every standard parameter; the URDF written holds its bodies (read back by
+/// idim's reader, which pinocchio's agrees with: tests/reference/exported_urdf.py) and each
+/// joint's viscous and Coulomb friction as its `<dynamics>`.
+#[test]
+fn the_consistent_estimate_is_written_as_a_urdf() {
+    let dir = tempfile::tempdir().unwrap();
+    let robot = repo_file("data/robots/planar_2r.toml");
+    let data = repo_file("data/robots/independent/planar_train.mat");
+    let json = common::idim_ok_in(
+        dir.path(),
+        &[
+            "identify",
+            data.to_str().unwrap(),
+            "--robot",
+            robot.to_str().unwrap(),
+            "--method",
+            "ls",
+            "--export-urdf",
+            "identified.urdf",
+            "--format",
+            "json",
+        ],
+    );
+    let report: serde_json::Value = serde_json::from_str(&json).unwrap();
+    let consistent = &report["consistent"];
+    assert!(
+        consistent["distance_sigmas"].as_f64().unwrap() < 1e-3,
+        "{consistent}"
+    );
+    for p in consistent["base_parameters"].as_array().unwrap() {
+        let gap = (p["value"].as_f64().unwrap() - p["ls_value"].as_f64().unwrap()).abs();
+        assert!(gap < 1e-3 * p["ls_std"].as_f64().unwrap(), "{p}");
+    }
+    let standard: Vec<f64> = consistent["standard_parameters"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p["value"].as_f64().unwrap())
+        .collect();
+    let written = std::fs::read_to_string(dir.path().join("identified.urdf")).unwrap();
+    let chain =
+        idim::robot::urdf::chain_from_urdf_text(&written, nalgebra::Vector3::new(0.0, 0.0, -9.81))
+            .unwrap();
+    let description = RobotDescription::load(&robot).unwrap();
+    let names = description.model.parameter_names();
+    for (j, joint) in chain.joints.iter().enumerate() {
+        let first = names
+            .iter()
+            .position(|n| *n == format!("m.{}", joint.name))
+            .unwrap();
+        let body = joint.body.dynamic_parameters();
+        for (k, (read, expected)) in body.iter().zip(&standard[first..first + 10]).enumerate() {
+            assert!(
+                (read - expected).abs() <= 1e-12 * expected.abs().max(1e-3),
+                "joint {j} parameter {k}: {read} read back against {expected}"
+            );
+        }
+    }
+    let fv = consistent["links"][1]["terms"]["Fv"].as_f64().unwrap();
+    assert!(
+        written.contains(&format!("damping=\"{fv}\"")),
+        "the elbow's viscous friction {fv} in its <dynamics>:\n{written}"
+    );
+}
+
+/// Several records stacked have no one record's rows to cost the consistent estimate on:
+/// refused, naming the flags and the count.
+#[test]
+fn the_consistent_estimate_takes_one_record() {
+    let dir = tempfile::tempdir().unwrap();
+    let robot = repo_file("data/robots/planar_2r.toml");
+    let data = repo_file("data/robots/independent/planar_train.mat");
+    let data = data.to_str().unwrap();
+    let error = common::idim_fails(
+        dir.path(),
+        &[
+            "identify",
+            data,
+            data,
+            "--robot",
+            robot.to_str().unwrap(),
+            "--consistent",
+        ],
+    );
+    assert!(
+        error.contains("--consistent and --export-urdf take one record, found 2"),
+        "{error}"
+    );
+}

@@ -290,7 +290,7 @@ fn an_elbow_that_moves_one_way_is_ill_conditioned() {
         noise_models: None,
     };
     let json: serde_json::Value =
-        serde_json::from_str(&estimate_json("x", None, &robot, &base, &[result])).unwrap();
+        serde_json::from_str(&estimate_json("x", None, &robot, &base, &[result], None)).unwrap();
     assert_eq!(json["warnings"][0]["code"], "ill_conditioned", "{json}");
 }
 

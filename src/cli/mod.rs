@@ -435,6 +435,15 @@ pub struct IdentifyArgs {
     pub method: Vec<MethodChoice>,
     #[command(flatten)]
     pub flags: IdentifyFlags,
+    /// With --robot: also the physically consistent LS estimate, the physical robot nearest
+    /// LS's (links of positive semidefinite pseudo-inertia, armature and friction ≥ 0):
+    /// every standard parameter, its base parameters and its cost in each joint's residual.
+    #[arg(long, requires = "robot")]
+    pub consistent: bool,
+    /// With --robot: write the robot's URDF with the consistent estimate's links and each
+    /// joint's viscous and Coulomb friction as its <dynamics> (implies --consistent).
+    #[arg(long, value_name = "OUT.urdf", requires = "robot")]
+    pub export_urdf: Option<PathBuf>,
     /// Output format.
     #[arg(long, value_enum, default_value = "table")]
     pub format: Format,

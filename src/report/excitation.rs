@@ -7,7 +7,7 @@ use std::fmt::Write as _;
 use serde::Serialize;
 
 use super::format::significant;
-use super::robot::write_aligned;
+use super::format::write_aligned;
 use crate::robot::RobotDescription;
 use crate::robot::excitation_design::Design;
 use crate::robot::excitation_prediction::Prediction;

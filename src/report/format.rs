@@ -1,5 +1,7 @@
 //! Number formats shared by the tables and the interface.
 
+use std::fmt::Write as _;
+
 use crate::result::MethodResult;
 
 /// `value (rel std %)` as in the paper's tables.
@@ -68,6 +70,29 @@ pub fn short_reason(name: &str) -> &str {
         "diverged" => "div.",
         "in_progress" => "running",
         other => other,
+    }
+}
+
+/// `rows` as columns aligned on each column's widest cell, two spaces apart, every line
+/// after `indent` and without trailing spaces.
+pub(crate) fn write_aligned(out: &mut String, rows: &[Vec<String>], indent: &str) {
+    let columns = rows.iter().map(Vec::len).max().unwrap_or(0);
+    let widths: Vec<usize> = (0..columns)
+        .map(|c| {
+            rows.iter()
+                .filter_map(|r| r.get(c))
+                .map(|cell| cell.chars().count())
+                .max()
+                .unwrap_or(0)
+        })
+        .collect();
+    for row in rows {
+        let cells: Vec<String> = row
+            .iter()
+            .zip(&widths)
+            .map(|(cell, w)| format!("{cell:<w$}"))
+            .collect();
+        let _ = writeln!(out, "{indent}{}", cells.join("  ").trim_end());
     }
 }
 

@@ -5,6 +5,7 @@
 //! the summary rows ([`rows`]), so every view shows the same numbers.
 
 pub mod compare;
+pub mod consistent;
 pub mod excitation;
 pub mod format;
 pub mod identify;

@@ -7,12 +7,14 @@ use std::fmt::Write as _;
 use rayon::prelude::*;
 use serde::Serialize;
 
+use super::format::write_aligned;
 use crate::choice::Choice;
 use crate::estimation::{ArModel, CovarianceForm, StopReason};
 use crate::method::Method;
 use crate::model::terms_text;
 use crate::montecarlo::ParameterSummary;
 use crate::robot::band::MotionBand;
+use crate::robot::consistent::ConsistentEstimate;
 use crate::robot::identify::RobotEstimate;
 use crate::robot::montecarlo::RobotMcSummary;
 use crate::robot::nearest_physical::{PhysicalDistance, physical_distance};
@@ -354,29 +356,6 @@ fn joints_table(out: &mut String, joints: &[JointReport<'_>]) {
     write_aligned(out, &table, "");
 }
 
-/// `rows` as columns aligned on each column's widest cell, two spaces apart, every line
-/// after `indent` and without trailing spaces.
-pub(crate) fn write_aligned(out: &mut String, rows: &[Vec<String>], indent: &str) {
-    let columns = rows.iter().map(Vec::len).max().unwrap_or(0);
-    let widths: Vec<usize> = (0..columns)
-        .map(|c| {
-            rows.iter()
-                .filter_map(|r| r.get(c))
-                .map(|cell| cell.chars().count())
-                .max()
-                .unwrap_or(0)
-        })
-        .collect();
-    for row in rows {
-        let cells: Vec<String> = row
-            .iter()
-            .zip(&widths)
-            .map(|(cell, w)| format!("{cell:<w$}"))
-            .collect();
-        let _ = writeln!(out, "{indent}{}", cells.join("  ").trim_end());
-    }
-}
-
 fn name_width<'a>(names: impl Iterator<Item = &'a str>) -> usize {
     names.map(|n| n.chars().count()).max().unwrap_or(0)
 }
@@ -511,7 +490,13 @@ struct EstimateReport<'a> {
     excitation: Option<ExcitationReport<'a>>,
     base_parameters: Vec<BaseDefinition<'a>>,
     results: Vec<MethodReport<'a>>,
+    /// The physically consistent LS estimate (`--consistent`).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    consistent: Option<super::consistent::ConsistentReport<'a>>,
 }
+
+/// The physically consistent estimate and the LS estimate it is nearest, when asked.
+pub type ConsistentOfLs<'a> = Option<(&'a RobotEstimate, &'a ConsistentEstimate)>;
 
 #[derive(Serialize)]
 struct VerdictReport {
@@ -682,6 +667,7 @@ fn estimate_report<'a>(
             worst_determined: &r.estimate.tangled,
         }),
         base_parameters: definitions(robot, base, reported),
+        consistent: None,
         results: results
             .iter()
             .zip(&physical)
@@ -729,9 +715,11 @@ pub fn estimate_json(
     robot: &RobotDescription,
     base: &BaseParameters,
     results: &[RobotResult<'_>],
+    consistent: ConsistentOfLs<'_>,
 ) -> String {
     let report = EstimateReport {
         filters_from_motion: band,
+        consistent: consistent.map(|(ls, c)| super::consistent::consistent_report(robot, ls, c)),
         ..estimate_report(data, robot, base, results)
     };
     super::pretty_json(&report)
@@ -773,6 +761,7 @@ pub fn estimate_table(
     robot: &RobotDescription,
     base: &BaseParameters,
     results: &[RobotResult<'_>],
+    consistent: ConsistentOfLs<'_>,
 ) -> String {
     let r = estimate_report(data, robot, base, results);
     let mut out = String::new();
@@ -825,6 +814,10 @@ pub fn estimate_table(
     }
     for m in &r.results {
         write_method_fit(&mut out, m);
+    }
+    if let Some((ls, c)) = consistent {
+        let report = super::consistent::consistent_report(robot, ls, c);
+        super::consistent::write_consistent(&mut out, &report);
     }
     with_band_line(out, band)
 }

@@ -50,6 +50,17 @@ impl BodyInertia {
         }
     }
 
+    /// Its mass, centre of mass and rotational inertia about the centre of mass (the form a
+    /// URDF's `<inertial>` takes); a body without mass has its centre at the origin.
+    pub fn about_com(&self) -> (f64, Vector3<f64>, Matrix3<f64>) {
+        if self.mass.abs() <= f64::EPSILON * self.rotational.norm().max(1.0) {
+            return (self.mass, Vector3::zeros(), self.rotational);
+        }
+        let com = self.first_moment / self.mass;
+        let c = skew(&com);
+        (self.mass, com, self.rotational + c * c * self.mass)
+    }
+
     /// The same body seen from the parent frame that `placement` places this frame in.
     pub fn in_parent(&self, placement: &Transform) -> BodyInertia {
         let r = placement.rotation;
@@ -186,6 +197,15 @@ mod tests {
     }
 
     /// The body seen from the parent is the skew-matrix formula's.
+    #[test]
+    fn about_com_undoes_from_com() {
+        let inertia = Matrix3::new(0.3, 0.01, 0.0, 0.01, 0.2, 0.02, 0.0, 0.02, 0.1);
+        let com = Vector3::new(0.1, -0.2, 0.3);
+        let (m, c, i) = BodyInertia::from_com(2.5, com, inertia).about_com();
+        assert!((m - 2.5).abs() < 1e-15 && (c - com).norm() < 1e-15);
+        assert!((i - inertia).norm() < 1e-14, "{i}");
+    }
+
     #[test]
     fn in_parent_is_the_parallel_axis_theorem() {
         let body = BodyInertia::from_com(
