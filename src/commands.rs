@@ -408,6 +408,25 @@ pub fn truth_of(raw: &RawSettings, params: Option<&[f64]>) -> Result<(Model, Vec
 
 /// `idim montecarlo` and `idim montecarlo merge`.
 pub fn montecarlo(args: &MonteCarloArgs) -> Result<()> {
+    if let Some(McCommand::Plan {
+        shards,
+        scheduler,
+        cpus,
+        prefix,
+        idim,
+        args,
+    }) = &args.merge
+    {
+        let request = crate::mc_plan::PlanRequest {
+            shards: *shards,
+            scheduler: *scheduler,
+            cpus: *cpus,
+            prefix,
+            idim,
+            args,
+        };
+        return crate::emit(&crate::mc_plan::plan_script(&request)?);
+    }
     if let Some(McCommand::Merge {
         files,
         robot,

@@ -16,6 +16,7 @@ mod cli;
 mod closed_stdout;
 mod commands;
 mod excite_command;
+mod mc_plan;
 mod robot_commands;
 use robot_commands as robot;
 

@@ -226,3 +226,106 @@ fn four_shard_processes_merge_into_the_one_big_run() {
     merge.extend(shards.iter().map(|p| p.to_str().unwrap()));
     assert_eq!(common::idim_ok(&merge), whole);
 }
+
+/// Issue 35: `idim montecarlo plan` writes the Slurm array script; its body, run by `sh` as
+/// four array tasks would run it (SLURM_ARRAY_TASK_ID 1–4), writes the shards' files, and
+/// their merge is the one big run's JSON byte for byte. The GNU parallel script is valid
+/// `sh` (GNU parallel is not on this machine to run it).
+#[test]
+fn the_plan_s_array_tasks_merge_into_the_one_big_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let mc_args = [
+        "--runs",
+        "8",
+        "--seed",
+        "3",
+        "--setting",
+        "good",
+        "--format",
+        "json",
+    ];
+    let whole = common::idim_ok(&[&["montecarlo"][..], &mc_args].concat());
+    let idim = env!("CARGO_BIN_EXE_idim");
+    let plan = |scheduler: &str| {
+        common::idim_ok(
+            &[
+                &[
+                    "montecarlo",
+                    "plan",
+                    "--shards",
+                    "4",
+                    "--scheduler",
+                    scheduler,
+                ][..],
+                &["--idim", idim, "--"],
+                &mc_args,
+            ]
+            .concat(),
+        )
+    };
+    let script = dir.path().join("array.sh");
+    std::fs::write(&script, plan("slurm")).unwrap();
+    for task in 1..=4 {
+        let status = std::process::Command::new("sh")
+            .arg(&script)
+            .current_dir(dir.path())
+            .env("SLURM_ARRAY_TASK_ID", task.to_string())
+            .status()
+            .unwrap();
+        assert!(status.success(), "array task {task}");
+    }
+    let files: Vec<String> = (1..=4)
+        .map(|k| {
+            dir.path()
+                .join(format!("shard-{k}.jsonl"))
+                .display()
+                .to_string()
+        })
+        .collect();
+    let mut merge = vec!["montecarlo", "merge", "--format", "json"];
+    merge.extend(files.iter().map(String::as_str));
+    assert_eq!(common::idim_ok(&merge), whole);
+
+    let parallel = dir.path().join("parallel.sh");
+    std::fs::write(&parallel, plan("parallel")).unwrap();
+    let syntax = std::process::Command::new("sh")
+        .arg("-n")
+        .arg(&parallel)
+        .status()
+        .unwrap();
+    assert!(
+        syntax.success(),
+        "{}",
+        std::fs::read_to_string(&parallel).unwrap()
+    );
+}
+
+/// What the plan sets itself is refused in the Monte Carlo's arguments, and so is a shard
+/// of fewer than two runs, before any script is written.
+#[test]
+fn a_plan_refuses_what_it_sets_and_shards_too_small() {
+    let dir = tempfile::tempdir().unwrap();
+    let error = common::idim_fails(
+        dir.path(),
+        &[
+            "montecarlo",
+            "plan",
+            "--shards",
+            "2",
+            "--",
+            "--runs",
+            "8",
+            "--threads",
+            "2",
+        ],
+    );
+    assert!(error.contains("--threads is set by the plan"), "{error}");
+    let error = common::idim_fails(
+        dir.path(),
+        &["montecarlo", "plan", "--shards", "8", "--", "--runs", "8"],
+    );
+    assert!(
+        error.contains("--shard 8/8 of --runs 8 has 1 run"),
+        "{error}"
+    );
+}

@@ -331,6 +331,38 @@ pub enum McCommand {
         #[arg(long, value_enum, default_value = "table")]
         format: Format,
     },
+    /// Write the script that runs a Monte Carlo's shards on a scheduler (a Slurm job array,
+    /// or GNU parallel on this machine) and merges them: `idim montecarlo plan --shards 64
+    /// -- --robot ur5.toml --runs 6400`.
+    Plan {
+        /// How many shards (array tasks, or parallel jobs).
+        #[arg(long, value_name = "N")]
+        shards: usize,
+        #[arg(long, value_enum, default_value = "slurm")]
+        scheduler: McScheduler,
+        /// Cores for each shard (its --threads; Slurm's --cpus-per-task).
+        #[arg(long, value_name = "N", default_value_t = 1)]
+        cpus: usize,
+        /// The shards' per-run files are PREFIX-K.jsonl.
+        #[arg(long, value_name = "PREFIX", default_value = "shard")]
+        prefix: String,
+        /// The idim the script runs.
+        #[arg(long, value_name = "PATH", default_value = "idim")]
+        idim: String,
+        /// The Monte Carlo's arguments, after `--` (checked now: as `idim montecarlo`
+        /// would take them, each shard with two runs at least).
+        #[arg(last = true, required = true, value_name = "MONTECARLO ARGS")]
+        args: Vec<String>,
+    },
+}
+
+/// The scheduler a Monte Carlo plan is for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum McScheduler {
+    /// A Slurm job array: one task a shard.
+    Slurm,
+    /// GNU parallel: one job a core on this machine.
+    Parallel,
 }
 
 /// Which methods to run.
