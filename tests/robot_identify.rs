@@ -408,7 +408,9 @@ fn ivs_failure_on_a_short_record_says_the_estimate_is_not_physical() {
 /// LS's estimate whose inertia matrix is not positive definite along the record (UR5, 2 s
 /// under the `paper` noise: a wrist's inertia below zero) is said to be no physical robot's,
 /// naming the joint that leads the weakest direction, before any simulation from it is
-/// tried; the issue's measured 7-joint log had such an estimate and nothing said so.
+/// tried; the issue's measured 7-joint log had such an estimate and nothing said so. IV's
+/// iterations start from the physical robot nearest it instead (on this record IV still
+/// diverges at its second iterate: 2 s do not determine UR5).
 #[test]
 #[ignore = "needs the robot URDFs of ../shared/robots (set IDIM_ROBOTS_DIR)"]
 fn an_ls_estimate_that_is_no_physical_robot_is_named() {
@@ -445,6 +447,36 @@ fn an_ls_estimate_that_is_no_physical_robot_is_named() {
             "joint `{joint}`: at LS's estimate the inertia matrix"
         )) && message.contains("of 16 postures along the record"),
         "{message}"
+    );
+    // It is far from every physical robot too (8.9 σ; p ≤ 4.5e-4 over UR5's 42 constraint
+    // dimensions), and said so; and IV starts from the physical robot nearest it (issue
+    // 33), not from LS's estimate.
+    assert!(
+        warnings.iter().any(|w| w["code"] == "inconsistent"),
+        "{warnings:?}"
+    );
+    let description = RobotDescription::load(std::path::Path::new(robot)).unwrap();
+    let base = BaseParameters::of_model(&description.model, 60, 1);
+    let records = RobotData::load(std::path::Path::new(data), &description).unwrap();
+    let run = idim::robot::instrumental::identify_robot_iv(
+        &description,
+        &base,
+        &records,
+        &RobotSettings::default(),
+        &idim::robot::instrumental::RobotIteration::default(),
+    )
+    .unwrap();
+    assert!(!run.ls.non_physical_postures.is_empty());
+    let start = idim::robot::identify::RobotEstimate {
+        theta: run.history[0].clone(),
+        ..run.ls.clone()
+    };
+    let d = idim::robot::nearest_physical::physical_distance(&description.model, &base, &start);
+    // 0 to the search's precision (its last stage stops at d² ≤ 10⁻⁴).
+    assert!(
+        d.nearest.sigmas < 1e-2,
+        "IV's start is {} σ from a physical robot",
+        d.nearest.sigmas
     );
 }
 

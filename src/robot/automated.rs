@@ -28,7 +28,7 @@ pub struct RobotAivRun {
     /// LS on the IRWSM derivatives, the start.
     pub ls: RobotEstimate,
     pub aiv: RobotEstimate,
-    /// θ after each iteration, both stages (the first is LS's).
+    /// θ after each iteration, both stages (the first is the start: LS's, or the physical robot nearest it when LS's is none along the record).
     pub history: Vec<Vec<f64>>,
     /// Iterations of the IV stage, before the noise models were fitted.
     pub iv_stage_iterations: usize,

@@ -18,7 +18,7 @@ use crate::method::Method;
 pub struct RobotIvRun {
     pub ls: RobotEstimate,
     pub iv: RobotEstimate,
-    /// θ after each iteration (the first is LS's).
+    /// θ after each iteration (the first is the start: LS's, or the physical robot nearest it when LS's is none along the record).
     pub history: Vec<Vec<f64>>,
     pub stop: StopReason,
 }
@@ -164,7 +164,7 @@ fn at_least_one_iteration(stepper: RobotStepper) -> Result<RobotStepper> {
 pub struct RobotDidimRun {
     pub ls: RobotEstimate,
     pub didim: RobotEstimate,
-    /// θ after each iteration (the first is LS's).
+    /// θ after each iteration (the first is the start: LS's, or the physical robot nearest it when LS's is none along the record).
     pub history: Vec<Vec<f64>>,
     pub stop: StopReason,
 }

@@ -156,7 +156,8 @@ impl RobotTuning {
 pub struct MethodSnapshot {
     pub method: Method,
     pub estimate: RobotEstimate,
-    /// θ after each iteration (LS's first); LS's alone for LS.
+    /// θ after each iteration (the start first: LS's, or the physical robot nearest it when
+    /// LS's is none along the record); LS's alone for LS.
     pub history: Vec<Vec<f64>>,
     /// None for LS.
     pub state: Option<StepperState>,

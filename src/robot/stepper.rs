@@ -67,6 +67,22 @@ impl LsOnRows {
     }
 }
 
+/// Where the iterations start: LS's estimate, or, when its inertia matrix is not positive
+/// definite along the record (no physical robot's: a simulation from it can diverge), the
+/// physical robot nearest it ([`super::nearest_physical`]). A consistent LS estimate is a
+/// physical robot's, so on such data nothing changes.
+fn physical_start(p: &RobotProblem<'_>, ls: &RobotEstimate) -> Vec<f64> {
+    if ls.non_physical_postures.is_empty() {
+        return ls.theta.clone();
+    }
+    let nearest = super::nearest_physical::physical_distance(&p.robot.model, p.base, ls).nearest;
+    if nearest.base.is_empty() {
+        ls.theta.clone()
+    } else {
+        nearest.base
+    }
+}
+
 /// Where a stepped method is.
 #[derive(Debug, Clone, PartialEq)]
 pub enum StepperState {
@@ -89,7 +105,7 @@ pub struct RobotStepper {
     method: Method,
     ls: RobotEstimate,
     rows: StageRows,
-    /// θ after each iteration, every stage (the first is LS's).
+    /// θ after each iteration, every stage (the first is the start: LS's, or the physical robot nearest it when LS's is none along the record).
     history: Vec<Vec<f64>>,
     /// Iterations of the current stage, and of AIV's first stage once it ended.
     stage_iterations: usize,
@@ -144,6 +160,7 @@ impl RobotStepper {
             }
         };
         let white = vec![ArModel::identity(); blocks.len()];
+        let start = physical_start(&p, &ls);
         let state = if p.iteration.max_iter == 0 {
             StepperState::Stopped(StopReason::CapReached)
         } else {
@@ -151,7 +168,7 @@ impl RobotStepper {
         };
         Ok(RobotStepper {
             method,
-            history: vec![ls.theta.clone()],
+            history: vec![start],
             ls,
             rows: StageRows::new(blocks, weights, white),
             stage_iterations: 0,
@@ -224,7 +241,7 @@ impl RobotStepper {
     /// (relative change below `tolerance`), as the axis finds cycling.
     fn cycle_period(&self, tolerance: f64) -> Option<usize> {
         let last = self.history.len() - 1;
-        // The history's first entry is LS's start, not an iteration; AIV's whitened stage
+        // The history's first entry is the start (LS's), not an iteration; AIV's whitened stage
         // starts after its first stage's iterations.
         let stage_start = self.iv_stage_iterations.map_or(1, |first| first + 1);
         let back = |period: usize| {
@@ -302,10 +319,12 @@ impl RobotStepper {
 
     /// The last iterate (LS's before the first iteration).
     pub fn theta(&self) -> &[f64] {
-        self.history.last().expect("the history starts with LS's θ")
+        self.history
+            .last()
+            .expect("the history starts with the start's θ")
     }
 
-    /// θ after each iteration (the first is LS's).
+    /// θ after each iteration (the first is the start: LS's, or the physical robot nearest it when LS's is none along the record).
     pub fn history(&self) -> &[Vec<f64>] {
         &self.history
     }
