@@ -734,6 +734,19 @@ pub fn bench(args: &BenchArgs, robot_path: &Path) -> Result<()> {
             })?,
         ));
     }
+    let settings = options.settings_for(&robot, data.ts())?;
+    let ls = identify_robot_ls(&robot.model, &base, &data, &settings)?;
+    rows.push((
+        "the physical robot nearest LS's estimate".into(),
+        time(r, || {
+            std::hint::black_box(idim::robot::nearest_physical::physical_distance(
+                &robot.model,
+                &base,
+                &ls,
+            ));
+            Ok(())
+        })?,
+    ));
     rows.push((
         "LS, IV and AIV together (identify --method all)".into(),
         time(r, || {
