@@ -55,6 +55,35 @@ pub fn read_numeric_table(
     check_header: impl FnOnce(&[String]) -> Result<(), String>,
     numbers: Numbers,
 ) -> Result<NumericTable, String> {
+    read_table(text, HeaderLine::First, wanted, check_header, numbers)
+}
+
+/// Reads `text` as [`read_numeric_table`] does, but from a file with no header: its columns
+/// are named by their positions from 1 (`"1"`, `"2"`, …), as many as its first row has
+/// fields, and `check_header` sees those names.
+pub fn read_headerless_table(
+    text: &str,
+    wanted: impl Fn(&str) -> bool,
+    check_header: impl FnOnce(&[String]) -> Result<(), String>,
+    numbers: Numbers,
+) -> Result<NumericTable, String> {
+    read_table(text, HeaderLine::None, wanted, check_header, numbers)
+}
+
+/// Whether a table's first line names its columns.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum HeaderLine {
+    First,
+    None,
+}
+
+fn read_table(
+    text: &str,
+    header_line: HeaderLine,
+    wanted: impl Fn(&str) -> bool,
+    check_header: impl FnOnce(&[String]) -> Result<(), String>,
+    numbers: Numbers,
+) -> Result<NumericTable, String> {
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let delimiter = detect_delimiter(text);
     let mut reader = csv::ReaderBuilder::new()
@@ -62,22 +91,19 @@ pub fn read_numeric_table(
         .comment(Some(b'#'))
         .trim(csv::Trim::All)
         .flexible(true)
+        .has_headers(header_line == HeaderLine::First)
         .from_reader(text.as_bytes());
-    let names: Vec<String> = reader
-        .headers()
-        .map_err(|e| format!("cannot read the header: {e}"))?
-        .iter()
-        // A quoted name may hold a line break: escaped, so that an error naming it stays
-        // on one line (no name a reader wants has one).
-        .map(crate::error::control_escaped)
-        .collect();
+    let (names, first_row) = match header_line {
+        HeaderLine::First => (header_names(&mut reader)?, None),
+        HeaderLine::None => positional_names(&mut reader)?,
+    };
     check_header(&names)?;
     let read: Vec<bool> = names.iter().map(|n| wanted(n)).collect();
     check_no_wanted_twice(&names, &read)?;
     let mut columns: Vec<Vec<f64>> = vec![Vec::new(); names.len()];
     let mut line_numbers = Vec::new();
-    for record in reader.records() {
-        let record = record.map_err(|e| {
+    for record in first_row.into_iter().map(Ok).chain(reader.records()) {
+        let record = record.map_err(|e: csv::Error| {
             let line = e
                 .position()
                 .map_or(String::new(), |p| format!("line {}: ", p.line()));
@@ -87,7 +113,7 @@ pub fn read_numeric_table(
         if record.iter().all(str::is_empty) {
             continue;
         }
-        check_row_length(&record, names.len(), line, delimiter)?;
+        check_row_length(&record, (names.len(), header_line), line, delimiter)?;
         for (j, field) in record.iter().enumerate().take(names.len()) {
             if read[j] {
                 columns[j].push(number(field, &names[j], line, numbers)?);
@@ -105,6 +131,33 @@ pub fn read_numeric_table(
         line_numbers,
         delimiter,
     })
+}
+
+/// The header's names.
+fn header_names(reader: &mut csv::Reader<&[u8]>) -> Result<Vec<String>, String> {
+    Ok(reader
+        .headers()
+        .map_err(|e| format!("cannot read the header: {e}"))?
+        .iter()
+        // A quoted name may hold a line break: escaped, so that an error naming it stays
+        // on one line (no name a reader wants has one).
+        .map(crate::error::control_escaped)
+        .collect())
+}
+
+/// A headerless table's names, its positions "1" to the first row's field count, and that
+/// first row (which the names are not taken from, but counted on).
+fn positional_names(
+    reader: &mut csv::Reader<&[u8]>,
+) -> Result<(Vec<String>, Option<csv::StringRecord>), String> {
+    for record in reader.records() {
+        let record = record.map_err(|e| format!("cannot read the first row: {e}"))?;
+        if !record.iter().all(str::is_empty) {
+            let names = (1..=record.len()).map(|k| k.to_string()).collect();
+            return Ok((names, Some(record)));
+        }
+    }
+    Ok((Vec::new(), None))
 }
 
 /// A column that is read may be named once only: which of two would be meant?
@@ -126,7 +179,7 @@ fn check_no_wanted_twice(names: &[String], read: &[bool]) -> Result<(), String> 
 /// A row has the header's fields (a trailing delimiter's empty fields allowed).
 fn check_row_length(
     record: &csv::StringRecord,
-    fields: usize,
+    (fields, header_line): (usize, HeaderLine),
     line: usize,
     delimiter: u8,
 ) -> Result<(), String> {
@@ -135,8 +188,12 @@ fn check_row_length(
         return Ok(());
     }
     Err(format!(
-        "line {line}: {} fields, expected {fields} as in the header (delimiter `{}`)",
+        "line {line}: {} fields, expected {fields} as in the {} (delimiter `{}`)",
         record.len(),
+        match header_line {
+            HeaderLine::First => "header",
+            HeaderLine::None => "first row",
+        },
         delimiter_name(delimiter)
     ))
 }
@@ -178,6 +235,23 @@ fn delimiter_name(delimiter: u8) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_headerless_table_names_its_columns_by_position() {
+        let text = "# logged\n1.5;2;3\n4;5;6\n7;8\n";
+        let wanted = |n: &str| n == "3" || n == "1";
+        let error = read_headerless_table(text, wanted, |_| Ok(()), Numbers::Finite).unwrap_err();
+        assert_eq!(
+            error,
+            "line 4: 2 fields, expected 3 as in the first row (delimiter `;`)"
+        );
+        let text = "1.5;2;3\n4;5;6\n";
+        let mut table = read_headerless_table(text, wanted, |_| Ok(()), Numbers::Finite).unwrap();
+        assert_eq!(table.names, ["1", "2", "3"]);
+        assert_eq!(table.take("1"), Some(vec![1.5, 4.0]));
+        assert_eq!(table.take("3"), Some(vec![3.0, 6.0]));
+        assert_eq!(table.line_numbers, [1, 2]);
+    }
 
     fn wanted(name: &str) -> bool {
         matches!(name, "t" | "x")

@@ -673,6 +673,27 @@ pub fn validate(args: &ValidateArgs, robot_path: &Path) -> Result<()> {
 /// `idim bench --robot FILE`: the median wall time of simulating a 20 s experiment, of each
 /// method on it, and of the methods together as `identify --method all` (LS, IV, AIV) and
 /// `--method every` run them.
+/// The bench's row of the search for the physical robot nearest LS's estimate.
+fn nearest_physical_row(
+    robot: &RobotDescription,
+    base: &BaseParameters,
+    data: &RobotData,
+    options: &RobotOptions,
+    repeat: usize,
+) -> Result<(String, std::time::Duration)> {
+    let settings = options.settings_for(robot, data.ts())?;
+    let ls = identify_robot_ls(&robot.model, base, data, &settings)?;
+    let time = crate::commands::median_time(repeat, || {
+        std::hint::black_box(idim::robot::nearest_physical::physical_distance(
+            &robot.model,
+            base,
+            &ls,
+        ));
+        Ok(())
+    })?;
+    Ok(("the physical robot nearest LS's estimate".into(), time))
+}
+
 pub fn bench(args: &BenchArgs, robot_path: &Path) -> Result<()> {
     if !(1..=crate::commands::MAX_REPEAT).contains(&args.repeat) {
         bail!(
@@ -734,19 +755,7 @@ pub fn bench(args: &BenchArgs, robot_path: &Path) -> Result<()> {
             })?,
         ));
     }
-    let settings = options.settings_for(&robot, data.ts())?;
-    let ls = identify_robot_ls(&robot.model, &base, &data, &settings)?;
-    rows.push((
-        "the physical robot nearest LS's estimate".into(),
-        time(r, || {
-            std::hint::black_box(idim::robot::nearest_physical::physical_distance(
-                &robot.model,
-                &base,
-                &ls,
-            ));
-            Ok(())
-        })?,
-    ));
+    rows.push(nearest_physical_row(&robot, &base, &data, &options, r)?);
     rows.push((
         "LS, IV and AIV together (identify --method all)".into(),
         time(r, || {

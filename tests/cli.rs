@@ -590,8 +590,40 @@ fn robot_montecarlo_reports_each_base_parameter() {
     }
 }
 
-/// A method that fails on a robot (IV's loop diverges at an estimate from 45 rows) is named
-/// after the others are printed, and the command fails; LS's table is still there.
+/// AIV on 45 rows (`--low-speed 0.99`): its first stage diverges before any noise model is
+/// fitted, and the report of its last good iterate has no AR order to print; it panicked
+/// indexing the empty noise models (found 2026-12-25).
+#[test]
+fn an_aiv_that_stops_before_its_noise_models_is_reported() {
+    let robot = concat!(env!("CARGO_MANIFEST_DIR"), "/data/robots/planar_2r.toml");
+    let dir = tempfile::tempdir().unwrap();
+    let data = planar_experiment(&dir, "arm.csv", "1", "1");
+    let args = [
+        "identify",
+        &data,
+        "--robot",
+        robot,
+        "--method",
+        "ls,aiv",
+        "--low-speed",
+        "0.99",
+    ];
+    let (ok, out, err) = idim(&[&args[..], &["--format", "json"]].concat());
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(ok, "{err}");
+    let report: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let aiv = &report["results"][1];
+    assert_eq!(aiv["method"], "aiv");
+    assert_eq!(aiv["converged"], false, "{aiv}");
+    assert!(aiv["joints"][0]["ar_order"].is_null(), "{aiv}");
+    let (ok, out, err) = idim(&args);
+    assert!(ok && out.contains("AIV: condition number"), "{out}{err}");
+}
+
+/// A method that fails on a robot is named after the others are printed, and the command
+/// fails; LS's table is still there. At `--low-speed 0.993` IV's first loop diverges even
+/// from the physical robot nearest LS's estimate (its start since issue 33: at 0.99 it
+/// now takes an iterate before diverging, and is reported).
 #[test]
 fn a_robot_method_that_fails_is_named_and_the_others_printed() {
     let robot = concat!(env!("CARGO_MANIFEST_DIR"), "/data/robots/planar_2r.toml");
@@ -605,7 +637,7 @@ fn a_robot_method_that_fails_is_named_and_the_others_printed() {
         "--method",
         "ls,iv",
         "--low-speed",
-        "0.99",
+        "0.993",
     ]);
     assert!(!ok, "{out}");
     assert!(out.contains("LS: condition number"), "{out}");

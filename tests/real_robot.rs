@@ -150,6 +150,82 @@ fn a_motor_side_record_in_the_loggers_own_files_gives_the_joint_side_estimates()
     assert_eq!(via_file, logged);
 }
 
+/// Files without a header (issue 33): the columns given by position from 1, a tab-delimited
+/// file for the positions (a counter column first, the joints out of order) and a
+/// comma-delimited one for the torques, no time: read into the same LS estimates as the
+/// record, bit for bit; `robot describe` says which column is read for which signal.
+#[test]
+fn headerless_files_are_read_by_column_position() {
+    let dir = tempfile::tempdir().unwrap();
+    let arm = simulated_planar(dir.path(), "arm.toml", &[], "4");
+    let run = read_csv(&dir.path().join("run.csv"));
+    let t = column(&run, "t");
+    let rate = ((t.len() - 1) as f64 / (t[t.len() - 1] - t[0])).round();
+    let (q1, q2) = (column(&run, "q_shoulder"), column(&run, "q_elbow"));
+    let (tau1, tau2) = (column(&run, "tau_shoulder"), column(&run, "tau_elbow"));
+    let (mut positions, mut torques) = (String::new(), String::new());
+    for k in 0..t.len() {
+        positions.push_str(&format!("{k}\t{:e}\t{:e}\n", q2[k], q1[k]));
+        torques.push_str(&format!("{:e},{:e}\n", tau1[k], tau2[k]));
+    }
+    let log = dir.path().join("log");
+    std::fs::create_dir(&log).unwrap();
+    std::fs::write(log.join("pos.txt"), positions).unwrap();
+    std::fs::write(log.join("trq.csv"), torques).unwrap();
+    let layout = |q: &str| {
+        format!(
+            "[record]\nrate = {rate}\n[record.q]\nfile = \"pos.txt\"\ncolumns = {q}\n\
+             [record.tau]\nfile = \"trq.csv\"\ncolumns = [1, 2]\n\n[defaults]"
+        )
+    };
+    let described = common::planar_variant(
+        dir.path(),
+        "logged.toml",
+        &[("[defaults]", &layout("[3, 2]"))],
+    );
+    let described = described.to_str().unwrap();
+    let text = common::idim_ok_in(dir.path(), &["robot", "describe", "--robot", described]);
+    assert!(
+        text.contains("  pos.txt: q_shoulder ← column 3, q_elbow ← column 2"),
+        "{text}"
+    );
+    // Fixed filters: a record without references would have them chosen from its motion.
+    let ls = [
+        "identify", "--method", "ls", "--fq", "60", "--nd", "10", "--format", "json", "--robot",
+    ];
+    let direct = estimates(&common::idim_ok_in(
+        dir.path(),
+        &[&ls[..], &[arm.as_str(), "run.csv"]].concat(),
+    ));
+    let logged = estimates(&common::idim_ok_in(
+        dir.path(),
+        &[&ls[..], &[described, "log"]].concat(),
+    ));
+    assert_eq!(direct, logged);
+    // A position beyond the file's fields, a name beside positions in one file, position 0.
+    for (q, expected) in [
+        (
+            "[3, 4]",
+            "no column 4 (the description's [record] gives it for q_elbow): the first row has 3 fields",
+        ),
+        (
+            "[3, \"x\"]",
+            "is given by name (`x`) and q_shoulder by position (3)",
+        ),
+        (
+            "[0, 2]",
+            "[record.q] columns: expected a column name, or a position from 1 in a file without a header, found 0",
+        ),
+    ] {
+        let wrong = common::planar_variant(dir.path(), "wrong.toml", &[("[defaults]", &layout(q))]);
+        let error = idim_fails(
+            dir.path(),
+            &[&ls[..], &[wrong.to_str().unwrap(), "log"]].concat(),
+        );
+        assert!(error.contains(expected), "{q}: {error}");
+    }
+}
+
 /// A coupled motor's own inertia and friction act on its velocity (q̇1 + q̇2 here) and reach
 /// both joints: simulated with them (the record written motor side, as the robot logs it),
 /// they are found again by every method, within three σ.
@@ -411,7 +487,7 @@ fn a_wrong_layout_or_transmission_names_its_section() {
     let cases: [(&str, &str); 6] = [
         (
             "[record.q]\nfile = \"a.csv\"\ncolumns = [\"x\"]\n[record.tau]\nfile = \"a.csv\"\ncolumns = [\"x\", \"y\"]\n",
-            "[record.q] columns: expected 2 names, one per moving joint in the chain's order (shoulder, elbow), found 1",
+            "[record.q] columns: expected 2 names (or positions), one per moving joint in the chain's order (shoulder, elbow), found 1",
         ),
         (
             "[record.q]\nfile = \"a.csv\"\ncolumns = [\"x\", \"y\"]\n",

@@ -233,9 +233,16 @@ fn record_layout_text(out: &mut String, robot: &RobotDescription) {
             .columns
             .iter()
             .filter(|c| c.file.as_deref() == file)
-            .map(|c| match c.scale {
-                1.0 => format!("{} ← {}", c.name, c.column),
-                scale => format!("{} ← {} × {}", c.name, c.column, number_text(scale)),
+            .map(|c| {
+                let column = if c.by_position {
+                    format!("column {}", c.column)
+                } else {
+                    c.column.clone()
+                };
+                match c.scale {
+                    1.0 => format!("{} ← {column}", c.name),
+                    scale => format!("{} ← {column} × {}", c.name, number_text(scale)),
+                }
             })
             .collect();
         let _ = writeln!(
@@ -579,7 +586,8 @@ fn method_report<'a>(
                     effort_unexplained: e.joint_unexplained.get(k).copied().unwrap_or(f64::NAN),
                     effort_above_passband,
                     ljung_box_p: e.joint_whiteness_p.get(k).copied().flatten(),
-                    ar_order: result.noise_models.map(|m| m[k].order),
+                    // None too when AIV stopped before fitting them (its first stage).
+                    ar_order: result.noise_models.and_then(|m| m.get(k)).map(|m| m.order),
                 },
             )
             .collect(),

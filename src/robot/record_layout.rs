@@ -21,6 +21,10 @@
 //! columns = ["Joint_1", "Joint_2", "Joint_3", "Joint_4", "Joint_5", "Joint_6"]
 //! scale = 1.0                               # or one per joint: a drive's current-to-torque gain
 //! ```
+//!
+//! A file without a header gives its columns by position from 1 (`columns = [2, 3, 4]`,
+//! `column = 1` for the time): every signal read from that file then does, since a file
+//! either names its columns or does not.
 
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -34,7 +38,7 @@ use crate::error::{Error, Result};
 #[serde(deny_unknown_fields)]
 pub(crate) struct RawSignal {
     file: Option<String>,
-    columns: Vec<String>,
+    columns: Vec<RawColumn>,
     scale: Option<RawScale>,
 }
 
@@ -43,8 +47,31 @@ pub(crate) struct RawSignal {
 #[serde(deny_unknown_fields)]
 pub(crate) struct RawTime {
     file: Option<String>,
-    column: String,
+    column: RawColumn,
     scale: Option<f64>,
+}
+
+/// A column by its name in the file's header, or by its position from 1 in a file with
+/// none.
+#[derive(Debug, Clone, Deserialize)]
+#[serde(untagged)]
+pub(crate) enum RawColumn {
+    Position(i64),
+    Name(String),
+}
+
+impl RawColumn {
+    /// (the column's name, or its position's digits; whether it is a position), or what is
+    /// wrong with it for `key`.
+    fn checked(&self, key: &str) -> Result<(String, bool), String> {
+        match self {
+            RawColumn::Name(name) => Ok((name.clone(), false)),
+            RawColumn::Position(p) if *p >= 1 => Ok((p.to_string(), true)),
+            RawColumn::Position(p) => Err(format!(
+                "{key}: expected a column name, or a position from 1 in a file without a header, found {p}"
+            )),
+        }
+    }
 }
 
 /// One scale for every joint's column, or one each.
@@ -72,8 +99,10 @@ pub struct ColumnSource {
     /// The file, relative to the data folder; None: the data file itself (the file given on
     /// the command line), so that one description reads any log of that layout.
     pub file: Option<String>,
-    /// The column's name in that file.
+    /// The column's name in that file, or its position from 1 (as digits) in a file with
+    /// no header.
     pub column: String,
+    pub by_position: bool,
     /// What its values are multiplied by.
     pub scale: f64,
 }
@@ -99,10 +128,12 @@ impl RawLayout {
             let scale = t.scale.unwrap_or(1.0);
             check_scale("[record.t] scale", scale)?;
             check_file("[record.t]", t.file.as_deref())?;
+            let (column, by_position) = t.column.checked("[record.t] column")?;
             columns.push(ColumnSource {
                 name: "t".into(),
                 file: t.file.clone(),
-                column: t.column.clone(),
+                column,
+                by_position,
                 scale,
             });
         }
@@ -111,6 +142,7 @@ impl RawLayout {
                 columns.extend(signal_columns(signal, raw, joints)?);
             }
         }
+        check_one_kind_a_file(&columns)?;
         Ok(Some(RecordLayout { columns }))
     }
 }
@@ -125,7 +157,7 @@ fn signal_columns(
     check_file(&section, raw.file.as_deref())?;
     if raw.columns.len() != joints.len() {
         return Err(format!(
-            "{section} columns: expected {} names, one per moving joint in the chain's order ({}), found {}",
+            "{section} columns: expected {} names (or positions), one per moving joint in the chain's order ({}), found {}",
             joints.len(),
             joints.join(", "),
             raw.columns.len()
@@ -146,17 +178,48 @@ fn signal_columns(
     for s in &scales {
         check_scale(&format!("{section} scale"), *s)?;
     }
-    Ok(joints
+    joints
         .iter()
         .zip(&raw.columns)
         .zip(scales)
-        .map(|((joint, column), scale)| ColumnSource {
-            name: format!("{signal}_{joint}"),
-            file: raw.file.clone(),
-            column: column.clone(),
-            scale,
+        .map(|((joint, column), scale)| {
+            let (column, by_position) = column.checked(&format!("{section} columns"))?;
+            Ok(ColumnSource {
+                name: format!("{signal}_{joint}"),
+                file: raw.file.clone(),
+                column,
+                by_position,
+                scale,
+            })
         })
-        .collect())
+        .collect()
+}
+
+/// Every column of one file by name, or every one by position: a file has a header or not.
+fn check_one_kind_a_file(columns: &[ColumnSource]) -> Result<(), String> {
+    for (i, c) in columns.iter().enumerate() {
+        if let Some(other) = columns[..i]
+            .iter()
+            .find(|o| o.file == c.file && o.by_position != c.by_position)
+        {
+            let (named, placed) = if c.by_position {
+                (other, c)
+            } else {
+                (c, other)
+            };
+            return Err(format!(
+                "{}: {} is given by name (`{}`) and {} by position ({}): a file either has a header and its columns are named, or has none and they are given by position from 1",
+                c.file
+                    .as_deref()
+                    .map_or("the data file".to_string(), |f| format!("file {f:?}")),
+                named.name,
+                named.column,
+                placed.name,
+                placed.column
+            ));
+        }
+    }
+    Ok(())
 }
 
 fn check_scale(key: &str, scale: f64) -> Result<(), String> {
@@ -263,17 +326,27 @@ fn read_columns(path: &Path, sources: &[&ColumnSource]) -> Result<crate::csv_tab
         ))
     })?;
     let wanted: Vec<&str> = sources.iter().map(|s| s.column.as_str()).collect();
-    crate::csv_table::read_numeric_table(
-        &text,
-        |name| wanted.contains(&name),
-        |names| match wanted.iter().find(|w| !names.iter().any(|n| n == *w)) {
-            Some(w) => Err(format!(
-                "no column `{w}` (the description's [record] names it); the header has {}",
-                names.join(", ")
-            )),
-            None => Ok(()),
-        },
-        crate::csv_table::Numbers::Finite,
-    )
+    let by_position = sources.first().is_some_and(|s| s.by_position);
+    let check = |names: &[String]| match sources.iter().find(|s| !names.contains(&s.column)) {
+        Some(s) if by_position => Err(format!(
+            "no column {} (the description's [record] gives it for {}): the first row has {} fields",
+            s.column,
+            s.name,
+            names.len()
+        )),
+        Some(s) => Err(format!(
+            "no column `{}` (the description's [record] names it); the header has {}",
+            s.column,
+            names.join(", ")
+        )),
+        None => Ok(()),
+    };
+    let is_wanted = |name: &str| wanted.contains(&name);
+    let finite = crate::csv_table::Numbers::Finite;
+    if by_position {
+        crate::csv_table::read_headerless_table(&text, is_wanted, check, finite)
+    } else {
+        crate::csv_table::read_numeric_table(&text, is_wanted, check, finite)
+    }
     .map_err(bad)
 }
