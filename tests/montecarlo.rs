@@ -7,6 +7,18 @@ use idim::montecarlo::{JsonlLine, McConfig, read_jsonl, summarise};
 use idim::settings::{Preset, RawSettings};
 use idim::synthetic::NoisePreset;
 
+/// A Monte Carlo small enough to shard four ways in a test: 8 runs from seed 3, one setting.
+const SMALL_RUN: [&str; 8] = [
+    "--runs",
+    "8",
+    "--seed",
+    "3",
+    "--setting",
+    "good",
+    "--format",
+    "json",
+];
+
 fn config() -> McConfig {
     common::classic_monte_carlo(
         NoisePreset::Paper.into(),
@@ -187,17 +199,7 @@ fn four_shard_processes_merge_into_the_one_big_run() {
         "{too_small}"
     );
     let dir = tempfile::tempdir().unwrap();
-    let common_args = [
-        "montecarlo",
-        "--runs",
-        "8",
-        "--seed",
-        "3",
-        "--setting",
-        "good",
-        "--format",
-        "json",
-    ];
+    let common_args: Vec<&str> = std::iter::once("montecarlo").chain(SMALL_RUN).collect();
     let whole = common::idim_ok(&common_args);
     let shards: Vec<std::path::PathBuf> = (1..=4)
         .map(|k| dir.path().join(format!("shard{k}.jsonl")))
@@ -207,7 +209,7 @@ fn four_shard_processes_merge_into_the_one_big_run() {
         .enumerate()
         .map(|(k, path)| {
             std::process::Command::new(env!("CARGO_BIN_EXE_idim"))
-                .args(common_args)
+                .args(&common_args)
                 .args([
                     "--shard",
                     &format!("{}/4", k + 1),
@@ -234,16 +236,7 @@ fn four_shard_processes_merge_into_the_one_big_run() {
 #[test]
 fn the_plan_s_array_tasks_merge_into_the_one_big_run() {
     let dir = tempfile::tempdir().unwrap();
-    let mc_args = [
-        "--runs",
-        "8",
-        "--seed",
-        "3",
-        "--setting",
-        "good",
-        "--format",
-        "json",
-    ];
+    let mc_args = SMALL_RUN;
     let whole = common::idim_ok(&[&["montecarlo"][..], &mc_args].concat());
     let idim = env!("CARGO_BIN_EXE_idim");
     let plan = |scheduler: &str| {
