@@ -7,8 +7,8 @@
 //! Why: the base parameters are combinations of the standard ones, so a base estimate is
 //! physical when some physical standard set leads it; whether one does cannot be read off
 //! the base values. The distance answers it in σ: 0 when a physical robot gives the
-//! estimate itself, and above [`super::verdict::AGREEMENT_SIGMAS`] when none comes within
-//! its σ. For LS with white-residual σ the same minimum is the constrained least squares
+//! estimate itself; [`PhysicalDistance::p_value`] bounds the chance that noise takes a
+//! physical robot's estimate as far. For LS with white-residual σ the same minimum is the constrained least squares
 //! (its cost is the weighted residual's increase over LS's, over σ²).
 //!
 //! How: the set is convex (J is linear in φ) and so is the cost, a semidefinite program.
