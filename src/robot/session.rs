@@ -170,6 +170,9 @@ pub struct MethodSnapshot {
     pub autocorrelation: Vec<(Vec<f64>, usize)>,
     /// Per joint, the measured effort and the model's on every decimated row.
     pub efforts: Vec<(Vec<f64>, Vec<f64>)>,
+    /// Whether the iterations start from the physical robot nearest LS's estimate (LS's
+    /// is none along the record) rather than from LS's.
+    pub starts_physical: bool,
 }
 
 impl MethodSnapshot {
@@ -424,6 +427,7 @@ fn ls_snapshot(ls: &RobotEstimate, rows: &[JointRows]) -> MethodSnapshot {
             .map(|b| residual_autocorrelation(&b.residual(&ls.theta)))
             .collect(),
         efforts: rows.iter().map(|b| b.efforts_of_all(&ls.theta)).collect(),
+        starts_physical: false,
     }
 }
 
@@ -439,6 +443,7 @@ fn stepper_snapshot(s: &RobotStepper) -> MethodSnapshot {
             .map(|m| m.iter().map(|a| a.order).collect()),
         autocorrelation: joint_autocorrelation(s),
         efforts: s.joint_efforts(),
+        starts_physical: s.history()[0] != s.ls().theta,
     }
 }
 

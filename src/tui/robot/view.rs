@@ -774,7 +774,11 @@ fn iteration_lines(
             app.info.names.get(at).map_or("", String::as_str)
         )));
     }
-    if done == 0 {
+    if done == 0 && s.starts_physical {
+        lines.push(Line::from(
+            "no iteration yet: the physical robot nearest LS's estimate (LS's is none along the record); s steps one",
+        ));
+    } else if done == 0 {
         lines.push(Line::from("no iteration yet: LS's estimate; s steps one"));
     }
     (title, lines)
