@@ -747,6 +747,9 @@ fn iteration_lines(
         }
         Some(StepperState::Stopped(_)) => "stopped at the cap (max_iter)".into(),
         _ if app.running.contains(&s.method) => "running".into(),
+        _ if s.starts_physical => {
+            "paused: s steps, S runs, x restarts from the physical robot nearest LS".into()
+        }
         _ => "paused: s steps, S runs, x restarts from LS".into(),
     };
     let title = format!(
