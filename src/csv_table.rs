@@ -70,6 +70,53 @@ pub fn read_headerless_table(
     read_table(text, HeaderLine::None, wanted, check_header, numbers)
 }
 
+/// Reads `text` as one number a line (`#` lines and blank ones skipped), sample by sample,
+/// `per_sample` values a sample: the table whose column "p" holds the p-th value (from 1)
+/// of every sample, for the columns `wanted` says. A line of more than one field, a number
+/// that is not finite, or a count that is not whole samples is named.
+pub fn read_sample_major(
+    text: &str,
+    per_sample: usize,
+    wanted: impl Fn(&str) -> bool,
+) -> Result<NumericTable, String> {
+    let text = text.strip_prefix('\u{feff}').unwrap_or(text);
+    let names: Vec<String> = (1..=per_sample).map(|k| k.to_string()).collect();
+    let mut values = Vec::new();
+    let mut line_numbers = Vec::new();
+    for (k, line) in text.lines().enumerate() {
+        let field = line.trim();
+        if field.is_empty() || field.starts_with('#') {
+            continue;
+        }
+        let value = field.parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| {
+            format!("line {}: expected one finite number a line (the file holds one value a line, {per_sample} a sample), found `{}`", k + 1, crate::error::control_escaped(field))
+        })?;
+        if values.len() % per_sample == 0 {
+            line_numbers.push(k + 1);
+        }
+        values.push(value);
+    }
+    if per_sample == 0 || values.len() % per_sample != 0 {
+        return Err(format!(
+            "{} values: not a whole number of samples of {per_sample} values (one value a line, sample by sample)",
+            values.len()
+        ));
+    }
+    let columns = names
+        .iter()
+        .enumerate()
+        .map(|(p, name)| {
+            wanted(name).then(|| values.iter().skip(p).step_by(per_sample).copied().collect())
+        })
+        .collect();
+    Ok(NumericTable {
+        names,
+        columns,
+        line_numbers,
+        delimiter: b',',
+    })
+}
+
 /// Whether a table's first line names its columns.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum HeaderLine {
@@ -235,6 +282,26 @@ fn delimiter_name(delimiter: u8) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn one_value_a_line_is_read_sample_by_sample() {
+        let text = "# q1 q2 q3 per sample\n1\n2\n3\n\n4\n5\n6\n";
+        let mut table = read_sample_major(text, 3, |n| n != "2").unwrap();
+        assert_eq!(table.take("1"), Some(vec![1.0, 4.0]));
+        assert_eq!(table.take("3"), Some(vec![3.0, 6.0]));
+        assert_eq!(table.take("2"), None);
+        assert_eq!(table.line_numbers, [2, 6]);
+        let error = read_sample_major("1\n2\n3\n4\n", 3, |_| true).unwrap_err();
+        assert!(
+            error.starts_with("4 values: not a whole number of samples of 3"),
+            "{error}"
+        );
+        let error = read_sample_major("1\n2,3\n", 2, |_| true).unwrap_err();
+        assert!(
+            error.starts_with("line 2: expected one finite number a line"),
+            "{error}"
+        );
+    }
 
     #[test]
     fn a_headerless_table_names_its_columns_by_position() {

@@ -153,7 +153,8 @@ fn a_motor_side_record_in_the_loggers_own_files_gives_the_joint_side_estimates()
 /// Files without a header (issue 33): the columns given by position from 1, a tab-delimited
 /// file for the positions (a counter column first, the joints out of order) and a
 /// comma-delimited one for the torques, no time: read into the same LS estimates as the
-/// record, bit for bit; `robot describe` says which column is read for which signal.
+/// record, bit for bit; `robot describe` says which column is read for which signal. The
+/// torques one value a line, sample by sample (`values_per_sample`), read the same.
 #[test]
 fn headerless_files_are_read_by_column_position() {
     let dir = tempfile::tempdir().unwrap();
@@ -202,6 +203,37 @@ fn headerless_files_are_read_by_column_position() {
         &[&ls[..], &[described, "log"]].concat(),
     ));
     assert_eq!(direct, logged);
+    // The torques one value a line, sample by sample (a spare channel third in each
+    // sample): the same estimates.
+    let mut one_a_line = String::from("# tau_shoulder, tau_elbow, spare; sample by sample\n");
+    for k in 0..t.len() {
+        one_a_line.push_str(&format!("{:e}\n{:e}\n0\n", tau1[k], tau2[k]));
+    }
+    std::fs::write(log.join("trq.txt"), one_a_line).unwrap();
+    let sample_major = layout("[3, 2]").replace(
+        "file = \"trq.csv\"\ncolumns = [1, 2]",
+        "file = \"trq.txt\"\ncolumns = [1, 2]\nvalues_per_sample = 3",
+    );
+    let sample_major =
+        common::planar_variant(dir.path(), "one.toml", &[("[defaults]", &sample_major)]);
+    let one = estimates(&common::idim_ok_in(
+        dir.path(),
+        &[&ls[..], &[sample_major.to_str().unwrap(), "log"]].concat(),
+    ));
+    assert_eq!(direct, one);
+    let text = common::idim_ok_in(
+        dir.path(),
+        &[
+            "robot",
+            "describe",
+            "--robot",
+            sample_major.to_str().unwrap(),
+        ],
+    );
+    assert!(
+        text.contains("  trq.txt: tau_shoulder ← value 1 of each 3 (one a line)"),
+        "{text}"
+    );
     // A position beyond the file's fields, a name beside positions in one file, position 0.
     for (q, expected) in [
         (

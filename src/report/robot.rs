@@ -234,10 +234,10 @@ fn record_layout_text(out: &mut String, robot: &RobotDescription) {
             .iter()
             .filter(|c| c.file.as_deref() == file)
             .map(|c| {
-                let column = if c.by_position {
-                    format!("column {}", c.column)
-                } else {
-                    c.column.clone()
+                let column = match (c.per_sample, c.by_position) {
+                    (Some(k), _) => format!("value {} of each {k} (one a line)", c.column),
+                    (None, true) => format!("column {}", c.column),
+                    (None, false) => c.column.clone(),
                 };
                 match c.scale {
                     1.0 => format!("{} ← {column}", c.name),

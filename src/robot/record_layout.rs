@@ -40,6 +40,9 @@ pub(crate) struct RawSignal {
     file: Option<String>,
     columns: Vec<RawColumn>,
     scale: Option<RawScale>,
+    /// The file holds one value a line, sample by sample, this many a sample; `columns`
+    /// are then positions within a sample.
+    values_per_sample: Option<i64>,
 }
 
 /// The time column as the description gives it.
@@ -103,6 +106,9 @@ pub struct ColumnSource {
     /// no header.
     pub column: String,
     pub by_position: bool,
+    /// Some(K) when the file holds one value a line, K a sample (the column is then the
+    /// position within a sample).
+    pub per_sample: Option<usize>,
     /// What its values are multiplied by.
     pub scale: f64,
 }
@@ -134,6 +140,7 @@ impl RawLayout {
                 file: t.file.clone(),
                 column,
                 by_position,
+                per_sample: None,
                 scale,
             });
         }
@@ -178,24 +185,46 @@ fn signal_columns(
     for s in &scales {
         check_scale(&format!("{section} scale"), *s)?;
     }
+    let per_sample = values_per_sample(&section, raw)?;
     joints
         .iter()
         .zip(&raw.columns)
         .zip(scales)
         .map(|((joint, column), scale)| {
             let (column, by_position) = column.checked(&format!("{section} columns"))?;
+            if let Some(k) = per_sample {
+                let within = by_position && column.parse::<usize>().is_ok_and(|p| p <= k);
+                if !within {
+                    return Err(format!(
+                        "{section} columns: with values_per_sample = {k}, expected positions from 1 to {k} within a sample, found {column}"
+                    ));
+                }
+            }
             Ok(ColumnSource {
                 name: format!("{signal}_{joint}"),
                 file: raw.file.clone(),
                 column,
                 by_position,
+                per_sample,
                 scale,
             })
         })
         .collect()
 }
 
-/// Every column of one file by name, or every one by position: a file has a header or not.
+/// A signal's `values_per_sample`, checked: at least 1 (and at most a million).
+fn values_per_sample(section: &str, raw: &RawSignal) -> Result<Option<usize>, String> {
+    match raw.values_per_sample {
+        None => Ok(None),
+        Some(k) if (1..=1_000_000).contains(&k) => Ok(Some(k as usize)),
+        Some(k) => Err(format!(
+            "{section} values_per_sample: expected the number of values a sample holds (1 or more), found {k}"
+        )),
+    }
+}
+
+/// Every column of one file by name, or every one by position (a file has a header or
+/// not), and all with the same `values_per_sample`.
 fn check_one_kind_a_file(columns: &[ColumnSource]) -> Result<(), String> {
     for (i, c) in columns.iter().enumerate() {
         if let Some(other) = columns[..i]
@@ -216,6 +245,24 @@ fn check_one_kind_a_file(columns: &[ColumnSource]) -> Result<(), String> {
                 named.column,
                 placed.name,
                 placed.column
+            ));
+        }
+    }
+    for (i, c) in columns.iter().enumerate() {
+        if let Some(other) = columns[..i]
+            .iter()
+            .find(|o| o.file == c.file && o.per_sample != c.per_sample)
+        {
+            let per = |k: Option<usize>| k.map_or("none".to_string(), |k| k.to_string());
+            return Err(format!(
+                "{}: {} and {} read it with values_per_sample {} and {}: a file holds one layout",
+                c.file
+                    .as_deref()
+                    .map_or("the data file".to_string(), |f| format!("file {f:?}")),
+                other.name,
+                c.name,
+                per(other.per_sample),
+                per(c.per_sample)
             ));
         }
     }
@@ -343,7 +390,9 @@ fn read_columns(path: &Path, sources: &[&ColumnSource]) -> Result<crate::csv_tab
     };
     let is_wanted = |name: &str| wanted.contains(&name);
     let finite = crate::csv_table::Numbers::Finite;
-    if by_position {
+    if let Some(k) = sources.first().and_then(|s| s.per_sample) {
+        crate::csv_table::read_sample_major(&text, k, is_wanted)
+    } else if by_position {
         crate::csv_table::read_headerless_table(&text, is_wanted, check, finite)
     } else {
         crate::csv_table::read_numeric_table(&text, is_wanted, check, finite)
