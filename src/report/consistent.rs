@@ -110,13 +110,14 @@ pub(crate) fn consistent_report<'a>(
 /// parameters `standard` laid out as the model lays them.
 fn links<'a>(robot: &'a RobotDescription, standard: &[f64]) -> Vec<ConsistentLink<'a>> {
     let model = &robot.model;
-    let mut at = 0;
+    let offsets = model.parameter_offsets();
     model
         .chain
         .joints
         .iter()
         .enumerate()
         .map(|(j, joint)| {
+            let at = offsets[j];
             let body: [f64; 10] = standard[at..at + 10]
                 .try_into()
                 .expect("a body has ten parameters");
@@ -127,7 +128,6 @@ fn links<'a>(robot: &'a RobotDescription, standard: &[f64]) -> Vec<ConsistentLin
                 .enumerate()
                 .map(|(k, c)| (c.name.clone(), standard[at + 10 + k]))
                 .collect();
-            at += 10 + columns.len();
             ConsistentLink {
                 joint: &joint.name,
                 mass,

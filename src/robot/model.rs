@@ -156,8 +156,9 @@ impl RobotModel {
         self.own_columns(j).len()
     }
 
-    /// Where joint j's parameters start.
-    fn offsets(&self) -> Vec<usize> {
+    /// Where each joint's parameters start (its body's ten, then its terms' columns), and
+    /// one past the last joint's.
+    pub fn parameter_offsets(&self) -> Vec<usize> {
         let mut offsets = Vec::with_capacity(self.chain.dof() + 1);
         let mut at = 0;
         for j in 0..self.chain.dof() {
@@ -169,7 +170,10 @@ impl RobotModel {
     }
 
     pub fn parameter_count(&self) -> usize {
-        *self.offsets().last().expect("one offset more than joints")
+        *self
+            .parameter_offsets()
+            .last()
+            .expect("one offset more than joints")
     }
 
     /// `<param>.<joint>` for every parameter, in order.

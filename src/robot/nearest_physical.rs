@@ -65,18 +65,19 @@ pub struct NearestPhysical {
 
 /// The joints' blocks of `model`'s standard parameters, in its order.
 pub fn joint_blocks(model: &RobotModel) -> Vec<JointBlock> {
-    let mut at = 0;
-    (0..model.chain.dof())
-        .map(|j| {
-            let body = at;
-            let terms = model
+    model
+        .parameter_offsets()
+        .iter()
+        .take(model.chain.dof())
+        .enumerate()
+        .map(|(j, &body)| JointBlock {
+            body,
+            terms: model
                 .joint_columns(j)
                 .iter()
                 .enumerate()
                 .map(|(k, c)| (body + 10 + k, c.sign))
-                .collect::<Vec<_>>();
-            at += 10 + terms.len();
-            JointBlock { body, terms }
+                .collect(),
         })
         .collect()
 }

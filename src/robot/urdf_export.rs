@@ -23,8 +23,9 @@ pub fn urdf_with_standard(
     standard: &[f64],
 ) -> Result<String, String> {
     let mut robot = urdf_rs::read_from_string(text).map_err(|e| e.to_string())?;
-    let mut at = 0;
+    let offsets = model.parameter_offsets();
     for (j, joint) in model.chain.joints.iter().enumerate() {
+        let at = offsets[j];
         let body: [f64; 10] = standard[at..at + 10]
             .try_into()
             .expect("a body has ten parameters");
@@ -36,7 +37,6 @@ pub fn urdf_with_standard(
                 .map(|k| standard[at + 10 + k])
         };
         let (damping, friction) = (term("Fv"), term("Fc"));
-        at += 10 + columns.len();
         let urdf_joint = robot
             .joints
             .iter_mut()
