@@ -50,7 +50,7 @@ pub fn consistent_ls(
     }
     let blocks = regression_blocks(model, base, data, settings)?;
     let standard = distance.nearest.standard.clone();
-    let base_values = distance.nearest.base.clone();
+    let base_values = base.values(&standard);
     Ok(ConsistentEstimate {
         joint_unexplained: unexplained_shares(&blocks, &base_values),
         ls_joint_unexplained: unexplained_shares(&blocks, &ls.theta),

@@ -53,10 +53,9 @@ pub struct WhitenedProblem {
 /// The nearest physical robot and how far it is.
 #[derive(Debug, Clone, PartialEq)]
 pub struct NearestPhysical {
-    /// Its standard parameters, in the model's order.
+    /// Its standard parameters, in the model's order (its base parameters are
+    /// [`BaseParameters::values`] of them).
     pub standard: Vec<f64>,
-    /// Its base parameters.
-    pub base: Vec<f64>,
     /// √((Kφ − β̂)ᵀ C⁻¹ (Kφ − β̂)): the estimate's distance to it in its σ.
     pub sigmas: f64,
     pub iterations: usize,
@@ -100,14 +99,10 @@ pub fn whitened(k: &DMatrix<f64>, beta: &[f64], covariance: &DMatrix<f64>) -> Wh
     match covariance.clone().cholesky() {
         Some(chol) => {
             let l = chol.l();
-            let solve = |b: &DMatrix<f64>| {
-                l.solve_lower_triangular(b)
-                    .expect("a Cholesky factor has a positive diagonal")
-            };
-            let c = solve(&DMatrix::from_column_slice(beta.len(), 1, beta.as_slice()));
+            let diagonal = "a Cholesky factor has a positive diagonal";
             WhitenedProblem {
-                m: solve(k),
-                c: c.column(0).into_owned(),
+                m: l.solve_lower_triangular(k).expect(diagonal),
+                c: l.solve_lower_triangular(&beta).expect(diagonal),
             }
         }
         None => {
@@ -184,7 +179,6 @@ pub fn nearest_physical(
     }
     let r = &problem.m * DVector::from_column_slice(&phi) - &problem.c;
     NearestPhysical {
-        base: Vec::new(),
         sigmas: r.norm(),
         iterations,
         converged,
@@ -443,29 +437,71 @@ pub struct PhysicalDistance {
     pub without_joint: Vec<f64>,
 }
 
+/// What the search for an estimate works on: the whitened estimate, the joints' blocks and
+/// the URDF's standard parameters (the tie-break).
+struct EstimateSearch {
+    problem: WhitenedProblem,
+    blocks: Vec<JointBlock>,
+    prior: Vec<f64>,
+}
+
+impl EstimateSearch {
+    /// The search for `estimate` of `model`'s base parameters `base`; None when the
+    /// estimate or its covariance holds a number that is not finite.
+    fn of(model: &RobotModel, base: &BaseParameters, estimate: &RobotEstimate) -> Option<Self> {
+        let covariance = DMatrix::from_row_iterator(
+            estimate.covariance_matrix.len(),
+            estimate.covariance_matrix.len(),
+            estimate.covariance_matrix.iter().flatten().copied(),
+        );
+        let finite = estimate
+            .theta
+            .iter()
+            .chain(covariance.iter())
+            .all(|v| v.is_finite());
+        finite.then(|| EstimateSearch {
+            problem: whitened(&base_map(base), &estimate.theta, &covariance),
+            blocks: joint_blocks(model),
+            prior: model.urdf_parameters(),
+        })
+    }
+
+    /// The nearest physical robot, from the URDF's bodies moved onto the estimate's base
+    /// values `theta`.
+    fn nearest(&self, base: &BaseParameters, theta: &[f64]) -> NearestPhysical {
+        let start = start_on_estimate(base, &self.prior, theta);
+        nearest_physical(&self.problem, &self.blocks, (&start, &self.prior), None)
+    }
+
+    /// The distance from `nearest` with joint `j`'s link and terms unconstrained.
+    fn without_joint(&self, nearest: &NearestPhysical, j: usize) -> f64 {
+        let from = (&nearest.standard[..], &self.prior[..]);
+        nearest_physical(&self.problem, &self.blocks, from, Some(j)).sigmas
+    }
+}
+
 /// The physical robot nearest `estimate` of `model`'s base parameters `base`, from the
-/// URDF's bodies.
+/// URDF's bodies (None when the estimate holds a number that is not finite): the search
+/// alone, for a start (the joints' shares of [`physical_distance`] not asked).
+pub fn nearest_physical_robot(
+    model: &RobotModel,
+    base: &BaseParameters,
+    estimate: &RobotEstimate,
+) -> Option<NearestPhysical> {
+    Some(EstimateSearch::of(model, base, estimate)?.nearest(base, &estimate.theta))
+}
+
+/// The physical robot nearest `estimate` of `model`'s base parameters `base`, from the
+/// URDF's bodies, and when it is over 3 σ away, the distance left with each joint free.
 pub fn physical_distance(
     model: &RobotModel,
     base: &BaseParameters,
     estimate: &RobotEstimate,
 ) -> PhysicalDistance {
-    let k = base_map(base);
-    let covariance = DMatrix::from_row_iterator(
-        estimate.covariance_matrix.len(),
-        estimate.covariance_matrix.len(),
-        estimate.covariance_matrix.iter().flatten().copied(),
-    );
-    let finite = estimate
-        .theta
-        .iter()
-        .chain(covariance.iter())
-        .all(|v| v.is_finite());
-    if !finite {
+    let Some(search) = EstimateSearch::of(model, base, estimate) else {
         return PhysicalDistance {
             nearest: NearestPhysical {
                 standard: Vec::new(),
-                base: Vec::new(),
                 sigmas: f64::NAN,
                 iterations: 0,
                 converged: false,
@@ -474,23 +510,16 @@ pub fn physical_distance(
             joint_dimensions: Vec::new(),
             without_joint: Vec::new(),
         };
-    }
-    let problem = whitened(&k, &estimate.theta, &covariance);
-    let blocks = joint_blocks(model);
-    let prior = model.urdf_parameters();
-    let start = start_on_estimate(base, &prior, &estimate.theta);
-    let mut nearest = nearest_physical(&problem, &blocks, (&start, &prior), None);
-    nearest.base = base.values(&nearest.standard);
+    };
+    let nearest = search.nearest(base, &estimate.theta);
     let without_joint = if nearest.sigmas > super::verdict::AGREEMENT_SIGMAS {
-        (0..blocks.len())
-            .map(|j| {
-                nearest_physical(&problem, &blocks, (&nearest.standard, &prior), Some(j)).sigmas
-            })
+        (0..search.blocks.len())
+            .map(|j| search.without_joint(&nearest, j))
             .collect()
     } else {
         Vec::new()
     };
-    let joint_dimensions: Vec<usize> = blocks.iter().map(block_dimensions).collect();
+    let joint_dimensions: Vec<usize> = search.blocks.iter().map(block_dimensions).collect();
     PhysicalDistance {
         nearest,
         dimensions: joint_dimensions.iter().sum(),

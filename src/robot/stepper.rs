@@ -75,12 +75,8 @@ fn physical_start(p: &RobotProblem<'_>, ls: &RobotEstimate) -> Vec<f64> {
     if ls.non_physical_postures.is_empty() {
         return ls.theta.clone();
     }
-    let nearest = super::nearest_physical::physical_distance(&p.robot.model, p.base, ls).nearest;
-    if nearest.base.is_empty() {
-        ls.theta.clone()
-    } else {
-        nearest.base
-    }
+    super::nearest_physical::nearest_physical_robot(&p.robot.model, p.base, ls)
+        .map_or_else(|| ls.theta.clone(), |n| p.base.values(&n.standard))
 }
 
 /// Where a stepped method is.
