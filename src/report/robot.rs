@@ -640,12 +640,17 @@ fn estimate_report<'a>(
     robot: &'a RobotDescription,
     base: &'a BaseParameters,
     results: &[RobotResult<'a>],
+    consistent: ConsistentOfLs<'a>,
 ) -> EstimateReport<'a> {
     let candidates = candidates_of(robot, results);
     let verdict = verdict_of(&candidates);
+    // LS's distance is the consistent estimate's own search when one was asked.
     let physical: Vec<PhysicalDistance> = results
         .par_iter()
-        .map(|r| physical_distance(&robot.model, base, r.estimate))
+        .map(|r| match consistent {
+            Some((ls, c)) if std::ptr::eq(r.estimate, ls) => c.distance.clone(),
+            _ => physical_distance(&robot.model, base, r.estimate),
+        })
         .collect();
     let reported = verdict
         .as_ref()
@@ -675,7 +680,7 @@ fn estimate_report<'a>(
             worst_determined: &r.estimate.tangled,
         }),
         base_parameters: definitions(robot, base, reported),
-        consistent: None,
+        consistent: consistent.map(|(ls, c)| super::consistent::consistent_report(robot, ls, c)),
         results: results
             .iter()
             .zip(&physical)
@@ -727,8 +732,7 @@ pub fn estimate_json(
 ) -> String {
     let report = EstimateReport {
         filters_from_motion: band,
-        consistent: consistent.map(|(ls, c)| super::consistent::consistent_report(robot, ls, c)),
-        ..estimate_report(data, robot, base, results)
+        ..estimate_report(data, robot, base, results, consistent)
     };
     super::pretty_json(&report)
 }
@@ -771,7 +775,7 @@ pub fn estimate_table(
     results: &[RobotResult<'_>],
     consistent: ConsistentOfLs<'_>,
 ) -> String {
-    let r = estimate_report(data, robot, base, results);
+    let r = estimate_report(data, robot, base, results, consistent);
     let mut out = String::new();
 
     let methods: Vec<String> = r.results.iter().map(|m| m.method.to_uppercase()).collect();
@@ -823,9 +827,8 @@ pub fn estimate_table(
     for m in &r.results {
         write_method_fit(&mut out, m);
     }
-    if let Some((ls, c)) = consistent {
-        let report = super::consistent::consistent_report(robot, ls, c);
-        super::consistent::write_consistent(&mut out, &report);
+    if let Some(report) = &r.consistent {
+        super::consistent::write_consistent(&mut out, report);
     }
     with_band_line(out, band)
 }
