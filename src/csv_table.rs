@@ -79,6 +79,11 @@ pub fn read_sample_major(
     per_sample: usize,
     wanted: impl Fn(&str) -> bool,
 ) -> Result<NumericTable, String> {
+    if per_sample == 0 {
+        return Err(
+            "0 values a sample: expected 1 or more (one value a line, sample by sample)".into(),
+        );
+    }
     let text = text.strip_prefix('\u{feff}').unwrap_or(text);
     let names: Vec<String> = (1..=per_sample).map(|k| k.to_string()).collect();
     let mut values = Vec::new();
@@ -96,7 +101,7 @@ pub fn read_sample_major(
         }
         values.push(value);
     }
-    if per_sample == 0 || values.len() % per_sample != 0 {
+    if values.len() % per_sample != 0 {
         return Err(format!(
             "{} values: not a whole number of samples of {per_sample} values (one value a line, sample by sample)",
             values.len()
@@ -296,6 +301,8 @@ mod tests {
             error.starts_with("4 values: not a whole number of samples of 3"),
             "{error}"
         );
+        let error = read_sample_major("1\n", 0, |_| true).unwrap_err();
+        assert!(error.starts_with("0 values a sample"), "{error}");
         let error = read_sample_major("1\n2,3\n", 2, |_| true).unwrap_err();
         assert!(
             error.starts_with("line 2: expected one finite number a line"),
