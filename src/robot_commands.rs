@@ -165,7 +165,7 @@ pub fn identify(args: &IdentifyArgs, robot_path: &Path) -> Result<()> {
         })
         .transpose()?;
     if let (Some(out), Some(c)) = (&args.export_urdf, &consistent) {
-        export_urdf(&robot, c, out)?;
+        export_urdf(&robot, c, out, &[&args.data, robot_path])?;
     }
     let name = args.data.display().to_string();
     let consistent = consistent.as_ref().map(|c| (&runs.ls, c));
@@ -174,17 +174,26 @@ pub fn identify(args: &IdentifyArgs, robot_path: &Path) -> Result<()> {
     fail_on(&args.data, &runs.failures)
 }
 
-/// Writes `robot`'s URDF with the consistent estimate's links and friction to `out`.
+/// Writes `robot`'s URDF with the consistent estimate's links and friction to `out`, as
+/// every output is written: atomically, and never over one of the run's `inputs` (its
+/// URDF among them).
 fn export_urdf(
     robot: &RobotDescription,
     consistent: &ConsistentEstimate,
     out: &Path,
+    inputs: &[&Path],
 ) -> Result<()> {
     let text = std::fs::read_to_string(&robot.urdf)
         .with_context(|| format!("{}: cannot read the URDF", robot.urdf.display()))?;
     let written = urdf_with_standard(&text, &robot.model, &consistent.standard)
         .map_err(|e| anyhow!("{}: {e}", robot.urdf.display()))?;
-    std::fs::write(out, written).with_context(|| format!("{}: cannot write", out.display()))
+    let inputs: Vec<&Path> = inputs
+        .iter()
+        .copied()
+        .chain([robot.urdf.as_path()])
+        .collect();
+    idim::output::write_output(out, written.as_bytes(), &inputs)
+        .with_context(|| format!("{}: cannot write the URDF", out.display()))
 }
 
 /// `idim identify A B … --robot FILE`: LS on the records' rows stacked, each record

@@ -168,3 +168,37 @@ fn the_consistent_estimate_takes_one_record() {
         "{error}"
     );
 }
+
+/// `--export-urdf` onto one of the run's inputs (the URDF it read, under another name) is
+/// refused and leaves it as it was; every other output of idim already was.
+#[test]
+fn the_exported_urdf_never_overwrites_an_input() {
+    let dir = tempfile::tempdir().unwrap();
+    for file in ["planar_2r.toml", "planar_2r.urdf"] {
+        std::fs::copy(
+            repo_file(&format!("data/robots/{file}")),
+            dir.path().join(file),
+        )
+        .unwrap();
+    }
+    let urdf = std::fs::read_to_string(dir.path().join("planar_2r.urdf")).unwrap();
+    let data = repo_file("data/robots/independent/planar_train.mat");
+    let error = common::idim_fails(
+        dir.path(),
+        &[
+            "identify",
+            data.to_str().unwrap(),
+            "--robot",
+            "planar_2r.toml",
+            "--method",
+            "ls",
+            "--export-urdf",
+            "./planar_2r.urdf",
+        ],
+    );
+    assert!(error.contains("planar_2r.urdf"), "{error}");
+    assert_eq!(
+        std::fs::read_to_string(dir.path().join("planar_2r.urdf")).unwrap(),
+        urdf
+    );
+}
