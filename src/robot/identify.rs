@@ -10,11 +10,10 @@
 //! again, so that a joint with a noisier effort does not weigh as much as a clean one.
 
 use nalgebra::{DMatrix, DVector};
-use rayon::prelude::*;
 
+use super::base_columns::BaseColumns;
 use super::base_parameters::BaseParameters;
 use super::data::RobotData;
-use super::dynamics::DynamicsScratch;
 use super::model::RobotModel;
 use crate::derivatives::differentiate;
 use crate::diagnostics::{WhitenessSettings, whiteness};
@@ -450,12 +449,11 @@ pub(crate) fn blocks_of_motion(
         });
     }
     let decimators = settings.decimators(dof)?;
-    let columns = base_columns(model, base, motion);
+    let columns = BaseColumns::of_motion(model, base, motion);
     (0..dof)
         .map(|j| {
             joint_rows(
-                &data.tau[j],
-                &columns[j],
+                (&data.tau[j], &columns, j),
                 (&motion[j][0], &motion[j][1]),
                 &coupled_motor_speeds(model, motion, j),
                 settings,
@@ -587,123 +585,16 @@ pub(crate) fn filtered_motion(
         .collect()
 }
 
-/// The base regressor's columns at every sample, per joint: `[joint][column][sample]`.
-/// The samples are cut in chunks, every core filling its chunks' part of each column in
-/// place; a column a joint's row cannot reach (a body the joint does not carry, another
-/// joint's term) is left as allocated, zero, and never touched.
-pub(crate) fn base_columns(
-    model: &RobotModel,
-    base: &BaseParameters,
-    motion: &[[Vec<f64>; 3]],
-) -> Vec<Vec<Vec<f64>>> {
-    const CHUNK: usize = 1024;
-    let n = model.chain.dof();
-    let samples = motion[0][0].len();
-    let reached = reached_columns(model, base);
-    let mut columns: Vec<Vec<Vec<f64>>> = (0..n)
-        .map(|_| (0..base.rank()).map(|_| vec![0.0; samples]).collect())
-        .collect();
-    let chunks = samples.div_ceil(CHUNK);
-    // parts[chunk][joint][i]: the chunk's slice of the joint's i-th reached column.
-    let mut parts: Vec<Vec<Vec<&mut [f64]>>> = (0..chunks)
-        .map(|_| (0..n).map(|_| Vec::new()).collect())
-        .collect();
-    for (j, joint) in columns.iter_mut().enumerate() {
-        for (c, column) in joint.iter_mut().enumerate() {
-            if !reached[j].contains(&c) {
-                continue;
-            }
-            for (chunk, slice) in column.chunks_mut(CHUNK).enumerate() {
-                parts[chunk][j].push(slice);
-            }
-        }
-    }
-    parts
-        .into_par_iter()
-        .enumerate()
-        .for_each(|(chunk, mut part)| {
-            fill_base_columns(model, base, &reached, motion, chunk * CHUNK, &mut part);
-        });
-    columns
-}
-
-/// For each joint, the base columns its row of the regressor can be non-zero in: those
-/// whose leading parameter is of a body the joint carries, or one of the joint's terms (or
-/// of a motor's that turns with the joint).
-fn reached_columns(model: &RobotModel, base: &BaseParameters) -> Vec<Vec<usize>> {
-    let chain = &model.chain;
-    let layout = model.layout();
-    let carries = |j: usize, mut b: usize| loop {
-        if b == j {
-            return true;
-        }
-        match chain.joints[b].parent {
-            Some(p) => b = p,
-            None => return false,
-        }
-    };
-    (0..chain.dof())
-        .map(|j| {
-            base.parameters
-                .iter()
-                .enumerate()
-                .filter(|(_, p)| {
-                    let (owner, is_body) = layout.owner(p.leading);
-                    if is_body {
-                        carries(j, owner)
-                    } else {
-                        layout.term_reaches(p.leading, j)
-                    }
-                })
-                .map(|(c, _)| c)
-                .collect()
-        })
-        .collect()
-}
-
-/// The reached base columns at the samples from `start`, into `part[joint][i]` (the
-/// joint's i-th reached column's slice).
-fn fill_base_columns(
-    model: &RobotModel,
-    base: &BaseParameters,
-    reached: &[Vec<usize>],
-    motion: &[[Vec<f64>; 3]],
-    start: usize,
-    part: &mut [Vec<&mut [f64]>],
-) {
-    let n = model.chain.dof();
-    let (mut q, mut qd, mut qdd) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-    let layout = model.layout();
-    let mut scratch = DynamicsScratch::new(&model.chain);
-    let mut full = DMatrix::zeros(n, layout.count());
-    let len = part.iter().flatten().map(|s| s.len()).next().unwrap_or(0);
-    for i in 0..len {
-        let k = start + i;
-        for (j, m) in motion.iter().enumerate() {
-            (q[j], qd[j], qdd[j]) = (m[0][k], m[1][k], m[2][k]);
-        }
-        model.regressor_into(&layout, &mut scratch, (&q, &qd, &qdd), &mut full);
-        for (j, slices) in part.iter_mut().enumerate() {
-            for (slice, &c) in slices.iter_mut().zip(&reached[j]) {
-                slice[i] = full[(j, base.parameters[c].leading)];
-            }
-        }
-    }
-}
-
 /// A joint's decimated effort and base-regressor row, its slow rows left out.
-pub(crate) fn joint_rows(
-    tau: &[f64],
-    columns: &[Vec<f64>],
+fn joint_rows(
+    (tau, columns, j): (&[f64], &BaseColumns, usize),
     (position, velocity): (&[f64], &[f64]),
     motor_speeds: &[Vec<f64>],
     settings: &RobotSettings,
     decimator: &Decimator,
 ) -> Result<JointRows> {
     let b = settings.border;
-    let mut series: Vec<&[f64]> = vec![trim(tau, b, b)];
-    series.extend(columns.iter().map(|c| trim(c, b, b)));
-    let decimated = decimator.apply_columns(&series)?;
+    let decimated = columns.decimated(j, &[tau], b, decimator)?;
     let speed = decimator.subsample(trim(velocity, b, b));
     let at = decimator.subsample(trim(position, b, b));
     // A row is kept where the joint, and every coupled motor turning with it, moves at

@@ -11,18 +11,19 @@
 
 use nalgebra::{DMatrix, DVector};
 
+use super::base_columns::BaseColumns;
 use super::base_parameters::BaseParameters;
 use super::data::RobotData;
 use super::description::RobotDescription;
 use super::identify::{
-    Fit, JointRows, RobotSettings, base_columns, lag_window_fit, least_squares, stacked, window,
+    Fit, JointRows, RobotSettings, lag_window_fit, least_squares, stacked, window,
 };
 use super::plant::{DEFAULT_SMOOTH_SIGN, INSTRUMENT_INERTIA_FLOOR, RobotPlant};
 use super::simulate::{Stepping, simulate_robot};
 use crate::error::{Error, Result};
 use crate::estimation::{ArModel, prefilter};
 use crate::estimation::{aligned_derivatives, aligned_position};
-use crate::signal::{Decimator, trim};
+use crate::signal::Decimator;
 use crate::smoothing::SlopeAlignment;
 use crate::synthetic::Noise;
 
@@ -143,13 +144,9 @@ impl<'a> InstrumentLoop<'a> {
             })
             .collect();
         let b = self.settings.border;
-        let columns = base_columns(&self.robot.model, self.base, &motion)
-            .iter()
-            .zip(&self.decimators)
-            .map(|(joint, decimator)| {
-                let series: Vec<&[f64]> = joint.iter().map(|c| trim(c, b, b)).collect();
-                decimator.apply_columns(&series)
-            })
+        let all = BaseColumns::of_motion(&self.robot.model, self.base, &motion);
+        let columns = (self.decimators.iter().enumerate())
+            .map(|(j, decimator)| all.decimated(j, &[], b, decimator))
             .collect::<Result<_>>()?;
         Ok(SimulatedColumns {
             theta: theta.to_vec(),

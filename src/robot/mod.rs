@@ -10,6 +10,7 @@
 
 pub mod automated;
 pub mod band;
+mod base_columns;
 pub mod base_parameters;
 pub mod chain;
 pub mod compare;
