@@ -22,6 +22,10 @@ pub fn control_escaped(text: &str) -> String {
 /// Everything that can go wrong in the core.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
+    /// Work abandoned because its caller no longer wants it (the interface's run that a
+    /// newer tuning superseded); never the answer to a request that still stands.
+    #[error("abandoned: a newer request superseded it")]
+    Abandoned,
     /// A data file could not be opened or read.
     /// (The I/O error is part of the message, not a source, so it is said once.)
     #[error("{path}: cannot read the file: {cause}")]

@@ -391,6 +391,7 @@ fn a_stepped_aiv_is_the_batch_aiv() {
         settings: &settings,
         iteration: &iteration,
         noise: &noise_settings,
+        abandon: None,
     };
     let batch =
         identify_robot_aiv(&robot, &base, &data, &settings, &iteration, &noise_settings).unwrap();
@@ -631,6 +632,7 @@ fn didims_model_efforts_are_the_simulated_ones() {
         settings: &settings,
         iteration: &iteration,
         noise: &noise_settings,
+        abandon: None,
     };
     let misfit = |method: Method| {
         let stepper = RobotStepper::start(method, problem)

@@ -19,7 +19,9 @@ use idim::robot::simulate::{Stepping, simulate_experiment};
 use idim::robot::stepper::StepperState;
 use idim::tui::robot::app::RobotApp;
 use idim::tui::robot::app::RobotKnob;
-use idim::tui::robot::engine::{RobotCommand, RobotEngine, RobotInputs};
+use idim::tui::robot::engine::{
+    RobotCommand, RobotEngine, RobotInputs, RobotJob, RobotReply, RobotWorker,
+};
 use idim::tui::robot::{RobotHeadless, RobotTuiOptions, launch, view};
 use ratatui::Terminal;
 use ratatui::backend::TestBackend;
@@ -250,6 +252,7 @@ fn a_key_storm_ends_on_the_batch_numbers() {
     let tuned = robot_path.with_file_name("planar_2r.tuned.toml");
     let tuned_before = tuned.exists();
     let mut rng = Lcg(7);
+    let mut pending: Vec<RobotJob> = Vec::new();
     for _ in 0..150 {
         let k = keys[rng.next(keys.len())];
         queue.extend(app.key(idim::tui::action::parse_key(k).unwrap()));
@@ -283,7 +286,25 @@ fn a_key_storm_ends_on_the_batch_numbers() {
                 app.receive(reply);
             }
         }
+        // The live interface's way too: pieces launched, run and taken back in any order,
+        // some after a newer tuning or a step of their method gave them up.
+        if rng.next(4) == 0 {
+            pending.extend(engine.launch());
+        }
+        if !pending.is_empty() && rng.next(2) == 0 {
+            let job = pending.remove(rng.next(pending.len()));
+            let number = job.job;
+            if let Some(reply) = engine.finished(number, job.run()) {
+                app.receive(reply);
+            }
+        }
         assert!(!app.quit);
+    }
+    for job in pending {
+        let number = job.job;
+        if let Some(reply) = engine.finished(number, job.run()) {
+            app.receive(reply);
+        }
     }
     assert_eq!(
         tuned.exists(),
@@ -338,6 +359,65 @@ fn a_key_storm_ends_on_the_batch_numbers() {
     ] {
         let shown = &app.method_snapshot(method).unwrap().estimate.theta;
         assert_eq!(shown, theta, "{method:?}");
+    }
+}
+
+/// The live interface's worker runs every running method's piece on a thread of its own:
+/// a knob turned while the first tuning runs gives that run up (no answer of it comes
+/// after the new tuning's first), and the worker ends on exactly the numbers the engine
+/// settles on with the methods taking turns.
+#[test]
+fn the_worker_gives_up_a_superseded_run_and_ends_on_the_settled_numbers() {
+    let dir = tempfile::tempdir().unwrap();
+    let (data_path, robot_path) = planar_data(dir.path());
+    let (mut app, inputs): (RobotApp, RobotInputs) =
+        launch(&options(&data_path, &robot_path)).unwrap();
+    let worker = RobotWorker::start(inputs.clone());
+    worker.send(app.start());
+    let wait = std::time::Duration::from_secs(120);
+    // The first tuning's LS, then its methods running.
+    let first = worker.replies.recv_timeout(wait).unwrap();
+    app.receive(first);
+    let turned = app.key(key('l'));
+    let RobotCommand::Recompute { generation, .. } = turned[0].clone() else {
+        panic!("l recomputes: {turned:?}")
+    };
+    worker.send(turned.clone());
+    let mut answered = false;
+    let last = loop {
+        let reply = worker.replies.recv_timeout(wait).unwrap();
+        app.receive(reply.clone());
+        let RobotReply::Snapshot {
+            generation: g,
+            snapshot,
+            running,
+        } = reply
+        else {
+            panic!("no method fails here: {reply:?}")
+        };
+        assert!(
+            !(answered && g < generation),
+            "an answer of the superseded tuning came after the new one's"
+        );
+        answered |= g == generation;
+        if g == generation && running.is_empty() {
+            break snapshot;
+        }
+    };
+    let mut engine = RobotEngine::new(inputs);
+    let settled = turned
+        .into_iter()
+        .flat_map(|command| engine.settle(command))
+        .last()
+        .unwrap();
+    let RobotReply::Snapshot { snapshot, .. } = settled else {
+        panic!("{settled:?}")
+    };
+    assert_eq!(last.methods.len(), EVERY.len());
+    for (live, settled) in last.methods.iter().zip(&snapshot.methods) {
+        assert_eq!(live.method, settled.method);
+        assert_eq!(live.history, settled.history, "{:?}", live.method);
+        assert_eq!(live.estimate, settled.estimate, "{:?}", live.method);
     }
 }
 

@@ -63,6 +63,7 @@ pub fn identify_robot_aiv(
         settings,
         iteration,
         noise,
+        abandon: None,
     };
     let stepper = stepped_to_stop(Method::Aiv, problem)?;
     Ok(RobotAivRun {

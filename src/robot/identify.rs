@@ -10,6 +10,7 @@
 //! again, so that a joint with a noisier effort does not weigh as much as a clean one.
 
 use nalgebra::{DMatrix, DVector};
+use rayon::prelude::*;
 
 use super::base_columns::BaseColumns;
 use super::base_parameters::BaseParameters;
@@ -451,6 +452,7 @@ pub(crate) fn blocks_of_motion(
     let decimators = settings.decimators(dof)?;
     let columns = BaseColumns::of_motion(model, base, motion);
     (0..dof)
+        .into_par_iter()
         .map(|j| {
             joint_rows(
                 (&data.tau[j], &columns, j),

@@ -145,6 +145,7 @@ fn problem<'a>(
         settings,
         iteration,
         noise: &NOISE,
+        abandon: None,
     }
 }
 

@@ -9,7 +9,10 @@
 //! and the same motion. Each joint's rows keep the weight 1/σⱼ of the LS fit, and the rows
 //! the low-speed cut left in the data's regressor are the instruments' rows too.
 
+use std::sync::atomic::AtomicBool;
+
 use nalgebra::{DMatrix, DVector};
+use rayon::prelude::*;
 
 use super::base_columns::BaseColumns;
 use super::base_parameters::BaseParameters;
@@ -19,7 +22,7 @@ use super::identify::{
     Fit, JointRows, RobotSettings, lag_window_fit, least_squares, stacked, window,
 };
 use super::plant::{DEFAULT_SMOOTH_SIGN, INSTRUMENT_INERTIA_FLOOR, RobotPlant};
-use super::simulate::{Stepping, simulate_robot};
+use super::simulate::{Stepping, simulate_robot_abandonable};
 use crate::error::{Error, Result};
 use crate::estimation::{ArModel, prefilter};
 use crate::estimation::{aligned_derivatives, aligned_position};
@@ -70,6 +73,8 @@ pub(crate) struct InstrumentLoop<'a> {
     /// Each joint's decimate filter, as its rows were decimated.
     decimators: Vec<Decimator>,
     stepping: Stepping,
+    /// When set, a simulation in progress gives up ([`Error::Abandoned`]).
+    abandon: Option<&'a AtomicBool>,
 }
 
 /// How an iteration solves for θ once the closed loop is simulated at the last estimate.
@@ -113,7 +118,13 @@ impl<'a> InstrumentLoop<'a> {
                 ts: data.ts(),
                 substeps: iteration.substeps,
             },
+            abandon: None,
         })
+    }
+
+    /// This loop, its simulations given up soon after `abandon` is set.
+    pub(crate) fn abandoned_when(self, abandon: Option<&'a AtomicBool>) -> Self {
+        InstrumentLoop { abandon, ..self }
     }
 
     /// The closed loop simulated at base values `theta`: its base columns, every joint's
@@ -123,11 +134,12 @@ impl<'a> InstrumentLoop<'a> {
         let chi = standard_of_base(self.base, theta);
         let plant = RobotPlant::new(&self.robot.model, &chi, DEFAULT_SMOOTH_SIGN)?
             .with_inertia_floor(INSTRUMENT_INERTIA_FLOOR);
-        let run = simulate_robot(
+        let never = AtomicBool::new(false);
+        let run = simulate_robot_abandonable(
             &plant,
             &self.controllers,
             self.reference,
-            self.stepping,
+            (self.stepping, self.abandon.unwrap_or(&never)),
             &Noise::default(),
             0,
         )
@@ -145,7 +157,8 @@ impl<'a> InstrumentLoop<'a> {
             .collect();
         let b = self.settings.border;
         let all = BaseColumns::of_motion(&self.robot.model, self.base, &motion);
-        let columns = (self.decimators.iter().enumerate())
+        // Each joint's on a core of its own: while AIV runs alone, the other core idles.
+        let columns = (self.decimators.par_iter().enumerate())
             .map(|(j, decimator)| all.decimated(j, &[], b, decimator))
             .collect::<Result<_>>()?;
         Ok(SimulatedColumns {

@@ -6,6 +6,7 @@
 //! A change of tuning is a new session (LS and every stepper from the start); a step,
 //! a run or a reset touches one method's stepper.
 
+use std::sync::atomic::AtomicBool;
 use std::sync::{Arc, Mutex};
 
 use super::base_parameters::BaseParameters;
@@ -196,8 +197,8 @@ pub struct RobotSnapshot {
     pub nd: Vec<usize>,
 }
 
-/// LS and the iterative methods on one data set at one tuning.
-pub struct RobotSession {
+/// What a session's methods read, shared with their pieces of work in progress.
+struct SessionInputs {
     robot: RobotDescription,
     base: Arc<BaseParameters>,
     data: Arc<RobotData>,
@@ -205,11 +206,63 @@ pub struct RobotSession {
     settings: super::identify::RobotSettings,
     /// LS on the filtered data's rows, where IV and DIDIM start.
     ls: LsOnRows,
+}
+
+impl SessionInputs {
+    fn problem<'a>(&'a self, abandon: Option<&'a AtomicBool>) -> RobotProblem<'a> {
+        RobotProblem {
+            robot: &self.robot,
+            base: &self.base,
+            data: &self.data,
+            settings: &self.settings,
+            iteration: &self.options.iteration,
+            noise: &self.options.noise,
+            abandon,
+        }
+    }
+
+    /// A method's stepper at its start (IV and DIDIM on LS's rows, built once).
+    fn start(&self, method: Method, abandon: Option<&AtomicBool>) -> Result<RobotStepper> {
+        let ls = (method != Method::Aiv).then(|| self.ls.clone());
+        RobotStepper::start_with(method, ls, self.problem(abandon))
+    }
+}
+
+/// LS and the iterative methods on one data set at one tuning.
+pub struct RobotSession {
+    inputs: Arc<SessionInputs>,
     /// Each iterative method and its stepper, once started.
     steppers: Vec<(Method, Option<RobotStepper>)>,
     /// The physical distance of each stopped method's estimate, kept with the estimate it
     /// was found for: a snapshot is taken after every step, the search costs milliseconds.
     physical: Mutex<Vec<(Method, Vec<f64>, PhysicalDistance)>>,
+}
+
+/// A method's next piece of work, taken out of its session to run on a thread of its own:
+/// its start (AIV smooths every joint) or one iteration, on a copy of its stepper. The
+/// session shows the stepper as it was until [`RobotSession::put`] takes the piece's back,
+/// so several methods work at once and each is shown as its piece ends.
+pub struct RobotPiece {
+    inputs: Arc<SessionInputs>,
+    method: Method,
+    stepper: Option<RobotStepper>,
+}
+
+impl RobotPiece {
+    pub fn method(&self) -> Method {
+        self.method
+    }
+
+    /// The stepper after this piece; [`Error::Abandoned`] soon after `abandon` is set.
+    pub fn run(self, abandon: &AtomicBool) -> Result<RobotStepper> {
+        match self.stepper {
+            None => self.inputs.start(self.method, Some(abandon)),
+            Some(mut stepper) => {
+                stepper.step(self.inputs.problem(Some(abandon)))?;
+                Ok(stepper)
+            }
+        }
+    }
 }
 
 impl RobotSession {
@@ -229,19 +282,30 @@ impl RobotSession {
         }
         let settings = options.settings_for(&robot, data.ts())?;
         let rows = regression_blocks(&robot.model, &base, &data, &settings)?;
-        let ls = LsOnRows::solve(rows, problem_of(&robot, &base, &data, &settings, &options))?;
+        let problem = RobotProblem {
+            robot: &robot,
+            base: &base,
+            data: &data,
+            settings: &settings,
+            iteration: &options.iteration,
+            noise: &options.noise,
+            abandon: None,
+        };
+        let ls = LsOnRows::solve(rows, problem)?;
         let steppers = methods
             .iter()
             .filter(|m| **m != Method::Ls)
             .map(|&m| (m, None))
             .collect();
         Ok(RobotSession {
-            robot,
-            base,
-            data,
-            options,
-            settings,
-            ls,
+            inputs: Arc::new(SessionInputs {
+                robot,
+                base,
+                data,
+                options,
+                settings,
+                ls,
+            }),
             steppers,
             physical: Mutex::new(Vec::new()),
         })
@@ -256,26 +320,10 @@ impl RobotSession {
         {
             return d.clone();
         }
-        let d = physical_distance(&self.robot.model, &self.base, estimate);
+        let d = physical_distance(&self.inputs.robot.model, &self.inputs.base, estimate);
         cache.retain(|(m, _, _)| *m != method);
         cache.push((method, estimate.theta.clone(), d.clone()));
         d
-    }
-
-    /// A method's stepper at its start (IV and DIDIM on LS's rows, built once).
-    fn start(&self, method: Method) -> Result<RobotStepper> {
-        let ls = (method != Method::Aiv).then(|| self.ls.clone());
-        RobotStepper::start_with(method, ls, self.problem())
-    }
-
-    fn problem(&self) -> RobotProblem<'_> {
-        problem_of(
-            &self.robot,
-            &self.base,
-            &self.data,
-            &self.settings,
-            &self.options,
-        )
     }
 
     /// The iterative methods, in order.
@@ -298,13 +346,31 @@ impl RobotSession {
             })
     }
 
+    /// `method`'s next piece of work: its start, or one iteration once it started (a
+    /// stopped method's piece changes nothing).
+    pub fn piece(&self, method: Method) -> Result<RobotPiece> {
+        let k = self.index_of(method)?;
+        Ok(RobotPiece {
+            inputs: self.inputs.clone(),
+            method,
+            stepper: self.steppers[k].1.clone(),
+        })
+    }
+
+    /// `method`'s stepper after a piece of its work.
+    pub fn put(&mut self, method: Method, stepper: RobotStepper) -> Result<()> {
+        let k = self.index_of(method)?;
+        self.steppers[k].1 = Some(stepper);
+        Ok(())
+    }
+
     /// Starts `method`'s stepper if it has not started: true if it did now.
     pub fn prepare(&mut self, method: Method) -> Result<bool> {
         let k = self.index_of(method)?;
         if self.steppers[k].1.is_some() {
             return Ok(false);
         }
-        self.steppers[k].1 = Some(self.start(method)?);
+        self.steppers[k].1 = Some(self.inputs.start(method, None)?);
         Ok(true)
     }
 
@@ -312,22 +378,14 @@ impl RobotSession {
     pub fn step(&mut self, method: Method) -> Result<()> {
         self.prepare(method)?;
         let k = self.index_of(method)?;
-        // The fields borrowed apart, so that the stepper is stepped in place.
-        let problem = problem_of(
-            &self.robot,
-            &self.base,
-            &self.data,
-            &self.settings,
-            &self.options,
-        );
         let stepper = self.steppers[k].1.as_mut().expect("prepared");
-        stepper.step(problem)
+        stepper.step(self.inputs.problem(None))
     }
 
     /// `method` back at LS's estimate.
     pub fn reset(&mut self, method: Method) -> Result<()> {
         let k = self.index_of(method)?;
-        self.steppers[k].1 = Some(self.start(method)?);
+        self.steppers[k].1 = Some(self.inputs.start(method, None)?);
         Ok(())
     }
 
@@ -345,7 +403,8 @@ impl RobotSession {
 
     /// What every method shows now.
     pub fn snapshot(&self) -> RobotSnapshot {
-        let mut methods = vec![ls_snapshot(&self.ls.ls, &self.ls.blocks)];
+        let inputs = &self.inputs;
+        let mut methods = vec![ls_snapshot(&inputs.ls.ls, &inputs.ls.blocks)];
         methods.extend(
             self.steppers
                 .iter()
@@ -360,18 +419,18 @@ impl RobotSession {
                 estimate: &m.estimate,
                 converged: m.state.as_ref().map(StepperState::converged),
                 implausible: !super::warnings::implausible_warnings(
-                    &self.robot,
+                    &inputs.robot,
                     m.method,
                     &m.estimate,
                 )
                 .is_empty(),
             })
             .collect();
-        let mut warnings = super::warnings::data_warnings(&self.robot, &self.ls.ls);
+        let mut warnings = super::warnings::data_warnings(&inputs.robot, &inputs.ls.ls);
         warnings.extend(super::warnings::ls_bias_warning(&candidates));
         for c in &candidates {
             warnings.extend(super::warnings::method_warnings(
-                &self.robot,
+                &inputs.robot,
                 c.method,
                 c.estimate,
             ));
@@ -379,7 +438,7 @@ impl RobotSession {
         for c in &candidates {
             let distance = self.physical_distance(c.method, c.estimate);
             warnings.extend(super::warnings::inconsistent_warning(
-                &self.robot,
+                &inputs.robot,
                 c.method,
                 &distance,
             ));
@@ -388,28 +447,10 @@ impl RobotSession {
             verdict: robot_verdict(&candidates),
             warnings,
             methods,
-            nd: (0..self.data.q.len())
-                .map(|j| self.settings.nd_of(j))
+            nd: (0..inputs.data.q.len())
+                .map(|j| inputs.settings.nd_of(j))
                 .collect(),
         }
-    }
-}
-
-/// The problem the session's parts make.
-fn problem_of<'a>(
-    robot: &'a RobotDescription,
-    base: &'a BaseParameters,
-    data: &'a RobotData,
-    settings: &'a super::identify::RobotSettings,
-    options: &'a RobotOptions,
-) -> RobotProblem<'a> {
-    RobotProblem {
-        robot,
-        base,
-        data,
-        settings,
-        iteration: &options.iteration,
-        noise: &options.noise,
     }
 }
 

@@ -6,6 +6,8 @@
 //! It makes the data of `idim simulate --robot` and, with the estimated parameters, the
 //! instruments of IV on a robot.
 
+use std::sync::atomic::{AtomicBool, Ordering};
+
 use super::plant::{PlantScratch, RobotPlant};
 use crate::error::{Error, Result};
 use crate::simulation::{Controller, LawState, LoopController};
@@ -63,6 +65,30 @@ pub fn simulate_robot(
     noise: &Noise,
     seed: u64,
 ) -> Result<RobotRun> {
+    let never = AtomicBool::new(false);
+    simulate_robot_abandonable(
+        plant,
+        controllers,
+        reference,
+        (stepping, &never),
+        noise,
+        seed,
+    )
+}
+
+/// Samples between two looks at the abandon flag (about a millisecond of UR5's loop).
+const ABANDON_CHECK_SAMPLES: usize = 64;
+
+/// [`simulate_robot`], given up with [`Error::Abandoned`] soon after `abandon` is set (an
+/// interface's run that a newer tuning superseded: a simulation is most of an iteration).
+pub(crate) fn simulate_robot_abandonable(
+    plant: &RobotPlant,
+    controllers: &[Controller],
+    reference: &[Vec<f64>],
+    (stepping, abandon): (Stepping, &AtomicBool),
+    noise: &Noise,
+    seed: u64,
+) -> Result<RobotRun> {
     let n = plant.dof();
     assert_eq!(controllers.len(), n, "a controller per joint");
     assert_eq!(reference.len(), n, "a reference per joint");
@@ -106,6 +132,9 @@ pub fn simulate_robot(
     let mut applied = vec![0.0; n];
     let mut integrator = Rk4::new(plant);
     for k in 0..samples {
+        if k % ABANDON_CHECK_SAMPLES == 0 && abandon.load(Ordering::Relaxed) {
+            return Err(Error::Abandoned);
+        }
         for j in 0..n {
             let measured = quantise(q[j] + position_noise[j].as_ref().map_or(0.0, |e| e[k]));
             let output = laws[j].output(reference[j][k], measured, qd[j], stepping.ts);

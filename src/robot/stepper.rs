@@ -18,6 +18,8 @@
 //! the first failed: its simulation diverged or its system was singular; the last good
 //! iterate is kept). A failure at the first iteration is an error: there is nothing to keep.
 
+use std::sync::atomic::AtomicBool;
+
 use std::borrow::Cow;
 
 use super::base_parameters::BaseParameters;
@@ -46,6 +48,9 @@ pub struct RobotProblem<'a> {
     pub settings: &'a RobotSettings,
     pub iteration: &'a RobotIteration,
     pub noise: &'a RobotNoiseSettings,
+    /// When set, the iteration in progress gives up with [`Error::Abandoned`] (the
+    /// interface's run a newer tuning superseded); None in batch commands.
+    pub abandon: Option<&'a AtomicBool>,
 }
 
 /// LS solved on a method's rows: the rows, the estimate and each joint's weight.
@@ -196,7 +201,8 @@ impl RobotStepper {
             Method::Didim => RobotSolver::OutputError,
             _ => RobotSolver::Instrumental,
         };
-        let instruments = InstrumentLoop::new(p.robot, p.base, p.data, p.settings, p.iteration)?;
+        let instruments = InstrumentLoop::new(p.robot, p.base, p.data, p.settings, p.iteration)?
+            .abandoned_when(p.abandon);
         let theta = self.theta().to_vec();
         let solved = match instruments.solve_once(solver, &self.rows, &theta, simulated) {
             Ok(solved) => solved,
@@ -223,7 +229,7 @@ impl RobotStepper {
     /// An iteration failed: an error at the first (nothing to keep), else the method stops
     /// diverged at its last good iterate.
     fn failed(&mut self, error: Error) -> Result<()> {
-        if self.iterations() == 0 {
+        if self.iterations() == 0 || matches!(error, Error::Abandoned) {
             return Err(error);
         }
         self.state = StepperState::Stopped(StopReason::Diverged {

@@ -1,21 +1,27 @@
 //! The engine behind the robot interface: a [`RobotSession`] that executes commands and
 //! answers with snapshots. A robot's iteration is a closed-loop simulation of every joint
-//! (about a second on UR5), so the methods asked to run are stepped one iteration at a time,
-//! in turn, with a snapshot after each: the screen shows a run as it goes, and a command
-//! that arrives meanwhile is taken before the next iteration (a new tuning drops the run
-//! in progress). Scripts and tests drive the engine directly; the interactive interface
-//! runs it on a worker thread.
+//! (about a third of a second on UR5), so the methods asked to run go one piece of work
+//! at a time (a start or an iteration), with a snapshot after each: the screen shows a run
+//! as it goes. Scripts and tests drive the engine directly, the methods taking turns
+//! ([`RobotEngine::settle`]: deterministic). The interactive interface runs it on a worker
+//! thread, every running method's piece on a thread of its own ([`RobotEngine::launch`]),
+//! so that the methods use the cores as `identify` does and each is shown as its piece
+//! ends; a new tuning abandons the pieces in progress at once (their simulations look at
+//! a flag) instead of waiting for them.
 
 use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc::{Receiver, Sender, channel};
 use std::thread::JoinHandle;
 
+use crate::error::Error;
 use crate::method::Method;
 use crate::robot::base_parameters::BaseParameters;
 use crate::robot::data::RobotData;
 use crate::robot::description::RobotDescription;
 use crate::robot::options::RobotOptions;
-use crate::robot::session::{RobotSession, RobotSnapshot, RobotTuning};
+use crate::robot::session::{RobotPiece, RobotSession, RobotSnapshot, RobotTuning};
+use crate::robot::stepper::RobotStepper;
 
 /// What the app asks of the engine.
 #[derive(Debug, Clone, PartialEq)]
@@ -74,6 +80,32 @@ pub struct RobotEngine {
     generation: u64,
     /// The methods running on, in turn.
     running: Vec<Method>,
+    /// The pieces of work launched and not yet taken back.
+    in_flight: Vec<InFlight>,
+    /// The number of the next piece launched.
+    next_job: u64,
+}
+
+/// A piece of a method's work running on a thread of its own.
+struct InFlight {
+    method: Method,
+    job: u64,
+    abandon: Arc<AtomicBool>,
+}
+
+/// A piece of work to run away from the engine: [`RobotJob::run`] on a thread, its
+/// result given back to [`RobotEngine::finished`] with its number.
+pub struct RobotJob {
+    pub job: u64,
+    piece: RobotPiece,
+    abandon: Arc<AtomicBool>,
+}
+
+impl RobotJob {
+    /// The piece's stepper ([`Error::Abandoned`] when the engine gave it up meanwhile).
+    pub fn run(self) -> crate::error::Result<RobotStepper> {
+        self.piece.run(&self.abandon)
+    }
 }
 
 impl RobotEngine {
@@ -83,7 +115,84 @@ impl RobotEngine {
             session: None,
             generation: 0,
             running: Vec::new(),
+            in_flight: Vec::new(),
+            next_job: 0,
         }
+    }
+
+    /// A piece for every running method that has none in flight (a method that has
+    /// stopped leaves the running ones).
+    pub fn launch(&mut self) -> Vec<RobotJob> {
+        let Some(session) = &self.session else {
+            return Vec::new();
+        };
+        self.running.retain(|&m| !session.stopped(m));
+        let mut jobs = Vec::new();
+        for &method in &self.running {
+            if self.in_flight.iter().any(|f| f.method == method) {
+                continue;
+            }
+            let Ok(piece) = session.piece(method) else {
+                continue;
+            };
+            let abandon = Arc::new(AtomicBool::new(false));
+            self.next_job += 1;
+            self.in_flight.push(InFlight {
+                method,
+                job: self.next_job,
+                abandon: abandon.clone(),
+            });
+            jobs.push(RobotJob {
+                job: self.next_job,
+                piece,
+                abandon,
+            });
+        }
+        jobs
+    }
+
+    /// A launched piece's result taken back: the snapshot after it, or its failure; None
+    /// for a piece the engine gave up (a newer tuning, a step or reset of its method).
+    pub fn finished(
+        &mut self,
+        job: u64,
+        result: crate::error::Result<RobotStepper>,
+    ) -> Option<RobotReply> {
+        let at = self.in_flight.iter().position(|f| f.job == job)?;
+        let method = self.in_flight.remove(at).method;
+        let session = self.session.as_mut()?;
+        let outcome = result.and_then(|stepper| {
+            let stopped = stepper.stopped();
+            session.put(method, stepper).map(|()| stopped)
+        });
+        match outcome {
+            Ok(stopped) => {
+                if stopped {
+                    self.running.retain(|&m| m != method);
+                }
+                Some(self.snapshot())
+            }
+            Err(Error::Abandoned) => None,
+            Err(e) => {
+                self.running.retain(|&m| m != method);
+                Some(RobotReply::Failed {
+                    generation: self.generation,
+                    message: format!("{} stopped: {e}", method.title()),
+                    running: self.running.clone(),
+                })
+            }
+        }
+    }
+
+    /// Gives up the pieces in flight of `method` (every method's when None).
+    fn abandon(&mut self, method: Option<Method>) {
+        self.in_flight.retain(|f| {
+            let mine = method.is_none_or(|m| m == f.method);
+            if mine {
+                f.abandon.store(true, Ordering::Relaxed);
+            }
+            !mine
+        });
     }
 
     /// Whether methods are running on ([`RobotEngine::work`] has iterations to take).
@@ -98,6 +207,7 @@ impl RobotEngine {
                 Some(self.recompute(generation, &tuning))
             }
             RobotCommand::Step(m) => {
+                self.abandon(Some(m));
                 self.running.retain(|r| *r != m);
                 if let Some(said) = self.stopped_already(m) {
                     return Some(said);
@@ -119,6 +229,7 @@ impl RobotEngine {
                 None
             }
             RobotCommand::Reset(m) => {
+                self.abandon(Some(m));
                 self.running.retain(|r| *r != m);
                 Some(self.on_session(m, |s| s.reset(m)))
             }
@@ -127,6 +238,7 @@ impl RobotEngine {
 
     fn recompute(&mut self, generation: u64, tuning: &RobotTuning) -> RobotReply {
         self.generation = generation;
+        self.abandon(None);
         self.running.clear();
         let i = &self.inputs;
         match RobotSession::new(
@@ -221,6 +333,8 @@ impl RobotEngine {
                 continue;
             }
             self.running.rotate_left(1);
+            // Worked on here, a piece of the method's launched before is out of date.
+            self.abandon(Some(method));
             // A method's start is a piece of work of its own (AIV smooths every joint).
             return Some(self.on_session(method, |s| {
                 if !s.prepare(method)? {
@@ -242,71 +356,98 @@ impl RobotEngine {
     }
 }
 
+/// What the worker thread takes in: the app's commands and its pieces' results.
+enum Inbox {
+    Command(RobotCommand),
+    Done {
+        job: u64,
+        result: Box<crate::error::Result<RobotStepper>>,
+    },
+    /// The app has gone.
+    HangUp,
+}
+
 /// The engine on its own thread.
 pub struct RobotWorker {
-    jobs: Option<Sender<RobotCommand>>,
+    jobs: Sender<Inbox>,
     pub replies: Receiver<RobotReply>,
     handle: Option<JoinHandle<()>>,
 }
 
 impl RobotWorker {
     pub fn start(inputs: RobotInputs) -> Self {
-        let (jobs, inbox) = channel::<RobotCommand>();
+        let (jobs, inbox) = channel::<Inbox>();
         let (outbox, replies) = channel::<RobotReply>();
-        let handle = std::thread::spawn(move || serve(RobotEngine::new(inputs), &inbox, &outbox));
+        let to_self = jobs.clone();
+        let handle = std::thread::spawn(move || {
+            serve(RobotEngine::new(inputs), &inbox, &to_self, &outbox);
+        });
         RobotWorker {
-            jobs: Some(jobs),
+            jobs,
             replies,
             handle: Some(handle),
         }
     }
 
     pub fn send(&self, commands: Vec<RobotCommand>) {
-        if let Some(jobs) = &self.jobs {
-            for c in commands {
-                let _ = jobs.send(c);
-            }
+        for c in commands {
+            let _ = self.jobs.send(Inbox::Command(c));
         }
     }
 }
 
-/// The worker's loop: take what is queued (only the newest recompute and what follows it
-/// count), then one iteration of the running methods, until the app hangs up.
-fn serve(mut engine: RobotEngine, inbox: &Receiver<RobotCommand>, outbox: &Sender<RobotReply>) {
+/// The worker's loop: every running method's next piece launched on a thread of its own,
+/// then what arrived taken (only the newest recompute and what follows it count), until
+/// the app hangs up.
+fn serve(
+    mut engine: RobotEngine,
+    inbox: &Receiver<Inbox>,
+    to_self: &Sender<Inbox>,
+    outbox: &Sender<RobotReply>,
+) {
     loop {
-        let mut batch: Vec<RobotCommand> = if engine.busy() {
-            inbox.try_iter().collect()
-        } else {
-            match inbox.recv() {
-                Ok(first) => std::iter::once(first).chain(inbox.try_iter()).collect(),
-                Err(_) => return,
-            }
-        };
+        for job in engine.launch() {
+            let back = to_self.clone();
+            std::thread::spawn(move || {
+                let number = job.job;
+                let _ = back.send(Inbox::Done {
+                    job: number,
+                    result: Box::new(job.run()),
+                });
+            });
+        }
+        let Ok(first) = inbox.recv() else { return };
+        let mut batch: Vec<Inbox> = std::iter::once(first).chain(inbox.try_iter()).collect();
+        if batch.iter().any(|m| matches!(m, Inbox::HangUp)) {
+            engine.abandon(None);
+            return;
+        }
         if let Some(last) = batch
             .iter()
-            .rposition(|c| matches!(c, RobotCommand::Recompute { .. }))
+            .rposition(|m| matches!(m, Inbox::Command(RobotCommand::Recompute { .. })))
         {
             batch.drain(..last);
         }
-        for command in batch {
-            if let Some(reply) = engine.handle(command)
+        for message in batch {
+            let reply = match message {
+                Inbox::Command(command) => engine.handle(command),
+                Inbox::Done { job, result } => engine.finished(job, *result),
+                Inbox::HangUp => None,
+            };
+            if let Some(reply) = reply
                 && outbox.send(reply).is_err()
             {
+                engine.abandon(None);
                 return;
             }
-        }
-        if let Some(reply) = engine.work()
-            && outbox.send(reply).is_err()
-        {
-            return;
         }
     }
 }
 
 impl Drop for RobotWorker {
-    /// Closes the channel and lets the thread go: it ends after its current iteration.
+    /// Tells the thread the app has gone and lets it go: it abandons the pieces in flight.
     fn drop(&mut self) {
-        self.jobs = None;
+        let _ = self.jobs.send(Inbox::HangUp);
         drop(self.handle.take());
     }
 }
