@@ -1360,3 +1360,42 @@ fn a_log_without_controllers_opens_on_ls() {
     let screen = h.screen();
     assert!(screen.contains("LS only"), "{screen}");
 }
+
+/// While methods run, the status line counts every method's iterations so far; the
+/// times (since the turn, about how long is left) are the live interface's alone, so a
+/// script's screens stay the same on every machine.
+#[test]
+fn a_run_in_progress_counts_its_iterations() {
+    let dir = tempfile::tempdir().unwrap();
+    let (data, robot) = planar_data(dir.path());
+    let (mut app, inputs): (RobotApp, RobotInputs) = launch(&options(&data, &robot)).unwrap();
+    let mut engine = RobotEngine::new(inputs);
+    let mut terminal = Terminal::new(TestBackend::new(120, 30)).unwrap();
+    app.size = (120, 30);
+    for command in app.start() {
+        if let Some(reply) = engine.handle(command) {
+            app.receive(reply);
+        }
+    }
+    let mut seen = Vec::new();
+    while let Some(reply) = engine.work() {
+        app.receive(reply);
+        terminal.draw(|f| view::render(&app, f)).unwrap();
+        let screen = format!("{}", terminal.backend());
+        if let Some(line) = screen.lines().find(|l| l.contains("no verdict while")) {
+            seen.push(line.trim_matches(|c| c == '"' || c == ' ').to_string());
+        }
+    }
+    assert!(seen.len() > 3, "{seen:?}");
+    assert!(seen[0].ends_with("run · 0 iterations"), "{seen:?}");
+    let counts: Vec<usize> = seen
+        .iter()
+        .map(|l| {
+            let words: Vec<&str> = l.split_whitespace().collect();
+            words[words.len() - 2].parse().unwrap()
+        })
+        .collect();
+    assert!(counts.windows(2).all(|w| w[1] >= w[0]), "{seen:?}");
+    assert!(counts.last() > Some(&2), "{seen:?}");
+    assert!(seen.iter().all(|l| !l.contains(" s")), "{seen:?}");
+}

@@ -153,6 +153,17 @@ pub struct RobotApp {
     /// Ask before `q` quits with a tuning neither written nor the start's (the live
     /// interface; a script's `q` quits at once).
     pub ask_before_quit: bool,
+    /// Whether the status line says how long a run has taken and about how long it has
+    /// left (the live interface; a script's screens hold no times).
+    pub clock: bool,
+    /// When the last recompute was asked, with the clock on.
+    started: Option<std::time::Instant>,
+    /// With the clock on, each iterative method's iterations' clock: when it was first
+    /// shown started, and when and at how many iterations it was last shown iterated.
+    method_clocks: Vec<MethodClock>,
+    /// Each iterative method's iterations in the last run that ended: what the next run's
+    /// time left is reckoned from (a knob turn seldom changes them).
+    last_iterations: Vec<(Method, usize)>,
     /// The tuning the last `w` wrote.
     written_tuning: Option<RobotTuning>,
     /// The key before was a `q` that asked.
@@ -160,6 +171,26 @@ pub struct RobotApp {
     pub ascii: bool,
     pub theme: Theme,
     pub size: (u16, u16),
+}
+
+/// A method's iterations' clock in a run.
+#[derive(Debug, Clone, Copy)]
+struct MethodClock {
+    method: Method,
+    start: std::time::Instant,
+    last: std::time::Instant,
+    done: usize,
+}
+
+/// How far a run is, for the status line ([`RobotApp::progress`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunProgress {
+    /// Every iterative method's iterations so far.
+    pub iterations: usize,
+    /// Seconds since the recompute (the clock on).
+    pub elapsed: Option<f64>,
+    /// About how many seconds are left, once it can be told.
+    pub left: Option<f64>,
 }
 
 /// The longest value typed into a knob.
@@ -219,6 +250,10 @@ impl RobotApp {
             not_written: None,
             quit: false,
             ask_before_quit: false,
+            clock: false,
+            started: None,
+            method_clocks: Vec::new(),
+            last_iterations: Vec::new(),
             written_tuning: None,
             quit_asked: false,
             ascii,
@@ -235,6 +270,8 @@ impl RobotApp {
     fn recompute(&mut self) -> Vec<RobotCommand> {
         self.generation += 1;
         self.recomputing = true;
+        self.started = self.clock.then(std::time::Instant::now);
+        self.method_clocks.clear();
         self.recompute_status = self.status.clone();
         vec![RobotCommand::Recompute {
             generation: self.generation,
@@ -244,6 +281,61 @@ impl RobotApp {
 
     pub fn computing(&self) -> bool {
         self.recomputing || !self.running.is_empty()
+    }
+
+    /// Each iterative method's iterations in the snapshot shown.
+    fn iterations(&self) -> Vec<(Method, usize)> {
+        self.snapshot.as_ref().map_or_else(Vec::new, |s| {
+            s.methods
+                .iter()
+                .filter(|m| m.state.is_some())
+                .map(|m| (m.method, m.history.len() - 1))
+                .collect()
+        })
+    }
+
+    /// With the clock on, each method's clock moved to the snapshot just shown.
+    fn clock_methods(&mut self) {
+        if self.started.is_none() {
+            return;
+        }
+        let now = std::time::Instant::now();
+        for (method, done) in self.iterations() {
+            match self.method_clocks.iter_mut().find(|c| c.method == method) {
+                Some(clock) if clock.done != done => (clock.last, clock.done) = (now, done),
+                Some(_) => {}
+                None => self.method_clocks.push(MethodClock {
+                    method,
+                    start: now,
+                    last: now,
+                    done,
+                }),
+            }
+        }
+    }
+
+    /// How far the run in progress is: the iterations of every method so far, and with
+    /// the clock on the time since the recompute and, once each running method has
+    /// iterated, about how long is left. Each running method is reckoned to take as many
+    /// iterations as in the last run that ended, each as long as its own so far (from its
+    /// start, AIV's smoothing not counted); the methods run side by side, so the longest
+    /// of theirs is what is left.
+    pub fn progress(&self) -> RunProgress {
+        let iterations = self.iterations();
+        let elapsed = self.started.map(|t| t.elapsed().as_secs_f64());
+        let left = self.running.iter().try_fold(0.0_f64, |most, m| {
+            let clock = self.method_clocks.iter().find(|c| c.method == *m)?;
+            let last = self.last_iterations.iter().find(|(k, _)| k == m)?.1;
+            let each = (clock.last - clock.start).as_secs_f64() / clock.done as f64;
+            let left =
+                each * last.saturating_sub(clock.done) as f64 - clock.last.elapsed().as_secs_f64();
+            (clock.done > 0).then(|| most.max(left.max(0.0)))
+        });
+        RunProgress {
+            iterations: iterations.iter().map(|(_, n)| n).sum(),
+            elapsed,
+            left,
+        }
     }
 
     pub fn say(&mut self, text: impl Into<String>, warning: bool) {
@@ -287,6 +379,10 @@ impl RobotApp {
                 self.running = running;
                 self.running.sort_by_key(|m| m.index());
                 self.recomputing = false;
+                if self.running.is_empty() {
+                    self.last_iterations = self.iterations();
+                }
+                self.clock_methods();
             }
             RobotReply::Failed {
                 generation,

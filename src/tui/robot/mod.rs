@@ -147,6 +147,7 @@ pub fn run(args: &RobotTuiOptions) -> Result<(), TuiError> {
 fn interactive(mut app: RobotApp, inputs: RobotInputs) -> Result<(), TuiError> {
     let (mut terminal, _guard) = super::open_terminal(false)?;
     app.ask_before_quit = true;
+    app.clock = true;
     let worker = RobotWorker::start(inputs);
     worker.send(app.start());
     let mut split_escape = super::action::SplitEscape::default();

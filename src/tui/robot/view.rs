@@ -800,13 +800,33 @@ fn largest_change(before: &[f64], after: &[f64]) -> (f64, usize) {
         )
 }
 
+/// ` · 5 iterations · 1.2 s, about 0.8 s left`: the run's progress (times with the clock on).
+fn progress_text(app: &RobotApp) -> String {
+    let progress = app.progress();
+    let mut text = match progress.iterations {
+        1 => " · 1 iteration".to_string(),
+        n => format!(" · {n} iterations"),
+    };
+    if let Some(elapsed) = progress.elapsed {
+        text.push_str(&format!(" · {elapsed:.1} s"));
+    }
+    if let Some(left) = progress.left {
+        text.push_str(&format!(", about {left:.1} s left"));
+    }
+    text
+}
+
 fn verdict_text(app: &RobotApp) -> String {
     if app.computing() {
         let running: Vec<String> = app.running.iter().map(|m| m.key().to_uppercase()).collect();
         return if running.is_empty() {
             "no verdict while the recompute runs".into()
         } else {
-            format!("no verdict while {} run", running.join(", "))
+            format!(
+                "no verdict while {} run{}",
+                running.join(", "),
+                progress_text(app)
+            )
         };
     }
     match app.snapshot.as_ref().and_then(|s| s.verdict.as_ref()) {
