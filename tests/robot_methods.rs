@@ -167,7 +167,7 @@ fn the_instruments_plant_floors_a_non_physical_inertia() {
     let ia = names.iter().position(|n| n == "Ia.elbow").unwrap();
     theta[ia] = -1.0;
     let plant = RobotPlant::new(&robot.model, &theta, DEFAULT_SMOOTH_SIGN).unwrap();
-    let controllers = robot.controllers().unwrap();
+    let controllers = robot.control_loop().unwrap();
     let reference = reference(&robot, 0.2);
     let stepping = Stepping::default();
     let error = simulate_robot(

@@ -235,6 +235,15 @@ impl RobotDescription {
         theta
     }
 
+    /// The loop the described controllers make: every joint's law and, where a law
+    /// declares it, the URDF links' gravity feed-forward.
+    pub fn control_loop(&self) -> Result<super::control_loop::ControlLoop> {
+        Ok(super::control_loop::ControlLoop::new(
+            &self.model,
+            self.controllers()?,
+        ))
+    }
+
     /// Every joint's controller; the error names the file and the missing key.
     pub fn controllers(&self) -> Result<Vec<Controller>> {
         self.model

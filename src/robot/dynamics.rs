@@ -184,6 +184,20 @@ pub fn inverse_dynamics(chain: &Chain, q: &[f64], qd: &[f64], qdd: &[f64]) -> DV
     tau
 }
 
+/// The gravity efforts g(q) of the chain at rest at `q`, into `tau`, with the buffers of
+/// `scratch` (`zeros`: a joint vector of zeros).
+pub(crate) fn gravity_into(
+    chain: &Chain,
+    scratch: &mut DynamicsScratch,
+    (q, zeros): (&[f64], &[f64]),
+    tau: &mut [f64],
+) {
+    check_lengths(chain, &[q, zeros, tau]);
+    scratch.place(chain, q);
+    scratch.move_out(chain, zeros, Some(zeros));
+    scratch.efforts_into(chain, tau);
+}
+
 /// The regressor of the inverse dynamics in the standard parameters: n rows, 10 columns
 /// per joint (the joint's body, in [`super::inertia::STANDARD_NAMES`]' order).
 pub fn regressor(chain: &Chain, q: &[f64], qd: &[f64], qdd: &[f64]) -> DMatrix<f64> {

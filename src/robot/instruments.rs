@@ -69,7 +69,7 @@ pub(crate) struct InstrumentLoop<'a> {
     base: &'a BaseParameters,
     reference: &'a [Vec<f64>],
     settings: &'a RobotSettings,
-    controllers: Vec<crate::simulation::Controller>,
+    control: super::control_loop::ControlLoop,
     /// Each joint's decimate filter, as its rows were decimated.
     decimators: Vec<Decimator>,
     stepping: Stepping,
@@ -112,7 +112,7 @@ impl<'a> InstrumentLoop<'a> {
             base,
             reference: data.reference("the instruments' closed-loop simulation")?,
             settings,
-            controllers: robot.controllers()?,
+            control: robot.control_loop()?,
             decimators: settings.decimators(robot.model.chain.dof())?,
             stepping: Stepping {
                 ts: data.ts(),
@@ -137,7 +137,7 @@ impl<'a> InstrumentLoop<'a> {
         let never = AtomicBool::new(false);
         let run = simulate_robot_abandonable(
             &plant,
-            &self.controllers,
+            &self.control,
             self.reference,
             (self.stepping, self.abandon.unwrap_or(&never)),
             &Noise::default(),

@@ -15,6 +15,7 @@ pub mod base_parameters;
 pub mod chain;
 pub mod compare;
 pub mod consistent;
+pub mod control_loop;
 pub mod data;
 pub mod description;
 pub mod dynamics;

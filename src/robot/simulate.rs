@@ -8,9 +8,10 @@
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
+use super::control_loop::{ControlLoop, GravityFeedForward};
 use super::plant::{PlantScratch, RobotPlant};
 use crate::error::{Error, Result};
-use crate::simulation::{Controller, LawState, LoopController};
+use crate::simulation::{LawState, LoopController};
 use crate::synthetic::Noise;
 
 /// What a closed-loop robot run recorded, one series per joint.
@@ -59,21 +60,14 @@ fn joint_seed(seed: u64, j: usize) -> u64 {
 /// rest on the reference's first sample.
 pub fn simulate_robot(
     plant: &RobotPlant,
-    controllers: &[Controller],
+    control: &ControlLoop,
     reference: &[Vec<f64>],
     stepping: Stepping,
     noise: &Noise,
     seed: u64,
 ) -> Result<RobotRun> {
     let never = AtomicBool::new(false);
-    simulate_robot_abandonable(
-        plant,
-        controllers,
-        reference,
-        (stepping, &never),
-        noise,
-        seed,
-    )
+    simulate_robot_abandonable(plant, control, reference, (stepping, &never), noise, seed)
 }
 
 /// Samples between two looks at the abandon flag (about a millisecond of UR5's loop).
@@ -83,12 +77,13 @@ const ABANDON_CHECK_SAMPLES: usize = 64;
 /// interface's run that a newer tuning superseded: a simulation is most of an iteration).
 pub(crate) fn simulate_robot_abandonable(
     plant: &RobotPlant,
-    controllers: &[Controller],
+    control: &ControlLoop,
     reference: &[Vec<f64>],
     (stepping, abandon): (Stepping, &AtomicBool),
     noise: &Noise,
     seed: u64,
 ) -> Result<RobotRun> {
+    let controllers = &control.controllers;
     let n = plant.dof();
     assert_eq!(controllers.len(), n, "a controller per joint");
     assert_eq!(reference.len(), n, "a reference per joint");
@@ -130,17 +125,27 @@ pub(crate) fn simulate_robot_abandonable(
         inertia_floored: 0,
     };
     let mut applied = vec![0.0; n];
+    let (mut measured, mut feed_forward) = (vec![0.0; n], vec![0.0; n]);
+    let mut feed_forward_scratch = control.gravity.as_ref().map(GravityFeedForward::scratch);
     let mut integrator = Rk4::new(plant);
     for k in 0..samples {
         if k % ABANDON_CHECK_SAMPLES == 0 && abandon.load(Ordering::Relaxed) {
             return Err(Error::Abandoned);
         }
         for j in 0..n {
-            let measured = quantise(q[j] + position_noise[j].as_ref().map_or(0.0, |e| e[k]));
-            let output = laws[j].output(reference[j][k], measured, qd[j], stepping.ts);
-            let effort = controllers[j].gtau * output;
+            measured[j] = quantise(q[j] + position_noise[j].as_ref().map_or(0.0, |e| e[k]));
+        }
+        if let (Some(gravity), Some(scratch)) = (&control.gravity, feed_forward_scratch.as_mut()) {
+            gravity.efforts_into(scratch, &measured, &mut feed_forward);
+        }
+        for j in 0..n {
+            let output = laws[j].output(reference[j][k], measured[j], qd[j], stepping.ts);
+            let mut effort = controllers[j].gtau * output;
+            if control.gravity.is_some() {
+                effort += feed_forward[j];
+            }
             applied[j] = effort + disturbance[j].as_ref().map_or(0.0, |d| d[k]);
-            run.q[j].push(measured);
+            run.q[j].push(measured[j]);
             run.q_true[j].push(q[j]);
             run.qd_true[j].push(qd[j]);
             run.vir[j].push(output);
@@ -266,7 +271,7 @@ pub fn simulate_experiment(
     )?;
     let run = simulate_robot(
         &plant,
-        &robot.controllers()?,
+        &robot.control_loop()?,
         &reference,
         stepping,
         noise,

@@ -114,16 +114,11 @@ fn simulated(
         ts: test.ts(),
         ..Stepping::default()
     };
-    let controllers = robot.controllers()?;
-    Ok(simulate_robot(
-        &plant,
-        &controllers,
-        reference,
-        stepping,
-        &Noise::default(),
-        0,
+    let control = robot.control_loop()?;
+    Ok(
+        simulate_robot(&plant, &control, reference, stepping, &Noise::default(), 0)
+            .map_err(|e| format!("the loop simulated at this estimate failed: {e}")),
     )
-    .map_err(|e| format!("the loop simulated at this estimate failed: {e}")))
 }
 
 /// 100·√(error² / norm²), NaN for a zero norm.

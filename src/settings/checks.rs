@@ -113,6 +113,13 @@ pub fn controller(raw: &RawSettings, file: &FileScalars, ts: f64) -> Result<Cont
     .with_law(declared_law(raw)?);
     crate::simulation::check_law_at(&controller.law, ts)
         .map_err(|e| Error::setting("controller", e))?;
+    if controller.law.gravity != crate::simulation::GravityCompensation::None {
+        return Err(Error::setting(
+            "controller",
+            "`gravity = urdf` is a robot joint's law (it adds the URDF links' gravity \
+             efforts, from a joint's `controller` in a robot description): the axis has no links",
+        ));
+    }
     Ok(controller)
 }
 

@@ -7,7 +7,9 @@
 //! The law, for an error e = q_r − q_c:
 //! `ν = sat(kv·(kp·e + ki·∫e dt − q̇_c) + kvff·q̇_r + kaff·q̈_r)`, applied `delay` samples
 //! later, with q̇_c the law's velocity estimate and q̇_r, q̈_r backward differences of the
-//! reference. The EMPS law is `pd(velocity = two-step)`: ki, kvff and kaff zero.
+//! reference. The EMPS law is `pd(velocity = two-step)`: ki, kvff and kaff zero. A robot
+//! joint's law may add `gravity = urdf`: the drive's effort then adds the URDF links'
+//! gravity efforts g(q) at the measured position ([`GravityCompensation`]).
 
 use serde::{Deserialize, Serialize};
 
@@ -57,6 +59,20 @@ pub struct ControlLaw {
     pub delay: Option<usize>,
     /// The output saturation, V, when the law declares it (else ±10 V).
     pub saturation: Option<f64>,
+    /// Whether the drive's effort adds the gravity efforts of a model at the measured
+    /// position (a robot's controller: UR's and Franka's compensate gravity so).
+    pub gravity: GravityCompensation,
+}
+
+/// The model a law's gravity feed-forward takes its efforts from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum GravityCompensation {
+    /// None: the effort is the drive's alone.
+    #[default]
+    None,
+    /// The URDF's links (the controller's nominal model, as the robot's maker ships it),
+    /// g(q) at the measured position added to the joint's effort.
+    Urdf,
 }
 
 impl ControlLaw {
@@ -68,6 +84,7 @@ impl ControlLaw {
         kaff: 0.0,
         delay: None,
         saturation: None,
+        gravity: GravityCompensation::None,
     };
 }
 

@@ -1,9 +1,10 @@
 //! The text form of a control law: `pd(…)` or `pid(ki = …, …)` with the numbers and words
 //! of [`ControlLaw`](super::ControlLaw): `velocity = one-step | two-step | true |
-//! filtered(hz = f)`, `kvff`, `kaff`, `delay`, `saturation`. Read from `--controller` and
+//! filtered(hz = f)`, `kvff`, `kaff`, `delay`, `saturation`, and for a robot's joint
+//! `gravity = urdf | none`. Read from `--controller` and
 //! the settings file's `controller` key, written back in one canonical form.
 
-use super::controller::{ControlLaw, VelocityEstimate};
+use super::controller::{ControlLaw, GravityCompensation, VelocityEstimate};
 use crate::number_format::number_text;
 
 /// A law is written in reports and settings files as its text.
@@ -114,9 +115,16 @@ fn set(law: &mut ControlLaw, key: &str, value: &str) -> Result<(), String> {
             }
             law.saturation = Some(s);
         }
+        "gravity" => {
+            law.gravity = match value {
+                "urdf" => GravityCompensation::Urdf,
+                "none" => GravityCompensation::None,
+                v => return Err(format!("expected urdf or none for `gravity`, found `{v}`")),
+            }
+        }
         other => {
             return Err(format!(
-                "unknown `{other}`; a law takes velocity, ki, kvff, kaff, delay, saturation"
+                "unknown `{other}`; a law takes velocity, ki, kvff, kaff, delay, saturation, gravity"
             ));
         }
     }
@@ -168,6 +176,9 @@ pub fn law_text(law: &ControlLaw) -> String {
     }
     if let Some(s) = law.saturation {
         parts.push(format!("saturation = {}", number_text(s)));
+    }
+    if law.gravity == GravityCompensation::Urdf {
+        parts.push("gravity = urdf".into());
     }
     format!("{name}({})", parts.join(", "))
 }

@@ -21,7 +21,7 @@ mod plant;
 
 use serde::{Deserialize, Serialize};
 
-pub use controller::{ControlLaw, Controller, LawState, VelocityEstimate};
+pub use controller::{ControlLaw, Controller, GravityCompensation, LawState, VelocityEstimate};
 pub use law_text::{MAX_DELAY, check_law_at, law_text, parse_law};
 use plant::{Plant, SaturatedMap};
 
