@@ -651,7 +651,7 @@ pub fn validate(args: &ValidateArgs, robot_path: &Path) -> Result<()> {
     let settings = options.settings_for(&robot, train.ts())?;
     let validations = results
         .iter()
-        .map(|r| validate_robot(&robot, &base, &r.estimate.theta, &test, &settings))
+        .map(|r| validate_robot(&robot, &base, r.estimate, &test, &settings))
         .collect::<idim::error::Result<Vec<_>>>()?;
     let names = (
         args.data.display().to_string(),

@@ -405,6 +405,60 @@ fn ivs_failure_on_a_short_record_says_the_estimate_is_not_physical() {
     assert!(!error.contains("e260") && error.len() < 1000, "{error}");
 }
 
+/// `validate` of an estimate that is no physical robot's (LS on UR5's 2 s under the `paper`
+/// noise) simulates the validation record's loop at the physical robot nearest it and says
+/// so, instead of a loop that diverged and no simulated error at all (issue 33: the 7-joint
+/// log's `validate` printed none).
+#[test]
+#[ignore = "needs the robot URDFs of ../shared/robots (set IDIM_ROBOTS_DIR)"]
+fn validate_simulates_a_non_physical_estimate_at_the_nearest_physical_robot() {
+    let dir = tempfile::tempdir().unwrap();
+    let robot = common::ur5_description_file(dir.path());
+    let robot = robot.to_str().unwrap();
+    let record = |name: &str, seconds: &str, seed: &str| {
+        let path = dir.path().join(name);
+        common::idim_ok(&[
+            "simulate",
+            "--robot",
+            robot,
+            "--duration",
+            seconds,
+            "--noise",
+            "paper",
+            "--seed",
+            seed,
+            "--out",
+            path.to_str().unwrap(),
+        ]);
+        path.to_str().unwrap().to_string()
+    };
+    let (train, test) = (record("train.csv", "2", "1"), record("test.csv", "4", "9"));
+    let args = [
+        "validate", &train, "--with", &test, "--robot", robot, "--method", "ls",
+    ];
+    let json: Vec<&str> = args.iter().copied().chain(["--format", "json"]).collect();
+    let report: serde_json::Value = serde_json::from_str(&common::idim_ok(&json)).unwrap();
+    let ls = &report["results"][0];
+    let sigmas = ls["simulated_physical_sigmas"]
+        .as_f64()
+        .unwrap_or_else(|| panic!("{ls}"));
+    assert!(sigmas > 3.0, "{sigmas}");
+    assert!(ls.get("not_simulated").is_none(), "{ls}");
+    for joint in ls["joints"].as_array().unwrap() {
+        for key in [
+            "simulated_position_rel_error_pct",
+            "simulated_torque_rel_error_pct",
+        ] {
+            assert!(joint[key].as_f64().is_some_and(f64::is_finite), "{joint}");
+        }
+    }
+    let table = common::idim_ok(&args);
+    assert!(
+        table.contains("LS: simulated at the physical robot nearest the estimate ("),
+        "{table}"
+    );
+}
+
 /// LS's estimate whose inertia matrix is not positive definite along the record (UR5, 2 s
 /// under the `paper` noise: a wrist's inertia below zero) is said to be no physical robot's,
 /// naming the joint that leads the weakest direction, before any simulation from it is

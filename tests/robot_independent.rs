@@ -74,8 +74,12 @@ fn independent_check(robot: &RobotDescription, name: &str) -> (f64, usize, f64) 
         eprintln!("{name} {method}: {checked} checked, largest gap {largest:.2} σ");
     }
     let (largest, checked) = checked_against_truth("AIV", &run.aiv, &truth);
-    let aiv = validate_robot(robot, &base, &run.aiv.theta, &test, &settings).unwrap();
-    let true_model = validate_robot(robot, &base, &truth, &test, &settings).unwrap();
+    let aiv = validate_robot(robot, &base, &run.aiv, &test, &settings).unwrap();
+    let true_estimate = idim::robot::identify::RobotEstimate {
+        theta: truth.clone(),
+        ..run.aiv.clone()
+    };
+    let true_model = validate_robot(robot, &base, &true_estimate, &test, &settings).unwrap();
     let model_part = |estimate: f64, truth: f64| (estimate.powi(2) - truth.powi(2)).max(0.0).sqrt();
     for (j, (a, t)) in aiv.joints.iter().zip(&true_model.joints).enumerate() {
         let part = model_part(a.torque_rel_error_pct, t.torque_rel_error_pct);

@@ -1101,6 +1101,10 @@ struct MethodValidationReport<'a> {
     /// Why the closed loop was not simulated (left out when it was).
     #[serde(skip_serializing_if = "Option::is_none")]
     not_simulated: Option<&'a str>,
+    /// The distance in σ of the physical robot simulated in the estimate's place (left out
+    /// when the estimate's own values were simulated).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    simulated_physical_sigmas: Option<f64>,
 }
 
 #[derive(Serialize)]
@@ -1147,6 +1151,7 @@ fn validation_report<'a>(
                     .collect(),
                 inertia_floored: v.inertia_floored,
                 not_simulated: v.not_simulated.as_deref(),
+                simulated_physical_sigmas: v.simulated_physical_sigmas,
             })
             .collect(),
     }
@@ -1219,6 +1224,12 @@ pub fn validation_table(
             "{title:<6}  {:<width$}  {:>14.3}",
             "(all)", m.torque_rel_error_pct
         );
+        if let Some(sigmas) = m.simulated_physical_sigmas {
+            let _ = writeln!(
+                out,
+                "{title}: simulated at the physical robot nearest the estimate ({sigmas:.2} σ away): the estimate's inertia matrix is not positive definite along this record"
+            );
+        }
         if let Some(why) = m.not_simulated {
             let _ = writeln!(out, "{title}: no closed-loop simulation: {why}");
         }

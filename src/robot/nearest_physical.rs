@@ -491,6 +491,24 @@ pub fn nearest_physical_robot(
     Some(EstimateSearch::of(model, base, estimate)?.nearest(base, &estimate.theta))
 }
 
+/// The base values a closed-loop simulation of `estimate` runs at: its own, or, when its
+/// inertia matrix is not positive definite along its record (no physical robot's: a loop
+/// at it can diverge), those of the physical robot nearest it, with that robot's distance
+/// in σ. IV's, AIV's and DIDIM's iterations start there, and `validate` simulates there.
+pub fn simulation_values(
+    model: &RobotModel,
+    base: &BaseParameters,
+    estimate: &RobotEstimate,
+) -> (Vec<f64>, Option<f64>) {
+    if estimate.non_physical_postures.is_empty() {
+        return (estimate.theta.clone(), None);
+    }
+    match nearest_physical_robot(model, base, estimate) {
+        Some(n) => (base.values(&n.standard), Some(n.sigmas)),
+        None => (estimate.theta.clone(), None),
+    }
+}
+
 /// The physical robot nearest `estimate` of `model`'s base parameters `base`, from the
 /// URDF's bodies, and when it is over 3 σ away, the distance left with each joint free.
 pub fn physical_distance(

@@ -77,11 +77,7 @@ impl LsOnRows {
 /// physical robot nearest it ([`super::nearest_physical`]). A consistent LS estimate is a
 /// physical robot's, so on such data nothing changes.
 fn physical_start(p: &RobotProblem<'_>, ls: &RobotEstimate) -> Vec<f64> {
-    if ls.non_physical_postures.is_empty() {
-        return ls.theta.clone();
-    }
-    super::nearest_physical::nearest_physical_robot(&p.robot.model, p.base, ls)
-        .map_or_else(|| ls.theta.clone(), |n| p.base.values(&n.standard))
+    super::nearest_physical::simulation_values(&p.robot.model, p.base, ls).0
 }
 
 /// Where a stepped method is.

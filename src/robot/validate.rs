@@ -15,8 +15,9 @@
 use super::base_parameters::BaseParameters;
 use super::data::RobotData;
 use super::description::RobotDescription;
-use super::identify::{RobotSettings, regression_blocks};
-use super::physical::standard_of_base;
+use super::identify::{RobotEstimate, RobotSettings, regression_blocks};
+use super::nearest_physical::simulation_values;
+use super::physical::{non_physical_along, standard_of_base};
 use super::plant::{DEFAULT_SMOOTH_SIGN, INSTRUMENT_INERTIA_FLOOR, RobotPlant};
 use super::simulate::{Stepping, simulate_robot};
 use crate::error::Result;
@@ -43,16 +44,23 @@ pub struct RobotValidation {
     pub inertia_floored: usize,
     /// Why the closed loop was not simulated (no references, or it diverged).
     pub not_simulated: Option<String>,
+    /// When the estimate's inertia matrix is not positive definite along the validation
+    /// record, the loop is simulated at the physical robot nearest it instead: that robot's
+    /// distance from the estimate, in its σ.
+    pub simulated_physical_sigmas: Option<f64>,
 }
 
-/// Validates base values `theta` (of `base`) on the experiment `test`.
+/// Validates `estimate` (of `base`) on the experiment `test`: the inverse model at its
+/// values, the closed loop at them or, where they are no physical robot's along the
+/// validation record, at the physical robot nearest them ([`simulation_values`]).
 pub fn validate_robot(
     robot: &RobotDescription,
     base: &BaseParameters,
-    theta: &[f64],
+    estimate: &RobotEstimate,
     test: &RobotData,
     settings: &RobotSettings,
 ) -> Result<RobotValidation> {
+    let theta = estimate.theta.as_slice();
     let blocks = regression_blocks(&robot.model, base, test, settings)?;
     let (mut error_sum, mut norm_sum) = (0.0, 0.0);
     let inverse: Vec<f64> = blocks
@@ -65,7 +73,14 @@ pub fn validate_robot(
             relative_pct(e, y)
         })
         .collect();
-    let (run, not_simulated) = match simulated(robot, base, theta, test)? {
+    // Whether the values are a physical robot's is judged along the validation record,
+    // whose loop is the one simulated (a stepped method's estimate carries no such check).
+    let judged = RobotEstimate {
+        non_physical_postures: non_physical_along(&robot.model, base, theta, &test.q)?,
+        ..estimate.clone()
+    };
+    let (simulated_at, simulated_physical_sigmas) = simulation_values(&robot.model, base, &judged);
+    let (run, not_simulated) = match simulated(robot, base, &simulated_at, test)? {
         Ok(run) => (Some(run), None),
         Err(why) => (None, Some(why)),
     };
@@ -87,6 +102,7 @@ pub fn validate_robot(
         torque_rel_error_pct: relative_pct(error_sum, norm_sum),
         inertia_floored: run.as_ref().map_or(0, |r| r.inertia_floored),
         not_simulated,
+        simulated_physical_sigmas,
     })
 }
 
