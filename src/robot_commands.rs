@@ -30,8 +30,7 @@ use idim::robot::urdf_export::urdf_with_standard;
 use idim::robot::validate::validate_robot;
 
 /// Random states the base parameters are found at, and their seed, unless asked.
-pub(crate) const BASE_STATES: usize = 60;
-pub(crate) const BASE_SEED: u64 = 1;
+pub(crate) use idim::robot::base_parameters::{BASE_SEED, BASE_STATES};
 
 /// A robot simulation's length unless asked, s.
 const DEFAULT_ROBOT_DURATION: f64 = 20.0;

@@ -627,3 +627,92 @@ fn a_joints_missing_ripple_is_named() {
     let without = simulated(&plain, &noise, 20.0, 1);
     assert!(codes(&plain, &without).is_empty(), "no ripple in the data");
 }
+
+/// `[base] leading` names a paper's representatives: they lead base parameters (on the
+/// planar arm `IaR.shoulder` for the default's `IyyR.shoulder`, `mR.elbow` for
+/// `mxR.shoulder`), the rank and the model are the same (LS's fitted efforts, so its
+/// residual σ per joint, agree to rounding), and a parameter that cannot lead or is no
+/// standard parameter is refused by name.
+#[test]
+fn the_descriptions_base_representatives_lead_and_the_fit_is_the_same() {
+    let dir = tempfile::tempdir().unwrap();
+    let plain = common::planar_variant(dir.path(), "plain.toml", &[]);
+    let text = std::fs::read_to_string(&plain).unwrap();
+    let with = |name: &str, leading: &str| {
+        let path = dir.path().join(name);
+        std::fs::write(&path, format!("{text}\n[base]\nleading = [{leading}]\n")).unwrap();
+        path.to_str().unwrap().to_string()
+    };
+    let led = with("led.toml", "\"Ia.shoulder\", \"m.elbow\"");
+    let plain = plain.to_str().unwrap();
+    let data = dir.path().join("d.csv");
+    let data = data.to_str().unwrap();
+    common::idim_ok(&[
+        "simulate",
+        "--robot",
+        plain,
+        "--duration",
+        "8",
+        "--noise",
+        "real",
+        "--out",
+        data,
+    ]);
+    let ls = |robot: &str| -> serde_json::Value {
+        serde_json::from_str(&common::idim_ok(&[
+            "identify", data, "--robot", robot, "--method", "ls", "--format", "json",
+        ]))
+        .unwrap()
+    };
+    let (a, b) = (ls(plain), ls(&led));
+    let names = |r: &serde_json::Value| -> Vec<String> {
+        r["base_parameters"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|p| p["name"].as_str().unwrap().to_string())
+            .collect()
+    };
+    let (na, nb) = (names(&a), names(&b));
+    assert_eq!(na.len(), nb.len());
+    assert!(na.contains(&"IyyR.shoulder".to_string()), "{na:?}");
+    assert!(
+        nb.contains(&"IaR.shoulder".to_string()) && nb.contains(&"mR.elbow".to_string()),
+        "{nb:?}"
+    );
+    let sigmas = |r: &serde_json::Value| -> Vec<f64> {
+        r["results"][0]["joints"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|j| j["residual_std"].as_f64().unwrap())
+            .collect()
+    };
+    for (x, y) in sigmas(&a).iter().zip(sigmas(&b)) {
+        assert!((x - y).abs() <= 1e-9 * x, "residual σ {x} and {y}");
+    }
+    let describe = common::idim_ok(&["robot", "describe", "--robot", &led]);
+    assert!(
+        describe.contains("as the description's [base] asks: Ia.shoulder, m.elbow"),
+        "{describe}"
+    );
+    for (leading, expected) in [
+        (
+            "\"m.shoulder\"",
+            "`m.shoulder` cannot lead a base parameter",
+        ),
+        (
+            "\"Q.shoulder\"",
+            "`Q.shoulder` is not one of the model's standard parameters",
+        ),
+    ] {
+        let robot = with("bad.toml", leading);
+        let error = common::idim_fails(dir.path(), &["robot", "describe", "--robot", &robot]);
+        assert!(
+            error.contains("bad.toml")
+                && error.contains("[base] leading")
+                && error.contains(expected),
+            "{error}"
+        );
+    }
+}

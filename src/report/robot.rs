@@ -193,6 +193,20 @@ pub fn describe_table(robot: &RobotDescription, base: &BaseParameters) -> String
         r.base_smallest_kept,
         r.base_largest_left_out
     );
+    if !robot.model.preferred_leading.is_empty() {
+        let names = robot.model.parameter_names();
+        let asked: Vec<&str> = robot
+            .model
+            .preferred_leading
+            .iter()
+            .map(|&i| names[i].as_str())
+            .collect();
+        let _ = writeln!(
+            out,
+            "leading first, as the description's [base] asks: {}\n",
+            asked.join(", ")
+        );
+    }
     let width = name_width(r.base_parameters.iter().map(|p| p.name.as_str()));
     for (p, definition) in r.base_parameters.iter().zip(&base.parameters) {
         let _ = writeln!(

@@ -29,6 +29,10 @@ use serde::Serialize;
 use super::chain::Chain;
 use super::dynamics::regressor;
 
+/// The random states the commands find a robot's base parameters at, and their seed.
+pub const BASE_STATES: usize = 60;
+pub const BASE_SEED: u64 = 1;
+
 /// The rank tolerance on |Rᵢᵢ|, relative to |R₁₁| (the module's documentation says why).
 pub const RANK_TOLERANCE: f64 = 1.4901161193847656e-8; // √ε
 
@@ -78,6 +82,9 @@ pub struct BaseParameters {
     pub largest_left_out: f64,
     /// The rows and states of the stacked regressor.
     pub rows: usize,
+    /// The standard parameters asked to lead a base parameter that cannot (they do not act
+    /// on the efforts, or only in a combination with others asked before them).
+    pub not_leading: Vec<String>,
 }
 
 impl BaseParameters {
@@ -122,6 +129,63 @@ impl BaseParameters {
             smallest_kept,
             largest_left_out,
             rows: stacked.nrows(),
+            not_leading: Vec::new(),
+        }
+    }
+
+    /// [`BaseParameters::of_regressor`] with the standard parameters `preferred` leading
+    /// base parameters where they can (a paper's representatives, so that the table lines
+    /// up with it): each in turn leads when its column is independent of those before it
+    /// (its part outside their span above the rank tolerance, the criterion the pivoted
+    /// decomposition applies to |Rᵢᵢ|); the pivoted decomposition of the other columns'
+    /// parts outside the preferred ones' span picks the rest. The rank is the same; every
+    /// dropped column is regrouped on the leading ones by least squares. Those that cannot
+    /// lead are listed in `not_leading`.
+    pub fn of_regressor_preferring(
+        stacked: &DMatrix<f64>,
+        names: Vec<String>,
+        preferred: &[usize],
+    ) -> Self {
+        let plain = Self::of_regressor(stacked, names);
+        if preferred.is_empty() {
+            return plain;
+        }
+        let (leading, not_leading) =
+            preferred_leading(stacked, preferred, plain.rank(), plain.tolerance);
+        let dropped: Vec<usize> = (0..stacked.ncols())
+            .filter(|c| !leading.contains(c))
+            .collect();
+        let coefficients = stacked
+            .select_columns(&leading)
+            .svd(true, true)
+            .solve(&stacked.select_columns(&dropped), f64::EPSILON)
+            .expect("an SVD with both factors solves");
+        let mut parameters: Vec<BaseParameter> = leading
+            .iter()
+            .enumerate()
+            .map(|(k, &lead)| {
+                let mut terms = vec![(lead, 1.0)];
+                for (j, &d) in dropped.iter().enumerate() {
+                    let c = coefficients[(k, j)];
+                    if c.abs() > COEFFICIENT_FLOOR {
+                        terms.push((d, c));
+                    }
+                }
+                BaseParameter {
+                    name: base_name(&plain.standard_names[lead], terms.len() > 1),
+                    leading: lead,
+                    terms,
+                }
+            })
+            .collect();
+        parameters.sort_by_key(|p| p.leading);
+        BaseParameters {
+            not_leading: not_leading
+                .iter()
+                .map(|&i| plain.standard_names[i].clone())
+                .collect(),
+            parameters,
+            ..plain
         }
     }
 
@@ -144,7 +208,7 @@ impl BaseParameters {
                 .view_mut((k * n, 0), (n, p))
                 .copy_from(&model.regressor(&s.q, &s.qd, &s.qdd));
         }
-        Self::of_regressor(&stacked, model.parameter_names())
+        Self::of_regressor_preferring(&stacked, model.parameter_names(), &model.preferred_leading)
     }
 
     pub fn rank(&self) -> usize {
@@ -209,6 +273,48 @@ fn pivot_order(
     let mut indices = DMatrix::from_fn(1, columns, |_, j| j as f64);
     qr.p().permute_columns(&mut indices);
     indices.iter().map(|&x| x as usize).collect()
+}
+
+/// The leading columns of `stacked` with `preferred` first where they are independent,
+/// `rank` in all; and the preferred ones that are not.
+fn preferred_leading(
+    stacked: &DMatrix<f64>,
+    preferred: &[usize],
+    rank: usize,
+    tolerance: f64,
+) -> (Vec<usize>, Vec<usize>) {
+    let mut basis: Vec<nalgebra::DVector<f64>> = Vec::new();
+    let outside = |basis: &[nalgebra::DVector<f64>], column: nalgebra::DVector<f64>| {
+        // Gram–Schmidt twice: once is not orthogonal enough in floating point.
+        (0..2).fold(column, |v, _| {
+            basis.iter().fold(v, |v, b| {
+                let along = b.dot(&v);
+                v - b * along
+            })
+        })
+    };
+    let (mut leading, mut not_leading) = (Vec::new(), Vec::new());
+    for &p in preferred {
+        let part = outside(&basis, stacked.column(p).into_owned());
+        let norm = part.norm();
+        if norm > tolerance && leading.len() < rank {
+            basis.push(part / norm);
+            leading.push(p);
+        } else {
+            not_leading.push(p);
+        }
+    }
+    let others: Vec<usize> = (0..stacked.ncols())
+        .filter(|c| !leading.contains(c))
+        .collect();
+    let mut parts = stacked.select_columns(&others);
+    for mut column in parts.column_iter_mut() {
+        let part = outside(&basis, column.clone_owned());
+        column.copy_from(&part);
+    }
+    let order = pivot_order(&parts.clone().col_piv_qr(), others.len());
+    leading.extend(order.iter().take(rank - leading.len()).map(|&k| others[k]));
+    (leading, not_leading)
 }
 
 /// R₁⁻¹ R₂: how each dropped column is made of the base columns.

@@ -56,6 +56,17 @@ struct RawDescription {
     #[serde(default)]
     record: RawRecord,
     transmission: Option<RawTransmission>,
+    base: Option<RawBase>,
+}
+
+/// How the base parameters are named (`[base]`).
+#[derive(Debug, Default, Clone, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawBase {
+    /// Standard parameters that lead base parameters where they can (a paper's
+    /// representatives), in order.
+    #[serde(default)]
+    leading: Vec<String>,
 }
 
 /// A motor-side record's transmission (`[transmission]`, see [`super::transmission`]).
@@ -322,10 +333,15 @@ impl RobotDescription {
             None => (None, Vec::new()),
         };
         let (motor_terms, motor_values) = motors.into_iter().unzip();
+        let model = RobotModel::new(chain, terms).with_motor_terms(motor_terms);
+        let model = match &raw.base {
+            Some(base) => with_leading(model, &base.leading).map_err(data_error)?,
+            None => model,
+        };
         Ok(RobotDescription {
             path: path.to_path_buf(),
             urdf,
-            model: RobotModel::new(chain, terms).with_motor_terms(motor_terms),
+            model,
             joints,
             record_time,
             record_rate: raw.record.rate,
@@ -334,6 +350,42 @@ impl RobotDescription {
             motor_values,
             limits,
         })
+    }
+}
+
+/// `model` with the standard parameters named in `[base] leading` leading base parameters;
+/// the error names one that is not a standard parameter or cannot lead.
+fn with_leading(model: RobotModel, names: &[String]) -> Result<RobotModel, String> {
+    let standard = model.parameter_names();
+    let preferred = names
+        .iter()
+        .map(|name| {
+            standard.iter().position(|s| s == name).ok_or_else(|| {
+                format!(
+                    "[base] leading: `{name}` is not one of the model's standard parameters \
+                     (`robot describe` lists them: {}, …)",
+                    standard
+                        .iter()
+                        .take(4)
+                        .cloned()
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )
+            })
+        })
+        .collect::<Result<Vec<usize>, String>>()?;
+    let model = model.with_preferred_leading(preferred);
+    let base = super::base_parameters::BaseParameters::of_model(
+        &model,
+        super::base_parameters::BASE_STATES,
+        super::base_parameters::BASE_SEED,
+    );
+    match base.not_leading.first() {
+        Some(name) => Err(format!(
+            "[base] leading: `{name}` cannot lead a base parameter: it does not act on the \
+             efforts, or only in a combination with those listed before it"
+        )),
+        None => Ok(model),
     }
 }
 

@@ -95,6 +95,9 @@ pub struct RobotModel {
     pub joint_terms: Vec<Vec<Term>>,
     /// The coupled motors' own terms, at most one entry per joint.
     pub motor_terms: Vec<MotorTerms>,
+    /// The standard parameters (indices) that lead base parameters where they can (the
+    /// description's `[base] leading`; empty: the pivoted decomposition chooses).
+    pub preferred_leading: Vec<usize>,
 }
 
 impl RobotModel {
@@ -104,6 +107,16 @@ impl RobotModel {
             chain,
             joint_terms,
             motor_terms: Vec::new(),
+            preferred_leading: Vec::new(),
+        }
+    }
+
+    /// This model with `preferred` (standard parameter indices) leading base parameters
+    /// where they can.
+    pub fn with_preferred_leading(self, preferred: Vec<usize>) -> Self {
+        RobotModel {
+            preferred_leading: preferred,
+            ..self
         }
     }
 

@@ -34,8 +34,7 @@ use app::{RobotApp, RobotInfo};
 use engine::{RobotEngine, RobotInputs, RobotWorker};
 
 /// Random states and seed of the base parameters' QR (the batch commands' own).
-pub const BASE_STATES: usize = 60;
-pub const BASE_SEED: u64 = 1;
+pub use crate::robot::base_parameters::{BASE_SEED, BASE_STATES};
 
 /// How the robot interface is started.
 #[derive(Debug, Clone)]
