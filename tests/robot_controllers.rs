@@ -7,11 +7,10 @@ mod common;
 use idim::robot::RobotDescription;
 use idim::robot::base_parameters::BaseParameters;
 use idim::robot::dynamics::inverse_dynamics;
-use idim::robot::excitation::{FourierExcitation, fourier_reference};
 use idim::robot::identify::RobotSettings;
 use idim::robot::instrumental::{RobotIteration, identify_robot_didim};
 use idim::robot::plant::{DEFAULT_SMOOTH_SIGN, RobotPlant};
-use idim::robot::simulate::{Stepping, simulate_experiment, simulate_robot};
+use idim::robot::simulate::{Stepping, simulate_robot};
 
 /// The planar arm (its joints turn about y, gravity along −z loads both) with soft velocity
 /// gains, so that gravity makes it sag unless its controller compensates; `gravity = urdf`
@@ -35,16 +34,6 @@ fn soft_planar(dir: &std::path::Path, compensated: bool) -> RobotDescription {
     RobotDescription::load(&path).unwrap()
 }
 
-fn reference(robot: &RobotDescription, seconds: f64) -> Vec<Vec<f64>> {
-    let ts = Stepping::default().ts;
-    fourier_reference(
-        &robot.model.chain,
-        &FourierExcitation::default(),
-        ts,
-        (seconds / ts) as usize,
-    )
-}
-
 /// The effort the simulator records is gτ·ν plus the URDF links' gravity g(q) at the
 /// position the controller read (the chain's RNEA at rest, itself checked against
 /// pinocchio in tests/robot.rs), and without the law's `gravity` it is gτ·ν alone.
@@ -58,7 +47,7 @@ fn the_drive_adds_the_urdf_gravity_at_the_measured_position() {
         let control = robot.control_loop().unwrap();
         assert_eq!(control.gravity.is_some(), compensated);
         let noise = "encoder=5e-8".parse().unwrap();
-        let reference = reference(&robot, 1.0);
+        let reference = common::robot_reference(&robot, 1.0);
         let run =
             simulate_robot(&plant, &control, &reference, Stepping::default(), &noise, 1).unwrap();
         let zeros = [0.0, 0.0];
@@ -92,15 +81,7 @@ fn the_drive_adds_the_urdf_gravity_at_the_measured_position() {
 fn didim_simulates_the_loop_with_the_controllers_gravity_feed_forward() {
     let dir = tempfile::tempdir().unwrap();
     let compensated = soft_planar(dir.path(), true);
-    let data = simulate_experiment(
-        &compensated,
-        reference(&compensated, 8.0),
-        Stepping::default(),
-        &"encoder=5e-8,ar1=0.2@0.95".parse().unwrap(),
-        3,
-        "planar".into(),
-    )
-    .unwrap();
+    let data = common::robot_experiment(&compensated, 8.0, 3);
     let base = BaseParameters::of_model(&compensated.model, 60, 1);
     let truth = base.values(&compensated.true_parameters());
     let (settings, iteration) = (RobotSettings::default(), RobotIteration::default());

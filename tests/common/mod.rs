@@ -215,3 +215,32 @@ pub fn classic_monte_carlo(
         methods,
     }
 }
+
+/// `seconds` of the default Fourier excitation of `robot`'s chain at the default step.
+pub fn robot_reference(robot: &idim::robot::RobotDescription, seconds: f64) -> Vec<Vec<f64>> {
+    let ts = idim::robot::simulate::Stepping::default().ts;
+    idim::robot::excitation::fourier_reference(
+        &robot.model.chain,
+        &idim::robot::excitation::FourierExcitation::default(),
+        ts,
+        (seconds / ts) as usize,
+    )
+}
+
+/// `seconds` of `robot`'s closed loop on [`robot_reference`] under the robot issues' noise
+/// (a fine encoder, an AR(1) torque disturbance), seed `seed`.
+pub fn robot_experiment(
+    robot: &idim::robot::RobotDescription,
+    seconds: f64,
+    seed: u64,
+) -> idim::robot::data::RobotData {
+    idim::robot::simulate::simulate_experiment(
+        robot,
+        robot_reference(robot, seconds),
+        idim::robot::simulate::Stepping::default(),
+        &"encoder=5e-8,ar1=0.2@0.95".parse().unwrap(),
+        seed,
+        format!("{seconds} s, seed {seed}"),
+    )
+    .unwrap()
+}
