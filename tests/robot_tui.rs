@@ -1399,3 +1399,36 @@ fn a_run_in_progress_counts_its_iterations() {
     assert!(counts.last() > Some(&2), "{seen:?}");
     assert!(seen.iter().all(|l| !l.contains(" s")), "{seen:?}");
 }
+
+/// The warnings window opens on each stopped method's distance to the nearest physical
+/// robot (the `inconsistent` warning's measure, shown whatever it is), the batch report's
+/// numbers.
+#[test]
+fn the_warnings_window_gives_each_methods_distance_to_a_physical_robot() {
+    let dir = tempfile::tempdir().unwrap();
+    let (data, robot) = planar_data(dir.path());
+    let mut session = headless(&data, &robot, 160, 48);
+    press(&mut session, "!");
+    let window = session.screen();
+    let line = window
+        .lines()
+        .find(|l| l.contains("nearest physical robot: "))
+        .unwrap_or_else(|| panic!("{window}"));
+    let report: serde_json::Value = serde_json::from_str(&common::idim_ok(&[
+        "identify",
+        data.to_str().unwrap(),
+        "--robot",
+        robot.to_str().unwrap(),
+        "--method",
+        "every",
+        "--format",
+        "json",
+    ]))
+    .unwrap();
+    for result in report["results"].as_array().unwrap() {
+        let method = result["method"].as_str().unwrap().to_uppercase();
+        let sigmas = result["physical"]["distance_sigmas"].as_f64().unwrap();
+        let shown = format!("{method} {sigmas:.2} σ");
+        assert!(line.contains(&shown), "{shown} not in `{line}`");
+    }
+}

@@ -174,6 +174,18 @@ pub struct MethodSnapshot {
     /// Whether the iterations start from the physical robot nearest LS's estimate (LS's
     /// is none along the record) rather than from LS's.
     pub starts_physical: bool,
+    /// Once the method stopped, its estimate's distance to the nearest physical robot and
+    /// the chance bound of that distance (`p_value`).
+    pub physical: Option<PhysicalNearness>,
+}
+
+/// How far a stopped method's estimate is from every physical robot.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PhysicalNearness {
+    /// In the estimate's σ (0: a physical robot gives it).
+    pub sigmas: f64,
+    /// At most the chance that a physical robot's estimate is this far.
+    pub p_value: f64,
 }
 
 impl MethodSnapshot {
@@ -435,6 +447,7 @@ impl RobotSession {
                 c.estimate,
             ));
         }
+        let mut nearness = Vec::new();
         for c in &candidates {
             let distance = self.physical_distance(c.method, c.estimate);
             warnings.extend(super::warnings::inconsistent_warning(
@@ -442,9 +455,18 @@ impl RobotSession {
                 c.method,
                 &distance,
             ));
+            let near = PhysicalNearness {
+                sigmas: distance.nearest.sigmas,
+                p_value: distance.p_value(),
+            };
+            nearness.push((c.method, near));
+        }
+        let verdict = robot_verdict(&candidates);
+        for m in methods.iter_mut() {
+            m.physical = nearness.iter().find(|(k, _)| *k == m.method).map(|n| n.1);
         }
         RobotSnapshot {
-            verdict: robot_verdict(&candidates),
+            verdict,
             warnings,
             methods,
             nd: (0..inputs.data.q.len())
@@ -469,6 +491,7 @@ fn ls_snapshot(ls: &RobotEstimate, rows: &[JointRows]) -> MethodSnapshot {
             .collect(),
         efforts: rows.iter().map(|b| b.efforts_of_all(&ls.theta)).collect(),
         starts_physical: false,
+        physical: None,
     }
 }
 
@@ -485,6 +508,7 @@ fn stepper_snapshot(s: &RobotStepper) -> MethodSnapshot {
         autocorrelation: joint_autocorrelation(s),
         efforts: s.joint_efforts(),
         starts_physical: s.history()[0] != s.ls().theta,
+        physical: None,
     }
 }
 

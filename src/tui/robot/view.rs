@@ -1048,6 +1048,11 @@ const WINDOW_WIDTH: u16 = 110;
 fn render_warnings(app: &RobotApp, frame: &mut Frame, area: Rect, scroll: usize) {
     let room = (area.width.saturating_sub(4).min(WINDOW_WIDTH) as usize).saturating_sub(2);
     let mut lines: Vec<Line> = Vec::new();
+    if let Some(nearness) = nearness_text(app) {
+        for part in crate::tui::view::text::wrap_words(&nearness, room, 2) {
+            lines.push(Line::from(Span::styled(part, app.theme.fg(Role::Dim))));
+        }
+    }
     for w in app.warning_list() {
         let text = format!("{}: {}", w.code, w.message);
         for (i, part) in crate::tui::view::text::wrap_words(&text, room, 2)
@@ -1075,6 +1080,35 @@ fn render_warnings(app: &RobotApp, frame: &mut Frame, area: Rect, scroll: usize)
         (lines, scroll),
         (title, '!', WINDOW_WIDTH),
     );
+}
+
+/// The chance bound below which the warnings window gives a distance's p beside it (above,
+/// the bound says nothing).
+const NEARNESS_P_SHOWN: f64 = 0.05;
+
+/// `nearest physical robot: LS 8.90 σ (p ≤ 4.5e-4) · IV 1.74 σ`: each stopped method's
+/// distance, the `inconsistent` warning's measure shown whatever it is.
+fn nearness_text(app: &RobotApp) -> Option<String> {
+    let snapshot = app.snapshot.as_ref()?;
+    let parts: Vec<String> = snapshot
+        .methods
+        .iter()
+        .filter_map(|m| {
+            let near = m.physical?;
+            let p = match near.p_value {
+                p if p < NEARNESS_P_SHOWN => {
+                    format!(" (p ≤ {})", crate::number_format::p_value_text(Some(p)))
+                }
+                _ => String::new(),
+            };
+            Some(format!(
+                "{} {:.2} σ{p}",
+                m.method.key().to_uppercase(),
+                near.sigmas
+            ))
+        })
+        .collect();
+    (!parts.is_empty()).then(|| format!("nearest physical robot: {}", parts.join(" · ")))
 }
 
 /// The changes since the pin (`P`), one line each, wrapped.
