@@ -75,7 +75,7 @@ pub fn autocorrelation(e: &[f64], max_lag: usize) -> Vec<f64> {
         .collect()
 }
 
-/// Ljung–Box Q(h) = N(N+2) Σ r(k)²/(N−k) from autocorrelations `r` (r[0] = 1), with `model_df`
+/// Ljung–Box Q(h) = N(N+2) Σ r(k)²/(N−k) from autocorrelations `r` (r\[0\] = 1), with `model_df`
 /// subtracted from the degrees of freedom (eq. S28).
 pub fn ljung_box(r: &[f64], n: usize, lags: usize, model_df: usize) -> LjungBox {
     let nf = n as f64;

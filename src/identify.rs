@@ -695,7 +695,7 @@ fn row_speeds(model: &crate::model::Model, w: &nalgebra::DMatrix<f64>) -> (Vec<f
 }
 
 /// The speed below which the low-speed cut leaves rows out: `fraction` of the top speed
-/// ([`row_speeds`]); None when `fraction` is 0 or the model has no speed column.
+/// (`row_speeds`); None when `fraction` is 0 or the model has no speed column.
 pub fn low_speed_cut(
     model: &crate::model::Model,
     w: &nalgebra::DMatrix<f64>,
@@ -706,7 +706,7 @@ pub fn low_speed_cut(
 }
 
 /// The rows whose decimated speed (the viscous columns' velocity) is at least `fraction`
-/// of the top speed ([`row_speeds`]) and that are more than `margin` rows from any row below
+/// of the top speed (`row_speeds`) and that are more than `margin` rows from any row below
 /// it; None when `fraction` is 0 (every row).
 ///
 /// Why a margin: at rest the force is whatever holds the axis, which no column describes,

@@ -5,7 +5,7 @@
 //! a test bench records: the measured position `qm`, the reference `qg` and the controller
 //! output `vir`. It implements the method of Brunot, Janot, Young & Carrillo, *An automated
 //! instrumental variable method for rigid industrial robot identification* (IFAC SYSID
-//! 2018), cited as [P]. Section and equation numbers in the comments (`§5.5`, `eq. S9`)
+//! 2018), cited as \[P\]. Section and equation numbers in the comments (`§5.5`, `eq. S9`)
 //! are those of the project's account of the method, `docs/method.md`.
 //!
 //! ## How data flows

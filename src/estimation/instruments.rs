@@ -27,7 +27,7 @@ pub struct InstrumentSimulator {
     /// The Coulomb column, formed as in the observation matrix.
     pub coulomb_column: CoulombColumn,
     /// Which instant or period the instruments' velocity and acceleration stand for, as the
-    /// measured derivatives' ([`aligned_states`]).
+    /// measured derivatives' (`aligned_states`).
     pub alignment: SlopeAlignment,
 }
 
@@ -116,7 +116,7 @@ pub fn aligned_states(run: &SimOutput, ts: f64, alignment: SlopeAlignment) -> (V
     aligned_derivatives(&run.q, &run.qd, &run.qdd, ts, alignment)
 }
 
-/// [`aligned_states`] of any simulated position, velocity and acceleration (one axis, or
+/// `aligned_states` of any simulated position, velocity and acceleration (one axis, or
 /// one joint of a robot).
 pub fn aligned_derivatives(
     q: &[f64],

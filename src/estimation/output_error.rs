@@ -79,7 +79,7 @@ pub fn simulated_force(z: &DMatrix<f64>, theta: &[f64]) -> DVector<f64> {
 }
 
 /// ∂τ_s/∂θ at `theta` by forward differences, `force` being τ_s(θ): column k is
-/// (τ_s(θ + h_k e_k) − τ_s(θ)) / h_k, h_k = [`SENSITIVITY_STEP`]·max(|θ_k|, 1). The runs
+/// (τ_s(θ + h_k e_k) − τ_s(θ)) / h_k, h_k = `SENSITIVITY_STEP`·max(|θ_k|, 1). The runs
 /// are independent and share the cores; the result does not depend on how.
 pub fn force_sensitivity(
     simulator: &InstrumentSimulator,

@@ -2,7 +2,7 @@
 //! columns they give, and the three-valued sign (docs/method.md §1, §5.1).
 //!
 //! The model is data, so that one declaration (`--model "inertia + viscous + coulomb +
-//! ripple(period = 2.5e-3)"`, [`grammar`]) reaches the regressors, the simulated plant and
+//! ripple(period = 2.5e-3)"`, `grammar`) reaches the regressors, the simulated plant and
 //! the reports alike. The default is the paper's:
 //! `τ = φ(q̇, q̈) θ` with, for symmetric friction, `φ = [q̈, q̇, sgn q̇ (, 1)]` and
 //! `θ = [M, Fv, Fc (, OF)]`; for asymmetric friction (the benchmark's

@@ -1,7 +1,7 @@
 //! Renderings of every command's result: the paper's table layout and JSON reports with
 //! stable names, for `identify` ([`identify`]), `validate` ([`validate`]) and `montecarlo`
 //! ([`montecarlo`]). The JSON is derived with serde from report structs that borrow the
-//! result types; the tables and the interface share the number formats ([`format`]) and
+//! result types; the tables and the interface share the number formats ([`mod@format`]) and
 //! the summary rows ([`rows`]), so every view shows the same numbers.
 
 pub mod compare;

@@ -91,7 +91,7 @@ impl ChainJoint {
 
 /// A joint's frame in its parent's as a function of q, precomputed: rotation
 /// R₀ + sin q·A + (1 − cos q)·B and translation p₀ for a revolute joint (Rodrigues' formula
-/// in the parent's frame, A = R₀[a], B = R₀[a]², a the axis), rotation R₀ and translation
+/// in the parent's frame, A = R₀\[a\], B = R₀\[a\]², a the axis), rotation R₀ and translation
 /// p₀ + q·d for a prismatic one (d = R₀a). The dynamics place every joint at every sample
 /// and RK4 stage, so the products that do not depend on q are made once.
 #[derive(Debug, Clone)]

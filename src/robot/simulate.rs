@@ -287,3 +287,37 @@ pub fn simulate_experiment(
         tau: run.tau,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A simulation whose abandon flag is set gives up with [`Error::Abandoned`] (never a
+    /// result the caller could take for the run's), and one whose flag is clear runs on.
+    #[test]
+    fn a_set_abandon_flag_gives_the_simulation_up() {
+        let path =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/robots/planar_2r.toml");
+        let robot = super::super::RobotDescription::load(&path).unwrap();
+        let plant = RobotPlant::new(
+            &robot.model,
+            &robot.true_parameters(),
+            super::super::plant::DEFAULT_SMOOTH_SIGN,
+        )
+        .unwrap();
+        let control = robot.control_loop().unwrap();
+        let reference = vec![vec![0.1; 500]; 2];
+        let run = |flag: &AtomicBool| {
+            simulate_robot_abandonable(
+                &plant,
+                &control,
+                &reference,
+                (Stepping::default(), flag),
+                &Noise::default(),
+                0,
+            )
+        };
+        assert!(matches!(run(&AtomicBool::new(true)), Err(Error::Abandoned)));
+        assert_eq!(run(&AtomicBool::new(false)).unwrap().q[0].len(), 500);
+    }
+}

@@ -5,7 +5,7 @@
 //! stepper, so a stepped run and a batch run are the same arithmetic: the batch
 //! `identify_robot_*` functions are [`RobotStepper::run`].
 //!
-//! Every iteration simulates the closed loop at the last estimate ([`InstrumentLoop`]) and
+//! Every iteration simulates the closed loop at the last estimate (`InstrumentLoop`) and
 //! solves on the rows of its stage. IV and DIDIM have one stage, on LS's rows and weights.
 //! AIV has two: IV on the IRWSM rows until it stops, then each joint's AR noise model is
 //! fitted at that estimate and the iterations go on with the rows and instruments

@@ -4,7 +4,7 @@
 //! Each setting is declared once, in [`table`]: its field of [`RawSettings`], TOML key,
 //! flag, help, default, what it invalidates and its knob. The command line, the settings
 //! file, the interface and the README's settings reference are made from that table;
-//! [`checks`] holds the validation, one function per group.
+//! `checks` holds the validation, one function per group.
 //!
 //! Presets (docs/method.md §2 and "What the real data showed", item 3):
 //! - `good`: the paper's good a-priori knowledge, Butterworth 60 Hz, decimate 40 Hz (n_d 10);

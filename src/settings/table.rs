@@ -4,7 +4,7 @@
 //! help, its default, what it invalidates and its knob; [`SETTINGS`] lists them all, and
 //! [`RawSettings::overridden_by`] (the override order: file, then flags) follows from the
 //! same list. Checking a value against the others is the business of
-//! [`checks`](super::checks). The README's contributor section walks through adding one.
+//! `checks`. The README's contributor section walks through adding one.
 
 use serde::{Deserialize, Serialize};
 

@@ -49,7 +49,7 @@ impl LinearFilter {
 }
 
 /// Zero-phase filtering of several columns of equal length; the same result as
-/// [`filtfilt_with`] on each, computed up to [`LANES`] columns at a time for cascades.
+/// [`filtfilt_with`] on each, computed up to `LANES` columns at a time for cascades.
 pub fn filtfilt_columns(filter: &LinearFilter, columns: &[&[f64]]) -> Result<Vec<Vec<f64>>> {
     let LinearFilter::Sos(sos) = filter else {
         return columns.iter().map(|c| filtfilt_with(filter, c)).collect();

@@ -29,7 +29,7 @@ impl TransferFunction {
     }
 
     /// Steady-state state for a unit step (scipy `lfilter_zi`, MATLAB filtfilt's `zi`):
-    /// solves (I − Cᵀ) zi = b[1:] − a[1:]·b₀ with C the companion matrix of a.
+    /// solves (I − Cᵀ) zi = b\[1:\] − a\[1:\]·b₀ with C the companion matrix of a.
     pub fn steady_state(&self) -> Result<Vec<f64>> {
         let n = self.order();
         let coef = |v: &[f64], i: usize| v.get(i).copied().unwrap_or(0.0);

@@ -12,7 +12,7 @@
 //! DATA_EMPS is recorded with delay 0; the benchmark's Simulink model has delay 1.
 
 //!
-//! [`controller`] is the PD law and drive; [`plant`] the rigid axis and its integrator.
+//! `controller` is the PD law and drive; `plant` the rigid axis and its integrator.
 
 mod controller;
 mod exact;
@@ -40,7 +40,7 @@ pub struct Integration {
     /// RK4 sub-steps per sampling period.
     pub substeps: usize,
     /// Coulomb regularisation: sign(q̇) ≈ tanh(q̇/ε), m/s, integrated by RK4. 0 means the
-    /// exact sign with sticking, solved in closed form between reversals ([`exact`]; the
+    /// exact sign with sticking, solved in closed form between reversals (`exact`; the
     /// sub-steps are then unused).
     pub coulomb_eps: f64,
     /// Static over Coulomb friction (≥ 1) of the exact plant: at rest the axis holds while
@@ -127,8 +127,8 @@ pub struct SimOutput {
 
 /// Simulates the closed loop driven by `reference` (sampled every `ts`) for the plant
 /// `model` with parameters `theta`: each period the controller reads the measured position
-/// ([`LoopController`]), its output and the measurement's extra inputs make the force
-/// ([`applied_force`]), and the plant integrates one period under it ([`PlantIntegrator`]).
+/// (`LoopController`), its output and the measurement's extra inputs make the force
+/// (`applied_force`), and the plant integrates one period under it (`PlantIntegrator`).
 pub fn simulate_closed_loop(
     reference: &[f64],
     ts: f64,

@@ -1,9 +1,9 @@
 //! Synthetic experiments: the closed loop of [`simulation`](crate::simulation) driven by a
 //! reference, with a named noise preset and a seed, written as a data set that
-//! [`Dataset`](crate::dataset::Dataset) reads back. A data set always says how it was made:
+//! [`crate::dataset::Dataset`] reads back. A data set always says how it was made:
 //! the CSV header comments carry the command, the seed, the noise and the truth.
 //!
-//! [`reference`] generates the trapezoid reference, [`noise`] the named noise presets.
+//! `reference` generates the trapezoid reference, `noise` the named noise presets.
 
 use std::fmt::Write as _;
 

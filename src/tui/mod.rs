@@ -1,7 +1,7 @@
 //! The terminal interface (ratatui + crossterm). It holds view state and formats what the
 //! core returns; all numbers come from a [`Session`](crate::session::Session) run by the
 //! [`engine`]. Three ways in: an interactive session, a headless script run, and tests
-//! that drive [`App`](app::App) and render to a `TestBackend`.
+//! that drive [`app::App`] and render to a `TestBackend`.
 
 pub mod action;
 pub mod app;
