@@ -128,3 +128,41 @@ fn the_law_reads_gravity_and_the_axis_refuses_it() {
     );
     assert!(!dir.path().join("a.csv").exists());
 }
+
+/// The same on data of a simulator that is not idim's: pinocchio's dynamics and its
+/// `computeGeneralizedGravity` in the controller (tests/reference/independent_robot.py
+/// `planar_ff`, 8 s, seed 13). With `gravity = urdf` DIDIM is within 2.5 σ of the truth on
+/// every base parameter (measured 1.84 σ at most), IV and AIV too (1.66, 1.99); described
+/// without it DIDIM is not (5.30 σ, at its iteration cap).
+#[test]
+fn on_an_independent_simulators_record_didim_needs_the_feed_forward() {
+    let dir = tempfile::tempdir().unwrap();
+    let record = common::repo_file("data/robots/independent/planar_ff_train.mat");
+    let compensated = soft_planar(dir.path(), true);
+    let data = idim::robot::data::RobotData::load(&record, &compensated).unwrap();
+    let base = BaseParameters::of_model(&compensated.model, 60, 1);
+    let truth = base.values(&compensated.true_parameters());
+    let (settings, iteration) = (RobotSettings::default(), RobotIteration::default());
+    let gap = |theta: &[f64], std: &[f64]| {
+        (0..truth.len())
+            .map(|k| (theta[k] - truth[k]).abs() / std[k])
+            .fold(0.0_f64, f64::max)
+    };
+    let didim_gap = |robot: &RobotDescription| {
+        let run = identify_robot_didim(robot, &base, &data, &settings, &iteration).unwrap();
+        gap(&run.didim.theta, &run.didim.std)
+    };
+    let iv = idim::robot::instrumental::identify_robot_iv(
+        &compensated,
+        &base,
+        &data,
+        &settings,
+        &iteration,
+    )
+    .unwrap();
+    assert!(gap(&iv.iv.theta, &iv.iv.std) < 2.5);
+    let matched = didim_gap(&compensated);
+    let plain = didim_gap(&soft_planar(dir.path(), false));
+    assert!(matched < 2.5, "with the feed-forward: {matched:.2} σ");
+    assert!(plain > 3.0, "without it: {plain:.2} σ");
+}

@@ -17,9 +17,11 @@ Run from the repository root, with ../shared beside it:
 
     python3 tests/reference/independent_robot.py planar data/robots/independent
     python3 tests/reference/independent_robot.py ur5 data/robots/independent
+    python3 tests/reference/independent_robot.py planar_ff data/robots/independent
 
 Each writes a training experiment (20 s, seed 11) and a validation experiment (8 s, seed
-12, another excitation). `... ur5 DIR 20 21 22 23 24` writes one 20 s experiment per seed
+12, another excitation); `planar_ff` one 8 s experiment (seed 13) of the planar arm with soft
+gains under a controller that adds the URDF links' gravity (its efforts recorded as `tau_J`). `... ur5 DIR 20 21 22 23 24` writes one 20 s experiment per seed
 (the study of docs/robot-evidence.md). Made with pinocchio 4.1.0 (PyPI `pin`), numpy 2.4.6, scipy
 1.17.1, Python 3.11.7; the versions go into the provenance.
 """
@@ -58,6 +60,18 @@ ROBOTS = {
         amplitude=[0.9, 0.6, 0.8, 1.0, 1.0, 1.2],
         joints=[(50.0, 10.0, 20.0, 10.0, 0.05, 0.5, 1.0)] * 3
         + [(50.0, 1.0, 10.0, 10.0, 0.05, 0.5, 1.0)] * 3,
+    ),
+    # The planar arm with soft velocity gains (kv = 1) under a controller that adds the
+    # URDF links' gravity at the measured position (pinocchio's computeGeneralizedGravity):
+    # the recorded effort is gtau*u + g(q), written as tau_J (tests/robot_controllers.rs).
+    "planar_ff": dict(
+        urdf="data/robots/planar_2r.urdf",
+        seconds=8.0,
+        home=[0.0, 0.0],
+        amplitude=[0.9, 1.2],
+        joints=[(40.0, 1.0, 12.0, 10.0, 0.05, 0.8, 1.2), (50.0, 1.0, 6.0, 10.0, 0.02, 0.4, 0.6)],
+        gravity_feed_forward=True,
+        roles=[("train", 8.0, 13)],
     ),
 }
 
@@ -105,13 +119,17 @@ def simulate(model, data, spec, seed):
     measured_past = [np.round(q / ENCODER) * ENCODER] * 2
     qm = np.zeros_like(reference)
     vir = np.zeros_like(reference)
+    effort = np.zeros_like(reference)
     for k in range(len(t)):
         measured = np.round(q / ENCODER) * ENCODER
         velocity = (measured - measured_past[1]) / (2.0 / RATE)
         u = np.clip(kv * (kp * (reference[k] - measured) - velocity), -umax, umax)
         measured_past = [measured, measured_past[0]]
         qm[k], vir[k] = measured, u
-        tau = gtau * u + disturbance
+        effort[k] = gtau * u
+        if spec.get("gravity_feed_forward"):
+            effort[k] += pin.computeGeneralizedGravity(model, data, measured)
+        tau = effort[k] + disturbance
         for _ in range(SUBSTEPS):
             f = lambda qq, vv: acceleration(model, data, ia, fv, fc, qq, vv, tau)
             a1 = f(q, v)
@@ -121,16 +139,19 @@ def simulate(model, data, spec, seed):
             q = q + h * v + h * h / 6.0 * (a1 + a2 + a3)
             v = v + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
         disturbance = DISTURBANCE_POLE * disturbance + rng.normal(0.0, innovation, n)
-    return t, qm, reference, vir
+    # With a feed-forward the controller output no longer gives the effort: record the effort.
+    recorded = effort if spec.get("gravity_feed_forward") else vir
+    return t, qm, reference, recorded
 
 
-def write_mat(path, names, t, qm, reference, vir, header):
-    """idim's robot MAT file: a column per signal, and the header as `provenance`."""
+def write_mat(path, names, t, qm, reference, recorded, header, signal):
+    """idim's robot MAT file: a column per signal (the effort as `signal`: vir or tau), and
+    the header as `provenance`."""
     columns = {"t": t[:, None]}
     for j, name in enumerate(names):
         columns[f"q_{name}"] = qm[:, j : j + 1]
         columns[f"qg_{name}"] = reference[:, j : j + 1]
-        columns[f"vir_{name}"] = vir[:, j : j + 1]
+        columns[f"{signal}_{name}"] = recorded[:, j : j + 1]
     columns["provenance"] = np.array(["\n".join(header)])
     scipy.io.savemat(path, columns, do_compression=True)
 
@@ -138,7 +159,7 @@ def write_mat(path, names, t, qm, reference, vir, header):
 def main():
     robot, out = sys.argv[1], sys.argv[2]
     spec = dict(ROBOTS[robot])
-    roles = [("train", spec["seconds"], 11), ("validation", 8.0, 12)]
+    roles = spec.get("roles", [("train", spec["seconds"], 11), ("validation", 8.0, 12)])
     if len(sys.argv) > 3:  # a study: SECONDS SEED..., written as <robot>_<seed>.mat
         roles = [(seed, float(sys.argv[3]), int(seed)) for seed in sys.argv[4:]]
     model = pin.buildModelFromUrdf(spec["urdf"])
@@ -147,7 +168,7 @@ def main():
     os.makedirs(out, exist_ok=True)
     for role, seconds, seed in roles:
         spec["seconds"] = seconds
-        t, qm, reference, vir = simulate(model, data, spec, seed)
+        t, qm, reference, recorded = simulate(model, data, spec, seed)
         header = [
             f"made by: python3 tests/reference/independent_robot.py {' '.join(sys.argv[1:])} ({role}: {seconds:g} s, seed {seed})",
             f"pinocchio {pin.__version__}, numpy {np.__version__}, scipy {scipy.__version__}, Python {sys.version.split()[0]}",
@@ -157,7 +178,11 @@ def main():
             f"friction Fv*qd + Fc*tanh(qd/{SMOOTH_SIGN}); RK4 at {SUBSTEPS} steps per period;"
             f" encoder {ENCODER} rad; AR(1) torque disturbance {DISTURBANCE_STD} N*m, pole {DISTURBANCE_POLE}",
         ]
-        write_mat(os.path.join(out, f"{robot}_{role}.mat"), names, t, qm, reference, vir, header)
+        signal = "vir"
+        if spec.get("gravity_feed_forward"):
+            signal = "tau"
+            header.append("controller: gtau*u + g(q_measured), g = pinocchio computeGeneralizedGravity of the URDF")
+        write_mat(os.path.join(out, f"{robot}_{role}.mat"), names, t, qm, reference, recorded, header, signal)
 
 
 if __name__ == "__main__":
