@@ -166,3 +166,76 @@ fn on_an_independent_simulators_record_didim_needs_the_feed_forward() {
     assert!(matched < 2.5, "with the feed-forward: {matched:.2} σ");
     assert!(plain > 3.0, "without it: {plain:.2} σ");
 }
+
+/// The velocity loop's integral (`vi`, the P–PI cascade of UR's and Franka's drives): held
+/// at a posture against gravity, the P–P cascade sags by g(q)/(gτ·kv·kp) (the law at rest,
+/// ν = kv·kp·e, carries the gravity effort), and with `vi` the integral takes the sag out.
+#[test]
+fn the_velocity_loops_integral_takes_out_the_sag_under_gravity() {
+    let dir = tempfile::tempdir().unwrap();
+    let hold = |law: &str| {
+        let path = common::planar_variant(
+            dir.path(),
+            "hold.toml",
+            &[
+                ("controller = \"pd(velocity = two-step)\"", law),
+                ("kv = 8.0", "kv = 1.0"),
+                ("kv = 4.0", "kv = 1.0"),
+            ],
+        );
+        let robot = RobotDescription::load(&path).unwrap();
+        let plant =
+            RobotPlant::new(&robot.model, &robot.true_parameters(), DEFAULT_SMOOTH_SIGN).unwrap();
+        let control = robot.control_loop().unwrap();
+        let posture = [0.3, -0.4];
+        let reference: Vec<Vec<f64>> = posture.iter().map(|&q| vec![q; 4000]).collect();
+        let run = simulate_robot(
+            &plant,
+            &control,
+            &reference,
+            Stepping::default(),
+            &idim::synthetic::Noise::default(),
+            0,
+        )
+        .unwrap();
+        let last: Vec<f64> = run.q_true.iter().map(|q| *q.last().unwrap()).collect();
+        let g = inverse_dynamics(&robot.model.chain, &last, &[0.0, 0.0], &[0.0, 0.0]);
+        let sag: Vec<f64> = (0..2).map(|j| posture[j] - last[j]).collect();
+        let expected: Vec<f64> = control
+            .controllers
+            .iter()
+            .enumerate()
+            .map(|(j, c)| g[j] / (c.gtau * c.kv * c.kp))
+            .collect();
+        (sag, expected)
+    };
+    let (sag, expected) = hold("controller = \"pd(velocity = two-step)\"");
+    for j in 0..2 {
+        assert!(
+            expected[j].abs() > 1e-3,
+            "gravity loads joint {j}: {expected:?}"
+        );
+        assert!(
+            (sag[j] - expected[j]).abs() < 1e-3 * expected[j].abs(),
+            "joint {j}: sagged {} rad, the law says {}",
+            sag[j],
+            expected[j]
+        );
+    }
+    let (sag, expected) = hold("controller = \"pd(velocity = two-step, vi = 5)\"");
+    for j in 0..2 {
+        assert!(
+            sag[j].abs() < 0.01 * expected[j].abs(),
+            "joint {j}: still {} rad off with vi (P–P sag {})",
+            sag[j],
+            expected[j]
+        );
+    }
+    let law = idim::simulation::parse_law("pd(vi = 5)").unwrap();
+    assert_eq!(
+        idim::simulation::law_text(&law),
+        "pd(velocity = two-step, vi = 5)"
+    );
+    let error = idim::simulation::parse_law("pd(vi = -1)").unwrap_err();
+    assert!(error.contains("`vi` must be positive"), "{error}");
+}

@@ -5,7 +5,8 @@
 //! on the recorded signals ([`LawState`] is the one implementation of a step of it).
 //!
 //! The law, for an error e = q_r − q_c:
-//! `ν = sat(kv·(kp·e + ki·∫e dt − q̇_c) + kvff·q̇_r + kaff·q̈_r)`, applied `delay` samples
+//! `ν = sat(kv·(kp·e + ki·∫e dt − q̇_c + vi·∫(kp·e − q̇_c) dt) + kvff·q̇_r + kaff·q̈_r)`
+//! (`vi`: a PI velocity loop under the P position loop), applied `delay` samples
 //! later, with q̇_c the law's velocity estimate and q̇_r, q̈_r backward differences of the
 //! reference. The EMPS law is `pd(velocity = two-step)`: ki, kvff and kaff zero. A robot
 //! joint's law may add `gravity = urdf`: the drive's effort then adds the URDF links'
@@ -51,6 +52,9 @@ pub struct ControlLaw {
     /// Integral gain of the position error, 1/s² (0: PD), with conditional integration
     /// (the integral holds while the output saturates in the error's direction).
     pub ki: f64,
+    /// Integral gain of the velocity loop's error kp·e − q̇_c, 1/s (0: a P velocity loop),
+    /// with conditional integration: the P–PI cascade of UR's and Franka's joint drives.
+    pub vi: f64,
     /// Velocity feedforward from the reference, V/(m/s).
     pub kvff: f64,
     /// Acceleration feedforward from the reference, V/(m/s²).
@@ -80,6 +84,7 @@ impl ControlLaw {
     pub const EMPS: ControlLaw = ControlLaw {
         velocity: VelocityEstimate::TwoStep,
         ki: 0.0,
+        vi: 0.0,
         kvff: 0.0,
         kaff: 0.0,
         delay: None,
@@ -149,6 +154,8 @@ pub struct LawState {
     references: [f64; 2],
     filtered_velocity: f64,
     integral: f64,
+    /// The velocity loop's integral of its error (with `vi`).
+    velocity_integral: f64,
     /// Filter coefficient exp(−2π f ts) of the filtered velocity.
     alpha: f64,
 }
@@ -173,6 +180,7 @@ impl LawState {
             references,
             filtered_velocity: velocity,
             integral: 0.0,
+            velocity_integral: 0.0,
             alpha,
         }
     }
@@ -203,6 +211,15 @@ impl LawState {
                 self.integral = integral;
             }
             command += c.kv * law.ki * self.integral;
+        }
+        if law.vi != 0.0 {
+            let velocity_error = c.kp * error - velocity;
+            let integral = self.velocity_integral + velocity_error * ts;
+            let with = command + c.kv * law.vi * integral;
+            if with.abs() <= c.saturation || with.signum() != velocity_error.signum() {
+                self.velocity_integral = integral;
+            }
+            command += c.kv * law.vi * self.velocity_integral;
         }
         if law.kvff != 0.0 || law.kaff != 0.0 {
             let [r1, r2] = self.references;

@@ -1,6 +1,7 @@
 //! The text form of a control law: `pd(…)` or `pid(ki = …, …)` with the numbers and words
 //! of [`ControlLaw`](super::ControlLaw): `velocity = one-step | two-step | true |
-//! filtered(hz = f)`, `kvff`, `kaff`, `delay`, `saturation`, and for a robot's joint
+//! filtered(hz = f)`, `vi` (the velocity loop's integral gain), `kvff`, `kaff`, `delay`,
+//! `saturation`, and for a robot's joint
 //! `gravity = urdf | none`. Read from `--controller` and
 //! the settings file's `controller` key, written back in one canonical form.
 
@@ -96,6 +97,12 @@ fn set(law: &mut ControlLaw, key: &str, value: &str) -> Result<(), String> {
                 return Err(format!("`ki` must be positive, found {value}"));
             }
         }
+        "vi" => {
+            law.vi = number(key, value)?;
+            if law.vi <= 0.0 {
+                return Err(format!("`vi` must be positive (1/s), found {value}"));
+            }
+        }
         "kvff" => law.kvff = number(key, value)?,
         "kaff" => law.kaff = number(key, value)?,
         "delay" => {
@@ -124,7 +131,7 @@ fn set(law: &mut ControlLaw, key: &str, value: &str) -> Result<(), String> {
         }
         other => {
             return Err(format!(
-                "unknown `{other}`; a law takes velocity, ki, kvff, kaff, delay, saturation, gravity"
+                "unknown `{other}`; a law takes velocity, ki, vi, kvff, kaff, delay, saturation, gravity"
             ));
         }
     }
@@ -166,7 +173,7 @@ pub fn law_text(law: &ControlLaw) -> String {
         parts.push(format!("ki = {}", number_text(law.ki)));
     }
     parts.push(format!("velocity = {}", law.velocity.name()));
-    for (key, v) in [("kvff", law.kvff), ("kaff", law.kaff)] {
+    for (key, v) in [("vi", law.vi), ("kvff", law.kvff), ("kaff", law.kaff)] {
         if v != 0.0 {
             parts.push(format!("{key} = {}", number_text(v)));
         }
