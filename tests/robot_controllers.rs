@@ -34,6 +34,27 @@ fn soft_planar(dir: &std::path::Path, compensated: bool) -> RobotDescription {
     RobotDescription::load(&path).unwrap()
 }
 
+/// The largest gap of an estimate from the truth, in its σ.
+fn largest_gap(theta: &[f64], std: &[f64], truth: &[f64]) -> f64 {
+    (0..truth.len())
+        .map(|k| (theta[k] - truth[k]).abs() / std[k])
+        .fold(0.0_f64, f64::max)
+}
+
+/// DIDIM's largest gap from the truth on `data` of the compensated soft arm, described with
+/// its feed-forward and without it.
+fn didim_gaps(dir: &std::path::Path, data: &idim::robot::data::RobotData) -> (f64, f64) {
+    let compensated = soft_planar(dir, true);
+    let base = BaseParameters::of_model(&compensated.model, 60, 1);
+    let truth = base.values(&compensated.true_parameters());
+    let (settings, iteration) = (RobotSettings::default(), RobotIteration::default());
+    let gap = |robot: &RobotDescription| {
+        let run = identify_robot_didim(robot, &base, data, &settings, &iteration).unwrap();
+        largest_gap(&run.didim.theta, &run.didim.std, &truth)
+    };
+    (gap(&compensated), gap(&soft_planar(dir, false)))
+}
+
 /// The effort the simulator records is gτ·ν plus the URDF links' gravity g(q) at the
 /// position the controller read (the chain's RNEA at rest, itself checked against
 /// pinocchio in tests/robot.rs), and without the law's `gravity` it is gτ·ν alone.
@@ -82,17 +103,7 @@ fn didim_simulates_the_loop_with_the_controllers_gravity_feed_forward() {
     let dir = tempfile::tempdir().unwrap();
     let compensated = soft_planar(dir.path(), true);
     let data = common::robot_experiment(&compensated, 8.0, 3);
-    let base = BaseParameters::of_model(&compensated.model, 60, 1);
-    let truth = base.values(&compensated.true_parameters());
-    let (settings, iteration) = (RobotSettings::default(), RobotIteration::default());
-    let largest_gap = |robot: &RobotDescription| {
-        let run = identify_robot_didim(robot, &base, &data, &settings, &iteration).unwrap();
-        (0..truth.len())
-            .map(|k| (run.didim.theta[k] - truth[k]).abs() / run.didim.std[k])
-            .fold(0.0_f64, f64::max)
-    };
-    let matched = largest_gap(&compensated);
-    let plain = largest_gap(&soft_planar(dir.path(), false));
+    let (matched, plain) = didim_gaps(dir.path(), &data);
     assert!(matched < 2.5, "with the feed-forward: {matched:.2} σ");
     assert!(plain > 3.0, "without it: {plain:.2} σ");
 }
@@ -143,15 +154,6 @@ fn on_an_independent_simulators_record_didim_needs_the_feed_forward() {
     let base = BaseParameters::of_model(&compensated.model, 60, 1);
     let truth = base.values(&compensated.true_parameters());
     let (settings, iteration) = (RobotSettings::default(), RobotIteration::default());
-    let gap = |theta: &[f64], std: &[f64]| {
-        (0..truth.len())
-            .map(|k| (theta[k] - truth[k]).abs() / std[k])
-            .fold(0.0_f64, f64::max)
-    };
-    let didim_gap = |robot: &RobotDescription| {
-        let run = identify_robot_didim(robot, &base, &data, &settings, &iteration).unwrap();
-        gap(&run.didim.theta, &run.didim.std)
-    };
     let iv = idim::robot::instrumental::identify_robot_iv(
         &compensated,
         &base,
@@ -160,9 +162,8 @@ fn on_an_independent_simulators_record_didim_needs_the_feed_forward() {
         &iteration,
     )
     .unwrap();
-    assert!(gap(&iv.iv.theta, &iv.iv.std) < 2.5);
-    let matched = didim_gap(&compensated);
-    let plain = didim_gap(&soft_planar(dir.path(), false));
+    assert!(largest_gap(&iv.iv.theta, &iv.iv.std, &truth) < 2.5);
+    let (matched, plain) = didim_gaps(dir.path(), &data);
     assert!(matched < 2.5, "with the feed-forward: {matched:.2} σ");
     assert!(plain > 3.0, "without it: {plain:.2} σ");
 }
