@@ -150,12 +150,24 @@ fn interactive(mut app: RobotApp, inputs: RobotInputs) -> Result<(), TuiError> {
     let worker = RobotWorker::start(inputs);
     worker.send(app.start());
     let mut split_escape = super::action::SplitEscape::default();
+    // The screen is drawn when something changed (a key, an answer, a resize), and while a
+    // run goes every CLOCK_REDRAW for its clock: drawing at every poll took a tenth of a
+    // core from the two the methods run on.
+    let mut drawn: Option<(std::time::Instant, (u16, u16))> = None;
+    let mut changed = true;
     while !app.quit {
         let size = terminal.size()?;
         app.size = (size.width, size.height);
-        terminal.draw(|f| view::render(&app, f))?;
+        let clock_due =
+            app.computing() && drawn.is_some_and(|(at, _)| at.elapsed() >= CLOCK_REDRAW);
+        if changed || clock_due || drawn.is_none_or(|(_, s)| s != app.size) {
+            terminal.draw(|f| view::render(&app, f))?;
+            drawn = Some((std::time::Instant::now(), app.size));
+            changed = false;
+        }
         let wait = if app.computing() { 5 } else { 25 };
         if event::poll(Duration::from_millis(wait))? {
+            changed = true;
             match event::read()? {
                 Event::Key(key) if key.kind == KeyEventKind::Press => {
                     if let Some(key) = split_escape.filter(key, std::time::Instant::now()) {
@@ -168,10 +180,15 @@ fn interactive(mut app: RobotApp, inputs: RobotInputs) -> Result<(), TuiError> {
         }
         while let Ok(reply) = worker.replies.try_recv() {
             app.receive(reply);
+            changed = true;
         }
     }
     Ok(())
 }
+
+/// How often the screen is drawn while a run goes and nothing else changes: its clock's
+/// tenths of a second.
+const CLOCK_REDRAW: Duration = Duration::from_millis(100);
 
 /// A headless robot session: the app, its engine, a virtual screen.
 pub struct RobotHeadless {
