@@ -226,47 +226,54 @@ fn values_per_sample(section: &str, raw: &RawSignal) -> Result<Option<usize>, St
 /// Every column of one file by name, or every one by position (a file has a header or
 /// not), and all with the same `values_per_sample`.
 fn check_one_kind_a_file(columns: &[ColumnSource]) -> Result<(), String> {
-    for (i, c) in columns.iter().enumerate() {
-        if let Some(other) = columns[..i]
-            .iter()
-            .find(|o| o.file == c.file && o.by_position != c.by_position)
-        {
-            let (named, placed) = if c.by_position {
-                (other, c)
-            } else {
-                (c, other)
-            };
-            return Err(format!(
-                "{}: {} is given by name (`{}`) and {} by position ({}): a file either has a header and its columns are named, or has none and they are given by position from 1",
-                c.file
-                    .as_deref()
-                    .map_or("the data file".to_string(), |f| format!("file {f:?}")),
-                named.name,
-                named.column,
-                placed.name,
-                placed.column
-            ));
-        }
+    if let Some((other, c)) = same_file_differing(columns, |c| c.by_position) {
+        let (named, placed) = if c.by_position {
+            (other, c)
+        } else {
+            (c, other)
+        };
+        return Err(format!(
+            "{}: {} is given by name (`{}`) and {} by position ({}): a file either has a header and its columns are named, or has none and they are given by position from 1",
+            file_label(c),
+            named.name,
+            named.column,
+            placed.name,
+            placed.column
+        ));
     }
-    for (i, c) in columns.iter().enumerate() {
-        if let Some(other) = columns[..i]
-            .iter()
-            .find(|o| o.file == c.file && o.per_sample != c.per_sample)
-        {
-            let per = |k: Option<usize>| k.map_or("none".to_string(), |k| k.to_string());
-            return Err(format!(
-                "{}: {} and {} read it with values_per_sample {} and {}: a file holds one layout",
-                c.file
-                    .as_deref()
-                    .map_or("the data file".to_string(), |f| format!("file {f:?}")),
-                other.name,
-                c.name,
-                per(other.per_sample),
-                per(c.per_sample)
-            ));
-        }
+    if let Some((other, c)) = same_file_differing(columns, |c| c.per_sample) {
+        let per = |k: Option<usize>| k.map_or("none".to_string(), |k| k.to_string());
+        return Err(format!(
+            "{}: {} and {} read it with values_per_sample {} and {}: a file holds one layout",
+            file_label(c),
+            other.name,
+            c.name,
+            per(other.per_sample),
+            per(c.per_sample)
+        ));
     }
     Ok(())
+}
+
+/// The first column whose `key` differs from an earlier one's of the same file: (the
+/// earlier, it).
+fn same_file_differing<K: PartialEq>(
+    columns: &[ColumnSource],
+    key: impl Fn(&ColumnSource) -> K,
+) -> Option<(&ColumnSource, &ColumnSource)> {
+    columns.iter().enumerate().find_map(|(i, c)| {
+        columns[..i]
+            .iter()
+            .find(|o| o.file == c.file && key(o) != key(c))
+            .map(|o| (o, c))
+    })
+}
+
+/// The file a column is read from, for a message.
+fn file_label(c: &ColumnSource) -> String {
+    c.file
+        .as_deref()
+        .map_or("the data file".to_string(), |f| format!("file {f:?}"))
 }
 
 fn check_scale(key: &str, scale: f64) -> Result<(), String> {
