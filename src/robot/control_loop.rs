@@ -39,14 +39,6 @@ impl ControlLoop {
             gravity,
         }
     }
-
-    /// The laws alone, no feed-forward.
-    pub fn of_controllers(controllers: Vec<Controller>) -> Self {
-        ControlLoop {
-            controllers,
-            gravity: None,
-        }
-    }
 }
 
 /// The gravity efforts of the URDF's links at a posture, added to the joints that declare

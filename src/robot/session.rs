@@ -220,17 +220,28 @@ struct SessionInputs {
     ls: LsOnRows,
 }
 
+/// The problem a session's parts make.
+fn problem_of<'a>(
+    (robot, base, data): (&'a RobotDescription, &'a BaseParameters, &'a RobotData),
+    settings: &'a super::identify::RobotSettings,
+    options: &'a RobotOptions,
+    abandon: Option<&'a AtomicBool>,
+) -> RobotProblem<'a> {
+    RobotProblem {
+        robot,
+        base,
+        data,
+        settings,
+        iteration: &options.iteration,
+        noise: &options.noise,
+        abandon,
+    }
+}
+
 impl SessionInputs {
     fn problem<'a>(&'a self, abandon: Option<&'a AtomicBool>) -> RobotProblem<'a> {
-        RobotProblem {
-            robot: &self.robot,
-            base: &self.base,
-            data: &self.data,
-            settings: &self.settings,
-            iteration: &self.options.iteration,
-            noise: &self.options.noise,
-            abandon,
-        }
+        let parts = (&self.robot, &*self.base, &*self.data);
+        problem_of(parts, &self.settings, &self.options, abandon)
     }
 
     /// A method's stepper at its start (IV and DIDIM on LS's rows, built once).
@@ -261,10 +272,6 @@ pub struct RobotPiece {
 }
 
 impl RobotPiece {
-    pub fn method(&self) -> Method {
-        self.method
-    }
-
     /// The stepper after this piece; [`Error::Abandoned`] soon after `abandon` is set.
     pub fn run(self, abandon: &AtomicBool) -> Result<RobotStepper> {
         match self.stepper {
@@ -294,15 +301,7 @@ impl RobotSession {
         }
         let settings = options.settings_for(&robot, data.ts())?;
         let rows = regression_blocks(&robot.model, &base, &data, &settings)?;
-        let problem = RobotProblem {
-            robot: &robot,
-            base: &base,
-            data: &data,
-            settings: &settings,
-            iteration: &options.iteration,
-            noise: &options.noise,
-            abandon: None,
-        };
+        let problem = problem_of((&robot, &base, &data), &settings, &options, None);
         let ls = LsOnRows::solve(rows, problem)?;
         let steppers = methods
             .iter()

@@ -18,9 +18,8 @@
 //! the first failed: its simulation diverged or its system was singular; the last good
 //! iterate is kept). A failure at the first iteration is an error: there is nothing to keep.
 
-use std::sync::atomic::AtomicBool;
-
 use std::borrow::Cow;
+use std::sync::atomic::AtomicBool;
 
 use super::base_parameters::BaseParameters;
 use super::data::RobotData;

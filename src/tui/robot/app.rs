@@ -324,12 +324,15 @@ impl RobotApp {
         let iterations = self.iterations();
         let elapsed = self.started.map(|t| t.elapsed().as_secs_f64());
         let left = self.running.iter().try_fold(0.0_f64, |most, m| {
-            let clock = self.method_clocks.iter().find(|c| c.method == *m)?;
+            let clock = self
+                .method_clocks
+                .iter()
+                .find(|c| c.method == *m && c.done > 0)?;
             let last = self.last_iterations.iter().find(|(k, _)| k == m)?.1;
             let each = (clock.last - clock.start).as_secs_f64() / clock.done as f64;
             let left =
                 each * last.saturating_sub(clock.done) as f64 - clock.last.elapsed().as_secs_f64();
-            (clock.done > 0).then(|| most.max(left.max(0.0)))
+            Some(most.max(left.max(0.0)))
         });
         RunProgress {
             iterations: iterations.iter().map(|(_, n)| n).sum(),

@@ -195,11 +195,6 @@ impl RobotEngine {
         });
     }
 
-    /// Whether methods are running on ([`RobotEngine::work`] has iterations to take).
-    pub fn busy(&self) -> bool {
-        !self.running.is_empty()
-    }
-
     /// Runs one command; the answer, if it has one at once.
     pub fn handle(&mut self, command: RobotCommand) -> Option<RobotReply> {
         match command {
