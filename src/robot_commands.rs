@@ -721,7 +721,6 @@ pub fn bench(args: &BenchArgs, robot_path: &Path) -> Result<()> {
         samples,
     );
     let r = args.repeat;
-    use crate::commands::median_time as time;
     let simulate = || {
         simulate_experiment(
             &robot,
@@ -737,45 +736,12 @@ pub fn bench(args: &BenchArgs, robot_path: &Path) -> Result<()> {
             "simulate {DEFAULT_ROBOT_DURATION} s ({} RK4 steps per sample)",
             stepping.substeps
         ),
-        time(r, || Ok(simulate().map(drop)?))?,
+        crate::commands::median_time(r, || Ok(simulate().map(drop)?))?,
     )];
     let data = simulate()?;
-    rows.push((
-        "base parameters (QR at 60 random states)".into(),
-        time(r, || {
-            std::hint::black_box(BaseParameters::of_model(
-                &robot.model,
-                BASE_STATES,
-                BASE_SEED,
-            ));
-            Ok(())
-        })?,
-    ));
+    rows.push(base_parameters_row(&robot, r)?);
     let base = BaseParameters::of_model(&robot.model, BASE_STATES, BASE_SEED);
-    for method in Method::EVERY {
-        rows.push((
-            match method {
-                Method::Ls => method.title().to_string(),
-                _ => format!("{} (and the LS it starts from)", method.title()),
-            },
-            time(r, || {
-                run_robot_methods(&robot, &base, &data, &[method], &options).map(drop)
-            })?,
-        ));
-    }
-    rows.push(nearest_physical_row(&robot, &base, &data, &options, r)?);
-    rows.push((
-        "LS, IV and AIV together (identify --method all)".into(),
-        time(r, || {
-            run_robot_methods(&robot, &base, &data, &Method::ALL, &options).map(drop)
-        })?,
-    ));
-    rows.push((
-        "every method together (identify --method every)".into(),
-        time(r, || {
-            run_robot_methods(&robot, &base, &data, &Method::EVERY, &options).map(drop)
-        })?,
-    ));
+    rows.extend(method_rows(&robot, &base, &data, &options, r)?);
     let mut out = format!(
         "robot {} ({} joints, {} base parameters), {samples} samples, median of {r} runs\n",
         robot.model.chain.name,
@@ -792,4 +758,54 @@ pub fn bench(args: &BenchArgs, robot_path: &Path) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// The bench's row for finding the base parameters.
+fn base_parameters_row(
+    robot: &RobotDescription,
+    repeat: usize,
+) -> Result<(String, std::time::Duration)> {
+    let time = crate::commands::median_time(repeat, || {
+        std::hint::black_box(BaseParameters::of_model(
+            &robot.model,
+            BASE_STATES,
+            BASE_SEED,
+        ));
+        Ok(())
+    })?;
+    Ok(("base parameters (QR at 60 random states)".into(), time))
+}
+
+/// The bench's rows of the methods: each alone (with the LS it starts from), the nearest
+/// physical robot, and the methods of `identify --method all` and `every` together.
+fn method_rows(
+    robot: &RobotDescription,
+    base: &BaseParameters,
+    data: &RobotData,
+    options: &RobotOptions,
+    repeat: usize,
+) -> Result<Vec<(String, std::time::Duration)>> {
+    let time_of = |methods: &[Method]| {
+        crate::commands::median_time(repeat, || {
+            run_robot_methods(robot, base, data, methods, options).map(drop)
+        })
+    };
+    let mut rows = Vec::new();
+    for method in Method::EVERY {
+        let name = match method {
+            Method::Ls => method.title().to_string(),
+            _ => format!("{} (and the LS it starts from)", method.title()),
+        };
+        rows.push((name, time_of(&[method])?));
+    }
+    rows.push(nearest_physical_row(robot, base, data, options, repeat)?);
+    rows.push((
+        "LS, IV and AIV together (identify --method all)".into(),
+        time_of(&Method::ALL)?,
+    ));
+    rows.push((
+        "every method together (identify --method every)".into(),
+        time_of(&Method::EVERY)?,
+    ));
+    Ok(rows)
 }

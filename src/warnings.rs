@@ -5,7 +5,7 @@
 //! the user.
 
 use crate::choice::Choice;
-use crate::estimation::{CovarianceForm, StopReason};
+use crate::estimation::{ArModel, CovarianceForm, StopReason};
 use crate::number_format::round_to_significant;
 pub use crate::result::Warning;
 use crate::result::{CrossCheck, Method, MethodResult};
@@ -348,21 +348,7 @@ fn didim_iv_gap(didim: &MethodResult, iv: &MethodResult) -> Option<(String, f64)
 fn own_warnings(r: &MethodResult) -> Vec<Warning> {
     let mut out = Vec::new();
     let title = r.method.title();
-    match &r.estimate.stop.stop_reason {
-        StopReason::CapReached => out.push(warning(
-            "cap_reached",
-            format!("{title} stopped at the iteration cap before converging: the estimate is the last iterate, not a fixed point."),
-        )),
-        StopReason::Cycling { period } => out.push(warning(
-            "cycling",
-            format!("{title} cycles with period {period} instead of converging: the estimate depends on where the cycle was stopped."),
-        )),
-        StopReason::Diverged { iteration, why } => out.push(warning(
-            "diverged",
-            format!("{title} failed at iteration {iteration} ({why}); the last good iterate is reported."),
-        )),
-        StopReason::Direct | StopReason::Converged | StopReason::InProgress => {}
-    }
+    out.extend(stop_warning(title, &r.estimate.stop.stop_reason));
     // With the lag-window covariance the σ take the residual's autocorrelation into
     // account, so its colour does not make them understate the uncertainty.
     if let Some(p) = r.estimate.whiteness.ljung_box.p_value
@@ -385,23 +371,7 @@ fn own_warnings(r: &MethodResult) -> Vec<Warning> {
         ));
     }
     if let Some(m) = &r.noise_model {
-        if m.gain_dc < DC_GAIN_LIMIT {
-            out.push(warning(
-                "ar_dc_gain",
-                format!(
-                    "AR noise model gain at DC is {:.3} (< {DC_GAIN_LIMIT}): the noise model finds the residual mostly slow, so AIV weighs little the slow, \
-                     constant-speed rows that separate Fv from Fc; that is right for slow noise, but a slow force the model lacks would pass for noise: compare with IV.",
-                    m.gain_dc
-                ),
-            ));
-        }
-        let max = m.aic.len();
-        if max > 0 && m.order == max {
-            out.push(warning(
-                "ar_order_at_max",
-                format!("the AIC chose the largest AR order allowed ({max}): the residual is not fully whitened; raising max AR order may help but risks undoing the decimate filter."),
-            ));
-        }
+        out.extend(noise_model_warnings(m));
     }
     // At the search's top the likelihood asks the smoother to pass everything: the position
     // is smooth down to its encoder step, which is no fault and needs no action. Only the
@@ -427,6 +397,55 @@ fn own_warnings(r: &MethodResult) -> Vec<Warning> {
                     if r.names.iter().any(|n| n == "Fv") { ", and try --friction asymmetric if it differs by direction" } else { "" }
                 ),
             ));
+    }
+    out
+}
+
+/// The warning a method's stop calls for: the cap, a cycle or a failure.
+fn stop_warning(title: &str, reason: &StopReason) -> Option<Warning> {
+    match reason {
+        StopReason::CapReached => Some(warning(
+            "cap_reached",
+            format!(
+                "{title} stopped at the iteration cap before converging: the estimate is the last iterate, not a fixed point."
+            ),
+        )),
+        StopReason::Cycling { period } => Some(warning(
+            "cycling",
+            format!(
+                "{title} cycles with period {period} instead of converging: the estimate depends on where the cycle was stopped."
+            ),
+        )),
+        StopReason::Diverged { iteration, why } => Some(warning(
+            "diverged",
+            format!(
+                "{title} failed at iteration {iteration} ({why}); the last good iterate is reported."
+            ),
+        )),
+        StopReason::Direct | StopReason::Converged | StopReason::InProgress => None,
+    }
+}
+
+/// What the AR noise model's fit says about the residual: mostly slow, or not whitened at
+/// the largest order allowed.
+fn noise_model_warnings(m: &ArModel) -> Vec<Warning> {
+    let mut out = Vec::new();
+    if m.gain_dc < DC_GAIN_LIMIT {
+        out.push(warning(
+            "ar_dc_gain",
+            format!(
+                "AR noise model gain at DC is {:.3} (< {DC_GAIN_LIMIT}): the noise model finds the residual mostly slow, so AIV weighs little the slow, \
+                 constant-speed rows that separate Fv from Fc; that is right for slow noise, but a slow force the model lacks would pass for noise: compare with IV.",
+                m.gain_dc
+            ),
+        ));
+    }
+    let max = m.aic.len();
+    if max > 0 && m.order == max {
+        out.push(warning(
+            "ar_order_at_max",
+            format!("the AIC chose the largest AR order allowed ({max}): the residual is not fully whitened; raising max AR order may help but risks undoing the decimate filter."),
+        ));
     }
     out
 }

@@ -8,7 +8,7 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
 /// The longest function allowed, in lines from its signature to its closing brace.
-const MAX_FUNCTION_LINES: usize = 100;
+const MAX_FUNCTION_LINES: usize = 80;
 
 /// Files of the binary, which are not modules of the library.
 const BINARY: &[&str] = &["main", "commands", "cli"];

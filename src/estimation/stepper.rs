@@ -519,6 +519,20 @@ impl InstrumentalStepper {
                 (fit, residual)
             }
         };
+        let record = self.record_of(iteration, fit, &raw_residual, instruments.mass_floored);
+        Ok((record, raw_residual))
+    }
+
+    /// The record of iteration `iteration`'s solve `fit`, whose unfiltered residual is
+    /// `raw_residual`: the estimate, its change from the current iterate and the residual's.
+    fn record_of(
+        &self,
+        iteration: usize,
+        fit: IvSolve,
+        raw_residual: &[f64],
+        mass_floored: bool,
+    ) -> IterationRecord {
+        let reg = &*self.regression;
         let white = whiteness(&fit.residual, &self.settings.whiteness, self.noise.order);
         let change = relative_change(&fit.theta, &self.theta);
         let rms =
@@ -534,7 +548,7 @@ impl InstrumentalStepper {
             fit.sigma2,
             fit.residual.len(),
             reg.cond_w,
-            relative_error_pct(&raw_residual, &reg.y),
+            relative_error_pct(raw_residual, &reg.y),
             white,
             StopSummary {
                 iterations: Some(iteration),
@@ -542,7 +556,7 @@ impl InstrumentalStepper {
             },
         )
         .with_covariance_form(self.settings.covariance);
-        let record = IterationRecord {
+        IterationRecord {
             iteration,
             stage: self.stage,
             estimate,
@@ -552,9 +566,8 @@ impl InstrumentalStepper {
             noise_model: self.noise.clone(),
             noise_model_from: self.noise_from,
             ar_order_chosen: None,
-            mass_floored: instruments.mass_floored,
-        };
-        Ok((record, raw_residual))
+            mass_floored,
+        }
     }
 
     /// With the `once` schedule, the IV stage up to its convergence (the switch to the noise

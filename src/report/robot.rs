@@ -1007,26 +1007,7 @@ pub fn montecarlo_table(
     setup: &RobotMcSetup,
 ) -> String {
     let r = mc_report(robot, summary, setup);
-    let mut out = String::new();
-    let _ = writeln!(
-        out,
-        "Monte Carlo of robot {}: {} runs (noise seeds {}…{}), noise {}, {} s of the {}",
-        r.robot,
-        r.runs,
-        r.first_seed,
-        r.first_seed + r.runs.saturating_sub(1) as u64,
-        setup.noise,
-        setup.duration_s,
-        setup.excitation
-    );
-    let sigmas: &str = match CovarianceForm::from_name(&setup.covariance) {
-        Some(form) => sigma_source(form),
-        None => &setup.covariance,
-    };
-    let _ = writeln!(
-        out,
-        "per method: bias of the mean (% of the truth), σ % (the runs' spread over |truth|), and the σ ratio (mean reported σ / the runs' spread; σ from {sigmas}) with its 95 % interval\n"
-    );
+    let mut out = mc_heading(&r, setup);
     let width = name_width(summary.names.iter().map(String::as_str)).max(4);
     let mut header = format!("{:<width$}  {:>12}", "name", "truth");
     for m in &r.methods {
@@ -1043,49 +1024,74 @@ pub fn montecarlo_table(
     for (k, name) in summary.names.iter().enumerate() {
         let mut line = format!("{name:<width$}  {:>12}", number(summary.truth[k]));
         for m in &r.methods {
-            let p = &m.base_parameters[k];
-            let s = p.summary;
-            // As the axis's table: `–` where there is no ratio (no converged run, one run).
-            let ratio = match [s.ratio, s.ratio_ci[0], s.ratio_ci[1]]
-                .iter()
-                .all(|v| v.is_finite())
-            {
-                true => format!(
-                    "{:.2} [{:.2}, {:.2}]",
-                    s.ratio, s.ratio_ci[0], s.ratio_ci[1]
-                ),
-                false => percent(s.ratio),
-            };
-            let _ = write!(
-                line,
-                "  {:>8}  {:>7}  {:<18}",
-                percent(s.bias_pct),
-                percent(p.relative_std_pct),
-                ratio
-            );
+            line.push_str(&mc_cells(&m.base_parameters[k]));
         }
         let _ = writeln!(out, "{}", line.trim_end());
     }
     for m in &r.methods {
-        let failures: Vec<String> = m
-            .failures
-            .iter()
-            .map(|(why, n)| format!("{n} {why}"))
-            .collect();
-        let left_out = if failures.is_empty() {
-            String::new()
-        } else {
-            format!("; left out: {}", failures.join(", "))
-        };
-        let _ = writeln!(
-            out,
-            "\n{}: {} of {} runs used{left_out}",
-            m.method.to_uppercase(),
-            m.used,
-            r.runs
-        );
+        out.push_str(&mc_runs_used(m, r.runs));
     }
     out
+}
+
+/// The table's first lines: what was run, and what its columns are.
+fn mc_heading(r: &McReport<'_>, setup: &RobotMcSetup) -> String {
+    let sigmas: &str = match CovarianceForm::from_name(&setup.covariance) {
+        Some(form) => sigma_source(form),
+        None => &setup.covariance,
+    };
+    format!(
+        "Monte Carlo of robot {}: {} runs (noise seeds {}…{}), noise {}, {} s of the {}\n\
+         per method: bias of the mean (% of the truth), σ % (the runs' spread over |truth|), and the σ ratio (mean reported σ / the runs' spread; σ from {sigmas}) with its 95 % interval\n\n",
+        r.robot,
+        r.runs,
+        r.first_seed,
+        r.first_seed + r.runs.saturating_sub(1) as u64,
+        setup.noise,
+        setup.duration_s,
+        setup.excitation
+    )
+}
+
+/// One method's cells on a parameter's line: bias, σ % and the ratio with its interval
+/// (as the axis's table, `–` where there is no ratio: no converged run, one run).
+fn mc_cells(p: &McParameter<'_>) -> String {
+    let s = p.summary;
+    let ratio = match [s.ratio, s.ratio_ci[0], s.ratio_ci[1]]
+        .iter()
+        .all(|v| v.is_finite())
+    {
+        true => format!(
+            "{:.2} [{:.2}, {:.2}]",
+            s.ratio, s.ratio_ci[0], s.ratio_ci[1]
+        ),
+        false => percent(s.ratio),
+    };
+    format!(
+        "  {:>8}  {:>7}  {:<18}",
+        percent(s.bias_pct),
+        percent(p.relative_std_pct),
+        ratio
+    )
+}
+
+/// A method's closing line: how many runs it used, and why it left the others out.
+fn mc_runs_used(m: &McMethod<'_>, runs: usize) -> String {
+    let failures: Vec<String> = m
+        .failures
+        .iter()
+        .map(|(why, n)| format!("{n} {why}"))
+        .collect();
+    let left_out = if failures.is_empty() {
+        String::new()
+    } else {
+        format!("; left out: {}", failures.join(", "))
+    };
+    format!(
+        "\n{}: {} of {runs} runs used{left_out}\n",
+        m.method.to_uppercase(),
+        m.used
+    )
 }
 
 /// A percentage with two decimals, or – when there is none (no runs, zero truth).

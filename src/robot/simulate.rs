@@ -83,47 +83,15 @@ pub(crate) fn simulate_robot_abandonable(
     noise: &Noise,
     seed: u64,
 ) -> Result<RobotRun> {
-    let controllers = &control.controllers;
     let n = plant.dof();
-    assert_eq!(controllers.len(), n, "a controller per joint");
+    assert_eq!(control.controllers.len(), n, "a controller per joint");
     assert_eq!(reference.len(), n, "a reference per joint");
     let samples = reference[0].len();
-    let quantise = |q: f64| match noise.encoder_step {
-        Some(step) => step * (q / step).round(),
-        None => q,
-    };
-    let disturbance: Vec<Option<Vec<f64>>> = (0..n)
-        .map(|j| noise.disturbance(samples, joint_seed(seed, j)))
-        .collect();
-    let position_noise: Vec<Option<Vec<f64>>> = (0..n)
-        .map(|j| noise.position_noise(samples, joint_seed(seed, j)))
-        .collect();
+    let sensors = Sensors::new(noise, n, samples, seed);
     let mut q: Vec<f64> = reference.iter().map(|r| r[0]).collect();
     let mut qd = vec![0.0; n];
-    let mut laws: Vec<LoopController> = controllers
-        .iter()
-        .zip(&q)
-        .map(|(c, &q0)| {
-            LoopController::new(
-                LawState::new(c, [quantise(q0); 2], [q0; 2], 0.0, stepping.ts),
-                c.delay,
-            )
-        })
-        .collect();
-    let series = || {
-        (0..n)
-            .map(|_| Vec::with_capacity(samples))
-            .collect::<Vec<_>>()
-    };
-    let mut run = RobotRun {
-        q: series(),
-        q_true: series(),
-        qd_true: series(),
-        qdd_true: series(),
-        vir: series(),
-        tau: series(),
-        inertia_floored: 0,
-    };
+    let mut laws = laws_at_rest(control, &sensors, &q, stepping.ts);
+    let mut run = RobotRun::with_capacity(n, samples);
     let mut applied = vec![0.0; n];
     let (mut measured, mut feed_forward) = (vec![0.0; n], vec![0.0; n]);
     let mut feed_forward_scratch = control.gravity.as_ref().map(GravityFeedForward::scratch);
@@ -133,33 +101,23 @@ pub(crate) fn simulate_robot_abandonable(
             return Err(Error::Abandoned);
         }
         for j in 0..n {
-            measured[j] = quantise(q[j] + position_noise[j].as_ref().map_or(0.0, |e| e[k]));
+            measured[j] = sensors.position(j, k, q[j]);
         }
         if let (Some(gravity), Some(scratch)) = (&control.gravity, feed_forward_scratch.as_mut()) {
             gravity.efforts_into(scratch, &measured, &mut feed_forward);
         }
-        for j in 0..n {
-            let output = laws[j].output(reference[j][k], measured[j], qd[j], stepping.ts);
-            let mut effort = controllers[j].gtau * output;
+        for (j, setpoint) in reference.iter().map(|r| r[k]).enumerate() {
+            let output = laws[j].output(setpoint, measured[j], qd[j], stepping.ts);
+            let mut effort = control.controllers[j].gtau * output;
             if control.gravity.is_some() {
                 effort += feed_forward[j];
             }
-            applied[j] = effort + disturbance[j].as_ref().map_or(0.0, |d| d[k]);
-            run.q[j].push(measured[j]);
-            run.q_true[j].push(q[j]);
-            run.qd_true[j].push(qd[j]);
-            run.vir[j].push(output);
-            run.tau[j].push(effort);
+            applied[j] = effort + sensors.disturbance(j, k);
+            run.push_joint(j, [measured[j], q[j], qd[j], output, effort]);
         }
         let floored = integrator
             .period(plant, (&mut q, &mut qd), &applied, stepping)
-            .map_err(|e| match e {
-                Error::NonFinite { stage, what } => Error::NonFinite {
-                    stage,
-                    what: format!("sample {k}: {what}"),
-                },
-                e => e,
-            })?;
+            .map_err(|e| at_sample(e, k))?;
         run.inertia_floored += usize::from(floored);
         for (series, a) in run.qdd_true.iter_mut().zip(&integrator.start) {
             series.push(*a);
@@ -174,6 +132,104 @@ pub(crate) fn simulate_robot_abandonable(
         }
     }
     Ok(run)
+}
+
+/// What the loop's sensors add to the true state: the encoder's rounding and position
+/// noise on what the controller reads, the force disturbance on what the joint receives;
+/// each joint's drawn from its own stream of the seed.
+struct Sensors {
+    encoder_step: Option<f64>,
+    disturbance: Vec<Option<Vec<f64>>>,
+    position_noise: Vec<Option<Vec<f64>>>,
+}
+
+impl Sensors {
+    fn new(noise: &Noise, n: usize, samples: usize, seed: u64) -> Self {
+        Sensors {
+            encoder_step: noise.encoder_step,
+            disturbance: (0..n)
+                .map(|j| noise.disturbance(samples, joint_seed(seed, j)))
+                .collect(),
+            position_noise: (0..n)
+                .map(|j| noise.position_noise(samples, joint_seed(seed, j)))
+                .collect(),
+        }
+    }
+
+    /// `q` as the encoder rounds it.
+    fn quantised(&self, q: f64) -> f64 {
+        match self.encoder_step {
+            Some(step) => step * (q / step).round(),
+            None => q,
+        }
+    }
+
+    /// What joint `j`'s encoder reads at sample `k` when the joint is at `q`.
+    fn position(&self, j: usize, k: usize, q: f64) -> f64 {
+        self.quantised(q + self.position_noise[j].as_ref().map_or(0.0, |e| e[k]))
+    }
+
+    /// The force disturbance on joint `j` at sample `k`.
+    fn disturbance(&self, j: usize, k: usize) -> f64 {
+        self.disturbance[j].as_ref().map_or(0.0, |d| d[k])
+    }
+}
+
+/// Each joint's controller at rest on its starting position `q` (read through the encoder).
+fn laws_at_rest(
+    control: &ControlLoop,
+    sensors: &Sensors,
+    q: &[f64],
+    ts: f64,
+) -> Vec<LoopController> {
+    (control.controllers.iter().zip(q))
+        .map(|(c, &q0)| {
+            LoopController::new(
+                LawState::new(c, [sensors.quantised(q0); 2], [q0; 2], 0.0, ts),
+                c.delay,
+            )
+        })
+        .collect()
+}
+
+/// A plant's failure in a period, with the sample it happened at.
+fn at_sample(error: Error, k: usize) -> Error {
+    match error {
+        Error::NonFinite { stage, what } => Error::NonFinite {
+            stage,
+            what: format!("sample {k}: {what}"),
+        },
+        e => e,
+    }
+}
+
+impl RobotRun {
+    /// An empty run of `n` joints with room for `samples` samples.
+    fn with_capacity(n: usize, samples: usize) -> Self {
+        let series = || {
+            (0..n)
+                .map(|_| Vec::with_capacity(samples))
+                .collect::<Vec<_>>()
+        };
+        RobotRun {
+            q: series(),
+            q_true: series(),
+            qd_true: series(),
+            qdd_true: series(),
+            vir: series(),
+            tau: series(),
+            inertia_floored: 0,
+        }
+    }
+
+    /// Joint `j`'s sample: read position, true position and velocity, output, effort.
+    fn push_joint(&mut self, j: usize, [measured, q, qd, output, effort]: [f64; 5]) {
+        self.q[j].push(measured);
+        self.q_true[j].push(q);
+        self.qd_true[j].push(qd);
+        self.vir[j].push(output);
+        self.tau[j].push(effort);
+    }
 }
 
 /// Fixed-step RK4 on a plant, with the buffers of its stages (a period runs

@@ -67,73 +67,20 @@ pub struct JointGap {
 
 /// The verdict over the methods that ran; None when none could be recommended.
 pub fn robot_verdict(candidates: &[Candidate<'_>]) -> Option<RobotVerdict> {
-    // What the σ of LS, IV and DIDIM assume, in the words of the reasons below.
-    let covariance = candidates
-        .first()
-        .map_or(CovarianceForm::White, |c| c.estimate.covariance);
-    let (iv_sigmas, iv_only) = match covariance {
-        CovarianceForm::White => (
-            "its σ take the residual for white and are too small",
-            "its σ take the residual for white and are too small when it is coloured (add aiv to --method for σ that account for it)",
-        ),
-        CovarianceForm::LagWindow => (
-            "its σ come from the residual's own autocorrelation",
-            "its σ come from the residual's own autocorrelation (--covariance lag-window)",
-        ),
-    };
-    let usable = |m: Method| candidates.iter().find(|c| c.method == m && c.usable());
-    let ran = |m: Method| candidates.iter().any(|c| c.method == m);
-    let implausible = |m: Method| candidates.iter().any(|c| c.method == m && c.implausible);
-    let (aiv, iv) = (usable(Method::Aiv), usable(Method::Iv));
-    if let Some(aiv) = aiv {
-        let Some(iv) = iv else {
-            let unchecked = if implausible(Method::Iv) {
-                "IV is implausible (a friction or armature below zero), so nothing cross-checks it"
-            } else if ran(Method::Iv) {
-                "IV did not converge to a physical estimate, so nothing cross-checks it"
-            } else {
-                "add iv to --method to cross-check it"
-            };
-            return Some(RobotVerdict {
-                method: Method::Aiv,
-                why: format!(
-                    "AIV converged; its σ account for each joint's coloured residual ({unchecked})"
-                ),
-                joints: Vec::new(),
-            });
-        };
-        let joints = joint_gaps(aiv.estimate, iv.estimate);
-        let largest = joints
-            .iter()
-            .max_by(|a, b| a.sigmas.total_cmp(&b.sigmas))
-            .map(|j| (j.parameter.clone(), j.sigmas));
-        return Some(match largest {
-            Some((name, gap)) if gap > AGREEMENT_SIGMAS => RobotVerdict {
-                method: Method::Iv,
-                why: format!(
-                    "AIV disagrees with IV by {gap:.1} of its σ on {name}: one of them, or the model, is wrong there; IV assumes less ({iv_sigmas})"
-                ),
-                joints,
-            },
-            gap => RobotVerdict {
-                method: Method::Aiv,
-                why: format!(
-                    "AIV converged, agrees with IV (largest gap {:.1} σ), and its σ account for each joint's coloured residual",
-                    gap.map_or(0.0, |(_, g)| g)
-                ),
-                joints,
-            },
-        });
+    let the = Ran(candidates);
+    let (iv_sigmas, iv_only) = covariance_words(candidates);
+    if let Some(aiv) = the.usable(Method::Aiv) {
+        return Some(aiv_verdict(&the, aiv, iv_sigmas));
     }
-    let not_usable = if implausible(Method::Aiv) {
+    let not_usable = if the.implausible(Method::Aiv) {
         "AIV is implausible (a friction or armature below zero); "
-    } else if ran(Method::Aiv) {
+    } else if the.ran(Method::Aiv) {
         "AIV did not converge to a physical estimate; "
     } else {
         ""
     };
     for (method, title) in [(Method::Iv, "IV"), (Method::Didim, "DIDIM")] {
-        if usable(method).is_some() {
+        if the.usable(method).is_some() {
             return Some(RobotVerdict {
                 method,
                 why: format!("{not_usable}{title} converged; {iv_only}"),
@@ -142,7 +89,7 @@ pub fn robot_verdict(candidates: &[Candidate<'_>]) -> Option<RobotVerdict> {
         }
     }
     let iterative = [Method::Iv, Method::Aiv, Method::Didim];
-    if iterative.iter().any(|m| ran(*m)) {
+    if iterative.iter().any(|m| the.ran(*m)) {
         return None;
     }
     candidates
@@ -153,6 +100,84 @@ pub fn robot_verdict(candidates: &[Candidate<'_>]) -> Option<RobotVerdict> {
             why: "only LS ran: in closed loop it is biased by the noise the loop feeds back; give --method iv,aiv (they need the record's references, qg_<joint>)".into(),
             joints: Vec::new(),
         })
+}
+
+/// The methods that ran, asked about by method.
+struct Ran<'c, 'a>(&'c [Candidate<'a>]);
+
+impl<'c, 'a> Ran<'c, 'a> {
+    fn usable(&self, m: Method) -> Option<&'c Candidate<'a>> {
+        self.0.iter().find(|c| c.method == m && c.usable())
+    }
+
+    fn ran(&self, m: Method) -> bool {
+        self.0.iter().any(|c| c.method == m)
+    }
+
+    fn implausible(&self, m: Method) -> bool {
+        self.0.iter().any(|c| c.method == m && c.implausible)
+    }
+}
+
+/// What the σ of LS, IV and DIDIM assume, in the words of the verdict's reasons: beside
+/// AIV's, and when IV or DIDIM is reported alone.
+fn covariance_words(candidates: &[Candidate<'_>]) -> (&'static str, &'static str) {
+    let covariance = candidates
+        .first()
+        .map_or(CovarianceForm::White, |c| c.estimate.covariance);
+    match covariance {
+        CovarianceForm::White => (
+            "its σ take the residual for white and are too small",
+            "its σ take the residual for white and are too small when it is coloured (add aiv to --method for σ that account for it)",
+        ),
+        CovarianceForm::LagWindow => (
+            "its σ come from the residual's own autocorrelation",
+            "its σ come from the residual's own autocorrelation (--covariance lag-window)",
+        ),
+    }
+}
+
+/// The verdict when AIV is usable: AIV unless it disagrees with a usable IV by more than
+/// [`AGREEMENT_SIGMAS`] on some joint, then IV, which assumes less.
+fn aiv_verdict(the: &Ran<'_, '_>, aiv: &Candidate<'_>, iv_sigmas: &str) -> RobotVerdict {
+    let Some(iv) = the.usable(Method::Iv) else {
+        let unchecked = if the.implausible(Method::Iv) {
+            "IV is implausible (a friction or armature below zero), so nothing cross-checks it"
+        } else if the.ran(Method::Iv) {
+            "IV did not converge to a physical estimate, so nothing cross-checks it"
+        } else {
+            "add iv to --method to cross-check it"
+        };
+        return RobotVerdict {
+            method: Method::Aiv,
+            why: format!(
+                "AIV converged; its σ account for each joint's coloured residual ({unchecked})"
+            ),
+            joints: Vec::new(),
+        };
+    };
+    let joints = joint_gaps(aiv.estimate, iv.estimate);
+    let largest = joints
+        .iter()
+        .max_by(|a, b| a.sigmas.total_cmp(&b.sigmas))
+        .map(|j| (j.parameter.clone(), j.sigmas));
+    match largest {
+        Some((name, gap)) if gap > AGREEMENT_SIGMAS => RobotVerdict {
+            method: Method::Iv,
+            why: format!(
+                "AIV disagrees with IV by {gap:.1} of its σ on {name}: one of them, or the model, is wrong there; IV assumes less ({iv_sigmas})"
+            ),
+            joints,
+        },
+        gap => RobotVerdict {
+            method: Method::Aiv,
+            why: format!(
+                "AIV converged, agrees with IV (largest gap {:.1} σ), and its σ account for each joint's coloured residual",
+                gap.map_or(0.0, |(_, g)| g)
+            ),
+            joints,
+        },
+    }
 }
 
 /// Where LS's σ do not cover its closed-loop bias: LS against the instrumental estimate

@@ -1148,25 +1148,7 @@ impl App {
                 generation,
                 settings,
                 results,
-            } => {
-                if generation < self.generation {
-                    return vec![]; // superseded by a newer knob turn
-                }
-                // Marks show what the last change moved: keep the results before it.
-                if self
-                    .results
-                    .as_ref()
-                    .is_some_and(|old| results_differ(old, &results))
-                {
-                    self.previous = self.results.take();
-                }
-                self.shown_generation = generation;
-                self.settings = (*settings).clone();
-                self.computed = *settings;
-                self.results = Some(*results);
-                self.bars_scroll = 0;
-                return self.signals_command();
-            }
+            } => return self.take_results(generation, *settings, *results),
             Reply::Signals {
                 generation,
                 signals,
@@ -1197,18 +1179,7 @@ impl App {
                     mc.records.push(*record);
                 }
             }
-            Reply::McEnded { id, cancelled } => {
-                if let Some(mc) = self.mc.as_mut().filter(|m| m.id == id) {
-                    mc.running = false;
-                    mc.cancelled = cancelled;
-                    let done = mc.records.len();
-                    self.info(if cancelled {
-                        format!("Monte Carlo stopped after {done} runs")
-                    } else {
-                        format!("Monte Carlo done: {done} runs")
-                    });
-                }
-            }
+            Reply::McEnded { id, cancelled } => self.monte_carlo_ended(id, cancelled),
             Reply::Failed {
                 generation,
                 message,
@@ -1219,6 +1190,47 @@ impl App {
             }
         }
         vec![]
+    }
+
+    /// A recompute's results: shown unless a newer knob turn superseded them, the ones
+    /// before kept for the marks of what moved; then the signals of the shown method.
+    fn take_results(
+        &mut self,
+        generation: u64,
+        settings: Settings,
+        results: PerMethod<Option<MethodResult>>,
+    ) -> Vec<Command> {
+        if generation < self.generation {
+            return vec![]; // superseded by a newer knob turn
+        }
+        // Marks show what the last change moved: keep the results before it.
+        if self
+            .results
+            .as_ref()
+            .is_some_and(|old| results_differ(old, &results))
+        {
+            self.previous = self.results.take();
+        }
+        self.shown_generation = generation;
+        self.settings = settings.clone();
+        self.computed = settings;
+        self.results = Some(results);
+        self.bars_scroll = 0;
+        self.signals_command()
+    }
+
+    /// The Monte Carlo `id` ended, all its runs done or `cancelled`.
+    fn monte_carlo_ended(&mut self, id: u64, cancelled: bool) {
+        if let Some(mc) = self.mc.as_mut().filter(|m| m.id == id) {
+            mc.running = false;
+            mc.cancelled = cancelled;
+            let done = mc.records.len();
+            self.info(if cancelled {
+                format!("Monte Carlo stopped after {done} runs")
+            } else {
+                format!("Monte Carlo done: {done} runs")
+            });
+        }
     }
 
     fn scroll_or_select(&mut self, down: bool) {

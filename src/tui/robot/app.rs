@@ -520,50 +520,51 @@ impl RobotApp {
         if self.status != self.recompute_status {
             self.status = None;
         }
-        match key.code {
-            KeyCode::Char('q') => {
-                self.quit_or_ask(asked);
-                vec![]
-            }
-            KeyCode::Char('?') => {
-                self.help = Some(0);
-                vec![]
-            }
-            KeyCode::Char('!') => {
-                self.warnings = Some(0);
-                vec![]
-            }
-            KeyCode::Char('p') => {
-                self.pin();
-                vec![]
-            }
-            KeyCode::Char('P') => {
-                self.changes = Some(0);
-                vec![]
-            }
-            KeyCode::Char(':') => {
-                self.command = true;
-                vec![]
-            }
-            KeyCode::Char(c @ ('c' | 'X' | 'e')) => {
-                self.say(moved_key(c), false);
-                vec![]
-            }
-            KeyCode::Char('w') => {
-                self.write_tuned();
-                vec![]
-            }
-            KeyCode::Up | KeyCode::Char('k') => {
-                self.knob = (self.knob + RobotKnob::ALL.len() - 1) % RobotKnob::ALL.len();
-                vec![]
-            }
-            KeyCode::Down | KeyCode::Char('j') => {
-                self.knob = (self.knob + 1) % RobotKnob::ALL.len();
-                vec![]
-            }
+        if let Some(commands) = self.computing_key(key.code) {
+            return commands;
+        }
+        self.view_key(key.code, asked);
+        vec![]
+    }
+
+    /// The main screen's keys that can start work: a knob turned or reset, another joint or
+    /// method, the table scrolled, the iterations stepped, run or reset. None for another key.
+    fn computing_key(&mut self, code: KeyCode) -> Option<Vec<RobotCommand>> {
+        Some(match code {
             KeyCode::Left | KeyCode::Char('h') => self.turn(-1),
             KeyCode::Right | KeyCode::Char('l') => self.turn(1),
             KeyCode::Char('R') => self.reset_tuning(),
+            KeyCode::Char(']') => self.select_joint(1),
+            KeyCode::Char('[') => self.select_joint(-1),
+            KeyCode::PageDown | KeyCode::Char('}') => self.scroll_table(1),
+            KeyCode::PageUp | KeyCode::Char('{') => self.scroll_table(-1),
+            KeyCode::Char('m') => self.next_method(),
+            KeyCode::Char('s') => self.iterate(RobotCommand::Step),
+            KeyCode::Char('S') => self.iterate(RobotCommand::Run),
+            KeyCode::Char('x') => self.iterate(RobotCommand::Reset),
+            _ => return None,
+        })
+    }
+
+    /// The main screen's keys that change only what is shown: quit, the overlays, the pin,
+    /// the command line, writing the tuning, the knob selected or typed, the panes and the
+    /// time window.
+    fn view_key(&mut self, code: KeyCode, asked: bool) {
+        match code {
+            KeyCode::Char('q') => self.quit_or_ask(asked),
+            KeyCode::Char('?') => self.help = Some(0),
+            KeyCode::Char('!') => self.warnings = Some(0),
+            KeyCode::Char('p') => self.pin(),
+            KeyCode::Char('P') => self.changes = Some(0),
+            KeyCode::Char(':') => self.command = true,
+            KeyCode::Char(c @ ('c' | 'X' | 'e')) => self.say(moved_key(c), false),
+            KeyCode::Char('w') => self.write_tuned(),
+            KeyCode::Up | KeyCode::Char('k') => {
+                self.knob = (self.knob + RobotKnob::ALL.len() - 1) % RobotKnob::ALL.len();
+            }
+            KeyCode::Down | KeyCode::Char('j') => {
+                self.knob = (self.knob + 1) % RobotKnob::ALL.len();
+            }
             KeyCode::Enter => {
                 let knob = RobotKnob::ALL[self.knob];
                 self.editing = Some(self.knob_raw(knob));
@@ -574,34 +575,17 @@ impl RobotApp {
                     ),
                     false,
                 );
-                vec![]
             }
-            KeyCode::Char(']') => self.select_joint(1),
-            KeyCode::Char('[') => self.select_joint(-1),
             KeyCode::Char('f') => {
                 self.filter = !self.filter;
                 self.scroll = 0;
-                vec![]
             }
-            KeyCode::PageDown | KeyCode::Char('}') => self.scroll_table(1),
-            KeyCode::PageUp | KeyCode::Char('{') => self.scroll_table(-1),
-            KeyCode::Char('m') => self.next_method(),
-            KeyCode::Char('v') => {
-                self.pane = self.pane.next();
-                vec![]
-            }
-            KeyCode::Char(c @ ('+' | '=' | '-' | '<' | '>')) => {
-                self.move_time_window(c);
-                vec![]
-            }
-            KeyCode::Char('s') => self.iterate(RobotCommand::Step),
-            KeyCode::Char('S') => self.iterate(RobotCommand::Run),
-            KeyCode::Char('x') => self.iterate(RobotCommand::Reset),
-            _ => vec![],
+            KeyCode::Char('v') => self.pane = self.pane.next(),
+            KeyCode::Char(c @ ('+' | '=' | '-' | '<' | '>')) => self.move_time_window(c),
+            _ => {}
         }
     }
 
-    /// A key while a knob's value is typed: only the entry sees it.
     /// A paste (bracketed: one event, however long): while a knob's value is typed, the
     /// characters a number has are added as one edit, up to the field's length; otherwise
     /// it is ignored, so that pasted text never acts as keys.

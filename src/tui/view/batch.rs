@@ -81,20 +81,30 @@ pub(super) fn render_command_line(
         true => body.width as usize,
         false => area.width.saturating_sub(2) as usize,
     };
-    let dim = app.theme.fg(Role::Dim);
     let lead = if plain { "# " } else { "" };
-    let mut lines: Vec<Line<'static>> = Vec::new();
-    let say = |lines: &mut Vec<Line<'static>>, text: &str| {
-        lines.extend(
-            wrap_words(
-                &in_charset(text, app.ascii),
-                room.saturating_sub(lead.len()),
-                0,
-            )
-            .into_iter()
-            .map(|l| Line::from(Span::styled(format!("{lead}{l}"), dim))),
-        );
+    let mut lines = command_lines(app, room, lead);
+    if plain {
+        render_plain(frame, body, lines, scroll);
+        return;
+    }
+    say(
+        app,
+        &mut lines,
+        (room, lead),
+        "p shows these lines plain, without this frame, to copy them with the mouse",
+    );
+    let area = Rect {
+        height: area.height.min(lines.len() as u16 + 2),
+        ..area
     };
+    scrolled_window(app, frame, area, "Command lines", ":", lines, scroll);
+}
+
+/// The window's lines, `room` columns wide, each explanation led by `lead`: the commands
+/// that give these numbers in batch, validate them and open this session again, then how
+/// to keep the settings.
+fn command_lines(app: &App, room: usize, lead: &str) -> Vec<Line<'static>> {
+    let mut lines: Vec<Line<'static>> = Vec::new();
     let commands = [
         (
             "these numbers in batch (the table; --format json for the report):",
@@ -112,7 +122,7 @@ pub(super) fn render_command_line(
         if i > 0 {
             lines.push(Line::from(""));
         }
-        say(&mut lines, what);
+        say(app, &mut lines, (room, lead), what);
         for l in shell_lines(&command_words(app, command, extra), room) {
             lines.push(Line::from(Span::styled(l, app.theme.fg(Role::Accent))));
         }
@@ -120,7 +130,9 @@ pub(super) fn render_command_line(
     lines.push(Line::from(""));
     let config = app.config_path.display().to_string();
     say(
+        app,
         &mut lines,
+        (room, lead),
         &format!(
             "or write the settings with w and give every command --config {}; a stepped IV or \
              AIV is not in a command line: batch runs each method to its stop",
@@ -133,23 +145,27 @@ pub(super) fn render_command_line(
         .is_some_and(|p| p.as_os_str() == crate::embedded::NAME)
     {
         say(
+            app,
             &mut lines,
+            (room, lead),
             "the embedded data set is data/emps_synthetic.csv of the repository",
         );
     }
-    if plain {
-        render_plain(frame, body, lines, scroll);
-        return;
-    }
-    say(
-        &mut lines,
-        "p shows these lines plain, without this frame, to copy them with the mouse",
+    lines
+}
+
+/// `text` wrapped to `room` columns less the `lead` that begins each line, dimmed.
+fn say(app: &App, lines: &mut Vec<Line<'static>>, (room, lead): (usize, &str), text: &str) {
+    let dim = app.theme.fg(Role::Dim);
+    lines.extend(
+        wrap_words(
+            &in_charset(text, app.ascii),
+            room.saturating_sub(lead.len()),
+            0,
+        )
+        .into_iter()
+        .map(|l| Line::from(Span::styled(format!("{lead}{l}"), dim))),
     );
-    let area = Rect {
-        height: area.height.min(lines.len() as u16 + 2),
-        ..area
-    };
-    scrolled_window(app, frame, area, "Command lines", ":", lines, scroll);
 }
 
 /// `lines` over the whole of `body` from its left edge, nothing else drawn there: a mouse

@@ -6,8 +6,9 @@ use ratatui::layout::Rect;
 use ratatui::text::{Line, Span};
 use ratatui::widgets::Paragraph;
 
-use crate::estimation::Stage;
+use crate::estimation::{IterationRecord, Stage};
 use crate::report::format::significant;
+use crate::result::MethodResult;
 use crate::tui::app::{App, Pane};
 use crate::tui::theme::Role;
 
@@ -65,7 +66,6 @@ pub(super) fn render(app: &App, frame: &mut Frame, area: Rect) {
 
 /// The lines of the strip at an inner width of `width` (their count sizes the pane).
 pub(super) fn strip_lines(app: &App, width: u16) -> Vec<Line<'static>> {
-    let g = app.glyphs();
     match app.result(app.method()) {
         _ if !app.method().is_iterative() => vec![
             Line::from("LS: closed form, no iterations"),
@@ -83,68 +83,81 @@ pub(super) fn strip_lines(app: &App, width: u16) -> Vec<Line<'static>> {
         ))
         .collect(),
         Some(r) if r.history.is_empty() => vec![Line::from("no iteration yet")],
-        Some(r) => {
-            let shown = app.shown_iteration(app.method()).unwrap_or(r.history.len());
-            let rec = &r.history[shown - 1];
-            let width = width as usize;
-            let position = format!("{} {shown}/{} {}", g.left, r.history.len(), g.right);
-            // The stop reason in words, shorter where the strip is narrow.
-            let room = width.saturating_sub(position.chars().count() + 2);
-            let reason = match r.estimate.stop.stop_reason.name() {
-                "in_progress" if room >= 22 => "stepping (s: one more)",
-                "in_progress" => "stepping",
-                "cap_reached" if room >= 21 => "iteration cap reached",
-                "cap_reached" => "cap reached",
-                other => other,
-            };
-            let stage = match rec.stage {
-                Stage::Iv => "IV",
-                Stage::NoiseModelEvery => "D every it.",
-                Stage::NoiseModelFixed => "D fixed",
-                Stage::OutputError => "output error",
-            };
-            let noise = if rec.noise_model.order == 0 {
-                "D = 1".to_string()
+        Some(r) => stepped_lines(app, r, width as usize),
+    }
+}
+
+/// The strip of a method with iterations: the one shown of them, the stop reason, its
+/// change, stage and noise model, the changes' sparkline, then its estimate.
+fn stepped_lines(app: &App, r: &MethodResult, width: usize) -> Vec<Line<'static>> {
+    let g = app.glyphs();
+    let shown = app.shown_iteration(app.method()).unwrap_or(r.history.len());
+    let rec = &r.history[shown - 1];
+    let position = format!("{} {shown}/{} {}", g.left, r.history.len(), g.right);
+    // The stop reason in words, shorter where the strip is narrow.
+    let room = width.saturating_sub(position.chars().count() + 2);
+    let reason = match r.estimate.stop.stop_reason.name() {
+        "in_progress" if room >= 22 => "stepping (s: one more)",
+        "in_progress" => "stepping",
+        "cap_reached" if room >= 21 => "iteration cap reached",
+        "cap_reached" => "cap reached",
+        other => other,
+    };
+    let changes: Vec<f64> = r.history.iter().map(|h| h.change).collect();
+    vec![
+        Line::from(vec![
+            Span::styled(position, app.theme.fg(Role::Accent)),
+            Span::raw(format!("  {reason}")),
+        ]),
+        Line::from(
+            // The first change is against θ⁰, whose zeros make it meaningless.
+            if shown == 1 {
+                format!("Δθ from θ⁰  {}", stage_words(rec.stage))
             } else {
-                format!(
-                    "AR {} from it {}",
-                    rec.noise_model.order,
-                    rec.noise_model_from.unwrap_or(0)
-                )
-            };
-            let changes: Vec<f64> = r.history.iter().map(|h| h.change).collect();
-            vec![
-                Line::from(vec![
-                    Span::styled(position, app.theme.fg(Role::Accent)),
-                    Span::raw(format!("  {reason}")),
-                ]),
-                Line::from(
-                    // The first change is against θ⁰, whose zeros make it meaningless.
-                    if shown == 1 {
-                        format!("Δθ from θ⁰  {stage}")
-                    } else {
-                        format!("Δθ {:.1e}  {stage}", rec.change)
-                    }
-                    .replace('Δ', if app.ascii { "d" } else { "Δ" }),
-                ),
-                Line::from(match rec.ar_order_chosen {
-                    Some(p) => format!("{noise}; chose AR {p}"),
-                    None => noise,
-                }),
-                Line::from(Span::styled(
-                    sparkline(
-                        app,
-                        &changes[1..],
-                        width.saturating_sub(10),
-                        shown.saturating_sub(1),
-                    ) + " log Δθ",
-                    app.theme.fg(Role::Bar),
-                )),
-            ]
-            .into_iter()
-            .chain(labelled(app, &rec.estimate.theta, width))
-            .collect()
-        }
+                format!("Δθ {:.1e}  {}", rec.change, stage_words(rec.stage))
+            }
+            .replace('Δ', if app.ascii { "d" } else { "Δ" }),
+        ),
+        Line::from(noise_model_words(rec)),
+        Line::from(Span::styled(
+            sparkline(
+                app,
+                &changes[1..],
+                width.saturating_sub(10),
+                shown.saturating_sub(1),
+            ) + " log Δθ",
+            app.theme.fg(Role::Bar),
+        )),
+    ]
+    .into_iter()
+    .chain(labelled(app, &rec.estimate.theta, width))
+    .collect()
+}
+
+/// An iteration's stage, short.
+fn stage_words(stage: Stage) -> &'static str {
+    match stage {
+        Stage::Iv => "IV",
+        Stage::NoiseModelEvery => "D every it.",
+        Stage::NoiseModelFixed => "D fixed",
+        Stage::OutputError => "output error",
+    }
+}
+
+/// The noise model an iteration prefiltered with, and the AR order it chose if it did.
+fn noise_model_words(rec: &IterationRecord) -> String {
+    let noise = if rec.noise_model.order == 0 {
+        "D = 1".to_string()
+    } else {
+        format!(
+            "AR {} from it {}",
+            rec.noise_model.order,
+            rec.noise_model_from.unwrap_or(0)
+        )
+    };
+    match rec.ar_order_chosen {
+        Some(p) => format!("{noise}; chose AR {p}"),
+        None => noise,
     }
 }
 
