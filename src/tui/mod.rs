@@ -11,6 +11,7 @@ pub mod knobs;
 pub mod mc_worker;
 pub mod mode;
 pub mod protocol;
+pub mod redraw;
 pub mod robot;
 pub mod script;
 pub mod theme;
@@ -243,12 +244,18 @@ fn interactive(data: Arc<Dataset>, mut app: App, mouse: bool) -> Result<(), TuiE
     };
     dispatch(app.start(), &mut mc);
     let mut split_escape = action::SplitEscape::default();
+    let mut redraw = redraw::Redraw::default();
     while !app.quit {
-        terminal.draw(|f| view::render(&app, f))?;
+        let size = terminal.size()?;
+        // Nothing on the axis's screen moves by itself: it is drawn when something changed.
+        if redraw.due((size.width, size.height), None) {
+            terminal.draw(|f| view::render(&app, f))?;
+        }
         // While the workers compute, look for their replies every 2 ms (a reply is drawn
         // as soon as it comes); idle, wake every 25 ms.
         let wait = if app.computing() { 2 } else { 25 };
         if event::poll(Duration::from_millis(wait))? {
+            redraw.changed();
             match event::read()? {
                 Event::Key(key) if key.kind == KeyEventKind::Press => {
                     let size = terminal.size()?;
@@ -271,10 +278,12 @@ fn interactive(data: Arc<Dataset>, mut app: App, mouse: bool) -> Result<(), TuiE
             }
         }
         while let Ok(reply) = worker.replies.try_recv() {
+            redraw.changed();
             let commands = app.receive(reply);
             dispatch(commands, &mut mc);
         }
         while let Ok(reply) = mc_inbox.try_recv() {
+            redraw.changed();
             let commands = app.receive(reply);
             dispatch(commands, &mut mc);
         }

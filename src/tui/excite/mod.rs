@@ -192,9 +192,14 @@ pub fn run(
     let worker = DesignWorker::start(inputs.clone());
     worker.send(app.start());
     let mut split_escape = super::action::SplitEscape::default();
+    let mut redraw = super::redraw::Redraw::default();
     while !app.quit {
-        terminal.draw(|f| view::render(&app, f))?;
+        let size = terminal.size()?;
+        if redraw.due((size.width, size.height), None) {
+            terminal.draw(|f| view::render(&app, f))?;
+        }
         if event::poll(Duration::from_millis(25))? {
+            redraw.changed();
             match event::read()? {
                 Event::Key(key) if key.kind == KeyEventKind::Press => {
                     if let Some(key) = split_escape.filter(key, std::time::Instant::now()) {
@@ -213,6 +218,7 @@ pub fn run(
         }
         while let Ok((generation, result)) = worker.replies.try_recv() {
             app.receive(generation, result);
+            redraw.changed();
         }
     }
     Ok(())

@@ -150,24 +150,19 @@ fn interactive(mut app: RobotApp, inputs: RobotInputs) -> Result<(), TuiError> {
     let worker = RobotWorker::start(inputs);
     worker.send(app.start());
     let mut split_escape = super::action::SplitEscape::default();
-    // The screen is drawn when something changed (a key, an answer, a resize), and while a
-    // run goes every CLOCK_REDRAW for its clock: drawing at every poll took a tenth of a
-    // core from the two the methods run on.
-    let mut drawn: Option<(std::time::Instant, (u16, u16))> = None;
-    let mut changed = true;
+    // Drawn when something changed, and while a run goes every CLOCK_REDRAW for its clock:
+    // drawing at every poll took a tenth of a core from the two the methods run on.
+    let mut redraw = crate::tui::redraw::Redraw::default();
     while !app.quit {
         let size = terminal.size()?;
         app.size = (size.width, size.height);
-        let clock_due =
-            app.computing() && drawn.is_some_and(|(at, _)| at.elapsed() >= CLOCK_REDRAW);
-        if changed || clock_due || drawn.is_none_or(|(_, s)| s != app.size) {
+        let clock = app.computing().then_some(CLOCK_REDRAW);
+        if redraw.due(app.size, clock) {
             terminal.draw(|f| view::render(&app, f))?;
-            drawn = Some((std::time::Instant::now(), app.size));
-            changed = false;
         }
         let wait = if app.computing() { 5 } else { 25 };
         if event::poll(Duration::from_millis(wait))? {
-            changed = true;
+            redraw.changed();
             match event::read()? {
                 Event::Key(key) if key.kind == KeyEventKind::Press => {
                     if let Some(key) = split_escape.filter(key, std::time::Instant::now()) {
@@ -180,7 +175,7 @@ fn interactive(mut app: RobotApp, inputs: RobotInputs) -> Result<(), TuiError> {
         }
         while let Ok(reply) = worker.replies.try_recv() {
             app.receive(reply);
-            changed = true;
+            redraw.changed();
         }
     }
     Ok(())
