@@ -256,6 +256,20 @@ pub fn mass_matrix_and_bias_into(
     scratch.efforts_into(chain, bias);
 }
 
+/// The bias efforts c(q, q̇) alone (Coriolis, centrifugal and gravity) into `bias`, with
+/// the buffers of `scratch`: [`mass_matrix_and_bias_into`] without the inertia matrix.
+pub(crate) fn bias_into(
+    chain: &Chain,
+    scratch: &mut DynamicsScratch,
+    (q, qd): (&[f64], &[f64]),
+    bias: &mut [f64],
+) {
+    check_lengths(chain, &[q, qd, bias]);
+    scratch.place(chain, q);
+    scratch.move_out(chain, qd, None);
+    scratch.efforts_into(chain, bias);
+}
+
 /// The inertia matrix M(q) and the bias efforts c(q, q̇).
 pub fn mass_matrix_and_bias(chain: &Chain, q: &[f64], qd: &[f64]) -> (DMatrix<f64>, DVector<f64>) {
     let n = chain.dof();

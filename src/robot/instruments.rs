@@ -22,7 +22,7 @@ use super::identify::{
     Fit, JointRows, RobotSettings, lag_window_fit, least_squares, stacked, window,
 };
 use super::plant::{DEFAULT_SMOOTH_SIGN, INSTRUMENT_INERTIA_FLOOR, RobotPlant};
-use super::simulate::{Stepping, simulate_robot_abandonable};
+use super::simulate::{InertiaUpdate, Stepping, simulate_robot_abandonable};
 use crate::error::{Error, Result};
 use crate::estimation::{ArModel, prefilter};
 use crate::estimation::{aligned_derivatives, aligned_position};
@@ -117,6 +117,7 @@ impl<'a> InstrumentLoop<'a> {
             stepping: Stepping {
                 ts: data.ts(),
                 substeps: iteration.substeps,
+                inertia: InertiaUpdate::EveryStage,
             },
             abandon: None,
         })

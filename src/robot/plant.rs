@@ -15,7 +15,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::chain::Chain;
-use super::dynamics::{DynamicsScratch, mass_matrix_and_bias_into};
+use super::dynamics::{DynamicsScratch, bias_into, mass_matrix_and_bias_into};
 use super::model::RobotModel;
 use crate::error::{Error, Result};
 use crate::model::{ColumnKind, Motion};
@@ -158,21 +158,34 @@ impl RobotPlant {
         free: &mut [f64],
         (q, qd): (&[f64], &[f64]),
     ) {
+        self.add_motor_inertias(mass);
+        self.subtract_motor_efforts(free, (q, qd));
+    }
+
+    /// The coupled motors' inertias Iₘ w wᵀ added to `mass` (they depend on no state).
+    fn add_motor_inertias(&self, mass: &mut DMatrix<f64>) {
         for MotorColumns { weights, columns } in &self.motors {
-            let (u, ud, _) = super::model::motor_motion(weights, (q, qd, qd));
-            let motion = Motion::pointwise(u, ud, 0.0, (ud / self.smooth_sign).tanh());
-            let (inertia, force) =
-                columns
-                    .iter()
-                    .fold((0.0, 0.0), |(ia, f), (kind, p)| match kind {
-                        ColumnKind::Acceleration => (ia + p, f),
-                        kind => (ia, f + p * kind.value(&motion)),
-                    });
+            let inertia = (columns.iter())
+                .filter(|(kind, _)| *kind == ColumnKind::Acceleration)
+                .fold(0.0, |ia, (_, p)| ia + p);
             for &(i, wi) in weights {
-                free[i] -= wi * force;
                 for &(j, wj) in weights {
                     mass[(i, j)] += inertia * wi * wj;
                 }
+            }
+        }
+    }
+
+    /// The coupled motors' other terms' efforts at (q, q̇) subtracted from `free`.
+    fn subtract_motor_efforts(&self, free: &mut [f64], (q, qd): (&[f64], &[f64])) {
+        for MotorColumns { weights, columns } in &self.motors {
+            let (u, ud, _) = super::model::motor_motion(weights, (q, qd, qd));
+            let motion = Motion::pointwise(u, ud, 0.0, (ud / self.smooth_sign).tanh());
+            let force: f64 = (columns.iter())
+                .filter(|(kind, _)| *kind != ColumnKind::Acceleration)
+                .fold(0.0, |f, (kind, p)| f + p * kind.value(&motion));
+            for &(i, wi) in weights {
+                free[i] -= wi * force;
             }
         }
     }
@@ -235,6 +248,42 @@ impl RobotPlant {
         let rhs = DVector::from_column_slice(out);
         out.copy_from_slice(floored.solve(&rhs).as_slice());
         Ok(true)
+    }
+}
+
+impl RobotPlant {
+    /// [`RobotPlant::acceleration_into`] with the inertia matrix factored by the last call
+    /// of it on `scratch` (which must have succeeded without flooring), the bias and the
+    /// joints' other terms evaluated at (q, q̇): the forward dynamics of an RK4 step's later
+    /// stages when the inertia matrix is taken once per step.
+    pub(crate) fn acceleration_frozen_into(
+        &self,
+        scratch: &mut PlantScratch,
+        (q, qd, tau): (&[f64], &[f64], &[f64]),
+        out: &mut [f64],
+    ) -> Result<()> {
+        if q.iter().chain(qd).chain(tau).any(|x| !x.is_finite()) {
+            return Err(Error::NonFinite {
+                stage: "robot simulation",
+                what: "the state diverged: the parameters or the gains do not give a stable loop"
+                    .to_string(),
+            });
+        }
+        bias_into(&self.chain, &mut scratch.dynamics, (q, qd), out);
+        for j in 0..self.dof() {
+            let (_, effort) = self.joint_terms(j, q[j], qd[j]);
+            out[j] = tau[j] - out[j] - effort;
+        }
+        self.subtract_motor_efforts(out, (q, qd));
+        let n = out.len();
+        let mut rhs = nalgebra::DVectorViewMut::from_slice(out, n);
+        scratch
+            .factor
+            .solve_lower_triangular_unchecked_mut(&mut rhs);
+        scratch
+            .factor
+            .ad_solve_lower_triangular_unchecked_mut(&mut rhs);
+        Ok(())
     }
 }
 

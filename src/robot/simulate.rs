@@ -40,6 +40,21 @@ pub struct Stepping {
     pub ts: f64,
     /// RK4 steps per period.
     pub substeps: usize,
+    /// How often an RK4 step evaluates the inertia matrix.
+    pub inertia: InertiaUpdate,
+}
+
+/// How often an RK4 step evaluates (and factors) the inertia matrix M(q).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum InertiaUpdate {
+    /// At each of its four stages: RK4 itself (the data `simulate --robot` makes).
+    EveryStage,
+    /// Once, at the step's start, the later stages solving with that factor (their bias and
+    /// friction at their own state): about a sixth of the work of a forward-dynamics call
+    /// saved three times a step, at the cost of an error of order h·Ṁ in the step's
+    /// acceleration. The instruments' simulation, where it moves the estimates by a small
+    /// fraction of their σ (docs/robot-evidence.md, Speed).
+    EveryStep,
 }
 
 impl Default for Stepping {
@@ -47,6 +62,7 @@ impl Default for Stepping {
         Stepping {
             ts: 1e-3,
             substeps: 10,
+            inertia: InertiaUpdate::EveryStage,
         }
     }
 }
@@ -278,16 +294,27 @@ impl Rk4 {
                 ..
             } = self;
             let [a1, a2, a3, a4] = a;
-            floored |= plant.acceleration_into(scratch, (q, qd, tau), a1)?;
+            let floored_here = plant.acceleration_into(scratch, (q, qd, tau), a1)?;
+            floored |= floored_here;
+            // A floored matrix has no factor to reuse: its step takes M at every stage.
+            let frozen = stepping.inertia == InertiaUpdate::EveryStep && !floored_here;
+            let mut stage = |state: (&[f64], &[f64]), out: &mut [f64]| -> Result<bool> {
+                match frozen {
+                    true => plant
+                        .acceleration_frozen_into(scratch, (state.0, state.1, tau), out)
+                        .map(|()| false),
+                    false => plant.acceleration_into(scratch, (state.0, state.1, tau), out),
+                }
+            };
             along(&mut qs[0], q, qd, h / 2.0);
             along(&mut vs[0], qd, a1, h / 2.0);
-            floored |= plant.acceleration_into(scratch, (&qs[0], &vs[0], tau), a2)?;
+            floored |= stage((&qs[0], &vs[0]), a2)?;
             along(&mut qs[1], q, &vs[0], h / 2.0);
             along(&mut vs[1], qd, a2, h / 2.0);
-            floored |= plant.acceleration_into(scratch, (&qs[1], &vs[1], tau), a3)?;
+            floored |= stage((&qs[1], &vs[1]), a3)?;
             along(&mut qs[2], q, &vs[1], h);
             along(&mut vs[2], qd, a3, h);
-            floored |= plant.acceleration_into(scratch, (&qs[2], &vs[2], tau), a4)?;
+            floored |= stage((&qs[2], &vs[2]), a4)?;
             if step == 0 {
                 self.start.copy_from_slice(a1);
             }
@@ -375,5 +402,77 @@ mod tests {
         };
         assert!(matches!(run(&AtomicBool::new(true)), Err(Error::Abandoned)));
         assert_eq!(run(&AtomicBool::new(false)).unwrap().q[0].len(), 500);
+    }
+
+    /// The planar arm and the EMPS axis (one prismatic joint), at their true parameters,
+    /// on an excitation of their own; the instruments' stepping (2 RK4 steps a sample).
+    fn runs_of(description: &str, (substeps, inertia): (usize, InertiaUpdate)) -> RobotRun {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(description);
+        let robot = super::super::RobotDescription::load(&path).unwrap();
+        let plant = RobotPlant::new(
+            &robot.model,
+            &robot.true_parameters(),
+            super::super::plant::DEFAULT_SMOOTH_SIGN,
+        )
+        .unwrap();
+        let stepping = Stepping {
+            substeps,
+            inertia,
+            ..Stepping::default()
+        };
+        let n = robot.model.chain.dof();
+        let reference: Vec<Vec<f64>> = (0..n)
+            .map(|j| {
+                (0..4000)
+                    .map(|k| {
+                        0.3 * (2.0 * std::f64::consts::PI * (0.5 + j as f64) * k as f64 * 1e-3)
+                            .sin()
+                    })
+                    .collect()
+            })
+            .collect();
+        simulate_robot(
+            &plant,
+            &robot.control_loop().unwrap(),
+            &reference,
+            stepping,
+            &Noise::default(),
+            0,
+        )
+        .unwrap()
+    }
+
+    /// The largest gap between two runs' positions, per joint, relative to the motion's range.
+    fn largest_gaps(a: &RobotRun, b: &RobotRun) -> Vec<f64> {
+        (a.q_true.iter().zip(&b.q_true))
+            .map(|(a, b)| {
+                let range = a.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+                let gap = (a.iter().zip(b)).fold(0.0_f64, |m, (x, y)| m.max((x - y).abs()));
+                gap / range
+            })
+            .collect()
+    }
+
+    /// The inertia matrix once per RK4 step (at the instruments' 2 steps a sample): where it
+    /// depends on the posture (the planar arm's elbow) the motion's error against a run at
+    /// 20 steps a sample stays below 1e-6 of its range (measured 7.6e-7 and 4.6e-7, where
+    /// RK4's own is 4.0e-8 and 1.3e-7: the frozen matrix costs accuracy, which the
+    /// estimates do not see), and where it does not (a prismatic axis) the run is RK4's to
+    /// the bit: the same factor, the same solve.
+    #[test]
+    fn the_inertia_once_a_step_is_rk4_where_it_is_constant_and_close_elsewhere() {
+        let planar = |stepping| runs_of("data/robots/planar_2r.toml", stepping);
+        let fine = planar((20, InertiaUpdate::EveryStage));
+        let exact = planar((2, InertiaUpdate::EveryStage));
+        let frozen = planar((2, InertiaUpdate::EveryStep));
+        assert_ne!(exact.q_true, frozen.q_true, "the elbow's M(q) varies");
+        let (rk4, once) = (largest_gaps(&fine, &exact), largest_gaps(&fine, &frozen));
+        assert!(rk4.iter().all(|g| *g < 2e-7), "RK4 at 2 steps: {rk4:?}");
+        assert!(once.iter().all(|g| *g < 1e-6), "once a step: {once:?}");
+        let axis = |stepping| runs_of("data/robots/emps_axis.toml", stepping);
+        assert_eq!(
+            axis((2, InertiaUpdate::EveryStage)),
+            axis((2, InertiaUpdate::EveryStep))
+        );
     }
 }
