@@ -117,7 +117,7 @@ impl<'a> InstrumentLoop<'a> {
             stepping: Stepping {
                 ts: data.ts(),
                 substeps: iteration.substeps,
-                inertia: InertiaUpdate::EveryStage,
+                inertia: InertiaUpdate::EveryStep,
             },
             abandon: None,
         })

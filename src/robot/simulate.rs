@@ -50,10 +50,10 @@ pub enum InertiaUpdate {
     /// At each of its four stages: RK4 itself (the data `simulate --robot` makes).
     EveryStage,
     /// Once, at the step's start, the later stages solving with that factor (their bias and
-    /// friction at their own state): about a sixth of the work of a forward-dynamics call
-    /// saved three times a step, at the cost of an error of order h·Ṁ in the step's
-    /// acceleration. The instruments' simulation, where it moves the estimates by a small
-    /// fraction of their σ (docs/robot-evidence.md, Speed).
+    /// friction at their own state): the inertia matrix and its factor, about a third of a
+    /// forward-dynamics call, saved at three stages of four, at the cost of an error of
+    /// order h·Ṁ in the step's accelerations. The instruments' simulation, where it moves
+    /// the estimates by at most 1.5e-3 of their σ (docs/performance.md, 2026-12-25).
     EveryStep,
 }
 
