@@ -19,6 +19,31 @@ pub fn cell(value: f64, rel_std_pct: f64, digits: usize) -> String {
     )
 }
 
+/// The cell of a value and its relative σ that fits a column `col` wide beside its change
+/// mark: the paper's `value (σ%)` to `digits` digits, else, with 5 and then 4 digits (at
+/// 4, LS's 94.9071 and IV's 94.9145 both showed 94.91), without the space and with the σ
+/// to two decimals, two significant digits or one (never rounded to zero). None where not
+/// even 4 digits fit with a σ.
+pub fn fitted_cell(value: f64, rel_std_pct: f64, digits: usize, col: usize) -> Option<String> {
+    let sigmas: Vec<String> = [
+        format!("{rel_std_pct:.2}"),
+        significant(rel_std_pct, 2),
+        significant(rel_std_pct, 1),
+    ]
+    .into_iter()
+    .filter(|r| !r.trim_start_matches(['0', '.']).is_empty())
+    .collect();
+    let tight = |d: usize| {
+        let v = significant(value, d);
+        sigmas.iter().map(move |r| format!("{v}({r}%)"))
+    };
+    std::iter::once(cell(value, rel_std_pct, digits))
+        .chain(tight(digits.max(5)).take(1))
+        .chain(tight(5))
+        .chain(tight(4))
+        .find(|t| t.chars().count() < col)
+}
+
 /// A relative σ in %, two decimals; a σ too small for them to one significant digit.
 pub fn relative_std_text(rel_std_pct: f64) -> String {
     match rel_std_pct {
@@ -106,5 +131,27 @@ mod tests {
         assert_eq!(cell(95.1, 0.2134, 6), "95.1000 (0.21%)");
         assert_eq!(cell(95.1, 0.0042, 6), "95.1000 (0.004%)");
         assert_eq!(cell(95.1, 0.0, 6), "95.1000 (0.00%)");
+    }
+}
+
+#[cfg(test)]
+mod fitted_cell_tests {
+    use super::fitted_cell;
+
+    /// The value's digits come before the σ's: in a 13-wide column LS's 94.9071 and IV's
+    /// 94.9145 are told apart (both were 94.91), and a σ is shortened, never made zero.
+    #[test]
+    fn digits_first_then_the_sigma_shortened() {
+        let cell = |v, r, col| fitted_cell(v, r, 6, col).unwrap_or_default();
+        assert_eq!(cell(94.9071, 0.2134, 19), "94.9071 (0.21%)");
+        assert_eq!(cell(94.9071, 0.2134, 15), "94.9071(0.21%)");
+        assert_eq!(cell(94.9071, 0.2134, 14), "94.907(0.21%)");
+        assert_eq!(cell(94.9071, 0.2134, 13), "94.907(0.2%)");
+        assert_eq!(cell(94.9145, 0.2134, 13), "94.915(0.2%)");
+        assert_eq!(cell(0.8176, 16.2, 13), "0.81760(16%)");
+        assert_eq!(cell(20.32, 0.045, 14), "20.320(0.04%)");
+        assert_eq!(cell(20.32, 0.045, 13), "20.32(0.04%)");
+        assert_eq!(cell(20.32, 0.003, 15), "20.320(0.003%)");
+        assert_eq!(fitted_cell(-0.1444, 123.4, 6, 12), None);
     }
 }

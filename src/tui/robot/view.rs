@@ -201,16 +201,16 @@ fn value_text(v: f64) -> String {
     }
 }
 
-fn relative_text(std: f64, value: f64) -> String {
+/// An estimate and its relative σ as the axis's screen writes them, `value (σ%)` (five
+/// digits: a robot's table has more columns), shortened as its column needs with two
+/// spaces before the next (the value's digits first, then the σ's); the value alone where
+/// its σ has no relative form (a value of zero) or does not fit.
+fn estimate_cell(value: f64, std: f64) -> String {
     let pct = 100.0 * std / value.abs();
-    match pct {
-        p if !p.is_finite() => "±-".into(),
-        p if p >= 999.5 => "±>999%".into(),
-        p if p >= 9.95 => format!("±{p:.0}%"),
-        p if p >= 0.05 => format!("±{p:.1}%"),
-        // Never shown as zero: 0.045 % was `±0.0%`.
-        _ => "±<0.1%".into(),
-    }
+    (pct.is_finite())
+        .then(|| crate::report::format::fitted_cell(value, pct, 5, CELL - 1))
+        .flatten()
+        .unwrap_or_else(|| value_text(value))
 }
 
 /// The methods the table has room for: the selected one first, then the one the verdict
@@ -400,9 +400,7 @@ fn table_row(
     let mut spans = vec![Span::styled(format!("{name:<name_width$} "), name_style)];
     for &m in methods {
         let cell = app.method_snapshot(m).map_or_else(String::new, |s| {
-            let (v, sd) = (s.estimate.theta[k], s.estimate.std[k]);
-            let relative = crate::tui::view::text::in_charset(&relative_text(sd, v), app.ascii);
-            format!("{} {relative:>7}", value_text(v))
+            estimate_cell(s.estimate.theta[k], s.estimate.std[k])
         });
         let settled = app.method_snapshot(m).is_some_and(|s| s.stopped());
         let role = if settled && !app.recomputing {
@@ -1187,16 +1185,26 @@ fn render_help(app: &RobotApp, frame: &mut Frame, area: Rect, scroll: usize) {
 
 #[cfg(test)]
 mod tests {
-    use super::relative_text;
+    use super::estimate_cell;
 
-    /// A relative σ is never shown as zero, and always with its `%`.
+    /// The axis's cell, `value (σ%)` to five digits, fitted to the robot table's column with
+    /// two spaces before the next: never a σ of zero, a σ of thousands of percent with
+    /// fewer digits, a value of zero alone.
     #[test]
-    fn a_small_relative_sigma_is_not_zero() {
-        assert_eq!(relative_text(0.045, 100.0), "±<0.1%");
-        assert_eq!(relative_text(0.05, 100.0), "±0.1%");
-        assert_eq!(relative_text(5.0, 100.0), "±5.0%");
-        assert_eq!(relative_text(50.0, 100.0), "±50%");
-        assert_eq!(relative_text(1e4, 1.0), "±>999%");
-        assert_eq!(relative_text(1.0, 0.0), "±-");
+    fn cells_read_as_the_axis_screens() {
+        assert_eq!(estimate_cell(2.097, 0.0002097), "2.0970 (0.01%)");
+        assert_eq!(estimate_cell(100.0, 0.045), "100.00 (0.04%)");
+        assert_eq!(estimate_cell(100.0, 0.000_045), "100.00 (5e-5%)");
+        assert_eq!(estimate_cell(-0.0132057, 0.0126475), "-0.013206(96%)");
+        assert_eq!(estimate_cell(0.00104717, 0.00926641), "0.0010472(885%)");
+        // Where not even four digits and a σ fit (an exponent, a σ of 21,111 %): the value.
+        assert_eq!(estimate_cell(-5.92996e-5, 0.0125188), "-5.930e-5");
+        assert_eq!(estimate_cell(0.0, 1.0), "0.0000");
+        for (v, sd) in [(9.34145e-4, 0.0211), (-0.0840, 0.00004), (1.84083, 0.021)] {
+            assert!(
+                estimate_cell(v, sd).chars().count() < super::CELL - 1,
+                "{v} {sd}"
+            );
+        }
     }
 }

@@ -184,32 +184,6 @@ fn header_line(app: &App, shown: &[Method], col: usize) -> Line<'static> {
     Line::from(header)
 }
 
-/// The cell of a value and its relative σ that fits a column `col` wide beside its change
-/// mark: the paper's `value (σ%)` to `digits` digits, else, with 5 and then 4 digits (at
-/// 4, LS's 94.9071 and IV's 94.9145 both showed 94.91), without the space and with the σ
-/// to two decimals, two significant digits or one (never rounded to zero). None where not
-/// even 4 digits fit with a σ.
-fn fitted_cell(value: f64, rel_std_pct: f64, digits: usize, col: usize) -> Option<String> {
-    use crate::report::format::significant;
-    let sigmas: Vec<String> = [
-        format!("{rel_std_pct:.2}"),
-        significant(rel_std_pct, 2),
-        significant(rel_std_pct, 1),
-    ]
-    .into_iter()
-    .filter(|r| !r.trim_start_matches(['0', '.']).is_empty())
-    .collect();
-    let tight = |d: usize| {
-        let v = significant(value, d);
-        sigmas.iter().map(move |r| format!("{v}({r}%)"))
-    };
-    std::iter::once(cell(value, rel_std_pct, digits))
-        .chain(tight(digits.max(5)).take(1))
-        .chain(tight(5))
-        .chain(tight(4))
-        .find(|t| t.chars().count() < col)
-}
-
 /// One line per parameter: value (rel σ), marked where the last change moved it.
 fn parameter_lines(app: &App, shown: &[Method], col: usize) -> Vec<Line<'static>> {
     // Full digits where there is room; in a narrow pane the value alone (σ in the
@@ -260,7 +234,7 @@ fn parameter_lines(app: &App, shown: &[Method], col: usize) -> Vec<Line<'static>
             // The value with its σ where both fit the column beside the change mark (one
             // column, the space between cells), else the value alone.
             let text = with_sigma
-                .then(|| fitted_cell(e.theta[j], e.rel_std_pct[j], 6, col))
+                .then(|| crate::report::format::fitted_cell(e.theta[j], e.rel_std_pct[j], 6, col))
                 .flatten()
                 .unwrap_or_else(plain);
             let changed = app
@@ -426,26 +400,4 @@ fn warning_block(app: &App, width: usize, rows: usize) -> Vec<Line<'static>> {
         .into_iter()
         .map(|t| Line::from(Span::styled(t, style)))
         .collect()
-}
-
-#[cfg(test)]
-mod fitted_cell_tests {
-    use super::fitted_cell;
-
-    /// The value's digits come before the σ's: in a 13-wide column LS's 94.9071 and IV's
-    /// 94.9145 are told apart (both were 94.91), and a σ is shortened, never made zero.
-    #[test]
-    fn digits_first_then_the_sigma_shortened() {
-        let cell = |v, r, col| fitted_cell(v, r, 6, col).unwrap_or_default();
-        assert_eq!(cell(94.9071, 0.2134, 19), "94.9071 (0.21%)");
-        assert_eq!(cell(94.9071, 0.2134, 15), "94.9071(0.21%)");
-        assert_eq!(cell(94.9071, 0.2134, 14), "94.907(0.21%)");
-        assert_eq!(cell(94.9071, 0.2134, 13), "94.907(0.2%)");
-        assert_eq!(cell(94.9145, 0.2134, 13), "94.915(0.2%)");
-        assert_eq!(cell(0.8176, 16.2, 13), "0.81760(16%)");
-        assert_eq!(cell(20.32, 0.045, 14), "20.320(0.04%)");
-        assert_eq!(cell(20.32, 0.045, 13), "20.32(0.04%)");
-        assert_eq!(cell(20.32, 0.003, 15), "20.320(0.003%)");
-        assert_eq!(fitted_cell(-0.1444, 123.4, 6, 12), None);
-    }
 }
