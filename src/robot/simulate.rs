@@ -375,12 +375,9 @@ pub fn simulate_experiment(
 mod tests {
     use super::*;
 
-    /// A simulation whose abandon flag is set gives up with [`Error::Abandoned`] (never a
-    /// result the caller could take for the run's), and one whose flag is clear runs on.
-    #[test]
-    fn a_set_abandon_flag_gives_the_simulation_up() {
-        let path =
-            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("data/robots/planar_2r.toml");
+    /// A description of the repository and its plant at its true parameters.
+    fn robot_and_plant(description: &str) -> (super::super::RobotDescription, RobotPlant) {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(description);
         let robot = super::super::RobotDescription::load(&path).unwrap();
         let plant = RobotPlant::new(
             &robot.model,
@@ -388,6 +385,14 @@ mod tests {
             super::super::plant::DEFAULT_SMOOTH_SIGN,
         )
         .unwrap();
+        (robot, plant)
+    }
+
+    /// A simulation whose abandon flag is set gives up with [`Error::Abandoned`] (never a
+    /// result the caller could take for the run's), and one whose flag is clear runs on.
+    #[test]
+    fn a_set_abandon_flag_gives_the_simulation_up() {
+        let (robot, plant) = robot_and_plant("data/robots/planar_2r.toml");
         let control = robot.control_loop().unwrap();
         let reference = vec![vec![0.1; 500]; 2];
         let run = |flag: &AtomicBool| {
@@ -407,14 +412,7 @@ mod tests {
     /// The planar arm and the EMPS axis (one prismatic joint), at their true parameters,
     /// on an excitation of their own; the instruments' stepping (2 RK4 steps a sample).
     fn runs_of(description: &str, (substeps, inertia): (usize, InertiaUpdate)) -> RobotRun {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(description);
-        let robot = super::super::RobotDescription::load(&path).unwrap();
-        let plant = RobotPlant::new(
-            &robot.model,
-            &robot.true_parameters(),
-            super::super::plant::DEFAULT_SMOOTH_SIGN,
-        )
-        .unwrap();
+        let (robot, plant) = robot_and_plant(description);
         let stepping = Stepping {
             substeps,
             inertia,
