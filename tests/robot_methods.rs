@@ -297,10 +297,9 @@ fn an_elbow_that_moves_one_way_is_ill_conditioned() {
 /// Issue 17, item 8: the EMPS axis as a one-joint robot (`data/robots/emps_axis.toml`) on
 /// DATA_EMPS.mat, read through the one-joint names t, qm, qg, vir. Its LS is the axis's
 /// default LS to 1e-9 (the same filters, rows and weights: measured 1e-14, 2026-12-20). IV,
-/// AIV and DIDIM run other code (the robot's plant has the smooth sign tanh(q̇/0.01) where the
-/// axis's instruments have the axis's plant, and AIV's stages and weights are per joint) and
-/// come within one σ of the axis's (measured: IV 5e-6 relative, AIV 0.33 % on Fv (0.25 σ),
-/// DIDIM 0.56 % on Fv (0.5 σ)).
+/// AIV and DIDIM run the robot's code and come within one σ of the axis's (measured: IV 5e-6
+/// relative, AIV 0.33 % on Fv (0.25 σ), DIDIM 0.56 % on Fv (0.5 σ)); with the axis's plant
+/// integration (smooth sign 1e-4, 10 RK4 steps a sample) within 1e-3 σ.
 #[test]
 #[ignore = "needs the EMPS files of ../shared/emps (set IDIM_EMPS_DIR)"]
 fn the_emps_axis_is_the_one_joint_robot() {
@@ -347,27 +346,39 @@ fn the_emps_axis_is_the_one_joint_robot() {
             std[k]
         );
     }
-    let iv = identify_robot_iv(&robot, &base, &data, &rs, &ri)
-        .unwrap()
-        .iv;
-    let aiv = identify_robot_aiv(&robot, &base, &data, &rs, &ri, &Default::default())
-        .unwrap()
-        .aiv;
-    let didim = identify_robot_didim(&robot, &base, &data, &rs, &ri)
-        .unwrap()
-        .didim;
-    for (method, estimate) in [(Method::Iv, iv), (Method::Aiv, aiv), (Method::Didim, didim)] {
-        let (theta, std) = axis_of(method);
-        for k in 0..3 {
-            let gap = (estimate.theta[k] - theta[k]).abs() / std[k];
-            assert!(
-                gap < 1.0,
-                "{method:?} {}: {} against the axis's {} ± {} ({gap:.2} σ)",
-                base.names()[k],
-                estimate.theta[k],
-                theta[k],
-                std[k]
-            );
+    // With the robot's plant (tanh(q̇/0.01), 2 RK4 steps a sample) within one σ; with the
+    // axis's (tanh(q̇/1e-4), 10 steps) within 1e-3 σ (measured 2026-12-25: IV 1.5e-7,
+    // AIV 5.3e-6, DIDIM 5.4e-5 σ, the rest the robot's σ stop ending a few iterations
+    // sooner): the plant's sign is all that separates the two halves here.
+    let axis_plant = RobotIteration {
+        smooth_sign: 1e-4,
+        substeps: 10,
+        ..ri
+    };
+    for (iteration, limit) in [(ri, 1.0), (axis_plant, 1e-3)] {
+        let iv = identify_robot_iv(&robot, &base, &data, &rs, &iteration)
+            .unwrap()
+            .iv;
+        let aiv = identify_robot_aiv(&robot, &base, &data, &rs, &iteration, &Default::default())
+            .unwrap()
+            .aiv;
+        let didim = identify_robot_didim(&robot, &base, &data, &rs, &iteration)
+            .unwrap()
+            .didim;
+        for (method, estimate) in [(Method::Iv, iv), (Method::Aiv, aiv), (Method::Didim, didim)] {
+            let (theta, std) = axis_of(method);
+            for k in 0..3 {
+                let gap = (estimate.theta[k] - theta[k]).abs() / std[k];
+                assert!(
+                    gap < limit,
+                    "{method:?} {} (smooth sign {}): {} against the axis's {} ± {} ({gap:.2e} σ)",
+                    base.names()[k],
+                    iteration.smooth_sign,
+                    estimate.theta[k],
+                    theta[k],
+                    std[k]
+                );
+            }
         }
     }
 }

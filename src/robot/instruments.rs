@@ -48,6 +48,12 @@ pub struct RobotIteration {
     /// DIDIM at 2 are within 6e-6 of their σ of the run at 4, and at 1 within 2e-4, but 1 is
     /// near RK4's stability edge there: docs/robot-evidence.md, Speed).
     pub substeps: usize,
+    /// The velocity scale ε of the instruments' smooth sign tanh(q̇/ε), in the joint's unit
+    /// per second ([`DEFAULT_SMOOTH_SIGN`] unless asked). With the axis's 1e-4 and 10 steps
+    /// a sample, the one-joint robot's IV, AIV and DIDIM on DATA_EMPS are the axis's to
+    /// 6e-5 of their σ (`tests/robot_methods.rs`): what separates the two halves there is
+    /// the plant's sign, not the methods.
+    pub smooth_sign: f64,
 }
 
 impl Default for RobotIteration {
@@ -57,6 +63,7 @@ impl Default for RobotIteration {
             tolerance: 1e-6,
             sigma_tolerance: 1e-3,
             substeps: 2,
+            smooth_sign: DEFAULT_SMOOTH_SIGN,
         }
     }
 }
@@ -73,6 +80,8 @@ pub(crate) struct InstrumentLoop<'a> {
     /// Each joint's decimate filter, as its rows were decimated.
     decimators: Vec<Decimator>,
     stepping: Stepping,
+    /// The plant's smooth sign's velocity scale ([`RobotIteration::smooth_sign`]).
+    smooth_sign: f64,
     /// When set, a simulation in progress gives up ([`Error::Abandoned`]).
     abandon: Option<&'a AtomicBool>,
 }
@@ -119,6 +128,7 @@ impl<'a> InstrumentLoop<'a> {
                 substeps: iteration.substeps,
                 inertia: InertiaUpdate::EveryStep,
             },
+            smooth_sign: iteration.smooth_sign,
             abandon: None,
         })
     }
@@ -133,7 +143,7 @@ impl<'a> InstrumentLoop<'a> {
     /// floored.
     pub(crate) fn simulate(&self, theta: &[f64]) -> Result<SimulatedColumns> {
         let chi = standard_of_base(self.base, theta);
-        let plant = RobotPlant::new(&self.robot.model, &chi, DEFAULT_SMOOTH_SIGN)?
+        let plant = RobotPlant::new(&self.robot.model, &chi, self.smooth_sign)?
             .with_inertia_floor(INSTRUMENT_INERTIA_FLOOR);
         let never = AtomicBool::new(false);
         let run = simulate_robot_abandonable(
