@@ -206,13 +206,7 @@ impl RobotPlant {
         (q, qd, tau): (&[f64], &[f64], &[f64]),
         out: &mut [f64],
     ) -> Result<bool> {
-        if q.iter().chain(qd).chain(tau).any(|x| !x.is_finite()) {
-            return Err(Error::NonFinite {
-                stage: "robot simulation",
-                what: "the state diverged: the parameters or the gains do not give a stable loop"
-                    .to_string(),
-            });
-        }
+        finite_state((q, qd, tau))?;
         let PlantScratch {
             dynamics,
             mass,
@@ -249,9 +243,7 @@ impl RobotPlant {
         out.copy_from_slice(floored.solve(&rhs).as_slice());
         Ok(true)
     }
-}
 
-impl RobotPlant {
     /// [`RobotPlant::acceleration_into`] with the inertia matrix factored by the last call
     /// of it on `scratch` (which must have succeeded without flooring), the bias and the
     /// joints' other terms evaluated at (q, q̇): the forward dynamics of an RK4 step's later
@@ -262,13 +254,7 @@ impl RobotPlant {
         (q, qd, tau): (&[f64], &[f64], &[f64]),
         out: &mut [f64],
     ) -> Result<()> {
-        if q.iter().chain(qd).chain(tau).any(|x| !x.is_finite()) {
-            return Err(Error::NonFinite {
-                stage: "robot simulation",
-                what: "the state diverged: the parameters or the gains do not give a stable loop"
-                    .to_string(),
-            });
-        }
+        finite_state((q, qd, tau))?;
         bias_into(&self.chain, &mut scratch.dynamics, (q, qd), out);
         for j in 0..self.dof() {
             let (_, effort) = self.joint_terms(j, q[j], qd[j]);
@@ -285,6 +271,18 @@ impl RobotPlant {
             .ad_solve_lower_triangular_unchecked_mut(&mut rhs);
         Ok(())
     }
+}
+
+/// An error unless the state (q, q̇) and the efforts are finite: a loop that diverged.
+fn finite_state((q, qd, tau): (&[f64], &[f64], &[f64])) -> Result<()> {
+    if q.iter().chain(qd).chain(tau).any(|x| !x.is_finite()) {
+        return Err(Error::NonFinite {
+            stage: "robot simulation",
+            what: "the state diverged: the parameters or the gains do not give a stable loop"
+                .to_string(),
+        });
+    }
+    Ok(())
 }
 
 /// A state for a message: four decimals each, or four digits and an exponent when large
