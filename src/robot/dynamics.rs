@@ -185,17 +185,15 @@ pub fn inverse_dynamics(chain: &Chain, q: &[f64], qd: &[f64], qdd: &[f64]) -> DV
 }
 
 /// The gravity efforts g(q) of the chain at rest at `q`, into `tau`, with the buffers of
-/// `scratch` (`zeros`: a joint vector of zeros).
+/// `scratch` (`zeros`: a joint vector of zeros): at rest, the bias efforts are gravity's
+/// alone (a zero acceleration given or none: the same bits).
 pub(crate) fn gravity_into(
     chain: &Chain,
     scratch: &mut DynamicsScratch,
     (q, zeros): (&[f64], &[f64]),
     tau: &mut [f64],
 ) {
-    check_lengths(chain, &[q, zeros, tau]);
-    scratch.place(chain, q);
-    scratch.move_out(chain, zeros, Some(zeros));
-    scratch.efforts_into(chain, tau);
+    bias_into(chain, scratch, (q, zeros), tau);
 }
 
 /// The regressor of the inverse dynamics in the standard parameters: n rows, 10 columns
