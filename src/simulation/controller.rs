@@ -204,22 +204,17 @@ impl LawState {
         let error = reference - qc;
         let mut command = c.kv * (c.kp * error - velocity);
         if law.ki != 0.0 {
-            let integral = self.integral + error * ts;
-            let with = command + c.kv * law.ki * integral;
-            // Conditional integration: no winding up while saturated in the error's direction.
-            if with.abs() <= c.saturation || with.signum() != error.signum() {
-                self.integral = integral;
-            }
-            command += c.kv * law.ki * self.integral;
+            let term = (error, c.kv * law.ki);
+            command = with_integral(command, &mut self.integral, term, (ts, c.saturation));
         }
         if law.vi != 0.0 {
-            let velocity_error = c.kp * error - velocity;
-            let integral = self.velocity_integral + velocity_error * ts;
-            let with = command + c.kv * law.vi * integral;
-            if with.abs() <= c.saturation || with.signum() != velocity_error.signum() {
-                self.velocity_integral = integral;
-            }
-            command += c.kv * law.vi * self.velocity_integral;
+            let term = (c.kp * error - velocity, c.kv * law.vi);
+            command = with_integral(
+                command,
+                &mut self.velocity_integral,
+                term,
+                (ts, c.saturation),
+            );
         }
         if law.kvff != 0.0 || law.kaff != 0.0 {
             let [r1, r2] = self.references;
@@ -230,6 +225,23 @@ impl LawState {
         self.references = [reference, self.references[0]];
         command.clamp(-c.saturation, c.saturation)
     }
+}
+
+/// `command` plus `gain` times the integral of `error`, the integral advanced by one
+/// period `ts` unless that would wind it up: conditional integration, the integral holds
+/// while the command with it saturates (beyond ±`saturation`) in the error's direction.
+fn with_integral(
+    command: f64,
+    integral: &mut f64,
+    (error, gain): (f64, f64),
+    (ts, saturation): (f64, f64),
+) -> f64 {
+    let advanced = *integral + error * ts;
+    let with = command + gain * advanced;
+    if with.abs() <= saturation || with.signum() != error.signum() {
+        *integral = advanced;
+    }
+    command + gain * *integral
 }
 
 #[cfg(test)]
