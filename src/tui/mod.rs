@@ -258,7 +258,6 @@ fn interactive(data: Arc<Dataset>, mut app: App, mouse: bool) -> Result<(), TuiE
             redraw.changed();
             match event::read()? {
                 Event::Key(key) if key.kind == KeyEventKind::Press => {
-                    let size = terminal.size()?;
                     app.set_terminal_size(size.width, size.height);
                     if let Some(key) = split_escape.filter(key, std::time::Instant::now()) {
                         let commands = app.key(key);
@@ -266,7 +265,6 @@ fn interactive(data: Arc<Dataset>, mut app: App, mouse: bool) -> Result<(), TuiE
                     }
                 }
                 Event::Mouse(m) => {
-                    let size = terminal.size()?;
                     let area = ratatui::layout::Rect::new(0, 0, size.width, size.height);
                     if let Some(action) = mouse_action(&app, area, m) {
                         let commands = app.update(action);
