@@ -14,7 +14,7 @@ const TRUTH: [f64; 3] = [95.1089, 203.5034, 20.3935];
 fn report(data: &str, flags: &[&str]) -> serde_json::Value {
     let mut args = vec!["identify", data, "--method", "all", "--format", "json"];
     args.extend_from_slice(flags);
-    serde_json::from_str(&common::idim_ok(&args)).unwrap()
+    common::idim_json(&args)
 }
 
 /// The trapezoid simulated by idim without noise (exact position, no disturbance), in `dir`.

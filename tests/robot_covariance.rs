@@ -65,7 +65,7 @@ fn every_methods_json_carries_the_covariance_of_its_base_parameters() {
     let data = repo_file("data/robots/independent/planar_train.mat");
     let robot = repo_file("data/robots/planar_2r.toml");
     for form in ["lag-window", "white"] {
-        let json = common::idim_ok(&[
+        let report = common::idim_json(&[
             "identify",
             data.to_str().unwrap(),
             "--robot",
@@ -77,7 +77,6 @@ fn every_methods_json_carries_the_covariance_of_its_base_parameters() {
             "--format",
             "json",
         ]);
-        let report: serde_json::Value = serde_json::from_str(&json).unwrap();
         for result in report["results"].as_array().unwrap() {
             let method = result["method"].as_str().unwrap();
             let std: Vec<f64> = result["base_parameters"]

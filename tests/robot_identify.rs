@@ -287,7 +287,7 @@ fn a_joints_missing_offset_is_named() {
         out
     };
     let offsets = |data: &str, robot: &std::path::Path| -> Vec<String> {
-        let report: serde_json::Value = serde_json::from_str(&common::idim_ok(&[
+        let report: serde_json::Value = common::idim_json(&[
             "identify",
             data,
             "--robot",
@@ -296,8 +296,7 @@ fn a_joints_missing_offset_is_named() {
             "ls",
             "--format",
             "json",
-        ]))
-        .unwrap();
+        ]);
         report["warnings"]
             .as_array()
             .unwrap()
@@ -437,7 +436,7 @@ fn validate_simulates_a_non_physical_estimate_at_the_nearest_physical_robot() {
         "validate", &train, "--with", &test, "--robot", robot, "--method", "ls",
     ];
     let json: Vec<&str> = args.iter().copied().chain(["--format", "json"]).collect();
-    let report: serde_json::Value = serde_json::from_str(&common::idim_ok(&json)).unwrap();
+    let report: serde_json::Value = common::idim_json(&json);
     let ls = &report["results"][0];
     let sigmas = ls["simulated_physical_sigmas"]
         .as_f64()
@@ -484,10 +483,9 @@ fn an_ls_estimate_that_is_no_physical_robot_is_named() {
         "--out",
         data,
     ]);
-    let report: serde_json::Value = serde_json::from_str(&common::idim_ok(&[
+    let report: serde_json::Value = common::idim_json(&[
         "identify", data, "--robot", robot, "--method", "ls", "--format", "json",
-    ]))
-    .unwrap();
+    ]);
     let warnings = report["warnings"].as_array().unwrap();
     let not_physical = warnings
         .iter()
@@ -659,10 +657,9 @@ fn the_descriptions_base_representatives_lead_and_the_fit_is_the_same() {
         data,
     ]);
     let ls = |robot: &str| -> serde_json::Value {
-        serde_json::from_str(&common::idim_ok(&[
+        common::idim_json(&[
             "identify", data, "--robot", robot, "--method", "ls", "--format", "json",
-        ]))
-        .unwrap()
+        ])
     };
     let (a, b) = (ls(plain), ls(&led));
     let names = |r: &serde_json::Value| -> Vec<String> {

@@ -587,7 +587,7 @@ fn a_joints_own_decimate_cut_off_is_a_knob() {
     words[at] = tuned.display().to_string();
     words.extend(["--format".into(), "json".into()]);
     let words: Vec<&str> = words.iter().map(String::as_str).collect();
-    let json: serde_json::Value = serde_json::from_str(&common::idim_ok(&words)).unwrap();
+    let json: serde_json::Value = common::idim_json(&words);
     assert_eq!(batch_is_the_screen(&h, &json, false), 4);
     press(
         &mut h,
@@ -647,7 +647,7 @@ fn w_writes_the_tuned_description_beside_the_original() {
         .expect("the command in the notes");
     let mut words: Vec<&str> = command.split_whitespace().collect();
     words.extend(["--format", "json"]);
-    let json: serde_json::Value = serde_json::from_str(&common::idim_ok(&words)).unwrap();
+    let json: serde_json::Value = common::idim_json(&words);
     assert_eq!(batch_is_the_screen(&h, &json, true), 4);
     std::fs::write(&tuned, "urdf = \"mine.urdf\"\n").unwrap();
     press(&mut h, "w");
@@ -754,7 +754,7 @@ fn the_shown_command_line_computes_the_screens_numbers() {
     let words: Vec<&str> = lines[0].split_whitespace().skip(1).collect();
     let mut args = words.clone();
     args.extend(["--format", "json"]);
-    let json: serde_json::Value = serde_json::from_str(&common::idim_ok(&args)).unwrap();
+    let json: serde_json::Value = common::idim_json(&args);
     assert_eq!(batch_is_the_screen(&h, &json, false), 4);
     press(&mut h, ": j j j j j j l");
     let lines = h.app.command_lines();
@@ -786,7 +786,7 @@ fn the_shown_command_line_keeps_the_settings_no_knob_turns() {
     );
     let mut words: Vec<&str> = lines[0].split_whitespace().skip(1).collect();
     words.extend(["--format", "json"]);
-    let json: serde_json::Value = serde_json::from_str(&common::idim_ok(&words)).unwrap();
+    let json: serde_json::Value = common::idim_json(&words);
     assert_eq!(batch_is_the_screen(&h, &json, true), 2);
 }
 
@@ -1163,7 +1163,7 @@ fn a_given_nd_reaches_the_screen_and_the_nd_knob_turns_it() {
         assert!(lines[0].contains(flag), "{lines:?}");
         let mut words: Vec<&str> = lines[0].split_whitespace().skip(1).collect();
         words.extend(["--format", "json"]);
-        let json: serde_json::Value = serde_json::from_str(&common::idim_ok(&words)).unwrap();
+        let json: serde_json::Value = common::idim_json(&words);
         assert_eq!(batch_is_the_screen(h, &json, true), 2);
     };
     check(&h, 5, " --nd 5 ");
@@ -1311,7 +1311,7 @@ fn the_knobs_start_at_the_records_band() {
     );
     let (app, inputs) = launch(&options(&data_path, &robot_path)).unwrap();
     let h = RobotHeadless::new(app, inputs, 100, 30);
-    let json: serde_json::Value = serde_json::from_str(&common::idim_ok(&[
+    let json: serde_json::Value = common::idim_json(&[
         "identify",
         data_path.to_str().unwrap(),
         "--robot",
@@ -1320,8 +1320,7 @@ fn the_knobs_start_at_the_records_band() {
         "ls",
         "--format",
         "json",
-    ]))
-    .unwrap();
+    ]);
     let band = &json["filters_from_motion"];
     assert!(band["band_hz"].as_f64().unwrap() > 0.0, "{json}");
     assert_eq!(h.app.tuning.fq, band["fq"].as_f64().unwrap());
@@ -1414,7 +1413,7 @@ fn the_warnings_window_gives_each_methods_distance_to_a_physical_robot() {
         .lines()
         .find(|l| l.contains("nearest physical robot: "))
         .unwrap_or_else(|| panic!("{window}"));
-    let report: serde_json::Value = serde_json::from_str(&common::idim_ok(&[
+    let report: serde_json::Value = common::idim_json(&[
         "identify",
         data.to_str().unwrap(),
         "--robot",
@@ -1423,8 +1422,7 @@ fn the_warnings_window_gives_each_methods_distance_to_a_physical_robot() {
         "every",
         "--format",
         "json",
-    ]))
-    .unwrap();
+    ]);
     for result in report["results"].as_array().unwrap() {
         let method = result["method"].as_str().unwrap().to_uppercase();
         let sigmas = result["physical"]["distance_sigmas"].as_f64().unwrap();

@@ -15,7 +15,7 @@
 
 mod common;
 
-use common::{emps_file, idim_ok, max_rel_diff};
+use common::{emps_file, max_rel_diff};
 use idim::model::{Friction, Model};
 use idim::simulation::{Controller, Integration, Measurement, simulate_closed_loop};
 
@@ -92,7 +92,7 @@ fn write_data(run: &SimulinkRun, dir: &std::path::Path) -> String {
 fn report(args: &[&str]) -> serde_json::Value {
     let mut all = args.to_vec();
     all.extend(["--format", "json"]);
-    serde_json::from_str(&idim_ok(&all)).unwrap()
+    common::idim_json(&all)
 }
 
 fn codes(result: &serde_json::Value) -> Vec<String> {

@@ -85,6 +85,12 @@ pub fn idim_ok(args: &[&str]) -> String {
     idim_ok_in(std::path::Path::new("."), args)
 }
 
+/// [`idim_ok`] of a command that writes a JSON report (`--format json`), parsed.
+pub fn idim_json(args: &[&str]) -> serde_json::Value {
+    let out = idim_ok(args);
+    serde_json::from_str(&out).unwrap_or_else(|e| panic!("idim {args:?}: not JSON ({e}): {out}"))
+}
+
 /// [`idim_ok`] run in the folder `dir` (relative paths in `args` are from there).
 pub fn idim_ok_in(dir: &std::path::Path, args: &[&str]) -> String {
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_idim"))
