@@ -61,19 +61,17 @@ ROBOTS = {
         joints=[(50.0, 10.0, 20.0, 10.0, 0.05, 0.5, 1.0)] * 3
         + [(50.0, 1.0, 10.0, 10.0, 0.05, 0.5, 1.0)] * 3,
     ),
-    # The planar arm with soft velocity gains (kv = 1) under a controller that adds the
-    # URDF links' gravity at the measured position (pinocchio's computeGeneralizedGravity):
-    # the recorded effort is gtau*u + g(q), written as tau_J (tests/robot_controllers.rs).
-    "planar_ff": dict(
-        urdf="data/robots/planar_2r.urdf",
-        seconds=8.0,
-        home=[0.0, 0.0],
-        amplitude=[0.9, 1.2],
-        joints=[(40.0, 1.0, 12.0, 10.0, 0.05, 0.8, 1.2), (50.0, 1.0, 6.0, 10.0, 0.02, 0.4, 0.6)],
-        gravity_feed_forward=True,
-        roles=[("train", 8.0, 13)],
-    ),
 }
+# The planar arm with soft velocity gains (kv = 1) under a controller that adds the URDF
+# links' gravity at the measured position (pinocchio's computeGeneralizedGravity): the
+# recorded effort is gtau*u + g(q), written as tau_J (tests/robot_controllers.rs).
+ROBOTS["planar_ff"] = dict(
+    ROBOTS["planar"],
+    seconds=8.0,
+    joints=[(40.0, 1.0, 12.0, 10.0, 0.05, 0.8, 1.2), (50.0, 1.0, 6.0, 10.0, 0.02, 0.4, 0.6)],
+    gravity_feed_forward=True,
+    roles=[("train", 8.0, 13)],
+)
 
 
 def excitation(rng, seconds, home, amplitude):
